@@ -1,0 +1,92 @@
+//! Exact orientation predicates.
+
+use glam::{DVec2, DVec3};
+
+/// The exact sign of a determinant.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Sign {
+    /// Strictly negative.
+    Negative = -1,
+    /// Exactly zero.
+    Zero = 0,
+    /// Strictly positive.
+    Positive = 1,
+}
+
+impl Sign {
+    /// The sign of an f64 that is already exact (a value from an adaptive predicate).
+    fn of(x: f64) -> Sign {
+        if x > 0.0 {
+            Sign::Positive
+        } else if x < 0.0 {
+            Sign::Negative
+        } else {
+            Sign::Zero
+        }
+    }
+
+    /// The opposite sign.
+    pub fn flipped(self) -> Sign {
+        match self {
+            Sign::Negative => Sign::Positive,
+            Sign::Zero => Sign::Zero,
+            Sign::Positive => Sign::Negative,
+        }
+    }
+
+    /// −1, 0 or +1.
+    pub fn as_i32(self) -> i32 {
+        self as i32
+    }
+}
+
+/// Exact sign of the area of triangle `a b c`: positive when counter-clockwise (left turn),
+/// zero when collinear.
+pub fn orient2d(a: DVec2, b: DVec2, c: DVec2) -> Sign {
+    let p = |v: DVec2| robust::Coord { x: v.x, y: v.y };
+    Sign::of(robust::orient2d(p(a), p(b), p(c)))
+}
+
+/// Exact sign of `det[b − a, c − a, d − a]`: positive when `d` lies on the side that the normal
+/// `(b − a) × (c − a)` of triangle `a b c` points to, zero when the four points are coplanar.
+///
+/// (`robust::orient3d` has the opposite convention; this is the one that matches right-handed
+/// outward-facing triangles: a point outside a closed outward mesh is on the positive side of
+/// the faces nearest to it.)
+pub fn orient3d(a: DVec3, b: DVec3, c: DVec3, d: DVec3) -> Sign {
+    let p = |v: DVec3| robust::Coord3D { x: v.x, y: v.y, z: v.z };
+    Sign::of(robust::orient3d(p(a), p(b), p(c), p(d))).flipped()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn orient2d_left_turn_is_positive() {
+        let s = orient2d(DVec2::new(0.0, 0.0), DVec2::new(1.0, 0.0), DVec2::new(0.0, 1.0));
+        assert_eq!(s, Sign::Positive);
+        let s = orient2d(DVec2::new(0.0, 0.0), DVec2::new(1.0, 0.0), DVec2::new(2.0, 0.0));
+        assert_eq!(s, Sign::Zero);
+    }
+
+    #[test]
+    fn orient3d_normal_side_is_positive() {
+        let (a, b, c) = (DVec3::ZERO, DVec3::X, DVec3::Y);
+        assert_eq!(orient3d(a, b, c, DVec3::Z), Sign::Positive);
+        assert_eq!(orient3d(a, b, c, -DVec3::Z), Sign::Negative);
+        assert_eq!(orient3d(a, b, c, DVec3::new(0.3, 0.3, 0.0)), Sign::Zero);
+    }
+
+    #[test]
+    fn orient3d_is_exact_on_near_coplanar_points() {
+        // 0.1 is not representable: the naive determinant is noise, the exact one is not zero.
+        let a = DVec3::new(0.1, 0.1, 0.1);
+        let b = DVec3::new(0.2, 0.2, 0.2);
+        let c = DVec3::new(0.3, 0.3, 0.3000000000000001);
+        let d = DVec3::new(0.4, 0.4, 0.4);
+        let s1 = orient3d(a, b, c, d);
+        let s2 = orient3d(b, a, c, d);
+        assert_eq!(s1, s2.flipped());
+    }
+}

@@ -1,0 +1,19 @@
+//! lathe — bodies of revolution, exact mesh booleans, a software renderer.
+//!
+//! The crate is layered; imports go down only:
+//! `geom` ← `mesh` ← (`profile`/`revolve`, `boolean`, `io`) ← the `lathe` CLI.
+//! See `README.md` for the user-facing picture and each module's docs for its design.
+#![forbid(unsafe_code)]
+#![warn(missing_docs)]
+
+pub mod boolean;
+pub mod geom;
+pub mod io;
+pub mod mesh;
+pub mod profile;
+pub mod revolve;
+
+pub use boolean::{boolean, boolean_n, BooleanError, Op};
+pub use mesh::{Material, Mesh, MeshError, SourceTag, Validity};
+pub use profile::{Profile, ProfileError};
+pub use revolve::{revolve, RevolveOptions};

@@ -1,0 +1,348 @@
+//! The validity report: is a mesh a solid, and what shape is it in.
+
+use glam::DVec3;
+
+use super::Mesh;
+use crate::geom::{orient2d, Aabb, Sign};
+
+/// What [`Mesh::validity`] found. Counts come with the first offender so that a message can point
+/// a user at it ("12 boundary edges, first at vertex 301").
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct Validity {
+    /// Number of triangles.
+    pub triangles: usize,
+    /// Number of vertices used by at least one triangle.
+    pub vertices: usize,
+    /// Number of vertices no triangle uses.
+    pub unused_vertices: usize,
+    /// Number of distinct undirected edges.
+    pub edges: usize,
+    /// Edges with exactly one incident triangle.
+    pub boundary_edges: usize,
+    /// A vertex of the first boundary edge, if any.
+    pub first_boundary_vertex: Option<u32>,
+    /// Edges with more than two incident triangles.
+    pub nonmanifold_edges: usize,
+    /// A vertex of the first non-manifold edge, if any.
+    pub first_nonmanifold_vertex: Option<u32>,
+    /// Two-triangle edges whose triangles run the edge in the same direction (orientation flips).
+    pub misoriented_edges: usize,
+    /// A vertex of the first misoriented edge, if any.
+    pub first_misoriented_vertex: Option<u32>,
+    /// Vertices whose incident triangles form more than one fan (pinched, "bow-tie" vertices).
+    pub nonmanifold_vertices: usize,
+    /// The first such vertex, if any.
+    pub first_nonmanifold_vertex_pinch: Option<u32>,
+    /// Triangles with a repeated index or three exactly collinear corners.
+    pub degenerate_triangles: usize,
+    /// The first degenerate triangle, if any.
+    pub first_degenerate_triangle: Option<usize>,
+    /// Connected components (triangles sharing a vertex are connected).
+    pub components: usize,
+    /// Euler characteristic V − E + F over used vertices.
+    pub euler: i64,
+    /// Total genus, defined when the mesh is closed and manifold: Σ over components of (2 − χᵢ)/2.
+    pub genus: Option<i64>,
+    /// Signed volume.
+    pub volume: f64,
+    /// Surface area.
+    pub area: f64,
+    /// Bounding box of the used vertices.
+    pub bbox: Aabb,
+}
+
+impl Validity {
+    /// No boundary edges.
+    pub fn closed(&self) -> bool {
+        self.boundary_edges == 0
+    }
+
+    /// Every edge has at most two triangles and every vertex is a single fan.
+    pub fn manifold(&self) -> bool {
+        self.nonmanifold_edges == 0 && self.nonmanifold_vertices == 0
+    }
+
+    /// Neighbouring triangles agree on orientation.
+    pub fn oriented(&self) -> bool {
+        self.misoriented_edges == 0
+    }
+
+    /// Closed, manifold, oriented, no degenerate triangle, and non-negative volume: a solid that
+    /// the boolean kernel accepts and that every exporter writes faithfully.
+    pub fn is_solid(&self) -> bool {
+        self.closed() && self.manifold() && self.oriented() && self.degenerate_triangles == 0 && self.volume >= 0.0
+    }
+
+    pub(super) fn of(mesh: &Mesh) -> Validity {
+        let nv = mesh.positions.len();
+        let mut used = vec![false; nv];
+        for t in &mesh.triangles {
+            for &i in t {
+                if (i as usize) < nv {
+                    used[i as usize] = true;
+                }
+            }
+        }
+        let vertices = used.iter().filter(|&&u| u).count();
+        let bbox = Aabb::from_points(used.iter().zip(&mesh.positions).filter(|(u, _)| **u).map(|(_, p)| *p));
+
+        // Directed half-edges sorted by their undirected key: one pass gives every edge's faces.
+        let mut half: Vec<(u32, u32, bool, u32)> = Vec::with_capacity(mesh.triangles.len() * 3);
+        let mut degenerate_triangles = 0;
+        let mut first_degenerate_triangle = None;
+        for (t, tri) in mesh.triangles.iter().enumerate() {
+            if tri.iter().any(|&i| i as usize >= nv) || is_degenerate(mesh, tri) {
+                degenerate_triangles += 1;
+                first_degenerate_triangle.get_or_insert(t);
+                if tri.iter().any(|&i| i as usize >= nv) {
+                    continue;
+                }
+            }
+            for k in 0..3 {
+                let (a, b) = (tri[k], tri[(k + 1) % 3]);
+                if a == b {
+                    continue;
+                }
+                half.push((a.min(b), a.max(b), a < b, t as u32));
+            }
+        }
+        half.sort_unstable();
+
+        let mut edges = 0;
+        let (mut boundary_edges, mut nonmanifold_edges, mut misoriented_edges) = (0, 0, 0);
+        let (mut first_boundary_vertex, mut first_nonmanifold_vertex, mut first_misoriented_vertex) =
+            (None, None, None);
+        // Union-find over triangle corners (t*3+k) to count fans around each vertex.
+        let mut fans = UnionFind::new(mesh.triangles.len() * 3);
+        let mut comps = UnionFind::new(nv);
+        let corner_of = |t: u32, v: u32| -> usize {
+            let tri = mesh.triangles[t as usize];
+            t as usize * 3 + tri.iter().position(|&x| x == v).unwrap_or(0)
+        };
+        let mut i = 0;
+        while i < half.len() {
+            let (a, b) = (half[i].0, half[i].1);
+            let mut j = i;
+            while j < half.len() && half[j].0 == a && half[j].1 == b {
+                j += 1;
+            }
+            edges += 1;
+            comps.union(a as usize, b as usize);
+            match j - i {
+                1 => {
+                    boundary_edges += 1;
+                    first_boundary_vertex.get_or_insert(a);
+                }
+                2 => {
+                    if half[i].2 == half[i + 1].2 {
+                        misoriented_edges += 1;
+                        first_misoriented_vertex.get_or_insert(a);
+                    }
+                    let (t0, t1) = (half[i].3, half[i + 1].3);
+                    fans.union(corner_of(t0, a), corner_of(t1, a));
+                    fans.union(corner_of(t0, b), corner_of(t1, b));
+                }
+                _ => {
+                    nonmanifold_edges += 1;
+                    first_nonmanifold_vertex.get_or_insert(a);
+                }
+            }
+            i = j;
+        }
+
+        // A vertex is pinched when its corners fall into more than one fan.
+        let mut fan_root: Vec<Option<usize>> = vec![None; nv];
+        let mut pinched = vec![false; nv];
+        for (t, tri) in mesh.triangles.iter().enumerate() {
+            for (k, &v) in tri.iter().enumerate() {
+                if v as usize >= nv {
+                    continue;
+                }
+                let r = fans.find(t * 3 + k);
+                match fan_root[v as usize] {
+                    None => fan_root[v as usize] = Some(r),
+                    Some(r0) if r0 != r => pinched[v as usize] = true,
+                    _ => {}
+                }
+            }
+        }
+        let nonmanifold_vertices = pinched.iter().filter(|&&p| p).count();
+        let first_nonmanifold_vertex_pinch = pinched.iter().position(|&p| p).map(|v| v as u32);
+
+        let components = (0..nv).filter(|&v| used[v] && comps.find(v) == v).count();
+        let euler = vertices as i64 - edges as i64 + mesh.triangles.len() as i64;
+        let closed_manifold = boundary_edges == 0 && nonmanifold_edges == 0 && nonmanifold_vertices == 0;
+        let genus = closed_manifold.then(|| (2 * components as i64 - euler) / 2);
+
+        Validity {
+            triangles: mesh.triangles.len(),
+            vertices,
+            unused_vertices: nv - vertices,
+            edges,
+            boundary_edges,
+            first_boundary_vertex,
+            nonmanifold_edges,
+            first_nonmanifold_vertex,
+            misoriented_edges,
+            first_misoriented_vertex,
+            nonmanifold_vertices,
+            first_nonmanifold_vertex_pinch,
+            degenerate_triangles,
+            first_degenerate_triangle,
+            components,
+            euler,
+            genus,
+            volume: mesh.volume(),
+            area: mesh.area(),
+            bbox,
+        }
+    }
+}
+
+/// Repeated index, or three corners exactly on one line (all three axis projections collinear).
+fn is_degenerate(mesh: &Mesh, tri: &[u32; 3]) -> bool {
+    if tri[0] == tri[1] || tri[1] == tri[2] || tri[0] == tri[2] {
+        return true;
+    }
+    let [a, b, c] = tri.map(|i| mesh.positions[i as usize]);
+    is_collinear(a, b, c)
+}
+
+/// Exact test: three points are collinear iff their projections on all three axis planes are.
+pub(crate) fn is_collinear(a: DVec3, b: DVec3, c: DVec3) -> bool {
+    use glam::DVec2;
+    let xy = |p: DVec3| DVec2::new(p.x, p.y);
+    let yz = |p: DVec3| DVec2::new(p.y, p.z);
+    let zx = |p: DVec3| DVec2::new(p.z, p.x);
+    orient2d(xy(a), xy(b), xy(c)) == Sign::Zero
+        && orient2d(yz(a), yz(b), yz(c)) == Sign::Zero
+        && orient2d(zx(a), zx(b), zx(c)) == Sign::Zero
+}
+
+/// Disjoint sets with path halving.
+struct UnionFind {
+    parent: Vec<usize>,
+}
+
+impl UnionFind {
+    fn new(n: usize) -> UnionFind {
+        UnionFind { parent: (0..n).collect() }
+    }
+
+    fn find(&mut self, mut x: usize) -> usize {
+        while self.parent[x] != x {
+            self.parent[x] = self.parent[self.parent[x]];
+            x = self.parent[x];
+        }
+        x
+    }
+
+    fn union(&mut self, a: usize, b: usize) {
+        let (ra, rb) = (self.find(a), self.find(b));
+        if ra != rb {
+            // Smaller root wins so the result does not depend on call order.
+            let (lo, hi) = (ra.min(rb), ra.max(rb));
+            self.parent[hi] = lo;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use glam::DVec3;
+
+    use crate::mesh::test_shapes::{cube, cube_at, square_torus};
+    use crate::mesh::Mesh;
+
+    #[test]
+    fn closed_cube_is_solid_genus_zero() {
+        let v = cube(1.0).validity();
+        assert!(v.is_solid(), "{v:?}");
+        assert_eq!((v.vertices, v.edges, v.triangles), (8, 18, 12));
+        assert_eq!(v.genus, Some(0));
+        assert_eq!(v.components, 1);
+        assert_eq!(v.volume, 1.0);
+    }
+
+    #[test]
+    fn open_cube_reports_boundary() {
+        let mut m = cube(1.0);
+        m.triangles.truncate(10);
+        m.tags.truncate(10);
+        let v = m.validity();
+        assert!(!v.closed());
+        assert_eq!(v.boundary_edges, 4);
+        assert!(v.first_boundary_vertex.is_some());
+        assert_eq!(v.genus, None);
+    }
+
+    #[test]
+    fn cubes_sharing_an_edge_are_nonmanifold() {
+        let mut m = cube(1.0);
+        m.append(&cube_at(DVec3::new(1.0, 1.0, 0.0), 1.0));
+        // Merge the shared edge's vertices (bitwise-equal positions).
+        let m = weld_exact(m);
+        let v = m.validity();
+        assert!(v.closed());
+        assert_eq!(v.nonmanifold_edges, 1);
+        assert!(!v.manifold());
+        assert_eq!(v.components, 1);
+    }
+
+    #[test]
+    fn cubes_sharing_a_vertex_are_pinched() {
+        let mut m = cube(1.0);
+        m.append(&cube_at(DVec3::ONE, 1.0));
+        let v = weld_exact(m).validity();
+        assert_eq!(v.nonmanifold_edges, 0);
+        assert_eq!(v.nonmanifold_vertices, 1);
+        assert!(!v.manifold());
+    }
+
+    #[test]
+    fn torus_has_genus_one() {
+        let v = square_torus().validity();
+        assert!(v.is_solid(), "{v:?}");
+        assert_eq!(v.genus, Some(1));
+        assert_eq!(v.volume, 8.0);
+    }
+
+    #[test]
+    fn flipped_triangle_is_misoriented() {
+        let mut m = cube(1.0);
+        m.triangles[0].swap(1, 2);
+        let v = m.validity();
+        assert_eq!(v.misoriented_edges, 3);
+        assert!(!v.oriented());
+    }
+
+    #[test]
+    fn degenerate_triangles_are_counted() {
+        let mut m = cube(1.0);
+        m.positions.push(DVec3::new(2.0, 0.0, 0.0));
+        m.triangles.push([0, 1, 8]);
+        m.tags.push(Default::default());
+        m.triangles.push([0, 0, 1]);
+        m.tags.push(Default::default());
+        let v = m.validity();
+        assert_eq!(v.degenerate_triangles, 2);
+        assert_eq!(v.first_degenerate_triangle, Some(12));
+    }
+
+    fn weld_exact(m: Mesh) -> Mesh {
+        let mut map = std::collections::HashMap::new();
+        let mut pos = Vec::new();
+        let remap: Vec<u32> = m
+            .positions
+            .iter()
+            .map(|p| {
+                *map.entry(p.to_array().map(f64::to_bits)).or_insert_with(|| {
+                    pos.push(*p);
+                    pos.len() as u32 - 1
+                })
+            })
+            .collect();
+        let tris = m.triangles.iter().map(|t| t.map(|i| remap[i as usize])).collect();
+        Mesh { positions: pos, triangles: tris, ..m }
+    }
+}
