@@ -1,17 +1,21 @@
 //! lathe — bodies of revolution, exact mesh booleans, a software renderer.
 //!
 //! The crate is layered; imports go down only:
-//! `geom` ← `mesh` ← (`profile`/`revolve`, `boolean`, `io`) ← the `lathe` CLI.
+//! `geom` ← `mesh` ← (`profile`/`revolve`, `boolean`, `io`) ← `scene` ← `render` ← the `lathe` CLI.
+//! `cases` (seeded generated boolean cases) sits beside `scene`, shared by tests and benchmarks.
 //! See `README.md` for the user-facing picture and each module's docs for its design.
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
 pub mod boolean;
+pub mod cases;
 pub mod geom;
 pub mod io;
 pub mod mesh;
 pub mod profile;
+pub mod render;
 pub mod revolve;
+pub mod scene;
 
 pub use boolean::{boolean, boolean_n, BooleanError, Op};
 pub use mesh::{Material, Mesh, MeshError, SourceTag, Validity};

@@ -6,6 +6,7 @@
 
 mod error;
 mod measure;
+mod self_intersect;
 mod validity;
 
 use std::collections::BTreeMap;
@@ -16,6 +17,7 @@ use crate::geom::Aabb;
 
 pub use error::MeshError;
 pub use measure::NeumaierSum;
+pub use self_intersect::{self_intersections, SelfIntersection};
 pub use validity::Validity;
 
 /// Which body or import a triangle came from. Colours and names hang off it

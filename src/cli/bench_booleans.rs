@@ -1,0 +1,1 @@
+//! `lathe bench booleans`. OWNER: harness helper — fill in.

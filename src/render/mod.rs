@@ -1,0 +1,1 @@
+//! The software z-buffer renderer. OWNER: render helper — fill in.

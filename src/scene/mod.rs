@@ -1,0 +1,8 @@
+//! The scene: CSG tree, lights, cameras. Camera and light types are defined here and read by the
+//! renderer. OWNER (camera, light): render helper.
+
+mod camera;
+mod light;
+
+pub use camera::Camera;
+pub use light::Light;
