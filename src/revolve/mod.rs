@@ -1,29 +1,331 @@
 //! Revolving a profile around the +Y axis into a closed triangle mesh.
 //!
-//! OWNER: profile/revolve helper — fill in.
+//! The profile's [`Section`] (a simple counter-clockwise polygon in (r, h)) is turned through N steps:
+//! a section point (r, h) at angle θ becomes (r cos θ, h, −r sin θ). A point off the axis becomes a
+//! ring of N vertices (N + 1 for a partial sweep: the first and last are distinct); a point on the
+//! axis becomes one vertex, the apex of a fan, so no triangle has zero area. Each section edge off the
+//! axis becomes a strip of quads (two triangles each) or a fan, wound counter-clockwise from outside.
+//! A partial sweep adds two planar caps: the section triangulated (constrained Delaunay), once at
+//! each end angle. The mesh is closed, oriented and edge-manifold by construction, in time linear in
+//! its size. Normals are analytic (see `normals.rs`) and per corner.
 
-use crate::mesh::{Mesh, SourceTag};
-use crate::profile::{Profile, ProfileError};
+mod cap;
+mod normals;
+
+use std::f64::consts::TAU;
+use std::time::{Duration, Instant};
+
+use glam::DVec3;
+
+pub use normals::surface_normal;
+
+use crate::mesh::{Mesh, Normals, SourceTag};
+use crate::profile::{Profile, ProfileError, Section, SectionEdge};
+use normals::SectionNormals;
 
 /// How to revolve.
 #[derive(Clone, Debug, PartialEq)]
 pub struct RevolveOptions {
     /// Segments over the swept angle (≥ 3).
     pub segments: u32,
-    /// Sweep in degrees `(start, end)`; `None` is a full turn.
+    /// Sweep in degrees `(start, end)`; `None` is a full turn. Needs 0 < end − start ≤ 360; exactly
+    /// 360 is a full turn starting at `start`.
     pub sweep: Option<(f64, f64)>,
     /// Tag for every triangle.
     pub tag: SourceTag,
+    /// Chord tolerance for sampling smooth runs, in profile units; `None` is
+    /// [`Profile::default_tolerance`] (1/1000 of the profile's size).
+    pub tolerance: Option<f64>,
 }
 
 impl Default for RevolveOptions {
     fn default() -> Self {
-        RevolveOptions { segments: 64, sweep: None, tag: SourceTag(0) }
+        RevolveOptions {
+            segments: 64,
+            sweep: None,
+            tag: SourceTag(0),
+            tolerance: None,
+        }
+    }
+}
+
+impl RevolveOptions {
+    /// Full turn with `segments` segments, tag 0, default tolerance.
+    pub fn with_segments(segments: u32) -> RevolveOptions {
+        RevolveOptions {
+            segments,
+            ..RevolveOptions::default()
+        }
+    }
+
+    /// The swept angle in radians and the start angle, after checking the options.
+    pub fn angles(&self) -> Result<(f64, f64, bool), ProfileError> {
+        if self.segments < 3 {
+            return Err(ProfileError::TooFewSegments {
+                segments: self.segments,
+            });
+        }
+        match self.sweep {
+            None => Ok((0.0, TAU, true)),
+            Some((start, end)) => {
+                let span = end - start;
+                if !(start.is_finite() && end.is_finite() && span > 0.0 && span <= 360.0) {
+                    return Err(ProfileError::BadSweep { start, end });
+                }
+                Ok((
+                    start.to_radians(),
+                    if span == 360.0 {
+                        TAU
+                    } else {
+                        span.to_radians()
+                    },
+                    span == 360.0,
+                ))
+            }
+        }
+    }
+}
+
+/// The sampled angles of a revolve.
+pub(crate) struct Angles {
+    /// cos θ_j for every ring j.
+    cos: Vec<f64>,
+    /// sin θ_j for every ring j.
+    sin: Vec<f64>,
+    /// cos of the middle angle of step j (fan apex normals).
+    mid_cos: Vec<f64>,
+    /// sin of the middle angle of step j.
+    mid_sin: Vec<f64>,
+    /// True for a full turn: ring N is ring 0.
+    full: bool,
+    /// Number of steps N.
+    steps: usize,
+}
+
+impl Angles {
+    fn new(start: f64, span: f64, full: bool, steps: usize) -> Angles {
+        let rings = if full { steps } else { steps + 1 };
+        let at = |j: f64| start + span * j / steps as f64;
+        let (sin, cos): (Vec<f64>, Vec<f64>) = (0..rings).map(|j| at(j as f64).sin_cos()).unzip();
+        let (mid_sin, mid_cos) = (0..steps).map(|j| at(j as f64 + 0.5).sin_cos()).unzip();
+        Angles {
+            cos,
+            sin,
+            mid_cos,
+            mid_sin,
+            full,
+            steps,
+        }
+    }
+
+    fn rings(&self) -> usize {
+        self.cos.len()
+    }
+
+    /// The ring after ring `j` (wraps on a full turn).
+    fn next(&self, j: usize) -> usize {
+        if self.full && j + 1 == self.steps {
+            0
+        } else {
+            j + 1
+        }
     }
 }
 
 /// Revolves `profile` into a closed, outward, edge-manifold mesh.
 pub fn revolve(profile: &Profile, options: &RevolveOptions) -> Result<Mesh, ProfileError> {
-    let _ = (profile, options);
-    Err(ProfileError::NotBuilt)
+    let (start, span, full) = options.angles()?;
+    let tolerance = options
+        .tolerance
+        .unwrap_or_else(|| profile.default_tolerance());
+    let section = profile.section(tolerance)?;
+    revolve_section(&section, start, span, full, options)
+}
+
+/// Revolves an already checked section; `span` in radians.
+fn revolve_section(
+    section: &Section,
+    start: f64,
+    span: f64,
+    full: bool,
+    options: &RevolveOptions,
+) -> Result<Mesh, ProfileError> {
+    let n = section.len();
+    let steps = options.segments as usize;
+    let angles = Angles::new(start, span, full, steps);
+    let rings = angles.rings();
+    let on_axis: Vec<bool> = section.points.iter().map(|p| p.x == 0.0).collect();
+
+    // Vertex ids: one per axis point, a ring per other point.
+    let mut first_vertex = Vec::with_capacity(n);
+    let mut count: u64 = 0;
+    for &axis in &on_axis {
+        first_vertex.push(count);
+        count += if axis { 1 } else { rings as u64 };
+    }
+    let quads = on_axis.iter().filter(|a| !**a).count() as u64 * steps as u64 * 2;
+    if count >= u32::MAX as u64 || quads + count >= u32::MAX as u64 {
+        return Err(ProfileError::TooLarge { vertices: count });
+    }
+    let vertex = |k: usize, j: usize| -> u32 {
+        let k = k % n;
+        (first_vertex[k] + if on_axis[k] { 0 } else { j as u64 }) as u32
+    };
+
+    let mut positions = Vec::with_capacity(count as usize);
+    for (k, p) in section.points.iter().enumerate() {
+        if on_axis[k] {
+            positions.push(DVec3::new(0.0, p.y, 0.0));
+        } else {
+            positions.extend(
+                (0..rings).map(|j| DVec3::new(p.x * angles.cos[j], p.y, -p.x * angles.sin[j])),
+            );
+        }
+    }
+
+    let normals = SectionNormals::new(section, &angles);
+    let mut vectors = normals.vectors;
+    let mut triangles = Vec::with_capacity(quads as usize);
+    let mut corner_normals = Vec::with_capacity(quads as usize);
+    for k in 0..n {
+        if section.segments[k].origin == SectionEdge::Axis {
+            continue;
+        }
+        let (a_axis, b_axis) = (on_axis[k], on_axis[(k + 1) % n]);
+        let (ns, ne) = (normals.start[k], normals.end[k]);
+        for j in 0..steps {
+            let j1 = angles.next(j);
+            let (a0, a1, b0, b1) = (
+                vertex(k, j),
+                vertex(k, j1),
+                vertex(k + 1, j),
+                vertex(k + 1, j1),
+            );
+            if a_axis {
+                triangles.push([a0, b1, b0]);
+                corner_normals.push([ns.at(j), ne.at(j1), ne.at(j)]);
+            } else if b_axis {
+                triangles.push([a0, a1, b0]);
+                corner_normals.push([ns.at(j), ns.at(j1), ne.at(j)]);
+            } else {
+                triangles.push([a0, a1, b1]);
+                corner_normals.push([ns.at(j), ns.at(j1), ne.at(j1)]);
+                triangles.push([a0, b1, b0]);
+                corner_normals.push([ns.at(j), ne.at(j1), ne.at(j)]);
+            }
+        }
+    }
+
+    if !full {
+        let point_of = |k: usize| section.segments[k].origin.point().unwrap_or(0);
+        let cap = cap::triangulate(section, point_of)?;
+        // The counter-clockwise section at θ faces −∂/∂θ: outward at the start, inward at the end.
+        let last = rings - 1;
+        let start_normal = vectors.len() as u32;
+        vectors.push(DVec3::new(angles.sin[0], 0.0, angles.cos[0]));
+        vectors.push(DVec3::new(-angles.sin[last], 0.0, -angles.cos[last]));
+        for t in &cap {
+            let [p, q, r] = t.map(|k| k as usize);
+            triangles.push([vertex(p, 0), vertex(q, 0), vertex(r, 0)]);
+            corner_normals.push([start_normal; 3]);
+            triangles.push([vertex(p, last), vertex(r, last), vertex(q, last)]);
+            corner_normals.push([start_normal + 1; 3]);
+        }
+    }
+
+    let mut mesh = Mesh::from_triangles(positions, triangles, options.tag);
+    mesh.normals = Some(Normals {
+        vectors,
+        triangles: corner_normals,
+    });
+    Ok(mesh)
+}
+
+/// Times one revolve of `profile` (for benchmarks: `lathe bench`, the release-mode test).
+pub fn time_revolve(
+    profile: &Profile,
+    options: &RevolveOptions,
+) -> Result<(Mesh, Duration), ProfileError> {
+    let t = Instant::now();
+    let mesh = revolve(profile, options)?;
+    Ok((mesh, t.elapsed()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::profile::ProfilePoint;
+
+    fn cylinder() -> Profile {
+        Profile::open(vec![
+            ProfilePoint::sharp(0.0, 0.0),
+            ProfilePoint::sharp(1.0, 0.0),
+            ProfilePoint::sharp(1.0, 2.0),
+            ProfilePoint::sharp(0.0, 2.0),
+        ])
+    }
+
+    #[test]
+    fn full_cylinder_is_a_closed_solid_with_shared_seam() {
+        let m = revolve(&cylinder(), &RevolveOptions::with_segments(8));
+        let Ok(m) = m else { panic!("{m:?}") };
+        assert_eq!(m.vertex_count(), 2 + 2 * 8);
+        assert_eq!(m.triangle_count(), 8 + 16 + 8);
+        let v = m.validity();
+        assert!(v.is_solid(), "{v:?}");
+        assert_eq!(v.genus, Some(0));
+        let expected = 4.0 * (std::f64::consts::TAU / 8.0).sin() * 2.0;
+        assert!(
+            (m.volume() - expected).abs() < 1e-12 * expected,
+            "{} vs {expected}",
+            m.volume()
+        );
+    }
+
+    #[test]
+    fn partial_cylinder_has_two_caps() {
+        let o = RevolveOptions {
+            segments: 4,
+            sweep: Some((0.0, 90.0)),
+            ..RevolveOptions::default()
+        };
+        let m = revolve(&cylinder(), &o);
+        let Ok(m) = m else { panic!("{m:?}") };
+        let v = m.validity();
+        assert!(v.is_solid(), "{v:?}");
+        assert_eq!(v.genus, Some(0));
+    }
+
+    #[test]
+    fn bad_options_are_errors() {
+        let o = RevolveOptions::with_segments(2);
+        assert_eq!(
+            revolve(&cylinder(), &o),
+            Err(ProfileError::TooFewSegments { segments: 2 })
+        );
+        for sweep in [
+            (0.0, 0.0),
+            (10.0, 5.0),
+            (0.0, 361.0),
+            (f64::NAN, 90.0),
+            (0.0, f64::INFINITY),
+        ] {
+            let o = RevolveOptions {
+                sweep: Some(sweep),
+                ..RevolveOptions::default()
+            };
+            assert!(
+                matches!(revolve(&cylinder(), &o), Err(ProfileError::BadSweep { .. })),
+                "{sweep:?}"
+            );
+        }
+        let o = RevolveOptions {
+            tolerance: Some(0.0),
+            ..RevolveOptions::default()
+        };
+        assert!(matches!(
+            revolve(&cylinder(), &o),
+            Err(ProfileError::BadTolerance { .. })
+        ));
+    }
 }
