@@ -387,21 +387,14 @@ fn frustum(d: &Dims) -> Result<Profile, ProfileError> {
 
 fn sphere(d: &Dims) -> Result<Profile, ProfileError> {
     let half = d.h * 0.5;
-    Ok(Profile::open(arc(
-        0.0,
-        half,
-        d.radius(),
-        half,
-        -FRAC_PI_2,
-        FRAC_PI_2,
-        12,
-    )))
+    let points = arc(0.0, half, d.radius(), half, -FRAC_PI_2, FRAC_PI_2, 24);
+    Ok(Profile::open(points))
 }
 
 fn torus(d: &Dims) -> Result<Profile, ProfileError> {
     let a = d.w * d.get("tube") * 0.5;
     let centre = d.radius() - a;
-    let mut pts = arc(centre, d.h * 0.5, a, d.h * 0.5, 0.0, TAU, 16);
+    let mut pts = arc(centre, d.h * 0.5, a, d.h * 0.5, 0.0, TAU, 32);
     pts.pop(); // The loop closes by itself.
     Ok(Profile::closed(pts))
 }
@@ -417,8 +410,8 @@ fn capsule(d: &Dims) -> Result<Profile, ProfileError> {
             max: SIZE_RANGE.1,
         });
     }
-    let mut pts = arc(0.0, r, r, r, -FRAC_PI_2, 0.0, 6);
-    let mut top = arc(0.0, d.h - r, r, r, 0.0, FRAC_PI_2, 6);
+    let mut pts = arc(0.0, r, r, r, -FRAC_PI_2, 0.0, 12);
+    let mut top = arc(0.0, d.h - r, r, r, 0.0, FRAC_PI_2, 12);
     if d.h > d.w {
         // The straight side meets the round ends at sharp points; Bessel ends keep it tangent.
         if let (Some(a), Some(b)) = (pts.last_mut(), top.first_mut()) {
@@ -447,8 +440,8 @@ fn bowl(d: &Dims) -> Result<Profile, ProfileError> {
     let r = d.radius();
     let t = d.get("wall") * r.min(d.h);
     // Outer: quarter ellipse from the bottom pole up to the rim; inner: the same, shrunk by the wall.
-    let mut pts = arc(0.0, d.h, r, d.h, -FRAC_PI_2, 0.0, 8);
-    let mut inner = arc(0.0, d.h, r - t, d.h - t, 0.0, -FRAC_PI_2, 8);
+    let mut pts = arc(0.0, d.h, r, d.h, -FRAC_PI_2, 0.0, 12);
+    let mut inner = arc(0.0, d.h, r - t, d.h - t, 0.0, -FRAC_PI_2, 12);
     if let (Some(a), Some(b)) = (pts.last_mut(), inner.first_mut()) {
         a.smooth = false;
         b.smooth = false;
@@ -498,7 +491,7 @@ fn pawn(d: &Dims) -> Result<Profile, ProfileError> {
             .clamp(-1.0, 1.0)
             .asin(),
     );
-    let mut head = arc(0.0, head_c, head_r, head_b, start, FRAC_PI_2, 6);
+    let mut head = arc(0.0, head_c, head_r, head_b, start, FRAC_PI_2, 10);
     if let Some(first) = head.first_mut() {
         first.smooth = false;
     }

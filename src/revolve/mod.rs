@@ -118,10 +118,6 @@ impl Angles {
         }
     }
 
-    fn rings(&self) -> usize {
-        self.cos.len()
-    }
-
     /// The ring after ring `j` (wraps on a full turn).
     fn next(&self, j: usize) -> usize {
         if self.full && j + 1 == self.steps {
@@ -152,8 +148,7 @@ fn revolve_section(
 ) -> Result<Mesh, ProfileError> {
     let n = section.len();
     let steps = options.segments as usize;
-    let angles = Angles::new(start, span, full, steps);
-    let rings = angles.rings();
+    let rings = if full { steps } else { steps + 1 };
     let on_axis: Vec<bool> = section.points.iter().map(|p| p.x == 0.0).collect();
 
     // Vertex ids: one per axis point, a ring per other point.
@@ -167,6 +162,7 @@ fn revolve_section(
     if count >= u32::MAX as u64 || quads + count >= u32::MAX as u64 {
         return Err(ProfileError::TooLarge { vertices: count });
     }
+    let angles = Angles::new(start, span, full, steps);
     let vertex = |k: usize, j: usize| -> u32 {
         let k = k % n;
         (first_vertex[k] + if on_axis[k] { 0 } else { j as u64 }) as u32
