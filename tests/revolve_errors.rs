@@ -463,3 +463,24 @@ fn json_round_trips() {
     let q = Profile::from_json_str(&p.to_json_string()).unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(p, q);
 }
+
+#[test]
+fn huge_coordinates_are_rejected() {
+    let e = error_of(&open(&[(0.0, 0.0), (1e200, 0.0), (0.0, 1.0)]));
+    assert!(matches!(e, ProfileError::TooFar { point: 1, .. }), "{e}");
+    assert_names_point(&e, 1);
+}
+
+#[test]
+fn absurdly_fine_tolerance_is_an_error_not_an_allocation() {
+    let pts = (0..80)
+        .map(|i| ProfilePoint::smooth(2.0 + (i as f64 * 0.3).sin(), i as f64))
+        .collect();
+    let p = Profile::open(pts);
+    let e = p.polyline(1e-300);
+    assert!(
+        matches!(e, Err(ProfileError::ToleranceTooFine { .. })),
+        "{e:?}"
+    );
+    assert!(p.polyline(1e-3).is_ok());
+}

@@ -58,6 +58,27 @@ pub enum ProfileError {
         /// Its height.
         h: f64,
     },
+    /// A coordinate so large that squaring it could overflow.
+    #[error("point {point} is too far out (r = {r}, h = {h}); coordinates must be within ±1e100: rescale the profile")]
+    TooFar {
+        /// Point index.
+        point: usize,
+        /// Its radius.
+        r: f64,
+        /// Its height.
+        h: f64,
+    },
+    /// The chord tolerance asks for more samples than any mesh could use.
+    #[error(
+        "chord tolerance {tolerance} is too fine for this profile (more than {limit} samples); use a \
+         larger tolerance"
+    )]
+    ToleranceTooFine {
+        /// The tolerance given.
+        tolerance: f64,
+        /// The sample limit.
+        limit: usize,
+    },
     /// A point lies on the wrong side of the axis.
     #[error("point {point} has negative radius r = {r}; profiles live in r >= 0 (mirror it to r = {})", -r)]
     NegativeRadius {
@@ -246,6 +267,7 @@ impl ProfileError {
     pub fn point(&self) -> Option<usize> {
         match self {
             ProfileError::NonFinite { point, .. }
+            | ProfileError::TooFar { point, .. }
             | ProfileError::NegativeRadius { point, .. }
             | ProfileError::RepeatedPoint { point, .. }
             | ProfileError::Pinch { point }

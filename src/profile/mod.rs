@@ -70,6 +70,9 @@ pub struct Profile {
     pub closed: bool,
 }
 
+/// Largest coordinate magnitude: spline and predicate arithmetic squares coordinates.
+const MAX_COORDINATE: f64 = 1e100;
+
 /// Chord tolerance relative to the profile's size when none is given: 1/1000 of the diagonal.
 const RELATIVE_TOLERANCE: f64 = 1e-3;
 
@@ -128,7 +131,10 @@ impl Profile {
             return Err(ProfileError::BadTolerance { value: tolerance });
         }
         let (controls, closed) = self.controls()?;
-        Ok(spline::sample(&controls, closed, tolerance))
+        spline::sample(&controls, closed, tolerance).ok_or(ProfileError::ToleranceTooFine {
+            tolerance,
+            limit: spline::MAX_SAMPLES,
+        })
     }
 
     /// The closed region that revolves into the body: the sampled profile closed by its caps and
@@ -165,6 +171,13 @@ impl Profile {
         for (point, p) in self.points.iter().enumerate() {
             if !(p.r.is_finite() && p.h.is_finite()) {
                 return Err(ProfileError::NonFinite {
+                    point,
+                    r: p.r,
+                    h: p.h,
+                });
+            }
+            if p.r.abs() > MAX_COORDINATE || p.h.abs() > MAX_COORDINATE {
+                return Err(ProfileError::TooFar {
                     point,
                     r: p.r,
                     h: p.h,

@@ -53,8 +53,12 @@ impl Polyline {
 /// Deepest bisection of one span: at most 2^16 pieces, whatever the tolerance.
 const MAX_DEPTH: u32 = 16;
 
-/// Samples the controls (already validated: finite, no repeats) into a polyline.
-pub(super) fn sample(controls: &[Control], closed: bool, tolerance: f64) -> Polyline {
+/// Most samples a profile may have (a full turn of them already makes billions of triangles).
+pub(super) const MAX_SAMPLES: usize = 1 << 22;
+
+/// Samples the controls (already validated: finite, no repeats) into a polyline; `None` when the
+/// tolerance would need more than [`MAX_SAMPLES`] points.
+pub(super) fn sample(controls: &[Control], closed: bool, tolerance: f64) -> Option<Polyline> {
     let n = controls.len();
     let spans = if closed { n } else { n.saturating_sub(1) };
     let curve = Curve {
@@ -77,6 +81,9 @@ pub(super) fn sample(controls: &[Control], closed: bool, tolerance: f64) -> Poly
             let span = Hermite { p0, m0, p1, m1 };
             let mut ts = Vec::new();
             span.subdivide(0.0, p0, 1.0, p1, tolerance, 0, &mut ts);
+            if points.len() + ts.len() > MAX_SAMPLES {
+                return None;
+            }
             let chord = (p1 - p0).normalize_or_zero();
             for t in ts {
                 let tangent = span.derivative(t).try_normalize().unwrap_or(chord);
@@ -102,7 +109,7 @@ pub(super) fn sample(controls: &[Control], closed: bool, tolerance: f64) -> Poly
             });
         }
     }
-    Polyline { points, closed }
+    Some(Polyline { points, closed })
 }
 
 /// The control sequence with its neighbourhood rules (cyclic for loops).
@@ -334,7 +341,9 @@ mod tests {
             (1.0, 1.0, false),
             (0.0, 1.0, false),
         ]);
-        let p = sample(&c, false, 1e-3);
+        let Some(p) = sample(&c, false, 1e-3) else {
+            panic!("too many samples")
+        };
         assert_eq!(p.points.len(), 4);
         assert_eq!(p.points[1].tangent_in, DVec2::X);
         assert_eq!(p.points[1].tangent_out, DVec2::Y);
@@ -350,7 +359,9 @@ mod tests {
             })
             .collect();
         let c = controls(&pts);
-        let p = sample(&c, true, 1e-4);
+        let Some(p) = sample(&c, true, 1e-4) else {
+            panic!("too many samples")
+        };
         assert!(p.points.len() > 4 * k);
         for q in &p.points {
             let d = (q.position - DVec2::new(2.0, 0.0)).length();
@@ -373,7 +384,9 @@ mod tests {
             (1.0, 1.0, true),
             (0.0, 2.0, true),
         ]);
-        let p = sample(&c, false, 1e-3);
+        let Some(p) = sample(&c, false, 1e-3) else {
+            panic!("too many samples")
+        };
         assert_eq!(p.points[0].tangent_out, DVec2::X);
         assert_eq!(p.points.last().map(|q| q.tangent_in), Some(-DVec2::X));
     }
@@ -381,7 +394,9 @@ mod tests {
     #[test]
     fn smooth_point_has_one_tangent_on_both_sides() {
         let c = controls(&[(0.0, 0.0, false), (1.0, 0.5, true), (0.5, 1.0, false)]);
-        let p = sample(&c, false, 1e-3);
+        let Some(p) = sample(&c, false, 1e-3) else {
+            panic!("too many samples")
+        };
         let mid = p.points.iter().find(|q| q.control == Some(1)).copied();
         let mid = mid.unwrap_or(p.points[0]);
         assert_eq!(mid.control, Some(1));

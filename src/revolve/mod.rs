@@ -168,7 +168,7 @@ fn revolve_section(
         (first_vertex[k] + if on_axis[k] { 0 } else { j as u64 }) as u32
     };
 
-    let mut positions = Vec::with_capacity(count as usize);
+    let mut positions = reserved(count as usize, count)?;
     for (k, p) in section.points.iter().enumerate() {
         if on_axis[k] {
             positions.push(DVec3::new(0.0, p.y, 0.0));
@@ -181,8 +181,8 @@ fn revolve_section(
 
     let normals = SectionNormals::new(section, &angles);
     let mut vectors = normals.vectors;
-    let mut triangles = Vec::with_capacity(quads as usize);
-    let mut corner_normals = Vec::with_capacity(quads as usize);
+    let mut triangles = reserved(quads as usize, count)?;
+    let mut corner_normals = reserved(quads as usize, count)?;
     for k in 0..n {
         if section.segments[k].origin == SectionEdge::Axis {
             continue;
@@ -235,6 +235,15 @@ fn revolve_section(
         triangles: corner_normals,
     });
     Ok(mesh)
+}
+
+/// An empty vector with room for `n` items, or `TooLarge` when the memory is not there (rather than
+/// aborting on a request the user made with a huge segment count).
+fn reserved<T>(n: usize, vertices: u64) -> Result<Vec<T>, ProfileError> {
+    let mut v = Vec::new();
+    v.try_reserve_exact(n)
+        .map_err(|_| ProfileError::TooLarge { vertices })?;
+    Ok(v)
 }
 
 /// Times one revolve of `profile` (for benchmarks: `lathe bench`, the release-mode test).
