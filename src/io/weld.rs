@@ -1,0 +1,182 @@
+//! Vertex merging on import: bitwise-equal positions always, within a user tolerance on request.
+//!
+//! STL has no indices and glTF splits vertices wherever a normal changes, so an imported mesh is
+//! a soup until equal positions are merged. The default merges only positions whose three f64
+//! coordinates are bitwise equal (so `0.0` and `-0.0` stay apart): no tolerance is invented.
+//!
+//! With a tolerance `eps`, points are hashed into a grid of cells of edge `eps`; each point is
+//! compared with the points of its own and the 26 neighbouring cells, and every pair at distance
+//! `≤ eps` is joined in a union-find. Merging therefore **chains**: `a~b` and `b~c` merge `a`, `b`
+//! and `c` even when `|a − c| > eps`. Each class takes the position of its first point (lowest
+//! index), so welded coordinates are input coordinates, never averages.
+
+use std::collections::HashMap;
+
+use glam::DVec3;
+
+/// The result of merging: the kept positions and, for each input position, its new index.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Merge {
+    /// Distinct positions, in order of first occurrence.
+    pub positions: Vec<DVec3>,
+    /// `remap[i]` is the new index of input position `i`.
+    pub remap: Vec<u32>,
+}
+
+/// Merges positions whose coordinates are bitwise equal.
+pub fn merge_exact(points: &[DVec3]) -> Merge {
+    let mut seen: HashMap<[u64; 3], u32> = HashMap::with_capacity(points.len());
+    let mut positions = Vec::with_capacity(points.len());
+    let mut remap = Vec::with_capacity(points.len());
+    for p in points {
+        let key = [p.x.to_bits(), p.y.to_bits(), p.z.to_bits()];
+        let next = positions.len() as u32;
+        let id = *seen.entry(key).or_insert(next);
+        if id == next {
+            positions.push(*p);
+        }
+        remap.push(id);
+    }
+    Merge { positions, remap }
+}
+
+/// Merges positions within distance `eps` of each other, chaining (see the module docs).
+/// `eps` must be finite and positive; the caller checks.
+pub fn merge_within(points: &[DVec3], eps: f64) -> Merge {
+    let exact = merge_exact(points);
+    let unique = &exact.positions;
+    let cell = |p: DVec3| -> [i64; 3] {
+        // `as` saturates: absurd coordinate/eps ratios share an extreme cell, which costs time only.
+        [
+            (p.x / eps).floor() as i64,
+            (p.y / eps).floor() as i64,
+            (p.z / eps).floor() as i64,
+        ]
+    };
+    let mut grid: HashMap<[i64; 3], Vec<u32>> = HashMap::with_capacity(unique.len());
+    for (i, p) in unique.iter().enumerate() {
+        grid.entry(cell(*p)).or_default().push(i as u32);
+    }
+    let mut parent: Vec<u32> = (0..unique.len() as u32).collect();
+    let eps2 = eps * eps;
+    for (i, p) in unique.iter().enumerate() {
+        let [cx, cy, cz] = cell(*p);
+        for dx in -1..=1i64 {
+            for dy in -1..=1i64 {
+                for dz in -1..=1i64 {
+                    let key = [
+                        cx.saturating_add(dx),
+                        cy.saturating_add(dy),
+                        cz.saturating_add(dz),
+                    ];
+                    let Some(bucket) = grid.get(&key) else {
+                        continue;
+                    };
+                    for &j in bucket {
+                        // Each unordered pair once; the distance test is the user's tolerance.
+                        if (j as usize) > i && (unique[j as usize] - *p).length_squared() <= eps2 {
+                            union(&mut parent, i as u32, j);
+                        }
+                    }
+                }
+            }
+        }
+    }
+    // Roots are the smallest index of each class (see `union`), so first-occurrence order holds.
+    let mut new_id = vec![u32::MAX; unique.len()];
+    let mut positions = Vec::new();
+    for i in 0..unique.len() {
+        let r = find(&mut parent, i as u32) as usize;
+        if new_id[r] == u32::MAX {
+            new_id[r] = positions.len() as u32;
+            positions.push(unique[r]);
+        }
+        new_id[i] = new_id[r];
+    }
+    let remap = exact.remap.iter().map(|&u| new_id[u as usize]).collect();
+    Merge { positions, remap }
+}
+
+fn find(parent: &mut [u32], mut x: u32) -> u32 {
+    while parent[x as usize] != x {
+        let grand = parent[parent[x as usize] as usize];
+        parent[x as usize] = grand;
+        x = grand;
+    }
+    x
+}
+
+/// Joins two classes under the smaller root, which keeps the representative deterministic.
+fn union(parent: &mut [u32], a: u32, b: u32) {
+    let (ra, rb) = (find(parent, a), find(parent, b));
+    if ra != rb {
+        let (lo, hi) = if ra < rb { (ra, rb) } else { (rb, ra) };
+        parent[hi as usize] = lo;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn exact_merge_joins_only_bitwise_equal_points() {
+        let p = [
+            DVec3::new(1.0, 2.0, 3.0),
+            DVec3::new(1.0, 2.0, 3.0 + 1e-15),
+            DVec3::new(1.0, 2.0, 3.0),
+        ];
+        let m = merge_exact(&p);
+        assert_eq!(m.positions.len(), 2);
+        assert_eq!(m.remap, vec![0, 1, 0]);
+    }
+
+    #[test]
+    fn exact_merge_keeps_signed_zeros_apart() {
+        let m = merge_exact(&[DVec3::new(0.0, 0.0, 0.0), DVec3::new(-0.0, 0.0, 0.0)]);
+        assert_eq!(m.positions.len(), 2);
+    }
+
+    #[test]
+    fn tolerance_merge_joins_close_points_across_cells() {
+        // 0.999 and 1.0005 fall in different cells of size 0.01 but are 0.0015 apart.
+        let p = [
+            DVec3::new(0.999, 0.0, 0.0),
+            DVec3::new(1.0005, 0.0, 0.0),
+            DVec3::new(2.0, 0.0, 0.0),
+        ];
+        let m = merge_within(&p, 0.01);
+        assert_eq!(m.remap, vec![0, 0, 1]);
+        assert_eq!(m.positions, vec![p[0], p[2]]);
+    }
+
+    #[test]
+    fn tolerance_merge_chains() {
+        // Neighbours are 0.6 apart, ends 1.2 apart: with eps 0.7 all three merge.
+        let p = [
+            DVec3::ZERO,
+            DVec3::new(0.6, 0.0, 0.0),
+            DVec3::new(1.2, 0.0, 0.0),
+        ];
+        let m = merge_within(&p, 0.7);
+        assert_eq!(m.positions.len(), 1);
+        assert_eq!(m.remap, vec![0, 0, 0]);
+    }
+
+    #[test]
+    fn tolerance_merge_keeps_first_point_as_representative() {
+        let p = [
+            DVec3::new(5.0, 0.0, 0.0),
+            DVec3::new(5.05, 0.0, 0.0),
+            DVec3::new(4.96, 0.0, 0.0),
+        ];
+        let m = merge_within(&p, 0.1);
+        assert_eq!(m.positions, vec![p[0]]);
+    }
+
+    #[test]
+    fn tolerance_merge_leaves_distant_points() {
+        let p = [DVec3::ZERO, DVec3::new(0.0, 0.11, 0.0)];
+        assert_eq!(merge_within(&p, 0.1).positions.len(), 2);
+    }
+}
