@@ -115,7 +115,8 @@ fn view(
         buffer: json::Index::new(0),
         byte_length: USize64::from(length),
         byte_offset: Some(USize64::from(offset)),
-        byte_stride: None,
+        // Several primitives' accessors share a vertex view, which glTF allows only with a stride.
+        byte_stride: (target == json::buffer::Target::ArrayBuffer).then_some(json::buffer::Stride(12)),
         extensions: None,
         extras: Default::default(),
         name: None,
@@ -220,10 +221,10 @@ pub fn gltf_documents(mesh: &Mesh, bin_uri: Option<&str>) -> Result<(Vec<u8>, Ve
             );
             vo += n;
             io += p.indices.len();
-            let (_, name, m) = &names[p.material];
+            let (_, _, m) = &names[p.material];
             let alpha = m.color[3];
             let material = root.push(json::Material {
-                name: Some(name.clone()),
+                name: Some(m.name.clone()),
                 alpha_mode: Valid(if alpha < 1.0 {
                     json::material::AlphaMode::Blend
                 } else {
