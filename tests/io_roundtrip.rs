@@ -123,13 +123,13 @@ fn gltf_validator_reports_no_errors_or_warnings_on_exports() {
     for (name, mesh) in &cases {
         for ext in ["gltf", "glb"] {
             let path = dir.join(format!("{name} mesh.{ext}"));
-            write_mesh(&path, mesh, &ExportOptions::default()).unwrap();
+            let written = write_mesh(&path, mesh, &ExportOptions::default()).unwrap();
+            let files = if ext == "gltf" && !mesh.is_empty() { 2 } else { 1 };
+            assert_eq!(written.len(), files, "{written:?}");
             let report = validate(&path);
             let issues = &report["issues"];
             assert_eq!(issues["numErrors"], 0, "{name}.{ext}: {report}");
-            if *name != "empty" && *name != "degenerate" {
-                assert_eq!(issues["numWarnings"], 0, "{name}.{ext}: {report}");
-            }
+            assert_eq!(issues["numWarnings"], 0, "{name}.{ext}: {report}");
         }
     }
 }

@@ -147,13 +147,16 @@ fn jobs<'a>(path: &Path, mesh: &'a Mesh, options: &ExportOptions) -> Result<Vec<
         Format::Gltf => {
             let bin_path = path.with_extension("bin");
             let (json, bin) = gltf_documents(mesh, Some(&file_name(&bin_path))).map_err(too_large)?;
-            vec![
-                (bin_path, Box::new(move |w: &mut dyn Write| w.write_all(&bin))),
-                (
-                    path.to_path_buf(),
-                    Box::new(move |w: &mut dyn Write| w.write_all(&json)),
-                ),
-            ]
+            let mut jobs: Vec<Job> = Vec::new();
+            // An empty mesh has no buffer, so no .bin to refer to.
+            if !bin.is_empty() {
+                jobs.push((bin_path, Box::new(move |w: &mut dyn Write| w.write_all(&bin))));
+            }
+            jobs.push((
+                path.to_path_buf(),
+                Box::new(move |w: &mut dyn Write| w.write_all(&json)),
+            ));
+            jobs
         }
         Format::Glb => {
             let glb = write_glb(mesh).map_err(too_large)?;
