@@ -15,18 +15,20 @@
 //! [`oracle`]; the bunny (a real mesh nobody here made) is read by [`bunny`].
 
 pub mod bunny;
+mod cuboid;
 pub mod motion;
 pub mod oracle;
 mod placements;
 pub mod profiles;
 mod rng;
 
-use glam::DMat4;
+use glam::{DMat4, DVec3};
 
 use crate::mesh::{Material, Mesh, SourceTag};
 use crate::profile::{Profile, ProfileError};
 use crate::revolve::{revolve, RevolveOptions};
 
+pub use cuboid::cuboid;
 pub use motion::{Frame, Spin};
 pub use rng::{mix, SplitMix64};
 
@@ -159,6 +161,15 @@ pub enum Operand {
     Revolved(BodySpec),
     /// The bunny mesh (see [`bunny`]) as it is.
     Bunny,
+    /// An axis-aligned box, then a frame.
+    Cuboid {
+        /// Smallest corner.
+        min: DVec3,
+        /// Largest corner.
+        max: DVec3,
+        /// Placement.
+        frame: Frame,
+    },
 }
 
 /// A case before its meshes are built.
@@ -265,6 +276,108 @@ pub fn bunny_specs(seed: u64, count: usize) -> Vec<CaseSpec> {
         .collect()
 }
 
+/// Fixed box cases, one per placement that boxes express well (dyadic corners, exact contacts),
+/// plus the bunny cut by a box when `with_bunny`. They need no revolve.
+pub fn box_specs(with_bunny: bool) -> Vec<CaseSpec> {
+    let v = DVec3::new;
+    let bx = |min: DVec3, max: DVec3| Operand::Cuboid {
+        min,
+        max,
+        frame: Frame::IDENTITY,
+    };
+    let unit = || bx(DVec3::ZERO, DVec3::ONE);
+    let tilted = Frame::Rigid {
+        rotation: glam::DQuat::from_axis_angle(v(1.0, 2.0, 3.0).normalize(), 0.7),
+        translation: v(0.5, 0.25, 0.125),
+    };
+    let mut cases = vec![
+        (
+            "overlap",
+            CaseKind::DyadicShift,
+            unit(),
+            bx(v(0.5, 0.25, 0.125), v(1.5, 1.25, 1.125)),
+        ),
+        ("identical", CaseKind::Identical, unit(), unit()),
+        (
+            "nested",
+            CaseKind::Nested,
+            unit(),
+            bx(v(0.25, 0.25, 0.25), v(0.75, 0.5, 0.75)),
+        ),
+        (
+            "disjoint",
+            CaseKind::Disjoint,
+            unit(),
+            bx(v(2.0, 0.0, 0.0), v(3.0, 1.0, 1.0)),
+        ),
+        (
+            "touch-face",
+            CaseKind::TouchFace,
+            unit(),
+            bx(v(1.0, 0.25, 0.25), v(2.0, 0.75, 0.75)),
+        ),
+        (
+            "touch-edge",
+            CaseKind::TouchEdge,
+            unit(),
+            bx(v(1.0, 1.0, 0.0), v(2.0, 2.0, 1.0)),
+        ),
+        (
+            "touch-vertex",
+            CaseKind::TouchVertex,
+            unit(),
+            bx(DVec3::ONE, DVec3::splat(2.0)),
+        ),
+        (
+            "shared-face-plane",
+            CaseKind::SharedCap,
+            unit(),
+            bx(v(0.5, 0.0, 0.5), v(1.5, 0.5, 1.5)),
+        ),
+        (
+            "coplanar-sides",
+            CaseKind::Coaxial,
+            unit(),
+            bx(v(0.0, 0.5, 0.0), v(1.0, 1.5, 1.0)),
+        ),
+        (
+            "cross",
+            CaseKind::EdgeCrossing,
+            bx(v(-1.0, -0.25, -0.25), v(1.0, 0.25, 0.25)),
+            bx(v(-0.25, -1.0, -0.25), v(0.25, 1.0, 0.25)),
+        ),
+        (
+            "tilted",
+            CaseKind::General,
+            unit(),
+            Operand::Cuboid {
+                min: DVec3::ZERO,
+                max: DVec3::ONE,
+                frame: tilted,
+            },
+        ),
+    ];
+    if with_bunny {
+        cases.push((
+            "bunny-box",
+            CaseKind::Bunny,
+            Operand::Bunny,
+            bx(v(-2.0, 2.0, -5.0), v(1.0, 5.0, 5.0)),
+        ));
+    }
+    cases
+        .into_iter()
+        .map(|(name, kind, a, b)| CaseSpec {
+            name: format!("box-{name}"),
+            seed: 0,
+            kind,
+            a,
+            b,
+            common: Frame::IDENTITY,
+        })
+        .collect()
+}
+
 /// The standard corpus's specs: [`DEFAULT_COUNT`] cases of [`DEFAULT_SEED`].
 pub fn default_specs() -> Vec<CaseSpec> {
     (0..DEFAULT_COUNT)
@@ -320,6 +433,9 @@ impl Operand {
             Operand::Bunny => bunny.cloned().ok_or_else(|| CaseError::NoBunny {
                 case: case.to_string(),
             })?,
+            Operand::Cuboid { min, max, frame } => {
+                cuboid(*min, *max, tag).transformed(&frame.matrix())
+            }
         };
         Ok(mesh.retagged(
             tag,
