@@ -1,0 +1,476 @@
+//! Differential tests: lathe's booleans against manifold3d on the very same f64 meshes.
+//!
+//! The corpus is `lathe::cases`: 300 seeded cases (half of them degenerate placements), bunny cases
+//! and fixed box cases. One Python process runs manifold3d on the whole corpus (see
+//! `tests/oracle/manifold_oracle.py`); the report is shared by the tests of this file.
+//!
+//! What is compared, per case and operation:
+//! - lathe's own guarantees on every output: closed, oriented, edge-manifold, no degenerate
+//!   triangles, no self-intersection (exact check), tags ⊆ input tags;
+//! - identities: vol(A∪B) + vol(A∩B) = vol(A) + vol(B) and vol(A−B) = vol(A) − vol(A∩B);
+//! - volume against manifold3d within 1e-9 relative, wherever manifold3d reports no error;
+//! - surface area and Euler characteristic (manifold3d's genus is 1 − χ/2 over the whole mesh)
+//!   against manifold3d, except where the exact and the ε-valid answers legitimately differ. Those
+//!   are the named rules of [`Rule`], one per case kind, each with an exact expectation derived
+//!   from how the case was built.
+//!
+//! Reproduce one case with `LATHE_CASE=<name substring> cargo test --release --test differential`.
+//! Failures print the case name, seed and spec, and write the operands (and lathe's result) as OBJ
+//! to `target/differential-failures/`. The tests fail, they do not skip, when python3, manifold3d
+//! or the bunny is missing: run `bash tests/run.sh`.
+
+use std::fmt::Write as _;
+use std::path::PathBuf;
+use std::sync::OnceLock;
+use std::time::Instant;
+
+use lathe::cases::oracle::{self, BatchReport, OpReport};
+use lathe::cases::{self, Case, CaseKind, CaseSpec, TAG_A, TAG_B};
+use lathe::mesh::self_intersections;
+use lathe::{boolean, Mesh, Op, Validity};
+use rayon::prelude::*;
+
+/// Relative tolerance of volume and area comparisons.
+const REL: f64 = 1e-9;
+
+/// Floor of comparisons, relative to the operands' total (so that empty results compare).
+const FLOOR: f64 = 1e-12;
+
+const OPS: [Op; 3] = [Op::Union, Op::Intersection, Op::Difference];
+
+fn repo() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// The built corpus and manifold3d's report on it.
+struct Corpus {
+    specs: Vec<CaseSpec>,
+    cases: Vec<Case>,
+    report: BatchReport,
+    oracle_seconds: f64,
+}
+
+fn corpus() -> &'static Corpus {
+    static CORPUS: OnceLock<Corpus> = OnceLock::new();
+    CORPUS.get_or_init(|| {
+        if let Err(e) = oracle::check_available() {
+            panic!("{e}");
+        }
+        let bunny = cases::bunny::load(&repo().join("tests/node_modules"))
+            .unwrap_or_else(|e| panic!("{e}"));
+        let mut specs = cases::default_specs();
+        specs.extend(cases::bunny_specs(cases::DEFAULT_SEED, 12));
+        specs.extend(cases::box_specs(true));
+        if let Ok(filter) = std::env::var("LATHE_CASE") {
+            specs.retain(|s| s.name.contains(&filter));
+            assert!(!specs.is_empty(), "LATHE_CASE={filter} matches no case");
+        }
+        let cases: Vec<Case> = specs
+            .iter()
+            .map(|s| {
+                s.build(Some(&bunny))
+                    .unwrap_or_else(|e| panic!("{e}\nspec: {}", s.to_json()))
+            })
+            .collect();
+        let pairs: Vec<(&str, &Mesh, &Mesh)> = cases
+            .iter()
+            .map(|c| (c.name.as_str(), &c.a, &c.b))
+            .collect();
+        let t = Instant::now();
+        let report = oracle::run_batch(&pairs, 1, true).unwrap_or_else(|e| panic!("{e}"));
+        Corpus {
+            specs,
+            cases,
+            report,
+            oracle_seconds: t.elapsed().as_secs_f64(),
+        }
+    })
+}
+
+/// Writes a mesh as OBJ (for reproducing a failure in any viewer or in manifold3d).
+fn write_obj(path: &std::path::Path, m: &Mesh) {
+    let mut s = String::new();
+    for p in &m.positions {
+        // `{:?}` prints the shortest representation that parses back to the same f64.
+        let _ = writeln!(s, "v {:?} {:?} {:?}", p.x, p.y, p.z);
+    }
+    for t in &m.triangles {
+        let _ = writeln!(s, "f {} {} {}", t[0] + 1, t[1] + 1, t[2] + 1);
+    }
+    let _ = std::fs::write(path, s);
+}
+
+/// Reports the failures of one case: prints them and dumps the meshes.
+fn dump_failure(spec: &CaseSpec, case: &Case, result: Option<(Op, &Mesh)>) {
+    let dir = repo().join("target/differential-failures");
+    let _ = std::fs::create_dir_all(&dir);
+    write_obj(&dir.join(format!("{}-a.obj", case.name)), &case.a);
+    write_obj(&dir.join(format!("{}-b.obj", case.name)), &case.b);
+    if let Some((op, m)) = result {
+        write_obj(&dir.join(format!("{}-lathe-{op:?}.obj", case.name)), m);
+    }
+    let _ = std::fs::write(dir.join(format!("{}.json", case.name)), spec.to_json());
+}
+
+fn close(x: f64, y: f64, scale: f64) -> bool {
+    (x - y).abs() <= REL * x.abs().max(y.abs()) + FLOOR * scale
+}
+
+/// The exact-answer rules, by case kind. Where no rule applies, manifold3d is the oracle for
+/// volume, area and Euler characteristic alike.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Rule {
+    /// manifold3d decides everything (general position, and coplanar overlaps where the exact and
+    /// the perturbed answers agree: coaxial, shared caps, crossing edges, half steps, shifts).
+    Oracle,
+    /// `touch-edge`, `touch-vertex`, `vertex-on-face`: the exact union is both solids meeting at
+    /// an edge or a point (lathe splits the contact vertices: χ and area add up), the intersection
+    /// is empty and the difference is A. manifold3d's perturbation may join or separate the
+    /// contact, so only its volume is compared.
+    PointOrEdgeContact,
+    /// `touch-face`: the union glues two genus-0 solids along one convex patch (χ = χA + χB − 2,
+    /// area below the sum); the intersection is empty and the difference is A. manifold3d's area
+    /// is compared only where its answer is glued the same way.
+    FaceContact,
+    /// `identical`: union and intersection are A, the difference is empty.
+    Identical,
+    /// `nested`: union is the outer solid, intersection the inner one; outer − inner is a shell
+    /// (volumes subtract, areas and χ add), inner − outer is empty.
+    Nested,
+    /// `disjoint`: the union is both, the intersection empty, the difference A.
+    Disjoint,
+}
+
+impl Rule {
+    fn of(kind: CaseKind) -> Rule {
+        match kind {
+            CaseKind::TouchEdge | CaseKind::TouchVertex | CaseKind::VertexOnFace => {
+                Rule::PointOrEdgeContact
+            }
+            CaseKind::TouchFace => Rule::FaceContact,
+            CaseKind::Identical => Rule::Identical,
+            CaseKind::Nested => Rule::Nested,
+            CaseKind::Disjoint => Rule::Disjoint,
+            _ => Rule::Oracle,
+        }
+    }
+}
+
+/// An exact expectation: volume, area (None: not known from the construction) and χ.
+#[derive(Clone, Copy, Debug)]
+struct Expect {
+    volume: f64,
+    area: Option<f64>,
+    euler: i64,
+}
+
+const EMPTY: Expect = Expect {
+    volume: 0.0,
+    area: Some(0.0),
+    euler: 0,
+};
+
+fn same(v: &Validity) -> Expect {
+    Expect {
+        volume: v.volume,
+        area: Some(v.area),
+        euler: v.euler,
+    }
+}
+
+fn both(a: &Validity, b: &Validity) -> Expect {
+    Expect {
+        volume: a.volume + b.volume,
+        area: Some(a.area + b.area),
+        euler: a.euler + b.euler,
+    }
+}
+
+/// What the rule says the exact answer is (None: ask manifold3d).
+fn expectation(rule: Rule, op: Op, a: &Validity, b: &Validity) -> Option<Expect> {
+    let a_outer = a.volume >= b.volume;
+    Some(match (rule, op) {
+        (Rule::Oracle, _) => return None,
+        (Rule::PointOrEdgeContact | Rule::Disjoint, Op::Union) => both(a, b),
+        (Rule::FaceContact, Op::Union) => Expect {
+            volume: a.volume + b.volume,
+            area: None,
+            euler: a.euler + b.euler - 2,
+        },
+        (Rule::PointOrEdgeContact | Rule::Disjoint | Rule::FaceContact, Op::Intersection) => EMPTY,
+        (Rule::PointOrEdgeContact | Rule::Disjoint | Rule::FaceContact, Op::Difference) => same(a),
+        (Rule::Identical, Op::Union | Op::Intersection) => same(a),
+        (Rule::Identical, Op::Difference) => EMPTY,
+        (Rule::Nested, Op::Union) => same(if a_outer { a } else { b }),
+        (Rule::Nested, Op::Intersection) => same(if a_outer { b } else { a }),
+        (Rule::Nested, Op::Difference) if a_outer => Expect {
+            volume: a.volume - b.volume,
+            area: Some(a.area + b.area),
+            euler: a.euler + b.euler,
+        },
+        (Rule::Nested, Op::Difference) => EMPTY,
+    })
+}
+
+/// Checks one lathe output against its guarantees, the rule's expectation and manifold3d.
+fn check_op(
+    case: &Case,
+    op: Op,
+    out: &Mesh,
+    va: &Validity,
+    vb: &Validity,
+    m: &OpReport,
+    errors: &mut Vec<String>,
+) -> Validity {
+    let v = out.validity();
+    let mut fail = |what: String| errors.push(format!("{op:?}: {what}"));
+    if !(v.closed() && v.manifold() && v.oriented() && v.degenerate_triangles == 0) {
+        fail(format!(
+            "not a clean solid: {} boundary edges, {} non-manifold edges, {} pinched vertices, {} misoriented \
+             edges, {} degenerate triangles",
+            v.boundary_edges, v.nonmanifold_edges, v.nonmanifold_vertices, v.misoriented_edges, v.degenerate_triangles
+        ));
+    }
+    if let Some(s) = self_intersections(out, Some(1)).first() {
+        fail(format!("triangles {} and {} intersect", s.a, s.b));
+    }
+    if let Some(t) = out.tags.iter().find(|t| **t != TAG_A && **t != TAG_B) {
+        fail(format!("tag {t:?} is in neither input"));
+    }
+    let vscale = va.volume.abs() + vb.volume.abs();
+    let ascale = va.area + vb.area;
+    let rule = Rule::of(case.kind);
+    if let Some(e) = expectation(rule, op, va, vb) {
+        if !close(v.volume, e.volume, vscale) {
+            fail(format!(
+                "rule {rule:?}: volume {} expected {}",
+                v.volume, e.volume
+            ));
+        }
+        if let Some(area) = e.area {
+            if !close(v.area, area, ascale) {
+                fail(format!("rule {rule:?}: area {} expected {area}", v.area));
+            }
+        }
+        if v.euler != e.euler {
+            fail(format!(
+                "rule {rule:?}: euler {} expected {}",
+                v.euler, e.euler
+            ));
+        }
+        if rule == Rule::FaceContact && op == Op::Union && v.area >= ascale {
+            fail(format!(
+                "rule {rule:?}: union area {} not below the operands' {ascale}",
+                v.area
+            ));
+        }
+    }
+    if m.status != "NoError" {
+        // manifold3d gave no answer to compare with; the checks above still hold.
+        return v;
+    }
+    if !close(v.volume, m.volume, vscale) {
+        fail(format!("volume {} manifold3d {}", v.volume, m.volume));
+    }
+    let compare_topology = match rule {
+        Rule::Oracle | Rule::Identical | Rule::Nested | Rule::Disjoint => true,
+        Rule::PointOrEdgeContact => false,
+        // Glued the same way iff manifold3d's χ is the glued one.
+        Rule::FaceContact => op != Op::Union || m.euler() == va.euler + vb.euler - 2,
+    };
+    if compare_topology {
+        if !close(v.area, m.area, ascale) {
+            fail(format!("area {} manifold3d {}", v.area, m.area));
+        }
+        if v.euler != m.euler() {
+            fail(format!(
+                "euler {} manifold3d {} (genus {})",
+                v.euler,
+                m.euler(),
+                m.genus
+            ));
+        }
+    }
+    v
+}
+
+#[test]
+fn oracle_and_bunny_are_installed() {
+    oracle::check_available().unwrap_or_else(|e| panic!("{e}"));
+    let bunny =
+        cases::bunny::load(&repo().join("tests/node_modules")).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(bunny.triangle_count(), 3674);
+}
+
+/// The exchange and the generator: manifold3d must see every input exactly as lathe does.
+#[test]
+fn inputs_match_manifold3d() {
+    let c = corpus();
+    let mut failures = Vec::new();
+    for (i, case) in c.cases.iter().enumerate() {
+        let mut errors = Vec::new();
+        for (label, mesh) in [("a", &case.a), ("b", &case.b)] {
+            let v = mesh.validity();
+            let Some(m) = c.report.input(i, label) else {
+                errors.push(format!("{label}: no manifold3d report"));
+                continue;
+            };
+            if !v.is_solid() {
+                errors.push(format!("{label}: lathe says not a solid: {v:?}"));
+            }
+            if let Some(s) = self_intersections(mesh, Some(1)).first() {
+                errors.push(format!("{label}: triangles {} and {} intersect", s.a, s.b));
+            }
+            if m.status != "NoError" {
+                errors.push(format!("{label}: manifold3d rejects it: {}", m.status));
+                continue;
+            }
+            if !close(v.volume, m.volume, v.volume.abs()) {
+                errors.push(format!(
+                    "{label}: volume {} manifold3d {}",
+                    v.volume, m.volume
+                ));
+            }
+            if !close(v.area, m.area, v.area) {
+                errors.push(format!("{label}: area {} manifold3d {}", v.area, m.area));
+            }
+            if v.euler != m.euler() {
+                errors.push(format!(
+                    "{label}: euler {} manifold3d {}",
+                    v.euler,
+                    m.euler()
+                ));
+            }
+        }
+        if !errors.is_empty() {
+            dump_failure(&c.specs[i], case, None);
+            failures.push(format!(
+                "{} (seed {:#x}): {}\n  spec: {}",
+                case.name,
+                case.seed,
+                errors.join("; "),
+                c.specs[i].to_json()
+            ));
+        }
+    }
+    assert!(
+        failures.is_empty(),
+        "{} of {} cases:\n{}",
+        failures.len(),
+        c.cases.len(),
+        failures.join("\n")
+    );
+    eprintln!(
+        "{} cases' inputs match manifold3d (oracle batch {:.1} s)",
+        c.cases.len(),
+        c.oracle_seconds
+    );
+}
+
+/// lathe against manifold3d, its own guarantees and the volume identities, on every case and op.
+#[test]
+fn booleans_match_manifold3d() {
+    let c = corpus();
+    let t = Instant::now();
+    let failures: Vec<String> = c
+        .cases
+        .par_iter()
+        .enumerate()
+        .filter_map(|(i, case)| {
+            let (va, vb) = (case.a.validity(), case.b.validity());
+            let mut errors = Vec::new();
+            let mut vols = [0.0; 3];
+            let mut bad_result = None;
+            for (k, op) in OPS.into_iter().enumerate() {
+                let Some(m) = c.report.op(i, op) else {
+                    errors.push(format!("{op:?}: no manifold3d report"));
+                    continue;
+                };
+                match boolean(&case.a, &case.b, op) {
+                    Ok(out) => {
+                        let before = errors.len();
+                        vols[k] = check_op(case, op, &out, &va, &vb, m, &mut errors).volume;
+                        if errors.len() > before && bad_result.is_none() {
+                            bad_result = Some((op, out));
+                        }
+                    }
+                    Err(e) => errors.push(format!("{op:?}: lathe failed: {e}")),
+                }
+            }
+            let scale = va.volume.abs() + vb.volume.abs();
+            let [u, n, d] = vols;
+            if errors.is_empty() {
+                if !close(u + n, va.volume + vb.volume, scale) {
+                    errors.push(format!(
+                        "vol(A∪B)+vol(A∩B) = {} but vol(A)+vol(B) = {}",
+                        u + n,
+                        va.volume + vb.volume
+                    ));
+                }
+                if !close(d, va.volume - n, scale) {
+                    errors.push(format!(
+                        "vol(A−B) = {d} but vol(A)−vol(A∩B) = {}",
+                        va.volume - n
+                    ));
+                }
+            }
+            if errors.is_empty() {
+                return None;
+            }
+            dump_failure(
+                &c.specs[i],
+                case,
+                bad_result.as_ref().map(|(op, m)| (*op, m)),
+            );
+            Some(format!(
+                "{} (seed {:#x}): {}\n  spec: {}",
+                case.name,
+                case.seed,
+                errors.join("; "),
+                c.specs[i].to_json()
+            ))
+        })
+        .collect();
+    assert!(
+        failures.is_empty(),
+        "{} of {} cases:\n{}",
+        failures.len(),
+        c.cases.len(),
+        failures.join("\n")
+    );
+    eprintln!(
+        "{} cases x 3 ops match manifold3d (lathe {:.1} s, oracle {:.1} s)",
+        c.cases.len(),
+        t.elapsed().as_secs_f64(),
+        c.oracle_seconds
+    );
+}
+
+/// The rules' expectations are themselves consistent with the volume identities.
+#[test]
+fn rules_respect_the_volume_identities() {
+    let a = cases::cuboid(glam::DVec3::ZERO, glam::DVec3::ONE, TAG_A).validity();
+    let b = cases::cuboid(glam::DVec3::splat(0.25), glam::DVec3::splat(0.5), TAG_B).validity();
+    for rule in [
+        Rule::PointOrEdgeContact,
+        Rule::FaceContact,
+        Rule::Identical,
+        Rule::Nested,
+        Rule::Disjoint,
+    ] {
+        let (a, b) = if rule == Rule::Identical {
+            (&a, &a)
+        } else {
+            (&a, &b)
+        };
+        let e = |op| expectation(rule, op, a, b).expect("rule gives an expectation");
+        let (u, n, d) = (
+            e(Op::Union).volume,
+            e(Op::Intersection).volume,
+            e(Op::Difference).volume,
+        );
+        assert!(close(u + n, a.volume + b.volume, 1.0), "{rule:?}");
+        assert!(close(d, a.volume - n, 1.0), "{rule:?}");
+    }
+    assert!(expectation(Rule::Oracle, Op::Union, &a, &b).is_none());
+}
