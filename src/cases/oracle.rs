@@ -318,9 +318,44 @@ pub fn run_batch(
     reps: usize,
     components: bool,
 ) -> Result<BatchReport, OracleError> {
+    run_batch_ops(
+        cases,
+        &[Op::Union, Op::Intersection, Op::Difference],
+        reps,
+        components,
+    )
+}
+
+fn op_name(op: Op) -> &'static str {
+    match op {
+        Op::Union => "union",
+        Op::Intersection => "intersection",
+        Op::Difference => "difference",
+    }
+}
+
+/// [`run_batch`] for the given operations only.
+pub fn run_batch_ops(
+    cases: &[(&str, &Mesh, &Mesh)],
+    ops: &[Op],
+    reps: usize,
+    components: bool,
+) -> Result<BatchReport, OracleError> {
     let file = write_temp(&encode_batch(cases))?;
     let reps = reps.max(1).to_string();
-    let mut args = vec!["batch", path_arg(&file.0)?, "--reps", &reps];
+    let op_list = ops
+        .iter()
+        .map(|&o| op_name(o))
+        .collect::<Vec<_>>()
+        .join(",");
+    let mut args = vec![
+        "batch",
+        path_arg(&file.0)?,
+        "--reps",
+        &reps,
+        "--ops",
+        &op_list,
+    ];
     if !components {
         args.push("--no-components");
     }
@@ -339,11 +374,11 @@ pub fn run_batch(
             );
         }
     }
-    if report.inputs.len() != 2 * cases.len() || report.ops.len() != 3 * cases.len() {
+    if report.inputs.len() != 2 * cases.len() || report.ops.len() != ops.len() * cases.len() {
         return Err(OracleError::Parse(format!(
             "expected {} input and {} op reports, got {} and {}",
             2 * cases.len(),
-            3 * cases.len(),
+            ops.len() * cases.len(),
             report.inputs.len(),
             report.ops.len()
         )));
@@ -381,12 +416,7 @@ pub struct MemoryReport {
 /// Peak memory of manifold3d computing `a op b`.
 pub fn peak_memory(a: &Mesh, b: &Mesh, op: Op) -> Result<MemoryReport, OracleError> {
     let file = write_temp(&encode_batch(&[("memory", a, b)]))?;
-    let op_name = match op {
-        Op::Union => "union",
-        Op::Intersection => "intersection",
-        Op::Difference => "difference",
-    };
-    let out = run_script(&["memory", path_arg(&file.0)?, "0", op_name])?;
+    let out = run_script(&["memory", path_arg(&file.0)?, "0", op_name(op)])?;
     serde_json::from_str(out.trim()).map_err(|e| OracleError::Parse(format!("{e}: {out}")))
 }
 

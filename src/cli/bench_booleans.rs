@@ -1,1 +1,285 @@
-//! `lathe bench booleans`. OWNER: harness helper — fill in.
+//! `lathe bench booleans`: lathe against manifold3d, in the same run, on the very same f64 meshes.
+//!
+//! Cases: offset unit spheres made by manifold3d itself (`sphere(1, n)` and a copy moved by
+//! (0.5, 0.3, 0.2), exported with `to_mesh64`), about 33k+33k and 131k+131k triangles; and the
+//! coaxial revolve (cylinder minus cutter, equal segment counts) at 256 / 1024 / 2048 segments,
+//! whose side faces are pairwise coplanar. All differences. Each time is the median of a few
+//! repetitions; the growth exponent is the log-log slope from 1024 to 2048 segments; peak memory
+//! is measured on the 131k case in each process (VmHWM after a reset, minus the resident set
+//! before the boolean).
+
+use std::io::Write;
+use std::time::Instant;
+
+use lathe::cases::oracle::{self, median, OpReport};
+use lathe::cases::{bench_coaxial_spec, Case, CaseKind};
+use lathe::{boolean, Mesh, Op};
+
+/// What to run: sphere resolutions, revolve segment counts, repetitions, and which sphere case
+/// gets the memory measurement.
+pub struct Config {
+    /// manifold3d `sphere(1, n)` resolutions.
+    pub spheres: Vec<u32>,
+    /// Coaxial revolve segment counts; the growth exponent uses the last two.
+    pub segments: Vec<u32>,
+    /// Repetitions per case and library.
+    pub reps: usize,
+    /// Measure peak memory on the sphere case of this resolution.
+    pub memory_sphere: Option<u32>,
+}
+
+impl Config {
+    /// The benchmark as published: 33k and 131k spheres, 256 / 1024 / 2048 segments.
+    pub fn full() -> Config {
+        Config {
+            spheres: vec![256, 512],
+            segments: vec![256, 1024, 2048],
+            reps: 3,
+            memory_sphere: Some(512),
+        }
+    }
+}
+
+/// Runs the benchmark, printing a table (or, with `json`, one JSON object per line).
+pub fn run(json: bool) -> Result<(), String> {
+    let stdout = std::io::stdout();
+    let mut out = stdout.lock();
+    run_config(&Config::full(), json, &mut out)
+}
+
+/// One case's measurements.
+struct Row {
+    name: String,
+    tris_in: [usize; 2],
+    lathe: Result<(f64, usize), String>,
+    manifold: Option<OpReport>,
+}
+
+impl Row {
+    fn ratio(&self) -> Option<f64> {
+        match (&self.lathe, &self.manifold) {
+            (Ok((t, _)), Some(m)) if m.median_ms() > 0.0 => Some(t / m.median_ms()),
+            _ => None,
+        }
+    }
+}
+
+/// Runs `config`, writing to `out`. Fails when manifold3d is missing or lathe fails on a case
+/// (after reporting every case).
+pub fn run_config(config: &Config, json: bool, out: &mut dyn Write) -> Result<(), String> {
+    oracle::check_available().map_err(|e| e.to_string())?;
+    let mut cases = Vec::new();
+    for &n in &config.spheres {
+        let (a, b) = oracle::sphere_pair(n).map_err(|e| e.to_string())?;
+        cases.push(Case {
+            name: format!("spheres-{n}"),
+            seed: 0,
+            kind: CaseKind::Bench,
+            a,
+            b,
+        });
+    }
+    for &n in &config.segments {
+        cases.push(
+            bench_coaxial_spec(n)
+                .build(None)
+                .map_err(|e| e.to_string())?,
+        );
+    }
+    let reps = config.reps.max(1);
+    let pairs: Vec<(&str, &Mesh, &Mesh)> = cases
+        .iter()
+        .map(|c| (c.name.as_str(), &c.a, &c.b))
+        .collect();
+    let report =
+        oracle::run_batch_ops(&pairs, &[Op::Difference], reps, false).map_err(|e| e.to_string())?;
+    let mut rows = Vec::new();
+    for (i, case) in cases.iter().enumerate() {
+        let row = Row {
+            name: case.name.clone(),
+            tris_in: [case.a.triangle_count(), case.b.triangle_count()],
+            lathe: time_lathe(&case.a, &case.b, reps),
+            manifold: report.op(i, Op::Difference).cloned(),
+        };
+        print_row(&row, json, out)?;
+        rows.push(row);
+    }
+    print_growth(config, &rows, json, out)?;
+    if let Some(n) = config.memory_sphere {
+        if let Some(case) = cases.iter().find(|c| c.name == format!("spheres-{n}")) {
+            print_memory(case, json, out)?;
+        }
+    }
+    let failed: Vec<String> = rows
+        .iter()
+        .filter_map(|r| r.lathe.as_ref().err().map(|e| format!("{}: {e}", r.name)))
+        .collect();
+    if failed.is_empty() {
+        Ok(())
+    } else {
+        Err(format!(
+            "lathe failed on {} case(s): {}",
+            failed.len(),
+            failed.join("; ")
+        ))
+    }
+}
+
+/// Median time (ms) of `reps` differences and the output's triangle count.
+fn time_lathe(a: &Mesh, b: &Mesh, reps: usize) -> Result<(f64, usize), String> {
+    let mut times = Vec::with_capacity(reps);
+    let mut tris = 0;
+    for _ in 0..reps {
+        let t = Instant::now();
+        let m = boolean(a, b, Op::Difference).map_err(|e| e.to_string())?;
+        times.push(t.elapsed().as_secs_f64() * 1000.0);
+        tris = m.triangle_count();
+    }
+    Ok((median(&times), tris))
+}
+
+fn io(e: std::io::Error) -> String {
+    format!("cannot write the report: {e}")
+}
+
+fn json_num(x: Option<f64>) -> serde_json::Value {
+    x.filter(|v| v.is_finite())
+        .map_or(serde_json::Value::Null, serde_json::Value::from)
+}
+
+fn print_row(row: &Row, json: bool, out: &mut dyn Write) -> Result<(), String> {
+    let lathe_ms = row.lathe.as_ref().ok().map(|l| l.0);
+    let lathe_tris = row.lathe.as_ref().ok().map(|l| l.1);
+    let m_ms = row.manifold.as_ref().map(OpReport::median_ms);
+    let m_tris = row.manifold.as_ref().map(|m| m.num_tri);
+    if json {
+        let v = serde_json::json!({
+            "case": row.name,
+            "op": "difference",
+            "tris_in": row.tris_in,
+            "lathe_ms": json_num(lathe_ms),
+            "lathe_tris_out": lathe_tris,
+            "lathe_error": row.lathe.as_ref().err(),
+            "manifold_ms": json_num(m_ms),
+            "manifold_tris_out": m_tris,
+            "manifold_status": row.manifold.as_ref().map(|m| m.status.clone()),
+            "ratio": json_num(row.ratio()),
+        });
+        writeln!(out, "{v}").map_err(io)
+    } else {
+        let fmt_ms = |x: Option<f64>| x.map_or("-".to_string(), |t| format!("{t:.1} ms"));
+        let fmt_n = |x: Option<usize>| x.map_or("-".to_string(), |n| n.to_string());
+        writeln!(
+            out,
+            "{:<22} in {:>7}+{:<7} lathe {:>11} ({:>7} tris)  manifold3d {:>11} ({:>7} tris)  ratio {}{}",
+            row.name,
+            row.tris_in[0],
+            row.tris_in[1],
+            fmt_ms(lathe_ms),
+            fmt_n(lathe_tris),
+            fmt_ms(m_ms),
+            fmt_n(m_tris),
+            row.ratio().map_or("-".to_string(), |r| format!("{r:.2}")),
+            row.lathe.as_ref().err().map_or(String::new(), |e| format!("  lathe error: {e}")),
+        )
+        .map_err(io)
+    }
+}
+
+/// Log-log slope of time against segment count between the last two revolve cases.
+fn print_growth(
+    config: &Config,
+    rows: &[Row],
+    json: bool,
+    out: &mut dyn Write,
+) -> Result<(), String> {
+    let [.., n1, n2] = config.segments.as_slice() else {
+        return Ok(());
+    };
+    let find = |n: u32| {
+        rows.iter()
+            .find(|r| r.name == format!("coaxial-revolve-{n}"))
+    };
+    let (Some(r1), Some(r2)) = (find(*n1), find(*n2)) else {
+        return Ok(());
+    };
+    let slope = |t1: f64, t2: f64| (t2 / t1).ln() / (f64::from(*n2) / f64::from(*n1)).ln();
+    let lathe = match (&r1.lathe, &r2.lathe) {
+        (Ok(a), Ok(b)) => Some(slope(a.0, b.0)),
+        _ => None,
+    };
+    let manifold = match (&r1.manifold, &r2.manifold) {
+        (Some(a), Some(b)) => Some(slope(a.median_ms(), b.median_ms())),
+        _ => None,
+    };
+    if json {
+        let v = serde_json::json!({
+            "growth": {"from": n1, "to": n2, "lathe": json_num(lathe), "manifold": json_num(manifold)}
+        });
+        writeln!(out, "{v}").map_err(io)
+    } else {
+        let f = |x: Option<f64>| x.map_or("-".to_string(), |s| format!("{s:.2}"));
+        writeln!(
+            out,
+            "growth exponent {n1}->{n2} segments: lathe {}  manifold3d {}",
+            f(lathe),
+            f(manifold)
+        )
+        .map_err(io)
+    }
+}
+
+/// This process's VmRSS and VmHWM in KiB (Linux).
+fn vm_kib() -> Option<(u64, u64)> {
+    let s = std::fs::read_to_string("/proc/self/status").ok()?;
+    let field = |name: &str| {
+        s.lines()
+            .find(|l| l.starts_with(name))?
+            .split_whitespace()
+            .nth(1)?
+            .parse::<u64>()
+            .ok()
+    };
+    Some((field("VmRSS:")?, field("VmHWM:")?))
+}
+
+/// Peak memory of one lathe difference in this process: VmHWM is reset first (Linux ≥ 4.0), so the
+/// peak read afterwards is the boolean's own.
+fn lathe_peak(a: &Mesh, b: &Mesh) -> Result<(u64, u64), String> {
+    let (before, _) = vm_kib().ok_or("no /proc/self/status")?;
+    std::fs::write("/proc/self/clear_refs", "5").map_err(|e| format!("cannot reset VmHWM: {e}"))?;
+    let m = boolean(a, b, Op::Difference).map_err(|e| e.to_string())?;
+    let (_, peak) = vm_kib().ok_or("no /proc/self/status")?;
+    drop(m);
+    Ok((before, peak))
+}
+
+fn print_memory(case: &Case, json: bool, out: &mut dyn Write) -> Result<(), String> {
+    let lathe = lathe_peak(&case.a, &case.b);
+    let manifold = oracle::peak_memory(&case.a, &case.b, Op::Difference).map_err(|e| e.to_string());
+    let lathe_delta = lathe.as_ref().ok().map(|(b, p)| p.saturating_sub(*b));
+    let m_delta = manifold.as_ref().ok().map(|m| m.delta_kib.max(0) as u64);
+    if json {
+        let v = serde_json::json!({
+            "memory": {
+                "case": case.name,
+                "lathe_peak_delta_kib": lathe_delta,
+                "lathe_error": lathe.as_ref().err(),
+                "manifold_peak_delta_kib": m_delta,
+                "manifold_error": manifold.as_ref().err(),
+            }
+        });
+        writeln!(out, "{v}").map_err(io)
+    } else {
+        let f =
+            |x: Option<u64>| x.map_or("-".to_string(), |k| format!("{:.1} MiB", k as f64 / 1024.0));
+        writeln!(
+            out,
+            "peak memory of the boolean on {}: lathe {}  manifold3d {}",
+            case.name,
+            f(lathe_delta),
+            f(m_delta)
+        )
+        .map_err(io)
+    }
+}

@@ -2,9 +2,9 @@
 """manifold3d oracle for lathe: one process runs a whole batch of boolean cases.
 
 Usage:
-  manifold_oracle.py batch BATCH_FILE [--reps K] [--no-components]
-      For every case in BATCH_FILE: the metrics of both inputs, then union, intersection and
-      difference, one JSON object per line on stdout.
+  manifold_oracle.py batch BATCH_FILE [--reps K] [--no-components] [--ops union,intersection,difference]
+      For every case in BATCH_FILE: the metrics of both inputs, then the operations (default: union,
+      intersection and difference), one JSON object per line on stdout.
   manifold_oracle.py sphere N OUT_FILE
       Writes a batch with one case: Manifold.sphere(1, N) and a copy moved by (0.5, 0.3, 0.2),
       exported with to_mesh64() so lathe reads the very same f64 mesh.
@@ -112,13 +112,13 @@ def metrics(m):
     }
 
 
-def run_batch(path, reps, components):
+def run_batch(path, reps, components, ops):
     out = sys.stdout
     for i, (name, a, b) in enumerate(read_batch(path)):
         ma, mb = to_manifold(a), to_manifold(b)
         for label, m in (("a", ma), ("b", mb)):
             out.write(json.dumps({"case": i, "name": name, "mesh": label, **metrics(m)}) + "\n")
-        for op_name, op in OPS:
+        for op_name, op in [o for o in OPS if o[0] in ops]:
             times = []
             result = None
             for _ in range(reps):
@@ -174,7 +174,13 @@ def main(argv):
         reps = 1
         if "--reps" in argv:
             reps = int(argv[argv.index("--reps") + 1])
-        run_batch(argv[1], max(reps, 1), "--no-components" not in argv)
+        ops = [o[0] for o in OPS]
+        if "--ops" in argv:
+            ops = argv[argv.index("--ops") + 1].split(",")
+            unknown = [o for o in ops if o not in dict(OPS)]
+            if unknown:
+                raise SystemExit(f"unknown operations {unknown}")
+        run_batch(argv[1], max(reps, 1), "--no-components" not in argv, ops)
     elif len(argv) == 3 and argv[0] == "sphere":
         sphere_batch(int(argv[1]), argv[2])
     elif len(argv) == 4 and argv[0] == "memory":
