@@ -411,6 +411,7 @@ impl BodySpec {
             segments: self.segments,
             sweep: None,
             tag,
+            tolerance: None,
         };
         let mesh = revolve(&self.profile, &options)?;
         Ok(mesh.transformed(&(self.frame.matrix() * self.spin.matrix())))
