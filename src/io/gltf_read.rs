@@ -315,7 +315,8 @@ struct Soup {
     triangles: Vec<[u32; 3]>,
     tags: Vec<SourceTag>,
     all_normals: bool,
-    skipped: Vec<String>,
+    /// Point and line primitives: JSON path and mode.
+    skipped: Vec<(String, Mode)>,
 }
 
 fn read_primitive(
@@ -329,7 +330,7 @@ fn read_primitive(
 ) -> Result<(), IoError> {
     let mode = prim.mode();
     if !matches!(mode, Mode::Triangles | Mode::TriangleStrip | Mode::TriangleFan) {
-        soup.skipped.push(format!("{at} ({mode:?})"));
+        soup.skipped.push((at.to_string(), mode));
         return Ok(());
     }
     let Some(pos) = prim.get(&gltf::Semantic::Positions) else {
@@ -533,15 +534,22 @@ pub fn read_gltf_bytes(bytes: &[u8], path: &Path) -> Result<(Mesh, Vec<String>),
         if soup.triangles.is_empty() {
             return Err(unsupported(
                 path,
-                Place::Json(soup.skipped[0].clone()),
-                "only triangle primitives are read; this file has only points or lines",
+                Place::Json(soup.skipped[0].0.clone()),
+                format!(
+                    "only triangle primitives are read; this file has only points or lines ({:?})",
+                    soup.skipped[0].1
+                ),
             ));
         }
         warnings.push(format!(
             "{}: skipped {} point/line primitives: {}",
             path.display(),
             soup.skipped.len(),
-            soup.skipped.join(", ")
+            soup.skipped
+                .iter()
+                .map(|(at, mode)| format!("{at} ({mode:?})"))
+                .collect::<Vec<_>>()
+                .join(", ")
         ));
     }
     let mut materials = BTreeMap::new();

@@ -178,7 +178,10 @@ fn corner(path: &Path, n: usize, col: usize, word: &str, counts: [usize; 3]) -> 
             return Err(syntax(
                 path,
                 Place::line_col(n, col),
-                format!("{what} index {i} is out of range: {count} {what}s are defined before this line"),
+                format!(
+                    "{what} index {i} is out of range: {count} {} are defined before this line",
+                    ["vertices", "texture coordinates", "normals"][k]
+                ),
             ));
         }
         Ok(Some(resolved as u32))
