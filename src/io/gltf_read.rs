@@ -191,7 +191,7 @@ fn buffers(doc: &gltf::Document, bin: Option<&[u8]>, path: &Path) -> Result<Vec<
 
 /// Bounds-checked access to an accessor's elements.
 struct Elements<'a> {
-    data: Option<&'a [u8]>,
+    data: &'a [u8],
     start: usize,
     stride: usize,
     count: usize,
@@ -231,13 +231,13 @@ fn elements<'a>(
     let elem = component_size(acc.data_type()) * acc.dimensions().multiplicity();
     let count = acc.count();
     let Some(view) = acc.view() else {
-        // No buffer view: the spec says all elements are zero.
-        return Ok(Elements {
-            data: None,
-            start: 0,
-            stride: elem,
-            count,
-        });
+        // All-zero data (what glTF means by an accessor without a view) is no geometry, and an
+        // unbounded count would let a tiny file demand any amount of memory.
+        return Err(unsupported(
+            path,
+            at(),
+            format!("{role} accessor without a bufferView (all zeros)"),
+        ));
     };
     let buffer = buffers.get(view.buffer().index()).map(|b| b.as_slice()).unwrap_or(&[]);
     let stride = view.stride().unwrap_or(elem);
@@ -267,7 +267,7 @@ fn elements<'a>(
         ));
     }
     Ok(Elements {
-        data: Some(buffer),
+        data: buffer,
         start: view.offset() + acc.offset(),
         stride,
         count,
@@ -276,11 +276,8 @@ fn elements<'a>(
 
 impl Elements<'_> {
     fn bytes(&self, i: usize, k: usize, size: usize) -> &[u8] {
-        match self.data {
-            // In range by the check in `elements`.
-            Some(d) => &d[self.start + i * self.stride + k * size..][..size],
-            None => &[0; 4][..size],
-        }
+        // In range by the check in `elements`.
+        &self.data[self.start + i * self.stride + k * size..][..size]
     }
 
     fn f32(&self, i: usize, k: usize) -> f32 {
@@ -361,6 +358,12 @@ fn read_primitive(
         ));
     }
     soup.all_normals &= n.is_some();
+    if soup.positions.len() + p.count > u32::MAX as usize {
+        return Err(IoError::TooLarge {
+            path: path.to_path_buf(),
+            message: format!("{at}: more than 2^32 vertices in all; lathe indexes vertices with u32"),
+        });
+    }
     let base = soup.positions.len() as u32;
     let linear = DMat3::from_mat4(*world);
     let normal_matrix = linear.inverse().transpose();
@@ -470,19 +473,33 @@ pub fn read_gltf_bytes(bytes: &[u8], path: &Path) -> Result<(Mesh, Vec<String>),
             bin: None,
         }
     };
-    let root = gltf::json::Root::from_slice(container.json).map_err(|e| json_error(&e, &container, path))?;
+    // A UTF-8 byte-order mark is not JSON; some Windows tools write one anyway.
+    let json = container.json.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(container.json);
+    let root = gltf::json::Root::from_slice(json).map_err(|e| json_error(&e, &container, path))?;
     let doc = gltf::Document::from_json(root).map_err(|e| match e {
         gltf::Error::Validation(errors) => {
-            let (first, what) = errors
-                .first()
-                .map(|(p, e)| (p.to_string(), e.to_string()))
-                .unwrap_or_default();
             let more = if errors.len() > 1 {
                 format!(" ({} more problems)", errors.len() - 1)
             } else {
                 String::new()
             };
-            syntax(path, Place::Json(first), format!("invalid glTF: {what}{more}"))
+            match errors.first() {
+                Some((p, gltf::json::validation::Error::Unsupported)) => unsupported(
+                    path,
+                    Place::Json(p.to_string()),
+                    format!("the file requires a glTF extension that lathe does not read{more}"),
+                ),
+                Some((p, e)) => {
+                    let what = match e {
+                        gltf::json::validation::Error::IndexOutOfBounds => "an index refers to nothing",
+                        gltf::json::validation::Error::Invalid => "an invalid value",
+                        gltf::json::validation::Error::Missing => "a required property is missing",
+                        _ => "a size exceeds the system's limits",
+                    };
+                    syntax(path, Place::Json(p.to_string()), format!("invalid glTF: {what}{more}"))
+                }
+                None => syntax(path, Place::File, "invalid glTF"),
+            }
         }
         other => syntax(path, Place::File, format!("invalid glTF: {other}")),
     })?;
@@ -631,6 +648,67 @@ mod tests {
         let glb = write_glb(&cube(1.0)).unwrap();
         let e = read_gltf_bytes(&glb[..glb.len() - 8], &p("c.glb")).unwrap_err();
         assert_eq!(e.place(), Some(&Place::Byte(8)));
+    }
+
+    fn minimal(primitive: &str, extra: &str) -> String {
+        format!(
+            r#"{{"asset":{{"version":"2.0"}},{extra}"meshes":[{{"primitives":[{primitive}]}}],"nodes":[{{"mesh":0}}],
+            "buffers":[{{"byteLength":36,"uri":"data:application/octet-stream;base64,AAAAAAAAAAAAAAAAAACAPwAAAAAAAAAAAAAAAAAAgD8AAAAA"}}],
+            "bufferViews":[{{"buffer":0,"byteLength":36}}],
+            "accessors":[{{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3","min":[0,0,0],"max":[1,1,0]}}]}}"#
+        )
+    }
+
+    #[test]
+    fn sceneless_file_reads_its_root_nodes() {
+        let text = minimal(r#"{"attributes":{"POSITION":0}}"#, "");
+        let (m, _) = read_gltf_bytes(text.as_bytes(), &p("t.gltf")).unwrap();
+        assert_eq!(m.corners(0), [DVec3::ZERO, DVec3::X, DVec3::Y]);
+    }
+
+    #[test]
+    fn invalid_mode_names_its_json_path() {
+        let text = minimal(r#"{"attributes":{"POSITION":0},"mode":9}"#, "");
+        let e = read_gltf_bytes(text.as_bytes(), &p("t.gltf")).unwrap_err();
+        assert_eq!(
+            e.place(),
+            Some(&Place::Json("meshes[0].primitives[0].mode".into())),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn required_unknown_extension_is_unsupported() {
+        let extra =
+            r#""extensionsUsed":["KHR_draco_mesh_compression"],"extensionsRequired":["KHR_draco_mesh_compression"],"#;
+        let text = minimal(r#"{"attributes":{"POSITION":0}}"#, extra);
+        let e = read_gltf_bytes(text.as_bytes(), &p("t.gltf")).unwrap_err();
+        assert!(matches!(e, IoError::Unsupported { .. }), "{e}");
+        assert!(e.to_string().contains("extensionsRequired"), "{e}");
+    }
+
+    #[test]
+    fn accessor_past_its_view_is_refused() {
+        let text = minimal(r#"{"attributes":{"POSITION":0}}"#, "").replace("\"count\":3", "\"count\":4");
+        let e = read_gltf_bytes(text.as_bytes(), &p("t.gltf")).unwrap_err();
+        assert_eq!(e.place(), Some(&Place::Json("accessors[0]".into())), "{e}");
+        assert!(e.to_string().contains("does not fit"), "{e}");
+    }
+
+    #[test]
+    fn out_of_range_index_is_refused() {
+        let text = minimal(r#"{"attributes":{"POSITION":0},"indices":1}"#, "")
+            .replace(
+                r#""max":[1,1,0]}]"#,
+                r#""max":[1,1,0]},{"bufferView":1,"componentType":5121,"count":3,"type":"SCALAR"}]"#,
+            )
+            .replace(
+                r#""bufferViews":[{"buffer":0,"byteLength":36}]"#,
+                r#""bufferViews":[{"buffer":0,"byteLength":36},{"buffer":0,"byteOffset":14,"byteLength":3}]"#,
+            );
+        // Bytes 14..17 of the buffer (inside the f32 1.0) are 128, 63, 0: index 128 of a 3-vertex primitive.
+        let e = read_gltf_bytes(text.as_bytes(), &p("t.gltf")).unwrap_err();
+        assert!(e.to_string().contains("index 0 is 128"), "{e}");
     }
 
     #[test]

@@ -11,7 +11,7 @@
 //! Layout of the binary buffer: all positions, then all normals, then all indices, each one buffer
 //! view; every primitive's accessors are ranges of those views.
 
-use std::collections::{BTreeMap, HashMap};
+use std::collections::BTreeMap;
 
 use glam::DVec3;
 use gltf_json as json;
@@ -19,6 +19,7 @@ use json::validation::Checked::Valid;
 use json::validation::USize64;
 
 use super::material_names;
+use super::weld::FastMap;
 use crate::mesh::Mesh;
 
 /// Per-primitive output vertices and indices.
@@ -50,7 +51,7 @@ fn primitives(mesh: &Mesh) -> Result<Vec<Primitive>, String> {
             material,
         })
         .collect();
-    let mut keys: Vec<HashMap<(u32, [u64; 3]), u32>> = vec![HashMap::new(); names.len()];
+    let mut keys: Vec<FastMap<(u32, [u64; 3]), u32>> = vec![FastMap::default(); names.len()];
     for (t, tri) in mesh.triangles.iter().enumerate() {
         let Some(&p) = slot.get(&mesh.tags[t]) else {
             continue;

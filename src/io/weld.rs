@@ -11,8 +11,44 @@
 //! index), so welded coordinates are input coordinates, never averages.
 
 use std::collections::HashMap;
+use std::hash::{BuildHasherDefault, Hasher};
 
 use glam::DVec3;
+
+/// A fast non-cryptographic hasher (the multiply-rotate of rustc's FxHash) for the vertex maps of
+/// import and export, which hash millions of small keys from one file; std's SipHash, built to
+/// resist flooding attacks, is several times slower here. Output never depends on map order.
+#[derive(Clone, Copy, Default)]
+pub(crate) struct FastHasher(u64);
+
+impl Hasher for FastHasher {
+    fn write(&mut self, bytes: &[u8]) {
+        for chunk in bytes.chunks(8) {
+            let mut b = [0u8; 8];
+            b[..chunk.len()].copy_from_slice(chunk);
+            self.write_u64(u64::from_le_bytes(b));
+        }
+    }
+
+    fn write_u64(&mut self, x: u64) {
+        self.0 = (self.0.rotate_left(5) ^ x).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
+    }
+
+    fn write_u32(&mut self, x: u32) {
+        self.write_u64(x as u64);
+    }
+
+    fn write_i64(&mut self, x: i64) {
+        self.write_u64(x as u64);
+    }
+
+    fn finish(&self) -> u64 {
+        self.0
+    }
+}
+
+/// A `HashMap` with [`FastHasher`].
+pub(crate) type FastMap<K, V> = HashMap<K, V, BuildHasherDefault<FastHasher>>;
 
 /// The result of merging: the kept positions and, for each input position, its new index.
 #[derive(Clone, Debug, PartialEq)]
@@ -25,7 +61,7 @@ pub struct Merge {
 
 /// Merges positions whose coordinates are bitwise equal.
 pub fn merge_exact(points: &[DVec3]) -> Merge {
-    let mut seen: HashMap<[u64; 3], u32> = HashMap::with_capacity(points.len());
+    let mut seen: FastMap<[u64; 3], u32> = FastMap::with_capacity_and_hasher(points.len(), Default::default());
     let mut positions = Vec::with_capacity(points.len());
     let mut remap = Vec::with_capacity(points.len());
     for p in points {
@@ -53,7 +89,7 @@ pub fn merge_within(points: &[DVec3], eps: f64) -> Merge {
             (p.z / eps).floor() as i64,
         ]
     };
-    let mut grid: HashMap<[i64; 3], Vec<u32>> = HashMap::with_capacity(unique.len());
+    let mut grid: FastMap<[i64; 3], Vec<u32>> = FastMap::with_capacity_and_hasher(unique.len(), Default::default());
     for (i, p) in unique.iter().enumerate() {
         grid.entry(cell(*p)).or_default().push(i as u32);
     }
