@@ -13,6 +13,8 @@
 use std::collections::{BTreeSet, HashSet};
 use std::io::{self, Write};
 
+use glam::DVec3;
+
 use super::number::{Shortest, Shortest32};
 use crate::mesh::{Material, Mesh, SourceTag};
 
@@ -79,6 +81,8 @@ pub fn write_obj(w: &mut dyn Write, mesh: &Mesh, mtllib: Option<&str>) -> io::Re
     match &mesh.normals {
         Some(n) => {
             for v in &n.vectors {
+                // A broken normal must not make the file unreadable: write the zero vector instead.
+                let v = if v.is_finite() { *v } else { DVec3::ZERO };
                 writeln!(w, "vn {} {} {}", Shortest(v.x), Shortest(v.y), Shortest(v.z))?;
             }
         }

@@ -13,13 +13,23 @@ use crate::mesh::Mesh;
 /// The 80-byte binary header. It must not begin with `solid`, or naive readers take it for ASCII.
 const HEADER: &[u8; 80] = b"binary STL written by lathe                                                     ";
 
-/// Checks that `mesh` fits the format: binary STL counts triangles in a u32.
+/// Checks that `mesh` fits the format: binary STL counts triangles in a u32 and stores f32.
 pub(crate) fn check_size(mesh: &Mesh, ascii: bool) -> Result<(), String> {
-    if !ascii && mesh.triangle_count() > u32::MAX as usize {
+    if ascii {
+        return Ok(());
+    }
+    if mesh.triangle_count() > u32::MAX as usize {
         return Err(format!(
             "{} triangles do not fit binary STL (at most {}); write ASCII STL or another format",
             mesh.triangle_count(),
             u32::MAX
+        ));
+    }
+    let limit = f32::MAX as f64;
+    if let Some(v) = mesh.positions.iter().position(|p| p.abs().max_element() > limit) {
+        return Err(format!(
+            "vertex {v} ({}) is out of f32 range, which binary STL requires; write ASCII STL instead",
+            mesh.positions[v]
         ));
     }
     Ok(())
@@ -93,6 +103,14 @@ mod tests {
         assert_eq!(out.len(), 84 + 50 * 12);
         assert!(!out.starts_with(b"solid"));
         assert_eq!(u32::from_le_bytes([out[80], out[81], out[82], out[83]]), 12);
+    }
+
+    #[test]
+    fn binary_stl_refuses_coordinates_beyond_f32() {
+        let mut m = cube(1.0);
+        m.positions[2].y = -1e39;
+        assert!(check_size(&m, false).unwrap_err().contains("vertex 2"));
+        assert!(check_size(&m, true).is_ok());
     }
 
     #[test]
