@@ -428,7 +428,7 @@ fn read_primitive(
             }
         }
         _ => {
-            if indices.len() % 3 != 0 {
+            if !indices.len().is_multiple_of(3) {
                 return Err(syntax(
                     path,
                     Place::Json(at.to_string()),
@@ -725,7 +725,7 @@ mod tests {
             .replace("{\"mesh\":0,", "{\"scale\":[-1,2,1],\"mesh\":0,");
         assert!(text.contains("scale"), "{text}");
         let mut glb_json = text.into_bytes();
-        while glb_json.len() % 4 != 0 {
+        while !glb_json.len().is_multiple_of(4) {
             glb_json.push(b' ');
         }
         let mut glb = Vec::new();

@@ -63,8 +63,7 @@ fn primitives(mesh: &Mesh) -> Result<Vec<Primitive>, String> {
             }
             Some(_) => None,
         };
-        for k in 0..3 {
-            let v = tri[k];
+        for (k, &v) in tri.iter().enumerate() {
             let n = match (&mesh.normals, flat) {
                 (_, Some(f)) => f,
                 (Some(ns), None) => unit_or_up(ns.vectors[ns.triangles[t][k] as usize]),
@@ -303,10 +302,10 @@ pub fn gltf_documents(mesh: &Mesh, bin_uri: Option<&str>) -> Result<(Vec<u8>, Ve
 /// The GLB container for `mesh`: 12-byte header, JSON chunk (space-padded), BIN chunk (zero-padded).
 pub fn write_glb(mesh: &Mesh) -> Result<Vec<u8>, String> {
     let (mut text, mut bin) = gltf_documents(mesh, None)?;
-    while text.len() % 4 != 0 {
+    while !text.len().is_multiple_of(4) {
         text.push(b' ');
     }
-    while bin.len() % 4 != 0 {
+    while !bin.len().is_multiple_of(4) {
         bin.push(0);
     }
     let bin_chunk = if bin.is_empty() { 0 } else { 8 + bin.len() };
