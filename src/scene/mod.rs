@@ -4,5 +4,5 @@
 mod camera;
 mod light;
 
-pub use camera::Camera;
-pub use light::Light;
+pub use camera::{Camera, CameraError, Projection, ViewPreset};
+pub use light::{Light, LightError, LightKind};
