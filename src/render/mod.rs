@@ -1,1 +1,446 @@
-//! The software z-buffer renderer. OWNER: render helper — fill in.
+//! The software z-buffer renderer.
+//!
+//! [`render`] draws [`RenderItem`]s (prepared meshes with a transform) seen by a [`Camera`] under
+//! a [`Light`] into a [`Frame`] of sRGB pixels and depths. The pipeline, in f32:
+//!
+//! 1. **geometry** — vertices to clip space (lit there for Gouraud); triangles outside one clip
+//!    plane dropped, those crossing the near/far/guard planes clipped in homogeneous space before
+//!    the divide; back faces culled; exact fixed-point setup.
+//! 2. **shadow** — the casters' depth from the light (orthographic for a directional light,
+//!    perspective or a cube for a point light) with slope-scaled bias.
+//! 3. **raster** — triangles binned into bands of rows, bands rasterized in parallel into a
+//!    visibility buffer (depth + triangle id), top-left fill rule, strict depth test in
+//!    submission order (deterministic for any thread count).
+//! 4. **shade** — per pixel: perspective-correct interpolation, 3×3 PCF shadow lookup, Gouraud /
+//!    flat / Phong, overlays, sRGB encoding.
+//!
+//! Vertex normals come from the mesh or from crease-angle smoothing ([`RenderMesh`]).
+
+mod clip;
+mod color;
+mod error;
+mod frame;
+mod geometry;
+mod ground;
+mod lighting;
+mod overlay;
+mod prepare;
+mod raster;
+mod shade;
+mod shadow;
+
+use std::sync::Arc;
+use std::time::Instant;
+
+use glam::{DMat3, DMat4, DVec3};
+use rayon::prelude::*;
+
+use crate::geom::Aabb;
+use crate::mesh::{Mesh, MeshError};
+use crate::scene::{Camera, Light, Projection};
+
+pub use color::{decode_srgb8, encode_srgb8, linear_to_srgb, srgb_to_linear, Rgba};
+pub use error::RenderError;
+pub use frame::{Frame, RenderStats};
+pub use prepare::{RenderMesh, DEFAULT_CREASE_DEG};
+
+use geometry::Params;
+use lighting::{Eye, Lighting};
+use shade::{Px, ShadeParams};
+use shadow::ShadowMap;
+
+/// Largest image side in pixels.
+pub const MAX_SIDE: u32 = 16384;
+/// Largest image in pixels (64 Mpx: 1 GiB of buffers).
+pub const MAX_PIXELS: u64 = 1 << 26;
+/// Largest shadow map side in texels.
+pub const MAX_SHADOW_MAP: u32 = 8192;
+
+/// How surfaces are lit.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Shading {
+    /// Lighting at the vertices, interpolated across triangles.
+    #[default]
+    Gouraud,
+    /// One colour per triangle, lit at its centroid with its face normal.
+    Flat,
+    /// Lighting per pixel with the interpolated normal.
+    Phong,
+}
+
+/// Lines drawn over the shaded image.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Overlay {
+    /// No lines.
+    #[default]
+    None,
+    /// Outlines where an object meets the background or a farther object.
+    Silhouette,
+    /// The visible triangle edges.
+    Wireframe,
+}
+
+/// How to render a frame.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Settings {
+    /// Image width in pixels.
+    pub width: u32,
+    /// Image height in pixels.
+    pub height: u32,
+    /// Lighting mode.
+    pub shading: Shading,
+    /// Whether the light casts shadows (also needs [`Light::shadows`]).
+    pub shadows: bool,
+    /// Whether to draw a ground plane under the scene (it receives shadows, casts none).
+    pub ground_plane: bool,
+    /// Line overlay.
+    pub overlay: Overlay,
+    /// Linear colour of overlay lines.
+    pub overlay_color: Rgba,
+    /// Linear RGBA background; its alpha becomes the alpha of background pixels.
+    pub background: Rgba,
+    /// Linear colour of the ground plane.
+    pub ground_color: Rgba,
+    /// Shadow map side in texels (a cube map uses half this per face).
+    pub shadow_map_size: u32,
+    /// Specular strength in [0, 1] (0 turns highlights off).
+    pub specular: f32,
+    /// Blinn–Phong exponent of the highlights (> 0).
+    pub shininess: f32,
+}
+
+impl Default for Settings {
+    fn default() -> Self {
+        Settings {
+            width: 640,
+            height: 480,
+            shading: Shading::Gouraud,
+            shadows: true,
+            ground_plane: true,
+            overlay: Overlay::None,
+            overlay_color: [0.02, 0.02, 0.02, 1.0],
+            background: [0.18, 0.2, 0.24, 1.0],
+            ground_color: [0.45, 0.45, 0.42, 1.0],
+            shadow_map_size: 2048,
+            specular: 0.2,
+            shininess: 32.0,
+        }
+    }
+}
+
+impl Settings {
+    /// Default settings at `width`×`height`.
+    pub fn sized(width: u32, height: u32) -> Settings {
+        Settings {
+            width,
+            height,
+            ..Settings::default()
+        }
+    }
+
+    /// Checks sizes and numeric ranges.
+    pub fn check(&self) -> Result<(), RenderError> {
+        let (w, h) = (self.width, self.height);
+        if w == 0 || h == 0 || w > MAX_SIDE || h > MAX_SIDE || w as u64 * h as u64 > MAX_PIXELS {
+            return Err(RenderError::BadSize {
+                width: w,
+                height: h,
+                max: MAX_SIDE,
+                max_pixels: MAX_PIXELS,
+            });
+        }
+        if !(16..=MAX_SHADOW_MAP).contains(&self.shadow_map_size) {
+            return Err(RenderError::BadShadowMapSize {
+                size: self.shadow_map_size,
+                max: MAX_SHADOW_MAP,
+            });
+        }
+        if !(0.0..=1.0).contains(&self.specular) {
+            return Err(RenderError::BadSetting {
+                name: "specular",
+                value: self.specular as f64,
+            });
+        }
+        if !(self.shininess > 0.0 && self.shininess.is_finite()) {
+            return Err(RenderError::BadSetting {
+                name: "shininess",
+                value: self.shininess as f64,
+            });
+        }
+        let colors = [
+            ("overlay_color", self.overlay_color),
+            ("background", self.background),
+            ("ground_color", self.ground_color),
+        ];
+        for (name, c) in colors {
+            if let Some(&v) = c.iter().find(|v| !v.is_finite()) {
+                return Err(RenderError::BadSetting { name, value: v as f64 });
+            }
+        }
+        Ok(())
+    }
+}
+
+/// A mesh placed in the world.
+#[derive(Clone, Debug)]
+pub struct RenderItem {
+    /// The prepared mesh (shared: preparing computes normals, so keep it across frames).
+    pub mesh: Arc<RenderMesh>,
+    /// Object → world transform (affine, invertible).
+    pub transform: DMat4,
+    /// A colour for the whole item instead of its materials (e.g. a selection highlight).
+    pub color: Option<Rgba>,
+    /// Whether it casts shadows.
+    pub casts_shadow: bool,
+}
+
+impl RenderItem {
+    /// Prepares `mesh` (its normals, or crease-angle smoothing) at the identity transform.
+    pub fn new(mesh: &Mesh) -> Result<RenderItem, MeshError> {
+        Ok(RenderItem::prepared(Arc::new(RenderMesh::new(mesh)?)))
+    }
+
+    /// An item of an already prepared mesh at the identity transform.
+    pub fn prepared(mesh: Arc<RenderMesh>) -> RenderItem {
+        RenderItem {
+            mesh,
+            transform: DMat4::IDENTITY,
+            color: None,
+            casts_shadow: true,
+        }
+    }
+
+    /// This item moved by `transform`.
+    pub fn with_transform(mut self, transform: DMat4) -> RenderItem {
+        self.transform = transform;
+        self
+    }
+
+    /// This item drawn in one colour.
+    pub fn with_color(mut self, color: Rgba) -> RenderItem {
+        self.color = Some(color);
+        self
+    }
+
+    /// World-space bounds (of the transformed object-space box).
+    pub fn world_bounds(&self) -> Aabb {
+        let b = self.mesh.bounds;
+        if b.is_empty() {
+            return Aabb::EMPTY;
+        }
+        Aabb::from_points((0..8).map(|i| {
+            let c = DVec3::new(
+                if i & 1 == 0 { b.min.x } else { b.max.x },
+                if i & 2 == 0 { b.min.y } else { b.max.y },
+                if i & 4 == 0 { b.min.z } else { b.max.z },
+            );
+            self.transform.transform_point3(c)
+        }))
+    }
+}
+
+/// World bounds of all items.
+pub fn items_bounds(items: &[RenderItem]) -> Aabb {
+    items.iter().fold(Aabb::EMPTY, |b, i| b.union(i.world_bounds()))
+}
+
+fn check_items(items: &[RenderItem]) -> Result<(), RenderError> {
+    for (i, item) in items.iter().enumerate() {
+        let m = item.transform;
+        let det = DMat3::from_mat4(m).determinant();
+        if !m.is_finite() || det == 0.0 || !det.is_finite() {
+            return Err(RenderError::BadTransform { item: i });
+        }
+        let mesh = &item.mesh;
+        let corners = mesh.triangles.len().saturating_mul(3);
+        if corners > i32::MAX as usize || mesh.positions.len() > i32::MAX as usize {
+            return Err(RenderError::TooLarge { count: corners });
+        }
+        let n = mesh.positions.len();
+        let broken = mesh.triangles.iter().position(|t| t.iter().any(|&k| k as usize >= n));
+        if let Some(t) = broken {
+            let index = mesh.triangles[t]
+                .iter()
+                .copied()
+                .find(|&k| k as usize >= n)
+                .unwrap_or(0);
+            return Err(RenderError::Mesh {
+                item: i,
+                source: MeshError::IndexOutOfRange {
+                    triangle: t,
+                    index,
+                    vertices: n,
+                },
+            });
+        }
+        if mesh.normals.len() != n || mesh.triangle_colors.len() != mesh.triangles.len() {
+            return Err(RenderError::Mesh {
+                item: i,
+                source: MeshError::NormalCount {
+                    normals: mesh.normals.len(),
+                    triangles: n,
+                },
+            });
+        }
+    }
+    Ok(())
+}
+
+/// Everything about the view that the stages share.
+struct View {
+    view_proj: DMat4,
+    near: f64,
+    far: f64,
+    eye: Eye,
+}
+
+fn view_of(camera: &Camera, all: &[&RenderItem], settings: &Settings) -> View {
+    let bounds = all.iter().fold(Aabb::EMPTY, |b, i| b.union(i.world_bounds()));
+    let (near, far) = camera.clip_range(&bounds);
+    let aspect = settings.width as f64 / settings.height as f64;
+    let view_proj = camera.projection_matrix(aspect, near, far) * camera.view_matrix();
+    let eye = match camera.projection {
+        Projection::Perspective { .. } => Eye::At(camera.position.as_vec3()),
+        Projection::Orthographic { .. } => Eye::Towards(-camera.forward().as_vec3()),
+    };
+    View {
+        view_proj,
+        near,
+        far,
+        eye,
+    }
+}
+
+fn ms(since: Instant) -> f64 {
+    since.elapsed().as_secs_f64() * 1000.0
+}
+
+/// Renders `items` seen by `camera` under `light`.
+pub fn render(items: &[RenderItem], camera: &Camera, light: &Light, settings: &Settings) -> Result<Frame, RenderError> {
+    let start = Instant::now();
+    settings.check()?;
+    camera.check()?;
+    light.check()?;
+    check_items(items)?;
+    let (w, h) = (settings.width, settings.height);
+    let ground = if settings.ground_plane {
+        ground::ground_item(&items_bounds(items), settings.ground_color)
+    } else {
+        None
+    };
+    let all: Vec<&RenderItem> = items.iter().chain(ground.as_ref()).collect();
+    let view = view_of(camera, &all, settings);
+    let lighting = Lighting::new(light, view.eye, settings.specular, settings.shininess);
+    let mut stats = RenderStats {
+        triangles_in: all.iter().map(|i| i.mesh.triangles.len()).sum(),
+        ..RenderStats::default()
+    };
+
+    let t = Instant::now();
+    let shadow = if settings.shadows && light.casts_shadows() {
+        let casters: Vec<&RenderItem> = all.iter().copied().filter(|i| i.casts_shadow).collect();
+        ShadowMap::build(&casters, light, settings.shadow_map_size)
+    } else {
+        None
+    };
+    stats.shadow_ms = ms(t);
+
+    let t = Instant::now();
+    let params = Params {
+        view_proj: view.view_proj,
+        lighting: &lighting,
+        shading: settings.shading,
+        width: w,
+        height: h,
+    };
+    let geo = geometry::build(&all, &params);
+    stats.triangles_drawn = geo.raster.len();
+    stats.geometry_ms = ms(t);
+
+    let t = Instant::now();
+    let bins = raster::bin(&geo.raster, h);
+    let mut vis = vec![Px::EMPTY; w as usize * h as usize];
+    raster::for_each_band(&mut vis, w, h, |b, y0, rows, band| {
+        if let Some(bin) = bins.get(b) {
+            raster::raster_band(&geo.raster, bin, y0, rows, w, |i, z, id| {
+                if z < band[i].z {
+                    band[i] = Px { z, id };
+                }
+            });
+        }
+    });
+    stats.raster_ms = ms(t);
+
+    let t = Instant::now();
+    let (near, far) = (view.near, view.far);
+    let eye_depth = |z: f32| camera.eye_depth(z as f64, near, far) as f32;
+    let sp = ShadeParams {
+        geo: &geo,
+        lighting: &lighting,
+        shadow: shadow.as_ref(),
+        shading: settings.shading,
+        background: settings.background,
+        wireframe: shade::wire(settings.overlay, settings.overlay_color),
+        eye_depth: &eye_depth,
+        width: w,
+    };
+    let mut rgba = vec![0u8; w as usize * h as usize * 4];
+    let mut depth = vec![f32::INFINITY; w as usize * h as usize];
+    let band_px = (raster::BAND_ROWS * w) as usize;
+    rgba.par_chunks_mut(band_px * 4)
+        .zip(depth.par_chunks_mut(band_px))
+        .zip(vis.par_chunks(band_px))
+        .enumerate()
+        .for_each(|(b, ((rgba, depth), vis))| shade::shade_band(&sp, b as u32 * raster::BAND_ROWS, vis, rgba, depth));
+    if settings.overlay == Overlay::Silhouette {
+        let item_of: Vec<u32> = vis
+            .par_iter()
+            .map(|p| geo.shade.get(p.id as usize).map_or(u32::MAX, |t| t.item))
+            .collect();
+        overlay::silhouette(&item_of, &depth, w, h, settings.overlay_color, &mut rgba);
+    }
+    stats.shade_ms = ms(t);
+    stats.frame_ms = ms(start);
+    Ok(Frame {
+        width: w,
+        height: h,
+        rgba,
+        depth,
+        stats,
+    })
+}
+
+/// Counts per pixel how many triangle fragments cover it, without a depth test (an overdraw
+/// view; back faces are culled and the ground plane is included as in [`render`]).
+pub fn overdraw(items: &[RenderItem], camera: &Camera, settings: &Settings) -> Result<Vec<u32>, RenderError> {
+    settings.check()?;
+    camera.check()?;
+    check_items(items)?;
+    let (w, h) = (settings.width, settings.height);
+    let ground = if settings.ground_plane {
+        ground::ground_item(&items_bounds(items), settings.ground_color)
+    } else {
+        None
+    };
+    let all: Vec<&RenderItem> = items.iter().chain(ground.as_ref()).collect();
+    let view = view_of(camera, &all, settings);
+    let lighting = Lighting::new(&Light::ambient(1.0), view.eye, 0.0, 1.0);
+    let params = Params {
+        view_proj: view.view_proj,
+        lighting: &lighting,
+        shading: Shading::Flat,
+        width: w,
+        height: h,
+    };
+    let geo = geometry::build(&all, &params);
+    let bins = raster::bin(&geo.raster, h);
+    let mut counts = vec![0u32; w as usize * h as usize];
+    raster::for_each_band(&mut counts, w, h, |b, y0, rows, band| {
+        if let Some(bin) = bins.get(b) {
+            raster::raster_band(&geo.raster, bin, y0, rows, w, |i, _, _| band[i] += 1);
+        }
+    });
+    Ok(counts)
+}

@@ -1,0 +1,76 @@
+//! Colour spaces: linear light ↔ sRGB-encoded 8-bit values.
+//!
+//! Shading happens in linear light; only the final pixel is encoded. Encoding goes through a
+//! 16384-entry table because `powf` per channel would cost more than the rest of the shading.
+
+use std::sync::OnceLock;
+
+/// Linear RGBA colour, components nominally in [0, 1].
+pub type Rgba = [f32; 4];
+
+/// Entries of the encoding table; linear values are quantized to this many steps.
+const LUT_SIZE: usize = 16384;
+
+/// sRGB transfer function, linear [0, 1] → encoded [0, 1].
+pub fn linear_to_srgb(x: f32) -> f32 {
+    let x = x.clamp(0.0, 1.0);
+    if x <= 0.003_130_8 {
+        12.92 * x
+    } else {
+        1.055 * x.powf(1.0 / 2.4) - 0.055
+    }
+}
+
+/// Inverse sRGB transfer function, encoded [0, 1] → linear [0, 1].
+pub fn srgb_to_linear(x: f32) -> f32 {
+    let x = x.clamp(0.0, 1.0);
+    if x <= 0.040_45 {
+        x / 12.92
+    } else {
+        ((x + 0.055) / 1.055).powf(2.4)
+    }
+}
+
+fn lut() -> &'static [u8; LUT_SIZE + 1] {
+    static LUT: OnceLock<[u8; LUT_SIZE + 1]> = OnceLock::new();
+    LUT.get_or_init(|| {
+        let mut t = [0u8; LUT_SIZE + 1];
+        for (i, v) in t.iter_mut().enumerate() {
+            *v = (linear_to_srgb(i as f32 / LUT_SIZE as f32) * 255.0 + 0.5) as u8;
+        }
+        t
+    })
+}
+
+/// A linear value (clamped to [0, 1]) as an sRGB-encoded byte, via the table.
+#[inline]
+pub fn encode_srgb8(x: f32) -> u8 {
+    // NaN maps to 0 through the saturating float-to-int cast.
+    let i = (x.clamp(0.0, 1.0) * LUT_SIZE as f32 + 0.5) as usize;
+    lut()[i.min(LUT_SIZE)]
+}
+
+/// An sRGB-encoded byte as a linear value.
+pub fn decode_srgb8(v: u8) -> f32 {
+    srgb_to_linear(v as f32 / 255.0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn srgb_round_trips_every_byte() {
+        for v in 0..=255u8 {
+            assert_eq!(encode_srgb8(decode_srgb8(v)), v, "byte {v}");
+        }
+    }
+
+    #[test]
+    fn srgb_encoding_clamps_out_of_range_values() {
+        assert_eq!(encode_srgb8(-1.0), 0);
+        assert_eq!(encode_srgb8(7.0), 255);
+        assert_eq!(encode_srgb8(f32::NAN), 0);
+        assert!((linear_to_srgb(0.5) - 0.7354).abs() < 1e-3);
+    }
+}

@@ -1,0 +1,298 @@
+//! The geometry stage: vertices to clip space (lit at the vertices for Gouraud), triangles
+//! culled, clipped where they cross a clip plane, and set up for the rasterizer and the shader.
+
+use glam::{DMat4, Mat3, Mat4, Vec3, Vec4};
+use rayon::prelude::*;
+
+use super::clip::{clip_triangle, outcode, ClipVertex};
+use super::lighting::Lighting;
+use super::raster::{self, Cull, RasterTri, Setup};
+use super::{RenderItem, Shading};
+
+/// A transformed vertex.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct VertexOut {
+    /// Clip-space position.
+    pub clip: Vec4,
+    /// World position.
+    pub world: Vec3,
+    /// World unit normal.
+    pub normal: Vec3,
+    /// Unshadowed diffuse irradiance at the vertex (Gouraud only).
+    pub diffuse: Vec3,
+    /// Unshadowed specular radiance at the vertex (Gouraud only).
+    pub specular: Vec3,
+}
+
+impl VertexOut {
+    fn blend(v: [&VertexOut; 3], w: Vec3) -> VertexOut {
+        let mix3 = |f: fn(&VertexOut) -> Vec3| f(v[0]) * w.x + f(v[1]) * w.y + f(v[2]) * w.z;
+        VertexOut {
+            clip: v[0].clip * w.x + v[1].clip * w.y + v[2].clip * w.z,
+            world: mix3(|v| v.world),
+            normal: mix3(|v| v.normal).normalize_or_zero(),
+            diffuse: mix3(|v| v.diffuse),
+            specular: mix3(|v| v.specular),
+        }
+    }
+}
+
+/// What the shader needs of a rasterized triangle.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ShadeTri {
+    /// Vertex indices (in the rasterized corner order).
+    pub v: [u32; 3],
+    /// Screen position of corner 0.
+    pub origin: [f32; 2],
+    /// Barycentric planes: λ1 = b[0]·dx + b[1]·dy, λ2 = b[2]·dx + b[3]·dy from `origin`.
+    pub bary: [f32; 4],
+    /// 1/w per corner, for perspective-correct interpolation.
+    pub inv_w: [f32; 3],
+    /// Distance in pixels from each corner to its opposite edge; infinite for edges made by clipping.
+    pub altitude: [f32; 3],
+    /// Linear albedo.
+    pub albedo: Vec3,
+    /// Render item index.
+    pub item: u32,
+    /// Face lighting (diffuse, specular) for flat shading.
+    pub flat: [Vec3; 2],
+}
+
+/// The output of the stage.
+#[derive(Debug, Default)]
+pub struct Geometry {
+    /// Transformed vertices (clipping appends its new vertices at the end).
+    pub vertices: Vec<VertexOut>,
+    /// Triangles for the rasterizer; `id` indexes `shade`.
+    pub raster: Vec<RasterTri>,
+    /// Triangles for the shader.
+    pub shade: Vec<ShadeTri>,
+}
+
+/// Per-frame constants of the stage.
+pub struct Params<'a> {
+    /// World → clip.
+    pub view_proj: DMat4,
+    /// The light seen from the camera.
+    pub lighting: &'a Lighting,
+    /// Shading mode (decides what is lit where).
+    pub shading: Shading,
+    /// Viewport.
+    pub width: u32,
+    /// Viewport.
+    pub height: u32,
+}
+
+/// Triangles per parallel job.
+const CHUNK: usize = 4096;
+
+/// A triangle that crosses a clip plane: its vertex indices and what the shader needs from it.
+struct Pending {
+    v: [u32; 3],
+    albedo: Vec3,
+    item: u32,
+    flat: [Vec3; 2],
+}
+
+/// Transforms, lights, culls, clips and sets up every triangle of `items`.
+pub fn build(items: &[&RenderItem], p: &Params) -> Geometry {
+    let mut geo = Geometry::default();
+    let mut pending = Vec::new();
+    for (item_index, item) in items.iter().enumerate() {
+        let base = geo.vertices.len() as u32;
+        transform_vertices(item, p, &mut geo.vertices);
+        let mesh = &item.mesh;
+        let verts = &geo.vertices;
+        let results: Vec<(Vec<(RasterTri, ShadeTri)>, Vec<Pending>)> = mesh
+            .triangles
+            .par_chunks(CHUNK)
+            .enumerate()
+            .map(|(c, chunk)| {
+                let mut out = Vec::with_capacity(chunk.len());
+                let mut clip = Vec::new();
+                for (i, tri) in chunk.iter().enumerate() {
+                    let t = c * CHUNK + i;
+                    let v = tri.map(|k| base + k);
+                    let Some(vo) = fetch(verts, v) else { continue };
+                    let codes = vo.map(|x| outcode(x.clip));
+                    if codes[0] & codes[1] & codes[2] != 0 {
+                        continue;
+                    }
+                    let albedo = albedo_of(item, t);
+                    let flat = match p.shading {
+                        Shading::Flat => flat_lighting(vo, p.lighting),
+                        _ => [Vec3::ZERO; 2],
+                    };
+                    if codes[0] | codes[1] | codes[2] != 0 {
+                        clip.push(Pending {
+                            v,
+                            albedo,
+                            item: item_index as u32,
+                            flat,
+                        });
+                        continue;
+                    }
+                    let screen = vo.map(|x| raster::to_screen(x.clip, p.width, p.height));
+                    if let Some(s) = raster::setup(screen, Cull::Back, p.width, p.height, None, 0) {
+                        let inv_w = screen.map(|x| x.inv_w);
+                        out.push((
+                            s.tri,
+                            shade_tri(&s, v, inv_w, [true; 3], albedo, item_index as u32, flat),
+                        ));
+                    }
+                }
+                (out, clip)
+            })
+            .collect();
+        for (out, clip) in results {
+            for (r, s) in out {
+                geo.raster.push(r);
+                geo.shade.push(s);
+            }
+            pending.extend(clip);
+        }
+    }
+    for t in pending {
+        clip_and_setup(&mut geo, &t, p);
+    }
+    for (i, r) in geo.raster.iter_mut().enumerate() {
+        r.id = i as u32;
+    }
+    geo
+}
+
+fn fetch(verts: &[VertexOut], v: [u32; 3]) -> Option<[&VertexOut; 3]> {
+    Some([
+        verts.get(v[0] as usize)?,
+        verts.get(v[1] as usize)?,
+        verts.get(v[2] as usize)?,
+    ])
+}
+
+fn albedo_of(item: &RenderItem, t: usize) -> Vec3 {
+    let c = item.color.or_else(|| {
+        let k = *item.mesh.triangle_colors.get(t)? as usize;
+        item.mesh.palette.get(k).copied()
+    });
+    c.map(|c| Vec3::new(c[0], c[1], c[2])).unwrap_or(Vec3::splat(0.8))
+}
+
+/// The face's lighting at its centroid with its geometric normal (constant over the face).
+fn flat_lighting(v: [&VertexOut; 3], lighting: &Lighting) -> [Vec3; 2] {
+    let n = (v[1].world - v[0].world)
+        .cross(v[2].world - v[0].world)
+        .normalize_or_zero();
+    let c = (v[0].world + v[1].world + v[2].world) / 3.0;
+    let (d, s) = lighting.direct_at(c, n);
+    [d, s]
+}
+
+fn transform_vertices(item: &RenderItem, p: &Params, out: &mut Vec<VertexOut>) {
+    let model = item.transform.as_mat4();
+    let mvp = (p.view_proj * item.transform).as_mat4();
+    let normal_m = Mat3::from_mat4(model).inverse().transpose();
+    let gouraud = p.shading == Shading::Gouraud;
+    let mesh = &item.mesh;
+    let start = out.len();
+    out.resize(start + mesh.positions.len(), VertexOut::default());
+    out[start..]
+        .par_iter_mut()
+        .zip(mesh.positions.par_iter().zip(mesh.normals.par_iter()))
+        .for_each(|(o, (pos, n))| {
+            let world = model.transform_point3(*pos);
+            let normal = (normal_m * *n).normalize_or_zero();
+            let (diffuse, specular) = if gouraud {
+                p.lighting.direct_at(world, normal)
+            } else {
+                (Vec3::ZERO, Vec3::ZERO)
+            };
+            *o = VertexOut {
+                clip: mvp * pos.extend(1.0),
+                world,
+                normal,
+                diffuse,
+                specular,
+            };
+        });
+}
+
+/// Shader data for a set-up triangle whose input corners are the vertices `v`.
+fn shade_tri(
+    s: &Setup,
+    v: [u32; 3],
+    inv_w: [f32; 3],
+    edge_original: [bool; 3],
+    albedo: Vec3,
+    item: u32,
+    flat: [Vec3; 2],
+) -> ShadeTri {
+    let [p0, p1, p2] = s.snapped;
+    let area = (p1[0] - p0[0]) * (p2[1] - p0[1]) - (p2[0] - p0[0]) * (p1[1] - p0[1]);
+    let inv = 1.0 / area;
+    let bary = [
+        (p2[1] - p0[1]) * inv,
+        (p0[0] - p2[0]) * inv,
+        (p0[1] - p1[1]) * inv,
+        (p1[0] - p0[0]) * inv,
+    ];
+    let len = |a: [f32; 2], b: [f32; 2]| ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt();
+    let opposite = [len(p1, p2), len(p2, p0), len(p0, p1)];
+    let altitude = [0, 1, 2].map(|k| {
+        if edge_original[s.order[k]] {
+            area / opposite[k]
+        } else {
+            f32::INFINITY
+        }
+    });
+    ShadeTri {
+        v: s.order.map(|k| v[k]),
+        origin: p0,
+        bary,
+        inv_w: s.order.map(|k| inv_w[k]),
+        altitude,
+        albedo,
+        item,
+        flat,
+    }
+}
+
+/// Clips a triangle crossing a plane into a fan of new triangles over new vertices.
+fn clip_and_setup(geo: &mut Geometry, t: &Pending, p: &Params) {
+    let Some(vo) = fetch(&geo.vertices, t.v) else {
+        return;
+    };
+    let vo = vo.map(|v| *v);
+    let poly: Vec<ClipVertex> = clip_triangle(vo.map(|v| v.clip));
+    if poly.len() < 3 {
+        return;
+    }
+    let base = geo.vertices.len() as u32;
+    for c in &poly {
+        geo.vertices.push(VertexOut::blend([&vo[0], &vo[1], &vo[2]], c.weights));
+    }
+    let n = poly.len();
+    for i in 1..n - 1 {
+        let corners = [0, i, i + 1];
+        let clip = corners.map(|k| poly[k].clip);
+        let screen = clip.map(|c| raster::to_screen(c, p.width, p.height));
+        // Edge opposite corner 0 is polygon edge i; opposite 1 closes the fan; opposite 2 starts it.
+        let original = [
+            poly[i].edge_original,
+            i + 1 == n - 1 && poly[n - 1].edge_original,
+            i == 1 && poly[0].edge_original,
+        ];
+        if let Some(s) = raster::setup(screen, Cull::Back, p.width, p.height, None, 0) {
+            let v = corners.map(|k| base + k as u32);
+            let inv_w = screen.map(|x| x.inv_w);
+            geo.raster.push(s.tri);
+            geo.shade
+                .push(shade_tri(&s, v, inv_w, original, t.albedo, t.item, t.flat));
+        }
+    }
+}
+
+/// Clip positions of every vertex of `items` under `view_proj` (for depth-only passes).
+pub fn clip_positions(item: &RenderItem, view_proj: &DMat4) -> Vec<Vec4> {
+    let mvp: Mat4 = (*view_proj * item.transform).as_mat4();
+    item.mesh.positions.par_iter().map(|p| mvp * p.extend(1.0)).collect()
+}

@@ -1,0 +1,129 @@
+//! The lighting model: ambient + Lambert diffuse + Blinn–Phong specular, in linear RGB.
+//!
+//! The same function lights vertices (Gouraud), face centroids (flat) and pixels (Phong), so the
+//! three modes differ only in where it is evaluated. Shadowing scales the direct part only.
+
+use glam::Vec3;
+
+use crate::scene::{Light, LightKind};
+
+/// Where the direct light comes from.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Source {
+    /// No direct light.
+    None,
+    /// Unit vector towards the light (the opposite of the travel direction).
+    Towards(Vec3),
+    /// Light position.
+    At(Vec3),
+}
+
+/// Where the viewer is, for the specular half vector.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Eye {
+    /// Perspective eye position.
+    At(Vec3),
+    /// Orthographic: unit vector towards the viewer.
+    Towards(Vec3),
+}
+
+/// Everything needed to light a point.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Lighting {
+    /// Ambient irradiance (colour × intensity).
+    pub ambient: Vec3,
+    /// Direct irradiance (colour × intensity).
+    pub direct: Vec3,
+    /// Direction or position of the light.
+    pub source: Source,
+    /// The viewer.
+    pub eye: Eye,
+    /// Specular strength in [0, 1].
+    pub specular: f32,
+    /// Blinn–Phong exponent.
+    pub shininess: f32,
+}
+
+impl Lighting {
+    /// The lighting of `light` seen from `eye` with the given specular response.
+    pub fn new(light: &Light, eye: Eye, specular: f32, shininess: f32) -> Lighting {
+        let source = match light.kind {
+            LightKind::Ambient => Source::None,
+            LightKind::Directional { direction } => Source::Towards(-direction.normalize_or_zero().as_vec3()),
+            LightKind::Point { position } => Source::At(position.as_vec3()),
+        };
+        Lighting {
+            ambient: Vec3::from(light.ambient_rgb()),
+            direct: Vec3::from(light.direct_rgb()),
+            source,
+            eye,
+            specular,
+            shininess,
+        }
+    }
+
+    /// Unshadowed direct (diffuse irradiance, specular radiance) at `p` with unit normal `n`.
+    #[inline]
+    pub fn direct_at(&self, p: Vec3, n: Vec3) -> (Vec3, Vec3) {
+        let l = match self.source {
+            Source::None => return (Vec3::ZERO, Vec3::ZERO),
+            Source::Towards(l) => l,
+            Source::At(pos) => (pos - p).normalize_or_zero(),
+        };
+        let ndl = n.dot(l);
+        if ndl <= 0.0 {
+            return (Vec3::ZERO, Vec3::ZERO);
+        }
+        let diffuse = self.direct * ndl;
+        if self.specular <= 0.0 {
+            return (diffuse, Vec3::ZERO);
+        }
+        let v = match self.eye {
+            Eye::At(e) => (e - p).normalize_or_zero(),
+            Eye::Towards(v) => v,
+        };
+        let h = (l + v).normalize_or_zero();
+        let s = n.dot(h).max(0.0).powf(self.shininess) * self.specular;
+        (diffuse, self.direct * s)
+    }
+
+    /// Final linear colour from albedo, the direct terms and the lit fraction (1 = unshadowed).
+    #[inline]
+    pub fn combine(&self, albedo: Vec3, diffuse: Vec3, specular: Vec3, lit: f32) -> Vec3 {
+        albedo * (self.ambient + diffuse * lit) + specular * lit
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::DVec3;
+
+    #[test]
+    fn lighting_follows_lambert_and_ignores_back_sides() {
+        let mut light = Light::directional(DVec3::NEG_Y);
+        light.intensity = 1.0;
+        let lit = Lighting::new(&light, Eye::Towards(Vec3::Y), 0.0, 1.0);
+        let (d, _) = lit.direct_at(Vec3::ZERO, Vec3::Y);
+        assert!((d - Vec3::ONE).length() < 1e-6);
+        let tilted = Vec3::new(1.0, 1.0, 0.0).normalize();
+        assert!((lit.direct_at(Vec3::ZERO, tilted).0.x - tilted.y).abs() < 1e-6);
+        assert_eq!(lit.direct_at(Vec3::ZERO, -Vec3::Y).0, Vec3::ZERO);
+    }
+
+    #[test]
+    fn lighting_point_light_direction_depends_on_position() {
+        let light = Light::point(DVec3::new(0.0, 1.0, 0.0));
+        let lit = Lighting::new(&light, Eye::Towards(Vec3::Y), 0.0, 1.0);
+        let below = lit.direct_at(Vec3::ZERO, Vec3::Y).0.x;
+        let aside = lit.direct_at(Vec3::new(1.0, 0.0, 0.0), Vec3::Y).0.x;
+        assert!(below > aside && aside > 0.0);
+    }
+
+    #[test]
+    fn lighting_shadow_scales_only_direct_light() {
+        let lit = Lighting::new(&Light::default(), Eye::Towards(Vec3::Y), 0.5, 16.0);
+        let c = lit.combine(Vec3::ONE, Vec3::splat(0.5), Vec3::splat(0.1), 0.0);
+        assert!((c - lit.ambient).length() < 1e-6);
+    }
+}

@@ -1,0 +1,273 @@
+//! The shadow z-buffer: depth of the casters seen from the light, then a 3×3 percentage-closer
+//! lookup per shaded point.
+//!
+//! A directional light gets an orthographic map fitted to the casters' bounding sphere; a point
+//! light outside that sphere gets one perspective map whose cone just holds it, and a point light
+//! inside gets a cube of six 90° maps. Casters are drawn with both sides and a slope-scaled depth
+//! bias (constant + 2 × the depth change per texel), enough for the 3×3 kernel's reach of 1.5
+//! texels, so lit faces do not shadow themselves (acne). Points outside the map are lit: no
+//! caster can be there.
+
+use glam::dcamera::rh::proj::directx;
+use glam::dcamera::rh::view::look_at_mat4;
+use glam::{DMat4, DVec3, Mat4, Vec3, Vec4};
+use rayon::prelude::*;
+
+use super::clip::{clip_triangle, outcode};
+use super::geometry::clip_positions;
+use super::raster::{self, Cull, DepthBias, RasterTri};
+use super::RenderItem;
+use crate::geom::Aabb;
+use crate::scene::{Light, LightKind};
+
+/// Bias of caster depths, in [0, 1] depth units and texel slopes.
+const BIAS: DepthBias = DepthBias {
+    constant: 1.0 / 8192.0,
+    slope: 2.0,
+    max: 0.02,
+};
+/// Triangles per parallel setup job.
+const CHUNK: usize = 4096;
+
+/// One depth map with its world → light clip transform.
+#[derive(Clone, Debug)]
+struct ShadowView {
+    view_proj: Mat4,
+    size: u32,
+    depth: Vec<f32>,
+}
+
+/// The depth maps of one light.
+#[derive(Clone, Debug)]
+pub struct ShadowMap {
+    views: Vec<ShadowView>,
+    /// For a cube map, the light position (faces are chosen by the major axis from it).
+    cube_center: Option<Vec3>,
+}
+
+/// Faces of a cube map: (look direction, up).
+const CUBE_FACES: [(DVec3, DVec3); 6] = [
+    (DVec3::X, DVec3::NEG_Y),
+    (DVec3::NEG_X, DVec3::NEG_Y),
+    (DVec3::Y, DVec3::Z),
+    (DVec3::NEG_Y, DVec3::NEG_Z),
+    (DVec3::Z, DVec3::NEG_Y),
+    (DVec3::NEG_Z, DVec3::NEG_Y),
+];
+
+impl ShadowMap {
+    /// Renders the depth of `casters` from `light` into maps of `size`² texels; `None` when the
+    /// light casts no shadows or nothing casts.
+    pub fn build(casters: &[&RenderItem], light: &Light, size: u32) -> Option<ShadowMap> {
+        let bounds = casters.iter().fold(Aabb::EMPTY, |b, i| b.union(i.world_bounds()));
+        if bounds.is_empty() || !light.casts_shadows() {
+            return None;
+        }
+        let center = bounds.center();
+        let radius = (bounds.size().length() * 0.5).max(1e-9);
+        let (matrices, cube_center, size) = match light.kind {
+            LightKind::Ambient => return None,
+            LightKind::Directional { direction } => (
+                vec![directional_matrix(direction.normalize_or_zero(), center, radius)],
+                None,
+                size,
+            ),
+            LightKind::Point { position } => {
+                let d = (center - position).length();
+                if d > radius * 1.05 {
+                    (vec![spot_matrix(position, center, radius, d)], None, size)
+                } else {
+                    let far = d + radius * 1.05;
+                    let near = (far * 1e-4).max(1e-9);
+                    let proj = directx::perspective(std::f64::consts::FRAC_PI_2, 1.0, near, far);
+                    let faces = CUBE_FACES
+                        .iter()
+                        .map(|(dir, up)| proj * look_at_mat4(position, position + *dir, *up))
+                        .collect();
+                    (faces, Some(position.as_vec3()), (size / 2).max(16))
+                }
+            }
+        };
+        let views = matrices.into_iter().map(|m| render_view(casters, m, size)).collect();
+        Some(ShadowMap { views, cube_center })
+    }
+
+    /// Fraction of the 3×3 kernel around `p` (world space) that the light reaches, in [0, 1].
+    #[inline]
+    pub fn lit(&self, p: Vec3) -> f32 {
+        let view = match self.cube_center {
+            None => self.views.first(),
+            Some(c) => self.views.get(cube_face(p - c)),
+        };
+        let Some(view) = view else { return 1.0 };
+        let c: Vec4 = view.view_proj * p.extend(1.0);
+        if c.w <= 0.0 {
+            return 1.0;
+        }
+        let inv = 1.0 / c.w;
+        let z = (c.z * inv).min(1.0);
+        if z < 0.0 {
+            return 1.0;
+        }
+        let s = view.size as f32;
+        let u = ((c.x * inv * 0.5 + 0.5) * s).floor();
+        let v = ((0.5 - c.y * inv * 0.5) * s).floor();
+        if !(u >= -1.0 && v >= -1.0 && u <= s && v <= s) {
+            return 1.0;
+        }
+        let (u, v, n) = (u as i64, v as i64, view.size as i64);
+        let mut lit = 0u32;
+        for ty in v - 1..=v + 1 {
+            for tx in u - 1..=u + 1 {
+                let inside = tx >= 0 && ty >= 0 && tx < n && ty < n;
+                let stored = if inside {
+                    view.depth[(ty * n + tx) as usize]
+                } else {
+                    f32::INFINITY
+                };
+                lit += u32::from(z <= stored);
+            }
+        }
+        lit as f32 / 9.0
+    }
+}
+
+/// Which cube face sees direction `d` (major axis).
+fn cube_face(d: Vec3) -> usize {
+    let a = d.abs();
+    if a.x >= a.y && a.x >= a.z {
+        if d.x >= 0.0 {
+            0
+        } else {
+            1
+        }
+    } else if a.y >= a.z {
+        if d.y >= 0.0 {
+            2
+        } else {
+            3
+        }
+    } else if d.z >= 0.0 {
+        4
+    } else {
+        5
+    }
+}
+
+fn any_up(dir: DVec3) -> DVec3 {
+    if dir.y.abs() > 0.99 {
+        DVec3::Z
+    } else {
+        DVec3::Y
+    }
+}
+
+/// Orthographic light transform holding the sphere (`center`, `radius`), rays along `dir`.
+fn directional_matrix(dir: DVec3, center: DVec3, radius: f64) -> DMat4 {
+    let dir = if dir == DVec3::ZERO { DVec3::NEG_Y } else { dir };
+    let eye = center - dir * (radius * 2.0);
+    let view = look_at_mat4(eye, center, any_up(dir));
+    let r = radius * 1.01;
+    directx::orthographic(-r, r, -r, r, radius * 0.99, radius * 3.01) * view
+}
+
+/// Perspective light transform from `pos` whose cone holds the sphere at distance `d`.
+fn spot_matrix(pos: DVec3, center: DVec3, radius: f64, d: f64) -> DMat4 {
+    let dir = (center - pos) / d;
+    let half = (radius / d).clamp(-1.0, 1.0).asin() * 1.02;
+    let fov = (2.0 * half).min(170f64.to_radians());
+    let near = ((d - radius) * 0.98).max(d * 1e-3);
+    let far = d + radius * 1.02;
+    directx::perspective(fov, 1.0, near, far) * look_at_mat4(pos, center, any_up(dir))
+}
+
+/// The depth of `casters` under `view_proj` into a `size`² map.
+fn render_view(casters: &[&RenderItem], view_proj: DMat4, size: u32) -> ShadowView {
+    let mut tris: Vec<RasterTri> = Vec::new();
+    for item in casters {
+        let clip = clip_positions(item, &view_proj);
+        let chunks: Vec<Vec<RasterTri>> = item
+            .mesh
+            .triangles
+            .par_chunks(CHUNK)
+            .map(|chunk| {
+                let mut out = Vec::with_capacity(chunk.len());
+                for tri in chunk {
+                    let (Some(&a), Some(&b), Some(&c)) = (
+                        clip.get(tri[0] as usize),
+                        clip.get(tri[1] as usize),
+                        clip.get(tri[2] as usize),
+                    ) else {
+                        continue;
+                    };
+                    depth_triangle([a, b, c], size, &mut out);
+                }
+                out
+            })
+            .collect();
+        tris.extend(chunks.into_iter().flatten());
+    }
+    let bins = raster::bin(&tris, size);
+    let mut depth = vec![f32::INFINITY; size as usize * size as usize];
+    raster::for_each_band(&mut depth, size, size, |b, y0, rows, band| {
+        if let Some(bin) = bins.get(b) {
+            raster::raster_band(&tris, bin, y0, rows, size, |i, z, _| {
+                if z < band[i] {
+                    band[i] = z;
+                }
+            });
+        }
+    });
+    ShadowView {
+        view_proj: view_proj.as_mat4(),
+        size,
+        depth,
+    }
+}
+
+/// Sets up one caster triangle (clipped if it crosses a plane), both sides, biased.
+fn depth_triangle(v: [Vec4; 3], size: u32, out: &mut Vec<RasterTri>) {
+    let codes = v.map(outcode);
+    if codes[0] & codes[1] & codes[2] != 0 {
+        return;
+    }
+    let mut push = |c: [Vec4; 3]| {
+        let s = c.map(|c| raster::to_screen(c, size, size));
+        if let Some(s) = raster::setup(s, Cull::None, size, size, Some(BIAS), 0) {
+            out.push(s.tri);
+        }
+    };
+    if codes[0] | codes[1] | codes[2] == 0 {
+        push(v);
+        return;
+    }
+    let poly = clip_triangle(v);
+    for i in 1..poly.len().saturating_sub(1) {
+        push([poly[0].clip, poly[i].clip, poly[i + 1].clip]);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn cube_face_picks_major_axis() {
+        assert_eq!(cube_face(Vec3::new(2.0, 1.0, -1.0)), 0);
+        assert_eq!(cube_face(Vec3::new(0.1, -3.0, 1.0)), 3);
+        assert_eq!(cube_face(Vec3::new(0.1, 0.2, -1.0)), 5);
+    }
+
+    #[test]
+    fn directional_matrix_holds_the_sphere_in_unit_depth() {
+        let c = DVec3::new(1.0, 2.0, 3.0);
+        let m = directional_matrix(DVec3::new(-1.0, -2.0, -0.5).normalize(), c, 2.0);
+        for d in [DVec3::X, DVec3::Y, DVec3::Z, DVec3::NEG_X, DVec3::NEG_Y, DVec3::NEG_Z] {
+            let p = m.project_point3(c + d * 2.0);
+            assert!(
+                p.x.abs() <= 1.0 && p.y.abs() <= 1.0 && (0.0..=1.0).contains(&p.z),
+                "{p}"
+            );
+        }
+    }
+}
