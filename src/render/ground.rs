@@ -21,7 +21,7 @@ pub fn ground_item(bounds: &Aabb, color: Rgba) -> Option<RenderItem> {
         return None;
     }
     let size = bounds.size();
-    let half = (size.x.max(size.y).max(size.z) * 1.5).max(1e-6);
+    let half = (size.x.max(size.y).max(size.z) * 4.0).max(1e-6);
     let c = bounds.center();
     let y = bounds.min.y;
     let n = CELLS + 1;
