@@ -16,6 +16,7 @@
 //!
 //! Vertex normals come from the mesh or from crease-angle smoothing ([`RenderMesh`]).
 
+mod bench;
 mod clip;
 mod color;
 mod error;
@@ -39,6 +40,7 @@ use crate::geom::Aabb;
 use crate::mesh::{Mesh, MeshError};
 use crate::scene::{Camera, Light, Projection};
 
+pub use bench::{bench_frame, bench_scene};
 pub use color::{decode_srgb8, encode_srgb8, linear_to_srgb, srgb_to_linear, Rgba};
 pub use error::RenderError;
 pub use frame::{Frame, RenderStats};

@@ -1,0 +1,87 @@
+//! A synthetic scene for timing the renderer (`lathe bench render`): a grid of UV spheres on a
+//! ground plane under a shadow-casting directional light, at a chosen triangle count.
+
+use std::sync::Arc;
+
+use glam::DVec3;
+
+use super::RenderError;
+use super::{render, RenderItem, RenderMesh, RenderStats, Settings};
+use crate::mesh::{Mesh, SourceTag};
+use crate::scene::{Camera, Light};
+
+/// A UV sphere of radius `r` at `c` with `seg` segments and `rings` bands, outward.
+fn uv_sphere(c: DVec3, r: f64, seg: u32, rings: u32) -> Mesh {
+    let mut p = vec![c + DVec3::Y * r];
+    for i in 1..rings {
+        let phi = std::f64::consts::PI * i as f64 / rings as f64;
+        for j in 0..seg {
+            let th = std::f64::consts::TAU * j as f64 / seg as f64;
+            p.push(c + DVec3::new(phi.sin() * th.cos(), phi.cos(), -phi.sin() * th.sin()) * r);
+        }
+    }
+    p.push(c - DVec3::Y * r);
+    let ring = |i: u32, j: u32| 1 + (i - 1) * seg + j % seg;
+    let south = p.len() as u32 - 1;
+    let mut t = Vec::new();
+    for j in 0..seg {
+        t.push([0, ring(1, j), ring(1, j + 1)]);
+        for i in 1..rings - 1 {
+            let (a, b, cc, d) = (ring(i, j), ring(i + 1, j), ring(i + 1, j + 1), ring(i, j + 1));
+            t.push([a, b, cc]);
+            t.push([a, cc, d]);
+        }
+        t.push([ring(rings - 1, j), south, ring(rings - 1, j + 1)]);
+    }
+    Mesh::from_triangles(p, t, SourceTag(0))
+}
+
+/// Items, camera and light of a 4×4 grid of spheres with about `triangles` triangles in all.
+pub fn bench_scene(triangles: usize) -> Result<(Vec<RenderItem>, Camera, Light), RenderError> {
+    let per = (triangles / 16).max(8) as f64;
+    let rings = ((per / 4.0).sqrt().round() as u32).max(3);
+    let seg = rings * 2;
+    let mesh = uv_sphere(DVec3::ZERO, 0.9, seg, rings);
+    let prepared = Arc::new(RenderMesh::new(&mesh).map_err(|source| RenderError::Mesh { item: 0, source })?);
+    let mut items = Vec::new();
+    for i in 0..4 {
+        for j in 0..4 {
+            let at = DVec3::new(i as f64 * 2.0 - 3.0, 0.9, j as f64 * 2.0 - 3.0);
+            let color = [0.3 + 0.2 * i as f32, 0.4, 0.3 + 0.2 * j as f32, 1.0];
+            items.push(
+                RenderItem::prepared(prepared.clone())
+                    .with_transform(glam::DMat4::from_translation(at))
+                    .with_color(color),
+            );
+        }
+    }
+    let camera = Camera::perspective("bench", DVec3::new(6.0, 6.0, 9.0), DVec3::new(0.0, 0.5, 0.0), 45.0);
+    Ok((items, camera, Light::directional(DVec3::new(-0.5, -1.0, -0.3))))
+}
+
+/// Renders the bench scene `frames` times (at least once) and returns the stats of the median
+/// frame by total time.
+pub fn bench_frame(triangles: usize, width: u32, height: u32, frames: usize) -> Result<RenderStats, RenderError> {
+    let (items, camera, light) = bench_scene(triangles)?;
+    let settings = Settings::sized(width, height);
+    let mut all = Vec::new();
+    for _ in 0..frames.max(1) {
+        all.push(render(&items, &camera, &light, &settings)?.stats);
+    }
+    all.sort_by(|a, b| a.frame_ms.total_cmp(&b.frame_ms));
+    Ok(all[all.len() / 2])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn bench_scene_has_about_the_requested_triangles() {
+        let (items, _, _) = bench_scene(50_000).unwrap();
+        let n: usize = items.iter().map(|i| i.mesh.triangle_count()).sum();
+        assert!((40_000..60_000).contains(&n), "{n}");
+        let stats = bench_frame(2_000, 64, 48, 1).unwrap();
+        assert!(stats.triangles_drawn > 0 && stats.frame_ms > 0.0);
+    }
+}
