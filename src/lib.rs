@@ -13,6 +13,7 @@ pub mod geom;
 pub mod io;
 pub mod mesh;
 pub mod profile;
+pub mod profile2d;
 pub mod render;
 pub mod revolve;
 pub mod scene;

@@ -1,8 +1,122 @@
-//! The scene: CSG tree, lights, cameras. Camera and light types are defined here and read by the
-//! renderer. OWNER (camera, light): render helper.
+//! The scene: a CSG tree of bodies, imports and composites, one light, named cameras.
+//!
+//! - [`Node`]s (in `node.rs`) say *what* each solid is; [`Transform`] and [`ClipPlane`] where it is
+//!   and how it is cut; colour and visibility rules are in `node.rs`'s docs.
+//! - Scene files are JSON with `"version": 1` (`file.rs`); errors carry the JSON path and line.
+//! - [`Evaluator`] (`eval.rs`) turns a scene into meshes, caching every node's mesh by a hash of
+//!   everything that determines it.
+//! - [`demo_scene`] is the built-in demo (`fixtures/scenes/demo.json`).
+//!
+//! Camera and light types come from the renderer's side (`camera.rs`, `light.rs`).
 
 mod camera;
+mod clip;
+mod demo;
+mod error;
+mod eval;
+mod file;
 mod light;
+mod locate;
+mod node;
+mod transform;
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
 
 pub use camera::Camera;
+pub use clip::{ClipPlane, Keep, Normal};
+pub use demo::{demo_scene, DEMO_JSON};
+pub use error::{EvalError, SceneError};
+pub use eval::{EvalStats, Evaluation, Evaluator, TopLevelMesh};
 pub use light::Light;
+pub use node::{Body, BodySource, Color, Composite, Import, Node, NodeKind, PresetSpec, Segments, Sweep};
+pub use transform::{Quaternion, Rotation, Scale, Transform};
+
+/// The scene file format version this build reads and writes.
+pub const SCENE_VERSION: u32 = 1;
+
+/// The `version` field; only [`SCENE_VERSION`] is accepted.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(try_from = "u32", into = "u32")]
+pub struct Version(u32);
+
+impl Default for Version {
+    fn default() -> Self {
+        Version(SCENE_VERSION)
+    }
+}
+
+impl TryFrom<u32> for Version {
+    type Error = String;
+    fn try_from(v: u32) -> Result<Self, Self::Error> {
+        if v == SCENE_VERSION {
+            Ok(Version(v))
+        } else {
+            Err(format!("scene file version {v} is not supported; this build reads version {SCENE_VERSION}"))
+        }
+    }
+}
+
+impl From<Version> for u32 {
+    fn from(v: Version) -> u32 {
+        v.0
+    }
+}
+
+/// A whole scene.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scene {
+    /// File format version (1).
+    pub version: Version,
+    /// The top-level nodes, each its own object in rendering and export.
+    #[serde(default)]
+    pub nodes: Vec<Node>,
+    /// The light; `None` uses the renderer's default.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub light: Option<Light>,
+    /// Named cameras.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub cameras: BTreeMap<String, Camera>,
+    /// The name of the camera in use (must be a key of `cameras`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub active_camera: Option<String>,
+}
+
+impl Scene {
+    /// Parses scene JSON; import paths are relative to `base_dir` and must exist.
+    pub fn from_json_str(text: &str, base_dir: &Path) -> Result<Scene, SceneError> {
+        file::parse(text, base_dir)
+    }
+
+    /// Loads a scene file (imports relative to its directory).
+    pub fn load(path: &Path) -> Result<Scene, SceneError> {
+        file::load(path)
+    }
+
+    /// The scene as pretty JSON.
+    pub fn to_json_string(&self) -> String {
+        // Every field serializes (numbers, strings, maps with string keys); NaN cannot occur
+        // because all numbers come from JSON or validated constructors.
+        serde_json::to_string_pretty(self).unwrap_or_default()
+    }
+
+    /// Saves atomically: a temporary file in the same directory, fsynced, renamed over `path`.
+    pub fn save(&self, path: &Path) -> Result<(), SceneError> {
+        let mut text = self.to_json_string();
+        text.push('\n');
+        file::save_text(&text, path)
+    }
+
+    /// The directory import paths of a scene file at `path` are relative to.
+    pub fn base_dir_of(path: &Path) -> std::path::PathBuf {
+        file::base_dir_of(path)
+    }
+
+    /// The active camera, if one is named.
+    pub fn camera(&self) -> Option<&Camera> {
+        self.active_camera.as_ref().and_then(|n| self.cameras.get(n))
+    }
+}

@@ -1,0 +1,306 @@
+//! Evaluation: scene → meshes, with a per-node cache.
+//!
+//! Each node's mesh (in its parent's frame) is cached under a 128-bit hash of everything that
+//! determines it: its own parameters, transform, clip, effective colour, name and source tag, the
+//! keys of its children, and for an import the content of the file. Editing one leaf therefore
+//! changes the keys of that leaf and its ancestors only; everything else is a cache hit. After each
+//! evaluation, entries the scene no longer uses are dropped, so memory follows the scene.
+//!
+//! Source tags are handed out to leaves (bodies and imports) in depth-first order, starting at 1;
+//! each leaf's colour becomes the [`Material`] of its tag, so colours survive booleans.
+//!
+//! Composites whose operands' bounding boxes are strictly apart need no kernel call: a union of
+//! separated solids is their concatenation, a separated subtrahend removes nothing, and an
+//! intersection with a separated operand is empty. Everything else goes to the kernel.
+
+use std::collections::{BTreeMap, HashMap, HashSet};
+use std::hash::{DefaultHasher, Hash, Hasher};
+use std::path::Path;
+use std::sync::Arc;
+
+use super::error::{EvalError, SceneError};
+use super::file::resolve;
+use super::node::{Body, BodySource, Color, Import, Node, NodeKind};
+use super::Scene;
+use crate::boolean::{boolean_n, Op};
+use crate::io::{read_mesh_bytes, Format, ImportOptions};
+use crate::mesh::{Material, Mesh, SourceTag};
+use crate::profile::{preset, PresetParams};
+use crate::profile2d::revolve_composition;
+use crate::revolve::{revolve, RevolveOptions};
+
+/// One visible top-level node's mesh, for rendering.
+#[derive(Clone, Debug)]
+pub struct TopLevelMesh {
+    /// Index in `Scene::nodes`.
+    pub index: usize,
+    /// The node's name.
+    pub name: String,
+    /// Its mesh in world coordinates.
+    pub mesh: Arc<Mesh>,
+}
+
+/// What one evaluation did.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct EvalStats {
+    /// Paths of the nodes built this time (cache misses), in evaluation order (children first).
+    pub evaluated: Vec<String>,
+    /// Nodes whose mesh came from the cache.
+    pub reused: usize,
+}
+
+/// The result of evaluating a scene.
+#[derive(Clone, Debug)]
+pub struct Evaluation {
+    /// Visible top-level nodes, in scene order.
+    pub nodes: Vec<TopLevelMesh>,
+    /// All visible top-level meshes in one (concatenated: top-level nodes are separate objects;
+    /// put them in a union composite to fuse them).
+    pub merged: Mesh,
+    /// Cache behaviour of this evaluation.
+    pub stats: EvalStats,
+}
+
+type Key = u128;
+
+/// Evaluates scenes, keeping a cache of node meshes between calls.
+#[derive(Debug, Default)]
+pub struct Evaluator {
+    cache: HashMap<Key, Arc<Mesh>>,
+    /// Total cache misses over this evaluator's life.
+    total_evaluated: u64,
+}
+
+/// State of one evaluation pass.
+struct Pass<'a> {
+    base_dir: &'a Path,
+    next_tag: u32,
+    touched: HashSet<Key>,
+    stats: EvalStats,
+}
+
+impl Evaluator {
+    /// An evaluator with an empty cache.
+    pub fn new() -> Evaluator {
+        Evaluator::default()
+    }
+
+    /// Number of node builds (cache misses) since this evaluator was made.
+    pub fn total_evaluated(&self) -> u64 {
+        self.total_evaluated
+    }
+
+    /// Number of cached meshes.
+    pub fn cached(&self) -> usize {
+        self.cache.len()
+    }
+
+    /// Evaluates `scene`; import paths are relative to `base_dir` (the scene file's directory).
+    pub fn evaluate(&mut self, scene: &Scene, base_dir: &Path) -> Result<Evaluation, SceneError> {
+        let mut pass = Pass { base_dir, next_tag: 1, touched: HashSet::new(), stats: EvalStats::default() };
+        let mut nodes = Vec::new();
+        let mut merged = Mesh::new();
+        for (i, node) in scene.nodes.iter().enumerate() {
+            let path = format!("nodes[{i}]");
+            let (_, mesh) = self.node(node, &path, None, &mut pass)?;
+            if node.visible {
+                merged.append(&mesh);
+                nodes.push(TopLevelMesh { index: i, name: node.name.clone(), mesh });
+            }
+        }
+        let touched = pass.touched;
+        self.cache.retain(|k, _| touched.contains(k));
+        Ok(Evaluation { nodes, merged, stats: pass.stats })
+    }
+
+    /// Key and mesh (in the parent's frame) of `node`.
+    fn node(&mut self, node: &Node, path: &str, inherited: Option<Color>, pass: &mut Pass) -> Result<(Key, Arc<Mesh>), SceneError> {
+        let color = node.color.or(inherited);
+        let fail = |source: EvalError| SceneError::Eval { node: format!("{path} {:?}", node.name), source };
+        let mut h = KeyHasher::default();
+        serde_hash(&mut h, &node.transform);
+        serde_hash(&mut h, &node.clip);
+        let build: Box<dyn FnOnce() -> Result<Mesh, EvalError> + '_> = match &node.kind {
+            NodeKind::Body(body) => {
+                let tag = pass.take_tag();
+                let material = material(&node.name, color);
+                ("body", tag, &material.name, material.color.map(f32::to_bits)).hash(&mut h);
+                serde_hash(&mut h, body);
+                Box::new(move || build_body(body, tag, material))
+            }
+            NodeKind::Import(import) => {
+                let tag = pass.take_tag();
+                let material = material(&node.name, color);
+                ("import", tag, &material.name, material.color.map(f32::to_bits)).hash(&mut h);
+                serde_hash(&mut h, import);
+                let file = resolve(pass.base_dir, &import.path);
+                let bytes = std::fs::read(&file)
+                    .map_err(|source| fail(EvalError::ImportFile { file: file.clone(), source }))?;
+                (&file, &bytes).hash(&mut h);
+                Box::new(move || build_import(import, &file, &bytes, tag, material))
+            }
+            NodeKind::Composite(c) => {
+                ("composite", c.op).hash(&mut h);
+                let mut children = Vec::with_capacity(c.children.len());
+                for (j, child) in c.children.iter().enumerate() {
+                    let (k, m) = self.node(child, &format!("{path}.composite.children[{j}]"), color, pass)?;
+                    k.hash(&mut h);
+                    children.push(m);
+                }
+                let op = c.op;
+                Box::new(move || combine(op, &children))
+            }
+        };
+        let key = h.finish128();
+        pass.touched.insert(key);
+        if let Some(mesh) = self.cache.get(&key) {
+            pass.stats.reused += 1;
+            return Ok((key, mesh.clone()));
+        }
+        let local = build().map_err(fail)?;
+        let clipped = match &node.clip {
+            Some(plane) => plane.apply(&local).map_err(|e| fail(e.into()))?,
+            None => local,
+        };
+        let placed = if node.transform.is_identity() { clipped } else { clipped.transformed(&node.transform.matrix()) };
+        let mesh = Arc::new(placed);
+        self.cache.insert(key, mesh.clone());
+        self.total_evaluated += 1;
+        pass.stats.evaluated.push(path.to_string());
+        Ok((key, mesh))
+    }
+}
+
+impl Pass<'_> {
+    fn take_tag(&mut self) -> SourceTag {
+        let t = SourceTag(self.next_tag);
+        self.next_tag += 1;
+        t
+    }
+}
+
+fn material(name: &str, color: Option<Color>) -> Material {
+    Material { name: name.to_string(), color: color.unwrap_or(Color::DEFAULT).rgba() }
+}
+
+fn build_body(body: &Body, tag: SourceTag, material: Material) -> Result<Mesh, EvalError> {
+    let options = RevolveOptions {
+        segments: body.segments.get(),
+        sweep: body.sweep.map(|s| s.degrees()),
+        tag,
+        ..RevolveOptions::default()
+    };
+    let mesh = match &body.source {
+        BodySource::Preset(spec) => {
+            let params = PresetParams {
+                width: spec.width.map(|w| w.get()),
+                height: spec.height.map(|h| h.get()),
+                params: spec.params.clone(),
+            };
+            revolve(&preset(&spec.name, &params)?, &options)?
+        }
+        BodySource::Profile(profile) => revolve(profile, &options)?,
+        BodySource::Composition(shape) => revolve_composition(shape, &options)?,
+    };
+    Ok(mesh.retagged(tag, material))
+}
+
+fn build_import(import: &Import, file: &Path, bytes: &[u8], tag: SourceTag, material: Material) -> Result<Mesh, EvalError> {
+    let format = Format::from_path(file)?;
+    let options = ImportOptions { weld: import.weld.map(|w| w.get()) };
+    let imported = read_mesh_bytes(format, bytes, file, &options)?;
+    Ok(imported.mesh.retagged(tag, material))
+}
+
+/// The boolean of a composite's operands, skipping the kernel where bounding boxes decide.
+fn combine(op: Op, children: &[Arc<Mesh>]) -> Result<Mesh, EvalError> {
+    let materials: BTreeMap<SourceTag, Material> =
+        children.iter().flat_map(|m| m.materials.iter().map(|(t, m)| (*t, m.clone()))).collect();
+    let nonempty: Vec<&Arc<Mesh>> = children.iter().filter(|m| !m.is_empty()).collect();
+    let apart = |a: &Mesh, b: &Mesh| !a.bbox().overlaps(&b.bbox());
+    let mut out = match op {
+        Op::Union => {
+            let all_apart =
+                nonempty.iter().enumerate().all(|(i, a)| nonempty.iter().skip(i + 1).all(|b| apart(a, b)));
+            if all_apart {
+                concat(&nonempty)
+            } else {
+                boolean_n(&nonempty.iter().map(|m| Mesh::clone(m)).collect::<Vec<_>>(), op)?
+            }
+        }
+        Op::Intersection => {
+            let any_apart =
+                nonempty.iter().enumerate().any(|(i, a)| nonempty.iter().skip(i + 1).any(|b| apart(a, b)));
+            if children.iter().any(|m| m.is_empty()) || any_apart || nonempty.is_empty() {
+                Mesh::new()
+            } else if nonempty.len() == 1 {
+                concat(&nonempty)
+            } else {
+                boolean_n(&nonempty.iter().map(|m| Mesh::clone(m)).collect::<Vec<_>>(), op)?
+            }
+        }
+        Op::Difference => match children.first() {
+            None => Mesh::new(),
+            Some(first) if first.is_empty() => Mesh::new(),
+            Some(first) => {
+                let cutters: Vec<&Arc<Mesh>> =
+                    children.iter().skip(1).filter(|m| !m.is_empty() && !apart(first, m)).collect();
+                if cutters.is_empty() {
+                    Mesh::clone(first)
+                } else {
+                    let operands: Vec<Mesh> = std::iter::once(first).chain(cutters).map(|m| Mesh::clone(m)).collect();
+                    boolean_n(&operands, op)?
+                }
+            }
+        },
+    };
+    let used: HashSet<SourceTag> = out.tags.iter().copied().collect();
+    out.materials = materials.into_iter().filter(|(t, _)| used.contains(t)).collect();
+    Ok(out)
+}
+
+fn concat(meshes: &[&Arc<Mesh>]) -> Mesh {
+    let mut out = Mesh::new();
+    for m in meshes {
+        out.append(m);
+    }
+    out
+}
+
+/// Hashes a value through its JSON form, which is deterministic for our types (struct fields in
+/// declaration order, maps sorted).
+fn serde_hash<T: serde::Serialize>(h: &mut KeyHasher, value: &T) {
+    match serde_json::to_vec(value) {
+        Ok(bytes) => bytes.hash(h),
+        // Cannot happen for scene types; hashing the error still keeps keys deterministic.
+        Err(e) => e.to_string().hash(h),
+    }
+}
+
+/// Two independent 64-bit SipHashes: a 128-bit key, so that collisions are not a concern.
+struct KeyHasher(DefaultHasher, DefaultHasher);
+
+impl Default for KeyHasher {
+    fn default() -> Self {
+        let mut b = DefaultHasher::new();
+        0x9e37_79b9_7f4a_7c15u64.hash(&mut b);
+        KeyHasher(DefaultHasher::new(), b)
+    }
+}
+
+impl KeyHasher {
+    fn finish128(&self) -> u128 {
+        (u128::from(self.0.finish()) << 64) | u128::from(self.1.finish())
+    }
+}
+
+impl Hasher for KeyHasher {
+    fn finish(&self) -> u64 {
+        self.0.finish() ^ self.1.finish()
+    }
+    fn write(&mut self, bytes: &[u8]) {
+        self.0.write(bytes);
+        self.1.write(bytes);
+    }
+}
+
