@@ -42,6 +42,9 @@ pub enum Profile2dError {
         /// Points given.
         found: usize,
     },
+    /// A profile used as an operand is invalid.
+    #[error("a profile operand is invalid: {0}")]
+    Operand(ProfileError),
     /// The composition covers no area in r ≥ 0.
     #[error("the profile composition is empty in the half-plane r >= 0 (nothing to revolve); check the operands and the difference order")]
     Empty,
@@ -66,15 +69,25 @@ pub enum Profile2dError {
 }
 
 /// Revolves the region `shape` with `options` (segments, sweep, tag) into one mesh.
-pub fn revolve_composition(shape: &Shape2d, options: &RevolveOptions) -> Result<Mesh, Profile2dError> {
+pub fn revolve_composition(
+    shape: &Shape2d,
+    options: &RevolveOptions,
+) -> Result<Mesh, Profile2dError> {
     let regions = regions(shape)?;
     if regions.is_empty() {
         return Err(Profile2dError::Empty);
     }
     let mut out = Mesh::new();
     for (k, region) in regions.iter().enumerate() {
-        let contour_err = |contour: String| move |source| Profile2dError::Contour { region: k, contour, source };
-        let mut body = revolve(&region.outer, options).map_err(contour_err("outer contour".into()))?;
+        let contour_err = |contour: String| {
+            move |source| Profile2dError::Contour {
+                region: k,
+                contour,
+                source,
+            }
+        };
+        let mut body =
+            revolve(&region.outer, options).map_err(contour_err("outer contour".into()))?;
         for (j, hole) in region.holes.iter().enumerate() {
             let hole_mesh = revolve(hole, options).map_err(contour_err(format!("hole {j}")))?;
             body = if options.sweep.is_none() {
@@ -84,7 +97,8 @@ pub fn revolve_composition(shape: &Shape2d, options: &RevolveOptions) -> Result<
                 m.append(&hole_mesh.flipped());
                 m
             } else {
-                boolean(&body, &hole_mesh, Op::Difference).map_err(|source| Profile2dError::Hole { region: k, source })?
+                boolean(&body, &hole_mesh, Op::Difference)
+                    .map_err(|source| Profile2dError::Hole { region: k, source })?
             };
         }
         // Distinct regions are disjoint, so their solids are too: concatenation is their union.

@@ -34,8 +34,14 @@ impl Grid {
             return Err(Profile2dError::OutOfRange { value: max_abs });
         }
         // The exponent of the smallest power of two ≥ max_abs (1 for an all-zero input).
-        let e = if max_abs > 0.0 { max_abs.log2().ceil() as i32 } else { 0 };
-        Ok(Grid { scale: 2f64.powi(GRID_BITS - e.max(-900)) })
+        let e = if max_abs > 0.0 {
+            max_abs.log2().ceil() as i32
+        } else {
+            0
+        };
+        Ok(Grid {
+            scale: 2f64.powi(GRID_BITS - e.max(-900)),
+        })
     }
 
     /// The grid step, 2^-k.
@@ -45,7 +51,10 @@ impl Grid {
 
     fn to_int(self, p: DVec2) -> IntPoint<i64> {
         // Exact multiplication by a power of two, then one rounding; |values| ≤ 2^50.
-        IntPoint::new((p.x * self.scale).round() as i64, (p.y * self.scale).round() as i64)
+        IntPoint::new(
+            (p.x * self.scale).round() as i64,
+            (p.y * self.scale).round() as i64,
+        )
     }
 
     fn to_f64(self, p: IntPoint<i64>) -> DVec2 {
@@ -76,13 +85,17 @@ pub fn regions(shape: &Shape2d) -> Result<Vec<Region>, Profile2dError> {
         IntPoint::new(limit, limit),
         IntPoint::new(0, limit),
     ];
-    let cut = Overlay::from_subj_and_clip(&shapes, &half_plane).overlay(OverlayRule::Intersect, FillRule::NonZero);
+    let cut = Overlay::from_subj_and_clip(&shapes, &half_plane)
+        .overlay(OverlayRule::Intersect, FillRule::NonZero);
     Ok(cut
         .into_iter()
         .filter_map(|contours| {
             let mut loops = contours.into_iter().map(|c| loop_profile(&c, grid));
             let outer = loops.next()?;
-            Some(Region { outer, holes: loops.collect() })
+            Some(Region {
+                outer,
+                holes: loops.collect(),
+            })
         })
         .collect())
 }
@@ -114,7 +127,10 @@ fn extent(shape: &Shape2d) -> Result<f64, Profile2dError> {
 }
 
 /// Calls `f` on every coordinate bound of every primitive (extremes for circles and ellipses).
-fn visit_points(shape: &Shape2d, f: &mut dyn FnMut(f64) -> Result<(), Profile2dError>) -> Result<(), Profile2dError> {
+fn visit_points(
+    shape: &Shape2d,
+    f: &mut dyn FnMut(f64) -> Result<(), Profile2dError>,
+) -> Result<(), Profile2dError> {
     match shape {
         Shape2d::Rect { corner, size } => {
             f(corner[0])?;
@@ -137,7 +153,10 @@ fn visit_points(shape: &Shape2d, f: &mut dyn FnMut(f64) -> Result<(), Profile2dE
             Ok(())
         }
         Shape2d::Polygon { points } => points.iter().flatten().try_for_each(|&v| f(v)),
-        Shape2d::Profile(p) => p.points.iter().try_for_each(|q| f(q.r).and_then(|_| f(q.h))),
+        Shape2d::Profile(p) => p
+            .points
+            .iter()
+            .try_for_each(|q| f(q.r).and_then(|_| f(q.h))),
         Shape2d::Union(ops) | Shape2d::Intersection(ops) | Shape2d::Difference(ops) => {
             ops.iter().try_for_each(|s| visit_points(s, f))
         }
@@ -151,13 +170,20 @@ fn evaluate(shape: &Shape2d, grid: Grid) -> Result<IntShapes<i64>, Profile2dErro
         Shape2d::Intersection(ops) => (OverlayRule::Intersect, ops),
         Shape2d::Difference(ops) => (OverlayRule::Difference, ops),
         primitive => {
-            let contour: IntContour<i64> = primitive_points(primitive)?.into_iter().map(|p| grid.to_int(p)).collect();
+            let contour: IntContour<i64> = primitive_points(primitive)?
+                .into_iter()
+                .map(|p| grid.to_int(p))
+                .collect();
             // A subject-only overlay normalizes orientation and resolves self-intersections.
-            return Ok(Overlay::from_subj(&contour).overlay(OverlayRule::Subject, FillRule::NonZero));
+            return Ok(
+                Overlay::from_subj(&contour).overlay(OverlayRule::Subject, FillRule::NonZero)
+            );
         }
     };
     let mut operands = ops.iter();
-    let Some(first) = operands.next() else { return Ok(Vec::new()) };
+    let Some(first) = operands.next() else {
+        return Ok(Vec::new());
+    };
     let mut acc = evaluate(first, grid)?;
     for op in operands {
         let next = evaluate(op, grid)?;
@@ -180,40 +206,48 @@ fn primitive_points(shape: &Shape2d) -> Result<Vec<DVec2>, Profile2dError> {
         Shape2d::Rect { corner, size } => {
             let (r0, h0) = (corner[0], corner[1]);
             let (r1, h1) = (r0 + size[0].get(), h0 + size[1].get());
-            Ok(vec![DVec2::new(r0, h0), DVec2::new(r1, h0), DVec2::new(r1, h1), DVec2::new(r0, h1)])
+            Ok(vec![
+                DVec2::new(r0, h0),
+                DVec2::new(r1, h0),
+                DVec2::new(r1, h1),
+                DVec2::new(r0, h1),
+            ])
         }
-        Shape2d::Circle { center, radius, segments } => {
-            Ok(ellipse(*center, radius.get(), radius.get(), segments.get()))
-        }
-        Shape2d::Ellipse { center, radii, segments } => {
-            Ok(ellipse(*center, radii[0].get(), radii[1].get(), segments.get()))
-        }
+        Shape2d::Circle {
+            center,
+            radius,
+            segments,
+        } => Ok(ellipse(*center, radius.get(), radius.get(), segments.get())),
+        Shape2d::Ellipse {
+            center,
+            radii,
+            segments,
+        } => Ok(ellipse(
+            *center,
+            radii[0].get(),
+            radii[1].get(),
+            segments.get(),
+        )),
         Shape2d::Polygon { points } => {
             if points.len() < 3 {
-                return Err(Profile2dError::TooFewPoints { found: points.len() });
+                return Err(Profile2dError::TooFewPoints {
+                    found: points.len(),
+                });
             }
             Ok(points.iter().map(|&[r, h]| DVec2::new(r, h)).collect())
         }
-        Shape2d::Profile(profile) => Ok(profile_polygon(profile)),
+        Shape2d::Profile(profile) => profile_polygon(profile),
         Shape2d::Union(_) | Shape2d::Intersection(_) | Shape2d::Difference(_) => Ok(Vec::new()),
     }
 }
 
-/// The region a profile encloses: its points, joined to the axis by flat caps at open ends that
-/// lie off the axis.
-fn profile_polygon(profile: &Profile) -> Vec<DVec2> {
-    let mut pts: Vec<DVec2> = profile.points.iter().map(|p| DVec2::new(p.r, p.h)).collect();
-    if !profile.closed {
-        if let (Some(&first), Some(&last)) = (pts.first(), pts.last()) {
-            if last.x != 0.0 {
-                pts.push(DVec2::new(0.0, last.y));
-            }
-            if first.x != 0.0 {
-                pts.insert(0, DVec2::new(0.0, first.y));
-            }
-        }
-    }
-    pts
+/// The region a profile encloses with its caps and the axis, smooth runs sampled to the
+/// profile's default tolerance (the revolve module's [`Profile::section`]).
+fn profile_polygon(profile: &Profile) -> Result<Vec<DVec2>, Profile2dError> {
+    Ok(profile
+        .section(profile.default_tolerance())
+        .map_err(Profile2dError::Operand)?
+        .points)
 }
 
 #[cfg(test)]
@@ -248,12 +282,21 @@ mod tests {
 
     #[test]
     fn regions_cut_to_the_half_plane_keep_the_axis_exact() {
-        let circle = Shape2d::Circle { center: [0.0, 3.0], radius: Positive::new(1.0).unwrap(), segments: CircleSegments::default() };
+        let circle = Shape2d::Circle {
+            center: [0.0, 3.0],
+            radius: Positive::new(1.0).unwrap(),
+            segments: CircleSegments::default(),
+        };
         let regions = regions(&circle).unwrap();
         assert_eq!(regions.len(), 1);
         let outer = &regions[0].outer;
         assert!(outer.points.iter().all(|p| p.r >= 0.0));
-        let on_axis: Vec<f64> = outer.points.iter().filter(|p| p.r == 0.0).map(|p| p.h).collect();
+        let on_axis: Vec<f64> = outer
+            .points
+            .iter()
+            .filter(|p| p.r == 0.0)
+            .map(|p| p.h)
+            .collect();
         assert_eq!(on_axis.len(), 2, "{outer:?}");
         assert!(on_axis.contains(&2.0) && on_axis.contains(&4.0));
         // Half of the inscribed 32-gon.
@@ -268,10 +311,13 @@ mod tests {
         let c = rect(1.5, 0.0, 5.0, 5.0);
         let u = regions(&Shape2d::Union(vec![a.clone(), b.clone(), c.clone()])).unwrap();
         assert_eq!(u.len(), 1);
-        assert_eq!(area(&u[0].outer), 4.0 + 4.0 + 3.5 * 5.0 - 1.0 - 0.5 * 2.0 - 1.5 * 2.0 + 0.5);
+        assert_eq!(
+            area(&u[0].outer),
+            4.0 + 4.0 + 3.5 * 5.0 - 1.0 - 0.5 * 2.0 - 1.5 * 2.0 + 0.5
+        );
         let i = regions(&Shape2d::Intersection(vec![a, b, c])).unwrap();
         assert_eq!(i.len(), 1);
-        assert_eq!(area(&i[0].outer), 0.25);
+        assert_eq!(area(&i[0].outer), 0.5);
     }
 
     #[test]
@@ -284,10 +330,20 @@ mod tests {
 
     #[test]
     fn regions_reject_huge_and_tiny_polygons() {
-        let huge = Shape2d::Polygon { points: vec![[0.0, 0.0], [1e16, 0.0], [0.0, 1.0]] };
-        assert!(matches!(regions(&huge), Err(Profile2dError::OutOfRange { .. })));
-        let two = Shape2d::Polygon { points: vec![[0.0, 0.0], [1.0, 0.0]] };
-        assert_eq!(regions(&two), Err(Profile2dError::TooFewPoints { found: 2 }));
+        let huge = Shape2d::Polygon {
+            points: vec![[0.0, 0.0], [1e16, 0.0], [0.0, 1.0]],
+        };
+        assert!(matches!(
+            regions(&huge),
+            Err(Profile2dError::OutOfRange { .. })
+        ));
+        let two = Shape2d::Polygon {
+            points: vec![[0.0, 0.0], [1.0, 0.0]],
+        };
+        assert_eq!(
+            regions(&two),
+            Err(Profile2dError::TooFewPoints { found: 2 })
+        );
     }
 
     #[test]

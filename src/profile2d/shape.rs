@@ -25,7 +25,8 @@ impl Positive {
 impl TryFrom<f64> for Positive {
     type Error = String;
     fn try_from(value: f64) -> Result<Self, Self::Error> {
-        Positive::new(value).ok_or_else(|| format!("{value} is not a positive size; sizes must be > 0"))
+        Positive::new(value)
+            .ok_or_else(|| format!("{value} is not a positive size; sizes must be > 0"))
     }
 }
 
@@ -122,7 +123,10 @@ pub enum Shape2d {
 impl Shape2d {
     /// A rectangle spanning `r0..r1` × `h0..h1` (`None` unless r1 > r0 and h1 > h0).
     pub fn rect(r0: f64, h0: f64, r1: f64, h1: f64) -> Option<Shape2d> {
-        Some(Shape2d::Rect { corner: [r0, h0], size: [Positive::new(r1 - r0)?, Positive::new(h1 - h0)?] })
+        Some(Shape2d::Rect {
+            corner: [r0, h0],
+            size: [Positive::new(r1 - r0)?, Positive::new(h1 - h0)?],
+        })
     }
 }
 
@@ -137,7 +141,9 @@ mod tests {
             {"circle": {"center": [0, 1.5], "radius": 0.5, "segments": 16}}
         ]}"#;
         let shape: Shape2d = serde_json::from_str(text).unwrap();
-        let Shape2d::Difference(ops) = &shape else { panic!("not a difference: {shape:?}") };
+        let Shape2d::Difference(ops) = &shape else {
+            panic!("not a difference: {shape:?}")
+        };
         assert_eq!(ops.len(), 2);
         let back: Shape2d = serde_json::from_str(&serde_json::to_string(&shape).unwrap()).unwrap();
         assert_eq!(back, shape);
@@ -145,13 +151,18 @@ mod tests {
 
     #[test]
     fn shape_rejects_negative_size_and_few_segments() {
-        let e = serde_json::from_str::<Shape2d>(r#"{"rect": {"corner": [0, 0], "size": [-2, 3]}}"#).unwrap_err();
+        let e = serde_json::from_str::<Shape2d>(r#"{"rect": {"corner": [0, 0], "size": [-2, 3]}}"#)
+            .unwrap_err();
         assert!(e.to_string().contains("not a positive size"), "{e}");
-        let e = serde_json::from_str::<Shape2d>(r#"{"circle": {"center": [0, 0], "radius": 1, "segments": 2}}"#)
-            .unwrap_err();
+        let e = serde_json::from_str::<Shape2d>(
+            r#"{"circle": {"center": [0, 0], "radius": 1, "segments": 2}}"#,
+        )
+        .unwrap_err();
         assert!(e.to_string().contains("at least 3"), "{e}");
-        let e = serde_json::from_str::<Shape2d>(r#"{"rect": {"corner": [0, 0], "size": [1, 1], "x": 1}}"#)
-            .unwrap_err();
+        let e = serde_json::from_str::<Shape2d>(
+            r#"{"rect": {"corner": [0, 0], "size": [1, 1], "x": 1}}"#,
+        )
+        .unwrap_err();
         assert!(e.to_string().contains("unknown field"), "{e}");
     }
 }

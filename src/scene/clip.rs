@@ -11,7 +11,7 @@ use glam::DVec3;
 use serde::{Deserialize, Serialize};
 
 use crate::boolean::{boolean, BooleanError, Op};
-use crate::geom::{orient3d, Sign};
+use crate::geom::orient3d;
 use crate::mesh::{Mesh, SourceTag};
 
 /// Which side of the plane a clip keeps.
@@ -46,7 +46,9 @@ impl Normal {
 impl TryFrom<[f64; 3]> for Normal {
     type Error = String;
     fn try_from(n: [f64; 3]) -> Result<Self, Self::Error> {
-        Normal::new(n).ok_or_else(|| "the clip normal is zero; give the direction the plane faces, e.g. [0, 1, 0]".into())
+        Normal::new(n).ok_or_else(|| {
+            "the clip normal is zero; give the direction the plane faces, e.g. [0, 1, 0]".into()
+        })
     }
 }
 
@@ -73,7 +75,11 @@ pub struct ClipPlane {
 impl ClipPlane {
     /// The plane `normal · x = offset`, keeping `keep` (`None` for a zero normal).
     pub fn new(normal: DVec3, offset: f64, keep: Keep) -> Option<ClipPlane> {
-        Some(ClipPlane { normal: Normal::new(normal.to_array())?, offset, keep })
+        Some(ClipPlane {
+            normal: Normal::new(normal.to_array())?,
+            offset,
+            keep,
+        })
     }
 
     /// `mesh` cut by this plane, the kept side capped. A mesh entirely on the kept side comes back
@@ -84,7 +90,12 @@ impl ClipPlane {
             return Ok(mesh.clone());
         }
         let cutter = self.half_space_box(mesh);
-        let (a, b, c, far) = (cutter.plane[0], cutter.plane[1], cutter.plane[2], cutter.far);
+        let (a, b, c, far) = (
+            cutter.plane[0],
+            cutter.plane[1],
+            cutter.plane[2],
+            cutter.far,
+        );
         let kept = orient3d(a, b, c, far);
         let mut used = vec![false; mesh.positions.len()];
         for t in &mesh.triangles {
@@ -102,7 +113,10 @@ impl ClipPlane {
         }
         match (inside, outside) {
             (true, false) => Ok(mesh.clone()),
-            (false, _) => Ok(Mesh { materials: mesh.materials.clone(), ..Mesh::new() }),
+            (false, _) => Ok(Mesh {
+                materials: mesh.materials.clone(),
+                ..Mesh::new()
+            }),
             (true, true) => {
                 let mut out = boolean(mesh, &cutter.mesh, Op::Intersection)?;
                 // The cap takes the colour of the solid it closes, not the cutter's.
@@ -123,7 +137,11 @@ impl ClipPlane {
         let p0 = n * (self.offset / n.length_squared());
         let (e1, e2) = u.any_orthonormal_pair();
         let bb = mesh.bbox();
-        let (mut t, mut a, mut b) = ([0.0f64, 0.0], [f64::INFINITY, f64::NEG_INFINITY], [f64::INFINITY, f64::NEG_INFINITY]);
+        let (mut t, mut a, mut b) = (
+            [0.0f64, 0.0],
+            [f64::INFINITY, f64::NEG_INFINITY],
+            [f64::INFINITY, f64::NEG_INFINITY],
+        );
         for i in 0..8 {
             let c = DVec3::new(
                 if i & 1 == 0 { bb.min.x } else { bb.max.x },
@@ -137,7 +155,11 @@ impl ClipPlane {
         }
         // A margin well above rounding, so that no face but the plane face comes near the solid.
         let diag = (bb.max - bb.min).length();
-        let m = if diag > 0.0 { 0.25 * diag + 1e-3 * p0.length() } else { 1.0 + p0.length() };
+        let m = if diag > 0.0 {
+            0.25 * diag + 1e-3 * p0.length()
+        } else {
+            1.0 + p0.length()
+        };
         let (t_lo, t_hi) = match self.keep {
             Keep::Below => (t[0] - m, 0.0),
             Keep::Above => (0.0, t[1] + m),
@@ -156,7 +178,14 @@ impl ClipPlane {
                 }
             }
         }
-        let quads = [[0, 2, 3, 1], [4, 5, 7, 6], [0, 1, 5, 4], [2, 6, 7, 3], [0, 4, 6, 2], [1, 3, 7, 5]];
+        let quads = [
+            [0, 2, 3, 1],
+            [4, 5, 7, 6],
+            [0, 1, 5, 4],
+            [2, 6, 7, 3],
+            [0, 4, 6, 2],
+            [1, 3, 7, 5],
+        ];
         let mut tris = Vec::with_capacity(12);
         for q in quads {
             tris.push([q[0], q[1], q[2]]);
@@ -172,7 +201,11 @@ impl ClipPlane {
             Keep::Above => ([0, 2, 6], 1),
         };
         let at = |i: usize| mesh.positions[i];
-        Cutter { plane: [at(face[0]), at(face[1]), at(face[2])], far: at(far), mesh }
+        Cutter {
+            plane: [at(face[0]), at(face[1]), at(face[2])],
+            far: at(far),
+            mesh,
+        }
     }
 }
 
@@ -195,10 +228,22 @@ mod tests {
 
     fn cube_mesh(o: DVec3, s: f64) -> Mesh {
         let p: Vec<DVec3> = (0..8)
-            .map(|i| o + DVec3::new((i & 1) as f64, ((i >> 1) & 1) as f64, ((i >> 2) & 1) as f64) * s)
+            .map(|i| {
+                o + DVec3::new((i & 1) as f64, ((i >> 1) & 1) as f64, ((i >> 2) & 1) as f64) * s
+            })
             .collect();
-        let quads = [[0, 2, 3, 1], [4, 5, 7, 6], [0, 1, 5, 4], [2, 6, 7, 3], [0, 4, 6, 2], [1, 3, 7, 5]];
-        let t = quads.iter().flat_map(|q| [[q[0], q[1], q[2]], [q[0], q[2], q[3]]]).collect();
+        let quads = [
+            [0, 2, 3, 1],
+            [4, 5, 7, 6],
+            [0, 1, 5, 4],
+            [2, 6, 7, 3],
+            [0, 4, 6, 2],
+            [1, 3, 7, 5],
+        ];
+        let t = quads
+            .iter()
+            .flat_map(|q| [[q[0], q[1], q[2]], [q[0], q[2], q[3]]])
+            .collect();
         Mesh::from_triangles(p, t, SourceTag(3))
     }
 
@@ -209,7 +254,11 @@ mod tests {
             let plane = ClipPlane::new(DVec3::new(1.0, 0.0, 0.0), 0.5, keep).unwrap();
             let cutter = plane.half_space_box(&m);
             assert!(cutter.mesh.validity().is_solid());
-            assert!(cutter.plane.iter().all(|p| p.x == 0.5), "{:?}", cutter.plane);
+            assert!(
+                cutter.plane.iter().all(|p| p.x == 0.5),
+                "{:?}",
+                cutter.plane
+            );
             let bb = cutter.mesh.bbox();
             match keep {
                 Keep::Below => assert!(bb.max.x == 0.5 && bb.min.x < 0.0),

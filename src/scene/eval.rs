@@ -97,7 +97,12 @@ impl Evaluator {
 
     /// Evaluates `scene`; import paths are relative to `base_dir` (the scene file's directory).
     pub fn evaluate(&mut self, scene: &Scene, base_dir: &Path) -> Result<Evaluation, SceneError> {
-        let mut pass = Pass { base_dir, next_tag: 1, touched: HashSet::new(), stats: EvalStats::default() };
+        let mut pass = Pass {
+            base_dir,
+            next_tag: 1,
+            touched: HashSet::new(),
+            stats: EvalStats::default(),
+        };
         let mut nodes = Vec::new();
         let mut merged = Mesh::new();
         for (i, node) in scene.nodes.iter().enumerate() {
@@ -105,18 +110,35 @@ impl Evaluator {
             let (_, mesh) = self.node(node, &path, None, &mut pass)?;
             if node.visible {
                 merged.append(&mesh);
-                nodes.push(TopLevelMesh { index: i, name: node.name.clone(), mesh });
+                nodes.push(TopLevelMesh {
+                    index: i,
+                    name: node.name.clone(),
+                    mesh,
+                });
             }
         }
         let touched = pass.touched;
         self.cache.retain(|k, _| touched.contains(k));
-        Ok(Evaluation { nodes, merged, stats: pass.stats })
+        Ok(Evaluation {
+            nodes,
+            merged,
+            stats: pass.stats,
+        })
     }
 
     /// Key and mesh (in the parent's frame) of `node`.
-    fn node(&mut self, node: &Node, path: &str, inherited: Option<Color>, pass: &mut Pass) -> Result<(Key, Arc<Mesh>), SceneError> {
+    fn node(
+        &mut self,
+        node: &Node,
+        path: &str,
+        inherited: Option<Color>,
+        pass: &mut Pass,
+    ) -> Result<(Key, Arc<Mesh>), SceneError> {
         let color = node.color.or(inherited);
-        let fail = |source: EvalError| SceneError::Eval { node: format!("{path} {:?}", node.name), source };
+        let fail = |source: EvalError| SceneError::Eval {
+            node: format!("{path} {:?}", node.name),
+            source,
+        };
         let mut h = KeyHasher::default();
         serde_hash(&mut h, &node.transform);
         serde_hash(&mut h, &node.clip);
@@ -124,18 +146,34 @@ impl Evaluator {
             NodeKind::Body(body) => {
                 let tag = pass.take_tag();
                 let material = material(&node.name, color);
-                ("body", tag, &material.name, material.color.map(f32::to_bits)).hash(&mut h);
+                (
+                    "body",
+                    tag,
+                    &material.name,
+                    material.color.map(f32::to_bits),
+                )
+                    .hash(&mut h);
                 serde_hash(&mut h, body);
                 Box::new(move || build_body(body, tag, material))
             }
             NodeKind::Import(import) => {
                 let tag = pass.take_tag();
                 let material = material(&node.name, color);
-                ("import", tag, &material.name, material.color.map(f32::to_bits)).hash(&mut h);
+                (
+                    "import",
+                    tag,
+                    &material.name,
+                    material.color.map(f32::to_bits),
+                )
+                    .hash(&mut h);
                 serde_hash(&mut h, import);
                 let file = resolve(pass.base_dir, &import.path);
-                let bytes = std::fs::read(&file)
-                    .map_err(|source| fail(EvalError::ImportFile { file: file.clone(), source }))?;
+                let bytes = std::fs::read(&file).map_err(|source| {
+                    fail(EvalError::ImportFile {
+                        file: file.clone(),
+                        source,
+                    })
+                })?;
                 (&file, &bytes).hash(&mut h);
                 Box::new(move || build_import(import, &file, &bytes, tag, material))
             }
@@ -143,7 +181,12 @@ impl Evaluator {
                 ("composite", c.op).hash(&mut h);
                 let mut children = Vec::with_capacity(c.children.len());
                 for (j, child) in c.children.iter().enumerate() {
-                    let (k, m) = self.node(child, &format!("{path}.composite.children[{j}]"), color, pass)?;
+                    let (k, m) = self.node(
+                        child,
+                        &format!("{path}.composite.children[{j}]"),
+                        color,
+                        pass,
+                    )?;
                     k.hash(&mut h);
                     children.push(m);
                 }
@@ -162,7 +205,11 @@ impl Evaluator {
             Some(plane) => plane.apply(&local).map_err(|e| fail(e.into()))?,
             None => local,
         };
-        let placed = if node.transform.is_identity() { clipped } else { clipped.transformed(&node.transform.matrix()) };
+        let placed = if node.transform.is_identity() {
+            clipped
+        } else {
+            clipped.transformed(&node.transform.matrix())
+        };
         let mesh = Arc::new(placed);
         self.cache.insert(key, mesh.clone());
         self.total_evaluated += 1;
@@ -180,7 +227,10 @@ impl Pass<'_> {
 }
 
 fn material(name: &str, color: Option<Color>) -> Material {
-    Material { name: name.to_string(), color: color.unwrap_or(Color::DEFAULT).rgba() }
+    Material {
+        name: name.to_string(),
+        color: color.unwrap_or(Color::DEFAULT).rgba(),
+    }
 }
 
 fn build_body(body: &Body, tag: SourceTag, material: Material) -> Result<Mesh, EvalError> {
@@ -205,57 +255,86 @@ fn build_body(body: &Body, tag: SourceTag, material: Material) -> Result<Mesh, E
     Ok(mesh.retagged(tag, material))
 }
 
-fn build_import(import: &Import, file: &Path, bytes: &[u8], tag: SourceTag, material: Material) -> Result<Mesh, EvalError> {
+fn build_import(
+    import: &Import,
+    file: &Path,
+    bytes: &[u8],
+    tag: SourceTag,
+    material: Material,
+) -> Result<Mesh, EvalError> {
     let format = Format::from_path(file)?;
-    let options = ImportOptions { weld: import.weld.map(|w| w.get()) };
+    let options = ImportOptions {
+        weld: import.weld.map(|w| w.get()),
+    };
     let imported = read_mesh_bytes(format, bytes, file, &options)?;
     Ok(imported.mesh.retagged(tag, material))
 }
 
 /// The boolean of a composite's operands, skipping the kernel where bounding boxes decide.
 fn combine(op: Op, children: &[Arc<Mesh>]) -> Result<Mesh, EvalError> {
-    let materials: BTreeMap<SourceTag, Material> =
-        children.iter().flat_map(|m| m.materials.iter().map(|(t, m)| (*t, m.clone()))).collect();
+    let materials: BTreeMap<SourceTag, Material> = children
+        .iter()
+        .flat_map(|m| m.materials.iter().map(|(t, m)| (*t, m.clone())))
+        .collect();
     let nonempty: Vec<&Arc<Mesh>> = children.iter().filter(|m| !m.is_empty()).collect();
     let apart = |a: &Mesh, b: &Mesh| !a.bbox().overlaps(&b.bbox());
     let mut out = match op {
         Op::Union => {
-            let all_apart =
-                nonempty.iter().enumerate().all(|(i, a)| nonempty.iter().skip(i + 1).all(|b| apart(a, b)));
+            let all_apart = nonempty
+                .iter()
+                .enumerate()
+                .all(|(i, a)| nonempty.iter().skip(i + 1).all(|b| apart(a, b)));
             if all_apart {
                 concat(&nonempty)
             } else {
-                boolean_n(&nonempty.iter().map(|m| Mesh::clone(m)).collect::<Vec<_>>(), op)?
+                boolean_n(
+                    &nonempty.iter().map(|m| Mesh::clone(m)).collect::<Vec<_>>(),
+                    op,
+                )?
             }
         }
         Op::Intersection => {
-            let any_apart =
-                nonempty.iter().enumerate().any(|(i, a)| nonempty.iter().skip(i + 1).any(|b| apart(a, b)));
+            let any_apart = nonempty
+                .iter()
+                .enumerate()
+                .any(|(i, a)| nonempty.iter().skip(i + 1).any(|b| apart(a, b)));
             if children.iter().any(|m| m.is_empty()) || any_apart || nonempty.is_empty() {
                 Mesh::new()
             } else if nonempty.len() == 1 {
                 concat(&nonempty)
             } else {
-                boolean_n(&nonempty.iter().map(|m| Mesh::clone(m)).collect::<Vec<_>>(), op)?
+                boolean_n(
+                    &nonempty.iter().map(|m| Mesh::clone(m)).collect::<Vec<_>>(),
+                    op,
+                )?
             }
         }
         Op::Difference => match children.first() {
             None => Mesh::new(),
             Some(first) if first.is_empty() => Mesh::new(),
             Some(first) => {
-                let cutters: Vec<&Arc<Mesh>> =
-                    children.iter().skip(1).filter(|m| !m.is_empty() && !apart(first, m)).collect();
+                let cutters: Vec<&Arc<Mesh>> = children
+                    .iter()
+                    .skip(1)
+                    .filter(|m| !m.is_empty() && !apart(first, m))
+                    .collect();
                 if cutters.is_empty() {
                     Mesh::clone(first)
                 } else {
-                    let operands: Vec<Mesh> = std::iter::once(first).chain(cutters).map(|m| Mesh::clone(m)).collect();
+                    let operands: Vec<Mesh> = std::iter::once(first)
+                        .chain(cutters)
+                        .map(|m| Mesh::clone(m))
+                        .collect();
                     boolean_n(&operands, op)?
                 }
             }
         },
     };
     let used: HashSet<SourceTag> = out.tags.iter().copied().collect();
-    out.materials = materials.into_iter().filter(|(t, _)| used.contains(t)).collect();
+    out.materials = materials
+        .into_iter()
+        .filter(|(t, _)| used.contains(t))
+        .collect();
     Ok(out)
 }
 
@@ -303,4 +382,3 @@ impl Hasher for KeyHasher {
         self.1.write(bytes);
     }
 }
-

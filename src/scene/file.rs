@@ -20,16 +20,30 @@ pub(super) fn parse(text: &str, base_dir: &Path) -> Result<Scene, SceneError> {
             message.truncate(i);
         }
         let path = e.path().to_string();
-        SceneError::Invalid { path, line: inner.line(), column: inner.column(), message }
+        SceneError::Invalid {
+            path,
+            line: inner.line(),
+            column: inner.column(),
+            message,
+        }
     })?;
-    check_imports(text, &scene.nodes, base_dir, &mut vec![Seg::Key("nodes".into())])?;
+    check_imports(
+        text,
+        &scene.nodes,
+        base_dir,
+        &mut vec![Seg::Key("nodes".into())],
+    )?;
     if let Some(name) = &scene.active_camera {
         if !scene.cameras.contains_key(name) {
             let known = scene.cameras.keys().cloned().collect::<Vec<_>>().join(", ");
             return Err(SceneError::UnknownCamera {
                 name: name.clone(),
                 line: line_of(text, &[Seg::Key("active_camera".into())]).unwrap_or(0),
-                known: if known.is_empty() { "none".into() } else { known },
+                known: if known.is_empty() {
+                    "none".into()
+                } else {
+                    known
+                },
             });
         }
     }
@@ -37,7 +51,12 @@ pub(super) fn parse(text: &str, base_dir: &Path) -> Result<Scene, SceneError> {
 }
 
 /// Every import file must exist (checked at load so the message can point at the line).
-fn check_imports(text: &str, nodes: &[Node], base_dir: &Path, path: &mut Vec<Seg>) -> Result<(), SceneError> {
+fn check_imports(
+    text: &str,
+    nodes: &[Node],
+    base_dir: &Path,
+    path: &mut Vec<Seg>,
+) -> Result<(), SceneError> {
     for (i, node) in nodes.iter().enumerate() {
         path.push(Seg::Index(i));
         match &node.kind {
@@ -76,7 +95,10 @@ pub(super) fn resolve(base_dir: &Path, file: &Path) -> PathBuf {
 
 /// Reads and parses the scene file at `path`.
 pub(super) fn load(path: &Path) -> Result<Scene, SceneError> {
-    let text = fs::read_to_string(path).map_err(|source| SceneError::Read { file: path.to_path_buf(), source })?;
+    let text = fs::read_to_string(path).map_err(|source| SceneError::Read {
+        file: path.to_path_buf(),
+        source,
+    })?;
     parse(&text, &base_dir_of(path))
 }
 
@@ -91,8 +113,13 @@ pub(super) fn base_dir_of(path: &Path) -> PathBuf {
 /// Writes `text` to `path` through a temporary file in the same directory, fsynced and renamed
 /// over the target: a failure at any step leaves the old file as it was.
 pub(super) fn save_text(text: &str, path: &Path) -> Result<(), SceneError> {
-    let err = |source| SceneError::Write { file: path.to_path_buf(), source };
-    let name = path.file_name().ok_or_else(|| err(std::io::Error::other("the path names no file")))?;
+    let err = |source| SceneError::Write {
+        file: path.to_path_buf(),
+        source,
+    };
+    let name = path
+        .file_name()
+        .ok_or_else(|| err(std::io::Error::other("the path names no file")))?;
     let dir = base_dir_of(path);
     let mut tmp_name = std::ffi::OsString::from(".");
     tmp_name.push(name);

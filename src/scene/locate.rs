@@ -43,7 +43,9 @@ fn skip_ws(b: &[u8], pos: &mut usize) {
 /// Moves `pos` to the start of the value at `path` inside the value starting at `pos`.
 fn find(b: &[u8], pos: &mut usize, path: &[Seg]) -> Option<()> {
     skip_ws(b, pos);
-    let Some((first, rest)) = path.split_first() else { return Some(()) };
+    let Some((first, rest)) = path.split_first() else {
+        return Some(());
+    };
     match (b.get(*pos)?, first) {
         (b'{', Seg::Key(want)) => {
             *pos += 1;
@@ -131,7 +133,10 @@ fn skip_value(b: &[u8], pos: &mut usize) -> Option<()> {
             }
         }
         _ => {
-            while b.get(*pos).is_some_and(|c| !matches!(c, b',' | b'}' | b']') && !c.is_ascii_whitespace()) {
+            while b
+                .get(*pos)
+                .is_some_and(|c| !matches!(c, b',' | b'}' | b']') && !c.is_ascii_whitespace())
+            {
                 *pos += 1;
             }
             Some(())
@@ -146,12 +151,24 @@ mod tests {
     #[test]
     fn line_of_finds_nested_values() {
         let text = "{\n  \"a\": \"x}\\\"\",\n  \"nodes\": [\n    {\"b\": [1, {\"c\": 2}]},\n    {\n      \"path\": \"m.obj\"\n    }\n  ]\n}";
-        let path = [Seg::Key("nodes".into()), Seg::Index(1), Seg::Key("path".into())];
+        let path = [
+            Seg::Key("nodes".into()),
+            Seg::Index(1),
+            Seg::Key("path".into()),
+        ];
         assert_eq!(line_of(text, &path), Some(6));
         assert_eq!(display(&path), "nodes[1].path");
-        let path = [Seg::Key("nodes".into()), Seg::Index(0), Seg::Key("b".into()), Seg::Index(1)];
+        let path = [
+            Seg::Key("nodes".into()),
+            Seg::Index(0),
+            Seg::Key("b".into()),
+            Seg::Index(1),
+        ];
         assert_eq!(line_of(text, &path), Some(4));
         assert_eq!(line_of(text, &[Seg::Key("zzz".into())]), None);
-        assert_eq!(line_of(text, &[Seg::Key("nodes".into()), Seg::Index(7)]), None);
+        assert_eq!(
+            line_of(text, &[Seg::Key("nodes".into()), Seg::Index(7)]),
+            None
+        );
     }
 }

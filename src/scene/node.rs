@@ -36,7 +36,9 @@ impl Color {
 
     /// `rgba` if every channel is in [0, 1].
     pub fn new(rgba: [f32; 4]) -> Option<Color> {
-        rgba.iter().all(|c| (0.0..=1.0).contains(c)).then_some(Color(rgba))
+        rgba.iter()
+            .all(|c| (0.0..=1.0).contains(c))
+            .then_some(Color(rgba))
     }
 
     /// The channels.
@@ -48,7 +50,9 @@ impl Color {
 impl TryFrom<[f32; 4]> for Color {
     type Error = String;
     fn try_from(c: [f32; 4]) -> Result<Self, Self::Error> {
-        Color::new(c).ok_or_else(|| format!("colour {c:?} has a channel outside [0, 1]; colours are linear RGBA in [0, 1]"))
+        Color::new(c).ok_or_else(|| {
+            format!("colour {c:?} has a channel outside [0, 1]; colours are linear RGBA in [0, 1]")
+        })
     }
 }
 
@@ -84,7 +88,9 @@ impl Default for Segments {
 impl TryFrom<u32> for Segments {
     type Error = String;
     fn try_from(n: u32) -> Result<Self, Self::Error> {
-        Segments::new(n).ok_or_else(|| format!("{n} segments is too few for a solid of revolution; use at least 3"))
+        Segments::new(n).ok_or_else(|| {
+            format!("{n} segments is too few for a solid of revolution; use at least 3")
+        })
     }
 }
 
@@ -115,7 +121,11 @@ impl Sweep {
 impl TryFrom<[f64; 2]> for Sweep {
     type Error = String;
     fn try_from([s, e]: [f64; 2]) -> Result<Self, Self::Error> {
-        Sweep::new(s, e).ok_or_else(|| format!("sweep [{s}, {e}] is empty or more than a full turn; need 0 < end - start <= 360"))
+        Sweep::new(s, e).ok_or_else(|| {
+            format!(
+                "sweep [{s}, {e}] is empty or more than a full turn; need 0 < end - start <= 360"
+            )
+        })
     }
 }
 
@@ -168,8 +178,17 @@ pub struct Body {
 impl Body {
     /// A full-turn body of preset `name` with default size and `segments`.
     pub fn preset(name: &str, segments: Segments) -> Body {
-        let spec = PresetSpec { name: name.into(), width: None, height: None, params: BTreeMap::new() };
-        Body { source: BodySource::Preset(spec), segments, sweep: None }
+        let spec = PresetSpec {
+            name: name.into(),
+            width: None,
+            height: None,
+            params: BTreeMap::new(),
+        };
+        Body {
+            source: BodySource::Preset(spec),
+            segments,
+            sweep: None,
+        }
     }
 }
 
@@ -196,9 +215,15 @@ impl TryFrom<BodyFile> for Body {
             (Some(p), None, None) => BodySource::Preset(p),
             (None, Some(p), None) => BodySource::Profile(p),
             (None, None, Some(c)) => BodySource::Composition(c),
-            _ => return Err("a body needs exactly one of `preset`, `profile`, `composition`".into()),
+            _ => {
+                return Err("a body needs exactly one of `preset`, `profile`, `composition`".into())
+            }
         };
-        Ok(Body { source, segments: f.segments, sweep: f.sweep })
+        Ok(Body {
+            source,
+            segments: f.segments,
+            sweep: f.sweep,
+        })
     }
 }
 
@@ -210,7 +235,13 @@ impl From<Body> for BodyFile {
             BodySource::Profile(p) => profile = Some(p),
             BodySource::Composition(c) => composition = Some(c),
         }
-        BodyFile { preset, profile, composition, segments: b.segments, sweep: b.sweep }
+        BodyFile {
+            preset,
+            profile,
+            composition,
+            segments: b.segments,
+            sweep: b.sweep,
+        }
     }
 }
 
@@ -268,7 +299,14 @@ pub struct Node {
 impl Node {
     /// A visible node with identity transform, no colour and no clip.
     pub fn new(name: &str, kind: NodeKind) -> Node {
-        Node { name: name.into(), kind, transform: Transform::IDENTITY, color: None, visible: true, clip: None }
+        Node {
+            name: name.into(),
+            kind,
+            transform: Transform::IDENTITY,
+            color: None,
+            visible: true,
+            clip: None,
+        }
     }
 
     /// The children (empty for leaves).
@@ -316,9 +354,21 @@ impl TryFrom<NodeFile> for Node {
             (Some(b), None, None) => NodeKind::Body(b),
             (None, Some(i), None) => NodeKind::Import(i),
             (None, None, Some(c)) => NodeKind::Composite(c),
-            _ => return Err(format!("node `{}` needs exactly one of `body`, `import`, `composite`", f.name)),
+            _ => {
+                return Err(format!(
+                    "node `{}` needs exactly one of `body`, `import`, `composite`",
+                    f.name
+                ))
+            }
         };
-        Ok(Node { name: f.name, kind, transform: f.transform, color: f.color, visible: f.visible, clip: f.clip })
+        Ok(Node {
+            name: f.name,
+            kind,
+            transform: f.transform,
+            color: f.color,
+            visible: f.visible,
+            clip: f.clip,
+        })
     }
 }
 
@@ -330,6 +380,15 @@ impl From<Node> for NodeFile {
             NodeKind::Import(i) => import = Some(i),
             NodeKind::Composite(c) => composite = Some(c),
         }
-        NodeFile { name: n.name, body, import, composite, transform: n.transform, color: n.color, visible: n.visible, clip: n.clip }
+        NodeFile {
+            name: n.name,
+            body,
+            import,
+            composite,
+            transform: n.transform,
+            color: n.color,
+            visible: n.visible,
+            clip: n.clip,
+        }
     }
 }
