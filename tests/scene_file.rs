@@ -21,10 +21,7 @@ fn scratch(name: &str) -> PathBuf {
 fn invalid(text: &str) -> (String, usize, String) {
     match Scene::from_json_str(text, &fixtures()) {
         Err(SceneError::Invalid {
-            path,
-            line,
-            message,
-            ..
+            path, line, message, ..
         }) => (path, line, message),
         other => panic!("expected an Invalid error, got {other:?}"),
     }
@@ -39,11 +36,7 @@ fn with_node(node: &str) -> String {
 fn scene_round_trip_save_load_is_equal() {
     let dir = scratch("round_trip");
     fs::create_dir_all(dir.join("meshes")).unwrap();
-    fs::copy(
-        fixtures().join("meshes/cube.obj"),
-        dir.join("meshes/cube.obj"),
-    )
-    .unwrap();
+    fs::copy(fixtures().join("meshes/cube.obj"), dir.join("meshes/cube.obj")).unwrap();
     for name in ["demo.json", "all_features.json", "two_colours.json"] {
         let scene = Scene::load(&fixtures().join(name)).unwrap();
         let path = dir.join(name);
@@ -53,11 +46,7 @@ fn scene_round_trip_save_load_is_equal() {
         // Saving what was loaded gives the same bytes: the format is canonical.
         let again = dir.join(format!("again_{name}"));
         back.save(&again).unwrap();
-        assert_eq!(
-            fs::read(&path).unwrap(),
-            fs::read(&again).unwrap(),
-            "{name}"
-        );
+        assert_eq!(fs::read(&path).unwrap(), fs::read(&again).unwrap(), "{name}");
     }
 }
 
@@ -82,14 +71,12 @@ fn scene_error_unknown_field_names_path_and_line() {
 
 #[test]
 fn scene_error_wrong_type_names_path_and_line() {
-    let text = with_node("    {\"name\": \"a\",\n     \"body\": {\"preset\": {\"name\": \"cylinder\", \"width\": \"wide\"}}}");
+    let text =
+        with_node("    {\"name\": \"a\",\n     \"body\": {\"preset\": {\"name\": \"cylinder\", \"width\": \"wide\"}}}");
     let (path, line, message) = invalid(&text);
     assert_eq!(path, "nodes[0].body.preset.width");
     assert_eq!(line, 5);
-    assert!(
-        message.contains("invalid type: string \"wide\""),
-        "{message}"
-    );
+    assert!(message.contains("invalid type: string \"wide\""), "{message}");
 }
 
 #[test]
@@ -98,10 +85,7 @@ fn scene_error_negative_size_names_path_and_line() {
         "    {\"name\": \"g\", \"composite\": {\"op\": \"union\", \"children\": [\n      {\"name\": \"ok\", \"body\": {\"preset\": {\"name\": \"sphere\"}}},\n      {\"name\": \"bad\", \"body\": {\"composition\": {\"rect\": {\"corner\": [0, 0],\n        \"size\": [1, -2]}}}}\n    ]}}",
     );
     let (path, line, message) = invalid(&text);
-    assert_eq!(
-        path,
-        "nodes[0].composite.children[1].body.composition.rect.size[1]"
-    );
+    assert_eq!(path, "nodes[0].composite.children[1].body.composition.rect.size[1]");
     assert_eq!(line, 7);
     assert!(message.contains("-2 is not a positive size"), "{message}");
 }
@@ -122,9 +106,7 @@ fn scene_error_too_few_segments_names_path_and_line() {
 
 #[test]
 fn scene_error_missing_import_names_path_and_line() {
-    let text = with_node(
-        "    {\"name\": \"m\",\n     \"import\": {\n       \"path\": \"meshes/nope.obj\"}}",
-    );
+    let text = with_node("    {\"name\": \"m\",\n     \"import\": {\n       \"path\": \"meshes/nope.obj\"}}");
     match Scene::from_json_str(&text, &fixtures()) {
         Err(e @ SceneError::MissingImport { .. }) => {
             let SceneError::MissingImport { path, line, .. } = &e else {
@@ -159,15 +141,18 @@ fn scene_error_bad_version_syntax_and_node_kind() {
     assert_eq!(path, ".");
     assert!(message.contains("missing field `version`"), "{message}");
 
-    let (path, _, message) =
-        invalid(&with_node("    {\"name\": \"two\", \"body\": {\"preset\": {\"name\": \"cone\"}}, \"import\": {\"path\": \"x.obj\"}}"));
+    let (path, _, message) = invalid(&with_node(
+        "    {\"name\": \"two\", \"body\": {\"preset\": {\"name\": \"cone\"}}, \"import\": {\"path\": \"x.obj\"}}",
+    ));
     assert_eq!(path, "nodes[0]");
     assert!(
         message.contains("exactly one of `body`, `import`, `composite`"),
         "{message}"
     );
 
-    let (path, _, message) = invalid(&with_node("    {\"name\": \"c\", \"body\": {\"preset\": {\"name\": \"cone\"}}, \"color\": [1, 2, 0, 1]}"));
+    let (path, _, message) = invalid(&with_node(
+        "    {\"name\": \"c\", \"body\": {\"preset\": {\"name\": \"cone\"}}, \"color\": [1, 2, 0, 1]}",
+    ));
     assert_eq!(path, "nodes[0].color");
     assert!(message.contains("outside [0, 1]"), "{message}");
 
@@ -191,9 +176,7 @@ fn scene_error_unknown_active_camera() {
 
 #[test]
 fn scene_error_message_has_line_column_and_path() {
-    let text = with_node(
-        "    {\"name\": \"a\", \"body\": {\"preset\": {\"name\": \"cone\"}, \"segments\": 1}}",
-    );
+    let text = with_node("    {\"name\": \"a\", \"body\": {\"preset\": {\"name\": \"cone\"}, \"segments\": 1}}");
     let e = Scene::from_json_str(&text, &fixtures()).unwrap_err();
     let msg = e.to_string();
     assert!(msg.starts_with("line 4, column "), "{msg}");
@@ -208,16 +191,10 @@ fn scene_save_over_a_directory_fails_and_leaves_it() {
     fs::write(target.join("keep.txt"), "x").unwrap();
     let err = demo_scene().unwrap().save(&target).unwrap_err();
     assert!(matches!(err, SceneError::Write { .. }), "{err:?}");
-    assert!(
-        err.to_string().contains("previous file is unchanged"),
-        "{err}"
-    );
+    assert!(err.to_string().contains("previous file is unchanged"), "{err}");
     assert_eq!(fs::read_to_string(target.join("keep.txt")).unwrap(), "x");
     // No temporary file is left behind.
-    let names: Vec<_> = fs::read_dir(&dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name())
-        .collect();
+    let names: Vec<_> = fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name()).collect();
     assert_eq!(names, vec![std::ffi::OsString::from("scene.json")]);
 }
 

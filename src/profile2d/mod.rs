@@ -31,7 +31,9 @@ use crate::revolve::{revolve, RevolveOptions};
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum Profile2dError {
     /// A coordinate is too large (or not finite) for the exact 2D overlay.
-    #[error("coordinate {value} is out of range for profile compositions (|x| must be below 1e15); scale the profile down")]
+    #[error(
+        "coordinate {value} is out of range for profile compositions (|x| must be below 1e15); scale the profile down"
+    )]
     OutOfRange {
         /// The offending value.
         value: f64,
@@ -69,10 +71,7 @@ pub enum Profile2dError {
 }
 
 /// Revolves the region `shape` with `options` (segments, sweep, tag) into one mesh.
-pub fn revolve_composition(
-    shape: &Shape2d,
-    options: &RevolveOptions,
-) -> Result<Mesh, Profile2dError> {
+pub fn revolve_composition(shape: &Shape2d, options: &RevolveOptions) -> Result<Mesh, Profile2dError> {
     let regions = regions(shape)?;
     if regions.is_empty() {
         return Err(Profile2dError::Empty);
@@ -86,8 +85,7 @@ pub fn revolve_composition(
                 source,
             }
         };
-        let mut body =
-            revolve(&region.outer, options).map_err(contour_err("outer contour".into()))?;
+        let mut body = revolve(&region.outer, options).map_err(contour_err("outer contour".into()))?;
         for (j, hole) in region.holes.iter().enumerate() {
             let hole_mesh = revolve(hole, options).map_err(contour_err(format!("hole {j}")))?;
             body = if options.sweep.is_none() {

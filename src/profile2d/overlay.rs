@@ -34,11 +34,7 @@ impl Grid {
             return Err(Profile2dError::OutOfRange { value: max_abs });
         }
         // The exponent of the smallest power of two ≥ max_abs (1 for an all-zero input).
-        let e = if max_abs > 0.0 {
-            max_abs.log2().ceil() as i32
-        } else {
-            0
-        };
+        let e = if max_abs > 0.0 { max_abs.log2().ceil() as i32 } else { 0 };
         Ok(Grid {
             scale: 2f64.powi(GRID_BITS - e.max(-900)),
         })
@@ -51,10 +47,7 @@ impl Grid {
 
     fn to_int(self, p: DVec2) -> IntPoint<i64> {
         // Exact multiplication by a power of two, then one rounding; |values| ≤ 2^50.
-        IntPoint::new(
-            (p.x * self.scale).round() as i64,
-            (p.y * self.scale).round() as i64,
-        )
+        IntPoint::new((p.x * self.scale).round() as i64, (p.y * self.scale).round() as i64)
     }
 
     fn to_f64(self, p: IntPoint<i64>) -> DVec2 {
@@ -85,8 +78,7 @@ pub fn regions(shape: &Shape2d) -> Result<Vec<Region>, Profile2dError> {
         IntPoint::new(limit, limit),
         IntPoint::new(0, limit),
     ];
-    let cut = Overlay::from_subj_and_clip(&shapes, &half_plane)
-        .overlay(OverlayRule::Intersect, FillRule::NonZero);
+    let cut = Overlay::from_subj_and_clip(&shapes, &half_plane).overlay(OverlayRule::Intersect, FillRule::NonZero);
     Ok(cut
         .into_iter()
         .filter_map(|contours| {
@@ -127,10 +119,7 @@ fn extent(shape: &Shape2d) -> Result<f64, Profile2dError> {
 }
 
 /// Calls `f` on every coordinate bound of every primitive (extremes for circles and ellipses).
-fn visit_points(
-    shape: &Shape2d,
-    f: &mut dyn FnMut(f64) -> Result<(), Profile2dError>,
-) -> Result<(), Profile2dError> {
+fn visit_points(shape: &Shape2d, f: &mut dyn FnMut(f64) -> Result<(), Profile2dError>) -> Result<(), Profile2dError> {
     match shape {
         Shape2d::Rect { corner, size } => {
             f(corner[0])?;
@@ -153,10 +142,7 @@ fn visit_points(
             Ok(())
         }
         Shape2d::Polygon { points } => points.iter().flatten().try_for_each(|&v| f(v)),
-        Shape2d::Profile(p) => p
-            .points
-            .iter()
-            .try_for_each(|q| f(q.r).and_then(|_| f(q.h))),
+        Shape2d::Profile(p) => p.points.iter().try_for_each(|q| f(q.r).and_then(|_| f(q.h))),
         Shape2d::Union(ops) | Shape2d::Intersection(ops) | Shape2d::Difference(ops) => {
             ops.iter().try_for_each(|s| visit_points(s, f))
         }
@@ -175,9 +161,7 @@ fn evaluate(shape: &Shape2d, grid: Grid) -> Result<IntShapes<i64>, Profile2dErro
                 .map(|p| grid.to_int(p))
                 .collect();
             // A subject-only overlay normalizes orientation and resolves self-intersections.
-            return Ok(
-                Overlay::from_subj(&contour).overlay(OverlayRule::Subject, FillRule::NonZero)
-            );
+            return Ok(Overlay::from_subj(&contour).overlay(OverlayRule::Subject, FillRule::NonZero));
         }
     };
     let mut operands = ops.iter();
@@ -222,17 +206,10 @@ fn primitive_points(shape: &Shape2d) -> Result<Vec<DVec2>, Profile2dError> {
             center,
             radii,
             segments,
-        } => Ok(ellipse(
-            *center,
-            radii[0].get(),
-            radii[1].get(),
-            segments.get(),
-        )),
+        } => Ok(ellipse(*center, radii[0].get(), radii[1].get(), segments.get())),
         Shape2d::Polygon { points } => {
             if points.len() < 3 {
-                return Err(Profile2dError::TooFewPoints {
-                    found: points.len(),
-                });
+                return Err(Profile2dError::TooFewPoints { found: points.len() });
             }
             Ok(points.iter().map(|&[r, h]| DVec2::new(r, h)).collect())
         }
@@ -291,12 +268,7 @@ mod tests {
         assert_eq!(regions.len(), 1);
         let outer = &regions[0].outer;
         assert!(outer.points.iter().all(|p| p.r >= 0.0));
-        let on_axis: Vec<f64> = outer
-            .points
-            .iter()
-            .filter(|p| p.r == 0.0)
-            .map(|p| p.h)
-            .collect();
+        let on_axis: Vec<f64> = outer.points.iter().filter(|p| p.r == 0.0).map(|p| p.h).collect();
         assert_eq!(on_axis.len(), 2, "{outer:?}");
         assert!(on_axis.contains(&2.0) && on_axis.contains(&4.0));
         // Half of the inscribed 32-gon.
@@ -333,17 +305,11 @@ mod tests {
         let huge = Shape2d::Polygon {
             points: vec![[0.0, 0.0], [1e16, 0.0], [0.0, 1.0]],
         };
-        assert!(matches!(
-            regions(&huge),
-            Err(Profile2dError::OutOfRange { .. })
-        ));
+        assert!(matches!(regions(&huge), Err(Profile2dError::OutOfRange { .. })));
         let two = Shape2d::Polygon {
             points: vec![[0.0, 0.0], [1.0, 0.0]],
         };
-        assert_eq!(
-            regions(&two),
-            Err(Profile2dError::TooFewPoints { found: 2 })
-        );
+        assert_eq!(regions(&two), Err(Profile2dError::TooFewPoints { found: 2 }));
     }
 
     #[test]

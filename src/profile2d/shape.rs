@@ -25,8 +25,7 @@ impl Positive {
 impl TryFrom<f64> for Positive {
     type Error = String;
     fn try_from(value: f64) -> Result<Self, Self::Error> {
-        Positive::new(value)
-            .ok_or_else(|| format!("{value} is not a positive size; sizes must be > 0"))
+        Positive::new(value).ok_or_else(|| format!("{value} is not a positive size; sizes must be > 0"))
     }
 }
 
@@ -151,18 +150,12 @@ mod tests {
 
     #[test]
     fn shape_rejects_negative_size_and_few_segments() {
-        let e = serde_json::from_str::<Shape2d>(r#"{"rect": {"corner": [0, 0], "size": [-2, 3]}}"#)
-            .unwrap_err();
+        let e = serde_json::from_str::<Shape2d>(r#"{"rect": {"corner": [0, 0], "size": [-2, 3]}}"#).unwrap_err();
         assert!(e.to_string().contains("not a positive size"), "{e}");
-        let e = serde_json::from_str::<Shape2d>(
-            r#"{"circle": {"center": [0, 0], "radius": 1, "segments": 2}}"#,
-        )
-        .unwrap_err();
+        let e = serde_json::from_str::<Shape2d>(r#"{"circle": {"center": [0, 0], "radius": 1, "segments": 2}}"#)
+            .unwrap_err();
         assert!(e.to_string().contains("at least 3"), "{e}");
-        let e = serde_json::from_str::<Shape2d>(
-            r#"{"rect": {"corner": [0, 0], "size": [1, 1], "x": 1}}"#,
-        )
-        .unwrap_err();
+        let e = serde_json::from_str::<Shape2d>(r#"{"rect": {"corner": [0, 0], "size": [1, 1], "x": 1}}"#).unwrap_err();
         assert!(e.to_string().contains("unknown field"), "{e}");
     }
 }

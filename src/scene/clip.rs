@@ -46,9 +46,8 @@ impl Normal {
 impl TryFrom<[f64; 3]> for Normal {
     type Error = String;
     fn try_from(n: [f64; 3]) -> Result<Self, Self::Error> {
-        Normal::new(n).ok_or_else(|| {
-            "the clip normal is zero; give the direction the plane faces, e.g. [0, 1, 0]".into()
-        })
+        Normal::new(n)
+            .ok_or_else(|| "the clip normal is zero; give the direction the plane faces, e.g. [0, 1, 0]".into())
     }
 }
 
@@ -90,12 +89,7 @@ impl ClipPlane {
             return Ok(mesh.clone());
         }
         let cutter = self.half_space_box(mesh);
-        let (a, b, c, far) = (
-            cutter.plane[0],
-            cutter.plane[1],
-            cutter.plane[2],
-            cutter.far,
-        );
+        let (a, b, c, far) = (cutter.plane[0], cutter.plane[1], cutter.plane[2], cutter.far);
         let kept = orient3d(a, b, c, far);
         let mut used = vec![false; mesh.positions.len()];
         for t in &mesh.triangles {
@@ -228,9 +222,7 @@ mod tests {
 
     fn cube_mesh(o: DVec3, s: f64) -> Mesh {
         let p: Vec<DVec3> = (0..8)
-            .map(|i| {
-                o + DVec3::new((i & 1) as f64, ((i >> 1) & 1) as f64, ((i >> 2) & 1) as f64) * s
-            })
+            .map(|i| o + DVec3::new((i & 1) as f64, ((i >> 1) & 1) as f64, ((i >> 2) & 1) as f64) * s)
             .collect();
         let quads = [
             [0, 2, 3, 1],
@@ -254,11 +246,7 @@ mod tests {
             let plane = ClipPlane::new(DVec3::new(1.0, 0.0, 0.0), 0.5, keep).unwrap();
             let cutter = plane.half_space_box(&m);
             assert!(cutter.mesh.validity().is_solid());
-            assert!(
-                cutter.plane.iter().all(|p| p.x == 0.5),
-                "{:?}",
-                cutter.plane
-            );
+            assert!(cutter.plane.iter().all(|p| p.x == 0.5), "{:?}", cutter.plane);
             let bb = cutter.mesh.bbox();
             match keep {
                 Keep::Below => assert!(bb.max.x == 0.5 && bb.min.x < 0.0),

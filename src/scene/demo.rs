@@ -26,8 +26,6 @@ mod tests {
         assert_eq!(names, ["goblet", "pawn", "cut block"]);
         let cut = &scene.nodes[2];
         assert!(cut.clip.is_some());
-        assert!(
-            matches!(&cut.kind, NodeKind::Composite(c) if c.op == Op::Difference && c.children.len() == 2)
-        );
+        assert!(matches!(&cut.kind, NodeKind::Composite(c) if c.op == Op::Difference && c.children.len() == 2));
     }
 }

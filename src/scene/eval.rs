@@ -146,26 +146,14 @@ impl Evaluator {
             NodeKind::Body(body) => {
                 let tag = pass.take_tag();
                 let material = material(&node.name, color);
-                (
-                    "body",
-                    tag,
-                    &material.name,
-                    material.color.map(f32::to_bits),
-                )
-                    .hash(&mut h);
+                ("body", tag, &material.name, material.color.map(f32::to_bits)).hash(&mut h);
                 serde_hash(&mut h, body);
                 Box::new(move || build_body(body, tag, material))
             }
             NodeKind::Import(import) => {
                 let tag = pass.take_tag();
                 let material = material(&node.name, color);
-                (
-                    "import",
-                    tag,
-                    &material.name,
-                    material.color.map(f32::to_bits),
-                )
-                    .hash(&mut h);
+                ("import", tag, &material.name, material.color.map(f32::to_bits)).hash(&mut h);
                 serde_hash(&mut h, import);
                 let file = resolve(pass.base_dir, &import.path);
                 let bytes = std::fs::read(&file).map_err(|source| {
@@ -181,12 +169,7 @@ impl Evaluator {
                 ("composite", c.op).hash(&mut h);
                 let mut children = Vec::with_capacity(c.children.len());
                 for (j, child) in c.children.iter().enumerate() {
-                    let (k, m) = self.node(
-                        child,
-                        &format!("{path}.composite.children[{j}]"),
-                        color,
-                        pass,
-                    )?;
+                    let (k, m) = self.node(child, &format!("{path}.composite.children[{j}]"), color, pass)?;
                     k.hash(&mut h);
                     children.push(m);
                 }
@@ -287,10 +270,7 @@ fn combine(op: Op, children: &[Arc<Mesh>]) -> Result<Mesh, EvalError> {
             if all_apart {
                 concat(&nonempty)
             } else {
-                boolean_n(
-                    &nonempty.iter().map(|m| Mesh::clone(m)).collect::<Vec<_>>(),
-                    op,
-                )?
+                boolean_n(&nonempty.iter().map(|m| Mesh::clone(m)).collect::<Vec<_>>(), op)?
             }
         }
         Op::Intersection => {
@@ -303,10 +283,7 @@ fn combine(op: Op, children: &[Arc<Mesh>]) -> Result<Mesh, EvalError> {
             } else if nonempty.len() == 1 {
                 concat(&nonempty)
             } else {
-                boolean_n(
-                    &nonempty.iter().map(|m| Mesh::clone(m)).collect::<Vec<_>>(),
-                    op,
-                )?
+                boolean_n(&nonempty.iter().map(|m| Mesh::clone(m)).collect::<Vec<_>>(), op)?
             }
         }
         Op::Difference => match children.first() {
@@ -321,20 +298,14 @@ fn combine(op: Op, children: &[Arc<Mesh>]) -> Result<Mesh, EvalError> {
                 if cutters.is_empty() {
                     Mesh::clone(first)
                 } else {
-                    let operands: Vec<Mesh> = std::iter::once(first)
-                        .chain(cutters)
-                        .map(|m| Mesh::clone(m))
-                        .collect();
+                    let operands: Vec<Mesh> = std::iter::once(first).chain(cutters).map(|m| Mesh::clone(m)).collect();
                     boolean_n(&operands, op)?
                 }
             }
         },
     };
     let used: HashSet<SourceTag> = out.tags.iter().copied().collect();
-    out.materials = materials
-        .into_iter()
-        .filter(|(t, _)| used.contains(t))
-        .collect();
+    out.materials = materials.into_iter().filter(|(t, _)| used.contains(t)).collect();
     Ok(out)
 }
 

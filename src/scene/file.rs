@@ -27,23 +27,14 @@ pub(super) fn parse(text: &str, base_dir: &Path) -> Result<Scene, SceneError> {
             message,
         }
     })?;
-    check_imports(
-        text,
-        &scene.nodes,
-        base_dir,
-        &mut vec![Seg::Key("nodes".into())],
-    )?;
+    check_imports(text, &scene.nodes, base_dir, &mut vec![Seg::Key("nodes".into())])?;
     if let Some(name) = &scene.active_camera {
         if !scene.cameras.contains_key(name) {
             let known = scene.cameras.keys().cloned().collect::<Vec<_>>().join(", ");
             return Err(SceneError::UnknownCamera {
                 name: name.clone(),
                 line: line_of(text, &[Seg::Key("active_camera".into())]).unwrap_or(0),
-                known: if known.is_empty() {
-                    "none".into()
-                } else {
-                    known
-                },
+                known: if known.is_empty() { "none".into() } else { known },
             });
         }
     }
@@ -51,12 +42,7 @@ pub(super) fn parse(text: &str, base_dir: &Path) -> Result<Scene, SceneError> {
 }
 
 /// Every import file must exist (checked at load so the message can point at the line).
-fn check_imports(
-    text: &str,
-    nodes: &[Node],
-    base_dir: &Path,
-    path: &mut Vec<Seg>,
-) -> Result<(), SceneError> {
+fn check_imports(text: &str, nodes: &[Node], base_dir: &Path, path: &mut Vec<Seg>) -> Result<(), SceneError> {
     for (i, node) in nodes.iter().enumerate() {
         path.push(Seg::Index(i));
         match &node.kind {

@@ -151,11 +151,7 @@ mod tests {
     #[test]
     fn line_of_finds_nested_values() {
         let text = "{\n  \"a\": \"x}\\\"\",\n  \"nodes\": [\n    {\"b\": [1, {\"c\": 2}]},\n    {\n      \"path\": \"m.obj\"\n    }\n  ]\n}";
-        let path = [
-            Seg::Key("nodes".into()),
-            Seg::Index(1),
-            Seg::Key("path".into()),
-        ];
+        let path = [Seg::Key("nodes".into()), Seg::Index(1), Seg::Key("path".into())];
         assert_eq!(line_of(text, &path), Some(6));
         assert_eq!(display(&path), "nodes[1].path");
         let path = [
@@ -166,9 +162,6 @@ mod tests {
         ];
         assert_eq!(line_of(text, &path), Some(4));
         assert_eq!(line_of(text, &[Seg::Key("zzz".into())]), None);
-        assert_eq!(
-            line_of(text, &[Seg::Key("nodes".into()), Seg::Index(7)]),
-            None
-        );
+        assert_eq!(line_of(text, &[Seg::Key("nodes".into()), Seg::Index(7)]), None);
     }
 }

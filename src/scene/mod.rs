@@ -31,9 +31,7 @@ pub use demo::{demo_scene, DEMO_JSON};
 pub use error::{EvalError, SceneError};
 pub use eval::{EvalStats, Evaluation, Evaluator, TopLevelMesh};
 pub use light::Light;
-pub use node::{
-    Body, BodySource, Color, Composite, Import, Node, NodeKind, PresetSpec, Segments, Sweep,
-};
+pub use node::{Body, BodySource, Color, Composite, Import, Node, NodeKind, PresetSpec, Segments, Sweep};
 pub use transform::{Quaternion, Rotation, Scale, Transform};
 
 /// The scene file format version this build reads and writes.
@@ -121,8 +119,6 @@ impl Scene {
 
     /// The active camera, if one is named.
     pub fn camera(&self) -> Option<&Camera> {
-        self.active_camera
-            .as_ref()
-            .and_then(|n| self.cameras.get(n))
+        self.active_camera.as_ref().and_then(|n| self.cameras.get(n))
     }
 }

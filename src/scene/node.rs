@@ -36,9 +36,7 @@ impl Color {
 
     /// `rgba` if every channel is in [0, 1].
     pub fn new(rgba: [f32; 4]) -> Option<Color> {
-        rgba.iter()
-            .all(|c| (0.0..=1.0).contains(c))
-            .then_some(Color(rgba))
+        rgba.iter().all(|c| (0.0..=1.0).contains(c)).then_some(Color(rgba))
     }
 
     /// The channels.
@@ -50,9 +48,8 @@ impl Color {
 impl TryFrom<[f32; 4]> for Color {
     type Error = String;
     fn try_from(c: [f32; 4]) -> Result<Self, Self::Error> {
-        Color::new(c).ok_or_else(|| {
-            format!("colour {c:?} has a channel outside [0, 1]; colours are linear RGBA in [0, 1]")
-        })
+        Color::new(c)
+            .ok_or_else(|| format!("colour {c:?} has a channel outside [0, 1]; colours are linear RGBA in [0, 1]"))
     }
 }
 
@@ -88,9 +85,7 @@ impl Default for Segments {
 impl TryFrom<u32> for Segments {
     type Error = String;
     fn try_from(n: u32) -> Result<Self, Self::Error> {
-        Segments::new(n).ok_or_else(|| {
-            format!("{n} segments is too few for a solid of revolution; use at least 3")
-        })
+        Segments::new(n).ok_or_else(|| format!("{n} segments is too few for a solid of revolution; use at least 3"))
     }
 }
 
@@ -121,11 +116,8 @@ impl Sweep {
 impl TryFrom<[f64; 2]> for Sweep {
     type Error = String;
     fn try_from([s, e]: [f64; 2]) -> Result<Self, Self::Error> {
-        Sweep::new(s, e).ok_or_else(|| {
-            format!(
-                "sweep [{s}, {e}] is empty or more than a full turn; need 0 < end - start <= 360"
-            )
-        })
+        Sweep::new(s, e)
+            .ok_or_else(|| format!("sweep [{s}, {e}] is empty or more than a full turn; need 0 < end - start <= 360"))
     }
 }
 
@@ -215,9 +207,7 @@ impl TryFrom<BodyFile> for Body {
             (Some(p), None, None) => BodySource::Preset(p),
             (None, Some(p), None) => BodySource::Profile(p),
             (None, None, Some(c)) => BodySource::Composition(c),
-            _ => {
-                return Err("a body needs exactly one of `preset`, `profile`, `composition`".into())
-            }
+            _ => return Err("a body needs exactly one of `preset`, `profile`, `composition`".into()),
         };
         Ok(Body {
             source,

@@ -59,8 +59,7 @@ impl Quaternion {
 impl TryFrom<[f64; 4]> for Quaternion {
     type Error = String;
     fn try_from(q: [f64; 4]) -> Result<Self, Self::Error> {
-        Quaternion::new(q)
-            .ok_or_else(|| "the quaternion is zero; use [0, 0, 0, 1] for no rotation".to_string())
+        Quaternion::new(q).ok_or_else(|| "the quaternion is zero; use [0, 0, 0, 1] for no rotation".to_string())
     }
 }
 
@@ -81,9 +80,7 @@ impl Scale {
 
     /// `s` unless a factor is zero or not finite.
     pub fn new(s: [f64; 3]) -> Option<Scale> {
-        s.iter()
-            .all(|c| c.is_finite() && *c != 0.0)
-            .then_some(Scale(s))
+        s.iter().all(|c| c.is_finite() && *c != 0.0).then_some(Scale(s))
     }
 
     /// The factors as a vector.
@@ -101,11 +98,8 @@ impl Default for Scale {
 impl TryFrom<[f64; 3]> for Scale {
     type Error = String;
     fn try_from(s: [f64; 3]) -> Result<Self, Self::Error> {
-        Scale::new(s).ok_or_else(|| {
-            format!(
-                "scale {s:?} has a zero factor, which flattens the solid; use a non-zero factor"
-            )
-        })
+        Scale::new(s)
+            .ok_or_else(|| format!("scale {s:?} has a zero factor, which flattens the solid; use a non-zero factor"))
     }
 }
 
@@ -153,11 +147,7 @@ impl Transform {
 
     /// The matrix `T · R · S`.
     pub fn matrix(&self) -> DMat4 {
-        DMat4::from_scale_rotation_translation(
-            self.scale.vec(),
-            self.rotate.quat(),
-            DVec3::from_array(self.translate),
-        )
+        DMat4::from_scale_rotation_translation(self.scale.vec(), self.rotate.quat(), DVec3::from_array(self.translate))
     }
 }
 
@@ -191,8 +181,7 @@ mod tests {
     fn transform_rejects_zero_scale_and_zero_quaternion() {
         let e = serde_json::from_str::<Transform>(r#"{"scale": [1, 0, 1]}"#).unwrap_err();
         assert!(e.to_string().contains("zero factor"), "{e}");
-        let e = serde_json::from_str::<Transform>(r#"{"rotate": {"quaternion": [0, 0, 0, 0]}}"#)
-            .unwrap_err();
+        let e = serde_json::from_str::<Transform>(r#"{"rotate": {"quaternion": [0, 0, 0, 0]}}"#).unwrap_err();
         assert!(e.to_string().contains("quaternion is zero"), "{e}");
         let t: Transform = serde_json::from_str(r#"{"translate": [1, 2, 3]}"#).unwrap();
         assert_eq!(t, Transform::translation(1.0, 2.0, 3.0));

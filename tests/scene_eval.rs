@@ -1,0 +1,441 @@
+//! Scene evaluation: the per-node cache, colours through composites, clips, compositions,
+//! imports, visibility, and errors that name the node.
+
+use std::collections::BTreeSet;
+use std::f64::consts::TAU;
+use std::fs;
+use std::path::{Path, PathBuf};
+
+use lathe::boolean::Op;
+use lathe::profile2d::Shape2d;
+use lathe::scene::{
+    Body, BodySource, ClipPlane, Color, Composite, Evaluator, Import, Keep, Node, NodeKind, PresetSpec, Scene,
+    SceneError, Segments, Transform,
+};
+use lathe::{Mesh, SourceTag};
+
+fn fixtures() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/scenes")
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("scene_eval_{name}"));
+    let _ = fs::remove_dir_all(&dir);
+    fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// A cylinder of radius `r` and height `h` standing on y = 0, placed at `at`.
+fn cylinder(name: &str, r: f64, h: f64, segments: u32, at: [f64; 3]) -> Node {
+    let spec = PresetSpec {
+        name: "cylinder".into(),
+        width: lathe::profile2d::Positive::new(2.0 * r),
+        height: lathe::profile2d::Positive::new(h),
+        params: Default::default(),
+    };
+    let body = Body {
+        source: BodySource::Preset(spec),
+        segments: Segments::new(segments).unwrap(),
+        sweep: None,
+    };
+    Node {
+        transform: Transform::translation(at[0], at[1], at[2]),
+        ..Node::new(name, NodeKind::Body(body))
+    }
+}
+
+fn composite(name: &str, op: Op, children: Vec<Node>) -> Node {
+    Node::new(name, NodeKind::Composite(Composite { op, children }))
+}
+
+fn scene(nodes: Vec<Node>) -> Scene {
+    Scene {
+        nodes,
+        ..Scene::default()
+    }
+}
+
+/// Area of the regular `n`-gon of circumradius `r`.
+fn ngon_area(n: u32, r: f64) -> f64 {
+    0.5 * f64::from(n) * r * r * (TAU / f64::from(n)).sin()
+}
+
+fn body_mut(node: &mut Node) -> &mut Body {
+    match &mut node.kind {
+        NodeKind::Body(b) => b,
+        _ => panic!("not a body"),
+    }
+}
+
+fn children_mut(node: &mut Node) -> &mut Vec<Node> {
+    match &mut node.kind {
+        NodeKind::Composite(c) => &mut c.children,
+        _ => panic!("not a composite"),
+    }
+}
+
+/// Two nested unions of bodies that lie apart (no kernel needed) and a separate top-level body.
+fn nested_scene() -> Scene {
+    let inner = composite(
+        "inner",
+        Op::Union,
+        vec![
+            cylinder("b1", 0.5, 1.0, 12, [0.0, 0.0, 0.0]),
+            cylinder("b2", 0.5, 1.0, 12, [2.0, 0.0, 0.0]),
+        ],
+    );
+    let outer = composite(
+        "outer",
+        Op::Union,
+        vec![inner, cylinder("a2", 0.5, 1.0, 12, [4.0, 0.0, 0.0])],
+    );
+    scene(vec![outer, cylinder("c", 0.5, 1.0, 12, [0.0, 0.0, 5.0])])
+}
+
+#[test]
+fn scene_edit_one_leaf_reevaluates_only_its_ancestors() {
+    let mut s = nested_scene();
+    let mut ev = Evaluator::new();
+    let first = ev.evaluate(&s, &fixtures()).unwrap();
+    assert_eq!(first.stats.evaluated.len(), 6, "{:?}", first.stats.evaluated);
+    assert_eq!(first.stats.reused, 0);
+
+    let again = ev.evaluate(&s, &fixtures()).unwrap();
+    assert!(again.stats.evaluated.is_empty(), "{:?}", again.stats.evaluated);
+    assert_eq!(again.stats.reused, 6);
+
+    // Edit leaf b1: b1, inner and outer are rebuilt; b2, a2 and c come from the cache.
+    let b1 = &mut children_mut(&mut children_mut(&mut s.nodes[0])[0])[0];
+    body_mut(b1).segments = Segments::new(20).unwrap();
+    let edited = ev.evaluate(&s, &fixtures()).unwrap();
+    assert_eq!(
+        edited.stats.evaluated,
+        [
+            "nodes[0].composite.children[0].composite.children[0]",
+            "nodes[0].composite.children[0]",
+            "nodes[0]"
+        ]
+    );
+    assert_eq!(edited.stats.reused, 3);
+    assert_eq!(ev.total_evaluated(), 9);
+    assert_ne!(
+        edited.nodes[0].mesh.triangle_count(),
+        first.nodes[0].mesh.triangle_count()
+    );
+    assert!(std::sync::Arc::ptr_eq(&edited.nodes[1].mesh, &first.nodes[1].mesh));
+
+    // A colour edit on a leaf also reaches its ancestors only.
+    children_mut(&mut s.nodes[0])[1].color = Color::new([0.0, 1.0, 0.0, 1.0]);
+    let recoloured = ev.evaluate(&s, &fixtures()).unwrap();
+    assert_eq!(
+        recoloured.stats.evaluated,
+        ["nodes[0].composite.children[1]", "nodes[0]"]
+    );
+
+    // Moving a composite rebuilds it alone: its children's meshes are in its own frame.
+    s.nodes[0].transform = Transform::translation(0.0, 3.0, 0.0);
+    let moved = ev.evaluate(&s, &fixtures()).unwrap();
+    assert_eq!(moved.stats.evaluated, ["nodes[0]"]);
+    // The cache holds exactly the current scene's nodes.
+    assert_eq!(ev.cached(), 6);
+}
+
+#[test]
+fn scene_colours_of_two_bodies_survive_a_union() {
+    let s = Scene::load(&fixtures().join("two_colours.json")).unwrap();
+    let out = Evaluator::new().evaluate(&s, &fixtures()).unwrap();
+    let merged = &out.merged;
+    let tags: BTreeSet<SourceTag> = merged.tags.iter().copied().collect();
+    assert_eq!(tags, BTreeSet::from([SourceTag(1), SourceTag(2)]));
+    assert_eq!(merged.materials.len(), 2);
+    assert_eq!(merged.materials[&SourceTag(1)].color, [1.0, 0.0, 0.0, 1.0]);
+    assert_eq!(merged.materials[&SourceTag(1)].name, "red");
+    assert_eq!(merged.materials[&SourceTag(2)].color, [0.0, 0.0, 1.0, 1.0]);
+    assert!(merged.validity().is_solid());
+}
+
+#[test]
+fn scene_colours_survive_an_overlapping_difference() {
+    // Needs the boolean kernel: the cutter overlaps the block.
+    let mut cutter = cylinder("cutter", 0.5, 3.0, 16, [0.0, -0.5, 0.0]);
+    cutter.color = Color::new([0.0, 0.0, 1.0, 1.0]);
+    let mut block = cylinder("block", 1.0, 2.0, 16, [0.0, 0.0, 0.0]);
+    block.color = Color::new([1.0, 0.0, 0.0, 1.0]);
+    let s = scene(vec![composite("tube", Op::Difference, vec![block, cutter])]);
+    let out = Evaluator::new().evaluate(&s, &fixtures()).unwrap();
+    let m = &out.merged;
+    let tags: BTreeSet<SourceTag> = m.tags.iter().copied().collect();
+    assert_eq!(tags, BTreeSet::from([SourceTag(1), SourceTag(2)]));
+    assert_eq!(m.materials[&SourceTag(1)].color, [1.0, 0.0, 0.0, 1.0]);
+    assert_eq!(m.materials[&SourceTag(2)].color, [0.0, 0.0, 1.0, 1.0]);
+    let expected = 2.0 * (ngon_area(16, 1.0) - ngon_area(16, 0.5));
+    assert!(
+        (m.volume() - expected).abs() < 1e-9 * expected,
+        "{} vs {expected}",
+        m.volume()
+    );
+}
+
+#[test]
+fn scene_clipped_cylinder_is_closed_with_analytic_volume() {
+    // Needs the boolean kernel. Cylinder r = 1, h = 2, 32 segments, cut at y = 0.5 keeping below,
+    // then cut at x = 0.3 keeping x <= 0.3.
+    let n = 32;
+    let mut node = cylinder("c", 1.0, 2.0, n, [0.0, 0.0, 0.0]);
+    node.clip = ClipPlane::new(glam::DVec3::Y, 0.5, Keep::Below);
+    let out = Evaluator::new()
+        .evaluate(&scene(vec![node.clone()]), &fixtures())
+        .unwrap();
+    let m = &out.merged;
+    assert!(m.validity().closed() && m.validity().is_solid(), "{:?}", m.validity());
+    let expected = ngon_area(n, 1.0) * 0.5;
+    assert!(
+        (m.volume() - expected).abs() < 1e-9 * expected,
+        "{} vs {expected}",
+        m.volume()
+    );
+
+    node.clip = ClipPlane::new(glam::DVec3::X, 0.3, Keep::Below);
+    let out = Evaluator::new().evaluate(&scene(vec![node]), &fixtures()).unwrap();
+    let m = &out.merged;
+    assert!(m.validity().is_solid(), "{:?}", m.validity());
+    let expected = clipped_ngon_area(n, 1.0, 0.3) * 2.0;
+    assert!(
+        (m.volume() - expected).abs() < 1e-9 * expected,
+        "{} vs {expected}",
+        m.volume()
+    );
+    // The cap takes the body's colour: one tag only.
+    assert!(m.tags.iter().all(|t| *t == SourceTag(1)));
+}
+
+/// Area of the part x ≤ `cut` of the regular n-gon with vertices (r cos θk, −r sin θk).
+fn clipped_ngon_area(n: u32, r: f64, cut: f64) -> f64 {
+    let pts: Vec<(f64, f64)> = (0..n)
+        .map(|k| {
+            let t = TAU * f64::from(k) / f64::from(n);
+            (r * t.cos(), -r * t.sin())
+        })
+        .collect();
+    let mut kept = Vec::new();
+    for i in 0..pts.len() {
+        let (a, b) = (pts[i], pts[(i + 1) % pts.len()]);
+        let (ina, inb) = (a.0 <= cut, b.0 <= cut);
+        if ina {
+            kept.push(a);
+        }
+        if ina != inb {
+            let s = (cut - a.0) / (b.0 - a.0);
+            kept.push((cut, a.1 + s * (b.1 - a.1)));
+        }
+    }
+    let m = kept.len();
+    ((0..m)
+        .map(|i| kept[i].0 * kept[(i + 1) % m].1 - kept[(i + 1) % m].0 * kept[i].1)
+        .sum::<f64>()
+        / 2.0)
+        .abs()
+}
+
+#[test]
+fn scene_composition_with_hole_revolves_to_exact_volume() {
+    // A 3 × 3 square on the axis minus a 1 × 1 square at r 1..2, h 1..2: a solid with an inner
+    // toroidal void. Volumes of revolved n-gon prisms are exact up to rounding.
+    let n = 24;
+    let shape = Shape2d::Difference(vec![
+        Shape2d::rect(0.0, 0.0, 3.0, 3.0).unwrap(),
+        Shape2d::rect(1.0, 1.0, 2.0, 2.0).unwrap(),
+    ]);
+    let body = Body {
+        source: BodySource::Composition(shape),
+        segments: Segments::new(n).unwrap(),
+        sweep: None,
+    };
+    let s = scene(vec![Node::new("hollow", NodeKind::Body(body))]);
+    let out = Evaluator::new().evaluate(&s, &fixtures()).unwrap();
+    let m = &out.merged;
+    let v = m.validity();
+    assert!(v.is_solid(), "{v:?}");
+    assert_eq!(v.components, 2);
+    let unit = ngon_area(n, 1.0);
+    let expected = unit * 9.0 * 3.0 - unit * (4.0 - 1.0) * 1.0;
+    assert!(
+        (m.volume() - expected).abs() < 1e-9 * expected,
+        "{} vs {expected}",
+        m.volume()
+    );
+}
+
+#[test]
+fn scene_composition_of_circle_on_axis_is_a_sphere() {
+    let shape: Shape2d =
+        serde_json::from_str(r#"{"circle": {"center": [0, 2], "radius": 1, "segments": 32}}"#).unwrap();
+    let body = Body {
+        source: BodySource::Composition(shape),
+        segments: Segments::new(32).unwrap(),
+        sweep: None,
+    };
+    let s = scene(vec![Node::new("ball", NodeKind::Body(body))]);
+    let m = Evaluator::new().evaluate(&s, &fixtures()).unwrap().merged;
+    assert!(m.validity().is_solid(), "{:?}", m.validity());
+    assert_eq!(m.validity().genus, Some(0));
+    let sphere = 4.0 / 3.0 * std::f64::consts::PI;
+    assert!(m.volume() < sphere && m.volume() > 0.95 * sphere, "{}", m.volume());
+    let bb = m.bbox();
+    assert_eq!((bb.min.y, bb.max.y), (1.0, 3.0));
+}
+
+#[test]
+fn scene_import_is_reevaluated_when_the_file_changes() {
+    let dir = scratch("import");
+    let cube = fs::read_to_string(fixtures().join("meshes/cube.obj")).unwrap();
+    fs::write(dir.join("part.obj"), &cube).unwrap();
+    let import = Import {
+        path: "part.obj".into(),
+        weld: None,
+    };
+    let mut node = Node::new("part", NodeKind::Import(import));
+    node.color = Color::new([0.2, 0.4, 0.6, 1.0]);
+    let s = scene(vec![node]);
+    let mut ev = Evaluator::new();
+    let first = ev.evaluate(&s, &dir).unwrap();
+    assert!((first.merged.volume() - 1.0).abs() < 1e-12);
+    assert!(first.merged.tags.iter().all(|t| *t == SourceTag(1)));
+    assert_eq!(first.merged.materials[&SourceTag(1)].name, "part");
+    assert!(ev.evaluate(&s, &dir).unwrap().stats.evaluated.is_empty());
+
+    let doubled: String = cube
+        .lines()
+        .map(|l| match l.strip_prefix("v ") {
+            Some(rest) => format!(
+                "v {}\n",
+                rest.split(' ')
+                    .map(|c| format!("{}", 2.0 * c.parse::<f64>().unwrap()))
+                    .collect::<Vec<_>>()
+                    .join(" ")
+            ),
+            None => format!("{l}\n"),
+        })
+        .collect();
+    fs::write(dir.join("part.obj"), doubled).unwrap();
+    let second = ev.evaluate(&s, &dir).unwrap();
+    assert_eq!(second.stats.evaluated, ["nodes[0]"]);
+    assert!((second.merged.volume() - 8.0).abs() < 1e-12);
+
+    fs::remove_file(dir.join("part.obj")).unwrap();
+    let err = ev.evaluate(&s, &dir).unwrap_err();
+    assert!(
+        err.to_string().starts_with("node nodes[0] \"part\": cannot read"),
+        "{err}"
+    );
+}
+
+#[test]
+fn scene_hidden_nodes_skip_output_but_count_as_operands() {
+    let mut hidden_child = cylinder("hidden", 0.5, 1.0, 8, [3.0, 0.0, 0.0]);
+    hidden_child.visible = false;
+    let group = composite(
+        "group",
+        Op::Union,
+        vec![cylinder("shown", 0.5, 1.0, 8, [0.0, 0.0, 0.0]), hidden_child],
+    );
+    let mut hidden_top = cylinder("ghost", 0.5, 1.0, 8, [0.0, 0.0, 9.0]);
+    hidden_top.visible = false;
+    let s = scene(vec![group, hidden_top]);
+    let out = Evaluator::new().evaluate(&s, &fixtures()).unwrap();
+    assert_eq!(out.nodes.len(), 1);
+    assert_eq!(out.nodes[0].name, "group");
+    let tags: BTreeSet<SourceTag> = out.merged.tags.iter().copied().collect();
+    // The hidden child is in its parent's union; the hidden top-level node (tag 3) is not exported.
+    assert_eq!(tags, BTreeSet::from([SourceTag(1), SourceTag(2)]));
+}
+
+#[test]
+fn scene_children_inherit_the_composite_colour() {
+    let mut own = cylinder("own", 0.5, 1.0, 8, [0.0, 0.0, 0.0]);
+    own.color = Color::new([1.0, 1.0, 0.0, 1.0]);
+    let mut group = composite(
+        "g",
+        Op::Union,
+        vec![own, cylinder("plain", 0.5, 1.0, 8, [2.0, 0.0, 0.0])],
+    );
+    group.color = Color::new([0.0, 1.0, 1.0, 1.0]);
+    let loose = cylinder("loose", 0.5, 1.0, 8, [0.0, 0.0, 4.0]);
+    let out = Evaluator::new()
+        .evaluate(&scene(vec![group, loose]), &fixtures())
+        .unwrap();
+    let mats = &out.merged.materials;
+    assert_eq!(mats[&SourceTag(1)].color, [1.0, 1.0, 0.0, 1.0]);
+    assert_eq!(mats[&SourceTag(2)].color, [0.0, 1.0, 1.0, 1.0]);
+    assert_eq!(mats[&SourceTag(3)].color, Color::DEFAULT.rgba());
+}
+
+#[test]
+fn scene_transforms_place_node_meshes() {
+    let mut node = cylinder("c", 1.0, 2.0, 16, [1.0, 2.0, 3.0]);
+    node.transform.scale = lathe::scene::Scale::new([1.0, -1.0, 1.0]).unwrap();
+    let m: Mesh = Evaluator::new()
+        .evaluate(&scene(vec![node]), &fixtures())
+        .unwrap()
+        .merged;
+    let bb = m.bbox();
+    assert_eq!((bb.min.y, bb.max.y), (0.0, 2.0));
+    assert_eq!((bb.min.x, bb.max.x), (0.0, 2.0));
+    // The mirror keeps the solid outward.
+    assert!(m.validity().is_solid() && m.volume() > 0.0);
+}
+
+#[test]
+fn scene_eval_error_names_the_node_path() {
+    let mut bad = cylinder("bad", 0.5, 1.0, 8, [3.0, 0.0, 0.0]);
+    if let BodySource::Preset(p) = &mut body_mut(&mut bad).source {
+        p.name = "teapot".into();
+    }
+    let s = scene(vec![composite(
+        "g",
+        Op::Union,
+        vec![cylinder("ok", 0.5, 1.0, 8, [0.0; 3]), bad],
+    )]);
+    let err = Evaluator::new().evaluate(&s, &fixtures()).unwrap_err();
+    let SceneError::Eval { node, .. } = &err else {
+        panic!("{err:?}")
+    };
+    assert_eq!(node, "nodes[0].composite.children[1] \"bad\"");
+    let msg = err.to_string();
+    assert!(msg.contains("teapot") && msg.contains("cylinder"), "{msg}");
+}
+
+#[test]
+fn scene_all_features_fixture_evaluates_its_kernel_free_parts() {
+    // The group is a union of a ring and a rod that lie apart; the vase is a partial sweep.
+    let mut s = Scene::load(&fixtures().join("all_features.json")).unwrap();
+    s.nodes.remove(1); // The clipped import needs the kernel (its plane crosses the cube).
+    let out = Evaluator::new().evaluate(&s, &fixtures()).unwrap();
+    assert_eq!(out.nodes.len(), 2);
+    for top in &out.nodes {
+        assert!(
+            top.mesh.validity().is_solid(),
+            "{}: {:?}",
+            top.name,
+            top.mesh.validity()
+        );
+    }
+}
+
+#[test]
+fn scene_demo_evaluates_to_solids() {
+    // Needs the boolean kernel (the composite is a difference with an overlapping cutter, clipped).
+    let s = lathe::scene::demo_scene().unwrap();
+    let out = Evaluator::new().evaluate(&s, Path::new(".")).unwrap();
+    assert_eq!(out.nodes.len(), 3);
+    for top in &out.nodes {
+        assert!(
+            top.mesh.validity().is_solid(),
+            "{}: {:?}",
+            top.name,
+            top.mesh.validity()
+        );
+    }
+    let tags: BTreeSet<SourceTag> = out.merged.tags.iter().copied().collect();
+    assert_eq!(tags.len(), 4, "goblet, pawn, stepped base and cutter: {tags:?}");
+}
