@@ -439,3 +439,22 @@ fn scene_demo_evaluates_to_solids() {
     let tags: BTreeSet<SourceTag> = out.merged.tags.iter().copied().collect();
     assert_eq!(tags.len(), 4, "goblet, pawn, stepped base and cutter: {tags:?}");
 }
+
+#[test]
+fn scene_composition_touching_the_axis_at_a_point_is_an_error() {
+    // A square standing on one corner at the axis: revolved, it would pinch to a point.
+    let shape: Shape2d = serde_json::from_str(r#"{"polygon": {"points": [[0, 1], [1, 0], [2, 1], [1, 2]]}}"#).unwrap();
+    let body = Body {
+        source: BodySource::Composition(shape),
+        segments: Segments::new(16).unwrap(),
+        sweep: None,
+    };
+    let s = scene(vec![Node::new("diamond", NodeKind::Body(body))]);
+    let err = Evaluator::new().evaluate(&s, &fixtures()).unwrap_err();
+    let msg = err.to_string();
+    assert!(
+        msg.starts_with("node nodes[0] \"diamond\": region 0, outer contour:"),
+        "{msg}"
+    );
+    assert!(msg.contains("axis"), "{msg}");
+}

@@ -313,6 +313,23 @@ mod tests {
     }
 
     #[test]
+    fn regions_of_a_profile_operand_follow_its_section() {
+        // An open profile from the axis out and back to the axis: a 2 × 2 square, cut by a rect.
+        let pts = [(0.0, 0.0), (2.0, 0.0), (2.0, 2.0), (0.0, 2.0)];
+        let profile = Profile::open(pts.iter().map(|&(r, h)| ProfilePoint::sharp(r, h)).collect());
+        let shape = Shape2d::Difference(vec![Shape2d::Profile(profile), rect(1.0, 1.0, 3.0, 3.0)]);
+        let regions = regions(&shape).unwrap();
+        assert_eq!(regions.len(), 1);
+        assert_eq!(area(&regions[0].outer), 3.0);
+        let bad = Profile::open(vec![ProfilePoint::sharp(-1.0, 0.0), ProfilePoint::sharp(1.0, 1.0)]);
+        assert!(matches!(regions_of(bad), Err(Profile2dError::Operand(_))));
+    }
+
+    fn regions_of(p: Profile) -> Result<Vec<Region>, Profile2dError> {
+        regions(&Shape2d::Profile(p))
+    }
+
+    #[test]
     fn grid_keeps_typical_coordinates_exact() {
         let g = Grid::for_extent(6.0).unwrap();
         assert_eq!(g.step(), 2f64.powi(-47));
