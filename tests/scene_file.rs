@@ -175,6 +175,39 @@ fn scene_error_unknown_active_camera() {
 }
 
 #[test]
+fn scene_error_bad_or_duplicate_camera_names_its_line() {
+    let cam = |name: &str, pos: &str| {
+        format!(
+            "{{\"name\": \"{name}\", \"position\": {pos}, \"target\": [0, 0, 0], \"up\": [0, 1, 0], \"projection\": {{\"type\": \"perspective\", \"fov_y_deg\": 45}}}}"
+        )
+    };
+    let text = format!(
+        "{{\n  \"version\": 1,\n  \"cameras\": [\n    {},\n    {}\n  ]\n}}",
+        cam("a", "[0, 0, 5]"),
+        cam("b", "[0, 0, 0]")
+    );
+    match Scene::from_json_str(&text, &fixtures()) {
+        Err(e @ SceneError::View { line: 5, .. }) => {
+            let msg = e.to_string();
+            assert!(
+                msg.contains("`cameras[1]`") && msg.contains("no viewing direction"),
+                "{msg}"
+            );
+        }
+        other => panic!("expected a camera error on line 5, got {other:?}"),
+    }
+    let text = format!(
+        "{{\"version\": 1,\n\"cameras\": [{}, {}]}}",
+        cam("a", "[0, 0, 5]"),
+        cam("a", "[0, 0, 6]")
+    );
+    let err = Scene::from_json_str(&text, &fixtures()).unwrap_err();
+    assert!(err.to_string().contains("used twice"), "{err}");
+    let scene = Scene::load(&fixtures().join("demo.json")).unwrap();
+    assert_eq!(scene.camera().map(|c| c.name.as_str()), Some("front"));
+}
+
+#[test]
 fn scene_error_message_has_line_column_and_path() {
     let text = with_node("    {\"name\": \"a\", \"body\": {\"preset\": {\"name\": \"cone\"}, \"segments\": 1}}");
     let e = Scene::from_json_str(&text, &fixtures()).unwrap_err();

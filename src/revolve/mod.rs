@@ -118,10 +118,6 @@ impl Angles {
         }
     }
 
-    fn rings(&self) -> usize {
-        self.cos.len()
-    }
-
     /// The ring after ring `j` (wraps on a full turn).
     fn next(&self, j: usize) -> usize {
         if self.full && j + 1 == self.steps {
@@ -152,8 +148,7 @@ fn revolve_section(
 ) -> Result<Mesh, ProfileError> {
     let n = section.len();
     let steps = options.segments as usize;
-    let angles = Angles::new(start, span, full, steps);
-    let rings = angles.rings();
+    let rings = if full { steps } else { steps + 1 };
     let on_axis: Vec<bool> = section.points.iter().map(|p| p.x == 0.0).collect();
 
     // Vertex ids: one per axis point, a ring per other point.
@@ -167,12 +162,13 @@ fn revolve_section(
     if count >= u32::MAX as u64 || quads + count >= u32::MAX as u64 {
         return Err(ProfileError::TooLarge { vertices: count });
     }
+    let angles = Angles::new(start, span, full, steps);
     let vertex = |k: usize, j: usize| -> u32 {
         let k = k % n;
         (first_vertex[k] + if on_axis[k] { 0 } else { j as u64 }) as u32
     };
 
-    let mut positions = Vec::with_capacity(count as usize);
+    let mut positions = reserved(count as usize, count)?;
     for (k, p) in section.points.iter().enumerate() {
         if on_axis[k] {
             positions.push(DVec3::new(0.0, p.y, 0.0));
@@ -185,8 +181,8 @@ fn revolve_section(
 
     let normals = SectionNormals::new(section, &angles);
     let mut vectors = normals.vectors;
-    let mut triangles = Vec::with_capacity(quads as usize);
-    let mut corner_normals = Vec::with_capacity(quads as usize);
+    let mut triangles = reserved(quads as usize, count)?;
+    let mut corner_normals = reserved(quads as usize, count)?;
     for k in 0..n {
         if section.segments[k].origin == SectionEdge::Axis {
             continue;
@@ -239,6 +235,15 @@ fn revolve_section(
         triangles: corner_normals,
     });
     Ok(mesh)
+}
+
+/// An empty vector with room for `n` items, or `TooLarge` when the memory is not there (rather than
+/// aborting on a request the user made with a huge segment count).
+fn reserved<T>(n: usize, vertices: u64) -> Result<Vec<T>, ProfileError> {
+    let mut v = Vec::new();
+    v.try_reserve_exact(n)
+        .map_err(|_| ProfileError::TooLarge { vertices })?;
+    Ok(v)
 }
 
 /// Times one revolve of `profile` (for benchmarks: `lathe bench`, the release-mode test).

@@ -39,6 +39,16 @@ pub enum SceneError {
         /// Where it was looked for.
         resolved: PathBuf,
     },
+    /// A camera or the light cannot be used.
+    #[error("line {line}, at `{path}`: {message}")]
+    View {
+        /// JSON path of the camera or light.
+        path: String,
+        /// 1-based line.
+        line: usize,
+        /// What to fix.
+        message: String,
+    },
     /// `active_camera` names no camera in `cameras`.
     #[error("line {line}, at `active_camera`: no camera named {name:?}; defined cameras: {known}")]
     UnknownCamera {

@@ -28,17 +28,57 @@ pub(super) fn parse(text: &str, base_dir: &Path) -> Result<Scene, SceneError> {
         }
     })?;
     check_imports(text, &scene.nodes, base_dir, &mut vec![Seg::Key("nodes".into())])?;
+    check_views(text, &scene)?;
+    Ok(scene)
+}
+
+/// Cameras and the light must be usable, camera names unique, and the active camera defined.
+fn check_views(text: &str, scene: &Scene) -> Result<(), SceneError> {
+    let line = |path: &[Seg]| line_of(text, path).unwrap_or(0);
+    for (i, camera) in scene.cameras.iter().enumerate() {
+        let path = [Seg::Key("cameras".into()), Seg::Index(i)];
+        let problem = match camera.check() {
+            Err(e) => Some(e.to_string()),
+            Ok(()) if scene.cameras[..i].iter().any(|c| c.name == camera.name) => Some(format!(
+                "camera name {:?} is used twice; give each camera its own name",
+                camera.name
+            )),
+            Ok(()) => None,
+        };
+        if let Some(message) = problem {
+            return Err(SceneError::View {
+                path: display(&path),
+                line: line(&path),
+                message,
+            });
+        }
+    }
+    if let Some(light) = &scene.light {
+        if let Err(e) = light.check() {
+            let path = [Seg::Key("light".into())];
+            return Err(SceneError::View {
+                path: display(&path),
+                line: line(&path),
+                message: e.to_string(),
+            });
+        }
+    }
     if let Some(name) = &scene.active_camera {
-        if !scene.cameras.contains_key(name) {
-            let known = scene.cameras.keys().cloned().collect::<Vec<_>>().join(", ");
+        if !scene.cameras.iter().any(|c| &c.name == name) {
+            let known = scene
+                .cameras
+                .iter()
+                .map(|c| c.name.as_str())
+                .collect::<Vec<_>>()
+                .join(", ");
             return Err(SceneError::UnknownCamera {
                 name: name.clone(),
-                line: line_of(text, &[Seg::Key("active_camera".into())]).unwrap_or(0),
+                line: line(&[Seg::Key("active_camera".into())]),
                 known: if known.is_empty() { "none".into() } else { known },
             });
         }
     }
-    Ok(scene)
+    Ok(())
 }
 
 /// Every import file must exist (checked at load so the message can point at the line).

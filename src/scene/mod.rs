@@ -20,17 +20,16 @@ mod locate;
 mod node;
 mod transform;
 
-use std::collections::BTreeMap;
 use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-pub use camera::Camera;
+pub use camera::{Camera, CameraError, Projection, ViewPreset};
 pub use clip::{ClipPlane, Keep, Normal};
 pub use demo::{demo_scene, DEMO_JSON};
 pub use error::{EvalError, SceneError};
 pub use eval::{EvalStats, Evaluation, Evaluator, TopLevelMesh};
-pub use light::Light;
+pub use light::{Light, LightError, LightKind};
 pub use node::{Body, BodySource, Color, Composite, Import, Node, NodeKind, PresetSpec, Segments, Sweep};
 pub use transform::{Quaternion, Rotation, Scale, Transform};
 
@@ -79,10 +78,10 @@ pub struct Scene {
     /// The light; `None` uses the renderer's default.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub light: Option<Light>,
-    /// Named cameras.
-    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
-    pub cameras: BTreeMap<String, Camera>,
-    /// The name of the camera in use (must be a key of `cameras`).
+    /// The cameras, each with a unique name.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub cameras: Vec<Camera>,
+    /// The name of the camera in use (must name one of `cameras`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub active_camera: Option<String>,
 }
@@ -119,6 +118,8 @@ impl Scene {
 
     /// The active camera, if one is named.
     pub fn camera(&self) -> Option<&Camera> {
-        self.active_camera.as_ref().and_then(|n| self.cameras.get(n))
+        self.active_camera
+            .as_ref()
+            .and_then(|n| self.cameras.iter().find(|c| &c.name == n))
     }
 }
