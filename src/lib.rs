@@ -22,3 +22,4 @@ pub use boolean::{boolean, boolean_n, BooleanError, Op};
 pub use mesh::{Material, Mesh, MeshError, SourceTag, Validity};
 pub use profile::{Profile, ProfileError};
 pub use revolve::{revolve, RevolveOptions};
+pub use scene::Scene;
