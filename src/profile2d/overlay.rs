@@ -16,9 +16,9 @@ use crate::profile::{Profile, ProfilePoint};
 /// Magnitudes above this are rejected: they would leave too few grid bits below the unit.
 const MAX_COORDINATE: f64 = 1e15;
 
-/// Bits used by the largest coordinate on the grid. Grid values up to 2^51 (the half-plane clip
+/// Bits used by the largest coordinate on the grid. Grid values up to 2^53 (the half-plane clip
 /// box) are exact in f64, and far inside the i64 engine's range of 2^62.
-const GRID_BITS: i32 = 50;
+const GRID_BITS: i32 = 52;
 
 /// The snapping grid: a point `p` becomes `round(p · 2^k)`; back is an exact division by 2^k.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -46,7 +46,7 @@ impl Grid {
     }
 
     fn to_int(self, p: DVec2) -> IntPoint<i64> {
-        // Exact multiplication by a power of two, then one rounding; |values| ≤ 2^50.
+        // Exact multiplication by a power of two, then one rounding; |values| ≤ 2^52.
         IntPoint::new((p.x * self.scale).round() as i64, (p.y * self.scale).round() as i64)
     }
 
@@ -332,7 +332,7 @@ mod tests {
     #[test]
     fn grid_keeps_typical_coordinates_exact() {
         let g = Grid::for_extent(6.0).unwrap();
-        assert_eq!(g.step(), 2f64.powi(-47));
+        assert_eq!(g.step(), 2f64.powi(-49));
         for v in [0.0, 0.1, -2.75, 5.999] {
             let p = g.to_f64(g.to_int(DVec2::new(v, v)));
             assert!((p.x - v).abs() <= g.step() / 2.0);
