@@ -69,10 +69,10 @@ fn sphere_normals_point_from_the_centre() {
         panic!("no normals")
     };
     let centre = DVec3::new(0.0, 1.0, 0.0);
-    for (t, tri) in mesh.triangles.iter().enumerate() {
-        for k in 0..3 {
-            let p = mesh.positions[tri[k] as usize];
-            let n = normals.vectors[normals.triangles[t][k] as usize];
+    for (tri, corner) in mesh.triangles.iter().zip(&normals.triangles) {
+        for (&v, &c) in tri.iter().zip(corner) {
+            let p = mesh.positions[v as usize];
+            let n = normals.vectors[c as usize];
             let radial = (p - centre).normalize();
             assert!(
                 n.dot(radial) > 0.999,
@@ -92,9 +92,9 @@ fn smooth_points_share_normals_and_creases_split_them() {
         panic!("no normals")
     };
     let mut per_vertex = vec![std::collections::BTreeSet::new(); mesh.vertex_count()];
-    for (t, tri) in mesh.triangles.iter().enumerate() {
-        for k in 0..3 {
-            per_vertex[tri[k] as usize].insert(normals.triangles[t][k]);
+    for (tri, corner) in mesh.triangles.iter().zip(&normals.triangles) {
+        for (&v, &c) in tri.iter().zip(corner) {
+            per_vertex[v as usize].insert(c);
         }
     }
     let rim = per_vertex.iter().filter(|s| s.len() == 2).count();
@@ -107,9 +107,9 @@ fn smooth_points_share_normals_and_creases_split_them() {
         panic!("no normals")
     };
     let mut per_vertex = vec![std::collections::BTreeSet::new(); mesh.vertex_count()];
-    for (t, tri) in mesh.triangles.iter().enumerate() {
-        for k in 0..3 {
-            per_vertex[tri[k] as usize].insert(normals.triangles[t][k]);
+    for (tri, corner) in mesh.triangles.iter().zip(&normals.triangles) {
+        for (&v, &c) in tri.iter().zip(corner) {
+            per_vertex[v as usize].insert(c);
         }
     }
     assert!(per_vertex.iter().all(|s| s.len() == 1));

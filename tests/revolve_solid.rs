@@ -99,3 +99,45 @@ fn reversed_profiles_give_the_same_solid() {
         assert_eq!(a.triangle_count(), b.triangle_count(), "{}", info.name);
     }
 }
+
+#[test]
+fn presets_at_the_ends_of_their_ranges_are_solids() {
+    let sizes = [
+        (None, None),
+        (Some(4.0), Some(0.5)),
+        (Some(0.2), Some(5.0)),
+        (Some(1e-3), Some(1e-3)),
+    ];
+    for info in presets() {
+        let mut cases = vec![PresetParams::new()];
+        for p in info.params {
+            for v in [p.min, p.default, p.max] {
+                cases.push(PresetParams::new().param(p.name, v));
+            }
+        }
+        for base in cases {
+            for &(w, h) in &sizes {
+                let mut params = base.clone();
+                params.width = w;
+                params.height = h;
+                let what = format!("{} {params:?}", info.name);
+                let profile = match preset(info.name, &params) {
+                    Ok(p) => p,
+                    // The only size rule beyond the ranges: a capsule is at least as tall as wide.
+                    Err(lathe::ProfileError::ParamOutOfRange { .. }) if info.name == "capsule" => {
+                        continue
+                    }
+                    Err(e) => panic!("{what}: {e}"),
+                };
+                let options = RevolveOptions {
+                    segments: 12,
+                    sweep: Some((0.0, 270.0)),
+                    ..RevolveOptions::default()
+                };
+                let mesh = revolve(&profile, &options).unwrap_or_else(|e| panic!("{what}: {e}"));
+                let v = mesh.validity();
+                assert!(v.is_solid() && v.volume > 0.0, "{what}: {v:?}");
+            }
+        }
+    }
+}

@@ -256,18 +256,11 @@ impl Profile {
             }
         }
         let end = (start + len - 1) % n;
+        // Both ends lie on the axis, where a smooth flag means a rounded pole: keep every flag.
         let controls = (0..=n - len + 1)
             .map(|k| {
                 let i = (end + k) % n;
-                let is_end = k == 0 || k == n - len + 1;
-                control(
-                    i,
-                    if is_end {
-                        self.points[i].smooth
-                    } else {
-                        self.points[i].smooth
-                    },
-                )
+                control(i, self.points[i].smooth)
             })
             .collect();
         Ok((controls, false))

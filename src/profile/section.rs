@@ -121,7 +121,7 @@ impl Section {
         (self.points[k % n], self.points[(k + 1) % n])
     }
 
-    /// Twice the signed area (shoelace, compensated): positive for a valid section. For reports only.
+    /// Signed area (shoelace, compensated): positive for a valid section.
     pub fn area(&self) -> f64 {
         let s: crate::mesh::NeumaierSum = (0..self.len())
             .map(|k| {
