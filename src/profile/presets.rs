@@ -536,6 +536,27 @@ mod tests {
     }
 
     #[test]
+    fn capsule_side_meets_the_round_ends_without_a_visible_kink() {
+        let p = preset("capsule", &PresetParams::new());
+        let Ok(p) = p else { panic!("{p:?}") };
+        let line = p.polyline(1e-4);
+        let Ok(line) = line else { panic!("{line:?}") };
+        let junctions: Vec<_> = line
+            .points
+            .iter()
+            .filter(|q| q.control.is_some() && q.position.x == 0.5)
+            .collect();
+        assert_eq!(junctions.len(), 2);
+        for q in junctions {
+            // Straight side: exactly vertical; round end: within 0.1° of it.
+            assert!(
+                q.tangent_in.dot(q.tangent_out) > (0.1f64).to_radians().cos(),
+                "{q:?}"
+            );
+        }
+    }
+
+    #[test]
     fn unknown_preset_lists_the_valid_ones() {
         let e = preset("donut", &PresetParams::new());
         let Err(e) = e else { panic!("accepted") };

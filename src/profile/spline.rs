@@ -28,7 +28,8 @@ pub struct PolylinePoint {
     pub tangent_in: DVec2,
     /// Unit tangent of the curve leaving the point; differs from `tangent_in` only at sharp points.
     pub tangent_out: DVec2,
-    /// Index of the profile segment (= its start point) this sample lies on.
+    /// Index of the profile segment (= its start point) this sample lies on; the last point of an
+    /// open profile carries its own index.
     pub segment: usize,
     /// `Some(i)` when the sample is profile point `i` itself.
     pub control: Option<usize>,
@@ -401,6 +402,54 @@ mod tests {
         let mid = mid.unwrap_or(p.points[0]);
         assert_eq!(mid.control, Some(1));
         assert_eq!(mid.tangent_in, mid.tangent_out);
+    }
+
+    #[test]
+    fn samples_stay_within_the_chord_tolerance_of_the_spline() {
+        let pts: Vec<(f64, f64, bool)> = [
+            (0.0, 0.0, true),
+            (1.0, 0.2, true),
+            (0.4, 1.0, false),
+            (1.5, 1.5, true),
+            (0.8, 2.5, true),
+            (0.0, 3.0, true),
+        ]
+        .to_vec();
+        let c = controls(&pts);
+        let tol = 1e-4;
+        let Some(line) = sample(&c, false, tol) else {
+            panic!("too many samples")
+        };
+        let curve = Curve {
+            c: &c,
+            closed: false,
+        };
+        for i in 0..c.len() - 1 {
+            let Some((m0, m1)) = curve.span_tangents(i) else {
+                continue;
+            };
+            let span = Hermite {
+                p0: c[i].p,
+                m0,
+                p1: c[i + 1].p,
+                m1,
+            };
+            let pieces: Vec<DVec2> = line
+                .points
+                .iter()
+                .filter(|q| q.segment == i)
+                .map(|q| q.position)
+                .chain([c[i + 1].p])
+                .collect();
+            for k in 0..=400 {
+                let q = span.at(k as f64 / 400.0);
+                let d = pieces
+                    .windows(2)
+                    .map(|w| distance_to_segment(q, w[0], w[1]))
+                    .fold(f64::MAX, f64::min);
+                assert!(d <= 1.5 * tol, "span {i}: {q} is {d} from the polyline");
+            }
+        }
     }
 
     #[test]
