@@ -148,13 +148,7 @@ fn buffers(doc: &gltf::Document, bin: Option<&[u8]>, path: &Path) -> Result<Vec<
         let data = match b.source() {
             gltf::buffer::Source::Bin => match bin {
                 Some(d) => d.to_vec(),
-                None => {
-                    return Err(syntax(
-                        path,
-                        at,
-                        "buffer has no uri and the file has no GLB BIN chunk",
-                    ))
-                }
+                None => return Err(syntax(path, at, "buffer has no uri and the file has no GLB BIN chunk")),
             },
             gltf::buffer::Source::Uri(uri) if uri.starts_with("data:") => {
                 let payload = uri.split_once(";base64,").map(|(_, p)| p);
@@ -197,7 +191,7 @@ fn buffers(doc: &gltf::Document, bin: Option<&[u8]>, path: &Path) -> Result<Vec<
 
 /// Bounds-checked access to an accessor's elements.
 struct Elements<'a> {
-    data: Option<&'a [u8]>,
+    data: &'a [u8],
     start: usize,
     stride: usize,
     count: usize,
@@ -237,26 +231,21 @@ fn elements<'a>(
     let elem = component_size(acc.data_type()) * acc.dimensions().multiplicity();
     let count = acc.count();
     let Some(view) = acc.view() else {
-        // No buffer view: the spec says all elements are zero.
-        return Ok(Elements {
-            data: None,
-            start: 0,
-            stride: elem,
-            count,
-        });
+        // All-zero data (what glTF means by an accessor without a view) is no geometry, and an
+        // unbounded count would let a tiny file demand any amount of memory.
+        return Err(unsupported(
+            path,
+            at(),
+            format!("{role} accessor without a bufferView (all zeros)"),
+        ));
     };
-    let buffer = buffers
-        .get(view.buffer().index())
-        .map(|b| b.as_slice())
-        .unwrap_or(&[]);
+    let buffer = buffers.get(view.buffer().index()).map(|b| b.as_slice()).unwrap_or(&[]);
     let stride = view.stride().unwrap_or(elem);
     let view_end = view.offset().checked_add(view.length());
     let needed = if count == 0 {
         Some(0)
     } else {
-        (count - 1)
-            .checked_mul(stride)
-            .and_then(|x| x.checked_add(elem))
+        (count - 1).checked_mul(stride).and_then(|x| x.checked_add(elem))
     };
     let fits = match (view_end, needed.and_then(|n| n.checked_add(acc.offset()))) {
         (Some(ve), Some(n)) => ve <= buffer.len() && n <= view.length() && stride >= elem,
@@ -278,7 +267,7 @@ fn elements<'a>(
         ));
     }
     Ok(Elements {
-        data: Some(buffer),
+        data: buffer,
         start: view.offset() + acc.offset(),
         stride,
         count,
@@ -287,11 +276,8 @@ fn elements<'a>(
 
 impl Elements<'_> {
     fn bytes(&self, i: usize, k: usize, size: usize) -> &[u8] {
-        match self.data {
-            // In range by the check in `elements`.
-            Some(d) => &d[self.start + i * self.stride + k * size..][..size],
-            None => &[0; 4][..size],
-        }
+        // In range by the check in `elements`.
+        &self.data[self.start + i * self.stride + k * size..][..size]
     }
 
     fn f32(&self, i: usize, k: usize) -> f32 {
@@ -300,11 +286,7 @@ impl Elements<'_> {
     }
 
     fn vec3(&self, i: usize) -> DVec3 {
-        DVec3::new(
-            self.f32(i, 0) as f64,
-            self.f32(i, 1) as f64,
-            self.f32(i, 2) as f64,
-        )
+        DVec3::new(self.f32(i, 0) as f64, self.f32(i, 1) as f64, self.f32(i, 2) as f64)
     }
 
     fn index(&self, i: usize, t: DataType) -> u32 {
@@ -330,7 +312,8 @@ struct Soup {
     triangles: Vec<[u32; 3]>,
     tags: Vec<SourceTag>,
     all_normals: bool,
-    skipped: Vec<String>,
+    /// Point and line primitives: JSON path and mode.
+    skipped: Vec<(String, Mode)>,
 }
 
 fn read_primitive(
@@ -343,11 +326,8 @@ fn read_primitive(
     soup: &mut Soup,
 ) -> Result<(), IoError> {
     let mode = prim.mode();
-    if !matches!(
-        mode,
-        Mode::Triangles | Mode::TriangleStrip | Mode::TriangleFan
-    ) {
-        soup.skipped.push(format!("{at} ({mode:?})"));
+    if !matches!(mode, Mode::Triangles | Mode::TriangleStrip | Mode::TriangleFan) {
+        soup.skipped.push((at.to_string(), mode));
         return Ok(());
     }
     let Some(pos) = prim.get(&gltf::Semantic::Positions) else {
@@ -357,14 +337,7 @@ fn read_primitive(
             "primitive has no POSITION attribute",
         ));
     };
-    let p = elements(
-        &pos,
-        buffers,
-        path,
-        Dimensions::Vec3,
-        &[DataType::F32],
-        "POSITION",
-    )?;
+    let p = elements(&pos, buffers, path, Dimensions::Vec3, &[DataType::F32], "POSITION")?;
     let normal_acc = prim.get(&gltf::Semantic::Normals);
     let n = match &normal_acc {
         Some(a) => Some(elements(
@@ -385,6 +358,12 @@ fn read_primitive(
         ));
     }
     soup.all_normals &= n.is_some();
+    if soup.positions.len() + p.count > u32::MAX as usize {
+        return Err(IoError::TooLarge {
+            path: path.to_path_buf(),
+            message: format!("{at}: more than 2^32 vertices in all; lathe indexes vertices with u32"),
+        });
+    }
     let base = soup.positions.len() as u32;
     let linear = DMat3::from_mat4(*world);
     let normal_matrix = linear.inverse().transpose();
@@ -429,14 +408,10 @@ fn read_primitive(
         None => (0..vertex_count as u32).collect(),
     };
     let flip = linear.determinant() < 0.0;
-    let tag = prim
-        .material()
-        .index()
-        .map_or(default_tag, |m| SourceTag(m as u32));
+    let tag = prim.material().index().map_or(default_tag, |m| SourceTag(m as u32));
     let mut push = |t: [u32; 3]| {
         let [a, b, c] = t.map(|i| i + base);
-        soup.triangles
-            .push(if flip { [a, c, b] } else { [a, b, c] });
+        soup.triangles.push(if flip { [a, c, b] } else { [a, b, c] });
         soup.tags.push(tag);
     };
     match mode {
@@ -453,19 +428,14 @@ fn read_primitive(
             }
         }
         _ => {
-            if indices.len() % 3 != 0 {
+            if !indices.len().is_multiple_of(3) {
                 return Err(syntax(
                     path,
                     Place::Json(at.to_string()),
-                    format!(
-                        "triangle primitive has {} indices, not a multiple of 3",
-                        indices.len()
-                    ),
+                    format!("triangle primitive has {} indices, not a multiple of 3", indices.len()),
                 ));
             }
-            indices
-                .chunks_exact(3)
-                .for_each(|c| push([c[0], c[1], c[2]]));
+            indices.chunks_exact(3).for_each(|c| push([c[0], c[1], c[2]]));
         }
     }
     Ok(())
@@ -503,24 +473,33 @@ pub fn read_gltf_bytes(bytes: &[u8], path: &Path) -> Result<(Mesh, Vec<String>),
             bin: None,
         }
     };
-    let root = gltf::json::Root::from_slice(container.json)
-        .map_err(|e| json_error(&e, &container, path))?;
+    // A UTF-8 byte-order mark is not JSON; some Windows tools write one anyway.
+    let json = container.json.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(container.json);
+    let root = gltf::json::Root::from_slice(json).map_err(|e| json_error(&e, &container, path))?;
     let doc = gltf::Document::from_json(root).map_err(|e| match e {
         gltf::Error::Validation(errors) => {
-            let (first, what) = errors
-                .first()
-                .map(|(p, e)| (p.to_string(), e.to_string()))
-                .unwrap_or_default();
             let more = if errors.len() > 1 {
                 format!(" ({} more problems)", errors.len() - 1)
             } else {
                 String::new()
             };
-            syntax(
-                path,
-                Place::Json(first),
-                format!("invalid glTF: {what}{more}"),
-            )
+            match errors.first() {
+                Some((p, gltf::json::validation::Error::Unsupported)) => unsupported(
+                    path,
+                    Place::Json(p.to_string()),
+                    format!("the file requires a glTF extension that lathe does not read{more}"),
+                ),
+                Some((p, e)) => {
+                    let what = match e {
+                        gltf::json::validation::Error::IndexOutOfBounds => "an index refers to nothing",
+                        gltf::json::validation::Error::Invalid => "an invalid value",
+                        gltf::json::validation::Error::Missing => "a required property is missing",
+                        _ => "a size exceeds the system's limits",
+                    };
+                    syntax(path, Place::Json(p.to_string()), format!("invalid glTF: {what}{more}"))
+                }
+                None => syntax(path, Place::File, "invalid glTF"),
+            }
         }
         other => syntax(path, Place::File, format!("invalid glTF: {other}")),
     })?;
@@ -546,8 +525,7 @@ pub fn read_gltf_bytes(bytes: &[u8], path: &Path) -> Result<(Mesh, Vec<String>),
     };
     for scene in roots {
         let mut visited = vec![false; doc.nodes().len()];
-        let mut stack: Vec<(gltf::Node, DMat4)> =
-            scene.into_iter().map(|n| (n, DMat4::IDENTITY)).collect();
+        let mut stack: Vec<(gltf::Node, DMat4)> = scene.into_iter().map(|n| (n, DMat4::IDENTITY)).collect();
         while let Some((node, parent)) = stack.pop() {
             if std::mem::replace(&mut visited[node.index()], true) {
                 return Err(syntax(
@@ -573,23 +551,28 @@ pub fn read_gltf_bytes(bytes: &[u8], path: &Path) -> Result<(Mesh, Vec<String>),
         if soup.triangles.is_empty() {
             return Err(unsupported(
                 path,
-                Place::Json(soup.skipped[0].clone()),
-                "only triangle primitives are read; this file has only points or lines",
+                Place::Json(soup.skipped[0].0.clone()),
+                format!(
+                    "only triangle primitives are read; this file has only points or lines ({:?})",
+                    soup.skipped[0].1
+                ),
             ));
         }
         warnings.push(format!(
             "{}: skipped {} point/line primitives: {}",
             path.display(),
             soup.skipped.len(),
-            soup.skipped.join(", ")
+            soup.skipped
+                .iter()
+                .map(|(at, mode)| format!("{at} ({mode:?})"))
+                .collect::<Vec<_>>()
+                .join(", ")
         ));
     }
     let mut materials = BTreeMap::new();
     for m in doc.materials() {
         let Some(i) = m.index() else { continue };
-        let name = m
-            .name()
-            .map_or_else(|| format!("material{i}"), str::to_string);
+        let name = m.name().map_or_else(|| format!("material{i}"), str::to_string);
         let color = m.pbr_metallic_roughness().base_color_factor();
         materials.insert(SourceTag(i as u32), Material { name, color });
     }
@@ -636,9 +619,7 @@ mod tests {
         let alphabet = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
         let mut enc = String::new();
         for c in bin.chunks(3) {
-            let v = (c[0] as u32) << 16
-                | (*c.get(1).unwrap_or(&0) as u32) << 8
-                | *c.get(2).unwrap_or(&0) as u32;
+            let v = (c[0] as u32) << 16 | (*c.get(1).unwrap_or(&0) as u32) << 8 | *c.get(2).unwrap_or(&0) as u32;
             for k in 0..4 {
                 if k <= c.len() {
                     enc.push(alphabet[(v >> (18 - 6 * k) & 63) as usize] as char);
@@ -647,10 +628,9 @@ mod tests {
                 }
             }
         }
-        let text = String::from_utf8(json).unwrap().replace(
-            "\"x.bin\"",
-            &format!("\"data:application/octet-stream;base64,{enc}\""),
-        );
+        let text = String::from_utf8(json)
+            .unwrap()
+            .replace("\"x.bin\"", &format!("\"data:application/octet-stream;base64,{enc}\""));
         let (m, _) = read_gltf_bytes(text.as_bytes(), &p("c.gltf")).unwrap();
         assert_eq!(m.volume(), 8.0);
     }
@@ -670,6 +650,67 @@ mod tests {
         assert_eq!(e.place(), Some(&Place::Byte(8)));
     }
 
+    fn minimal(primitive: &str, extra: &str) -> String {
+        format!(
+            r#"{{"asset":{{"version":"2.0"}},{extra}"meshes":[{{"primitives":[{primitive}]}}],"nodes":[{{"mesh":0}}],
+            "buffers":[{{"byteLength":36,"uri":"data:application/octet-stream;base64,AAAAAAAAAAAAAAAAAACAPwAAAAAAAAAAAAAAAAAAgD8AAAAA"}}],
+            "bufferViews":[{{"buffer":0,"byteLength":36}}],
+            "accessors":[{{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3","min":[0,0,0],"max":[1,1,0]}}]}}"#
+        )
+    }
+
+    #[test]
+    fn sceneless_file_reads_its_root_nodes() {
+        let text = minimal(r#"{"attributes":{"POSITION":0}}"#, "");
+        let (m, _) = read_gltf_bytes(text.as_bytes(), &p("t.gltf")).unwrap();
+        assert_eq!(m.corners(0), [DVec3::ZERO, DVec3::X, DVec3::Y]);
+    }
+
+    #[test]
+    fn invalid_mode_names_its_json_path() {
+        let text = minimal(r#"{"attributes":{"POSITION":0},"mode":9}"#, "");
+        let e = read_gltf_bytes(text.as_bytes(), &p("t.gltf")).unwrap_err();
+        assert_eq!(
+            e.place(),
+            Some(&Place::Json("meshes[0].primitives[0].mode".into())),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn required_unknown_extension_is_unsupported() {
+        let extra =
+            r#""extensionsUsed":["KHR_draco_mesh_compression"],"extensionsRequired":["KHR_draco_mesh_compression"],"#;
+        let text = minimal(r#"{"attributes":{"POSITION":0}}"#, extra);
+        let e = read_gltf_bytes(text.as_bytes(), &p("t.gltf")).unwrap_err();
+        assert!(matches!(e, IoError::Unsupported { .. }), "{e}");
+        assert!(e.to_string().contains("extensionsRequired"), "{e}");
+    }
+
+    #[test]
+    fn accessor_past_its_view_is_refused() {
+        let text = minimal(r#"{"attributes":{"POSITION":0}}"#, "").replace("\"count\":3", "\"count\":4");
+        let e = read_gltf_bytes(text.as_bytes(), &p("t.gltf")).unwrap_err();
+        assert_eq!(e.place(), Some(&Place::Json("accessors[0]".into())), "{e}");
+        assert!(e.to_string().contains("does not fit"), "{e}");
+    }
+
+    #[test]
+    fn out_of_range_index_is_refused() {
+        let text = minimal(r#"{"attributes":{"POSITION":0},"indices":1}"#, "")
+            .replace(
+                r#""max":[1,1,0]}]"#,
+                r#""max":[1,1,0]},{"bufferView":1,"componentType":5121,"count":3,"type":"SCALAR"}]"#,
+            )
+            .replace(
+                r#""bufferViews":[{"buffer":0,"byteLength":36}]"#,
+                r#""bufferViews":[{"buffer":0,"byteLength":36},{"buffer":0,"byteOffset":14,"byteLength":3}]"#,
+            );
+        // Bytes 14..17 of the buffer (inside the f32 1.0) are 128, 63, 0: index 128 of a 3-vertex primitive.
+        let e = read_gltf_bytes(text.as_bytes(), &p("t.gltf")).unwrap_err();
+        assert!(e.to_string().contains("index 0 is 128"), "{e}");
+    }
+
     #[test]
     fn percent_decoding_handles_escapes() {
         assert_eq!(percent_decode("a%20b%2"), "a b%2");
@@ -684,7 +725,7 @@ mod tests {
             .replace("{\"mesh\":0,", "{\"scale\":[-1,2,1],\"mesh\":0,");
         assert!(text.contains("scale"), "{text}");
         let mut glb_json = text.into_bytes();
-        while glb_json.len() % 4 != 0 {
+        while !glb_json.len().is_multiple_of(4) {
             glb_json.push(b' ');
         }
         let mut glb = Vec::new();
@@ -700,9 +741,6 @@ mod tests {
         glb.extend_from_slice(&bin);
         let (m, _) = read_gltf_bytes(&glb, &p("c.glb")).unwrap();
         assert_eq!(m.volume(), 2.0);
-        assert!(m
-            .positions
-            .iter()
-            .all(|q| q.x <= 0.0 && q.y >= 0.0 && q.y <= 2.0));
+        assert!(m.positions.iter().all(|q| q.x <= 0.0 && q.y >= 0.0 && q.y <= 2.0));
     }
 }

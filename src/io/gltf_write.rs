@@ -11,7 +11,7 @@
 //! Layout of the binary buffer: all positions, then all normals, then all indices, each one buffer
 //! view; every primitive's accessors are ranges of those views.
 
-use std::collections::{BTreeMap, HashMap};
+use std::collections::BTreeMap;
 
 use glam::DVec3;
 use gltf_json as json;
@@ -19,6 +19,7 @@ use json::validation::Checked::Valid;
 use json::validation::USize64;
 
 use super::material_names;
+use super::weld::FastMap;
 use crate::mesh::Mesh;
 
 /// Per-primitive output vertices and indices.
@@ -54,7 +55,7 @@ fn primitives(mesh: &Mesh) -> Result<Vec<Primitive>, String> {
             material,
         })
         .collect();
-    let mut keys: Vec<HashMap<(u32, [u64; 3]), u32>> = vec![HashMap::new(); names.len()];
+    let mut keys: Vec<FastMap<(u32, [u64; 3]), u32>> = vec![FastMap::default(); names.len()];
     for (t, tri) in mesh.triangles.iter().enumerate() {
         let Some(&p) = slot.get(&mesh.tags[t]) else {
             continue;
@@ -66,8 +67,7 @@ fn primitives(mesh: &Mesh) -> Result<Vec<Primitive>, String> {
             }
             Some(_) => None,
         };
-        for k in 0..3 {
-            let v = tri[k];
+        for (k, &v) in tri.iter().enumerate() {
             let n = match (&mesh.normals, flat) {
                 (_, Some(f)) => f,
                 (Some(ns), None) => unit_or_up(ns.vectors[ns.triangles[t][k] as usize]),
@@ -330,10 +330,10 @@ pub fn gltf_documents(mesh: &Mesh, bin_uri: Option<&str>) -> Result<(Vec<u8>, Ve
 /// The GLB container for `mesh`: 12-byte header, JSON chunk (space-padded), BIN chunk (zero-padded).
 pub fn write_glb(mesh: &Mesh) -> Result<Vec<u8>, String> {
     let (mut text, mut bin) = gltf_documents(mesh, None)?;
-    while text.len() % 4 != 0 {
+    while !text.len().is_multiple_of(4) {
         text.push(b' ');
     }
-    while bin.len() % 4 != 0 {
+    while !bin.len().is_multiple_of(4) {
         bin.push(0);
     }
     let bin_chunk = if bin.is_empty() { 0 } else { 8 + bin.len() };
