@@ -13,7 +13,6 @@ mod cap;
 mod normals;
 
 use std::f64::consts::TAU;
-use std::time::{Duration, Instant};
 
 use glam::DVec3;
 
@@ -244,16 +243,6 @@ fn reserved<T>(n: usize, vertices: u64) -> Result<Vec<T>, ProfileError> {
     v.try_reserve_exact(n)
         .map_err(|_| ProfileError::TooLarge { vertices })?;
     Ok(v)
-}
-
-/// Times one revolve of `profile` (for benchmarks: `lathe bench`, the release-mode test).
-pub fn time_revolve(
-    profile: &Profile,
-    options: &RevolveOptions,
-) -> Result<(Mesh, Duration), ProfileError> {
-    let t = Instant::now();
-    let mesh = revolve(profile, options)?;
-    Ok((mesh, t.elapsed()))
 }
 
 #[cfg(test)]
