@@ -1,8 +1,35 @@
-//! The exact boolean kernel (CTIN).
+//! The exact boolean kernel (CTIN: exact decisions, named intersection points).
 //!
-//! OWNER: kernel helper — fill in.
+//! Stages, one file each, in the order the data flows:
+//! 1. [`broadphase`] — candidate triangle pairs from an adaptive kd split with exact-enough triangle–box
+//!    tests (tight for the long thin triangles of revolved bodies);
+//! 2. [`intersect`] — per pair, the exact intersection from `orient3d` signs of input vertices; new points
+//!    are *named* by their cause, so both meshes share them by construction;
+//! 3. [`coplanar`] — coplanar pairs overlaid with `orient2d` in a projection;
+//! 4. [`retriangulate`] — each cut triangle re-triangulated with spade's CDT in exact reference coordinates;
+//! 5. [`classify`] — patches between cut edges, one exact inside/outside test each ([`solid`]);
+//! 6. [`assemble`] — regularised set rules, non-manifold touching split, result checked.
+//!
+//! All topological decisions use exact predicates on input coordinates; the only rounded values are the
+//! coordinates of new points, computed once per name and never used for a decision, except in the two
+//! documented fallbacks (a patch with no input vertex is tested at a sub-triangle centroid; the result
+//! pairs faces around a non-manifold edge by angle).
+
+mod assemble;
+mod broadphase;
+mod classify;
+mod coplanar;
+mod error;
+mod intersect;
+mod retriangulate;
+mod solid;
+
+use rayon::prelude::*;
+
+pub use error::{BooleanError, Operand};
 
 use crate::mesh::Mesh;
+use intersect::{Operands, PairResult};
 
 /// A regularized set operation.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
@@ -16,22 +43,139 @@ pub enum Op {
     Difference,
 }
 
-/// Why a boolean could not be computed.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum BooleanError {
-    /// Placeholder until the kernel is written.
-    #[error("the boolean kernel is not built yet")]
-    NotBuilt,
-}
-
-/// `a op b`.
+/// `a op b` for two closed, oriented, manifold meshes (solids). The result is a solid (possibly empty):
+/// every triangle keeps the source tag of the input face it lies on, materials are the union of both
+/// inputs', normals are `None`.
 pub fn boolean(a: &Mesh, b: &Mesh, op: Op) -> Result<Mesh, BooleanError> {
-    let _ = (a, b, op);
-    Err(BooleanError::NotBuilt)
+    check_operand(a, Operand::A)?;
+    check_operand(b, Operand::B)?;
+    solve(a, b, op)
 }
 
-/// Left fold of `op` over `operands` (difference: the first minus all others).
+/// `op` over all `operands`: union and intersection as a balanced fold, difference as the first minus the
+/// union of the rest. No operand gives an empty mesh. Errors about an input name its index.
 pub fn boolean_n(operands: &[Mesh], op: Op) -> Result<Mesh, BooleanError> {
-    let _ = (operands, op);
-    Err(BooleanError::NotBuilt)
+    for (i, m) in operands.iter().enumerate() {
+        check_operand(m, Operand::Index(i))?;
+    }
+    match (op, operands) {
+        (_, []) => Ok(Mesh::new()),
+        (Op::Difference, [first, rest @ ..]) => {
+            if rest.is_empty() {
+                return Ok(cleaned(first));
+            }
+            let tool = fold(rest.iter().map(cleaned).collect(), Op::Union)?;
+            solve(first, &tool, Op::Difference)
+        }
+        _ => fold(operands.iter().map(cleaned).collect(), op),
+    }
+}
+
+/// Balanced pairwise reduction (depth log n keeps intermediate meshes small and work parallel).
+fn fold(mut level: Vec<Mesh>, op: Op) -> Result<Mesh, BooleanError> {
+    while level.len() > 1 {
+        let next: Vec<Result<Mesh, BooleanError>> = level
+            .par_chunks(2)
+            .map(|c| match c {
+                [x, y] => solve(x, y, op),
+                [x] => Ok(x.clone()),
+                _ => Ok(Mesh::new()),
+            })
+            .collect();
+        level = next.into_iter().collect::<Result<_, _>>()?;
+    }
+    Ok(level.pop().unwrap_or_default())
+}
+
+/// A copy in result form: no normals, no unused vertices.
+fn cleaned(m: &Mesh) -> Mesh {
+    let mut c = m.clone();
+    c.normals = None;
+    c.without_unused_vertices()
+}
+
+/// An input must be a solid: usable structure, closed, manifold, oriented, no degenerate triangle,
+/// non-negative volume.
+fn check_operand(m: &Mesh, operand: Operand) -> Result<(), BooleanError> {
+    m.check_structure().map_err(|source| BooleanError::Structure { operand, source })?;
+    let v = m.validity();
+    if let (true, Some(first_triangle)) = (v.degenerate_triangles > 0, v.first_degenerate_triangle) {
+        return Err(BooleanError::Degenerate { operand, triangles: v.degenerate_triangles, first_triangle });
+    }
+    if let (true, Some(first_vertex)) = (v.nonmanifold_edges > 0, v.first_nonmanifold_vertex) {
+        return Err(BooleanError::NonManifoldEdge { operand, edges: v.nonmanifold_edges, first_vertex });
+    }
+    if let (true, Some(first_vertex)) = (v.boundary_edges > 0, v.first_boundary_vertex) {
+        return Err(BooleanError::Open { operand, edges: v.boundary_edges, first_vertex });
+    }
+    if let (true, Some(first_vertex)) = (v.misoriented_edges > 0, v.first_misoriented_vertex) {
+        return Err(BooleanError::Misoriented { operand, edges: v.misoriented_edges, first_vertex });
+    }
+    if let (true, Some(first_vertex)) = (v.nonmanifold_vertices > 0, v.first_nonmanifold_vertex_pinch) {
+        return Err(BooleanError::NonManifoldVertex { operand, vertices: v.nonmanifold_vertices, first_vertex });
+    }
+    if v.volume < 0.0 {
+        return Err(BooleanError::InsideOut { operand, volume: v.volume });
+    }
+    Ok(())
+}
+
+/// The kernel proper, on checked operands.
+fn solve(a: &Mesh, b: &Mesh, op: Op) -> Result<Mesh, BooleanError> {
+    if a.is_empty() || b.is_empty() {
+        let mut out = match op {
+            Op::Union if a.is_empty() => cleaned(b),
+            Op::Union | Op::Difference => cleaned(a),
+            Op::Intersection => Mesh::new(),
+        };
+        if a.is_empty() && op == Op::Difference {
+            out = Mesh::new();
+        }
+        for m in [a, b] {
+            for (t, mat) in &m.materials {
+                out.materials.entry(*t).or_insert_with(|| mat.clone());
+            }
+        }
+        return Ok(out);
+    }
+    let ops = Operands { mesh: [a, b] };
+    let candidates = broadphase::candidate_pairs(a, b);
+    let pairs: Vec<PairResult> =
+        candidates.par_iter().filter_map(|&(x, y)| intersect::intersect_pair(&ops, x, y)).collect();
+    let sub = retriangulate::subdivide(&ops, &pairs)?;
+    let solids = [solid::Solid::new(a), solid::Solid::new(b)];
+    let la = classify::label(&sub, 0, &solids[1])?;
+    let lb = classify::label(&sub, 1, &solids[0])?;
+    assemble::assemble(&ops, &sub, [&la, &lb], op)
+}
+
+#[cfg(test)]
+mod tests {
+    use glam::DVec3;
+
+    use super::*;
+    use crate::mesh::test_shapes::{cube, cube_at};
+
+    #[test]
+    fn overlapping_cubes_volumes_are_exact() {
+        let a = cube(1.0);
+        let b = cube_at(DVec3::splat(0.5), 1.0);
+        let u = boolean(&a, &b, Op::Union).expect("union");
+        let i = boolean(&a, &b, Op::Intersection).expect("intersection");
+        let d = boolean(&a, &b, Op::Difference).expect("difference");
+        assert!(u.validity().is_solid());
+        assert_eq!(i.volume(), 0.125);
+        assert_eq!(u.volume(), 2.0 - 0.125);
+        assert_eq!(d.volume(), 1.0 - 0.125);
+    }
+
+    #[test]
+    fn open_operand_is_reported_with_its_name() {
+        let mut b = cube(1.0);
+        b.triangles.pop();
+        b.tags.pop();
+        let e = boolean(&cube(1.0), &b, Op::Union).unwrap_err();
+        assert!(matches!(e, BooleanError::Open { operand: Operand::B, edges: 3, .. }), "{e}");
+        assert!(e.to_string().starts_with("operand B is open: 3 boundary edges"), "{e}");
+    }
 }

@@ -1,0 +1,195 @@
+//! Stage 6 — assemble the result from the classified sub-triangles.
+//!
+//! Regularised set rules pick sub-triangles by label (one copy of a shared coplanar region). Where the
+//! exact result touches itself along an edge (more than two faces on it) the faces are paired around the
+//! edge by angle so that each pair bounds one solid wedge; vertices are then split per fan of faces
+//! connected through such pairings, so every edge has two faces and every vertex one fan.
+
+use std::collections::BTreeMap;
+
+use glam::DVec3;
+
+use super::classify::Label;
+use super::error::BooleanError;
+use super::intersect::Operands;
+use super::retriangulate::Subdivision;
+use super::Op;
+use crate::mesh::{Mesh, SourceTag};
+
+/// Whether a sub-triangle of `side` with `label` is kept by `op`, and whether it is flipped.
+fn keep(op: Op, side: usize, label: Label) -> Option<bool> {
+    use Label::*;
+    match (op, side, label) {
+        (Op::Union, 0, Outside | CoplanarSame) | (Op::Union, 1, Outside) => Some(false),
+        (Op::Intersection, 0, Inside | CoplanarSame) | (Op::Intersection, 1, Inside) => Some(false),
+        (Op::Difference, 0, Outside | CoplanarOpposite) => Some(false),
+        (Op::Difference, 1, Inside) => Some(true),
+        _ => None,
+    }
+}
+
+/// The result mesh: kept faces, non-manifold edges and vertices split, unused vertices dropped.
+pub(crate) fn assemble(ops: &Operands, sub: &Subdivision, labels: [&[Label]; 2], op: Op) -> Result<Mesh, BooleanError> {
+    let mut faces: Vec<[u32; 3]> = Vec::new();
+    let mut tags: Vec<SourceTag> = Vec::new();
+    for side in 0..2 {
+        for (s, &l) in sub.subs[side].iter().zip(labels[side]) {
+            if let Some(flip) = keep(op, side, l) {
+                faces.push(if flip { [s.v[0], s.v[2], s.v[1]] } else { s.v });
+                tags.push(ops.mesh[side].tags[s.src as usize]);
+            }
+        }
+    }
+    let mut materials = BTreeMap::new();
+    for m in ops.mesh {
+        for (t, mat) in &m.materials {
+            materials.entry(*t).or_insert_with(|| mat.clone());
+        }
+    }
+    let (positions, triangles) = split_nonmanifold(&sub.positions, &faces)?;
+    let mesh = Mesh { positions, triangles, tags, normals: None, materials };
+    check_result(&mesh)?;
+    Ok(mesh)
+}
+
+/// Pairs faces at every edge and splits vertices per fan; returns compact positions and triangles.
+fn split_nonmanifold(pos: &[DVec3], faces: &[[u32; 3]]) -> Result<(Vec<DVec3>, Vec<[u32; 3]>), BooleanError> {
+    // (lo, hi, face, corner of lo, runs lo → hi)
+    let mut half: Vec<(u32, u32, u32, u8, bool)> = Vec::with_capacity(faces.len() * 3);
+    for (f, t) in faces.iter().enumerate() {
+        for k in 0..3 {
+            let (u, w) = (t[k], t[(k + 1) % 3]);
+            let (lo, hi) = (u.min(w), u.max(w));
+            let corner_lo = if u == lo { k } else { (k + 1) % 3 };
+            half.push((lo, hi, f as u32, corner_lo as u8, u == lo));
+        }
+    }
+    half.sort_unstable();
+    let mut parent: Vec<u32> = (0..faces.len() as u32 * 3).collect();
+    let corner_of = |f: u32, v: u32| -> u32 {
+        let t = faces[f as usize];
+        f * 3 + t.iter().position(|&x| x == v).unwrap_or(0) as u32
+    };
+    for g in half.chunk_by(|x, y| x.0 == y.0 && x.1 == y.1) {
+        let (lo, hi) = (g[0].0, g[0].1);
+        let pairs: Vec<(u32, u32)> = if g.len() == 2 {
+            if g[0].4 == g[1].4 {
+                return Err(BooleanError::Internal(format!("result edge {lo}–{hi} has two faces running one way")));
+            }
+            vec![(g[0].2, g[1].2)]
+        } else if g.len() % 2 == 1 {
+            return Err(BooleanError::Internal(format!("result edge {lo}–{hi} has {} faces", g.len())));
+        } else {
+            pair_around_edge(pos, faces, g)?
+        };
+        for (f1, f2) in pairs {
+            for v in [lo, hi] {
+                union(&mut parent, corner_of(f1, v), corner_of(f2, v));
+            }
+        }
+    }
+    let mut new_id: Vec<u32> = vec![u32::MAX; faces.len() * 3];
+    let mut positions = Vec::new();
+    let mut triangles = Vec::with_capacity(faces.len());
+    for (f, t) in faces.iter().enumerate() {
+        let mut out = [0u32; 3];
+        for k in 0..3 {
+            let r = find(&mut parent, (f * 3 + k) as u32) as usize;
+            if new_id[r] == u32::MAX {
+                new_id[r] = positions.len() as u32;
+                positions.push(pos[t[k] as usize]);
+            }
+            out[k] = new_id[r];
+        }
+        triangles.push(out);
+    }
+    Ok((positions, triangles))
+}
+
+/// Orders the faces of one edge by angle around it and pairs each face whose solid side is ahead (in
+/// increasing angle) with the next one, so each pair bounds one solid wedge.
+fn pair_around_edge(
+    pos: &[DVec3],
+    faces: &[[u32; 3]],
+    g: &[(u32, u32, u32, u8, bool)],
+) -> Result<Vec<(u32, u32)>, BooleanError> {
+    let (lo, hi) = (g[0].0, g[0].1);
+    let (pu, pv) = (pos[lo as usize], pos[hi as usize]);
+    let e = pv - pu;
+    let perp = |f: u32| {
+        let t = faces[f as usize];
+        let x = t.iter().copied().find(|&v| v != lo && v != hi).unwrap_or(lo);
+        let r = pos[x as usize] - pu;
+        r - e * (r.dot(e) / e.dot(e))
+    };
+    let b1 = perp(g[0].2).normalize_or_zero();
+    let b2 = e.normalize_or_zero().cross(b1);
+    let mut around: Vec<(f64, u32, bool)> = g
+        .iter()
+        .map(|h| {
+            let r = perp(h.2);
+            (r.dot(b2).atan2(r.dot(b1)), h.2, h.4)
+        })
+        .collect();
+    around.sort_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
+    let n = around.len();
+    let mut pairs = Vec::with_capacity(n / 2);
+    for i in 0..n {
+        let (_, f, forward) = around[i];
+        if !forward {
+            let (_, f2, forward2) = around[(i + 1) % n];
+            if !forward2 {
+                return Err(BooleanError::Internal(format!("faces around result edge {lo}–{hi} do not alternate")));
+            }
+            pairs.push((f, f2));
+        }
+    }
+    Ok(pairs)
+}
+
+fn find(parent: &mut [u32], mut x: u32) -> u32 {
+    while parent[x as usize] != x {
+        parent[x as usize] = parent[parent[x as usize] as usize];
+        x = parent[x as usize];
+    }
+    x
+}
+
+fn union(parent: &mut [u32], a: u32, b: u32) {
+    let (ra, rb) = (find(parent, a), find(parent, b));
+    if ra != rb {
+        parent[ra.max(rb) as usize] = ra.min(rb);
+    }
+}
+
+/// The guarantees of the kernel, checked on every result: a failure is a kernel bug, reported as such.
+fn check_result(m: &Mesh) -> Result<(), BooleanError> {
+    let v = m.validity();
+    let problem = if !v.closed() {
+        format!("{} boundary edges, first at vertex {:?}", v.boundary_edges, v.first_boundary_vertex)
+    } else if !v.manifold() {
+        format!("{} non-manifold edges, {} pinched vertices", v.nonmanifold_edges, v.nonmanifold_vertices)
+    } else if !v.oriented() {
+        format!("{} misoriented edges", v.misoriented_edges)
+    } else if v.degenerate_triangles > 0 {
+        format!("{} zero-area triangles, first {:?}", v.degenerate_triangles, v.first_degenerate_triangle)
+    } else {
+        return Ok(());
+    };
+    Err(BooleanError::Internal(format!("the result is not a solid: {problem}")))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn keep_rules_follow_regularised_sets() {
+        assert_eq!(keep(Op::Union, 0, Label::CoplanarSame), Some(false));
+        assert_eq!(keep(Op::Union, 1, Label::CoplanarSame), None);
+        assert_eq!(keep(Op::Union, 0, Label::CoplanarOpposite), None);
+        assert_eq!(keep(Op::Difference, 1, Label::Inside), Some(true));
+        assert_eq!(keep(Op::Difference, 0, Label::CoplanarOpposite), Some(false));
+        assert_eq!(keep(Op::Intersection, 1, Label::Outside), None);
+    }
+}

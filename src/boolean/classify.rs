@@ -1,0 +1,122 @@
+//! Stage 5 — classify each sub-triangle as inside / outside the other solid, or on it (coplanar).
+//!
+//! Patches are sub-triangles connected across edges that are not cuts (a cut edge lies on the other
+//! surface, so the side can change there; elsewhere it cannot). Each patch needs one test:
+//! * coplanar patches take the label of their overlay (same or opposite normals, stage 3);
+//! * otherwise the test point is an **input vertex** of the patch that is not on the other surface, and
+//!   the exact ray-parity test of [`Solid`] decides; only when a patch has no such vertex (all its
+//!   vertices are intersection points) is the centroid of its largest sub-triangle used.
+
+use glam::DVec3;
+use rayon::prelude::*;
+
+use super::error::BooleanError;
+use super::retriangulate::{Sub, Subdivision};
+use super::solid::{Side, Solid};
+
+/// The place of a sub-triangle relative to the other operand.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Label {
+    /// Inside the other solid.
+    Inside,
+    /// Outside the other solid.
+    Outside,
+    /// On the other surface, normals agreeing.
+    CoplanarSame,
+    /// On the other surface, normals opposite.
+    CoplanarOpposite,
+}
+
+/// One label per sub-triangle of side `side`, tested against the other operand `other`.
+pub(crate) fn label(sub: &Subdivision, side: usize, other: &Solid) -> Result<Vec<Label>, BooleanError> {
+    let subs = &sub.subs[side];
+    let patch_of = patches(subs);
+    // Sub-triangles grouped by patch, patches in order of their first sub-triangle.
+    let mut order: Vec<(u32, u32)> = patch_of.iter().enumerate().map(|(i, &p)| (p, i as u32)).collect();
+    order.sort_unstable();
+    let mut groups: Vec<&[(u32, u32)]> = order.chunk_by(|x, y| x.0 == y.0).collect();
+    groups.sort_by_key(|g| g[0].1);
+    let labels: Vec<Result<Label, BooleanError>> =
+        groups.par_iter().map(|g| patch_label(sub, subs, g, other, side)).collect();
+    let mut out = vec![Label::Outside; subs.len()];
+    for (g, l) in groups.iter().zip(labels) {
+        let l = l?;
+        for &(_, i) in g.iter() {
+            out[i as usize] = l;
+        }
+    }
+    Ok(out)
+}
+
+/// Patch id (a representative sub-triangle) for every sub-triangle.
+fn patches(subs: &[Sub]) -> Vec<u32> {
+    let mut half: Vec<(u32, u32, bool, u32)> = Vec::with_capacity(subs.len() * 3);
+    for (i, s) in subs.iter().enumerate() {
+        for k in 0..3 {
+            let (u, w) = (s.v[k], s.v[(k + 1) % 3]);
+            half.push((u.min(w), u.max(w), s.cut & (1 << k) != 0, i as u32));
+        }
+    }
+    half.sort_unstable();
+    let mut parent: Vec<u32> = (0..subs.len() as u32).collect();
+    for g in half.chunk_by(|x, y| x.0 == y.0 && x.1 == y.1) {
+        if g.len() == 2 && !g[0].2 && !g[1].2 {
+            union(&mut parent, g[0].3, g[1].3);
+        }
+    }
+    (0..subs.len() as u32).map(|i| find(&mut parent, i)).collect()
+}
+
+fn find(parent: &mut [u32], mut x: u32) -> u32 {
+    while parent[x as usize] != x {
+        parent[x as usize] = parent[parent[x as usize] as usize];
+        x = parent[x as usize];
+    }
+    x
+}
+
+fn union(parent: &mut [u32], a: u32, b: u32) {
+    let (ra, rb) = (find(parent, a), find(parent, b));
+    if ra != rb {
+        parent[ra.max(rb) as usize] = ra.min(rb);
+    }
+}
+
+fn area2(p: &[DVec3], s: &Sub) -> f64 {
+    let [a, b, c] = s.v.map(|i| p[i as usize]);
+    (b - a).cross(c - a).length()
+}
+
+/// The label of one patch (`group` lists its sub-triangles).
+fn patch_label(sub: &Subdivision, subs: &[Sub], group: &[(u32, u32)], other: &Solid, side: usize) -> Result<Label, BooleanError> {
+    let p = &sub.positions;
+    let mut by_area: Vec<(f64, u32)> = group.iter().map(|&(_, i)| (area2(p, &subs[i as usize]), i)).collect();
+    by_area.sort_by(|x, y| y.0.total_cmp(&x.0).then(x.1.cmp(&y.1)));
+    let biggest = &subs[by_area[0].1 as usize];
+    match biggest.coplanar {
+        1 => return Ok(Label::CoplanarSame),
+        2 => return Ok(Label::CoplanarOpposite),
+        _ => {}
+    }
+    let exact = group.iter().flat_map(|&(_, i)| subs[i as usize].v).find(|&v| !sub.on_both[v as usize]);
+    if let Some(v) = exact {
+        match other.side_of(p[v as usize]) {
+            Some(Side::Inside) => return Ok(Label::Inside),
+            Some(Side::Outside) => return Ok(Label::Outside),
+            _ => {}
+        }
+    }
+    for &(_, i) in by_area.iter().take(16) {
+        let [a, b, c] = subs[i as usize].v.map(|v| p[v as usize]);
+        match other.side_of((a + b + c) / 3.0) {
+            Some(Side::Inside) => return Ok(Label::Inside),
+            Some(Side::Outside) => return Ok(Label::Outside),
+            _ => {}
+        }
+    }
+    let op = if side == 0 { "A" } else { "B" };
+    Err(BooleanError::Internal(format!(
+        "could not tell whether a patch of operand {op} (input triangle {}) is inside the other operand",
+        biggest.src
+    )))
+}

@@ -1,0 +1,101 @@
+//! Why a boolean could not be computed.
+
+use std::fmt;
+
+use crate::mesh::MeshError;
+
+/// Which input a message is about: `A`/`B` in a binary boolean, an index in an n-ary one.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Operand {
+    /// The first operand of [`crate::boolean::boolean`].
+    A,
+    /// The second operand of [`crate::boolean::boolean`].
+    B,
+    /// Operand `i` (from 0) of [`crate::boolean::boolean_n`].
+    Index(usize),
+}
+
+impl fmt::Display for Operand {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Operand::A => write!(f, "A"),
+            Operand::B => write!(f, "B"),
+            Operand::Index(i) => write!(f, "#{i}"),
+        }
+    }
+}
+
+/// Why a boolean could not be computed. Every input problem names the operand and the first offending
+/// vertex or triangle so that a user can find it.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum BooleanError {
+    /// Broken indices, non-finite coordinates or a tag list of the wrong length.
+    #[error("operand {operand} is not a usable mesh: {source}")]
+    Structure {
+        /// The operand.
+        operand: Operand,
+        /// What is broken.
+        source: MeshError,
+    },
+    /// Some edges have only one triangle: the mesh does not enclose a volume.
+    #[error("operand {operand} is open: {edges} boundary edges, first at vertex {first_vertex}")]
+    Open {
+        /// The operand.
+        operand: Operand,
+        /// Number of boundary edges.
+        edges: usize,
+        /// A vertex of the first boundary edge.
+        first_vertex: u32,
+    },
+    /// Some edges have more than two triangles.
+    #[error("operand {operand} is not manifold: {edges} edges with more than two triangles, first at vertex {first_vertex}")]
+    NonManifoldEdge {
+        /// The operand.
+        operand: Operand,
+        /// Number of such edges.
+        edges: usize,
+        /// A vertex of the first one.
+        first_vertex: u32,
+    },
+    /// Some vertices join surface sheets that share no edge (bow-tie vertices).
+    #[error("operand {operand} is not manifold: {vertices} pinched vertices, first is vertex {first_vertex}; split them")]
+    NonManifoldVertex {
+        /// The operand.
+        operand: Operand,
+        /// Number of pinched vertices.
+        vertices: usize,
+        /// The first one.
+        first_vertex: u32,
+    },
+    /// Neighbouring triangles disagree on orientation.
+    #[error("operand {operand} is inconsistently oriented: {edges} edges run the same way in both triangles, first at vertex {first_vertex}")]
+    Misoriented {
+        /// The operand.
+        operand: Operand,
+        /// Number of such edges.
+        edges: usize,
+        /// A vertex of the first one.
+        first_vertex: u32,
+    },
+    /// The mesh is closed and oriented but its normals point inwards.
+    #[error("operand {operand} is inside out (volume {volume}); flip its triangles")]
+    InsideOut {
+        /// The operand.
+        operand: Operand,
+        /// Its (negative) signed volume.
+        volume: f64,
+    },
+    /// Triangles with a repeated vertex or three exactly collinear corners.
+    #[error("operand {operand} has {triangles} degenerate (zero-area) triangles, first is triangle {first_triangle}")]
+    Degenerate {
+        /// The operand.
+        operand: Operand,
+        /// Number of degenerate triangles.
+        triangles: usize,
+        /// The first one.
+        first_triangle: usize,
+    },
+    /// The kernel could not finish; this is a bug in lathe, never expected, reported instead of a panic.
+    #[error("internal boolean failure ({0}); please report it with the input meshes")]
+    Internal(String),
+}

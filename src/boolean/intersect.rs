@@ -1,0 +1,374 @@
+//! Stage 2 — exact intersection of one candidate pair of triangles.
+//!
+//! Every decision is an `orient3d` sign of **input** vertices. The intersection of two non-coplanar
+//! triangles is the overlap of two intervals on the line `L = plane(A) ∩ plane(B)`: each triangle meets
+//! the other's plane in an interval whose ends are one of its vertices or the crossing of one of its edges
+//! (read from the signs of its corners against the other plane). An end is represented by a line `p q`
+//! through two corners of its triangle, `p` strictly off the other plane; two ends `x` (of A) and `y` (of
+//! B) compare along `D = n_A × n_B` by `sign((y − x)·D) = orient3d(p_x, q_x, p_y, q_y)·σ_x·σ_y`, where `σ`
+//! is the side of `p` (derivation: `det[q−p, r−p, s−p] = (y−x)·((s−r)×(q−p))`, and
+//! `D·((s−r)×(q−p)) = (n_A·(s−r))(n_B·(q−p))`, whose sign is `σ_x σ_y`). So both the endpoints and their
+//! order are exact, and each new point is *named* by its cause (see [`Name`]); its coordinates are
+//! computed later, once per name, by [`Name::position`].
+
+use glam::DVec3;
+
+use super::coplanar;
+use crate::geom::orient3d;
+use crate::mesh::Mesh;
+
+/// The two input meshes of one boolean.
+#[derive(Clone, Copy)]
+pub(crate) struct Operands<'a> {
+    /// The meshes, A then B.
+    pub mesh: [&'a Mesh; 2],
+}
+
+impl Operands<'_> {
+    /// Corner indices of triangle `t` of side `s`.
+    pub fn tri(&self, s: usize, t: u32) -> [u32; 3] {
+        self.mesh[s].triangles[t as usize]
+    }
+
+    /// Position of vertex `v` of side `s`.
+    pub fn pos(&self, s: usize, v: u32) -> DVec3 {
+        self.mesh[s].positions[v as usize]
+    }
+
+    /// Corner positions of triangle `t` of side `s`.
+    pub fn corners(&self, s: usize, t: u32) -> [DVec3; 3] {
+        self.tri(s, t).map(|v| self.pos(s, v))
+    }
+}
+
+/// The cause of a point of the intersection: its name is the same whichever pair of triangles finds it,
+/// which is what makes the two sides share vertices.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub(crate) enum Name {
+    /// Input vertex `v` of side `side` (0 = A, 1 = B).
+    Vertex {
+        /// 0 for A, 1 for B.
+        side: u8,
+        /// Vertex index in that mesh.
+        v: u32,
+    },
+    /// Edge `e` (sorted vertex pair) of side `side` crossing the interior of triangle `t` of the other side.
+    EdgeTri {
+        /// Side of the edge.
+        side: u8,
+        /// The edge as a sorted vertex pair.
+        e: [u32; 2],
+        /// Triangle of the other side.
+        t: u32,
+    },
+    /// Edge `ea` of A crossing edge `eb` of B at one point.
+    EdgeEdge {
+        /// Edge of A, sorted.
+        ea: [u32; 2],
+        /// Edge of B, sorted.
+        eb: [u32; 2],
+    },
+}
+
+impl Name {
+    /// The f64 position, computed from the name alone so that every discoverer gets the same bits.
+    pub fn position(&self, ops: &Operands) -> DVec3 {
+        match *self {
+            Name::Vertex { side, v } => ops.pos(side as usize, v),
+            Name::EdgeTri { side, e, t } => {
+                let (p, q) = (ops.pos(side as usize, e[0]), ops.pos(side as usize, e[1]));
+                let c = ops.corners(1 - side as usize, t);
+                let n = (c[1] - c[0]).cross(c[2] - c[0]);
+                let (dp, dq) = (n.dot(p - c[0]), n.dot(q - c[0]));
+                let s = if dp == dq { 0.5 } else { (dp / (dp - dq)).clamp(0.0, 1.0) };
+                clamp_to(p + (q - p) * s, p, q)
+            }
+            Name::EdgeEdge { ea, eb } => {
+                let (p, q) = (ops.pos(0, ea[0]), ops.pos(0, ea[1]));
+                let (r, w) = (ops.pos(1, eb[0]), ops.pos(1, eb[1]));
+                let (d1, d2) = (q - p, w - r);
+                let n = d1.cross(d2);
+                let nn = n.dot(n);
+                let s = if nn > 0.0 { ((r - p).cross(d2).dot(n) / nn).clamp(0.0, 1.0) } else { 0.5 };
+                clamp_to(p + d1 * s, p, q)
+            }
+        }
+    }
+}
+
+/// Rounding may push a computed point a hair outside its edge; keep it in the edge's box.
+fn clamp_to(x: DVec3, p: DVec3, q: DVec3) -> DVec3 {
+    x.clamp(p.min(q), p.max(q))
+}
+
+/// Where a point lies on one triangle.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Loc {
+    /// At corner `k`.
+    Corner(u8),
+    /// Inside edge `k` (from corner `k` to corner `k + 1`).
+    Edge(u8),
+    /// In the open triangle.
+    Interior,
+}
+
+/// One point of a pair's intersection and where it lies on the A and on the B triangle.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Hit {
+    /// Its cause.
+    pub name: Name,
+    /// Location on the A triangle, then on the B triangle.
+    pub loc: [Loc; 2],
+}
+
+/// What one pair of triangles contributes.
+#[derive(Clone, Debug)]
+pub(crate) struct PairResult {
+    /// Triangle of A, then of B.
+    pub tri: [u32; 2],
+    /// Points on both triangles.
+    pub hits: Vec<Hit>,
+    /// Segments (indices into `hits`) lying on both triangles.
+    pub segments: Vec<[u8; 2]>,
+    /// `Some(normals agree)` when the triangles are coplanar.
+    pub coplanar: Option<bool>,
+}
+
+/// A feature of one triangle.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Feature {
+    Vertex(u8),
+    Edge(u8),
+    Face,
+}
+
+impl Feature {
+    fn loc(self) -> Loc {
+        match self {
+            Feature::Vertex(k) => Loc::Corner(k),
+            Feature::Edge(k) => Loc::Edge(k),
+            Feature::Face => Loc::Interior,
+        }
+    }
+}
+
+/// An end of a triangle's interval on `L`: the crossing of line `p q` with the other plane, `p` strictly on
+/// side `sigma` of it.
+#[derive(Clone, Copy, Debug)]
+struct End {
+    feature: Feature,
+    p: DVec3,
+    q: DVec3,
+    sigma: i32,
+}
+
+/// A triangle's interval on `L`, ordered along its own `n × n_other`.
+#[derive(Clone, Copy, Debug)]
+struct Interval {
+    start: End,
+    end: End,
+    /// The feature holding the open interval: an edge lying on the other plane, or the face.
+    interior: Feature,
+}
+
+/// The interval of triangle `p` (corner signs `s` against the other plane); `None` never happens for the
+/// sign patterns the caller passes (not all equal, not all zero), but is kept for safety.
+fn interval(p: &[DVec3; 3], s: &[i32; 3]) -> Option<Interval> {
+    let zeros = s.iter().filter(|&&x| x == 0).count();
+    let next = |k: usize| (k + 1) % 3;
+    let prev = |k: usize| (k + 2) % 3;
+    match zeros {
+        0 => {
+            let (mut start, mut end) = (None, None);
+            for k in 0..3 {
+                let (a, b) = (s[k], s[next(k)]);
+                if a != b {
+                    let e = End { feature: Feature::Edge(k as u8), p: p[k], q: p[next(k)], sigma: a };
+                    if a < 0 {
+                        start = Some(e);
+                    } else {
+                        end = Some(e);
+                    }
+                }
+            }
+            Some(Interval { start: start?, end: end?, interior: Feature::Face })
+        }
+        1 => {
+            let k = s.iter().position(|&x| x == 0)?;
+            let (sp, sn) = (s[prev(k)], s[next(k)]);
+            let vertex = End { feature: Feature::Vertex(k as u8), p: p[next(k)], q: p[k], sigma: sn };
+            if sp == sn {
+                return Some(Interval { start: vertex, end: vertex, interior: Feature::Face });
+            }
+            let edge = End { feature: Feature::Edge(next(k) as u8), p: p[next(k)], q: p[prev(k)], sigma: sn };
+            if sp < 0 {
+                Some(Interval { start: vertex, end: edge, interior: Feature::Face })
+            } else {
+                Some(Interval { start: edge, end: vertex, interior: Feature::Face })
+            }
+        }
+        2 => {
+            let m = s.iter().position(|&x| x != 0)?;
+            let k = next(m);
+            let at = |v: usize| End { feature: Feature::Vertex(v as u8), p: p[m], q: p[v], sigma: s[m] };
+            let (start, end) = if s[m] > 0 { (at(next(k)), at(k)) } else { (at(k), at(next(k))) };
+            Some(Interval { start, end, interior: Feature::Edge(k as u8) })
+        }
+        _ => None,
+    }
+}
+
+/// `sign((y − x)·D)` for an end `x` of A and an end `y` of B.
+fn cmp(x: &End, y: &End) -> i32 {
+    orient3d(x.p, x.q, y.p, y.q).as_i32() * x.sigma * y.sigma
+}
+
+fn sorted(a: u32, b: u32) -> [u32; 2] {
+    [a.min(b), a.max(b)]
+}
+
+/// The exact intersection of triangle `ta` of A with triangle `tb` of B, or `None` when they are disjoint.
+pub(crate) fn intersect_pair(ops: &Operands, ta: u32, tb: u32) -> Option<PairResult> {
+    let (ia, ib) = (ops.tri(0, ta), ops.tri(1, tb));
+    let (pa, pb) = (ops.corners(0, ta), ops.corners(1, tb));
+    let sb = pb.map(|x| orient3d(pa[0], pa[1], pa[2], x).as_i32());
+    if sb.iter().all(|&x| x > 0) || sb.iter().all(|&x| x < 0) {
+        return None;
+    }
+    if sb.iter().all(|&x| x == 0) {
+        return coplanar::overlay(ops, ta, tb);
+    }
+    let sa = pa.map(|x| orient3d(pb[0], pb[1], pb[2], x).as_i32());
+    if sa.iter().all(|&x| x > 0) || sa.iter().all(|&x| x < 0) || sa.iter().all(|&x| x == 0) {
+        return None;
+    }
+    let it = interval(&pa, &sa)?;
+    let iu = interval(&pb, &sb)?;
+    // B's interval is ordered along −D: its start is its high end.
+    let (u_lo, u_hi) = (iu.end, iu.start);
+    let c_sl = cmp(&it.start, &u_lo);
+    let c_sh = cmp(&it.start, &u_hi);
+    let c_el = cmp(&it.end, &u_lo);
+    let c_eh = cmp(&it.end, &u_hi);
+    let lo_from_b = c_sl > 0;
+    let hi_from_b = c_eh < 0;
+    if (lo_from_b && !hi_from_b && c_el > 0) || (!lo_from_b && hi_from_b && c_sh < 0) {
+        return None;
+    }
+    // Each end of the overlap as (feature on A, feature on B).
+    let lo = if lo_from_b {
+        let fa = if c_el == 0 { it.end.feature } else { it.interior };
+        (fa, u_lo.feature)
+    } else {
+        let fb = if c_sl == 0 {
+            u_lo.feature
+        } else if c_sh == 0 {
+            u_hi.feature
+        } else {
+            iu.interior
+        };
+        (it.start.feature, fb)
+    };
+    let hi = if hi_from_b {
+        let fa = if c_sh == 0 { it.start.feature } else { it.interior };
+        (fa, u_hi.feature)
+    } else {
+        let fb = if c_eh == 0 {
+            u_hi.feature
+        } else if c_el == 0 {
+            u_lo.feature
+        } else {
+            iu.interior
+        };
+        (it.end.feature, fb)
+    };
+    let hit = |(fa, fb): (Feature, Feature)| -> Option<Hit> {
+        let edge_a = |k: u8| sorted(ia[k as usize], ia[(k as usize + 1) % 3]);
+        let edge_b = |k: u8| sorted(ib[k as usize], ib[(k as usize + 1) % 3]);
+        let name = match (fa, fb) {
+            (Feature::Vertex(k), _) => Name::Vertex { side: 0, v: ia[k as usize] },
+            (_, Feature::Vertex(k)) => Name::Vertex { side: 1, v: ib[k as usize] },
+            (Feature::Edge(i), Feature::Edge(j)) => Name::EdgeEdge { ea: edge_a(i), eb: edge_b(j) },
+            (Feature::Edge(i), Feature::Face) => Name::EdgeTri { side: 0, e: edge_a(i), t: tb },
+            (Feature::Face, Feature::Edge(j)) => Name::EdgeTri { side: 1, e: edge_b(j), t: ta },
+            (Feature::Face, Feature::Face) => return None,
+        };
+        Some(Hit { name, loc: [fa.loc(), fb.loc()] })
+    };
+    let (h0, h1) = (hit(lo)?, hit(hi)?);
+    if h0.name == h1.name || same_point(&h0, &h1) {
+        return Some(PairResult { tri: [ta, tb], hits: vec![h0], segments: Vec::new(), coplanar: None });
+    }
+    Some(PairResult { tri: [ta, tb], hits: vec![h0, h1], segments: vec![[0, 1]], coplanar: None })
+}
+
+/// Two different names for one point: only vertex names can alias (an A and a B vertex at one position).
+fn same_point(x: &Hit, y: &Hit) -> bool {
+    x.loc[0] == y.loc[0] && x.loc[1] == y.loc[1] && matches!(x.loc[0], Loc::Corner(_)) && matches!(x.loc[1], Loc::Corner(_))
+}
+
+/// Signs of `orient3d` as `Sign`, for tests.
+#[cfg(test)]
+fn sign_of(p: &[DVec3; 3], x: DVec3) -> crate::geom::Sign {
+    orient3d(p[0], p[1], p[2], x)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mesh::SourceTag;
+
+    fn ops_of<'a>(a: &'a Mesh, b: &'a Mesh) -> Operands<'a> {
+        Operands { mesh: [a, b] }
+    }
+
+    fn tri_mesh(p: [DVec3; 3]) -> Mesh {
+        Mesh::from_triangles(p.to_vec(), vec![[0, 1, 2]], SourceTag(0))
+    }
+
+    #[test]
+    fn crossing_triangles_give_edge_face_segment() {
+        let a = tri_mesh([DVec3::new(-1.0, 0.0, -1.0), DVec3::new(1.0, 0.0, -1.0), DVec3::new(0.0, 0.0, 1.0)]);
+        let b = tri_mesh([DVec3::new(0.0, -1.0, -0.5), DVec3::new(0.0, 1.0, -0.5), DVec3::new(0.0, 0.0, 3.0)]);
+        let ops = ops_of(&a, &b);
+        let r = intersect_pair(&ops, 0, 0).expect("they cross");
+        assert_eq!(r.segments, vec![[0, 1]]);
+        let names: Vec<Name> = r.hits.iter().map(|h| h.name).collect();
+        assert!(names.contains(&Name::EdgeTri { side: 1, e: [0, 1], t: 0 }), "{names:?}");
+        assert!(names.iter().any(|n| matches!(n, Name::EdgeTri { side: 0, .. })), "{names:?}");
+        for h in &r.hits {
+            let x = h.name.position(&ops);
+            assert_eq!(x.y, 0.0);
+            assert!(x.x.abs() < 1e-15);
+        }
+        assert_eq!(sign_of(&a.corners(0), DVec3::Y), crate::geom::Sign::Positive);
+    }
+
+    #[test]
+    fn separated_triangles_give_nothing() {
+        let a = tri_mesh([DVec3::ZERO, DVec3::X, DVec3::Z]);
+        let b = tri_mesh([DVec3::new(0.0, 1.0, 0.0), DVec3::new(1.0, 1.0, 0.0), DVec3::new(0.0, 2.0, 1.0)]);
+        assert!(intersect_pair(&ops_of(&a, &b), 0, 0).is_none());
+    }
+
+    #[test]
+    fn overlap_order_is_exact_for_touching_intervals() {
+        // B's interval on L ends exactly where A's begins: one point, an A vertex on a B edge.
+        let a = tri_mesh([DVec3::new(1.0, 0.0, 0.0), DVec3::new(3.0, 0.0, 0.0), DVec3::new(2.0, 0.0, 1.0)]);
+        let b = tri_mesh([DVec3::new(0.0, -1.0, 0.0), DVec3::new(1.0, 1.0, 0.0), DVec3::new(1.0, -1.0, 0.0)]);
+        // b lies in z = 0 and a touches that plane along its edge 0; they share the point (1, 0, 0).
+        let r = intersect_pair(&ops_of(&a, &b), 0, 0).expect("they touch");
+        assert_eq!(r.hits.len(), 1);
+        assert_eq!(r.hits[0].name, Name::Vertex { side: 0, v: 0 });
+        assert_eq!(r.hits[0].loc, [Loc::Corner(0), Loc::Edge(1)]);
+    }
+
+    #[test]
+    fn edge_through_edge_is_named_edge_edge() {
+        // A's edge 0 runs along x at z = 0 and passes exactly through B's vertical edge at x = 0.
+        let a = tri_mesh([DVec3::new(-1.0, 0.0, 0.0), DVec3::new(1.0, 0.0, 0.0), DVec3::new(0.0, 0.0, 1.0)]);
+        let b = tri_mesh([DVec3::new(0.0, -1.0, 0.0), DVec3::new(0.0, 1.0, 0.0), DVec3::new(0.5, 0.0, -1.0)]);
+        let r = intersect_pair(&ops_of(&a, &b), 0, 0).expect("they touch");
+        assert!(r.hits.iter().any(|h| matches!(h.name, Name::EdgeEdge { .. })), "{r:?}");
+    }
+}

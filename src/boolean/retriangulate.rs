@@ -1,0 +1,380 @@
+//! Stage 4 — retriangulate every cut triangle so that both sides share the intersection curves.
+//!
+//! Named points get one output vertex each (keyed by their f64 coordinates, so an A and a B vertex at one
+//! position are one vertex). Each triangle collects the points on its edges (shared with its neighbour
+//! through a per-edge list, ordered once per edge) and inside it, and the cut segments lying on it.
+//!
+//! The triangulation runs in *reference coordinates*: corners at (0, 0), (1, 0), (0, H) with H a power of
+//! two near the triangle's aspect ratio; a point on an edge sits at its parameter `t` along that edge,
+//! quantised to a multiple of 2⁻⁵², so points on one edge are **exactly** collinear for spade (1 − t and
+//! H·t are exact), the hull is exactly the triangle and no sliver can form between rounded points on an
+//! edge. Interior points go in by their barycentric coordinates. The affine map keeps orientation, so
+//! spade's counter-clockwise faces are the triangle's orientation.
+
+use std::collections::HashMap;
+use std::hash::{BuildHasherDefault, Hasher};
+
+use glam::{DVec2, DVec3};
+use rayon::prelude::*;
+use spade::handles::FixedVertexHandle;
+use spade::{ConstrainedDelaunayTriangulation, Point2, Triangulation as _};
+
+use super::coplanar::{project, projection_of};
+use super::error::BooleanError;
+use super::intersect::{Loc, Name, Operands, PairResult};
+use crate::geom::orient2d;
+
+/// One triangle of a subdivided input triangle.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct Sub {
+    /// Output vertex ids, in the input triangle's orientation.
+    pub v: [u32; 3],
+    /// Index of the input triangle it lies on.
+    pub src: u32,
+    /// Bit `k` set: edge `v[k] → v[k+1]` lies on the other surface (a cut).
+    pub cut: u8,
+    /// 0: not on the other surface; 1: on a coplanar triangle with the same normal; 2: opposite normal.
+    pub coplanar: u8,
+}
+
+/// Both inputs subdivided along their intersection.
+#[derive(Debug)]
+pub(crate) struct Subdivision {
+    /// Output vertex positions.
+    pub positions: Vec<DVec3>,
+    /// `true` for vertices that lie on both surfaces.
+    pub on_both: Vec<bool>,
+    /// Sub-triangles of A, then of B, grouped by input triangle in input order.
+    pub subs: [Vec<Sub>; 2],
+}
+
+/// FxHash: the keys here are integers already well mixed by their values; std's SipHash is slower.
+#[derive(Default)]
+pub(crate) struct FxHasher(u64);
+
+impl Hasher for FxHasher {
+    fn finish(&self) -> u64 {
+        self.0
+    }
+    fn write(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.write_u64(b as u64);
+        }
+    }
+    fn write_u8(&mut self, i: u8) {
+        self.write_u64(i as u64);
+    }
+    fn write_u32(&mut self, i: u32) {
+        self.write_u64(i as u64);
+    }
+    fn write_u64(&mut self, i: u64) {
+        self.0 = (self.0.rotate_left(5) ^ i).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
+    }
+    fn write_usize(&mut self, i: usize) {
+        self.write_u64(i as u64);
+    }
+}
+
+/// A `HashMap` with [`FxHasher`].
+pub(crate) type FxMap<K, V> = HashMap<K, V, BuildHasherDefault<FxHasher>>;
+
+/// Output vertices keyed by exact coordinates (−0 and +0 are one point).
+struct Points {
+    positions: Vec<DVec3>,
+    on_both: Vec<bool>,
+    by_coord: FxMap<[u64; 3], u32>,
+}
+
+impl Points {
+    fn id(&mut self, p: DVec3) -> u32 {
+        let bits = |x: f64| if x == 0.0 { 0 } else { x.to_bits() };
+        let key = [bits(p.x), bits(p.y), bits(p.z)];
+        let next = self.positions.len() as u32;
+        let id = *self.by_coord.entry(key).or_insert(next);
+        if id == next {
+            self.positions.push(p);
+            self.on_both.push(false);
+        }
+        id
+    }
+}
+
+/// What lies on the triangles of one side.
+#[derive(Default)]
+struct Marks {
+    /// (triangle, point) for points inside a triangle.
+    interior: Vec<(u32, u32)>,
+    /// (edge as sorted input vertex pair, point) for points inside an edge.
+    edge: Vec<([u32; 2], u32)>,
+    /// (triangle, p, q) with p < q: cut segments on a triangle.
+    segs: Vec<(u32, u32, u32)>,
+    /// (triangle, index into the coplanar table).
+    coplanar: Vec<(u32, u32)>,
+}
+
+/// A coplanar pair's shared region: the ids of the points of its overlay, and whether normals agree.
+struct CoplanarRegion {
+    same: bool,
+    points: Vec<u32>,
+}
+
+/// Points on one edge, as (edge, t from its lower vertex, point), sorted.
+type EdgeTable = Vec<([u32; 2], f64, u32)>;
+
+/// 2⁵²: edge parameters are multiples of its inverse.
+const QUANTUM: f64 = 4503599627370496.0;
+
+/// Builds the subdivision of both meshes along the pair results.
+pub(crate) fn subdivide(ops: &Operands, pairs: &[PairResult]) -> Result<Subdivision, BooleanError> {
+    let mut pts = Points { positions: Vec::new(), on_both: Vec::new(), by_coord: FxMap::default() };
+    let vid: [Vec<u32>; 2] = [0, 1].map(|s| ops.mesh[s].positions.iter().map(|&p| pts.id(p)).collect());
+    let mut names: FxMap<Name, u32> = FxMap::default();
+    let mut marks = [Marks::default(), Marks::default()];
+    let mut regions: Vec<CoplanarRegion> = Vec::new();
+    for pr in pairs {
+        let ids: Vec<u32> = pr
+            .hits
+            .iter()
+            .map(|h| match h.name {
+                Name::Vertex { side, v } => vid[side as usize][v as usize],
+                n => *names.entry(n).or_insert_with(|| pts.id(n.position(ops))),
+            })
+            .collect();
+        for (h, &id) in pr.hits.iter().zip(&ids) {
+            pts.on_both[id as usize] = true;
+            for s in 0..2 {
+                let t = pr.tri[s];
+                match h.loc[s] {
+                    Loc::Corner(_) => {}
+                    Loc::Interior => marks[s].interior.push((t, id)),
+                    Loc::Edge(k) => {
+                        let tri = ops.tri(s, t);
+                        let (u, w) = (tri[k as usize], tri[(k as usize + 1) % 3]);
+                        marks[s].edge.push(([u.min(w), u.max(w)], id));
+                    }
+                }
+            }
+        }
+        for seg in &pr.segments {
+            let (p, q) = (ids[seg[0] as usize], ids[seg[1] as usize]);
+            if p != q {
+                for s in 0..2 {
+                    marks[s].segs.push((pr.tri[s], p.min(q), p.max(q)));
+                }
+            }
+        }
+        if let Some(same) = pr.coplanar {
+            let mut points = ids.clone();
+            points.sort_unstable();
+            points.dedup();
+            let r = regions.len() as u32;
+            regions.push(CoplanarRegion { same, points });
+            marks[0].coplanar.push((pr.tri[0], r));
+            marks[1].coplanar.push((pr.tri[1], r));
+        }
+    }
+    let mut subs: [Vec<Sub>; 2] = [Vec::new(), Vec::new()];
+    for s in 0..2 {
+        let m = &mut marks[s];
+        m.interior.sort_unstable();
+        m.interior.dedup();
+        m.edge.sort_unstable();
+        m.edge.dedup();
+        m.segs.sort_unstable();
+        m.segs.dedup();
+        m.coplanar.sort_unstable();
+        let edges = edge_table(ops, s, &m.edge, &pts.positions)?;
+        let ctx = SideCtx { ops, side: s, vid: &vid[s], marks: m, edges: &edges, regions: &regions, pts: &pts };
+        let parts: Vec<Result<Vec<Sub>, BooleanError>> =
+            (0..ops.mesh[s].triangles.len() as u32).into_par_iter().map(|t| ctx.cut_triangle(t)).collect();
+        let mut all = Vec::with_capacity(ops.mesh[s].triangles.len());
+        for p in parts {
+            all.extend(p?);
+        }
+        subs[s] = all;
+    }
+    Ok(Subdivision { positions: pts.positions, on_both: pts.on_both, subs })
+}
+
+/// Orders the points of every edge by their quantised parameter from the edge's lower vertex.
+fn edge_table(ops: &Operands, s: usize, marks: &[([u32; 2], u32)], pos: &[DVec3]) -> Result<EdgeTable, BooleanError> {
+    let mut table: EdgeTable = marks
+        .iter()
+        .map(|&(e, id)| {
+            let (a, b) = (ops.pos(s, e[0]), ops.pos(s, e[1]));
+            let d = b - a;
+            let t = (pos[id as usize] - a).dot(d) / d.dot(d);
+            let q = ((t * QUANTUM).round() / QUANTUM).clamp(1.0 / QUANTUM, 1.0 - 1.0 / QUANTUM);
+            (e, q, id)
+        })
+        .collect();
+    table.sort_by(|x, y| x.0.cmp(&y.0).then(x.1.total_cmp(&y.1)).then(x.2.cmp(&y.2)));
+    for w in table.windows(2) {
+        if w[0].0 == w[1].0 && w[0].1 == w[1].1 {
+            return Err(BooleanError::Internal(format!(
+                "two intersection points on edge {}–{} of operand {} are closer than 2^-52 of its length",
+                w[0].0[0],
+                w[0].0[1],
+                if s == 0 { "A" } else { "B" }
+            )));
+        }
+    }
+    Ok(table)
+}
+
+/// Everything one side's triangles need to be cut.
+struct SideCtx<'a> {
+    ops: &'a Operands<'a>,
+    side: usize,
+    vid: &'a [u32],
+    marks: &'a Marks,
+    edges: &'a EdgeTable,
+    regions: &'a [CoplanarRegion],
+    pts: &'a Points,
+}
+
+/// The sorted slice of `v` whose key (`key(x)`) equals `k`.
+fn range_of<'v, T, K: Ord>(v: &'v [T], k: &K, key: impl Fn(&T) -> K) -> &'v [T] {
+    let lo = v.partition_point(|x| key(x) < *k);
+    let hi = v.partition_point(|x| key(x) <= *k);
+    &v[lo..hi]
+}
+
+impl SideCtx<'_> {
+    fn internal(&self, t: u32, what: &str) -> BooleanError {
+        let op = if self.side == 0 { "A" } else { "B" };
+        BooleanError::Internal(format!("triangle {t} of operand {op}: {what}"))
+    }
+
+    /// The sub-triangles of input triangle `t`.
+    fn cut_triangle(&self, t: u32) -> Result<Vec<Sub>, BooleanError> {
+        let tri = self.ops.tri(self.side, t);
+        let corner = tri.map(|v| self.vid[v as usize]);
+        // Points inside each edge k (corner k → corner k+1) as (t from corner k, id), in order.
+        let chains: [Vec<(f64, u32)>; 3] = std::array::from_fn(|k| {
+            let (u, w) = (tri[k], tri[(k + 1) % 3]);
+            let key = [u.min(w), u.max(w)];
+            let items = range_of(self.edges, &key, |x| x.0);
+            if u < w {
+                items.iter().map(|x| (x.1, x.2)).collect()
+            } else {
+                items.iter().rev().map(|x| (1.0 - x.1, x.2)).collect()
+            }
+        });
+        let interior = range_of(&self.marks.interior, &t, |x| x.0);
+        let segs = range_of(&self.marks.segs, &t, |x| x.0);
+        let cops = range_of(&self.marks.coplanar, &t, |x| x.0);
+        if interior.is_empty() && segs.is_empty() && cops.is_empty() && chains.iter().all(|c| c.is_empty()) {
+            return Ok(vec![Sub { v: corner, src: t, cut: 0, coplanar: 0 }]);
+        }
+        let p = self.ops.corners(self.side, t);
+        let len = (p[1] - p[0]).length();
+        let height = (p[1] - p[0]).cross(p[2] - p[0]).length() / len;
+        let h = (height / len).log2().round().clamp(-40.0, 40.0).exp2();
+        let h = if h.is_finite() && h > 0.0 { h } else { 1.0 };
+        let mut points: Vec<(DVec2, u32)> = vec![(DVec2::ZERO, corner[0]), (DVec2::X, corner[1]), (DVec2::new(0.0, h), corner[2])];
+        for &(s, id) in &chains[0] {
+            points.push((DVec2::new(s, 0.0), id));
+        }
+        for &(s, id) in &chains[1] {
+            points.push((DVec2::new(1.0 - s, h * s), id));
+        }
+        for &(s, id) in &chains[2] {
+            points.push((DVec2::new(0.0, h * (1.0 - s)), id));
+        }
+        if !interior.is_empty() {
+            let (axis, _) = projection_of(&p).ok_or_else(|| self.internal(t, "degenerate triangle"))?;
+            let q = p.map(|x| project(x, axis));
+            let (e1, e2) = (q[1] - q[0], q[2] - q[0]);
+            let det = e1.perp_dot(e2);
+            let r = [DVec2::ZERO, DVec2::X, DVec2::new(0.0, h)];
+            for &(_, id) in interior {
+                let d = project(self.pts.positions[id as usize], axis) - q[0];
+                let x = DVec2::new(d.perp_dot(e2) / det, h * (e1.perp_dot(d) / det));
+                let inside = (0..3).all(|k| orient2d(r[k], r[(k + 1) % 3], x) == crate::geom::Sign::Positive);
+                if !inside {
+                    return Err(self.internal(t, "an interior intersection point rounds onto or outside its boundary"));
+                }
+                points.push((x, id));
+            }
+        }
+        let mut cdt: ConstrainedDelaunayTriangulation<Point2<f64>> = ConstrainedDelaunayTriangulation::new();
+        let mut id_of_handle: Vec<u32> = Vec::with_capacity(points.len());
+        let mut handle_of_id: Vec<(u32, FixedVertexHandle)> = Vec::with_capacity(points.len());
+        for &(x, id) in &points {
+            let hnd = cdt
+                .insert(Point2::new(x.x, x.y))
+                .map_err(|e| self.internal(t, &format!("spade rejected a point: {e:?}")))?;
+            let i = hnd.index();
+            if i < id_of_handle.len() {
+                if id_of_handle[i] != id {
+                    return Err(self.internal(t, "two intersection points round to one position"));
+                }
+                continue;
+            }
+            id_of_handle.push(id);
+            handle_of_id.push((id, hnd));
+        }
+        handle_of_id.sort_unstable_by_key(|x| x.0);
+        let handle = |id: u32| handle_of_id.binary_search_by_key(&id, |x| x.0).ok().map(|i| handle_of_id[i].1);
+        // Each edge as the full chain of ids from corner k to corner k+1.
+        let chain_ids: [Vec<u32>; 3] = std::array::from_fn(|k| {
+            let mut c = vec![corner[k]];
+            c.extend(chains[k].iter().map(|x| x.1));
+            c.push(corner[(k + 1) % 3]);
+            c
+        });
+        let mut cuts: Vec<[u32; 2]> = Vec::new();
+        for &(_, a, b) in segs {
+            let along = (0..3).find_map(|k| {
+                let c = &chain_ids[k];
+                let i = c.iter().position(|&x| x == a)?;
+                let j = c.iter().position(|&x| x == b)?;
+                Some((k, i.min(j), i.max(j)))
+            });
+            if let Some((k, i, j)) = along {
+                for w in chain_ids[k][i..=j].windows(2) {
+                    cuts.push([w[0].min(w[1]), w[0].max(w[1])]);
+                }
+                continue;
+            }
+            let (ha, hb) = match (handle(a), handle(b)) {
+                (Some(x), Some(y)) => (x, y),
+                _ => return Err(self.internal(t, "a cut segment ends at a point the triangle does not hold")),
+            };
+            let added = cdt.try_add_constraint(ha, hb);
+            if added.is_empty() {
+                if cdt.exists_constraint(ha, hb) {
+                    cuts.push([a, b]);
+                    continue;
+                }
+                return Err(self.internal(t, "rounding made two cut segments cross"));
+            }
+            for e in added {
+                let e = cdt.directed_edge(e);
+                let (u, w) = (id_of_handle[e.from().fix().index()], id_of_handle[e.to().fix().index()]);
+                cuts.push([u.min(w), u.max(w)]);
+            }
+        }
+        cuts.sort_unstable();
+        cuts.dedup();
+        let mut out = Vec::with_capacity(cdt.num_inner_faces());
+        for f in cdt.inner_faces() {
+            let v = f.vertices().map(|x| id_of_handle[x.fix().index()]);
+            let mut cut = 0u8;
+            for k in 0..3 {
+                let (u, w) = (v[k], v[(k + 1) % 3]);
+                if cuts.binary_search(&[u.min(w), u.max(w)]).is_ok() {
+                    cut |= 1 << k;
+                }
+            }
+            let coplanar = cops
+                .iter()
+                .map(|&(_, r)| &self.regions[r as usize])
+                .find(|r| v.iter().all(|id| r.points.binary_search(id).is_ok()))
+                .map_or(0, |r| if r.same { 1 } else { 2 });
+            out.push(Sub { v, src: t, cut, coplanar });
+        }
+        Ok(out)
+    }
+}

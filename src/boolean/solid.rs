@@ -1,0 +1,249 @@
+//! Exact point-in-solid test: ray parity against the input triangles with exact predicates.
+//!
+//! The ray is the segment from the query point to a far point outside the mesh's box. A crossing is
+//! decided by `orient3d` alone (the endpoints on opposite sides of the triangle's plane, the segment on the
+//! same side of all three edge lines). When the segment meets an edge or a vertex exactly, the answer could
+//! be wrong, so another direction is tried — no epsilon, only a symbolic re-pick. A bounding-volume
+//! hierarchy (f64 boxes, inflated, used only as a filter) keeps each ray logarithmic.
+
+use glam::DVec3;
+
+use crate::geom::{orient3d, Aabb, Sign};
+use crate::mesh::Mesh;
+
+use super::coplanar::{project, projection_of};
+
+/// Where a point is with respect to a closed mesh.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Side {
+    /// Strictly inside.
+    Inside,
+    /// Strictly outside.
+    Outside,
+    /// On the surface.
+    OnSurface,
+}
+
+/// A node of the hierarchy: children `a, b` or, for a leaf, triangles `items[a..b]`.
+#[derive(Clone, Copy, Debug)]
+struct Node {
+    bbox: Aabb,
+    a: u32,
+    b: u32,
+    leaf: bool,
+}
+
+/// A closed input mesh prepared for point queries.
+pub(crate) struct Solid<'a> {
+    mesh: &'a Mesh,
+    nodes: Vec<Node>,
+    items: Vec<u32>,
+    bbox: Aabb,
+}
+
+const LEAF_SIZE: usize = 4;
+/// Directions tried before giving up (each degenerate hit is an exact coincidence; many in a row mean the
+/// query point itself is special).
+const MAX_TRIES: usize = 64;
+
+impl<'a> Solid<'a> {
+    /// Builds the hierarchy over `mesh`'s triangles.
+    pub fn new(mesh: &'a Mesh) -> Solid<'a> {
+        let boxes: Vec<Aabb> = (0..mesh.triangles.len()).map(|t| Aabb::from_points(mesh.corners(t))).collect();
+        let mut items: Vec<u32> = (0..mesh.triangles.len() as u32).collect();
+        let mut nodes = Vec::new();
+        if !items.is_empty() {
+            build(&boxes, &mut items, 0, &mut nodes);
+        }
+        Solid { mesh, nodes, items, bbox: mesh.bbox() }
+    }
+
+    /// Where `p` is; `None` only if every tried ray met an edge or vertex exactly.
+    pub fn side_of(&self, p: DVec3) -> Option<Side> {
+        if self.nodes.is_empty() || p.cmplt(self.bbox.min).any() || p.cmpgt(self.bbox.max).any() {
+            return Some(Side::Outside);
+        }
+        let reach = 2.0 * (self.bbox.size().length() + (p - self.bbox.center()).length()) + 1.0;
+        let mut seed = 0x9e37_79b9_7f4a_7c15u64;
+        for _ in 0..MAX_TRIES {
+            let d = random_direction(&mut seed);
+            let q = p + d * reach;
+            match self.cast(p, q) {
+                Cast::Parity(odd) => return Some(if odd { Side::Inside } else { Side::Outside }),
+                Cast::OnSurface => return Some(Side::OnSurface),
+                Cast::Degenerate => continue,
+            }
+        }
+        None
+    }
+
+    fn cast(&self, p: DVec3, q: DVec3) -> Cast {
+        let seg = Aabb::from_points([p, q]);
+        let mut odd = false;
+        let mut stack = vec![0u32];
+        while let Some(n) = stack.pop() {
+            let node = self.nodes[n as usize];
+            if !segment_hits_box(p, q, &seg, &node.bbox) {
+                continue;
+            }
+            if !node.leaf {
+                stack.push(node.a);
+                stack.push(node.b);
+                continue;
+            }
+            for &t in &self.items[node.a as usize..node.b as usize] {
+                match crossing(&self.mesh.corners(t as usize), p, q) {
+                    Hit::Miss => {}
+                    Hit::Cross => odd = !odd,
+                    Hit::OnSurface => return Cast::OnSurface,
+                    Hit::Degenerate => return Cast::Degenerate,
+                }
+            }
+        }
+        Cast::Parity(odd)
+    }
+}
+
+enum Cast {
+    Parity(bool),
+    OnSurface,
+    Degenerate,
+}
+
+enum Hit {
+    Miss,
+    Cross,
+    OnSurface,
+    Degenerate,
+}
+
+/// How segment `p q` (with `q` outside the mesh box) meets triangle `c`.
+fn crossing(c: &[DVec3; 3], p: DVec3, q: DVec3) -> Hit {
+    let s1 = orient3d(c[0], c[1], c[2], p);
+    let s2 = orient3d(c[0], c[1], c[2], q);
+    if s1 == Sign::Zero {
+        if point_in_coplanar_triangle(c, p) {
+            return Hit::OnSurface;
+        }
+        return if s2 == Sign::Zero { Hit::Degenerate } else { Hit::Miss };
+    }
+    if s2 == Sign::Zero || s1 == s2 {
+        // q is outside the box, so touching the plane at q cannot be inside the triangle.
+        return Hit::Miss;
+    }
+    let e = [orient3d(p, q, c[0], c[1]), orient3d(p, q, c[1], c[2]), orient3d(p, q, c[2], c[0])];
+    let pos = e.iter().filter(|&&s| s == Sign::Positive).count();
+    let neg = e.iter().filter(|&&s| s == Sign::Negative).count();
+    if pos > 0 && neg > 0 {
+        Hit::Miss
+    } else if pos == 3 || neg == 3 {
+        Hit::Cross
+    } else {
+        Hit::Degenerate
+    }
+}
+
+/// `p` is in the closed triangle `c`, given that it lies in its plane.
+fn point_in_coplanar_triangle(c: &[DVec3; 3], p: DVec3) -> bool {
+    let Some((axis, o)) = projection_of(c) else { return false };
+    let q = c.map(|x| project(x, axis));
+    let x = project(p, axis);
+    (0..3).all(|k| crate::geom::orient2d(q[k], q[(k + 1) % 3], x).as_i32() * o >= 0)
+}
+
+/// A unit direction from a fixed pseudo-random sequence (never axis-aligned in practice).
+fn random_direction(seed: &mut u64) -> DVec3 {
+    loop {
+        let mut next = || {
+            *seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            ((*seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+        };
+        let d = DVec3::new(next(), next(), next());
+        let l = d.length();
+        if l > 0.1 && l <= 1.0 {
+            return d / l;
+        }
+    }
+}
+
+/// Conservative slab test of segment `p q` against a box (inflated; a filter only).
+fn segment_hits_box(p: DVec3, q: DVec3, seg: &Aabb, b: &Aabb) -> bool {
+    let scale = b.min.abs().max(b.max.abs()).max(p.abs()).max(q.abs()).max_element();
+    let m = DVec3::splat(scale * 1e-9 + f64::MIN_POSITIVE);
+    let (lo, hi) = (b.min - m, b.max + m);
+    if !seg.overlaps(&Aabb { min: lo, max: hi }) {
+        return false;
+    }
+    let d = q - p;
+    let (mut t0, mut t1) = (0.0f64, 1.0f64);
+    for i in 0..3 {
+        if d[i] == 0.0 {
+            if p[i] < lo[i] || p[i] > hi[i] {
+                return false;
+            }
+            continue;
+        }
+        let (a, c) = ((lo[i] - p[i]) / d[i], (hi[i] - p[i]) / d[i]);
+        let (a, c) = (a.min(c), a.max(c));
+        t0 = t0.max(a - 1e-9);
+        t1 = t1.min(c + 1e-9);
+        if t0 > t1 {
+            return false;
+        }
+    }
+    true
+}
+
+/// Median-split hierarchy over `items` (indices into `boxes`); returns the node index.
+fn build(boxes: &[Aabb], items: &mut [u32], offset: usize, nodes: &mut Vec<Node>) -> u32 {
+    let bbox = items.iter().fold(Aabb::EMPTY, |b, &t| b.union(boxes[t as usize]));
+    let me = nodes.len() as u32;
+    nodes.push(Node { bbox, a: offset as u32, b: (offset + items.len()) as u32, leaf: true });
+    if items.len() <= LEAF_SIZE {
+        return me;
+    }
+    let size = bbox.size();
+    let axis = if size.x >= size.y && size.x >= size.z {
+        0
+    } else if size.y >= size.z {
+        1
+    } else {
+        2
+    };
+    let mid = items.len() / 2;
+    items.select_nth_unstable_by(mid, |&x, &y| {
+        let (cx, cy) = (boxes[x as usize].center()[axis], boxes[y as usize].center()[axis]);
+        cx.total_cmp(&cy).then(x.cmp(&y))
+    });
+    let (left, right) = items.split_at_mut(mid);
+    let a = build(boxes, left, offset, nodes);
+    let b = build(boxes, right, offset + mid, nodes);
+    nodes[me as usize] = Node { bbox, a, b, leaf: false };
+    me
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mesh::test_shapes::{cube, square_torus};
+
+    #[test]
+    fn cube_classifies_inside_outside_and_surface() {
+        let m = cube(1.0);
+        let s = Solid::new(&m);
+        assert_eq!(s.side_of(DVec3::splat(0.5)), Some(Side::Inside));
+        assert_eq!(s.side_of(DVec3::splat(1.5)), Some(Side::Outside));
+        assert_eq!(s.side_of(DVec3::new(0.5, 0.5, 1.0)), Some(Side::OnSurface));
+        assert_eq!(s.side_of(DVec3::new(1.0, 1.0, 1.0)), Some(Side::OnSurface));
+        // On the plane of a face but outside the cube.
+        assert_eq!(s.side_of(DVec3::new(0.5, 1.0, 2.0)), Some(Side::Outside));
+    }
+
+    #[test]
+    fn torus_hole_is_outside() {
+        let m = square_torus();
+        let s = Solid::new(&m);
+        assert_eq!(s.side_of(DVec3::new(1.5, 1.5, 0.5)), Some(Side::Outside));
+        assert_eq!(s.side_of(DVec3::new(0.5, 1.5, 0.5)), Some(Side::Inside));
+    }
+}
