@@ -29,7 +29,12 @@ fn keep(op: Op, side: usize, label: Label) -> Option<bool> {
 }
 
 /// The result mesh: kept faces, non-manifold edges and vertices split, unused vertices dropped.
-pub(crate) fn assemble(ops: &Operands, sub: &Subdivision, labels: [&[Label]; 2], op: Op) -> Result<Mesh, BooleanError> {
+pub(crate) fn assemble(
+    ops: &Operands,
+    sub: &Subdivision,
+    labels: [&[Label]; 2],
+    op: Op,
+) -> Result<Mesh, BooleanError> {
     let mut faces: Vec<[u32; 3]> = Vec::new();
     let mut tags: Vec<SourceTag> = Vec::new();
     for side in 0..2 {
@@ -47,13 +52,22 @@ pub(crate) fn assemble(ops: &Operands, sub: &Subdivision, labels: [&[Label]; 2],
         }
     }
     let (positions, triangles) = split_nonmanifold(&sub.positions, &faces)?;
-    let mesh = Mesh { positions, triangles, tags, normals: None, materials };
+    let mesh = Mesh {
+        positions,
+        triangles,
+        tags,
+        normals: None,
+        materials,
+    };
     check_result(&mesh)?;
     Ok(mesh)
 }
 
 /// Pairs faces at every edge and splits vertices per fan; returns compact positions and triangles.
-fn split_nonmanifold(pos: &[DVec3], faces: &[[u32; 3]]) -> Result<(Vec<DVec3>, Vec<[u32; 3]>), BooleanError> {
+fn split_nonmanifold(
+    pos: &[DVec3],
+    faces: &[[u32; 3]],
+) -> Result<(Vec<DVec3>, Vec<[u32; 3]>), BooleanError> {
     // (lo, hi, face, corner of lo, runs lo → hi)
     let mut half: Vec<(u32, u32, u32, u8, bool)> = Vec::with_capacity(faces.len() * 3);
     for (f, t) in faces.iter().enumerate() {
@@ -74,11 +88,16 @@ fn split_nonmanifold(pos: &[DVec3], faces: &[[u32; 3]]) -> Result<(Vec<DVec3>, V
         let (lo, hi) = (g[0].0, g[0].1);
         let pairs: Vec<(u32, u32)> = if g.len() == 2 {
             if g[0].4 == g[1].4 {
-                return Err(BooleanError::Internal(format!("result edge {lo}–{hi} has two faces running one way")));
+                return Err(BooleanError::Internal(format!(
+                    "result edge {lo}–{hi} has two faces running one way"
+                )));
             }
             vec![(g[0].2, g[1].2)]
         } else if g.len() % 2 == 1 {
-            return Err(BooleanError::Internal(format!("result edge {lo}–{hi} has {} faces", g.len())));
+            return Err(BooleanError::Internal(format!(
+                "result edge {lo}–{hi} has {} faces",
+                g.len()
+            )));
         } else {
             pair_around_edge(pos, faces, g)?
         };
@@ -118,7 +137,11 @@ fn pair_around_edge(
     let e = pv - pu;
     let perp = |f: u32| {
         let t = faces[f as usize];
-        let x = t.iter().copied().find(|&v| v != lo && v != hi).unwrap_or(lo);
+        let x = t
+            .iter()
+            .copied()
+            .find(|&v| v != lo && v != hi)
+            .unwrap_or(lo);
         let r = pos[x as usize] - pu;
         r - e * (r.dot(e) / e.dot(e))
     };
@@ -139,7 +162,9 @@ fn pair_around_edge(
         if !forward {
             let (_, f2, forward2) = around[(i + 1) % n];
             if !forward2 {
-                return Err(BooleanError::Internal(format!("faces around result edge {lo}–{hi} do not alternate")));
+                return Err(BooleanError::Internal(format!(
+                    "faces around result edge {lo}–{hi} do not alternate"
+                )));
             }
             pairs.push((f, f2));
         }
@@ -166,17 +191,28 @@ fn union(parent: &mut [u32], a: u32, b: u32) {
 fn check_result(m: &Mesh) -> Result<(), BooleanError> {
     let v = m.validity();
     let problem = if !v.closed() {
-        format!("{} boundary edges, first at vertex {:?}", v.boundary_edges, v.first_boundary_vertex)
+        format!(
+            "{} boundary edges, first at vertex {:?}",
+            v.boundary_edges, v.first_boundary_vertex
+        )
     } else if !v.manifold() {
-        format!("{} non-manifold edges, {} pinched vertices", v.nonmanifold_edges, v.nonmanifold_vertices)
+        format!(
+            "{} non-manifold edges, {} pinched vertices",
+            v.nonmanifold_edges, v.nonmanifold_vertices
+        )
     } else if !v.oriented() {
         format!("{} misoriented edges", v.misoriented_edges)
     } else if v.degenerate_triangles > 0 {
-        format!("{} zero-area triangles, first {:?}", v.degenerate_triangles, v.first_degenerate_triangle)
+        format!(
+            "{} zero-area triangles, first {:?}",
+            v.degenerate_triangles, v.first_degenerate_triangle
+        )
     } else {
         return Ok(());
     };
-    Err(BooleanError::Internal(format!("the result is not a solid: {problem}")))
+    Err(BooleanError::Internal(format!(
+        "the result is not a solid: {problem}"
+    )))
 }
 
 #[cfg(test)]
@@ -189,7 +225,10 @@ mod tests {
         assert_eq!(keep(Op::Union, 1, Label::CoplanarSame), None);
         assert_eq!(keep(Op::Union, 0, Label::CoplanarOpposite), None);
         assert_eq!(keep(Op::Difference, 1, Label::Inside), Some(true));
-        assert_eq!(keep(Op::Difference, 0, Label::CoplanarOpposite), Some(false));
+        assert_eq!(
+            keep(Op::Difference, 0, Label::CoplanarOpposite),
+            Some(false)
+        );
         assert_eq!(keep(Op::Intersection, 1, Label::Outside), None);
     }
 }
