@@ -5,7 +5,7 @@
 //! edge by angle so that each pair bounds one solid wedge; vertices are then split per fan of faces
 //! connected through such pairings, so every edge has two faces and every vertex one fan.
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, HashMap};
 
 use glam::DVec3;
 
@@ -51,6 +51,7 @@ pub(crate) fn assemble(
             materials.entry(*t).or_insert_with(|| mat.clone());
         }
     }
+    let (faces, tags) = remove_caps(&sub.positions, faces, tags);
     let (positions, triangles) = split_nonmanifold(&sub.positions, &faces)?;
     let mesh = Mesh {
         positions,
@@ -123,6 +124,131 @@ fn split_nonmanifold(
         triangles.push(out);
     }
     Ok((positions, triangles))
+}
+
+/// True when the three points are exactly collinear (all three axis projections are).
+fn collinear(a: DVec3, b: DVec3, c: DVec3) -> bool {
+    use crate::geom::{orient2d, Sign};
+    use glam::DVec2;
+    let xy = |p: DVec3| DVec2::new(p.x, p.y);
+    let yz = |p: DVec3| DVec2::new(p.y, p.z);
+    let zx = |p: DVec3| DVec2::new(p.z, p.x);
+    orient2d(xy(a), xy(b), xy(c)) == Sign::Zero
+        && orient2d(yz(a), yz(b), yz(c)) == Sign::Zero
+        && orient2d(zx(a), zx(b), zx(c)) == Sign::Zero
+}
+
+/// Removes triangles whose rounded corners are exactly collinear. Such a triangle is exactly a thin,
+/// non-degenerate triangle whose vertex was rounded onto the line of the other two. It is repaired on
+/// the surface, keeping it closed and manifold:
+/// * a *cap* `(a, c, b)` with `b` on `a c` and neighbour `(c, a, d)`: flip `a c` into `(c, b, d)` and
+///   `(b, a, d)` — the same surface without the zero-area triangle (the neighbour's tag goes to both);
+/// * otherwise, when two of its corners are within rounding of each other (a *needle*), collapse that
+///   edge if the link condition holds (the two vertices share exactly the two opposite neighbours).
+fn remove_caps(pos: &[DVec3], mut tris: Vec<[u32; 3]>, mut tags: Vec<SourceTag>) -> (Vec<[u32; 3]>, Vec<SourceTag>) {
+    const DEAD: [u32; 3] = [u32::MAX; 3];
+    let p = |i: u32| pos[i as usize];
+    let key = |u: u32, w: u32| (u.min(w), u.max(w));
+    let is_cap = |t: &[u32; 3]| *t != DEAD && collinear(p(t[0]), p(t[1]), p(t[2]));
+    for _round in 0..8 {
+        let caps: Vec<usize> = (0..tris.len()).filter(|&f| is_cap(&tris[f])).collect();
+        if caps.is_empty() {
+            break;
+        }
+        let mut edges: HashMap<(u32, u32), Vec<usize>> = HashMap::new();
+        for (f, t) in tris.iter().enumerate() {
+            if *t != DEAD {
+                for k in 0..3 {
+                    edges.entry(key(t[k], t[(k + 1) % 3])).or_default().push(f);
+                }
+            }
+        }
+        let mut changed = false;
+        for f in caps {
+            let t = tris[f];
+            if !is_cap(&t) {
+                continue;
+            }
+            let len = |k: usize| (p(t[(k + 1) % 3]) - p(t[k])).length_squared();
+            let k = (0..3).max_by(|&i, &j| len(i).total_cmp(&len(j))).unwrap_or(0);
+            let (a, c, b) = (t[k], t[(k + 1) % 3], t[(k + 2) % 3]);
+            let other = |u: u32, w: u32, not: usize| -> Option<usize> {
+                edges.get(&key(u, w)).and_then(|fs| fs.iter().copied().find(|&g| g != not && tris[g] != DEAD))
+            };
+            if let Some(g) = other(a, c, f) {
+                let tg = tris[g];
+                if let Some(d) = tg.iter().copied().find(|&v| v != a && v != c) {
+                    let b_d_exists = edges.get(&key(b, d)).is_some_and(|v| v.iter().any(|&x| tris[x] != DEAD));
+                    if d != b && !b_d_exists {
+                        let (n1, n2) = ([c, b, d], [b, a, d]);
+                        tris[f] = n1;
+                        tris[g] = n2;
+                        tags[f] = tags[g];
+                        for (new, face) in [(n1, f), (n2, g)] {
+                            for i in 0..3 {
+                                edges.entry(key(new[i], new[(i + 1) % 3])).or_default().push(face);
+                            }
+                        }
+                        changed = true;
+                        continue;
+                    }
+                }
+            }
+            // Needle: the shortest edge, if it is within rounding.
+            let s = (0..3).min_by(|&i, &j| len(i).total_cmp(&len(j))).unwrap_or(0);
+            if len(s) > len(k) * 1e-20 {
+                continue;
+            }
+            let (u, w) = (t[s], t[(s + 1) % 3]);
+            let on_uw: Vec<usize> = edges.get(&key(u, w)).map_or(Vec::new(), |v| v.iter().copied().filter(|&x| tris[x] != DEAD).collect());
+            if on_uw.len() != 2 {
+                continue;
+            }
+            let mut opposite: Vec<u32> = on_uw.iter().filter_map(|&x| tris[x].iter().copied().find(|&v| v != u && v != w)).collect();
+            opposite.sort_unstable();
+            let ring = |x: u32| -> Vec<u32> {
+                let mut r: Vec<u32> = tris.iter().filter(|t| t.contains(&x)).flat_map(|t| t.iter().copied()).filter(|&v| v != x && v != DEAD[0]).collect();
+                r.sort_unstable();
+                r.dedup();
+                r
+            };
+            let (ru, rw) = (ring(u), ring(w));
+            let mut common: Vec<u32> = ru.iter().copied().filter(|v| rw.binary_search(v).is_ok() && *v != u && *v != w).collect();
+            common.sort_unstable();
+            if common != opposite {
+                continue;
+            }
+            for &x in &on_uw {
+                tris[x] = DEAD;
+            }
+            for t in tris.iter_mut() {
+                if *t != DEAD {
+                    for v in t.iter_mut() {
+                        if *v == u {
+                            *v = w;
+                        }
+                    }
+                }
+            }
+            changed = true;
+            // Adjacency changed around w: rebuild it before the next repair.
+            edges.clear();
+            for (g, t) in tris.iter().enumerate() {
+                if *t != DEAD {
+                    for k in 0..3 {
+                        edges.entry(key(t[k], t[(k + 1) % 3])).or_default().push(g);
+                    }
+                }
+            }
+        }
+        if !changed {
+            break;
+        }
+    }
+    let keep: Vec<bool> = tris.iter().map(|t| *t != DEAD).collect();
+    let tags = tags.into_iter().zip(&keep).filter(|(_, k)| **k).map(|(t, _)| t).collect();
+    tris.retain(|t| *t != DEAD);
+    (tris, tags)
 }
 
 /// Orders the faces of one edge by angle around it and pairs each face whose solid side is ahead (in

@@ -222,3 +222,58 @@ mod tests {
         );
     }
 }
+
+#[cfg(test)]
+mod debug_tests {
+    use super::*;
+    use crate::mesh::SourceTag;
+    use glam::DVec3;
+    use std::f64::consts::PI;
+
+    fn revolved(profile: &[(f64, f64)], n: usize) -> Mesh {
+        let mut positions = Vec::new();
+        let mut first = Vec::new();
+        for &(r, h) in profile {
+            first.push((positions.len() as u32, r == 0.0));
+            if r == 0.0 {
+                positions.push(DVec3::new(0.0, h, 0.0));
+            } else {
+                for k in 0..n {
+                    let t = 2.0 * PI * k as f64 / n as f64;
+                    positions.push(DVec3::new(r * t.cos(), h, -r * t.sin()));
+                }
+            }
+        }
+        let at = |i: usize, k: usize| -> u32 {
+            let (f, axis) = first[i];
+            if axis { f } else { f + (k % n) as u32 }
+        };
+        let mut triangles = Vec::new();
+        for i in 0..profile.len() - 1 {
+            for k in 0..n {
+                let (p0, p1, q0, q1) = (at(i, k), at(i, k + 1), at(i + 1, k), at(i + 1, k + 1));
+                if p0 != p1 {
+                    triangles.push([p0, p1, q1]);
+                }
+                if q0 != q1 {
+                    triangles.push([p0, q1, q0]);
+                }
+            }
+        }
+        Mesh::from_triangles(positions, triangles, SourceTag(0))
+    }
+
+    #[test]
+    fn debug_frustum() {
+        let n = 40;
+        let a = revolved(&[(0.0, 0.0), (1.0, 0.0), (1.0, 2.0), (0.0, 2.0)], n);
+        let b = revolved(&[(0.0, 0.5), (1.5, 0.5), (0.75, 2.0), (0.5, 2.5), (0.0, 2.5)], n);
+        for op in [Op::Union, Op::Difference, Op::Intersection] {
+            match solve(&a, &b, op) {
+                Ok(m) => eprintln!("{op:?} ok {}", m.volume()),
+                Err(e) => eprintln!("{op:?} {e}"),
+            }
+        }
+        panic!("debug");
+    }
+}

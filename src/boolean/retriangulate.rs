@@ -233,14 +233,18 @@ fn edge_table(
         })
         .collect();
     table.sort_by(|x, y| x.0.cmp(&y.0).then(x.1.total_cmp(&y.1)).then(x.2.cmp(&y.2)));
-    for w in table.windows(2) {
-        if w[0].0 == w[1].0 && w[0].1 == w[1].1 {
-            return Err(BooleanError::Internal(format!(
-                "two intersection points on edge {}–{} of operand {} are closer than 2^-52 of its length",
-                w[0].0[0],
-                w[0].0[1],
-                if s == 0 { "A" } else { "B" }
-            )));
+    // Distinct points whose parameters quantise alike are spread one quantum apart, in id order.
+    for i in 1..table.len() {
+        if table[i].0 == table[i - 1].0 && table[i].1 <= table[i - 1].1 {
+            table[i].1 = table[i - 1].1 + 1.0 / QUANTUM;
+            if table[i].1 >= 1.0 {
+                return Err(BooleanError::Internal(format!(
+                    "too many intersection points crowd the end of edge {}-{} of operand {}",
+                    table[i].0[0],
+                    table[i].0[1],
+                    if s == 0 { "A" } else { "B" }
+                )));
+            }
         }
     }
     Ok(table)
@@ -356,6 +360,19 @@ impl SideCtx<'_> {
                 }
                 points.push((x, id));
             }
+        }
+        // Distinct names whose rounded coordinates coincide share one id (everywhere, so consistently):
+        // the first occurrence (corners, then edges, then interior) places it.
+        let mut seen: Vec<u32> = Vec::with_capacity(points.len());
+        points.retain(|&(_, id)| {
+            if seen.contains(&id) {
+                return false;
+            }
+            seen.push(id);
+            true
+        });
+        if seen.len() < 3 {
+            return Err(self.internal(t, "the triangle's points collapse"));
         }
         let mut cdt: ConstrainedDelaunayTriangulation<Point2<f64>> =
             ConstrainedDelaunayTriangulation::new();
