@@ -145,7 +145,11 @@ fn collinear(a: DVec3, b: DVec3, c: DVec3) -> bool {
 ///   `(b, a, d)` — the same surface without the zero-area triangle (the neighbour's tag goes to both);
 /// * otherwise, when two of its corners are within rounding of each other (a *needle*), collapse that
 ///   edge if the link condition holds (the two vertices share exactly the two opposite neighbours).
-fn remove_caps(pos: &[DVec3], mut tris: Vec<[u32; 3]>, mut tags: Vec<SourceTag>) -> (Vec<[u32; 3]>, Vec<SourceTag>) {
+fn remove_caps(
+    pos: &[DVec3],
+    mut tris: Vec<[u32; 3]>,
+    mut tags: Vec<SourceTag>,
+) -> (Vec<[u32; 3]>, Vec<SourceTag>) {
     const DEAD: [u32; 3] = [u32::MAX; 3];
     let p = |i: u32| pos[i as usize];
     let key = |u: u32, w: u32| (u.min(w), u.max(w));
@@ -170,23 +174,39 @@ fn remove_caps(pos: &[DVec3], mut tris: Vec<[u32; 3]>, mut tags: Vec<SourceTag>)
                 continue;
             }
             let len = |k: usize| (p(t[(k + 1) % 3]) - p(t[k])).length_squared();
-            let k = (0..3).max_by(|&i, &j| len(i).total_cmp(&len(j))).unwrap_or(0);
+            let k = (0..3)
+                .max_by(|&i, &j| len(i).total_cmp(&len(j)))
+                .unwrap_or(0);
             let (a, c, b) = (t[k], t[(k + 1) % 3], t[(k + 2) % 3]);
             let other = |u: u32, w: u32, not: usize| -> Option<usize> {
-                edges.get(&key(u, w)).and_then(|fs| fs.iter().copied().find(|&g| g != not && tris[g] != DEAD))
+                edges
+                    .get(&key(u, w))
+                    .and_then(|fs| fs.iter().copied().find(|&g| g != not && tris[g] != DEAD))
             };
             if let Some(g) = other(a, c, f) {
                 let tg = tris[g];
                 if let Some(d) = tg.iter().copied().find(|&v| v != a && v != c) {
-                    let b_d_exists = edges.get(&key(b, d)).is_some_and(|v| v.iter().any(|&x| tris[x] != DEAD));
+                    let b_d_exists = edges
+                        .get(&key(b, d))
+                        .is_some_and(|v| v.iter().any(|&x| tris[x] != DEAD));
                     if d != b && !b_d_exists {
                         let (n1, n2) = ([c, b, d], [b, a, d]);
+                        for (old, face) in [(t, f), (tg, g)] {
+                            for i in 0..3 {
+                                if let Some(v) = edges.get_mut(&key(old[i], old[(i + 1) % 3])) {
+                                    v.retain(|&x| x != face);
+                                }
+                            }
+                        }
                         tris[f] = n1;
                         tris[g] = n2;
                         tags[f] = tags[g];
                         for (new, face) in [(n1, f), (n2, g)] {
                             for i in 0..3 {
-                                edges.entry(key(new[i], new[(i + 1) % 3])).or_default().push(face);
+                                edges
+                                    .entry(key(new[i], new[(i + 1) % 3]))
+                                    .or_default()
+                                    .push(face);
                             }
                         }
                         changed = true;
@@ -195,25 +215,41 @@ fn remove_caps(pos: &[DVec3], mut tris: Vec<[u32; 3]>, mut tags: Vec<SourceTag>)
                 }
             }
             // Needle: the shortest edge, if it is within rounding.
-            let s = (0..3).min_by(|&i, &j| len(i).total_cmp(&len(j))).unwrap_or(0);
+            let s = (0..3)
+                .min_by(|&i, &j| len(i).total_cmp(&len(j)))
+                .unwrap_or(0);
             if len(s) > len(k) * 1e-20 {
                 continue;
             }
             let (u, w) = (t[s], t[(s + 1) % 3]);
-            let on_uw: Vec<usize> = edges.get(&key(u, w)).map_or(Vec::new(), |v| v.iter().copied().filter(|&x| tris[x] != DEAD).collect());
+            let on_uw: Vec<usize> = edges.get(&key(u, w)).map_or(Vec::new(), |v| {
+                v.iter().copied().filter(|&x| tris[x] != DEAD).collect()
+            });
             if on_uw.len() != 2 {
                 continue;
             }
-            let mut opposite: Vec<u32> = on_uw.iter().filter_map(|&x| tris[x].iter().copied().find(|&v| v != u && v != w)).collect();
+            let mut opposite: Vec<u32> = on_uw
+                .iter()
+                .filter_map(|&x| tris[x].iter().copied().find(|&v| v != u && v != w))
+                .collect();
             opposite.sort_unstable();
             let ring = |x: u32| -> Vec<u32> {
-                let mut r: Vec<u32> = tris.iter().filter(|t| t.contains(&x)).flat_map(|t| t.iter().copied()).filter(|&v| v != x && v != DEAD[0]).collect();
+                let mut r: Vec<u32> = tris
+                    .iter()
+                    .filter(|t| t.contains(&x))
+                    .flat_map(|t| t.iter().copied())
+                    .filter(|&v| v != x && v != DEAD[0])
+                    .collect();
                 r.sort_unstable();
                 r.dedup();
                 r
             };
             let (ru, rw) = (ring(u), ring(w));
-            let mut common: Vec<u32> = ru.iter().copied().filter(|v| rw.binary_search(v).is_ok() && *v != u && *v != w).collect();
+            let mut common: Vec<u32> = ru
+                .iter()
+                .copied()
+                .filter(|v| rw.binary_search(v).is_ok() && *v != u && *v != w)
+                .collect();
             common.sort_unstable();
             if common != opposite {
                 continue;
@@ -246,7 +282,12 @@ fn remove_caps(pos: &[DVec3], mut tris: Vec<[u32; 3]>, mut tags: Vec<SourceTag>)
         }
     }
     let keep: Vec<bool> = tris.iter().map(|t| *t != DEAD).collect();
-    let tags = tags.into_iter().zip(&keep).filter(|(_, k)| **k).map(|(t, _)| t).collect();
+    let tags = tags
+        .into_iter()
+        .zip(&keep)
+        .filter(|(_, k)| **k)
+        .map(|(t, _)| t)
+        .collect();
     tris.retain(|t| *t != DEAD);
     (tris, tags)
 }
