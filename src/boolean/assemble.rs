@@ -160,10 +160,13 @@ fn remove_caps(
             break;
         }
         let mut edges: HashMap<(u32, u32), Vec<usize>> = HashMap::new();
+        // Vertex → faces; entries may go stale after a repair and are filtered on use.
+        let mut vf: HashMap<u32, Vec<usize>> = HashMap::new();
         for (f, t) in tris.iter().enumerate() {
             if *t != DEAD {
                 for k in 0..3 {
                     edges.entry(key(t[k], t[(k + 1) % 3])).or_default().push(f);
+                    vf.entry(t[k]).or_default().push(f);
                 }
             }
         }
@@ -200,6 +203,8 @@ fn remove_caps(
                         }
                         tris[f] = n1;
                         tris[g] = n2;
+                        vf.entry(d).or_default().push(f);
+                        vf.entry(b).or_default().push(g);
                         tags[f] = tags[g];
                         for (new, face) in [(n1, f), (n2, g)] {
                             for i in 0..3 {
@@ -234,48 +239,55 @@ fn remove_caps(
                 .collect();
             opposite.sort_unstable();
             let ring = |x: u32| -> Vec<u32> {
-                let mut r: Vec<u32> = tris
+                let mut r: Vec<u32> = vf
+                    .get(&x)
+                    .map_or(&[][..], |v| &v[..])
                     .iter()
-                    .filter(|t| t.contains(&x))
-                    .flat_map(|t| t.iter().copied())
-                    .filter(|&v| v != x && v != DEAD[0])
+                    .filter(|&&g| tris[g] != DEAD && tris[g].contains(&x))
+                    .flat_map(|&g| tris[g])
+                    .filter(|&v| v != x)
                     .collect();
                 r.sort_unstable();
                 r.dedup();
                 r
             };
             let (ru, rw) = (ring(u), ring(w));
-            let mut common: Vec<u32> = ru
+            let common: Vec<u32> = ru
                 .iter()
                 .copied()
-                .filter(|v| rw.binary_search(v).is_ok() && *v != u && *v != w)
+                .filter(|v| rw.binary_search(v).is_ok())
                 .collect();
-            common.sort_unstable();
             if common != opposite {
                 continue;
             }
-            for &x in &on_uw {
-                tris[x] = DEAD;
-            }
-            for t in tris.iter_mut() {
-                if *t != DEAD {
-                    for v in t.iter_mut() {
-                        if *v == u {
-                            *v = w;
-                        }
+            let around: Vec<usize> = vf.get(&u).map_or(Vec::new(), |v| {
+                v.iter()
+                    .copied()
+                    .filter(|&g| tris[g] != DEAD && tris[g].contains(&u))
+                    .collect()
+            });
+            for g in around {
+                let old = tris[g];
+                for i in 0..3 {
+                    if let Some(v) = edges.get_mut(&key(old[i], old[(i + 1) % 3])) {
+                        v.retain(|&x| x != g);
                     }
                 }
+                if on_uw.contains(&g) {
+                    tris[g] = DEAD;
+                    continue;
+                }
+                let new = old.map(|v| if v == u { w } else { v });
+                tris[g] = new;
+                for i in 0..3 {
+                    edges
+                        .entry(key(new[i], new[(i + 1) % 3]))
+                        .or_default()
+                        .push(g);
+                }
+                vf.entry(w).or_default().push(g);
             }
             changed = true;
-            // Adjacency changed around w: rebuild it before the next repair.
-            edges.clear();
-            for (g, t) in tris.iter().enumerate() {
-                if *t != DEAD {
-                    for k in 0..3 {
-                        edges.entry(key(t[k], t[(k + 1) % 3])).or_default().push(g);
-                    }
-                }
-            }
         }
         if !changed {
             break;

@@ -13,7 +13,7 @@ use crate::geom::Aabb;
 use crate::mesh::Mesh;
 
 /// A leaf emits its pairs once it holds at most this many (A, B) combinations.
-const LEAF_PAIRS: usize = 48;
+const LEAF_PAIRS: usize = 256;
 /// A split whose child keeps every triangle of its parent this many times in a row stops (all triangles
 /// meet at one point, as cap fans on a shared axis do: those pairs really touch).
 const MAX_STALL: u32 = 6;
@@ -86,6 +86,7 @@ impl Sides<'_> {
         if la.is_empty() || lb.is_empty() {
             return Vec::new();
         }
+
         if la.len() * lb.len() <= LEAF_PAIRS || depth >= MAX_DEPTH || stall >= MAX_STALL {
             let mut out = Vec::with_capacity(la.len() * lb.len());
             for &x in &la {
