@@ -167,14 +167,15 @@ fn solve(a: &Mesh, b: &Mesh, op: Op) -> Result<Mesh, BooleanError> {
     }
     let ops = Operands { mesh: [a, b] };
     let candidates = broadphase::candidate_pairs(a, b);
-    let pairs: Vec<PairResult> =
-        candidates.par_iter().filter_map(|&(x, y)| intersect::intersect_pair(&ops, x, y)).collect();
+    let pairs: Vec<PairResult> = candidates
+        .par_iter()
+        .filter_map(|&(x, y)| intersect::intersect_pair(&ops, x, y))
+        .collect();
     let sub = retriangulate::subdivide(&ops, &pairs)?;
     let solids = [solid::Solid::new(a), solid::Solid::new(b)];
     let la = classify::label(&sub, 0, &solids[1])?;
     let lb = classify::label(&sub, 1, &solids[0])?;
     assemble::assemble(&ops, &sub, [&la, &lb], op)
-}r
 }
 
 #[cfg(test)]
