@@ -18,11 +18,7 @@ pub struct RevolveOptions {
 
 impl Default for RevolveOptions {
     fn default() -> Self {
-        RevolveOptions {
-            segments: 64,
-            sweep: None,
-            tag: SourceTag(0),
-        }
+        RevolveOptions { segments: 64, sweep: None, tag: SourceTag(0) }
     }
 }
 
