@@ -94,6 +94,11 @@ fn assert_solid(m: &Mesh, what: &str) {
     assert_eq!(v.degenerate_triangles, 0, "{what}: zero-area triangles");
     assert!(v.volume >= 0.0, "{what}: negative volume {}", v.volume);
     assert_eq!(v.unused_vertices, 0, "{what}: unused vertices");
+    let crossings = lathe::mesh::self_intersections(m, Some(1));
+    assert!(
+        crossings.is_empty(),
+        "{what}: self-intersecting triangles {crossings:?}"
+    );
     assert!(m.normals.is_none());
 }
 
@@ -457,6 +462,12 @@ fn bad_inputs_give_the_right_error() {
         boolean(&nonmanifold, &good, Op::Union),
         Err(BooleanError::NonManifoldEdge { .. })
     ));
+    let mut far = good.clone();
+    far.positions[5].z = 1e120;
+    assert!(matches!(
+        boolean(&good, &far, Op::Union),
+        Err(BooleanError::OutOfRange { vertex: 5, .. })
+    ));
     let mut degenerate = good.clone();
     degenerate.triangles.push([0, 0, 1]);
     degenerate.tags.push(SourceTag(0));
@@ -464,6 +475,29 @@ fn bad_inputs_give_the_right_error() {
         boolean(&degenerate, &good, Op::Union),
         Err(BooleanError::Degenerate { .. })
     ));
+}
+
+#[test]
+fn self_intersecting_operand_is_named_when_it_breaks_the_result() {
+    // Two overlapping cubes in one mesh: closed, oriented, manifold, but not a solid's boundary.
+    let mut twice = cube_at(DVec3::ZERO, 1.0);
+    twice.append(&cube_at(DVec3::splat(0.5), 1.0));
+    let tool = cube_at(DVec3::new(0.25, 0.25, -1.0), 0.5)
+        .transformed(&DMat4::from_scale(DVec3::new(1.0, 1.0, 6.0)));
+    for op in [Op::Union, Op::Intersection, Op::Difference] {
+        match boolean(&twice, &tool, op) {
+            Err(BooleanError::SelfIntersecting {
+                operand: lathe::boolean::Operand::A,
+                ..
+            }) => {}
+            // The kernel may still produce a valid solid from such input; then it must be one.
+            Ok(m) => {
+                let v = m.validity();
+                assert!(v.closed() && v.manifold() && v.oriented(), "{op:?}: {v:?}");
+            }
+            Err(e) => panic!("{op:?}: unexpected {e}"),
+        }
+    }
 }
 
 #[test]

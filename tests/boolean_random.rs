@@ -92,6 +92,11 @@ fn check(a: &Mesh, b: &Mesh, what: &str) {
             "{what} {op:?}: {v:?}"
         );
         assert!(v.volume >= 0.0, "{what} {op:?}: volume {}", v.volume);
+        let crossings = lathe::mesh::self_intersections(&m, Some(1));
+        assert!(
+            crossings.is_empty(),
+            "{what} {op:?}: self-intersecting triangles {crossings:?}"
+        );
         vol[i] = v.volume;
     }
     let (va, vb) = (a.volume(), b.volume());

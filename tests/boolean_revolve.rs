@@ -41,6 +41,11 @@ fn solid_volume(m: &Mesh, what: &str) -> f64 {
         "{what}: {v:?}"
     );
     assert!(v.volume >= 0.0 && m.normals.is_none(), "{what}");
+    let crossings = lathe::mesh::self_intersections(m, Some(1));
+    assert!(
+        crossings.is_empty(),
+        "{what}: self-intersecting triangles {crossings:?}"
+    );
     v.volume
 }
 

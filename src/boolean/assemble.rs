@@ -138,6 +138,9 @@ fn collinear(a: DVec3, b: DVec3, c: DVec3) -> bool {
         && orient2d(zx(a), zx(b), zx(c)) == Sign::Zero
 }
 
+/// Relative coordinate resolution below which two result vertices count as one rounded point (2⁻⁵⁰).
+const RESOLUTION: f64 = 1.0 / 1125899906842624.0;
+
 /// Removes triangles whose rounded corners are exactly collinear. Such a triangle is exactly a thin,
 /// non-degenerate triangle whose vertex was rounded onto the line of the other two. It is repaired on
 /// the surface, keeping it closed and manifold:
@@ -153,7 +156,20 @@ fn remove_caps(
     const DEAD: [u32; 3] = [u32::MAX; 3];
     let p = |i: u32| pos[i as usize];
     let key = |u: u32, w: u32| (u.min(w), u.max(w));
-    let is_cap = |t: &[u32; 3]| *t != DEAD && collinear(p(t[0]), p(t[1]), p(t[2]));
+    // Coordinate resolution of the model: edges shorter than this join points that are distinct only
+    // in exact arithmetic; their rounded positions fold the surface at the scale of one rounding.
+    let size = crate::geom::Aabb::from_points(pos.iter().copied())
+        .size()
+        .max_element();
+    let micro2 = (size * RESOLUTION) * (size * RESOLUTION);
+    let shortest = |t: &[u32; 3]| {
+        (0..3)
+            .map(|k| (p(t[(k + 1) % 3]) - p(t[k])).length_squared())
+            .fold(f64::INFINITY, f64::min)
+    };
+    let is_cap = |t: &[u32; 3]| {
+        *t != DEAD && (shortest(t) <= micro2 || collinear(p(t[0]), p(t[1]), p(t[2])))
+    };
     for _round in 0..8 {
         let caps: Vec<usize> = (0..tris.len()).filter(|&f| is_cap(&tris[f])).collect();
         if caps.is_empty() {
@@ -181,12 +197,16 @@ fn remove_caps(
                 .max_by(|&i, &j| len(i).total_cmp(&len(j)))
                 .unwrap_or(0);
             let (a, c, b) = (t[k], t[(k + 1) % 3], t[(k + 2) % 3]);
+            let s = (0..3)
+                .min_by(|&i, &j| len(i).total_cmp(&len(j)))
+                .unwrap_or(0);
+            let micro = len(s) <= micro2;
             let other = |u: u32, w: u32, not: usize| -> Option<usize> {
                 edges
                     .get(&key(u, w))
                     .and_then(|fs| fs.iter().copied().find(|&g| g != not && tris[g] != DEAD))
             };
-            if let Some(g) = other(a, c, f) {
+            if let Some(g) = other(a, c, f).filter(|_| !micro) {
                 let tg = tris[g];
                 if let Some(d) = tg.iter().copied().find(|&v| v != a && v != c) {
                     let b_d_exists = edges
@@ -219,14 +239,11 @@ fn remove_caps(
                     }
                 }
             }
-            // Needle: the shortest edge, if it is within rounding.
-            let s = (0..3)
-                .min_by(|&i, &j| len(i).total_cmp(&len(j)))
-                .unwrap_or(0);
-            if len(s) > len(k) * 1e-20 {
+            // Needle: the shortest edge, if it is within rounding; the lower id (input vertices first) stays.
+            if len(s) > len(k) * 1e-20 && !micro {
                 continue;
             }
-            let (u, w) = (t[s], t[(s + 1) % 3]);
+            let (u, w) = (t[s].max(t[(s + 1) % 3]), t[s].min(t[(s + 1) % 3]));
             let on_uw: Vec<usize> = edges.get(&key(u, w)).map_or(Vec::new(), |v| {
                 v.iter().copied().filter(|&x| tris[x] != DEAD).collect()
             });

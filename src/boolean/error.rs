@@ -95,6 +95,25 @@ pub enum BooleanError {
         /// The first one.
         first_triangle: usize,
     },
+    /// Two triangles of one operand cross each other, so it does not bound a solid. Checked when the
+    /// kernel cannot produce a solid result (a self-intersecting input is the usual cause).
+    #[error("operand {operand} intersects itself: triangles {first} and {second} cross; repair it first")]
+    SelfIntersecting {
+        /// The operand.
+        operand: Operand,
+        /// One triangle of the first crossing pair.
+        first: usize,
+        /// The other one.
+        second: usize,
+    },
+    /// A coordinate beyond ±1e100: exact predicates still work, but new points' coordinates overflow.
+    #[error("operand {operand} has vertex {vertex} beyond ±1e100; scale the model down")]
+    OutOfRange {
+        /// The operand.
+        operand: Operand,
+        /// The vertex.
+        vertex: usize,
+    },
     /// The kernel could not finish; this is a bug in lathe, never expected, reported instead of a panic.
     #[error("internal boolean failure ({0}); please report it with the input meshes")]
     Internal(String),

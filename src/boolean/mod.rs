@@ -46,10 +46,31 @@ pub enum Op {
 /// `a op b` for two closed, oriented, manifold meshes (solids). The result is a solid (possibly empty):
 /// every triangle keeps the source tag of the input face it lies on, materials are the union of both
 /// inputs', normals are `None`.
+///
+/// Self-intersection of an operand is not checked up front (it costs as much as the boolean on cap fans);
+/// when the kernel cannot produce a solid, the operands are checked and a self-intersection is reported
+/// as [`BooleanError::SelfIntersecting`] instead of an internal failure.
 pub fn boolean(a: &Mesh, b: &Mesh, op: Op) -> Result<Mesh, BooleanError> {
     check_operand(a, Operand::A)?;
     check_operand(b, Operand::B)?;
-    solve(a, b, op)
+    solve(a, b, op).map_err(|e| explain(e, &[(a, Operand::A), (b, Operand::B)]))
+}
+
+/// Replaces an internal failure by the self-intersection of an operand that caused it, if any.
+fn explain(e: BooleanError, operands: &[(&Mesh, Operand)]) -> BooleanError {
+    if !matches!(e, BooleanError::Internal(_)) {
+        return e;
+    }
+    for &(m, operand) in operands {
+        if let Some(x) = crate::mesh::self_intersections(m, Some(1)).first() {
+            return BooleanError::SelfIntersecting {
+                operand,
+                first: x.a,
+                second: x.b,
+            };
+        }
+    }
+    e
 }
 
 /// `op` over all `operands`: union and intersection as a balanced fold, difference as the first minus the
@@ -58,6 +79,16 @@ pub fn boolean_n(operands: &[Mesh], op: Op) -> Result<Mesh, BooleanError> {
     for (i, m) in operands.iter().enumerate() {
         check_operand(m, Operand::Index(i))?;
     }
+    let named: Vec<(&Mesh, Operand)> = operands
+        .iter()
+        .enumerate()
+        .map(|(i, m)| (m, Operand::Index(i)))
+        .collect();
+    fold_operands(operands, op).map_err(|e| explain(e, &named))
+}
+
+/// The n-ary evaluation on checked operands.
+fn fold_operands(operands: &[Mesh], op: Op) -> Result<Mesh, BooleanError> {
     match (op, operands) {
         (_, []) => Ok(Mesh::new()),
         (Op::Difference, [first, rest @ ..]) => {
@@ -99,6 +130,13 @@ fn cleaned(m: &Mesh) -> Mesh {
 fn check_operand(m: &Mesh, operand: Operand) -> Result<(), BooleanError> {
     m.check_structure()
         .map_err(|source| BooleanError::Structure { operand, source })?;
+    if let Some(vertex) = m
+        .positions
+        .iter()
+        .position(|p| p.abs().max_element() > 1e100)
+    {
+        return Err(BooleanError::OutOfRange { operand, vertex });
+    }
     let v = m.validity();
     if let (true, Some(first_triangle)) = (v.degenerate_triangles > 0, v.first_degenerate_triangle)
     {
