@@ -118,3 +118,11 @@ pub enum BooleanError {
     #[error("internal boolean failure ({0}); please report it with the input meshes")]
     Internal(String),
 }
+
+impl BooleanError {
+    /// True when the operands are to blame (and the user can fix them); false for an internal
+    /// failure of the kernel. The CLI maps the first to exit code 2, the second to 1.
+    pub fn is_bad_input(&self) -> bool {
+        !matches!(self, BooleanError::Internal(_))
+    }
+}

@@ -47,7 +47,11 @@ impl From<lathe::ProfileError> for CliError {
 
 impl From<lathe::BooleanError> for CliError {
     fn from(e: lathe::BooleanError) -> Self {
-        CliError::BadInput(e.to_string())
+        if e.is_bad_input() {
+            CliError::BadInput(e.to_string())
+        } else {
+            CliError::Internal(e.to_string())
+        }
     }
 }
 

@@ -5,12 +5,15 @@
 mod bench;
 mod bench_booleans;
 mod boolean;
+mod build;
 mod convert;
 mod demo;
 mod error;
 mod info;
 mod presets;
+mod render;
 mod revolve;
+mod scene_input;
 
 use std::path::PathBuf;
 
@@ -40,7 +43,11 @@ enum Command {
     Bool(boolean::Args),
     /// Benchmarks (printed, with ratios against peers where a peer runs).
     Bench(bench::Args),
-    /// Build the demo composition and write demo.png, demo.glb and demo.obj.
+    /// Evaluate a scene file's CSG tree and export the result.
+    Build(build::Args),
+    /// Render a scene file to PNG with the software renderer.
+    Render(render::Args),
+    /// The embedded demo scene: write demo.png, demo.glb and demo.obj and print the validity report.
     Demo(demo::Args),
 }
 
@@ -116,6 +123,8 @@ fn dispatch(command: Command) -> CliResult {
         Command::Presets => presets::run(),
         Command::Bool(a) => boolean::run(a),
         Command::Bench(a) => bench::run(a),
+        Command::Build(a) => build::run(a),
+        Command::Render(a) => render::run(a),
         Command::Demo(a) => demo::run(a),
     }
 }

@@ -62,6 +62,14 @@ pub enum RenderError {
         /// Number of triangle corners.
         count: usize,
     },
+    /// A camera was asked for by a name the scene does not have.
+    #[error("the scene has no camera named '{name}'; its cameras are: {}", if known.is_empty() { "(none)".to_string() } else { known.join(", ") })]
+    UnknownCamera {
+        /// The name asked for.
+        name: String,
+        /// The scene's camera names.
+        known: Vec<String>,
+    },
     /// PNG encoding failed.
     #[error("PNG encoding failed: {0}")]
     Png(String),

@@ -27,6 +27,7 @@ mod lighting;
 mod overlay;
 mod prepare;
 mod raster;
+mod scene_view;
 mod shade;
 mod shadow;
 
@@ -45,6 +46,7 @@ pub use color::{decode_srgb8, encode_srgb8, linear_to_srgb, srgb_to_linear, Rgba
 pub use error::RenderError;
 pub use frame::{Frame, RenderStats};
 pub use prepare::{RenderMesh, DEFAULT_CREASE_DEG};
+pub use scene_view::{render_scene, scene_camera, scene_items};
 
 use geometry::Params;
 use lighting::{Eye, Lighting};
