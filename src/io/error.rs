@@ -143,7 +143,11 @@ impl IoError {
     /// internal failures. The CLI maps the first to exit code 2, the second to exit code 1.
     pub fn is_bad_input(&self) -> bool {
         match self {
-            IoError::Read { source, .. } => source.kind() == std::io::ErrorKind::NotFound,
+            // A path that names nothing readable is the user's mistake; a failing disk is not.
+            IoError::Read { source, .. } => matches!(
+                source.kind(),
+                std::io::ErrorKind::NotFound | std::io::ErrorKind::IsADirectory | std::io::ErrorKind::InvalidFilename
+            ),
             IoError::Write { .. } => false,
             IoError::UnknownFormat { .. }
             | IoError::Syntax { .. }

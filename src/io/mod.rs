@@ -15,7 +15,8 @@
 //!   over the target (`atomic.rs`): a failed write never damages an existing file.
 //! * **Materials.** Each source tag present becomes one glTF material/primitive or one OBJ `newmtl`;
 //!   colours are linear RGBA in both (see `obj_write.rs` for why MTL `Kd` is not sRGB-encoded).
-//!   On import, tags are numbered by the file's materials in order.
+//!   On import, tags number the file's materials: the glTF material index (primitives without one
+//!   share the next number), or the OBJ order of first `usemtl`; STL triangles all get tag 0.
 
 mod atomic;
 mod error;
