@@ -144,3 +144,52 @@ fn gltf_validator_catches_a_broken_file() {
     let (code, out) = node("validate_gltf.js", &[&path]);
     assert_eq!(code, 1, "{out}");
 }
+
+#[test]
+fn revolved_presets_with_analytic_normals_round_trip_through_every_format() {
+    use lathe::profile::{preset, PresetParams};
+    let dir = scratch("presets");
+    for (k, name) in ["pawn", "torus", "vase"].into_iter().enumerate() {
+        let profile = preset(name, &PresetParams::new().width(2.0).height(3.0)).unwrap();
+        let options = lathe::RevolveOptions {
+            tag: SourceTag(k as u32),
+            ..lathe::RevolveOptions::with_segments(48)
+        };
+        let exact = lathe::revolve(&profile, &options).unwrap();
+        assert!(exact.normals.is_some(), "{name}: revolve gives analytic normals");
+        let mut rounded = exact.clone();
+        rounded.positions.iter_mut().for_each(|p| *p = p.as_vec3().as_dvec3());
+        let v = exact.validity();
+        assert!(v.is_solid(), "{name}: {v:?}");
+        for (file, ascii) in [
+            ("obj", false),
+            ("stl", true),
+            ("stl", false),
+            ("gltf", false),
+            ("glb", false),
+        ] {
+            let f64_format = file == "obj" || ascii;
+            let mesh = if f64_format { &exact } else { &rounded };
+            let path = dir.join(format!("{name}-{ascii}.{file}"));
+            write_mesh(&path, mesh, &ExportOptions { stl_ascii: ascii }).unwrap();
+            let r = read_mesh(&path, &ImportOptions::default()).unwrap();
+            assert!(r.warnings.is_empty(), "{name}.{file}: {:?}", r.warnings);
+            let b = r.mesh.validity();
+            assert_eq!(
+                (b.vertices, b.triangles, b.genus),
+                (v.vertices, v.triangles, v.genus),
+                "{name}.{file}"
+            );
+            let (got, want) = (triangle_set(&r.mesh, false), triangle_set(mesh, false));
+            if let Some(i) = (0..got.len()).find(|&i| got[i] != want[i]) {
+                let show = |t: &[[u64; 3]; 3]| t.map(|c| c.map(f64::from_bits));
+                panic!(
+                    "{name}.{file}: triangle {i} differs: {:?} vs {:?}",
+                    show(&got[i].0),
+                    show(&want[i].0)
+                );
+            }
+            assert_eq!(r.mesh.volume(), mesh.volume(), "{name}.{file}");
+        }
+    }
+}

@@ -365,6 +365,7 @@ fn read_primitive(
         });
     }
     let base = soup.positions.len() as u32;
+    let identity = *world == DMat4::IDENTITY;
     let linear = DMat3::from_mat4(*world);
     let normal_matrix = linear.inverse().transpose();
     for i in 0..p.count {
@@ -376,7 +377,10 @@ fn read_primitive(
                 format!("POSITION {i} has a non-finite coordinate {q}"),
             ));
         }
-        soup.positions.push(world.transform_point3(q));
+        // The identity is skipped, not applied: `1·x + 0·y + 0·z + 0` turns -0.0 into +0.0, and
+        // bitwise merging must see the coordinates the file holds.
+        soup.positions
+            .push(if identity { q } else { world.transform_point3(q) });
         let v = n.as_ref().map_or(DVec3::ZERO, |n| n.vec3(i));
         soup.normals.push((normal_matrix * v).normalize_or_zero());
     }
