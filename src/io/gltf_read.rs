@@ -458,6 +458,30 @@ fn json_error(e: &serde_json::Error, c: &Container, path: &Path) -> IoError {
     )
 }
 
+/// gltf-json 1.4's validation indexes the POSITION accessor before checking that it exists (a
+/// panic on a hostile file), so that one reference is checked here first.
+fn check_position_indices(root: &gltf::json::Root, path: &Path) -> Result<(), IoError> {
+    let semantic = gltf::json::validation::Checked::Valid(gltf::json::mesh::Semantic::Positions);
+    for (i, mesh) in root.meshes.iter().enumerate() {
+        for (j, prim) in mesh.primitives.iter().enumerate() {
+            if let Some(index) = prim.attributes.get(&semantic) {
+                if index.value() >= root.accessors.len() {
+                    return Err(syntax(
+                        path,
+                        Place::Json(format!("meshes[{i}].primitives[{j}].attributes.POSITION")),
+                        format!(
+                            "invalid glTF: accessor {} does not exist (the file has {})",
+                            index.value(),
+                            root.accessors.len()
+                        ),
+                    ));
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
 /// Reads a .gltf or .glb from `bytes` (told apart by the GLB magic); external buffers are found
 /// relative to `path`.
 pub fn read_gltf_bytes(bytes: &[u8], path: &Path) -> Result<(Mesh, Vec<String>), IoError> {
@@ -480,6 +504,7 @@ pub fn read_gltf_bytes(bytes: &[u8], path: &Path) -> Result<(Mesh, Vec<String>),
     // A UTF-8 byte-order mark is not JSON; some Windows tools write one anyway.
     let json = container.json.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(container.json);
     let root = gltf::json::Root::from_slice(json).map_err(|e| json_error(&e, &container, path))?;
+    check_position_indices(&root, path)?;
     let doc = gltf::Document::from_json(root).map_err(|e| match e {
         gltf::Error::Validation(errors) => {
             let more = if errors.len() > 1 {
