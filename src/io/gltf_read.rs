@@ -741,6 +741,23 @@ mod tests {
     }
 
     #[test]
+    fn glb_extension_without_magic_names_byte_0() {
+        let e = read_gltf_bytes(b"GLTF\x02\0\0\0", &p("c.glb")).unwrap_err();
+        assert_eq!(e.place(), Some(&Place::Byte(0)));
+        assert!(e.to_string().contains("not a GLB"), "{e}");
+    }
+
+    #[test]
+    fn glb_chunk_past_the_end_names_its_header() {
+        let mut glb = write_glb(&cube(1.0)).unwrap();
+        let json_len = u32::from_le_bytes([glb[12], glb[13], glb[14], glb[15]]) as usize;
+        let bin_header = 20 + json_len;
+        glb[bin_header..bin_header + 4].copy_from_slice(&100_000u32.to_le_bytes());
+        let e = read_gltf_bytes(&glb, &p("c.glb")).unwrap_err();
+        assert_eq!(e.place(), Some(&Place::Byte(bin_header as u64)));
+    }
+
+    #[test]
     fn percent_decoding_handles_escapes() {
         assert_eq!(percent_decode("a%20b%2"), "a b%2");
         assert_eq!(percent_decode("%41"), "A");

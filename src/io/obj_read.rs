@@ -462,6 +462,23 @@ mod tests {
     }
 
     #[test]
+    fn texture_indices_are_checked_and_ignored() {
+        let (m, _) = read("v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1/1 2/1 3/1\n").unwrap();
+        assert_eq!(m.triangles, vec![[0, 1, 2]]);
+        let e = read("v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1/1 2/2 3/1\n").unwrap_err();
+        assert_eq!(e.place(), Some(&Place::line_col(5, 7)));
+        assert!(e.to_string().contains("texture coordinate index 2"), "{e}");
+    }
+
+    #[test]
+    fn self_intersecting_polygon_falls_back_to_a_fan_with_a_warning() {
+        // A bow-tie quad has no ear.
+        let (m, w) = read("v 0 0 0\nv 1 1 0\nv 1 0 0\nv 0 1 0\nf 1 2 3 4\n").unwrap();
+        assert_eq!(m.triangle_count(), 2);
+        assert!(w.iter().any(|w| w.contains("not simple")), "{w:?}");
+    }
+
+    #[test]
     fn usemtl_groups_become_tags_in_order_of_first_use() {
         let text = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\nusemtl red\nf 1 2 3\no other\nusemtl blue\nf 1 2 3\nusemtl red\nf 1 2 3\n";
         let (m, _) = read(text).unwrap();
