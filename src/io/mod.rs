@@ -2,6 +2,8 @@
 //!
 //! One reader and one writer per format, each in its own file. [`write_mesh`] and [`read_mesh`]
 //! pick the format from the extension; `write_mesh_bytes` / `read_mesh_bytes` do the same in memory.
+//! The per-format `read_*_bytes` return the raw mesh as the file holds it (unmerged, unreported);
+//! only `read_mesh` / `read_mesh_bytes` run the whole import (merge, drop, report).
 //!
 //! * **Precision.** The core is f64. glTF and binary STL store f32, so a round trip through them is
 //!   exact only for f32-representable coordinates. OBJ and ASCII STL write every f64 with Rust's
