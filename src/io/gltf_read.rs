@@ -365,6 +365,7 @@ fn read_primitive(
         });
     }
     let base = soup.positions.len() as u32;
+    let identity = *world == DMat4::IDENTITY;
     let linear = DMat3::from_mat4(*world);
     let normal_matrix = linear.inverse().transpose();
     for i in 0..p.count {
@@ -376,7 +377,10 @@ fn read_primitive(
                 format!("POSITION {i} has a non-finite coordinate {q}"),
             ));
         }
-        soup.positions.push(world.transform_point3(q));
+        // The identity is skipped, not applied: `1·x + 0·y + 0·z + 0` turns -0.0 into +0.0, and
+        // bitwise merging must see the coordinates the file holds.
+        soup.positions
+            .push(if identity { q } else { world.transform_point3(q) });
         let v = n.as_ref().map_or(DVec3::ZERO, |n| n.vec3(i));
         soup.normals.push((normal_matrix * v).normalize_or_zero());
     }
@@ -454,6 +458,30 @@ fn json_error(e: &serde_json::Error, c: &Container, path: &Path) -> IoError {
     )
 }
 
+/// gltf-json 1.4's validation indexes the POSITION accessor before checking that it exists (a
+/// panic on a hostile file), so that one reference is checked here first.
+fn check_position_indices(root: &gltf::json::Root, path: &Path) -> Result<(), IoError> {
+    let semantic = gltf::json::validation::Checked::Valid(gltf::json::mesh::Semantic::Positions);
+    for (i, mesh) in root.meshes.iter().enumerate() {
+        for (j, prim) in mesh.primitives.iter().enumerate() {
+            if let Some(index) = prim.attributes.get(&semantic) {
+                if index.value() >= root.accessors.len() {
+                    return Err(syntax(
+                        path,
+                        Place::Json(format!("meshes[{i}].primitives[{j}].attributes.POSITION")),
+                        format!(
+                            "invalid glTF: accessor {} does not exist (the file has {})",
+                            index.value(),
+                            root.accessors.len()
+                        ),
+                    ));
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
 /// Reads a .gltf or .glb from `bytes` (told apart by the GLB magic); external buffers are found
 /// relative to `path`.
 pub fn read_gltf_bytes(bytes: &[u8], path: &Path) -> Result<(Mesh, Vec<String>), IoError> {
@@ -476,6 +504,7 @@ pub fn read_gltf_bytes(bytes: &[u8], path: &Path) -> Result<(Mesh, Vec<String>),
     // A UTF-8 byte-order mark is not JSON; some Windows tools write one anyway.
     let json = container.json.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(container.json);
     let root = gltf::json::Root::from_slice(json).map_err(|e| json_error(&e, &container, path))?;
+    check_position_indices(&root, path)?;
     let doc = gltf::Document::from_json(root).map_err(|e| match e {
         gltf::Error::Validation(errors) => {
             let more = if errors.len() > 1 {
@@ -709,6 +738,23 @@ mod tests {
         // Bytes 14..17 of the buffer (inside the f32 1.0) are 128, 63, 0: index 128 of a 3-vertex primitive.
         let e = read_gltf_bytes(text.as_bytes(), &p("t.gltf")).unwrap_err();
         assert!(e.to_string().contains("index 0 is 128"), "{e}");
+    }
+
+    #[test]
+    fn glb_extension_without_magic_names_byte_0() {
+        let e = read_gltf_bytes(b"GLTF\x02\0\0\0", &p("c.glb")).unwrap_err();
+        assert_eq!(e.place(), Some(&Place::Byte(0)));
+        assert!(e.to_string().contains("not a GLB"), "{e}");
+    }
+
+    #[test]
+    fn glb_chunk_past_the_end_names_its_header() {
+        let mut glb = write_glb(&cube(1.0)).unwrap();
+        let json_len = u32::from_le_bytes([glb[12], glb[13], glb[14], glb[15]]) as usize;
+        let bin_header = 20 + json_len;
+        glb[bin_header..bin_header + 4].copy_from_slice(&100_000u32.to_le_bytes());
+        let e = read_gltf_bytes(&glb, &p("c.glb")).unwrap_err();
+        assert_eq!(e.place(), Some(&Place::Byte(bin_header as u64)));
     }
 
     #[test]
