@@ -490,3 +490,26 @@ fn renders_are_deterministic_and_bad_input_is_an_error() {
     let empty = render::render(&[], &cam, &light, &s).unwrap();
     assert_eq!(covered(&empty), 0);
 }
+
+#[test]
+fn mirrored_items_are_drawn_and_cast_shadows() {
+    let (w, h) = (160u32, 120u32);
+    let cam = Camera::perspective("c", DVec3::new(1.0, 3.0, 5.0), DVec3::new(0.0, 0.5, 0.0), 45.0);
+    let light = Light::directional(DVec3::new(1.0, -1.0, 0.0));
+    let s = Settings {
+        specular: 0.0,
+        ..Settings::sized(w, h)
+    };
+    let body = cuboid(DVec3::new(-0.5, 0.0, -0.5), DVec3::new(0.5, 1.0, 0.5));
+    let plain_img = render::render(&[item(&body)], &cam, &light, &s).unwrap();
+    let mirror = item(&body).with_transform(DMat4::from_scale(DVec3::new(-1.0, 1.0, 1.0)));
+    let mirrored = render::render(&[mirror], &cam, &light, &s).unwrap();
+    // The box is symmetric in x, so mirroring it must not change the picture.
+    let differing = plain_img
+        .rgba
+        .chunks(4)
+        .zip(mirrored.rgba.chunks(4))
+        .filter(|(a, b)| a != b)
+        .count();
+    assert!(differing < 20, "{differing} pixels differ");
+}

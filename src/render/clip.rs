@@ -34,15 +34,17 @@ pub struct ClipVertex {
     pub edge_original: bool,
 }
 
-/// Bit `i` set when `clip` is outside plane `i`.
-pub fn outcode(clip: Vec4) -> u8 {
-    let mut code = 0;
-    for (i, p) in PLANES.iter().enumerate() {
-        if p.dot(clip) < 0.0 {
-            code |= 1 << i;
-        }
-    }
-    code
+/// Bit `i` set when `clip` is outside plane `i` (the same tests as `PLANES`, spelled out because
+/// this runs for every vertex of every triangle).
+#[inline]
+pub fn outcode(c: Vec4) -> u8 {
+    let g = GUARD * c.w;
+    u8::from(c.z < 0.0)
+        | u8::from(c.z > c.w) << 1
+        | u8::from(c.x < -g) << 2
+        | u8::from(c.x > g) << 3
+        | u8::from(c.y < -g) << 4
+        | u8::from(c.y > g) << 5
 }
 
 /// The part of the triangle inside all planes as a convex polygon (empty if nothing is left).
@@ -119,6 +121,22 @@ mod tests {
             assert!((rebuilt - c.clip).length() < 1e-5);
         }
         assert_eq!(p.iter().filter(|c| !c.edge_original).count(), 1);
+    }
+
+    #[test]
+    fn outcode_agrees_with_planes() {
+        let pts = [
+            Vec4::new(5.0, -5.0, -1.0, 1.0),
+            Vec4::new(0.0, 0.0, 2.0, 1.0),
+            Vec4::new(-0.5, 9.0, 0.5, 2.0),
+        ];
+        for c in pts {
+            let slow = PLANES
+                .iter()
+                .enumerate()
+                .fold(0u8, |m, (i, p)| m | (u8::from(p.dot(c) < 0.0) << i));
+            assert_eq!(outcode(c), slow, "{c}");
+        }
     }
 
     #[test]

@@ -45,9 +45,32 @@ fn lut() -> &'static [u8; LUT_SIZE + 1] {
 /// A linear value (clamped to [0, 1]) as an sRGB-encoded byte, via the table.
 #[inline]
 pub fn encode_srgb8(x: f32) -> u8 {
-    // NaN maps to 0 through the saturating float-to-int cast.
-    let i = (x.clamp(0.0, 1.0) * LUT_SIZE as f32 + 0.5) as usize;
-    lut()[i.min(LUT_SIZE)]
+    SrgbEncoder::new().encode(x)
+}
+
+/// The encoding table, fetched once for a loop of many pixels.
+#[derive(Clone, Copy, Debug)]
+pub struct SrgbEncoder(&'static [u8; LUT_SIZE + 1]);
+
+impl SrgbEncoder {
+    /// The shared table (built on first use).
+    pub fn new() -> SrgbEncoder {
+        SrgbEncoder(lut())
+    }
+
+    /// A linear value (clamped to [0, 1]) as an sRGB-encoded byte.
+    #[inline]
+    pub fn encode(&self, x: f32) -> u8 {
+        // NaN maps to 0 through the saturating float-to-int cast.
+        let i = (x.clamp(0.0, 1.0) * LUT_SIZE as f32 + 0.5) as usize;
+        self.0[i.min(LUT_SIZE)]
+    }
+}
+
+impl Default for SrgbEncoder {
+    fn default() -> Self {
+        SrgbEncoder::new()
+    }
 }
 
 /// An sRGB-encoded byte as a linear value.

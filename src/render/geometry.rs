@@ -103,6 +103,7 @@ pub fn build(items: &[&RenderItem], p: &Params) -> Geometry {
         transform_vertices(item, p, &mut geo.vertices);
         let mesh = &item.mesh;
         let verts = &geo.vertices;
+        let mirrored = item.mirrored();
         let results: Vec<(Vec<(RasterTri, ShadeTri)>, Vec<Pending>)> = mesh
             .triangles
             .par_chunks(CHUNK)
@@ -112,7 +113,11 @@ pub fn build(items: &[&RenderItem], p: &Params) -> Geometry {
                 let mut clip = Vec::new();
                 for (i, tri) in chunk.iter().enumerate() {
                     let t = c * CHUNK + i;
-                    let v = tri.map(|k| base + k);
+                    let mut v = tri.map(|k| base + k);
+                    if mirrored {
+                        // A mirroring transform turns counter-clockwise corners clockwise.
+                        v.swap(1, 2);
+                    }
                     let Some(vo) = fetch(verts, v) else { continue };
                     let codes = vo.map(|x| outcode(x.clip));
                     if codes[0] & codes[1] & codes[2] != 0 {

@@ -125,7 +125,7 @@ impl Default for Settings {
             overlay_color: [0.02, 0.02, 0.02, 1.0],
             background: [0.18, 0.2, 0.24, 1.0],
             ground_color: [0.45, 0.45, 0.42, 1.0],
-            shadow_map_size: 2048,
+            shadow_map_size: 1024,
             specular: 0.2,
             shininess: 32.0,
         }
@@ -224,6 +224,11 @@ impl RenderItem {
     pub fn with_color(mut self, color: Rgba) -> RenderItem {
         self.color = Some(color);
         self
+    }
+
+    /// Whether the transform mirrors (negative determinant), which reverses triangle orientation.
+    pub fn mirrored(&self) -> bool {
+        DMat3::from_mat4(self.transform).determinant() < 0.0
     }
 
     /// World-space bounds (of the transformed object-space box).
@@ -376,8 +381,11 @@ pub fn render(items: &[RenderItem], camera: &Camera, light: &Light, settings: &S
     stats.raster_ms = ms(t);
 
     let t = Instant::now();
-    let (near, far) = (view.near, view.far);
-    let eye_depth = |z: f32| camera.eye_depth(z as f64, near, far) as f32;
+    let (near, far) = (view.near as f32, view.far as f32);
+    let depth_map = match camera.projection {
+        Projection::Perspective { .. } => shade::DepthMap::Perspective { near, far },
+        Projection::Orthographic { .. } => shade::DepthMap::Orthographic { near, far },
+    };
     let sp = ShadeParams {
         geo: &geo,
         lighting: &lighting,
@@ -385,7 +393,7 @@ pub fn render(items: &[RenderItem], camera: &Camera, light: &Light, settings: &S
         shading: settings.shading,
         background: settings.background,
         wireframe: shade::wire(settings.overlay, settings.overlay_color),
-        eye_depth: &eye_depth,
+        depth_map,
         width: w,
     };
     let mut rgba = vec![0u8; w as usize * h as usize * 4];

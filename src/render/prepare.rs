@@ -34,6 +34,10 @@ pub struct RenderMesh {
     pub palette: Vec<Rgba>,
     /// Object-space bounds of the vertices.
     pub bounds: Aabb,
+    /// Whether every edge has exactly one opposite partner (closed and consistently oriented):
+    /// then the shadow pass may skip faces turned away from the light, since any ray into the
+    /// body crosses a face turned towards it first.
+    pub closed: bool,
 }
 
 /// Corner `k` of triangle `t` as one flat index.
@@ -78,6 +82,7 @@ impl RenderMesh {
         };
         Ok(RenderMesh {
             bounds: mesh.bbox(),
+            closed: is_closed_oriented(&mesh.triangles),
             positions,
             normals,
             triangles,
@@ -90,6 +95,19 @@ impl RenderMesh {
     pub fn triangle_count(&self) -> usize {
         self.triangles.len()
     }
+}
+
+/// True when every directed edge a→b is matched by exactly one b→a and no other a→b.
+fn is_closed_oriented(triangles: &[[u32; 3]]) -> bool {
+    let mut directed: Vec<(u32, u32)> = triangles
+        .iter()
+        .flat_map(|t| [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])])
+        .collect();
+    directed.sort_unstable();
+    if directed.windows(2).any(|w| w[0] == w[1]) {
+        return false;
+    }
+    !triangles.is_empty() && directed.iter().all(|&(a, b)| directed.binary_search(&(b, a)).is_ok())
 }
 
 /// The palette (materials in tag order, then the default) and each triangle's entry.
@@ -275,6 +293,15 @@ mod tests {
         let rm = RenderMesh::new(&m).unwrap();
         assert_eq!(rm.palette[rm.triangle_colors[0] as usize], [1.0, 0.0, 0.0, 1.0]);
         assert_eq!(rm.palette[rm.triangle_colors[1] as usize], Material::default().color);
+    }
+
+    #[test]
+    fn closedness_is_detected() {
+        assert!(RenderMesh::new(&cube(1.0)).unwrap().closed);
+        let mut open = cube(1.0);
+        open.triangles.pop();
+        open.tags.pop();
+        assert!(!RenderMesh::new(&open).unwrap().closed);
     }
 
     #[test]

@@ -5,7 +5,7 @@
 
 use glam::Vec3;
 
-use super::color::{encode_srgb8, Rgba};
+use super::color::{Rgba, SrgbEncoder};
 use super::geometry::Geometry;
 use super::lighting::Lighting;
 use super::shadow::ShadowMap;
@@ -28,6 +28,35 @@ impl Px {
     };
 }
 
+/// Normalized device depth → distance along the view axis.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum DepthMap {
+    /// Perspective: `near·far / (far − z·(far − near))`.
+    Perspective {
+        /// Near distance.
+        near: f32,
+        /// Far distance.
+        far: f32,
+    },
+    /// Orthographic: `near + z·(far − near)`.
+    Orthographic {
+        /// Near distance.
+        near: f32,
+        /// Far distance.
+        far: f32,
+    },
+}
+
+impl DepthMap {
+    #[inline]
+    fn eye_depth(&self, z: f32) -> f32 {
+        match *self {
+            DepthMap::Perspective { near, far } => near * far / (far - z * (far - near)),
+            DepthMap::Orthographic { near, far } => near + z * (far - near),
+        }
+    }
+}
+
 /// Per-frame constants of the shader.
 pub struct ShadeParams<'a> {
     /// Triangles and vertices.
@@ -43,7 +72,7 @@ pub struct ShadeParams<'a> {
     /// Wireframe lines (half width in pixels) and their colour, if the wireframe is on.
     pub wireframe: Option<(f32, Rgba)>,
     /// Converts normalized depth to eye depth.
-    pub eye_depth: &'a (dyn Fn(f32) -> f32 + Sync),
+    pub depth_map: DepthMap,
     /// Image width.
     pub width: u32,
 }
@@ -56,46 +85,77 @@ pub fn wire(overlay: Overlay, color: Rgba) -> Option<(f32, Rgba)> {
 /// Shades rows `y0..` of one band: `vis` in, `rgba` and `depth` out (all band-sized).
 pub fn shade_band(p: &ShadeParams, y0: u32, vis: &[Px], rgba: &mut [u8], depth: &mut [f32]) {
     let w = p.width as usize;
-    let bg = [
-        encode_srgb8(p.background[0]),
-        encode_srgb8(p.background[1]),
-        encode_srgb8(p.background[2]),
-    ];
+    let enc = SrgbEncoder::new();
     let bg_alpha = (p.background[3].clamp(0.0, 1.0) * 255.0).round() as u8;
-    for (i, px) in vis.iter().enumerate() {
-        let out = &mut rgba[i * 4..i * 4 + 4];
-        let Some(t) = p.geo.shade.get(px.id as usize) else {
-            out.copy_from_slice(&[bg[0], bg[1], bg[2], bg_alpha]);
-            depth[i] = f32::INFINITY;
-            continue;
-        };
-        let (x, y) = ((i % w) as f32 + 0.5, (y0 as usize + i / w) as f32 + 0.5);
-        let (dx, dy) = (x - t.origin[0], y - t.origin[1]);
-        let l1 = t.bary[0] * dx + t.bary[1] * dy;
-        let l2 = t.bary[2] * dx + t.bary[3] * dy;
-        let l = [1.0 - l1 - l2, l1, l2];
-        let q = [l[0] * t.inv_w[0], l[1] * t.inv_w[1], l[2] * t.inv_w[2]];
-        let s = q[0] + q[1] + q[2];
-        let m = if s != 0.0 { [q[0] / s, q[1] / s, q[2] / s] } else { l };
-        let vs = t.v.map(|k| p.geo.vertices.get(k as usize).copied().unwrap_or_default());
-        let mix = |f: fn(&super::geometry::VertexOut) -> Vec3| f(&vs[0]) * m[0] + f(&vs[1]) * m[1] + f(&vs[2]) * m[2];
-        let world = mix(|v| v.world);
-        let lit = p.shadow.map_or(1.0, |s| s.lit(world));
-        let (d, sp) = match p.shading {
-            Shading::Gouraud => (mix(|v| v.diffuse), mix(|v| v.specular)),
-            Shading::Flat => (t.flat[0], t.flat[1]),
-            Shading::Phong => p.lighting.direct_at(world, mix(|v| v.normal).normalize_or_zero()),
-        };
-        let mut c = p.lighting.combine(t.albedo, d, sp, lit);
-        if let Some((half, ink)) = p.wireframe {
-            let dist = (l[0] * t.altitude[0])
-                .min(l[1] * t.altitude[1])
-                .min(l[2] * t.altitude[2]);
-            if dist < half {
-                c = Vec3::new(ink[0], ink[1], ink[2]);
+    let bg = [
+        enc.encode(p.background[0]),
+        enc.encode(p.background[1]),
+        enc.encode(p.background[2]),
+        bg_alpha,
+    ];
+    let verts = &p.geo.vertices;
+    for (row, ((vis, rgba), depth)) in vis
+        .chunks(w)
+        .zip(rgba.chunks_mut(w * 4))
+        .zip(depth.chunks_mut(w))
+        .enumerate()
+    {
+        let y = (y0 as usize + row) as f32 + 0.5;
+        for (x, ((px, out), d_out)) in vis
+            .iter()
+            .zip(rgba.chunks_exact_mut(4))
+            .zip(depth.iter_mut())
+            .enumerate()
+        {
+            let Some(t) = p.geo.shade.get(px.id as usize) else {
+                out.copy_from_slice(&bg);
+                *d_out = f32::INFINITY;
+                continue;
+            };
+            let (Some(v0), Some(v1), Some(v2)) = (
+                verts.get(t.v[0] as usize),
+                verts.get(t.v[1] as usize),
+                verts.get(t.v[2] as usize),
+            ) else {
+                continue;
+            };
+            let (dx, dy) = (x as f32 + 0.5 - t.origin[0], y - t.origin[1]);
+            let l1 = t.bary[0] * dx + t.bary[1] * dy;
+            let l2 = t.bary[2] * dx + t.bary[3] * dy;
+            let l0 = 1.0 - l1 - l2;
+            let (q0, q1, q2) = (l0 * t.inv_w[0], l1 * t.inv_w[1], l2 * t.inv_w[2]);
+            let s = q0 + q1 + q2;
+            let (m0, m1, m2) = if s != 0.0 {
+                (q0 / s, q1 / s, q2 / s)
+            } else {
+                (l0, l1, l2)
+            };
+            let world = v0.world * m0 + v1.world * m1 + v2.world * m2;
+            let (d, sp) = match p.shading {
+                Shading::Gouraud => (
+                    v0.diffuse * m0 + v1.diffuse * m1 + v2.diffuse * m2,
+                    v0.specular * m0 + v1.specular * m1 + v2.specular * m2,
+                ),
+                Shading::Flat => (t.flat[0], t.flat[1]),
+                Shading::Phong => {
+                    let n = (v0.normal * m0 + v1.normal * m1 + v2.normal * m2).normalize_or_zero();
+                    p.lighting.direct_at(world, n)
+                }
+            };
+            // Points the light does not reach directly need no shadow lookup.
+            let lit = match p.shadow {
+                Some(sm) if d != Vec3::ZERO || sp != Vec3::ZERO => sm.lit(world),
+                _ => 1.0,
+            };
+            let mut c = p.lighting.combine(t.albedo, d, sp, lit);
+            if let Some((half, ink)) = p.wireframe {
+                let dist = (l0 * t.altitude[0]).min(l1 * t.altitude[1]).min(l2 * t.altitude[2]);
+                if dist < half {
+                    c = Vec3::new(ink[0], ink[1], ink[2]);
+                }
             }
+            out.copy_from_slice(&[enc.encode(c.x), enc.encode(c.y), enc.encode(c.z), 255]);
+            *d_out = p.depth_map.eye_depth(px.z);
         }
-        out.copy_from_slice(&[encode_srgb8(c.x), encode_srgb8(c.y), encode_srgb8(c.z), 255]);
-        depth[i] = (p.eye_depth)(px.z);
     }
 }

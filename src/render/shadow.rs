@@ -3,7 +3,7 @@
 //!
 //! A directional light gets an orthographic map fitted to the casters' bounding sphere; a point
 //! light outside that sphere gets one perspective map whose cone just holds it, and a point light
-//! inside gets a cube of six 90° maps. Casters are drawn with both sides and a slope-scaled depth
+//! inside gets a cube of six 90° maps. Casters are drawn with a slope-scaled depth
 //! bias (constant + 2 × the depth change per texel), enough for the 3×3 kernel's reach of 1.5
 //! texels, so lit faces do not shadow themselves (acne). Points outside the map are lit: no
 //! caster can be there.
@@ -57,7 +57,8 @@ const CUBE_FACES: [(DVec3, DVec3); 6] = [
 
 impl ShadowMap {
     /// Renders the depth of `casters` from `light` into maps of `size`² texels; `None` when the
-    /// light casts no shadows or nothing casts.
+    /// light casts no shadows or nothing casts. Closed meshes draw only their faces turned
+    /// towards the light (half the work); open ones draw both sides.
     pub fn build(casters: &[&RenderItem], light: &Light, size: u32) -> Option<ShadowMap> {
         let bounds = casters.iter().fold(Aabb::EMPTY, |b, i| b.union(i.world_bounds()));
         if bounds.is_empty() || !light.casts_shadows() {
@@ -186,6 +187,7 @@ fn render_view(casters: &[&RenderItem], view_proj: DMat4, size: u32) -> ShadowVi
     let mut tris: Vec<RasterTri> = Vec::new();
     for item in casters {
         let clip = clip_positions(item, &view_proj);
+        let (cull, mirrored) = (if item.mesh.closed { Cull::Back } else { Cull::None }, item.mirrored());
         let chunks: Vec<Vec<RasterTri>> = item
             .mesh
             .triangles
@@ -200,7 +202,8 @@ fn render_view(casters: &[&RenderItem], view_proj: DMat4, size: u32) -> ShadowVi
                     ) else {
                         continue;
                     };
-                    depth_triangle([a, b, c], size, &mut out);
+                    let v = if mirrored { [a, c, b] } else { [a, b, c] };
+                    depth_triangle(v, size, cull, &mut out);
                 }
                 out
             })
@@ -225,15 +228,15 @@ fn render_view(casters: &[&RenderItem], view_proj: DMat4, size: u32) -> ShadowVi
     }
 }
 
-/// Sets up one caster triangle (clipped if it crosses a plane), both sides, biased.
-fn depth_triangle(v: [Vec4; 3], size: u32, out: &mut Vec<RasterTri>) {
+/// Sets up one caster triangle (clipped if it crosses a plane), culled as asked, biased.
+fn depth_triangle(v: [Vec4; 3], size: u32, cull: Cull, out: &mut Vec<RasterTri>) {
     let codes = v.map(outcode);
     if codes[0] & codes[1] & codes[2] != 0 {
         return;
     }
     let mut push = |c: [Vec4; 3]| {
         let s = c.map(|c| raster::to_screen(c, size, size));
-        if let Some(s) = raster::setup(s, Cull::None, size, size, Some(BIAS), 0) {
+        if let Some(s) = raster::setup(s, cull, size, size, Some(BIAS), 0) {
             out.push(s.tri);
         }
     };
