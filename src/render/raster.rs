@@ -81,8 +81,9 @@ pub struct Setup {
     pub snapped: [[f32; 2]; 3],
 }
 
-/// A depth bias added to every fragment of a triangle: `constant + slope · max |∂z/∂x|, |∂z/∂y|`
-/// with the slope term capped at `max`.
+/// A depth bias added to every fragment of a triangle: `constant + slope · (|∂z/∂x| + |∂z/∂y|)`,
+/// capped at `max`. The sum (not the max) of the gradients bounds how much the plane's depth can
+/// fall over a diagonal step, which is what a percentage-closer kernel's corner taps see.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DepthBias {
     /// Bias in depth units.
@@ -154,7 +155,7 @@ pub fn setup(
     let (cx, cy) = (x0 as f64 + 0.5, y0 as f64 + 0.5);
     let mut zc = vz[0] + zx * (cx - px[0]) + zy * (cy - py[0]);
     if let Some(b) = bias {
-        let slope = zx.abs().max(zy.abs()) as f32;
+        let slope = (zx.abs() + zy.abs()) as f32;
         zc += (b.constant + b.slope * slope).min(b.max) as f64;
     }
     let snapped = [0, 1, 2].map(|k| [px[k] as f32, py[k] as f32]);

@@ -131,20 +131,18 @@ pub fn shade_band(p: &ShadeParams, y0: u32, vis: &[Px], rgba: &mut [u8], depth: 
                 (l0, l1, l2)
             };
             let world = v0.world * m0 + v1.world * m1 + v2.world * m2;
+            let normal = (v0.normal * m0 + v1.normal * m1 + v2.normal * m2).normalize_or_zero();
             let (d, sp) = match p.shading {
                 Shading::Gouraud => (
                     v0.diffuse * m0 + v1.diffuse * m1 + v2.diffuse * m2,
                     v0.specular * m0 + v1.specular * m1 + v2.specular * m2,
                 ),
                 Shading::Flat => (t.flat[0], t.flat[1]),
-                Shading::Phong => {
-                    let n = (v0.normal * m0 + v1.normal * m1 + v2.normal * m2).normalize_or_zero();
-                    p.lighting.direct_at(world, n)
-                }
+                Shading::Phong => p.lighting.direct_at(world, normal),
             };
             // Points the light does not reach directly need no shadow lookup.
             let lit = match p.shadow {
-                Some(sm) if d != Vec3::ZERO || sp != Vec3::ZERO => sm.lit(world),
+                Some(sm) if d != Vec3::ZERO || sp != Vec3::ZERO => sm.lit(world, normal),
                 _ => 1.0,
             };
             let mut c = p.lighting.combine(t.albedo, d, sp, lit);

@@ -4,8 +4,8 @@
 //! A directional light gets an orthographic map fitted to the casters' bounding sphere; a point
 //! light outside that sphere gets one perspective map whose cone just holds it, and a point light
 //! inside gets a cube of six 90° maps. Casters are drawn with a slope-scaled depth
-//! bias (constant + 2 × the depth change per texel), enough for the 3×3 kernel's reach of 1.5
-//! texels, so lit faces do not shadow themselves (acne). Points outside the map are lit: no
+//! bias (constant + 1.75 × (|∂z/∂x| + |∂z/∂y|) per texel), enough for the 3×3 kernel's reach of
+//! 1.5 texels on each axis, so lit faces do not shadow themselves (acne). Points outside the map are lit: no
 //! caster can be there.
 
 use glam::dcamera::rh::proj::directx;
@@ -26,6 +26,8 @@ const BIAS: DepthBias = DepthBias {
     slope: 2.0,
     max: 0.02,
 };
+/// Receiver offset along its normal, in texels.
+const NORMAL_OFFSET: f32 = 1.0;
 /// Triangles per parallel setup job.
 const CHUNK: usize = 4096;
 
@@ -35,6 +37,16 @@ struct ShadowView {
     view_proj: Mat4,
     size: u32,
     depth: Vec<f32>,
+    /// World size of one texel: constant for an orthographic map, proportional to the distance
+    /// from the light for a perspective one.
+    texel: TexelSize,
+}
+
+/// World size of a texel at a point.
+#[derive(Clone, Copy, Debug)]
+enum TexelSize {
+    Constant(f32),
+    PerDistance { origin: Vec3, per_unit: f32 },
 }
 
 /// The depth maps of one light.
@@ -68,39 +80,61 @@ impl ShadowMap {
         let radius = (bounds.size().length() * 0.5).max(1e-9);
         let (matrices, cube_center, size) = match light.kind {
             LightKind::Ambient => return None,
-            LightKind::Directional { direction } => (
-                vec![directional_matrix(direction.normalize_or_zero(), center, radius)],
-                None,
-                size,
-            ),
+            LightKind::Directional { direction } => {
+                let m = directional_matrix(direction.normalize_or_zero(), center, radius);
+                let texel = TexelSize::Constant((2.0 * radius * 1.01 / size as f64) as f32);
+                (vec![(m, texel)], None, size)
+            }
             LightKind::Point { position } => {
                 let d = (center - position).length();
+                let origin = position.as_vec3();
                 if d > radius * 1.05 {
-                    (vec![spot_matrix(position, center, radius, d)], None, size)
+                    let (m, tan_half) = spot_matrix(position, center, radius, d);
+                    let texel = TexelSize::PerDistance {
+                        origin,
+                        per_unit: (2.0 * tan_half / size as f64) as f32,
+                    };
+                    (vec![(m, texel)], None, size)
                 } else {
                     let far = d + radius * 1.05;
                     let near = (far * 1e-4).max(1e-9);
                     let proj = directx::perspective(std::f64::consts::FRAC_PI_2, 1.0, near, far);
+                    let face_size = (size / 2).max(16);
+                    let texel = TexelSize::PerDistance {
+                        origin,
+                        per_unit: 2.0 / face_size as f32,
+                    };
                     let faces = CUBE_FACES
                         .iter()
-                        .map(|(dir, up)| proj * look_at_mat4(position, position + *dir, *up))
+                        .map(|(dir, up)| (proj * look_at_mat4(position, position + *dir, *up), texel))
                         .collect();
-                    (faces, Some(position.as_vec3()), (size / 2).max(16))
+                    (faces, Some(origin), face_size)
                 }
             }
         };
-        let views = matrices.into_iter().map(|m| render_view(casters, m, size)).collect();
+        let views = matrices
+            .into_iter()
+            .map(|(m, texel)| render_view(casters, m, size, texel))
+            .collect();
         Some(ShadowMap { views, cube_center })
     }
 
-    /// Fraction of the 3×3 kernel around `p` (world space) that the light reaches, in [0, 1].
+    /// Fraction of the 3×3 kernel around `p` (world space, unit normal `n`) that the light
+    /// reaches, in [0, 1]. The point is looked up one texel out along its normal: across a
+    /// crease the neighbouring face's depth can fall faster than its own slope bias covers, and
+    /// the offset keeps such grazing receivers clear of it.
     #[inline]
-    pub fn lit(&self, p: Vec3) -> f32 {
+    pub fn lit(&self, p: Vec3, n: Vec3) -> f32 {
         let view = match self.cube_center {
             None => self.views.first(),
             Some(c) => self.views.get(cube_face(p - c)),
         };
         let Some(view) = view else { return 1.0 };
+        let texel = match view.texel {
+            TexelSize::Constant(t) => t,
+            TexelSize::PerDistance { origin, per_unit } => (p - origin).length() * per_unit,
+        };
+        let p = p + n * (NORMAL_OFFSET * texel);
         let c: Vec4 = view.view_proj * p.extend(1.0);
         if c.w <= 0.0 {
             return 1.0;
@@ -172,18 +206,22 @@ fn directional_matrix(dir: DVec3, center: DVec3, radius: f64) -> DMat4 {
     directx::orthographic(-r, r, -r, r, radius * 0.99, radius * 3.01) * view
 }
 
-/// Perspective light transform from `pos` whose cone holds the sphere at distance `d`.
-fn spot_matrix(pos: DVec3, center: DVec3, radius: f64, d: f64) -> DMat4 {
+/// Perspective light transform from `pos` whose cone holds the sphere at distance `d`, and the
+/// tangent of its half angle.
+fn spot_matrix(pos: DVec3, center: DVec3, radius: f64, d: f64) -> (DMat4, f64) {
     let dir = (center - pos) / d;
     let half = (radius / d).clamp(-1.0, 1.0).asin() * 1.02;
     let fov = (2.0 * half).min(170f64.to_radians());
     let near = ((d - radius) * 0.98).max(d * 1e-3);
     let far = d + radius * 1.02;
-    directx::perspective(fov, 1.0, near, far) * look_at_mat4(pos, center, any_up(dir))
+    (
+        directx::perspective(fov, 1.0, near, far) * look_at_mat4(pos, center, any_up(dir)),
+        (fov * 0.5).tan(),
+    )
 }
 
 /// The depth of `casters` under `view_proj` into a `size`² map.
-fn render_view(casters: &[&RenderItem], view_proj: DMat4, size: u32) -> ShadowView {
+fn render_view(casters: &[&RenderItem], view_proj: DMat4, size: u32, texel: TexelSize) -> ShadowView {
     let mut tris: Vec<RasterTri> = Vec::new();
     for item in casters {
         let clip = clip_positions(item, &view_proj);
@@ -225,6 +263,7 @@ fn render_view(casters: &[&RenderItem], view_proj: DMat4, size: u32) -> ShadowVi
         view_proj: view_proj.as_mat4(),
         size,
         depth,
+        texel,
     }
 }
 
@@ -272,5 +311,67 @@ mod tests {
                 "{p}"
             );
         }
+    }
+}
+
+#[cfg(test)]
+mod acne_tests {
+    use super::*;
+    use crate::mesh::{Mesh, SourceTag};
+
+    fn coarse_sphere() -> Mesh {
+        let (seg, rings, r) = (16u32, 8u32, 0.7);
+        let mut p = vec![DVec3::Y * r];
+        for i in 1..rings {
+            let phi = std::f64::consts::PI * i as f64 / rings as f64;
+            for j in 0..seg {
+                let th = std::f64::consts::TAU * j as f64 / seg as f64;
+                p.push(DVec3::new(phi.sin() * th.cos(), phi.cos(), -phi.sin() * th.sin()) * r);
+            }
+        }
+        p.push(-DVec3::Y * r);
+        let ring = |i: u32, j: u32| 1 + (i - 1) * seg + j % seg;
+        let south = p.len() as u32 - 1;
+        let mut t = Vec::new();
+        for j in 0..seg {
+            t.push([0, ring(1, j), ring(1, j + 1)]);
+            for i in 1..rings - 1 {
+                let (a, b, c, d) = (ring(i, j), ring(i + 1, j), ring(i + 1, j + 1), ring(i, j + 1));
+                t.push([a, b, c]);
+                t.push([a, c, d]);
+            }
+            t.push([ring(rings - 1, j), south, ring(rings - 1, j + 1)]);
+        }
+        Mesh::from_triangles(p, t, SourceTag(0))
+    }
+
+    #[test]
+    fn convex_body_does_not_shadow_its_lit_faces() {
+        let mesh = coarse_sphere();
+        let item = RenderItem::new(&mesh).unwrap();
+        let dir = DVec3::new(0.8, -1.0, -0.5).normalize();
+        let map = ShadowMap::build(&[&item], &Light::directional(dir), 1024).unwrap();
+        let mut bad = Vec::new();
+        for t in 0..mesh.triangles.len() {
+            let c = mesh.corners(t);
+            let n = (c[1] - c[0]).cross(c[2] - c[0]).normalize();
+            if n.dot(-dir) < 0.1 {
+                continue;
+            }
+            // Points spread over the face, not only its centre.
+            for (a, b) in [(0.33, 0.33), (0.1, 0.1), (0.8, 0.1), (0.1, 0.8)] {
+                let p = c[0] + (c[1] - c[0]) * a + (c[2] - c[0]) * b;
+                let lit = map.lit(p.as_vec3(), n.as_vec3());
+                if lit < 1.0 {
+                    bad.push((t, a, b, lit, n.dot(-dir)));
+                }
+            }
+        }
+        assert!(
+            bad.is_empty(),
+            "{} shadowed samples, e.g. {:?}",
+            bad.len(),
+            &bad[..bad.len().min(5)]
+        );
     }
 }

@@ -1,0 +1,136 @@
+//! Golden image: a small fixed scene compared per pixel with `fixtures/golden/`.
+//! Regenerate with `LATHE_BLESS=1 cargo test --test render_golden` after an intended change,
+//! and look at the new image before committing it.
+
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+
+use glam::{DMat4, DVec3};
+use lathe::render::{self, Frame, RenderItem, Settings};
+use lathe::scene::{Camera, Light};
+use lathe::{Material, Mesh, SourceTag};
+
+/// Channel difference still counted as equal (rounding of shading on another platform).
+const CHANNEL_TOLERANCE: i32 = 3;
+/// Fraction of pixels allowed beyond the tolerance (edge pixels whose coverage flips).
+const OUTLIER_FRACTION: f64 = 0.002;
+
+fn sphere(c: DVec3, r: f64, seg: u32, rings: u32) -> Mesh {
+    let mut p = vec![c + DVec3::Y * r];
+    for i in 1..rings {
+        let phi = std::f64::consts::PI * i as f64 / rings as f64;
+        for j in 0..seg {
+            let th = std::f64::consts::TAU * j as f64 / seg as f64;
+            p.push(c + DVec3::new(phi.sin() * th.cos(), phi.cos(), -phi.sin() * th.sin()) * r);
+        }
+    }
+    p.push(c - DVec3::Y * r);
+    let ring = |i: u32, j: u32| 1 + (i - 1) * seg + j % seg;
+    let south = p.len() as u32 - 1;
+    let mut t = Vec::new();
+    for j in 0..seg {
+        t.push([0, ring(1, j), ring(1, j + 1)]);
+        for i in 1..rings - 1 {
+            let (a, b, cc, d) = (ring(i, j), ring(i + 1, j), ring(i + 1, j + 1), ring(i, j + 1));
+            t.push([a, b, cc]);
+            t.push([a, cc, d]);
+        }
+        t.push([ring(rings - 1, j), south, ring(rings - 1, j + 1)]);
+    }
+    Mesh::from_triangles(p, t, SourceTag(0))
+}
+
+fn cuboid(lo: DVec3, hi: DVec3) -> Mesh {
+    let p: Vec<DVec3> = (0..8)
+        .map(|i| {
+            DVec3::new(
+                if i & 1 == 0 { lo.x } else { hi.x },
+                if i & 2 == 0 { lo.y } else { hi.y },
+                if i & 4 == 0 { lo.z } else { hi.z },
+            )
+        })
+        .collect();
+    let quads = [
+        [0, 2, 3, 1],
+        [4, 5, 7, 6],
+        [0, 1, 5, 4],
+        [2, 6, 7, 3],
+        [0, 4, 6, 2],
+        [1, 3, 7, 5],
+    ];
+    let t = quads
+        .iter()
+        .flat_map(|q| [[q[0], q[1], q[2]], [q[0], q[2], q[3]]])
+        .collect();
+    Mesh::from_triangles(p, t, SourceTag(0))
+}
+
+fn colored(mut m: Mesh, tag: u32, rgb: [f32; 3]) -> Mesh {
+    m.tags.iter_mut().for_each(|t| *t = SourceTag(tag));
+    let material = Material {
+        name: format!("m{tag}"),
+        color: [rgb[0], rgb[1], rgb[2], 1.0],
+    };
+    m.materials = BTreeMap::from([(SourceTag(tag), material)]);
+    m
+}
+
+fn golden_scene() -> Frame {
+    let ball = colored(sphere(DVec3::new(0.0, 1.2, 0.0), 0.7, 16, 8), 1, [0.8, 0.15, 0.1]);
+    let block = colored(
+        cuboid(DVec3::new(-0.8, 0.0, -0.8), DVec3::new(0.8, 0.5, 0.8)),
+        2,
+        [0.2, 0.35, 0.7],
+    );
+    let post = colored(
+        cuboid(DVec3::new(-0.15, 0.0, -0.15), DVec3::new(0.15, 1.4, 0.15)),
+        3,
+        [0.85, 0.8, 0.3],
+    );
+    let items = [
+        RenderItem::new(&ball).unwrap(),
+        RenderItem::new(&block).unwrap(),
+        RenderItem::new(&post)
+            .unwrap()
+            .with_transform(DMat4::from_translation(DVec3::new(1.4, 0.0, 0.6))),
+    ];
+    let camera = Camera::perspective("golden", DVec3::new(3.2, 2.6, 4.0), DVec3::new(0.2, 0.6, 0.0), 42.0);
+    let light = Light::directional(DVec3::new(0.8, -1.0, -0.5));
+    render::render(&items, &camera, &light, &Settings::sized(320, 240)).unwrap()
+}
+
+#[test]
+fn golden_sphere_and_boxes_with_shadows() {
+    let frame = golden_scene();
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("fixtures/golden/sphere_boxes_320x240.png");
+    if std::env::var_os("LATHE_BLESS").is_some_and(|v| v == "1") {
+        frame.write_png(&path).unwrap();
+        return;
+    }
+    let bytes = std::fs::read(&path).unwrap_or_else(|e| {
+        panic!(
+            "golden image {} missing ({e}); run with LATHE_BLESS=1 to create it",
+            path.display()
+        )
+    });
+    let golden = Frame::decode_png(&bytes).unwrap();
+    assert_eq!(
+        (golden.width, golden.height),
+        (frame.width, frame.height),
+        "golden image size"
+    );
+    let (mut outliers, mut worst) = (0usize, 0i32);
+    for (a, b) in frame.rgba.chunks(4).zip(golden.rgba.chunks(4)) {
+        let d = (0..4).map(|k| (a[k] as i32 - b[k] as i32).abs()).max().unwrap_or(0);
+        worst = worst.max(d);
+        if d > CHANNEL_TOLERANCE {
+            outliers += 1;
+        }
+    }
+    let allowed = (OUTLIER_FRACTION * (frame.width * frame.height) as f64) as usize;
+    if outliers > allowed {
+        let failed = path.with_file_name("sphere_boxes_320x240.actual.png");
+        let _ = frame.write_png(&failed);
+        panic!("{outliers} pixels differ by more than {CHANNEL_TOLERANCE} (allowed {allowed}, worst {worst}); actual image in {}", failed.display());
+    }
+}
