@@ -6,7 +6,7 @@ use rayon::prelude::*;
 
 use super::clip::{clip_triangle, outcode, ClipVertex};
 use super::lighting::Lighting;
-use super::raster::{self, Cull, RasterTri, Setup};
+use super::raster::{self, Cull, RasterTri, ScreenVertex, Setup};
 use super::{RenderItem, Shading};
 
 /// A transformed vertex.
@@ -22,6 +22,10 @@ pub struct VertexOut {
     pub diffuse: Vec3,
     /// Unshadowed specular radiance at the vertex (Gouraud only).
     pub specular: Vec3,
+    /// Screen position (meaningful when `code` is 0).
+    pub screen: ScreenVertex,
+    /// Clip outcode: which clip planes the vertex is outside of.
+    pub code: u8,
 }
 
 impl VertexOut {
@@ -33,6 +37,8 @@ impl VertexOut {
             normal: mix3(|v| v.normal).normalize_or_zero(),
             diffuse: mix3(|v| v.diffuse),
             specular: mix3(|v| v.specular),
+            screen: ScreenVertex::default(),
+            code: 0,
         }
     }
 }
@@ -81,6 +87,8 @@ pub struct Params<'a> {
     pub width: u32,
     /// Viewport.
     pub height: u32,
+    /// Whether the wireframe overlay needs the distances to triangle edges.
+    pub wireframe: bool,
 }
 
 /// Triangles per parallel job.
@@ -104,12 +112,14 @@ pub fn build(items: &[&RenderItem], p: &Params) -> Geometry {
         let mesh = &item.mesh;
         let verts = &geo.vertices;
         let mirrored = item.mirrored();
-        let results: Vec<(Vec<(RasterTri, ShadeTri)>, Vec<Pending>)> = mesh
+        type Chunk = (Vec<RasterTri>, Vec<ShadeTri>, Vec<Pending>);
+        let results: Vec<Chunk> = mesh
             .triangles
             .par_chunks(CHUNK)
             .enumerate()
             .map(|(c, chunk)| {
-                let mut out = Vec::with_capacity(chunk.len());
+                let mut out = Vec::with_capacity(chunk.len() / 2);
+                let mut raster_out = Vec::with_capacity(chunk.len() / 2);
                 let mut clip = Vec::new();
                 for (i, tri) in chunk.iter().enumerate() {
                     let t = c * CHUNK + i;
@@ -119,16 +129,12 @@ pub fn build(items: &[&RenderItem], p: &Params) -> Geometry {
                         v.swap(1, 2);
                     }
                     let Some(vo) = fetch(verts, v) else { continue };
-                    let codes = vo.map(|x| outcode(x.clip));
+                    let codes = vo.map(|x| x.code);
                     if codes[0] & codes[1] & codes[2] != 0 {
                         continue;
                     }
-                    let albedo = albedo_of(item, t);
-                    let flat = match p.shading {
-                        Shading::Flat => flat_lighting(vo, p.lighting),
-                        _ => [Vec3::ZERO; 2],
-                    };
                     if codes[0] | codes[1] | codes[2] != 0 {
+                        let (albedo, flat) = (albedo_of(item, t), flat_of(vo, p));
                         clip.push(Pending {
                             v,
                             albedo,
@@ -137,23 +143,24 @@ pub fn build(items: &[&RenderItem], p: &Params) -> Geometry {
                         });
                         continue;
                     }
-                    let screen = vo.map(|x| raster::to_screen(x.clip, p.width, p.height));
+                    let screen = vo.map(|x| x.screen);
                     if let Some(s) = raster::setup(screen, Cull::Back, p.width, p.height, None, 0) {
                         let inv_w = screen.map(|x| x.inv_w);
-                        out.push((
-                            s.tri,
-                            shade_tri(&s, v, inv_w, [true; 3], albedo, item_index as u32, flat),
-                        ));
+                        let (albedo, flat) = (albedo_of(item, t), flat_of(vo, p));
+                        let edges = [p.wireframe; 3];
+                        raster_out.push(s.tri);
+                        out.push(shade_tri(&s, v, inv_w, edges, albedo, item_index as u32, flat));
                     }
                 }
-                (out, clip)
+                (raster_out, out, clip)
             })
             .collect();
-        for (out, clip) in results {
-            for (r, s) in out {
-                geo.raster.push(r);
-                geo.shade.push(s);
-            }
+        let n: usize = results.iter().map(|r| r.0.len()).sum();
+        geo.raster.reserve(n);
+        geo.shade.reserve(n);
+        for (r, s, clip) in results {
+            geo.raster.extend_from_slice(&r);
+            geo.shade.extend_from_slice(&s);
             pending.extend(clip);
         }
     }
@@ -180,6 +187,14 @@ fn albedo_of(item: &RenderItem, t: usize) -> Vec3 {
         item.mesh.palette.get(k).copied()
     });
     c.map(|c| Vec3::new(c[0], c[1], c[2])).unwrap_or(Vec3::splat(0.8))
+}
+
+/// Face lighting for flat shading (zero otherwise).
+fn flat_of(v: [&VertexOut; 3], p: &Params) -> [Vec3; 2] {
+    match p.shading {
+        Shading::Flat => flat_lighting(v, p.lighting),
+        _ => [Vec3::ZERO; 2],
+    }
 }
 
 /// The face's lighting at its centroid with its geometric normal (constant over the face).
@@ -211,12 +226,21 @@ fn transform_vertices(item: &RenderItem, p: &Params, out: &mut Vec<VertexOut>) {
             } else {
                 (Vec3::ZERO, Vec3::ZERO)
             };
+            let clip = mvp * pos.extend(1.0);
+            let code = outcode(clip);
+            let screen = if code == 0 {
+                raster::to_screen(clip, p.width, p.height)
+            } else {
+                ScreenVertex::default()
+            };
             *o = VertexOut {
-                clip: mvp * pos.extend(1.0),
+                clip,
                 world,
                 normal,
                 diffuse,
                 specular,
+                screen,
+                code,
             };
         });
 }

@@ -361,6 +361,7 @@ pub fn render(items: &[RenderItem], camera: &Camera, light: &Light, settings: &S
         shading: settings.shading,
         width: w,
         height: h,
+        wireframe: settings.overlay == Overlay::Wireframe,
     };
     let geo = geometry::build(&all, &params);
     stats.triangles_drawn = geo.raster.len();
@@ -443,6 +444,7 @@ pub fn overdraw(items: &[RenderItem], camera: &Camera, settings: &Settings) -> R
         shading: Shading::Flat,
         width: w,
         height: h,
+        wireframe: false,
     };
     let geo = geometry::build(&all, &params);
     let bins = raster::bin(&geo.raster, h);

@@ -20,7 +20,7 @@ pub const BAND_ROWS: u32 = 32;
 const BIN_CHUNK: usize = 8192;
 
 /// A vertex after the perspective divide: pixel coordinates (y down), depth in [0, 1], 1/w.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct ScreenVertex {
     /// Horizontal pixel coordinate; pixel `i` spans [i, i+1).
     pub x: f32,

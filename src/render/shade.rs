@@ -126,7 +126,8 @@ pub fn shade_band(p: &ShadeParams, y0: u32, vis: &[Px], rgba: &mut [u8], depth: 
             let (q0, q1, q2) = (l0 * t.inv_w[0], l1 * t.inv_w[1], l2 * t.inv_w[2]);
             let s = q0 + q1 + q2;
             let (m0, m1, m2) = if s != 0.0 {
-                (q0 / s, q1 / s, q2 / s)
+                let r = 1.0 / s;
+                (q0 * r, q1 * r, q2 * r)
             } else {
                 (l0, l1, l2)
             };

@@ -152,15 +152,26 @@ impl ShadowMap {
         }
         let (u, v, n) = (u as i64, v as i64, view.size as i64);
         let mut lit = 0u32;
-        for ty in v - 1..=v + 1 {
-            for tx in u - 1..=u + 1 {
-                let inside = tx >= 0 && ty >= 0 && tx < n && ty < n;
-                let stored = if inside {
-                    view.depth[(ty * n + tx) as usize]
-                } else {
-                    f32::INFINITY
-                };
-                lit += u32::from(z <= stored);
+        if u >= 1 && v >= 1 && u + 1 < n && v + 1 < n {
+            // The whole kernel is inside the map: no per-tap bounds tests.
+            let n = n as usize;
+            let first = (v as usize - 1) * n + u as usize - 1;
+            for row in view.depth[first..].chunks(n).take(3) {
+                for &stored in &row[..3] {
+                    lit += u32::from(z <= stored);
+                }
+            }
+        } else {
+            for ty in v - 1..=v + 1 {
+                for tx in u - 1..=u + 1 {
+                    let inside = tx >= 0 && ty >= 0 && tx < n && ty < n;
+                    let stored = if inside {
+                        view.depth[(ty * n + tx) as usize]
+                    } else {
+                        f32::INFINITY
+                    };
+                    lit += u32::from(z <= stored);
+                }
             }
         }
         lit as f32 / 9.0
