@@ -513,3 +513,43 @@ fn mirrored_items_are_drawn_and_cast_shadows() {
         .count();
     assert!(differing < 20, "{differing} pixels differ");
 }
+
+#[test]
+fn point_lights_cast_shadows_from_outside_and_inside_the_scene() {
+    let (w, h) = (320u32, 240u32);
+    let s = Settings {
+        specular: 0.0,
+        ..Settings::sized(w, h)
+    };
+    let luma_at = |f: &Frame, cam: &Camera, p: DVec3| {
+        let (x, y, _) = project(cam, p, w, h, 1.0, 20.0);
+        luma(px(f, x, y))
+    };
+    // Above a box: one perspective map.
+    let cam = Camera::perspective("c", DVec3::new(0.5, 5.0, 6.0), DVec3::new(0.5, 0.0, 0.5), 50.0);
+    let light = Light::point(DVec3::new(0.5, 3.0, 0.5));
+    let f = render::render(&[item(&cuboid(DVec3::ZERO, DVec3::ONE))], &cam, &light, &s).unwrap();
+    let (dark, bright) = (
+        luma_at(&f, &cam, DVec3::new(1.2, 0.0, 0.5)),
+        luma_at(&f, &cam, DVec3::new(1.6, 0.0, 0.5)),
+    );
+    assert!(dark + 25.0 < bright, "spot map: shadow {dark} vs lit {bright}");
+    // Between two boxes: the light is inside the casters' bounds, so a cube map.
+    let cam = Camera::perspective("c", DVec3::new(2.5, 6.0, 8.0), DVec3::new(2.5, 0.0, 0.5), 60.0);
+    let light = Light::point(DVec3::new(2.5, 1.5, 0.5));
+    let boxes = [
+        item(&cuboid(DVec3::ZERO, DVec3::ONE)),
+        item(&cuboid(DVec3::new(4.0, 0.0, 0.0), DVec3::new(5.0, 1.0, 1.0))),
+    ];
+    let f = render::render(&boxes, &cam, &light, &s).unwrap();
+    for (shadowed, lit) in [
+        (DVec3::new(-0.5, 0.0, 0.5), DVec3::new(-0.5, 0.0, 2.5)),
+        (DVec3::new(5.5, 0.0, 0.5), DVec3::new(5.5, 0.0, 2.5)),
+    ] {
+        let (dark, bright) = (luma_at(&f, &cam, shadowed), luma_at(&f, &cam, lit));
+        assert!(
+            dark + 25.0 < bright,
+            "cube map: shadow at {shadowed} {dark} vs lit at {lit} {bright}"
+        );
+    }
+}
