@@ -95,8 +95,10 @@ pub struct DepthBias {
 }
 
 fn snap(v: f32) -> i32 {
-    // Saturating cast: NaN becomes 0, which at worst draws garbage, never panics.
-    (v * ONE as f32).round() as i32
+    // Round half away from zero without a libm call; the saturating cast turns NaN into 0,
+    // which at worst draws garbage, never panics.
+    let x = v * ONE as f32;
+    (x + 0.5f32.copysign(x)) as i32
 }
 
 /// Prepares a triangle; `None` when it is culled, degenerate, or covers no pixel centre.

@@ -145,12 +145,13 @@ impl ShadowMap {
             return 1.0;
         }
         let s = view.size as f32;
-        let u = ((c.x * inv * 0.5 + 0.5) * s).floor();
-        let v = ((0.5 - c.y * inv * 0.5) * s).floor();
-        if !(u >= -1.0 && v >= -1.0 && u <= s && v <= s) {
+        let u = (c.x * inv * 0.5 + 0.5) * s;
+        let v = (0.5 - c.y * inv * 0.5) * s;
+        if !(u >= -1.0 && v >= -1.0 && u < s + 1.0 && v < s + 1.0) {
             return 1.0;
         }
-        let (u, v, n) = (u as i64, v as i64, view.size as i64);
+        // Truncating u + 1 ≥ 0 is its floor plus one (and avoids a libm call per pixel).
+        let (u, v, n) = ((u + 1.0) as i64 - 1, (v + 1.0) as i64 - 1, view.size as i64);
         let mut lit = 0u32;
         if u >= 1 && v >= 1 && u + 1 < n && v + 1 < n {
             // The whole kernel is inside the map: no per-tap bounds tests.
