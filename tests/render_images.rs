@@ -553,3 +553,36 @@ fn point_lights_cast_shadows_from_outside_and_inside_the_scene() {
         );
     }
 }
+
+#[test]
+fn images_do_not_depend_on_the_thread_count() {
+    let items = [
+        item(&sphere(DVec3::new(0.0, 1.0, 0.0), 1.0, 48, 24)),
+        item(&cuboid(DVec3::new(1.0, 0.0, 0.0), DVec3::new(2.0, 1.5, 1.0))),
+    ];
+    let cam = Camera::perspective("c", DVec3::new(3.0, 3.0, 5.0), DVec3::new(0.5, 0.5, 0.0), 45.0);
+    let s = Settings {
+        overlay: Overlay::Wireframe,
+        ..Settings::sized(200, 150)
+    };
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        pool.install(|| render::render(&items, &cam, &Light::default(), &s).unwrap())
+    };
+    let (one, three) = (run(1), run(3));
+    assert_eq!(one.rgba, three.rgba);
+    assert_eq!(one.depth, three.depth);
+}
+
+#[test]
+fn inconsistent_prepared_mesh_is_an_error() {
+    let mut m = render::RenderMesh::new(&cuboid(DVec3::ZERO, DVec3::ONE)).unwrap();
+    m.normals.pop();
+    let bad = RenderItem::prepared(std::sync::Arc::new(m));
+    let cam = Camera::default();
+    let r = render::render(&[bad], &cam, &Light::default(), &Settings::sized(32, 32));
+    assert!(
+        matches!(r, Err(render::RenderError::InconsistentMesh { item: 0, .. })),
+        "{r:?}"
+    );
+}

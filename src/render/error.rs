@@ -50,6 +50,22 @@ pub enum RenderError {
         /// What is wrong with its mesh.
         source: MeshError,
     },
+    /// A hand-built [`super::RenderMesh`] whose arrays disagree in length.
+    #[error(
+        "render item {item}: {vertices} positions but {normals} normals, {triangles} triangles but {colors} colour indices"
+    )]
+    InconsistentMesh {
+        /// Index of the offending item.
+        item: usize,
+        /// Number of positions.
+        vertices: usize,
+        /// Number of normals.
+        normals: usize,
+        /// Number of triangles.
+        triangles: usize,
+        /// Number of per-triangle colour indices.
+        colors: usize,
+    },
     /// A render item's transform is not finite or not invertible.
     #[error("render item {item} has a non-finite or singular transform")]
     BadTransform {

@@ -283,12 +283,12 @@ fn check_items(items: &[RenderItem]) -> Result<(), RenderError> {
             });
         }
         if mesh.normals.len() != n || mesh.triangle_colors.len() != mesh.triangles.len() {
-            return Err(RenderError::Mesh {
+            return Err(RenderError::InconsistentMesh {
                 item: i,
-                source: MeshError::NormalCount {
-                    normals: mesh.normals.len(),
-                    triangles: n,
-                },
+                vertices: n,
+                normals: mesh.normals.len(),
+                triangles: mesh.triangles.len(),
+                colors: mesh.triangle_colors.len(),
             });
         }
     }
