@@ -54,12 +54,17 @@ pub struct ShadeTri {
     pub bary: [f32; 4],
     /// 1/w per corner, for perspective-correct interpolation.
     pub inv_w: [f32; 3],
-    /// Distance in pixels from each corner to its opposite edge; infinite for edges made by clipping.
-    pub altitude: [f32; 3],
     /// Linear albedo.
     pub albedo: Vec3,
     /// Render item index.
     pub item: u32,
+}
+
+/// Shader data only some modes need, kept apart so [`ShadeTri`] stays one cache line.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ShadeExtra {
+    /// Distance in pixels from each corner to its opposite edge; infinite for edges made by clipping.
+    pub altitude: [f32; 3],
     /// Face lighting (diffuse, specular) for flat shading.
     pub flat: [Vec3; 2],
 }
@@ -73,6 +78,8 @@ pub struct Geometry {
     pub raster: Vec<RasterTri>,
     /// Triangles for the shader.
     pub shade: Vec<ShadeTri>,
+    /// Per shade triangle, for flat shading and the wireframe only (empty otherwise).
+    pub extra: Vec<ShadeExtra>,
 }
 
 /// Per-frame constants of the stage.
@@ -89,6 +96,13 @@ pub struct Params<'a> {
     pub height: u32,
     /// Whether the wireframe overlay needs the distances to triangle edges.
     pub wireframe: bool,
+}
+
+impl Params<'_> {
+    /// Whether the shader reads [`ShadeExtra`].
+    fn needs_extra(&self) -> bool {
+        self.wireframe || self.shading == Shading::Flat
+    }
 }
 
 /// Triangles per parallel job.
@@ -112,7 +126,7 @@ pub fn build(items: &[&RenderItem], p: &Params) -> Geometry {
         let mesh = &item.mesh;
         let verts = &geo.vertices;
         let mirrored = item.mirrored();
-        type Chunk = (Vec<RasterTri>, Vec<ShadeTri>, Vec<Pending>);
+        type Chunk = (Vec<RasterTri>, Vec<ShadeTri>, Vec<ShadeExtra>, Vec<Pending>);
         let results: Vec<Chunk> = mesh
             .triangles
             .par_chunks(CHUNK)
@@ -121,6 +135,7 @@ pub fn build(items: &[&RenderItem], p: &Params) -> Geometry {
                 let mut out = Vec::with_capacity(chunk.len() / 2);
                 let mut raster_out = Vec::with_capacity(chunk.len() / 2);
                 let mut clip = Vec::new();
+                let mut extra = Vec::new();
                 for (i, tri) in chunk.iter().enumerate() {
                     let t = c * CHUNK + i;
                     let mut v = tri.map(|k| base + k);
@@ -149,18 +164,23 @@ pub fn build(items: &[&RenderItem], p: &Params) -> Geometry {
                         let (albedo, flat) = (albedo_of(item, t), flat_of(vo, p));
                         let edges = [p.wireframe; 3];
                         raster_out.push(s.tri);
-                        out.push(shade_tri(&s, v, inv_w, edges, albedo, item_index as u32, flat));
+                        let (tri, ex) = shade_tri(&s, v, inv_w, edges, albedo, item_index as u32, flat);
+                        out.push(tri);
+                        if p.needs_extra() {
+                            extra.push(ex);
+                        }
                     }
                 }
-                (raster_out, out, clip)
+                (raster_out, out, extra, clip)
             })
             .collect();
         let n: usize = results.iter().map(|r| r.0.len()).sum();
         geo.raster.reserve(n);
         geo.shade.reserve(n);
-        for (r, s, clip) in results {
+        for (r, s, e, clip) in results {
             geo.raster.extend_from_slice(&r);
             geo.shade.extend_from_slice(&s);
+            geo.extra.extend_from_slice(&e);
             pending.extend(clip);
         }
     }
@@ -254,7 +274,7 @@ fn shade_tri(
     albedo: Vec3,
     item: u32,
     flat: [Vec3; 2],
-) -> ShadeTri {
+) -> (ShadeTri, ShadeExtra) {
     let [p0, p1, p2] = s.snapped;
     let area = (p1[0] - p0[0]) * (p2[1] - p0[1]) - (p2[0] - p0[0]) * (p1[1] - p0[1]);
     let inv = 1.0 / area;
@@ -273,16 +293,15 @@ fn shade_tri(
             f32::INFINITY
         }
     });
-    ShadeTri {
+    let tri = ShadeTri {
         v: s.order.map(|k| v[k]),
         origin: p0,
         bary,
         inv_w: s.order.map(|k| inv_w[k]),
-        altitude,
         albedo,
         item,
-        flat,
-    }
+    };
+    (tri, ShadeExtra { altitude, flat })
 }
 
 /// Clips a triangle crossing a plane into a fan of new triangles over new vertices.
@@ -314,8 +333,11 @@ fn clip_and_setup(geo: &mut Geometry, t: &Pending, p: &Params) {
             let v = corners.map(|k| base + k as u32);
             let inv_w = screen.map(|x| x.inv_w);
             geo.raster.push(s.tri);
-            geo.shade
-                .push(shade_tri(&s, v, inv_w, original, t.albedo, t.item, t.flat));
+            let (tri, extra) = shade_tri(&s, v, inv_w, original, t.albedo, t.item, t.flat);
+            geo.shade.push(tri);
+            if p.needs_extra() {
+                geo.extra.push(extra);
+            }
         }
     }
 }
@@ -324,4 +346,32 @@ fn clip_and_setup(geo: &mut Geometry, t: &Pending, p: &Params) {
 pub fn clip_positions(item: &RenderItem, view_proj: &DMat4) -> Vec<Vec4> {
     let mvp: Mat4 = (*view_proj * item.transform).as_mat4();
     item.mesh.positions.par_iter().map(|p| mvp * p.extend(1.0)).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn shade_triangle_fits_one_cache_line() {
+        assert!(
+            std::mem::size_of::<ShadeTri>() <= 64,
+            "{}",
+            std::mem::size_of::<ShadeTri>()
+        );
+    }
+
+    #[test]
+    fn blended_vertex_interpolates_attributes() {
+        let v = |x: f32| VertexOut {
+            clip: Vec4::new(x, 0.0, 0.5, 1.0),
+            world: Vec3::splat(x),
+            normal: Vec3::Y,
+            ..Default::default()
+        };
+        let (a, b, c) = (v(0.0), v(1.0), v(2.0));
+        let m = VertexOut::blend([&a, &b, &c], Vec3::new(0.5, 0.25, 0.25));
+        assert!((m.world - Vec3::splat(0.75)).length() < 1e-6);
+        assert!((m.normal - Vec3::Y).length() < 1e-6);
+    }
 }

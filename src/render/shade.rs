@@ -138,7 +138,11 @@ pub fn shade_band(p: &ShadeParams, y0: u32, vis: &[Px], rgba: &mut [u8], depth: 
                     v0.diffuse * m0 + v1.diffuse * m1 + v2.diffuse * m2,
                     v0.specular * m0 + v1.specular * m1 + v2.specular * m2,
                 ),
-                Shading::Flat => (t.flat[0], t.flat[1]),
+                Shading::Flat => p
+                    .geo
+                    .extra
+                    .get(px.id as usize)
+                    .map_or((Vec3::ZERO, Vec3::ZERO), |e| (e.flat[0], e.flat[1])),
                 Shading::Phong => p.lighting.direct_at(world, normal),
             };
             // Points the light does not reach directly need no shadow lookup.
@@ -147,7 +151,8 @@ pub fn shade_band(p: &ShadeParams, y0: u32, vis: &[Px], rgba: &mut [u8], depth: 
                 _ => 1.0,
             };
             let mut c = p.lighting.combine(t.albedo, d, sp, lit);
-            if let Some((half, ink)) = p.wireframe {
+            if let (Some((half, ink)), Some(e)) = (p.wireframe, p.geo.extra.get(px.id as usize)) {
+                let t = e;
                 let dist = (l0 * t.altitude[0]).min(l1 * t.altitude[1]).min(l2 * t.altitude[2]);
                 if dist < half {
                     c = Vec3::new(ink[0], ink[1], ink[2]);
