@@ -132,7 +132,8 @@ pub fn shade_band(p: &ShadeParams, y0: u32, vis: &[Px], rgba: &mut [u8], depth: 
                 (l0, l1, l2)
             };
             let world = v0.world * m0 + v1.world * m1 + v2.world * m2;
-            let normal = (v0.normal * m0 + v1.normal * m1 + v2.normal * m2).normalize_or_zero();
+            // Interpolated unit normals are at most unit length; only Phong needs exactly one.
+            let normal = v0.normal * m0 + v1.normal * m1 + v2.normal * m2;
             let (d, sp) = match p.shading {
                 Shading::Gouraud => (
                     v0.diffuse * m0 + v1.diffuse * m1 + v2.diffuse * m2,
@@ -143,7 +144,7 @@ pub fn shade_band(p: &ShadeParams, y0: u32, vis: &[Px], rgba: &mut [u8], depth: 
                     .extra
                     .get(px.id as usize)
                     .map_or((Vec3::ZERO, Vec3::ZERO), |e| (e.flat[0], e.flat[1])),
-                Shading::Phong => p.lighting.direct_at(world, normal),
+                Shading::Phong => p.lighting.direct_at(world, normal.normalize_or_zero()),
             };
             // Points the light does not reach directly need no shadow lookup.
             let lit = match p.shadow {

@@ -119,7 +119,7 @@ impl ShadowMap {
         Some(ShadowMap { views, cube_center })
     }
 
-    /// Fraction of the 3×3 kernel around `p` (world space, unit normal `n`) that the light
+    /// Fraction of the 3×3 kernel around `p` (world space, normal `n` of at most unit length) that the light
     /// reaches, in [0, 1]. The point is looked up one texel out along its normal: across a
     /// crease the neighbouring face's depth can fall faster than its own slope bias covers, and
     /// the offset keeps such grazing receivers clear of it.
