@@ -20,7 +20,7 @@ pub const BAND_ROWS: u32 = 32;
 const BIN_CHUNK: usize = 8192;
 
 /// A vertex after the perspective divide: pixel coordinates (y down), depth in [0, 1], 1/w.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct ScreenVertex {
     /// Horizontal pixel coordinate; pixel `i` spans [i, i+1).
     pub x: f32,
@@ -81,8 +81,9 @@ pub struct Setup {
     pub snapped: [[f32; 2]; 3],
 }
 
-/// A depth bias added to every fragment of a triangle: `constant + slope · max |∂z/∂x|, |∂z/∂y|`
-/// with the slope term capped at `max`.
+/// A depth bias added to every fragment of a triangle: `constant + slope · (|∂z/∂x| + |∂z/∂y|)`,
+/// capped at `max`. The sum (not the max) of the gradients bounds how much the plane's depth can
+/// fall over a diagonal step, which is what a percentage-closer kernel's corner taps see.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DepthBias {
     /// Bias in depth units.
@@ -94,8 +95,10 @@ pub struct DepthBias {
 }
 
 fn snap(v: f32) -> i32 {
-    // Saturating cast: NaN becomes 0, which at worst draws garbage, never panics.
-    (v * ONE as f32).round() as i32
+    // Round half away from zero without a libm call; the saturating cast turns NaN into 0,
+    // which at worst draws garbage, never panics.
+    let x = v * ONE as f32;
+    (x + 0.5f32.copysign(x)) as i32
 }
 
 /// Prepares a triangle; `None` when it is culled, degenerate, or covers no pixel centre.
@@ -154,7 +157,7 @@ pub fn setup(
     let (cx, cy) = (x0 as f64 + 0.5, y0 as f64 + 0.5);
     let mut zc = vz[0] + zx * (cx - px[0]) + zy * (cy - py[0]);
     if let Some(b) = bias {
-        let slope = zx.abs().max(zy.abs()) as f32;
+        let slope = (zx.abs() + zy.abs()) as f32;
         zc += (b.constant + b.slope * slope).min(b.max) as f64;
     }
     let snapped = [0, 1, 2].map(|k| [px[k] as f32, py[k] as f32]);
