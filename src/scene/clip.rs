@@ -164,11 +164,12 @@ impl ClipPlane {
             let along = if ti == 0.0 { DVec3::ZERO } else { u * ti };
             p0 + along + e1 * ai + e2 * bi
         };
+        // Corner i + 2j + 4k is at (t[i], a[j], b[k]), the cube template's numbering.
         let mut p = Vec::with_capacity(8);
-        for k in 0..2 {
-            for j in 0..2 {
-                for i in 0..2 {
-                    p.push(corner([t_lo, t_hi][i], a[j], b[k]));
+        for bk in b {
+            for aj in a {
+                for ti in [t_lo, t_hi] {
+                    p.push(corner(ti, aj, bk));
                 }
             }
         }

@@ -80,8 +80,8 @@ pub enum SceneError {
     Eval {
         /// The node's path, e.g. `nodes[1].composite.children[0] "bowl"`.
         node: String,
-        /// Why.
-        source: EvalError,
+        /// Why (boxed: some causes carry whole file errors).
+        source: Box<EvalError>,
     },
 }
 

@@ -137,7 +137,7 @@ impl Evaluator {
         let color = node.color.or(inherited);
         let fail = |source: EvalError| SceneError::Eval {
             node: format!("{path} {:?}", node.name),
-            source,
+            source: Box::new(source),
         };
         let mut h = KeyHasher::default();
         serde_hash(&mut h, &node.transform);
