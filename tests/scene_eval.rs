@@ -267,6 +267,32 @@ fn scene_composition_with_hole_revolves_to_exact_volume() {
 }
 
 #[test]
+fn scene_composition_with_hole_over_a_half_turn_is_exact() {
+    // Needs the boolean kernel: over a partial sweep the hole's end caps lie on the outer ones.
+    let n = 12;
+    let shape = Shape2d::Difference(vec![
+        Shape2d::rect(0.0, 0.0, 3.0, 3.0).unwrap(),
+        Shape2d::rect(1.0, 1.0, 2.0, 2.0).unwrap(),
+    ]);
+    let sweep = lathe::scene::Sweep::new(0.0, 180.0);
+    let body = Body {
+        source: BodySource::Composition(shape),
+        segments: Segments::new(n).unwrap(),
+        sweep,
+    };
+    let s = scene(vec![Node::new("half", NodeKind::Body(body))]);
+    let m = Evaluator::new().evaluate(&s, &fixtures()).unwrap().merged;
+    assert!(m.validity().is_solid(), "{:?}", m.validity());
+    let wedge = 0.5 * f64::from(n) * (std::f64::consts::PI / f64::from(n)).sin();
+    let expected = wedge * (9.0 * 3.0 - 3.0 * 1.0);
+    assert!(
+        (m.volume() - expected).abs() < 1e-9 * expected,
+        "{} vs {expected}",
+        m.volume()
+    );
+}
+
+#[test]
 fn scene_composition_of_circle_on_axis_is_a_sphere() {
     let shape: Shape2d =
         serde_json::from_str(r#"{"circle": {"center": [0, 2], "radius": 1, "segments": 32}}"#).unwrap();

@@ -7,7 +7,8 @@
 //! evaluation, entries the scene no longer uses are dropped, so memory follows the scene.
 //!
 //! Source tags are handed out to leaves (bodies and imports) in depth-first order, starting at 1;
-//! each leaf's colour becomes the [`Material`] of its tag, so colours survive booleans.
+//! each leaf's colour becomes the [`Material`] of its tag, so colours survive booleans. Tags are
+//! part of the keys, so inserting a leaf re-evaluates the leaves after it (appending does not).
 //!
 //! Composites whose operands' bounding boxes are strictly apart need no kernel call: a union of
 //! separated solids is their concatenation, a separated subtrahend removes nothing, and an

@@ -116,10 +116,43 @@ impl Scene {
         file::base_dir_of(path)
     }
 
+    /// The node at `path`: indices into `nodes`, then into each composite's children.
+    pub fn node(&self, path: &[usize]) -> Option<&Node> {
+        let (first, rest) = path.split_first()?;
+        rest.iter()
+            .try_fold(self.nodes.get(*first)?, |n, &i| n.children().get(i))
+    }
+
+    /// The node at `path`, mutably (see [`Scene::node`]).
+    pub fn node_mut(&mut self, path: &[usize]) -> Option<&mut Node> {
+        let (first, rest) = path.split_first()?;
+        let mut node = self.nodes.get_mut(*first)?;
+        for &i in rest {
+            node = node.children_mut()?.get_mut(i)?;
+        }
+        Some(node)
+    }
+
     /// The active camera, if one is named.
     pub fn camera(&self) -> Option<&Camera> {
         self.active_camera
             .as_ref()
             .and_then(|n| self.cameras.iter().find(|c| &c.name == n))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn scene_node_paths_reach_nested_children() {
+        let mut scene = demo_scene().unwrap();
+        assert_eq!(scene.node(&[2, 1]).map(|n| n.name.as_str()), Some("cutter"));
+        assert!(scene.node(&[2, 5]).is_none() && scene.node(&[0, 0]).is_none() && scene.node(&[]).is_none());
+        if let Some(n) = scene.node_mut(&[2, 0]) {
+            n.visible = false;
+        }
+        assert_eq!(scene.node(&[2, 0]).map(|n| n.visible), Some(false));
     }
 }

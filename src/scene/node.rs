@@ -299,6 +299,14 @@ impl Node {
         }
     }
 
+    /// The children of a composite, mutably; `None` for leaves.
+    pub fn children_mut(&mut self) -> Option<&mut Vec<Node>> {
+        match &mut self.kind {
+            NodeKind::Composite(c) => Some(&mut c.children),
+            _ => None,
+        }
+    }
+
     /// The children (empty for leaves).
     pub fn children(&self) -> &[Node] {
         match &self.kind {
