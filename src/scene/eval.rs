@@ -7,7 +7,8 @@
 //! evaluation, entries the scene no longer uses are dropped, so memory follows the scene.
 //!
 //! Source tags are handed out to leaves (bodies and imports) in depth-first order, starting at 1;
-//! each leaf's colour becomes the [`Material`] of its tag, so colours survive booleans.
+//! each leaf's colour becomes the [`Material`] of its tag, so colours survive booleans. Tags are
+//! part of the keys, so inserting a leaf re-evaluates the leaves after it (appending does not).
 //!
 //! Composites whose operands' bounding boxes are strictly apart need no kernel call: a union of
 //! separated solids is their concatenation, a separated subtrahend removes nothing, and an
@@ -137,7 +138,7 @@ impl Evaluator {
         let color = node.color.or(inherited);
         let fail = |source: EvalError| SceneError::Eval {
             node: format!("{path} {:?}", node.name),
-            source,
+            source: Box::new(source),
         };
         let mut h = KeyHasher::default();
         serde_hash(&mut h, &node.transform);
