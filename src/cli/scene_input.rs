@@ -24,7 +24,7 @@ pub fn scene_error(file: &Path, e: SceneError) -> CliError {
     match &e {
         SceneError::Write { .. } => CliError::Internal(e.to_string()),
         SceneError::Read { .. } => CliError::BadInput(e.to_string()),
-        SceneError::Eval { source: EvalError::Boolean(b), .. } if !b.is_bad_input() => {
+        SceneError::Eval { source, .. } if matches!(&**source, EvalError::Boolean(b) if !b.is_bad_input()) => {
             CliError::Internal(format!("{}: {e}", file.display()))
         }
         _ => CliError::BadInput(format!("{}: {e}", file.display())),
