@@ -23,6 +23,12 @@ enum Which {
         #[arg(long)]
         json: bool,
     },
+    /// Renderer: frame time at 1280x720 for ~50k, 250k and 1M triangles, against pyvista/VTK where it runs.
+    Render {
+        /// One JSON object per scene and line.
+        #[arg(long)]
+        json: bool,
+    },
     /// Revolve of ~1M triangles; OBJ and GLB write and read of the result.
     Foundation {
         /// One JSON object per measurement and line.
@@ -38,6 +44,7 @@ enum Which {
 pub fn run(args: Args) -> CliResult {
     match args.which {
         Which::Booleans { json } => super::bench_booleans::run(json).map_err(CliError::Internal),
+        Which::Render { json } => super::bench_render::run(json),
         Which::Foundation { json, triangles } => foundation(json, triangles),
     }
 }
