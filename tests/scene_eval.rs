@@ -484,3 +484,37 @@ fn scene_composition_touching_the_axis_at_a_point_is_an_error() {
     );
     assert!(msg.contains("axis"), "{msg}");
 }
+
+#[test]
+fn scene_warnings_name_the_node_and_survive_the_cache() {
+    let dir = scratch("warnings");
+    // One triangle: an open mesh, which the reader accepts with a warning.
+    fs::write(dir.join("sheet.obj"), "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n").unwrap();
+    let sheet = Node::new(
+        "sheet",
+        NodeKind::Import(Import {
+            path: "sheet.obj".into(),
+            weld: None,
+        }),
+    );
+    let mut gone = cylinder("gone", 0.5, 1.0, 8, [5.0, 0.0, 0.0]);
+    gone.clip = ClipPlane::new(glam::DVec3::Y, 3.0, Keep::Above);
+    let apart = composite(
+        "apart",
+        Op::Intersection,
+        vec![
+            cylinder("a", 0.5, 1.0, 8, [0.0, 0.0, 9.0]),
+            cylinder("b", 0.5, 1.0, 8, [3.0, 0.0, 9.0]),
+        ],
+    );
+    let s = scene(vec![sheet, gone, apart]);
+    let mut ev = Evaluator::new();
+    for _ in 0..2 {
+        let out = ev.evaluate(&s, &dir).unwrap();
+        assert_eq!(out.warnings.len(), 3, "{:?}", out.warnings);
+        assert!(out.warnings[0].starts_with("nodes[0] \"sheet\": ") && out.warnings[0].contains("open"));
+        assert!(out.warnings[1].starts_with("nodes[1] \"gone\": the clip plane removes the whole solid"));
+        assert!(out.warnings[2].starts_with("nodes[2] \"apart\": the intersection of its children is empty"));
+        assert!(out.nodes[1].mesh.is_empty() && out.nodes[2].mesh.is_empty());
+    }
+}

@@ -60,6 +60,16 @@ pub struct Evaluation {
     pub merged: Mesh,
     /// Cache behaviour of this evaluation.
     pub stats: EvalStats,
+    /// Things a user should know that did not stop evaluation (an import's reader notes, a clip
+    /// that removes everything, an empty boolean), each prefixed with its node path.
+    pub warnings: Vec<String>,
+}
+
+/// A cached node result.
+#[derive(Debug)]
+struct Entry {
+    mesh: Arc<Mesh>,
+    warnings: Arc<[String]>,
 }
 
 type Key = u128;
@@ -67,7 +77,7 @@ type Key = u128;
 /// Evaluates scenes, keeping a cache of node meshes between calls.
 #[derive(Debug, Default)]
 pub struct Evaluator {
-    cache: HashMap<Key, Arc<Mesh>>,
+    cache: HashMap<Key, Entry>,
     /// Total cache misses over this evaluator's life.
     total_evaluated: u64,
 }
@@ -78,6 +88,7 @@ struct Pass<'a> {
     next_tag: u32,
     touched: HashSet<Key>,
     stats: EvalStats,
+    warnings: Vec<String>,
 }
 
 impl Evaluator {
@@ -103,6 +114,7 @@ impl Evaluator {
             next_tag: 1,
             touched: HashSet::new(),
             stats: EvalStats::default(),
+            warnings: Vec::new(),
         };
         let mut nodes = Vec::new();
         let mut merged = Mesh::new();
@@ -124,6 +136,7 @@ impl Evaluator {
             nodes,
             merged,
             stats: pass.stats,
+            warnings: pass.warnings,
         })
     }
 
@@ -136,20 +149,21 @@ impl Evaluator {
         pass: &mut Pass,
     ) -> Result<(Key, Arc<Mesh>), SceneError> {
         let color = node.color.or(inherited);
+        let label = format!("{path} {:?}", node.name);
         let fail = |source: EvalError| SceneError::Eval {
-            node: format!("{path} {:?}", node.name),
+            node: label.clone(),
             source: Box::new(source),
         };
         let mut h = KeyHasher::default();
         serde_hash(&mut h, &node.transform);
         serde_hash(&mut h, &node.clip);
-        let build: Box<dyn FnOnce() -> Result<Mesh, EvalError> + '_> = match &node.kind {
+        let build: Box<dyn FnOnce() -> Result<(Mesh, Vec<String>), EvalError> + '_> = match &node.kind {
             NodeKind::Body(body) => {
                 let tag = pass.take_tag();
                 let material = material(&node.name, color);
                 ("body", tag, &material.name, material.color.map(f32::to_bits)).hash(&mut h);
                 serde_hash(&mut h, body);
-                Box::new(move || build_body(body, tag, material))
+                Box::new(move || Ok((build_body(body, tag, material)?, Vec::new())))
             }
             NodeKind::Import(import) => {
                 let tag = pass.take_tag();
@@ -180,13 +194,21 @@ impl Evaluator {
         };
         let key = h.finish128();
         pass.touched.insert(key);
-        if let Some(mesh) = self.cache.get(&key) {
+        if let Some(entry) = self.cache.get(&key) {
             pass.stats.reused += 1;
-            return Ok((key, mesh.clone()));
+            pass.warnings
+                .extend(entry.warnings.iter().map(|w| format!("{label}: {w}")));
+            return Ok((key, entry.mesh.clone()));
         }
-        let local = build().map_err(fail)?;
+        let (local, mut warnings) = build().map_err(fail)?;
         let clipped = match &node.clip {
-            Some(plane) => plane.apply(&local).map_err(|e| fail(e.into()))?,
+            Some(plane) => {
+                let cut = plane.apply(&local).map_err(|e| fail(e.into()))?;
+                if cut.is_empty() && !local.is_empty() {
+                    warnings.push("the clip plane removes the whole solid; flip `keep` or move the plane".into());
+                }
+                cut
+            }
             None => local,
         };
         let placed = if node.transform.is_identity() {
@@ -195,7 +217,14 @@ impl Evaluator {
             clipped.transformed(&node.transform.matrix())
         };
         let mesh = Arc::new(placed);
-        self.cache.insert(key, mesh.clone());
+        pass.warnings.extend(warnings.iter().map(|w| format!("{label}: {w}")));
+        self.cache.insert(
+            key,
+            Entry {
+                mesh: mesh.clone(),
+                warnings: warnings.into(),
+            },
+        );
         self.total_evaluated += 1;
         pass.stats.evaluated.push(path.to_string());
         Ok((key, mesh))
@@ -245,17 +274,17 @@ fn build_import(
     bytes: &[u8],
     tag: SourceTag,
     material: Material,
-) -> Result<Mesh, EvalError> {
+) -> Result<(Mesh, Vec<String>), EvalError> {
     let format = Format::from_path(file)?;
     let options = ImportOptions {
         weld: import.weld.map(|w| w.get()),
     };
     let imported = read_mesh_bytes(format, bytes, file, &options)?;
-    Ok(imported.mesh.retagged(tag, material))
+    Ok((imported.mesh.retagged(tag, material), imported.warnings))
 }
 
 /// The boolean of a composite's operands, skipping the kernel where bounding boxes decide.
-fn combine(op: Op, children: &[Arc<Mesh>]) -> Result<Mesh, EvalError> {
+fn combine(op: Op, children: &[Arc<Mesh>]) -> Result<(Mesh, Vec<String>), EvalError> {
     let materials: BTreeMap<SourceTag, Material> = children
         .iter()
         .flat_map(|m| m.materials.iter().map(|(t, m)| (*t, m.clone())))
@@ -307,7 +336,16 @@ fn combine(op: Op, children: &[Arc<Mesh>]) -> Result<Mesh, EvalError> {
     };
     let used: HashSet<SourceTag> = out.tags.iter().copied().collect();
     out.materials = materials.into_iter().filter(|(t, _)| used.contains(t)).collect();
-    Ok(out)
+    let mut warnings = Vec::new();
+    if out.is_empty() && children.iter().any(|m| !m.is_empty()) {
+        let what = match op {
+            Op::Union => "union",
+            Op::Intersection => "intersection",
+            Op::Difference => "difference",
+        };
+        warnings.push(format!("the {what} of its children is empty"));
+    }
+    Ok((out, warnings))
 }
 
 fn concat(meshes: &[&Arc<Mesh>]) -> Mesh {
