@@ -6,7 +6,7 @@ use rayon::prelude::*;
 
 use super::clip::{clip_triangle, outcode, ClipVertex};
 use super::lighting::Lighting;
-use super::raster::{self, Cull, RasterTri, Setup};
+use super::raster::{self, Cull, RasterTri, ScreenVertex, Setup};
 use super::{RenderItem, Shading};
 
 /// A transformed vertex.
@@ -22,6 +22,10 @@ pub struct VertexOut {
     pub diffuse: Vec3,
     /// Unshadowed specular radiance at the vertex (Gouraud only).
     pub specular: Vec3,
+    /// Screen position (meaningful when `code` is 0).
+    pub screen: ScreenVertex,
+    /// Clip outcode: which clip planes the vertex is outside of.
+    pub code: u8,
 }
 
 impl VertexOut {
@@ -33,6 +37,8 @@ impl VertexOut {
             normal: mix3(|v| v.normal).normalize_or_zero(),
             diffuse: mix3(|v| v.diffuse),
             specular: mix3(|v| v.specular),
+            screen: ScreenVertex::default(),
+            code: 0,
         }
     }
 }
@@ -48,12 +54,17 @@ pub struct ShadeTri {
     pub bary: [f32; 4],
     /// 1/w per corner, for perspective-correct interpolation.
     pub inv_w: [f32; 3],
-    /// Distance in pixels from each corner to its opposite edge; infinite for edges made by clipping.
-    pub altitude: [f32; 3],
     /// Linear albedo.
     pub albedo: Vec3,
     /// Render item index.
     pub item: u32,
+}
+
+/// Shader data only some modes need, kept apart so [`ShadeTri`] stays one cache line.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ShadeExtra {
+    /// Distance in pixels from each corner to its opposite edge; infinite for edges made by clipping.
+    pub altitude: [f32; 3],
     /// Face lighting (diffuse, specular) for flat shading.
     pub flat: [Vec3; 2],
 }
@@ -67,6 +78,8 @@ pub struct Geometry {
     pub raster: Vec<RasterTri>,
     /// Triangles for the shader.
     pub shade: Vec<ShadeTri>,
+    /// Per shade triangle, for flat shading and the wireframe only (empty otherwise).
+    pub extra: Vec<ShadeExtra>,
 }
 
 /// Per-frame constants of the stage.
@@ -81,6 +94,15 @@ pub struct Params<'a> {
     pub width: u32,
     /// Viewport.
     pub height: u32,
+    /// Whether the wireframe overlay needs the distances to triangle edges.
+    pub wireframe: bool,
+}
+
+impl Params<'_> {
+    /// Whether the shader reads [`ShadeExtra`].
+    fn needs_extra(&self) -> bool {
+        self.wireframe || self.shading == Shading::Flat
+    }
 }
 
 /// Triangles per parallel job.
@@ -103,27 +125,31 @@ pub fn build(items: &[&RenderItem], p: &Params) -> Geometry {
         transform_vertices(item, p, &mut geo.vertices);
         let mesh = &item.mesh;
         let verts = &geo.vertices;
-        let results: Vec<(Vec<(RasterTri, ShadeTri)>, Vec<Pending>)> = mesh
+        let mirrored = item.mirrored();
+        type Chunk = (Vec<RasterTri>, Vec<ShadeTri>, Vec<ShadeExtra>, Vec<Pending>);
+        let results: Vec<Chunk> = mesh
             .triangles
             .par_chunks(CHUNK)
             .enumerate()
             .map(|(c, chunk)| {
-                let mut out = Vec::with_capacity(chunk.len());
+                let mut out = Vec::with_capacity(chunk.len() / 2);
+                let mut raster_out = Vec::with_capacity(chunk.len() / 2);
                 let mut clip = Vec::new();
+                let mut extra = Vec::new();
                 for (i, tri) in chunk.iter().enumerate() {
                     let t = c * CHUNK + i;
-                    let v = tri.map(|k| base + k);
+                    let mut v = tri.map(|k| base + k);
+                    if mirrored {
+                        // A mirroring transform turns counter-clockwise corners clockwise.
+                        v.swap(1, 2);
+                    }
                     let Some(vo) = fetch(verts, v) else { continue };
-                    let codes = vo.map(|x| outcode(x.clip));
+                    let codes = vo.map(|x| x.code);
                     if codes[0] & codes[1] & codes[2] != 0 {
                         continue;
                     }
-                    let albedo = albedo_of(item, t);
-                    let flat = match p.shading {
-                        Shading::Flat => flat_lighting(vo, p.lighting),
-                        _ => [Vec3::ZERO; 2],
-                    };
                     if codes[0] | codes[1] | codes[2] != 0 {
+                        let (albedo, flat) = (albedo_of(item, t), flat_of(vo, p));
                         clip.push(Pending {
                             v,
                             albedo,
@@ -132,23 +158,29 @@ pub fn build(items: &[&RenderItem], p: &Params) -> Geometry {
                         });
                         continue;
                     }
-                    let screen = vo.map(|x| raster::to_screen(x.clip, p.width, p.height));
+                    let screen = vo.map(|x| x.screen);
                     if let Some(s) = raster::setup(screen, Cull::Back, p.width, p.height, None, 0) {
                         let inv_w = screen.map(|x| x.inv_w);
-                        out.push((
-                            s.tri,
-                            shade_tri(&s, v, inv_w, [true; 3], albedo, item_index as u32, flat),
-                        ));
+                        let (albedo, flat) = (albedo_of(item, t), flat_of(vo, p));
+                        let edges = [p.wireframe; 3];
+                        raster_out.push(s.tri);
+                        let (tri, ex) = shade_tri(&s, v, inv_w, edges, albedo, item_index as u32, flat);
+                        out.push(tri);
+                        if p.needs_extra() {
+                            extra.push(ex);
+                        }
                     }
                 }
-                (out, clip)
+                (raster_out, out, extra, clip)
             })
             .collect();
-        for (out, clip) in results {
-            for (r, s) in out {
-                geo.raster.push(r);
-                geo.shade.push(s);
-            }
+        let n: usize = results.iter().map(|r| r.0.len()).sum();
+        geo.raster.reserve(n);
+        geo.shade.reserve(n);
+        for (r, s, e, clip) in results {
+            geo.raster.extend_from_slice(&r);
+            geo.shade.extend_from_slice(&s);
+            geo.extra.extend_from_slice(&e);
             pending.extend(clip);
         }
     }
@@ -175,6 +207,14 @@ fn albedo_of(item: &RenderItem, t: usize) -> Vec3 {
         item.mesh.palette.get(k).copied()
     });
     c.map(|c| Vec3::new(c[0], c[1], c[2])).unwrap_or(Vec3::splat(0.8))
+}
+
+/// Face lighting for flat shading (zero otherwise).
+fn flat_of(v: [&VertexOut; 3], p: &Params) -> [Vec3; 2] {
+    match p.shading {
+        Shading::Flat => flat_lighting(v, p.lighting),
+        _ => [Vec3::ZERO; 2],
+    }
 }
 
 /// The face's lighting at its centroid with its geometric normal (constant over the face).
@@ -206,12 +246,21 @@ fn transform_vertices(item: &RenderItem, p: &Params, out: &mut Vec<VertexOut>) {
             } else {
                 (Vec3::ZERO, Vec3::ZERO)
             };
+            let clip = mvp * pos.extend(1.0);
+            let code = outcode(clip);
+            let screen = if code == 0 {
+                raster::to_screen(clip, p.width, p.height)
+            } else {
+                ScreenVertex::default()
+            };
             *o = VertexOut {
-                clip: mvp * pos.extend(1.0),
+                clip,
                 world,
                 normal,
                 diffuse,
                 specular,
+                screen,
+                code,
             };
         });
 }
@@ -225,7 +274,7 @@ fn shade_tri(
     albedo: Vec3,
     item: u32,
     flat: [Vec3; 2],
-) -> ShadeTri {
+) -> (ShadeTri, ShadeExtra) {
     let [p0, p1, p2] = s.snapped;
     let area = (p1[0] - p0[0]) * (p2[1] - p0[1]) - (p2[0] - p0[0]) * (p1[1] - p0[1]);
     let inv = 1.0 / area;
@@ -244,16 +293,15 @@ fn shade_tri(
             f32::INFINITY
         }
     });
-    ShadeTri {
+    let tri = ShadeTri {
         v: s.order.map(|k| v[k]),
         origin: p0,
         bary,
         inv_w: s.order.map(|k| inv_w[k]),
-        altitude,
         albedo,
         item,
-        flat,
-    }
+    };
+    (tri, ShadeExtra { altitude, flat })
 }
 
 /// Clips a triangle crossing a plane into a fan of new triangles over new vertices.
@@ -285,8 +333,11 @@ fn clip_and_setup(geo: &mut Geometry, t: &Pending, p: &Params) {
             let v = corners.map(|k| base + k as u32);
             let inv_w = screen.map(|x| x.inv_w);
             geo.raster.push(s.tri);
-            geo.shade
-                .push(shade_tri(&s, v, inv_w, original, t.albedo, t.item, t.flat));
+            let (tri, extra) = shade_tri(&s, v, inv_w, original, t.albedo, t.item, t.flat);
+            geo.shade.push(tri);
+            if p.needs_extra() {
+                geo.extra.push(extra);
+            }
         }
     }
 }
@@ -295,4 +346,32 @@ fn clip_and_setup(geo: &mut Geometry, t: &Pending, p: &Params) {
 pub fn clip_positions(item: &RenderItem, view_proj: &DMat4) -> Vec<Vec4> {
     let mvp: Mat4 = (*view_proj * item.transform).as_mat4();
     item.mesh.positions.par_iter().map(|p| mvp * p.extend(1.0)).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn shade_triangle_fits_one_cache_line() {
+        assert!(
+            std::mem::size_of::<ShadeTri>() <= 64,
+            "{}",
+            std::mem::size_of::<ShadeTri>()
+        );
+    }
+
+    #[test]
+    fn blended_vertex_interpolates_attributes() {
+        let v = |x: f32| VertexOut {
+            clip: Vec4::new(x, 0.0, 0.5, 1.0),
+            world: Vec3::splat(x),
+            normal: Vec3::Y,
+            ..Default::default()
+        };
+        let (a, b, c) = (v(0.0), v(1.0), v(2.0));
+        let m = VertexOut::blend([&a, &b, &c], Vec3::new(0.5, 0.25, 0.25));
+        assert!((m.world - Vec3::splat(0.75)).length() < 1e-6);
+        assert!((m.normal - Vec3::Y).length() < 1e-6);
+    }
 }
