@@ -121,7 +121,7 @@ fn skip_value(b: &[u8], pos: &mut usize) -> Option<()> {
                     }
                     b'{' | b'[' => depth += 1,
                     b'}' | b']' => {
-                        depth -= 1;
+                        depth = depth.checked_sub(1)?;
                         if depth == 0 {
                             *pos += 1;
                             return Some(());
