@@ -74,6 +74,9 @@ struct Entry {
 
 type Key = u128;
 
+/// A node's deferred build: its local mesh and warnings, run only on a cache miss.
+type Build<'a> = Box<dyn FnOnce() -> Result<(Mesh, Vec<String>), EvalError> + 'a>;
+
 /// Evaluates scenes, keeping a cache of node meshes between calls.
 #[derive(Debug, Default)]
 pub struct Evaluator {
@@ -157,7 +160,7 @@ impl Evaluator {
         let mut h = KeyHasher::default();
         serde_hash(&mut h, &node.transform);
         serde_hash(&mut h, &node.clip);
-        let build: Box<dyn FnOnce() -> Result<(Mesh, Vec<String>), EvalError> + '_> = match &node.kind {
+        let build: Build<'_> = match &node.kind {
             NodeKind::Body(body) => {
                 let tag = pass.take_tag();
                 let material = material(&node.name, color);
