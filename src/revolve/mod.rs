@@ -12,7 +12,7 @@
 mod cap;
 mod normals;
 
-use std::f64::consts::TAU;
+
 
 use glam::DVec3;
 
@@ -57,7 +57,8 @@ impl RevolveOptions {
         }
     }
 
-    /// The swept angle in radians and the start angle, after checking the options.
+    /// The start angle and the swept angle in degrees, and whether it is a full turn, after
+    /// checking the options.
     pub fn angles(&self) -> Result<(f64, f64, bool), ProfileError> {
         if self.segments < 3 {
             return Err(ProfileError::TooFewSegments {
@@ -65,23 +66,42 @@ impl RevolveOptions {
             });
         }
         match self.sweep {
-            None => Ok((0.0, TAU, true)),
+            None => Ok((0.0, 360.0, true)),
             Some((start, end)) => {
                 let span = end - start;
                 if !(start.is_finite() && end.is_finite() && span > 0.0 && span <= 360.0) {
                     return Err(ProfileError::BadSweep { start, end });
                 }
-                Ok((
-                    start.to_radians(),
-                    if span == 360.0 {
-                        TAU
-                    } else {
-                        span.to_radians()
-                    },
-                    span == 360.0,
-                ))
+                Ok((start, span, span == 360.0))
             }
         }
+    }
+}
+
+/// sin and cos of an angle in degrees, exact at multiples of 90° and symmetric: the angle is reduced
+/// to [0°, 45°] with exact steps (quadrant, then complement), so `cos 90° = 0` exactly and a body's
+/// vertices at 90°, 180° and 270° lie exactly on the coordinate planes. Booleans of bodies with
+/// a plane through their axis (clipping in half, coaxial pairs) then meet exact coplanarity instead
+/// of 1e-16 slivers.
+pub fn sin_cos_deg(degrees: f64) -> (f64, f64) {
+    let d = degrees.rem_euclid(360.0);
+    let quadrant = (d / 90.0).floor().min(3.0);
+    // Exact: d and 90·quadrant are within a factor of two of each other, or quadrant is 0.
+    let r = d - 90.0 * quadrant;
+    let (s, c) = if r < 45.0 {
+        r.to_radians().sin_cos()
+    } else if r == 45.0 {
+        (std::f64::consts::FRAC_1_SQRT_2, std::f64::consts::FRAC_1_SQRT_2)
+    } else {
+        // Exact complement (Sterbenz): 90 − r for r in (45, 90].
+        let (s, c) = (90.0 - r).to_radians().sin_cos();
+        (c, s)
+    };
+    match quadrant as u8 {
+        0 => (s, c),
+        1 => (c, -s),
+        2 => (-s, -c),
+        _ => (-c, s),
     }
 }
 
@@ -104,9 +124,10 @@ pub(crate) struct Angles {
 impl Angles {
     fn new(start: f64, span: f64, full: bool, steps: usize) -> Angles {
         let rings = if full { steps } else { steps + 1 };
+        // Degrees, so that quarter turns are exact (see `sin_cos_deg`).
         let at = |j: f64| start + span * j / steps as f64;
-        let (sin, cos): (Vec<f64>, Vec<f64>) = (0..rings).map(|j| at(j as f64).sin_cos()).unzip();
-        let (mid_sin, mid_cos) = (0..steps).map(|j| at(j as f64 + 0.5).sin_cos()).unzip();
+        let (sin, cos): (Vec<f64>, Vec<f64>) = (0..rings).map(|j| sin_cos_deg(at(j as f64))).unzip();
+        let (mid_sin, mid_cos) = (0..steps).map(|j| sin_cos_deg(at(j as f64 + 0.5))).unzip();
         Angles {
             cos,
             sin,
@@ -137,7 +158,7 @@ pub fn revolve(profile: &Profile, options: &RevolveOptions) -> Result<Mesh, Prof
     revolve_section(&section, start, span, full, options)
 }
 
-/// Revolves an already checked section; `span` in radians.
+/// Revolves an already checked section; `start` and `span` in degrees.
 fn revolve_section(
     section: &Section,
     start: f64,
@@ -248,6 +269,33 @@ fn reserved<T>(n: usize, vertices: u64) -> Result<Vec<T>, ProfileError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn quarter_turns_are_exact() {
+        assert_eq!(sin_cos_deg(0.0), (0.0, 1.0));
+        assert_eq!(sin_cos_deg(90.0), (1.0, 0.0));
+        assert_eq!(sin_cos_deg(180.0), (0.0, -1.0));
+        assert_eq!(sin_cos_deg(270.0), (-1.0, 0.0));
+        assert_eq!(sin_cos_deg(360.0), (0.0, 1.0));
+        assert_eq!(sin_cos_deg(-90.0), (-1.0, 0.0));
+        let (s, c) = sin_cos_deg(45.0);
+        assert_eq!(s, c);
+        for d in [10.0, 123.4, 200.0, 333.3] {
+            let (s, c) = sin_cos_deg(d);
+            let (s0, c0) = f64::to_radians(d).sin_cos();
+            assert!((s - s0).abs() < 1e-15 && (c - c0).abs() < 1e-15, "{d}");
+        }
+    }
+
+    #[test]
+    fn full_turn_puts_half_turn_vertices_on_the_plane() {
+        let p = crate::profile::preset("sphere", &crate::profile::PresetParams::new()).unwrap();
+        let m = revolve(&p, &RevolveOptions::with_segments(24)).unwrap();
+        // Ring index 12 of 24 is at 180°: z must be exactly 0 (−r·sin θ).
+        let on_plane = m.positions.iter().filter(|p| p.z == 0.0).count();
+        let x_neg = m.positions.iter().filter(|p| p.z == 0.0 && p.x < 0.0).count();
+        assert!(x_neg > 0 && on_plane > x_neg, "{on_plane} {x_neg}");
+    }
     use crate::profile::ProfilePoint;
 
     fn cylinder() -> Profile {
