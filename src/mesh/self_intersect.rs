@@ -556,4 +556,65 @@ mod tests {
         assert!(self_intersections(&mk(above), None).is_empty());
         assert_eq!(self_intersections(&mk(z), None).len(), 1);
     }
+
+    #[test]
+    fn broadphase_finds_the_same_pairs_as_all_pairs() {
+        // A soup of small triangles on a coarse lattice: many shared vertices, coplanar pairs and
+        // exact touches, so every branch of the exact test is exercised through the BVH.
+        let mut state = 0x1234_5678_9abc_def0u64;
+        let mut next = |n: u64| {
+            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (state >> 33) % n
+        };
+        let lattice = |i: u64| DVec3::new((i % 5) as f64, ((i / 5) % 5) as f64, (i / 25) as f64) * 0.5;
+        let positions: Vec<DVec3> = (0..125).map(lattice).collect();
+        let mut triangles = Vec::new();
+        while triangles.len() < 400 {
+            let t = [next(125) as u32, next(125) as u32, next(125) as u32];
+            let c = t.map(|i| positions[i as usize]);
+            // Keep triangles small so that the broadphase prunes something.
+            if c.iter().all(|p| (*p - c[0]).length() <= 1.0) {
+                triangles.push(t);
+            }
+        }
+        let m = tri_mesh(positions, triangles);
+        let fast = self_intersections(&m, None);
+        let mut slow = Vec::new();
+        for i in 0..m.triangles.len() {
+            for j in i + 1..m.triangles.len() {
+                let (Some(a), Some(b)) = (usable_corners(&m, &m.triangles[i]), usable_corners(&m, &m.triangles[j]))
+                else {
+                    continue;
+                };
+                if improper_contact(&a, &b) {
+                    slow.push(SelfIntersection { a: i, b: j });
+                }
+            }
+        }
+        assert!(!slow.is_empty());
+        assert_eq!(fast, slow);
+    }
+
+    #[test]
+    fn contact_test_is_symmetric() {
+        let p = |x: f64, y: f64, z: f64| DVec3::new(x, y, z);
+        let tris = [
+            [p(0.0, 0.0, 0.0), p(1.0, 0.0, 0.0), p(0.0, 1.0, 0.0)],
+            [p(0.0, 0.0, 0.0), p(0.5, 0.5, 0.0), p(0.0, 0.0, 1.0)],
+            [p(1.0, 0.0, 0.0), p(0.0, 1.0, 0.0), p(1.0, 1.0, 0.0)],
+            [p(1.0, 0.0, 0.0), p(0.0, 1.0, 0.0), p(0.25, 0.25, 0.0)],
+            [p(0.25, 0.25, -1.0), p(0.25, 0.25, 1.0), p(2.0, 2.0, 0.0)],
+            [p(0.5, 0.5, 0.0), p(2.0, 0.0, 0.0), p(0.0, 2.0, 0.0)],
+        ];
+        for a in &tris {
+            for b in &tris {
+                if a != b {
+                    assert_eq!(improper_contact(a, b), improper_contact(b, a), "{a:?} {b:?}");
+                }
+            }
+        }
+        // Edge shared, coplanar, same side: a fold. Opposite side: proper.
+        assert!(improper_contact(&tris[0], &tris[3]));
+        assert!(!improper_contact(&tris[0], &tris[2]));
+    }
 }
