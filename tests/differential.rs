@@ -474,3 +474,77 @@ fn rules_respect_the_volume_identities() {
     }
     assert!(expectation(Rule::Oracle, Op::Union, &a, &b).is_none());
 }
+
+/// The checks themselves, on answers lathe did not compute: manifold3d's own result meshes of the
+/// box cases (where its answers are the exact ones) must pass every check and rule.
+#[test]
+fn checks_accept_manifold3d_answers_on_box_cases() {
+    oracle::check_available().unwrap_or_else(|e| panic!("{e}"));
+    let cases: Vec<Case> = cases::box_specs(false)
+        .iter()
+        .map(|s| s.build(None).expect("boxes need no revolve"))
+        .collect();
+    let pairs: Vec<(&str, &Mesh, &Mesh)> = cases
+        .iter()
+        .map(|c| (c.name.as_str(), &c.a, &c.b))
+        .collect();
+    let report = oracle::run_batch(&pairs, 1, true).unwrap_or_else(|e| panic!("{e}"));
+    let results = oracle::result_meshes(&pairs).unwrap_or_else(|e| panic!("{e}"));
+    let mut failures = Vec::new();
+    for (i, case) in cases.iter().enumerate() {
+        let (va, vb) = (case.a.validity(), case.b.validity());
+        for (k, op) in OPS.into_iter().enumerate() {
+            let out = results[i][k].clone().retagged(TAG_A, Default::default());
+            let m = report.op(i, op).expect("manifold3d report");
+            let mut errors = Vec::new();
+            check_op(case, op, &out, &va, &vb, m, &mut errors);
+            failures.extend(errors.into_iter().map(|e| format!("{}: {e}", case.name)));
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+/// And the checks do catch a wrong answer: manifold3d's union passed off as the intersection.
+#[test]
+fn checks_reject_a_wrong_answer() {
+    oracle::check_available().unwrap_or_else(|e| panic!("{e}"));
+    let spec = cases::box_specs(false)
+        .into_iter()
+        .find(|s| s.name == "box-overlap")
+        .expect("box-overlap case");
+    let case = spec.build(None).expect("boxes need no revolve");
+    let pairs = [(case.name.as_str(), &case.a, &case.b)];
+    let report = oracle::run_batch(&pairs, 1, false).unwrap_or_else(|e| panic!("{e}"));
+    let results = oracle::result_meshes(&pairs).unwrap_or_else(|e| panic!("{e}"));
+    let (va, vb) = (case.a.validity(), case.b.validity());
+    let wrong = results[0][0].clone().retagged(TAG_A, Default::default());
+    let mut errors = Vec::new();
+    check_op(
+        &case,
+        Op::Intersection,
+        &wrong,
+        &va,
+        &vb,
+        report.op(0, Op::Intersection).expect("report"),
+        &mut errors,
+    );
+    assert!(errors.iter().any(|e| e.contains("volume")), "{errors:?}");
+    // A mesh with a hole and a foreign tag is caught by the guarantees alone.
+    let mut broken = results[0][1]
+        .clone()
+        .retagged(lathe::SourceTag(7), Default::default());
+    broken.triangles.pop();
+    broken.tags.pop();
+    let mut errors = Vec::new();
+    check_op(
+        &case,
+        Op::Intersection,
+        &broken,
+        &va,
+        &vb,
+        report.op(0, Op::Intersection).expect("report"),
+        &mut errors,
+    );
+    assert!(errors.iter().any(|e| e.contains("boundary")), "{errors:?}");
+    assert!(errors.iter().any(|e| e.contains("tag")), "{errors:?}");
+}

@@ -400,6 +400,30 @@ pub fn sphere_pair(n: u32) -> Result<(Mesh, Mesh), OracleError> {
     Ok((a, b))
 }
 
+/// manifold3d's own union, intersection and difference meshes of every case (for testing the
+/// harness on answers it did not compute).
+pub fn result_meshes(cases: &[(&str, &Mesh, &Mesh)]) -> Result<Vec<[Mesh; 3]>, OracleError> {
+    let input = write_temp(&encode_batch(cases))?;
+    let output = TempFile(temp_path("bin"));
+    run_script(&["results", path_arg(&input.0)?, path_arg(&output.0)?])?;
+    let data = std::fs::read(&output.0)
+        .map_err(|e| OracleError::Io(format!("{}: {e}", output.0.display())))?;
+    let flat = decode_batch(&data)?;
+    if flat.len() != 3 * cases.len() {
+        return Err(OracleError::Parse(format!(
+            "expected {} results, got {}",
+            3 * cases.len(),
+            flat.len()
+        )));
+    }
+    let mut it = flat.into_iter().map(|(_, m, _)| m);
+    let mut out = Vec::with_capacity(cases.len());
+    while let (Some(u), Some(n), Some(d)) = (it.next(), it.next(), it.next()) {
+        out.push([u, n, d]);
+    }
+    Ok(out)
+}
+
 /// Peak memory of one manifold3d boolean, measured in the Python process.
 #[derive(Clone, Debug, PartialEq, serde::Deserialize)]
 pub struct MemoryReport {

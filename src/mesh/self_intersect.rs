@@ -563,10 +563,13 @@ mod tests {
         // exact touches, so every branch of the exact test is exercised through the BVH.
         let mut state = 0x1234_5678_9abc_def0u64;
         let mut next = |n: u64| {
-            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             (state >> 33) % n
         };
-        let lattice = |i: u64| DVec3::new((i % 5) as f64, ((i / 5) % 5) as f64, (i / 25) as f64) * 0.5;
+        let lattice =
+            |i: u64| DVec3::new((i % 5) as f64, ((i / 5) % 5) as f64, (i / 25) as f64) * 0.5;
         let positions: Vec<DVec3> = (0..125).map(lattice).collect();
         let mut triangles = Vec::new();
         while triangles.len() < 400 {
@@ -582,8 +585,10 @@ mod tests {
         let mut slow = Vec::new();
         for i in 0..m.triangles.len() {
             for j in i + 1..m.triangles.len() {
-                let (Some(a), Some(b)) = (usable_corners(&m, &m.triangles[i]), usable_corners(&m, &m.triangles[j]))
-                else {
+                let (Some(a), Some(b)) = (
+                    usable_corners(&m, &m.triangles[i]),
+                    usable_corners(&m, &m.triangles[j]),
+                ) else {
                     continue;
                 };
                 if improper_contact(&a, &b) {
@@ -609,7 +614,11 @@ mod tests {
         for a in &tris {
             for b in &tris {
                 if a != b {
-                    assert_eq!(improper_contact(a, b), improper_contact(b, a), "{a:?} {b:?}");
+                    assert_eq!(
+                        improper_contact(a, b),
+                        improper_contact(b, a),
+                        "{a:?} {b:?}"
+                    );
                 }
             }
         }

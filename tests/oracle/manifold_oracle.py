@@ -8,6 +8,9 @@ Usage:
   manifold_oracle.py sphere N OUT_FILE
       Writes a batch with one case: Manifold.sphere(1, N) and a copy moved by (0.5, 0.3, 0.2),
       exported with to_mesh64() so lathe reads the very same f64 mesh.
+  manifold_oracle.py results BATCH_FILE OUT_FILE
+      Writes manifold3d's union, intersection and difference of every case as a batch whose case
+      "NAME/OP" holds the result as mesh a (mesh b empty). For testing the harness itself.
   manifold_oracle.py memory BATCH_FILE CASE_INDEX OP
       Peak resident memory of one boolean (VmHWM after resetting it, minus VmRSS before), in KiB.
 
@@ -137,11 +140,22 @@ def sphere_batch(n, path):
     s = manifold3d.Manifold.sphere(1.0, n)
     t = s.translate((0.5, 0.3, 0.2))
 
-    def export(m):
-        mesh = m.to_mesh64()
-        return (np.asarray(mesh.vert_properties)[:, :3], np.asarray(mesh.tri_verts))
-
     write_batch(path, [(f"spheres-{n}", export(s), export(t))])
+
+
+def export(m):
+    mesh = m.to_mesh64()
+    return (np.asarray(mesh.vert_properties)[:, :3], np.asarray(mesh.tri_verts))
+
+
+def results_batch(path, out_path):
+    empty = (np.zeros((0, 3)), np.zeros((0, 3), dtype=np.uint32))
+    out = []
+    for name, a, b in read_batch(path):
+        ma, mb = to_manifold(a), to_manifold(b)
+        for op_name, op in OPS:
+            out.append((f"{name}/{op_name}", export(op(ma, mb)), empty))
+    write_batch(out_path, out)
 
 
 def vm_kib(field):
@@ -183,6 +197,8 @@ def main(argv):
         run_batch(argv[1], max(reps, 1), "--no-components" not in argv, ops)
     elif len(argv) == 3 and argv[0] == "sphere":
         sphere_batch(int(argv[1]), argv[2])
+    elif len(argv) == 3 and argv[0] == "results":
+        results_batch(argv[1], argv[2])
     elif len(argv) == 4 and argv[0] == "memory":
         memory(argv[1], int(argv[2]), argv[3])
     else:
