@@ -535,4 +535,108 @@ mod tests {
         let j = case_spec(DEFAULT_SEED, 1).to_json();
         assert!(j.contains("\"kind\":\"coaxial\""), "{j}");
     }
+
+    /// Builds a case in its own frame (the common exact motion left out) for checking its structure.
+    fn build_local(spec: &CaseSpec) -> Case {
+        let local = CaseSpec {
+            common: Frame::IDENTITY,
+            ..spec.clone()
+        };
+        local.build(None).unwrap_or_else(|e| panic!("{e}"))
+    }
+
+    fn shared_positions(a: &Mesh, b: &Mesh) -> usize {
+        let key = |p: &DVec3| p.to_array().map(|c| (c + 0.0).to_bits());
+        let set: std::collections::HashSet<_> = a.positions.iter().map(key).collect();
+        b.positions.iter().filter(|p| set.contains(&key(p))).count()
+    }
+
+    fn contacts(a: &Mesh, b: &Mesh) -> usize {
+        let mut m = a.clone();
+        m.append(b);
+        crate::mesh::self_intersections(&m, Some(1)).len()
+    }
+
+    #[test]
+    fn every_case_builds_into_two_solids() {
+        for spec in default_specs() {
+            let c = spec.build(None).unwrap_or_else(|e| panic!("{e}"));
+            for m in [&c.a, &c.b] {
+                let v = m.validity();
+                assert!(v.is_solid() && v.volume > 0.0, "{}: {v:?}", c.name);
+            }
+            assert!(c.a.tags.iter().all(|t| *t == TAG_A) && c.b.tags.iter().all(|t| *t == TAG_B));
+        }
+    }
+
+    #[test]
+    fn degenerate_placements_are_exactly_degenerate() {
+        for spec in default_specs().iter().filter(|s| s.kind.is_degenerate()) {
+            let c = build_local(spec);
+            let (a, b) = (&c.a, &c.b);
+            let (ba, bb) = (a.bbox(), b.bbox());
+            let name = &c.name;
+            match c.kind {
+                CaseKind::Identical => assert_eq!(a.positions, b.positions, "{name}"),
+                CaseKind::Disjoint => assert!(!ba.overlaps(&bb) && contacts(a, b) == 0, "{name}"),
+                CaseKind::Nested => {
+                    let (outer, inner) = if ba.size().length() > bb.size().length() {
+                        (ba, bb)
+                    } else {
+                        (bb, ba)
+                    };
+                    assert!(
+                        inner.min.cmpgt(outer.min).all() && inner.max.cmplt(outer.max).all(),
+                        "{name}"
+                    );
+                    assert_eq!(contacts(a, b), 0, "{name}");
+                }
+                CaseKind::TouchVertex => {
+                    // Touching only where they share a position: no improper contact at all.
+                    assert!(shared_positions(a, b) >= 1, "{name}");
+                    assert_eq!(contacts(a, b), 0, "{name}");
+                }
+                CaseKind::TouchEdge => {
+                    // Both walls lie on the line x = max x(A), z = 0 and overlap along it.
+                    assert_eq!(ba.max.x, bb.min.x, "{name}");
+                    let wall = |m: &Mesh, x: f64| {
+                        let ys = m
+                            .positions
+                            .iter()
+                            .filter(|p| p.x == x && p.z == 0.0)
+                            .map(|p| p.y);
+                        ys.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), y| {
+                            (lo.min(y), hi.max(y))
+                        })
+                    };
+                    let ((alo, ahi), (blo, bhi)) = (wall(a, ba.max.x), wall(b, ba.max.x));
+                    assert!(
+                        alo.max(blo) < ahi.min(bhi),
+                        "{name}: walls {alo}..{ahi} and {blo}..{bhi}"
+                    );
+                }
+                CaseKind::TouchFace => {
+                    assert_eq!(ba.max.y, bb.min.y, "{name}");
+                    assert!(contacts(a, b) > 0, "{name}: the caps overlap");
+                }
+                CaseKind::VertexOnFace => {
+                    assert_eq!(ba.max.y, bb.min.y, "{name}");
+                    assert!(contacts(a, b) > 0, "{name}: the apex touches the cap");
+                }
+                CaseKind::SharedCap => assert_eq!(ba.min.y, bb.min.y, "{name}"),
+                CaseKind::EdgeCrossing => {
+                    let seam = |m: &Mesh| m.positions.iter().filter(|p| p.z == 0.0).count();
+                    assert!(seam(a) >= 2 && seam(b) >= 2, "{name}");
+                }
+                CaseKind::Coaxial | CaseKind::HalfStep => {
+                    let segs = |o: &Operand| match o {
+                        Operand::Revolved(b) => b.segments,
+                        _ => 0,
+                    };
+                    assert_eq!(segs(&spec.a), segs(&spec.b), "{name}");
+                }
+                _ => {}
+            }
+        }
+    }
 }
