@@ -38,6 +38,9 @@ pub enum Family {
     StarLoop,
     /// One of the fixed shapes of [`fixed_shape`].
     Fixed,
+    /// One of the named presets of [`crate::profile::presets`] (smooth points included), centred
+    /// on h = 0.
+    Preset,
 }
 
 /// A random open profile, monotone in h, centred near h = 0, with a flat cap at the bottom and/or
@@ -178,20 +181,36 @@ pub fn of_family(rng: &mut SplitMix64, family: Family) -> Profile {
         Family::Stepped => stepped(rng),
         Family::StarLoop => star_loop(rng),
         Family::Fixed => fixed_shape(rng.index(FIXED_SHAPES.len())),
+        Family::Preset => preset(rng),
     }
 }
 
-/// A random family: monotone 40 %, stepped 25 %, star loop 20 %, fixed 15 %.
+/// A random named preset with a dyadic width in [1, 2] and height in [1, 2.5], moved down by half its
+/// height; a fixed shape if the preset rejects the size (it reports why, and the corpus must build).
+pub fn preset(rng: &mut SplitMix64) -> Profile {
+    let all = crate::profile::presets();
+    let info = all[rng.index(all.len())];
+    let (w, h) = (rng.dyadic(1.0, 2.0, 4), rng.dyadic(1.0, 2.5, 4));
+    let params = crate::profile::PresetParams::new().width(w).height(h);
+    match crate::profile::preset(info.name, &params) {
+        Ok(p) => shifted(&p, -h / 2.0),
+        Err(_) => fixed_shape(rng.index(FIXED_SHAPES.len())),
+    }
+}
+
+/// A random family: monotone 35 %, stepped 25 %, star loop 15 %, fixed 10 %, preset 15 %.
 pub fn random_family(rng: &mut SplitMix64) -> Family {
     let u = rng.unit();
-    if u < 0.40 {
+    if u < 0.35 {
         Family::Monotone
-    } else if u < 0.65 {
+    } else if u < 0.60 {
         Family::Stepped
-    } else if u < 0.85 {
+    } else if u < 0.75 {
         Family::StarLoop
-    } else {
+    } else if u < 0.85 {
         Family::Fixed
+    } else {
+        Family::Preset
     }
 }
 
