@@ -77,7 +77,7 @@ fn corpus() -> &'static Corpus {
             .map(|c| (c.name.as_str(), &c.a, &c.b))
             .collect();
         let t = Instant::now();
-        let report = oracle::run_batch(&pairs, 1, true).unwrap_or_else(|e| panic!("{e}"));
+        let report = oracle::run_batch(&pairs, 1, false).unwrap_or_else(|e| panic!("{e}"));
         Corpus {
             specs,
             cases,

@@ -21,7 +21,7 @@ pub fn load(node_modules: &Path) -> Result<Mesh, CaseError> {
             dir.display()
         )));
     }
-    let script = "const b = require(process.argv[1]); \
+    let script = "const b = require(require('path').resolve(process.argv[1])); \
                   process.stdout.write(JSON.stringify({positions: b.positions, cells: b.cells}));";
     let out = Command::new("node")
         .arg("-e")

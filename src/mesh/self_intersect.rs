@@ -106,20 +106,39 @@ fn triangles_meet(t: &[DVec3; 3], u: &[DVec3; 3]) -> bool {
     if all_strictly_same(&side_u) {
         return false;
     }
-    (0..3).any(|k| segment_meets_triangle(t[k], t[(k + 1) % 3], u))
-        || (0..3).any(|k| segment_meets_triangle(u[k], u[(k + 1) % 3], t))
+    let (bt, bu) = (Aabb::from_points(*t), Aabb::from_points(*u));
+    let edge_meets = |p: DVec3, q: DVec3, other: &[DVec3; 3], bo: &Aabb| {
+        Aabb::from_points([p, q]).overlaps(bo) && segment_meets_triangle(p, q, other)
+    };
+    (0..3).any(|k| edge_meets(t[k], t[(k + 1) % 3], u, &bu))
+        || (0..3).any(|k| edge_meets(u[k], u[(k + 1) % 3], t, &bt))
 }
 
 /// `t[i]` and `u[j]` are the same point `v`. Any other common point either lies on an edge opposite
 /// `v` (then that edge meets the other triangle), or the intersection runs along an edge from `v` into
 /// the other triangle (then that edge's far corner lies in the other's plane, inside its wedge at `v`).
+///
+/// Bounding boxes (exact comparisons) filter each test first: this matters for cap fans, where every
+/// pair of triangles shares the apex and, once rotated, is nearly coplanar — the costly case for the
+/// adaptive predicates.
 fn meet_beyond_vertex(t: &[DVec3; 3], u: &[DVec3; 3], i: usize, j: usize) -> bool {
     let (v, t1, t2) = (t[i], t[(i + 1) % 3], t[(i + 2) % 3]);
     let (u1, u2) = (u[(j + 1) % 3], u[(j + 2) % 3]);
-    segment_meets_triangle(t1, t2, u)
-        || segment_meets_triangle(u1, u2, t)
-        || [t1, t2].iter().any(|&p| in_wedge(v, u1, u2, p))
-        || [u1, u2].iter().any(|&p| in_wedge(v, t1, t2, p))
+    let (bt, bu) = (Aabb::from_points(*t), Aabb::from_points(*u));
+    let (et, eu) = (Aabb::from_points([t1, t2]), Aabb::from_points([u1, u2]));
+    // A corner `p` in the other's wedge lies in that triangle, or the segment from `v` to it leaves
+    // the triangle through the opposite edge: either way the boxes below overlap.
+    let wedge_candidate = |p: DVec3, other: &Aabb, opposite: &Aabb| {
+        Aabb::from_points([p]).overlaps(other) || Aabb::from_points([v, p]).overlaps(opposite)
+    };
+    (et.overlaps(&bu) && segment_meets_triangle(t1, t2, u))
+        || (eu.overlaps(&bt) && segment_meets_triangle(u1, u2, t))
+        || [t1, t2]
+            .iter()
+            .any(|&p| wedge_candidate(p, &bu, &eu) && in_wedge(v, u1, u2, p))
+        || [u1, u2]
+            .iter()
+            .any(|&p| wedge_candidate(p, &bt, &et) && in_wedge(v, t1, t2, p))
 }
 
 /// Two triangles on the common edge `e0 e1` with far corners `a` and `b` overlap beyond the edge iff
