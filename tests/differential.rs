@@ -130,7 +130,8 @@ enum Rule {
     PointOrEdgeContact,
     /// `touch-face`: the union glues two genus-0 solids along one convex patch (χ = χA + χB − 2,
     /// area below the sum); the intersection is empty and the difference is A. manifold3d's area
-    /// is compared only where its answer is glued the same way.
+    /// is compared for the union only where its answer is glued the same way, and never for the
+    /// intersection (it keeps the patch as a zero-volume double sheet).
     FaceContact,
     /// `identical`: union and intersection are A, the difference is empty.
     Identical,
@@ -275,8 +276,14 @@ fn check_op(
     let compare_topology = match rule {
         Rule::Oracle | Rule::Identical | Rule::Nested | Rule::Disjoint => true,
         Rule::PointOrEdgeContact => false,
-        // Glued the same way iff manifold3d's χ is the glued one.
-        Rule::FaceContact => op != Op::Union || m.euler() == va.euler + vb.euler - 2,
+        // The union: glued the same way iff manifold3d's χ is the glued one. The intersection:
+        // manifold3d returns the contact patch as a zero-volume double sheet (area twice the
+        // patch, measured on this corpus), the exact regularized answer is empty.
+        Rule::FaceContact => match op {
+            Op::Union => m.euler() == va.euler + vb.euler - 2,
+            Op::Intersection => false,
+            Op::Difference => true,
+        },
     };
     if compare_topology {
         if !close(v.area, m.area, ascale) {
