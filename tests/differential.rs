@@ -214,6 +214,7 @@ fn expectation(rule: Rule, op: Op, a: &Validity, b: &Validity) -> Option<Expect>
 }
 
 /// Checks one lathe output against its guarantees, the rule's expectation and manifold3d.
+#[allow(clippy::too_many_arguments)]
 fn check_op(
     case: &Case,
     op: Op,
@@ -222,9 +223,11 @@ fn check_op(
     vb: &Validity,
     m: &OpReport,
     errors: &mut Vec<String>,
+    mismatches: &mut Vec<String>,
 ) -> Validity {
     let v = out.validity();
     let mut fail = |what: String| errors.push(format!("{op:?}: {what}"));
+    let mut mismatch = |what: String| mismatches.push(format!("{op:?}: {what}"));
     if !(v.closed() && v.manifold() && v.oriented() && v.degenerate_triangles == 0) {
         fail(format!(
             "not a clean solid: {} boundary edges, {} non-manifold edges, {} pinched vertices, {} misoriented \
@@ -287,10 +290,10 @@ fn check_op(
     };
     if compare_topology {
         if !close(v.area, m.area, ascale) {
-            fail(format!("area {} manifold3d {}", v.area, m.area));
+            mismatch(format!("area {} manifold3d {}", v.area, m.area));
         }
         if v.euler != m.euler() {
-            fail(format!(
+            mismatch(format!(
                 "euler {} manifold3d {} (genus {})",
                 v.euler,
                 m.euler(),
@@ -374,70 +377,142 @@ fn inputs_match_manifold3d() {
     );
 }
 
+/// What one case's three operations gave.
+struct Outcome {
+    /// Failed guarantees, rules, volumes, identities.
+    errors: Vec<String>,
+    /// Area or χ differing from manifold3d's, per op: decided by [`oracle_not_embedded`].
+    mismatches: Vec<(Op, Vec<String>)>,
+    /// lathe's results (for the rule and for failure dumps).
+    results: Vec<(Op, Mesh)>,
+}
+
+/// Runs and checks the three operations of one case.
+fn run_case(c: &Corpus, i: usize) -> Outcome {
+    let case = &c.cases[i];
+    let (va, vb) = (case.a.validity(), case.b.validity());
+    let mut out = Outcome {
+        errors: Vec::new(),
+        mismatches: Vec::new(),
+        results: Vec::new(),
+    };
+    let mut vols = [0.0; 3];
+    for (k, op) in OPS.into_iter().enumerate() {
+        let Some(m) = c.report.op(i, op) else {
+            out.errors.push(format!("{op:?}: no manifold3d report"));
+            continue;
+        };
+        match boolean(&case.a, &case.b, op) {
+            Ok(mesh) => {
+                let mut mismatches = Vec::new();
+                vols[k] = check_op(
+                    case,
+                    op,
+                    &mesh,
+                    &va,
+                    &vb,
+                    m,
+                    &mut out.errors,
+                    &mut mismatches,
+                )
+                .volume;
+                if !mismatches.is_empty() {
+                    out.mismatches.push((op, mismatches));
+                }
+                out.results.push((op, mesh));
+            }
+            Err(e) => out.errors.push(format!("{op:?}: lathe failed: {e}")),
+        }
+    }
+    let scale = va.volume.abs() + vb.volume.abs();
+    let [u, n, d] = vols;
+    if out.results.len() == 3 {
+        if !close(u + n, va.volume + vb.volume, scale) {
+            out.errors.push(format!(
+                "vol(A∪B)+vol(A∩B) = {} but vol(A)+vol(B) = {}",
+                u + n,
+                va.volume + vb.volume
+            ));
+        }
+        if !close(d, va.volume - n, scale) {
+            out.errors.push(format!(
+                "vol(A−B) = {d} but vol(A)−vol(A∩B) = {}",
+                va.volume - n
+            ));
+        }
+    }
+    out
+}
+
+/// Rule `oracle-not-embedded`: manifold3d's answer may keep zero-volume sheets where coplanar faces
+/// meet (coaxial walls, shared caps), which adds to its area and changes its χ. Where lathe's area
+/// or χ differs from manifold3d's, the difference is accepted only when manifold3d's own result
+/// mesh demonstrably is no embedded solid (the exact self-intersection check finds a contact in it)
+/// and lathe's area is below manifold3d's — the sheets can only add area. Volumes are compared
+/// strictly in every case.
+fn oracle_not_embedded(lathe: &Mesh, manifold: &Mesh) -> bool {
+    !self_intersections(manifold, Some(1)).is_empty() && lathe.area() < manifold.area()
+}
+
 /// lathe against manifold3d, its own guarantees and the volume identities, on every case and op.
 #[test]
 fn booleans_match_manifold3d() {
     let c = corpus();
     let t = Instant::now();
-    let failures: Vec<String> = c
-        .cases
-        .par_iter()
-        .enumerate()
-        .filter_map(|(i, case)| {
-            let (va, vb) = (case.a.validity(), case.b.validity());
-            let mut errors = Vec::new();
-            let mut vols = [0.0; 3];
-            let mut bad_result = None;
-            for (k, op) in OPS.into_iter().enumerate() {
-                let Some(m) = c.report.op(i, op) else {
-                    errors.push(format!("{op:?}: no manifold3d report"));
-                    continue;
-                };
-                match boolean(&case.a, &case.b, op) {
-                    Ok(out) => {
-                        let before = errors.len();
-                        vols[k] = check_op(case, op, &out, &va, &vb, m, &mut errors).volume;
-                        if errors.len() > before && bad_result.is_none() {
-                            bad_result = Some((op, out));
-                        }
-                    }
-                    Err(e) => errors.push(format!("{op:?}: lathe failed: {e}")),
-                }
-            }
-            let scale = va.volume.abs() + vb.volume.abs();
-            let [u, n, d] = vols;
-            if errors.is_empty() {
-                if !close(u + n, va.volume + vb.volume, scale) {
-                    errors.push(format!(
-                        "vol(A∪B)+vol(A∩B) = {} but vol(A)+vol(B) = {}",
-                        u + n,
-                        va.volume + vb.volume
-                    ));
-                }
-                if !close(d, va.volume - n, scale) {
-                    errors.push(format!(
-                        "vol(A−B) = {d} but vol(A)−vol(A∩B) = {}",
-                        va.volume - n
-                    ));
-                }
-            }
-            if errors.is_empty() {
-                return None;
-            }
-            dump_failure(
-                &c.specs[i],
-                case,
-                bad_result.as_ref().map(|(op, m)| (*op, m)),
-            );
-            Some(format!(
-                "{} (seed {:#x}): {}\n  spec: {}",
-                case.name,
-                case.seed,
-                errors.join("; "),
-                c.specs[i].to_json()
-            ))
-        })
+    let mut outcomes: Vec<Outcome> = (0..c.cases.len())
+        .into_par_iter()
+        .map(|i| run_case(c, i))
         .collect();
+    let lathe_seconds = t.elapsed().as_secs_f64();
+    // manifold3d's own meshes, fetched in one batch for the cases whose area or χ differ.
+    let disputed: Vec<usize> = (0..outcomes.len())
+        .filter(|&i| !outcomes[i].mismatches.is_empty())
+        .collect();
+    let pairs: Vec<(&str, &Mesh, &Mesh)> = disputed
+        .iter()
+        .map(|&i| (c.cases[i].name.as_str(), &c.cases[i].a, &c.cases[i].b))
+        .collect();
+    let theirs = if pairs.is_empty() {
+        Vec::new()
+    } else {
+        oracle::result_meshes(&pairs).unwrap_or_else(|e| panic!("{e}"))
+    };
+    let mut waived = Vec::new();
+    for (&i, meshes) in disputed.iter().zip(&theirs) {
+        let o = &mut outcomes[i];
+        for (op, what) in std::mem::take(&mut o.mismatches) {
+            let k = OPS.iter().position(|&x| x == op).unwrap_or(0);
+            let ours = o.results.iter().find(|(x, _)| *x == op).map(|(_, m)| m);
+            if ours.is_some_and(|m| oracle_not_embedded(m, &meshes[k])) {
+                waived.push(format!("{} {op:?}", c.cases[i].name));
+            } else {
+                o.errors.extend(
+                    what.into_iter()
+                        .map(|w| format!("{w} (manifold3d's answer is embedded)")),
+                );
+            }
+        }
+    }
+    let mut failures = Vec::new();
+    for (i, o) in outcomes
+        .iter()
+        .enumerate()
+        .filter(|(_, o)| !o.errors.is_empty())
+    {
+        let case = &c.cases[i];
+        let bad = o
+            .results
+            .iter()
+            .find(|(op, _)| o.errors.iter().any(|e| e.starts_with(&format!("{op:?}:"))));
+        dump_failure(&c.specs[i], case, bad.map(|(op, m)| (*op, m)));
+        failures.push(format!(
+            "{} (seed {:#x}): {}\n  spec: {}",
+            case.name,
+            case.seed,
+            o.errors.join("; "),
+            c.specs[i].to_json()
+        ));
+    }
     assert!(
         failures.is_empty(),
         "{} of {} cases:\n{}",
@@ -446,10 +521,12 @@ fn booleans_match_manifold3d() {
         failures.join("\n")
     );
     eprintln!(
-        "{} cases x 3 ops match manifold3d (lathe {:.1} s, oracle {:.1} s)",
+        "{} cases x 3 ops match manifold3d (lathe {lathe_seconds:.1} s, oracle {:.1} s); rule oracle-not-embedded \
+         waived area/χ on {} ops: {}",
         c.cases.len(),
-        t.elapsed().as_secs_f64(),
-        c.oracle_seconds
+        c.oracle_seconds,
+        waived.len(),
+        waived.join(", ")
     );
 }
 
@@ -503,8 +580,9 @@ fn checks_accept_manifold3d_answers_on_box_cases() {
         for (k, op) in OPS.into_iter().enumerate() {
             let out = results[i][k].clone().retagged(TAG_A, Default::default());
             let m = report.op(i, op).expect("manifold3d report");
-            let mut errors = Vec::new();
-            check_op(case, op, &out, &va, &vb, m, &mut errors);
+            let (mut errors, mut mismatches) = (Vec::new(), Vec::new());
+            check_op(case, op, &out, &va, &vb, m, &mut errors, &mut mismatches);
+            errors.append(&mut mismatches);
             failures.extend(errors.into_iter().map(|e| format!("{}: {e}", case.name)));
         }
     }
@@ -534,6 +612,7 @@ fn checks_reject_a_wrong_answer() {
         &vb,
         report.op(0, Op::Intersection).expect("report"),
         &mut errors,
+        &mut Vec::new(),
     );
     assert!(errors.iter().any(|e| e.contains("volume")), "{errors:?}");
     // A mesh with a hole and a foreign tag is caught by the guarantees alone.
@@ -551,6 +630,7 @@ fn checks_reject_a_wrong_answer() {
         &vb,
         report.op(0, Op::Intersection).expect("report"),
         &mut errors,
+        &mut Vec::new(),
     );
     assert!(errors.iter().any(|e| e.contains("boundary")), "{errors:?}");
     assert!(errors.iter().any(|e| e.contains("tag")), "{errors:?}");
