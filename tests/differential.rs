@@ -444,14 +444,39 @@ fn run_case(c: &Corpus, i: usize) -> Outcome {
     out
 }
 
-/// Rule `oracle-not-embedded`: manifold3d's answer may keep zero-volume sheets where coplanar faces
-/// meet (coaxial walls, shared caps), which adds to its area and changes its χ. Where lathe's area
-/// or χ differs from manifold3d's, the difference is accepted only when manifold3d's own result
-/// mesh demonstrably is no embedded solid (the exact self-intersection check finds a contact in it)
-/// and lathe's area is below manifold3d's — the sheets can only add area. Volumes are compared
-/// strictly in every case.
+/// Rule `oracle-not-embedded`: manifold3d's answer may keep zero-volume sheets or fins where
+/// coplanar faces meet (coaxial walls, shared caps), which adds to its area and changes its χ.
+/// Where lathe's area or χ differs from manifold3d's, the difference is accepted only when
+/// manifold3d's own result mesh demonstrably holds such a sheet — the exact self-intersection check
+/// finds a contact in it, or two of its triangles on one edge fold onto each other (see
+/// [`has_fin`]) — and lathe's area is below manifold3d's: the sheets can only add area. Volumes
+/// are compared strictly in every case.
 fn oracle_not_embedded(lathe: &Mesh, manifold: &Mesh) -> bool {
-    !self_intersections(manifold, Some(1)).is_empty() && lathe.area() < manifold.area()
+    lathe.area() < manifold.area()
+        && (has_fin(manifold) || !self_intersections(manifold, Some(1)).is_empty())
+}
+
+/// True when two triangles on one edge of `m` face opposite ways to within 1e-9 (a dihedral angle
+/// below about 4.5e-5 rad): a zero-volume fin, folded too flat for the exact check to see a contact
+/// once its vertices were rounded. A measurement of manifold3d's output, never of lathe's.
+fn has_fin(m: &Mesh) -> bool {
+    let normal = |t: usize| {
+        let [a, b, c] = m.corners(t);
+        (b - a).cross(c - a).normalize_or_zero()
+    };
+    let mut edges: std::collections::HashMap<(u32, u32), usize> = std::collections::HashMap::new();
+    for (t, tri) in m.triangles.iter().enumerate() {
+        for k in 0..3 {
+            let (a, b) = (tri[k], tri[(k + 1) % 3]);
+            if let Some(&u) = edges.get(&(b, a)) {
+                if normal(t).dot(normal(u)) < -1.0 + 1e-9 {
+                    return true;
+                }
+            }
+            edges.insert((a, b), t);
+        }
+    }
+    false
 }
 
 /// lathe against manifold3d, its own guarantees and the volume identities, on every case and op.
@@ -488,7 +513,7 @@ fn booleans_match_manifold3d() {
             } else {
                 o.errors.extend(
                     what.into_iter()
-                        .map(|w| format!("{w} (manifold3d's answer is embedded)")),
+                        .map(|w| format!("{w} (manifold3d's answer has no sheet)")),
                 );
             }
         }
