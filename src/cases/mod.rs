@@ -234,7 +234,7 @@ pub fn case_seed(seed: u64, index: usize) -> u64 {
 /// The kind of case `index`: even indices are random placements, odd ones cycle through the
 /// degenerate kinds (so half the corpus, more than the third asked for, is degenerate).
 pub fn case_kind(index: usize) -> CaseKind {
-    if index % 2 == 0 {
+    if index.is_multiple_of(2) {
         CaseKind::General
     } else {
         CaseKind::DEGENERATE[(index / 2) % CaseKind::DEGENERATE.len()]
