@@ -15,11 +15,7 @@ fn round_trip(mesh: &Mesh, name: &str, options: &ExportOptions, with_look: bool)
     let written = write_mesh(&path, mesh, options).unwrap();
     assert!(written.iter().all(|p| p.is_file()), "{written:?}");
     let imported = read_mesh(&path, &ImportOptions::default()).unwrap();
-    assert!(
-        imported.warnings.is_empty(),
-        "{name}: {:?}",
-        imported.warnings
-    );
+    assert!(imported.warnings.is_empty(), "{name}: {:?}", imported.warnings);
     let back = imported.mesh;
     assert_eq!(
         back.vertex_count(),
@@ -33,10 +29,7 @@ fn round_trip(mesh: &Mesh, name: &str, options: &ExportOptions, with_look: bool)
     );
     assert_eq!(back.volume(), mesh.volume(), "{name}: volume");
     let v = back.validity();
-    assert!(
-        v.is_solid() && v.genus == Some(0) && v.components == 2,
-        "{name}: {v:?}"
-    );
+    assert!(v.is_solid() && v.genus == Some(0) && v.components == 2, "{name}: {v:?}");
     back
 }
 
@@ -52,49 +45,25 @@ fn obj_round_trip_is_bitwise_with_materials() {
 
 #[test]
 fn ascii_stl_round_trip_is_bitwise() {
-    round_trip(
-        &two_bodies(false),
-        "two.stl",
-        &ExportOptions { stl_ascii: true },
-        false,
-    );
+    round_trip(&two_bodies(false), "two.stl", &ExportOptions { stl_ascii: true }, false);
 }
 
 #[test]
 fn binary_stl_round_trip_is_exact_for_f32_coordinates() {
-    round_trip(
-        &two_bodies(true),
-        "two.stl",
-        &ExportOptions::default(),
-        false,
-    );
+    round_trip(&two_bodies(true), "two.stl", &ExportOptions::default(), false);
 }
 
 #[test]
 fn gltf_round_trip_is_exact_for_f32_coordinates_with_materials() {
-    let back = round_trip(
-        &two_bodies(true),
-        "two.gltf",
-        &ExportOptions::default(),
-        true,
-    );
-    let glass = back
-        .materials
-        .values()
-        .find(|m| m.name == "blue glass")
-        .unwrap();
+    let back = round_trip(&two_bodies(true), "two.gltf", &ExportOptions::default(), true);
+    let glass = back.materials.values().find(|m| m.name == "blue glass").unwrap();
     assert_eq!(glass.color, [0.1, 0.2, 0.9, 0.5]);
     assert_eq!(back.materials.len(), 2);
 }
 
 #[test]
 fn glb_round_trip_is_exact_for_f32_coordinates_with_materials() {
-    round_trip(
-        &two_bodies(true),
-        "two.glb",
-        &ExportOptions::default(),
-        true,
-    );
+    round_trip(&two_bodies(true), "two.glb", &ExportOptions::default(), true);
 }
 
 #[test]
@@ -105,19 +74,13 @@ fn binary_stl_rounds_f64_coordinates_to_f32() {
     write_mesh(&path, &m, &ExportOptions::default()).unwrap();
     let back = read_mesh(&path, &ImportOptions::default()).unwrap().mesh;
     let mut rounded = m.clone();
-    rounded
-        .positions
-        .iter_mut()
-        .for_each(|p| *p = p.as_vec3().as_dvec3());
+    rounded.positions.iter_mut().for_each(|p| *p = p.as_vec3().as_dvec3());
     assert!(triangle_set(&back, false) == triangle_set(&rounded, false));
 }
 
 #[test]
 fn per_corner_normals_survive_obj_and_gltf() {
-    let m = radial_normals(
-        ball(2.0, 9, 20, DVec3::ZERO, true, SourceTag(0)),
-        DVec3::ZERO,
-    );
+    let m = radial_normals(ball(2.0, 9, 20, DVec3::ZERO, true, SourceTag(0)), DVec3::ZERO);
     for name in ["n.obj", "n.glb"] {
         let dir = scratch(&name.replace('.', "-"));
         let path = dir.join(name);
@@ -129,10 +92,7 @@ fn per_corner_normals_survive_obj_and_gltf() {
             for k in 0..3 {
                 let p = back.positions[back.triangles[t][k] as usize];
                 let got = n.vectors[n.triangles[t][k] as usize];
-                assert!(
-                    (got - p.normalize()).length() < 1e-6,
-                    "{name}: normal at {p} is {got}"
-                );
+                assert!((got - p.normalize()).length() < 1e-6, "{name}: normal at {p} is {got}");
             }
         }
     }
@@ -140,24 +100,15 @@ fn per_corner_normals_survive_obj_and_gltf() {
 
 fn validate(file: &Path) -> serde_json::Value {
     let (code, out) = node("validate_gltf.js", &[file]);
-    let report: serde_json::Value =
-        serde_json::from_str(&out).unwrap_or_else(|e| panic!("bad report ({e}): {out}"));
-    assert_eq!(
-        code,
-        0,
-        "{}: glTF-Validator found errors:\n{out}",
-        file.display()
-    );
+    let report: serde_json::Value = serde_json::from_str(&out).unwrap_or_else(|e| panic!("bad report ({e}): {out}"));
+    assert_eq!(code, 0, "{}: glTF-Validator found errors:\n{out}", file.display());
     report
 }
 
 #[test]
 fn gltf_validator_reports_no_errors_or_warnings_on_exports() {
     let dir = scratch("validator");
-    let with_normals = radial_normals(
-        ball(1.0, 5, 12, DVec3::ZERO, false, SourceTag(0)),
-        DVec3::ZERO,
-    );
+    let with_normals = radial_normals(ball(1.0, 5, 12, DVec3::ZERO, false, SourceTag(0)), DVec3::ZERO);
     let mut degenerate = cylinder(1.0, 1.0, 8, DVec3::ZERO, false, SourceTag(1));
     degenerate.positions.push(DVec3::new(5.0, 0.0, 0.0));
     let k = degenerate.positions.len() as u32 - 1;
@@ -173,11 +124,7 @@ fn gltf_validator_reports_no_errors_or_warnings_on_exports() {
         for ext in ["gltf", "glb"] {
             let path = dir.join(format!("{name} mesh.{ext}"));
             let written = write_mesh(&path, mesh, &ExportOptions::default()).unwrap();
-            let files = if ext == "gltf" && !mesh.is_empty() {
-                2
-            } else {
-                1
-            };
+            let files = if ext == "gltf" && !mesh.is_empty() { 2 } else { 1 };
             assert_eq!(written.len(), files, "{written:?}");
             let report = validate(&path);
             let issues = &report["issues"];

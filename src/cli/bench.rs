@@ -63,36 +63,21 @@ fn sphere_profile(n: usize) -> Profile {
     let points = (0..n)
         .map(|i| {
             let t = std::f64::consts::PI * i as f64 / (n - 1) as f64;
-            let (r, h) = if i == 0 || i == n - 1 {
-                (0.0, -t.cos())
-            } else {
-                (t.sin(), -t.cos())
-            };
-            ProfilePoint {
-                r,
-                h,
-                smooth: false,
-            }
+            let (r, h) = if i == 0 || i == n - 1 { (0.0, -t.cos()) } else { (t.sin(), -t.cos()) };
+            ProfilePoint { r, h, smooth: false }
         })
         .collect();
-    Profile {
-        points,
-        closed: false,
-    }
+    Profile { points, closed: false }
 }
 
 fn foundation(json: bool, triangles: usize) -> CliResult {
     let segments = 1000u32;
     let n = (triangles / (2 * segments as usize)).max(1) + 2;
     let profile = sphere_profile(n);
-    let options = RevolveOptions {
-        segments,
-        ..RevolveOptions::default()
-    };
+    let options = RevolveOptions { segments, ..RevolveOptions::default() };
     let (revolve_ms, mesh): (f64, Mesh) = median_ms(3, || Ok(lathe::revolve(&profile, &options)?))?;
     let dir = std::env::temp_dir().join(format!("lathe-bench-{}", std::process::id()));
-    std::fs::create_dir_all(&dir)
-        .map_err(|e| CliError::Internal(format!("{}: {e}", dir.display())))?;
+    std::fs::create_dir_all(&dir).map_err(|e| CliError::Internal(format!("{}: {e}", dir.display())))?;
     let mut rows = vec![("revolve", revolve_ms)];
     for ext in ["obj", "glb", "stl"] {
         let path = dir.join(format!("bench.{ext}"));
@@ -118,15 +103,9 @@ fn foundation(json: bool, triangles: usize) -> CliResult {
     let _ = std::fs::remove_dir_all(&dir);
     for (what, ms) in rows {
         if json {
-            println!(
-                "{}",
-                serde_json::json!({"case": what, "triangles": mesh.triangle_count(), "ms": ms})
-            );
+            println!("{}", serde_json::json!({"case": what, "triangles": mesh.triangle_count(), "ms": ms}));
         } else {
-            println!(
-                "{what:<10} {:>9} triangles {ms:>9.1} ms",
-                mesh.triangle_count()
-            );
+            println!("{what:<10} {:>9} triangles {ms:>9.1} ms", mesh.triangle_count());
         }
     }
     Ok(())

@@ -22,10 +22,7 @@ pub struct Args {
 /// Runs `lathe convert`.
 pub fn run(args: Args) -> CliResult {
     let mesh = read_input(&args.input, args.weld)?;
-    let out = OutArgs {
-        out: args.output,
-        ascii: args.ascii,
-    };
+    let out = OutArgs { out: args.output, ascii: args.ascii };
     for p in write_output(&mesh, &out)? {
         println!("wrote {}", p.display());
     }

@@ -15,7 +15,5 @@ pub struct Args {
 /// Runs `lathe demo`.
 pub fn run(args: Args) -> CliResult {
     let _ = args;
-    Err(super::CliError::Internal(
-        "demo: waiting for the scene".into(),
-    ))
+    Err(super::CliError::Internal("demo: waiting for the scene".into()))
 }

@@ -86,10 +86,7 @@ pub fn run() -> i32 {
             .map(|s| s.to_string())
             .or_else(|| info.payload().downcast_ref::<String>().cloned())
             .unwrap_or_default();
-        let place = info
-            .location()
-            .map(|l| format!(" at {}:{}", l.file(), l.line()))
-            .unwrap_or_default();
+        let place = info.location().map(|l| format!(" at {}:{}", l.file(), l.line())).unwrap_or_default();
         eprintln!("lathe: internal error{place}: {msg} (please report this)");
     }));
     let cli = match Cli::try_parse() {
@@ -125,9 +122,7 @@ fn dispatch(command: Command) -> CliResult {
 
 /// Writes `mesh` to `out`, printing what was written.
 pub fn write_output(mesh: &lathe::Mesh, out: &OutArgs) -> CliResult<Vec<PathBuf>> {
-    let options = lathe::io::ExportOptions {
-        stl_ascii: out.ascii,
-    };
+    let options = lathe::io::ExportOptions { stl_ascii: out.ascii };
     let written = lathe::io::write_mesh(&out.out, mesh, &options)?;
     Ok(written)
 }

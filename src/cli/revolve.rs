@@ -43,52 +43,31 @@ pub struct Args {
 fn parse_sweep(s: &str) -> Result<(f64, f64), String> {
     let bad = || format!("'{s}' is not START:END in degrees, e.g. 0:90");
     let (a, b) = s.split_once(':').ok_or_else(bad)?;
-    Ok((
-        a.trim().parse().map_err(|_| bad())?,
-        b.trim().parse().map_err(|_| bad())?,
-    ))
+    Ok((a.trim().parse().map_err(|_| bad())?, b.trim().parse().map_err(|_| bad())?))
 }
 
 /// Runs `lathe revolve`.
 pub fn run(args: Args) -> CliResult {
     let profile = match (&args.preset, &args.profile) {
         (Some(name), _) => {
-            let mut params = PresetParams {
-                width: args.width,
-                height: args.height,
-                ..PresetParams::default()
-            };
+            let mut params = PresetParams { width: args.width, height: args.height, ..PresetParams::default() };
             for p in &args.params {
                 params.assign(p)?;
             }
             preset(name, &params)?
         }
         (None, Some(path)) => {
-            let text = std::fs::read_to_string(path).map_err(|e| {
-                CliError::BadInput(format!("{}: cannot read the profile: {e}", path.display()))
-            })?;
-            Profile::from_json_str(&text)
-                .map_err(|e| CliError::BadInput(format!("{}: {e}", path.display())))?
+            let text = std::fs::read_to_string(path)
+                .map_err(|e| CliError::BadInput(format!("{}: cannot read the profile: {e}", path.display())))?;
+            Profile::from_json_str(&text).map_err(|e| CliError::BadInput(format!("{}: {e}", path.display())))?
         }
-        (None, None) => {
-            return Err(CliError::BadInput(
-                "give --preset NAME or --profile FILE.json".into(),
-            ))
-        }
+        (None, None) => return Err(CliError::BadInput("give --preset NAME or --profile FILE.json".into())),
     };
-    let options = RevolveOptions {
-        segments: args.segments,
-        sweep: args.sweep,
-        tolerance: args.tolerance,
-        ..Default::default()
-    };
+    let options =
+        RevolveOptions { segments: args.segments, sweep: args.sweep, tolerance: args.tolerance, ..Default::default() };
     let mesh = lathe::revolve(&profile, &options)?;
     let written = write_output(&mesh, &args.out)?;
-    println!(
-        "revolved {} triangles, volume {}",
-        mesh.triangle_count(),
-        mesh.volume()
-    );
+    println!("revolved {} triangles, volume {}", mesh.triangle_count(), mesh.volume());
     for p in written {
         println!("wrote {}", p.display());
     }

@@ -41,10 +41,7 @@ fn temp_path(target: &Path) -> PathBuf {
 }
 
 /// Writes `target`'s new content to a temp file beside it with `write`, then flushes and fsyncs it.
-pub(crate) fn stage(
-    target: &Path,
-    write: impl FnOnce(&mut dyn Write) -> io::Result<()>,
-) -> Result<Staged, IoError> {
+pub(crate) fn stage(target: &Path, write: impl FnOnce(&mut dyn Write) -> io::Result<()>) -> Result<Staged, IoError> {
     let err = |source| IoError::Write {
         path: target.to_path_buf(),
         source,

@@ -43,10 +43,7 @@ impl fmt::Display for Place {
         match self {
             Place::File => Ok(()),
             Place::Line { line, column: None } => write!(f, ":{line}"),
-            Place::Line {
-                line,
-                column: Some(c),
-            } => write!(f, ":{line}:{c}"),
+            Place::Line { line, column: Some(c) } => write!(f, ":{line}:{c}"),
             Place::Byte(b) => write!(f, ": byte {b}"),
             Place::Json(p) => write!(f, ": at {p}"),
         }
@@ -161,9 +158,7 @@ impl IoError {
     /// The place in the file the error points at, if any.
     pub fn place(&self) -> Option<&Place> {
         match self {
-            IoError::Syntax { at, .. }
-            | IoError::Unsupported { at, .. }
-            | IoError::MissingFile { at, .. } => Some(at),
+            IoError::Syntax { at, .. } | IoError::Unsupported { at, .. } | IoError::MissingFile { at, .. } => Some(at),
             _ => None,
         }
     }
@@ -179,11 +174,7 @@ pub(crate) fn syntax(path: &std::path::Path, at: Place, message: impl Into<Strin
 }
 
 /// Shorthand for a [`IoError::Unsupported`].
-pub(crate) fn unsupported(
-    path: &std::path::Path,
-    at: Place,
-    message: impl Into<String>,
-) -> IoError {
+pub(crate) fn unsupported(path: &std::path::Path, at: Place, message: impl Into<String>) -> IoError {
     IoError::Unsupported {
         path: path.to_path_buf(),
         at,

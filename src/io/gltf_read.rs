@@ -148,13 +148,7 @@ fn buffers(doc: &gltf::Document, bin: Option<&[u8]>, path: &Path) -> Result<Vec<
         let data = match b.source() {
             gltf::buffer::Source::Bin => match bin {
                 Some(d) => d.to_vec(),
-                None => {
-                    return Err(syntax(
-                        path,
-                        at,
-                        "buffer has no uri and the file has no GLB BIN chunk",
-                    ))
-                }
+                None => return Err(syntax(path, at, "buffer has no uri and the file has no GLB BIN chunk")),
             },
             gltf::buffer::Source::Uri(uri) if uri.starts_with("data:") => {
                 let payload = uri.split_once(";base64,").map(|(_, p)| p);
@@ -245,18 +239,13 @@ fn elements<'a>(
             count,
         });
     };
-    let buffer = buffers
-        .get(view.buffer().index())
-        .map(|b| b.as_slice())
-        .unwrap_or(&[]);
+    let buffer = buffers.get(view.buffer().index()).map(|b| b.as_slice()).unwrap_or(&[]);
     let stride = view.stride().unwrap_or(elem);
     let view_end = view.offset().checked_add(view.length());
     let needed = if count == 0 {
         Some(0)
     } else {
-        (count - 1)
-            .checked_mul(stride)
-            .and_then(|x| x.checked_add(elem))
+        (count - 1).checked_mul(stride).and_then(|x| x.checked_add(elem))
     };
     let fits = match (view_end, needed.and_then(|n| n.checked_add(acc.offset()))) {
         (Some(ve), Some(n)) => ve <= buffer.len() && n <= view.length() && stride >= elem,
@@ -300,11 +289,7 @@ impl Elements<'_> {
     }
 
     fn vec3(&self, i: usize) -> DVec3 {
-        DVec3::new(
-            self.f32(i, 0) as f64,
-            self.f32(i, 1) as f64,
-            self.f32(i, 2) as f64,
-        )
+        DVec3::new(self.f32(i, 0) as f64, self.f32(i, 1) as f64, self.f32(i, 2) as f64)
     }
 
     fn index(&self, i: usize, t: DataType) -> u32 {
@@ -343,10 +328,7 @@ fn read_primitive(
     soup: &mut Soup,
 ) -> Result<(), IoError> {
     let mode = prim.mode();
-    if !matches!(
-        mode,
-        Mode::Triangles | Mode::TriangleStrip | Mode::TriangleFan
-    ) {
+    if !matches!(mode, Mode::Triangles | Mode::TriangleStrip | Mode::TriangleFan) {
         soup.skipped.push(format!("{at} ({mode:?})"));
         return Ok(());
     }
@@ -357,14 +339,7 @@ fn read_primitive(
             "primitive has no POSITION attribute",
         ));
     };
-    let p = elements(
-        &pos,
-        buffers,
-        path,
-        Dimensions::Vec3,
-        &[DataType::F32],
-        "POSITION",
-    )?;
+    let p = elements(&pos, buffers, path, Dimensions::Vec3, &[DataType::F32], "POSITION")?;
     let normal_acc = prim.get(&gltf::Semantic::Normals);
     let n = match &normal_acc {
         Some(a) => Some(elements(
@@ -429,14 +404,10 @@ fn read_primitive(
         None => (0..vertex_count as u32).collect(),
     };
     let flip = linear.determinant() < 0.0;
-    let tag = prim
-        .material()
-        .index()
-        .map_or(default_tag, |m| SourceTag(m as u32));
+    let tag = prim.material().index().map_or(default_tag, |m| SourceTag(m as u32));
     let mut push = |t: [u32; 3]| {
         let [a, b, c] = t.map(|i| i + base);
-        soup.triangles
-            .push(if flip { [a, c, b] } else { [a, b, c] });
+        soup.triangles.push(if flip { [a, c, b] } else { [a, b, c] });
         soup.tags.push(tag);
     };
     match mode {
@@ -457,15 +428,10 @@ fn read_primitive(
                 return Err(syntax(
                     path,
                     Place::Json(at.to_string()),
-                    format!(
-                        "triangle primitive has {} indices, not a multiple of 3",
-                        indices.len()
-                    ),
+                    format!("triangle primitive has {} indices, not a multiple of 3", indices.len()),
                 ));
             }
-            indices
-                .chunks_exact(3)
-                .for_each(|c| push([c[0], c[1], c[2]]));
+            indices.chunks_exact(3).for_each(|c| push([c[0], c[1], c[2]]));
         }
     }
     Ok(())
@@ -503,8 +469,7 @@ pub fn read_gltf_bytes(bytes: &[u8], path: &Path) -> Result<(Mesh, Vec<String>),
             bin: None,
         }
     };
-    let root = gltf::json::Root::from_slice(container.json)
-        .map_err(|e| json_error(&e, &container, path))?;
+    let root = gltf::json::Root::from_slice(container.json).map_err(|e| json_error(&e, &container, path))?;
     let doc = gltf::Document::from_json(root).map_err(|e| match e {
         gltf::Error::Validation(errors) => {
             let (first, what) = errors
@@ -516,11 +481,7 @@ pub fn read_gltf_bytes(bytes: &[u8], path: &Path) -> Result<(Mesh, Vec<String>),
             } else {
                 String::new()
             };
-            syntax(
-                path,
-                Place::Json(first),
-                format!("invalid glTF: {what}{more}"),
-            )
+            syntax(path, Place::Json(first), format!("invalid glTF: {what}{more}"))
         }
         other => syntax(path, Place::File, format!("invalid glTF: {other}")),
     })?;
@@ -546,8 +507,7 @@ pub fn read_gltf_bytes(bytes: &[u8], path: &Path) -> Result<(Mesh, Vec<String>),
     };
     for scene in roots {
         let mut visited = vec![false; doc.nodes().len()];
-        let mut stack: Vec<(gltf::Node, DMat4)> =
-            scene.into_iter().map(|n| (n, DMat4::IDENTITY)).collect();
+        let mut stack: Vec<(gltf::Node, DMat4)> = scene.into_iter().map(|n| (n, DMat4::IDENTITY)).collect();
         while let Some((node, parent)) = stack.pop() {
             if std::mem::replace(&mut visited[node.index()], true) {
                 return Err(syntax(
@@ -587,9 +547,7 @@ pub fn read_gltf_bytes(bytes: &[u8], path: &Path) -> Result<(Mesh, Vec<String>),
     let mut materials = BTreeMap::new();
     for m in doc.materials() {
         let Some(i) = m.index() else { continue };
-        let name = m
-            .name()
-            .map_or_else(|| format!("material{i}"), str::to_string);
+        let name = m.name().map_or_else(|| format!("material{i}"), str::to_string);
         let color = m.pbr_metallic_roughness().base_color_factor();
         materials.insert(SourceTag(i as u32), Material { name, color });
     }
@@ -636,9 +594,7 @@ mod tests {
         let alphabet = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
         let mut enc = String::new();
         for c in bin.chunks(3) {
-            let v = (c[0] as u32) << 16
-                | (*c.get(1).unwrap_or(&0) as u32) << 8
-                | *c.get(2).unwrap_or(&0) as u32;
+            let v = (c[0] as u32) << 16 | (*c.get(1).unwrap_or(&0) as u32) << 8 | *c.get(2).unwrap_or(&0) as u32;
             for k in 0..4 {
                 if k <= c.len() {
                     enc.push(alphabet[(v >> (18 - 6 * k) & 63) as usize] as char);
@@ -647,10 +603,9 @@ mod tests {
                 }
             }
         }
-        let text = String::from_utf8(json).unwrap().replace(
-            "\"x.bin\"",
-            &format!("\"data:application/octet-stream;base64,{enc}\""),
-        );
+        let text = String::from_utf8(json)
+            .unwrap()
+            .replace("\"x.bin\"", &format!("\"data:application/octet-stream;base64,{enc}\""));
         let (m, _) = read_gltf_bytes(text.as_bytes(), &p("c.gltf")).unwrap();
         assert_eq!(m.volume(), 8.0);
     }
@@ -700,9 +655,6 @@ mod tests {
         glb.extend_from_slice(&bin);
         let (m, _) = read_gltf_bytes(&glb, &p("c.glb")).unwrap();
         assert_eq!(m.volume(), 2.0);
-        assert!(m
-            .positions
-            .iter()
-            .all(|q| q.x <= 0.0 && q.y >= 0.0 && q.y <= 2.0));
+        assert!(m.positions.iter().all(|q| q.x <= 0.0 && q.y >= 0.0 && q.y <= 2.0));
     }
 }

@@ -41,11 +41,7 @@ fn unit_or_up(v: DVec3) -> DVec3 {
 /// Splits `mesh` into one primitive per tag with per-vertex normals.
 fn primitives(mesh: &Mesh) -> Result<Vec<Primitive>, String> {
     let names = material_names(mesh);
-    let slot: BTreeMap<_, _> = names
-        .iter()
-        .enumerate()
-        .map(|(i, (tag, _, _))| (*tag, i))
-        .collect();
+    let slot: BTreeMap<_, _> = names.iter().enumerate().map(|(i, (tag, _, _))| (*tag, i)).collect();
     let mut prims: Vec<Primitive> = (0..names.len())
         .map(|material| Primitive {
             positions: Vec::new(),
@@ -79,21 +75,16 @@ fn primitives(mesh: &Mesh) -> Result<Vec<Primitive>, String> {
             let id = *keys[p].entry(key).or_insert(next);
             if id == next {
                 if prim.positions.len() == u32::MAX as usize {
-                    return Err(
-                        "a primitive needs more than 2^32 vertices; glTF indices are u32".into(),
-                    );
+                    return Err("a primitive needs more than 2^32 vertices; glTF indices are u32".into());
                 }
                 let q = mesh.positions[v as usize];
                 let f = [q.x as f32, q.y as f32, q.z as f32];
                 if f.iter().any(|x| !x.is_finite()) {
-                    return Err(format!(
-                        "vertex {v} ({q}) is out of f32 range, which glTF requires"
-                    ));
+                    return Err(format!("vertex {v} ({q}) is out of f32 range, which glTF requires"));
                 }
                 prim.positions.push(f);
                 // Re-normalise in f32 so the validator's unit-length check holds after rounding.
-                let nf =
-                    glam::Vec3::new(n.x as f32, n.y as f32, n.z as f32).normalize_or(glam::Vec3::Y);
+                let nf = glam::Vec3::new(n.x as f32, n.y as f32, n.z as f32).normalize_or(glam::Vec3::Y);
                 prim.normals.push(nf.to_array());
             }
             prim.indices.push(id);
@@ -111,10 +102,7 @@ fn bounds(points: &[[f32; 3]]) -> (json::Value, json::Value) {
             max[i] = max[i].max(p[i]);
         }
     }
-    (
-        json::Value::from(min.to_vec()),
-        json::Value::from(max.to_vec()),
-    )
+    (json::Value::from(min.to_vec()), json::Value::from(max.to_vec()))
 }
 
 fn view(
@@ -128,8 +116,7 @@ fn view(
         byte_length: USize64::from(length),
         byte_offset: Some(USize64::from(offset)),
         // Several primitives' accessors share a vertex view, which glTF allows only with a stride.
-        byte_stride: (target == json::buffer::Target::ArrayBuffer)
-            .then_some(json::buffer::Stride(12)),
+        byte_stride: (target == json::buffer::Target::ArrayBuffer).then_some(json::buffer::Stride(12)),
         extensions: None,
         extras: Default::default(),
         name: None,
@@ -208,12 +195,7 @@ pub fn gltf_documents(mesh: &Mesh, bin_uri: Option<&str>) -> Result<(Vec<u8>, Ve
         });
         let pos_view = view(&mut root, 0, pos_bytes, Target::ArrayBuffer);
         let nrm_view = view(&mut root, pos_bytes, pos_bytes, Target::ArrayBuffer);
-        let idx_view = view(
-            &mut root,
-            2 * pos_bytes,
-            idx_bytes,
-            Target::ElementArrayBuffer,
-        );
+        let idx_view = view(&mut root, 2 * pos_bytes, idx_bytes, Target::ElementArrayBuffer);
         let (mut vo, mut io) = (0usize, 0usize);
         let names = material_names(mesh);
         for p in prims.iter().filter(|p| !p.indices.is_empty()) {
@@ -227,15 +209,7 @@ pub fn gltf_documents(mesh: &Mesh, bin_uri: Option<&str>) -> Result<(Vec<u8>, Ve
                 Type::Vec3,
                 Some(bounds(&p.positions)),
             );
-            let nrm = accessor(
-                &mut root,
-                nrm_view,
-                12 * vo,
-                n,
-                ComponentType::F32,
-                Type::Vec3,
-                None,
-            );
+            let nrm = accessor(&mut root, nrm_view, 12 * vo, n, ComponentType::F32, Type::Vec3, None);
             let idx = accessor(
                 &mut root,
                 idx_view,
@@ -290,9 +264,7 @@ pub fn gltf_documents(mesh: &Mesh, bin_uri: Option<&str>) -> Result<(Vec<u8>, Ve
                 .for_each(|x| bin.extend_from_slice(&x.to_le_bytes()));
         }
         for p in &prims {
-            p.indices
-                .iter()
-                .for_each(|x| bin.extend_from_slice(&x.to_le_bytes()));
+            p.indices.iter().for_each(|x| bin.extend_from_slice(&x.to_le_bytes()));
         }
     }
     // An empty mesh is a scene with no nodes: glTF forbids a mesh without primitives.
@@ -338,9 +310,7 @@ pub fn write_glb(mesh: &Mesh) -> Result<Vec<u8>, String> {
     }
     let bin_chunk = if bin.is_empty() { 0 } else { 8 + bin.len() };
     let total = 12 + 8 + text.len() + bin_chunk;
-    let too_big = || {
-        format!("the GLB would be {total} bytes; the format's limit is 4 GiB — write .gltf instead")
-    };
+    let too_big = || format!("the GLB would be {total} bytes; the format's limit is 4 GiB — write .gltf instead");
     let total32 = u32::try_from(total).map_err(|_| too_big())?;
     let mut out = Vec::with_capacity(total);
     out.extend_from_slice(b"glTF");

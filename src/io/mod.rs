@@ -110,19 +110,15 @@ pub struct Imported {
 }
 
 /// One output file: where it goes and how to produce its bytes.
-type Job<'a> = (
-    PathBuf,
-    Box<dyn FnOnce(&mut dyn Write) -> std::io::Result<()> + 'a>,
-);
+type Job<'a> = (PathBuf, Box<dyn FnOnce(&mut dyn Write) -> std::io::Result<()> + 'a>);
 
 /// The files a format writes for `mesh` at `path`, in commit order (side files first, so the main
 /// file never refers to a missing one).
 fn jobs<'a>(path: &Path, mesh: &'a Mesh, options: &ExportOptions) -> Result<Vec<Job<'a>>, IoError> {
-    mesh.check_structure()
-        .map_err(|source| IoError::InvalidMesh {
-            path: path.to_path_buf(),
-            source,
-        })?;
+    mesh.check_structure().map_err(|source| IoError::InvalidMesh {
+        path: path.to_path_buf(),
+        source,
+    })?;
     let format = Format::from_path(path)?;
     let too_large = |message: String| IoError::TooLarge {
         path: path.to_path_buf(),
@@ -150,15 +146,11 @@ fn jobs<'a>(path: &Path, mesh: &'a Mesh, options: &ExportOptions) -> Result<Vec<
         }
         Format::Gltf => {
             let bin_path = path.with_extension("bin");
-            let (json, bin) =
-                gltf_documents(mesh, Some(&file_name(&bin_path))).map_err(too_large)?;
+            let (json, bin) = gltf_documents(mesh, Some(&file_name(&bin_path))).map_err(too_large)?;
             let mut jobs: Vec<Job> = Vec::new();
             // An empty mesh has no buffer, so no .bin to refer to.
             if !bin.is_empty() {
-                jobs.push((
-                    bin_path,
-                    Box::new(move |w: &mut dyn Write| w.write_all(&bin)),
-                ));
+                jobs.push((bin_path, Box::new(move |w: &mut dyn Write| w.write_all(&bin))));
             }
             jobs.push((
                 path.to_path_buf(),
@@ -168,10 +160,7 @@ fn jobs<'a>(path: &Path, mesh: &'a Mesh, options: &ExportOptions) -> Result<Vec<
         }
         Format::Glb => {
             let glb = write_glb(mesh).map_err(too_large)?;
-            vec![(
-                path.to_path_buf(),
-                Box::new(move |w: &mut dyn Write| w.write_all(&glb)),
-            )]
+            vec![(path.to_path_buf(), Box::new(move |w: &mut dyn Write| w.write_all(&glb)))]
         }
     })
 }
@@ -184,11 +173,7 @@ fn file_name(path: &Path) -> String {
 
 /// Writes `mesh` to `path` in the format of its extension, atomically; returns every file written
 /// (.gltf + .bin, .obj + .mtl, or the one file).
-pub fn write_mesh(
-    path: &Path,
-    mesh: &Mesh,
-    options: &ExportOptions,
-) -> Result<Vec<PathBuf>, IoError> {
+pub fn write_mesh(path: &Path, mesh: &Mesh, options: &ExportOptions) -> Result<Vec<PathBuf>, IoError> {
     let mut staged = Vec::new();
     for (target, job) in jobs(path, mesh, options)? {
         staged.push(atomic::stage(&target, job)?);
@@ -197,11 +182,7 @@ pub fn write_mesh(
 }
 
 /// What [`write_mesh`] would write, in memory: each file's path and bytes.
-pub fn write_mesh_bytes(
-    path: &Path,
-    mesh: &Mesh,
-    options: &ExportOptions,
-) -> Result<Vec<(PathBuf, Vec<u8>)>, IoError> {
+pub fn write_mesh_bytes(path: &Path, mesh: &Mesh, options: &ExportOptions) -> Result<Vec<(PathBuf, Vec<u8>)>, IoError> {
     let mut out = Vec::new();
     for (target, job) in jobs(path, mesh, options)? {
         let mut bytes = Vec::new();
@@ -249,12 +230,7 @@ pub fn read_mesh_bytes(
 }
 
 /// Merges vertices, drops collapsed triangles and unused vertices, and reports what the result is.
-fn finish(
-    mesh: Mesh,
-    mut warnings: Vec<String>,
-    path: &Path,
-    options: &ImportOptions,
-) -> Result<Imported, IoError> {
+fn finish(mesh: Mesh, mut warnings: Vec<String>, path: &Path, options: &ImportOptions) -> Result<Imported, IoError> {
     // Readers check their numbers and indices where they can name the place; this is the backstop.
     mesh.check_structure()
         .map_err(|e| error::syntax(path, Place::File, e.to_string()))?;
@@ -316,10 +292,7 @@ fn finish(
     }
     out.materials.retain(|tag, _| out.tags.contains(tag));
     report_validity(&out, path, &mut warnings);
-    Ok(Imported {
-        mesh: out,
-        warnings,
-    })
+    Ok(Imported { mesh: out, warnings })
 }
 
 /// Puts what makes the mesh not a solid into `warnings`.
@@ -330,11 +303,7 @@ fn report_validity(mesh: &Mesh, path: &Path, warnings: &mut Vec<String>) {
         return;
     }
     let v = mesh.validity();
-    let at = |first: Option<u32>| {
-        first
-            .map(|i| format!(", first at vertex {i}"))
-            .unwrap_or_default()
-    };
+    let at = |first: Option<u32>| first.map(|i| format!(", first at vertex {i}")).unwrap_or_default();
     if !v.closed() {
         warnings.push(format!(
             "{p}: the mesh is open: {} boundary edges{}",
@@ -368,16 +337,10 @@ fn report_validity(mesh: &Mesh, path: &Path, warnings: &mut Vec<String>) {
             .first_degenerate_triangle
             .map(|t| format!(", first is triangle {t}"))
             .unwrap_or_default();
-        warnings.push(format!(
-            "{p}: {} zero-area triangles{first}",
-            v.degenerate_triangles
-        ));
+        warnings.push(format!("{p}: {} zero-area triangles{first}", v.degenerate_triangles));
     }
     if v.closed() && v.manifold() && v.oriented() && v.volume < 0.0 {
-        warnings.push(format!(
-            "{p}: the mesh is inside out (negative volume {})",
-            v.volume
-        ));
+        warnings.push(format!("{p}: the mesh is inside out (negative volume {})", v.volume));
     }
 }
 
@@ -388,15 +351,9 @@ mod tests {
 
     #[test]
     fn format_from_extension_ignores_case() {
-        assert_eq!(
-            Format::from_path(Path::new("a/B.GLB")).unwrap(),
-            Format::Glb
-        );
+        assert_eq!(Format::from_path(Path::new("a/B.GLB")).unwrap(), Format::Glb);
         assert_eq!(Format::from_path(Path::new("x.Obj")).unwrap(), Format::Obj);
-        assert_eq!(
-            Format::from_path(Path::new("x.gltf")).unwrap(),
-            Format::Gltf
-        );
+        assert_eq!(Format::from_path(Path::new("x.gltf")).unwrap(), Format::Gltf);
         assert_eq!(Format::from_path(Path::new("x.stl")).unwrap(), Format::Stl);
     }
 
@@ -443,9 +400,7 @@ mod tests {
         .unwrap();
         assert_eq!(r.mesh.triangle_count(), 12);
         assert!(
-            r.warnings
-                .iter()
-                .any(|w| w.contains("dropped 1 degenerate")),
+            r.warnings.iter().any(|w| w.contains("dropped 1 degenerate")),
             "{:?}",
             r.warnings
         );
@@ -455,12 +410,7 @@ mod tests {
     #[test]
     fn bad_weld_distance_is_an_error() {
         for eps in [0.0, -1.0, f64::NAN, f64::INFINITY] {
-            let r = read_mesh_bytes(
-                Format::Stl,
-                b"",
-                Path::new("x.stl"),
-                &ImportOptions { weld: Some(eps) },
-            );
+            let r = read_mesh_bytes(Format::Stl, b"", Path::new("x.stl"), &ImportOptions { weld: Some(eps) });
             assert!(matches!(r, Err(IoError::InvalidOption { .. })), "{eps}");
         }
     }

@@ -23,11 +23,7 @@ use crate::mesh::{Material, Mesh, Normals, SourceTag};
 /// Decodes UTF-8 or names the line where it stops being text.
 fn text<'a>(bytes: &'a [u8], path: &Path) -> Result<&'a str, IoError> {
     std::str::from_utf8(bytes).map_err(|e| {
-        let line = bytes[..e.valid_up_to()]
-            .iter()
-            .filter(|&&b| b == b'\n')
-            .count()
-            + 1;
+        let line = bytes[..e.valid_up_to()].iter().filter(|&&b| b == b'\n').count() + 1;
         syntax(path, Place::line(line), "the file is not UTF-8 text")
     })
 }
@@ -108,11 +104,7 @@ pub fn read_mtl_bytes(bytes: &[u8], path: &Path) -> Result<Vec<Material>, IoErro
             "newmtl" => {
                 let name = line.split('#').next().unwrap_or("").trim()["newmtl".len()..].trim();
                 if name.is_empty() {
-                    return Err(syntax(
-                        path,
-                        Place::line_col(n, end),
-                        "\"newmtl\" needs a name",
-                    ));
+                    return Err(syntax(path, Place::line_col(n, end), "\"newmtl\" needs a name"));
                 }
                 out.push(Material {
                     name: name.to_string(),
@@ -157,13 +149,7 @@ pub fn read_mtl_bytes(bytes: &[u8], path: &Path) -> Result<Vec<Material>, IoErro
 /// A face corner: position index, optional normal index (both 0-based, checked).
 type Corner = (u32, Option<u32>);
 
-fn corner(
-    path: &Path,
-    n: usize,
-    col: usize,
-    word: &str,
-    counts: [usize; 3],
-) -> Result<Corner, IoError> {
+fn corner(path: &Path, n: usize, col: usize, word: &str, counts: [usize; 3]) -> Result<Corner, IoError> {
     let mut parts = word.split('/');
     let index = |k: usize, part: Option<&str>| -> Result<Option<u32>, IoError> {
         let what = ["vertex", "texture coordinate", "normal"][k];
@@ -306,13 +292,7 @@ pub fn read_obj_bytes(bytes: &[u8], path: &Path) -> Result<(Mesh, Vec<String>), 
             "f" => {
                 face.clear();
                 for (col, w) in it {
-                    face.push(corner(
-                        path,
-                        n,
-                        col,
-                        w,
-                        [positions.len(), texcoords, normals.len()],
-                    )?);
+                    face.push(corner(path, n, col, w, [positions.len(), texcoords, normals.len()])?);
                 }
                 if face.len() < 3 {
                     return Err(syntax(
@@ -385,10 +365,7 @@ pub fn read_obj_bytes(bytes: &[u8], path: &Path) -> Result<(Mesh, Vec<String>), 
         }
     }
     if skipped > 0 {
-        warnings.push(format!(
-            "{}: skipped {skipped} line and point elements",
-            path.display()
-        ));
+        warnings.push(format!("{}: skipped {skipped} line and point elements", path.display()));
     }
     if fans > 0 {
         warnings.push(format!(
@@ -485,22 +462,17 @@ mod tests {
     fn usemtl_groups_become_tags_in_order_of_first_use() {
         let text = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\nusemtl red\nf 1 2 3\no other\nusemtl blue\nf 1 2 3\nusemtl red\nf 1 2 3\n";
         let (m, _) = read(text).unwrap();
-        assert_eq!(
-            m.tags,
-            vec![SourceTag(0), SourceTag(1), SourceTag(2), SourceTag(1)]
-        );
+        assert_eq!(m.tags, vec![SourceTag(0), SourceTag(1), SourceTag(2), SourceTag(1)]);
         assert_eq!(m.materials[&SourceTag(1)].name, "red");
         assert_eq!(m.materials[&SourceTag(0)], Material::default());
     }
 
     #[test]
     fn missing_mtl_is_a_warning() {
-        let (m, w) =
-            read("mtllib nothere.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl a\nf 1 2 3\n").unwrap();
+        let (m, w) = read("mtllib nothere.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl a\nf 1 2 3\n").unwrap();
         assert_eq!(m.triangle_count(), 1);
         assert!(
-            w.iter()
-                .any(|w| w.contains("nothere.mtl") && w.contains(":1:")),
+            w.iter().any(|w| w.contains("nothere.mtl") && w.contains(":1:")),
             "{w:?}"
         );
     }
@@ -515,8 +487,7 @@ mod tests {
 
     #[test]
     fn mtl_reads_colour_and_alpha_and_names_bad_lines() {
-        let mats =
-            read_mtl_bytes(b"newmtl a b\nKd 0.25 0.5 1\nd 0.75\n", Path::new("m.mtl")).unwrap();
+        let mats = read_mtl_bytes(b"newmtl a b\nKd 0.25 0.5 1\nd 0.75\n", Path::new("m.mtl")).unwrap();
         assert_eq!(
             mats,
             vec![Material {

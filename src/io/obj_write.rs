@@ -27,13 +27,7 @@ pub fn material_names(mesh: &Mesh) -> Vec<(SourceTag, String, Material)> {
         let mut name: String = material
             .name
             .chars()
-            .map(|c| {
-                if c.is_whitespace() || c == '#' {
-                    '_'
-                } else {
-                    c
-                }
-            })
+            .map(|c| if c.is_whitespace() || c == '#' { '_' } else { c })
             .collect();
         if name.is_empty() {
             name = "material".into();
@@ -59,13 +53,7 @@ pub fn write_mtl(w: &mut dyn Write, mesh: &Mesh) -> io::Result<()> {
     for (_, name, m) in material_names(mesh) {
         let [r, g, b, a] = m.color;
         writeln!(w, "newmtl {name}")?;
-        writeln!(
-            w,
-            "Kd {} {} {}",
-            Shortest32(r),
-            Shortest32(g),
-            Shortest32(b)
-        )?;
+        writeln!(w, "Kd {} {} {}", Shortest32(r), Shortest32(g), Shortest32(b))?;
         writeln!(w, "d {}", Shortest32(a))?;
         writeln!(w, "illum 1\n")?;
     }
@@ -91,36 +79,19 @@ pub fn write_obj(w: &mut dyn Write, mesh: &Mesh, mtllib: Option<&str>) -> io::Re
     match &mesh.normals {
         Some(n) => {
             for v in &n.vectors {
-                writeln!(
-                    w,
-                    "vn {} {} {}",
-                    Shortest(v.x),
-                    Shortest(v.y),
-                    Shortest(v.z)
-                )?;
+                writeln!(w, "vn {} {} {}", Shortest(v.x), Shortest(v.y), Shortest(v.z))?;
             }
         }
         None => {
             for t in 0..mesh.triangle_count() {
                 let [a, b, c] = mesh.corners(t);
                 let v = (b - a).cross(c - a).normalize_or_zero();
-                writeln!(
-                    w,
-                    "vn {} {} {}",
-                    Shortest(v.x),
-                    Shortest(v.y),
-                    Shortest(v.z)
-                )?;
+                writeln!(w, "vn {} {} {}", Shortest(v.x), Shortest(v.y), Shortest(v.z))?;
             }
         }
     }
     let names = material_names(mesh);
-    let name_of = |tag: SourceTag| {
-        names
-            .iter()
-            .find(|(t, _, _)| *t == tag)
-            .map(|(_, n, _)| n.as_str())
-    };
+    let name_of = |tag: SourceTag| names.iter().find(|(t, _, _)| *t == tag).map(|(_, n, _)| n.as_str());
     let mut current = None;
     for (t, tri) in mesh.triangles.iter().enumerate() {
         let tag = mesh.tags[t];
@@ -165,10 +136,7 @@ mod tests {
             },
         );
         let names: Vec<String> = material_names(&m).into_iter().map(|(_, n, _)| n).collect();
-        assert_eq!(
-            names,
-            vec!["red_paint".to_string(), "red_paint_4".to_string()]
-        );
+        assert_eq!(names, vec!["red_paint".to_string(), "red_paint_4".to_string()]);
     }
 
     #[test]

@@ -45,8 +45,7 @@ fn looks_ascii(bytes: &[u8]) -> bool {
     // are usually NUL-padded and binary records almost always contain one.
     let probe = &rest[..rest.len().min(1024)];
     let upto = find(probe, b"facet").unwrap_or(probe.len());
-    !probe[..upto].contains(&0)
-        && (find(probe, b"facet").is_some() || find(probe, b"endsolid").is_some())
+    !probe[..upto].contains(&0) && (find(probe, b"facet").is_some() || find(probe, b"endsolid").is_some())
 }
 
 fn find(hay: &[u8], needle: &[u8]) -> Option<usize> {
@@ -109,12 +108,7 @@ fn read_binary(bytes: &[u8], path: &Path) -> Result<(Mesh, Vec<String>), IoError
             let mut v = [0f64; 3];
             for (j, x) in v.iter_mut().enumerate() {
                 let at = 12 + 12 * k + 4 * j;
-                let f = f32::from_le_bytes([
-                    record[at],
-                    record[at + 1],
-                    record[at + 2],
-                    record[at + 3],
-                ]);
+                let f = f32::from_le_bytes([record[at], record[at + 1], record[at + 2], record[at + 3]]);
                 if !f.is_finite() {
                     let offset = 84 + 50 * t as u64 + at as u64;
                     return Err(syntax(
@@ -155,9 +149,7 @@ impl<'a> Words<'a> {
             let trimmed = self.rest.trim_start();
             if !trimmed.is_empty() {
                 let col = self.line_start.len() - trimmed.len() + 1;
-                let end = trimmed
-                    .find(|c: char| c.is_whitespace())
-                    .unwrap_or(trimmed.len());
+                let end = trimmed.find(|c: char| c.is_whitespace()).unwrap_or(trimmed.len());
                 self.rest = &trimmed[end..];
                 return Ok((&trimmed[..end], Place::line_col(self.line, col)));
             }
@@ -180,11 +172,7 @@ impl<'a> Words<'a> {
 
 fn read_ascii(bytes: &[u8], path: &Path) -> Result<(Mesh, Vec<String>), IoError> {
     let text = std::str::from_utf8(bytes).map_err(|e| {
-        let line = bytes[..e.valid_up_to()]
-            .iter()
-            .filter(|&&b| b == b'\n')
-            .count()
-            + 1;
+        let line = bytes[..e.valid_up_to()].iter().filter(|&&b| b == b'\n').count() + 1;
         syntax(
             path,
             Place::line(line),
@@ -195,17 +183,11 @@ fn read_ascii(bytes: &[u8], path: &Path) -> Result<(Mesh, Vec<String>), IoError>
     let mut corners = Vec::new();
     let mut warnings = Vec::new();
     let mut polygons = 0usize;
-    let eof = |at: Place, wanted: &str| {
-        syntax(path, at, format!("ASCII STL ends early: expected {wanted}"))
-    };
+    let eof = |at: Place, wanted: &str| syntax(path, at, format!("ASCII STL ends early: expected {wanted}"));
     let expect = |words: &mut Words, wanted: &str| -> Result<(), IoError> {
         match words.next() {
             Ok((w, _)) if w == wanted => Ok(()),
-            Ok((w, at)) => Err(syntax(
-                path,
-                at,
-                format!("expected \"{wanted}\", found \"{w}\""),
-            )),
+            Ok((w, at)) => Err(syntax(path, at, format!("expected \"{wanted}\", found \"{w}\""))),
             Err(at) => Err(eof(at, &format!("\"{wanted}\""))),
         }
     };
@@ -213,11 +195,7 @@ fn read_ascii(bytes: &[u8], path: &Path) -> Result<(Mesh, Vec<String>), IoError>
         match words.next() {
             Ok((w, at)) => match w.parse::<f64>() {
                 Ok(x) if x.is_finite() => Ok(x),
-                Ok(x) => Err(syntax(
-                    path,
-                    at,
-                    format!("non-finite {what} coordinate \"{w}\" ({x})"),
-                )),
+                Ok(x) => Err(syntax(path, at, format!("non-finite {what} coordinate \"{w}\" ({x})"))),
                 Err(_) => Err(syntax(path, at, format!("bad number \"{w}\" in {what}"))),
             },
             Err(at) => Err(eof(at, &format!("a {what} coordinate"))),
@@ -232,13 +210,7 @@ fn read_ascii(bytes: &[u8], path: &Path) -> Result<(Mesh, Vec<String>), IoError>
                 words.skip_line();
                 solids += 1;
             }
-            Ok((w, at)) => {
-                return Err(syntax(
-                    path,
-                    at,
-                    format!("expected \"solid\", found \"{w}\""),
-                ))
-            }
+            Ok((w, at)) => return Err(syntax(path, at, format!("expected \"solid\", found \"{w}\""))),
         }
         loop {
             match words.next() {

@@ -11,8 +11,7 @@ use super::number::Shortest;
 use crate::mesh::Mesh;
 
 /// The 80-byte binary header. It must not begin with `solid`, or naive readers take it for ASCII.
-const HEADER: &[u8; 80] =
-    b"binary STL written by lathe                                                     ";
+const HEADER: &[u8; 80] = b"binary STL written by lathe                                                     ";
 
 /// Checks that `mesh` fits the format: binary STL counts triangles in a u32.
 pub(crate) fn check_size(mesh: &Mesh, ascii: bool) -> Result<(), String> {
@@ -41,8 +40,7 @@ pub fn write_stl(w: &mut dyn Write, mesh: &Mesh, ascii: bool) -> io::Result<()> 
 
 fn write_binary(w: &mut dyn Write, mesh: &Mesh) -> io::Result<()> {
     w.write_all(HEADER)?;
-    let count =
-        u32::try_from(mesh.triangle_count()).map_err(|_| io::Error::other("too many triangles"))?;
+    let count = u32::try_from(mesh.triangle_count()).map_err(|_| io::Error::other("too many triangles"))?;
     w.write_all(&count.to_le_bytes())?;
     let mut record = [0u8; 50];
     for t in 0..mesh.triangle_count() {
@@ -74,13 +72,7 @@ fn write_ascii(w: &mut dyn Write, mesh: &Mesh) -> io::Result<()> {
         )?;
         writeln!(w, "    outer loop")?;
         for p in corners {
-            writeln!(
-                w,
-                "      vertex {} {} {}",
-                Shortest(p.x),
-                Shortest(p.y),
-                Shortest(p.z)
-            )?;
+            writeln!(w, "      vertex {} {} {}", Shortest(p.x), Shortest(p.y), Shortest(p.z))?;
         }
         writeln!(w, "    endloop")?;
         writeln!(w, "  endfacet")?;

@@ -64,11 +64,7 @@ pub fn merge_within(points: &[DVec3], eps: f64) -> Merge {
         for dx in -1..=1i64 {
             for dy in -1..=1i64 {
                 for dz in -1..=1i64 {
-                    let key = [
-                        cx.saturating_add(dx),
-                        cy.saturating_add(dy),
-                        cz.saturating_add(dz),
-                    ];
+                    let key = [cx.saturating_add(dx), cy.saturating_add(dy), cz.saturating_add(dz)];
                     let Some(bucket) = grid.get(&key) else {
                         continue;
                     };
@@ -153,11 +149,7 @@ mod tests {
     #[test]
     fn tolerance_merge_chains() {
         // Neighbours are 0.6 apart, ends 1.2 apart: with eps 0.7 all three merge.
-        let p = [
-            DVec3::ZERO,
-            DVec3::new(0.6, 0.0, 0.0),
-            DVec3::new(1.2, 0.0, 0.0),
-        ];
+        let p = [DVec3::ZERO, DVec3::new(0.6, 0.0, 0.0), DVec3::new(1.2, 0.0, 0.0)];
         let m = merge_within(&p, 0.7);
         assert_eq!(m.positions.len(), 1);
         assert_eq!(m.remap, vec![0, 0, 0]);

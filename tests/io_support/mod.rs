@@ -10,13 +10,7 @@ use lathe::{Material, Mesh, SourceTag};
 
 /// A closed body of revolution: `profile` runs from the axis (r = 0) out and back to the axis,
 /// revolved with `n` segments; `f32` rounds every coordinate to f32 first. Outward, genus 0.
-pub fn revolved(
-    profile: &[(f64, f64)],
-    n: usize,
-    offset: DVec3,
-    f32: bool,
-    tag: SourceTag,
-) -> Mesh {
+pub fn revolved(profile: &[(f64, f64)], n: usize, offset: DVec3, f32: bool, tag: SourceTag) -> Mesh {
     let round = |x: f64| if f32 { x as f32 as f64 } else { x };
     let mut positions = vec![DVec3::new(
         round(offset.x),
@@ -36,11 +30,7 @@ pub fn revolved(
     }
     let top = positions.len() as u32;
     let last = profile[profile.len() - 1];
-    positions.push(DVec3::new(
-        round(offset.x),
-        round(last.1 + offset.y),
-        round(offset.z),
-    ));
+    positions.push(DVec3::new(round(offset.x), round(last.1 + offset.y), round(offset.z)));
     let ring = |i: usize, j: usize| (1 + i * n + j % n) as u32;
     let mut triangles = Vec::new();
     for j in 0..n {
@@ -61,13 +51,7 @@ pub fn revolved(
 
 /// A cylinder of radius `r`, height `h` (bottom at `offset`), `n` segments.
 pub fn cylinder(r: f64, h: f64, n: usize, offset: DVec3, f32: bool, tag: SourceTag) -> Mesh {
-    revolved(
-        &[(0.0, 0.0), (r, 0.0), (r, h), (0.0, h)],
-        n,
-        offset,
-        f32,
-        tag,
-    )
+    revolved(&[(0.0, 0.0), (r, 0.0), (r, h), (0.0, h)], n, offset, f32, tag)
 }
 
 /// A sphere-like body of radius `r` with `rings` latitude rings.
@@ -75,14 +59,7 @@ pub fn ball(r: f64, rings: usize, n: usize, offset: DVec3, f32: bool, tag: Sourc
     let profile: Vec<(f64, f64)> = (0..=rings + 1)
         .map(|i| {
             let t = std::f64::consts::PI * i as f64 / (rings + 1) as f64;
-            (
-                if i == 0 || i == rings + 1 {
-                    0.0
-                } else {
-                    r * t.sin()
-                },
-                -r * t.cos(),
-            )
+            (if i == 0 || i == rings + 1 { 0.0 } else { r * t.sin() }, -r * t.cos())
         })
         .collect();
     revolved(&profile, n, offset, f32, tag)
@@ -90,11 +67,7 @@ pub fn ball(r: f64, rings: usize, n: usize, offset: DVec3, f32: bool, tag: Sourc
 
 /// Smooth per-corner normals: the unit vector from `centre` to each corner.
 pub fn radial_normals(mut m: Mesh, centre: DVec3) -> Mesh {
-    let vectors = m
-        .positions
-        .iter()
-        .map(|p| (*p - centre).normalize())
-        .collect();
+    let vectors = m.positions.iter().map(|p| (*p - centre).normalize()).collect();
     m.normals = Some(Normals {
         vectors,
         triangles: m.triangles.clone(),
