@@ -178,7 +178,10 @@ fn corner(path: &Path, n: usize, col: usize, word: &str, counts: [usize; 3]) -> 
             return Err(syntax(
                 path,
                 Place::line_col(n, col),
-                format!("{what} index {i} is out of range: {count} {what}s are defined before this line"),
+                format!(
+                    "{what} index {i} is out of range: {count} {} are defined before this line",
+                    ["vertices", "texture coordinates", "normals"][k]
+                ),
             ));
         }
         Ok(Some(resolved as u32))
@@ -456,6 +459,23 @@ mod tests {
             .inspect(|&a| assert!(a > 0.0))
             .sum();
         assert_eq!(area, 3.0);
+    }
+
+    #[test]
+    fn texture_indices_are_checked_and_ignored() {
+        let (m, _) = read("v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1/1 2/1 3/1\n").unwrap();
+        assert_eq!(m.triangles, vec![[0, 1, 2]]);
+        let e = read("v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1/1 2/2 3/1\n").unwrap_err();
+        assert_eq!(e.place(), Some(&Place::line_col(5, 7)));
+        assert!(e.to_string().contains("texture coordinate index 2"), "{e}");
+    }
+
+    #[test]
+    fn self_intersecting_polygon_falls_back_to_a_fan_with_a_warning() {
+        // A bow-tie quad has no ear.
+        let (m, w) = read("v 0 0 0\nv 1 1 0\nv 1 0 0\nv 0 1 0\nf 1 2 3 4\n").unwrap();
+        assert_eq!(m.triangle_count(), 2);
+        assert!(w.iter().any(|w| w.contains("not simple")), "{w:?}");
     }
 
     #[test]

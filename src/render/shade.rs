@@ -1,0 +1,166 @@
+//! Per-pixel shading of the visibility buffer: perspective-correct interpolation from the
+//! triangle id and the pixel position, the shadow lookup, the lighting mode, sRGB encoding.
+//!
+//! Shading after visibility (deferred) means every pixel is lit once however deep the overdraw.
+
+use glam::Vec3;
+
+use super::color::{Rgba, SrgbEncoder};
+use super::geometry::Geometry;
+use super::lighting::Lighting;
+use super::shadow::ShadowMap;
+use super::{Overlay, Shading};
+
+/// One visibility-buffer entry: normalized depth and the shade-triangle id (`u32::MAX` = none).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Px {
+    /// Normalized device depth (infinite where nothing was drawn).
+    pub z: f32,
+    /// Index into [`Geometry::shade`].
+    pub id: u32,
+}
+
+impl Px {
+    /// Nothing drawn.
+    pub const EMPTY: Px = Px {
+        z: f32::INFINITY,
+        id: u32::MAX,
+    };
+}
+
+/// Normalized device depth → distance along the view axis.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum DepthMap {
+    /// Perspective: `near·far / (far − z·(far − near))`.
+    Perspective {
+        /// Near distance.
+        near: f32,
+        /// Far distance.
+        far: f32,
+    },
+    /// Orthographic: `near + z·(far − near)`.
+    Orthographic {
+        /// Near distance.
+        near: f32,
+        /// Far distance.
+        far: f32,
+    },
+}
+
+impl DepthMap {
+    #[inline]
+    fn eye_depth(&self, z: f32) -> f32 {
+        match *self {
+            DepthMap::Perspective { near, far } => near * far / (far - z * (far - near)),
+            DepthMap::Orthographic { near, far } => near + z * (far - near),
+        }
+    }
+}
+
+/// Per-frame constants of the shader.
+pub struct ShadeParams<'a> {
+    /// Triangles and vertices.
+    pub geo: &'a Geometry,
+    /// The light.
+    pub lighting: &'a Lighting,
+    /// Shadow maps, if shadows are on.
+    pub shadow: Option<&'a ShadowMap>,
+    /// Lighting mode.
+    pub shading: Shading,
+    /// Linear background colour.
+    pub background: Rgba,
+    /// Wireframe lines (half width in pixels) and their colour, if the wireframe is on.
+    pub wireframe: Option<(f32, Rgba)>,
+    /// Converts normalized depth to eye depth.
+    pub depth_map: DepthMap,
+    /// Image width.
+    pub width: u32,
+}
+
+/// The overlay mode's wireframe half width, if any.
+pub fn wire(overlay: Overlay, color: Rgba) -> Option<(f32, Rgba)> {
+    matches!(overlay, Overlay::Wireframe).then_some((0.6, color))
+}
+
+/// Shades rows `y0..` of one band: `vis` in, `rgba` and `depth` out (all band-sized).
+pub fn shade_band(p: &ShadeParams, y0: u32, vis: &[Px], rgba: &mut [u8], depth: &mut [f32]) {
+    let w = p.width as usize;
+    let enc = SrgbEncoder::new();
+    let bg_alpha = (p.background[3].clamp(0.0, 1.0) * 255.0).round() as u8;
+    let bg = [
+        enc.encode(p.background[0]),
+        enc.encode(p.background[1]),
+        enc.encode(p.background[2]),
+        bg_alpha,
+    ];
+    let verts = &p.geo.vertices;
+    for (row, ((vis, rgba), depth)) in vis
+        .chunks(w)
+        .zip(rgba.chunks_mut(w * 4))
+        .zip(depth.chunks_mut(w))
+        .enumerate()
+    {
+        let y = (y0 as usize + row) as f32 + 0.5;
+        for (x, ((px, out), d_out)) in vis
+            .iter()
+            .zip(rgba.chunks_exact_mut(4))
+            .zip(depth.iter_mut())
+            .enumerate()
+        {
+            let Some(t) = p.geo.shade.get(px.id as usize) else {
+                out.copy_from_slice(&bg);
+                *d_out = f32::INFINITY;
+                continue;
+            };
+            let (Some(v0), Some(v1), Some(v2)) = (
+                verts.get(t.v[0] as usize),
+                verts.get(t.v[1] as usize),
+                verts.get(t.v[2] as usize),
+            ) else {
+                continue;
+            };
+            let (dx, dy) = (x as f32 + 0.5 - t.origin[0], y - t.origin[1]);
+            let l1 = t.bary[0] * dx + t.bary[1] * dy;
+            let l2 = t.bary[2] * dx + t.bary[3] * dy;
+            let l0 = 1.0 - l1 - l2;
+            let (q0, q1, q2) = (l0 * t.inv_w[0], l1 * t.inv_w[1], l2 * t.inv_w[2]);
+            let s = q0 + q1 + q2;
+            let (m0, m1, m2) = if s != 0.0 {
+                let r = 1.0 / s;
+                (q0 * r, q1 * r, q2 * r)
+            } else {
+                (l0, l1, l2)
+            };
+            let world = v0.world * m0 + v1.world * m1 + v2.world * m2;
+            // Interpolated unit normals are at most unit length; only Phong needs exactly one.
+            let normal = v0.normal * m0 + v1.normal * m1 + v2.normal * m2;
+            let (d, sp) = match p.shading {
+                Shading::Gouraud => (
+                    v0.diffuse * m0 + v1.diffuse * m1 + v2.diffuse * m2,
+                    v0.specular * m0 + v1.specular * m1 + v2.specular * m2,
+                ),
+                Shading::Flat => p
+                    .geo
+                    .extra
+                    .get(px.id as usize)
+                    .map_or((Vec3::ZERO, Vec3::ZERO), |e| (e.flat[0], e.flat[1])),
+                Shading::Phong => p.lighting.direct_at(world, normal.normalize_or_zero()),
+            };
+            // Points the light does not reach directly need no shadow lookup.
+            let lit = match p.shadow {
+                Some(sm) if d != Vec3::ZERO || sp != Vec3::ZERO => sm.lit(world, normal),
+                _ => 1.0,
+            };
+            let mut c = p.lighting.combine(t.albedo, d, sp, lit);
+            if let (Some((half, ink)), Some(e)) = (p.wireframe, p.geo.extra.get(px.id as usize)) {
+                let t = e;
+                let dist = (l0 * t.altitude[0]).min(l1 * t.altitude[1]).min(l2 * t.altitude[2]);
+                if dist < half {
+                    c = Vec3::new(ink[0], ink[1], ink[2]);
+                }
+            }
+            out.copy_from_slice(&[enc.encode(c.x), enc.encode(c.y), enc.encode(c.z), 255]);
+            *d_out = p.depth_map.eye_depth(px.z);
+        }
+    }
+}
