@@ -6,7 +6,8 @@
 //!
 //! What is compared, per case and operation:
 //! - lathe's own guarantees on every output: closed, oriented, edge-manifold, no degenerate
-//!   triangles, no self-intersection (exact check), tags ⊆ input tags;
+//!   triangles, no self-intersection (exact check), tags ⊆ input tags; and on every eighth case,
+//!   bitwise the same output on a one-thread pool;
 //! - identities: vol(A∪B) + vol(A∩B) = vol(A) + vol(B) and vol(A−B) = vol(A) − vol(A∩B);
 //! - volume against manifold3d within 1e-9 relative, wherever manifold3d reports no error;
 //! - surface area and Euler characteristic (manifold3d's genus is 1 − χ/2 over the whole mesh)
@@ -419,6 +420,11 @@ fn run_case(c: &Corpus, i: usize) -> Outcome {
                 if !mismatches.is_empty() {
                     out.mismatches.push((op, mismatches));
                 }
+                if i % DETERMINISM_EVERY == 0 {
+                    if let Some(e) = nondeterminism(case, op, &mesh) {
+                        out.errors.push(format!("{op:?}: {e}"));
+                    }
+                }
                 out.results.push((op, mesh));
             }
             Err(e) => out.errors.push(format!("{op:?}: lathe failed: {e}")),
@@ -442,6 +448,30 @@ fn run_case(c: &Corpus, i: usize) -> Outcome {
         }
     }
     out
+}
+
+/// Every this many cases, each operation is also run on a one-thread pool and compared bit for bit.
+const DETERMINISM_EVERY: usize = 8;
+
+/// The kernel promises bitwise-identical output for any thread count: rerun `op` on one thread.
+fn nondeterminism(case: &Case, op: Op, mesh: &Mesh) -> Option<String> {
+    let pool = match rayon::ThreadPoolBuilder::new().num_threads(1).build() {
+        Ok(p) => p,
+        Err(e) => return Some(format!("cannot build a one-thread pool: {e}")),
+    };
+    let again = match pool.install(|| boolean(&case.a, &case.b, op)) {
+        Ok(m) => m,
+        Err(e) => return Some(format!("fails on one thread only: {e}")),
+    };
+    let bits = |m: &Mesh| {
+        m.positions
+            .iter()
+            .flat_map(|p| p.to_array().map(f64::to_bits))
+            .collect::<Vec<_>>()
+    };
+    let same =
+        bits(&again) == bits(mesh) && again.triangles == mesh.triangles && again.tags == mesh.tags;
+    (!same).then(|| "output on one thread differs from the output on the default pool".to_string())
 }
 
 /// Rule `oracle-not-embedded`: manifold3d's answer may keep zero-volume sheets or fins where
