@@ -690,3 +690,85 @@ fn checks_reject_a_wrong_answer() {
     assert!(errors.iter().any(|e| e.contains("boundary")), "{errors:?}");
     assert!(errors.iter().any(|e| e.contains("tag")), "{errors:?}");
 }
+
+/// Volume and area of the region `ccw` (a counter-clockwise polygon in the (r, h) half-plane)
+/// revolved with `n` segments. Two bodies revolved with the same `n` around one axis are images of
+/// their profile regions under one piecewise-linear map, so their booleans are the revolved 2D
+/// booleans of the regions: an analytic oracle for coaxial cases, independent of manifold3d.
+fn revolved_region(ccw: &[(f64, f64)], n: u32) -> (f64, f64) {
+    let nf = f64::from(n);
+    let k = nf / 2.0 * (std::f64::consts::TAU / nf).sin();
+    let (s, c) = (std::f64::consts::PI / nf).sin_cos();
+    let (mut v, mut a) = (0.0, 0.0);
+    for i in 0..ccw.len() {
+        let ((r1, h1), (r2, h2)) = (ccw[i], ccw[(i + 1) % ccw.len()]);
+        // The N-gon frustum under the segment (signed by direction) and its N planar trapezoids.
+        v += k * (h2 - h1) * (r1 * r1 + r1 * r2 + r2 * r2) / 3.0;
+        a += nf * (r1 + r2) * s * ((h2 - h1).powi(2) + ((r2 - r1) * c).powi(2)).sqrt();
+    }
+    (v, a)
+}
+
+fn assert_analytic(name: &str, m: &Mesh, expect: (f64, f64)) {
+    let v = m.validity();
+    assert!(v.is_solid(), "{name}: {v:?}");
+    let rel = |x: f64, y: f64| (x - y).abs() / y.abs();
+    assert!(
+        rel(v.volume, expect.0) < 1e-12,
+        "{name}: volume {} analytic {}",
+        v.volume,
+        expect.0
+    );
+    assert!(
+        rel(v.area, expect.1) < 1e-12,
+        "{name}: area {} analytic {}",
+        v.area,
+        expect.1
+    );
+}
+
+/// The bench's cylinder minus cutter: the cutter's cone meets the wall r = 1 at h = 0.5 and 1.25
+/// (dyadic), leaving two triangular rings: (0.8,0)(1,0)(1,0.5) and (1,1.25)(1,2)(0.4,2).
+#[test]
+fn coaxial_bench_difference_is_the_analytic_one() {
+    for n in [3, 8, 64, 256] {
+        let case = cases::bench_coaxial_spec(n)
+            .build(None)
+            .unwrap_or_else(|e| panic!("{e}"));
+        let out = boolean(&case.a, &case.b, Op::Difference).unwrap_or_else(|e| panic!("{e}"));
+        let (v1, a1) = revolved_region(&[(0.8, 0.0), (1.0, 0.0), (1.0, 0.5)], n);
+        let (v2, a2) = revolved_region(&[(1.0, 1.25), (1.0, 2.0), (0.4, 2.0)], n);
+        assert_analytic(&case.name, &out, (v1 + v2, a1 + a2));
+        assert_eq!(out.validity().components, 2, "{}", case.name);
+    }
+}
+
+/// The peers' failure: coaxial 64-segment cylinders (r 1, h 2) offset by 1 along the axis. A − B is
+/// the unit-height cylinder, A ∩ B too, A ∪ B the height-3 one — at scale 1 and at scale 2^-20.
+#[test]
+fn offset_cylinders_are_analytic_at_any_scale() {
+    for scale in [1.0, f64::powi(2.0, -20)] {
+        let cyl = |lo: f64, hi: f64| {
+            cases::profiles::scaled(&cases::profiles::cylinder(1.0, lo, hi), scale)
+        };
+        let body = |p| cases::BodySpec {
+            profile: p,
+            segments: 64,
+            spin: cases::Spin::None,
+            frame: cases::Frame::IDENTITY,
+        };
+        let a = body(cyl(0.0, 2.0))
+            .build(TAG_A)
+            .unwrap_or_else(|e| panic!("{e}"));
+        let b = body(cyl(1.0, 3.0))
+            .build(TAG_B)
+            .unwrap_or_else(|e| panic!("{e}"));
+        let rect = |lo: f64, hi: f64| {
+            revolved_region(&[(0.0, lo), (scale, lo), (scale, hi), (0.0, hi)], 64)
+        };
+        let run = |op| boolean(&a, &b, op).unwrap_or_else(|e| panic!("{e}"));
+        assert_analytic("A-B", &run(Op::Difference), rect(0.0, scale));
+        assert_analytic("A∩B", &run(Op::Intersection), rect(scale, 2.0 * scale));
+        assert_analytic("A∪B", &run(Op::Union), rect(0.0, 3.0 * scale));
+    }
+}
