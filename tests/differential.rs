@@ -420,7 +420,7 @@ fn run_case(c: &Corpus, i: usize) -> Outcome {
                 if !mismatches.is_empty() {
                     out.mismatches.push((op, mismatches));
                 }
-                if i % DETERMINISM_EVERY == 0 {
+                if i.is_multiple_of(DETERMINISM_EVERY) {
                     if let Some(e) = nondeterminism(case, op, &mesh) {
                         out.errors.push(format!("{op:?}: {e}"));
                     }
