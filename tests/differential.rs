@@ -15,7 +15,8 @@
 //!   are the named rules of [`Rule`], one per case kind, each with an exact expectation derived
 //!   from how the case was built.
 //!
-//! Reproduce one case with `LATHE_CASE=<name substring> cargo test --release --test differential`.
+//! Reproduce one case with `LATHE_CASE=<name substring> cargo test --release --test differential`;
+//! run another corpus (fuzzing) with `LATHE_SEED=<u64 or 0x…>` and `LATHE_COUNT=<n>`.
 //! Failures print the case name, seed and spec, and write the operands (and lathe's result) as OBJ
 //! to `target/differential-failures/`. The tests fail, they do not skip, when python3, manifold3d
 //! or the bunny is missing: run `bash tests/run.sh`.
@@ -59,8 +60,12 @@ fn corpus() -> &'static Corpus {
         }
         let bunny = cases::bunny::load(&repo().join("tests/node_modules"))
             .unwrap_or_else(|e| panic!("{e}"));
-        let mut specs = cases::default_specs();
-        specs.extend(cases::bunny_specs(cases::DEFAULT_SEED, 12));
+        // LATHE_SEED / LATHE_COUNT run another corpus (fuzzing); the default is the standard one.
+        let env_num = |k: &str| std::env::var(k).ok().and_then(|v| parse_num(&v));
+        let seed = env_num("LATHE_SEED").unwrap_or(cases::DEFAULT_SEED);
+        let count = env_num("LATHE_COUNT").map_or(cases::DEFAULT_COUNT, |n| n as usize);
+        let mut specs: Vec<CaseSpec> = (0..count).map(|i| cases::case_spec(seed, i)).collect();
+        specs.extend(cases::bunny_specs(seed, 12));
         specs.extend(cases::box_specs(true));
         if let Ok(filter) = std::env::var("LATHE_CASE") {
             specs.retain(|s| s.name.contains(&filter));
@@ -86,6 +91,14 @@ fn corpus() -> &'static Corpus {
             oracle_seconds: t.elapsed().as_secs_f64(),
         }
     })
+}
+
+/// A decimal or 0x-prefixed hexadecimal number.
+fn parse_num(s: &str) -> Option<u64> {
+    match s.strip_prefix("0x") {
+        Some(hex) => u64::from_str_radix(hex, 16).ok(),
+        None => s.parse().ok(),
+    }
 }
 
 /// Writes a mesh as OBJ (for reproducing a failure in any viewer or in manifold3d).
