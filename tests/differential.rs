@@ -6,7 +6,8 @@
 //!
 //! What is compared, per case and operation:
 //! - lathe's own guarantees on every output: closed, oriented, edge-manifold, no degenerate
-//!   triangles, no self-intersection (exact check), tags ⊆ input tags;
+//!   triangles, no self-intersection (exact check), tags ⊆ input tags; and on every eighth case,
+//!   bitwise the same output on a one-thread pool;
 //! - identities: vol(A∪B) + vol(A∩B) = vol(A) + vol(B) and vol(A−B) = vol(A) − vol(A∩B);
 //! - volume against manifold3d within 1e-9 relative, wherever manifold3d reports no error;
 //! - surface area and Euler characteristic (manifold3d's genus is 1 − χ/2 over the whole mesh)
@@ -14,7 +15,8 @@
 //!   are the named rules of [`Rule`], one per case kind, each with an exact expectation derived
 //!   from how the case was built.
 //!
-//! Reproduce one case with `LATHE_CASE=<name substring> cargo test --release --test differential`.
+//! Reproduce one case with `LATHE_CASE=<name substring> cargo test --release --test differential`;
+//! run another corpus (fuzzing) with `LATHE_SEED=<u64 or 0x…>` and `LATHE_COUNT=<n>`.
 //! Failures print the case name, seed and spec, and write the operands (and lathe's result) as OBJ
 //! to `target/differential-failures/`. The tests fail, they do not skip, when python3, manifold3d
 //! or the bunny is missing: run `bash tests/run.sh`.
@@ -58,8 +60,12 @@ fn corpus() -> &'static Corpus {
         }
         let bunny = cases::bunny::load(&repo().join("tests/node_modules"))
             .unwrap_or_else(|e| panic!("{e}"));
-        let mut specs = cases::default_specs();
-        specs.extend(cases::bunny_specs(cases::DEFAULT_SEED, 12));
+        // LATHE_SEED / LATHE_COUNT run another corpus (fuzzing); the default is the standard one.
+        let env_num = |k: &str| std::env::var(k).ok().and_then(|v| parse_num(&v));
+        let seed = env_num("LATHE_SEED").unwrap_or(cases::DEFAULT_SEED);
+        let count = env_num("LATHE_COUNT").map_or(cases::DEFAULT_COUNT, |n| n as usize);
+        let mut specs: Vec<CaseSpec> = (0..count).map(|i| cases::case_spec(seed, i)).collect();
+        specs.extend(cases::bunny_specs(seed, 12));
         specs.extend(cases::box_specs(true));
         if let Ok(filter) = std::env::var("LATHE_CASE") {
             specs.retain(|s| s.name.contains(&filter));
@@ -77,7 +83,7 @@ fn corpus() -> &'static Corpus {
             .map(|c| (c.name.as_str(), &c.a, &c.b))
             .collect();
         let t = Instant::now();
-        let report = oracle::run_batch(&pairs, 1, true).unwrap_or_else(|e| panic!("{e}"));
+        let report = oracle::run_batch(&pairs, 1, false).unwrap_or_else(|e| panic!("{e}"));
         Corpus {
             specs,
             cases,
@@ -85,6 +91,14 @@ fn corpus() -> &'static Corpus {
             oracle_seconds: t.elapsed().as_secs_f64(),
         }
     })
+}
+
+/// A decimal or 0x-prefixed hexadecimal number.
+fn parse_num(s: &str) -> Option<u64> {
+    match s.strip_prefix("0x") {
+        Some(hex) => u64::from_str_radix(hex, 16).ok(),
+        None => s.parse().ok(),
+    }
 }
 
 /// Writes a mesh as OBJ (for reproducing a failure in any viewer or in manifold3d).
@@ -130,7 +144,8 @@ enum Rule {
     PointOrEdgeContact,
     /// `touch-face`: the union glues two genus-0 solids along one convex patch (χ = χA + χB − 2,
     /// area below the sum); the intersection is empty and the difference is A. manifold3d's area
-    /// is compared only where its answer is glued the same way.
+    /// is compared for the union only where its answer is glued the same way, and never for the
+    /// intersection (it keeps the patch as a zero-volume double sheet).
     FaceContact,
     /// `identical`: union and intersection are A, the difference is empty.
     Identical,
@@ -213,6 +228,7 @@ fn expectation(rule: Rule, op: Op, a: &Validity, b: &Validity) -> Option<Expect>
 }
 
 /// Checks one lathe output against its guarantees, the rule's expectation and manifold3d.
+#[allow(clippy::too_many_arguments)]
 fn check_op(
     case: &Case,
     op: Op,
@@ -221,9 +237,11 @@ fn check_op(
     vb: &Validity,
     m: &OpReport,
     errors: &mut Vec<String>,
+    mismatches: &mut Vec<String>,
 ) -> Validity {
     let v = out.validity();
     let mut fail = |what: String| errors.push(format!("{op:?}: {what}"));
+    let mut mismatch = |what: String| mismatches.push(format!("{op:?}: {what}"));
     if !(v.closed() && v.manifold() && v.oriented() && v.degenerate_triangles == 0) {
         fail(format!(
             "not a clean solid: {} boundary edges, {} non-manifold edges, {} pinched vertices, {} misoriented \
@@ -275,15 +293,21 @@ fn check_op(
     let compare_topology = match rule {
         Rule::Oracle | Rule::Identical | Rule::Nested | Rule::Disjoint => true,
         Rule::PointOrEdgeContact => false,
-        // Glued the same way iff manifold3d's χ is the glued one.
-        Rule::FaceContact => op != Op::Union || m.euler() == va.euler + vb.euler - 2,
+        // The union: glued the same way iff manifold3d's χ is the glued one. The intersection:
+        // manifold3d returns the contact patch as a zero-volume double sheet (area twice the
+        // patch, measured on this corpus), the exact regularized answer is empty.
+        Rule::FaceContact => match op {
+            Op::Union => m.euler() == va.euler + vb.euler - 2,
+            Op::Intersection => false,
+            Op::Difference => true,
+        },
     };
     if compare_topology {
         if !close(v.area, m.area, ascale) {
-            fail(format!("area {} manifold3d {}", v.area, m.area));
+            mismatch(format!("area {} manifold3d {}", v.area, m.area));
         }
         if v.euler != m.euler() {
-            fail(format!(
+            mismatch(format!(
                 "euler {} manifold3d {} (genus {})",
                 v.euler,
                 m.euler(),
@@ -367,70 +391,196 @@ fn inputs_match_manifold3d() {
     );
 }
 
+/// What one case's three operations gave.
+struct Outcome {
+    /// Failed guarantees, rules, volumes, identities.
+    errors: Vec<String>,
+    /// Area or χ differing from manifold3d's, per op: decided by [`oracle_not_embedded`].
+    mismatches: Vec<(Op, Vec<String>)>,
+    /// lathe's results (for the rule and for failure dumps).
+    results: Vec<(Op, Mesh)>,
+}
+
+/// Runs and checks the three operations of one case.
+fn run_case(c: &Corpus, i: usize) -> Outcome {
+    let case = &c.cases[i];
+    let (va, vb) = (case.a.validity(), case.b.validity());
+    let mut out = Outcome {
+        errors: Vec::new(),
+        mismatches: Vec::new(),
+        results: Vec::new(),
+    };
+    let mut vols = [0.0; 3];
+    for (k, op) in OPS.into_iter().enumerate() {
+        let Some(m) = c.report.op(i, op) else {
+            out.errors.push(format!("{op:?}: no manifold3d report"));
+            continue;
+        };
+        match boolean(&case.a, &case.b, op) {
+            Ok(mesh) => {
+                let mut mismatches = Vec::new();
+                vols[k] = check_op(
+                    case,
+                    op,
+                    &mesh,
+                    &va,
+                    &vb,
+                    m,
+                    &mut out.errors,
+                    &mut mismatches,
+                )
+                .volume;
+                if !mismatches.is_empty() {
+                    out.mismatches.push((op, mismatches));
+                }
+                if i.is_multiple_of(DETERMINISM_EVERY) {
+                    if let Some(e) = nondeterminism(case, op, &mesh) {
+                        out.errors.push(format!("{op:?}: {e}"));
+                    }
+                }
+                out.results.push((op, mesh));
+            }
+            Err(e) => out.errors.push(format!("{op:?}: lathe failed: {e}")),
+        }
+    }
+    let scale = va.volume.abs() + vb.volume.abs();
+    let [u, n, d] = vols;
+    if out.results.len() == 3 {
+        if !close(u + n, va.volume + vb.volume, scale) {
+            out.errors.push(format!(
+                "vol(A∪B)+vol(A∩B) = {} but vol(A)+vol(B) = {}",
+                u + n,
+                va.volume + vb.volume
+            ));
+        }
+        if !close(d, va.volume - n, scale) {
+            out.errors.push(format!(
+                "vol(A−B) = {d} but vol(A)−vol(A∩B) = {}",
+                va.volume - n
+            ));
+        }
+    }
+    out
+}
+
+/// Every this many cases, each operation is also run on a one-thread pool and compared bit for bit.
+const DETERMINISM_EVERY: usize = 8;
+
+/// The kernel promises bitwise-identical output for any thread count: rerun `op` on one thread.
+fn nondeterminism(case: &Case, op: Op, mesh: &Mesh) -> Option<String> {
+    let pool = match rayon::ThreadPoolBuilder::new().num_threads(1).build() {
+        Ok(p) => p,
+        Err(e) => return Some(format!("cannot build a one-thread pool: {e}")),
+    };
+    let again = match pool.install(|| boolean(&case.a, &case.b, op)) {
+        Ok(m) => m,
+        Err(e) => return Some(format!("fails on one thread only: {e}")),
+    };
+    let bits = |m: &Mesh| {
+        m.positions
+            .iter()
+            .flat_map(|p| p.to_array().map(f64::to_bits))
+            .collect::<Vec<_>>()
+    };
+    let same =
+        bits(&again) == bits(mesh) && again.triangles == mesh.triangles && again.tags == mesh.tags;
+    (!same).then(|| "output on one thread differs from the output on the default pool".to_string())
+}
+
+/// Rule `oracle-not-embedded`: manifold3d's answer may keep zero-volume sheets or fins where
+/// coplanar faces meet (coaxial walls, shared caps), which adds to its area and changes its χ.
+/// Where lathe's area or χ differs from manifold3d's, the difference is accepted only when
+/// manifold3d's own result mesh demonstrably holds such a sheet — the exact self-intersection check
+/// finds a contact in it, or two of its triangles on one edge fold onto each other (see
+/// [`has_fin`]) — and lathe's area is below manifold3d's: the sheets can only add area. Volumes
+/// are compared strictly in every case.
+fn oracle_not_embedded(lathe: &Mesh, manifold: &Mesh) -> bool {
+    lathe.area() < manifold.area()
+        && (has_fin(manifold) || !self_intersections(manifold, Some(1)).is_empty())
+}
+
+/// True when two triangles on one edge of `m` face opposite ways to within 1e-9 (a dihedral angle
+/// below about 4.5e-5 rad): a zero-volume fin, folded too flat for the exact check to see a contact
+/// once its vertices were rounded. A measurement of manifold3d's output, never of lathe's.
+fn has_fin(m: &Mesh) -> bool {
+    let normal = |t: usize| {
+        let [a, b, c] = m.corners(t);
+        (b - a).cross(c - a).normalize_or_zero()
+    };
+    let mut edges: std::collections::HashMap<(u32, u32), usize> = std::collections::HashMap::new();
+    for (t, tri) in m.triangles.iter().enumerate() {
+        for k in 0..3 {
+            let (a, b) = (tri[k], tri[(k + 1) % 3]);
+            if let Some(&u) = edges.get(&(b, a)) {
+                if normal(t).dot(normal(u)) < -1.0 + 1e-9 {
+                    return true;
+                }
+            }
+            edges.insert((a, b), t);
+        }
+    }
+    false
+}
+
 /// lathe against manifold3d, its own guarantees and the volume identities, on every case and op.
 #[test]
 fn booleans_match_manifold3d() {
     let c = corpus();
     let t = Instant::now();
-    let failures: Vec<String> = c
-        .cases
-        .par_iter()
-        .enumerate()
-        .filter_map(|(i, case)| {
-            let (va, vb) = (case.a.validity(), case.b.validity());
-            let mut errors = Vec::new();
-            let mut vols = [0.0; 3];
-            let mut bad_result = None;
-            for (k, op) in OPS.into_iter().enumerate() {
-                let Some(m) = c.report.op(i, op) else {
-                    errors.push(format!("{op:?}: no manifold3d report"));
-                    continue;
-                };
-                match boolean(&case.a, &case.b, op) {
-                    Ok(out) => {
-                        let before = errors.len();
-                        vols[k] = check_op(case, op, &out, &va, &vb, m, &mut errors).volume;
-                        if errors.len() > before && bad_result.is_none() {
-                            bad_result = Some((op, out));
-                        }
-                    }
-                    Err(e) => errors.push(format!("{op:?}: lathe failed: {e}")),
-                }
-            }
-            let scale = va.volume.abs() + vb.volume.abs();
-            let [u, n, d] = vols;
-            if errors.is_empty() {
-                if !close(u + n, va.volume + vb.volume, scale) {
-                    errors.push(format!(
-                        "vol(A∪B)+vol(A∩B) = {} but vol(A)+vol(B) = {}",
-                        u + n,
-                        va.volume + vb.volume
-                    ));
-                }
-                if !close(d, va.volume - n, scale) {
-                    errors.push(format!(
-                        "vol(A−B) = {d} but vol(A)−vol(A∩B) = {}",
-                        va.volume - n
-                    ));
-                }
-            }
-            if errors.is_empty() {
-                return None;
-            }
-            dump_failure(
-                &c.specs[i],
-                case,
-                bad_result.as_ref().map(|(op, m)| (*op, m)),
-            );
-            Some(format!(
-                "{} (seed {:#x}): {}\n  spec: {}",
-                case.name,
-                case.seed,
-                errors.join("; "),
-                c.specs[i].to_json()
-            ))
-        })
+    let mut outcomes: Vec<Outcome> = (0..c.cases.len())
+        .into_par_iter()
+        .map(|i| run_case(c, i))
         .collect();
+    let lathe_seconds = t.elapsed().as_secs_f64();
+    // manifold3d's own meshes, fetched in one batch for the cases whose area or χ differ.
+    let disputed: Vec<usize> = (0..outcomes.len())
+        .filter(|&i| !outcomes[i].mismatches.is_empty())
+        .collect();
+    let pairs: Vec<(&str, &Mesh, &Mesh)> = disputed
+        .iter()
+        .map(|&i| (c.cases[i].name.as_str(), &c.cases[i].a, &c.cases[i].b))
+        .collect();
+    let theirs = if pairs.is_empty() {
+        Vec::new()
+    } else {
+        oracle::result_meshes(&pairs).unwrap_or_else(|e| panic!("{e}"))
+    };
+    let mut waived = Vec::new();
+    for (&i, meshes) in disputed.iter().zip(&theirs) {
+        let o = &mut outcomes[i];
+        for (op, what) in std::mem::take(&mut o.mismatches) {
+            let k = OPS.iter().position(|&x| x == op).unwrap_or(0);
+            let ours = o.results.iter().find(|(x, _)| *x == op).map(|(_, m)| m);
+            if ours.is_some_and(|m| oracle_not_embedded(m, &meshes[k])) {
+                waived.push(format!("{} {op:?}", c.cases[i].name));
+            } else {
+                o.errors.extend(
+                    what.into_iter()
+                        .map(|w| format!("{w} (manifold3d's answer has no sheet)")),
+                );
+            }
+        }
+    }
+    let mut failures = Vec::new();
+    for (i, o) in outcomes
+        .iter()
+        .enumerate()
+        .filter(|(_, o)| !o.errors.is_empty())
+    {
+        let case = &c.cases[i];
+        let bad = o
+            .results
+            .iter()
+            .find(|(op, _)| o.errors.iter().any(|e| e.starts_with(&format!("{op:?}:"))));
+        dump_failure(&c.specs[i], case, bad.map(|(op, m)| (*op, m)));
+        failures.push(format!(
+            "{} (seed {:#x}): {}\n  spec: {}",
+            case.name,
+            case.seed,
+            o.errors.join("; "),
+            c.specs[i].to_json()
+        ));
+    }
     assert!(
         failures.is_empty(),
         "{} of {} cases:\n{}",
@@ -439,10 +589,12 @@ fn booleans_match_manifold3d() {
         failures.join("\n")
     );
     eprintln!(
-        "{} cases x 3 ops match manifold3d (lathe {:.1} s, oracle {:.1} s)",
+        "{} cases x 3 ops match manifold3d (lathe {lathe_seconds:.1} s, oracle {:.1} s); rule oracle-not-embedded \
+         waived area/χ on {} ops: {}",
         c.cases.len(),
-        t.elapsed().as_secs_f64(),
-        c.oracle_seconds
+        c.oracle_seconds,
+        waived.len(),
+        waived.join(", ")
     );
 }
 
@@ -473,4 +625,163 @@ fn rules_respect_the_volume_identities() {
         assert!(close(d, a.volume - n, 1.0), "{rule:?}");
     }
     assert!(expectation(Rule::Oracle, Op::Union, &a, &b).is_none());
+}
+
+/// The checks themselves, on answers lathe did not compute: manifold3d's own result meshes of the
+/// box cases (where its answers are the exact ones) must pass every check and rule.
+#[test]
+fn checks_accept_manifold3d_answers_on_box_cases() {
+    oracle::check_available().unwrap_or_else(|e| panic!("{e}"));
+    let cases: Vec<Case> = cases::box_specs(false)
+        .iter()
+        .map(|s| s.build(None).expect("boxes need no revolve"))
+        .collect();
+    let pairs: Vec<(&str, &Mesh, &Mesh)> = cases
+        .iter()
+        .map(|c| (c.name.as_str(), &c.a, &c.b))
+        .collect();
+    let report = oracle::run_batch(&pairs, 1, true).unwrap_or_else(|e| panic!("{e}"));
+    let results = oracle::result_meshes(&pairs).unwrap_or_else(|e| panic!("{e}"));
+    let mut failures = Vec::new();
+    for (i, case) in cases.iter().enumerate() {
+        let (va, vb) = (case.a.validity(), case.b.validity());
+        for (k, op) in OPS.into_iter().enumerate() {
+            let out = results[i][k].clone().retagged(TAG_A, Default::default());
+            let m = report.op(i, op).expect("manifold3d report");
+            let (mut errors, mut mismatches) = (Vec::new(), Vec::new());
+            check_op(case, op, &out, &va, &vb, m, &mut errors, &mut mismatches);
+            errors.append(&mut mismatches);
+            failures.extend(errors.into_iter().map(|e| format!("{}: {e}", case.name)));
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+/// And the checks do catch a wrong answer: manifold3d's union passed off as the intersection.
+#[test]
+fn checks_reject_a_wrong_answer() {
+    oracle::check_available().unwrap_or_else(|e| panic!("{e}"));
+    let spec = cases::box_specs(false)
+        .into_iter()
+        .find(|s| s.name == "box-overlap")
+        .expect("box-overlap case");
+    let case = spec.build(None).expect("boxes need no revolve");
+    let pairs = [(case.name.as_str(), &case.a, &case.b)];
+    let report = oracle::run_batch(&pairs, 1, false).unwrap_or_else(|e| panic!("{e}"));
+    let results = oracle::result_meshes(&pairs).unwrap_or_else(|e| panic!("{e}"));
+    let (va, vb) = (case.a.validity(), case.b.validity());
+    let wrong = results[0][0].clone().retagged(TAG_A, Default::default());
+    let mut errors = Vec::new();
+    check_op(
+        &case,
+        Op::Intersection,
+        &wrong,
+        &va,
+        &vb,
+        report.op(0, Op::Intersection).expect("report"),
+        &mut errors,
+        &mut Vec::new(),
+    );
+    assert!(errors.iter().any(|e| e.contains("volume")), "{errors:?}");
+    // A mesh with a hole and a foreign tag is caught by the guarantees alone.
+    let mut broken = results[0][1]
+        .clone()
+        .retagged(lathe::SourceTag(7), Default::default());
+    broken.triangles.pop();
+    broken.tags.pop();
+    let mut errors = Vec::new();
+    check_op(
+        &case,
+        Op::Intersection,
+        &broken,
+        &va,
+        &vb,
+        report.op(0, Op::Intersection).expect("report"),
+        &mut errors,
+        &mut Vec::new(),
+    );
+    assert!(errors.iter().any(|e| e.contains("boundary")), "{errors:?}");
+    assert!(errors.iter().any(|e| e.contains("tag")), "{errors:?}");
+}
+
+/// Volume and area of the region `ccw` (a counter-clockwise polygon in the (r, h) half-plane)
+/// revolved with `n` segments. Two bodies revolved with the same `n` around one axis are images of
+/// their profile regions under one piecewise-linear map, so their booleans are the revolved 2D
+/// booleans of the regions: an analytic oracle for coaxial cases, independent of manifold3d.
+fn revolved_region(ccw: &[(f64, f64)], n: u32) -> (f64, f64) {
+    let nf = f64::from(n);
+    let k = nf / 2.0 * (std::f64::consts::TAU / nf).sin();
+    let (s, c) = (std::f64::consts::PI / nf).sin_cos();
+    let (mut v, mut a) = (0.0, 0.0);
+    for i in 0..ccw.len() {
+        let ((r1, h1), (r2, h2)) = (ccw[i], ccw[(i + 1) % ccw.len()]);
+        // The N-gon frustum under the segment (signed by direction) and its N planar trapezoids.
+        v += k * (h2 - h1) * (r1 * r1 + r1 * r2 + r2 * r2) / 3.0;
+        a += nf * (r1 + r2) * s * ((h2 - h1).powi(2) + ((r2 - r1) * c).powi(2)).sqrt();
+    }
+    (v, a)
+}
+
+fn assert_analytic(name: &str, m: &Mesh, expect: (f64, f64)) {
+    let v = m.validity();
+    assert!(v.is_solid(), "{name}: {v:?}");
+    let rel = |x: f64, y: f64| (x - y).abs() / y.abs();
+    assert!(
+        rel(v.volume, expect.0) < 1e-12,
+        "{name}: volume {} analytic {}",
+        v.volume,
+        expect.0
+    );
+    assert!(
+        rel(v.area, expect.1) < 1e-12,
+        "{name}: area {} analytic {}",
+        v.area,
+        expect.1
+    );
+}
+
+/// The bench's cylinder minus cutter: the cutter's cone meets the wall r = 1 at h = 0.5 and 1.25
+/// (dyadic), leaving two triangular rings: (0.8,0)(1,0)(1,0.5) and (1,1.25)(1,2)(0.4,2).
+#[test]
+fn coaxial_bench_difference_is_the_analytic_one() {
+    for n in [3, 8, 64, 256] {
+        let case = cases::bench_coaxial_spec(n)
+            .build(None)
+            .unwrap_or_else(|e| panic!("{e}"));
+        let out = boolean(&case.a, &case.b, Op::Difference).unwrap_or_else(|e| panic!("{e}"));
+        let (v1, a1) = revolved_region(&[(0.8, 0.0), (1.0, 0.0), (1.0, 0.5)], n);
+        let (v2, a2) = revolved_region(&[(1.0, 1.25), (1.0, 2.0), (0.4, 2.0)], n);
+        assert_analytic(&case.name, &out, (v1 + v2, a1 + a2));
+        assert_eq!(out.validity().components, 2, "{}", case.name);
+    }
+}
+
+/// The peers' failure: coaxial 64-segment cylinders (r 1, h 2) offset by 1 along the axis. A − B is
+/// the unit-height cylinder, A ∩ B too, A ∪ B the height-3 one — at scale 1 and at scale 2^-20.
+#[test]
+fn offset_cylinders_are_analytic_at_any_scale() {
+    for scale in [1.0, f64::powi(2.0, -20)] {
+        let cyl = |lo: f64, hi: f64| {
+            cases::profiles::scaled(&cases::profiles::cylinder(1.0, lo, hi), scale)
+        };
+        let body = |p| cases::BodySpec {
+            profile: p,
+            segments: 64,
+            spin: cases::Spin::None,
+            frame: cases::Frame::IDENTITY,
+        };
+        let a = body(cyl(0.0, 2.0))
+            .build(TAG_A)
+            .unwrap_or_else(|e| panic!("{e}"));
+        let b = body(cyl(1.0, 3.0))
+            .build(TAG_B)
+            .unwrap_or_else(|e| panic!("{e}"));
+        let rect = |lo: f64, hi: f64| {
+            revolved_region(&[(0.0, lo), (scale, lo), (scale, hi), (0.0, hi)], 64)
+        };
+        let run = |op| boolean(&a, &b, op).unwrap_or_else(|e| panic!("{e}"));
+        assert_analytic("A-B", &run(Op::Difference), rect(0.0, scale));
+        assert_analytic("A∩B", &run(Op::Intersection), rect(scale, 2.0 * scale));
+        assert_analytic("A∪B", &run(Op::Union), rect(0.0, 3.0 * scale));
+    }
 }

@@ -106,20 +106,39 @@ fn triangles_meet(t: &[DVec3; 3], u: &[DVec3; 3]) -> bool {
     if all_strictly_same(&side_u) {
         return false;
     }
-    (0..3).any(|k| segment_meets_triangle(t[k], t[(k + 1) % 3], u))
-        || (0..3).any(|k| segment_meets_triangle(u[k], u[(k + 1) % 3], t))
+    let (bt, bu) = (Aabb::from_points(*t), Aabb::from_points(*u));
+    let edge_meets = |p: DVec3, q: DVec3, other: &[DVec3; 3], bo: &Aabb| {
+        Aabb::from_points([p, q]).overlaps(bo) && segment_meets_triangle(p, q, other)
+    };
+    (0..3).any(|k| edge_meets(t[k], t[(k + 1) % 3], u, &bu))
+        || (0..3).any(|k| edge_meets(u[k], u[(k + 1) % 3], t, &bt))
 }
 
 /// `t[i]` and `u[j]` are the same point `v`. Any other common point either lies on an edge opposite
 /// `v` (then that edge meets the other triangle), or the intersection runs along an edge from `v` into
 /// the other triangle (then that edge's far corner lies in the other's plane, inside its wedge at `v`).
+///
+/// Bounding boxes (exact comparisons) filter each test first: this matters for cap fans, where every
+/// pair of triangles shares the apex and, once rotated, is nearly coplanar — the costly case for the
+/// adaptive predicates.
 fn meet_beyond_vertex(t: &[DVec3; 3], u: &[DVec3; 3], i: usize, j: usize) -> bool {
     let (v, t1, t2) = (t[i], t[(i + 1) % 3], t[(i + 2) % 3]);
     let (u1, u2) = (u[(j + 1) % 3], u[(j + 2) % 3]);
-    segment_meets_triangle(t1, t2, u)
-        || segment_meets_triangle(u1, u2, t)
-        || [t1, t2].iter().any(|&p| in_wedge(v, u1, u2, p))
-        || [u1, u2].iter().any(|&p| in_wedge(v, t1, t2, p))
+    let (bt, bu) = (Aabb::from_points(*t), Aabb::from_points(*u));
+    let (et, eu) = (Aabb::from_points([t1, t2]), Aabb::from_points([u1, u2]));
+    // A corner `p` in the other's wedge lies in that triangle, or the segment from `v` to it leaves
+    // the triangle through the opposite edge: either way the boxes below overlap.
+    let wedge_candidate = |p: DVec3, other: &Aabb, opposite: &Aabb| {
+        Aabb::from_points([p]).overlaps(other) || Aabb::from_points([v, p]).overlaps(opposite)
+    };
+    (et.overlaps(&bu) && segment_meets_triangle(t1, t2, u))
+        || (eu.overlaps(&bt) && segment_meets_triangle(u1, u2, t))
+        || [t1, t2]
+            .iter()
+            .any(|&p| wedge_candidate(p, &bu, &eu) && in_wedge(v, u1, u2, p))
+        || [u1, u2]
+            .iter()
+            .any(|&p| wedge_candidate(p, &bt, &et) && in_wedge(v, t1, t2, p))
 }
 
 /// Two triangles on the common edge `e0 e1` with far corners `a` and `b` overlap beyond the edge iff
@@ -555,5 +574,75 @@ mod tests {
         };
         assert!(self_intersections(&mk(above), None).is_empty());
         assert_eq!(self_intersections(&mk(z), None).len(), 1);
+    }
+
+    #[test]
+    fn broadphase_finds_the_same_pairs_as_all_pairs() {
+        // A soup of small triangles on a coarse lattice: many shared vertices, coplanar pairs and
+        // exact touches, so every branch of the exact test is exercised through the BVH.
+        let mut state = 0x1234_5678_9abc_def0u64;
+        let mut next = |n: u64| {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (state >> 33) % n
+        };
+        let lattice =
+            |i: u64| DVec3::new((i % 5) as f64, ((i / 5) % 5) as f64, (i / 25) as f64) * 0.5;
+        let positions: Vec<DVec3> = (0..125).map(lattice).collect();
+        let mut triangles = Vec::new();
+        while triangles.len() < 400 {
+            let t = [next(125) as u32, next(125) as u32, next(125) as u32];
+            let c = t.map(|i| positions[i as usize]);
+            // Keep triangles small so that the broadphase prunes something.
+            if c.iter().all(|p| (*p - c[0]).length() <= 1.0) {
+                triangles.push(t);
+            }
+        }
+        let m = tri_mesh(positions, triangles);
+        let fast = self_intersections(&m, None);
+        let mut slow = Vec::new();
+        for i in 0..m.triangles.len() {
+            for j in i + 1..m.triangles.len() {
+                let (Some(a), Some(b)) = (
+                    usable_corners(&m, &m.triangles[i]),
+                    usable_corners(&m, &m.triangles[j]),
+                ) else {
+                    continue;
+                };
+                if improper_contact(&a, &b) {
+                    slow.push(SelfIntersection { a: i, b: j });
+                }
+            }
+        }
+        assert!(!slow.is_empty());
+        assert_eq!(fast, slow);
+    }
+
+    #[test]
+    fn contact_test_is_symmetric() {
+        let p = |x: f64, y: f64, z: f64| DVec3::new(x, y, z);
+        let tris = [
+            [p(0.0, 0.0, 0.0), p(1.0, 0.0, 0.0), p(0.0, 1.0, 0.0)],
+            [p(0.0, 0.0, 0.0), p(0.5, 0.5, 0.0), p(0.0, 0.0, 1.0)],
+            [p(1.0, 0.0, 0.0), p(0.0, 1.0, 0.0), p(1.0, 1.0, 0.0)],
+            [p(1.0, 0.0, 0.0), p(0.0, 1.0, 0.0), p(0.25, 0.25, 0.0)],
+            [p(0.25, 0.25, -1.0), p(0.25, 0.25, 1.0), p(2.0, 2.0, 0.0)],
+            [p(0.5, 0.5, 0.0), p(2.0, 0.0, 0.0), p(0.0, 2.0, 0.0)],
+        ];
+        for a in &tris {
+            for b in &tris {
+                if a != b {
+                    assert_eq!(
+                        improper_contact(a, b),
+                        improper_contact(b, a),
+                        "{a:?} {b:?}"
+                    );
+                }
+            }
+        }
+        // Edge shared, coplanar, same side: a fold. Opposite side: proper.
+        assert!(improper_contact(&tris[0], &tris[3]));
+        assert!(!improper_contact(&tris[0], &tris[2]));
     }
 }
