@@ -114,6 +114,7 @@ struct Pending {
     albedo: Vec3,
     item: u32,
     flat: [Vec3; 2],
+    outlined: bool,
 }
 
 /// Transforms, lights, culls, clips and sets up every triangle of `items`.
@@ -150,11 +151,13 @@ pub fn build(items: &[&RenderItem], p: &Params) -> Geometry {
                     }
                     if codes[0] | codes[1] | codes[2] != 0 {
                         let (albedo, flat) = (albedo_of(item, t), flat_of(vo, p));
+                        let (item, outlined) = (item_index as u32, item.outlined);
                         clip.push(Pending {
                             v,
                             albedo,
-                            item: item_index as u32,
+                            item,
                             flat,
+                            outlined,
                         });
                         continue;
                     }
@@ -162,7 +165,7 @@ pub fn build(items: &[&RenderItem], p: &Params) -> Geometry {
                     if let Some(s) = raster::setup(screen, Cull::Back, p.width, p.height, None, 0) {
                         let inv_w = screen.map(|x| x.inv_w);
                         let (albedo, flat) = (albedo_of(item, t), flat_of(vo, p));
-                        let edges = [p.wireframe; 3];
+                        let edges = [p.wireframe && item.outlined; 3];
                         raster_out.push(s.tri);
                         let (tri, ex) = shade_tri(&s, v, inv_w, edges, albedo, item_index as u32, flat);
                         out.push(tri);
@@ -328,7 +331,8 @@ fn clip_and_setup(geo: &mut Geometry, t: &Pending, p: &Params) {
             poly[i].edge_original,
             i + 1 == n - 1 && poly[n - 1].edge_original,
             i == 1 && poly[0].edge_original,
-        ];
+        ]
+        .map(|e| e && t.outlined);
         if let Some(s) = raster::setup(screen, Cull::Back, p.width, p.height, None, 0) {
             let v = corners.map(|k| base + k as u32);
             let inv_w = screen.map(|x| x.inv_w);

@@ -62,6 +62,7 @@ pub fn ground_item(bounds: &Aabb, color: Rgba) -> Option<RenderItem> {
         transform: DMat4::IDENTITY,
         color: None,
         casts_shadow: false,
+        outlined: false,
     })
 }
 

@@ -196,6 +196,8 @@ pub struct RenderItem {
     pub color: Option<Rgba>,
     /// Whether it casts shadows.
     pub casts_shadow: bool,
+    /// Whether the silhouette and wireframe overlays draw it (off for the ground plane).
+    pub outlined: bool,
 }
 
 impl RenderItem {
@@ -211,6 +213,7 @@ impl RenderItem {
             transform: DMat4::IDENTITY,
             color: None,
             casts_shadow: true,
+            outlined: true,
         }
     }
 
@@ -406,9 +409,15 @@ pub fn render(items: &[RenderItem], camera: &Camera, light: &Light, settings: &S
         .enumerate()
         .for_each(|(b, ((rgba, depth), vis))| shade::shade_band(&sp, b as u32 * raster::BAND_ROWS, vis, rgba, depth));
     if settings.overlay == Overlay::Silhouette {
+        // Items without outlines count as background, so objects are outlined against them.
+        let outlined = |item: u32| all.get(item as usize).is_some_and(|i| i.outlined);
         let item_of: Vec<u32> = vis
             .par_iter()
-            .map(|p| geo.shade.get(p.id as usize).map_or(u32::MAX, |t| t.item))
+            .map(|p| {
+                geo.shade
+                    .get(p.id as usize)
+                    .map_or(u32::MAX, |t| if outlined(t.item) { t.item } else { u32::MAX })
+            })
             .collect();
         overlay::silhouette(&item_of, &depth, w, h, settings.overlay_color, &mut rgba);
     }
