@@ -586,3 +586,47 @@ fn inconsistent_prepared_mesh_is_an_error() {
         "{r:?}"
     );
 }
+
+#[test]
+fn overlays_draw_edges_and_outlines_but_not_on_the_ground() {
+    let (w, h) = (160u32, 120u32);
+    let cam = Camera::perspective("c", DVec3::new(0.0, 1.5, 5.0), DVec3::new(0.0, 0.5, 0.0), 40.0);
+    let body = [item(&cuboid(DVec3::new(-0.5, 0.0, -0.5), DVec3::new(0.5, 1.0, 0.5)))];
+    let ink = [0.0, 1.0, 0.0, 1.0];
+    let run = |overlay: Overlay| {
+        let s = Settings {
+            overlay,
+            overlay_color: ink,
+            shadows: false,
+            ..Settings::sized(w, h)
+        };
+        render::render(&body, &cam, &Light::default(), &s).unwrap()
+    };
+    let is_ink = |p: [u8; 4]| p[1] == 255 && p[0] == 0 && p[2] == 0;
+    let count = |f: &Frame| f.rgba.chunks(4).filter(|p| is_ink([p[0], p[1], p[2], p[3]])).count();
+    let (plain_img, wire, outline) = (run(Overlay::None), run(Overlay::Wireframe), run(Overlay::Silhouette));
+    assert_eq!(count(&plain_img), 0);
+    // The front face's diagonal runs through its centre: the wireframe draws there.
+    let (cx, cy, _) = project(&cam, DVec3::new(0.0, 0.5, 0.5), w, h, 1.0, 20.0);
+    assert!(
+        (-1..=1).any(|d| is_ink(px(&wire, cx + d as f64, cy))),
+        "no wire at the face diagonal"
+    );
+    // The silhouette leaves the face interior alone but outlines the box against the ground.
+    assert!(!is_ink(px(&outline, cx, cy)));
+    let (lx, ly, _) = project(&cam, DVec3::new(-0.5, 0.5, 0.5), w, h, 1.0, 20.0);
+    assert!(
+        (-2..=2).any(|d| is_ink(px(&outline, lx + d as f64, ly))),
+        "no outline at the left edge"
+    );
+    // Neither overlay draws on the ground plane far from the box.
+    let (gx, gy, _) = project(&cam, DVec3::new(1.7, 0.0, 1.3), w, h, 1.0, 20.0);
+    for f in [&wire, &outline] {
+        for dx in -3..=3 {
+            for dy in -3..=3 {
+                assert!(!is_ink(px(f, gx + dx as f64, gy + dy as f64)), "ink on the ground");
+            }
+        }
+    }
+    assert!(count(&wire) > count(&outline) / 2 && count(&outline) > 100);
+}
