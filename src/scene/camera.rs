@@ -159,10 +159,13 @@ impl Camera {
             Projection::Perspective { fov_y_deg } => fov_y_deg,
             Projection::Orthographic { height } => height,
         };
-        let clip_finite = self.near.is_none_or(f64::is_finite) && self.far.is_none_or(f64::is_finite);
-        if !(self.position.is_finite() && self.target.is_finite() && self.up.is_finite() && param.is_finite())
-            || !clip_finite
-        {
+        let finite = self.position.is_finite()
+            && self.target.is_finite()
+            && self.up.is_finite()
+            && param.is_finite()
+            && self.near.is_none_or(f64::is_finite)
+            && self.far.is_none_or(f64::is_finite);
+        if !finite {
             return Err(CameraError::NonFinite(name()));
         }
         let dir = self.target - self.position;
