@@ -630,3 +630,22 @@ fn overlays_draw_edges_and_outlines_but_not_on_the_ground() {
     }
     assert!(count(&wire) > count(&outline) / 2 && count(&outline) > 100);
 }
+
+#[test]
+fn reused_renderer_gives_the_same_frames_as_fresh_ones() {
+    let big = [
+        item(&sphere(DVec3::ZERO, 1.0, 64, 32)),
+        item(&cuboid(DVec3::splat(1.2), DVec3::splat(2.0))),
+    ];
+    let small = [item(&cuboid(DVec3::splat(-0.5), DVec3::splat(0.5)))];
+    let cam = Camera::perspective("c", DVec3::new(2.0, 3.0, 6.0), DVec3::ZERO, 45.0);
+    let light = Light::default();
+    let mut renderer = render::Renderer::new();
+    for (items, size) in [(&big[..], (200, 150)), (&small[..], (120, 90)), (&big[..], (64, 48))] {
+        let s = Settings::sized(size.0, size.1);
+        let reused = renderer.render(items, &cam, &light, &s).unwrap();
+        let fresh = render::render(items, &cam, &light, &s).unwrap();
+        assert_eq!(reused.rgba, fresh.rgba);
+        assert_eq!(reused.depth, fresh.depth);
+    }
+}

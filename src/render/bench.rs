@@ -6,7 +6,7 @@ use std::sync::Arc;
 use glam::DVec3;
 
 use super::RenderError;
-use super::{render, RenderItem, RenderMesh, RenderStats, Settings};
+use super::{RenderItem, RenderMesh, RenderStats, Renderer, Settings};
 use crate::mesh::{Mesh, SourceTag};
 use crate::scene::{Camera, Light};
 
@@ -59,14 +59,15 @@ pub fn bench_scene(triangles: usize) -> Result<(Vec<RenderItem>, Camera, Light),
     Ok((items, camera, Light::directional(DVec3::new(-0.5, -1.0, -0.3))))
 }
 
-/// Renders the bench scene `frames` times (at least once) and returns the stats of the median
-/// frame by total time.
+/// Renders the bench scene `frames` times (at least once) with one [`Renderer`] at default
+/// settings (Gouraud, shadows, ground) and returns the stats of the median frame by total time.
 pub fn bench_frame(triangles: usize, width: u32, height: u32, frames: usize) -> Result<RenderStats, RenderError> {
     let (items, camera, light) = bench_scene(triangles)?;
     let settings = Settings::sized(width, height);
+    let mut renderer = Renderer::new();
     let mut all = Vec::new();
     for _ in 0..frames.max(1) {
-        all.push(render(&items, &camera, &light, &settings)?.stats);
+        all.push(renderer.render(&items, &camera, &light, &settings)?.stats);
     }
     all.sort_by(|a, b| a.frame_ms.total_cmp(&b.frame_ms));
     Ok(all[all.len() / 2])

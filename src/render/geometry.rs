@@ -120,6 +120,17 @@ struct Pending {
 /// Transforms, lights, culls, clips and sets up every triangle of `items`.
 pub fn build(items: &[&RenderItem], p: &Params) -> Geometry {
     let mut geo = Geometry::default();
+    build_into(items, p, &mut geo);
+    geo
+}
+
+/// [`build`] into `geo`, reusing its allocations (a renderer drawing frame after frame keeps
+/// tens of megabytes of vertices and triangles instead of faulting them in again).
+pub fn build_into(items: &[&RenderItem], p: &Params, geo: &mut Geometry) {
+    geo.vertices.clear();
+    geo.raster.clear();
+    geo.shade.clear();
+    geo.extra.clear();
     let mut pending = Vec::new();
     for (item_index, item) in items.iter().enumerate() {
         let base = geo.vertices.len() as u32;
@@ -188,12 +199,11 @@ pub fn build(items: &[&RenderItem], p: &Params) -> Geometry {
         }
     }
     for t in pending {
-        clip_and_setup(&mut geo, &t, p);
+        clip_and_setup(geo, &t, p);
     }
     for (i, r) in geo.raster.iter_mut().enumerate() {
         r.id = i as u32;
     }
-    geo
 }
 
 fn fetch(verts: &[VertexOut], v: [u32; 3]) -> Option<[&VertexOut; 3]> {

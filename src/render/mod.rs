@@ -327,8 +327,46 @@ fn ms(since: Instant) -> f64 {
     since.elapsed().as_secs_f64() * 1000.0
 }
 
-/// Renders `items` seen by `camera` under `light`.
+/// Renders `items` seen by `camera` under `light` (with fresh buffers; see [`Renderer`] to keep
+/// them across frames).
 pub fn render(items: &[RenderItem], camera: &Camera, light: &Light, settings: &Settings) -> Result<Frame, RenderError> {
+    Renderer::new().render(items, camera, light, settings)
+}
+
+/// A renderer that keeps its working buffers (transformed vertices, triangle setups, the
+/// visibility buffer) from one frame to the next, for callers that draw repeatedly (the editor,
+/// benchmarks). The output is identical to [`render`]'s.
+#[derive(Debug, Default)]
+pub struct Renderer {
+    geo: geometry::Geometry,
+    vis: Vec<Px>,
+}
+
+impl Renderer {
+    /// A renderer with empty buffers.
+    pub fn new() -> Renderer {
+        Renderer::default()
+    }
+
+    /// Renders `items` seen by `camera` under `light`.
+    pub fn render(
+        &mut self,
+        items: &[RenderItem],
+        camera: &Camera,
+        light: &Light,
+        settings: &Settings,
+    ) -> Result<Frame, RenderError> {
+        render_with(self, items, camera, light, settings)
+    }
+}
+
+fn render_with(
+    buffers: &mut Renderer,
+    items: &[RenderItem],
+    camera: &Camera,
+    light: &Light,
+    settings: &Settings,
+) -> Result<Frame, RenderError> {
     let start = Instant::now();
     settings.check()?;
     camera.check()?;
@@ -366,14 +404,17 @@ pub fn render(items: &[RenderItem], camera: &Camera, light: &Light, settings: &S
         height: h,
         wireframe: settings.overlay == Overlay::Wireframe,
     };
-    let geo = geometry::build(&all, &params);
+    geometry::build_into(&all, &params, &mut buffers.geo);
+    let geo = &buffers.geo;
     stats.triangles_drawn = geo.raster.len();
     stats.geometry_ms = ms(t);
 
     let t = Instant::now();
     let bins = raster::bin(&geo.raster, h);
-    let mut vis = vec![Px::EMPTY; w as usize * h as usize];
-    raster::for_each_band(&mut vis, w, h, |b, y0, rows, band| {
+    let vis = &mut buffers.vis;
+    vis.clear();
+    vis.resize(w as usize * h as usize, Px::EMPTY);
+    raster::for_each_band(vis, w, h, |b, y0, rows, band| {
         if let Some(bin) = bins.get(b) {
             raster::raster_band(&geo.raster, bin, y0, rows, w, |i, z, id| {
                 if z < band[i].z {
@@ -391,7 +432,7 @@ pub fn render(items: &[RenderItem], camera: &Camera, light: &Light, settings: &S
         Projection::Orthographic { .. } => shade::DepthMap::Orthographic { near, far },
     };
     let sp = ShadeParams {
-        geo: &geo,
+        geo,
         lighting: &lighting,
         shadow: shadow.as_ref(),
         shading: settings.shading,
