@@ -114,11 +114,23 @@ struct Pending {
     albedo: Vec3,
     item: u32,
     flat: [Vec3; 2],
+    outlined: bool,
 }
 
 /// Transforms, lights, culls, clips and sets up every triangle of `items`.
 pub fn build(items: &[&RenderItem], p: &Params) -> Geometry {
     let mut geo = Geometry::default();
+    build_into(items, p, &mut geo);
+    geo
+}
+
+/// [`build`] into `geo`, reusing its allocations (a renderer drawing frame after frame keeps
+/// tens of megabytes of vertices and triangles instead of faulting them in again).
+pub fn build_into(items: &[&RenderItem], p: &Params, geo: &mut Geometry) {
+    geo.vertices.clear();
+    geo.raster.clear();
+    geo.shade.clear();
+    geo.extra.clear();
     let mut pending = Vec::new();
     for (item_index, item) in items.iter().enumerate() {
         let base = geo.vertices.len() as u32;
@@ -150,11 +162,13 @@ pub fn build(items: &[&RenderItem], p: &Params) -> Geometry {
                     }
                     if codes[0] | codes[1] | codes[2] != 0 {
                         let (albedo, flat) = (albedo_of(item, t), flat_of(vo, p));
+                        let (item, outlined) = (item_index as u32, item.outlined);
                         clip.push(Pending {
                             v,
                             albedo,
-                            item: item_index as u32,
+                            item,
                             flat,
+                            outlined,
                         });
                         continue;
                     }
@@ -162,7 +176,7 @@ pub fn build(items: &[&RenderItem], p: &Params) -> Geometry {
                     if let Some(s) = raster::setup(screen, Cull::Back, p.width, p.height, None, 0) {
                         let inv_w = screen.map(|x| x.inv_w);
                         let (albedo, flat) = (albedo_of(item, t), flat_of(vo, p));
-                        let edges = [p.wireframe; 3];
+                        let edges = [p.wireframe && item.outlined; 3];
                         raster_out.push(s.tri);
                         let (tri, ex) = shade_tri(&s, v, inv_w, edges, albedo, item_index as u32, flat);
                         out.push(tri);
@@ -185,12 +199,11 @@ pub fn build(items: &[&RenderItem], p: &Params) -> Geometry {
         }
     }
     for t in pending {
-        clip_and_setup(&mut geo, &t, p);
+        clip_and_setup(geo, &t, p);
     }
     for (i, r) in geo.raster.iter_mut().enumerate() {
         r.id = i as u32;
     }
-    geo
 }
 
 fn fetch(verts: &[VertexOut], v: [u32; 3]) -> Option<[&VertexOut; 3]> {
@@ -328,7 +341,8 @@ fn clip_and_setup(geo: &mut Geometry, t: &Pending, p: &Params) {
             poly[i].edge_original,
             i + 1 == n - 1 && poly[n - 1].edge_original,
             i == 1 && poly[0].edge_original,
-        ];
+        ]
+        .map(|e| e && t.outlined);
         if let Some(s) = raster::setup(screen, Cull::Back, p.width, p.height, None, 0) {
             let v = corners.map(|k| base + k as u32);
             let inv_w = screen.map(|x| x.inv_w);

@@ -198,6 +198,8 @@ pub struct RenderItem {
     pub color: Option<Rgba>,
     /// Whether it casts shadows.
     pub casts_shadow: bool,
+    /// Whether the silhouette and wireframe overlays draw it (off for the ground plane).
+    pub outlined: bool,
 }
 
 impl RenderItem {
@@ -213,6 +215,7 @@ impl RenderItem {
             transform: DMat4::IDENTITY,
             color: None,
             casts_shadow: true,
+            outlined: true,
         }
     }
 
@@ -326,8 +329,46 @@ fn ms(since: Instant) -> f64 {
     since.elapsed().as_secs_f64() * 1000.0
 }
 
-/// Renders `items` seen by `camera` under `light`.
+/// Renders `items` seen by `camera` under `light` (with fresh buffers; see [`Renderer`] to keep
+/// them across frames).
 pub fn render(items: &[RenderItem], camera: &Camera, light: &Light, settings: &Settings) -> Result<Frame, RenderError> {
+    Renderer::new().render(items, camera, light, settings)
+}
+
+/// A renderer that keeps its working buffers (transformed vertices, triangle setups, the
+/// visibility buffer) from one frame to the next, for callers that draw repeatedly (the editor,
+/// benchmarks). The output is identical to [`render`]'s.
+#[derive(Debug, Default)]
+pub struct Renderer {
+    geo: geometry::Geometry,
+    vis: Vec<Px>,
+}
+
+impl Renderer {
+    /// A renderer with empty buffers.
+    pub fn new() -> Renderer {
+        Renderer::default()
+    }
+
+    /// Renders `items` seen by `camera` under `light`.
+    pub fn render(
+        &mut self,
+        items: &[RenderItem],
+        camera: &Camera,
+        light: &Light,
+        settings: &Settings,
+    ) -> Result<Frame, RenderError> {
+        render_with(self, items, camera, light, settings)
+    }
+}
+
+fn render_with(
+    buffers: &mut Renderer,
+    items: &[RenderItem],
+    camera: &Camera,
+    light: &Light,
+    settings: &Settings,
+) -> Result<Frame, RenderError> {
     let start = Instant::now();
     settings.check()?;
     camera.check()?;
@@ -365,14 +406,17 @@ pub fn render(items: &[RenderItem], camera: &Camera, light: &Light, settings: &S
         height: h,
         wireframe: settings.overlay == Overlay::Wireframe,
     };
-    let geo = geometry::build(&all, &params);
+    geometry::build_into(&all, &params, &mut buffers.geo);
+    let geo = &buffers.geo;
     stats.triangles_drawn = geo.raster.len();
     stats.geometry_ms = ms(t);
 
     let t = Instant::now();
     let bins = raster::bin(&geo.raster, h);
-    let mut vis = vec![Px::EMPTY; w as usize * h as usize];
-    raster::for_each_band(&mut vis, w, h, |b, y0, rows, band| {
+    let vis = &mut buffers.vis;
+    vis.clear();
+    vis.resize(w as usize * h as usize, Px::EMPTY);
+    raster::for_each_band(vis, w, h, |b, y0, rows, band| {
         if let Some(bin) = bins.get(b) {
             raster::raster_band(&geo.raster, bin, y0, rows, w, |i, z, id| {
                 if z < band[i].z {
@@ -390,7 +434,7 @@ pub fn render(items: &[RenderItem], camera: &Camera, light: &Light, settings: &S
         Projection::Orthographic { .. } => shade::DepthMap::Orthographic { near, far },
     };
     let sp = ShadeParams {
-        geo: &geo,
+        geo,
         lighting: &lighting,
         shadow: shadow.as_ref(),
         shading: settings.shading,
@@ -408,9 +452,15 @@ pub fn render(items: &[RenderItem], camera: &Camera, light: &Light, settings: &S
         .enumerate()
         .for_each(|(b, ((rgba, depth), vis))| shade::shade_band(&sp, b as u32 * raster::BAND_ROWS, vis, rgba, depth));
     if settings.overlay == Overlay::Silhouette {
+        // Items without outlines count as background, so objects are outlined against them.
+        let outlined = |item: u32| all.get(item as usize).is_some_and(|i| i.outlined);
         let item_of: Vec<u32> = vis
             .par_iter()
-            .map(|p| geo.shade.get(p.id as usize).map_or(u32::MAX, |t| t.item))
+            .map(|p| {
+                geo.shade
+                    .get(p.id as usize)
+                    .map_or(u32::MAX, |t| if outlined(t.item) { t.item } else { u32::MAX })
+            })
             .collect();
         overlay::silhouette(&item_of, &depth, w, h, settings.overlay_color, &mut rgba);
     }
