@@ -138,8 +138,9 @@ fn collinear(a: DVec3, b: DVec3, c: DVec3) -> bool {
         && orient2d(zx(a), zx(b), zx(c)) == Sign::Zero
 }
 
-/// Relative coordinate resolution below which two result vertices count as one rounded point (2⁻⁵⁰).
-const RESOLUTION: f64 = 1.0 / 1125899906842624.0;
+/// Relative resolution below which two result vertices count as one rounded point (2⁻⁴², about 2e-13
+/// of the model size: new points carry tens of roundings, and real features are far above this).
+const RESOLUTION: f64 = 1.0 / 4398046511104.0;
 
 /// Removes triangles whose rounded corners are exactly collinear. Such a triangle is exactly a thin,
 /// non-degenerate triangle whose vertex was rounded onto the line of the other two. It is repaired on
