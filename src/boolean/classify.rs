@@ -144,3 +144,32 @@ fn patch_label(
         biggest.src
     )))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sub(v: [u32; 3], cut: u8) -> Sub {
+        Sub {
+            v,
+            src: 0,
+            cut,
+            coplanar: 0,
+        }
+    }
+
+    #[test]
+    fn patches_stop_at_cut_edges_only() {
+        // A strip of four triangles 0-1-2-3 along edges (1,2), (2,3), (3,4); the middle edge is cut.
+        let subs = [
+            sub([0, 1, 2], 0),
+            sub([2, 1, 3], 0b100),
+            sub([2, 3, 4], 0b001),
+            sub([4, 3, 5], 0),
+        ];
+        let p = patches(&subs);
+        assert_eq!(p[0], p[1]);
+        assert_eq!(p[2], p[3]);
+        assert_ne!(p[1], p[2]);
+    }
+}

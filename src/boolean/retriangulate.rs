@@ -473,3 +473,61 @@ impl SideCtx<'_> {
         Ok(out)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mesh::test_shapes::cube;
+
+    #[test]
+    fn nudged_inside_keeps_points_strictly_inside() {
+        let h = 0.5;
+        let r = [DVec2::ZERO, DVec2::X, DVec2::new(0.0, h)];
+        for (l1, l2) in [
+            (0.3, 0.3),
+            (1e-20, 0.5),
+            (-1e-17, 0.5),
+            (0.5, 0.5 + 1e-17),
+            (1.0, 0.0),
+        ] {
+            let x = nudged_inside(l1, l2, h);
+            assert!(
+                (0..3).all(|k| orient2d(r[k], r[(k + 1) % 3], x) == crate::geom::Sign::Positive),
+                "{l1} {l2}"
+            );
+        }
+        assert_eq!(nudged_inside(0.25, 0.5, h), DVec2::new(0.25, 0.25));
+    }
+
+    #[test]
+    fn edge_parameters_are_quantised_and_spread() {
+        let m = cube(1.0);
+        let ops = Operands { mesh: [&m, &m] };
+        // Three points on edge 0–1 of the cube (x from 0 to 1), two of them closer than a quantum.
+        let pos = vec![
+            DVec3::new(0.5, 0.0, 0.0),
+            DVec3::new(0.5 + 1e-17, 0.0, 0.0),
+            DVec3::new(0.25, 0.0, 0.0),
+        ];
+        let marks = vec![([0, 1], 0), ([0, 1], 1), ([0, 1], 2)];
+        let table = edge_table(&ops, 0, &marks, &pos).expect("table");
+        let ids: Vec<u32> = table.iter().map(|x| x.2).collect();
+        assert_eq!(ids, vec![2, 0, 1]);
+        assert!(table.windows(2).all(|w| w[0].1 < w[1].1));
+        for x in &table {
+            // Multiples of 2^-52: 1 − t is exact.
+            assert_eq!((x.1 * QUANTUM).fract(), 0.0);
+            assert_eq!(1.0 - (1.0 - x.1), x.1);
+        }
+    }
+
+    #[test]
+    fn untouched_triangles_pass_through() {
+        let m = cube(1.0);
+        let ops = Operands { mesh: [&m, &m] };
+        let sub = subdivide(&ops, &[]).expect("subdivide");
+        assert_eq!(sub.subs[0].len(), 12);
+        assert!(sub.subs[0].iter().all(|s| s.cut == 0 && s.coplanar == 0));
+        assert!(sub.on_both.iter().all(|&x| !x));
+    }
+}
