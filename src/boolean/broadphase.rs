@@ -13,7 +13,7 @@ use crate::geom::Aabb;
 use crate::mesh::Mesh;
 
 /// A leaf emits its pairs once it holds at most this many (A, B) combinations.
-const LEAF_PAIRS: usize = 256;
+const LEAF_PAIRS: usize = 128;
 /// A split whose child keeps every triangle of its parent this many times in a row stops (all triangles
 /// meet at one point, as cap fans on a shared axis do: those pairs really touch).
 const MAX_STALL: u32 = 6;
@@ -108,16 +108,27 @@ impl Sides<'_> {
         let (mut lo, mut hi) = (cell, cell);
         lo.max[axis] = mid;
         hi.min[axis] = mid;
-        let child = |c: Aabb| {
+        // A triangle already known to touch the parent and lying wholly on one side of the split
+        // plane touches exactly that child; only triangles straddling the plane need the full test.
+        let child = |c: Aabb, upper: bool| {
+            let grown = inflated(&c);
+            let keep = |boxes: &[Aabb], tris: &[[DVec3; 3]], t: u32| {
+                let b = &boxes[t as usize];
+                let (below, above) = (b.max[axis] < mid, b.min[axis] > mid);
+                if below || above {
+                    return above == upper;
+                }
+                b.overlaps(&grown) && triangle_touches_box(&tris[t as usize], &c)
+            };
             let ca: Vec<u32> = la
                 .iter()
                 .copied()
-                .filter(|&t| self.touches_a(t, &c))
+                .filter(|&t| keep(self.ba, self.ta, t))
                 .collect();
             let cb: Vec<u32> = lb
                 .iter()
                 .copied()
-                .filter(|&t| self.touches_b(t, &c))
+                .filter(|&t| keep(self.bb, self.tb, t))
                 .collect();
             let st = if ca.len() == la.len() && cb.len() == lb.len() {
                 stall + 1
@@ -126,17 +137,17 @@ impl Sides<'_> {
             };
             (ca, cb, st)
         };
-        let go = |c: Aabb| {
-            let (ca, cb, st) = child(c);
+        let go = |c: Aabb, upper: bool| {
+            let (ca, cb, st) = child(c, upper);
             self.split(c, ca, cb, depth + 1, st)
         };
         if la.len() + lb.len() > PARALLEL_MIN {
-            let (mut x, y) = rayon::join(|| go(lo), || go(hi));
+            let (mut x, y) = rayon::join(|| go(lo, false), || go(hi, true));
             x.extend(y);
             x
         } else {
-            let mut x = go(lo);
-            x.extend(go(hi));
+            let mut x = go(lo, false);
+            x.extend(go(hi, true));
             x
         }
     }

@@ -51,8 +51,12 @@ pub enum Op {
 /// when the kernel cannot produce a solid, the operands are checked and a self-intersection is reported
 /// as [`BooleanError::SelfIntersecting`] instead of an internal failure.
 pub fn boolean(a: &Mesh, b: &Mesh, op: Op) -> Result<Mesh, BooleanError> {
-    check_operand(a, Operand::A)?;
-    check_operand(b, Operand::B)?;
+    let (ca, cb) = rayon::join(
+        || check_operand(a, Operand::A),
+        || check_operand(b, Operand::B),
+    );
+    ca?;
+    cb?;
     solve(a, b, op).map_err(|e| explain(e, &[(a, Operand::A), (b, Operand::B)]))
 }
 
