@@ -118,7 +118,7 @@ fn random_coaxial_revolved_pairs() {
         let pa = random_profile(&mut rng);
         let pb = random_profile(&mut rng);
         let na = 3 + (rng.next() % 30) as usize;
-        let nb = if rng.next() % 2 == 0 {
+        let nb = if rng.next().is_multiple_of(2) {
             na
         } else {
             3 + (rng.next() % 30) as usize

@@ -37,8 +37,8 @@ pub(crate) fn assemble(
 ) -> Result<Mesh, BooleanError> {
     let mut faces: Vec<[u32; 3]> = Vec::new();
     let mut tags: Vec<SourceTag> = Vec::new();
-    for side in 0..2 {
-        for (s, &l) in sub.subs[side].iter().zip(labels[side]) {
+    for (side, (subs, side_labels)) in sub.subs.iter().zip(labels).enumerate() {
+        for (s, &l) in subs.iter().zip(side_labels) {
             if let Some(flip) = keep(op, side, l) {
                 faces.push(if flip { [s.v[0], s.v[2], s.v[1]] } else { s.v });
                 tags.push(ops.mesh[side].tags[s.src as usize]);

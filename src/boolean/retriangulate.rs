@@ -147,15 +147,15 @@ pub(crate) fn subdivide(ops: &Operands, pairs: &[PairResult]) -> Result<Subdivis
             .collect();
         for (h, &id) in pr.hits.iter().zip(&ids) {
             pts.on_both[id as usize] = true;
-            for s in 0..2 {
+            for (s, m) in marks.iter_mut().enumerate() {
                 let t = pr.tri[s];
                 match h.loc[s] {
                     Loc::Corner(_) => {}
-                    Loc::Interior => marks[s].interior.push((t, id)),
+                    Loc::Interior => m.interior.push((t, id)),
                     Loc::Edge(k) => {
                         let tri = ops.tri(s, t);
                         let (u, w) = (tri[k as usize], tri[(k as usize + 1) % 3]);
-                        marks[s].edge.push(([u.min(w), u.max(w)], id));
+                        m.edge.push(([u.min(w), u.max(w)], id));
                     }
                 }
             }
@@ -163,8 +163,8 @@ pub(crate) fn subdivide(ops: &Operands, pairs: &[PairResult]) -> Result<Subdivis
         for seg in &pr.segments {
             let (p, q) = (ids[seg[0] as usize], ids[seg[1] as usize]);
             if p != q {
-                for s in 0..2 {
-                    marks[s].segs.push((pr.tri[s], p.min(q), p.max(q)));
+                for (m, &t) in marks.iter_mut().zip(&pr.tri) {
+                    m.segs.push((t, p.min(q), p.max(q)));
                 }
             }
         }
