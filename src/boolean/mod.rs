@@ -1,19 +1,31 @@
 //! The exact boolean kernel (CTIN: exact decisions, named intersection points).
 //!
 //! Stages, one file each, in the order the data flows:
-//! 1. [`broadphase`] — candidate triangle pairs from an adaptive kd split with exact-enough triangle–box
-//!    tests (tight for the long thin triangles of revolved bodies);
-//! 2. [`intersect`] — per pair, the exact intersection from `orient3d` signs of input vertices; new points
-//!    are *named* by their cause, so both meshes share them by construction;
-//! 3. [`coplanar`] — coplanar pairs overlaid with `orient2d` in a projection;
-//! 4. [`retriangulate`] — each cut triangle re-triangulated with spade's CDT in exact reference coordinates;
-//! 5. [`classify`] — patches between cut edges, one exact inside/outside test each ([`solid`]);
-//! 6. [`assemble`] — regularised set rules, non-manifold touching split, result checked.
+//! 1. `broadphase` — candidate triangle pairs from an adaptive kd split with conservative
+//!    triangle–box tests (tight for the long thin triangles of revolved bodies);
+//! 2. `intersect` — per pair, the exact intersection from `orient3d` signs of input vertices; new
+//!    points are *named* by their cause, so both meshes share them by construction;
+//! 3. `coplanar` — coplanar pairs overlaid with `orient2d` in a projection;
+//! 4. `retriangulate` — each cut triangle re-triangulated with spade's CDT in reference coordinates
+//!    where points on an edge are exactly collinear;
+//! 5. `classify` — patches between cut edges, one exact inside/outside test each (`solid`);
+//! 6. `assemble` — regularised set rules, rounding repair, non-manifold touching split, result checked.
 //!
-//! All topological decisions use exact predicates on input coordinates; the only rounded values are the
-//! coordinates of new points, computed once per name and never used for a decision, except in the two
-//! documented fallbacks (a patch with no input vertex is tested at a sub-triangle centroid; the result
-//! pairs faces around a non-manifold edge by angle).
+//! **Where rounding enters.** All topological decisions use exact predicates on input coordinates. New
+//! points get f64 coordinates, computed once per name. Three places look at those rounded values, each
+//! documented where it happens:
+//! * distinct names whose coordinates round to the same bits become one vertex (consistently, since
+//!   vertex ids are keyed by coordinates), and an interior point that rounds onto its triangle's edge is
+//!   placed a hair inside for the triangulation (`retriangulate`);
+//! * a patch with no input vertex off the other surface is tested at the centroid of its largest
+//!   sub-triangle (`classify`);
+//! * the result is repaired where rounding made a triangle exactly collinear (edge flip) or an edge
+//!   shorter than 2⁻⁴² of the model size (edge collapse under the link condition), and faces around a
+//!   non-manifold edge are paired by angle (`assemble`).
+//!
+//! Every result is checked (closed, oriented, edge- and vertex-manifold, no zero-area triangle); a
+//! failure is returned as [`BooleanError::Internal`] — or, when an operand intersects itself (the usual
+//! cause), as [`BooleanError::SelfIntersecting`] — never as a broken mesh.
 
 mod assemble;
 mod broadphase;
