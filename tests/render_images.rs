@@ -490,3 +490,99 @@ fn renders_are_deterministic_and_bad_input_is_an_error() {
     let empty = render::render(&[], &cam, &light, &s).unwrap();
     assert_eq!(covered(&empty), 0);
 }
+
+#[test]
+fn mirrored_items_are_drawn_and_cast_shadows() {
+    let (w, h) = (160u32, 120u32);
+    let cam = Camera::perspective("c", DVec3::new(1.0, 3.0, 5.0), DVec3::new(0.0, 0.5, 0.0), 45.0);
+    let light = Light::directional(DVec3::new(1.0, -1.0, 0.0));
+    let s = Settings {
+        specular: 0.0,
+        ..Settings::sized(w, h)
+    };
+    let body = cuboid(DVec3::new(-0.5, 0.0, -0.5), DVec3::new(0.5, 1.0, 0.5));
+    let plain_img = render::render(&[item(&body)], &cam, &light, &s).unwrap();
+    let mirror = item(&body).with_transform(DMat4::from_scale(DVec3::new(-1.0, 1.0, 1.0)));
+    let mirrored = render::render(&[mirror], &cam, &light, &s).unwrap();
+    // The box is symmetric in x, so mirroring it must not change the picture.
+    let differing = plain_img
+        .rgba
+        .chunks(4)
+        .zip(mirrored.rgba.chunks(4))
+        .filter(|(a, b)| a != b)
+        .count();
+    assert!(differing < 20, "{differing} pixels differ");
+}
+
+#[test]
+fn point_lights_cast_shadows_from_outside_and_inside_the_scene() {
+    let (w, h) = (320u32, 240u32);
+    let s = Settings {
+        specular: 0.0,
+        ..Settings::sized(w, h)
+    };
+    let luma_at = |f: &Frame, cam: &Camera, p: DVec3| {
+        let (x, y, _) = project(cam, p, w, h, 1.0, 20.0);
+        luma(px(f, x, y))
+    };
+    // Above a box: one perspective map.
+    let cam = Camera::perspective("c", DVec3::new(0.5, 5.0, 6.0), DVec3::new(0.5, 0.0, 0.5), 50.0);
+    let light = Light::point(DVec3::new(0.5, 3.0, 0.5));
+    let f = render::render(&[item(&cuboid(DVec3::ZERO, DVec3::ONE))], &cam, &light, &s).unwrap();
+    let (dark, bright) = (
+        luma_at(&f, &cam, DVec3::new(1.2, 0.0, 0.5)),
+        luma_at(&f, &cam, DVec3::new(1.6, 0.0, 0.5)),
+    );
+    assert!(dark + 25.0 < bright, "spot map: shadow {dark} vs lit {bright}");
+    // Between two boxes: the light is inside the casters' bounds, so a cube map.
+    let cam = Camera::perspective("c", DVec3::new(2.5, 6.0, 8.0), DVec3::new(2.5, 0.0, 0.5), 60.0);
+    let light = Light::point(DVec3::new(2.5, 1.5, 0.5));
+    let boxes = [
+        item(&cuboid(DVec3::ZERO, DVec3::ONE)),
+        item(&cuboid(DVec3::new(4.0, 0.0, 0.0), DVec3::new(5.0, 1.0, 1.0))),
+    ];
+    let f = render::render(&boxes, &cam, &light, &s).unwrap();
+    for (shadowed, lit) in [
+        (DVec3::new(-0.5, 0.0, 0.5), DVec3::new(-0.5, 0.0, 2.5)),
+        (DVec3::new(5.5, 0.0, 0.5), DVec3::new(5.5, 0.0, 2.5)),
+    ] {
+        let (dark, bright) = (luma_at(&f, &cam, shadowed), luma_at(&f, &cam, lit));
+        assert!(
+            dark + 25.0 < bright,
+            "cube map: shadow at {shadowed} {dark} vs lit at {lit} {bright}"
+        );
+    }
+}
+
+#[test]
+fn images_do_not_depend_on_the_thread_count() {
+    let items = [
+        item(&sphere(DVec3::new(0.0, 1.0, 0.0), 1.0, 48, 24)),
+        item(&cuboid(DVec3::new(1.0, 0.0, 0.0), DVec3::new(2.0, 1.5, 1.0))),
+    ];
+    let cam = Camera::perspective("c", DVec3::new(3.0, 3.0, 5.0), DVec3::new(0.5, 0.5, 0.0), 45.0);
+    let s = Settings {
+        overlay: Overlay::Wireframe,
+        ..Settings::sized(200, 150)
+    };
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        pool.install(|| render::render(&items, &cam, &Light::default(), &s).unwrap())
+    };
+    let (one, three) = (run(1), run(3));
+    assert_eq!(one.rgba, three.rgba);
+    assert_eq!(one.depth, three.depth);
+}
+
+#[test]
+fn inconsistent_prepared_mesh_is_an_error() {
+    let mut m = render::RenderMesh::new(&cuboid(DVec3::ZERO, DVec3::ONE)).unwrap();
+    m.normals.pop();
+    let bad = RenderItem::prepared(std::sync::Arc::new(m));
+    let cam = Camera::default();
+    let r = render::render(&[bad], &cam, &Light::default(), &Settings::sized(32, 32));
+    assert!(
+        matches!(r, Err(render::RenderError::InconsistentMesh { item: 0, .. })),
+        "{r:?}"
+    );
+}
