@@ -37,8 +37,8 @@ pub(crate) fn assemble(
 ) -> Result<Mesh, BooleanError> {
     let mut faces: Vec<[u32; 3]> = Vec::new();
     let mut tags: Vec<SourceTag> = Vec::new();
-    for side in 0..2 {
-        for (s, &l) in sub.subs[side].iter().zip(labels[side]) {
+    for (side, (subs, side_labels)) in sub.subs.iter().zip(labels).enumerate() {
+        for (s, &l) in subs.iter().zip(side_labels) {
             if let Some(flip) = keep(op, side, l) {
                 faces.push(if flip { [s.v[0], s.v[2], s.v[1]] } else { s.v });
                 tags.push(ops.mesh[side].tags[s.src as usize]);
@@ -138,8 +138,9 @@ fn collinear(a: DVec3, b: DVec3, c: DVec3) -> bool {
         && orient2d(zx(a), zx(b), zx(c)) == Sign::Zero
 }
 
-/// Relative coordinate resolution below which two result vertices count as one rounded point (2⁻⁵⁰).
-const RESOLUTION: f64 = 1.0 / 1125899906842624.0;
+/// Relative resolution below which two result vertices count as one rounded point (2⁻⁴², about 2e-13
+/// of the model size: new points carry tens of roundings, and real features are far above this).
+const RESOLUTION: f64 = 1.0 / 4398046511104.0;
 
 /// Removes triangles whose rounded corners are exactly collinear. Such a triangle is exactly a thin,
 /// non-degenerate triangle whose vertex was rounded onto the line of the other two. It is repaired on
