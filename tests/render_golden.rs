@@ -101,8 +101,23 @@ fn golden_scene() -> Frame {
 
 #[test]
 fn golden_sphere_and_boxes_with_shadows() {
-    let frame = golden_scene();
-    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("fixtures/golden/sphere_boxes_320x240.png");
+    check_golden(&golden_scene(), "sphere_boxes_320x240");
+}
+
+/// The embedded demo scene (goblet, pawn, clipped difference) through scene evaluation, the
+/// kernel and the renderer's default framing camera.
+#[test]
+fn golden_demo_scene() {
+    let scene = lathe::scene::demo_scene().unwrap();
+    let evaluation = lathe::scene::Evaluator::new().evaluate(&scene, std::path::Path::new(".")).unwrap();
+    let frame = render::render_scene(&scene, &evaluation, None, &Settings::sized(320, 180)).unwrap();
+    check_golden(&frame, "demo_320x180");
+}
+
+/// Compares `frame` with `fixtures/golden/NAME.png` per pixel (`LATHE_BLESS=1` rewrites it); a
+/// failure leaves the actual image beside the golden one.
+fn check_golden(frame: &Frame, name: &str) {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(format!("fixtures/golden/{name}.png"));
     if std::env::var_os("LATHE_BLESS").is_some_and(|v| v == "1") {
         frame.write_png(&path).unwrap();
         return;
@@ -129,7 +144,7 @@ fn golden_sphere_and_boxes_with_shadows() {
     }
     let allowed = (OUTLIER_FRACTION * (frame.width * frame.height) as f64) as usize;
     if outliers > allowed {
-        let failed = path.with_file_name("sphere_boxes_320x240.actual.png");
+        let failed = path.with_file_name(format!("{name}.actual.png"));
         let _ = frame.write_png(&failed);
         panic!("{outliers} pixels differ by more than {CHANNEL_TOLERANCE} (allowed {allowed}, worst {worst}); actual image in {}", failed.display());
     }
