@@ -35,6 +35,9 @@ pub fn scene_error(file: &Path, e: SceneError) -> CliError {
 pub fn evaluate(scene: Scene, base_dir: &Path, file: &Path) -> CliResult<Evaluated> {
     let start = Instant::now();
     let evaluation = Evaluator::new().evaluate(&scene, base_dir).map_err(|e| scene_error(file, e))?;
+    for w in &evaluation.warnings {
+        eprintln!("lathe: warning: {}: {w}", file.display());
+    }
     Ok(Evaluated { scene, evaluation, eval_ms: start.elapsed().as_secs_f64() * 1e3 })
 }
 
