@@ -65,23 +65,7 @@ fn cylinder(r: f64, h1: f64, h2: f64) -> Vec<(f64, f64)> {
 }
 
 fn cube_at(o: DVec3, s: f64) -> Mesh {
-    let p: Vec<DVec3> = (0..8)
-        .map(|i| o + DVec3::new((i & 1) as f64, ((i >> 1) & 1) as f64, ((i >> 2) & 1) as f64) * s)
-        .collect();
-    let quads = [
-        [0, 2, 3, 1],
-        [4, 5, 7, 6],
-        [0, 1, 5, 4],
-        [2, 6, 7, 3],
-        [0, 4, 6, 2],
-        [1, 3, 7, 5],
-    ];
-    let mut t = Vec::new();
-    for q in quads {
-        t.push([q[0], q[1], q[2]]);
-        t.push([q[0], q[2], q[3]]);
-    }
-    Mesh::from_triangles(p, t, SourceTag(0))
+    lathe::mesh::cuboid(o, o + DVec3::splat(s), SourceTag(0))
 }
 
 /// The output guarantees: a solid (closed, manifold, oriented, no zero-area triangle) or empty.

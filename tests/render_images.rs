@@ -10,54 +10,12 @@ use lathe::{Material, Mesh, SourceTag};
 
 /// A UV sphere of radius `r` at `c`: `seg` segments around +Y, `rings` bands pole to pole.
 fn sphere(c: DVec3, r: f64, seg: u32, rings: u32) -> Mesh {
-    let mut p = vec![c + DVec3::Y * r];
-    for i in 1..rings {
-        let phi = std::f64::consts::PI * i as f64 / rings as f64;
-        for j in 0..seg {
-            let th = std::f64::consts::TAU * j as f64 / seg as f64;
-            p.push(c + DVec3::new(phi.sin() * th.cos(), phi.cos(), -phi.sin() * th.sin()) * r);
-        }
-    }
-    p.push(c - DVec3::Y * r);
-    let ring = |i: u32, j: u32| 1 + (i - 1) * seg + j % seg;
-    let south = p.len() as u32 - 1;
-    let mut t = Vec::new();
-    for j in 0..seg {
-        t.push([0, ring(1, j), ring(1, j + 1)]);
-        for i in 1..rings - 1 {
-            let (a, b, cc, d) = (ring(i, j), ring(i + 1, j), ring(i + 1, j + 1), ring(i, j + 1));
-            t.push([a, b, cc]);
-            t.push([a, cc, d]);
-        }
-        t.push([ring(rings - 1, j), south, ring(rings - 1, j + 1)]);
-    }
-    Mesh::from_triangles(p, t, SourceTag(0))
+    lathe::mesh::uv_sphere(c, r, seg, rings, SourceTag(0)).unwrap()
 }
 
 /// An axis-aligned box from `lo` to `hi`, outward.
 fn cuboid(lo: DVec3, hi: DVec3) -> Mesh {
-    let p: Vec<DVec3> = (0..8)
-        .map(|i| {
-            DVec3::new(
-                if i & 1 == 0 { lo.x } else { hi.x },
-                if i & 2 == 0 { lo.y } else { hi.y },
-                if i & 4 == 0 { lo.z } else { hi.z },
-            )
-        })
-        .collect();
-    let quads = [
-        [0, 2, 3, 1],
-        [4, 5, 7, 6],
-        [0, 1, 5, 4],
-        [2, 6, 7, 3],
-        [0, 4, 6, 2],
-        [1, 3, 7, 5],
-    ];
-    let t = quads
-        .iter()
-        .flat_map(|q| [[q[0], q[1], q[2]], [q[0], q[2], q[3]]])
-        .collect();
-    Mesh::from_triangles(p, t, SourceTag(0))
+    lathe::mesh::cuboid(lo, hi, SourceTag(0))
 }
 
 fn colored(mut m: Mesh, tag: u32, rgb: [f32; 3]) -> Mesh {

@@ -15,7 +15,6 @@
 //! [`oracle`]; the bunny (a real mesh nobody here made) is read by [`bunny`].
 
 pub mod bunny;
-mod cuboid;
 pub mod motion;
 pub mod oracle;
 mod placements;
@@ -28,7 +27,7 @@ use crate::mesh::{Material, Mesh, SourceTag};
 use crate::profile::{Profile, ProfileError};
 use crate::revolve::{revolve, RevolveOptions};
 
-pub use cuboid::cuboid;
+pub use crate::mesh::cuboid;
 pub use motion::{Frame, Spin};
 pub use rng::{mix, SplitMix64};
 

@@ -7,6 +7,7 @@
 mod error;
 mod measure;
 mod self_intersect;
+mod shapes;
 mod validity;
 
 use std::collections::BTreeMap;
@@ -18,6 +19,7 @@ use crate::geom::Aabb;
 pub use error::MeshError;
 pub use measure::NeumaierSum;
 pub use self_intersect::{self_intersections, SelfIntersection};
+pub use shapes::{cuboid, uv_sphere};
 pub use validity::Validity;
 
 /// Which body or import a triangle came from. Colours and names hang off it

@@ -11,24 +11,7 @@ pub fn cube(s: f64) -> Mesh {
 
 /// An axis-aligned cube with edge `s` and minimum corner `o`.
 pub fn cube_at(o: DVec3, s: f64) -> Mesh {
-    let p: Vec<DVec3> = (0..8)
-        .map(|i| o + DVec3::new((i & 1) as f64, ((i >> 1) & 1) as f64, ((i >> 2) & 1) as f64) * s)
-        .collect();
-    // Faces as quads (outward, counter-clockwise seen from outside).
-    let quads = [
-        [0, 2, 3, 1],
-        [4, 5, 7, 6],
-        [0, 1, 5, 4],
-        [2, 6, 7, 3],
-        [0, 4, 6, 2],
-        [1, 3, 7, 5],
-    ];
-    let mut t = Vec::new();
-    for q in quads {
-        t.push([q[0], q[1], q[2]]);
-        t.push([q[0], q[2], q[3]]);
-    }
-    Mesh::from_triangles(p, t, SourceTag(0))
+    super::cuboid(o, o + DVec3::splat(s), SourceTag(0))
 }
 
 /// A square torus (a square tube around a square hole): genus 1, closed, outward, 32 triangles.

@@ -7,41 +7,15 @@ use glam::DVec3;
 
 use super::RenderError;
 use super::{RenderItem, RenderMesh, RenderStats, Renderer, Settings};
-use crate::mesh::{Mesh, SourceTag};
+use crate::mesh::{uv_sphere, SourceTag};
 use crate::scene::{Camera, Light};
-
-/// A UV sphere of radius `r` at `c` with `seg` segments and `rings` bands, outward.
-fn uv_sphere(c: DVec3, r: f64, seg: u32, rings: u32) -> Mesh {
-    let mut p = vec![c + DVec3::Y * r];
-    for i in 1..rings {
-        let phi = std::f64::consts::PI * i as f64 / rings as f64;
-        for j in 0..seg {
-            let th = std::f64::consts::TAU * j as f64 / seg as f64;
-            p.push(c + DVec3::new(phi.sin() * th.cos(), phi.cos(), -phi.sin() * th.sin()) * r);
-        }
-    }
-    p.push(c - DVec3::Y * r);
-    let ring = |i: u32, j: u32| 1 + (i - 1) * seg + j % seg;
-    let south = p.len() as u32 - 1;
-    let mut t = Vec::new();
-    for j in 0..seg {
-        t.push([0, ring(1, j), ring(1, j + 1)]);
-        for i in 1..rings - 1 {
-            let (a, b, cc, d) = (ring(i, j), ring(i + 1, j), ring(i + 1, j + 1), ring(i, j + 1));
-            t.push([a, b, cc]);
-            t.push([a, cc, d]);
-        }
-        t.push([ring(rings - 1, j), south, ring(rings - 1, j + 1)]);
-    }
-    Mesh::from_triangles(p, t, SourceTag(0))
-}
 
 /// Items, camera and light of a 4×4 grid of spheres with about `triangles` triangles in all.
 pub fn bench_scene(triangles: usize) -> Result<(Vec<RenderItem>, Camera, Light), RenderError> {
     let per = (triangles / 16).max(8) as f64;
     let rings = ((per / 4.0).sqrt().round() as u32).max(3);
     let seg = rings * 2;
-    let mesh = uv_sphere(DVec3::ZERO, 0.9, seg, rings);
+    let mesh = uv_sphere(DVec3::ZERO, 0.9, seg, rings, SourceTag(0)).ok_or(RenderError::TooLarge { count: 0 })?;
     let prepared = Arc::new(RenderMesh::new(&mesh).map_err(|source| RenderError::Mesh { item: 0, source })?);
     let mut items = Vec::new();
     for i in 0..4 {

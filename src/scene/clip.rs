@@ -222,22 +222,7 @@ mod tests {
     use crate::mesh::Material;
 
     fn cube_mesh(o: DVec3, s: f64) -> Mesh {
-        let p: Vec<DVec3> = (0..8)
-            .map(|i| o + DVec3::new((i & 1) as f64, ((i >> 1) & 1) as f64, ((i >> 2) & 1) as f64) * s)
-            .collect();
-        let quads = [
-            [0, 2, 3, 1],
-            [4, 5, 7, 6],
-            [0, 1, 5, 4],
-            [2, 6, 7, 3],
-            [0, 4, 6, 2],
-            [1, 3, 7, 5],
-        ];
-        let t = quads
-            .iter()
-            .flat_map(|q| [[q[0], q[1], q[2]], [q[0], q[2], q[3]]])
-            .collect();
-        Mesh::from_triangles(p, t, SourceTag(3))
+        crate::mesh::cuboid(o, o + DVec3::splat(s), SourceTag(3))
     }
 
     #[test]
