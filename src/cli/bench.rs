@@ -29,6 +29,12 @@ enum Which {
         #[arg(long)]
         json: bool,
     },
+    /// Edit latency: one width changed in a 4-body composite, re-evaluated and re-rendered.
+    Edit {
+        /// One JSON object.
+        #[arg(long)]
+        json: bool,
+    },
     /// Revolve of ~1M triangles; OBJ and GLB write and read of the result.
     Foundation {
         /// One JSON object per measurement and line.
@@ -45,6 +51,7 @@ pub fn run(args: Args) -> CliResult {
     match args.which {
         Which::Booleans { json } => super::bench_booleans::run(json).map_err(CliError::Internal),
         Which::Render { json } => super::bench_render::run(json),
+        Which::Edit { json } => super::bench_edit::run(json),
         Which::Foundation { json, triangles } => foundation(json, triangles),
     }
 }

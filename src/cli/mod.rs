@@ -4,6 +4,7 @@
 
 mod bench;
 mod bench_booleans;
+mod bench_edit;
 mod bench_render;
 mod boolean;
 mod build;
