@@ -8,14 +8,46 @@
 use glam::{DMat4, DQuat, DVec3};
 use serde::{Deserialize, Serialize};
 
-/// A rotation as the scene file spells it.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase", deny_unknown_fields)]
+/// A rotation as the scene file spells it: `{"euler": [x, y, z]}`, `{"quaternion": [x, y, z, w]}`,
+/// or, as OpenSCAD's `rotate([x, y, z])`, a bare `[x, y, z]` of Euler degrees.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[serde(rename_all = "lowercase")]
 pub enum Rotation {
     /// Degrees about X, then Y, then Z (fixed axes).
     Euler([f64; 3]),
     /// A quaternion `[x, y, z, w]`, not zero; normalized when used.
     Quaternion(Quaternion),
+}
+
+/// The tagged spellings, as serde derives them (with their error messages).
+#[derive(Deserialize)]
+#[serde(rename_all = "lowercase", deny_unknown_fields)]
+enum TaggedRotation {
+    Euler([f64; 3]),
+    Quaternion(Quaternion),
+}
+
+impl<'de> Deserialize<'de> for Rotation {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> serde::de::Visitor<'de> for V {
+            type Value = Rotation;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str(r#"Euler degrees [x, y, z], {"euler": [x, y, z]} or {"quaternion": [x, y, z, w]}"#)
+            }
+            fn visit_seq<A: serde::de::SeqAccess<'de>>(self, seq: A) -> Result<Rotation, A::Error> {
+                let xyz = <[f64; 3]>::deserialize(serde::de::value::SeqAccessDeserializer::new(seq))?;
+                Ok(Rotation::Euler(xyz))
+            }
+            fn visit_map<A: serde::de::MapAccess<'de>>(self, map: A) -> Result<Rotation, A::Error> {
+                Ok(match TaggedRotation::deserialize(serde::de::value::MapAccessDeserializer::new(map))? {
+                    TaggedRotation::Euler(e) => Rotation::Euler(e),
+                    TaggedRotation::Quaternion(q) => Rotation::Quaternion(q),
+                })
+            }
+        }
+        d.deserialize_any(V)
+    }
 }
 
 impl Default for Rotation {
@@ -154,6 +186,19 @@ impl Transform {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn rotation_reads_every_spelling() {
+        let bare: Rotation = serde_json::from_str("[20, 0, 10]").unwrap();
+        let tagged: Rotation = serde_json::from_str(r#"{"euler": [20, 0, 10]}"#).unwrap();
+        assert_eq!(bare, tagged);
+        let q: Rotation = serde_json::from_str(r#"{"quaternion": [0, 0, 0, 1]}"#).unwrap();
+        assert_eq!(q.quat(), DQuat::IDENTITY);
+        let e = serde_json::from_str::<Rotation>("[1, 2]").unwrap_err().to_string();
+        assert!(e.contains("3"), "{e}");
+        let e = serde_json::from_str::<Rotation>(r#""spin""#).unwrap_err().to_string();
+        assert!(e.contains("euler"), "{e}");
+    }
 
     #[test]
     fn transform_scales_then_rotates_then_translates() {
