@@ -2,59 +2,14 @@
 //! solid. Timings are printed; `LATHE_BENCH=1 cargo test --release --test boolean_perf -- --nocapture`
 //! runs the benchmark sizes (coaxial 256 / 1024 / 2048 segments, spheres of 33k and 131k triangles).
 
+mod boolean_support;
+
 use std::f64::consts::PI;
 use std::time::Instant;
 
 use glam::{DMat4, DVec3};
-use lathe::{boolean, Mesh, Op, SourceTag};
-
-fn revolved(profile: &[(f64, f64)], n: usize, tag: u32) -> Mesh {
-    let mut positions = Vec::new();
-    let mut first = Vec::new();
-    for &(r, h) in profile {
-        first.push((positions.len() as u32, r == 0.0));
-        if r == 0.0 {
-            positions.push(DVec3::new(0.0, h, 0.0));
-        } else {
-            for k in 0..n {
-                let t = 2.0 * PI * k as f64 / n as f64;
-                positions.push(DVec3::new(r * t.cos(), h, -r * t.sin()));
-            }
-        }
-    }
-    let at = |i: usize, k: usize| -> u32 {
-        let (f, axis) = first[i];
-        if axis {
-            f
-        } else {
-            f + (k % n) as u32
-        }
-    };
-    let mut triangles = Vec::new();
-    for i in 0..profile.len() - 1 {
-        for k in 0..n {
-            let (p0, p1, q0, q1) = (at(i, k), at(i, k + 1), at(i + 1, k), at(i + 1, k + 1));
-            if p0 != p1 {
-                triangles.push([p0, p1, q1]);
-            }
-            if q0 != q1 {
-                triangles.push([p0, q1, q0]);
-            }
-        }
-    }
-    Mesh::from_triangles(positions, triangles, SourceTag(tag))
-}
-
-fn analytic(profile: &[(f64, f64)], n: usize) -> f64 {
-    let k = n as f64 / 2.0 * (2.0 * PI / n as f64).sin();
-    profile
-        .windows(2)
-        .map(|w| {
-            let ((r1, h1), (r2, h2)) = (w[0], w[1]);
-            k * (h2 - h1) / 3.0 * (r1 * r1 + r1 * r2 + r2 * r2)
-        })
-        .sum()
-}
+use boolean_support::{analytic, revolved};
+use lathe::{boolean, Mesh, Op};
 
 fn bench() -> bool {
     std::env::var_os("LATHE_BENCH").is_some()
@@ -83,8 +38,8 @@ fn coaxial_cylinder_minus_cone_body_scales_and_stays_exact() {
     let pb = [(0.0, -0.5), (0.6, -0.5), (1.2, 1.0), (0.0, 2.5)];
     let mut times = Vec::new();
     for &n in sizes {
-        let a = revolved(&pa, n, 1);
-        let b = revolved(&pb, n, 2);
+        let a = revolved(&pa, n, 0.0, 1);
+        let b = revolved(&pb, n, 0.0, 2);
         let (ms, d) = timed(if bench() { 3 } else { 1 }, || {
             boolean(&a, &b, Op::Difference).expect("difference")
         });
@@ -133,10 +88,10 @@ fn offset_spheres_difference_is_solid() {
             .collect();
         profile[0].0 = 0.0;
         profile[rings].0 = 0.0;
-        let a = revolved(&profile, n, 1);
+        let a = revolved(&profile, n, 0.0, 1);
         let tilt =
             DMat4::from_translation(DVec3::new(0.5, 0.25, 0.125)) * DMat4::from_rotation_x(0.3);
-        let b = revolved(&profile, n, 2).transformed(&tilt);
+        let b = revolved(&profile, n, 0.0, 2).transformed(&tilt);
         let (ms, d) = timed(if bench() { 3 } else { 1 }, || {
             boolean(&a, &b, Op::Difference).expect("difference")
         });

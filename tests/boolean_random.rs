@@ -2,9 +2,12 @@
 //! phases), spheres, rotated and offset cubes. Every result must be a solid and satisfy the volume
 //! identities.
 
+mod boolean_support;
+
 use std::f64::consts::PI;
 
 use glam::{DMat4, DVec3};
+use boolean_support::revolved;
 use lathe::{boolean, Mesh, Op, SourceTag};
 
 struct Rng(u64);
@@ -23,43 +26,6 @@ impl Rng {
     fn unit(&mut self) -> f64 {
         (self.next() >> 11) as f64 / (1u64 << 53) as f64
     }
-}
-
-fn revolved(profile: &[(f64, f64)], n: usize, phase: f64, tag: u32) -> Mesh {
-    let mut positions = Vec::new();
-    let mut first = Vec::new();
-    for &(r, h) in profile {
-        first.push((positions.len() as u32, r == 0.0));
-        if r == 0.0 {
-            positions.push(DVec3::new(0.0, h, 0.0));
-        } else {
-            for k in 0..n {
-                let t = phase + 2.0 * PI * k as f64 / n as f64;
-                positions.push(DVec3::new(r * t.cos(), h, -r * t.sin()));
-            }
-        }
-    }
-    let at = |i: usize, k: usize| -> u32 {
-        let (f, axis) = first[i];
-        if axis {
-            f
-        } else {
-            f + (k % n) as u32
-        }
-    };
-    let mut triangles = Vec::new();
-    for i in 0..profile.len() - 1 {
-        for k in 0..n {
-            let (p0, p1, q0, q1) = (at(i, k), at(i, k + 1), at(i + 1, k), at(i + 1, k + 1));
-            if p0 != p1 {
-                triangles.push([p0, p1, q1]);
-            }
-            if q0 != q1 {
-                triangles.push([p0, q1, q0]);
-            }
-        }
-    }
-    Mesh::from_triangles(positions, triangles, SourceTag(tag))
 }
 
 /// A random star-shaped profile: heights increasing, radii in (0.25, 1.25].

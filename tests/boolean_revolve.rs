@@ -2,10 +2,13 @@
 //! against a shifted and a half-step rotated copy of itself (coaxial, equal segment counts: coplanar side
 //! faces, shared cap planes, vertices on each other's edges).
 
+mod boolean_support;
+
 use std::f64::consts::PI;
 
 use glam::{DMat4, DVec3};
 use lathe::profile::{preset, presets, PresetParams, Profile, ProfilePoint};
+use boolean_support::analytic;
 use lathe::{boolean, revolve, Mesh, Op, RevolveOptions, SourceTag};
 
 fn body(points: &[(f64, f64)], segments: u32, tag: u32) -> Mesh {
@@ -21,17 +24,6 @@ fn body(points: &[(f64, f64)], segments: u32, tag: u32) -> Mesh {
         ..RevolveOptions::default()
     };
     revolve(&profile, &options).expect("revolve")
-}
-
-fn analytic(profile: &[(f64, f64)], n: usize) -> f64 {
-    let k = n as f64 / 2.0 * (2.0 * PI / n as f64).sin();
-    profile
-        .windows(2)
-        .map(|w| {
-            let ((r1, h1), (r2, h2)) = (w[0], w[1]);
-            k * (h2 - h1) / 3.0 * (r1 * r1 + r1 * r2 + r2 * r2)
-        })
-        .sum()
 }
 
 fn solid_volume(m: &Mesh, what: &str) -> f64 {
