@@ -124,6 +124,8 @@ fn bad_inputs_exit_2_with_one_line_naming_the_place() {
     assert_bad_input(&lathe(&["revolve", "--preset", "cylinder", "--sweep", "0:400", "-o", s(&out)]), &[]);
     assert_bad_input(&lathe(&["revolve", "--preset", "cylinder", "-o", s(&tmp("x.xyz"))]), &["xyz"]);
     assert_bad_input(&lathe(&["info", s(&tmp("missing.stl"))]), &["missing.stl"]);
+    let nowhere = tmp("no-such-dir").join("x.glb");
+    assert_bad_input(&lathe(&["revolve", "--preset", "cone", "-o", s(&nowhere)]), &["no-such-dir"]);
 
     let profile = tmp("bad.json");
     std::fs::write(&profile, "{\"points\": [\n  {\"r\": 0, \"h\": 0},\n  {\"r\": -1, \"h\": 1}\n]}").unwrap();

@@ -148,7 +148,16 @@ impl IoError {
                 source.kind(),
                 std::io::ErrorKind::NotFound | std::io::ErrorKind::IsADirectory | std::io::ErrorKind::InvalidFilename
             ),
-            IoError::Write { .. } => false,
+            // Writing into a folder that does not exist or that the user may not write is the
+            // user's to fix; a full or failing disk is not.
+            IoError::Write { source, .. } => matches!(
+                source.kind(),
+                std::io::ErrorKind::NotFound
+                    | std::io::ErrorKind::PermissionDenied
+                    | std::io::ErrorKind::IsADirectory
+                    | std::io::ErrorKind::NotADirectory
+                    | std::io::ErrorKind::InvalidFilename
+            ),
             IoError::UnknownFormat { .. }
             | IoError::Syntax { .. }
             | IoError::Unsupported { .. }
@@ -208,12 +217,17 @@ mod tests {
     }
 
     #[test]
-    fn write_failures_are_not_bad_input() {
+    fn disk_failures_are_not_bad_input_but_wrong_paths_are() {
         let e = IoError::Write {
             path: "x.stl".into(),
             source: std::io::Error::other("disk full"),
         };
         assert!(!e.is_bad_input());
         assert!(e.to_string().contains("left unchanged"));
+        let missing_dir = IoError::Write {
+            path: "no/such/dir/x.stl".into(),
+            source: std::io::Error::from(std::io::ErrorKind::NotFound),
+        };
+        assert!(missing_dir.is_bad_input());
     }
 }
