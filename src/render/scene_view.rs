@@ -4,7 +4,7 @@
 use glam::DVec3;
 
 use super::{items_bounds, render, Frame, RenderError, RenderItem, Settings};
-use crate::scene::{Camera, Evaluation, Light, Scene};
+use crate::scene::{Camera, Evaluation, Scene};
 
 /// The camera to use: the scene's camera `name` if given (`None` when the scene has no such
 /// camera), else the scene's active camera, else a default perspective view from the front right
@@ -40,6 +40,6 @@ pub fn render_scene(scene: &Scene, evaluation: &Evaluation, camera: Option<&str>
         name: camera.unwrap_or_default().to_string(),
         known: scene.cameras.iter().map(|c| c.name.clone()).collect(),
     })?;
-    let light = scene.light.clone().unwrap_or_else(Light::default);
+    let light = scene.light.clone().unwrap_or_default();
     render(&items, &camera, &light, settings)
 }
