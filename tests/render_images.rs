@@ -607,3 +607,37 @@ fn reused_renderer_gives_the_same_frames_as_fresh_ones() {
         assert_eq!(reused.depth, fresh.depth);
     }
 }
+
+#[test]
+fn reused_shadow_map_follows_moved_casters_and_lights() {
+    let ball = std::sync::Arc::new(render::RenderMesh::new(&sphere(DVec3::ZERO, 0.6, 32, 16)).unwrap());
+    let at =
+        |x: f64| RenderItem::prepared(ball.clone()).with_transform(DMat4::from_translation(DVec3::new(x, 0.8, 0.0)));
+    let cam = Camera::perspective("c", DVec3::new(0.0, 4.0, 6.0), DVec3::ZERO, 45.0);
+    let left = Light::directional(DVec3::new(0.6, -1.0, -0.2));
+    let right = Light::directional(DVec3::new(-0.6, -1.0, -0.2));
+    let other_cam = Camera::perspective("d", DVec3::new(3.0, 3.0, 5.0), DVec3::ZERO, 40.0);
+    let s = Settings::sized(160, 120);
+    let mut renderer = render::Renderer::new();
+    // Same scene twice (cache hit), then a moved caster, a moved light, a moved camera, and back.
+    let steps = [
+        (at(-0.5), &left, &cam),
+        (at(-0.5), &left, &cam),
+        (at(0.7), &left, &cam),
+        (at(0.7), &right, &cam),
+        (at(0.7), &right, &other_cam),
+        (at(-0.5), &left, &cam),
+    ];
+    let mut frames = Vec::new();
+    for (item, light, camera) in steps {
+        let items = [item];
+        let reused = renderer.render(&items, camera, light, &s).unwrap();
+        let fresh = render::render(&items, camera, light, &s).unwrap();
+        assert!(reused.rgba == fresh.rgba, "reused shadow map differs from a fresh one");
+        frames.push(reused.rgba);
+    }
+    assert!(
+        frames[2] != frames[1] && frames[3] != frames[2],
+        "the scene changes must show"
+    );
+}

@@ -12,7 +12,8 @@ pub struct RenderStats {
     pub geometry_ms: f64,
     /// The shadow-map depth pass from the light (zero without shadows).
     pub shadow_ms: f64,
-    /// Binning and rasterizing the visible triangles into depth and triangle-id tiles.
+    /// Binning and rasterizing the visible triangles into depth and triangle-id tiles (bands are
+    /// rasterized and shaded in one pass; its wall time is split by the CPU time of each half).
     pub raster_ms: f64,
     /// Per-pixel shading (interpolation, shadow lookups, sRGB encoding) and overlays.
     pub shade_ms: f64,

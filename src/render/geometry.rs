@@ -43,8 +43,10 @@ impl VertexOut {
     }
 }
 
-/// What the shader needs of a rasterized triangle.
+/// What the shader needs of a rasterized triangle. Aligned to a cache line so that fetching one
+/// (a cache miss at almost every triangle change along a row) touches one line, not two.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[repr(align(64))]
 pub struct ShadeTri {
     /// Vertex indices (in the rasterized corner order).
     pub v: [u32; 3],
@@ -80,6 +82,18 @@ pub struct Geometry {
     pub shade: Vec<ShadeTri>,
     /// Per shade triangle, for flat shading and the wireframe only (empty otherwise).
     pub extra: Vec<ShadeExtra>,
+    /// Per parallel job, its output before it is appended in order; kept so that a renderer
+    /// drawing frame after frame does not allocate (and page-fault in) tens of megabytes anew.
+    scratch: Vec<Chunk>,
+}
+
+/// The output of one parallel job of triangles.
+#[derive(Debug, Default)]
+struct Chunk {
+    raster: Vec<RasterTri>,
+    shade: Vec<ShadeTri>,
+    extra: Vec<ShadeExtra>,
+    clip: Vec<Pending>,
 }
 
 /// Per-frame constants of the stage.
@@ -109,6 +123,7 @@ impl Params<'_> {
 const CHUNK: usize = 4096;
 
 /// A triangle that crosses a clip plane: its vertex indices and what the shader needs from it.
+#[derive(Debug)]
 struct Pending {
     v: [u32; 3],
     albedo: Vec3,
@@ -138,16 +153,19 @@ pub fn build_into(items: &[&RenderItem], p: &Params, geo: &mut Geometry) {
         let mesh = &item.mesh;
         let verts = &geo.vertices;
         let mirrored = item.mirrored();
-        type Chunk = (Vec<RasterTri>, Vec<ShadeTri>, Vec<ShadeExtra>, Vec<Pending>);
-        let results: Vec<Chunk> = mesh
-            .triangles
-            .par_chunks(CHUNK)
+        let jobs = mesh.triangles.len().div_ceil(CHUNK);
+        if geo.scratch.len() < jobs {
+            geo.scratch.resize_with(jobs, Chunk::default);
+        }
+        geo.scratch[..jobs]
+            .par_iter_mut()
+            .zip(mesh.triangles.par_chunks(CHUNK))
             .enumerate()
-            .map(|(c, chunk)| {
-                let mut out = Vec::with_capacity(chunk.len() / 2);
-                let mut raster_out = Vec::with_capacity(chunk.len() / 2);
-                let mut clip = Vec::new();
-                let mut extra = Vec::new();
+            .for_each(|(c, (out, chunk))| {
+                out.raster.clear();
+                out.shade.clear();
+                out.extra.clear();
+                out.clip.clear();
                 for (i, tri) in chunk.iter().enumerate() {
                     let t = c * CHUNK + i;
                     let mut v = tri.map(|k| base + k);
@@ -163,7 +181,7 @@ pub fn build_into(items: &[&RenderItem], p: &Params, geo: &mut Geometry) {
                     if codes[0] | codes[1] | codes[2] != 0 {
                         let (albedo, flat) = (albedo_of(item, t), flat_of(vo, p));
                         let (item, outlined) = (item_index as u32, item.outlined);
-                        clip.push(Pending {
+                        out.clip.push(Pending {
                             v,
                             albedo,
                             item,
@@ -177,25 +195,24 @@ pub fn build_into(items: &[&RenderItem], p: &Params, geo: &mut Geometry) {
                         let inv_w = screen.map(|x| x.inv_w);
                         let (albedo, flat) = (albedo_of(item, t), flat_of(vo, p));
                         let edges = [p.wireframe && item.outlined; 3];
-                        raster_out.push(s.tri);
+                        out.raster.push(s.tri);
                         let (tri, ex) = shade_tri(&s, v, inv_w, edges, albedo, item_index as u32, flat);
-                        out.push(tri);
+                        out.shade.push(tri);
                         if p.needs_extra() {
-                            extra.push(ex);
+                            out.extra.push(ex);
                         }
                     }
                 }
-                (raster_out, out, extra, clip)
-            })
-            .collect();
-        let n: usize = results.iter().map(|r| r.0.len()).sum();
+            });
+        let results = &mut geo.scratch[..jobs];
+        let n: usize = results.iter().map(|r| r.raster.len()).sum();
         geo.raster.reserve(n);
         geo.shade.reserve(n);
-        for (r, s, e, clip) in results {
-            geo.raster.extend_from_slice(&r);
-            geo.shade.extend_from_slice(&s);
-            geo.extra.extend_from_slice(&e);
-            pending.extend(clip);
+        for r in results {
+            geo.raster.extend_from_slice(&r.raster);
+            geo.shade.extend_from_slice(&r.shade);
+            geo.extra.extend_from_slice(&r.extra);
+            pending.append(&mut r.clip);
         }
     }
     for t in pending {

@@ -31,6 +31,7 @@ mod scene_view;
 mod shade;
 mod shadow;
 
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::Arc;
 use std::time::Instant;
 
@@ -338,10 +339,58 @@ pub fn render(items: &[RenderItem], camera: &Camera, light: &Light, settings: &S
 /// A renderer that keeps its working buffers (transformed vertices, triangle setups, the
 /// visibility buffer) from one frame to the next, for callers that draw repeatedly (the editor,
 /// benchmarks). The output is identical to [`render`]'s.
+///
+/// It also keeps the last shadow map with what it was built from (the light, the map size and
+/// each caster's mesh and transform) and reuses it while none of these change, as when only the
+/// camera moves: the depth pass from the light is then skipped.
 #[derive(Debug, Default)]
 pub struct Renderer {
     geo: geometry::Geometry,
     vis: Vec<Px>,
+    shadow: Option<CachedShadow>,
+}
+
+/// A shadow map and the inputs it was rendered from.
+#[derive(Debug)]
+struct CachedShadow {
+    light: Light,
+    size: u32,
+    /// The casters' meshes and transforms. Holding the `Arc`s keeps each mesh alive and
+    /// unchanged (`Arc::get_mut` fails and `make_mut` copies while we hold a clone), so pointer
+    /// equality means the same triangles.
+    casters: Vec<(Arc<RenderMesh>, DMat4)>,
+    map: Option<ShadowMap>,
+}
+
+impl CachedShadow {
+    fn matches(&self, casters: &[&RenderItem], light: &Light, size: u32) -> bool {
+        self.size == size
+            && self.light == *light
+            && self.casters.len() == casters.len()
+            && self
+                .casters
+                .iter()
+                .zip(casters)
+                .all(|((mesh, m), item)| Arc::ptr_eq(mesh, &item.mesh) && *m == item.transform)
+    }
+}
+
+/// The shadow map of `casters`, from `cache` when it was built from the same inputs.
+fn cached_shadow<'a>(
+    cache: &'a mut Option<CachedShadow>,
+    casters: &[&RenderItem],
+    light: &Light,
+    size: u32,
+) -> Option<&'a ShadowMap> {
+    if !cache.as_ref().is_some_and(|c| c.matches(casters, light, size)) {
+        *cache = Some(CachedShadow {
+            light: light.clone(),
+            size,
+            casters: casters.iter().map(|i| (i.mesh.clone(), i.transform)).collect(),
+            map: ShadowMap::build(casters, light, size),
+        });
+    }
+    cache.as_ref().and_then(|c| c.map.as_ref())
 }
 
 impl Renderer {
@@ -391,7 +440,7 @@ fn render_with(
     let t = Instant::now();
     let shadow = if settings.shadows && light.casts_shadows() {
         let casters: Vec<&RenderItem> = all.iter().copied().filter(|i| i.casts_shadow).collect();
-        ShadowMap::build(&casters, light, settings.shadow_map_size)
+        cached_shadow(&mut buffers.shadow, &casters, light, settings.shadow_map_size)
     } else {
         None
     };
@@ -413,21 +462,7 @@ fn render_with(
 
     let t = Instant::now();
     let bins = raster::bin(&geo.raster, h);
-    let vis = &mut buffers.vis;
-    vis.clear();
-    vis.resize(w as usize * h as usize, Px::EMPTY);
-    raster::for_each_band(vis, w, h, |b, y0, rows, band| {
-        if let Some(bin) = bins.get(b) {
-            raster::raster_band(&geo.raster, bin, y0, rows, w, |i, z, id| {
-                if z < band[i].z {
-                    band[i] = Px { z, id };
-                }
-            });
-        }
-    });
-    stats.raster_ms = ms(t);
-
-    let t = Instant::now();
+    let bin_ms = ms(t);
     let (near, far) = (view.near as f32, view.far as f32);
     let depth_map = match camera.projection {
         Projection::Perspective { .. } => shade::DepthMap::Perspective { near, far },
@@ -436,21 +471,52 @@ fn render_with(
     let sp = ShadeParams {
         geo,
         lighting: &lighting,
-        shadow: shadow.as_ref(),
+        shadow,
         shading: settings.shading,
         background: settings.background,
         wireframe: shade::wire(settings.overlay, settings.overlay_color),
         depth_map,
         width: w,
     };
+    let t = Instant::now();
+    let vis = &mut buffers.vis;
+    // Bands reset their own part of the visibility buffer, in parallel; the shader writes every
+    // pixel of `rgba` and `depth`, so they start as zeroed (lazily mapped) memory, unfilled.
+    vis.resize(w as usize * h as usize, Px::EMPTY);
     let mut rgba = vec![0u8; w as usize * h as usize * 4];
-    let mut depth = vec![f32::INFINITY; w as usize * h as usize];
+    let mut depth = vec![0f32; w as usize * h as usize];
     let band_px = (raster::BAND_ROWS * w) as usize;
-    rgba.par_chunks_mut(band_px * 4)
+    // Each band is shaded right after it is rasterized, while its visibility entries are still
+    // in cache; the CPU time of both halves is summed to split the stage times in the stats.
+    let (raster_ns, shade_ns) = (AtomicU64::new(0), AtomicU64::new(0));
+    vis.par_chunks_mut(band_px)
+        .zip(rgba.par_chunks_mut(band_px * 4))
         .zip(depth.par_chunks_mut(band_px))
-        .zip(vis.par_chunks(band_px))
         .enumerate()
-        .for_each(|(b, ((rgba, depth), vis))| shade::shade_band(&sp, b as u32 * raster::BAND_ROWS, vis, rgba, depth));
+        .for_each(|(b, ((band, rgba), depth))| {
+            let t = Instant::now();
+            let y0 = b as u32 * raster::BAND_ROWS;
+            let rows = raster::BAND_ROWS.min(h - y0);
+            band.fill(Px::EMPTY);
+            if let Some(bin) = bins.get(b) {
+                raster::raster_band(&geo.raster, bin, y0, rows, w, |i, z, id| {
+                    if let Some(px) = band.get_mut(i) {
+                        if z < px.z {
+                            *px = Px { z, id };
+                        }
+                    }
+                });
+            }
+            let mid = Instant::now();
+            shade::shade_band(&sp, y0, band, rgba, depth);
+            raster_ns.fetch_add((mid - t).as_nanos() as u64, Ordering::Relaxed);
+            shade_ns.fetch_add(mid.elapsed().as_nanos() as u64, Ordering::Relaxed);
+        });
+    let bands_ms = ms(t);
+    let (r, s) = (raster_ns.into_inner() as f64, shade_ns.into_inner() as f64);
+    let raster_share = if r + s > 0.0 { r / (r + s) } else { 0.5 };
+    stats.raster_ms = bin_ms + bands_ms * raster_share;
+    let t = Instant::now();
     if settings.overlay == Overlay::Silhouette {
         // Items without outlines count as background, so objects are outlined against them.
         let outlined = |item: u32| all.get(item as usize).is_some_and(|i| i.outlined);
@@ -464,7 +530,7 @@ fn render_with(
             .collect();
         overlay::silhouette(&item_of, &depth, w, h, settings.overlay_color, &mut rgba);
     }
-    stats.shade_ms = ms(t);
+    stats.shade_ms = bands_ms * (1.0 - raster_share) + ms(t);
     stats.frame_ms = ms(start);
     Ok(Frame {
         width: w,

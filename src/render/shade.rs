@@ -82,7 +82,8 @@ pub fn wire(overlay: Overlay, color: Rgba) -> Option<(f32, Rgba)> {
     matches!(overlay, Overlay::Wireframe).then_some((0.6, color))
 }
 
-/// Shades rows `y0..` of one band: `vis` in, `rgba` and `depth` out (all band-sized).
+/// Shades rows `y0..` of one band: `vis` in, `rgba` and `depth` out (all band-sized; every
+/// pixel is written).
 pub fn shade_band(p: &ShadeParams, y0: u32, vis: &[Px], rgba: &mut [u8], depth: &mut [f32]) {
     let w = p.width as usize;
     let enc = SrgbEncoder::new();
@@ -117,6 +118,8 @@ pub fn shade_band(p: &ShadeParams, y0: u32, vis: &[Px], rgba: &mut [u8], depth: 
                 verts.get(t.v[1] as usize),
                 verts.get(t.v[2] as usize),
             ) else {
+                out.copy_from_slice(&bg);
+                *d_out = f32::INFINITY;
                 continue;
             };
             let (dx, dy) = (x as f32 + 0.5 - t.origin[0], y - t.origin[1]);

@@ -28,6 +28,19 @@ const BIAS: DepthBias = DepthBias {
 };
 /// Receiver offset along its normal, in texels.
 const NORMAL_OFFSET: f32 = 1.0;
+/// `k / 9` for k lit taps of the 3×3 kernel (a table lookup instead of a division per pixel).
+const PCF_FRACTION: [f32; 10] = [
+    0.0 / 9.0,
+    1.0 / 9.0,
+    2.0 / 9.0,
+    3.0 / 9.0,
+    4.0 / 9.0,
+    5.0 / 9.0,
+    6.0 / 9.0,
+    7.0 / 9.0,
+    8.0 / 9.0,
+    9.0 / 9.0,
+];
 /// Triangles per parallel setup job.
 const CHUNK: usize = 4096;
 
@@ -139,7 +152,8 @@ impl ShadowMap {
         if c.w <= 0.0 {
             return 1.0;
         }
-        let inv = 1.0 / c.w;
+        // An orthographic map has w = 1 exactly: skip the division (same result, shorter latency).
+        let inv = if c.w == 1.0 { 1.0 } else { 1.0 / c.w };
         let z = (c.z * inv).min(1.0);
         if z < 0.0 {
             return 1.0;
@@ -175,7 +189,7 @@ impl ShadowMap {
                 }
             }
         }
-        lit as f32 / 9.0
+        PCF_FRACTION.get(lit as usize).copied().unwrap_or(1.0)
     }
 }
 
