@@ -5,8 +5,8 @@ mod boolean_support;
 
 use std::f64::consts::PI;
 
-use glam::{DMat4, DVec3};
 use boolean_support::{analytic, revolved};
+use glam::{DMat4, DVec3};
 use lathe::{boolean, boolean_n, BooleanError, Mesh, Op, SourceTag};
 
 fn cylinder(r: f64, h1: f64, h2: f64) -> Vec<(f64, f64)> {
@@ -20,18 +20,12 @@ fn cube_at(o: DVec3, s: f64) -> Mesh {
 /// The output guarantees: a solid (closed, manifold, oriented, no zero-area triangle) or empty.
 fn assert_solid(m: &Mesh, what: &str) {
     let v = m.validity();
-    assert!(
-        v.closed() && v.manifold() && v.oriented(),
-        "{what}: not a solid: {v:?}"
-    );
+    assert!(v.closed() && v.manifold() && v.oriented(), "{what}: not a solid: {v:?}");
     assert_eq!(v.degenerate_triangles, 0, "{what}: zero-area triangles");
     assert!(v.volume >= 0.0, "{what}: negative volume {}", v.volume);
     assert_eq!(v.unused_vertices, 0, "{what}: unused vertices");
     let crossings = lathe::mesh::self_intersections(m, Some(1));
-    assert!(
-        crossings.is_empty(),
-        "{what}: self-intersecting triangles {crossings:?}"
-    );
+    assert!(crossings.is_empty(), "{what}: self-intersecting triangles {crossings:?}");
     assert!(m.normals.is_none());
 }
 
@@ -56,23 +50,11 @@ fn check_volumes(a: &Mesh, b: &Mesh, union: f64, inter: f64, diff: f64, tol: f64
     let d = run(a, b, Op::Difference);
     let (vu, vi, vd) = (u.volume(), i.volume(), d.volume());
     assert!(rel(vu, union) <= tol, "union {vu} expected {union}");
-    assert!(
-        rel(vi, inter) <= tol || (inter == 0.0 && i.is_empty()),
-        "intersection {vi} expected {inter}"
-    );
+    assert!(rel(vi, inter) <= tol || (inter == 0.0 && i.is_empty()), "intersection {vi} expected {inter}");
     assert!(rel(vd, diff) <= tol, "difference {vd} expected {diff}");
     let (va, vb) = (a.volume(), b.volume());
-    assert!(
-        rel(vu + vi, va + vb) <= tol,
-        "vol(A∪B) + vol(A∩B) = {} vs {}",
-        vu + vi,
-        va + vb
-    );
-    assert!(
-        rel(vd, va - vi) <= tol.max(1e-15),
-        "vol(A−B) = {vd} vs {}",
-        va - vi
-    );
+    assert!(rel(vu + vi, va + vb) <= tol, "vol(A∪B) + vol(A∩B) = {} vs {}", vu + vi, va + vb);
+    assert!(rel(vd, va - vi) <= tol.max(1e-15), "vol(A−B) = {vd} vs {}", va - vi);
     [u, i, d]
 }
 
@@ -113,17 +95,7 @@ fn coaxial_cylinder_minus_frustum_and_cone_is_analytic() {
         let pb = [(0.0, -0.5), (0.6, -0.5), (1.2, 1.0), (0.0, 2.5)];
         let b = revolved(&pb, n, 0.0, 2);
         // Cross-section radius of the intersection: min(1, r_B(h)) on [0, 2]; r_B = 1 at h = 0.5 and 1.25.
-        let inter = analytic(
-            &[
-                (0.0, 0.0),
-                (0.8, 0.0),
-                (1.0, 0.5),
-                (1.0, 1.25),
-                (0.4, 2.0),
-                (0.0, 2.0),
-            ],
-            n,
-        );
+        let inter = analytic(&[(0.0, 0.0), (0.8, 0.0), (1.0, 0.5), (1.0, 1.25), (0.4, 2.0), (0.0, 2.0)], n);
         let (va, vb) = (analytic(&cylinder(1.0, 0.0, 2.0), n), analytic(&pb, n));
         check_volumes(&a, &b, va + vb - inter, inter, va - inter, 1e-12);
     }
@@ -136,10 +108,7 @@ fn coaxial_frustum_crossing_a_cylinder_is_analytic() {
     let pb = [(0.0, 0.5), (1.5, 0.5), (0.75, 2.0), (0.5, 2.5), (0.0, 2.5)];
     let b = revolved(&pb, n, 0.0, 2);
     // r_B(h) = 1.5 − 0.5 (h − 0.5) on [0.5, 2.5]: 1 at h = 1.5, 0.75 at h = 2.
-    let inter = analytic(
-        &[(0.0, 0.5), (1.0, 0.5), (1.0, 1.5), (0.75, 2.0), (0.0, 2.0)],
-        n,
-    );
+    let inter = analytic(&[(0.0, 0.5), (1.0, 0.5), (1.0, 1.5), (0.75, 2.0), (0.0, 2.0)], n);
     let (va, vb) = (analytic(&cylinder(1.0, 0.0, 2.0), n), analytic(&pb, n));
     check_volumes(&a, &b, va + vb - inter, inter, va - inter, 1e-12);
 }
@@ -162,8 +131,8 @@ fn identical_operands_give_themselves_and_empty_difference() {
 #[test]
 fn nested_bodies_keep_the_inner_surface_as_a_cavity() {
     let big = cube_at(DVec3::ZERO, 4.0);
-    let small = revolved(&cylinder(1.0, 1.0, 3.0), 32, 0.3, 2)
-        .transformed(&DMat4::from_translation(DVec3::new(2.0, 0.0, 2.0)));
+    let small =
+        revolved(&cylinder(1.0, 1.0, 3.0), 32, 0.3, 2).transformed(&DMat4::from_translation(DVec3::new(2.0, 0.0, 2.0)));
     let (vb, vs) = (big.volume(), small.volume());
     let [u, i, d] = check_volumes(&big, &small, vb, vs, vb - vs, 1e-14);
     assert_eq!(u.triangle_count(), big.triangle_count());
@@ -222,11 +191,7 @@ fn vertex_exactly_on_a_face() {
         DVec3::new(1.0, 0.0, 2.0),
         DVec3::new(0.5, 1.0, 2.0),
     ];
-    let tet = Mesh::from_triangles(
-        p,
-        vec![[0, 2, 1], [0, 3, 2], [0, 1, 3], [1, 2, 3]],
-        SourceTag(3),
-    );
+    let tet = Mesh::from_triangles(p, vec![[0, 2, 1], [0, 3, 2], [0, 1, 3], [1, 2, 3]], SourceTag(3));
     let vt = tet.volume();
     assert!(vt > 0.0);
     check_volumes(&a, &tet, 1.0 + vt, 0.0, 1.0, 1e-15);
@@ -267,51 +232,23 @@ fn half_step_rotated_copy() {
 #[test]
 fn results_are_bitwise_deterministic_for_any_thread_count() {
     let a = revolved(&cylinder(1.0, 0.0, 2.0), 96, 0.0, 1);
-    let b = revolved(
-        &[(0.0, -0.5), (0.6, -0.5), (1.2, 1.0), (0.0, 2.5)],
-        96,
-        0.0,
-        2,
-    );
+    let b = revolved(&[(0.0, -0.5), (0.6, -0.5), (1.2, 1.0), (0.0, 2.5)], 96, 0.0, 2);
     let first = boolean(&a, &b, Op::Difference).expect("difference");
     let again = boolean(&a, &b, Op::Difference).expect("difference");
     assert_eq!(first, again);
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(1)
-        .build()
-        .expect("pool");
-    let single = pool
-        .install(|| boolean(&a, &b, Op::Difference))
-        .expect("difference");
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().expect("pool");
+    let single = pool.install(|| boolean(&a, &b, Op::Difference)).expect("difference");
     assert_eq!(first, single);
-    let pool4 = rayon::ThreadPoolBuilder::new()
-        .num_threads(4)
-        .build()
-        .expect("pool");
-    assert_eq!(
-        first,
-        pool4
-            .install(|| boolean(&a, &b, Op::Difference))
-            .expect("difference")
-    );
+    let pool4 = rayon::ThreadPoolBuilder::new().num_threads(4).build().expect("pool");
+    assert_eq!(first, pool4.install(|| boolean(&a, &b, Op::Difference)).expect("difference"));
 }
 
 #[test]
 fn materials_are_the_union_of_both_inputs() {
-    let mut a = cube_at(DVec3::ZERO, 1.0).retagged(
-        SourceTag(1),
-        lathe::Material {
-            name: "red".into(),
-            color: [1.0, 0.0, 0.0, 1.0],
-        },
-    );
-    let b = cube_at(DVec3::splat(0.5), 1.0).retagged(
-        SourceTag(2),
-        lathe::Material {
-            name: "blue".into(),
-            color: [0.0, 0.0, 1.0, 1.0],
-        },
-    );
+    let mut a = cube_at(DVec3::ZERO, 1.0)
+        .retagged(SourceTag(1), lathe::Material { name: "red".into(), color: [1.0, 0.0, 0.0, 1.0] });
+    let b = cube_at(DVec3::splat(0.5), 1.0)
+        .retagged(SourceTag(2), lathe::Material { name: "blue".into(), color: [0.0, 0.0, 1.0, 1.0] });
     a.normals = None;
     let u = run(&a, &b, Op::Union);
     assert_eq!(u.materials.len(), 2);
@@ -322,20 +259,13 @@ fn materials_are_the_union_of_both_inputs() {
 
 #[test]
 fn n_ary_union_and_difference() {
-    let cubes: Vec<Mesh> = (0..5)
-        .map(|i| cube_at(DVec3::new(i as f64 * 0.5, 0.0, 0.0), 1.0))
-        .collect();
+    let cubes: Vec<Mesh> = (0..5).map(|i| cube_at(DVec3::new(i as f64 * 0.5, 0.0, 0.0), 1.0)).collect();
     let u = boolean_n(&cubes, Op::Union).expect("union");
     assert_solid(&u, "n-ary union");
     assert_eq!(u.volume(), 3.0);
     let d = boolean_n(&cubes, Op::Difference).expect("difference");
     assert_eq!(d.volume(), 0.5);
-    assert!(
-        boolean_n(&cubes[1..3], Op::Difference)
-            .expect("difference")
-            .volume()
-            == 0.5
-    );
+    assert!(boolean_n(&cubes[1..3], Op::Difference).expect("difference").volume() == 0.5);
     let i = boolean_n(&cubes[..2], Op::Intersection).expect("intersection");
     assert_eq!(i.volume(), 0.5);
     assert!(boolean_n(&[], Op::Union).expect("empty").is_empty());
@@ -352,33 +282,18 @@ fn bad_inputs_give_the_right_error() {
     let mut open = good.clone();
     open.triangles.truncate(11);
     open.tags.truncate(11);
-    assert!(matches!(
-        boolean(&good, &open, Op::Union),
-        Err(BooleanError::Open { edges: 3, .. })
-    ));
+    assert!(matches!(boolean(&good, &open, Op::Union), Err(BooleanError::Open { edges: 3, .. })));
     let mut flipped = good.clone();
     flipped.triangles[0].swap(1, 2);
-    assert!(matches!(
-        boolean(&flipped, &good, Op::Union),
-        Err(BooleanError::Misoriented { .. })
-    ));
+    assert!(matches!(boolean(&flipped, &good, Op::Union), Err(BooleanError::Misoriented { .. })));
     let inside_out = good.flipped();
-    assert!(matches!(
-        boolean(&good, &inside_out, Op::Union),
-        Err(BooleanError::InsideOut { .. })
-    ));
+    assert!(matches!(boolean(&good, &inside_out, Op::Union), Err(BooleanError::InsideOut { .. })));
     let mut nan = good.clone();
     nan.positions[3].x = f64::NAN;
-    assert!(matches!(
-        boolean(&nan, &good, Op::Union),
-        Err(BooleanError::Structure { .. })
-    ));
+    assert!(matches!(boolean(&nan, &good, Op::Union), Err(BooleanError::Structure { .. })));
     let mut range = good.clone();
     range.triangles[2][1] = 99;
-    assert!(matches!(
-        boolean(&range, &good, Op::Union),
-        Err(BooleanError::Structure { .. })
-    ));
+    assert!(matches!(boolean(&range, &good, Op::Union), Err(BooleanError::Structure { .. })));
     let mut nonmanifold = good.clone();
     nonmanifold.append(&cube_at(DVec3::new(1.0, 1.0, 0.0), 1.0));
     // Weld the shared edge: vertices 3 and 7 of the first cube are vertices 0 and 4 of the second.
@@ -391,23 +306,14 @@ fn bad_inputs_give_the_right_error() {
             };
         }
     }
-    assert!(matches!(
-        boolean(&nonmanifold, &good, Op::Union),
-        Err(BooleanError::NonManifoldEdge { .. })
-    ));
+    assert!(matches!(boolean(&nonmanifold, &good, Op::Union), Err(BooleanError::NonManifoldEdge { .. })));
     let mut far = good.clone();
     far.positions[5].z = 1e120;
-    assert!(matches!(
-        boolean(&good, &far, Op::Union),
-        Err(BooleanError::OutOfRange { vertex: 5, .. })
-    ));
+    assert!(matches!(boolean(&good, &far, Op::Union), Err(BooleanError::OutOfRange { vertex: 5, .. })));
     let mut degenerate = good.clone();
     degenerate.triangles.push([0, 0, 1]);
     degenerate.tags.push(SourceTag(0));
-    assert!(matches!(
-        boolean(&degenerate, &good, Op::Union),
-        Err(BooleanError::Degenerate { .. })
-    ));
+    assert!(matches!(boolean(&degenerate, &good, Op::Union), Err(BooleanError::Degenerate { .. })));
 }
 
 #[test]
@@ -415,14 +321,10 @@ fn self_intersecting_operand_is_named_when_it_breaks_the_result() {
     // Two overlapping cubes in one mesh: closed, oriented, manifold, but not a solid's boundary.
     let mut twice = cube_at(DVec3::ZERO, 1.0);
     twice.append(&cube_at(DVec3::splat(0.5), 1.0));
-    let tool = cube_at(DVec3::new(0.25, 0.25, -1.0), 0.5)
-        .transformed(&DMat4::from_scale(DVec3::new(1.0, 1.0, 6.0)));
+    let tool = cube_at(DVec3::new(0.25, 0.25, -1.0), 0.5).transformed(&DMat4::from_scale(DVec3::new(1.0, 1.0, 6.0)));
     for op in [Op::Union, Op::Intersection, Op::Difference] {
         match boolean(&twice, &tool, op) {
-            Err(BooleanError::SelfIntersecting {
-                operand: lathe::boolean::Operand::A,
-                ..
-            }) => {}
+            Err(BooleanError::SelfIntersecting { operand: lathe::boolean::Operand::A, .. }) => {}
             // The kernel may still produce a valid solid from such input; then it must be one.
             Ok(m) => {
                 let v = m.validity();
@@ -446,13 +348,7 @@ fn garbage_meshes_never_panic() {
     for _ in 0..300 {
         let nv = (next() % 12) as usize + 1;
         let mut positions: Vec<DVec3> = (0..nv)
-            .map(|_| {
-                DVec3::new(
-                    (next() % 5) as f64 * 0.5,
-                    (next() % 5) as f64 * 0.5,
-                    (next() % 5) as f64 * 0.5,
-                )
-            })
+            .map(|_| DVec3::new((next() % 5) as f64 * 0.5, (next() % 5) as f64 * 0.5, (next() % 5) as f64 * 0.5))
             .collect();
         if next() % 7 == 0 {
             positions.push(positions[0]);
@@ -462,9 +358,7 @@ fn garbage_meshes_never_panic() {
         }
         let nt = (next() % 16) as usize;
         let bound = positions.len() as u64 + if next() % 5 == 0 { 2 } else { 0 };
-        let triangles: Vec<[u32; 3]> = (0..nt)
-            .map(|_| [0; 3].map(|_: u32| (next() % bound) as u32))
-            .collect();
+        let triangles: Vec<[u32; 3]> = (0..nt).map(|_| [0; 3].map(|_: u32| (next() % bound) as u32)).collect();
         let m = Mesh::from_triangles(positions, triangles, SourceTag(0));
         for op in [Op::Union, Op::Intersection, Op::Difference] {
             if let Ok(r) = boolean(&m, &good, op) {

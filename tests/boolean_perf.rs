@@ -7,8 +7,8 @@ mod boolean_support;
 use std::f64::consts::PI;
 use std::time::Instant;
 
-use glam::{DMat4, DVec3};
 use boolean_support::{analytic, revolved};
+use glam::{DMat4, DVec3};
 use lathe::{boolean, Mesh, Op};
 
 fn bench() -> bool {
@@ -29,43 +29,20 @@ fn timed(reps: usize, f: impl Fn() -> Mesh) -> (f64, Mesh) {
 
 #[test]
 fn coaxial_cylinder_minus_cone_body_scales_and_stays_exact() {
-    let sizes: &[usize] = if bench() {
-        &[256, 1024, 2048]
-    } else {
-        &[64, 256]
-    };
+    let sizes: &[usize] = if bench() { &[256, 1024, 2048] } else { &[64, 256] };
     let pa = [(0.0, 0.0), (1.0, 0.0), (1.0, 2.0), (0.0, 2.0)];
     let pb = [(0.0, -0.5), (0.6, -0.5), (1.2, 1.0), (0.0, 2.5)];
     let mut times = Vec::new();
     for &n in sizes {
         let a = revolved(&pa, n, 0.0, 1);
         let b = revolved(&pb, n, 0.0, 2);
-        let (ms, d) = timed(if bench() { 3 } else { 1 }, || {
-            boolean(&a, &b, Op::Difference).expect("difference")
-        });
-        let inter = analytic(
-            &[
-                (0.0, 0.0),
-                (0.8, 0.0),
-                (1.0, 0.5),
-                (1.0, 1.25),
-                (0.4, 2.0),
-                (0.0, 2.0),
-            ],
-            n,
-        );
+        let (ms, d) = timed(if bench() { 3 } else { 1 }, || boolean(&a, &b, Op::Difference).expect("difference"));
+        let inter = analytic(&[(0.0, 0.0), (0.8, 0.0), (1.0, 0.5), (1.0, 1.25), (0.4, 2.0), (0.0, 2.0)], n);
         let expected = analytic(&pa, n) - inter;
         let v = d.validity();
         assert!(v.is_solid(), "{v:?}");
-        assert!(
-            ((v.volume - expected) / expected).abs() <= 1e-12,
-            "n {n}: {} vs {expected}",
-            v.volume
-        );
-        eprintln!(
-            "coaxial difference, {n} segments: {ms:.1} ms, {} triangles out",
-            d.triangle_count()
-        );
+        assert!(((v.volume - expected) / expected).abs() <= 1e-12, "n {n}: {} vs {expected}", v.volume);
+        eprintln!("coaxial difference, {n} segments: {ms:.1} ms, {} triangles out", d.triangle_count());
         times.push((n as f64, ms));
     }
     if let [(n0, t0), .., (n1, t1)] = times[..] {
@@ -79,30 +56,18 @@ fn offset_spheres_difference_is_solid() {
     for &n in sizes {
         let rings = n / 2;
         let mut profile: Vec<(f64, f64)> = (0..=rings)
-            .map(|i| {
-                (
-                    (PI * i as f64 / rings as f64).sin(),
-                    -(PI * i as f64 / rings as f64).cos(),
-                )
-            })
+            .map(|i| ((PI * i as f64 / rings as f64).sin(), -(PI * i as f64 / rings as f64).cos()))
             .collect();
         profile[0].0 = 0.0;
         profile[rings].0 = 0.0;
         let a = revolved(&profile, n, 0.0, 1);
-        let tilt =
-            DMat4::from_translation(DVec3::new(0.5, 0.25, 0.125)) * DMat4::from_rotation_x(0.3);
+        let tilt = DMat4::from_translation(DVec3::new(0.5, 0.25, 0.125)) * DMat4::from_rotation_x(0.3);
         let b = revolved(&profile, n, 0.0, 2).transformed(&tilt);
-        let (ms, d) = timed(if bench() { 3 } else { 1 }, || {
-            boolean(&a, &b, Op::Difference).expect("difference")
-        });
+        let (ms, d) = timed(if bench() { 3 } else { 1 }, || boolean(&a, &b, Op::Difference).expect("difference"));
         let i = boolean(&a, &b, Op::Intersection).expect("intersection");
         assert!(d.validity().is_solid());
         let (va, vd, vi) = (a.volume(), d.volume(), i.volume());
         assert!(((vd + vi - va) / va).abs() <= 1e-12, "{vd} + {vi} vs {va}");
-        eprintln!(
-            "offset spheres {} + {} triangles, difference: {ms:.1} ms",
-            a.triangle_count(),
-            b.triangle_count()
-        );
+        eprintln!("offset spheres {} + {} triangles, difference: {ms:.1} ms", a.triangle_count(), b.triangle_count());
     }
 }

@@ -48,7 +48,9 @@ fn revolve_every_preset_to_every_format_gives_a_solid() {
         let o = lathe(&["revolve", "--preset", preset, "--segments", "24", "-o", s(&out)]);
         assert!(o.status.success(), "{preset}: {}", stderr(&o));
         let j = info_json(&out);
-        for key in ["triangles", "vertices", "closed", "manifold", "oriented", "volume", "area", "genus", "components", "bbox"] {
+        for key in
+            ["triangles", "vertices", "closed", "manifold", "oriented", "volume", "area", "genus", "components", "bbox"]
+        {
             assert!(j.get(key).is_some(), "info --json lacks {key}: {j}");
         }
         assert_eq!(j["closed"], true, "{preset}.{ext}: {j}");
@@ -63,7 +65,8 @@ fn revolve_every_preset_to_every_format_gives_a_solid() {
 #[test]
 fn revolve_with_size_params_and_sweep() {
     let out = tmp("cyl.obj");
-    let o = lathe(&["revolve", "--preset", "cylinder", "--width", "2", "--height", "3", "--segments", "4", "-o", s(&out)]);
+    let o =
+        lathe(&["revolve", "--preset", "cylinder", "--width", "2", "--height", "3", "--segments", "4", "-o", s(&out)]);
     assert!(o.status.success(), "{}", stderr(&o));
     // A square prism with circumradius 1: area 2, height 3.
     let v = info_json(&out)["volume"].as_f64().unwrap();
@@ -79,7 +82,11 @@ fn revolve_with_size_params_and_sweep() {
 #[test]
 fn revolve_profile_file() {
     let profile = tmp("ring.json");
-    std::fs::write(&profile, r#"{"points": [{"r": 1, "h": 0}, {"r": 2, "h": 0}, {"r": 2, "h": 1}, {"r": 1, "h": 1}], "closed": true}"#).unwrap();
+    std::fs::write(
+        &profile,
+        r#"{"points": [{"r": 1, "h": 0}, {"r": 2, "h": 0}, {"r": 2, "h": 1}, {"r": 1, "h": 1}], "closed": true}"#,
+    )
+    .unwrap();
     let out = tmp("ring.glb");
     let o = lathe(&["revolve", "--profile", s(&profile), "--segments", "3", "-o", s(&out)]);
     assert!(o.status.success(), "{}", stderr(&o));

@@ -58,8 +58,7 @@ fn corpus() -> &'static Corpus {
         if let Err(e) = oracle::check_available() {
             panic!("{e}");
         }
-        let bunny = cases::bunny::load(&repo().join("tests/node_modules"))
-            .unwrap_or_else(|e| panic!("{e}"));
+        let bunny = cases::bunny::load(&repo().join("tests/node_modules")).unwrap_or_else(|e| panic!("{e}"));
         // LATHE_SEED / LATHE_COUNT run another corpus (fuzzing); the default is the standard one.
         let env_num = |k: &str| std::env::var(k).ok().and_then(|v| parse_num(&v));
         let seed = env_num("LATHE_SEED").unwrap_or(cases::DEFAULT_SEED);
@@ -73,23 +72,12 @@ fn corpus() -> &'static Corpus {
         }
         let cases: Vec<Case> = specs
             .iter()
-            .map(|s| {
-                s.build(Some(&bunny))
-                    .unwrap_or_else(|e| panic!("{e}\nspec: {}", s.to_json()))
-            })
+            .map(|s| s.build(Some(&bunny)).unwrap_or_else(|e| panic!("{e}\nspec: {}", s.to_json())))
             .collect();
-        let pairs: Vec<(&str, &Mesh, &Mesh)> = cases
-            .iter()
-            .map(|c| (c.name.as_str(), &c.a, &c.b))
-            .collect();
+        let pairs: Vec<(&str, &Mesh, &Mesh)> = cases.iter().map(|c| (c.name.as_str(), &c.a, &c.b)).collect();
         let t = Instant::now();
         let report = oracle::run_batch(&pairs, 1, false).unwrap_or_else(|e| panic!("{e}"));
-        Corpus {
-            specs,
-            cases,
-            report,
-            oracle_seconds: t.elapsed().as_secs_f64(),
-        }
+        Corpus { specs, cases, report, oracle_seconds: t.elapsed().as_secs_f64() }
     })
 }
 
@@ -159,9 +147,7 @@ enum Rule {
 impl Rule {
     fn of(kind: CaseKind) -> Rule {
         match kind {
-            CaseKind::TouchEdge | CaseKind::TouchVertex | CaseKind::VertexOnFace => {
-                Rule::PointOrEdgeContact
-            }
+            CaseKind::TouchEdge | CaseKind::TouchVertex | CaseKind::VertexOnFace => Rule::PointOrEdgeContact,
             CaseKind::TouchFace => Rule::FaceContact,
             CaseKind::Identical => Rule::Identical,
             CaseKind::Nested => Rule::Nested,
@@ -179,26 +165,14 @@ struct Expect {
     euler: i64,
 }
 
-const EMPTY: Expect = Expect {
-    volume: 0.0,
-    area: Some(0.0),
-    euler: 0,
-};
+const EMPTY: Expect = Expect { volume: 0.0, area: Some(0.0), euler: 0 };
 
 fn same(v: &Validity) -> Expect {
-    Expect {
-        volume: v.volume,
-        area: Some(v.area),
-        euler: v.euler,
-    }
+    Expect { volume: v.volume, area: Some(v.area), euler: v.euler }
 }
 
 fn both(a: &Validity, b: &Validity) -> Expect {
-    Expect {
-        volume: a.volume + b.volume,
-        area: Some(a.area + b.area),
-        euler: a.euler + b.euler,
-    }
+    Expect { volume: a.volume + b.volume, area: Some(a.area + b.area), euler: a.euler + b.euler }
 }
 
 /// What the rule says the exact answer is (None: ask manifold3d).
@@ -207,22 +181,18 @@ fn expectation(rule: Rule, op: Op, a: &Validity, b: &Validity) -> Option<Expect>
     Some(match (rule, op) {
         (Rule::Oracle, _) => return None,
         (Rule::PointOrEdgeContact | Rule::Disjoint, Op::Union) => both(a, b),
-        (Rule::FaceContact, Op::Union) => Expect {
-            volume: a.volume + b.volume,
-            area: None,
-            euler: a.euler + b.euler - 2,
-        },
+        (Rule::FaceContact, Op::Union) => {
+            Expect { volume: a.volume + b.volume, area: None, euler: a.euler + b.euler - 2 }
+        }
         (Rule::PointOrEdgeContact | Rule::Disjoint | Rule::FaceContact, Op::Intersection) => EMPTY,
         (Rule::PointOrEdgeContact | Rule::Disjoint | Rule::FaceContact, Op::Difference) => same(a),
         (Rule::Identical, Op::Union | Op::Intersection) => same(a),
         (Rule::Identical, Op::Difference) => EMPTY,
         (Rule::Nested, Op::Union) => same(if a_outer { a } else { b }),
         (Rule::Nested, Op::Intersection) => same(if a_outer { b } else { a }),
-        (Rule::Nested, Op::Difference) if a_outer => Expect {
-            volume: a.volume - b.volume,
-            area: Some(a.area + b.area),
-            euler: a.euler + b.euler,
-        },
+        (Rule::Nested, Op::Difference) if a_outer => {
+            Expect { volume: a.volume - b.volume, area: Some(a.area + b.area), euler: a.euler + b.euler }
+        }
         (Rule::Nested, Op::Difference) => EMPTY,
     })
 }
@@ -260,10 +230,7 @@ fn check_op(
     let rule = Rule::of(case.kind);
     if let Some(e) = expectation(rule, op, va, vb) {
         if !close(v.volume, e.volume, vscale) {
-            fail(format!(
-                "rule {rule:?}: volume {} expected {}",
-                v.volume, e.volume
-            ));
+            fail(format!("rule {rule:?}: volume {} expected {}", v.volume, e.volume));
         }
         if let Some(area) = e.area {
             if !close(v.area, area, ascale) {
@@ -271,16 +238,10 @@ fn check_op(
             }
         }
         if v.euler != e.euler {
-            fail(format!(
-                "rule {rule:?}: euler {} expected {}",
-                v.euler, e.euler
-            ));
+            fail(format!("rule {rule:?}: euler {} expected {}", v.euler, e.euler));
         }
         if rule == Rule::FaceContact && op == Op::Union && v.area >= ascale {
-            fail(format!(
-                "rule {rule:?}: union area {} not below the operands' {ascale}",
-                v.area
-            ));
+            fail(format!("rule {rule:?}: union area {} not below the operands' {ascale}", v.area));
         }
     }
     if m.status != "NoError" {
@@ -307,12 +268,7 @@ fn check_op(
             mismatch(format!("area {} manifold3d {}", v.area, m.area));
         }
         if v.euler != m.euler() {
-            mismatch(format!(
-                "euler {} manifold3d {} (genus {})",
-                v.euler,
-                m.euler(),
-                m.genus
-            ));
+            mismatch(format!("euler {} manifold3d {} (genus {})", v.euler, m.euler(), m.genus));
         }
     }
     v
@@ -321,8 +277,7 @@ fn check_op(
 #[test]
 fn oracle_and_bunny_are_installed() {
     oracle::check_available().unwrap_or_else(|e| panic!("{e}"));
-    let bunny =
-        cases::bunny::load(&repo().join("tests/node_modules")).unwrap_or_else(|e| panic!("{e}"));
+    let bunny = cases::bunny::load(&repo().join("tests/node_modules")).unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(bunny.triangle_count(), 3674);
 }
 
@@ -350,20 +305,13 @@ fn inputs_match_manifold3d() {
                 continue;
             }
             if !close(v.volume, m.volume, v.volume.abs()) {
-                errors.push(format!(
-                    "{label}: volume {} manifold3d {}",
-                    v.volume, m.volume
-                ));
+                errors.push(format!("{label}: volume {} manifold3d {}", v.volume, m.volume));
             }
             if !close(v.area, m.area, v.area) {
                 errors.push(format!("{label}: area {} manifold3d {}", v.area, m.area));
             }
             if v.euler != m.euler() {
-                errors.push(format!(
-                    "{label}: euler {} manifold3d {}",
-                    v.euler,
-                    m.euler()
-                ));
+                errors.push(format!("{label}: euler {} manifold3d {}", v.euler, m.euler()));
             }
         }
         if !errors.is_empty() {
@@ -377,18 +325,8 @@ fn inputs_match_manifold3d() {
             ));
         }
     }
-    assert!(
-        failures.is_empty(),
-        "{} of {} cases:\n{}",
-        failures.len(),
-        c.cases.len(),
-        failures.join("\n")
-    );
-    eprintln!(
-        "{} cases' inputs match manifold3d (oracle batch {:.1} s)",
-        c.cases.len(),
-        c.oracle_seconds
-    );
+    assert!(failures.is_empty(), "{} of {} cases:\n{}", failures.len(), c.cases.len(), failures.join("\n"));
+    eprintln!("{} cases' inputs match manifold3d (oracle batch {:.1} s)", c.cases.len(), c.oracle_seconds);
 }
 
 /// What one case's three operations gave.
@@ -405,11 +343,7 @@ struct Outcome {
 fn run_case(c: &Corpus, i: usize) -> Outcome {
     let case = &c.cases[i];
     let (va, vb) = (case.a.validity(), case.b.validity());
-    let mut out = Outcome {
-        errors: Vec::new(),
-        mismatches: Vec::new(),
-        results: Vec::new(),
-    };
+    let mut out = Outcome { errors: Vec::new(), mismatches: Vec::new(), results: Vec::new() };
     let mut vols = [0.0; 3];
     for (k, op) in OPS.into_iter().enumerate() {
         let Some(m) = c.report.op(i, op) else {
@@ -419,17 +353,7 @@ fn run_case(c: &Corpus, i: usize) -> Outcome {
         match boolean(&case.a, &case.b, op) {
             Ok(mesh) => {
                 let mut mismatches = Vec::new();
-                vols[k] = check_op(
-                    case,
-                    op,
-                    &mesh,
-                    &va,
-                    &vb,
-                    m,
-                    &mut out.errors,
-                    &mut mismatches,
-                )
-                .volume;
+                vols[k] = check_op(case, op, &mesh, &va, &vb, m, &mut out.errors, &mut mismatches).volume;
                 if !mismatches.is_empty() {
                     out.mismatches.push((op, mismatches));
                 }
@@ -447,17 +371,10 @@ fn run_case(c: &Corpus, i: usize) -> Outcome {
     let [u, n, d] = vols;
     if out.results.len() == 3 {
         if !close(u + n, va.volume + vb.volume, scale) {
-            out.errors.push(format!(
-                "vol(A∪B)+vol(A∩B) = {} but vol(A)+vol(B) = {}",
-                u + n,
-                va.volume + vb.volume
-            ));
+            out.errors.push(format!("vol(A∪B)+vol(A∩B) = {} but vol(A)+vol(B) = {}", u + n, va.volume + vb.volume));
         }
         if !close(d, va.volume - n, scale) {
-            out.errors.push(format!(
-                "vol(A−B) = {d} but vol(A)−vol(A∩B) = {}",
-                va.volume - n
-            ));
+            out.errors.push(format!("vol(A−B) = {d} but vol(A)−vol(A∩B) = {}", va.volume - n));
         }
     }
     out
@@ -476,14 +393,8 @@ fn nondeterminism(case: &Case, op: Op, mesh: &Mesh) -> Option<String> {
         Ok(m) => m,
         Err(e) => return Some(format!("fails on one thread only: {e}")),
     };
-    let bits = |m: &Mesh| {
-        m.positions
-            .iter()
-            .flat_map(|p| p.to_array().map(f64::to_bits))
-            .collect::<Vec<_>>()
-    };
-    let same =
-        bits(&again) == bits(mesh) && again.triangles == mesh.triangles && again.tags == mesh.tags;
+    let bits = |m: &Mesh| m.positions.iter().flat_map(|p| p.to_array().map(f64::to_bits)).collect::<Vec<_>>();
+    let same = bits(&again) == bits(mesh) && again.triangles == mesh.triangles && again.tags == mesh.tags;
     (!same).then(|| "output on one thread differs from the output on the default pool".to_string())
 }
 
@@ -495,8 +406,7 @@ fn nondeterminism(case: &Case, op: Op, mesh: &Mesh) -> Option<String> {
 /// [`has_fin`]) — and lathe's area is below manifold3d's: the sheets can only add area. Volumes
 /// are compared strictly in every case.
 fn oracle_not_embedded(lathe: &Mesh, manifold: &Mesh) -> bool {
-    lathe.area() < manifold.area()
-        && (has_fin(manifold) || !self_intersections(manifold, Some(1)).is_empty())
+    lathe.area() < manifold.area() && (has_fin(manifold) || !self_intersections(manifold, Some(1)).is_empty())
 }
 
 /// True when two triangles on one edge of `m` face opposite ways to within 1e-9 (a dihedral angle
@@ -527,24 +437,14 @@ fn has_fin(m: &Mesh) -> bool {
 fn booleans_match_manifold3d() {
     let c = corpus();
     let t = Instant::now();
-    let mut outcomes: Vec<Outcome> = (0..c.cases.len())
-        .into_par_iter()
-        .map(|i| run_case(c, i))
-        .collect();
+    let mut outcomes: Vec<Outcome> = (0..c.cases.len()).into_par_iter().map(|i| run_case(c, i)).collect();
     let lathe_seconds = t.elapsed().as_secs_f64();
     // manifold3d's own meshes, fetched in one batch for the cases whose area or χ differ.
-    let disputed: Vec<usize> = (0..outcomes.len())
-        .filter(|&i| !outcomes[i].mismatches.is_empty())
-        .collect();
-    let pairs: Vec<(&str, &Mesh, &Mesh)> = disputed
-        .iter()
-        .map(|&i| (c.cases[i].name.as_str(), &c.cases[i].a, &c.cases[i].b))
-        .collect();
-    let theirs = if pairs.is_empty() {
-        Vec::new()
-    } else {
-        oracle::result_meshes(&pairs).unwrap_or_else(|e| panic!("{e}"))
-    };
+    let disputed: Vec<usize> = (0..outcomes.len()).filter(|&i| !outcomes[i].mismatches.is_empty()).collect();
+    let pairs: Vec<(&str, &Mesh, &Mesh)> =
+        disputed.iter().map(|&i| (c.cases[i].name.as_str(), &c.cases[i].a, &c.cases[i].b)).collect();
+    let theirs =
+        if pairs.is_empty() { Vec::new() } else { oracle::result_meshes(&pairs).unwrap_or_else(|e| panic!("{e}")) };
     let mut waived = Vec::new();
     for (&i, meshes) in disputed.iter().zip(&theirs) {
         let o = &mut outcomes[i];
@@ -554,24 +454,14 @@ fn booleans_match_manifold3d() {
             if ours.is_some_and(|m| oracle_not_embedded(m, &meshes[k])) {
                 waived.push(format!("{} {op:?}", c.cases[i].name));
             } else {
-                o.errors.extend(
-                    what.into_iter()
-                        .map(|w| format!("{w} (manifold3d's answer has no sheet)")),
-                );
+                o.errors.extend(what.into_iter().map(|w| format!("{w} (manifold3d's answer has no sheet)")));
             }
         }
     }
     let mut failures = Vec::new();
-    for (i, o) in outcomes
-        .iter()
-        .enumerate()
-        .filter(|(_, o)| !o.errors.is_empty())
-    {
+    for (i, o) in outcomes.iter().enumerate().filter(|(_, o)| !o.errors.is_empty()) {
         let case = &c.cases[i];
-        let bad = o
-            .results
-            .iter()
-            .find(|(op, _)| o.errors.iter().any(|e| e.starts_with(&format!("{op:?}:"))));
+        let bad = o.results.iter().find(|(op, _)| o.errors.iter().any(|e| e.starts_with(&format!("{op:?}:"))));
         dump_failure(&c.specs[i], case, bad.map(|(op, m)| (*op, m)));
         failures.push(format!(
             "{} (seed {:#x}): {}\n  spec: {}",
@@ -581,13 +471,7 @@ fn booleans_match_manifold3d() {
             c.specs[i].to_json()
         ));
     }
-    assert!(
-        failures.is_empty(),
-        "{} of {} cases:\n{}",
-        failures.len(),
-        c.cases.len(),
-        failures.join("\n")
-    );
+    assert!(failures.is_empty(), "{} of {} cases:\n{}", failures.len(), c.cases.len(), failures.join("\n"));
     eprintln!(
         "{} cases x 3 ops match manifold3d (lathe {lathe_seconds:.1} s, oracle {:.1} s); rule oracle-not-embedded \
          waived area/χ on {} ops: {}",
@@ -603,24 +487,10 @@ fn booleans_match_manifold3d() {
 fn rules_respect_the_volume_identities() {
     let a = cases::cuboid(glam::DVec3::ZERO, glam::DVec3::ONE, TAG_A).validity();
     let b = cases::cuboid(glam::DVec3::splat(0.25), glam::DVec3::splat(0.5), TAG_B).validity();
-    for rule in [
-        Rule::PointOrEdgeContact,
-        Rule::FaceContact,
-        Rule::Identical,
-        Rule::Nested,
-        Rule::Disjoint,
-    ] {
-        let (a, b) = if rule == Rule::Identical {
-            (&a, &a)
-        } else {
-            (&a, &b)
-        };
+    for rule in [Rule::PointOrEdgeContact, Rule::FaceContact, Rule::Identical, Rule::Nested, Rule::Disjoint] {
+        let (a, b) = if rule == Rule::Identical { (&a, &a) } else { (&a, &b) };
         let e = |op| expectation(rule, op, a, b).expect("rule gives an expectation");
-        let (u, n, d) = (
-            e(Op::Union).volume,
-            e(Op::Intersection).volume,
-            e(Op::Difference).volume,
-        );
+        let (u, n, d) = (e(Op::Union).volume, e(Op::Intersection).volume, e(Op::Difference).volume);
         assert!(close(u + n, a.volume + b.volume, 1.0), "{rule:?}");
         assert!(close(d, a.volume - n, 1.0), "{rule:?}");
     }
@@ -632,14 +502,9 @@ fn rules_respect_the_volume_identities() {
 #[test]
 fn checks_accept_manifold3d_answers_on_box_cases() {
     oracle::check_available().unwrap_or_else(|e| panic!("{e}"));
-    let cases: Vec<Case> = cases::box_specs(false)
-        .iter()
-        .map(|s| s.build(None).expect("boxes need no revolve"))
-        .collect();
-    let pairs: Vec<(&str, &Mesh, &Mesh)> = cases
-        .iter()
-        .map(|c| (c.name.as_str(), &c.a, &c.b))
-        .collect();
+    let cases: Vec<Case> =
+        cases::box_specs(false).iter().map(|s| s.build(None).expect("boxes need no revolve")).collect();
+    let pairs: Vec<(&str, &Mesh, &Mesh)> = cases.iter().map(|c| (c.name.as_str(), &c.a, &c.b)).collect();
     let report = oracle::run_batch(&pairs, 1, true).unwrap_or_else(|e| panic!("{e}"));
     let results = oracle::result_meshes(&pairs).unwrap_or_else(|e| panic!("{e}"));
     let mut failures = Vec::new();
@@ -661,10 +526,7 @@ fn checks_accept_manifold3d_answers_on_box_cases() {
 #[test]
 fn checks_reject_a_wrong_answer() {
     oracle::check_available().unwrap_or_else(|e| panic!("{e}"));
-    let spec = cases::box_specs(false)
-        .into_iter()
-        .find(|s| s.name == "box-overlap")
-        .expect("box-overlap case");
+    let spec = cases::box_specs(false).into_iter().find(|s| s.name == "box-overlap").expect("box-overlap case");
     let case = spec.build(None).expect("boxes need no revolve");
     let pairs = [(case.name.as_str(), &case.a, &case.b)];
     let report = oracle::run_batch(&pairs, 1, false).unwrap_or_else(|e| panic!("{e}"));
@@ -684,9 +546,7 @@ fn checks_reject_a_wrong_answer() {
     );
     assert!(errors.iter().any(|e| e.contains("volume")), "{errors:?}");
     // A mesh with a hole and a foreign tag is caught by the guarantees alone.
-    let mut broken = results[0][1]
-        .clone()
-        .retagged(lathe::SourceTag(7), Default::default());
+    let mut broken = results[0][1].clone().retagged(lathe::SourceTag(7), Default::default());
     broken.triangles.pop();
     broken.tags.pop();
     let mut errors = Vec::new();
@@ -726,18 +586,8 @@ fn assert_analytic(name: &str, m: &Mesh, expect: (f64, f64)) {
     let v = m.validity();
     assert!(v.is_solid(), "{name}: {v:?}");
     let rel = |x: f64, y: f64| (x - y).abs() / y.abs();
-    assert!(
-        rel(v.volume, expect.0) < 1e-12,
-        "{name}: volume {} analytic {}",
-        v.volume,
-        expect.0
-    );
-    assert!(
-        rel(v.area, expect.1) < 1e-12,
-        "{name}: area {} analytic {}",
-        v.area,
-        expect.1
-    );
+    assert!(rel(v.volume, expect.0) < 1e-12, "{name}: volume {} analytic {}", v.volume, expect.0);
+    assert!(rel(v.area, expect.1) < 1e-12, "{name}: area {} analytic {}", v.area, expect.1);
 }
 
 /// The bench's cylinder minus cutter: the cutter's cone meets the wall r = 1 at h = 0.5 and 1.25
@@ -745,9 +595,7 @@ fn assert_analytic(name: &str, m: &Mesh, expect: (f64, f64)) {
 #[test]
 fn coaxial_bench_difference_is_the_analytic_one() {
     for n in [3, 8, 64, 256] {
-        let case = cases::bench_coaxial_spec(n)
-            .build(None)
-            .unwrap_or_else(|e| panic!("{e}"));
+        let case = cases::bench_coaxial_spec(n).build(None).unwrap_or_else(|e| panic!("{e}"));
         let out = boolean(&case.a, &case.b, Op::Difference).unwrap_or_else(|e| panic!("{e}"));
         let (v1, a1) = revolved_region(&[(0.8, 0.0), (1.0, 0.0), (1.0, 0.5)], n);
         let (v2, a2) = revolved_region(&[(1.0, 1.25), (1.0, 2.0), (0.4, 2.0)], n);
@@ -761,24 +609,12 @@ fn coaxial_bench_difference_is_the_analytic_one() {
 #[test]
 fn offset_cylinders_are_analytic_at_any_scale() {
     for scale in [1.0, f64::powi(2.0, -20)] {
-        let cyl = |lo: f64, hi: f64| {
-            cases::profiles::scaled(&cases::profiles::cylinder(1.0, lo, hi), scale)
-        };
-        let body = |p| cases::BodySpec {
-            profile: p,
-            segments: 64,
-            spin: cases::Spin::None,
-            frame: cases::Frame::IDENTITY,
-        };
-        let a = body(cyl(0.0, 2.0))
-            .build(TAG_A)
-            .unwrap_or_else(|e| panic!("{e}"));
-        let b = body(cyl(1.0, 3.0))
-            .build(TAG_B)
-            .unwrap_or_else(|e| panic!("{e}"));
-        let rect = |lo: f64, hi: f64| {
-            revolved_region(&[(0.0, lo), (scale, lo), (scale, hi), (0.0, hi)], 64)
-        };
+        let cyl = |lo: f64, hi: f64| cases::profiles::scaled(&cases::profiles::cylinder(1.0, lo, hi), scale);
+        let body =
+            |p| cases::BodySpec { profile: p, segments: 64, spin: cases::Spin::None, frame: cases::Frame::IDENTITY };
+        let a = body(cyl(0.0, 2.0)).build(TAG_A).unwrap_or_else(|e| panic!("{e}"));
+        let b = body(cyl(1.0, 3.0)).build(TAG_B).unwrap_or_else(|e| panic!("{e}"));
+        let rect = |lo: f64, hi: f64| revolved_region(&[(0.0, lo), (scale, lo), (scale, hi), (0.0, hi)], 64);
         let run = |op| boolean(&a, &b, op).unwrap_or_else(|e| panic!("{e}"));
         assert_analytic("A-B", &run(Op::Difference), rect(0.0, scale));
         assert_analytic("A∩B", &run(Op::Intersection), rect(scale, 2.0 * scale));

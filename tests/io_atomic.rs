@@ -11,10 +11,8 @@ use lathe::io::{write_mesh, ExportOptions, IoError};
 use lathe::SourceTag;
 
 fn names(dir: &Path) -> Vec<String> {
-    let mut v: Vec<String> = fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
+    let mut v: Vec<String> =
+        fs::read_dir(dir).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
     v.sort();
     v
 }
@@ -57,9 +55,7 @@ fn successful_write_replaces_files_and_leaves_no_temp_files() {
     let written = write_mesh(&dir.join("m.obj"), &m, &ExportOptions::default()).unwrap();
     assert_eq!(written, vec![dir.join("m.mtl"), dir.join("m.obj")]);
     assert!(fs::read_to_string(dir.join("m.mtl")).unwrap().contains("newmtl red"));
-    assert!(fs::read_to_string(dir.join("m.obj"))
-        .unwrap()
-        .contains("usemtl blue_glass"));
+    assert!(fs::read_to_string(dir.join("m.obj")).unwrap().contains("usemtl blue_glass"));
     assert_eq!(names(&dir), vec!["m.mtl".to_string(), "m.obj".to_string()]);
 }
 
@@ -68,8 +64,5 @@ fn writing_into_a_missing_directory_is_an_os_error() {
     let dir = scratch("atomic-missing");
     let m = cylinder(1.0, 1.0, 12, DVec3::ZERO, false, SourceTag(0));
     let e = write_mesh(&dir.join("nope/m.glb"), &m, &ExportOptions::default()).unwrap_err();
-    assert!(
-        matches!(e, IoError::Write { .. }) && e.to_string().contains("nope/m.glb"),
-        "{e}"
-    );
+    assert!(matches!(e, IoError::Write { .. }) && e.to_string().contains("nope/m.glb"), "{e}");
 }

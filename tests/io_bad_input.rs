@@ -6,9 +6,7 @@ use std::path::PathBuf;
 use lathe::io::{read_mesh, ImportOptions, IoError, Place};
 
 fn fixture(name: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("fixtures/bad")
-        .join(name)
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("fixtures/bad").join(name)
 }
 
 /// Reads a fixture that must fail; checks the message names the file, the place and `words`.
@@ -26,21 +24,13 @@ fn fails(name: &str, place: Place, words: &[&str]) -> IoError {
 
 #[test]
 fn truncated_binary_stl_names_the_byte_offset() {
-    let e = fails(
-        "truncated.stl",
-        Place::Byte(134),
-        &["truncated", "2 triangles", "triangle 1"],
-    );
+    let e = fails("truncated.stl", Place::Byte(134), &["truncated", "2 triangles", "triangle 1"]);
     assert!(e.to_string().contains(": byte 134:"), "{e}");
 }
 
 #[test]
 fn binary_stl_with_wrong_triangle_count_is_refused() {
-    fails(
-        "wrong_count.stl",
-        Place::Byte(80),
-        &["count is wrong", "announces 1 triangles", "room for 3"],
-    );
+    fails("wrong_count.stl", Place::Byte(80), &["count is wrong", "announces 1 triangles", "room for 3"]);
 }
 
 #[test]
@@ -56,11 +46,7 @@ fn ascii_stl_with_nan_is_refused() {
 
 #[test]
 fn obj_index_out_of_range_names_the_line() {
-    fails(
-        "index_out_of_range.obj",
-        Place::line_col(9, 7),
-        &["index 5 is out of range", "4 vertices are defined"],
-    );
+    fails("index_out_of_range.obj", Place::line_col(9, 7), &["index 5 is out of range", "4 vertices are defined"]);
 }
 
 #[test]
@@ -80,21 +66,13 @@ fn obj_with_missing_mtl_warns_and_reads_the_mesh() {
 
 #[test]
 fn gltf_with_bad_json_names_the_line() {
-    let e = fails(
-        "bad_json.gltf",
-        Place::line_col(5, 3),
-        &["invalid glTF JSON", "expected `,`"],
-    );
+    let e = fails("bad_json.gltf", Place::line_col(5, 3), &["invalid glTF JSON", "expected `,`"]);
     assert!(e.to_string().contains("bad_json.gltf:5:3:"), "{e}");
 }
 
 #[test]
 fn gltf_with_missing_bin_names_the_buffer_and_the_file() {
-    let e = fails(
-        "missing_bin.gltf",
-        Place::Json("buffers[0]".into()),
-        &["missing.bin", "cannot be read"],
-    );
+    let e = fails("missing_bin.gltf", Place::Json("buffers[0]".into()), &["missing.bin", "cannot be read"]);
     assert!(matches!(e, IoError::MissingFile { .. }));
 }
 
@@ -105,21 +83,14 @@ fn glb_with_bad_header_names_the_byte_offset() {
 
 #[test]
 fn gltf_with_only_line_primitives_is_unsupported() {
-    let e = fails(
-        "lines.gltf",
-        Place::Json("meshes[0].primitives[0]".into()),
-        &["only triangle primitives", "(Lines)"],
-    );
+    let e =
+        fails("lines.gltf", Place::Json("meshes[0].primitives[0]".into()), &["only triangle primitives", "(Lines)"]);
     assert!(matches!(e, IoError::Unsupported { .. }));
 }
 
 #[test]
 fn gltf_with_nan_position_names_the_accessor() {
-    fails(
-        "nan.gltf",
-        Place::Json("accessors[0]".into()),
-        &["POSITION 2", "non-finite"],
-    );
+    fails("nan.gltf", Place::Json("accessors[0]".into()), &["POSITION 2", "non-finite"]);
 }
 
 #[test]

@@ -24,13 +24,7 @@ fn npm_bunny_is_a_closed_genus_0_manifold_with_3674_triangles() {
 
     // Through every format and back: ASCII STL and OBJ exactly, the f32 formats within f32 rounding
     // (the package's coordinates have 6 decimals, which f32 does not hold exactly).
-    for (name, ascii) in [
-        ("b.obj", false),
-        ("b.stl", true),
-        ("b.stl", false),
-        ("b.gltf", false),
-        ("b.glb", false),
-    ] {
+    for (name, ascii) in [("b.obj", false), ("b.stl", true), ("b.stl", false), ("b.gltf", false), ("b.glb", false)] {
         let path = dir.join(name);
         write_mesh(&path, &r.mesh, &ExportOptions { stl_ascii: ascii }).unwrap();
         let back = read_mesh(&path, &ImportOptions::default()).unwrap();
@@ -39,18 +33,10 @@ fn npm_bunny_is_a_closed_genus_0_manifold_with_3674_triangles() {
         assert_eq!((bv.triangles, bv.vertices, bv.genus), (3674, 1839, Some(0)), "{name}");
         let exact = name.ends_with(".obj") || ascii;
         if exact {
-            assert!(
-                triangle_set(&back.mesh, false) == triangle_set(&r.mesh, false),
-                "{name}"
-            );
+            assert!(triangle_set(&back.mesh, false) == triangle_set(&r.mesh, false), "{name}");
             assert_eq!(bv.volume, v.volume, "{name}");
         } else {
-            assert!(
-                ((bv.volume - v.volume) / v.volume).abs() < 1e-6,
-                "{name}: {} vs {}",
-                bv.volume,
-                v.volume
-            );
+            assert!(((bv.volume - v.volume) / v.volume).abs() < 1e-6, "{name}: {} vs {}", bv.volume, v.volume);
         }
     }
 }

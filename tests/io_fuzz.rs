@@ -87,51 +87,20 @@ fn corrupted_binary_stl_never_panics() {
 
 #[test]
 fn corrupted_ascii_stl_never_panics() {
-    let words: &[&[u8]] = &[
-        b"facet",
-        b"endloop",
-        b"vertex",
-        b"nan",
-        b"1e999",
-        b"-",
-        b"\n",
-        b"endsolid",
-        b"solid x\n",
-    ];
+    let words: &[&[u8]] = &[b"facet", b"endloop", b"vertex", b"nan", b"1e999", b"-", b"\n", b"endsolid", b"solid x\n"];
     fuzz(Format::Stl, "f.stl", true, words, 3000, 2);
 }
 
 #[test]
 fn corrupted_obj_never_panics() {
-    let words: &[&[u8]] = &[
-        b"f ",
-        b"-1",
-        b"0",
-        b"//",
-        b"/",
-        b"v ",
-        b"vn ",
-        b"usemtl ",
-        b"\n",
-        b"99999999999",
-        b"#",
-        b"1 2 3 4 5",
-    ];
+    let words: &[&[u8]] =
+        &[b"f ", b"-1", b"0", b"//", b"/", b"v ", b"vn ", b"usemtl ", b"\n", b"99999999999", b"#", b"1 2 3 4 5"];
     fuzz(Format::Obj, "f.obj", false, words, 3000, 3);
 }
 
 #[test]
 fn corrupted_glb_never_panics() {
-    let words: &[&[u8]] = &[
-        b"\xff\xff\xff\xff",
-        b"\0\0\0\0",
-        b"5",
-        b"-1",
-        b"\"",
-        b"null",
-        b"4294967295",
-        b"9",
-    ];
+    let words: &[&[u8]] = &[b"\xff\xff\xff\xff", b"\0\0\0\0", b"5", b"-1", b"\"", b"null", b"4294967295", b"9"];
     fuzz(Format::Glb, "f.glb", false, words, 3000, 4);
 }
 
@@ -147,11 +116,7 @@ fn corrupted_gltf_json_never_panics() {
     for c in bin.chunks(3) {
         let v = (c[0] as u32) << 16 | (*c.get(1).unwrap_or(&0) as u32) << 8 | *c.get(2).unwrap_or(&0) as u32;
         for k in 0..4 {
-            enc.push(if k <= c.len() {
-                alphabet[(v >> (18 - 6 * k) & 63) as usize] as char
-            } else {
-                '='
-            });
+            enc.push(if k <= c.len() { alphabet[(v >> (18 - 6 * k) & 63) as usize] as char } else { '=' });
         }
     }
     let inline = json.replace("\"x.bin\"", &format!("\"data:application/octet-stream;base64,{enc}\""));
@@ -159,28 +124,14 @@ fn corrupted_gltf_json_never_panics() {
     read_mesh_bytes(Format::Gltf, inline.as_bytes(), path, &ImportOptions::default()).unwrap();
     let start = inline.find("base64,").unwrap() + 7;
     let payload = start..start + enc.len();
-    let words: &[&[u8]] = &[
-        b"0",
-        b"1",
-        b"2",
-        b"5",
-        b"4294967295",
-        b"-1",
-        b"12",
-        b"5123",
-        b"5121",
-        b"\"VEC2\"",
-        b"null",
-        b"9e99",
-    ];
+    let words: &[&[u8]] =
+        &[b"0", b"1", b"2", b"5", b"4294967295", b"-1", b"12", b"5123", b"5121", b"\"VEC2\"", b"null", b"9e99"];
     let mut rng = Rng(5);
     let (mut ok, mut err) = (0, 0);
     for _ in 0..3000 {
         // Edit only the JSON part (not the base64 payload) by picking a digit and replacing it.
         let mut b = inline.as_bytes().to_vec();
-        let digits: Vec<usize> = (0..b.len())
-            .filter(|&i| b[i].is_ascii_digit() && !payload.contains(&i))
-            .collect();
+        let digits: Vec<usize> = (0..b.len()).filter(|&i| b[i].is_ascii_digit() && !payload.contains(&i)).collect();
         for _ in 0..1 + rng.below(3) {
             let at = digits[rng.below(digits.len())];
             let w = words[rng.below(words.len())];

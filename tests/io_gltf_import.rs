@@ -15,11 +15,7 @@ fn fixture() -> PathBuf {
 }
 
 fn only(m: &Mesh, keep: impl Fn(&[DVec3; 3]) -> bool) -> Mesh {
-    let mut out = Mesh {
-        positions: m.positions.clone(),
-        materials: m.materials.clone(),
-        ..Mesh::default()
-    };
+    let mut out = Mesh { positions: m.positions.clone(), materials: m.materials.clone(), ..Mesh::default() };
     for t in 0..m.triangle_count() {
         if keep(&m.corners(t)) {
             out.triangles.push(m.triangles[t]);
@@ -42,22 +38,13 @@ fn nested_nodes_are_placed_by_their_world_matrices() {
     // Two cubes and the two strip triangles; the cube of the non-default scene is not read.
     assert_eq!(m.triangle_count(), 26);
     // The strip is an open surface, which import reports.
-    assert!(
-        r.warnings
-            .iter()
-            .any(|w| w.contains("open") && w.contains("4 boundary edges")),
-        "{:?}",
-        r.warnings
-    );
+    assert!(r.warnings.iter().any(|w| w.contains("open") && w.contains("4 boundary edges")), "{:?}", r.warnings);
 
     let parent = only(m, |c| c.iter().all(|p| p.y < 2.0 && p.x > 5.0));
     let pv = parent.validity();
     assert!(pv.is_solid(), "{pv:?}");
     assert_eq!(pv.volume, 1.0);
-    assert_eq!(
-        (pv.bbox.min, pv.bbox.max),
-        (DVec3::new(10.0, 0.0, 5.0), DVec3::new(11.0, 1.0, 6.0))
-    );
+    assert_eq!((pv.bbox.min, pv.bbox.max), (DVec3::new(10.0, 0.0, 5.0), DVec3::new(11.0, 1.0, 6.0)));
 
     // Child: translate (10, 0, 5) · translate (0, 3, 0) · rotate 90° about +Y · scale 2.
     // The rotation comes from an f32 quaternion, so positions are exact only to f32 rounding.
@@ -66,10 +53,7 @@ fn nested_nodes_are_placed_by_their_world_matrices() {
     assert!(cv.closed() && cv.manifold() && cv.oriented(), "{cv:?}");
     assert!((cv.volume - 8.0).abs() < 1e-5, "{}", cv.volume);
     let (lo, hi) = (DVec3::new(10.0, 3.0, 3.0), DVec3::new(12.0, 5.0, 5.0));
-    assert!(
-        (cv.bbox.min - lo).abs().max_element() < 1e-6 && (cv.bbox.max - hi).abs().max_element() < 1e-6,
-        "{cv:?}"
-    );
+    assert!((cv.bbox.min - lo).abs().max_element() < 1e-6 && (cv.bbox.max - hi).abs().max_element() < 1e-6, "{cv:?}");
     assert!(child.tags.iter().chain(&parent.tags).all(|&t| t == SourceTag(1)));
     assert_eq!(m.materials[&SourceTag(1)].name, "green");
     assert_eq!(m.materials[&SourceTag(1)].color, [0.1, 0.7, 0.2, 1.0]);

@@ -17,16 +17,9 @@ fn round_trip(mesh: &Mesh, name: &str, options: &ExportOptions, with_look: bool)
     let imported = read_mesh(&path, &ImportOptions::default()).unwrap();
     assert!(imported.warnings.is_empty(), "{name}: {:?}", imported.warnings);
     let back = imported.mesh;
-    assert_eq!(
-        back.vertex_count(),
-        mesh.vertex_count(),
-        "{name}: vertex count after merging"
-    );
+    assert_eq!(back.vertex_count(), mesh.vertex_count(), "{name}: vertex count after merging");
     assert_eq!(back.triangle_count(), mesh.triangle_count(), "{name}");
-    assert!(
-        triangle_set(&back, with_look) == triangle_set(mesh, with_look),
-        "{name}: triangle sets differ"
-    );
+    assert!(triangle_set(&back, with_look) == triangle_set(mesh, with_look), "{name}: triangle sets differ");
     assert_eq!(back.volume(), mesh.volume(), "{name}: volume");
     let v = back.validity();
     assert!(v.is_solid() && v.genus == Some(0) && v.components == 2, "{name}: {v:?}");
@@ -114,12 +107,8 @@ fn gltf_validator_reports_no_errors_or_warnings_on_exports() {
     let k = degenerate.positions.len() as u32 - 1;
     degenerate.triangles.push([k, k - 1, k]);
     degenerate.tags.push(SourceTag(1));
-    let cases = [
-        ("two", two_bodies(false)),
-        ("normals", with_normals),
-        ("empty", Mesh::new()),
-        ("degenerate", degenerate),
-    ];
+    let cases =
+        [("two", two_bodies(false)), ("normals", with_normals), ("empty", Mesh::new()), ("degenerate", degenerate)];
     for (name, mesh) in &cases {
         for ext in ["gltf", "glb"] {
             let path = dir.join(format!("{name} mesh.{ext}"));
@@ -151,23 +140,14 @@ fn revolved_presets_with_analytic_normals_round_trip_through_every_format() {
     let dir = scratch("presets");
     for (k, name) in ["pawn", "torus", "vase"].into_iter().enumerate() {
         let profile = preset(name, &PresetParams::new().width(2.0).height(3.0)).unwrap();
-        let options = lathe::RevolveOptions {
-            tag: SourceTag(k as u32),
-            ..lathe::RevolveOptions::with_segments(48)
-        };
+        let options = lathe::RevolveOptions { tag: SourceTag(k as u32), ..lathe::RevolveOptions::with_segments(48) };
         let exact = lathe::revolve(&profile, &options).unwrap();
         assert!(exact.normals.is_some(), "{name}: revolve gives analytic normals");
         let mut rounded = exact.clone();
         rounded.positions.iter_mut().for_each(|p| *p = p.as_vec3().as_dvec3());
         let v = exact.validity();
         assert!(v.is_solid(), "{name}: {v:?}");
-        for (file, ascii) in [
-            ("obj", false),
-            ("stl", true),
-            ("stl", false),
-            ("gltf", false),
-            ("glb", false),
-        ] {
+        for (file, ascii) in [("obj", false), ("stl", true), ("stl", false), ("gltf", false), ("glb", false)] {
             let f64_format = file == "obj" || ascii;
             let mesh = if f64_format { &exact } else { &rounded };
             let path = dir.join(format!("{name}-{ascii}.{file}"));
@@ -175,19 +155,11 @@ fn revolved_presets_with_analytic_normals_round_trip_through_every_format() {
             let r = read_mesh(&path, &ImportOptions::default()).unwrap();
             assert!(r.warnings.is_empty(), "{name}.{file}: {:?}", r.warnings);
             let b = r.mesh.validity();
-            assert_eq!(
-                (b.vertices, b.triangles, b.genus),
-                (v.vertices, v.triangles, v.genus),
-                "{name}.{file}"
-            );
+            assert_eq!((b.vertices, b.triangles, b.genus), (v.vertices, v.triangles, v.genus), "{name}.{file}");
             let (got, want) = (triangle_set(&r.mesh, false), triangle_set(mesh, false));
             if let Some(i) = (0..got.len()).find(|&i| got[i] != want[i]) {
                 let show = |t: &[[u64; 3]; 3]| t.map(|c| c.map(f64::from_bits));
-                panic!(
-                    "{name}.{file}: triangle {i} differs: {:?} vs {:?}",
-                    show(&got[i].0),
-                    show(&want[i].0)
-                );
+                panic!("{name}.{file}: triangle {i} differs: {:?} vs {:?}", show(&got[i].0), show(&want[i].0));
             }
             assert_eq!(r.mesh.volume(), mesh.volume(), "{name}.{file}");
         }

@@ -30,23 +30,13 @@ fn bitwise_merge_reports_a_jittered_stl_as_open() {
     let (bytes, m) = jittered_stl(1e-12);
     let r = read_mesh_bytes(Format::Stl, &bytes, Path::new("j.stl"), &ImportOptions::default()).unwrap();
     assert_eq!(r.mesh.vertex_count(), m.vertex_count() + 1);
-    assert!(
-        r.warnings.iter().any(|w| w.contains("j.stl: the mesh is open")),
-        "{:?}",
-        r.warnings
-    );
+    assert!(r.warnings.iter().any(|w| w.contains("j.stl: the mesh is open")), "{:?}", r.warnings);
 }
 
 #[test]
 fn weld_within_tolerance_closes_a_jittered_stl() {
     let (bytes, m) = jittered_stl(1e-12);
-    let r = read_mesh_bytes(
-        Format::Stl,
-        &bytes,
-        Path::new("j.stl"),
-        &ImportOptions { weld: Some(1e-9) },
-    )
-    .unwrap();
+    let r = read_mesh_bytes(Format::Stl, &bytes, Path::new("j.stl"), &ImportOptions { weld: Some(1e-9) }).unwrap();
     assert!(r.warnings.is_empty(), "{:?}", r.warnings);
     assert_eq!(r.mesh.vertex_count(), m.vertex_count());
     assert!(r.mesh.validity().is_solid());
@@ -58,13 +48,7 @@ fn coarse_weld_collapses_triangles_and_says_how_many() {
     let m = cylinder(1.0, 2.0, 16, DVec3::ZERO, false, SourceTag(0));
     let mut out = Vec::new();
     write_stl(&mut out, &m, true).unwrap();
-    let r = read_mesh_bytes(
-        Format::Stl,
-        &out,
-        Path::new("c.stl"),
-        &ImportOptions { weld: Some(1.5) },
-    )
-    .unwrap();
+    let r = read_mesh_bytes(Format::Stl, &out, Path::new("c.stl"), &ImportOptions { weld: Some(1.5) }).unwrap();
     assert!(r.mesh.triangle_count() < m.triangle_count());
     let dropped = m.triangle_count() - r.mesh.triangle_count();
     let expected = format!("dropped {dropped} degenerate triangles that collapsed by welding");

@@ -26,32 +26,19 @@ fn cuboid(lo: DVec3, hi: DVec3) -> Mesh {
 
 fn colored(mut m: Mesh, tag: u32, rgb: [f32; 3]) -> Mesh {
     m.tags.iter_mut().for_each(|t| *t = SourceTag(tag));
-    let material = Material {
-        name: format!("m{tag}"),
-        color: [rgb[0], rgb[1], rgb[2], 1.0],
-    };
+    let material = Material { name: format!("m{tag}"), color: [rgb[0], rgb[1], rgb[2], 1.0] };
     m.materials = BTreeMap::from([(SourceTag(tag), material)]);
     m
 }
 
 fn golden_scene() -> Frame {
     let ball = colored(sphere(DVec3::new(0.0, 1.2, 0.0), 0.7, 16, 8), 1, [0.8, 0.15, 0.1]);
-    let block = colored(
-        cuboid(DVec3::new(-0.8, 0.0, -0.8), DVec3::new(0.8, 0.5, 0.8)),
-        2,
-        [0.2, 0.35, 0.7],
-    );
-    let post = colored(
-        cuboid(DVec3::new(-0.15, 0.0, -0.15), DVec3::new(0.15, 1.4, 0.15)),
-        3,
-        [0.85, 0.8, 0.3],
-    );
+    let block = colored(cuboid(DVec3::new(-0.8, 0.0, -0.8), DVec3::new(0.8, 0.5, 0.8)), 2, [0.2, 0.35, 0.7]);
+    let post = colored(cuboid(DVec3::new(-0.15, 0.0, -0.15), DVec3::new(0.15, 1.4, 0.15)), 3, [0.85, 0.8, 0.3]);
     let items = [
         RenderItem::new(&ball).unwrap(),
         RenderItem::new(&block).unwrap(),
-        RenderItem::new(&post)
-            .unwrap()
-            .with_transform(DMat4::from_translation(DVec3::new(1.4, 0.0, 0.6))),
+        RenderItem::new(&post).unwrap().with_transform(DMat4::from_translation(DVec3::new(1.4, 0.0, 0.6))),
     ];
     let camera = Camera::perspective("golden", DVec3::new(3.2, 2.6, 4.0), DVec3::new(0.2, 0.6, 0.0), 42.0);
     let light = Light::directional(DVec3::new(0.8, -1.0, -0.5));
@@ -82,17 +69,10 @@ fn check_golden(frame: &Frame, name: &str) {
         return;
     }
     let bytes = std::fs::read(&path).unwrap_or_else(|e| {
-        panic!(
-            "golden image {} missing ({e}); run with LATHE_BLESS=1 to create it",
-            path.display()
-        )
+        panic!("golden image {} missing ({e}); run with LATHE_BLESS=1 to create it", path.display())
     });
     let golden = Frame::decode_png(&bytes).unwrap();
-    assert_eq!(
-        (golden.width, golden.height),
-        (frame.width, frame.height),
-        "golden image size"
-    );
+    assert_eq!((golden.width, golden.height), (frame.width, frame.height), "golden image size");
     let (mut outliers, mut worst) = (0usize, 0i32);
     for (a, b) in frame.rgba.chunks(4).zip(golden.rgba.chunks(4)) {
         let d = (0..4).map(|k| (a[k] as i32 - b[k] as i32).abs()).max().unwrap_or(0);

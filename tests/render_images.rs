@@ -20,13 +20,8 @@ fn cuboid(lo: DVec3, hi: DVec3) -> Mesh {
 
 fn colored(mut m: Mesh, tag: u32, rgb: [f32; 3]) -> Mesh {
     m.tags.iter_mut().for_each(|t| *t = SourceTag(tag));
-    m.materials = BTreeMap::from([(
-        SourceTag(tag),
-        Material {
-            name: format!("m{tag}"),
-            color: [rgb[0], rgb[1], rgb[2], 1.0],
-        },
-    )]);
+    m.materials =
+        BTreeMap::from([(SourceTag(tag), Material { name: format!("m{tag}"), color: [rgb[0], rgb[1], rgb[2], 1.0] })]);
     m
 }
 
@@ -35,12 +30,7 @@ fn item(m: &Mesh) -> RenderItem {
 }
 
 fn plain(w: u32, h: u32) -> Settings {
-    Settings {
-        shadows: false,
-        ground_plane: false,
-        specular: 0.0,
-        ..Settings::sized(w, h)
-    }
+    Settings { shadows: false, ground_plane: false, specular: 0.0, ..Settings::sized(w, h) }
 }
 
 /// Pixel (x, y) of world point `p` under `camera` with the given clip range, and its eye depth.
@@ -82,27 +72,15 @@ fn sphere_silhouette_matches_projected_disc_area() {
         let expected = std::f64::consts::PI * a * b * scale * scale;
         let got = covered(&frame) as f64;
         let err = (got - expected).abs() / expected;
-        assert!(
-            err < 0.01,
-            "theta {theta}: {got} pixels, expected {expected:.1} (error {:.3}%)",
-            err * 100.0
-        );
+        assert!(err < 0.01, "theta {theta}: {got} pixels, expected {expected:.1} (error {:.3}%)", err * 100.0);
     }
 }
 
 #[test]
 fn nearer_body_occludes_farther_one_in_any_order() {
     let (w, h) = (200u32, 150u32);
-    let near = item(&colored(
-        cuboid(DVec3::new(-0.5, -0.5, 0.5), DVec3::new(0.5, 0.5, 1.5)),
-        1,
-        [0.9, 0.1, 0.1],
-    ));
-    let far = item(&colored(
-        cuboid(DVec3::new(-1.5, -1.0, -2.5), DVec3::new(1.5, 1.0, -1.5)),
-        2,
-        [0.1, 0.1, 0.9],
-    ));
+    let near = item(&colored(cuboid(DVec3::new(-0.5, -0.5, 0.5), DVec3::new(0.5, 0.5, 1.5)), 1, [0.9, 0.1, 0.1]));
+    let far = item(&colored(cuboid(DVec3::new(-1.5, -1.0, -2.5), DVec3::new(1.5, 1.0, -1.5)), 2, [0.1, 0.1, 0.9]));
     let cam = Camera::perspective("c", DVec3::new(0.0, 0.0, 6.0), DVec3::ZERO, 45.0);
     let light = Light::ambient(1.0);
     let a = render::render(&[near.clone(), far.clone()], &cam, &light, &plain(w, h)).unwrap();
@@ -110,10 +88,7 @@ fn nearer_body_occludes_farther_one_in_any_order() {
     assert_eq!(a.rgba, b.rgba, "submission order changed the image");
     let (cx, cy, _) = project(&cam, DVec3::new(0.0, 0.0, 1.5), w, h, 1.0, 10.0);
     let centre = px(&a, cx, cy);
-    assert!(
-        centre[0] > 200 && centre[2] < 100,
-        "centre should be the red box: {centre:?}"
-    );
+    assert!(centre[0] > 200 && centre[2] < 100, "centre should be the red box: {centre:?}");
     let d = a.depth_at(cx as u32, cy as u32).unwrap();
     assert!((d - 4.5).abs() < 0.01, "depth of the near face {d}");
     let (sx, sy, _) = project(&cam, DVec3::new(1.2, 0.0, -1.5), w, h, 1.0, 10.0);
@@ -129,10 +104,7 @@ fn shadow_scene(dir: DVec3) -> (Vec<RenderItem>, Camera, Light, Settings) {
     let cam = Camera::perspective("c", DVec3::new(0.5, 5.0, 6.0), DVec3::new(0.5, 0.0, 0.5), 50.0);
     let mut light = Light::directional(dir);
     light.ambient_intensity = 0.15;
-    let s = Settings {
-        specular: 0.0,
-        ..Settings::sized(320, 240)
-    };
+    let s = Settings { specular: 0.0, ..Settings::sized(320, 240) };
     (vec![b], cam, light, s)
 }
 
@@ -147,39 +119,16 @@ fn ground_in_shadow_is_darker_and_shadow_follows_light() {
     let east = DVec3::new(1.5, 0.0, 0.5);
     let west = DVec3::new(-0.5, 0.0, 0.5);
     let open = DVec3::new(0.5, 0.0, 2.0);
-    assert!(
-        at(&f, east) + 40.0 < at(&f, open),
-        "east {} open {}",
-        at(&f, east),
-        at(&f, open)
-    );
-    assert!(
-        (at(&f, west) - at(&f, open)).abs() < 3.0,
-        "west lit: {} vs {}",
-        at(&f, west),
-        at(&f, open)
-    );
+    assert!(at(&f, east) + 40.0 < at(&f, open), "east {} open {}", at(&f, east), at(&f, open));
+    assert!((at(&f, west) - at(&f, open)).abs() < 3.0, "west lit: {} vs {}", at(&f, west), at(&f, open));
     let (items2, _, light2, _) = shadow_scene(DVec3::new(-1.0, -1.0, 0.0));
     let g = render::render(&items2, &cam, &light2, &s).unwrap();
-    assert!(
-        at(&g, west) + 40.0 < at(&g, open),
-        "moved shadow: west {} open {}",
-        at(&g, west),
-        at(&g, open)
-    );
-    assert!(
-        (at(&g, east) - at(&g, open)).abs() < 3.0,
-        "east now lit: {} vs {}",
-        at(&g, east),
-        at(&g, open)
-    );
+    assert!(at(&g, west) + 40.0 < at(&g, open), "moved shadow: west {} open {}", at(&g, west), at(&g, open));
+    assert!((at(&g, east) - at(&g, open)).abs() < 3.0, "east now lit: {} vs {}", at(&g, east), at(&g, open));
     let mut no_shadow = s.clone();
     no_shadow.shadows = false;
     let n = render::render(&items, &cam, &light, &no_shadow).unwrap();
-    assert!(
-        (at(&n, east) - at(&n, open)).abs() < 3.0,
-        "without shadows the ground is uniform"
-    );
+    assert!((at(&n, east) - at(&n, open)).abs() < 3.0, "without shadows the ground is uniform");
 }
 
 #[test]
@@ -202,10 +151,7 @@ fn lit_flat_faces_have_no_shadow_acne() {
         let first = values[0];
         for v in &values {
             for k in 0..3 {
-                assert!(
-                    (v[k] as i32 - first[k] as i32).abs() <= 2,
-                    "acne on face {lo}..{hi}: {v:?} vs {first:?}"
-                );
+                assert!((v[k] as i32 - first[k] as i32).abs() <= 2, "acne on face {lo}..{hi}: {v:?} vs {first:?}");
             }
         }
         assert!(luma(first) > 100.0, "the face is lit: {first:?}");
@@ -217,11 +163,7 @@ fn switching_cameras_moves_points_where_camera_maths_says() {
     let (w, h) = (240u32, 180u32);
     let marker_at = DVec3::new(-0.2, 0.9, 0.8);
     let marker = item(&colored(cuboid(marker_at - 0.1, marker_at + 0.1), 1, [1.0, 0.0, 0.0]));
-    let body = item(&colored(
-        sphere(DVec3::new(-1.0, 0.0, 0.5), 0.6, 24, 12),
-        2,
-        [0.5, 0.5, 0.5],
-    ));
+    let body = item(&colored(sphere(DVec3::new(-1.0, 0.0, 0.5), 0.6, 24, 12), 2, [0.5, 0.5, 0.5]));
     let mut persp = Camera::perspective("p", DVec3::new(3.0, 2.0, 4.0), DVec3::ZERO, 35.0);
     persp.near = Some(0.5);
     persp.far = Some(20.0);
@@ -235,27 +177,16 @@ fn switching_cameras_moves_points_where_camera_maths_says() {
         let f = render::render(&items, cam, &Light::ambient(1.0), &plain(w, h)).unwrap();
         let (x, y, d) = project(cam, marker_at, w, h, 0.5, 20.0);
         let p = px(&f, x, y);
-        assert!(
-            p[0] > 200 && p[1] < 40,
-            "{}: marker expected at ({x:.1}, {y:.1}), found {p:?}",
-            cam.name
-        );
+        assert!(p[0] > 200 && p[1] < 40, "{}: marker expected at ({x:.1}, {y:.1}), found {p:?}", cam.name);
         let depth = f.depth_at(x as u32, y as u32).unwrap() as f64;
-        assert!(
-            depth <= d && depth >= d - 0.18,
-            "{}: depth {depth} vs centre depth {d}",
-            cam.name
-        );
+        assert!(depth <= d && depth >= d - 0.18, "{}: depth {depth} vs centre depth {d}", cam.name);
         hits.push(((x, y), f));
     }
     // Each camera's marker pixel is elsewhere in the other view.
     let ((x0, y0), _) = &hits[0];
     let ((x1, y1), f1) = &hits[1];
     assert!((x0 - x1).abs() + (y0 - y1).abs() > 20.0);
-    assert!(
-        px(f1, *x0, *y0)[1] > 30 || px(f1, *x0, *y0)[0] < 200,
-        "views should differ"
-    );
+    assert!(px(f1, *x0, *y0)[1] > 30 || px(f1, *x0, *y0)[0] < 200, "views should differ");
 }
 
 #[test]
@@ -269,33 +200,19 @@ fn gouraud_and_flat_differ_on_curves_and_agree_on_flat_faces() {
         render::render(items, &cam, &light, &s).unwrap()
     };
     let ball = [item(&sphere(DVec3::ZERO, 1.5, 16, 8))];
-    let (g, fl, ph) = (
-        shade(&ball, Shading::Gouraud),
-        shade(&ball, Shading::Flat),
-        shade(&ball, Shading::Phong),
-    );
+    let (g, fl, ph) = (shade(&ball, Shading::Gouraud), shade(&ball, Shading::Flat), shade(&ball, Shading::Phong));
     let mean_diff = |a: &Frame, b: &Frame| {
         let (mut sum, mut n) = (0.0, 0);
         for i in 0..a.depth.len() {
             if a.depth[i].is_finite() {
-                sum += (0..3)
-                    .map(|k| (a.rgba[i * 4 + k] as f64 - b.rgba[i * 4 + k] as f64).abs())
-                    .sum::<f64>()
-                    / 3.0;
+                sum += (0..3).map(|k| (a.rgba[i * 4 + k] as f64 - b.rgba[i * 4 + k] as f64).abs()).sum::<f64>() / 3.0;
                 n += 1;
             }
         }
         sum / n as f64
     };
-    assert!(
-        mean_diff(&g, &fl) > 3.0,
-        "Gouraud and flat look alike on a coarse sphere: {}",
-        mean_diff(&g, &fl)
-    );
-    assert!(
-        mean_diff(&g, &ph) < mean_diff(&g, &fl),
-        "Phong should be closer to Gouraud than flat is"
-    );
+    assert!(mean_diff(&g, &fl) > 3.0, "Gouraud and flat look alike on a coarse sphere: {}", mean_diff(&g, &fl));
+    assert!(mean_diff(&g, &ph) < mean_diff(&g, &fl), "Phong should be closer to Gouraud than flat is");
     // Flat faces: a box turned towards the camera; every face pixel agrees.
     let turned = DMat4::from_rotation_y(0.5) * DMat4::from_rotation_x(0.4);
     let b = [item(&cuboid(DVec3::splat(-1.0), DVec3::splat(1.0))).with_transform(turned)];
@@ -304,10 +221,7 @@ fn gouraud_and_flat_differ_on_curves_and_agree_on_flat_faces() {
     for i in 0..g.depth.len() {
         if g.depth[i].is_finite() {
             for k in 0..3 {
-                assert!(
-                    (g.rgba[i * 4 + k] as i32 - fl.rgba[i * 4 + k] as i32).abs() <= 1,
-                    "pixel {i}"
-                );
+                assert!((g.rgba[i * 4 + k] as i32 - fl.rgba[i * 4 + k] as i32).abs() <= 1, "pixel {i}");
             }
             compared += 1;
         }
@@ -346,11 +260,7 @@ fn shared_edges_cover_every_pixel_exactly_once() {
     for j in 0..ny {
         for i in 0..nx {
             let (a, b, c, d) = (v(i, j), v(i + 1, j), v(i + 1, j + 1), v(i, j + 1));
-            let pair = if (i + j) % 2 == 0 {
-                [[a, b, c], [a, c, d]]
-            } else {
-                [[a, b, d], [b, c, d]]
-            };
+            let pair = if (i + j) % 2 == 0 { [[a, b, c], [a, c, d]] } else { [[a, b, d], [b, c, d]] };
             for mut t in pair {
                 let n = (pos[t[1] as usize] - pos[t[0] as usize]).cross(pos[t[2] as usize] - pos[t[0] as usize]);
                 if n.z < 0.0 {
@@ -404,19 +314,13 @@ fn triangles_crossing_the_near_plane_render_without_artefacts() {
                     // Towards the horizon the floor ends at z = −50; only check it is not nearer.
                     assert!(d > 40.0, "row {y}: depth {d}");
                 } else {
-                    assert!(
-                        (d - expected).abs() / expected < 1e-3,
-                        "row {y} col {x}: depth {d}, expected {expected}"
-                    );
+                    assert!((d - expected).abs() / expected < 1e-3, "row {y} col {x}: depth {d}, expected {expected}");
                 }
             }
         }
         // The clipping seam is not drawn as a wireframe line: the bottom row is plain floor.
         let bottom: Vec<[u8; 4]> = (0..w).map(|x| f.pixel(x, h - 1).unwrap()).collect();
-        assert!(
-            bottom.iter().all(|p| *p == bottom[0]),
-            "{overlay:?}: bottom row not uniform"
-        );
+        assert!(bottom.iter().all(|p| *p == bottom[0]), "{overlay:?}: bottom row not uniform");
     }
 }
 
@@ -427,10 +331,7 @@ fn renders_are_deterministic_and_bad_input_is_an_error() {
         item(&cuboid(DVec3::new(1.0, 0.0, 0.0), DVec3::new(2.0, 1.5, 1.0))),
     ];
     let cam = Camera::perspective("c", DVec3::new(3.0, 3.0, 5.0), DVec3::new(0.5, 0.5, 0.0), 45.0);
-    let s = Settings {
-        overlay: Overlay::Silhouette,
-        ..Settings::sized(160, 120)
-    };
+    let s = Settings { overlay: Overlay::Silhouette, ..Settings::sized(160, 120) };
     let a = render::render(&items, &cam, &Light::point(DVec3::new(2.0, 6.0, 3.0)), &s).unwrap();
     let b = render::render(&items, &cam, &Light::point(DVec3::new(2.0, 6.0, 3.0)), &s).unwrap();
     assert_eq!(a.rgba, b.rgba);
@@ -441,9 +342,7 @@ fn renders_are_deterministic_and_bad_input_is_an_error() {
     let mut bad_cam = cam.clone();
     bad_cam.projection = Projection::Perspective { fov_y_deg: -5.0 };
     assert!(render::render(&items, &bad_cam, &light, &s).is_err());
-    let singular = items[0]
-        .clone()
-        .with_transform(DMat4::from_scale(DVec3::new(1.0, 0.0, 1.0)));
+    let singular = items[0].clone().with_transform(DMat4::from_scale(DVec3::new(1.0, 0.0, 1.0)));
     assert!(render::render(&[singular], &cam, &light, &s).is_err());
     let empty = render::render(&[], &cam, &light, &s).unwrap();
     assert_eq!(covered(&empty), 0);
@@ -454,31 +353,20 @@ fn mirrored_items_are_drawn_and_cast_shadows() {
     let (w, h) = (160u32, 120u32);
     let cam = Camera::perspective("c", DVec3::new(1.0, 3.0, 5.0), DVec3::new(0.0, 0.5, 0.0), 45.0);
     let light = Light::directional(DVec3::new(1.0, -1.0, 0.0));
-    let s = Settings {
-        specular: 0.0,
-        ..Settings::sized(w, h)
-    };
+    let s = Settings { specular: 0.0, ..Settings::sized(w, h) };
     let body = cuboid(DVec3::new(-0.5, 0.0, -0.5), DVec3::new(0.5, 1.0, 0.5));
     let plain_img = render::render(&[item(&body)], &cam, &light, &s).unwrap();
     let mirror = item(&body).with_transform(DMat4::from_scale(DVec3::new(-1.0, 1.0, 1.0)));
     let mirrored = render::render(&[mirror], &cam, &light, &s).unwrap();
     // The box is symmetric in x, so mirroring it must not change the picture.
-    let differing = plain_img
-        .rgba
-        .chunks(4)
-        .zip(mirrored.rgba.chunks(4))
-        .filter(|(a, b)| a != b)
-        .count();
+    let differing = plain_img.rgba.chunks(4).zip(mirrored.rgba.chunks(4)).filter(|(a, b)| a != b).count();
     assert!(differing < 20, "{differing} pixels differ");
 }
 
 #[test]
 fn point_lights_cast_shadows_from_outside_and_inside_the_scene() {
     let (w, h) = (320u32, 240u32);
-    let s = Settings {
-        specular: 0.0,
-        ..Settings::sized(w, h)
-    };
+    let s = Settings { specular: 0.0, ..Settings::sized(w, h) };
     let luma_at = |f: &Frame, cam: &Camera, p: DVec3| {
         let (x, y, _) = project(cam, p, w, h, 1.0, 20.0);
         luma(px(f, x, y))
@@ -487,28 +375,20 @@ fn point_lights_cast_shadows_from_outside_and_inside_the_scene() {
     let cam = Camera::perspective("c", DVec3::new(0.5, 5.0, 6.0), DVec3::new(0.5, 0.0, 0.5), 50.0);
     let light = Light::point(DVec3::new(0.5, 3.0, 0.5));
     let f = render::render(&[item(&cuboid(DVec3::ZERO, DVec3::ONE))], &cam, &light, &s).unwrap();
-    let (dark, bright) = (
-        luma_at(&f, &cam, DVec3::new(1.2, 0.0, 0.5)),
-        luma_at(&f, &cam, DVec3::new(1.6, 0.0, 0.5)),
-    );
+    let (dark, bright) = (luma_at(&f, &cam, DVec3::new(1.2, 0.0, 0.5)), luma_at(&f, &cam, DVec3::new(1.6, 0.0, 0.5)));
     assert!(dark + 25.0 < bright, "spot map: shadow {dark} vs lit {bright}");
     // Between two boxes: the light is inside the casters' bounds, so a cube map.
     let cam = Camera::perspective("c", DVec3::new(2.5, 6.0, 8.0), DVec3::new(2.5, 0.0, 0.5), 60.0);
     let light = Light::point(DVec3::new(2.5, 1.5, 0.5));
-    let boxes = [
-        item(&cuboid(DVec3::ZERO, DVec3::ONE)),
-        item(&cuboid(DVec3::new(4.0, 0.0, 0.0), DVec3::new(5.0, 1.0, 1.0))),
-    ];
+    let boxes =
+        [item(&cuboid(DVec3::ZERO, DVec3::ONE)), item(&cuboid(DVec3::new(4.0, 0.0, 0.0), DVec3::new(5.0, 1.0, 1.0)))];
     let f = render::render(&boxes, &cam, &light, &s).unwrap();
     for (shadowed, lit) in [
         (DVec3::new(-0.5, 0.0, 0.5), DVec3::new(-0.5, 0.0, 2.5)),
         (DVec3::new(5.5, 0.0, 0.5), DVec3::new(5.5, 0.0, 2.5)),
     ] {
         let (dark, bright) = (luma_at(&f, &cam, shadowed), luma_at(&f, &cam, lit));
-        assert!(
-            dark + 25.0 < bright,
-            "cube map: shadow at {shadowed} {dark} vs lit at {lit} {bright}"
-        );
+        assert!(dark + 25.0 < bright, "cube map: shadow at {shadowed} {dark} vs lit at {lit} {bright}");
     }
 }
 
@@ -519,10 +399,7 @@ fn images_do_not_depend_on_the_thread_count() {
         item(&cuboid(DVec3::new(1.0, 0.0, 0.0), DVec3::new(2.0, 1.5, 1.0))),
     ];
     let cam = Camera::perspective("c", DVec3::new(3.0, 3.0, 5.0), DVec3::new(0.5, 0.5, 0.0), 45.0);
-    let s = Settings {
-        overlay: Overlay::Wireframe,
-        ..Settings::sized(200, 150)
-    };
+    let s = Settings { overlay: Overlay::Wireframe, ..Settings::sized(200, 150) };
     let run = |threads: usize| {
         let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
         pool.install(|| render::render(&items, &cam, &Light::default(), &s).unwrap())
@@ -539,10 +416,7 @@ fn inconsistent_prepared_mesh_is_an_error() {
     let bad = RenderItem::prepared(std::sync::Arc::new(m));
     let cam = Camera::default();
     let r = render::render(&[bad], &cam, &Light::default(), &Settings::sized(32, 32));
-    assert!(
-        matches!(r, Err(render::RenderError::InconsistentMesh { item: 0, .. })),
-        "{r:?}"
-    );
+    assert!(matches!(r, Err(render::RenderError::InconsistentMesh { item: 0, .. })), "{r:?}");
 }
 
 #[test]
@@ -552,12 +426,7 @@ fn overlays_draw_edges_and_outlines_but_not_on_the_ground() {
     let body = [item(&cuboid(DVec3::new(-0.5, 0.0, -0.5), DVec3::new(0.5, 1.0, 0.5)))];
     let ink = [0.0, 1.0, 0.0, 1.0];
     let run = |overlay: Overlay| {
-        let s = Settings {
-            overlay,
-            overlay_color: ink,
-            shadows: false,
-            ..Settings::sized(w, h)
-        };
+        let s = Settings { overlay, overlay_color: ink, shadows: false, ..Settings::sized(w, h) };
         render::render(&body, &cam, &Light::default(), &s).unwrap()
     };
     let is_ink = |p: [u8; 4]| p[1] == 255 && p[0] == 0 && p[2] == 0;
@@ -566,17 +435,11 @@ fn overlays_draw_edges_and_outlines_but_not_on_the_ground() {
     assert_eq!(count(&plain_img), 0);
     // The front face's diagonal runs through its centre: the wireframe draws there.
     let (cx, cy, _) = project(&cam, DVec3::new(0.0, 0.5, 0.5), w, h, 1.0, 20.0);
-    assert!(
-        (-1..=1).any(|d| is_ink(px(&wire, cx + d as f64, cy))),
-        "no wire at the face diagonal"
-    );
+    assert!((-1..=1).any(|d| is_ink(px(&wire, cx + d as f64, cy))), "no wire at the face diagonal");
     // The silhouette leaves the face interior alone but outlines the box against the ground.
     assert!(!is_ink(px(&outline, cx, cy)));
     let (lx, ly, _) = project(&cam, DVec3::new(-0.5, 0.5, 0.5), w, h, 1.0, 20.0);
-    assert!(
-        (-2..=2).any(|d| is_ink(px(&outline, lx + d as f64, ly))),
-        "no outline at the left edge"
-    );
+    assert!((-2..=2).any(|d| is_ink(px(&outline, lx + d as f64, ly))), "no outline at the left edge");
     // Neither overlay draws on the ground plane far from the box.
     let (gx, gy, _) = project(&cam, DVec3::new(1.7, 0.0, 1.3), w, h, 1.0, 20.0);
     for f in [&wire, &outline] {
@@ -591,10 +454,7 @@ fn overlays_draw_edges_and_outlines_but_not_on_the_ground() {
 
 #[test]
 fn reused_renderer_gives_the_same_frames_as_fresh_ones() {
-    let big = [
-        item(&sphere(DVec3::ZERO, 1.0, 64, 32)),
-        item(&cuboid(DVec3::splat(1.2), DVec3::splat(2.0))),
-    ];
+    let big = [item(&sphere(DVec3::ZERO, 1.0, 64, 32)), item(&cuboid(DVec3::splat(1.2), DVec3::splat(2.0)))];
     let small = [item(&cuboid(DVec3::splat(-0.5), DVec3::splat(0.5)))];
     let cam = Camera::perspective("c", DVec3::new(2.0, 3.0, 6.0), DVec3::ZERO, 45.0);
     let light = Light::default();
@@ -636,8 +496,5 @@ fn reused_shadow_map_follows_moved_casters_and_lights() {
         assert!(reused.rgba == fresh.rgba, "reused shadow map differs from a fresh one");
         frames.push(reused.rgba);
     }
-    assert!(
-        frames[2] != frames[1] && frames[3] != frames[2],
-        "the scene changes must show"
-    );
+    assert!(frames[2] != frames[1] && frames[3] != frames[2], "the scene changes must show");
 }

@@ -5,40 +5,24 @@ use lathe::profile::{ProfileError, ProfilePoint, SectionEdge};
 use lathe::{revolve, Profile, RevolveOptions};
 
 fn open(pts: &[(f64, f64)]) -> Profile {
-    Profile::open(
-        pts.iter()
-            .map(|&(r, h)| ProfilePoint::sharp(r, h))
-            .collect(),
-    )
+    Profile::open(pts.iter().map(|&(r, h)| ProfilePoint::sharp(r, h)).collect())
 }
 
 fn closed(pts: &[(f64, f64)]) -> Profile {
-    Profile::closed(
-        pts.iter()
-            .map(|&(r, h)| ProfilePoint::sharp(r, h))
-            .collect(),
-    )
+    Profile::closed(pts.iter().map(|&(r, h)| ProfilePoint::sharp(r, h)).collect())
 }
 
 /// The error of revolving `p`, checked to be the same one `validate` reports.
 fn error_of(p: &Profile) -> ProfileError {
-    let e = revolve(p, &RevolveOptions::default())
-        .err()
-        .unwrap_or_else(|| panic!("{p:?} was accepted"));
+    let e = revolve(p, &RevolveOptions::default()).err().unwrap_or_else(|| panic!("{p:?} was accepted"));
     // Compared as text: NaN fields make the values unequal to themselves.
-    assert_eq!(
-        p.validate().err().map(|v| v.to_string()),
-        Some(e.to_string())
-    );
+    assert_eq!(p.validate().err().map(|v| v.to_string()), Some(e.to_string()));
     e
 }
 
 fn assert_names_point(e: &ProfileError, point: usize) {
     let msg = e.to_string();
-    assert!(
-        msg.contains(&format!("point {point}")),
-        "message does not name point {point}: {msg}"
-    );
+    assert!(msg.contains(&format!("point {point}")), "message does not name point {point}: {msg}");
     assert_eq!(e.point(), Some(point), "{msg}");
 }
 
@@ -50,39 +34,16 @@ fn fixture(name: &str) -> String {
 #[test]
 fn too_few_points() {
     let e = error_of(&open(&[(0.0, 0.0)]));
-    assert!(
-        matches!(
-            e,
-            ProfileError::TooFewPoints {
-                found: 1,
-                needed: 2,
-                ..
-            }
-        ),
-        "{e}"
-    );
+    assert!(matches!(e, ProfileError::TooFewPoints { found: 1, needed: 2, .. }), "{e}");
     let e = error_of(&closed(&[(1.0, 0.0), (2.0, 0.0)]));
-    assert!(
-        matches!(
-            e,
-            ProfileError::TooFewPoints {
-                found: 2,
-                needed: 3,
-                ..
-            }
-        ),
-        "{e}"
-    );
+    assert!(matches!(e, ProfileError::TooFewPoints { found: 2, needed: 3, .. }), "{e}");
     assert!(e.to_string().contains("closed"), "{e}");
 }
 
 #[test]
 fn negative_radius_names_the_point() {
     let e = error_of(&open(&[(0.0, 0.0), (1.0, 0.0), (-0.5, 1.0), (0.0, 2.0)]));
-    assert!(
-        matches!(e, ProfileError::NegativeRadius { point: 2, r } if r == -0.5),
-        "{e}"
-    );
+    assert!(matches!(e, ProfileError::NegativeRadius { point: 2, r } if r == -0.5), "{e}");
     assert_names_point(&e, 2);
 }
 
@@ -100,43 +61,17 @@ fn non_finite_coordinates_name_the_point() {
 #[test]
 fn repeated_points_are_zero_length_segments() {
     let e = error_of(&open(&[(0.0, 0.0), (1.0, 0.0), (1.0, 0.0), (0.0, 1.0)]));
-    assert!(
-        matches!(
-            e,
-            ProfileError::RepeatedPoint {
-                point: 2,
-                previous: 1,
-                ..
-            }
-        ),
-        "{e}"
-    );
+    assert!(matches!(e, ProfileError::RepeatedPoint { point: 2, previous: 1, .. }), "{e}");
     assert_names_point(&e, 2);
     // The closing segment of a loop counts too.
     let e = error_of(&closed(&[(1.0, 0.0), (2.0, 0.0), (2.0, 1.0), (1.0, 0.0)]));
-    assert!(
-        matches!(
-            e,
-            ProfileError::RepeatedPoint {
-                point: 0,
-                previous: 3,
-                ..
-            }
-        ),
-        "{e}"
-    );
+    assert!(matches!(e, ProfileError::RepeatedPoint { point: 0, previous: 3, .. }), "{e}");
     assert_names_point(&e, 0);
 }
 
 #[test]
 fn interior_point_on_the_axis_is_a_pinch() {
-    let e = error_of(&open(&[
-        (0.0, 0.0),
-        (1.0, 0.5),
-        (0.0, 1.0),
-        (1.0, 1.5),
-        (0.0, 2.0),
-    ]));
+    let e = error_of(&open(&[(0.0, 0.0), (1.0, 0.5), (0.0, 1.0), (1.0, 1.5), (0.0, 2.0)]));
     assert_eq!(e, ProfileError::Pinch { point: 2 });
     assert_names_point(&e, 2);
 }
@@ -147,14 +82,7 @@ fn loop_touching_the_axis_at_a_point_is_rejected() {
     assert_eq!(e, ProfileError::LoopTouchesAxis { point: 2 });
     assert_names_point(&e, 2);
     // Two separate stretches on the axis would pinch too.
-    let e = error_of(&closed(&[
-        (0.0, 0.0),
-        (0.0, 1.0),
-        (1.0, 1.5),
-        (0.0, 2.0),
-        (0.0, 3.0),
-        (2.0, 1.5),
-    ]));
+    let e = error_of(&closed(&[(0.0, 0.0), (0.0, 1.0), (1.0, 1.5), (0.0, 2.0), (0.0, 3.0), (2.0, 1.5)]));
     assert_eq!(e, ProfileError::LoopTouchesAxis { point: 3 });
 }
 
@@ -169,69 +97,21 @@ fn segment_along_the_axis_is_rejected() {
 fn ends_closing_at_one_axis_point_are_rejected() {
     // Both ends on the axis at the same height: a loop through one axis point.
     let e = error_of(&open(&[(0.0, 0.0), (1.0, -1.0), (1.0, 1.0), (0.0, 0.0)]));
-    assert!(
-        matches!(
-            e,
-            ProfileError::EndsMeetOnAxis {
-                first: 0,
-                last: 3,
-                ..
-            }
-        ),
-        "{e}"
-    );
+    assert!(matches!(e, ProfileError::EndsMeetOnAxis { first: 0, last: 3, .. }), "{e}");
     assert_names_point(&e, 3);
     // One end on the axis, the other capped at the same height.
     let e = error_of(&open(&[(0.0, 0.0), (1.0, 1.0), (1.0, 0.0)]));
-    assert!(
-        matches!(
-            e,
-            ProfileError::EndsMeetOnAxis {
-                first: 0,
-                last: 2,
-                ..
-            }
-        ),
-        "{e}"
-    );
+    assert!(matches!(e, ProfileError::EndsMeetOnAxis { first: 0, last: 2, .. }), "{e}");
     // Both capped at the same height: the caps overlap.
     let e = error_of(&open(&[(1.0, 0.0), (1.0, 1.0), (2.0, 1.0), (2.0, 0.0)]));
-    assert!(
-        matches!(
-            e,
-            ProfileError::EndsMeetOnAxis {
-                first: 0,
-                last: 3,
-                ..
-            }
-        ),
-        "{e}"
-    );
+    assert!(matches!(e, ProfileError::EndsMeetOnAxis { first: 0, last: 3, .. }), "{e}");
 }
 
 #[test]
 fn crossing_segments_are_a_self_intersection() {
-    let e = error_of(&open(&[
-        (0.0, 0.0),
-        (1.0, 0.0),
-        (1.0, 2.0),
-        (2.0, 1.0),
-        (0.5, 1.0),
-        (0.0, 3.0),
-    ]));
-    let ProfileError::SelfIntersection {
-        first,
-        second,
-        point,
-        ..
-    } = e.clone()
-    else {
-        panic!("{e}")
-    };
-    assert_eq!(
-        (first, second),
-        (SectionEdge::Segment(1), SectionEdge::Segment(3))
-    );
+    let e = error_of(&open(&[(0.0, 0.0), (1.0, 0.0), (1.0, 2.0), (2.0, 1.0), (0.5, 1.0), (0.0, 3.0)]));
+    let ProfileError::SelfIntersection { first, second, point, .. } = e.clone() else { panic!("{e}") };
+    assert_eq!((first, second), (SectionEdge::Segment(1), SectionEdge::Segment(3)));
     assert_names_point(&e, point);
     assert_eq!(point, 1);
 }
@@ -239,53 +119,23 @@ fn crossing_segments_are_a_self_intersection() {
 #[test]
 fn touching_a_vertex_is_a_self_intersection() {
     // Point 4 lies exactly on segment 1–2: touching counts, decided exactly.
-    let e = error_of(&open(&[
-        (0.0, 0.0),
-        (1.0, 0.0),
-        (1.0, 2.0),
-        (2.0, 2.0),
-        (1.0, 1.0),
-        (0.0, 3.0),
-    ]));
-    assert!(
-        matches!(
-            e,
-            ProfileError::SelfIntersection {
-                first: SectionEdge::Segment(1),
-                ..
-            }
-        ),
-        "{e}"
-    );
+    let e = error_of(&open(&[(0.0, 0.0), (1.0, 0.0), (1.0, 2.0), (2.0, 2.0), (1.0, 1.0), (0.0, 3.0)]));
+    assert!(matches!(e, ProfileError::SelfIntersection { first: SectionEdge::Segment(1), .. }), "{e}");
 }
 
 #[test]
 fn profile_crossing_its_cap_is_a_self_intersection() {
     // The profile dips below the height of its own bottom cap and crosses it.
     let e = error_of(&open(&[(1.0, 0.0), (2.0, 1.0), (0.5, -1.0), (0.5, 2.0)]));
-    let ProfileError::SelfIntersection { first, second, .. } = e.clone() else {
-        panic!("{e}")
-    };
-    assert!(
-        first == SectionEdge::Cap(0) || second == SectionEdge::Cap(0),
-        "{e}"
-    );
+    let ProfileError::SelfIntersection { first, second, .. } = e.clone() else { panic!("{e}") };
+    assert!(first == SectionEdge::Cap(0) || second == SectionEdge::Cap(0), "{e}");
     assert!(e.to_string().contains("cap"), "{e}");
 }
 
 #[test]
 fn folding_back_is_a_self_intersection() {
-    let e = error_of(&open(&[
-        (0.0, 0.0),
-        (2.0, 0.0),
-        (1.0, 0.0),
-        (1.0, 1.0),
-        (0.0, 1.0),
-    ]));
-    assert!(
-        matches!(e, ProfileError::SelfIntersection { point: 0, .. }),
-        "{e}"
-    );
+    let e = error_of(&open(&[(0.0, 0.0), (2.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.0, 1.0)]));
+    assert!(matches!(e, ProfileError::SelfIntersection { point: 0, .. }), "{e}");
 }
 
 #[test]
@@ -301,10 +151,7 @@ fn spline_swinging_across_the_axis_is_rejected() {
         ProfilePoint::sharp(0.0, 2.5),
     ];
     let e = error_of(&Profile::open(pts));
-    assert!(
-        matches!(e, ProfileError::SplineCrossesAxis { point: 3, .. }),
-        "{e}"
-    );
+    assert!(matches!(e, ProfileError::SplineCrossesAxis { point: 3, .. }), "{e}");
     assert_names_point(&e, 3);
     // Sharp points there make straight segments, which stay off the axis.
     let mut sharp = pts_sharp();
@@ -312,18 +159,10 @@ fn spline_swinging_across_the_axis_is_rejected() {
 }
 
 fn pts_sharp() -> Vec<ProfilePoint> {
-    [
-        (0.0, 0.0),
-        (1.0, 0.0),
-        (1.0, 0.5),
-        (0.05, 1.0),
-        (0.05, 2.0),
-        (1.0, 2.5),
-        (0.0, 2.5),
-    ]
-    .iter()
-    .map(|&(r, h)| ProfilePoint::sharp(r, h))
-    .collect()
+    [(0.0, 0.0), (1.0, 0.0), (1.0, 0.5), (0.05, 1.0), (0.05, 2.0), (1.0, 2.5), (0.0, 2.5)]
+        .iter()
+        .map(|&(r, h)| ProfilePoint::sharp(r, h))
+        .collect()
 }
 
 #[test]
@@ -333,34 +172,14 @@ fn bad_revolve_options_are_rejected() {
         let e = revolve(&p, &RevolveOptions::with_segments(segments));
         assert_eq!(e, Err(ProfileError::TooFewSegments { segments }));
     }
-    for sweep in [
-        (0.0, 0.0),
-        (90.0, 30.0),
-        (-1.0, 360.0),
-        (f64::NAN, 1.0),
-        (0.0, f64::INFINITY),
-    ] {
-        let e = revolve(
-            &p,
-            &RevolveOptions {
-                sweep: Some(sweep),
-                ..RevolveOptions::default()
-            },
-        );
-        let Err(e) = e else {
-            panic!("{sweep:?} accepted")
-        };
+    for sweep in [(0.0, 0.0), (90.0, 30.0), (-1.0, 360.0), (f64::NAN, 1.0), (0.0, f64::INFINITY)] {
+        let e = revolve(&p, &RevolveOptions { sweep: Some(sweep), ..RevolveOptions::default() });
+        let Err(e) = e else { panic!("{sweep:?} accepted") };
         assert!(matches!(e, ProfileError::BadSweep { .. }), "{e}");
         assert!(e.to_string().contains("0 < end - start <= 360"), "{e}");
     }
     for tolerance in [0.0, -1.0, f64::NAN] {
-        let e = revolve(
-            &p,
-            &RevolveOptions {
-                tolerance: Some(tolerance),
-                ..RevolveOptions::default()
-            },
-        );
+        let e = revolve(&p, &RevolveOptions { tolerance: Some(tolerance), ..RevolveOptions::default() });
         assert!(matches!(e, Err(ProfileError::BadTolerance { .. })), "{e:?}");
     }
     let e = revolve(&p, &RevolveOptions::with_segments(u32::MAX));
@@ -369,12 +188,7 @@ fn bad_revolve_options_are_rejected() {
 
 #[test]
 fn good_fixtures_parse_and_revolve_to_solids() {
-    for name in [
-        "good_goblet.json",
-        "good_ring.json",
-        "good_capped_washer.json",
-        "good_clockwise.json",
-    ] {
+    for name in ["good_goblet.json", "good_ring.json", "good_capped_washer.json", "good_clockwise.json"] {
         let p = Profile::from_json_str(&fixture(name)).unwrap_or_else(|e| panic!("{name}: {e}"));
         let m = revolve(&p, &RevolveOptions::default()).unwrap_or_else(|e| panic!("{name}: {e}"));
         let v = m.validity();
@@ -394,39 +208,17 @@ fn bad_fixtures_report_line_and_point() {
         ("bad_loop_touches_axis.json", 6, 2),
     ];
     for &(name, line, point) in cases {
-        let e = Profile::from_json_str(&fixture(name))
-            .err()
-            .unwrap_or_else(|| panic!("{name} accepted"));
-        let ProfileError::AtLine {
-            line: l,
-            column,
-            ref error,
-        } = e
-        else {
-            panic!("{name}: {e}")
-        };
+        let e = Profile::from_json_str(&fixture(name)).err().unwrap_or_else(|| panic!("{name} accepted"));
+        let ProfileError::AtLine { line: l, column, ref error } = e else { panic!("{name}: {e}") };
         assert_eq!((l, column), (line, 5), "{name}: {e}");
         assert_eq!(error.point(), Some(point), "{name}: {e}");
         let msg = e.to_string();
-        assert!(
-            msg.starts_with(&format!("line {line}, column 5: ")),
-            "{name}: {msg}"
-        );
+        assert!(msg.starts_with(&format!("line {line}, column 5: ")), "{name}: {msg}");
         assert!(msg.contains(&format!("point {point}")), "{name}: {msg}");
     }
     let e = Profile::from_json_str(&fixture("bad_spline_crosses_axis.json"));
-    let Err(ProfileError::AtLine {
-        line: 6,
-        column: 5,
-        error,
-    }) = &e
-    else {
-        panic!("{e:?}")
-    };
-    assert!(
-        matches!(**error, ProfileError::SplineCrossesAxis { point: 3, .. }),
-        "{e:?}"
-    );
+    let Err(ProfileError::AtLine { line: 6, column: 5, error }) = &e else { panic!("{e:?}") };
+    assert!(matches!(**error, ProfileError::SplineCrossesAxis { point: 3, .. }), "{e:?}");
 }
 
 #[test]
@@ -437,24 +229,13 @@ fn json_without_line_mapping_reports_its_own_position() {
         "{e:?}"
     );
     let e = Profile::from_json_str(&fixture("bad_syntax.json"));
-    assert!(
-        matches!(&e, Err(ProfileError::Json { line: 4, .. })),
-        "{e:?}"
-    );
+    assert!(matches!(&e, Err(ProfileError::Json { line: 4, .. })), "{e:?}");
     let e = Profile::from_json_str(&fixture("bad_unknown_field.json"));
-    let Err(ProfileError::Json { line, message, .. }) = &e else {
-        panic!("{e:?}")
-    };
+    let Err(ProfileError::Json { line, message, .. }) = &e else { panic!("{e:?}") };
     assert_eq!(*line, 4, "{e:?}");
-    assert!(
-        message.contains("smoth") && message.contains("smooth"),
-        "{message}"
-    );
+    assert!(message.contains("smoth") && message.contains("smooth"), "{message}");
     let e = Profile::from_json_str("{\"points\": [{\"r\": 0, \"h\": NaN}]}");
-    assert!(
-        matches!(e, Err(ProfileError::Json { line: 1, .. })),
-        "{e:?}"
-    );
+    assert!(matches!(e, Err(ProfileError::Json { line: 1, .. })), "{e:?}");
 }
 
 #[test]
@@ -473,14 +254,9 @@ fn huge_coordinates_are_rejected() {
 
 #[test]
 fn absurdly_fine_tolerance_is_an_error_not_an_allocation() {
-    let pts = (0..80)
-        .map(|i| ProfilePoint::smooth(2.0 + (i as f64 * 0.3).sin(), i as f64))
-        .collect();
+    let pts = (0..80).map(|i| ProfilePoint::smooth(2.0 + (i as f64 * 0.3).sin(), i as f64)).collect();
     let p = Profile::open(pts);
     let e = p.polyline(1e-300);
-    assert!(
-        matches!(e, Err(ProfileError::ToleranceTooFine { .. })),
-        "{e:?}"
-    );
+    assert!(matches!(e, Err(ProfileError::ToleranceTooFine { .. })), "{e:?}");
     assert!(p.polyline(1e-3).is_ok());
 }

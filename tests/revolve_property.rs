@@ -50,16 +50,8 @@ fn random_open(rng: &mut SplitMix64, smooth: bool) -> Profile {
     let mut points = Vec::with_capacity(n);
     for i in 0..n {
         let end = i == 0 || i + 1 == n;
-        let r = if end && rng.below(2) == 0 {
-            0.0
-        } else {
-            rng.range(0.2, 3.0)
-        };
-        points.push(ProfilePoint {
-            r,
-            h,
-            smooth: smooth && rng.below(3) != 0,
-        });
+        let r = if end && rng.below(2) == 0 { 0.0 } else { rng.range(0.2, 3.0) };
+        points.push(ProfilePoint { r, h, smooth: smooth && rng.below(3) != 0 });
         h += rng.range(0.05, 1.5);
     }
     if n == 2 && points.iter().all(|p| p.r == 0.0) {
@@ -74,18 +66,12 @@ fn random_loop(rng: &mut SplitMix64, smooth: bool) -> Profile {
     let (cr, ch) = (rng.range(2.0, 6.0), rng.range(-3.0, 3.0));
     // Jittered even angles: every gap is below π, so the loop is star-shaped from the centre.
     let step = std::f64::consts::TAU / n as f64;
-    let angles: Vec<f64> = (0..n)
-        .map(|i| (i as f64 + rng.range(0.1, 0.9)) * step)
-        .collect();
+    let angles: Vec<f64> = (0..n).map(|i| (i as f64 + rng.range(0.1, 0.9)) * step).collect();
     let points = angles
         .iter()
         .map(|&a| {
             let rho = rng.range(0.3, 1.8);
-            ProfilePoint {
-                r: cr + rho * a.cos(),
-                h: ch + rho * a.sin(),
-                smooth: smooth && rng.below(3) != 0,
-            }
+            ProfilePoint { r: cr + rho * a.cos(), h: ch + rho * a.sin(), smooth: smooth && rng.below(3) != 0 }
         })
         .collect();
     Profile::closed(points)
@@ -97,11 +83,7 @@ fn random_profiles_revolve_into_solids_with_the_exact_volume() {
     let (mut checked, mut rejected_smooth) = (0, 0);
     for case in 0..400 {
         let smooth = rng.below(2) == 0;
-        let mut profile = if rng.below(2) == 0 {
-            random_open(&mut rng, smooth)
-        } else {
-            random_loop(&mut rng, smooth)
-        };
+        let mut profile = if rng.below(2) == 0 { random_open(&mut rng, smooth) } else { random_loop(&mut rng, smooth) };
         if rng.below(2) == 0 {
             profile = profile.reversed();
         }
@@ -114,18 +96,12 @@ fn random_profiles_revolve_into_solids_with_the_exact_volume() {
                 Some((start, start + rng.range(1.0, 359.0)))
             }
         };
-        let options = RevolveOptions {
-            segments,
-            sweep,
-            ..RevolveOptions::default()
-        };
+        let options = RevolveOptions { segments, sweep, ..RevolveOptions::default() };
         let what = format!("case {case}: {profile:?} N={segments} {sweep:?}");
         let mesh = match revolve(&profile, &options) {
             Ok(m) => m,
             // A spline through random points may loop across itself or the axis; polylines may not.
-            Err(ProfileError::SelfIntersection { .. } | ProfileError::SplineCrossesAxis { .. })
-                if smooth =>
-            {
+            Err(ProfileError::SelfIntersection { .. } | ProfileError::SplineCrossesAxis { .. }) if smooth => {
                 rejected_smooth += 1;
                 continue;
             }
@@ -137,22 +113,13 @@ fn random_profiles_revolve_into_solids_with_the_exact_volume() {
         let full = sweep.is_none_or(|(a, b)| b - a == 360.0);
         let genus = if profile.closed && full { 1 } else { 0 };
         assert_eq!(v.genus, Some(genus), "{what}");
-        let section = profile
-            .section(profile.default_tolerance())
-            .unwrap_or_else(|e| panic!("{what}: {e}"));
+        let section = profile.section(profile.default_tolerance()).unwrap_or_else(|e| panic!("{what}: {e}"));
         let expected = expected_volume(&section, segments, sweep.map_or(360.0, |(a, b)| b - a));
         let rel = ((mesh.volume() - expected) / expected).abs();
-        assert!(
-            rel <= 1e-12,
-            "{what}: volume {} vs {expected} (rel {rel:e})",
-            mesh.volume()
-        );
+        assert!(rel <= 1e-12, "{what}: volume {} vs {expected} (rel {rel:e})", mesh.volume());
         checked += 1;
     }
     eprintln!("{checked} cases checked, {rejected_smooth} smooth cases rejected as self-crossing");
-    assert!(
-        rejected_smooth < 100,
-        "{rejected_smooth} smooth cases rejected"
-    );
+    assert!(rejected_smooth < 100, "{rejected_smooth} smooth cases rejected");
     assert!(checked > 300, "only {checked} cases checked");
 }

@@ -33,15 +33,8 @@ fn cylinder(name: &str, r: f64, h: f64, segments: u32, at: [f64; 3]) -> Node {
         height: lathe::profile2d::Positive::new(h),
         params: Default::default(),
     };
-    let body = Body {
-        source: BodySource::Preset(spec),
-        segments: Segments::new(segments).unwrap(),
-        sweep: None,
-    };
-    Node {
-        transform: Transform::translation(at[0], at[1], at[2]),
-        ..Node::new(name, NodeKind::Body(body))
-    }
+    let body = Body { source: BodySource::Preset(spec), segments: Segments::new(segments).unwrap(), sweep: None };
+    Node { transform: Transform::translation(at[0], at[1], at[2]), ..Node::new(name, NodeKind::Body(body)) }
 }
 
 fn composite(name: &str, op: Op, children: Vec<Node>) -> Node {
@@ -49,10 +42,7 @@ fn composite(name: &str, op: Op, children: Vec<Node>) -> Node {
 }
 
 fn scene(nodes: Vec<Node>) -> Scene {
-    Scene {
-        nodes,
-        ..Scene::default()
-    }
+    Scene { nodes, ..Scene::default() }
 }
 
 /// Area of the regular `n`-gon of circumradius `r`.
@@ -79,16 +69,9 @@ fn nested_scene() -> Scene {
     let inner = composite(
         "inner",
         Op::Union,
-        vec![
-            cylinder("b1", 0.5, 1.0, 12, [0.0, 0.0, 0.0]),
-            cylinder("b2", 0.5, 1.0, 12, [2.0, 0.0, 0.0]),
-        ],
+        vec![cylinder("b1", 0.5, 1.0, 12, [0.0, 0.0, 0.0]), cylinder("b2", 0.5, 1.0, 12, [2.0, 0.0, 0.0])],
     );
-    let outer = composite(
-        "outer",
-        Op::Union,
-        vec![inner, cylinder("a2", 0.5, 1.0, 12, [4.0, 0.0, 0.0])],
-    );
+    let outer = composite("outer", Op::Union, vec![inner, cylinder("a2", 0.5, 1.0, 12, [4.0, 0.0, 0.0])]);
     scene(vec![outer, cylinder("c", 0.5, 1.0, 12, [0.0, 0.0, 5.0])])
 }
 
@@ -110,27 +93,17 @@ fn scene_edit_one_leaf_reevaluates_only_its_ancestors() {
     let edited = ev.evaluate(&s, &fixtures()).unwrap();
     assert_eq!(
         edited.stats.evaluated,
-        [
-            "nodes[0].composite.children[0].composite.children[0]",
-            "nodes[0].composite.children[0]",
-            "nodes[0]"
-        ]
+        ["nodes[0].composite.children[0].composite.children[0]", "nodes[0].composite.children[0]", "nodes[0]"]
     );
     assert_eq!(edited.stats.reused, 3);
     assert_eq!(ev.total_evaluated(), 9);
-    assert_ne!(
-        edited.nodes[0].mesh.triangle_count(),
-        first.nodes[0].mesh.triangle_count()
-    );
+    assert_ne!(edited.nodes[0].mesh.triangle_count(), first.nodes[0].mesh.triangle_count());
     assert!(std::sync::Arc::ptr_eq(&edited.nodes[1].mesh, &first.nodes[1].mesh));
 
     // A colour edit on a leaf also reaches its ancestors only.
     children_mut(&mut s.nodes[0])[1].color = Color::new([0.0, 1.0, 0.0, 1.0]);
     let recoloured = ev.evaluate(&s, &fixtures()).unwrap();
-    assert_eq!(
-        recoloured.stats.evaluated,
-        ["nodes[0].composite.children[1]", "nodes[0]"]
-    );
+    assert_eq!(recoloured.stats.evaluated, ["nodes[0].composite.children[1]", "nodes[0]"]);
 
     // Moving a composite rebuilds it alone: its children's meshes are in its own frame.
     s.nodes[0].transform = Transform::translation(0.0, 3.0, 0.0);
@@ -169,11 +142,7 @@ fn scene_colours_survive_an_overlapping_difference() {
     assert_eq!(m.materials[&SourceTag(1)].color, [1.0, 0.0, 0.0, 1.0]);
     assert_eq!(m.materials[&SourceTag(2)].color, [0.0, 0.0, 1.0, 1.0]);
     let expected = 2.0 * (ngon_area(16, 1.0) - ngon_area(16, 0.5));
-    assert!(
-        (m.volume() - expected).abs() < 1e-9 * expected,
-        "{} vs {expected}",
-        m.volume()
-    );
+    assert!((m.volume() - expected).abs() < 1e-9 * expected, "{} vs {expected}", m.volume());
 }
 
 #[test]
@@ -183,28 +152,18 @@ fn scene_clipped_cylinder_is_closed_with_analytic_volume() {
     let n = 32;
     let mut node = cylinder("c", 1.0, 2.0, n, [0.0, 0.0, 0.0]);
     node.clip = ClipPlane::new(glam::DVec3::Y, 0.5, Keep::Below);
-    let out = Evaluator::new()
-        .evaluate(&scene(vec![node.clone()]), &fixtures())
-        .unwrap();
+    let out = Evaluator::new().evaluate(&scene(vec![node.clone()]), &fixtures()).unwrap();
     let m = &out.merged;
     assert!(m.validity().closed() && m.validity().is_solid(), "{:?}", m.validity());
     let expected = ngon_area(n, 1.0) * 0.5;
-    assert!(
-        (m.volume() - expected).abs() < 1e-9 * expected,
-        "{} vs {expected}",
-        m.volume()
-    );
+    assert!((m.volume() - expected).abs() < 1e-9 * expected, "{} vs {expected}", m.volume());
 
     node.clip = ClipPlane::new(glam::DVec3::X, 0.3, Keep::Below);
     let out = Evaluator::new().evaluate(&scene(vec![node]), &fixtures()).unwrap();
     let m = &out.merged;
     assert!(m.validity().is_solid(), "{:?}", m.validity());
     let expected = clipped_ngon_area(n, 1.0, 0.3) * 2.0;
-    assert!(
-        (m.volume() - expected).abs() < 1e-9 * expected,
-        "{} vs {expected}",
-        m.volume()
-    );
+    assert!((m.volume() - expected).abs() < 1e-9 * expected, "{} vs {expected}", m.volume());
     // The cap takes the body's colour: one tag only.
     assert!(m.tags.iter().all(|t| *t == SourceTag(1)));
 }
@@ -230,11 +189,7 @@ fn clipped_ngon_area(n: u32, r: f64, cut: f64) -> f64 {
         }
     }
     let m = kept.len();
-    ((0..m)
-        .map(|i| kept[i].0 * kept[(i + 1) % m].1 - kept[(i + 1) % m].0 * kept[i].1)
-        .sum::<f64>()
-        / 2.0)
-        .abs()
+    ((0..m).map(|i| kept[i].0 * kept[(i + 1) % m].1 - kept[(i + 1) % m].0 * kept[i].1).sum::<f64>() / 2.0).abs()
 }
 
 #[test]
@@ -246,11 +201,7 @@ fn scene_composition_with_hole_revolves_to_exact_volume() {
         Shape2d::rect(0.0, 0.0, 3.0, 3.0).unwrap(),
         Shape2d::rect(1.0, 1.0, 2.0, 2.0).unwrap(),
     ]);
-    let body = Body {
-        source: BodySource::Composition(shape),
-        segments: Segments::new(n).unwrap(),
-        sweep: None,
-    };
+    let body = Body { source: BodySource::Composition(shape), segments: Segments::new(n).unwrap(), sweep: None };
     let s = scene(vec![Node::new("hollow", NodeKind::Body(body))]);
     let out = Evaluator::new().evaluate(&s, &fixtures()).unwrap();
     let m = &out.merged;
@@ -259,11 +210,7 @@ fn scene_composition_with_hole_revolves_to_exact_volume() {
     assert_eq!(v.components, 2);
     let unit = ngon_area(n, 1.0);
     let expected = unit * 9.0 * 3.0 - unit * (4.0 - 1.0) * 1.0;
-    assert!(
-        (m.volume() - expected).abs() < 1e-9 * expected,
-        "{} vs {expected}",
-        m.volume()
-    );
+    assert!((m.volume() - expected).abs() < 1e-9 * expected, "{} vs {expected}", m.volume());
 }
 
 #[test]
@@ -275,32 +222,20 @@ fn scene_composition_with_hole_over_a_half_turn_is_exact() {
         Shape2d::rect(1.0, 1.0, 2.0, 2.0).unwrap(),
     ]);
     let sweep = lathe::scene::Sweep::new(0.0, 180.0);
-    let body = Body {
-        source: BodySource::Composition(shape),
-        segments: Segments::new(n).unwrap(),
-        sweep,
-    };
+    let body = Body { source: BodySource::Composition(shape), segments: Segments::new(n).unwrap(), sweep };
     let s = scene(vec![Node::new("half", NodeKind::Body(body))]);
     let m = Evaluator::new().evaluate(&s, &fixtures()).unwrap().merged;
     assert!(m.validity().is_solid(), "{:?}", m.validity());
     let wedge = 0.5 * f64::from(n) * (std::f64::consts::PI / f64::from(n)).sin();
     let expected = wedge * (9.0 * 3.0 - 3.0 * 1.0);
-    assert!(
-        (m.volume() - expected).abs() < 1e-9 * expected,
-        "{} vs {expected}",
-        m.volume()
-    );
+    assert!((m.volume() - expected).abs() < 1e-9 * expected, "{} vs {expected}", m.volume());
 }
 
 #[test]
 fn scene_composition_of_circle_on_axis_is_a_sphere() {
     let shape: Shape2d =
         serde_json::from_str(r#"{"circle": {"center": [0, 2], "radius": 1, "segments": 32}}"#).unwrap();
-    let body = Body {
-        source: BodySource::Composition(shape),
-        segments: Segments::new(32).unwrap(),
-        sweep: None,
-    };
+    let body = Body { source: BodySource::Composition(shape), segments: Segments::new(32).unwrap(), sweep: None };
     let s = scene(vec![Node::new("ball", NodeKind::Body(body))]);
     let m = Evaluator::new().evaluate(&s, &fixtures()).unwrap().merged;
     assert!(m.validity().is_solid(), "{:?}", m.validity());
@@ -316,10 +251,7 @@ fn scene_import_is_reevaluated_when_the_file_changes() {
     let dir = scratch("import");
     let cube = fs::read_to_string(fixtures().join("meshes/cube.obj")).unwrap();
     fs::write(dir.join("part.obj"), &cube).unwrap();
-    let import = Import {
-        path: "part.obj".into(),
-        weld: None,
-    };
+    let import = Import { path: "part.obj".into(), weld: None };
     let mut node = Node::new("part", NodeKind::Import(import));
     node.color = Color::new([0.2, 0.4, 0.6, 1.0]);
     let s = scene(vec![node]);
@@ -335,10 +267,7 @@ fn scene_import_is_reevaluated_when_the_file_changes() {
         .map(|l| match l.strip_prefix("v ") {
             Some(rest) => format!(
                 "v {}\n",
-                rest.split(' ')
-                    .map(|c| format!("{}", 2.0 * c.parse::<f64>().unwrap()))
-                    .collect::<Vec<_>>()
-                    .join(" ")
+                rest.split(' ').map(|c| format!("{}", 2.0 * c.parse::<f64>().unwrap())).collect::<Vec<_>>().join(" ")
             ),
             None => format!("{l}\n"),
         })
@@ -350,21 +279,14 @@ fn scene_import_is_reevaluated_when_the_file_changes() {
 
     fs::remove_file(dir.join("part.obj")).unwrap();
     let err = ev.evaluate(&s, &dir).unwrap_err();
-    assert!(
-        err.to_string().starts_with("node nodes[0] \"part\": cannot read"),
-        "{err}"
-    );
+    assert!(err.to_string().starts_with("node nodes[0] \"part\": cannot read"), "{err}");
 }
 
 #[test]
 fn scene_hidden_nodes_skip_output_but_count_as_operands() {
     let mut hidden_child = cylinder("hidden", 0.5, 1.0, 8, [3.0, 0.0, 0.0]);
     hidden_child.visible = false;
-    let group = composite(
-        "group",
-        Op::Union,
-        vec![cylinder("shown", 0.5, 1.0, 8, [0.0, 0.0, 0.0]), hidden_child],
-    );
+    let group = composite("group", Op::Union, vec![cylinder("shown", 0.5, 1.0, 8, [0.0, 0.0, 0.0]), hidden_child]);
     let mut hidden_top = cylinder("ghost", 0.5, 1.0, 8, [0.0, 0.0, 9.0]);
     hidden_top.visible = false;
     let s = scene(vec![group, hidden_top]);
@@ -380,16 +302,10 @@ fn scene_hidden_nodes_skip_output_but_count_as_operands() {
 fn scene_children_inherit_the_composite_colour() {
     let mut own = cylinder("own", 0.5, 1.0, 8, [0.0, 0.0, 0.0]);
     own.color = Color::new([1.0, 1.0, 0.0, 1.0]);
-    let mut group = composite(
-        "g",
-        Op::Union,
-        vec![own, cylinder("plain", 0.5, 1.0, 8, [2.0, 0.0, 0.0])],
-    );
+    let mut group = composite("g", Op::Union, vec![own, cylinder("plain", 0.5, 1.0, 8, [2.0, 0.0, 0.0])]);
     group.color = Color::new([0.0, 1.0, 1.0, 1.0]);
     let loose = cylinder("loose", 0.5, 1.0, 8, [0.0, 0.0, 4.0]);
-    let out = Evaluator::new()
-        .evaluate(&scene(vec![group, loose]), &fixtures())
-        .unwrap();
+    let out = Evaluator::new().evaluate(&scene(vec![group, loose]), &fixtures()).unwrap();
     let mats = &out.merged.materials;
     assert_eq!(mats[&SourceTag(1)].color, [1.0, 1.0, 0.0, 1.0]);
     assert_eq!(mats[&SourceTag(2)].color, [0.0, 1.0, 1.0, 1.0]);
@@ -400,10 +316,7 @@ fn scene_children_inherit_the_composite_colour() {
 fn scene_transforms_place_node_meshes() {
     let mut node = cylinder("c", 1.0, 2.0, 16, [1.0, 2.0, 3.0]);
     node.transform.scale = lathe::scene::Scale::new([1.0, -1.0, 1.0]).unwrap();
-    let m: Mesh = Evaluator::new()
-        .evaluate(&scene(vec![node]), &fixtures())
-        .unwrap()
-        .merged;
+    let m: Mesh = Evaluator::new().evaluate(&scene(vec![node]), &fixtures()).unwrap().merged;
     let bb = m.bbox();
     assert_eq!((bb.min.y, bb.max.y), (0.0, 2.0));
     assert_eq!((bb.min.x, bb.max.x), (0.0, 2.0));
@@ -417,15 +330,9 @@ fn scene_eval_error_names_the_node_path() {
     if let BodySource::Preset(p) = &mut body_mut(&mut bad).source {
         p.name = "teapot".into();
     }
-    let s = scene(vec![composite(
-        "g",
-        Op::Union,
-        vec![cylinder("ok", 0.5, 1.0, 8, [0.0; 3]), bad],
-    )]);
+    let s = scene(vec![composite("g", Op::Union, vec![cylinder("ok", 0.5, 1.0, 8, [0.0; 3]), bad])]);
     let err = Evaluator::new().evaluate(&s, &fixtures()).unwrap_err();
-    let SceneError::Eval { node, .. } = &err else {
-        panic!("{err:?}")
-    };
+    let SceneError::Eval { node, .. } = &err else { panic!("{err:?}") };
     assert_eq!(node, "nodes[0].composite.children[1] \"bad\"");
     let msg = err.to_string();
     assert!(msg.contains("teapot") && msg.contains("cylinder"), "{msg}");
@@ -439,12 +346,7 @@ fn scene_all_features_fixture_evaluates_its_kernel_free_parts() {
     let out = Evaluator::new().evaluate(&s, &fixtures()).unwrap();
     assert_eq!(out.nodes.len(), 2);
     for top in &out.nodes {
-        assert!(
-            top.mesh.validity().is_solid(),
-            "{}: {:?}",
-            top.name,
-            top.mesh.validity()
-        );
+        assert!(top.mesh.validity().is_solid(), "{}: {:?}", top.name, top.mesh.validity());
     }
 }
 
@@ -455,12 +357,7 @@ fn scene_demo_evaluates_to_solids() {
     let out = Evaluator::new().evaluate(&s, Path::new(".")).unwrap();
     assert_eq!(out.nodes.len(), 3);
     for top in &out.nodes {
-        assert!(
-            top.mesh.validity().is_solid(),
-            "{}: {:?}",
-            top.name,
-            top.mesh.validity()
-        );
+        assert!(top.mesh.validity().is_solid(), "{}: {:?}", top.name, top.mesh.validity());
     }
     let tags: BTreeSet<SourceTag> = out.merged.tags.iter().copied().collect();
     assert_eq!(tags.len(), 4, "goblet, pawn, stepped base and cutter: {tags:?}");
@@ -470,18 +367,11 @@ fn scene_demo_evaluates_to_solids() {
 fn scene_composition_touching_the_axis_at_a_point_is_an_error() {
     // A square standing on one corner at the axis: revolved, it would pinch to a point.
     let shape: Shape2d = serde_json::from_str(r#"{"polygon": {"points": [[0, 1], [1, 0], [2, 1], [1, 2]]}}"#).unwrap();
-    let body = Body {
-        source: BodySource::Composition(shape),
-        segments: Segments::new(16).unwrap(),
-        sweep: None,
-    };
+    let body = Body { source: BodySource::Composition(shape), segments: Segments::new(16).unwrap(), sweep: None };
     let s = scene(vec![Node::new("diamond", NodeKind::Body(body))]);
     let err = Evaluator::new().evaluate(&s, &fixtures()).unwrap_err();
     let msg = err.to_string();
-    assert!(
-        msg.starts_with("node nodes[0] \"diamond\": region 0, outer contour:"),
-        "{msg}"
-    );
+    assert!(msg.starts_with("node nodes[0] \"diamond\": region 0, outer contour:"), "{msg}");
     assert!(msg.contains("axis"), "{msg}");
 }
 
@@ -490,22 +380,13 @@ fn scene_warnings_name_the_node_and_survive_the_cache() {
     let dir = scratch("warnings");
     // One triangle: an open mesh, which the reader accepts with a warning.
     fs::write(dir.join("sheet.obj"), "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n").unwrap();
-    let sheet = Node::new(
-        "sheet",
-        NodeKind::Import(Import {
-            path: "sheet.obj".into(),
-            weld: None,
-        }),
-    );
+    let sheet = Node::new("sheet", NodeKind::Import(Import { path: "sheet.obj".into(), weld: None }));
     let mut gone = cylinder("gone", 0.5, 1.0, 8, [5.0, 0.0, 0.0]);
     gone.clip = ClipPlane::new(glam::DVec3::Y, 3.0, Keep::Above);
     let apart = composite(
         "apart",
         Op::Intersection,
-        vec![
-            cylinder("a", 0.5, 1.0, 8, [0.0, 0.0, 9.0]),
-            cylinder("b", 0.5, 1.0, 8, [3.0, 0.0, 9.0]),
-        ],
+        vec![cylinder("a", 0.5, 1.0, 8, [0.0, 0.0, 9.0]), cylinder("b", 0.5, 1.0, 8, [3.0, 0.0, 9.0])],
     );
     let s = scene(vec![sheet, gone, apart]);
     let mut ev = Evaluator::new();

@@ -20,9 +20,7 @@ fn scratch(name: &str) -> PathBuf {
 /// Parses `text` from the fixtures directory and returns the `Invalid` error's parts.
 fn invalid(text: &str) -> (String, usize, String) {
     match Scene::from_json_str(text, &fixtures()) {
-        Err(SceneError::Invalid {
-            path, line, message, ..
-        }) => (path, line, message),
+        Err(SceneError::Invalid { path, line, message, .. }) => (path, line, message),
         other => panic!("expected an Invalid error, got {other:?}"),
     }
 }
@@ -63,10 +61,7 @@ fn scene_error_unknown_field_names_path_and_line() {
     let (path, line, message) = invalid(&text);
     assert_eq!(path, "nodes[0].colour");
     assert_eq!(line, 7);
-    assert!(
-        message.contains("unknown field `colour`") && message.contains("`color`"),
-        "{message}"
-    );
+    assert!(message.contains("unknown field `colour`") && message.contains("`color`"), "{message}");
 }
 
 #[test]
@@ -98,10 +93,7 @@ fn scene_error_too_few_segments_names_path_and_line() {
     let (path, line, message) = invalid(&text);
     assert_eq!(path, "nodes[0].composite.children[0].body.segments");
     assert_eq!(line, 6);
-    assert!(
-        message.contains("2 segments is too few") && message.contains("at least 3"),
-        "{message}"
-    );
+    assert!(message.contains("2 segments is too few") && message.contains("at least 3"), "{message}");
 }
 
 #[test]
@@ -109,16 +101,11 @@ fn scene_error_missing_import_names_path_and_line() {
     let text = with_node("    {\"name\": \"m\",\n     \"import\": {\n       \"path\": \"meshes/nope.obj\"}}");
     match Scene::from_json_str(&text, &fixtures()) {
         Err(e @ SceneError::MissingImport { .. }) => {
-            let SceneError::MissingImport { path, line, .. } = &e else {
-                unreachable!()
-            };
+            let SceneError::MissingImport { path, line, .. } = &e else { unreachable!() };
             assert_eq!(path, "nodes[0].import.path");
             assert_eq!(*line, 6);
             let msg = e.to_string();
-            assert!(
-                msg.contains("meshes/nope.obj") && msg.contains("relative to the scene file"),
-                "{msg}"
-            );
+            assert!(msg.contains("meshes/nope.obj") && msg.contains("relative to the scene file"), "{msg}");
         }
         other => panic!("expected MissingImport, got {other:?}"),
     }
@@ -145,10 +132,7 @@ fn scene_error_bad_version_syntax_and_node_kind() {
         "    {\"name\": \"two\", \"body\": {\"preset\": {\"name\": \"cone\"}}, \"import\": {\"path\": \"x.obj\"}}",
     ));
     assert_eq!(path, "nodes[0]");
-    assert!(
-        message.contains("exactly one of `body`, `import`, `composite`"),
-        "{message}"
-    );
+    assert!(message.contains("exactly one of `body`, `import`, `composite`"), "{message}");
 
     let (path, _, message) = invalid(&with_node(
         "    {\"name\": \"c\", \"body\": {\"preset\": {\"name\": \"cone\"}}, \"color\": [1, 2, 0, 1]}",
@@ -189,18 +173,11 @@ fn scene_error_bad_or_duplicate_camera_names_its_line() {
     match Scene::from_json_str(&text, &fixtures()) {
         Err(e @ SceneError::View { line: 5, .. }) => {
             let msg = e.to_string();
-            assert!(
-                msg.contains("`cameras[1]`") && msg.contains("no viewing direction"),
-                "{msg}"
-            );
+            assert!(msg.contains("`cameras[1]`") && msg.contains("no viewing direction"), "{msg}");
         }
         other => panic!("expected a camera error on line 5, got {other:?}"),
     }
-    let text = format!(
-        "{{\"version\": 1,\n\"cameras\": [{}, {}]}}",
-        cam("a", "[0, 0, 5]"),
-        cam("a", "[0, 0, 6]")
-    );
+    let text = format!("{{\"version\": 1,\n\"cameras\": [{}, {}]}}", cam("a", "[0, 0, 5]"), cam("a", "[0, 0, 6]"));
     let err = Scene::from_json_str(&text, &fixtures()).unwrap_err();
     assert!(err.to_string().contains("used twice"), "{err}");
     let scene = Scene::load(&fixtures().join("demo.json")).unwrap();

@@ -29,12 +29,7 @@ fn keep(op: Op, side: usize, label: Label) -> Option<bool> {
 }
 
 /// The result mesh: kept faces, non-manifold edges and vertices split, unused vertices dropped.
-pub(crate) fn assemble(
-    ops: &Operands,
-    sub: &Subdivision,
-    labels: [&[Label]; 2],
-    op: Op,
-) -> Result<Mesh, BooleanError> {
+pub(crate) fn assemble(ops: &Operands, sub: &Subdivision, labels: [&[Label]; 2], op: Op) -> Result<Mesh, BooleanError> {
     let mut faces: Vec<[u32; 3]> = Vec::new();
     let mut tags: Vec<SourceTag> = Vec::new();
     for (side, (subs, side_labels)) in sub.subs.iter().zip(labels).enumerate() {
@@ -53,22 +48,13 @@ pub(crate) fn assemble(
     }
     let (faces, tags) = remove_caps(&sub.positions, faces, tags);
     let (positions, triangles) = split_nonmanifold(&sub.positions, &faces)?;
-    let mesh = Mesh {
-        positions,
-        triangles,
-        tags,
-        normals: None,
-        materials,
-    };
+    let mesh = Mesh { positions, triangles, tags, normals: None, materials };
     check_result(&mesh)?;
     Ok(mesh)
 }
 
 /// Pairs faces at every edge and splits vertices per fan; returns compact positions and triangles.
-fn split_nonmanifold(
-    pos: &[DVec3],
-    faces: &[[u32; 3]],
-) -> Result<(Vec<DVec3>, Vec<[u32; 3]>), BooleanError> {
+fn split_nonmanifold(pos: &[DVec3], faces: &[[u32; 3]]) -> Result<(Vec<DVec3>, Vec<[u32; 3]>), BooleanError> {
     // (lo, hi, face, corner of lo, runs lo → hi)
     let mut half: Vec<(u32, u32, u32, u8, bool)> = Vec::with_capacity(faces.len() * 3);
     for (f, t) in faces.iter().enumerate() {
@@ -89,16 +75,11 @@ fn split_nonmanifold(
         let (lo, hi) = (g[0].0, g[0].1);
         let pairs: Vec<(u32, u32)> = if g.len() == 2 {
             if g[0].4 == g[1].4 {
-                return Err(BooleanError::Internal(format!(
-                    "result edge {lo}–{hi} has two faces running one way"
-                )));
+                return Err(BooleanError::Internal(format!("result edge {lo}–{hi} has two faces running one way")));
             }
             vec![(g[0].2, g[1].2)]
         } else if g.len() % 2 == 1 {
-            return Err(BooleanError::Internal(format!(
-                "result edge {lo}–{hi} has {} faces",
-                g.len()
-            )));
+            return Err(BooleanError::Internal(format!("result edge {lo}–{hi} has {} faces", g.len())));
         } else {
             pair_around_edge(pos, faces, g)?
         };
@@ -149,28 +130,17 @@ const RESOLUTION: f64 = 1.0 / 4398046511104.0;
 ///   `(b, a, d)` — the same surface without the zero-area triangle (the neighbour's tag goes to both);
 /// * otherwise, when two of its corners are within rounding of each other (a *needle*), collapse that
 ///   edge if the link condition holds (the two vertices share exactly the two opposite neighbours).
-fn remove_caps(
-    pos: &[DVec3],
-    mut tris: Vec<[u32; 3]>,
-    mut tags: Vec<SourceTag>,
-) -> (Vec<[u32; 3]>, Vec<SourceTag>) {
+fn remove_caps(pos: &[DVec3], mut tris: Vec<[u32; 3]>, mut tags: Vec<SourceTag>) -> (Vec<[u32; 3]>, Vec<SourceTag>) {
     const DEAD: [u32; 3] = [u32::MAX; 3];
     let p = |i: u32| pos[i as usize];
     let key = |u: u32, w: u32| (u.min(w), u.max(w));
     // Coordinate resolution of the model: edges shorter than this join points that are distinct only
     // in exact arithmetic; their rounded positions fold the surface at the scale of one rounding.
-    let size = crate::geom::Aabb::from_points(pos.iter().copied())
-        .size()
-        .max_element();
+    let size = crate::geom::Aabb::from_points(pos.iter().copied()).size().max_element();
     let micro2 = (size * RESOLUTION) * (size * RESOLUTION);
-    let shortest = |t: &[u32; 3]| {
-        (0..3)
-            .map(|k| (p(t[(k + 1) % 3]) - p(t[k])).length_squared())
-            .fold(f64::INFINITY, f64::min)
-    };
-    let is_cap = |t: &[u32; 3]| {
-        *t != DEAD && (shortest(t) <= micro2 || collinear(p(t[0]), p(t[1]), p(t[2])))
-    };
+    let shortest =
+        |t: &[u32; 3]| (0..3).map(|k| (p(t[(k + 1) % 3]) - p(t[k])).length_squared()).fold(f64::INFINITY, f64::min);
+    let is_cap = |t: &[u32; 3]| *t != DEAD && (shortest(t) <= micro2 || collinear(p(t[0]), p(t[1]), p(t[2])));
     for _round in 0..8 {
         let caps: Vec<usize> = (0..tris.len()).filter(|&f| is_cap(&tris[f])).collect();
         if caps.is_empty() {
@@ -194,25 +164,17 @@ fn remove_caps(
                 continue;
             }
             let len = |k: usize| (p(t[(k + 1) % 3]) - p(t[k])).length_squared();
-            let k = (0..3)
-                .max_by(|&i, &j| len(i).total_cmp(&len(j)))
-                .unwrap_or(0);
+            let k = (0..3).max_by(|&i, &j| len(i).total_cmp(&len(j))).unwrap_or(0);
             let (a, c, b) = (t[k], t[(k + 1) % 3], t[(k + 2) % 3]);
-            let s = (0..3)
-                .min_by(|&i, &j| len(i).total_cmp(&len(j)))
-                .unwrap_or(0);
+            let s = (0..3).min_by(|&i, &j| len(i).total_cmp(&len(j))).unwrap_or(0);
             let micro = len(s) <= micro2;
             let other = |u: u32, w: u32, not: usize| -> Option<usize> {
-                edges
-                    .get(&key(u, w))
-                    .and_then(|fs| fs.iter().copied().find(|&g| g != not && tris[g] != DEAD))
+                edges.get(&key(u, w)).and_then(|fs| fs.iter().copied().find(|&g| g != not && tris[g] != DEAD))
             };
             if let Some(g) = other(a, c, f).filter(|_| !micro) {
                 let tg = tris[g];
                 if let Some(d) = tg.iter().copied().find(|&v| v != a && v != c) {
-                    let b_d_exists = edges
-                        .get(&key(b, d))
-                        .is_some_and(|v| v.iter().any(|&x| tris[x] != DEAD));
+                    let b_d_exists = edges.get(&key(b, d)).is_some_and(|v| v.iter().any(|&x| tris[x] != DEAD));
                     if d != b && !b_d_exists {
                         let (n1, n2) = ([c, b, d], [b, a, d]);
                         for (old, face) in [(t, f), (tg, g)] {
@@ -229,10 +191,7 @@ fn remove_caps(
                         tags[f] = tags[g];
                         for (new, face) in [(n1, f), (n2, g)] {
                             for i in 0..3 {
-                                edges
-                                    .entry(key(new[i], new[(i + 1) % 3]))
-                                    .or_default()
-                                    .push(face);
+                                edges.entry(key(new[i], new[(i + 1) % 3])).or_default().push(face);
                             }
                         }
                         changed = true;
@@ -245,16 +204,13 @@ fn remove_caps(
                 continue;
             }
             let (u, w) = (t[s].max(t[(s + 1) % 3]), t[s].min(t[(s + 1) % 3]));
-            let on_uw: Vec<usize> = edges.get(&key(u, w)).map_or(Vec::new(), |v| {
-                v.iter().copied().filter(|&x| tris[x] != DEAD).collect()
-            });
+            let on_uw: Vec<usize> =
+                edges.get(&key(u, w)).map_or(Vec::new(), |v| v.iter().copied().filter(|&x| tris[x] != DEAD).collect());
             if on_uw.len() != 2 {
                 continue;
             }
-            let mut opposite: Vec<u32> = on_uw
-                .iter()
-                .filter_map(|&x| tris[x].iter().copied().find(|&v| v != u && v != w))
-                .collect();
+            let mut opposite: Vec<u32> =
+                on_uw.iter().filter_map(|&x| tris[x].iter().copied().find(|&v| v != u && v != w)).collect();
             opposite.sort_unstable();
             let ring = |x: u32| -> Vec<u32> {
                 let mut r: Vec<u32> = vf
@@ -270,19 +226,12 @@ fn remove_caps(
                 r
             };
             let (ru, rw) = (ring(u), ring(w));
-            let common: Vec<u32> = ru
-                .iter()
-                .copied()
-                .filter(|v| rw.binary_search(v).is_ok())
-                .collect();
+            let common: Vec<u32> = ru.iter().copied().filter(|v| rw.binary_search(v).is_ok()).collect();
             if common != opposite {
                 continue;
             }
             let around: Vec<usize> = vf.get(&u).map_or(Vec::new(), |v| {
-                v.iter()
-                    .copied()
-                    .filter(|&g| tris[g] != DEAD && tris[g].contains(&u))
-                    .collect()
+                v.iter().copied().filter(|&g| tris[g] != DEAD && tris[g].contains(&u)).collect()
             });
             for g in around {
                 let old = tris[g];
@@ -298,10 +247,7 @@ fn remove_caps(
                 let new = old.map(|v| if v == u { w } else { v });
                 tris[g] = new;
                 for i in 0..3 {
-                    edges
-                        .entry(key(new[i], new[(i + 1) % 3]))
-                        .or_default()
-                        .push(g);
+                    edges.entry(key(new[i], new[(i + 1) % 3])).or_default().push(g);
                 }
                 vf.entry(w).or_default().push(g);
             }
@@ -312,12 +258,7 @@ fn remove_caps(
         }
     }
     let keep: Vec<bool> = tris.iter().map(|t| *t != DEAD).collect();
-    let tags = tags
-        .into_iter()
-        .zip(&keep)
-        .filter(|(_, k)| **k)
-        .map(|(t, _)| t)
-        .collect();
+    let tags = tags.into_iter().zip(&keep).filter(|(_, k)| **k).map(|(t, _)| t).collect();
     tris.retain(|t| *t != DEAD);
     (tris, tags)
 }
@@ -334,11 +275,7 @@ fn pair_around_edge(
     let e = pv - pu;
     let perp = |f: u32| {
         let t = faces[f as usize];
-        let x = t
-            .iter()
-            .copied()
-            .find(|&v| v != lo && v != hi)
-            .unwrap_or(lo);
+        let x = t.iter().copied().find(|&v| v != lo && v != hi).unwrap_or(lo);
         let r = pos[x as usize] - pu;
         r - e * (r.dot(e) / e.dot(e))
     };
@@ -359,9 +296,7 @@ fn pair_around_edge(
         if !forward {
             let (_, f2, forward2) = around[(i + 1) % n];
             if !forward2 {
-                return Err(BooleanError::Internal(format!(
-                    "faces around result edge {lo}–{hi} do not alternate"
-                )));
+                return Err(BooleanError::Internal(format!("faces around result edge {lo}–{hi} do not alternate")));
             }
             pairs.push((f, f2));
         }
@@ -388,28 +323,17 @@ fn union(parent: &mut [u32], a: u32, b: u32) {
 fn check_result(m: &Mesh) -> Result<(), BooleanError> {
     let v = m.validity();
     let problem = if !v.closed() {
-        format!(
-            "{} boundary edges, first at vertex {:?}",
-            v.boundary_edges, v.first_boundary_vertex
-        )
+        format!("{} boundary edges, first at vertex {:?}", v.boundary_edges, v.first_boundary_vertex)
     } else if !v.manifold() {
-        format!(
-            "{} non-manifold edges, {} pinched vertices",
-            v.nonmanifold_edges, v.nonmanifold_vertices
-        )
+        format!("{} non-manifold edges, {} pinched vertices", v.nonmanifold_edges, v.nonmanifold_vertices)
     } else if !v.oriented() {
         format!("{} misoriented edges", v.misoriented_edges)
     } else if v.degenerate_triangles > 0 {
-        format!(
-            "{} zero-area triangles, first {:?}",
-            v.degenerate_triangles, v.first_degenerate_triangle
-        )
+        format!("{} zero-area triangles, first {:?}", v.degenerate_triangles, v.first_degenerate_triangle)
     } else {
         return Ok(());
     };
-    Err(BooleanError::Internal(format!(
-        "the result is not a solid: {problem}"
-    )))
+    Err(BooleanError::Internal(format!("the result is not a solid: {problem}")))
 }
 
 #[cfg(test)]
@@ -422,10 +346,7 @@ mod tests {
         assert_eq!(keep(Op::Union, 1, Label::CoplanarSame), None);
         assert_eq!(keep(Op::Union, 0, Label::CoplanarOpposite), None);
         assert_eq!(keep(Op::Difference, 1, Label::Inside), Some(true));
-        assert_eq!(
-            keep(Op::Difference, 0, Label::CoplanarOpposite),
-            Some(false)
-        );
+        assert_eq!(keep(Op::Difference, 0, Label::CoplanarOpposite), Some(false));
         assert_eq!(keep(Op::Intersection, 1, Label::Outside), None);
     }
 }

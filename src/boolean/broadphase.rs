@@ -30,25 +30,13 @@ pub(crate) fn candidate_pairs(a: &Mesh, b: &Mesh) -> Vec<(u32, u32)> {
     let bb: Vec<Aabb> = tb.iter().map(|p| Aabb::from_points(*p)).collect();
     let all_a = ba.iter().fold(Aabb::EMPTY, |x, y| x.union(*y));
     let all_b = bb.iter().fold(Aabb::EMPTY, |x, y| x.union(*y));
-    let root = Aabb {
-        min: all_a.min.max(all_b.min),
-        max: all_a.max.min(all_b.max),
-    };
+    let root = Aabb { min: all_a.min.max(all_b.min), max: all_a.max.min(all_b.max) };
     if root.is_empty() {
         return Vec::new();
     }
-    let sides = Sides {
-        ta: &ta,
-        tb: &tb,
-        ba: &ba,
-        bb: &bb,
-    };
-    let la: Vec<u32> = (0..ta.len() as u32)
-        .filter(|&t| sides.touches_a(t, &root))
-        .collect();
-    let lb: Vec<u32> = (0..tb.len() as u32)
-        .filter(|&t| sides.touches_b(t, &root))
-        .collect();
+    let sides = Sides { ta: &ta, tb: &tb, ba: &ba, bb: &bb };
+    let la: Vec<u32> = (0..ta.len() as u32).filter(|&t| sides.touches_a(t, &root)).collect();
+    let lb: Vec<u32> = (0..tb.len() as u32).filter(|&t| sides.touches_b(t, &root)).collect();
     let mut pairs = sides.split(root, la, lb, 0, 0);
     pairs.sort_unstable();
     pairs.dedup();
@@ -65,24 +53,15 @@ struct Sides<'a> {
 
 impl Sides<'_> {
     fn touches_a(&self, t: u32, cell: &Aabb) -> bool {
-        self.ba[t as usize].overlaps(&inflated(cell))
-            && triangle_touches_box(&self.ta[t as usize], cell)
+        self.ba[t as usize].overlaps(&inflated(cell)) && triangle_touches_box(&self.ta[t as usize], cell)
     }
 
     fn touches_b(&self, t: u32, cell: &Aabb) -> bool {
-        self.bb[t as usize].overlaps(&inflated(cell))
-            && triangle_touches_box(&self.tb[t as usize], cell)
+        self.bb[t as usize].overlaps(&inflated(cell)) && triangle_touches_box(&self.tb[t as usize], cell)
     }
 
     /// Recursive kd split of `cell`; returns the (unsorted, possibly repeated) pairs of its leaves.
-    fn split(
-        &self,
-        cell: Aabb,
-        la: Vec<u32>,
-        lb: Vec<u32>,
-        depth: u32,
-        stall: u32,
-    ) -> Vec<(u32, u32)> {
+    fn split(&self, cell: Aabb, la: Vec<u32>, lb: Vec<u32>, depth: u32, stall: u32) -> Vec<(u32, u32)> {
         if la.is_empty() || lb.is_empty() {
             return Vec::new();
         }
@@ -120,21 +99,9 @@ impl Sides<'_> {
                 }
                 b.overlaps(&grown) && triangle_touches_box(&tris[t as usize], &c)
             };
-            let ca: Vec<u32> = la
-                .iter()
-                .copied()
-                .filter(|&t| keep(self.ba, self.ta, t))
-                .collect();
-            let cb: Vec<u32> = lb
-                .iter()
-                .copied()
-                .filter(|&t| keep(self.bb, self.tb, t))
-                .collect();
-            let st = if ca.len() == la.len() && cb.len() == lb.len() {
-                stall + 1
-            } else {
-                0
-            };
+            let ca: Vec<u32> = la.iter().copied().filter(|&t| keep(self.ba, self.ta, t)).collect();
+            let cb: Vec<u32> = lb.iter().copied().filter(|&t| keep(self.bb, self.tb, t)).collect();
+            let st = if ca.len() == la.len() && cb.len() == lb.len() { stall + 1 } else { 0 };
             (ca, cb, st)
         };
         let go = |c: Aabb, upper: bool| {
@@ -156,10 +123,7 @@ impl Sides<'_> {
 /// The cell grown by a relative margin far above rounding error, so the filter stays conservative.
 fn inflated(cell: &Aabb) -> Aabb {
     let m = margin(cell);
-    Aabb {
-        min: cell.min - DVec3::splat(m),
-        max: cell.max + DVec3::splat(m),
-    }
+    Aabb { min: cell.min - DVec3::splat(m), max: cell.max + DVec3::splat(m) }
 }
 
 fn margin(cell: &Aabb) -> f64 {
@@ -173,12 +137,7 @@ pub(crate) fn triangle_touches_box(p: &[DVec3; 3], cell: &Aabb) -> bool {
     let c = cell.center();
     let h = cell.size() * 0.5 + DVec3::splat(margin(cell));
     let v = [p[0] - c, p[1] - c, p[2] - c];
-    let scale = v[0]
-        .abs()
-        .max(v[1].abs())
-        .max(v[2].abs())
-        .max(h)
-        .max_element();
+    let scale = v[0].abs().max(v[1].abs()).max(v[2].abs()).max(h).max_element();
     let e = [v[1] - v[0], v[2] - v[1], v[0] - v[2]];
     let separated = |axis: DVec3| -> bool {
         let (p0, p1, p2) = (axis.dot(v[0]), axis.dot(v[1]), axis.dot(v[2]));
@@ -212,20 +171,10 @@ mod tests {
     #[test]
     fn thin_wedge_misses_box_beside_it() {
         // A wedge from the origin along the diagonal; its bounding box covers the cell, the triangle does not.
-        let wedge = [
-            DVec3::ZERO,
-            DVec3::new(1.0, 0.0, 1.0),
-            DVec3::new(1.01, 0.0, 0.99),
-        ];
-        let cell = Aabb {
-            min: DVec3::new(0.8, -0.1, 0.0),
-            max: DVec3::new(1.0, 0.1, 0.2),
-        };
+        let wedge = [DVec3::ZERO, DVec3::new(1.0, 0.0, 1.0), DVec3::new(1.01, 0.0, 0.99)];
+        let cell = Aabb { min: DVec3::new(0.8, -0.1, 0.0), max: DVec3::new(1.0, 0.1, 0.2) };
         assert!(!triangle_touches_box(&wedge, &cell));
-        let on = Aabb {
-            min: DVec3::new(0.4, -0.1, 0.4),
-            max: DVec3::new(0.6, 0.1, 0.6),
-        };
+        let on = Aabb { min: DVec3::new(0.4, -0.1, 0.4), max: DVec3::new(0.6, 0.1, 0.6) };
         assert!(triangle_touches_box(&wedge, &on));
     }
 

@@ -28,26 +28,16 @@ pub(crate) enum Label {
 }
 
 /// One label per sub-triangle of side `side`, tested against the other operand `other`.
-pub(crate) fn label(
-    sub: &Subdivision,
-    side: usize,
-    other: &Solid,
-) -> Result<Vec<Label>, BooleanError> {
+pub(crate) fn label(sub: &Subdivision, side: usize, other: &Solid) -> Result<Vec<Label>, BooleanError> {
     let subs = &sub.subs[side];
     let patch_of = patches(subs);
     // Sub-triangles grouped by patch, patches in order of their first sub-triangle.
-    let mut order: Vec<(u32, u32)> = patch_of
-        .iter()
-        .enumerate()
-        .map(|(i, &p)| (p, i as u32))
-        .collect();
+    let mut order: Vec<(u32, u32)> = patch_of.iter().enumerate().map(|(i, &p)| (p, i as u32)).collect();
     order.sort_unstable();
     let mut groups: Vec<&[(u32, u32)]> = order.chunk_by(|x, y| x.0 == y.0).collect();
     groups.sort_by_key(|g| g[0].1);
-    let labels: Vec<Result<Label, BooleanError>> = groups
-        .par_iter()
-        .map(|g| patch_label(sub, subs, g, other, side))
-        .collect();
+    let labels: Vec<Result<Label, BooleanError>> =
+        groups.par_iter().map(|g| patch_label(sub, subs, g, other, side)).collect();
     let mut out = vec![Label::Outside; subs.len()];
     for (g, l) in groups.iter().zip(labels) {
         let l = l?;
@@ -74,9 +64,7 @@ fn patches(subs: &[Sub]) -> Vec<u32> {
             union(&mut parent, g[0].3, g[1].3);
         }
     }
-    (0..subs.len() as u32)
-        .map(|i| find(&mut parent, i))
-        .collect()
+    (0..subs.len() as u32).map(|i| find(&mut parent, i)).collect()
 }
 
 fn find(parent: &mut [u32], mut x: u32) -> u32 {
@@ -108,10 +96,7 @@ fn patch_label(
     side: usize,
 ) -> Result<Label, BooleanError> {
     let p = &sub.positions;
-    let mut by_area: Vec<(f64, u32)> = group
-        .iter()
-        .map(|&(_, i)| (area2(p, &subs[i as usize]), i))
-        .collect();
+    let mut by_area: Vec<(f64, u32)> = group.iter().map(|&(_, i)| (area2(p, &subs[i as usize]), i)).collect();
     by_area.sort_by(|x, y| y.0.total_cmp(&x.0).then(x.1.cmp(&y.1)));
     let biggest = &subs[by_area[0].1 as usize];
     match biggest.coplanar {
@@ -119,10 +104,7 @@ fn patch_label(
         2 => return Ok(Label::CoplanarOpposite),
         _ => {}
     }
-    let exact = group
-        .iter()
-        .flat_map(|&(_, i)| subs[i as usize].v)
-        .find(|&v| !sub.on_both[v as usize]);
+    let exact = group.iter().flat_map(|&(_, i)| subs[i as usize].v).find(|&v| !sub.on_both[v as usize]);
     if let Some(v) = exact {
         match other.side_of(p[v as usize]) {
             Some(Side::Inside) => return Ok(Label::Inside),
@@ -150,23 +132,13 @@ mod tests {
     use super::*;
 
     fn sub(v: [u32; 3], cut: u8) -> Sub {
-        Sub {
-            v,
-            src: 0,
-            cut,
-            coplanar: 0,
-        }
+        Sub { v, src: 0, cut, coplanar: 0 }
     }
 
     #[test]
     fn patches_stop_at_cut_edges_only() {
         // A strip of four triangles 0-1-2-3 along edges (1,2), (2,3), (3,4); the middle edge is cut.
-        let subs = [
-            sub([0, 1, 2], 0),
-            sub([2, 1, 3], 0b100),
-            sub([2, 3, 4], 0b001),
-            sub([4, 3, 5], 0),
-        ];
+        let subs = [sub([0, 1, 2], 0), sub([2, 1, 3], 0b100), sub([2, 3, 4], 0b001), sub([4, 3, 5], 0)];
         let p = patches(&subs);
         assert_eq!(p[0], p[1]);
         assert_eq!(p[2], p[3]);

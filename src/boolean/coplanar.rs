@@ -42,9 +42,7 @@ fn locate(t: &[DVec2; 3], o: i32, x: DVec2) -> Option<Loc> {
     match s.iter().filter(|&&v| v == 0).count() {
         0 => Some(Loc::Interior),
         1 => s.iter().position(|&v| v == 0).map(|k| Loc::Edge(k as u8)),
-        _ => (0..3)
-            .find(|&k| s[k] != 0)
-            .map(|k| Loc::Corner(((k + 2) % 3) as u8)),
+        _ => (0..3).find(|&k| s[k] != 0).map(|k| Loc::Corner(((k + 2) % 3) as u8)),
     }
 }
 
@@ -75,19 +73,13 @@ pub(crate) fn overlay(ops: &Operands, ta: u32, tb: u32) -> Option<PairResult> {
     let mut hits: Vec<Hit> = Vec::new();
     for i in 0..3 {
         if let Some(l) = locate(&qb, ob, qa[i]) {
-            hits.push(Hit {
-                name: Name::Vertex { side: 0, v: ia[i] },
-                loc: [Loc::Corner(i as u8), l],
-            });
+            hits.push(Hit { name: Name::Vertex { side: 0, v: ia[i] }, loc: [Loc::Corner(i as u8), l] });
         }
     }
     for j in 0..3 {
         match locate(&qa, oa, qb[j]) {
             Some(Loc::Corner(_)) | None => {}
-            Some(l) => hits.push(Hit {
-                name: Name::Vertex { side: 1, v: ib[j] },
-                loc: [l, Loc::Corner(j as u8)],
-            }),
+            Some(l) => hits.push(Hit { name: Name::Vertex { side: 1, v: ib[j] }, loc: [l, Loc::Corner(j as u8)] }),
         }
     }
     for i in 0..3 {
@@ -99,14 +91,8 @@ pub(crate) fn overlay(ops: &Operands, ta: u32, tb: u32) -> Option<PairResult> {
             let d3 = orient2d(b0, b1, a0).as_i32();
             let d4 = orient2d(b0, b1, a1).as_i32();
             if d1 * d2 < 0 && d3 * d4 < 0 {
-                let name = Name::EdgeEdge {
-                    ea: sorted(ia[i], ia[(i + 1) % 3]),
-                    eb: sorted(ib[j], ib[(j + 1) % 3]),
-                };
-                hits.push(Hit {
-                    name,
-                    loc: [Loc::Edge(i as u8), Loc::Edge(j as u8)],
-                });
+                let name = Name::EdgeEdge { ea: sorted(ia[i], ia[(i + 1) % 3]), eb: sorted(ib[j], ib[(j + 1) % 3]) };
+                hits.push(Hit { name, loc: [Loc::Edge(i as u8), Loc::Edge(j as u8)] });
             }
         }
     }
@@ -134,12 +120,7 @@ pub(crate) fn overlay(ops: &Operands, ta: u32, tb: u32) -> Option<PairResult> {
             }
         }
     }
-    Some(PairResult {
-        tri: [ta, tb],
-        hits,
-        segments,
-        coplanar: Some(oa == ob),
-    })
+    Some(PairResult { tri: [ta, tb], hits, segments, coplanar: Some(oa == ob) })
 }
 
 #[cfg(test)]
@@ -163,23 +144,11 @@ mod tests {
 
     #[test]
     fn star_of_david_has_six_crossings_and_opposite_normals() {
-        let a = tri_mesh([
-            DVec3::new(0.0, 0.0, 0.0),
-            DVec3::new(4.0, 0.0, 0.0),
-            DVec3::new(2.0, 3.0, 0.0),
-        ]);
-        let b = tri_mesh([
-            DVec3::new(0.0, 2.0, 0.0),
-            DVec3::new(4.0, 2.0, 0.0),
-            DVec3::new(2.0, -1.0, 0.0),
-        ]);
+        let a = tri_mesh([DVec3::new(0.0, 0.0, 0.0), DVec3::new(4.0, 0.0, 0.0), DVec3::new(2.0, 3.0, 0.0)]);
+        let b = tri_mesh([DVec3::new(0.0, 2.0, 0.0), DVec3::new(4.0, 2.0, 0.0), DVec3::new(2.0, -1.0, 0.0)]);
         let r = overlay(&Operands { mesh: [&a, &b] }, 0, 0).expect("overlap");
         assert_eq!(r.coplanar, Some(false));
-        let crossings = r
-            .hits
-            .iter()
-            .filter(|h| matches!(h.name, Name::EdgeEdge { .. }))
-            .count();
+        let crossings = r.hits.iter().filter(|h| matches!(h.name, Name::EdgeEdge { .. })).count();
         assert_eq!(crossings, 6);
         assert_eq!(r.hits.len(), 6);
         assert_eq!(r.segments.len(), 6);

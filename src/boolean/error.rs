@@ -48,7 +48,9 @@ pub enum BooleanError {
         first_vertex: u32,
     },
     /// Some edges have more than two triangles.
-    #[error("operand {operand} is not manifold: {edges} edges with more than two triangles, first at vertex {first_vertex}")]
+    #[error(
+        "operand {operand} is not manifold: {edges} edges with more than two triangles, first at vertex {first_vertex}"
+    )]
     NonManifoldEdge {
         /// The operand.
         operand: Operand,
@@ -58,7 +60,9 @@ pub enum BooleanError {
         first_vertex: u32,
     },
     /// Some vertices join surface sheets that share no edge (bow-tie vertices).
-    #[error("operand {operand} is not manifold: {vertices} pinched vertices, first is vertex {first_vertex}; split them")]
+    #[error(
+        "operand {operand} is not manifold: {vertices} pinched vertices, first is vertex {first_vertex}; split them"
+    )]
     NonManifoldVertex {
         /// The operand.
         operand: Operand,

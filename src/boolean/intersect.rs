@@ -80,11 +80,7 @@ impl Name {
                 let c = ops.corners(1 - side as usize, t);
                 let n = (c[1] - c[0]).cross(c[2] - c[0]);
                 let (dp, dq) = (n.dot(p - c[0]), n.dot(q - c[0]));
-                let s = if dp == dq {
-                    0.5
-                } else {
-                    (dp / (dp - dq)).clamp(0.0, 1.0)
-                };
+                let s = if dp == dq { 0.5 } else { (dp / (dp - dq)).clamp(0.0, 1.0) };
                 clamp_to(p + (q - p) * s, p, q)
             }
             Name::EdgeEdge { ea, eb } => {
@@ -93,11 +89,7 @@ impl Name {
                 let (d1, d2) = (q - p, w - r);
                 let n = d1.cross(d2);
                 let nn = n.dot(n);
-                let s = if nn > 0.0 {
-                    ((r - p).cross(d2).dot(n) / nn).clamp(0.0, 1.0)
-                } else {
-                    0.5
-                };
+                let s = if nn > 0.0 { ((r - p).cross(d2).dot(n) / nn).clamp(0.0, 1.0) } else { 0.5 };
                 clamp_to(p + d1 * s, p, q)
             }
         }
@@ -191,12 +183,7 @@ fn interval(p: &[DVec3; 3], s: &[i32; 3]) -> Option<Interval> {
             for k in 0..3 {
                 let (a, b) = (s[k], s[next(k)]);
                 if a != b {
-                    let e = End {
-                        feature: Feature::Edge(k as u8),
-                        p: p[k],
-                        q: p[next(k)],
-                        sigma: a,
-                    };
+                    let e = End { feature: Feature::Edge(k as u8), p: p[k], q: p[next(k)], sigma: a };
                     if a < 0 {
                         start = Some(e);
                     } else {
@@ -204,67 +191,28 @@ fn interval(p: &[DVec3; 3], s: &[i32; 3]) -> Option<Interval> {
                     }
                 }
             }
-            Some(Interval {
-                start: start?,
-                end: end?,
-                interior: Feature::Face,
-            })
+            Some(Interval { start: start?, end: end?, interior: Feature::Face })
         }
         1 => {
             let k = s.iter().position(|&x| x == 0)?;
             let (sp, sn) = (s[prev(k)], s[next(k)]);
-            let vertex = End {
-                feature: Feature::Vertex(k as u8),
-                p: p[next(k)],
-                q: p[k],
-                sigma: sn,
-            };
+            let vertex = End { feature: Feature::Vertex(k as u8), p: p[next(k)], q: p[k], sigma: sn };
             if sp == sn {
-                return Some(Interval {
-                    start: vertex,
-                    end: vertex,
-                    interior: Feature::Face,
-                });
+                return Some(Interval { start: vertex, end: vertex, interior: Feature::Face });
             }
-            let edge = End {
-                feature: Feature::Edge(next(k) as u8),
-                p: p[next(k)],
-                q: p[prev(k)],
-                sigma: sn,
-            };
+            let edge = End { feature: Feature::Edge(next(k) as u8), p: p[next(k)], q: p[prev(k)], sigma: sn };
             if sp < 0 {
-                Some(Interval {
-                    start: vertex,
-                    end: edge,
-                    interior: Feature::Face,
-                })
+                Some(Interval { start: vertex, end: edge, interior: Feature::Face })
             } else {
-                Some(Interval {
-                    start: edge,
-                    end: vertex,
-                    interior: Feature::Face,
-                })
+                Some(Interval { start: edge, end: vertex, interior: Feature::Face })
             }
         }
         2 => {
             let m = s.iter().position(|&x| x != 0)?;
             let k = next(m);
-            let at = |v: usize| End {
-                feature: Feature::Vertex(v as u8),
-                p: p[m],
-                q: p[v],
-                sigma: s[m],
-            };
-            let (start, end) = if s[m] > 0 {
-                (at(next(k)), at(k))
-            } else {
-                (at(k), at(next(k)))
-            };
-            Some(Interval {
-                start,
-                end,
-                interior: Feature::Edge(k as u8),
-            })
+            let at = |v: usize| End { feature: Feature::Vertex(v as u8), p: p[m], q: p[v], sigma: s[m] };
+            let (start, end) = if s[m] > 0 { (at(next(k)), at(k)) } else { (at(k), at(next(k))) };
+            Some(Interval { start, end, interior: Feature::Edge(k as u8) })
         }
         _ => None,
     }
@@ -309,11 +257,7 @@ pub(crate) fn intersect_pair(ops: &Operands, ta: u32, tb: u32) -> Option<PairRes
     }
     // Each end of the overlap as (feature on A, feature on B).
     let lo = if lo_from_b {
-        let fa = if c_el == 0 {
-            it.end.feature
-        } else {
-            it.interior
-        };
+        let fa = if c_el == 0 { it.end.feature } else { it.interior };
         (fa, u_lo.feature)
     } else {
         let fb = if c_sl == 0 {
@@ -326,11 +270,7 @@ pub(crate) fn intersect_pair(ops: &Operands, ta: u32, tb: u32) -> Option<PairRes
         (it.start.feature, fb)
     };
     let hi = if hi_from_b {
-        let fa = if c_sh == 0 {
-            it.start.feature
-        } else {
-            it.interior
-        };
+        let fa = if c_sh == 0 { it.start.feature } else { it.interior };
         (fa, u_hi.feature)
     } else {
         let fb = if c_eh == 0 {
@@ -346,50 +286,20 @@ pub(crate) fn intersect_pair(ops: &Operands, ta: u32, tb: u32) -> Option<PairRes
         let edge_a = |k: u8| sorted(ia[k as usize], ia[(k as usize + 1) % 3]);
         let edge_b = |k: u8| sorted(ib[k as usize], ib[(k as usize + 1) % 3]);
         let name = match (fa, fb) {
-            (Feature::Vertex(k), _) => Name::Vertex {
-                side: 0,
-                v: ia[k as usize],
-            },
-            (_, Feature::Vertex(k)) => Name::Vertex {
-                side: 1,
-                v: ib[k as usize],
-            },
-            (Feature::Edge(i), Feature::Edge(j)) => Name::EdgeEdge {
-                ea: edge_a(i),
-                eb: edge_b(j),
-            },
-            (Feature::Edge(i), Feature::Face) => Name::EdgeTri {
-                side: 0,
-                e: edge_a(i),
-                t: tb,
-            },
-            (Feature::Face, Feature::Edge(j)) => Name::EdgeTri {
-                side: 1,
-                e: edge_b(j),
-                t: ta,
-            },
+            (Feature::Vertex(k), _) => Name::Vertex { side: 0, v: ia[k as usize] },
+            (_, Feature::Vertex(k)) => Name::Vertex { side: 1, v: ib[k as usize] },
+            (Feature::Edge(i), Feature::Edge(j)) => Name::EdgeEdge { ea: edge_a(i), eb: edge_b(j) },
+            (Feature::Edge(i), Feature::Face) => Name::EdgeTri { side: 0, e: edge_a(i), t: tb },
+            (Feature::Face, Feature::Edge(j)) => Name::EdgeTri { side: 1, e: edge_b(j), t: ta },
             (Feature::Face, Feature::Face) => return None,
         };
-        Some(Hit {
-            name,
-            loc: [fa.loc(), fb.loc()],
-        })
+        Some(Hit { name, loc: [fa.loc(), fb.loc()] })
     };
     let (h0, h1) = (hit(lo)?, hit(hi)?);
     if h0.name == h1.name || same_point(&h0, &h1) {
-        return Some(PairResult {
-            tri: [ta, tb],
-            hits: vec![h0],
-            segments: Vec::new(),
-            coplanar: None,
-        });
+        return Some(PairResult { tri: [ta, tb], hits: vec![h0], segments: Vec::new(), coplanar: None });
     }
-    Some(PairResult {
-        tri: [ta, tb],
-        hits: vec![h0, h1],
-        segments: vec![[0, 1]],
-        coplanar: None,
-    })
+    Some(PairResult { tri: [ta, tb], hits: vec![h0, h1], segments: vec![[0, 1]], coplanar: None })
 }
 
 /// Two different names for one point: only vertex names can alias (an A and a B vertex at one position).
@@ -415,34 +325,14 @@ mod tests {
 
     #[test]
     fn crossing_triangles_give_edge_face_segment() {
-        let a = tri_mesh([
-            DVec3::new(-1.0, 0.0, -1.0),
-            DVec3::new(1.0, 0.0, -1.0),
-            DVec3::new(0.5, 0.0, 1.0),
-        ]);
-        let b = tri_mesh([
-            DVec3::new(0.0, -1.0, -0.5),
-            DVec3::new(0.0, 1.0, -0.5),
-            DVec3::new(0.0, 0.5, 3.0),
-        ]);
+        let a = tri_mesh([DVec3::new(-1.0, 0.0, -1.0), DVec3::new(1.0, 0.0, -1.0), DVec3::new(0.5, 0.0, 1.0)]);
+        let b = tri_mesh([DVec3::new(0.0, -1.0, -0.5), DVec3::new(0.0, 1.0, -0.5), DVec3::new(0.0, 0.5, 3.0)]);
         let ops = ops_of(&a, &b);
         let r = intersect_pair(&ops, 0, 0).expect("they cross");
         assert_eq!(r.segments, vec![[0, 1]]);
         let names: Vec<Name> = r.hits.iter().map(|h| h.name).collect();
-        assert!(
-            names.contains(&Name::EdgeTri {
-                side: 1,
-                e: [0, 1],
-                t: 0
-            }),
-            "{names:?}"
-        );
-        assert!(
-            names
-                .iter()
-                .any(|n| matches!(n, Name::EdgeTri { side: 0, .. })),
-            "{names:?}"
-        );
+        assert!(names.contains(&Name::EdgeTri { side: 1, e: [0, 1], t: 0 }), "{names:?}");
+        assert!(names.iter().any(|n| matches!(n, Name::EdgeTri { side: 0, .. })), "{names:?}");
         for h in &r.hits {
             let x = h.name.position(&ops);
             assert_eq!(x.y, 0.0);
@@ -453,27 +343,15 @@ mod tests {
     #[test]
     fn separated_triangles_give_nothing() {
         let a = tri_mesh([DVec3::ZERO, DVec3::X, DVec3::Z]);
-        let b = tri_mesh([
-            DVec3::new(0.0, 1.0, 0.0),
-            DVec3::new(1.0, 1.0, 0.0),
-            DVec3::new(0.0, 2.0, 1.0),
-        ]);
+        let b = tri_mesh([DVec3::new(0.0, 1.0, 0.0), DVec3::new(1.0, 1.0, 0.0), DVec3::new(0.0, 2.0, 1.0)]);
         assert!(intersect_pair(&ops_of(&a, &b), 0, 0).is_none());
     }
 
     #[test]
     fn overlap_order_is_exact_for_touching_intervals() {
         // B's interval on L ends exactly where A's begins: one point, an A vertex on a B edge.
-        let a = tri_mesh([
-            DVec3::new(1.0, 0.0, 0.0),
-            DVec3::new(3.0, 0.0, 0.0),
-            DVec3::new(2.0, 0.0, 1.0),
-        ]);
-        let b = tri_mesh([
-            DVec3::new(0.0, -1.0, 0.0),
-            DVec3::new(1.0, 1.0, 0.0),
-            DVec3::new(1.0, -1.0, 0.0),
-        ]);
+        let a = tri_mesh([DVec3::new(1.0, 0.0, 0.0), DVec3::new(3.0, 0.0, 0.0), DVec3::new(2.0, 0.0, 1.0)]);
+        let b = tri_mesh([DVec3::new(0.0, -1.0, 0.0), DVec3::new(1.0, 1.0, 0.0), DVec3::new(1.0, -1.0, 0.0)]);
         // b lies in z = 0 and a touches that plane along its edge 0; they share the point (1, 0, 0).
         let r = intersect_pair(&ops_of(&a, &b), 0, 0).expect("they touch");
         assert_eq!(r.hits.len(), 1);
@@ -484,22 +362,9 @@ mod tests {
     #[test]
     fn edge_through_edge_is_named_edge_edge() {
         // A's edge 0 runs along x at z = 0 and passes exactly through B's vertical edge at x = 0.
-        let a = tri_mesh([
-            DVec3::new(-1.0, 0.0, 0.0),
-            DVec3::new(1.0, 0.0, 0.0),
-            DVec3::new(0.0, 0.0, 1.0),
-        ]);
-        let b = tri_mesh([
-            DVec3::new(0.0, -1.0, 0.0),
-            DVec3::new(0.0, 1.0, 0.0),
-            DVec3::new(0.5, 0.0, -1.0),
-        ]);
+        let a = tri_mesh([DVec3::new(-1.0, 0.0, 0.0), DVec3::new(1.0, 0.0, 0.0), DVec3::new(0.0, 0.0, 1.0)]);
+        let b = tri_mesh([DVec3::new(0.0, -1.0, 0.0), DVec3::new(0.0, 1.0, 0.0), DVec3::new(0.5, 0.0, -1.0)]);
         let r = intersect_pair(&ops_of(&a, &b), 0, 0).expect("they touch");
-        assert!(
-            r.hits
-                .iter()
-                .any(|h| matches!(h.name, Name::EdgeEdge { .. })),
-            "{r:?}"
-        );
+        assert!(r.hits.iter().any(|h| matches!(h.name, Name::EdgeEdge { .. })), "{r:?}");
     }
 }

@@ -63,10 +63,7 @@ pub enum Op {
 /// when the kernel cannot produce a solid, the operands are checked and a self-intersection is reported
 /// as [`BooleanError::SelfIntersecting`] instead of an internal failure.
 pub fn boolean(a: &Mesh, b: &Mesh, op: Op) -> Result<Mesh, BooleanError> {
-    let (ca, cb) = rayon::join(
-        || check_operand(a, Operand::A),
-        || check_operand(b, Operand::B),
-    );
+    let (ca, cb) = rayon::join(|| check_operand(a, Operand::A), || check_operand(b, Operand::B));
     ca?;
     cb?;
     solve(a, b, op).map_err(|e| explain(e, &[(a, Operand::A), (b, Operand::B)]))
@@ -79,11 +76,7 @@ fn explain(e: BooleanError, operands: &[(&Mesh, Operand)]) -> BooleanError {
     }
     for &(m, operand) in operands {
         if let Some(x) = crate::mesh::self_intersections(m, Some(1)).first() {
-            return BooleanError::SelfIntersecting {
-                operand,
-                first: x.a,
-                second: x.b,
-            };
+            return BooleanError::SelfIntersecting { operand, first: x.a, second: x.b };
         }
     }
     e
@@ -95,11 +88,7 @@ pub fn boolean_n(operands: &[Mesh], op: Op) -> Result<Mesh, BooleanError> {
     for (i, m) in operands.iter().enumerate() {
         check_operand(m, Operand::Index(i))?;
     }
-    let named: Vec<(&Mesh, Operand)> = operands
-        .iter()
-        .enumerate()
-        .map(|(i, m)| (m, Operand::Index(i)))
-        .collect();
+    let named: Vec<(&Mesh, Operand)> = operands.iter().enumerate().map(|(i, m)| (m, Operand::Index(i))).collect();
     fold_operands(operands, op).map_err(|e| explain(e, &named))
 }
 
@@ -144,59 +133,28 @@ fn cleaned(m: &Mesh) -> Mesh {
 /// An input must be a solid: usable structure, closed, manifold, oriented, no degenerate triangle,
 /// non-negative volume.
 fn check_operand(m: &Mesh, operand: Operand) -> Result<(), BooleanError> {
-    m.check_structure()
-        .map_err(|source| BooleanError::Structure { operand, source })?;
-    if let Some(vertex) = m
-        .positions
-        .iter()
-        .position(|p| p.abs().max_element() > 1e100)
-    {
+    m.check_structure().map_err(|source| BooleanError::Structure { operand, source })?;
+    if let Some(vertex) = m.positions.iter().position(|p| p.abs().max_element() > 1e100) {
         return Err(BooleanError::OutOfRange { operand, vertex });
     }
     let v = m.validity();
-    if let (true, Some(first_triangle)) = (v.degenerate_triangles > 0, v.first_degenerate_triangle)
-    {
-        return Err(BooleanError::Degenerate {
-            operand,
-            triangles: v.degenerate_triangles,
-            first_triangle,
-        });
+    if let (true, Some(first_triangle)) = (v.degenerate_triangles > 0, v.first_degenerate_triangle) {
+        return Err(BooleanError::Degenerate { operand, triangles: v.degenerate_triangles, first_triangle });
     }
     if let (true, Some(first_vertex)) = (v.nonmanifold_edges > 0, v.first_nonmanifold_vertex) {
-        return Err(BooleanError::NonManifoldEdge {
-            operand,
-            edges: v.nonmanifold_edges,
-            first_vertex,
-        });
+        return Err(BooleanError::NonManifoldEdge { operand, edges: v.nonmanifold_edges, first_vertex });
     }
     if let (true, Some(first_vertex)) = (v.boundary_edges > 0, v.first_boundary_vertex) {
-        return Err(BooleanError::Open {
-            operand,
-            edges: v.boundary_edges,
-            first_vertex,
-        });
+        return Err(BooleanError::Open { operand, edges: v.boundary_edges, first_vertex });
     }
     if let (true, Some(first_vertex)) = (v.misoriented_edges > 0, v.first_misoriented_vertex) {
-        return Err(BooleanError::Misoriented {
-            operand,
-            edges: v.misoriented_edges,
-            first_vertex,
-        });
+        return Err(BooleanError::Misoriented { operand, edges: v.misoriented_edges, first_vertex });
     }
-    if let (true, Some(first_vertex)) =
-        (v.nonmanifold_vertices > 0, v.first_nonmanifold_vertex_pinch)
-    {
-        return Err(BooleanError::NonManifoldVertex {
-            operand,
-            vertices: v.nonmanifold_vertices,
-            first_vertex,
-        });
+    if let (true, Some(first_vertex)) = (v.nonmanifold_vertices > 0, v.first_nonmanifold_vertex_pinch) {
+        return Err(BooleanError::NonManifoldVertex { operand, vertices: v.nonmanifold_vertices, first_vertex });
     }
     if v.volume < 0.0 {
-        return Err(BooleanError::InsideOut {
-            operand,
-            volume: v.volume,
-        });
+        return Err(BooleanError::InsideOut { operand, volume: v.volume });
     }
     Ok(())
 }
@@ -221,10 +179,8 @@ fn solve(a: &Mesh, b: &Mesh, op: Op) -> Result<Mesh, BooleanError> {
     }
     let ops = Operands { mesh: [a, b] };
     let candidates = broadphase::candidate_pairs(a, b);
-    let pairs: Vec<PairResult> = candidates
-        .par_iter()
-        .filter_map(|&(x, y)| intersect::intersect_pair(&ops, x, y))
-        .collect();
+    let pairs: Vec<PairResult> =
+        candidates.par_iter().filter_map(|&(x, y)| intersect::intersect_pair(&ops, x, y)).collect();
     let sub = retriangulate::subdivide(&ops, &pairs)?;
     let solids = [solid::Solid::new(a), solid::Solid::new(b)];
     let la = classify::label(&sub, 0, &solids[1])?;
@@ -258,21 +214,7 @@ mod tests {
         b.triangles.pop();
         b.tags.pop();
         let e = boolean(&cube(1.0), &b, Op::Union).unwrap_err();
-        assert!(
-            matches!(
-                e,
-                BooleanError::Open {
-                    operand: Operand::B,
-                    edges: 3,
-                    ..
-                }
-            ),
-            "{e}"
-        );
-        assert!(
-            e.to_string()
-                .starts_with("operand B is open: 3 boundary edges"),
-            "{e}"
-        );
+        assert!(matches!(e, BooleanError::Open { operand: Operand::B, edges: 3, .. }), "{e}");
+        assert!(e.to_string().starts_with("operand B is open: 3 boundary edges"), "{e}");
     }
 }

@@ -126,13 +126,8 @@ const QUANTUM: f64 = 4503599627370496.0;
 
 /// Builds the subdivision of both meshes along the pair results.
 pub(crate) fn subdivide(ops: &Operands, pairs: &[PairResult]) -> Result<Subdivision, BooleanError> {
-    let mut pts = Points {
-        positions: Vec::new(),
-        on_both: Vec::new(),
-        by_coord: FxMap::default(),
-    };
-    let vid: [Vec<u32>; 2] =
-        [0, 1].map(|s| ops.mesh[s].positions.iter().map(|&p| pts.id(p)).collect());
+    let mut pts = Points { positions: Vec::new(), on_both: Vec::new(), by_coord: FxMap::default() };
+    let vid: [Vec<u32>; 2] = [0, 1].map(|s| ops.mesh[s].positions.iter().map(|&p| pts.id(p)).collect());
     let mut names: FxMap<Name, u32> = FxMap::default();
     let mut marks = [Marks::default(), Marks::default()];
     let mut regions: Vec<CoplanarRegion> = Vec::new();
@@ -189,39 +184,20 @@ pub(crate) fn subdivide(ops: &Operands, pairs: &[PairResult]) -> Result<Subdivis
         m.segs.dedup();
         m.coplanar.sort_unstable();
         let edges = edge_table(ops, s, &m.edge, &pts.positions)?;
-        let ctx = SideCtx {
-            ops,
-            side: s,
-            vid: &vid[s],
-            marks: m,
-            edges: &edges,
-            regions: &regions,
-            pts: &pts,
-        };
-        let parts: Vec<Result<Vec<Sub>, BooleanError>> = (0..ops.mesh[s].triangles.len() as u32)
-            .into_par_iter()
-            .map(|t| ctx.cut_triangle(t))
-            .collect();
+        let ctx = SideCtx { ops, side: s, vid: &vid[s], marks: m, edges: &edges, regions: &regions, pts: &pts };
+        let parts: Vec<Result<Vec<Sub>, BooleanError>> =
+            (0..ops.mesh[s].triangles.len() as u32).into_par_iter().map(|t| ctx.cut_triangle(t)).collect();
         let mut all = Vec::with_capacity(ops.mesh[s].triangles.len());
         for p in parts {
             all.extend(p?);
         }
         subs[s] = all;
     }
-    Ok(Subdivision {
-        positions: pts.positions,
-        on_both: pts.on_both,
-        subs,
-    })
+    Ok(Subdivision { positions: pts.positions, on_both: pts.on_both, subs })
 }
 
 /// Orders the points of every edge by their quantised parameter from the edge's lower vertex.
-fn edge_table(
-    ops: &Operands,
-    s: usize,
-    marks: &[([u32; 2], u32)],
-    pos: &[DVec3],
-) -> Result<EdgeTable, BooleanError> {
+fn edge_table(ops: &Operands, s: usize, marks: &[([u32; 2], u32)], pos: &[DVec3]) -> Result<EdgeTable, BooleanError> {
     let mut table: EdgeTable = marks
         .iter()
         .map(|&(e, id)| {
@@ -309,28 +285,16 @@ impl SideCtx<'_> {
         let interior = range_of(&self.marks.interior, &t, |x| x.0);
         let segs = range_of(&self.marks.segs, &t, |x| x.0);
         let cops = range_of(&self.marks.coplanar, &t, |x| x.0);
-        if interior.is_empty()
-            && segs.is_empty()
-            && cops.is_empty()
-            && chains.iter().all(|c| c.is_empty())
-        {
-            return Ok(vec![Sub {
-                v: corner,
-                src: t,
-                cut: 0,
-                coplanar: 0,
-            }]);
+        if interior.is_empty() && segs.is_empty() && cops.is_empty() && chains.iter().all(|c| c.is_empty()) {
+            return Ok(vec![Sub { v: corner, src: t, cut: 0, coplanar: 0 }]);
         }
         let p = self.ops.corners(self.side, t);
         let len = (p[1] - p[0]).length();
         let height = (p[1] - p[0]).cross(p[2] - p[0]).length() / len;
         let h = (height / len).log2().round().clamp(-40.0, 40.0).exp2();
         let h = if h.is_finite() && h > 0.0 { h } else { 1.0 };
-        let mut points: Vec<(DVec2, u32)> = vec![
-            (DVec2::ZERO, corner[0]),
-            (DVec2::X, corner[1]),
-            (DVec2::new(0.0, h), corner[2]),
-        ];
+        let mut points: Vec<(DVec2, u32)> =
+            vec![(DVec2::ZERO, corner[0]), (DVec2::X, corner[1]), (DVec2::new(0.0, h), corner[2])];
         for &(s, id) in &chains[0] {
             points.push((DVec2::new(s, 0.0), id));
         }
@@ -341,8 +305,7 @@ impl SideCtx<'_> {
             points.push((DVec2::new(0.0, h * (1.0 - s)), id));
         }
         if !interior.is_empty() {
-            let (axis, _) =
-                projection_of(&p).ok_or_else(|| self.internal(t, "degenerate triangle"))?;
+            let (axis, _) = projection_of(&p).ok_or_else(|| self.internal(t, "degenerate triangle"))?;
             let q = p.map(|x| project(x, axis));
             let (e1, e2) = (q[1] - q[0], q[2] - q[0]);
             let det = e1.perp_dot(e2);
@@ -350,13 +313,9 @@ impl SideCtx<'_> {
             for &(_, id) in interior {
                 let d = project(self.pts.positions[id as usize], axis) - q[0];
                 let x = nudged_inside(d.perp_dot(e2) / det, e1.perp_dot(d) / det, h);
-                let inside = (0..3)
-                    .all(|k| orient2d(r[k], r[(k + 1) % 3], x) == crate::geom::Sign::Positive);
+                let inside = (0..3).all(|k| orient2d(r[k], r[(k + 1) % 3], x) == crate::geom::Sign::Positive);
                 if !inside {
-                    return Err(self.internal(
-                        t,
-                        "an interior intersection point rounds onto or outside its boundary",
-                    ));
+                    return Err(self.internal(t, "an interior intersection point rounds onto or outside its boundary"));
                 }
                 points.push((x, id));
             }
@@ -374,8 +333,7 @@ impl SideCtx<'_> {
         if seen.len() < 3 {
             return Err(self.internal(t, "the triangle's points collapse"));
         }
-        let mut cdt: ConstrainedDelaunayTriangulation<Point2<f64>> =
-            ConstrainedDelaunayTriangulation::new();
+        let mut cdt: ConstrainedDelaunayTriangulation<Point2<f64>> = ConstrainedDelaunayTriangulation::new();
         let mut id_of_handle: Vec<u32> = Vec::with_capacity(points.len());
         let mut handle_of_id: Vec<(u32, FixedVertexHandle)> = Vec::with_capacity(points.len());
         for &(x, id) in &points {
@@ -393,12 +351,7 @@ impl SideCtx<'_> {
             handle_of_id.push((id, hnd));
         }
         handle_of_id.sort_unstable_by_key(|x| x.0);
-        let handle = |id: u32| {
-            handle_of_id
-                .binary_search_by_key(&id, |x| x.0)
-                .ok()
-                .map(|i| handle_of_id[i].1)
-        };
+        let handle = |id: u32| handle_of_id.binary_search_by_key(&id, |x| x.0).ok().map(|i| handle_of_id[i].1);
         // Each edge as the full chain of ids from corner k to corner k+1.
         let chain_ids: [Vec<u32>; 3] = std::array::from_fn(|k| {
             let mut c = vec![corner[k]];
@@ -422,12 +375,7 @@ impl SideCtx<'_> {
             }
             let (ha, hb) = match (handle(a), handle(b)) {
                 (Some(x), Some(y)) => (x, y),
-                _ => {
-                    return Err(self.internal(
-                        t,
-                        "a cut segment ends at a point the triangle does not hold",
-                    ))
-                }
+                _ => return Err(self.internal(t, "a cut segment ends at a point the triangle does not hold")),
             };
             let added = cdt.try_add_constraint(ha, hb);
             if added.is_empty() {
@@ -439,10 +387,7 @@ impl SideCtx<'_> {
             }
             for e in added {
                 let e = cdt.directed_edge(e);
-                let (u, w) = (
-                    id_of_handle[e.from().fix().index()],
-                    id_of_handle[e.to().fix().index()],
-                );
+                let (u, w) = (id_of_handle[e.from().fix().index()], id_of_handle[e.to().fix().index()]);
                 cuts.push([u.min(w), u.max(w)]);
             }
         }
@@ -463,12 +408,7 @@ impl SideCtx<'_> {
                 .map(|&(_, r)| &self.regions[r as usize])
                 .find(|r| v.iter().all(|id| r.points.binary_search(id).is_ok()))
                 .map_or(0, |r| if r.same { 1 } else { 2 });
-            out.push(Sub {
-                v,
-                src: t,
-                cut,
-                coplanar,
-            });
+            out.push(Sub { v, src: t, cut, coplanar });
         }
         Ok(out)
     }
@@ -483,18 +423,9 @@ mod tests {
     fn nudged_inside_keeps_points_strictly_inside() {
         let h = 0.5;
         let r = [DVec2::ZERO, DVec2::X, DVec2::new(0.0, h)];
-        for (l1, l2) in [
-            (0.3, 0.3),
-            (1e-20, 0.5),
-            (-1e-17, 0.5),
-            (0.5, 0.5 + 1e-17),
-            (1.0, 0.0),
-        ] {
+        for (l1, l2) in [(0.3, 0.3), (1e-20, 0.5), (-1e-17, 0.5), (0.5, 0.5 + 1e-17), (1.0, 0.0)] {
             let x = nudged_inside(l1, l2, h);
-            assert!(
-                (0..3).all(|k| orient2d(r[k], r[(k + 1) % 3], x) == crate::geom::Sign::Positive),
-                "{l1} {l2}"
-            );
+            assert!((0..3).all(|k| orient2d(r[k], r[(k + 1) % 3], x) == crate::geom::Sign::Positive), "{l1} {l2}");
         }
         assert_eq!(nudged_inside(0.25, 0.5, h), DVec2::new(0.25, 0.25));
     }
@@ -504,11 +435,7 @@ mod tests {
         let m = cube(1.0);
         let ops = Operands { mesh: [&m, &m] };
         // Three points on edge 0–1 of the cube (x from 0 to 1), two of them closer than a quantum.
-        let pos = vec![
-            DVec3::new(0.5, 0.0, 0.0),
-            DVec3::new(0.5 + 1e-17, 0.0, 0.0),
-            DVec3::new(0.25, 0.0, 0.0),
-        ];
+        let pos = vec![DVec3::new(0.5, 0.0, 0.0), DVec3::new(0.5 + 1e-17, 0.0, 0.0), DVec3::new(0.25, 0.0, 0.0)];
         let marks = vec![([0, 1], 0), ([0, 1], 1), ([0, 1], 2)];
         let table = edge_table(&ops, 0, &marks, &pos).expect("table");
         let ids: Vec<u32> = table.iter().map(|x| x.2).collect();

@@ -49,20 +49,13 @@ const MAX_TRIES: usize = 64;
 impl<'a> Solid<'a> {
     /// Builds the hierarchy over `mesh`'s triangles.
     pub fn new(mesh: &'a Mesh) -> Solid<'a> {
-        let boxes: Vec<Aabb> = (0..mesh.triangles.len())
-            .map(|t| Aabb::from_points(mesh.corners(t)))
-            .collect();
+        let boxes: Vec<Aabb> = (0..mesh.triangles.len()).map(|t| Aabb::from_points(mesh.corners(t))).collect();
         let mut items: Vec<u32> = (0..mesh.triangles.len() as u32).collect();
         let mut nodes = Vec::new();
         if !items.is_empty() {
             build(&boxes, &mut items, 0, &mut nodes);
         }
-        Solid {
-            mesh,
-            nodes,
-            items,
-            bbox: mesh.bbox(),
-        }
+        Solid { mesh, nodes, items, bbox: mesh.bbox() }
     }
 
     /// Where `p` is; `None` only if every tried ray met an edge or vertex exactly.
@@ -132,21 +125,13 @@ fn crossing(c: &[DVec3; 3], p: DVec3, q: DVec3) -> Hit {
         if point_in_coplanar_triangle(c, p) {
             return Hit::OnSurface;
         }
-        return if s2 == Sign::Zero {
-            Hit::Degenerate
-        } else {
-            Hit::Miss
-        };
+        return if s2 == Sign::Zero { Hit::Degenerate } else { Hit::Miss };
     }
     if s2 == Sign::Zero || s1 == s2 {
         // q is outside the box, so touching the plane at q cannot be inside the triangle.
         return Hit::Miss;
     }
-    let e = [
-        orient3d(p, q, c[0], c[1]),
-        orient3d(p, q, c[1], c[2]),
-        orient3d(p, q, c[2], c[0]),
-    ];
+    let e = [orient3d(p, q, c[0], c[1]), orient3d(p, q, c[1], c[2]), orient3d(p, q, c[2], c[0])];
     let pos = e.iter().filter(|&&s| s == Sign::Positive).count();
     let neg = e.iter().filter(|&&s| s == Sign::Negative).count();
     if pos > 0 && neg > 0 {
@@ -172,9 +157,7 @@ fn point_in_coplanar_triangle(c: &[DVec3; 3], p: DVec3) -> bool {
 fn random_direction(seed: &mut u64) -> DVec3 {
     loop {
         let mut next = || {
-            *seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
+            *seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
             ((*seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
         };
         let d = DVec3::new(next(), next(), next());
@@ -187,13 +170,7 @@ fn random_direction(seed: &mut u64) -> DVec3 {
 
 /// Conservative slab test of segment `p q` against a box (inflated; a filter only).
 fn segment_hits_box(p: DVec3, q: DVec3, seg: &Aabb, b: &Aabb) -> bool {
-    let scale = b
-        .min
-        .abs()
-        .max(b.max.abs())
-        .max(p.abs())
-        .max(q.abs())
-        .max_element();
+    let scale = b.min.abs().max(b.max.abs()).max(p.abs()).max(q.abs()).max_element();
     let m = DVec3::splat(scale * 1e-9 + f64::MIN_POSITIVE);
     let (lo, hi) = (b.min - m, b.max + m);
     if !seg.overlaps(&Aabb { min: lo, max: hi }) {
@@ -221,16 +198,9 @@ fn segment_hits_box(p: DVec3, q: DVec3, seg: &Aabb, b: &Aabb) -> bool {
 
 /// Median-split hierarchy over `items` (indices into `boxes`); returns the node index.
 fn build(boxes: &[Aabb], items: &mut [u32], offset: usize, nodes: &mut Vec<Node>) -> u32 {
-    let bbox = items
-        .iter()
-        .fold(Aabb::EMPTY, |b, &t| b.union(boxes[t as usize]));
+    let bbox = items.iter().fold(Aabb::EMPTY, |b, &t| b.union(boxes[t as usize]));
     let me = nodes.len() as u32;
-    nodes.push(Node {
-        bbox,
-        a: offset as u32,
-        b: (offset + items.len()) as u32,
-        leaf: true,
-    });
+    nodes.push(Node { bbox, a: offset as u32, b: (offset + items.len()) as u32, leaf: true });
     if items.len() <= LEAF_SIZE {
         return me;
     }
@@ -244,21 +214,13 @@ fn build(boxes: &[Aabb], items: &mut [u32], offset: usize, nodes: &mut Vec<Node>
     };
     let mid = items.len() / 2;
     items.select_nth_unstable_by(mid, |&x, &y| {
-        let (cx, cy) = (
-            boxes[x as usize].center()[axis],
-            boxes[y as usize].center()[axis],
-        );
+        let (cx, cy) = (boxes[x as usize].center()[axis], boxes[y as usize].center()[axis]);
         cx.total_cmp(&cy).then(x.cmp(&y))
     });
     let (left, right) = items.split_at_mut(mid);
     let a = build(boxes, left, offset, nodes);
     let b = build(boxes, right, offset + mid, nodes);
-    nodes[me as usize] = Node {
-        bbox,
-        a,
-        b,
-        leaf: false,
-    };
+    nodes[me as usize] = Node { bbox, a, b, leaf: false };
     me
 }
 

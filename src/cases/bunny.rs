@@ -16,10 +16,7 @@ use super::CaseError;
 pub fn load(node_modules: &Path) -> Result<Mesh, CaseError> {
     let dir = node_modules.join("bunny");
     if !dir.is_dir() {
-        return Err(CaseError::Bunny(format!(
-            "{} is missing; run `bash tests/run.sh`",
-            dir.display()
-        )));
+        return Err(CaseError::Bunny(format!("{} is missing; run `bash tests/run.sh`", dir.display())));
     }
     let script = "const b = require(require('path').resolve(process.argv[1])); \
                   process.stdout.write(JSON.stringify({positions: b.positions, cells: b.cells}));";
@@ -30,10 +27,7 @@ pub fn load(node_modules: &Path) -> Result<Mesh, CaseError> {
         .output()
         .map_err(|e| CaseError::Bunny(format!("cannot run node: {e}")))?;
     if !out.status.success() {
-        return Err(CaseError::Bunny(format!(
-            "node failed: {}",
-            String::from_utf8_lossy(&out.stderr).trim()
-        )));
+        return Err(CaseError::Bunny(format!("node failed: {}", String::from_utf8_lossy(&out.stderr).trim())));
     }
     parse(&out.stdout)
 }
@@ -45,12 +39,10 @@ pub fn parse(json: &[u8]) -> Result<Mesh, CaseError> {
         positions: Vec<[f64; 3]>,
         cells: Vec<[u32; 3]>,
     }
-    let raw: Raw =
-        serde_json::from_slice(json).map_err(|e| CaseError::Bunny(format!("bad JSON: {e}")))?;
+    let raw: Raw = serde_json::from_slice(json).map_err(|e| CaseError::Bunny(format!("bad JSON: {e}")))?;
     let positions = raw.positions.into_iter().map(DVec3::from_array).collect();
     let mesh = Mesh::from_triangles(positions, raw.cells, SourceTag(3));
-    mesh.check_structure()
-        .map_err(|e| CaseError::Bunny(e.to_string()))?;
+    mesh.check_structure().map_err(|e| CaseError::Bunny(e.to_string()))?;
     Ok(mesh)
 }
 
@@ -60,8 +52,7 @@ mod tests {
 
     #[test]
     fn parse_reads_positions_and_cells() {
-        let m =
-            parse(br#"{"positions": [[0,0,0],[1,0,0],[0,1,0.5]], "cells": [[0,1,2]]}"#).unwrap();
+        let m = parse(br#"{"positions": [[0,0,0],[1,0,0],[0,1,0.5]], "cells": [[0,1,2]]}"#).unwrap();
         assert_eq!(m.triangle_count(), 1);
         assert_eq!(m.positions[2], DVec3::new(0.0, 1.0, 0.5));
         assert!(parse(br#"{"positions": [[0,0,0]], "cells": [[0,1,2]]}"#).is_err());

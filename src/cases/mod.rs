@@ -246,14 +246,7 @@ pub fn case_spec(seed: u64, index: usize) -> CaseSpec {
     let s = case_seed(seed, index);
     let mut rng = SplitMix64::new(s);
     let (a, b, common) = placements::operands(kind, &mut rng);
-    CaseSpec {
-        name: format!("{index:03}-{}", kind.name()),
-        seed: s,
-        kind,
-        a,
-        b,
-        common,
-    }
+    CaseSpec { name: format!("{index:03}-{}", kind.name()), seed: s, kind, a, b, common }
 }
 
 /// The specs of bunny cases `0..count` of `seed`: the bunny minus / with a revolved cutter.
@@ -279,90 +272,32 @@ pub fn bunny_specs(seed: u64, count: usize) -> Vec<CaseSpec> {
 /// plus the bunny cut by a box when `with_bunny`. They need no revolve.
 pub fn box_specs(with_bunny: bool) -> Vec<CaseSpec> {
     let v = DVec3::new;
-    let bx = |min: DVec3, max: DVec3| Operand::Cuboid {
-        min,
-        max,
-        frame: Frame::IDENTITY,
-    };
+    let bx = |min: DVec3, max: DVec3| Operand::Cuboid { min, max, frame: Frame::IDENTITY };
     let unit = || bx(DVec3::ZERO, DVec3::ONE);
     let tilted = Frame::Rigid {
         rotation: glam::DQuat::from_axis_angle(v(1.0, 2.0, 3.0).normalize(), 0.7),
         translation: v(0.5, 0.25, 0.125),
     };
     let mut cases = vec![
-        (
-            "overlap",
-            CaseKind::DyadicShift,
-            unit(),
-            bx(v(0.5, 0.25, 0.125), v(1.5, 1.25, 1.125)),
-        ),
+        ("overlap", CaseKind::DyadicShift, unit(), bx(v(0.5, 0.25, 0.125), v(1.5, 1.25, 1.125))),
         ("identical", CaseKind::Identical, unit(), unit()),
-        (
-            "nested",
-            CaseKind::Nested,
-            unit(),
-            bx(v(0.25, 0.25, 0.25), v(0.75, 0.5, 0.75)),
-        ),
-        (
-            "disjoint",
-            CaseKind::Disjoint,
-            unit(),
-            bx(v(2.0, 0.0, 0.0), v(3.0, 1.0, 1.0)),
-        ),
-        (
-            "touch-face",
-            CaseKind::TouchFace,
-            unit(),
-            bx(v(1.0, 0.25, 0.25), v(2.0, 0.75, 0.75)),
-        ),
-        (
-            "touch-edge",
-            CaseKind::TouchEdge,
-            unit(),
-            bx(v(1.0, 1.0, 0.0), v(2.0, 2.0, 1.0)),
-        ),
-        (
-            "touch-vertex",
-            CaseKind::TouchVertex,
-            unit(),
-            bx(DVec3::ONE, DVec3::splat(2.0)),
-        ),
-        (
-            "shared-face-plane",
-            CaseKind::SharedCap,
-            unit(),
-            bx(v(0.5, 0.0, 0.5), v(1.5, 0.5, 1.5)),
-        ),
-        (
-            "coplanar-sides",
-            CaseKind::Coaxial,
-            unit(),
-            bx(v(0.0, 0.5, 0.0), v(1.0, 1.5, 1.0)),
-        ),
+        ("nested", CaseKind::Nested, unit(), bx(v(0.25, 0.25, 0.25), v(0.75, 0.5, 0.75))),
+        ("disjoint", CaseKind::Disjoint, unit(), bx(v(2.0, 0.0, 0.0), v(3.0, 1.0, 1.0))),
+        ("touch-face", CaseKind::TouchFace, unit(), bx(v(1.0, 0.25, 0.25), v(2.0, 0.75, 0.75))),
+        ("touch-edge", CaseKind::TouchEdge, unit(), bx(v(1.0, 1.0, 0.0), v(2.0, 2.0, 1.0))),
+        ("touch-vertex", CaseKind::TouchVertex, unit(), bx(DVec3::ONE, DVec3::splat(2.0))),
+        ("shared-face-plane", CaseKind::SharedCap, unit(), bx(v(0.5, 0.0, 0.5), v(1.5, 0.5, 1.5))),
+        ("coplanar-sides", CaseKind::Coaxial, unit(), bx(v(0.0, 0.5, 0.0), v(1.0, 1.5, 1.0))),
         (
             "cross",
             CaseKind::EdgeCrossing,
             bx(v(-1.0, -0.25, -0.25), v(1.0, 0.25, 0.25)),
             bx(v(-0.25, -1.0, -0.25), v(0.25, 1.0, 0.25)),
         ),
-        (
-            "tilted",
-            CaseKind::General,
-            unit(),
-            Operand::Cuboid {
-                min: DVec3::ZERO,
-                max: DVec3::ONE,
-                frame: tilted,
-            },
-        ),
+        ("tilted", CaseKind::General, unit(), Operand::Cuboid { min: DVec3::ZERO, max: DVec3::ONE, frame: tilted }),
     ];
     if with_bunny {
-        cases.push((
-            "bunny-box",
-            CaseKind::Bunny,
-            Operand::Bunny,
-            bx(v(-2.0, 2.0, -5.0), v(1.0, 5.0, 5.0)),
-        ));
+        cases.push(("bunny-box", CaseKind::Bunny, Operand::Bunny, bx(v(-2.0, 2.0, -5.0), v(1.0, 5.0, 5.0))));
     }
     cases
         .into_iter()
@@ -379,20 +314,13 @@ pub fn box_specs(with_bunny: bool) -> Vec<CaseSpec> {
 
 /// The standard corpus's specs: [`DEFAULT_COUNT`] cases of [`DEFAULT_SEED`].
 pub fn default_specs() -> Vec<CaseSpec> {
-    (0..DEFAULT_COUNT)
-        .map(|i| case_spec(DEFAULT_SEED, i))
-        .collect()
+    (0..DEFAULT_COUNT).map(|i| case_spec(DEFAULT_SEED, i)).collect()
 }
 
 /// The bench's coaxial case: cylinder (0,0)(1,0)(1,2)(0,2) minus (0,−0.5)(0.6,−0.5)(1.2,1)(0,2.5),
 /// both with `segments` segments.
 pub fn bench_coaxial_spec(segments: u32) -> CaseSpec {
-    let body = |profile| BodySpec {
-        profile,
-        segments,
-        spin: Spin::None,
-        frame: Frame::IDENTITY,
-    };
+    let body = |profile| BodySpec { profile, segments, spin: Spin::None, frame: Frame::IDENTITY };
     CaseSpec {
         name: format!("coaxial-revolve-{segments}"),
         seed: 0,
@@ -406,44 +334,22 @@ pub fn bench_coaxial_spec(segments: u32) -> CaseSpec {
 impl BodySpec {
     /// Revolves and places the body.
     pub fn build(&self, tag: SourceTag) -> Result<Mesh, ProfileError> {
-        let options = RevolveOptions {
-            segments: self.segments,
-            sweep: None,
-            tag,
-            tolerance: None,
-        };
+        let options = RevolveOptions { segments: self.segments, sweep: None, tag, tolerance: None };
         let mesh = revolve(&self.profile, &options)?;
         Ok(mesh.transformed(&(self.frame.matrix() * self.spin.matrix())))
     }
 }
 
 impl Operand {
-    fn build(
-        &self,
-        tag: SourceTag,
-        name: &str,
-        bunny: Option<&Mesh>,
-        case: &str,
-    ) -> Result<Mesh, CaseError> {
+    fn build(&self, tag: SourceTag, name: &str, bunny: Option<&Mesh>, case: &str) -> Result<Mesh, CaseError> {
         let mesh = match self {
-            Operand::Revolved(b) => b.build(tag).map_err(|error| CaseError::Revolve {
-                case: case.to_string(),
-                error,
-            })?,
-            Operand::Bunny => bunny.cloned().ok_or_else(|| CaseError::NoBunny {
-                case: case.to_string(),
-            })?,
-            Operand::Cuboid { min, max, frame } => {
-                cuboid(*min, *max, tag).transformed(&frame.matrix())
+            Operand::Revolved(b) => {
+                b.build(tag).map_err(|error| CaseError::Revolve { case: case.to_string(), error })?
             }
+            Operand::Bunny => bunny.cloned().ok_or_else(|| CaseError::NoBunny { case: case.to_string() })?,
+            Operand::Cuboid { min, max, frame } => cuboid(*min, *max, tag).transformed(&frame.matrix()),
         };
-        Ok(mesh.retagged(
-            tag,
-            Material {
-                name: name.to_string(),
-                ..Material::default()
-            },
-        ))
+        Ok(mesh.retagged(tag, Material { name: name.to_string(), ..Material::default() }))
     }
 }
 
@@ -460,13 +366,7 @@ impl CaseSpec {
         };
         let a = place(self.a.build(TAG_A, "a", bunny, &self.name)?);
         let b = place(self.b.build(TAG_B, "b", bunny, &self.name)?);
-        Ok(Case {
-            name: self.name.clone(),
-            seed: self.seed,
-            kind: self.kind,
-            a,
-            b,
-        })
+        Ok(Case { name: self.name.clone(), seed: self.seed, kind: self.kind, a, b })
     }
 
     /// The spec as one line of JSON, for failure reports.
@@ -498,10 +398,7 @@ mod tests {
         let degenerate = all.iter().filter(|s| s.kind.is_degenerate()).count();
         assert!(degenerate * 3 >= all.len(), "{degenerate}");
         for kind in CaseKind::DEGENERATE {
-            assert!(
-                all.iter().filter(|s| s.kind == kind).count() >= 10,
-                "{kind:?}"
-            );
+            assert!(all.iter().filter(|s| s.kind == kind).count() >= 10, "{kind:?}");
         }
     }
 
@@ -537,10 +434,7 @@ mod tests {
 
     /// Builds a case in its own frame (the common exact motion left out) for checking its structure.
     fn build_local(spec: &CaseSpec) -> Case {
-        let local = CaseSpec {
-            common: Frame::IDENTITY,
-            ..spec.clone()
-        };
+        let local = CaseSpec { common: Frame::IDENTITY, ..spec.clone() };
         local.build(None).unwrap_or_else(|e| panic!("{e}"))
     }
 
@@ -579,15 +473,8 @@ mod tests {
                 CaseKind::Identical => assert_eq!(a.positions, b.positions, "{name}"),
                 CaseKind::Disjoint => assert!(!ba.overlaps(&bb) && contacts(a, b) == 0, "{name}"),
                 CaseKind::Nested => {
-                    let (outer, inner) = if ba.size().length() > bb.size().length() {
-                        (ba, bb)
-                    } else {
-                        (bb, ba)
-                    };
-                    assert!(
-                        inner.min.cmpgt(outer.min).all() && inner.max.cmplt(outer.max).all(),
-                        "{name}"
-                    );
+                    let (outer, inner) = if ba.size().length() > bb.size().length() { (ba, bb) } else { (bb, ba) };
+                    assert!(inner.min.cmpgt(outer.min).all() && inner.max.cmplt(outer.max).all(), "{name}");
                     assert_eq!(contacts(a, b), 0, "{name}");
                 }
                 CaseKind::TouchVertex => {
@@ -599,20 +486,11 @@ mod tests {
                     // Both walls lie on the line x = max x(A), z = 0 and overlap along it.
                     assert_eq!(ba.max.x, bb.min.x, "{name}");
                     let wall = |m: &Mesh, x: f64| {
-                        let ys = m
-                            .positions
-                            .iter()
-                            .filter(|p| p.x == x && p.z == 0.0)
-                            .map(|p| p.y);
-                        ys.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), y| {
-                            (lo.min(y), hi.max(y))
-                        })
+                        let ys = m.positions.iter().filter(|p| p.x == x && p.z == 0.0).map(|p| p.y);
+                        ys.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), y| (lo.min(y), hi.max(y)))
                     };
                     let ((alo, ahi), (blo, bhi)) = (wall(a, ba.max.x), wall(b, ba.max.x));
-                    assert!(
-                        alo.max(blo) < ahi.min(bhi),
-                        "{name}: walls {alo}..{ahi} and {blo}..{bhi}"
-                    );
+                    assert!(alo.max(blo) < ahi.min(bhi), "{name}: walls {alo}..{ahi} and {blo}..{bhi}");
                 }
                 CaseKind::TouchFace => {
                     assert_eq!(ba.max.y, bb.min.y, "{name}");

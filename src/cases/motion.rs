@@ -40,17 +40,11 @@ pub enum Frame {
 
 impl Frame {
     /// The identity.
-    pub const IDENTITY: Frame = Frame::Exact {
-        axes: [(0, 1.0), (1, 1.0), (2, 1.0)],
-        translation: DVec3::ZERO,
-    };
+    pub const IDENTITY: Frame = Frame::Exact { axes: [(0, 1.0), (1, 1.0), (2, 1.0)], translation: DVec3::ZERO };
 
     /// A pure translation (exact when `t` and the coordinates are dyadic and small).
     pub fn translation(t: DVec3) -> Frame {
-        Frame::Exact {
-            axes: [(0, 1.0), (1, 1.0), (2, 1.0)],
-            translation: t,
-        }
+        Frame::Exact { axes: [(0, 1.0), (1, 1.0), (2, 1.0)], translation: t }
     }
 
     /// The affine matrix.
@@ -64,10 +58,7 @@ impl Frame {
                 let m = DMat3::from_cols(cols[0], cols[1], cols[2]);
                 DMat4::from_mat3_translation(m, translation)
             }
-            Frame::Rigid {
-                rotation,
-                translation,
-            } => DMat4::from_rotation_translation(rotation, translation),
+            Frame::Rigid { rotation, translation } => DMat4::from_rotation_translation(rotation, translation),
         }
     }
 }
@@ -85,14 +76,7 @@ impl Spin {
 
 /// One of the 24 rotations of the cube, uniformly.
 pub fn random_exact_rotation(rng: &mut SplitMix64) -> [(usize, f64); 3] {
-    const PERMS: [[usize; 3]; 6] = [
-        [0, 1, 2],
-        [0, 2, 1],
-        [1, 0, 2],
-        [1, 2, 0],
-        [2, 0, 1],
-        [2, 1, 0],
-    ];
+    const PERMS: [[usize; 3]; 6] = [[0, 1, 2], [0, 2, 1], [1, 0, 2], [1, 2, 0], [2, 0, 1], [2, 1, 0]];
     let perm = PERMS[rng.index(6)];
     let odd = matches!(perm, [0, 2, 1] | [1, 0, 2] | [2, 1, 0]);
     let s0 = if rng.chance(0.5) { 1.0 } else { -1.0 };
@@ -107,38 +91,21 @@ pub fn random_quaternion(rng: &mut SplitMix64) -> DQuat {
     let (u1, u2, u3) = (rng.unit(), rng.unit(), rng.unit());
     let tau = std::f64::consts::TAU;
     let (a, b) = ((1.0 - u1).sqrt(), u1.sqrt());
-    DQuat::from_xyzw(
-        a * (tau * u2).sin(),
-        a * (tau * u2).cos(),
-        b * (tau * u3).sin(),
-        b * (tau * u3).cos(),
-    )
-    .normalize()
+    DQuat::from_xyzw(a * (tau * u2).sin(), a * (tau * u2).cos(), b * (tau * u3).sin(), b * (tau * u3).cos()).normalize()
 }
 
 /// A random exact frame: a cube rotation and a dyadic translation in [−t, t]³ (multiples of 1/8).
 pub fn random_exact_frame(rng: &mut SplitMix64, t: f64) -> Frame {
     let axes = random_exact_rotation(rng);
-    let translation = DVec3::new(
-        rng.dyadic(-t, t, 3),
-        rng.dyadic(-t, t, 3),
-        rng.dyadic(-t, t, 3),
-    );
+    let translation = DVec3::new(rng.dyadic(-t, t, 3), rng.dyadic(-t, t, 3), rng.dyadic(-t, t, 3));
     Frame::Exact { axes, translation }
 }
 
 /// A random rigid frame: uniform rotation and a translation in [−t, t]³.
 pub fn random_rigid_frame(rng: &mut SplitMix64, t: f64) -> Frame {
     let rotation = random_quaternion(rng);
-    let translation = DVec3::new(
-        rng.range_f64(-t, t),
-        rng.range_f64(-t, t),
-        rng.range_f64(-t, t),
-    );
-    Frame::Rigid {
-        rotation,
-        translation,
-    }
+    let translation = DVec3::new(rng.range_f64(-t, t), rng.range_f64(-t, t), rng.range_f64(-t, t));
+    Frame::Rigid { rotation, translation }
 }
 
 #[cfg(test)]
@@ -149,28 +116,15 @@ mod tests {
     fn exact_rotations_are_proper_and_exact() {
         let mut rng = SplitMix64::new(11);
         for _ in 0..200 {
-            let f = Frame::Exact {
-                axes: random_exact_rotation(&mut rng),
-                translation: DVec3::new(0.125, -0.5, 2.0),
-            };
+            let f = Frame::Exact { axes: random_exact_rotation(&mut rng), translation: DVec3::new(0.125, -0.5, 2.0) };
             let m = f.matrix();
             assert_eq!(DMat3::from_mat4(m).determinant(), 1.0);
             let p = DVec3::new(0.1, 0.7, -0.3);
             let q = m.transform_point3(p);
             // Each output coordinate is one input coordinate plus a dyadic shift, rounded once.
-            let back: Vec<f64> = q
-                .to_array()
-                .iter()
-                .zip([0.125, -0.5, 2.0])
-                .map(|(c, t)| (c - t).abs())
-                .collect();
+            let back: Vec<f64> = q.to_array().iter().zip([0.125, -0.5, 2.0]).map(|(c, t)| (c - t).abs()).collect();
             for c in back {
-                assert!(
-                    [0.1f64, 0.7, 0.3]
-                        .iter()
-                        .any(|&x| (x - c).abs() <= 4.0 * f64::EPSILON),
-                    "{q:?}"
-                );
+                assert!([0.1f64, 0.7, 0.3].iter().any(|&x| (x - c).abs() <= 4.0 * f64::EPSILON), "{q:?}");
             }
         }
     }
@@ -178,10 +132,7 @@ mod tests {
     #[test]
     fn half_turn_is_exact() {
         let p = DVec3::new(0.3, 1.5, -0.7);
-        assert_eq!(
-            Spin::HalfTurn.matrix().transform_point3(p),
-            DVec3::new(-0.3, 1.5, 0.7)
-        );
+        assert_eq!(Spin::HalfTurn.matrix().transform_point3(p), DVec3::new(-0.3, 1.5, 0.7));
     }
 
     #[test]

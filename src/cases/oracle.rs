@@ -127,9 +127,7 @@ pub struct BatchReport {
 impl BatchReport {
     /// manifold3d's report on input `mesh` ("a" or "b") of case `case`.
     pub fn input(&self, case: usize, mesh: &str) -> Option<&InputReport> {
-        self.inputs
-            .iter()
-            .find(|r| r.case == case && r.mesh == mesh)
+        self.inputs.iter().find(|r| r.case == case && r.mesh == mesh)
     }
 
     /// manifold3d's result of `op` on case `case`.
@@ -184,16 +182,13 @@ pub fn encode_batch(cases: &[(&str, &Mesh, &Mesh)]) -> Vec<u8> {
 pub fn decode_batch(data: &[u8]) -> Result<Vec<(String, Mesh, Mesh)>, OracleError> {
     let mut r = Reader { data, pos: 0 };
     if r.take(8)? != MAGIC {
-        return Err(OracleError::Parse(
-            "not a lathe mesh batch (bad magic)".into(),
-        ));
+        return Err(OracleError::Parse("not a lathe mesh batch (bad magic)".into()));
     }
     let count = r.u32()? as usize;
     let mut cases = Vec::with_capacity(count.min(1 << 16));
     for _ in 0..count {
         let len = r.u32()? as usize;
-        let name = String::from_utf8(r.take(len)?.to_vec())
-            .map_err(|e| OracleError::Parse(e.to_string()))?;
+        let name = String::from_utf8(r.take(len)?.to_vec()).map_err(|e| OracleError::Parse(e.to_string()))?;
         let a = r.mesh()?;
         let b = r.mesh()?;
         cases.push((name, a, b));
@@ -210,8 +205,7 @@ struct Reader<'a> {
 impl Reader<'_> {
     fn take(&mut self, n: usize) -> Result<&[u8], OracleError> {
         let end = self.pos.checked_add(n).filter(|&e| e <= self.data.len());
-        let end =
-            end.ok_or_else(|| OracleError::Parse(format!("batch truncated at byte {}", self.pos)))?;
+        let end = end.ok_or_else(|| OracleError::Parse(format!("batch truncated at byte {}", self.pos)))?;
         let s = &self.data[self.pos..end];
         self.pos = end;
         Ok(s)
@@ -236,13 +230,9 @@ impl Reader<'_> {
         let nv = usize::try_from(self.u64()?).map_err(|e| OracleError::Parse(e.to_string()))?;
         let nt = usize::try_from(self.u64()?).map_err(|e| OracleError::Parse(e.to_string()))?;
         // Check the sizes before allocating for them.
-        let need = nv
-            .checked_mul(24)
-            .and_then(|v| nt.checked_mul(12).and_then(|t| v.checked_add(t)));
+        let need = nv.checked_mul(24).and_then(|v| nt.checked_mul(12).and_then(|t| v.checked_add(t)));
         if need.is_none_or(|n| n > self.data.len() - self.pos) {
-            return Err(OracleError::Parse(format!(
-                "mesh of {nv} vertices, {nt} triangles exceeds the batch"
-            )));
+            return Err(OracleError::Parse(format!("mesh of {nv} vertices, {nt} triangles exceeds the batch")));
         }
         let mut positions = Vec::with_capacity(nv);
         for _ in 0..nv {
@@ -267,9 +257,7 @@ fn run_script(args: &[&str]) -> Result<String, OracleError> {
     let stderr = String::from_utf8_lossy(&out.stderr);
     if !out.status.success() {
         if stderr.contains("No module named") {
-            return Err(OracleError::Missing(
-                stderr.trim().lines().last().unwrap_or("").to_string(),
-            ));
+            return Err(OracleError::Missing(stderr.trim().lines().last().unwrap_or("").to_string()));
         }
         return Err(OracleError::Failed(stderr.trim().to_string()));
     }
@@ -286,44 +274,25 @@ pub fn check_available() -> Result<(), OracleError> {
     if out.status.success() {
         Ok(())
     } else {
-        Err(OracleError::Missing(
-            String::from_utf8_lossy(&out.stderr)
-                .trim()
-                .lines()
-                .last()
-                .unwrap_or("")
-                .into(),
-        ))
+        Err(OracleError::Missing(String::from_utf8_lossy(&out.stderr).trim().lines().last().unwrap_or("").into()))
     }
 }
 
 fn write_temp(data: &[u8]) -> Result<TempFile, OracleError> {
     let path = temp_path("bin");
-    let mut f = std::fs::File::create(&path)
-        .map_err(|e| OracleError::Io(format!("{}: {e}", path.display())))?;
-    f.write_all(data)
-        .map_err(|e| OracleError::Io(format!("{}: {e}", path.display())))?;
+    let mut f = std::fs::File::create(&path).map_err(|e| OracleError::Io(format!("{}: {e}", path.display())))?;
+    f.write_all(data).map_err(|e| OracleError::Io(format!("{}: {e}", path.display())))?;
     Ok(TempFile(path))
 }
 
 fn path_arg(p: &Path) -> Result<&str, OracleError> {
-    p.to_str()
-        .ok_or_else(|| OracleError::Io(format!("non-UTF-8 temp path {}", p.display())))
+    p.to_str().ok_or_else(|| OracleError::Io(format!("non-UTF-8 temp path {}", p.display())))
 }
 
 /// Runs union, intersection and difference on every case in manifold3d, `reps` times each, and
 /// reports the inputs too. `components` also counts the results' components (costs a decompose).
-pub fn run_batch(
-    cases: &[(&str, &Mesh, &Mesh)],
-    reps: usize,
-    components: bool,
-) -> Result<BatchReport, OracleError> {
-    run_batch_ops(
-        cases,
-        &[Op::Union, Op::Intersection, Op::Difference],
-        reps,
-        components,
-    )
+pub fn run_batch(cases: &[(&str, &Mesh, &Mesh)], reps: usize, components: bool) -> Result<BatchReport, OracleError> {
+    run_batch_ops(cases, &[Op::Union, Op::Intersection, Op::Difference], reps, components)
 }
 
 fn op_name(op: Op) -> &'static str {
@@ -343,19 +312,8 @@ pub fn run_batch_ops(
 ) -> Result<BatchReport, OracleError> {
     let file = write_temp(&encode_batch(cases))?;
     let reps = reps.max(1).to_string();
-    let op_list = ops
-        .iter()
-        .map(|&o| op_name(o))
-        .collect::<Vec<_>>()
-        .join(",");
-    let mut args = vec![
-        "batch",
-        path_arg(&file.0)?,
-        "--reps",
-        &reps,
-        "--ops",
-        &op_list,
-    ];
+    let op_list = ops.iter().map(|&o| op_name(o)).collect::<Vec<_>>().join(",");
+    let mut args = vec!["batch", path_arg(&file.0)?, "--reps", &reps, "--ops", &op_list];
     if !components {
         args.push("--no-components");
     }
@@ -363,15 +321,9 @@ pub fn run_batch_ops(
     let mut report = BatchReport::default();
     for line in out.lines().filter(|l| !l.trim().is_empty()) {
         if line.contains("\"op\"") {
-            report.ops.push(
-                serde_json::from_str(line)
-                    .map_err(|e| OracleError::Parse(format!("{e}: {line}")))?,
-            );
+            report.ops.push(serde_json::from_str(line).map_err(|e| OracleError::Parse(format!("{e}: {line}")))?);
         } else {
-            report.inputs.push(
-                serde_json::from_str(line)
-                    .map_err(|e| OracleError::Parse(format!("{e}: {line}")))?,
-            );
+            report.inputs.push(serde_json::from_str(line).map_err(|e| OracleError::Parse(format!("{e}: {line}")))?);
         }
     }
     if report.inputs.len() != 2 * cases.len() || report.ops.len() != ops.len() * cases.len() {
@@ -391,12 +343,9 @@ pub fn sphere_pair(n: u32) -> Result<(Mesh, Mesh), OracleError> {
     let path = temp_path("bin");
     let file = TempFile(path);
     run_script(&["sphere", &n.to_string(), path_arg(&file.0)?])?;
-    let data = std::fs::read(&file.0)
-        .map_err(|e| OracleError::Io(format!("{}: {e}", file.0.display())))?;
+    let data = std::fs::read(&file.0).map_err(|e| OracleError::Io(format!("{}: {e}", file.0.display())))?;
     let mut cases = decode_batch(&data)?;
-    let (_, a, b) = cases
-        .pop()
-        .ok_or_else(|| OracleError::Parse("sphere batch is empty".into()))?;
+    let (_, a, b) = cases.pop().ok_or_else(|| OracleError::Parse("sphere batch is empty".into()))?;
     Ok((a, b))
 }
 
@@ -406,15 +355,10 @@ pub fn result_meshes(cases: &[(&str, &Mesh, &Mesh)]) -> Result<Vec<[Mesh; 3]>, O
     let input = write_temp(&encode_batch(cases))?;
     let output = TempFile(temp_path("bin"));
     run_script(&["results", path_arg(&input.0)?, path_arg(&output.0)?])?;
-    let data = std::fs::read(&output.0)
-        .map_err(|e| OracleError::Io(format!("{}: {e}", output.0.display())))?;
+    let data = std::fs::read(&output.0).map_err(|e| OracleError::Io(format!("{}: {e}", output.0.display())))?;
     let flat = decode_batch(&data)?;
     if flat.len() != 3 * cases.len() {
-        return Err(OracleError::Parse(format!(
-            "expected {} results, got {}",
-            3 * cases.len(),
-            flat.len()
-        )));
+        return Err(OracleError::Parse(format!("expected {} results, got {}", 3 * cases.len(), flat.len())));
     }
     let mut it = flat.into_iter().map(|(_, m, _)| m);
     let mut out = Vec::with_capacity(cases.len());
@@ -458,12 +402,7 @@ mod tests {
         let back = decode_batch(&data).unwrap();
         assert_eq!(back.len(), 2);
         assert_eq!(back[1].0, "ü");
-        let bits = |m: &Mesh| {
-            m.positions
-                .iter()
-                .flat_map(|p| p.to_array().map(f64::to_bits))
-                .collect::<Vec<_>>()
-        };
+        let bits = |m: &Mesh| m.positions.iter().flat_map(|p| p.to_array().map(f64::to_bits)).collect::<Vec<_>>();
         assert_eq!(bits(&back[0].1), bits(&a));
         assert_eq!(back[0].2.triangles, b.triangles);
     }

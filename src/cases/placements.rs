@@ -23,12 +23,7 @@ pub fn segments(rng: &mut SplitMix64) -> u32 {
 }
 
 fn body(profile: Profile, segments: u32) -> BodySpec {
-    BodySpec {
-        profile,
-        segments,
-        spin: Spin::None,
-        frame: Frame::IDENTITY,
-    }
+    BodySpec { profile, segments, spin: Spin::None, frame: Frame::IDENTITY }
 }
 
 fn random_body(rng: &mut SplitMix64) -> BodySpec {
@@ -122,11 +117,7 @@ fn coaxial(rng: &mut SplitMix64) -> (BodySpec, BodySpec) {
 /// Both bottoms in one plane (coaxial or offset by a dyadic step), overlapping.
 fn shared_cap(rng: &mut SplitMix64) -> (BodySpec, BodySpec) {
     let p = mono(rng, Some(true), None);
-    let q0 = if rng.chance(0.5) {
-        pr::stepped(rng)
-    } else {
-        mono(rng, Some(true), None)
-    };
+    let q0 = if rng.chance(0.5) { pr::stepped(rng) } else { mono(rng, Some(true), None) };
     let (hp, rp) = pr::bottom_cap(&p).unwrap_or((0.0, 1.0));
     let (hq, rq) = pr::bottom_cap(&q0).unwrap_or((0.0, 1.0));
     let q = pr::shifted(&q0, hp - hq);
@@ -157,24 +148,15 @@ fn nested(rng: &mut SplitMix64) -> (BodySpec, BodySpec) {
 fn disjoint(rng: &mut SplitMix64) -> (BodySpec, BodySpec) {
     let a = random_body(rng);
     let mut b = random_body(rng);
-    let gap =
-        pr::max_radius(&a.profile).0 + pr::max_radius(&b.profile).0 + rng.dyadic(1.0 / 8.0, 1.0, 3);
+    let gap = pr::max_radius(&a.profile).0 + pr::max_radius(&b.profile).0 + rng.dyadic(1.0 / 8.0, 1.0, 3);
     b.frame = Frame::translation(DVec3::new(gap, rng.dyadic(-0.5, 0.5, 3), 0.0));
     (a, b)
 }
 
 /// The second body stands on the first's flat top: contact along a face only.
 fn touch_face(rng: &mut SplitMix64) -> (BodySpec, BodySpec) {
-    let p = if rng.chance(0.5) {
-        pr::stepped(rng)
-    } else {
-        mono(rng, None, Some(true))
-    };
-    let q = if rng.chance(0.5) {
-        pr::stepped(rng)
-    } else {
-        mono(rng, Some(true), None)
-    };
+    let p = if rng.chance(0.5) { pr::stepped(rng) } else { mono(rng, None, Some(true)) };
+    let q = if rng.chance(0.5) { pr::stepped(rng) } else { mono(rng, Some(true), None) };
     let (top, rp) = pr::top_cap(&p).unwrap_or((0.0, 1.0));
     let (bottom, rq) = pr::bottom_cap(&q).unwrap_or((0.0, 1.0));
     let mut b = body(pr::shifted(&q, top - bottom), segments(rng));
@@ -202,11 +184,7 @@ fn touch_side(rng: &mut SplitMix64, at_vertex: bool) -> (BodySpec, BodySpec) {
     };
     let (ra, alo, ahi) = pr::max_radius(&p);
     let (rb, blo, bhi) = pr::max_radius(&q);
-    let dy = if at_vertex {
-        alo - blo
-    } else {
-        (alo + ahi) / 2.0 - (blo + bhi) / 2.0
-    };
+    let dy = if at_vertex { alo - blo } else { (alo + ahi) / 2.0 - (blo + bhi) / 2.0 };
     let mut b = body(q, segments(rng));
     b.spin = Spin::HalfTurn;
     b.frame = Frame::translation(DVec3::new(ra + rb, dy, 0.0));
@@ -215,11 +193,7 @@ fn touch_side(rng: &mut SplitMix64, at_vertex: bool) -> (BodySpec, BodySpec) {
 
 /// The second body's bottom apex (on the axis) rests on the first's flat top.
 fn vertex_on_face(rng: &mut SplitMix64) -> (BodySpec, BodySpec) {
-    let p = if rng.chance(0.5) {
-        pr::stepped(rng)
-    } else {
-        mono(rng, None, Some(true))
-    };
+    let p = if rng.chance(0.5) { pr::stepped(rng) } else { mono(rng, None, Some(true)) };
     let q = mono(rng, Some(false), None);
     let (top, rp) = pr::top_cap(&p).unwrap_or((0.0, 1.0));
     let apex = q.points.first().map_or(0.0, |x| x.h);
@@ -234,11 +208,7 @@ fn edge_crossing(rng: &mut SplitMix64) -> (BodySpec, BodySpec) {
     let a = body(solid_profile(rng), segments(rng));
     let mut b = body(solid_profile(rng), segments(rng));
     let ra = pr::max_radius(&a.profile).0;
-    b.frame = Frame::translation(DVec3::new(
-        rng.dyadic(0.25 * ra, ra, 6),
-        rng.dyadic(-0.5, 0.5, 6),
-        0.0,
-    ));
+    b.frame = Frame::translation(DVec3::new(rng.dyadic(0.25 * ra, ra, 6), rng.dyadic(-0.5, 0.5, 6), 0.0));
     (a, b)
 }
 
@@ -265,20 +235,12 @@ fn dyadic_shift(rng: &mut SplitMix64) -> (BodySpec, BodySpec) {
         return (a, b);
     }
     let a = random_body(rng);
-    let mut b = if rng.chance(0.5) {
-        a.clone()
-    } else {
-        random_body(rng)
-    };
+    let mut b = if rng.chance(0.5) { a.clone() } else { random_body(rng) };
     let bits = rng.range_u32(1, 10) as i32;
     let t = if rng.chance(0.5) {
         DVec3::new(0.0, rng.dyadic(-1.0, 1.0, bits), 0.0)
     } else {
-        DVec3::new(
-            rng.dyadic(-0.5, 0.5, bits),
-            rng.dyadic(-0.5, 0.5, bits),
-            rng.dyadic(-0.5, 0.5, bits),
-        )
+        DVec3::new(rng.dyadic(-0.5, 0.5, bits), rng.dyadic(-0.5, 0.5, bits), rng.dyadic(-0.5, 0.5, bits))
     };
     b.frame = Frame::translation(t);
     (a, b)
@@ -292,21 +254,13 @@ pub fn bunny_cutter(rng: &mut SplitMix64) -> BodySpec {
     let mut b = body(p, segments(rng));
     b.frame = if rng.chance(0.7) {
         match random_rigid_frame(rng, 2.0) {
-            Frame::Rigid {
-                rotation,
-                translation,
-            } => Frame::Rigid {
-                rotation,
-                translation: translation + DVec3::new(0.0, 4.75, 0.0),
-            },
+            Frame::Rigid { rotation, translation } => {
+                Frame::Rigid { rotation, translation: translation + DVec3::new(0.0, 4.75, 0.0) }
+            }
             f => f,
         }
     } else {
-        Frame::translation(DVec3::new(
-            rng.dyadic(-1.0, 1.0, 3),
-            rng.dyadic(3.0, 6.0, 3),
-            rng.dyadic(-1.0, 1.0, 3),
-        ))
+        Frame::translation(DVec3::new(rng.dyadic(-1.0, 1.0, 3), rng.dyadic(3.0, 6.0, 3), rng.dyadic(-1.0, 1.0, 3)))
     };
     b
 }
@@ -322,10 +276,7 @@ mod tests {
         assert!(n.iter().all(|&k| (3..=512).contains(&k)));
         let low = n.iter().filter(|&&k| k <= 64).count();
         let high = n.iter().filter(|&&k| k >= 256).count();
-        assert!(
-            low > 8_500 && high > 200 && high < 800,
-            "low {low} high {high}"
-        );
+        assert!(low > 8_500 && high > 200 && high < 800, "low {low} high {high}");
     }
 
     #[test]

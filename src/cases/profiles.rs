@@ -12,19 +12,12 @@ use super::rng::SplitMix64;
 
 /// A sharp profile point.
 pub fn pt(r: f64, h: f64) -> ProfilePoint {
-    ProfilePoint {
-        r,
-        h,
-        smooth: false,
-    }
+    ProfilePoint { r, h, smooth: false }
 }
 
 /// An open profile from sharp points.
 pub fn open(points: &[(f64, f64)]) -> Profile {
-    Profile {
-        points: points.iter().map(|&(r, h)| pt(r, h)).collect(),
-        closed: false,
-    }
+    Profile { points: points.iter().map(|&(r, h)| pt(r, h)).collect(), closed: false }
 }
 
 /// Which random family a profile comes from.
@@ -55,17 +48,9 @@ pub fn monotone(rng: &mut SplitMix64, bottom_cap: bool, top_cap: bool) -> Profil
     }
     let (first, last) = (inner[0], inner[k - 1]);
     let mut points = Vec::with_capacity(k + 2);
-    points.push(if bottom_cap {
-        (0.0, first.1)
-    } else {
-        (0.0, first.1 - rng.dyadic(1.0 / 8.0, 0.5, 6))
-    });
+    points.push(if bottom_cap { (0.0, first.1) } else { (0.0, first.1 - rng.dyadic(1.0 / 8.0, 0.5, 6)) });
     points.extend(inner);
-    points.push(if top_cap {
-        (0.0, last.1)
-    } else {
-        (0.0, last.1 + rng.dyadic(1.0 / 8.0, 0.5, 6))
-    });
+    points.push(if top_cap { (0.0, last.1) } else { (0.0, last.1 + rng.dyadic(1.0 / 8.0, 0.5, 6)) });
     open(&points)
 }
 
@@ -127,10 +112,7 @@ pub fn star_loop(rng: &mut SplitMix64) -> Profile {
             pt(q(rc + rho * phi.cos()), q(hc + rho * phi.sin()))
         })
         .collect();
-    Profile {
-        points,
-        closed: true,
-    }
+    Profile { points, closed: true }
 }
 
 /// Names of the fixed shapes, in [`fixed_shape`] order.
@@ -144,19 +126,10 @@ pub fn fixed_shape(i: usize) -> Profile {
         1 => open(&[(0.0, -1.0), (1.0, -1.0), (0.0, 1.0)]),
         2 => open(&[(0.0, -1.0), (1.0, 0.0), (0.0, 1.0)]),
         3 => Profile {
-            points: [(0.5, -0.5), (1.0, -0.5), (1.0, 0.5), (0.5, 0.5)]
-                .map(|(r, h)| pt(r, h))
-                .into(),
+            points: [(0.5, -0.5), (1.0, -0.5), (1.0, 0.5), (0.5, 0.5)].map(|(r, h)| pt(r, h)).into(),
             closed: true,
         },
-        4 => open(&[
-            (0.0, -1.0),
-            (0.5, -1.0),
-            (0.75, -0.5),
-            (0.375, 0.25),
-            (0.625, 1.0),
-            (0.0, 1.0),
-        ]),
+        4 => open(&[(0.0, -1.0), (0.5, -1.0), (0.75, -0.5), (0.375, 0.25), (0.625, 1.0), (0.0, 1.0)]),
         _ => bench_cutter(),
     }
 }
@@ -216,39 +189,17 @@ pub fn random_family(rng: &mut SplitMix64) -> Family {
 
 /// The profile with every coordinate multiplied by `s` (exact for powers of two).
 pub fn scaled(p: &Profile, s: f64) -> Profile {
-    Profile {
-        points: p
-            .points
-            .iter()
-            .map(|q| ProfilePoint {
-                r: q.r * s,
-                h: q.h * s,
-                ..*q
-            })
-            .collect(),
-        ..p.clone()
-    }
+    Profile { points: p.points.iter().map(|q| ProfilePoint { r: q.r * s, h: q.h * s, ..*q }).collect(), ..p.clone() }
 }
 
 /// The profile moved by `dh` along the axis.
 pub fn shifted(p: &Profile, dh: f64) -> Profile {
-    Profile {
-        points: p
-            .points
-            .iter()
-            .map(|q| ProfilePoint { h: q.h + dh, ..*q })
-            .collect(),
-        ..p.clone()
-    }
+    Profile { points: p.points.iter().map(|q| ProfilePoint { h: q.h + dh, ..*q }).collect(), ..p.clone() }
 }
 
 /// Lowest and highest h.
 pub fn h_range(p: &Profile) -> (f64, f64) {
-    p.points
-        .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), q| {
-            (lo.min(q.h), hi.max(q.h))
-        })
+    p.points.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), q| (lo.min(q.h), hi.max(q.h)))
 }
 
 /// The largest radius and the h-range of the points that reach it (a single h when one corner
@@ -259,9 +210,7 @@ pub fn max_radius(p: &Profile) -> (f64, f64, f64) {
         .points
         .iter()
         .filter(|q| q.r == r)
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), q| {
-            (lo.min(q.h), hi.max(q.h))
-        });
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), q| (lo.min(q.h), hi.max(q.h)));
     (r, lo, hi)
 }
 
@@ -290,20 +239,13 @@ pub fn inner_cylinder(p: &Profile) -> Option<(f64, f64, f64)> {
         return None;
     }
     let pts = &p.points;
-    let (i, best) = pts
-        .iter()
-        .enumerate()
-        .max_by(|a, b| a.1.r.total_cmp(&b.1.r).then(b.0.cmp(&a.0)))?;
+    let (i, best) = pts.iter().enumerate().max_by(|a, b| a.1.r.total_cmp(&b.1.r).then(b.0.cmp(&a.0)))?;
     let r = best.r;
     if r <= 0.0 {
         return None;
     }
     // The largest radius is held on [lo, hi] (a wall) or at one corner with neighbours below it.
-    let j = if pts.get(i + 1).is_some_and(|q| q.r == r) {
-        i + 1
-    } else {
-        i
-    };
+    let j = if pts.get(i + 1).is_some_and(|q| q.r == r) { i + 1 } else { i };
     let (prev, next) = (pts.get(i.checked_sub(1)?)?, pts.get(j + 1)?);
     let (lo, hi) = (pts[i].h, pts[j].h);
     // On [lo − dp, hi + dn] the radius stays ≥ 3/4 r; the inscribed N-gon keeps ≥ 3/8 r > r / 4.
@@ -351,12 +293,7 @@ pub fn is_valid(p: &Profile) -> bool {
         return false;
     }
     let meet = |(p, q): (DVec2, DVec2), (a, b): (DVec2, DVec2)| {
-        let (o1, o2, o3, o4) = (
-            orient2d(p, q, a),
-            orient2d(p, q, b),
-            orient2d(a, b, p),
-            orient2d(a, b, q),
-        );
+        let (o1, o2, o3, o4) = (orient2d(p, q, a), orient2d(p, q, b), orient2d(a, b, p), orient2d(a, b, q));
         let on = |x: DVec2, a: DVec2, b: DVec2| {
             x.x >= a.x.min(b.x) && x.x <= a.x.max(b.x) && x.y >= a.y.min(b.y) && x.y <= a.y.max(b.y)
         };
@@ -373,11 +310,7 @@ pub fn is_valid(p: &Profile) -> bool {
             let (si, sj) = (seg(i), seg(j));
             if adjacent {
                 // Neighbours share one endpoint; they must not fold back onto each other.
-                let (a, b, c) = if j == i + 1 {
-                    (si.0, si.1, sj.1)
-                } else {
-                    (sj.0, si.0, si.1)
-                };
+                let (a, b, c) = if j == i + 1 { (si.0, si.1, sj.1) } else { (sj.0, si.0, si.1) };
                 if orient2d(a, b, c) == Sign::Zero && (c - b).dot(a - b) > 0.0 {
                     return false;
                 }
@@ -397,12 +330,7 @@ mod tests {
     fn random_profiles_are_valid() {
         let mut rng = SplitMix64::new(42);
         for i in 0..2000 {
-            for fam in [
-                Family::Monotone,
-                Family::Stepped,
-                Family::StarLoop,
-                Family::Fixed,
-            ] {
+            for fam in [Family::Monotone, Family::Stepped, Family::StarLoop, Family::Fixed] {
                 let p = of_family(&mut rng, fam);
                 assert!(is_valid(&p), "{fam:?} #{i}: {p:?}");
             }
@@ -413,26 +341,13 @@ mod tests {
     fn validity_check_rejects_bad_profiles() {
         // A bow-tie loop, a point off the ends on the axis, a negative radius, a fold-back.
         let bow = Profile {
-            points: [(1.0, 0.0), (2.0, 1.0), (2.0, 0.0), (1.0, 1.0)]
-                .map(|(r, h)| pt(r, h))
-                .into(),
+            points: [(1.0, 0.0), (2.0, 1.0), (2.0, 0.0), (1.0, 1.0)].map(|(r, h)| pt(r, h)).into(),
             closed: true,
         };
         assert!(!is_valid(&bow));
-        assert!(!is_valid(&open(&[
-            (0.0, 0.0),
-            (1.0, 0.0),
-            (0.0, 1.0),
-            (1.0, 2.0),
-            (0.0, 3.0)
-        ])));
+        assert!(!is_valid(&open(&[(0.0, 0.0), (1.0, 0.0), (0.0, 1.0), (1.0, 2.0), (0.0, 3.0)])));
         assert!(!is_valid(&open(&[(0.0, 0.0), (-1.0, 1.0), (0.0, 2.0)])));
-        assert!(!is_valid(&open(&[
-            (0.0, 0.0),
-            (1.0, 0.0),
-            (0.5, 0.0),
-            (0.0, 1.0)
-        ])));
+        assert!(!is_valid(&open(&[(0.0, 0.0), (1.0, 0.0), (0.5, 0.0), (0.0, 1.0)])));
         assert!(is_valid(&bench_cylinder()));
         assert!(is_valid(&bench_cutter()));
     }
@@ -446,10 +361,7 @@ mod tests {
             let (r, wlo, whi) = max_radius(&q);
             assert!(rho < r / 2.0 && lo < hi, "{q:?}");
             // Inside one maximal wall, or a wall and its neighbourhood.
-            assert!(
-                lo > h_range(&q).0 && hi < h_range(&q).1 && (lo >= wlo || hi <= whi),
-                "{q:?}"
-            );
+            assert!(lo > h_range(&q).0 && hi < h_range(&q).1 && (lo >= wlo || hi <= whi), "{q:?}");
             let (b, t) = (rng.chance(0.5), rng.chance(0.5));
             let p = monotone(&mut rng, b, t);
             let (lo, hi, rho) = inner_cylinder(&p).expect("monotone profiles have an interior");

@@ -31,12 +31,7 @@ pub struct Config {
 impl Config {
     /// The benchmark as published: 33k and 131k spheres, 256 / 1024 / 2048 segments.
     pub fn full() -> Config {
-        Config {
-            spheres: vec![256, 512],
-            segments: vec![256, 1024, 2048],
-            reps: 3,
-            memory_sphere: Some(512),
-        }
+        Config { spheres: vec![256, 512], segments: vec![256, 1024, 2048], reps: 3, memory_sphere: Some(512) }
     }
 }
 
@@ -71,28 +66,14 @@ pub fn run_config(config: &Config, json: bool, out: &mut dyn Write) -> Result<()
     let mut cases = Vec::new();
     for &n in &config.spheres {
         let (a, b) = oracle::sphere_pair(n).map_err(|e| e.to_string())?;
-        cases.push(Case {
-            name: format!("spheres-{n}"),
-            seed: 0,
-            kind: CaseKind::Bench,
-            a,
-            b,
-        });
+        cases.push(Case { name: format!("spheres-{n}"), seed: 0, kind: CaseKind::Bench, a, b });
     }
     for &n in &config.segments {
-        cases.push(
-            bench_coaxial_spec(n)
-                .build(None)
-                .map_err(|e| e.to_string())?,
-        );
+        cases.push(bench_coaxial_spec(n).build(None).map_err(|e| e.to_string())?);
     }
     let reps = config.reps.max(1);
-    let pairs: Vec<(&str, &Mesh, &Mesh)> = cases
-        .iter()
-        .map(|c| (c.name.as_str(), &c.a, &c.b))
-        .collect();
-    let report =
-        oracle::run_batch_ops(&pairs, &[Op::Difference], reps, false).map_err(|e| e.to_string())?;
+    let pairs: Vec<(&str, &Mesh, &Mesh)> = cases.iter().map(|c| (c.name.as_str(), &c.a, &c.b)).collect();
+    let report = oracle::run_batch_ops(&pairs, &[Op::Difference], reps, false).map_err(|e| e.to_string())?;
     let mut rows = Vec::new();
     for (i, case) in cases.iter().enumerate() {
         let row = Row {
@@ -110,18 +91,12 @@ pub fn run_config(config: &Config, json: bool, out: &mut dyn Write) -> Result<()
             print_memory(case, json, out)?;
         }
     }
-    let failed: Vec<String> = rows
-        .iter()
-        .filter_map(|r| r.lathe.as_ref().err().map(|e| format!("{}: {e}", r.name)))
-        .collect();
+    let failed: Vec<String> =
+        rows.iter().filter_map(|r| r.lathe.as_ref().err().map(|e| format!("{}: {e}", r.name))).collect();
     if failed.is_empty() {
         Ok(())
     } else {
-        Err(format!(
-            "lathe failed on {} case(s): {}",
-            failed.len(),
-            failed.join("; ")
-        ))
+        Err(format!("lathe failed on {} case(s): {}", failed.len(), failed.join("; ")))
     }
 }
 
@@ -143,8 +118,7 @@ fn io(e: std::io::Error) -> String {
 }
 
 fn json_num(x: Option<f64>) -> serde_json::Value {
-    x.filter(|v| v.is_finite())
-        .map_or(serde_json::Value::Null, serde_json::Value::from)
+    x.filter(|v| v.is_finite()).map_or(serde_json::Value::Null, serde_json::Value::from)
 }
 
 fn print_row(row: &Row, json: bool, out: &mut dyn Write) -> Result<(), String> {
@@ -187,19 +161,11 @@ fn print_row(row: &Row, json: bool, out: &mut dyn Write) -> Result<(), String> {
 }
 
 /// Log-log slope of time against segment count between the last two revolve cases.
-fn print_growth(
-    config: &Config,
-    rows: &[Row],
-    json: bool,
-    out: &mut dyn Write,
-) -> Result<(), String> {
+fn print_growth(config: &Config, rows: &[Row], json: bool, out: &mut dyn Write) -> Result<(), String> {
     let [.., n1, n2] = config.segments.as_slice() else {
         return Ok(());
     };
-    let find = |n: u32| {
-        rows.iter()
-            .find(|r| r.name == format!("coaxial-revolve-{n}"))
-    };
+    let find = |n: u32| rows.iter().find(|r| r.name == format!("coaxial-revolve-{n}"));
     let (Some(r1), Some(r2)) = (find(*n1), find(*n2)) else {
         return Ok(());
     };
@@ -219,27 +185,14 @@ fn print_growth(
         writeln!(out, "{v}").map_err(io)
     } else {
         let f = |x: Option<f64>| x.map_or("-".to_string(), |s| format!("{s:.2}"));
-        writeln!(
-            out,
-            "growth exponent {n1}->{n2} segments: lathe {}  manifold3d {}",
-            f(lathe),
-            f(manifold)
-        )
-        .map_err(io)
+        writeln!(out, "growth exponent {n1}->{n2} segments: lathe {}  manifold3d {}", f(lathe), f(manifold)).map_err(io)
     }
 }
 
 /// This process's VmRSS and VmHWM in KiB (Linux).
 fn vm_kib() -> Option<(u64, u64)> {
     let s = std::fs::read_to_string("/proc/self/status").ok()?;
-    let field = |name: &str| {
-        s.lines()
-            .find(|l| l.starts_with(name))?
-            .split_whitespace()
-            .nth(1)?
-            .parse::<u64>()
-            .ok()
-    };
+    let field = |name: &str| s.lines().find(|l| l.starts_with(name))?.split_whitespace().nth(1)?.parse::<u64>().ok();
     Some((field("VmRSS:")?, field("VmHWM:")?))
 }
 
@@ -271,8 +224,7 @@ fn print_memory(case: &Case, json: bool, out: &mut dyn Write) -> Result<(), Stri
         });
         writeln!(out, "{v}").map_err(io)
     } else {
-        let f =
-            |x: Option<u64>| x.map_or("-".to_string(), |k| format!("{:.1} MiB", k as f64 / 1024.0));
+        let f = |x: Option<u64>| x.map_or("-".to_string(), |k| format!("{:.1} MiB", k as f64 / 1024.0));
         writeln!(
             out,
             "peak memory of the boolean on {}: lathe {}  manifold3d {}",

@@ -24,7 +24,8 @@ fn scene_json(width: f64) -> String {
 
 /// Runs the edit-latency benchmark.
 pub fn run(json: bool) -> CliResult {
-    let parse = |w: f64| Scene::from_json_str(&scene_json(w), Path::new(".")).map_err(|e| CliError::Internal(e.to_string()));
+    let parse =
+        |w: f64| Scene::from_json_str(&scene_json(w), Path::new(".")).map_err(|e| CliError::Internal(e.to_string()));
     let settings = Settings::sized(1280, 720);
     let mut evaluator = Evaluator::new();
     let first = parse(2.0)?;

@@ -47,7 +47,8 @@ pub fn run(json: bool) -> CliResult {
             }
             println!("{j}");
         } else {
-            let peer_text = peer_ms.map_or(String::new(), |p| format!("   pyvista {p:7.1} ms   ratio {:.3}", st.frame_ms / p));
+            let peer_text =
+                peer_ms.map_or(String::new(), |p| format!("   pyvista {p:7.1} ms   ratio {:.3}", st.frame_ms / p));
             println!(
                 "{:>8} triangles {WIDTH}x{HEIGHT}: frame {:6.1} ms (geometry {:.1}, shadow {:.1}, raster {:.1}, shade {:.1}){peer_text}",
                 st.triangles_in, st.frame_ms, st.geometry_ms, st.shadow_ms, st.raster_ms, st.shade_ms

@@ -33,7 +33,9 @@ pub fn run(args: Args) -> CliResult {
     let result = lathe::boolean(&a, &b, args.op.into()).map_err(|e| {
         let e = CliError::from(e);
         match e {
-            CliError::BadInput(m) => CliError::BadInput(format!("{m} (A = {}, B = {})", args.a.display(), args.b.display())),
+            CliError::BadInput(m) => {
+                CliError::BadInput(format!("{m} (A = {}, B = {})", args.a.display(), args.b.display()))
+            }
             other => other,
         }
     })?;

@@ -27,7 +27,8 @@ pub fn run(args: Args) -> CliResult {
     let e = scene_input::evaluate(scene, Path::new("."), Path::new("<demo scene>"))?;
     let png = args.out.join("demo.png");
     let settings = Settings::sized(args.size.0, args.size.1);
-    let frame = render_scene(&e.scene, &e.evaluation, None, &settings).map_err(|err| CliError::Internal(err.to_string()))?;
+    let frame =
+        render_scene(&e.scene, &e.evaluation, None, &settings).map_err(|err| CliError::Internal(err.to_string()))?;
     frame.write_png(&png).map_err(|err| CliError::Internal(err.to_string()))?;
     println!("wrote {}", png.display());
     for name in ["demo.glb", "demo.obj"] {
@@ -36,7 +37,12 @@ pub fn run(args: Args) -> CliResult {
             println!("wrote {}", p.display());
         }
     }
-    println!("evaluated {} nodes in {:.1} ms; rendered in {:.1} ms", e.evaluation.stats.evaluated.len(), e.eval_ms, frame.stats.frame_ms);
+    println!(
+        "evaluated {} nodes in {:.1} ms; rendered in {:.1} ms",
+        e.evaluation.stats.evaluated.len(),
+        e.eval_ms,
+        frame.stats.frame_ms
+    );
     for n in &e.evaluation.nodes {
         let v = n.mesh.validity();
         println!(

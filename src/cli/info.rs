@@ -65,19 +65,28 @@ pub fn report_text(v: &Validity) -> String {
     let mut line = |k: &str, val: String| s.push_str(&format!("{k:<12} {val}\n"));
     line("triangles", v.triangles.to_string());
     line("vertices", v.vertices.to_string());
-    line("closed", match v.first_boundary_vertex {
-        None => "yes".into(),
-        Some(at) => format!("no: {} boundary edges, first at vertex {at}", v.boundary_edges),
-    });
-    line("manifold", if v.manifold() {
-        "yes".into()
-    } else {
-        format!("no: {} non-manifold edges, {} pinched vertices", v.nonmanifold_edges, v.nonmanifold_vertices)
-    });
-    line("oriented", match v.first_misoriented_vertex {
-        None => "yes".into(),
-        Some(at) => format!("no: {} flipped edges, first at vertex {at}", v.misoriented_edges),
-    });
+    line(
+        "closed",
+        match v.first_boundary_vertex {
+            None => "yes".into(),
+            Some(at) => format!("no: {} boundary edges, first at vertex {at}", v.boundary_edges),
+        },
+    );
+    line(
+        "manifold",
+        if v.manifold() {
+            "yes".into()
+        } else {
+            format!("no: {} non-manifold edges, {} pinched vertices", v.nonmanifold_edges, v.nonmanifold_vertices)
+        },
+    );
+    line(
+        "oriented",
+        match v.first_misoriented_vertex {
+            None => "yes".into(),
+            Some(at) => format!("no: {} flipped edges, first at vertex {at}", v.misoriented_edges),
+        },
+    );
     line("degenerate", v.degenerate_triangles.to_string());
     line("volume", format!("{}", v.volume));
     line("area", format!("{}", v.area));

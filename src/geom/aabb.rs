@@ -13,10 +13,7 @@ pub struct Aabb {
 
 impl Aabb {
     /// The empty box (the identity of [`Aabb::union`]).
-    pub const EMPTY: Aabb = Aabb {
-        min: DVec3::INFINITY,
-        max: DVec3::NEG_INFINITY,
-    };
+    pub const EMPTY: Aabb = Aabb { min: DVec3::INFINITY, max: DVec3::NEG_INFINITY };
 
     /// The smallest box holding all `points`; [`Aabb::EMPTY`] for none.
     pub fn from_points<I: IntoIterator<Item = DVec3>>(points: I) -> Aabb {
@@ -25,18 +22,12 @@ impl Aabb {
 
     /// This box grown to hold `p`.
     pub fn including(self, p: DVec3) -> Aabb {
-        Aabb {
-            min: self.min.min(p),
-            max: self.max.max(p),
-        }
+        Aabb { min: self.min.min(p), max: self.max.max(p) }
     }
 
     /// The smallest box holding both.
     pub fn union(self, other: Aabb) -> Aabb {
-        Aabb {
-            min: self.min.min(other.min),
-            max: self.max.max(other.max),
-        }
+        Aabb { min: self.min.min(other.min), max: self.max.max(other.max) }
     }
 
     /// True when the box holds no point.

@@ -54,11 +54,7 @@ pub fn orient2d(a: DVec2, b: DVec2, c: DVec2) -> Sign {
 /// outward-facing triangles: a point outside a closed outward mesh is on the positive side of
 /// the faces nearest to it.)
 pub fn orient3d(a: DVec3, b: DVec3, c: DVec3, d: DVec3) -> Sign {
-    let p = |v: DVec3| robust::Coord3D {
-        x: v.x,
-        y: v.y,
-        z: v.z,
-    };
+    let p = |v: DVec3| robust::Coord3D { x: v.x, y: v.y, z: v.z };
     Sign::of(robust::orient3d(p(a), p(b), p(c), p(d))).flipped()
 }
 
@@ -68,17 +64,9 @@ mod tests {
 
     #[test]
     fn orient2d_left_turn_is_positive() {
-        let s = orient2d(
-            DVec2::new(0.0, 0.0),
-            DVec2::new(1.0, 0.0),
-            DVec2::new(0.0, 1.0),
-        );
+        let s = orient2d(DVec2::new(0.0, 0.0), DVec2::new(1.0, 0.0), DVec2::new(0.0, 1.0));
         assert_eq!(s, Sign::Positive);
-        let s = orient2d(
-            DVec2::new(0.0, 0.0),
-            DVec2::new(1.0, 0.0),
-            DVec2::new(2.0, 0.0),
-        );
+        let s = orient2d(DVec2::new(0.0, 0.0), DVec2::new(1.0, 0.0), DVec2::new(2.0, 0.0));
         assert_eq!(s, Sign::Zero);
     }
 

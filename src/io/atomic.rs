@@ -32,38 +32,21 @@ impl Drop for Staged {
 }
 
 fn temp_path(target: &Path) -> PathBuf {
-    let name = target
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
+    let name = target.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
     let n = COUNTER.fetch_add(1, Ordering::Relaxed);
     target.with_file_name(format!(".{name}.{}.{n}.tmp", std::process::id()))
 }
 
 /// Writes `target`'s new content to a temp file beside it with `write`, then flushes and fsyncs it.
 pub(crate) fn stage(target: &Path, write: impl FnOnce(&mut dyn Write) -> io::Result<()>) -> Result<Staged, IoError> {
-    let err = |source| IoError::Write {
-        path: target.to_path_buf(),
-        source,
-    };
+    let err = |source| IoError::Write { path: target.to_path_buf(), source };
     if target.is_dir() {
-        return Err(err(io::Error::new(
-            io::ErrorKind::IsADirectory,
-            "the target is a directory",
-        )));
+        return Err(err(io::Error::new(io::ErrorKind::IsADirectory, "the target is a directory")));
     }
     let temp = temp_path(target);
-    let file = OpenOptions::new()
-        .write(true)
-        .create_new(true)
-        .open(&temp)
-        .map_err(err)?;
+    let file = OpenOptions::new().write(true).create_new(true).open(&temp).map_err(err)?;
     // From here on, dropping `staged` removes the temp file on every error path.
-    let staged = Staged {
-        target: target.to_path_buf(),
-        temp,
-        committed: false,
-    };
+    let staged = Staged { target: target.to_path_buf(), temp, committed: false };
     let mut out = BufWriter::with_capacity(1 << 20, file);
     write(&mut out).map_err(err)?;
     let file: File = out.into_inner().map_err(|e| err(e.into_error()))?;
@@ -75,10 +58,7 @@ pub(crate) fn stage(target: &Path, write: impl FnOnce(&mut dyn Write) -> io::Res
 pub(crate) fn commit(mut staged: Vec<Staged>) -> Result<Vec<PathBuf>, IoError> {
     let mut written = Vec::with_capacity(staged.len());
     for s in &mut staged {
-        fs::rename(&s.temp, &s.target).map_err(|source| IoError::Write {
-            path: s.target.clone(),
-            source,
-        })?;
+        fs::rename(&s.temp, &s.target).map_err(|source| IoError::Write { path: s.target.clone(), source })?;
         s.committed = true;
         written.push(s.target.clone());
     }
@@ -113,11 +93,7 @@ mod tests {
 
     fn entries(dir: &Path) -> Vec<String> {
         let mut v: Vec<String> = fs::read_dir(dir)
-            .map(|r| {
-                r.filter_map(|e| e.ok())
-                    .map(|e| e.file_name().to_string_lossy().into_owned())
-                    .collect()
-            })
+            .map(|r| r.filter_map(|e| e.ok()).map(|e| e.file_name().to_string_lossy().into_owned()).collect())
             .unwrap_or_default();
         v.sort();
         v
@@ -165,9 +141,6 @@ mod tests {
         let dir = scratch("dir");
         let target = dir.join("d.mtl");
         fs::create_dir(&target).unwrap();
-        assert!(matches!(
-            stage(&target, |w| w.write_all(b"x")),
-            Err(IoError::Write { .. })
-        ));
+        assert!(matches!(stage(&target, |w| w.write_all(b"x")), Err(IoError::Write { .. })));
     }
 }

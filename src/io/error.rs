@@ -31,10 +31,7 @@ impl Place {
 
     /// A line and column.
     pub fn line_col(line: usize, column: usize) -> Place {
-        Place::Line {
-            line,
-            column: Some(column),
-        }
+        Place::Line { line, column: Some(column) }
     }
 }
 
@@ -179,20 +176,12 @@ impl IoError {
 
 /// Shorthand for a [`IoError::Syntax`].
 pub(crate) fn syntax(path: &std::path::Path, at: Place, message: impl Into<String>) -> IoError {
-    IoError::Syntax {
-        path: path.to_path_buf(),
-        at,
-        message: message.into(),
-    }
+    IoError::Syntax { path: path.to_path_buf(), at, message: message.into() }
 }
 
 /// Shorthand for a [`IoError::Unsupported`].
 pub(crate) fn unsupported(path: &std::path::Path, at: Place, message: impl Into<String>) -> IoError {
-    IoError::Unsupported {
-        path: path.to_path_buf(),
-        at,
-        message: message.into(),
-    }
+    IoError::Unsupported { path: path.to_path_buf(), at, message: message.into() }
 }
 
 #[cfg(test)]
@@ -201,11 +190,7 @@ mod tests {
 
     #[test]
     fn syntax_error_reads_like_a_compiler_message() {
-        let e = syntax(
-            std::path::Path::new("a.obj"),
-            Place::line_col(3, 7),
-            "bad number \"1.x\"",
-        );
+        let e = syntax(std::path::Path::new("a.obj"), Place::line_col(3, 7), "bad number \"1.x\"");
         assert_eq!(e.to_string(), "a.obj:3:7: bad number \"1.x\"");
         assert!(e.is_bad_input());
     }
@@ -218,10 +203,7 @@ mod tests {
 
     #[test]
     fn disk_failures_are_not_bad_input_but_wrong_paths_are() {
-        let e = IoError::Write {
-            path: "x.stl".into(),
-            source: std::io::Error::other("disk full"),
-        };
+        let e = IoError::Write { path: "x.stl".into(), source: std::io::Error::other("disk full") };
         assert!(!e.is_bad_input());
         assert!(e.to_string().contains("left unchanged"));
         let missing_dir = IoError::Write {

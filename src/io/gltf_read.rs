@@ -38,24 +38,15 @@ fn glb<'a>(bytes: &'a [u8], path: &Path) -> Result<Container<'a>, IoError> {
     let err = |at: usize, msg: String| syntax(path, Place::Byte(at as u64), msg);
     let len = bytes.len();
     if len < 12 {
-        return Err(err(
-            len,
-            format!("GLB header truncated: the file has {len} bytes, the header needs 12"),
-        ));
+        return Err(err(len, format!("GLB header truncated: the file has {len} bytes, the header needs 12")));
     }
     let version = u32_at(bytes, 4).unwrap_or(0);
     if version != 2 {
-        return Err(err(
-            4,
-            format!("GLB version {version} is not supported; only glTF 2.0 (version 2) is"),
-        ));
+        return Err(err(4, format!("GLB version {version} is not supported; only glTF 2.0 (version 2) is")));
     }
     let declared = u32_at(bytes, 8).unwrap_or(0) as usize;
     if declared != len {
-        return Err(err(
-            8,
-            format!("GLB header declares {declared} bytes but the file has {len}"),
-        ));
+        return Err(err(8, format!("GLB header declares {declared} bytes but the file has {len}")));
     }
     let mut chunks = Vec::new();
     let mut at = 12;
@@ -66,10 +57,7 @@ fn glb<'a>(bytes: &'a [u8], path: &Path) -> Result<Container<'a>, IoError> {
         let start = at + 8;
         let end = start.checked_add(size as usize).filter(|&e| e <= len);
         let Some(end) = end else {
-            return Err(err(
-                at,
-                format!("GLB chunk of {size} bytes runs past the end of the file ({len} bytes)"),
-            ));
+            return Err(err(at, format!("GLB chunk of {size} bytes runs past the end of the file ({len} bytes)")));
         };
         chunks.push((at, kind, &bytes[start..end]));
         // Chunks are 4-byte aligned; a writer that forgot the padding still leaves `end` usable.
@@ -78,22 +66,12 @@ fn glb<'a>(bytes: &'a [u8], path: &Path) -> Result<Container<'a>, IoError> {
     match chunks.first() {
         Some((_, kind, _)) if *kind == b"JSON" => {}
         Some((at, kind, _)) => {
-            return Err(err(
-                at + 4,
-                format!(
-                    "first GLB chunk must be JSON, found {:?}",
-                    String::from_utf8_lossy(kind)
-                ),
-            ))
+            return Err(err(at + 4, format!("first GLB chunk must be JSON, found {:?}", String::from_utf8_lossy(kind))))
         }
         None => return Err(err(12, "GLB has no JSON chunk".into())),
     }
     let bin = chunks.get(1).filter(|c| c.1 == b"BIN\0").map(|c| c.2);
-    Ok(Container {
-        json: chunks[0].2,
-        json_offset: chunks[0].0 + 8,
-        bin,
-    })
+    Ok(Container { json: chunks[0].2, json_offset: chunks[0].0 + 8, bin })
 }
 
 fn base64_decode(text: &str) -> Option<Vec<u8>> {
@@ -155,11 +133,7 @@ fn buffers(doc: &gltf::Document, bin: Option<&[u8]>, path: &Path) -> Result<Vec<
                 match payload.and_then(base64_decode) {
                     Some(d) => d,
                     None => {
-                        return Err(syntax(
-                            path,
-                            at,
-                            "buffer data: URI is not valid base64 (\";base64,\" payload)",
-                        ))
+                        return Err(syntax(path, at, "buffer data: URI is not valid base64 (\";base64,\" payload)"))
                     }
                 }
             }
@@ -177,11 +151,7 @@ fn buffers(doc: &gltf::Document, bin: Option<&[u8]>, path: &Path) -> Result<Vec<
             return Err(syntax(
                 path,
                 at,
-                format!(
-                    "buffer declares {} bytes but its data has only {}",
-                    b.length(),
-                    data.len()
-                ),
+                format!("buffer declares {} bytes but its data has only {}", b.length(), data.len()),
             ));
         }
         out.push(data);
@@ -218,11 +188,7 @@ fn elements<'a>(
         return Err(unsupported(
             path,
             at(),
-            format!(
-                "{role} accessor is {:?} {:?}; expected {want:?} of {types:?}",
-                acc.dimensions(),
-                acc.data_type()
-            ),
+            format!("{role} accessor is {:?} {:?}; expected {want:?} of {types:?}", acc.dimensions(), acc.data_type()),
         ));
     }
     if acc.sparse().is_some() {
@@ -233,20 +199,12 @@ fn elements<'a>(
     let Some(view) = acc.view() else {
         // All-zero data (what glTF means by an accessor without a view) is no geometry, and an
         // unbounded count would let a tiny file demand any amount of memory.
-        return Err(unsupported(
-            path,
-            at(),
-            format!("{role} accessor without a bufferView (all zeros)"),
-        ));
+        return Err(unsupported(path, at(), format!("{role} accessor without a bufferView (all zeros)")));
     };
     let buffer = buffers.get(view.buffer().index()).map(|b| b.as_slice()).unwrap_or(&[]);
     let stride = view.stride().unwrap_or(elem);
     let view_end = view.offset().checked_add(view.length());
-    let needed = if count == 0 {
-        Some(0)
-    } else {
-        (count - 1).checked_mul(stride).and_then(|x| x.checked_add(elem))
-    };
+    let needed = if count == 0 { Some(0) } else { (count - 1).checked_mul(stride).and_then(|x| x.checked_add(elem)) };
     let fits = match (view_end, needed.and_then(|n| n.checked_add(acc.offset()))) {
         (Some(ve), Some(n)) => ve <= buffer.len() && n <= view.length() && stride >= elem,
         _ => false,
@@ -266,12 +224,7 @@ fn elements<'a>(
             ),
         ));
     }
-    Ok(Elements {
-        data: buffer,
-        start: view.offset() + acc.offset(),
-        stride,
-        count,
-    })
+    Ok(Elements { data: buffer, start: view.offset() + acc.offset(), stride, count })
 }
 
 impl Elements<'_> {
@@ -331,31 +284,16 @@ fn read_primitive(
         return Ok(());
     }
     let Some(pos) = prim.get(&gltf::Semantic::Positions) else {
-        return Err(syntax(
-            path,
-            Place::Json(at.to_string()),
-            "primitive has no POSITION attribute",
-        ));
+        return Err(syntax(path, Place::Json(at.to_string()), "primitive has no POSITION attribute"));
     };
     let p = elements(&pos, buffers, path, Dimensions::Vec3, &[DataType::F32], "POSITION")?;
     let normal_acc = prim.get(&gltf::Semantic::Normals);
     let n = match &normal_acc {
-        Some(a) => Some(elements(
-            a,
-            buffers,
-            path,
-            Dimensions::Vec3,
-            &[DataType::F32],
-            "NORMAL",
-        )?),
+        Some(a) => Some(elements(a, buffers, path, Dimensions::Vec3, &[DataType::F32], "NORMAL")?),
         None => None,
     };
     if n.as_ref().is_some_and(|n| n.count != p.count) {
-        return Err(syntax(
-            path,
-            Place::Json(at.to_string()),
-            "NORMAL and POSITION have different counts",
-        ));
+        return Err(syntax(path, Place::Json(at.to_string()), "NORMAL and POSITION have different counts"));
     }
     soup.all_normals &= n.is_some();
     if soup.positions.len() + p.count > u32::MAX as usize {
@@ -379,8 +317,7 @@ fn read_primitive(
         }
         // The identity is skipped, not applied: `1·x + 0·y + 0·z + 0` turns -0.0 into +0.0, and
         // bitwise merging must see the coordinates the file holds.
-        soup.positions
-            .push(if identity { q } else { world.transform_point3(q) });
+        soup.positions.push(if identity { q } else { world.transform_point3(q) });
         let v = n.as_ref().map_or(DVec3::ZERO, |n| n.vec3(i));
         soup.normals.push((normal_matrix * v).normalize_or_zero());
     }
@@ -446,16 +383,9 @@ fn read_primitive(
 }
 
 fn json_error(e: &serde_json::Error, c: &Container, path: &Path) -> IoError {
-    let where_ = if c.json_offset > 0 {
-        format!(" (in the GLB JSON chunk at byte {})", c.json_offset)
-    } else {
-        String::new()
-    };
-    syntax(
-        path,
-        Place::line_col(e.line(), e.column()),
-        format!("invalid glTF JSON{where_}: {e}"),
-    )
+    let where_ =
+        if c.json_offset > 0 { format!(" (in the GLB JSON chunk at byte {})", c.json_offset) } else { String::new() };
+    syntax(path, Place::line_col(e.line(), e.column()), format!("invalid glTF JSON{where_}: {e}"))
 }
 
 /// gltf-json 1.4's validation indexes the POSITION accessor before checking that it exists (a
@@ -489,17 +419,9 @@ pub fn read_gltf_bytes(bytes: &[u8], path: &Path) -> Result<(Mesh, Vec<String>),
         glb(bytes, path)?
     } else if matches!(Format::from_path(path), Ok(Format::Glb)) {
         let head = String::from_utf8_lossy(&bytes[..bytes.len().min(4)]).into_owned();
-        return Err(syntax(
-            path,
-            Place::Byte(0),
-            format!("not a GLB file: the magic is {head:?}, expected \"glTF\""),
-        ));
+        return Err(syntax(path, Place::Byte(0), format!("not a GLB file: the magic is {head:?}, expected \"glTF\"")));
     } else {
-        Container {
-            json: bytes,
-            json_offset: 0,
-            bin: None,
-        }
+        Container { json: bytes, json_offset: 0, bin: None }
     };
     // A UTF-8 byte-order mark is not JSON; some Windows tools write one anyway.
     let json = container.json.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(container.json);
@@ -507,11 +429,7 @@ pub fn read_gltf_bytes(bytes: &[u8], path: &Path) -> Result<(Mesh, Vec<String>),
     check_position_indices(&root, path)?;
     let doc = gltf::Document::from_json(root).map_err(|e| match e {
         gltf::Error::Validation(errors) => {
-            let more = if errors.len() > 1 {
-                format!(" ({} more problems)", errors.len() - 1)
-            } else {
-                String::new()
-            };
+            let more = if errors.len() > 1 { format!(" ({} more problems)", errors.len() - 1) } else { String::new() };
             match errors.first() {
                 Some((p, gltf::json::validation::Error::Unsupported)) => unsupported(
                     path,
@@ -535,10 +453,7 @@ pub fn read_gltf_bytes(bytes: &[u8], path: &Path) -> Result<(Mesh, Vec<String>),
     let data = buffers(&doc, container.bin, path)?;
     let n_materials = doc.materials().len();
     let default_tag = SourceTag(n_materials as u32);
-    let mut soup = Soup {
-        all_normals: true,
-        ..Soup::default()
-    };
+    let mut soup = Soup { all_normals: true, ..Soup::default() };
 
     // Roots to walk: the default scene, else every scene, else every node without a parent.
     let roots: Vec<Vec<gltf::Node>> = if let Some(s) = doc.default_scene() {
@@ -547,9 +462,7 @@ pub fn read_gltf_bytes(bytes: &[u8], path: &Path) -> Result<(Mesh, Vec<String>),
         doc.scenes().map(|s| s.nodes().collect()).collect()
     } else {
         let mut child = vec![false; doc.nodes().len()];
-        doc.nodes()
-            .flat_map(|n| n.children())
-            .for_each(|c| child[c.index()] = true);
+        doc.nodes().flat_map(|n| n.children()).for_each(|c| child[c.index()] = true);
         vec![doc.nodes().filter(|n| !child[n.index()]).collect()]
     };
     for scene in roots {
@@ -591,11 +504,7 @@ pub fn read_gltf_bytes(bytes: &[u8], path: &Path) -> Result<(Mesh, Vec<String>),
             "{}: skipped {} point/line primitives: {}",
             path.display(),
             soup.skipped.len(),
-            soup.skipped
-                .iter()
-                .map(|(at, mode)| format!("{at} ({mode:?})"))
-                .collect::<Vec<_>>()
-                .join(", ")
+            soup.skipped.iter().map(|(at, mode)| format!("{at} ({mode:?})")).collect::<Vec<_>>().join(", ")
         ));
     }
     let mut materials = BTreeMap::new();
@@ -608,17 +517,9 @@ pub fn read_gltf_bytes(bytes: &[u8], path: &Path) -> Result<(Mesh, Vec<String>),
     if soup.tags.contains(&default_tag) {
         materials.insert(default_tag, Material::default());
     }
-    let normals = (soup.all_normals && !soup.triangles.is_empty()).then(|| Normals {
-        vectors: soup.normals,
-        triangles: soup.triangles.clone(),
-    });
-    let mesh = Mesh {
-        positions: soup.positions,
-        triangles: soup.triangles,
-        tags: soup.tags,
-        normals,
-        materials,
-    };
+    let normals = (soup.all_normals && !soup.triangles.is_empty())
+        .then(|| Normals { vectors: soup.normals, triangles: soup.triangles.clone() });
+    let mesh = Mesh { positions: soup.positions, triangles: soup.triangles, tags: soup.tags, normals, materials };
     Ok((mesh, warnings))
 }
 
@@ -699,11 +600,7 @@ mod tests {
     fn invalid_mode_names_its_json_path() {
         let text = minimal(r#"{"attributes":{"POSITION":0},"mode":9}"#, "");
         let e = read_gltf_bytes(text.as_bytes(), &p("t.gltf")).unwrap_err();
-        assert_eq!(
-            e.place(),
-            Some(&Place::Json("meshes[0].primitives[0].mode".into())),
-            "{e}"
-        );
+        assert_eq!(e.place(), Some(&Place::Json("meshes[0].primitives[0].mode".into())), "{e}");
     }
 
     #[test]
@@ -766,9 +663,7 @@ mod tests {
     #[test]
     fn node_transform_with_negative_determinant_keeps_volume_positive() {
         let (json, bin) = gltf_documents(&cube(1.0), None).unwrap();
-        let text = String::from_utf8(json)
-            .unwrap()
-            .replace("{\"mesh\":0,", "{\"scale\":[-1,2,1],\"mesh\":0,");
+        let text = String::from_utf8(json).unwrap().replace("{\"mesh\":0,", "{\"scale\":[-1,2,1],\"mesh\":0,");
         assert!(text.contains("scale"), "{text}");
         let mut glb_json = text.into_bytes();
         while !glb_json.len().is_multiple_of(4) {

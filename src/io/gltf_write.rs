@@ -44,12 +44,7 @@ fn primitives(mesh: &Mesh) -> Result<Vec<Primitive>, String> {
     let names = material_names(mesh);
     let slot: BTreeMap<_, _> = names.iter().enumerate().map(|(i, (tag, _, _))| (*tag, i)).collect();
     let mut prims: Vec<Primitive> = (0..names.len())
-        .map(|material| Primitive {
-            positions: Vec::new(),
-            normals: Vec::new(),
-            indices: Vec::new(),
-            material,
-        })
+        .map(|material| Primitive { positions: Vec::new(), normals: Vec::new(), indices: Vec::new(), material })
         .collect();
     let mut keys: Vec<FastMap<(u32, [u64; 3]), u32>> = vec![FastMap::default(); names.len()];
     for (t, tri) in mesh.triangles.iter().enumerate() {
@@ -178,10 +173,7 @@ pub fn gltf_documents(mesh: &Mesh, bin_uri: Option<&str>) -> Result<(Vec<u8>, Ve
     let total = 2 * pos_bytes + idx_bytes;
     let mut bin = Vec::with_capacity(total);
     let mut root = json::Root {
-        asset: json::Asset {
-            generator: Some(format!("lathe {}", env!("CARGO_PKG_VERSION"))),
-            ..Default::default()
-        },
+        asset: json::Asset { generator: Some(format!("lathe {}", env!("CARGO_PKG_VERSION"))), ..Default::default() },
         ..Default::default()
     };
     let mut gltf_prims = Vec::with_capacity(prims.len());
@@ -200,25 +192,10 @@ pub fn gltf_documents(mesh: &Mesh, bin_uri: Option<&str>) -> Result<(Vec<u8>, Ve
         let names = material_names(mesh);
         for p in prims.iter().filter(|p| !p.indices.is_empty()) {
             let n = p.positions.len();
-            let pos = accessor(
-                &mut root,
-                pos_view,
-                12 * vo,
-                n,
-                ComponentType::F32,
-                Type::Vec3,
-                Some(bounds(&p.positions)),
-            );
+            let pos =
+                accessor(&mut root, pos_view, 12 * vo, n, ComponentType::F32, Type::Vec3, Some(bounds(&p.positions)));
             let nrm = accessor(&mut root, nrm_view, 12 * vo, n, ComponentType::F32, Type::Vec3, None);
-            let idx = accessor(
-                &mut root,
-                idx_view,
-                4 * io,
-                p.indices.len(),
-                ComponentType::U32,
-                Type::Scalar,
-                None,
-            );
+            let idx = accessor(&mut root, idx_view, 4 * io, p.indices.len(), ComponentType::U32, Type::Scalar, None);
             vo += n;
             io += p.indices.len();
             let (_, _, m) = &names[p.material];
@@ -252,16 +229,10 @@ pub fn gltf_documents(mesh: &Mesh, bin_uri: Option<&str>) -> Result<(Vec<u8>, Ve
             });
         }
         for p in &prims {
-            p.positions
-                .iter()
-                .flatten()
-                .for_each(|x| bin.extend_from_slice(&x.to_le_bytes()));
+            p.positions.iter().flatten().for_each(|x| bin.extend_from_slice(&x.to_le_bytes()));
         }
         for p in &prims {
-            p.normals
-                .iter()
-                .flatten()
-                .for_each(|x| bin.extend_from_slice(&x.to_le_bytes()));
+            p.normals.iter().flatten().for_each(|x| bin.extend_from_slice(&x.to_le_bytes()));
         }
         for p in &prims {
             p.indices.iter().for_each(|x| bin.extend_from_slice(&x.to_le_bytes()));
@@ -277,24 +248,11 @@ pub fn gltf_documents(mesh: &Mesh, bin_uri: Option<&str>) -> Result<(Vec<u8>, Ve
             primitives: gltf_prims,
             weights: None,
         });
-        nodes.push(root.push(json::Node {
-            mesh: Some(mesh_index),
-            name: Some("lathe".into()),
-            ..Default::default()
-        }));
+        nodes.push(root.push(json::Node { mesh: Some(mesh_index), name: Some("lathe".into()), ..Default::default() }));
     }
-    let scene = root.push(json::Scene {
-        extensions: None,
-        extras: Default::default(),
-        name: None,
-        nodes,
-    });
+    let scene = root.push(json::Scene { extensions: None, extras: Default::default(), name: None, nodes });
     root.scene = Some(scene);
-    let text = if bin_uri.is_some() {
-        serde_json::to_vec_pretty(&root)
-    } else {
-        serde_json::to_vec(&root)
-    };
+    let text = if bin_uri.is_some() { serde_json::to_vec_pretty(&root) } else { serde_json::to_vec(&root) };
     let text = text.map_err(|e| format!("glTF JSON serialisation failed: {e}"))?;
     Ok((text, bin))
 }
@@ -344,10 +302,7 @@ mod tests {
     fn glb_has_aligned_chunks_and_exact_length() {
         let glb = write_glb(&cube(1.0)).unwrap();
         assert_eq!(&glb[..4], b"glTF");
-        assert_eq!(
-            u32::from_le_bytes([glb[8], glb[9], glb[10], glb[11]]) as usize,
-            glb.len()
-        );
+        assert_eq!(u32::from_le_bytes([glb[8], glb[9], glb[10], glb[11]]) as usize, glb.len());
         let json_len = u32::from_le_bytes([glb[12], glb[13], glb[14], glb[15]]) as usize;
         assert_eq!(json_len % 4, 0);
         assert_eq!(&glb[20 + json_len + 4..20 + json_len + 8], b"BIN\0");

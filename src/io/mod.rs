@@ -61,19 +61,13 @@ pub enum Format {
 impl Format {
     /// The format named by a path's extension (case-insensitive).
     pub fn from_path(path: &Path) -> Result<Format, IoError> {
-        let ext = path
-            .extension()
-            .map(|e| e.to_string_lossy().to_ascii_lowercase())
-            .unwrap_or_default();
+        let ext = path.extension().map(|e| e.to_string_lossy().to_ascii_lowercase()).unwrap_or_default();
         match ext.as_str() {
             "gltf" => Ok(Format::Gltf),
             "glb" => Ok(Format::Glb),
             "obj" => Ok(Format::Obj),
             "stl" => Ok(Format::Stl),
-            _ => Err(IoError::UnknownFormat {
-                path: path.to_path_buf(),
-                extension: ext,
-            }),
+            _ => Err(IoError::UnknownFormat { path: path.to_path_buf(), extension: ext }),
         }
     }
 
@@ -118,33 +112,21 @@ type Job<'a> = (PathBuf, Box<dyn FnOnce(&mut dyn Write) -> std::io::Result<()> +
 /// The files a format writes for `mesh` at `path`, in commit order (side files first, so the main
 /// file never refers to a missing one).
 fn jobs<'a>(path: &Path, mesh: &'a Mesh, options: &ExportOptions) -> Result<Vec<Job<'a>>, IoError> {
-    mesh.check_structure().map_err(|source| IoError::InvalidMesh {
-        path: path.to_path_buf(),
-        source,
-    })?;
+    mesh.check_structure().map_err(|source| IoError::InvalidMesh { path: path.to_path_buf(), source })?;
     let format = Format::from_path(path)?;
-    let too_large = |message: String| IoError::TooLarge {
-        path: path.to_path_buf(),
-        message,
-    };
+    let too_large = |message: String| IoError::TooLarge { path: path.to_path_buf(), message };
     Ok(match format {
         Format::Stl => {
             stl_write::check_size(mesh, options.stl_ascii).map_err(too_large)?;
             let ascii = options.stl_ascii;
-            vec![(
-                path.to_path_buf(),
-                Box::new(move |w: &mut dyn Write| write_stl(w, mesh, ascii)),
-            )]
+            vec![(path.to_path_buf(), Box::new(move |w: &mut dyn Write| write_stl(w, mesh, ascii)))]
         }
         Format::Obj => {
             let mtl = path.with_extension("mtl");
             let mtl_name = file_name(&mtl);
             vec![
                 (mtl, Box::new(move |w: &mut dyn Write| write_mtl(w, mesh))),
-                (
-                    path.to_path_buf(),
-                    Box::new(move |w: &mut dyn Write| write_obj(w, mesh, Some(&mtl_name))),
-                ),
+                (path.to_path_buf(), Box::new(move |w: &mut dyn Write| write_obj(w, mesh, Some(&mtl_name)))),
             ]
         }
         Format::Gltf => {
@@ -155,10 +137,7 @@ fn jobs<'a>(path: &Path, mesh: &'a Mesh, options: &ExportOptions) -> Result<Vec<
             if !bin.is_empty() {
                 jobs.push((bin_path, Box::new(move |w: &mut dyn Write| w.write_all(&bin))));
             }
-            jobs.push((
-                path.to_path_buf(),
-                Box::new(move |w: &mut dyn Write| w.write_all(&json)),
-            ));
+            jobs.push((path.to_path_buf(), Box::new(move |w: &mut dyn Write| w.write_all(&json))));
             jobs
         }
         Format::Glb => {
@@ -169,9 +148,7 @@ fn jobs<'a>(path: &Path, mesh: &'a Mesh, options: &ExportOptions) -> Result<Vec<
 }
 
 fn file_name(path: &Path) -> String {
-    path.file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default()
+    path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default()
 }
 
 /// Writes `mesh` to `path` in the format of its extension, atomically; returns every file written
@@ -189,10 +166,7 @@ pub fn write_mesh_bytes(path: &Path, mesh: &Mesh, options: &ExportOptions) -> Re
     let mut out = Vec::new();
     for (target, job) in jobs(path, mesh, options)? {
         let mut bytes = Vec::new();
-        job(&mut bytes).map_err(|source| IoError::Write {
-            path: target.clone(),
-            source,
-        })?;
+        job(&mut bytes).map_err(|source| IoError::Write { path: target.clone(), source })?;
         out.push((target, bytes));
     }
     Ok(out)
@@ -202,10 +176,7 @@ pub fn write_mesh_bytes(path: &Path, mesh: &Mesh, options: &ExportOptions) -> Re
 /// to its directory.
 pub fn read_mesh(path: &Path, options: &ImportOptions) -> Result<Imported, IoError> {
     let format = Format::from_path(path)?;
-    let bytes = std::fs::read(path).map_err(|source| IoError::Read {
-        path: path.to_path_buf(),
-        source,
-    })?;
+    let bytes = std::fs::read(path).map_err(|source| IoError::Read { path: path.to_path_buf(), source })?;
     read_mesh_bytes(format, &bytes, path, options)
 }
 
@@ -235,24 +206,13 @@ pub fn read_mesh_bytes(
 /// Merges vertices, drops collapsed triangles and unused vertices, and reports what the result is.
 fn finish(mesh: Mesh, mut warnings: Vec<String>, path: &Path, options: &ImportOptions) -> Result<Imported, IoError> {
     // Readers check their numbers and indices where they can name the place; this is the backstop.
-    mesh.check_structure()
-        .map_err(|e| error::syntax(path, Place::File, e.to_string()))?;
+    mesh.check_structure().map_err(|e| error::syntax(path, Place::File, e.to_string()))?;
     let merge = match options.weld {
         Some(eps) => merge_within(&mesh.positions, eps),
         None => merge_exact(&mesh.positions),
     };
-    let Mesh {
-        triangles,
-        tags,
-        normals,
-        materials,
-        ..
-    } = mesh;
-    let mut out = Mesh {
-        positions: merge.positions,
-        materials,
-        ..Mesh::default()
-    };
+    let Mesh { triangles, tags, normals, materials, .. } = mesh;
+    let mut out = Mesh { positions: merge.positions, materials, ..Mesh::default() };
     let mut normal_triangles = Vec::new();
     out.triangles.reserve(triangles.len());
     out.tags.reserve(triangles.len());
@@ -269,29 +229,16 @@ fn finish(mesh: Mesh, mut warnings: Vec<String>, path: &Path, options: &ImportOp
             normal_triangles.push(n.triangles[t]);
         }
     }
-    out.normals = normals.map(|n| crate::mesh::Normals {
-        vectors: n.vectors,
-        triangles: normal_triangles,
-    });
+    out.normals = normals.map(|n| crate::mesh::Normals { vectors: n.vectors, triangles: normal_triangles });
     if collapsed > 0 {
-        let why = if options.weld.is_some() {
-            "collapsed by welding"
-        } else {
-            "had a repeated vertex"
-        };
-        warnings.push(format!(
-            "{}: dropped {collapsed} degenerate triangles that {why}",
-            path.display()
-        ));
+        let why = if options.weld.is_some() { "collapsed by welding" } else { "had a repeated vertex" };
+        warnings.push(format!("{}: dropped {collapsed} degenerate triangles that {why}", path.display()));
     }
     let before = out.positions.len();
     let mut out = out.without_unused_vertices();
     let unused = before - out.positions.len();
     if unused > 0 {
-        warnings.push(format!(
-            "{}: dropped {unused} vertices that no triangle uses",
-            path.display()
-        ));
+        warnings.push(format!("{}: dropped {unused} vertices that no triangle uses", path.display()));
     }
     out.materials.retain(|tag, _| out.tags.contains(tag));
     report_validity(&out, path, &mut warnings);
@@ -336,10 +283,7 @@ fn report_validity(mesh: &Mesh, path: &Path, warnings: &mut Vec<String>) {
         ));
     }
     if v.degenerate_triangles > 0 {
-        let first = v
-            .first_degenerate_triangle
-            .map(|t| format!(", first is triangle {t}"))
-            .unwrap_or_default();
+        let first = v.first_degenerate_triangle.map(|t| format!(", first is triangle {t}")).unwrap_or_default();
         warnings.push(format!("{p}: {} zero-area triangles{first}", v.degenerate_triangles));
     }
     if v.closed() && v.manifold() && v.oriented() && v.volume < 0.0 {
@@ -364,10 +308,7 @@ mod tests {
     fn unknown_extension_lists_supported_ones() {
         let e = Format::from_path(Path::new("mesh.ply")).unwrap_err();
         let msg = e.to_string();
-        assert!(
-            msg.contains("mesh.ply") && msg.contains(".glb") && msg.contains(".stl"),
-            "{msg}"
-        );
+        assert!(msg.contains("mesh.ply") && msg.contains(".glb") && msg.contains(".stl"), "{msg}");
         assert!(e.is_bad_input());
         assert!(Format::from_path(Path::new("noext")).is_err());
     }
@@ -378,13 +319,7 @@ mod tests {
         m.triangles.pop();
         m.tags.pop();
         let r = finish(m, Vec::new(), Path::new("x.stl"), &ImportOptions::default()).unwrap();
-        assert!(
-            r.warnings
-                .iter()
-                .any(|w| w.contains("open") && w.contains("3 boundary edges")),
-            "{:?}",
-            r.warnings
-        );
+        assert!(r.warnings.iter().any(|w| w.contains("open") && w.contains("3 boundary edges")), "{:?}", r.warnings);
     }
 
     #[test]
@@ -394,19 +329,9 @@ mod tests {
         m.positions.push(glam::DVec3::new(0.0, 0.0, 1e-9));
         m.triangles.push([0, n, 1]);
         m.tags.push(m.tags[0]);
-        let r = finish(
-            m.clone(),
-            Vec::new(),
-            Path::new("x.stl"),
-            &ImportOptions { weld: Some(1e-6) },
-        )
-        .unwrap();
+        let r = finish(m.clone(), Vec::new(), Path::new("x.stl"), &ImportOptions { weld: Some(1e-6) }).unwrap();
         assert_eq!(r.mesh.triangle_count(), 12);
-        assert!(
-            r.warnings.iter().any(|w| w.contains("dropped 1 degenerate")),
-            "{:?}",
-            r.warnings
-        );
+        assert!(r.warnings.iter().any(|w| w.contains("dropped 1 degenerate")), "{:?}", r.warnings);
         assert!(r.mesh.validity().is_solid());
     }
 

@@ -38,17 +38,7 @@ mod tests {
 
     #[test]
     fn shortest_formatting_round_trips_bitwise() {
-        for x in [
-            0.1,
-            -0.0,
-            1.0 / 3.0,
-            1e-300,
-            5e-324,
-            1.7976931348623157e308,
-            123456.789,
-            -2.5e-7,
-            1e16,
-        ] {
+        for x in [0.1, -0.0, 1.0 / 3.0, 1e-300, 5e-324, 1.7976931348623157e308, 123456.789, -2.5e-7, 1e16] {
             let s = Shortest(x).to_string();
             let back: f64 = s.parse().unwrap();
             assert_eq!(back.to_bits(), x.to_bits(), "{x} -> {s}");

@@ -32,8 +32,7 @@ fn text<'a>(bytes: &'a [u8], path: &Path) -> Result<&'a str, IoError> {
 fn words(line: &str) -> impl Iterator<Item = (usize, &str)> {
     let line = line.split('#').next().unwrap_or("");
     let base = line.as_ptr() as usize;
-    line.split_whitespace()
-        .map(move |w| (w.as_ptr() as usize - base + 1, w))
+    line.split_whitespace().map(move |w| (w.as_ptr() as usize - base + 1, w))
 }
 
 fn number<T: std::str::FromStr + Copy>(
@@ -44,18 +43,10 @@ fn number<T: std::str::FromStr + Copy>(
     end_col: usize,
 ) -> Result<T, IoError> {
     match word {
-        Some((col, w)) => w.parse::<T>().map_err(|_| {
-            syntax(
-                path,
-                Place::line_col(line, col),
-                format!("bad number \"{w}\" in {what}"),
-            )
-        }),
-        None => Err(syntax(
-            path,
-            Place::line_col(line, end_col),
-            format!("{what} needs more numbers"),
-        )),
+        Some((col, w)) => w
+            .parse::<T>()
+            .map_err(|_| syntax(path, Place::line_col(line, col), format!("bad number \"{w}\" in {what}"))),
+        None => Err(syntax(path, Place::line_col(line, end_col), format!("{what} needs more numbers"))),
     }
 }
 
@@ -72,11 +63,7 @@ fn coords(
         *x = number::<f64>(path, n, word, what, end)?;
         if !x.is_finite() {
             let col = word.map_or(end, |w| w.0);
-            return Err(syntax(
-                path,
-                Place::line_col(n, col),
-                format!("non-finite coordinate in {what}"),
-            ));
+            return Err(syntax(path, Place::line_col(n, col), format!("non-finite coordinate in {what}")));
         }
     }
     Ok(DVec3::from_array(v))
@@ -93,23 +80,14 @@ pub fn read_mtl_bytes(bytes: &[u8], path: &Path) -> Result<Vec<Material>, IoErro
         let Some((col, key)) = it.next() else {
             continue;
         };
-        let before = |key: &str| {
-            syntax(
-                path,
-                Place::line_col(n, col),
-                format!("\"{key}\" before any \"newmtl\""),
-            )
-        };
+        let before = |key: &str| syntax(path, Place::line_col(n, col), format!("\"{key}\" before any \"newmtl\""));
         match key {
             "newmtl" => {
                 let name = line.split('#').next().unwrap_or("").trim()["newmtl".len()..].trim();
                 if name.is_empty() {
                     return Err(syntax(path, Place::line_col(n, end), "\"newmtl\" needs a name"));
                 }
-                out.push(Material {
-                    name: name.to_string(),
-                    ..Material::default()
-                });
+                out.push(Material { name: name.to_string(), ..Material::default() });
             }
             "Kd" => {
                 let m = out.last_mut().ok_or_else(|| before("Kd"))?;
@@ -165,11 +143,7 @@ fn corner(path: &Path, n: usize, col: usize, word: &str, counts: [usize; 3]) -> 
             Some(p) => p,
         };
         let i: i64 = part.parse().map_err(|_| {
-            syntax(
-                path,
-                Place::line_col(n, col),
-                format!("bad {what} index \"{part}\" in face corner \"{word}\""),
-            )
+            syntax(path, Place::line_col(n, col), format!("bad {what} index \"{part}\" in face corner \"{word}\""))
         })?;
         let count = counts[k] as i64;
         // OBJ is 1-based; negative indices count back from the latest element.
@@ -190,11 +164,7 @@ fn corner(path: &Path, n: usize, col: usize, word: &str, counts: [usize; 3]) -> 
     index(1, parts.next())?;
     let vn = index(2, parts.next())?;
     if parts.next().is_some() {
-        return Err(syntax(
-            path,
-            Place::line_col(n, col),
-            format!("face corner \"{word}\" has more than 3 parts"),
-        ));
+        return Err(syntax(path, Place::line_col(n, col), format!("face corner \"{word}\" has more than 3 parts")));
     }
     Ok((v, vn))
 }
@@ -206,11 +176,7 @@ fn ear_clip(poly: &[DVec3]) -> Option<Vec<[usize; 3]>> {
     let mut nrm = DVec3::ZERO;
     for (i, a) in poly.iter().enumerate() {
         let b = poly[(i + 1) % poly.len()];
-        nrm += DVec3::new(
-            (a.y - b.y) * (a.z + b.z),
-            (a.z - b.z) * (a.x + b.x),
-            (a.x - b.x) * (a.y + b.y),
-        );
+        nrm += DVec3::new((a.y - b.y) * (a.z + b.z), (a.z - b.z) * (a.x + b.x), (a.x - b.x) * (a.y + b.y));
     }
     let abs = nrm.abs();
     let (axis, sign) = if abs.x >= abs.y && abs.x >= abs.z {
@@ -337,20 +303,15 @@ pub fn read_obj_bytes(bytes: &[u8], path: &Path) -> Result<(Mesh, Vec<String>), 
                 }
             }
             "usemtl" => {
-                let name = line.split('#').next().unwrap_or("").trim()["usemtl".len()..]
-                    .trim()
-                    .to_string();
+                let name = line.split('#').next().unwrap_or("").trim()["usemtl".len()..].trim().to_string();
                 current_name = Some(name);
                 current = None;
             }
             "mtllib" => {
                 let rest = line.split('#').next().unwrap_or("").trim()["mtllib".len()..].trim();
                 // A name with spaces is one file if that file exists, else several names.
-                let names: Vec<&str> = if dir.join(rest).is_file() {
-                    vec![rest]
-                } else {
-                    rest.split_whitespace().collect()
-                };
+                let names: Vec<&str> =
+                    if dir.join(rest).is_file() { vec![rest] } else { rest.split_whitespace().collect() };
                 for name in names {
                     let lib = dir.join(name);
                     match std::fs::read(&lib) {
@@ -385,10 +346,7 @@ pub fn read_obj_bytes(bytes: &[u8], path: &Path) -> Result<(Mesh, Vec<String>), 
                 Some(m) => m.clone(),
                 None => {
                     undefined.push(name.clone());
-                    Material {
-                        name: name.clone(),
-                        ..Material::default()
-                    }
+                    Material { name: name.clone(), ..Material::default() }
                 }
             },
         };
@@ -401,17 +359,9 @@ pub fn read_obj_bytes(bytes: &[u8], path: &Path) -> Result<(Mesh, Vec<String>), 
             undefined.join(", ")
         ));
     }
-    let normals = (all_have_normals && !triangles.is_empty()).then_some(Normals {
-        vectors: normals,
-        triangles: normal_triangles,
-    });
-    let mesh = Mesh {
-        positions,
-        triangles,
-        tags,
-        normals,
-        materials,
-    };
+    let normals = (all_have_normals && !triangles.is_empty())
+        .then_some(Normals { vectors: normals, triangles: normal_triangles });
+    let mesh = Mesh { positions, triangles, tags, normals, materials };
     Ok((mesh, warnings))
 }
 
@@ -491,10 +441,7 @@ mod tests {
     fn missing_mtl_is_a_warning() {
         let (m, w) = read("mtllib nothere.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl a\nf 1 2 3\n").unwrap();
         assert_eq!(m.triangle_count(), 1);
-        assert!(
-            w.iter().any(|w| w.contains("nothere.mtl") && w.contains(":1:")),
-            "{w:?}"
-        );
+        assert!(w.iter().any(|w| w.contains("nothere.mtl") && w.contains(":1:")), "{w:?}");
     }
 
     #[test]
@@ -508,13 +455,7 @@ mod tests {
     #[test]
     fn mtl_reads_colour_and_alpha_and_names_bad_lines() {
         let mats = read_mtl_bytes(b"newmtl a b\nKd 0.25 0.5 1\nd 0.75\n", Path::new("m.mtl")).unwrap();
-        assert_eq!(
-            mats,
-            vec![Material {
-                name: "a b".into(),
-                color: [0.25, 0.5, 1.0, 0.75]
-            }]
-        );
+        assert_eq!(mats, vec![Material { name: "a b".into(), color: [0.25, 0.5, 1.0, 0.75] }]);
         let e = read_mtl_bytes(b"newmtl a\nKd 1 x 0\n", Path::new("m.mtl")).unwrap_err();
         assert_eq!(e.place(), Some(&Place::line_col(2, 6)));
         assert!(read_mtl_bytes(b"Kd 1 1 1\n", Path::new("m.mtl")).is_err());

@@ -26,22 +26,15 @@ pub fn material_names(mesh: &Mesh) -> Vec<(SourceTag, String, Material)> {
     let mut out = Vec::with_capacity(present.len());
     for tag in present {
         let material = mesh.materials.get(&tag).cloned().unwrap_or_default();
-        let mut name: String = material
-            .name
-            .chars()
-            .map(|c| if c.is_whitespace() || c == '#' { '_' } else { c })
-            .collect();
+        let mut name: String =
+            material.name.chars().map(|c| if c.is_whitespace() || c == '#' { '_' } else { c }).collect();
         if name.is_empty() {
             name = "material".into();
         }
         let mut unique = name.clone();
         let mut k = 0u32;
         while !used.insert(unique.clone()) {
-            unique = if k == 0 {
-                format!("{name}_{}", tag.0)
-            } else {
-                format!("{name}_{}_{k}", tag.0)
-            };
+            unique = if k == 0 { format!("{name}_{}", tag.0) } else { format!("{name}_{}_{k}", tag.0) };
             k += 1;
         }
         out.push((tag, unique, material));
@@ -65,12 +58,7 @@ pub fn write_mtl(w: &mut dyn Write, mesh: &Mesh) -> io::Result<()> {
 /// Writes `mesh` as OBJ; `mtllib` names its material library (written with [`write_mtl`]).
 /// The mesh must pass `check_structure`.
 pub fn write_obj(w: &mut dyn Write, mesh: &Mesh, mtllib: Option<&str>) -> io::Result<()> {
-    writeln!(
-        w,
-        "# written by lathe: {} vertices, {} triangles",
-        mesh.vertex_count(),
-        mesh.triangle_count()
-    )?;
+    writeln!(w, "# written by lathe: {} vertices, {} triangles", mesh.vertex_count(), mesh.triangle_count())?;
     if let Some(lib) = mtllib {
         writeln!(w, "mtllib {lib}")?;
     }
@@ -125,20 +113,8 @@ mod tests {
         for t in 6..12 {
             m.tags[t] = SourceTag(4);
         }
-        m.materials.insert(
-            SourceTag(0),
-            Material {
-                name: "red paint".into(),
-                color: [1.0, 0.0, 0.0, 1.0],
-            },
-        );
-        m.materials.insert(
-            SourceTag(4),
-            Material {
-                name: "red paint".into(),
-                color: [0.5, 0.0, 0.0, 1.0],
-            },
-        );
+        m.materials.insert(SourceTag(0), Material { name: "red paint".into(), color: [1.0, 0.0, 0.0, 1.0] });
+        m.materials.insert(SourceTag(4), Material { name: "red paint".into(), color: [0.5, 0.0, 0.0, 1.0] });
         let names: Vec<String> = material_names(&m).into_iter().map(|(_, n, _)| n).collect();
         assert_eq!(names, vec!["red_paint".to_string(), "red_paint_4".to_string()]);
     }

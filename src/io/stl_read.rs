@@ -33,10 +33,7 @@ fn binary_size_matches(bytes: &[u8]) -> bool {
 }
 
 fn looks_ascii(bytes: &[u8]) -> bool {
-    let start = bytes
-        .iter()
-        .position(|b| !b.is_ascii_whitespace())
-        .unwrap_or(bytes.len());
+    let start = bytes.iter().position(|b| !b.is_ascii_whitespace()).unwrap_or(bytes.len());
     let rest = &bytes[start..];
     if !rest.starts_with(b"solid") {
         return false;
@@ -95,11 +92,7 @@ fn read_binary(bytes: &[u8], path: &Path) -> Result<(Mesh, Vec<String>), IoError
         ));
     }
     if len > expected {
-        warnings.push(format!(
-            "{}: ignored {} trailing bytes after the last triangle",
-            path.display(),
-            len - expected
-        ));
+        warnings.push(format!("{}: ignored {} trailing bytes after the last triangle", path.display(), len - expected));
     }
     let mut corners = Vec::with_capacity(3 * n as usize);
     for (t, record) in bytes[84..expected as usize].chunks_exact(50).enumerate() {
@@ -135,12 +128,7 @@ struct Words<'a> {
 
 impl<'a> Words<'a> {
     fn new(text: &'a str) -> Self {
-        Words {
-            lines: text.lines().enumerate(),
-            line: 0,
-            rest: "",
-            line_start: "",
-        }
+        Words { lines: text.lines().enumerate(), line: 0, rest: "", line_start: "" }
     }
 
     /// The next word and its place, or the place of the end of the file.
@@ -173,11 +161,7 @@ impl<'a> Words<'a> {
 fn read_ascii(bytes: &[u8], path: &Path) -> Result<(Mesh, Vec<String>), IoError> {
     let text = std::str::from_utf8(bytes).map_err(|e| {
         let line = bytes[..e.valid_up_to()].iter().filter(|&&b| b == b'\n').count() + 1;
-        syntax(
-            path,
-            Place::line(line),
-            "ASCII STL contains bytes that are not UTF-8 text",
-        )
+        syntax(path, Place::line(line), "ASCII STL contains bytes that are not UTF-8 text")
     })?;
     let mut words = Words::new(text);
     let mut corners = Vec::new();
@@ -220,11 +204,7 @@ fn read_ascii(bytes: &[u8], path: &Path) -> Result<(Mesh, Vec<String>), IoError>
                 }
                 Ok(("facet", _)) => {}
                 Ok((w, at)) => {
-                    return Err(syntax(
-                        path,
-                        at,
-                        format!("expected \"facet\" or \"endsolid\", found \"{w}\""),
-                    ))
+                    return Err(syntax(path, at, format!("expected \"facet\" or \"endsolid\", found \"{w}\"")))
                 }
                 Err(at) => return Err(eof(at, "\"endsolid\"")),
             }
@@ -247,20 +227,12 @@ fn read_ascii(bytes: &[u8], path: &Path) -> Result<(Mesh, Vec<String>), IoError>
                     }
                     Ok(("endloop", at)) => {
                         if polygon.len() < 3 {
-                            return Err(syntax(
-                                path,
-                                at,
-                                format!("facet has {} vertices, needs 3", polygon.len()),
-                            ));
+                            return Err(syntax(path, at, format!("facet has {} vertices, needs 3", polygon.len())));
                         }
                         break;
                     }
                     Ok((w, at)) => {
-                        return Err(syntax(
-                            path,
-                            at,
-                            format!("expected \"vertex\" or \"endloop\", found \"{w}\""),
-                        ))
+                        return Err(syntax(path, at, format!("expected \"vertex\" or \"endloop\", found \"{w}\"")))
                     }
                     Err(at) => return Err(eof(at, "\"endloop\"")),
                 }
@@ -276,10 +248,7 @@ fn read_ascii(bytes: &[u8], path: &Path) -> Result<(Mesh, Vec<String>), IoError>
         }
     }
     if polygons > 0 {
-        warnings.push(format!(
-            "{}: split {polygons} facets with more than 3 vertices into fans",
-            path.display()
-        ));
+        warnings.push(format!("{}: split {polygons} facets with more than 3 vertices into fans", path.display()));
     }
     Ok((soup(corners), warnings))
 }

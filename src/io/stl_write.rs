@@ -73,13 +73,7 @@ fn write_ascii(w: &mut dyn Write, mesh: &Mesh) -> io::Result<()> {
     for t in 0..mesh.triangle_count() {
         let corners = mesh.corners(t);
         let n = facet_normal(corners);
-        writeln!(
-            w,
-            "  facet normal {} {} {}",
-            Shortest(n.x),
-            Shortest(n.y),
-            Shortest(n.z)
-        )?;
+        writeln!(w, "  facet normal {} {} {}", Shortest(n.x), Shortest(n.y), Shortest(n.z))?;
         writeln!(w, "    outer loop")?;
         for p in corners {
             writeln!(w, "      vertex {} {} {}", Shortest(p.x), Shortest(p.y), Shortest(p.z))?;

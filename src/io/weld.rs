@@ -83,11 +83,7 @@ pub fn merge_within(points: &[DVec3], eps: f64) -> Merge {
     let unique = &exact.positions;
     let cell = |p: DVec3| -> [i64; 3] {
         // `as` saturates: absurd coordinate/eps ratios share an extreme cell, which costs time only.
-        [
-            (p.x / eps).floor() as i64,
-            (p.y / eps).floor() as i64,
-            (p.z / eps).floor() as i64,
-        ]
+        [(p.x / eps).floor() as i64, (p.y / eps).floor() as i64, (p.z / eps).floor() as i64]
     };
     let mut grid: FastMap<[i64; 3], Vec<u32>> = FastMap::with_capacity_and_hasher(unique.len(), Default::default());
     for (i, p) in unique.iter().enumerate() {
@@ -153,11 +149,7 @@ mod tests {
 
     #[test]
     fn exact_merge_joins_only_bitwise_equal_points() {
-        let p = [
-            DVec3::new(1.0, 2.0, 3.0),
-            DVec3::new(1.0, 2.0, 3.0 + 1e-15),
-            DVec3::new(1.0, 2.0, 3.0),
-        ];
+        let p = [DVec3::new(1.0, 2.0, 3.0), DVec3::new(1.0, 2.0, 3.0 + 1e-15), DVec3::new(1.0, 2.0, 3.0)];
         let m = merge_exact(&p);
         assert_eq!(m.positions.len(), 2);
         assert_eq!(m.remap, vec![0, 1, 0]);
@@ -172,11 +164,7 @@ mod tests {
     #[test]
     fn tolerance_merge_joins_close_points_across_cells() {
         // 0.999 and 1.0005 fall in different cells of size 0.01 but are 0.0015 apart.
-        let p = [
-            DVec3::new(0.999, 0.0, 0.0),
-            DVec3::new(1.0005, 0.0, 0.0),
-            DVec3::new(2.0, 0.0, 0.0),
-        ];
+        let p = [DVec3::new(0.999, 0.0, 0.0), DVec3::new(1.0005, 0.0, 0.0), DVec3::new(2.0, 0.0, 0.0)];
         let m = merge_within(&p, 0.01);
         assert_eq!(m.remap, vec![0, 0, 1]);
         assert_eq!(m.positions, vec![p[0], p[2]]);
@@ -193,11 +181,7 @@ mod tests {
 
     #[test]
     fn tolerance_merge_keeps_first_point_as_representative() {
-        let p = [
-            DVec3::new(5.0, 0.0, 0.0),
-            DVec3::new(5.05, 0.0, 0.0),
-            DVec3::new(4.96, 0.0, 0.0),
-        ];
+        let p = [DVec3::new(5.0, 0.0, 0.0), DVec3::new(5.05, 0.0, 0.0), DVec3::new(4.96, 0.0, 0.0)];
         let m = merge_within(&p, 0.1);
         assert_eq!(m.positions, vec![p[0]]);
     }

@@ -25,19 +25,7 @@ pub use validity::Validity;
 /// Which body or import a triangle came from. Colours and names hang off it
 /// ([`Mesh::materials`]), so they survive booleans, which copy each output triangle's tag from the
 /// input face it lies on.
-#[derive(
-    Clone,
-    Copy,
-    Debug,
-    Default,
-    PartialEq,
-    Eq,
-    Hash,
-    PartialOrd,
-    Ord,
-    serde::Serialize,
-    serde::Deserialize,
-)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize, serde::Deserialize)]
 pub struct SourceTag(pub u32);
 
 /// The look of one source: a name and a linear-RGBA base colour (glTF's `baseColorFactor`).
@@ -51,10 +39,7 @@ pub struct Material {
 
 impl Default for Material {
     fn default() -> Self {
-        Material {
-            name: "default".into(),
-            color: [0.8, 0.8, 0.8, 1.0],
-        }
+        Material { name: "default".into(), color: [0.8, 0.8, 0.8, 1.0] }
     }
 }
 
@@ -95,13 +80,7 @@ impl Mesh {
     /// A mesh from positions and triangles, every triangle tagged `tag`, no normals.
     pub fn from_triangles(positions: Vec<DVec3>, triangles: Vec<[u32; 3]>, tag: SourceTag) -> Mesh {
         let tags = vec![tag; triangles.len()];
-        Mesh {
-            positions,
-            triangles,
-            tags,
-            normals: None,
-            materials: BTreeMap::new(),
-        }
+        Mesh { positions, triangles, tags, normals: None, materials: BTreeMap::new() }
     }
 
     /// Number of triangles.
@@ -122,11 +101,7 @@ impl Mesh {
     /// The three corner positions of triangle `t`.
     pub fn corners(&self, t: usize) -> [DVec3; 3] {
         let [a, b, c] = self.triangles[t];
-        [
-            self.positions[a as usize],
-            self.positions[b as usize],
-            self.positions[c as usize],
-        ]
+        [self.positions[a as usize], self.positions[b as usize], self.positions[c as usize]]
     }
 
     /// Checks the indices and numbers are usable at all: every index in range, every coordinate
@@ -138,25 +113,15 @@ impl Mesh {
             return Err(MeshError::TooManyVertices { vertices: n });
         }
         if let Some(v) = self.positions.iter().position(|p| !p.is_finite()) {
-            return Err(MeshError::NonFinite {
-                vertex: v,
-                position: self.positions[v].to_array(),
-            });
+            return Err(MeshError::NonFinite { vertex: v, position: self.positions[v].to_array() });
         }
         for (t, tri) in self.triangles.iter().enumerate() {
             if let Some(&i) = tri.iter().find(|&&i| i as usize >= n) {
-                return Err(MeshError::IndexOutOfRange {
-                    triangle: t,
-                    index: i,
-                    vertices: n,
-                });
+                return Err(MeshError::IndexOutOfRange { triangle: t, index: i, vertices: n });
             }
         }
         if self.tags.len() != self.triangles.len() {
-            return Err(MeshError::TagCount {
-                tags: self.tags.len(),
-                triangles: self.triangles.len(),
-            });
+            return Err(MeshError::TagCount { tags: self.tags.len(), triangles: self.triangles.len() });
         }
         if let Some(normals) = &self.normals {
             if normals.triangles.len() != self.triangles.len() {
@@ -168,11 +133,7 @@ impl Mesh {
             let m = normals.vectors.len();
             for (t, tri) in normals.triangles.iter().enumerate() {
                 if let Some(&i) = tri.iter().find(|&&i| i as usize >= m) {
-                    return Err(MeshError::NormalIndexOutOfRange {
-                        triangle: t,
-                        index: i,
-                        normals: m,
-                    });
+                    return Err(MeshError::NormalIndexOutOfRange { triangle: t, index: i, normals: m });
                 }
             }
         }
@@ -208,16 +169,14 @@ impl Mesh {
             (Some(mut a), Some(b)) => {
                 let nb = a.vectors.len() as u32;
                 a.vectors.extend_from_slice(&b.vectors);
-                a.triangles
-                    .extend(b.triangles.iter().map(|t| t.map(|i| i + nb)));
+                a.triangles.extend(b.triangles.iter().map(|t| t.map(|i| i + nb)));
                 Some(a)
             }
             (None, Some(b)) if !had_triangles => Some(b.clone()),
             _ => None,
         };
         self.positions.extend_from_slice(&other.positions);
-        self.triangles
-            .extend(other.triangles.iter().map(|t| t.map(|i| i + base)));
+        self.triangles.extend(other.triangles.iter().map(|t| t.map(|i| i + base)));
         self.tags.extend_from_slice(&other.tags);
         for (tag, m) in &other.materials {
             self.materials.entry(*tag).or_insert_with(|| m.clone());

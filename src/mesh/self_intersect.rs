@@ -41,26 +41,16 @@ pub fn self_intersections(mesh: &Mesh, limit: Option<usize>) -> Vec<SelfIntersec
     if limit == 0 {
         return found;
     }
-    let tris: Vec<Option<[DVec3; 3]>> = mesh
-        .triangles
-        .iter()
-        .map(|t| usable_corners(mesh, t))
-        .collect();
-    let items: Vec<(usize, Aabb)> = tris
-        .iter()
-        .enumerate()
-        .filter_map(|(i, c)| c.map(|c| (i, Aabb::from_points(c))))
-        .collect();
+    let tris: Vec<Option<[DVec3; 3]>> = mesh.triangles.iter().map(|t| usable_corners(mesh, t)).collect();
+    let items: Vec<(usize, Aabb)> =
+        tris.iter().enumerate().filter_map(|(i, c)| c.map(|c| (i, Aabb::from_points(c)))).collect();
     let bvh = Bvh::build(items);
     bvh.overlapping_pairs(|i, j| {
         let (Some(ti), Some(tj)) = (tris[i], tris[j]) else {
             return true;
         };
         if improper_contact(&ti, &tj) {
-            found.push(SelfIntersection {
-                a: i.min(j),
-                b: i.max(j),
-            });
+            found.push(SelfIntersection { a: i.min(j), b: i.max(j) });
         }
         found.len() < limit
     });
@@ -83,9 +73,7 @@ fn usable_corners(mesh: &Mesh, t: &[u32; 3]) -> Option<[DVec3; 3]> {
 /// True when the closed triangles `t` and `u` (both non-degenerate) meet outside what they share.
 fn improper_contact(t: &[DVec3; 3], u: &[DVec3; 3]) -> bool {
     // For each corner of `t`, the index of the corner of `u` at the same position.
-    let shared: Vec<(usize, usize)> = (0..3)
-        .filter_map(|i| (0..3).find(|&j| t[i] == u[j]).map(|j| (i, j)))
-        .collect();
+    let shared: Vec<(usize, usize)> = (0..3).filter_map(|i| (0..3).find(|&j| t[i] == u[j]).map(|j| (i, j))).collect();
     match shared.as_slice() {
         [] => triangles_meet(t, u),
         &[(i, j)] => meet_beyond_vertex(t, u, i, j),
@@ -110,8 +98,7 @@ fn triangles_meet(t: &[DVec3; 3], u: &[DVec3; 3]) -> bool {
     let edge_meets = |p: DVec3, q: DVec3, other: &[DVec3; 3], bo: &Aabb| {
         Aabb::from_points([p, q]).overlaps(bo) && segment_meets_triangle(p, q, other)
     };
-    (0..3).any(|k| edge_meets(t[k], t[(k + 1) % 3], u, &bu))
-        || (0..3).any(|k| edge_meets(u[k], u[(k + 1) % 3], t, &bt))
+    (0..3).any(|k| edge_meets(t[k], t[(k + 1) % 3], u, &bu)) || (0..3).any(|k| edge_meets(u[k], u[(k + 1) % 3], t, &bt))
 }
 
 /// `t[i]` and `u[j]` are the same point `v`. Any other common point either lies on an edge opposite
@@ -133,12 +120,8 @@ fn meet_beyond_vertex(t: &[DVec3; 3], u: &[DVec3; 3], i: usize, j: usize) -> boo
     };
     (et.overlaps(&bu) && segment_meets_triangle(t1, t2, u))
         || (eu.overlaps(&bt) && segment_meets_triangle(u1, u2, t))
-        || [t1, t2]
-            .iter()
-            .any(|&p| wedge_candidate(p, &bu, &eu) && in_wedge(v, u1, u2, p))
-        || [u1, u2]
-            .iter()
-            .any(|&p| wedge_candidate(p, &bt, &et) && in_wedge(v, t1, t2, p))
+        || [t1, t2].iter().any(|&p| wedge_candidate(p, &bu, &eu) && in_wedge(v, u1, u2, p))
+        || [u1, u2].iter().any(|&p| wedge_candidate(p, &bt, &et) && in_wedge(v, t1, t2, p))
 }
 
 /// Two triangles on the common edge `e0 e1` with far corners `a` and `b` overlap beyond the edge iff
@@ -168,8 +151,7 @@ fn in_wedge(v: DVec3, a: DVec3, b: DVec3, p: DVec3) -> bool {
     // The wedge's angle is below π, so it is the intersection of the two closed half-planes.
     let left_of_va = orient2d(v, a, p);
     let right_of_vb = orient2d(v, b, p);
-    (left_of_va == s || left_of_va == Sign::Zero)
-        && (right_of_vb == s.flipped() || right_of_vb == Sign::Zero)
+    (left_of_va == s || left_of_va == Sign::Zero) && (right_of_vb == s.flipped() || right_of_vb == Sign::Zero)
 }
 
 /// The closed segment `p q` and the closed non-degenerate triangle `t` have a common point.
@@ -216,13 +198,7 @@ fn point_in_triangle_2d(p: DVec2, t: &[DVec2; 3]) -> bool {
 fn segments_meet_2d(p: DVec2, q: DVec2, a: DVec2, b: DVec2) -> bool {
     let (o1, o2) = (orient2d(p, q, a), orient2d(p, q, b));
     let (o3, o4) = (orient2d(a, b, p), orient2d(a, b, q));
-    if o1 != o2
-        && o3 != o4
-        && o1 != Sign::Zero
-        && o2 != Sign::Zero
-        && o3 != Sign::Zero
-        && o4 != Sign::Zero
-    {
+    if o1 != o2 && o3 != o4 && o1 != Sign::Zero && o2 != Sign::Zero && o3 != Sign::Zero && o4 != Sign::Zero {
         return true;
     }
     (o1 == Sign::Zero && on_collinear_segment(a, p, q))
@@ -251,10 +227,7 @@ fn projection_of(t: &[DVec3; 3]) -> Option<fn(DVec3) -> DVec2> {
     let zx: fn(DVec3) -> DVec2 = |p| DVec2::new(p.z, p.x);
     let mut order = [(n.z, xy), (n.x, yz), (n.y, zx)];
     order.sort_by(|a, b| b.0.total_cmp(&a.0));
-    order
-        .into_iter()
-        .map(|(_, f)| f)
-        .find(|f| orient2d(f(t[0]), f(t[1]), f(t[2])) != Sign::Zero)
+    order.into_iter().map(|(_, f)| f).find(|f| orient2d(f(t[0]), f(t[1]), f(t[2])) != Sign::Zero)
 }
 
 /// A binary bounding-volume hierarchy over triangle boxes, split at the median of the longest axis.
@@ -289,20 +262,10 @@ impl Bvh {
     }
 
     /// Builds the subtree over `items[lo..hi]` and returns its node index.
-    fn build_range(
-        nodes: &mut Vec<Node>,
-        items: &mut [(usize, Aabb)],
-        lo: usize,
-        hi: usize,
-    ) -> usize {
-        let bbox = items[lo..hi]
-            .iter()
-            .fold(Aabb::EMPTY, |b, it| b.union(it.1));
+    fn build_range(nodes: &mut Vec<Node>, items: &mut [(usize, Aabb)], lo: usize, hi: usize) -> usize {
+        let bbox = items[lo..hi].iter().fold(Aabb::EMPTY, |b, it| b.union(it.1));
         let id = nodes.len();
-        nodes.push(Node {
-            bbox,
-            kind: NodeKind::Leaf(lo, hi),
-        });
+        nodes.push(Node { bbox, kind: NodeKind::Leaf(lo, hi) });
         if hi - lo <= LEAF_SIZE {
             return id;
         }
@@ -317,9 +280,7 @@ impl Bvh {
         let mid = lo + (hi - lo) / 2;
         // Ties broken by triangle index so the tree (and the output order) is deterministic.
         items[lo..hi].select_nth_unstable_by(mid - lo, |a, b| {
-            a.1.center()[axis]
-                .total_cmp(&b.1.center()[axis])
-                .then(a.0.cmp(&b.0))
+            a.1.center()[axis].total_cmp(&b.1.center()[axis]).then(a.0.cmp(&b.0))
         });
         let left = Self::build_range(nodes, items, lo, mid);
         let right = Self::build_range(nodes, items, mid, hi);
@@ -408,17 +369,9 @@ mod tests {
     #[test]
     fn fold_over_shared_edge_is_found() {
         // Two triangles on edge 0-1, both on the same side in the z = 0 plane.
-        let p = vec![
-            DVec3::ZERO,
-            DVec3::X,
-            DVec3::new(0.2, 1.0, 0.0),
-            DVec3::new(0.8, 0.5, 0.0),
-        ];
+        let p = vec![DVec3::ZERO, DVec3::X, DVec3::new(0.2, 1.0, 0.0), DVec3::new(0.8, 0.5, 0.0)];
         let m = tri_mesh(p.clone(), vec![[0, 1, 2], [1, 0, 3]]);
-        assert_eq!(
-            self_intersections(&m, None),
-            vec![SelfIntersection { a: 0, b: 1 }]
-        );
+        assert_eq!(self_intersections(&m, None), vec![SelfIntersection { a: 0, b: 1 }]);
         // The same edge with the second triangle on the other side is a proper fold-out.
         let mut p2 = p;
         p2[3].y = -0.5;
@@ -474,23 +427,11 @@ mod tests {
     #[test]
     fn shared_vertex_with_edge_running_into_the_other_is_found() {
         // Both triangles at vertex 0 in the z = 0 plane, with overlapping wedges.
-        let p = vec![
-            DVec3::ZERO,
-            DVec3::X,
-            DVec3::Y,
-            DVec3::new(1.0, 1.0, 0.0),
-            DVec3::new(1.0, 2.0, 0.0),
-        ];
+        let p = vec![DVec3::ZERO, DVec3::X, DVec3::Y, DVec3::new(1.0, 1.0, 0.0), DVec3::new(1.0, 2.0, 0.0)];
         let m = tri_mesh(p, vec![[0, 1, 2], [0, 3, 4]]);
         assert_eq!(self_intersections(&m, None).len(), 1);
         // A triangle standing on vertex 0 whose edge lies in the other's plane, inside its wedge.
-        let p = vec![
-            DVec3::ZERO,
-            DVec3::X,
-            DVec3::Y,
-            DVec3::new(0.1, 0.1, 0.0),
-            DVec3::new(0.0, 0.0, 1.0),
-        ];
+        let p = vec![DVec3::ZERO, DVec3::X, DVec3::Y, DVec3::new(0.1, 0.1, 0.0), DVec3::new(0.0, 0.0, 1.0)];
         let m = tri_mesh(p, vec![[0, 1, 2], [0, 3, 4]]);
         assert_eq!(self_intersections(&m, None).len(), 1);
     }
@@ -514,10 +455,7 @@ mod tests {
         let found = self_intersections(&m, None);
         assert!(!found.is_empty());
         // Only the top face (z = 1, triangles 2 and 3) is pierced, by the spike's three side faces.
-        assert!(
-            found.iter().all(|s| (s.a == 2 || s.a == 3) && s.b >= 12),
-            "{found:?}"
-        );
+        assert!(found.iter().all(|s| (s.a == 2 || s.a == 3) && s.b >= 12), "{found:?}");
     }
 
     #[test]
@@ -541,10 +479,7 @@ mod tests {
         let mut m = cube(1.0);
         m.triangles.push(m.triangles[0]);
         m.tags.push(SourceTag(0));
-        assert_eq!(
-            self_intersections(&m, None),
-            vec![SelfIntersection { a: 0, b: 12 }]
-        );
+        assert_eq!(self_intersections(&m, None), vec![SelfIntersection { a: 0, b: 12 }]);
         let mut m = cube(1.0);
         m.positions.push(DVec3::new(0.5, 0.5, 0.0));
         m.triangles.push([0, 3, 8]);
@@ -582,13 +517,10 @@ mod tests {
         // exact touches, so every branch of the exact test is exercised through the BVH.
         let mut state = 0x1234_5678_9abc_def0u64;
         let mut next = |n: u64| {
-            state = state
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
+            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
             (state >> 33) % n
         };
-        let lattice =
-            |i: u64| DVec3::new((i % 5) as f64, ((i / 5) % 5) as f64, (i / 25) as f64) * 0.5;
+        let lattice = |i: u64| DVec3::new((i % 5) as f64, ((i / 5) % 5) as f64, (i / 25) as f64) * 0.5;
         let positions: Vec<DVec3> = (0..125).map(lattice).collect();
         let mut triangles = Vec::new();
         while triangles.len() < 400 {
@@ -604,10 +536,8 @@ mod tests {
         let mut slow = Vec::new();
         for i in 0..m.triangles.len() {
             for j in i + 1..m.triangles.len() {
-                let (Some(a), Some(b)) = (
-                    usable_corners(&m, &m.triangles[i]),
-                    usable_corners(&m, &m.triangles[j]),
-                ) else {
+                let (Some(a), Some(b)) = (usable_corners(&m, &m.triangles[i]), usable_corners(&m, &m.triangles[j]))
+                else {
                     continue;
                 };
                 if improper_contact(&a, &b) {
@@ -633,11 +563,7 @@ mod tests {
         for a in &tris {
             for b in &tris {
                 if a != b {
-                    assert_eq!(
-                        improper_contact(a, b),
-                        improper_contact(b, a),
-                        "{a:?} {b:?}"
-                    );
+                    assert_eq!(improper_contact(a, b), improper_contact(b, a), "{a:?} {b:?}");
                 }
             }
         }

@@ -17,18 +17,8 @@ pub fn cuboid(min: DVec3, max: DVec3, tag: SourceTag) -> Mesh {
         })
         .collect();
     // Faces as quads, counter-clockwise seen from outside: -z, +z, -y, +y, -x, +x.
-    let quads = [
-        [0, 2, 3, 1],
-        [4, 5, 7, 6],
-        [0, 1, 5, 4],
-        [2, 6, 7, 3],
-        [0, 4, 6, 2],
-        [1, 3, 7, 5],
-    ];
-    let t = quads
-        .iter()
-        .flat_map(|q| [[q[0], q[1], q[2]], [q[0], q[2], q[3]]])
-        .collect();
+    let quads = [[0, 2, 3, 1], [4, 5, 7, 6], [0, 1, 5, 4], [2, 6, 7, 3], [0, 4, 6, 2], [1, 3, 7, 5]];
+    let t = quads.iter().flat_map(|q| [[q[0], q[1], q[2]], [q[0], q[2], q[3]]]).collect();
     Mesh::from_triangles(p, t, tag)
 }
 
@@ -69,11 +59,7 @@ mod tests {
 
     #[test]
     fn cuboid_is_a_solid_with_its_volume() {
-        let m = cuboid(
-            DVec3::new(-1.0, 0.0, 0.5),
-            DVec3::new(1.0, 0.5, 2.0),
-            SourceTag(0),
-        );
+        let m = cuboid(DVec3::new(-1.0, 0.0, 0.5), DVec3::new(1.0, 0.5, 2.0), SourceTag(0));
         let v = m.validity();
         assert!(v.is_solid(), "{v:?}");
         assert_eq!(v.volume, 1.5);

@@ -70,11 +70,7 @@ impl Validity {
     /// Closed, manifold, oriented, no degenerate triangle, and non-negative volume: a solid that
     /// the boolean kernel accepts and that every exporter writes faithfully.
     pub fn is_solid(&self) -> bool {
-        self.closed()
-            && self.manifold()
-            && self.oriented()
-            && self.degenerate_triangles == 0
-            && self.volume >= 0.0
+        self.closed() && self.manifold() && self.oriented() && self.degenerate_triangles == 0 && self.volume >= 0.0
     }
 
     pub(super) fn of(mesh: &Mesh) -> Validity {
@@ -88,12 +84,7 @@ impl Validity {
             }
         }
         let vertices = used.iter().filter(|&&u| u).count();
-        let bbox = Aabb::from_points(
-            used.iter()
-                .zip(&mesh.positions)
-                .filter(|(u, _)| **u)
-                .map(|(_, p)| *p),
-        );
+        let bbox = Aabb::from_points(used.iter().zip(&mesh.positions).filter(|(u, _)| **u).map(|(_, p)| *p));
 
         // Directed half-edges sorted by their undirected key: one pass gives every edge's faces.
         let mut half: Vec<(u32, u32, bool, u32)> = Vec::with_capacity(mesh.triangles.len() * 3);
@@ -180,8 +171,7 @@ impl Validity {
 
         let components = (0..nv).filter(|&v| used[v] && comps.find(v) == v).count();
         let euler = vertices as i64 - edges as i64 + mesh.triangles.len() as i64;
-        let closed_manifold =
-            boundary_edges == 0 && nonmanifold_edges == 0 && nonmanifold_vertices == 0;
+        let closed_manifold = boundary_edges == 0 && nonmanifold_edges == 0 && nonmanifold_vertices == 0;
         let genus = closed_manifold.then(|| (2 * components as i64 - euler) / 2);
 
         Validity {
@@ -236,9 +226,7 @@ struct UnionFind {
 
 impl UnionFind {
     fn new(n: usize) -> UnionFind {
-        UnionFind {
-            parent: (0..n).collect(),
-        }
+        UnionFind { parent: (0..n).collect() }
     }
 
     fn find(&mut self, mut x: usize) -> usize {
@@ -348,22 +336,13 @@ mod tests {
             .positions
             .iter()
             .map(|p| {
-                *map.entry(p.to_array().map(f64::to_bits))
-                    .or_insert_with(|| {
-                        pos.push(*p);
-                        pos.len() as u32 - 1
-                    })
+                *map.entry(p.to_array().map(f64::to_bits)).or_insert_with(|| {
+                    pos.push(*p);
+                    pos.len() as u32 - 1
+                })
             })
             .collect();
-        let tris = m
-            .triangles
-            .iter()
-            .map(|t| t.map(|i| remap[i as usize]))
-            .collect();
-        Mesh {
-            positions: pos,
-            triangles: tris,
-            ..m
-        }
+        let tris = m.triangles.iter().map(|t| t.map(|i| remap[i as usize])).collect();
+        Mesh { positions: pos, triangles: tris, ..m }
     }
 }

@@ -193,9 +193,7 @@ pub enum ProfileError {
         vertices: u64,
     },
     /// The cap triangulation rejected a coordinate (far too small or large for exact arithmetic).
-    #[error(
-        "point {point} cannot be triangulated for the sweep caps ({reason}); rescale the profile"
-    )]
+    #[error("point {point} cannot be triangulated for the sweep caps ({reason}); rescale the profile")]
     Triangulation {
         /// Section vertex's nearest profile point.
         point: usize,
@@ -289,11 +287,7 @@ mod tests {
 
     #[test]
     fn point_is_reported_through_at_line() {
-        let e = ProfileError::AtLine {
-            line: 3,
-            column: 5,
-            error: Box::new(ProfileError::Pinch { point: 2 }),
-        };
+        let e = ProfileError::AtLine { line: 3, column: 5, error: Box::new(ProfileError::Pinch { point: 2 }) };
         assert_eq!(e.point(), Some(2));
         let msg = e.to_string();
         assert!(msg.starts_with("line 3, column 5: point 2"), "{msg}");

@@ -11,12 +11,7 @@ pub(super) fn parse(text: &str) -> Result<Profile, ProfileError> {
     let profile: Profile = serde_json::from_str(text).map_err(|e| ProfileError::Json {
         line: e.line(),
         column: e.column(),
-        message: e
-            .to_string()
-            .split(" at line ")
-            .next()
-            .unwrap_or_default()
-            .to_string(),
+        message: e.to_string().split(" at line ").next().unwrap_or_default().to_string(),
     })?;
     profile.validate().map_err(|error| locate(text, error))?;
     Ok(profile)
@@ -25,15 +20,8 @@ pub(super) fn parse(text: &str) -> Result<Profile, ProfileError> {
 /// Wraps `error` with the line and column of the point it names (or of the file start).
 fn locate(text: &str, error: ProfileError) -> ProfileError {
     let starts = point_starts(text);
-    let (line, column) = error
-        .point()
-        .and_then(|i| starts.get(i).copied())
-        .unwrap_or((1, 1));
-    ProfileError::AtLine {
-        line,
-        column,
-        error: Box::new(error),
-    }
+    let (line, column) = error.point().and_then(|i| starts.get(i).copied()).unwrap_or((1, 1));
+    ProfileError::AtLine { line, column, error: Box::new(error) }
 }
 
 /// 1-based (line, column) where each element of the top-level `"points"` array begins.
@@ -128,14 +116,7 @@ mod tests {
     #[test]
     fn parse_error_carries_line_and_column() {
         let e = parse("{\n \"points\": [\n  {\"r\": 0, \"h\": }\n ]\n}");
-        let Err(ProfileError::Json {
-            line,
-            column,
-            message,
-        }) = e
-        else {
-            panic!("{e:?}")
-        };
+        let Err(ProfileError::Json { line, column, message }) = e else { panic!("{e:?}") };
         assert_eq!(line, 3);
         assert!(column > 1, "{column}");
         assert!(!message.contains("at line"), "{message}");
@@ -145,18 +126,8 @@ mod tests {
     fn validation_error_carries_the_line_of_its_point() {
         let text = "{\"points\": [\n {\"r\": 0, \"h\": 0},\n {\"r\": -1, \"h\": 0},\n {\"r\": 0, \"h\": 1}\n]}";
         let e = parse(text);
-        let Err(ProfileError::AtLine {
-            line,
-            column,
-            error,
-        }) = e
-        else {
-            panic!("{e:?}")
-        };
+        let Err(ProfileError::AtLine { line, column, error }) = e else { panic!("{e:?}") };
         assert_eq!((line, column), (3, 2));
-        assert!(matches!(
-            *error,
-            ProfileError::NegativeRadius { point: 1, .. }
-        ));
+        assert!(matches!(*error, ProfileError::NegativeRadius { point: 1, .. }));
     }
 }

@@ -45,11 +45,7 @@ pub struct ProfilePoint {
 impl ProfilePoint {
     /// A sharp point.
     pub fn sharp(r: f64, h: f64) -> ProfilePoint {
-        ProfilePoint {
-            r,
-            h,
-            smooth: false,
-        }
+        ProfilePoint { r, h, smooth: false }
     }
 
     /// A smooth point.
@@ -79,26 +75,17 @@ const RELATIVE_TOLERANCE: f64 = 1e-3;
 impl Profile {
     /// An open profile through `points`.
     pub fn open(points: Vec<ProfilePoint>) -> Profile {
-        Profile {
-            points,
-            closed: false,
-        }
+        Profile { points, closed: false }
     }
 
     /// A closed loop through `points`.
     pub fn closed(points: Vec<ProfilePoint>) -> Profile {
-        Profile {
-            points,
-            closed: true,
-        }
+        Profile { points, closed: true }
     }
 
     /// The same profile traversed the other way (the body is the same).
     pub fn reversed(&self) -> Profile {
-        Profile {
-            points: self.points.iter().rev().copied().collect(),
-            closed: self.closed,
-        }
+        Profile { points: self.points.iter().rev().copied().collect(), closed: self.closed }
     }
 
     /// The chord tolerance used when none is given: 1/1000 of the diagonal of the points' box.
@@ -131,10 +118,8 @@ impl Profile {
             return Err(ProfileError::BadTolerance { value: tolerance });
         }
         let (controls, closed) = self.controls()?;
-        spline::sample(&controls, closed, tolerance).ok_or(ProfileError::ToleranceTooFine {
-            tolerance,
-            limit: spline::MAX_SAMPLES,
-        })
+        spline::sample(&controls, closed, tolerance)
+            .ok_or(ProfileError::ToleranceTooFine { tolerance, limit: spline::MAX_SAMPLES })
     }
 
     /// The closed region that revolves into the body: the sampled profile closed by its caps and
@@ -162,26 +147,14 @@ impl Profile {
         let needed = if self.closed { 3 } else { 2 };
         if n < needed {
             let kind = if self.closed { "closed" } else { "open" };
-            return Err(ProfileError::TooFewPoints {
-                found: n,
-                needed,
-                kind,
-            });
+            return Err(ProfileError::TooFewPoints { found: n, needed, kind });
         }
         for (point, p) in self.points.iter().enumerate() {
             if !(p.r.is_finite() && p.h.is_finite()) {
-                return Err(ProfileError::NonFinite {
-                    point,
-                    r: p.r,
-                    h: p.h,
-                });
+                return Err(ProfileError::NonFinite { point, r: p.r, h: p.h });
             }
             if p.r.abs() > MAX_COORDINATE || p.h.abs() > MAX_COORDINATE {
-                return Err(ProfileError::TooFar {
-                    point,
-                    r: p.r,
-                    h: p.h,
-                });
+                return Err(ProfileError::TooFar { point, r: p.r, h: p.h });
             }
             if p.r < 0.0 {
                 return Err(ProfileError::NegativeRadius { point, r: p.r });
@@ -194,35 +167,17 @@ impl Profile {
             let j = (i + 1) % n;
             if at(i) == at(j) {
                 let (point, previous) = if j == 0 { (0, i) } else { (j, i) };
-                return Err(ProfileError::RepeatedPoint {
-                    point,
-                    previous,
-                    r: at(i).x,
-                    h: at(i).y,
-                });
+                return Err(ProfileError::RepeatedPoint { point, previous, r: at(i).x, h: at(i).y });
             }
         }
-        let control = |i: usize, smooth: bool| Control {
-            p: at(i),
-            smooth,
-            index: i,
-        };
+        let control = |i: usize, smooth: bool| Control { p: at(i), smooth, index: i };
         if !self.closed {
             if let Some(point) = (1..n - 1).find(|&i| at(i).x == 0.0) {
                 return Err(ProfileError::Pinch { point });
             }
             let ends_smooth = |i: usize| self.points[i].smooth && at(i).x == 0.0;
             let controls = (0..n)
-                .map(|i| {
-                    control(
-                        i,
-                        if i == 0 || i == n - 1 {
-                            ends_smooth(i)
-                        } else {
-                            self.points[i].smooth
-                        },
-                    )
-                })
+                .map(|i| control(i, if i == 0 || i == n - 1 { ends_smooth(i) } else { self.points[i].smooth }))
                 .collect();
             return Ok((controls, false));
         }
@@ -242,17 +197,8 @@ impl Profile {
             if (at(j).y - at(i).y).signum() != dir {
                 let point = j;
                 let (r, h) = (0.0, at(j).y);
-                let (first, second) = (
-                    SectionEdge::Segment(i),
-                    SectionEdge::Segment((i + n - 1) % n),
-                );
-                return Err(ProfileError::SelfIntersection {
-                    first,
-                    second,
-                    point,
-                    r,
-                    h,
-                });
+                let (first, second) = (SectionEdge::Segment(i), SectionEdge::Segment((i + n - 1) % n));
+                return Err(ProfileError::SelfIntersection { first, second, point, r, h });
             }
         }
         let end = (start + len - 1) % n;
@@ -271,9 +217,7 @@ impl Profile {
 /// point or a second run cannot give a manifold body.
 fn axis_run(on_axis: &[bool]) -> Result<Option<(usize, usize)>, ProfileError> {
     let n = on_axis.len();
-    let starts: Vec<usize> = (0..n)
-        .filter(|&i| on_axis[i] && !on_axis[(i + n - 1) % n])
-        .collect();
+    let starts: Vec<usize> = (0..n).filter(|&i| on_axis[i] && !on_axis[(i + n - 1) % n]).collect();
     let Some(&start) = starts.first() else {
         return Ok(None);
     };
@@ -292,9 +236,7 @@ mod tests {
     use super::*;
 
     fn sharp(pts: &[(f64, f64)]) -> Vec<ProfilePoint> {
-        pts.iter()
-            .map(|&(r, h)| ProfilePoint::sharp(r, h))
-            .collect()
+        pts.iter().map(|&(r, h)| ProfilePoint::sharp(r, h)).collect()
     }
 
     #[test]
@@ -303,13 +245,7 @@ mod tests {
         let Ok(s) = s else { panic!("{s:?}") };
         assert_eq!(s.len(), 4);
         assert_eq!(s.area(), 1.0);
-        assert_eq!(
-            s.segments
-                .iter()
-                .filter(|e| e.origin == SectionEdge::Axis)
-                .count(),
-            1
-        );
+        assert_eq!(s.segments.iter().filter(|e| e.origin == SectionEdge::Axis).count(), 1);
     }
 
     #[test]
@@ -335,10 +271,7 @@ mod tests {
     #[test]
     fn loop_folding_back_along_the_axis_is_rejected() {
         let p = Profile::closed(sharp(&[(0.0, 0.0), (0.0, 2.0), (0.0, 1.0), (1.0, 1.0)]));
-        assert!(matches!(
-            p.section(1e-3),
-            Err(ProfileError::SelfIntersection { .. })
-        ));
+        assert!(matches!(p.section(1e-3), Err(ProfileError::SelfIntersection { .. })));
     }
 
     #[test]

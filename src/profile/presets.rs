@@ -77,9 +77,7 @@ impl PresetParams {
 
     /// Reads one `name=value` assignment (as from `--param`); `width` and `height` set the size.
     pub fn assign(&mut self, text: &str) -> Result<(), ProfileError> {
-        let bad = || ProfileError::BadAssignment {
-            text: text.to_string(),
-        };
+        let bad = || ProfileError::BadAssignment { text: text.to_string() };
         let (name, value) = text.split_once('=').ok_or_else(bad)?;
         let (name, value) = (name.trim(), value.trim().parse::<f64>().map_err(|_| bad())?);
         match name {
@@ -102,18 +100,10 @@ pub fn presets() -> &'static [PresetInfo] {
 /// The profile of preset `name` with `params`; unknown names, unknown parameters and values out of
 /// range are errors that list what is valid.
 pub fn preset(name: &str, params: &PresetParams) -> Result<Profile, ProfileError> {
-    let info =
-        PRESETS
-            .iter()
-            .find(|p| p.name == name)
-            .ok_or_else(|| ProfileError::UnknownPreset {
-                name: name.to_string(),
-                valid: PRESETS
-                    .iter()
-                    .map(|p| p.name)
-                    .collect::<Vec<_>>()
-                    .join(", "),
-            })?;
+    let info = PRESETS.iter().find(|p| p.name == name).ok_or_else(|| ProfileError::UnknownPreset {
+        name: name.to_string(),
+        valid: PRESETS.iter().map(|p| p.name).collect::<Vec<_>>().join(", "),
+    })?;
     let dims = Dims::resolve(info, params)?;
     (info.build)(&dims)
 }
@@ -150,12 +140,7 @@ impl Dims {
         }
         let w = given.width.unwrap_or(info.default_width);
         check(info.name, "width", w, SIZE_RANGE.0, SIZE_RANGE.1)?;
-        let mut dims = Dims {
-            preset: info.name,
-            w,
-            h: 0.0,
-            values,
-        };
+        let mut dims = Dims { preset: info.name, w, h: 0.0, values };
         let h = match given.height {
             Some(h) => h,
             None => dims.derived_height(info),
@@ -183,23 +168,11 @@ impl Dims {
     }
 }
 
-fn check(
-    preset: &'static str,
-    name: &str,
-    value: f64,
-    min: f64,
-    max: f64,
-) -> Result<(), ProfileError> {
+fn check(preset: &'static str, name: &str, value: f64, min: f64, max: f64) -> Result<(), ProfileError> {
     if value.is_finite() && value >= min && value <= max {
         Ok(())
     } else {
-        Err(ProfileError::ParamOutOfRange {
-            preset,
-            name: name.to_string(),
-            value,
-            min,
-            max,
-        })
+        Err(ProfileError::ParamOutOfRange { preset, name: name.to_string(), value, min, max })
     }
 }
 
@@ -347,11 +320,7 @@ fn arc(cr: f64, ch: f64, a: f64, b: f64, from: f64, to: f64, steps: usize) -> Ve
     (0..=steps)
         .map(|k| {
             let t = from + (to - from) * k as f64 / steps as f64;
-            let r = if cr == 0.0 && (t.abs() - FRAC_PI_2).abs() < 1e-9 {
-                0.0
-            } else {
-                cr + a * t.cos()
-            };
+            let r = if cr == 0.0 && (t.abs() - FRAC_PI_2).abs() < 1e-9 { 0.0 } else { cr + a * t.cos() };
             smooth(r.max(0.0), ch + b * t.sin())
         })
         .collect()
@@ -359,20 +328,11 @@ fn arc(cr: f64, ch: f64, a: f64, b: f64, from: f64, to: f64, steps: usize) -> Ve
 
 fn cylinder(d: &Dims) -> Result<Profile, ProfileError> {
     let r = d.radius();
-    Ok(Profile::open(vec![
-        sharp(0.0, 0.0),
-        sharp(r, 0.0),
-        sharp(r, d.h),
-        sharp(0.0, d.h),
-    ]))
+    Ok(Profile::open(vec![sharp(0.0, 0.0), sharp(r, 0.0), sharp(r, d.h), sharp(0.0, d.h)]))
 }
 
 fn cone(d: &Dims) -> Result<Profile, ProfileError> {
-    Ok(Profile::open(vec![
-        sharp(0.0, 0.0),
-        sharp(d.radius(), 0.0),
-        sharp(0.0, d.h),
-    ]))
+    Ok(Profile::open(vec![sharp(0.0, 0.0), sharp(d.radius(), 0.0), sharp(0.0, d.h)]))
 }
 
 fn frustum(d: &Dims) -> Result<Profile, ProfileError> {
@@ -428,12 +388,7 @@ fn capsule(d: &Dims) -> Result<Profile, ProfileError> {
 fn tube(d: &Dims) -> Result<Profile, ProfileError> {
     let r = d.radius();
     let inner = r * (1.0 - d.get("wall"));
-    Ok(Profile::closed(vec![
-        sharp(inner, 0.0),
-        sharp(r, 0.0),
-        sharp(r, d.h),
-        sharp(inner, d.h),
-    ]))
+    Ok(Profile::closed(vec![sharp(inner, 0.0), sharp(r, 0.0), sharp(r, d.h), sharp(inner, d.h)]))
 }
 
 fn bowl(d: &Dims) -> Result<Profile, ProfileError> {
@@ -486,11 +441,7 @@ fn pawn(d: &Dims) -> Result<Profile, ProfileError> {
         sharp(0.6 * r, 0.61 * h),
         sharp(neck, 0.63 * h),
     ];
-    let start = (-0.6f64).max(
-        ((0.63 * h + 0.01 * h - head_c) / head_b)
-            .clamp(-1.0, 1.0)
-            .asin(),
-    );
+    let start = (-0.6f64).max(((0.63 * h + 0.01 * h - head_c) / head_b).clamp(-1.0, 1.0).asin());
     let mut head = arc(0.0, head_c, head_r, head_b, start, FRAC_PI_2, 10);
     if let Some(first) = head.first_mut() {
         first.smooth = false;
@@ -507,9 +458,7 @@ mod tests {
     fn every_preset_builds_a_valid_profile_with_defaults() {
         for info in presets() {
             let p = preset(info.name, &PresetParams::new());
-            let Ok(p) = p else {
-                panic!("{}: {p:?}", info.name)
-            };
+            let Ok(p) = p else { panic!("{}: {p:?}", info.name) };
             assert_eq!(p.validate(), Ok(()), "{}", info.name);
         }
     }
@@ -518,20 +467,11 @@ mod tests {
     fn preset_extent_matches_width_and_height() {
         for info in presets() {
             let p = preset(info.name, &PresetParams::new().width(3.0).height(4.0));
-            let Ok(p) = p else {
-                panic!("{}: {p:?}", info.name)
-            };
+            let Ok(p) = p else { panic!("{}: {p:?}", info.name) };
             let rmax = p.points.iter().map(|q| q.r).fold(0.0, f64::max);
-            let (hmin, hmax) = p
-                .points
-                .iter()
-                .fold((f64::MAX, f64::MIN), |(a, b), q| (a.min(q.h), b.max(q.h)));
+            let (hmin, hmax) = p.points.iter().fold((f64::MAX, f64::MIN), |(a, b), q| (a.min(q.h), b.max(q.h)));
             assert!((rmax - 1.5).abs() < 1e-12, "{}: r max {rmax}", info.name);
-            assert!(
-                hmin.abs() < 1e-12 && (hmax - 4.0).abs() < 1e-12,
-                "{}: h {hmin}..{hmax}",
-                info.name
-            );
+            assert!(hmin.abs() < 1e-12 && (hmax - 4.0).abs() < 1e-12, "{}: h {hmin}..{hmax}", info.name);
         }
     }
 
@@ -541,18 +481,11 @@ mod tests {
         let Ok(p) = p else { panic!("{p:?}") };
         let line = p.polyline(1e-4);
         let Ok(line) = line else { panic!("{line:?}") };
-        let junctions: Vec<_> = line
-            .points
-            .iter()
-            .filter(|q| q.control.is_some() && q.position.x == 0.5)
-            .collect();
+        let junctions: Vec<_> = line.points.iter().filter(|q| q.control.is_some() && q.position.x == 0.5).collect();
         assert_eq!(junctions.len(), 2);
         for q in junctions {
             // Straight side: exactly vertical; round end: within 0.1° of it.
-            assert!(
-                q.tangent_in.dot(q.tangent_out) > (0.1f64).to_radians().cos(),
-                "{q:?}"
-            );
+            assert!(q.tangent_in.dot(q.tangent_out) > (0.1f64).to_radians().cos(), "{q:?}");
         }
     }
 
@@ -561,10 +494,7 @@ mod tests {
         let e = preset("donut", &PresetParams::new());
         let Err(e) = e else { panic!("accepted") };
         let msg = e.to_string();
-        assert!(
-            msg.contains("donut") && msg.contains("torus") && msg.contains("pawn"),
-            "{msg}"
-        );
+        assert!(msg.contains("donut") && msg.contains("torus") && msg.contains("pawn"), "{msg}");
     }
 
     #[test]
@@ -592,13 +522,7 @@ mod tests {
         assert_eq!(p.assign("width=2"), Ok(()));
         assert_eq!(p.params.get("tube"), Some(&0.3));
         assert_eq!(p.width, Some(2.0));
-        assert!(matches!(
-            p.assign("tube"),
-            Err(ProfileError::BadAssignment { .. })
-        ));
-        assert!(matches!(
-            p.assign("tube=x"),
-            Err(ProfileError::BadAssignment { .. })
-        ));
+        assert!(matches!(p.assign("tube"), Err(ProfileError::BadAssignment { .. })));
+        assert!(matches!(p.assign("tube=x"), Err(ProfileError::BadAssignment { .. })));
     }
 }

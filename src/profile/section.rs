@@ -46,13 +46,8 @@ impl Section {
                 tangent_end: w[1].tangent_in,
             })
             .collect();
-        let (Some(first), Some(last)) = (line.points.first().copied(), line.points.last().copied())
-        else {
-            return Err(ProfileError::TooFewPoints {
-                found: 0,
-                needed: 2,
-                kind: "open",
-            });
+        let (Some(first), Some(last)) = (line.points.first().copied(), line.points.last().copied()) else {
+            return Err(ProfileError::TooFewPoints { found: 0, needed: 2, kind: "open" });
         };
         if line.closed {
             segments.push(SectionSegment {
@@ -71,18 +66,11 @@ impl Section {
             let axis_last = DVec2::new(0.0, last.position.y);
             let axis_first = DVec2::new(0.0, first.position.y);
             if axis_last == axis_first {
-                return Err(ProfileError::EndsMeetOnAxis {
-                    first: first_index,
-                    last: last_index,
-                    h: axis_last.y,
-                });
+                return Err(ProfileError::EndsMeetOnAxis { first: first_index, last: last_index, h: axis_last.y });
             }
             if last.position.x > 0.0 {
                 points.push(axis_last);
-                segments.push(SectionSegment {
-                    origin: SectionEdge::Cap(last_index),
-                    ..flat(-1.0)
-                });
+                segments.push(SectionSegment { origin: SectionEdge::Cap(last_index), ..flat(-1.0) });
             }
             let up = (axis_first.y - axis_last.y).signum();
             let axis = SectionSegment {
@@ -93,10 +81,7 @@ impl Section {
             segments.push(axis);
             if first.position.x > 0.0 {
                 points.push(axis_first);
-                segments.push(SectionSegment {
-                    origin: SectionEdge::Cap(first_index),
-                    ..flat(1.0)
-                });
+                segments.push(SectionSegment { origin: SectionEdge::Cap(first_index), ..flat(1.0) });
             }
         }
         let section = Section { points, segments };
@@ -203,13 +188,7 @@ impl Section {
     fn crossing(&self, i: usize, j: usize, at: DVec2) -> ProfileError {
         let (first, second) = (self.segments[i].origin, self.segments[j].origin);
         let point = first.point().or(second.point()).unwrap_or(0);
-        ProfileError::SelfIntersection {
-            first,
-            second,
-            point,
-            r: at.x,
-            h: at.y,
-        }
+        ProfileError::SelfIntersection { first, second, point, r: at.x, h: at.y }
     }
 
     /// This section counter-clockwise, reversing it if needed.
@@ -223,11 +202,7 @@ impl Section {
                 p.x.total_cmp(&q.x).then(p.y.total_cmp(&q.y))
             })
             .unwrap_or(0);
-        let (prev, here, next) = (
-            self.points[(v + n - 1) % n],
-            self.points[v],
-            self.points[(v + 1) % n],
-        );
+        let (prev, here, next) = (self.points[(v + n - 1) % n], self.points[v], self.points[(v + 1) % n]);
         match orient2d(prev, here, next) {
             Sign::Positive => Ok(self),
             Sign::Negative => Ok(self.reversed()),
@@ -244,11 +219,7 @@ impl Section {
         let segments = (0..n)
             .map(|k| {
                 let s = self.segments[(2 * n - 1 - k) % n];
-                SectionSegment {
-                    origin: s.origin,
-                    tangent_start: -s.tangent_end,
-                    tangent_end: -s.tangent_start,
-                }
+                SectionSegment { origin: s.origin, tangent_start: -s.tangent_end, tangent_end: -s.tangent_start }
             })
             .collect();
         Section { points, segments }
@@ -275,11 +246,7 @@ fn segments_meet(a: DVec2, b: DVec2, c: DVec2, d: DVec2) -> Option<DVec2> {
     if o1 != o2 && o3 != o4 {
         let (ab, cd) = (b - a, d - c);
         let den = ab.perp_dot(cd);
-        let t = if den != 0.0 {
-            (c - a).perp_dot(cd) / den
-        } else {
-            0.0
-        };
+        let t = if den != 0.0 { (c - a).perp_dot(cd) / den } else { 0.0 };
         return Some(a + ab * t.clamp(0.0, 1.0));
     }
     let within = |p: DVec2, s: DVec2, e: DVec2| {
@@ -320,36 +287,22 @@ mod tests {
         let s = Section {
             points: vec![v(0.0, 0.0), v(0.0, 1.0), v(1.0, 0.0)],
             segments: vec![
-                SectionSegment {
-                    origin: SectionEdge::Axis,
-                    tangent_start: v(0.0, 1.0),
-                    tangent_end: v(0.0, 1.0),
-                },
+                SectionSegment { origin: SectionEdge::Axis, tangent_start: v(0.0, 1.0), tangent_end: v(0.0, 1.0) },
                 SectionSegment {
                     origin: SectionEdge::Segment(0),
                     tangent_start: v(1.0, -1.0),
                     tangent_end: v(1.0, -1.0),
                 },
-                SectionSegment {
-                    origin: SectionEdge::Cap(1),
-                    tangent_start: v(-1.0, 0.0),
-                    tangent_end: v(-1.0, 0.0),
-                },
+                SectionSegment { origin: SectionEdge::Cap(1), tangent_start: v(-1.0, 0.0), tangent_end: v(-1.0, 0.0) },
             ],
         };
         let r = s.clone().oriented();
-        let Ok(r) = r else {
-            panic!("orientation failed")
-        };
+        let Ok(r) = r else { panic!("orientation failed") };
         assert!(r.area() > 0.0);
         for k in 0..r.len() {
             let (a, b) = r.edge(k);
             let t = r.segments[k].tangent_start;
-            assert!(
-                (b - a).normalize().dot(t.normalize()) > 0.99,
-                "edge {k} tangent {t} vs {}",
-                b - a
-            );
+            assert!((b - a).normalize().dot(t.normalize()) > 0.99, "edge {k} tangent {t} vs {}", b - a);
         }
     }
 }

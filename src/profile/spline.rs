@@ -62,10 +62,7 @@ pub(super) const MAX_SAMPLES: usize = 1 << 22;
 pub(super) fn sample(controls: &[Control], closed: bool, tolerance: f64) -> Option<Polyline> {
     let n = controls.len();
     let spans = if closed { n } else { n.saturating_sub(1) };
-    let curve = Curve {
-        c: controls,
-        closed,
-    };
+    let curve = Curve { c: controls, closed };
     let tangents: Vec<(DVec2, DVec2)> = (0..n).map(|i| curve.point_tangents(i)).collect();
     let mut points = Vec::with_capacity(n * 4);
     for i in 0..spans {
@@ -146,12 +143,8 @@ impl Curve<'_> {
     fn point_tangents(&self, i: usize) -> (DVec2, DVec2) {
         let here = self.c[i];
         let n = self.c.len();
-        let chord_in = self
-            .at(i as isize - 1)
-            .map(|c| (here.p - c.p).normalize_or_zero());
-        let chord_out = self
-            .at(i as isize + 1)
-            .map(|c| (c.p - here.p).normalize_or_zero());
+        let chord_in = self.at(i as isize - 1).map(|c| (here.p - c.p).normalize_or_zero());
+        let chord_out = self.at(i as isize + 1).map(|c| (c.p - here.p).normalize_or_zero());
         let span_in = (i > 0 || self.closed).then(|| (i + n - 1) % n);
         let incoming = span_in
             .and_then(|s| self.span_tangents(s).map(|(_, m1)| m1.normalize_or_zero()))
@@ -167,9 +160,7 @@ impl Curve<'_> {
             let t = if self.is_end(i) {
                 incoming.or(outgoing)
             } else {
-                self.smooth_direction(i)
-                    .and_then(|d| d.try_normalize())
-                    .or(outgoing)
+                self.smooth_direction(i).and_then(|d| d.try_normalize()).or(outgoing)
             };
             let t = t.unwrap_or(DVec2::ZERO);
             return (t, t);
@@ -193,24 +184,14 @@ impl Curve<'_> {
         let s = knot(p0, p1);
         let across_axis = || DVec2::new((p1.x - p0.x).signum() * (p1 - p0).length(), 0.0);
         let m0 = if c0.smooth {
-            Some(if self.is_end(i) {
-                across_axis()
-            } else {
-                self.smooth_direction(i)? * s
-            })
+            Some(if self.is_end(i) { across_axis() } else { self.smooth_direction(i)? * s })
         } else {
-            self.at(i as isize + 2)
-                .map(|c2| bessel_start(p0, p1, c2.p) * s)
+            self.at(i as isize + 2).map(|c2| bessel_start(p0, p1, c2.p) * s)
         };
         let m1 = if c1.smooth {
-            Some(if self.is_end(j) {
-                across_axis()
-            } else {
-                self.smooth_direction(j)? * s
-            })
+            Some(if self.is_end(j) { across_axis() } else { self.smooth_direction(j)? * s })
         } else {
-            self.at(i as isize - 1)
-                .map(|cm| bessel_end(cm.p, p0, p1) * s)
+            self.at(i as isize - 1).map(|cm| bessel_end(cm.p, p0, p1) * s)
         };
         let chord = p1 - p0;
         match (m0, m1) {
@@ -275,16 +256,7 @@ impl Hermite {
 
     /// Appends the interior parameters of [t0, t1] where the curve leaves the chord by more than `tol`.
     #[allow(clippy::too_many_arguments)]
-    fn subdivide(
-        &self,
-        t0: f64,
-        q0: DVec2,
-        t1: f64,
-        q1: DVec2,
-        tol: f64,
-        depth: u32,
-        out: &mut Vec<f64>,
-    ) {
+    fn subdivide(&self, t0: f64, q0: DVec2, t1: f64, q1: DVec2, tol: f64, depth: u32, out: &mut Vec<f64>) {
         if depth >= MAX_DEPTH {
             return;
         }
@@ -292,11 +264,7 @@ impl Hermite {
         let qm = self.at(tm);
         // Three probes: an S-shaped piece can cross its chord at the midpoint.
         let far = [0.25, 0.5, 0.75].iter().any(|&f| {
-            let q = if f == 0.5 {
-                qm
-            } else {
-                self.at(t0 + f * (t1 - t0))
-            };
+            let q = if f == 0.5 { qm } else { self.at(t0 + f * (t1 - t0)) };
             distance_to_segment(q, q0, q1) > tol
         });
         if !far {
@@ -311,11 +279,7 @@ impl Hermite {
 fn distance_to_segment(q: DVec2, a: DVec2, b: DVec2) -> f64 {
     let ab = b - a;
     let len2 = ab.length_squared();
-    let t = if len2 > 0.0 {
-        ((q - a).dot(ab) / len2).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
+    let t = if len2 > 0.0 { ((q - a).dot(ab) / len2).clamp(0.0, 1.0) } else { 0.0 };
     (q - (a + ab * t)).length()
 }
 
@@ -324,27 +288,13 @@ mod tests {
     use super::*;
 
     fn controls(pts: &[(f64, f64, bool)]) -> Vec<Control> {
-        pts.iter()
-            .enumerate()
-            .map(|(index, &(r, h, smooth))| Control {
-                p: DVec2::new(r, h),
-                smooth,
-                index,
-            })
-            .collect()
+        pts.iter().enumerate().map(|(index, &(r, h, smooth))| Control { p: DVec2::new(r, h), smooth, index }).collect()
     }
 
     #[test]
     fn sharp_points_give_straight_segments() {
-        let c = controls(&[
-            (0.0, 0.0, false),
-            (1.0, 0.0, false),
-            (1.0, 1.0, false),
-            (0.0, 1.0, false),
-        ]);
-        let Some(p) = sample(&c, false, 1e-3) else {
-            panic!("too many samples")
-        };
+        let c = controls(&[(0.0, 0.0, false), (1.0, 0.0, false), (1.0, 1.0, false), (0.0, 1.0, false)]);
+        let Some(p) = sample(&c, false, 1e-3) else { panic!("too many samples") };
         assert_eq!(p.points.len(), 4);
         assert_eq!(p.points[1].tangent_in, DVec2::X);
         assert_eq!(p.points[1].tangent_out, DVec2::Y);
@@ -360,17 +310,11 @@ mod tests {
             })
             .collect();
         let c = controls(&pts);
-        let Some(p) = sample(&c, true, 1e-4) else {
-            panic!("too many samples")
-        };
+        let Some(p) = sample(&c, true, 1e-4) else { panic!("too many samples") };
         assert!(p.points.len() > 4 * k);
         for q in &p.points {
             let d = (q.position - DVec2::new(2.0, 0.0)).length();
-            assert!(
-                (d - 0.5).abs() < 2e-3,
-                "sample off the circle by {}",
-                d - 0.5
-            );
+            assert!((d - 0.5).abs() < 2e-3, "sample off the circle by {}", d - 0.5);
             assert!((q.tangent_in.length() - 1.0).abs() < 1e-12);
             // Tangent perpendicular to the radius.
             assert!(q.tangent_in.dot(q.position - DVec2::new(2.0, 0.0)).abs() < 0.05);
@@ -379,15 +323,8 @@ mod tests {
 
     #[test]
     fn smooth_axis_end_is_perpendicular_to_the_axis() {
-        let c = controls(&[
-            (0.0, 0.0, true),
-            (0.7, 0.3, true),
-            (1.0, 1.0, true),
-            (0.0, 2.0, true),
-        ]);
-        let Some(p) = sample(&c, false, 1e-3) else {
-            panic!("too many samples")
-        };
+        let c = controls(&[(0.0, 0.0, true), (0.7, 0.3, true), (1.0, 1.0, true), (0.0, 2.0, true)]);
+        let Some(p) = sample(&c, false, 1e-3) else { panic!("too many samples") };
         assert_eq!(p.points[0].tangent_out, DVec2::X);
         assert_eq!(p.points.last().map(|q| q.tangent_in), Some(-DVec2::X));
     }
@@ -395,9 +332,7 @@ mod tests {
     #[test]
     fn smooth_point_has_one_tangent_on_both_sides() {
         let c = controls(&[(0.0, 0.0, false), (1.0, 0.5, true), (0.5, 1.0, false)]);
-        let Some(p) = sample(&c, false, 1e-3) else {
-            panic!("too many samples")
-        };
+        let Some(p) = sample(&c, false, 1e-3) else { panic!("too many samples") };
         let mid = p.points.iter().find(|q| q.control == Some(1)).copied();
         let mid = mid.unwrap_or(p.points[0]);
         assert_eq!(mid.control, Some(1));
@@ -417,36 +352,18 @@ mod tests {
         .to_vec();
         let c = controls(&pts);
         let tol = 1e-4;
-        let Some(line) = sample(&c, false, tol) else {
-            panic!("too many samples")
-        };
-        let curve = Curve {
-            c: &c,
-            closed: false,
-        };
+        let Some(line) = sample(&c, false, tol) else { panic!("too many samples") };
+        let curve = Curve { c: &c, closed: false };
         for i in 0..c.len() - 1 {
             let Some((m0, m1)) = curve.span_tangents(i) else {
                 continue;
             };
-            let span = Hermite {
-                p0: c[i].p,
-                m0,
-                p1: c[i + 1].p,
-                m1,
-            };
-            let pieces: Vec<DVec2> = line
-                .points
-                .iter()
-                .filter(|q| q.segment == i)
-                .map(|q| q.position)
-                .chain([c[i + 1].p])
-                .collect();
+            let span = Hermite { p0: c[i].p, m0, p1: c[i + 1].p, m1 };
+            let pieces: Vec<DVec2> =
+                line.points.iter().filter(|q| q.segment == i).map(|q| q.position).chain([c[i + 1].p]).collect();
             for k in 0..=400 {
                 let q = span.at(k as f64 / 400.0);
-                let d = pieces
-                    .windows(2)
-                    .map(|w| distance_to_segment(q, w[0], w[1]))
-                    .fold(f64::MAX, f64::min);
+                let d = pieces.windows(2).map(|w| distance_to_segment(q, w[0], w[1])).fold(f64::MAX, f64::min);
                 assert!(d <= 1.5 * tol, "span {i}: {q} is {d} from the polyline");
             }
         }

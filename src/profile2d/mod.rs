@@ -78,13 +78,7 @@ pub fn revolve_composition(shape: &Shape2d, options: &RevolveOptions) -> Result<
     }
     let mut out = Mesh::new();
     for (k, region) in regions.iter().enumerate() {
-        let contour_err = |contour: String| {
-            move |source| Profile2dError::Contour {
-                region: k,
-                contour,
-                source,
-            }
-        };
+        let contour_err = |contour: String| move |source| Profile2dError::Contour { region: k, contour, source };
         let mut body = revolve(&region.outer, options).map_err(contour_err("outer contour".into()))?;
         for (j, hole) in region.holes.iter().enumerate() {
             let hole_mesh = revolve(hole, options).map_err(contour_err(format!("hole {j}")))?;

@@ -35,9 +35,7 @@ impl Grid {
         }
         // The exponent of the smallest power of two ≥ max_abs (1 for an all-zero input).
         let e = if max_abs > 0.0 { max_abs.log2().ceil() as i32 } else { 0 };
-        Ok(Grid {
-            scale: 2f64.powi(GRID_BITS - e.max(-900)),
-        })
+        Ok(Grid { scale: 2f64.powi(GRID_BITS - e.max(-900)) })
     }
 
     /// The grid step, 2^-k.
@@ -84,10 +82,7 @@ pub fn regions(shape: &Shape2d) -> Result<Vec<Region>, Profile2dError> {
         .filter_map(|contours| {
             let mut loops = contours.into_iter().map(|c| loop_profile(&c, grid));
             let outer = loops.next()?;
-            Some(Region {
-                outer,
-                holes: loops.collect(),
-            })
+            Some(Region { outer, holes: loops.collect() })
         })
         .collect())
 }
@@ -156,10 +151,7 @@ fn evaluate(shape: &Shape2d, grid: Grid) -> Result<IntShapes<i64>, Profile2dErro
         Shape2d::Intersection(ops) => (OverlayRule::Intersect, ops),
         Shape2d::Difference(ops) => (OverlayRule::Difference, ops),
         primitive => {
-            let contour: IntContour<i64> = primitive_points(primitive)?
-                .into_iter()
-                .map(|p| grid.to_int(p))
-                .collect();
+            let contour: IntContour<i64> = primitive_points(primitive)?.into_iter().map(|p| grid.to_int(p)).collect();
             // A subject-only overlay normalizes orientation and resolves self-intersections.
             return Ok(Overlay::from_subj(&contour).overlay(OverlayRule::Subject, FillRule::NonZero));
         }
@@ -190,23 +182,14 @@ fn primitive_points(shape: &Shape2d) -> Result<Vec<DVec2>, Profile2dError> {
         Shape2d::Rect { corner, size } => {
             let (r0, h0) = (corner[0], corner[1]);
             let (r1, h1) = (r0 + size[0].get(), h0 + size[1].get());
-            Ok(vec![
-                DVec2::new(r0, h0),
-                DVec2::new(r1, h0),
-                DVec2::new(r1, h1),
-                DVec2::new(r0, h1),
-            ])
+            Ok(vec![DVec2::new(r0, h0), DVec2::new(r1, h0), DVec2::new(r1, h1), DVec2::new(r0, h1)])
         }
-        Shape2d::Circle {
-            center,
-            radius,
-            segments,
-        } => Ok(ellipse(*center, radius.get(), radius.get(), segments.get())),
-        Shape2d::Ellipse {
-            center,
-            radii,
-            segments,
-        } => Ok(ellipse(*center, radii[0].get(), radii[1].get(), segments.get())),
+        Shape2d::Circle { center, radius, segments } => {
+            Ok(ellipse(*center, radius.get(), radius.get(), segments.get()))
+        }
+        Shape2d::Ellipse { center, radii, segments } => {
+            Ok(ellipse(*center, radii[0].get(), radii[1].get(), segments.get()))
+        }
         Shape2d::Polygon { points } => {
             if points.len() < 3 {
                 return Err(Profile2dError::TooFewPoints { found: points.len() });
@@ -221,10 +204,7 @@ fn primitive_points(shape: &Shape2d) -> Result<Vec<DVec2>, Profile2dError> {
 /// The region a profile encloses with its caps and the axis, smooth runs sampled to the
 /// profile's default tolerance (the revolve module's [`Profile::section`]).
 fn profile_polygon(profile: &Profile) -> Result<Vec<DVec2>, Profile2dError> {
-    Ok(profile
-        .section(profile.default_tolerance())
-        .map_err(Profile2dError::Operand)?
-        .points)
+    Ok(profile.section(profile.default_tolerance()).map_err(Profile2dError::Operand)?.points)
 }
 
 #[cfg(test)]
@@ -283,10 +263,7 @@ mod tests {
         let c = rect(1.5, 0.0, 5.0, 5.0);
         let u = regions(&Shape2d::Union(vec![a.clone(), b.clone(), c.clone()])).unwrap();
         assert_eq!(u.len(), 1);
-        assert_eq!(
-            area(&u[0].outer),
-            4.0 + 4.0 + 3.5 * 5.0 - 1.0 - 0.5 * 2.0 - 1.5 * 2.0 + 0.5
-        );
+        assert_eq!(area(&u[0].outer), 4.0 + 4.0 + 3.5 * 5.0 - 1.0 - 0.5 * 2.0 - 1.5 * 2.0 + 0.5);
         let i = regions(&Shape2d::Intersection(vec![a, b, c])).unwrap();
         assert_eq!(i.len(), 1);
         assert_eq!(area(&i[0].outer), 0.5);
@@ -302,13 +279,9 @@ mod tests {
 
     #[test]
     fn regions_reject_huge_and_tiny_polygons() {
-        let huge = Shape2d::Polygon {
-            points: vec![[0.0, 0.0], [1e16, 0.0], [0.0, 1.0]],
-        };
+        let huge = Shape2d::Polygon { points: vec![[0.0, 0.0], [1e16, 0.0], [0.0, 1.0]] };
         assert!(matches!(regions(&huge), Err(Profile2dError::OutOfRange { .. })));
-        let two = Shape2d::Polygon {
-            points: vec![[0.0, 0.0], [1.0, 0.0]],
-        };
+        let two = Shape2d::Polygon { points: vec![[0.0, 0.0], [1.0, 0.0]] };
         assert_eq!(regions(&two), Err(Profile2dError::TooFewPoints { found: 2 }));
     }
 

@@ -122,10 +122,7 @@ pub enum Shape2d {
 impl Shape2d {
     /// A rectangle spanning `r0..r1` × `h0..h1` (`None` unless r1 > r0 and h1 > h0).
     pub fn rect(r0: f64, h0: f64, r1: f64, h1: f64) -> Option<Shape2d> {
-        Some(Shape2d::Rect {
-            corner: [r0, h0],
-            size: [Positive::new(r1 - r0)?, Positive::new(h1 - h0)?],
-        })
+        Some(Shape2d::Rect { corner: [r0, h0], size: [Positive::new(r1 - r0)?, Positive::new(h1 - h0)?] })
     }
 }
 
@@ -140,9 +137,7 @@ mod tests {
             {"circle": {"center": [0, 1.5], "radius": 0.5, "segments": 16}}
         ]}"#;
         let shape: Shape2d = serde_json::from_str(text).unwrap();
-        let Shape2d::Difference(ops) = &shape else {
-            panic!("not a difference: {shape:?}")
-        };
+        let Shape2d::Difference(ops) = &shape else { panic!("not a difference: {shape:?}") };
         assert_eq!(ops.len(), 2);
         let back: Shape2d = serde_json::from_str(&serde_json::to_string(&shape).unwrap()).unwrap();
         assert_eq!(back, shape);

@@ -49,13 +49,8 @@ pub fn outcode(c: Vec4) -> u8 {
 
 /// The part of the triangle inside all planes as a convex polygon (empty if nothing is left).
 pub fn clip_triangle(v: [Vec4; 3]) -> Vec<ClipVertex> {
-    let mut poly: Vec<ClipVertex> = (0..3)
-        .map(|i| ClipVertex {
-            clip: v[i],
-            weights: Vec3::AXES[i],
-            edge_original: true,
-        })
-        .collect();
+    let mut poly: Vec<ClipVertex> =
+        (0..3).map(|i| ClipVertex { clip: v[i], weights: Vec3::AXES[i], edge_original: true }).collect();
     let mut next = Vec::with_capacity(9);
     for plane in PLANES {
         if poly.is_empty() {
@@ -92,11 +87,7 @@ mod tests {
 
     #[test]
     fn clip_keeps_inside_triangle_unchanged() {
-        let v = [
-            Vec4::new(0.0, 0.0, 0.5, 1.0),
-            Vec4::new(0.5, 0.0, 0.5, 1.0),
-            Vec4::new(0.0, 0.5, 0.5, 1.0),
-        ];
+        let v = [Vec4::new(0.0, 0.0, 0.5, 1.0), Vec4::new(0.5, 0.0, 0.5, 1.0), Vec4::new(0.0, 0.5, 0.5, 1.0)];
         assert_eq!(v.map(outcode), [0, 0, 0]);
         let p = clip_triangle(v);
         assert_eq!(p.len(), 3);
@@ -106,11 +97,7 @@ mod tests {
     #[test]
     fn clip_cuts_triangle_crossing_near_plane_into_quad() {
         // One vertex behind the eye (z < 0): the near plane cuts two edges.
-        let v = [
-            Vec4::new(0.0, 0.0, -1.0, 0.5),
-            Vec4::new(0.5, 0.0, 1.0, 2.0),
-            Vec4::new(0.0, 0.5, 1.0, 2.0),
-        ];
+        let v = [Vec4::new(0.0, 0.0, -1.0, 0.5), Vec4::new(0.5, 0.0, 1.0, 2.0), Vec4::new(0.0, 0.5, 1.0, 2.0)];
         let p = clip_triangle(v);
         assert_eq!(p.len(), 4);
         for c in &p {
@@ -125,27 +112,16 @@ mod tests {
 
     #[test]
     fn outcode_agrees_with_planes() {
-        let pts = [
-            Vec4::new(5.0, -5.0, -1.0, 1.0),
-            Vec4::new(0.0, 0.0, 2.0, 1.0),
-            Vec4::new(-0.5, 9.0, 0.5, 2.0),
-        ];
+        let pts = [Vec4::new(5.0, -5.0, -1.0, 1.0), Vec4::new(0.0, 0.0, 2.0, 1.0), Vec4::new(-0.5, 9.0, 0.5, 2.0)];
         for c in pts {
-            let slow = PLANES
-                .iter()
-                .enumerate()
-                .fold(0u8, |m, (i, p)| m | (u8::from(p.dot(c) < 0.0) << i));
+            let slow = PLANES.iter().enumerate().fold(0u8, |m, (i, p)| m | (u8::from(p.dot(c) < 0.0) << i));
             assert_eq!(outcode(c), slow, "{c}");
         }
     }
 
     #[test]
     fn clip_drops_triangle_behind_eye() {
-        let v = [
-            Vec4::new(0.0, 0.0, -1.0, 1.0),
-            Vec4::new(1.0, 0.0, -2.0, 1.0),
-            Vec4::new(0.0, 1.0, -1.0, 1.0),
-        ];
+        let v = [Vec4::new(0.0, 0.0, -1.0, 1.0), Vec4::new(1.0, 0.0, -2.0, 1.0), Vec4::new(0.0, 1.0, -1.0, 1.0)];
         assert!(clip_triangle(v).is_empty());
     }
 }

@@ -67,9 +67,7 @@ impl Frame {
             enc.set_depth(png::BitDepth::Eight);
             enc.set_source_srgb(png::SrgbRenderingIntent::Perceptual);
             let mut writer = enc.write_header().map_err(|e| RenderError::Png(e.to_string()))?;
-            writer
-                .write_image_data(&self.rgba)
-                .map_err(|e| RenderError::Png(e.to_string()))?;
+            writer.write_image_data(&self.rgba).map_err(|e| RenderError::Png(e.to_string()))?;
             writer.finish().map_err(|e| RenderError::Png(e.to_string()))?;
         }
         Ok(out)
@@ -79,16 +77,10 @@ impl Frame {
     /// so a reader never sees half an image.
     pub fn write_png(&self, path: &Path) -> Result<(), RenderError> {
         let bytes = self.encode_png()?;
-        let io = |source| RenderError::Io {
-            path: path.to_path_buf(),
-            source,
-        };
-        let file_name = path.file_name().ok_or_else(|| {
-            io(std::io::Error::new(
-                std::io::ErrorKind::InvalidInput,
-                "the path has no file name",
-            ))
-        })?;
+        let io = |source| RenderError::Io { path: path.to_path_buf(), source };
+        let file_name = path
+            .file_name()
+            .ok_or_else(|| io(std::io::Error::new(std::io::ErrorKind::InvalidInput, "the path has no file name")))?;
         let mut tmp_name = std::ffi::OsString::from(".");
         tmp_name.push(file_name);
         tmp_name.push(format!(".{}.tmp", std::process::id()));
@@ -112,9 +104,8 @@ impl Frame {
         let mut decoder = png::Decoder::new(std::io::Cursor::new(bytes));
         decoder.set_transformations(png::Transformations::EXPAND);
         let mut reader = decoder.read_info().map_err(err)?;
-        let size = reader
-            .output_buffer_size()
-            .ok_or_else(|| RenderError::Png("the image is too large to decode".into()))?;
+        let size =
+            reader.output_buffer_size().ok_or_else(|| RenderError::Png("the image is too large to decode".into()))?;
         let mut buf = vec![0u8; size];
         let info = reader.next_frame(&mut buf).map_err(err)?;
         if info.bit_depth != png::BitDepth::Eight {
@@ -123,10 +114,7 @@ impl Frame {
         let n = info.width as usize * info.height as usize;
         let rgba = match info.color_type {
             png::ColorType::Rgba => buf[..n * 4].to_vec(),
-            png::ColorType::Rgb => buf[..n * 3]
-                .chunks_exact(3)
-                .flat_map(|p| [p[0], p[1], p[2], 255])
-                .collect(),
+            png::ColorType::Rgb => buf[..n * 3].chunks_exact(3).flat_map(|p| [p[0], p[1], p[2], 255]).collect(),
             other => return Err(RenderError::Png(format!("unsupported colour type {other:?}"))),
         };
         Ok(Frame {
@@ -145,16 +133,8 @@ mod tests {
 
     fn checker() -> Frame {
         let (w, h) = (5u32, 3u32);
-        let rgba = (0..w * h)
-            .flat_map(|i| [(i * 17) as u8, 255 - i as u8, 7, 255])
-            .collect();
-        Frame {
-            width: w,
-            height: h,
-            rgba,
-            depth: vec![1.0; 15],
-            stats: RenderStats::default(),
-        }
+        let rgba = (0..w * h).flat_map(|i| [(i * 17) as u8, 255 - i as u8, 7, 255]).collect();
+        Frame { width: w, height: h, rgba, depth: vec![1.0; 15], stats: RenderStats::default() }
     }
 
     #[test]

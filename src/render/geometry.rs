@@ -157,11 +157,8 @@ pub fn build_into(items: &[&RenderItem], p: &Params, geo: &mut Geometry) {
         if geo.scratch.len() < jobs {
             geo.scratch.resize_with(jobs, Chunk::default);
         }
-        geo.scratch[..jobs]
-            .par_iter_mut()
-            .zip(mesh.triangles.par_chunks(CHUNK))
-            .enumerate()
-            .for_each(|(c, (out, chunk))| {
+        geo.scratch[..jobs].par_iter_mut().zip(mesh.triangles.par_chunks(CHUNK)).enumerate().for_each(
+            |(c, (out, chunk))| {
                 out.raster.clear();
                 out.shade.clear();
                 out.extra.clear();
@@ -181,13 +178,7 @@ pub fn build_into(items: &[&RenderItem], p: &Params, geo: &mut Geometry) {
                     if codes[0] | codes[1] | codes[2] != 0 {
                         let (albedo, flat) = (albedo_of(item, t), flat_of(vo, p));
                         let (item, outlined) = (item_index as u32, item.outlined);
-                        out.clip.push(Pending {
-                            v,
-                            albedo,
-                            item,
-                            flat,
-                            outlined,
-                        });
+                        out.clip.push(Pending { v, albedo, item, flat, outlined });
                         continue;
                     }
                     let screen = vo.map(|x| x.screen);
@@ -203,7 +194,8 @@ pub fn build_into(items: &[&RenderItem], p: &Params, geo: &mut Geometry) {
                         }
                     }
                 }
-            });
+            },
+        );
         let results = &mut geo.scratch[..jobs];
         let n: usize = results.iter().map(|r| r.raster.len()).sum();
         geo.raster.reserve(n);
@@ -224,11 +216,7 @@ pub fn build_into(items: &[&RenderItem], p: &Params, geo: &mut Geometry) {
 }
 
 fn fetch(verts: &[VertexOut], v: [u32; 3]) -> Option<[&VertexOut; 3]> {
-    Some([
-        verts.get(v[0] as usize)?,
-        verts.get(v[1] as usize)?,
-        verts.get(v[2] as usize)?,
-    ])
+    Some([verts.get(v[0] as usize)?, verts.get(v[1] as usize)?, verts.get(v[2] as usize)?])
 }
 
 fn albedo_of(item: &RenderItem, t: usize) -> Vec3 {
@@ -249,9 +237,7 @@ fn flat_of(v: [&VertexOut; 3], p: &Params) -> [Vec3; 2] {
 
 /// The face's lighting at its centroid with its geometric normal (constant over the face).
 fn flat_lighting(v: [&VertexOut; 3], lighting: &Lighting) -> [Vec3; 2] {
-    let n = (v[1].world - v[0].world)
-        .cross(v[2].world - v[0].world)
-        .normalize_or_zero();
+    let n = (v[1].world - v[0].world).cross(v[2].world - v[0].world).normalize_or_zero();
     let c = (v[0].world + v[1].world + v[2].world) / 3.0;
     let (d, s) = lighting.direct_at(c, n);
     [d, s]
@@ -265,34 +251,18 @@ fn transform_vertices(item: &RenderItem, p: &Params, out: &mut Vec<VertexOut>) {
     let mesh = &item.mesh;
     let start = out.len();
     out.resize(start + mesh.positions.len(), VertexOut::default());
-    out[start..]
-        .par_iter_mut()
-        .zip(mesh.positions.par_iter().zip(mesh.normals.par_iter()))
-        .for_each(|(o, (pos, n))| {
+    out[start..].par_iter_mut().zip(mesh.positions.par_iter().zip(mesh.normals.par_iter())).for_each(
+        |(o, (pos, n))| {
             let world = model.transform_point3(*pos);
             let normal = (normal_m * *n).normalize_or_zero();
-            let (diffuse, specular) = if gouraud {
-                p.lighting.direct_at(world, normal)
-            } else {
-                (Vec3::ZERO, Vec3::ZERO)
-            };
+            let (diffuse, specular) =
+                if gouraud { p.lighting.direct_at(world, normal) } else { (Vec3::ZERO, Vec3::ZERO) };
             let clip = mvp * pos.extend(1.0);
             let code = outcode(clip);
-            let screen = if code == 0 {
-                raster::to_screen(clip, p.width, p.height)
-            } else {
-                ScreenVertex::default()
-            };
-            *o = VertexOut {
-                clip,
-                world,
-                normal,
-                diffuse,
-                specular,
-                screen,
-                code,
-            };
-        });
+            let screen = if code == 0 { raster::to_screen(clip, p.width, p.height) } else { ScreenVertex::default() };
+            *o = VertexOut { clip, world, normal, diffuse, specular, screen, code };
+        },
+    );
 }
 
 /// Shader data for a set-up triangle whose input corners are the vertices `v`.
@@ -308,29 +278,11 @@ fn shade_tri(
     let [p0, p1, p2] = s.snapped;
     let area = (p1[0] - p0[0]) * (p2[1] - p0[1]) - (p2[0] - p0[0]) * (p1[1] - p0[1]);
     let inv = 1.0 / area;
-    let bary = [
-        (p2[1] - p0[1]) * inv,
-        (p0[0] - p2[0]) * inv,
-        (p0[1] - p1[1]) * inv,
-        (p1[0] - p0[0]) * inv,
-    ];
+    let bary = [(p2[1] - p0[1]) * inv, (p0[0] - p2[0]) * inv, (p0[1] - p1[1]) * inv, (p1[0] - p0[0]) * inv];
     let len = |a: [f32; 2], b: [f32; 2]| ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt();
     let opposite = [len(p1, p2), len(p2, p0), len(p0, p1)];
-    let altitude = [0, 1, 2].map(|k| {
-        if edge_original[s.order[k]] {
-            area / opposite[k]
-        } else {
-            f32::INFINITY
-        }
-    });
-    let tri = ShadeTri {
-        v: s.order.map(|k| v[k]),
-        origin: p0,
-        bary,
-        inv_w: s.order.map(|k| inv_w[k]),
-        albedo,
-        item,
-    };
+    let altitude = [0, 1, 2].map(|k| if edge_original[s.order[k]] { area / opposite[k] } else { f32::INFINITY });
+    let tri = ShadeTri { v: s.order.map(|k| v[k]), origin: p0, bary, inv_w: s.order.map(|k| inv_w[k]), albedo, item };
     (tri, ShadeExtra { altitude, flat })
 }
 
@@ -354,12 +306,9 @@ fn clip_and_setup(geo: &mut Geometry, t: &Pending, p: &Params) {
         let clip = corners.map(|k| poly[k].clip);
         let screen = clip.map(|c| raster::to_screen(c, p.width, p.height));
         // Edge opposite corner 0 is polygon edge i; opposite 1 closes the fan; opposite 2 starts it.
-        let original = [
-            poly[i].edge_original,
-            i + 1 == n - 1 && poly[n - 1].edge_original,
-            i == 1 && poly[0].edge_original,
-        ]
-        .map(|e| e && t.outlined);
+        let original =
+            [poly[i].edge_original, i + 1 == n - 1 && poly[n - 1].edge_original, i == 1 && poly[0].edge_original]
+                .map(|e| e && t.outlined);
         if let Some(s) = raster::setup(screen, Cull::Back, p.width, p.height, None, 0) {
             let v = corners.map(|k| base + k as u32);
             let inv_w = screen.map(|x| x.inv_w);
@@ -385,11 +334,7 @@ mod tests {
 
     #[test]
     fn shade_triangle_fits_one_cache_line() {
-        assert!(
-            std::mem::size_of::<ShadeTri>() <= 64,
-            "{}",
-            std::mem::size_of::<ShadeTri>()
-        );
+        assert!(std::mem::size_of::<ShadeTri>() <= 64, "{}", std::mem::size_of::<ShadeTri>());
     }
 
     #[test]

@@ -52,10 +52,7 @@ pub fn ground_item(bounds: &Aabb, color: Rgba) -> Option<RenderItem> {
         triangles,
         palette: vec![color],
         closed: false,
-        bounds: Aabb {
-            min: glam::DVec3::new(lo.x, y, lo.z),
-            max: glam::DVec3::new(hi.x, y, hi.z),
-        },
+        bounds: Aabb { min: glam::DVec3::new(lo.x, y, lo.z), max: glam::DVec3::new(hi.x, y, hi.z) },
     };
     Some(RenderItem {
         mesh: Arc::new(mesh),

@@ -138,41 +138,23 @@ impl Default for Settings {
 impl Settings {
     /// Default settings at `width`×`height`.
     pub fn sized(width: u32, height: u32) -> Settings {
-        Settings {
-            width,
-            height,
-            ..Settings::default()
-        }
+        Settings { width, height, ..Settings::default() }
     }
 
     /// Checks sizes and numeric ranges.
     pub fn check(&self) -> Result<(), RenderError> {
         let (w, h) = (self.width, self.height);
         if w == 0 || h == 0 || w > MAX_SIDE || h > MAX_SIDE || w as u64 * h as u64 > MAX_PIXELS {
-            return Err(RenderError::BadSize {
-                width: w,
-                height: h,
-                max: MAX_SIDE,
-                max_pixels: MAX_PIXELS,
-            });
+            return Err(RenderError::BadSize { width: w, height: h, max: MAX_SIDE, max_pixels: MAX_PIXELS });
         }
         if !(16..=MAX_SHADOW_MAP).contains(&self.shadow_map_size) {
-            return Err(RenderError::BadShadowMapSize {
-                size: self.shadow_map_size,
-                max: MAX_SHADOW_MAP,
-            });
+            return Err(RenderError::BadShadowMapSize { size: self.shadow_map_size, max: MAX_SHADOW_MAP });
         }
         if !(0.0..=1.0).contains(&self.specular) {
-            return Err(RenderError::BadSetting {
-                name: "specular",
-                value: self.specular as f64,
-            });
+            return Err(RenderError::BadSetting { name: "specular", value: self.specular as f64 });
         }
         if !(self.shininess > 0.0 && self.shininess.is_finite()) {
-            return Err(RenderError::BadSetting {
-                name: "shininess",
-                value: self.shininess as f64,
-            });
+            return Err(RenderError::BadSetting { name: "shininess", value: self.shininess as f64 });
         }
         let colors = [
             ("overlay_color", self.overlay_color),
@@ -211,13 +193,7 @@ impl RenderItem {
 
     /// An item of an already prepared mesh at the identity transform.
     pub fn prepared(mesh: Arc<RenderMesh>) -> RenderItem {
-        RenderItem {
-            mesh,
-            transform: DMat4::IDENTITY,
-            color: None,
-            casts_shadow: true,
-            outlined: true,
-        }
+        RenderItem { mesh, transform: DMat4::IDENTITY, color: None, casts_shadow: true, outlined: true }
     }
 
     /// This item moved by `transform`.
@@ -274,18 +250,10 @@ fn check_items(items: &[RenderItem]) -> Result<(), RenderError> {
         let n = mesh.positions.len();
         let broken = mesh.triangles.iter().position(|t| t.iter().any(|&k| k as usize >= n));
         if let Some(t) = broken {
-            let index = mesh.triangles[t]
-                .iter()
-                .copied()
-                .find(|&k| k as usize >= n)
-                .unwrap_or(0);
+            let index = mesh.triangles[t].iter().copied().find(|&k| k as usize >= n).unwrap_or(0);
             return Err(RenderError::Mesh {
                 item: i,
-                source: MeshError::IndexOutOfRange {
-                    triangle: t,
-                    index,
-                    vertices: n,
-                },
+                source: MeshError::IndexOutOfRange { triangle: t, index, vertices: n },
             });
         }
         if mesh.normals.len() != n || mesh.triangle_colors.len() != mesh.triangles.len() {
@@ -318,12 +286,7 @@ fn view_of(camera: &Camera, all: &[&RenderItem], settings: &Settings) -> View {
         Projection::Perspective { .. } => Eye::At(camera.position.as_vec3()),
         Projection::Orthographic { .. } => Eye::Towards(-camera.forward().as_vec3()),
     };
-    View {
-        view_proj,
-        near,
-        far,
-        eye,
-    }
+    View { view_proj, near, far, eye }
 }
 
 fn ms(since: Instant) -> f64 {
@@ -424,18 +387,13 @@ fn render_with(
     light.check()?;
     check_items(items)?;
     let (w, h) = (settings.width, settings.height);
-    let ground = if settings.ground_plane {
-        ground::ground_item(&items_bounds(items), settings.ground_color)
-    } else {
-        None
-    };
+    let ground =
+        if settings.ground_plane { ground::ground_item(&items_bounds(items), settings.ground_color) } else { None };
     let all: Vec<&RenderItem> = items.iter().chain(ground.as_ref()).collect();
     let view = view_of(camera, &all, settings);
     let lighting = Lighting::new(light, view.eye, settings.specular, settings.shininess);
-    let mut stats = RenderStats {
-        triangles_in: all.iter().map(|i| i.mesh.triangles.len()).sum(),
-        ..RenderStats::default()
-    };
+    let mut stats =
+        RenderStats { triangles_in: all.iter().map(|i| i.mesh.triangles.len()).sum(), ..RenderStats::default() };
 
     let t = Instant::now();
     let shadow = if settings.shadows && light.casts_shadows() {
@@ -523,22 +481,14 @@ fn render_with(
         let item_of: Vec<u32> = vis
             .par_iter()
             .map(|p| {
-                geo.shade
-                    .get(p.id as usize)
-                    .map_or(u32::MAX, |t| if outlined(t.item) { t.item } else { u32::MAX })
+                geo.shade.get(p.id as usize).map_or(u32::MAX, |t| if outlined(t.item) { t.item } else { u32::MAX })
             })
             .collect();
         overlay::silhouette(&item_of, &depth, w, h, settings.overlay_color, &mut rgba);
     }
     stats.shade_ms = bands_ms * (1.0 - raster_share) + ms(t);
     stats.frame_ms = ms(start);
-    Ok(Frame {
-        width: w,
-        height: h,
-        rgba,
-        depth,
-        stats,
-    })
+    Ok(Frame { width: w, height: h, rgba, depth, stats })
 }
 
 /// Counts per pixel how many triangle fragments cover it, without a depth test (an overdraw
@@ -548,11 +498,8 @@ pub fn overdraw(items: &[RenderItem], camera: &Camera, settings: &Settings) -> R
     camera.check()?;
     check_items(items)?;
     let (w, h) = (settings.width, settings.height);
-    let ground = if settings.ground_plane {
-        ground::ground_item(&items_bounds(items), settings.ground_color)
-    } else {
-        None
-    };
+    let ground =
+        if settings.ground_plane { ground::ground_item(&items_bounds(items), settings.ground_color) } else { None };
     let all: Vec<&RenderItem> = items.iter().chain(ground.as_ref()).collect();
     let view = view_of(camera, &all, settings);
     let lighting = Lighting::new(&Light::ambient(1.0), view.eye, 0.0, 1.0);

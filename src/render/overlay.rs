@@ -10,12 +10,7 @@ use super::color::Rgba;
 /// using `depth` (eye depth) to put the line on the nearer side.
 pub fn silhouette(items: &[u32], depth: &[f32], width: u32, height: u32, color: Rgba, rgba: &mut [u8]) {
     let (w, h) = (width as usize, height as usize);
-    let ink = [
-        encode_srgb8(color[0]),
-        encode_srgb8(color[1]),
-        encode_srgb8(color[2]),
-        255,
-    ];
+    let ink = [encode_srgb8(color[0]), encode_srgb8(color[1]), encode_srgb8(color[2]), 255];
     let mut marks = Vec::new();
     for y in 0..h {
         for x in 0..w {
@@ -63,10 +58,7 @@ mod tests {
         let mut rgba = vec![0u8; 48];
         silhouette(&items, &depth, 4, 3, [1.0; 4], &mut rgba);
         let marked: Vec<bool> = rgba.chunks(4).map(|p| p[0] == 255).collect();
-        assert_eq!(
-            marked,
-            [false, true, true, false, false, true, true, false, false, true, true, false]
-        );
+        assert_eq!(marked, [false, true, true, false, false, true, true, false, false, true, true, false]);
     }
 
     #[test]

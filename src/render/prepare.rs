@@ -99,10 +99,8 @@ impl RenderMesh {
 
 /// True when every directed edge a→b is matched by exactly one b→a and no other a→b.
 fn is_closed_oriented(triangles: &[[u32; 3]]) -> bool {
-    let mut directed: Vec<(u32, u32)> = triangles
-        .iter()
-        .flat_map(|t| [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])])
-        .collect();
+    let mut directed: Vec<(u32, u32)> =
+        triangles.iter().flat_map(|t| [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])]).collect();
     directed.sort_unstable();
     if directed.windows(2).any(|w| w[0] == w[1]) {
         return false;
@@ -116,11 +114,7 @@ fn colors(mesh: &Mesh) -> (Vec<Rgba>, Vec<u32>) {
     let default_index = palette.len() as u32;
     palette.push(Material::default().color);
     let index: HashMap<_, u32> = mesh.materials.keys().enumerate().map(|(i, t)| (*t, i as u32)).collect();
-    let per_tri = mesh
-        .tags
-        .iter()
-        .map(|t| index.get(t).copied().unwrap_or(default_index))
-        .collect();
+    let per_tri = mesh.tags.iter().map(|t| index.get(t).copied().unwrap_or(default_index)).collect();
     (palette, per_tri)
 }
 
@@ -270,10 +264,7 @@ mod tests {
     #[test]
     fn given_normals_are_used_per_corner() {
         let mut m = cube(1.0);
-        m.normals = Some(Normals {
-            vectors: vec![DVec3::Y * 2.0],
-            triangles: vec![[0, 0, 0]; 12],
-        });
+        m.normals = Some(Normals { vectors: vec![DVec3::Y * 2.0], triangles: vec![[0, 0, 0]; 12] });
         let rm = RenderMesh::new(&m).unwrap();
         assert_eq!(rm.positions.len(), 8);
         assert!(rm.normals.iter().all(|n| *n == Vec3::Y));
@@ -283,13 +274,7 @@ mod tests {
     fn colors_follow_tags_and_fall_back_to_default() {
         let mut m = cube(1.0);
         m.tags[0] = SourceTag(7);
-        m.materials.insert(
-            SourceTag(7),
-            Material {
-                name: "red".into(),
-                color: [1.0, 0.0, 0.0, 1.0],
-            },
-        );
+        m.materials.insert(SourceTag(7), Material { name: "red".into(), color: [1.0, 0.0, 0.0, 1.0] });
         let rm = RenderMesh::new(&m).unwrap();
         assert_eq!(rm.palette[rm.triangle_colors[0] as usize], [1.0, 0.0, 0.0, 1.0]);
         assert_eq!(rm.palette[rm.triangle_colors[1] as usize], Material::default().color);

@@ -279,12 +279,7 @@ mod tests {
     use super::*;
 
     fn sv(x: f32, y: f32) -> ScreenVertex {
-        ScreenVertex {
-            x,
-            y,
-            z: 0.5,
-            inv_w: 1.0,
-        }
+        ScreenVertex { x, y, z: 0.5, inv_w: 1.0 }
     }
 
     /// Coverage counts of screen-space triangles on a small viewport, culling nothing.
@@ -307,25 +302,10 @@ mod tests {
     fn raster_shared_edges_cover_each_pixel_once() {
         // A fan of triangles around a centre on a pixel centre, with edges through pixel centres.
         let c = sv(20.5, 20.5);
-        let ring = [
-            (4.5, 4.5),
-            (20.5, 2.5),
-            (36.5, 4.5),
-            (38.5, 20.5),
-            (36.5, 36.5),
-            (20.5, 38.5),
-            (4.5, 36.5),
-            (2.5, 20.5),
-        ];
-        let tris: Vec<_> = (0..8)
-            .map(|i| {
-                [
-                    c,
-                    sv(ring[i].0, ring[i].1),
-                    sv(ring[(i + 1) % 8].0, ring[(i + 1) % 8].1),
-                ]
-            })
-            .collect();
+        let ring =
+            [(4.5, 4.5), (20.5, 2.5), (36.5, 4.5), (38.5, 20.5), (36.5, 36.5), (20.5, 38.5), (4.5, 36.5), (2.5, 20.5)];
+        let tris: Vec<_> =
+            (0..8).map(|i| [c, sv(ring[i].0, ring[i].1), sv(ring[(i + 1) % 8].0, ring[(i + 1) % 8].1)]).collect();
         let counts = coverage(&tris, 48, 48);
         assert!(counts.iter().all(|&n| n <= 1), "a pixel was drawn twice");
         // Every pixel centre strictly inside the octagon is drawn.
@@ -336,24 +316,9 @@ mod tests {
     #[test]
     fn raster_depth_plane_interpolates_corners() {
         let v = [
-            ScreenVertex {
-                x: 0.0,
-                y: 0.0,
-                z: 0.0,
-                inv_w: 1.0,
-            },
-            ScreenVertex {
-                x: 64.0,
-                y: 0.0,
-                z: 1.0,
-                inv_w: 1.0,
-            },
-            ScreenVertex {
-                x: 0.0,
-                y: 64.0,
-                z: 0.5,
-                inv_w: 1.0,
-            },
+            ScreenVertex { x: 0.0, y: 0.0, z: 0.0, inv_w: 1.0 },
+            ScreenVertex { x: 64.0, y: 0.0, z: 1.0, inv_w: 1.0 },
+            ScreenVertex { x: 0.0, y: 64.0, z: 0.5, inv_w: 1.0 },
         ];
         let s = setup(v, Cull::None, 64, 64, None, 0).unwrap();
         let mut seen = Vec::new();

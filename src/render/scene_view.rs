@@ -33,7 +33,12 @@ pub fn scene_items(evaluation: &Evaluation) -> Result<Vec<RenderItem>, RenderErr
 
 /// Renders an evaluated scene with `settings` through camera `camera` (the choice of
 /// [`scene_camera`]; an unknown name is an error listing the scene's cameras).
-pub fn render_scene(scene: &Scene, evaluation: &Evaluation, camera: Option<&str>, settings: &Settings) -> Result<Frame, RenderError> {
+pub fn render_scene(
+    scene: &Scene,
+    evaluation: &Evaluation,
+    camera: Option<&str>,
+    settings: &Settings,
+) -> Result<Frame, RenderError> {
     let items = scene_items(evaluation)?;
     let aspect = settings.width as f64 / settings.height.max(1) as f64;
     let camera = scene_camera(scene, camera, &items, aspect).ok_or_else(|| RenderError::UnknownCamera {

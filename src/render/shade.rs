@@ -22,10 +22,7 @@ pub struct Px {
 
 impl Px {
     /// Nothing drawn.
-    pub const EMPTY: Px = Px {
-        z: f32::INFINITY,
-        id: u32::MAX,
-    };
+    pub const EMPTY: Px = Px { z: f32::INFINITY, id: u32::MAX };
 }
 
 /// Normalized device depth → distance along the view axis.
@@ -88,36 +85,19 @@ pub fn shade_band(p: &ShadeParams, y0: u32, vis: &[Px], rgba: &mut [u8], depth: 
     let w = p.width as usize;
     let enc = SrgbEncoder::new();
     let bg_alpha = (p.background[3].clamp(0.0, 1.0) * 255.0).round() as u8;
-    let bg = [
-        enc.encode(p.background[0]),
-        enc.encode(p.background[1]),
-        enc.encode(p.background[2]),
-        bg_alpha,
-    ];
+    let bg = [enc.encode(p.background[0]), enc.encode(p.background[1]), enc.encode(p.background[2]), bg_alpha];
     let verts = &p.geo.vertices;
-    for (row, ((vis, rgba), depth)) in vis
-        .chunks(w)
-        .zip(rgba.chunks_mut(w * 4))
-        .zip(depth.chunks_mut(w))
-        .enumerate()
-    {
+    for (row, ((vis, rgba), depth)) in vis.chunks(w).zip(rgba.chunks_mut(w * 4)).zip(depth.chunks_mut(w)).enumerate() {
         let y = (y0 as usize + row) as f32 + 0.5;
-        for (x, ((px, out), d_out)) in vis
-            .iter()
-            .zip(rgba.chunks_exact_mut(4))
-            .zip(depth.iter_mut())
-            .enumerate()
-        {
+        for (x, ((px, out), d_out)) in vis.iter().zip(rgba.chunks_exact_mut(4)).zip(depth.iter_mut()).enumerate() {
             let Some(t) = p.geo.shade.get(px.id as usize) else {
                 out.copy_from_slice(&bg);
                 *d_out = f32::INFINITY;
                 continue;
             };
-            let (Some(v0), Some(v1), Some(v2)) = (
-                verts.get(t.v[0] as usize),
-                verts.get(t.v[1] as usize),
-                verts.get(t.v[2] as usize),
-            ) else {
+            let (Some(v0), Some(v1), Some(v2)) =
+                (verts.get(t.v[0] as usize), verts.get(t.v[1] as usize), verts.get(t.v[2] as usize))
+            else {
                 out.copy_from_slice(&bg);
                 *d_out = f32::INFINITY;
                 continue;
@@ -142,11 +122,9 @@ pub fn shade_band(p: &ShadeParams, y0: u32, vis: &[Px], rgba: &mut [u8], depth: 
                     v0.diffuse * m0 + v1.diffuse * m1 + v2.diffuse * m2,
                     v0.specular * m0 + v1.specular * m1 + v2.specular * m2,
                 ),
-                Shading::Flat => p
-                    .geo
-                    .extra
-                    .get(px.id as usize)
-                    .map_or((Vec3::ZERO, Vec3::ZERO), |e| (e.flat[0], e.flat[1])),
+                Shading::Flat => {
+                    p.geo.extra.get(px.id as usize).map_or((Vec3::ZERO, Vec3::ZERO), |e| (e.flat[0], e.flat[1]))
+                }
                 Shading::Phong => p.lighting.direct_at(world, normal.normalize_or_zero()),
             };
             // Points the light does not reach directly need no shadow lookup.

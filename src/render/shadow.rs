@@ -21,26 +21,12 @@ use crate::geom::Aabb;
 use crate::scene::{Light, LightKind};
 
 /// Bias of caster depths, in [0, 1] depth units and texel slopes.
-const BIAS: DepthBias = DepthBias {
-    constant: 1.0 / 8192.0,
-    slope: 2.0,
-    max: 0.02,
-};
+const BIAS: DepthBias = DepthBias { constant: 1.0 / 8192.0, slope: 2.0, max: 0.02 };
 /// Receiver offset along its normal, in texels.
 const NORMAL_OFFSET: f32 = 1.0;
 /// `k / 9` for k lit taps of the 3×3 kernel (a table lookup instead of a division per pixel).
-const PCF_FRACTION: [f32; 10] = [
-    0.0 / 9.0,
-    1.0 / 9.0,
-    2.0 / 9.0,
-    3.0 / 9.0,
-    4.0 / 9.0,
-    5.0 / 9.0,
-    6.0 / 9.0,
-    7.0 / 9.0,
-    8.0 / 9.0,
-    9.0 / 9.0,
-];
+const PCF_FRACTION: [f32; 10] =
+    [0.0 / 9.0, 1.0 / 9.0, 2.0 / 9.0, 3.0 / 9.0, 4.0 / 9.0, 5.0 / 9.0, 6.0 / 9.0, 7.0 / 9.0, 8.0 / 9.0, 9.0 / 9.0];
 /// Triangles per parallel setup job.
 const CHUNK: usize = 4096;
 
@@ -103,20 +89,14 @@ impl ShadowMap {
                 let origin = position.as_vec3();
                 if d > radius * 1.05 {
                     let (m, tan_half) = spot_matrix(position, center, radius, d);
-                    let texel = TexelSize::PerDistance {
-                        origin,
-                        per_unit: (2.0 * tan_half / size as f64) as f32,
-                    };
+                    let texel = TexelSize::PerDistance { origin, per_unit: (2.0 * tan_half / size as f64) as f32 };
                     (vec![(m, texel)], None, size)
                 } else {
                     let far = d + radius * 1.05;
                     let near = (far * 1e-4).max(1e-9);
                     let proj = directx::perspective(std::f64::consts::FRAC_PI_2, 1.0, near, far);
                     let face_size = (size / 2).max(16);
-                    let texel = TexelSize::PerDistance {
-                        origin,
-                        per_unit: 2.0 / face_size as f32,
-                    };
+                    let texel = TexelSize::PerDistance { origin, per_unit: 2.0 / face_size as f32 };
                     let faces = CUBE_FACES
                         .iter()
                         .map(|(dir, up)| (proj * look_at_mat4(position, position + *dir, *up), texel))
@@ -125,10 +105,7 @@ impl ShadowMap {
                 }
             }
         };
-        let views = matrices
-            .into_iter()
-            .map(|(m, texel)| render_view(casters, m, size, texel))
-            .collect();
+        let views = matrices.into_iter().map(|(m, texel)| render_view(casters, m, size, texel)).collect();
         Some(ShadowMap { views, cube_center })
     }
 
@@ -180,11 +157,7 @@ impl ShadowMap {
             for ty in v - 1..=v + 1 {
                 for tx in u - 1..=u + 1 {
                     let inside = tx >= 0 && ty >= 0 && tx < n && ty < n;
-                    let stored = if inside {
-                        view.depth[(ty * n + tx) as usize]
-                    } else {
-                        f32::INFINITY
-                    };
+                    let stored = if inside { view.depth[(ty * n + tx) as usize] } else { f32::INFINITY };
                     lit += u32::from(z <= stored);
                 }
             }
@@ -240,10 +213,7 @@ fn spot_matrix(pos: DVec3, center: DVec3, radius: f64, d: f64) -> (DMat4, f64) {
     let fov = (2.0 * half).min(170f64.to_radians());
     let near = ((d - radius) * 0.98).max(d * 1e-3);
     let far = d + radius * 1.02;
-    (
-        directx::perspective(fov, 1.0, near, far) * look_at_mat4(pos, center, any_up(dir)),
-        (fov * 0.5).tan(),
-    )
+    (directx::perspective(fov, 1.0, near, far) * look_at_mat4(pos, center, any_up(dir)), (fov * 0.5).tan())
 }
 
 /// The depth of `casters` under `view_proj` into a `size`² map.
@@ -259,11 +229,9 @@ fn render_view(casters: &[&RenderItem], view_proj: DMat4, size: u32, texel: Texe
             .map(|chunk| {
                 let mut out = Vec::with_capacity(chunk.len());
                 for tri in chunk {
-                    let (Some(&a), Some(&b), Some(&c)) = (
-                        clip.get(tri[0] as usize),
-                        clip.get(tri[1] as usize),
-                        clip.get(tri[2] as usize),
-                    ) else {
+                    let (Some(&a), Some(&b), Some(&c)) =
+                        (clip.get(tri[0] as usize), clip.get(tri[1] as usize), clip.get(tri[2] as usize))
+                    else {
                         continue;
                     };
                     let v = if mirrored { [a, c, b] } else { [a, b, c] };
@@ -285,12 +253,7 @@ fn render_view(casters: &[&RenderItem], view_proj: DMat4, size: u32, texel: Texe
             });
         }
     });
-    ShadowView {
-        view_proj: view_proj.as_mat4(),
-        size,
-        depth,
-        texel,
-    }
+    ShadowView { view_proj: view_proj.as_mat4(), size, depth, texel }
 }
 
 /// Sets up one caster triangle (clipped if it crosses a plane), culled as asked, biased.
@@ -332,10 +295,7 @@ mod tests {
         let m = directional_matrix(DVec3::new(-1.0, -2.0, -0.5).normalize(), c, 2.0);
         for d in [DVec3::X, DVec3::Y, DVec3::Z, DVec3::NEG_X, DVec3::NEG_Y, DVec3::NEG_Z] {
             let p = m.project_point3(c + d * 2.0);
-            assert!(
-                p.x.abs() <= 1.0 && p.y.abs() <= 1.0 && (0.0..=1.0).contains(&p.z),
-                "{p}"
-            );
+            assert!(p.x.abs() <= 1.0 && p.y.abs() <= 1.0 && (0.0..=1.0).contains(&p.z), "{p}");
         }
     }
 }
@@ -393,11 +353,6 @@ mod acne_tests {
                 }
             }
         }
-        assert!(
-            bad.is_empty(),
-            "{} shadowed samples, e.g. {:?}",
-            bad.len(),
-            &bad[..bad.len().min(5)]
-        );
+        assert!(bad.is_empty(), "{} shadowed samples, e.g. {:?}", bad.len(), &bad[..bad.len().min(5)]);
     }
 }

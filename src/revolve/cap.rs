@@ -21,29 +21,18 @@ impl HasPosition for CapVertex {
 
 /// Triangles of the section region as counter-clockwise triples of section vertex indices. No
 /// triangle has zero area (spade decides with exact predicates and adds no vertices).
-pub(super) fn triangulate(
-    section: &Section,
-    point_of: impl Fn(usize) -> usize,
-) -> Result<Vec<[u32; 3]>, ProfileError> {
+pub(super) fn triangulate(section: &Section, point_of: impl Fn(usize) -> usize) -> Result<Vec<[u32; 3]>, ProfileError> {
     let n = section.len();
     let mut cdt = ConstrainedDelaunayTriangulation::<CapVertex>::new();
     let mut handles = Vec::with_capacity(n);
     for (k, p) in section.points.iter().enumerate() {
-        let v = CapVertex {
-            position: Point2::new(p.x, p.y),
-            index: k as u32,
-        };
-        let h = cdt.insert(v).map_err(|e| ProfileError::Triangulation {
-            point: point_of(k),
-            reason: format!("{e:?}"),
-        })?;
+        let v = CapVertex { position: Point2::new(p.x, p.y), index: k as u32 };
+        let h =
+            cdt.insert(v).map_err(|e| ProfileError::Triangulation { point: point_of(k), reason: format!("{e:?}") })?;
         handles.push(h);
     }
     if cdt.num_vertices() != n {
-        return Err(ProfileError::Triangulation {
-            point: point_of(0),
-            reason: "two section points coincide".into(),
-        });
+        return Err(ProfileError::Triangulation { point: point_of(0), reason: "two section points coincide".into() });
     }
     for k in 0..n {
         let (a, b) = (handles[k], handles[(k + 1) % n]);

@@ -12,8 +12,6 @@
 mod cap;
 mod normals;
 
-
-
 use glam::DVec3;
 
 pub use normals::surface_normal;
@@ -39,31 +37,21 @@ pub struct RevolveOptions {
 
 impl Default for RevolveOptions {
     fn default() -> Self {
-        RevolveOptions {
-            segments: 64,
-            sweep: None,
-            tag: SourceTag(0),
-            tolerance: None,
-        }
+        RevolveOptions { segments: 64, sweep: None, tag: SourceTag(0), tolerance: None }
     }
 }
 
 impl RevolveOptions {
     /// Full turn with `segments` segments, tag 0, default tolerance.
     pub fn with_segments(segments: u32) -> RevolveOptions {
-        RevolveOptions {
-            segments,
-            ..RevolveOptions::default()
-        }
+        RevolveOptions { segments, ..RevolveOptions::default() }
     }
 
     /// The start angle and the swept angle in degrees, and whether it is a full turn, after
     /// checking the options.
     pub fn angles(&self) -> Result<(f64, f64, bool), ProfileError> {
         if self.segments < 3 {
-            return Err(ProfileError::TooFewSegments {
-                segments: self.segments,
-            });
+            return Err(ProfileError::TooFewSegments { segments: self.segments });
         }
         match self.sweep {
             None => Ok((0.0, 360.0, true)),
@@ -128,14 +116,7 @@ impl Angles {
         let at = |j: f64| start + span * j / steps as f64;
         let (sin, cos): (Vec<f64>, Vec<f64>) = (0..rings).map(|j| sin_cos_deg(at(j as f64))).unzip();
         let (mid_sin, mid_cos) = (0..steps).map(|j| sin_cos_deg(at(j as f64 + 0.5))).unzip();
-        Angles {
-            cos,
-            sin,
-            mid_cos,
-            mid_sin,
-            full,
-            steps,
-        }
+        Angles { cos, sin, mid_cos, mid_sin, full, steps }
     }
 
     /// The ring after ring `j` (wraps on a full turn).
@@ -151,9 +132,7 @@ impl Angles {
 /// Revolves `profile` into a closed, outward, edge-manifold mesh.
 pub fn revolve(profile: &Profile, options: &RevolveOptions) -> Result<Mesh, ProfileError> {
     let (start, span, full) = options.angles()?;
-    let tolerance = options
-        .tolerance
-        .unwrap_or_else(|| profile.default_tolerance());
+    let tolerance = options.tolerance.unwrap_or_else(|| profile.default_tolerance());
     let section = profile.section(tolerance)?;
     revolve_section(&section, start, span, full, options)
 }
@@ -193,9 +172,7 @@ fn revolve_section(
         if on_axis[k] {
             positions.push(DVec3::new(0.0, p.y, 0.0));
         } else {
-            positions.extend(
-                (0..rings).map(|j| DVec3::new(p.x * angles.cos[j], p.y, -p.x * angles.sin[j])),
-            );
+            positions.extend((0..rings).map(|j| DVec3::new(p.x * angles.cos[j], p.y, -p.x * angles.sin[j])));
         }
     }
 
@@ -211,12 +188,7 @@ fn revolve_section(
         let (ns, ne) = (normals.start[k], normals.end[k]);
         for j in 0..steps {
             let j1 = angles.next(j);
-            let (a0, a1, b0, b1) = (
-                vertex(k, j),
-                vertex(k, j1),
-                vertex(k + 1, j),
-                vertex(k + 1, j1),
-            );
+            let (a0, a1, b0, b1) = (vertex(k, j), vertex(k, j1), vertex(k + 1, j), vertex(k + 1, j1));
             if a_axis {
                 triangles.push([a0, b1, b0]);
                 corner_normals.push([ns.at(j), ne.at(j1), ne.at(j)]);
@@ -250,10 +222,7 @@ fn revolve_section(
     }
 
     let mut mesh = Mesh::from_triangles(positions, triangles, options.tag);
-    mesh.normals = Some(Normals {
-        vectors,
-        triangles: corner_normals,
-    });
+    mesh.normals = Some(Normals { vectors, triangles: corner_normals });
     Ok(mesh)
 }
 
@@ -261,8 +230,7 @@ fn revolve_section(
 /// aborting on a request the user made with a huge segment count).
 fn reserved<T>(n: usize, vertices: u64) -> Result<Vec<T>, ProfileError> {
     let mut v = Vec::new();
-    v.try_reserve_exact(n)
-        .map_err(|_| ProfileError::TooLarge { vertices })?;
+    v.try_reserve_exact(n).map_err(|_| ProfileError::TooLarge { vertices })?;
     Ok(v)
 }
 
@@ -317,20 +285,12 @@ mod tests {
         assert!(v.is_solid(), "{v:?}");
         assert_eq!(v.genus, Some(0));
         let expected = 4.0 * (std::f64::consts::TAU / 8.0).sin() * 2.0;
-        assert!(
-            (m.volume() - expected).abs() < 1e-12 * expected,
-            "{} vs {expected}",
-            m.volume()
-        );
+        assert!((m.volume() - expected).abs() < 1e-12 * expected, "{} vs {expected}", m.volume());
     }
 
     #[test]
     fn partial_cylinder_has_two_caps() {
-        let o = RevolveOptions {
-            segments: 4,
-            sweep: Some((0.0, 90.0)),
-            ..RevolveOptions::default()
-        };
+        let o = RevolveOptions { segments: 4, sweep: Some((0.0, 90.0)), ..RevolveOptions::default() };
         let m = revolve(&cylinder(), &o);
         let Ok(m) = m else { panic!("{m:?}") };
         let v = m.validity();
@@ -341,33 +301,12 @@ mod tests {
     #[test]
     fn bad_options_are_errors() {
         let o = RevolveOptions::with_segments(2);
-        assert_eq!(
-            revolve(&cylinder(), &o),
-            Err(ProfileError::TooFewSegments { segments: 2 })
-        );
-        for sweep in [
-            (0.0, 0.0),
-            (10.0, 5.0),
-            (0.0, 361.0),
-            (f64::NAN, 90.0),
-            (0.0, f64::INFINITY),
-        ] {
-            let o = RevolveOptions {
-                sweep: Some(sweep),
-                ..RevolveOptions::default()
-            };
-            assert!(
-                matches!(revolve(&cylinder(), &o), Err(ProfileError::BadSweep { .. })),
-                "{sweep:?}"
-            );
+        assert_eq!(revolve(&cylinder(), &o), Err(ProfileError::TooFewSegments { segments: 2 }));
+        for sweep in [(0.0, 0.0), (10.0, 5.0), (0.0, 361.0), (f64::NAN, 90.0), (0.0, f64::INFINITY)] {
+            let o = RevolveOptions { sweep: Some(sweep), ..RevolveOptions::default() };
+            assert!(matches!(revolve(&cylinder(), &o), Err(ProfileError::BadSweep { .. })), "{sweep:?}");
         }
-        let o = RevolveOptions {
-            tolerance: Some(0.0),
-            ..RevolveOptions::default()
-        };
-        assert!(matches!(
-            revolve(&cylinder(), &o),
-            Err(ProfileError::BadTolerance { .. })
-        ));
+        let o = RevolveOptions { tolerance: Some(0.0), ..RevolveOptions::default() };
+        assert!(matches!(revolve(&cylinder(), &o), Err(ProfileError::BadTolerance { .. })));
     }
 }

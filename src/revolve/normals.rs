@@ -53,35 +53,16 @@ impl SectionNormals {
             // A tangent across the axis (dh = 0) gives the same normal at every angle.
             if t.y == 0.0 {
                 vectors.push(surface_normal(t, 1.0, 0.0));
-                return Slot {
-                    base,
-                    per_angle: false,
-                };
+                return Slot { base, per_angle: false };
             }
-            let (cos, sin) = if axis {
-                (&angles.mid_cos, &angles.mid_sin)
-            } else {
-                (&angles.cos, &angles.sin)
-            };
+            let (cos, sin) = if axis { (&angles.mid_cos, &angles.mid_sin) } else { (&angles.cos, &angles.sin) };
             vectors.extend(cos.iter().zip(sin).map(|(&c, &s)| surface_normal(t, c, s)));
-            Slot {
-                base,
-                per_angle: true,
-            }
+            Slot { base, per_angle: true }
         };
         let is_axis = |k: usize| section.segments[k].origin == SectionEdge::Axis;
-        let empty = Slot {
-            base: 0,
-            per_angle: false,
-        };
+        let empty = Slot { base: 0, per_angle: false };
         let start: Vec<Slot> = (0..n)
-            .map(|k| {
-                if is_axis(k) {
-                    empty
-                } else {
-                    add(section.segments[k].tangent_start, on_axis(k), &mut vectors)
-                }
-            })
+            .map(|k| if is_axis(k) { empty } else { add(section.segments[k].tangent_start, on_axis(k), &mut vectors) })
             .collect();
         let end = (0..n)
             .map(|k| {
@@ -89,21 +70,14 @@ impl SectionNormals {
                 let seg = section.segments[k];
                 if is_axis(k) {
                     empty
-                } else if !is_axis(next)
-                    && !on_axis(next)
-                    && section.segments[next].tangent_start == seg.tangent_end
-                {
+                } else if !is_axis(next) && !on_axis(next) && section.segments[next].tangent_start == seg.tangent_end {
                     start[next]
                 } else {
                     add(seg.tangent_end, on_axis(next), &mut vectors)
                 }
             })
             .collect();
-        SectionNormals {
-            start,
-            end,
-            vectors,
-        }
+        SectionNormals { start, end, vectors }
     }
 }
 

@@ -177,10 +177,7 @@ impl Camera {
         }
         match self.projection {
             Projection::Perspective { fov_y_deg } if !(fov_y_deg > 0.0 && fov_y_deg < 180.0) => {
-                return Err(CameraError::BadFov {
-                    name: name(),
-                    fov: fov_y_deg,
-                });
+                return Err(CameraError::BadFov { name: name(), fov: fov_y_deg });
             }
             Projection::Orthographic { height } if height <= 0.0 => {
                 return Err(CameraError::BadHeight { name: name(), height });
@@ -190,11 +187,7 @@ impl Camera {
         if let (Some(near), Some(far)) = (self.near, self.far) {
             let perspective = matches!(self.projection, Projection::Perspective { .. });
             if near >= far || (perspective && near <= 0.0) {
-                return Err(CameraError::BadClip {
-                    name: name(),
-                    near,
-                    far,
-                });
+                return Err(CameraError::BadClip { name: name(), near, far });
             }
         }
         Ok(())
@@ -238,11 +231,7 @@ impl Camera {
             near = near.max(far * 1e-5);
         }
         if near >= far {
-            near = if perspective {
-                far * 1e-3
-            } else {
-                far - far.abs().max(1.0)
-            };
+            near = if perspective { far * 1e-3 } else { far - far.abs().max(1.0) };
         }
         (near, far)
     }
@@ -252,14 +241,7 @@ impl Camera {
         let perspective = matches!(self.projection, Projection::Perspective { .. });
         let fallback_far = (self.distance() * 4.0).max(1e-6);
         if scene.is_empty() || !scene.min.is_finite() || !scene.max.is_finite() {
-            return (
-                if perspective {
-                    fallback_far * 1e-3
-                } else {
-                    -fallback_far
-                },
-                fallback_far,
-            );
+            return (if perspective { fallback_far * 1e-3 } else { -fallback_far }, fallback_far);
         }
         let view = self.view_matrix();
         let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
@@ -478,10 +460,7 @@ mod tests {
                     if i & 4 == 0 { b.min.z } else { b.max.z },
                 );
                 let p = vp.project_point3(c);
-                assert!(
-                    p.x.abs() <= 1.0 && p.y.abs() <= 1.0 && (0.0..=1.0).contains(&p.z),
-                    "{preset:?} {p}"
-                );
+                assert!(p.x.abs() <= 1.0 && p.y.abs() <= 1.0 && (0.0..=1.0).contains(&p.z), "{preset:?} {p}");
             }
         }
     }

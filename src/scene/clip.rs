@@ -74,11 +74,7 @@ pub struct ClipPlane {
 impl ClipPlane {
     /// The plane `normal · x = offset`, keeping `keep` (`None` for a zero normal).
     pub fn new(normal: DVec3, offset: f64, keep: Keep) -> Option<ClipPlane> {
-        Some(ClipPlane {
-            normal: Normal::new(normal.to_array())?,
-            offset,
-            keep,
-        })
+        Some(ClipPlane { normal: Normal::new(normal.to_array())?, offset, keep })
     }
 
     /// `mesh` cut by this plane, the kept side capped. A mesh entirely on the kept side comes back
@@ -107,10 +103,7 @@ impl ClipPlane {
         }
         match (inside, outside) {
             (true, false) => Ok(mesh.clone()),
-            (false, _) => Ok(Mesh {
-                materials: mesh.materials.clone(),
-                ..Mesh::new()
-            }),
+            (false, _) => Ok(Mesh { materials: mesh.materials.clone(), ..Mesh::new() }),
             (true, true) => {
                 let mut out = boolean(mesh, &cutter.mesh, Op::Intersection)?;
                 // The cap takes the colour of the solid it closes, not the cutter's.
@@ -131,11 +124,8 @@ impl ClipPlane {
         let p0 = n * (self.offset / n.length_squared());
         let (e1, e2) = u.any_orthonormal_pair();
         let bb = mesh.bbox();
-        let (mut t, mut a, mut b) = (
-            [0.0f64, 0.0],
-            [f64::INFINITY, f64::NEG_INFINITY],
-            [f64::INFINITY, f64::NEG_INFINITY],
-        );
+        let (mut t, mut a, mut b) =
+            ([0.0f64, 0.0], [f64::INFINITY, f64::NEG_INFINITY], [f64::INFINITY, f64::NEG_INFINITY]);
         for i in 0..8 {
             let c = DVec3::new(
                 if i & 1 == 0 { bb.min.x } else { bb.max.x },
@@ -149,11 +139,7 @@ impl ClipPlane {
         }
         // A margin well above rounding, so that no face but the plane face comes near the solid.
         let diag = (bb.max - bb.min).length();
-        let m = if diag > 0.0 {
-            0.25 * diag + 1e-3 * p0.length()
-        } else {
-            1.0 + p0.length()
-        };
+        let m = if diag > 0.0 { 0.25 * diag + 1e-3 * p0.length() } else { 1.0 + p0.length() };
         let (t_lo, t_hi) = match self.keep {
             Keep::Below => (t[0] - m, 0.0),
             Keep::Above => (0.0, t[1] + m),
@@ -173,14 +159,7 @@ impl ClipPlane {
                 }
             }
         }
-        let quads = [
-            [0, 2, 3, 1],
-            [4, 5, 7, 6],
-            [0, 1, 5, 4],
-            [2, 6, 7, 3],
-            [0, 4, 6, 2],
-            [1, 3, 7, 5],
-        ];
+        let quads = [[0, 2, 3, 1], [4, 5, 7, 6], [0, 1, 5, 4], [2, 6, 7, 3], [0, 4, 6, 2], [1, 3, 7, 5]];
         let mut tris = Vec::with_capacity(12);
         for q in quads {
             tris.push([q[0], q[1], q[2]]);
@@ -196,11 +175,7 @@ impl ClipPlane {
             Keep::Above => ([0, 2, 6], 1),
         };
         let at = |i: usize| mesh.positions[i];
-        Cutter {
-            plane: [at(face[0]), at(face[1]), at(face[2])],
-            far: at(far),
-            mesh,
-        }
+        Cutter { plane: [at(face[0]), at(face[1]), at(face[2])], far: at(far), mesh }
     }
 }
 

@@ -112,13 +112,8 @@ impl Evaluator {
 
     /// Evaluates `scene`; import paths are relative to `base_dir` (the scene file's directory).
     pub fn evaluate(&mut self, scene: &Scene, base_dir: &Path) -> Result<Evaluation, SceneError> {
-        let mut pass = Pass {
-            base_dir,
-            next_tag: 1,
-            touched: HashSet::new(),
-            stats: EvalStats::default(),
-            warnings: Vec::new(),
-        };
+        let mut pass =
+            Pass { base_dir, next_tag: 1, touched: HashSet::new(), stats: EvalStats::default(), warnings: Vec::new() };
         let mut nodes = Vec::new();
         let mut merged = Mesh::new();
         for (i, node) in scene.nodes.iter().enumerate() {
@@ -126,21 +121,12 @@ impl Evaluator {
             let (_, mesh) = self.node(node, &path, None, &mut pass)?;
             if node.visible {
                 merged.append(&mesh);
-                nodes.push(TopLevelMesh {
-                    index: i,
-                    name: node.name.clone(),
-                    mesh,
-                });
+                nodes.push(TopLevelMesh { index: i, name: node.name.clone(), mesh });
             }
         }
         let touched = pass.touched;
         self.cache.retain(|k, _| touched.contains(k));
-        Ok(Evaluation {
-            nodes,
-            merged,
-            stats: pass.stats,
-            warnings: pass.warnings,
-        })
+        Ok(Evaluation { nodes, merged, stats: pass.stats, warnings: pass.warnings })
     }
 
     /// Key and mesh (in the parent's frame) of `node`.
@@ -153,10 +139,7 @@ impl Evaluator {
     ) -> Result<(Key, Arc<Mesh>), SceneError> {
         let color = node.color.or(inherited);
         let label = format!("{path} {:?}", node.name);
-        let fail = |source: EvalError| SceneError::Eval {
-            node: label.clone(),
-            source: Box::new(source),
-        };
+        let fail = |source: EvalError| SceneError::Eval { node: label.clone(), source: Box::new(source) };
         let mut h = KeyHasher::default();
         serde_hash(&mut h, &node.transform);
         serde_hash(&mut h, &node.clip);
@@ -174,12 +157,8 @@ impl Evaluator {
                 ("import", tag, &material.name, material.color.map(f32::to_bits)).hash(&mut h);
                 serde_hash(&mut h, import);
                 let file = resolve(pass.base_dir, &import.path);
-                let bytes = std::fs::read(&file).map_err(|source| {
-                    fail(EvalError::ImportFile {
-                        file: file.clone(),
-                        source,
-                    })
-                })?;
+                let bytes = std::fs::read(&file)
+                    .map_err(|source| fail(EvalError::ImportFile { file: file.clone(), source }))?;
                 (&file, &bytes).hash(&mut h);
                 Box::new(move || build_import(import, &file, &bytes, tag, material))
             }
@@ -199,8 +178,7 @@ impl Evaluator {
         pass.touched.insert(key);
         if let Some(entry) = self.cache.get(&key) {
             pass.stats.reused += 1;
-            pass.warnings
-                .extend(entry.warnings.iter().map(|w| format!("{label}: {w}")));
+            pass.warnings.extend(entry.warnings.iter().map(|w| format!("{label}: {w}")));
             return Ok((key, entry.mesh.clone()));
         }
         let (local, mut warnings) = build().map_err(fail)?;
@@ -214,20 +192,10 @@ impl Evaluator {
             }
             None => local,
         };
-        let placed = if node.transform.is_identity() {
-            clipped
-        } else {
-            clipped.transformed(&node.transform.matrix())
-        };
+        let placed = if node.transform.is_identity() { clipped } else { clipped.transformed(&node.transform.matrix()) };
         let mesh = Arc::new(placed);
         pass.warnings.extend(warnings.iter().map(|w| format!("{label}: {w}")));
-        self.cache.insert(
-            key,
-            Entry {
-                mesh: mesh.clone(),
-                warnings: warnings.into(),
-            },
-        );
+        self.cache.insert(key, Entry { mesh: mesh.clone(), warnings: warnings.into() });
         self.total_evaluated += 1;
         pass.stats.evaluated.push(path.to_string());
         Ok((key, mesh))
@@ -243,10 +211,7 @@ impl Pass<'_> {
 }
 
 fn material(name: &str, color: Option<Color>) -> Material {
-    Material {
-        name: name.to_string(),
-        color: color.unwrap_or(Color::DEFAULT).rgba(),
-    }
+    Material { name: name.to_string(), color: color.unwrap_or(Color::DEFAULT).rgba() }
 }
 
 fn build_body(body: &Body, tag: SourceTag, material: Material) -> Result<Mesh, EvalError> {
@@ -279,27 +244,20 @@ fn build_import(
     material: Material,
 ) -> Result<(Mesh, Vec<String>), EvalError> {
     let format = Format::from_path(file)?;
-    let options = ImportOptions {
-        weld: import.weld.map(|w| w.get()),
-    };
+    let options = ImportOptions { weld: import.weld.map(|w| w.get()) };
     let imported = read_mesh_bytes(format, bytes, file, &options)?;
     Ok((imported.mesh.retagged(tag, material), imported.warnings))
 }
 
 /// The boolean of a composite's operands, skipping the kernel where bounding boxes decide.
 fn combine(op: Op, children: &[Arc<Mesh>]) -> Result<(Mesh, Vec<String>), EvalError> {
-    let materials: BTreeMap<SourceTag, Material> = children
-        .iter()
-        .flat_map(|m| m.materials.iter().map(|(t, m)| (*t, m.clone())))
-        .collect();
+    let materials: BTreeMap<SourceTag, Material> =
+        children.iter().flat_map(|m| m.materials.iter().map(|(t, m)| (*t, m.clone()))).collect();
     let nonempty: Vec<&Arc<Mesh>> = children.iter().filter(|m| !m.is_empty()).collect();
     let apart = |a: &Mesh, b: &Mesh| !a.bbox().overlaps(&b.bbox());
     let mut out = match op {
         Op::Union => {
-            let all_apart = nonempty
-                .iter()
-                .enumerate()
-                .all(|(i, a)| nonempty.iter().skip(i + 1).all(|b| apart(a, b)));
+            let all_apart = nonempty.iter().enumerate().all(|(i, a)| nonempty.iter().skip(i + 1).all(|b| apart(a, b)));
             if all_apart {
                 concat(&nonempty)
             } else {
@@ -307,10 +265,7 @@ fn combine(op: Op, children: &[Arc<Mesh>]) -> Result<(Mesh, Vec<String>), EvalEr
             }
         }
         Op::Intersection => {
-            let any_apart = nonempty
-                .iter()
-                .enumerate()
-                .any(|(i, a)| nonempty.iter().skip(i + 1).any(|b| apart(a, b)));
+            let any_apart = nonempty.iter().enumerate().any(|(i, a)| nonempty.iter().skip(i + 1).any(|b| apart(a, b)));
             if children.iter().any(|m| m.is_empty()) || any_apart || nonempty.is_empty() {
                 Mesh::new()
             } else if nonempty.len() == 1 {
@@ -323,11 +278,8 @@ fn combine(op: Op, children: &[Arc<Mesh>]) -> Result<(Mesh, Vec<String>), EvalEr
             None => Mesh::new(),
             Some(first) if first.is_empty() => Mesh::new(),
             Some(first) => {
-                let cutters: Vec<&Arc<Mesh>> = children
-                    .iter()
-                    .skip(1)
-                    .filter(|m| !m.is_empty() && !apart(first, m))
-                    .collect();
+                let cutters: Vec<&Arc<Mesh>> =
+                    children.iter().skip(1).filter(|m| !m.is_empty() && !apart(first, m)).collect();
                 if cutters.is_empty() {
                     Mesh::clone(first)
                 } else {

@@ -20,12 +20,7 @@ pub(super) fn parse(text: &str, base_dir: &Path) -> Result<Scene, SceneError> {
             message.truncate(i);
         }
         let path = e.path().to_string();
-        SceneError::Invalid {
-            path,
-            line: inner.line(),
-            column: inner.column(),
-            message,
-        }
+        SceneError::Invalid { path, line: inner.line(), column: inner.column(), message }
     })?;
     check_imports(text, &scene.nodes, base_dir, &mut vec![Seg::Key("nodes".into())])?;
     check_views(text, &scene)?;
@@ -39,38 +34,24 @@ fn check_views(text: &str, scene: &Scene) -> Result<(), SceneError> {
         let path = [Seg::Key("cameras".into()), Seg::Index(i)];
         let problem = match camera.check() {
             Err(e) => Some(e.to_string()),
-            Ok(()) if scene.cameras[..i].iter().any(|c| c.name == camera.name) => Some(format!(
-                "camera name {:?} is used twice; give each camera its own name",
-                camera.name
-            )),
+            Ok(()) if scene.cameras[..i].iter().any(|c| c.name == camera.name) => {
+                Some(format!("camera name {:?} is used twice; give each camera its own name", camera.name))
+            }
             Ok(()) => None,
         };
         if let Some(message) = problem {
-            return Err(SceneError::View {
-                path: display(&path),
-                line: line(&path),
-                message,
-            });
+            return Err(SceneError::View { path: display(&path), line: line(&path), message });
         }
     }
     if let Some(light) = &scene.light {
         if let Err(e) = light.check() {
             let path = [Seg::Key("light".into())];
-            return Err(SceneError::View {
-                path: display(&path),
-                line: line(&path),
-                message: e.to_string(),
-            });
+            return Err(SceneError::View { path: display(&path), line: line(&path), message: e.to_string() });
         }
     }
     if let Some(name) = &scene.active_camera {
         if !scene.cameras.iter().any(|c| &c.name == name) {
-            let known = scene
-                .cameras
-                .iter()
-                .map(|c| c.name.as_str())
-                .collect::<Vec<_>>()
-                .join(", ");
+            let known = scene.cameras.iter().map(|c| c.name.as_str()).collect::<Vec<_>>().join(", ");
             return Err(SceneError::UnknownCamera {
                 name: name.clone(),
                 line: line(&[Seg::Key("active_camera".into())]),
@@ -121,10 +102,7 @@ pub(super) fn resolve(base_dir: &Path, file: &Path) -> PathBuf {
 
 /// Reads and parses the scene file at `path`.
 pub(super) fn load(path: &Path) -> Result<Scene, SceneError> {
-    let text = fs::read_to_string(path).map_err(|source| SceneError::Read {
-        file: path.to_path_buf(),
-        source,
-    })?;
+    let text = fs::read_to_string(path).map_err(|source| SceneError::Read { file: path.to_path_buf(), source })?;
     parse(&text, &base_dir_of(path))
 }
 
@@ -139,13 +117,8 @@ pub(super) fn base_dir_of(path: &Path) -> PathBuf {
 /// Writes `text` to `path` through a temporary file in the same directory, fsynced and renamed
 /// over the target: a failure at any step leaves the old file as it was.
 pub(super) fn save_text(text: &str, path: &Path) -> Result<(), SceneError> {
-    let err = |source| SceneError::Write {
-        file: path.to_path_buf(),
-        source,
-    };
-    let name = path
-        .file_name()
-        .ok_or_else(|| err(std::io::Error::other("the path names no file")))?;
+    let err = |source| SceneError::Write { file: path.to_path_buf(), source };
+    let name = path.file_name().ok_or_else(|| err(std::io::Error::other("the path names no file")))?;
     let dir = base_dir_of(path);
     let mut tmp_name = std::ffi::OsString::from(".");
     tmp_name.push(name);

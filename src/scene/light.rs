@@ -78,10 +78,7 @@ impl Light {
 
     /// A white point light at `position`, casting shadows, ambient 0.2.
     pub fn point(position: DVec3) -> Light {
-        Light {
-            kind: LightKind::Point { position },
-            ..Light::directional(DVec3::NEG_Y)
-        }
+        Light { kind: LightKind::Point { position }, ..Light::directional(DVec3::NEG_Y) }
     }
 
     /// Ambient light only, of this intensity.
@@ -98,11 +95,7 @@ impl Light {
 
     /// Checks numbers are finite and non-negative and a direction is not zero.
     pub fn check(&self) -> Result<(), LightError> {
-        let scalars = self
-            .color
-            .iter()
-            .chain(&self.ambient_color)
-            .chain([&self.intensity, &self.ambient_intensity]);
+        let scalars = self.color.iter().chain(&self.ambient_color).chain([&self.intensity, &self.ambient_intensity]);
         let mut negative = false;
         for &s in scalars {
             if !s.is_finite() {

@@ -133,10 +133,7 @@ fn skip_value(b: &[u8], pos: &mut usize) -> Option<()> {
             }
         }
         _ => {
-            while b
-                .get(*pos)
-                .is_some_and(|c| !matches!(c, b',' | b'}' | b']') && !c.is_ascii_whitespace())
-            {
+            while b.get(*pos).is_some_and(|c| !matches!(c, b',' | b'}' | b']') && !c.is_ascii_whitespace()) {
                 *pos += 1;
             }
             Some(())
@@ -154,12 +151,7 @@ mod tests {
         let path = [Seg::Key("nodes".into()), Seg::Index(1), Seg::Key("path".into())];
         assert_eq!(line_of(text, &path), Some(6));
         assert_eq!(display(&path), "nodes[1].path");
-        let path = [
-            Seg::Key("nodes".into()),
-            Seg::Index(0),
-            Seg::Key("b".into()),
-            Seg::Index(1),
-        ];
+        let path = [Seg::Key("nodes".into()), Seg::Index(0), Seg::Key("b".into()), Seg::Index(1)];
         assert_eq!(line_of(text, &path), Some(4));
         assert_eq!(line_of(text, &[Seg::Key("zzz".into())]), None);
         assert_eq!(line_of(text, &[Seg::Key("nodes".into()), Seg::Index(7)]), None);

@@ -53,9 +53,7 @@ impl TryFrom<u32> for Version {
         if v == SCENE_VERSION {
             Ok(Version(v))
         } else {
-            Err(format!(
-                "scene file version {v} is not supported; this build reads version {SCENE_VERSION}"
-            ))
+            Err(format!("scene file version {v} is not supported; this build reads version {SCENE_VERSION}"))
         }
     }
 }
@@ -119,8 +117,7 @@ impl Scene {
     /// The node at `path`: indices into `nodes`, then into each composite's children.
     pub fn node(&self, path: &[usize]) -> Option<&Node> {
         let (first, rest) = path.split_first()?;
-        rest.iter()
-            .try_fold(self.nodes.get(*first)?, |n, &i| n.children().get(i))
+        rest.iter().try_fold(self.nodes.get(*first)?, |n, &i| n.children().get(i))
     }
 
     /// The node at `path`, mutably (see [`Scene::node`]).
@@ -135,9 +132,7 @@ impl Scene {
 
     /// The active camera, if one is named.
     pub fn camera(&self) -> Option<&Camera> {
-        self.active_camera
-            .as_ref()
-            .and_then(|n| self.cameras.iter().find(|c| &c.name == n))
+        self.active_camera.as_ref().and_then(|n| self.cameras.iter().find(|c| &c.name == n))
     }
 }
 

@@ -170,17 +170,8 @@ pub struct Body {
 impl Body {
     /// A full-turn body of preset `name` with default size and `segments`.
     pub fn preset(name: &str, segments: Segments) -> Body {
-        let spec = PresetSpec {
-            name: name.into(),
-            width: None,
-            height: None,
-            params: BTreeMap::new(),
-        };
-        Body {
-            source: BodySource::Preset(spec),
-            segments,
-            sweep: None,
-        }
+        let spec = PresetSpec { name: name.into(), width: None, height: None, params: BTreeMap::new() };
+        Body { source: BodySource::Preset(spec), segments, sweep: None }
     }
 }
 
@@ -209,11 +200,7 @@ impl TryFrom<BodyFile> for Body {
             (None, None, Some(c)) => BodySource::Composition(c),
             _ => return Err("a body needs exactly one of `preset`, `profile`, `composition`".into()),
         };
-        Ok(Body {
-            source,
-            segments: f.segments,
-            sweep: f.sweep,
-        })
+        Ok(Body { source, segments: f.segments, sweep: f.sweep })
     }
 }
 
@@ -225,13 +212,7 @@ impl From<Body> for BodyFile {
             BodySource::Profile(p) => profile = Some(p),
             BodySource::Composition(c) => composition = Some(c),
         }
-        BodyFile {
-            preset,
-            profile,
-            composition,
-            segments: b.segments,
-            sweep: b.sweep,
-        }
+        BodyFile { preset, profile, composition, segments: b.segments, sweep: b.sweep }
     }
 }
 
@@ -289,14 +270,7 @@ pub struct Node {
 impl Node {
     /// A visible node with identity transform, no colour and no clip.
     pub fn new(name: &str, kind: NodeKind) -> Node {
-        Node {
-            name: name.into(),
-            kind,
-            transform: Transform::IDENTITY,
-            color: None,
-            visible: true,
-            clip: None,
-        }
+        Node { name: name.into(), kind, transform: Transform::IDENTITY, color: None, visible: true, clip: None }
     }
 
     /// The children of a composite, mutably; `None` for leaves.
@@ -352,21 +326,9 @@ impl TryFrom<NodeFile> for Node {
             (Some(b), None, None) => NodeKind::Body(b),
             (None, Some(i), None) => NodeKind::Import(i),
             (None, None, Some(c)) => NodeKind::Composite(c),
-            _ => {
-                return Err(format!(
-                    "node `{}` needs exactly one of `body`, `import`, `composite`",
-                    f.name
-                ))
-            }
+            _ => return Err(format!("node `{}` needs exactly one of `body`, `import`, `composite`", f.name)),
         };
-        Ok(Node {
-            name: f.name,
-            kind,
-            transform: f.transform,
-            color: f.color,
-            visible: f.visible,
-            clip: f.clip,
-        })
+        Ok(Node { name: f.name, kind, transform: f.transform, color: f.color, visible: f.visible, clip: f.clip })
     }
 }
 

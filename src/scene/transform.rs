@@ -158,18 +158,12 @@ pub struct Transform {
 
 impl Transform {
     /// The identity.
-    pub const IDENTITY: Transform = Transform {
-        translate: [0.0; 3],
-        rotate: Rotation::Euler([0.0; 3]),
-        scale: Scale::ONE,
-    };
+    pub const IDENTITY: Transform =
+        Transform { translate: [0.0; 3], rotate: Rotation::Euler([0.0; 3]), scale: Scale::ONE };
 
     /// A translation only.
     pub fn translation(x: f64, y: f64, z: f64) -> Transform {
-        Transform {
-            translate: [x, y, z],
-            ..Transform::IDENTITY
-        }
+        Transform { translate: [x, y, z], ..Transform::IDENTITY }
     }
 
     /// True for the identity as written (no translation, zero Euler angles, unit scale).

@@ -12,11 +12,7 @@ use lathe::{Material, Mesh, SourceTag};
 /// revolved with `n` segments; `f32` rounds every coordinate to f32 first. Outward, genus 0.
 pub fn revolved(profile: &[(f64, f64)], n: usize, offset: DVec3, f32: bool, tag: SourceTag) -> Mesh {
     let round = |x: f64| if f32 { x as f32 as f64 } else { x };
-    let mut positions = vec![DVec3::new(
-        round(offset.x),
-        round(profile[0].1 + offset.y),
-        round(offset.z),
-    )];
+    let mut positions = vec![DVec3::new(round(offset.x), round(profile[0].1 + offset.y), round(offset.z))];
     let inner = &profile[1..profile.len() - 1];
     for &(r, h) in inner {
         for j in 0..n {
@@ -68,10 +64,7 @@ pub fn ball(r: f64, rings: usize, n: usize, offset: DVec3, f32: bool, tag: Sourc
 /// Smooth per-corner normals: the unit vector from `centre` to each corner.
 pub fn radial_normals(mut m: Mesh, centre: DVec3) -> Mesh {
     let vectors = m.positions.iter().map(|p| (*p - centre).normalize()).collect();
-    m.normals = Some(Normals {
-        vectors,
-        triangles: m.triangles.clone(),
-    });
+    m.normals = Some(Normals { vectors, triangles: m.triangles.clone() });
     m
 }
 
@@ -79,21 +72,9 @@ pub fn radial_normals(mut m: Mesh, centre: DVec3) -> Mesh {
 /// unless asked.
 pub fn two_bodies(f32: bool) -> Mesh {
     let mut m = ball(1.0, 7, 24, DVec3::ZERO, f32, SourceTag(3));
-    m.materials.insert(
-        SourceTag(3),
-        Material {
-            name: "red".into(),
-            color: [0.8, 0.1, 0.05, 1.0],
-        },
-    );
+    m.materials.insert(SourceTag(3), Material { name: "red".into(), color: [0.8, 0.1, 0.05, 1.0] });
     let mut c = cylinder(0.5, 2.0, 16, DVec3::new(3.0, -1.0, 0.25), f32, SourceTag(7));
-    c.materials.insert(
-        SourceTag(7),
-        Material {
-            name: "blue glass".into(),
-            color: [0.1, 0.2, 0.9, 0.5],
-        },
-    );
+    c.materials.insert(SourceTag(7), Material { name: "blue glass".into(), color: [0.1, 0.2, 0.9, 0.5] });
     m.append(&c);
     m
 }
@@ -138,13 +119,9 @@ pub fn root() -> &'static Path {
 /// are missing.
 pub fn node(script: &str, args: &[&Path]) -> (i32, String) {
     let script = root().join("tests/js").join(script);
-    let out = Command::new("node")
-        .arg(&script)
-        .args(args)
-        .output()
-        .unwrap_or_else(|e| {
-            panic!("cannot run `node` ({e}): install Node.js and run `bash tests/run.sh` to get the test tools")
-        });
+    let out = Command::new("node").arg(&script).args(args).output().unwrap_or_else(|e| {
+        panic!("cannot run `node` ({e}): install Node.js and run `bash tests/run.sh` to get the test tools")
+    });
     let code = out.status.code().unwrap_or(-1);
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert_ne!(
