@@ -26,7 +26,8 @@ fn failed_gltf_write_keeps_the_old_bin_untouched() {
     fs::create_dir(dir.join("m.gltf")).unwrap();
     let m = cylinder(1.0, 1.0, 12, DVec3::ZERO, false, SourceTag(0));
     let e = write_mesh(&dir.join("m.gltf"), &m, &ExportOptions::default()).unwrap_err();
-    assert!(matches!(e, IoError::Write { .. }) && !e.is_bad_input(), "{e:?}");
+    // A directory in the way is the user's to move: bad input, not an internal failure.
+    assert!(matches!(e, IoError::Write { .. }) && e.is_bad_input(), "{e:?}");
     assert_eq!(fs::read(dir.join("m.bin")).unwrap(), b"old buffer");
     assert_eq!(names(&dir), vec!["m.bin".to_string(), "m.gltf".to_string()]);
 }
