@@ -1,0 +1,229 @@
+//! The properties form: a selected node's editable values as text, and their checked application.
+//! Only fields whose text the user changed are written back, so an untouched quaternion rotation or
+//! an unset preset width stays exactly as it was.
+
+use glam::EulerRot;
+use lathe::profile2d::Positive;
+use lathe::scene::{BodySource, Color, Node, NodeKind, Rotation, Scale, Segments};
+
+/// Text of every editable field of one node.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Fields {
+    /// Preset diameter (empty when the body is not a preset).
+    pub width: String,
+    /// Preset height.
+    pub height: String,
+    /// Segments around the axis (empty for imports and composites).
+    pub segments: String,
+    /// Translation x, y, z.
+    pub translate: [String; 3],
+    /// Euler degrees about X, Y, Z.
+    pub rotate: [String; 3],
+    /// Scale x, y, z.
+    pub scale: [String; 3],
+}
+
+/// The form shown in the properties panel.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct PropsForm {
+    /// What the user is editing.
+    pub fields: Fields,
+    /// The fields as loaded from the node, to tell which ones changed.
+    loaded: Fields,
+    /// Whether the node is a preset body (width and height apply).
+    pub has_preset: bool,
+    /// Whether the node is a body (segments apply).
+    pub has_segments: bool,
+    /// Why the last apply was refused, one line per bad field.
+    pub errors: Vec<String>,
+}
+
+fn num(v: f64) -> String {
+    format!("{v}")
+}
+
+impl PropsForm {
+    /// The form for `node`.
+    pub fn from_node(node: &Node) -> PropsForm {
+        let mut f = Fields::default();
+        let (mut has_preset, mut has_segments) = (false, false);
+        if let NodeKind::Body(body) = &node.kind {
+            has_segments = true;
+            f.segments = body.segments.get().to_string();
+            if let BodySource::Preset(spec) = &body.source {
+                has_preset = true;
+                let info = lathe::profile::presets()
+                    .iter()
+                    .find(|p| p.name == spec.name);
+                let w = spec
+                    .width
+                    .map(Positive::get)
+                    .or(info.map(|i| i.default_width));
+                let h = spec
+                    .height
+                    .map(Positive::get)
+                    .or(info.map(|i| i.default_height));
+                f.width = w.map(num).unwrap_or_default();
+                f.height = h.map(num).unwrap_or_default();
+            }
+        }
+        let t = &node.transform;
+        f.translate = t.translate.map(num);
+        let [x, y, z] = match t.rotate {
+            Rotation::Euler(e) => e,
+            Rotation::Quaternion(q) => {
+                let (z, y, x) = q.quat().to_euler(EulerRot::ZYX);
+                [x.to_degrees(), y.to_degrees(), z.to_degrees()]
+            }
+        };
+        f.rotate = [num(x), num(y), num(z)];
+        f.scale = t.scale.vec().to_array().map(num);
+        PropsForm {
+            loaded: f.clone(),
+            fields: f,
+            has_preset,
+            has_segments,
+            errors: Vec::new(),
+        }
+    }
+
+    /// `node` with the changed fields applied, or every reason the values are refused.
+    pub fn apply(&self, node: &Node) -> Result<Node, Vec<String>> {
+        let mut out = node.clone();
+        let mut errors = Vec::new();
+        let (f, l) = (&self.fields, &self.loaded);
+        if let NodeKind::Body(body) = &mut out.kind {
+            if f.segments != l.segments {
+                match f.segments.trim().parse::<u32>() {
+                    Ok(n) => match Segments::try_from(n) {
+                        Ok(s) => body.segments = s,
+                        Err(e) => errors.push(format!("segments: {e}")),
+                    },
+                    Err(_) => {
+                        errors.push(format!("segments: {:?} is not a whole number", f.segments))
+                    }
+                }
+            }
+            if let BodySource::Preset(spec) = &mut body.source {
+                for (label, text, old, slot) in [
+                    ("width", &f.width, &l.width, &mut spec.width),
+                    ("height", &f.height, &l.height, &mut spec.height),
+                ] {
+                    if text != old {
+                        match positive(text) {
+                            Ok(v) => *slot = Some(v),
+                            Err(e) => errors.push(format!("{label}: {e}")),
+                        }
+                    }
+                }
+            }
+        }
+        let axes = ["x", "y", "z"];
+        if f.translate != l.translate {
+            match triple(&f.translate) {
+                Ok(t) => out.transform.translate = t,
+                Err((i, e)) => errors.push(format!("translate {}: {e}", axes[i])),
+            }
+        }
+        if f.rotate != l.rotate {
+            match triple(&f.rotate) {
+                Ok(r) => out.transform.rotate = Rotation::Euler(r),
+                Err((i, e)) => errors.push(format!("rotate {}: {e}", axes[i])),
+            }
+        }
+        if f.scale != l.scale {
+            match triple(&f.scale).map_err(|(i, e)| format!("scale {}: {e}", axes[i])) {
+                Ok(s) => match Scale::try_from(s) {
+                    Ok(s) => out.transform.scale = s,
+                    Err(e) => errors.push(e),
+                },
+                Err(e) => errors.push(e),
+            }
+        }
+        if errors.is_empty() {
+            Ok(out)
+        } else {
+            Err(errors)
+        }
+    }
+}
+
+/// The colour shown for `node` (its own, else the default grey).
+pub fn node_color(node: &Node) -> [f32; 4] {
+    node.color.unwrap_or(Color::DEFAULT).rgba()
+}
+
+fn finite(text: &str) -> Result<f64, String> {
+    match text.trim().parse::<f64>() {
+        Ok(v) if v.is_finite() => Ok(v),
+        _ => Err(format!("{text:?} is not a finite number")),
+    }
+}
+
+fn positive(text: &str) -> Result<Positive, String> {
+    let v = finite(text)?;
+    Positive::new(v).ok_or_else(|| format!("{v} is not positive; sizes must be > 0"))
+}
+
+fn triple(texts: &[String; 3]) -> Result<[f64; 3], (usize, String)> {
+    let mut out = [0.0; 3];
+    for (i, t) in texts.iter().enumerate() {
+        out[i] = finite(t).map_err(|e| (i, e))?;
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use lathe::scene::{Body, Quaternion};
+
+    fn cylinder() -> Node {
+        Node::new(
+            "c",
+            NodeKind::Body(Body::preset("cylinder", Segments::default())),
+        )
+    }
+
+    #[test]
+    fn untouched_form_applies_to_the_same_node() {
+        let mut n = cylinder();
+        n.transform.rotate = Rotation::Quaternion(Quaternion::new([0.1, 0.2, 0.3, 0.9]).unwrap());
+        let form = PropsForm::from_node(&n);
+        assert_eq!(form.apply(&n).unwrap(), n);
+    }
+
+    #[test]
+    fn too_few_segments_and_bad_sizes_are_refused_with_reasons() {
+        let n = cylinder();
+        let mut form = PropsForm::from_node(&n);
+        form.fields.segments = "2".into();
+        form.fields.width = "-1".into();
+        form.fields.scale[1] = "0".into();
+        let errors = form.apply(&n).unwrap_err();
+        assert_eq!(errors.len(), 3, "{errors:?}");
+        assert!(errors[0].starts_with("segments:") && errors[0].contains("at least 3"));
+        assert!(errors[1].starts_with("width:"));
+        assert!(errors[2].contains("zero factor"));
+    }
+
+    #[test]
+    fn changed_fields_are_written() {
+        let n = cylinder();
+        let mut form = PropsForm::from_node(&n);
+        form.fields.width = "2.5".into();
+        form.fields.translate[0] = "1".into();
+        form.fields.rotate[2] = "90".into();
+        let m = form.apply(&n).unwrap();
+        let NodeKind::Body(b) = &m.kind else {
+            panic!("not a body")
+        };
+        let BodySource::Preset(p) = &b.source else {
+            panic!("not a preset")
+        };
+        assert_eq!(p.width.map(Positive::get), Some(2.5));
+        assert_eq!(p.height, None);
+        assert_eq!(m.transform.translate, [1.0, 0.0, 0.0]);
+        assert_eq!(m.transform.rotate, Rotation::Euler([0.0, 0.0, 90.0]));
+    }
+}
