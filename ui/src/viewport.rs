@@ -4,7 +4,9 @@
 use std::time::Instant;
 
 use egui::{Color32, ColorImage, Key, Rect, Sense, TextureHandle, TextureOptions, Vec2};
-use lathe::render::{items_bounds, scene_camera, scene_items, RenderItem, Renderer, Settings};
+use lathe::render::{
+    items_bounds, scene_camera, scene_items, Overlay, RenderItem, Renderer, Rgba, Settings,
+};
 use lathe::scene::{Camera, Light};
 
 use crate::state::EditorState;
@@ -14,10 +16,15 @@ const ORBIT_PER_POINT: f64 = 0.01;
 /// Zoom factor exponent per point of scroll.
 const ZOOM_PER_POINT: f64 = 0.002;
 
+/// Linear colour of the selection outline (orange).
+const SELECTION_COLOR: Rgba = [1.0, 0.35, 0.02, 1.0];
+
 /// What was last drawn, to skip identical frames.
 #[derive(Clone, Debug, PartialEq)]
 struct Drawn {
     revision: u64,
+    /// Top-level scene indices drawn with a selection outline.
+    outlined: Vec<usize>,
     size: [u32; 2],
     camera: Camera,
 }
@@ -118,16 +125,32 @@ impl Viewport {
         let Some(camera) = self.camera.clone() else {
             return;
         };
+        // A selected node inside a composite outlines the top-level object that contains it.
+        let mut outlined: Vec<usize> = state
+            .selection
+            .iter()
+            .filter_map(|p| p.first().copied())
+            .collect();
+        outlined.sort();
+        outlined.dedup();
         let now = Drawn {
             revision: state.revision,
+            outlined,
             size,
             camera,
         };
         if self.drawn.as_ref() == Some(&now) {
             return;
         }
+        if let Some(e) = &state.evaluation {
+            for (item, top) in self.items.iter_mut().zip(&e.nodes) {
+                item.outlined = now.outlined.contains(&top.index);
+            }
+        }
         let light = state.scene.light.clone().unwrap_or_else(Light::default);
-        let settings = Settings::sized(size[0], size[1]);
+        let mut settings = Settings::sized(size[0], size[1]);
+        settings.overlay = Overlay::Silhouette;
+        settings.overlay_color = SELECTION_COLOR;
         let start = Instant::now();
         match self
             .renderer
