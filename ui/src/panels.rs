@@ -103,7 +103,11 @@ impl Editor {
             {
                 s.redo();
             }
-            ui.label(if s.dirty { "* unsaved" } else { "saved" });
+            ui.label(if s.dirty {
+                "* unsaved changes"
+            } else {
+                "no unsaved changes"
+            });
         });
     }
 

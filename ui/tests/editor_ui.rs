@@ -149,3 +149,58 @@ fn the_demo_scene_opens_and_renders() {
     assert!(e.viewport.error.is_none() && e.viewport.frame_ms > 0.0);
     assert!(h.query_by_label("goblet").is_some());
 }
+
+fn pointer(h: &Harness<'static, Editor>, pos: egui::Pos2, pressed: Option<bool>) {
+    h.event(egui::Event::PointerMoved(pos));
+    if let Some(pressed) = pressed {
+        h.event(egui::Event::PointerButton {
+            pos,
+            button: egui::PointerButton::Primary,
+            pressed,
+            modifiers: Modifiers::NONE,
+        });
+    }
+}
+
+#[test]
+fn viewport_drag_orbits_wheel_zooms_and_f_frames() {
+    let mut h = harness(lathe::scene::demo_scene().unwrap());
+    let cam0 = h.state().viewport.camera.clone().unwrap();
+    let centre = egui::pos2(650.0, 360.0);
+    pointer(&h, centre, Some(true));
+    h.run();
+    for i in 1..=5 {
+        pointer(
+            &h,
+            centre + egui::vec2(12.0 * i as f32, 4.0 * i as f32),
+            None,
+        );
+        h.run();
+    }
+    pointer(&h, centre + egui::vec2(60.0, 20.0), Some(false));
+    h.run();
+    let cam1 = h.state().viewport.camera.clone().unwrap();
+    assert_ne!(cam1.position, cam0.position, "drag did not orbit");
+    assert!(
+        (cam1.distance() - cam0.distance()).abs() < 1e-9 * cam0.distance(),
+        "orbit changed the distance"
+    );
+    assert_eq!(cam1.target, cam0.target);
+
+    h.event(egui::Event::MouseWheel {
+        unit: egui::MouseWheelUnit::Point,
+        delta: egui::vec2(0.0, 120.0),
+        phase: egui::TouchPhase::Move,
+        source: egui::MouseWheelSource::Wheel,
+        modifiers: Modifiers::NONE,
+    });
+    h.run();
+    let cam2 = h.state().viewport.camera.clone().unwrap();
+    assert!(cam2.distance() < cam1.distance(), "wheel did not zoom in");
+
+    h.key_press(Key::F);
+    h.run();
+    let cam3 = h.state().viewport.camera.clone().unwrap();
+    assert_ne!(cam3.target, cam2.target, "F did not frame the scene");
+    assert!(h.state().viewport.frame_ms > 0.0);
+}
