@@ -526,4 +526,35 @@ mod tests {
         assert_eq!(Scene::load(&s.recovery_path).unwrap(), s.scene);
         std::fs::remove_file(&s.recovery_path).ok();
     }
+
+    #[test]
+    fn export_glb_writes_the_merged_result() {
+        let mut s = empty();
+        s.add_preset("capsule");
+        let path = std::env::temp_dir().join(format!("lathe-ui-export-{}.glb", std::process::id()));
+        s.export_path = path.with_extension("").display().to_string();
+        assert!(s.export_glb(), "{:?}", s.notice);
+        let back = lathe::io::read_mesh(&path, &Default::default()).unwrap();
+        let merged = &s.evaluation.as_ref().unwrap().merged;
+        assert_eq!(back.mesh.triangles.len(), merged.triangles.len());
+        std::fs::remove_file(&path).ok();
+        s.export_path = "/nonexistent-dir-for-lathe-ui/x.glb".into();
+        assert!(!s.export_glb());
+        assert!(matches!(&s.notice, Some(Notice::Error(m)) if m.contains("export failed")));
+    }
+
+    #[test]
+    fn a_colour_drag_is_one_undo_step() {
+        let mut s = empty();
+        s.add_preset("bowl");
+        let before = s.scene.clone();
+        assert!(s.set_color([1.0, 0.0, 0.0, 1.0]) && s.set_color([0.0, 1.0, 0.0, 1.0]));
+        assert_eq!(
+            s.scene.nodes[0].color.map(|c| c.rgba()),
+            Some([0.0, 1.0, 0.0, 1.0])
+        );
+        assert!(!s.set_color([2.0, 0.0, 0.0, 1.0]));
+        assert!(s.undo());
+        assert_eq!(s.scene, before);
+    }
 }

@@ -204,3 +204,48 @@ fn viewport_drag_orbits_wheel_zooms_and_f_frames() {
     assert_ne!(cam3.target, cam2.target, "F did not frame the scene");
     assert!(h.state().viewport.frame_ms > 0.0);
 }
+
+#[test]
+fn duplicate_hide_and_delete_from_the_tree() {
+    let mut h = harness(Scene::default());
+    click(&mut h, "+ vase");
+    click(&mut h, "Duplicate");
+    let names: Vec<String> = h
+        .state()
+        .state
+        .scene
+        .nodes
+        .iter()
+        .map(|n| n.name.clone())
+        .collect();
+    assert_eq!(names, ["vase", "vase copy"]);
+    let tris = h
+        .state()
+        .state
+        .evaluation
+        .as_ref()
+        .unwrap()
+        .merged
+        .triangles
+        .len();
+    h.get_all_by_label("hide").next().unwrap().click();
+    h.run();
+    assert!(!h.state().state.scene.nodes[0].visible);
+    assert_eq!(
+        h.state()
+            .state
+            .evaluation
+            .as_ref()
+            .unwrap()
+            .merged
+            .triangles
+            .len()
+            * 2,
+        tris
+    );
+    click(&mut h, "vase copy");
+    click(&mut h, "Delete");
+    assert_eq!(h.state().state.scene.nodes.len(), 1);
+    click(&mut h, "show");
+    assert!(h.state().state.scene.nodes[0].visible);
+}
