@@ -30,27 +30,27 @@ impl History {
         }
     }
 
-    /// The scene to go back to from `current`, which becomes redoable.
-    pub fn undo(&mut self, current: Scene) -> Result<Scene, Scene> {
+    /// Replaces `current` by the previous scene (`current` becomes redoable); false when there is none.
+    pub fn undo(&mut self, current: &mut Scene) -> bool {
         self.last_key = None;
         match self.undo.pop() {
             Some(s) => {
-                self.redo.push(current);
-                Ok(s)
+                self.redo.push(std::mem::replace(current, s));
+                true
             }
-            None => Err(current),
+            None => false,
         }
     }
 
-    /// The scene to go forward to from `current`, which becomes undoable.
-    pub fn redo(&mut self, current: Scene) -> Result<Scene, Scene> {
+    /// Replaces `current` by the next undone scene (`current` becomes undoable); false when there is none.
+    pub fn redo(&mut self, current: &mut Scene) -> bool {
         self.last_key = None;
         match self.redo.pop() {
             Some(s) => {
-                self.undo.push(current);
-                Ok(s)
+                self.undo.push(std::mem::replace(current, s));
+                true
             }
-            None => Err(current),
+            None => false,
         }
     }
 
@@ -96,14 +96,16 @@ mod tests {
         let mut h = History::default();
         h.record(scene_with(0), None);
         h.record(scene_with(1), None);
-        let back = h.undo(scene_with(2)).unwrap();
-        assert_eq!(back, scene_with(1));
-        let back = h.undo(back).unwrap();
-        assert_eq!(back, scene_with(0));
-        assert!(h.undo(scene_with(0)).is_err());
-        assert_eq!(h.redo(scene_with(0)).unwrap(), scene_with(1));
-        assert_eq!(h.redo(scene_with(1)).unwrap(), scene_with(2));
-        assert!(!h.can_redo());
+        let mut cur = scene_with(2);
+        assert!(h.undo(&mut cur));
+        assert_eq!(cur, scene_with(1));
+        assert!(h.undo(&mut cur));
+        assert_eq!(cur, scene_with(0));
+        assert!(!h.undo(&mut cur));
+        assert_eq!(cur, scene_with(0));
+        assert!(h.redo(&mut cur) && h.redo(&mut cur));
+        assert_eq!(cur, scene_with(2));
+        assert!(!h.can_redo() && !h.redo(&mut cur));
     }
 
     #[test]
@@ -111,7 +113,9 @@ mod tests {
         let mut h = History::default();
         h.record(scene_with(0), Some("colour"));
         h.record(scene_with(1), Some("colour"));
-        assert_eq!(h.undo(scene_with(2)).unwrap(), scene_with(0));
+        let mut cur = scene_with(2);
+        assert!(h.undo(&mut cur));
+        assert_eq!(cur, scene_with(0));
         assert!(!h.can_undo());
         h.record(scene_with(0), Some("colour"));
         h.seal();

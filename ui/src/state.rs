@@ -270,26 +270,14 @@ impl EditorState {
 
     /// Goes back one edit.
     pub fn undo(&mut self) -> bool {
-        let current = std::mem::take(&mut self.scene);
-        match self.history.undo(current) {
-            Ok(s) => self.restore(s),
-            Err(s) => {
-                self.scene = s;
-                false
-            }
-        }
+        let mut scene = self.scene.clone();
+        self.history.undo(&mut scene) && self.restore(scene)
     }
 
     /// Goes forward one undone edit.
     pub fn redo(&mut self) -> bool {
-        let current = std::mem::take(&mut self.scene);
-        match self.history.redo(current) {
-            Ok(s) => self.restore(s),
-            Err(s) => {
-                self.scene = s;
-                false
-            }
-        }
+        let mut scene = self.scene.clone();
+        self.history.redo(&mut scene) && self.restore(scene)
     }
 
     fn restore(&mut self, scene: Scene) -> bool {

@@ -7,7 +7,7 @@ use egui::{Color32, ColorImage, Key, Rect, Sense, TextureHandle, TextureOptions,
 use lathe::render::{
     items_bounds, scene_camera, scene_items, Overlay, RenderItem, Renderer, Rgba, Settings,
 };
-use lathe::scene::{Camera, Light};
+use lathe::scene::Camera;
 
 use crate::state::EditorState;
 
@@ -147,7 +147,7 @@ impl Viewport {
                 item.outlined = now.outlined.contains(&top.index);
             }
         }
-        let light = state.scene.light.clone().unwrap_or_else(Light::default);
+        let light = state.scene.light.clone().unwrap_or_default();
         let mut settings = Settings::sized(size[0], size[1]);
         settings.overlay = Overlay::Silhouette;
         settings.overlay_color = SELECTION_COLOR;
