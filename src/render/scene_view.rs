@@ -4,7 +4,7 @@
 use glam::DVec3;
 
 use super::{items_bounds, render, Frame, RenderError, RenderItem, Settings};
-use crate::scene::{Camera, Evaluation, Light, Scene};
+use crate::scene::{Camera, Evaluation, Scene};
 
 /// The camera to use: the scene's camera `name` if given (`None` when the scene has no such
 /// camera), else the scene's active camera, else a default perspective view from the front right
@@ -33,13 +33,18 @@ pub fn scene_items(evaluation: &Evaluation) -> Result<Vec<RenderItem>, RenderErr
 
 /// Renders an evaluated scene with `settings` through camera `camera` (the choice of
 /// [`scene_camera`]; an unknown name is an error listing the scene's cameras).
-pub fn render_scene(scene: &Scene, evaluation: &Evaluation, camera: Option<&str>, settings: &Settings) -> Result<Frame, RenderError> {
+pub fn render_scene(
+    scene: &Scene,
+    evaluation: &Evaluation,
+    camera: Option<&str>,
+    settings: &Settings,
+) -> Result<Frame, RenderError> {
     let items = scene_items(evaluation)?;
     let aspect = settings.width as f64 / settings.height.max(1) as f64;
     let camera = scene_camera(scene, camera, &items, aspect).ok_or_else(|| RenderError::UnknownCamera {
         name: camera.unwrap_or_default().to_string(),
         known: scene.cameras.iter().map(|c| c.name.clone()).collect(),
     })?;
-    let light = scene.light.clone().unwrap_or_else(Light::default);
+    let light = scene.light.clone().unwrap_or_default();
     render(&items, &camera, &light, settings)
 }
