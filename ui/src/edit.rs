@@ -8,10 +8,7 @@ use lathe::{Op, Scene};
 pub type NodePath = Vec<usize>;
 
 /// The list that holds the node at `path` (the root list or a composite's children) and its index there.
-fn parent_list<'a>(
-    scene: &'a mut Scene,
-    path: &[usize],
-) -> Result<(&'a mut Vec<Node>, usize), String> {
+fn parent_list<'a>(scene: &'a mut Scene, path: &[usize]) -> Result<(&'a mut Vec<Node>, usize), String> {
     let (&last, parent) = path.split_last().ok_or("no node selected")?;
     let list = if parent.is_empty() {
         &mut scene.nodes
@@ -30,9 +27,7 @@ fn parent_list<'a>(
 /// A name not yet used anywhere in the scene, from `base`: `base`, `base 2`, `base 3`, ...
 pub fn fresh_name(scene: &Scene, base: &str) -> String {
     fn used(nodes: &[Node], name: &str) -> bool {
-        nodes
-            .iter()
-            .any(|n| n.name == name || used(n.children(), name))
+        nodes.iter().any(|n| n.name == name || used(n.children(), name))
     }
     let mut name = base.to_string();
     let mut i = 2;
@@ -50,10 +45,7 @@ pub fn add_preset(scene: &Scene, preset: &str) -> Result<(Scene, NodePath), Stri
     }
     let mut s = scene.clone();
     let name = fresh_name(&s, preset);
-    s.nodes.push(Node::new(
-        &name,
-        NodeKind::Body(Body::preset(preset, Segments::default())),
-    ));
+    s.nodes.push(Node::new(&name, NodeKind::Body(Body::preset(preset, Segments::default()))));
     let path = vec![s.nodes.len() - 1];
     Ok((s, path))
 }
@@ -68,11 +60,8 @@ pub fn delete(scene: &Scene, paths: &[NodePath]) -> Result<Scene, String> {
     sorted.sort();
     sorted.dedup();
     // A path inside another deleted node goes with its ancestor.
-    let kept: Vec<NodePath> = sorted
-        .iter()
-        .filter(|p| !sorted.iter().any(|q| q.len() < p.len() && p.starts_with(q)))
-        .cloned()
-        .collect();
+    let kept: Vec<NodePath> =
+        sorted.iter().filter(|p| !sorted.iter().any(|q| q.len() < p.len() && p.starts_with(q))).cloned().collect();
     for p in kept.iter().rev() {
         let (list, i) = parent_list(&mut s, p)?;
         list.remove(i);
@@ -82,10 +71,7 @@ pub fn delete(scene: &Scene, paths: &[NodePath]) -> Result<Scene, String> {
 
 /// Inserts a copy of the node at `path` right after it, with a fresh name; returns the copy's path.
 pub fn duplicate(scene: &Scene, path: &[usize]) -> Result<(Scene, NodePath), String> {
-    let mut copy = scene
-        .node(path)
-        .cloned()
-        .ok_or("select a node to duplicate")?;
+    let mut copy = scene.node(path).cloned().ok_or("select a node to duplicate")?;
     let mut s = scene.clone();
     copy.name = fresh_name(&s, &format!("{} copy", copy.name));
     let (list, i) = parent_list(&mut s, path)?;
@@ -101,15 +87,10 @@ pub fn duplicate(scene: &Scene, path: &[usize]) -> Result<(Scene, NodePath), Str
 /// the first of them was, the operands in selection order (the first is the minuend of a difference).
 pub fn group(scene: &Scene, paths: &[NodePath], op: Op) -> Result<(Scene, NodePath), String> {
     if paths.len() < 2 {
-        return Err(
-            "select at least two nodes to combine (Ctrl+click adds to the selection)".into(),
-        );
+        return Err("select at least two nodes to combine (Ctrl+click adds to the selection)".into());
     }
     let parent = &paths[0][..paths[0].len().saturating_sub(1)];
-    if paths
-        .iter()
-        .any(|p| p.is_empty() || &p[..p.len() - 1] != parent)
-    {
+    if paths.iter().any(|p| p.is_empty() || &p[..p.len() - 1] != parent) {
         return Err("the selected nodes must share the same parent to be combined".into());
     }
     let indices: Vec<usize> = paths.iter().filter_map(|p| p.last().copied()).collect();
@@ -138,10 +119,7 @@ pub fn group(scene: &Scene, paths: &[NodePath], op: Op) -> Result<(Scene, NodePa
     };
     // The operands keep their names, so the original scene holds exactly the names in use.
     let name = fresh_name(scene, base);
-    list.insert(
-        at,
-        Node::new(&name, NodeKind::Composite(Composite { op, children })),
-    );
+    list.insert(at, Node::new(&name, NodeKind::Composite(Composite { op, children })));
     Ok((s, [parent, &[at]].concat()))
 }
 
@@ -175,17 +153,9 @@ mod tests {
         let (s, p) = group(&two_bodies(), &[vec![1], vec![0]], Op::Difference).unwrap();
         assert_eq!(p, vec![0]);
         assert_eq!(s.nodes.len(), 1);
-        let NodeKind::Composite(c) = &s.nodes[0].kind else {
-            panic!("not a composite")
-        };
+        let NodeKind::Composite(c) = &s.nodes[0].kind else { panic!("not a composite") };
         assert_eq!(c.op, Op::Difference);
-        assert_eq!(
-            c.children
-                .iter()
-                .map(|n| n.name.as_str())
-                .collect::<Vec<_>>(),
-            ["sphere", "cylinder"]
-        );
+        assert_eq!(c.children.iter().map(|n| n.name.as_str()).collect::<Vec<_>>(), ["sphere", "cylinder"]);
         assert_eq!(s.nodes[0].name, "difference");
     }
 
@@ -195,9 +165,7 @@ mod tests {
         assert!(group(&s, &[vec![0]], Op::Union).is_err());
         let (g, _) = group(&s, &[vec![0], vec![1]], Op::Union).unwrap();
         let (g, _) = add_preset(&g, "cone").unwrap();
-        assert!(group(&g, &[vec![0, 0], vec![1]], Op::Union)
-            .unwrap_err()
-            .contains("same parent"));
+        assert!(group(&g, &[vec![0, 0], vec![1]], Op::Union).unwrap_err().contains("same parent"));
     }
 
     #[test]
@@ -207,10 +175,7 @@ mod tests {
         assert_eq!(p, vec![1]);
         assert_eq!(d.nodes[1].name, "cylinder copy");
         let d = delete(&d, &[vec![0], vec![2]]).unwrap();
-        assert_eq!(
-            d.nodes.iter().map(|n| n.name.as_str()).collect::<Vec<_>>(),
-            ["cylinder copy"]
-        );
+        assert_eq!(d.nodes.iter().map(|n| n.name.as_str()).collect::<Vec<_>>(), ["cylinder copy"]);
         assert!(delete(&d, &[vec![5]]).is_err());
         assert!(delete(&d, &[]).is_err());
     }

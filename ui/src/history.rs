@@ -83,10 +83,7 @@ mod tests {
     fn scene_with(n: usize) -> Scene {
         let mut s = Scene::default();
         for i in 0..n {
-            s.nodes.push(Node::new(
-                &format!("n{i}"),
-                NodeKind::Body(Body::preset("sphere", Segments::default())),
-            ));
+            s.nodes.push(Node::new(&format!("n{i}"), NodeKind::Body(Body::preset("sphere", Segments::default()))));
         }
         s
     }

@@ -17,8 +17,7 @@ impl eframe::App for App {
         self.editor.ui(ui);
         let title = self.editor.state.title();
         if title != self.title {
-            ui.ctx()
-                .send_viewport_cmd(egui::ViewportCommand::Title(title.clone()));
+            ui.ctx().send_viewport_cmd(egui::ViewportCommand::Title(title.clone()));
             self.title = title;
         }
         if self.last_autosave.elapsed().as_secs() >= AUTOSAVE_SECS {
@@ -27,8 +26,7 @@ impl eframe::App for App {
                 self.editor.state.notice = Some(lathe_ui::Notice::Error(e));
             }
         }
-        ui.ctx()
-            .request_repaint_after(std::time::Duration::from_secs(AUTOSAVE_SECS));
+        ui.ctx().request_repaint_after(std::time::Duration::from_secs(AUTOSAVE_SECS));
     }
 }
 
@@ -43,11 +41,7 @@ fn main() -> std::process::ExitCode {
         ..Default::default()
     };
     let title = state.title();
-    let app = App {
-        editor: Editor::new(state),
-        title: title.clone(),
-        last_autosave: std::time::Instant::now(),
-    };
+    let app = App { editor: Editor::new(state), title: title.clone(), last_autosave: std::time::Instant::now() };
     match eframe::run_native(&title, options, Box::new(|_cc| Ok(Box::new(app)))) {
         Ok(()) => std::process::ExitCode::SUCCESS,
         Err(e) => {

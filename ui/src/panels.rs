@@ -22,10 +22,7 @@ pub struct Editor {
 impl Editor {
     /// An editor on `state`.
     pub fn new(state: EditorState) -> Editor {
-        Editor {
-            state,
-            viewport: Viewport::default(),
-        }
+        Editor { state, viewport: Viewport::default() }
     }
 
     /// Draws every panel into `ui` and handles shortcuts.
@@ -33,15 +30,9 @@ impl Editor {
         self.shortcuts(ui);
         egui::Panel::top("files").show(ui, |ui| self.file_bar(ui));
         egui::Panel::bottom("status").show(ui, |ui| self.status_bar(ui));
-        egui::Panel::left("tree")
-            .default_size(230.0)
-            .show(ui, |ui| self.tree_panel(ui));
-        egui::Panel::right("properties")
-            .default_size(260.0)
-            .show(ui, |ui| self.properties_panel(ui));
-        egui::CentralPanel::default()
-            .frame(egui::Frame::NONE)
-            .show(ui, |ui| self.viewport.show(ui, &self.state));
+        egui::Panel::left("tree").default_size(230.0).show(ui, |ui| self.tree_panel(ui));
+        egui::Panel::right("properties").default_size(260.0).show(ui, |ui| self.properties_panel(ui));
+        egui::CentralPanel::default().frame(egui::Frame::NONE).show(ui, |ui| self.viewport.show(ui, &self.state));
     }
 
     fn shortcuts(&mut self, ui: &mut egui::Ui) {
@@ -50,9 +41,7 @@ impl Editor {
             ui.input_mut(|i| i.consume_shortcut(&KeyboardShortcut::new(m, k)))
         };
         // Shift+Z first: consume_shortcut(Ctrl+Z) would also match Ctrl+Shift+Z.
-        if shortcut(ui, Modifiers::COMMAND | Modifiers::SHIFT, Key::Z)
-            || shortcut(ui, Modifiers::COMMAND, Key::Y)
-        {
+        if shortcut(ui, Modifiers::COMMAND | Modifiers::SHIFT, Key::Z) || shortcut(ui, Modifiers::COMMAND, Key::Y) {
             self.state.redo();
         } else if !typing && shortcut(ui, Modifiers::COMMAND, Key::Z) {
             self.state.undo();
@@ -72,8 +61,7 @@ impl Editor {
         let s = &mut self.state;
         ui.horizontal(|ui| {
             let l = ui.label("Scene file");
-            ui.add(TextEdit::singleline(&mut s.file_path).desired_width(220.0))
-                .labelled_by(l.id);
+            ui.add(TextEdit::singleline(&mut s.file_path).desired_width(220.0)).labelled_by(l.id);
             if ui.button("Open").on_hover_text("Ctrl+O").clicked() {
                 s.open();
             }
@@ -82,42 +70,25 @@ impl Editor {
             }
             ui.separator();
             let l = ui.label("GLB file");
-            ui.add(TextEdit::singleline(&mut s.export_path).desired_width(160.0))
-                .labelled_by(l.id);
+            ui.add(TextEdit::singleline(&mut s.export_path).desired_width(160.0)).labelled_by(l.id);
             if ui.button("Export GLB").clicked() {
                 s.export_glb();
             }
             ui.separator();
             let (can_undo, can_redo) = s.can_undo_redo();
-            if ui
-                .add_enabled(can_undo, egui::Button::new("Undo"))
-                .on_hover_text("Ctrl+Z")
-                .clicked()
-            {
+            if ui.add_enabled(can_undo, egui::Button::new("Undo")).on_hover_text("Ctrl+Z").clicked() {
                 s.undo();
             }
-            if ui
-                .add_enabled(can_redo, egui::Button::new("Redo"))
-                .on_hover_text("Ctrl+Shift+Z / Ctrl+Y")
-                .clicked()
-            {
+            if ui.add_enabled(can_redo, egui::Button::new("Redo")).on_hover_text("Ctrl+Shift+Z / Ctrl+Y").clicked() {
                 s.redo();
             }
-            ui.label(if s.dirty {
-                "* unsaved changes"
-            } else {
-                "no unsaved changes"
-            });
+            ui.label(if s.dirty { "* unsaved changes" } else { "no unsaved changes" });
         });
     }
 
     fn status_bar(&mut self, ui: &mut egui::Ui) {
         ui.horizontal_wrapped(|ui| {
-            ui.label(format!(
-                "{} · frame {:.1} ms",
-                self.state.status(),
-                self.viewport.frame_ms
-            ));
+            ui.label(format!("{} · frame {:.1} ms", self.state.status(), self.viewport.frame_ms));
             match &self.state.notice {
                 Some(Notice::Error(e)) => {
                     ui.label(RichText::new(e).color(Color32::LIGHT_RED));
@@ -135,11 +106,7 @@ impl Editor {
         ui.label("Add a body:");
         ui.horizontal_wrapped(|ui| {
             for p in lathe::profile::presets() {
-                if ui
-                    .button(format!("+ {}", p.name))
-                    .on_hover_text(p.doc)
-                    .clicked()
-                {
+                if ui.button(format!("+ {}", p.name)).on_hover_text(p.doc).clicked() {
                     self.state.add_preset(p.name);
                 }
             }
@@ -150,21 +117,16 @@ impl Editor {
             if ui.add_enabled(has, egui::Button::new("Delete")).clicked() {
                 self.state.delete_selected();
             }
-            if ui
-                .add_enabled(has, egui::Button::new("Duplicate"))
-                .clicked()
-            {
+            if ui.add_enabled(has, egui::Button::new("Duplicate")).clicked() {
                 self.state.duplicate_selected();
             }
         });
         ui.label("Combine the selection (Ctrl+click selects several):");
         ui.horizontal_wrapped(|ui| {
             let many = self.state.selection.len() >= 2;
-            for (label, op) in [
-                ("Union", Op::Union),
-                ("Intersection", Op::Intersection),
-                ("Difference", Op::Difference),
-            ] {
+            for (label, op) in
+                [("Union", Op::Union), ("Intersection", Op::Intersection), ("Difference", Op::Difference)]
+            {
                 if ui.add_enabled(many, egui::Button::new(label)).clicked() {
                     self.state.group_selected(op);
                 }
@@ -210,12 +172,7 @@ impl Editor {
             submitted |= triple(ui, "Rotate (deg)", &mut f.rotate);
             submitted |= triple(ui, "Scale", &mut f.scale);
         });
-        if ui
-            .button("Apply")
-            .on_hover_text("or Enter in a field")
-            .clicked()
-            || submitted
-        {
+        if ui.button("Apply").on_hover_text("or Enter in a field").clicked() || submitted {
             s.apply_props();
         }
         for e in &s.props.errors {
@@ -240,9 +197,7 @@ fn entered(ui: &egui::Ui, r: &egui::Response) -> bool {
 /// A labelled text field row; true when the user submitted it with Enter.
 fn field(ui: &mut egui::Ui, label: &str, text: &mut String) -> bool {
     let l = ui.label(label);
-    let r = ui
-        .add(TextEdit::singleline(text).desired_width(90.0))
-        .labelled_by(l.id);
+    let r = ui.add(TextEdit::singleline(text).desired_width(90.0)).labelled_by(l.id);
     ui.end_row();
     entered(ui, &r)
 }
@@ -253,9 +208,7 @@ fn triple(ui: &mut egui::Ui, label: &str, texts: &mut [String; 3]) -> bool {
     let mut submitted = false;
     ui.horizontal(|ui| {
         for (axis, t) in ["x", "y", "z"].iter().zip(texts.iter_mut()) {
-            let r = ui
-                .add(TextEdit::singleline(t).desired_width(48.0))
-                .labelled_by(l.id);
+            let r = ui.add(TextEdit::singleline(t).desired_width(48.0)).labelled_by(l.id);
             submitted |= entered(ui, &r);
             r.on_hover_text(*axis);
         }
@@ -281,23 +234,13 @@ enum TreeAction {
     ToggleVisible(NodePath),
 }
 
-fn tree_row(
-    ui: &mut egui::Ui,
-    node: &Node,
-    path: NodePath,
-    selection: &[NodePath],
-    action: &mut Option<TreeAction>,
-) {
+fn tree_row(ui: &mut egui::Ui, node: &Node, path: NodePath, selection: &[NodePath], action: &mut Option<TreeAction>) {
     ui.horizontal(|ui| {
         let eye = if node.visible { "hide" } else { "show" };
         if ui.small_button(eye).clicked() {
             *action = Some(TreeAction::ToggleVisible(path.clone()));
         }
-        let text = if node.visible {
-            RichText::new(&node.name)
-        } else {
-            RichText::new(&node.name).weak().italics()
-        };
+        let text = if node.visible { RichText::new(&node.name) } else { RichText::new(&node.name).weak().italics() };
         let r = ui.selectable_label(selection.contains(&path), text);
         if r.clicked() {
             let additive = ui.input(|i| i.modifiers.command || i.modifiers.shift);

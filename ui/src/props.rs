@@ -52,17 +52,9 @@ impl PropsForm {
             f.segments = body.segments.get().to_string();
             if let BodySource::Preset(spec) = &body.source {
                 has_preset = true;
-                let info = lathe::profile::presets()
-                    .iter()
-                    .find(|p| p.name == spec.name);
-                let w = spec
-                    .width
-                    .map(Positive::get)
-                    .or(info.map(|i| i.default_width));
-                let h = spec
-                    .height
-                    .map(Positive::get)
-                    .or(info.map(|i| i.default_height));
+                let info = lathe::profile::presets().iter().find(|p| p.name == spec.name);
+                let w = spec.width.map(Positive::get).or(info.map(|i| i.default_width));
+                let h = spec.height.map(Positive::get).or(info.map(|i| i.default_height));
                 f.width = w.map(num).unwrap_or_default();
                 f.height = h.map(num).unwrap_or_default();
             }
@@ -78,13 +70,7 @@ impl PropsForm {
         };
         f.rotate = [num(x), num(y), num(z)];
         f.scale = t.scale.vec().to_array().map(num);
-        PropsForm {
-            loaded: f.clone(),
-            fields: f,
-            has_preset,
-            has_segments,
-            errors: Vec::new(),
-        }
+        PropsForm { loaded: f.clone(), fields: f, has_preset, has_segments, errors: Vec::new() }
     }
 
     /// `node` with the changed fields applied, or every reason the values are refused.
@@ -99,16 +85,13 @@ impl PropsForm {
                         Ok(s) => body.segments = s,
                         Err(e) => errors.push(format!("segments: {e}")),
                     },
-                    Err(_) => {
-                        errors.push(format!("segments: {:?} is not a whole number", f.segments))
-                    }
+                    Err(_) => errors.push(format!("segments: {:?} is not a whole number", f.segments)),
                 }
             }
             if let BodySource::Preset(spec) = &mut body.source {
-                for (label, text, old, slot) in [
-                    ("width", &f.width, &l.width, &mut spec.width),
-                    ("height", &f.height, &l.height, &mut spec.height),
-                ] {
+                for (label, text, old, slot) in
+                    [("width", &f.width, &l.width, &mut spec.width), ("height", &f.height, &l.height, &mut spec.height)]
+                {
                     if text != old {
                         match positive(text) {
                             Ok(v) => *slot = Some(v),
@@ -179,10 +162,7 @@ mod tests {
     use lathe::scene::{Body, Quaternion};
 
     fn cylinder() -> Node {
-        Node::new(
-            "c",
-            NodeKind::Body(Body::preset("cylinder", Segments::default())),
-        )
+        Node::new("c", NodeKind::Body(Body::preset("cylinder", Segments::default())))
     }
 
     #[test]
@@ -215,12 +195,8 @@ mod tests {
         form.fields.translate[0] = "1".into();
         form.fields.rotate[2] = "90".into();
         let m = form.apply(&n).unwrap();
-        let NodeKind::Body(b) = &m.kind else {
-            panic!("not a body")
-        };
-        let BodySource::Preset(p) = &b.source else {
-            panic!("not a preset")
-        };
+        let NodeKind::Body(b) = &m.kind else { panic!("not a body") };
+        let BodySource::Preset(p) = &b.source else { panic!("not a preset") };
         assert_eq!(p.width.map(Positive::get), Some(2.5));
         assert_eq!(p.height, None);
         assert_eq!(m.transform.translate, [1.0, 0.0, 0.0]);

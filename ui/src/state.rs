@@ -101,10 +101,7 @@ impl EditorState {
 
     fn evaluate(&mut self, scene: &Scene) -> Result<Evaluation, String> {
         let start = Instant::now();
-        let result = self
-            .evaluator
-            .evaluate(scene, &self.base_dir)
-            .map_err(|e| e.to_string());
+        let result = self.evaluator.evaluate(scene, &self.base_dir).map_err(|e| e.to_string());
         self.eval_ms = start.elapsed().as_secs_f64() * 1e3;
         result
     }
@@ -253,9 +250,7 @@ impl EditorState {
     /// Sets the colour of the selected nodes (a drag of the picker is one undo step).
     pub fn set_color(&mut self, rgba: [f32; 4]) -> bool {
         let Some(color) = Color::new(rgba) else {
-            self.notice = Some(Notice::Error(format!(
-                "colour {rgba:?} has a channel outside [0, 1]"
-            )));
+            self.notice = Some(Notice::Error(format!("colour {rgba:?} has a channel outside [0, 1]")));
             return false;
         };
         let mut scene = self.scene.clone();
@@ -346,10 +341,7 @@ impl EditorState {
             }
             Err(e) => {
                 self.base_dir = old_base;
-                self.notice = Some(Notice::Error(format!(
-                    "open failed: {} does not evaluate: {e}",
-                    path.display()
-                )));
+                self.notice = Some(Notice::Error(format!("open failed: {} does not evaluate: {e}", path.display())));
                 false
             }
         }
@@ -358,16 +350,11 @@ impl EditorState {
     /// Exports every visible top-level mesh, merged, to `export_path` as GLB.
     pub fn export_glb(&mut self) -> bool {
         let mut path = PathBuf::from(self.export_path.trim());
-        if path
-            .extension()
-            .is_none_or(|e| !e.eq_ignore_ascii_case("glb"))
-        {
+        if path.extension().is_none_or(|e| !e.eq_ignore_ascii_case("glb")) {
             path.set_extension("glb");
         }
         let Some(eval) = &self.evaluation else {
-            self.notice = Some(Notice::Error(
-                "nothing to export: the scene did not evaluate".into(),
-            ));
+            self.notice = Some(Notice::Error("nothing to export: the scene did not evaluate".into()));
             return false;
         };
         match write_mesh(&path, &eval.merged, &ExportOptions::default()) {
@@ -387,23 +374,15 @@ impl EditorState {
         if !self.autosave_pending {
             return Ok(false);
         }
-        self.scene
-            .save(&self.recovery_path)
-            .map_err(|e| format!("autosave failed: {e}"))?;
+        self.scene.save(&self.recovery_path).map_err(|e| format!("autosave failed: {e}"))?;
         self.autosave_pending = false;
         Ok(true)
     }
 
     /// The window title: file name and a `*` when there are unsaved changes.
     pub fn title(&self) -> String {
-        let name = Path::new(self.file_path.trim())
-            .file_name()
-            .map(|n| n.to_string_lossy().into_owned());
-        format!(
-            "lathe — {}{}",
-            name.unwrap_or_else(|| "untitled".into()),
-            if self.dirty { " *" } else { "" }
-        )
+        let name = Path::new(self.file_path.trim()).file_name().map(|n| n.to_string_lossy().into_owned());
+        format!("lathe — {}{}", name.unwrap_or_else(|| "untitled".into()), if self.dirty { " *" } else { "" })
     }
 
     /// Status line: triangles, validity of the result, evaluation time.
@@ -415,26 +394,15 @@ impl EditorState {
         let solid = if e.merged.triangles.is_empty() {
             "empty".to_string()
         } else if v.is_solid() {
-            format!(
-                "valid solid, genus {}",
-                v.genus.map_or("?".into(), |g| g.to_string())
-            )
+            format!("valid solid, genus {}", v.genus.map_or("?".into(), |g| g.to_string()))
         } else {
             format!(
                 "NOT a solid ({} boundary, {} non-manifold, {} misoriented edges)",
                 v.boundary_edges, v.nonmanifold_edges, v.misoriented_edges
             )
         };
-        let warn = if e.warnings.is_empty() {
-            String::new()
-        } else {
-            format!(" · {}", e.warnings.join("; "))
-        };
-        format!(
-            "{} triangles · {solid} · eval {:.1} ms{warn}",
-            e.merged.triangles.len(),
-            self.eval_ms
-        )
+        let warn = if e.warnings.is_empty() { String::new() } else { format!(" · {}", e.warnings.join("; ")) };
+        format!("{} triangles · {solid} · eval {:.1} ms{warn}", e.merged.triangles.len(), self.eval_ms)
     }
 }
 
@@ -503,10 +471,7 @@ mod tests {
     #[test]
     fn autosave_writes_the_recovery_file_once_per_change() {
         let mut s = empty();
-        s.recovery_path = std::env::temp_dir().join(format!(
-            "lathe-ui-recovery-test-{}.json",
-            std::process::id()
-        ));
+        s.recovery_path = std::env::temp_dir().join(format!("lathe-ui-recovery-test-{}.json", std::process::id()));
         assert_eq!(s.autosave(), Ok(false));
         s.add_preset("torus");
         assert_eq!(s.autosave(), Ok(true));
@@ -537,10 +502,7 @@ mod tests {
         s.add_preset("bowl");
         let before = s.scene.clone();
         assert!(s.set_color([1.0, 0.0, 0.0, 1.0]) && s.set_color([0.0, 1.0, 0.0, 1.0]));
-        assert_eq!(
-            s.scene.nodes[0].color.map(|c| c.rgba()),
-            Some([0.0, 1.0, 0.0, 1.0])
-        );
+        assert_eq!(s.scene.nodes[0].color.map(|c| c.rgba()), Some([0.0, 1.0, 0.0, 1.0]));
         assert!(!s.set_color([2.0, 0.0, 0.0, 1.0]));
         assert!(s.undo());
         assert_eq!(s.scene, before);

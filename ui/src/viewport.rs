@@ -4,9 +4,7 @@
 use std::time::Instant;
 
 use egui::{Color32, ColorImage, Key, Rect, Sense, TextureHandle, TextureOptions, Vec2};
-use lathe::render::{
-    items_bounds, scene_camera, scene_items, Overlay, RenderItem, Renderer, Rgba, Settings,
-};
+use lathe::render::{items_bounds, scene_camera, scene_items, Overlay, RenderItem, Renderer, Rgba, Settings};
 use lathe::scene::Camera;
 
 use crate::state::EditorState;
@@ -51,10 +49,7 @@ impl Viewport {
         let rect = ui.available_rect_before_wrap();
         let response = ui.allocate_rect(rect, Sense::click_and_drag());
         let ppp = ui.ctx().pixels_per_point();
-        let size = [
-            (rect.width() * ppp).round().max(1.0) as u32,
-            (rect.height() * ppp).round().max(1.0) as u32,
-        ];
+        let size = [(rect.width() * ppp).round().max(1.0) as u32, (rect.height() * ppp).round().max(1.0) as u32];
         let aspect = size[0] as f64 / size[1] as f64;
 
         if self.items_revision != Some(state.revision) {
@@ -72,19 +67,13 @@ impl Viewport {
         }
         if let Some(cam) = &mut self.camera {
             let d = response.drag_delta();
-            let (shift, right) = (
-                ui.input(|i| i.modifiers.shift),
-                response.dragged_by(egui::PointerButton::Secondary),
-            );
+            let (shift, right) = (ui.input(|i| i.modifiers.shift), response.dragged_by(egui::PointerButton::Secondary));
             if d != Vec2::ZERO {
                 if shift || right || response.dragged_by(egui::PointerButton::Middle) {
                     let h = rect.height().max(1.0) as f64;
                     cam.pan(-(d.x as f64) / h, d.y as f64 / h);
                 } else if response.dragged_by(egui::PointerButton::Primary) {
-                    cam.orbit(
-                        -(d.x as f64) * ORBIT_PER_POINT,
-                        d.y as f64 * ORBIT_PER_POINT,
-                    );
+                    cam.orbit(-(d.x as f64) * ORBIT_PER_POINT, d.y as f64 * ORBIT_PER_POINT);
                 }
             }
             if response.hovered() {
@@ -105,8 +94,7 @@ impl Viewport {
                 ui.painter_at(rect).image(t.id(), rect, uv, Color32::WHITE);
             }
             None => {
-                ui.painter_at(rect)
-                    .rect_filled(rect, 0.0, Color32::from_gray(40));
+                ui.painter_at(rect).rect_filled(rect, 0.0, Color32::from_gray(40));
             }
         }
         if let Some(e) = &self.error {
@@ -126,19 +114,10 @@ impl Viewport {
             return;
         };
         // A selected node inside a composite outlines the top-level object that contains it.
-        let mut outlined: Vec<usize> = state
-            .selection
-            .iter()
-            .filter_map(|p| p.first().copied())
-            .collect();
+        let mut outlined: Vec<usize> = state.selection.iter().filter_map(|p| p.first().copied()).collect();
         outlined.sort();
         outlined.dedup();
-        let now = Drawn {
-            revision: state.revision,
-            outlined,
-            size,
-            camera,
-        };
+        let now = Drawn { revision: state.revision, outlined, size, camera };
         if self.drawn.as_ref() == Some(&now) {
             return;
         }
@@ -152,22 +131,14 @@ impl Viewport {
         settings.overlay = Overlay::Silhouette;
         settings.overlay_color = SELECTION_COLOR;
         let start = Instant::now();
-        match self
-            .renderer
-            .render(&self.items, &now.camera, &light, &settings)
-        {
+        match self.renderer.render(&self.items, &now.camera, &light, &settings) {
             Ok(frame) => {
                 self.frame_ms = start.elapsed().as_secs_f64() * 1e3;
-                let image = ColorImage::from_rgba_unmultiplied(
-                    [frame.width as usize, frame.height as usize],
-                    &frame.rgba,
-                );
+                let image =
+                    ColorImage::from_rgba_unmultiplied([frame.width as usize, frame.height as usize], &frame.rgba);
                 match &mut self.texture {
                     Some(t) => t.set(image, TextureOptions::LINEAR),
-                    None => {
-                        self.texture =
-                            Some(ctx.load_texture("lathe-viewport", image, TextureOptions::LINEAR))
-                    }
+                    None => self.texture = Some(ctx.load_texture("lathe-viewport", image, TextureOptions::LINEAR)),
                 }
                 self.error = None;
             }

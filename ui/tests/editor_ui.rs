@@ -12,9 +12,8 @@ use lathe_ui::{Editor, EditorState, Notice};
 
 fn harness(scene: Scene) -> Harness<'static, Editor> {
     let editor = Editor::new(EditorState::new(scene, Path::new(".")));
-    let mut h = Harness::builder()
-        .with_size(egui::vec2(1200.0, 720.0))
-        .build_ui_state(|ui, e: &mut Editor| e.ui(ui), editor);
+    let mut h =
+        Harness::builder().with_size(egui::vec2(1200.0, 720.0)).build_ui_state(|ui, e: &mut Editor| e.ui(ui), editor);
     h.run();
     h
 }
@@ -30,8 +29,7 @@ fn set_field(h: &mut Harness<'static, Editor>, label: &str, text: &str) {
     h.run();
     h.key_press_modifiers(Modifiers::COMMAND, Key::A);
     h.run();
-    h.get_by_role_and_label(Role::TextInput, label)
-        .type_text(text);
+    h.get_by_role_and_label(Role::TextInput, label).type_text(text);
     h.run();
 }
 
@@ -57,17 +55,9 @@ fn cylinder_minus_sphere_through_the_ui_is_a_valid_composite() {
     let s = &h.state().state;
     assert_eq!(s.notice, None);
     assert_eq!(s.scene.nodes.len(), 1);
-    let NodeKind::Composite(c) = &s.scene.nodes[0].kind else {
-        panic!("no composite: {:?}", s.scene.nodes[0].kind)
-    };
+    let NodeKind::Composite(c) = &s.scene.nodes[0].kind else { panic!("no composite: {:?}", s.scene.nodes[0].kind) };
     assert_eq!(c.op, Op::Difference);
-    assert_eq!(
-        c.children
-            .iter()
-            .map(|n| n.name.as_str())
-            .collect::<Vec<_>>(),
-        ["cylinder", "sphere"]
-    );
+    assert_eq!(c.children.iter().map(|n| n.name.as_str()).collect::<Vec<_>>(), ["cylinder", "sphere"]);
     let e = s.evaluation.as_ref().unwrap();
     assert!(!e.merged.triangles.is_empty() && e.merged.validity().is_solid());
     assert!(h.query_by_label_contains("valid solid").is_some());
@@ -108,17 +98,13 @@ fn too_few_segments_are_refused_with_a_visible_reason() {
     let before = h.state().state.scene.clone();
     set_field(&mut h, "Segments", "2");
     click(&mut h, "Apply");
-    assert!(h
-        .query_by_label_contains("refused: segments: 2 segments is too few")
-        .is_some());
+    assert!(h.query_by_label_contains("refused: segments: 2 segments is too few").is_some());
     assert!(h.query_by_label_contains("use at least 3").is_some());
     assert_eq!(h.state().state.scene, before);
     set_field(&mut h, "Segments", "12");
     click(&mut h, "Apply");
     assert!(h.query_by_label_contains("refused").is_none());
-    let NodeKind::Body(b) = &h.state().state.scene.nodes[0].kind else {
-        panic!("not a body")
-    };
+    let NodeKind::Body(b) = &h.state().state.scene.nodes[0].kind else { panic!("not a body") };
     assert_eq!(b.segments.get(), 12);
 }
 
@@ -170,21 +156,14 @@ fn viewport_drag_orbits_wheel_zooms_and_f_frames() {
     pointer(&h, centre, Some(true));
     h.run();
     for i in 1..=5 {
-        pointer(
-            &h,
-            centre + egui::vec2(12.0 * i as f32, 4.0 * i as f32),
-            None,
-        );
+        pointer(&h, centre + egui::vec2(12.0 * i as f32, 4.0 * i as f32), None);
         h.run();
     }
     pointer(&h, centre + egui::vec2(60.0, 20.0), Some(false));
     h.run();
     let cam1 = h.state().viewport.camera.clone().unwrap();
     assert_ne!(cam1.position, cam0.position, "drag did not orbit");
-    assert!(
-        (cam1.distance() - cam0.distance()).abs() < 1e-9 * cam0.distance(),
-        "orbit changed the distance"
-    );
+    assert!((cam1.distance() - cam0.distance()).abs() < 1e-9 * cam0.distance(), "orbit changed the distance");
     assert_eq!(cam1.target, cam0.target);
 
     h.event(egui::Event::MouseWheel {
@@ -210,39 +189,13 @@ fn duplicate_hide_and_delete_from_the_tree() {
     let mut h = harness(Scene::default());
     click(&mut h, "+ vase");
     click(&mut h, "Duplicate");
-    let names: Vec<String> = h
-        .state()
-        .state
-        .scene
-        .nodes
-        .iter()
-        .map(|n| n.name.clone())
-        .collect();
+    let names: Vec<String> = h.state().state.scene.nodes.iter().map(|n| n.name.clone()).collect();
     assert_eq!(names, ["vase", "vase copy"]);
-    let tris = h
-        .state()
-        .state
-        .evaluation
-        .as_ref()
-        .unwrap()
-        .merged
-        .triangles
-        .len();
+    let tris = h.state().state.evaluation.as_ref().unwrap().merged.triangles.len();
     h.get_all_by_label("hide").next().unwrap().click();
     h.run();
     assert!(!h.state().state.scene.nodes[0].visible);
-    assert_eq!(
-        h.state()
-            .state
-            .evaluation
-            .as_ref()
-            .unwrap()
-            .merged
-            .triangles
-            .len()
-            * 2,
-        tris
-    );
+    assert_eq!(h.state().state.evaluation.as_ref().unwrap().merged.triangles.len() * 2, tris);
     click(&mut h, "vase copy");
     click(&mut h, "Delete");
     assert_eq!(h.state().state.scene.nodes.len(), 1);
