@@ -36,6 +36,13 @@ fn main() -> std::process::ExitCode {
         state.file_path = path;
         state.open();
     }
+    if state.notice.is_none() && state.recovery_path.exists() {
+        // A previous session left an autosaved copy: say where, before the next autosave replaces it.
+        state.notice = Some(lathe_ui::Notice::Info(format!(
+            "an autosaved scene from an earlier session is at {} (open it via the Scene file field)",
+            state.recovery_path.display()
+        )));
+    }
     let options = eframe::NativeOptions {
         viewport: egui::ViewportBuilder::default().with_inner_size([1280.0, 800.0]),
         ..Default::default()
