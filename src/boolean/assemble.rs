@@ -5,6 +5,7 @@
 //! edge by angle so that each pair bounds one solid wedge; vertices are then split per fan of faces
 //! connected through such pairings, so every edge has two faces and every vertex one fan.
 
+use crate::mesh::disjoint_sets::{disjoint_sets, find, union};
 use std::collections::{BTreeMap, HashMap};
 
 use glam::DVec3;
@@ -66,7 +67,7 @@ fn split_nonmanifold(pos: &[DVec3], faces: &[[u32; 3]]) -> Result<(Vec<DVec3>, V
         }
     }
     half.sort_unstable();
-    let mut parent: Vec<u32> = (0..faces.len() as u32 * 3).collect();
+    let mut parent = disjoint_sets(faces.len() as u32 * 3);
     let corner_of = |f: u32, v: u32| -> u32 {
         let t = faces[f as usize];
         f * 3 + t.iter().position(|&x| x == v).unwrap_or(0) as u32
@@ -302,21 +303,6 @@ fn pair_around_edge(
         }
     }
     Ok(pairs)
-}
-
-fn find(parent: &mut [u32], mut x: u32) -> u32 {
-    while parent[x as usize] != x {
-        parent[x as usize] = parent[parent[x as usize] as usize];
-        x = parent[x as usize];
-    }
-    x
-}
-
-fn union(parent: &mut [u32], a: u32, b: u32) {
-    let (ra, rb) = (find(parent, a), find(parent, b));
-    if ra != rb {
-        parent[ra.max(rb) as usize] = ra.min(rb);
-    }
 }
 
 /// The guarantees of the kernel, checked on every result: a failure is a kernel bug, reported as such.

@@ -7,6 +7,7 @@
 //!   the exact ray-parity test of [`Solid`] decides; only when a patch has no such vertex (all its
 //!   vertices are intersection points) is the centroid of its largest sub-triangle used.
 
+use crate::mesh::disjoint_sets::{disjoint_sets, find, union};
 use glam::DVec3;
 use rayon::prelude::*;
 
@@ -58,28 +59,13 @@ fn patches(subs: &[Sub]) -> Vec<u32> {
         }
     }
     half.sort_unstable();
-    let mut parent: Vec<u32> = (0..subs.len() as u32).collect();
+    let mut parent = disjoint_sets(subs.len() as u32);
     for g in half.chunk_by(|x, y| x.0 == y.0 && x.1 == y.1) {
         if g.len() == 2 && !g[0].2 && !g[1].2 {
             union(&mut parent, g[0].3, g[1].3);
         }
     }
     (0..subs.len() as u32).map(|i| find(&mut parent, i)).collect()
-}
-
-fn find(parent: &mut [u32], mut x: u32) -> u32 {
-    while parent[x as usize] != x {
-        parent[x as usize] = parent[parent[x as usize] as usize];
-        x = parent[x as usize];
-    }
-    x
-}
-
-fn union(parent: &mut [u32], a: u32, b: u32) {
-    let (ra, rb) = (find(parent, a), find(parent, b));
-    if ra != rb {
-        parent[ra.max(rb) as usize] = ra.min(rb);
-    }
 }
 
 fn area2(p: &[DVec3], s: &Sub) -> f64 {

@@ -10,6 +10,7 @@
 //! and `c` even when `|a − c| > eps`. Each class takes the position of its first point (lowest
 //! index), so welded coordinates are input coordinates, never averages.
 
+use crate::mesh::disjoint_sets::{disjoint_sets, find, union};
 use std::collections::HashMap;
 use std::hash::{BuildHasherDefault, Hasher};
 
@@ -89,7 +90,7 @@ pub fn merge_within(points: &[DVec3], eps: f64) -> Merge {
     for (i, p) in unique.iter().enumerate() {
         grid.entry(cell(*p)).or_default().push(i as u32);
     }
-    let mut parent: Vec<u32> = (0..unique.len() as u32).collect();
+    let mut parent = disjoint_sets(unique.len() as u32);
     let eps2 = eps * eps;
     for (i, p) in unique.iter().enumerate() {
         let [cx, cy, cz] = cell(*p);
@@ -123,24 +124,6 @@ pub fn merge_within(points: &[DVec3], eps: f64) -> Merge {
     }
     let remap = exact.remap.iter().map(|&u| new_id[u as usize]).collect();
     Merge { positions, remap }
-}
-
-fn find(parent: &mut [u32], mut x: u32) -> u32 {
-    while parent[x as usize] != x {
-        let grand = parent[parent[x as usize] as usize];
-        parent[x as usize] = grand;
-        x = grand;
-    }
-    x
-}
-
-/// Joins two classes under the smaller root, which keeps the representative deterministic.
-fn union(parent: &mut [u32], a: u32, b: u32) {
-    let (ra, rb) = (find(parent, a), find(parent, b));
-    if ra != rb {
-        let (lo, hi) = if ra < rb { (ra, rb) } else { (rb, ra) };
-        parent[hi as usize] = lo;
-    }
 }
 
 #[cfg(test)]

@@ -4,6 +4,7 @@
 //! produces them, the file formats read and write them. Closed, consistently oriented, edge-manifold
 //! meshes with outward normals are *solids*; [`Mesh::validity`] says whether a mesh is one.
 
+pub(crate) mod disjoint_sets;
 mod error;
 mod measure;
 mod self_intersect;

@@ -7,6 +7,7 @@
 //! Preparing costs a sort of the half-edges, so callers that draw the same mesh again (the
 //! editor) keep the [`RenderMesh`] in an `Arc` and reuse it.
 
+use crate::mesh::disjoint_sets::{disjoint_sets, find, union};
 use std::collections::HashMap;
 
 use glam::{DVec3, Vec3};
@@ -43,26 +44,6 @@ pub struct RenderMesh {
 /// Corner `k` of triangle `t` as one flat index.
 fn corner(t: usize, k: usize) -> usize {
     t * 3 + k
-}
-
-/// Union–find root with path halving.
-fn find(parent: &mut [u32], mut i: u32) -> u32 {
-    while parent[i as usize] != i {
-        let up = parent[parent[i as usize] as usize];
-        parent[i as usize] = up;
-        i = up;
-    }
-    i
-}
-
-fn union(parent: &mut [u32], a: u32, b: u32) {
-    let (ra, rb) = (find(parent, a), find(parent, b));
-    // Smaller root wins so the grouping does not depend on the order of the unions.
-    if ra < rb {
-        parent[rb as usize] = ra;
-    } else if rb < ra {
-        parent[ra as usize] = rb;
-    }
 }
 
 impl RenderMesh {
@@ -164,7 +145,7 @@ fn with_crease_normals(mesh: &Mesh, crease_deg: f64) -> Prepared {
     let cos_crease = crease_deg.clamp(0.0, 180.0).to_radians().cos();
     let (face_n, angles) = face_normals_and_angles(mesh);
     let n_corners = mesh.triangles.len() * 3;
-    let mut parent: Vec<u32> = (0..n_corners as u32).collect();
+    let mut parent = disjoint_sets(n_corners as u32);
 
     // Half-edges keyed by their undirected edge; equal keys are the faces around one edge.
     let mut half: Vec<(u32, u32, u32, u8)> = Vec::with_capacity(n_corners);
