@@ -306,29 +306,7 @@ mod acne_tests {
     use crate::mesh::{Mesh, SourceTag};
 
     fn coarse_sphere() -> Mesh {
-        let (seg, rings, r) = (16u32, 8u32, 0.7);
-        let mut p = vec![DVec3::Y * r];
-        for i in 1..rings {
-            let phi = std::f64::consts::PI * i as f64 / rings as f64;
-            for j in 0..seg {
-                let th = std::f64::consts::TAU * j as f64 / seg as f64;
-                p.push(DVec3::new(phi.sin() * th.cos(), phi.cos(), -phi.sin() * th.sin()) * r);
-            }
-        }
-        p.push(-DVec3::Y * r);
-        let ring = |i: u32, j: u32| 1 + (i - 1) * seg + j % seg;
-        let south = p.len() as u32 - 1;
-        let mut t = Vec::new();
-        for j in 0..seg {
-            t.push([0, ring(1, j), ring(1, j + 1)]);
-            for i in 1..rings - 1 {
-                let (a, b, c, d) = (ring(i, j), ring(i + 1, j), ring(i + 1, j + 1), ring(i, j + 1));
-                t.push([a, b, c]);
-                t.push([a, c, d]);
-            }
-            t.push([ring(rings - 1, j), south, ring(rings - 1, j + 1)]);
-        }
-        Mesh::from_triangles(p, t, SourceTag(0))
+        crate::mesh::uv_sphere(DVec3::ZERO, 0.7, 16, 8, SourceTag(0)).unwrap()
     }
 
     #[test]
