@@ -108,18 +108,6 @@ fn split_nonmanifold(pos: &[DVec3], faces: &[[u32; 3]]) -> Result<(Vec<DVec3>, V
     Ok((positions, triangles))
 }
 
-/// True when the three points are exactly collinear (all three axis projections are).
-fn collinear(a: DVec3, b: DVec3, c: DVec3) -> bool {
-    use crate::geom::{orient2d, Sign};
-    use glam::DVec2;
-    let xy = |p: DVec3| DVec2::new(p.x, p.y);
-    let yz = |p: DVec3| DVec2::new(p.y, p.z);
-    let zx = |p: DVec3| DVec2::new(p.z, p.x);
-    orient2d(xy(a), xy(b), xy(c)) == Sign::Zero
-        && orient2d(yz(a), yz(b), yz(c)) == Sign::Zero
-        && orient2d(zx(a), zx(b), zx(c)) == Sign::Zero
-}
-
 /// Relative resolution below which two result vertices count as one rounded point (2⁻⁴², about 2e-13
 /// of the model size: new points carry tens of roundings, and real features are far above this).
 const RESOLUTION: f64 = 1.0 / 4398046511104.0;
@@ -141,7 +129,8 @@ fn remove_caps(pos: &[DVec3], mut tris: Vec<[u32; 3]>, mut tags: Vec<SourceTag>)
     let micro2 = (size * RESOLUTION) * (size * RESOLUTION);
     let shortest =
         |t: &[u32; 3]| (0..3).map(|k| (p(t[(k + 1) % 3]) - p(t[k])).length_squared()).fold(f64::INFINITY, f64::min);
-    let is_cap = |t: &[u32; 3]| *t != DEAD && (shortest(t) <= micro2 || collinear(p(t[0]), p(t[1]), p(t[2])));
+    let is_cap =
+        |t: &[u32; 3]| *t != DEAD && (shortest(t) <= micro2 || crate::geom::collinear3d(p(t[0]), p(t[1]), p(t[2])));
     for _round in 0..8 {
         let caps: Vec<usize> = (0..tris.len()).filter(|&f| is_cap(&tris[f])).collect();
         if caps.is_empty() {

@@ -58,6 +58,17 @@ pub fn orient3d(a: DVec3, b: DVec3, c: DVec3, d: DVec3) -> Sign {
     Sign::of(robust::orient3d(p(a), p(b), p(c), p(d))).flipped()
 }
 
+/// Exact test: three points in space are collinear iff their projections on all three axis planes
+/// are (each an exact `orient2d`).
+pub fn collinear3d(a: DVec3, b: DVec3, c: DVec3) -> bool {
+    let xy = |p: DVec3| DVec2::new(p.x, p.y);
+    let yz = |p: DVec3| DVec2::new(p.y, p.z);
+    let zx = |p: DVec3| DVec2::new(p.z, p.x);
+    orient2d(xy(a), xy(b), xy(c)) == Sign::Zero
+        && orient2d(yz(a), yz(b), yz(c)) == Sign::Zero
+        && orient2d(zx(a), zx(b), zx(c)) == Sign::Zero
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

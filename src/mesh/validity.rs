@@ -1,9 +1,7 @@
 //! The validity report: is a mesh a solid, and what shape is it in.
 
-use glam::DVec3;
-
 use super::Mesh;
-use crate::geom::{orient2d, Aabb, Sign};
+use crate::geom::{collinear3d, Aabb};
 
 /// What [`Mesh::validity`] found. Counts come with the first offender so that a message can point
 /// a user at it ("12 boundary edges, first at vertex 301").
@@ -205,18 +203,7 @@ fn is_degenerate(mesh: &Mesh, tri: &[u32; 3]) -> bool {
         return true;
     }
     let [a, b, c] = tri.map(|i| mesh.positions[i as usize]);
-    is_collinear(a, b, c)
-}
-
-/// Exact test: three points are collinear iff their projections on all three axis planes are.
-pub(crate) fn is_collinear(a: DVec3, b: DVec3, c: DVec3) -> bool {
-    use glam::DVec2;
-    let xy = |p: DVec3| DVec2::new(p.x, p.y);
-    let yz = |p: DVec3| DVec2::new(p.y, p.z);
-    let zx = |p: DVec3| DVec2::new(p.z, p.x);
-    orient2d(xy(a), xy(b), xy(c)) == Sign::Zero
-        && orient2d(yz(a), yz(b), yz(c)) == Sign::Zero
-        && orient2d(zx(a), zx(b), zx(c)) == Sign::Zero
+    collinear3d(a, b, c)
 }
 
 /// Disjoint sets with path halving.
