@@ -18,6 +18,7 @@ mod file;
 mod light;
 mod locate;
 mod node;
+mod tags;
 mod transform;
 
 use std::path::Path;
@@ -31,6 +32,7 @@ pub use error::{EvalError, SceneError};
 pub use eval::{EvalStats, Evaluation, Evaluator, TopLevelMesh};
 pub use light::{Light, LightError, LightKind};
 pub use node::{Body, BodySource, Color, Composite, Import, Node, NodeKind, PresetSpec, Segments, Sweep};
+pub use tags::{leaf_of_tag, leaf_paths};
 pub use transform::{Quaternion, Rotation, Scale, Transform};
 
 /// The scene file format version this build reads and writes.
