@@ -17,22 +17,31 @@ pub struct Editor {
     pub state: EditorState,
     /// The 3D view.
     pub viewport: Viewport,
+    /// The profile canvas of the selected body.
+    pub profile_editor: crate::profile_editor::ProfileEditor,
 }
 
 impl Editor {
     /// An editor on `state`.
     pub fn new(state: EditorState) -> Editor {
-        Editor { state, viewport: Viewport::default() }
+        Editor { state, viewport: Viewport::default(), profile_editor: Default::default() }
     }
 
     /// Draws every panel into `ui` and handles shortcuts.
     pub fn ui(&mut self, ui: &mut egui::Ui) {
+        self.profile_editor.keys(ui, &mut self.state);
         self.shortcuts(ui);
         egui::Panel::top("files").show(ui, |ui| self.file_bar(ui));
         egui::Panel::bottom("status").show(ui, |ui| self.status_bar(ui));
         egui::Panel::left("tree").default_size(230.0).show(ui, |ui| self.tree_panel(ui));
-        egui::Panel::right("properties").default_size(260.0).show(ui, |ui| self.properties_panel(ui));
-        egui::CentralPanel::default().frame(egui::Frame::NONE).show(ui, |ui| self.viewport.show(ui, &self.state));
+        egui::Panel::right("properties").default_size(260.0).show(ui, |ui| {
+            egui::ScrollArea::vertical().show(ui, |ui| {
+                self.properties_panel(ui);
+                crate::canvas_panels::side_sections(ui, &mut self.state, &mut self.viewport);
+            })
+        });
+        egui::Panel::bottom("profile").show(ui, |ui| self.profile_editor.show(ui, &mut self.state));
+        egui::CentralPanel::default().frame(egui::Frame::NONE).show(ui, |ui| self.viewport.show(ui, &mut self.state));
     }
 
     fn shortcuts(&mut self, ui: &mut egui::Ui) {
