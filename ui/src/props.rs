@@ -2,9 +2,13 @@
 //! Only fields whose text the user changed are written back, so an untouched quaternion rotation or
 //! an unset preset width stays exactly as it was.
 
+use egui::{DragValue, RichText};
 use glam::EulerRot;
 use lathe::profile2d::Positive;
-use lathe::scene::{BodySource, Color, Node, NodeKind, Rotation, Scale, Segments};
+use lathe::scene::{BodySource, ClipPlane, Color, Keep, Node, NodeKind, Rotation, Scale, Segments, Sweep};
+
+use crate::state::EditorState;
+use crate::undo_keys::{drag_key, end_drag};
 
 /// Text of every editable field of one node.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -128,6 +132,99 @@ impl PropsForm {
         } else {
             Err(errors)
         }
+    }
+}
+
+/// The properties edited by dragging rather than by the text form: a preset's documented
+/// parameters, the sweep and the clip plane. Each change is committed at once (one drag is one
+/// undo step); a combination the scene cannot hold (an empty sweep, a zero clip normal) is not
+/// committed and the reason is shown.
+pub fn extra_properties(ui: &mut egui::Ui, state: &mut EditorState) {
+    let Some(path) = state.selection.first().cloned() else { return };
+    let Some(node) = state.scene.node(&path).cloned() else { return };
+    let mut n = node.clone();
+    let mut released = false;
+    let mut refused: Vec<String> = Vec::new();
+    if let NodeKind::Body(body) = &mut n.kind {
+        if let BodySource::Preset(spec) = &mut body.source {
+            let info = lathe::profile::presets().iter().find(|p| p.name == spec.name);
+            if let Some(info) = info.filter(|i| !i.params.is_empty()) {
+                ui.label(RichText::new(format!("{} parameters", info.name)).strong());
+                egui::Grid::new("preset params").num_columns(2).show(ui, |ui| {
+                    for p in info.params {
+                        let l = ui.label(p.name).on_hover_text(p.doc);
+                        let mut v = spec.params.get(p.name).copied().unwrap_or(p.default);
+                        let speed = ((p.max - p.min) / 200.0).max(1e-4);
+                        let r = ui
+                            .add(DragValue::new(&mut v).range(p.min..=p.max).speed(speed).max_decimals(4))
+                            .labelled_by(l.id)
+                            .on_hover_text(format!("{} ({} to {}, default {})", p.doc, p.min, p.max, p.default));
+                        released |= r.drag_stopped() || r.lost_focus();
+                        if r.changed() {
+                            spec.params.insert(p.name.to_string(), v);
+                        }
+                        ui.end_row();
+                    }
+                });
+            }
+        }
+        ui.horizontal(|ui| {
+            let mut on = body.sweep.is_some();
+            if ui.checkbox(&mut on, "Partial sweep").changed() {
+                body.sweep = if on { Sweep::new(0.0, 270.0) } else { None };
+            }
+            if let Some(sw) = body.sweep {
+                let (mut a, mut b) = sw.degrees();
+                let r1 = ui.add(DragValue::new(&mut a).range(-720.0..=720.0).speed(1.0).prefix("from ").suffix("°"));
+                let r2 = ui.add(DragValue::new(&mut b).range(-720.0..=720.0).speed(1.0).prefix("to ").suffix("°"));
+                released |= r1.drag_stopped() || r1.lost_focus() || r2.drag_stopped() || r2.lost_focus();
+                match Sweep::new(a, b) {
+                    Some(s) => body.sweep = Some(s),
+                    None if (a, b) != sw.degrees() => {
+                        refused.push(format!("sweep {a}° to {b}°: need 0 < end − start ≤ 360°"));
+                    }
+                    None => {}
+                }
+            }
+        });
+    }
+    ui.horizontal(|ui| {
+        let mut on = n.clip.is_some();
+        if ui.checkbox(&mut on, "Clip plane").changed() {
+            n.clip = if on { ClipPlane::new(glam::DVec3::Y, 0.0, Keep::Below) } else { None };
+        }
+    });
+    if let Some(clip) = n.clip {
+        let mut v = clip.normal.vec().to_array();
+        let (mut offset, mut keep) = (clip.offset, clip.keep);
+        ui.horizontal(|ui| {
+            ui.label("normal");
+            for (axis, c) in ["x", "y", "z"].into_iter().zip(v.iter_mut()) {
+                let r =
+                    ui.add(DragValue::new(c).range(-1.0..=1.0).speed(0.01).prefix(format!("{axis} ")).max_decimals(3));
+                released |= r.drag_stopped() || r.lost_focus();
+            }
+        });
+        ui.horizontal(|ui| {
+            let r = ui.add(DragValue::new(&mut offset).speed(0.02).prefix("offset ").suffix(" u"));
+            released |= r.drag_stopped() || r.lost_focus();
+            ui.selectable_value(&mut keep, Keep::Below, "keep below");
+            ui.selectable_value(&mut keep, Keep::Above, "keep above");
+        });
+        match ClipPlane::new(glam::DVec3::from_array(v), offset, keep) {
+            Some(c) => n.clip = Some(c),
+            None => refused.push("clip normal: the normal is zero; give the direction the plane faces".into()),
+        }
+    }
+    for e in &refused {
+        ui.label(RichText::new(format!("refused: {e}")).color(ui.visuals().error_fg_color));
+    }
+    if refused.is_empty() && n != node {
+        state.set_node(&path, n, Some(&drag_key(ui, "node values")));
+        state.reload_props();
+    }
+    if released {
+        end_drag(ui, "node values");
     }
 }
 

@@ -1,12 +1,27 @@
-//! The 3D view: the software renderer's frame shown as an egui texture, redrawn only when the
-//! evaluation, the camera or the panel size changed; orbit / pan / zoom / frame-all input.
+//! The 3D view: the software renderer's frame shown as an egui texture, redrawn only when what it
+//! depends on changed; orbit / pan / zoom, view presets, picking by click, the axis handles that
+//! move the selection and the light's handle.
+//!
+//! A handle drag of a top-level node is previewed by moving its render item (no re-evaluation, so
+//! it stays fluid even for a big boolean) and committed once on release; a node inside a
+//! composite changes its composite's boolean, so that drag commits as it goes under one
+//! coalescing key. Either way the drag is one undo step, and Escape puts everything back.
 
 use std::time::Instant;
 
-use egui::{Color32, ColorImage, Key, Rect, Sense, TextureHandle, TextureOptions, Vec2};
-use lathe::render::{items_bounds, scene_camera, scene_items, Overlay, RenderItem, Renderer, Rgba, Settings};
-use lathe::scene::Camera;
+use egui::{Color32, ColorImage, Key, Modifiers, Pos2, Rect, Sense, Stroke, TextureHandle, TextureOptions, Vec2};
+use glam::{DMat4, DVec3};
+use lathe::geom::Aabb;
+use lathe::render::{
+    items_bounds, scene_camera, scene_items, Frame, Overlay, RenderItem, Renderer, Rgba, Settings, Shading,
+};
+use lathe::scene::{leaf_of_tag, Camera, Light, Projection, ViewPreset};
+use lathe::Scene;
 
+use crate::edit::NodePath;
+use crate::handles::{axis_param, light_anchor, light_at, moved, node_origin, Axis, Gizmo, GRAB_POINTS};
+use crate::pick::PickIndex;
+use crate::screen::ScreenMap;
 use crate::state::EditorState;
 
 /// Radians of orbit per point of drag.
@@ -16,6 +31,8 @@ const ZOOM_PER_POINT: f64 = 0.002;
 
 /// Linear colour of the selection outline (orange).
 const SELECTION_COLOR: Rgba = [1.0, 0.35, 0.02, 1.0];
+/// Linear colour of the wireframe overlay when it replaces the selection outline.
+const WIRE_COLOR: Rgba = [0.02, 0.02, 0.02, 1.0];
 
 /// What was last drawn, to skip identical frames.
 #[derive(Clone, Debug, PartialEq)]
@@ -25,6 +42,51 @@ struct Drawn {
     outlined: Vec<usize>,
     size: [u32; 2],
     camera: Camera,
+    light: Light,
+    display: Display,
+    preview: Option<(usize, [f64; 3])>,
+}
+
+/// How the view draws, independent of the scene.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Display {
+    /// Gouraud, flat or Phong.
+    pub shading: Shading,
+    /// Whether the light casts shadows in the view (also needs the light's own switch).
+    pub shadows: bool,
+    /// Whether a ground plane is drawn under the scene.
+    pub ground: bool,
+    /// Triangle edges instead of the selection outline.
+    pub wireframe: bool,
+}
+
+impl Default for Display {
+    fn default() -> Self {
+        Display { shading: Shading::Gouraud, shadows: true, ground: true, wireframe: false }
+    }
+}
+
+/// A drag in progress.
+#[derive(Clone, Debug)]
+enum Drag {
+    /// Moving `path` along `axis`.
+    Move {
+        path: NodePath,
+        axis: Axis,
+        /// Axis origin and the axis parameter under the pointer when the drag began.
+        origin: DVec3,
+        start: f64,
+        /// The scene when the drag began (each frame moves from it, so nothing accumulates).
+        scene: Scene,
+        /// Distance moved so far along the axis.
+        amount: f64,
+        /// Whether the node is inside a composite (commits per frame) rather than top-level.
+        nested: bool,
+        key: String,
+        committed: bool,
+    },
+    /// Dragging the light's handle in the image plane through it.
+    Light { light: Light, anchor: DVec3, center: DVec3, key: String },
 }
 
 /// Viewport state: camera, prepared render items, renderer buffers and the texture.
@@ -32,25 +94,150 @@ struct Drawn {
 pub struct Viewport {
     /// The view camera (made from the scene's camera on first draw).
     pub camera: Option<Camera>,
+    /// Shading, shadows, ground, wireframe.
+    pub display: Display,
     items: Vec<RenderItem>,
     items_revision: Option<u64>,
+    pick: PickIndex,
     renderer: Renderer,
     texture: Option<TextureHandle>,
     drawn: Option<Drawn>,
+    /// The scene's active camera as last seen, to follow a switch of camera.
+    active_seen: Option<Option<Camera>>,
+    drag: Option<Drag>,
+    /// Counts drags, so each one coalesces under its own undo key.
+    drags: u64,
+    /// Render preview of a top-level move: scene index and world offset.
+    preview: Option<(usize, [f64; 3])>,
+    /// Render preview of a light drag.
+    light_preview: Option<Light>,
+    /// The viewport rectangle in points, as last laid out.
+    pub rect: Option<Rect>,
+    /// Image width / height in pixels, as last rendered.
+    pub aspect: f64,
+    /// The last rendered frame.
+    pub frame: Option<Frame>,
     /// Milliseconds the last frame took to render.
     pub frame_ms: f64,
     /// Why the last frame failed, if it did.
     pub error: Option<String>,
 }
 
+/// Whether every corner of `bounds` projects inside the image of `camera`.
+fn fits(camera: &Camera, bounds: &Aabb, aspect: f64) -> bool {
+    if bounds.is_empty() {
+        return true;
+    }
+    let vp = crate::pick::view_projection(camera, aspect);
+    (0..8).all(|i| {
+        let c = DVec3::new(
+            if i & 1 == 0 { bounds.min.x } else { bounds.max.x },
+            if i & 2 == 0 { bounds.min.y } else { bounds.max.y },
+            if i & 4 == 0 { bounds.min.z } else { bounds.max.z },
+        );
+        let p = vp * c.extend(1.0);
+        p.w > 0.0 && (p.x / p.w).abs() <= 1.0 && (p.y / p.w).abs() <= 1.0
+    })
+}
+
 impl Viewport {
+    /// The mapping between world and screen for the current camera, once the view was laid out.
+    pub fn screen_map(&self) -> Option<ScreenMap> {
+        Some(ScreenMap::new(self.camera.as_ref()?, self.rect?, self.aspect))
+    }
+
+    /// World bounds of everything drawn.
+    pub fn bounds(&self) -> Aabb {
+        items_bounds(&self.items)
+    }
+
+    /// The light as drawn (a drag's preview, else the scene's, else the default).
+    pub fn light(&self, scene: &Scene) -> Light {
+        self.light_preview.clone().or_else(|| scene.light.clone()).unwrap_or_default()
+    }
+
+    /// Points the view from `preset`'s side, framing everything drawn.
+    pub fn view_preset(&mut self, preset: ViewPreset) {
+        let bounds = self.bounds();
+        if let Some(cam) = &mut self.camera {
+            *cam = cam.preset(preset, &bounds, self.aspect.max(1e-3));
+        }
+    }
+
+    /// Frames everything drawn, keeping the view direction.
+    pub fn frame_all(&mut self) {
+        let bounds = self.bounds();
+        if let Some(cam) = &mut self.camera {
+            cam.frame(&bounds, self.aspect.max(1e-3));
+        }
+    }
+
+    /// Switches the view between perspective and orthographic, keeping what is seen at the target.
+    pub fn toggle_projection(&mut self) {
+        if let Some(cam) = &mut self.camera {
+            let h = cam.visible_height();
+            cam.projection = match cam.projection {
+                Projection::Perspective { .. } => Projection::Orthographic { height: h },
+                Projection::Orthographic { .. } => {
+                    let fov = 40.0f64;
+                    // Move the eye so the target plane shows the same height.
+                    let d = h * 0.5 / (fov.to_radians() * 0.5).tan();
+                    cam.position = cam.target - cam.forward() * d;
+                    Projection::Perspective { fov_y_deg: fov }
+                }
+            };
+        }
+    }
+
+    /// Puts the view back on the scene's active camera (or the default framed view without one).
+    pub fn reset_view(&mut self, scene: &Scene) {
+        let aspect = self.aspect.max(1e-3);
+        self.camera = scene_camera(scene, None, &self.items, aspect);
+    }
+
+    /// The node whose body is under viewport point `pos`, if any.
+    pub fn pick(&self, state: &EditorState, pos: Pos2) -> Option<NodePath> {
+        let ray = self.screen_map()?.ray(pos)?;
+        let hit = self.pick.pick(&ray)?;
+        leaf_of_tag(&state.scene, hit.tag)
+            .or_else(|| state.evaluation.as_ref().and_then(|e| e.nodes.get(hit.item)).map(|n| vec![n.index]))
+    }
+
+    /// The handles at the first selected node, if it exists and a view is laid out.
+    pub fn gizmo(&self, state: &EditorState) -> Option<Gizmo> {
+        let map = self.screen_map()?;
+        let path = state.selection.first()?;
+        let mut origin = node_origin(&state.scene, path)?;
+        if let Some(Drag::Move { origin: o, axis, amount, .. }) = &self.drag {
+            origin = *o + axis.vec() * *amount;
+        }
+        Some(Gizmo::new(origin, &map))
+    }
+
+    /// Centre and radius of the sphere on which a directional light's handle sits.
+    fn light_sphere(&self) -> (DVec3, f64) {
+        let b = self.bounds();
+        if b.is_empty() {
+            (DVec3::ZERO, 5.0)
+        } else {
+            (b.center(), (b.size().length() * 0.75).max(1.0))
+        }
+    }
+
+    /// Screen position of the light's handle.
+    pub fn light_handle(&self, state: &EditorState) -> Option<Pos2> {
+        let (c, r) = self.light_sphere();
+        self.screen_map()?.project(light_anchor(&self.light(&state.scene), c, r)?)
+    }
+
     /// Shows the view in all of `ui`'s remaining space and handles its input.
-    pub fn show(&mut self, ui: &mut egui::Ui, state: &EditorState) {
+    pub fn show(&mut self, ui: &mut egui::Ui, state: &mut EditorState) {
         let rect = ui.available_rect_before_wrap();
         let response = ui.allocate_rect(rect, Sense::click_and_drag());
         let ppp = ui.ctx().pixels_per_point();
         let size = [(rect.width() * ppp).round().max(1.0) as u32, (rect.height() * ppp).round().max(1.0) as u32];
-        let aspect = size[0] as f64 / size[1] as f64;
+        self.aspect = size[0] as f64 / size[1] as f64;
+        self.rect = Some(rect);
 
         if self.items_revision != Some(state.revision) {
             self.items = match &state.evaluation {
@@ -60,17 +247,119 @@ impl Viewport {
                 }),
                 None => Vec::new(),
             };
+            self.pick = state.evaluation.as_ref().map(|e| PickIndex::new(e)).unwrap_or_default();
             self.items_revision = Some(state.revision);
         }
-        if self.camera.is_none() {
-            self.camera = scene_camera(&state.scene, None, &self.items, aspect);
+        self.follow_active_camera(&state.scene);
+        self.input(ui, &response, state);
+        self.redraw(ui.ctx(), state, size);
+        let painter = ui.painter_at(rect);
+        match &self.texture {
+            Some(t) => {
+                let uv = Rect::from_min_max(egui::pos2(0.0, 0.0), egui::pos2(1.0, 1.0));
+                painter.image(t.id(), rect, uv, Color32::WHITE);
+            }
+            None => {
+                painter.rect_filled(rect, 0.0, Color32::from_gray(40));
+            }
         }
+        if let (Some(map), Some(g)) = (self.screen_map(), self.gizmo(state)) {
+            let active = match &self.drag {
+                Some(Drag::Move { axis, .. }) => Some(*axis),
+                _ => None,
+            };
+            g.paint(&map, &painter, active);
+        }
+        if let Some(p) = self.light_handle(state) {
+            let dragging = matches!(self.drag, Some(Drag::Light { .. }));
+            let c = if dragging { Color32::YELLOW } else { Color32::from_rgb(255, 220, 90) };
+            painter.circle_filled(p, 6.0, c);
+            painter.circle_stroke(p, 9.0, Stroke::new(1.5, Color32::BLACK));
+            if let Some(map) = self.screen_map() {
+                let (center, _) = self.light_sphere();
+                if let Some(cp) = map.project(center) {
+                    painter.line_segment([p, cp], Stroke::new(1.0, c.gamma_multiply(0.5)));
+                }
+            }
+        }
+        if let Some(e) = &self.error {
+            painter.text(
+                rect.left_top() + Vec2::splat(8.0),
+                egui::Align2::LEFT_TOP,
+                format!("render failed: {e}"),
+                egui::FontId::proportional(14.0),
+                Color32::LIGHT_RED,
+            );
+        }
+    }
+
+    /// Sets the view camera on first draw (framing the scene if the active camera cuts it) and
+    /// whenever the scene's active camera changes (a switch, an undo, another file).
+    fn follow_active_camera(&mut self, scene: &Scene) {
+        let active = scene.camera().cloned();
+        if self.active_seen.as_ref() == Some(&active) && self.camera.is_some() {
+            return;
+        }
+        let first = self.camera.is_none();
+        self.active_seen = Some(active);
+        let aspect = self.aspect.max(1e-3);
+        self.camera = scene_camera(scene, None, &self.items, aspect);
+        if first {
+            let bounds = self.bounds();
+            if let Some(cam) = &mut self.camera {
+                if !fits(cam, &bounds, aspect) {
+                    cam.frame(&bounds, aspect);
+                }
+            }
+        }
+    }
+
+    fn input(&mut self, ui: &egui::Ui, response: &egui::Response, state: &mut EditorState) {
+        let typing = ui.ctx().egui_wants_keyboard_input();
+        if self.drag.is_some() && ui.input(|i| i.key_pressed(Key::Escape)) {
+            self.cancel_drag(state);
+            return;
+        }
+        if response.drag_started_by(egui::PointerButton::Primary) && self.drag.is_none() {
+            let at = ui.input(|i| i.pointer.press_origin()).or(response.interact_pointer_pos());
+            if let Some(at) = at {
+                self.start_drag(state, at);
+            }
+        }
+        if self.drag.is_some() {
+            if let Some(pos) = ui.input(|i| i.pointer.latest_pos()) {
+                if response.dragged() {
+                    self.update_drag(state, pos);
+                }
+            }
+            if response.drag_stopped() || !ui.input(|i| i.pointer.any_down()) {
+                self.finish_drag(state);
+            }
+            return;
+        }
+        if response.clicked() {
+            if let Some(pos) = response.interact_pointer_pos() {
+                let additive = ui.input(|i| i.modifiers.shift || i.modifiers.command);
+                let on_handle = self.gizmo(state).zip(self.screen_map()).and_then(|(g, m)| g.grab(&m, pos)).is_some();
+                if !on_handle {
+                    match self.pick(state, pos) {
+                        Some(path) => state.select(path, additive),
+                        None if !additive => {
+                            state.selection.clear();
+                            state.reload_props();
+                        }
+                        None => {}
+                    }
+                }
+            }
+        }
+        let aspect = self.aspect.max(1e-3);
         if let Some(cam) = &mut self.camera {
             let d = response.drag_delta();
             let (shift, right) = (ui.input(|i| i.modifiers.shift), response.dragged_by(egui::PointerButton::Secondary));
             if d != Vec2::ZERO {
                 if shift || right || response.dragged_by(egui::PointerButton::Middle) {
-                    let h = rect.height().max(1.0) as f64;
+                    let h = response.rect.height().max(1.0) as f64;
                     cam.pan(-(d.x as f64) / h, d.y as f64 / h);
                 } else if response.dragged_by(egui::PointerButton::Primary) {
                     cam.orbit(-(d.x as f64) * ORBIT_PER_POINT, d.y as f64 * ORBIT_PER_POINT);
@@ -82,30 +371,127 @@ impl Viewport {
                     cam.zoom((scroll as f64 * ZOOM_PER_POINT).exp());
                 }
             }
-            let typing = ui.ctx().egui_wants_keyboard_input();
-            if !typing && ui.input(|i| i.key_pressed(Key::F) && i.modifiers.is_none()) {
-                cam.frame(&items_bounds(&self.items), aspect);
+        }
+        if typing {
+            return;
+        }
+        let pressed = |k: Key, m: Modifiers| ui.input(|i| i.key_pressed(k) && i.modifiers.matches_exact(m));
+        if pressed(Key::F, Modifiers::NONE) {
+            self.frame_all();
+        }
+        // Blender's numpad keys (egui does not tell the numpad's digits from the top row's).
+        let presets = [
+            (Key::Num1, Modifiers::NONE, ViewPreset::Front),
+            (Key::Num1, Modifiers::CTRL, ViewPreset::Back),
+            (Key::Num3, Modifiers::NONE, ViewPreset::Right),
+            (Key::Num3, Modifiers::CTRL, ViewPreset::Left),
+            (Key::Num7, Modifiers::NONE, ViewPreset::Top),
+            (Key::Num7, Modifiers::CTRL, ViewPreset::Bottom),
+            (Key::Num9, Modifiers::NONE, ViewPreset::Iso),
+        ];
+        for (k, m, p) in presets {
+            if pressed(k, m) {
+                self.view_preset(p);
             }
         }
-        self.redraw(ui.ctx(), state, size);
-        match &self.texture {
-            Some(t) => {
-                let uv = Rect::from_min_max(egui::pos2(0.0, 0.0), egui::pos2(1.0, 1.0));
-                ui.painter_at(rect).image(t.id(), rect, uv, Color32::WHITE);
-            }
-            None => {
-                ui.painter_at(rect).rect_filled(rect, 0.0, Color32::from_gray(40));
+        if pressed(Key::Num5, Modifiers::NONE) {
+            self.toggle_projection();
+        }
+        if pressed(Key::Num0, Modifiers::NONE) {
+            self.reset_view(&state.scene);
+        }
+        let _ = aspect;
+    }
+
+    fn start_drag(&mut self, state: &EditorState, at: Pos2) {
+        let Some(map) = self.screen_map() else { return };
+        if let (Some(g), Some(path)) = (self.gizmo(state), state.selection.first()) {
+            if let Some(axis) = g.grab(&map, at) {
+                let Some(start) = map.ray(at).and_then(|r| axis_param(&r, g.origin, axis.vec())) else { return };
+                self.drags += 1;
+                self.drag = Some(Drag::Move {
+                    path: path.clone(),
+                    axis,
+                    origin: g.origin,
+                    start,
+                    scene: state.scene.clone(),
+                    amount: 0.0,
+                    nested: path.len() > 1,
+                    key: format!("move {path:?} drag {}", self.drags),
+                    committed: false,
+                });
+                return;
             }
         }
-        if let Some(e) = &self.error {
-            ui.painter_at(rect).text(
-                rect.left_top() + Vec2::splat(8.0),
-                egui::Align2::LEFT_TOP,
-                format!("render failed: {e}"),
-                egui::FontId::proportional(14.0),
-                Color32::LIGHT_RED,
-            );
+        if let Some(p) = self.light_handle(state) {
+            if (p - at).length() <= GRAB_POINTS {
+                let (center, radius) = self.light_sphere();
+                let light = self.light(&state.scene);
+                if let Some(anchor) = light_anchor(&light, center, radius) {
+                    self.drags += 1;
+                    let key = format!("light drag {}", self.drags);
+                    self.drag = Some(Drag::Light { light, anchor, center, key });
+                }
+            }
         }
+    }
+
+    fn update_drag(&mut self, state: &mut EditorState, pos: Pos2) {
+        let Some(map) = self.screen_map() else { return };
+        let Some(ray) = map.ray(pos) else { return };
+        match &mut self.drag {
+            Some(Drag::Move { path, axis, origin, start, scene, amount, nested, key, committed }) => {
+                let Some(s) = axis_param(&ray, *origin, axis.vec()) else { return };
+                if s - *start == *amount {
+                    return;
+                }
+                *amount = s - *start;
+                let delta = axis.vec() * *amount;
+                if *nested {
+                    if let Some(next) = moved(scene, path, delta) {
+                        *committed |= state.commit(next, Some(key));
+                    }
+                } else {
+                    self.preview = Some((path[0], delta.to_array()));
+                }
+            }
+            Some(Drag::Light { light, anchor, center, .. }) => {
+                let n = map.camera.forward();
+                let denom = ray.dir.dot(n);
+                if denom.abs() < 1e-12 {
+                    return;
+                }
+                let t = (*anchor - ray.origin).dot(n) / denom;
+                self.light_preview = Some(light_at(light, ray.at(t), *center));
+            }
+            None => {}
+        }
+    }
+
+    fn finish_drag(&mut self, state: &mut EditorState) {
+        match self.drag.take() {
+            Some(Drag::Move { path, axis, scene, amount, nested: false, key, .. }) if amount != 0.0 => {
+                if let Some(next) = moved(&scene, &path, axis.vec() * amount) {
+                    state.commit(next, Some(&key));
+                }
+            }
+            Some(Drag::Light { key, .. }) => {
+                if let Some(l) = self.light_preview.take() {
+                    state.set_light(l, Some(&key));
+                }
+            }
+            _ => {}
+        }
+        self.preview = None;
+        self.light_preview = None;
+    }
+
+    fn cancel_drag(&mut self, state: &mut EditorState) {
+        if let Some(Drag::Move { committed: true, .. }) = self.drag.take() {
+            state.undo();
+        }
+        self.preview = None;
+        self.light_preview = None;
     }
 
     /// Renders a new frame if anything it depends on changed.
@@ -117,19 +503,37 @@ impl Viewport {
         let mut outlined: Vec<usize> = state.selection.iter().filter_map(|p| p.first().copied()).collect();
         outlined.sort();
         outlined.dedup();
-        let now = Drawn { revision: state.revision, outlined, size, camera };
+        let light = self.light(&state.scene);
+        let now = Drawn {
+            revision: state.revision,
+            outlined,
+            size,
+            camera,
+            light: light.clone(),
+            display: self.display,
+            preview: self.preview,
+        };
         if self.drawn.as_ref() == Some(&now) {
             return;
         }
         if let Some(e) = &state.evaluation {
             for (item, top) in self.items.iter_mut().zip(&e.nodes) {
-                item.outlined = now.outlined.contains(&top.index);
+                item.outlined = self.display.wireframe || now.outlined.contains(&top.index);
+                item.transform = match now.preview {
+                    Some((i, d)) if i == top.index => DMat4::from_translation(DVec3::from_array(d)),
+                    _ => DMat4::IDENTITY,
+                };
             }
         }
-        let light = state.scene.light.clone().unwrap_or_default();
         let mut settings = Settings::sized(size[0], size[1]);
-        settings.overlay = Overlay::Silhouette;
-        settings.overlay_color = SELECTION_COLOR;
+        settings.shading = self.display.shading;
+        settings.shadows = self.display.shadows;
+        settings.ground_plane = self.display.ground;
+        (settings.overlay, settings.overlay_color) = if self.display.wireframe {
+            (Overlay::Wireframe, WIRE_COLOR)
+        } else {
+            (Overlay::Silhouette, SELECTION_COLOR)
+        };
         let start = Instant::now();
         match self.renderer.render(&self.items, &now.camera, &light, &settings) {
             Ok(frame) => {
@@ -140,10 +544,29 @@ impl Viewport {
                     Some(t) => t.set(image, TextureOptions::LINEAR),
                     None => self.texture = Some(ctx.load_texture("lathe-viewport", image, TextureOptions::LINEAR)),
                 }
+                self.frame = Some(frame);
                 self.error = None;
             }
             Err(e) => self.error = Some(e.to_string()),
         }
         self.drawn = Some(now);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_demo_scenes_front_camera_cuts_it_and_framing_makes_it_fit() {
+        let state = EditorState::demo();
+        let items = scene_items(state.evaluation.as_ref().unwrap()).unwrap();
+        let bounds = items_bounds(&items);
+        let mut cam = state.scene.camera().unwrap().clone();
+        // A viewport between the side panels is about as wide as it is high.
+        let aspect = 1.1;
+        assert!(!fits(&cam, &bounds, aspect), "the demo camera now fits: this test no longer covers the fix");
+        cam.frame(&bounds, aspect);
+        assert!(fits(&cam, &bounds, aspect));
     }
 }

@@ -1,0 +1,238 @@
+//! On-canvas handles drawn with egui's painter: three axis arrows at the selection's origin that
+//! move it along X, Y or Z, and the light's handle. A drag follows the point of the axis nearest
+//! to the pointer's ray, so the body stays under the pointer at any camera, perspective or not.
+
+use egui::{Color32, Painter, Pos2, Stroke};
+use glam::{DMat4, DVec3};
+use lathe::scene::{Light, LightKind};
+use lathe::Scene;
+
+use crate::pick::Ray;
+use crate::screen::ScreenMap;
+
+/// Arrow length on screen, in points.
+pub const ARROW_POINTS: f64 = 90.0;
+/// How close (points) the pointer must be to an arrow or the light handle to grab it.
+pub const GRAB_POINTS: f32 = 9.0;
+/// Arrows shorter than this on screen (looking along the axis) are not drawn or grabbed.
+const MIN_ARROW_POINTS: f32 = 12.0;
+
+/// A world axis.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Axis {
+    /// +X.
+    X,
+    /// +Y.
+    Y,
+    /// +Z.
+    Z,
+}
+
+impl Axis {
+    /// All three, in order.
+    pub const ALL: [Axis; 3] = [Axis::X, Axis::Y, Axis::Z];
+
+    /// The unit vector.
+    pub fn vec(self) -> DVec3 {
+        match self {
+            Axis::X => DVec3::X,
+            Axis::Y => DVec3::Y,
+            Axis::Z => DVec3::Z,
+        }
+    }
+
+    /// Red, green, blue as in most modelers.
+    pub fn color(self) -> Color32 {
+        match self {
+            Axis::X => Color32::from_rgb(230, 60, 60),
+            Axis::Y => Color32::from_rgb(80, 200, 70),
+            Axis::Z => Color32::from_rgb(70, 120, 240),
+        }
+    }
+}
+
+/// The translation arrows at one world point.
+#[derive(Clone, Debug)]
+pub struct Gizmo {
+    /// World position of the arrows' common start (the node's origin).
+    pub origin: DVec3,
+    /// World length of each arrow (so that it is [`ARROW_POINTS`] long on screen).
+    pub length: f64,
+}
+
+impl Gizmo {
+    /// Arrows at `origin`, sized for `map`.
+    pub fn new(origin: DVec3, map: &ScreenMap) -> Gizmo {
+        Gizmo { origin, length: ARROW_POINTS * map.world_per_point(origin) }
+    }
+
+    /// Screen start and end of each arrow that is long enough on screen to be used.
+    pub fn arrows(&self, map: &ScreenMap) -> Vec<(Axis, Pos2, Pos2)> {
+        let Some(o) = map.project(self.origin) else {
+            return Vec::new();
+        };
+        Axis::ALL
+            .iter()
+            .filter_map(|&a| {
+                let e = map.project(self.origin + a.vec() * self.length)?;
+                ((e - o).length() >= MIN_ARROW_POINTS).then_some((a, o, e))
+            })
+            .collect()
+    }
+
+    /// The arrow under `pos`, the nearest one if several are.
+    pub fn grab(&self, map: &ScreenMap, pos: Pos2) -> Option<Axis> {
+        self.arrows(map)
+            .into_iter()
+            .map(|(a, o, e)| (a, segment_distance(pos, o, e)))
+            .filter(|&(_, d)| d <= GRAB_POINTS)
+            .min_by(|x, y| x.1.total_cmp(&y.1))
+            .map(|(a, _)| a)
+    }
+
+    /// Draws the arrows, `active` brighter.
+    pub fn paint(&self, map: &ScreenMap, painter: &Painter, active: Option<Axis>) {
+        for (a, o, e) in self.arrows(map) {
+            let width = if active == Some(a) { 4.0 } else { 2.5 };
+            let color = if active == Some(a) { Color32::YELLOW } else { a.color() };
+            painter.arrow(o, e - o, Stroke::new(width, color));
+            let label = match a {
+                Axis::X => "X",
+                Axis::Y => "Y",
+                Axis::Z => "Z",
+            };
+            painter.text(
+                e + (e - o).normalized() * 8.0,
+                egui::Align2::CENTER_CENTER,
+                label,
+                egui::FontId::monospace(11.0),
+                color,
+            );
+        }
+        if let Some(o) = map.project(self.origin) {
+            painter.circle_filled(o, 3.5, Color32::WHITE);
+        }
+    }
+}
+
+/// Distance from `p` to the segment `a b`.
+fn segment_distance(p: Pos2, a: Pos2, b: Pos2) -> f32 {
+    let ab = b - a;
+    let t = if ab.length_sq() > 0.0 { ((p - a).dot(ab) / ab.length_sq()).clamp(0.0, 1.0) } else { 0.0 };
+    (p - (a + ab * t)).length()
+}
+
+/// The parameter `s` of the point `origin + s · axis` nearest to `ray` (`axis` unit length), or
+/// `None` when the ray runs parallel to the axis.
+pub fn axis_param(ray: &Ray, origin: DVec3, axis: DVec3) -> Option<f64> {
+    let w = origin - ray.origin;
+    let b = axis.dot(ray.dir);
+    let denom = 1.0 - b * b;
+    if denom < 1e-9 {
+        return None;
+    }
+    let s = (b * ray.dir.dot(w) - axis.dot(w)) / denom;
+    s.is_finite().then_some(s)
+}
+
+/// World transform of the frame the node at `path` is placed in (its ancestors' transforms).
+pub fn parent_world(scene: &Scene, path: &[usize]) -> DMat4 {
+    let mut m = DMat4::IDENTITY;
+    for k in 1..path.len() {
+        if let Some(n) = scene.node(&path[..k]) {
+            m *= n.transform.matrix();
+        }
+    }
+    m
+}
+
+/// World position of the node's origin (where its profile's axis meets h = 0).
+pub fn node_origin(scene: &Scene, path: &[usize]) -> Option<DVec3> {
+    let n = scene.node(path)?;
+    Some((parent_world(scene, path) * n.transform.matrix()).transform_point3(DVec3::ZERO))
+}
+
+/// `scene` with the node at `path` moved by `delta` in world space (converted into its parent's
+/// frame, so a node inside a rotated or scaled composite still follows the world axis).
+pub fn moved(scene: &Scene, path: &[usize], delta: DVec3) -> Option<Scene> {
+    let local = parent_world(scene, path).inverse().transform_vector3(delta);
+    if !local.is_finite() {
+        return None;
+    }
+    let mut s = scene.clone();
+    let n = s.node_mut(path)?;
+    let t = &mut n.transform.translate;
+    *t = [t[0] + local.x, t[1] + local.y, t[2] + local.z];
+    Some(s)
+}
+
+/// Where the light's handle is drawn: a point light at its position; a directional light on the
+/// far side of `center` from where it shines, `radius` away; an ambient light has none.
+pub fn light_anchor(light: &Light, center: DVec3, radius: f64) -> Option<DVec3> {
+    match light.kind {
+        LightKind::Ambient => None,
+        LightKind::Point { position } => Some(position),
+        LightKind::Directional { direction } => Some(center - direction.normalize_or_zero() * radius),
+    }
+}
+
+/// `light` with its handle dragged to `anchor` (a directional light then shines from there
+/// towards `center`).
+pub fn light_at(light: &Light, anchor: DVec3, center: DVec3) -> Light {
+    let mut l = light.clone();
+    match &mut l.kind {
+        LightKind::Ambient => {}
+        LightKind::Point { position } => *position = anchor,
+        LightKind::Directional { direction } => {
+            let d = center - anchor;
+            if d.length_squared() > 0.0 {
+                *direction = d;
+            }
+        }
+    }
+    l
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use egui::Rect;
+    use lathe::scene::{Body, Camera, Composite, Node, NodeKind, Rotation, Segments, Transform};
+    use lathe::Op;
+
+    #[test]
+    fn the_axis_point_under_the_pointer_follows_it_in_perspective() {
+        let cam = Camera::perspective("p", DVec3::new(4.0, 3.0, 8.0), DVec3::ZERO, 50.0);
+        let rect = Rect::from_min_size(Pos2::ZERO, egui::vec2(640.0, 480.0));
+        let map = ScreenMap::new(&cam, rect, 640.0 / 480.0);
+        for s in [-2.0, 0.5, 3.0] {
+            let p = map.project(DVec3::new(s, 0.0, 0.0)).unwrap();
+            let got = axis_param(&map.ray(p).unwrap(), DVec3::ZERO, DVec3::X).unwrap();
+            assert!((got - s).abs() < 1e-4, "{s} -> {got}");
+        }
+        let along = Ray { origin: DVec3::new(0.0, 0.0, 5.0), dir: DVec3::NEG_Z };
+        assert_eq!(axis_param(&along, DVec3::ZERO, DVec3::Z), None);
+    }
+
+    #[test]
+    fn a_child_of_a_rotated_composite_moves_along_the_world_axis() {
+        let child = Node::new("c", NodeKind::Body(Body::preset("sphere", Segments::default())));
+        let mut group = Node::new("g", NodeKind::Composite(Composite { op: Op::Union, children: vec![child] }));
+        group.transform =
+            Transform { rotate: Rotation::Euler([0.0, 90.0, 0.0]), ..Transform::translation(1.0, 0.0, 0.0) };
+        let scene = Scene { nodes: vec![group], ..Scene::default() };
+        let before = node_origin(&scene, &[0, 0]).unwrap();
+        let after = node_origin(&moved(&scene, &[0, 0], DVec3::new(2.0, 0.0, 0.0)).unwrap(), &[0, 0]).unwrap();
+        assert!((after - before - DVec3::new(2.0, 0.0, 0.0)).length() < 1e-12, "{before} -> {after}");
+    }
+
+    #[test]
+    fn dragging_a_directional_light_handle_aims_it_at_the_centre() {
+        let light = Light::directional(DVec3::new(0.0, -1.0, 0.0));
+        let c = DVec3::new(1.0, 0.0, 0.0);
+        assert_eq!(light_anchor(&light, c, 5.0), Some(DVec3::new(1.0, 5.0, 0.0)));
+        let l = light_at(&light, DVec3::new(1.0, 0.0, 5.0), c);
+        assert_eq!(l.kind, LightKind::Directional { direction: DVec3::new(0.0, 0.0, -5.0) });
+        assert_eq!(light_anchor(&Light::ambient(1.0), c, 5.0), None);
+    }
+}

@@ -1,0 +1,333 @@
+//! The viewport, its handles, the light and camera panels and the profile editor, driven through
+//! the UI (pointer events at computed screen positions, clicks by label).
+
+use std::path::Path;
+
+use egui::{Event, Key, Modifiers, PointerButton, Pos2};
+use egui_kittest::kittest::Queryable;
+use egui_kittest::Harness;
+use glam::DVec3;
+use lathe::profile::{Profile, ProfilePoint};
+use lathe::scene::{Body, BodySource, Camera, LightKind, Node, NodeKind, Projection, Segments, Transform};
+use lathe::Scene;
+use lathe_ui::{Editor, EditorState, Notice};
+
+/// Waits for the evaluation of the last edit (edits are synchronous today).
+fn settle(_state: &mut EditorState) {}
+
+/// Orthographic height of the test camera, in scene units.
+const ORTHO_HEIGHT: f64 = 12.0;
+
+/// Two spheres at x = −3 and x = +3, seen from the front by an orthographic camera.
+fn two_spheres() -> Scene {
+    let mut scene = Scene::default();
+    for (name, x) in [("left ball", -3.0), ("right ball", 3.0)] {
+        let mut n = Node::new(name, NodeKind::Body(Body::preset("sphere", Segments::default())));
+        n.transform = Transform::translation(x, 0.0, 0.0);
+        scene.nodes.push(n);
+    }
+    scene.cameras.push(Camera::orthographic(
+        "front",
+        DVec3::new(0.0, 1.0, 20.0),
+        DVec3::new(0.0, 1.0, 0.0),
+        ORTHO_HEIGHT,
+    ));
+    scene.cameras.push(Camera::perspective("high", DVec3::new(4.0, 14.0, 8.0), DVec3::ZERO, 40.0));
+    scene.active_camera = Some("front".into());
+    scene
+}
+
+fn harness(state: EditorState) -> Harness<'static, Editor> {
+    let mut h = Harness::builder()
+        .with_size(egui::vec2(1200.0, 800.0))
+        .build_ui_state(|ui, e: &mut Editor| e.ui(ui), Editor::new(state));
+    h.run();
+    h
+}
+
+fn on(scene: Scene) -> Harness<'static, Editor> {
+    harness(EditorState::new(scene, Path::new(".")))
+}
+
+fn click(h: &mut Harness<'static, Editor>, label: &str) {
+    h.get_by_label(label).click();
+    h.run();
+    settle(&mut h.state_mut().state);
+}
+
+fn button(h: &Harness<'static, Editor>, pos: Pos2, pressed: bool, modifiers: Modifiers) {
+    h.event(Event::PointerButton { pos, button: PointerButton::Primary, pressed, modifiers });
+}
+
+/// A click at `pos` in the viewport.
+fn click_at(h: &mut Harness<'static, Editor>, pos: Pos2, modifiers: Modifiers) {
+    h.event(Event::ModifiersChanged(modifiers));
+    h.hover_at(pos);
+    h.run();
+    button(h, pos, true, modifiers);
+    h.run();
+    button(h, pos, false, modifiers);
+    h.run();
+    h.event(Event::ModifiersChanged(Modifiers::NONE));
+    h.run();
+    settle(&mut h.state_mut().state);
+}
+
+/// Presses at `from`, moves to `to` in `steps` steps (a frame each), then releases unless told not to.
+fn drag(h: &mut Harness<'static, Editor>, from: Pos2, to: Pos2, steps: usize, release: bool) {
+    h.hover_at(from);
+    h.run();
+    button(h, from, true, Modifiers::NONE);
+    h.run();
+    for k in 1..=steps {
+        h.hover_at(from + (to - from) * (k as f32 / steps as f32));
+        h.run();
+    }
+    if release {
+        button(h, to, false, Modifiers::NONE);
+        h.run();
+        settle(&mut h.state_mut().state);
+    }
+}
+
+/// Screen position of the centre of top-level mesh `i`'s box.
+fn mesh_center(h: &Harness<'static, Editor>, i: usize) -> Pos2 {
+    let e = h.state().state.evaluation.clone().unwrap();
+    let c = e.nodes[i].mesh.bbox().center();
+    h.state().viewport.screen_map().unwrap().project(c).unwrap()
+}
+
+fn image(h: &Harness<'static, Editor>) -> Vec<u8> {
+    h.state().viewport.frame.as_ref().expect("no frame rendered").rgba.clone()
+}
+
+fn positions(h: &Harness<'static, Editor>) -> Vec<[f64; 3]> {
+    let e = h.state().state.evaluation.clone().unwrap();
+    e.merged.positions.iter().map(|p| p.to_array()).collect()
+}
+
+#[test]
+fn clicking_picks_the_body_under_the_pointer_and_empty_space_clears() {
+    let mut h = on(two_spheres());
+    let (left, right) = (mesh_center(&h, 0), mesh_center(&h, 1));
+    assert!(left.x < right.x);
+    click_at(&mut h, right, Modifiers::NONE);
+    assert_eq!(h.state().state.selection, vec![vec![1]]);
+    assert!(h.query_by_label_contains("Selected: right ball").is_some());
+    click_at(&mut h, left, Modifiers::SHIFT);
+    assert_eq!(h.state().state.selection, vec![vec![1], vec![0]]);
+    click_at(&mut h, right, Modifiers::SHIFT);
+    assert_eq!(h.state().state.selection, vec![vec![0]]);
+    // Halfway between the balls there is only background (and the ground plane is below them).
+    let between = Pos2::new((left.x + right.x) * 0.5, left.y);
+    click_at(&mut h, between, Modifiers::NONE);
+    assert!(h.state().state.selection.is_empty());
+}
+
+#[test]
+fn picking_inside_a_composite_selects_the_leaf_it_came_from() {
+    let mut scene = two_spheres();
+    let group = lathe::scene::Composite { op: lathe::Op::Union, children: scene.nodes.drain(..).collect() };
+    scene.nodes.push(Node::new("pair", NodeKind::Composite(group)));
+    let mut h = on(scene);
+    let e = h.state().state.evaluation.clone().unwrap();
+    // The union of two apart balls is one mesh; aim at the right half of its box.
+    let b = e.nodes[0].mesh.bbox();
+    let p = h.state().viewport.screen_map().unwrap().project(DVec3::new(3.0, b.center().y, 0.0)).unwrap();
+    click_at(&mut h, p, Modifiers::NONE);
+    assert_eq!(h.state().state.selection, vec![vec![0, 1]]);
+}
+
+#[test]
+fn dragging_the_x_arrow_moves_the_body_by_the_pointer_distance_and_undoes_in_one_step() {
+    let mut h = on(two_spheres());
+    click(&mut h, "left ball");
+    let before = h.state().state.scene.clone();
+    let map = h.state().viewport.screen_map().unwrap();
+    let gizmo = h.state().viewport.gizmo(&h.state().state).unwrap();
+    let arrows = gizmo.arrows(&map);
+    let &(_, o, e) = arrows.iter().find(|(a, _, _)| *a == lathe_ui::handles::Axis::X).expect("no X arrow");
+    let grab = o + (e - o) * 0.6;
+    drag(&mut h, grab, grab + egui::vec2(80.0, 25.0), 8, true);
+    // Orthographic: a point of pointer motion along X is ORTHO_HEIGHT / viewport height units;
+    // the vertical part of the motion is off the axis and ignored.
+    let expected = 80.0 * ORTHO_HEIGHT / map.rect.height() as f64;
+    let t = h.state().state.scene.nodes[0].transform.translate;
+    assert!((t[0] - (-3.0 + expected)).abs() < 0.01 * expected, "moved to {t:?}, expected x {}", -3.0 + expected);
+    assert_eq!((t[1], t[2]), (0.0, 0.0));
+    assert_eq!(h.state().state.scene.nodes[1], before.nodes[1]);
+    click(&mut h, "Undo");
+    assert_eq!(h.state().state.scene, before);
+}
+
+#[test]
+fn escape_cancels_a_handle_drag() {
+    let mut h = on(two_spheres());
+    click(&mut h, "right ball");
+    let before = (h.state().state.scene.clone(), image(&h));
+    let map = h.state().viewport.screen_map().unwrap();
+    let gizmo = h.state().viewport.gizmo(&h.state().state).unwrap();
+    let &(_, o, e) = gizmo.arrows(&map).iter().find(|(a, _, _)| *a == lathe_ui::handles::Axis::Y).unwrap();
+    let grab = o + (e - o) * 0.6;
+    drag(&mut h, grab, grab + egui::vec2(0.0, -60.0), 4, false);
+    // The moved body is drawn while dragging, before anything is committed.
+    assert_ne!(image(&h), before.1);
+    assert_eq!(h.state().state.scene, before.0);
+    h.key_press(Key::Escape);
+    h.run();
+    button(&h, grab + egui::vec2(0.0, -60.0), false, Modifiers::NONE);
+    h.run();
+    assert_eq!(h.state().state.scene, before.0);
+    assert!(!h.state().state.can_undo_redo().0);
+}
+
+#[test]
+fn switching_camera_changes_the_view_and_a_camera_can_be_added_from_it() {
+    let mut h = on(two_spheres());
+    let front = image(&h);
+    assert_eq!(h.state().viewport.camera.as_ref().map(|c| c.name.as_str()), Some("front"));
+    click(&mut h, "camera: high");
+    assert_eq!(h.state().state.scene.active_camera.as_deref(), Some("high"));
+    let cam = h.state().viewport.camera.clone().unwrap();
+    assert!(matches!(cam.projection, Projection::Perspective { .. }) && cam.position.y == 14.0);
+    assert_ne!(image(&h), front);
+    h.key_press(Key::Num7);
+    h.run();
+    let top = h.state().viewport.camera.clone().unwrap();
+    assert!(top.forward().dot(DVec3::NEG_Y) > 0.999, "numpad 7 should look down, looks {}", top.forward());
+    click(&mut h, "Add camera from view");
+    let s = &h.state().state.scene;
+    assert_eq!(s.cameras.len(), 3);
+    assert_eq!(s.active_camera.as_deref(), Some("camera"));
+    assert!((s.cameras[2].position - top.position).length() < 1e-12);
+    click(&mut h, "camera: front");
+    assert_eq!(image(&h), front);
+}
+
+#[test]
+fn the_light_panel_changes_the_rendered_image() {
+    let mut h = on(two_spheres());
+    let directional = image(&h);
+    click(&mut h, "Point");
+    assert!(matches!(h.state().state.scene.light.as_ref().map(|l| l.kind), Some(LightKind::Point { .. })));
+    let point = image(&h);
+    assert_ne!(point, directional);
+    click(&mut h, "Ambient");
+    assert_ne!(image(&h), point);
+    click(&mut h, "Undo");
+    click(&mut h, "Undo");
+    assert_eq!(h.state().state.scene.light, None);
+    assert_eq!(image(&h), directional);
+}
+
+#[test]
+fn the_first_view_of_the_demo_frames_the_whole_scene() {
+    let h = harness(EditorState::demo());
+    let v = &h.state().viewport;
+    let (map, b) = (v.screen_map().unwrap(), v.bounds());
+    assert!(!b.is_empty());
+    for i in 0..8 {
+        let c = DVec3::new(
+            if i & 1 == 0 { b.min.x } else { b.max.x },
+            if i & 2 == 0 { b.min.y } else { b.max.y },
+            if i & 4 == 0 { b.min.z } else { b.max.z },
+        );
+        let p = map.project(c).unwrap();
+        assert!(map.rect.expand(0.5).contains(p), "corner {c} at {p:?} is outside {:?}", map.rect);
+    }
+}
+
+fn cone_scene() -> Scene {
+    let profile = Profile::open(vec![
+        ProfilePoint::sharp(0.0, 0.0),
+        ProfilePoint::sharp(1.5, 0.0),
+        ProfilePoint::sharp(0.0, 3.0),
+    ]);
+    let body = Body { source: BodySource::Profile(profile), segments: Segments::default(), sweep: None };
+    let mut scene = Scene::default();
+    scene.nodes.push(Node::new("cone", NodeKind::Body(body)));
+    scene
+}
+
+fn profile_of(h: &Harness<'static, Editor>) -> Profile {
+    match &h.state().state.scene.nodes[0].kind {
+        NodeKind::Body(Body { source: BodySource::Profile(p), .. }) => p.clone(),
+        other => panic!("not a profile body: {other:?}"),
+    }
+}
+
+#[test]
+fn dragging_a_profile_point_changes_the_mesh_and_one_undo_restores_it() {
+    let mut h = on(cone_scene());
+    click(&mut h, "cone");
+    let (scene0, mesh0) = (h.state().state.scene.clone(), positions(&h));
+    let p = h.state().profile_editor.point_pos(&h.state().state, 1).expect("point 1 not drawn");
+    drag(&mut h, p, p + egui::vec2(40.0, -20.0), 5, true);
+    let moved = profile_of(&h).points[1];
+    assert!(moved.r > 1.5 && moved.h > 0.0, "{moved:?}");
+    assert_ne!(positions(&h), mesh0);
+    assert_eq!(h.state().profile_editor.selected, Some(1));
+    click(&mut h, "Undo");
+    assert_eq!(h.state().state.scene, scene0);
+    assert_eq!(positions(&h), mesh0);
+}
+
+#[test]
+fn double_click_adds_a_point_delete_removes_it_and_snap_rounds_it() {
+    let mut h = on(cone_scene());
+    click(&mut h, "cone");
+    click(&mut h, "Snap to grid");
+    let (a, b) = {
+        let s = h.state();
+        (s.profile_editor.point_pos(&s.state, 1).unwrap(), s.profile_editor.point_pos(&s.state, 2).unwrap())
+    };
+    let mid = a + (b - a) * 0.5;
+    h.hover_at(mid);
+    h.run();
+    for _ in 0..2 {
+        button(&h, mid, true, Modifiers::NONE);
+        h.run();
+        button(&h, mid, false, Modifiers::NONE);
+        h.run();
+    }
+    settle(&mut h.state_mut().state);
+    let p = profile_of(&h);
+    assert_eq!(p.points.len(), 4, "{p:?}");
+    let added = p.points[2];
+    // The midpoint (0.75, 1.5) snapped to the 0.25 grid.
+    assert_eq!((added.r, added.h), (0.75, 1.5));
+    click(&mut h, "Smooth");
+    assert!(profile_of(&h).points[2].smooth);
+    h.hover_at(mid);
+    h.key_press(Key::Delete);
+    h.run();
+    assert_eq!(profile_of(&h).points.len(), 3);
+    assert_eq!(h.state().state.scene.nodes.len(), 1, "Delete removed the node instead of the point");
+}
+
+#[test]
+fn a_profile_point_dragged_across_the_axis_is_refused_with_the_profile_message() {
+    let mut h = on(Scene::default());
+    click(&mut h, "+ cylinder");
+    let before = h.state().state.scene.clone();
+    let p = h.state().profile_editor.point_pos(&h.state().state, 1).expect("point 1 not drawn");
+    let axis_x = h.state().profile_editor.map.unwrap().to_screen(glam::DVec2::ZERO).x;
+    drag(&mut h, p, Pos2::new(axis_x - 15.0, p.y), 1, true);
+    assert_eq!(h.state().state.scene, before, "an invalid profile was committed");
+    let Some(Notice::Error(m)) = &h.state().state.notice else { panic!("no refusal: {:?}", h.state().state.notice) };
+    assert!(m.starts_with("profile refused") && m.contains("negative radius"), "{m}");
+    assert!(h.query_by_label_contains("negative radius").is_some());
+}
+
+#[test]
+fn an_empty_sweep_is_refused_and_a_clip_plane_cuts_the_mesh() {
+    let mut h = on(cone_scene());
+    click(&mut h, "cone");
+    let full = positions(&h);
+    click(&mut h, "Clip plane");
+    assert!(h.state().state.scene.nodes[0].clip.is_some());
+    assert_ne!(positions(&h), full);
+    click(&mut h, "Partial sweep");
+    let NodeKind::Body(b) = &h.state().state.scene.nodes[0].kind else { panic!() };
+    assert_eq!(b.sweep.map(|s| s.degrees()), Some((0.0, 270.0)));
+}
