@@ -38,9 +38,9 @@ pub fn light_panel(ui: &mut egui::Ui, state: &mut EditorState) {
             LightKind::Directional { direction: v } | LightKind::Point { position: v } => {
                 let directional = matches!(before.kind, LightKind::Directional { .. });
                 ui.label(if directional { "Direction" } else { "Position" });
-                ui.horizontal(|ui| {
+                ui.horizontal_wrapped(|ui| {
                     for (axis, c) in ["x", "y", "z"].into_iter().zip([&mut v.x, &mut v.y, &mut v.z]) {
-                        let r = ui.add(DragValue::new(c).speed(0.05).prefix(format!("{axis} ")).max_decimals(3));
+                        let r = ui.add(DragValue::new(c).speed(0.05).prefix(format!("{axis} ")).max_decimals(2));
                         released |= r.drag_stopped() || r.lost_focus();
                     }
                 });

@@ -182,19 +182,22 @@ impl ProfileEditor {
             self.drag = None;
             self.error = None;
         }
-        let Some(path) = path else {
-            ui.label("Profile: select a body to edit its profile.");
-            self.hovered = false;
-            return;
-        };
-        let profile = match editable_profile(state, &path) {
-            Ok(p) => p,
-            Err(e) => {
-                ui.label(format!("Profile: {e}."));
+        let profile = match path.as_ref().map(|p| editable_profile(state, p)) {
+            Some(Ok(p)) => p,
+            other => {
+                let why = match other {
+                    Some(Err(e)) => e,
+                    _ => "select a body to edit its profile".into(),
+                };
+                ui.label(format!("Profile: {why}."));
+                // Keep the panel's height, so the viewport does not jump when the selection changes.
+                ui.allocate_space(egui::vec2(ui.available_width(), CANVAS_HEIGHT + 2.0 * ui.spacing().interact_size.y));
                 self.hovered = false;
+                self.map = None;
                 return;
             }
         };
+        let Some(path) = path else { return };
         let is_preset = matches!(
             state.scene.node(&path).map(|n| &n.kind),
             Some(NodeKind::Body(b)) if matches!(b.source, BodySource::Preset(_))
@@ -235,6 +238,10 @@ impl ProfileEditor {
             if released {
                 end_drag(ui, "profile point");
             }
+        } else {
+            ui.horizontal(|ui| {
+                ui.label(RichText::new("Point: none selected (click one to edit its r, h and smoothness)").weak());
+            });
         }
         let width = ui.available_width().max(100.0);
         let (rect, response) = ui.allocate_exact_size(egui::vec2(width, CANVAS_HEIGHT), Sense::click_and_drag());
@@ -257,7 +264,8 @@ impl ProfileEditor {
                 .min_by(|a, b| a.1.total_cmp(&b.1))
                 .map(|(i, _)| i)
         };
-        if response.double_clicked() {
+        // egui counts a click soon after two others as a triple click: add a point for that too.
+        if response.double_clicked() || response.triple_clicked() {
             if let Some(pos) = response.interact_pointer_pos() {
                 if let Some((k, at)) = self.segment_at(&profile, &points, &map, pos) {
                     let mut q = profile.clone();
@@ -300,9 +308,11 @@ impl ProfileEditor {
             let key = drag_key(ui, "profile point");
             self.apply(state, &path, q, coalesce.then_some(key.as_str()));
         }
-        if let Some(e) = &self.error {
-            ui.label(RichText::new(e).color(ui.visuals().error_fg_color));
-        }
+        // Always one line, so a message does not change the panel's height.
+        match &self.error {
+            Some(e) => ui.label(RichText::new(e).color(ui.visuals().error_fg_color)),
+            None => ui.label(""),
+        };
     }
 
     /// The segment `(k, k+1)` under `pos` and the (snapped) point on it there.

@@ -104,6 +104,9 @@ pub struct Viewport {
     drawn: Option<Drawn>,
     /// The scene's active camera as last seen, to follow a switch of camera.
     active_seen: Option<Option<Camera>>,
+    /// The first view, framed automatically, and the aspect it was framed for: refitted while
+    /// the panels settle, until the user moves the view.
+    auto_framed: Option<(Camera, f64)>,
     drag: Option<Drag>,
     /// Counts drags, so each one coalesces under its own undo key.
     drags: u64,
@@ -297,6 +300,13 @@ impl Viewport {
     /// whenever the scene's active camera changes (a switch, an undo, another file).
     fn follow_active_camera(&mut self, scene: &Scene) {
         let active = scene.camera().cloned();
+        if let Some((framed, aspect)) = &self.auto_framed {
+            if self.camera.as_ref() != Some(framed) {
+                self.auto_framed = None;
+            } else if *aspect != self.aspect {
+                self.camera = None;
+            }
+        }
         if self.active_seen.as_ref() == Some(&active) && self.camera.is_some() {
             return;
         }
@@ -309,6 +319,7 @@ impl Viewport {
             if let Some(cam) = &mut self.camera {
                 if !fits(cam, &bounds, aspect) {
                     cam.frame(&bounds, aspect);
+                    self.auto_framed = Some((cam.clone(), self.aspect));
                 }
             }
         }

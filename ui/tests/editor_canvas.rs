@@ -40,6 +40,8 @@ fn two_spheres() -> Scene {
 fn harness(state: EditorState) -> Harness<'static, Editor> {
     let mut h = Harness::builder()
         .with_size(egui::vec2(1200.0, 800.0))
+        // Real frame times, so two clicks in consecutive frames are a double click.
+        .with_step_dt(1.0 / 60.0)
         .build_ui_state(|ui, e: &mut Editor| e.ui(ui), Editor::new(state));
     h.run();
     h
@@ -90,15 +92,27 @@ fn drag(h: &mut Harness<'static, Editor>, from: Pos2, to: Pos2, steps: usize, re
     }
 }
 
-/// Screen position of the centre of top-level mesh `i`'s box.
+/// Screen position of a point on top-level mesh `i`, left of and below its box's centre (clear
+/// of the handles, which start at the body's origin and point right and up).
 fn mesh_center(h: &Harness<'static, Editor>, i: usize) -> Pos2 {
     let e = h.state().state.evaluation.clone().unwrap();
-    let c = e.nodes[i].mesh.bbox().center();
+    let b = e.nodes[i].mesh.bbox();
+    let c = b.center() - DVec3::new(b.size().x * 0.3, b.size().y * 0.3, 0.0);
     h.state().viewport.screen_map().unwrap().project(c).unwrap()
 }
 
-fn image(h: &Harness<'static, Editor>) -> Vec<u8> {
-    h.state().viewport.frame.as_ref().expect("no frame rendered").rgba.clone()
+/// The last rendered frame: size and pixels.
+fn image(h: &Harness<'static, Editor>) -> (u32, u32, Vec<u8>) {
+    let f = h.state().viewport.frame.as_ref().expect("no frame rendered");
+    (f.width, f.height, f.rgba.clone())
+}
+
+/// How many bytes two frames differ in (all of them if the sizes differ), without printing pixels.
+fn differing(a: &(u32, u32, Vec<u8>), b: &(u32, u32, Vec<u8>)) -> usize {
+    if (a.0, a.1) != (b.0, b.1) {
+        return a.2.len().max(b.2.len());
+    }
+    a.2.iter().zip(&b.2).filter(|(x, y)| x != y).count()
 }
 
 fn positions(h: &Harness<'static, Editor>) -> Vec<[f64; 3]> {
@@ -114,12 +128,16 @@ fn clicking_picks_the_body_under_the_pointer_and_empty_space_clears() {
     click_at(&mut h, right, Modifiers::NONE);
     assert_eq!(h.state().state.selection, vec![vec![1]]);
     assert!(h.query_by_label_contains("Selected: right ball").is_some());
+    let left = mesh_center(&h, 0);
     click_at(&mut h, left, Modifiers::SHIFT);
     assert_eq!(h.state().state.selection, vec![vec![1], vec![0]]);
+    let right = mesh_center(&h, 1);
     click_at(&mut h, right, Modifiers::SHIFT);
     assert_eq!(h.state().state.selection, vec![vec![0]]);
-    // Halfway between the balls there is only background (and the ground plane is below them).
-    let between = Pos2::new((left.x + right.x) * 0.5, left.y);
+    // Halfway between the balls, below the selection's X arrow, there is only background.
+    let (left, right) = (mesh_center(&h, 0), mesh_center(&h, 1));
+    let between = Pos2::new((left.x + right.x) * 0.5, left.y + 25.0);
+    assert_eq!(h.state().viewport.pick(&h.state().state, between), None);
     click_at(&mut h, between, Modifiers::NONE);
     assert!(h.state().state.selection.is_empty());
 }
@@ -171,7 +189,7 @@ fn escape_cancels_a_handle_drag() {
     let grab = o + (e - o) * 0.6;
     drag(&mut h, grab, grab + egui::vec2(0.0, -60.0), 4, false);
     // The moved body is drawn while dragging, before anything is committed.
-    assert_ne!(image(&h), before.1);
+    assert!(differing(&image(&h), &before.1) > 0);
     assert_eq!(h.state().state.scene, before.0);
     h.key_press(Key::Escape);
     h.run();
@@ -190,7 +208,7 @@ fn switching_camera_changes_the_view_and_a_camera_can_be_added_from_it() {
     assert_eq!(h.state().state.scene.active_camera.as_deref(), Some("high"));
     let cam = h.state().viewport.camera.clone().unwrap();
     assert!(matches!(cam.projection, Projection::Perspective { .. }) && cam.position.y == 14.0);
-    assert_ne!(image(&h), front);
+    assert!(differing(&image(&h), &front) > 0);
     h.key_press(Key::Num7);
     h.run();
     let top = h.state().viewport.camera.clone().unwrap();
@@ -201,7 +219,7 @@ fn switching_camera_changes_the_view_and_a_camera_can_be_added_from_it() {
     assert_eq!(s.active_camera.as_deref(), Some("camera"));
     assert!((s.cameras[2].position - top.position).length() < 1e-12);
     click(&mut h, "camera: front");
-    assert_eq!(image(&h), front);
+    assert_eq!(differing(&image(&h), &front), 0);
 }
 
 #[test]
@@ -211,13 +229,14 @@ fn the_light_panel_changes_the_rendered_image() {
     click(&mut h, "Point");
     assert!(matches!(h.state().state.scene.light.as_ref().map(|l| l.kind), Some(LightKind::Point { .. })));
     let point = image(&h);
-    assert_ne!(point, directional);
+    assert!(differing(&point, &directional) > 0);
     click(&mut h, "Ambient");
-    assert_ne!(image(&h), point);
+    assert!(differing(&image(&h), &point) > 0);
     click(&mut h, "Undo");
     click(&mut h, "Undo");
     assert_eq!(h.state().state.scene.light, None);
-    assert_eq!(image(&h), directional);
+    let back = image(&h);
+    assert_eq!(differing(&back, &directional), 0, "{:?} vs {:?}", (back.0, back.1), (directional.0, directional.1));
 }
 
 #[test]
@@ -284,12 +303,12 @@ fn double_click_adds_a_point_delete_removes_it_and_snap_rounds_it() {
     let mid = a + (b - a) * 0.5;
     h.hover_at(mid);
     h.run();
+    // Queued together, the four events land in consecutive frames: one double click.
     for _ in 0..2 {
         button(&h, mid, true, Modifiers::NONE);
-        h.run();
         button(&h, mid, false, Modifiers::NONE);
-        h.run();
     }
+    h.run();
     settle(&mut h.state_mut().state);
     let p = profile_of(&h);
     assert_eq!(p.points.len(), 4, "{p:?}");
@@ -316,7 +335,7 @@ fn a_profile_point_dragged_across_the_axis_is_refused_with_the_profile_message()
     assert_eq!(h.state().state.scene, before, "an invalid profile was committed");
     let Some(Notice::Error(m)) = &h.state().state.notice else { panic!("no refusal: {:?}", h.state().state.notice) };
     assert!(m.starts_with("profile refused") && m.contains("negative radius"), "{m}");
-    assert!(h.query_by_label_contains("negative radius").is_some());
+    assert!(h.query_all_by_label_contains("negative radius").count() >= 1);
 }
 
 #[test]
