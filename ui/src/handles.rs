@@ -176,6 +176,23 @@ pub fn light_anchor(light: &Light, center: DVec3, radius: f64) -> Option<DVec3> 
     }
 }
 
+/// The point where `ray` first meets the sphere (`center`, `radius`), or, for a ray that passes
+/// outside it, the sphere point nearest to the ray: a directional light's handle slides on its
+/// sphere and stays under the pointer wherever it can.
+pub fn on_sphere(ray: &Ray, center: DVec3, radius: f64) -> DVec3 {
+    let oc = ray.origin - center;
+    let b = oc.dot(ray.dir);
+    let disc = b * b - (oc.length_squared() - radius * radius);
+    if disc >= 0.0 {
+        let t = -b - disc.sqrt();
+        if t >= 0.0 {
+            return ray.at(t);
+        }
+    }
+    let nearest = ray.at((-b).max(0.0));
+    center + (nearest - center).normalize_or(DVec3::Y) * radius
+}
+
 /// `light` with its handle dragged to `anchor` (a directional light then shines from there
 /// towards `center`).
 pub fn light_at(light: &Light, anchor: DVec3, center: DVec3) -> Light {
@@ -224,6 +241,15 @@ mod tests {
         let before = node_origin(&scene, &[0, 0]).unwrap();
         let after = node_origin(&moved(&scene, &[0, 0], DVec3::new(2.0, 0.0, 0.0)).unwrap(), &[0, 0]).unwrap();
         assert!((after - before - DVec3::new(2.0, 0.0, 0.0)).length() < 1e-12, "{before} -> {after}");
+    }
+
+    #[test]
+    fn a_ray_meets_the_sphere_on_its_near_side_or_at_the_nearest_point() {
+        let c = DVec3::new(1.0, 0.0, 0.0);
+        let hit = on_sphere(&Ray { origin: DVec3::new(1.0, 0.0, 10.0), dir: DVec3::NEG_Z }, c, 2.0);
+        assert!((hit - DVec3::new(1.0, 0.0, 2.0)).length() < 1e-12);
+        let miss = on_sphere(&Ray { origin: DVec3::new(1.0, 5.0, 10.0), dir: DVec3::NEG_Z }, c, 2.0);
+        assert!((miss - DVec3::new(1.0, 2.0, 0.0)).length() < 1e-12);
     }
 
     #[test]

@@ -15,11 +15,11 @@ use lathe::geom::Aabb;
 use lathe::render::{
     items_bounds, scene_camera, scene_items, Frame, Overlay, RenderItem, Renderer, Rgba, Settings, Shading,
 };
-use lathe::scene::{leaf_of_tag, Camera, Light, Projection, ViewPreset};
+use lathe::scene::{leaf_of_tag, Camera, Light, LightKind, Projection, ViewPreset};
 use lathe::Scene;
 
 use crate::edit::NodePath;
-use crate::handles::{axis_param, light_anchor, light_at, moved, node_origin, Axis, Gizmo, GRAB_POINTS};
+use crate::handles::{axis_param, light_anchor, light_at, moved, node_origin, on_sphere, Axis, Gizmo, GRAB_POINTS};
 use crate::pick::PickIndex;
 use crate::screen::ScreenMap;
 use crate::state::EditorState;
@@ -85,7 +85,8 @@ enum Drag {
         key: String,
         committed: bool,
     },
-    /// Dragging the light's handle in the image plane through it.
+    /// Dragging the light's handle: a point light in the image plane through it, a directional
+    /// light's handle on its sphere around the scene.
     Light { light: Light, anchor: DVec3, center: DVec3, key: String },
 }
 
@@ -114,6 +115,9 @@ pub struct Viewport {
     preview: Option<(usize, [f64; 3])>,
     /// Render preview of a light drag.
     light_preview: Option<Light>,
+    /// The revision before a drag's commit: the previews stay until the committed result
+    /// arrives (a later revision), so the body does not jump back meanwhile.
+    preview_until: Option<u64>,
     /// The viewport rectangle in points, as last laid out.
     pub rect: Option<Rect>,
     /// Image width / height in pixels, as last rendered.
@@ -348,6 +352,13 @@ impl Viewport {
             }
             return;
         }
+        if let Some(pos) = response.hover_pos() {
+            let on_arrow = self.gizmo(state).zip(self.screen_map()).and_then(|(g, m)| g.grab(&m, pos)).is_some();
+            let on_light = self.light_handle(state).is_some_and(|p| (p - pos).length() <= GRAB_POINTS);
+            if on_arrow || on_light {
+                ui.ctx().set_cursor_icon(egui::CursorIcon::Grab);
+            }
+        }
         if response.clicked() {
             if let Some(pos) = response.interact_pointer_pos() {
                 let additive = ui.input(|i| i.modifiers.shift || i.modifiers.command);
@@ -450,6 +461,7 @@ impl Viewport {
     fn update_drag(&mut self, state: &mut EditorState, pos: Pos2) {
         let Some(map) = self.screen_map() else { return };
         let Some(ray) = map.ray(pos) else { return };
+        let (_, radius) = self.light_sphere();
         match &mut self.drag {
             Some(Drag::Move { path, axis, origin, start, scene, amount, nested, key, committed }) => {
                 let Some(s) = axis_param(&ray, *origin, axis.vec()) else { return };
@@ -466,6 +478,9 @@ impl Viewport {
                     self.preview = Some((path[0], delta.to_array()));
                 }
             }
+            Some(Drag::Light { light, center, .. }) if matches!(light.kind, LightKind::Directional { .. }) => {
+                self.light_preview = Some(light_at(light, on_sphere(&ray, *center, radius), *center));
+            }
             Some(Drag::Light { light, anchor, center, .. }) => {
                 let n = map.camera.forward();
                 let denom = ray.dir.dot(n);
@@ -480,21 +495,20 @@ impl Viewport {
     }
 
     fn finish_drag(&mut self, state: &mut EditorState) {
-        match self.drag.take() {
+        let revision = state.revision;
+        let committed = match self.drag.take() {
             Some(Drag::Move { path, axis, scene, amount, nested: false, key, .. }) if amount != 0.0 => {
-                if let Some(next) = moved(&scene, &path, axis.vec() * amount) {
-                    state.commit(next, Some(&key));
-                }
+                moved(&scene, &path, axis.vec() * amount).is_some_and(|next| state.commit(next, Some(&key)))
             }
-            Some(Drag::Light { key, .. }) => {
-                if let Some(l) = self.light_preview.take() {
-                    state.set_light(l, Some(&key));
-                }
-            }
-            _ => {}
+            Some(Drag::Light { key, .. }) => self.light_preview.clone().is_some_and(|l| state.set_light(l, Some(&key))),
+            _ => false,
+        };
+        if committed {
+            self.preview_until = Some(revision);
+        } else {
+            self.preview = None;
+            self.light_preview = None;
         }
-        self.preview = None;
-        self.light_preview = None;
     }
 
     fn cancel_drag(&mut self, state: &mut EditorState) {
@@ -507,6 +521,11 @@ impl Viewport {
 
     /// Renders a new frame if anything it depends on changed.
     fn redraw(&mut self, ctx: &egui::Context, state: &EditorState, size: [u32; 2]) {
+        if self.preview_until.is_some_and(|r| r != state.revision) {
+            self.preview_until = None;
+            self.preview = None;
+            self.light_preview = None;
+        }
         let Some(camera) = self.camera.clone() else {
             return;
         };

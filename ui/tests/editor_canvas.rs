@@ -339,7 +339,7 @@ fn a_profile_point_dragged_across_the_axis_is_refused_with_the_profile_message()
 }
 
 #[test]
-fn an_empty_sweep_is_refused_and_a_clip_plane_cuts_the_mesh() {
+fn the_clip_plane_and_partial_sweep_toggles_change_the_body() {
     let mut h = on(cone_scene());
     click(&mut h, "cone");
     let full = positions(&h);
@@ -349,4 +349,23 @@ fn an_empty_sweep_is_refused_and_a_clip_plane_cuts_the_mesh() {
     click(&mut h, "Partial sweep");
     let NodeKind::Body(b) = &h.state().state.scene.nodes[0].kind else { panic!() };
     assert_eq!(b.sweep.map(|s| s.degrees()), Some((0.0, 270.0)));
+}
+
+#[test]
+fn dragging_the_light_handle_re_aims_the_light_in_one_undo_step() {
+    let mut h = on(two_spheres());
+    let start = h.state().viewport.light_handle(&h.state().state).expect("no light handle");
+    let before = (h.state().state.scene.clone(), image(&h));
+    drag(&mut h, start, start + egui::vec2(-120.0, 40.0), 6, true);
+    let light = h.state().state.scene.light.clone().expect("the drag set no light");
+    let LightKind::Directional { direction } = light.kind else { panic!("{:?}", light.kind) };
+    let old = lathe::scene::Light::default();
+    let LightKind::Directional { direction: old_dir } = old.kind else { unreachable!() };
+    assert!(direction.normalize().dot(old_dir.normalize()) < 0.99, "{direction} vs {old_dir}");
+    assert!(differing(&image(&h), &before.1) > 0);
+    // The handle followed the pointer.
+    let end = h.state().viewport.light_handle(&h.state().state).unwrap();
+    assert!((end - (start + egui::vec2(-120.0, 40.0))).length() < 1.0, "{end:?}");
+    click(&mut h, "Undo");
+    assert_eq!(h.state().state.scene, before.0);
 }
