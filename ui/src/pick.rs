@@ -131,6 +131,31 @@ impl PickIndex {
     }
 }
 
+impl PickIndex {
+    /// The nearest hit found by testing every triangle, without the boxes: the reference that
+    /// [`PickIndex::pick`] must agree with, and the baseline of the picking benchmark.
+    pub fn pick_exhaustive(&self, ray: &Ray) -> Option<Hit> {
+        let mut best: Option<Hit> = None;
+        for (item, ix) in self.items.iter().enumerate() {
+            for (triangle, tri) in ix.mesh.triangles.iter().enumerate() {
+                let [a, b, c] = tri.map(|k| ix.mesh.positions[k as usize]);
+                if let Some(t) = intersect(ray, a, b, c) {
+                    if best.is_none_or(|h| t < h.t) {
+                        let tag = ix.mesh.tags.get(triangle).copied().unwrap_or_default();
+                        best = Some(Hit { item, triangle, tag, t });
+                    }
+                }
+            }
+        }
+        best
+    }
+
+    /// Total triangles indexed.
+    pub fn triangles(&self) -> usize {
+        self.items.iter().map(|i| i.mesh.triangles.len()).sum()
+    }
+}
+
 /// Whether the ray meets `b` at some `t` in `[0, limit)` (slab test; `inv` = 1 / direction).
 fn slab(b: &Aabb, origin: DVec3, inv: DVec3, limit: f64) -> bool {
     if b.is_empty() {
@@ -201,6 +226,24 @@ mod tests {
         // The hit is on the near side: the sphere's front is at z = +radius.
         let r = e.nodes[0].mesh.bbox().size().z * 0.5;
         assert!((left.t - (50.0 - r)).abs() < 0.05 * r, "t = {}", left.t);
+    }
+
+    #[test]
+    fn the_boxes_never_change_the_answer() {
+        let (_, e) = two_spheres();
+        let index = PickIndex::new(&e);
+        let cam = Camera::perspective("p", DVec3::new(-2.5, 1.0, 3.0), DVec3::new(-3.0, 0.5, 0.0), 45.0);
+        let mut hits = 0;
+        for i in 0..40 {
+            for j in 0..30 {
+                let ndc = DVec2::new(i as f64 / 19.5 - 1.0, j as f64 / 14.5 - 1.0);
+                let ray = ray_through(&cam, 1.5, ndc).unwrap();
+                let (fast, slow) = (index.pick(&ray), index.pick_exhaustive(&ray));
+                assert_eq!(fast.map(|h| (h.item, h.triangle)), slow.map(|h| (h.item, h.triangle)), "{ndc}");
+                hits += fast.is_some() as usize;
+            }
+        }
+        assert!(hits > 20 && hits < 1200, "{hits} hits: the rays do not sample both hits and misses");
     }
 
     #[test]

@@ -99,7 +99,8 @@ pub struct Viewport {
     pub display: Display,
     items: Vec<RenderItem>,
     items_revision: Option<u64>,
-    pick: PickIndex,
+    /// Built on the first click after each evaluation (a drag re-evaluates often and never picks).
+    pick: std::cell::OnceCell<PickIndex>,
     renderer: Renderer,
     texture: Option<TextureHandle>,
     drawn: Option<Drawn>,
@@ -205,7 +206,8 @@ impl Viewport {
     /// The node whose body is under viewport point `pos`, if any.
     pub fn pick(&self, state: &EditorState, pos: Pos2) -> Option<NodePath> {
         let ray = self.screen_map()?.ray(pos)?;
-        let hit = self.pick.pick(&ray)?;
+        let index = self.pick.get_or_init(|| state.evaluation.as_ref().map(|e| PickIndex::new(e)).unwrap_or_default());
+        let hit = index.pick(&ray)?;
         leaf_of_tag(&state.scene, hit.tag)
             .or_else(|| state.evaluation.as_ref().and_then(|e| e.nodes.get(hit.item)).map(|n| vec![n.index]))
     }
@@ -254,7 +256,7 @@ impl Viewport {
                 }),
                 None => Vec::new(),
             };
-            self.pick = state.evaluation.as_ref().map(|e| PickIndex::new(e)).unwrap_or_default();
+            self.pick = std::cell::OnceCell::new();
             self.items_revision = Some(state.revision);
         }
         self.follow_active_camera(&state.scene);
