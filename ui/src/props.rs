@@ -145,6 +145,7 @@ pub fn extra_properties(ui: &mut egui::Ui, state: &mut EditorState) {
     let mut n = node.clone();
     let mut released = false;
     let mut refused: Vec<String> = Vec::new();
+    drag_row(ui, &mut n, &mut released, &mut refused);
     if let NodeKind::Body(body) = &mut n.kind {
         if let BodySource::Preset(spec) = &mut body.source {
             let info = lathe::profile::presets().iter().find(|p| p.name == spec.name);
@@ -225,6 +226,78 @@ pub fn extra_properties(ui: &mut egui::Ui, state: &mut EditorState) {
     }
     if released {
         end_drag(ui, "node values");
+    }
+}
+
+/// Drag handles for the values the text form above edits by typing: preset size, segments,
+/// translation, rotation and scale (the text form and these stay in step through `reload_props`).
+fn drag_row(ui: &mut egui::Ui, n: &mut Node, released: &mut bool, refused: &mut Vec<String>) {
+    let mut done = |r: &egui::Response| *released |= r.drag_stopped() || r.lost_focus();
+    ui.label(RichText::new("Drag to adjust").weak());
+    if let NodeKind::Body(body) = &mut n.kind {
+        ui.horizontal_wrapped(|ui| {
+            if let BodySource::Preset(spec) = &mut body.source {
+                let info = lathe::profile::presets().iter().find(|p| p.name == spec.name);
+                for (label, slot, default) in [
+                    ("width ", &mut spec.width, info.map(|i| i.default_width)),
+                    ("height ", &mut spec.height, info.map(|i| i.default_height)),
+                ] {
+                    let mut v = slot.map(Positive::get).or(default).unwrap_or(1.0);
+                    let r = ui.add(DragValue::new(&mut v).range(1e-3..=1e6).speed(0.01).prefix(label).suffix(" u"));
+                    done(&r);
+                    if r.changed() {
+                        match Positive::new(v) {
+                            Some(p) => *slot = Some(p),
+                            None => refused.push(format!("{}: {v} is not positive", label.trim())),
+                        }
+                    }
+                }
+            }
+            let mut seg = body.segments.get();
+            let r = ui.add(DragValue::new(&mut seg).range(3..=4096).speed(0.2).prefix("segments "));
+            done(&r);
+            if r.changed() {
+                match Segments::try_from(seg) {
+                    Ok(sg) => body.segments = sg,
+                    Err(e) => refused.push(format!("segments: {e}")),
+                }
+            }
+        });
+    }
+    let t = &mut n.transform;
+    ui.horizontal_wrapped(|ui| {
+        for (axis, v) in ["x", "y", "z"].into_iter().zip(t.translate.iter_mut()) {
+            done(&ui.add(DragValue::new(v).speed(0.02).prefix(format!("move {axis} ")).suffix(" u").max_decimals(4)));
+        }
+    });
+    let euler = match t.rotate {
+        Rotation::Euler(e) => e,
+        Rotation::Quaternion(q) => {
+            let (z, y, x) = q.quat().to_euler(EulerRot::ZYX);
+            [x.to_degrees(), y.to_degrees(), z.to_degrees()]
+        }
+    };
+    let mut e = euler;
+    ui.horizontal_wrapped(|ui| {
+        for (axis, v) in ["x", "y", "z"].into_iter().zip(e.iter_mut()) {
+            done(&ui.add(DragValue::new(v).speed(0.5).prefix(format!("turn {axis} ")).suffix("°").max_decimals(3)));
+        }
+    });
+    if e != euler {
+        t.rotate = Rotation::Euler(e);
+    }
+    let old = t.scale.vec().to_array();
+    let mut sc = old;
+    ui.horizontal_wrapped(|ui| {
+        for (axis, v) in ["x", "y", "z"].into_iter().zip(sc.iter_mut()) {
+            done(&ui.add(DragValue::new(v).speed(0.01).prefix(format!("scale {axis} ")).max_decimals(4)));
+        }
+    });
+    if sc != old {
+        match Scale::try_from(sc) {
+            Ok(s) => t.scale = s,
+            Err(e) => refused.push(e),
+        }
     }
 }
 

@@ -369,3 +369,20 @@ fn dragging_the_light_handle_re_aims_the_light_in_one_undo_step() {
     click(&mut h, "Undo");
     assert_eq!(h.state().state.scene, before.0);
 }
+
+#[test]
+fn dragging_a_move_value_moves_the_body_in_one_undo_step() {
+    let mut h = on(two_spheres());
+    click(&mut h, "right ball");
+    let before = h.state().state.scene.clone();
+    let r = h.get_by_label_contains("move y").rect();
+    drag(&mut h, r.center(), r.center() + egui::vec2(50.0, 0.0), 5, true);
+    let t = h.state().state.scene.nodes[1].transform.translate;
+    // DragValue moves by its speed (0.02 units) per point of horizontal drag.
+    assert!(t[1] > 0.5 && t[1] < 1.5, "{t:?}");
+    assert_eq!((t[0], t[2]), (3.0, 0.0));
+    // The typed form shows the dragged value.
+    assert_eq!(h.state().state.props.fields.translate[1], format!("{}", t[1]));
+    click(&mut h, "Undo");
+    assert_eq!(h.state().state.scene, before);
+}
