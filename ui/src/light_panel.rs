@@ -33,10 +33,10 @@ pub fn light_panel(ui: &mut egui::Ui, state: &mut EditorState) {
         }
     });
     egui::Grid::new("light").num_columns(2).show(ui, |ui| {
+        let directional = matches!(light.kind, LightKind::Directional { .. });
         match &mut light.kind {
             LightKind::Ambient => {}
             LightKind::Directional { direction: v } | LightKind::Point { position: v } => {
-                let directional = matches!(before.kind, LightKind::Directional { .. });
                 ui.label(if directional { "Direction" } else { "Position" });
                 ui.horizontal_wrapped(|ui| {
                     for (axis, c) in ["x", "y", "z"].into_iter().zip([&mut v.x, &mut v.y, &mut v.z]) {

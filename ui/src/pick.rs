@@ -92,7 +92,9 @@ impl PickIndex {
                 let chunks: Vec<Aabb> = m
                     .triangles
                     .chunks(CHUNK)
-                    .map(|c| Aabb::from_points(c.iter().flatten().map(|&k| m.positions[k as usize])))
+                    .map(|c| {
+                        Aabb::from_points(c.iter().flatten().filter_map(|&k| m.positions.get(k as usize).copied()))
+                    })
                     .collect();
                 let bounds = chunks.iter().fold(Aabb::EMPTY, |b, c| b.union(*c));
                 Indexed { mesh: n.mesh.clone(), bounds, chunks }
@@ -117,7 +119,7 @@ impl PickIndex {
                 let start = c * CHUNK;
                 let end = (start + CHUNK).min(ix.mesh.triangles.len());
                 for triangle in start..end {
-                    let [a, b, d] = ix.mesh.triangles[triangle].map(|k| ix.mesh.positions[k as usize]);
+                    let Some([a, b, d]) = corners(&ix.mesh, triangle) else { continue };
                     if let Some(t) = intersect(ray, a, b, d) {
                         if best.is_none_or(|h| t < h.t) {
                             let tag = ix.mesh.tags.get(triangle).copied().unwrap_or_default();
@@ -137,8 +139,8 @@ impl PickIndex {
     pub fn pick_exhaustive(&self, ray: &Ray) -> Option<Hit> {
         let mut best: Option<Hit> = None;
         for (item, ix) in self.items.iter().enumerate() {
-            for (triangle, tri) in ix.mesh.triangles.iter().enumerate() {
-                let [a, b, c] = tri.map(|k| ix.mesh.positions[k as usize]);
+            for triangle in 0..ix.mesh.triangles.len() {
+                let Some([a, b, c]) = corners(&ix.mesh, triangle) else { continue };
                 if let Some(t) = intersect(ray, a, b, c) {
                     if best.is_none_or(|h| t < h.t) {
                         let tag = ix.mesh.tags.get(triangle).copied().unwrap_or_default();
@@ -154,6 +156,13 @@ impl PickIndex {
     pub fn triangles(&self) -> usize {
         self.items.iter().map(|i| i.mesh.triangles.len()).sum()
     }
+}
+
+/// The corners of triangle `t` (`None` for an index out of range, which a valid mesh never has).
+fn corners(mesh: &Mesh, t: usize) -> Option<[DVec3; 3]> {
+    let [a, b, c] = *mesh.triangles.get(t)?;
+    let p = |k: u32| mesh.positions.get(k as usize).copied();
+    Some([p(a)?, p(b)?, p(c)?])
 }
 
 /// Whether the ray meets `b` at some `t` in `[0, limit)` (slab test; `inv` = 1 / direction).

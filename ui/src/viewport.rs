@@ -43,13 +43,13 @@ struct Drawn {
     size: [u32; 2],
     camera: Camera,
     light: Light,
-    display: Display,
+    display: DisplayOptions,
     preview: Option<(usize, [f64; 3])>,
 }
 
 /// How the view draws, independent of the scene.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Display {
+pub struct DisplayOptions {
     /// Gouraud, flat or Phong.
     pub shading: Shading,
     /// Whether the light casts shadows in the view (also needs the light's own switch).
@@ -60,9 +60,9 @@ pub struct Display {
     pub wireframe: bool,
 }
 
-impl Default for Display {
+impl Default for DisplayOptions {
     fn default() -> Self {
-        Display { shading: Shading::Gouraud, shadows: true, ground: true, wireframe: false }
+        DisplayOptions { shading: Shading::Gouraud, shadows: true, ground: true, wireframe: false }
     }
 }
 
@@ -96,7 +96,7 @@ pub struct Viewport {
     /// The view camera (made from the scene's camera on first draw).
     pub camera: Option<Camera>,
     /// Shading, shadows, ground, wireframe.
-    pub display: Display,
+    pub display: DisplayOptions,
     items: Vec<RenderItem>,
     items_revision: Option<u64>,
     /// Built on the first click after each evaluation (a drag re-evaluates often and never picks).
@@ -377,7 +377,6 @@ impl Viewport {
                 }
             }
         }
-        let aspect = self.aspect.max(1e-3);
         if let Some(cam) = &mut self.camera {
             let d = response.drag_delta();
             let (shift, right) = (ui.input(|i| i.modifiers.shift), response.dragged_by(egui::PointerButton::Secondary));
@@ -424,7 +423,6 @@ impl Viewport {
         if pressed(Key::Num0, Modifiers::NONE) {
             self.reset_view(&state.scene);
         }
-        let _ = aspect;
     }
 
     fn start_drag(&mut self, state: &EditorState, at: Pos2) {
@@ -476,8 +474,8 @@ impl Viewport {
                     if let Some(next) = moved(scene, path, delta) {
                         *committed |= state.commit(next, Some(key));
                     }
-                } else {
-                    self.preview = Some((path[0], delta.to_array()));
+                } else if let Some(&top) = path.first() {
+                    self.preview = Some((top, delta.to_array()));
                 }
             }
             Some(Drag::Light { light, center, .. }) if matches!(light.kind, LightKind::Directional { .. }) => {
