@@ -32,21 +32,18 @@ pub fn light_panel(ui: &mut egui::Ui, state: &mut EditorState) {
             }
         }
     });
-    egui::Grid::new("light").num_columns(2).show(ui, |ui| {
-        let directional = matches!(light.kind, LightKind::Directional { .. });
-        match &mut light.kind {
-            LightKind::Ambient => {}
-            LightKind::Directional { direction: v } | LightKind::Point { position: v } => {
-                ui.label(if directional { "Direction" } else { "Position" });
-                ui.horizontal_wrapped(|ui| {
-                    for (axis, c) in ["x", "y", "z"].into_iter().zip([&mut v.x, &mut v.y, &mut v.z]) {
-                        let r = ui.add(DragValue::new(c).speed(0.05).prefix(format!("{axis} ")).max_decimals(2));
-                        released |= r.drag_stopped() || r.lost_focus();
-                    }
-                });
-                ui.end_row();
+    // The vector row sits above the grid: three values do not fit in a grid cell of a narrow panel.
+    let directional = matches!(light.kind, LightKind::Directional { .. });
+    if let LightKind::Directional { direction: v } | LightKind::Point { position: v } = &mut light.kind {
+        ui.horizontal(|ui| {
+            ui.label(if directional { "Direction" } else { "Position" });
+            for (axis, c) in ["x", "y", "z"].into_iter().zip([&mut v.x, &mut v.y, &mut v.z]) {
+                let r = ui.add(DragValue::new(c).speed(0.05).prefix(format!("{axis} ")).max_decimals(2));
+                released |= r.drag_stopped() || r.lost_focus();
             }
-        }
+        });
+    }
+    egui::Grid::new("light").num_columns(2).show(ui, |ui| {
         if !matches!(light.kind, LightKind::Ambient) {
             let l = ui.label("Intensity");
             let r = ui.add(DragValue::new(&mut light.intensity).range(0.0..=10.0).speed(0.01)).labelled_by(l.id);

@@ -19,7 +19,7 @@ const GRAB: f32 = 8.0;
 /// Empty margin around the fitted profile, in points.
 const MARGIN: f32 = 24.0;
 /// Height of the canvas in points.
-pub const CANVAS_HEIGHT: f32 = 230.0;
+pub const CANVAS_HEIGHT: f32 = 190.0;
 
 /// World (r, h) ↔ canvas points.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -70,6 +70,8 @@ struct PointDrag {
     /// The canvas mapping frozen for the drag, so the profile does not slide under the pointer.
     map: CanvasMap,
     profile: Profile,
+    /// Whether an edit of this drag was committed (Escape then undoes it).
+    committed: bool,
 }
 
 /// Profile editor state that outlives a frame.
@@ -281,14 +283,17 @@ impl ProfileEditor {
             let at = ui.input(|i| i.pointer.press_origin());
             if let Some(index) = at.and_then(nearest) {
                 self.selected = Some(index);
-                self.drag = Some(PointDrag { index, map, profile: profile.clone() });
+                self.drag = Some(PointDrag { index, map, profile: profile.clone(), committed: false });
                 end_drag(ui, "profile point");
             }
         }
         if let Some(d) = &self.drag {
             if ui.input(|i| i.key_pressed(Key::Escape)) {
-                // Back to the profile the drag started from (the drag's key coalesces it).
-                edited = Some((d.profile.clone(), true));
+                // The drag's edits coalesced into one undo step: undoing it restores the start.
+                if d.committed {
+                    state.undo();
+                }
+                self.error = None;
                 self.drag = None;
             } else if response.dragged() {
                 if let Some(pos) = ui.input(|i| i.pointer.latest_pos()) {
@@ -306,7 +311,10 @@ impl ProfileEditor {
         }
         if let Some((q, coalesce)) = edited {
             let key = drag_key(ui, "profile point");
-            self.apply(state, &path, q, coalesce.then_some(key.as_str()));
+            let ok = self.apply(state, &path, q, coalesce.then_some(key.as_str()));
+            if let Some(d) = &mut self.drag {
+                d.committed |= ok;
+            }
         }
         // Always one line, so a message does not change the panel's height.
         match &self.error {

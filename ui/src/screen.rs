@@ -34,7 +34,8 @@ impl ScreenMap {
     /// The viewport point of world point `p`, or `None` behind the eye.
     pub fn project(&self, p: DVec3) -> Option<Pos2> {
         let c = self.view_proj * p.extend(1.0);
-        if !(c.w > 0.0) || !c.is_finite() {
+        // Checking finiteness first leaves a plain comparison for w (NaN already rejected).
+        if !c.is_finite() || c.w <= 0.0 {
             return None;
         }
         let (x, y) = (c.x / c.w, c.y / c.w);

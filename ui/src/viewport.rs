@@ -229,7 +229,8 @@ impl Viewport {
         if b.is_empty() {
             (DVec3::ZERO, 5.0)
         } else {
-            (b.center(), (b.size().length() * 0.75).max(1.0))
+            // A little outside the bounding sphere's core, so the handle is in view when the scene is.
+            (b.center(), (b.size().length() * 0.35).max(1.0))
         }
     }
 

@@ -386,3 +386,19 @@ fn dragging_a_move_value_moves_the_body_in_one_undo_step() {
     click(&mut h, "Undo");
     assert_eq!(h.state().state.scene, before);
 }
+
+#[test]
+fn escape_during_a_profile_drag_puts_the_profile_back() {
+    let mut h = on(cone_scene());
+    click(&mut h, "cone");
+    let before = h.state().state.scene.clone();
+    let p = h.state().profile_editor.point_pos(&h.state().state, 1).unwrap();
+    drag(&mut h, p, p + egui::vec2(30.0, -30.0), 3, false);
+    assert_ne!(h.state().state.scene, before);
+    h.key_press(Key::Escape);
+    h.run();
+    button(&h, p + egui::vec2(30.0, -30.0), false, Modifiers::NONE);
+    h.run();
+    settle(&mut h.state_mut().state);
+    assert_eq!(h.state().state.scene, before);
+}
