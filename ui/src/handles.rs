@@ -1,6 +1,8 @@
 //! On-canvas handles drawn with egui's painter: three axis arrows at the selection's origin that
-//! move it along X, Y or Z, and the light's handle. A drag follows the point of the axis nearest
-//! to the pointer's ray, so the body stays under the pointer at any camera, perspective or not.
+//! move it along X, Y or Z, three squares that move it in the XY, YZ or ZX plane, and the light's
+//! handle. An arrow drag follows the point of the axis nearest to the pointer's ray, a square the
+//! point where the ray meets the plane, so the body stays under the pointer at any camera,
+//! perspective or not.
 
 use egui::{Color32, Painter, Pos2, Stroke};
 use glam::{DMat4, DVec3};
@@ -51,6 +53,36 @@ impl Axis {
     }
 }
 
+/// What a handle constrains a move to.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Handle {
+    /// Along this axis.
+    Axis(Axis),
+    /// In the plane through the origin normal to this axis.
+    Plane(Axis),
+}
+
+impl Handle {
+    /// The world point under `ray` on this handle's line or plane through `origin`, or `None`
+    /// where the ray runs parallel to it.
+    pub fn point(self, ray: &Ray, origin: DVec3) -> Option<DVec3> {
+        match self {
+            Handle::Axis(a) => axis_param(ray, origin, a.vec()).map(|s| origin + a.vec() * s),
+            Handle::Plane(n) => {
+                let denom = ray.dir.dot(n.vec());
+                if denom.abs() < 1e-9 {
+                    return None;
+                }
+                let t = (origin - ray.origin).dot(n.vec()) / denom;
+                (t.is_finite() && t >= 0.0).then(|| ray.at(t))
+            }
+        }
+    }
+}
+
+/// Screen area (points²) below which a plane square is seen too edge-on to be used.
+const MIN_SQUARE_AREA: f32 = 40.0;
+
 /// The translation arrows at one world point.
 #[derive(Clone, Debug)]
 pub struct Gizmo {
@@ -80,21 +112,49 @@ impl Gizmo {
             .collect()
     }
 
-    /// The arrow under `pos`, the nearest one if several are.
-    pub fn grab(&self, map: &ScreenMap, pos: Pos2) -> Option<Axis> {
+    /// Screen corners of the square handle of each plane (named by its normal) that is not seen
+    /// edge-on: between 25 % and 45 % of the arrow length along the plane's two axes.
+    pub fn squares(&self, map: &ScreenMap) -> Vec<(Axis, [Pos2; 4])> {
+        let other = |n: Axis| match n {
+            Axis::X => (Axis::Y, Axis::Z),
+            Axis::Y => (Axis::Z, Axis::X),
+            Axis::Z => (Axis::X, Axis::Y),
+        };
+        Axis::ALL
+            .iter()
+            .filter_map(|&n| {
+                let (u, v) = other(n);
+                let at = |a: f64, b: f64| map.project(self.origin + (u.vec() * a + v.vec() * b) * self.length);
+                let q = [at(0.25, 0.25)?, at(0.45, 0.25)?, at(0.45, 0.45)?, at(0.25, 0.45)?];
+                (quad_area(&q) >= MIN_SQUARE_AREA).then_some((n, q))
+            })
+            .collect()
+    }
+
+    /// The handle under `pos`: a plane square containing it, else the nearest arrow within reach.
+    pub fn grab(&self, map: &ScreenMap, pos: Pos2) -> Option<Handle> {
+        if let Some((n, _)) = self.squares(map).into_iter().find(|(_, q)| in_quad(q, pos)) {
+            return Some(Handle::Plane(n));
+        }
         self.arrows(map)
             .into_iter()
             .map(|(a, o, e)| (a, segment_distance(pos, o, e)))
             .filter(|&(_, d)| d <= GRAB_POINTS)
             .min_by(|x, y| x.1.total_cmp(&y.1))
-            .map(|(a, _)| a)
+            .map(|(a, _)| Handle::Axis(a))
     }
 
-    /// Draws the arrows, `active` brighter.
-    pub fn paint(&self, map: &ScreenMap, painter: &Painter, active: Option<Axis>) {
+    /// Draws the squares and arrows, `active` brighter.
+    pub fn paint(&self, map: &ScreenMap, painter: &Painter, active: Option<Handle>) {
+        for (n, q) in self.squares(map) {
+            let on = active == Some(Handle::Plane(n));
+            let c = if on { Color32::YELLOW } else { n.color() };
+            painter.add(egui::Shape::convex_polygon(q.to_vec(), c.gamma_multiply(0.35), Stroke::new(1.0, c)));
+        }
         for (a, o, e) in self.arrows(map) {
-            let width = if active == Some(a) { 4.0 } else { 2.5 };
-            let color = if active == Some(a) { Color32::YELLOW } else { a.color() };
+            let on = active == Some(Handle::Axis(a));
+            let width = if on { 4.0 } else { 2.5 };
+            let color = if on { Color32::YELLOW } else { a.color() };
             painter.arrow(o, e - o, Stroke::new(width, color));
             let label = match a {
                 Axis::X => "X",
@@ -113,6 +173,26 @@ impl Gizmo {
             painter.circle_filled(o, 3.5, Color32::WHITE);
         }
     }
+}
+
+/// Area of a screen quadrilateral (shoelace formula).
+fn quad_area(q: &[Pos2; 4]) -> f32 {
+    let mut twice = 0.0;
+    for i in 0..4 {
+        let (a, b) = (q[i], q[(i + 1) % 4]);
+        twice += a.x * b.y - b.x * a.y;
+    }
+    twice.abs() * 0.5
+}
+
+/// Whether `p` lies inside the convex quadrilateral `q` (either orientation).
+fn in_quad(q: &[Pos2; 4], p: Pos2) -> bool {
+    let side = |i: usize| {
+        let (a, b) = (q[i], q[(i + 1) % 4]);
+        (b - a).x * (p - a).y - (b - a).y * (p - a).x
+    };
+    let s: Vec<f32> = (0..4).map(side).collect();
+    s.iter().all(|&v| v >= 0.0) || s.iter().all(|&v| v <= 0.0)
 }
 
 /// Distance from `p` to the segment `a b`.
@@ -229,6 +309,26 @@ mod tests {
         }
         let along = Ray { origin: DVec3::new(0.0, 0.0, 5.0), dir: DVec3::NEG_Z };
         assert_eq!(axis_param(&along, DVec3::ZERO, DVec3::Z), None);
+    }
+
+    #[test]
+    fn a_plane_handle_follows_the_pointer_in_its_plane_and_squares_seen_edge_on_are_hidden() {
+        let cam = Camera::perspective("p", DVec3::new(3.0, 4.0, 6.0), DVec3::ZERO, 45.0);
+        let rect = Rect::from_min_size(Pos2::ZERO, egui::vec2(640.0, 480.0));
+        let map = ScreenMap::new(&cam, rect, 640.0 / 480.0);
+        let target = DVec3::new(1.0, 0.0, -0.5);
+        let ray = map.ray(map.project(target).unwrap()).unwrap();
+        let got = Handle::Plane(Axis::Y).point(&ray, DVec3::ZERO).unwrap();
+        assert!((got - target).length() < 1e-4, "{got}");
+        let g = Gizmo::new(DVec3::ZERO, &map);
+        assert_eq!(g.squares(&map).len(), 3);
+        let (_, q) = g.squares(&map).into_iter().find(|(n, _)| *n == Axis::Y).unwrap();
+        let centre = Pos2::new(q.iter().map(|p| p.x).sum::<f32>() / 4.0, q.iter().map(|p| p.y).sum::<f32>() / 4.0);
+        assert_eq!(g.grab(&map, centre), Some(Handle::Plane(Axis::Y)));
+        let front = Camera::orthographic("f", DVec3::new(0.0, 0.0, 9.0), DVec3::ZERO, 4.0);
+        let fmap = ScreenMap::new(&front, rect, 640.0 / 480.0);
+        let names: Vec<Axis> = Gizmo::new(DVec3::ZERO, &fmap).squares(&fmap).into_iter().map(|(n, _)| n).collect();
+        assert_eq!(names, vec![Axis::Z], "only the XY square faces a front view");
     }
 
     #[test]

@@ -19,7 +19,7 @@ use lathe::scene::{leaf_of_tag, Camera, Light, LightKind, Projection, ViewPreset
 use lathe::Scene;
 
 use crate::edit::NodePath;
-use crate::handles::{axis_param, light_anchor, light_at, moved, node_origin, on_sphere, Axis, Gizmo, GRAB_POINTS};
+use crate::handles::{light_anchor, light_at, moved, node_origin, on_sphere, Gizmo, Handle, GRAB_POINTS};
 use crate::pick::PickIndex;
 use crate::screen::ScreenMap;
 use crate::state::EditorState;
@@ -69,17 +69,17 @@ impl Default for DisplayOptions {
 /// A drag in progress.
 #[derive(Clone, Debug)]
 enum Drag {
-    /// Moving `path` along `axis`.
+    /// Moving `path` along an axis or in a plane.
     Move {
         path: NodePath,
-        axis: Axis,
-        /// Axis origin and the axis parameter under the pointer when the drag began.
+        handle: Handle,
+        /// Handle origin and the point of the axis or plane under the pointer when the drag began.
         origin: DVec3,
-        start: f64,
+        start: DVec3,
         /// The scene when the drag began (each frame moves from it, so nothing accumulates).
         scene: Scene,
-        /// Distance moved so far along the axis.
-        amount: f64,
+        /// World offset so far.
+        delta: DVec3,
         /// Whether the node is inside a composite (commits per frame) rather than top-level.
         nested: bool,
         key: String,
@@ -217,8 +217,8 @@ impl Viewport {
         let map = self.screen_map()?;
         let path = state.selection.first()?;
         let mut origin = node_origin(&state.scene, path)?;
-        if let Some(Drag::Move { origin: o, axis, amount, .. }) = &self.drag {
-            origin = *o + axis.vec() * *amount;
+        if let Some(Drag::Move { origin: o, delta, .. }) = &self.drag {
+            origin = *o + *delta;
         }
         Some(Gizmo::new(origin, &map))
     }
@@ -275,7 +275,7 @@ impl Viewport {
         }
         if let (Some(map), Some(g)) = (self.screen_map(), self.gizmo(state)) {
             let active = match &self.drag {
-                Some(Drag::Move { axis, .. }) => Some(*axis),
+                Some(Drag::Move { handle, .. }) => Some(*handle),
                 _ => None,
             };
             g.paint(&map, &painter, active);
@@ -429,16 +429,16 @@ impl Viewport {
     fn start_drag(&mut self, state: &EditorState, at: Pos2) {
         let Some(map) = self.screen_map() else { return };
         if let (Some(g), Some(path)) = (self.gizmo(state), state.selection.first()) {
-            if let Some(axis) = g.grab(&map, at) {
-                let Some(start) = map.ray(at).and_then(|r| axis_param(&r, g.origin, axis.vec())) else { return };
+            if let Some(handle) = g.grab(&map, at) {
+                let Some(start) = map.ray(at).and_then(|r| handle.point(&r, g.origin)) else { return };
                 self.drags += 1;
                 self.drag = Some(Drag::Move {
                     path: path.clone(),
-                    axis,
+                    handle,
                     origin: g.origin,
                     start,
                     scene: state.scene.clone(),
-                    amount: 0.0,
+                    delta: DVec3::ZERO,
                     nested: path.len() > 1,
                     key: format!("move {path:?} drag {}", self.drags),
                     committed: false,
@@ -464,13 +464,13 @@ impl Viewport {
         let Some(ray) = map.ray(pos) else { return };
         let (_, radius) = self.light_sphere();
         match &mut self.drag {
-            Some(Drag::Move { path, axis, origin, start, scene, amount, nested, key, committed }) => {
-                let Some(s) = axis_param(&ray, *origin, axis.vec()) else { return };
-                if s - *start == *amount {
+            Some(Drag::Move { path, handle, origin, start, scene, delta: moved_by, nested, key, committed }) => {
+                let Some(p) = handle.point(&ray, *origin) else { return };
+                if p - *start == *moved_by {
                     return;
                 }
-                *amount = s - *start;
-                let delta = axis.vec() * *amount;
+                *moved_by = p - *start;
+                let delta = *moved_by;
                 if *nested {
                     if let Some(next) = moved(scene, path, delta) {
                         *committed |= state.commit(next, Some(key));
@@ -498,8 +498,8 @@ impl Viewport {
     fn finish_drag(&mut self, state: &mut EditorState) {
         let revision = state.revision;
         let committed = match self.drag.take() {
-            Some(Drag::Move { path, axis, scene, amount, nested: false, key, .. }) if amount != 0.0 => {
-                moved(&scene, &path, axis.vec() * amount).is_some_and(|next| state.commit(next, Some(&key)))
+            Some(Drag::Move { path, scene, delta, nested: false, key, .. }) if delta != DVec3::ZERO => {
+                moved(&scene, &path, delta).is_some_and(|next| state.commit(next, Some(&key)))
             }
             Some(Drag::Light { key, .. }) => self.light_preview.clone().is_some_and(|l| state.set_light(l, Some(&key))),
             _ => false,

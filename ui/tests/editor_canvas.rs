@@ -402,3 +402,23 @@ fn escape_during_a_profile_drag_puts_the_profile_back() {
     settle(&mut h.state_mut().state);
     assert_eq!(h.state().state.scene, before);
 }
+
+#[test]
+fn dragging_the_xy_square_moves_the_body_with_the_pointer_in_both_directions() {
+    let mut h = on(two_spheres());
+    click(&mut h, "left ball");
+    let map = h.state().viewport.screen_map().unwrap();
+    let gizmo = h.state().viewport.gizmo(&h.state().state).unwrap();
+    let squares = gizmo.squares(&map);
+    // Seen from the front, only the square of the XY plane (normal Z) faces the camera.
+    assert_eq!(squares.len(), 1);
+    let (normal, q) = squares[0];
+    assert_eq!(normal, lathe_ui::handles::Axis::Z);
+    let centre = Pos2::new(q.iter().map(|p| p.x).sum::<f32>() / 4.0, q.iter().map(|p| p.y).sum::<f32>() / 4.0);
+    drag(&mut h, centre, centre + egui::vec2(40.0, -30.0), 4, true);
+    let unit = ORTHO_HEIGHT / map.rect.height() as f64;
+    let t = h.state().state.scene.nodes[0].transform.translate;
+    assert!((t[0] - (-3.0 + 40.0 * unit)).abs() < 0.01 * 40.0 * unit, "{t:?}");
+    assert!((t[1] - 30.0 * unit).abs() < 0.01 * 30.0 * unit, "{t:?}");
+    assert!(t[2].abs() < 1e-9, "{t:?}");
+}
