@@ -5,8 +5,8 @@
 //! perspective or not.
 
 use egui::{Color32, Painter, Pos2, Stroke};
-use glam::{DMat4, DVec3};
-use lathe::scene::{Light, LightKind};
+use glam::{DMat4, DQuat, DVec3, EulerRot};
+use lathe::scene::{Light, LightKind, Rotation};
 use lathe::Scene;
 
 use crate::pick::Ray;
@@ -60,6 +60,8 @@ pub enum Handle {
     Axis(Axis),
     /// In the plane through the origin normal to this axis.
     Plane(Axis),
+    /// Turning about this axis through the origin.
+    Ring(Axis),
 }
 
 impl Handle {
@@ -68,7 +70,7 @@ impl Handle {
     pub fn point(self, ray: &Ray, origin: DVec3) -> Option<DVec3> {
         match self {
             Handle::Axis(a) => axis_param(ray, origin, a.vec()).map(|s| origin + a.vec() * s),
-            Handle::Plane(n) => {
+            Handle::Plane(n) | Handle::Ring(n) => {
                 let denom = ray.dir.dot(n.vec());
                 if denom.abs() < 1e-9 {
                     return None;
@@ -79,6 +81,18 @@ impl Handle {
         }
     }
 }
+
+/// Signed angle (radians, right-handed about `axis`) from `u` to `w`, both taken in the plane
+/// normal to `axis`.
+pub fn angle_about(axis: DVec3, u: DVec3, w: DVec3) -> f64 {
+    let (u, w) = (u - axis * u.dot(axis), w - axis * w.dot(axis));
+    axis.dot(u.cross(w)).atan2(u.dot(w))
+}
+
+/// Rings seen more edge-on than this (|cos| of the angle between axis and view) are hidden.
+const MIN_RING_FACING: f64 = 0.2;
+/// Ring radius relative to the arrow length.
+const RING_RADIUS: f64 = 1.2;
 
 /// Screen area (points²) below which a plane square is seen too edge-on to be used.
 const MIN_SQUARE_AREA: f32 = 40.0;
@@ -131,21 +145,59 @@ impl Gizmo {
             .collect()
     }
 
-    /// The handle under `pos`: a plane square containing it, else the nearest arrow within reach.
+    /// The screen polyline (closed) of each rotation ring that does not face the view edge-on.
+    pub fn rings(&self, map: &ScreenMap) -> Vec<(Axis, Vec<Pos2>)> {
+        let f = map.camera.forward();
+        Axis::ALL
+            .iter()
+            .filter(|a| a.vec().dot(f).abs() >= MIN_RING_FACING)
+            .filter_map(|&a| {
+                let (u, v) = match a {
+                    Axis::X => (DVec3::Y, DVec3::Z),
+                    Axis::Y => (DVec3::Z, DVec3::X),
+                    Axis::Z => (DVec3::X, DVec3::Y),
+                };
+                let r = self.length * RING_RADIUS;
+                let pts: Option<Vec<Pos2>> = (0..64)
+                    .map(|k| {
+                        let t = k as f64 / 64.0 * std::f64::consts::TAU;
+                        map.project(self.origin + (u * t.cos() + v * t.sin()) * r)
+                    })
+                    .collect();
+                Some((a, pts?))
+            })
+            .collect()
+    }
+
+    /// The handle under `pos`: a plane square containing it, else the nearest arrow within
+    /// reach, else a ring within reach.
     pub fn grab(&self, map: &ScreenMap, pos: Pos2) -> Option<Handle> {
         if let Some((n, _)) = self.squares(map).into_iter().find(|(_, q)| in_quad(q, pos)) {
             return Some(Handle::Plane(n));
         }
-        self.arrows(map)
-            .into_iter()
-            .map(|(a, o, e)| (a, segment_distance(pos, o, e)))
-            .filter(|&(_, d)| d <= GRAB_POINTS)
-            .min_by(|x, y| x.1.total_cmp(&y.1))
-            .map(|(a, _)| Handle::Axis(a))
+        let nearest = |cands: Vec<(Handle, f32)>| {
+            cands.into_iter().filter(|&(_, d)| d <= GRAB_POINTS).min_by(|x, y| x.1.total_cmp(&y.1)).map(|(h, _)| h)
+        };
+        let arrows = self.arrows(map).into_iter().map(|(a, o, e)| (Handle::Axis(a), segment_distance(pos, o, e)));
+        if let Some(h) = nearest(arrows.collect()) {
+            return Some(h);
+        }
+        let rings = self.rings(map).into_iter().map(|(a, pts)| {
+            let d = (0..pts.len())
+                .map(|k| segment_distance(pos, pts[k], pts[(k + 1) % pts.len()]))
+                .fold(f32::INFINITY, f32::min);
+            (Handle::Ring(a), d)
+        });
+        nearest(rings.collect())
     }
 
     /// Draws the squares and arrows, `active` brighter.
     pub fn paint(&self, map: &ScreenMap, painter: &Painter, active: Option<Handle>) {
+        for (a, pts) in self.rings(map) {
+            let on = active == Some(Handle::Ring(a));
+            let c = if on { Color32::YELLOW } else { a.color().gamma_multiply(0.8) };
+            painter.add(egui::Shape::closed_line(pts, Stroke::new(if on { 3.0 } else { 1.5 }, c)));
+        }
         for (n, q) in self.squares(map) {
             let on = active == Some(Handle::Plane(n));
             let c = if on { Color32::YELLOW } else { n.color() };
@@ -246,6 +298,28 @@ pub fn moved(scene: &Scene, path: &[usize], delta: DVec3) -> Option<Scene> {
     Some(s)
 }
 
+/// `scene` with the node at `path` turned by `angle` radians about the world axis `axis` through
+/// its origin (the axis is taken into the parent's frame; the rotation is stored as Euler degrees).
+pub fn rotated(scene: &Scene, path: &[usize], axis: DVec3, angle: f64) -> Option<Scene> {
+    let local = parent_world(scene, path).inverse().transform_vector3(axis).normalize_or_zero();
+    if local == DVec3::ZERO || !angle.is_finite() {
+        return None;
+    }
+    let mut s = scene.clone();
+    let n = s.node_mut(path)?;
+    let q = DQuat::from_axis_angle(local, angle) * n.transform.rotate.quat();
+    // Rotation::Euler is Rz · Ry · Rx, which is glam's ZYX order.
+    let (z, y, x) = q.to_euler(EulerRot::ZYX);
+    n.transform.rotate = Rotation::Euler([x.to_degrees(), y.to_degrees(), z.to_degrees()]);
+    Some(s)
+}
+
+/// The world transform that shows the result of `rotated` on a top-level node's world mesh:
+/// the turn about `axis` through `origin`.
+pub fn turn_about(origin: DVec3, axis: DVec3, angle: f64) -> DMat4 {
+    DMat4::from_translation(origin) * DMat4::from_axis_angle(axis, angle) * DMat4::from_translation(-origin)
+}
+
 /// Where the light's handle is drawn: a point light at its position; a directional light on the
 /// far side of `center` from where it shines, `radius` away; an ambient light has none.
 pub fn light_anchor(light: &Light, center: DVec3, radius: f64) -> Option<DVec3> {
@@ -329,6 +403,25 @@ mod tests {
         let fmap = ScreenMap::new(&front, rect, 640.0 / 480.0);
         let names: Vec<Axis> = Gizmo::new(DVec3::ZERO, &fmap).squares(&fmap).into_iter().map(|(n, _)| n).collect();
         assert_eq!(names, vec![Axis::Z], "only the XY square faces a front view");
+    }
+
+    #[test]
+    fn a_ring_turn_matches_its_preview_and_keeps_the_origin() {
+        let mut n = Node::new("b", NodeKind::Body(Body::preset("cone", Segments::default())));
+        n.transform = Transform { rotate: Rotation::Euler([10.0, 20.0, 0.0]), ..Transform::translation(1.0, 2.0, 3.0) };
+        let scene = Scene { nodes: vec![n], ..Scene::default() };
+        let angle = 0.7;
+        let turned = rotated(&scene, &[0], DVec3::Y, angle).unwrap();
+        let before = scene.nodes[0].transform.matrix();
+        let after = turned.nodes[0].transform.matrix();
+        let preview = turn_about(DVec3::new(1.0, 2.0, 3.0), DVec3::Y, angle) * before;
+        for p in [DVec3::ZERO, DVec3::X, DVec3::new(0.3, 1.0, -2.0)] {
+            let (a, b) = (after.transform_point3(p), preview.transform_point3(p));
+            assert!((a - b).length() < 1e-9, "{a} vs {b}");
+        }
+        assert_eq!(turned.nodes[0].transform.translate, [1.0, 2.0, 3.0]);
+        let q = angle_about(DVec3::Y, DVec3::X, DVec3::new(0.0, 5.0, -1.0));
+        assert!((q - std::f64::consts::FRAC_PI_2).abs() < 1e-12, "{q}");
     }
 
     #[test]

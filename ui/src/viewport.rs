@@ -1,6 +1,6 @@
 //! The 3D view: the software renderer's frame shown as an egui texture, redrawn only when what it
 //! depends on changed; orbit / pan / zoom, view presets, picking by click, the axis handles that
-//! move the selection and the light's handle.
+//! move and turn the selection, and the light's handle.
 //!
 //! A handle drag of a top-level node is previewed by moving its render item (no re-evaluation, so
 //! it stays fluid even for a big boolean) and committed once on release; a node inside a
@@ -19,7 +19,9 @@ use lathe::scene::{leaf_of_tag, Camera, Light, LightKind, Projection, ViewPreset
 use lathe::Scene;
 
 use crate::edit::NodePath;
-use crate::handles::{light_anchor, light_at, moved, node_origin, on_sphere, Gizmo, Handle, GRAB_POINTS};
+use crate::handles::{
+    angle_about, light_anchor, light_at, moved, node_origin, on_sphere, rotated, turn_about, Gizmo, Handle, GRAB_POINTS,
+};
 use crate::pick::PickIndex;
 use crate::screen::ScreenMap;
 use crate::state::EditorState;
@@ -44,7 +46,7 @@ struct Drawn {
     camera: Camera,
     light: Light,
     display: DisplayOptions,
-    preview: Option<(usize, [f64; 3])>,
+    preview: Option<(usize, DMat4)>,
 }
 
 /// How the view draws, independent of the scene.
@@ -78,8 +80,11 @@ enum Drag {
         start: DVec3,
         /// The scene when the drag began (each frame moves from it, so nothing accumulates).
         scene: Scene,
-        /// World offset so far.
+        /// World offset so far (arrows and squares).
         delta: DVec3,
+        /// Turn so far in radians, and the handle point it was last measured from (rings).
+        angle: f64,
+        last: DVec3,
         /// Whether the node is inside a composite (commits per frame) rather than top-level.
         nested: bool,
         key: String,
@@ -112,8 +117,8 @@ pub struct Viewport {
     drag: Option<Drag>,
     /// Counts drags, so each one coalesces under its own undo key.
     drags: u64,
-    /// Render preview of a top-level move: scene index and world offset.
-    preview: Option<(usize, [f64; 3])>,
+    /// Render preview of a top-level move or turn: scene index and world transform.
+    preview: Option<(usize, DMat4)>,
     /// Render preview of a light drag.
     light_preview: Option<Light>,
     /// The revision before a drag's commit: the previews stay until the committed result
@@ -129,6 +134,41 @@ pub struct Viewport {
     pub frame_ms: f64,
     /// Why the last frame failed, if it did.
     pub error: Option<String>,
+}
+
+/// The change a handle drag makes so far.
+#[derive(Clone, Copy, Debug)]
+struct Edit {
+    handle: Handle,
+    origin: DVec3,
+    delta: DVec3,
+    angle: f64,
+}
+
+impl Edit {
+    /// Whether it changes nothing.
+    fn is_none(&self) -> bool {
+        match self.handle {
+            Handle::Ring(_) => self.angle == 0.0,
+            _ => self.delta == DVec3::ZERO,
+        }
+    }
+
+    /// `scene` with the change applied to the node at `path`.
+    fn apply(&self, scene: &Scene, path: &[usize]) -> Option<Scene> {
+        match self.handle {
+            Handle::Ring(a) => rotated(scene, path, a.vec(), self.angle),
+            _ => moved(scene, path, self.delta),
+        }
+    }
+
+    /// The world transform that shows the change on a top-level node's evaluated mesh.
+    fn preview(&self) -> DMat4 {
+        match self.handle {
+            Handle::Ring(a) => turn_about(self.origin, a.vec(), self.angle),
+            _ => DMat4::from_translation(self.delta),
+        }
+    }
 }
 
 /// Whether every corner of `bounds` projects inside the image of `camera`.
@@ -439,6 +479,8 @@ impl Viewport {
                     start,
                     scene: state.scene.clone(),
                     delta: DVec3::ZERO,
+                    angle: 0.0,
+                    last: start,
                     nested: path.len() > 1,
                     key: format!("move {path:?} drag {}", self.drags),
                     committed: false,
@@ -464,19 +506,22 @@ impl Viewport {
         let Some(ray) = map.ray(pos) else { return };
         let (_, radius) = self.light_sphere();
         match &mut self.drag {
-            Some(Drag::Move { path, handle, origin, start, scene, delta: moved_by, nested, key, committed }) => {
+            Some(Drag::Move { path, handle, origin, start, scene, delta, angle, last, nested, key, committed }) => {
                 let Some(p) = handle.point(&ray, *origin) else { return };
-                if p - *start == *moved_by {
-                    return;
+                if let Handle::Ring(a) = *handle {
+                    // Summed in small steps, so a drag may turn more than half a turn.
+                    *angle += angle_about(a.vec(), *last - *origin, p - *origin);
+                    *last = p;
+                } else {
+                    *delta = p - *start;
                 }
-                *moved_by = p - *start;
-                let delta = *moved_by;
+                let edit = Edit { handle: *handle, origin: *origin, delta: *delta, angle: *angle };
                 if *nested {
-                    if let Some(next) = moved(scene, path, delta) {
+                    if let Some(next) = edit.apply(scene, path) {
                         *committed |= state.commit(next, Some(key));
                     }
                 } else if let Some(&top) = path.first() {
-                    self.preview = Some((top, delta.to_array()));
+                    self.preview = Some((top, edit.preview()));
                 }
             }
             Some(Drag::Light { light, center, .. }) if matches!(light.kind, LightKind::Directional { .. }) => {
@@ -498,8 +543,9 @@ impl Viewport {
     fn finish_drag(&mut self, state: &mut EditorState) {
         let revision = state.revision;
         let committed = match self.drag.take() {
-            Some(Drag::Move { path, scene, delta, nested: false, key, .. }) if delta != DVec3::ZERO => {
-                moved(&scene, &path, delta).is_some_and(|next| state.commit(next, Some(&key)))
+            Some(Drag::Move { path, handle, origin, scene, delta, angle, nested: false, key, .. }) => {
+                let edit = Edit { handle, origin, delta, angle };
+                !edit.is_none() && edit.apply(&scene, &path).is_some_and(|next| state.commit(next, Some(&key)))
             }
             Some(Drag::Light { key, .. }) => self.light_preview.clone().is_some_and(|l| state.set_light(l, Some(&key))),
             _ => false,
@@ -551,7 +597,7 @@ impl Viewport {
             for (item, top) in self.items.iter_mut().zip(&e.nodes) {
                 item.outlined = self.display.wireframe || now.outlined.contains(&top.index);
                 item.transform = match now.preview {
-                    Some((i, d)) if i == top.index => DMat4::from_translation(DVec3::from_array(d)),
+                    Some((i, m)) if i == top.index => m,
                     _ => DMat4::IDENTITY,
                 };
             }

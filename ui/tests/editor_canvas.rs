@@ -134,10 +134,16 @@ fn clicking_picks_the_body_under_the_pointer_and_empty_space_clears() {
     let right = mesh_center(&h, 1);
     click_at(&mut h, right, Modifiers::SHIFT);
     assert_eq!(h.state().state.selection, vec![vec![0]]);
-    // Halfway between the balls, below the selection's X arrow, there is only background.
+    // Halfway between the balls, below the selection's handles, there is only background.
     let (left, right) = (mesh_center(&h, 0), mesh_center(&h, 1));
-    let between = Pos2::new((left.x + right.x) * 0.5, left.y + 25.0);
+    let (g, map) = (h.state().viewport.gizmo(&h.state().state).unwrap(), h.state().viewport.screen_map().unwrap());
+    let o = map.project(g.origin).unwrap();
+    let ring = g.rings(&map).iter().map(|(_, p)| (p[0] - o).length()).fold(0.0, f32::max);
+    let x = (left.x + right.x) * 0.5;
+    let below = ((ring + 20.0).powi(2) - (x - o.x).powi(2)).max(0.0).sqrt();
+    let between = Pos2::new(x, o.y + below);
     assert_eq!(h.state().viewport.pick(&h.state().state, between), None);
+    assert_eq!(g.grab(&map, between), None);
     click_at(&mut h, between, Modifiers::NONE);
     assert!(h.state().state.selection.is_empty());
 }
@@ -421,4 +427,39 @@ fn dragging_the_xy_square_moves_the_body_with_the_pointer_in_both_directions() {
     assert!((t[0] - (-3.0 + 40.0 * unit)).abs() < 0.01 * 40.0 * unit, "{t:?}");
     assert!((t[1] - 30.0 * unit).abs() < 0.01 * 30.0 * unit, "{t:?}");
     assert!(t[2].abs() < 1e-9, "{t:?}");
+}
+
+#[test]
+fn dragging_the_z_ring_turns_the_body_about_its_origin() {
+    let mut h = on(two_spheres());
+    click(&mut h, "right ball");
+    let before = h.state().state.scene.clone();
+    let map = h.state().viewport.screen_map().unwrap();
+    let gizmo = h.state().viewport.gizmo(&h.state().state).unwrap();
+    let o = map.project(gizmo.origin).unwrap();
+    // Seen from the front only the ring about Z faces the view; grab it on its left and pull it a
+    // quarter turn down (clockwise on screen, which is negative about +Z pointing at the viewer).
+    let rings = gizmo.rings(&map);
+    assert_eq!(rings.iter().map(|(a, _)| *a).collect::<Vec<_>>(), vec![lathe_ui::handles::Axis::Z]);
+    let r = (rings[0].1[0] - o).length();
+    let from = o + egui::vec2(-r, 0.0);
+    let to = o + egui::vec2(0.0, -r);
+    h.hover_at(from);
+    h.run();
+    button(&h, from, true, Modifiers::NONE);
+    h.run();
+    for k in 1..=8 {
+        let t = k as f32 / 8.0 * std::f32::consts::FRAC_PI_2;
+        h.hover_at(o + egui::vec2(-r * t.cos(), -r * t.sin()));
+        h.run();
+    }
+    button(&h, to, false, Modifiers::NONE);
+    h.run();
+    settle(&mut h.state_mut().state);
+    let n = &h.state().state.scene.nodes[1];
+    let lathe::scene::Rotation::Euler([x, y, z]) = n.transform.rotate else { panic!("{:?}", n.transform.rotate) };
+    assert!(x.abs() < 1e-6 && y.abs() < 1e-6 && (z + 90.0).abs() < 1.0, "turned to {:?}", [x, y, z]);
+    assert_eq!(n.transform.translate, before.nodes[1].transform.translate);
+    click(&mut h, "Undo");
+    assert_eq!(h.state().state.scene, before);
 }
