@@ -12,10 +12,11 @@ use std::time::Instant;
 use egui::{Color32, ColorImage, Key, Modifiers, Pos2, Rect, Sense, Stroke, TextureHandle, TextureOptions, Vec2};
 use glam::{DMat4, DVec3};
 use lathe::geom::Aabb;
+use lathe::mesh::{Mesh, SourceTag};
 use lathe::render::{
     items_bounds, scene_camera, scene_items, Frame, Overlay, RenderItem, Renderer, Rgba, Settings, Shading,
 };
-use lathe::scene::{leaf_of_tag, Camera, Light, LightKind, Projection, ViewPreset};
+use lathe::scene::{leaf_of_tag, leaf_paths, Camera, Light, LightKind, Projection, ViewPreset};
 use lathe::Scene;
 
 use crate::edit::NodePath;
@@ -33,6 +34,8 @@ const ZOOM_PER_POINT: f64 = 0.002;
 
 /// Linear colour of the selection outline (orange).
 const SELECTION_COLOR: Rgba = [1.0, 0.35, 0.02, 1.0];
+/// Linear colour of a selected node's own triangles inside a composite (light orange).
+const HIGHLIGHT_COLOR: Rgba = [1.0, 0.55, 0.25, 1.0];
 /// Linear colour of the wireframe overlay when it replaces the selection outline.
 const WIRE_COLOR: Rgba = [0.02, 0.02, 0.02, 1.0];
 
@@ -42,6 +45,8 @@ struct Drawn {
     revision: u64,
     /// Top-level scene indices drawn with a selection outline.
     outlined: Vec<usize>,
+    /// The selection (a node inside a composite is drawn tinted).
+    selection: Vec<NodePath>,
     size: [u32; 2],
     camera: Camera,
     light: Light,
@@ -121,6 +126,9 @@ pub struct Viewport {
     preview: Option<(usize, DMat4)>,
     /// Render preview of a light drag.
     light_preview: Option<Light>,
+    /// Tinted copies of the visible triangles of selected nodes inside composites, keyed by the
+    /// revision and (top-level index, source tags) they were cut for.
+    highlight: Option<(u64, Vec<(usize, Vec<SourceTag>)>, Vec<(usize, RenderItem)>)>,
     /// The revision before a drag's commit: the previews stay until the committed result
     /// arrives (a later revision), so the body does not jump back meanwhile.
     preview_until: Option<u64>,
@@ -566,6 +574,50 @@ impl Viewport {
         self.light_preview = None;
     }
 
+    /// Keeps the tinted copies of the selected nodes inside composites up to date: a selected
+    /// node inside a composite is shown by its own surviving triangles (the ones carrying the
+    /// source tags of its leaves), outlined, within the object that contains it.
+    fn update_highlight(&mut self, state: &EditorState) {
+        let Some(e) = &state.evaluation else {
+            self.highlight = None;
+            return;
+        };
+        let leaves = leaf_paths(&state.scene);
+        let mut want: Vec<(usize, Vec<SourceTag>)> = Vec::new();
+        for sel in state.selection.iter().filter(|p| p.len() > 1) {
+            let tags =
+                leaves.iter().enumerate().filter(|(_, l)| l.starts_with(sel)).map(|(k, _)| SourceTag(k as u32 + 1));
+            match want.iter_mut().find(|(t, _)| *t == sel[0]) {
+                Some((_, v)) => v.extend(tags),
+                None => want.push((sel[0], tags.collect())),
+            }
+        }
+        for (_, v) in &mut want {
+            v.sort();
+            v.dedup();
+        }
+        if self.highlight.as_ref().is_some_and(|(r, w, _)| *r == state.revision && *w == want) {
+            return;
+        }
+        let parts = want
+            .iter()
+            .filter_map(|(top, tags)| {
+                let node = e.nodes.iter().find(|n| n.index == *top)?;
+                let m = &node.mesh;
+                let triangles: Vec<[u32; 3]> =
+                    m.triangles.iter().zip(&m.tags).filter(|(_, t)| tags.contains(t)).map(|(tri, _)| *tri).collect();
+                if triangles.is_empty() {
+                    return None;
+                }
+                let part = Mesh::from_triangles(m.positions.clone(), triangles, tags[0]);
+                let mut item = RenderItem::new(&part).ok()?.with_color(HIGHLIGHT_COLOR);
+                item.casts_shadow = false;
+                Some((*top, item))
+            })
+            .collect();
+        self.highlight = Some((state.revision, want, parts));
+    }
+
     /// Renders a new frame if anything it depends on changed.
     fn redraw(&mut self, ctx: &egui::Context, state: &EditorState, size: [u32; 2]) {
         if self.preview_until.is_some_and(|r| r != state.revision) {
@@ -584,6 +636,7 @@ impl Viewport {
         let now = Drawn {
             revision: state.revision,
             outlined,
+            selection: state.selection.clone(),
             size,
             camera,
             light: light.clone(),
@@ -593,15 +646,24 @@ impl Viewport {
         if self.drawn.as_ref() == Some(&now) {
             return;
         }
+        let placed = |top: usize| match now.preview {
+            Some((i, m)) if i == top => m,
+            _ => DMat4::IDENTITY,
+        };
         if let Some(e) = &state.evaluation {
             for (item, top) in self.items.iter_mut().zip(&e.nodes) {
                 item.outlined = self.display.wireframe || now.outlined.contains(&top.index);
-                item.transform = match now.preview {
-                    Some((i, m)) if i == top.index => m,
-                    _ => DMat4::IDENTITY,
-                };
+                item.transform = placed(top.index);
             }
         }
+        self.update_highlight(state);
+        // The tinted copies go first: the depth test is strict in submission order, so on their
+        // (identical) triangles they win over the full mesh drawn after them.
+        let mut list: Vec<RenderItem> = Vec::with_capacity(self.items.len() + 1);
+        if let Some((_, _, parts)) = &self.highlight {
+            list.extend(parts.iter().map(|(top, item)| item.clone().with_transform(placed(*top))));
+        }
+        list.extend(self.items.iter().cloned());
         let mut settings = Settings::sized(size[0], size[1]);
         settings.shading = self.display.shading;
         settings.shadows = self.display.shadows;
@@ -612,7 +674,7 @@ impl Viewport {
             (Overlay::Silhouette, SELECTION_COLOR)
         };
         let start = Instant::now();
-        match self.renderer.render(&self.items, &now.camera, &light, &settings) {
+        match self.renderer.render(&list, &now.camera, &light, &settings) {
             Ok(frame) => {
                 self.frame_ms = start.elapsed().as_secs_f64() * 1e3;
                 let image =

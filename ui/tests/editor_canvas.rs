@@ -158,8 +158,16 @@ fn picking_inside_a_composite_selects_the_leaf_it_came_from() {
     // The union of two apart balls is one mesh; aim at the right half of its box.
     let b = e.nodes[0].mesh.bbox();
     let p = h.state().viewport.screen_map().unwrap().project(DVec3::new(3.0, b.center().y, 0.0)).unwrap();
+    let plain = image(&h);
     click_at(&mut h, p, Modifiers::NONE);
     assert_eq!(h.state().state.selection, vec![vec![0, 1]]);
+    // The picked ball is tinted: the pixel under the pointer turns orange (red well above blue).
+    let f = h.state().viewport.frame.as_ref().unwrap();
+    let rect = h.state().viewport.rect.unwrap();
+    let ppp = f.width as f32 / rect.width();
+    let px = f.pixel(((p.x - rect.left()) * ppp) as u32, ((p.y - rect.top()) * ppp) as u32).unwrap();
+    assert!(px[0] as i32 > px[2] as i32 + 60, "pixel {px:?} is not tinted");
+    assert!(differing(&image(&h), &plain) > 0);
 }
 
 #[test]
