@@ -128,7 +128,7 @@ pub struct Viewport {
     light_preview: Option<Light>,
     /// Tinted copies of the visible triangles of selected nodes inside composites, keyed by the
     /// revision and (top-level index, source tags) they were cut for.
-    highlight: Option<(u64, Vec<(usize, Vec<SourceTag>)>, Vec<(usize, RenderItem)>)>,
+    highlight: Option<Highlight>,
     /// The revision before a drag's commit: the previews stay until the committed result
     /// arrives (a later revision), so the body does not jump back meanwhile.
     preview_until: Option<u64>,
@@ -142,6 +142,15 @@ pub struct Viewport {
     pub frame_ms: f64,
     /// Why the last frame failed, if it did.
     pub error: Option<String>,
+}
+
+/// Tinted parts of selected nodes inside composites: the revision and the (top-level index,
+/// source tags) they were cut for, and the parts with their top-level index.
+#[derive(Clone, Debug)]
+struct Highlight {
+    revision: u64,
+    wanted: Vec<(usize, Vec<SourceTag>)>,
+    parts: Vec<(usize, RenderItem)>,
 }
 
 /// The change a handle drag makes so far.
@@ -596,7 +605,7 @@ impl Viewport {
             v.sort();
             v.dedup();
         }
-        if self.highlight.as_ref().is_some_and(|(r, w, _)| *r == state.revision && *w == want) {
+        if self.highlight.as_ref().is_some_and(|h| h.revision == state.revision && h.wanted == want) {
             return;
         }
         let parts = want
@@ -615,7 +624,7 @@ impl Viewport {
                 Some((*top, item))
             })
             .collect();
-        self.highlight = Some((state.revision, want, parts));
+        self.highlight = Some(Highlight { revision: state.revision, wanted: want, parts });
     }
 
     /// Renders a new frame if anything it depends on changed.
@@ -660,8 +669,8 @@ impl Viewport {
         // The tinted copies go first: the depth test is strict in submission order, so on their
         // (identical) triangles they win over the full mesh drawn after them.
         let mut list: Vec<RenderItem> = Vec::with_capacity(self.items.len() + 1);
-        if let Some((_, _, parts)) = &self.highlight {
-            list.extend(parts.iter().map(|(top, item)| item.clone().with_transform(placed(*top))));
+        if let Some(h) = &self.highlight {
+            list.extend(h.parts.iter().map(|(top, item)| item.clone().with_transform(placed(*top))));
         }
         list.extend(self.items.iter().cloned());
         let mut settings = Settings::sized(size[0], size[1]);
