@@ -19,7 +19,7 @@ const GRAB: f32 = 8.0;
 /// Empty margin around the fitted profile, in points.
 const MARGIN: f32 = 24.0;
 /// Height of the canvas in points.
-pub const CANVAS_HEIGHT: f32 = 190.0;
+pub const CANVAS_HEIGHT: f32 = 200.0;
 
 /// World (r, h) ↔ canvas points.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -177,6 +177,10 @@ impl ProfileEditor {
 
     /// Draws the editor for the first selected node.
     pub fn show(&mut self, ui: &mut egui::Ui, state: &mut EditorState) {
+        // One height whatever is shown (a hint, or header, point row, canvas and message), so the
+        // viewport above does not jump when the selection changes.
+        let row = ui.spacing().interact_size.y + ui.spacing().item_spacing.y;
+        ui.set_min_height(CANVAS_HEIGHT + 4.0 * row);
         let path = state.selection.first().cloned();
         if path != self.path {
             self.path = path.clone();
@@ -192,8 +196,6 @@ impl ProfileEditor {
                     _ => "select a body to edit its profile".into(),
                 };
                 ui.label(format!("Profile: {why}."));
-                // Keep the panel's height, so the viewport does not jump when the selection changes.
-                ui.allocate_space(egui::vec2(ui.available_width(), CANVAS_HEIGHT + 2.0 * ui.spacing().interact_size.y));
                 self.hovered = false;
                 self.map = None;
                 return;
@@ -373,7 +375,7 @@ impl ProfileEditor {
             painter.rect_filled(
                 Rect::from_min_max(rect.left_top(), Pos2::new(x0.min(rect.right()), rect.bottom())),
                 0.0,
-                Color32::from_rgba_unmultiplied(120, 30, 30, 40),
+                Color32::from_rgba_unmultiplied(120, 30, 30, 24),
             );
         }
         painter.line_segment(

@@ -370,7 +370,7 @@ fn dragging_the_light_handle_re_aims_the_light_in_one_undo_step() {
     let mut h = on(two_spheres());
     let start = h.state().viewport.light_handle(&h.state().state).expect("no light handle");
     let before = (h.state().state.scene.clone(), image(&h));
-    drag(&mut h, start, start + egui::vec2(-120.0, 40.0), 6, true);
+    drag(&mut h, start, start + egui::vec2(-60.0, 20.0), 6, true);
     let light = h.state().state.scene.light.clone().expect("the drag set no light");
     let LightKind::Directional { direction } = light.kind else { panic!("{:?}", light.kind) };
     let old = lathe::scene::Light::default();
@@ -379,7 +379,7 @@ fn dragging_the_light_handle_re_aims_the_light_in_one_undo_step() {
     assert!(differing(&image(&h), &before.1) > 0);
     // The handle followed the pointer.
     let end = h.state().viewport.light_handle(&h.state().state).unwrap();
-    assert!((end - (start + egui::vec2(-120.0, 40.0))).length() < 1.0, "{end:?}");
+    assert!((end - (start + egui::vec2(-60.0, 20.0))).length() < 1.0, "{end:?}");
     click(&mut h, "Undo");
     assert_eq!(h.state().state.scene, before.0);
 }
