@@ -29,7 +29,7 @@ fn main() {
     let t = Instant::now();
     let index = PickIndex::new(&e);
     let build_ms = t.elapsed().as_secs_f64() * 1e3;
-    let cam = Camera::perspective("p", DVec3::new(0.0, 0.9, 6.0), DVec3::new(0.0, 0.9, 0.0), 45.0);
+    let cam = Camera::perspective("p", DVec3::new(0.0, 0.6, 3.2), DVec3::new(0.0, 0.6, 0.0), 45.0);
     let rays: Vec<_> = (0..20)
         .flat_map(|i| (0..10).map(move |j| DVec2::new(i as f64 / 9.5 - 1.0, j as f64 / 4.5 - 1.0)))
         .filter_map(|ndc| ray_through(&cam, 16.0 / 9.0, ndc))
