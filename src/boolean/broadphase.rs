@@ -3,11 +3,14 @@
 //! Revolved bodies are made of long thin triangles (side strips spanning the height, cap fans meeting on
 //! the axis) whose bounding boxes overlap quadratically. An adaptive kd split over the region where the two
 //! meshes' boxes overlap sends each triangle only into the cells it really touches (separating-axis
-//! triangle–box test), so a fan wedge occupies the few cells along it, not its whole box. Leaves stop
-//! splitting when few pairs remain. The test is conservative (boxes are inflated a little), so a pair that
-//! touches is never missed; pairs that do not touch are rejected exactly by the next stage.
+//! triangle–box test), so a fan wedge occupies the few cells along it, not its whole box. Each child cell
+//! is shrunk to where boxes of both sides meet, so empty space and one-sided regions cost nothing. Leaves
+//! stop splitting when few pairs remain and emit only pairs whose boxes overlap. Every test is
+//! conservative (boxes and separating distances carry a margin far above rounding), so a pair that touches
+//! is never missed; pairs that do not touch are rejected exactly by the next stage.
 
 use glam::DVec3;
+use rayon::prelude::*;
 
 use crate::geom::Aabb;
 use crate::mesh::Mesh;
@@ -21,59 +24,73 @@ const MAX_STALL: u32 = 6;
 const MAX_DEPTH: u32 = 60;
 /// Nodes with more triangles than this split their two halves in parallel.
 const PARALLEL_MIN: usize = 2048;
+/// Relative margin of every floating test, far above the rounding error of the few operations involved.
+const REL_MARGIN: f64 = 2e-9;
 
 /// All candidate pairs `(triangle of a, triangle of b)`, sorted and without duplicates.
 pub(crate) fn candidate_pairs(a: &Mesh, b: &Mesh) -> Vec<(u32, u32)> {
-    let ta: Vec<[DVec3; 3]> = (0..a.triangles.len()).map(|t| a.corners(t)).collect();
-    let tb: Vec<[DVec3; 3]> = (0..b.triangles.len()).map(|t| b.corners(t)).collect();
-    let ba: Vec<Aabb> = ta.iter().map(|p| Aabb::from_points(*p)).collect();
-    let bb: Vec<Aabb> = tb.iter().map(|p| Aabb::from_points(*p)).collect();
-    let all_a = ba.iter().fold(Aabb::EMPTY, |x, y| x.union(*y));
-    let all_b = bb.iter().fold(Aabb::EMPTY, |x, y| x.union(*y));
+    let all_a = a.bbox();
+    let all_b = b.bbox();
     let root = Aabb { min: all_a.min.max(all_b.min), max: all_a.max.min(all_b.max) };
-    if root.is_empty() {
+    if a.triangles.is_empty() || b.triangles.is_empty() || root.is_empty() {
         return Vec::new();
     }
-    let sides = Sides { ta: &ta, tb: &tb, ba: &ba, bb: &bb };
-    let la: Vec<u32> = (0..ta.len() as u32).filter(|&t| sides.touches_a(t, &root)).collect();
-    let lb: Vec<u32> = (0..tb.len() as u32).filter(|&t| sides.touches_b(t, &root)).collect();
+    let scale = all_a.min.abs().max(all_a.max.abs()).max(all_b.min.abs()).max(all_b.max.abs()).max_element();
+    let margin = scale * REL_MARGIN + f64::MIN_POSITIVE;
+    let grown = grow(&root, margin);
+    let (ta, tb) = rayon::join(|| prepared(a), || prepared(b));
+    // Only boxes at the root: a triangle's box meeting the overlap region is cheap to test and rejects
+    // everything far away; the exact shape test starts with the first split.
+    let (la, lb) = rayon::join(
+        || (0..ta.len() as u32).filter(|&t| ta[t as usize].bbox.overlaps(&grown)).collect::<Vec<u32>>(),
+        || (0..tb.len() as u32).filter(|&t| tb[t as usize].bbox.overlaps(&grown)).collect::<Vec<u32>>(),
+    );
+    let sides = Sides { ta: &ta, tb: &tb, margin };
     let mut pairs = sides.split(root, la, lb, 0, 0);
-    pairs.sort_unstable();
+    pairs.par_sort_unstable();
     pairs.dedup();
     pairs
 }
 
-/// The triangles and boxes of both meshes.
+/// A triangle and its box (edges and normal are recomputed where needed: cheaper than the memory).
+#[derive(Debug)]
+struct Tri {
+    v: [DVec3; 3],
+    bbox: Aabb,
+}
+
+impl Tri {
+    fn new(v: [DVec3; 3]) -> Tri {
+        Tri { v, bbox: Aabb::from_points(v) }
+    }
+
+    /// Edges `v1 − v0, v2 − v1, v0 − v2`.
+    fn edges(&self) -> [DVec3; 3] {
+        let v = &self.v;
+        [v[1] - v[0], v[2] - v[1], v[0] - v[2]]
+    }
+}
+
+fn prepared(m: &Mesh) -> Vec<Tri> {
+    (0..m.triangles.len()).into_par_iter().map(|t| Tri::new(m.corners(t))).collect()
+}
+
+/// The triangles of both meshes and the absolute margin of the floating tests.
 struct Sides<'a> {
-    ta: &'a [[DVec3; 3]],
-    tb: &'a [[DVec3; 3]],
-    ba: &'a [Aabb],
-    bb: &'a [Aabb],
+    ta: &'a [Tri],
+    tb: &'a [Tri],
+    margin: f64,
 }
 
 impl Sides<'_> {
-    fn touches_a(&self, t: u32, cell: &Aabb) -> bool {
-        self.ba[t as usize].overlaps(&inflated(cell)) && triangle_touches_box(&self.ta[t as usize], cell)
-    }
-
-    fn touches_b(&self, t: u32, cell: &Aabb) -> bool {
-        self.bb[t as usize].overlaps(&inflated(cell)) && triangle_touches_box(&self.tb[t as usize], cell)
-    }
-
     /// Recursive kd split of `cell`; returns the (unsorted, possibly repeated) pairs of its leaves.
+    /// Every triangle of `la` and `lb` may touch `cell` (a superset is fine: it only adds candidates).
     fn split(&self, cell: Aabb, la: Vec<u32>, lb: Vec<u32>, depth: u32, stall: u32) -> Vec<(u32, u32)> {
         if la.is_empty() || lb.is_empty() {
             return Vec::new();
         }
-
         if la.len() * lb.len() <= LEAF_PAIRS || depth >= MAX_DEPTH || stall >= MAX_STALL {
-            let mut out = Vec::with_capacity(la.len() * lb.len());
-            for &x in &la {
-                for &y in &lb {
-                    out.push((x, y));
-                }
-            }
-            return out;
+            return self.leaf_pairs(&la, &lb);
         }
         let size = cell.size();
         let axis = if size.x >= size.y && size.x >= size.z {
@@ -87,86 +104,220 @@ impl Sides<'_> {
         let (mut lo, mut hi) = (cell, cell);
         lo.max[axis] = mid;
         hi.min[axis] = mid;
-        // A triangle already known to touch the parent and lying wholly on one side of the split
-        // plane touches exactly that child; only triangles straddling the plane need the full test.
-        let child = |c: Aabb, upper: bool| {
-            let grown = inflated(&c);
-            let keep = |boxes: &[Aabb], tris: &[[DVec3; 3]], t: u32| {
-                let b = &boxes[t as usize];
-                let (below, above) = (b.max[axis] < mid, b.min[axis] > mid);
-                if below || above {
-                    return above == upper;
-                }
-                b.overlaps(&grown) && triangle_touches_box(&tris[t as usize], &c)
-            };
-            let ca: Vec<u32> = la.iter().copied().filter(|&t| keep(self.ba, self.ta, t)).collect();
-            let cb: Vec<u32> = lb.iter().copied().filter(|&t| keep(self.bb, self.tb, t)).collect();
-            let st = if ca.len() == la.len() && cb.len() == lb.len() { stall + 1 } else { 0 };
-            (ca, cb, st)
+        let (n_a, n_b) = (la.len(), lb.len());
+        let (a_lo, a_hi) = self.partition(self.ta, &la, [&lo, &hi], axis, mid);
+        let (b_lo, b_hi) = self.partition(self.tb, &lb, [&lo, &hi], axis, mid);
+        drop((la, lb));
+        let go = |c: Aabb, ca: Vec<u32>, cb: Vec<u32>| {
+            if ca.is_empty() || cb.is_empty() {
+                return Vec::new();
+            }
+            // Shrink the child to where boxes of both sides meet: a touching pair touches there.
+            let ua = ca.iter().fold(Aabb::EMPTY, |x, &t| x.union(self.ta[t as usize].bbox));
+            let ub = cb.iter().fold(Aabb::EMPTY, |x, &t| x.union(self.tb[t as usize].bbox));
+            let tight = Aabb { min: c.min.max(ua.min).max(ub.min), max: c.max.min(ua.max).min(ub.max) };
+            if tight.is_empty() {
+                return Vec::new();
+            }
+            let st = if ca.len() == n_a && cb.len() == n_b { stall + 1 } else { 0 };
+            self.split(tight, ca, cb, depth + 1, st)
         };
-        let go = |c: Aabb, upper: bool| {
-            let (ca, cb, st) = child(c, upper);
-            self.split(c, ca, cb, depth + 1, st)
-        };
-        if la.len() + lb.len() > PARALLEL_MIN {
-            let (mut x, y) = rayon::join(|| go(lo, false), || go(hi, true));
+        if n_a + n_b > PARALLEL_MIN {
+            let (mut x, y) = rayon::join(|| go(lo, a_lo, b_lo), || go(hi, a_hi, b_hi));
             x.extend(y);
             x
         } else {
-            let mut x = go(lo, false);
-            x.extend(go(hi, true));
+            let mut x = go(lo, a_lo, b_lo);
+            x.extend(go(hi, a_hi, b_hi));
             x
         }
     }
+
+    /// The triangles of `list` that may touch each child cell, `cells[0]` below and `cells[1]` above
+    /// the plane `axis = mid`.
+    fn partition(&self, tris: &[Tri], list: &[u32], cells: [&Aabb; 2], axis: usize, mid: f64) -> (Vec<u32>, Vec<u32>) {
+        let grown = cells.map(|c| grow(c, self.margin));
+        let center = cells.map(|c| c.center());
+        let half = cells.map(|c| c.size() * 0.5 + DVec3::splat(self.margin));
+        let (mut lo, mut hi) = (Vec::with_capacity(list.len()), Vec::with_capacity(list.len()));
+        for &i in list {
+            let t = &tris[i as usize];
+            // A triangle lying wholly on one side of the split plane can only touch that child.
+            if t.bbox.max[axis] < mid {
+                if t.bbox.overlaps(&grown[0]) {
+                    lo.push(i);
+                }
+                continue;
+            }
+            if t.bbox.min[axis] > mid {
+                if t.bbox.overlaps(&grown[1]) {
+                    hi.push(i);
+                }
+                continue;
+            }
+            let in_lo = t.bbox.overlaps(&grown[0]) && touches(t, center[0], half[0], self.margin);
+            if in_lo {
+                lo.push(i);
+            }
+            // A straddler that may touch the parent but surely misses the lower child is kept above
+            // untested: keeping it can only add candidates.
+            if !in_lo || (t.bbox.overlaps(&grown[1]) && touches(t, center[1], half[1], self.margin)) {
+                hi.push(i);
+            }
+        }
+        (lo, hi)
+    }
+
+    /// The combinations of a leaf that may touch: boxes overlap, neither triangle lies clearly on one
+    /// side of the other's plane, and no edge × edge direction separates them.
+    fn leaf_pairs(&self, la: &[u32], lb: &[u32]) -> Vec<(u32, u32)> {
+        let mut out = Vec::new();
+        for &x in la {
+            let tx = &self.ta[x as usize];
+            let bx = grow(&tx.bbox, self.margin);
+            for &y in lb {
+                let ty = &self.tb[y as usize];
+                if bx.overlaps(&ty.bbox)
+                    && !one_side(tx, &ty.v)
+                    && !one_side(ty, &tx.v)
+                    && !edges_separate(tx, ty, self.margin)
+                {
+                    out.push((x, y));
+                }
+            }
+        }
+        out
+    }
 }
 
-/// The cell grown by a relative margin far above rounding error, so the filter stays conservative.
-fn inflated(cell: &Aabb) -> Aabb {
-    let m = margin(cell);
-    Aabb { min: cell.min - DVec3::splat(m), max: cell.max + DVec3::splat(m) }
-}
+/// Relative error bound of the f64 plane-side value below (thousands of times the worst-case rounding
+/// of its dozen operations, so the filter is safe with a wide margin).
+const SIDE_REL_ERR: f64 = 1e-12;
+/// Absolute floor of that bound, for coordinates whose products reach the subnormal range.
+const SIDE_ABS_ERR: f64 = 1e-300;
 
-fn margin(cell: &Aabb) -> f64 {
-    let scale = cell.min.abs().max(cell.max.abs()).max_element();
-    scale * 1e-9 + f64::MIN_POSITIVE
-}
-
-/// Conservative separating-axis test (Akenine-Möller) of a triangle against a closed box: false only
-/// when a separating axis exists with a clear margin.
-pub(crate) fn triangle_touches_box(p: &[DVec3; 3], cell: &Aabb) -> bool {
-    let c = cell.center();
-    let h = cell.size() * 0.5 + DVec3::splat(margin(cell));
-    let v = [p[0] - c, p[1] - c, p[2] - c];
-    let scale = v[0].abs().max(v[1].abs()).max(v[2].abs()).max(h).max_element();
-    let e = [v[1] - v[0], v[2] - v[1], v[0] - v[2]];
-    let separated = |axis: DVec3| -> bool {
-        let (p0, p1, p2) = (axis.dot(v[0]), axis.dot(v[1]), axis.dot(v[2]));
-        let r = h.x * axis.x.abs() + h.y * axis.y.abs() + h.z * axis.z.abs();
-        let tol = 1e-9 * scale * (axis.x.abs() + axis.y.abs() + axis.z.abs());
-        p0.min(p1).min(p2) > r + tol || p0.max(p1).max(p2) < -r - tol
+/// True when all three points lie strictly on one side of the plane of `t`, decided by f64 values whose
+/// rounding error is bounded far below the margin (so `true` agrees with exact `orient3d`); a point
+/// within the margin answers `false`, and the exact stage decides.
+fn one_side(t: &Tri, p: &[DVec3; 3]) -> bool {
+    let e = t.edges();
+    let (n, o) = (e[0].cross(e[1]), t.v[0]);
+    let norm1 = |v: DVec3| v.x.abs() + v.y.abs() + v.z.abs();
+    let k = SIDE_REL_ERR * norm1(e[0]) * norm1(e[1]);
+    let side = |q: DVec3| {
+        let d = q - o;
+        let s = n.dot(d);
+        let err = k * norm1(d) + SIDE_ABS_ERR;
+        if s > err {
+            1
+        } else if s < -err {
+            -1
+        } else {
+            0
+        }
     };
-    for axis in [DVec3::X, DVec3::Y, DVec3::Z] {
-        if separated(axis) {
-            return false;
+    let s0 = side(p[0]);
+    s0 != 0 && side(p[1]) == s0 && side(p[2]) == s0
+}
+
+/// True when one of the nine directions `edge of s × edge of t` separates the two triangles by more
+/// than `margin` (scaled by the direction's 1-norm, far above the rounding of the projections). With the
+/// two normals (tested exactly before) these are all separating axes of two triangles, except in-plane
+/// ones for coplanar pairs, which are left to the exact stage.
+fn edges_separate(s: &Tri, t: &Tri, margin: f64) -> bool {
+    let te = t.edges();
+    for e in s.edges() {
+        for f in te {
+            let a = e.cross(f);
+            let tol = margin * (a.x.abs() + a.y.abs() + a.z.abs());
+            let (p0, p1, p2) = (a.dot(s.v[0]), a.dot(s.v[1]), a.dot(s.v[2]));
+            let (q0, q1, q2) = (a.dot(t.v[0]), a.dot(t.v[1]), a.dot(t.v[2]));
+            let (pmin, pmax) = (p0.min(p1).min(p2), p0.max(p1).max(p2));
+            let (qmin, qmax) = (q0.min(q1).min(q2), q0.max(q1).max(q2));
+            if pmin > qmax + tol || qmin > pmax + tol {
+                return true;
+            }
         }
     }
-    if separated(e[0].cross(e[1])) {
+    false
+}
+
+fn grow(b: &Aabb, m: f64) -> Aabb {
+    Aabb { min: b.min - DVec3::splat(m), max: b.max + DVec3::splat(m) }
+}
+
+/// Conservative separating-axis test (Akenine-Möller) of a triangle against the box `center ± half`,
+/// whose own three axes the caller has already tested: false only when the triangle's normal or one of
+/// the nine edge × axis directions separates them by more than `margin` (scaled by the axis' 1-norm).
+fn touches(t: &Tri, center: DVec3, half: DVec3, margin: f64) -> bool {
+    let v = [t.v[0] - center, t.v[1] - center, t.v[2] - center];
+    let tol = |a: DVec3| margin * (a.x.abs() + a.y.abs() + a.z.abs());
+    // Projections of the three corners on the normal are equal in exact arithmetic; take their hull.
+    let edges = t.edges();
+    let n = edges[0].cross(edges[1]);
+    let (p0, p1, p2) = (n.dot(v[0]), n.dot(v[1]), n.dot(v[2]));
+    let r = half.x * n.x.abs() + half.y * n.y.abs() + half.z * n.z.abs() + tol(n);
+    if p0.min(p1).min(p2) > r || p0.max(p1).max(p2) < -r {
         return false;
     }
-    for edge in e {
-        for axis in [DVec3::X, DVec3::Y, DVec3::Z] {
-            if separated(edge.cross(axis)) {
-                return false;
-            }
+    // Edge k runs from corner k to corner k+1, so those two project alike; the third corner is k+2.
+    for k in 0..3 {
+        let e = edges[k];
+        let (a, b) = (v[k], v[(k + 2) % 3]);
+        let (ex, ey, ez) = (e.x.abs(), e.y.abs(), e.z.abs());
+        let tol_e = margin * (ex + ey + ez);
+        // e × X = (0, e.z, −e.y)
+        let (pa, pb) = (e.z * a.y - e.y * a.z, e.z * b.y - e.y * b.z);
+        let r = half.y * ez + half.z * ey + tol_e;
+        if pa.min(pb) > r || pa.max(pb) < -r {
+            return false;
+        }
+        // e × Y = (−e.z, 0, e.x)
+        let (pa, pb) = (e.x * a.z - e.z * a.x, e.x * b.z - e.z * b.x);
+        let r = half.x * ez + half.z * ex + tol_e;
+        if pa.min(pb) > r || pa.max(pb) < -r {
+            return false;
+        }
+        // e × Z = (e.y, −e.x, 0)
+        let (pa, pb) = (e.y * a.x - e.x * a.y, e.y * b.x - e.x * b.y);
+        let r = half.x * ey + half.y * ex + tol_e;
+        if pa.min(pb) > r || pa.max(pb) < -r {
+            return false;
         }
     }
     true
 }
 
+/// [`touches`] for a bare triangle and a closed box, including the box's own axes, with a margin
+/// relative to the coordinates involved.
+#[cfg(test)]
+fn triangle_touches_box(p: &[DVec3; 3], cell: &Aabb) -> bool {
+    let scale = p[0].abs().max(p[1].abs()).max(p[2].abs()).max(cell.min.abs()).max(cell.max.abs()).max_element();
+    let margin = scale * REL_MARGIN + f64::MIN_POSITIVE;
+    let t = Tri::new(*p);
+    t.bbox.overlaps(&grow(cell, margin)) && touches(&t, cell.center(), cell.size() * 0.5 + DVec3::splat(margin), margin)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::boolean::intersect::{intersect_pair, Operands};
     use crate::mesh::test_shapes::{cube, cube_at};
+    use crate::mesh::{uv_sphere, SourceTag};
+    use glam::DMat4;
+
+    fn tri(v: [DVec3; 3]) -> Tri {
+        Tri::new(v)
+    }
+
+    /// A deterministic pseudo-random point in [-1, 1)³ times `s`.
+    fn point(seed: &mut u64, s: f64) -> DVec3 {
+        let mut next = || {
+            *seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            ((*seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+        };
+        DVec3::new(next(), next(), next()) * s
+    }
 
     #[test]
     fn thin_wedge_misses_box_beside_it() {
@@ -187,5 +338,63 @@ mod tests {
         let pairs = candidate_pairs(&a, &touching);
         assert!(!pairs.is_empty());
         assert!(pairs.windows(2).all(|w| w[0] < w[1]));
+    }
+
+    #[test]
+    fn pair_filters_reject_clear_separation_only() {
+        let a = tri([DVec3::ZERO, DVec3::X, DVec3::Y]);
+        // Wholly above the plane z = 0, then touching it at one corner.
+        let above = [DVec3::new(0.2, 0.2, 0.5), DVec3::new(0.3, 0.2, 0.7), DVec3::new(0.2, 0.4, 0.6)];
+        assert!(one_side(&a, &above));
+        let touching = [DVec3::new(0.2, 0.2, 0.0), above[1], above[2]];
+        assert!(!one_side(&a, &touching));
+        // A vertical triangle in the plane y = 1/4 beyond A: each crosses the other's plane, the two
+        // crossings lie apart on the common line, so only an edge × edge direction separates them.
+        let beside = tri([DVec3::new(2.0, 0.25, -1.0), DVec3::new(3.0, 0.25, -1.0), DVec3::new(2.5, 0.25, 1.0)]);
+        assert!(!one_side(&a, &beside.v) && !one_side(&beside, &a.v));
+        assert!(edges_separate(&a, &beside, 1e-9));
+        // Moved over A it crosses it, and nothing may reject it.
+        let on = tri(beside.v.map(|p| p - DVec3::new(2.0, 0.0, 0.0)));
+        assert!(!edges_separate(&a, &on, 1e-9) && !one_side(&a, &on.v) && !one_side(&on, &a.v));
+    }
+
+    #[test]
+    fn pair_filters_keep_every_pair_sharing_a_point_at_any_scale() {
+        let mut seed = 7u64;
+        for scale in [1e-150, 1e-3, 1.0, 1e6, 1e90] {
+            let margin = scale * REL_MARGIN;
+            for _ in 0..2000 {
+                let a = tri([point(&mut seed, scale), point(&mut seed, scale), point(&mut seed, scale)]);
+                let b = tri([a.v[(seed % 3) as usize], point(&mut seed, scale), point(&mut seed, scale)]);
+                assert!(!one_side(&a, &b.v) && !one_side(&b, &a.v), "{a:?} {b:?}", a = a.v, b = b.v);
+                assert!(!edges_separate(&a, &b, margin), "{a:?} {b:?}", a = a.v, b = b.v);
+            }
+        }
+    }
+
+    #[test]
+    fn candidates_hold_every_intersecting_pair() {
+        // Brute force with the exact pair test over all pairs of two offset spheres and of a sphere and
+        // a rotated copy sharing its centre (many long thin triangles near the poles).
+        let a = uv_sphere(DVec3::ZERO, 1.0, 24, 12, SourceTag(1)).expect("sphere");
+        let moved = a.transformed(&(DMat4::from_translation(DVec3::new(0.5, 0.3, 0.2)) * DMat4::from_rotation_x(0.7)));
+        let turned = a.transformed(&DMat4::from_rotation_z(0.4));
+        for b in [moved, turned] {
+            let ops = Operands { mesh: [&a, &b] };
+            let pairs = candidate_pairs(&a, &b);
+            let mut exact = Vec::new();
+            for x in 0..a.triangles.len() as u32 {
+                for y in 0..b.triangles.len() as u32 {
+                    if intersect_pair(&ops, x, y).is_some() {
+                        exact.push((x, y));
+                    }
+                }
+            }
+            assert!(!exact.is_empty());
+            for p in &exact {
+                assert!(pairs.binary_search(p).is_ok(), "missed {p:?}");
+            }
+            assert!(pairs.len() < 4 * exact.len(), "{} candidates for {} pairs", pairs.len(), exact.len());
+        }
     }
 }

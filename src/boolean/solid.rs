@@ -3,8 +3,16 @@
 //! The ray is the segment from the query point to a far point outside the mesh's box. A crossing is
 //! decided by `orient3d` alone (the endpoints on opposite sides of the triangle's plane, the segment on the
 //! same side of all three edge lines). When the segment meets an edge or a vertex exactly, the answer could
-//! be wrong, so another direction is tried — no epsilon, only a symbolic re-pick. A bounding-volume
-//! hierarchy (f64 boxes, inflated, used only as a filter) keeps each ray logarithmic.
+//! be wrong, so another direction is tried — no epsilon, only a symbolic re-pick.
+//!
+//! A boolean asks few questions (one per patch), often only a handful on meshes of 100k triangles, so
+//! the first queries scan all triangles with a box filter (a few nanoseconds each, since the first rays
+//! run nearly along a coordinate axis and their box is thin); only when many queries come is a
+//! bounding-volume hierarchy (f64 boxes, inflated, used only as a filter) built to keep each ray
+//! logarithmic. Which path answers never changes the answer: both count the same exact crossings.
+
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::OnceLock;
 
 use glam::DVec3;
 
@@ -36,39 +44,54 @@ struct Node {
 /// A closed input mesh prepared for point queries.
 pub(crate) struct Solid<'a> {
     mesh: &'a Mesh,
+    bbox: Aabb,
+    /// Queries answered so far (decides when the hierarchy pays for itself).
+    queries: AtomicUsize,
+    tree: OnceLock<Tree>,
+}
+
+/// The hierarchy: `nodes[0]` is the root; leaves index `items`.
+struct Tree {
     nodes: Vec<Node>,
     items: Vec<u32>,
-    bbox: Aabb,
 }
 
 const LEAF_SIZE: usize = 4;
+/// Queries answered by a linear scan before the hierarchy is built (a scan costs about as much as a
+/// tenth of a build).
+const LINEAR_QUERIES: usize = 8;
+/// The first directions run along ±X, ±Y, ±Z, tilted by at most this much in the other components.
+const TILT: f64 = 1.0 / 64.0;
 /// Directions tried before giving up (each degenerate hit is an exact coincidence; many in a row mean the
 /// query point itself is special).
 const MAX_TRIES: usize = 64;
 
 impl<'a> Solid<'a> {
-    /// Builds the hierarchy over `mesh`'s triangles.
+    /// Prepares `mesh` for queries (cheap: the hierarchy is built on demand).
     pub fn new(mesh: &'a Mesh) -> Solid<'a> {
-        let boxes: Vec<Aabb> = (0..mesh.triangles.len()).map(|t| Aabb::from_points(mesh.corners(t))).collect();
-        let mut items: Vec<u32> = (0..mesh.triangles.len() as u32).collect();
-        let mut nodes = Vec::new();
-        if !items.is_empty() {
-            build(&boxes, &mut items, 0, &mut nodes);
-        }
-        Solid { mesh, nodes, items, bbox: mesh.bbox() }
+        Solid { mesh, bbox: mesh.bbox(), queries: AtomicUsize::new(0), tree: OnceLock::new() }
     }
 
     /// Where `p` is; `None` only if every tried ray met an edge or vertex exactly.
     pub fn side_of(&self, p: DVec3) -> Option<Side> {
-        if self.nodes.is_empty() || p.cmplt(self.bbox.min).any() || p.cmpgt(self.bbox.max).any() {
+        if self.mesh.triangles.is_empty() || p.cmplt(self.bbox.min).any() || p.cmpgt(self.bbox.max).any() {
             return Some(Side::Outside);
         }
+        let tree = if self.queries.fetch_add(1, Ordering::Relaxed) < LINEAR_QUERIES {
+            self.tree.get()
+        } else {
+            Some(self.tree.get_or_init(|| Tree::new(self.mesh)))
+        };
         let reach = 2.0 * (self.bbox.size().length() + (p - self.bbox.center()).length()) + 1.0;
         let mut seed = 0x9e37_79b9_7f4a_7c15u64;
-        for _ in 0..MAX_TRIES {
-            let d = random_direction(&mut seed);
+        for i in 0..MAX_TRIES {
+            let d = direction(i, &mut seed);
             let q = p + d * reach;
-            match self.cast(p, q) {
+            let cast = match tree {
+                Some(tree) => self.cast(tree, p, q),
+                None => self.scan(p, q),
+            };
+            match cast {
                 Cast::Parity(odd) => return Some(if odd { Side::Inside } else { Side::Outside }),
                 Cast::OnSurface => return Some(Side::OnSurface),
                 Cast::Degenerate => continue,
@@ -77,12 +100,32 @@ impl<'a> Solid<'a> {
         None
     }
 
-    fn cast(&self, p: DVec3, q: DVec3) -> Cast {
+    /// Parity of the crossings of `p q` with every triangle, filtered by boxes only.
+    fn scan(&self, p: DVec3, q: DVec3) -> Cast {
+        let seg = Aabb::from_points([p, q]);
+        let mut odd = false;
+        for t in 0..self.mesh.triangles.len() {
+            let c = self.mesh.corners(t);
+            if !segment_hits_box(p, q, &seg, &Aabb::from_points(c)) {
+                continue;
+            }
+            match crossing(&c, p, q) {
+                Hit::Miss => {}
+                Hit::Cross => odd = !odd,
+                Hit::OnSurface => return Cast::OnSurface,
+                Hit::Degenerate => return Cast::Degenerate,
+            }
+        }
+        Cast::Parity(odd)
+    }
+
+    /// Parity of the crossings of `p q`, walking the hierarchy.
+    fn cast(&self, tree: &Tree, p: DVec3, q: DVec3) -> Cast {
         let seg = Aabb::from_points([p, q]);
         let mut odd = false;
         let mut stack = vec![0u32];
         while let Some(n) = stack.pop() {
-            let node = self.nodes[n as usize];
+            let node = tree.nodes[n as usize];
             if !segment_hits_box(p, q, &seg, &node.bbox) {
                 continue;
             }
@@ -91,7 +134,7 @@ impl<'a> Solid<'a> {
                 stack.push(node.b);
                 continue;
             }
-            for &t in &self.items[node.a as usize..node.b as usize] {
+            for &t in &tree.items[node.a as usize..node.b as usize] {
                 match crossing(&self.mesh.corners(t as usize), p, q) {
                     Hit::Miss => {}
                     Hit::Cross => odd = !odd,
@@ -101,6 +144,19 @@ impl<'a> Solid<'a> {
             }
         }
         Cast::Parity(odd)
+    }
+}
+
+impl Tree {
+    fn new(mesh: &Mesh) -> Tree {
+        let boxes: Vec<Aabb> = (0..mesh.triangles.len()).map(|t| Aabb::from_points(mesh.corners(t))).collect();
+        let centers: Vec<DVec3> = boxes.iter().map(Aabb::center).collect();
+        let mut items: Vec<u32> = (0..mesh.triangles.len() as u32).collect();
+        let mut nodes = Vec::with_capacity(2 * items.len() / LEAF_SIZE + 1);
+        if !items.is_empty() {
+            build(&boxes, &centers, &mut items, 0, &mut nodes);
+        }
+        Tree { nodes, items }
     }
 }
 
@@ -153,6 +209,19 @@ fn point_in_coplanar_triangle(c: &[DVec3; 3], p: DVec3) -> bool {
     (0..3).all(|k| crate::geom::orient2d(q[k], q[(k + 1) % 3], x).as_i32() * o >= 0)
 }
 
+/// The `i`-th ray direction: first the six axis directions, each tilted by small pseudo-random amounts
+/// (so the ray's box is thin and filters well, yet the ray is not special), then random directions.
+fn direction(i: usize, seed: &mut u64) -> DVec3 {
+    if i < 6 {
+        let r = random_direction(seed) * TILT;
+        let mut d = r;
+        let sign = if i % 2 == 0 { 1.0 } else { -1.0 };
+        d[i / 2] = sign;
+        return d.normalize();
+    }
+    random_direction(seed)
+}
+
 /// A unit direction from a fixed pseudo-random sequence (never axis-aligned in practice).
 fn random_direction(seed: &mut u64) -> DVec3 {
     loop {
@@ -196,8 +265,8 @@ fn segment_hits_box(p: DVec3, q: DVec3, seg: &Aabb, b: &Aabb) -> bool {
     true
 }
 
-/// Median-split hierarchy over `items` (indices into `boxes`); returns the node index.
-fn build(boxes: &[Aabb], items: &mut [u32], offset: usize, nodes: &mut Vec<Node>) -> u32 {
+/// Median-split hierarchy over `items` (indices into `boxes` and their `centers`); returns the node index.
+fn build(boxes: &[Aabb], centers: &[DVec3], items: &mut [u32], offset: usize, nodes: &mut Vec<Node>) -> u32 {
     let bbox = items.iter().fold(Aabb::EMPTY, |b, &t| b.union(boxes[t as usize]));
     let me = nodes.len() as u32;
     nodes.push(Node { bbox, a: offset as u32, b: (offset + items.len()) as u32, leaf: true });
@@ -214,12 +283,12 @@ fn build(boxes: &[Aabb], items: &mut [u32], offset: usize, nodes: &mut Vec<Node>
     };
     let mid = items.len() / 2;
     items.select_nth_unstable_by(mid, |&x, &y| {
-        let (cx, cy) = (boxes[x as usize].center()[axis], boxes[y as usize].center()[axis]);
+        let (cx, cy) = (centers[x as usize][axis], centers[y as usize][axis]);
         cx.total_cmp(&cy).then(x.cmp(&y))
     });
     let (left, right) = items.split_at_mut(mid);
-    let a = build(boxes, left, offset, nodes);
-    let b = build(boxes, right, offset + mid, nodes);
+    let a = build(boxes, centers, left, offset, nodes);
+    let b = build(boxes, centers, right, offset + mid, nodes);
     nodes[me as usize] = Node { bbox, a, b, leaf: false };
     me
 }
@@ -228,6 +297,7 @@ fn build(boxes: &[Aabb], items: &mut [u32], offset: usize, nodes: &mut Vec<Node>
 mod tests {
     use super::*;
     use crate::mesh::test_shapes::{cube, square_torus};
+    use crate::mesh::{uv_sphere, SourceTag};
 
     #[test]
     fn cube_classifies_inside_outside_and_surface() {
@@ -247,5 +317,32 @@ mod tests {
         let s = Solid::new(&m);
         assert_eq!(s.side_of(DVec3::new(1.5, 1.5, 0.5)), Some(Side::Outside));
         assert_eq!(s.side_of(DVec3::new(0.5, 1.5, 0.5)), Some(Side::Inside));
+    }
+
+    #[test]
+    fn scan_and_hierarchy_agree_and_answers_stay_after_the_switch() {
+        let m = uv_sphere(DVec3::ZERO, 1.0, 32, 16, SourceTag(1)).expect("sphere");
+        let s = Solid::new(&m);
+        let tree = Tree::new(&m);
+        let mut seed = 11u64;
+        let mut inside = 0;
+        for i in 0..4 * LINEAR_QUERIES {
+            // Points along a line through the centre: inside, outside and a vertex-like pole.
+            let p = DVec3::new(0.0, 1.4 * (i as f64 / (4 * LINEAR_QUERIES) as f64) - 0.7, 0.01 * i as f64);
+            let q = p + random_direction(&mut seed) * 10.0;
+            match (s.scan(p, q), s.cast(&tree, p, q)) {
+                (Cast::Parity(x), Cast::Parity(y)) => assert_eq!(x, y, "{p}"),
+                (Cast::OnSurface, Cast::OnSurface) | (Cast::Degenerate, Cast::Degenerate) => {}
+                _ => panic!("scan and hierarchy disagree at {p}"),
+            }
+            let side = s.side_of(p);
+            let expect = if p.length() < 0.98 { Side::Inside } else { Side::Outside };
+            if p.length() < 0.98 || p.length() > 1.01 {
+                assert_eq!(side, Some(expect), "{p}");
+            }
+            inside += usize::from(side == Some(Side::Inside));
+        }
+        assert!(inside > LINEAR_QUERIES);
+        assert!(s.tree.get().is_some(), "many queries build the hierarchy");
     }
 }
