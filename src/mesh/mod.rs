@@ -10,6 +10,7 @@ mod measure;
 mod self_intersect;
 mod shapes;
 mod validity;
+pub(crate) mod vertex_sort;
 
 use std::collections::BTreeMap;
 

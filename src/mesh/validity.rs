@@ -104,7 +104,7 @@ impl Validity {
                 half.push((a.min(b), a.max(b), a < b, t as u32));
             }
         }
-        half.sort_unstable();
+        super::vertex_sort::sort_by_first_vertex(&mut half, |h| h.0);
 
         let mut edges = 0;
         let (mut boundary_edges, mut nonmanifold_edges, mut misoriented_edges) = (0, 0, 0);
