@@ -8,6 +8,7 @@
 //!   vertices are intersection points) is the centroid of its largest sub-triangle used.
 
 use crate::mesh::disjoint_sets::{disjoint_sets, find, union};
+use crate::mesh::vertex_sort::sort_by_first_vertex;
 use glam::DVec3;
 use rayon::prelude::*;
 
@@ -34,7 +35,7 @@ pub(crate) fn label(sub: &Subdivision, side: usize, other: &Solid) -> Result<Vec
     let patch_of = patches(subs);
     // Sub-triangles grouped by patch, patches in order of their first sub-triangle.
     let mut order: Vec<(u32, u32)> = patch_of.iter().enumerate().map(|(i, &p)| (p, i as u32)).collect();
-    order.sort_unstable();
+    sort_by_first_vertex(&mut order, |x| x.0);
     let mut groups: Vec<&[(u32, u32)]> = order.chunk_by(|x, y| x.0 == y.0).collect();
     groups.sort_by_key(|g| g[0].1);
     let labels: Vec<Result<Label, BooleanError>> =
@@ -58,7 +59,7 @@ fn patches(subs: &[Sub]) -> Vec<u32> {
             half.push((u.min(w), u.max(w), s.cut & (1 << k) != 0, i as u32));
         }
     }
-    half.sort_unstable();
+    sort_by_first_vertex(&mut half, |h| h.0);
     let mut parent = disjoint_sets(subs.len() as u32);
     for g in half.chunk_by(|x, y| x.0 == y.0 && x.1 == y.1) {
         if g.len() == 2 && !g[0].2 && !g[1].2 {
