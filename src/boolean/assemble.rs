@@ -66,7 +66,7 @@ fn split_nonmanifold(pos: &[DVec3], faces: &[[u32; 3]]) -> Result<(Vec<DVec3>, V
             half.push((lo, hi, f as u32, corner_lo as u8, u == lo));
         }
     }
-    half.sort_unstable();
+    crate::mesh::vertex_sort::sort_by_first_vertex(&mut half, |h| h.0);
     let mut parent = disjoint_sets(faces.len() as u32 * 3);
     let corner_of = |f: u32, v: u32| -> u32 {
         let t = faces[f as usize];
