@@ -185,11 +185,31 @@ pub(crate) fn subdivide(ops: &Operands, pairs: &[PairResult]) -> Result<Subdivis
         m.coplanar.sort_unstable();
         let edges = edge_table(ops, s, &m.edge, &pts.positions)?;
         let ctx = SideCtx { ops, side: s, vid: &vid[s], marks: m, edges: &edges, regions: &regions, pts: &pts };
-        let parts: Vec<Result<Vec<Sub>, BooleanError>> =
-            (0..ops.mesh[s].triangles.len() as u32).into_par_iter().map(|t| ctx.cut_triangle(t)).collect();
-        let mut all = Vec::with_capacity(ops.mesh[s].triangles.len());
-        for p in parts {
-            all.extend(p?);
+        // Most triangles are far from the other mesh: mark the few that carry anything (a point, a
+        // segment, a coplanar region, or a vertex of an edge with points) and pass the rest through.
+        let mesh = ops.mesh[s];
+        let mut on_cut_edge = vec![false; mesh.positions.len()];
+        for (e, _) in &m.edge {
+            on_cut_edge[e[0] as usize] = true;
+            on_cut_edge[e[1] as usize] = true;
+        }
+        let mut touched: Vec<bool> =
+            mesh.triangles.iter().map(|t| t.iter().any(|&v| on_cut_edge[v as usize])).collect();
+        for &t in
+            m.interior.iter().map(|x| &x.0).chain(m.segs.iter().map(|x| &x.0)).chain(m.coplanar.iter().map(|x| &x.0))
+        {
+            touched[t as usize] = true;
+        }
+        let cut: Vec<u32> = (0..mesh.triangles.len() as u32).filter(|&t| touched[t as usize]).collect();
+        let parts: Vec<Result<Vec<Sub>, BooleanError>> = cut.par_iter().map(|&t| ctx.cut_triangle(t)).collect();
+        let mut parts = parts.into_iter();
+        let mut all = Vec::with_capacity(mesh.triangles.len() + 4 * cut.len());
+        for (t, tri) in mesh.triangles.iter().enumerate() {
+            if !touched[t] {
+                all.push(Sub { v: tri.map(|v| vid[s][v as usize]), src: t as u32, cut: 0, coplanar: 0 });
+            } else if let Some(p) = parts.next() {
+                all.extend(p?);
+            }
         }
         subs[s] = all;
     }
