@@ -84,8 +84,11 @@ fn patch_label(
 ) -> Result<Label, BooleanError> {
     let p = &sub.positions;
     let mut by_area: Vec<(f64, u32)> = group.iter().map(|&(_, i)| (area2(p, &subs[i as usize]), i)).collect();
-    by_area.sort_by(|x, y| y.0.total_cmp(&x.0).then(x.1.cmp(&y.1)));
-    let biggest = &subs[by_area[0].1 as usize];
+    // Largest area first, lower index on ties. Only the first is needed unless the exact test fails,
+    // so the full sort (costly on the huge untouched patches) waits until then.
+    let order = |x: &(f64, u32), y: &(f64, u32)| y.0.total_cmp(&x.0).then(x.1.cmp(&y.1));
+    let first = by_area.iter().copied().min_by(order).unwrap_or((0.0, group[0].1));
+    let biggest = &subs[first.1 as usize];
     match biggest.coplanar {
         1 => return Ok(Label::CoplanarSame),
         2 => return Ok(Label::CoplanarOpposite),
@@ -99,6 +102,7 @@ fn patch_label(
             _ => {}
         }
     }
+    by_area.sort_by(order);
     for &(_, i) in by_area.iter().take(16) {
         let [a, b, c] = subs[i as usize].v.map(|v| p[v as usize]);
         match other.side_of((a + b + c) / 3.0) {
