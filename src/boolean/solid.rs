@@ -215,7 +215,7 @@ fn direction(i: usize, seed: &mut u64) -> DVec3 {
     if i < 6 {
         let r = random_direction(seed) * TILT;
         let mut d = r;
-        let sign = if i % 2 == 0 { 1.0 } else { -1.0 };
+        let sign = if i.is_multiple_of(2) { 1.0 } else { -1.0 };
         d[i / 2] = sign;
         return d.normalize();
     }
