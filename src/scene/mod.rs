@@ -28,7 +28,7 @@ pub use camera::{Camera, CameraError, Projection, ViewPreset};
 pub use clip::{ClipPlane, Keep, Normal};
 pub use demo::{demo_scene, DEMO_JSON};
 pub use error::{EvalError, SceneError};
-pub use eval::{EvalStats, Evaluation, Evaluator, TopLevelMesh};
+pub use eval::{EvalControl, EvalProgress, EvalStats, Evaluation, Evaluator, TopLevelMesh};
 pub use light::{Light, LightError, LightKind};
 pub use node::{Body, BodySource, Color, Composite, Import, Node, NodeKind, PresetSpec, Segments, Sweep};
 pub use transform::{Quaternion, Rotation, Scale, Transform};
