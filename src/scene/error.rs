@@ -83,6 +83,9 @@ pub enum SceneError {
         /// Why (boxed: some causes carry whole file errors).
         source: Box<EvalError>,
     },
+    /// The evaluation was cancelled through its `EvalControl` before it finished.
+    #[error("evaluation cancelled")]
+    Cancelled,
 }
 
 /// Why one node's geometry could not be built.

@@ -13,11 +13,17 @@
 //! Composites whose operands' bounding boxes are strictly apart need no kernel call: a union of
 //! separated solids is their concatenation, a separated subtrahend removes nothing, and an
 //! intersection with a separated operand is empty. Everything else goes to the kernel.
+//!
+//! [`Evaluator::evaluate_with`] reports progress and can be cancelled through an [`EvalControl`]
+//! shared with another thread (the editor evaluates off its UI thread). Cancellation is checked
+//! between nodes; a cancelled pass keeps the entries it already built (they are keyed by content,
+//! so they stay correct) and skips only the pruning of unused entries.
 
 use std::collections::{BTreeMap, HashMap, HashSet};
 use std::hash::{DefaultHasher, Hash, Hasher};
 use std::path::Path;
-use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::{Arc, Mutex};
 
 use super::error::{EvalError, SceneError};
 use super::file::resolve;
@@ -65,6 +71,76 @@ pub struct Evaluation {
     pub warnings: Vec<String>,
 }
 
+/// Progress and cancellation of one evaluation, shared between the evaluating thread and an
+/// observer. Counters count nodes of the whole tree (leaves and composites, hidden ones included).
+#[derive(Debug, Default)]
+pub struct EvalControl {
+    cancel: AtomicBool,
+    done: AtomicUsize,
+    total: AtomicUsize,
+    /// Label of the node being built (a cache miss), empty when none is.
+    current: Mutex<String>,
+}
+
+/// A snapshot of an [`EvalControl`]'s progress.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct EvalProgress {
+    /// Nodes finished (built or taken from the cache).
+    pub done: usize,
+    /// Nodes in the scene.
+    pub total: usize,
+    /// The node being built, e.g. `nodes[1] "cup"`; empty between builds.
+    pub current: String,
+}
+
+impl EvalControl {
+    /// A control with nothing done and no cancel request.
+    pub fn new() -> EvalControl {
+        EvalControl::default()
+    }
+
+    /// Asks the evaluation to stop at the next node boundary; it then returns [`SceneError::Cancelled`].
+    pub fn cancel(&self) {
+        self.cancel.store(true, Ordering::Relaxed);
+    }
+
+    /// Whether [`cancel`](Self::cancel) was called.
+    pub fn is_cancelled(&self) -> bool {
+        self.cancel.load(Ordering::Relaxed)
+    }
+
+    /// Nodes done, total, and the node being built.
+    pub fn progress(&self) -> EvalProgress {
+        EvalProgress {
+            done: self.done.load(Ordering::Relaxed),
+            total: self.total.load(Ordering::Relaxed),
+            current: self.current.lock().map(|c| c.clone()).unwrap_or_default(),
+        }
+    }
+
+    fn set_current(&self, label: &str) {
+        if let Ok(mut c) = self.current.lock() {
+            label.clone_into(&mut c);
+        }
+    }
+
+    fn check(&self) -> Result<(), SceneError> {
+        if self.is_cancelled() {
+            Err(SceneError::Cancelled)
+        } else {
+            Ok(())
+        }
+    }
+}
+
+/// Number of nodes in `node`'s subtree, itself included.
+fn count_nodes(node: &Node) -> usize {
+    1 + match &node.kind {
+        NodeKind::Composite(c) => c.children.iter().map(count_nodes).sum(),
+        _ => 0,
+    }
+}
+
 /// A cached node result.
 #[derive(Debug)]
 struct Entry {
@@ -88,6 +164,7 @@ pub struct Evaluator {
 /// State of one evaluation pass.
 struct Pass<'a> {
     base_dir: &'a Path,
+    control: &'a EvalControl,
     next_tag: u32,
     touched: HashSet<Key>,
     stats: EvalStats,
@@ -112,8 +189,30 @@ impl Evaluator {
 
     /// Evaluates `scene`; import paths are relative to `base_dir` (the scene file's directory).
     pub fn evaluate(&mut self, scene: &Scene, base_dir: &Path) -> Result<Evaluation, SceneError> {
-        let mut pass =
-            Pass { base_dir, next_tag: 1, touched: HashSet::new(), stats: EvalStats::default(), warnings: Vec::new() };
+        self.evaluate_with(scene, base_dir, &EvalControl::new())
+    }
+
+    /// [`evaluate`](Self::evaluate), reporting progress to `control` and stopping with
+    /// [`SceneError::Cancelled`] at the first node boundary after `control.cancel()`. The cache
+    /// stays valid after a cancel: built entries are kept, unused ones are pruned only by a
+    /// pass that completes.
+    pub fn evaluate_with(
+        &mut self,
+        scene: &Scene,
+        base_dir: &Path,
+        control: &EvalControl,
+    ) -> Result<Evaluation, SceneError> {
+        control.done.store(0, Ordering::Relaxed);
+        control.total.store(scene.nodes.iter().map(count_nodes).sum(), Ordering::Relaxed);
+        control.set_current("");
+        let mut pass = Pass {
+            base_dir,
+            control,
+            next_tag: 1,
+            touched: HashSet::new(),
+            stats: EvalStats::default(),
+            warnings: Vec::new(),
+        };
         let mut nodes = Vec::new();
         let mut merged = Mesh::new();
         for (i, node) in scene.nodes.iter().enumerate() {
@@ -137,6 +236,7 @@ impl Evaluator {
         inherited: Option<Color>,
         pass: &mut Pass,
     ) -> Result<(Key, Arc<Mesh>), SceneError> {
+        pass.control.check()?;
         let color = node.color.or(inherited);
         let label = format!("{path} {:?}", node.name);
         let fail = |source: EvalError| SceneError::Eval { node: label.clone(), source: Box::new(source) };
@@ -177,10 +277,13 @@ impl Evaluator {
         let key = h.finish128();
         pass.touched.insert(key);
         if let Some(entry) = self.cache.get(&key) {
+            pass.control.done.fetch_add(1, Ordering::Relaxed);
             pass.stats.reused += 1;
             pass.warnings.extend(entry.warnings.iter().map(|w| format!("{label}: {w}")));
             return Ok((key, entry.mesh.clone()));
         }
+        pass.control.check()?;
+        pass.control.set_current(&label);
         let (local, mut warnings) = build().map_err(fail)?;
         let clipped = match &node.clip {
             Some(plane) => {
@@ -198,6 +301,8 @@ impl Evaluator {
         self.cache.insert(key, Entry { mesh: mesh.clone(), warnings: warnings.into() });
         self.total_evaluated += 1;
         pass.stats.evaluated.push(path.to_string());
+        pass.control.done.fetch_add(1, Ordering::Relaxed);
+        pass.control.set_current("");
         Ok((key, mesh))
     }
 }
@@ -345,5 +450,64 @@ impl Hasher for KeyHasher {
     fn write(&mut self, bytes: &[u8]) {
         self.0.write(bytes);
         self.1.write(bytes);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::{Body, Composite, Segments};
+
+    /// A union of two overlapping bodies next to a third body: four nodes, one kernel call.
+    fn scene() -> Scene {
+        let body =
+            |name: &str, preset: &str| Node::new(name, NodeKind::Body(Body::preset(preset, Segments::default())));
+        let mut scene = Scene::default();
+        let union = Composite { op: Op::Union, children: vec![body("a", "sphere"), body("b", "cylinder")] };
+        scene.nodes.push(Node::new("u", NodeKind::Composite(union)));
+        scene.nodes.push(body("c", "cone"));
+        scene
+    }
+
+    #[test]
+    fn progress_counts_every_node_and_a_cancelled_control_stops_before_building() {
+        let scene = scene();
+        let control = EvalControl::new();
+        let mut ev = Evaluator::new();
+        ev.evaluate_with(&scene, Path::new("."), &control).unwrap();
+        assert_eq!(control.progress(), EvalProgress { done: 4, total: 4, current: String::new() });
+
+        let cancelled = EvalControl::new();
+        cancelled.cancel();
+        let mut fresh = Evaluator::new();
+        let err = fresh.evaluate_with(&scene, Path::new("."), &cancelled).unwrap_err();
+        assert!(matches!(err, SceneError::Cancelled), "{err:?}");
+        assert_eq!((fresh.total_evaluated(), fresh.cached()), (0, 0));
+        assert_eq!(cancelled.progress().done, 0);
+    }
+
+    #[test]
+    fn the_cache_stays_correct_whenever_a_pass_is_cancelled() {
+        let scene = scene();
+        let reference = Evaluator::new().evaluate(&scene, Path::new(".")).unwrap();
+        // Cancel from another thread after a varying head start, so passes stop at different nodes
+        // (or not at all); whatever was cached, the next full pass must give the reference result.
+        for spin in [0u32, 10, 1_000, 100_000, 10_000_000] {
+            let mut ev = Evaluator::new();
+            let control = EvalControl::new();
+            let result = std::thread::scope(|s| {
+                s.spawn(|| {
+                    for i in 0..spin {
+                        std::hint::black_box(i);
+                    }
+                    control.cancel();
+                });
+                ev.evaluate_with(&scene, Path::new("."), &control)
+            });
+            assert!(matches!(result, Ok(_) | Err(SceneError::Cancelled)), "{result:?}");
+            let again = ev.evaluate(&scene, Path::new(".")).unwrap();
+            assert_eq!(again.merged, reference.merged, "after a cancel with head start {spin}");
+            assert_eq!(again.stats.reused + again.stats.evaluated.len(), 4);
+        }
     }
 }
