@@ -7,7 +7,7 @@ use lathe::Scene;
 const LIMIT: usize = 200;
 
 /// Past and undone scenes.
-#[derive(Debug, Default)]
+#[derive(Clone, Debug, Default)]
 pub struct History {
     undo: Vec<Scene>,
     redo: Vec<Scene>,

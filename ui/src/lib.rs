@@ -2,12 +2,17 @@
 //! selection, undo history and files, with one method per edit (testable without a window);
 //! [`panels::Editor`] draws it with egui; `main.rs` runs it with eframe.
 
+pub mod dialogs;
 pub mod edit;
+pub mod files;
 pub mod history;
 pub mod panels;
 pub mod props;
+pub mod recent;
 pub mod state;
 pub mod viewport;
+pub mod worker;
 
+pub use files::{Answer, Guarded};
 pub use panels::Editor;
 pub use state::{EditorState, Notice};

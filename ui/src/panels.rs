@@ -1,14 +1,23 @@
-//! The editor's panels: file bar (top), scene tree (left), properties (right), status (bottom) and
-//! the viewport (centre), plus keyboard shortcuts. Each widget calls one [`EditorState`] method.
+//! The editor's panels: menu bar (top), scene tree (left), properties (right), status (bottom) and
+//! the viewport (centre), plus keyboard shortcuts and the file dialogs and prompts. Each widget
+//! calls one [`EditorState`] method.
+
+use std::path::PathBuf;
+use std::time::Duration;
 
 use egui::{Color32, Key, KeyboardShortcut, Modifiers, RichText, TextEdit};
 use lathe::scene::{Node, NodeKind};
 use lathe::Op;
 
+use crate::dialogs::{recovery_modal, unsaved_modal, FileAction, FileDialogs};
 use crate::edit::NodePath;
+use crate::files::{Answer, Guarded, RecoveryOffer};
 use crate::props::node_color;
 use crate::state::{EditorState, Notice};
 use crate::viewport::Viewport;
+
+/// How often the UI redraws while an evaluation runs, for its progress (and to pick up its result).
+const EVAL_POLL: Duration = Duration::from_millis(30);
 
 /// The whole editor: state plus viewport.
 #[derive(Default)]
@@ -17,22 +26,167 @@ pub struct Editor {
     pub state: EditorState,
     /// The 3D view.
     pub viewport: Viewport,
+    /// File dialogs, native or typed.
+    pub dialogs: FileDialogs,
+    /// The autosaved scene offered at start, while the offer is up.
+    pub recovery: Option<RecoveryOffer>,
+    /// The action to carry out once the Save As it waits for has saved.
+    after_save: Option<Guarded>,
+    /// The user agreed to close; the next close request goes through.
+    close_confirmed: bool,
 }
 
 impl Editor {
     /// An editor on `state`.
     pub fn new(state: EditorState) -> Editor {
-        Editor { state, viewport: Viewport::default() }
+        Editor {
+            state,
+            viewport: Viewport::default(),
+            dialogs: FileDialogs::default(),
+            recovery: None,
+            after_save: None,
+            close_confirmed: false,
+        }
+    }
+
+    /// Offers the autosaved scene an earlier session left, if there is one.
+    pub fn offer_recovery(&mut self) {
+        self.recovery = self.state.recovery_offer();
     }
 
     /// Draws every panel into `ui` and handles shortcuts.
     pub fn ui(&mut self, ui: &mut egui::Ui) {
+        self.state.poll_evaluation();
+        if self.state.is_evaluating() {
+            ui.ctx().request_repaint_after(EVAL_POLL);
+        }
+        self.close_request(ui);
         self.shortcuts(ui);
         egui::Panel::top("files").show(ui, |ui| self.file_bar(ui));
         egui::Panel::bottom("status").show(ui, |ui| self.status_bar(ui));
         egui::Panel::left("tree").default_size(230.0).show(ui, |ui| self.tree_panel(ui));
         egui::Panel::right("properties").default_size(260.0).show(ui, |ui| self.properties_panel(ui));
         egui::CentralPanel::default().frame(egui::Frame::NONE).show(ui, |ui| self.viewport.show(ui, &self.state));
+        self.dialogs_and_prompts(ui);
+    }
+
+    /// Closing the window with unsaved changes asks first; a clean close drops the recovery file.
+    fn close_request(&mut self, ui: &mut egui::Ui) {
+        if !ui.input(|i| i.viewport().close_requested()) || self.close_confirmed {
+            return;
+        }
+        if self.state.dirty {
+            ui.ctx().send_viewport_cmd(egui::ViewportCommand::CancelClose);
+            if let Some(action) = self.state.guard(Guarded::Close) {
+                self.perform(ui.ctx(), action);
+            }
+        } else {
+            self.state.discard_recovery();
+        }
+    }
+
+    /// Asks for `action`, through the unsaved-changes prompt if needed.
+    fn request(&mut self, ctx: &egui::Context, action: Guarded) {
+        if let Some(action) = self.state.guard(action) {
+            self.perform(ctx, action);
+        }
+    }
+
+    /// Carries out an action the user confirmed.
+    fn perform(&mut self, ctx: &egui::Context, action: Guarded) {
+        match action {
+            Guarded::New => self.state.new_scene(),
+            Guarded::Open(Some(path)) => {
+                self.state.open_file(&path);
+            }
+            Guarded::Open(None) => self.dialogs.ask(FileAction::Open, &self.state.file_path),
+            Guarded::Close => {
+                self.close_confirmed = true;
+                self.state.discard_recovery();
+                ctx.send_viewport_cmd(egui::ViewportCommand::Close);
+            }
+        }
+    }
+
+    /// Save, or Save As when the scene has no file yet.
+    fn save(&mut self) {
+        if self.state.file_path.trim().is_empty() {
+            self.dialogs.ask(FileAction::SaveAs, "scene.json");
+        } else {
+            self.state.save();
+        }
+    }
+
+    /// What the user chose in a file dialog.
+    fn chosen(&mut self, ctx: &egui::Context, action: FileAction, path: PathBuf) {
+        match action {
+            FileAction::Open => {
+                self.state.open_file(&path);
+            }
+            FileAction::SaveAs => {
+                if self.state.save_as(&path) {
+                    if let Some(next) = self.after_save.take() {
+                        self.perform(ctx, next);
+                    }
+                } else {
+                    self.after_save = None;
+                }
+            }
+            FileAction::Export => {
+                self.state.export(&path);
+            }
+            FileAction::Import => {
+                self.state.import_mesh(&path);
+            }
+        }
+    }
+
+    /// Native dialog results, the typed-path prompt, the recovery offer and the unsaved prompt.
+    fn dialogs_and_prompts(&mut self, ui: &mut egui::Ui) {
+        let ctx = ui.ctx().clone();
+        if self.dialogs.is_open() {
+            ctx.request_repaint_after(EVAL_POLL);
+        }
+        if let Some(message) = &self.dialogs.unavailable {
+            if self.dialogs.typed.is_some() && self.state.notice.is_none() {
+                self.state.notice = Some(Notice::Info(message.clone()));
+            }
+        }
+        if let Some((action, path)) = self.dialogs.poll().or_else(|| self.dialogs.show_typed(&ctx)) {
+            self.chosen(&ctx, action, path);
+        }
+        if let Some(offer) = self.recovery.clone() {
+            if let Some(recover) = recovery_modal(&ctx, &offer) {
+                self.recovery = None;
+                if recover {
+                    self.state.recover();
+                } else {
+                    self.state.discard_recovery();
+                }
+            }
+            return;
+        }
+        let Some(action) = self.state.unsaved_prompt.clone() else {
+            return;
+        };
+        let what = match action {
+            Guarded::New => "starting a new scene",
+            Guarded::Open(_) => "opening another scene",
+            Guarded::Close => "closing",
+        };
+        match unsaved_modal(&ctx, what) {
+            Some(Answer::Save) if self.state.file_path.trim().is_empty() => {
+                self.state.unsaved_prompt = None;
+                self.after_save = Some(action);
+                self.dialogs.ask(FileAction::SaveAs, "scene.json");
+            }
+            Some(answer) => {
+                if let Some(next) = self.state.answer(answer) {
+                    self.perform(&ctx, next);
+                }
+            }
+            None => {}
+        }
     }
 
     fn shortcuts(&mut self, ui: &mut egui::Ui) {
@@ -46,11 +200,17 @@ impl Editor {
         } else if !typing && shortcut(ui, Modifiers::COMMAND, Key::Z) {
             self.state.undo();
         }
-        if shortcut(ui, Modifiers::COMMAND, Key::S) {
-            self.state.save();
+        // Shift+S first, for the same reason.
+        if shortcut(ui, Modifiers::COMMAND | Modifiers::SHIFT, Key::S) {
+            self.dialogs.ask(FileAction::SaveAs, &self.state.file_path);
+        } else if shortcut(ui, Modifiers::COMMAND, Key::S) {
+            self.save();
         }
         if shortcut(ui, Modifiers::COMMAND, Key::O) {
-            self.state.open();
+            self.request(&ui.ctx().clone(), Guarded::Open(None));
+        }
+        if shortcut(ui, Modifiers::COMMAND, Key::N) {
+            self.request(&ui.ctx().clone(), Guarded::New);
         }
         if !typing && ui.input(|i| i.key_pressed(Key::Delete)) && !self.state.selection.is_empty() {
             self.state.delete_selected();
@@ -58,37 +218,66 @@ impl Editor {
     }
 
     fn file_bar(&mut self, ui: &mut egui::Ui) {
-        let s = &mut self.state;
-        ui.horizontal(|ui| {
-            let l = ui.label("Scene file");
-            ui.add(TextEdit::singleline(&mut s.file_path).desired_width(220.0)).labelled_by(l.id);
-            if ui.button("Open").on_hover_text("Ctrl+O").clicked() {
-                s.open();
-            }
-            if ui.button("Save").on_hover_text("Ctrl+S").clicked() {
-                s.save();
-            }
+        let ctx = ui.ctx().clone();
+        egui::MenuBar::new().ui(ui, |ui| {
+            ui.menu_button("File", |ui| self.file_menu(ui, &ctx));
             ui.separator();
-            let l = ui.label("GLB file");
-            ui.add(TextEdit::singleline(&mut s.export_path).desired_width(160.0)).labelled_by(l.id);
-            if ui.button("Export GLB").clicked() {
-                s.export_glb();
-            }
-            ui.separator();
-            let (can_undo, can_redo) = s.can_undo_redo();
+            let (can_undo, can_redo) = self.state.can_undo_redo();
             if ui.add_enabled(can_undo, egui::Button::new("Undo")).on_hover_text("Ctrl+Z").clicked() {
-                s.undo();
+                self.state.undo();
             }
             if ui.add_enabled(can_redo, egui::Button::new("Redo")).on_hover_text("Ctrl+Shift+Z / Ctrl+Y").clicked() {
-                s.redo();
+                self.state.redo();
             }
-            ui.label(if s.dirty { "* unsaved changes" } else { "no unsaved changes" });
+            ui.separator();
+            ui.label(if self.state.dirty { "* unsaved changes" } else { "no unsaved changes" });
         });
+    }
+
+    fn file_menu(&mut self, ui: &mut egui::Ui, ctx: &egui::Context) {
+        if ui.button("New").on_hover_text("Ctrl+N").clicked() {
+            self.request(ctx, Guarded::New);
+        }
+        if ui.button("Open…").on_hover_text("Ctrl+O").clicked() {
+            self.request(ctx, Guarded::Open(None));
+        }
+        let recent: Vec<PathBuf> = self.state.recent.paths().to_vec();
+        ui.add_enabled_ui(!recent.is_empty(), |ui| {
+            ui.menu_button("Open Recent", |ui| {
+                for path in recent {
+                    if ui.button(path.display().to_string()).clicked() {
+                        self.request(ctx, Guarded::Open(Some(path)));
+                    }
+                }
+            });
+        });
+        ui.separator();
+        if ui.button("Save").on_hover_text("Ctrl+S").clicked() {
+            self.save();
+        }
+        if ui.button("Save As…").on_hover_text("Ctrl+Shift+S").clicked() {
+            self.dialogs.ask(FileAction::SaveAs, &self.state.file_path);
+        }
+        ui.separator();
+        if ui.button("Import mesh…").on_hover_text("OBJ, glTF/GLB or STL, as an import node").clicked() {
+            self.dialogs.ask(FileAction::Import, "");
+        }
+        if ui.button("Export…").on_hover_text("the visible result; .glb, .gltf, .obj or .stl").clicked() {
+            self.dialogs.ask(FileAction::Export, &self.state.export_path);
+        }
     }
 
     fn status_bar(&mut self, ui: &mut egui::Ui) {
         ui.horizontal_wrapped(|ui| {
             ui.label(format!("{} · frame {:.1} ms", self.state.status(), self.viewport.frame_ms));
+            if let Some(p) = self.state.progress() {
+                ui.separator();
+                let current = if p.current.is_empty() { String::new() } else { format!(" · building {}", p.current) };
+                ui.label(format!("evaluating: {}/{} nodes{current}", p.done, p.total));
+                if ui.button("Cancel evaluation").clicked() {
+                    self.state.cancel_evaluation();
+                }
+            }
             match &self.state.notice {
                 Some(Notice::Error(e)) => {
                     ui.label(RichText::new(e).color(Color32::LIGHT_RED));

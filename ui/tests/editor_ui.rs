@@ -1,6 +1,6 @@
 //! The editor driven through its widgets by label, as a user would, without a window or GPU.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use egui::accesskit::Role;
 use egui::{Key, Modifiers};
@@ -8,19 +8,52 @@ use egui_kittest::kittest::Queryable;
 use egui_kittest::Harness;
 use lathe::scene::NodeKind;
 use lathe::{Op, Scene};
+use lathe_ui::dialogs::FileDialogs;
 use lathe_ui::{Editor, EditorState, Notice};
 
 fn harness(scene: Scene) -> Harness<'static, Editor> {
-    let editor = Editor::new(EditorState::new(scene, Path::new(".")));
+    let mut editor = Editor::new(EditorState::new(scene, Path::new(".")));
+    // Tests never open native dialogs: they type paths, as on a machine without a portal.
+    editor.dialogs = FileDialogs::typed_only("no file dialogs in tests");
+    editor.state.recovery_path = tmp("recovery").join("recovery.json");
     let mut h =
         Harness::builder().with_size(egui::vec2(1200.0, 720.0)).build_ui_state(|ui, e: &mut Editor| e.ui(ui), editor);
     h.run();
     h
 }
 
+/// A fresh directory for one test.
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("lathe-ui-kittest-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// Runs frames, waits for the evaluation the last input started, and runs frames again so the
+/// result is on screen.
+fn settle(h: &mut Harness<'static, Editor>) {
+    h.run();
+    h.state_mut().state.wait_for_evaluation();
+    h.run();
+}
+
 fn click(h: &mut Harness<'static, Editor>, label: &str) {
     h.get_by_label(label).click();
-    h.run();
+    settle(h);
+}
+
+/// Opens the File menu and clicks `item`.
+fn menu(h: &mut Harness<'static, Editor>, item: &str) {
+    click(h, "File");
+    click(h, item);
+}
+
+/// Answers the typed-path prompt.
+fn type_path(h: &mut Harness<'static, Editor>, path: &Path) {
+    assert!(h.query_by_label_contains("type the path").is_some(), "no typed-path prompt");
+    set_field(h, "Path", &path.display().to_string());
+    click(h, "OK");
 }
 
 /// Replaces the text of the text field labelled `label` with `text`.
@@ -31,6 +64,18 @@ fn set_field(h: &mut Harness<'static, Editor>, label: &str, text: &str) {
     h.run();
     h.get_by_role_and_label(Role::TextInput, label).type_text(text);
     h.run();
+}
+
+fn keys(h: &mut Harness<'static, Editor>, m: Modifiers, k: Key) {
+    h.key_press_modifiers(m, k);
+    settle(h);
+}
+
+/// An OBJ with one triangle: it imports, but a boolean on it is refused (it is not closed).
+fn open_obj(dir: &Path) -> PathBuf {
+    let f = dir.join("sheet.obj");
+    std::fs::write(&f, "v -2 -2 0\nv 2 -2 0\nv 0 2 0\nf 1 2 3\n").unwrap();
+    f
 }
 
 fn positions(h: &Harness<'static, Editor>) -> Vec<[f64; 3]> {
@@ -49,7 +94,7 @@ fn cylinder_minus_sphere_through_the_ui_is_a_valid_composite() {
     click(&mut h, "+ sphere");
     click(&mut h, "cylinder");
     h.get_by_label("sphere").click_modifiers(Modifiers::COMMAND);
-    h.run();
+    settle(&mut h);
     assert_eq!(h.state().state.selection, vec![vec![0], vec![1]]);
     click(&mut h, "Difference");
     let s = &h.state().state;
@@ -76,18 +121,15 @@ fn width_edit_changes_the_mesh_and_undo_redo_restore_it_exactly() {
     assert_ne!(mesh1, mesh0);
     assert!(h.state().state.title().ends_with('*'));
 
-    h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
-    h.run();
+    keys(&mut h, Modifiers::COMMAND, Key::Z);
     assert_eq!(h.state().state.scene, scene0);
     assert_eq!(positions(&h), mesh0);
-    h.key_press_modifiers(Modifiers::COMMAND | Modifiers::SHIFT, Key::Z);
-    h.run();
+    keys(&mut h, Modifiers::COMMAND | Modifiers::SHIFT, Key::Z);
     assert_eq!(h.state().state.scene, scene1);
     assert_eq!(positions(&h), mesh1);
     click(&mut h, "Undo");
     assert_eq!(h.state().state.scene, scene0);
-    h.key_press_modifiers(Modifiers::COMMAND, Key::Y);
-    h.run();
+    keys(&mut h, Modifiers::COMMAND, Key::Y);
     assert_eq!(h.state().state.scene, scene1);
 }
 
@@ -117,8 +159,10 @@ fn opening_a_broken_file_shows_the_error_and_keeps_the_scene() {
     let mut h = harness(Scene::default());
     click(&mut h, "+ torus");
     let before = h.state().state.scene.clone();
-    set_field(&mut h, "Scene file", &bad.display().to_string());
-    click(&mut h, "Open");
+    menu(&mut h, "Open…");
+    assert!(h.query_by_label_contains("changes that are not saved").is_some());
+    click(&mut h, "Discard");
+    type_path(&mut h, &bad);
     assert!(matches!(&h.state().state.notice, Some(Notice::Error(m)) if m.contains("open failed")));
     assert!(h.query_by_label_contains("open failed").is_some());
     assert_eq!(h.state().state.scene, before);
@@ -193,7 +237,7 @@ fn duplicate_hide_and_delete_from_the_tree() {
     assert_eq!(names, ["vase", "vase copy"]);
     let tris = h.state().state.evaluation.as_ref().unwrap().merged.triangles.len();
     h.get_all_by_label("hide").next().unwrap().click();
-    h.run();
+    settle(&mut h);
     assert!(!h.state().state.scene.nodes[0].visible);
     assert_eq!(h.state().state.evaluation.as_ref().unwrap().merged.triangles.len() * 2, tris);
     click(&mut h, "vase copy");
@@ -201,4 +245,227 @@ fn duplicate_hide_and_delete_from_the_tree() {
     assert_eq!(h.state().state.scene.nodes.len(), 1);
     click(&mut h, "show");
     assert!(h.state().state.scene.nodes[0].visible);
+}
+
+#[test]
+fn save_as_and_open_through_the_menu_with_typed_paths() {
+    let dir = tmp("save-open");
+    let file = dir.join("cup.json");
+    let mut h = harness(Scene::default());
+    click(&mut h, "+ bowl");
+    click(&mut h, "+ torus");
+    let saved = h.state().state.scene.clone();
+    keys(&mut h, Modifiers::COMMAND | Modifiers::SHIFT, Key::S);
+    type_path(&mut h, &file);
+    assert!(!h.state().state.dirty && file.exists());
+    assert!(h.query_by_label_contains("no unsaved changes").is_some());
+    assert_eq!(Scene::load(&file).unwrap(), saved);
+
+    menu(&mut h, "New");
+    assert!(h.state().state.scene.nodes.is_empty(), "nothing unsaved: no prompt");
+    menu(&mut h, "Open…");
+    type_path(&mut h, &file);
+    let s = &h.state().state;
+    assert_eq!(s.scene, saved);
+    assert_eq!(s.evaluation.as_ref().unwrap().nodes.len(), 2);
+    assert!(s.title().contains("cup.json") && !s.dirty);
+    assert!(h.query_by_label_contains("opened").is_some());
+
+    // Ctrl+S saves to the same file; the recent list has it once.
+    click(&mut h, "+ cone");
+    keys(&mut h, Modifiers::COMMAND, Key::S);
+    assert_eq!(Scene::load(&file).unwrap(), h.state().state.scene);
+    assert_eq!(h.state().state.recent.paths().len(), 1);
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn export_obj_and_stl_through_the_menu() {
+    let dir = tmp("export");
+    let mut h = harness(Scene::default());
+    click(&mut h, "+ vase");
+    let tris = h.state().state.evaluation.as_ref().unwrap().merged.triangles.len();
+    for name in ["vase.obj", "vase.stl"] {
+        let file = dir.join(name);
+        menu(&mut h, "Export…");
+        type_path(&mut h, &file);
+        assert!(h.query_by_label_contains("exported").is_some(), "{name}: {:?}", h.state().state.notice);
+        let back = lathe::io::read_mesh(&file, &Default::default()).unwrap();
+        assert_eq!(back.mesh.triangles.len(), tris, "{name}");
+    }
+    assert!(dir.join("vase.mtl").exists(), "OBJ comes with its material library");
+    menu(&mut h, "Export…");
+    type_path(&mut h, &dir.join("vase.ply"));
+    assert!(h.query_by_label_contains("export failed").is_some());
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn import_a_mesh_through_the_menu_then_a_boolean_on_it_is_refused_with_its_message() {
+    let dir = tmp("import");
+    let sheet = open_obj(&dir);
+    let mut h = harness(Scene::default());
+    click(&mut h, "+ cylinder");
+    menu(&mut h, "Import mesh…");
+    type_path(&mut h, &sheet);
+    let s = &h.state().state;
+    assert_eq!(s.scene.nodes.len(), 2, "{:?}", s.notice);
+    let NodeKind::Import(i) = &s.scene.nodes[1].kind else { panic!("not an import: {:?}", s.scene.nodes[1]) };
+    assert!(i.path.ends_with("sheet.obj") && i.path.is_absolute());
+    assert_eq!(s.evaluation.as_ref().unwrap().nodes.len(), 2);
+    let good = s.scene.clone();
+
+    click(&mut h, "cylinder");
+    h.get_by_label("sheet").click_modifiers(Modifiers::COMMAND);
+    settle(&mut h);
+    click(&mut h, "Difference");
+    let s = &h.state().state;
+    assert_eq!(s.scene, good, "the refused edit is rolled back");
+    let Some(Notice::Error(m)) = &s.notice else { panic!("no message: {:?}", s.notice) };
+    assert!(m.starts_with("edit refused"), "{m}");
+    assert!(h.query_by_label_contains("edit refused").is_some());
+    click(&mut h, "Undo");
+    assert_eq!(h.state().state.scene.nodes.len(), 1, "undo skips the refused edit");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn the_recovery_offer_recovers_or_discards_the_autosaved_scene() {
+    let dir = tmp("recover");
+    let mut autosaved = Scene::default();
+    let (s, _) = lathe_ui::edit::add_preset(&autosaved, "bowl").unwrap();
+    autosaved = s;
+    for recover in [true, false] {
+        let mut h = harness(lathe::scene::demo_scene().unwrap());
+        let recovery = dir.join("recovery.json");
+        autosaved.save(&recovery).unwrap();
+        h.state_mut().state.recovery_path = recovery.clone();
+        h.state_mut().offer_recovery();
+        settle(&mut h);
+        assert!(h.query_by_label_contains("An autosaved scene from").is_some());
+        assert!(h.query_by_label_contains(" UTC exists").is_some());
+        click(&mut h, if recover { "Recover" } else { "Discard" });
+        assert!(h.query_by_label_contains("An autosaved scene from").is_none());
+        let s = &h.state().state;
+        if recover {
+            assert_eq!(s.scene, autosaved);
+            assert!(s.dirty && s.title().contains("untitled"));
+            assert!(h.query_by_label_contains("recovered").is_some());
+        } else {
+            assert_eq!(s.scene.nodes.len(), 3, "the demo scene stays");
+            assert!(!recovery.exists(), "discard deletes the recovery file");
+        }
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn unsaved_changes_prompt_before_new_cancel_discard_and_save() {
+    let dir = tmp("prompt");
+    let mut h = harness(Scene::default());
+    click(&mut h, "+ capsule");
+    keys(&mut h, Modifiers::COMMAND, Key::N);
+    assert!(h.query_by_label_contains("changes that are not saved").is_some());
+    click(&mut h, "Cancel");
+    assert!(h.query_by_label_contains("changes that are not saved").is_none());
+    assert_eq!(h.state().state.scene.nodes.len(), 1, "cancel keeps the scene");
+
+    // Save of an untitled scene asks for a file, then goes on with New.
+    menu(&mut h, "New");
+    click(&mut h, "Save");
+    let file = dir.join("capsule.json");
+    type_path(&mut h, &file);
+    assert_eq!(Scene::load(&file).unwrap().nodes.len(), 1);
+    assert!(h.state().state.scene.nodes.is_empty() && !h.state().state.dirty);
+
+    click(&mut h, "+ torus");
+    menu(&mut h, "New");
+    click(&mut h, "Discard");
+    assert!(h.state().state.scene.nodes.is_empty());
+    assert_eq!(Scene::load(&file).unwrap().nodes.len(), 1, "discard wrote nothing");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// A named pipe as a mesh file: reading it blocks the evaluation until the test writes it, so an
+/// evaluation is reliably still running while the test clicks.
+fn fifo(dir: &Path) -> PathBuf {
+    let f = dir.join("slow.obj");
+    let status = std::process::Command::new("mkfifo").arg(&f).status().expect("mkfifo runs");
+    assert!(status.success());
+    f
+}
+
+fn release(fifo: &Path) {
+    std::fs::write(fifo, "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n").unwrap();
+}
+
+#[test]
+fn a_cancelled_evaluation_leaves_the_last_good_state_and_the_ui_keeps_drawing() {
+    let dir = tmp("cancel");
+    let slow = fifo(&dir);
+    let mut h = harness(Scene::default());
+    click(&mut h, "+ bowl");
+    let (good, rev) = (h.state().state.scene.clone(), h.state().state.revision);
+    h.state_mut().state.import_mesh(&slow);
+    h.run();
+    // The evaluation is blocked on the pipe, yet frames keep coming and show its progress.
+    assert!(h.state().state.is_evaluating());
+    assert_eq!(h.state().state.scene.nodes.len(), 2, "the edit shows at once");
+    assert!(
+        h.query_by_label_contains("evaluating: 1/2 nodes").is_some()
+            || h.query_by_label_contains("evaluating: 0/2 nodes").is_some()
+    );
+    h.run();
+    h.get_by_label("Cancel evaluation").click();
+    h.run();
+    let s = &h.state().state;
+    assert!(!s.is_evaluating());
+    assert_eq!((s.scene.clone(), s.revision), (good.clone(), rev));
+    assert!(h.query_by_label("Cancel evaluation").is_none());
+    assert!(h.query_by_label_contains("evaluation cancelled").is_some());
+    release(&slow);
+    settle(&mut h);
+    assert_eq!(h.state().state.scene, good, "the late result of the cancelled evaluation is dropped");
+    click(&mut h, "+ cone");
+    assert_eq!(h.state().state.evaluation.as_ref().unwrap().nodes.len(), 2);
+    click(&mut h, "Undo");
+    assert_eq!(h.state().state.scene, good);
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn fifty_bodies_grouped_evaluate_and_undo_all_the_way_back() {
+    let mut h = harness(Scene::default());
+    let presets = ["sphere", "cylinder", "cone", "torus", "capsule"];
+    for i in 0..50 {
+        click(&mut h, &format!("+ {}", presets[i % presets.len()]));
+        // Space them apart (3 units on a 10 × 5 grid, none at the origin) through the properties form.
+        let s = &mut h.state_mut().state;
+        s.props.fields.translate = [format!("{}", 3 * (i % 10) + 1), "0".into(), format!("{}", 3 * (i / 10))];
+        assert!(s.apply_props());
+        settle(&mut h);
+    }
+    assert_eq!(h.state().state.scene.nodes.len(), 50);
+    assert_eq!(h.state().state.evaluation.as_ref().unwrap().nodes.len(), 50);
+    for i in 0..50 {
+        h.state_mut().state.select(vec![i], i > 0);
+    }
+    click(&mut h, "Union");
+    let s = &h.state().state;
+    assert_eq!(s.notice, None);
+    assert_eq!(s.scene.nodes.len(), 1);
+    let NodeKind::Composite(c) = &s.scene.nodes[0].kind else { panic!("no composite") };
+    assert_eq!(c.children.len(), 50);
+    let e = s.evaluation.as_ref().unwrap();
+    assert!(e.merged.validity().is_solid(), "{:?}", e.merged.validity());
+    assert!(h.query_by_label_contains("valid solid").is_some());
+    let mut undos = 0;
+    while h.state().state.can_undo_redo().0 {
+        keys(&mut h, Modifiers::COMMAND, Key::Z);
+        undos += 1;
+        assert!(undos <= 101, "more undo steps than edits");
+    }
+    assert_eq!(undos, 101, "50 adds, 50 moves, 1 union");
+    assert_eq!(h.state().state.scene, Scene::default());
+    assert!(h.state().state.evaluation.as_ref().unwrap().nodes.is_empty());
 }
