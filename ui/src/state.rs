@@ -135,10 +135,12 @@ impl EditorState {
             pending: None,
         };
         s.worker.submit(s.scene.clone(), s.base_dir.clone());
-        match s.worker.wait().map(|f| f.result) {
-            Some(Ok(e)) => s.set_evaluation(e),
-            Some(Err(e)) => s.notice = Some(Notice::Error(e)),
-            None => {}
+        if let Some(f) = s.worker.wait() {
+            s.eval_ms = f.ms;
+            match f.result {
+                Ok(e) => s.set_evaluation(e),
+                Err(e) => s.notice = Some(Notice::Error(e)),
+            }
         }
         s
     }
