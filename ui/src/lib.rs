@@ -2,6 +2,7 @@
 //! selection, undo history and files, with one method per edit (testable without a window);
 //! [`panels::Editor`] draws it with egui; `main.rs` runs it with eframe.
 
+pub mod bench;
 pub mod dialogs;
 pub mod edit;
 pub mod files;

@@ -1,7 +1,8 @@
 //! `lathe-ui [SCENE.json] [--screenshot OUT.png]`: opens the editor on the embedded demo scene, or
 //! on the scene file given. With `--screenshot`, it waits until the first evaluation is shown,
 //! captures the real framebuffer (egui's `ViewportCommand::Screenshot`), writes it as PNG and
-//! exits; the smoke test uses this under Xvfb.
+//! exits; the smoke test uses this under Xvfb. `lathe-ui --bench` prints the editor's frame
+//! times and edit latency, measured without a window.
 
 use std::path::PathBuf;
 use std::sync::{Arc, Mutex};
@@ -95,17 +96,22 @@ fn take_screenshot(ctx: &egui::Context, shot: &mut Screenshot, editor: &Editor) 
 struct Args {
     scene: Option<PathBuf>,
     screenshot: Option<PathBuf>,
+    bench: bool,
 }
 
+/// What `--help` prints.
+const USAGE: &str = "usage: lathe-ui [SCENE.json] [--screenshot OUT.png] | lathe-ui --bench";
+
 fn parse_args() -> Result<Args, String> {
-    let mut args = Args { scene: None, screenshot: None };
+    let mut args = Args { scene: None, screenshot: None, bench: false };
     let mut it = std::env::args_os().skip(1);
     while let Some(a) = it.next() {
         match a.to_str() {
             Some("--screenshot") => {
                 args.screenshot = Some(it.next().ok_or("--screenshot needs a PNG path")?.into());
             }
-            Some("--help" | "-h") => return Err("usage: lathe-ui [SCENE.json] [--screenshot OUT.png]".into()),
+            Some("--bench") => args.bench = true,
+            Some("--help" | "-h") => return Err(USAGE.into()),
             Some(s) if s.starts_with("--") => return Err(format!("unknown option {s}; try --help")),
             _ if args.scene.is_none() => args.scene = Some(a.into()),
             _ => return Err("more than one scene file given; try --help".into()),
@@ -122,6 +128,18 @@ fn main() -> std::process::ExitCode {
             return std::process::ExitCode::from(2);
         }
     };
+    if args.bench {
+        return match lathe_ui::bench::run() {
+            Ok(report) => {
+                println!("{report}");
+                std::process::ExitCode::SUCCESS
+            }
+            Err(e) => {
+                eprintln!("lathe-ui: bench failed: {e}");
+                std::process::ExitCode::FAILURE
+            }
+        };
+    }
     let mut state = EditorState::demo();
     if let Some(dir) = RecentFiles::default_dir() {
         let (recent, message) = RecentFiles::load(&dir);

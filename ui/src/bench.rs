@@ -1,0 +1,145 @@
+//! `lathe-ui --bench`: the editor's responsiveness without a window. It drives [`Editor::ui`]
+//! through a headless egui context at 1280×720 (layout, the software-rendered viewport, texture
+//! updates; everything but the GPU upload) and reports, against the budgets:
+//! UI frame time while orbiting, UI frame time while a long evaluation runs on the worker, and the
+//! latency from a width edit to the frame that shows its new image.
+
+use std::time::{Duration, Instant};
+
+use egui::{Pos2, RawInput, Rect, Vec2};
+use lathe::scene::{demo_scene, Body, Composite, Node, NodeKind, Segments};
+use lathe::{Op, Scene};
+
+use crate::{Editor, EditorState};
+
+/// The per-frame budget (30 fps).
+const FRAME_BUDGET_MS: f64 = 33.3;
+/// The edit → image budget.
+const EDIT_BUDGET_MS: f64 = 100.0;
+/// Longest the bench waits for one evaluation.
+const EVAL_CAP: Duration = Duration::from_secs(120);
+
+/// Frame-time summary in milliseconds.
+struct Times(Vec<f64>);
+
+impl Times {
+    fn mean(&self) -> f64 {
+        self.0.iter().sum::<f64>() / self.0.len().max(1) as f64
+    }
+    fn quantile(&self, q: f64) -> f64 {
+        let mut v = self.0.clone();
+        v.sort_by(f64::total_cmp);
+        v.get(((v.len() as f64 - 1.0) * q).round() as usize).copied().unwrap_or(0.0)
+    }
+    fn line(&self, what: &str) -> String {
+        let p95 = self.quantile(0.95);
+        format!(
+            "{what}: {} frames, mean {:.1} ms, p95 {p95:.1} ms, max {:.1} ms; p95 / budget {FRAME_BUDGET_MS} ms = {:.2}",
+            self.0.len(),
+            self.mean(),
+            self.quantile(1.0),
+            p95 / FRAME_BUDGET_MS
+        )
+    }
+}
+
+struct Headless {
+    ctx: egui::Context,
+    editor: Editor,
+}
+
+impl Headless {
+    /// Runs one UI frame, orbiting the camera a little first so the viewport must re-render.
+    fn frame(&mut self, orbit: bool) -> f64 {
+        if orbit {
+            if let Some(cam) = &mut self.editor.viewport.camera {
+                cam.orbit(0.02, 0.0);
+            }
+        }
+        let input = RawInput {
+            screen_rect: Some(Rect::from_min_size(Pos2::ZERO, Vec2::new(1280.0, 720.0))),
+            ..Default::default()
+        };
+        let start = Instant::now();
+        let editor = &mut self.editor;
+        let _ = self.ctx.run_ui(input, |ui| editor.ui(ui));
+        start.elapsed().as_secs_f64() * 1e3
+    }
+}
+
+/// Many overlapping spheres in one union: a boolean that takes the kernel a while.
+fn heavy_scene(base: &Scene, spheres: usize, segments: u32) -> Scene {
+    let mut scene = base.clone();
+    let seg = Segments::new(segments).unwrap_or_default();
+    let children = (0..spheres)
+        .map(|i| {
+            let mut n = Node::new(&format!("s{i}"), NodeKind::Body(Body::preset("sphere", seg)));
+            let a = i as f64 * std::f64::consts::TAU / spheres as f64;
+            n.transform.translate = [0.35 * a.cos(), 0.5 + 0.05 * i as f64, 0.35 * a.sin()];
+            n
+        })
+        .collect();
+    scene.nodes.push(Node::new("heavy", NodeKind::Composite(Composite { op: Op::Union, children })));
+    scene
+}
+
+/// Runs the benchmark and returns its report.
+pub fn run() -> Result<String, String> {
+    let demo = demo_scene().map_err(|e| format!("the demo scene did not load: {e}"))?;
+    let mut h =
+        Headless { ctx: egui::Context::default(), editor: Editor::new(EditorState::new(demo.clone(), ".".as_ref())) };
+    h.editor.dialogs = crate::dialogs::FileDialogs::typed_only("benchmark");
+    let mut out = vec!["lathe-ui bench: headless egui at 1280×720, demo scene".to_string()];
+    for _ in 0..5 {
+        h.frame(false);
+    }
+
+    let idle = Times((0..60).map(|_| h.frame(true)).collect());
+    out.push(idle.line("orbiting, no evaluation running"));
+
+    let heavy = heavy_scene(&demo, 6, 96);
+    h.editor.state.commit(heavy, None);
+    let start = Instant::now();
+    let mut during = Vec::new();
+    while h.editor.state.is_evaluating() && start.elapsed() < EVAL_CAP {
+        during.push(h.frame(true));
+    }
+    if h.editor.state.is_evaluating() {
+        return Err(format!("the heavy evaluation did not finish within {EVAL_CAP:?}"));
+    }
+    if let Some(crate::Notice::Error(e)) = &h.editor.state.notice {
+        return Err(format!("the heavy evaluation failed: {e}"));
+    }
+    out.push(format!(
+        "{} (evaluation of a union of 6 spheres × 96 segments: {:.0} ms on the worker)",
+        Times(during).line("orbiting while the evaluation runs"),
+        h.editor.state.eval_ms
+    ));
+
+    // Width edit of a preset body → the frame that shows the new mesh.
+    h.editor.state.add_preset("cylinder");
+    h.editor.state.wait_for_evaluation();
+    let last = h.editor.state.scene.nodes.len() - 1;
+    h.editor.state.select(vec![last], false);
+    h.frame(false);
+    let mut latencies = Vec::new();
+    for i in 0..10 {
+        h.editor.state.props.fields.width = format!("{:.2}", 1.0 + 0.1 * i as f64);
+        let rev = h.editor.state.revision;
+        let start = Instant::now();
+        h.editor.state.apply_props();
+        while h.editor.state.revision == rev && start.elapsed() < EVAL_CAP {
+            h.frame(false);
+        }
+        latencies.push(start.elapsed().as_secs_f64() * 1e3);
+    }
+    let lat = Times(latencies);
+    out.push(format!(
+        "width edit → new image: {} edits, mean {:.1} ms, max {:.1} ms; max / budget {EDIT_BUDGET_MS} ms = {:.2}",
+        lat.0.len(),
+        lat.mean(),
+        lat.quantile(1.0),
+        lat.quantile(1.0) / EDIT_BUDGET_MS
+    ));
+    Ok(out.join("\n"))
+}
