@@ -97,24 +97,31 @@ pub fn run() -> Result<String, String> {
     let idle = Times((0..60).map(|_| h.frame(true)).collect());
     out.push(idle.line("orbiting, no evaluation running"));
 
-    let heavy = heavy_scene(&demo, 6, 96);
-    h.editor.state.commit(heavy, None);
-    let start = Instant::now();
-    let mut during = Vec::new();
-    while h.editor.state.is_evaluating() && start.elapsed() < EVAL_CAP {
-        during.push(h.frame(true));
+    // Two long evaluations (different segment counts, so the second is no cache hit): frames
+    // with the viewport re-rendering each time (orbit), then frames with a still camera, which
+    // show what the worker leaves of the UI thread.
+    for (segments, orbit) in [(128, true), (136, false)] {
+        h.editor.state.commit(heavy_scene(&demo, 8, segments), None);
+        let start = Instant::now();
+        let mut during = Vec::new();
+        while h.editor.state.is_evaluating() && start.elapsed() < EVAL_CAP {
+            during.push(h.frame(orbit));
+        }
+        if h.editor.state.is_evaluating() {
+            return Err(format!("the heavy evaluation did not finish within {EVAL_CAP:?}"));
+        }
+        if let Some(crate::Notice::Error(e)) = &h.editor.state.notice {
+            return Err(format!("the heavy evaluation failed: {e}"));
+        }
+        let what = if orbit { "orbiting while an evaluation runs" } else { "still camera while an evaluation runs" };
+        out.push(format!(
+            "{} (union of 8 spheres × {segments} segments: {:.0} ms on the worker)",
+            Times(during).line(what),
+            h.editor.state.eval_ms
+        ));
+        h.editor.state.undo();
+        h.editor.state.wait_for_evaluation();
     }
-    if h.editor.state.is_evaluating() {
-        return Err(format!("the heavy evaluation did not finish within {EVAL_CAP:?}"));
-    }
-    if let Some(crate::Notice::Error(e)) = &h.editor.state.notice {
-        return Err(format!("the heavy evaluation failed: {e}"));
-    }
-    out.push(format!(
-        "{} (evaluation of a union of 6 spheres × 96 segments: {:.0} ms on the worker)",
-        Times(during).line("orbiting while the evaluation runs"),
-        h.editor.state.eval_ms
-    ));
 
     // Width edit of a preset body → the frame that shows the new mesh.
     h.editor.state.add_preset("cylinder");
