@@ -343,7 +343,7 @@ mod tests {
         s.wait_for_evaluation();
         assert_eq!(s.scene, saved);
         assert_eq!(s.notice, Some(Notice::Info(format!("opened {}", file.display()))));
-        assert_eq!(s.recent.paths(), [file.clone()]);
+        assert_eq!(s.recent.paths(), std::slice::from_ref(&file));
         let _ = std::fs::remove_dir_all(&d);
     }
 
