@@ -12,8 +12,10 @@ use lathe::scene::{Body, BodySource, Camera, LightKind, Node, NodeKind, Projecti
 use lathe::Scene;
 use lathe_ui::{Editor, EditorState, Notice};
 
-/// Waits for the evaluation of the last edit (edits are synchronous today).
-fn settle(_state: &mut EditorState) {}
+/// Waits for the evaluation of the last edit (it runs on the worker thread).
+fn settle(state: &mut EditorState) {
+    state.wait_for_evaluation();
+}
 
 /// Orthographic height of the test camera, in scene units.
 const ORTHO_HEIGHT: f64 = 12.0;
