@@ -7,40 +7,49 @@ use rayon::prelude::*;
 use super::clip::{clip_triangle, outcode, ClipVertex};
 use super::lighting::Lighting;
 use super::raster::{self, Cull, RasterTri, ScreenVertex, Setup};
+use super::shadow::ShadowMap;
 use super::{RenderItem, Shading};
 
-/// A transformed vertex.
+/// A transformed vertex: what clipping and triangle setup read.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct VertexOut {
     /// Clip-space position.
     pub clip: Vec4,
-    /// World position.
-    pub world: Vec3,
-    /// World unit normal.
-    pub normal: Vec3,
-    /// Unshadowed diffuse irradiance at the vertex (Gouraud only).
-    pub diffuse: Vec3,
-    /// Unshadowed specular radiance at the vertex (Gouraud only).
-    pub specular: Vec3,
     /// Screen position (meaningful when `code` is 0).
     pub screen: ScreenVertex,
     /// Clip outcode: which clip planes the vertex is outside of.
     pub code: u8,
 }
 
-impl VertexOut {
-    fn blend(v: [&VertexOut; 3], w: Vec3) -> VertexOut {
-        let mix3 = |f: fn(&VertexOut) -> Vec3| f(v[0]) * w.x + f(v[1]) * w.y + f(v[2]) * w.z;
-        VertexOut {
-            clip: v[0].clip * w.x + v[1].clip * w.y + v[2].clip * w.z,
-            world: mix3(|v| v.world),
-            normal: mix3(|v| v.normal).normalize_or_zero(),
-            diffuse: mix3(|v| v.diffuse),
-            specular: mix3(|v| v.specular),
-            screen: ScreenVertex::default(),
-            code: 0,
-        }
-    }
+/// What the shader interpolates at every vertex in every mode, kept small (24 bytes) because a
+/// pixel of a dense mesh fetches three of them.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Varying {
+    /// Where the shadow map looks the vertex up ([`ShadowMap::coords`]); zero without shadows.
+    /// An array, not a `Vec4`, so that the struct is not padded to 32 bytes for alignment.
+    pub shadow: [f32; 4],
+    /// Unshadowed N·L, a multiple of the light's colour (Gouraud only).
+    pub diffuse: f32,
+    /// Unshadowed specular factor, a multiple of the light's colour (Gouraud only).
+    pub specular: f32,
+}
+
+/// The world-space surface at a vertex, for the modes that light elsewhere than at vertices
+/// (Phong per pixel, flat per face); not computed for Gouraud.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Surface {
+    /// World position.
+    pub world: Vec3,
+    /// World unit normal.
+    pub normal: Vec3,
+}
+
+/// The three corners' values blended with barycentric weights `w`.
+fn mix<T, U>(v: [&T; 3], w: Vec3, f: impl Fn(&T) -> U) -> U
+where
+    U: std::ops::Mul<f32, Output = U> + std::ops::Add<Output = U>,
+{
+    f(v[0]) * w.x + f(v[1]) * w.y + f(v[2]) * w.z
 }
 
 /// What the shader needs of a rasterized triangle. Aligned to a cache line so that fetching one
@@ -76,6 +85,10 @@ pub struct ShadeExtra {
 pub struct Geometry {
     /// Transformed vertices (clipping appends its new vertices at the end).
     pub vertices: Vec<VertexOut>,
+    /// Per vertex, the shader's inputs.
+    pub varyings: Vec<Varying>,
+    /// Per vertex for Phong and flat shading (empty for Gouraud).
+    pub surfaces: Vec<Surface>,
     /// Triangles for the rasterizer; `id` indexes `shade`.
     pub raster: Vec<RasterTri>,
     /// Triangles for the shader.
@@ -102,6 +115,8 @@ pub struct Params<'a> {
     pub view_proj: DMat4,
     /// The light seen from the camera.
     pub lighting: &'a Lighting,
+    /// The shadow map, whose lookup coordinates are computed at the vertices.
+    pub shadow: Option<&'a ShadowMap>,
     /// Shading mode (decides what is lit where).
     pub shading: Shading,
     /// Viewport.
@@ -116,6 +131,11 @@ impl Params<'_> {
     /// Whether the shader reads [`ShadeExtra`].
     fn needs_extra(&self) -> bool {
         self.wireframe || self.shading == Shading::Flat
+    }
+
+    /// Whether the stage keeps each vertex's [`Surface`].
+    fn needs_surface(&self) -> bool {
+        self.shading != Shading::Gouraud
     }
 }
 
@@ -143,15 +163,17 @@ pub fn build(items: &[&RenderItem], p: &Params) -> Geometry {
 /// tens of megabytes of vertices and triangles instead of faulting them in again).
 pub fn build_into(items: &[&RenderItem], p: &Params, geo: &mut Geometry) {
     geo.vertices.clear();
+    geo.varyings.clear();
+    geo.surfaces.clear();
     geo.raster.clear();
     geo.shade.clear();
     geo.extra.clear();
     let mut pending = Vec::new();
     for (item_index, item) in items.iter().enumerate() {
         let base = geo.vertices.len() as u32;
-        transform_vertices(item, p, &mut geo.vertices);
+        transform_vertices(item, p, geo);
         let mesh = &item.mesh;
-        let verts = &geo.vertices;
+        let (verts, surfaces) = (&geo.vertices, &geo.surfaces);
         let mirrored = item.mirrored();
         let jobs = mesh.triangles.len().div_ceil(CHUNK);
         if geo.scratch.len() < jobs {
@@ -176,7 +198,7 @@ pub fn build_into(items: &[&RenderItem], p: &Params, geo: &mut Geometry) {
                         continue;
                     }
                     if codes[0] | codes[1] | codes[2] != 0 {
-                        let (albedo, flat) = (albedo_of(item, t), flat_of(vo, p));
+                        let (albedo, flat) = (albedo_of(item, t), flat_of(surfaces, v, p));
                         let (item, outlined) = (item_index as u32, item.outlined);
                         out.clip.push(Pending { v, albedo, item, flat, outlined });
                         continue;
@@ -184,7 +206,7 @@ pub fn build_into(items: &[&RenderItem], p: &Params, geo: &mut Geometry) {
                     let screen = vo.map(|x| x.screen);
                     if let Some(s) = raster::setup(screen, Cull::Back, p.width, p.height, None, 0) {
                         let inv_w = screen.map(|x| x.inv_w);
-                        let (albedo, flat) = (albedo_of(item, t), flat_of(vo, p));
+                        let (albedo, flat) = (albedo_of(item, t), flat_of(surfaces, v, p));
                         let edges = [p.wireframe && item.outlined; 3];
                         out.raster.push(s.tri);
                         let (tri, ex) = shade_tri(&s, v, inv_w, edges, albedo, item_index as u32, flat);
@@ -215,7 +237,7 @@ pub fn build_into(items: &[&RenderItem], p: &Params, geo: &mut Geometry) {
     }
 }
 
-fn fetch(verts: &[VertexOut], v: [u32; 3]) -> Option<[&VertexOut; 3]> {
+fn fetch<T>(verts: &[T], v: [u32; 3]) -> Option<[&T; 3]> {
     Some([verts.get(v[0] as usize)?, verts.get(v[1] as usize)?, verts.get(v[2] as usize)?])
 }
 
@@ -227,42 +249,53 @@ fn albedo_of(item: &RenderItem, t: usize) -> Vec3 {
     c.map(|c| Vec3::new(c[0], c[1], c[2])).unwrap_or(Vec3::splat(0.8))
 }
 
-/// Face lighting for flat shading (zero otherwise).
-fn flat_of(v: [&VertexOut; 3], p: &Params) -> [Vec3; 2] {
-    match p.shading {
-        Shading::Flat => flat_lighting(v, p.lighting),
+/// Face lighting for flat shading (zero otherwise) of the triangle of vertices `v`.
+fn flat_of(surfaces: &[Surface], v: [u32; 3], p: &Params) -> [Vec3; 2] {
+    match (p.shading, fetch(surfaces, v)) {
+        (Shading::Flat, Some(s)) => flat_lighting(s.map(|s| s.world), p.lighting),
         _ => [Vec3::ZERO; 2],
     }
 }
 
 /// The face's lighting at its centroid with its geometric normal (constant over the face).
-fn flat_lighting(v: [&VertexOut; 3], lighting: &Lighting) -> [Vec3; 2] {
-    let n = (v[1].world - v[0].world).cross(v[2].world - v[0].world).normalize_or_zero();
-    let c = (v[0].world + v[1].world + v[2].world) / 3.0;
-    let (d, s) = lighting.direct_at(c, n);
+fn flat_lighting(w: [Vec3; 3], lighting: &Lighting) -> [Vec3; 2] {
+    let n = (w[1] - w[0]).cross(w[2] - w[0]).normalize_or_zero();
+    let (d, s) = lighting.direct_at((w[0] + w[1] + w[2]) / 3.0, n);
     [d, s]
 }
 
-fn transform_vertices(item: &RenderItem, p: &Params, out: &mut Vec<VertexOut>) {
+/// Transforms the vertices of `item` to clip space and computes what the shader needs of them,
+/// appending to `geo`'s vertex arrays.
+fn transform_vertices(item: &RenderItem, p: &Params, geo: &mut Geometry) {
     let model = item.transform.as_mat4();
     let mvp = (p.view_proj * item.transform).as_mat4();
     let normal_m = Mat3::from_mat4(model).inverse().transpose();
     let gouraud = p.shading == Shading::Gouraud;
     let mesh = &item.mesh;
-    let start = out.len();
-    out.resize(start + mesh.positions.len(), VertexOut::default());
-    out[start..].par_iter_mut().zip(mesh.positions.par_iter().zip(mesh.normals.par_iter())).for_each(
-        |(o, (pos, n))| {
-            let world = model.transform_point3(*pos);
-            let normal = (normal_m * *n).normalize_or_zero();
-            let (diffuse, specular) =
-                if gouraud { p.lighting.direct_at(world, normal) } else { (Vec3::ZERO, Vec3::ZERO) };
-            let clip = mvp * pos.extend(1.0);
-            let code = outcode(clip);
-            let screen = if code == 0 { raster::to_screen(clip, p.width, p.height) } else { ScreenVertex::default() };
-            *o = VertexOut { clip, world, normal, diffuse, specular, screen, code };
-        },
-    );
+    let start = geo.vertices.len();
+    let n = mesh.positions.len();
+    geo.vertices.resize(start + n, VertexOut::default());
+    geo.varyings.resize(start + n, Varying::default());
+    let surface =
+        |pos: Vec3, n: Vec3| Surface { world: model.transform_point3(pos), normal: (normal_m * n).normalize_or_zero() };
+    let vertices = geo.vertices[start..].par_iter_mut().zip(geo.varyings[start..].par_iter_mut());
+    vertices.zip(mesh.positions.par_iter().zip(mesh.normals.par_iter())).for_each(|((o, vary), (pos, n))| {
+        let clip = mvp * pos.extend(1.0);
+        let code = outcode(clip);
+        let screen = if code == 0 { raster::to_screen(clip, p.width, p.height) } else { ScreenVertex::default() };
+        *o = VertexOut { clip, screen, code };
+        let s = surface(*pos, *n);
+        let (diffuse, specular) = if gouraud { p.lighting.direct_terms(s.world, s.normal) } else { (0.0, 0.0) };
+        let shadow = p.shadow.map_or([0.0; 4], |m| m.coords(s.world, s.normal).to_array());
+        *vary = Varying { shadow, diffuse, specular };
+    });
+    if p.needs_surface() {
+        geo.surfaces.resize(start + n, Surface::default());
+        let out = geo.surfaces[start..].par_iter_mut();
+        out.zip(mesh.positions.par_iter().zip(mesh.normals.par_iter())).for_each(|(o, (pos, n))| {
+            *o = surface(*pos, *n);
+        });
+    }
 }
 
 /// Shader data for a set-up triangle whose input corners are the vertices `v`.
@@ -291,14 +324,26 @@ fn clip_and_setup(geo: &mut Geometry, t: &Pending, p: &Params) {
     let Some(vo) = fetch(&geo.vertices, t.v) else {
         return;
     };
-    let vo = vo.map(|v| *v);
     let poly: Vec<ClipVertex> = clip_triangle(vo.map(|v| v.clip));
-    if poly.len() < 3 {
+    let (Some(vary), true) = (fetch(&geo.varyings, t.v).map(|v| v.map(|v| *v)), poly.len() >= 3) else {
         return;
-    }
+    };
+    let surf = fetch(&geo.surfaces, t.v).map(|s| s.map(|s| *s));
     let base = geo.vertices.len() as u32;
     for c in &poly {
-        geo.vertices.push(VertexOut::blend([&vo[0], &vo[1], &vo[2]], c.weights));
+        let w = c.weights;
+        let vr = [&vary[0], &vary[1], &vary[2]];
+        geo.vertices.push(VertexOut { clip: c.clip, screen: ScreenVertex::default(), code: 0 });
+        geo.varyings.push(Varying {
+            shadow: mix(vr, w, |v| Vec4::from(v.shadow)).to_array(),
+            diffuse: mix(vr, w, |v| v.diffuse),
+            specular: mix(vr, w, |v| v.specular),
+        });
+        if let Some(s) = &surf {
+            let sr = [&s[0], &s[1], &s[2]];
+            let normal = mix(sr, w, |s| s.normal).normalize_or_zero();
+            geo.surfaces.push(Surface { world: mix(sr, w, |s| s.world), normal });
+        }
     }
     let n = poly.len();
     for i in 1..n - 1 {
@@ -338,16 +383,14 @@ mod tests {
     }
 
     #[test]
-    fn blended_vertex_interpolates_attributes() {
-        let v = |x: f32| VertexOut {
-            clip: Vec4::new(x, 0.0, 0.5, 1.0),
-            world: Vec3::splat(x),
-            normal: Vec3::Y,
-            ..Default::default()
-        };
-        let (a, b, c) = (v(0.0), v(1.0), v(2.0));
-        let m = VertexOut::blend([&a, &b, &c], Vec3::new(0.5, 0.25, 0.25));
-        assert!((m.world - Vec3::splat(0.75)).length() < 1e-6);
-        assert!((m.normal - Vec3::Y).length() < 1e-6);
+    fn varying_is_small() {
+        assert_eq!(std::mem::size_of::<Varying>(), 24);
+    }
+
+    #[test]
+    fn mix_interpolates_attributes() {
+        let v = [Vec3::ZERO, Vec3::ONE, Vec3::splat(2.0)];
+        let m = mix([&v[0], &v[1], &v[2]], Vec3::new(0.5, 0.25, 0.25), |v| *v);
+        assert!((m - Vec3::splat(0.75)).length() < 1e-6);
     }
 }

@@ -65,32 +65,45 @@ impl Lighting {
     /// Unshadowed direct (diffuse irradiance, specular radiance) at `p` with unit normal `n`.
     #[inline]
     pub fn direct_at(&self, p: Vec3, n: Vec3) -> (Vec3, Vec3) {
+        let (d, s) = self.direct_terms(p, n);
+        (self.direct * d, self.direct * s)
+    }
+
+    /// The direct terms as multiples of the light's colour: (N·L, specular factor), both zero
+    /// where the light does not reach. Both terms scale one colour, so Gouraud shading
+    /// interpolates two scalars per vertex instead of two colours.
+    #[inline]
+    pub fn direct_terms(&self, p: Vec3, n: Vec3) -> (f32, f32) {
         let l = match self.source {
-            Source::None => return (Vec3::ZERO, Vec3::ZERO),
+            Source::None => return (0.0, 0.0),
             Source::Towards(l) => l,
             Source::At(pos) => (pos - p).normalize_or_zero(),
         };
         let ndl = n.dot(l);
         if ndl <= 0.0 {
-            return (Vec3::ZERO, Vec3::ZERO);
+            return (0.0, 0.0);
         }
-        let diffuse = self.direct * ndl;
         if self.specular <= 0.0 {
-            return (diffuse, Vec3::ZERO);
+            return (ndl, 0.0);
         }
         let v = match self.eye {
             Eye::At(e) => (e - p).normalize_or_zero(),
             Eye::Towards(v) => v,
         };
         let h = (l + v).normalize_or_zero();
-        let s = n.dot(h).max(0.0).powf(self.shininess) * self.specular;
-        (diffuse, self.direct * s)
+        (ndl, n.dot(h).max(0.0).powf(self.shininess) * self.specular)
     }
 
     /// Final linear colour from albedo, the direct terms and the lit fraction (1 = unshadowed).
     #[inline]
     pub fn combine(&self, albedo: Vec3, diffuse: Vec3, specular: Vec3, lit: f32) -> Vec3 {
         albedo * (self.ambient + diffuse * lit) + specular * lit
+    }
+
+    /// [`Lighting::combine`] of the scalar terms of [`Lighting::direct_terms`].
+    #[inline]
+    pub fn combine_terms(&self, albedo: Vec3, diffuse: f32, specular: f32, lit: f32) -> Vec3 {
+        albedo * (self.ambient + self.direct * (diffuse * lit)) + self.direct * (specular * lit)
     }
 }
 

@@ -408,6 +408,7 @@ fn render_with(
     let params = Params {
         view_proj: view.view_proj,
         lighting: &lighting,
+        shadow,
         shading: settings.shading,
         width: w,
         height: h,
@@ -506,6 +507,7 @@ pub fn overdraw(items: &[RenderItem], camera: &Camera, settings: &Settings) -> R
     let params = Params {
         view_proj: view.view_proj,
         lighting: &lighting,
+        shadow: None,
         shading: Shading::Flat,
         width: w,
         height: h,

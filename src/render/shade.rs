@@ -3,10 +3,10 @@
 //!
 //! Shading after visibility (deferred) means every pixel is lit once however deep the overdraw.
 
-use glam::Vec3;
+use glam::{Vec3, Vec4};
 
 use super::color::{Rgba, SrgbEncoder};
-use super::geometry::Geometry;
+use super::geometry::{Geometry, ShadeExtra, ShadeTri, Surface, Varying};
 use super::lighting::Lighting;
 use super::shadow::ShadowMap;
 use super::{Overlay, Shading};
@@ -79,6 +79,34 @@ pub fn wire(overlay: Overlay, color: Rgba) -> Option<(f32, Rgba)> {
     matches!(overlay, Overlay::Wireframe).then_some((0.6, color))
 }
 
+/// The data of one visible triangle, looked up once per run of pixels that show it (on a dense
+/// mesh a run is a pixel or two; on large faces and the ground it is most of a row).
+struct Current<'a> {
+    t: &'a ShadeTri,
+    vary: [&'a Varying; 3],
+    /// For Phong only.
+    surf: Option<[&'a Surface; 3]>,
+    /// For flat shading and the wireframe only.
+    extra: Option<&'a ShadeExtra>,
+}
+
+impl<'a> Current<'a> {
+    /// The triangle `id` of the visibility buffer; `None` for the background (or an id that
+    /// does not index the geometry, which is drawn as background rather than panicking).
+    fn of(p: &ShadeParams<'a>, id: u32) -> Option<Current<'a>> {
+        let geo = p.geo;
+        let t = geo.shade.get(id as usize)?;
+        let vary = three(&geo.varyings, t.v)?;
+        let surf = if p.shading == Shading::Phong { Some(three(&geo.surfaces, t.v)?) } else { None };
+        let extra = if p.wireframe.is_some() || p.shading == Shading::Flat { geo.extra.get(id as usize) } else { None };
+        Some(Current { t, vary, surf, extra })
+    }
+}
+
+fn three<T>(v: &[T], i: [u32; 3]) -> Option<[&T; 3]> {
+    Some([v.get(i[0] as usize)?, v.get(i[1] as usize)?, v.get(i[2] as usize)?])
+}
+
 /// Shades rows `y0..` of one band: `vis` in, `rgba` and `depth` out (all band-sized; every
 /// pixel is written).
 pub fn shade_band(p: &ShadeParams, y0: u32, vis: &[Px], rgba: &mut [u8], depth: &mut [f32]) {
@@ -86,18 +114,16 @@ pub fn shade_band(p: &ShadeParams, y0: u32, vis: &[Px], rgba: &mut [u8], depth: 
     let enc = SrgbEncoder::new();
     let bg_alpha = (p.background[3].clamp(0.0, 1.0) * 255.0).round() as u8;
     let bg = [enc.encode(p.background[0]), enc.encode(p.background[1]), enc.encode(p.background[2]), bg_alpha];
-    let verts = &p.geo.vertices;
+    let lighting = p.lighting;
+    let (mut cur_id, mut cur) = (u32::MAX, None);
     for (row, ((vis, rgba), depth)) in vis.chunks(w).zip(rgba.chunks_mut(w * 4)).zip(depth.chunks_mut(w)).enumerate() {
         let y = (y0 as usize + row) as f32 + 0.5;
         for (x, ((px, out), d_out)) in vis.iter().zip(rgba.chunks_exact_mut(4)).zip(depth.iter_mut()).enumerate() {
-            let Some(t) = p.geo.shade.get(px.id as usize) else {
-                out.copy_from_slice(&bg);
-                *d_out = f32::INFINITY;
-                continue;
-            };
-            let (Some(v0), Some(v1), Some(v2)) =
-                (verts.get(t.v[0] as usize), verts.get(t.v[1] as usize), verts.get(t.v[2] as usize))
-            else {
+            if px.id != cur_id {
+                cur_id = px.id;
+                cur = Current::of(p, px.id);
+            }
+            let Some(Current { t, vary: [v0, v1, v2], surf, extra }) = cur else {
                 out.copy_from_slice(&bg);
                 *d_out = f32::INFINITY;
                 continue;
@@ -114,28 +140,33 @@ pub fn shade_band(p: &ShadeParams, y0: u32, vis: &[Px], rgba: &mut [u8], depth: 
             } else {
                 (l0, l1, l2)
             };
-            let world = v0.world * m0 + v1.world * m1 + v2.world * m2;
-            // Interpolated unit normals are at most unit length; only Phong needs exactly one.
-            let normal = v0.normal * m0 + v1.normal * m1 + v2.normal * m2;
-            let (d, sp) = match p.shading {
-                Shading::Gouraud => (
-                    v0.diffuse * m0 + v1.diffuse * m1 + v2.diffuse * m2,
-                    v0.specular * m0 + v1.specular * m1 + v2.specular * m2,
-                ),
-                Shading::Flat => {
-                    p.geo.extra.get(px.id as usize).map_or((Vec3::ZERO, Vec3::ZERO), |e| (e.flat[0], e.flat[1]))
+            let shadow = |d: bool| match p.shadow {
+                // Points the light does not reach directly need no shadow lookup.
+                Some(sm) if d => {
+                    let at = |v: &Varying| Vec4::from(v.shadow);
+                    sm.lit_at(at(v0) * m0 + at(v1) * m1 + at(v2) * m2)
                 }
-                Shading::Phong => p.lighting.direct_at(world, normal.normalize_or_zero()),
-            };
-            // Points the light does not reach directly need no shadow lookup.
-            let lit = match p.shadow {
-                Some(sm) if d != Vec3::ZERO || sp != Vec3::ZERO => sm.lit(world, normal),
                 _ => 1.0,
             };
-            let mut c = p.lighting.combine(t.albedo, d, sp, lit);
-            if let (Some((half, ink)), Some(e)) = (p.wireframe, p.geo.extra.get(px.id as usize)) {
-                let t = e;
-                let dist = (l0 * t.altitude[0]).min(l1 * t.altitude[1]).min(l2 * t.altitude[2]);
+            let mut c = match (p.shading, surf) {
+                (Shading::Phong, Some([s0, s1, s2])) => {
+                    let world = s0.world * m0 + s1.world * m1 + s2.world * m2;
+                    let normal = s0.normal * m0 + s1.normal * m1 + s2.normal * m2;
+                    let (d, sp) = lighting.direct_terms(world, normal.normalize_or_zero());
+                    lighting.combine_terms(t.albedo, d, sp, shadow(d != 0.0 || sp != 0.0))
+                }
+                (Shading::Flat, _) => {
+                    let [d, sp] = extra.map_or([Vec3::ZERO; 2], |e| e.flat);
+                    lighting.combine(t.albedo, d, sp, shadow(d != Vec3::ZERO || sp != Vec3::ZERO))
+                }
+                _ => {
+                    let d = v0.diffuse * m0 + v1.diffuse * m1 + v2.diffuse * m2;
+                    let sp = v0.specular * m0 + v1.specular * m1 + v2.specular * m2;
+                    lighting.combine_terms(t.albedo, d, sp, shadow(d != 0.0 || sp != 0.0))
+                }
+            };
+            if let (Some((half, ink)), Some(e)) = (p.wireframe, extra) {
+                let dist = (l0 * e.altitude[0]).min(l1 * e.altitude[1]).min(l2 * e.altitude[2]);
                 if dist < half {
                     c = Vec3::new(ink[0], ink[1], ink[2]);
                 }

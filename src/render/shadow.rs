@@ -113,24 +113,54 @@ impl ShadowMap {
     /// reaches, in [0, 1]. The point is looked up one texel out along its normal: across a
     /// crease the neighbouring face's depth can fall faster than its own slope bias covers, and
     /// the offset keeps such grazing receivers clear of it.
-    #[inline]
+    /// (The renderer splits this in two: [`ShadowMap::coords`] per vertex, [`ShadowMap::lit_at`]
+    /// per pixel.)
+    #[cfg(test)]
     pub fn lit(&self, p: Vec3, n: Vec3) -> f32 {
-        let view = match self.cube_center {
-            None => self.views.first(),
-            Some(c) => self.views.get(cube_face(p - c)),
-        };
-        let Some(view) = view else { return 1.0 };
+        self.lit_at(self.coords(p, n))
+    }
+
+    /// Where [`ShadowMap::lit`] looks `p` up, as a homogeneous point that may be interpolated
+    /// linearly across a triangle: the light clip position of the normal-offset point for a
+    /// single map, the offset point itself (w = 1) for a cube, whose face is picked per pixel.
+    /// The renderer computes it once per vertex, so a pixel pays no matrix product.
+    #[inline]
+    pub fn coords(&self, p: Vec3, n: Vec3) -> Vec4 {
+        let Some(view) = self.views.first() else { return Vec4::ZERO };
+        // Every face of a cube has the same texel size at a distance, so the offset does not
+        // depend on the face.
         let texel = match view.texel {
             TexelSize::Constant(t) => t,
             TexelSize::PerDistance { origin, per_unit } => (p - origin).length() * per_unit,
         };
         let p = p + n * (NORMAL_OFFSET * texel);
-        let c: Vec4 = view.view_proj * p.extend(1.0);
+        match self.cube_center {
+            None => view.view_proj * p.extend(1.0),
+            Some(_) => p.extend(1.0),
+        }
+    }
+
+    /// [`ShadowMap::lit`] at coordinates from [`ShadowMap::coords`] (or a linear blend of them).
+    #[inline]
+    pub fn lit_at(&self, c: Vec4) -> f32 {
+        let (view, c) = match self.cube_center {
+            None => match self.views.first() {
+                Some(v) => (v, c),
+                None => return 1.0,
+            },
+            Some(center) => {
+                let p = c.truncate();
+                match self.views.get(cube_face(p - center)) {
+                    Some(v) => (v, v.view_proj * p.extend(1.0)),
+                    None => return 1.0,
+                }
+            }
+        };
         if c.w <= 0.0 {
             return 1.0;
         }
-        // An orthographic map has w = 1 exactly: skip the division (same result, shorter latency).
-        let inv = if c.w == 1.0 { 1.0 } else { 1.0 / c.w };
+        // An orthographic map has w = 1 (up to the rounding of interpolation): skip the division.
+        let inv = if matches!(view.texel, TexelSize::Constant(_)) { 1.0 } else { 1.0 / c.w };
         let z = (c.z * inv).min(1.0);
         if z < 0.0 {
             return 1.0;
