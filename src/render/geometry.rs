@@ -76,8 +76,8 @@ pub struct ShadeTri {
 pub struct ShadeExtra {
     /// Distance in pixels from each corner to its opposite edge; infinite for edges made by clipping.
     pub altitude: [f32; 3],
-    /// Face lighting (diffuse, specular) for flat shading.
-    pub flat: [Vec3; 2],
+    /// Face lighting (N·L, specular factor; multiples of the light's colour) for flat shading.
+    pub flat: [f32; 2],
 }
 
 /// The output of the stage.
@@ -148,7 +148,7 @@ struct Pending {
     v: [u32; 3],
     albedo: Vec3,
     item: u32,
-    flat: [Vec3; 2],
+    flat: [f32; 2],
     outlined: bool,
 }
 
@@ -250,17 +250,17 @@ fn albedo_of(item: &RenderItem, t: usize) -> Vec3 {
 }
 
 /// Face lighting for flat shading (zero otherwise) of the triangle of vertices `v`.
-fn flat_of(surfaces: &[Surface], v: [u32; 3], p: &Params) -> [Vec3; 2] {
+fn flat_of(surfaces: &[Surface], v: [u32; 3], p: &Params) -> [f32; 2] {
     match (p.shading, fetch(surfaces, v)) {
         (Shading::Flat, Some(s)) => flat_lighting(s.map(|s| s.world), p.lighting),
-        _ => [Vec3::ZERO; 2],
+        _ => [0.0; 2],
     }
 }
 
 /// The face's lighting at its centroid with its geometric normal (constant over the face).
-fn flat_lighting(w: [Vec3; 3], lighting: &Lighting) -> [Vec3; 2] {
+fn flat_lighting(w: [Vec3; 3], lighting: &Lighting) -> [f32; 2] {
     let n = (w[1] - w[0]).cross(w[2] - w[0]).normalize_or_zero();
-    let (d, s) = lighting.direct_at((w[0] + w[1] + w[2]) / 3.0, n);
+    let (d, s) = lighting.direct_terms((w[0] + w[1] + w[2]) / 3.0, n);
     [d, s]
 }
 
@@ -306,7 +306,7 @@ fn shade_tri(
     edge_original: [bool; 3],
     albedo: Vec3,
     item: u32,
-    flat: [Vec3; 2],
+    flat: [f32; 2],
 ) -> (ShadeTri, ShadeExtra) {
     let [p0, p1, p2] = s.snapped;
     let area = (p1[0] - p0[0]) * (p2[1] - p0[1]) - (p2[0] - p0[0]) * (p1[1] - p0[1]);

@@ -62,13 +62,6 @@ impl Lighting {
         }
     }
 
-    /// Unshadowed direct (diffuse irradiance, specular radiance) at `p` with unit normal `n`.
-    #[inline]
-    pub fn direct_at(&self, p: Vec3, n: Vec3) -> (Vec3, Vec3) {
-        let (d, s) = self.direct_terms(p, n);
-        (self.direct * d, self.direct * s)
-    }
-
     /// The direct terms as multiples of the light's colour: (N·L, specular factor), both zero
     /// where the light does not reach. Both terms scale one colour, so Gouraud shading
     /// interpolates two scalars per vertex instead of two colours.
@@ -94,13 +87,8 @@ impl Lighting {
         (ndl, n.dot(h).max(0.0).powf(self.shininess) * self.specular)
     }
 
-    /// Final linear colour from albedo, the direct terms and the lit fraction (1 = unshadowed).
-    #[inline]
-    pub fn combine(&self, albedo: Vec3, diffuse: Vec3, specular: Vec3, lit: f32) -> Vec3 {
-        albedo * (self.ambient + diffuse * lit) + specular * lit
-    }
-
-    /// [`Lighting::combine`] of the scalar terms of [`Lighting::direct_terms`].
+    /// Final linear colour from albedo, the terms of [`Lighting::direct_terms`] and the lit
+    /// fraction (1 = unshadowed).
     #[inline]
     pub fn combine_terms(&self, albedo: Vec3, diffuse: f32, specular: f32, lit: f32) -> Vec3 {
         albedo * (self.ambient + self.direct * (diffuse * lit)) + self.direct * (specular * lit)
@@ -117,26 +105,26 @@ mod tests {
         let mut light = Light::directional(DVec3::NEG_Y);
         light.intensity = 1.0;
         let lit = Lighting::new(&light, Eye::Towards(Vec3::Y), 0.0, 1.0);
-        let (d, _) = lit.direct_at(Vec3::ZERO, Vec3::Y);
-        assert!((d - Vec3::ONE).length() < 1e-6);
+        let (d, _) = lit.direct_terms(Vec3::ZERO, Vec3::Y);
+        assert!((d - 1.0).abs() < 1e-6);
         let tilted = Vec3::new(1.0, 1.0, 0.0).normalize();
-        assert!((lit.direct_at(Vec3::ZERO, tilted).0.x - tilted.y).abs() < 1e-6);
-        assert_eq!(lit.direct_at(Vec3::ZERO, -Vec3::Y).0, Vec3::ZERO);
+        assert!((lit.direct_terms(Vec3::ZERO, tilted).0 - tilted.y).abs() < 1e-6);
+        assert_eq!(lit.direct_terms(Vec3::ZERO, -Vec3::Y), (0.0, 0.0));
     }
 
     #[test]
     fn lighting_point_light_direction_depends_on_position() {
         let light = Light::point(DVec3::new(0.0, 1.0, 0.0));
         let lit = Lighting::new(&light, Eye::Towards(Vec3::Y), 0.0, 1.0);
-        let below = lit.direct_at(Vec3::ZERO, Vec3::Y).0.x;
-        let aside = lit.direct_at(Vec3::new(1.0, 0.0, 0.0), Vec3::Y).0.x;
+        let below = lit.direct_terms(Vec3::ZERO, Vec3::Y).0;
+        let aside = lit.direct_terms(Vec3::new(1.0, 0.0, 0.0), Vec3::Y).0;
         assert!(below > aside && aside > 0.0);
     }
 
     #[test]
     fn lighting_shadow_scales_only_direct_light() {
         let lit = Lighting::new(&Light::default(), Eye::Towards(Vec3::Y), 0.5, 16.0);
-        let c = lit.combine(Vec3::ONE, Vec3::splat(0.5), Vec3::splat(0.1), 0.0);
+        let c = lit.combine_terms(Vec3::ONE, 0.5, 0.1, 0.0);
         assert!((c - lit.ambient).length() < 1e-6);
     }
 }

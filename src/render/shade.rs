@@ -140,31 +140,27 @@ pub fn shade_band(p: &ShadeParams, y0: u32, vis: &[Px], rgba: &mut [u8], depth: 
             } else {
                 (l0, l1, l2)
             };
-            let shadow = |d: bool| match p.shadow {
+            let (d, sp) = match (p.shading, surf) {
+                (Shading::Phong, Some([s0, s1, s2])) => {
+                    let world = s0.world * m0 + s1.world * m1 + s2.world * m2;
+                    let normal = s0.normal * m0 + s1.normal * m1 + s2.normal * m2;
+                    lighting.direct_terms(world, normal.normalize_or_zero())
+                }
+                (Shading::Flat, _) => extra.map_or((0.0, 0.0), |e| (e.flat[0], e.flat[1])),
+                _ => (
+                    v0.diffuse * m0 + v1.diffuse * m1 + v2.diffuse * m2,
+                    v0.specular * m0 + v1.specular * m1 + v2.specular * m2,
+                ),
+            };
+            let lit = match p.shadow {
                 // Points the light does not reach directly need no shadow lookup.
-                Some(sm) if d => {
+                Some(sm) if d != 0.0 || sp != 0.0 => {
                     let at = |v: &Varying| Vec4::from(v.shadow);
                     sm.lit_at(at(v0) * m0 + at(v1) * m1 + at(v2) * m2)
                 }
                 _ => 1.0,
             };
-            let mut c = match (p.shading, surf) {
-                (Shading::Phong, Some([s0, s1, s2])) => {
-                    let world = s0.world * m0 + s1.world * m1 + s2.world * m2;
-                    let normal = s0.normal * m0 + s1.normal * m1 + s2.normal * m2;
-                    let (d, sp) = lighting.direct_terms(world, normal.normalize_or_zero());
-                    lighting.combine_terms(t.albedo, d, sp, shadow(d != 0.0 || sp != 0.0))
-                }
-                (Shading::Flat, _) => {
-                    let [d, sp] = extra.map_or([Vec3::ZERO; 2], |e| e.flat);
-                    lighting.combine(t.albedo, d, sp, shadow(d != Vec3::ZERO || sp != Vec3::ZERO))
-                }
-                _ => {
-                    let d = v0.diffuse * m0 + v1.diffuse * m1 + v2.diffuse * m2;
-                    let sp = v0.specular * m0 + v1.specular * m1 + v2.specular * m2;
-                    lighting.combine_terms(t.albedo, d, sp, shadow(d != 0.0 || sp != 0.0))
-                }
-            };
+            let mut c = lighting.combine_terms(t.albedo, d, sp, lit);
             if let (Some((half, ink)), Some(e)) = (p.wireframe, extra) {
                 let dist = (l0 * e.altitude[0]).min(l1 * e.altitude[1]).min(l2 * e.altitude[2]);
                 if dist < half {

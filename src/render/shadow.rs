@@ -171,19 +171,21 @@ impl ShadowMap {
         if !(u >= -1.0 && v >= -1.0 && u < s + 1.0 && v < s + 1.0) {
             return 1.0;
         }
-        // Truncating u + 1 ≥ 0 is its floor plus one (and avoids a libm call per pixel).
-        let (u, v, n) = ((u + 1.0) as i64 - 1, (v + 1.0) as i64 - 1, view.size as i64);
         let mut lit = 0u32;
-        if u >= 1 && v >= 1 && u + 1 < n && v + 1 < n {
-            // The whole kernel is inside the map: no per-tap bounds tests.
-            let n = n as usize;
+        if u >= 1.0 && v >= 1.0 && u < s - 1.0 && v < s - 1.0 {
+            // The whole kernel is inside the map (the usual case): truncation is the floor, and
+            // each row of three taps is one slice, so there is no per-tap bounds test.
+            let n = view.size as usize;
             let first = (v as usize - 1) * n + u as usize - 1;
-            for row in view.depth[first..].chunks(n).take(3) {
-                for &stored in &row[..3] {
-                    lit += u32::from(z <= stored);
-                }
+            for row in [first, first + n, first + 2 * n] {
+                lit += match view.depth.get(row..row + 3) {
+                    Some(&[a, b, c]) => u32::from(z <= a) + u32::from(z <= b) + u32::from(z <= c),
+                    _ => 3,
+                };
             }
         } else {
+            // Truncating u + 1 ≥ 0 is its floor plus one (and avoids a libm call per pixel).
+            let (u, v, n) = ((u + 1.0) as i64 - 1, (v + 1.0) as i64 - 1, view.size as i64);
             for ty in v - 1..=v + 1 {
                 for tx in u - 1..=u + 1 {
                     let inside = tx >= 0 && ty >= 0 && tx < n && ty < n;
