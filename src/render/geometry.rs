@@ -232,9 +232,7 @@ pub fn build_into(items: &[&RenderItem], p: &Params, geo: &mut Geometry) {
     for t in pending {
         clip_and_setup(geo, &t, p);
     }
-    for (i, r) in geo.raster.iter_mut().enumerate() {
-        r.id = i as u32;
-    }
+    geo.raster.par_iter_mut().enumerate().for_each(|(i, r)| r.id = i as u32);
 }
 
 fn fetch<T>(verts: &[T], v: [u32; 3]) -> Option<[&T; 3]> {

@@ -35,7 +35,7 @@ const CHUNK: usize = 4096;
 struct ShadowView {
     view_proj: Mat4,
     size: u32,
-    depth: Vec<f32>,
+    depth: TiledDepth,
     /// World size of one texel: constant for an orthographic map, proportional to the distance
     /// from the light for a perspective one.
     texel: TexelSize,
@@ -46,6 +46,54 @@ struct ShadowView {
 enum TexelSize {
     Constant(f32),
     PerDistance { origin: Vec3, per_unit: f32 },
+}
+
+/// Texels per side of one tile of the stored map: 4×4 f32 is one 64-byte cache line.
+const TILE: usize = 4;
+
+/// A depth map stored in 4×4 tiles, so that the 3×3 kernel of a lookup touches two cache lines
+/// on average instead of three or four, and a screen row that crosses the map diagonally
+/// reuses the lines of its neighbours (row-major storage puts every texel row on its own line).
+#[derive(Clone, Debug)]
+struct TiledDepth {
+    /// Tiles per row.
+    tiles_x: usize,
+    texels: Vec<f32>,
+}
+
+impl TiledDepth {
+    /// The row-major `size`² map `rows` re-laid in tiles (padded with infinitely far texels).
+    fn new(rows: &[f32], size: usize) -> TiledDepth {
+        let tiles_x = size.div_ceil(TILE);
+        let mut texels = vec![f32::INFINITY; tiles_x * tiles_x * TILE * TILE];
+        for (y, row) in rows.chunks(size.max(1)).enumerate() {
+            let base = Self::row_base(tiles_x, y);
+            for (x, &d) in row.iter().enumerate() {
+                if let Some(t) = texels.get_mut(base + Self::column(x)) {
+                    *t = d;
+                }
+            }
+        }
+        TiledDepth { tiles_x, texels }
+    }
+
+    /// Offset of texel row `y`'s first texel; add [`TiledDepth::column`] for a texel.
+    #[inline]
+    fn row_base(tiles_x: usize, y: usize) -> usize {
+        ((y / TILE) * tiles_x) * TILE * TILE + (y % TILE) * TILE
+    }
+
+    /// Offset of column `x` within a row.
+    #[inline]
+    fn column(x: usize) -> usize {
+        (x / TILE) * TILE * TILE + x % TILE
+    }
+
+    /// The texel at (`x`, `y`) (infinitely far outside the map).
+    #[inline]
+    fn at(&self, x: usize, y: usize) -> f32 {
+        self.texels.get(Self::row_base(self.tiles_x, y) + Self::column(x)).copied().unwrap_or(f32::INFINITY)
+    }
 }
 
 /// The depth maps of one light.
@@ -174,14 +222,15 @@ impl ShadowMap {
         let mut lit = 0u32;
         if u >= 1.0 && v >= 1.0 && u < s - 1.0 && v < s - 1.0 {
             // The whole kernel is inside the map (the usual case): truncation is the floor, and
-            // each row of three taps is one slice, so there is no per-tap bounds test.
-            let n = view.size as usize;
-            let first = (v as usize - 1) * n + u as usize - 1;
-            for row in [first, first + n, first + 2 * n] {
-                lit += match view.depth.get(row..row + 3) {
-                    Some(&[a, b, c]) => u32::from(z <= a) + u32::from(z <= b) + u32::from(z <= c),
-                    _ => 3,
-                };
+            // the three columns' offsets within a tile row serve all three rows.
+            let (x, y) = (u as usize, v as usize);
+            let cols = [TiledDepth::column(x - 1), TiledDepth::column(x), TiledDepth::column(x + 1)];
+            let map = &view.depth;
+            for ty in [y - 1, y, y + 1] {
+                let base = TiledDepth::row_base(map.tiles_x, ty);
+                for c in cols {
+                    lit += u32::from(z <= map.texels.get(base + c).copied().unwrap_or(f32::INFINITY));
+                }
             }
         } else {
             // Truncating u + 1 ≥ 0 is its floor plus one (and avoids a libm call per pixel).
@@ -189,7 +238,7 @@ impl ShadowMap {
             for ty in v - 1..=v + 1 {
                 for tx in u - 1..=u + 1 {
                     let inside = tx >= 0 && ty >= 0 && tx < n && ty < n;
-                    let stored = if inside { view.depth[(ty * n + tx) as usize] } else { f32::INFINITY };
+                    let stored = if inside { view.depth.at(tx as usize, ty as usize) } else { f32::INFINITY };
                     lit += u32::from(z <= stored);
                 }
             }
@@ -285,7 +334,7 @@ fn render_view(casters: &[&RenderItem], view_proj: DMat4, size: u32, texel: Texe
             });
         }
     });
-    ShadowView { view_proj: view_proj.as_mat4(), size, depth, texel }
+    ShadowView { view_proj: view_proj.as_mat4(), size, depth: TiledDepth::new(&depth, size as usize), texel }
 }
 
 /// Sets up one caster triangle (clipped if it crosses a plane), culled as asked, biased.
@@ -313,6 +362,19 @@ fn depth_triangle(v: [Vec4; 3], size: u32, cull: Cull, out: &mut Vec<RasterTri>)
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn tiled_depth_keeps_every_texel() {
+        let size = 10;
+        let rows: Vec<f32> = (0..size * size).map(|i| i as f32).collect();
+        let map = TiledDepth::new(&rows, size);
+        for y in 0..size {
+            for x in 0..size {
+                assert_eq!(map.at(x, y), (y * size + x) as f32, "texel ({x}, {y})");
+            }
+        }
+        assert_eq!(map.texels.len(), 12 * 12);
+    }
 
     #[test]
     fn cube_face_picks_major_axis() {
