@@ -62,7 +62,9 @@ impl SrgbEncoder {
     #[inline]
     pub fn encode(&self, x: f32) -> u8 {
         // NaN maps to 0 through the saturating float-to-int cast.
-        let i = (x.clamp(0.0, 1.0) * LUT_SIZE as f32 + 0.5) as usize;
+        // Through u32: the value is at most LUT_SIZE + 0.5, and the saturating conversion to a
+        // 32-bit integer is shorter than to a 64-bit one.
+        let i = (x.clamp(0.0, 1.0) * LUT_SIZE as f32 + 0.5) as u32 as usize;
         self.0[i.min(LUT_SIZE)]
     }
 }

@@ -81,6 +81,7 @@ pub fn wire(overlay: Overlay, color: Rgba) -> Option<(f32, Rgba)> {
 
 /// The data of one visible triangle, looked up once per run of pixels that show it (on a dense
 /// mesh a run is a pixel or two; on large faces and the ground it is most of a row).
+#[derive(Clone, Copy)]
 struct Current<'a> {
     t: &'a ShadeTri,
     vary: [&'a Varying; 3],
@@ -108,67 +109,90 @@ fn three<T>(v: &[T], i: [u32; 3]) -> Option<[&T; 3]> {
 }
 
 /// Shades rows `y0..` of one band: `vis` in, `rgba` and `depth` out (all band-sized; every
-/// pixel is written).
+/// pixel is written). Each row is cut into runs of pixels that show the same triangle, whose
+/// data is then looked up once and stays in registers over the run.
 pub fn shade_band(p: &ShadeParams, y0: u32, vis: &[Px], rgba: &mut [u8], depth: &mut [f32]) {
     let w = p.width as usize;
     let enc = SrgbEncoder::new();
     let bg_alpha = (p.background[3].clamp(0.0, 1.0) * 255.0).round() as u8;
     let bg = [enc.encode(p.background[0]), enc.encode(p.background[1]), enc.encode(p.background[2]), bg_alpha];
-    let lighting = p.lighting;
-    let (mut cur_id, mut cur) = (u32::MAX, None);
     for (row, ((vis, rgba), depth)) in vis.chunks(w).zip(rgba.chunks_mut(w * 4)).zip(depth.chunks_mut(w)).enumerate() {
         let y = (y0 as usize + row) as f32 + 0.5;
-        for (x, ((px, out), d_out)) in vis.iter().zip(rgba.chunks_exact_mut(4)).zip(depth.iter_mut()).enumerate() {
-            if px.id != cur_id {
-                cur_id = px.id;
-                cur = Current::of(p, px.id);
-            }
-            let Some(Current { t, vary: [v0, v1, v2], surf, extra }) = cur else {
-                out.copy_from_slice(&bg);
-                *d_out = f32::INFINITY;
-                continue;
-            };
-            let (dx, dy) = (x as f32 + 0.5 - t.origin[0], y - t.origin[1]);
-            let l1 = t.bary[0] * dx + t.bary[1] * dy;
-            let l2 = t.bary[2] * dx + t.bary[3] * dy;
-            let l0 = 1.0 - l1 - l2;
-            let (q0, q1, q2) = (l0 * t.inv_w[0], l1 * t.inv_w[1], l2 * t.inv_w[2]);
-            let s = q0 + q1 + q2;
-            let (m0, m1, m2) = if s != 0.0 {
-                let r = 1.0 / s;
-                (q0 * r, q1 * r, q2 * r)
-            } else {
-                (l0, l1, l2)
-            };
-            let (d, sp) = match (p.shading, surf) {
-                (Shading::Phong, Some([s0, s1, s2])) => {
-                    let world = s0.world * m0 + s1.world * m1 + s2.world * m2;
-                    let normal = s0.normal * m0 + s1.normal * m1 + s2.normal * m2;
-                    lighting.direct_terms(world, normal.normalize_or_zero())
-                }
-                (Shading::Flat, _) => extra.map_or((0.0, 0.0), |e| (e.flat[0], e.flat[1])),
-                _ => (
-                    v0.diffuse * m0 + v1.diffuse * m1 + v2.diffuse * m2,
-                    v0.specular * m0 + v1.specular * m1 + v2.specular * m2,
-                ),
-            };
-            let lit = match p.shadow {
-                // Points the light does not reach directly need no shadow lookup.
-                Some(sm) if d != 0.0 || sp != 0.0 => {
-                    let at = |v: &Varying| Vec4::from(v.shadow);
-                    sm.lit_at(at(v0) * m0 + at(v1) * m1 + at(v2) * m2)
-                }
-                _ => 1.0,
-            };
-            let mut c = lighting.combine_terms(t.albedo, d, sp, lit);
-            if let (Some((half, ink)), Some(e)) = (p.wireframe, extra) {
-                let dist = (l0 * e.altitude[0]).min(l1 * e.altitude[1]).min(l2 * e.altitude[2]);
-                if dist < half {
-                    c = Vec3::new(ink[0], ink[1], ink[2]);
+        let n = vis.len().min(rgba.len() / 4).min(depth.len());
+        let mut x = 0;
+        while x < n {
+            let id = vis[x].id;
+            let end = vis[x..n].iter().position(|px| px.id != id).map_or(n, |k| x + k);
+            let (run, out, d_out) = (&vis[x..end], &mut rgba[x * 4..end * 4], &mut depth[x..end]);
+            match Current::of(p, id) {
+                Some(cur) => shade_run(p, &cur, &enc, x, y, run, out, d_out),
+                None => {
+                    out.chunks_exact_mut(4).for_each(|px| px.copy_from_slice(&bg));
+                    d_out.fill(f32::INFINITY);
                 }
             }
-            out.copy_from_slice(&[enc.encode(c.x), enc.encode(c.y), enc.encode(c.z), 255]);
-            *d_out = p.depth_map.eye_depth(px.z);
+            x = end;
         }
+    }
+}
+
+/// Shades pixels `x0..` of a row at height `y` (a pixel centre) that all show the triangle `cur`.
+#[allow(clippy::too_many_arguments)]
+#[inline]
+fn shade_run(
+    p: &ShadeParams,
+    cur: &Current,
+    enc: &SrgbEncoder,
+    x0: usize,
+    y: f32,
+    vis: &[Px],
+    rgba: &mut [u8],
+    depth: &mut [f32],
+) {
+    let Current { t, vary: [v0, v1, v2], surf, extra } = *cur;
+    let lighting = p.lighting;
+    let dy = y - t.origin[1];
+    for (i, ((px, out), d_out)) in vis.iter().zip(rgba.chunks_exact_mut(4)).zip(depth.iter_mut()).enumerate() {
+        let dx = (x0 + i) as f32 + 0.5 - t.origin[0];
+        let l1 = t.bary[0] * dx + t.bary[1] * dy;
+        let l2 = t.bary[2] * dx + t.bary[3] * dy;
+        let l0 = 1.0 - l1 - l2;
+        let (q0, q1, q2) = (l0 * t.inv_w[0], l1 * t.inv_w[1], l2 * t.inv_w[2]);
+        let s = q0 + q1 + q2;
+        let (m0, m1, m2) = if s != 0.0 {
+            let r = 1.0 / s;
+            (q0 * r, q1 * r, q2 * r)
+        } else {
+            (l0, l1, l2)
+        };
+        let (d, sp) = match (p.shading, surf) {
+            (Shading::Phong, Some([s0, s1, s2])) => {
+                let world = s0.world * m0 + s1.world * m1 + s2.world * m2;
+                let normal = s0.normal * m0 + s1.normal * m1 + s2.normal * m2;
+                lighting.direct_terms(world, normal.normalize_or_zero())
+            }
+            (Shading::Flat, _) => extra.map_or((0.0, 0.0), |e| (e.flat[0], e.flat[1])),
+            _ => (
+                v0.diffuse * m0 + v1.diffuse * m1 + v2.diffuse * m2,
+                v0.specular * m0 + v1.specular * m1 + v2.specular * m2,
+            ),
+        };
+        let lit = match p.shadow {
+            // Points the light does not reach directly need no shadow lookup.
+            Some(sm) if d != 0.0 || sp != 0.0 => {
+                let at = |v: &Varying| Vec4::from(v.shadow);
+                sm.lit_at(at(v0) * m0 + at(v1) * m1 + at(v2) * m2)
+            }
+            _ => 1.0,
+        };
+        let mut c = lighting.combine_terms(t.albedo, d, sp, lit);
+        if let (Some((half, ink)), Some(e)) = (p.wireframe, extra) {
+            let dist = (l0 * e.altitude[0]).min(l1 * e.altitude[1]).min(l2 * e.altitude[2]);
+            if dist < half {
+                c = Vec3::new(ink[0], ink[1], ink[2]);
+            }
+        }
+        out.copy_from_slice(&[enc.encode(c.x), enc.encode(c.y), enc.encode(c.z), 255]);
+        *d_out = p.depth_map.eye_depth(px.z);
     }
 }
