@@ -1,5 +1,7 @@
 //! `lathe bench render [--json]`: frame time at 1280×720 with Gouraud shading and the shadow map,
-//! for scenes of about 50k, 250k and 1M triangles, split into shadow pass, raster and shading;
+//! for scenes of about 50k, 250k and 1M triangles, split into shadow pass, raster and shading
+//! (the median of repeated frames reuses the shadow map, so the cost of building it is reported
+//! apart, from a fresh renderer's first frame);
 //! and, where pyvista/VTK runs (Mesa software GL, under `xvfb-run` without a display), the same
 //! meshes, camera and light through it in the same run, with the ratio lathe/peer.
 
@@ -25,7 +27,10 @@ pub fn run(json: bool) -> CliResult {
     let mut scenes = Vec::new();
     for (k, &n) in SIZES.iter().enumerate() {
         let stats = bench_frame(n, WIDTH, HEIGHT, FRAMES).map_err(|e| CliError::Internal(e.to_string()))?;
-        ours.push(stats);
+        // The median frame reuses the shadow map (only the camera could have moved); a fresh
+        // renderer's first frame shows what building it costs when the light or a mesh changes.
+        let cold = bench_frame(n, WIDTH, HEIGHT, 1).map_err(|e| CliError::Internal(e.to_string()))?;
+        ours.push((stats, cold.shadow_ms));
         scenes.push(write_peer_scene(&dir, k, n)?);
     }
     let peer = run_peer(&dir, &scenes);
@@ -33,13 +38,13 @@ pub fn run(json: bool) -> CliResult {
     if let Err(why) = &peer {
         eprintln!("lathe: peer pyvista/VTK did not run ({why}); printing lathe's times only");
     }
-    for (k, st) in ours.iter().enumerate() {
+    for (k, (st, shadow_build_ms)) in ours.iter().enumerate() {
         let peer_ms = peer.as_ref().ok().and_then(|p| p.get(k).copied());
         if json {
             let mut j = serde_json::json!({
                 "triangles": st.triangles_in, "width": WIDTH, "height": HEIGHT, "frame_ms": st.frame_ms,
                 "shadow_ms": st.shadow_ms, "raster_ms": st.raster_ms, "shade_ms": st.shade_ms,
-                "geometry_ms": st.geometry_ms,
+                "geometry_ms": st.geometry_ms, "shadow_build_ms": shadow_build_ms,
             });
             if let Some(p) = peer_ms {
                 j["peer_ms"] = p.into();
@@ -50,8 +55,8 @@ pub fn run(json: bool) -> CliResult {
             let peer_text =
                 peer_ms.map_or(String::new(), |p| format!("   pyvista {p:7.1} ms   ratio {:.3}", st.frame_ms / p));
             println!(
-                "{:>8} triangles {WIDTH}x{HEIGHT}: frame {:6.1} ms (geometry {:.1}, shadow {:.1}, raster {:.1}, shade {:.1}){peer_text}",
-                st.triangles_in, st.frame_ms, st.geometry_ms, st.shadow_ms, st.raster_ms, st.shade_ms
+                "{:>8} triangles {WIDTH}x{HEIGHT}: frame {:6.1} ms (geometry {:.1}, shadow {:.1} [build {:.1}], raster {:.1}, shade {:.1}){peer_text}",
+                st.triangles_in, st.frame_ms, st.geometry_ms, st.shadow_ms, shadow_build_ms, st.raster_ms, st.shade_ms
             );
         }
     }

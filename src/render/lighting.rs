@@ -84,7 +84,9 @@ impl Lighting {
             Eye::Towards(v) => v,
         };
         let h = (l + v).normalize_or_zero();
-        (ndl, n.dot(h).max(0.0).powf(self.shininess) * self.specular)
+        let ndh = n.dot(h);
+        // No highlight facing away from the half vector: skip the power (0^k = 0 for k > 0).
+        (ndl, if ndh > 0.0 { ndh.powf(self.shininess) * self.specular } else { 0.0 })
     }
 
     /// Final linear colour from albedo, the terms of [`Lighting::direct_terms`] and the lit

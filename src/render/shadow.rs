@@ -223,7 +223,8 @@ impl ShadowMap {
         if u >= 1.0 && v >= 1.0 && u < s - 1.0 && v < s - 1.0 {
             // The whole kernel is inside the map (the usual case): truncation is the floor, and
             // the three columns' offsets within a tile row serve all three rows.
-            let (x, y) = (u as usize, v as usize);
+            // Through u32 (u, v < size ≤ 8192): shorter than a saturating cast to 64 bits.
+            let (x, y) = (u as u32 as usize, v as u32 as usize);
             let cols = [TiledDepth::column(x - 1), TiledDepth::column(x), TiledDepth::column(x + 1)];
             let map = &view.depth;
             for ty in [y - 1, y, y + 1] {
