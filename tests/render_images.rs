@@ -469,6 +469,26 @@ fn reused_renderer_gives_the_same_frames_as_fresh_ones() {
 }
 
 #[test]
+fn recycled_frames_are_overwritten_everywhere() {
+    // Each frame is drawn into the previous one's buffers, from a different scene and size, so
+    // any pixel the renderer failed to write would keep the old image and differ from a fresh one.
+    let big = [item(&sphere(DVec3::ZERO, 1.0, 64, 32)), item(&cuboid(DVec3::splat(1.2), DVec3::splat(2.0)))];
+    let small = [item(&cuboid(DVec3::splat(-0.5), DVec3::splat(0.5)))];
+    let cam = Camera::perspective("c", DVec3::new(2.0, 3.0, 6.0), DVec3::ZERO, 45.0);
+    let light = Light::default();
+    let mut renderer = render::Renderer::new();
+    let runs = [(&big[..], (160, 120), true), (&small[..], (160, 120), false), (&big[..], (64, 48), true)];
+    for (items, size, ground) in runs {
+        let s = Settings { ground_plane: ground, ..Settings::sized(size.0, size.1) };
+        let reused = renderer.render(items, &cam, &light, &s).unwrap();
+        let fresh = render::render(items, &cam, &light, &s).unwrap();
+        assert_eq!(reused.rgba, fresh.rgba);
+        assert_eq!(reused.depth, fresh.depth);
+        renderer.recycle(reused);
+    }
+}
+
+#[test]
 fn reused_shadow_map_follows_moved_casters_and_lights() {
     let ball = std::sync::Arc::new(render::RenderMesh::new(&sphere(DVec3::ZERO, 0.6, 32, 16)).unwrap());
     let at =

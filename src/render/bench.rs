@@ -34,14 +34,17 @@ pub fn bench_scene(triangles: usize) -> Result<(Vec<RenderItem>, Camera, Light),
 }
 
 /// Renders the bench scene `frames` times (at least once) with one [`Renderer`] at default
-/// settings (Gouraud, shadows, ground) and returns the stats of the median frame by total time.
+/// settings (Gouraud, shadows, ground), handing each frame back as an interactive viewer would,
+/// and returns the stats of the median frame by total time.
 pub fn bench_frame(triangles: usize, width: u32, height: u32, frames: usize) -> Result<RenderStats, RenderError> {
     let (items, camera, light) = bench_scene(triangles)?;
     let settings = Settings::sized(width, height);
     let mut renderer = Renderer::new();
     let mut all = Vec::new();
     for _ in 0..frames.max(1) {
-        all.push(renderer.render(&items, &camera, &light, &settings)?.stats);
+        let frame = renderer.render(&items, &camera, &light, &settings)?;
+        all.push(frame.stats);
+        renderer.recycle(frame);
     }
     all.sort_by(|a, b| a.frame_ms.total_cmp(&b.frame_ms));
     Ok(all[all.len() / 2])

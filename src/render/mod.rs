@@ -311,6 +311,8 @@ pub struct Renderer {
     geo: geometry::Geometry,
     vis: Vec<Px>,
     shadow: Option<CachedShadow>,
+    /// Colour and depth buffers of a frame handed back with [`Renderer::recycle`].
+    spare: Option<(Vec<u8>, Vec<f32>)>,
 }
 
 /// A shadow map and the inputs it was rendered from.
@@ -372,6 +374,24 @@ impl Renderer {
     ) -> Result<Frame, RenderError> {
         render_with(self, items, camera, light, settings)
     }
+
+    /// Hands `frame`'s buffers back for the next [`Renderer::render`] to fill, which then
+    /// allocates (and page-faults in) no screen-sized buffer of its own; a caller that draws
+    /// frame after frame and is done with the previous one's pixels should do this.
+    pub fn recycle(&mut self, frame: Frame) {
+        self.spare = Some((frame.rgba, frame.depth));
+    }
+}
+
+/// A buffer of exactly `n` elements, from `spare` when there is one: its old contents stay, as
+/// the shader overwrites every pixel.
+fn buffer<T: Copy + Default>(spare: Option<Vec<T>>, n: usize) -> Vec<T> {
+    let mut v = spare.unwrap_or_default();
+    if v.len() != n {
+        v.clear();
+        v.resize(n, T::default());
+    }
+    v
 }
 
 fn render_with(
@@ -440,10 +460,12 @@ fn render_with(
     let t = Instant::now();
     let vis = &mut buffers.vis;
     // Bands reset their own part of the visibility buffer, in parallel; the shader writes every
-    // pixel of `rgba` and `depth`, so they start as zeroed (lazily mapped) memory, unfilled.
+    // pixel of `rgba` and `depth`, so they start as zeroed (lazily mapped) memory or a recycled
+    // frame's buffers, unfilled.
     vis.resize(w as usize * h as usize, Px::EMPTY);
-    let mut rgba = vec![0u8; w as usize * h as usize * 4];
-    let mut depth = vec![0f32; w as usize * h as usize];
+    let (spare_rgba, spare_depth) = buffers.spare.take().unzip();
+    let mut rgba = buffer(spare_rgba, w as usize * h as usize * 4);
+    let mut depth = buffer(spare_depth, w as usize * h as usize);
     let band_px = (raster::BAND_ROWS * w) as usize;
     // Each band is shaded right after it is rasterized, while its visibility entries are still
     // in cache; the CPU time of both halves is summed to split the stage times in the stats.

@@ -62,18 +62,22 @@ struct TiledDepth {
 }
 
 impl TiledDepth {
-    /// The row-major `size`² map `rows` re-laid in tiles (padded with infinitely far texels).
+    /// The row-major `size`² map `rows` re-laid in tiles (padded with infinitely far texels),
+    /// one row of tiles per parallel job.
     fn new(rows: &[f32], size: usize) -> TiledDepth {
         let tiles_x = size.div_ceil(TILE);
         let mut texels = vec![f32::INFINITY; tiles_x * tiles_x * TILE * TILE];
-        for (y, row) in rows.chunks(size.max(1)).enumerate() {
-            let base = Self::row_base(tiles_x, y);
-            for (x, &d) in row.iter().enumerate() {
-                if let Some(t) = texels.get_mut(base + Self::column(x)) {
-                    *t = d;
+        let per_tile_row = (tiles_x * TILE * TILE).max(1);
+        let sources = rows.par_chunks((size * TILE).max(1));
+        texels.par_chunks_mut(per_tile_row).zip(sources).for_each(|(out, src)| {
+            for (ty, row) in src.chunks(size.max(1)).enumerate() {
+                for (x, &d) in row.iter().enumerate() {
+                    if let Some(t) = out.get_mut(ty * TILE + Self::column(x)) {
+                        *t = d;
+                    }
                 }
             }
-        }
+        });
         TiledDepth { tiles_x, texels }
     }
 
