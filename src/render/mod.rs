@@ -386,12 +386,12 @@ impl Renderer {
 /// A buffer of exactly `n` elements, from `spare` when there is one: its old contents stay, as
 /// the shader overwrites every pixel.
 fn buffer<T: Copy + Default>(spare: Option<Vec<T>>, n: usize) -> Vec<T> {
-    let mut v = spare.unwrap_or_default();
-    if v.len() != n {
-        v.clear();
-        v.resize(n, T::default());
+    match spare {
+        Some(v) if v.len() == n => v,
+        // `vec!` of zeros asks the allocator for zeroed memory, which the system maps lazily
+        // instead of writing every byte.
+        _ => vec![T::default(); n],
     }
-    v
 }
 
 fn render_with(
