@@ -63,22 +63,21 @@ struct TiledDepth {
 
 impl TiledDepth {
     /// The row-major `size`² map `rows` re-laid in tiles (padded with infinitely far texels),
-    /// in parallel, writing each texel once.
+    /// one row of tiles per parallel job.
     fn new(rows: &[f32], size: usize) -> TiledDepth {
         let tiles_x = size.div_ceil(TILE);
-        let texels = (0..tiles_x * tiles_x * TILE * TILE)
-            .into_par_iter()
-            .map(|i| {
-                let (tile, within) = (i / (TILE * TILE), i % (TILE * TILE));
-                let x = (tile % tiles_x) * TILE + within % TILE;
-                let y = (tile / tiles_x) * TILE + within / TILE;
-                if x < size && y < size {
-                    rows.get(y * size + x).copied().unwrap_or(f32::INFINITY)
-                } else {
-                    f32::INFINITY
+        let mut texels = vec![f32::INFINITY; tiles_x * tiles_x * TILE * TILE];
+        let per_tile_row = (tiles_x * TILE * TILE).max(1);
+        let sources = rows.par_chunks((size * TILE).max(1));
+        texels.par_chunks_mut(per_tile_row).zip(sources).for_each(|(out, src)| {
+            for (ty, row) in src.chunks(size.max(1)).enumerate() {
+                for (x, &d) in row.iter().enumerate() {
+                    if let Some(t) = out.get_mut(ty * TILE + Self::column(x)) {
+                        *t = d;
+                    }
                 }
-            })
-            .collect();
+            }
+        });
         TiledDepth { tiles_x, texels }
     }
 
