@@ -35,7 +35,7 @@ const CHUNK: usize = 4096;
 struct ShadowView {
     view_proj: Mat4,
     size: u32,
-    depth: Vec<f32>,
+    depth: TiledDepth,
     /// World size of one texel: constant for an orthographic map, proportional to the distance
     /// from the light for a perspective one.
     texel: TexelSize,
@@ -46,6 +46,58 @@ struct ShadowView {
 enum TexelSize {
     Constant(f32),
     PerDistance { origin: Vec3, per_unit: f32 },
+}
+
+/// Texels per side of one tile of the stored map: 4×4 f32 is one 64-byte cache line.
+const TILE: usize = 4;
+
+/// A depth map stored in 4×4 tiles, so that the 3×3 kernel of a lookup touches two cache lines
+/// on average instead of three or four, and a screen row that crosses the map diagonally
+/// reuses the lines of its neighbours (row-major storage puts every texel row on its own line).
+#[derive(Clone, Debug)]
+struct TiledDepth {
+    /// Tiles per row.
+    tiles_x: usize,
+    texels: Vec<f32>,
+}
+
+impl TiledDepth {
+    /// The row-major `size`² map `rows` re-laid in tiles (padded with infinitely far texels),
+    /// one row of tiles per parallel job.
+    fn new(rows: &[f32], size: usize) -> TiledDepth {
+        let tiles_x = size.div_ceil(TILE);
+        let mut texels = vec![f32::INFINITY; tiles_x * tiles_x * TILE * TILE];
+        let per_tile_row = (tiles_x * TILE * TILE).max(1);
+        let sources = rows.par_chunks((size * TILE).max(1));
+        texels.par_chunks_mut(per_tile_row).zip(sources).for_each(|(out, src)| {
+            for (ty, row) in src.chunks(size.max(1)).enumerate() {
+                for (x, &d) in row.iter().enumerate() {
+                    if let Some(t) = out.get_mut(ty * TILE + Self::column(x)) {
+                        *t = d;
+                    }
+                }
+            }
+        });
+        TiledDepth { tiles_x, texels }
+    }
+
+    /// Offset of texel row `y`'s first texel; add [`TiledDepth::column`] for a texel.
+    #[inline]
+    fn row_base(tiles_x: usize, y: usize) -> usize {
+        ((y / TILE) * tiles_x) * TILE * TILE + (y % TILE) * TILE
+    }
+
+    /// Offset of column `x` within a row.
+    #[inline]
+    fn column(x: usize) -> usize {
+        (x / TILE) * TILE * TILE + x % TILE
+    }
+
+    /// The texel at (`x`, `y`) (infinitely far outside the map).
+    #[inline]
+    fn at(&self, x: usize, y: usize) -> f32 {
+        self.texels.get(Self::row_base(self.tiles_x, y) + Self::column(x)).copied().unwrap_or(f32::INFINITY)
+    }
 }
 
 /// The depth maps of one light.
@@ -113,24 +165,54 @@ impl ShadowMap {
     /// reaches, in [0, 1]. The point is looked up one texel out along its normal: across a
     /// crease the neighbouring face's depth can fall faster than its own slope bias covers, and
     /// the offset keeps such grazing receivers clear of it.
-    #[inline]
+    /// (The renderer splits this in two: [`ShadowMap::coords`] per vertex, [`ShadowMap::lit_at`]
+    /// per pixel.)
+    #[cfg(test)]
     pub fn lit(&self, p: Vec3, n: Vec3) -> f32 {
-        let view = match self.cube_center {
-            None => self.views.first(),
-            Some(c) => self.views.get(cube_face(p - c)),
-        };
-        let Some(view) = view else { return 1.0 };
+        self.lit_at(self.coords(p, n))
+    }
+
+    /// Where [`ShadowMap::lit`] looks `p` up, as a homogeneous point that may be interpolated
+    /// linearly across a triangle: the light clip position of the normal-offset point for a
+    /// single map, the offset point itself (w = 1) for a cube, whose face is picked per pixel.
+    /// The renderer computes it once per vertex, so a pixel pays no matrix product.
+    #[inline]
+    pub fn coords(&self, p: Vec3, n: Vec3) -> Vec4 {
+        let Some(view) = self.views.first() else { return Vec4::ZERO };
+        // Every face of a cube has the same texel size at a distance, so the offset does not
+        // depend on the face.
         let texel = match view.texel {
             TexelSize::Constant(t) => t,
             TexelSize::PerDistance { origin, per_unit } => (p - origin).length() * per_unit,
         };
         let p = p + n * (NORMAL_OFFSET * texel);
-        let c: Vec4 = view.view_proj * p.extend(1.0);
+        match self.cube_center {
+            None => view.view_proj * p.extend(1.0),
+            Some(_) => p.extend(1.0),
+        }
+    }
+
+    /// [`ShadowMap::lit`] at coordinates from [`ShadowMap::coords`] (or a linear blend of them).
+    #[inline]
+    pub fn lit_at(&self, c: Vec4) -> f32 {
+        let (view, c) = match self.cube_center {
+            None => match self.views.first() {
+                Some(v) => (v, c),
+                None => return 1.0,
+            },
+            Some(center) => {
+                let p = c.truncate();
+                match self.views.get(cube_face(p - center)) {
+                    Some(v) => (v, v.view_proj * p.extend(1.0)),
+                    None => return 1.0,
+                }
+            }
+        };
         if c.w <= 0.0 {
             return 1.0;
         }
-        // An orthographic map has w = 1 exactly: skip the division (same result, shorter latency).
-        let inv = if c.w == 1.0 { 1.0 } else { 1.0 / c.w };
+        // An orthographic map has w = 1 (up to the rounding of interpolation): skip the division.
+        let inv = if matches!(view.texel, TexelSize::Constant(_)) { 1.0 } else { 1.0 / c.w };
         let z = (c.z * inv).min(1.0);
         if z < 0.0 {
             return 1.0;
@@ -141,23 +223,27 @@ impl ShadowMap {
         if !(u >= -1.0 && v >= -1.0 && u < s + 1.0 && v < s + 1.0) {
             return 1.0;
         }
-        // Truncating u + 1 ≥ 0 is its floor plus one (and avoids a libm call per pixel).
-        let (u, v, n) = ((u + 1.0) as i64 - 1, (v + 1.0) as i64 - 1, view.size as i64);
         let mut lit = 0u32;
-        if u >= 1 && v >= 1 && u + 1 < n && v + 1 < n {
-            // The whole kernel is inside the map: no per-tap bounds tests.
-            let n = n as usize;
-            let first = (v as usize - 1) * n + u as usize - 1;
-            for row in view.depth[first..].chunks(n).take(3) {
-                for &stored in &row[..3] {
-                    lit += u32::from(z <= stored);
+        if u >= 1.0 && v >= 1.0 && u < s - 1.0 && v < s - 1.0 {
+            // The whole kernel is inside the map (the usual case): truncation is the floor, and
+            // the three columns' offsets within a tile row serve all three rows.
+            // Through u32 (u, v < size ≤ 8192): shorter than a saturating cast to 64 bits.
+            let (x, y) = (u as u32 as usize, v as u32 as usize);
+            let cols = [TiledDepth::column(x - 1), TiledDepth::column(x), TiledDepth::column(x + 1)];
+            let map = &view.depth;
+            for ty in [y - 1, y, y + 1] {
+                let base = TiledDepth::row_base(map.tiles_x, ty);
+                for c in cols {
+                    lit += u32::from(z <= map.texels.get(base + c).copied().unwrap_or(f32::INFINITY));
                 }
             }
         } else {
+            // Truncating u + 1 ≥ 0 is its floor plus one (and avoids a libm call per pixel).
+            let (u, v, n) = ((u + 1.0) as i64 - 1, (v + 1.0) as i64 - 1, view.size as i64);
             for ty in v - 1..=v + 1 {
                 for tx in u - 1..=u + 1 {
                     let inside = tx >= 0 && ty >= 0 && tx < n && ty < n;
-                    let stored = if inside { view.depth[(ty * n + tx) as usize] } else { f32::INFINITY };
+                    let stored = if inside { view.depth.at(tx as usize, ty as usize) } else { f32::INFINITY };
                     lit += u32::from(z <= stored);
                 }
             }
@@ -253,7 +339,7 @@ fn render_view(casters: &[&RenderItem], view_proj: DMat4, size: u32, texel: Texe
             });
         }
     });
-    ShadowView { view_proj: view_proj.as_mat4(), size, depth, texel }
+    ShadowView { view_proj: view_proj.as_mat4(), size, depth: TiledDepth::new(&depth, size as usize), texel }
 }
 
 /// Sets up one caster triangle (clipped if it crosses a plane), culled as asked, biased.
@@ -281,6 +367,19 @@ fn depth_triangle(v: [Vec4; 3], size: u32, cull: Cull, out: &mut Vec<RasterTri>)
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn tiled_depth_keeps_every_texel() {
+        let size = 10;
+        let rows: Vec<f32> = (0..size * size).map(|i| i as f32).collect();
+        let map = TiledDepth::new(&rows, size);
+        for y in 0..size {
+            for x in 0..size {
+                assert_eq!(map.at(x, y), (y * size + x) as f32, "texel ({x}, {y})");
+            }
+        }
+        assert_eq!(map.texels.len(), 12 * 12);
+    }
 
     #[test]
     fn cube_face_picks_major_axis() {
