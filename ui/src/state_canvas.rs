@@ -159,6 +159,8 @@ mod tests {
     fn one_cylinder() -> EditorState {
         let mut s = EditorState::new(Scene::default(), Path::new("."));
         assert!(s.add_preset("cylinder"));
+        // An edit superseded while it evaluates joins the next one's undo step: let this one land.
+        s.wait_for_evaluation();
         s
     }
 
@@ -188,6 +190,7 @@ mod tests {
         assert!(matches!(&s.notice, Some(Notice::Error(m)) if m.contains("zero direction")));
         assert!(s.set_light(Light::point(DVec3::new(1.0, 5.0, 1.0)), Some("drag 1")));
         assert!(s.set_light(Light::point(DVec3::new(2.0, 5.0, 1.0)), Some("drag 1")));
+        s.wait_for_evaluation();
         assert!(s.undo());
         assert_eq!(s.scene, before);
     }
