@@ -14,6 +14,8 @@ use crate::{Editor, EditorState};
 
 /// The per-frame budget (30 fps).
 const FRAME_BUDGET_MS: f64 = 33.3;
+/// The viewport size the budgets are for (pixels per point is 1 headless).
+const VIEWPORT: Vec2 = Vec2::new(1280.0, 720.0);
 /// The edit → image budget.
 const EDIT_BUDGET_MS: f64 = 100.0;
 /// Longest the bench waits for one evaluation.
@@ -46,20 +48,48 @@ impl Times {
 struct Headless {
     ctx: egui::Context,
     editor: Editor,
+    /// Where the simulated orbit drag's pointer is, while the button is held.
+    pointer: Option<Pos2>,
+    /// The window size in points.
+    screen: Vec2,
 }
 
+/// Points the simulated pointer moves per orbiting frame (about 1.4° of orbit).
+const ORBIT_STEP: f32 = 4.0;
+
 impl Headless {
-    /// Runs one UI frame, orbiting the camera a little first so the viewport must re-render.
+    /// One UI frame; with `orbit`, the frame's input continues a left-button drag across the
+    /// viewport, exactly as a user orbiting sends it (the first such frame presses the button in
+    /// the viewport's centre, the first frame without `orbit` releases it).
     fn frame(&mut self, orbit: bool) -> f64 {
-        if orbit {
-            if let Some(cam) = &mut self.editor.viewport.camera {
-                cam.orbit(0.02, 0.0);
-            }
-        }
-        let input = RawInput {
-            screen_rect: Some(Rect::from_min_size(Pos2::ZERO, Vec2::new(1280.0, 720.0))),
-            ..Default::default()
+        let mut events = Vec::new();
+        let button = |pos, pressed| egui::Event::PointerButton {
+            pos,
+            button: egui::PointerButton::Primary,
+            pressed,
+            modifiers: egui::Modifiers::NONE,
         };
+        match (orbit, self.pointer) {
+            (true, None) => {
+                let at = self.editor.viewport.rect.map_or(Pos2::new(640.0, 360.0), |r| r.center());
+                events.extend([egui::Event::PointerMoved(at), button(at, true)]);
+                self.pointer = Some(at);
+            }
+            (true, Some(at)) => {
+                // Back and forth, so the pointer stays inside the viewport however long it runs.
+                let forth = (self.ctx.cumulative_frame_nr() / 40) % 2 == 0;
+                let next = at + Vec2::new(if forth { ORBIT_STEP } else { -ORBIT_STEP }, 0.0);
+                events.push(egui::Event::PointerMoved(next));
+                self.pointer = Some(next);
+            }
+            (false, Some(at)) => {
+                events.push(button(at, false));
+                self.pointer = None;
+            }
+            (false, None) => {}
+        }
+        let input =
+            RawInput { screen_rect: Some(Rect::from_min_size(Pos2::ZERO, self.screen)), events, ..Default::default() };
         let start = Instant::now();
         let editor = &mut self.editor;
         let _ = self.ctx.run_ui(input, |ui| editor.ui(ui));
@@ -67,7 +97,6 @@ impl Headless {
     }
 }
 
-/// Many overlapping spheres in one union: a boolean that takes the kernel a while.
 fn heavy_scene(base: &Scene, spheres: usize, segments: u32) -> Scene {
     let mut scene = base.clone();
     let seg = Segments::new(segments).unwrap_or_default();
@@ -86,16 +115,43 @@ fn heavy_scene(base: &Scene, spheres: usize, segments: u32) -> Scene {
 /// Runs the benchmark and returns its report.
 pub fn run() -> Result<String, String> {
     let demo = demo_scene().map_err(|e| format!("the demo scene did not load: {e}"))?;
-    let mut h =
-        Headless { ctx: egui::Context::default(), editor: Editor::new(EditorState::new(demo.clone(), ".".as_ref())) };
+    let mut h = Headless {
+        ctx: egui::Context::default(),
+        editor: Editor::new(EditorState::new(demo.clone(), ".".as_ref())),
+        pointer: None,
+        screen: Vec2::new(1280.0, 720.0),
+    };
     h.editor.dialogs = crate::dialogs::FileDialogs::typed_only("benchmark");
-    let mut out = vec!["lathe-ui bench: headless egui at 1280×720, demo scene".to_string()];
     for _ in 0..5 {
         h.frame(false);
     }
+    // Grow the window until the viewport itself (between the panels) is 1280×720 pixels.
+    if let Some(rect) = h.editor.viewport.rect {
+        h.screen += VIEWPORT - rect.size();
+    }
+    for _ in 0..5 {
+        h.frame(false);
+    }
+    let shown = h.editor.viewport.rect.map_or(Vec2::ZERO, |r| r.size());
+    let mut out = vec![format!(
+        "lathe-ui bench: headless egui, window {:.0}×{:.0}, viewport {:.0}×{:.0} pixels, demo scene",
+        h.screen.x, h.screen.y, shown.x, shown.y
+    )];
 
     let idle = Times((0..60).map(|_| h.frame(true)).collect());
-    out.push(idle.line("orbiting, no evaluation running"));
+    out.push(idle.line("orbiting by a drag (half resolution while navigating), no evaluation running"));
+    h.frame(false);
+    let full = Times(
+        (0..30)
+            .map(|_| {
+                if let Some(cam) = &mut h.editor.viewport.camera {
+                    cam.orbit(0.02, 0.0);
+                }
+                h.frame(false)
+            })
+            .collect(),
+    );
+    out.push(full.line("camera moving at full resolution (no drag)"));
 
     // Two long evaluations (different segment counts, so the second is no cache hit): frames
     // with the viewport re-rendering each time (orbit), then frames with a still camera, which

@@ -138,6 +138,9 @@ pub struct Viewport {
     pub aspect: f64,
     /// The last rendered frame.
     pub frame: Option<Frame>,
+    /// The camera is being orbited or panned by a drag: frames render at reduced resolution
+    /// (as Blender's viewport does while navigating) and the full one follows on release.
+    pub navigating: bool,
     /// Milliseconds the last frame took to render.
     pub frame_ms: f64,
     /// Why the last frame failed, if it did.
@@ -319,7 +322,7 @@ impl Viewport {
         }
         self.follow_active_camera(&state.scene);
         self.input(ui, &response, state);
-        self.redraw(ui.ctx(), state, size);
+        self.redraw(ui.ctx(), state, render_size(size, self.navigating));
         let painter = ui.painter_at(rect);
         match &self.texture {
             Some(t) => {
@@ -410,8 +413,10 @@ impl Viewport {
             if response.drag_stopped() || !ui.input(|i| i.pointer.any_down()) {
                 self.finish_drag(state);
             }
+            self.navigating = false;
             return;
         }
+        self.navigating = response.dragged() && ui.input(|i| i.pointer.any_down());
         if let Some(pos) = response.hover_pos() {
             let on_arrow = self.gizmo(state).zip(self.screen_map()).and_then(|(g, m)| g.grab(&m, pos)).is_some();
             let on_light = self.light_handle(state).is_some_and(|p| (p - pos).length() <= GRAB_POINTS);
@@ -682,6 +687,10 @@ impl Viewport {
         } else {
             (Overlay::Silhouette, SELECTION_COLOR)
         };
+        if let Some(old) = self.frame.take() {
+            // Its pixels are in the texture already; the renderer refills its buffers.
+            self.renderer.recycle(old);
+        }
         let start = Instant::now();
         match self.renderer.render(&list, &now.camera, &light, &settings) {
             Ok(frame) => {
@@ -701,9 +710,30 @@ impl Viewport {
     }
 }
 
+/// Pixels above which a navigating frame renders at half width and height.
+const NAVIGATION_FULL_PIXELS: u32 = 640 * 360;
+
+/// The size to render a `size` viewport at: half of it in each direction while the camera is
+/// being dragged on a big viewport (a quarter of the pixels keeps orbiting fluid; the texture is
+/// stretched with linear filtering), the full size otherwise.
+fn render_size(size: [u32; 2], navigating: bool) -> [u32; 2] {
+    if navigating && size[0] * size[1] > NAVIGATION_FULL_PIXELS {
+        [(size[0] / 2).max(1), (size[1] / 2).max(1)]
+    } else {
+        size
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn navigating_renders_a_quarter_of_the_pixels_of_big_viewports_only() {
+        assert_eq!(render_size([1280, 720], true), [640, 360]);
+        assert_eq!(render_size([1280, 720], false), [1280, 720]);
+        assert_eq!(render_size([640, 360], true), [640, 360]);
+    }
 
     #[test]
     fn the_demo_scenes_front_camera_cuts_it_and_framing_makes_it_fit() {
