@@ -20,7 +20,7 @@ impl History {
     /// previous edit. Any redo branch is dropped.
     pub fn record(&mut self, before: Scene, key: Option<&str>) {
         self.redo.clear();
-        if key.is_some() && key.map(str::to_string) == self.last_key {
+        if self.continues(key) {
             return;
         }
         self.last_key = key.map(str::to_string);
@@ -28,6 +28,11 @@ impl History {
         if self.undo.len() > LIMIT {
             self.undo.remove(0);
         }
+    }
+
+    /// Whether recording an edit with `key` now would merge it into the last step.
+    pub fn continues(&self, key: Option<&str>) -> bool {
+        key.is_some() && key.map(str::to_string) == self.last_key
     }
 
     /// Replaces `current` by the previous scene (`current` becomes redoable); false when there is none.

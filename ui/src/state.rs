@@ -101,6 +101,9 @@ pub struct EditorState {
     pub(crate) base_dir: PathBuf,
     pub(crate) checkpoint: Option<Box<Checkpoint>>,
     pub(crate) pending: Option<Pending>,
+    /// The running edit chain's first edit merged into the history's top step (same undo key),
+    /// so undoing while it runs undoes that step as well.
+    pub(crate) pending_continues: bool,
 }
 
 impl Default for EditorState {
@@ -133,6 +136,7 @@ impl EditorState {
             base_dir: base_dir.to_path_buf(),
             checkpoint: None,
             pending: None,
+            pending_continues: false,
         };
         s.worker.submit(s.scene.clone(), s.base_dir.clone());
         if let Some(f) = s.worker.wait() {
@@ -198,6 +202,7 @@ impl EditorState {
         self.keep_checkpoint();
         if !superseding_edit {
             // The current scene evaluated (or comes from history): it is the state to undo to.
+            self.pending_continues = self.history.continues(key);
             self.history.record(self.scene.clone(), key);
         }
         self.scene = scene;
@@ -454,7 +459,11 @@ impl EditorState {
             self.pending = None;
             self.rollback();
             self.notice = None;
-            return true;
+            if !self.pending_continues {
+                return true;
+            }
+            // The dropped edits continued the step on top of the history (the later frames of
+            // a drag): the user undoes the whole step, so undo it too.
         }
         let mut scene = self.scene.clone();
         if !self.history.can_undo() {
