@@ -85,10 +85,16 @@ fn patch_label(
     let mut by_area: Vec<(f64, u32)> = group.iter().map(|&(_, i)| (area2(p, &subs[i as usize]), i)).collect();
     by_area.sort_by(|x, y| y.0.total_cmp(&x.0).then(x.1.cmp(&y.1)));
     let biggest = &subs[by_area[0].1 as usize];
-    match biggest.coplanar {
-        1 => return Ok(Label::CoplanarSame),
-        2 => return Ok(Label::CoplanarOpposite),
-        _ => {}
+    // A coplanar overlay is bounded by cuts, so a patch is on the other surface as a whole or not at
+    // all: one sub-triangle known to lie in an overlay decides it (the largest such one, should
+    // rounding have merged patches).
+    let coplanar = |c: u8| match c {
+        1 => Some(Label::CoplanarSame),
+        2 => Some(Label::CoplanarOpposite),
+        _ => None,
+    };
+    if let Some(l) = by_area.iter().find_map(|&(_, i)| coplanar(subs[i as usize].coplanar)) {
+        return Ok(l);
     }
     let exact = group.iter().flat_map(|&(_, i)| subs[i as usize].v).find(|&v| !sub.on_both[v as usize]);
     if let Some(v) = exact {
@@ -99,11 +105,19 @@ fn patch_label(
         }
     }
     for &(_, i) in by_area.iter().take(16) {
-        let [a, b, c] = subs[i as usize].v.map(|v| p[v as usize]);
+        let s = &subs[i as usize];
+        let [a, b, c] = s.v.map(|v| p[v as usize]);
         match other.side_of((a + b + c) / 3.0) {
             Some(Side::Inside) => return Ok(Label::Inside),
             Some(Side::Outside) => return Ok(Label::Outside),
-            _ => {}
+            // Exactly on the other surface, and every corner a point of an overlay of one relation:
+            // a sliver of an overlay that rounding split off (narrower than one ulp).
+            Some(Side::OnSurface) => {
+                if let Some(l) = coplanar(s.near_coplanar) {
+                    return Ok(l);
+                }
+            }
+            None => {}
         }
     }
     let op = if side == 0 { "A" } else { "B" };
@@ -118,7 +132,7 @@ mod tests {
     use super::*;
 
     fn sub(v: [u32; 3], cut: u8) -> Sub {
-        Sub { v, src: 0, cut, coplanar: 0 }
+        Sub { v, src: 0, cut, coplanar: 0, near_coplanar: 0 }
     }
 
     #[test]

@@ -8,7 +8,7 @@
 
 use glam::{DVec2, DVec3};
 
-use super::intersect::{Hit, Loc, Name, Operands, PairResult};
+use super::intersect::{cmp_along, Hit, Loc, Name, Operands, PairResult};
 use crate::geom::orient2d;
 
 /// Projection of a point on the axis plane that drops coordinate `axis`.
@@ -105,16 +105,16 @@ pub(crate) fn overlay(ops: &Operands, ta: u32, tb: u32) -> Option<PairResult> {
         let p = if side == 0 { &pa } else { &pb };
         for k in 0..3 {
             let (e0, e1) = (p[k], p[(k + 1) % 3]);
-            let mut on: Vec<(f64, u8)> = hits
+            let mut on: Vec<(DVec3, u8)> = hits
                 .iter()
                 .enumerate()
                 .filter(|(_, h)| on_edge(h.loc[side], k))
-                .map(|(i, h)| ((h.name.position(ops) - e0).dot(e1 - e0), i as u8))
+                .map(|(i, h)| (h.name.position(ops), i as u8))
                 .collect();
             if on.len() < 2 {
                 continue;
             }
-            on.sort_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
+            on.sort_by(|x, y| cmp_along(e0, e1, x.0, y.0).then(x.1.cmp(&y.1)));
             for w in on.windows(2) {
                 segments.push([w[0].1, w[1].1]);
             }

@@ -72,33 +72,157 @@ pub(crate) enum Name {
 
 impl Name {
     /// The f64 position, computed from the name alone so that every discoverer gets the same bits.
+    ///
+    /// The crossing parameter is evaluated in double-double arithmetic from the input coordinates and
+    /// the point rounded once: a plain f64 evaluation loses all accuracy where it matters most to us —
+    /// edges that cross at a tiny angle (the walls and caps of coaxial bodies, whose vertices are
+    /// `r·cos θ` rounded) and thin triangles — and a point misplaced along its edge by many ulps makes
+    /// cut segments cross or fold once the triangles are re-triangulated in rounded coordinates.
     pub fn position(&self, ops: &Operands) -> DVec3 {
         match *self {
             Name::Vertex { side, v } => ops.pos(side as usize, v),
             Name::EdgeTri { side, e, t } => {
                 let (p, q) = (ops.pos(side as usize, e[0]), ops.pos(side as usize, e[1]));
                 let c = ops.corners(1 - side as usize, t);
-                let n = (c[1] - c[0]).cross(c[2] - c[0]);
-                let (dp, dq) = (n.dot(p - c[0]), n.dot(q - c[0]));
-                let s = if dp == dq { 0.5 } else { (dp / (dp - dq)).clamp(0.0, 1.0) };
-                clamp_to(p + (q - p) * s, p, q)
+                // Signed volumes of p and q against the triangle's plane (orient3d determinants).
+                let (dp, dq) = (dd::orient3d(c[0], c[1], c[2], p), dd::orient3d(c[0], c[1], c[2], q));
+                clamp_to(dd::lerp(p, q, dp, dq), p, q)
             }
             Name::EdgeEdge { ea, eb } => {
                 let (p, q) = (ops.pos(0, ea[0]), ops.pos(0, ea[1]));
                 let (r, w) = (ops.pos(1, eb[0]), ops.pos(1, eb[1]));
-                let (d1, d2) = (q - p, w - r);
-                let n = d1.cross(d2);
-                let nn = n.dot(n);
-                let s = if nn > 0.0 { ((r - p).cross(d2).dot(n) / nn).clamp(0.0, 1.0) } else { 0.5 };
-                clamp_to(p + d1 * s, p, q)
+                // The edges meet, so they are coplanar: intersect them in the axis plane where they are
+                // farthest from parallel; the parameter along `p q` is the same in 3D.
+                let n = (q - p).cross(w - r).abs();
+                let axis = if n.x >= n.y && n.x >= n.z {
+                    0
+                } else if n.y >= n.z {
+                    1
+                } else {
+                    2
+                };
+                let pr = |x: DVec3| coplanar::project(x, axis);
+                let (dp, dq) = (dd::orient2d(pr(r), pr(w), pr(p)), dd::orient2d(pr(r), pr(w), pr(q)));
+                clamp_to(dd::lerp(p, q, dp, dq), p, q)
             }
         }
+    }
+}
+
+/// Double-double arithmetic (about 106 bits) for the positions of named points; never for decisions.
+mod dd {
+    use glam::{DVec2, DVec3};
+
+    /// An unevaluated sum `hi + lo` with `|lo| ≤ ulp(hi)/2`.
+    #[derive(Clone, Copy, Debug)]
+    pub struct Dd {
+        hi: f64,
+        lo: f64,
+    }
+
+    fn two_sum(a: f64, b: f64) -> Dd {
+        let s = a + b;
+        let bb = s - a;
+        Dd { hi: s, lo: (a - (s - bb)) + (b - bb) }
+    }
+
+    fn quick(a: f64, b: f64) -> Dd {
+        let s = a + b;
+        Dd { hi: s, lo: b - (s - a) }
+    }
+
+    impl Dd {
+        /// The exact difference of two doubles.
+        pub fn diff(a: f64, b: f64) -> Dd {
+            two_sum(a, -b)
+        }
+        pub fn add(self, o: Dd) -> Dd {
+            let s = two_sum(self.hi, o.hi);
+            let t = two_sum(self.lo, o.lo);
+            let u = quick(s.hi, s.lo + t.hi);
+            quick(u.hi, u.lo + t.lo)
+        }
+        pub fn neg(self) -> Dd {
+            Dd { hi: -self.hi, lo: -self.lo }
+        }
+        pub fn sub(self, o: Dd) -> Dd {
+            self.add(o.neg())
+        }
+        pub fn mul(self, o: Dd) -> Dd {
+            let p = self.hi * o.hi;
+            let e = self.hi.mul_add(o.hi, -p);
+            quick(p, e + (self.hi * o.lo + self.lo * o.hi))
+        }
+        pub fn div(self, o: Dd) -> Dd {
+            let q1 = self.hi / o.hi;
+            let r = self.sub(o.mul(Dd { hi: q1, lo: 0.0 }));
+            let q2 = r.hi / o.hi;
+            quick(q1, q2)
+        }
+        pub fn to_f64(self) -> f64 {
+            self.hi + self.lo
+        }
+    }
+
+    fn d3(a: DVec3, b: DVec3) -> [Dd; 3] {
+        [Dd::diff(a.x, b.x), Dd::diff(a.y, b.y), Dd::diff(a.z, b.z)]
+    }
+
+    /// `det[b − a, c − a, d − a]`, the orient3d determinant.
+    pub fn orient3d(a: DVec3, b: DVec3, c: DVec3, d: DVec3) -> Dd {
+        let (u, v, w) = (d3(b, a), d3(c, a), d3(d, a));
+        let cx = u[1].mul(v[2]).sub(u[2].mul(v[1]));
+        let cy = u[2].mul(v[0]).sub(u[0].mul(v[2]));
+        let cz = u[0].mul(v[1]).sub(u[1].mul(v[0]));
+        cx.mul(w[0]).add(cy.mul(w[1])).add(cz.mul(w[2]))
+    }
+
+    /// `det[b − a, c − a]`, the orient2d determinant.
+    pub fn orient2d(a: DVec2, b: DVec2, c: DVec2) -> Dd {
+        let (ux, uy) = (Dd::diff(b.x, a.x), Dd::diff(b.y, a.y));
+        let (vx, vy) = (Dd::diff(c.x, a.x), Dd::diff(c.y, a.y));
+        ux.mul(vy).sub(uy.mul(vx))
+    }
+
+    /// The point where a quantity that is `dp` at `p` and `dq` at `q` (affinely) vanishes, rounded once.
+    pub fn lerp(p: DVec3, q: DVec3, dp: Dd, dq: Dd) -> DVec3 {
+        let den = dp.sub(dq);
+        let s = if den.hi == 0.0 { Dd { hi: 0.5, lo: 0.0 } } else { dp.div(den) };
+        let s = if s.hi < 0.0 {
+            Dd { hi: 0.0, lo: 0.0 }
+        } else if s.hi > 1.0 {
+            Dd { hi: 1.0, lo: 0.0 }
+        } else {
+            s
+        };
+        let at = |a: f64, b: f64| Dd { hi: a, lo: 0.0 }.add(Dd::diff(b, a).mul(s)).to_f64();
+        DVec3::new(at(p.x, q.x), at(p.y, q.y), at(p.z, q.z))
     }
 }
 
 /// Rounding may push a computed point a hair outside its edge; keep it in the edge's box.
 fn clamp_to(x: DVec3, p: DVec3, q: DVec3) -> DVec3 {
     x.clamp(p.min(q), p.max(q))
+}
+
+/// Compares two rounded points that lie (exactly, before rounding) on the segment from `a` to `b` by
+/// their order from `a`: every coordinate of a point moving along the segment is monotone, and
+/// rounding to nearest is monotone, so comparing coordinates (the edge's longest axis first, each
+/// signed by the edge's direction) orders rounded points weakly right. A parameter computed from the
+/// rounded coordinates (a dot product) is not monotone at the scale of one ulp, where the points of
+/// coaxial bodies crowd.
+pub(crate) fn cmp_along(a: DVec3, b: DVec3, x: DVec3, y: DVec3) -> std::cmp::Ordering {
+    let d = b - a;
+    let mut axes = [0usize, 1, 2];
+    axes.sort_by(|&i, &j| d[j].abs().total_cmp(&d[i].abs()).then(i.cmp(&j)));
+    for k in axes {
+        let o = x[k].total_cmp(&y[k]);
+        let o = if d[k] < 0.0 { o.reverse() } else { o };
+        if d[k] != 0.0 && o != std::cmp::Ordering::Equal {
+            return o;
+        }
+    }
+    std::cmp::Ordering::Equal
 }
 
 /// Where a point lies on one triangle.

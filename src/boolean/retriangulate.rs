@@ -21,7 +21,7 @@ use spade::{ConstrainedDelaunayTriangulation, Point2, Triangulation as _};
 
 use super::coplanar::{project, projection_of};
 use super::error::BooleanError;
-use super::intersect::{Loc, Name, Operands, PairResult};
+use super::intersect::{cmp_along, Loc, Name, Operands, PairResult};
 use crate::geom::orient2d;
 
 /// One triangle of a subdivided input triangle.
@@ -34,7 +34,13 @@ pub(crate) struct Sub {
     /// Bit `k` set: edge `v[k] → v[k+1]` lies on the other surface (a cut).
     pub cut: u8,
     /// 0: not on the other surface; 1: on a coplanar triangle with the same normal; 2: opposite normal.
+    /// Set when all three corners are points of one coplanar overlay (a convex region, so the
+    /// sub-triangle lies in it).
     pub coplanar: u8,
+    /// Like `coplanar`, but each corner may come from a different overlay of that relation. Weaker
+    /// evidence (the union of overlays is not convex); used only for a patch whose test point lies
+    /// exactly on the other surface, where rounding merged overlays finer than one ulp.
+    pub near_coplanar: u8,
 }
 
 /// Both inputs subdivided along their intersection.
@@ -208,8 +214,13 @@ fn edge_table(ops: &Operands, s: usize, marks: &[([u32; 2], u32)], pos: &[DVec3]
             (e, q, id)
         })
         .collect();
-    table.sort_by(|x, y| x.0.cmp(&y.0).then(x.1.total_cmp(&y.1)).then(x.2.cmp(&y.2)));
-    // Distinct points whose parameters quantise alike are spread one quantum apart, in id order.
+    // The order along an edge comes from the coordinates themselves (see `cmp_along`), not from the
+    // computed parameter, which only places the points.
+    table.sort_by(|x, y| {
+        let (a, b) = (ops.pos(s, x.0[0]), ops.pos(s, x.0[1]));
+        x.0.cmp(&y.0).then_with(|| cmp_along(a, b, pos[x.2 as usize], pos[y.2 as usize])).then(x.2.cmp(&y.2))
+    });
+    // Distinct points whose parameters quantise alike (or out of order) are spread one quantum apart.
     for i in 1..table.len() {
         if table[i].0 == table[i - 1].0 && table[i].1 <= table[i - 1].1 {
             table[i].1 = table[i - 1].1 + 1.0 / QUANTUM;
@@ -286,7 +297,7 @@ impl SideCtx<'_> {
         let segs = range_of(&self.marks.segs, &t, |x| x.0);
         let cops = range_of(&self.marks.coplanar, &t, |x| x.0);
         if interior.is_empty() && segs.is_empty() && cops.is_empty() && chains.iter().all(|c| c.is_empty()) {
-            return Ok(vec![Sub { v: corner, src: t, cut: 0, coplanar: 0 }]);
+            return Ok(vec![Sub { v: corner, src: t, cut: 0, coplanar: 0, near_coplanar: 0 }]);
         }
         let p = self.ops.corners(self.side, t);
         let len = (p[1] - p[0]).length();
@@ -408,7 +419,19 @@ impl SideCtx<'_> {
                 .map(|&(_, r)| &self.regions[r as usize])
                 .find(|r| v.iter().all(|id| r.points.binary_search(id).is_ok()))
                 .map_or(0, |r| if r.same { 1 } else { 2 });
-            out.push(Sub { v, src: t, cut, coplanar });
+            let relation = |same: bool| {
+                v.iter().all(|id| {
+                    cops.iter()
+                        .map(|&(_, r)| &self.regions[r as usize])
+                        .any(|r| r.same == same && r.points.binary_search(id).is_ok())
+                })
+            };
+            let near_coplanar = match (relation(true), relation(false)) {
+                (true, false) => 1,
+                (false, true) => 2,
+                _ => 0,
+            };
+            out.push(Sub { v, src: t, cut, coplanar, near_coplanar });
         }
         Ok(out)
     }
