@@ -196,12 +196,15 @@ fn remove_caps(pos: &[DVec3], mut tris: Vec<[u32; 3]>, mut tags: Vec<SourceTag>)
             let (u, w) = (t[s].max(t[(s + 1) % 3]), t[s].min(t[(s + 1) % 3]));
             let on_uw: Vec<usize> =
                 edges.get(&key(u, w)).map_or(Vec::new(), |v| v.iter().copied().filter(|&x| tris[x] != DEAD).collect());
-            if on_uw.len() != 2 {
+            // Usually two faces; more where two names rounded onto one point on different edges of
+            // one fan (a sub-ulp wedge folded shut): collapsing removes the whole folded fan.
+            if on_uw.len() < 2 {
                 continue;
             }
             let mut opposite: Vec<u32> =
                 on_uw.iter().filter_map(|&x| tris[x].iter().copied().find(|&v| v != u && v != w)).collect();
             opposite.sort_unstable();
+            opposite.dedup();
             let ring = |x: u32| -> Vec<u32> {
                 let mut r: Vec<u32> = vf
                     .get(&x)
