@@ -1,0 +1,41 @@
+//! Regressions of the exact kernel found by fuzzing the differential corpus with other seeds
+//! (`LATHE_SEED=<seed> cargo test --release --test differential`). Each case is rebuilt from
+//! `lathe::cases` by seed and index and checked without manifold3d: every result a solid without
+//! self-intersections, and the two volume identities.
+
+use lathe::cases;
+use lathe::mesh::self_intersections;
+use lathe::{boolean, Mesh, Op};
+
+/// All three operations of case `index` of the corpus of `seed`, checked; returns their volumes.
+fn check_case(seed: u64, index: usize) -> [f64; 3] {
+    let spec = cases::case_spec(seed, index);
+    let case = spec.build(None).unwrap_or_else(|e| panic!("{e}"));
+    let run = |op: Op| -> Mesh {
+        let m = boolean(&case.a, &case.b, op).unwrap_or_else(|e| panic!("{} {op:?}: {e}", spec.name));
+        let v = m.validity();
+        assert!(m.is_empty() || v.is_solid(), "{} {op:?}: not a solid: {v:?}", spec.name);
+        assert_eq!(v.degenerate_triangles, 0, "{} {op:?}", spec.name);
+        let x = self_intersections(&m, Some(1));
+        assert!(x.is_empty(), "{} {op:?}: self-intersecting triangles {x:?}", spec.name);
+        m
+    };
+    let vols = [Op::Union, Op::Intersection, Op::Difference].map(|op| run(op).volume());
+    let (va, vb) = (case.a.volume(), case.b.volume());
+    let tol = 1e-9 * (va.abs() + vb.abs());
+    assert!((vols[0] + vols[1] - (va + vb)).abs() <= tol, "{}: vol(A∪B)+vol(A∩B) {vols:?} vs {}", spec.name, va + vb);
+    assert!((vols[2] - (va - vols[1])).abs() <= tol, "{}: vol(A−B) {vols:?} vs {}", spec.name, va - vols[1]);
+    vols
+}
+
+/// Seed 2026, case 1: coaxial stepped bodies (44 segments) whose caps meet in the plane h = 0.328125
+/// with opposite normals. Points of A's and B's radial edges lie within one ulp of each other:
+/// crossings of nearly parallel edges computed in plain f64 landed out of order along an edge ("rounding
+/// made two cut segments cross"); then slivers of an overlay narrower than one ulp had no test point
+/// off B's surface; then two names on different edges of one fan rounded onto one point (three faces
+/// on a sub-ulp edge).
+#[test]
+fn coaxial_caps_meeting_within_an_ulp_seed_2026_case_1() {
+    let [u, i, d] = check_case(2026, 1);
+    assert!(u > 0.0 && i > 0.0 && d > 0.0, "{u} {i} {d}");
+}
