@@ -2,10 +2,13 @@
 //!
 //! Patches are sub-triangles connected across edges that are not cuts (a cut edge lies on the other
 //! surface, so the side can change there; elsewhere it cannot). Each patch needs one test:
-//! * coplanar patches take the label of their overlay (same or opposite normals, stage 3);
+//! * coplanar patches take the label of their overlay (same or opposite normals, stage 3): an overlay is
+//!   bounded by cuts, so one sub-triangle inside an overlay labels its whole patch;
 //! * otherwise the test point is an **input vertex** of the patch that is not on the other surface, and
 //!   the exact ray-parity test of [`Solid`] decides; only when a patch has no such vertex (all its
-//!   vertices are intersection points) is the centroid of its largest sub-triangle used.
+//!   vertices are intersection points) are the centroids of its largest sub-triangles used. A centroid
+//!   exactly on the other surface means a sliver of overlays that rounding split off (narrower than an
+//!   ulp); it takes their relation when all its corners are points of overlays of one relation.
 
 use crate::mesh::disjoint_sets::{disjoint_sets, find, union};
 use glam::DVec3;

@@ -12,16 +12,22 @@
 //! 6. `assemble` — regularised set rules, rounding repair, non-manifold touching split, result checked.
 //!
 //! **Where rounding enters.** All topological decisions use exact predicates on input coordinates. New
-//! points get f64 coordinates, computed once per name. Three places look at those rounded values, each
+//! points get f64 coordinates, computed once per name from the input coordinates in double-double
+//! arithmetic and rounded once, so they are (all but) correctly rounded; in particular points on one
+//! edge keep their order coordinate by coordinate. Four places look at those rounded values, each
 //! documented where it happens:
 //! * distinct names whose coordinates round to the same bits become one vertex (consistently, since
-//!   vertex ids are keyed by coordinates), and an interior point that rounds onto its triangle's edge is
-//!   placed a hair inside for the triangulation (`retriangulate`);
-//! * a patch with no input vertex off the other surface is tested at the centroid of its largest
-//!   sub-triangle (`classify`);
+//!   vertex ids are keyed by coordinates), points on an edge are ordered by their coordinates, and an
+//!   interior point that rounds onto its triangle's edge is placed a hair inside for the triangulation
+//!   (`retriangulate`, `coplanar`);
+//! * a patch with no input vertex off the other surface and no sub-triangle inside one coplanar overlay
+//!   is tested at the centroid of its largest sub-triangles; a centroid exactly on the other surface
+//!   takes the relation of the overlays its corners belong to (a sliver narrower than one ulp,
+//!   `classify`);
 //! * the result is repaired where rounding made a triangle exactly collinear (edge flip) or an edge
-//!   shorter than 2⁻⁴² of the model size (edge collapse under the link condition), and faces around a
-//!   non-manifold edge are paired by angle (`assemble`).
+//!   shorter than 2⁻⁴² of the model size (edge collapse under the link condition, also where two names
+//!   rounded onto one point folded a fan shut), and faces around a non-manifold edge are paired by angle
+//!   (`assemble`).
 //!
 //! Every result is checked (closed, oriented, edge- and vertex-manifold, no zero-area triangle); a
 //! failure is returned as [`BooleanError::Internal`] — or, when an operand intersects itself (the usual
