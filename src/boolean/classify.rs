@@ -107,14 +107,15 @@ fn patch_label(
             _ => {}
         }
     }
+    // Largest sub-triangles first: their centroids are the farthest from the patch's rounded edges.
     for &(_, i) in by_area.iter().take(16) {
         let s = &subs[i as usize];
         let [a, b, c] = s.v.map(|v| p[v as usize]);
         match other.side_of((a + b + c) / 3.0) {
             Some(Side::Inside) => return Ok(Label::Inside),
             Some(Side::Outside) => return Ok(Label::Outside),
-            // Exactly on the other surface, and every corner a point of an overlay of one relation:
-            // a sliver of an overlay that rounding split off (narrower than one ulp).
+            // Exactly on the other surface, and every corner a point of overlays of one relation: a
+            // sliver of overlays that rounding split off (narrower than one ulp).
             Some(Side::OnSurface) => {
                 if let Some(l) = coplanar(s.near_coplanar) {
                     return Ok(l);

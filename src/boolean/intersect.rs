@@ -484,6 +484,35 @@ mod tests {
     }
 
     #[test]
+    fn edge_triangle_points_are_rounded_once() {
+        // The plane z = c (c = 0.1 rounded) is crossed by vertical edges: the exact crossing has z = c
+        // and its x, y those of the edge, so a correctly rounded position is exactly (x, y, c).
+        let c = 0.1;
+        let b = tri_mesh([DVec3::new(0.0, 0.0, c), DVec3::new(1.0, 0.0, c), DVec3::new(0.0, 1.0, c)]);
+        for k in 1..200 {
+            let (x, y) = (0.3 + k as f64 * 1e-3, 0.2 + k as f64 * 7e-4);
+            let (lo, hi) = (c - 0.7 * k as f64 / 200.0, c + 0.013 * k as f64);
+            let a = tri_mesh([DVec3::new(x, y, lo), DVec3::new(x, y, hi), DVec3::new(x + 1.0, y, hi)]);
+            let ops = ops_of(&a, &b);
+            let n = Name::EdgeTri { side: 0, e: [0, 1], t: 0 };
+            assert_eq!(n.position(&ops), DVec3::new(x, y, c), "edge {k}");
+        }
+    }
+
+    #[test]
+    fn points_on_an_edge_compare_by_coordinates() {
+        use std::cmp::Ordering::*;
+        let (a, b) = (DVec3::new(1.0, 0.0, 0.0), DVec3::new(-1.0, 2.0, 0.0));
+        let x = DVec3::new(0.5, 0.5, 0.0);
+        let y = DVec3::new(0.5, 0.5 + f64::EPSILON, 0.0);
+        // Both axes are as long: x decides first (reversed, as x decreases from a to b), then y.
+        assert_eq!(cmp_along(a, b, x, y), Less);
+        assert_eq!(cmp_along(a, b, y, x), Greater);
+        assert_eq!(cmp_along(a, b, DVec3::new(0.0, 1.0, 0.0), DVec3::new(-1e-17, 1.0, 0.0)), Less);
+        assert_eq!(cmp_along(a, b, x, x), Equal);
+    }
+
+    #[test]
     fn edge_through_edge_is_named_edge_edge() {
         // A's edge 0 runs along x at z = 0 and passes exactly through B's vertical edge at x = 0.
         let a = tri_mesh([DVec3::new(-1.0, 0.0, 0.0), DVec3::new(1.0, 0.0, 0.0), DVec3::new(0.0, 0.0, 1.0)]);
