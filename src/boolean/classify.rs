@@ -2,10 +2,13 @@
 //!
 //! Patches are sub-triangles connected across edges that are not cuts (a cut edge lies on the other
 //! surface, so the side can change there; elsewhere it cannot). Each patch needs one test:
-//! * coplanar patches take the label of their overlay (same or opposite normals, stage 3);
+//! * coplanar patches take the label of their overlay (same or opposite normals, stage 3): an overlay is
+//!   bounded by cuts, so one sub-triangle inside an overlay labels its whole patch;
 //! * otherwise the test point is an **input vertex** of the patch that is not on the other surface, and
 //!   the exact ray-parity test of [`Solid`] decides; only when a patch has no such vertex (all its
-//!   vertices are intersection points) is the centroid of its largest sub-triangle used.
+//!   vertices are intersection points) are the centroids of its largest sub-triangles used. A centroid
+//!   exactly on the other surface means a sliver of overlays that rounding split off (narrower than an
+//!   ulp); it takes their relation when all its corners are points of overlays of one relation.
 
 use crate::mesh::disjoint_sets::{disjoint_sets, find, union};
 use crate::mesh::vertex_sort::sort_by_first_vertex;
@@ -84,15 +87,23 @@ fn patch_label(
 ) -> Result<Label, BooleanError> {
     let p = &sub.positions;
     let mut by_area: Vec<(f64, u32)> = group.iter().map(|&(_, i)| (area2(p, &subs[i as usize]), i)).collect();
-    // Largest area first, lower index on ties. Only the first is needed unless the exact test fails,
-    // so the full sort (costly on the huge untouched patches) waits until then.
+    // Largest area first, lower index on ties. The full sort (costly on the huge untouched patches)
+    // waits until the exact tests have failed.
     let order = |x: &(f64, u32), y: &(f64, u32)| y.0.total_cmp(&x.0).then(x.1.cmp(&y.1));
-    let first = by_area.iter().copied().min_by(order).unwrap_or((0.0, group[0].1));
-    let biggest = &subs[first.1 as usize];
-    match biggest.coplanar {
-        1 => return Ok(Label::CoplanarSame),
-        2 => return Ok(Label::CoplanarOpposite),
-        _ => {}
+    // A coplanar overlay is bounded by cuts, so a patch is on the other surface as a whole or not at
+    // all: one sub-triangle known to lie in an overlay decides it (the largest such one, should
+    // rounding have merged patches).
+    let coplanar = |c: u8| match c {
+        1 => Some(Label::CoplanarSame),
+        2 => Some(Label::CoplanarOpposite),
+        _ => None,
+    };
+    let in_overlay = by_area
+        .iter()
+        .filter_map(|&(area, i)| coplanar(subs[i as usize].coplanar).map(|l| ((area, i), l)))
+        .min_by(|x, y| order(&x.0, &y.0));
+    if let Some((_, l)) = in_overlay {
+        return Ok(l);
     }
     let exact = group.iter().flat_map(|&(_, i)| subs[i as usize].v).find(|&v| !sub.on_both[v as usize]);
     if let Some(v) = exact {
@@ -102,19 +113,28 @@ fn patch_label(
             _ => {}
         }
     }
+    // Largest sub-triangles first: their centroids are the farthest from the patch's rounded edges.
     by_area.sort_by(order);
     for &(_, i) in by_area.iter().take(16) {
-        let [a, b, c] = subs[i as usize].v.map(|v| p[v as usize]);
+        let s = &subs[i as usize];
+        let [a, b, c] = s.v.map(|v| p[v as usize]);
         match other.side_of((a + b + c) / 3.0) {
             Some(Side::Inside) => return Ok(Label::Inside),
             Some(Side::Outside) => return Ok(Label::Outside),
-            _ => {}
+            // Exactly on the other surface, and every corner a point of overlays of one relation: a
+            // sliver of overlays that rounding split off (narrower than one ulp).
+            Some(Side::OnSurface) => {
+                if let Some(l) = coplanar(s.near_coplanar) {
+                    return Ok(l);
+                }
+            }
+            None => {}
         }
     }
     let op = if side == 0 { "A" } else { "B" };
+    let src = by_area.first().map(|&(_, i)| subs[i as usize].src);
     Err(BooleanError::Internal(format!(
-        "could not tell whether a patch of operand {op} (input triangle {}) is inside the other operand",
-        biggest.src
+        "could not tell whether a patch of operand {op} (input triangle {src:?}) is inside the other operand"
     )))
 }
 
@@ -123,7 +143,7 @@ mod tests {
     use super::*;
 
     fn sub(v: [u32; 3], cut: u8) -> Sub {
-        Sub { v, src: 0, cut, coplanar: 0 }
+        Sub { v, src: 0, cut, coplanar: 0, near_coplanar: 0 }
     }
 
     #[test]
