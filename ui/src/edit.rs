@@ -131,9 +131,124 @@ pub fn toggle_visible(scene: &Scene, path: &[usize]) -> Result<Scene, String> {
     Ok(s)
 }
 
+/// Gives the node at `path` the name `name` (trimmed); an empty name or one another node has is refused.
+pub fn rename(scene: &Scene, path: &[usize], name: &str) -> Result<Scene, String> {
+    let name = name.trim();
+    if name.is_empty() {
+        return Err("a node needs a name: type at least one character".into());
+    }
+    let current = scene.node(path).ok_or("select a node to rename")?;
+    if current.name == name {
+        return Ok(scene.clone());
+    }
+    // Names identify nodes in the tree and in exports (glTF node names, OBJ groups): keep them unique.
+    if fresh_name(scene, name) != name {
+        return Err(format!("another node is already named {name:?}: choose a different name"));
+    }
+    let mut s = scene.clone();
+    if let Some(n) = s.node_mut(path) {
+        n.name = name.to_string();
+    }
+    Ok(s)
+}
+
+/// Where a dragged node goes: into composite `parent` (`[]` is the root list) before child `index`
+/// (`index` = the list's length appends).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Place {
+    /// The composite (or the root, `[]`) that receives the node.
+    pub parent: NodePath,
+    /// Position among the receiver's children, counted before the node is taken out.
+    pub index: usize,
+}
+
+/// Moves the node at `from` to `to` (reorder within its list or re-parent into another composite);
+/// returns the node's new path. A node cannot move into itself or its own subtree.
+pub fn move_to(scene: &Scene, from: &[usize], to: &Place) -> Result<(Scene, NodePath), String> {
+    if from.is_empty() {
+        return Err("select a node to move".into());
+    }
+    if to.parent.starts_with(from) {
+        return Err("a composite cannot be moved into itself or into one of its own children".into());
+    }
+    let target_len = if to.parent.is_empty() {
+        scene.nodes.len()
+    } else {
+        match scene.node(&to.parent).map(|n| &n.kind) {
+            Some(NodeKind::Composite(c)) => c.children.len(),
+            Some(_) => return Err("nodes can only be dropped into a composite or between nodes".into()),
+            None => return Err(format!("node {:?} does not exist", to.parent)),
+        }
+    };
+    let mut s = scene.clone();
+    let (list, i) = parent_list(&mut s, from)?;
+    let node = list.remove(i);
+    // Taking the node out shifts its later siblings (and everything below them) up by one.
+    let depth = from.len() - 1;
+    let mut parent = to.parent.clone();
+    let mut index = to.index.min(target_len);
+    if parent.len() > depth && parent[..depth] == from[..depth] && parent[depth] > from[depth] {
+        parent[depth] -= 1;
+    }
+    if parent[..] == from[..depth] && index > from[depth] {
+        index -= 1;
+    }
+    let list = if parent.is_empty() {
+        &mut s.nodes
+    } else {
+        s.node_mut(&parent).and_then(Node::children_mut).ok_or("the drop target is not a composite")?
+    };
+    let index = index.min(list.len());
+    list.insert(index, node);
+    parent.push(index);
+    Ok((s, parent))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn names(nodes: &[Node]) -> Vec<String> {
+        nodes.iter().map(|n| n.name.clone()).collect()
+    }
+
+    #[test]
+    fn move_to_reorders_reparents_and_refuses_cycles() {
+        let (s, _) = add_preset(&two_bodies(), "cone").unwrap();
+        // [cylinder, sphere, cone] → cone first.
+        let (m, p) = move_to(&s, &[2], &Place { parent: vec![], index: 0 }).unwrap();
+        assert_eq!(names(&m.nodes), ["cone", "cylinder", "sphere"]);
+        assert_eq!(p, vec![0]);
+        // Moving down past itself counts positions before the move: cylinder to the end.
+        let (m, p) = move_to(&s, &[0], &Place { parent: vec![], index: 3 }).unwrap();
+        assert_eq!(names(&m.nodes), ["sphere", "cone", "cylinder"]);
+        assert_eq!(p, vec![2]);
+        // Group sphere and cone, then drop the cylinder (before the group) into it.
+        let (g, gp) = group(&s, &[vec![1], vec![2]], Op::Union).unwrap();
+        assert_eq!(gp, vec![1]);
+        let (m, p) = move_to(&g, &[0], &Place { parent: vec![1], index: 2 }).unwrap();
+        assert_eq!(names(&m.nodes), ["union"]);
+        assert_eq!(names(m.nodes[0].children()), ["sphere", "cone", "cylinder"]);
+        assert_eq!(p, vec![0, 2]);
+        assert_eq!(m.node(&p).unwrap().name, "cylinder");
+        // And out again to the root.
+        let (back, p) = move_to(&m, &[0, 2], &Place { parent: vec![], index: 0 }).unwrap();
+        assert_eq!(names(&back.nodes), ["cylinder", "union"]);
+        assert_eq!(p, vec![0]);
+        // No cycles, no dropping into a body.
+        assert!(move_to(&g, &[1], &Place { parent: vec![1], index: 0 }).unwrap_err().contains("itself"));
+        assert!(move_to(&g, &[1], &Place { parent: vec![0], index: 0 }).unwrap_err().contains("composite"));
+    }
+
+    #[test]
+    fn rename_refuses_empty_and_taken_names() {
+        let s = two_bodies();
+        assert!(rename(&s, &[0], "  ").unwrap_err().contains("needs a name"));
+        assert!(rename(&s, &[0], "sphere").unwrap_err().contains("already named"));
+        let r = rename(&s, &[0], " column ").unwrap();
+        assert_eq!(names(&r.nodes), ["column", "sphere"]);
+        assert_eq!(rename(&s, &[0], "cylinder").unwrap(), s);
+    }
 
     fn two_bodies() -> Scene {
         let (s, _) = add_preset(&Scene::default(), "cylinder").unwrap();

@@ -10,7 +10,7 @@ use lathe::scene::{Node, NodeKind};
 use lathe::Op;
 
 use crate::dialogs::{recovery_modal, unsaved_modal, FileAction, FileDialogs};
-use crate::edit::NodePath;
+use crate::edit::{NodePath, Place};
 use crate::files::{Answer, Guarded, RecoveryOffer};
 use crate::props::node_color;
 use crate::state::{EditorState, Notice};
@@ -36,6 +36,9 @@ pub struct Editor {
     after_save: Option<Guarded>,
     /// The user agreed to close; the next close request goes through.
     close_confirmed: bool,
+    /// The name being typed for the selected node: its path, its name when the field was loaded
+    /// (a rename, undo or another selection reloads it), and the text.
+    name_edit: Option<(NodePath, String, String)>,
 }
 
 impl Editor {
@@ -49,6 +52,7 @@ impl Editor {
             recovery: None,
             after_save: None,
             close_confirmed: false,
+            name_edit: None,
         }
     }
 
@@ -338,11 +342,24 @@ impl Editor {
             for (i, n) in nodes.iter().enumerate() {
                 tree_row(ui, n, vec![i], &self.state.selection, &mut action);
             }
+            // Below the last row: drop here to move a node to the end of the top level.
+            let (_, end) = ui.allocate_exact_size(egui::vec2(ui.available_width(), 24.0), egui::Sense::hover());
+            ui.painter().text(
+                end.rect.left_center(),
+                egui::Align2::LEFT_CENTER,
+                "drag names to reorder or regroup",
+                egui::FontId::proportional(11.0),
+                ui.visuals().weak_text_color(),
+            );
+            drop_target(ui, &end, Place { parent: vec![], index: nodes.len() }, &mut action);
         });
         match action {
             Some(TreeAction::Select(p, additive)) => self.state.select(p, additive),
             Some(TreeAction::ToggleVisible(p)) => {
                 self.state.toggle_visible(&p);
+            }
+            Some(TreeAction::Move(from, to)) => {
+                self.state.move_node_to(&from, &to);
             }
             None => {}
         }
@@ -357,6 +374,23 @@ impl Editor {
         };
         ui.label(RichText::new(format!("Selected: {}", node.name)).strong());
         ui.label(kind_text(&node));
+        let path = s.selection.first().cloned().unwrap_or_default();
+        if self.name_edit.as_ref().is_none_or(|(p, loaded, _)| *p != path || *loaded != node.name) {
+            self.name_edit = Some((path.clone(), node.name.clone(), node.name.clone()));
+        }
+        if let Some((_, _, text)) = &mut self.name_edit {
+            let renamed = ui
+                .horizontal(|ui| {
+                    let l = ui.label("Name");
+                    let r = ui.add(TextEdit::singleline(text).desired_width(150.0)).labelled_by(l.id);
+                    entered(ui, &r) || (r.lost_focus() && *text != node.name)
+                })
+                .inner;
+            if renamed && !s.rename_node(&path, text) {
+                // Refused: the reason is in the status bar; show the name it still has.
+                *text = node.name.clone();
+            }
+        }
         let f = &mut s.props.fields;
         let mut submitted = false;
         egui::Grid::new("props").num_columns(2).show(ui, |ui| {
@@ -431,21 +465,33 @@ fn kind_text(node: &Node) -> String {
 enum TreeAction {
     Select(NodePath, bool),
     ToggleVisible(NodePath),
+    Move(NodePath, Place),
 }
 
 fn tree_row(ui: &mut egui::Ui, node: &Node, path: NodePath, selection: &[NodePath], action: &mut Option<TreeAction>) {
-    ui.horizontal(|ui| {
+    let row = ui.horizontal(|ui| {
         let eye = if node.visible { "hide" } else { "show" };
         if ui.small_button(eye).clicked() {
             *action = Some(TreeAction::ToggleVisible(path.clone()));
         }
         let text = if node.visible { RichText::new(&node.name) } else { RichText::new(&node.name).weak().italics() };
-        let r = ui.selectable_label(selection.contains(&path), text);
+        // The name is the drag handle: a click selects, a drag carries the node's path.
+        let r = ui.add(egui::Button::selectable(selection.contains(&path), text).sense(egui::Sense::click_and_drag()));
+        r.dnd_set_drag_payload(path.clone());
+        if r.dragged() {
+            ui.ctx().set_cursor_icon(egui::CursorIcon::Grabbing);
+        }
         if r.clicked() {
             let additive = ui.input(|i| i.modifiers.command || i.modifiers.shift);
             *action = Some(TreeAction::Select(path.clone(), additive));
         }
     });
+    // Dropping onto a composite puts the node inside it (last); onto anything else, before it.
+    let place = match &node.kind {
+        NodeKind::Composite(c) => Place { parent: path.clone(), index: c.children.len() },
+        _ => Place { parent: path[..path.len() - 1].to_vec(), index: path[path.len() - 1] },
+    };
+    drop_target(ui, &row.response, place, action);
     if let NodeKind::Composite(c) = &node.kind {
         ui.indent(("children", path.clone()), |ui| {
             for (i, child) in c.children.iter().enumerate() {
@@ -454,5 +500,19 @@ fn tree_row(ui: &mut egui::Ui, node: &Node, path: NodePath, selection: &[NodePat
                 tree_row(ui, child, p, selection, action);
             }
         });
+    }
+}
+
+/// Marks `response` as a drop target for a dragged tree node, which goes to `place` when released.
+fn drop_target(ui: &egui::Ui, response: &egui::Response, place: Place, action: &mut Option<TreeAction>) {
+    let Some(from) = response.dnd_hover_payload::<NodePath>() else {
+        return;
+    };
+    // Red where the drop would be refused: into the dragged composite itself or its subtree.
+    let allowed = !place.parent.starts_with(&from);
+    let stroke = egui::Stroke::new(2.0, if allowed { ui.visuals().selection.stroke.color } else { Color32::RED });
+    ui.painter().rect_stroke(response.rect, 2.0, stroke, egui::StrokeKind::Inside);
+    if let Some(from) = response.dnd_release_payload::<NodePath>() {
+        *action = Some(TreeAction::Move((*from).clone(), place));
     }
 }

@@ -373,6 +373,21 @@ impl EditorState {
         self.try_edit(r)
     }
 
+    /// Renames the node at `path` (refused, with the reason shown, when empty or taken).
+    pub fn rename_node(&mut self, path: &[usize], name: &str) -> bool {
+        if self.scene.node(path).is_some_and(|n| n.name == name.trim()) {
+            return true;
+        }
+        let r = edit::rename(&self.scene, path, name).map(|s| (s, Some(path.to_vec())));
+        self.try_edit(r)
+    }
+
+    /// Moves the node at `from` to `to` (drag and drop in the tree) and selects it there.
+    pub fn move_node_to(&mut self, from: &[usize], to: &edit::Place) -> bool {
+        let r = edit::move_to(&self.scene, from, to).map(|(s, p)| (s, Some(p)));
+        self.try_edit(r)
+    }
+
     /// Hides or shows the node at `path`.
     pub fn toggle_visible(&mut self, path: &[usize]) -> bool {
         let r = edit::toggle_visible(&self.scene, path).map(|s| (s, None));

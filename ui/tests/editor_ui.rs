@@ -469,3 +469,71 @@ fn fifty_bodies_grouped_evaluate_and_undo_all_the_way_back() {
     assert_eq!(h.state().state.scene, Scene::default());
     assert!(h.state().state.evaluation.as_ref().unwrap().nodes.is_empty());
 }
+
+/// Drags the tree row labelled `from` onto the row labelled `onto`, in small pointer steps.
+fn drag_row(h: &mut Harness<'static, Editor>, from: &str, onto: &str) {
+    let a = h.get_by_label(from).rect().center();
+    let b = h.get_by_label(onto).rect().center();
+    pointer(h, a, Some(true));
+    h.run();
+    for k in 1..=6 {
+        pointer(h, a + (b - a) * (k as f32 / 6.0), None);
+        h.run();
+    }
+    pointer(h, b, Some(false));
+    settle(h);
+}
+
+#[test]
+fn tree_drag_and_drop_regroups_and_reorders_and_the_name_field_renames() {
+    let mut h = harness(Scene::default());
+    click(&mut h, "+ cylinder");
+    click(&mut h, "+ sphere");
+    click(&mut h, "+ cone");
+    click(&mut h, "sphere");
+    h.get_by_label("cone").click_modifiers(Modifiers::COMMAND);
+    settle(&mut h);
+    click(&mut h, "Union");
+    let names =
+        |h: &Harness<'static, Editor>| h.state().state.scene.nodes.iter().map(|n| n.name.clone()).collect::<Vec<_>>();
+    assert_eq!(names(&h), ["cylinder", "union"]);
+    let before = h.state().state.scene.clone();
+
+    // Onto a composite: the cylinder becomes its last operand, and the result evaluates.
+    drag_row(&mut h, "cylinder", "union");
+    assert_eq!(names(&h), ["union"]);
+    let children: Vec<&str> = h.state().state.scene.nodes[0].children().iter().map(|n| n.name.as_str()).collect();
+    assert_eq!(children, ["sphere", "cone", "cylinder"]);
+    assert_eq!(h.state().state.selection, [vec![0, 2]]);
+    let e = h.state().state.evaluation.clone().unwrap();
+    assert!(e.nodes[0].mesh.validity().is_solid());
+
+    // Onto a body: the dragged node goes before it (out of the composite to the top level here).
+    drag_row(&mut h, "cylinder", "sphere");
+    let children: Vec<&str> = h.state().state.scene.nodes[0].children().iter().map(|n| n.name.as_str()).collect();
+    assert_eq!(children, ["cylinder", "sphere", "cone"]);
+
+    // A composite cannot go into itself: refused with the reason.
+    drag_row(&mut h, "union", "cylinder");
+    assert!(
+        matches!(&h.state().state.notice, Some(Notice::Error(m)) if m.contains("itself")),
+        "{:?}",
+        h.state().state.notice
+    );
+
+    // Rename through the Name field; a taken name is refused.
+    click(&mut h, "cone");
+    set_field(&mut h, "Name", "spire");
+    keys(&mut h, Modifiers::NONE, Key::Enter);
+    assert_eq!(h.state().state.scene.nodes[0].children()[2].name, "spire");
+    set_field(&mut h, "Name", "sphere");
+    keys(&mut h, Modifiers::NONE, Key::Enter);
+    assert!(matches!(&h.state().state.notice, Some(Notice::Error(m)) if m.contains("already named")));
+    assert_eq!(h.state().state.scene.nodes[0].children()[2].name, "spire");
+
+    // Each move and the rename were one undo step.
+    for _ in 0..3 {
+        click(&mut h, "Undo");
+    }
+    assert_eq!(h.state().state.scene, before);
+}
