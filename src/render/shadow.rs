@@ -26,7 +26,7 @@ const BIAS: DepthBias = DepthBias { constant: 1.0 / 8192.0, slope: 2.0, max: 0.0
 const NORMAL_OFFSET: f32 = 1.0;
 /// `k / 9` for k lit taps of the 3×3 kernel (a table lookup instead of a division per pixel).
 const PCF_FRACTION: [f32; 10] =
-    [0.0 / 9.0, 1.0 / 9.0, 2.0 / 9.0, 3.0 / 9.0, 4.0 / 9.0, 5.0 / 9.0, 6.0 / 9.0, 7.0 / 9.0, 8.0 / 9.0, 9.0 / 9.0];
+    [0.0, 1.0 / 9.0, 2.0 / 9.0, 3.0 / 9.0, 4.0 / 9.0, 5.0 / 9.0, 6.0 / 9.0, 7.0 / 9.0, 8.0 / 9.0, 1.0];
 /// Triangles per parallel setup job.
 const CHUNK: usize = 4096;
 
