@@ -12,6 +12,7 @@
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
+use lathe::render::RenderItem;
 use lathe::scene::{demo_scene, Color, EvalProgress, Evaluation};
 use lathe::{Op, Scene};
 
@@ -20,7 +21,7 @@ use crate::files::Guarded;
 use crate::history::History;
 use crate::props::PropsForm;
 use crate::recent::RecentFiles;
-use crate::worker::{Finished, Worker};
+use crate::worker::{Evaluated, Finished, Worker};
 
 /// A message for the user.
 #[derive(Clone, Debug, PartialEq)]
@@ -74,6 +75,9 @@ pub struct EditorState {
     pub selection: Vec<NodePath>,
     /// The evaluation of the last scene that evaluated (shown while a newer edit evaluates).
     pub evaluation: Option<Arc<Evaluation>>,
+    /// `evaluation`'s top-level meshes prepared for the renderer (made on the worker thread), or
+    /// why they could not be.
+    pub render_items: Arc<Result<Vec<RenderItem>, String>>,
     /// Bumped on every change of `evaluation`, so the viewport knows to redraw.
     pub revision: u64,
     /// Milliseconds the last evaluation took.
@@ -120,6 +124,7 @@ impl EditorState {
             scene,
             selection: Vec::new(),
             evaluation: None,
+            render_items: Arc::new(Ok(Vec::new())),
             revision: 0,
             eval_ms: 0.0,
             file_path: String::new(),
@@ -320,8 +325,9 @@ impl EditorState {
         }
     }
 
-    fn set_evaluation(&mut self, e: Evaluation) {
-        self.evaluation = Some(Arc::new(e));
+    fn set_evaluation(&mut self, e: Evaluated) {
+        self.evaluation = Some(Arc::new(e.evaluation));
+        self.render_items = Arc::new(e.items);
         self.revision += 1;
         self.selection.retain(|p| self.scene.node(p).is_some());
     }

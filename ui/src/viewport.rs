@@ -13,9 +13,7 @@ use egui::{Color32, ColorImage, Key, Modifiers, Pos2, Rect, Sense, Stroke, Textu
 use glam::{DMat4, DVec3};
 use lathe::geom::Aabb;
 use lathe::mesh::{Mesh, SourceTag};
-use lathe::render::{
-    items_bounds, scene_camera, scene_items, Frame, Overlay, RenderItem, Renderer, Rgba, Settings, Shading,
-};
+use lathe::render::{items_bounds, scene_camera, Frame, Overlay, RenderItem, Renderer, Rgba, Settings, Shading};
 use lathe::scene::{leaf_of_tag, leaf_paths, Camera, Light, LightKind, Projection, ViewPreset};
 use lathe::Scene;
 
@@ -310,12 +308,13 @@ impl Viewport {
         self.rect = Some(rect);
 
         if self.items_revision != Some(state.revision) {
-            self.items = match &state.evaluation {
-                Some(e) => scene_items(e).unwrap_or_else(|e| {
-                    self.error = Some(e.to_string());
+            // Prepared on the worker thread with the evaluation (cloning shares the meshes).
+            self.items = match &*state.render_items {
+                Ok(items) => items.clone(),
+                Err(e) => {
+                    self.error = Some(e.clone());
                     Vec::new()
-                }),
-                None => Vec::new(),
+                }
             };
             self.pick = std::cell::OnceCell::new();
             self.items_revision = Some(state.revision);
@@ -727,6 +726,7 @@ fn render_size(size: [u32; 2], navigating: bool) -> [u32; 2] {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use lathe::render::scene_items;
 
     #[test]
     fn navigating_renders_a_quarter_of_the_pixels_of_big_viewports_only() {

@@ -11,8 +11,20 @@ use std::sync::mpsc::{channel, Receiver, Sender};
 use std::sync::Arc;
 use std::time::Instant;
 
+use lathe::render::{scene_items, RenderItem};
 use lathe::scene::{EvalControl, EvalProgress, Evaluation, Evaluator};
 use lathe::Scene;
+
+/// A successful evaluation with its meshes prepared for the renderer (smoothed normals, colours),
+/// which the worker does too: on big meshes it costs as much as a frame, and the UI thread would
+/// otherwise pay it in the frame the result arrives.
+#[derive(Debug)]
+pub struct Evaluated {
+    /// The evaluation.
+    pub evaluation: Evaluation,
+    /// [`scene_items`] of it: one render item per top-level node, or why one could not be made.
+    pub items: Result<Vec<RenderItem>, String>,
+}
 
 /// The outcome of the newest submitted evaluation.
 #[derive(Debug)]
@@ -20,7 +32,7 @@ pub struct Finished {
     /// The id [`Worker::submit`] returned for it.
     pub id: u64,
     /// The evaluation, or why it failed (the message of the scene error).
-    pub result: Result<Evaluation, String>,
+    pub result: Result<Evaluated, String>,
     /// Wall-clock milliseconds of the evaluation itself (not of the wait before it started).
     pub ms: f64,
 }
@@ -29,7 +41,7 @@ pub struct Finished {
 struct Done {
     id: u64,
     evaluator: Evaluator,
-    result: Result<Evaluation, String>,
+    result: Result<Evaluated, String>,
     ms: f64,
 }
 
@@ -156,14 +168,21 @@ impl Worker {
             let start = Instant::now();
             // A kernel panic must not take the editor down: it becomes an error message, and the
             // evaluator is replaced because its cache may hold a half-made entry.
+            let mut ms = 0.0;
             let result = std::panic::catch_unwind(AssertUnwindSafe(|| {
-                evaluator.evaluate_with(&job.scene, &job.base_dir, &control).map_err(|e| e.to_string())
+                let evaluation =
+                    evaluator.evaluate_with(&job.scene, &job.base_dir, &control).map_err(|e| e.to_string())?;
+                ms = start.elapsed().as_secs_f64() * 1e3;
+                let items = scene_items(&evaluation).map_err(|e| e.to_string());
+                Ok(Evaluated { evaluation, items })
             }));
             let (evaluator, result) = match result {
                 Ok(r) => (evaluator, r),
                 Err(panic) => (Evaluator::new(), Err(format!("internal error in evaluation: {}", panic_text(&panic)))),
             };
-            let ms = start.elapsed().as_secs_f64() * 1e3;
+            if ms == 0.0 {
+                ms = start.elapsed().as_secs_f64() * 1e3;
+            }
             // The receiver only disappears with the editor; then nobody needs the result.
             let _ = tx.send(Done { id: job.id, evaluator, result, ms });
         });
@@ -215,9 +234,14 @@ mod tests {
         assert!(w.busy());
         let f = w.wait().expect("the newest result");
         assert_eq!(f.id, second);
-        let e = f.result.unwrap();
+        let done = f.result.unwrap();
+        let e = &done.evaluation;
         assert_eq!(e.nodes.len(), 1);
         assert_eq!(e.nodes[0].name, "torus");
+        // The render items come prepared with it, one per top-level node.
+        let items = done.items.as_ref().unwrap();
+        assert_eq!(items.len(), 1);
+        assert_eq!(items[0].mesh.triangle_count(), e.nodes[0].mesh.triangles.len());
         assert!(!w.busy() && w.poll().is_none() && w.progress().is_none());
     }
 
@@ -231,6 +255,6 @@ mod tests {
         let id = w.submit(scene(&["capsule"]), ".".into());
         let f = w.wait().unwrap();
         assert_eq!(f.id, id);
-        assert!(!f.result.unwrap().merged.triangles.is_empty());
+        assert!(!f.result.unwrap().evaluation.merged.triangles.is_empty());
     }
 }
