@@ -391,6 +391,10 @@ impl EditorState {
     /// Moves the node at `from` to `to` (drag and drop in the tree) and selects it there.
     pub fn move_node_to(&mut self, from: &[usize], to: &edit::Place) -> bool {
         let r = edit::move_to(&self.scene, from, to).map(|(s, p)| (s, Some(p)));
+        if matches!(&r, Ok((s, _)) if *s == self.scene) {
+            // Dropped where it already was (a short drag onto its own row): no edit, no undo step.
+            return true;
+        }
         self.try_edit(r)
     }
 
@@ -569,6 +573,19 @@ mod tests {
 
     fn empty() -> EditorState {
         EditorState::new(Scene::default(), Path::new("."))
+    }
+
+    #[test]
+    fn dropping_a_node_where_it_already_is_makes_no_undo_step() {
+        let mut s = empty();
+        assert!(s.add_preset("cylinder"));
+        s.wait_for_evaluation();
+        assert!(s.move_node_to(&[0], &edit::Place { parent: vec![], index: 0 }));
+        assert!(!s.is_evaluating());
+        // The one undo step is still the cylinder's addition.
+        assert!(s.undo());
+        s.wait_for_evaluation();
+        assert!(s.scene.nodes.is_empty());
     }
 
     /// Runs `edit` on `s` and waits for its evaluation.
