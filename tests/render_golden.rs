@@ -2,34 +2,19 @@
 //! Regenerate with `LATHE_BLESS=1 cargo test --test render_golden` after an intended change,
 //! and look at the new image before committing it.
 
-use std::collections::BTreeMap;
 use std::path::PathBuf;
 
 use glam::{DMat4, DVec3};
 use lathe::render::{self, Frame, RenderItem, Settings};
 use lathe::scene::{Camera, Light};
-use lathe::{Material, Mesh, SourceTag};
+
+mod render_support;
+use render_support::{colored, cuboid, sphere};
 
 /// Channel difference still counted as equal (rounding of shading on another platform).
 const CHANNEL_TOLERANCE: i32 = 3;
 /// Fraction of pixels allowed beyond the tolerance (edge pixels whose coverage flips).
 const OUTLIER_FRACTION: f64 = 0.002;
-
-fn sphere(c: DVec3, r: f64, seg: u32, rings: u32) -> Mesh {
-    lathe::mesh::uv_sphere(c, r, seg, rings, SourceTag(0)).unwrap()
-}
-
-/// An axis-aligned box from `lo` to `hi`, outward.
-fn cuboid(lo: DVec3, hi: DVec3) -> Mesh {
-    lathe::mesh::cuboid(lo, hi, SourceTag(0))
-}
-
-fn colored(mut m: Mesh, tag: u32, rgb: [f32; 3]) -> Mesh {
-    m.tags.iter_mut().for_each(|t| *t = SourceTag(tag));
-    let material = Material { name: format!("m{tag}"), color: [rgb[0], rgb[1], rgb[2], 1.0] };
-    m.materials = BTreeMap::from([(SourceTag(tag), material)]);
-    m
-}
 
 fn golden_scene() -> Frame {
     let ball = colored(sphere(DVec3::new(0.0, 1.2, 0.0), 0.7, 16, 8), 1, [0.8, 0.15, 0.1]);

@@ -1,29 +1,13 @@
 //! Image checks of the renderer that can fail for real: coverage against exact projections,
 //! occlusion, shadows, camera maths, shading modes, the fill rule and near-plane clipping.
 
-use std::collections::BTreeMap;
-
 use glam::{DMat4, DVec3};
 use lathe::render::{self, Frame, Overlay, RenderItem, Settings, Shading};
 use lathe::scene::{Camera, Light, Projection};
-use lathe::{Material, Mesh, SourceTag};
+use lathe::{Mesh, SourceTag};
 
-/// A UV sphere of radius `r` at `c`: `seg` segments around +Y, `rings` bands pole to pole.
-fn sphere(c: DVec3, r: f64, seg: u32, rings: u32) -> Mesh {
-    lathe::mesh::uv_sphere(c, r, seg, rings, SourceTag(0)).unwrap()
-}
-
-/// An axis-aligned box from `lo` to `hi`, outward.
-fn cuboid(lo: DVec3, hi: DVec3) -> Mesh {
-    lathe::mesh::cuboid(lo, hi, SourceTag(0))
-}
-
-fn colored(mut m: Mesh, tag: u32, rgb: [f32; 3]) -> Mesh {
-    m.tags.iter_mut().for_each(|t| *t = SourceTag(tag));
-    m.materials =
-        BTreeMap::from([(SourceTag(tag), Material { name: format!("m{tag}"), color: [rgb[0], rgb[1], rgb[2], 1.0] })]);
-    m
-}
+mod render_support;
+use render_support::{colored, cuboid, sphere};
 
 fn item(m: &Mesh) -> RenderItem {
     RenderItem::new(m).expect("valid test mesh")
