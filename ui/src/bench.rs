@@ -14,6 +14,8 @@ use crate::{Editor, EditorState};
 
 /// The per-frame budget (30 fps).
 const FRAME_BUDGET_MS: f64 = 33.3;
+/// Spheres in the union the evaluation-time frames are measured during.
+const HEAVY_SPHERES: usize = 16;
 /// The viewport size the budgets are for (pixels per point is 1 headless).
 const VIEWPORT: Vec2 = Vec2::new(1280.0, 720.0);
 /// The edit → image budget.
@@ -156,8 +158,9 @@ pub fn run() -> Result<String, String> {
     // Two long evaluations (different segment counts, so the second is no cache hit): frames
     // with the viewport re-rendering each time (orbit), then frames with a still camera, which
     // show what the worker leaves of the UI thread.
-    for (segments, orbit) in [(128, true), (136, false)] {
-        h.editor.state.commit(heavy_scene(&demo, 8, segments), None);
+    // Big enough (about a second on 2 cores) that the frames during it are a sample, not a few.
+    for (segments, orbit) in [(384, true), (392, false)] {
+        h.editor.state.commit(heavy_scene(&demo, HEAVY_SPHERES, segments), None);
         let start = Instant::now();
         let mut during = Vec::new();
         while h.editor.state.is_evaluating() && start.elapsed() < EVAL_CAP {
@@ -171,7 +174,7 @@ pub fn run() -> Result<String, String> {
         }
         let what = if orbit { "orbiting while an evaluation runs" } else { "still camera while an evaluation runs" };
         out.push(format!(
-            "{} (union of 8 spheres × {segments} segments: {:.0} ms on the worker)",
+            "{} (union of {HEAVY_SPHERES} spheres × {segments} segments: {:.0} ms on the worker)",
             Times(during).line(what),
             h.editor.state.eval_ms
         ));

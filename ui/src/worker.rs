@@ -69,12 +69,27 @@ pub struct Worker {
     next_id: u64,
     tx: Sender<Done>,
     rx: Receiver<Done>,
+    /// Threads for the kernel's parallel work. The viewport renders on rayon's global pool: with
+    /// one shared pool, a frame's tiles would queue behind a running boolean's tasks. `None` if
+    /// the pool could not be made: the global pool is used then.
+    pool: Option<Arc<rayon::ThreadPool>>,
 }
 
 impl Default for Worker {
     fn default() -> Self {
         let (tx, rx) = channel();
-        Worker { evaluator: Some(Evaluator::new()), running: None, queued: None, wanted: None, next_id: 1, tx, rx }
+        let pool =
+            rayon::ThreadPoolBuilder::new().thread_name(|i| format!("lathe-eval-{i}")).build().ok().map(Arc::new);
+        Worker {
+            evaluator: Some(Evaluator::new()),
+            running: None,
+            queued: None,
+            wanted: None,
+            next_id: 1,
+            tx,
+            rx,
+            pool,
+        }
     }
 }
 
@@ -164,17 +179,22 @@ impl Worker {
         let control = Arc::new(EvalControl::new());
         self.running = Some(Running { id: job.id, control: control.clone() });
         let tx = self.tx.clone();
+        let pool = self.pool.clone();
         let spawned = std::thread::Builder::new().name("lathe-eval".into()).spawn(move || {
             let start = Instant::now();
             // A kernel panic must not take the editor down: it becomes an error message, and the
             // evaluator is replaced because its cache may hold a half-made entry.
             let mut ms = 0.0;
-            let result = std::panic::catch_unwind(AssertUnwindSafe(|| {
+            let mut work = || {
                 let evaluation =
                     evaluator.evaluate_with(&job.scene, &job.base_dir, &control).map_err(|e| e.to_string())?;
                 ms = start.elapsed().as_secs_f64() * 1e3;
                 let items = scene_items(&evaluation).map_err(|e| e.to_string());
                 Ok(Evaluated { evaluation, items })
+            };
+            let result = std::panic::catch_unwind(AssertUnwindSafe(|| match &pool {
+                Some(pool) => pool.install(work),
+                None => work(),
             }));
             let (evaluator, result) = match result {
                 Ok(r) => (evaluator, r),
