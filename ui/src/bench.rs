@@ -79,7 +79,7 @@ impl Headless {
             }
             (true, Some(at)) => {
                 // Back and forth, so the pointer stays inside the viewport however long it runs.
-                let forth = (self.ctx.cumulative_frame_nr() / 40) % 2 == 0;
+                let forth = (self.ctx.cumulative_frame_nr() / 40).is_multiple_of(2);
                 let next = at + Vec2::new(if forth { ORBIT_STEP } else { -ORBIT_STEP }, 0.0);
                 events.push(egui::Event::PointerMoved(next));
                 self.pointer = Some(next);
