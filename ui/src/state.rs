@@ -203,6 +203,11 @@ impl EditorState {
     /// restoring the last good scene and showing why. The scene before the edit is recorded for
     /// undo (edits with the same `key` coalesce into one step).
     pub fn commit(&mut self, scene: Scene, key: Option<&str>) -> bool {
+        if scene == self.scene {
+            // Nothing changed (a drop where the node already is, a name typed again, a drag frame
+            // that did not move): no evaluation and no undo step.
+            return true;
+        }
         let superseding_edit = matches!(&self.pending, Some(p) if p.kind == PendingKind::Edit);
         self.keep_checkpoint();
         if !superseding_edit {
@@ -381,9 +386,6 @@ impl EditorState {
 
     /// Renames the node at `path` (refused, with the reason shown, when empty or taken).
     pub fn rename_node(&mut self, path: &[usize], name: &str) -> bool {
-        if self.scene.node(path).is_some_and(|n| n.name == name.trim()) {
-            return true;
-        }
         let r = edit::rename(&self.scene, path, name).map(|s| (s, Some(path.to_vec())));
         self.try_edit(r)
     }
@@ -391,10 +393,6 @@ impl EditorState {
     /// Moves the node at `from` to `to` (drag and drop in the tree) and selects it there.
     pub fn move_node_to(&mut self, from: &[usize], to: &edit::Place) -> bool {
         let r = edit::move_to(&self.scene, from, to).map(|(s, p)| (s, Some(p)));
-        if matches!(&r, Ok((s, _)) if *s == self.scene) {
-            // Dropped where it already was (a short drag onto its own row): no edit, no undo step.
-            return true;
-        }
         self.try_edit(r)
     }
 

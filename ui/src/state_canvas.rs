@@ -28,7 +28,6 @@ impl EditorState {
     pub fn set_node(&mut self, path: &[usize], node: Node, key: Option<&str>) -> bool {
         let mut s = self.scene.clone();
         match s.node_mut(path) {
-            Some(slot) if *slot == node => true,
             Some(slot) => {
                 *slot = node;
                 self.commit(s, key)

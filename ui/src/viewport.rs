@@ -138,7 +138,7 @@ pub struct Viewport {
     pub frame: Option<Frame>,
     /// The camera is being orbited or panned by a drag: frames render at reduced resolution
     /// (as Blender's viewport does while navigating) and the full one follows on release.
-    pub navigating: bool,
+    navigating: bool,
     /// Milliseconds the last frame took to render.
     pub frame_ms: f64,
     /// Why the last frame failed, if it did.

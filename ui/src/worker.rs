@@ -184,11 +184,12 @@ impl Worker {
             let start = Instant::now();
             // A kernel panic must not take the editor down: it becomes an error message, and the
             // evaluator is replaced because its cache may hold a half-made entry.
-            let mut ms = 0.0;
+            // Set once the evaluation itself is done (preparing render items is not counted).
+            let mut ms = None;
             let mut work = || {
                 let evaluation =
                     evaluator.evaluate_with(&job.scene, &job.base_dir, &control).map_err(|e| e.to_string())?;
-                ms = start.elapsed().as_secs_f64() * 1e3;
+                ms = Some(start.elapsed().as_secs_f64() * 1e3);
                 let items = scene_items(&evaluation).map_err(|e| e.to_string());
                 Ok(Evaluated { evaluation, items })
             };
@@ -200,9 +201,7 @@ impl Worker {
                 Ok(r) => (evaluator, r),
                 Err(panic) => (Evaluator::new(), Err(format!("internal error in evaluation: {}", panic_text(&panic)))),
             };
-            if ms == 0.0 {
-                ms = start.elapsed().as_secs_f64() * 1e3;
-            }
+            let ms = ms.unwrap_or_else(|| start.elapsed().as_secs_f64() * 1e3);
             // The receiver only disappears with the editor; then nobody needs the result.
             let _ = tx.send(Done { id: job.id, evaluator, result, ms });
         });
