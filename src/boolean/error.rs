@@ -118,6 +118,10 @@ pub enum BooleanError {
         /// The vertex.
         vertex: usize,
     },
+    /// The caller asked the computation to stop (through the flag given to
+    /// [`crate::boolean::boolean_n_cancellable`]); there is no result.
+    #[error("the boolean was cancelled")]
+    Cancelled,
     /// The kernel could not finish; this is a bug in lathe, never expected, reported instead of a panic.
     #[error("internal boolean failure ({0}); please report it with the input meshes")]
     Internal(String),
@@ -125,8 +129,8 @@ pub enum BooleanError {
 
 impl BooleanError {
     /// True when the operands are to blame (and the user can fix them); false for an internal
-    /// failure of the kernel. The CLI maps the first to exit code 2, the second to 1.
+    /// failure of the kernel or a cancel. The CLI maps the first to exit code 2, the second to 1.
     pub fn is_bad_input(&self) -> bool {
-        !matches!(self, BooleanError::Internal(_))
+        !matches!(self, BooleanError::Internal(_) | BooleanError::Cancelled)
     }
 }

@@ -42,6 +42,8 @@ mod intersect;
 mod retriangulate;
 mod solid;
 
+use std::sync::atomic::{AtomicBool, Ordering};
+
 use rayon::prelude::*;
 
 pub use error::{BooleanError, Operand};
@@ -72,7 +74,7 @@ pub fn boolean(a: &Mesh, b: &Mesh, op: Op) -> Result<Mesh, BooleanError> {
     let (ca, cb) = rayon::join(|| check_operand(a, Operand::A), || check_operand(b, Operand::B));
     ca?;
     cb?;
-    solve(a, b, op).map_err(|e| explain(e, &[(a, Operand::A), (b, Operand::B)]))
+    solve(a, b, op, None).map_err(|e| explain(e, &[(a, Operand::A), (b, Operand::B)]))
 }
 
 /// Replaces an internal failure by the self-intersection of an operand that caused it, if any.
@@ -91,35 +93,55 @@ fn explain(e: BooleanError, operands: &[(&Mesh, Operand)]) -> BooleanError {
 /// `op` over all `operands`: union and intersection as a balanced fold, difference as the first minus the
 /// union of the rest. No operand gives an empty mesh. Errors about an input name its index.
 pub fn boolean_n(operands: &[Mesh], op: Op) -> Result<Mesh, BooleanError> {
+    boolean_n_with(operands, op, None)
+}
+
+/// [`boolean_n`] that gives up with [`BooleanError::Cancelled`] soon after `cancel` becomes true
+/// (set from another thread). The flag is checked between the kernel's stages and per candidate
+/// pair in its parallel intersection loop, so one big boolean stops within about one stage's time,
+/// not only after it is done.
+pub fn boolean_n_cancellable(operands: &[Mesh], op: Op, cancel: &AtomicBool) -> Result<Mesh, BooleanError> {
+    boolean_n_with(operands, op, Some(cancel))
+}
+
+fn boolean_n_with(operands: &[Mesh], op: Op, cancel: Option<&AtomicBool>) -> Result<Mesh, BooleanError> {
     for (i, m) in operands.iter().enumerate() {
         check_operand(m, Operand::Index(i))?;
     }
     let named: Vec<(&Mesh, Operand)> = operands.iter().enumerate().map(|(i, m)| (m, Operand::Index(i))).collect();
-    fold_operands(operands, op).map_err(|e| explain(e, &named))
+    fold_operands(operands, op, cancel).map_err(|e| explain(e, &named))
+}
+
+/// `Err(Cancelled)` once `cancel` is set.
+fn check_cancel(cancel: Option<&AtomicBool>) -> Result<(), BooleanError> {
+    match cancel {
+        Some(c) if c.load(Ordering::Relaxed) => Err(BooleanError::Cancelled),
+        _ => Ok(()),
+    }
 }
 
 /// The n-ary evaluation on checked operands.
-fn fold_operands(operands: &[Mesh], op: Op) -> Result<Mesh, BooleanError> {
+fn fold_operands(operands: &[Mesh], op: Op, cancel: Option<&AtomicBool>) -> Result<Mesh, BooleanError> {
     match (op, operands) {
         (_, []) => Ok(Mesh::new()),
         (Op::Difference, [first, rest @ ..]) => {
             if rest.is_empty() {
                 return Ok(cleaned(first));
             }
-            let tool = fold(rest.iter().map(cleaned).collect(), Op::Union)?;
-            solve(first, &tool, Op::Difference)
+            let tool = fold(rest.iter().map(cleaned).collect(), Op::Union, cancel)?;
+            solve(first, &tool, Op::Difference, cancel)
         }
-        _ => fold(operands.iter().map(cleaned).collect(), op),
+        _ => fold(operands.iter().map(cleaned).collect(), op, cancel),
     }
 }
 
 /// Balanced pairwise reduction (depth log n keeps intermediate meshes small and work parallel).
-fn fold(mut level: Vec<Mesh>, op: Op) -> Result<Mesh, BooleanError> {
+fn fold(mut level: Vec<Mesh>, op: Op, cancel: Option<&AtomicBool>) -> Result<Mesh, BooleanError> {
     while level.len() > 1 {
         let next: Vec<Result<Mesh, BooleanError>> = level
             .par_chunks(2)
             .map(|c| match c {
-                [x, y] => solve(x, y, op),
+                [x, y] => solve(x, y, op, cancel),
                 [x] => Ok(x.clone()),
                 _ => Ok(Mesh::new()),
             })
@@ -165,8 +187,8 @@ fn check_operand(m: &Mesh, operand: Operand) -> Result<(), BooleanError> {
     Ok(())
 }
 
-/// The kernel proper, on checked operands.
-fn solve(a: &Mesh, b: &Mesh, op: Op) -> Result<Mesh, BooleanError> {
+/// The kernel proper, on checked operands; with `cancel`, it stops between stages once it is set.
+fn solve(a: &Mesh, b: &Mesh, op: Op, cancel: Option<&AtomicBool>) -> Result<Mesh, BooleanError> {
     if a.is_empty() || b.is_empty() {
         let mut out = match op {
             Op::Union if a.is_empty() => cleaned(b),
@@ -183,14 +205,23 @@ fn solve(a: &Mesh, b: &Mesh, op: Op) -> Result<Mesh, BooleanError> {
         }
         return Ok(out);
     }
+    check_cancel(cancel)?;
     let ops = Operands { mesh: [a, b] };
     let candidates = broadphase::candidate_pairs(a, b);
-    let pairs: Vec<PairResult> =
-        candidates.par_iter().filter_map(|&(x, y)| intersect::intersect_pair(&ops, x, y)).collect();
+    check_cancel(cancel)?;
+    // Once cancelled, the remaining pairs are skipped (rayon cannot stop a collect early).
+    let pairs: Vec<PairResult> = candidates
+        .par_iter()
+        .filter_map(|&(x, y)| check_cancel(cancel).ok().and_then(|()| intersect::intersect_pair(&ops, x, y)))
+        .collect();
+    check_cancel(cancel)?;
     let sub = retriangulate::subdivide(&ops, &pairs)?;
+    check_cancel(cancel)?;
     let solids = [solid::Solid::new(a), solid::Solid::new(b)];
     let la = classify::label(&sub, 0, &solids[1])?;
+    check_cancel(cancel)?;
     let lb = classify::label(&sub, 1, &solids[0])?;
+    check_cancel(cancel)?;
     assemble::assemble(&ops, &sub, [&la, &lb], op)
 }
 
@@ -222,5 +253,19 @@ mod tests {
         let e = boolean(&cube(1.0), &b, Op::Union).unwrap_err();
         assert!(matches!(e, BooleanError::Open { operand: Operand::B, edges: 3, .. }), "{e}");
         assert!(e.to_string().starts_with("operand B is open: 3 boundary edges"), "{e}");
+    }
+
+    #[test]
+    fn a_set_cancel_flag_stops_the_boolean_and_a_clear_one_changes_nothing() {
+        let operands = [cube(1.0), cube_at(DVec3::splat(0.5), 1.0), cube_at(DVec3::splat(-0.5), 1.0)];
+        let clear = AtomicBool::new(false);
+        let with = boolean_n_cancellable(&operands, Op::Union, &clear).expect("union");
+        assert_eq!(with, boolean_n(&operands, Op::Union).expect("union"));
+        let set = AtomicBool::new(true);
+        for op in [Op::Union, Op::Intersection, Op::Difference] {
+            let e = boolean_n_cancellable(&operands, op, &set).unwrap_err();
+            assert_eq!(e, BooleanError::Cancelled);
+            assert!(!e.is_bad_input());
+        }
     }
 }
