@@ -16,7 +16,7 @@
 //!
 //! [`Evaluator::evaluate_with`] reports progress and can be cancelled through an [`EvalControl`]
 //! shared with another thread (the editor evaluates off its UI thread). Cancellation is checked
-//! between nodes; a cancelled pass keeps the entries it already built (they are keyed by content,
+//! between nodes and, inside a composite's boolean, between the kernel's stages; a cancelled pass keeps the entries it already built (they are keyed by content,
 //! so they stay correct) and skips only the pruning of unused entries.
 
 use std::collections::{BTreeMap, HashMap, HashSet};
@@ -29,7 +29,7 @@ use super::error::{EvalError, SceneError};
 use super::file::resolve;
 use super::node::{Body, BodySource, Color, Import, Node, NodeKind};
 use super::Scene;
-use crate::boolean::{boolean_n, Op};
+use crate::boolean::{boolean_n_cancellable, BooleanError, Op};
 use crate::io::{read_mesh_bytes, Format, ImportOptions};
 use crate::mesh::{Material, Mesh, SourceTag};
 use crate::profile::{preset, PresetParams};
@@ -99,7 +99,8 @@ impl EvalControl {
         EvalControl::default()
     }
 
-    /// Asks the evaluation to stop at the next node boundary; it then returns [`SceneError::Cancelled`].
+    /// Asks the evaluation to stop at the next node boundary or, in a boolean, at the kernel's next
+    /// stage; it then returns [`SceneError::Cancelled`].
     pub fn cancel(&self) {
         self.cancel.store(true, Ordering::Relaxed);
     }
@@ -271,7 +272,9 @@ impl Evaluator {
                     children.push(m);
                 }
                 let op = c.op;
-                Box::new(move || combine(op, &children))
+                let control: &EvalControl = pass.control;
+                let cancel = &control.cancel;
+                Box::new(move || combine(op, &children, cancel))
             }
         };
         let key = h.finish128();
@@ -284,7 +287,10 @@ impl Evaluator {
         }
         pass.control.check()?;
         pass.control.set_current(&label);
-        let (local, mut warnings) = build().map_err(fail)?;
+        let (local, mut warnings) = build().map_err(|e| match e {
+            EvalError::Boolean(BooleanError::Cancelled) => SceneError::Cancelled,
+            e => fail(e),
+        })?;
         let clipped = match &node.clip {
             Some(plane) => {
                 let cut = plane.apply(&local).map_err(|e| fail(e.into()))?;
@@ -355,7 +361,8 @@ fn build_import(
 }
 
 /// The boolean of a composite's operands, skipping the kernel where bounding boxes decide.
-fn combine(op: Op, children: &[Arc<Mesh>]) -> Result<(Mesh, Vec<String>), EvalError> {
+fn combine(op: Op, children: &[Arc<Mesh>], cancel: &AtomicBool) -> Result<(Mesh, Vec<String>), EvalError> {
+    let boolean_n = |operands: &[Mesh], op| boolean_n_cancellable(operands, op, cancel);
     let materials: BTreeMap<SourceTag, Material> =
         children.iter().flat_map(|m| m.materials.iter().map(|(t, m)| (*t, m.clone()))).collect();
     let nonempty: Vec<&Arc<Mesh>> = children.iter().filter(|m| !m.is_empty()).collect();
