@@ -313,6 +313,29 @@ pub struct Renderer {
     shadow: Option<CachedShadow>,
     /// Colour and depth buffers of a frame handed back with [`Renderer::recycle`].
     spare: Option<(Vec<u8>, Vec<f32>)>,
+    /// Shadow maps built by this renderer's frames (not adopted ones, not cache hits).
+    shadow_builds: u64,
+}
+
+/// A shadow map made ahead of a frame, e.g. on the thread that prepared the items, for
+/// [`Renderer::adopt_shadow`]: the next frame of the same casters under the same light then skips
+/// the depth pass from the light, so the thread that draws does not pay for it.
+#[derive(Debug)]
+pub struct PreparedShadow(CachedShadow);
+
+impl PreparedShadow {
+    /// The shadow map [`Renderer::render`] would build for `items` under `light` with `settings`'
+    /// map size (the casters are the items that cast shadows; the ground plane casts none).
+    pub fn build(items: &[RenderItem], light: &Light, settings: &Settings) -> PreparedShadow {
+        let casters: Vec<&RenderItem> = items.iter().filter(|i| i.casts_shadow).collect();
+        let size = settings.shadow_map_size.clamp(16, MAX_SHADOW_MAP);
+        PreparedShadow(CachedShadow {
+            light: light.clone(),
+            size,
+            casters: casters.iter().map(|i| (i.mesh.clone(), i.transform)).collect(),
+            map: if light.check().is_ok() { ShadowMap::build(&casters, light, size) } else { None },
+        })
+    }
 }
 
 /// A shadow map and the inputs it was rendered from.
@@ -381,6 +404,18 @@ impl Renderer {
     pub fn recycle(&mut self, frame: Frame) {
         self.spare = Some((frame.rgba, frame.depth));
     }
+
+    /// Takes `shadow` as the cached shadow map; a frame whose casters, light and map size are the
+    /// ones it was built for uses it instead of building its own.
+    pub fn adopt_shadow(&mut self, shadow: PreparedShadow) {
+        self.shadow = Some(shadow.0);
+    }
+
+    /// How many shadow maps this renderer's frames have built themselves (a frame that reused the
+    /// cached or an adopted map builds none).
+    pub fn shadow_builds(&self) -> u64 {
+        self.shadow_builds
+    }
 }
 
 /// A buffer of exactly `n` elements, from `spare` when there is one: its old contents stay, as
@@ -418,6 +453,8 @@ fn render_with(
     let t = Instant::now();
     let shadow = if settings.shadows && light.casts_shadows() {
         let casters: Vec<&RenderItem> = all.iter().copied().filter(|i| i.casts_shadow).collect();
+        let size = settings.shadow_map_size;
+        buffers.shadow_builds += u64::from(!buffers.shadow.as_ref().is_some_and(|c| c.matches(&casters, light, size)));
         cached_shadow(&mut buffers.shadow, &casters, light, settings.shadow_map_size)
     } else {
         None
