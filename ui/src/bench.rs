@@ -163,8 +163,15 @@ pub fn run() -> Result<String, String> {
         h.editor.state.commit(heavy_scene(&demo, HEAVY_SPHERES, segments), None);
         let start = Instant::now();
         let mut during = Vec::new();
+        let mut builds = h.editor.viewport.shadow_builds();
+        let mut arrival = None;
         while h.editor.state.is_evaluating() && start.elapsed() < EVAL_CAP {
+            let revision = h.editor.state.revision;
+            builds = h.editor.viewport.shadow_builds();
             during.push(h.frame(orbit));
+            if h.editor.state.revision != revision {
+                arrival = during.last().copied();
+            }
         }
         if h.editor.state.is_evaluating() {
             return Err(format!("the heavy evaluation did not finish within {EVAL_CAP:?}"));
@@ -177,6 +184,14 @@ pub fn run() -> Result<String, String> {
             "{} (union of {HEAVY_SPHERES} spheres × {segments} segments: {:.0} ms on the worker)",
             Times(during).line(what),
             h.editor.state.eval_ms
+        ));
+        out.push(format!(
+            "  frame in which its result arrives: {}; shadow maps built on the UI thread in it: {}",
+            arrival.map_or("none seen".into(), |ms| format!(
+                "{ms:.1} ms, / budget {FRAME_BUDGET_MS} ms = {:.2}",
+                ms / FRAME_BUDGET_MS
+            )),
+            h.editor.viewport.shadow_builds() - builds
         ));
         h.editor.state.undo();
         h.editor.state.wait_for_evaluation();

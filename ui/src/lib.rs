@@ -13,6 +13,7 @@ pub mod history;
 pub mod light_panel;
 pub mod panels;
 pub mod pick;
+pub mod priority;
 pub mod profile_editor;
 pub mod props;
 pub mod recent;

@@ -12,9 +12,9 @@
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-use lathe::render::RenderItem;
+use lathe::render::{PreparedShadow, RenderItem};
 use lathe::scene::{demo_scene, Color, EvalProgress, Evaluation};
-use lathe::{Op, Scene};
+use lathe::{Op, Scene, Validity};
 
 use crate::edit::{self, NodePath};
 use crate::files::Guarded;
@@ -78,6 +78,10 @@ pub struct EditorState {
     /// `evaluation`'s top-level meshes prepared for the renderer (made on the worker thread), or
     /// why they could not be.
     pub render_items: Arc<Result<Vec<RenderItem>, String>>,
+    /// The shadow map of `render_items` made on the worker, until the viewport adopts it.
+    pub prepared_shadow: Option<PreparedShadow>,
+    /// Validity of `evaluation`'s merged mesh (computed on the worker, shown in the status bar).
+    pub validity: Option<Validity>,
     /// Bumped on every change of `evaluation`, so the viewport knows to redraw.
     pub revision: u64,
     /// Milliseconds the last evaluation took.
@@ -125,6 +129,8 @@ impl EditorState {
             selection: Vec::new(),
             evaluation: None,
             render_items: Arc::new(Ok(Vec::new())),
+            prepared_shadow: None,
+            validity: None,
             revision: 0,
             eval_ms: 0.0,
             file_path: String::new(),
@@ -239,6 +245,17 @@ impl EditorState {
         self.pending.as_ref().and(self.worker.progress())
     }
 
+    /// The user is moving the view: the running evaluation, if any, yields the CPU to the UI for
+    /// the rest of it (see [`Worker::yield_to_ui`]).
+    pub fn yield_to_ui(&self) {
+        self.worker.yield_to_ui();
+    }
+
+    /// The running evaluation's threads (tests look at their priority).
+    pub fn evaluation_threads(&self) -> Option<Arc<crate::priority::Threads>> {
+        self.worker.running_threads()
+    }
+
     /// Applies the running evaluation's result if it is ready (never blocks); true if it was.
     pub fn poll_evaluation(&mut self) -> bool {
         match self.worker.poll() {
@@ -333,6 +350,8 @@ impl EditorState {
     fn set_evaluation(&mut self, e: Evaluated) {
         self.evaluation = Some(Arc::new(e.evaluation));
         self.render_items = Arc::new(e.items);
+        self.prepared_shadow = e.shadow;
+        self.validity = Some(e.validity);
         self.revision += 1;
         self.selection.retain(|p| self.scene.node(p).is_some());
     }
@@ -549,16 +568,17 @@ impl EditorState {
             }
             return "no result".into();
         };
-        let v = e.merged.validity();
         let solid = if e.merged.triangles.is_empty() {
             "empty".to_string()
-        } else if v.is_solid() {
+        } else if let Some(v) = self.validity.as_ref().filter(|v| v.is_solid()) {
             format!("valid solid, genus {}", v.genus.map_or("?".into(), |g| g.to_string()))
-        } else {
+        } else if let Some(v) = &self.validity {
             format!(
                 "NOT a solid ({} boundary, {} non-manifold, {} misoriented edges)",
                 v.boundary_edges, v.nonmanifold_edges, v.misoriented_edges
             )
+        } else {
+            "validity unknown".to_string()
         };
         let warn = if e.warnings.is_empty() { String::new() } else { format!(" · {}", e.warnings.join("; ")) };
         format!("{} triangles · {solid} · eval {:.1} ms{warn}", e.merged.triangles.len(), self.eval_ms)

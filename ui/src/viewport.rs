@@ -212,6 +212,12 @@ impl Viewport {
         Some(ScreenMap::new(self.camera.as_ref()?, self.rect?, self.aspect))
     }
 
+    /// How many shadow maps the view's frames built on the UI thread (an evaluation's arrive
+    /// built by the worker; a moved light or a drag preview builds one).
+    pub fn shadow_builds(&self) -> u64 {
+        self.renderer.shadow_builds()
+    }
+
     /// World bounds of everything drawn.
     pub fn bounds(&self) -> Aabb {
         items_bounds(&self.items)
@@ -316,11 +322,20 @@ impl Viewport {
                     Vec::new()
                 }
             };
+            // Built on the worker for these items: the frame that shows them draws no shadow map.
+            if let Some(shadow) = state.prepared_shadow.take() {
+                self.renderer.adopt_shadow(shadow);
+            }
             self.pick = std::cell::OnceCell::new();
             self.items_revision = Some(state.revision);
         }
         self.follow_active_camera(&state.scene);
         self.input(ui, &response, state);
+        let zooming = response.hovered() && ui.input(|i| i.smooth_scroll_delta.y != 0.0);
+        if self.navigating || zooming {
+            // Moving the view is what must stay fluid; an evaluation running meanwhile waits.
+            state.yield_to_ui();
+        }
         self.redraw(ui.ctx(), state, render_size(size, self.navigating));
         let painter = ui.painter_at(rect);
         match &self.texture {

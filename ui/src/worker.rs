@@ -11,19 +11,27 @@ use std::sync::mpsc::{channel, Receiver, Sender};
 use std::sync::Arc;
 use std::time::Instant;
 
-use lathe::render::{scene_items, RenderItem};
+use lathe::render::{scene_items, PreparedShadow, RenderItem, Settings};
 use lathe::scene::{EvalControl, EvalProgress, Evaluation, Evaluator};
-use lathe::Scene;
+use lathe::{Scene, Validity};
 
-/// A successful evaluation with its meshes prepared for the renderer (smoothed normals, colours),
-/// which the worker does too: on big meshes it costs as much as a frame, and the UI thread would
-/// otherwise pay it in the frame the result arrives.
+use crate::priority::Threads;
+
+/// A successful evaluation with everything the UI thread would otherwise compute in the frame the
+/// result arrives, made by the worker: the meshes prepared for the renderer (smoothed normals,
+/// colours), the shadow map of the scene's light over them, and the validity of the merged result
+/// (on big meshes each costs as much as a frame).
 #[derive(Debug)]
 pub struct Evaluated {
     /// The evaluation.
     pub evaluation: Evaluation,
     /// [`scene_items`] of it: one render item per top-level node, or why one could not be made.
     pub items: Result<Vec<RenderItem>, String>,
+    /// The shadow map of `items` under the scene's light at the default map size, for the
+    /// viewport's renderer to adopt (`None` without items or when the light casts none).
+    pub shadow: Option<PreparedShadow>,
+    /// [`lathe::Mesh::validity`] of the merged result, shown in the status bar.
+    pub validity: Validity,
 }
 
 /// The outcome of the newest submitted evaluation.
@@ -56,6 +64,8 @@ struct Job {
 struct Running {
     id: u64,
     control: Arc<EvalControl>,
+    /// Its pool's threads, to lower their priority while the user interacts.
+    threads: Arc<Threads>,
 }
 
 /// Runs evaluations on a background thread, newest first.
@@ -69,27 +79,12 @@ pub struct Worker {
     next_id: u64,
     tx: Sender<Done>,
     rx: Receiver<Done>,
-    /// Threads for the kernel's parallel work. The viewport renders on rayon's global pool: with
-    /// one shared pool, a frame's tiles would queue behind a running boolean's tasks. `None` if
-    /// the pool could not be made: the global pool is used then.
-    pool: Option<Arc<rayon::ThreadPool>>,
 }
 
 impl Default for Worker {
     fn default() -> Self {
         let (tx, rx) = channel();
-        let pool =
-            rayon::ThreadPoolBuilder::new().thread_name(|i| format!("lathe-eval-{i}")).build().ok().map(Arc::new);
-        Worker {
-            evaluator: Some(Evaluator::new()),
-            running: None,
-            queued: None,
-            wanted: None,
-            next_id: 1,
-            tx,
-            rx,
-            pool,
-        }
+        Worker { evaluator: Some(Evaluator::new()), running: None, queued: None, wanted: None, next_id: 1, tx, rx }
     }
 }
 
@@ -115,6 +110,20 @@ impl Worker {
         }
         self.queued = None;
         self.wanted = None;
+    }
+
+    /// Lets the UI go first: the running evaluation's threads drop to a low scheduling priority
+    /// for the rest of it (see [`crate::priority`]). Call it while the user interacts; the next
+    /// evaluation starts at normal priority again.
+    pub fn yield_to_ui(&self) {
+        if let Some(r) = &self.running {
+            r.threads.lower();
+        }
+    }
+
+    /// The running evaluation's threads, if one runs (tests look at their priority).
+    pub fn running_threads(&self) -> Option<Arc<Threads>> {
+        self.running.as_ref().map(|r| r.threads.clone())
     }
 
     /// Whether a result is still to come.
@@ -177,10 +186,22 @@ impl Worker {
             return;
         };
         let control = Arc::new(EvalControl::new());
-        self.running = Some(Running { id: job.id, control: control.clone() });
+        let threads = Arc::new(Threads::default());
+        self.running = Some(Running { id: job.id, control: control.clone(), threads: threads.clone() });
         let tx = self.tx.clone();
-        let pool = self.pool.clone();
         let spawned = std::thread::Builder::new().name("lathe-eval".into()).spawn(move || {
+            threads.register();
+            // The kernel's parallel work runs in a pool of its own: the viewport renders on
+            // rayon's global pool, and with one shared pool a frame's tiles would queue behind a
+            // running boolean's tasks. A fresh pool per evaluation, because a pool lowered for
+            // interaction cannot be raised back (`None` if it could not be made: the global pool
+            // is used then).
+            let registered = threads.clone();
+            let pool = rayon::ThreadPoolBuilder::new()
+                .thread_name(|i| format!("lathe-eval-{i}"))
+                .start_handler(move |_| registered.register())
+                .build()
+                .ok();
             let start = Instant::now();
             // A kernel panic must not take the editor down: it becomes an error message, and the
             // evaluator is replaced because its cache may hold a half-made entry.
@@ -191,7 +212,15 @@ impl Worker {
                     evaluator.evaluate_with(&job.scene, &job.base_dir, &control).map_err(|e| e.to_string())?;
                 ms = Some(start.elapsed().as_secs_f64() * 1e3);
                 let items = scene_items(&evaluation).map_err(|e| e.to_string());
-                Ok(Evaluated { evaluation, items })
+                let light = job.scene.light.clone().unwrap_or_default();
+                let shadow = match &items {
+                    Ok(items) if light.casts_shadows() => {
+                        Some(PreparedShadow::build(items, &light, &Settings::default()))
+                    }
+                    _ => None,
+                };
+                let validity = evaluation.merged.validity();
+                Ok(Evaluated { evaluation, items, shadow, validity })
             };
             let result = std::panic::catch_unwind(AssertUnwindSafe(|| match &pool {
                 Some(pool) => pool.install(work),
