@@ -256,6 +256,12 @@ impl EditorState {
         self.worker.running_threads()
     }
 
+    /// Node meshes in the evaluator's cache, while no evaluation runs (`None` while one does):
+    /// shows which nodes a cancelled evaluation finished building.
+    pub fn cached_nodes(&self) -> Option<usize> {
+        self.worker.cached_nodes()
+    }
+
     /// Applies the running evaluation's result if it is ready (never blocks); true if it was.
     pub fn poll_evaluation(&mut self) -> bool {
         match self.worker.poll() {

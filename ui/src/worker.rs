@@ -126,6 +126,11 @@ impl Worker {
         self.running.as_ref().map(|r| r.threads.clone())
     }
 
+    /// Node meshes in the evaluator's cache while it is here (`None` while a thread has it).
+    pub fn cached_nodes(&self) -> Option<usize> {
+        self.evaluator.as_ref().map(Evaluator::cached)
+    }
+
     /// Whether a result is still to come.
     pub fn busy(&self) -> bool {
         self.wanted.is_some()
