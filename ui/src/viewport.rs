@@ -3,9 +3,12 @@
 //! move and turn the selection, and the light's handle.
 //!
 //! A handle drag of a top-level node is previewed by moving its render item (no re-evaluation, so
-//! it stays fluid even for a big boolean) and committed once on release; a node inside a
-//! composite changes its composite's boolean, so that drag commits as it goes under one
-//! coalescing key. Either way the drag is one undo step, and Escape puts everything back.
+//! it stays fluid even for a big boolean) and committed once on release. A node inside a
+//! composite changes its composite's boolean: its own mesh is shown as an overlay that follows
+//! the pointer (as Blender shows an operand while the result recomputes), and the composite is
+//! re-evaluated for the latest position whenever the previous evaluation is done — never one per
+//! frame, so a slow boolean is not restarted by every pointer move. Either way the drag is one
+//! undo step, and Escape puts everything back.
 
 use std::time::Instant;
 
@@ -14,12 +17,13 @@ use glam::{DMat4, DVec3};
 use lathe::geom::Aabb;
 use lathe::mesh::{Mesh, SourceTag};
 use lathe::render::{items_bounds, scene_camera, Frame, Overlay, RenderItem, Renderer, Rgba, Settings, Shading};
-use lathe::scene::{leaf_of_tag, leaf_paths, Camera, Light, LightKind, Projection, ViewPreset};
+use lathe::scene::{leaf_of_tag, leaf_paths, Camera, Evaluator, Light, LightKind, NodeKind, Projection, ViewPreset};
 use lathe::Scene;
 
 use crate::edit::NodePath;
 use crate::handles::{
-    angle_about, light_anchor, light_at, moved, node_origin, on_sphere, rotated, turn_about, Gizmo, Handle, GRAB_POINTS,
+    angle_about, light_anchor, light_at, moved, node_origin, on_sphere, parent_world, rotated, turn_about, Gizmo,
+    Handle, GRAB_POINTS,
 };
 use crate::pick::PickIndex;
 use crate::screen::ScreenMap;
@@ -34,6 +38,8 @@ const ZOOM_PER_POINT: f64 = 0.002;
 const SELECTION_COLOR: Rgba = [1.0, 0.35, 0.02, 1.0];
 /// Linear colour of a selected node's own triangles inside a composite (light orange).
 const HIGHLIGHT_COLOR: Rgba = [1.0, 0.55, 0.25, 1.0];
+/// Linear colour of a dragged operand's overlay inside a composite (light blue).
+const OPERAND_COLOR: Rgba = [0.35, 0.62, 1.0, 1.0];
 /// Linear colour of the wireframe overlay when it replaces the selection outline.
 const WIRE_COLOR: Rgba = [0.02, 0.02, 0.02, 1.0];
 
@@ -50,6 +56,8 @@ struct Drawn {
     light: Light,
     display: DisplayOptions,
     preview: Option<(usize, DMat4)>,
+    /// The transform of the dragged operand's overlay.
+    operand: Option<DMat4>,
 }
 
 /// How the view draws, independent of the scene.
@@ -88,8 +96,10 @@ enum Drag {
         /// Turn so far in radians, and the handle point it was last measured from (rings).
         angle: f64,
         last: DVec3,
-        /// Whether the node is inside a composite (commits per frame) rather than top-level.
+        /// Whether the node is inside a composite (commits while dragging) rather than top-level.
         nested: bool,
+        /// A nested drag's newest scene not yet committed: it waits for the running evaluation.
+        latest: Option<Scene>,
         key: String,
         committed: bool,
     },
@@ -124,6 +134,9 @@ pub struct Viewport {
     preview: Option<(usize, DMat4)>,
     /// Render preview of a light drag.
     light_preview: Option<Light>,
+    /// A nested drag's operand: its own mesh in world space as the drag began (`None` for a
+    /// composite operand, whose mesh would need its boolean), and where the drag has moved it.
+    operand: Option<(RenderItem, DMat4)>,
     /// Tinted copies of the visible triangles of selected nodes inside composites, keyed by the
     /// revision and (top-level index, source tags) they were cut for.
     highlight: Option<Highlight>,
@@ -216,6 +229,12 @@ impl Viewport {
     /// built by the worker; a moved light or a drag preview builds one).
     pub fn shadow_builds(&self) -> u64 {
         self.renderer.shadow_builds()
+    }
+
+    /// Where the overlay of a body dragged inside a composite is drawn: the world transform from
+    /// its place when the drag began (`None` without such a drag).
+    pub fn operand_preview(&self) -> Option<DMat4> {
+        self.operand.as_ref().map(|(_, at)| *at)
     }
 
     /// World bounds of everything drawn.
@@ -424,6 +443,8 @@ impl Viewport {
                     self.update_drag(state, pos);
                 }
             }
+            // Also when the pointer rests: the newest position goes out once the last one is in.
+            self.commit_latest(state);
             if response.drag_stopped() || !ui.input(|i| i.pointer.any_down()) {
                 self.finish_drag(state);
             }
@@ -518,9 +539,13 @@ impl Viewport {
                     angle: 0.0,
                     last: start,
                     nested: path.len() > 1,
+                    latest: None,
                     key: format!("move {path:?} drag {}", self.drags),
                     committed: false,
                 });
+                if path.len() > 1 {
+                    self.operand = operand_overlay(state, path).map(|item| (item, DMat4::IDENTITY));
+                }
                 return;
             }
         }
@@ -542,7 +567,7 @@ impl Viewport {
         let Some(ray) = map.ray(pos) else { return };
         let (_, radius) = self.light_sphere();
         match &mut self.drag {
-            Some(Drag::Move { path, handle, origin, start, scene, delta, angle, last, nested, key, committed }) => {
+            Some(Drag::Move { path, handle, origin, start, scene, delta, angle, last, nested, latest, .. }) => {
                 let Some(p) = handle.point(&ray, *origin) else { return };
                 if let Handle::Ring(a) = *handle {
                     // Summed in small steps, so a drag may turn more than half a turn.
@@ -554,8 +579,12 @@ impl Viewport {
                 let edit = Edit { handle: *handle, origin: *origin, delta: *delta, angle: *angle };
                 if *nested {
                     if let Some(next) = edit.apply(scene, path) {
-                        *committed |= state.commit(next, Some(key));
+                        *latest = Some(next);
                     }
+                    if let Some((_, at)) = &mut self.operand {
+                        *at = edit.preview();
+                    }
+                    self.commit_latest(state);
                 } else if let Some(&top) = path.first() {
                     self.preview = Some((top, edit.preview()));
                 }
@@ -576,9 +605,26 @@ impl Viewport {
         }
     }
 
+    /// Commits a nested drag's newest position once no evaluation runs (each result is shown
+    /// before the next starts; the overlay follows the pointer meanwhile).
+    fn commit_latest(&mut self, state: &mut EditorState) {
+        if let Some(Drag::Move { latest, key, committed, nested: true, .. }) = &mut self.drag {
+            if !state.is_evaluating() {
+                if let Some(next) = latest.take() {
+                    *committed |= state.commit(next, Some(key));
+                }
+            }
+        }
+    }
+
     fn finish_drag(&mut self, state: &mut EditorState) {
         let revision = state.revision;
         let committed = match self.drag.take() {
+            Some(Drag::Move { nested: true, latest, key, .. }) => {
+                // The final position supersedes an evaluation still running for an older one.
+                let sent = latest.is_some_and(|next| state.commit(next, Some(&key)));
+                sent || state.is_evaluating()
+            }
             Some(Drag::Move { path, handle, origin, scene, delta, angle, nested: false, key, .. }) => {
                 let edit = Edit { handle, origin, delta, angle };
                 !edit.is_none() && edit.apply(&scene, &path).is_some_and(|next| state.commit(next, Some(&key)))
@@ -591,6 +637,7 @@ impl Viewport {
         } else {
             self.preview = None;
             self.light_preview = None;
+            self.operand = None;
         }
     }
 
@@ -600,6 +647,7 @@ impl Viewport {
         }
         self.preview = None;
         self.light_preview = None;
+        self.operand = None;
     }
 
     /// Keeps the tinted copies of the selected nodes inside composites up to date: a selected
@@ -648,10 +696,11 @@ impl Viewport {
 
     /// Renders a new frame if anything it depends on changed.
     fn redraw(&mut self, ctx: &egui::Context, state: &EditorState, size: [u32; 2]) {
-        if self.preview_until.is_some_and(|r| r != state.revision) {
+        if self.preview_until.is_some_and(|r| r != state.revision) && self.drag.is_none() {
             self.preview_until = None;
             self.preview = None;
             self.light_preview = None;
+            self.operand = None;
         }
         let Some(camera) = self.camera.clone() else {
             return;
@@ -670,6 +719,7 @@ impl Viewport {
             light: light.clone(),
             display: self.display,
             preview: self.preview,
+            operand: self.operand.as_ref().map(|(_, at)| *at),
         };
         if self.drawn.as_ref() == Some(&now) {
             return;
@@ -687,7 +737,11 @@ impl Viewport {
         self.update_highlight(state);
         // The tinted copies go first: the depth test is strict in submission order, so on their
         // (identical) triangles they win over the full mesh drawn after them.
-        let mut list: Vec<RenderItem> = Vec::with_capacity(self.items.len() + 1);
+        let mut list: Vec<RenderItem> = Vec::with_capacity(self.items.len() + 2);
+        if let Some((item, at)) = &self.operand {
+            // First, so it shows over the composite where their surfaces coincide.
+            list.push(item.clone().with_transform(*at * item.transform));
+        }
         if let Some(h) = &self.highlight {
             list.extend(h.parts.iter().map(|(top, item)| item.clone().with_transform(placed(*top))));
         }
@@ -722,6 +776,25 @@ impl Viewport {
         }
         self.drawn = Some(now);
     }
+}
+
+/// The overlay of a node inside a composite while it is dragged: its own mesh (clip included) in
+/// world space, tinted, casting no shadow (so the cached shadow map stays valid while it moves).
+/// Evaluated on the spot, once per drag: a body or an import is quick; a composite operand would
+/// need its boolean, so it gets none.
+fn operand_overlay(state: &EditorState, path: &[usize]) -> Option<RenderItem> {
+    let node = state.scene.node(path)?;
+    if matches!(node.kind, NodeKind::Composite(_)) {
+        return None;
+    }
+    let mut alone = Scene::default();
+    alone.nodes.push(node.clone());
+    let evaluation = Evaluator::new().evaluate(&alone, state.base_dir()).ok()?;
+    let mesh = &evaluation.nodes.first()?.mesh;
+    let mut item =
+        RenderItem::new(mesh).ok()?.with_color(OPERAND_COLOR).with_transform(parent_world(&state.scene, path));
+    item.casts_shadow = false;
+    Some(item)
 }
 
 /// Pixels above which a navigating frame renders at half width and height.

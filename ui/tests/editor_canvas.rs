@@ -473,3 +473,97 @@ fn dragging_the_z_ring_turns_the_body_about_its_origin() {
     click(&mut h, "Undo");
     assert_eq!(h.state().state.scene, before);
 }
+
+/// A named pipe as a mesh file: every evaluation reads it, and blocks until the test writes it.
+fn gate(dir: &Path) -> std::path::PathBuf {
+    let f = dir.join("gate.obj");
+    let _ = std::fs::remove_file(&f);
+    let status = std::process::Command::new("mkfifo").arg(&f).status().expect("mkfifo runs");
+    assert!(status.success());
+    f
+}
+
+fn open_gate(f: &Path) {
+    std::fs::write(f, "v 5 0 0\nv 6 0 0\nv 5 1 0\nf 1 2 3\n").unwrap();
+}
+
+#[test]
+fn dragging_a_body_inside_a_composite_shows_it_moving_and_evaluates_only_the_latest_position() {
+    let dir = std::env::temp_dir().join(format!("lathe-ui-nested-drag-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let gate = gate(&dir);
+    let mut scene = two_spheres();
+    let mut post = Node::new("post", NodeKind::Body(Body::preset("cylinder", Segments::default())));
+    post.transform = Transform::translation(-3.0, 0.0, 0.0);
+    let mut ball = Node::new("ball", NodeKind::Body(Body::preset("sphere", Segments::default())));
+    ball.transform = Transform::translation(-3.0, 1.0, 0.0);
+    scene.nodes = vec![
+        Node::new(
+            "cut",
+            NodeKind::Composite(lathe::scene::Composite { op: lathe::Op::Difference, children: vec![post, ball] }),
+        ),
+        // Every evaluation reads this import: the test decides when an evaluation may finish.
+        Node::new("gate", NodeKind::Import(lathe::scene::Import { path: gate.clone(), weld: None })),
+    ];
+    let g = gate.clone();
+    let first = std::thread::spawn(move || open_gate(&g));
+    let state = EditorState::new(scene, &dir);
+    first.join().unwrap();
+    assert_eq!(state.evaluation.as_ref().unwrap().nodes.len(), 2, "{:?}", state.notice);
+    let mut h = harness(state);
+    h.state_mut().state.select(vec![0, 1], false);
+    h.run();
+    let before = h.state().state.scene.clone();
+    let map = h.state().viewport.screen_map().unwrap();
+    let gizmo = h.state().viewport.gizmo(&h.state().state).unwrap();
+    let &(_, o, e) = gizmo.arrows(&map).iter().find(|(a, _, _)| *a == lathe_ui::handles::Axis::X).unwrap();
+    let grab = o + (e - o) * 0.6;
+    let units = |points: f32| points as f64 * ORTHO_HEIGHT / map.rect.height() as f64;
+    let ball_x = |h: &Harness<'static, Editor>| h.state().state.scene.node(&[0, 1]).unwrap().transform.translate[0];
+
+    // The first move commits; its evaluation waits at the gate.
+    h.hover_at(grab);
+    h.run();
+    button(&h, grab, true, Modifiers::NONE);
+    h.run();
+    h.hover_at(grab + egui::vec2(20.0, 0.0));
+    h.run();
+    assert!(h.state().state.is_evaluating());
+    let first = h.state().state.scene.clone();
+    assert_ne!(first, before);
+    let shown = image(&h);
+    // Further moves while it runs commit nothing: the operand's overlay follows the pointer.
+    for k in 2..=4 {
+        h.hover_at(grab + egui::vec2(20.0 * k as f32, 0.0));
+        h.run();
+        assert_eq!(h.state().state.scene, first, "a move committed while the last evaluation ran");
+    }
+    let at = h.state().viewport.operand_preview().expect("the dragged ball has an overlay");
+    let dx = at.transform_point3(DVec3::ZERO).x;
+    assert!((dx - units(80.0)).abs() < 0.02 * units(80.0), "the overlay moved {dx}, the pointer {}", units(80.0));
+    assert!(differing(&image(&h), &shown) > 0, "the overlay is not drawn where the pointer is");
+
+    // Once that evaluation is in, the newest position goes out, in the next frame.
+    open_gate(&gate);
+    h.state_mut().state.wait_for_evaluation();
+    h.run();
+    assert!(h.state().state.is_evaluating());
+    assert!((ball_x(&h) - (-3.0 + units(80.0))).abs() < 0.02 * units(80.0), "ball at {}", ball_x(&h));
+
+    // Release: the final position supersedes; the drag is one undo step.
+    let g = gate.clone();
+    std::thread::spawn(move || loop {
+        open_gate(&g);
+    });
+    h.hover_at(grab + egui::vec2(100.0, 0.0));
+    h.run();
+    button(&h, grab + egui::vec2(100.0, 0.0), false, Modifiers::NONE);
+    h.run();
+    settle(&mut h.state_mut().state);
+    h.run();
+    assert!(!h.state().state.is_evaluating());
+    assert!((ball_x(&h) - (-3.0 + units(100.0))).abs() < 0.02 * units(100.0), "ball at {}", ball_x(&h));
+    assert!(h.state().viewport.operand_preview().is_none(), "the overlay outlived the drag");
+    click(&mut h, "Undo");
+    assert_eq!(h.state().state.scene, before);
+}
