@@ -391,26 +391,6 @@ impl Editor {
                 *text = node.name.clone();
             }
         }
-        let f = &mut s.props.fields;
-        let mut submitted = false;
-        egui::Grid::new("props").num_columns(2).show(ui, |ui| {
-            if s.props.has_preset {
-                submitted |= field(ui, "Width", &mut f.width);
-                submitted |= field(ui, "Height", &mut f.height);
-            }
-            if s.props.has_segments {
-                submitted |= field(ui, "Segments", &mut f.segments);
-            }
-            submitted |= triple(ui, "Translate", &mut f.translate);
-            submitted |= triple(ui, "Rotate (deg)", &mut f.rotate);
-            submitted |= triple(ui, "Scale", &mut f.scale);
-        });
-        if ui.button("Apply").on_hover_text("or Enter in a field").clicked() || submitted {
-            s.apply_props();
-        }
-        for e in &s.props.errors {
-            ui.label(RichText::new(format!("refused: {e}")).color(Color32::LIGHT_RED));
-        }
         ui.separator();
         ui.horizontal(|ui| {
             ui.label("Colour");
@@ -425,29 +405,6 @@ impl Editor {
 /// Whether Enter was pressed in the field `r` (a single-line field loses focus on Enter).
 fn entered(ui: &egui::Ui, r: &egui::Response) -> bool {
     r.lost_focus() && ui.input(|i| i.key_pressed(Key::Enter))
-}
-
-/// A labelled text field row; true when the user submitted it with Enter.
-fn field(ui: &mut egui::Ui, label: &str, text: &mut String) -> bool {
-    let l = ui.label(label);
-    let r = ui.add(TextEdit::singleline(text).desired_width(90.0)).labelled_by(l.id);
-    ui.end_row();
-    entered(ui, &r)
-}
-
-/// A row of x, y, z text fields; true when one was submitted with Enter.
-fn triple(ui: &mut egui::Ui, label: &str, texts: &mut [String; 3]) -> bool {
-    let l = ui.label(label);
-    let mut submitted = false;
-    ui.horizontal(|ui| {
-        for (axis, t) in ["x", "y", "z"].iter().zip(texts.iter_mut()) {
-            let r = ui.add(TextEdit::singleline(t).desired_width(48.0)).labelled_by(l.id);
-            submitted |= entered(ui, &r);
-            r.on_hover_text(*axis);
-        }
-    });
-    ui.end_row();
-    submitted
 }
 
 fn kind_text(node: &Node) -> String {

@@ -135,17 +135,18 @@ impl PropsForm {
     }
 }
 
-/// The properties edited by dragging rather than by the text form: a preset's documented
-/// parameters, the sweep and the clip plane. Each change is committed at once (one drag is one
-/// undo step); a combination the scene cannot hold (an empty sweep, a zero clip normal) is not
-/// committed and the reason is shown.
+/// The selected node's values, one widget each (drag it, or click and type): size, segments,
+/// translation, rotation, scale, a preset's documented parameters, the sweep and the clip plane.
+/// Each change is committed at once (one drag or one typed value is one undo step); a value or a
+/// combination the scene cannot hold (a non-positive size, an empty sweep, a zero clip normal) is
+/// not committed and the reason is shown until the next accepted change.
 pub fn extra_properties(ui: &mut egui::Ui, state: &mut EditorState) {
     let Some(path) = state.selection.first().cloned() else { return };
     let Some(node) = state.scene.node(&path).cloned() else { return };
     let mut n = node.clone();
     let mut released = false;
     let mut refused: Vec<String> = Vec::new();
-    drag_row(ui, &mut n, &mut released, &mut refused);
+    value_rows(ui, &mut n, &mut released, &mut refused);
     if let NodeKind::Body(body) = &mut n.kind {
         if let BodySource::Preset(spec) = &mut body.source {
             let info = lathe::profile::presets().iter().find(|p| p.name == spec.name);
@@ -217,88 +218,179 @@ pub fn extra_properties(ui: &mut egui::Ui, state: &mut EditorState) {
             None => refused.push("clip normal: the normal is zero; give the direction the plane faces".into()),
         }
     }
-    for e in &refused {
-        ui.label(RichText::new(format!("refused: {e}")).color(ui.visuals().error_fg_color));
-    }
     if refused.is_empty() && n != node {
         state.set_node(&path, n, Some(&drag_key(ui, "node values")));
         state.reload_props();
+    } else if !refused.is_empty() {
+        // Kept until the next accepted change or another selection: a typed value is refused
+        // once, when its field is left, and the reason must stay readable after that.
+        state.props.errors = refused;
+    }
+    for e in &state.props.errors {
+        ui.label(RichText::new(format!("refused: {e}")).color(ui.visuals().error_fg_color));
     }
     if released {
         end_drag(ui, "node values");
     }
 }
 
-/// Drag handles for the values the text form above edits by typing: preset size, segments,
-/// translation, rotation and scale (the text form and these stay in step through `reload_props`).
-fn drag_row(ui: &mut egui::Ui, n: &mut Node, released: &mut bool, refused: &mut Vec<String>) {
+/// A value widget's check of typed text: the value, or why it is refused.
+type Check<'a> = &'a dyn Fn(f64) -> Result<f64, String>;
+
+/// One widget per value: a [`DragValue`] that is dragged, or clicked and typed into. Typed text
+/// is parsed and checked with `check` when the field is left (Enter or focus loss) — not clamped
+/// to the range as a plain drag value does, but refused, and the reason `what: …` joins
+/// `refused`. Dragging stays inside `range`.
+#[allow(clippy::too_many_arguments)]
+fn value(
+    ui: &mut egui::Ui,
+    v: &mut f64,
+    what: &str,
+    prefix: &str,
+    suffix: &str,
+    range: std::ops::RangeInclusive<f64>,
+    speed: f64,
+    check: Check<'_>,
+    refused: &std::cell::RefCell<Vec<String>>,
+) -> egui::Response {
+    let parse = |text: &str| {
+        let text = text.trim().trim_end_matches(suffix.trim()).trim();
+        let text = text.strip_prefix(prefix.trim()).unwrap_or(text).trim();
+        let checked = finite(text).and_then(check);
+        match checked {
+            Ok(x) => Some(x),
+            Err(e) => {
+                refused.borrow_mut().push(format!("{what}: {e}"));
+                None
+            }
+        }
+    };
+    ui.add(
+        DragValue::new(v)
+            .range(range)
+            .clamp_existing_to_range(false)
+            .speed(speed)
+            .max_decimals(4)
+            .prefix(prefix)
+            .suffix(suffix)
+            .update_while_editing(false)
+            .custom_parser(parse),
+    )
+}
+
+/// Any finite value.
+fn any(v: f64) -> Result<f64, String> {
+    Ok(v)
+}
+
+/// A size: positive.
+fn size(v: f64) -> Result<f64, String> {
+    Positive::new(v).map(Positive::get).ok_or_else(|| format!("{v} is not positive; sizes must be > 0"))
+}
+
+/// A segment count: a whole number the scene accepts.
+fn segment_count(v: f64) -> Result<f64, String> {
+    if v.fract() != 0.0 || v < 0.0 || v > u32::MAX as f64 {
+        return Err(format!("{v} is not a whole number"));
+    }
+    Segments::try_from(v as u32).map(|s| s.get() as f64).map_err(|e| e.to_string())
+}
+
+/// A scale factor: not zero (a negative one mirrors).
+fn factor(v: f64) -> Result<f64, String> {
+    if v == 0.0 {
+        Err("0 is a zero factor: it would flatten the body".into())
+    } else {
+        Ok(v)
+    }
+}
+
+/// The node's size, segments, translation, rotation and scale, one widget per value.
+fn value_rows(ui: &mut egui::Ui, n: &mut Node, released: &mut bool, refused: &mut Vec<String>) {
+    let typed = std::cell::RefCell::new(Vec::new());
     let mut done = |r: &egui::Response| *released |= r.drag_stopped() || r.lost_focus();
-    ui.label(RichText::new("Drag to adjust").weak());
-    if let NodeKind::Body(body) = &mut n.kind {
-        ui.horizontal_wrapped(|ui| {
+    egui::Grid::new("node values").num_columns(2).show(ui, |ui| {
+        if let NodeKind::Body(body) = &mut n.kind {
             if let BodySource::Preset(spec) = &mut body.source {
                 let info = lathe::profile::presets().iter().find(|p| p.name == spec.name);
                 for (label, slot, default) in [
-                    ("width ", &mut spec.width, info.map(|i| i.default_width)),
-                    ("height ", &mut spec.height, info.map(|i| i.default_height)),
+                    ("Width", &mut spec.width, info.map(|i| i.default_width)),
+                    ("Height", &mut spec.height, info.map(|i| i.default_height)),
                 ] {
-                    let mut v = slot.map(Positive::get).or(default).unwrap_or(1.0);
-                    let r = ui.add(DragValue::new(&mut v).range(1e-3..=1e6).speed(0.01).prefix(label).suffix(" u"));
+                    let l = ui.label(label);
+                    let old = slot.map(Positive::get).or(default).unwrap_or(1.0);
+                    let mut v = old;
+                    let what = label.to_lowercase();
+                    let r = value(ui, &mut v, &what, "", " u", 1e-3..=1e6, 0.01, &size, &typed).labelled_by(l.id);
                     done(&r);
-                    if r.changed() {
+                    if v != old {
                         match Positive::new(v) {
                             Some(p) => *slot = Some(p),
-                            None => refused.push(format!("{}: {v} is not positive", label.trim())),
+                            None => refused.push(format!("{what}: {v} is not positive")),
                         }
                     }
+                    ui.end_row();
                 }
             }
-            let mut seg = body.segments.get();
-            let r = ui.add(DragValue::new(&mut seg).range(3..=4096).speed(0.2).prefix("segments "));
+            let l = ui.label("Segments");
+            let old = body.segments.get() as f64;
+            let mut v = old;
+            let r = value(ui, &mut v, "segments", "", "", 3.0..=4096.0, 0.2, &segment_count, &typed).labelled_by(l.id);
             done(&r);
-            if r.changed() {
-                match Segments::try_from(seg) {
+            if v != old {
+                match Segments::try_from(v.round() as u32) {
                     Ok(sg) => body.segments = sg,
                     Err(e) => refused.push(format!("segments: {e}")),
                 }
             }
+            ui.end_row();
+        }
+        let t = &mut n.transform;
+        ui.label("Translate");
+        ui.horizontal(|ui| {
+            for (axis, v) in ["x", "y", "z"].into_iter().zip(t.translate.iter_mut()) {
+                let what = format!("translate {axis}");
+                done(&value(ui, v, &what, &format!("move {axis} "), " u", -1e6..=1e6, 0.02, &any, &typed));
+            }
         });
-    }
-    let t = &mut n.transform;
-    ui.horizontal_wrapped(|ui| {
-        for (axis, v) in ["x", "y", "z"].into_iter().zip(t.translate.iter_mut()) {
-            done(&ui.add(DragValue::new(v).speed(0.02).prefix(format!("move {axis} ")).suffix(" u").max_decimals(4)));
+        ui.end_row();
+        let euler = match t.rotate {
+            Rotation::Euler(e) => e,
+            Rotation::Quaternion(q) => {
+                let (z, y, x) = q.quat().to_euler(EulerRot::ZYX);
+                [x.to_degrees(), y.to_degrees(), z.to_degrees()]
+            }
+        };
+        let mut e = euler;
+        ui.label("Rotate");
+        ui.horizontal(|ui| {
+            for (axis, v) in ["x", "y", "z"].into_iter().zip(e.iter_mut()) {
+                let what = format!("rotate {axis}");
+                done(&value(ui, v, &what, &format!("turn {axis} "), "°", -3600.0..=3600.0, 0.5, &any, &typed));
+            }
+        });
+        ui.end_row();
+        if e != euler {
+            t.rotate = Rotation::Euler(e);
+        }
+        let old = t.scale.vec().to_array();
+        let mut sc = old;
+        ui.label("Scale");
+        ui.horizontal(|ui| {
+            for (axis, v) in ["x", "y", "z"].into_iter().zip(sc.iter_mut()) {
+                let what = format!("scale {axis}");
+                done(&value(ui, v, &what, &format!("scale {axis} "), "", -1e3..=1e3, 0.01, &factor, &typed));
+            }
+        });
+        ui.end_row();
+        if sc != old {
+            match Scale::try_from(sc) {
+                Ok(s) => t.scale = s,
+                Err(e) => refused.push(e),
+            }
         }
     });
-    let euler = match t.rotate {
-        Rotation::Euler(e) => e,
-        Rotation::Quaternion(q) => {
-            let (z, y, x) = q.quat().to_euler(EulerRot::ZYX);
-            [x.to_degrees(), y.to_degrees(), z.to_degrees()]
-        }
-    };
-    let mut e = euler;
-    ui.horizontal_wrapped(|ui| {
-        for (axis, v) in ["x", "y", "z"].into_iter().zip(e.iter_mut()) {
-            done(&ui.add(DragValue::new(v).speed(0.5).prefix(format!("turn {axis} ")).suffix("°").max_decimals(3)));
-        }
-    });
-    if e != euler {
-        t.rotate = Rotation::Euler(e);
-    }
-    let old = t.scale.vec().to_array();
-    let mut sc = old;
-    ui.horizontal_wrapped(|ui| {
-        for (axis, v) in ["x", "y", "z"].into_iter().zip(sc.iter_mut()) {
-            done(&ui.add(DragValue::new(v).speed(0.01).prefix(format!("scale {axis} ")).max_decimals(4)));
-        }
-    });
-    if sc != old {
-        match Scale::try_from(sc) {
-            Ok(s) => t.scale = s,
-            Err(e) => refused.push(e),
-        }
-    }
+    refused.extend(typed.into_inner());
 }
 
 /// The colour shown for `node` (its own, else the default grey).

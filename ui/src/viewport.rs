@@ -500,7 +500,9 @@ impl Viewport {
         if pressed(Key::F, Modifiers::NONE) {
             self.frame_all();
         }
-        // Blender's numpad keys (egui does not tell the numpad's digits from the top row's).
+        // Blender's numpad keys. egui 0.37 cannot tell the numpad's digits from the top row's:
+        // egui-winit maps both `KeyCode::Numpad1` and `KeyCode::Digit1` to `Key::Num1` (also as
+        // the physical key) and drops winit's key location, so the top-row digits act too.
         let presets = [
             (Key::Num1, Modifiers::NONE, ViewPreset::Front),
             (Key::Num1, Modifiers::CTRL, ViewPreset::Back),

@@ -66,6 +66,20 @@ fn set_field(h: &mut Harness<'static, Editor>, label: &str, text: &str) {
     h.run();
 }
 
+/// Types `text` into the value widget labelled `label` (a drag value: a click turns it into a text
+/// field) and leaves it with Enter, which applies or refuses the value.
+fn type_value(h: &mut Harness<'static, Editor>, label: &str, text: &str) {
+    h.get_by_label(label).click();
+    h.run();
+    h.key_press_modifiers(Modifiers::COMMAND, Key::A);
+    h.run();
+    // The text field that replaced the drag value has the keyboard focus.
+    h.event(egui::Event::Text(text.into()));
+    h.run();
+    h.key_press(Key::Enter);
+    settle(h);
+}
+
 fn keys(h: &mut Harness<'static, Editor>, m: Modifiers, k: Key) {
     h.key_press_modifiers(m, k);
     settle(h);
@@ -114,8 +128,7 @@ fn width_edit_changes_the_mesh_and_undo_redo_restore_it_exactly() {
     let mut h = harness(Scene::default());
     click(&mut h, "+ cylinder");
     let (scene0, mesh0) = (h.state().state.scene.clone(), positions(&h));
-    set_field(&mut h, "Width", "2.5");
-    click(&mut h, "Apply");
+    type_value(&mut h, "Width", "2.5");
     let (scene1, mesh1) = (h.state().state.scene.clone(), positions(&h));
     assert_ne!(scene1, scene0);
     assert_ne!(mesh1, mesh0);
@@ -134,17 +147,19 @@ fn width_edit_changes_the_mesh_and_undo_redo_restore_it_exactly() {
 }
 
 #[test]
-fn too_few_segments_are_refused_with_a_visible_reason() {
+fn bad_typed_values_are_refused_with_a_visible_reason() {
     let mut h = harness(Scene::default());
     click(&mut h, "+ sphere");
     let before = h.state().state.scene.clone();
-    set_field(&mut h, "Segments", "2");
-    click(&mut h, "Apply");
+    // One widget per value: the drag value takes typing, and refuses (not clamps) a bad value.
+    type_value(&mut h, "Segments", "2");
     assert!(h.query_by_label_contains("refused: segments: 2 segments is too few").is_some());
     assert!(h.query_by_label_contains("use at least 3").is_some());
     assert_eq!(h.state().state.scene, before);
-    set_field(&mut h, "Segments", "12");
-    click(&mut h, "Apply");
+    type_value(&mut h, "Width", "-1");
+    assert!(h.query_by_label_contains("refused: width: -1 is not positive").is_some());
+    assert_eq!(h.state().state.scene, before);
+    type_value(&mut h, "Segments", "12");
     assert!(h.query_by_label_contains("refused").is_none());
     let NodeKind::Body(b) = &h.state().state.scene.nodes[0].kind else { panic!("not a body") };
     assert_eq!(b.segments.get(), 12);
