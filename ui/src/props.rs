@@ -309,7 +309,9 @@ fn factor(v: f64) -> Result<f64, String> {
 fn value_rows(ui: &mut egui::Ui, n: &mut Node, released: &mut bool, refused: &mut Vec<String>) {
     let typed = std::cell::RefCell::new(Vec::new());
     let mut done = |r: &egui::Response| *released |= r.drag_stopped() || r.lost_focus();
-    egui::Grid::new("node values").num_columns(2).show(ui, |ui| {
+    // Rows wrap rather than widen the side panel (a wider panel would move the view under the
+    // pointer while the user works in it).
+    {
         if let NodeKind::Body(body) = &mut n.kind {
             if let BodySource::Preset(spec) = &mut body.source {
                 let info = lathe::profile::presets().iter().find(|p| p.name == spec.name);
@@ -317,43 +319,44 @@ fn value_rows(ui: &mut egui::Ui, n: &mut Node, released: &mut bool, refused: &mu
                     ("Width", &mut spec.width, info.map(|i| i.default_width)),
                     ("Height", &mut spec.height, info.map(|i| i.default_height)),
                 ] {
-                    let l = ui.label(label);
                     let old = slot.map(Positive::get).or(default).unwrap_or(1.0);
                     let mut v = old;
                     let what = label.to_lowercase();
-                    let r = value(ui, &mut v, &what, "", " u", 1e-3..=1e6, 0.01, &size, &typed).labelled_by(l.id);
-                    done(&r);
+                    ui.horizontal(|ui| {
+                        let l = ui.label(label);
+                        let r = value(ui, &mut v, &what, "", " u", 1e-3..=1e6, 0.01, &size, &typed).labelled_by(l.id);
+                        done(&r);
+                    });
                     if v != old {
                         match Positive::new(v) {
                             Some(p) => *slot = Some(p),
                             None => refused.push(format!("{what}: {v} is not positive")),
                         }
                     }
-                    ui.end_row();
                 }
             }
-            let l = ui.label("Segments");
             let old = body.segments.get() as f64;
             let mut v = old;
-            let r = value(ui, &mut v, "segments", "", "", 3.0..=4096.0, 0.2, &segment_count, &typed).labelled_by(l.id);
-            done(&r);
+            ui.horizontal(|ui| {
+                let l = ui.label("Segments");
+                let r =
+                    value(ui, &mut v, "segments", "", "", 3.0..=4096.0, 0.2, &segment_count, &typed).labelled_by(l.id);
+                done(&r);
+            });
             if v != old {
                 match Segments::try_from(v.round() as u32) {
                     Ok(sg) => body.segments = sg,
                     Err(e) => refused.push(format!("segments: {e}")),
                 }
             }
-            ui.end_row();
         }
         let t = &mut n.transform;
-        ui.label("Translate");
-        ui.horizontal(|ui| {
+        ui.horizontal_wrapped(|ui| {
             for (axis, v) in ["x", "y", "z"].into_iter().zip(t.translate.iter_mut()) {
                 let what = format!("translate {axis}");
                 done(&value(ui, v, &what, &format!("move {axis} "), " u", -1e6..=1e6, 0.02, &any, &typed));
             }
         });
-        ui.end_row();
         let euler = match t.rotate {
             Rotation::Euler(e) => e,
             Rotation::Quaternion(q) => {
@@ -362,34 +365,30 @@ fn value_rows(ui: &mut egui::Ui, n: &mut Node, released: &mut bool, refused: &mu
             }
         };
         let mut e = euler;
-        ui.label("Rotate");
-        ui.horizontal(|ui| {
+        ui.horizontal_wrapped(|ui| {
             for (axis, v) in ["x", "y", "z"].into_iter().zip(e.iter_mut()) {
                 let what = format!("rotate {axis}");
                 done(&value(ui, v, &what, &format!("turn {axis} "), "°", -3600.0..=3600.0, 0.5, &any, &typed));
             }
         });
-        ui.end_row();
         if e != euler {
             t.rotate = Rotation::Euler(e);
         }
         let old = t.scale.vec().to_array();
         let mut sc = old;
-        ui.label("Scale");
-        ui.horizontal(|ui| {
+        ui.horizontal_wrapped(|ui| {
             for (axis, v) in ["x", "y", "z"].into_iter().zip(sc.iter_mut()) {
                 let what = format!("scale {axis}");
                 done(&value(ui, v, &what, &format!("scale {axis} "), "", -1e3..=1e3, 0.01, &factor, &typed));
             }
         });
-        ui.end_row();
         if sc != old {
             match Scale::try_from(sc) {
                 Ok(s) => t.scale = s,
                 Err(e) => refused.push(e),
             }
         }
-    });
+    }
     refused.extend(typed.into_inner());
 }
 
