@@ -152,6 +152,10 @@ pub struct Viewport {
     /// The camera is being orbited or panned by a drag: frames render at reduced resolution
     /// (as Blender's viewport does while navigating) and the full one follows on release.
     navigating: bool,
+    /// The divisor of width and height while navigating: 2, made coarser (up to
+    /// [`NAV_MAX_DIVISOR`]) while frames render slowly — on a loaded machine or while an
+    /// evaluation runs — and finer again once they are fast (0 before the first navigation).
+    nav_divisor: u32,
     /// Milliseconds the last frame took to render.
     pub frame_ms: f64,
     /// Why the last frame failed, if it did.
@@ -355,7 +359,10 @@ impl Viewport {
             // Moving the view is what must stay fluid; an evaluation running meanwhile waits.
             state.yield_to_ui();
         }
-        self.redraw(ui.ctx(), state, render_size(size, self.navigating));
+        let divisor = if self.navigating { self.nav_divisor.max(2) } else { 1 };
+        if self.redraw(ui.ctx(), state, render_size(size, divisor)) && self.navigating {
+            self.nav_divisor = next_divisor(divisor, self.frame_ms);
+        }
         let painter = ui.painter_at(rect);
         match &self.texture {
             Some(t) => {
@@ -696,8 +703,8 @@ impl Viewport {
         self.highlight = Some(Highlight { revision: state.revision, wanted: want, parts });
     }
 
-    /// Renders a new frame if anything it depends on changed.
-    fn redraw(&mut self, ctx: &egui::Context, state: &EditorState, size: [u32; 2]) {
+    /// Renders a new frame if anything it depends on changed; true if it rendered one.
+    fn redraw(&mut self, ctx: &egui::Context, state: &EditorState, size: [u32; 2]) -> bool {
         if self.preview_until.is_some_and(|r| r != state.revision) && self.drag.is_none() {
             self.preview_until = None;
             self.preview = None;
@@ -705,7 +712,7 @@ impl Viewport {
             self.operand = None;
         }
         let Some(camera) = self.camera.clone() else {
-            return;
+            return false;
         };
         // A selected node inside a composite outlines the top-level object that contains it.
         let mut outlined: Vec<usize> = state.selection.iter().filter_map(|p| p.first().copied()).collect();
@@ -724,7 +731,7 @@ impl Viewport {
             operand: self.operand.as_ref().map(|(_, at)| *at),
         };
         if self.drawn.as_ref() == Some(&now) {
-            return;
+            return false;
         }
         let placed = |top: usize| match now.preview {
             Some((i, m)) if i == top => m,
@@ -777,6 +784,7 @@ impl Viewport {
             Err(e) => self.error = Some(e.to_string()),
         }
         self.drawn = Some(now);
+        true
     }
 }
 
@@ -802,14 +810,34 @@ fn operand_overlay(state: &EditorState, path: &[usize]) -> Option<RenderItem> {
 /// Pixels above which a navigating frame renders at half width and height.
 const NAVIGATION_FULL_PIXELS: u32 = 640 * 360;
 
-/// The size to render a `size` viewport at: half of it in each direction while the camera is
-/// being dragged on a big viewport (a quarter of the pixels keeps orbiting fluid; the texture is
-/// stretched with linear filtering), the full size otherwise.
-fn render_size(size: [u32; 2], navigating: bool) -> [u32; 2] {
-    if navigating && size[0] * size[1] > NAVIGATION_FULL_PIXELS {
-        [(size[0] / 2).max(1), (size[1] / 2).max(1)]
+/// Coarsest divisor of width and height while navigating.
+const NAV_MAX_DIVISOR: u32 = 4;
+/// Render milliseconds of a navigating frame above which the next renders coarser: with the
+/// UI's own work it keeps a frame inside the 33 ms budget with room for a busy machine.
+const NAV_SLOW_MS: f64 = 16.0;
+/// Render milliseconds below which the next navigating frame renders finer (the gap to
+/// [`NAV_SLOW_MS`] keeps the resolution from flickering between two divisors).
+const NAV_FAST_MS: f64 = 6.0;
+
+/// The size to render a `size` viewport at: divided by `divisor` in each direction on a big
+/// viewport (while the camera is dragged: a quarter of the pixels or fewer keeps orbiting fluid;
+/// the texture is stretched with linear filtering), the full size for a divisor of 1.
+fn render_size(size: [u32; 2], divisor: u32) -> [u32; 2] {
+    if divisor > 1 && size[0] * size[1] > NAVIGATION_FULL_PIXELS {
+        [(size[0] / divisor).max(1), (size[1] / divisor).max(1)]
     } else {
         size
+    }
+}
+
+/// The navigation divisor after a frame at `divisor` that took `render_ms` to render.
+fn next_divisor(divisor: u32, render_ms: f64) -> u32 {
+    if render_ms > NAV_SLOW_MS {
+        (divisor + 1).min(NAV_MAX_DIVISOR)
+    } else if render_ms < NAV_FAST_MS {
+        divisor.saturating_sub(1).max(2)
+    } else {
+        divisor
     }
 }
 
@@ -820,9 +848,20 @@ mod tests {
 
     #[test]
     fn navigating_renders_a_quarter_of_the_pixels_of_big_viewports_only() {
-        assert_eq!(render_size([1280, 720], true), [640, 360]);
-        assert_eq!(render_size([1280, 720], false), [1280, 720]);
-        assert_eq!(render_size([640, 360], true), [640, 360]);
+        assert_eq!(render_size([1280, 720], 2), [640, 360]);
+        assert_eq!(render_size([1280, 720], 1), [1280, 720]);
+        assert_eq!(render_size([640, 360], 2), [640, 360]);
+        assert_eq!(render_size([1280, 720], 4), [320, 180]);
+    }
+
+    #[test]
+    fn slow_navigating_frames_coarsen_the_resolution_and_fast_ones_refine_it() {
+        assert_eq!(next_divisor(2, 30.0), 3);
+        assert_eq!(next_divisor(3, 30.0), 4);
+        assert_eq!(next_divisor(4, 30.0), 4, "never coarser than a sixteenth of the pixels");
+        assert_eq!(next_divisor(4, 10.0), 4, "between the thresholds it stays");
+        assert_eq!(next_divisor(4, 2.0), 3);
+        assert_eq!(next_divisor(2, 2.0), 2, "never finer than half while navigating");
     }
 
     #[test]
