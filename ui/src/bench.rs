@@ -141,7 +141,7 @@ pub fn run() -> Result<String, String> {
     )];
 
     let idle = Times((0..60).map(|_| h.frame(true)).collect());
-    out.push(idle.line("orbiting by a drag (half resolution while navigating), no evaluation running"));
+    out.push(idle.line("orbiting by a drag (half resolution or coarser while navigating), no evaluation running"));
     h.frame(false);
     let full = Times(
         (0..30)

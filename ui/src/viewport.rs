@@ -99,7 +99,7 @@ enum Drag {
         /// Whether the node is inside a composite (commits while dragging) rather than top-level.
         nested: bool,
         /// A nested drag's newest scene not yet committed: it waits for the running evaluation.
-        latest: Option<Scene>,
+        latest: Option<Box<Scene>>,
         key: String,
         committed: bool,
     },
@@ -588,7 +588,7 @@ impl Viewport {
                 let edit = Edit { handle: *handle, origin: *origin, delta: *delta, angle: *angle };
                 if *nested {
                     if let Some(next) = edit.apply(scene, path) {
-                        *latest = Some(next);
+                        *latest = Some(Box::new(next));
                     }
                     if let Some((_, at)) = &mut self.operand {
                         *at = edit.preview();
@@ -620,7 +620,7 @@ impl Viewport {
         if let Some(Drag::Move { latest, key, committed, nested: true, .. }) = &mut self.drag {
             if !state.is_evaluating() {
                 if let Some(next) = latest.take() {
-                    *committed |= state.commit(next, Some(key));
+                    *committed |= state.commit(*next, Some(key));
                 }
             }
         }
@@ -631,7 +631,7 @@ impl Viewport {
         let committed = match self.drag.take() {
             Some(Drag::Move { nested: true, latest, key, .. }) => {
                 // The final position supersedes an evaluation still running for an older one.
-                let sent = latest.is_some_and(|next| state.commit(next, Some(&key)));
+                let sent = latest.is_some_and(|next| state.commit(*next, Some(&key)));
                 sent || state.is_evaluating()
             }
             Some(Drag::Move { path, handle, origin, scene, delta, angle, nested: false, key, .. }) => {
