@@ -18,7 +18,7 @@ pub mod render;
 pub mod revolve;
 pub mod scene;
 
-pub use boolean::{boolean, boolean_n, BooleanError, Op};
+pub use boolean::{boolean, boolean_n, BooleanError, Op, Solid};
 pub use mesh::{Material, Mesh, MeshError, SourceTag, Validity};
 pub use profile::{Profile, ProfileError};
 pub use revolve::{revolve, RevolveOptions};

@@ -24,6 +24,7 @@ fn bench_json_reports_both_libraries_on_every_case() {
     assert_eq!(names, ["spheres-24", "coaxial-revolve-16", "coaxial-revolve-32", "coaxial-revolve-64"]);
     for v in &cases {
         assert!(v["lathe_ms"].as_f64().is_some_and(|t| t >= 0.0), "{v}");
+        assert!(v["lathe_checked_ms"].as_f64().is_some_and(|t| t >= 0.0), "{v}");
         assert!(v["manifold_ms"].as_f64().is_some_and(|t| t > 0.0), "{v}");
         assert!(v["ratio"].as_f64().is_some(), "{v}");
         assert!(v["lathe_tris_out"].as_u64().is_some_and(|n| n > 0), "{v}");

@@ -41,10 +41,14 @@ mod error;
 mod intersect;
 mod retriangulate;
 mod solid;
+mod valid;
+
+use std::borrow::Cow;
 
 use rayon::prelude::*;
 
 pub use error::{BooleanError, Operand};
+pub use valid::Solid;
 
 use crate::mesh::Mesh;
 use intersect::{Operands, PairResult};
@@ -68,6 +72,8 @@ pub enum Op {
 /// Self-intersection of an operand is not checked up front (it costs as much as the boolean on cap fans);
 /// when the kernel cannot produce a solid, the operands are checked and a self-intersection is reported
 /// as [`BooleanError::SelfIntersecting`] instead of an internal failure.
+///
+/// Both operands are checked on every call; [`Solid::boolean`] checks each operand once, for chains.
 pub fn boolean(a: &Mesh, b: &Mesh, op: Op) -> Result<Mesh, BooleanError> {
     let (ca, cb) = rayon::join(|| check_operand(a, Operand::A), || check_operand(b, Operand::B));
     ca?;
@@ -94,53 +100,84 @@ pub fn boolean_n(operands: &[Mesh], op: Op) -> Result<Mesh, BooleanError> {
     for (i, m) in operands.iter().enumerate() {
         check_operand(m, Operand::Index(i))?;
     }
+    let meshes: Vec<&Mesh> = operands.iter().collect();
     let named: Vec<(&Mesh, Operand)> = operands.iter().enumerate().map(|(i, m)| (m, Operand::Index(i))).collect();
-    fold_operands(operands, op).map_err(|e| explain(e, &named))
+    let out = fold_operands(&meshes, op).map_err(|e| explain(e, &named))?;
+    Ok(out.into_owned())
 }
 
-/// The n-ary evaluation on checked operands.
-fn fold_operands(operands: &[Mesh], op: Op) -> Result<Mesh, BooleanError> {
-    match (op, operands) {
-        (_, []) => Ok(Mesh::new()),
+/// The n-ary evaluation on checked operands. Operands are borrowed, not copied, unless they need
+/// [`cleaned`]: a lone operand comes back in result form, borrowed if it already was.
+fn fold_operands<'a>(operands: &[&'a Mesh], op: Op) -> Result<Cow<'a, Mesh>, BooleanError> {
+    let done = match (op, operands) {
+        (_, []) => Mesh::new(),
         (Op::Difference, [first, rest @ ..]) => {
             if rest.is_empty() {
                 return Ok(cleaned(first));
             }
-            let tool = fold(rest.iter().map(cleaned).collect(), Op::Union)?;
-            solve(first, &tool, Op::Difference)
+            let tool = fold(rest.iter().map(|m| cleaned(m)).collect(), Op::Union)?;
+            solve(first, &tool, Op::Difference)?
         }
-        _ => fold(operands.iter().map(cleaned).collect(), op),
-    }
+        _ => {
+            return fold(operands.iter().map(|m| cleaned(m)).collect(), op);
+        }
+    };
+    Ok(Cow::Owned(done))
 }
 
-/// Balanced pairwise reduction (depth log n keeps intermediate meshes small and work parallel).
-fn fold(mut level: Vec<Mesh>, op: Op) -> Result<Mesh, BooleanError> {
+/// Balanced pairwise reduction (depth log n keeps intermediate meshes small and work parallel). A lone
+/// operand stays borrowed.
+fn fold(mut level: Vec<Cow<'_, Mesh>>, op: Op) -> Result<Cow<'_, Mesh>, BooleanError> {
     while level.len() > 1 {
-        let next: Vec<Result<Mesh, BooleanError>> = level
+        let mut next: Vec<Option<Result<Mesh, BooleanError>>> = level
             .par_chunks(2)
             .map(|c| match c {
-                [x, y] => solve(x, y, op),
-                [x] => Ok(x.clone()),
-                _ => Ok(Mesh::new()),
+                [x, y] => Some(solve(x, y, op)),
+                _ => None,
             })
             .collect();
-        level = next.into_iter().collect::<Result<_, _>>()?;
+        let odd = (level.len() % 2 == 1).then(|| level.pop()).flatten();
+        let mut solved: Vec<Cow<'_, Mesh>> = Vec::with_capacity(next.len());
+        for r in next.drain(..).flatten() {
+            solved.push(Cow::Owned(r?));
+        }
+        solved.extend(odd);
+        level = solved;
     }
-    Ok(level.pop().unwrap_or_default())
+    Ok(level.pop().unwrap_or(Cow::Owned(Mesh::new())))
 }
 
-/// A copy in result form: no normals, no unused vertices.
-fn cleaned(m: &Mesh) -> Mesh {
+/// `m` in result form: no normals, no unused vertices; borrowed when it already is.
+fn cleaned(m: &Mesh) -> Cow<'_, Mesh> {
+    if m.normals.is_none() && all_vertices_used(m) {
+        return Cow::Borrowed(m);
+    }
     let mut c = m.clone();
     c.normals = None;
-    c.without_unused_vertices()
+    Cow::Owned(c.without_unused_vertices())
 }
+
+/// Every vertex is a corner of some triangle (then [`Mesh::without_unused_vertices`] changes nothing).
+fn all_vertices_used(m: &Mesh) -> bool {
+    let mut used = vec![false; m.positions.len()];
+    let mut count = 0;
+    for &i in m.triangles.iter().flatten() {
+        if let Some(u) = used.get_mut(i as usize) {
+            count += usize::from(!*u);
+            *u = true;
+        }
+    }
+    count == m.positions.len()
+}
+
+/// Coordinates beyond this are refused (products in the exact predicates must stay finite).
+const MAX_COORDINATE: f64 = 1e100;
 
 /// An input must be a solid: usable structure, closed, manifold, oriented, no degenerate triangle,
 /// non-negative volume.
 fn check_operand(m: &Mesh, operand: Operand) -> Result<(), BooleanError> {
     m.check_structure().map_err(|source| BooleanError::Structure { operand, source })?;
-    if let Some(vertex) = m.positions.iter().position(|p| p.abs().max_element() > 1e100) {
+    if let Some(vertex) = m.positions.iter().position(|p| p.abs().max_element() > MAX_COORDINATE) {
         return Err(BooleanError::OutOfRange { operand, vertex });
     }
     let v = m.validity();
@@ -169,8 +206,8 @@ fn check_operand(m: &Mesh, operand: Operand) -> Result<(), BooleanError> {
 fn solve(a: &Mesh, b: &Mesh, op: Op) -> Result<Mesh, BooleanError> {
     if a.is_empty() || b.is_empty() {
         let mut out = match op {
-            Op::Union if a.is_empty() => cleaned(b),
-            Op::Union | Op::Difference => cleaned(a),
+            Op::Union if a.is_empty() => cleaned(b).into_owned(),
+            Op::Union | Op::Difference => cleaned(a).into_owned(),
             Op::Intersection => Mesh::new(),
         };
         if a.is_empty() && op == Op::Difference {

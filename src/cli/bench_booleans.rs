@@ -3,8 +3,10 @@
 //! Cases: offset unit spheres made by manifold3d itself (`sphere(1, n)` and a copy moved by
 //! (0.5, 0.3, 0.2), exported with `to_mesh64`), about 33k+33k and 131k+131k triangles; and the
 //! coaxial revolve (cylinder minus cutter, equal segment counts) at 256 / 1024 / 2048 segments,
-//! whose side faces are pairwise coplanar. All differences. Each time is the median of a few
-//! repetitions; the growth exponent is the log-log slope from 1024 to 2048 segments; peak memory
+//! whose side faces are pairwise coplanar. All differences. Like for like with manifold3d, which
+//! validates its input once when a `Manifold` is built (outside its timing), lathe's time is the
+//! boolean on [`Solid`]s checked beforehand; the time of [`boolean`] on plain meshes, which checks both
+//! operands on every call, is printed beside it. Each time is the median of a few repetitions; the growth exponent is the log-log slope from 1024 to 2048 segments; peak memory
 //! is measured on the 131k case in each process (VmHWM after a reset, minus the resident set
 //! before the boolean).
 
@@ -13,7 +15,7 @@ use std::time::Instant;
 
 use lathe::cases::oracle::{self, median, OpReport};
 use lathe::cases::{bench_coaxial_spec, Case, CaseKind};
-use lathe::{boolean, Mesh, Op};
+use lathe::{boolean, Mesh, Op, Solid};
 
 /// What to run: sphere resolutions, revolve segment counts, repetitions, and which sphere case
 /// gets the memory measurement.
@@ -46,7 +48,10 @@ pub fn run(json: bool) -> Result<(), String> {
 struct Row {
     name: String,
     tris_in: [usize; 2],
+    /// Median time of the boolean on checked solids, and the output's triangle count.
     lathe: Result<(f64, usize), String>,
+    /// Median time of [`boolean`] on the meshes, operand checks included.
+    checked_ms: Option<f64>,
     manifold: Option<OpReport>,
 }
 
@@ -76,10 +81,12 @@ pub fn run_config(config: &Config, json: bool, out: &mut dyn Write) -> Result<()
     let report = oracle::run_batch_ops(&pairs, &[Op::Difference], reps, false).map_err(|e| e.to_string())?;
     let mut rows = Vec::new();
     for (i, case) in cases.iter().enumerate() {
+        let lathe = time_lathe(&case.a, &case.b, reps);
         let row = Row {
             name: case.name.clone(),
             tris_in: [case.a.triangle_count(), case.b.triangle_count()],
-            lathe: time_lathe(&case.a, &case.b, reps),
+            checked_ms: lathe.as_ref().ok().map(|l| l.1),
+            lathe: lathe.map(|l| (l.0, l.2)),
             manifold: report.op(i, Op::Difference).cloned(),
         };
         print_row(&row, json, out)?;
@@ -100,17 +107,26 @@ pub fn run_config(config: &Config, json: bool, out: &mut dyn Write) -> Result<()
     }
 }
 
-/// Median time (ms) of `reps` differences and the output's triangle count.
-fn time_lathe(a: &Mesh, b: &Mesh, reps: usize) -> Result<(f64, usize), String> {
-    let mut times = Vec::with_capacity(reps);
+/// Median times (ms) of `reps` differences on solids checked beforehand and of `reps` differences of
+/// plain meshes (checks included), and the output's triangle count. Both paths must agree bit for bit.
+fn time_lathe(a: &Mesh, b: &Mesh, reps: usize) -> Result<(f64, f64, usize), String> {
+    let (sa, sb) = (Solid::new(a.clone()), Solid::new(b.clone()));
+    let (sa, sb) = (sa.map_err(|e| e.to_string())?, sb.map_err(|e| e.to_string())?);
+    let (mut times, mut checked) = (Vec::with_capacity(reps), Vec::with_capacity(reps));
     let mut tris = 0;
     for _ in 0..reps {
         let t = Instant::now();
-        let m = boolean(a, b, Op::Difference).map_err(|e| e.to_string())?;
+        let s = sa.boolean(&sb, Op::Difference).map_err(|e| e.to_string())?;
         times.push(t.elapsed().as_secs_f64() * 1000.0);
+        let t = Instant::now();
+        let m = boolean(a, b, Op::Difference).map_err(|e| e.to_string())?;
+        checked.push(t.elapsed().as_secs_f64() * 1000.0);
+        if &m != s.mesh() {
+            return Err("the boolean on solids and on meshes differ".into());
+        }
         tris = m.triangle_count();
     }
-    Ok((median(&times), tris))
+    Ok((median(&times), median(&checked), tris))
 }
 
 fn io(e: std::io::Error) -> String {
@@ -132,6 +148,7 @@ fn print_row(row: &Row, json: bool, out: &mut dyn Write) -> Result<(), String> {
             "op": "difference",
             "tris_in": row.tris_in,
             "lathe_ms": json_num(lathe_ms),
+            "lathe_checked_ms": json_num(row.checked_ms),
             "lathe_tris_out": lathe_tris,
             "lathe_error": row.lathe.as_ref().err(),
             "manifold_ms": json_num(m_ms),
@@ -145,11 +162,12 @@ fn print_row(row: &Row, json: bool, out: &mut dyn Write) -> Result<(), String> {
         let fmt_n = |x: Option<usize>| x.map_or("-".to_string(), |n| n.to_string());
         writeln!(
             out,
-            "{:<22} in {:>7}+{:<7} lathe {:>11} ({:>7} tris)  manifold3d {:>11} ({:>7} tris)  ratio {}{}",
+            "{:<22} in {:>7}+{:<7} lathe {:>11} (checked {:>11}, {:>7} tris)  manifold3d {:>11} ({:>7} tris)  ratio {}{}",
             row.name,
             row.tris_in[0],
             row.tris_in[1],
             fmt_ms(lathe_ms),
+            fmt_ms(row.checked_ms),
             fmt_n(lathe_tris),
             fmt_ms(m_ms),
             fmt_n(m_tris),

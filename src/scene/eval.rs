@@ -12,7 +12,9 @@
 //!
 //! Composites whose operands' bounding boxes are strictly apart need no kernel call: a union of
 //! separated solids is their concatenation, a separated subtrahend removes nothing, and an
-//! intersection with a separated operand is empty. Everything else goes to the kernel.
+//! intersection with a separated operand is empty. Everything else goes to the kernel, on
+//! [`Solid`]s: a node's mesh is checked as an operand at most once while it is cached, and a composite's
+//! result (when no clip or transform changes it) is an operand of its parent without any check.
 //!
 //! [`Evaluator::evaluate_with`] reports progress and can be cancelled through an [`EvalControl`]
 //! shared with another thread (the editor evaluates off its UI thread). Cancellation is checked
@@ -23,13 +25,13 @@ use std::collections::{BTreeMap, HashMap, HashSet};
 use std::hash::{DefaultHasher, Hash, Hasher};
 use std::path::Path;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
-use std::sync::{Arc, Mutex};
+use std::sync::{Arc, Mutex, OnceLock};
 
 use super::error::{EvalError, SceneError};
 use super::file::resolve;
 use super::node::{Body, BodySource, Color, Import, Node, NodeKind};
 use super::Scene;
-use crate::boolean::{boolean_n, Op};
+use crate::boolean::{BooleanError, Op, Operand, Solid};
 use crate::io::{read_mesh_bytes, Format, ImportOptions};
 use crate::mesh::{Material, Mesh, SourceTag};
 use crate::profile::{preset, PresetParams};
@@ -144,14 +146,38 @@ fn count_nodes(node: &Node) -> usize {
 /// A cached node result.
 #[derive(Debug)]
 struct Entry {
-    mesh: Arc<Mesh>,
+    node: NodeMesh,
     warnings: Arc<[String]>,
+}
+
+/// A node's mesh and, once known, the same mesh as a checked boolean operand.
+#[derive(Clone, Debug)]
+struct NodeMesh {
+    mesh: Arc<Mesh>,
+    solid: Arc<OnceLock<Solid>>,
+}
+
+impl NodeMesh {
+    /// The mesh as an operand, checked on first use (an error names it `operand`).
+    fn solid(&self, operand: Operand) -> Result<Solid, BooleanError> {
+        if let Some(s) = self.solid.get() {
+            return Ok(s.clone());
+        }
+        let s = Solid::from_shared(self.mesh.clone(), operand)?;
+        Ok(self.solid.get_or_init(|| s).clone())
+    }
+}
+
+/// What a node's build made: a plain mesh, or a boolean result that is already a checked operand.
+enum Made {
+    Mesh(Mesh),
+    Solid(Solid),
 }
 
 type Key = u128;
 
 /// A node's deferred build: its local mesh and warnings, run only on a cache miss.
-type Build<'a> = Box<dyn FnOnce() -> Result<(Mesh, Vec<String>), EvalError> + 'a>;
+type Build<'a> = Box<dyn FnOnce() -> Result<(Made, Vec<String>), EvalError> + 'a>;
 
 /// Evaluates scenes, keeping a cache of node meshes between calls.
 #[derive(Debug, Default)]
@@ -217,7 +243,7 @@ impl Evaluator {
         let mut merged = Mesh::new();
         for (i, node) in scene.nodes.iter().enumerate() {
             let path = format!("nodes[{i}]");
-            let (_, mesh) = self.node(node, &path, None, &mut pass)?;
+            let (_, NodeMesh { mesh, .. }) = self.node(node, &path, None, &mut pass)?;
             if node.visible {
                 merged.append(&mesh);
                 nodes.push(TopLevelMesh { index: i, name: node.name.clone(), mesh });
@@ -235,7 +261,7 @@ impl Evaluator {
         path: &str,
         inherited: Option<Color>,
         pass: &mut Pass,
-    ) -> Result<(Key, Arc<Mesh>), SceneError> {
+    ) -> Result<(Key, NodeMesh), SceneError> {
         pass.control.check()?;
         let color = node.color.or(inherited);
         let label = format!("{path} {:?}", node.name);
@@ -249,7 +275,7 @@ impl Evaluator {
                 let material = material(&node.name, color);
                 ("body", tag, &material.name, material.color.map(f32::to_bits)).hash(&mut h);
                 serde_hash(&mut h, body);
-                Box::new(move || Ok((build_body(body, tag, material)?, Vec::new())))
+                Box::new(move || Ok((Made::Mesh(build_body(body, tag, material)?), Vec::new())))
             }
             NodeKind::Import(import) => {
                 let tag = pass.take_tag();
@@ -260,7 +286,10 @@ impl Evaluator {
                 let bytes = std::fs::read(&file)
                     .map_err(|source| fail(EvalError::ImportFile { file: file.clone(), source }))?;
                 (&file, &bytes).hash(&mut h);
-                Box::new(move || build_import(import, &file, &bytes, tag, material))
+                Box::new(move || {
+                    let (mesh, warnings) = build_import(import, &file, &bytes, tag, material)?;
+                    Ok((Made::Mesh(mesh), warnings))
+                })
             }
             NodeKind::Composite(c) => {
                 ("composite", c.op).hash(&mut h);
@@ -280,11 +309,20 @@ impl Evaluator {
             pass.control.done.fetch_add(1, Ordering::Relaxed);
             pass.stats.reused += 1;
             pass.warnings.extend(entry.warnings.iter().map(|w| format!("{label}: {w}")));
-            return Ok((key, entry.mesh.clone()));
+            return Ok((key, entry.node.clone()));
         }
         pass.control.check()?;
         pass.control.set_current(&label);
-        let (local, mut warnings) = build().map_err(fail)?;
+        let (made, mut warnings) = build().map_err(fail)?;
+        let unchanged = node.clip.is_none() && node.transform.is_identity();
+        let local = match made {
+            Made::Solid(solid) if unchanged => {
+                let built = NodeMesh { mesh: solid.shared().clone(), solid: Arc::new(OnceLock::from(solid)) };
+                return Ok((key, self.store(key, built, warnings, path, &label, pass)));
+            }
+            Made::Solid(solid) => solid.into_mesh(),
+            Made::Mesh(mesh) => mesh,
+        };
         let clipped = match &node.clip {
             Some(plane) => {
                 let cut = plane.apply(&local).map_err(|e| fail(e.into()))?;
@@ -296,14 +334,27 @@ impl Evaluator {
             None => local,
         };
         let placed = if node.transform.is_identity() { clipped } else { clipped.transformed(&node.transform.matrix()) };
-        let mesh = Arc::new(placed);
+        let built = NodeMesh { mesh: Arc::new(placed), solid: Arc::default() };
+        Ok((key, self.store(key, built, warnings, path, &label, pass)))
+    }
+
+    /// Caches a node's freshly built mesh and records the build in `pass`.
+    fn store(
+        &mut self,
+        key: Key,
+        built: NodeMesh,
+        warnings: Vec<String>,
+        path: &str,
+        label: &str,
+        pass: &mut Pass,
+    ) -> NodeMesh {
         pass.warnings.extend(warnings.iter().map(|w| format!("{label}: {w}")));
-        self.cache.insert(key, Entry { mesh: mesh.clone(), warnings: warnings.into() });
+        self.cache.insert(key, Entry { node: built.clone(), warnings: warnings.into() });
         self.total_evaluated += 1;
         pass.stats.evaluated.push(path.to_string());
         pass.control.done.fetch_add(1, Ordering::Relaxed);
         pass.control.set_current("");
-        Ok((key, mesh))
+        built
     }
 }
 
@@ -355,49 +406,62 @@ fn build_import(
 }
 
 /// The boolean of a composite's operands, skipping the kernel where bounding boxes decide.
-fn combine(op: Op, children: &[Arc<Mesh>]) -> Result<(Mesh, Vec<String>), EvalError> {
+fn combine(op: Op, children: &[NodeMesh]) -> Result<(Made, Vec<String>), EvalError> {
     let materials: BTreeMap<SourceTag, Material> =
-        children.iter().flat_map(|m| m.materials.iter().map(|(t, m)| (*t, m.clone()))).collect();
-    let nonempty: Vec<&Arc<Mesh>> = children.iter().filter(|m| !m.is_empty()).collect();
-    let apart = |a: &Mesh, b: &Mesh| !a.bbox().overlaps(&b.bbox());
+        children.iter().flat_map(|c| c.mesh.materials.iter().map(|(t, m)| (*t, m.clone()))).collect();
+    let nonempty: Vec<&NodeMesh> = children.iter().filter(|c| !c.mesh.is_empty()).collect();
+    let apart = |a: &NodeMesh, b: &NodeMesh| !a.mesh.bbox().overlaps(&b.mesh.bbox());
+    // The kernel on checked operands; an error about an operand names its index in `operands`.
+    let kernel = |operands: &[&NodeMesh]| -> Result<Made, EvalError> {
+        let solids =
+            operands.iter().enumerate().map(|(i, c)| c.solid(Operand::Index(i))).collect::<Result<Vec<_>, _>>()?;
+        Ok(Made::Solid(Solid::boolean_n(&solids, op)?))
+    };
     let mut out = match op {
         Op::Union => {
             let all_apart = nonempty.iter().enumerate().all(|(i, a)| nonempty.iter().skip(i + 1).all(|b| apart(a, b)));
             if all_apart {
-                concat(&nonempty)
+                Made::Mesh(concat(&nonempty))
             } else {
-                boolean_n(&nonempty.iter().map(|m| Mesh::clone(m)).collect::<Vec<_>>(), op)?
+                kernel(&nonempty)?
             }
         }
         Op::Intersection => {
             let any_apart = nonempty.iter().enumerate().any(|(i, a)| nonempty.iter().skip(i + 1).any(|b| apart(a, b)));
-            if children.iter().any(|m| m.is_empty()) || any_apart || nonempty.is_empty() {
-                Mesh::new()
+            if children.iter().any(|c| c.mesh.is_empty()) || any_apart || nonempty.is_empty() {
+                Made::Mesh(Mesh::new())
             } else if nonempty.len() == 1 {
-                concat(&nonempty)
+                Made::Mesh(concat(&nonempty))
             } else {
-                boolean_n(&nonempty.iter().map(|m| Mesh::clone(m)).collect::<Vec<_>>(), op)?
+                kernel(&nonempty)?
             }
         }
         Op::Difference => match children.first() {
-            None => Mesh::new(),
-            Some(first) if first.is_empty() => Mesh::new(),
+            None => Made::Mesh(Mesh::new()),
+            Some(first) if first.mesh.is_empty() => Made::Mesh(Mesh::new()),
             Some(first) => {
-                let cutters: Vec<&Arc<Mesh>> =
-                    children.iter().skip(1).filter(|m| !m.is_empty() && !apart(first, m)).collect();
+                let cutters: Vec<&NodeMesh> =
+                    children.iter().skip(1).filter(|c| !c.mesh.is_empty() && !apart(first, c)).collect();
                 if cutters.is_empty() {
-                    Mesh::clone(first)
+                    Made::Mesh(Mesh::clone(&first.mesh))
                 } else {
-                    let operands: Vec<Mesh> = std::iter::once(first).chain(cutters).map(|m| Mesh::clone(m)).collect();
-                    boolean_n(&operands, op)?
+                    kernel(&std::iter::once(first).chain(cutters).collect::<Vec<_>>())?
                 }
             }
         },
     };
-    let used: HashSet<SourceTag> = out.tags.iter().copied().collect();
-    out.materials = materials.into_iter().filter(|(t, _)| used.contains(t)).collect();
+    let (tags, empty) = match &out {
+        Made::Mesh(m) => (&m.tags, m.is_empty()),
+        Made::Solid(s) => (&s.mesh().tags, s.mesh().is_empty()),
+    };
+    let used: HashSet<SourceTag> = tags.iter().copied().collect();
+    let materials = materials.into_iter().filter(|(t, _)| used.contains(t)).collect();
+    match &mut out {
+        Made::Mesh(m) => m.materials = materials,
+        Made::Solid(s) => s.set_materials(materials),
+    }
     let mut warnings = Vec::new();
-    if out.is_empty() && children.iter().any(|m| !m.is_empty()) {
+    if empty && children.iter().any(|c| !c.mesh.is_empty()) {
         let what = match op {
             Op::Union => "union",
             Op::Intersection => "intersection",
@@ -408,10 +472,10 @@ fn combine(op: Op, children: &[Arc<Mesh>]) -> Result<(Mesh, Vec<String>), EvalEr
     Ok((out, warnings))
 }
 
-fn concat(meshes: &[&Arc<Mesh>]) -> Mesh {
+fn concat(meshes: &[&NodeMesh]) -> Mesh {
     let mut out = Mesh::new();
     for m in meshes {
-        out.append(m);
+        out.append(&m.mesh);
     }
     out
 }
