@@ -1,4 +1,12 @@
 //! The validity report: is a mesh a solid, and what shape is it in.
+//!
+//! Every boolean checks its result (and [`crate::boolean::boolean`] its operands) with this report, so
+//! the usual case — a clean solid — has a linear-time path: half-edges bucketed by their origin vertex,
+//! each directed edge looked up once among its end's few outgoing edges, and each vertex's fan walked
+//! once. Only when that path meets a problem does the general pass (half-edges sorted by undirected
+//! edge, fans by union–find over corners) count and locate every problem; both give the same report.
+
+use rayon::prelude::*;
 
 use super::Mesh;
 use crate::geom::{collinear3d, Aabb};
@@ -83,18 +91,163 @@ impl Validity {
         }
         let vertices = used.iter().filter(|&&u| u).count();
         let bbox = Aabb::from_points(used.iter().zip(&mesh.positions).filter(|(u, _)| **u).map(|(_, p)| *p));
+        // The metric half (each a sequential sum, so the bits do not depend on the thread count) runs
+        // beside the topology.
+        let ((degenerate_triangles, first_degenerate_triangle, volume, area), topology) = rayon::join(
+            || {
+                let (count, first) = degenerate(mesh);
+                (count, first, mesh.volume(), mesh.area())
+            },
+            || clean_topology(mesh).unwrap_or_else(|| general_topology(mesh, &used)),
+        );
+        let euler = vertices as i64 - topology.edges as i64 + mesh.triangles.len() as i64;
+        let closed_manifold =
+            topology.boundary_edges == 0 && topology.nonmanifold_edges == 0 && topology.nonmanifold_vertices == 0;
+        let genus = closed_manifold.then(|| (2 * topology.components as i64 - euler) / 2);
 
+        Validity {
+            triangles: mesh.triangles.len(),
+            vertices,
+            unused_vertices: nv - vertices,
+            edges: topology.edges,
+            boundary_edges: topology.boundary_edges,
+            first_boundary_vertex: topology.first_boundary_vertex,
+            nonmanifold_edges: topology.nonmanifold_edges,
+            first_nonmanifold_vertex: topology.first_nonmanifold_vertex,
+            misoriented_edges: topology.misoriented_edges,
+            first_misoriented_vertex: topology.first_misoriented_vertex,
+            nonmanifold_vertices: topology.nonmanifold_vertices,
+            first_nonmanifold_vertex_pinch: topology.first_nonmanifold_vertex_pinch,
+            degenerate_triangles,
+            first_degenerate_triangle,
+            components: topology.components,
+            euler,
+            genus,
+            volume,
+            area,
+            bbox,
+        }
+    }
+}
+
+/// The edge and vertex part of the report.
+#[derive(Debug, Default, PartialEq)]
+struct Topology {
+    edges: usize,
+    boundary_edges: usize,
+    first_boundary_vertex: Option<u32>,
+    nonmanifold_edges: usize,
+    first_nonmanifold_vertex: Option<u32>,
+    misoriented_edges: usize,
+    first_misoriented_vertex: Option<u32>,
+    nonmanifold_vertices: usize,
+    first_nonmanifold_vertex_pinch: Option<u32>,
+    components: usize,
+}
+
+/// The topology of a mesh whose every directed edge occurs once and has its reverse once (closed,
+/// edge-manifold, oriented), in linear time; `None` when the mesh is not like that (an index out of
+/// range, a repeated index, a boundary, non-manifold or misoriented edge), for the general pass.
+fn clean_topology(mesh: &Mesh) -> Option<Topology> {
+    let nv = mesh.positions.len();
+    let tris = &mesh.triangles;
+    // Outgoing half-edges of each vertex: `out[start[v]..start[v + 1]]` holds (destination, triangle).
+    let mut start = vec![0u32; nv + 1];
+    for tri in tris {
+        if tri.iter().any(|&i| i as usize >= nv) || tri[0] == tri[1] || tri[1] == tri[2] || tri[0] == tri[2] {
+            return None;
+        }
+        for &a in tri {
+            start[a as usize + 1] += 1;
+        }
+    }
+    for v in 0..nv {
+        start[v + 1] += start[v];
+    }
+    let mut next = start.clone();
+    let mut out = vec![(0u32, 0u32); 3 * tris.len()];
+    for (t, tri) in tris.iter().enumerate() {
+        for k in 0..3 {
+            let a = tri[k] as usize;
+            out[next[a] as usize] = (tri[(k + 1) % 3], t as u32);
+            next[a] += 1;
+        }
+    }
+    drop(next);
+    let outgoing = |v: u32| &out[start[v as usize] as usize..start[v as usize + 1] as usize];
+    let count_to = |v: u32, w: u32| outgoing(v).iter().filter(|h| h.0 == w).count();
+    // Every half-edge a → b having exactly one reverse b → a also makes a → b unique (it is the one
+    // reverse of that b → a), so one look-up per half-edge decides closed, manifold and oriented.
+    let unique_twins = |a: u32| outgoing(a).iter().all(|&(b, _)| count_to(b, a) == 1);
+    let (clean, comps) = rayon::join(
+        || (0..nv as u32).into_par_iter().with_min_len(4096).all(unique_twins),
+        || {
+            let mut comps = UnionFind::new(nv);
+            for a in 0..nv as u32 {
+                for &(b, _) in outgoing(a) {
+                    if a < b {
+                        comps.union(a as usize, b as usize);
+                    }
+                }
+            }
+            comps
+        },
+    );
+    if !clean {
+        return None;
+    }
+    let mut comps = comps;
+    // Around vertex v, triangle (v, b, c) passes on to the triangle of half-edge v → c (the reverse of
+    // its edge c → v): a walk from one outgoing edge visits the whole fan; a shorter cycle is a pinch.
+    let pinched = |v: u32| -> bool {
+        let around = outgoing(v);
+        let Some(&(first, _)) = around.first() else {
+            return false;
+        };
+        let (mut b, mut steps) = (first, 0);
+        loop {
+            let Some(&(_, t)) = around.iter().find(|h| h.0 == b) else {
+                return true;
+            };
+            let tri = tris[t as usize];
+            b = if tri[0] == v {
+                tri[2]
+            } else if tri[1] == v {
+                tri[0]
+            } else {
+                tri[1]
+            };
+            steps += 1;
+            if b == first || steps > around.len() {
+                break;
+            }
+        }
+        steps != around.len()
+    };
+    let (nonmanifold_vertices, components) = rayon::join(
+        || (0..nv as u32).into_par_iter().with_min_len(4096).filter(|&v| pinched(v)).count(),
+        || (0..nv).filter(|&v| start[v + 1] > start[v] && comps.find(v) == v).count(),
+    );
+    let first_nonmanifold_vertex_pinch =
+        if nonmanifold_vertices > 0 { (0..nv as u32).find(|&v| pinched(v)) } else { None };
+    Some(Topology {
+        edges: tris.len() * 3 / 2,
+        nonmanifold_vertices,
+        first_nonmanifold_vertex_pinch,
+        components,
+        ..Topology::default()
+    })
+}
+
+/// The topology of any mesh: half-edges sorted by undirected edge, fans by union–find over corners.
+fn general_topology(mesh: &Mesh, used: &[bool]) -> Topology {
+    let nv = mesh.positions.len();
+    {
         // Directed half-edges sorted by their undirected key: one pass gives every edge's faces.
         let mut half: Vec<(u32, u32, bool, u32)> = Vec::with_capacity(mesh.triangles.len() * 3);
-        let mut degenerate_triangles = 0;
-        let mut first_degenerate_triangle = None;
         for (t, tri) in mesh.triangles.iter().enumerate() {
-            if tri.iter().any(|&i| i as usize >= nv) || is_degenerate(mesh, tri) {
-                degenerate_triangles += 1;
-                first_degenerate_triangle.get_or_insert(t);
-                if tri.iter().any(|&i| i as usize >= nv) {
-                    continue;
-                }
+            if tri.iter().any(|&i| i as usize >= nv) {
+                continue;
             }
             for k in 0..3 {
                 let (a, b) = (tri[k], tri[(k + 1) % 3]);
@@ -168,14 +321,7 @@ impl Validity {
         let first_nonmanifold_vertex_pinch = pinched.iter().position(|&p| p).map(|v| v as u32);
 
         let components = (0..nv).filter(|&v| used[v] && comps.find(v) == v).count();
-        let euler = vertices as i64 - edges as i64 + mesh.triangles.len() as i64;
-        let closed_manifold = boundary_edges == 0 && nonmanifold_edges == 0 && nonmanifold_vertices == 0;
-        let genus = closed_manifold.then(|| (2 * components as i64 - euler) / 2);
-
-        Validity {
-            triangles: mesh.triangles.len(),
-            vertices,
-            unused_vertices: nv - vertices,
+        Topology {
             edges,
             boundary_edges,
             first_boundary_vertex,
@@ -185,16 +331,18 @@ impl Validity {
             first_misoriented_vertex,
             nonmanifold_vertices,
             first_nonmanifold_vertex_pinch,
-            degenerate_triangles,
-            first_degenerate_triangle,
             components,
-            euler,
-            genus,
-            volume: mesh.volume(),
-            area: mesh.area(),
-            bbox,
         }
     }
+}
+
+/// Number of degenerate triangles (an index out of range counts too) and the first one.
+fn degenerate(mesh: &Mesh) -> (usize, Option<usize>) {
+    let nv = mesh.positions.len();
+    let bad = |tri: &[u32; 3]| tri.iter().any(|&i| i as usize >= nv) || is_degenerate(mesh, tri);
+    let count = mesh.triangles.par_iter().with_min_len(4096).filter(|tri| bad(tri)).count();
+    let first = if count > 0 { mesh.triangles.iter().position(bad) } else { None };
+    (count, first)
 }
 
 /// Repeated index, or three corners exactly on one line (all three axis projections collinear).
@@ -238,6 +386,7 @@ impl UnionFind {
 mod tests {
     use glam::DVec3;
 
+    use super::{clean_topology, general_topology};
     use crate::mesh::test_shapes::{cube, cube_at, square_torus};
     use crate::mesh::Mesh;
 
@@ -314,6 +463,29 @@ mod tests {
         let v = m.validity();
         assert_eq!(v.degenerate_triangles, 2);
         assert_eq!(v.first_degenerate_triangle, Some(12));
+    }
+
+    #[test]
+    fn linear_and_general_passes_agree() {
+        let sphere = crate::mesh::uv_sphere(DVec3::ZERO, 1.0, 24, 12, Default::default()).expect("sphere");
+        let mut pinched = cube(1.0);
+        pinched.append(&cube_at(DVec3::ONE, 1.0));
+        let mut two = cube(1.0);
+        two.append(&cube_at(DVec3::splat(3.0), 1.0));
+        let mut unused = cube(1.0);
+        unused.positions.push(DVec3::splat(9.0));
+        for m in [cube(1.0), square_torus(), sphere, weld_exact(pinched), two, unused] {
+            let used: Vec<bool> =
+                (0..m.positions.len()).map(|v| m.triangles.iter().flatten().any(|&i| i as usize == v)).collect();
+            let clean = clean_topology(&m).expect("a clean mesh takes the linear path");
+            assert_eq!(clean, general_topology(&m, &used));
+        }
+        let mut open = cube(1.0);
+        open.triangles.pop();
+        assert_eq!(clean_topology(&open), None);
+        let mut flipped = cube(1.0);
+        flipped.triangles[0].swap(1, 2);
+        assert_eq!(clean_topology(&flipped), None);
     }
 
     fn weld_exact(m: Mesh) -> Mesh {
