@@ -172,14 +172,17 @@ impl Sides<'_> {
     /// side of the other's plane, and no edge × edge direction separates them.
     fn leaf_pairs(&self, la: &[u32], lb: &[u32]) -> Vec<(u32, u32)> {
         let mut out = Vec::new();
+        // Planes are computed once per triangle of the leaf, not once per combination.
+        let planes_b: Vec<Plane> = lb.iter().map(|&y| Plane::of(&self.tb[y as usize])).collect();
         for &x in la {
             let tx = &self.ta[x as usize];
             let bx = grow(&tx.bbox, self.margin);
-            for &y in lb {
+            let px = Plane::of(tx);
+            for (&y, py) in lb.iter().zip(&planes_b) {
                 let ty = &self.tb[y as usize];
                 if bx.overlaps(&ty.bbox)
-                    && !one_side(tx, &ty.v)
-                    && !one_side(ty, &tx.v)
+                    && !px.one_side(&ty.v)
+                    && !py.one_side(&tx.v)
                     && !edges_separate(tx, ty, self.margin)
                 {
                     out.push((x, y));
@@ -196,28 +199,49 @@ const SIDE_REL_ERR: f64 = 1e-12;
 /// Absolute floor of that bound, for coordinates whose products reach the subnormal range.
 const SIDE_ABS_ERR: f64 = 1e-300;
 
-/// True when all three points lie strictly on one side of the plane of `t`, decided by f64 values whose
-/// rounding error is bounded far below the margin (so `true` agrees with exact `orient3d`); a point
-/// within the margin answers `false`, and the exact stage decides.
+/// [`Plane::one_side`] of the plane of `t`.
+#[cfg(test)]
 fn one_side(t: &Tri, p: &[DVec3; 3]) -> bool {
-    let e = t.edges();
-    let (n, o) = (e[0].cross(e[1]), t.v[0]);
-    let norm1 = |v: DVec3| v.x.abs() + v.y.abs() + v.z.abs();
-    let k = SIDE_REL_ERR * norm1(e[0]) * norm1(e[1]);
-    let side = |q: DVec3| {
-        let d = q - o;
-        let s = n.dot(d);
-        let err = k * norm1(d) + SIDE_ABS_ERR;
-        if s > err {
-            1
-        } else if s < -err {
-            -1
-        } else {
-            0
-        }
-    };
-    let s0 = side(p[0]);
-    s0 != 0 && side(p[1]) == s0 && side(p[2]) == s0
+    Plane::of(t).one_side(p)
+}
+
+/// The plane of a triangle for [`Plane::one_side`]: a point on it, its (unnormalised) normal and the
+/// error factor of the side value.
+struct Plane {
+    o: DVec3,
+    n: DVec3,
+    k: f64,
+}
+
+fn norm1(v: DVec3) -> f64 {
+    v.x.abs() + v.y.abs() + v.z.abs()
+}
+
+impl Plane {
+    fn of(t: &Tri) -> Plane {
+        let e = t.edges();
+        Plane { o: t.v[0], n: e[0].cross(e[1]), k: SIDE_REL_ERR * norm1(e[0]) * norm1(e[1]) }
+    }
+
+    /// True when all three points lie strictly on one side of the plane, decided by f64 values whose
+    /// rounding error is bounded far below the margin (so `true` agrees with exact `orient3d`); a point
+    /// within the margin answers `false`, and the exact stage decides.
+    fn one_side(&self, p: &[DVec3; 3]) -> bool {
+        let side = |q: DVec3| {
+            let d = q - self.o;
+            let s = self.n.dot(d);
+            let err = self.k * norm1(d) + SIDE_ABS_ERR;
+            if s > err {
+                1
+            } else if s < -err {
+                -1
+            } else {
+                0
+            }
+        };
+        let s0 = side(p[0]);
+        s0 != 0 && side(p[1]) == s0 && side(p[2]) == s0
+    }
 }
 
 /// True when one of the nine directions `edge of s × edge of t` separates the two triangles by more
@@ -257,7 +281,7 @@ fn touches(t: &Tri, center: DVec3, half: DVec3, margin: f64) -> bool {
     let n = edges[0].cross(edges[1]);
     let (p0, p1, p2) = (n.dot(v[0]), n.dot(v[1]), n.dot(v[2]));
     let r = half.x * n.x.abs() + half.y * n.y.abs() + half.z * n.z.abs() + tol(n);
-    if p0.min(p1).min(p2) > r || p0.max(p1).max(p2) < -r {
+    if (p0 > r && p1 > r && p2 > r) || (p0 < -r && p1 < -r && p2 < -r) {
         return false;
     }
     // Edge k runs from corner k to corner k+1, so those two project alike; the third corner is k+2.
@@ -269,23 +293,30 @@ fn touches(t: &Tri, center: DVec3, half: DVec3, margin: f64) -> bool {
         // e × X = (0, e.z, −e.y)
         let (pa, pb) = (e.z * a.y - e.y * a.z, e.z * b.y - e.y * b.z);
         let r = half.y * ez + half.z * ey + tol_e;
-        if pa.min(pb) > r || pa.max(pb) < -r {
+        if apart(pa, pb, r) {
             return false;
         }
         // e × Y = (−e.z, 0, e.x)
         let (pa, pb) = (e.x * a.z - e.z * a.x, e.x * b.z - e.z * b.x);
         let r = half.x * ez + half.z * ex + tol_e;
-        if pa.min(pb) > r || pa.max(pb) < -r {
+        if apart(pa, pb, r) {
             return false;
         }
         // e × Z = (e.y, −e.x, 0)
         let (pa, pb) = (e.y * a.x - e.x * a.y, e.y * b.x - e.x * b.y);
         let r = half.x * ey + half.y * ex + tol_e;
-        if pa.min(pb) > r || pa.max(pb) < -r {
+        if apart(pa, pb, r) {
             return false;
         }
     }
     true
+}
+
+/// Both projections beyond `r` on the same side (plain comparisons: cheaper than `min`/`max`, which
+/// also handle NaN, and coordinates here are finite).
+#[inline]
+fn apart(pa: f64, pb: f64, r: f64) -> bool {
+    (pa > r && pb > r) || (pa < -r && pb < -r)
 }
 
 /// [`touches`] for a bare triangle and a closed box, including the box's own axes, with a margin
