@@ -109,36 +109,31 @@ pub fn boolean_n(operands: &[Mesh], op: Op) -> Result<Mesh, BooleanError> {
 /// The n-ary evaluation on checked operands. Operands are borrowed, not copied, unless they need
 /// [`cleaned`]: a lone operand comes back in result form, borrowed if it already was.
 fn fold_operands<'a>(operands: &[&'a Mesh], op: Op) -> Result<Cow<'a, Mesh>, BooleanError> {
-    let done = match (op, operands) {
-        (_, []) => Mesh::new(),
+    match (op, operands) {
+        (_, []) => Ok(Cow::Owned(Mesh::new())),
+        (Op::Difference, [first]) => Ok(cleaned(first)),
         (Op::Difference, [first, rest @ ..]) => {
-            if rest.is_empty() {
-                return Ok(cleaned(first));
-            }
             let tool = fold(rest.iter().map(|m| cleaned(m)).collect(), Op::Union)?;
-            solve(first, &tool, Op::Difference)?
+            Ok(Cow::Owned(solve(first, &tool, Op::Difference)?))
         }
-        _ => {
-            return fold(operands.iter().map(|m| cleaned(m)).collect(), op);
-        }
-    };
-    Ok(Cow::Owned(done))
+        _ => fold(operands.iter().map(|m| cleaned(m)).collect(), op),
+    }
 }
 
 /// Balanced pairwise reduction (depth log n keeps intermediate meshes small and work parallel). A lone
 /// operand stays borrowed.
 fn fold(mut level: Vec<Cow<'_, Mesh>>, op: Op) -> Result<Cow<'_, Mesh>, BooleanError> {
     while level.len() > 1 {
-        let mut next: Vec<Option<Result<Mesh, BooleanError>>> = level
+        let next: Vec<Option<Result<Mesh, BooleanError>>> = level
             .par_chunks(2)
             .map(|c| match c {
                 [x, y] => Some(solve(x, y, op)),
                 _ => None,
             })
             .collect();
-        let odd = (level.len() % 2 == 1).then(|| level.pop()).flatten();
+        let odd = if level.len().is_multiple_of(2) { None } else { level.pop() };
         let mut solved: Vec<Cow<'_, Mesh>> = Vec::with_capacity(next.len());
-        for r in next.drain(..).flatten() {
+        for r in next.into_iter().flatten() {
             solved.push(Cow::Owned(r?));
         }
         solved.extend(odd);

@@ -179,7 +179,7 @@ fn clean_topology(mesh: &Mesh) -> Option<Topology> {
     // Every half-edge a → b having exactly one reverse b → a also makes a → b unique (it is the one
     // reverse of that b → a), so one look-up per half-edge decides closed, manifold and oriented.
     let unique_twins = |a: u32| outgoing(a).iter().all(|&(b, _)| count_to(b, a) == 1);
-    let (clean, comps) = rayon::join(
+    let (clean, mut comps) = rayon::join(
         || (0..nv as u32).into_par_iter().with_min_len(4096).all(unique_twins),
         || {
             let mut comps = UnionFind::new(nv);
@@ -196,7 +196,6 @@ fn clean_topology(mesh: &Mesh) -> Option<Topology> {
     if !clean {
         return None;
     }
-    let mut comps = comps;
     // Around vertex v, triangle (v, b, c) passes on to the triangle of half-edge v → c (the reverse of
     // its edge c → v): a walk from one outgoing edge visits the whole fan; a shorter cycle is a pinch.
     let pinched = |v: u32| -> bool {
