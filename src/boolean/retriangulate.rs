@@ -132,7 +132,13 @@ const QUANTUM: f64 = 4503599627370496.0;
 
 /// Builds the subdivision of both meshes along the pair results.
 pub(crate) fn subdivide(ops: &Operands, pairs: &[PairResult]) -> Result<Subdivision, BooleanError> {
-    let mut pts = Points { positions: Vec::new(), on_both: Vec::new(), by_coord: FxMap::default() };
+    // Sized for every input vertex and a new point per pair up front: no rehash while filling.
+    let n = ops.mesh[0].positions.len() + ops.mesh[1].positions.len() + pairs.len();
+    let mut pts = Points {
+        positions: Vec::with_capacity(n),
+        on_both: Vec::with_capacity(n),
+        by_coord: FxMap::with_capacity_and_hasher(n, Default::default()),
+    };
     let vid: [Vec<u32>; 2] = [0, 1].map(|s| ops.mesh[s].positions.iter().map(|&p| pts.id(p)).collect());
     let mut names: FxMap<Name, u32> = FxMap::default();
     let mut marks = [Marks::default(), Marks::default()];
