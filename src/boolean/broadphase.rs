@@ -105,8 +105,11 @@ impl Sides<'_> {
         lo.max[axis] = mid;
         hi.min[axis] = mid;
         let (n_a, n_b) = (la.len(), lb.len());
-        let (a_lo, a_hi) = self.partition(self.ta, &la, [&lo, &hi], axis, mid);
-        let (b_lo, b_hi) = self.partition(self.tb, &lb, [&lo, &hi], axis, mid);
+        let part_a = || self.partition(self.ta, &la, [&lo, &hi], axis, mid);
+        let part_b = || self.partition(self.tb, &lb, [&lo, &hi], axis, mid);
+        // The first splits hold nearly every triangle and would run on one thread before the halves fork.
+        let ((a_lo, a_hi), (b_lo, b_hi)) =
+            if n_a + n_b > PARALLEL_MIN { rayon::join(part_a, part_b) } else { (part_a(), part_b()) };
         drop((la, lb));
         let go = |c: Aabb, ca: Vec<u32>, cb: Vec<u32>| {
             if ca.is_empty() || cb.is_empty() {
