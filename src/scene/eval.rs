@@ -551,6 +551,21 @@ mod tests {
     }
 
     #[test]
+    fn operands_are_checked_once_and_composite_results_not_at_all() {
+        let scene = scene();
+        let mut ev = Evaluator::new();
+        let first = ev.evaluate(&scene, Path::new(".")).unwrap();
+        // The union's result came from the kernel as a checked solid; its two bodies were checked as
+        // operands; the lone cone was never an operand, so it was never checked.
+        let checked = ev.cache.values().filter(|e| e.node.solid.get().is_some()).count();
+        assert_eq!((ev.cache.len(), checked), (4, 3));
+        let union = ev.cache.values().find(|e| Arc::ptr_eq(&e.node.mesh, &first.nodes[0].mesh)).expect("union entry");
+        let solid = union.node.solid.get().expect("the union's result is a solid");
+        assert!(Arc::ptr_eq(solid.shared(), &union.node.mesh));
+        assert!(first.nodes[0].mesh.validity().is_solid());
+    }
+
+    #[test]
     fn the_cache_stays_correct_whenever_a_pass_is_cancelled() {
         let scene = scene();
         let reference = Evaluator::new().evaluate(&scene, Path::new(".")).unwrap();
