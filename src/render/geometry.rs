@@ -54,7 +54,7 @@ where
 
 /// What the shader needs of a rasterized triangle. Aligned to a cache line so that fetching one
 /// (a cache miss at almost every triangle change along a row) touches one line, not two.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 #[repr(align(64))]
 pub struct ShadeTri {
     /// Vertex indices (in the rasterized corner order).
@@ -162,25 +162,30 @@ pub fn build(items: &[&RenderItem], p: &Params) -> Geometry {
 /// [`build`] into `geo`, reusing its allocations (a renderer drawing frame after frame keeps
 /// tens of megabytes of vertices and triangles instead of faulting them in again).
 pub fn build_into(items: &[&RenderItem], p: &Params, geo: &mut Geometry) {
-    geo.vertices.clear();
-    geo.varyings.clear();
-    geo.surfaces.clear();
-    geo.raster.clear();
-    geo.shade.clear();
+    // The per-vertex and per-triangle arrays keep last frame's length until they are resized
+    // to this frame's: to about the same length, which writes next to nothing, where clearing
+    // and refilling would write every element twice (the filler, then the value).
+    let n_vertices = items.iter().map(|i| i.mesh.positions.len()).sum();
+    geo.vertices.resize(n_vertices, VertexOut::default());
+    geo.varyings.resize(n_vertices, Varying::default());
+    geo.surfaces.resize(if p.needs_surface() { n_vertices } else { 0 }, Surface::default());
     geo.extra.clear();
     let mut pending = Vec::new();
+    let (mut job_base, mut base) = (0, 0u32);
     for (item_index, item) in items.iter().enumerate() {
-        let base = geo.vertices.len() as u32;
-        transform_vertices(item, p, geo);
+        transform_vertices(item, p, geo, base as usize);
         let mesh = &item.mesh;
         let (verts, surfaces) = (&geo.vertices, &geo.surfaces);
         let mirrored = item.mirrored();
         let jobs = mesh.triangles.len().div_ceil(CHUNK);
-        if geo.scratch.len() < jobs {
-            geo.scratch.resize_with(jobs, Chunk::default);
+        if geo.scratch.len() < job_base + jobs {
+            geo.scratch.resize_with(job_base + jobs, Chunk::default);
         }
-        geo.scratch[..jobs].par_iter_mut().zip(mesh.triangles.par_chunks(CHUNK)).enumerate().for_each(
-            |(c, (out, chunk))| {
+        geo.scratch[job_base..job_base + jobs]
+            .par_iter_mut()
+            .zip(mesh.triangles.par_chunks(CHUNK))
+            .enumerate()
+            .for_each(|(c, (out, chunk))| {
                 out.raster.clear();
                 out.shade.clear();
                 out.extra.clear();
@@ -216,23 +221,54 @@ pub fn build_into(items: &[&RenderItem], p: &Params, geo: &mut Geometry) {
                         }
                     }
                 }
-            },
-        );
-        let results = &mut geo.scratch[..jobs];
-        let n: usize = results.iter().map(|r| r.raster.len()).sum();
-        geo.raster.reserve(n);
-        geo.shade.reserve(n);
-        for r in results {
-            geo.raster.extend_from_slice(&r.raster);
-            geo.shade.extend_from_slice(&r.shade);
-            geo.extra.extend_from_slice(&r.extra);
-            pending.append(&mut r.clip);
-        }
+            });
+        job_base += jobs;
+        base += mesh.positions.len() as u32;
+    }
+    let results = &mut geo.scratch[..job_base];
+    append_chunks(results, &mut geo.raster, &mut geo.shade, &mut geo.extra);
+    for r in results {
+        pending.append(&mut r.clip);
     }
     for t in pending {
         clip_and_setup(geo, &t, p);
     }
-    geo.raster.par_iter_mut().enumerate().for_each(|(i, r)| r.id = i as u32);
+}
+
+/// Sets `raster` and `shade` to the jobs' triangles in job order, numbering each raster triangle
+/// by its index. The copy (a hundred megabytes for a million triangles) runs in parallel, each
+/// job into its own slice; the arrays keep their length from the last frame, so resizing them
+/// to about the same length writes next to nothing.
+fn append_chunks(
+    chunks: &[Chunk],
+    raster: &mut Vec<RasterTri>,
+    shade: &mut Vec<ShadeTri>,
+    extra: &mut Vec<ShadeExtra>,
+) {
+    let n: usize = chunks.iter().map(|c| c.raster.len()).sum();
+    raster.resize(n, RasterTri::default());
+    shade.resize(n, ShadeTri::default());
+    let mut slices = Vec::with_capacity(chunks.len());
+    let (mut r_rest, mut s_rest) = (&mut raster[..], &mut shade[..]);
+    let mut first = 0;
+    for c in chunks {
+        let k = c.raster.len();
+        let (r, rr) = std::mem::take(&mut r_rest).split_at_mut(k);
+        let (s, sr) = std::mem::take(&mut s_rest).split_at_mut(k);
+        (r_rest, s_rest) = (rr, sr);
+        slices.push((c, r, s, first));
+        first += k;
+    }
+    slices.into_par_iter().for_each(|(c, r, s, first)| {
+        for (i, (out, t)) in r.iter_mut().zip(&c.raster).enumerate() {
+            *out = *t;
+            out.id = (first + i) as u32;
+        }
+        s.copy_from_slice(&c.shade);
+    });
+    for c in chunks {
+        extra.extend_from_slice(&c.extra);
+    }
 }
 
 fn fetch<T>(verts: &[T], v: [u32; 3]) -> Option<[&T; 3]> {
@@ -263,20 +299,17 @@ fn flat_lighting(w: [Vec3; 3], lighting: &Lighting) -> [f32; 2] {
 }
 
 /// Transforms the vertices of `item` to clip space and computes what the shader needs of them,
-/// appending to `geo`'s vertex arrays.
-fn transform_vertices(item: &RenderItem, p: &Params, geo: &mut Geometry) {
+/// into `geo`'s vertex arrays from index `start`.
+fn transform_vertices(item: &RenderItem, p: &Params, geo: &mut Geometry, start: usize) {
     let model = item.transform.as_mat4();
     let mvp = (p.view_proj * item.transform).as_mat4();
     let normal_m = Mat3::from_mat4(model).inverse().transpose();
     let gouraud = p.shading == Shading::Gouraud;
     let mesh = &item.mesh;
-    let start = geo.vertices.len();
-    let n = mesh.positions.len();
-    geo.vertices.resize(start + n, VertexOut::default());
-    geo.varyings.resize(start + n, Varying::default());
+    let end = start + mesh.positions.len();
     let surface =
         |pos: Vec3, n: Vec3| Surface { world: model.transform_point3(pos), normal: (normal_m * n).normalize_or_zero() };
-    let vertices = geo.vertices[start..].par_iter_mut().zip(geo.varyings[start..].par_iter_mut());
+    let vertices = geo.vertices[start..end].par_iter_mut().zip(geo.varyings[start..end].par_iter_mut());
     vertices.zip(mesh.positions.par_iter().zip(mesh.normals.par_iter())).for_each(|((o, vary), (pos, n))| {
         let clip = mvp * pos.extend(1.0);
         let code = outcode(clip);
@@ -288,8 +321,7 @@ fn transform_vertices(item: &RenderItem, p: &Params, geo: &mut Geometry) {
         *vary = Varying { shadow, diffuse, specular };
     });
     if p.needs_surface() {
-        geo.surfaces.resize(start + n, Surface::default());
-        let out = geo.surfaces[start..].par_iter_mut();
+        let out = geo.surfaces[start..end].par_iter_mut();
         out.zip(mesh.positions.par_iter().zip(mesh.normals.par_iter())).for_each(|(o, (pos, n))| {
             *o = surface(*pos, *n);
         });
@@ -311,8 +343,9 @@ fn shade_tri(
     let inv = 1.0 / area;
     let bary = [(p2[1] - p0[1]) * inv, (p0[0] - p2[0]) * inv, (p0[1] - p1[1]) * inv, (p1[0] - p0[0]) * inv];
     let len = |a: [f32; 2], b: [f32; 2]| ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt();
-    let opposite = [len(p1, p2), len(p2, p0), len(p0, p1)];
-    let altitude = [0, 1, 2].map(|k| if edge_original[s.order[k]] { area / opposite[k] } else { f32::INFINITY });
+    // Only the wireframe reads altitudes, and only of original edges: skip the roots otherwise.
+    let opposite = |k: usize| [len(p1, p2), len(p2, p0), len(p0, p1)][k];
+    let altitude = [0, 1, 2].map(|k| if edge_original[s.order[k]] { area / opposite(k) } else { f32::INFINITY });
     let tri = ShadeTri { v: s.order.map(|k| v[k]), origin: p0, bary, inv_w: s.order.map(|k| inv_w[k]), albedo, item };
     (tri, ShadeExtra { altitude, flat })
 }
@@ -352,7 +385,7 @@ fn clip_and_setup(geo: &mut Geometry, t: &Pending, p: &Params) {
         let original =
             [poly[i].edge_original, i + 1 == n - 1 && poly[n - 1].edge_original, i == 1 && poly[0].edge_original]
                 .map(|e| e && t.outlined);
-        if let Some(s) = raster::setup(screen, Cull::Back, p.width, p.height, None, 0) {
+        if let Some(s) = raster::setup(screen, Cull::Back, p.width, p.height, None, geo.raster.len() as u32) {
             let v = corners.map(|k| base + k as u32);
             let inv_w = screen.map(|x| x.inv_w);
             geo.raster.push(s.tri);

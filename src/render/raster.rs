@@ -69,6 +69,14 @@ pub struct RasterTri {
     pub id: u32,
 }
 
+impl Default for RasterTri {
+    /// A placeholder that covers no pixel (all corners at the origin, empty bounds), for
+    /// buffers about to be overwritten.
+    fn default() -> Self {
+        RasterTri { x: [0; 3], y: [0; 3], bias: [1; 3], bbox: [1, 1, 0, 0], z: [f32::INFINITY, 0.0, 0.0], id: u32::MAX }
+    }
+}
+
 /// The result of setup: the raster triangle and the order in which it took the input corners
 /// (setup may swap two to make the orientation positive).
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -10,7 +10,7 @@
 
 use glam::dcamera::rh::proj::directx;
 use glam::dcamera::rh::view::look_at_mat4;
-use glam::{DMat4, DVec3, Mat4, Vec3, Vec4};
+use glam::{DMat4, DVec3, DVec4, Mat4, Vec3, Vec4};
 use rayon::prelude::*;
 
 use super::clip::{clip_triangle, outcode};
@@ -33,7 +33,10 @@ const CHUNK: usize = 4096;
 /// One depth map with its world → light clip transform.
 #[derive(Clone, Debug)]
 struct ShadowView {
-    view_proj: Mat4,
+    /// World → light clip space, then to texel units: the product of a point `p` is
+    /// (u·w, v·w, z, w) for texel coordinates (u, v) (y down) and depth z/w, so a lookup
+    /// divides by w (not even that for an orthographic map) and needs no viewport mapping.
+    texel_proj: Mat4,
     size: u32,
     depth: TiledDepth,
     /// World size of one texel: constant for an orthographic map, proportional to the distance
@@ -187,7 +190,7 @@ impl ShadowMap {
         };
         let p = p + n * (NORMAL_OFFSET * texel);
         match self.cube_center {
-            None => view.view_proj * p.extend(1.0),
+            None => view.texel_proj * p.extend(1.0),
             Some(_) => p.extend(1.0),
         }
     }
@@ -195,42 +198,42 @@ impl ShadowMap {
     /// [`ShadowMap::lit`] at coordinates from [`ShadowMap::coords`] (or a linear blend of them).
     #[inline]
     pub fn lit_at(&self, c: Vec4) -> f32 {
-        let (view, c) = match self.cube_center {
-            None => match self.views.first() {
-                Some(v) => (v, c),
-                None => return 1.0,
-            },
+        match self.cube_center {
+            None => self.views.first().map_or(1.0, |v| v.lit_texel(c)),
             Some(center) => {
                 let p = c.truncate();
-                match self.views.get(cube_face(p - center)) {
-                    Some(v) => (v, v.view_proj * p.extend(1.0)),
-                    None => return 1.0,
-                }
+                self.views.get(cube_face(p - center)).map_or(1.0, |v| v.lit_texel(v.texel_proj * p.extend(1.0)))
             }
-        };
+        }
+    }
+}
+
+impl ShadowView {
+    /// The lit fraction of the 3×3 kernel at `c` = (u·w, v·w, z, w) in this view's texel space.
+    #[inline]
+    fn lit_texel(&self, c: Vec4) -> f32 {
         if c.w <= 0.0 {
             return 1.0;
         }
         // An orthographic map has w = 1 (up to the rounding of interpolation): skip the division.
-        let inv = if matches!(view.texel, TexelSize::Constant(_)) { 1.0 } else { 1.0 / c.w };
+        let inv = if matches!(self.texel, TexelSize::Constant(_)) { 1.0 } else { 1.0 / c.w };
         let z = (c.z * inv).min(1.0);
         if z < 0.0 {
             return 1.0;
         }
-        let s = view.size as f32;
-        let u = (c.x * inv * 0.5 + 0.5) * s;
-        let v = (0.5 - c.y * inv * 0.5) * s;
+        let s = self.size as f32;
+        let (u, v) = (c.x * inv, c.y * inv);
         if !(u >= -1.0 && v >= -1.0 && u < s + 1.0 && v < s + 1.0) {
             return 1.0;
         }
         let mut lit = 0u32;
+        let map = &self.depth;
         if u >= 1.0 && v >= 1.0 && u < s - 1.0 && v < s - 1.0 {
             // The whole kernel is inside the map (the usual case): truncation is the floor, and
             // the three columns' offsets within a tile row serve all three rows.
             // Through u32 (u, v < size ≤ 8192): shorter than a saturating cast to 64 bits.
             let (x, y) = (u as u32 as usize, v as u32 as usize);
             let cols = [TiledDepth::column(x - 1), TiledDepth::column(x), TiledDepth::column(x + 1)];
-            let map = &view.depth;
             for ty in [y - 1, y, y + 1] {
                 let base = TiledDepth::row_base(map.tiles_x, ty);
                 for c in cols {
@@ -239,17 +242,24 @@ impl ShadowMap {
             }
         } else {
             // Truncating u + 1 ≥ 0 is its floor plus one (and avoids a libm call per pixel).
-            let (u, v, n) = ((u + 1.0) as i64 - 1, (v + 1.0) as i64 - 1, view.size as i64);
+            let (u, v, n) = ((u + 1.0) as i64 - 1, (v + 1.0) as i64 - 1, self.size as i64);
             for ty in v - 1..=v + 1 {
                 for tx in u - 1..=u + 1 {
                     let inside = tx >= 0 && ty >= 0 && tx < n && ty < n;
-                    let stored = if inside { view.depth.at(tx as usize, ty as usize) } else { f32::INFINITY };
+                    let stored = if inside { map.at(tx as usize, ty as usize) } else { f32::INFINITY };
                     lit += u32::from(z <= stored);
                 }
             }
         }
         PCF_FRACTION.get(lit as usize).copied().unwrap_or(1.0)
     }
+}
+
+/// Light clip space → (u·w, v·w, z, w) with texel coordinates u = (x/w·½ + ½)·size and
+/// v = (½ − y/w·½)·size (rows down), as [`ShadowView::texel_proj`] folds it in.
+fn clip_to_texel(size: u32) -> DMat4 {
+    let h = size as f64 * 0.5;
+    DMat4::from_cols(DVec4::new(h, 0.0, 0.0, 0.0), DVec4::new(0.0, -h, 0.0, 0.0), DVec4::Z, DVec4::new(h, h, 0.0, 1.0))
 }
 
 /// Which cube face sees direction `d` (major axis).
@@ -339,7 +349,12 @@ fn render_view(casters: &[&RenderItem], view_proj: DMat4, size: u32, texel: Texe
             });
         }
     });
-    ShadowView { view_proj: view_proj.as_mat4(), size, depth: TiledDepth::new(&depth, size as usize), texel }
+    ShadowView {
+        texel_proj: (clip_to_texel(size) * view_proj).as_mat4(),
+        size,
+        depth: TiledDepth::new(&depth, size as usize),
+        texel,
+    }
 }
 
 /// Sets up one caster triangle (clipped if it crosses a plane), culled as asked, biased.
