@@ -31,11 +31,15 @@ pub fn srgb_to_linear(x: f32) -> f32 {
     }
 }
 
-fn lut() -> &'static [u8; LUT_SIZE + 1] {
-    static LUT: OnceLock<[u8; LUT_SIZE + 1]> = OnceLock::new();
+/// Entries of the stored table: the next power of two above `LUT_SIZE`, so that masking an
+/// index proves it in bounds (the entries past `LUT_SIZE` are never read; they hold 255).
+const LUT_SLOTS: usize = 2 * LUT_SIZE;
+
+fn lut() -> &'static [u8; LUT_SLOTS] {
+    static LUT: OnceLock<[u8; LUT_SLOTS]> = OnceLock::new();
     LUT.get_or_init(|| {
-        let mut t = [0u8; LUT_SIZE + 1];
-        for (i, v) in t.iter_mut().enumerate() {
+        let mut t = [255u8; LUT_SLOTS];
+        for (i, v) in t.iter_mut().enumerate().take(LUT_SIZE + 1) {
             *v = (linear_to_srgb(i as f32 / LUT_SIZE as f32) * 255.0 + 0.5) as u8;
         }
         t
@@ -50,7 +54,7 @@ pub fn encode_srgb8(x: f32) -> u8 {
 
 /// The encoding table, fetched once for a loop of many pixels.
 #[derive(Clone, Copy, Debug)]
-pub struct SrgbEncoder(&'static [u8; LUT_SIZE + 1]);
+pub struct SrgbEncoder(&'static [u8; LUT_SLOTS]);
 
 impl SrgbEncoder {
     /// The shared table (built on first use).
@@ -61,11 +65,15 @@ impl SrgbEncoder {
     /// A linear value (clamped to [0, 1]) as an sRGB-encoded byte.
     #[inline]
     pub fn encode(&self, x: f32) -> u8 {
-        // NaN maps to 0 through the saturating float-to-int cast.
-        // Through u32: the value is at most LUT_SIZE + 0.5, and the saturating conversion to a
-        // 32-bit integer is shorter than to a 64-bit one.
-        let i = (x.clamp(0.0, 1.0) * LUT_SIZE as f32 + 0.5) as u32 as usize;
-        self.0[i.min(LUT_SIZE)]
+        // Clamped with compares that send NaN to 0 and compile to one `maxss` and one `minss`
+        // (`f32::max`/`min` add NaN fix-ups). Adding 2^23 to the scaled value, in [0, 2^14],
+        // leaves round(x · LUT_SIZE) in the low mantissa bits: the index without a
+        // float-to-integer conversion, whose saturating semantics cost compares and branches
+        // three times per pixel; the mask proves it in bounds.
+        let x = if x > 0.0 { x } else { 0.0 };
+        let x = if x < 1.0 { x } else { 1.0 };
+        let v = x * LUT_SIZE as f32 + 8_388_608.0;
+        self.0[v.to_bits() as usize & (LUT_SLOTS - 1)]
     }
 }
 

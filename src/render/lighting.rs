@@ -89,11 +89,32 @@ impl Lighting {
         (ndl, if ndh > 0.0 { ndh.powf(self.shininess) * self.specular } else { 0.0 })
     }
 
-    /// Final linear colour from albedo, the terms of [`Lighting::direct_terms`] and the lit
-    /// fraction (1 = unshadowed).
+    /// The final linear colour of a surface of `albedo` as `base + diffuse · (d · lit) +
+    /// specular · (s · lit)` for the terms (d, s) of [`Lighting::direct_terms`] and the lit
+    /// fraction (1 = unshadowed): the three colours of that sum, which a shader computes once
+    /// per triangle rather than per pixel.
     #[inline]
-    pub fn combine_terms(&self, albedo: Vec3, diffuse: f32, specular: f32, lit: f32) -> Vec3 {
-        albedo * (self.ambient + self.direct * (diffuse * lit)) + self.direct * (specular * lit)
+    pub fn tinted(&self, albedo: Vec3) -> Tinted {
+        Tinted { base: albedo * self.ambient, diffuse: albedo * self.direct, specular: self.direct }
+    }
+}
+
+/// The lighting of one albedo ([`Lighting::tinted`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Tinted {
+    /// Ambient light on the surface.
+    pub base: Vec3,
+    /// Direct diffuse light on the surface per unit of N·L.
+    pub diffuse: Vec3,
+    /// The highlight colour per unit of specular factor.
+    pub specular: Vec3,
+}
+
+impl Tinted {
+    /// The colour for direct terms `d`, `s` and lit fraction `lit`.
+    #[inline]
+    pub fn color(&self, d: f32, s: f32, lit: f32) -> Vec3 {
+        self.base + self.diffuse * (d * lit) + self.specular * (s * lit)
     }
 }
 
@@ -126,7 +147,7 @@ mod tests {
     #[test]
     fn lighting_shadow_scales_only_direct_light() {
         let lit = Lighting::new(&Light::default(), Eye::Towards(Vec3::Y), 0.5, 16.0);
-        let c = lit.combine_terms(Vec3::ONE, 0.5, 0.1, 0.0);
+        let c = lit.tinted(Vec3::ONE).color(0.5, 0.1, 0.0);
         assert!((c - lit.ambient).length() < 1e-6);
     }
 }

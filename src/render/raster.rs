@@ -224,6 +224,19 @@ pub fn raster_band<F: FnMut(usize, f32, u32)>(
     width: u32,
     mut frag: F,
 ) {
+    let w = width as usize;
+    raster_rows(tris, bin, y_start, rows, |row, x, z, id| frag(row * w + x, z, id));
+}
+
+/// [`raster_band`] calling `frag(row in the band, column, depth, id)` instead, for a buffer
+/// laid out otherwise than row-major (the tiled shadow map).
+pub fn raster_rows<F: FnMut(usize, usize, f32, u32)>(
+    tris: &[RasterTri],
+    bin: &[u32],
+    y_start: u32,
+    rows: u32,
+    mut frag: F,
+) {
     let y_end = y_start + rows - 1;
     for &ti in bin {
         let Some(t) = tris.get(ti as usize) else {
@@ -253,10 +266,10 @@ pub fn raster_band<F: FnMut(usize, f32, u32)>(
             let mut e = [0usize, 1, 2].map(|i| ex[i] * cx + ey[i] * cy + ec[i]);
             let step = ex.map(|v| v * ONE);
             let mut z = zc + zy * (py - by0) as f32;
-            let row = ((py - y_start) * width) as usize;
+            let row = (py - y_start) as usize;
             for px in bx0..=bx1 {
                 if (e[0] | e[1] | e[2]) >= 0 {
-                    frag(row + px as usize, z, t.id);
+                    frag(row, px as usize, z, t.id);
                 }
                 e[0] += step[0];
                 e[1] += step[1];

@@ -3,7 +3,7 @@
 //!
 //! Shading after visibility (deferred) means every pixel is lit once however deep the overdraw.
 
-use glam::{Vec3, Vec4};
+use glam::{Vec3, Vec3A, Vec4};
 
 use super::color::{Rgba, SrgbEncoder};
 use super::geometry::{Geometry, ShadeExtra, ShadeTri, Surface, Varying};
@@ -187,6 +187,12 @@ fn touch_row(p: &ShadeParams, vis: &[Px]) {
 }
 
 /// Shades pixels `x0..` of a row at height `y` (a pixel centre) that all show the triangle `cur`.
+///
+/// Along a row, each corner's perspective weight q_k = λ_k / w_k is linear in x, and so are
+/// their sum (1/w at the pixel) and every attribute's numerator Σ a_k q_k: the run computes
+/// each at its first pixel and per pixel step, and a pixel evaluates them at its offset (no
+/// accumulated rounding) and divides once, instead of rebuilding barycentrics and blending
+/// three corners per attribute.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn shade_run<const MODE: u8, const WIRE: bool>(
@@ -201,51 +207,59 @@ fn shade_run<const MODE: u8, const WIRE: bool>(
 ) {
     let Current { t, vary: [v0, v1, v2], surf, extra } = *cur;
     let lighting = p.lighting;
-    let dy = y - t.origin[1];
-    let (l1_row, l2_row) = (t.bary[1] * dy, t.bary[3] * dy);
+    // Barycentrics at the first pixel's centre and their change per pixel.
+    let (dx, dy) = (x0 as f32 + 0.5 - t.origin[0], y - t.origin[1]);
+    let l1 = t.bary[0] * dx + t.bary[1] * dy;
+    let l2 = t.bary[2] * dx + t.bary[3] * dy;
+    let l = Vec3A::new(1.0 - l1 - l2, l1, l2);
+    let dl = Vec3A::new(-t.bary[0] - t.bary[2], t.bary[0], t.bary[2]);
+    let inv_w = Vec3A::from(t.inv_w);
+    let (q, dq) = (l * inv_w, dl * inv_w);
+    let (s0, ds) = (q.element_sum(), dq.element_sum());
+    let gouraud_d = Vec3A::new(v0.diffuse, v1.diffuse, v2.diffuse);
+    let gouraud_s = Vec3A::new(v0.specular, v1.specular, v2.specular);
+    let (nd0, ndd, ns0, nsd) = (gouraud_d.dot(q), gouraud_d.dot(dq), gouraud_s.dot(q), gouraud_s.dot(dq));
     let shadow = [v0, v1, v2].map(|v| Vec4::from(v.shadow));
+    let sh0 = shadow[0] * q.x + shadow[1] * q.y + shadow[2] * q.z;
+    let shd = shadow[0] * dq.x + shadow[1] * dq.y + shadow[2] * dq.z;
+    let tint = lighting.tinted(t.albedo);
+    let perspective = matches!(p.depth_map, DepthMap::Perspective { .. });
     for (i, ((px, out), d_out)) in vis.iter().zip(rgba.chunks_exact_mut(4)).zip(depth.iter_mut()).enumerate() {
-        let dx = (x0 + i) as f32 + 0.5 - t.origin[0];
-        let l1 = t.bary[0] * dx + l1_row;
-        let l2 = t.bary[2] * dx + l2_row;
-        let l0 = 1.0 - l1 - l2;
-        let (q0, q1, q2) = (l0 * t.inv_w[0], l1 * t.inv_w[1], l2 * t.inv_w[2]);
-        let s = q0 + q1 + q2;
-        let (m0, m1, m2) = if s != 0.0 {
-            let r = 1.0 / s;
-            (q0 * r, q1 * r, q2 * r)
+        let fi = i as f32;
+        let s = s0 + ds * fi;
+        // 1/w is positive at every covered pixel; where rounding makes it vanish, fall back to
+        // affine weights (the blend of the corners' values without perspective).
+        let (r, nd, ns, sh, r_is_w) = if s != 0.0 {
+            (1.0 / s, nd0 + ndd * fi, ns0 + nsd * fi, sh0 + shd * fi, s > 0.0)
         } else {
-            (l0, l1, l2)
+            let la = l + dl * fi;
+            (1.0, gouraud_d.dot(la), gouraud_s.dot(la), shadow[0] * la.x + shadow[1] * la.y + shadow[2] * la.z, false)
         };
         let (d, sp) = match (MODE, surf) {
             (PHONG, Some([s0, s1, s2])) => {
-                let world = s0.world * m0 + s1.world * m1 + s2.world * m2;
-                let normal = s0.normal * m0 + s1.normal * m1 + s2.normal * m2;
+                let m = if s != 0.0 { (q + dq * fi) * r } else { l + dl * fi };
+                let world = s0.world * m.x + s1.world * m.y + s2.world * m.z;
+                let normal = s0.normal * m.x + s1.normal * m.y + s2.normal * m.z;
                 lighting.direct_terms(world, normal.normalize_or_zero())
             }
             (FLAT, _) => extra.map_or((0.0, 0.0), |e| (e.flat[0], e.flat[1])),
-            _ => (
-                v0.diffuse * m0 + v1.diffuse * m1 + v2.diffuse * m2,
-                v0.specular * m0 + v1.specular * m1 + v2.specular * m2,
-            ),
+            _ => (nd * r, ns * r),
         };
         let lit = match p.shadow {
             // Points the light does not reach directly need no shadow lookup.
-            Some(sm) if d != 0.0 || sp != 0.0 => sm.lit_at(shadow[0] * m0 + shadow[1] * m1 + shadow[2] * m2),
+            Some(sm) if d != 0.0 || sp != 0.0 => sm.lit_at(sh * r),
             _ => 1.0,
         };
-        let mut c = lighting.combine_terms(t.albedo, d, sp, lit);
+        let mut c = tint.color(d, sp, lit);
         if let (true, Some((half, ink)), Some(e)) = (WIRE, p.wireframe, extra) {
-            let dist = (l0 * e.altitude[0]).min(l1 * e.altitude[1]).min(l2 * e.altitude[2]);
+            let la = l + dl * fi;
+            let dist = (la.x * e.altitude[0]).min(la.y * e.altitude[1]).min(la.z * e.altitude[2]);
             if dist < half {
                 c = Vec3::new(ink[0], ink[1], ink[2]);
             }
         }
         out.copy_from_slice(&[enc.encode(c.x), enc.encode(c.y), enc.encode(c.z), 255]);
-        // A perspective view's eye depth is the clip w, whose reciprocal was just interpolated.
-        *d_out = match p.depth_map {
-            DepthMap::Perspective { .. } if s > 0.0 => 1.0 / s,
-            dm => dm.eye_depth(px.z),
-        };
+        // A perspective view's eye depth is the clip w, the reciprocal of the interpolated 1/w.
+        *d_out = if perspective && r_is_w { r } else { p.depth_map.eye_depth(px.z) };
     }
 }

@@ -57,31 +57,44 @@ const TILE: usize = 4;
 /// A depth map stored in 4×4 tiles, so that the 3×3 kernel of a lookup touches two cache lines
 /// on average instead of three or four, and a screen row that crosses the map diagonally
 /// reuses the lines of its neighbours (row-major storage puts every texel row on its own line).
+///
+/// Per tile it also keeps the nearest and farthest depth of the tile and its eight neighbours:
+/// every texel of a kernel centred in the tile is among them, so a receiver nearer than the
+/// nearest is fully lit and one beyond the farthest fully shadowed, exactly as the nine
+/// compares would say, from one load of a small table (a 1024² map has a 512 KiB table, which
+/// stays in cache where the map does not). Only pixels near a shadow's edge or on a caster's
+/// own sloping surface read the nine texels.
 #[derive(Clone, Debug)]
 struct TiledDepth {
     /// Tiles per row.
     tiles_x: usize,
     texels: Vec<f32>,
+    /// Per tile, (nearest, farthest) depth over it and its neighbours.
+    bounds: Vec<[f32; 2]>,
 }
 
 impl TiledDepth {
-    /// The row-major `size`² map `rows` re-laid in tiles (padded with infinitely far texels),
-    /// one row of tiles per parallel job.
-    fn new(rows: &[f32], size: usize) -> TiledDepth {
+    /// A `size`² map (padded with infinitely far texels) whose bands of [`raster::BAND_ROWS`]
+    /// rows `fill(band, first row, rows, band texels, tiles per row)` writes in parallel, at
+    /// [`TiledDepth::row_base`] of the row within the band plus [`TiledDepth::column`].
+    fn from_bands<F>(size: usize, fill: F) -> TiledDepth
+    where
+        F: Fn(usize, u32, u32, &mut [f32], usize) + Sync,
+    {
         let tiles_x = size.div_ceil(TILE);
         let mut texels = vec![f32::INFINITY; tiles_x * tiles_x * TILE * TILE];
-        let per_tile_row = (tiles_x * TILE * TILE).max(1);
-        let sources = rows.par_chunks((size * TILE).max(1));
-        texels.par_chunks_mut(per_tile_row).zip(sources).for_each(|(out, src)| {
-            for (ty, row) in src.chunks(size.max(1)).enumerate() {
-                for (x, &d) in row.iter().enumerate() {
-                    if let Some(t) = out.get_mut(ty * TILE + Self::column(x)) {
-                        *t = d;
-                    }
-                }
+        // A band is a whole number of tile rows, so its texels are one contiguous run.
+        const { assert!(raster::BAND_ROWS as usize % TILE == 0) };
+        let band_rows = raster::BAND_ROWS as usize;
+        texels.par_chunks_mut((band_rows * tiles_x * TILE).max(1)).enumerate().for_each(|(b, out)| {
+            let y0 = b * band_rows;
+            let rows = band_rows.min(size.saturating_sub(y0));
+            if rows > 0 {
+                fill(b, y0 as u32, rows as u32, out, tiles_x);
             }
         });
-        TiledDepth { tiles_x, texels }
+        let bounds = tile_bounds(&texels, tiles_x);
+        TiledDepth { tiles_x, texels, bounds }
     }
 
     /// Offset of texel row `y`'s first texel; add [`TiledDepth::column`] for a texel.
@@ -101,6 +114,29 @@ impl TiledDepth {
     fn at(&self, x: usize, y: usize) -> f32 {
         self.texels.get(Self::row_base(self.tiles_x, y) + Self::column(x)).copied().unwrap_or(f32::INFINITY)
     }
+}
+
+/// Per tile of `texels` (`tiles_x`² tiles of [`TILE`]² texels), the nearest and farthest depth
+/// over the tile and its (up to) eight neighbours.
+fn tile_bounds(texels: &[f32], tiles_x: usize) -> Vec<[f32; 2]> {
+    let per_tile = TILE * TILE;
+    let own: Vec<[f32; 2]> = texels
+        .par_chunks(per_tile)
+        .map(|t| t.iter().fold([f32::INFINITY, f32::NEG_INFINITY], |[lo, hi], &d| [lo.min(d), hi.max(d)]))
+        .collect();
+    let mut out = vec![[f32::INFINITY, f32::NEG_INFINITY]; own.len()];
+    out.par_chunks_mut(tiles_x.max(1)).enumerate().for_each(|(ty, row)| {
+        for (tx, o) in row.iter_mut().enumerate() {
+            for ny in ty.saturating_sub(1)..(ty + 2).min(tiles_x) {
+                for nx in tx.saturating_sub(1)..(tx + 2).min(tiles_x) {
+                    if let Some(&[lo, hi]) = own.get(ny * tiles_x + nx) {
+                        *o = [o[0].min(lo), o[1].max(hi)];
+                    }
+                }
+            }
+        }
+    });
+    out
 }
 
 /// The depth maps of one light.
@@ -233,6 +269,14 @@ impl ShadowView {
             // the three columns' offsets within a tile row serve all three rows.
             // Through u32 (u, v < size ≤ 8192): shorter than a saturating cast to 64 bits.
             let (x, y) = (u as u32 as usize, v as u32 as usize);
+            if let Some(&[near, far]) = map.bounds.get((y / TILE) * map.tiles_x + x / TILE) {
+                if z <= near {
+                    return 1.0;
+                }
+                if z > far {
+                    return 0.0;
+                }
+            }
             let cols = [TiledDepth::column(x - 1), TiledDepth::column(x), TiledDepth::column(x + 1)];
             for ty in [y - 1, y, y + 1] {
                 let base = TiledDepth::row_base(map.tiles_x, ty);
@@ -339,22 +383,19 @@ fn render_view(casters: &[&RenderItem], view_proj: DMat4, size: u32, texel: Texe
         tris.extend(chunks.into_iter().flatten());
     }
     let bins = raster::bin(&tris, size);
-    let mut depth = vec![f32::INFINITY; size as usize * size as usize];
-    raster::for_each_band(&mut depth, size, size, |b, y0, rows, band| {
+    // Rasterized straight into the tiled layout: no row-major map to allocate and re-lay.
+    let depth = TiledDepth::from_bands(size as usize, |b, y0, rows, band, tiles_x| {
         if let Some(bin) = bins.get(b) {
-            raster::raster_band(&tris, bin, y0, rows, size, |i, z, _| {
-                if z < band[i] {
-                    band[i] = z;
+            raster::raster_rows(&tris, bin, y0, rows, |row, x, z, _| {
+                if let Some(t) = band.get_mut(TiledDepth::row_base(tiles_x, row) + TiledDepth::column(x)) {
+                    if z < *t {
+                        *t = z;
+                    }
                 }
             });
         }
     });
-    ShadowView {
-        texel_proj: (clip_to_texel(size) * view_proj).as_mat4(),
-        size,
-        depth: TiledDepth::new(&depth, size as usize),
-        texel,
-    }
+    ShadowView { texel_proj: (clip_to_texel(size) * view_proj).as_mat4(), size, depth, texel }
 }
 
 /// Sets up one caster triangle (clipped if it crosses a plane), culled as asked, biased.
@@ -387,13 +428,23 @@ mod tests {
     fn tiled_depth_keeps_every_texel() {
         let size = 10;
         let rows: Vec<f32> = (0..size * size).map(|i| i as f32).collect();
-        let map = TiledDepth::new(&rows, size);
+        let map = TiledDepth::from_bands(size, |_, y0, n, band, tiles_x| {
+            for row in 0..n as usize {
+                for x in 0..size {
+                    band[TiledDepth::row_base(tiles_x, row) + TiledDepth::column(x)] =
+                        rows[(y0 as usize + row) * size + x];
+                }
+            }
+        });
         for y in 0..size {
             for x in 0..size {
                 assert_eq!(map.at(x, y), (y * size + x) as f32, "texel ({x}, {y})");
             }
         }
         assert_eq!(map.texels.len(), 12 * 12);
+        // Tile (1, 1) with its neighbours is the whole map, padding (infinitely far) included.
+        assert_eq!(map.bounds[4], [0.0, f32::INFINITY]);
+        assert_eq!(map.bounds[0], [0.0, (7 * size + 7) as f32]);
     }
 
     #[test]
