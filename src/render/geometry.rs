@@ -170,63 +170,66 @@ pub fn build_into(items: &[&RenderItem], p: &Params, geo: &mut Geometry) {
     geo.varyings.resize(n_vertices, Varying::default());
     geo.surfaces.resize(if p.needs_surface() { n_vertices } else { 0 }, Surface::default());
     geo.extra.clear();
-    let mut pending = Vec::new();
-    let (mut job_base, mut base) = (0, 0u32);
+    transform_vertices(items, p, geo);
+
+    // One parallel pass over the triangles of all items (a pass per item would make every
+    // thread wait for the slowest at each item's end, which on a busy machine is often late).
+    let mut jobs = Vec::new();
+    let mut base = 0u32;
     for (item_index, item) in items.iter().enumerate() {
-        transform_vertices(item, p, geo, base as usize);
-        let mesh = &item.mesh;
-        let (verts, surfaces) = (&geo.vertices, &geo.surfaces);
-        let mirrored = item.mirrored();
-        let jobs = mesh.triangles.len().div_ceil(CHUNK);
-        if geo.scratch.len() < job_base + jobs {
-            geo.scratch.resize_with(job_base + jobs, Chunk::default);
+        for c in 0..item.mesh.triangles.len().div_ceil(CHUNK) {
+            jobs.push((item_index, c, base));
         }
-        geo.scratch[job_base..job_base + jobs]
-            .par_iter_mut()
-            .zip(mesh.triangles.par_chunks(CHUNK))
-            .enumerate()
-            .for_each(|(c, (out, chunk))| {
-                out.raster.clear();
-                out.shade.clear();
-                out.extra.clear();
-                out.clip.clear();
-                for (i, tri) in chunk.iter().enumerate() {
-                    let t = c * CHUNK + i;
-                    let mut v = tri.map(|k| base + k);
-                    if mirrored {
-                        // A mirroring transform turns counter-clockwise corners clockwise.
-                        v.swap(1, 2);
-                    }
-                    let Some(vo) = fetch(verts, v) else { continue };
-                    let codes = vo.map(|x| x.code);
-                    if codes[0] & codes[1] & codes[2] != 0 {
-                        continue;
-                    }
-                    if codes[0] | codes[1] | codes[2] != 0 {
-                        let (albedo, flat) = (albedo_of(item, t), flat_of(surfaces, v, p));
-                        let (item, outlined) = (item_index as u32, item.outlined);
-                        out.clip.push(Pending { v, albedo, item, flat, outlined });
-                        continue;
-                    }
-                    let screen = vo.map(|x| x.screen);
-                    if let Some(s) = raster::setup(screen, Cull::Back, p.width, p.height, None, 0) {
-                        let inv_w = screen.map(|x| x.inv_w);
-                        let (albedo, flat) = (albedo_of(item, t), flat_of(surfaces, v, p));
-                        let edges = [p.wireframe && item.outlined; 3];
-                        out.raster.push(s.tri);
-                        let (tri, ex) = shade_tri(&s, v, inv_w, edges, albedo, item_index as u32, flat);
-                        out.shade.push(tri);
-                        if p.needs_extra() {
-                            out.extra.push(ex);
-                        }
-                    }
-                }
-            });
-        job_base += jobs;
-        base += mesh.positions.len() as u32;
+        base += item.mesh.positions.len() as u32;
     }
-    let results = &mut geo.scratch[..job_base];
+    if geo.scratch.len() < jobs.len() {
+        geo.scratch.resize_with(jobs.len(), Chunk::default);
+    }
+    let (verts, surfaces) = (&geo.vertices, &geo.surfaces);
+    geo.scratch[..jobs.len()].par_iter_mut().zip(jobs.par_iter()).for_each(|(out, &(item_index, c, base))| {
+        out.raster.clear();
+        out.shade.clear();
+        out.extra.clear();
+        out.clip.clear();
+        let Some(item) = items.get(item_index) else { return };
+        let mirrored = item.mirrored();
+        let tris = &item.mesh.triangles;
+        let chunk = tris.get(c * CHUNK..((c + 1) * CHUNK).min(tris.len())).unwrap_or_default();
+        for (i, tri) in chunk.iter().enumerate() {
+            let t = c * CHUNK + i;
+            let mut v = tri.map(|k| base + k);
+            if mirrored {
+                // A mirroring transform turns counter-clockwise corners clockwise.
+                v.swap(1, 2);
+            }
+            let Some(vo) = fetch(verts, v) else { continue };
+            let codes = vo.map(|x| x.code);
+            if codes[0] & codes[1] & codes[2] != 0 {
+                continue;
+            }
+            if codes[0] | codes[1] | codes[2] != 0 {
+                let (albedo, flat) = (albedo_of(item, t), flat_of(surfaces, v, p));
+                let (item, outlined) = (item_index as u32, item.outlined);
+                out.clip.push(Pending { v, albedo, item, flat, outlined });
+                continue;
+            }
+            let screen = vo.map(|x| x.screen);
+            if let Some(s) = raster::setup(screen, Cull::Back, p.width, p.height, None, 0) {
+                let inv_w = screen.map(|x| x.inv_w);
+                let (albedo, flat) = (albedo_of(item, t), flat_of(surfaces, v, p));
+                let edges = [p.wireframe && item.outlined; 3];
+                out.raster.push(s.tri);
+                let (tri, ex) = shade_tri(&s, v, inv_w, edges, albedo, item_index as u32, flat);
+                out.shade.push(tri);
+                if p.needs_extra() {
+                    out.extra.push(ex);
+                }
+            }
+        }
+    });
+    let results = &mut geo.scratch[..jobs.len()];
     append_chunks(results, &mut geo.raster, &mut geo.shade, &mut geo.extra);
+    let mut pending = Vec::new();
     for r in results {
         pending.append(&mut r.clip);
     }
@@ -298,34 +301,75 @@ fn flat_lighting(w: [Vec3; 3], lighting: &Lighting) -> [f32; 2] {
     [d, s]
 }
 
-/// Transforms the vertices of `item` to clip space and computes what the shader needs of them,
-/// into `geo`'s vertex arrays from index `start`.
-fn transform_vertices(item: &RenderItem, p: &Params, geo: &mut Geometry, start: usize) {
-    let model = item.transform.as_mat4();
-    let mvp = (p.view_proj * item.transform).as_mat4();
-    let normal_m = Mat3::from_mat4(model).inverse().transpose();
+/// Vertices per parallel job of the vertex pass.
+const VERTEX_CHUNK: usize = 4096;
+
+/// An item's transforms as the vertex pass uses them.
+struct ItemTransform {
+    model: Mat4,
+    mvp: Mat4,
+    normal: Mat3,
+}
+
+/// Transforms the vertices of all `items` to clip space and computes what the shader needs of
+/// them, into `geo`'s vertex arrays (already sized), in one parallel pass over chunks of every
+/// item's vertices.
+fn transform_vertices(items: &[&RenderItem], p: &Params, geo: &mut Geometry) {
+    let transforms: Vec<ItemTransform> = items
+        .iter()
+        .map(|item| {
+            let model = item.transform.as_mat4();
+            let mvp = (p.view_proj * item.transform).as_mat4();
+            ItemTransform { model, mvp, normal: Mat3::from_mat4(model).inverse().transpose() }
+        })
+        .collect();
     let gouraud = p.shading == Shading::Gouraud;
-    let mesh = &item.mesh;
-    let end = start + mesh.positions.len();
-    let surface =
-        |pos: Vec3, n: Vec3| Surface { world: model.transform_point3(pos), normal: (normal_m * n).normalize_or_zero() };
-    let vertices = geo.vertices[start..end].par_iter_mut().zip(geo.varyings[start..end].par_iter_mut());
-    vertices.zip(mesh.positions.par_iter().zip(mesh.normals.par_iter())).for_each(|((o, vary), (pos, n))| {
-        let clip = mvp * pos.extend(1.0);
-        let code = outcode(clip);
-        let screen = if code == 0 { raster::to_screen(clip, p.width, p.height) } else { ScreenVertex::default() };
-        *o = VertexOut { clip, screen, code };
-        let s = surface(*pos, *n);
-        let (diffuse, specular) = if gouraud { p.lighting.direct_terms(s.world, s.normal) } else { (0.0, 0.0) };
-        let shadow = p.shadow.map_or([0.0; 4], |m| m.coords(s.world, s.normal).to_array());
-        *vary = Varying { shadow, diffuse, specular };
-    });
-    if p.needs_surface() {
-        let out = geo.surfaces[start..end].par_iter_mut();
-        out.zip(mesh.positions.par_iter().zip(mesh.normals.par_iter())).for_each(|(o, (pos, n))| {
-            *o = surface(*pos, *n);
-        });
+    // Cut the arrays into one disjoint slice per job.
+    let mut jobs = Vec::new();
+    let (mut vo, mut va) = (&mut geo.vertices[..], &mut geo.varyings[..]);
+    let mut su = if p.needs_surface() { Some(&mut geo.surfaces[..]) } else { None };
+    for (item_index, item) in items.iter().enumerate() {
+        let n = item.mesh.positions.len();
+        for start in (0..n).step_by(VERTEX_CHUNK) {
+            // The arrays hold every item's vertices, so `k` never exceeds what is left.
+            let k = VERTEX_CHUNK.min(n - start).min(vo.len()).min(va.len());
+            let (a, rest) = std::mem::take(&mut vo).split_at_mut(k);
+            vo = rest;
+            let (b, rest) = std::mem::take(&mut va).split_at_mut(k);
+            va = rest;
+            let c = su.take().map(|s| {
+                let (c, rest) = s.split_at_mut(k.min(s.len()));
+                su = Some(rest);
+                c
+            });
+            jobs.push((item_index, start, a, b, c));
+        }
     }
+    jobs.into_par_iter().for_each(|(item_index, start, out, vary, surf)| {
+        let (Some(item), Some(m)) = (items.get(item_index), transforms.get(item_index)) else { return };
+        let mesh = &item.mesh;
+        let end = (start + out.len()).min(mesh.positions.len()).min(mesh.normals.len());
+        let (positions, normals) = (&mesh.positions[start.min(end)..end], &mesh.normals[start.min(end)..end]);
+        let surface = |pos: Vec3, n: Vec3| Surface {
+            world: m.model.transform_point3(pos),
+            normal: (m.normal * n).normalize_or_zero(),
+        };
+        for (((o, vy), pos), n) in out.iter_mut().zip(vary.iter_mut()).zip(positions).zip(normals) {
+            let clip = m.mvp * pos.extend(1.0);
+            let code = outcode(clip);
+            let screen = if code == 0 { raster::to_screen(clip, p.width, p.height) } else { ScreenVertex::default() };
+            *o = VertexOut { clip, screen, code };
+            let s = surface(*pos, *n);
+            let (diffuse, specular) = if gouraud { p.lighting.direct_terms(s.world, s.normal) } else { (0.0, 0.0) };
+            let shadow = p.shadow.map_or([0.0; 4], |m| m.coords(s.world, s.normal).to_array());
+            *vy = Varying { shadow, diffuse, specular };
+        }
+        if let Some(surf) = surf {
+            for ((o, pos), n) in surf.iter_mut().zip(positions).zip(normals) {
+                *o = surface(*pos, *n);
+            }
+        }
+    });
 }
 
 /// Shader data for a set-up triangle whose input corners are the vertices `v`.
