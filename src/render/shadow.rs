@@ -246,7 +246,7 @@ impl ShadowMap {
 
 impl ShadowView {
     /// The lit fraction of the 3×3 kernel at `c` = (u·w, v·w, z, w) in this view's texel space.
-    #[inline]
+    #[inline(always)]
     fn lit_texel(&self, c: Vec4) -> f32 {
         if c.w <= 0.0 {
             return 1.0;
@@ -262,21 +262,46 @@ impl ShadowView {
         if !(u >= -1.0 && v >= -1.0 && u < s + 1.0 && v < s + 1.0) {
             return 1.0;
         }
+        if let Some(all_or_none) = self.uniform_kernel(u, v, z) {
+            return all_or_none;
+        }
+        self.taps(u, v, z)
+    }
+
+    /// 1 or 0 when the tile bounds ([`TiledDepth::bounds`]) show that every texel of the kernel
+    /// around texel coordinates (`u`, `v`) is at least (or less than) `z` away; `None` when
+    /// they cannot tell or the kernel reaches past the map's edge.
+    #[inline]
+    fn uniform_kernel(&self, u: f32, v: f32, z: f32) -> Option<f32> {
+        let s = self.size as f32;
+        if !(u >= 1.0 && v >= 1.0 && u < s - 1.0 && v < s - 1.0) {
+            return None;
+        }
+        // Through u32 (u, v < size ≤ 8192): shorter than a saturating cast to 64 bits.
+        let (x, y) = (u as u32 as usize, v as u32 as usize);
+        let map = &self.depth;
+        let &[near, far] = map.bounds.get((y / TILE) * map.tiles_x + x / TILE)?;
+        if z <= near {
+            Some(1.0)
+        } else if z > far {
+            Some(0.0)
+        } else {
+            None
+        }
+    }
+
+    /// The lit fraction of the 3×3 texels around texel coordinates (`u`, `v`) for depth `z`
+    /// (texels outside the map are infinitely far), in [-1, size + 1). Kept out of line: the
+    /// shader inlines the cheap checks before it and calls this for a minority of pixels.
+    #[inline(never)]
+    fn taps(&self, u: f32, v: f32, z: f32) -> f32 {
+        let s = self.size as f32;
         let mut lit = 0u32;
         let map = &self.depth;
         if u >= 1.0 && v >= 1.0 && u < s - 1.0 && v < s - 1.0 {
             // The whole kernel is inside the map (the usual case): truncation is the floor, and
             // the three columns' offsets within a tile row serve all three rows.
-            // Through u32 (u, v < size ≤ 8192): shorter than a saturating cast to 64 bits.
             let (x, y) = (u as u32 as usize, v as u32 as usize);
-            if let Some(&[near, far]) = map.bounds.get((y / TILE) * map.tiles_x + x / TILE) {
-                if z <= near {
-                    return 1.0;
-                }
-                if z > far {
-                    return 0.0;
-                }
-            }
             let cols = [TiledDepth::column(x - 1), TiledDepth::column(x), TiledDepth::column(x + 1)];
             for ty in [y - 1, y, y + 1] {
                 let base = TiledDepth::row_base(map.tiles_x, ty);
@@ -472,6 +497,51 @@ mod acne_tests {
 
     fn coarse_sphere() -> Mesh {
         crate::mesh::uv_sphere(DVec3::ZERO, 0.7, 16, 8, SourceTag(0)).unwrap()
+    }
+
+    #[test]
+    fn tile_bounds_shortcut_agrees_with_the_nine_taps() {
+        let mesh = crate::mesh::uv_sphere(DVec3::new(0.0, 1.0, 0.0), 0.7, 24, 12, SourceTag(0)).unwrap();
+        let item = RenderItem::new(&mesh).unwrap();
+        let light = Light::directional(DVec3::new(0.3, -1.0, 0.2));
+        let map = ShadowMap::build(&[&item], &light, 256).unwrap();
+        let view = &map.views[0];
+        let (mut decided, mut lit, mut dark) = (0, 0, 0);
+        // Receivers on planes through and below the sphere, and on its surface: every mix of
+        // lit, shadowed and penumbra texels, and kernels over the map's edge.
+        for k in 0..3 {
+            for i in 0..160 {
+                for j in 0..160 {
+                    let (a, b) = (i as f32 / 159.0 * 3.0 - 1.5, j as f32 / 159.0 * 3.0 - 1.5);
+                    let p = match k {
+                        0 => Vec3::new(a, 0.0, b),
+                        1 => Vec3::new(a, 1.0, b),
+                        _ => {
+                            let d = Vec3::new(a, 1.0, b).normalize();
+                            Vec3::new(0.0, 1.0, 0.0) + d * 0.7
+                        }
+                    };
+                    let c = map.coords(p, Vec3::Y);
+                    let (u, v, z) = (c.x, c.y, c.z.min(1.0));
+                    if !(u >= -1.0 && v >= -1.0 && z >= 0.0 && u < 257.0 && v < 257.0) {
+                        continue;
+                    }
+                    let fast = view.uniform_kernel(u, v, z);
+                    if let Some(f) = fast {
+                        decided += 1;
+                        assert_eq!(f, view.taps(u, v, z), "at {p}");
+                        if f == 1.0 {
+                            lit += 1
+                        } else {
+                            dark += 1
+                        }
+                    }
+                    assert_eq!(view.lit_texel(c), view.taps(u, v, z), "at {p}");
+                }
+            }
+        }
+        // The shortcut has work to do both ways.
+        assert!(lit > 1000 && dark > 1000 && decided < 3 * 160 * 160, "lit {lit} dark {dark} decided {decided}");
     }
 
     #[test]
