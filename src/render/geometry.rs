@@ -442,7 +442,7 @@ fn clip_and_setup(geo: &mut Geometry, t: &Pending, p: &Params) {
     }
 }
 
-/// Clip positions of every vertex of `items` under `view_proj` (for depth-only passes).
+/// Clip positions of every vertex of `item` under `view_proj` (for depth-only passes).
 pub fn clip_positions(item: &RenderItem, view_proj: &DMat4) -> Vec<Vec4> {
     let mvp: Mat4 = (*view_proj * item.transform).as_mat4();
     item.mesh.positions.par_iter().map(|p| mvp * p.extend(1.0)).collect()

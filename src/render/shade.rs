@@ -224,7 +224,11 @@ fn shade_run<const MODE: u8, const WIRE: bool>(
     let shd = shadow[0] * dq.x + shadow[1] * dq.y + shadow[2] * dq.z;
     let tint = lighting.tinted(t.albedo);
     let perspective = matches!(p.depth_map, DepthMap::Perspective { .. });
-    for (i, ((px, out), d_out)) in vis.iter().zip(rgba.chunks_exact_mut(4)).zip(depth.iter_mut()).enumerate() {
+    // Slices of one length and an index loop: the compiler drops every bounds check, and the
+    // loop carries one counter instead of three iterators.
+    let n = vis.len().min(depth.len()).min(rgba.len() / 4);
+    let (vis, depth, rgba) = (&vis[..n], &mut depth[..n], &mut rgba[..n * 4]);
+    for i in 0..n {
         let fi = i as f32;
         let s = s0 + ds * fi;
         // 1/w is positive at every covered pixel; where rounding makes it vanish, fall back to
@@ -258,8 +262,8 @@ fn shade_run<const MODE: u8, const WIRE: bool>(
                 c = Vec3::new(ink[0], ink[1], ink[2]);
             }
         }
-        out.copy_from_slice(&[enc.encode(c.x), enc.encode(c.y), enc.encode(c.z), 255]);
+        rgba[i * 4..i * 4 + 4].copy_from_slice(&[enc.encode(c.x), enc.encode(c.y), enc.encode(c.z), 255]);
         // A perspective view's eye depth is the clip w, the reciprocal of the interpolated 1/w.
-        *d_out = if perspective && r_is_w { r } else { p.depth_map.eye_depth(px.z) };
+        depth[i] = if perspective && r_is_w { r } else { p.depth_map.eye_depth(vis[i].z) };
     }
 }

@@ -383,16 +383,23 @@ fn spot_matrix(pos: DVec3, center: DVec3, radius: f64, d: f64) -> (DMat4, f64) {
 
 /// The depth of `casters` under `view_proj` into a `size`² map.
 fn render_view(casters: &[&RenderItem], view_proj: DMat4, size: u32, texel: TexelSize) -> ShadowView {
-    let mut tris: Vec<RasterTri> = Vec::new();
-    for item in casters {
-        let clip = clip_positions(item, &view_proj);
-        let (cull, mirrored) = (if item.mesh.closed { Cull::Back } else { Cull::None }, item.mirrored());
-        let chunks: Vec<Vec<RasterTri>> = item
-            .mesh
-            .triangles
-            .par_chunks(CHUNK)
-            .map(|chunk| {
-                let mut out = Vec::with_capacity(chunk.len());
+    // One parallel pass over all casters' vertices, one over all their triangles: passes per
+    // caster would make every thread wait for the slowest at each caster's end.
+    let clips: Vec<Vec<Vec4>> = casters.par_iter().map(|item| clip_positions(item, &view_proj)).collect();
+    let jobs: Vec<(usize, usize)> = casters
+        .iter()
+        .enumerate()
+        .flat_map(|(i, item)| (0..item.mesh.triangles.len().div_ceil(CHUNK)).map(move |c| (i, c)))
+        .collect();
+    let tris: Vec<RasterTri> = jobs
+        .par_iter()
+        .flat_map_iter(|&(i, c)| {
+            let mut out = Vec::new();
+            if let (Some(item), Some(clip)) = (casters.get(i), clips.get(i)) {
+                let (cull, mirrored) = (if item.mesh.closed { Cull::Back } else { Cull::None }, item.mirrored());
+                let all = &item.mesh.triangles;
+                let chunk = all.get(c * CHUNK..((c + 1) * CHUNK).min(all.len())).unwrap_or_default();
+                out.reserve(chunk.len());
                 for tri in chunk {
                     let (Some(&a), Some(&b), Some(&c)) =
                         (clip.get(tri[0] as usize), clip.get(tri[1] as usize), clip.get(tri[2] as usize))
@@ -402,11 +409,10 @@ fn render_view(casters: &[&RenderItem], view_proj: DMat4, size: u32, texel: Texe
                     let v = if mirrored { [a, c, b] } else { [a, b, c] };
                     depth_triangle(v, size, cull, &mut out);
                 }
-                out
-            })
-            .collect();
-        tris.extend(chunks.into_iter().flatten());
-    }
+            }
+            out
+        })
+        .collect();
     let bins = raster::bin(&tris, size);
     // Rasterized straight into the tiled layout: no row-major map to allocate and re-lay.
     let depth = TiledDepth::from_bands(size as usize, |b, y0, rows, band, tiles_x| {
