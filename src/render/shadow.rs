@@ -84,7 +84,7 @@ impl TiledDepth {
         let tiles_x = size.div_ceil(TILE);
         let mut texels = vec![f32::INFINITY; tiles_x * tiles_x * TILE * TILE];
         // A band is a whole number of tile rows, so its texels are one contiguous run.
-        const { assert!(raster::BAND_ROWS as usize % TILE == 0) };
+        const { assert!((raster::BAND_ROWS as usize).is_multiple_of(TILE)) };
         let band_rows = raster::BAND_ROWS as usize;
         texels.par_chunks_mut((band_rows * tiles_x * TILE).max(1)).enumerate().for_each(|(b, out)| {
             let y0 = b * band_rows;
