@@ -54,7 +54,7 @@ where
 
 /// What the shader needs of a rasterized triangle. Aligned to a cache line so that fetching one
 /// (a cache miss at almost every triangle change along a row) touches one line, not two.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 #[repr(align(64))]
 pub struct ShadeTri {
     /// Vertex indices (in the rasterized corner order).
@@ -162,77 +162,116 @@ pub fn build(items: &[&RenderItem], p: &Params) -> Geometry {
 /// [`build`] into `geo`, reusing its allocations (a renderer drawing frame after frame keeps
 /// tens of megabytes of vertices and triangles instead of faulting them in again).
 pub fn build_into(items: &[&RenderItem], p: &Params, geo: &mut Geometry) {
-    geo.vertices.clear();
-    geo.varyings.clear();
-    geo.surfaces.clear();
-    geo.raster.clear();
-    geo.shade.clear();
+    // The per-vertex and per-triangle arrays keep last frame's length until they are resized
+    // to this frame's: to about the same length, which writes next to nothing, where clearing
+    // and refilling would write every element twice (the filler, then the value).
+    let n_vertices = items.iter().map(|i| i.mesh.positions.len()).sum();
+    geo.vertices.resize(n_vertices, VertexOut::default());
+    geo.varyings.resize(n_vertices, Varying::default());
+    geo.surfaces.resize(if p.needs_surface() { n_vertices } else { 0 }, Surface::default());
     geo.extra.clear();
-    let mut pending = Vec::new();
+    transform_vertices(items, p, geo);
+
+    // One parallel pass over the triangles of all items (a pass per item would make every
+    // thread wait for the slowest at each item's end, which on a busy machine is often late).
+    let mut jobs = Vec::new();
+    let mut base = 0u32;
     for (item_index, item) in items.iter().enumerate() {
-        let base = geo.vertices.len() as u32;
-        transform_vertices(item, p, geo);
-        let mesh = &item.mesh;
-        let (verts, surfaces) = (&geo.vertices, &geo.surfaces);
+        for c in 0..item.mesh.triangles.len().div_ceil(CHUNK) {
+            jobs.push((item_index, c, base));
+        }
+        base += item.mesh.positions.len() as u32;
+    }
+    if geo.scratch.len() < jobs.len() {
+        geo.scratch.resize_with(jobs.len(), Chunk::default);
+    }
+    let (verts, surfaces) = (&geo.vertices, &geo.surfaces);
+    geo.scratch[..jobs.len()].par_iter_mut().zip(jobs.par_iter()).for_each(|(out, &(item_index, c, base))| {
+        out.raster.clear();
+        out.shade.clear();
+        out.extra.clear();
+        out.clip.clear();
+        let Some(item) = items.get(item_index) else { return };
         let mirrored = item.mirrored();
-        let jobs = mesh.triangles.len().div_ceil(CHUNK);
-        if geo.scratch.len() < jobs {
-            geo.scratch.resize_with(jobs, Chunk::default);
-        }
-        geo.scratch[..jobs].par_iter_mut().zip(mesh.triangles.par_chunks(CHUNK)).enumerate().for_each(
-            |(c, (out, chunk))| {
-                out.raster.clear();
-                out.shade.clear();
-                out.extra.clear();
-                out.clip.clear();
-                for (i, tri) in chunk.iter().enumerate() {
-                    let t = c * CHUNK + i;
-                    let mut v = tri.map(|k| base + k);
-                    if mirrored {
-                        // A mirroring transform turns counter-clockwise corners clockwise.
-                        v.swap(1, 2);
-                    }
-                    let Some(vo) = fetch(verts, v) else { continue };
-                    let codes = vo.map(|x| x.code);
-                    if codes[0] & codes[1] & codes[2] != 0 {
-                        continue;
-                    }
-                    if codes[0] | codes[1] | codes[2] != 0 {
-                        let (albedo, flat) = (albedo_of(item, t), flat_of(surfaces, v, p));
-                        let (item, outlined) = (item_index as u32, item.outlined);
-                        out.clip.push(Pending { v, albedo, item, flat, outlined });
-                        continue;
-                    }
-                    let screen = vo.map(|x| x.screen);
-                    if let Some(s) = raster::setup(screen, Cull::Back, p.width, p.height, None, 0) {
-                        let inv_w = screen.map(|x| x.inv_w);
-                        let (albedo, flat) = (albedo_of(item, t), flat_of(surfaces, v, p));
-                        let edges = [p.wireframe && item.outlined; 3];
-                        out.raster.push(s.tri);
-                        let (tri, ex) = shade_tri(&s, v, inv_w, edges, albedo, item_index as u32, flat);
-                        out.shade.push(tri);
-                        if p.needs_extra() {
-                            out.extra.push(ex);
-                        }
-                    }
+        let tris = &item.mesh.triangles;
+        let chunk = tris.get(c * CHUNK..((c + 1) * CHUNK).min(tris.len())).unwrap_or_default();
+        for (i, tri) in chunk.iter().enumerate() {
+            let t = c * CHUNK + i;
+            let mut v = tri.map(|k| base + k);
+            if mirrored {
+                // A mirroring transform turns counter-clockwise corners clockwise.
+                v.swap(1, 2);
+            }
+            let Some(vo) = fetch(verts, v) else { continue };
+            let codes = vo.map(|x| x.code);
+            if codes[0] & codes[1] & codes[2] != 0 {
+                continue;
+            }
+            if codes[0] | codes[1] | codes[2] != 0 {
+                let (albedo, flat) = (albedo_of(item, t), flat_of(surfaces, v, p));
+                let (item, outlined) = (item_index as u32, item.outlined);
+                out.clip.push(Pending { v, albedo, item, flat, outlined });
+                continue;
+            }
+            let screen = vo.map(|x| x.screen);
+            if let Some(s) = raster::setup(screen, Cull::Back, p.width, p.height, None, 0) {
+                let inv_w = screen.map(|x| x.inv_w);
+                let (albedo, flat) = (albedo_of(item, t), flat_of(surfaces, v, p));
+                let edges = [p.wireframe && item.outlined; 3];
+                out.raster.push(s.tri);
+                let (tri, ex) = shade_tri(&s, v, inv_w, edges, albedo, item_index as u32, flat);
+                out.shade.push(tri);
+                if p.needs_extra() {
+                    out.extra.push(ex);
                 }
-            },
-        );
-        let results = &mut geo.scratch[..jobs];
-        let n: usize = results.iter().map(|r| r.raster.len()).sum();
-        geo.raster.reserve(n);
-        geo.shade.reserve(n);
-        for r in results {
-            geo.raster.extend_from_slice(&r.raster);
-            geo.shade.extend_from_slice(&r.shade);
-            geo.extra.extend_from_slice(&r.extra);
-            pending.append(&mut r.clip);
+            }
         }
+    });
+    let results = &mut geo.scratch[..jobs.len()];
+    append_chunks(results, &mut geo.raster, &mut geo.shade, &mut geo.extra);
+    let mut pending = Vec::new();
+    for r in results {
+        pending.append(&mut r.clip);
     }
     for t in pending {
         clip_and_setup(geo, &t, p);
     }
-    geo.raster.par_iter_mut().enumerate().for_each(|(i, r)| r.id = i as u32);
+}
+
+/// Sets `raster` and `shade` to the jobs' triangles in job order, numbering each raster triangle
+/// by its index. The copy (a hundred megabytes for a million triangles) runs in parallel, each
+/// job into its own slice; the arrays keep their length from the last frame, so resizing them
+/// to about the same length writes next to nothing.
+fn append_chunks(
+    chunks: &[Chunk],
+    raster: &mut Vec<RasterTri>,
+    shade: &mut Vec<ShadeTri>,
+    extra: &mut Vec<ShadeExtra>,
+) {
+    let n: usize = chunks.iter().map(|c| c.raster.len()).sum();
+    raster.resize(n, RasterTri::default());
+    shade.resize(n, ShadeTri::default());
+    let mut slices = Vec::with_capacity(chunks.len());
+    let (mut r_rest, mut s_rest) = (&mut raster[..], &mut shade[..]);
+    let mut first = 0;
+    for c in chunks {
+        let k = c.raster.len();
+        let (r, rr) = std::mem::take(&mut r_rest).split_at_mut(k);
+        let (s, sr) = std::mem::take(&mut s_rest).split_at_mut(k);
+        (r_rest, s_rest) = (rr, sr);
+        slices.push((c, r, s, first));
+        first += k;
+    }
+    slices.into_par_iter().for_each(|(c, r, s, first)| {
+        for (i, (out, t)) in r.iter_mut().zip(&c.raster).enumerate() {
+            *out = *t;
+            out.id = (first + i) as u32;
+        }
+        s.copy_from_slice(&c.shade);
+    });
+    for c in chunks {
+        extra.extend_from_slice(&c.extra);
+    }
 }
 
 fn fetch<T>(verts: &[T], v: [u32; 3]) -> Option<[&T; 3]> {
@@ -262,38 +301,75 @@ fn flat_lighting(w: [Vec3; 3], lighting: &Lighting) -> [f32; 2] {
     [d, s]
 }
 
-/// Transforms the vertices of `item` to clip space and computes what the shader needs of them,
-/// appending to `geo`'s vertex arrays.
-fn transform_vertices(item: &RenderItem, p: &Params, geo: &mut Geometry) {
-    let model = item.transform.as_mat4();
-    let mvp = (p.view_proj * item.transform).as_mat4();
-    let normal_m = Mat3::from_mat4(model).inverse().transpose();
+/// Vertices per parallel job of the vertex pass.
+const VERTEX_CHUNK: usize = 4096;
+
+/// An item's transforms as the vertex pass uses them.
+struct ItemTransform {
+    model: Mat4,
+    mvp: Mat4,
+    normal: Mat3,
+}
+
+/// Transforms the vertices of all `items` to clip space and computes what the shader needs of
+/// them, into `geo`'s vertex arrays (already sized), in one parallel pass over chunks of every
+/// item's vertices.
+fn transform_vertices(items: &[&RenderItem], p: &Params, geo: &mut Geometry) {
+    let transforms: Vec<ItemTransform> = items
+        .iter()
+        .map(|item| {
+            let model = item.transform.as_mat4();
+            let mvp = (p.view_proj * item.transform).as_mat4();
+            ItemTransform { model, mvp, normal: Mat3::from_mat4(model).inverse().transpose() }
+        })
+        .collect();
     let gouraud = p.shading == Shading::Gouraud;
-    let mesh = &item.mesh;
-    let start = geo.vertices.len();
-    let n = mesh.positions.len();
-    geo.vertices.resize(start + n, VertexOut::default());
-    geo.varyings.resize(start + n, Varying::default());
-    let surface =
-        |pos: Vec3, n: Vec3| Surface { world: model.transform_point3(pos), normal: (normal_m * n).normalize_or_zero() };
-    let vertices = geo.vertices[start..].par_iter_mut().zip(geo.varyings[start..].par_iter_mut());
-    vertices.zip(mesh.positions.par_iter().zip(mesh.normals.par_iter())).for_each(|((o, vary), (pos, n))| {
-        let clip = mvp * pos.extend(1.0);
-        let code = outcode(clip);
-        let screen = if code == 0 { raster::to_screen(clip, p.width, p.height) } else { ScreenVertex::default() };
-        *o = VertexOut { clip, screen, code };
-        let s = surface(*pos, *n);
-        let (diffuse, specular) = if gouraud { p.lighting.direct_terms(s.world, s.normal) } else { (0.0, 0.0) };
-        let shadow = p.shadow.map_or([0.0; 4], |m| m.coords(s.world, s.normal).to_array());
-        *vary = Varying { shadow, diffuse, specular };
-    });
-    if p.needs_surface() {
-        geo.surfaces.resize(start + n, Surface::default());
-        let out = geo.surfaces[start..].par_iter_mut();
-        out.zip(mesh.positions.par_iter().zip(mesh.normals.par_iter())).for_each(|(o, (pos, n))| {
-            *o = surface(*pos, *n);
-        });
+    // Cut the arrays into one disjoint slice per job.
+    let mut jobs = Vec::new();
+    let (mut vo, mut va) = (&mut geo.vertices[..], &mut geo.varyings[..]);
+    let mut su = if p.needs_surface() { Some(&mut geo.surfaces[..]) } else { None };
+    for (item_index, item) in items.iter().enumerate() {
+        let n = item.mesh.positions.len();
+        for start in (0..n).step_by(VERTEX_CHUNK) {
+            // The arrays hold every item's vertices, so `k` never exceeds what is left.
+            let k = VERTEX_CHUNK.min(n - start).min(vo.len()).min(va.len());
+            let (a, rest) = std::mem::take(&mut vo).split_at_mut(k);
+            vo = rest;
+            let (b, rest) = std::mem::take(&mut va).split_at_mut(k);
+            va = rest;
+            let c = su.take().map(|s| {
+                let (c, rest) = s.split_at_mut(k.min(s.len()));
+                su = Some(rest);
+                c
+            });
+            jobs.push((item_index, start, a, b, c));
+        }
     }
+    jobs.into_par_iter().for_each(|(item_index, start, out, vary, surf)| {
+        let (Some(item), Some(m)) = (items.get(item_index), transforms.get(item_index)) else { return };
+        let mesh = &item.mesh;
+        let end = (start + out.len()).min(mesh.positions.len()).min(mesh.normals.len());
+        let (positions, normals) = (&mesh.positions[start.min(end)..end], &mesh.normals[start.min(end)..end]);
+        let surface = |pos: Vec3, n: Vec3| Surface {
+            world: m.model.transform_point3(pos),
+            normal: (m.normal * n).normalize_or_zero(),
+        };
+        for (((o, vy), pos), n) in out.iter_mut().zip(vary.iter_mut()).zip(positions).zip(normals) {
+            let clip = m.mvp * pos.extend(1.0);
+            let code = outcode(clip);
+            let screen = if code == 0 { raster::to_screen(clip, p.width, p.height) } else { ScreenVertex::default() };
+            *o = VertexOut { clip, screen, code };
+            let s = surface(*pos, *n);
+            let (diffuse, specular) = if gouraud { p.lighting.direct_terms(s.world, s.normal) } else { (0.0, 0.0) };
+            let shadow = p.shadow.map_or([0.0; 4], |m| m.coords(s.world, s.normal).to_array());
+            *vy = Varying { shadow, diffuse, specular };
+        }
+        if let Some(surf) = surf {
+            for ((o, pos), n) in surf.iter_mut().zip(positions).zip(normals) {
+                *o = surface(*pos, *n);
+            }
+        }
+    });
 }
 
 /// Shader data for a set-up triangle whose input corners are the vertices `v`.
@@ -311,8 +387,9 @@ fn shade_tri(
     let inv = 1.0 / area;
     let bary = [(p2[1] - p0[1]) * inv, (p0[0] - p2[0]) * inv, (p0[1] - p1[1]) * inv, (p1[0] - p0[0]) * inv];
     let len = |a: [f32; 2], b: [f32; 2]| ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt();
-    let opposite = [len(p1, p2), len(p2, p0), len(p0, p1)];
-    let altitude = [0, 1, 2].map(|k| if edge_original[s.order[k]] { area / opposite[k] } else { f32::INFINITY });
+    // Only the wireframe reads altitudes, and only of original edges: skip the roots otherwise.
+    let opposite = |k: usize| [len(p1, p2), len(p2, p0), len(p0, p1)][k];
+    let altitude = [0, 1, 2].map(|k| if edge_original[s.order[k]] { area / opposite(k) } else { f32::INFINITY });
     let tri = ShadeTri { v: s.order.map(|k| v[k]), origin: p0, bary, inv_w: s.order.map(|k| inv_w[k]), albedo, item };
     (tri, ShadeExtra { altitude, flat })
 }
@@ -352,7 +429,7 @@ fn clip_and_setup(geo: &mut Geometry, t: &Pending, p: &Params) {
         let original =
             [poly[i].edge_original, i + 1 == n - 1 && poly[n - 1].edge_original, i == 1 && poly[0].edge_original]
                 .map(|e| e && t.outlined);
-        if let Some(s) = raster::setup(screen, Cull::Back, p.width, p.height, None, 0) {
+        if let Some(s) = raster::setup(screen, Cull::Back, p.width, p.height, None, geo.raster.len() as u32) {
             let v = corners.map(|k| base + k as u32);
             let inv_w = screen.map(|x| x.inv_w);
             geo.raster.push(s.tri);
@@ -365,7 +442,7 @@ fn clip_and_setup(geo: &mut Geometry, t: &Pending, p: &Params) {
     }
 }
 
-/// Clip positions of every vertex of `items` under `view_proj` (for depth-only passes).
+/// Clip positions of every vertex of `item` under `view_proj` (for depth-only passes).
 pub fn clip_positions(item: &RenderItem, view_proj: &DMat4) -> Vec<Vec4> {
     let mvp: Mat4 = (*view_proj * item.transform).as_mat4();
     item.mesh.positions.par_iter().map(|p| mvp * p.extend(1.0)).collect()

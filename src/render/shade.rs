@@ -3,7 +3,7 @@
 //!
 //! Shading after visibility (deferred) means every pixel is lit once however deep the overdraw.
 
-use glam::{Vec3, Vec4};
+use glam::{Vec3, Vec3A, Vec4};
 
 use super::color::{Rgba, SrgbEncoder};
 use super::geometry::{Geometry, ShadeExtra, ShadeTri, Surface, Varying};
@@ -112,11 +112,38 @@ fn three<T>(v: &[T], i: [u32; 3]) -> Option<[&T; 3]> {
 /// pixel is written). Each row is cut into runs of pixels that show the same triangle, whose
 /// data is then looked up once and stays in registers over the run.
 pub fn shade_band(p: &ShadeParams, y0: u32, vis: &[Px], rgba: &mut [u8], depth: &mut [f32]) {
+    match (p.shading, p.wireframe.is_some()) {
+        (Shading::Gouraud, false) => shade_rows::<GOURAUD, false>(p, y0, vis, rgba, depth),
+        (Shading::Gouraud, true) => shade_rows::<GOURAUD, true>(p, y0, vis, rgba, depth),
+        (Shading::Flat, false) => shade_rows::<FLAT, false>(p, y0, vis, rgba, depth),
+        (Shading::Flat, true) => shade_rows::<FLAT, true>(p, y0, vis, rgba, depth),
+        (Shading::Phong, false) => shade_rows::<PHONG, false>(p, y0, vis, rgba, depth),
+        (Shading::Phong, true) => shade_rows::<PHONG, true>(p, y0, vis, rgba, depth),
+    }
+}
+
+/// [`Shading`] as a const parameter, so that each mode (and the wireframe) gets its own copy of
+/// the pixel loop with no per-pixel branch on the mode and fewer live values to spill.
+const GOURAUD: u8 = 0;
+const FLAT: u8 = 1;
+const PHONG: u8 = 2;
+
+fn shade_rows<const MODE: u8, const WIRE: bool>(
+    p: &ShadeParams,
+    y0: u32,
+    vis: &[Px],
+    rgba: &mut [u8],
+    depth: &mut [f32],
+) {
     let w = p.width as usize;
     let enc = SrgbEncoder::new();
     let bg_alpha = (p.background[3].clamp(0.0, 1.0) * 255.0).round() as u8;
     let bg = [enc.encode(p.background[0]), enc.encode(p.background[1]), enc.encode(p.background[2]), bg_alpha];
+    let mut ahead = vis.chunks(w).skip(1);
     for (row, ((vis, rgba), depth)) in vis.chunks(w).zip(rgba.chunks_mut(w * 4)).zip(depth.chunks_mut(w)).enumerate() {
+        if let Some(next) = ahead.next() {
+            touch_row(p, next);
+        }
         let y = (y0 as usize + row) as f32 + 0.5;
         let n = vis.len().min(rgba.len() / 4).min(depth.len());
         let mut x = 0;
@@ -125,7 +152,7 @@ pub fn shade_band(p: &ShadeParams, y0: u32, vis: &[Px], rgba: &mut [u8], depth: 
             let end = vis[x..n].iter().position(|px| px.id != id).map_or(n, |k| x + k);
             let (run, out, d_out) = (&vis[x..end], &mut rgba[x * 4..end * 4], &mut depth[x..end]);
             match Current::of(p, id) {
-                Some(cur) => shade_run(p, &cur, &enc, x, y, run, out, d_out),
+                Some(cur) => shade_run::<MODE, WIRE>(p, &cur, &enc, x, y, run, out, d_out),
                 None => {
                     out.chunks_exact_mut(4).for_each(|px| px.copy_from_slice(&bg));
                     d_out.fill(f32::INFINITY);
@@ -136,10 +163,39 @@ pub fn shade_band(p: &ShadeParams, y0: u32, vis: &[Px], rgba: &mut [u8], depth: 
     }
 }
 
+/// Loads the triangle records and vertex data that the row `vis` will shade, one triangle after
+/// another with nothing depending on the loads, so that their cache misses overlap; the shading
+/// loop itself does a hundred instructions per pixel between two triangles and would wait for
+/// each miss in turn. (Safe Rust has no prefetch instruction: these are plain loads whose
+/// result is kept alive with `black_box`.)
+fn touch_row(p: &ShadeParams, vis: &[Px]) {
+    let geo = p.geo;
+    let mut last = u32::MAX;
+    let mut sum = 0.0f32;
+    for px in vis {
+        if px.id == last {
+            continue;
+        }
+        last = px.id;
+        if let Some(t) = geo.shade.get(px.id as usize) {
+            for v in t.v {
+                sum += geo.varyings.get(v as usize).map_or(0.0, |v| v.diffuse);
+            }
+        }
+    }
+    std::hint::black_box(sum);
+}
+
 /// Shades pixels `x0..` of a row at height `y` (a pixel centre) that all show the triangle `cur`.
+///
+/// Along a row, each corner's perspective weight q_k = λ_k / w_k is linear in x, and so are
+/// their sum (1/w at the pixel) and every attribute's numerator Σ a_k q_k: the run computes
+/// each at its first pixel and per pixel step, and a pixel evaluates them at its offset (no
+/// accumulated rounding) and divides once, instead of rebuilding barycentrics and blending
+/// three corners per attribute.
 #[allow(clippy::too_many_arguments)]
-#[inline]
-fn shade_run(
+#[inline(always)]
+fn shade_run<const MODE: u8, const WIRE: bool>(
     p: &ShadeParams,
     cur: &Current,
     enc: &SrgbEncoder,
@@ -151,48 +207,63 @@ fn shade_run(
 ) {
     let Current { t, vary: [v0, v1, v2], surf, extra } = *cur;
     let lighting = p.lighting;
-    let dy = y - t.origin[1];
-    for (i, ((px, out), d_out)) in vis.iter().zip(rgba.chunks_exact_mut(4)).zip(depth.iter_mut()).enumerate() {
-        let dx = (x0 + i) as f32 + 0.5 - t.origin[0];
-        let l1 = t.bary[0] * dx + t.bary[1] * dy;
-        let l2 = t.bary[2] * dx + t.bary[3] * dy;
-        let l0 = 1.0 - l1 - l2;
-        let (q0, q1, q2) = (l0 * t.inv_w[0], l1 * t.inv_w[1], l2 * t.inv_w[2]);
-        let s = q0 + q1 + q2;
-        let (m0, m1, m2) = if s != 0.0 {
-            let r = 1.0 / s;
-            (q0 * r, q1 * r, q2 * r)
+    // Barycentrics at the first pixel's centre and their change per pixel.
+    let (dx, dy) = (x0 as f32 + 0.5 - t.origin[0], y - t.origin[1]);
+    let l1 = t.bary[0] * dx + t.bary[1] * dy;
+    let l2 = t.bary[2] * dx + t.bary[3] * dy;
+    let l = Vec3A::new(1.0 - l1 - l2, l1, l2);
+    let dl = Vec3A::new(-t.bary[0] - t.bary[2], t.bary[0], t.bary[2]);
+    let inv_w = Vec3A::from(t.inv_w);
+    let (q, dq) = (l * inv_w, dl * inv_w);
+    let (s0, ds) = (q.element_sum(), dq.element_sum());
+    let gouraud_d = Vec3A::new(v0.diffuse, v1.diffuse, v2.diffuse);
+    let gouraud_s = Vec3A::new(v0.specular, v1.specular, v2.specular);
+    let (nd0, ndd, ns0, nsd) = (gouraud_d.dot(q), gouraud_d.dot(dq), gouraud_s.dot(q), gouraud_s.dot(dq));
+    let shadow = [v0, v1, v2].map(|v| Vec4::from(v.shadow));
+    let sh0 = shadow[0] * q.x + shadow[1] * q.y + shadow[2] * q.z;
+    let shd = shadow[0] * dq.x + shadow[1] * dq.y + shadow[2] * dq.z;
+    let tint = lighting.tinted(t.albedo);
+    let perspective = matches!(p.depth_map, DepthMap::Perspective { .. });
+    // Slices of one length and an index loop: the compiler drops every bounds check, and the
+    // loop carries one counter instead of three iterators.
+    let n = vis.len().min(depth.len()).min(rgba.len() / 4);
+    let (vis, depth, rgba) = (&vis[..n], &mut depth[..n], &mut rgba[..n * 4]);
+    for i in 0..n {
+        let fi = i as f32;
+        let s = s0 + ds * fi;
+        // 1/w is positive at every covered pixel; where rounding makes it vanish, fall back to
+        // affine weights (the blend of the corners' values without perspective).
+        let (r, nd, ns, sh, r_is_w) = if s != 0.0 {
+            (1.0 / s, nd0 + ndd * fi, ns0 + nsd * fi, sh0 + shd * fi, s > 0.0)
         } else {
-            (l0, l1, l2)
+            let la = l + dl * fi;
+            (1.0, gouraud_d.dot(la), gouraud_s.dot(la), shadow[0] * la.x + shadow[1] * la.y + shadow[2] * la.z, false)
         };
-        let (d, sp) = match (p.shading, surf) {
-            (Shading::Phong, Some([s0, s1, s2])) => {
-                let world = s0.world * m0 + s1.world * m1 + s2.world * m2;
-                let normal = s0.normal * m0 + s1.normal * m1 + s2.normal * m2;
+        let (d, sp) = match (MODE, surf) {
+            (PHONG, Some([s0, s1, s2])) => {
+                let m = if s != 0.0 { (q + dq * fi) * r } else { l + dl * fi };
+                let world = s0.world * m.x + s1.world * m.y + s2.world * m.z;
+                let normal = s0.normal * m.x + s1.normal * m.y + s2.normal * m.z;
                 lighting.direct_terms(world, normal.normalize_or_zero())
             }
-            (Shading::Flat, _) => extra.map_or((0.0, 0.0), |e| (e.flat[0], e.flat[1])),
-            _ => (
-                v0.diffuse * m0 + v1.diffuse * m1 + v2.diffuse * m2,
-                v0.specular * m0 + v1.specular * m1 + v2.specular * m2,
-            ),
+            (FLAT, _) => extra.map_or((0.0, 0.0), |e| (e.flat[0], e.flat[1])),
+            _ => (nd * r, ns * r),
         };
         let lit = match p.shadow {
             // Points the light does not reach directly need no shadow lookup.
-            Some(sm) if d != 0.0 || sp != 0.0 => {
-                let at = |v: &Varying| Vec4::from(v.shadow);
-                sm.lit_at(at(v0) * m0 + at(v1) * m1 + at(v2) * m2)
-            }
+            Some(sm) if d != 0.0 || sp != 0.0 => sm.lit_at(sh * r),
             _ => 1.0,
         };
-        let mut c = lighting.combine_terms(t.albedo, d, sp, lit);
-        if let (Some((half, ink)), Some(e)) = (p.wireframe, extra) {
-            let dist = (l0 * e.altitude[0]).min(l1 * e.altitude[1]).min(l2 * e.altitude[2]);
+        let mut c = tint.color(d, sp, lit);
+        if let (true, Some((half, ink)), Some(e)) = (WIRE, p.wireframe, extra) {
+            let la = l + dl * fi;
+            let dist = (la.x * e.altitude[0]).min(la.y * e.altitude[1]).min(la.z * e.altitude[2]);
             if dist < half {
                 c = Vec3::new(ink[0], ink[1], ink[2]);
             }
         }
-        out.copy_from_slice(&[enc.encode(c.x), enc.encode(c.y), enc.encode(c.z), 255]);
-        *d_out = p.depth_map.eye_depth(px.z);
+        rgba[i * 4..i * 4 + 4].copy_from_slice(&[enc.encode(c.x), enc.encode(c.y), enc.encode(c.z), 255]);
+        // A perspective view's eye depth is the clip w, the reciprocal of the interpolated 1/w.
+        depth[i] = if perspective && r_is_w { r } else { p.depth_map.eye_depth(vis[i].z) };
     }
 }

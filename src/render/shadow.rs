@@ -10,7 +10,7 @@
 
 use glam::dcamera::rh::proj::directx;
 use glam::dcamera::rh::view::look_at_mat4;
-use glam::{DMat4, DVec3, Mat4, Vec3, Vec4};
+use glam::{DMat4, DVec3, DVec4, Mat4, Vec3, Vec4};
 use rayon::prelude::*;
 
 use super::clip::{clip_triangle, outcode};
@@ -33,7 +33,10 @@ const CHUNK: usize = 4096;
 /// One depth map with its world → light clip transform.
 #[derive(Clone, Debug)]
 struct ShadowView {
-    view_proj: Mat4,
+    /// World → light clip space, then to texel units: the product of a point `p` is
+    /// (u·w, v·w, z, w) for texel coordinates (u, v) (y down) and depth z/w, so a lookup
+    /// divides by w (not even that for an orthographic map) and needs no viewport mapping.
+    texel_proj: Mat4,
     size: u32,
     depth: TiledDepth,
     /// World size of one texel: constant for an orthographic map, proportional to the distance
@@ -54,31 +57,44 @@ const TILE: usize = 4;
 /// A depth map stored in 4×4 tiles, so that the 3×3 kernel of a lookup touches two cache lines
 /// on average instead of three or four, and a screen row that crosses the map diagonally
 /// reuses the lines of its neighbours (row-major storage puts every texel row on its own line).
+///
+/// Per tile it also keeps the nearest and farthest depth of the tile and its eight neighbours:
+/// every texel of a kernel centred in the tile is among them, so a receiver nearer than the
+/// nearest is fully lit and one beyond the farthest fully shadowed, exactly as the nine
+/// compares would say, from one load of a small table (a 1024² map has a 512 KiB table, which
+/// stays in cache where the map does not). Only pixels near a shadow's edge or on a caster's
+/// own sloping surface read the nine texels.
 #[derive(Clone, Debug)]
 struct TiledDepth {
     /// Tiles per row.
     tiles_x: usize,
     texels: Vec<f32>,
+    /// Per tile, (nearest, farthest) depth over it and its neighbours.
+    bounds: Vec<[f32; 2]>,
 }
 
 impl TiledDepth {
-    /// The row-major `size`² map `rows` re-laid in tiles (padded with infinitely far texels),
-    /// one row of tiles per parallel job.
-    fn new(rows: &[f32], size: usize) -> TiledDepth {
+    /// A `size`² map (padded with infinitely far texels) whose bands of [`raster::BAND_ROWS`]
+    /// rows `fill(band, first row, rows, band texels, tiles per row)` writes in parallel, at
+    /// [`TiledDepth::row_base`] of the row within the band plus [`TiledDepth::column`].
+    fn from_bands<F>(size: usize, fill: F) -> TiledDepth
+    where
+        F: Fn(usize, u32, u32, &mut [f32], usize) + Sync,
+    {
         let tiles_x = size.div_ceil(TILE);
         let mut texels = vec![f32::INFINITY; tiles_x * tiles_x * TILE * TILE];
-        let per_tile_row = (tiles_x * TILE * TILE).max(1);
-        let sources = rows.par_chunks((size * TILE).max(1));
-        texels.par_chunks_mut(per_tile_row).zip(sources).for_each(|(out, src)| {
-            for (ty, row) in src.chunks(size.max(1)).enumerate() {
-                for (x, &d) in row.iter().enumerate() {
-                    if let Some(t) = out.get_mut(ty * TILE + Self::column(x)) {
-                        *t = d;
-                    }
-                }
+        // A band is a whole number of tile rows, so its texels are one contiguous run.
+        const { assert!((raster::BAND_ROWS as usize).is_multiple_of(TILE)) };
+        let band_rows = raster::BAND_ROWS as usize;
+        texels.par_chunks_mut((band_rows * tiles_x * TILE).max(1)).enumerate().for_each(|(b, out)| {
+            let y0 = b * band_rows;
+            let rows = band_rows.min(size.saturating_sub(y0));
+            if rows > 0 {
+                fill(b, y0 as u32, rows as u32, out, tiles_x);
             }
         });
-        TiledDepth { tiles_x, texels }
+        let bounds = tile_bounds(&texels, tiles_x);
+        TiledDepth { tiles_x, texels, bounds }
     }
 
     /// Offset of texel row `y`'s first texel; add [`TiledDepth::column`] for a texel.
@@ -98,6 +114,29 @@ impl TiledDepth {
     fn at(&self, x: usize, y: usize) -> f32 {
         self.texels.get(Self::row_base(self.tiles_x, y) + Self::column(x)).copied().unwrap_or(f32::INFINITY)
     }
+}
+
+/// Per tile of `texels` (`tiles_x`² tiles of [`TILE`]² texels), the nearest and farthest depth
+/// over the tile and its (up to) eight neighbours.
+fn tile_bounds(texels: &[f32], tiles_x: usize) -> Vec<[f32; 2]> {
+    let per_tile = TILE * TILE;
+    let own: Vec<[f32; 2]> = texels
+        .par_chunks(per_tile)
+        .map(|t| t.iter().fold([f32::INFINITY, f32::NEG_INFINITY], |[lo, hi], &d| [lo.min(d), hi.max(d)]))
+        .collect();
+    let mut out = vec![[f32::INFINITY, f32::NEG_INFINITY]; own.len()];
+    out.par_chunks_mut(tiles_x.max(1)).enumerate().for_each(|(ty, row)| {
+        for (tx, o) in row.iter_mut().enumerate() {
+            for ny in ty.saturating_sub(1)..(ty + 2).min(tiles_x) {
+                for nx in tx.saturating_sub(1)..(tx + 2).min(tiles_x) {
+                    if let Some(&[lo, hi]) = own.get(ny * tiles_x + nx) {
+                        *o = [o[0].min(lo), o[1].max(hi)];
+                    }
+                }
+            }
+        }
+    });
+    out
 }
 
 /// The depth maps of one light.
@@ -187,7 +226,7 @@ impl ShadowMap {
         };
         let p = p + n * (NORMAL_OFFSET * texel);
         match self.cube_center {
-            None => view.view_proj * p.extend(1.0),
+            None => view.texel_proj * p.extend(1.0),
             Some(_) => p.extend(1.0),
         }
     }
@@ -195,42 +234,75 @@ impl ShadowMap {
     /// [`ShadowMap::lit`] at coordinates from [`ShadowMap::coords`] (or a linear blend of them).
     #[inline]
     pub fn lit_at(&self, c: Vec4) -> f32 {
-        let (view, c) = match self.cube_center {
-            None => match self.views.first() {
-                Some(v) => (v, c),
-                None => return 1.0,
-            },
+        match self.cube_center {
+            None => self.views.first().map_or(1.0, |v| v.lit_texel(c)),
             Some(center) => {
                 let p = c.truncate();
-                match self.views.get(cube_face(p - center)) {
-                    Some(v) => (v, v.view_proj * p.extend(1.0)),
-                    None => return 1.0,
-                }
+                self.views.get(cube_face(p - center)).map_or(1.0, |v| v.lit_texel(v.texel_proj * p.extend(1.0)))
             }
-        };
+        }
+    }
+}
+
+impl ShadowView {
+    /// The lit fraction of the 3×3 kernel at `c` = (u·w, v·w, z, w) in this view's texel space.
+    #[inline(always)]
+    fn lit_texel(&self, c: Vec4) -> f32 {
         if c.w <= 0.0 {
             return 1.0;
         }
         // An orthographic map has w = 1 (up to the rounding of interpolation): skip the division.
-        let inv = if matches!(view.texel, TexelSize::Constant(_)) { 1.0 } else { 1.0 / c.w };
+        let inv = if matches!(self.texel, TexelSize::Constant(_)) { 1.0 } else { 1.0 / c.w };
         let z = (c.z * inv).min(1.0);
         if z < 0.0 {
             return 1.0;
         }
-        let s = view.size as f32;
-        let u = (c.x * inv * 0.5 + 0.5) * s;
-        let v = (0.5 - c.y * inv * 0.5) * s;
+        let s = self.size as f32;
+        let (u, v) = (c.x * inv, c.y * inv);
         if !(u >= -1.0 && v >= -1.0 && u < s + 1.0 && v < s + 1.0) {
             return 1.0;
         }
+        if let Some(all_or_none) = self.uniform_kernel(u, v, z) {
+            return all_or_none;
+        }
+        self.taps(u, v, z)
+    }
+
+    /// 1 or 0 when the tile bounds ([`TiledDepth::bounds`]) show that every texel of the kernel
+    /// around texel coordinates (`u`, `v`) is at least (or less than) `z` away; `None` when
+    /// they cannot tell or the kernel reaches past the map's edge.
+    #[inline]
+    fn uniform_kernel(&self, u: f32, v: f32, z: f32) -> Option<f32> {
+        let s = self.size as f32;
+        if !(u >= 1.0 && v >= 1.0 && u < s - 1.0 && v < s - 1.0) {
+            return None;
+        }
+        // Through u32 (u, v < size ≤ 8192): shorter than a saturating cast to 64 bits.
+        let (x, y) = (u as u32 as usize, v as u32 as usize);
+        let map = &self.depth;
+        let &[near, far] = map.bounds.get((y / TILE) * map.tiles_x + x / TILE)?;
+        if z <= near {
+            Some(1.0)
+        } else if z > far {
+            Some(0.0)
+        } else {
+            None
+        }
+    }
+
+    /// The lit fraction of the 3×3 texels around texel coordinates (`u`, `v`) for depth `z`
+    /// (texels outside the map are infinitely far), in [-1, size + 1). Kept out of line: the
+    /// shader inlines the cheap checks before it and calls this for a minority of pixels.
+    #[inline(never)]
+    fn taps(&self, u: f32, v: f32, z: f32) -> f32 {
+        let s = self.size as f32;
         let mut lit = 0u32;
+        let map = &self.depth;
         if u >= 1.0 && v >= 1.0 && u < s - 1.0 && v < s - 1.0 {
             // The whole kernel is inside the map (the usual case): truncation is the floor, and
             // the three columns' offsets within a tile row serve all three rows.
-            // Through u32 (u, v < size ≤ 8192): shorter than a saturating cast to 64 bits.
             let (x, y) = (u as u32 as usize, v as u32 as usize);
             let cols = [TiledDepth::column(x - 1), TiledDepth::column(x), TiledDepth::column(x + 1)];
-            let map = &view.depth;
             for ty in [y - 1, y, y + 1] {
                 let base = TiledDepth::row_base(map.tiles_x, ty);
                 for c in cols {
@@ -239,17 +311,24 @@ impl ShadowMap {
             }
         } else {
             // Truncating u + 1 ≥ 0 is its floor plus one (and avoids a libm call per pixel).
-            let (u, v, n) = ((u + 1.0) as i64 - 1, (v + 1.0) as i64 - 1, view.size as i64);
+            let (u, v, n) = ((u + 1.0) as i64 - 1, (v + 1.0) as i64 - 1, self.size as i64);
             for ty in v - 1..=v + 1 {
                 for tx in u - 1..=u + 1 {
                     let inside = tx >= 0 && ty >= 0 && tx < n && ty < n;
-                    let stored = if inside { view.depth.at(tx as usize, ty as usize) } else { f32::INFINITY };
+                    let stored = if inside { map.at(tx as usize, ty as usize) } else { f32::INFINITY };
                     lit += u32::from(z <= stored);
                 }
             }
         }
         PCF_FRACTION.get(lit as usize).copied().unwrap_or(1.0)
     }
+}
+
+/// Light clip space → (u·w, v·w, z, w) with texel coordinates u = (x/w·½ + ½)·size and
+/// v = (½ − y/w·½)·size (rows down), as [`ShadowView::texel_proj`] folds it in.
+fn clip_to_texel(size: u32) -> DMat4 {
+    let h = size as f64 * 0.5;
+    DMat4::from_cols(DVec4::new(h, 0.0, 0.0, 0.0), DVec4::new(0.0, -h, 0.0, 0.0), DVec4::Z, DVec4::new(h, h, 0.0, 1.0))
 }
 
 /// Which cube face sees direction `d` (major axis).
@@ -304,16 +383,23 @@ fn spot_matrix(pos: DVec3, center: DVec3, radius: f64, d: f64) -> (DMat4, f64) {
 
 /// The depth of `casters` under `view_proj` into a `size`² map.
 fn render_view(casters: &[&RenderItem], view_proj: DMat4, size: u32, texel: TexelSize) -> ShadowView {
-    let mut tris: Vec<RasterTri> = Vec::new();
-    for item in casters {
-        let clip = clip_positions(item, &view_proj);
-        let (cull, mirrored) = (if item.mesh.closed { Cull::Back } else { Cull::None }, item.mirrored());
-        let chunks: Vec<Vec<RasterTri>> = item
-            .mesh
-            .triangles
-            .par_chunks(CHUNK)
-            .map(|chunk| {
-                let mut out = Vec::with_capacity(chunk.len());
+    // One parallel pass over all casters' vertices, one over all their triangles: passes per
+    // caster would make every thread wait for the slowest at each caster's end.
+    let clips: Vec<Vec<Vec4>> = casters.par_iter().map(|item| clip_positions(item, &view_proj)).collect();
+    let jobs: Vec<(usize, usize)> = casters
+        .iter()
+        .enumerate()
+        .flat_map(|(i, item)| (0..item.mesh.triangles.len().div_ceil(CHUNK)).map(move |c| (i, c)))
+        .collect();
+    let tris: Vec<RasterTri> = jobs
+        .par_iter()
+        .flat_map_iter(|&(i, c)| {
+            let mut out = Vec::new();
+            if let (Some(item), Some(clip)) = (casters.get(i), clips.get(i)) {
+                let (cull, mirrored) = (if item.mesh.closed { Cull::Back } else { Cull::None }, item.mirrored());
+                let all = &item.mesh.triangles;
+                let chunk = all.get(c * CHUNK..((c + 1) * CHUNK).min(all.len())).unwrap_or_default();
+                out.reserve(chunk.len());
                 for tri in chunk {
                     let (Some(&a), Some(&b), Some(&c)) =
                         (clip.get(tri[0] as usize), clip.get(tri[1] as usize), clip.get(tri[2] as usize))
@@ -323,23 +409,24 @@ fn render_view(casters: &[&RenderItem], view_proj: DMat4, size: u32, texel: Texe
                     let v = if mirrored { [a, c, b] } else { [a, b, c] };
                     depth_triangle(v, size, cull, &mut out);
                 }
-                out
-            })
-            .collect();
-        tris.extend(chunks.into_iter().flatten());
-    }
+            }
+            out
+        })
+        .collect();
     let bins = raster::bin(&tris, size);
-    let mut depth = vec![f32::INFINITY; size as usize * size as usize];
-    raster::for_each_band(&mut depth, size, size, |b, y0, rows, band| {
+    // Rasterized straight into the tiled layout: no row-major map to allocate and re-lay.
+    let depth = TiledDepth::from_bands(size as usize, |b, y0, rows, band, tiles_x| {
         if let Some(bin) = bins.get(b) {
-            raster::raster_band(&tris, bin, y0, rows, size, |i, z, _| {
-                if z < band[i] {
-                    band[i] = z;
+            raster::raster_rows(&tris, bin, y0, rows, |row, x, z, _| {
+                if let Some(t) = band.get_mut(TiledDepth::row_base(tiles_x, row) + TiledDepth::column(x)) {
+                    if z < *t {
+                        *t = z;
+                    }
                 }
             });
         }
     });
-    ShadowView { view_proj: view_proj.as_mat4(), size, depth: TiledDepth::new(&depth, size as usize), texel }
+    ShadowView { texel_proj: (clip_to_texel(size) * view_proj).as_mat4(), size, depth, texel }
 }
 
 /// Sets up one caster triangle (clipped if it crosses a plane), culled as asked, biased.
@@ -372,13 +459,23 @@ mod tests {
     fn tiled_depth_keeps_every_texel() {
         let size = 10;
         let rows: Vec<f32> = (0..size * size).map(|i| i as f32).collect();
-        let map = TiledDepth::new(&rows, size);
+        let map = TiledDepth::from_bands(size, |_, y0, n, band, tiles_x| {
+            for row in 0..n as usize {
+                for x in 0..size {
+                    band[TiledDepth::row_base(tiles_x, row) + TiledDepth::column(x)] =
+                        rows[(y0 as usize + row) * size + x];
+                }
+            }
+        });
         for y in 0..size {
             for x in 0..size {
                 assert_eq!(map.at(x, y), (y * size + x) as f32, "texel ({x}, {y})");
             }
         }
         assert_eq!(map.texels.len(), 12 * 12);
+        // Tile (1, 1) with its neighbours is the whole map, padding (infinitely far) included.
+        assert_eq!(map.bounds[4], [0.0, f32::INFINITY]);
+        assert_eq!(map.bounds[0], [0.0, (7 * size + 7) as f32]);
     }
 
     #[test]
@@ -406,6 +503,51 @@ mod acne_tests {
 
     fn coarse_sphere() -> Mesh {
         crate::mesh::uv_sphere(DVec3::ZERO, 0.7, 16, 8, SourceTag(0)).unwrap()
+    }
+
+    #[test]
+    fn tile_bounds_shortcut_agrees_with_the_nine_taps() {
+        let mesh = crate::mesh::uv_sphere(DVec3::new(0.0, 1.0, 0.0), 0.7, 24, 12, SourceTag(0)).unwrap();
+        let item = RenderItem::new(&mesh).unwrap();
+        let light = Light::directional(DVec3::new(0.3, -1.0, 0.2));
+        let map = ShadowMap::build(&[&item], &light, 256).unwrap();
+        let view = &map.views[0];
+        let (mut decided, mut lit, mut dark) = (0, 0, 0);
+        // Receivers on planes through and below the sphere, and on its surface: every mix of
+        // lit, shadowed and penumbra texels, and kernels over the map's edge.
+        for k in 0..3 {
+            for i in 0..160 {
+                for j in 0..160 {
+                    let (a, b) = (i as f32 / 159.0 * 3.0 - 1.5, j as f32 / 159.0 * 3.0 - 1.5);
+                    let p = match k {
+                        0 => Vec3::new(a, 0.0, b),
+                        1 => Vec3::new(a, 1.0, b),
+                        _ => {
+                            let d = Vec3::new(a, 1.0, b).normalize();
+                            Vec3::new(0.0, 1.0, 0.0) + d * 0.7
+                        }
+                    };
+                    let c = map.coords(p, Vec3::Y);
+                    let (u, v, z) = (c.x, c.y, c.z.min(1.0));
+                    if !(u >= -1.0 && v >= -1.0 && z >= 0.0 && u < 257.0 && v < 257.0) {
+                        continue;
+                    }
+                    let fast = view.uniform_kernel(u, v, z);
+                    if let Some(f) = fast {
+                        decided += 1;
+                        assert_eq!(f, view.taps(u, v, z), "at {p}");
+                        if f == 1.0 {
+                            lit += 1
+                        } else {
+                            dark += 1
+                        }
+                    }
+                    assert_eq!(view.lit_texel(c), view.taps(u, v, z), "at {p}");
+                }
+            }
+        }
+        // The shortcut has work to do both ways.
+        assert!(lit > 1000 && dark > 1000 && decided < 3 * 160 * 160, "lit {lit} dark {dark} decided {decided}");
     }
 
     #[test]
