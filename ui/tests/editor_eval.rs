@@ -10,31 +10,14 @@ use egui_kittest::kittest::Queryable;
 use egui_kittest::Harness;
 use lathe::scene::{Body, Composite, Node, NodeKind, Segments};
 use lathe::{Op, Scene};
-use lathe_ui::dialogs::FileDialogs;
 use lathe_ui::priority::{nice_of, YIELDING_NICE};
-use lathe_ui::{Editor, EditorState};
+use lathe_ui::Editor;
+
+mod editor_support;
+use editor_support::{settle, tmp};
 
 fn harness(scene: Scene, name: &str) -> Harness<'static, Editor> {
-    let mut editor = Editor::new(EditorState::new(scene, Path::new(".")));
-    editor.dialogs = FileDialogs::typed_only("no file dialogs in tests");
-    editor.state.recovery_path = tmp(name).join("recovery.json");
-    let mut h =
-        Harness::builder().with_size(egui::vec2(1000.0, 640.0)).build_ui_state(|ui, e: &mut Editor| e.ui(ui), editor);
-    h.run();
-    h
-}
-
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("lathe-ui-eval-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-fn settle(h: &mut Harness<'static, Editor>) {
-    h.run();
-    h.state_mut().state.wait_for_evaluation();
-    h.run();
+    editor_support::harness(scene, egui::vec2(1000.0, 640.0), name)
 }
 
 /// A union of `n` overlapping spheres: one composite node whose boolean takes long enough that a

@@ -8,34 +8,13 @@ use egui_kittest::kittest::Queryable;
 use egui_kittest::Harness;
 use lathe::scene::NodeKind;
 use lathe::{Op, Scene};
-use lathe_ui::dialogs::FileDialogs;
-use lathe_ui::{Editor, EditorState, Notice};
+use lathe_ui::{Editor, Notice};
+
+mod editor_support;
+use editor_support::{settle, tmp};
 
 fn harness(scene: Scene) -> Harness<'static, Editor> {
-    let mut editor = Editor::new(EditorState::new(scene, Path::new(".")));
-    // Tests never open native dialogs: they type paths, as on a machine without a portal.
-    editor.dialogs = FileDialogs::typed_only("no file dialogs in tests");
-    editor.state.recovery_path = tmp("recovery").join("recovery.json");
-    let mut h =
-        Harness::builder().with_size(egui::vec2(1200.0, 720.0)).build_ui_state(|ui, e: &mut Editor| e.ui(ui), editor);
-    h.run();
-    h
-}
-
-/// A fresh directory for one test.
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("lathe-ui-kittest-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-/// Runs frames, waits for the evaluation the last input started, and runs frames again so the
-/// result is on screen.
-fn settle(h: &mut Harness<'static, Editor>) {
-    h.run();
-    h.state_mut().state.wait_for_evaluation();
-    h.run();
+    editor_support::harness(scene, egui::vec2(1200.0, 720.0), "recovery")
 }
 
 fn click(h: &mut Harness<'static, Editor>, label: &str) {
