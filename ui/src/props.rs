@@ -240,7 +240,8 @@ type Check<'a> = &'a dyn Fn(f64) -> Result<f64, String>;
 /// One widget per value: a [`DragValue`] that is dragged, or clicked and typed into. Typed text
 /// is parsed and checked with `check` when the field is left (Enter or focus loss) — not clamped
 /// to the range as a plain drag value does, but refused, and the reason `what: …` joins
-/// `refused`. Dragging stays inside `range`.
+/// `refused`. Dragging stays inside `range`; the value shows at most `max_decimals` decimals (0 for
+/// a count, which would otherwise read "48.0").
 #[allow(clippy::too_many_arguments)]
 fn value(
     ui: &mut egui::Ui,
@@ -250,6 +251,7 @@ fn value(
     suffix: &str,
     range: std::ops::RangeInclusive<f64>,
     speed: f64,
+    max_decimals: usize,
     check: Check<'_>,
     refused: &std::cell::RefCell<Vec<String>>,
 ) -> egui::Response {
@@ -270,7 +272,7 @@ fn value(
             .range(range)
             .clamp_existing_to_range(false)
             .speed(speed)
-            .max_decimals(4)
+            .max_decimals(max_decimals)
             .prefix(prefix)
             .suffix(suffix)
             .update_while_editing(false)
@@ -324,7 +326,8 @@ fn value_rows(ui: &mut egui::Ui, n: &mut Node, released: &mut bool, refused: &mu
                     let what = label.to_lowercase();
                     ui.horizontal(|ui| {
                         let l = ui.label(label);
-                        let r = value(ui, &mut v, &what, "", " u", 1e-3..=1e6, 0.01, &size, &typed).labelled_by(l.id);
+                        let r =
+                            value(ui, &mut v, &what, "", " u", 1e-3..=1e6, 0.01, 4, &size, &typed).labelled_by(l.id);
                         done(&r);
                     });
                     if v != old {
@@ -339,8 +342,8 @@ fn value_rows(ui: &mut egui::Ui, n: &mut Node, released: &mut bool, refused: &mu
             let mut v = old;
             ui.horizontal(|ui| {
                 let l = ui.label("Segments");
-                let r =
-                    value(ui, &mut v, "segments", "", "", 3.0..=4096.0, 0.2, &segment_count, &typed).labelled_by(l.id);
+                let r = value(ui, &mut v, "segments", "", "", 3.0..=4096.0, 0.2, 0, &segment_count, &typed)
+                    .labelled_by(l.id);
                 done(&r);
             });
             if v != old {
@@ -354,7 +357,7 @@ fn value_rows(ui: &mut egui::Ui, n: &mut Node, released: &mut bool, refused: &mu
         ui.horizontal_wrapped(|ui| {
             for (axis, v) in ["x", "y", "z"].into_iter().zip(t.translate.iter_mut()) {
                 let what = format!("translate {axis}");
-                done(&value(ui, v, &what, &format!("move {axis} "), " u", -1e6..=1e6, 0.02, &any, &typed));
+                done(&value(ui, v, &what, &format!("move {axis} "), " u", -1e6..=1e6, 0.02, 4, &any, &typed));
             }
         });
         let euler = match t.rotate {
@@ -368,7 +371,7 @@ fn value_rows(ui: &mut egui::Ui, n: &mut Node, released: &mut bool, refused: &mu
         ui.horizontal_wrapped(|ui| {
             for (axis, v) in ["x", "y", "z"].into_iter().zip(e.iter_mut()) {
                 let what = format!("rotate {axis}");
-                done(&value(ui, v, &what, &format!("turn {axis} "), "°", -3600.0..=3600.0, 0.5, &any, &typed));
+                done(&value(ui, v, &what, &format!("turn {axis} "), "°", -3600.0..=3600.0, 0.5, 4, &any, &typed));
             }
         });
         if e != euler {
@@ -379,7 +382,7 @@ fn value_rows(ui: &mut egui::Ui, n: &mut Node, released: &mut bool, refused: &mu
         ui.horizontal_wrapped(|ui| {
             for (axis, v) in ["x", "y", "z"].into_iter().zip(sc.iter_mut()) {
                 let what = format!("scale {axis}");
-                done(&value(ui, v, &what, &format!("scale {axis} "), "", -1e3..=1e3, 0.01, &factor, &typed));
+                done(&value(ui, v, &what, &format!("scale {axis} "), "", -1e3..=1e3, 0.01, 4, &factor, &typed));
             }
         });
         if sc != old {
