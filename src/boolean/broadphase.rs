@@ -52,16 +52,20 @@ pub(crate) fn candidate_pairs(a: &Mesh, b: &Mesh) -> Vec<(u32, u32)> {
     pairs
 }
 
-/// A triangle and its box (edges and normal are recomputed where needed: cheaper than the memory).
+/// A triangle, its (unnormalised) normal `(v1 − v0) × (v2 − v1)` and its box. The normal is kept because
+/// every box test and every leaf plane needs it (profiled: recomputing it was a tenth of the stage);
+/// the edges are three subtractions and are recomputed.
 #[derive(Debug)]
 struct Tri {
     v: [DVec3; 3],
+    n: DVec3,
     bbox: Aabb,
 }
 
 impl Tri {
     fn new(v: [DVec3; 3]) -> Tri {
-        Tri { v, bbox: Aabb::from_points(v) }
+        let n = (v[1] - v[0]).cross(v[2] - v[1]);
+        Tri { v, n, bbox: Aabb::from_points(v) }
     }
 
     /// Edges `v1 − v0, v2 − v1, v0 − v2`.
@@ -108,16 +112,14 @@ impl Sides<'_> {
         let part_a = || self.partition(self.ta, &la, [&lo, &hi], axis, mid);
         let part_b = || self.partition(self.tb, &lb, [&lo, &hi], axis, mid);
         // The first splits hold nearly every triangle and would run on one thread before the halves fork.
-        let ((a_lo, a_hi), (b_lo, b_hi)) =
+        let ([(a_lo, ua_lo), (a_hi, ua_hi)], [(b_lo, ub_lo), (b_hi, ub_hi)]) =
             if n_a + n_b > PARALLEL_MIN { rayon::join(part_a, part_b) } else { (part_a(), part_b()) };
         drop((la, lb));
-        let go = |c: Aabb, ca: Vec<u32>, cb: Vec<u32>| {
+        let go = |c: Aabb, (ca, ua): (Vec<u32>, Aabb), (cb, ub): (Vec<u32>, Aabb)| {
             if ca.is_empty() || cb.is_empty() {
                 return Vec::new();
             }
             // Shrink the child to where boxes of both sides meet: a touching pair touches there.
-            let ua = ca.iter().fold(Aabb::EMPTY, |x, &t| x.union(self.ta[t as usize].bbox));
-            let ub = cb.iter().fold(Aabb::EMPTY, |x, &t| x.union(self.tb[t as usize].bbox));
             let tight = Aabb { min: c.min.max(ua.min).max(ub.min), max: c.max.min(ua.max).min(ub.max) };
             if tight.is_empty() {
                 return Vec::new();
@@ -126,49 +128,56 @@ impl Sides<'_> {
             self.split(tight, ca, cb, depth + 1, st)
         };
         if n_a + n_b > PARALLEL_MIN {
-            let (mut x, y) = rayon::join(|| go(lo, a_lo, b_lo), || go(hi, a_hi, b_hi));
+            let (mut x, y) =
+                rayon::join(|| go(lo, (a_lo, ua_lo), (b_lo, ub_lo)), || go(hi, (a_hi, ua_hi), (b_hi, ub_hi)));
             x.extend(y);
             x
         } else {
-            let mut x = go(lo, a_lo, b_lo);
-            x.extend(go(hi, a_hi, b_hi));
+            let mut x = go(lo, (a_lo, ua_lo), (b_lo, ub_lo));
+            x.extend(go(hi, (a_hi, ua_hi), (b_hi, ub_hi)));
             x
         }
     }
 
     /// The triangles of `list` that may touch each child cell, `cells[0]` below and `cells[1]` above
-    /// the plane `axis = mid`.
-    fn partition(&self, tris: &[Tri], list: &[u32], cells: [&Aabb; 2], axis: usize, mid: f64) -> (Vec<u32>, Vec<u32>) {
+    /// the plane `axis = mid`, each with the union of their boxes (gathered here, while the boxes are
+    /// in cache, instead of in a second pass).
+    fn partition(&self, tris: &[Tri], list: &[u32], cells: [&Aabb; 2], axis: usize, mid: f64) -> [(Vec<u32>, Aabb); 2] {
         let grown = cells.map(|c| grow(c, self.margin));
         let center = cells.map(|c| c.center());
         let half = cells.map(|c| c.size() * 0.5 + DVec3::splat(self.margin));
         let (mut lo, mut hi) = (Vec::with_capacity(list.len()), Vec::with_capacity(list.len()));
+        let (mut u_lo, mut u_hi) = (Aabb::EMPTY, Aabb::EMPTY);
         for &i in list {
             let t = &tris[i as usize];
             // A triangle lying wholly on one side of the split plane can only touch that child.
             if t.bbox.max[axis] < mid {
                 if t.bbox.overlaps(&grown[0]) {
                     lo.push(i);
+                    u_lo = u_lo.union(t.bbox);
                 }
                 continue;
             }
             if t.bbox.min[axis] > mid {
                 if t.bbox.overlaps(&grown[1]) {
                     hi.push(i);
+                    u_hi = u_hi.union(t.bbox);
                 }
                 continue;
             }
             let in_lo = t.bbox.overlaps(&grown[0]) && touches(t, center[0], half[0], self.margin);
             if in_lo {
                 lo.push(i);
+                u_lo = u_lo.union(t.bbox);
             }
             // A straddler that may touch the parent but surely misses the lower child is kept above
             // untested: keeping it can only add candidates.
             if !in_lo || (t.bbox.overlaps(&grown[1]) && touches(t, center[1], half[1], self.margin)) {
                 hi.push(i);
+                u_hi = u_hi.union(t.bbox);
             }
         }
-        (lo, hi)
+        [(lo, u_lo), (hi, u_hi)]
     }
 
     /// The combinations of a leaf that may touch: boxes overlap, neither triangle lies clearly on one
@@ -223,7 +232,7 @@ fn norm1(v: DVec3) -> f64 {
 impl Plane {
     fn of(t: &Tri) -> Plane {
         let e = t.edges();
-        Plane { o: t.v[0], n: e[0].cross(e[1]), k: SIDE_REL_ERR * norm1(e[0]) * norm1(e[1]) }
+        Plane { o: t.v[0], n: t.n, k: SIDE_REL_ERR * norm1(e[0]) * norm1(e[1]) }
     }
 
     /// True when all three points lie strictly on one side of the plane, decided by f64 values whose
@@ -281,7 +290,7 @@ fn touches(t: &Tri, center: DVec3, half: DVec3, margin: f64) -> bool {
     let tol = |a: DVec3| margin * (a.x.abs() + a.y.abs() + a.z.abs());
     // Projections of the three corners on the normal are equal in exact arithmetic; take their hull.
     let edges = t.edges();
-    let n = edges[0].cross(edges[1]);
+    let n = t.n;
     let (p0, p1, p2) = (n.dot(v[0]), n.dot(v[1]), n.dot(v[2]));
     let r = half.x * n.x.abs() + half.y * n.y.abs() + half.z * n.z.abs() + tol(n);
     if (p0 > r && p1 > r && p2 > r) || (p0 < -r && p1 < -r && p2 < -r) {
@@ -338,6 +347,8 @@ mod tests {
     use crate::boolean::intersect::{intersect_pair, Operands};
     use crate::mesh::test_shapes::{cube, cube_at};
     use crate::mesh::{uv_sphere, SourceTag};
+    use crate::profile::Profile;
+    use crate::revolve::{revolve, RevolveOptions};
     use glam::DMat4;
 
     fn tri(v: [DVec3; 3]) -> Tri {
@@ -406,6 +417,27 @@ mod tests {
         }
     }
 
+    /// Asserts that the candidates of `a` and `b` hold every pair the exact test finds intersecting
+    /// (brute force over all pairs), and not too many more.
+    fn assert_superset_of_exact(a: &Mesh, b: &Mesh) {
+        let ops = Operands { mesh: [a, b] };
+        let pairs = candidate_pairs(a, b);
+        assert!(pairs.windows(2).all(|w| w[0] < w[1]));
+        let mut exact = Vec::new();
+        for x in 0..a.triangles.len() as u32 {
+            for y in 0..b.triangles.len() as u32 {
+                if intersect_pair(&ops, x, y).is_some() {
+                    exact.push((x, y));
+                }
+            }
+        }
+        assert!(!exact.is_empty());
+        for p in &exact {
+            assert!(pairs.binary_search(p).is_ok(), "missed {p:?}");
+        }
+        assert!(pairs.len() < 4 * exact.len(), "{} candidates for {} pairs", pairs.len(), exact.len());
+    }
+
     #[test]
     fn candidates_hold_every_intersecting_pair() {
         // Brute force with the exact pair test over all pairs of two offset spheres and of a sphere and
@@ -414,21 +446,25 @@ mod tests {
         let moved = a.transformed(&(DMat4::from_translation(DVec3::new(0.5, 0.3, 0.2)) * DMat4::from_rotation_x(0.7)));
         let turned = a.transformed(&DMat4::from_rotation_z(0.4));
         for b in [moved, turned] {
-            let ops = Operands { mesh: [&a, &b] };
-            let pairs = candidate_pairs(&a, &b);
-            let mut exact = Vec::new();
-            for x in 0..a.triangles.len() as u32 {
-                for y in 0..b.triangles.len() as u32 {
-                    if intersect_pair(&ops, x, y).is_some() {
-                        exact.push((x, y));
-                    }
-                }
-            }
-            assert!(!exact.is_empty());
-            for p in &exact {
-                assert!(pairs.binary_search(p).is_ok(), "missed {p:?}");
-            }
-            assert!(pairs.len() < 4 * exact.len(), "{} candidates for {} pairs", pairs.len(), exact.len());
+            assert_superset_of_exact(&a, &b);
+        }
+    }
+
+    #[test]
+    fn candidates_hold_every_intersecting_pair_of_coaxial_revolves() {
+        // The bench's coaxial case at a brute-forceable size: cap fans against cone strips sharing the
+        // axis, the worst fit of axis-aligned cells (every wedge's box overlaps a quadrant of strips).
+        let profile = |pts: &[(f64, f64)]| Profile {
+            points: pts.iter().map(|&(r, h)| crate::profile::ProfilePoint { r, h, smooth: false }).collect(),
+            closed: false,
+        };
+        let cylinder = profile(&[(0.0, 0.0), (1.0, 0.0), (1.0, 2.0), (0.0, 2.0)]);
+        let cutter = profile(&[(0.0, -0.5), (0.6, -0.5), (1.2, 1.0), (0.0, 2.5)]);
+        for segments in [7, 48] {
+            let opts = |tag| RevolveOptions { segments, sweep: None, tag: SourceTag(tag), tolerance: None };
+            let a = revolve(&cylinder, &opts(1)).expect("cylinder");
+            let b = revolve(&cutter, &opts(2)).expect("cutter");
+            assert_superset_of_exact(&a, &b);
         }
     }
 }
