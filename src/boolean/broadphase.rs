@@ -52,20 +52,36 @@ pub(crate) fn candidate_pairs(a: &Mesh, b: &Mesh) -> Vec<(u32, u32)> {
     pairs
 }
 
-/// A triangle, its (unnormalised) normal `(v1 − v0) × (v2 − v1)` and its box. The normal is kept because
-/// every box test and every leaf plane needs it (profiled: recomputing it was a tenth of the stage);
-/// the edges are three subtractions and are recomputed.
+/// A triangle, its (unnormalised) normal `(v1 − v0) × (v2 − v1)`, its box and the extent of its corners
+/// along the ten separating axes of [`touches`] (the normal, then edge k × unit axis j at `1 + 3k + j`).
+/// Those extents do not depend on the cell, so each box test only projects the cell's centre: the
+/// triangle is tested against cells about a million times on a 2048-segment revolve, against ~16k
+/// triangles. The edges are three subtractions and are recomputed.
 #[derive(Debug)]
 struct Tri {
     v: [DVec3; 3],
     n: DVec3,
     bbox: Aabb,
+    lo: [f64; 10],
+    hi: [f64; 10],
 }
 
 impl Tri {
     fn new(v: [DVec3; 3]) -> Tri {
         let n = (v[1] - v[0]).cross(v[2] - v[1]);
-        Tri { v, n, bbox: Aabb::from_points(v) }
+        let mut t = Tri { v, n, bbox: Aabb::from_points(v), lo: [0.0; 10], hi: [0.0; 10] };
+        let mut extent = |i: usize, f: &dyn Fn(DVec3) -> f64| {
+            let (p0, p1, p2) = (f(v[0]), f(v[1]), f(v[2]));
+            t.lo[i] = p0.min(p1).min(p2);
+            t.hi[i] = p0.max(p1).max(p2);
+        };
+        extent(0, &|p| n.dot(p));
+        for (k, e) in [v[1] - v[0], v[2] - v[1], v[0] - v[2]].into_iter().enumerate() {
+            extent(1 + 3 * k, &|p| axis_x(e, p));
+            extent(2 + 3 * k, &|p| axis_y(e, p));
+            extent(3 + 3 * k, &|p| axis_z(e, p));
+        }
+        t
     }
 
     /// Edges `v1 − v0, v2 − v1, v0 − v2`.
@@ -282,53 +298,60 @@ fn grow(b: &Aabb, m: f64) -> Aabb {
     Aabb { min: b.min - DVec3::splat(m), max: b.max + DVec3::splat(m) }
 }
 
+/// Projection of `p` on `e × X = (0, e.z, −e.y)`.
+#[inline]
+fn axis_x(e: DVec3, p: DVec3) -> f64 {
+    e.z * p.y - e.y * p.z
+}
+
+/// Projection of `p` on `e × Y = (−e.z, 0, e.x)`.
+#[inline]
+fn axis_y(e: DVec3, p: DVec3) -> f64 {
+    e.x * p.z - e.z * p.x
+}
+
+/// Projection of `p` on `e × Z = (e.y, −e.x, 0)`.
+#[inline]
+fn axis_z(e: DVec3, p: DVec3) -> f64 {
+    e.y * p.x - e.x * p.y
+}
+
 /// Conservative separating-axis test (Akenine-Möller) of a triangle against the box `center ± half`,
 /// whose own three axes the caller has already tested: false only when the triangle's normal or one of
 /// the nine edge × axis directions separates them by more than `margin` (scaled by the axis' 1-norm).
+/// The triangle's extents along the axes are precomputed in absolute coordinates ([`Tri::new`]); their
+/// rounding, and that of the centre's projection, is a few ulps of `1-norm × scale`, far below the margin.
 fn touches(t: &Tri, center: DVec3, half: DVec3, margin: f64) -> bool {
-    let v = [t.v[0] - center, t.v[1] - center, t.v[2] - center];
-    let tol = |a: DVec3| margin * (a.x.abs() + a.y.abs() + a.z.abs());
-    // Projections of the three corners on the normal are equal in exact arithmetic; take their hull.
-    let edges = t.edges();
     let n = t.n;
-    let (p0, p1, p2) = (n.dot(v[0]), n.dot(v[1]), n.dot(v[2]));
-    let r = half.x * n.x.abs() + half.y * n.y.abs() + half.z * n.z.abs() + tol(n);
-    if (p0 > r && p1 > r && p2 > r) || (p0 < -r && p1 < -r && p2 < -r) {
+    let c = n.dot(center);
+    let r = half.x * n.x.abs() + half.y * n.y.abs() + half.z * n.z.abs() + margin * norm1(n);
+    if apart(t.lo[0] - c, t.hi[0] - c, r) {
         return false;
     }
-    // Edge k runs from corner k to corner k+1, so those two project alike; the third corner is k+2.
-    for k in 0..3 {
-        let e = edges[k];
-        let (a, b) = (v[k], v[(k + 2) % 3]);
+    for (k, e) in t.edges().into_iter().enumerate() {
         let (ex, ey, ez) = (e.x.abs(), e.y.abs(), e.z.abs());
         let tol_e = margin * (ex + ey + ez);
-        // e × X = (0, e.z, −e.y)
-        let (pa, pb) = (e.z * a.y - e.y * a.z, e.z * b.y - e.y * b.z);
-        let r = half.y * ez + half.z * ey + tol_e;
-        if apart(pa, pb, r) {
+        let i = 1 + 3 * k;
+        let c = axis_x(e, center);
+        if apart(t.lo[i] - c, t.hi[i] - c, half.y * ez + half.z * ey + tol_e) {
             return false;
         }
-        // e × Y = (−e.z, 0, e.x)
-        let (pa, pb) = (e.x * a.z - e.z * a.x, e.x * b.z - e.z * b.x);
-        let r = half.x * ez + half.z * ex + tol_e;
-        if apart(pa, pb, r) {
+        let c = axis_y(e, center);
+        if apart(t.lo[i + 1] - c, t.hi[i + 1] - c, half.x * ez + half.z * ex + tol_e) {
             return false;
         }
-        // e × Z = (e.y, −e.x, 0)
-        let (pa, pb) = (e.y * a.x - e.x * a.y, e.y * b.x - e.x * b.y);
-        let r = half.x * ey + half.y * ex + tol_e;
-        if apart(pa, pb, r) {
+        let c = axis_z(e, center);
+        if apart(t.lo[i + 2] - c, t.hi[i + 2] - c, half.x * ey + half.y * ex + tol_e) {
             return false;
         }
     }
     true
 }
 
-/// Both projections beyond `r` on the same side (plain comparisons: cheaper than `min`/`max`, which
-/// also handle NaN, and coordinates here are finite).
+/// The interval `[lo, hi]` (relative to the cell's centre) lies beyond `±r`.
 #[inline]
-fn apart(pa: f64, pb: f64, r: f64) -> bool {
-    (pa > r && pb > r) || (pa < -r && pb < -r)
+fn apart(lo: f64, hi: f64, r: f64) -> bool {
+    lo > r || hi < -r
 }
 
 /// [`touches`] for a bare triangle and a closed box, including the box's own axes, with a margin
