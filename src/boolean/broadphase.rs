@@ -46,7 +46,8 @@ pub(crate) fn candidate_pairs(a: &Mesh, b: &Mesh) -> Vec<(u32, u32)> {
         || (0..tb.len() as u32).filter(|&t| tb[t as usize].bbox.overlaps(&grown)).collect::<Vec<u32>>(),
     );
     let sides = Sides { ta: &ta, tb: &tb, margin };
-    let mut pairs = sides.split(root, la, lb, 0, 0);
+    let mut pairs = Vec::new();
+    sides.split(root, la, lb, 0, 0, &mut pairs);
     pairs.par_sort_unstable();
     pairs.dedup();
     pairs
@@ -103,14 +104,17 @@ struct Sides<'a> {
 }
 
 impl Sides<'_> {
-    /// Recursive kd split of `cell`; returns the (unsorted, possibly repeated) pairs of its leaves.
-    /// Every triangle of `la` and `lb` may touch `cell` (a superset is fine: it only adds candidates).
-    fn split(&self, cell: Aabb, la: Vec<u32>, lb: Vec<u32>, depth: u32, stall: u32) -> Vec<(u32, u32)> {
+    /// Recursive kd split of `cell`; appends the (unsorted, possibly repeated) pairs of its leaves to
+    /// `out` (one buffer per parallel branch: returning a vector per node copied every pair once per
+    /// level on its way up). Every triangle of `la` and `lb` may touch `cell` (a superset is fine: it
+    /// only adds candidates).
+    fn split(&self, cell: Aabb, la: Vec<u32>, lb: Vec<u32>, depth: u32, stall: u32, out: &mut Vec<(u32, u32)>) {
         if la.is_empty() || lb.is_empty() {
-            return Vec::new();
+            return;
         }
         if la.len() * lb.len() <= LEAF_PAIRS || depth >= MAX_DEPTH || stall >= MAX_STALL {
-            return self.leaf_pairs(&la, &lb);
+            self.leaf_pairs(&la, &lb, out);
+            return;
         }
         let size = cell.size();
         let axis = if size.x >= size.y && size.x >= size.z {
@@ -131,27 +135,25 @@ impl Sides<'_> {
         let ([(a_lo, ua_lo), (a_hi, ua_hi)], [(b_lo, ub_lo), (b_hi, ub_hi)]) =
             if n_a + n_b > PARALLEL_MIN { rayon::join(part_a, part_b) } else { (part_a(), part_b()) };
         drop((la, lb));
-        let go = |c: Aabb, (ca, ua): (Vec<u32>, Aabb), (cb, ub): (Vec<u32>, Aabb)| {
+        let go = |c: Aabb, (ca, ua): (Vec<u32>, Aabb), (cb, ub): (Vec<u32>, Aabb), out: &mut Vec<(u32, u32)>| {
             if ca.is_empty() || cb.is_empty() {
-                return Vec::new();
+                return;
             }
             // Shrink the child to where boxes of both sides meet: a touching pair touches there.
             let tight = Aabb { min: c.min.max(ua.min).max(ub.min), max: c.max.min(ua.max).min(ub.max) };
             if tight.is_empty() {
-                return Vec::new();
+                return;
             }
             let st = if ca.len() == n_a && cb.len() == n_b { stall + 1 } else { 0 };
-            self.split(tight, ca, cb, depth + 1, st)
+            self.split(tight, ca, cb, depth + 1, st, out)
         };
         if n_a + n_b > PARALLEL_MIN {
-            let (mut x, y) =
-                rayon::join(|| go(lo, (a_lo, ua_lo), (b_lo, ub_lo)), || go(hi, (a_hi, ua_hi), (b_hi, ub_hi)));
-            x.extend(y);
-            x
+            let mut y = Vec::new();
+            rayon::join(|| go(lo, (a_lo, ua_lo), (b_lo, ub_lo), out), || go(hi, (a_hi, ua_hi), (b_hi, ub_hi), &mut y));
+            out.extend(y);
         } else {
-            let mut x = go(lo, (a_lo, ua_lo), (b_lo, ub_lo));
-            x.extend(go(hi, (a_hi, ua_hi), (b_hi, ub_hi)));
-            x
+            go(lo, (a_lo, ua_lo), (b_lo, ub_lo), out);
+            go(hi, (a_hi, ua_hi), (b_hi, ub_hi), out);
         }
     }
 
@@ -198,8 +200,7 @@ impl Sides<'_> {
 
     /// The combinations of a leaf that may touch: boxes overlap, neither triangle lies clearly on one
     /// side of the other's plane, and no edge × edge direction separates them.
-    fn leaf_pairs(&self, la: &[u32], lb: &[u32]) -> Vec<(u32, u32)> {
-        let mut out = Vec::new();
+    fn leaf_pairs(&self, la: &[u32], lb: &[u32], out: &mut Vec<(u32, u32)>) {
         // Planes are computed once per triangle of the leaf, not once per combination.
         let planes_b: Vec<Plane> = lb.iter().map(|&y| Plane::of(&self.tb[y as usize])).collect();
         for &x in la {
@@ -217,7 +218,6 @@ impl Sides<'_> {
                 }
             }
         }
-        out
     }
 }
 
