@@ -46,22 +46,43 @@ pub(crate) fn candidate_pairs(a: &Mesh, b: &Mesh) -> Vec<(u32, u32)> {
         || (0..tb.len() as u32).filter(|&t| tb[t as usize].bbox.overlaps(&grown)).collect::<Vec<u32>>(),
     );
     let sides = Sides { ta: &ta, tb: &tb, margin };
-    let mut pairs = sides.split(root, la, lb, 0, 0);
+    let mut pairs = Vec::new();
+    sides.split(root, la, lb, 0, 0, &mut pairs);
     pairs.par_sort_unstable();
     pairs.dedup();
     pairs
 }
 
-/// A triangle and its box (edges and normal are recomputed where needed: cheaper than the memory).
+/// A triangle, its (unnormalised) normal `(v1 − v0) × (v2 − v1)`, its box and the extent of its corners
+/// along the ten separating axes of [`touches`] (the normal, then edge k × unit axis j at `1 + 3k + j`).
+/// Those extents do not depend on the cell, so each box test only projects the cell's centre: the
+/// triangle is tested against cells about a million times on a 2048-segment revolve, against ~16k
+/// triangles. The edges are three subtractions and are recomputed.
 #[derive(Debug)]
 struct Tri {
     v: [DVec3; 3],
+    n: DVec3,
     bbox: Aabb,
+    lo: [f64; 10],
+    hi: [f64; 10],
 }
 
 impl Tri {
     fn new(v: [DVec3; 3]) -> Tri {
-        Tri { v, bbox: Aabb::from_points(v) }
+        let n = (v[1] - v[0]).cross(v[2] - v[1]);
+        let mut t = Tri { v, n, bbox: Aabb::from_points(v), lo: [0.0; 10], hi: [0.0; 10] };
+        let mut extent = |i: usize, f: &dyn Fn(DVec3) -> f64| {
+            let (p0, p1, p2) = (f(v[0]), f(v[1]), f(v[2]));
+            t.lo[i] = p0.min(p1).min(p2);
+            t.hi[i] = p0.max(p1).max(p2);
+        };
+        extent(0, &|p| n.dot(p));
+        for (k, e) in [v[1] - v[0], v[2] - v[1], v[0] - v[2]].into_iter().enumerate() {
+            extent(1 + 3 * k, &|p| axis_x(e, p));
+            extent(2 + 3 * k, &|p| axis_y(e, p));
+            extent(3 + 3 * k, &|p| axis_z(e, p));
+        }
+        t
     }
 
     /// Edges `v1 − v0, v2 − v1, v0 − v2`.
@@ -83,14 +104,17 @@ struct Sides<'a> {
 }
 
 impl Sides<'_> {
-    /// Recursive kd split of `cell`; returns the (unsorted, possibly repeated) pairs of its leaves.
-    /// Every triangle of `la` and `lb` may touch `cell` (a superset is fine: it only adds candidates).
-    fn split(&self, cell: Aabb, la: Vec<u32>, lb: Vec<u32>, depth: u32, stall: u32) -> Vec<(u32, u32)> {
+    /// Recursive kd split of `cell`; appends the (unsorted, possibly repeated) pairs of its leaves to
+    /// `out` (one buffer per parallel branch: returning a vector per node copied every pair once per
+    /// level on its way up). Every triangle of `la` and `lb` may touch `cell` (a superset is fine: it
+    /// only adds candidates).
+    fn split(&self, cell: Aabb, la: Vec<u32>, lb: Vec<u32>, depth: u32, stall: u32, out: &mut Vec<(u32, u32)>) {
         if la.is_empty() || lb.is_empty() {
-            return Vec::new();
+            return;
         }
         if la.len() * lb.len() <= LEAF_PAIRS || depth >= MAX_DEPTH || stall >= MAX_STALL {
-            return self.leaf_pairs(&la, &lb);
+            self.leaf_pairs(&la, &lb, out);
+            return;
         }
         let size = cell.size();
         let axis = if size.x >= size.y && size.x >= size.z {
@@ -108,73 +132,75 @@ impl Sides<'_> {
         let part_a = || self.partition(self.ta, &la, [&lo, &hi], axis, mid);
         let part_b = || self.partition(self.tb, &lb, [&lo, &hi], axis, mid);
         // The first splits hold nearly every triangle and would run on one thread before the halves fork.
-        let ((a_lo, a_hi), (b_lo, b_hi)) =
+        let ([(a_lo, ua_lo), (a_hi, ua_hi)], [(b_lo, ub_lo), (b_hi, ub_hi)]) =
             if n_a + n_b > PARALLEL_MIN { rayon::join(part_a, part_b) } else { (part_a(), part_b()) };
         drop((la, lb));
-        let go = |c: Aabb, ca: Vec<u32>, cb: Vec<u32>| {
+        let go = |c: Aabb, (ca, ua): (Vec<u32>, Aabb), (cb, ub): (Vec<u32>, Aabb), out: &mut Vec<(u32, u32)>| {
             if ca.is_empty() || cb.is_empty() {
-                return Vec::new();
+                return;
             }
             // Shrink the child to where boxes of both sides meet: a touching pair touches there.
-            let ua = ca.iter().fold(Aabb::EMPTY, |x, &t| x.union(self.ta[t as usize].bbox));
-            let ub = cb.iter().fold(Aabb::EMPTY, |x, &t| x.union(self.tb[t as usize].bbox));
             let tight = Aabb { min: c.min.max(ua.min).max(ub.min), max: c.max.min(ua.max).min(ub.max) };
             if tight.is_empty() {
-                return Vec::new();
+                return;
             }
             let st = if ca.len() == n_a && cb.len() == n_b { stall + 1 } else { 0 };
-            self.split(tight, ca, cb, depth + 1, st)
+            self.split(tight, ca, cb, depth + 1, st, out)
         };
         if n_a + n_b > PARALLEL_MIN {
-            let (mut x, y) = rayon::join(|| go(lo, a_lo, b_lo), || go(hi, a_hi, b_hi));
-            x.extend(y);
-            x
+            let mut y = Vec::new();
+            rayon::join(|| go(lo, (a_lo, ua_lo), (b_lo, ub_lo), out), || go(hi, (a_hi, ua_hi), (b_hi, ub_hi), &mut y));
+            out.extend(y);
         } else {
-            let mut x = go(lo, a_lo, b_lo);
-            x.extend(go(hi, a_hi, b_hi));
-            x
+            go(lo, (a_lo, ua_lo), (b_lo, ub_lo), out);
+            go(hi, (a_hi, ua_hi), (b_hi, ub_hi), out);
         }
     }
 
     /// The triangles of `list` that may touch each child cell, `cells[0]` below and `cells[1]` above
-    /// the plane `axis = mid`.
-    fn partition(&self, tris: &[Tri], list: &[u32], cells: [&Aabb; 2], axis: usize, mid: f64) -> (Vec<u32>, Vec<u32>) {
+    /// the plane `axis = mid`, each with the union of their boxes (gathered here, while the boxes are
+    /// in cache, instead of in a second pass).
+    fn partition(&self, tris: &[Tri], list: &[u32], cells: [&Aabb; 2], axis: usize, mid: f64) -> [(Vec<u32>, Aabb); 2] {
         let grown = cells.map(|c| grow(c, self.margin));
         let center = cells.map(|c| c.center());
         let half = cells.map(|c| c.size() * 0.5 + DVec3::splat(self.margin));
         let (mut lo, mut hi) = (Vec::with_capacity(list.len()), Vec::with_capacity(list.len()));
+        let (mut u_lo, mut u_hi) = (Aabb::EMPTY, Aabb::EMPTY);
         for &i in list {
             let t = &tris[i as usize];
             // A triangle lying wholly on one side of the split plane can only touch that child.
             if t.bbox.max[axis] < mid {
                 if t.bbox.overlaps(&grown[0]) {
                     lo.push(i);
+                    u_lo = u_lo.union(t.bbox);
                 }
                 continue;
             }
             if t.bbox.min[axis] > mid {
                 if t.bbox.overlaps(&grown[1]) {
                     hi.push(i);
+                    u_hi = u_hi.union(t.bbox);
                 }
                 continue;
             }
             let in_lo = t.bbox.overlaps(&grown[0]) && touches(t, center[0], half[0], self.margin);
             if in_lo {
                 lo.push(i);
+                u_lo = u_lo.union(t.bbox);
             }
             // A straddler that may touch the parent but surely misses the lower child is kept above
             // untested: keeping it can only add candidates.
             if !in_lo || (t.bbox.overlaps(&grown[1]) && touches(t, center[1], half[1], self.margin)) {
                 hi.push(i);
+                u_hi = u_hi.union(t.bbox);
             }
         }
-        (lo, hi)
+        [(lo, u_lo), (hi, u_hi)]
     }
 
     /// The combinations of a leaf that may touch: boxes overlap, neither triangle lies clearly on one
     /// side of the other's plane, and no edge × edge direction separates them.
-    fn leaf_pairs(&self, la: &[u32], lb: &[u32]) -> Vec<(u32, u32)> {
-        let mut out = Vec::new();
+    fn leaf_pairs(&self, la: &[u32], lb: &[u32], out: &mut Vec<(u32, u32)>) {
         // Planes are computed once per triangle of the leaf, not once per combination.
         let planes_b: Vec<Plane> = lb.iter().map(|&y| Plane::of(&self.tb[y as usize])).collect();
         for &x in la {
@@ -192,7 +218,6 @@ impl Sides<'_> {
                 }
             }
         }
-        out
     }
 }
 
@@ -223,7 +248,7 @@ fn norm1(v: DVec3) -> f64 {
 impl Plane {
     fn of(t: &Tri) -> Plane {
         let e = t.edges();
-        Plane { o: t.v[0], n: e[0].cross(e[1]), k: SIDE_REL_ERR * norm1(e[0]) * norm1(e[1]) }
+        Plane { o: t.v[0], n: t.n, k: SIDE_REL_ERR * norm1(e[0]) * norm1(e[1]) }
     }
 
     /// True when all three points lie strictly on one side of the plane, decided by f64 values whose
@@ -273,53 +298,60 @@ fn grow(b: &Aabb, m: f64) -> Aabb {
     Aabb { min: b.min - DVec3::splat(m), max: b.max + DVec3::splat(m) }
 }
 
+/// Projection of `p` on `e × X = (0, e.z, −e.y)`.
+#[inline]
+fn axis_x(e: DVec3, p: DVec3) -> f64 {
+    e.z * p.y - e.y * p.z
+}
+
+/// Projection of `p` on `e × Y = (−e.z, 0, e.x)`.
+#[inline]
+fn axis_y(e: DVec3, p: DVec3) -> f64 {
+    e.x * p.z - e.z * p.x
+}
+
+/// Projection of `p` on `e × Z = (e.y, −e.x, 0)`.
+#[inline]
+fn axis_z(e: DVec3, p: DVec3) -> f64 {
+    e.y * p.x - e.x * p.y
+}
+
 /// Conservative separating-axis test (Akenine-Möller) of a triangle against the box `center ± half`,
 /// whose own three axes the caller has already tested: false only when the triangle's normal or one of
 /// the nine edge × axis directions separates them by more than `margin` (scaled by the axis' 1-norm).
+/// The triangle's extents along the axes are precomputed in absolute coordinates ([`Tri::new`]); their
+/// rounding, and that of the centre's projection, is a few ulps of `1-norm × scale`, far below the margin.
 fn touches(t: &Tri, center: DVec3, half: DVec3, margin: f64) -> bool {
-    let v = [t.v[0] - center, t.v[1] - center, t.v[2] - center];
-    let tol = |a: DVec3| margin * (a.x.abs() + a.y.abs() + a.z.abs());
-    // Projections of the three corners on the normal are equal in exact arithmetic; take their hull.
-    let edges = t.edges();
-    let n = edges[0].cross(edges[1]);
-    let (p0, p1, p2) = (n.dot(v[0]), n.dot(v[1]), n.dot(v[2]));
-    let r = half.x * n.x.abs() + half.y * n.y.abs() + half.z * n.z.abs() + tol(n);
-    if (p0 > r && p1 > r && p2 > r) || (p0 < -r && p1 < -r && p2 < -r) {
+    let n = t.n;
+    let c = n.dot(center);
+    let r = half.x * n.x.abs() + half.y * n.y.abs() + half.z * n.z.abs() + margin * norm1(n);
+    if apart(t.lo[0] - c, t.hi[0] - c, r) {
         return false;
     }
-    // Edge k runs from corner k to corner k+1, so those two project alike; the third corner is k+2.
-    for k in 0..3 {
-        let e = edges[k];
-        let (a, b) = (v[k], v[(k + 2) % 3]);
+    for (k, e) in t.edges().into_iter().enumerate() {
         let (ex, ey, ez) = (e.x.abs(), e.y.abs(), e.z.abs());
         let tol_e = margin * (ex + ey + ez);
-        // e × X = (0, e.z, −e.y)
-        let (pa, pb) = (e.z * a.y - e.y * a.z, e.z * b.y - e.y * b.z);
-        let r = half.y * ez + half.z * ey + tol_e;
-        if apart(pa, pb, r) {
+        let i = 1 + 3 * k;
+        let c = axis_x(e, center);
+        if apart(t.lo[i] - c, t.hi[i] - c, half.y * ez + half.z * ey + tol_e) {
             return false;
         }
-        // e × Y = (−e.z, 0, e.x)
-        let (pa, pb) = (e.x * a.z - e.z * a.x, e.x * b.z - e.z * b.x);
-        let r = half.x * ez + half.z * ex + tol_e;
-        if apart(pa, pb, r) {
+        let c = axis_y(e, center);
+        if apart(t.lo[i + 1] - c, t.hi[i + 1] - c, half.x * ez + half.z * ex + tol_e) {
             return false;
         }
-        // e × Z = (e.y, −e.x, 0)
-        let (pa, pb) = (e.y * a.x - e.x * a.y, e.y * b.x - e.x * b.y);
-        let r = half.x * ey + half.y * ex + tol_e;
-        if apart(pa, pb, r) {
+        let c = axis_z(e, center);
+        if apart(t.lo[i + 2] - c, t.hi[i + 2] - c, half.x * ey + half.y * ex + tol_e) {
             return false;
         }
     }
     true
 }
 
-/// Both projections beyond `r` on the same side (plain comparisons: cheaper than `min`/`max`, which
-/// also handle NaN, and coordinates here are finite).
+/// The interval `[lo, hi]` (relative to the cell's centre) lies beyond `±r`.
 #[inline]
-fn apart(pa: f64, pb: f64, r: f64) -> bool {
-    (pa > r && pb > r) || (pa < -r && pb < -r)
+fn apart(lo: f64, hi: f64, r: f64) -> bool {
+    lo > r || hi < -r
 }
 
 /// [`touches`] for a bare triangle and a closed box, including the box's own axes, with a margin
@@ -338,6 +370,8 @@ mod tests {
     use crate::boolean::intersect::{intersect_pair, Operands};
     use crate::mesh::test_shapes::{cube, cube_at};
     use crate::mesh::{uv_sphere, SourceTag};
+    use crate::profile::Profile;
+    use crate::revolve::{revolve, RevolveOptions};
     use glam::DMat4;
 
     fn tri(v: [DVec3; 3]) -> Tri {
@@ -406,6 +440,27 @@ mod tests {
         }
     }
 
+    /// Asserts that the candidates of `a` and `b` hold every pair the exact test finds intersecting
+    /// (brute force over all pairs), and not too many more.
+    fn assert_superset_of_exact(a: &Mesh, b: &Mesh) {
+        let ops = Operands { mesh: [a, b] };
+        let pairs = candidate_pairs(a, b);
+        assert!(pairs.windows(2).all(|w| w[0] < w[1]));
+        let mut exact = Vec::new();
+        for x in 0..a.triangles.len() as u32 {
+            for y in 0..b.triangles.len() as u32 {
+                if intersect_pair(&ops, x, y).is_some() {
+                    exact.push((x, y));
+                }
+            }
+        }
+        assert!(!exact.is_empty());
+        for p in &exact {
+            assert!(pairs.binary_search(p).is_ok(), "missed {p:?}");
+        }
+        assert!(pairs.len() < 4 * exact.len(), "{} candidates for {} pairs", pairs.len(), exact.len());
+    }
+
     #[test]
     fn candidates_hold_every_intersecting_pair() {
         // Brute force with the exact pair test over all pairs of two offset spheres and of a sphere and
@@ -414,21 +469,25 @@ mod tests {
         let moved = a.transformed(&(DMat4::from_translation(DVec3::new(0.5, 0.3, 0.2)) * DMat4::from_rotation_x(0.7)));
         let turned = a.transformed(&DMat4::from_rotation_z(0.4));
         for b in [moved, turned] {
-            let ops = Operands { mesh: [&a, &b] };
-            let pairs = candidate_pairs(&a, &b);
-            let mut exact = Vec::new();
-            for x in 0..a.triangles.len() as u32 {
-                for y in 0..b.triangles.len() as u32 {
-                    if intersect_pair(&ops, x, y).is_some() {
-                        exact.push((x, y));
-                    }
-                }
-            }
-            assert!(!exact.is_empty());
-            for p in &exact {
-                assert!(pairs.binary_search(p).is_ok(), "missed {p:?}");
-            }
-            assert!(pairs.len() < 4 * exact.len(), "{} candidates for {} pairs", pairs.len(), exact.len());
+            assert_superset_of_exact(&a, &b);
+        }
+    }
+
+    #[test]
+    fn candidates_hold_every_intersecting_pair_of_coaxial_revolves() {
+        // The bench's coaxial case at a brute-forceable size: cap fans against cone strips sharing the
+        // axis, the worst fit of axis-aligned cells (every wedge's box overlaps a quadrant of strips).
+        let profile = |pts: &[(f64, f64)]| Profile {
+            points: pts.iter().map(|&(r, h)| crate::profile::ProfilePoint { r, h, smooth: false }).collect(),
+            closed: false,
+        };
+        let cylinder = profile(&[(0.0, 0.0), (1.0, 0.0), (1.0, 2.0), (0.0, 2.0)]);
+        let cutter = profile(&[(0.0, -0.5), (0.6, -0.5), (1.2, 1.0), (0.0, 2.5)]);
+        for segments in [7, 48] {
+            let opts = |tag| RevolveOptions { segments, sweep: None, tag: SourceTag(tag), tolerance: None };
+            let a = revolve(&cylinder, &opts(1)).expect("cylinder");
+            let b = revolve(&cutter, &opts(2)).expect("cutter");
+            assert_superset_of_exact(&a, &b);
         }
     }
 }
