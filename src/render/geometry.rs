@@ -95,6 +95,9 @@ pub struct Geometry {
     pub shade: Vec<ShadeTri>,
     /// Per shade triangle, for flat shading and the wireframe only (empty otherwise).
     pub extra: Vec<ShadeExtra>,
+    /// Per band of [`raster::BAND_ROWS`] rows, the indices of the raster triangles touching it
+    /// in submission order ([`raster::bin`]'s result, binned as the triangles are set up).
+    pub bins: Vec<Vec<u32>>,
     /// Per parallel job, its output before it is appended in order; kept so that a renderer
     /// drawing frame after frame does not allocate (and page-fault in) tens of megabytes anew.
     scratch: Vec<Chunk>,
@@ -107,6 +110,9 @@ struct Chunk {
     shade: Vec<ShadeTri>,
     extra: Vec<ShadeExtra>,
     clip: Vec<Pending>,
+    /// Per band, indices into this chunk's `raster`: binning in the job that sets the triangles
+    /// up saves a second pass over them, and bins per job need no lock to merge.
+    bins: Vec<Vec<u32>>,
 }
 
 /// Per-frame constants of the stage.
@@ -185,12 +191,16 @@ pub fn build_into(items: &[&RenderItem], p: &Params, geo: &mut Geometry) {
     if geo.scratch.len() < jobs.len() {
         geo.scratch.resize_with(jobs.len(), Chunk::default);
     }
+    let bands = p.height.div_ceil(raster::BAND_ROWS) as usize;
     let (verts, surfaces) = (&geo.vertices, &geo.surfaces);
     geo.scratch[..jobs.len()].par_iter_mut().zip(jobs.par_iter()).for_each(|(out, &(item_index, c, base))| {
         out.raster.clear();
         out.shade.clear();
         out.extra.clear();
         out.clip.clear();
+        // Cleared, not reallocated: the bins keep last frame's capacity.
+        out.bins.resize_with(bands, Vec::new);
+        out.bins.iter_mut().for_each(Vec::clear);
         let Some(item) = items.get(item_index) else { return };
         let mirrored = item.mirrored();
         let tris = &item.mesh.triangles;
@@ -218,6 +228,7 @@ pub fn build_into(items: &[&RenderItem], p: &Params, geo: &mut Geometry) {
                 let inv_w = screen.map(|x| x.inv_w);
                 let (albedo, flat) = (albedo_of(item, t), flat_of(surfaces, v, p));
                 let edges = [p.wireframe && item.outlined; 3];
+                raster::bin_one(&mut out.bins, &s.tri, out.raster.len() as u32);
                 out.raster.push(s.tri);
                 let (tri, ex) = shade_tri(&s, v, inv_w, edges, albedo, item_index as u32, flat);
                 out.shade.push(tri);
@@ -229,6 +240,7 @@ pub fn build_into(items: &[&RenderItem], p: &Params, geo: &mut Geometry) {
     });
     let results = &mut geo.scratch[..jobs.len()];
     append_chunks(results, &mut geo.raster, &mut geo.shade, &mut geo.extra);
+    merge_bins(results, bands, &mut geo.bins);
     let mut pending = Vec::new();
     for r in results {
         pending.append(&mut r.clip);
@@ -272,6 +284,28 @@ fn append_chunks(
     for c in chunks {
         extra.extend_from_slice(&c.extra);
     }
+}
+
+/// Sets `bins` to the jobs' bins in job order, each index shifted by the triangles of the jobs
+/// before it; one parallel job per band, into bins kept from the last frame.
+fn merge_bins(chunks: &[Chunk], bands: usize, bins: &mut Vec<Vec<u32>>) {
+    bins.resize_with(bands, Vec::new);
+    bins.truncate(bands);
+    let mut firsts = Vec::with_capacity(chunks.len());
+    let mut first = 0u32;
+    for c in chunks {
+        firsts.push(first);
+        first += c.raster.len() as u32;
+    }
+    bins.par_iter_mut().enumerate().for_each(|(b, out)| {
+        out.clear();
+        out.reserve(chunks.iter().map(|c| c.bins.get(b).map_or(0, Vec::len)).sum());
+        for (c, &first) in chunks.iter().zip(&firsts) {
+            if let Some(bin) = c.bins.get(b) {
+                out.extend(bin.iter().map(|&i| i + first));
+            }
+        }
+    });
 }
 
 fn fetch<T>(verts: &[T], v: [u32; 3]) -> Option<[&T; 3]> {
@@ -432,6 +466,7 @@ fn clip_and_setup(geo: &mut Geometry, t: &Pending, p: &Params) {
         if let Some(s) = raster::setup(screen, Cull::Back, p.width, p.height, None, geo.raster.len() as u32) {
             let v = corners.map(|k| base + k as u32);
             let inv_w = screen.map(|x| x.inv_w);
+            raster::bin_one(&mut geo.bins, &s.tri, geo.raster.len() as u32);
             geo.raster.push(s.tri);
             let (tri, extra) = shade_tri(&s, v, inv_w, original, t.albedo, t.item, t.flat);
             geo.shade.push(tri);
@@ -460,6 +495,44 @@ mod tests {
     #[test]
     fn varying_is_small() {
         assert_eq!(std::mem::size_of::<Varying>(), 24);
+    }
+
+    /// The geometry of the bench scene seen from `camera_at` at 160×100 (bands of 32 rows: the
+    /// last one partial).
+    /// Returns how many vertices the items have (clipping adds its own after them).
+    fn bench_geometry(camera_at: glam::DVec3, geo: &mut Geometry) -> usize {
+        let (items, camera, light) = super::super::bench_scene(3_000).unwrap();
+        let camera = crate::scene::Camera { position: camera_at, ..camera };
+        let all: Vec<&RenderItem> = items.iter().collect();
+        let settings = super::super::Settings::sized(160, 100);
+        let view = super::super::view_of(&camera, &all, &settings);
+        let lighting = Lighting::new(&light, view.eye, 0.2, 32.0);
+        let p = Params {
+            view_proj: view.view_proj,
+            lighting: &lighting,
+            shadow: None,
+            shading: Shading::Gouraud,
+            width: 160,
+            height: 100,
+            wireframe: false,
+        };
+        build_into(&all, &p, geo);
+        items.iter().map(|i| i.mesh.positions.len()).sum()
+    }
+
+    #[test]
+    fn geometry_bins_match_binning_after_setup() {
+        let mut geo = Geometry::default();
+        // From afar (nothing clipped), then from inside the grid of spheres, where triangles
+        // cross the near plane and are clipped after the parallel jobs; the second frame reuses
+        // the first one's buffers.
+        for (at, clipped) in [(glam::DVec3::new(6.0, 6.0, 9.0), false), (glam::DVec3::new(-2.0, 0.9, -2.0), true)] {
+            let n = bench_geometry(at, &mut geo);
+            assert_eq!(geo.vertices.len() > n, clipped);
+            assert!(!geo.raster.is_empty());
+            assert_eq!(geo.bins, raster::bin(&geo.raster, 100));
+            assert!(geo.raster.iter().enumerate().all(|(i, t)| t.id == i as u32));
+        }
     }
 
     #[test]

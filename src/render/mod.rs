@@ -476,9 +476,8 @@ fn render_with(
     stats.triangles_drawn = geo.raster.len();
     stats.geometry_ms = ms(t);
 
-    let t = Instant::now();
-    let bins = raster::bin(&geo.raster, h);
-    let bin_ms = ms(t);
+    // The geometry stage bins its triangles as it sets them up (its time includes binning).
+    let bins = &geo.bins;
     let (near, far) = (view.near as f32, view.far as f32);
     let depth_map = match camera.projection {
         Projection::Perspective { .. } => shade::DepthMap::Perspective { near, far },
@@ -533,7 +532,7 @@ fn render_with(
     let bands_ms = ms(t);
     let (r, s) = (raster_ns.into_inner() as f64, shade_ns.into_inner() as f64);
     let raster_share = if r + s > 0.0 { r / (r + s) } else { 0.5 };
-    stats.raster_ms = bin_ms + bands_ms * raster_share;
+    stats.raster_ms = bands_ms * raster_share;
     let t = Instant::now();
     if settings.overlay == Overlay::Silhouette {
         // Items without outlines count as background, so objects are outlined against them.
@@ -573,7 +572,7 @@ pub fn overdraw(items: &[RenderItem], camera: &Camera, settings: &Settings) -> R
         wireframe: false,
     };
     let geo = geometry::build(&all, &params);
-    let bins = raster::bin(&geo.raster, h);
+    let bins = &geo.bins;
     let mut counts = vec![0u32; w as usize * h as usize];
     raster::for_each_band(&mut counts, w, h, |b, y0, rows, band| {
         if let Some(bin) = bins.get(b) {

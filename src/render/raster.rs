@@ -183,6 +183,15 @@ pub fn setup(
     })
 }
 
+/// Appends `index` to the bins of the bands that `t`'s bounds touch (bands past the end of
+/// `bins` are skipped: a triangle is clamped to the viewport the bins were made for).
+pub fn bin_one(bins: &mut [Vec<u32>], t: &RasterTri, index: u32) {
+    let (b0, b1) = (t.bbox[1] as usize / BAND_ROWS as usize, t.bbox[3] as usize / BAND_ROWS as usize);
+    for bin in bins.get_mut(b0..=b1.min(bins.len().saturating_sub(1))).unwrap_or_default() {
+        bin.push(index);
+    }
+}
+
 /// For each band of rows, the indices of the triangles touching it, in submission order.
 pub fn bin(tris: &[RasterTri], height: u32) -> Vec<Vec<u32>> {
     let bands = height.div_ceil(BAND_ROWS) as usize;
@@ -192,10 +201,7 @@ pub fn bin(tris: &[RasterTri], height: u32) -> Vec<Vec<u32>> {
         .map(|(c, chunk)| {
             let mut bins = vec![Vec::new(); bands];
             for (i, t) in chunk.iter().enumerate() {
-                let (b0, b1) = (t.bbox[1] as u32 / BAND_ROWS, t.bbox[3] as u32 / BAND_ROWS);
-                for bin in &mut bins[b0 as usize..=b1 as usize] {
-                    bin.push((c * BIN_CHUNK + i) as u32);
-                }
+                bin_one(&mut bins, t, (c * BIN_CHUNK + i) as u32);
             }
             bins
         })
