@@ -266,16 +266,30 @@ pub fn raster_rows<F: FnMut(usize, usize, f32, u32)>(
             ec[i] = dy * ax - dx * ay - t.bias[i] as i64;
         }
         let cx = bx0 as i64 * ONE + ONE / 2;
+        let cy = ry0 as i64 * ONE + ONE / 2;
         let [zc, zx, zy] = t.z;
+        // The edge functions at the row's first pixel centre, stepped exactly (integers) from
+        // row to row and from pixel to pixel instead of evaluated anew at each.
+        let mut e_row = [0usize, 1, 2].map(|i| ex[i] * cx + ey[i] * cy + ec[i]);
+        let step = ex.map(|v| v * ONE);
+        let row_step = ey.map(|v| v * ONE);
         for py in ry0..=ry1 {
-            let cy = py as i64 * ONE + ONE / 2;
-            let mut e = [0usize, 1, 2].map(|i| ex[i] * cx + ey[i] * cy + ec[i]);
-            let step = ex.map(|v| v * ONE);
+            let mut e = e_row;
+            for i in 0..3 {
+                e_row[i] += row_step[i];
+            }
+            // Depth from the plane at each row (not accumulated), as setup defined it.
             let mut z = zc + zy * (py - by0) as f32;
             let row = (py - y_start) as usize;
+            // The pixel centres of a row inside all three half-planes form one run (each edge
+            // function is linear along the row), so the first one outside after it ends the row.
+            let mut inside = false;
             for px in bx0..=bx1 {
                 if (e[0] | e[1] | e[2]) >= 0 {
                     frag(row, px as usize, z, t.id);
+                    inside = true;
+                } else if inside {
+                    break;
                 }
                 e[0] += step[0];
                 e[1] += step[1];
@@ -354,6 +368,56 @@ mod tests {
         let expect = |x: f32, y: f32| (x + 0.5) / 64.0 + 0.5 * (y + 0.5) / 64.0;
         assert!((z_at(10, 5).unwrap() - expect(10.0, 5.0)).abs() < 1e-5);
         assert!((z_at(40, 20).unwrap() - expect(40.0, 20.0)).abs() < 1e-5);
+    }
+
+    /// Pixels whose centre the edge functions put inside `t`, evaluated at every pixel of the
+    /// viewport independently (no stepping, no early end of a row).
+    fn covered_brute_force(t: &RasterTri, w: u32, h: u32) -> Vec<usize> {
+        let mut out = Vec::new();
+        for py in 0..h as i64 {
+            for px in 0..w as i64 {
+                let (cx, cy) = (px * ONE + ONE / 2, py * ONE + ONE / 2);
+                let inside = (0..3).all(|i| {
+                    let j = (i + 1) % 3;
+                    let (ax, ay) = (t.x[i] as i64, t.y[i] as i64);
+                    let (dx, dy) = (t.x[j] as i64 - ax, t.y[j] as i64 - ay);
+                    -dy * cx + dx * cy + dy * ax - dx * ay - t.bias[i] as i64 >= 0
+                });
+                if inside {
+                    out.push((py * w as i64 + px) as usize);
+                }
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn raster_stepped_rows_match_edge_functions_at_every_pixel() {
+        // Slivers, a triangle with a horizontal and one with a vertical edge, corners off the
+        // pixel grid and off screen, spanning bands: what the stepped rows with their early end
+        // cover must be exactly the pixel centres inside all three edges.
+        let (w, h) = (70, 70);
+        let tris = [
+            [sv(1.3, 2.7), sv(60.2, 9.9), sv(3.1, 66.6)],
+            [sv(0.5, 0.5), sv(40.5, 0.5), sv(20.5, 64.5)],
+            [sv(10.0, 5.0), sv(10.0, 60.0), sv(11.2, 33.3)],
+            [sv(-20.7, 31.1), sv(90.3, 33.9), sv(35.5, 36.2)],
+            [sv(5.25, 68.75), sv(66.6, 1.1), sv(67.0, 2.0)],
+        ];
+        for (k, v) in tris.iter().enumerate() {
+            for order in [[0, 1, 2], [0, 2, 1]] {
+                let Some(s) = setup(order.map(|i| v[i]), Cull::None, w, h, None, 0) else { continue };
+                let mut seen = Vec::new();
+                for y0 in (0..h).step_by(BAND_ROWS as usize) {
+                    raster_band(&[s.tri], &[0], y0, BAND_ROWS.min(h - y0), w, |i, _, _| {
+                        seen.push(i + (y0 * w) as usize)
+                    });
+                }
+                seen.sort_unstable();
+                assert!(!seen.is_empty(), "triangle {k}");
+                assert_eq!(seen, covered_brute_force(&s.tri, w, h), "triangle {k}");
+            }
+        }
     }
 
     #[test]
