@@ -266,30 +266,16 @@ pub fn raster_rows<F: FnMut(usize, usize, f32, u32)>(
             ec[i] = dy * ax - dx * ay - t.bias[i] as i64;
         }
         let cx = bx0 as i64 * ONE + ONE / 2;
-        let cy = ry0 as i64 * ONE + ONE / 2;
         let [zc, zx, zy] = t.z;
-        // The edge functions at the row's first pixel centre, stepped exactly (integers) from
-        // row to row and from pixel to pixel instead of evaluated anew at each.
-        let mut e_row = [0usize, 1, 2].map(|i| ex[i] * cx + ey[i] * cy + ec[i]);
-        let step = ex.map(|v| v * ONE);
-        let row_step = ey.map(|v| v * ONE);
         for py in ry0..=ry1 {
-            let mut e = e_row;
-            for i in 0..3 {
-                e_row[i] += row_step[i];
-            }
-            // Depth from the plane at each row (not accumulated), as setup defined it.
+            let cy = py as i64 * ONE + ONE / 2;
+            let mut e = [0usize, 1, 2].map(|i| ex[i] * cx + ey[i] * cy + ec[i]);
+            let step = ex.map(|v| v * ONE);
             let mut z = zc + zy * (py - by0) as f32;
             let row = (py - y_start) as usize;
-            // The pixel centres of a row inside all three half-planes form one run (each edge
-            // function is linear along the row), so the first one outside after it ends the row.
-            let mut inside = false;
             for px in bx0..=bx1 {
                 if (e[0] | e[1] | e[2]) >= 0 {
                     frag(row, px as usize, z, t.id);
-                    inside = true;
-                } else if inside {
-                    break;
                 }
                 e[0] += step[0];
                 e[1] += step[1];
@@ -392,10 +378,10 @@ mod tests {
     }
 
     #[test]
-    fn raster_stepped_rows_match_edge_functions_at_every_pixel() {
+    fn raster_stepped_edges_match_edge_functions_at_every_pixel() {
         // Slivers, a triangle with a horizontal and one with a vertical edge, corners off the
-        // pixel grid and off screen, spanning bands: what the stepped rows with their early end
-        // cover must be exactly the pixel centres inside all three edges.
+        // pixel grid and off screen, spanning bands: what the incrementally stepped edge
+        // functions cover must be exactly the pixel centres inside all three edges.
         let (w, h) = (70, 70);
         let tris = [
             [sv(1.3, 2.7), sv(60.2, 9.9), sv(3.1, 66.6)],
