@@ -183,6 +183,15 @@ pub fn setup(
     })
 }
 
+/// Appends `index` to the bins of the bands that `t`'s bounds touch (bands past the end of
+/// `bins` are skipped: a triangle is clamped to the viewport the bins were made for).
+pub fn bin_one(bins: &mut [Vec<u32>], t: &RasterTri, index: u32) {
+    let (b0, b1) = (t.bbox[1] as usize / BAND_ROWS as usize, t.bbox[3] as usize / BAND_ROWS as usize);
+    for bin in bins.get_mut(b0..=b1.min(bins.len().saturating_sub(1))).unwrap_or_default() {
+        bin.push(index);
+    }
+}
+
 /// For each band of rows, the indices of the triangles touching it, in submission order.
 pub fn bin(tris: &[RasterTri], height: u32) -> Vec<Vec<u32>> {
     let bands = height.div_ceil(BAND_ROWS) as usize;
@@ -192,10 +201,7 @@ pub fn bin(tris: &[RasterTri], height: u32) -> Vec<Vec<u32>> {
         .map(|(c, chunk)| {
             let mut bins = vec![Vec::new(); bands];
             for (i, t) in chunk.iter().enumerate() {
-                let (b0, b1) = (t.bbox[1] as u32 / BAND_ROWS, t.bbox[3] as u32 / BAND_ROWS);
-                for bin in &mut bins[b0 as usize..=b1 as usize] {
-                    bin.push((c * BIN_CHUNK + i) as u32);
-                }
+                bin_one(&mut bins, t, (c * BIN_CHUNK + i) as u32);
             }
             bins
         })
@@ -348,6 +354,56 @@ mod tests {
         let expect = |x: f32, y: f32| (x + 0.5) / 64.0 + 0.5 * (y + 0.5) / 64.0;
         assert!((z_at(10, 5).unwrap() - expect(10.0, 5.0)).abs() < 1e-5);
         assert!((z_at(40, 20).unwrap() - expect(40.0, 20.0)).abs() < 1e-5);
+    }
+
+    /// Pixels whose centre the edge functions put inside `t`, evaluated at every pixel of the
+    /// viewport independently (no stepping, no early end of a row).
+    fn covered_brute_force(t: &RasterTri, w: u32, h: u32) -> Vec<usize> {
+        let mut out = Vec::new();
+        for py in 0..h as i64 {
+            for px in 0..w as i64 {
+                let (cx, cy) = (px * ONE + ONE / 2, py * ONE + ONE / 2);
+                let inside = (0..3).all(|i| {
+                    let j = (i + 1) % 3;
+                    let (ax, ay) = (t.x[i] as i64, t.y[i] as i64);
+                    let (dx, dy) = (t.x[j] as i64 - ax, t.y[j] as i64 - ay);
+                    -dy * cx + dx * cy + dy * ax - dx * ay - t.bias[i] as i64 >= 0
+                });
+                if inside {
+                    out.push((py * w as i64 + px) as usize);
+                }
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn raster_stepped_edges_match_edge_functions_at_every_pixel() {
+        // Slivers, a triangle with a horizontal and one with a vertical edge, corners off the
+        // pixel grid and off screen, spanning bands: what the incrementally stepped edge
+        // functions cover must be exactly the pixel centres inside all three edges.
+        let (w, h) = (70, 70);
+        let tris = [
+            [sv(1.3, 2.7), sv(60.2, 9.9), sv(3.1, 66.6)],
+            [sv(0.5, 0.5), sv(40.5, 0.5), sv(20.5, 64.5)],
+            [sv(10.0, 5.0), sv(10.0, 60.0), sv(11.2, 33.3)],
+            [sv(-20.7, 31.1), sv(90.3, 33.9), sv(35.5, 36.2)],
+            [sv(5.25, 68.75), sv(66.6, 1.1), sv(67.0, 2.0)],
+        ];
+        for (k, v) in tris.iter().enumerate() {
+            for order in [[0, 1, 2], [0, 2, 1]] {
+                let Some(s) = setup(order.map(|i| v[i]), Cull::None, w, h, None, 0) else { continue };
+                let mut seen = Vec::new();
+                for y0 in (0..h).step_by(BAND_ROWS as usize) {
+                    raster_band(&[s.tri], &[0], y0, BAND_ROWS.min(h - y0), w, |i, _, _| {
+                        seen.push(i + (y0 * w) as usize)
+                    });
+                }
+                seen.sort_unstable();
+                assert!(!seen.is_empty(), "triangle {k}");
+                assert_eq!(seen, covered_brute_force(&s.tri, w, h), "triangle {k}");
+            }
+        }
     }
 
     #[test]
