@@ -143,7 +143,7 @@ mod tests {
     use super::*;
 
     fn sub(v: [u32; 3], cut: u8) -> Sub {
-        Sub { v, src: 0, cut, coplanar: 0, near_coplanar: 0 }
+        Sub { v, src: 0, cut, coplanar: 0, near_coplanar: 0, fresh: true }
     }
 
     #[test]

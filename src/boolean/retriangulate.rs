@@ -41,6 +41,9 @@ pub(crate) struct Sub {
     /// evidence (the union of overlays is not convex); used only for a patch whose test point lies
     /// exactly on the other surface, where rounding merged overlays finer than one ulp.
     pub near_coplanar: u8,
+    /// Not an input triangle passed through: cut, re-triangulated, or with a corner renamed by a merge.
+    /// Only fresh triangles can make the result intersect itself (see `assemble`).
+    pub fresh: bool,
 }
 
 /// Both inputs subdivided along their intersection.
@@ -103,6 +106,29 @@ impl Points {
         }
         id
     }
+
+    /// (new point, neighbour) for every point with id ≥ `first` and every other point one step of the
+    /// f64 lattice away in each coordinate (26 neighbours; equal bits are one id already).
+    fn lattice_merges(&self, first: usize) -> Vec<(u32, u32)> {
+        let bits = |x: f64| if x == 0.0 { 0 } else { x.to_bits() };
+        let mut out = Vec::new();
+        for (i, p) in self.positions.iter().enumerate().skip(first) {
+            let steps = |x: f64| [x.next_down(), x, x.next_up()];
+            let (xs, ys, zs) = (steps(p.x), steps(p.y), steps(p.z));
+            for x in xs {
+                for y in ys {
+                    for z in zs {
+                        if let Some(&j) = self.by_coord.get(&[bits(x), bits(y), bits(z)]) {
+                            if j as usize != i {
+                                out.push((i as u32, j));
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        out
+    }
 }
 
 /// What lies on the triangles of one side.
@@ -122,6 +148,8 @@ struct Marks {
 struct CoplanarRegion {
     same: bool,
     points: Vec<u32>,
+    /// The coplanar pair: triangle of A, triangle of B.
+    tri: [u32; 2],
 }
 
 /// Points on one edge, as (edge, t from its lower vertex, point), sorted.
@@ -134,6 +162,8 @@ const QUANTUM: f64 = 4503599627370496.0;
 pub(crate) fn subdivide(ops: &Operands, pairs: &[PairResult]) -> Result<Subdivision, BooleanError> {
     let mut pts = Points { positions: Vec::new(), on_both: Vec::new(), by_coord: FxMap::default() };
     let vid: [Vec<u32>; 2] = [0, 1].map(|s| ops.mesh[s].positions.iter().map(|&p| pts.id(p)).collect());
+    // Ids below this are input vertices.
+    let n_input = pts.positions.len();
     let mut names: FxMap<Name, u32> = FxMap::default();
     let mut marks = [Marks::default(), Marks::default()];
     let mut regions: Vec<CoplanarRegion> = Vec::new();
@@ -174,23 +204,91 @@ pub(crate) fn subdivide(ops: &Operands, pairs: &[PairResult]) -> Result<Subdivis
             points.sort_unstable();
             points.dedup();
             let r = regions.len() as u32;
-            regions.push(CoplanarRegion { same, points });
+            regions.push(CoplanarRegion { same, points, tri: pr.tri });
             marks[0].coplanar.push((pr.tri[0], r));
             marks[1].coplanar.push((pr.tri[1], r));
         }
     }
+    // Snap and merge until stable: interior points that round onto an edge become points of that
+    // edge, interior points that place alike become one (`snap_to_edges`), points crowding an edge's end within one quantum become its corner
+    // (`edge_table`); a merge renames the point everywhere, on both sides, so it can move other
+    // points in turn. Usually no merge at all, rarely one round.
+    let vid_input = vid.clone();
+    let mut vid = vid;
+    let mut tables: [EdgeTable; 2] = [Vec::new(), Vec::new()];
+    let mut alias: FxMap<u32, u32> = FxMap::default();
+    let resolve = |alias: &FxMap<u32, u32>, mut x: u32| {
+        while let Some(&y) = alias.get(&x) {
+            x = y;
+        }
+        x
+    };
+    // Which inputs have a vertex in a point's cluster (bit 0: A, bit 1: B): a merge never joins two
+    // vertices of one input, which the input keeps apart (its triangles are not degenerate).
+    let mut sides: Vec<u8> = vec![0; pts.positions.len()];
+    for (s, ids) in vid.iter().enumerate() {
+        for &id in ids {
+            sides[id as usize] |= 1 << s;
+        }
+    }
+    let mut join = |alias: &mut FxMap<u32, u32>, pts: &mut Points, p: u32, c: u32| -> bool {
+        let (p, c) = (resolve(alias, p), resolve(alias, c));
+        if p == c || sides[p as usize] & sides[c as usize] != 0 {
+            return false;
+        }
+        alias.insert(p, c);
+        sides[c as usize] |= sides[p as usize];
+        pts.on_both[c as usize] = true;
+        true
+    };
+    // First, new points one ulp (per coordinate) from another point are that point, as if they had
+    // rounded alike; the input vertex survives, else the older point.
+    let mut joined = false;
+    for (p, c) in pts.lattice_merges(n_input) {
+        let (p, c) = (resolve(&alias, p), resolve(&alias, c));
+        let (p, c) = if p < c { (c, p) } else { (p, c) };
+        joined |= join(&mut alias, &mut pts, p, c);
+    }
+    if joined {
+        merge_points(&mut vid, &mut marks, &mut regions, |x| resolve(&alias, x));
+    }
+    for round in 0.. {
+        let mut merges = Vec::new();
+        for s in 0..2 {
+            let m = &mut marks[s];
+            m.interior.sort_unstable();
+            m.interior.dedup();
+            let (snapped, coincide) = snap_to_edges(ops, s, &mut m.interior, &pts.positions)?;
+            merges.extend(coincide);
+            m.edge.extend(snapped);
+            m.edge.sort_unstable();
+            m.edge.dedup();
+            m.segs.sort_unstable();
+            m.segs.dedup();
+            m.coplanar.sort_unstable();
+            m.coplanar.dedup();
+            let (table, crowded) = edge_table(ops, s, &m.edge, &pts.positions, &vid[s]);
+            tables[s] = table;
+            merges.extend(crowded);
+        }
+        let mut joined = false;
+        for (p, c) in merges {
+            joined |= join(&mut alias, &mut pts, p, c);
+        }
+        // A refused merge leaves its point where it was: the triangulation reports what it cannot do.
+        if !joined {
+            break;
+        }
+        if round == 4 {
+            return Err(BooleanError::Internal("merging intersection points crowded on edges does not settle".into()));
+        }
+        merge_points(&mut vid, &mut marks, &mut regions, |x| resolve(&alias, x));
+    }
     let mut subs: [Vec<Sub>; 2] = [Vec::new(), Vec::new()];
     for s in 0..2 {
-        let m = &mut marks[s];
-        m.interior.sort_unstable();
-        m.interior.dedup();
-        m.edge.sort_unstable();
-        m.edge.dedup();
-        m.segs.sort_unstable();
-        m.segs.dedup();
-        m.coplanar.sort_unstable();
-        let edges = edge_table(ops, s, &m.edge, &pts.positions)?;
-        let ctx = SideCtx { ops, side: s, vid: &vid[s], marks: m, edges: &edges, regions: &regions, pts: &pts };
+        let m = &marks[s];
+        let edges = &tables[s];
+        let ctx = SideCtx { ops, side: s, vid: &vid[s], marks: m, edges, regions: &regions, pts: &pts };
         // Most triangles are far from the other mesh: mark the few that carry anything (a point, a
         // segment, a coplanar region, or a vertex of an edge with points) and pass the rest through.
         let mesh = ops.mesh[s];
@@ -212,12 +310,15 @@ pub(crate) fn subdivide(ops: &Operands, pairs: &[PairResult]) -> Result<Subdivis
         let mut all = Vec::with_capacity(mesh.triangles.len() + 4 * cut.len());
         for (t, tri) in mesh.triangles.iter().enumerate() {
             if !touched[t] {
+                // Unchanged, unless a merge renamed a corner.
+                let fresh = tri.iter().any(|&v| vid[s][v as usize] != vid_input[s][v as usize]);
                 all.push(Sub {
                     v: tri.map(|v| vid[s][v as usize]),
                     src: t as u32,
                     cut: 0,
                     coplanar: 0,
                     near_coplanar: 0,
+                    fresh,
                 });
             } else if let Some(p) = parts.next() {
                 all.extend(p?);
@@ -228,8 +329,16 @@ pub(crate) fn subdivide(ops: &Operands, pairs: &[PairResult]) -> Result<Subdivis
     Ok(Subdivision { positions: pts.positions, on_both: pts.on_both, subs })
 }
 
-/// Orders the points of every edge by their quantised parameter from the edge's lower vertex.
-fn edge_table(ops: &Operands, s: usize, marks: &[([u32; 2], u32)], pos: &[DVec3]) -> Result<EdgeTable, BooleanError> {
+/// Orders the points of every edge by their quantised parameter from the edge's lower vertex. Also
+/// returns the points that crowd the edge's upper end (no quantum left before it) as merges into its
+/// upper corner, `vid` giving the corners' point ids.
+fn edge_table(
+    ops: &Operands,
+    s: usize,
+    marks: &[([u32; 2], u32)],
+    pos: &[DVec3],
+    vid: &[u32],
+) -> (EdgeTable, Vec<(u32, u32)>) {
     let mut table: EdgeTable = marks
         .iter()
         .map(|&(e, id)| {
@@ -247,37 +356,230 @@ fn edge_table(ops: &Operands, s: usize, marks: &[([u32; 2], u32)], pos: &[DVec3]
         x.0.cmp(&y.0).then_with(|| cmp_along(a, b, pos[x.2 as usize], pos[y.2 as usize])).then(x.2.cmp(&y.2))
     });
     // Distinct points whose parameters quantise alike (or out of order) are spread one quantum apart.
+    // Those pushed onto the upper end are within a few quanta (2⁻⁵² of the edge) of its corner, and
+    // on or within rounding of the edge: they are that corner up to rounding, and become it — the
+    // named-point model's "names that round alike are one point", one quantum coarser.
+    let mut merges = Vec::new();
+    let mut keep = vec![true; table.len()];
     for i in 1..table.len() {
         if table[i].0 == table[i - 1].0 && table[i].1 <= table[i - 1].1 {
             table[i].1 = table[i - 1].1 + 1.0 / QUANTUM;
             if table[i].1 >= 1.0 {
-                return Err(BooleanError::Internal(format!(
-                    "too many intersection points crowd the end of edge {}-{} of operand {}",
-                    table[i].0[0],
-                    table[i].0[1],
-                    if s == 0 { "A" } else { "B" }
-                )));
+                table[i].1 = table[i - 1].1;
+                keep[i] = false;
+                merges.push((table[i].2, vid[table[i].0[1] as usize]));
             }
         }
     }
-    Ok(table)
+    if !merges.is_empty() {
+        let mut k = keep.iter();
+        table.retain(|_| *k.next().unwrap_or(&true));
+    }
+    (table, merges)
 }
 
-/// Smallest barycentric coordinate an interior point keeps in reference coordinates.
-const MARGIN: f64 = 1.0 / 68719476736.0; // 2⁻³⁶
-
-/// Reference coordinates of a point that is exactly inside the triangle, from its (rounded) barycentric
-/// coordinates `l1, l2`. A point exactly inside but within rounding of an edge (common: the edges of two
-/// coaxial revolved bodies with equal phases lie a rounding apart) is moved to a small margin inside; only
-/// the triangulation's topology depends on it, never the output coordinates.
-fn nudged_inside(l1: f64, l2: f64, h: f64) -> DVec2 {
-    let l0 = 1.0 - l1 - l2;
-    if l0 >= MARGIN && l1 >= MARGIN && l2 >= MARGIN {
-        return DVec2::new(l1, h * l2);
+/// Renames merged points (`resolve` gives a point's surviving id) in the corners and all marks of both
+/// sides, dropping what a merge made trivial: a point on an edge or inside a triangle that is now one
+/// of its corners, a segment whose ends are now one point.
+fn merge_points(
+    vid: &mut [Vec<u32>; 2],
+    marks: &mut [Marks; 2],
+    regions: &mut [CoplanarRegion],
+    resolve: impl Fn(u32) -> u32,
+) {
+    for s in 0..2 {
+        for v in vid[s].iter_mut() {
+            *v = resolve(*v);
+        }
+        let vid = &vid[s];
+        let m = &mut marks[s];
+        // A point has one place on a side: a vertex, or inside one edge, or inside one triangle. The
+        // survivor of a merge keeps its own place there; if it has none (it is a point of the other
+        // side only), it takes the place of the merged point with the smallest id.
+        let mut vertex: FxMap<u32, ()> = FxMap::default();
+        for &v in vid.iter() {
+            vertex.insert(v, ());
+        }
+        let mut owner: FxMap<u32, u32> = FxMap::default();
+        for o in m.edge.iter().map(|x| x.1).chain(m.interior.iter().map(|x| x.1)) {
+            let r = resolve(o);
+            let w = owner.entry(r).or_insert(o);
+            if o == r || (*w != r && o < *w) {
+                *w = o;
+            }
+        }
+        let keep = |o: u32| {
+            let r = resolve(o);
+            !vertex.contains_key(&r) && owner.get(&r) == Some(&o)
+        };
+        // Within its owner's marks, a point on an edge is not also inside a triangle of that edge.
+        m.edge = m.edge.iter().filter(|x| keep(x.1)).map(|&(e, id)| (e, resolve(id))).collect();
+        let mut on_edge: Vec<u32> = m.edge.iter().map(|x| x.1).collect();
+        on_edge.sort_unstable();
+        on_edge.dedup();
+        m.interior = m
+            .interior
+            .iter()
+            .filter(|x| keep(x.1))
+            .map(|&(t, id)| (t, resolve(id)))
+            .filter(|x| on_edge.binary_search(&x.1).is_err())
+            .collect();
+        m.segs = m
+            .segs
+            .iter()
+            .map(|&(t, p, q)| (t, resolve(p), resolve(q)))
+            .filter(|&(_, p, q)| p != q)
+            .map(|(t, p, q)| (t, p.min(q), p.max(q)))
+            .collect();
     }
-    let (l0, l1, l2) = (l0.max(MARGIN), l1.max(MARGIN), l2.max(MARGIN));
-    let s = l0 + l1 + l2;
-    DVec2::new(l1 / s, h * (l2 / s))
+    for r in regions.iter_mut() {
+        for x in r.points.iter_mut() {
+            *x = resolve(*x);
+        }
+        r.points.sort_unstable();
+        r.points.dedup();
+    }
+}
+
+/// Height `H` of the reference triangle (0, 0), (1, 0), (0, H) of a triangle with corners `p`: a power of
+/// two near its aspect ratio, so that `H·t` is exact and spade sees well-shaped triangles.
+fn reference_height(p: &[DVec3; 3]) -> f64 {
+    let len = (p[1] - p[0]).length();
+    let height = (p[1] - p[0]).cross(p[2] - p[0]).length() / len;
+    let h = (height / len).log2().round().clamp(-40.0, 40.0).exp2();
+    if h.is_finite() && h > 0.0 {
+        h
+    } else {
+        1.0
+    }
+}
+
+/// Where a point that is exactly inside a triangle goes in the triangle's reference coordinates.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Place {
+    /// Its rounded barycentric coordinates put it strictly inside: there.
+    Inside(DVec2),
+    /// Its rounded coordinates put it on or beyond edge `k` (corner `k` → corner `k + 1`).
+    Edge(u8),
+}
+
+/// Resolution of reference coordinates, relative to the reference triangle's size: positions of named
+/// points carry a few roundings each, and a barycentric coordinate computed from them a few more, so
+/// points (or a point and an edge) closer than this cannot be told apart — or ordered — by the
+/// triangulation. 2⁻⁴⁶ is 64 quanta of the edge parameters; features of real models are far coarser,
+/// and `assemble` repairs at 2⁻⁴² of the model size.
+const RESOLUTION: f64 = 1.0 / 70368744177664.0; // 2⁻⁴⁶
+
+/// The reference position of `x`, a point exactly inside the triangle with corners `p` (projected on the
+/// axis plane where the triangle is widest, which keeps the barycentric coordinates of the plane).
+///
+/// A point exactly inside but within [`RESOLUTION`] of an edge (common: a vertex of one coaxial revolved
+/// body lies a rounding off the meridian edge of the other) cannot be placed reliably inside: its
+/// rounded barycentric coordinates may put it on or beyond the edge, or beyond a cut that lies between
+/// it and the edge (two names a few ulps apart, seed 0xC0FFEE case 147). It is **not** nudged by a
+/// fixed margin (a margin crosses such cuts just as well). It becomes a point *of that edge* instead,
+/// for both triangles of the edge (see [`snap_to_edges`]): on the hull of a triangulation a point
+/// cannot cross a constraint, and its own cuts leave from the edge in the order the edge's points
+/// have (by coordinates, like every point on an edge); cuts within the resolution of the edge end at
+/// points snapped onto it too, so they become pieces of the edge. `None` for a degenerate triangle.
+fn place_interior(p: &[DVec3; 3], h: f64, x: DVec3) -> Option<Place> {
+    let (axis, _) = projection_of(p)?;
+    let q = p.map(|c| project(c, axis));
+    let (e1, e2) = (q[1] - q[0], q[2] - q[0]);
+    let det = e1.perp_dot(e2);
+    let d = project(x, axis) - q[0];
+    let (l1, l2) = (d.perp_dot(e2) / det, e1.perp_dot(d) / det);
+    let at = DVec2::new(l1, h * l2);
+    let r = [DVec2::ZERO, DVec2::X, DVec2::new(0.0, h)];
+    // Distance to edge k in reference units (edge 0 is y = 0, edge 2 is x = 0), or −∞ when the rounded
+    // position is not strictly inside it.
+    let dist: [f64; 3] = std::array::from_fn(|k| {
+        if orient2d(r[k], r[(k + 1) % 3], at) != crate::geom::Sign::Positive {
+            return f64::NEG_INFINITY;
+        }
+        match k {
+            0 => at.y,
+            1 => (1.0 - l1 - l2) * h / (1.0 + h * h).sqrt(),
+            _ => at.x,
+        }
+    });
+    let tol = RESOLUTION * h.max(1.0);
+    match (0..3).filter(|&k| dist[k] < tol).min_by(|&i, &j| dist[i].total_cmp(&dist[j])) {
+        Some(k) => Some(Place::Edge(k as u8)),
+        None => Some(Place::Inside(at)),
+    }
+}
+
+/// Moves the interior points of side `s` that cannot be placed inside their triangle (see
+/// [`place_interior`]) to that edge: returned as edge marks, removed from `interior`. The neighbour
+/// across the edge gets the point on its edge too, so the two stay watertight; only the combinatorics
+/// change, never a coordinate. Distinct interior points of one triangle closer than the resolution
+/// are one point up to rounding: returned as merges (the larger id into the smaller).
+#[allow(clippy::type_complexity)]
+fn snap_to_edges(
+    ops: &Operands,
+    s: usize,
+    interior: &mut Vec<(u32, u32)>,
+    pos: &[DVec3],
+) -> Result<(Vec<([u32; 2], u32)>, Vec<(u32, u32)>), BooleanError> {
+    let places: Vec<Option<(Place, f64)>> = interior
+        .par_iter()
+        .map(|&(t, id)| {
+            let p = ops.corners(s, t);
+            let h = reference_height(&p);
+            place_interior(&p, h, pos[id as usize]).map(|x| (x, RESOLUTION * h.max(1.0)))
+        })
+        .collect();
+    let mut moved = Vec::new();
+    let mut keep = Vec::with_capacity(interior.len());
+    // (triangle, x, y, id, resolution) of the points that stay inside.
+    let mut placed: Vec<(u32, f64, f64, u32, f64)> = Vec::new();
+    for (&(t, id), place) in interior.iter().zip(places) {
+        match place {
+            Some((Place::Inside(x), tol)) => {
+                keep.push((t, id));
+                placed.push((t, x.x, x.y, id, tol));
+            }
+            Some((Place::Edge(k), _)) => {
+                let tri = ops.tri(s, t);
+                let (u, w) = (tri[k as usize], tri[(k as usize + 1) % 3]);
+                moved.push(([u.min(w), u.max(w)], id));
+            }
+            None => {
+                let op = if s == 0 { "A" } else { "B" };
+                return Err(BooleanError::Internal(format!("triangle {t} of operand {op} is degenerate")));
+            }
+        }
+    }
+    *interior = keep;
+    // Per triangle, a sweep in x finds the pairs closer than the resolution.
+    placed.sort_unstable_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)).then(a.3.cmp(&b.3)));
+    let mut merges = Vec::new();
+    for g in placed.chunk_by(|a, b| a.0 == b.0) {
+        for i in 0..g.len() {
+            for o in &g[i + 1..] {
+                if o.1 - g[i].1 >= g[i].4 {
+                    break;
+                }
+                if (o.1 - g[i].1).hypot(o.2 - g[i].2) < g[i].4 {
+                    merges.push((g[i].3.max(o.3), g[i].3.min(o.3)));
+                }
+            }
+        }
+    }
+    Ok((moved, merges))
+}
+
+/// True when `x` projects strictly inside triangle `o`, coplanar with triangle `p`, on the axis plane of
+/// `p`'s projection (exact `orient2d` on the rounded `x`).
+fn strictly_inside_projected(p: &[DVec3; 3], o: &[DVec3; 3], x: DVec3) -> bool {
+    let Some((axis, _)) = projection_of(p) else {
+        return false;
+    };
+    let q = o.map(|c| project(c, axis));
+    let sign = orient2d(q[0], q[1], q[2]).as_i32();
+    let y = project(x, axis);
+    sign != 0 && (0..3).all(|k| orient2d(q[k], q[(k + 1) % 3], y).as_i32() == sign)
 }
 
 /// Everything one side's triangles need to be cut.
@@ -323,13 +625,10 @@ impl SideCtx<'_> {
         let segs = range_of(&self.marks.segs, &t, |x| x.0);
         let cops = range_of(&self.marks.coplanar, &t, |x| x.0);
         if interior.is_empty() && segs.is_empty() && cops.is_empty() && chains.iter().all(|c| c.is_empty()) {
-            return Ok(vec![Sub { v: corner, src: t, cut: 0, coplanar: 0, near_coplanar: 0 }]);
+            return Ok(vec![Sub { v: corner, src: t, cut: 0, coplanar: 0, near_coplanar: 0, fresh: true }]);
         }
         let p = self.ops.corners(self.side, t);
-        let len = (p[1] - p[0]).length();
-        let height = (p[1] - p[0]).cross(p[2] - p[0]).length() / len;
-        let h = (height / len).log2().round().clamp(-40.0, 40.0).exp2();
-        let h = if h.is_finite() && h > 0.0 { h } else { 1.0 };
+        let h = reference_height(&p);
         let mut points: Vec<(DVec2, u32)> =
             vec![(DVec2::ZERO, corner[0]), (DVec2::X, corner[1]), (DVec2::new(0.0, h), corner[2])];
         for &(s, id) in &chains[0] {
@@ -341,20 +640,12 @@ impl SideCtx<'_> {
         for &(s, id) in &chains[2] {
             points.push((DVec2::new(0.0, h * (1.0 - s)), id));
         }
-        if !interior.is_empty() {
-            let (axis, _) = projection_of(&p).ok_or_else(|| self.internal(t, "degenerate triangle"))?;
-            let q = p.map(|x| project(x, axis));
-            let (e1, e2) = (q[1] - q[0], q[2] - q[0]);
-            let det = e1.perp_dot(e2);
-            let r = [DVec2::ZERO, DVec2::X, DVec2::new(0.0, h)];
-            for &(_, id) in interior {
-                let d = project(self.pts.positions[id as usize], axis) - q[0];
-                let x = nudged_inside(d.perp_dot(e2) / det, e1.perp_dot(d) / det, h);
-                let inside = (0..3).all(|k| orient2d(r[k], r[(k + 1) % 3], x) == crate::geom::Sign::Positive);
-                if !inside {
-                    return Err(self.internal(t, "an interior intersection point rounds onto or outside its boundary"));
-                }
-                points.push((x, id));
+        for &(_, id) in interior {
+            // `snap_to_edges` moved every point that does not place strictly inside to its edge.
+            match place_interior(&p, h, self.pts.positions[id as usize]) {
+                Some(Place::Inside(x)) => points.push((x, id)),
+                Some(Place::Edge(_)) => return Err(self.internal(t, "an interior point rounds onto its boundary")),
+                None => return Err(self.internal(t, "degenerate triangle")),
             }
         }
         // Distinct names whose rounded coordinates coincide share one id (everywhere, so consistently):
@@ -452,12 +743,22 @@ impl SideCtx<'_> {
                         .any(|r| r.same == same && r.points.binary_search(id).is_ok())
                 })
             };
-            let near_coplanar = match (relation(true), relation(false)) {
+            // Or the centroid strictly inside the coplanar triangle of the other side: a sub-triangle
+            // whose corner is a point rounding merged (or an input vertex an ulp outside the overlay)
+            // still lies in the overlay, which its centroid shows unless it is a sliver.
+            let centroid_in = |same: bool| {
+                let c = v.iter().map(|&id| self.pts.positions[id as usize]).sum::<DVec3>() / 3.0;
+                cops.iter().map(|&(_, r)| &self.regions[r as usize]).filter(|r| r.same == same).any(|r| {
+                    let o = self.ops.corners(1 - self.side, r.tri[1 - self.side]);
+                    strictly_inside_projected(&p, &o, c)
+                })
+            };
+            let near_coplanar = match (relation(true) || centroid_in(true), relation(false) || centroid_in(false)) {
                 (true, false) => 1,
                 (false, true) => 2,
                 _ => 0,
             };
-            out.push(Sub { v, src: t, cut, coplanar, near_coplanar });
+            out.push(Sub { v, src: t, cut, coplanar, near_coplanar, fresh: true });
         }
         Ok(out)
     }
@@ -469,14 +770,21 @@ mod tests {
     use crate::mesh::test_shapes::cube;
 
     #[test]
-    fn nudged_inside_keeps_points_strictly_inside() {
-        let h = 0.5;
-        let r = [DVec2::ZERO, DVec2::X, DVec2::new(0.0, h)];
-        for (l1, l2) in [(0.3, 0.3), (1e-20, 0.5), (-1e-17, 0.5), (0.5, 0.5 + 1e-17), (1.0, 0.0)] {
-            let x = nudged_inside(l1, l2, h);
-            assert!((0..3).all(|k| orient2d(r[k], r[(k + 1) % 3], x) == crate::geom::Sign::Positive), "{l1} {l2}");
-        }
-        assert_eq!(nudged_inside(0.25, 0.5, h), DVec2::new(0.25, 0.25));
+    fn points_rounding_onto_an_edge_are_placed_on_it() {
+        let p = [DVec3::ZERO, DVec3::X, DVec3::new(0.0, 0.5, 0.0)];
+        let h = reference_height(&p);
+        assert_eq!(h, 0.5);
+        assert_eq!(place_interior(&p, h, DVec3::new(0.25, 0.25, 0.0)), Some(Place::Inside(DVec2::new(0.25, 0.25))));
+        // On the line of edge 0 (y = 0), of edge 2 (x = 0), beyond edge 1 by a rounding, near corner 1.
+        assert_eq!(place_interior(&p, h, DVec3::new(0.5, 0.0, 0.0)), Some(Place::Edge(0)));
+        assert_eq!(place_interior(&p, h, DVec3::new(-1e-300, 0.2, 0.0)), Some(Place::Edge(2)));
+        assert_eq!(place_interior(&p, h, DVec3::new(0.5, 0.25 + 1e-17, 0.0)), Some(Place::Edge(1)));
+        assert_eq!(place_interior(&p, h, DVec3::new(1.0, -1e-20, 0.0)), Some(Place::Edge(0)));
+        // A tiny but representable distance inside stays where it is: no margin.
+        assert_eq!(
+            place_interior(&p, h, DVec3::new(0.5, 1e-30, 0.0)),
+            Some(Place::Inside(DVec2::new(0.5, 0.5 * (2e-30))))
+        );
     }
 
     #[test]
@@ -486,7 +794,9 @@ mod tests {
         // Three points on edge 0–1 of the cube (x from 0 to 1), two of them closer than a quantum.
         let pos = vec![DVec3::new(0.5, 0.0, 0.0), DVec3::new(0.5 + 1e-17, 0.0, 0.0), DVec3::new(0.25, 0.0, 0.0)];
         let marks = vec![([0, 1], 0), ([0, 1], 1), ([0, 1], 2)];
-        let table = edge_table(&ops, 0, &marks, &pos).expect("table");
+        let vid: Vec<u32> = (0..m.positions.len() as u32).collect();
+        let (table, merges) = edge_table(&ops, 0, &marks, &pos, &vid);
+        assert!(merges.is_empty());
         let ids: Vec<u32> = table.iter().map(|x| x.2).collect();
         assert_eq!(ids, vec![2, 0, 1]);
         assert!(table.windows(2).all(|w| w[0].1 < w[1].1));
