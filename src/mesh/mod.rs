@@ -20,7 +20,7 @@ use crate::geom::Aabb;
 
 pub use error::MeshError;
 pub use measure::NeumaierSum;
-pub use self_intersect::{self_intersections, SelfIntersection};
+pub use self_intersect::{self_intersections, triangles_meet_improperly, SelfIntersection};
 pub use shapes::{cuboid, uv_sphere};
 pub use validity::Validity;
 

@@ -58,6 +58,13 @@ pub fn self_intersections(mesh: &Mesh, limit: Option<usize>) -> Vec<SelfIntersec
     found
 }
 
+/// True when two non-degenerate triangles meet other than along the positions they share (the test
+/// [`self_intersections`] applies to each candidate pair). For checks of a few triangles against their
+/// neighbourhood, such as the boolean kernel's check of the triangles it made.
+pub fn triangles_meet_improperly(t: &[DVec3; 3], u: &[DVec3; 3]) -> bool {
+    improper_contact(t, u)
+}
+
 /// The corners of triangle `t` when it takes part in the check (see the module docs).
 fn usable_corners(mesh: &Mesh, t: &[u32; 3]) -> Option<[DVec3; 3]> {
     let mut c = [DVec3::ZERO; 3];
