@@ -13,7 +13,7 @@ use glam::DVec3;
 use super::classify::Label;
 use super::error::BooleanError;
 use super::intersect::Operands;
-use super::retriangulate::Subdivision;
+use super::retriangulate::{FxMap, Subdivision};
 use super::Op;
 use crate::mesh::{Mesh, SourceTag};
 
@@ -33,11 +33,13 @@ fn keep(op: Op, side: usize, label: Label) -> Option<bool> {
 pub(crate) fn assemble(ops: &Operands, sub: &Subdivision, labels: [&[Label]; 2], op: Op) -> Result<Mesh, BooleanError> {
     let mut faces: Vec<[u32; 3]> = Vec::new();
     let mut tags: Vec<SourceTag> = Vec::new();
+    let mut fresh: Vec<bool> = Vec::new();
     for (side, (subs, side_labels)) in sub.subs.iter().zip(labels).enumerate() {
         for (s, &l) in subs.iter().zip(side_labels) {
             if let Some(flip) = keep(op, side, l) {
                 faces.push(if flip { [s.v[0], s.v[2], s.v[1]] } else { s.v });
                 tags.push(ops.mesh[side].tags[s.src as usize]);
+                fresh.push(s.fresh);
             }
         }
     }
@@ -47,10 +49,11 @@ pub(crate) fn assemble(ops: &Operands, sub: &Subdivision, labels: [&[Label]; 2],
             materials.entry(*t).or_insert_with(|| mat.clone());
         }
     }
-    let (faces, tags) = remove_caps(&sub.positions, faces, tags);
+    let (faces, tags, fresh) = remove_caps(&sub.positions, faces, tags, fresh);
     let (positions, triangles) = split_nonmanifold(&sub.positions, &faces)?;
     let mesh = Mesh { positions, triangles, tags, normals: None, materials };
     check_result(&mesh)?;
+    check_fresh_triangles(&mesh, &fresh)?;
     Ok(mesh)
 }
 
@@ -119,7 +122,15 @@ const RESOLUTION: f64 = 1.0 / 4398046511104.0;
 ///   `(b, a, d)` — the same surface without the zero-area triangle (the neighbour's tag goes to both);
 /// * otherwise, when two of its corners are within rounding of each other (a *needle*), collapse that
 ///   edge if the link condition holds (the two vertices share exactly the two opposite neighbours).
-fn remove_caps(pos: &[DVec3], mut tris: Vec<[u32; 3]>, mut tags: Vec<SourceTag>) -> (Vec<[u32; 3]>, Vec<SourceTag>) {
+/// `fresh` (per face: not an input triangle passed through) is kept aligned, and set on every face a
+/// repair changes.
+#[allow(clippy::type_complexity)]
+fn remove_caps(
+    pos: &[DVec3],
+    mut tris: Vec<[u32; 3]>,
+    mut tags: Vec<SourceTag>,
+    mut fresh: Vec<bool>,
+) -> (Vec<[u32; 3]>, Vec<SourceTag>, Vec<bool>) {
     const DEAD: [u32; 3] = [u32::MAX; 3];
     let p = |i: u32| pos[i as usize];
     let key = |u: u32, w: u32| (u.min(w), u.max(w));
@@ -176,6 +187,8 @@ fn remove_caps(pos: &[DVec3], mut tris: Vec<[u32; 3]>, mut tags: Vec<SourceTag>)
                         }
                         tris[f] = n1;
                         tris[g] = n2;
+                        fresh[f] = true;
+                        fresh[g] = true;
                         vf.entry(d).or_default().push(f);
                         vf.entry(b).or_default().push(g);
                         tags[f] = tags[g];
@@ -239,6 +252,7 @@ fn remove_caps(pos: &[DVec3], mut tris: Vec<[u32; 3]>, mut tags: Vec<SourceTag>)
                 }
                 let new = old.map(|v| if v == u { w } else { v });
                 tris[g] = new;
+                fresh[g] = true;
                 for i in 0..3 {
                     edges.entry(key(new[i], new[(i + 1) % 3])).or_default().push(g);
                 }
@@ -252,8 +266,9 @@ fn remove_caps(pos: &[DVec3], mut tris: Vec<[u32; 3]>, mut tags: Vec<SourceTag>)
     }
     let keep: Vec<bool> = tris.iter().map(|t| *t != DEAD).collect();
     let tags = tags.into_iter().zip(&keep).filter(|(_, k)| **k).map(|(t, _)| t).collect();
+    let fresh = fresh.into_iter().zip(&keep).filter(|(_, k)| **k).map(|(f, _)| f).collect();
     tris.retain(|t| *t != DEAD);
-    (tris, tags)
+    (tris, tags, fresh)
 }
 
 /// Orders the faces of one edge by angle around it and pairs each face whose solid side is ahead (in
@@ -312,6 +327,89 @@ fn check_result(m: &Mesh) -> Result<(), BooleanError> {
         return Ok(());
     };
     Err(BooleanError::Internal(format!("the result is not a solid: {problem}")))
+}
+
+/// The exact self-intersection check of the result, local to what the kernel made.
+///
+/// A self-intersection can only involve a *fresh* triangle (cut, re-triangulated or repaired): every
+/// other triangle is an input triangle passed through unchanged, and two of those meet only if the
+/// inputs intersect themselves (not checked up front, see [`super::boolean`]) or if they intersect
+/// each other — but then both were cut. So each fresh triangle is tested, exactly
+/// ([`triangles_meet_improperly`]), against every triangle whose box overlaps its box, found through
+/// a sparse grid over the fresh triangles: a few neighbours each, where the full check of the result
+/// would cost a hierarchy over all of it. A hit is a kernel bug, returned as an error naming the two
+/// result triangles, never as a mesh.
+fn check_fresh_triangles(m: &Mesh, fresh: &[bool]) -> Result<(), BooleanError> {
+    use crate::geom::Aabb;
+    use crate::mesh::triangles_meet_improperly;
+    use rayon::prelude::*;
+    let corners = |t: usize| m.triangles[t].map(|v| m.positions[v as usize]);
+    let new: Vec<u32> = (0..m.triangles.len() as u32).filter(|&t| fresh[t as usize]).collect();
+    if new.is_empty() {
+        return Ok(());
+    }
+    let boxes: Vec<Aabb> = (0..m.triangles.len()).into_par_iter().map(|t| Aabb::from_points(corners(t))).collect();
+    let bound = new.iter().fold(Aabb::from_points([]), |b, &t| b.union(boxes[t as usize]));
+    // Cells about the size of a typical fresh triangle (the median of their largest extents), at most
+    // 2¹⁰ per axis; a triangle goes to every cell its box overlaps.
+    let mut extent: Vec<f64> = new.iter().map(|&t| boxes[t as usize].size().max_element()).collect();
+    let mid = extent.len() / 2;
+    extent.select_nth_unstable_by(mid, f64::total_cmp);
+    let cell = extent[mid].max(bound.size().max_element() / 1024.0);
+    if !(cell > 0.0 && cell.is_finite()) {
+        return Ok(());
+    }
+    let top = (bound.size() / cell).floor().as_ivec3();
+    let index = |x: DVec3| ((x - bound.min) / cell).floor().as_ivec3().clamp(glam::IVec3::ZERO, top);
+    let mut grid: FxMap<[i32; 3], Vec<u32>> = FxMap::default();
+    // Fresh triangles far larger than the cells (rare: a cap fan cut near its rim) are tested
+    // against everything their box overlaps instead.
+    let mut big: Vec<u32> = Vec::new();
+    for &t in &new {
+        let (lo, hi) = (index(boxes[t as usize].min), index(boxes[t as usize].max));
+        let n = hi - lo + glam::IVec3::ONE;
+        if n.x as i64 * n.y as i64 * n.z as i64 > 4096 {
+            big.push(t);
+            continue;
+        }
+        for i in lo.x..=hi.x {
+            for j in lo.y..=hi.y {
+                for k in lo.z..=hi.z {
+                    grid.entry([i, j, k]).or_default().push(t);
+                }
+            }
+        }
+    }
+    let found: Option<(u32, u32)> = (0..m.triangles.len() as u32)
+        .into_par_iter()
+        .filter(|&t| boxes[t as usize].overlaps(&bound))
+        .filter_map(|t| {
+            let b = boxes[t as usize];
+            let (lo, hi) = (index(b.min), index(b.max));
+            let mut near: Vec<u32> = big.iter().copied().filter(|&u| !fresh[t as usize] || u > t).collect();
+            for i in lo.x..=hi.x {
+                for j in lo.y..=hi.y {
+                    for k in lo.z..=hi.z {
+                        if let Some(c) = grid.get(&[i, j, k]) {
+                            near.extend(c.iter().copied().filter(|&u| !fresh[t as usize] || u > t));
+                        }
+                    }
+                }
+            }
+            near.sort_unstable();
+            near.dedup();
+            let ct = corners(t as usize);
+            near.into_iter()
+                .find(|&u| {
+                    u != t && boxes[u as usize].overlaps(&b) && triangles_meet_improperly(&ct, &corners(u as usize))
+                })
+                .map(|u| (t.min(u), t.max(u)))
+        })
+        .min();
+    match found {
+        Some((a, b)) => Err(BooleanError::Internal(format!("the result intersects itself: triangles {a} and {b}"))),
+        None => Ok(()),
+    }
 }
 
 #[cfg(test)]

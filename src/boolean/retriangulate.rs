@@ -463,25 +463,18 @@ enum Place {
     Edge(u8),
 }
 
-/// Resolution of reference coordinates, relative to the reference triangle's size: positions of named
-/// points carry a few roundings each, and a barycentric coordinate computed from them a few more, so
-/// points (or a point and an edge) closer than this cannot be told apart — or ordered — by the
-/// triangulation. 2⁻⁴⁶ is 64 quanta of the edge parameters; features of real models are far coarser,
-/// and `assemble` repairs at 2⁻⁴² of the model size.
-const RESOLUTION: f64 = 1.0 / 70368744177664.0; // 2⁻⁴⁶
-
 /// The reference position of `x`, a point exactly inside the triangle with corners `p` (projected on the
 /// axis plane where the triangle is widest, which keeps the barycentric coordinates of the plane).
 ///
-/// A point exactly inside but within [`RESOLUTION`] of an edge (common: a vertex of one coaxial revolved
-/// body lies a rounding off the meridian edge of the other) cannot be placed reliably inside: its
-/// rounded barycentric coordinates may put it on or beyond the edge, or beyond a cut that lies between
-/// it and the edge (two names a few ulps apart, seed 0xC0FFEE case 147). It is **not** nudged by a
-/// fixed margin (a margin crosses such cuts just as well). It becomes a point *of that edge* instead,
-/// for both triangles of the edge (see [`snap_to_edges`]): on the hull of a triangulation a point
-/// cannot cross a constraint, and its own cuts leave from the edge in the order the edge's points
-/// have (by coordinates, like every point on an edge); cuts within the resolution of the edge end at
-/// points snapped onto it too, so they become pieces of the edge. `None` for a degenerate triangle.
+/// A point exactly inside but within rounding of an edge (common: a vertex of one coaxial revolved body
+/// lies a rounding off the meridian edge of the other) may round onto or beyond the edge. It is **not**
+/// nudged by a fixed margin: a margin crosses any cut that lies between the point and the edge (two
+/// names a few ulps apart, seed 0xC0FFEE case 147). It becomes a point *of that edge* instead, for both
+/// triangles of the edge (see [`snap_to_edges`]): on the hull of a triangulation a point cannot cross
+/// a constraint, and its own cuts leave from the edge in the order the edge's points have (by
+/// coordinates, like every point on an edge). No tolerance: only where rounding already put it.
+/// (Snapping within a resolution of 2⁻⁴⁶ was tried; it broke more cases than it fixed.) `None` for a
+/// degenerate triangle.
 fn place_interior(p: &[DVec3; 3], h: f64, x: DVec3) -> Option<Place> {
     let (axis, _) = projection_of(p)?;
     let q = p.map(|c| project(c, axis));
@@ -491,30 +484,21 @@ fn place_interior(p: &[DVec3; 3], h: f64, x: DVec3) -> Option<Place> {
     let (l1, l2) = (d.perp_dot(e2) / det, e1.perp_dot(d) / det);
     let at = DVec2::new(l1, h * l2);
     let r = [DVec2::ZERO, DVec2::X, DVec2::new(0.0, h)];
-    // Distance to edge k in reference units (edge 0 is y = 0, edge 2 is x = 0), or −∞ when the rounded
-    // position is not strictly inside it.
-    let dist: [f64; 3] = std::array::from_fn(|k| {
-        if orient2d(r[k], r[(k + 1) % 3], at) != crate::geom::Sign::Positive {
-            return f64::NEG_INFINITY;
-        }
-        match k {
-            0 => at.y,
-            1 => (1.0 - l1 - l2) * h / (1.0 + h * h).sqrt(),
-            _ => at.x,
-        }
-    });
-    let tol = RESOLUTION * h.max(1.0);
-    match (0..3).filter(|&k| dist[k] < tol).min_by(|&i, &j| dist[i].total_cmp(&dist[j])) {
-        Some(k) => Some(Place::Edge(k as u8)),
-        None => Some(Place::Inside(at)),
+    let outside: [bool; 3] = std::array::from_fn(|k| orient2d(r[k], r[(k + 1) % 3], at) != crate::geom::Sign::Positive);
+    if !outside.iter().any(|&o| o) {
+        return Some(Place::Inside(at));
     }
+    // The barycentric coordinate that vanishes on edge k: l2 on edge 0, l0 on edge 1, l1 on edge 2.
+    // Beyond two edges (within rounding of a corner), the one it is farthest beyond.
+    let bary = [l2, 1.0 - l1 - l2, l1];
+    (0..3).filter(|&k| outside[k]).min_by(|&i, &j| bary[i].total_cmp(&bary[j])).map(|k| Place::Edge(k as u8))
 }
 
 /// Moves the interior points of side `s` that cannot be placed inside their triangle (see
 /// [`place_interior`]) to that edge: returned as edge marks, removed from `interior`. The neighbour
 /// across the edge gets the point on its edge too, so the two stay watertight; only the combinatorics
-/// change, never a coordinate. Distinct interior points of one triangle closer than the resolution
-/// are one point up to rounding: returned as merges (the larger id into the smaller).
+/// change, never a coordinate. Distinct interior points of one triangle that place at one reference
+/// position are one point up to rounding: returned as merges (the larger id into the smaller).
 #[allow(clippy::type_complexity)]
 fn snap_to_edges(
     ops: &Operands,
@@ -522,25 +506,23 @@ fn snap_to_edges(
     interior: &mut Vec<(u32, u32)>,
     pos: &[DVec3],
 ) -> Result<(Vec<([u32; 2], u32)>, Vec<(u32, u32)>), BooleanError> {
-    let places: Vec<Option<(Place, f64)>> = interior
+    let places: Vec<Option<Place>> = interior
         .par_iter()
         .map(|&(t, id)| {
             let p = ops.corners(s, t);
-            let h = reference_height(&p);
-            place_interior(&p, h, pos[id as usize]).map(|x| (x, RESOLUTION * h.max(1.0)))
+            place_interior(&p, reference_height(&p), pos[id as usize])
         })
         .collect();
     let mut moved = Vec::new();
     let mut keep = Vec::with_capacity(interior.len());
-    // (triangle, x, y, id, resolution) of the points that stay inside.
-    let mut placed: Vec<(u32, f64, f64, u32, f64)> = Vec::new();
+    let mut placed: Vec<(u32, [u64; 2], u32)> = Vec::new();
     for (&(t, id), place) in interior.iter().zip(places) {
         match place {
-            Some((Place::Inside(x), tol)) => {
+            Some(Place::Inside(x)) => {
                 keep.push((t, id));
-                placed.push((t, x.x, x.y, id, tol));
+                placed.push((t, [x.x.to_bits(), x.y.to_bits()], id));
             }
-            Some((Place::Edge(k), _)) => {
+            Some(Place::Edge(k)) => {
                 let tri = ops.tri(s, t);
                 let (u, w) = (tri[k as usize], tri[(k as usize + 1) % 3]);
                 moved.push(([u.min(w), u.max(w)], id));
@@ -552,21 +534,8 @@ fn snap_to_edges(
         }
     }
     *interior = keep;
-    // Per triangle, a sweep in x finds the pairs closer than the resolution.
-    placed.sort_unstable_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)).then(a.3.cmp(&b.3)));
-    let mut merges = Vec::new();
-    for g in placed.chunk_by(|a, b| a.0 == b.0) {
-        for i in 0..g.len() {
-            for o in &g[i + 1..] {
-                if o.1 - g[i].1 >= g[i].4 {
-                    break;
-                }
-                if (o.1 - g[i].1).hypot(o.2 - g[i].2) < g[i].4 {
-                    merges.push((g[i].3.max(o.3), g[i].3.min(o.3)));
-                }
-            }
-        }
-    }
+    placed.sort_unstable();
+    let merges = placed.windows(2).filter(|w| w[0].0 == w[1].0 && w[0].1 == w[1].1).map(|w| (w[1].2, w[0].2)).collect();
     Ok((moved, merges))
 }
 
