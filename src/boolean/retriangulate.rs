@@ -106,29 +106,6 @@ impl Points {
         }
         id
     }
-
-    /// (new point, neighbour) for every point with id ≥ `first` and every other point one step of the
-    /// f64 lattice away in each coordinate (26 neighbours; equal bits are one id already).
-    fn lattice_merges(&self, first: usize) -> Vec<(u32, u32)> {
-        let bits = |x: f64| if x == 0.0 { 0 } else { x.to_bits() };
-        let mut out = Vec::new();
-        for (i, p) in self.positions.iter().enumerate().skip(first) {
-            let steps = |x: f64| [x.next_down(), x, x.next_up()];
-            let (xs, ys, zs) = (steps(p.x), steps(p.y), steps(p.z));
-            for x in xs {
-                for y in ys {
-                    for z in zs {
-                        if let Some(&j) = self.by_coord.get(&[bits(x), bits(y), bits(z)]) {
-                            if j as usize != i {
-                                out.push((i as u32, j));
-                            }
-                        }
-                    }
-                }
-            }
-        }
-        out
-    }
 }
 
 /// What lies on the triangles of one side.
@@ -162,8 +139,6 @@ const QUANTUM: f64 = 4503599627370496.0;
 pub(crate) fn subdivide(ops: &Operands, pairs: &[PairResult]) -> Result<Subdivision, BooleanError> {
     let mut pts = Points { positions: Vec::new(), on_both: Vec::new(), by_coord: FxMap::default() };
     let vid: [Vec<u32>; 2] = [0, 1].map(|s| ops.mesh[s].positions.iter().map(|&p| pts.id(p)).collect());
-    // Ids below this are input vertices.
-    let n_input = pts.positions.len();
     let mut names: FxMap<Name, u32> = FxMap::default();
     let mut marks = [Marks::default(), Marks::default()];
     let mut regions: Vec<CoplanarRegion> = Vec::new();
@@ -241,17 +216,6 @@ pub(crate) fn subdivide(ops: &Operands, pairs: &[PairResult]) -> Result<Subdivis
         pts.on_both[c as usize] = true;
         true
     };
-    // First, new points one ulp (per coordinate) from another point are that point, as if they had
-    // rounded alike; the input vertex survives, else the older point.
-    let mut joined = false;
-    for (p, c) in pts.lattice_merges(n_input) {
-        let (p, c) = (resolve(&alias, p), resolve(&alias, c));
-        let (p, c) = if p < c { (c, p) } else { (p, c) };
-        joined |= join(&mut alias, &mut pts, p, c);
-    }
-    if joined {
-        merge_points(&mut vid, &mut marks, &mut regions, |x| resolve(&alias, x));
-    }
     for round in 0.. {
         let mut merges = Vec::new();
         for s in 0..2 {
