@@ -39,3 +39,14 @@ fn coaxial_caps_meeting_within_an_ulp_seed_2026_case_1() {
     let [u, i, d] = check_case(2026, 1);
     assert!(u > 0.0 && i > 0.0 && d > 0.0, "{u} {i} {d}");
 }
+
+/// Seed 11, case 21: a half-step rotated copy. An interior point within rounding of its triangle's
+/// edge was nudged by a fixed 2⁻³⁶ into the triangle, which folded the re-triangulation: the
+/// difference intersected itself (and was returned, the result check not looking for it). Interior
+/// points that round onto an edge now become points of that edge, and every result is checked for
+/// self-intersections among the triangles the kernel made.
+#[test]
+fn half_step_copy_seed_11_case_21() {
+    let [u, i, d] = check_case(11, 21);
+    assert!(u > 0.0 && i >= 0.0 && d >= 0.0, "{u} {i} {d}");
+}

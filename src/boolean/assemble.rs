@@ -425,4 +425,26 @@ mod tests {
         assert_eq!(keep(Op::Difference, 0, Label::CoplanarOpposite), Some(false));
         assert_eq!(keep(Op::Intersection, 1, Label::Outside), None);
     }
+
+    #[test]
+    fn fresh_triangles_crossing_others_are_an_error() {
+        use crate::mesh::test_shapes::{cube, cube_at};
+        // Two overlapping cubes in one mesh: they cross each other, and the check sees it when the
+        // triangles of either one are fresh, never when none are.
+        let (a, b) = (cube(1.0), cube_at(DVec3::splat(0.5), 1.0));
+        let n = a.positions.len() as u32;
+        let mut m = a.clone();
+        m.positions.extend(&b.positions);
+        m.triangles.extend(b.triangles.iter().map(|t| t.map(|v| v + n)));
+        m.tags.extend(&b.tags);
+        let k = a.triangles.len();
+        let fresh_b: Vec<bool> = (0..m.triangles.len()).map(|t| t >= k).collect();
+        let e = check_fresh_triangles(&m, &fresh_b).unwrap_err();
+        assert!(e.to_string().contains("the result intersects itself: triangles"), "{e}");
+        let fresh_a: Vec<bool> = fresh_b.iter().map(|f| !f).collect();
+        assert!(check_fresh_triangles(&m, &fresh_a).is_err());
+        assert!(check_fresh_triangles(&m, &vec![false; m.triangles.len()]).is_ok());
+        // A solid alone passes, all of it fresh.
+        assert!(check_fresh_triangles(&a, &vec![true; a.triangles.len()]).is_ok());
+    }
 }
