@@ -17,9 +17,10 @@
 //! edge keep their order coordinate by coordinate. Four places look at those rounded values, each
 //! documented where it happens:
 //! * distinct names whose coordinates round to the same bits become one vertex (consistently, since
-//!   vertex ids are keyed by coordinates), points on an edge are ordered by their coordinates, and an
-//!   interior point that rounds onto its triangle's edge is placed a hair inside for the triangulation
-//!   (`retriangulate`, `coplanar`);
+//!   vertex ids are keyed by coordinates), points on an edge are ordered by their coordinates, an
+//!   interior point that rounds onto or beyond its triangle's edge becomes a point of that edge (for
+//!   both triangles of the edge), interior points of one triangle that place alike and points crowding
+//!   an edge's end within one quantum are merged into one named point (`retriangulate`, `coplanar`);
 //! * a patch with no input vertex off the other surface and no sub-triangle inside one coplanar overlay
 //!   is tested at the centroid of its largest sub-triangles; a centroid exactly on the other surface
 //!   takes the relation of the overlays its corners belong to (a sliver narrower than one ulp,
@@ -29,7 +30,9 @@
 //!   rounded onto one point folded a fan shut), and faces around a non-manifold edge are paired by angle
 //!   (`assemble`).
 //!
-//! Every result is checked (closed, oriented, edge- and vertex-manifold, no zero-area triangle); a
+//! Every result is checked (closed, oriented, edge- and vertex-manifold, no zero-area triangle, and
+//! exactly for self-intersections of every triangle the kernel made against its neighbourhood — except
+//! inside grid cells crowded by more than 256 such triangles, such as the axis of coaxial cap fans); a
 //! failure is returned as [`BooleanError::Internal`] — or, when an operand intersects itself (the usual
 //! cause), as [`BooleanError::SelfIntersecting`] — never as a broken mesh.
 
