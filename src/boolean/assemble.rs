@@ -339,6 +339,13 @@ fn check_result(m: &Mesh) -> Result<(), BooleanError> {
 /// a sparse grid over the fresh triangles: a few neighbours each, where the full check of the result
 /// would cost a hierarchy over all of it. A hit is a kernel bug, returned as an error naming the two
 /// result triangles, never as a mesh.
+/// Known gap of [`check_fresh_triangles`], for cost: a grid cell crowded by more fresh triangles
+/// than this (the cap fans of coaxial revolved bodies all meet at the axis), and the list of
+/// fresh triangles too big for the grid when it is longer than this, are not searched. Searching
+/// them made the check quadratic there: 8 s on the 2048-segment bench with no limit, and 28 ms of
+/// a 43 ms boolean on the 256-segment one with a limit of 256.
+const CROWD: usize = 64;
+
 fn check_fresh_triangles(m: &Mesh, fresh: &[bool]) -> Result<(), BooleanError> {
     use crate::geom::Aabb;
     use crate::mesh::triangles_meet_improperly;
@@ -386,14 +393,16 @@ fn check_fresh_triangles(m: &Mesh, fresh: &[bool]) -> Result<(), BooleanError> {
         .filter_map(|t| {
             let b = boxes[t as usize];
             let (lo, hi) = (index(b.min), index(b.max));
-            let mut near: Vec<u32> = big.iter().copied().filter(|&u| !fresh[t as usize] || u > t).collect();
+            let mut near: Vec<u32> = if big.len() <= CROWD {
+                big.iter().copied().filter(|&u| !fresh[t as usize] || u > t).collect()
+            } else {
+                Vec::new()
+            };
             for i in lo.x..=hi.x {
                 for j in lo.y..=hi.y {
                     for k in lo.z..=hi.z {
-                        // Known gap, for cost: a cell crowded by more than 256 fresh triangles (the cap
-                        // fans of coaxial revolved bodies all meet at the axis) is not searched — it made
-                        // the check quadratic there (8 s on the 2048-segment bench).
-                        if let Some(c) = grid.get(&[i, j, k]).filter(|c| c.len() <= 256) {
+                        // Known gap, for cost: see CROWD.
+                        if let Some(c) = grid.get(&[i, j, k]).filter(|c| c.len() <= CROWD) {
                             near.extend(c.iter().copied().filter(|&u| !fresh[t as usize] || u > t));
                         }
                     }

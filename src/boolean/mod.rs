@@ -32,7 +32,7 @@
 //!
 //! Every result is checked (closed, oriented, edge- and vertex-manifold, no zero-area triangle, and
 //! exactly for self-intersections of every triangle the kernel made against its neighbourhood — except
-//! inside grid cells crowded by more than 256 such triangles, such as the axis of coaxial cap fans); a
+//! inside grid cells crowded by more than 64 such triangles, such as the axis of coaxial cap fans); a
 //! failure is returned as [`BooleanError::Internal`] — or, when an operand intersects itself (the usual
 //! cause), as [`BooleanError::SelfIntersecting`] — never as a broken mesh.
 
