@@ -54,6 +54,18 @@ pub fn orient2d(a: DVec2, b: DVec2, c: DVec2) -> Sign {
 /// outward-facing triangles: a point outside a closed outward mesh is on the positive side of
 /// the faces nearest to it.)
 pub fn orient3d(a: DVec3, b: DVec3, c: DVec3, d: DVec3) -> Sign {
+    // Two equal points make the determinant exactly zero, but a floating filter can never prove a
+    // zero, so robust would take its slow exact path (expansions) every time; shared vertices are
+    // the common case in the result's self-intersection check and in the kernel's pair tests.
+    if d == a || d == b || d == c || a == b || b == c || c == a {
+        return Sign::Zero;
+    }
+    // Likewise four points in one axis-aligned plane (the caps of revolved bodies lie in planes
+    // h = const): the determinant is exactly zero.
+    let flat = |k: usize| a[k] == b[k] && a[k] == c[k] && a[k] == d[k];
+    if flat(0) || flat(1) || flat(2) {
+        return Sign::Zero;
+    }
     let p = |v: DVec3| robust::Coord3D { x: v.x, y: v.y, z: v.z };
     Sign::of(robust::orient3d(p(a), p(b), p(c), p(d))).flipped()
 }
@@ -72,6 +84,22 @@ pub fn collinear3d(a: DVec3, b: DVec3, c: DVec3) -> bool {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn orient3d_shortcuts_agree_with_the_exact_sign() {
+        let (a, b, c) = (DVec3::new(0.1, 0.3, 0.7), DVec3::new(1.3, 0.3, 0.2), DVec3::new(0.4, 0.3, 1.9));
+        let p = |v: DVec3| robust::Coord3D { x: v.x, y: v.y, z: v.z };
+        let exact = |a, b, c, d| Sign::of(robust::orient3d(p(a), p(b), p(c), p(d))).flipped();
+        // A repeated point and four points in the plane y = 0.3 are exactly coplanar.
+        for d in [a, b, c, DVec3::new(7.0, 0.3, -2.0)] {
+            assert_eq!(orient3d(a, b, c, d), Sign::Zero);
+            assert_eq!(exact(a, b, c, d), Sign::Zero);
+        }
+        // One ulp off the plane is not.
+        let d = DVec3::new(7.0, f64::from_bits(0.3f64.to_bits() + 1), -2.0);
+        assert_eq!(orient3d(a, b, c, d), exact(a, b, c, d));
+        assert_ne!(orient3d(a, b, c, d), Sign::Zero);
+    }
 
     #[test]
     fn orient2d_left_turn_is_positive() {
