@@ -555,10 +555,12 @@ fn dragging_a_body_inside_a_composite_shows_it_moving_and_evaluates_only_the_lat
     std::thread::spawn(move || loop {
         open_gate(&g);
     });
+    // An evaluation runs through these frames and the gate thread lets it finish at any moment: the
+    // UI repaints until it is in, so these frames are stepped, not run until idle.
     h.hover_at(grab + egui::vec2(100.0, 0.0));
-    h.run();
+    h.run_steps(2);
     button(&h, grab + egui::vec2(100.0, 0.0), false, Modifiers::NONE);
-    h.run();
+    h.run_steps(2);
     settle(&mut h.state_mut().state);
     h.run();
     assert!(!h.state().state.is_evaluating());
