@@ -56,8 +56,15 @@ fn a_big_boolean_is_cancelled_inside_the_kernel_and_the_last_good_state_stays() 
         assert!(p.total == 0 || p.done < p.total, "the evaluation finished before its boolean was seen: {p:?}");
         std::thread::sleep(Duration::from_millis(1));
     }
-    h.get_by_label("Cancel evaluation").click();
-    h.step();
+    // The Cancel button sits after the progress text, which changes length from frame to frame: a
+    // click aimed at where it was may land beside it, so aim again (a few frames at most).
+    for _ in 0..5 {
+        h.get_by_label("Cancel evaluation").click();
+        h.step();
+        if !h.state().state.is_evaluating() {
+            break;
+        }
+    }
     let s = &mut h.state_mut().state;
     assert!(!s.is_evaluating());
     assert_eq!((&s.scene, s.revision), (&good, rev), "back to the last good state at once");
