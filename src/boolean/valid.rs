@@ -8,7 +8,6 @@
 //! ([`Solid::new`]) or as the result of a boolean on solids; the mesh inside cannot be changed
 //! except for its materials, which no check reads.
 
-use std::borrow::Cow;
 use std::collections::BTreeMap;
 use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
@@ -78,10 +77,7 @@ impl Solid {
         let meshes: Vec<&Mesh> = operands.iter().map(Solid::mesh).collect();
         let named: Vec<(&Mesh, Operand)> = meshes.iter().enumerate().map(|(i, m)| (*m, Operand::Index(i))).collect();
         let out = fold_operands(&meshes, op, cancel).map_err(|e| explain(e, &named))?;
-        Solid::from_result(match out {
-            Cow::Borrowed(m) => m.clone(),
-            Cow::Owned(m) => m,
-        })
+        Solid::from_result(out.into_owned())
     }
 
     /// Wraps a kernel result. Its topology (closed, manifold, oriented, no degenerate triangle) was

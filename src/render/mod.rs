@@ -363,14 +363,17 @@ impl CachedShadow {
     }
 }
 
-/// The shadow map of `casters`, from `cache` when it was built from the same inputs.
+/// The shadow map of `casters`, from `cache` when it was built from the same inputs; `builds`
+/// counts the times it was not.
 fn cached_shadow<'a>(
     cache: &'a mut Option<CachedShadow>,
+    builds: &mut u64,
     casters: &[&RenderItem],
     light: &Light,
     size: u32,
 ) -> Option<&'a ShadowMap> {
     if !cache.as_ref().is_some_and(|c| c.matches(casters, light, size)) {
+        *builds += 1;
         *cache = Some(CachedShadow {
             light: light.clone(),
             size,
@@ -453,9 +456,7 @@ fn render_with(
     let t = Instant::now();
     let shadow = if settings.shadows && light.casts_shadows() {
         let casters: Vec<&RenderItem> = all.iter().copied().filter(|i| i.casts_shadow).collect();
-        let size = settings.shadow_map_size;
-        buffers.shadow_builds += u64::from(!buffers.shadow.as_ref().is_some_and(|c| c.matches(&casters, light, size)));
-        cached_shadow(&mut buffers.shadow, &casters, light, settings.shadow_map_size)
+        cached_shadow(&mut buffers.shadow, &mut buffers.shadow_builds, &casters, light, settings.shadow_map_size)
     } else {
         None
     };
