@@ -346,7 +346,7 @@ impl Camera {
     /// Keeps the viewing direction and moves the camera so that `aabb`'s bounding sphere fills
     /// the image of `aspect` = width / height, centred. An empty box leaves the camera unchanged.
     pub fn frame(&mut self, aabb: &Aabb, aspect: f64) {
-        if aabb.is_empty() || !aabb.min.is_finite() || !aabb.max.is_finite() || !(aspect > 0.0) {
+        if aabb.is_empty() || !aabb.min.is_finite() || !aabb.max.is_finite() || aspect.is_nan() || aspect <= 0.0 {
             return;
         }
         let dir = match self.forward() {
@@ -467,18 +467,13 @@ mod tests {
 
     #[test]
     fn camera_check_rejects_degenerate_views() {
-        let mut cam = Camera::default();
-        cam.target = cam.position;
+        let cam = Camera { target: Camera::default().position, ..Camera::default() };
         assert!(matches!(cam.check(), Err(CameraError::NoDirection(_))));
-        let mut cam = Camera::default();
-        cam.up = DVec3::Z;
+        let cam = Camera { up: DVec3::Z, ..Camera::default() };
         assert!(matches!(cam.check(), Err(CameraError::BadUp(_))));
-        let mut cam = Camera::default();
-        cam.projection = Projection::Perspective { fov_y_deg: 180.0 };
+        let cam = Camera { projection: Projection::Perspective { fov_y_deg: 180.0 }, ..Camera::default() };
         assert!(matches!(cam.check(), Err(CameraError::BadFov { .. })));
-        let mut cam = Camera::default();
-        cam.near = Some(2.0);
-        cam.far = Some(1.0);
+        let cam = Camera { near: Some(2.0), far: Some(1.0), ..Camera::default() };
         assert!(matches!(cam.check(), Err(CameraError::BadClip { .. })));
         let mut cam = Camera::default();
         cam.position.x = f64::NAN;
