@@ -5,6 +5,8 @@
 
 use std::sync::OnceLock;
 
+use glam::{Vec3A, Vec4};
+
 /// Linear RGBA colour, components nominally in [0, 1].
 pub type Rgba = [f32; 4];
 
@@ -77,6 +79,29 @@ impl SrgbEncoder {
     }
 }
 
+impl SrgbEncoder {
+    /// [`SrgbEncoder::encode`] of the three channels of `c`, with the clamps and the index
+    /// arithmetic done once for all three in SIMD lanes (bit for bit the scalar results: the
+    /// same two roundings per channel, and `max` with 0 as its second operand also sends NaN to 0).
+    #[inline]
+    pub fn encode3(&self, c: Vec3A) -> [u8; 3] {
+        let x = c.max(Vec3A::ZERO).min(Vec3A::ONE);
+        let v = x * LUT_SIZE as f32 + Vec3A::splat(8_388_608.0);
+        v.to_array().map(|v| self.0[v.to_bits() as usize & (LUT_SLOTS - 1)])
+    }
+}
+
+impl SrgbEncoder {
+    /// [`SrgbEncoder::encode`] of four values (one channel of four pixels), like
+    /// [`SrgbEncoder::encode3`].
+    #[inline]
+    pub fn encode4(&self, c: Vec4) -> [u8; 4] {
+        let x = c.max(Vec4::ZERO).min(Vec4::ONE);
+        let v = x * LUT_SIZE as f32 + Vec4::splat(8_388_608.0);
+        v.to_array().map(|v| self.0[v.to_bits() as usize & (LUT_SLOTS - 1)])
+    }
+}
+
 impl Default for SrgbEncoder {
     fn default() -> Self {
         SrgbEncoder::new()
@@ -96,6 +121,19 @@ mod tests {
     fn srgb_round_trips_every_byte() {
         for v in 0..=255u8 {
             assert_eq!(encode_srgb8(decode_srgb8(v)), v, "byte {v}");
+        }
+    }
+
+    #[test]
+    fn srgb_three_channels_encode_as_one_each() {
+        let enc = SrgbEncoder::new();
+        let mut values = vec![-1.0, -0.0, 0.0, 1e-9, 0.003_130_8, 0.5, 0.999_99, 1.0, 7.0, f32::NAN, f32::INFINITY];
+        values.extend((0..=4096).map(|i| i as f32 / 4096.0 + 1e-5));
+        for w in values.windows(3) {
+            let c = Vec3A::new(w[0], w[1], w[2]);
+            assert_eq!(enc.encode3(c), [enc.encode(w[0]), enc.encode(w[1]), enc.encode(w[2])], "{c:?}");
+            let c = Vec4::new(w[0], w[1], w[2], w[0]);
+            assert_eq!(enc.encode4(c), [enc.encode(w[0]), enc.encode(w[1]), enc.encode(w[2]), enc.encode(w[0])]);
         }
     }
 

@@ -17,6 +17,8 @@ pub struct VertexOut {
     pub clip: Vec4,
     /// Screen position (meaningful when `code` is 0).
     pub screen: ScreenVertex,
+    /// `screen`'s x and y snapped to the rasterizer's fixed point ([`raster::snap`]).
+    pub fixed: [i32; 2],
     /// Clip outcode: which clip planes the vertex is outside of.
     pub code: u8,
 }
@@ -223,9 +225,9 @@ pub fn build_into(items: &[&RenderItem], p: &Params, geo: &mut Geometry) {
                 out.clip.push(Pending { v, albedo, item, flat, outlined });
                 continue;
             }
-            let screen = vo.map(|x| x.screen);
-            if let Some(s) = raster::setup(screen, Cull::Back, p.width, p.height, None, 0) {
-                let inv_w = screen.map(|x| x.inv_w);
+            let (fixed, z) = (vo.map(|x| x.fixed), vo.map(|x| x.screen.z));
+            if let Some(s) = raster::setup_fixed(fixed, z, Cull::Back, p.width, p.height, None, 0) {
+                let inv_w = vo.map(|x| x.screen.inv_w);
                 let (albedo, flat) = (albedo_of(item, t), flat_of(surfaces, v, p));
                 let edges = [p.wireframe && item.outlined; 3];
                 raster::bin_one(&mut out.bins, &s.tri, out.raster.len() as u32);
@@ -392,7 +394,8 @@ fn transform_vertices(items: &[&RenderItem], p: &Params, geo: &mut Geometry) {
             let clip = m.mvp * pos.extend(1.0);
             let code = outcode(clip);
             let screen = if code == 0 { raster::to_screen(clip, p.width, p.height) } else { ScreenVertex::default() };
-            *o = VertexOut { clip, screen, code };
+            let fixed = [raster::snap(screen.x), raster::snap(screen.y)];
+            *o = VertexOut { clip, screen, fixed, code };
             let s = surface(*pos, *n);
             let (diffuse, specular) = if gouraud { p.lighting.direct_terms(s.world, s.normal) } else { (0.0, 0.0) };
             let shadow = p.shadow.map_or([0.0; 4], |m| m.coords(s.world, s.normal).to_array());
@@ -442,7 +445,7 @@ fn clip_and_setup(geo: &mut Geometry, t: &Pending, p: &Params) {
     for c in &poly {
         let w = c.weights;
         let vr = [&vary[0], &vary[1], &vary[2]];
-        geo.vertices.push(VertexOut { clip: c.clip, screen: ScreenVertex::default(), code: 0 });
+        geo.vertices.push(VertexOut { clip: c.clip, screen: ScreenVertex::default(), fixed: [0; 2], code: 0 });
         geo.varyings.push(Varying {
             shadow: mix(vr, w, |v| Vec4::from(v.shadow)).to_array(),
             diffuse: mix(vr, w, |v| v.diffuse),

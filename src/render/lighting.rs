@@ -3,7 +3,7 @@
 //! The same function lights vertices (Gouraud), face centroids (flat) and pixels (Phong), so the
 //! three modes differ only in where it is evaluated. Shadowing scales the direct part only.
 
-use glam::Vec3;
+use glam::{Vec3, Vec3A};
 
 use crate::scene::{Light, LightKind};
 
@@ -86,7 +86,20 @@ impl Lighting {
         let h = (l + v).normalize_or_zero();
         let ndh = n.dot(h);
         // No highlight facing away from the half vector: skip the power (0^k = 0 for k > 0).
-        (ndl, if ndh > 0.0 { ndh.powf(self.shininess) * self.specular } else { 0.0 })
+        (ndl, if ndh > 0.0 { self.highlight(ndh) * self.specular } else { 0.0 })
+    }
+
+    /// `ndh` (> 0) to the power of the shininess: by multiplications for a whole exponent (the
+    /// usual 8, 16, 32, 64: a few multiplications where `powf` costs a log and an exp, at every
+    /// vertex for Gouraud and every pixel for Phong), by `powf` otherwise.
+    #[inline]
+    fn highlight(&self, ndh: f32) -> f32 {
+        let k = self.shininess;
+        if k.fract() == 0.0 && (1.0..=256.0).contains(&k) {
+            ndh.powi(k as i32)
+        } else {
+            ndh.powf(k)
+        }
     }
 
     /// The final linear colour of a surface of `albedo` as `base + diffuse · (d · lit) +
@@ -95,25 +108,27 @@ impl Lighting {
     /// per triangle rather than per pixel.
     #[inline]
     pub fn tinted(&self, albedo: Vec3) -> Tinted {
-        Tinted { base: albedo * self.ambient, diffuse: albedo * self.direct, specular: self.direct }
+        let (albedo, ambient, direct) = (Vec3A::from(albedo), Vec3A::from(self.ambient), Vec3A::from(self.direct));
+        Tinted { base: albedo * ambient, diffuse: albedo * direct, specular: direct }
     }
 }
 
-/// The lighting of one albedo ([`Lighting::tinted`]).
+/// The lighting of one albedo ([`Lighting::tinted`]), in SIMD vectors: a pixel's colour is
+/// then two multiply-adds of all three channels at once.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Tinted {
     /// Ambient light on the surface.
-    pub base: Vec3,
+    pub base: Vec3A,
     /// Direct diffuse light on the surface per unit of N·L.
-    pub diffuse: Vec3,
+    pub diffuse: Vec3A,
     /// The highlight colour per unit of specular factor.
-    pub specular: Vec3,
+    pub specular: Vec3A,
 }
 
 impl Tinted {
     /// The colour for direct terms `d`, `s` and lit fraction `lit`.
     #[inline]
-    pub fn color(&self, d: f32, s: f32, lit: f32) -> Vec3 {
+    pub fn color(&self, d: f32, s: f32, lit: f32) -> Vec3A {
         self.base + self.diffuse * (d * lit) + self.specular * (s * lit)
     }
 }
@@ -145,9 +160,20 @@ mod tests {
     }
 
     #[test]
+    fn lighting_whole_exponents_match_powf() {
+        for k in [1.0, 8.0, 32.0, 64.0, 200.0, 2.5] {
+            let lit = Lighting::new(&Light::default(), Eye::Towards(Vec3::Y), 1.0, k);
+            for x in [1e-3f32, 0.2, 0.5, 0.9, 0.999, 1.0] {
+                let (fast, slow) = (lit.highlight(x), x.powf(k));
+                assert!((fast - slow).abs() <= 1e-5 * slow.max(1e-30), "{x}^{k}: {fast} vs {slow}");
+            }
+        }
+    }
+
+    #[test]
     fn lighting_shadow_scales_only_direct_light() {
         let lit = Lighting::new(&Light::default(), Eye::Towards(Vec3::Y), 0.5, 16.0);
         let c = lit.tinted(Vec3::ONE).color(0.5, 0.1, 0.0);
-        assert!((c - lit.ambient).length() < 1e-6);
+        assert!((Vec3::from(c) - lit.ambient).length() < 1e-6);
     }
 }

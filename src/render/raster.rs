@@ -102,7 +102,8 @@ pub struct DepthBias {
     pub max: f32,
 }
 
-fn snap(v: f32) -> i32 {
+/// `v` pixels in fixed-point units (1/256 pixel), rounded half away from zero.
+pub fn snap(v: f32) -> i32 {
     // Round half away from zero without a libm call; the saturating cast turns NaN into 0,
     // which at worst draws garbage, never panics.
     let x = v * ONE as f32;
@@ -118,7 +119,22 @@ pub fn setup(
     bias: Option<DepthBias>,
     id: u32,
 ) -> Option<Setup> {
-    let (mut x, mut y) = (v.map(|p| snap(p.x)), v.map(|p| snap(p.y)));
+    let fixed = v.map(|p| [snap(p.x), snap(p.y)]);
+    setup_fixed(fixed, v.map(|p| p.z), cull, width, height, bias, id)
+}
+
+/// [`setup`] of corners already snapped with [`snap`] (`fixed[k]` = x, y) at depths `z`: a mesh
+/// vertex is shared by about six triangles, so the geometry stage snaps each vertex once.
+pub fn setup_fixed(
+    fixed: [[i32; 2]; 3],
+    z: [f32; 3],
+    cull: Cull,
+    width: u32,
+    height: u32,
+    bias: Option<DepthBias>,
+    id: u32,
+) -> Option<Setup> {
+    let (mut x, mut y) = (fixed.map(|p| p[0]), fixed.map(|p| p[1]));
     let area = |x: &[i32; 3], y: &[i32; 3]| {
         (x[1] as i64 - x[0] as i64) * (y[2] as i64 - y[0] as i64)
             - (x[2] as i64 - x[0] as i64) * (y[1] as i64 - y[0] as i64)
@@ -154,7 +170,7 @@ pub fn setup(
         *b = u8::from(!top_left);
     }
     // Depth plane from the snapped corners, in f64 so that long thin triangles keep their slope.
-    let vz = order.map(|k| v[k].z as f64);
+    let vz = order.map(|k| z[k] as f64);
     let px = x.map(|c| c as f64 / ONE as f64);
     let py = y.map(|c| c as f64 / ONE as f64);
     let (dx1, dy1, dz1) = (px[1] - px[0], py[1] - py[0], vz[1] - vz[0]);

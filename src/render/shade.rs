@@ -3,12 +3,12 @@
 //!
 //! Shading after visibility (deferred) means every pixel is lit once however deep the overdraw.
 
-use glam::{Vec3, Vec3A, Vec4};
+use glam::{Vec3A, Vec4};
 
 use super::color::{Rgba, SrgbEncoder};
 use super::geometry::{Geometry, ShadeExtra, ShadeTri, Surface, Varying};
-use super::lighting::Lighting;
-use super::shadow::ShadowMap;
+use super::lighting::{Lighting, Tinted};
+use super::shadow::{Coords4, ShadowMap};
 use super::{Overlay, Shading};
 
 /// One visibility-buffer entry: normalized depth and the shade-triangle id (`u32::MAX` = none).
@@ -228,7 +228,23 @@ fn shade_run<const MODE: u8, const WIRE: bool>(
     // loop carries one counter instead of three iterators.
     let n = vis.len().min(depth.len()).min(rgba.len() / 4);
     let (vis, depth, rgba) = (&vis[..n], &mut depth[..n], &mut rgba[..n * 4]);
-    for i in 0..n {
+    // Four pixels at a time while the run lasts (the ground and large faces: most of a frame's
+    // pixels), each lane computing exactly what the per-pixel loop below would; that loop takes
+    // the rest of the run, and any four whose 1/w is not positive everywhere.
+    let mut first = 0;
+    if MODE != PHONG && !WIRE {
+        let flat = extra.map_or([0.0; 2], |e| e.flat);
+        let flat = (MODE == FLAT).then_some(flat);
+        let quad = Quad { s0, ds, nd0, ndd, ns0, nsd, sh0, shd, flat, perspective };
+        while first + 4 <= n {
+            let out = (&mut rgba[first * 4..first * 4 + 16], &mut depth[first..first + 4]);
+            if !quad.shade(p, &tint, enc, first, &vis[first..first + 4], out) {
+                break;
+            }
+            first += 4;
+        }
+    }
+    for i in first..n {
         let fi = i as f32;
         let s = s0 + ds * fi;
         // 1/w is positive at every covered pixel; where rounding makes it vanish, fall back to
@@ -259,11 +275,88 @@ fn shade_run<const MODE: u8, const WIRE: bool>(
             let la = l + dl * fi;
             let dist = (la.x * e.altitude[0]).min(la.y * e.altitude[1]).min(la.z * e.altitude[2]);
             if dist < half {
-                c = Vec3::new(ink[0], ink[1], ink[2]);
+                c = Vec3A::new(ink[0], ink[1], ink[2]);
             }
         }
-        rgba[i * 4..i * 4 + 4].copy_from_slice(&[enc.encode(c.x), enc.encode(c.y), enc.encode(c.z), 255]);
+        let [r8, g8, b8] = enc.encode3(c);
+        rgba[i * 4..i * 4 + 4].copy_from_slice(&[r8, g8, b8, 255]);
         // A perspective view's eye depth is the clip w, the reciprocal of the interpolated 1/w.
         depth[i] = if perspective && r_is_w { r } else { p.depth_map.eye_depth(vis[i].z) };
+    }
+}
+
+/// What [`shade_run`] steps along a run of a Gouraud or flat triangle, for four pixels at once.
+struct Quad {
+    /// 1/w at the run's first pixel and its change per pixel.
+    s0: f32,
+    ds: f32,
+    /// Numerators of the diffuse and specular terms (Gouraud), likewise.
+    nd0: f32,
+    ndd: f32,
+    ns0: f32,
+    nsd: f32,
+    /// Numerator of the shadow lookup coordinates, likewise.
+    sh0: Vec4,
+    shd: Vec4,
+    /// The face's terms for flat shading (then `nd*`, `ns*` are unused).
+    flat: Option<[f32; 2]>,
+    /// Whether the eye depth is the reciprocal of 1/w.
+    perspective: bool,
+}
+
+impl Quad {
+    /// Shades the pixels `i..i + 4` of the run (`vis`, `rgba` and `depth` hold just those),
+    /// lane by lane the same operations in the same order as the per-pixel loop, so the result
+    /// is the same to the bit; `false` (nothing written) when 1/w is not positive at all four.
+    #[inline(always)]
+    fn shade(
+        &self,
+        p: &ShadeParams,
+        tint: &Tinted,
+        enc: &SrgbEncoder,
+        i: usize,
+        vis: &[Px],
+        (rgba, depth): (&mut [u8], &mut [f32]),
+    ) -> bool {
+        let splat = Vec4::splat;
+        let fi = splat(i as f32) + Vec4::new(0.0, 1.0, 2.0, 3.0);
+        let s = splat(self.s0) + splat(self.ds) * fi;
+        if !s.cmpgt(Vec4::ZERO).all() {
+            return false;
+        }
+        let r = Vec4::ONE / s;
+        let (d, sp) = match self.flat {
+            Some([d, sp]) => (splat(d), splat(sp)),
+            None => ((splat(self.nd0) + splat(self.ndd) * fi) * r, (splat(self.ns0) + splat(self.nsd) * fi) * r),
+        };
+        let lit = match p.shadow {
+            Some(sm) => {
+                let (h0, hd) = (self.sh0, self.shd);
+                let c = Coords4 {
+                    x: (splat(h0.x) + splat(hd.x) * fi) * r,
+                    y: (splat(h0.y) + splat(hd.y) * fi) * r,
+                    z: (splat(h0.z) + splat(hd.z) * fi) * r,
+                    w: (splat(h0.w) + splat(hd.w) * fi) * r,
+                };
+                // Points the light does not reach directly need no shadow lookup.
+                sm.lit_at4(&c, d.cmpne(Vec4::ZERO) | sp.cmpne(Vec4::ZERO))
+            }
+            None => Vec4::ONE,
+        };
+        let (dl, sl) = (d * lit, sp * lit);
+        let channel = |k: usize| (splat(tint.base[k]) + splat(tint.diffuse[k]) * dl) + splat(tint.specular[k]) * sl;
+        let [r8, g8, b8] = [0, 1, 2].map(|k| enc.encode4(channel(k)));
+        for k in 0..4 {
+            if let Some(px) = rgba.get_mut(k * 4..k * 4 + 4) {
+                px.copy_from_slice(&[r8[k], g8[k], b8[k], 255]);
+            }
+        }
+        let eye = if self.perspective {
+            r.to_array()
+        } else {
+            [0, 1, 2, 3].map(|k| p.depth_map.eye_depth(vis.get(k).map_or(f32::INFINITY, |px| px.z)))
+        };
+        depth.copy_from_slice(&eye);
+        true
     }
 }

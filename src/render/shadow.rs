@@ -10,7 +10,7 @@
 
 use glam::dcamera::rh::proj::directx;
 use glam::dcamera::rh::view::look_at_mat4;
-use glam::{DMat4, DVec3, DVec4, Mat4, Vec3, Vec4};
+use glam::{BVec4A, DMat4, DVec3, DVec4, Mat4, Vec3, Vec4};
 use rayon::prelude::*;
 
 use super::clip::{clip_triangle, outcode};
@@ -42,6 +42,8 @@ struct ShadowView {
     /// World size of one texel: constant for an orthographic map, proportional to the distance
     /// from the light for a perspective one.
     texel: TexelSize,
+    /// Whether `texel` is constant: the map is orthographic and its lookups divide by no w.
+    orthographic: bool,
 }
 
 /// World size of a texel at a point.
@@ -244,40 +246,146 @@ impl ShadowMap {
     }
 }
 
+/// Four lookup coordinates as [`ShadowMap::coords`] gives them, one vector per component
+/// (lane k of each is point k).
+#[derive(Clone, Copy, Debug)]
+pub struct Coords4 {
+    /// The x (u·w) of the four points.
+    pub x: Vec4,
+    /// The y (v·w) of the four points.
+    pub y: Vec4,
+    /// The z of the four points.
+    pub z: Vec4,
+    /// The w of the four points.
+    pub w: Vec4,
+}
+
+impl Coords4 {
+    /// Point `k`.
+    #[inline(always)]
+    fn lane(&self, k: usize) -> Vec4 {
+        Vec4::new(self.x[k], self.y[k], self.z[k], self.w[k])
+    }
+}
+
+impl ShadowMap {
+    /// [`ShadowMap::lit_at`] of the four points `c` where `need` is set (1 elsewhere), the same
+    /// values lane by lane. A single orthographic map (a directional light's) does the range
+    /// checks, the tile index and the tile-bounds compares for all four at once, leaving only the
+    /// loads and the rare nine-tap kernels per point; other maps look each point up in turn.
+    #[inline]
+    pub fn lit_at4(&self, c: &Coords4, need: BVec4A) -> Vec4 {
+        match (self.views.first(), self.cube_center) {
+            (Some(view), None) if view.orthographic => view.lit_texel4(c, need),
+            _ => {
+                let lane = |k: usize| if need.test(k) { self.lit_at(c.lane(k)) } else { 1.0 };
+                Vec4::new(lane(0), lane(1), lane(2), lane(3))
+            }
+        }
+    }
+}
+
 impl ShadowView {
+    /// [`ShadowView::lit_texel`] of four points of an orthographic view (see
+    /// [`ShadowMap::lit_at4`]).
+    #[inline(always)]
+    fn lit_texel4(&self, c: &Coords4, need: BVec4A) -> Vec4 {
+        let splat = Vec4::splat;
+        // `min` with 1 as the second operand sends NaN to 1, as `f32::min` does.
+        let z = c.z.min(Vec4::ONE);
+        let skip = c.w.cmple(Vec4::ZERO) | z.cmplt(Vec4::ZERO) | !need;
+        let (u, v) = (c.x, c.y);
+        let inner = splat(self.size as f32 - 1.0);
+        let inside = u.cmpge(Vec4::ONE) & v.cmpge(Vec4::ONE) & u.cmplt(inner) & v.cmplt(inner);
+        // Kernels that reach past the map's edge (rare) take the per-point path; points farther
+        // out are lit (no caster there).
+        let (lo, hi) = (splat(-1.0), splat(self.size as f32 + 1.0));
+        let near_map = u.cmpge(lo) & v.cmpge(lo) & u.cmplt(hi) & v.cmplt(hi);
+        let fast = (inside & !skip).bitmask();
+        let edge = (!inside & near_map & !skip).bitmask();
+        let map = &self.depth;
+        // The tile of (u, v) in [1, size − 1): floor(u / 4) = floor(floor(u) / 4), and the index
+        // (below 2^22 for maps up to 8192²) is exact in f32 and read from the mantissa after
+        // adding 2^23, as the sRGB encoder does.
+        let (tx, ty) = ((u * 0.25).floor(), (v * 0.25).floor());
+        let index = (ty * splat(map.tiles_x as f32) + tx + splat(8_388_608.0)).to_array();
+        // Lanes not settled by the bounds get (+∞, +∞): fully lit, overwritten below if looked up.
+        let mut near = [f32::INFINITY; 4];
+        let mut far = [f32::INFINITY; 4];
+        for k in 0..4 {
+            if fast >> k & 1 != 0 {
+                let i = index[k].to_bits() as usize & 0x7f_ffff;
+                // A missing tile (never, for coordinates inside) decides nothing: the taps run.
+                let [n, f] = map.bounds.get(i).copied().unwrap_or([f32::NEG_INFINITY, f32::INFINITY]);
+                (near[k], far[k]) = (n, f);
+            }
+        }
+        let (near, far) = (Vec4::from(near), Vec4::from(far));
+        let lit = z.cmple(near);
+        let dark = z.cmpgt(far);
+        let mut out = Vec4::select(lit, Vec4::ONE, Vec4::ZERO).to_array();
+        let undecided = !(lit | dark);
+        let taps = undecided.bitmask() & fast;
+        if taps | edge != 0 {
+            for (k, o) in out.iter_mut().enumerate() {
+                if taps >> k & 1 != 0 {
+                    *o = self.taps_inside(u[k] as u32 as usize, v[k] as u32 as usize, z[k]);
+                } else if edge >> k & 1 != 0 {
+                    *o = self.lit_texel(c.lane(k));
+                }
+            }
+        }
+        Vec4::from(out)
+    }
+
     /// The lit fraction of the 3×3 kernel at `c` = (u·w, v·w, z, w) in this view's texel space.
+    ///
+    /// The usual case, a kernel inside the map, is tested first and then settled by the tile
+    /// bounds ([`TiledDepth::bounds`]) or the nine taps with no further range checks; a kernel
+    /// reaching past the map's edge goes the slow way.
     #[inline(always)]
     fn lit_texel(&self, c: Vec4) -> f32 {
         if c.w <= 0.0 {
             return 1.0;
         }
         // An orthographic map has w = 1 (up to the rounding of interpolation): skip the division.
-        let inv = if matches!(self.texel, TexelSize::Constant(_)) { 1.0 } else { 1.0 / c.w };
+        let inv = if self.orthographic { 1.0 } else { 1.0 / c.w };
         let z = (c.z * inv).min(1.0);
         if z < 0.0 {
             return 1.0;
         }
-        let s = self.size as f32;
         let (u, v) = (c.x * inv, c.y * inv);
+        let inner = self.size as f32 - 1.0;
+        if u >= 1.0 && v >= 1.0 && u < inner && v < inner {
+            // Through u32 (u, v < size ≤ 8192): shorter than a saturating cast to 64 bits.
+            let (x, y) = (u as u32 as usize, v as u32 as usize);
+            let map = &self.depth;
+            if let Some(&[near, far]) = map.bounds.get((y / TILE) * map.tiles_x + x / TILE) {
+                if z <= near {
+                    return 1.0;
+                }
+                if z > far {
+                    return 0.0;
+                }
+            }
+            return self.taps_inside(x, y, z);
+        }
+        let s = self.size as f32;
         if !(u >= -1.0 && v >= -1.0 && u < s + 1.0 && v < s + 1.0) {
             return 1.0;
         }
-        if let Some(all_or_none) = self.uniform_kernel(u, v, z) {
-            return all_or_none;
-        }
-        self.taps(u, v, z)
+        self.taps_at_edge(u, v, z)
     }
 
-    /// 1 or 0 when the tile bounds ([`TiledDepth::bounds`]) show that every texel of the kernel
-    /// around texel coordinates (`u`, `v`) is at least (or less than) `z` away; `None` when
-    /// they cannot tell or the kernel reaches past the map's edge.
-    #[inline]
+    /// 1 or 0 when the tile bounds show that every texel of the kernel around texel coordinates
+    /// (`u`, `v`) is at least (or less than) `z` away; `None` when they cannot tell or the kernel
+    /// reaches past the map's edge. (What [`ShadowView::lit_texel`] decides inline.)
+    #[cfg(test)]
     fn uniform_kernel(&self, u: f32, v: f32, z: f32) -> Option<f32> {
         let s = self.size as f32;
         if !(u >= 1.0 && v >= 1.0 && u < s - 1.0 && v < s - 1.0) {
             return None;
         }
-        // Through u32 (u, v < size ≤ 8192): shorter than a saturating cast to 64 bits.
         let (x, y) = (u as u32 as usize, v as u32 as usize);
         let map = &self.depth;
         let &[near, far] = map.bounds.get((y / TILE) * map.tiles_x + x / TILE)?;
@@ -291,33 +399,48 @@ impl ShadowView {
     }
 
     /// The lit fraction of the 3×3 texels around texel coordinates (`u`, `v`) for depth `z`
-    /// (texels outside the map are infinitely far), in [-1, size + 1). Kept out of line: the
-    /// shader inlines the cheap checks before it and calls this for a minority of pixels.
-    #[inline(never)]
+    /// (texels outside the map are infinitely far), in [-1, size + 1).
+    #[cfg(test)]
     fn taps(&self, u: f32, v: f32, z: f32) -> f32 {
         let s = self.size as f32;
+        if u >= 1.0 && v >= 1.0 && u < s - 1.0 && v < s - 1.0 {
+            self.taps_inside(u as u32 as usize, v as u32 as usize, z)
+        } else {
+            self.taps_at_edge(u, v, z)
+        }
+    }
+
+    /// The lit fraction of the 3×3 texels around texel (`x`, `y`), whose kernel lies inside the
+    /// map. Kept out of line: the shader inlines the cheap checks before it and calls this for
+    /// a minority of pixels.
+    #[inline(never)]
+    fn taps_inside(&self, x: usize, y: usize, z: f32) -> f32 {
+        let map = &self.depth;
+        let mut lit = 0u32;
+        // The three columns' offsets within a tile row serve all three rows.
+        let cols = [TiledDepth::column(x.wrapping_sub(1)), TiledDepth::column(x), TiledDepth::column(x + 1)];
+        for ty in [y.wrapping_sub(1), y, y + 1] {
+            let base = TiledDepth::row_base(map.tiles_x, ty);
+            for c in cols {
+                lit += u32::from(z <= map.texels.get(base.wrapping_add(c)).copied().unwrap_or(f32::INFINITY));
+            }
+        }
+        PCF_FRACTION.get(lit as usize).copied().unwrap_or(1.0)
+    }
+
+    /// [`ShadowView::taps_inside`] for a kernel that may reach past the map's edge, at texel
+    /// coordinates (`u`, `v`) in [-1, size + 1).
+    #[inline(never)]
+    fn taps_at_edge(&self, u: f32, v: f32, z: f32) -> f32 {
         let mut lit = 0u32;
         let map = &self.depth;
-        if u >= 1.0 && v >= 1.0 && u < s - 1.0 && v < s - 1.0 {
-            // The whole kernel is inside the map (the usual case): truncation is the floor, and
-            // the three columns' offsets within a tile row serve all three rows.
-            let (x, y) = (u as u32 as usize, v as u32 as usize);
-            let cols = [TiledDepth::column(x - 1), TiledDepth::column(x), TiledDepth::column(x + 1)];
-            for ty in [y - 1, y, y + 1] {
-                let base = TiledDepth::row_base(map.tiles_x, ty);
-                for c in cols {
-                    lit += u32::from(z <= map.texels.get(base + c).copied().unwrap_or(f32::INFINITY));
-                }
-            }
-        } else {
-            // Truncating u + 1 ≥ 0 is its floor plus one (and avoids a libm call per pixel).
-            let (u, v, n) = ((u + 1.0) as i64 - 1, (v + 1.0) as i64 - 1, self.size as i64);
-            for ty in v - 1..=v + 1 {
-                for tx in u - 1..=u + 1 {
-                    let inside = tx >= 0 && ty >= 0 && tx < n && ty < n;
-                    let stored = if inside { map.at(tx as usize, ty as usize) } else { f32::INFINITY };
-                    lit += u32::from(z <= stored);
-                }
+        // Truncating u + 1 ≥ 0 is its floor plus one (and avoids a libm call per pixel).
+        let (u, v, n) = ((u + 1.0) as i64 - 1, (v + 1.0) as i64 - 1, self.size as i64);
+        for ty in v - 1..=v + 1 {
+            for tx in u - 1..=u + 1 {
+                let inside = tx >= 0 && ty >= 0 && tx < n && ty < n;
+                let stored = if inside { map.at(tx as usize, ty as usize) } else { f32::INFINITY };
+                lit += u32::from(z <= stored);
             }
         }
         PCF_FRACTION.get(lit as usize).copied().unwrap_or(1.0)
@@ -426,7 +549,8 @@ fn render_view(casters: &[&RenderItem], view_proj: DMat4, size: u32, texel: Texe
             });
         }
     });
-    ShadowView { texel_proj: (clip_to_texel(size) * view_proj).as_mat4(), size, depth, texel }
+    let orthographic = matches!(texel, TexelSize::Constant(_));
+    ShadowView { texel_proj: (clip_to_texel(size) * view_proj).as_mat4(), size, depth, texel, orthographic }
 }
 
 /// Sets up one caster triangle (clipped if it crosses a plane), culled as asked, biased.
@@ -516,6 +640,7 @@ mod acne_tests {
         // Receivers on planes through and below the sphere, and on its surface: every mix of
         // lit, shadowed and penumbra texels, and kernels over the map's edge.
         for k in 0..3 {
+            let mut points = Vec::new();
             for i in 0..160 {
                 for j in 0..160 {
                     let (a, b) = (i as f32 / 159.0 * 3.0 - 1.5, j as f32 / 159.0 * 3.0 - 1.5);
@@ -528,6 +653,7 @@ mod acne_tests {
                         }
                     };
                     let c = map.coords(p, Vec3::Y);
+                    points.push(c);
                     let (u, v, z) = (c.x, c.y, c.z.min(1.0));
                     if !(u >= -1.0 && v >= -1.0 && z >= 0.0 && u < 257.0 && v < 257.0) {
                         continue;
@@ -544,10 +670,43 @@ mod acne_tests {
                     }
                     assert_eq!(view.lit_texel(c), view.taps(u, v, z), "at {p}");
                 }
+                four_at_once_agree(&map, &points);
             }
         }
         // The shortcut has work to do both ways.
         assert!(lit > 1000 && dark > 1000 && decided < 3 * 160 * 160, "lit {lit} dark {dark} decided {decided}");
+    }
+
+    /// [`ShadowMap::lit_at4`] against [`ShadowMap::lit_at`] on `points` four at a time, with
+    /// every pattern of lanes that need no lookup, and on points behind the light (w ≤ 0), with
+    /// NaN or negative depth, and far outside the map.
+    fn four_at_once_agree(map: &ShadowMap, points: &[Vec4]) {
+        let mut all = points.to_vec();
+        all.extend([
+            Vec4::new(10.0, 10.0, 0.5, -1.0),
+            Vec4::new(10.0, 10.0, -0.5, 1.0),
+            Vec4::new(10.0, 10.0, f32::NAN, 1.0),
+            Vec4::new(-5.0, 3.0, 0.5, 1.0),
+            Vec4::new(3.0, 1e9, 0.5, 1.0),
+            Vec4::new(0.5, 0.5, 0.99, 1.0),
+        ]);
+        for (q, four) in all.chunks_exact(4).enumerate() {
+            let four: [Vec4; 4] = four.try_into().unwrap();
+            let c = Coords4 {
+                x: Vec4::from(four.map(|p| p.x)),
+                y: Vec4::from(four.map(|p| p.y)),
+                z: Vec4::from(four.map(|p| p.z)),
+                w: Vec4::from(four.map(|p| p.w)),
+            };
+            let mask = q % 16;
+            let need =
+                BVec4A::new(mask & 1 != 0 || q % 3 == 0, mask & 2 != 0, mask & 4 != 0 || q % 3 == 0, mask & 8 != 0);
+            let want = (0..4).map(|k| if need.test(k) { map.lit_at(four[k]) } else { 1.0 });
+            let got = map.lit_at4(&c, need).to_array();
+            for (k, w) in want.enumerate() {
+                assert_eq!(got[k].to_bits(), w.to_bits(), "point {:?}", four[k]);
+            }
+        }
     }
 
     #[test]
