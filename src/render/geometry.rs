@@ -74,7 +74,7 @@ pub struct ShadeTri {
 }
 
 /// Shader data only some modes need, kept apart so [`ShadeTri`] stays one cache line.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct ShadeExtra {
     /// Distance in pixels from each corner to its opposite edge; infinite for edges made by clipping.
     pub altitude: [f32; 3],
@@ -91,12 +91,17 @@ pub struct Geometry {
     pub varyings: Vec<Varying>,
     /// Per vertex for Phong and flat shading (empty for Gouraud).
     pub surfaces: Vec<Surface>,
-    /// Triangles for the rasterizer; `id` indexes `shade`.
+    /// Triangles for the rasterizer, with gaps: each parallel job of 4096 input
+    /// triangles owns as many slots and fills the first ones, and the triangles made by
+    /// clipping follow. Only the triangles in `bins` are real; `id` is the index and indexes
+    /// `shade`.
     pub raster: Vec<RasterTri>,
-    /// Triangles for the shader.
+    /// Triangles for the shader, in the slots of `raster`.
     pub shade: Vec<ShadeTri>,
     /// Per shade triangle, for flat shading and the wireframe only (empty otherwise).
     pub extra: Vec<ShadeExtra>,
+    /// How many triangles were set up (the real ones in `raster`).
+    pub drawn: usize,
     /// Per band of [`raster::BAND_ROWS`] rows, the indices of the raster triangles touching it
     /// in submission order ([`raster::bin`]'s result, binned as the triangles are set up).
     pub bins: Vec<Vec<u32>>,
@@ -105,14 +110,13 @@ pub struct Geometry {
     scratch: Vec<Chunk>,
 }
 
-/// The output of one parallel job of triangles.
+/// What one parallel job of triangles leaves besides the triangles it wrote into its slots.
 #[derive(Debug, Default)]
 struct Chunk {
-    raster: Vec<RasterTri>,
-    shade: Vec<ShadeTri>,
-    extra: Vec<ShadeExtra>,
+    /// Triangles written (the first `count` of the job's slots).
+    count: usize,
     clip: Vec<Pending>,
-    /// Per band, indices into this chunk's `raster`: binning in the job that sets the triangles
+    /// Per band, indices of this job's triangles: binning in the job that sets the triangles
     /// up saves a second pass over them, and bins per job need no lock to merge.
     bins: Vec<Vec<u32>>,
 }
@@ -177,7 +181,6 @@ pub fn build_into(items: &[&RenderItem], p: &Params, geo: &mut Geometry) {
     geo.vertices.resize(n_vertices, VertexOut::default());
     geo.varyings.resize(n_vertices, Varying::default());
     geo.surfaces.resize(if p.needs_surface() { n_vertices } else { 0 }, Surface::default());
-    geo.extra.clear();
     transform_vertices(items, p, geo);
 
     // One parallel pass over the triangles of all items (a pass per item would make every
@@ -193,55 +196,72 @@ pub fn build_into(items: &[&RenderItem], p: &Params, geo: &mut Geometry) {
     if geo.scratch.len() < jobs.len() {
         geo.scratch.resize_with(jobs.len(), Chunk::default);
     }
+    // Job j writes its triangles straight into slots j·CHUNK.. of the triangle arrays (a job
+    // has at most CHUNK): no copy of its output into place afterwards, and its triangles' ids
+    // are final as it bins them. The slots a job leaves unused are never binned, so never
+    // read. The arrays keep last frame's length, so resizing them writes next to nothing.
+    let slots = jobs.len() * CHUNK;
+    geo.raster.resize(slots, RasterTri::default());
+    geo.shade.resize(slots, ShadeTri::default());
+    geo.extra.resize(if p.needs_extra() { slots } else { 0 }, ShadeExtra::default());
     let bands = p.height.div_ceil(raster::BAND_ROWS) as usize;
     let (verts, surfaces) = (&geo.vertices, &geo.surfaces);
-    geo.scratch[..jobs.len()].par_iter_mut().zip(jobs.par_iter()).for_each(|(out, &(item_index, c, base))| {
-        out.raster.clear();
-        out.shade.clear();
-        out.extra.clear();
-        out.clip.clear();
-        // Cleared, not reallocated: the bins keep last frame's capacity.
-        out.bins.resize_with(bands, Vec::new);
-        out.bins.iter_mut().for_each(Vec::clear);
-        let Some(item) = items.get(item_index) else { return };
-        let mirrored = item.mirrored();
-        let tris = &item.mesh.triangles;
-        let chunk = tris.get(c * CHUNK..((c + 1) * CHUNK).min(tris.len())).unwrap_or_default();
-        for (i, tri) in chunk.iter().enumerate() {
-            let t = c * CHUNK + i;
-            let mut v = tri.map(|k| base + k);
-            if mirrored {
-                // A mirroring transform turns counter-clockwise corners clockwise.
-                v.swap(1, 2);
-            }
-            let Some(vo) = fetch(verts, v) else { continue };
-            let codes = vo.map(|x| x.code);
-            if codes[0] & codes[1] & codes[2] != 0 {
-                continue;
-            }
-            if codes[0] | codes[1] | codes[2] != 0 {
-                let (albedo, flat) = (albedo_of(item, t), flat_of(surfaces, v, p));
-                let (item, outlined) = (item_index as u32, item.outlined);
-                out.clip.push(Pending { v, albedo, item, flat, outlined });
-                continue;
-            }
-            let (fixed, z) = (vo.map(|x| x.fixed), vo.map(|x| x.screen.z));
-            if let Some(s) = raster::setup_fixed(fixed, z, Cull::Back, p.width, p.height, None, 0) {
+    let mut extra_slots: Vec<&mut [ShadeExtra]> = geo.extra.chunks_mut(CHUNK).collect();
+    extra_slots.resize_with(jobs.len(), Default::default);
+    let outputs = geo.raster.par_chunks_mut(CHUNK).zip(geo.shade.par_chunks_mut(CHUNK)).zip(extra_slots);
+    geo.scratch[..jobs.len()].par_iter_mut().zip(jobs.par_iter()).zip(outputs).enumerate().for_each(
+        |(j, ((out, &(item_index, c, base)), ((raster_out, shade_out), extra_out)))| {
+            out.count = 0;
+            out.clip.clear();
+            // Cleared, not reallocated: the bins keep last frame's capacity.
+            out.bins.resize_with(bands, Vec::new);
+            out.bins.iter_mut().for_each(Vec::clear);
+            let Some(item) = items.get(item_index) else { return };
+            let mirrored = item.mirrored();
+            let tris = &item.mesh.triangles;
+            let chunk = tris.get(c * CHUNK..((c + 1) * CHUNK).min(tris.len())).unwrap_or_default();
+            for (i, tri) in chunk.iter().enumerate() {
+                let t = c * CHUNK + i;
+                let mut v = tri.map(|k| base + k);
+                if mirrored {
+                    // A mirroring transform turns counter-clockwise corners clockwise.
+                    v.swap(1, 2);
+                }
+                let Some(vo) = fetch(verts, v) else { continue };
+                let codes = vo.map(|x| x.code);
+                if codes[0] & codes[1] & codes[2] != 0 {
+                    continue;
+                }
+                if codes[0] | codes[1] | codes[2] != 0 {
+                    let (albedo, flat) = (albedo_of(item, t), flat_of(surfaces, v, p));
+                    let (item, outlined) = (item_index as u32, item.outlined);
+                    out.clip.push(Pending { v, albedo, item, flat, outlined });
+                    continue;
+                }
+                let (fixed, z) = (vo.map(|x| x.fixed), vo.map(|x| x.screen.z));
+                let id = (j * CHUNK + out.count) as u32;
+                let Some(s) = raster::setup_fixed(fixed, z, Cull::Back, p.width, p.height, None, id) else {
+                    continue;
+                };
+                let (Some(r), Some(sh)) = (raster_out.get_mut(out.count), shade_out.get_mut(out.count)) else {
+                    continue;
+                };
                 let inv_w = vo.map(|x| x.screen.inv_w);
                 let (albedo, flat) = (albedo_of(item, t), flat_of(surfaces, v, p));
                 let edges = [p.wireframe && item.outlined; 3];
-                raster::bin_one(&mut out.bins, &s.tri, out.raster.len() as u32);
-                out.raster.push(s.tri);
+                raster::bin_one(&mut out.bins, &s.tri, id);
+                *r = s.tri;
                 let (tri, ex) = shade_tri(&s, v, inv_w, edges, albedo, item_index as u32, flat);
-                out.shade.push(tri);
-                if p.needs_extra() {
-                    out.extra.push(ex);
+                *sh = tri;
+                if let Some(e) = extra_out.get_mut(out.count) {
+                    *e = ex;
                 }
+                out.count += 1;
             }
-        }
-    });
+        },
+    );
     let results = &mut geo.scratch[..jobs.len()];
-    append_chunks(results, &mut geo.raster, &mut geo.shade, &mut geo.extra);
+    geo.drawn = results.iter().map(|r| r.count).sum();
     merge_bins(results, bands, &mut geo.bins);
     let mut pending = Vec::new();
     for r in results {
@@ -252,59 +272,17 @@ pub fn build_into(items: &[&RenderItem], p: &Params, geo: &mut Geometry) {
     }
 }
 
-/// Sets `raster` and `shade` to the jobs' triangles in job order, numbering each raster triangle
-/// by its index. The copy (a hundred megabytes for a million triangles) runs in parallel, each
-/// job into its own slice; the arrays keep their length from the last frame, so resizing them
-/// to about the same length writes next to nothing.
-fn append_chunks(
-    chunks: &[Chunk],
-    raster: &mut Vec<RasterTri>,
-    shade: &mut Vec<ShadeTri>,
-    extra: &mut Vec<ShadeExtra>,
-) {
-    let n: usize = chunks.iter().map(|c| c.raster.len()).sum();
-    raster.resize(n, RasterTri::default());
-    shade.resize(n, ShadeTri::default());
-    let mut slices = Vec::with_capacity(chunks.len());
-    let (mut r_rest, mut s_rest) = (&mut raster[..], &mut shade[..]);
-    let mut first = 0;
-    for c in chunks {
-        let k = c.raster.len();
-        let (r, rr) = std::mem::take(&mut r_rest).split_at_mut(k);
-        let (s, sr) = std::mem::take(&mut s_rest).split_at_mut(k);
-        (r_rest, s_rest) = (rr, sr);
-        slices.push((c, r, s, first));
-        first += k;
-    }
-    slices.into_par_iter().for_each(|(c, r, s, first)| {
-        for (i, (out, t)) in r.iter_mut().zip(&c.raster).enumerate() {
-            *out = *t;
-            out.id = (first + i) as u32;
-        }
-        s.copy_from_slice(&c.shade);
-    });
-    for c in chunks {
-        extra.extend_from_slice(&c.extra);
-    }
-}
-
-/// Sets `bins` to the jobs' bins in job order, each index shifted by the triangles of the jobs
-/// before it; one parallel job per band, into bins kept from the last frame.
+/// Sets `bins` to the jobs' bins in job order (their indices are final); one parallel job per
+/// band, into bins kept from the last frame.
 fn merge_bins(chunks: &[Chunk], bands: usize, bins: &mut Vec<Vec<u32>>) {
     bins.resize_with(bands, Vec::new);
     bins.truncate(bands);
-    let mut firsts = Vec::with_capacity(chunks.len());
-    let mut first = 0u32;
-    for c in chunks {
-        firsts.push(first);
-        first += c.raster.len() as u32;
-    }
     bins.par_iter_mut().enumerate().for_each(|(b, out)| {
         out.clear();
         out.reserve(chunks.iter().map(|c| c.bins.get(b).map_or(0, Vec::len)).sum());
-        for (c, &first) in chunks.iter().zip(&firsts) {
+        for c in chunks {
             if let Some(bin) = c.bins.get(b) {
-                out.extend(bin.iter().map(|&i| i + first));
+                out.extend_from_slice(bin);
             }
         }
     });
@@ -471,6 +449,7 @@ fn clip_and_setup(geo: &mut Geometry, t: &Pending, p: &Params) {
             let inv_w = screen.map(|x| x.inv_w);
             raster::bin_one(&mut geo.bins, &s.tri, geo.raster.len() as u32);
             geo.raster.push(s.tri);
+            geo.drawn += 1;
             let (tri, extra) = shade_tri(&s, v, inv_w, original, t.albedo, t.item, t.flat);
             geo.shade.push(tri);
             if p.needs_extra() {
@@ -532,9 +511,18 @@ mod tests {
         for (at, clipped) in [(glam::DVec3::new(6.0, 6.0, 9.0), false), (glam::DVec3::new(-2.0, 0.9, -2.0), true)] {
             let n = bench_geometry(at, &mut geo);
             assert_eq!(geo.vertices.len() > n, clipped);
-            assert!(!geo.raster.is_empty());
-            assert_eq!(geo.bins, raster::bin(&geo.raster, 100));
-            assert!(geo.raster.iter().enumerate().all(|(i, t)| t.id == i as u32));
+            // The real triangles are the ones binned; binning them after setup, in order,
+            // gives the same bins with their own indices.
+            let mut real: Vec<u32> = geo.bins.concat();
+            real.sort_unstable();
+            real.dedup();
+            assert_eq!(real.len(), geo.drawn);
+            assert!(geo.drawn > 0);
+            let tris: Vec<RasterTri> = real.iter().map(|&i| geo.raster[i as usize]).collect();
+            assert!(tris.iter().zip(&real).all(|(t, &i)| t.id == i));
+            let again: Vec<Vec<u32>> =
+                raster::bin(&tris, 100).iter().map(|b| b.iter().map(|&k| real[k as usize]).collect()).collect();
+            assert_eq!(geo.bins, again);
         }
     }
 

@@ -474,7 +474,7 @@ fn render_with(
     };
     geometry::build_into(&all, &params, &mut buffers.geo);
     let geo = &buffers.geo;
-    stats.triangles_drawn = geo.raster.len();
+    stats.triangles_drawn = geo.drawn;
     stats.geometry_ms = ms(t);
 
     // The geometry stage bins its triangles as it sets them up (its time includes binning).
