@@ -86,8 +86,9 @@ impl SrgbEncoder {
     #[inline]
     pub fn encode3(&self, c: Vec3A) -> [u8; 3] {
         let x = c.max(Vec3A::ZERO).min(Vec3A::ONE);
-        let v = x * LUT_SIZE as f32 + Vec3A::splat(8_388_608.0);
-        v.to_array().map(|v| self.0[v.to_bits() as usize & (LUT_SLOTS - 1)])
+        let [a, b, c] = (x * LUT_SIZE as f32 + Vec3A::splat(8_388_608.0)).to_array();
+        let at = |v: f32| self.0[v.to_bits() as usize & (LUT_SLOTS - 1)];
+        [at(a), at(b), at(c)]
     }
 }
 
@@ -97,8 +98,9 @@ impl SrgbEncoder {
     #[inline]
     pub fn encode4(&self, c: Vec4) -> [u8; 4] {
         let x = c.max(Vec4::ZERO).min(Vec4::ONE);
-        let v = x * LUT_SIZE as f32 + Vec4::splat(8_388_608.0);
-        v.to_array().map(|v| self.0[v.to_bits() as usize & (LUT_SLOTS - 1)])
+        let [a, b, c, d] = (x * LUT_SIZE as f32 + Vec4::splat(8_388_608.0)).to_array();
+        let at = |v: f32| self.0[v.to_bits() as usize & (LUT_SLOTS - 1)];
+        [at(a), at(b), at(c), at(d)]
     }
 }
 

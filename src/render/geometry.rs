@@ -401,10 +401,15 @@ fn shade_tri(
     let area = (p1[0] - p0[0]) * (p2[1] - p0[1]) - (p2[0] - p0[0]) * (p1[1] - p0[1]);
     let inv = 1.0 / area;
     let bary = [(p2[1] - p0[1]) * inv, (p0[0] - p2[0]) * inv, (p0[1] - p1[1]) * inv, (p1[0] - p0[0]) * inv];
-    let len = |a: [f32; 2], b: [f32; 2]| ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt();
-    // Only the wireframe reads altitudes, and only of original edges: skip the roots otherwise.
-    let opposite = |k: usize| [len(p1, p2), len(p2, p0), len(p0, p1)][k];
-    let altitude = [0, 1, 2].map(|k| if edge_original[s.order[k]] { area / opposite(k) } else { f32::INFINITY });
+    // Only the wireframe reads altitudes, and only of original edges: without one (every
+    // triangle when the wireframe is off) no root and no division at all.
+    let altitude = if edge_original.iter().any(|&e| e) {
+        let len = |a: [f32; 2], b: [f32; 2]| ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt();
+        let opposite = [len(p1, p2), len(p2, p0), len(p0, p1)];
+        [0, 1, 2].map(|k| if edge_original[s.order[k]] { area / opposite[k] } else { f32::INFINITY })
+    } else {
+        [f32::INFINITY; 3]
+    };
     let tri = ShadeTri { v: s.order.map(|k| v[k]), origin: p0, bary, inv_w: s.order.map(|k| inv_w[k]), albedo, item };
     (tri, ShadeExtra { altitude, flat })
 }

@@ -329,12 +329,7 @@ impl PreparedShadow {
     pub fn build(items: &[RenderItem], light: &Light, settings: &Settings) -> PreparedShadow {
         let casters: Vec<&RenderItem> = items.iter().filter(|i| i.casts_shadow).collect();
         let size = settings.shadow_map_size.clamp(16, MAX_SHADOW_MAP);
-        PreparedShadow(CachedShadow {
-            light: light.clone(),
-            size,
-            casters: casters.iter().map(|i| (i.mesh.clone(), i.transform)).collect(),
-            map: if light.check().is_ok() { ShadowMap::build(&casters, light, size) } else { None },
-        })
+        PreparedShadow(CachedShadow::build(&casters, light, size))
     }
 }
 
@@ -351,6 +346,17 @@ struct CachedShadow {
 }
 
 impl CachedShadow {
+    /// The shadow map of `casters` under `light` at `size`² texels, with what it was built from
+    /// (no map for a light that fails its check: a frame under it is refused anyway).
+    fn build(casters: &[&RenderItem], light: &Light, size: u32) -> CachedShadow {
+        CachedShadow {
+            light: light.clone(),
+            size,
+            casters: casters.iter().map(|i| (i.mesh.clone(), i.transform)).collect(),
+            map: if light.check().is_ok() { ShadowMap::build(casters, light, size) } else { None },
+        }
+    }
+
     fn matches(&self, casters: &[&RenderItem], light: &Light, size: u32) -> bool {
         self.size == size
             && self.light == *light
@@ -374,12 +380,7 @@ fn cached_shadow<'a>(
 ) -> Option<&'a ShadowMap> {
     if !cache.as_ref().is_some_and(|c| c.matches(casters, light, size)) {
         *builds += 1;
-        *cache = Some(CachedShadow {
-            light: light.clone(),
-            size,
-            casters: casters.iter().map(|i| (i.mesh.clone(), i.transform)).collect(),
-            map: ShadowMap::build(casters, light, size),
-        });
+        *cache = Some(CachedShadow::build(casters, light, size));
     }
     cache.as_ref().and_then(|c| c.map.as_ref())
 }

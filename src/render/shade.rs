@@ -344,19 +344,26 @@ impl Quad {
             None => Vec4::ONE,
         };
         let (dl, sl) = (d * lit, sp * lit);
-        let channel = |k: usize| (splat(tint.base[k]) + splat(tint.diffuse[k]) * dl) + splat(tint.specular[k]) * sl;
-        let [r8, g8, b8] = [0, 1, 2].map(|k| enc.encode4(channel(k)));
-        for k in 0..4 {
-            if let Some(px) = rgba.get_mut(k * 4..k * 4 + 4) {
-                px.copy_from_slice(&[r8[k], g8[k], b8[k], 255]);
+        let (b, df, sc) = (tint.base, tint.diffuse, tint.specular);
+        // Spelled out per channel (no closure over an index, no array `map`): these run for
+        // most pixels of a frame and must inline.
+        let red = enc.encode4((splat(b.x) + splat(df.x) * dl) + splat(sc.x) * sl);
+        let green = enc.encode4((splat(b.y) + splat(df.y) * dl) + splat(sc.y) * sl);
+        let blue = enc.encode4((splat(b.z) + splat(df.z) * dl) + splat(sc.z) * sl);
+        let px = [
+            red[0], green[0], blue[0], 255, red[1], green[1], blue[1], 255, red[2], green[2], blue[2], 255, red[3],
+            green[3], blue[3], 255,
+        ];
+        if rgba.len() == px.len() {
+            rgba.copy_from_slice(&px);
+        }
+        if self.perspective {
+            depth.copy_from_slice(&r.to_array());
+        } else {
+            for (d, px) in depth.iter_mut().zip(vis) {
+                *d = p.depth_map.eye_depth(px.z);
             }
         }
-        let eye = if self.perspective {
-            r.to_array()
-        } else {
-            [0, 1, 2, 3].map(|k| p.depth_map.eye_depth(vis.get(k).map_or(f32::INFINITY, |px| px.z)))
-        };
-        depth.copy_from_slice(&eye);
         true
     }
 }

@@ -508,7 +508,10 @@ fn spot_matrix(pos: DVec3, center: DVec3, radius: f64, d: f64) -> (DMat4, f64) {
 fn render_view(casters: &[&RenderItem], view_proj: DMat4, size: u32, texel: TexelSize) -> ShadowView {
     // One parallel pass over all casters' vertices, one over all their triangles: passes per
     // caster would make every thread wait for the slowest at each caster's end.
-    let clips: Vec<Vec<Vec4>> = casters.par_iter().map(|item| clip_positions(item, &view_proj)).collect();
+    let clips: Vec<Vec<DepthVertex>> = casters
+        .par_iter()
+        .map(|item| clip_positions(item, &view_proj).into_iter().map(|c| DepthVertex::new(c, size)).collect())
+        .collect();
     let jobs: Vec<(usize, usize)> = casters
         .iter()
         .enumerate()
@@ -553,25 +556,50 @@ fn render_view(casters: &[&RenderItem], view_proj: DMat4, size: u32, texel: Texe
     ShadowView { texel_proj: (clip_to_texel(size) * view_proj).as_mat4(), size, depth, texel, orthographic }
 }
 
+/// A caster vertex seen from the light: what setting up its triangles needs, computed once
+/// per vertex rather than at each of the (about six) triangles around it.
+#[derive(Clone, Copy, Debug)]
+struct DepthVertex {
+    clip: Vec4,
+    /// Snapped map position ([`raster::snap`]; meaningful when `code` is 0).
+    fixed: [i32; 2],
+    /// Depth after the divide.
+    z: f32,
+    /// Clip outcode.
+    code: u8,
+}
+
+impl DepthVertex {
+    fn new(clip: Vec4, size: u32) -> DepthVertex {
+        let code = outcode(clip);
+        let (fixed, z) = if code == 0 {
+            let s = raster::to_screen(clip, size, size);
+            ([raster::snap(s.x), raster::snap(s.y)], s.z)
+        } else {
+            ([0; 2], 0.0)
+        };
+        DepthVertex { clip, fixed, z, code }
+    }
+}
+
 /// Sets up one caster triangle (clipped if it crosses a plane), culled as asked, biased.
-fn depth_triangle(v: [Vec4; 3], size: u32, cull: Cull, out: &mut Vec<RasterTri>) {
-    let codes = v.map(outcode);
+fn depth_triangle(v: [DepthVertex; 3], size: u32, cull: Cull, out: &mut Vec<RasterTri>) {
+    let codes = v.map(|v| v.code);
     if codes[0] & codes[1] & codes[2] != 0 {
         return;
     }
-    let mut push = |c: [Vec4; 3]| {
-        let s = c.map(|c| raster::to_screen(c, size, size));
+    if codes[0] | codes[1] | codes[2] == 0 {
+        if let Some(s) = raster::setup_fixed(v.map(|v| v.fixed), v.map(|v| v.z), cull, size, size, Some(BIAS), 0) {
+            out.push(s.tri);
+        }
+        return;
+    }
+    let poly = clip_triangle(v.map(|v| v.clip));
+    for i in 1..poly.len().saturating_sub(1) {
+        let s = [poly[0].clip, poly[i].clip, poly[i + 1].clip].map(|c| raster::to_screen(c, size, size));
         if let Some(s) = raster::setup(s, cull, size, size, Some(BIAS), 0) {
             out.push(s.tri);
         }
-    };
-    if codes[0] | codes[1] | codes[2] == 0 {
-        push(v);
-        return;
-    }
-    let poly = clip_triangle(v);
-    for i in 1..poly.len().saturating_sub(1) {
-        push([poly[0].clip, poly[i].clip, poly[i + 1].clip]);
     }
 }
 
