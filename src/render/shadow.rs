@@ -399,15 +399,20 @@ impl ShadowView {
     }
 
     /// The lit fraction of the 3×3 texels around texel coordinates (`u`, `v`) for depth `z`
-    /// (texels outside the map are infinitely far), in [-1, size + 1).
+    /// (texels outside the map are infinitely far), in [-1, size + 1): the nine texels read
+    /// one by one, a reference for the lookups' shortcuts.
     #[cfg(test)]
     fn taps(&self, u: f32, v: f32, z: f32) -> f32 {
-        let s = self.size as f32;
-        if u >= 1.0 && v >= 1.0 && u < s - 1.0 && v < s - 1.0 {
-            self.taps_inside(u as u32 as usize, v as u32 as usize, z)
-        } else {
-            self.taps_at_edge(u, v, z)
+        let (u, v, n) = (u.floor() as i64, v.floor() as i64, self.size as i64);
+        let mut lit = 0;
+        for ty in v - 1..=v + 1 {
+            for tx in u - 1..=u + 1 {
+                let inside = tx >= 0 && ty >= 0 && tx < n && ty < n;
+                let stored = if inside { self.depth.at(tx as usize, ty as usize) } else { f32::INFINITY };
+                lit += usize::from(z <= stored);
+            }
         }
+        PCF_FRACTION[lit]
     }
 
     /// The lit fraction of the 3×3 texels around texel (`x`, `y`), whose kernel lies inside the
