@@ -387,7 +387,9 @@ fn transform_vertices(items: &[&RenderItem], p: &Params, geo: &mut Geometry) {
     });
 }
 
-/// Shader data for a set-up triangle whose input corners are the vertices `v`.
+/// Shader data for a set-up triangle whose input corners are the vertices `v`. Inlined into
+/// the triangle loop, which writes the result straight into its slot (no copies through the stack).
+#[inline(always)]
 fn shade_tri(
     s: &Setup,
     v: [u32; 3],

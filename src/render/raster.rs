@@ -201,6 +201,7 @@ pub fn setup_fixed(
 
 /// Appends `index` to the bins of the bands that `t`'s bounds touch (bands past the end of
 /// `bins` are skipped: a triangle is clamped to the viewport the bins were made for).
+#[inline]
 pub fn bin_one(bins: &mut [Vec<u32>], t: &RasterTri, index: u32) {
     let (b0, b1) = (t.bbox[1] as usize / BAND_ROWS as usize, t.bbox[3] as usize / BAND_ROWS as usize);
     for bin in bins.get_mut(b0..=b1.min(bins.len().saturating_sub(1))).unwrap_or_default() {
