@@ -3,7 +3,8 @@
 //! Regularised set rules pick sub-triangles by label (one copy of a shared coplanar region). Where the
 //! exact result touches itself along an edge (more than two faces on it) the faces are paired around the
 //! edge by angle so that each pair bounds one solid wedge; vertices are then split per fan of faces
-//! connected through such pairings, so every edge has two faces and every vertex one fan.
+//! connected through such pairings, so every edge has two faces and every vertex one fan. The result is
+//! checked (`result_check`) before it is returned.
 
 use crate::mesh::disjoint_sets::{disjoint_sets, find, union};
 use std::collections::{BTreeMap, HashMap};
@@ -13,7 +14,7 @@ use glam::DVec3;
 use super::classify::Label;
 use super::error::BooleanError;
 use super::intersect::Operands;
-use super::retriangulate::{FxMap, Subdivision};
+use super::retriangulate::Subdivision;
 use super::Op;
 use crate::mesh::{Mesh, SourceTag};
 
@@ -53,7 +54,7 @@ pub(crate) fn assemble(ops: &Operands, sub: &Subdivision, labels: [&[Label]; 2],
     let (positions, triangles) = split_nonmanifold(&sub.positions, &faces)?;
     let mesh = Mesh { positions, triangles, tags, normals: None, materials };
     check_result(&mesh)?;
-    check_fresh_triangles(&mesh, &fresh)?;
+    super::result_check::check_fresh_triangles(&mesh, &fresh)?;
     Ok(mesh)
 }
 
@@ -329,100 +330,6 @@ fn check_result(m: &Mesh) -> Result<(), BooleanError> {
     Err(BooleanError::Internal(format!("the result is not a solid: {problem}")))
 }
 
-/// The exact self-intersection check of the result, local to what the kernel made.
-///
-/// A self-intersection can only involve a *fresh* triangle (cut, re-triangulated or repaired): every
-/// other triangle is an input triangle passed through unchanged, and two of those meet only if the
-/// inputs intersect themselves (not checked up front, see [`super::boolean`]) or if they intersect
-/// each other — but then both were cut. So each fresh triangle is tested, exactly
-/// ([`triangles_meet_improperly`]), against every triangle whose box overlaps its box, found through
-/// a sparse grid over the fresh triangles: a few neighbours each, where the full check of the result
-/// would cost a hierarchy over all of it. A hit is a kernel bug, returned as an error naming the two
-/// result triangles, never as a mesh.
-/// Known gap of [`check_fresh_triangles`], for cost: a grid cell crowded by more fresh triangles
-/// than this (the cap fans of coaxial revolved bodies all meet at the axis), and the list of
-/// fresh triangles too big for the grid when it is longer than this, are not searched. Searching
-/// them made the check quadratic there: 8 s on the 2048-segment bench with no limit, and 28 ms of
-/// a 43 ms boolean on the 256-segment one with a limit of 256.
-const CROWD: usize = 64;
-
-fn check_fresh_triangles(m: &Mesh, fresh: &[bool]) -> Result<(), BooleanError> {
-    use crate::geom::Aabb;
-    use crate::mesh::triangles_meet_improperly;
-    use rayon::prelude::*;
-    let corners = |t: usize| m.triangles[t].map(|v| m.positions[v as usize]);
-    let new: Vec<u32> = (0..m.triangles.len() as u32).filter(|&t| fresh[t as usize]).collect();
-    if new.is_empty() {
-        return Ok(());
-    }
-    let boxes: Vec<Aabb> = (0..m.triangles.len()).into_par_iter().map(|t| Aabb::from_points(corners(t))).collect();
-    let bound = new.iter().fold(Aabb::from_points([]), |b, &t| b.union(boxes[t as usize]));
-    // Cells about the size of a typical fresh triangle (the median of their largest extents), at most
-    // 2¹⁰ per axis; a triangle goes to every cell its box overlaps.
-    let mut extent: Vec<f64> = new.iter().map(|&t| boxes[t as usize].size().max_element()).collect();
-    let mid = extent.len() / 2;
-    extent.select_nth_unstable_by(mid, f64::total_cmp);
-    let cell = extent[mid].max(bound.size().max_element() / 1024.0);
-    if !(cell > 0.0 && cell.is_finite()) {
-        return Ok(());
-    }
-    let top = (bound.size() / cell).floor().as_ivec3();
-    let index = |x: DVec3| ((x - bound.min) / cell).floor().as_ivec3().clamp(glam::IVec3::ZERO, top);
-    let mut grid: FxMap<[i32; 3], Vec<u32>> = FxMap::default();
-    // Fresh triangles far larger than the cells (rare: a cap fan cut near its rim) are tested
-    // against everything their box overlaps instead.
-    let mut big: Vec<u32> = Vec::new();
-    for &t in &new {
-        let (lo, hi) = (index(boxes[t as usize].min), index(boxes[t as usize].max));
-        let n = hi - lo + glam::IVec3::ONE;
-        if n.x as i64 * n.y as i64 * n.z as i64 > 4096 {
-            big.push(t);
-            continue;
-        }
-        for i in lo.x..=hi.x {
-            for j in lo.y..=hi.y {
-                for k in lo.z..=hi.z {
-                    grid.entry([i, j, k]).or_default().push(t);
-                }
-            }
-        }
-    }
-    let found: Option<(u32, u32)> = (0..m.triangles.len() as u32)
-        .into_par_iter()
-        .filter(|&t| boxes[t as usize].overlaps(&bound))
-        .filter_map(|t| {
-            let b = boxes[t as usize];
-            let (lo, hi) = (index(b.min), index(b.max));
-            let mut near: Vec<u32> = if big.len() <= CROWD {
-                big.iter().copied().filter(|&u| !fresh[t as usize] || u > t).collect()
-            } else {
-                Vec::new()
-            };
-            for i in lo.x..=hi.x {
-                for j in lo.y..=hi.y {
-                    for k in lo.z..=hi.z {
-                        // Known gap, for cost: see CROWD.
-                        if let Some(c) = grid.get(&[i, j, k]).filter(|c| c.len() <= CROWD) {
-                            near.extend(c.iter().copied().filter(|&u| !fresh[t as usize] || u > t));
-                        }
-                    }
-                }
-            }
-            near.sort_unstable();
-            near.dedup();
-            let ct = corners(t as usize);
-            near.into_iter()
-                .filter(|&u| u != t && boxes[u as usize].overlaps(&b))
-                .find(|&u| triangles_meet_improperly(&ct, &corners(u as usize)))
-                .map(|u| (t.min(u), t.max(u)))
-        })
-        .min();
-    match found {
-        Some((a, b)) => Err(BooleanError::Internal(format!("the result intersects itself: triangles {a} and {b}"))),
-        None => Ok(()),
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -435,27 +342,5 @@ mod tests {
         assert_eq!(keep(Op::Difference, 1, Label::Inside), Some(true));
         assert_eq!(keep(Op::Difference, 0, Label::CoplanarOpposite), Some(false));
         assert_eq!(keep(Op::Intersection, 1, Label::Outside), None);
-    }
-
-    #[test]
-    fn fresh_triangles_crossing_others_are_an_error() {
-        use crate::mesh::test_shapes::{cube, cube_at};
-        // Two overlapping cubes in one mesh: they cross each other, and the check sees it when the
-        // triangles of either one are fresh, never when none are.
-        let (a, b) = (cube(1.0), cube_at(DVec3::splat(0.5), 1.0));
-        let n = a.positions.len() as u32;
-        let mut m = a.clone();
-        m.positions.extend(&b.positions);
-        m.triangles.extend(b.triangles.iter().map(|t| t.map(|v| v + n)));
-        m.tags.extend(&b.tags);
-        let k = a.triangles.len();
-        let fresh_b: Vec<bool> = (0..m.triangles.len()).map(|t| t >= k).collect();
-        let e = check_fresh_triangles(&m, &fresh_b).unwrap_err();
-        assert!(e.to_string().contains("the result intersects itself: triangles"), "{e}");
-        let fresh_a: Vec<bool> = fresh_b.iter().map(|f| !f).collect();
-        assert!(check_fresh_triangles(&m, &fresh_a).is_err());
-        assert!(check_fresh_triangles(&m, &vec![false; m.triangles.len()]).is_ok());
-        // A solid alone passes, all of it fresh.
-        assert!(check_fresh_triangles(&a, &vec![true; a.triangles.len()]).is_ok());
     }
 }

@@ -31,8 +31,8 @@
 //!   (`assemble`).
 //!
 //! Every result is checked (closed, oriented, edge- and vertex-manifold, no zero-area triangle, and
-//! exactly for self-intersections of every triangle the kernel made against its neighbourhood — except
-//! inside grid cells crowded by more than 64 such triangles, such as the axis of coaxial cap fans); a
+//! exactly for self-intersections of every triangle the kernel made against every result triangle
+//! whose bounds overlap it, crowds such as the axis of coaxial cap fans included: `result_check`); a
 //! failure is returned as [`BooleanError::Internal`] — or, when an operand intersects itself (the usual
 //! cause), as [`BooleanError::SelfIntersecting`] — never as a broken mesh.
 
@@ -42,6 +42,7 @@ mod classify;
 mod coplanar;
 mod error;
 mod intersect;
+mod result_check;
 mod retriangulate;
 mod solid;
 mod valid;

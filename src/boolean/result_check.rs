@@ -1,0 +1,484 @@
+//! The exact self-intersection check of a boolean result, local to what the kernel made.
+//!
+//! A self-intersection can only involve a *fresh* triangle (cut, re-triangulated or repaired): every
+//! other triangle is an input triangle passed through unchanged, and two of those meet only if the
+//! inputs intersect themselves (not checked up front, see [`super::boolean`]) or if they intersect
+//! each other — but then both were cut. So every pair of a fresh triangle and any result triangle
+//! whose boxes overlap is decided, exactly: a hit is a kernel bug, returned as an error naming the
+//! two result triangles, never as a mesh.
+//!
+//! Nothing is skipped, and the cost follows the number of pairs whose bounds overlap: a
+//! bounding-volume hierarchy over the result triangles near a fresh one is joined with itself,
+//! pruned where neither side holds a fresh triangle. The bounds are boxes plus extents along
+//! fourteen directions around +Y ([`AROUND`]): the long meridian slivers of revolved bodies (cut cap
+//! fans, cones) have boxes overlapping hundreds of neighbours, thin bounds only a few. A crowd of
+//! triangles at one point (the cap fans of coaxial bodies meet at the axis) costs its pairs, each
+//! decided in a few float-filtered `orient2d` when the two share an edge or a vertex.
+//!
+//! The decision is [`triangles_meet_improperly`], behind exact shortcuts that only ever prove a pair
+//! proper ([`proven_proper`]).
+
+use glam::{DVec2, DVec3};
+use rayon::prelude::*;
+
+use super::error::BooleanError;
+use crate::geom::{orient2d, orient3d, Aabb, Sign};
+use crate::mesh::{triangles_meet_improperly, Mesh};
+
+/// Triangles per leaf of the hierarchy.
+const LEAF: usize = 8;
+
+/// Node pairs to reach before the traversal is split over threads.
+const TASKS: usize = 256;
+
+/// Checks that no fresh triangle of `m` (`fresh[t]`) meets any triangle of `m` other than along the
+/// positions they share (the contact rules of [`triangles_meet_improperly`]).
+pub(crate) fn check_fresh_triangles(m: &Mesh, fresh: &[bool]) -> Result<(), BooleanError> {
+    let corners = |t: u32| m.triangles[t as usize].map(|v| m.positions[v as usize]);
+    let boxes: Vec<Aabb> =
+        (0..m.triangles.len() as u32).into_par_iter().map(|t| Aabb::from_points(corners(t))).collect();
+    let bound = (0..m.triangles.len()).filter(|&t| fresh[t]).fold(Aabb::EMPTY, |b, t| b.union(boxes[t]));
+    // Only triangles that can meet a fresh one take part: one hierarchy over them, joined with itself,
+    // pruned where neither side holds a fresh triangle.
+    let near: Vec<u32> = (0..m.triangles.len() as u32).filter(|&t| boxes[t as usize].overlaps(&bound)).collect();
+    let bounds: Vec<Bound> = near.par_iter().map(|&t| Bound::of(&corners(t))).collect();
+    let near_fresh: Vec<bool> = near.iter().map(|&t| fresh[t as usize]).collect();
+    let Some(tree) = Bvh::build((0..near.len() as u32).collect(), &bounds, &near_fresh) else {
+        return Ok(());
+    };
+    // The triangles in leaf order, so the pairs of a leaf read neighbouring memory.
+    let order: Vec<u32> = tree.items.iter().map(|&k| near[k as usize]).collect();
+    let ids: Vec<[u32; 3]> = order.iter().map(|&t| m.triangles[t as usize]).collect();
+    let pts: Vec<[DVec3; 3]> = order.iter().map(|&t| corners(t)).collect();
+    let lbounds: Vec<Bound> = tree.items.iter().map(|&k| bounds[k as usize]).collect();
+    let lfresh: Vec<bool> = order.iter().map(|&t| fresh[t as usize]).collect();
+    let decide = |i: usize, j: usize| -> bool {
+        !proven_proper(&ids[i], &pts[i], &ids[j], &pts[j]) && triangles_meet_improperly(&pts[i], &pts[j])
+    };
+    // Every pair is visited once; the reported one is the least, whatever the number of threads.
+    let found: Option<(u32, u32)> = tree
+        .tasks(TASKS)
+        .into_par_iter()
+        .filter_map(|(x, y)| {
+            let mut hit: Option<(u32, u32)> = None;
+            tree.overlapping_pairs(x, y, &lbounds, &lfresh, |i, j| {
+                let (t, u) = (order[i], order[j]);
+                let pair = (t.min(u), t.max(u));
+                if hit.is_none_or(|h| pair < h) && decide(i, j) {
+                    hit = Some(pair);
+                }
+            });
+            hit
+        })
+        .min();
+    match found {
+        Some((a, b)) => Err(BooleanError::Internal(format!("the result intersects itself: triangles {a} and {b}"))),
+        None => Ok(()),
+    }
+}
+
+/// The three coordinate projections, indexed by the axis they drop (x, y, z).
+const PROJECTIONS: [fn(DVec3) -> DVec2; 3] =
+    [|v| DVec2::new(v.y, v.z), |v| DVec2::new(v.z, v.x), |v| DVec2::new(v.x, v.y)];
+
+/// The projection along the largest normal component of `t`: the one that keeps it widest.
+fn dominant_projection(t: &[DVec3; 3]) -> usize {
+    let n = (t[1] - t[0]).cross(t[2] - t[0]).abs();
+    if n.x >= n.y && n.x >= n.z {
+        0
+    } else if n.y >= n.z {
+        1
+    } else {
+        2
+    }
+}
+
+/// A sufficient exact test that result triangles `t` and `u` (vertex ids, corners) meet properly,
+/// by the vertex ids they share; `false` decides nothing. Each case is a few float-filtered
+/// `orient2d` in a coordinate projection `P`, settling the neighbours of a smooth or flat surface
+/// without the general test's 3D predicates. The common argument: a common point `x` of `t` and `u`
+/// projects to a common point of `P(t)` and `P(u)`.
+/// * no id shared: a line through an edge of `P(t)` or `P(u)` with that triangle's third corner
+///   strictly on one side and the other triangle strictly on the other: the projections are
+///   disjoint, so are the triangles; else a separating axis in space ([`separated`]);
+/// * one id `v` shared: a line through `P(v)` with one triangle's other corners strictly on one side
+///   and the other's on the closed other side: `P(t) ∩ P(u) = {P(v)}`, and where `P(t)` is not
+///   degenerate `P` is injective on `t`'s plane, so `x = v`, which both share;
+/// * an edge shared: see [`edge_pair_is_proper`].
+fn proven_proper(t: &[u32; 3], ct: &[DVec3; 3], u: &[u32; 3], cu: &[DVec3; 3]) -> bool {
+    let in_u = t.map(|v| u.contains(&v));
+    match in_u.iter().filter(|&&s| s).count() {
+        0 => {
+            let f = PROJECTIONS[dominant_projection(ct)];
+            let (pt, pu) = (ct.map(f), cu.map(f));
+            separated_by_an_edge(&pt, &pu) || separated_by_an_edge(&pu, &pt) || separated(ct, cu)
+        }
+        1 => {
+            let i = (0..3).find(|&k| in_u[k]).unwrap_or(0);
+            let j = (0..3).find(|&k| u[k] == t[i]).unwrap_or(0);
+            let f = PROJECTIONS[dominant_projection(ct)];
+            let (v, t1, t2) = (f(ct[i]), f(ct[(i + 1) % 3]), f(ct[(i + 2) % 3]));
+            let (u1, u2) = (f(cu[(j + 1) % 3]), f(cu[(j + 2) % 3]));
+            if orient2d(v, t1, t2) == Sign::Zero {
+                return false;
+            }
+            [t1, t2, u1, u2].iter().any(|&w| {
+                let [a1, a2, b1, b2] = [t1, t2, u1, u2].map(|x| orient2d(v, w, x));
+                // One triangle strictly on one side, the other on the closed other side.
+                let apart =
+                    |s1: Sign, s2: Sign, o1: Sign, o2: Sign| s1 != Sign::Zero && s2 == s1 && o1 != s1 && o2 != s1;
+                apart(a1, a2, b1, b2) || apart(b1, b2, a1, a2)
+            })
+        }
+        2 => {
+            let far_t = (0..3).find(|&k| !in_u[k]).unwrap_or(0);
+            let far_u = (0..3).find(|&k| !t.contains(&u[k])).unwrap_or(0);
+            edge_pair_is_proper(ct, far_t, cu, far_u)
+        }
+        _ => false,
+    }
+}
+
+/// Bound on the relative rounding error of a float dot product of two 3-vectors (γ₃ = 3u/(1 − 3u)
+/// with u = 2⁻⁵³ is 3.3e-16; three times that, for the rounding of the bound itself).
+const DOT_REL_ERR: f64 = 1e-15;
+
+/// A float separating-axis test that only ever proves: true when one of the eleven axes of two
+/// triangles in space (both normals, the nine edge × edge directions) separates them by more than
+/// the rounding of the projections. Any float vector is a valid axis; only the projections of the
+/// corners on it are rounded, by at most [`DOT_REL_ERR`] of `Σ |aᵢ pᵢ|`, so a gap above both
+/// bounds is a gap between the exact projections, and the closed triangles are disjoint.
+fn separated(t: &[DVec3; 3], u: &[DVec3; 3]) -> bool {
+    let et = [t[1] - t[0], t[2] - t[1], t[0] - t[2]];
+    let eu = [u[1] - u[0], u[2] - u[1], u[0] - u[2]];
+    let apart = |a: DVec3| {
+        let range = |p: &[DVec3; 3]| {
+            let (mut lo, mut hi, mut err) = (f64::INFINITY, f64::NEG_INFINITY, 0.0f64);
+            for q in p {
+                let s = a.dot(*q);
+                (lo, hi) = (lo.min(s), hi.max(s));
+                err = err.max((a.abs() * q.abs()).element_sum());
+            }
+            (lo, hi, err * DOT_REL_ERR + 1e-300)
+        };
+        let ((lt, ht, rt), (lu, hu, ru)) = (range(t), range(u));
+        lu - ru > ht + rt || lt - rt > hu + ru
+    };
+    apart(et[0].cross(et[1])) || apart(eu[0].cross(eu[1])) || et.iter().any(|&e| eu.iter().any(|&f| apart(e.cross(f))))
+}
+
+/// Some edge line of `a` has `a`'s third corner strictly on one side and all of `b` strictly on
+/// the other (2D).
+fn separated_by_an_edge(a: &[DVec2; 3], b: &[DVec2; 3]) -> bool {
+    (0..3).any(|k| {
+        let (p, q, r) = (a[k], a[(k + 1) % 3], a[(k + 2) % 3]);
+        let s = orient2d(p, q, r);
+        s != Sign::Zero && b.iter().all(|&x| orient2d(p, q, x) == s.flipped())
+    })
+}
+
+/// A sufficient exact test that two triangles on one edge meet properly, for `t` and `u` sharing the
+/// edge opposite `t[a]` and `u[c]`; `false` decides nothing. Two non-degenerate triangles on an edge
+/// meet improperly only when they fold: in one plane, far corners on one side of the edge. So the
+/// pair is proper when the far corners lie strictly on opposite sides of the edge's line in some
+/// coordinate projection (a projection either keeps the sides of the common plane, being a
+/// bijection of it, or squashes the plane onto a line, every sign zero) — two float-filtered
+/// `orient2d` for neighbours on a smooth surface — or, at a crease, when the four points are not
+/// coplanar.
+fn edge_pair_is_proper(t: &[DVec3; 3], a: usize, u: &[DVec3; 3], c: usize) -> bool {
+    let (e0, e1) = (t[(a + 1) % 3], t[(a + 2) % 3]);
+    let (p, q) = (t[a], u[c]);
+    let first = dominant_projection(t);
+    let opposite = (0..3).map(|k| PROJECTIONS[(first + k) % 3]).any(|f| {
+        let sp = orient2d(f(e0), f(e1), f(p));
+        sp != Sign::Zero && orient2d(f(e0), f(e1), f(q)) == sp.flipped()
+    });
+    opposite || orient3d(e0, e1, p, q) != Sign::Zero
+}
+
+/// Unit directions around +Y, in the xz-plane, at k · 22.5° from +X for k = 1, 2, 3, 5, 6, 7 (the
+/// axes themselves are the box's). Every body revolves around +Y before it is placed, and most of its
+/// triangles are long and thin along a meridian (cap fans, cones): their boxes overlap those of
+/// dozens of neighbours, while across some direction here each is at most L · sin 11.25° wide.
+const AROUND: [(f64, f64); 14] = [
+    (0.9807852804032304, 0.19509032201612825),
+    (0.9238795325112867, 0.3826834323650898),
+    (0.8314696123025452, 0.5555702330196022),
+    (0.7071067811865476, 0.7071067811865475),
+    (0.5555702330196023, 0.8314696123025452),
+    (0.38268343236508984, 0.9238795325112867),
+    (0.19509032201612833, 0.9807852804032304),
+    (-0.1950903220161282, 0.9807852804032304),
+    (-0.3826834323650897, 0.9238795325112867),
+    (-0.555570233019602, 0.8314696123025455),
+    (-0.7071067811865475, 0.7071067811865476),
+    (-0.8314696123025453, 0.5555702330196022),
+    (-0.9238795325112867, 0.3826834323650899),
+    (-0.9807852804032304, 0.1950903220161286),
+];
+
+/// A box and the extents along [`AROUND`], each widened by the rounding of its projections, so it
+/// holds its triangles exactly: two bounds that do not overlap hold no common point.
+#[derive(Clone, Copy)]
+struct Bound {
+    bbox: Aabb,
+    slab: [[f64; 2]; 14],
+}
+
+impl Bound {
+    const EMPTY: Bound = Bound { bbox: Aabb::EMPTY, slab: [[f64::INFINITY, f64::NEG_INFINITY]; 14] };
+
+    fn of(t: &[DVec3; 3]) -> Bound {
+        let mut b = Bound { bbox: Aabb::from_points(*t), ..Bound::EMPTY };
+        for (s, &(dx, dz)) in b.slab.iter_mut().zip(&AROUND) {
+            for p in t {
+                let (x, z) = (dx * p.x, dz * p.z);
+                let err = (x.abs() + z.abs()) * DOT_REL_ERR + 1e-300;
+                *s = [s[0].min(x + z - err), s[1].max(x + z + err)];
+            }
+        }
+        b
+    }
+
+    fn union(&self, o: &Bound) -> Bound {
+        let mut b = Bound { bbox: self.bbox.union(o.bbox), ..*self };
+        for (s, t) in b.slab.iter_mut().zip(&o.slab) {
+            *s = [s[0].min(t[0]), s[1].max(t[1])];
+        }
+        b
+    }
+
+    fn overlaps(&self, o: &Bound) -> bool {
+        self.bbox.overlaps(&o.bbox) && self.slab.iter().zip(&o.slab).all(|(s, t)| s[0] <= t[1] && t[0] <= s[1])
+    }
+}
+
+/// A bounding-volume hierarchy over the boxes of some triangles: median splits on the longest axis,
+/// ties broken by triangle id, so the tree (and every traversal) is deterministic. Each node knows
+/// whether its subtree holds a fresh triangle.
+struct Bvh {
+    nodes: Vec<Node>,
+    /// Triangle ids, in leaf order.
+    items: Vec<u32>,
+}
+
+/// A node: its box, whether a fresh triangle is below it, and either two children or a range of
+/// `items`.
+struct Node {
+    bound: Bound,
+    fresh: bool,
+    kind: Kind,
+}
+
+#[derive(Clone, Copy)]
+enum Kind {
+    Inner(u32, u32),
+    Leaf(u32, u32),
+}
+
+impl Bvh {
+    /// The hierarchy over triangles `ids` with boxes `boxes[id]`; `None` for no triangle.
+    fn build(mut items: Vec<u32>, bounds: &[Bound], fresh: &[bool]) -> Option<Bvh> {
+        if items.is_empty() {
+            return None;
+        }
+        let mut nodes = Vec::with_capacity(2 * items.len() / LEAF + 1);
+        let n = items.len();
+        Self::build_range(&mut nodes, &mut items, bounds, fresh, 0, n);
+        Some(Bvh { nodes, items })
+    }
+
+    fn build_range(
+        nodes: &mut Vec<Node>,
+        items: &mut [u32],
+        bounds: &[Bound],
+        fresh: &[bool],
+        lo: usize,
+        hi: usize,
+    ) -> u32 {
+        let id = nodes.len() as u32;
+        nodes.push(Node { bound: Bound::EMPTY, fresh: false, kind: Kind::Leaf(lo as u32, hi as u32) });
+        if hi - lo <= LEAF {
+            let range = &items[lo..hi];
+            nodes[id as usize].bound = range.iter().fold(Bound::EMPTY, |b, &t| b.union(&bounds[t as usize]));
+            nodes[id as usize].fresh = range.iter().any(|&t| fresh[t as usize]);
+            return id;
+        }
+        // Split the centres' extent, which separates long slivers better than the boxes' extent.
+        let key = |t: u32, k: usize| bounds[t as usize].bbox.min[k] + bounds[t as usize].bbox.max[k];
+        let (mut cmin, mut cmax) = (DVec3::INFINITY, DVec3::NEG_INFINITY);
+        for &t in &items[lo..hi] {
+            let c = DVec3::new(key(t, 0), key(t, 1), key(t, 2));
+            (cmin, cmax) = (cmin.min(c), cmax.max(c));
+        }
+        let size = cmax - cmin;
+        let axis = if size.x >= size.y && size.x >= size.z {
+            0
+        } else if size.y >= size.z {
+            1
+        } else {
+            2
+        };
+        let mid = lo + (hi - lo) / 2;
+        items[lo..hi].select_nth_unstable_by(mid - lo, |&x, &y| key(x, axis).total_cmp(&key(y, axis)).then(x.cmp(&y)));
+        let left = Self::build_range(nodes, items, bounds, fresh, lo, mid);
+        let right = Self::build_range(nodes, items, bounds, fresh, mid, hi);
+        let (l, r) = (&nodes[left as usize], &nodes[right as usize]);
+        let (bound, any) = (l.bound.union(&r.bound), l.fresh || r.fresh);
+        nodes[id as usize] = Node { bound, fresh: any, kind: Kind::Inner(left, right) };
+        id
+    }
+
+    /// Whether the pair of nodes `(x, y)` can hold a pair to check: boxes overlapping, a fresh
+    /// triangle on one side.
+    fn live(&self, x: u32, y: u32) -> bool {
+        let (nx, ny) = (&self.nodes[x as usize], &self.nodes[y as usize]);
+        (nx.fresh || ny.fresh) && (x == y || nx.bound.overlaps(&ny.bound))
+    }
+
+    /// The node pairs one step below `(x, y)` (itself when both are leaves), live ones only.
+    fn children(&self, x: u32, y: u32, out: &mut Vec<(u32, u32)>) {
+        let (nx, ny) = (&self.nodes[x as usize], &self.nodes[y as usize]);
+        let start = out.len();
+        match (nx.kind, ny.kind) {
+            (Kind::Leaf(..), Kind::Leaf(..)) => out.push((x, y)),
+            (Kind::Inner(l, r), _) if x == y => out.extend([(l, l), (l, r), (r, r)]),
+            (Kind::Inner(l, r), Kind::Leaf(..)) => out.extend([(l, y), (r, y)]),
+            (Kind::Leaf(..), Kind::Inner(l, r)) => out.extend([(x, l), (x, r)]),
+            (Kind::Inner(l, r), Kind::Inner(l2, r2)) => {
+                // Split the bigger box, so the boxes compared stay of similar size.
+                if nx.bound.bbox.size().length_squared() >= ny.bound.bbox.size().length_squared() {
+                    out.extend([(l, y), (r, y)]);
+                } else {
+                    out.extend([(x, l2), (x, r2)]);
+                }
+            }
+        }
+        let mut k = start;
+        for i in start..out.len() {
+            if self.live(out[i].0, out[i].1) {
+                out[k] = out[i];
+                k += 1;
+            }
+        }
+        out.truncate(k);
+    }
+
+    /// At least `n` live node pairs (fewer when the join is smaller) that together cover every pair
+    /// of the self-join, in a fixed order.
+    fn tasks(&self, n: usize) -> Vec<(u32, u32)> {
+        let mut tasks = if self.live(0, 0) { vec![(0, 0)] } else { Vec::new() };
+        while tasks.len() < n {
+            let mut next = Vec::with_capacity(tasks.len() * 3);
+            for &(x, y) in &tasks {
+                self.children(x, y, &mut next);
+            }
+            if next == tasks {
+                break;
+            }
+            tasks = next;
+        }
+        tasks
+    }
+
+    /// Calls `visit(i, j)` once for every pair of distinct triangles below the node pair `(x, y)`
+    /// (both below `x` when `x == y`) whose boxes overlap and of which at least one is fresh; `i`
+    /// and `j` are positions in `items`, `boxes` and `fresh` are in that order.
+    fn overlapping_pairs(&self, x: u32, y: u32, bounds: &[Bound], fresh: &[bool], mut visit: impl FnMut(usize, usize)) {
+        let mut stack = vec![(x, y)];
+        let mut next = Vec::new();
+        while let Some((x, y)) = stack.pop() {
+            if let (Kind::Leaf(a0, a1), Kind::Leaf(b0, b1)) = (self.nodes[x as usize].kind, self.nodes[y as usize].kind)
+            {
+                for i in a0 as usize..a1 as usize {
+                    let start = if x == y { i + 1 } else { b0 as usize };
+                    for j in start..b1 as usize {
+                        if (fresh[i] || fresh[j]) && bounds[i].overlaps(&bounds[j]) {
+                            visit(i, j);
+                        }
+                    }
+                }
+                continue;
+            }
+            next.clear();
+            self.children(x, y, &mut next);
+            stack.extend(next.iter().rev());
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mesh::test_shapes::{cube, cube_at};
+    use crate::mesh::{uv_sphere, SourceTag};
+
+    /// `a` and `b` in one mesh (no shared vertices).
+    fn both(a: &Mesh, b: &Mesh) -> Mesh {
+        let n = a.positions.len() as u32;
+        let mut m = a.clone();
+        m.positions.extend(&b.positions);
+        m.triangles.extend(b.triangles.iter().map(|t| t.map(|v| v + n)));
+        m.tags.extend(&b.tags);
+        m
+    }
+
+    #[test]
+    fn fresh_triangles_crossing_others_are_an_error() {
+        // Two overlapping cubes in one mesh: they cross each other, and the check sees it when the
+        // triangles of either one are fresh, never when none are.
+        let a = cube(1.0);
+        let m = both(&a, &cube_at(DVec3::splat(0.5), 1.0));
+        let k = a.triangles.len();
+        let fresh_b: Vec<bool> = (0..m.triangles.len()).map(|t| t >= k).collect();
+        let e = check_fresh_triangles(&m, &fresh_b).unwrap_err();
+        assert!(e.to_string().contains("the result intersects itself: triangles"), "{e}");
+        let fresh_a: Vec<bool> = fresh_b.iter().map(|f| !f).collect();
+        assert!(check_fresh_triangles(&m, &fresh_a).is_err());
+        assert!(check_fresh_triangles(&m, &vec![false; m.triangles.len()]).is_ok());
+        // A solid alone passes, all of it fresh.
+        assert!(check_fresh_triangles(&a, &vec![true; a.triangles.len()]).is_ok());
+    }
+
+    #[test]
+    fn crossing_inside_a_crowded_fan_is_found() {
+        // 1024 fresh triangles meet at each pole of the sphere; a tiny cube through the north pole
+        // crosses only fan triangles within 1e-3 of it, where the fan is densest.
+        let sphere = uv_sphere(DVec3::ZERO, 1.0, 1024, 16, SourceTag(0)).unwrap();
+        let all = |m: &Mesh| vec![true; m.triangles.len()];
+        assert!(check_fresh_triangles(&sphere, &all(&sphere)).is_ok());
+        let m = both(&sphere, &cube_at(DVec3::new(-5e-4, 1.0 - 5e-4, -5e-4), 1e-3));
+        let BooleanError::Internal(e) = check_fresh_triangles(&m, &all(&m)).unwrap_err() else {
+            panic!("not an internal error");
+        };
+        // The pair names a north pole triangle (the first of each of the 1024 columns) and a cube one.
+        let ids: Vec<usize> =
+            e.rsplit("triangles ").next().unwrap().split(" and ").map(|s| s.parse().unwrap()).collect();
+        let per_column = 2 * 16 - 2;
+        assert!(ids[0] % per_column == 0 && ids[1] >= sphere.triangles.len(), "{e}");
+        // Only the fan fresh, or only the cube: still found.
+        let fan_only: Vec<bool> = (0..m.triangles.len()).map(|t| t < sphere.triangles.len()).collect();
+        assert!(check_fresh_triangles(&m, &fan_only).is_err());
+        let cube_only: Vec<bool> = fan_only.iter().map(|f| !f).collect();
+        assert!(check_fresh_triangles(&m, &cube_only).is_err());
+    }
+
+    #[test]
+    fn folds_over_a_shared_edge_are_not_excused() {
+        // Two triangles on edge 0–1, far corners on one side of it in the plane x + y + z = 4 (exact
+        // coordinates, in no coordinate plane, so every projection is tried): a fold.
+        let mut p = vec![DVec3::new(4.0, 0.0, 0.0), DVec3::new(0.0, 4.0, 0.0), DVec3::new(0.0, 0.0, 4.0)];
+        p.push(DVec3::new(1.0, 1.0, 2.0));
+        let fold = Mesh::from_triangles(p.clone(), vec![[0, 1, 2], [1, 0, 3]], SourceTag(0));
+        assert!(check_fresh_triangles(&fold, &[true, true]).is_err());
+        let t: Vec<[DVec3; 3]> = fold.triangles.iter().map(|t| t.map(|v| p[v as usize])).collect();
+        assert!(!edge_pair_is_proper(&t[0], 2, &t[1], 2));
+        // The far corner moved across the edge: a proper pair, decided by the shortcut.
+        let mut q = p.clone();
+        q[3] = DVec3::new(3.0, 3.0, -2.0);
+        let flat = Mesh::from_triangles(q.clone(), vec![[0, 1, 2], [1, 0, 3]], SourceTag(0));
+        assert!(check_fresh_triangles(&flat, &[true, true]).is_ok());
+        let t: Vec<[DVec3; 3]> = flat.triangles.iter().map(|t| t.map(|v| q[v as usize])).collect();
+        assert!(edge_pair_is_proper(&t[0], 2, &t[1], 2));
+    }
+}
