@@ -38,23 +38,33 @@ pub(crate) fn candidate_pairs(a: &Mesh, b: &Mesh) -> Vec<(u32, u32)> {
     let scale = all_a.min.abs().max(all_a.max.abs()).max(all_b.min.abs()).max(all_b.max.abs()).max_element();
     let margin = scale * REL_MARGIN + f64::MIN_POSITIVE;
     let grown = grow(&root, margin);
-    let (ta, tb) = rayon::join(|| prepared(a), || prepared(b));
     // Only boxes at the root: a triangle's box meeting the overlap region is cheap to test and rejects
-    // everything far away; the exact shape test starts with the first split.
-    let (la, lb) = rayon::join(
-        || (0..ta.len() as u32).filter(|&t| ta[t as usize].bbox.overlaps(&grown)).collect::<Vec<u32>>(),
-        || (0..tb.len() as u32).filter(|&t| tb[t as usize].bbox.overlaps(&grown)).collect::<Vec<u32>>(),
-    );
+    // everything far away; the exact shape test starts with the first split. Only those triangles are
+    // prepared (a `Tri` is 300 bytes: on the 131k spheres, preparing all of both meshes was the
+    // boolean's peak memory); the split works on their positions in `ta` / `tb`.
+    let near = |m: &Mesh| -> Vec<u32> {
+        (0..m.triangles.len() as u32)
+            .into_par_iter()
+            .filter(|&t| Aabb::from_points(m.corners(t as usize)).overlaps(&grown))
+            .collect()
+    };
+    let (ids_a, ids_b) = rayon::join(|| near(a), || near(b));
+    let (ta, tb) = rayon::join(|| prepared(a, &ids_a), || prepared(b, &ids_b));
     let sides = Sides { ta: &ta, tb: &tb, margin };
     let mut pairs = Vec::new();
-    sides.split(root, la, lb, 0, 0, &mut pairs);
+    sides.split(root, (0..ta.len() as u32).collect(), (0..tb.len() as u32).collect(), 0, 0, &mut pairs);
+    drop((ta, tb));
+    for p in &mut pairs {
+        *p = (ids_a[p.0 as usize], ids_b[p.1 as usize]);
+    }
     pairs.par_sort_unstable();
     pairs.dedup();
     pairs
 }
 
 /// A triangle, its (unnormalised) normal `(v1 − v0) × (v2 − v1)`, its box and the extent of its corners
-/// along the ten separating axes of [`touches`] (the normal, then edge k × unit axis j at `1 + 3k + j`).
+/// along the ten separating axes of [`touches`] (the normal, then edge k × unit axis j at `1 + 3k + j`),
+/// rounded outwards to f32.
 /// Those extents do not depend on the cell, so each box test only projects the cell's centre: the
 /// triangle is tested against cells about a million times on a 2048-segment revolve, against ~16k
 /// triangles. The edges are three subtractions and are recomputed.
@@ -63,8 +73,8 @@ struct Tri {
     v: [DVec3; 3],
     n: DVec3,
     bbox: Aabb,
-    lo: [f64; 10],
-    hi: [f64; 10],
+    lo: [f32; 10],
+    hi: [f32; 10],
 }
 
 impl Tri {
@@ -73,8 +83,8 @@ impl Tri {
         let mut t = Tri { v, n, bbox: Aabb::from_points(v), lo: [0.0; 10], hi: [0.0; 10] };
         let mut extent = |i: usize, f: &dyn Fn(DVec3) -> f64| {
             let (p0, p1, p2) = (f(v[0]), f(v[1]), f(v[2]));
-            t.lo[i] = p0.min(p1).min(p2);
-            t.hi[i] = p0.max(p1).max(p2);
+            t.lo[i] = f32_below(p0.min(p1).min(p2));
+            t.hi[i] = f32_above(p0.max(p1).max(p2));
         };
         extent(0, &|p| n.dot(p));
         for (k, e) in [v[1] - v[0], v[2] - v[1], v[0] - v[2]].into_iter().enumerate() {
@@ -92,8 +102,9 @@ impl Tri {
     }
 }
 
-fn prepared(m: &Mesh) -> Vec<Tri> {
-    (0..m.triangles.len()).into_par_iter().map(|t| Tri::new(m.corners(t))).collect()
+/// The triangles `ids` of `m`, prepared, in that order.
+fn prepared(m: &Mesh, ids: &[u32]) -> Vec<Tri> {
+    ids.par_iter().map(|&t| Tri::new(m.corners(t as usize))).collect()
 }
 
 /// The triangles of both meshes and the absolute margin of the floating tests.
@@ -325,7 +336,7 @@ fn touches(t: &Tri, center: DVec3, half: DVec3, margin: f64) -> bool {
     let n = t.n;
     let c = n.dot(center);
     let r = half.x * n.x.abs() + half.y * n.y.abs() + half.z * n.z.abs() + margin * norm1(n);
-    if apart(t.lo[0] - c, t.hi[0] - c, r) {
+    if apart(t.lo[0] as f64 - c, t.hi[0] as f64 - c, r) {
         return false;
     }
     for (k, e) in t.edges().into_iter().enumerate() {
@@ -333,19 +344,41 @@ fn touches(t: &Tri, center: DVec3, half: DVec3, margin: f64) -> bool {
         let tol_e = margin * (ex + ey + ez);
         let i = 1 + 3 * k;
         let c = axis_x(e, center);
-        if apart(t.lo[i] - c, t.hi[i] - c, half.y * ez + half.z * ey + tol_e) {
+        if apart(t.lo[i] as f64 - c, t.hi[i] as f64 - c, half.y * ez + half.z * ey + tol_e) {
             return false;
         }
         let c = axis_y(e, center);
-        if apart(t.lo[i + 1] - c, t.hi[i + 1] - c, half.x * ez + half.z * ex + tol_e) {
+        if apart(t.lo[i + 1] as f64 - c, t.hi[i + 1] as f64 - c, half.x * ez + half.z * ex + tol_e) {
             return false;
         }
         let c = axis_z(e, center);
-        if apart(t.lo[i + 2] - c, t.hi[i + 2] - c, half.x * ey + half.y * ex + tol_e) {
+        if apart(t.lo[i + 2] as f64 - c, t.hi[i + 2] as f64 - c, half.x * ey + half.y * ex + tol_e) {
             return false;
         }
     }
     true
+}
+
+/// The largest f32 at or below `x` (−∞ below the f32 range): an extent's lower end stored in half the
+/// memory, only ever widening the interval, so a test on it stays conservative. The precomputed
+/// extents were most of the boolean's peak memory on large inputs.
+fn f32_below(x: f64) -> f32 {
+    let f = x as f32;
+    if f as f64 > x {
+        f.next_down()
+    } else {
+        f
+    }
+}
+
+/// The smallest f32 at or above `x` (+∞ above the f32 range); see [`f32_below`].
+fn f32_above(x: f64) -> f32 {
+    let f = x as f32;
+    if (f as f64) < x {
+        f.next_up()
+    } else {
+        f
+    }
 }
 
 /// The interval `[lo, hi]` (relative to the cell's centre) lies beyond `±r`.
