@@ -10,7 +10,9 @@
 //! is measured on the 131k case in each process (VmHWM after a reset, minus the resident set
 //! before the boolean).
 
+use std::alloc::{GlobalAlloc, Layout, System};
 use std::io::Write;
+use std::sync::atomic::{AtomicBool, AtomicIsize, Ordering};
 use std::time::Instant;
 
 use lathe::cases::oracle::{self, median, OpReport};
@@ -207,6 +209,75 @@ fn print_growth(config: &Config, rows: &[Row], json: bool, out: &mut dyn Write) 
     }
 }
 
+/// The system allocator, counting live heap bytes and their peak while [`COUNTING`] is set (one
+/// relaxed load per call otherwise).
+struct Counting;
+
+static COUNTING: AtomicBool = AtomicBool::new(false);
+static LIVE: AtomicIsize = AtomicIsize::new(0);
+static PEAK: AtomicIsize = AtomicIsize::new(0);
+
+#[global_allocator]
+static ALLOCATOR: Counting = Counting;
+
+impl Counting {
+    fn add(bytes: isize) {
+        if COUNTING.load(Ordering::Relaxed) {
+            let now = LIVE.fetch_add(bytes, Ordering::Relaxed) + bytes;
+            PEAK.fetch_max(now, Ordering::Relaxed);
+        }
+    }
+}
+
+// SAFETY: every call is forwarded to `System` unchanged; the counters only observe sizes.
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        // SAFETY: the caller's contract for `alloc` is passed on as is.
+        let p = unsafe { System.alloc(layout) };
+        if !p.is_null() {
+            Counting::add(layout.size() as isize);
+        }
+        p
+    }
+
+    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
+        // SAFETY: as for `alloc`.
+        let p = unsafe { System.alloc_zeroed(layout) };
+        if !p.is_null() {
+            Counting::add(layout.size() as isize);
+        }
+        p
+    }
+
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        // SAFETY: `ptr` came from this allocator, that is from `System`, with `layout`.
+        unsafe { System.dealloc(ptr, layout) };
+        Counting::add(-(layout.size() as isize));
+    }
+
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        // SAFETY: as for `dealloc` and `alloc`.
+        let p = unsafe { System.realloc(ptr, layout, new_size) };
+        if !p.is_null() {
+            Counting::add(new_size as isize - layout.size() as isize);
+        }
+        p
+    }
+}
+
+/// Runs `f` and returns its result with the peak of heap bytes allocated during it and not yet
+/// freed (bytes freed during it that were allocated before count negative, as they should: they
+/// are room the boolean gave back). Frees of blocks allocated before counting began are counted
+/// too, which can only lower the live count, never raise the peak.
+fn heap_peak<T>(f: impl FnOnce() -> T) -> (T, u64) {
+    LIVE.store(0, Ordering::Relaxed);
+    PEAK.store(0, Ordering::Relaxed);
+    COUNTING.store(true, Ordering::SeqCst);
+    let r = f();
+    COUNTING.store(false, Ordering::SeqCst);
+    (r, PEAK.load(Ordering::Relaxed).max(0) as u64)
+}
+
 /// This process's VmRSS and VmHWM in KiB (Linux).
 fn vm_kib() -> Option<(u64, u64)> {
     let s = std::fs::read_to_string("/proc/self/status").ok()?;
@@ -215,26 +286,30 @@ fn vm_kib() -> Option<(u64, u64)> {
 }
 
 /// Peak memory of one lathe difference in this process: VmHWM is reset first (Linux ≥ 4.0), so the
-/// peak read afterwards is the boolean's own.
-fn lathe_peak(a: &Mesh, b: &Mesh) -> Result<(u64, u64), String> {
+/// peak read afterwards is the boolean's own, measured against the resident set before it; and the
+/// peak of heap bytes it held ([`heap_peak`]). Returns (RSS before, VmHWM, heap peak bytes).
+fn lathe_peak(a: &Mesh, b: &Mesh) -> Result<(u64, u64, u64), String> {
     let (before, _) = vm_kib().ok_or("no /proc/self/status")?;
     std::fs::write("/proc/self/clear_refs", "5").map_err(|e| format!("cannot reset VmHWM: {e}"))?;
-    let m = boolean(a, b, Op::Difference).map_err(|e| e.to_string())?;
+    let (m, heap) = heap_peak(|| boolean(a, b, Op::Difference));
+    let m = m.map_err(|e| e.to_string())?;
     let (_, peak) = vm_kib().ok_or("no /proc/self/status")?;
     drop(m);
-    Ok((before, peak))
+    Ok((before, peak, heap))
 }
 
 fn print_memory(case: &Case, json: bool, out: &mut dyn Write) -> Result<(), String> {
     let lathe = lathe_peak(&case.a, &case.b);
     let manifold = oracle::peak_memory(&case.a, &case.b, Op::Difference).map_err(|e| e.to_string());
-    let lathe_delta = lathe.as_ref().ok().map(|(b, p)| p.saturating_sub(*b));
+    let lathe_delta = lathe.as_ref().ok().map(|(b, p, _)| p.saturating_sub(*b));
+    let lathe_heap = lathe.as_ref().ok().map(|(_, _, h)| h / 1024);
     let m_delta = manifold.as_ref().ok().map(|m| m.delta_kib.max(0) as u64);
     if json {
         let v = serde_json::json!({
             "memory": {
                 "case": case.name,
                 "lathe_peak_delta_kib": lathe_delta,
+                "lathe_heap_peak_kib": lathe_heap,
                 "lathe_error": lathe.as_ref().err(),
                 "manifold_peak_delta_kib": m_delta,
                 "manifold_error": manifold.as_ref().err(),
@@ -245,9 +320,10 @@ fn print_memory(case: &Case, json: bool, out: &mut dyn Write) -> Result<(), Stri
         let f = |x: Option<u64>| x.map_or("-".to_string(), |k| format!("{:.1} MiB", k as f64 / 1024.0));
         writeln!(
             out,
-            "peak memory of the boolean on {}: lathe {}  manifold3d {}",
+            "peak memory of the boolean on {}: lathe {} (heap bytes held at most: {})  manifold3d {}",
             case.name,
             f(lathe_delta),
+            f(lathe_heap),
             f(m_delta)
         )
         .map_err(io)
