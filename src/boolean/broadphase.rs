@@ -362,7 +362,7 @@ fn touches(t: &Tri, center: DVec3, half: DVec3, margin: f64) -> bool {
 /// The largest f32 at or below `x` (−∞ below the f32 range): an extent's lower end stored in half the
 /// memory, only ever widening the interval, so a test on it stays conservative. The precomputed
 /// extents were most of the boolean's peak memory on large inputs.
-fn f32_below(x: f64) -> f32 {
+pub(super) fn f32_below(x: f64) -> f32 {
     let f = x as f32;
     if f as f64 > x {
         f.next_down()
@@ -372,7 +372,7 @@ fn f32_below(x: f64) -> f32 {
 }
 
 /// The smallest f32 at or above `x` (+∞ above the f32 range); see [`f32_below`].
-fn f32_above(x: f64) -> f32 {
+pub(super) fn f32_above(x: f64) -> f32 {
     let f = x as f32;
     if (f as f64) < x {
         f.next_up()

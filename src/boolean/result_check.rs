@@ -21,6 +21,7 @@
 use glam::{DVec2, DVec3};
 use rayon::prelude::*;
 
+use super::broadphase::{f32_above, f32_below};
 use super::error::BooleanError;
 use crate::geom::{orient2d, orient3d, Aabb, Sign};
 use crate::mesh::{triangles_meet_improperly, Mesh};
@@ -35,22 +36,24 @@ const TASKS: usize = 256;
 /// positions they share (the contact rules of [`triangles_meet_improperly`]).
 pub(crate) fn check_fresh_triangles(m: &Mesh, fresh: &[bool]) -> Result<(), BooleanError> {
     let corners = |t: u32| m.triangles[t as usize].map(|v| m.positions[v as usize]);
-    let boxes: Vec<Aabb> =
-        (0..m.triangles.len() as u32).into_par_iter().map(|t| Aabb::from_points(corners(t))).collect();
-    let bound = (0..m.triangles.len()).filter(|&t| fresh[t]).fold(Aabb::EMPTY, |b, t| b.union(boxes[t]));
+    let box_of = |t: u32| Aabb::from_points(corners(t));
+    let bound =
+        (0..m.triangles.len() as u32).filter(|&t| fresh[t as usize]).fold(Aabb::EMPTY, |b, t| b.union(box_of(t)));
     // Only triangles that can meet a fresh one take part: one hierarchy over them, joined with itself,
     // pruned where neither side holds a fresh triangle.
-    let near: Vec<u32> = (0..m.triangles.len() as u32).filter(|&t| boxes[t as usize].overlaps(&bound)).collect();
-    let bounds: Vec<Bound> = near.par_iter().map(|&t| Bound::of(&corners(t))).collect();
+    let near: Vec<u32> =
+        (0..m.triangles.len() as u32).into_par_iter().filter(|&t| box_of(t).overlaps(&bound)).collect();
+    let mut bounds: Vec<Bound> = near.par_iter().map(|&t| Bound::of(&corners(t))).collect();
     let near_fresh: Vec<bool> = near.iter().map(|&t| fresh[t as usize]).collect();
     let Some(tree) = Bvh::build((0..near.len() as u32).collect(), &bounds, &near_fresh) else {
         return Ok(());
     };
-    // The triangles in leaf order, so the pairs of a leaf read neighbouring memory.
+    // The triangles in leaf order, so the pairs of a leaf read neighbouring memory (the bounds are
+    // permuted in place: on the 131k spheres they are the check's largest array).
+    permute(&mut bounds, &tree.items);
     let order: Vec<u32> = tree.items.iter().map(|&k| near[k as usize]).collect();
     let ids: Vec<[u32; 3]> = order.iter().map(|&t| m.triangles[t as usize]).collect();
     let pts: Vec<[DVec3; 3]> = order.iter().map(|&t| corners(t)).collect();
-    let lbounds: Vec<Bound> = tree.items.iter().map(|&k| bounds[k as usize]).collect();
     let lfresh: Vec<bool> = order.iter().map(|&t| fresh[t as usize]).collect();
     let decide = |i: usize, j: usize| -> bool {
         !proven_proper(&ids[i], &pts[i], &ids[j], &pts[j]) && triangles_meet_improperly(&pts[i], &pts[j])
@@ -61,7 +64,7 @@ pub(crate) fn check_fresh_triangles(m: &Mesh, fresh: &[bool]) -> Result<(), Bool
         .into_par_iter()
         .filter_map(|(x, y)| {
             let mut hit: Option<(u32, u32)> = None;
-            tree.overlapping_pairs(x, y, &lbounds, &lfresh, |i, j| {
+            tree.overlapping_pairs(x, y, &bounds, &lfresh, |i, j| {
                 let (t, u) = (order[i], order[j]);
                 let pair = (t.min(u), t.max(u));
                 if hit.is_none_or(|h| pair < h) && decide(i, j) {
@@ -74,6 +77,29 @@ pub(crate) fn check_fresh_triangles(m: &Mesh, fresh: &[bool]) -> Result<(), Bool
     match found {
         Some((a, b)) => Err(BooleanError::Internal(format!("the result intersects itself: triangles {a} and {b}"))),
         None => Ok(()),
+    }
+}
+
+/// Reorders `v` in place so that `v[i]` becomes the old `v[order[i]]` (`order` a permutation),
+/// following each cycle once.
+fn permute<T: Copy>(v: &mut [T], order: &[u32]) {
+    let mut done = vec![false; v.len()];
+    for start in 0..v.len() {
+        if done[start] {
+            continue;
+        }
+        let first = v[start];
+        let mut j = start;
+        loop {
+            done[j] = true;
+            let k = order[j] as usize;
+            if k == start {
+                v[j] = first;
+                break;
+            }
+            v[j] = v[k];
+            j = k;
+        }
     }
 }
 
@@ -217,16 +243,17 @@ const AROUND: [(f64, f64); 14] = [
     (-0.9807852804032304, 0.1950903220161286),
 ];
 
-/// A box and the extents along [`AROUND`], each widened by the rounding of its projections, so it
-/// holds its triangles exactly: two bounds that do not overlap hold no common point.
+/// A box and the extents along [`AROUND`], each widened by the rounding of its projections and
+/// rounded outwards to f32 (half the memory), so it holds its triangles exactly: two bounds that do
+/// not overlap hold no common point.
 #[derive(Clone, Copy)]
 struct Bound {
     bbox: Aabb,
-    slab: [[f64; 2]; 14],
+    slab: [[f32; 2]; 14],
 }
 
 impl Bound {
-    const EMPTY: Bound = Bound { bbox: Aabb::EMPTY, slab: [[f64::INFINITY, f64::NEG_INFINITY]; 14] };
+    const EMPTY: Bound = Bound { bbox: Aabb::EMPTY, slab: [[f32::INFINITY, f32::NEG_INFINITY]; 14] };
 
     fn of(t: &[DVec3; 3]) -> Bound {
         let mut b = Bound { bbox: Aabb::from_points(*t), ..Bound::EMPTY };
@@ -234,7 +261,7 @@ impl Bound {
             for p in t {
                 let (x, z) = (dx * p.x, dz * p.z);
                 let err = (x.abs() + z.abs()) * DOT_REL_ERR + 1e-300;
-                *s = [s[0].min(x + z - err), s[1].max(x + z + err)];
+                *s = [s[0].min(f32_below(x + z - err)), s[1].max(f32_above(x + z + err))];
             }
         }
         b
@@ -421,6 +448,14 @@ mod tests {
         m.triangles.extend(b.triangles.iter().map(|t| t.map(|v| v + n)));
         m.tags.extend(&b.tags);
         m
+    }
+
+    #[test]
+    fn permute_follows_every_cycle() {
+        let mut v = [10, 11, 12, 13, 14, 15];
+        let order = [3, 0, 1, 2, 5, 4];
+        permute(&mut v, &order);
+        assert_eq!(v, order.map(|k| 10 + k));
     }
 
     #[test]
