@@ -29,6 +29,9 @@ use crate::mesh::{triangles_meet_improperly, Mesh};
 /// Triangles per leaf of the hierarchy.
 const LEAF: usize = 8;
 
+/// Groups of fresh triangles whose boxes select the result triangles near them.
+const COVER: usize = 32;
+
 /// Node pairs to reach before the traversal is split over threads.
 const TASKS: usize = 256;
 
@@ -37,12 +40,22 @@ const TASKS: usize = 256;
 pub(crate) fn check_fresh_triangles(m: &Mesh, fresh: &[bool]) -> Result<(), BooleanError> {
     let corners = |t: u32| m.triangles[t as usize].map(|v| m.positions[v as usize]);
     let box_of = |t: u32| Aabb::from_points(corners(t));
-    let bound =
-        (0..m.triangles.len() as u32).filter(|&t| fresh[t as usize]).fold(Aabb::EMPTY, |b, t| b.union(box_of(t)));
     // Only triangles that can meet a fresh one take part: one hierarchy over them, joined with itself,
-    // pruned where neither side holds a fresh triangle.
-    let near: Vec<u32> =
-        (0..m.triangles.len() as u32).into_par_iter().filter(|&t| box_of(t).overlaps(&bound)).collect();
+    // pruned where neither side holds a fresh triangle. "Can meet" is a box overlapping one of the
+    // boxes of up to `COVER` groups of nearby fresh triangles (the top of a hierarchy over them):
+    // where the fresh triangles follow a long intersection curve, its one box holds far more.
+    let new: Vec<u32> = (0..m.triangles.len() as u32).filter(|&t| fresh[t as usize]).collect();
+    let new_boxes: Vec<Aabb> = new.iter().map(|&t| box_of(t)).collect();
+    let cover = cover_boxes(&new_boxes, COVER);
+    let near: Vec<u32> = (0..m.triangles.len() as u32)
+        .into_par_iter()
+        .filter(|&t| {
+            fresh[t as usize] || {
+                let b = box_of(t);
+                cover.iter().any(|c| c.overlaps(&b))
+            }
+        })
+        .collect();
     let mut bounds: Vec<Bound> = near.par_iter().map(|&t| Bound::of(&corners(t))).collect();
     let near_fresh: Vec<bool> = near.iter().map(|&t| fresh[t as usize]).collect();
     let Some(tree) = Bvh::build((0..near.len() as u32).collect(), &bounds, &near_fresh) else {
@@ -78,6 +91,39 @@ pub(crate) fn check_fresh_triangles(m: &Mesh, fresh: &[bool]) -> Result<(), Bool
         Some((a, b)) => Err(BooleanError::Internal(format!("the result intersects itself: triangles {a} and {b}"))),
         None => Ok(()),
     }
+}
+
+/// The boxes of at most `n` groups of `boxes` that together hold them all: median splits of the
+/// groups' centres on their longest axis, ties by position, so the result is deterministic.
+fn cover_boxes(boxes: &[Aabb], n: usize) -> Vec<Aabb> {
+    let mut groups: Vec<Vec<usize>> = if boxes.is_empty() { Vec::new() } else { vec![(0..boxes.len()).collect()] };
+    while groups.len() * 2 <= n && groups.iter().any(|g| g.len() > 1) {
+        let mut next = Vec::with_capacity(groups.len() * 2);
+        for mut g in groups {
+            if g.len() < 2 {
+                next.push(g);
+                continue;
+            }
+            let c = |i: usize| boxes[i].min + boxes[i].max;
+            let (lo, hi) =
+                g.iter().fold((DVec3::INFINITY, DVec3::NEG_INFINITY), |(lo, hi), &i| (lo.min(c(i)), hi.max(c(i))));
+            let size = hi - lo;
+            let axis = if size.x >= size.y && size.x >= size.z {
+                0
+            } else if size.y >= size.z {
+                1
+            } else {
+                2
+            };
+            let mid = g.len() / 2;
+            g.select_nth_unstable_by(mid, |&x, &y| c(x)[axis].total_cmp(&c(y)[axis]).then(x.cmp(&y)));
+            let upper = g.split_off(mid);
+            next.push(g);
+            next.push(upper);
+        }
+        groups = next;
+    }
+    groups.iter().map(|g| g.iter().fold(Aabb::EMPTY, |b, &i| b.union(boxes[i]))).collect()
 }
 
 /// Reorders `v` in place so that `v[i]` becomes the old `v[order[i]]` (`order` a permutation),
