@@ -23,6 +23,9 @@ use super::coplanar::{project, projection_of};
 use super::error::BooleanError;
 use super::intersect::{cmp_along, Loc, Name, Operands, PairResult};
 use crate::geom::orient2d;
+use places::{meet, Feat, Held, Places};
+
+mod places;
 
 /// One triangle of a subdivided input triangle.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -191,37 +194,17 @@ pub(crate) fn subdivide(ops: &Operands, pairs: &[PairResult]) -> Result<Subdivis
         }
     }
     // Snap and merge until stable: interior points that round onto an edge become points of that
-    // edge, interior points that place alike become one (`snap_to_edges`), points crowding an edge's end within one quantum become its corner
-    // (`edge_table`); a merge renames the point everywhere, on both sides, so it can move other
+    // edge, interior points that place alike become one (`snap_to_edges`), points crowding an edge's
+    // end within one quantum become its corner (`edge_table`), names rounding to one bit pattern are
+    // one point already (`Points::id`). A merged point lies where the places of the points it joins
+    // meet (`places`), on both sides; a merge renames the point everywhere, so it can move other
     // points in turn. Usually no merge at all, rarely one round.
     let vid_input = vid.clone();
     let mut vid = vid;
     let mut tables: [EdgeTable; 2] = [Vec::new(), Vec::new()];
     let mut alias: FxMap<u32, u32> = FxMap::default();
-    let resolve = |alias: &FxMap<u32, u32>, mut x: u32| {
-        while let Some(&y) = alias.get(&x) {
-            x = y;
-        }
-        x
-    };
-    // Which inputs have a vertex in a point's cluster (bit 0: A, bit 1: B): a merge never joins two
-    // vertices of one input, which the input keeps apart (its triangles are not degenerate).
-    let mut sides: Vec<u8> = vec![0; pts.positions.len()];
-    for (s, ids) in vid.iter().enumerate() {
-        for &id in ids {
-            sides[id as usize] |= 1 << s;
-        }
-    }
-    let mut join = |alias: &mut FxMap<u32, u32>, pts: &mut Points, p: u32, c: u32| -> bool {
-        let (p, c) = (resolve(alias, p), resolve(alias, c));
-        if p == c || sides[p as usize] & sides[c as usize] != 0 {
-            return false;
-        }
-        alias.insert(p, c);
-        sides[c as usize] |= sides[p as usize];
-        pts.on_both[c as usize] = true;
-        true
-    };
+    // The ids a merged point was made of (survivor first), for the points that merges made.
+    let mut spread: FxMap<u32, Vec<u32>> = FxMap::default();
     for round in 0.. {
         let mut merges = Vec::new();
         for s in 0..2 {
@@ -237,22 +220,24 @@ pub(crate) fn subdivide(ops: &Operands, pairs: &[PairResult]) -> Result<Subdivis
             m.segs.dedup();
             m.coplanar.sort_unstable();
             m.coplanar.dedup();
-            let (table, crowded) = edge_table(ops, s, &m.edge, &pts.positions, &vid[s]);
+            let (table, crowded) = edge_table(ops, s, &m.edge, &pts.positions, &vid[s], &spread);
             tables[s] = table;
             merges.extend(crowded);
         }
+        let (mut places, own) = Places::build(ops, pts.positions.len(), &vid, &marks);
+        merges.extend(own);
         let mut joined = false;
         for (p, c) in merges {
-            joined |= join(&mut alias, &mut pts, p, c);
+            joined |= join(ops, &vid, &mut alias, &mut places, &mut spread, &mut pts.on_both, p, c);
         }
         // A refused merge leaves its point where it was: the triangulation reports what it cannot do.
         if !joined {
             break;
         }
-        if round == 4 {
+        if round == 8 {
             return Err(BooleanError::Internal("merging intersection points crowded on edges does not settle".into()));
         }
-        merge_points(&mut vid, &mut marks, &mut regions, |x| resolve(&alias, x));
+        merge_points(&mut vid, &mut marks, &mut regions, &places, |x| resolve(&alias, x));
     }
     let mut subs: [Vec<Sub>; 2] = [Vec::new(), Vec::new()];
     for s in 0..2 {
@@ -308,6 +293,7 @@ fn edge_table(
     marks: &[([u32; 2], u32)],
     pos: &[DVec3],
     vid: &[u32],
+    spread: &FxMap<u32, Vec<u32>>,
 ) -> (EdgeTable, Vec<(u32, u32)>) {
     let mut table: EdgeTable = marks
         .iter()
@@ -329,7 +315,7 @@ fn edge_table(
     // Those pushed onto the upper end are within a few quanta (2⁻⁵² of the edge) of its corner, and
     // on or within rounding of the edge: they are that corner up to rounding, and become it — the
     // named-point model's "names that round alike are one point", one quantum coarser.
-    let mut merges = Vec::new();
+    let mut merges = passed_by_merges(ops, s, &table, pos, spread);
     let mut keep = vec![true; table.len()];
     for i in 1..table.len() {
         if table[i].0 == table[i - 1].0 && table[i].1 <= table[i - 1].1 {
@@ -348,52 +334,164 @@ fn edge_table(
     (table, merges)
 }
 
+/// The surviving id of point `x`.
+fn resolve(alias: &FxMap<u32, u32>, mut x: u32) -> u32 {
+    while let Some(&y) = alias.get(&x) {
+        x = y;
+    }
+    x
+}
+
+/// Merges points `p` and `c` (and the input vertex their places meet at, if any) into one, placed on
+/// each side where their places meet; `false` when they are one already or their places on a side do
+/// not meet (they are far apart on that input: the merge is refused). The survivor is the input
+/// vertex's point if there is one (an input vertex never moves), else `c`.
+fn join(
+    ops: &Operands,
+    vid: &[Vec<u32>; 2],
+    alias: &mut FxMap<u32, u32>,
+    places: &mut Places,
+    spread: &mut FxMap<u32, Vec<u32>>,
+    on_both: &mut [bool],
+    p: u32,
+    c: u32,
+) -> bool {
+    let (p, c) = (resolve(alias, p), resolve(alias, c));
+    if p == c {
+        return false;
+    }
+    let mut members = vec![c, p];
+    let mut place: [Option<Held>; 2];
+    let vertex_point = |place: &[Option<Held>; 2], s: usize| match place[s] {
+        Some(Held::One(Feat::Vertex(v))) => Some(resolve(alias, vid[s][v as usize])),
+        _ => None,
+    };
+    loop {
+        place = [None, None];
+        for (s, x) in place.iter_mut().enumerate() {
+            for &m in &members {
+                *x = match (*x, places.get(s, m)) {
+                    (x, None) => x,
+                    (None, y) => y,
+                    (Some(Held::One(f)), Some(Held::One(g))) => match meet(ops, s, f, g) {
+                        Some(h) => Some(Held::One(h)),
+                        None => return false,
+                    },
+                    _ => return false,
+                };
+            }
+        }
+        // Meeting at an input vertex: the point is that vertex, which joins the cluster (and brings
+        // its own places, checked on the next pass).
+        let before = members.len();
+        for s in 0..2 {
+            if let Some(r) = vertex_point(&place, s) {
+                if !members.contains(&r) {
+                    members.push(r);
+                }
+            }
+        }
+        if members.len() == before {
+            break;
+        }
+    }
+    let survivor = vertex_point(&place, 0).or_else(|| vertex_point(&place, 1)).unwrap_or(c);
+    let mut made_of = spread.remove(&survivor).unwrap_or_else(|| vec![survivor]);
+    for &m in &members {
+        if m != survivor {
+            alias.insert(m, survivor);
+            for s in 0..2 {
+                places.set(s, m, None);
+            }
+            made_of.extend(spread.remove(&m).unwrap_or_else(|| vec![m]));
+        }
+    }
+    spread.insert(survivor, made_of);
+    for (s, &x) in place.iter().enumerate() {
+        places.set(s, survivor, x);
+    }
+    on_both[survivor as usize] = true;
+    true
+}
+
+/// A merged point sits at its survivor's position, which may lie along an edge beyond other points
+/// of that edge that the merged names were, exactly, before or after: points on an edge keep their
+/// order, so a point lying between the positions of the names a merged point was made of is that
+/// point up to the same rounding, and joins it (seed 0xC0FFEE case 147: a name crowding an input
+/// vertex on one side was merged into it, which moved it past a point one ulp away on the other side's
+/// edge, and the two cuts leaving those points crossed). Returned as merges for every edge of `table`
+/// where the spans (by [`cmp_along`]) of the positions of the points' names overlap.
+fn passed_by_merges(
+    ops: &Operands,
+    s: usize,
+    table: &EdgeTable,
+    pos: &[DVec3],
+    spread: &FxMap<u32, Vec<u32>>,
+) -> Vec<(u32, u32)> {
+    let mut merges = Vec::new();
+    if spread.is_empty() {
+        return merges;
+    }
+    for group in table.chunk_by(|x, y| x.0 == y.0) {
+        if !group.iter().any(|x| spread.contains_key(&x.2)) {
+            continue;
+        }
+        let (a, b) = (ops.pos(s, group[0].0[0]), ops.pos(s, group[0].0[1]));
+        let along = |x: &DVec3, y: &DVec3| cmp_along(a, b, *x, *y);
+        // Each point's span along the edge: (first, last, id).
+        let mut spans: Vec<(DVec3, DVec3, u32)> = group
+            .iter()
+            .map(|&(_, _, id)| {
+                let own = [id];
+                let made_of = spread.get(&id).map_or(&own[..], |v| &v[..]);
+                let first = made_of.iter().map(|&m| pos[m as usize]).min_by(along).unwrap_or(pos[id as usize]);
+                let last = made_of.iter().map(|&m| pos[m as usize]).max_by(along).unwrap_or(pos[id as usize]);
+                (first, last, id)
+            })
+            .collect();
+        spans.sort_by(|x, y| along(&x.0, &y.0).then(x.2.cmp(&y.2)));
+        let (mut rep, mut reach) = (spans[0].2, spans[0].1);
+        for &(first, last, id) in &spans[1..] {
+            if along(&first, &reach) != std::cmp::Ordering::Greater {
+                // The merged point (the one with a span) survives, unless both have one.
+                let (p, c) = if spread.contains_key(&id) && !spread.contains_key(&rep) { (rep, id) } else { (id, rep) };
+                merges.push((p, c));
+                rep = c;
+                if along(&last, &reach) == std::cmp::Ordering::Greater {
+                    reach = last;
+                }
+            } else {
+                (rep, reach) = (id, last);
+            }
+        }
+    }
+    merges
+}
+
 /// Renames merged points (`resolve` gives a point's surviving id) in the corners and all marks of both
-/// sides, dropping what a merge made trivial: a point on an edge or inside a triangle that is now one
-/// of its corners, a segment whose ends are now one point.
+/// sides. Each point's place inside an edge or a triangle comes from `places` (one per point; a point
+/// whose places conflict keeps them all), which drops what a merge made trivial: a point on an edge or
+/// inside a triangle that is now an input vertex. A segment whose ends are now one point goes.
 fn merge_points(
     vid: &mut [Vec<u32>; 2],
     marks: &mut [Marks; 2],
     regions: &mut [CoplanarRegion],
+    places: &Places,
     resolve: impl Fn(u32) -> u32,
 ) {
     for s in 0..2 {
         for v in vid[s].iter_mut() {
             *v = resolve(*v);
         }
-        let vid = &vid[s];
         let m = &mut marks[s];
-        // A point has one place on a side: a vertex, or inside one edge, or inside one triangle. The
-        // survivor of a merge keeps its own place there; if it has none (it is a point of the other
-        // side only), it takes the place of the merged point with the smallest id.
-        let mut vertex: FxMap<u32, ()> = FxMap::default();
-        for &v in vid.iter() {
-            vertex.insert(v, ());
+        let (mut edge, mut interior, conflict) = places.marks(s);
+        let in_conflict = |id: u32| conflict.binary_search(&id).is_ok();
+        if !conflict.is_empty() {
+            edge.extend(m.edge.iter().filter(|x| in_conflict(x.1)));
+            interior.extend(m.interior.iter().filter(|x| in_conflict(x.1)));
         }
-        let mut owner: FxMap<u32, u32> = FxMap::default();
-        for o in m.edge.iter().map(|x| x.1).chain(m.interior.iter().map(|x| x.1)) {
-            let r = resolve(o);
-            let w = owner.entry(r).or_insert(o);
-            if o == r || (*w != r && o < *w) {
-                *w = o;
-            }
-        }
-        let keep = |o: u32| {
-            let r = resolve(o);
-            !vertex.contains_key(&r) && owner.get(&r) == Some(&o)
-        };
-        // Within its owner's marks, a point on an edge is not also inside a triangle of that edge.
-        m.edge = m.edge.iter().filter(|x| keep(x.1)).map(|&(e, id)| (e, resolve(id))).collect();
-        let mut on_edge: Vec<u32> = m.edge.iter().map(|x| x.1).collect();
-        on_edge.sort_unstable();
-        on_edge.dedup();
-        m.interior = m
-            .interior
-            .iter()
-            .filter(|x| keep(x.1))
-            .map(|&(t, id)| (t, resolve(id)))
-            .filter(|x| on_edge.binary_search(&x.1).is_err())
-            .collect();
+        m.edge = edge;
+        m.interior = interior;
         m.segs = m
             .segs
             .iter()
@@ -734,7 +832,7 @@ mod tests {
         let pos = vec![DVec3::new(0.5, 0.0, 0.0), DVec3::new(0.5 + 1e-17, 0.0, 0.0), DVec3::new(0.25, 0.0, 0.0)];
         let marks = vec![([0, 1], 0), ([0, 1], 1), ([0, 1], 2)];
         let vid: Vec<u32> = (0..m.positions.len() as u32).collect();
-        let (table, merges) = edge_table(&ops, 0, &marks, &pos, &vid);
+        let (table, merges) = edge_table(&ops, 0, &marks, &pos, &vid, &FxMap::default());
         assert!(merges.is_empty());
         let ids: Vec<u32> = table.iter().map(|x| x.2).collect();
         assert_eq!(ids, vec![2, 0, 1]);

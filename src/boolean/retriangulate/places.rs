@@ -1,0 +1,201 @@
+//! Where a point lies on each input mesh, and where a merge of points puts the survivor.
+//!
+//! On one input a point has one *place*: an input vertex, the inside of an edge, or the inside of a
+//! triangle (a [`Feat`]). Two names become one point only where rounding already made them alike (equal
+//! bits, equal reference positions, no quantum left before an edge's end). The survivor then lies, up to
+//! that rounding, on the closures of all the places it joins, so its place is their **meet**: the
+//! feature spanned by the input vertices the closures have in common. Two edges of one fan meet at
+//! their shared vertex, a triangle and one of its edges at that edge, two triangles across an edge at
+//! that edge. Every triangle that held one of the joined points (and cuts ending there) still holds the
+//! survivor, which is what the re-triangulation needs (seed 0xC0FFEE case 147: two names on two edges of
+//! one fan, two ulps from the fan's vertex, placed alike in the other mesh's triangle; keeping either
+//! one's edge left a cut on the other edge's triangle ending at a point it did not hold). Where the
+//! closures are disjoint the names are far apart on that input, and the merge is refused.
+
+use super::{FxMap, Marks, Operands};
+
+/// A feature of one input mesh, in its input vertex indices.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub(super) enum Feat {
+    /// An input vertex.
+    Vertex(u32),
+    /// The inside of an edge (sorted vertex pair).
+    Edge([u32; 2]),
+    /// The inside of a triangle.
+    Tri(u32),
+}
+
+/// The vertices of the closure of `f`: the first `n` of the array.
+fn closure(ops: &Operands, s: usize, f: Feat) -> ([u32; 3], usize) {
+    match f {
+        Feat::Vertex(v) => ([v, v, v], 1),
+        Feat::Edge(e) => ([e[0], e[1], e[1]], 2),
+        Feat::Tri(t) => (ops.tri(s, t), 3),
+    }
+}
+
+/// The feature where closures of `f` and `g` (features of side `s`) meet; `None` when they are disjoint.
+pub(super) fn meet(ops: &Operands, s: usize, f: Feat, g: Feat) -> Option<Feat> {
+    if f == g {
+        return Some(f);
+    }
+    let ((a, na), (b, nb)) = (closure(ops, s, f), closure(ops, s, g));
+    let mut common: Vec<u32> = a[..na].iter().copied().filter(|v| b[..nb].contains(v)).collect();
+    common.sort_unstable();
+    common.dedup();
+    match common[..] {
+        [v] => Some(Feat::Vertex(v)),
+        [u, w] => Some(Feat::Edge([u, w])),
+        // Two distinct triangles on the same three vertices, or nothing in common.
+        _ => None,
+    }
+}
+
+/// What is known of a point's place on one side.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) enum Held {
+    /// One place.
+    One(Feat),
+    /// Places with no common feature (names rounding to one bit pattern far apart on this input): the
+    /// point is left as it is, and no further merge joins it.
+    Conflict,
+}
+
+/// No input vertex at this point id (in [`Places::vertex_of`]).
+const NONE: u32 = u32::MAX;
+
+/// Two input vertices of one side at this point id (equal positions): a conflict.
+const TWO: u32 = u32::MAX - 1;
+
+/// The place of every point on both sides, keyed by point id (surviving ids only).
+pub(super) struct Places {
+    /// Places recorded by marks and merges.
+    held: [FxMap<u32, Held>; 2],
+    /// Per point id, the input vertex of each side it is ([`NONE`], [`TWO`]): a plain table, since most
+    /// input vertices are nowhere near the other mesh and need no entry in `held`.
+    vertex_of: [Vec<u32>; 2],
+}
+
+impl Places {
+    /// The places the corners `vid` and the marks give (`n` point ids). Also returns the merges a
+    /// point's own places call for: a point whose places meet at an input vertex is that vertex.
+    pub(super) fn build(
+        ops: &Operands,
+        n: usize,
+        vid: &[Vec<u32>; 2],
+        marks: &[Marks; 2],
+    ) -> (Places, Vec<(u32, u32)>) {
+        let vertex_of: [Vec<u32>; 2] = std::array::from_fn(|s| {
+            let mut of = vec![NONE; n];
+            for (v, &id) in vid[s].iter().enumerate() {
+                let x = &mut of[id as usize];
+                *x = if *x == NONE { v as u32 } else { TWO };
+            }
+            of
+        });
+        let mut held: [FxMap<u32, Held>; 2] = [FxMap::default(), FxMap::default()];
+        let mut merges = Vec::new();
+        for s in 0..2 {
+            let h = &mut held[s];
+            let m = &marks[s];
+            let of = &vertex_of[s];
+            let mut add = |id: u32, f: Feat| {
+                let next = match h.get(&id) {
+                    None => match of[id as usize] {
+                        NONE => Held::One(f),
+                        TWO => Held::Conflict,
+                        v => meet(ops, s, Feat::Vertex(v), f).map_or(Held::Conflict, Held::One),
+                    },
+                    Some(Held::One(g)) => meet(ops, s, *g, f).map_or(Held::Conflict, Held::One),
+                    Some(Held::Conflict) => Held::Conflict,
+                };
+                h.insert(id, next);
+            };
+            for &(e, id) in &m.edge {
+                add(id, Feat::Edge(e));
+            }
+            for &(t, id) in &m.interior {
+                add(id, Feat::Tri(t));
+            }
+            let mut own: Vec<(u32, u32)> = h
+                .iter()
+                .filter_map(|(&id, x)| match x {
+                    Held::One(Feat::Vertex(v)) if vid[s][*v as usize] != id => Some((id, vid[s][*v as usize])),
+                    _ => None,
+                })
+                .collect();
+            own.sort_unstable();
+            merges.extend(own);
+        }
+        (Places { held, vertex_of }, merges)
+    }
+
+    /// The place of point `id` on side `s`: its recorded one, else the input vertex it is, else none
+    /// (a point of the other side only).
+    pub(super) fn get(&self, s: usize, id: u32) -> Option<Held> {
+        if let Some(&h) = self.held[s].get(&id) {
+            return Some(h);
+        }
+        match self.vertex_of[s].get(id as usize).copied().unwrap_or(NONE) {
+            NONE => None,
+            TWO => Some(Held::Conflict),
+            v => Some(Held::One(Feat::Vertex(v))),
+        }
+    }
+
+    /// Records the place of a surviving point and forgets a merged one.
+    pub(super) fn set(&mut self, s: usize, id: u32, place: Option<Held>) {
+        match place {
+            Some(h) => {
+                self.held[s].insert(id, h);
+            }
+            None => {
+                self.held[s].remove(&id);
+            }
+        }
+    }
+
+    /// Every point's place on side `s` inside an edge or a triangle, sorted; and the points in conflict.
+    pub(super) fn marks(&self, s: usize) -> (Vec<([u32; 2], u32)>, Vec<(u32, u32)>, Vec<u32>) {
+        let (mut edge, mut interior, mut conflict) = (Vec::new(), Vec::new(), Vec::new());
+        for (&id, h) in &self.held[s] {
+            match h {
+                Held::One(Feat::Edge(e)) => edge.push((*e, id)),
+                Held::One(Feat::Tri(t)) => interior.push((*t, id)),
+                Held::One(Feat::Vertex(_)) => {}
+                Held::Conflict => conflict.push(id),
+            }
+        }
+        edge.sort_unstable();
+        interior.sort_unstable();
+        conflict.sort_unstable();
+        (edge, interior, conflict)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mesh::test_shapes::cube;
+
+    #[test]
+    fn places_meet_at_the_feature_their_closures_share() {
+        let m = cube(1.0);
+        let ops = Operands { mesh: [&m, &m] };
+        let t0 = m.triangles[0];
+        let e = |a: u32, b: u32| Feat::Edge([a.min(b), a.max(b)]);
+        // A triangle and one of its edges: the edge; two edges of it: their shared corner.
+        assert_eq!(meet(&ops, 0, Feat::Tri(0), e(t0[0], t0[1])), Some(e(t0[0], t0[1])));
+        assert_eq!(meet(&ops, 0, e(t0[0], t0[1]), e(t0[1], t0[2])), Some(Feat::Vertex(t0[1])));
+        assert_eq!(meet(&ops, 0, Feat::Vertex(t0[2]), Feat::Tri(0)), Some(Feat::Vertex(t0[2])));
+        // A vertex not on the triangle: nothing in common.
+        let off = (0..m.positions.len() as u32).find(|v| !t0.contains(v)).expect("a cube has 8 vertices");
+        assert_eq!(meet(&ops, 0, Feat::Vertex(off), Feat::Tri(0)), None);
+        // Two triangles across an edge: that edge.
+        let across = (1..m.triangles.len())
+            .find(|&u| m.triangles[u].iter().filter(|v| t0.contains(v)).count() == 2)
+            .expect("a neighbour");
+        let shared: Vec<u32> = m.triangles[across].iter().copied().filter(|v| t0.contains(v)).collect();
+        assert_eq!(meet(&ops, 0, Feat::Tri(0), Feat::Tri(across as u32)), Some(e(shared[0], shared[1])));
+    }
+}
