@@ -205,83 +205,109 @@ pub(crate) fn subdivide(ops: &Operands, pairs: &[PairResult]) -> Result<Subdivis
     let mut alias: FxMap<u32, u32> = FxMap::default();
     // The ids a merged point was made of (survivor first), for the points that merges made.
     let mut spread: FxMap<u32, Vec<u32>> = FxMap::default();
-    for round in 0.. {
-        let mut merges = Vec::new();
+    // Cutting may find two cuts that rounding made cross (see `Cut::Merge`): the merge it asks for
+    // renames points, and the snapping and cutting run again (rarely more than once).
+    for attempt in 0.. {
+        for round in 0.. {
+            let mut merges = Vec::new();
+            for s in 0..2 {
+                let m = &mut marks[s];
+                m.interior.sort_unstable();
+                m.interior.dedup();
+                let (snapped, coincide) = snap_to_edges(ops, s, &mut m.interior, &pts.positions)?;
+                merges.extend(coincide);
+                m.edge.extend(snapped);
+                m.edge.sort_unstable();
+                m.edge.dedup();
+                m.segs.sort_unstable();
+                m.segs.dedup();
+                m.coplanar.sort_unstable();
+                m.coplanar.dedup();
+                let (table, crowded) = edge_table(ops, s, &m.edge, &pts.positions, &vid[s], &spread);
+                tables[s] = table;
+                merges.extend(crowded);
+            }
+            let (mut places, own) = Places::build(ops, pts.positions.len(), &vid, &marks);
+            merges.extend(own);
+            let mut joined = false;
+            for (p, c) in merges {
+                joined |= join(ops, &vid, &mut alias, &mut places, &mut spread, &mut pts.on_both, p, c);
+            }
+            // A refused merge leaves its point where it was: the triangulation reports what it cannot do.
+            if !joined {
+                break;
+            }
+            if round == 8 {
+                return Err(BooleanError::Internal(
+                    "merging intersection points crowded on edges does not settle".into(),
+                ));
+            }
+            merge_points(&mut vid, &mut marks, &mut regions, &places, |x| resolve(&alias, x));
+        }
+        let mut subs: [Vec<Sub>; 2] = [Vec::new(), Vec::new()];
+        let mut merges: Vec<(u32, u32, BooleanError)> = Vec::new();
         for s in 0..2 {
-            let m = &mut marks[s];
-            m.interior.sort_unstable();
-            m.interior.dedup();
-            let (snapped, coincide) = snap_to_edges(ops, s, &mut m.interior, &pts.positions)?;
-            merges.extend(coincide);
-            m.edge.extend(snapped);
-            m.edge.sort_unstable();
-            m.edge.dedup();
-            m.segs.sort_unstable();
-            m.segs.dedup();
-            m.coplanar.sort_unstable();
-            m.coplanar.dedup();
-            let (table, crowded) = edge_table(ops, s, &m.edge, &pts.positions, &vid[s], &spread);
-            tables[s] = table;
-            merges.extend(crowded);
+            let m = &marks[s];
+            let edges = &tables[s];
+            let ctx = SideCtx { ops, side: s, vid: &vid[s], marks: m, edges, regions: &regions, pts: &pts };
+            // Most triangles are far from the other mesh: mark the few that carry anything (a point, a
+            // segment, a coplanar region, or a vertex of an edge with points) and pass the rest through.
+            let mesh = ops.mesh[s];
+            let mut on_cut_edge = vec![false; mesh.positions.len()];
+            for (e, _) in &m.edge {
+                on_cut_edge[e[0] as usize] = true;
+                on_cut_edge[e[1] as usize] = true;
+            }
+            let mut touched: Vec<bool> =
+                mesh.triangles.iter().map(|t| t.iter().any(|&v| on_cut_edge[v as usize])).collect();
+            for &t in m
+                .interior
+                .iter()
+                .map(|x| &x.0)
+                .chain(m.segs.iter().map(|x| &x.0))
+                .chain(m.coplanar.iter().map(|x| &x.0))
+            {
+                touched[t as usize] = true;
+            }
+            let cut: Vec<u32> = (0..mesh.triangles.len() as u32).filter(|&t| touched[t as usize]).collect();
+            let parts: Vec<Result<Cut, BooleanError>> = cut.par_iter().map(|&t| ctx.cut_triangle(t)).collect();
+            let mut parts = parts.into_iter();
+            let mut all = Vec::with_capacity(mesh.triangles.len() + 4 * cut.len());
+            for (t, tri) in mesh.triangles.iter().enumerate() {
+                if !touched[t] {
+                    // Unchanged, unless a merge renamed a corner.
+                    let fresh = tri.iter().any(|&v| vid[s][v as usize] != vid_input[s][v as usize]);
+                    all.push(Sub {
+                        v: tri.map(|v| vid[s][v as usize]),
+                        src: t as u32,
+                        cut: 0,
+                        coplanar: 0,
+                        near_coplanar: 0,
+                        fresh,
+                    });
+                } else if let Some(p) = parts.next() {
+                    match p? {
+                        Cut::Subs(v) => all.extend(v),
+                        Cut::Merge(p, q, e) => merges.push((p, q, e)),
+                    }
+                }
+            }
+            subs[s] = all;
         }
-        let (mut places, own) = Places::build(ops, pts.positions.len(), &vid, &marks);
-        merges.extend(own);
+        let Some((_, _, first)) = merges.first().cloned() else {
+            return Ok(Subdivision { positions: pts.positions, on_both: pts.on_both, subs });
+        };
+        let (mut places, _) = Places::build(ops, pts.positions.len(), &vid, &marks);
         let mut joined = false;
-        for (p, c) in merges {
-            joined |= join(ops, &vid, &mut alias, &mut places, &mut spread, &mut pts.on_both, p, c);
+        for (p, q, _) in merges {
+            joined |= join(ops, &vid, &mut alias, &mut places, &mut spread, &mut pts.on_both, p, q);
         }
-        // A refused merge leaves its point where it was: the triangulation reports what it cannot do.
-        if !joined {
-            break;
-        }
-        if round == 8 {
-            return Err(BooleanError::Internal("merging intersection points crowded on edges does not settle".into()));
+        if !joined || attempt == 4 {
+            return Err(first);
         }
         merge_points(&mut vid, &mut marks, &mut regions, &places, |x| resolve(&alias, x));
     }
-    let mut subs: [Vec<Sub>; 2] = [Vec::new(), Vec::new()];
-    for s in 0..2 {
-        let m = &marks[s];
-        let edges = &tables[s];
-        let ctx = SideCtx { ops, side: s, vid: &vid[s], marks: m, edges, regions: &regions, pts: &pts };
-        // Most triangles are far from the other mesh: mark the few that carry anything (a point, a
-        // segment, a coplanar region, or a vertex of an edge with points) and pass the rest through.
-        let mesh = ops.mesh[s];
-        let mut on_cut_edge = vec![false; mesh.positions.len()];
-        for (e, _) in &m.edge {
-            on_cut_edge[e[0] as usize] = true;
-            on_cut_edge[e[1] as usize] = true;
-        }
-        let mut touched: Vec<bool> =
-            mesh.triangles.iter().map(|t| t.iter().any(|&v| on_cut_edge[v as usize])).collect();
-        for &t in
-            m.interior.iter().map(|x| &x.0).chain(m.segs.iter().map(|x| &x.0)).chain(m.coplanar.iter().map(|x| &x.0))
-        {
-            touched[t as usize] = true;
-        }
-        let cut: Vec<u32> = (0..mesh.triangles.len() as u32).filter(|&t| touched[t as usize]).collect();
-        let parts: Vec<Result<Vec<Sub>, BooleanError>> = cut.par_iter().map(|&t| ctx.cut_triangle(t)).collect();
-        let mut parts = parts.into_iter();
-        let mut all = Vec::with_capacity(mesh.triangles.len() + 4 * cut.len());
-        for (t, tri) in mesh.triangles.iter().enumerate() {
-            if !touched[t] {
-                // Unchanged, unless a merge renamed a corner.
-                let fresh = tri.iter().any(|&v| vid[s][v as usize] != vid_input[s][v as usize]);
-                all.push(Sub {
-                    v: tri.map(|v| vid[s][v as usize]),
-                    src: t as u32,
-                    cut: 0,
-                    coplanar: 0,
-                    near_coplanar: 0,
-                    fresh,
-                });
-            } else if let Some(p) = parts.next() {
-                all.extend(p?);
-            }
-        }
-        subs[s] = all;
-    }
-    Ok(Subdivision { positions: pts.positions, on_both: pts.on_both, subs })
+    unreachable!("the loop returns")
 }
 
 /// Orders the points of every edge by their quantised parameter from the edge's lower vertex. Also
@@ -644,7 +670,7 @@ impl SideCtx<'_> {
     }
 
     /// The sub-triangles of input triangle `t`.
-    fn cut_triangle(&self, t: u32) -> Result<Vec<Sub>, BooleanError> {
+    fn cut_triangle(&self, t: u32) -> Result<Cut, BooleanError> {
         let tri = self.ops.tri(self.side, t);
         let corner = tri.map(|v| self.vid[v as usize]);
         // Points inside each edge k (corner k → corner k+1) as (t from corner k, id), in order.
@@ -662,7 +688,7 @@ impl SideCtx<'_> {
         let segs = range_of(&self.marks.segs, &t, |x| x.0);
         let cops = range_of(&self.marks.coplanar, &t, |x| x.0);
         if interior.is_empty() && segs.is_empty() && cops.is_empty() && chains.iter().all(|c| c.is_empty()) {
-            return Ok(vec![Sub { v: corner, src: t, cut: 0, coplanar: 0, near_coplanar: 0, fresh: true }]);
+            return Ok(Cut::Subs(vec![Sub { v: corner, src: t, cut: 0, coplanar: 0, near_coplanar: 0, fresh: true }]));
         }
         let p = self.ops.corners(self.side, t);
         let h = reference_height(&p);
@@ -748,7 +774,11 @@ impl SideCtx<'_> {
                     cuts.push([a, b]);
                     continue;
                 }
-                return Err(self.internal(t, "rounding made two cut segments cross"));
+                let error = self.internal(t, "rounding made two cut segments cross");
+                return match crossing_merge(&points, &cuts, [a, b]) {
+                    Some((p, q)) => Ok(Cut::Merge(p, q, error)),
+                    None => Err(error),
+                };
             }
             for e in added {
                 let e = cdt.directed_edge(e);
@@ -797,8 +827,43 @@ impl SideCtx<'_> {
             };
             out.push(Sub { v, src: t, cut, coplanar, near_coplanar, fresh: true });
         }
-        Ok(out)
+        Ok(Cut::Subs(out))
     }
+}
+
+/// What cutting one triangle gives.
+enum Cut {
+    /// Its sub-triangles.
+    Subs(Vec<Sub>),
+    /// Rounding made two of its cuts cross, which they cannot exactly (cuts on one triangle meet only
+    /// at named points): the two ends nearest the crossing, one of each cut, are one point up to the
+    /// rounding that inverted their order, and should merge (refused, like any merge, where their places
+    /// do not meet; then the error is returned). Seed 0xC0FFEE case 147: a vertex of A a rounding off
+    /// B's plane, the points where A's edges from it cross B within an ulp of it, and cuts from both
+    /// to one edge of B's triangle, nearly parallel, an ulp apart.
+    Merge(u32, u32, BooleanError),
+}
+
+/// The merge that resolves cut `seg` crossing one of `cuts` (ids at reference positions `points`):
+/// the end of each nearer the crossing. `None` when no cut crosses it (spade refused for another
+/// reason).
+fn crossing_merge(points: &[(DVec2, u32)], cuts: &[[u32; 2]], seg: [u32; 2]) -> Option<(u32, u32)> {
+    let at = |id: u32| points.iter().find(|x| x.1 == id).map(|x| x.0);
+    let (a, b) = (at(seg[0])?, at(seg[1])?);
+    let sign = |p: DVec2, q: DVec2, r: DVec2| orient2d(p, q, r).as_i32();
+    cuts.iter().filter(|c| !c.iter().any(|x| seg.contains(x))).find_map(|&[c, d]| {
+        let (pc, pd) = (at(c)?, at(d)?);
+        let crosses = sign(a, b, pc) * sign(a, b, pd) < 0 && sign(pc, pd, a) * sign(pc, pd, b) < 0;
+        if !crosses {
+            return None;
+        }
+        // Parameters of the crossing along each cut (in rounded coordinates: they only choose ends).
+        let (da, db) = ((pd - pc).perp_dot(a - pc), (pd - pc).perp_dot(b - pc));
+        let (dc, dd) = ((b - a).perp_dot(pc - a), (b - a).perp_dot(pd - a));
+        let s = da / (da - db);
+        let r = dc / (dc - dd);
+        Some((if s < 0.5 { seg[0] } else { seg[1] }, if r < 0.5 { c } else { d }))
+    })
 }
 
 #[cfg(test)]
