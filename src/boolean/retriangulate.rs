@@ -910,6 +910,38 @@ mod tests {
     }
 
     #[test]
+    fn a_point_a_merge_moved_past_on_an_edge_joins_it() {
+        let m = cube(1.0);
+        let ops = Operands { mesh: [&m, &m] };
+        let e = f64::EPSILON;
+        // Point 0 was merged from names at 0.5 and 0.5 + 4ε (id 2) on edge 0–1 (x from 0 to 1); point 1
+        // at 0.5 + 2ε lies between them, point 3 far from both.
+        let x = |v: f64| DVec3::new(v, 0.0, 0.0);
+        let pos = vec![x(0.5), x(0.5 + 2.0 * e), x(0.5 + 4.0 * e), x(0.75)];
+        let table: EdgeTable = vec![([0, 1], 0.5, 0), ([0, 1], 0.5 + 1.0 / QUANTUM, 1), ([0, 1], 0.75, 3)];
+        let mut spread = FxMap::default();
+        assert!(passed_by_merges(&ops, 0, &table, &pos, &spread).is_empty());
+        spread.insert(0, vec![0, 2]);
+        assert_eq!(passed_by_merges(&ops, 0, &table, &pos, &spread), vec![(1, 0)]);
+    }
+
+    #[test]
+    fn crossing_cuts_merge_their_ends_nearest_the_crossing() {
+        // Cut 10–11 runs along y = 0.5; cut 12–13 crosses it near 10 and 12; 10–14 shares an end.
+        let points = vec![
+            (DVec2::new(0.0, 0.5), 10),
+            (DVec2::new(1.0, 0.5), 11),
+            (DVec2::new(0.01, 0.4), 12),
+            (DVec2::new(0.02, 1.0), 13),
+            (DVec2::new(0.0, 1.0), 14),
+        ];
+        assert_eq!(crossing_merge(&points, &[[10, 14], [12, 13]], [10, 11]), Some((10, 12)));
+        assert_eq!(crossing_merge(&points, &[[13, 12]], [11, 10]), Some((10, 12)));
+        // Only touching or apart: nothing to merge.
+        assert_eq!(crossing_merge(&points, &[[10, 14], [13, 14]], [10, 11]), None);
+    }
+
+    #[test]
     fn untouched_triangles_pass_through() {
         let m = cube(1.0);
         let ops = Operands { mesh: [&m, &m] };
