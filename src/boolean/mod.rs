@@ -20,7 +20,13 @@
 //!   vertex ids are keyed by coordinates), points on an edge are ordered by their coordinates, an
 //!   interior point that rounds onto or beyond its triangle's edge becomes a point of that edge (for
 //!   both triangles of the edge), interior points of one triangle that place alike and points crowding
-//!   an edge's end within one quantum are merged into one named point (`retriangulate`, `coplanar`);
+//!   an edge's end within one quantum are merged into one named point (`retriangulate`, `coplanar`).
+//!   A merged point lies, on each input, where the places (vertex, edge or triangle) of the names it
+//!   joins meet — two edges of one fan at their vertex — so every triangle that held one of them holds
+//!   it; a merge is refused where the places do not meet. A point lying on an edge between the
+//!   positions of the names a merged point was made of joins it (points on an edge keep their order),
+//!   and two cuts that rounding made cross on one triangle merge their ends nearest the crossing
+//!   (`retriangulate`, `retriangulate/places`);
 //! * a patch with no input vertex off the other surface and no sub-triangle inside one coplanar overlay
 //!   is tested at the centroid of its largest sub-triangles; a centroid exactly on the other surface
 //!   takes the relation of the overlays its corners belong to (a sliver narrower than one ulp,
