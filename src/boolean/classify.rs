@@ -105,6 +105,12 @@ fn patch_label(
     if let Some((_, l)) = in_overlay {
         return Ok(l);
     }
+    // Every sub-triangle also one of the other side's (same corners, see `retriangulate::mark_twins`):
+    // the patch is on both surfaces, a sliver rounding closed between surfaces an ulp apart.
+    let twin = subs[group[0].1 as usize].twin;
+    if twin != 0 && group.iter().all(|&(_, i)| subs[i as usize].twin == twin) {
+        return Ok(coplanar(twin).unwrap_or(Label::Outside));
+    }
     let exact = group.iter().flat_map(|&(_, i)| subs[i as usize].v).find(|&v| !sub.on_both[v as usize]);
     if let Some(v) = exact {
         match other.side_of(p[v as usize]) {
@@ -143,7 +149,7 @@ mod tests {
     use super::*;
 
     fn sub(v: [u32; 3], cut: u8) -> Sub {
-        Sub { v, src: 0, cut, coplanar: 0, near_coplanar: 0, fresh: true }
+        Sub { v, src: 0, cut, coplanar: 0, near_coplanar: 0, twin: 0, fresh: true }
     }
 
     #[test]

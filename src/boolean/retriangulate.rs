@@ -44,6 +44,9 @@ pub(crate) struct Sub {
     /// evidence (the union of overlays is not convex); used only for a patch whose test point lies
     /// exactly on the other surface, where rounding merged overlays finer than one ulp.
     pub near_coplanar: u8,
+    /// 0: no sub-triangle of the other side has the same three corners; 1: one has, in the same
+    /// orientation; 2: in the opposite one (see [`mark_twins`]).
+    pub twin: u8,
     /// Not an input triangle passed through: cut, re-triangulated, or with a corner renamed by a merge.
     /// Only fresh triangles can make the result intersect itself (see `assemble`).
     pub fresh: bool,
@@ -283,6 +286,7 @@ pub(crate) fn subdivide(ops: &Operands, pairs: &[PairResult]) -> Result<Subdivis
                         cut: 0,
                         coplanar: 0,
                         near_coplanar: 0,
+                        twin: 0,
                         fresh,
                     });
                 } else if let Some(p) = parts.next() {
@@ -295,6 +299,7 @@ pub(crate) fn subdivide(ops: &Operands, pairs: &[PairResult]) -> Result<Subdivis
             subs[s] = all;
         }
         let Some((_, _, first)) = merges.first().cloned() else {
+            mark_twins(&mut subs, &pts.on_both);
             return Ok(Subdivision { positions: pts.positions, on_both: pts.on_both, subs });
         };
         let (mut places, _) = Places::build(ops, pts.positions.len(), &vid, &marks);
@@ -688,7 +693,15 @@ impl SideCtx<'_> {
         let segs = range_of(&self.marks.segs, &t, |x| x.0);
         let cops = range_of(&self.marks.coplanar, &t, |x| x.0);
         if interior.is_empty() && segs.is_empty() && cops.is_empty() && chains.iter().all(|c| c.is_empty()) {
-            return Ok(Cut::Subs(vec![Sub { v: corner, src: t, cut: 0, coplanar: 0, near_coplanar: 0, fresh: true }]));
+            return Ok(Cut::Subs(vec![Sub {
+                v: corner,
+                src: t,
+                cut: 0,
+                coplanar: 0,
+                near_coplanar: 0,
+                twin: 0,
+                fresh: true,
+            }]));
         }
         let p = self.ops.corners(self.side, t);
         let h = reference_height(&p);
@@ -825,9 +838,43 @@ impl SideCtx<'_> {
                 (false, true) => 2,
                 _ => 0,
             };
-            out.push(Sub { v, src: t, cut, coplanar, near_coplanar, fresh: true });
+            out.push(Sub { v, src: t, cut, coplanar, near_coplanar, twin: 0, fresh: true });
         }
         Ok(Cut::Subs(out))
+    }
+}
+
+/// Marks the sub-triangles that both sides have, with the same three corners: one triangle of both
+/// surfaces by construction (the corners are shared named points), so it lies on the other surface
+/// whatever a test point says. Outside coplanar overlays this happens only where merges of names
+/// closer than rounding closed a sliver between two surfaces that pass within an ulp of each other
+/// (seed 0xC0FFEE case 147: a wall of one body and the cap rim of the other); `classify` labels a patch
+/// made only of such triangles by their relation.
+fn mark_twins(subs: &mut [Vec<Sub>; 2], on_both: &[bool]) {
+    // The corners rotated to start at the smallest, then whether the other two are in increasing order.
+    let key = |v: [u32; 3]| {
+        let k = (0..3).min_by_key(|&k| v[k]).unwrap_or(0);
+        let (a, b, c) = (v[k], v[(k + 1) % 3], v[(k + 2) % 3]);
+        ([a, b.min(c), b.max(c)], b < c)
+    };
+    let candidate = |x: &Sub| x.fresh && x.v.iter().all(|&i| on_both[i as usize]);
+    let mut of_a: FxMap<[u32; 3], (bool, usize)> = FxMap::default();
+    for (i, x) in subs[0].iter().enumerate().filter(|(_, x)| candidate(x)) {
+        of_a.entry(key(x.v).0).or_insert((key(x.v).1, i));
+    }
+    if of_a.is_empty() {
+        return;
+    }
+    let mut pairs = Vec::new();
+    for (j, x) in subs[1].iter().enumerate().filter(|(_, x)| candidate(x)) {
+        let (k, order) = key(x.v);
+        if let Some(&(o, i)) = of_a.get(&k) {
+            pairs.push((i, j, if o == order { 1 } else { 2 }));
+        }
+    }
+    for (i, j, t) in pairs {
+        subs[0][i].twin = t;
+        subs[1][j].twin = t;
     }
 }
 
@@ -939,6 +986,24 @@ mod tests {
         assert_eq!(crossing_merge(&points, &[[13, 12]], [11, 10]), Some((10, 12)));
         // Only touching or apart: nothing to merge.
         assert_eq!(crossing_merge(&points, &[[10, 14], [13, 14]], [10, 11]), None);
+    }
+
+    #[test]
+    fn sub_triangles_on_both_sides_are_twins_by_their_corners() {
+        let sub = |v: [u32; 3], fresh: bool| Sub { v, src: 0, cut: 0, coplanar: 0, near_coplanar: 0, twin: 0, fresh };
+        // A holds 0-1-2 and 2-3-4; B holds 1-2-0 (the same, rotated), 4-3-2 (flipped), 0-2-4 (no twin) and
+        // an untouched 2-3-4 (input triangles passed through are not twins: they were never cut).
+        let mut subs = [
+            vec![sub([0, 1, 2], true), sub([2, 3, 4], true)],
+            vec![sub([1, 2, 0], true), sub([4, 3, 2], true), sub([0, 2, 4], true), sub([2, 3, 4], false)],
+        ];
+        mark_twins(&mut subs, &[true; 5]);
+        assert_eq!(subs[0].iter().map(|x| x.twin).collect::<Vec<_>>(), vec![1, 2]);
+        assert_eq!(subs[1].iter().map(|x| x.twin).collect::<Vec<_>>(), vec![1, 2, 0, 0]);
+        // A corner on one surface only: not a twin.
+        let mut subs = [vec![sub([0, 1, 2], true)], vec![sub([1, 2, 0], true)]];
+        mark_twins(&mut subs, &[true, false, true]);
+        assert_eq!((subs[0][0].twin, subs[1][0].twin), (0, 0));
     }
 
     #[test]
