@@ -23,6 +23,9 @@ use super::coplanar::{project, projection_of};
 use super::error::BooleanError;
 use super::intersect::{cmp_along, Loc, Name, Operands, PairResult};
 use crate::geom::orient2d;
+use places::{meet, Feat, Held, Places};
+
+mod places;
 
 /// One triangle of a subdivided input triangle.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -41,6 +44,9 @@ pub(crate) struct Sub {
     /// evidence (the union of overlays is not convex); used only for a patch whose test point lies
     /// exactly on the other surface, where rounding merged overlays finer than one ulp.
     pub near_coplanar: u8,
+    /// 0: no sub-triangle of the other side has the same three corners; 1: one has, in the same
+    /// orientation; 2: in the opposite one (see [`mark_twins`]).
+    pub twin: u8,
     /// Not an input triangle passed through: cut, re-triangulated, or with a corner renamed by a merge.
     /// Only fresh triangles can make the result intersect itself (see `assemble`).
     pub fresh: bool,
@@ -191,112 +197,122 @@ pub(crate) fn subdivide(ops: &Operands, pairs: &[PairResult]) -> Result<Subdivis
         }
     }
     // Snap and merge until stable: interior points that round onto an edge become points of that
-    // edge, interior points that place alike become one (`snap_to_edges`), points crowding an edge's end within one quantum become its corner
-    // (`edge_table`); a merge renames the point everywhere, on both sides, so it can move other
+    // edge, interior points that place alike become one (`snap_to_edges`), points crowding an edge's
+    // end within one quantum become its corner (`edge_table`), names rounding to one bit pattern are
+    // one point already (`Points::id`). A merged point lies where the places of the points it joins
+    // meet (`places`), on both sides; a merge renames the point everywhere, so it can move other
     // points in turn. Usually no merge at all, rarely one round.
     let vid_input = vid.clone();
     let mut vid = vid;
     let mut tables: [EdgeTable; 2] = [Vec::new(), Vec::new()];
     let mut alias: FxMap<u32, u32> = FxMap::default();
-    let resolve = |alias: &FxMap<u32, u32>, mut x: u32| {
-        while let Some(&y) = alias.get(&x) {
-            x = y;
-        }
-        x
-    };
-    // Which inputs have a vertex in a point's cluster (bit 0: A, bit 1: B): a merge never joins two
-    // vertices of one input, which the input keeps apart (its triangles are not degenerate).
-    let mut sides: Vec<u8> = vec![0; pts.positions.len()];
-    for (s, ids) in vid.iter().enumerate() {
-        for &id in ids {
-            sides[id as usize] |= 1 << s;
-        }
-    }
-    let mut join = |alias: &mut FxMap<u32, u32>, pts: &mut Points, p: u32, c: u32| -> bool {
-        let (p, c) = (resolve(alias, p), resolve(alias, c));
-        if p == c || sides[p as usize] & sides[c as usize] != 0 {
-            return false;
-        }
-        alias.insert(p, c);
-        sides[c as usize] |= sides[p as usize];
-        pts.on_both[c as usize] = true;
-        true
-    };
-    for round in 0.. {
-        let mut merges = Vec::new();
-        for s in 0..2 {
-            let m = &mut marks[s];
-            m.interior.sort_unstable();
-            m.interior.dedup();
-            let (snapped, coincide) = snap_to_edges(ops, s, &mut m.interior, &pts.positions)?;
-            merges.extend(coincide);
-            m.edge.extend(snapped);
-            m.edge.sort_unstable();
-            m.edge.dedup();
-            m.segs.sort_unstable();
-            m.segs.dedup();
-            m.coplanar.sort_unstable();
-            m.coplanar.dedup();
-            let (table, crowded) = edge_table(ops, s, &m.edge, &pts.positions, &vid[s]);
-            tables[s] = table;
-            merges.extend(crowded);
-        }
-        let mut joined = false;
-        for (p, c) in merges {
-            joined |= join(&mut alias, &mut pts, p, c);
-        }
-        // A refused merge leaves its point where it was: the triangulation reports what it cannot do.
-        if !joined {
-            break;
-        }
-        if round == 4 {
-            return Err(BooleanError::Internal("merging intersection points crowded on edges does not settle".into()));
-        }
-        merge_points(&mut vid, &mut marks, &mut regions, |x| resolve(&alias, x));
-    }
-    let mut subs: [Vec<Sub>; 2] = [Vec::new(), Vec::new()];
-    for s in 0..2 {
-        let m = &marks[s];
-        let edges = &tables[s];
-        let ctx = SideCtx { ops, side: s, vid: &vid[s], marks: m, edges, regions: &regions, pts: &pts };
-        // Most triangles are far from the other mesh: mark the few that carry anything (a point, a
-        // segment, a coplanar region, or a vertex of an edge with points) and pass the rest through.
-        let mesh = ops.mesh[s];
-        let mut on_cut_edge = vec![false; mesh.positions.len()];
-        for (e, _) in &m.edge {
-            on_cut_edge[e[0] as usize] = true;
-            on_cut_edge[e[1] as usize] = true;
-        }
-        let mut touched: Vec<bool> =
-            mesh.triangles.iter().map(|t| t.iter().any(|&v| on_cut_edge[v as usize])).collect();
-        for &t in
-            m.interior.iter().map(|x| &x.0).chain(m.segs.iter().map(|x| &x.0)).chain(m.coplanar.iter().map(|x| &x.0))
-        {
-            touched[t as usize] = true;
-        }
-        let cut: Vec<u32> = (0..mesh.triangles.len() as u32).filter(|&t| touched[t as usize]).collect();
-        let parts: Vec<Result<Vec<Sub>, BooleanError>> = cut.par_iter().map(|&t| ctx.cut_triangle(t)).collect();
-        let mut parts = parts.into_iter();
-        let mut all = Vec::with_capacity(mesh.triangles.len() + 4 * cut.len());
-        for (t, tri) in mesh.triangles.iter().enumerate() {
-            if !touched[t] {
-                // Unchanged, unless a merge renamed a corner.
-                let fresh = tri.iter().any(|&v| vid[s][v as usize] != vid_input[s][v as usize]);
-                all.push(Sub {
-                    v: tri.map(|v| vid[s][v as usize]),
-                    src: t as u32,
-                    cut: 0,
-                    coplanar: 0,
-                    near_coplanar: 0,
-                    fresh,
-                });
-            } else if let Some(p) = parts.next() {
-                all.extend(p?);
+    // The ids a merged point was made of (survivor first), for the points that merges made.
+    let mut spread: FxMap<u32, Vec<u32>> = FxMap::default();
+    // Cutting may find two cuts that rounding made cross (see `Cut::Merge`): the merge it asks for
+    // renames points, and the snapping and cutting run again (rarely more than once).
+    for attempt in 0.. {
+        for round in 0.. {
+            let mut merges = Vec::new();
+            for s in 0..2 {
+                let m = &mut marks[s];
+                m.interior.sort_unstable();
+                m.interior.dedup();
+                let (snapped, coincide) = snap_to_edges(ops, s, &mut m.interior, &pts.positions)?;
+                merges.extend(coincide);
+                m.edge.extend(snapped);
+                m.edge.sort_unstable();
+                m.edge.dedup();
+                m.segs.sort_unstable();
+                m.segs.dedup();
+                m.coplanar.sort_unstable();
+                m.coplanar.dedup();
+                let (table, crowded) = edge_table(ops, s, &m.edge, &pts.positions, &vid[s], &spread);
+                tables[s] = table;
+                merges.extend(crowded);
             }
+            let (mut places, own) = Places::build(ops, pts.positions.len(), &vid, &marks);
+            merges.extend(own);
+            let mut joined = false;
+            for (p, c) in merges {
+                joined |= join(ops, &vid, &mut alias, &mut places, &mut spread, &mut pts.on_both, p, c);
+            }
+            // A refused merge leaves its point where it was: the triangulation reports what it cannot do.
+            if !joined {
+                break;
+            }
+            if round == 8 {
+                return Err(BooleanError::Internal(
+                    "merging intersection points crowded on edges does not settle".into(),
+                ));
+            }
+            merge_points(&mut vid, &mut marks, &mut regions, &places, |x| resolve(&alias, x));
         }
-        subs[s] = all;
+        let mut subs: [Vec<Sub>; 2] = [Vec::new(), Vec::new()];
+        let mut merges: Vec<(u32, u32, BooleanError)> = Vec::new();
+        for s in 0..2 {
+            let m = &marks[s];
+            let edges = &tables[s];
+            let ctx = SideCtx { ops, side: s, vid: &vid[s], marks: m, edges, regions: &regions, pts: &pts };
+            // Most triangles are far from the other mesh: mark the few that carry anything (a point, a
+            // segment, a coplanar region, or a vertex of an edge with points) and pass the rest through.
+            let mesh = ops.mesh[s];
+            let mut on_cut_edge = vec![false; mesh.positions.len()];
+            for (e, _) in &m.edge {
+                on_cut_edge[e[0] as usize] = true;
+                on_cut_edge[e[1] as usize] = true;
+            }
+            let mut touched: Vec<bool> =
+                mesh.triangles.iter().map(|t| t.iter().any(|&v| on_cut_edge[v as usize])).collect();
+            for &t in m
+                .interior
+                .iter()
+                .map(|x| &x.0)
+                .chain(m.segs.iter().map(|x| &x.0))
+                .chain(m.coplanar.iter().map(|x| &x.0))
+            {
+                touched[t as usize] = true;
+            }
+            let cut: Vec<u32> = (0..mesh.triangles.len() as u32).filter(|&t| touched[t as usize]).collect();
+            let parts: Vec<Result<Cut, BooleanError>> = cut.par_iter().map(|&t| ctx.cut_triangle(t)).collect();
+            let mut parts = parts.into_iter();
+            let mut all = Vec::with_capacity(mesh.triangles.len() + 4 * cut.len());
+            for (t, tri) in mesh.triangles.iter().enumerate() {
+                if !touched[t] {
+                    // Unchanged, unless a merge renamed a corner.
+                    let fresh = tri.iter().any(|&v| vid[s][v as usize] != vid_input[s][v as usize]);
+                    all.push(Sub {
+                        v: tri.map(|v| vid[s][v as usize]),
+                        src: t as u32,
+                        cut: 0,
+                        coplanar: 0,
+                        near_coplanar: 0,
+                        twin: 0,
+                        fresh,
+                    });
+                } else if let Some(p) = parts.next() {
+                    match p? {
+                        Cut::Subs(v) => all.extend(v),
+                        Cut::Merge(p, q, e) => merges.push((p, q, e)),
+                    }
+                }
+            }
+            subs[s] = all;
+        }
+        let Some((_, _, first)) = merges.first().cloned() else {
+            mark_twins(&mut subs, &pts.on_both);
+            return Ok(Subdivision { positions: pts.positions, on_both: pts.on_both, subs });
+        };
+        let (mut places, _) = Places::build(ops, pts.positions.len(), &vid, &marks);
+        let mut joined = false;
+        for (p, q, _) in merges {
+            joined |= join(ops, &vid, &mut alias, &mut places, &mut spread, &mut pts.on_both, p, q);
+        }
+        if !joined || attempt == 4 {
+            return Err(first);
+        }
+        merge_points(&mut vid, &mut marks, &mut regions, &places, |x| resolve(&alias, x));
     }
-    Ok(Subdivision { positions: pts.positions, on_both: pts.on_both, subs })
+    unreachable!("the loop returns")
 }
 
 /// Orders the points of every edge by their quantised parameter from the edge's lower vertex. Also
@@ -308,6 +324,7 @@ fn edge_table(
     marks: &[([u32; 2], u32)],
     pos: &[DVec3],
     vid: &[u32],
+    spread: &FxMap<u32, Vec<u32>>,
 ) -> (EdgeTable, Vec<(u32, u32)>) {
     let mut table: EdgeTable = marks
         .iter()
@@ -329,7 +346,7 @@ fn edge_table(
     // Those pushed onto the upper end are within a few quanta (2⁻⁵² of the edge) of its corner, and
     // on or within rounding of the edge: they are that corner up to rounding, and become it — the
     // named-point model's "names that round alike are one point", one quantum coarser.
-    let mut merges = Vec::new();
+    let mut merges = passed_by_merges(ops, s, &table, pos, spread);
     let mut keep = vec![true; table.len()];
     for i in 1..table.len() {
         if table[i].0 == table[i - 1].0 && table[i].1 <= table[i - 1].1 {
@@ -348,52 +365,164 @@ fn edge_table(
     (table, merges)
 }
 
+/// The surviving id of point `x`.
+fn resolve(alias: &FxMap<u32, u32>, mut x: u32) -> u32 {
+    while let Some(&y) = alias.get(&x) {
+        x = y;
+    }
+    x
+}
+
+/// Merges points `p` and `c` (and the input vertex their places meet at, if any) into one, placed on
+/// each side where their places meet; `false` when they are one already or their places on a side do
+/// not meet (they are far apart on that input: the merge is refused). The survivor is the input
+/// vertex's point if there is one (an input vertex never moves), else `c`.
+fn join(
+    ops: &Operands,
+    vid: &[Vec<u32>; 2],
+    alias: &mut FxMap<u32, u32>,
+    places: &mut Places,
+    spread: &mut FxMap<u32, Vec<u32>>,
+    on_both: &mut [bool],
+    p: u32,
+    c: u32,
+) -> bool {
+    let (p, c) = (resolve(alias, p), resolve(alias, c));
+    if p == c {
+        return false;
+    }
+    let mut members = vec![c, p];
+    let mut place: [Option<Held>; 2];
+    let vertex_point = |place: &[Option<Held>; 2], s: usize| match place[s] {
+        Some(Held::One(Feat::Vertex(v))) => Some(resolve(alias, vid[s][v as usize])),
+        _ => None,
+    };
+    loop {
+        place = [None, None];
+        for (s, x) in place.iter_mut().enumerate() {
+            for &m in &members {
+                *x = match (*x, places.get(s, m)) {
+                    (x, None) => x,
+                    (None, y) => y,
+                    (Some(Held::One(f)), Some(Held::One(g))) => match meet(ops, s, f, g) {
+                        Some(h) => Some(Held::One(h)),
+                        None => return false,
+                    },
+                    _ => return false,
+                };
+            }
+        }
+        // Meeting at an input vertex: the point is that vertex, which joins the cluster (and brings
+        // its own places, checked on the next pass).
+        let before = members.len();
+        for s in 0..2 {
+            if let Some(r) = vertex_point(&place, s) {
+                if !members.contains(&r) {
+                    members.push(r);
+                }
+            }
+        }
+        if members.len() == before {
+            break;
+        }
+    }
+    let survivor = vertex_point(&place, 0).or_else(|| vertex_point(&place, 1)).unwrap_or(c);
+    let mut made_of = spread.remove(&survivor).unwrap_or_else(|| vec![survivor]);
+    for &m in &members {
+        if m != survivor {
+            alias.insert(m, survivor);
+            for s in 0..2 {
+                places.set(s, m, None);
+            }
+            made_of.extend(spread.remove(&m).unwrap_or_else(|| vec![m]));
+        }
+    }
+    spread.insert(survivor, made_of);
+    for (s, &x) in place.iter().enumerate() {
+        places.set(s, survivor, x);
+    }
+    on_both[survivor as usize] = true;
+    true
+}
+
+/// A merged point sits at its survivor's position, which may lie along an edge beyond other points
+/// of that edge that the merged names were, exactly, before or after: points on an edge keep their
+/// order, so a point lying between the positions of the names a merged point was made of is that
+/// point up to the same rounding, and joins it (seed 0xC0FFEE case 147: a name crowding an input
+/// vertex on one side was merged into it, which moved it past a point one ulp away on the other side's
+/// edge, and the two cuts leaving those points crossed). Returned as merges for every edge of `table`
+/// where the spans (by [`cmp_along`]) of the positions of the points' names overlap.
+fn passed_by_merges(
+    ops: &Operands,
+    s: usize,
+    table: &EdgeTable,
+    pos: &[DVec3],
+    spread: &FxMap<u32, Vec<u32>>,
+) -> Vec<(u32, u32)> {
+    let mut merges = Vec::new();
+    if spread.is_empty() {
+        return merges;
+    }
+    for group in table.chunk_by(|x, y| x.0 == y.0) {
+        if !group.iter().any(|x| spread.contains_key(&x.2)) {
+            continue;
+        }
+        let (a, b) = (ops.pos(s, group[0].0[0]), ops.pos(s, group[0].0[1]));
+        let along = |x: &DVec3, y: &DVec3| cmp_along(a, b, *x, *y);
+        // Each point's span along the edge: (first, last, id).
+        let mut spans: Vec<(DVec3, DVec3, u32)> = group
+            .iter()
+            .map(|&(_, _, id)| {
+                let own = [id];
+                let made_of = spread.get(&id).map_or(&own[..], |v| &v[..]);
+                let first = made_of.iter().map(|&m| pos[m as usize]).min_by(along).unwrap_or(pos[id as usize]);
+                let last = made_of.iter().map(|&m| pos[m as usize]).max_by(along).unwrap_or(pos[id as usize]);
+                (first, last, id)
+            })
+            .collect();
+        spans.sort_by(|x, y| along(&x.0, &y.0).then(x.2.cmp(&y.2)));
+        let (mut rep, mut reach) = (spans[0].2, spans[0].1);
+        for &(first, last, id) in &spans[1..] {
+            if along(&first, &reach) != std::cmp::Ordering::Greater {
+                // The merged point (the one with a span) survives, unless both have one.
+                let (p, c) = if spread.contains_key(&id) && !spread.contains_key(&rep) { (rep, id) } else { (id, rep) };
+                merges.push((p, c));
+                rep = c;
+                if along(&last, &reach) == std::cmp::Ordering::Greater {
+                    reach = last;
+                }
+            } else {
+                (rep, reach) = (id, last);
+            }
+        }
+    }
+    merges
+}
+
 /// Renames merged points (`resolve` gives a point's surviving id) in the corners and all marks of both
-/// sides, dropping what a merge made trivial: a point on an edge or inside a triangle that is now one
-/// of its corners, a segment whose ends are now one point.
+/// sides. Each point's place inside an edge or a triangle comes from `places` (one per point; a point
+/// whose places conflict keeps them all), which drops what a merge made trivial: a point on an edge or
+/// inside a triangle that is now an input vertex. A segment whose ends are now one point goes.
 fn merge_points(
     vid: &mut [Vec<u32>; 2],
     marks: &mut [Marks; 2],
     regions: &mut [CoplanarRegion],
+    places: &Places,
     resolve: impl Fn(u32) -> u32,
 ) {
     for s in 0..2 {
         for v in vid[s].iter_mut() {
             *v = resolve(*v);
         }
-        let vid = &vid[s];
         let m = &mut marks[s];
-        // A point has one place on a side: a vertex, or inside one edge, or inside one triangle. The
-        // survivor of a merge keeps its own place there; if it has none (it is a point of the other
-        // side only), it takes the place of the merged point with the smallest id.
-        let mut vertex: FxMap<u32, ()> = FxMap::default();
-        for &v in vid.iter() {
-            vertex.insert(v, ());
+        let (mut edge, mut interior, conflict) = places.marks(s);
+        let in_conflict = |id: u32| conflict.binary_search(&id).is_ok();
+        if !conflict.is_empty() {
+            edge.extend(m.edge.iter().filter(|x| in_conflict(x.1)));
+            interior.extend(m.interior.iter().filter(|x| in_conflict(x.1)));
         }
-        let mut owner: FxMap<u32, u32> = FxMap::default();
-        for o in m.edge.iter().map(|x| x.1).chain(m.interior.iter().map(|x| x.1)) {
-            let r = resolve(o);
-            let w = owner.entry(r).or_insert(o);
-            if o == r || (*w != r && o < *w) {
-                *w = o;
-            }
-        }
-        let keep = |o: u32| {
-            let r = resolve(o);
-            !vertex.contains_key(&r) && owner.get(&r) == Some(&o)
-        };
-        // Within its owner's marks, a point on an edge is not also inside a triangle of that edge.
-        m.edge = m.edge.iter().filter(|x| keep(x.1)).map(|&(e, id)| (e, resolve(id))).collect();
-        let mut on_edge: Vec<u32> = m.edge.iter().map(|x| x.1).collect();
-        on_edge.sort_unstable();
-        on_edge.dedup();
-        m.interior = m
-            .interior
-            .iter()
-            .filter(|x| keep(x.1))
-            .map(|&(t, id)| (t, resolve(id)))
-            .filter(|x| on_edge.binary_search(&x.1).is_err())
-            .collect();
+        m.edge = edge;
+        m.interior = interior;
         m.segs = m
             .segs
             .iter()
@@ -546,7 +675,7 @@ impl SideCtx<'_> {
     }
 
     /// The sub-triangles of input triangle `t`.
-    fn cut_triangle(&self, t: u32) -> Result<Vec<Sub>, BooleanError> {
+    fn cut_triangle(&self, t: u32) -> Result<Cut, BooleanError> {
         let tri = self.ops.tri(self.side, t);
         let corner = tri.map(|v| self.vid[v as usize]);
         // Points inside each edge k (corner k → corner k+1) as (t from corner k, id), in order.
@@ -564,7 +693,15 @@ impl SideCtx<'_> {
         let segs = range_of(&self.marks.segs, &t, |x| x.0);
         let cops = range_of(&self.marks.coplanar, &t, |x| x.0);
         if interior.is_empty() && segs.is_empty() && cops.is_empty() && chains.iter().all(|c| c.is_empty()) {
-            return Ok(vec![Sub { v: corner, src: t, cut: 0, coplanar: 0, near_coplanar: 0, fresh: true }]);
+            return Ok(Cut::Subs(vec![Sub {
+                v: corner,
+                src: t,
+                cut: 0,
+                coplanar: 0,
+                near_coplanar: 0,
+                twin: 0,
+                fresh: true,
+            }]));
         }
         let p = self.ops.corners(self.side, t);
         let h = reference_height(&p);
@@ -650,7 +787,11 @@ impl SideCtx<'_> {
                     cuts.push([a, b]);
                     continue;
                 }
-                return Err(self.internal(t, "rounding made two cut segments cross"));
+                let error = self.internal(t, "rounding made two cut segments cross");
+                return match crossing_merge(&points, &cuts, [a, b]) {
+                    Some((p, q)) => Ok(Cut::Merge(p, q, error)),
+                    None => Err(error),
+                };
             }
             for e in added {
                 let e = cdt.directed_edge(e);
@@ -697,10 +838,79 @@ impl SideCtx<'_> {
                 (false, true) => 2,
                 _ => 0,
             };
-            out.push(Sub { v, src: t, cut, coplanar, near_coplanar, fresh: true });
+            out.push(Sub { v, src: t, cut, coplanar, near_coplanar, twin: 0, fresh: true });
         }
-        Ok(out)
+        Ok(Cut::Subs(out))
     }
+}
+
+/// Marks the sub-triangles that both sides have, with the same three corners: one triangle of both
+/// surfaces by construction (the corners are shared named points), so it lies on the other surface
+/// whatever a test point says. Outside coplanar overlays this happens only where merges of names
+/// closer than rounding closed a sliver between two surfaces that pass within an ulp of each other
+/// (seed 0xC0FFEE case 147: a wall of one body and the cap rim of the other); `classify` labels a patch
+/// made only of such triangles by their relation.
+fn mark_twins(subs: &mut [Vec<Sub>; 2], on_both: &[bool]) {
+    // The corners rotated to start at the smallest, then whether the other two are in increasing order.
+    let key = |v: [u32; 3]| {
+        let k = (0..3).min_by_key(|&k| v[k]).unwrap_or(0);
+        let (a, b, c) = (v[k], v[(k + 1) % 3], v[(k + 2) % 3]);
+        ([a, b.min(c), b.max(c)], b < c)
+    };
+    let candidate = |x: &Sub| x.fresh && x.v.iter().all(|&i| on_both[i as usize]);
+    let mut of_a: FxMap<[u32; 3], (bool, usize)> = FxMap::default();
+    for (i, x) in subs[0].iter().enumerate().filter(|(_, x)| candidate(x)) {
+        of_a.entry(key(x.v).0).or_insert((key(x.v).1, i));
+    }
+    if of_a.is_empty() {
+        return;
+    }
+    let mut pairs = Vec::new();
+    for (j, x) in subs[1].iter().enumerate().filter(|(_, x)| candidate(x)) {
+        let (k, order) = key(x.v);
+        if let Some(&(o, i)) = of_a.get(&k) {
+            pairs.push((i, j, if o == order { 1 } else { 2 }));
+        }
+    }
+    for (i, j, t) in pairs {
+        subs[0][i].twin = t;
+        subs[1][j].twin = t;
+    }
+}
+
+/// What cutting one triangle gives.
+enum Cut {
+    /// Its sub-triangles.
+    Subs(Vec<Sub>),
+    /// Rounding made two of its cuts cross, which they cannot exactly (cuts on one triangle meet only
+    /// at named points): the two ends nearest the crossing, one of each cut, are one point up to the
+    /// rounding that inverted their order, and should merge (refused, like any merge, where their places
+    /// do not meet; then the error is returned). Seed 0xC0FFEE case 147: a vertex of A a rounding off
+    /// B's plane, the points where A's edges from it cross B within an ulp of it, and cuts from both
+    /// to one edge of B's triangle, nearly parallel, an ulp apart.
+    Merge(u32, u32, BooleanError),
+}
+
+/// The merge that resolves cut `seg` crossing one of `cuts` (ids at reference positions `points`):
+/// the end of each nearer the crossing. `None` when no cut crosses it (spade refused for another
+/// reason).
+fn crossing_merge(points: &[(DVec2, u32)], cuts: &[[u32; 2]], seg: [u32; 2]) -> Option<(u32, u32)> {
+    let at = |id: u32| points.iter().find(|x| x.1 == id).map(|x| x.0);
+    let (a, b) = (at(seg[0])?, at(seg[1])?);
+    let sign = |p: DVec2, q: DVec2, r: DVec2| orient2d(p, q, r).as_i32();
+    cuts.iter().filter(|c| !c.iter().any(|x| seg.contains(x))).find_map(|&[c, d]| {
+        let (pc, pd) = (at(c)?, at(d)?);
+        let crosses = sign(a, b, pc) * sign(a, b, pd) < 0 && sign(pc, pd, a) * sign(pc, pd, b) < 0;
+        if !crosses {
+            return None;
+        }
+        // Parameters of the crossing along each cut (in rounded coordinates: they only choose ends).
+        let (da, db) = ((pd - pc).perp_dot(a - pc), (pd - pc).perp_dot(b - pc));
+        let (dc, dd) = ((b - a).perp_dot(pc - a), (b - a).perp_dot(pd - a));
+        let s = da / (da - db);
+        let r = dc / (dc - dd);
+        Some((if s < 0.5 { seg[0] } else { seg[1] }, if r < 0.5 { c } else { d }))
+    })
 }
 
 #[cfg(test)]
@@ -734,7 +944,7 @@ mod tests {
         let pos = vec![DVec3::new(0.5, 0.0, 0.0), DVec3::new(0.5 + 1e-17, 0.0, 0.0), DVec3::new(0.25, 0.0, 0.0)];
         let marks = vec![([0, 1], 0), ([0, 1], 1), ([0, 1], 2)];
         let vid: Vec<u32> = (0..m.positions.len() as u32).collect();
-        let (table, merges) = edge_table(&ops, 0, &marks, &pos, &vid);
+        let (table, merges) = edge_table(&ops, 0, &marks, &pos, &vid, &FxMap::default());
         assert!(merges.is_empty());
         let ids: Vec<u32> = table.iter().map(|x| x.2).collect();
         assert_eq!(ids, vec![2, 0, 1]);
@@ -744,6 +954,56 @@ mod tests {
             assert_eq!((x.1 * QUANTUM).fract(), 0.0);
             assert_eq!(1.0 - (1.0 - x.1), x.1);
         }
+    }
+
+    #[test]
+    fn a_point_a_merge_moved_past_on_an_edge_joins_it() {
+        let m = cube(1.0);
+        let ops = Operands { mesh: [&m, &m] };
+        let e = f64::EPSILON;
+        // Point 0 was merged from names at 0.5 and 0.5 + 4ε (id 2) on edge 0–1 (x from 0 to 1); point 1
+        // at 0.5 + 2ε lies between them, point 3 far from both.
+        let x = |v: f64| DVec3::new(v, 0.0, 0.0);
+        let pos = vec![x(0.5), x(0.5 + 2.0 * e), x(0.5 + 4.0 * e), x(0.75)];
+        let table: EdgeTable = vec![([0, 1], 0.5, 0), ([0, 1], 0.5 + 1.0 / QUANTUM, 1), ([0, 1], 0.75, 3)];
+        let mut spread = FxMap::default();
+        assert!(passed_by_merges(&ops, 0, &table, &pos, &spread).is_empty());
+        spread.insert(0, vec![0, 2]);
+        assert_eq!(passed_by_merges(&ops, 0, &table, &pos, &spread), vec![(1, 0)]);
+    }
+
+    #[test]
+    fn crossing_cuts_merge_their_ends_nearest_the_crossing() {
+        // Cut 10–11 runs along y = 0.5; cut 12–13 crosses it near 10 and 12; 10–14 shares an end.
+        let points = vec![
+            (DVec2::new(0.0, 0.5), 10),
+            (DVec2::new(1.0, 0.5), 11),
+            (DVec2::new(0.01, 0.4), 12),
+            (DVec2::new(0.02, 1.0), 13),
+            (DVec2::new(0.0, 1.0), 14),
+        ];
+        assert_eq!(crossing_merge(&points, &[[10, 14], [12, 13]], [10, 11]), Some((10, 12)));
+        assert_eq!(crossing_merge(&points, &[[13, 12]], [11, 10]), Some((10, 12)));
+        // Only touching or apart: nothing to merge.
+        assert_eq!(crossing_merge(&points, &[[10, 14], [13, 14]], [10, 11]), None);
+    }
+
+    #[test]
+    fn sub_triangles_on_both_sides_are_twins_by_their_corners() {
+        let sub = |v: [u32; 3], fresh: bool| Sub { v, src: 0, cut: 0, coplanar: 0, near_coplanar: 0, twin: 0, fresh };
+        // A holds 0-1-2 and 2-3-4; B holds 1-2-0 (the same, rotated), 4-3-2 (flipped), 0-2-4 (no twin) and
+        // an untouched 2-3-4 (input triangles passed through are not twins: they were never cut).
+        let mut subs = [
+            vec![sub([0, 1, 2], true), sub([2, 3, 4], true)],
+            vec![sub([1, 2, 0], true), sub([4, 3, 2], true), sub([0, 2, 4], true), sub([2, 3, 4], false)],
+        ];
+        mark_twins(&mut subs, &[true; 5]);
+        assert_eq!(subs[0].iter().map(|x| x.twin).collect::<Vec<_>>(), vec![1, 2]);
+        assert_eq!(subs[1].iter().map(|x| x.twin).collect::<Vec<_>>(), vec![1, 2, 0, 0]);
+        // A corner on one surface only: not a twin.
+        let mut subs = [vec![sub([0, 1, 2], true)], vec![sub([1, 2, 0], true)]];
+        mark_twins(&mut subs, &[true, false, true]);
+        assert_eq!((subs[0][0].twin, subs[1][0].twin), (0, 0));
     }
 
     #[test]
