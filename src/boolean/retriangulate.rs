@@ -210,7 +210,8 @@ pub(crate) fn subdivide(ops: &Operands, pairs: &[PairResult]) -> Result<Subdivis
     let mut spread: FxMap<u32, Vec<u32>> = FxMap::default();
     // Cutting may find two cuts that rounding made cross (see `Cut::Merge`): the merge it asks for
     // renames points, and the snapping and cutting run again (rarely more than once).
-    for attempt in 0.. {
+    let mut attempt = 0;
+    loop {
         for round in 0.. {
             let mut merges = Vec::new();
             for s in 0..2 {
@@ -311,8 +312,8 @@ pub(crate) fn subdivide(ops: &Operands, pairs: &[PairResult]) -> Result<Subdivis
             return Err(first);
         }
         merge_points(&mut vid, &mut marks, &mut regions, &places, |x| resolve(&alias, x));
+        attempt += 1;
     }
-    unreachable!("the loop returns")
 }
 
 /// Orders the points of every edge by their quantised parameter from the edge's lower vertex. Also
