@@ -123,6 +123,7 @@ const RESOLUTION: f64 = 1.0 / 4398046511104.0;
 ///   `(b, a, d)` — the same surface without the zero-area triangle (the neighbour's tag goes to both);
 /// * otherwise, when two of its corners are within rounding of each other (a *needle*), collapse that
 ///   edge if the link condition holds (the two vertices share exactly the two opposite neighbours).
+///
 /// `fresh` (per face: not an input triangle passed through) is kept aligned, and set on every face a
 /// repair changes.
 #[allow(clippy::type_complexity)]
