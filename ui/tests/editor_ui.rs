@@ -294,6 +294,50 @@ fn export_obj_and_stl_through_the_menu() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
+/// The Khronos glTF-Validator's report on `file` (installed by `tests/run.sh` into
+/// `tests/node_modules`; the test fails, never skips, without it).
+fn gltf_validator(file: &Path) -> serde_json::Value {
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("../tests/js/validate_gltf.js");
+    let out = std::process::Command::new("node")
+        .arg(&script)
+        .arg(file)
+        .output()
+        .unwrap_or_else(|e| panic!("cannot run `node` ({e}): run `bash tests/run.sh` to install the test tools"));
+    let code = out.status.code().unwrap_or(-1);
+    assert_ne!(code, 2, "glTF-Validator could not run: {}", String::from_utf8_lossy(&out.stderr));
+    let text = String::from_utf8_lossy(&out.stdout);
+    serde_json::from_str(&text).unwrap_or_else(|e| panic!("bad validator report ({e}): {text}"))
+}
+
+#[test]
+fn a_composite_exported_as_gltf_and_glb_through_the_menu_passes_gltf_validator() {
+    let dir = tmp("export-gltf");
+    let mut h = harness(Scene::default());
+    click(&mut h, "+ cylinder");
+    click(&mut h, "+ sphere");
+    click(&mut h, "cylinder");
+    h.get_by_label("sphere").click_modifiers(Modifiers::COMMAND);
+    settle(&mut h);
+    click(&mut h, "Difference");
+    let merged = h.state().state.evaluation.as_ref().unwrap().merged.clone();
+    assert!(merged.validity().is_solid());
+    for name in ["cut.glb", "cut.gltf"] {
+        let file = dir.join(name);
+        menu(&mut h, "Export…");
+        type_path(&mut h, &file);
+        assert!(h.query_by_label_contains("exported").is_some(), "{name}: {:?}", h.state().state.notice);
+        let report = gltf_validator(&file);
+        assert_eq!(report["issues"]["numErrors"], 0, "{name}: {report}");
+        assert_eq!(report["issues"]["numWarnings"], 0, "{name}: {report}");
+        // What a viewer gets back: the same triangles and one material per source body's colour.
+        let back = lathe::io::read_mesh(&file, &Default::default()).unwrap();
+        assert_eq!(back.mesh.triangles.len(), merged.triangles.len(), "{name}");
+        let colours = |m: &lathe::Mesh| m.materials.values().map(|x| x.name.clone()).collect::<Vec<_>>();
+        assert_eq!(colours(&back.mesh), ["cylinder", "sphere"], "{name}: both bodies' colours are kept");
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
 #[test]
 fn import_a_mesh_through_the_menu_then_a_boolean_on_it_is_refused_with_its_message() {
     let dir = tmp("import");
