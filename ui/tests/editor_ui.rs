@@ -80,16 +80,21 @@ fn positions(h: &Harness<'static, Editor>) -> Vec<[f64; 3]> {
         .unwrap_or_default()
 }
 
+/// Adds a cylinder and a sphere, selects both (the cylinder first) and groups them by Difference.
+fn cylinder_minus_sphere(h: &mut Harness<'static, Editor>) {
+    click(h, "+ cylinder");
+    click(h, "+ sphere");
+    click(h, "cylinder");
+    h.get_by_label("sphere").click_modifiers(Modifiers::COMMAND);
+    settle(h);
+    assert_eq!(h.state().state.selection, vec![vec![0], vec![1]]);
+    click(h, "Difference");
+}
+
 #[test]
 fn cylinder_minus_sphere_through_the_ui_is_a_valid_composite() {
     let mut h = harness(Scene::default());
-    click(&mut h, "+ cylinder");
-    click(&mut h, "+ sphere");
-    click(&mut h, "cylinder");
-    h.get_by_label("sphere").click_modifiers(Modifiers::COMMAND);
-    settle(&mut h);
-    assert_eq!(h.state().state.selection, vec![vec![0], vec![1]]);
-    click(&mut h, "Difference");
+    cylinder_minus_sphere(&mut h);
     let s = &h.state().state;
     assert_eq!(s.notice, None);
     assert_eq!(s.scene.nodes.len(), 1);
@@ -313,12 +318,7 @@ fn gltf_validator(file: &Path) -> serde_json::Value {
 fn a_composite_exported_as_gltf_and_glb_through_the_menu_passes_gltf_validator() {
     let dir = tmp("export-gltf");
     let mut h = harness(Scene::default());
-    click(&mut h, "+ cylinder");
-    click(&mut h, "+ sphere");
-    click(&mut h, "cylinder");
-    h.get_by_label("sphere").click_modifiers(Modifiers::COMMAND);
-    settle(&mut h);
-    click(&mut h, "Difference");
+    cylinder_minus_sphere(&mut h);
     let merged = h.state().state.evaluation.as_ref().unwrap().merged.clone();
     assert!(merged.validity().is_solid());
     for name in ["cut.glb", "cut.gltf"] {
