@@ -94,6 +94,10 @@ fn click_and_wait(h: &mut Harness<'static, Editor>, label: &str) {
 #[test]
 fn the_frame_in_which_a_result_arrives_builds_no_shadow_map() {
     let mut h = harness(Scene::default(), "arrival");
+    // One pass per frame: a new tree row makes egui run the frame again (a discarded first pass),
+    // and that second pass polls the worker too, so a quick evaluation could arrive inside the
+    // click's own frame instead of the next one.
+    h.ctx.options_mut(|o| o.max_passes = std::num::NonZeroUsize::MIN);
     for preset in ["vase", "bowl"] {
         click_and_wait(&mut h, &format!("+ {preset}"));
         let before = h.state().viewport.shadow_builds();
