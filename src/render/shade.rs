@@ -367,3 +367,88 @@ impl Quad {
         true
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::super::geometry::{self, Params};
+    use super::super::{bench_scene, raster, view_of, RenderItem, Settings};
+    use super::*;
+    use crate::scene::{Camera, Projection};
+
+    /// The bench scene at `w`×`h` (with a shadow-casting light over a ground-less grid of
+    /// spheres), rasterized into a visibility buffer, and shaded twice: once with the wireframe
+    /// off, where the long runs take the four-pixel path, and once with a wireframe no pixel is
+    /// near enough to, which sends every pixel through the per-pixel loop. Returns both images
+    /// (colours and depths).
+    fn shaded_both_ways(camera: &Camera, shading: Shading, shadows: bool) -> [(Vec<u8>, Vec<f32>); 2] {
+        let (w, h) = (160, 100);
+        let (items, _, light) = bench_scene(3_000).expect("bench scene");
+        let all: Vec<&RenderItem> = items.iter().collect();
+        let view = view_of(camera, &all, &Settings::sized(w, h));
+        let lighting = Lighting::new(&light, view.eye, 0.3, 24.0);
+        let shadow = shadows.then(|| ShadowMap::build(&all, &light, 256).expect("shadow map"));
+        let params = Params {
+            view_proj: view.view_proj,
+            lighting: &lighting,
+            shadow: shadow.as_ref(),
+            shading,
+            width: w,
+            height: h,
+            wireframe: true,
+        };
+        let geo = geometry::build(&all, &params);
+        let mut vis = vec![Px::EMPTY; (w * h) as usize];
+        raster::for_each_band(&mut vis, w, h, |b, y0, rows, band| {
+            if let Some(bin) = geo.bins.get(b) {
+                raster::raster_band(&geo.raster, bin, y0, rows, w, |i, z, id| {
+                    if z < band[i].z {
+                        band[i] = Px { z, id };
+                    }
+                });
+            }
+        });
+        let (near, far) = (view.near as f32, view.far as f32);
+        let depth_map = match camera.projection {
+            Projection::Perspective { .. } => DepthMap::Perspective { near, far },
+            Projection::Orthographic { .. } => DepthMap::Orthographic { near, far },
+        };
+        [None, Some((f32::NEG_INFINITY, [1.0, 0.0, 0.0, 1.0]))].map(|wireframe| {
+            let sp = ShadeParams {
+                geo: &geo,
+                lighting: &lighting,
+                shadow: shadow.as_ref(),
+                shading,
+                background: [0.1, 0.2, 0.3, 1.0],
+                wireframe,
+                depth_map,
+                width: w,
+            };
+            let (mut rgba, mut depth) = (vec![0u8; vis.len() * 4], vec![0f32; vis.len()]);
+            shade_band(&sp, 0, &vis, &mut rgba, &mut depth);
+            (rgba, depth)
+        })
+    }
+
+    #[test]
+    fn four_pixel_runs_shade_to_the_bit_as_the_per_pixel_loop() {
+        let perspective = Camera::perspective("p", glam::DVec3::new(6.0, 6.0, 9.0), glam::DVec3::ZERO, 45.0);
+        let orthographic = Camera { projection: Projection::Orthographic { height: 9.0 }, ..perspective.clone() };
+        for camera in [&perspective, &orthographic] {
+            for shading in [Shading::Gouraud, Shading::Flat] {
+                for shadows in [false, true] {
+                    let [(quad_rgba, quad_depth), (pixel_rgba, pixel_depth)] =
+                        shaded_both_ways(camera, shading, shadows);
+                    let case = format!("{:?} {shading:?} shadows {shadows}", camera.projection);
+                    // Not a blank image: spheres cover part of it, in many shades.
+                    let drawn = quad_depth.iter().filter(|d| d.is_finite()).count();
+                    assert!(drawn > quad_depth.len() / 10, "{case}: {drawn} pixels drawn");
+                    let shades: std::collections::BTreeSet<&[u8]> = quad_rgba.chunks(4).collect();
+                    assert!(shades.len() > 50, "{case}: {} shades", shades.len());
+                    assert!(quad_rgba == pixel_rgba, "{case}: colours differ");
+                    let bits = |d: &[f32]| d.iter().map(|d| d.to_bits()).collect::<Vec<_>>();
+                    assert!(bits(&quad_depth) == bits(&pixel_depth), "{case}: depths differ");
+                }
+            }
+        }
+    }
+}
