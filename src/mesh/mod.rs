@@ -22,6 +22,7 @@ pub use error::MeshError;
 pub use measure::NeumaierSum;
 pub use self_intersect::{self_intersections, triangles_meet_improperly, SelfIntersection};
 pub use shapes::{cuboid, uv_sphere};
+pub(crate) use validity::is_closed_manifold;
 pub use validity::Validity;
 
 /// Which body or import a triangle came from. Colours and names hang off it

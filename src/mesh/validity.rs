@@ -145,61 +145,59 @@ struct Topology {
     components: usize,
 }
 
-/// The topology of a mesh whose every directed edge occurs once and has its reverse once (closed,
-/// edge-manifold, oriented), in linear time; `None` when the mesh is not like that (an index out of
-/// range, a repeated index, a boundary, non-manifold or misoriented edge), for the general pass.
-fn clean_topology(mesh: &Mesh) -> Option<Topology> {
-    let nv = mesh.positions.len();
-    let tris = &mesh.triangles;
-    // Outgoing half-edges of each vertex: `out[start[v]..start[v + 1]]` holds (destination, triangle).
-    let mut start = vec![0u32; nv + 1];
-    for tri in tris {
-        if tri.iter().any(|&i| i as usize >= nv) || tri[0] == tri[1] || tri[1] == tri[2] || tri[0] == tri[2] {
-            return None;
-        }
-        for &a in tri {
-            start[a as usize + 1] += 1;
-        }
-    }
-    for v in 0..nv {
-        start[v + 1] += start[v];
-    }
-    let mut next = start.clone();
-    let mut out = vec![(0u32, 0u32); 3 * tris.len()];
-    for (t, tri) in tris.iter().enumerate() {
-        for k in 0..3 {
-            let a = tri[k] as usize;
-            out[next[a] as usize] = (tri[(k + 1) % 3], t as u32);
-            next[a] += 1;
-        }
-    }
-    drop(next);
-    let outgoing = |v: u32| &out[start[v as usize] as usize..start[v as usize + 1] as usize];
-    let count_to = |v: u32, w: u32| outgoing(v).iter().filter(|h| h.0 == w).count();
-    // Every half-edge a → b having exactly one reverse b → a also makes a → b unique (it is the one
-    // reverse of that b → a), so one look-up per half-edge decides closed, manifold and oriented.
-    let unique_twins = |a: u32| outgoing(a).iter().all(|&(b, _)| count_to(b, a) == 1);
-    let (clean, mut comps) = rayon::join(
-        || (0..nv as u32).into_par_iter().with_min_len(4096).all(unique_twins),
-        || {
-            let mut comps = UnionFind::new(nv);
-            for a in 0..nv as u32 {
-                for &(b, _) in outgoing(a) {
-                    if a < b {
-                        comps.union(a as usize, b as usize);
-                    }
-                }
+/// Outgoing half-edges of every vertex, bucketed by origin: the linear-time view of a clean mesh.
+struct Outgoing<'a> {
+    tris: &'a [[u32; 3]],
+    /// `out[start[v]..start[v + 1]]` holds (destination, triangle) of the half-edges leaving `v`.
+    start: Vec<u32>,
+    out: Vec<(u32, u32)>,
+}
+
+impl<'a> Outgoing<'a> {
+    /// `None` when an index is out of range or repeated within a triangle.
+    fn new(nv: usize, tris: &'a [[u32; 3]]) -> Option<Outgoing<'a>> {
+        let mut start = vec![0u32; nv + 1];
+        for tri in tris {
+            if tri.iter().any(|&i| i as usize >= nv) || tri[0] == tri[1] || tri[1] == tri[2] || tri[0] == tri[2] {
+                return None;
             }
-            comps
-        },
-    );
-    if !clean {
-        return None;
+            for &a in tri {
+                start[a as usize + 1] += 1;
+            }
+        }
+        for v in 0..nv {
+            start[v + 1] += start[v];
+        }
+        let mut next = start.clone();
+        let mut out = vec![(0u32, 0u32); 3 * tris.len()];
+        for (t, tri) in tris.iter().enumerate() {
+            for k in 0..3 {
+                let a = tri[k] as usize;
+                out[next[a] as usize] = (tri[(k + 1) % 3], t as u32);
+                next[a] += 1;
+            }
+        }
+        Some(Outgoing { tris, start, out })
     }
-    // Around vertex v, triangle (v, b, c) passes on to the triangle of half-edge v → c (the reverse of
-    // its edge c → v): a walk from one outgoing edge visits the whole fan; a shorter cycle is a pinch.
-    let pinched = |v: u32| -> bool {
-        let around = outgoing(v);
+
+    fn vertices(&self) -> usize {
+        self.start.len() - 1
+    }
+
+    fn of(&self, v: u32) -> &[(u32, u32)] {
+        &self.out[self.start[v as usize] as usize..self.start[v as usize + 1] as usize]
+    }
+
+    /// Every half-edge a → b has exactly one reverse b → a. That also makes a → b unique (it is the one
+    /// reverse of that b → a), so one look-up per half-edge decides closed, manifold and oriented.
+    fn unique_twins(&self, a: u32) -> bool {
+        self.of(a).iter().all(|&(b, _)| self.of(b).iter().filter(|h| h.0 == a).count() == 1)
+    }
+
+    /// Around vertex v, triangle (v, b, c) passes on to the triangle of half-edge v → c (the reverse of
+    /// its edge c → v): a walk from one outgoing edge visits the whole fan; a shorter cycle is a pinch.
+    fn pinched(&self, v: u32) -> bool {
+        let around = self.of(v);
         let Some(&(first, _)) = around.first() else {
             return false;
         };
@@ -208,7 +206,7 @@ fn clean_topology(mesh: &Mesh) -> Option<Topology> {
             let Some(&(_, t)) = around.iter().find(|h| h.0 == b) else {
                 return true;
             };
-            let tri = tris[t as usize];
+            let tri = self.tris[t as usize];
             b = if tri[0] == v {
                 tri[2]
             } else if tri[1] == v {
@@ -222,15 +220,49 @@ fn clean_topology(mesh: &Mesh) -> Option<Topology> {
             }
         }
         steps != around.len()
+    }
+}
+
+/// Closed, edge-manifold, oriented and no pinched vertex (the topological half of a solid), in linear
+/// time and without the rest of the report: the kernel's check of its clean results.
+pub(crate) fn is_closed_manifold(nv: usize, tris: &[[u32; 3]]) -> bool {
+    let Some(out) = Outgoing::new(nv, tris) else {
+        return false;
     };
+    (0..nv as u32).into_par_iter().with_min_len(4096).all(|v| out.unique_twins(v) && !out.pinched(v))
+}
+
+/// The topology of a mesh whose every directed edge occurs once and has its reverse once (closed,
+/// edge-manifold, oriented), in linear time; `None` when the mesh is not like that (an index out of
+/// range, a repeated index, a boundary, non-manifold or misoriented edge), for the general pass.
+fn clean_topology(mesh: &Mesh) -> Option<Topology> {
+    let out = Outgoing::new(mesh.positions.len(), &mesh.triangles)?;
+    let nv = out.vertices();
+    let (clean, mut comps) = rayon::join(
+        || (0..nv as u32).into_par_iter().with_min_len(4096).all(|a| out.unique_twins(a)),
+        || {
+            let mut comps = UnionFind::new(nv);
+            for a in 0..nv as u32 {
+                for &(b, _) in out.of(a) {
+                    if a < b {
+                        comps.union(a as usize, b as usize);
+                    }
+                }
+            }
+            comps
+        },
+    );
+    if !clean {
+        return None;
+    }
     let (nonmanifold_vertices, components) = rayon::join(
-        || (0..nv as u32).into_par_iter().with_min_len(4096).filter(|&v| pinched(v)).count(),
-        || (0..nv).filter(|&v| start[v + 1] > start[v] && comps.find(v) == v).count(),
+        || (0..nv as u32).into_par_iter().with_min_len(4096).filter(|&v| out.pinched(v)).count(),
+        || (0..nv).filter(|&v| out.start[v + 1] > out.start[v] && comps.find(v) == v).count(),
     );
     let first_nonmanifold_vertex_pinch =
-        if nonmanifold_vertices > 0 { (0..nv as u32).find(|&v| pinched(v)) } else { None };
+        if nonmanifold_vertices > 0 { (0..nv as u32).find(|&v| out.pinched(v)) } else { None };
     Some(Topology {
-        edges: tris.len() * 3 / 2,
+        edges: mesh.triangles.len() * 3 / 2,
         nonmanifold_vertices,
         first_nonmanifold_vertex_pinch,
         components,
@@ -385,7 +417,7 @@ impl UnionFind {
 mod tests {
     use glam::DVec3;
 
-    use super::{clean_topology, general_topology};
+    use super::{clean_topology, general_topology, is_closed_manifold};
     use crate::mesh::test_shapes::{cube, cube_at, square_torus};
     use crate::mesh::Mesh;
 
@@ -397,6 +429,24 @@ mod tests {
         assert_eq!(v.genus, Some(0));
         assert_eq!(v.components, 1);
         assert_eq!(v.volume, 1.0);
+    }
+
+    #[test]
+    fn closed_manifold_check_agrees_with_the_report() {
+        let cube = cube(1.0);
+        let mut two = cube.clone();
+        two.append(&cube_at(DVec3::splat(1.0), 1.0));
+        // Cubes touching at one corner, welded there: a pinched vertex.
+        let pinched = weld_exact(two.clone());
+        let mut open = cube.clone();
+        open.triangles.pop();
+        let mut flipped = cube.clone();
+        flipped.triangles[0].swap(1, 2);
+        for (m, expect) in [(&cube, true), (&two, true), (&pinched, false), (&open, false), (&flipped, false)] {
+            let v = m.validity();
+            assert_eq!(v.closed() && v.manifold() && v.oriented(), expect);
+            assert_eq!(is_closed_manifold(m.positions.len(), &m.triangles), expect);
+        }
     }
 
     #[test]
