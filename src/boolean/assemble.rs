@@ -10,6 +10,7 @@ use crate::mesh::disjoint_sets::{disjoint_sets, find, union};
 use std::collections::{BTreeMap, HashMap};
 
 use glam::DVec3;
+use rayon::prelude::*;
 
 use super::classify::Label;
 use super::error::BooleanError;
@@ -51,11 +52,50 @@ pub(crate) fn assemble(ops: &Operands, sub: &Subdivision, labels: [&[Label]; 2],
         }
     }
     let (faces, tags, fresh) = remove_caps(&sub.positions, faces, tags, fresh);
-    let (positions, triangles) = split_nonmanifold(&sub.positions, &faces)?;
-    let mesh = Mesh { positions, triangles, tags, normals: None, materials };
-    check_result(&mesh)?;
+    let mesh = match compact_if_solid(&sub.positions, &faces, &fresh) {
+        Some((positions, triangles)) => Mesh { positions, triangles, tags, normals: None, materials },
+        None => {
+            let (positions, triangles) = split_nonmanifold(&sub.positions, &faces)?;
+            let mesh = Mesh { positions, triangles, tags, normals: None, materials };
+            check_result(&mesh)?;
+            mesh
+        }
+    };
     super::result_check::check_fresh_triangles(&mesh, &fresh)?;
     Ok(mesh)
+}
+
+/// The result in compact form (vertices numbered by first use), if it is a solid as it stands: closed,
+/// edge-manifold, oriented, no pinched vertex and no zero-area fresh triangle. That is the usual case,
+/// decided in linear time; otherwise (the exact solid touches itself, or something is wrong) the
+/// general pass ([`split_nonmanifold`], then [`check_result`]) runs on `faces`. When both apply they
+/// give the same mesh: with every vertex a single fan, each corner class of [`split_nonmanifold`] is
+/// one vertex, numbered by first use as here. A triangle that is not fresh is an input triangle with
+/// its input corners, which the operand check found to have a non-zero area.
+fn compact_if_solid(pos: &[DVec3], faces: &[[u32; 3]], fresh: &[bool]) -> Option<(Vec<DVec3>, Vec<[u32; 3]>)> {
+    let mut new_id: Vec<u32> = vec![u32::MAX; pos.len()];
+    let mut positions = Vec::new();
+    let triangles: Vec<[u32; 3]> = faces
+        .iter()
+        .map(|t| {
+            t.map(|v| {
+                let id = &mut new_id[v as usize];
+                if *id == u32::MAX {
+                    *id = positions.len() as u32;
+                    positions.push(pos[v as usize]);
+                }
+                *id
+            })
+        })
+        .collect();
+    drop(new_id);
+    let flat = || {
+        triangles.par_iter().zip(fresh).with_min_len(4096).any(|(t, &f)| {
+            f && crate::geom::collinear3d(positions[t[0] as usize], positions[t[1] as usize], positions[t[2] as usize])
+        })
+    };
+    let (solid, flat) = rayon::join(|| crate::mesh::is_closed_manifold(positions.len(), &triangles), flat);
+    (solid && !flat).then_some((positions, triangles))
 }
 
 /// Pairs faces at every edge and splits vertices per fan; returns compact positions and triangles.
@@ -334,6 +374,34 @@ fn check_result(m: &Mesh) -> Result<(), BooleanError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_clean_result_compacts_as_the_general_pass_numbers_it() {
+        let m = crate::mesh::test_shapes::cube(1.0);
+        // The cube's vertices spread over a larger table, in another order, with unused slots.
+        let mut pos = vec![DVec3::splat(9.0); 3 * m.positions.len()];
+        let moved = |v: u32| 3 * (m.positions.len() as u32 - 1 - v) + 1;
+        for (v, p) in m.positions.iter().enumerate() {
+            pos[moved(v as u32) as usize] = *p;
+        }
+        let faces: Vec<[u32; 3]> = m.triangles.iter().map(|t| t.map(moved)).collect();
+        let fresh = vec![true; faces.len()];
+        let fast = compact_if_solid(&pos, &faces, &fresh).expect("a cube is clean");
+        assert_eq!(fast, split_nonmanifold(&pos, &faces).expect("general pass"));
+        // A missing face, a flipped face and a zero-area fresh face each send it to the general pass.
+        assert!(compact_if_solid(&pos, &faces[1..], &fresh[1..]).is_none());
+        let mut flipped = faces.clone();
+        flipped[0] = [faces[0][0], faces[0][2], faces[0][1]];
+        assert!(compact_if_solid(&pos, &flipped, &fresh).is_none());
+        let mut flat = pos.clone();
+        let [a, b, c] = faces[0];
+        flat[c as usize] = (flat[a as usize] + flat[b as usize]) * 0.5;
+        assert!(compact_if_solid(&flat, &faces, &fresh).is_none());
+        // Not fresh: an input triangle, whose area the operand check has seen.
+        let mut old = fresh.clone();
+        old[0] = false;
+        assert!(compact_if_solid(&flat, &faces, &old).is_some());
+    }
 
     #[test]
     fn keep_rules_follow_regularised_sets() {
