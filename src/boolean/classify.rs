@@ -86,9 +86,8 @@ fn patch_label(
     side: usize,
 ) -> Result<Label, BooleanError> {
     let p = &sub.positions;
-    let mut by_area: Vec<(f64, u32)> = group.iter().map(|&(_, i)| (area2(p, &subs[i as usize]), i)).collect();
-    // Largest area first, lower index on ties. The full sort (costly on the huge untouched patches)
-    // waits until the exact tests have failed.
+    // Largest area first, lower index on ties. Areas (costly on the huge untouched patches) are computed
+    // for coplanar sub-triangles only, and for all only once the exact tests have failed.
     let order = |x: &(f64, u32), y: &(f64, u32)| y.0.total_cmp(&x.0).then(x.1.cmp(&y.1));
     // A coplanar overlay is bounded by cuts, so a patch is on the other surface as a whole or not at
     // all: one sub-triangle known to lie in an overlay decides it (the largest such one, should
@@ -98,9 +97,9 @@ fn patch_label(
         2 => Some(Label::CoplanarOpposite),
         _ => None,
     };
-    let in_overlay = by_area
+    let in_overlay = group
         .iter()
-        .filter_map(|&(area, i)| coplanar(subs[i as usize].coplanar).map(|l| ((area, i), l)))
+        .filter_map(|&(_, i)| coplanar(subs[i as usize].coplanar).map(|l| ((area2(p, &subs[i as usize]), i), l)))
         .min_by(|x, y| order(&x.0, &y.0));
     if let Some((_, l)) = in_overlay {
         return Ok(l);
@@ -120,6 +119,7 @@ fn patch_label(
         }
     }
     // Largest sub-triangles first: their centroids are the farthest from the patch's rounded edges.
+    let mut by_area: Vec<(f64, u32)> = group.iter().map(|&(_, i)| (area2(p, &subs[i as usize]), i)).collect();
     by_area.sort_by(order);
     for &(_, i) in by_area.iter().take(16) {
         let s = &subs[i as usize];
