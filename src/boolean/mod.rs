@@ -261,7 +261,9 @@ fn solve(a: &Mesh, b: &Mesh, op: Op, cancel: Option<&AtomicBool>) -> Result<Mesh
         .filter_map(|&(x, y)| check_cancel(cancel).ok().and_then(|()| intersect::intersect_pair(&ops, x, y)))
         .collect();
     check_cancel(cancel)?;
-    let sub = retriangulate::subdivide(&ops, &pairs)?;
+    let near = near_vertices(a, b, &candidates);
+    drop(candidates);
+    let sub = retriangulate::subdivide(&ops, &pairs, [&near[0], &near[1]])?;
     check_cancel(cancel)?;
     let solids = [solid::Solid::new(a), solid::Solid::new(b)];
     let la = classify::label(&sub, 0, &solids[1])?;
@@ -269,6 +271,21 @@ fn solve(a: &Mesh, b: &Mesh, op: Op, cancel: Option<&AtomicBool>) -> Result<Mesh
     let lb = classify::label(&sub, 1, &solids[0])?;
     check_cancel(cancel)?;
     assemble::assemble(&ops, &sub, [&la, &lb], op)
+}
+
+/// Per side, which vertices are corners of a candidate pair's triangle: only those can coincide with a
+/// point of the other side (see [`retriangulate::subdivide`]).
+fn near_vertices(a: &Mesh, b: &Mesh, candidates: &[(u32, u32)]) -> [Vec<bool>; 2] {
+    let mut near = [vec![false; a.positions.len()], vec![false; b.positions.len()]];
+    for &(x, y) in candidates {
+        for v in a.triangles[x as usize] {
+            near[0][v as usize] = true;
+        }
+        for v in b.triangles[y as usize] {
+            near[1][v as usize] = true;
+        }
+    }
+    near
 }
 
 #[cfg(test)]

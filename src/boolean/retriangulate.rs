@@ -101,6 +101,13 @@ struct Points {
 }
 
 impl Points {
+    /// A vertex of its own for `p`, known to coincide with no other point (see [`subdivide`]).
+    fn apart(&mut self, p: DVec3) -> u32 {
+        self.positions.push(p);
+        self.on_both.push(false);
+        self.positions.len() as u32 - 1
+    }
+
     fn id(&mut self, p: DVec3) -> u32 {
         let bits = |x: f64| if x == 0.0 { 0 } else { x.to_bits() };
         let key = [bits(p.x), bits(p.y), bits(p.z)];
@@ -142,15 +149,26 @@ type EdgeTable = Vec<([u32; 2], f64, u32)>;
 const QUANTUM: f64 = 4503599627370496.0;
 
 /// Builds the subdivision of both meshes along the pair results.
-pub(crate) fn subdivide(ops: &Operands, pairs: &[PairResult]) -> Result<Subdivision, BooleanError> {
+///
+/// `near[s][v]`: vertex `v` of side `s` is a corner of a broadphase candidate. Only those vertices are
+/// keyed by coordinates: a vertex at the position of a point of the other side (its vertex, or a named
+/// point, which lies within a few roundings of both surfaces) is within the broadphase's margin of the
+/// other mesh, so its triangles are candidates. Every other vertex is a vertex of its own, unhashed
+/// (on the 131k spheres hashing all input vertices was half of this stage).
+pub(crate) fn subdivide(ops: &Operands, pairs: &[PairResult], near: [&[bool]; 2]) -> Result<Subdivision, BooleanError> {
     // Sized for every input vertex and a new point per pair up front: no rehash while filling.
     let n = ops.mesh[0].positions.len() + ops.mesh[1].positions.len() + pairs.len();
+    let keyed = near.iter().map(|x| x.iter().filter(|&&y| y).count()).sum::<usize>() + pairs.len();
     let mut pts = Points {
         positions: Vec::with_capacity(n),
         on_both: Vec::with_capacity(n),
-        by_coord: FxMap::with_capacity_and_hasher(n, Default::default()),
+        by_coord: FxMap::with_capacity_and_hasher(keyed, Default::default()),
     };
-    let vid: [Vec<u32>; 2] = [0, 1].map(|s| ops.mesh[s].positions.iter().map(|&p| pts.id(p)).collect());
+    let vid: [Vec<u32>; 2] = [0, 1].map(|s| {
+        let at = |v: usize| near[s].get(v).copied().unwrap_or(true);
+        let pos = ops.mesh[s].positions.iter().enumerate();
+        pos.map(|(v, &p)| if at(v) { pts.id(p) } else { pts.apart(p) }).collect()
+    });
     let mut names: FxMap<Name, u32> = FxMap::default();
     let mut marks = [Marks::default(), Marks::default()];
     let mut regions: Vec<CoplanarRegion> = Vec::new();
@@ -1011,7 +1029,7 @@ mod tests {
     fn untouched_triangles_pass_through() {
         let m = cube(1.0);
         let ops = Operands { mesh: [&m, &m] };
-        let sub = subdivide(&ops, &[]).expect("subdivide");
+        let sub = subdivide(&ops, &[], [&[], &[]]).expect("subdivide");
         assert_eq!(sub.subs[0].len(), 12);
         assert!(sub.subs[0].iter().all(|s| s.cut == 0 && s.coplanar == 0));
         assert!(sub.on_both.iter().all(|&x| !x));
