@@ -266,9 +266,9 @@ fn solve(a: &Mesh, b: &Mesh, op: Op, cancel: Option<&AtomicBool>) -> Result<Mesh
     let sub = retriangulate::subdivide(&ops, &pairs, [&near[0], &near[1]])?;
     check_cancel(cancel)?;
     let solids = [solid::Solid::new(a), solid::Solid::new(b)];
-    let la = classify::label(&sub, 0, &solids[1])?;
-    check_cancel(cancel)?;
-    let lb = classify::label(&sub, 1, &solids[0])?;
+    // The two sides are independent, and much of each is one thread's work (patches).
+    let (la, lb) = rayon::join(|| classify::label(&sub, 0, &solids[1]), || classify::label(&sub, 1, &solids[0]));
+    let (la, lb) = (la?, lb?);
     check_cancel(cancel)?;
     assemble::assemble(&ops, &sub, [&la, &lb], op)
 }
