@@ -11,7 +11,6 @@
 //!   ulp); it takes their relation when all its corners are points of overlays of one relation.
 
 use crate::mesh::disjoint_sets::{disjoint_sets, find, union};
-use crate::mesh::vertex_sort::sort_by_first_vertex;
 use glam::DVec3;
 use rayon::prelude::*;
 
@@ -36,11 +35,24 @@ pub(crate) enum Label {
 pub(crate) fn label(sub: &Subdivision, side: usize, other: &Solid) -> Result<Vec<Label>, BooleanError> {
     let subs = &sub.subs[side];
     let patch_of = patches(subs);
-    // Sub-triangles grouped by patch, patches in order of their first sub-triangle.
-    let mut order: Vec<(u32, u32)> = patch_of.iter().enumerate().map(|(i, &p)| (p, i as u32)).collect();
-    sort_by_first_vertex(&mut order, |x| x.0);
-    let mut groups: Vec<&[(u32, u32)]> = order.chunk_by(|x, y| x.0 == y.0).collect();
-    groups.sort_by_key(|g| g[0].1);
+    // Sub-triangles grouped by patch by counting (a patch's id is its smallest sub-triangle, so groups
+    // come in order of their first sub-triangle, each listing its sub-triangles in order).
+    let mut start = vec![0u32; subs.len() + 1];
+    for &p in &patch_of {
+        start[p as usize + 1] += 1;
+    }
+    for i in 0..subs.len() {
+        start[i + 1] += start[i];
+    }
+    let mut next = start.clone();
+    let mut order: Vec<(u32, u32)> = vec![(0, 0); subs.len()];
+    for (i, &p) in patch_of.iter().enumerate() {
+        order[next[p as usize] as usize] = (p, i as u32);
+        next[p as usize] += 1;
+    }
+    drop((patch_of, next));
+    let groups: Vec<&[(u32, u32)]> =
+        start.windows(2).filter(|w| w[1] > w[0]).map(|w| &order[w[0] as usize..w[1] as usize]).collect();
     let labels: Vec<Result<Label, BooleanError>> =
         groups.par_iter().map(|g| patch_label(sub, subs, g, other, side)).collect();
     let mut out = vec![Label::Outside; subs.len()];
@@ -53,20 +65,62 @@ pub(crate) fn label(sub: &Subdivision, side: usize, other: &Solid) -> Result<Vec
     Ok(out)
 }
 
-/// Patch id (a representative sub-triangle) for every sub-triangle.
+/// Patch id (its smallest sub-triangle) for every sub-triangle. Half-edges are bucketed by their lower
+/// vertex (a counting pass: buckets hold a vertex's few edges), and an edge joins its two sub-triangles
+/// when it has exactly two half-edges, neither a cut.
 fn patches(subs: &[Sub]) -> Vec<u32> {
-    let mut half: Vec<(u32, u32, bool, u32)> = Vec::with_capacity(subs.len() * 3);
-    for (i, s) in subs.iter().enumerate() {
+    let nv = subs.iter().flat_map(|s| s.v).max().map_or(0, |m| m as usize + 1);
+    let edge = |s: &Sub, k: usize| (s.v[k].min(s.v[(k + 1) % 3]), s.v[k].max(s.v[(k + 1) % 3]));
+    let mut start = vec![0u32; nv + 1];
+    for s in subs {
         for k in 0..3 {
-            let (u, w) = (s.v[k], s.v[(k + 1) % 3]);
-            half.push((u.min(w), u.max(w), s.cut & (1 << k) != 0, i as u32));
+            start[edge(s, k).0 as usize + 1] += 1;
         }
     }
-    sort_by_first_vertex(&mut half, |h| h.0);
+    for v in 0..nv {
+        start[v + 1] += start[v];
+    }
+    // (higher vertex, sub-triangle · 2 + cut bit), by lower vertex.
+    let mut half: Vec<(u32, u32)> = vec![(0, 0); 3 * subs.len()];
+    let mut next = start.clone();
+    for (i, s) in subs.iter().enumerate() {
+        for k in 0..3 {
+            let (lo, hi) = edge(s, k);
+            half[next[lo as usize] as usize] = (hi, (i as u32) << 1 | u32::from(s.cut & (1 << k) != 0));
+            next[lo as usize] += 1;
+        }
+    }
+    drop(next);
     let mut parent = disjoint_sets(subs.len() as u32);
-    for g in half.chunk_by(|x, y| x.0 == y.0 && x.1 == y.1) {
-        if g.len() == 2 && !g[0].2 && !g[1].2 {
-            union(&mut parent, g[0].3, g[1].3);
+    let mut join = |x: u32, y: u32| {
+        if (x | y) & 1 == 0 {
+            union(&mut parent, x >> 1, y >> 1);
+        }
+    };
+    let mut sorted: Vec<(u32, u32)> = Vec::new();
+    for w in start.windows(2) {
+        let bucket = &half[w[0] as usize..w[1] as usize];
+        // A few edges: matched by scanning. Many (the centre of a cap fan): sorted by edge first.
+        if bucket.len() > 16 {
+            sorted.clear();
+            sorted.extend_from_slice(bucket);
+            sorted.sort_unstable();
+            for g in sorted.chunk_by(|a, b| a.0 == b.0) {
+                if let [(_, x), (_, y)] = *g {
+                    join(x, y);
+                }
+            }
+            continue;
+        }
+        for (j, &(hi, x)) in bucket.iter().enumerate() {
+            // The edge's first half-edge in the bucket speaks for it.
+            if bucket[..j].iter().any(|h| h.0 == hi) {
+                continue;
+            }
+            let mut rest = bucket[j + 1..].iter().filter(|h| h.0 == hi);
+            if let (Some(&(_, y)), None) = (rest.next(), rest.next()) {
+                join(x, y);
+            }
         }
     }
     (0..subs.len() as u32).map(|i| find(&mut parent, i)).collect()
