@@ -182,10 +182,13 @@ fn remove_caps(
     let micro2 = (size * RESOLUTION) * (size * RESOLUTION);
     let shortest =
         |t: &[u32; 3]| (0..3).map(|k| (p(t[(k + 1) % 3]) - p(t[k])).length_squared()).fold(f64::INFINITY, f64::min);
-    let is_cap =
-        |t: &[u32; 3]| *t != DEAD && (shortest(t) <= micro2 || crate::geom::collinear3d(p(t[0]), p(t[1]), p(t[2])));
+    // Only a fresh face can be exactly collinear: the others are input triangles with their input
+    // corners, which the operand check found to have a non-zero area.
+    let is_cap = |t: &[u32; 3], fresh: bool| {
+        *t != DEAD && (shortest(t) <= micro2 || fresh && crate::geom::collinear3d(p(t[0]), p(t[1]), p(t[2])))
+    };
     for _round in 0..8 {
-        let caps: Vec<usize> = (0..tris.len()).filter(|&f| is_cap(&tris[f])).collect();
+        let caps: Vec<usize> = (0..tris.len()).into_par_iter().filter(|&f| is_cap(&tris[f], fresh[f])).collect();
         if caps.is_empty() {
             break;
         }
@@ -203,7 +206,7 @@ fn remove_caps(
         let mut changed = false;
         for f in caps {
             let t = tris[f];
-            if !is_cap(&t) {
+            if !is_cap(&t, fresh[f]) {
                 continue;
             }
             let len = |k: usize| (p(t[(k + 1) % 3]) - p(t[k])).length_squared();
