@@ -225,11 +225,16 @@ impl<'a> Outgoing<'a> {
 
 /// Closed, edge-manifold, oriented and no pinched vertex (the topological half of a solid), in linear
 /// time and without the rest of the report: the kernel's check of its clean results.
+///
+/// The fan walks alone decide it. A walk that closes over all of a vertex's outgoing edges visits
+/// each once, so their destinations are distinct (a repeated half-edge, or a doubled reverse, repeats
+/// a destination at its origin); and each step finds the reverse of the edge entering the vertex in
+/// the triangle just left, so every half-edge (each enters its destination) has its reverse.
 pub(crate) fn is_closed_manifold(nv: usize, tris: &[[u32; 3]]) -> bool {
     let Some(out) = Outgoing::new(nv, tris) else {
         return false;
     };
-    (0..nv as u32).into_par_iter().with_min_len(4096).all(|v| out.unique_twins(v) && !out.pinched(v))
+    (0..nv as u32).into_par_iter().with_min_len(4096).all(|v| !out.pinched(v))
 }
 
 /// The topology of a mesh whose every directed edge occurs once and has its reverse once (closed,
@@ -442,7 +447,13 @@ mod tests {
         open.triangles.pop();
         let mut flipped = cube.clone();
         flipped.triangles[0].swap(1, 2);
-        for (m, expect) in [(&cube, true), (&two, true), (&pinched, false), (&open, false), (&flipped, false)] {
+        // One face twice (a doubled half-edge and a doubled reverse), and a face replaced by its mirror.
+        let mut doubled = cube.clone();
+        doubled.triangles.push(cube.triangles[0]);
+        let mut both = cube.clone();
+        both.triangles.push(flipped.triangles[0]);
+        let cases = [(&cube, true), (&two, true), (&pinched, false), (&open, false), (&flipped, false)];
+        for (m, expect) in cases.into_iter().chain([(&doubled, false), (&both, false)]) {
             let v = m.validity();
             assert_eq!(v.closed() && v.manifold() && v.oriented(), expect);
             assert_eq!(is_closed_manifold(m.positions.len(), &m.triangles), expect);
