@@ -106,7 +106,11 @@ impl<'a> Solid<'a> {
         let mut odd = false;
         for t in 0..self.mesh.triangles.len() {
             let c = self.mesh.corners(t);
-            if !segment_hits_box(p, q, &seg, &Aabb::from_points(c)) {
+            let b = Aabb::from_points(c);
+            // Both boxes are exact (minima and maxima of the coordinates), so a triangle the segment
+            // meets has a box overlapping the segment's without any margin: most are rejected by that
+            // before the slab test, which needs one for its rounded divisions.
+            if !seg.overlaps(&b) || !segment_hits_box(p, q, &seg, &b) {
                 continue;
             }
             match crossing(&c, p, q) {
