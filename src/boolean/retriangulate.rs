@@ -1026,6 +1026,25 @@ mod tests {
     }
 
     #[test]
+    fn only_vertices_near_the_other_side_are_keyed_by_coordinates() {
+        let m = cube(1.0);
+        let ops = Operands { mesh: [&m, &m] };
+        let (all, none) = (vec![true; m.positions.len()], vec![false; m.positions.len()]);
+        // Near: an A and a B vertex at one position are one vertex.
+        let keyed = subdivide(&ops, &[], [&all, &all]).expect("subdivide");
+        assert_eq!(keyed.positions.len(), 8);
+        assert_eq!(
+            keyed.subs[0].iter().map(|s| s.v).collect::<Vec<_>>(),
+            keyed.subs[1].iter().map(|s| s.v).collect::<Vec<_>>()
+        );
+        // Far (the broadphase found no pair near them): each is a vertex of its own, unhashed.
+        let apart = subdivide(&ops, &[], [&none, &all]).expect("subdivide");
+        assert_eq!(apart.positions.len(), 16);
+        assert!(apart.subs[0].iter().flat_map(|s| s.v).all(|v| v < 8));
+        assert!(apart.subs[1].iter().flat_map(|s| s.v).all(|v| v >= 8));
+    }
+
+    #[test]
     fn untouched_triangles_pass_through() {
         let m = cube(1.0);
         let ops = Operands { mesh: [&m, &m] };
