@@ -50,3 +50,48 @@ fn half_step_copy_seed_11_case_21() {
     let [u, i, d] = check_case(11, 21);
     assert!(u > 0.0 && i >= 0.0 && d >= 0.0, "{u} {i} {d}");
 }
+
+/// One operation of case `index` of the corpus of `seed`, checked: a solid (or empty) without
+/// self-intersections.
+fn check_op(seed: u64, index: usize, op: Op) -> Mesh {
+    let spec = cases::case_spec(seed, index);
+    let case = spec.build(None).unwrap_or_else(|e| panic!("{e}"));
+    let m = boolean(&case.a, &case.b, op).unwrap_or_else(|e| panic!("{} {op:?}: {e}", spec.name));
+    let v = m.validity();
+    assert!(m.is_empty() || v.is_solid(), "{} {op:?}: not a solid: {v:?}", spec.name);
+    assert_eq!(v.degenerate_triangles, 0, "{} {op:?}", spec.name);
+    let x = self_intersections(&m, Some(1));
+    assert!(x.is_empty(), "{} {op:?}: self-intersecting triangles {x:?}", spec.name);
+    m
+}
+
+/// Seed 0xC0FFEE, case 147: a ring of A's vertices lies, up to the rounding of r·cos θ, on B's cone, so
+/// A's ring edges run within an ulp of B's planes. Sub-triangles of both sides with the same corners
+/// (twins) sat inside larger patches that a test point labelled, and slivers between the surfaces were
+/// triangulated along different diagonals on each side, their test points misled by rounding: edges
+/// with one face. Twins now take their relation alone, twin regions (one polygon on both sides) whose
+/// labels disagree are coplanar, and soft patches where the result does not close are settled by
+/// their neighbours. Union and intersection are solids, and their volumes add up to the operands'.
+/// (The difference still fails: the result check finds ulp-scale triangles crossing.)
+#[test]
+fn ring_within_an_ulp_of_a_cone_seed_c0ffee_case_147() {
+    let case = cases::case_spec(0xC0FFEE, 147).build(None).unwrap_or_else(|e| panic!("{e}"));
+    let (u, i) = (check_op(0xC0FFEE, 147, Op::Union).volume(), check_op(0xC0FFEE, 147, Op::Intersection).volume());
+    let (va, vb) = (case.a.volume(), case.b.volume());
+    assert!(u > 0.0 && i > 0.0, "{u} {i}");
+    assert!((u + i - (va + vb)).abs() <= 1e-9 * (va + vb), "vol(A∪B)+vol(A∩B) = {} vs {}", u + i, va + vb);
+}
+
+/// Seed 1, case 335: B is A (a closed profile, 132 segments) moved down by 0.71875; B's top ring lies
+/// exactly, in the profile, on A's bottom cone, so the solids only touch along that ring: A ∩ B is
+/// empty and A − B is A. The slivers the rounded ring leaves between the surfaces were labelled by
+/// misled test points (edges with one or three faces). (The union, A and B touching along the ring,
+/// still fails: the faces around a ring edge do not alternate.)
+#[test]
+fn ring_contact_seed_1_case_335() {
+    let case = cases::case_spec(1, 335).build(None).unwrap_or_else(|e| panic!("{e}"));
+    assert!(check_op(1, 335, Op::Intersection).is_empty());
+    let d = check_op(1, 335, Op::Difference).volume();
+    let va = case.a.volume();
+    assert!((d - va).abs() <= 1e-9 * va, "vol(A−B) = {d} vs vol(A) = {va}");
+}

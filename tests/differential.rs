@@ -13,7 +13,9 @@
 //! - surface area and Euler characteristic (manifold3d's genus is 1 − χ/2 over the whole mesh)
 //!   against manifold3d, except where the exact and the ε-valid answers legitimately differ. Those
 //!   are the named rules of [`Rule`], one per case kind, each with an exact expectation derived
-//!   from how the case was built.
+//!   from how the case was built, and two waivers proven on the meshes themselves: manifold3d's
+//!   answer holds a zero-volume sheet ([`oracle_not_embedded`]), or lathe's exact answer touches
+//!   itself and manifold3d's perturbation bridged the contact ([`contact_perturbed`]).
 //!
 //! Reproduce one case with `LATHE_CASE=<name substring> cargo test --release --test differential`;
 //! run another corpus (fuzzing) with `LATHE_SEED=<u64 or 0x…>` and `LATHE_COUNT=<n>`.
@@ -409,6 +411,29 @@ fn oracle_not_embedded(lathe: &Mesh, manifold: &Mesh) -> bool {
     lathe.area() < manifold.area() && (has_fin(manifold) || !self_intersections(manifold, Some(1)).is_empty())
 }
 
+/// Rule `contact-perturbed`: where the exact result touches itself along a ring or at a point (seed 7
+/// case 1225, coaxial: a ring of vertices of A lies exactly on the wall of B, so A − B is two solid
+/// tori meeting along that ring), lathe splits the contact and manifold3d's symbolic perturbation
+/// opens bridges through it, each of which lowers χ by 2 and changes no volume or area beyond
+/// rounding. The difference in χ is accepted only when lathe's result demonstrably has such a contact
+/// and the numbers fit: lathe's mesh has distinct vertices at one position (the kernel names every
+/// point once, so only its split of a contact makes two), the areas agree, and manifold3d's χ is
+/// below lathe's by an even number, at most twice the number of split contact points. Volumes are
+/// compared strictly in every case.
+fn contact_perturbed(lathe: &Mesh, manifold: &Mesh) -> bool {
+    let split = split_contact_points(lathe);
+    let (ours, theirs) = (lathe.validity(), manifold.validity());
+    let drop = ours.euler - theirs.euler;
+    split > 0 && close(ours.area, theirs.area, ours.area) && drop > 0 && drop % 2 == 0 && drop as usize <= 2 * split
+}
+
+/// The number of positions held by more than one vertex of `m` (bitwise equal coordinates).
+fn split_contact_points(m: &Mesh) -> usize {
+    let mut keys: Vec<[u64; 3]> = m.positions.iter().map(|p| p.to_array().map(|x| (x + 0.0).to_bits())).collect();
+    keys.sort_unstable();
+    keys.chunk_by(|x, y| x == y).filter(|g| g.len() > 1).count()
+}
+
 /// True when two triangles on one edge of `m` face opposite ways to within 1e-9 (a dihedral angle
 /// below about 4.5e-5 rad): a zero-volume fin, folded too flat for the exact check to see a contact
 /// once its vertices were rounded. A measurement of manifold3d's output, never of lathe's.
@@ -453,6 +478,8 @@ fn booleans_match_manifold3d() {
             let ours = o.results.iter().find(|(x, _)| *x == op).map(|(_, m)| m);
             if ours.is_some_and(|m| oracle_not_embedded(m, &meshes[k])) {
                 waived.push(format!("{} {op:?}", c.cases[i].name));
+            } else if ours.is_some_and(|m| contact_perturbed(m, &meshes[k])) {
+                waived.push(format!("{} {op:?} (contact)", c.cases[i].name));
             } else {
                 o.errors.extend(what.into_iter().map(|w| format!("{w} (manifold3d's answer has no sheet)")));
             }
@@ -480,6 +507,31 @@ fn booleans_match_manifold3d() {
         waived.len(),
         waived.join(", ")
     );
+}
+
+/// Rule `contact-perturbed` excuses nothing without a contact lathe split, nor a χ that did not drop
+/// by an even number: two unit cubes touching along an edge (lathe's union splits the edge's two
+/// ends) against itself, against the same union with the split welded (χ one lower), and a plain
+/// cube against anything.
+#[test]
+fn contact_rule_needs_a_split_contact() {
+    use glam::DVec3;
+    let a = cases::cuboid(DVec3::ZERO, DVec3::ONE, TAG_A);
+    let b = cases::cuboid(DVec3::new(1.0, 1.0, 0.0), DVec3::new(2.0, 2.0, 1.0), TAG_B);
+    let u = boolean(&a, &b, Op::Union).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(split_contact_points(&u), 2);
+    assert!(!contact_perturbed(&u, &u));
+    let mut welded = u.clone();
+    let first: std::collections::HashMap<[u64; 3], u32> =
+        u.positions.iter().enumerate().rev().map(|(i, p)| (p.to_array().map(f64::to_bits), i as u32)).collect();
+    for t in welded.triangles.iter_mut() {
+        *t = t.map(|v| first[&u.positions[v as usize].to_array().map(f64::to_bits)]);
+    }
+    let welded = welded.without_unused_vertices();
+    assert_eq!(welded.validity().euler, u.validity().euler - 1);
+    assert!(!contact_perturbed(&u, &welded));
+    assert_eq!(split_contact_points(&a), 0);
+    assert!(!contact_perturbed(&a, &u));
 }
 
 /// The rules' expectations are themselves consistent with the volume identities.

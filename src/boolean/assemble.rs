@@ -19,7 +19,7 @@ use super::Op;
 use crate::mesh::{Mesh, SourceTag};
 
 /// Whether a sub-triangle of `side` with `label` is kept by `op`, and whether it is flipped.
-fn keep(op: Op, side: usize, label: Label) -> Option<bool> {
+pub(crate) fn keep(op: Op, side: usize, label: Label) -> Option<bool> {
     use Label::*;
     match (op, side, label) {
         (Op::Union, 0, Outside | CoplanarSame) | (Op::Union, 1, Outside) => Some(false),

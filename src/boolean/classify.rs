@@ -15,9 +15,11 @@ use crate::mesh::vertex_sort::sort_by_first_vertex;
 use glam::DVec3;
 use rayon::prelude::*;
 
+use super::assemble::keep;
 use super::error::BooleanError;
 use super::retriangulate::{Sub, Subdivision};
 use super::solid::{Side, Solid};
+use super::Op;
 
 /// The place of a sub-triangle relative to the other operand.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -32,8 +34,36 @@ pub(crate) enum Label {
     CoplanarOpposite,
 }
 
+/// One label per sub-triangle of both sides (A against `solids[1]`, B against `solids[0]`): twin
+/// regions reconciled ([`reconcile_twin_regions`]), then patches no exact test decided settled where
+/// the result does not close around them ([`settle_soft`]).
+pub(crate) fn label_both(sub: &Subdivision, solids: &[Solid; 2]) -> Result<[Vec<Label>; 2], BooleanError> {
+    let (a, b) = rayon::join(|| label(sub, 0, &solids[1]), || label(sub, 1, &solids[0]));
+    let mut labels = [a.labels, b.labels];
+    reconcile_twin_regions(sub, [&a.twins, &b.twins], &mut labels);
+    let soft: Vec<(usize, Vec<u32>, Option<BooleanError>)> = [a.soft, b.soft]
+        .into_iter()
+        .enumerate()
+        .flat_map(|(s, u)| u.into_iter().map(move |(g, e)| (s, g, e)))
+        .collect();
+    settle_soft(sub, &mut labels, soft)?;
+    Ok(labels)
+}
+
+/// The labels of one side, and the patches later steps look at again.
+struct SideLabels {
+    /// One per sub-triangle.
+    labels: Vec<Label>,
+    /// Patches that may be twin regions (see [`twin_region_candidate`]), as sub-triangle lists.
+    twins: Vec<Vec<u32>>,
+    /// Patches labelled by a test point inside a sub-triangle, not by an exact test, and those no test
+    /// point decided (label a placeholder, with the error to report should their neighbours not
+    /// decide them either).
+    soft: Vec<(Vec<u32>, Option<BooleanError>)>,
+}
+
 /// One label per sub-triangle of side `side`, tested against the other operand `other`.
-pub(crate) fn label(sub: &Subdivision, side: usize, other: &Solid) -> Result<Vec<Label>, BooleanError> {
+fn label(sub: &Subdivision, side: usize, other: &Solid) -> SideLabels {
     let subs = &sub.subs[side];
     let patch_of = patches(subs);
     // Sub-triangles grouped by patch, patches in order of their first sub-triangle.
@@ -41,16 +71,288 @@ pub(crate) fn label(sub: &Subdivision, side: usize, other: &Solid) -> Result<Vec
     sort_by_first_vertex(&mut order, |x| x.0);
     let mut groups: Vec<&[(u32, u32)]> = order.chunk_by(|x, y| x.0 == y.0).collect();
     groups.sort_by_key(|g| g[0].1);
-    let labels: Vec<Result<Label, BooleanError>> =
+    let labels: Vec<Result<(Label, bool), BooleanError>> =
         groups.par_iter().map(|g| patch_label(sub, subs, g, other, side)).collect();
     let mut out = vec![Label::Outside; subs.len()];
+    let mut soft = Vec::new();
     for (g, l) in groups.iter().zip(labels) {
-        let l = l?;
+        let l = match l {
+            Ok((l, true)) => l,
+            Ok((l, false)) => {
+                soft.push((g.iter().map(|x| x.1).collect(), None));
+                l
+            }
+            Err(e) => {
+                soft.push((g.iter().map(|x| x.1).collect(), Some(e)));
+                Label::Outside
+            }
+        };
         for &(_, i) in g.iter() {
-            out[i as usize] = l;
+            // A twin is on both surfaces whatever the rest of its patch is (see `patch_label`).
+            out[i as usize] = twin_label(subs[i as usize].twin).unwrap_or(l);
         }
     }
-    Ok(out)
+    let twins = groups
+        .iter()
+        .filter(|g| twin_region_candidate(sub, subs, g))
+        .map(|g| g.iter().map(|x| x.1).collect())
+        .collect();
+    SideLabels { labels: out, twins, soft }
+}
+
+/// At most this many soft patches are settled together (4^n label choices).
+const SETTLE_MAX: usize = 6;
+
+/// Soft patches — labelled by a test point inside a sub-triangle, or by none at all — are slivers
+/// when their test is wrong: every corner within rounding of both surfaces, the test point misled by
+/// the rounding of the corners, or exactly on the other surface (seed 0xC0FFEE case 147: a wall of
+/// one body passing, up to rounding, through the rim of the other's cap; triangles spanning two ulps
+/// between twins). An exact labelling closes the result for every operation: each edge has as many
+/// kept faces running one way as the other. Where an edge of a soft patch does not close, the soft
+/// patches on such edges (at most [`SETTLE_MAX`]) take the labels that close all their edges for all
+/// three operations, changing as few of them as possible (first in the order inside, outside,
+/// coplanar-same, -opposite). Exact labels never change. A patch no test decided keeps its error when
+/// nothing closes.
+fn settle_soft(
+    sub: &Subdivision,
+    labels: &mut [Vec<Label>; 2],
+    soft: Vec<(usize, Vec<u32>, Option<BooleanError>)>,
+) -> Result<(), BooleanError> {
+    if soft.is_empty() {
+        return Ok(());
+    }
+    let first_error = || soft.iter().find_map(|x| x.2.clone());
+    let key = |u: u32, w: u32| (u.min(w), u.max(w));
+    let edges_of = |v: [u32; 3]| (0..3).map(move |k| key(v[k], v[(k + 1) % 3]));
+    let patch_edges: Vec<Vec<(u32, u32)>> = soft
+        .iter()
+        .map(|(s, group, _)| {
+            let mut e: Vec<(u32, u32)> = group.iter().flat_map(|&i| edges_of(sub.subs[*s][i as usize].v)).collect();
+            e.sort_unstable();
+            e.dedup();
+            e
+        })
+        .collect();
+    // Every face (side, sub-triangle) on an edge of a soft patch; a vertex mask keeps the scan cheap.
+    let mut marked = vec![false; sub.positions.len()];
+    let mut around: std::collections::BTreeMap<(u32, u32), Vec<(usize, u32)>> = Default::default();
+    for &e in patch_edges.iter().flatten() {
+        marked[e.0 as usize] = true;
+        marked[e.1 as usize] = true;
+        around.entry(e).or_default();
+    }
+    for (s, subs) in sub.subs.iter().enumerate() {
+        for (i, x) in subs.iter().enumerate() {
+            if x.v.iter().filter(|&&v| marked[v as usize]).count() < 2 {
+                continue;
+            }
+            for e in edges_of(x.v) {
+                if let Some(f) = around.get_mut(&e) {
+                    f.push((s, i as u32));
+                }
+            }
+        }
+    }
+    let closes = |labels: &[Vec<Label>; 2], e: (u32, u32)| {
+        [Op::Union, Op::Intersection, Op::Difference].iter().all(|&op| {
+            let mut net = 0i32;
+            for &(s, i) in &around[&e] {
+                let v = sub.subs[s][i as usize].v;
+                if let Some(flip) = keep(op, s, labels[s][i as usize]) {
+                    let k = (0..3).find(|&k| key(v[k], v[(k + 1) % 3]) == e).unwrap_or(0);
+                    net += if (v[k] < v[(k + 1) % 3]) != flip { 1 } else { -1 };
+                }
+            }
+            net == 0
+        })
+    };
+    let open: Vec<usize> = (0..soft.len()).filter(|&p| patch_edges[p].iter().any(|&e| !closes(labels, e))).collect();
+    if open.is_empty() {
+        return Ok(());
+    }
+    // Open patches sharing an edge are settled together; clusters apart, independently.
+    let mut parent = disjoint_sets(open.len() as u32);
+    let mut by_edge: Vec<((u32, u32), u32)> =
+        open.iter().enumerate().flat_map(|(j, &p)| patch_edges[p].iter().map(move |&e| (e, j as u32))).collect();
+    by_edge.sort_unstable();
+    for g in by_edge.chunk_by(|x, y| x.0 == y.0) {
+        for w in g.windows(2) {
+            union(&mut parent, w[0].1, w[1].1);
+        }
+    }
+    let mut clusters: Vec<(u32, usize)> = (0..open.len()).map(|j| (find(&mut parent, j as u32), open[j])).collect();
+    clusters.sort_unstable();
+    let mut all_closed = true;
+    for cluster in clusters.chunk_by(|x, y| x.0 == y.0) {
+        let members: Vec<usize> = cluster.iter().map(|x| x.1).collect();
+        let ok = members.len() <= SETTLE_MAX && settle_cluster(sub, labels, &soft, &patch_edges, &members, &closes);
+        all_closed &= ok;
+    }
+    if all_closed {
+        return Ok(());
+    }
+    first_error().map_or(Ok(()), Err)
+}
+
+/// Settles one cluster of open soft patches (indices `members` into `soft`): the labels, fewest changes
+/// first, under which every edge of the cluster closes (`closes`); `false`, labels as they were, when
+/// none does.
+fn settle_cluster(
+    sub: &Subdivision,
+    labels: &mut [Vec<Label>; 2],
+    soft: &[(usize, Vec<u32>, Option<BooleanError>)],
+    patch_edges: &[Vec<(u32, u32)>],
+    members: &[usize],
+    closes: &impl Fn(&[Vec<Label>; 2], (u32, u32)) -> bool,
+) -> bool {
+    use Label::*;
+    // The non-twin sub-triangles of each patch (twins keep their relation) and its label choices, its
+    // current label first.
+    let own: Vec<(usize, Vec<u32>)> = members
+        .iter()
+        .map(|&p| {
+            let (s, group, _) = &soft[p];
+            (*s, group.iter().copied().filter(|&i| sub.subs[*s][i as usize].twin == 0).collect())
+        })
+        .collect();
+    let choices: Vec<[Label; 4]> = own
+        .iter()
+        .map(|(s, o)| {
+            let now = o.first().map_or(Outside, |&i| labels[*s][i as usize]);
+            let mut c = [now; 4];
+            let mut k = 1;
+            for l in [Inside, Outside, CoplanarSame, CoplanarOpposite] {
+                if l != now && k < 4 {
+                    c[k] = l;
+                    k += 1;
+                }
+            }
+            c
+        })
+        .collect();
+    let mut edges: Vec<(u32, u32)> = members.iter().flat_map(|&p| patch_edges[p].iter().copied()).collect();
+    edges.sort_unstable();
+    edges.dedup();
+    let n = members.len();
+    let set = |labels: &mut [Vec<Label>; 2], x: usize| {
+        for (j, (s, o)) in own.iter().enumerate() {
+            let l = choices[j][(x >> (2 * j)) & 3];
+            for &i in o {
+                labels[*s][i as usize] = l;
+            }
+        }
+    };
+    // Assignments as base-4 numbers (digit j: choice of patch j), fewest changes first.
+    let changes = |x: usize| (0..n).filter(|&j| (x >> (2 * j)) & 3 != 0).count();
+    let mut assignments: Vec<usize> = (1..1usize << (2 * n)).collect();
+    assignments.sort_by_key(|&x| (changes(x), x));
+    for x in assignments {
+        set(labels, x);
+        if edges.iter().all(|&e| closes(labels, e)) {
+            return true;
+        }
+    }
+    set(labels, 0);
+    false
+}
+
+/// Patches larger than this are never twin regions (those are slivers rounding made: a few triangles).
+const TWIN_REGION_MAX: usize = 64;
+
+/// A patch that can be a twin region: small, every sub-triangle made by the kernel, every corner a
+/// point on both surfaces.
+fn twin_region_candidate(sub: &Subdivision, subs: &[Sub], group: &[(u32, u32)]) -> bool {
+    group.len() <= TWIN_REGION_MAX
+        && group.iter().all(|&(_, i)| {
+            let s = &subs[i as usize];
+            s.fresh && s.v.iter().all(|&v| sub.on_both[v as usize])
+        })
+}
+
+/// The boundary of a patch (sub-triangle indices `group` of `subs`) as directed edges sorted by their
+/// undirected key; `None` when it is not a plain oriented surface (an edge twice one way).
+fn boundary(subs: &[Sub], group: &[u32]) -> Option<Vec<([u32; 2], bool)>> {
+    let mut half: Vec<([u32; 2], bool)> = Vec::with_capacity(group.len() * 3);
+    for &i in group {
+        let v = subs[i as usize].v;
+        for k in 0..3 {
+            let (u, w) = (v[k], v[(k + 1) % 3]);
+            half.push(([u.min(w), u.max(w)], u < w));
+        }
+    }
+    half.sort_unstable();
+    let mut out = Vec::new();
+    for g in half.chunk_by(|x, y| x.0 == y.0) {
+        match g {
+            [one] => out.push(*one),
+            [x, y] if x.1 != y.1 => {}
+            _ => return None,
+        }
+    }
+    Some(out)
+}
+
+/// Where a patch of A and a patch of B have the same boundary (the same cycle of named points, both
+/// ways bounded by cuts) and every corner of both is on both surfaces, they are a *twin region*: two
+/// triangulations of one polygon, which only rounding can have told apart (seed 0xC0FFEE case 147,
+/// seed 1 case 335: a ring edge of one body lying, up to the rounding of its vertices, in the plane of
+/// the other's wall; the sliver between the two surfaces is narrower than an ulp, and spade cut the
+/// quad on each side along a different diagonal). Each patch was labelled by a test point of its own,
+/// and exactly those labels agree: with equal orientations one region lies inside the other solid and
+/// the other outside (or both on it), with opposite ones both inside (a lens) or both outside. A
+/// test point in a sliver can be misled by the rounding of its corners, so labels that disagree are
+/// replaced by the relation the boundary shows — coplanar-same or -opposite, the zero-width region it
+/// is up to that rounding. Labels that agree stay (a real lens of crossing ridges has a twin boundary
+/// too).
+fn reconcile_twin_regions(sub: &Subdivision, twins: [&[Vec<u32>]; 2], labels: &mut [Vec<Label>; 2]) {
+    use Label::*;
+    if twins[0].is_empty() || twins[1].is_empty() {
+        return;
+    }
+    let keyed = |s: usize| -> Vec<(Vec<[u32; 2]>, Vec<bool>, usize)> {
+        let mut v: Vec<_> = twins[s]
+            .iter()
+            .enumerate()
+            .filter_map(|(g, group)| {
+                let b = boundary(&sub.subs[s], group)?;
+                Some((b.iter().map(|x| x.0).collect(), b.iter().map(|x| x.1).collect(), g))
+            })
+            .collect();
+        v.sort();
+        v
+    };
+    let (ka, kb) = (keyed(0), keyed(1));
+    for (edges, dir_b, gb) in &kb {
+        let lo = ka.partition_point(|x| x.0 < *edges);
+        for (_, dir_a, ga) in ka[lo..].iter().take_while(|x| x.0 == *edges) {
+            let same = dir_a == dir_b;
+            if !same && dir_a.iter().zip(dir_b).any(|(x, y)| x == y) {
+                continue;
+            }
+            // The label of the patch, not of its twins (which take their relation anyway).
+            let of = |s: usize, g: &[u32]| {
+                g.iter().find(|&&i| sub.subs[s][i as usize].twin == 0).map(|&i| labels[s][i as usize])
+            };
+            let (Some(la), Some(lb)) = (of(0, &twins[0][*ga]), of(1, &twins[1][*gb])) else {
+                continue;
+            };
+            let agree = match (same, la, lb) {
+                (true, Inside, Outside) | (true, Outside, Inside) | (true, CoplanarSame, CoplanarSame) => true,
+                (false, Inside, Inside) | (false, Outside, Outside) | (false, CoplanarOpposite, CoplanarOpposite) => {
+                    true
+                }
+                _ => false,
+            };
+            if !agree {
+                let l = if same { CoplanarSame } else { CoplanarOpposite };
+                for (s, g) in [(0, &twins[0][*ga]), (1, &twins[1][*gb])] {
+                    for &i in g {
+                        labels[s][i as usize] = l;
+                    }
+                }
+            }
+        }
+    }
 }
 
 /// Patch id (a representative sub-triangle) for every sub-triangle.
@@ -65,11 +367,23 @@ fn patches(subs: &[Sub]) -> Vec<u32> {
     sort_by_first_vertex(&mut half, |h| h.0);
     let mut parent = disjoint_sets(subs.len() as u32);
     for g in half.chunk_by(|x, y| x.0 == y.0 && x.1 == y.1) {
-        if g.len() == 2 && !g[0].2 && !g[1].2 {
+        // Twins (see `retriangulate::mark_twins`) are on both surfaces whatever their neighbours are:
+        // a patch stops where twins begin.
+        let twin = |h: &(u32, u32, bool, u32)| subs[h.3 as usize].twin;
+        if g.len() == 2 && !g[0].2 && !g[1].2 && twin(&g[0]) == twin(&g[1]) {
             union(&mut parent, g[0].3, g[1].3);
         }
     }
     (0..subs.len() as u32).map(|i| find(&mut parent, i)).collect()
+}
+
+/// The relation of a twin sub-triangle (`Sub::twin`): `None` for one that is not a twin.
+fn twin_label(twin: u8) -> Option<Label> {
+    match twin {
+        1 => Some(Label::CoplanarSame),
+        2 => Some(Label::CoplanarOpposite),
+        _ => None,
+    }
 }
 
 fn area2(p: &[DVec3], s: &Sub) -> f64 {
@@ -84,8 +398,22 @@ fn patch_label(
     group: &[(u32, u32)],
     other: &Solid,
     side: usize,
-) -> Result<Label, BooleanError> {
+) -> Result<(Label, bool), BooleanError> {
     let p = &sub.positions;
+    // Every sub-triangle a twin (same corners on the other side, see `retriangulate::mark_twins`): the
+    // patch is on both surfaces, a sliver rounding closed between surfaces an ulp apart. Twins inside a
+    // larger patch take their relation alone (`label`), and the rest of the patch is labelled without
+    // them: a twin's corners and centroid lie on the other surface, so it can tell nothing.
+    let twin = subs[group[0].1 as usize].twin;
+    if twin != 0 && group.iter().all(|&(_, i)| subs[i as usize].twin == twin) {
+        return Ok((twin_label(twin).unwrap_or(Label::Outside), true));
+    }
+    let group: Vec<(u32, u32)> = group.iter().copied().filter(|&(_, i)| subs[i as usize].twin == 0).collect();
+    let group = &group[..];
+    if group.is_empty() {
+        // Twins of both relations only: each takes its own (`label`).
+        return Ok((Label::Outside, true));
+    }
     let mut by_area: Vec<(f64, u32)> = group.iter().map(|&(_, i)| (area2(p, &subs[i as usize]), i)).collect();
     // Largest area first, lower index on ties. The full sort (costly on the huge untouched patches)
     // waits until the exact tests have failed.
@@ -103,19 +431,13 @@ fn patch_label(
         .filter_map(|&(area, i)| coplanar(subs[i as usize].coplanar).map(|l| ((area, i), l)))
         .min_by(|x, y| order(&x.0, &y.0));
     if let Some((_, l)) = in_overlay {
-        return Ok(l);
-    }
-    // Every sub-triangle also one of the other side's (same corners, see `retriangulate::mark_twins`):
-    // the patch is on both surfaces, a sliver rounding closed between surfaces an ulp apart.
-    let twin = subs[group[0].1 as usize].twin;
-    if twin != 0 && group.iter().all(|&(_, i)| subs[i as usize].twin == twin) {
-        return Ok(coplanar(twin).unwrap_or(Label::Outside));
+        return Ok((l, true));
     }
     let exact = group.iter().flat_map(|&(_, i)| subs[i as usize].v).find(|&v| !sub.on_both[v as usize]);
     if let Some(v) = exact {
         match other.side_of(p[v as usize]) {
-            Some(Side::Inside) => return Ok(Label::Inside),
-            Some(Side::Outside) => return Ok(Label::Outside),
+            Some(Side::Inside) => return Ok((Label::Inside, true)),
+            Some(Side::Outside) => return Ok((Label::Outside, true)),
             _ => {}
         }
     }
@@ -125,13 +447,13 @@ fn patch_label(
         let s = &subs[i as usize];
         let [a, b, c] = s.v.map(|v| p[v as usize]);
         match other.side_of((a + b + c) / 3.0) {
-            Some(Side::Inside) => return Ok(Label::Inside),
-            Some(Side::Outside) => return Ok(Label::Outside),
+            Some(Side::Inside) => return Ok((Label::Inside, false)),
+            Some(Side::Outside) => return Ok((Label::Outside, false)),
             // Exactly on the other surface, and every corner a point of overlays of one relation: a
             // sliver of overlays that rounding split off (narrower than one ulp).
             Some(Side::OnSurface) => {
                 if let Some(l) = coplanar(s.near_coplanar) {
-                    return Ok(l);
+                    return Ok((l, false));
                 }
             }
             None => {}

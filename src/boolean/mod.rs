@@ -264,9 +264,7 @@ fn solve(a: &Mesh, b: &Mesh, op: Op, cancel: Option<&AtomicBool>) -> Result<Mesh
     let sub = retriangulate::subdivide(&ops, &pairs)?;
     check_cancel(cancel)?;
     let solids = [solid::Solid::new(a), solid::Solid::new(b)];
-    let la = classify::label(&sub, 0, &solids[1])?;
-    check_cancel(cancel)?;
-    let lb = classify::label(&sub, 1, &solids[0])?;
+    let [la, lb] = classify::label_both(&sub, &solids)?;
     check_cancel(cancel)?;
     assemble::assemble(&ops, &sub, [&la, &lb], op)
 }
