@@ -500,8 +500,8 @@ fn booleans_match_manifold3d() {
     }
     assert!(failures.is_empty(), "{} of {} cases:\n{}", failures.len(), c.cases.len(), failures.join("\n"));
     eprintln!(
-        "{} cases x 3 ops match manifold3d (lathe {lathe_seconds:.1} s, oracle {:.1} s); rule oracle-not-embedded \
-         waived area/χ on {} ops: {}",
+        "{} cases x 3 ops match manifold3d (lathe {lathe_seconds:.1} s, oracle {:.1} s); rules oracle-not-embedded and \
+         contact-perturbed waived area/χ on {} ops: {}",
         c.cases.len(),
         c.oracle_seconds,
         waived.len(),

@@ -475,6 +475,49 @@ mod tests {
     }
 
     #[test]
+    fn a_patch_boundary_is_its_outer_cycle() {
+        // A quad 0-1-2-3 cut along its diagonal 0-2: the diagonal runs both ways and is not boundary.
+        let subs = [sub([0, 1, 2], 0), sub([0, 2, 3], 0)];
+        let b = boundary(&subs, &[0, 1]).expect("an oriented patch");
+        assert_eq!(b, vec![([0, 1], true), ([0, 3], false), ([1, 2], true), ([2, 3], true)]);
+        // Two faces running one way along an edge: not a plain surface.
+        let folded = [sub([0, 1, 2], 0), sub([0, 1, 3], 0)];
+        assert_eq!(boundary(&folded, &[0, 1]), None);
+    }
+
+    #[test]
+    fn twin_regions_whose_labels_disagree_become_coplanar() {
+        // The quad 0-1-2-3 on both sides, cut along 0-2 on A and along 1-3 on B, every corner on both
+        // surfaces; B's copy in the same orientation, then in the opposite one.
+        let quad = |flip: bool| {
+            let t = |v: [u32; 3]| if flip { [v[0], v[2], v[1]] } else { v };
+            Subdivision {
+                positions: vec![DVec3::ZERO, DVec3::X, DVec3::new(1.0, 1.0, 0.0), DVec3::Y],
+                on_both: vec![true; 4],
+                subs: [
+                    vec![sub([0, 1, 2], 0b110), sub([0, 2, 3], 0b011)],
+                    vec![sub(t([0, 1, 3]), 0), sub(t([1, 2, 3]), 0)],
+                ],
+            }
+        };
+        let groups: [&[Vec<u32>]; 2] = [&[vec![0, 1]], &[vec![0, 1]]];
+        let run = |flip: bool, la: Label, lb: Label| {
+            let mut labels = [vec![la; 2], vec![lb; 2]];
+            reconcile_twin_regions(&quad(flip), groups, &mut labels);
+            (labels[0][0], labels[1][1])
+        };
+        use Label::*;
+        // Same orientation: both inside each other is impossible, one inside and one outside is a
+        // consistent answer (the surfaces an ulp apart) and stays.
+        assert_eq!(run(false, Inside, Inside), (CoplanarSame, CoplanarSame));
+        assert_eq!(run(false, Inside, Outside), (Inside, Outside));
+        // Opposite orientations: a lens (both inside) or a gap (both outside) stays; a mixed answer
+        // becomes the zero-width contact.
+        assert_eq!(run(true, Inside, Inside), (Inside, Inside));
+        assert_eq!(run(true, Outside, Inside), (CoplanarOpposite, CoplanarOpposite));
+    }
+
+    #[test]
     fn patches_stop_at_cut_edges_only() {
         // A strip of four triangles 0-1-2-3 along edges (1,2), (2,3), (3,4); the middle edge is cut.
         let subs = [sub([0, 1, 2], 0), sub([2, 1, 3], 0b100), sub([2, 3, 4], 0b001), sub([4, 3, 5], 0)];

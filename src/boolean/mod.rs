@@ -30,7 +30,11 @@
 //! * a patch with no input vertex off the other surface and no sub-triangle inside one coplanar overlay
 //!   is tested at the centroid of its largest sub-triangles; a centroid exactly on the other surface
 //!   takes the relation of the overlays its corners belong to (a sliver narrower than one ulp,
-//!   `classify`);
+//!   `classify`). Such test points can be misled by the rounding of a sliver's corners, so: a
+//!   sub-triangle both sides hold with the same corners (a twin) takes its relation alone; a patch of
+//!   A and one of B with the same boundary of named points whose labels disagree are coplanar; and
+//!   where the result would not close around a patch labelled by a centroid (or by nothing), the few
+//!   such patches there take the labels that close it for all three operations (`classify`);
 //! * the result is repaired where rounding made a triangle exactly collinear (edge flip) or an edge
 //!   shorter than 2⁻⁴² of the model size (edge collapse under the link condition, also where two names
 //!   rounded onto one point folded a fan shut), and faces around a non-manifold edge are paired by angle
