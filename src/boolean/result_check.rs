@@ -16,7 +16,14 @@
 //! decided in a few float-filtered `orient2d` when the two share an edge or a vertex.
 //!
 //! The decision is [`triangles_meet_improperly`], behind exact shortcuts that only ever prove a pair
-//! proper ([`proven_proper`]).
+//! proper ([`proven_proper`]). Fixed directions cannot part a cone sliver from the cap slivers a
+//! few wedges away where it hangs over their annulus at a ring (on the 2048-segment coaxial
+//! revolve, a million of the 1.4 million pairs whose bounds overlap share no vertex), but each
+//! triangle's own normal and edge normals can: four such axes per triangle ([`Axes`]), computed
+//! once, prove 99% of those pairs apart in a few float dot products with a proven rounding bound.
+//! A pair sharing one vertex is proper when one triangle's other corners lie strictly on one side
+//! of the other's plane ([`beyond_plane`], a float filter): that took the exact test from 50k
+//! pairs to 4k there.
 
 use glam::{DVec2, DVec3};
 use rayon::prelude::*;
@@ -68,8 +75,12 @@ pub(crate) fn check_fresh_triangles(m: &Mesh, fresh: &[bool]) -> Result<(), Bool
     let ids: Vec<[u32; 3]> = order.iter().map(|&t| m.triangles[t as usize]).collect();
     let pts: Vec<[DVec3; 3]> = order.iter().map(|&t| corners(t)).collect();
     let lfresh: Vec<bool> = order.iter().map(|&t| fresh[t as usize]).collect();
+    let reach = pts.iter().flatten().fold(0.0f64, |r, p| r.max(p.abs().max_element()));
+    let err = Axes::rounding(reach);
+    let axes: Vec<Axes> = pts.par_iter().map(|t| Axes::of(t, err)).collect();
     let decide = |i: usize, j: usize| -> bool {
-        !proven_proper(&ids[i], &pts[i], &ids[j], &pts[j]) && triangles_meet_improperly(&pts[i], &pts[j])
+        !proven_proper(&ids[i], &pts[i], &axes[i], &ids[j], &pts[j], &axes[j], err)
+            && triangles_meet_improperly(&pts[i], &pts[j])
     };
     // Every pair is visited once; the reported one is the least, whatever the number of threads.
     let found: Option<(u32, u32)> = tree
@@ -165,22 +176,31 @@ fn dominant_projection(t: &[DVec3; 3]) -> usize {
     }
 }
 
-/// A sufficient exact test that result triangles `t` and `u` (vertex ids, corners) meet properly,
-/// by the vertex ids they share; `false` decides nothing. Each case is a few float-filtered
-/// `orient2d` in a coordinate projection `P`, settling the neighbours of a smooth or flat surface
-/// without the general test's 3D predicates. The common argument: a common point `x` of `t` and `u`
-/// projects to a common point of `P(t)` and `P(u)`.
-/// * no id shared: a line through an edge of `P(t)` or `P(u)` with that triangle's third corner
-///   strictly on one side and the other triangle strictly on the other: the projections are
-///   disjoint, so are the triangles; else a separating axis in space ([`separated`]);
-/// * one id `v` shared: a line through `P(v)` with one triangle's other corners strictly on one side
-///   and the other's on the closed other side: `P(t) ∩ P(u) = {P(v)}`, and where `P(t)` is not
-///   degenerate `P` is injective on `t`'s plane, so `x = v`, which both share;
+/// A sufficient exact test that result triangles `t` and `u` (vertex ids, corners, [`Axes`]) meet
+/// properly, by the vertex ids they share; `false` decides nothing. Each case is a few float
+/// tests with proven rounding bounds or float-filtered `orient2d` in a coordinate projection `P`,
+/// settling the neighbours of a smooth or flat surface without the general test's exact 3D
+/// predicates. The common argument of the `P` tests: a common point `x` of `t` and `u` projects to a
+/// common point of `P(t)` and `P(u)`.
+/// * no id shared: one triangle's [`Axes`] separate the other (the long slivers of revolved bodies
+///   beside each other, on one plane or hanging over one another at a ring, are apart across their
+///   own edges and normal: 99% of those pairs on the coaxial revolve); else a line through an edge
+///   of `P(t)` or `P(u)` with that triangle's third corner strictly on one side and the other
+///   triangle strictly on the other: the projections are disjoint, so are the triangles; else a
+///   separating axis in space ([`separated`]);
+/// * one id `v` shared: one triangle's other corners strictly on one side of the other's plane
+///   ([`beyond_plane`]: it meets that plane, so the other triangle, only at `v`); else a line
+///   through `P(v)` with one triangle's other corners strictly on one side and the other's on the
+///   closed other side: `P(t) ∩ P(u) = {P(v)}`, and where `P(t)` is not degenerate `P` is injective
+///   on `t`'s plane, so `x = v`, which both share;
 /// * an edge shared: see [`edge_pair_is_proper`].
-fn proven_proper(t: &[u32; 3], ct: &[DVec3; 3], u: &[u32; 3], cu: &[DVec3; 3]) -> bool {
+fn proven_proper(t: &[u32; 3], ct: &[DVec3; 3], at: &Axes, u: &[u32; 3], cu: &[DVec3; 3], au: &Axes, err: f64) -> bool {
     let in_u = t.map(|v| u.contains(&v));
     match in_u.iter().filter(|&&s| s).count() {
         0 => {
+            if at.separate(cu, err) || au.separate(ct, err) {
+                return true;
+            }
             let f = PROJECTIONS[dominant_projection(ct)];
             let (pt, pu) = (ct.map(f), cu.map(f));
             separated_by_an_edge(&pt, &pu) || separated_by_an_edge(&pu, &pt) || separated(ct, cu)
@@ -188,9 +208,14 @@ fn proven_proper(t: &[u32; 3], ct: &[DVec3; 3], u: &[u32; 3], cu: &[DVec3; 3]) -
         1 => {
             let i = (0..3).find(|&k| in_u[k]).unwrap_or(0);
             let j = (0..3).find(|&k| u[k] == t[i]).unwrap_or(0);
+            let (o1, o2) = (cu[(j + 1) % 3], cu[(j + 2) % 3]);
+            let (p1, p2) = (ct[(i + 1) % 3], ct[(i + 2) % 3]);
+            if beyond_plane(ct, o1, o2) || beyond_plane(cu, p1, p2) {
+                return true;
+            }
             let f = PROJECTIONS[dominant_projection(ct)];
-            let (v, t1, t2) = (f(ct[i]), f(ct[(i + 1) % 3]), f(ct[(i + 2) % 3]));
-            let (u1, u2) = (f(cu[(j + 1) % 3]), f(cu[(j + 2) % 3]));
+            let (v, t1, t2) = (f(ct[i]), f(p1), f(p2));
+            let (u1, u2) = (f(o1), f(o2));
             if orient2d(v, t1, t2) == Sign::Zero {
                 return false;
             }
@@ -209,6 +234,32 @@ fn proven_proper(t: &[u32; 3], ct: &[DVec3; 3], u: &[u32; 3], cu: &[DVec3; 3]) -
         }
         _ => false,
     }
+}
+
+/// Points `p` and `q` lie strictly on one side of the plane of `t`, proven by a float filter
+/// (Shewchuk's error bound for `orient3d`'s float evaluation, with room to spare); `false` when the
+/// filter cannot tell, never an exact evaluation (the coplanar neighbours this is asked about would
+/// all take the slow path). A triangle with a corner on `t`'s plane and the other two strictly on one
+/// side meets that plane, hence `t`, only at that corner.
+fn beyond_plane(t: &[DVec3; 3], p: DVec3, q: DVec3) -> bool {
+    let side = |d: DVec3| {
+        let (a, b, c) = (t[0] - d, t[1] - d, t[2] - d);
+        let det = a.x * (b.y * c.z - b.z * c.y) + b.x * (c.y * a.z - c.z * a.y) + c.x * (a.y * b.z - a.z * b.y);
+        let permanent = a.x.abs() * ((b.y * c.z).abs() + (b.z * c.y).abs())
+            + b.x.abs() * ((c.y * a.z).abs() + (c.z * a.y).abs())
+            + c.x.abs() * ((a.y * b.z).abs() + (a.z * b.y).abs());
+        // Shewchuk's bound is (7 + 56ε)ε · permanent, ε = 2⁻⁵³ (7.8e-16); the floor covers underflow.
+        let bound = 1e-15 * permanent + 1e-300;
+        if det > bound {
+            1
+        } else if det < -bound {
+            -1
+        } else {
+            0
+        }
+    };
+    let s = side(p);
+    s != 0 && side(q) == s
 }
 
 /// Bound on the relative rounding error of a float dot product of two 3-vectors (γ₃ = 3u/(1 − 3u)
@@ -237,6 +288,57 @@ fn separated(t: &[DVec3; 3], u: &[DVec3; 3]) -> bool {
         lu - ru > ht + rt || lt - rt > hu + ru
     };
     apart(et[0].cross(et[1])) || apart(eu[0].cross(eu[1])) || et.iter().any(|&e| eu.iter().any(|&f| apart(e.cross(f))))
+}
+
+/// Four separating axes of a triangle (its normal, the normals of its edges in its plane) with its
+/// extent along each, for a float test that only ever proves two triangles apart. An axis is any
+/// float vector (here a unit vector rounded to f32, used exactly in f64); the extents are widened by
+/// a bound on the rounding of every dot product of an axis with a point of the mesh
+/// ([`Axes::rounding`]) and rounded outwards to f32, and the other triangle's corners are projected
+/// with the same bound, so a gap between the widened intervals is a gap between the exact ones.
+#[derive(Clone, Copy)]
+struct Axes {
+    axis: [[f32; 3]; 4],
+    range: [[f32; 2]; 4],
+}
+
+impl Axes {
+    /// The rounding bound of a float dot product of an axis with a point whose coordinates are at
+    /// most `reach` in magnitude: `γ₃ Σ |aᵢ pᵢ| ≤ γ₃ |a|₁ reach`, and `|a|₁ ≤ √3 (1 + 2⁻²³) < 2` for a
+    /// unit vector rounded to f32 ([`DOT_REL_ERR`] is three times γ₃, for the rounding of the bound
+    /// and of the comparisons).
+    fn rounding(reach: f64) -> f64 {
+        2.0 * reach * DOT_REL_ERR + 1e-300
+    }
+
+    /// The axes of `t`, with extents widened by `err` ([`Axes::rounding`]).
+    fn of(t: &[DVec3; 3], err: f64) -> Axes {
+        let n = (t[1] - t[0]).cross(t[2] - t[0]).normalize_or_zero();
+        let dirs = [n, n.cross(t[1] - t[0]), n.cross(t[2] - t[1]), n.cross(t[0] - t[2])];
+        let mut out = Axes { axis: [[0.0; 3]; 4], range: [[0.0; 2]; 4] };
+        for (k, d) in dirs.into_iter().enumerate() {
+            let d = d.normalize_or_zero();
+            out.axis[k] = [d.x as f32, d.y as f32, d.z as f32];
+            let a = out.axis(k);
+            let s = t.map(|p| a.dot(p));
+            out.range[k] = [f32_below(s[0].min(s[1]).min(s[2]) - err), f32_above(s[0].max(s[1]).max(s[2]) + err)];
+        }
+        out
+    }
+
+    fn axis(&self, k: usize) -> DVec3 {
+        DVec3::new(self.axis[k][0] as f64, self.axis[k][1] as f64, self.axis[k][2] as f64)
+    }
+
+    /// True when one of the axes proves `u` apart from the triangle; `err` as in [`Axes::of`].
+    fn separate(&self, u: &[DVec3; 3], err: f64) -> bool {
+        (0..4).any(|k| {
+            let a = self.axis(k);
+            let (s0, s1, s2) = (a.dot(u[0]), a.dot(u[1]), a.dot(u[2]));
+            let (lo, hi) = (s0.min(s1).min(s2), s0.max(s1).max(s2));
+            lo - err > self.range[k][1] as f64 || hi + err < self.range[k][0] as f64
+        })
+    }
 }
 
 /// Some edge line of `a` has `a`'s third corner strictly on one side and all of `b` strictly on
@@ -291,38 +393,51 @@ const AROUND: [(f64, f64); 14] = [
 
 /// A box and the extents along [`AROUND`], each widened by the rounding of its projections and
 /// rounded outwards to f32 (half the memory), so it holds its triangles exactly: two bounds that do
-/// not overlap hold no common point.
+/// not overlap hold no common point. The f32 extents (lanes 0–13 along [`AROUND`], 14 and 15 along
+/// x and z, their box's extents rounded outwards) sit in two arrays of 16 so that the overlap test
+/// compiles to a few vector comparisons: it runs once per pair the hierarchy leaves, millions of
+/// times on a 2048-segment revolve.
 #[derive(Clone, Copy)]
 struct Bound {
     bbox: Aabb,
-    slab: [[f32; 2]; 14],
+    lo: [f32; 16],
+    hi: [f32; 16],
 }
 
 impl Bound {
-    const EMPTY: Bound = Bound { bbox: Aabb::EMPTY, slab: [[f32::INFINITY, f32::NEG_INFINITY]; 14] };
+    const EMPTY: Bound = Bound { bbox: Aabb::EMPTY, lo: [f32::INFINITY; 16], hi: [f32::NEG_INFINITY; 16] };
 
     fn of(t: &[DVec3; 3]) -> Bound {
         let mut b = Bound { bbox: Aabb::from_points(*t), ..Bound::EMPTY };
-        for (s, &(dx, dz)) in b.slab.iter_mut().zip(&AROUND) {
+        for (k, &(dx, dz)) in AROUND.iter().enumerate() {
             for p in t {
                 let (x, z) = (dx * p.x, dz * p.z);
                 let err = (x.abs() + z.abs()) * DOT_REL_ERR + 1e-300;
-                *s = [s[0].min(f32_below(x + z - err)), s[1].max(f32_above(x + z + err))];
+                b.lo[k] = b.lo[k].min(f32_below(x + z - err));
+                b.hi[k] = b.hi[k].max(f32_above(x + z + err));
             }
         }
+        (b.lo[14], b.hi[14]) = (f32_below(b.bbox.min.x), f32_above(b.bbox.max.x));
+        (b.lo[15], b.hi[15]) = (f32_below(b.bbox.min.z), f32_above(b.bbox.max.z));
         b
     }
 
     fn union(&self, o: &Bound) -> Bound {
         let mut b = Bound { bbox: self.bbox.union(o.bbox), ..*self };
-        for (s, t) in b.slab.iter_mut().zip(&o.slab) {
-            *s = [s[0].min(t[0]), s[1].max(t[1])];
+        for k in 0..16 {
+            b.lo[k] = b.lo[k].min(o.lo[k]);
+            b.hi[k] = b.hi[k].max(o.hi[k]);
         }
         b
     }
 
     fn overlaps(&self, o: &Bound) -> bool {
-        self.bbox.overlaps(&o.bbox) && self.slab.iter().zip(&o.slab).all(|(s, t)| s[0] <= t[1] && t[0] <= s[1])
+        // No early exit: the sixteen comparisons vectorise.
+        let mut apart = false;
+        for k in 0..16 {
+            apart |= (self.lo[k] > o.hi[k]) | (o.lo[k] > self.hi[k]);
+        }
+        !apart && self.bbox.min.y <= o.bbox.max.y && o.bbox.min.y <= self.bbox.max.y
     }
 }
 
@@ -357,7 +472,9 @@ impl Bvh {
         }
         let mut nodes = Vec::with_capacity(2 * items.len() / LEAF + 1);
         let n = items.len();
-        Self::build_range(&mut nodes, &mut items, bounds, fresh, 0, n);
+        // Twice the box centres, apart from the bounds: the splits read nothing else.
+        let centres: Vec<DVec3> = bounds.iter().map(|b| b.bbox.min + b.bbox.max).collect();
+        Self::build_range(&mut nodes, &mut items, bounds, &centres, fresh, 0, n);
         Some(Bvh { nodes, items })
     }
 
@@ -365,6 +482,7 @@ impl Bvh {
         nodes: &mut Vec<Node>,
         items: &mut [u32],
         bounds: &[Bound],
+        centres: &[DVec3],
         fresh: &[bool],
         lo: usize,
         hi: usize,
@@ -378,10 +496,10 @@ impl Bvh {
             return id;
         }
         // Split the centres' extent, which separates long slivers better than the boxes' extent.
-        let key = |t: u32, k: usize| bounds[t as usize].bbox.min[k] + bounds[t as usize].bbox.max[k];
+        let key = |t: u32, k: usize| centres[t as usize][k];
         let (mut cmin, mut cmax) = (DVec3::INFINITY, DVec3::NEG_INFINITY);
         for &t in &items[lo..hi] {
-            let c = DVec3::new(key(t, 0), key(t, 1), key(t, 2));
+            let c = centres[t as usize];
             (cmin, cmax) = (cmin.min(c), cmax.max(c));
         }
         let size = cmax - cmin;
@@ -394,8 +512,8 @@ impl Bvh {
         };
         let mid = lo + (hi - lo) / 2;
         items[lo..hi].select_nth_unstable_by(mid - lo, |&x, &y| key(x, axis).total_cmp(&key(y, axis)).then(x.cmp(&y)));
-        let left = Self::build_range(nodes, items, bounds, fresh, lo, mid);
-        let right = Self::build_range(nodes, items, bounds, fresh, mid, hi);
+        let left = Self::build_range(nodes, items, bounds, centres, fresh, lo, mid);
+        let right = Self::build_range(nodes, items, bounds, centres, fresh, mid, hi);
         let (l, r) = (&nodes[left as usize], &nodes[right as usize]);
         let (bound, any) = (l.bound.union(&r.bound), l.fresh || r.fresh);
         nodes[id as usize] = Node { bound, fresh: any, kind: Kind::Inner(left, right) };
@@ -561,5 +679,105 @@ mod tests {
         assert!(check_fresh_triangles(&flat, &[true, true]).is_ok());
         let t: Vec<[DVec3; 3]> = flat.triangles.iter().map(|t| t.map(|v| q[v as usize])).collect();
         assert!(edge_pair_is_proper(&t[0], 2, &t[1], 2));
+    }
+
+    /// A deterministic pseudo-random point in [-1, 1)³ times `s`.
+    fn point(seed: &mut u64, s: f64) -> DVec3 {
+        let mut next = || {
+            *seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            ((*seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+        };
+        DVec3::new(next(), next(), next()) * s
+    }
+
+    #[test]
+    fn axes_never_separate_triangles_sharing_a_point() {
+        // Random triangles through a common point (a corner of one, a point inside the other, or on
+        // an edge), at scales from tiny to huge: no axis may prove them apart. Triangles moved apart
+        // by a clear gap along one's normal are proven apart (within f32's range), so the test sees
+        // a filter that does nothing as well as one that excuses too much.
+        let mut seed = 11u64;
+        for scale in [1e-150, 1e-3, 1.0, 1e6, 1e90] {
+            let mut apart = 0;
+            for _ in 0..2000 {
+                let t = [point(&mut seed, scale), point(&mut seed, scale), point(&mut seed, scale)];
+                let w = [0.2, 0.3, 0.5].map(|x: f64| x + 0.1 * (point(&mut seed, 1.0).x));
+                let inside = (t[0] * w[0] + t[1] * w[1] + t[2] * w[2]) / (w[0] + w[1] + w[2]);
+                let on_edge = t[0] * 0.25 + t[1] * 0.75;
+                for x in [t[(seed % 3) as usize], inside, on_edge] {
+                    let u = [x, point(&mut seed, scale), point(&mut seed, scale)];
+                    let reach = t.iter().chain(&u).fold(0.0f64, |r, p| r.max(p.abs().max_element()));
+                    let err = Axes::rounding(reach);
+                    let (at, au) = (Axes::of(&t, err), Axes::of(&u, err));
+                    assert!(!at.separate(&u, err) && !au.separate(&t, err), "{t:?} {u:?}");
+                }
+                let n = (t[1] - t[0]).cross(t[2] - t[0]).normalize();
+                let lifted = t.map(|p| p + n * scale);
+                let reach = t.iter().chain(&lifted).fold(0.0f64, |r, p| r.max(p.abs().max_element()));
+                let err = Axes::rounding(reach);
+                apart += usize::from(Axes::of(&t, err).separate(&lifted, err));
+            }
+            // Extents are f32: beyond its range (1e-150, 1e90) they hold everything and prove nothing.
+            let expected = if (1e-30..1e30).contains(&scale) { 2000 } else { 0 };
+            assert_eq!(apart, expected, "scale {scale}");
+        }
+    }
+
+    #[test]
+    fn crossing_through_a_shared_corner_is_found() {
+        // Two triangles sharing corner 0: the second one's far corners lie on both sides of the
+        // first's plane and its far edge passes through the first: a crossing the plane test must
+        // leave to the exact test. Lifted to one side, the same pair is proper and proven so.
+        let p = vec![
+            DVec3::ZERO,
+            DVec3::new(4.0, 0.0, 0.0),
+            DVec3::new(0.0, 0.0, -4.0),
+            DVec3::new(1.0, 1.0, -1.0),
+            DVec3::new(1.0, -1.0, -1.0),
+        ];
+        let cross = Mesh::from_triangles(p.clone(), vec![[0, 1, 2], [0, 3, 4]], SourceTag(0));
+        assert!(check_fresh_triangles(&cross, &[true, true]).is_err());
+        assert!(check_fresh_triangles(&cross, &[false, true]).is_err());
+        let t = [p[0], p[1], p[2]];
+        assert!(!beyond_plane(&t, p[3], p[4]));
+        let mut q = p.clone();
+        q[4] = DVec3::new(1.0, 0.5, -1.0);
+        let lifted = Mesh::from_triangles(q.clone(), vec![[0, 1, 2], [0, 3, 4]], SourceTag(0));
+        assert!(check_fresh_triangles(&lifted, &[true, true]).is_ok());
+        assert!(beyond_plane(&t, q[3], q[4]));
+    }
+
+    #[test]
+    fn crossing_between_cap_and_cone_slivers_is_found() {
+        // The coaxial revolve's worst crowd in miniature: a 2048-wedge annulus on the plane y = 0
+        // and a ring of 2048 cone slivers hanging over it from the ring r = 0.8, every sliver of one
+        // beside dozens of the other's in every fixed direction. As built they meet only at the
+        // ring's vertices; one cone vertex pushed below the plane makes its slivers cross the
+        // annulus, and the check must say so although the axes excuse nearly every other pair.
+        let n = 2048;
+        let ring = |r: f64, y: f64, k: usize| {
+            let a = std::f64::consts::TAU * k as f64 / n as f64;
+            DVec3::new(r * a.cos(), y, -r * a.sin())
+        };
+        let mut p: Vec<DVec3> = Vec::new();
+        let mut tris: Vec<[u32; 3]> = Vec::new();
+        for k in 0..n {
+            p.extend([ring(0.8, 0.0, k), ring(1.0, 0.0, k), ring(1.0, 0.5, k)]);
+        }
+        for k in 0..n {
+            let (a, b) = (3 * k as u32, 3 * ((k + 1) % n) as u32);
+            // Annulus (facing −y) and cone (facing the axis), sharing the inner ring.
+            tris.extend([[a, b, a + 1], [b, b + 1, a + 1], [a, a + 2, b], [b, a + 2, b + 2]]);
+        }
+        let m = Mesh::from_triangles(p.clone(), tris.clone(), SourceTag(0));
+        let all = vec![true; tris.len()];
+        assert!(check_fresh_triangles(&m, &all).is_ok());
+        let mut bent = p;
+        bent[3 * 700 + 2].y = -0.5;
+        let m = Mesh::from_triangles(bent, tris, SourceTag(0));
+        let BooleanError::Internal(e) = check_fresh_triangles(&m, &all).unwrap_err() else {
+            panic!("not an internal error");
+        };
+        assert!(e.contains("the result intersects itself"), "{e}");
     }
 }
