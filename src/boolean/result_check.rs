@@ -78,6 +78,27 @@ pub(crate) fn check_fresh_triangles(m: &Mesh, fresh: &[bool]) -> Result<(), Bool
     let reach = pts.iter().flatten().fold(0.0f64, |r, p| r.max(p.abs().max_element()));
     let err = Axes::rounding(reach);
     let axes: Vec<Axes> = pts.par_iter().map(|t| Axes::of(t, err)).collect();
+    // Each leaf's triangles along the axes of its first one: neighbouring slivers of one strip share
+    // their directions, so a leaf a few wedges away is apart across them (on coaxial 2048 this skips
+    // most leaf pairs whose bounds overlap, before their triangle pairs are looked at).
+    let leaf_axes: Vec<Option<Axes>> = tree
+        .nodes
+        .par_iter()
+        .map(|n| match n.kind {
+            Kind::Leaf(a, b) => Some(Axes::over(&pts[a as usize..b as usize], err)),
+            Kind::Inner(..) => None,
+        })
+        .collect();
+    let leaves_apart = |x: u32, y: u32| match (&leaf_axes[x as usize], &leaf_axes[y as usize], &tree.nodes) {
+        (Some(ax), Some(ay), nodes) => {
+            let range = |n: u32| match nodes[n as usize].kind {
+                Kind::Leaf(a, b) => &pts[a as usize..b as usize],
+                Kind::Inner(..) => &pts[0..0],
+            };
+            ax.separate_all(range(y), err) || ay.separate_all(range(x), err)
+        }
+        _ => false,
+    };
     let decide = |i: usize, j: usize| -> bool {
         !proven_proper(&ids[i], &pts[i], &axes[i], &ids[j], &pts[j], &axes[j], err)
             && triangles_meet_improperly(&pts[i], &pts[j])
@@ -88,7 +109,7 @@ pub(crate) fn check_fresh_triangles(m: &Mesh, fresh: &[bool]) -> Result<(), Bool
         .into_par_iter()
         .filter_map(|(x, y)| {
             let mut hit: Option<(u32, u32)> = None;
-            tree.overlapping_pairs(x, y, &bounds, &lfresh, |i, j| {
+            tree.overlapping_pairs(x, y, &bounds, &lfresh, leaves_apart, |i, j| {
                 let (t, u) = (order[i], order[j]);
                 let pair = (t.min(u), t.max(u));
                 if hit.is_none_or(|h| pair < h) && decide(i, j) {
@@ -324,6 +345,36 @@ impl Axes {
             out.range[k] = [f32_below(s[0].min(s[1]).min(s[2]) - err), f32_above(s[0].max(s[1]).max(s[2]) + err)];
         }
         out
+    }
+
+    /// The axes of the first of `ts` with the extents of all of them (not empty).
+    fn over(ts: &[[DVec3; 3]], err: f64) -> Axes {
+        let mut out = Axes::of(&ts[0], err);
+        for k in 0..4 {
+            let a = out.axis(k);
+            for t in &ts[1..] {
+                for p in t {
+                    let s = a.dot(*p);
+                    out.range[k] = [out.range[k][0].min(f32_below(s - err)), out.range[k][1].max(f32_above(s + err))];
+                }
+            }
+        }
+        out
+    }
+
+    /// True when one of the axes proves every triangle of `ts` apart from those the extents hold,
+    /// all on one side; `err` as in [`Axes::of`].
+    fn separate_all(&self, ts: &[[DVec3; 3]], err: f64) -> bool {
+        (0..4).any(|k| {
+            let a = self.axis(k);
+            let (lo, hi) = (self.range[k][0] as f64, self.range[k][1] as f64);
+            let mut points = ts.iter().flatten().map(|p| a.dot(*p));
+            match points.next() {
+                Some(s) if s - err > hi => points.all(|s| s - err > hi),
+                Some(s) if s + err < lo => points.all(|s| s + err < lo),
+                _ => false,
+            }
+        })
     }
 
     fn axis(&self, k: usize) -> DVec3 {
@@ -573,14 +624,26 @@ impl Bvh {
     }
 
     /// Calls `visit(i, j)` once for every pair of distinct triangles below the node pair `(x, y)`
-    /// (both below `x` when `x == y`) whose boxes overlap and of which at least one is fresh; `i`
-    /// and `j` are positions in `items`, `boxes` and `fresh` are in that order.
-    fn overlapping_pairs(&self, x: u32, y: u32, bounds: &[Bound], fresh: &[bool], mut visit: impl FnMut(usize, usize)) {
+    /// (both below `x` when `x == y`) whose boxes overlap and of which at least one is fresh, unless
+    /// `leaves_apart` proves their two leaves apart; `i` and `j` are positions in `items`, `boxes` and
+    /// `fresh` are in that order.
+    fn overlapping_pairs(
+        &self,
+        x: u32,
+        y: u32,
+        bounds: &[Bound],
+        fresh: &[bool],
+        leaves_apart: impl Fn(u32, u32) -> bool,
+        mut visit: impl FnMut(usize, usize),
+    ) {
         let mut stack = vec![(x, y)];
         let mut next = Vec::new();
         while let Some((x, y)) = stack.pop() {
             if let (Kind::Leaf(a0, a1), Kind::Leaf(b0, b1)) = (self.nodes[x as usize].kind, self.nodes[y as usize].kind)
             {
+                if x != y && leaves_apart(x, y) {
+                    continue;
+                }
                 for i in a0 as usize..a1 as usize {
                     let start = if x == y { i + 1 } else { b0 as usize };
                     for j in start..b1 as usize {
@@ -698,7 +761,7 @@ mod tests {
         // a filter that does nothing as well as one that excuses too much.
         let mut seed = 11u64;
         for scale in [1e-150, 1e-3, 1.0, 1e6, 1e90] {
-            let mut apart = 0;
+            let (mut apart, mut apart_leaves) = (0, 0);
             for _ in 0..2000 {
                 let t = [point(&mut seed, scale), point(&mut seed, scale), point(&mut seed, scale)];
                 let w = [0.2, 0.3, 0.5].map(|x: f64| x + 0.1 * (point(&mut seed, 1.0).x));
@@ -710,16 +773,22 @@ mod tests {
                     let err = Axes::rounding(reach);
                     let (at, au) = (Axes::of(&t, err), Axes::of(&u, err));
                     assert!(!at.separate(&u, err) && !au.separate(&t, err), "{t:?} {u:?}");
+                    // As leaves: `t` first among others far away, `u` last after them.
+                    let far = [t.map(|p| p + DVec3::splat(4.0 * scale)), t.map(|p| p - DVec3::splat(4.0 * scale))];
+                    let (lt, lu) = ([t, far[0], far[1]], [far[0], far[1], u]);
+                    let (at, au) = (Axes::over(&lt, err), Axes::over(&lu, err));
+                    assert!(!at.separate_all(&lu, err) && !au.separate_all(&lt, err), "{t:?} {u:?}");
                 }
                 let n = (t[1] - t[0]).cross(t[2] - t[0]).normalize();
                 let lifted = t.map(|p| p + n * scale);
                 let reach = t.iter().chain(&lifted).fold(0.0f64, |r, p| r.max(p.abs().max_element()));
                 let err = Axes::rounding(reach);
                 apart += usize::from(Axes::of(&t, err).separate(&lifted, err));
+                apart_leaves += usize::from(Axes::over(&[t, t], err).separate_all(&[lifted, lifted], err));
             }
             // Extents are f32: beyond its range (1e-150, 1e90) they hold everything and prove nothing.
             let expected = if (1e-30..1e30).contains(&scale) { 2000 } else { 0 };
-            assert_eq!(apart, expected, "scale {scale}");
+            assert_eq!((apart, apart_leaves), (expected, expected), "scale {scale}");
         }
     }
 
