@@ -75,12 +75,22 @@ struct Tri {
     bbox: Aabb,
     lo: [f32; 10],
     hi: [f32; 10],
+    /// The longest of [`Tri::edges`]: see [`edges_separate`].
+    long: u8,
 }
 
 impl Tri {
     fn new(v: [DVec3; 3]) -> Tri {
         let n = (v[1] - v[0]).cross(v[2] - v[1]);
-        let mut t = Tri { v, n, bbox: Aabb::from_points(v), lo: [0.0; 10], hi: [0.0; 10] };
+        let e = [v[1] - v[0], v[2] - v[1], v[0] - v[2]].map(|e| e.length_squared());
+        let long = if e[0] >= e[1] && e[0] >= e[2] {
+            0
+        } else if e[1] >= e[2] {
+            1
+        } else {
+            2
+        };
+        let mut t = Tri { v, n, bbox: Aabb::from_points(v), lo: [0.0; 10], hi: [0.0; 10], long };
         let mut extent = |i: usize, f: &dyn Fn(DVec3) -> f64| {
             let (p0, p1, p2) = (f(v[0]), f(v[1]), f(v[2]));
             t.lo[i] = f32_below(p0.min(p1).min(p2));
@@ -287,10 +297,16 @@ impl Plane {
 /// than `margin` (scaled by the direction's 1-norm, far above the rounding of the projections). With the
 /// two normals (tested exactly before) these are all separating axes of two triangles, except in-plane
 /// ones for coplanar pairs, which are left to the exact stage.
+///
+/// The directions start from the two longest edges: the pairs that get here are mostly slivers
+/// crossing each other's planes beside each other (a cap wedge and a cone strip a few segments
+/// apart at their ring, 80% of the leaf pairs on the coaxial revolve), which the plane through one
+/// long edge parallel to the other's mostly parts (coaxial 2048: 1% fewer instructions in all).
 fn edges_separate(s: &Tri, t: &Tri, margin: f64) -> bool {
-    let te = t.edges();
-    for e in s.edges() {
-        for f in te {
+    let (se, te) = (s.edges(), t.edges());
+    let (ls, lt) = (s.long as usize, t.long as usize);
+    for e in [se[ls], se[(ls + 1) % 3], se[(ls + 2) % 3]] {
+        for f in [te[lt], te[(lt + 1) % 3], te[(lt + 2) % 3]] {
             let a = e.cross(f);
             let tol = margin * (a.x.abs() + a.y.abs() + a.z.abs());
             let (p0, p1, p2) = (a.dot(s.v[0]), a.dot(s.v[1]), a.dot(s.v[2]));
