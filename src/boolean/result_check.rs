@@ -461,12 +461,15 @@ impl Bound {
     fn of(t: &[DVec3; 3]) -> Bound {
         let mut b = Bound { bbox: Aabb::from_points(*t), ..Bound::EMPTY };
         for (k, &(dx, dz)) in AROUND.iter().enumerate() {
+            // The extent in f64 first, then one rounding to f32 each way (the f32 rounding was the
+            // costliest part of this, once per corner).
+            let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
             for p in t {
                 let (x, z) = (dx * p.x, dz * p.z);
                 let err = (x.abs() + z.abs()) * DOT_REL_ERR + 1e-300;
-                b.lo[k] = b.lo[k].min(f32_below(x + z - err));
-                b.hi[k] = b.hi[k].max(f32_above(x + z + err));
+                (lo, hi) = (lo.min(x + z - err), hi.max(x + z + err));
             }
+            (b.lo[k], b.hi[k]) = (f32_below(lo), f32_above(hi));
         }
         (b.lo[14], b.hi[14]) = (f32_below(b.bbox.min.x), f32_above(b.bbox.max.x));
         (b.lo[15], b.hi[15]) = (f32_below(b.bbox.min.z), f32_above(b.bbox.max.z));
