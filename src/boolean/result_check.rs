@@ -20,7 +20,9 @@
 //! few wedges away where it hangs over their annulus at a ring (on the 2048-segment coaxial
 //! revolve, a million of the 1.4 million pairs whose bounds overlap share no vertex), but each
 //! triangle's own normal and edge normals can: four such axes per triangle ([`Axes`]), computed
-//! once, prove 99% of those pairs apart in a few float dot products with a proven rounding bound.
+//! once, prove 99% of those pairs apart in a few float dot products with a proven rounding bound;
+//! the axes of a leaf's first triangle, with the extents of all its triangles, likewise skip a
+//! whole leaf pair (neighbouring slivers of one strip share their directions).
 //! A pair sharing one vertex is proper when one triangle's other corners lie strictly on one side
 //! of the other's plane ([`beyond_plane`], a float filter): that took the exact test from 50k
 //! pairs to 4k there.
