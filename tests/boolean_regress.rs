@@ -7,20 +7,12 @@ use lathe::cases;
 use lathe::mesh::self_intersections;
 use lathe::{boolean, Mesh, Op};
 
-/// All three operations of case `index` of the corpus of `seed`, checked; returns their volumes.
+/// All three operations of case `index` of the corpus of `seed`, checked ([`check_op`]); returns their
+/// volumes after checking the two volume identities.
 fn check_case(seed: u64, index: usize) -> [f64; 3] {
     let spec = cases::case_spec(seed, index);
     let case = spec.build(None).unwrap_or_else(|e| panic!("{e}"));
-    let run = |op: Op| -> Mesh {
-        let m = boolean(&case.a, &case.b, op).unwrap_or_else(|e| panic!("{} {op:?}: {e}", spec.name));
-        let v = m.validity();
-        assert!(m.is_empty() || v.is_solid(), "{} {op:?}: not a solid: {v:?}", spec.name);
-        assert_eq!(v.degenerate_triangles, 0, "{} {op:?}", spec.name);
-        let x = self_intersections(&m, Some(1));
-        assert!(x.is_empty(), "{} {op:?}: self-intersecting triangles {x:?}", spec.name);
-        m
-    };
-    let vols = [Op::Union, Op::Intersection, Op::Difference].map(|op| run(op).volume());
+    let vols = [Op::Union, Op::Intersection, Op::Difference].map(|op| check_op(seed, index, op).volume());
     let (va, vb) = (case.a.volume(), case.b.volume());
     let tol = 1e-9 * (va.abs() + vb.abs());
     assert!((vols[0] + vols[1] - (va + vb)).abs() <= tol, "{}: vol(A∪B)+vol(A∩B) {vols:?} vs {}", spec.name, va + vb);

@@ -417,6 +417,7 @@ fn triangle_touches_box(p: &[DVec3; 3], cell: &Aabb) -> bool {
 mod tests {
     use super::*;
     use crate::boolean::intersect::{intersect_pair, Operands};
+    use crate::mesh::test_shapes::random_point;
     use crate::mesh::test_shapes::{cube, cube_at};
     use crate::mesh::{uv_sphere, SourceTag};
     use crate::profile::Profile;
@@ -425,15 +426,6 @@ mod tests {
 
     fn tri(v: [DVec3; 3]) -> Tri {
         Tri::new(v)
-    }
-
-    /// A deterministic pseudo-random point in [-1, 1)³ times `s`.
-    fn point(seed: &mut u64, s: f64) -> DVec3 {
-        let mut next = || {
-            *seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-            ((*seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
-        };
-        DVec3::new(next(), next(), next()) * s
     }
 
     #[test]
@@ -481,8 +473,12 @@ mod tests {
         for scale in [1e-150, 1e-3, 1.0, 1e6, 1e90] {
             let margin = scale * REL_MARGIN;
             for _ in 0..2000 {
-                let a = tri([point(&mut seed, scale), point(&mut seed, scale), point(&mut seed, scale)]);
-                let b = tri([a.v[(seed % 3) as usize], point(&mut seed, scale), point(&mut seed, scale)]);
+                let a = tri([
+                    random_point(&mut seed, scale),
+                    random_point(&mut seed, scale),
+                    random_point(&mut seed, scale),
+                ]);
+                let b = tri([a.v[(seed % 3) as usize], random_point(&mut seed, scale), random_point(&mut seed, scale)]);
                 assert!(!one_side(&a, &b.v) && !one_side(&b, &a.v), "{a:?} {b:?}", a = a.v, b = b.v);
                 assert!(!edges_separate(&a, &b, margin), "{a:?} {b:?}", a = a.v, b = b.v);
             }

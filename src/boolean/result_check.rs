@@ -669,6 +669,7 @@ impl Bvh {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::mesh::test_shapes::random_point;
     use crate::mesh::test_shapes::{cube, cube_at};
     use crate::mesh::{uv_sphere, SourceTag};
 
@@ -749,15 +750,6 @@ mod tests {
         assert!(edge_pair_is_proper(&t[0], 2, &t[1], 2));
     }
 
-    /// A deterministic pseudo-random point in [-1, 1)³ times `s`.
-    fn point(seed: &mut u64, s: f64) -> DVec3 {
-        let mut next = || {
-            *seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-            ((*seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
-        };
-        DVec3::new(next(), next(), next()) * s
-    }
-
     #[test]
     fn axes_never_separate_triangles_sharing_a_point() {
         // Random triangles through a common point (a corner of one, a point inside the other, or on
@@ -768,12 +760,13 @@ mod tests {
         for scale in [1e-150, 1e-3, 1.0, 1e6, 1e90] {
             let (mut apart, mut apart_leaves) = (0, 0);
             for _ in 0..2000 {
-                let t = [point(&mut seed, scale), point(&mut seed, scale), point(&mut seed, scale)];
-                let w = [0.2, 0.3, 0.5].map(|x: f64| x + 0.1 * (point(&mut seed, 1.0).x));
+                let t =
+                    [random_point(&mut seed, scale), random_point(&mut seed, scale), random_point(&mut seed, scale)];
+                let w = [0.2, 0.3, 0.5].map(|x: f64| x + 0.1 * (random_point(&mut seed, 1.0).x));
                 let inside = (t[0] * w[0] + t[1] * w[1] + t[2] * w[2]) / (w[0] + w[1] + w[2]);
                 let on_edge = t[0] * 0.25 + t[1] * 0.75;
                 for x in [t[(seed % 3) as usize], inside, on_edge] {
-                    let u = [x, point(&mut seed, scale), point(&mut seed, scale)];
+                    let u = [x, random_point(&mut seed, scale), random_point(&mut seed, scale)];
                     let reach = t.iter().chain(&u).fold(0.0f64, |r, p| r.max(p.abs().max_element()));
                     let err = Axes::rounding(reach);
                     let (at, au) = (Axes::of(&t, err), Axes::of(&u, err));

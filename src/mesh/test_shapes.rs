@@ -46,3 +46,13 @@ pub fn square_torus() -> Mesh {
     }
     Mesh::from_triangles(p, t, SourceTag(0))
 }
+
+/// A deterministic pseudo-random point in [-1, 1)³ times `s`, advancing `seed` (a linear
+/// congruential step per coordinate).
+pub fn random_point(seed: &mut u64, s: f64) -> DVec3 {
+    let mut next = || {
+        *seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        ((*seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+    };
+    DVec3::new(next(), next(), next()) * s
+}
