@@ -9,6 +9,8 @@
 //! conservative (boxes and separating distances carry a margin far above rounding), so a pair that touches
 //! is never missed; pairs that do not touch are rejected exactly by the next stage.
 
+use std::sync::atomic::{AtomicBool, AtomicU32, Ordering};
+
 use glam::DVec3;
 use rayon::prelude::*;
 
@@ -62,21 +64,74 @@ pub(crate) fn candidate_pairs(a: &Mesh, b: &Mesh) -> Vec<(u32, u32)> {
     pairs
 }
 
-/// A triangle, its (unnormalised) normal `(v1 − v0) × (v2 − v1)`, its box and the extent of its corners
-/// along the ten separating axes of [`touches`] (the normal, then edge k × unit axis j at `1 + 3k + j`),
-/// rounded outwards to f32.
+/// A triangle, its (unnormalised) normal `(v1 − v0) × (v2 − v1)`, its box and, once a split plane
+/// crosses its box, the extent of its corners along the ten separating axes of [`touches`].
 /// Those extents do not depend on the cell, so each box test only projects the cell's centre: the
 /// triangle is tested against cells about a million times on a 2048-segment revolve, against ~16k
-/// triangles. The edges are three subtractions and are recomputed.
+/// triangles. They are made on first use: most triangles of two fine meshes never straddle a split
+/// plane (they leave the split with their cell once it is shrunk to where both sides' boxes meet), and
+/// preparing them for every triangle near the overlap was half of the broadphase on the 131k spheres.
+/// The edges are three subtractions and are recomputed.
 #[derive(Debug)]
 struct Tri {
     v: [DVec3; 3],
     n: DVec3,
     bbox: Aabb,
-    lo: [f32; 10],
-    hi: [f32; 10],
+    /// Filled by whichever thread first needs it; see [`LazyExtents`].
+    ext: LazyExtents,
     /// The longest of [`Tri::edges`]: see [`edges_separate`].
     long: u8,
+}
+
+/// A triangle's extent along the separating axes of [`touches`] (the normal, then edge k × unit axis j
+/// at `1 + 3k + j`), rounded outwards to f32.
+#[derive(Debug)]
+struct Extents {
+    lo: [f32; 10],
+    hi: [f32; 10],
+}
+
+/// [`Extents`] made on first use and kept, safe to share between the threads of the split. The value
+/// depends on the triangle's corners only, so threads that race to make it store the same bits and
+/// every answer is the same for any thread count. Plain atomics, not a `OnceLock`: they have no drop
+/// glue, so freeing the prepared triangles stays one deallocation instead of a pass over all of them.
+#[derive(Debug, Default)]
+struct LazyExtents {
+    ready: AtomicBool,
+    /// `lo` then `hi`, as f32 bits.
+    bits: [AtomicU32; 20],
+}
+
+impl LazyExtents {
+    fn get(&self, make: impl FnOnce() -> Extents) -> Extents {
+        if self.ready.load(Ordering::Acquire) {
+            let f = |i: usize| f32::from_bits(self.bits[i].load(Ordering::Relaxed));
+            return Extents { lo: std::array::from_fn(f), hi: std::array::from_fn(|i| f(10 + i)) };
+        }
+        let x = make();
+        for (b, v) in self.bits.iter().zip(x.lo.iter().chain(&x.hi)) {
+            b.store(v.to_bits(), Ordering::Relaxed);
+        }
+        self.ready.store(true, Ordering::Release);
+        x
+    }
+}
+
+impl Extents {
+    fn of(v: &[DVec3; 3], n: DVec3) -> Extents {
+        let mut x = Extents { lo: [0.0; 10], hi: [0.0; 10] };
+        let mut put = |i: usize, p: [f64; 3]| {
+            x.lo[i] = f32_below(p[0].min(p[1]).min(p[2]));
+            x.hi[i] = f32_above(p[0].max(p[1]).max(p[2]));
+        };
+        put(0, v.map(|p| n.dot(p)));
+        for (k, e) in [v[1] - v[0], v[2] - v[1], v[0] - v[2]].into_iter().enumerate() {
+            put(1 + 3 * k, v.map(|p| axis_x(e, p)));
+            put(2 + 3 * k, v.map(|p| axis_y(e, p)));
+            put(3 + 3 * k, v.map(|p| axis_z(e, p)));
+        }
+        x
+    }
 }
 
 impl Tri {
@@ -90,19 +145,12 @@ impl Tri {
         } else {
             2
         };
-        let mut t = Tri { v, n, bbox: Aabb::from_points(v), lo: [0.0; 10], hi: [0.0; 10], long };
-        let mut extent = |i: usize, f: &dyn Fn(DVec3) -> f64| {
-            let (p0, p1, p2) = (f(v[0]), f(v[1]), f(v[2]));
-            t.lo[i] = f32_below(p0.min(p1).min(p2));
-            t.hi[i] = f32_above(p0.max(p1).max(p2));
-        };
-        extent(0, &|p| n.dot(p));
-        for (k, e) in [v[1] - v[0], v[2] - v[1], v[0] - v[2]].into_iter().enumerate() {
-            extent(1 + 3 * k, &|p| axis_x(e, p));
-            extent(2 + 3 * k, &|p| axis_y(e, p));
-            extent(3 + 3 * k, &|p| axis_z(e, p));
-        }
-        t
+        Tri { v, n, bbox: Aabb::from_points(v), ext: LazyExtents::default(), long }
+    }
+
+    /// The extents along the separating axes of [`touches`], made on first use.
+    fn extents(&self) -> Extents {
+        self.ext.get(|| Extents::of(&self.v, self.n))
     }
 
     /// Edges `v1 − v0, v2 − v1, v0 − v2`.
@@ -346,13 +394,14 @@ fn axis_z(e: DVec3, p: DVec3) -> f64 {
 /// Conservative separating-axis test (Akenine-Möller) of a triangle against the box `center ± half`,
 /// whose own three axes the caller has already tested: false only when the triangle's normal or one of
 /// the nine edge × axis directions separates them by more than `margin` (scaled by the axis' 1-norm).
-/// The triangle's extents along the axes are precomputed in absolute coordinates ([`Tri::new`]); their
+/// The triangle's extents along the axes are computed once in absolute coordinates ([`Extents::of`]); their
 /// rounding, and that of the centre's projection, is a few ulps of `1-norm × scale`, far below the margin.
 fn touches(t: &Tri, center: DVec3, half: DVec3, margin: f64) -> bool {
     let n = t.n;
+    let x = t.extents();
     let c = n.dot(center);
     let r = half.x * n.x.abs() + half.y * n.y.abs() + half.z * n.z.abs() + margin * norm1(n);
-    if apart(t.lo[0] as f64 - c, t.hi[0] as f64 - c, r) {
+    if apart(x.lo[0] as f64 - c, x.hi[0] as f64 - c, r) {
         return false;
     }
     for (k, e) in t.edges().into_iter().enumerate() {
@@ -360,15 +409,15 @@ fn touches(t: &Tri, center: DVec3, half: DVec3, margin: f64) -> bool {
         let tol_e = margin * (ex + ey + ez);
         let i = 1 + 3 * k;
         let c = axis_x(e, center);
-        if apart(t.lo[i] as f64 - c, t.hi[i] as f64 - c, half.y * ez + half.z * ey + tol_e) {
+        if apart(x.lo[i] as f64 - c, x.hi[i] as f64 - c, half.y * ez + half.z * ey + tol_e) {
             return false;
         }
         let c = axis_y(e, center);
-        if apart(t.lo[i + 1] as f64 - c, t.hi[i + 1] as f64 - c, half.x * ez + half.z * ex + tol_e) {
+        if apart(x.lo[i + 1] as f64 - c, x.hi[i + 1] as f64 - c, half.x * ez + half.z * ex + tol_e) {
             return false;
         }
         let c = axis_z(e, center);
-        if apart(t.lo[i + 2] as f64 - c, t.hi[i + 2] as f64 - c, half.x * ey + half.y * ex + tol_e) {
+        if apart(x.lo[i + 2] as f64 - c, x.hi[i + 2] as f64 - c, half.x * ey + half.y * ex + tol_e) {
             return false;
         }
     }
@@ -444,6 +493,22 @@ mod tests {
         assert!(!triangle_touches_box(&wedge, &cell));
         let on = Aabb { min: DVec3::new(0.4, -0.1, 0.4), max: DVec3::new(0.6, 0.1, 0.6) };
         assert!(triangle_touches_box(&wedge, &on));
+    }
+
+    #[test]
+    fn extents_are_made_on_first_use_and_kept() {
+        let t = tri([DVec3::new(0.1, -2.0, 3.0), DVec3::new(1.7, 0.3, -0.2), DVec3::new(-0.4, 1.1, 0.9)]);
+        assert!(!t.ext.ready.load(Ordering::Relaxed));
+        let direct = Extents::of(&t.v, t.n);
+        let first = t.extents();
+        assert!(t.ext.ready.load(Ordering::Relaxed));
+        // The kept copy is read back, not made again: a maker that gives other values is not called.
+        let kept = t.ext.get(|| Extents { lo: [f32::NAN; 10], hi: [f32::NAN; 10] });
+        for x in [&first, &kept] {
+            assert_eq!(x.lo.map(f32::to_bits), direct.lo.map(f32::to_bits));
+            assert_eq!(x.hi.map(f32::to_bits), direct.hi.map(f32::to_bits));
+        }
+        assert!((0..10).all(|i| direct.lo[i] <= direct.hi[i]));
     }
 
     #[test]
