@@ -348,13 +348,15 @@ fn reconcile_twin_regions(sub: &Subdivision, twins: [&[Vec<u32>]; 2], labels: &m
             let (Some(la), Some(lb)) = (of(0, &twins[0][*ga]), of(1, &twins[1][*gb])) else {
                 continue;
             };
-            let agree = match (same, la, lb) {
-                (true, Inside, Outside) | (true, Outside, Inside) | (true, CoplanarSame, CoplanarSame) => true,
-                (false, Inside, Inside) | (false, Outside, Outside) | (false, CoplanarOpposite, CoplanarOpposite) => {
-                    true
-                }
-                _ => false,
-            };
+            let agree = matches!(
+                (same, la, lb),
+                (true, Inside, Outside)
+                    | (true, Outside, Inside)
+                    | (true, CoplanarSame, CoplanarSame)
+                    | (false, Inside, Inside)
+                    | (false, Outside, Outside)
+                    | (false, CoplanarOpposite, CoplanarOpposite)
+            );
             if !agree {
                 let l = if same { CoplanarSame } else { CoplanarOpposite };
                 for (s, g) in [(0, &twins[0][*ga]), (1, &twins[1][*gb])] {

@@ -427,6 +427,9 @@ fn edge_pair_is_proper(t: &[DVec3; 3], a: usize, u: &[DVec3; 3], c: usize) -> bo
 /// axes themselves are the box's). Every body revolves around +Y before it is placed, and most of its
 /// triangles are long and thin along a meridian (cap fans, cones): their boxes overlap those of
 /// dozens of neighbours, while across some direction here each is at most L · sin 11.25° wide.
+// The entries are (cos, sin) of those angles as computed in f64; two of them read like 1/√2 to
+// clippy, and their exact bits do not matter (any float direction is sound, see `Bound::of`).
+#[allow(clippy::approx_constant)]
 const AROUND: [(f64, f64); 14] = [
     (0.9807852804032304, 0.19509032201612825),
     (0.9238795325112867, 0.3826834323650898),
@@ -723,7 +726,7 @@ mod tests {
         let ids: Vec<usize> =
             e.rsplit("triangles ").next().unwrap().split(" and ").map(|s| s.parse().unwrap()).collect();
         let per_column = 2 * 16 - 2;
-        assert!(ids[0] % per_column == 0 && ids[1] >= sphere.triangles.len(), "{e}");
+        assert!(ids[0].is_multiple_of(per_column) && ids[1] >= sphere.triangles.len(), "{e}");
         // Only the fan fresh, or only the cube: still found.
         let fan_only: Vec<bool> = (0..m.triangles.len()).map(|t| t < sphere.triangles.len()).collect();
         assert!(check_fresh_triangles(&m, &fan_only).is_err());

@@ -396,6 +396,7 @@ fn resolve(alias: &FxMap<u32, u32>, mut x: u32) -> u32 {
 /// each side where their places meet; `false` when they are one already or their places on a side do
 /// not meet (they are far apart on that input: the merge is refused). The survivor is the input
 /// vertex's point if there is one (an input vertex never moves), else `c`.
+#[allow(clippy::too_many_arguments)]
 fn join(
     ops: &Operands,
     vid: &[Vec<u32>; 2],

@@ -76,6 +76,10 @@ pub(super) struct Places {
     vertex_of: [Vec<u32>; 2],
 }
 
+/// One side's places of its points, from [`Places::marks`]: (edge, point) for points inside an edge,
+/// (triangle, point) for points inside a triangle, both sorted, and the points whose places conflict.
+pub(super) type SideMarks = (Vec<([u32; 2], u32)>, Vec<(u32, u32)>, Vec<u32>);
+
 impl Places {
     /// The places the corners `vid` and the marks give (`n` point ids). Also returns the merges a
     /// point's own places call for: a point whose places meet at an input vertex is that vertex.
@@ -156,7 +160,7 @@ impl Places {
     }
 
     /// Every point's place on side `s` inside an edge or a triangle, sorted; and the points in conflict.
-    pub(super) fn marks(&self, s: usize) -> (Vec<([u32; 2], u32)>, Vec<(u32, u32)>, Vec<u32>) {
+    pub(super) fn marks(&self, s: usize) -> SideMarks {
         let (mut edge, mut interior, mut conflict) = (Vec::new(), Vec::new(), Vec::new());
         for (&id, h) in &self.held[s] {
             match h {
