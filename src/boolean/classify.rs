@@ -579,6 +579,47 @@ mod tests {
     }
 
     #[test]
+    fn soft_patches_take_the_labels_that_close_the_result_and_exact_ones_never_change() {
+        use Label::*;
+        // A cube on side A, nothing on side B; every face outside B, so every result closes.
+        let m = crate::mesh::test_shapes::cube(1.0);
+        let sub = Subdivision {
+            positions: m.positions.clone(),
+            on_both: vec![false; m.positions.len()],
+            subs: [m.triangles.iter().map(|&v| sub(v, 0)).collect(), Vec::new()],
+        };
+        let n = m.triangles.len();
+        // A neighbour of triangle 0: it shares an edge.
+        let shares_edge = |u: [u32; 3], w: [u32; 3]| u.iter().filter(|x| w.contains(x)).count() == 2;
+        let next = (1..n).find(|&j| shares_edge(m.triangles[0], m.triangles[j])).expect("a neighbour") as u32;
+        let error = || BooleanError::Internal("no test point decided".into());
+
+        // Triangle 0 soft and misled (inside): the union would lose it. It takes the label that
+        // closes every edge for all three operations.
+        let mut labels = [vec![Outside; n], Vec::new()];
+        labels[0][0] = Inside;
+        settle_soft(&sub, &mut labels, vec![(0, vec![0], None)]).expect("settled");
+        assert!(labels[0].iter().all(|&l| l == Outside), "{:?}", labels[0]);
+
+        // Triangle 0 decided by an exact test (not soft), wrongly for the sake of the test, and its
+        // neighbour soft: no label of the neighbour closes its edges, so nothing changes, and the
+        // neighbour's own error (when it has one) is reported.
+        let mut labels = [vec![Outside; n], Vec::new()];
+        labels[0][0] = Inside;
+        let before = labels.clone();
+        settle_soft(&sub, &mut labels, vec![(0, vec![next], None)]).expect("no error to report");
+        assert_eq!(labels, before);
+        let e = settle_soft(&sub, &mut labels, vec![(0, vec![next], Some(error()))]).unwrap_err();
+        assert_eq!(e, error());
+        assert_eq!(labels, before);
+
+        // A soft patch whose edges close already is left as it is.
+        let mut labels = [vec![Outside; n], Vec::new()];
+        settle_soft(&sub, &mut labels, vec![(0, vec![0, next], Some(error()))]).expect("closed already");
+        assert!(labels[0].iter().all(|&l| l == Outside));
+    }
+
+    #[test]
     fn patches_stop_at_cut_edges_only() {
         // A strip of four triangles 0-1-2-3 along edges (1,2), (2,3), (3,4); the middle edge is cut.
         let subs = [sub([0, 1, 2], 0), sub([2, 1, 3], 0b100), sub([2, 3, 4], 0b001), sub([4, 3, 5], 0)];
