@@ -14,6 +14,7 @@ use std::sync::atomic::{AtomicBool, AtomicU32, Ordering};
 use glam::DVec3;
 use rayon::prelude::*;
 
+use super::frame::{self, CylBounds, Frame};
 use crate::geom::Aabb;
 use crate::mesh::Mesh;
 
@@ -53,8 +54,15 @@ pub(crate) fn candidate_pairs(a: &Mesh, b: &Mesh) -> Vec<(u32, u32)> {
     let (ids_a, ids_b) = rayon::join(|| near(a), || near(b));
     let (ta, tb) = rayon::join(|| prepared(a, &ids_a), || prepared(b, &ids_b));
     let sides = Sides { ta: &ta, tb: &tb, margin };
-    let mut pairs = Vec::new();
-    sides.split(root, (0..ta.len() as u32).collect(), (0..tb.len() as u32).collect(), 0, 0, &mut pairs);
+    let coaxial = frame::common_axis(a, b).and_then(|f| sides.coaxial_pairs(&f, a, b, &ids_a, &ids_b));
+    let mut pairs = match coaxial {
+        Some(p) => p,
+        None => {
+            let mut pairs = Vec::new();
+            sides.split(root, (0..ta.len() as u32).collect(), (0..tb.len() as u32).collect(), 0, 0, &mut pairs);
+            pairs
+        }
+    };
     drop((ta, tb));
     for p in &mut pairs {
         *p = (ids_a[p.0 as usize], ids_b[p.1 as usize]);
@@ -187,6 +195,31 @@ struct Sides<'a> {
 }
 
 impl Sides<'_> {
+    /// The pairs of positions in `ta` × `tb` that may touch, culled about the operands' common axis
+    /// (`ids_a`, `ids_b`: their triangles in `a`, `b`), or `None` when that culling would not pay.
+    ///
+    /// Why nothing is missed: the cylindrical bounds hold each triangle grown by the margin
+    /// ([`CylBounds::of`]), so a pair within the margin of each other has bounds that may meet, and
+    /// [`frame::cyl_pairs`] returns every such pair; the tests after it are those of the kd leaves.
+    fn coaxial_pairs(&self, f: &Frame, a: &Mesh, b: &Mesh, ids_a: &[u32], ids_b: &[u32]) -> Option<Vec<(u32, u32)>> {
+        let reach = frame::reach(&a.positions).max(frame::reach(&b.positions));
+        let of = |m: &Mesh, ids: &[u32]| {
+            CylBounds::of(f, &m.positions, ids.par_iter().map(|&t| m.triangles[t as usize]), self.margin, reach)
+        };
+        let (ca, cb) = rayon::join(|| of(a, ids_a), || of(b, ids_b));
+        let pairs = frame::cyl_pairs(&ca, Some(&cb))?;
+        Some(pairs.into_par_iter().filter(|&(x, y)| self.pair_may_touch(x, y)).collect())
+    }
+
+    /// The tests of [`Sides::leaf_pairs`] on one pair.
+    fn pair_may_touch(&self, x: u32, y: u32) -> bool {
+        let (tx, ty) = (&self.ta[x as usize], &self.tb[y as usize]);
+        grow(&tx.bbox, self.margin).overlaps(&ty.bbox)
+            && !Plane::of(tx).one_side(&ty.v)
+            && !Plane::of(ty).one_side(&tx.v)
+            && !edges_separate(tx, ty, self.margin)
+    }
+
     /// Recursive kd split of `cell`; appends the (unsorted, possibly repeated) pairs of its leaves to
     /// `out` (one buffer per parallel branch: returning a vector per node copied every pair once per
     /// level on its way up). Every triangle of `la` and `lb` may touch `cell` (a superset is fine: it
@@ -607,11 +640,19 @@ mod tests {
         };
         let cylinder = profile(&[(0.0, 0.0), (1.0, 0.0), (1.0, 2.0), (0.0, 2.0)]);
         let cutter = profile(&[(0.0, -0.5), (0.6, -0.5), (1.2, 1.0), (0.0, 2.5)]);
-        for segments in [7, 48] {
+        // 7 segments take the kd split, more are culled about the common axis (found here along +Y
+        // and along a tilted axis after a rigid motion).
+        let motion = DMat4::from_translation(DVec3::new(0.4, -1.1, 0.7))
+            * DMat4::from_axis_angle(DVec3::new(2.0, -1.0, 3.0).normalize(), 1.1);
+        for segments in [7, 48, 96] {
             let opts = |tag| RevolveOptions { segments, sweep: None, tag: SourceTag(tag), tolerance: None };
             let a = revolve(&cylinder, &opts(1)).expect("cylinder");
             let b = revolve(&cutter, &opts(2)).expect("cutter");
+            assert_eq!(frame::common_axis(&a, &b).is_some(), segments > 7);
             assert_superset_of_exact(&a, &b);
+            let (ma, mb) = (a.transformed(&motion), b.transformed(&motion));
+            assert_eq!(frame::common_axis(&ma, &mb).is_some(), segments > 7);
+            assert_superset_of_exact(&ma, &mb);
         }
     }
 }

@@ -51,6 +51,7 @@ mod broadphase;
 mod classify;
 mod coplanar;
 mod error;
+mod frame;
 mod intersect;
 mod result_check;
 mod retriangulate;

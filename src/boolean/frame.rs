@@ -1,0 +1,727 @@
+//! The common axis of two revolved operands, and conservative cylindrical bounds about it.
+//!
+//! Cap fans and cut annulus pieces of revolved bodies are radial slivers: one at 45° has an axis-aligned
+//! box as wide as it is long, so boxes and kd cells cannot tell it from its neighbours. About the bodies'
+//! own axis the same sliver spans one angular step. When both operands share an axis ([`common_axis`]),
+//! the broadphase and the result check cull in that frame instead ([`CylBound`], [`cyl_pairs`]).
+//!
+//! The axis only steers: every bound is conservative for *whatever* frame is used, under rounding, so
+//! two triangles whose bounds are apart are provably disjoint (see [`CylBound::of`]). A poorly found
+//! axis costs candidates, never a missed pair.
+
+use glam::DVec3;
+use rayon::prelude::*;
+
+use crate::mesh::Mesh;
+
+/// A vertex with at least this many triangles, and [`FAN_RATIO`] times the mean, is a fan centre.
+const FAN_MIN: usize = 16;
+/// See [`FAN_MIN`].
+const FAN_RATIO: usize = 3;
+/// Fan centres further than this (relative to the meshes' reach) from the axis line are not on it.
+const AXIS_TOL: f64 = 1e-7;
+/// Bound on the error of one float pseudo-angle ([`dia`]) of a float point: a handful of roundings of
+/// values at most 4, with a wide margin.
+const DIA_ERR: f64 = 1e-14;
+/// Relative slack on a float product or square root (a few ulps, with a wide margin).
+const REL: f64 = 1e-13;
+
+/// A right-handed frame on the common axis: origin `o` on it, `d` along it, `u` and `w` across.
+/// Frame coordinates of `p` are `(u·(p − o), w·(p − o), d·(p − o))`, an injective affine map whatever
+/// the rounding of `u`, `w`, `d`: culling reasons on the exact image of each triangle under it.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Frame {
+    o: DVec3,
+    u: DVec3,
+    w: DVec3,
+    d: DVec3,
+}
+
+/// Fan centres of `m`: up to two vertices of highest valence (ties by id), each with at least
+/// [`FAN_MIN`] triangles and [`FAN_RATIO`] times the mean valence (cap centres, apices, poles).
+fn fan_centres(m: &Mesh) -> Vec<DVec3> {
+    let mut valence = vec![0usize; m.positions.len()];
+    for t in &m.triangles {
+        for &v in t {
+            valence[v as usize] += 1;
+        }
+    }
+    let mean = (3 * m.triangles.len()).div_ceil(m.positions.len().max(1));
+    let min = FAN_MIN.max(FAN_RATIO * mean);
+    let mut top: Vec<(usize, usize)> = Vec::new();
+    for (v, &n) in valence.iter().enumerate() {
+        if n >= min {
+            top.push((n, v));
+            top.sort_by(|x, y| y.0.cmp(&x.0).then(x.1.cmp(&y.1)));
+            top.truncate(2);
+        }
+    }
+    top.iter().map(|&(_, v)| m.positions[v]).collect()
+}
+
+/// The axis both operands revolve about, found from their fan centres: at least one on each, two
+/// distinct points in all, every one on the line through the two furthest apart. `None` when there is
+/// no such axis (spheres moved apart, imported meshes, bodies without a point on their axis).
+pub(crate) fn common_axis(a: &Mesh, b: &Mesh) -> Option<Frame> {
+    let (fa, fb) = (fan_centres(a), fan_centres(b));
+    if fa.is_empty() || fb.is_empty() {
+        return None;
+    }
+    let pts: Vec<DVec3> = fa.iter().chain(&fb).copied().collect();
+    let reach = pts.iter().fold(0.0f64, |r, p| r.max(p.abs().max_element()));
+    let mut best = (0.0, 0, 0);
+    for i in 0..pts.len() {
+        for j in i + 1..pts.len() {
+            let l = pts[i].distance_squared(pts[j]);
+            if l > best.0 {
+                best = (l, i, j);
+            }
+        }
+    }
+    let (l2, i, j) = best;
+    if l2 <= 0.0 || !l2.is_finite() {
+        return None;
+    }
+    let o = pts[i];
+    let d = (pts[j] - o).normalize();
+    let tol = AXIS_TOL * reach;
+    if pts.iter().any(|&p| (p - o).reject_from_normalized(d).length() > tol) {
+        return None;
+    }
+    Some(Frame::along(o, d))
+}
+
+/// The largest coordinate magnitude of `points`: the `reach` of [`CylBounds::of`].
+pub(crate) fn reach(points: &[DVec3]) -> f64 {
+    points.iter().fold(0.0f64, |r, p| r.max(p.abs().max_element()))
+}
+
+impl Frame {
+    /// The frame on the line through `o` along the unit vector `d`.
+    pub(crate) fn along(o: DVec3, d: DVec3) -> Frame {
+        let (u, w) = d.any_orthonormal_pair();
+        Frame { o, u, w, d }
+    }
+
+    /// Frame coordinates `(x, y, h)` of `points`, each within [`Frame::coord_err`] of the exact image.
+    fn coords(&self, points: &[DVec3]) -> Vec<[f64; 3]> {
+        points
+            .par_iter()
+            .map(|&p| {
+                let q = p - self.o;
+                [self.u.dot(q), self.w.dot(q), self.d.dot(q)]
+            })
+            .collect()
+    }
+
+    /// The bound of [`Frame::coords`]'s error for points of magnitude at most `reach` (per coordinate):
+    /// `p − o` is within `u·2R` per component, the dot product adds `γ₃ Σ|uᵢqᵢ|`, and `|u|₁ < 1.8`: at most
+    /// `1.6e-15 R` in all; six times that, so the one rounding of a bound's own `±` stays inside.
+    fn coord_err(&self, reach: f64) -> f64 {
+        1e-14 * reach.max(self.o.abs().max_element()) + 1e-300
+    }
+}
+
+/// Which triangles of meshes seen in one [`Frame`] may meet: bounds made under one error model.
+pub(crate) struct CylBounds {
+    /// One per triangle, in the order given.
+    pub bounds: Vec<CylBound>,
+}
+
+/// Bounds of a triangle in cylindrical coordinates about a [`Frame`]'s axis, of its exact image grown
+/// by a margin: height, radius, the pseudo-angles ([`dia`], in `[0, 4)`) of its points further than ρ
+/// from the axis, and the heights of its points within ρ.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct CylBound {
+    /// Height interval.
+    pub h: [f64; 2],
+    /// Radius interval.
+    pub r: [f64; 2],
+    /// Pseudo-angle interval `[a0, a1]`, `0 ≤ a0 < 4`, `a1 < a0 + 4` (past 4 it wraps); `None`: all.
+    pub arc: Option<[f64; 2]>,
+    /// Height interval of the points within ρ of the axis; `None` when the triangle has none.
+    pub core: Option<[f64; 2]>,
+}
+
+/// Octant-free pseudo-angle ("diamond angle") of `(x, y)` in `[0, 4)`: strictly monotone in the true
+/// angle, `dia(−p) = dia(p) + 2 (mod 4)`, and its derivative by the angle lies in `[1/2, 1]`, so it moves
+/// by at most the angle a point turns by.
+fn dia(x: f64, y: f64) -> f64 {
+    if y >= 0.0 {
+        if x >= 0.0 {
+            y / (x + y)
+        } else {
+            1.0 - x / (y - x)
+        }
+    } else if x < 0.0 {
+        2.0 - y / (-x - y)
+    } else {
+        3.0 + x / (x - y)
+    }
+}
+
+/// A lower bound of the distance from the origin to the segment `a b` (2D, float corners, exact
+/// segment): the distance to an end when the foot of the perpendicular lies clearly outside the
+/// segment, else the distance to its line, less their rounding.
+fn segment_distance_below(a: [f64; 2], b: [f64; 2]) -> f64 {
+    let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+    let l = (dx * dx + dy * dy).sqrt();
+    let (na, nb) = ((a[0] * a[0] + a[1] * a[1]).sqrt(), (b[0] * b[0] + b[1] * b[1]).sqrt());
+    let end = na.min(nb) * (1.0 - REL);
+    if l.is_nan() || l <= 0.0 {
+        return end;
+    }
+    // Foot parameter and its error: the dot product's rounding over `l²`, `(|a| |b − a|) u / l²`, and the
+    // rounding of `b − a` itself, with a wide margin.
+    let t = -(a[0] * dx + a[1] * dy) / (l * l);
+    let eta = 1e-12 * (1.0 + na / l);
+    if t < -eta {
+        return na * (1.0 - REL);
+    }
+    if t > 1.0 + eta {
+        return nb * (1.0 - REL);
+    }
+    let cross = a[0] * b[1] - a[1] * b[0];
+    let err = REL * ((a[0] * b[1]).abs() + (a[1] * b[0]).abs());
+    ((cross.abs() - err).max(0.0) / (l * (1.0 + REL))).min(end)
+}
+
+impl CylBounds {
+    /// The bounds of triangles `tris` (vertex ids into `points`) about `frame`, each grown by `margin`
+    /// (an absolute distance, 0 for the exact bound); `reach` bounds every coordinate of `points`.
+    ///
+    /// Why they hold. Let `δ` bound each frame coordinate's error ([`Frame::coord_err`]): the exact image
+    /// `T` of a triangle, projected across the axis and grown by the margin, lies in `T̃ ⊕ D(s)` with
+    /// `T̃` the triangle of the computed corners and `s = 1.5δ + margin` (`√2 δ` per corner, and convex
+    /// combinations keep it). A corner within `τ` of the axis is moved onto it, which moves every point
+    /// by at most its radius: `s` grows by it. Heights and radii follow (the radius is convex, its
+    /// maximum at a corner). For the angle: a point `p` of `T` with `|p| > ρ` is `q + e`, `q ∈ T̃`,
+    /// `|e| ≤ s < |p|`, so `q ≠ 0` and the angle from `q` to `p` is below `asin(s/ρ)`; the directions of
+    /// `T̃ \ {0}` are the shortest arc holding its corners' directions (those not on the axis) when the
+    /// origin is outside `T̃` — proven by a gap above π between corner directions, else the arc is
+    /// the whole circle. The pseudo-angle moves by at most the angle, so widening the corners' arc by
+    /// `asin(s/ρ)` and their rounding bounds every such `p`. Points within ρ of the axis are bounded
+    /// by height instead ([`CylBound::core`]).
+    /// Bounds compared with each other must share `reach` (it sets ρ): [`reach`] of all their points.
+    pub fn of(
+        frame: &Frame,
+        points: &[DVec3],
+        tris: impl IndexedParallelIterator<Item = [u32; 3]>,
+        margin: f64,
+        reach: f64,
+    ) -> Self {
+        let c = frame.coords(points);
+        let delta = frame.coord_err(reach);
+        let tau = 1024.0 * delta + margin;
+        let s_max = 1.5 * delta + margin + tau * (1.0 + REL);
+        let rho = 65536.0 * s_max;
+        let bounds = tris.map(|t| CylBound::of(t.map(|v| c[v as usize]), delta, margin, tau, rho)).collect();
+        CylBounds { bounds }
+    }
+}
+
+impl CylBound {
+    fn of(c: [[f64; 3]; 3], delta: f64, margin: f64, tau: f64, rho: f64) -> CylBound {
+        let dh = delta + margin;
+        let h = [c[0][2].min(c[1][2]).min(c[2][2]) - dh, c[0][2].max(c[1][2]).max(c[2][2]) + dh];
+        let rad = c.map(|p| (p[0] * p[0] + p[1] * p[1]).sqrt());
+        let base = 1.5 * delta + margin;
+        let r_hi = rad[0].max(rad[1]).max(rad[2]) * (1.0 + REL) + base;
+        let xy = c.map(|p| [p[0], p[1]]);
+        let j = if rad[0] <= rad[1] && rad[0] <= rad[2] {
+            0
+        } else if rad[1] <= rad[2] {
+            1
+        } else {
+            2
+        };
+        let whole = CylBound { h, r: [0.0, r_hi], arc: None, core: Some(h) };
+        if rad[j] <= tau {
+            // One corner on the axis (a fan centre): the arc is the other two corners', the core the
+            // points near that corner.
+            let (k, l) = ((j + 1) % 3, (j + 2) % 3);
+            if rad[k] <= tau || rad[l] <= tau {
+                return whole;
+            }
+            let s = base + rad[j] * (1.0 + REL);
+            let wide = DIA_ERR + 1.01 * s / rho;
+            let (dk, dl) = (dia(xy[k][0], xy[k][1]), dia(xy[l][0], xy[l][1]));
+            let g = (dl - dk).rem_euclid(4.0);
+            let arc = if g + 2.0 * DIA_ERR < 2.0 {
+                widened(dk, dk + g, wide)
+            } else if g - 2.0 * DIA_ERR > 2.0 {
+                widened(dl, dl + (4.0 - g), wide)
+            } else {
+                None
+            };
+            // A point within ρ of the axis is `c_j + β(c_k − c_j) + γ(c_l − c_j)` with
+            // `(β + γ) D − |c_j| ≤ ρ`, `D` the distance of the far edge from the axis.
+            let far = segment_distance_below(xy[k], xy[l]) - 1.5 * delta - margin;
+            let near = (rho + rad[j] * (1.0 + REL) + 1.5 * delta + margin) * (1.0 + REL);
+            let core = if far > 0.0 && near < far {
+                let f = near / far * (1.0 + REL);
+                let span = (c[k][2] - c[j][2]).abs().max((c[l][2] - c[j][2]).abs()) * (1.0 + REL) + 2.0 * delta;
+                let reach = dh + f * span * (1.0 + REL);
+                [(c[j][2] - reach).max(h[0]), (c[j][2] + reach).min(h[1])]
+            } else {
+                h
+            };
+            return CylBound { h, r: [0.0, r_hi], arc, core: Some(core) };
+        }
+        let d = xy.map(|p| dia(p[0], p[1]));
+        let mut o = [0, 1, 2];
+        o.sort_by(|&x, &y| d[x].total_cmp(&d[y]));
+        let s = [d[o[0]], d[o[1]], d[o[2]]];
+        // The largest cyclic gap between corner directions, from `s[i]` up to the next.
+        let gaps = [(s[1] - s[0], 0), (s[2] - s[1], 1), (s[0] + 4.0 - s[2], 2)];
+        let (gap, i) = gaps.iter().copied().fold((f64::NEG_INFINITY, 0), |m, g| if g.0 > m.0 { g } else { m });
+        if gap - 2.0 * DIA_ERR <= 2.0 {
+            // The origin may lie in the triangle: every angle, and a core.
+            return whole;
+        }
+        let wide = DIA_ERR + 1.01 * base / rho;
+        let (from, to) = (s[(i + 1) % 3], s[i]);
+        let arc = widened(from, if to < from { to + 4.0 } else { to }, wide);
+        let dist = (0..3).map(|k| segment_distance_below(xy[k], xy[(k + 1) % 3])).fold(f64::INFINITY, f64::min);
+        let r_lo = (dist - base).max(0.0);
+        CylBound { h, r: [r_lo, r_hi], arc, core: (r_lo <= rho).then_some(h) }
+    }
+}
+
+/// The arc `[a0 − w, a1 + w]` with its start in `[0, 4)`, or `None` (all) when that is the whole circle.
+fn widened(a0: f64, a1: f64, w: f64) -> Option<[f64; 2]> {
+    let (lo, hi) = (a0 - w, a1 + w);
+    if hi - lo >= 4.0 {
+        return None;
+    }
+    let shift = lo.div_euclid(4.0) * 4.0;
+    Some([lo - shift, hi - shift])
+}
+
+fn overlap(a: [f64; 2], b: [f64; 2]) -> bool {
+    a[0] <= b[1] && b[0] <= a[1]
+}
+
+impl CylBound {
+    /// The bounds leave room for a common point: heights and radii overlap and either the arcs do or
+    /// both have a core and those heights overlap. A common point `p` further than ρ from the axis has
+    /// its pseudo-angle in both arcs; one within ρ is in both cores.
+    pub fn may_meet(&self, o: &CylBound) -> bool {
+        overlap(self.h, o.h) && overlap(self.r, o.r) && (arcs_overlap(self.arc, o.arc) || cores_overlap(self, o))
+    }
+}
+
+fn cores_overlap(a: &CylBound, b: &CylBound) -> bool {
+    matches!((a.core, b.core), (Some(x), Some(y)) if overlap(x, y))
+}
+
+fn arcs_overlap(a: Option<[f64; 2]>, b: Option<[f64; 2]>) -> bool {
+    match (a, b) {
+        (Some(a), Some(b)) => [-4.0, 0.0, 4.0].iter().any(|&k| overlap(a, [b[0] + k, b[1] + k])),
+        _ => true,
+    }
+}
+
+/// Pieces of an arc in `[0, 4]` that do not wrap: one, or two for an arc past 4.
+fn pieces(arc: Option<[f64; 2]>) -> ([f64; 2], Option<[f64; 2]>) {
+    match arc {
+        None => ([0.0, 4.0], None),
+        Some([a0, a1]) if a1 > 4.0 => ([a0, 4.0], Some([0.0, a1 - 4.0])),
+        Some(a) => (a, None),
+    }
+}
+
+/// A triangle (by position) with an interval: its arc's piece in a column, or a height.
+type Entry = (u32, [f64; 2]);
+/// Which interval of a bound a secondary sweep goes by, if the bound takes part.
+type Key = fn(&CylBound) -> Option<[f64; 2]>;
+
+/// Column insertions allowed per triangle on average before [`cyl_pairs`] gives up (most triangles
+/// of a revolved body take one or two; whole-circle ones take none, they are swept apart).
+const INSERT_BUDGET: usize = 24;
+
+/// The pairs `(i, j)` of `a` × `b` (or of `a` with itself, `i < j`, when `b` is `None`) whose bounds
+/// [`CylBound::may_meet`], sorted and without repeats — a superset of the pairs of triangles that meet.
+/// `None` when the bounds are too coarse for angular culling to pay (many triangles around the axis),
+/// and the caller's general path should run.
+///
+/// Pairs come from angular columns: a pair whose arcs overlap has a common piece, which starts in
+/// exactly one column, and is reported there; within a column triangles are swept by height. Pairs
+/// whose arcs do not overlap but whose cores may are swept apart, by core height, and so are those of
+/// a triangle whose arc is the whole circle, against all, by height.
+pub(crate) fn cyl_pairs(a: &CylBounds, b: Option<&CylBounds>) -> Option<Vec<(u32, u32)>> {
+    let sides: Vec<&[CylBound]> = match b {
+        Some(b) => vec![&a.bounds, &b.bounds],
+        None => vec![&a.bounds],
+    };
+    let n: usize = sides.iter().map(|s| s.len()).sum();
+    if n == 0 {
+        return Some(Vec::new());
+    }
+    // Columns about as wide as the typical arc.
+    let mut widths: Vec<f64> = sides.iter().flat_map(|s| s.iter().filter_map(|t| t.arc.map(|a| a[1] - a[0]))).collect();
+    if widths.len() < n / 2 {
+        return None;
+    }
+    let mid = widths.len() / 2;
+    let (_, &mut median, _) = widths.select_nth_unstable_by(mid, f64::total_cmp);
+    let k = if median > 0.0 { (4.0 / median).round().clamp(1.0, 65536.0) as usize } else { 65536 }.min(n.max(1));
+    let col = |x: f64| ((x * k as f64 / 4.0) as usize).min(k - 1);
+    let inserts: usize = sides
+        .iter()
+        .flat_map(|s| s.iter())
+        .map(|t| {
+            let (p, q) = pieces(t.arc);
+            if t.arc.is_none() {
+                return 0;
+            }
+            col(p[1]) - col(p[0]) + 1 + q.map_or(0, |q| col(q[1]) - col(q[0]) + 1)
+        })
+        .sum();
+    if inserts > INSERT_BUDGET * n + 4 * k {
+        return None;
+    }
+    // Per side and column, (triangle, piece), by height.
+    let columns: Vec<Vec<Vec<Entry>>> = sides
+        .iter()
+        .map(|s| {
+            let mut order: Vec<u32> = (0..s.len() as u32).collect();
+            order.sort_by(|&x, &y| s[x as usize].h[0].total_cmp(&s[y as usize].h[0]).then(x.cmp(&y)));
+            let mut cols = vec![Vec::new(); k];
+            for &t in order.iter().filter(|&&t| s[t as usize].arc.is_some()) {
+                let (p, q) = pieces(s[t as usize].arc);
+                for piece in std::iter::once(p).chain(q) {
+                    for c in &mut cols[col(piece[0])..=col(piece[1])] {
+                        c.push((t, piece));
+                    }
+                }
+            }
+            cols
+        })
+        .collect();
+    let bound = |side: usize, t: u32| &sides[side][t as usize];
+    let mut pairs: Vec<(u32, u32)> = (0..k)
+        .into_par_iter()
+        .flat_map_iter(|c| {
+            let mut out = Vec::new();
+            let own = |x: &(u32, [f64; 2]), y: &(u32, [f64; 2])| {
+                let start = x.1[0].max(y.1[0]);
+                start <= x.1[1].min(y.1[1]) && col(start) == c
+            };
+            if sides.len() == 2 {
+                sweep2(
+                    &columns[0][c],
+                    &columns[1][c],
+                    |x| bound(0, x.0).h,
+                    |y| bound(1, y.0).h,
+                    |x, y| {
+                        if own(x, y) && overlap(bound(0, x.0).r, bound(1, y.0).r) {
+                            out.push((x.0, y.0));
+                        }
+                    },
+                );
+            } else {
+                sweep1(
+                    &columns[0][c],
+                    |x| bound(0, x.0).h,
+                    |x, y| {
+                        if x.0 != y.0 && own(x, y) && overlap(bound(0, x.0).r, bound(0, y.0).r) {
+                            out.push((x.0.min(y.0), x.0.max(y.0)));
+                        }
+                    },
+                );
+            }
+            out
+        })
+        .collect();
+    // Near the axis, pairs whose cores' heights overlap; whole-circle triangles (in no column)
+    // against all, by height.
+    let keyed = |s: &[CylBound], key: fn(&CylBound) -> Option<[f64; 2]>| {
+        let mut v: Vec<(u32, [f64; 2])> =
+            s.iter().enumerate().filter_map(|(i, t)| key(t).map(|c| (i as u32, c))).collect();
+        v.sort_by(|x, y| x.1[0].total_cmp(&y.1[0]).then(x.0.cmp(&y.0)));
+        v
+    };
+    let (core, whole, all): (Key, Key, Key) = (|t| t.core, |t| t.arc.is_none().then_some(t.h), |t| Some(t.h));
+    let key = |e: &(u32, [f64; 2])| e.1;
+    if sides.len() == 2 {
+        for (kx, ky) in [(core, core), (whole, all), (all, whole)] {
+            let (xs, ys) = (keyed(sides[0], kx), keyed(sides[1], ky));
+            sweep2(&xs, &ys, key, key, |x, y| {
+                if bound(0, x.0).may_meet(bound(1, y.0)) {
+                    pairs.push((x.0, y.0));
+                }
+            });
+        }
+    } else {
+        let mut push = |x: &(u32, [f64; 2]), y: &(u32, [f64; 2])| {
+            if x.0 != y.0 && bound(0, x.0).may_meet(bound(0, y.0)) {
+                pairs.push((x.0.min(y.0), x.0.max(y.0)));
+            }
+        };
+        sweep1(&keyed(sides[0], core), key, &mut push);
+        sweep2(&keyed(sides[0], whole), &keyed(sides[0], all), key, key, &mut push);
+    }
+    pairs.par_sort_unstable();
+    pairs.dedup();
+    Some(pairs)
+}
+
+/// Calls `meet(x, y)` for every `x` of `xs` and `y` of `ys` whose intervals `hx(x.0)`, `hy(y.0)` overlap;
+/// both lists sorted by their interval's start.
+fn sweep2<T: Copy>(
+    xs: &[(u32, T)],
+    ys: &[(u32, T)],
+    hx: impl Fn(&(u32, T)) -> [f64; 2],
+    hy: impl Fn(&(u32, T)) -> [f64; 2],
+    mut meet: impl FnMut(&(u32, T), &(u32, T)),
+) {
+    let (mut i, mut j) = (0, 0);
+    let mut act_x: Vec<(u32, T)> = Vec::new();
+    let mut act_y: Vec<(u32, T)> = Vec::new();
+    while i < xs.len() || j < ys.len() {
+        let take_x = j >= ys.len() || (i < xs.len() && hx(&xs[i])[0] <= hy(&ys[j])[0]);
+        if take_x {
+            let x = xs[i];
+            let lo = hx(&x)[0];
+            act_y.retain(|y| hy(y)[1] >= lo);
+            for y in &act_y {
+                meet(&x, y);
+            }
+            act_x.push(x);
+            i += 1;
+        } else {
+            let y = ys[j];
+            let lo = hy(&y)[0];
+            act_x.retain(|x| hx(x)[1] >= lo);
+            for x in &act_x {
+                meet(x, &y);
+            }
+            act_y.push(y);
+            j += 1;
+        }
+    }
+}
+
+/// Calls `meet(x, y)` once for every two entries of `xs` whose intervals `hx` overlap; `xs` sorted by
+/// the interval's start.
+fn sweep1<T: Copy>(xs: &[(u32, T)], hx: impl Fn(&(u32, T)) -> [f64; 2], mut meet: impl FnMut(&(u32, T), &(u32, T))) {
+    let mut act: Vec<(u32, T)> = Vec::new();
+    for x in xs {
+        let lo = hx(x)[0];
+        act.retain(|y| hx(y)[1] >= lo);
+        for y in &act {
+            meet(x, y);
+        }
+        act.push(*x);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mesh::test_shapes::random_point;
+    use crate::mesh::triangles_meet_improperly;
+    use crate::mesh::SourceTag;
+    use crate::profile::{Profile, ProfilePoint};
+    use crate::revolve::{revolve, RevolveOptions};
+    use glam::DMat4;
+
+    /// A random unit vector.
+    fn direction(seed: &mut u64) -> DVec3 {
+        loop {
+            let v = random_point(seed, 1.0);
+            if v.length() > 0.2 {
+                return v.normalize();
+            }
+        }
+    }
+
+    /// The point at frame coordinates `(r cos a, r sin a, h)` of `f`, rounded to f64.
+    fn at(f: &Frame, r: f64, a: f64, h: f64) -> DVec3 {
+        f.o + f.u * (r * a.cos()) + f.w * (r * a.sin()) + f.d * h
+    }
+
+    /// Random triangles about `f`'s axis: small ones at random angles (some across the wrap at angle
+    /// 0, where the pseudo-angle goes from 4 back to 0), fan wedges with a corner on the axis,
+    /// triangles across the axis, and large random ones.
+    fn triangles(f: &Frame, seed: &mut u64, n: usize) -> Vec<[DVec3; 3]> {
+        let mut rnd = || (random_point(seed, 1.0).x + 1.0) * 0.5;
+        let mut out = Vec::new();
+        for i in 0..n {
+            let (r, a, h) = (0.2 + rnd(), rnd() * std::f64::consts::TAU, rnd());
+            let step = 0.05 * rnd();
+            let t = match i % 10 {
+                0..4 => {
+                    [at(f, r, a, h), at(f, r + 0.1 * rnd(), a + step, h + 0.1), at(f, r, a + step, h - 0.05 * rnd())]
+                }
+                4 | 5 => [at(f, r, -step, h), at(f, r + 0.2, step, h), at(f, r + 0.1 * rnd(), 0.0, h + 0.1)],
+                6 | 7 => [f.o + f.d * h, at(f, r, a, h + 0.1 * rnd()), at(f, r, a + step, h)],
+                8 => [at(f, r, a, h), at(f, r, a + 2.2, h + 0.1), at(f, r, a + 4.3, h - 0.1)],
+                _ => [at(f, r, a, h), at(f, rnd(), rnd() * 6.3, rnd()), at(f, rnd(), rnd() * 6.3, rnd())],
+            };
+            out.push(t);
+        }
+        out
+    }
+
+    fn bounds_of(f: &Frame, tris: &[[DVec3; 3]], reach: f64, margin: f64) -> CylBounds {
+        let points: Vec<DVec3> = tris.iter().flatten().copied().collect();
+        let ids: Vec<[u32; 3]> = (0..tris.len() as u32).map(|t| [3 * t, 3 * t + 1, 3 * t + 2]).collect();
+        CylBounds::of(f, &points, ids.into_par_iter(), margin, reach)
+    }
+
+    fn reach_of(sets: &[&[[DVec3; 3]]]) -> f64 {
+        sets.iter().flat_map(|s| s.iter().flatten()).fold(0.0f64, |r, p| r.max(p.abs().max_element()))
+    }
+
+    #[test]
+    fn triangles_sharing_a_point_have_bounds_that_meet() {
+        // Random triangles about random axes, each paired with one through a point of it (a corner, a
+        // point inside, a point on an edge; on the axis for fan wedges): the bounds must allow it. The
+        // same triangles moved apart along the axis, or turned away about it, must be told apart
+        // (else the test would pass on bounds that hold everything).
+        let mut seed = 3u64;
+        let (mut apart, mut total) = (0, 0);
+        for _ in 0..40 {
+            let f = Frame::along(random_point(&mut seed, 3.0), direction(&mut seed));
+            let ts = triangles(&f, &mut seed, 50);
+            for t in &ts {
+                let w = [0.2, 0.3, 0.5];
+                let inside = t[0] * w[0] + t[1] * w[1] + t[2] * w[2];
+                for (x, exact) in [(t[(seed % 3) as usize], true), (inside, false), (t[1] * 0.25 + t[2] * 0.75, false)]
+                {
+                    let u = [x, random_point(&mut seed, 2.0) + f.o, random_point(&mut seed, 2.0) + f.o];
+                    let reach = reach_of(&[&[*t, u]]);
+                    // A point computed on the triangle is within a rounding of it: a margin far above.
+                    let b = bounds_of(&f, &[*t, u], reach, if exact { 0.0 } else { 1e-12 * reach });
+                    assert!(b.bounds[0].may_meet(&b.bounds[1]), "{t:?} {u:?}");
+                }
+                for moved in [
+                    t.map(|p| p + f.d * 1.5),
+                    t.map(|p| DMat4::from_axis_angle(f.d, 3.0).transform_vector3(p - f.o) + f.o),
+                ] {
+                    let b = bounds_of(&f, &[*t, moved], reach_of(&[&[*t, moved]]), 0.0);
+                    total += 1;
+                    apart += usize::from(!b.bounds[0].may_meet(&b.bounds[1]));
+                }
+            }
+        }
+        // Only triangles across the axis (and the random large ones) keep overlapping when turned.
+        assert!(apart * 10 >= total * 6, "{apart} of {total} told apart");
+    }
+
+    #[test]
+    fn triangles_that_meet_are_never_culled() {
+        // Brute force: every pair of random triangles about a random axis that meets (exactly, other
+        // than at shared positions: they share none) has bounds that meet, with and without a margin.
+        let mut seed = 17u64;
+        let mut met = 0;
+        for _ in 0..20 {
+            let f = Frame::along(random_point(&mut seed, 2.0), direction(&mut seed));
+            let ts = triangles(&f, &mut seed, 60);
+            let us = triangles(&f, &mut seed, 60);
+            let reach = reach_of(&[&ts, &us]);
+            for margin in [0.0, 1e-9] {
+                let (bt, bu) = (bounds_of(&f, &ts, reach, margin), bounds_of(&f, &us, reach, margin));
+                for (t, x) in ts.iter().zip(&bt.bounds) {
+                    for (u, y) in us.iter().zip(&bu.bounds) {
+                        if triangles_meet_improperly(t, u) {
+                            met += 1;
+                            assert!(x.may_meet(y), "{t:?} {u:?}");
+                        }
+                    }
+                }
+            }
+        }
+        assert!(met > 100, "{met}");
+    }
+
+    #[test]
+    fn cyl_pairs_are_exactly_the_pairs_whose_bounds_meet() {
+        // Against all pairs, on both sides and within one side, with wrapping arcs, fan wedges meeting
+        // on the axis and whole-circle triangles among them.
+        let mut seed = 5u64;
+        for _ in 0..10 {
+            let f = Frame::along(random_point(&mut seed, 2.0), direction(&mut seed));
+            let (ts, us) = (triangles(&f, &mut seed, 300), triangles(&f, &mut seed, 200));
+            let reach = reach_of(&[&ts, &us]);
+            let (bt, bu) = (bounds_of(&f, &ts, reach, 0.0), bounds_of(&f, &us, reach, 0.0));
+            let brute = |x: &CylBounds, y: &CylBounds, same: bool| -> Vec<(u32, u32)> {
+                let mut v = Vec::new();
+                for (i, a) in x.bounds.iter().enumerate() {
+                    for (j, b) in y.bounds.iter().enumerate() {
+                        if (!same || i < j) && a.may_meet(b) {
+                            v.push((i as u32, j as u32));
+                        }
+                    }
+                }
+                v
+            };
+            let two = cyl_pairs(&bt, Some(&bu)).expect("narrow arcs");
+            assert_eq!(two, brute(&bt, &bu, false));
+            let one = cyl_pairs(&bt, None).expect("narrow arcs");
+            assert_eq!(one, brute(&bt, &bt, true));
+            assert!(two.len() * 3 < bt.bounds.len() * bu.bounds.len(), "{}", two.len());
+        }
+    }
+
+    #[test]
+    fn fan_wedges_meet_through_their_centre_only_when_it_is_shared() {
+        // Two fans about one axis: wedges of one at height 0 and of the other at height 0 (sharing the
+        // centre) or at 1e-3 (apart). Turned half a step, no two wedges of different fans share an
+        // angle: only the core can keep them, and must exactly when the centres coincide.
+        let f = Frame::along(DVec3::new(0.3, -0.2, 0.1), DVec3::new(1.0, 2.0, -0.5).normalize());
+        let n = 64;
+        let fan = |h: f64, turn: f64| -> Vec<[DVec3; 3]> {
+            let step = std::f64::consts::TAU / n as f64;
+            (0..n)
+                .map(|k| {
+                    [
+                        f.o + f.d * h,
+                        at(&f, 1.0, (k as f64 + turn) * step, h),
+                        at(&f, 1.0, (k as f64 + 1.0 + turn) * step, h + 0.5),
+                    ]
+                })
+                .collect()
+        };
+        for (h, shared) in [(0.0, true), (1e-3, false)] {
+            let (a, b) = (fan(0.0, 0.0), fan(h, 0.5));
+            let reach = reach_of(&[&a, &b]);
+            let pairs = cyl_pairs(&bounds_of(&f, &a, reach, 0.0), Some(&bounds_of(&f, &b, reach, 0.0))).expect("fans");
+            if shared {
+                assert_eq!(pairs.len(), n * n);
+            } else {
+                // Neighbours (by angle) only.
+                assert!(pairs.len() <= 3 * n, "{}", pairs.len());
+                assert!(pairs.len() >= n, "{}", pairs.len());
+            }
+        }
+    }
+
+    fn revolved(points: &[(f64, f64)], segments: u32) -> Mesh {
+        let closed = points[0].0 > 0.0;
+        let profile =
+            Profile { points: points.iter().map(|&(r, h)| ProfilePoint { r, h, smooth: false }).collect(), closed };
+        revolve(&profile, &RevolveOptions { segments, sweep: None, tag: SourceTag(1), tolerance: None })
+            .expect("revolve")
+    }
+
+    #[test]
+    fn common_axis_is_found_for_coaxial_bodies_under_a_rigid_motion_only() {
+        let a = revolved(&[(0.0, 0.0), (1.0, 0.0), (1.0, 2.0), (0.0, 2.0)], 64);
+        let b = revolved(&[(0.0, -0.5), (0.6, -0.5), (1.2, 1.0), (0.0, 2.5)], 64);
+        let motion = DMat4::from_translation(DVec3::new(0.3, -1.0, 2.0))
+            * DMat4::from_axis_angle(DVec3::new(1.0, 2.0, 3.0).normalize(), 0.7);
+        let (ma, mb) = (a.transformed(&motion), b.transformed(&motion));
+        let f = common_axis(&ma, &mb).expect("coaxial");
+        let axis = motion.transform_vector3(DVec3::Y);
+        assert!(f.d.cross(axis).length() < 1e-9, "{:?} vs {axis:?}", f.d);
+        assert!(common_axis(&a, &b).is_some());
+        // Moved off the axis, or with no fan (a tube), there is none.
+        let off = b.transformed(&DMat4::from_translation(DVec3::new(0.01, 0.0, 0.0)));
+        assert!(common_axis(&a, &off).is_none());
+        let tube = revolved(&[(0.5, 0.0), (1.0, 0.0), (1.0, 1.0), (0.5, 1.0)], 64);
+        assert!(common_axis(&a, &tube).is_none());
+    }
+}
