@@ -61,7 +61,8 @@ pub(crate) fn assemble(ops: &Operands, sub: &Subdivision, labels: [&[Label]; 2],
             mesh
         }
     };
-    super::result_check::check_fresh_triangles(&mesh, &fresh)?;
+    let axis = super::frame::common_axis(ops.mesh[0], ops.mesh[1]);
+    super::result_check::check_fresh_triangles(&mesh, &fresh, axis.as_ref())?;
     Ok(mesh)
 }
 

@@ -32,6 +32,7 @@ use rayon::prelude::*;
 
 use super::broadphase::{f32_above, f32_below};
 use super::error::BooleanError;
+use super::frame::{cyl_pairs, reach, CylBounds, Frame};
 use crate::geom::{orient2d, orient3d, Aabb, Sign};
 use crate::mesh::{triangles_meet_improperly, Mesh};
 
@@ -46,7 +47,10 @@ const TASKS: usize = 256;
 
 /// Checks that no fresh triangle of `m` (`fresh[t]`) meets any triangle of `m` other than along the
 /// positions they share (the contact rules of [`triangles_meet_improperly`]).
-pub(crate) fn check_fresh_triangles(m: &Mesh, fresh: &[bool]) -> Result<(), BooleanError> {
+///
+/// With `axis` (the operands' common axis, [`super::frame::common_axis`]) the pairs come from culling
+/// about it ([`coaxial_hit`]), else (or when that culling would not pay) from the hierarchy.
+pub(crate) fn check_fresh_triangles(m: &Mesh, fresh: &[bool], axis: Option<&Frame>) -> Result<(), BooleanError> {
     let corners = |t: u32| m.triangles[t as usize].map(|v| m.positions[v as usize]);
     let box_of = |t: u32| Aabb::from_points(corners(t));
     // Only triangles that can meet a fresh one take part: one hierarchy over them, joined with itself,
@@ -65,11 +69,53 @@ pub(crate) fn check_fresh_triangles(m: &Mesh, fresh: &[bool]) -> Result<(), Bool
             }
         })
         .collect();
+    let found = match axis.and_then(|f| coaxial_hit(m, fresh, &near, f)) {
+        Some(found) => found,
+        None => hierarchy_hit(m, fresh, &near),
+    };
+    match found {
+        Some((a, b)) => Err(BooleanError::Internal(format!("the result intersects itself: triangles {a} and {b}"))),
+        None => Ok(()),
+    }
+}
+
+/// The least pair of triangles of `m` that meet improperly, one of them fresh, both in `near` (the
+/// triangles that can meet a fresh one), from the pairs whose cylindrical bounds about `f` may meet
+/// ([`cyl_pairs`], exact bounds: a superset of the pairs that meet); `None` when that culling would
+/// not pay.
+fn coaxial_hit(m: &Mesh, fresh: &[bool], near: &[u32], f: &Frame) -> Option<Option<(u32, u32)>> {
+    let bounds =
+        CylBounds::of(f, &m.positions, near.par_iter().map(|&t| m.triangles[t as usize]), 0.0, reach(&m.positions));
+    let pairs = cyl_pairs(&bounds, None)?;
+    drop(bounds);
+    let ids: Vec<[u32; 3]> = near.iter().map(|&t| m.triangles[t as usize]).collect();
+    let pts: Vec<[DVec3; 3]> = near.par_iter().map(|&t| m.corners(t as usize)).collect();
+    let boxes: Vec<Aabb> = pts.par_iter().map(|t| Aabb::from_points(*t)).collect();
+    let err = Axes::rounding(pts.iter().flatten().fold(0.0f64, |r, p| r.max(p.abs().max_element())));
+    let axes: Vec<Axes> = pts.par_iter().map(|t| Axes::of(t, err)).collect();
+    let found = pairs
+        .par_iter()
+        .filter(|&&(i, j)| {
+            let (i, j) = (i as usize, j as usize);
+            (fresh[near[i] as usize] || fresh[near[j] as usize])
+                && boxes[i].overlaps(&boxes[j])
+                && !proven_proper(&ids[i], &pts[i], &axes[i], &ids[j], &pts[j], &axes[j], err)
+                && triangles_meet_improperly(&pts[i], &pts[j])
+        })
+        .map(|&(i, j)| {
+            let (t, u) = (near[i as usize], near[j as usize]);
+            (t.min(u), t.max(u))
+        })
+        .min();
+    Some(found)
+}
+
+/// The least pair as in [`coaxial_hit`], from the self-join of a hierarchy over the `near` triangles.
+fn hierarchy_hit(m: &Mesh, fresh: &[bool], near: &[u32]) -> Option<(u32, u32)> {
+    let corners = |t: u32| m.triangles[t as usize].map(|v| m.positions[v as usize]);
     let mut bounds: Vec<Bound> = near.par_iter().map(|&t| Bound::of(&corners(t))).collect();
     let near_fresh: Vec<bool> = near.iter().map(|&t| fresh[t as usize]).collect();
-    let Some(tree) = Bvh::build((0..near.len() as u32).collect(), &bounds, &near_fresh) else {
-        return Ok(());
-    };
+    let tree = Bvh::build((0..near.len() as u32).collect(), &bounds, &near_fresh)?;
     // The triangles in leaf order, so the pairs of a leaf read neighbouring memory (the bounds are
     // permuted in place: on the 131k spheres they are the check's largest array).
     permute(&mut bounds, &tree.items);
@@ -106,8 +152,7 @@ pub(crate) fn check_fresh_triangles(m: &Mesh, fresh: &[bool]) -> Result<(), Bool
             && triangles_meet_improperly(&pts[i], &pts[j])
     };
     // Every pair is visited once; the reported one is the least, whatever the number of threads.
-    let found: Option<(u32, u32)> = tree
-        .tasks(TASKS)
+    tree.tasks(TASKS)
         .into_par_iter()
         .filter_map(|(x, y)| {
             let mut hit: Option<(u32, u32)> = None;
@@ -120,11 +165,7 @@ pub(crate) fn check_fresh_triangles(m: &Mesh, fresh: &[bool]) -> Result<(), Bool
             });
             hit
         })
-        .min();
-    match found {
-        Some((a, b)) => Err(BooleanError::Internal(format!("the result intersects itself: triangles {a} and {b}"))),
-        None => Ok(()),
-    }
+        .min()
 }
 
 /// The boxes of at most `n` groups of `boxes` that together hold them all: median splits of the
@@ -702,24 +743,32 @@ mod tests {
         let m = both(&a, &cube_at(DVec3::splat(0.5), 1.0));
         let k = a.triangles.len();
         let fresh_b: Vec<bool> = (0..m.triangles.len()).map(|t| t >= k).collect();
-        let e = check_fresh_triangles(&m, &fresh_b).unwrap_err();
+        let e = check_fresh_triangles(&m, &fresh_b, None).unwrap_err();
         assert!(e.to_string().contains("the result intersects itself: triangles"), "{e}");
         let fresh_a: Vec<bool> = fresh_b.iter().map(|f| !f).collect();
-        assert!(check_fresh_triangles(&m, &fresh_a).is_err());
-        assert!(check_fresh_triangles(&m, &vec![false; m.triangles.len()]).is_ok());
+        assert!(check_fresh_triangles(&m, &fresh_a, None).is_err());
+        assert!(check_fresh_triangles(&m, &vec![false; m.triangles.len()], None).is_ok());
         // A solid alone passes, all of it fresh.
-        assert!(check_fresh_triangles(&a, &vec![true; a.triangles.len()]).is_ok());
+        assert!(check_fresh_triangles(&a, &vec![true; a.triangles.len()], None).is_ok());
     }
 
     #[test]
     fn crossing_inside_a_crowded_fan_is_found() {
+        // With the hierarchy, and culled about the sphere's axis (the fan's centre on it).
+        let frame = Frame::along(DVec3::ZERO, DVec3::Y);
+        for axis in [None, Some(&frame)] {
+            crossing_inside_a_crowded_fan_is_found_with(axis);
+        }
+    }
+
+    fn crossing_inside_a_crowded_fan_is_found_with(axis: Option<&Frame>) {
         // 1024 fresh triangles meet at each pole of the sphere; a tiny cube through the north pole
         // crosses only fan triangles within 1e-3 of it, where the fan is densest.
         let sphere = uv_sphere(DVec3::ZERO, 1.0, 1024, 16, SourceTag(0)).unwrap();
         let all = |m: &Mesh| vec![true; m.triangles.len()];
-        assert!(check_fresh_triangles(&sphere, &all(&sphere)).is_ok());
+        assert!(check_fresh_triangles(&sphere, &all(&sphere), axis).is_ok());
         let m = both(&sphere, &cube_at(DVec3::new(-5e-4, 1.0 - 5e-4, -5e-4), 1e-3));
-        let BooleanError::Internal(e) = check_fresh_triangles(&m, &all(&m)).unwrap_err() else {
+        let BooleanError::Internal(e) = check_fresh_triangles(&m, &all(&m), axis).unwrap_err() else {
             panic!("not an internal error");
         };
         // The pair names a north pole triangle (the first of each of the 1024 columns) and a cube one.
@@ -729,9 +778,9 @@ mod tests {
         assert!(ids[0].is_multiple_of(per_column) && ids[1] >= sphere.triangles.len(), "{e}");
         // Only the fan fresh, or only the cube: still found.
         let fan_only: Vec<bool> = (0..m.triangles.len()).map(|t| t < sphere.triangles.len()).collect();
-        assert!(check_fresh_triangles(&m, &fan_only).is_err());
+        assert!(check_fresh_triangles(&m, &fan_only, axis).is_err());
         let cube_only: Vec<bool> = fan_only.iter().map(|f| !f).collect();
-        assert!(check_fresh_triangles(&m, &cube_only).is_err());
+        assert!(check_fresh_triangles(&m, &cube_only, axis).is_err());
     }
 
     #[test]
@@ -741,14 +790,14 @@ mod tests {
         let mut p = vec![DVec3::new(4.0, 0.0, 0.0), DVec3::new(0.0, 4.0, 0.0), DVec3::new(0.0, 0.0, 4.0)];
         p.push(DVec3::new(1.0, 1.0, 2.0));
         let fold = Mesh::from_triangles(p.clone(), vec![[0, 1, 2], [1, 0, 3]], SourceTag(0));
-        assert!(check_fresh_triangles(&fold, &[true, true]).is_err());
+        assert!(check_fresh_triangles(&fold, &[true, true], None).is_err());
         let t: Vec<[DVec3; 3]> = fold.triangles.iter().map(|t| t.map(|v| p[v as usize])).collect();
         assert!(!edge_pair_is_proper(&t[0], 2, &t[1], 2));
         // The far corner moved across the edge: a proper pair, decided by the shortcut.
         let mut q = p.clone();
         q[3] = DVec3::new(3.0, 3.0, -2.0);
         let flat = Mesh::from_triangles(q.clone(), vec![[0, 1, 2], [1, 0, 3]], SourceTag(0));
-        assert!(check_fresh_triangles(&flat, &[true, true]).is_ok());
+        assert!(check_fresh_triangles(&flat, &[true, true], None).is_ok());
         let t: Vec<[DVec3; 3]> = flat.triangles.iter().map(|t| t.map(|v| q[v as usize])).collect();
         assert!(edge_pair_is_proper(&t[0], 2, &t[1], 2));
     }
@@ -806,14 +855,14 @@ mod tests {
             DVec3::new(1.0, -1.0, -1.0),
         ];
         let cross = Mesh::from_triangles(p.clone(), vec![[0, 1, 2], [0, 3, 4]], SourceTag(0));
-        assert!(check_fresh_triangles(&cross, &[true, true]).is_err());
-        assert!(check_fresh_triangles(&cross, &[false, true]).is_err());
+        assert!(check_fresh_triangles(&cross, &[true, true], None).is_err());
+        assert!(check_fresh_triangles(&cross, &[false, true], None).is_err());
         let t = [p[0], p[1], p[2]];
         assert!(!beyond_plane(&t, p[3], p[4]));
         let mut q = p.clone();
         q[4] = DVec3::new(1.0, 0.5, -1.0);
         let lifted = Mesh::from_triangles(q.clone(), vec![[0, 1, 2], [0, 3, 4]], SourceTag(0));
-        assert!(check_fresh_triangles(&lifted, &[true, true]).is_ok());
+        assert!(check_fresh_triangles(&lifted, &[true, true], None).is_ok());
         assert!(beyond_plane(&t, q[3], q[4]));
     }
 
@@ -841,13 +890,20 @@ mod tests {
         }
         let m = Mesh::from_triangles(p.clone(), tris.clone(), SourceTag(0));
         let all = vec![true; tris.len()];
-        assert!(check_fresh_triangles(&m, &all).is_ok());
-        let mut bent = p;
-        bent[3 * 700 + 2].y = -0.5;
-        let m = Mesh::from_triangles(bent, tris, SourceTag(0));
-        let BooleanError::Internal(e) = check_fresh_triangles(&m, &all).unwrap_err() else {
-            panic!("not an internal error");
-        };
-        assert!(e.contains("the result intersects itself"), "{e}");
+        // With the hierarchy, and culled about the rings' axis, exactly or slightly off it.
+        let frames = [
+            Frame::along(DVec3::ZERO, DVec3::Y),
+            Frame::along(DVec3::new(1e-4, 0.0, 0.0), DVec3::new(1e-5, 1.0, 0.0).normalize()),
+        ];
+        for axis in [None, Some(&frames[0]), Some(&frames[1])] {
+            assert!(check_fresh_triangles(&m, &all, axis).is_ok());
+            let mut bent = p.clone();
+            bent[3 * 700 + 2].y = -0.5;
+            let bent = Mesh::from_triangles(bent, tris.clone(), SourceTag(0));
+            let BooleanError::Internal(e) = check_fresh_triangles(&bent, &all, axis).unwrap_err() else {
+                panic!("not an internal error");
+            };
+            assert!(e.contains("the result intersects itself"), "{e}");
+        }
     }
 }
