@@ -341,7 +341,9 @@ type Key = fn(&CylBound) -> Option<[f64; 2]>;
 const INSERT_BUDGET: usize = 24;
 
 /// The pairs `(i, j)` of `a` × `b` (or of `a` with itself, `i < j`, when `b` is `None`) whose bounds
-/// [`CylBound::may_meet`], sorted and without repeats — a superset of the pairs of triangles that meet.
+/// [`CylBound::may_meet`] — a superset of the pairs of triangles that meet — in no set order and with
+/// a few repeats (pairs found by two sweeps, arcs that both wrap): the callers sort when they need to,
+/// and the check does not (sorting its pairs was a tenth of its cost).
 /// `None` when the bounds are too coarse for angular culling to pay (many triangles around the axis),
 /// and the caller's general path should run.
 ///
@@ -462,8 +464,6 @@ pub(crate) fn cyl_pairs(a: &CylBounds, b: Option<&CylBounds>) -> Option<Vec<(u32
         sweep1(&keyed(sides[0], core), key, &mut push);
         sweep2(&keyed(sides[0], whole), &keyed(sides[0], all), key, key, &mut push);
     }
-    pairs.par_sort_unstable();
-    pairs.dedup();
     Some(pairs)
 }
 
@@ -658,9 +658,14 @@ mod tests {
                 }
                 v
             };
-            let two = cyl_pairs(&bt, Some(&bu)).expect("narrow arcs");
+            let sorted = |mut v: Vec<(u32, u32)>| {
+                v.sort_unstable();
+                v.dedup();
+                v
+            };
+            let two = sorted(cyl_pairs(&bt, Some(&bu)).expect("narrow arcs"));
             assert_eq!(two, brute(&bt, &bu, false));
-            let one = cyl_pairs(&bt, None).expect("narrow arcs");
+            let one = sorted(cyl_pairs(&bt, None).expect("narrow arcs"));
             assert_eq!(one, brute(&bt, &bt, true));
             assert!(two.len() * 3 < bt.bounds.len() * bu.bounds.len(), "{}", two.len());
         }
@@ -688,7 +693,10 @@ mod tests {
         for (h, shared) in [(0.0, true), (1e-3, false)] {
             let (a, b) = (fan(0.0, 0.0), fan(h, 0.5));
             let reach = reach_of(&[&a, &b]);
-            let pairs = cyl_pairs(&bounds_of(&f, &a, reach, 0.0), Some(&bounds_of(&f, &b, reach, 0.0))).expect("fans");
+            let mut pairs =
+                cyl_pairs(&bounds_of(&f, &a, reach, 0.0), Some(&bounds_of(&f, &b, reach, 0.0))).expect("fans");
+            pairs.sort_unstable();
+            pairs.dedup();
             if shared {
                 assert_eq!(pairs.len(), n * n);
             } else {
