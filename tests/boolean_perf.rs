@@ -51,6 +51,39 @@ fn coaxial_cylinder_minus_cone_body_scales_and_stays_exact() {
 }
 
 #[test]
+fn coaxial_pair_on_a_tilted_axis_stays_exact_and_solid() {
+    // The coaxial case after one rigid motion of both bodies (their common axis no longer +Y, not
+    // through the origin): the kernel culls about the axis it finds in the data, and the result must
+    // be what the same bodies give in place, up to the rounding of the moved vertices.
+    let n = if bench() { 2048 } else { 512 };
+    let pa = [(0.0, 0.0), (1.0, 0.0), (1.0, 2.0), (0.0, 2.0)];
+    let pb = [(0.0, -0.5), (0.6, -0.5), (1.2, 1.0), (0.0, 2.5)];
+    let motion = DMat4::from_translation(DVec3::new(3.0, -1.5, 0.25))
+        * DMat4::from_axis_angle(DVec3::new(1.0, 2.0, -2.0) / 3.0, 0.9);
+    let (a, b) = (revolved(&pa, n, 0.0, 1), revolved(&pb, n, 0.0, 2));
+    let (ma, mb) = (a.transformed(&motion), b.transformed(&motion));
+    let (ms, d) = timed(if bench() { 3 } else { 1 }, || boolean(&ma, &mb, Op::Difference).expect("difference"));
+    let i = boolean(&ma, &mb, Op::Intersection).expect("intersection");
+    let u = boolean(&ma, &mb, Op::Union).expect("union");
+    let in_place = boolean(&a, &b, Op::Difference).expect("difference in place");
+    for m in [&d, &i, &u] {
+        let v = m.validity();
+        assert!(v.is_solid(), "{v:?}");
+    }
+    assert_eq!(d.triangle_count(), in_place.triangle_count());
+    let (va, vb) = (ma.volume(), mb.volume());
+    assert!(((u.volume() + i.volume() - va - vb) / va).abs() <= 1e-12, "union + intersection");
+    assert!(((d.volume() + i.volume() - va) / va).abs() <= 1e-12, "difference + intersection");
+    assert!(
+        ((d.volume() - in_place.volume()) / in_place.volume()).abs() <= 1e-9,
+        "{} vs {}",
+        d.volume(),
+        in_place.volume()
+    );
+    eprintln!("coaxial difference on a tilted axis, {n} segments: {ms:.1} ms");
+}
+
+#[test]
 fn offset_spheres_difference_is_solid() {
     let sizes: &[usize] = if bench() { &[182, 362] } else { &[48] };
     for &n in sizes {
