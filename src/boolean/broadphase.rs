@@ -8,6 +8,12 @@
 //! stop splitting when few pairs remain and emit only pairs whose boxes overlap. Every test is
 //! conservative (boxes and separating distances carry a margin far above rounding), so a pair that touches
 //! is never missed; pairs that do not touch are rejected exactly by the next stage.
+//!
+//! When the operands share an axis (coaxial revolved bodies, under any rigid motion) the kd split is
+//! replaced by culling in cylindrical coordinates about it ([`super::frame`]): a radial sliver that
+//! no axis-aligned cell can part from its neighbours spans one angular step there. On the
+//! 2048-segment coaxial revolve that took 1.09M triangle–cell tests and 365k leaf pairs to 55k pairs
+//! of bounds, each then given the same plane and edge tests as a kd leaf's pairs.
 
 use std::sync::atomic::{AtomicBool, AtomicU32, Ordering};
 

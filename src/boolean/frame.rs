@@ -362,7 +362,7 @@ pub(crate) fn cyl_pairs(a: &CylBounds, b: Option<&CylBounds>) -> Option<Vec<(u32
     }
     // Columns about as wide as the typical arc.
     let mut widths: Vec<f64> = sides.iter().flat_map(|s| s.iter().filter_map(|t| t.arc.map(|a| a[1] - a[0]))).collect();
-    if widths.len() < n / 2 {
+    if widths.is_empty() || widths.len() < n / 2 {
         return None;
     }
     let mid = widths.len() / 2;
