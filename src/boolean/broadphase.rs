@@ -206,7 +206,8 @@ impl Sides<'_> {
     ///
     /// Why nothing is missed: the cylindrical bounds hold each triangle grown by the margin
     /// ([`CylBounds::of`]), so a pair within the margin of each other has bounds that may meet, and
-    /// [`frame::cyl_pairs`] returns every such pair; the tests after it are those of the kd leaves.
+    /// [`frame::cyl_pairs`] returns every such pair; the tests after it are those of
+    /// [`Sides::leaf_pairs`].
     fn coaxial_pairs(&self, f: &Frame, a: &Mesh, b: &Mesh, ids_a: &[u32], ids_b: &[u32]) -> Option<Vec<(u32, u32)>> {
         let reach = frame::reach(&a.positions).max(frame::reach(&b.positions));
         let of = |m: &Mesh, ids: &[u32]| {
@@ -214,16 +215,18 @@ impl Sides<'_> {
         };
         let (ca, cb) = rayon::join(|| of(a, ids_a), || of(b, ids_b));
         let pairs = frame::cyl_pairs(&ca, Some(&cb))?;
-        Some(pairs.into_par_iter().filter(|&(x, y)| self.pair_may_touch(x, y)).collect())
-    }
-
-    /// The tests of [`Sides::leaf_pairs`] on one pair.
-    fn pair_may_touch(&self, x: u32, y: u32) -> bool {
-        let (tx, ty) = (&self.ta[x as usize], &self.tb[y as usize]);
-        grow(&tx.bbox, self.margin).overlaps(&ty.bbox)
-            && !Plane::of(tx).one_side(&ty.v)
-            && !Plane::of(ty).one_side(&tx.v)
-            && !edges_separate(tx, ty, self.margin)
+        drop((ca, cb));
+        // Planes once per triangle: most triangles are in several pairs.
+        let planes = |ts: &[Tri]| -> Vec<Plane> { ts.par_iter().map(Plane::of).collect() };
+        let (pa, pb) = rayon::join(|| planes(self.ta), || planes(self.tb));
+        let keep = |&(x, y): &(u32, u32)| {
+            let (tx, ty) = (&self.ta[x as usize], &self.tb[y as usize]);
+            grow(&tx.bbox, self.margin).overlaps(&ty.bbox)
+                && !pa[x as usize].one_side(&ty.v)
+                && !pb[y as usize].one_side(&tx.v)
+                && !edges_separate(tx, ty, self.margin)
+        };
+        Some(pairs.into_par_iter().filter(keep).collect())
     }
 
     /// Recursive kd split of `cell`; appends the (unsorted, possibly repeated) pairs of its leaves to

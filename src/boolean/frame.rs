@@ -385,10 +385,10 @@ pub(crate) fn cyl_pairs(a: &CylBounds, b: Option<&CylBounds>) -> Option<Vec<(u32
     }
     // Per side and column, (triangle, piece), by height.
     let columns: Vec<Vec<Vec<Entry>>> = sides
-        .iter()
+        .par_iter()
         .map(|s| {
             let mut order: Vec<u32> = (0..s.len() as u32).collect();
-            order.sort_by(|&x, &y| s[x as usize].h[0].total_cmp(&s[y as usize].h[0]).then(x.cmp(&y)));
+            order.par_sort_unstable_by(|&x, &y| s[x as usize].h[0].total_cmp(&s[y as usize].h[0]).then(x.cmp(&y)));
             let mut cols = vec![Vec::new(); k];
             for &t in order.iter().filter(|&&t| s[t as usize].arc.is_some()) {
                 let (p, q) = pieces(s[t as usize].arc);
