@@ -145,6 +145,9 @@ struct Topology {
     components: usize,
 }
 
+/// Buckets of [`Outgoing`] longer than this are sorted.
+const CROWD: usize = 16;
+
 /// Outgoing half-edges of every vertex, bucketed by origin: the linear-time view of a clean mesh.
 struct Outgoing<'a> {
     tris: &'a [[u32; 3]],
@@ -177,6 +180,15 @@ impl<'a> Outgoing<'a> {
                 next[a] += 1;
             }
         }
+        // The centre of a cap fan has as many edges as the fan: its bucket is sorted by destination, so
+        // a look-up there is a binary search, not a scan (a scan per edge made such a vertex quadratic).
+        // No answer depends on the order within a bucket.
+        for w in start.windows(2) {
+            let bucket = &mut out[w[0] as usize..w[1] as usize];
+            if bucket.len() > CROWD {
+                bucket.sort_unstable();
+            }
+        }
         Some(Outgoing { tris, start, out })
     }
 
@@ -188,10 +200,20 @@ impl<'a> Outgoing<'a> {
         &self.out[self.start[v as usize] as usize..self.start[v as usize + 1] as usize]
     }
 
+    /// The half-edges a → b.
+    fn to(&self, a: u32, b: u32) -> impl Iterator<Item = &(u32, u32)> {
+        let mut out = self.of(a);
+        if out.len() > CROWD {
+            out = &out[out.partition_point(|h| h.0 < b)..];
+            out = &out[..out.partition_point(|h| h.0 == b)];
+        }
+        out.iter().filter(move |h| h.0 == b)
+    }
+
     /// Every half-edge a → b has exactly one reverse b → a. That also makes a → b unique (it is the one
     /// reverse of that b → a), so one look-up per half-edge decides closed, manifold and oriented.
     fn unique_twins(&self, a: u32) -> bool {
-        self.of(a).iter().all(|&(b, _)| self.of(b).iter().filter(|h| h.0 == a).count() == 1)
+        self.of(a).iter().all(|&(b, _)| self.to(b, a).count() == 1)
     }
 
     /// Around vertex v, triangle (v, b, c) passes on to the triangle of half-edge v → c (the reverse of
@@ -203,7 +225,7 @@ impl<'a> Outgoing<'a> {
         };
         let (mut b, mut steps) = (first, 0);
         loop {
-            let Some(&(_, t)) = around.iter().find(|h| h.0 == b) else {
+            let Some(&(_, t)) = self.to(v, b).next() else {
                 return true;
             };
             let tri = self.tris[t as usize];
@@ -534,7 +556,15 @@ mod tests {
         two.append(&cube_at(DVec3::splat(3.0), 1.0));
         let mut unused = cube(1.0);
         unused.positions.push(DVec3::splat(9.0));
-        for m in [cube(1.0), square_torus(), sphere, weld_exact(pinched), two, unused] {
+        // Two spheres touching pole to pole, welded there: a pinch at a vertex of 48 edges (a sorted
+        // bucket, like the poles themselves).
+        let mut poles = sphere.clone();
+        poles.append(&crate::mesh::uv_sphere(DVec3::Y * 2.0, 1.0, 24, 12, Default::default()).expect("sphere"));
+        let poles = weld_exact(poles);
+        assert!(!is_closed_manifold(poles.positions.len(), &poles.triangles));
+        assert!(is_closed_manifold(sphere.positions.len(), &sphere.triangles));
+        assert_eq!(clean_topology(&poles).expect("edges are clean").nonmanifold_vertices, 1);
+        for m in [cube(1.0), square_torus(), sphere, weld_exact(pinched), two, unused, poles] {
             let used: Vec<bool> =
                 (0..m.positions.len()).map(|v| m.triangles.iter().flatten().any(|&i| i as usize == v)).collect();
             let clean = clean_topology(&m).expect("a clean mesh takes the linear path");
