@@ -7,7 +7,7 @@
 //! checked (`result_check`) before it is returned.
 
 use crate::mesh::disjoint_sets::{disjoint_sets, find, union};
-use std::collections::{BTreeMap, HashMap};
+use std::collections::BTreeMap;
 
 use glam::DVec3;
 use rayon::prelude::*;
@@ -15,7 +15,7 @@ use rayon::prelude::*;
 use super::classify::Label;
 use super::error::BooleanError;
 use super::intersect::Operands;
-use super::retriangulate::Subdivision;
+use super::retriangulate::{FxMap, Subdivision};
 use super::Op;
 use crate::mesh::{Mesh, SourceTag};
 
@@ -51,8 +51,8 @@ pub(crate) fn assemble(ops: &Operands, sub: &Subdivision, labels: [&[Label]; 2],
             materials.entry(*t).or_insert_with(|| mat.clone());
         }
     }
-    let (faces, tags, fresh) = remove_caps(&sub.positions, faces, tags, fresh);
-    let mesh = match compact_if_solid(&sub.positions, &faces, &fresh) {
+    let (faces, tags, fresh, no_caps) = remove_caps(&sub.positions, faces, tags, fresh);
+    let mesh = match compact_if_solid(&sub.positions, &faces, &fresh, no_caps) {
         Some((positions, triangles)) => Mesh { positions, triangles, tags, normals: None, materials },
         None => {
             let (positions, triangles) = split_nonmanifold(&sub.positions, &faces)?;
@@ -71,8 +71,14 @@ pub(crate) fn assemble(ops: &Operands, sub: &Subdivision, labels: [&[Label]; 2],
 /// general pass ([`split_nonmanifold`], then [`check_result`]) runs on `faces`. When both apply they
 /// give the same mesh: with every vertex a single fan, each corner class of [`split_nonmanifold`] is
 /// one vertex, numbered by first use as here. A triangle that is not fresh is an input triangle with
-/// its input corners, which the operand check found to have a non-zero area.
-fn compact_if_solid(pos: &[DVec3], faces: &[[u32; 3]], fresh: &[bool]) -> Option<(Vec<DVec3>, Vec<[u32; 3]>)> {
+/// its input corners, which the operand check found to have a non-zero area. `no_caps`: no fresh face
+/// is exactly collinear, known already ([`remove_caps`] found none in its last scan of them).
+fn compact_if_solid(
+    pos: &[DVec3],
+    faces: &[[u32; 3]],
+    fresh: &[bool],
+    no_caps: bool,
+) -> Option<(Vec<DVec3>, Vec<[u32; 3]>)> {
     let mut new_id: Vec<u32> = vec![u32::MAX; pos.len()];
     let mut positions = Vec::new();
     let triangles: Vec<[u32; 3]> = faces
@@ -90,9 +96,14 @@ fn compact_if_solid(pos: &[DVec3], faces: &[[u32; 3]], fresh: &[bool]) -> Option
         .collect();
     drop(new_id);
     let flat = || {
-        triangles.par_iter().zip(fresh).with_min_len(4096).any(|(t, &f)| {
-            f && crate::geom::collinear3d(positions[t[0] as usize], positions[t[1] as usize], positions[t[2] as usize])
-        })
+        !no_caps
+            && triangles.par_iter().zip(fresh).with_min_len(4096).any(|(t, &f)| {
+                f && crate::geom::collinear3d(
+                    positions[t[0] as usize],
+                    positions[t[1] as usize],
+                    positions[t[2] as usize],
+                )
+            })
     };
     let (solid, flat) = rayon::join(|| crate::mesh::is_closed_manifold(positions.len(), &triangles), flat);
     (solid && !flat).then_some((positions, triangles))
@@ -165,17 +176,16 @@ const RESOLUTION: f64 = 1.0 / 4398046511104.0;
 ///   edge if the link condition holds (the two vertices share exactly the two opposite neighbours).
 ///
 /// `fresh` (per face: not an input triangle passed through) is kept aligned, and set on every face a
-/// repair changes.
+/// repair changes. The flag returned is true when the last scan found no cap left: then no fresh face
+/// is exactly collinear.
 #[allow(clippy::type_complexity)]
 fn remove_caps(
     pos: &[DVec3],
     mut tris: Vec<[u32; 3]>,
     mut tags: Vec<SourceTag>,
     mut fresh: Vec<bool>,
-) -> (Vec<[u32; 3]>, Vec<SourceTag>, Vec<bool>) {
-    const DEAD: [u32; 3] = [u32::MAX; 3];
+) -> (Vec<[u32; 3]>, Vec<SourceTag>, Vec<bool>, bool) {
     let p = |i: u32| pos[i as usize];
-    let key = |u: u32, w: u32| (u.min(w), u.max(w));
     // Coordinate resolution of the model: edges shorter than this join points that are distinct only
     // in exact arithmetic; their rounded positions fold the surface at the scale of one rounding.
     let size = crate::geom::Aabb::from_points(pos.iter().copied()).size().max_element();
@@ -187,133 +197,192 @@ fn remove_caps(
     let is_cap = |t: &[u32; 3], fresh: bool| {
         *t != DEAD && (shortest(t) <= micro2 || fresh && crate::geom::collinear3d(p(t[0]), p(t[1]), p(t[2])))
     };
+    // Faces to scan: all at first; then the caps left and the faces a repair changed (whether a face is a
+    // cap depends on its corners and `fresh` alone, so no other face can have become one).
+    let mut scan: Option<Vec<usize>> = None;
+    let mut clean = false;
     for _round in 0..8 {
-        let caps: Vec<usize> = (0..tris.len()).into_par_iter().filter(|&f| is_cap(&tris[f], fresh[f])).collect();
+        let caps: Vec<usize> = match &scan {
+            None => (0..tris.len()).into_par_iter().filter(|&f| is_cap(&tris[f], fresh[f])).collect(),
+            Some(s) => s.iter().copied().filter(|&f| is_cap(&tris[f], fresh[f])).collect(),
+        };
         if caps.is_empty() {
+            clean = true;
             break;
         }
-        let mut edges: HashMap<(u32, u32), Vec<usize>> = HashMap::new();
-        // Vertex → faces; entries may go stale after a repair and are filtered on use.
-        let mut vf: HashMap<u32, Vec<usize>> = HashMap::new();
-        for (f, t) in tris.iter().enumerate() {
-            if *t != DEAD {
-                for k in 0..3 {
-                    edges.entry(key(t[k], t[(k + 1) % 3])).or_default().push(f);
-                    vf.entry(t[k]).or_default().push(f);
-                }
+        // The repairs look up only edges and vertex fans at corners of the caps (see `repair_caps`),
+        // so the tables hold the faces at those corners; should a cap get another corner from an
+        // earlier repair, the round runs again from where it started with tables of all faces.
+        let before = (tris.clone(), tags.clone(), fresh.clone());
+        let mut corner = vec![false; pos.len()];
+        for &f in &caps {
+            for v in tris[f] {
+                corner[v as usize] = true;
             }
         }
-        let mut changed = false;
-        for f in caps {
-            let t = tris[f];
-            if !is_cap(&t, fresh[f]) {
-                continue;
+        let changed = match repair_caps(pos, &mut tris, &mut tags, &mut fresh, &caps, Some(&corner), &is_cap, micro2) {
+            Some(c) => c,
+            None => {
+                (tris, tags, fresh) = before;
+                repair_caps(pos, &mut tris, &mut tags, &mut fresh, &caps, None, &is_cap, micro2).unwrap_or_default()
             }
-            let len = |k: usize| (p(t[(k + 1) % 3]) - p(t[k])).length_squared();
-            let k = (0..3).max_by(|&i, &j| len(i).total_cmp(&len(j))).unwrap_or(0);
-            let (a, c, b) = (t[k], t[(k + 1) % 3], t[(k + 2) % 3]);
-            let s = (0..3).min_by(|&i, &j| len(i).total_cmp(&len(j))).unwrap_or(0);
-            let micro = len(s) <= micro2;
-            let other = |u: u32, w: u32, not: usize| -> Option<usize> {
-                edges.get(&key(u, w)).and_then(|fs| fs.iter().copied().find(|&g| g != not && tris[g] != DEAD))
-            };
-            if let Some(g) = other(a, c, f).filter(|_| !micro) {
-                let tg = tris[g];
-                if let Some(d) = tg.iter().copied().find(|&v| v != a && v != c) {
-                    let b_d_exists = edges.get(&key(b, d)).is_some_and(|v| v.iter().any(|&x| tris[x] != DEAD));
-                    if d != b && !b_d_exists {
-                        let (n1, n2) = ([c, b, d], [b, a, d]);
-                        for (old, face) in [(t, f), (tg, g)] {
-                            for i in 0..3 {
-                                if let Some(v) = edges.get_mut(&key(old[i], old[(i + 1) % 3])) {
-                                    v.retain(|&x| x != face);
-                                }
-                            }
-                        }
-                        tris[f] = n1;
-                        tris[g] = n2;
-                        fresh[f] = true;
-                        fresh[g] = true;
-                        vf.entry(d).or_default().push(f);
-                        vf.entry(b).or_default().push(g);
-                        tags[f] = tags[g];
-                        for (new, face) in [(n1, f), (n2, g)] {
-                            for i in 0..3 {
-                                edges.entry(key(new[i], new[(i + 1) % 3])).or_default().push(face);
-                            }
-                        }
-                        changed = true;
-                        continue;
-                    }
-                }
-            }
-            // Needle: the shortest edge, if it is within rounding; the lower id (input vertices first) stays.
-            if len(s) > len(k) * 1e-20 && !micro {
-                continue;
-            }
-            let (u, w) = (t[s].max(t[(s + 1) % 3]), t[s].min(t[(s + 1) % 3]));
-            let on_uw: Vec<usize> =
-                edges.get(&key(u, w)).map_or(Vec::new(), |v| v.iter().copied().filter(|&x| tris[x] != DEAD).collect());
-            // Usually two faces; more where two names rounded onto one point on different edges of
-            // one fan (a sub-ulp wedge folded shut): collapsing removes the whole folded fan.
-            if on_uw.len() < 2 {
-                continue;
-            }
-            let mut opposite: Vec<u32> =
-                on_uw.iter().filter_map(|&x| tris[x].iter().copied().find(|&v| v != u && v != w)).collect();
-            opposite.sort_unstable();
-            opposite.dedup();
-            let ring = |x: u32| -> Vec<u32> {
-                let mut r: Vec<u32> = vf
-                    .get(&x)
-                    .map_or(&[][..], |v| &v[..])
-                    .iter()
-                    .filter(|&&g| tris[g] != DEAD && tris[g].contains(&x))
-                    .flat_map(|&g| tris[g])
-                    .filter(|&v| v != x)
-                    .collect();
-                r.sort_unstable();
-                r.dedup();
-                r
-            };
-            let (ru, rw) = (ring(u), ring(w));
-            let common: Vec<u32> = ru.iter().copied().filter(|v| rw.binary_search(v).is_ok()).collect();
-            if common != opposite {
-                continue;
-            }
-            let around: Vec<usize> = vf.get(&u).map_or(Vec::new(), |v| {
-                v.iter().copied().filter(|&g| tris[g] != DEAD && tris[g].contains(&u)).collect()
-            });
-            for g in around {
-                let old = tris[g];
-                for i in 0..3 {
-                    if let Some(v) = edges.get_mut(&key(old[i], old[(i + 1) % 3])) {
-                        v.retain(|&x| x != g);
-                    }
-                }
-                if on_uw.contains(&g) {
-                    tris[g] = DEAD;
-                    continue;
-                }
-                let new = old.map(|v| if v == u { w } else { v });
-                tris[g] = new;
-                fresh[g] = true;
-                for i in 0..3 {
-                    edges.entry(key(new[i], new[(i + 1) % 3])).or_default().push(g);
-                }
-                vf.entry(w).or_default().push(g);
-            }
-            changed = true;
-        }
-        if !changed {
+        };
+        if changed.is_empty() {
             break;
         }
+        let mut next = caps;
+        next.extend(changed);
+        next.sort_unstable();
+        next.dedup();
+        scan = Some(next);
     }
     let keep: Vec<bool> = tris.iter().map(|t| *t != DEAD).collect();
     let tags = tags.into_iter().zip(&keep).filter(|(_, k)| **k).map(|(t, _)| t).collect();
     let fresh = fresh.into_iter().zip(&keep).filter(|(_, k)| **k).map(|(f, _)| f).collect();
     tris.retain(|t| *t != DEAD);
-    (tris, tags, fresh)
+    (tris, tags, fresh, clean)
+}
+
+/// A face removed by a repair.
+const DEAD: [u32; 3] = [u32::MAX; 3];
+
+/// One round of [`remove_caps`] over the faces `caps`: the faces it changed (empty: nothing changed).
+/// With `corners`, the edge and fan tables hold only the faces with a corner marked there, which is
+/// every face on an edge or at a vertex the repair of a cap looks up as long as every corner of the
+/// cap is marked; `None` (nothing decided, the caller starts the round again with all faces) when a
+/// cap has a corner that is not.
+#[allow(clippy::too_many_arguments)]
+fn repair_caps(
+    pos: &[DVec3],
+    tris: &mut [[u32; 3]],
+    tags: &mut [SourceTag],
+    fresh: &mut [bool],
+    caps: &[usize],
+    corners: Option<&[bool]>,
+    is_cap: &impl Fn(&[u32; 3], bool) -> bool,
+    micro2: f64,
+) -> Option<Vec<usize>> {
+    let p = |i: u32| pos[i as usize];
+    let key = |u: u32, w: u32| (u.min(w), u.max(w));
+    let marked = |v: u32| corners.is_none_or(|c| c[v as usize]);
+    let mut edges: FxMap<(u32, u32), Vec<usize>> = FxMap::default();
+    // Vertex → faces; entries may go stale after a repair and are filtered on use.
+    let mut vf: FxMap<u32, Vec<usize>> = FxMap::default();
+    for (f, t) in tris.iter().enumerate() {
+        if *t != DEAD && t.iter().any(|&v| marked(v)) {
+            for k in 0..3 {
+                edges.entry(key(t[k], t[(k + 1) % 3])).or_default().push(f);
+                vf.entry(t[k]).or_default().push(f);
+            }
+        }
+    }
+    let mut touched: Vec<usize> = Vec::new();
+    for &f in caps {
+        let t = tris[f];
+        if !is_cap(&t, fresh[f]) {
+            continue;
+        }
+        if !t.iter().all(|&v| marked(v)) {
+            return None;
+        }
+        let len = |k: usize| (p(t[(k + 1) % 3]) - p(t[k])).length_squared();
+        let k = (0..3).max_by(|&i, &j| len(i).total_cmp(&len(j))).unwrap_or(0);
+        let (a, c, b) = (t[k], t[(k + 1) % 3], t[(k + 2) % 3]);
+        let s = (0..3).min_by(|&i, &j| len(i).total_cmp(&len(j))).unwrap_or(0);
+        let micro = len(s) <= micro2;
+        let other = |u: u32, w: u32, not: usize| -> Option<usize> {
+            edges.get(&key(u, w)).and_then(|fs| fs.iter().copied().find(|&g| g != not && tris[g] != DEAD))
+        };
+        if let Some(g) = other(a, c, f).filter(|_| !micro) {
+            let tg = tris[g];
+            if let Some(d) = tg.iter().copied().find(|&v| v != a && v != c) {
+                let b_d_exists = edges.get(&key(b, d)).is_some_and(|v| v.iter().any(|&x| tris[x] != DEAD));
+                if d != b && !b_d_exists {
+                    let (n1, n2) = ([c, b, d], [b, a, d]);
+                    for (old, face) in [(t, f), (tg, g)] {
+                        for i in 0..3 {
+                            if let Some(v) = edges.get_mut(&key(old[i], old[(i + 1) % 3])) {
+                                v.retain(|&x| x != face);
+                            }
+                        }
+                    }
+                    tris[f] = n1;
+                    tris[g] = n2;
+                    fresh[f] = true;
+                    fresh[g] = true;
+                    vf.entry(d).or_default().push(f);
+                    vf.entry(b).or_default().push(g);
+                    tags[f] = tags[g];
+                    for (new, face) in [(n1, f), (n2, g)] {
+                        for i in 0..3 {
+                            edges.entry(key(new[i], new[(i + 1) % 3])).or_default().push(face);
+                        }
+                    }
+                    touched.extend([f, g]);
+                    continue;
+                }
+            }
+        }
+        // Needle: the shortest edge, if it is within rounding; the lower id (input vertices first) stays.
+        if len(s) > len(k) * 1e-20 && !micro {
+            continue;
+        }
+        let (u, w) = (t[s].max(t[(s + 1) % 3]), t[s].min(t[(s + 1) % 3]));
+        let on_uw: Vec<usize> =
+            edges.get(&key(u, w)).map_or(Vec::new(), |v| v.iter().copied().filter(|&x| tris[x] != DEAD).collect());
+        // Usually two faces; more where two names rounded onto one point on different edges of
+        // one fan (a sub-ulp wedge folded shut): collapsing removes the whole folded fan.
+        if on_uw.len() < 2 {
+            continue;
+        }
+        let mut opposite: Vec<u32> =
+            on_uw.iter().filter_map(|&x| tris[x].iter().copied().find(|&v| v != u && v != w)).collect();
+        opposite.sort_unstable();
+        opposite.dedup();
+        let ring = |x: u32| -> Vec<u32> {
+            let mut r: Vec<u32> = vf
+                .get(&x)
+                .map_or(&[][..], |v| &v[..])
+                .iter()
+                .filter(|&&g| tris[g] != DEAD && tris[g].contains(&x))
+                .flat_map(|&g| tris[g])
+                .filter(|&v| v != x)
+                .collect();
+            r.sort_unstable();
+            r.dedup();
+            r
+        };
+        let (ru, rw) = (ring(u), ring(w));
+        let common: Vec<u32> = ru.iter().copied().filter(|v| rw.binary_search(v).is_ok()).collect();
+        if common != opposite {
+            continue;
+        }
+        let around: Vec<usize> = vf
+            .get(&u)
+            .map_or(Vec::new(), |v| v.iter().copied().filter(|&g| tris[g] != DEAD && tris[g].contains(&u)).collect());
+        for g in around {
+            let old = tris[g];
+            for i in 0..3 {
+                if let Some(v) = edges.get_mut(&key(old[i], old[(i + 1) % 3])) {
+                    v.retain(|&x| x != g);
+                }
+            }
+            if on_uw.contains(&g) {
+                tris[g] = DEAD;
+                touched.push(g);
+                continue;
+            }
+            let new = old.map(|v| if v == u { w } else { v });
+            tris[g] = new;
+            touched.push(g);
+            fresh[g] = true;
+            for i in 0..3 {
+                edges.entry(key(new[i], new[(i + 1) % 3])).or_default().push(g);
+            }
+            vf.entry(w).or_default().push(g);
+        }
+    }
+    Some(touched)
 }
 
 /// Orders the faces of one edge by angle around it and pairs each face whose solid side is ahead (in
@@ -389,21 +458,21 @@ mod tests {
         }
         let faces: Vec<[u32; 3]> = m.triangles.iter().map(|t| t.map(moved)).collect();
         let fresh = vec![true; faces.len()];
-        let fast = compact_if_solid(&pos, &faces, &fresh).expect("a cube is clean");
+        let fast = compact_if_solid(&pos, &faces, &fresh, false).expect("a cube is clean");
         assert_eq!(fast, split_nonmanifold(&pos, &faces).expect("general pass"));
         // A missing face, a flipped face and a zero-area fresh face each send it to the general pass.
-        assert!(compact_if_solid(&pos, &faces[1..], &fresh[1..]).is_none());
+        assert!(compact_if_solid(&pos, &faces[1..], &fresh[1..], false).is_none());
         let mut flipped = faces.clone();
         flipped[0] = [faces[0][0], faces[0][2], faces[0][1]];
-        assert!(compact_if_solid(&pos, &flipped, &fresh).is_none());
+        assert!(compact_if_solid(&pos, &flipped, &fresh, false).is_none());
         let mut flat = pos.clone();
         let [a, b, c] = faces[0];
         flat[c as usize] = (flat[a as usize] + flat[b as usize]) * 0.5;
-        assert!(compact_if_solid(&flat, &faces, &fresh).is_none());
+        assert!(compact_if_solid(&flat, &faces, &fresh, false).is_none());
         // Not fresh: an input triangle, whose area the operand check has seen.
         let mut old = fresh.clone();
         old[0] = false;
-        assert!(compact_if_solid(&flat, &faces, &old).is_some());
+        assert!(compact_if_solid(&flat, &faces, &old, false).is_some());
     }
 
     #[test]
