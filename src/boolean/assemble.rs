@@ -211,8 +211,9 @@ fn remove_caps(
             break;
         }
         // The repairs look up only edges and vertex fans at corners of the caps (see `repair_caps`),
-        // so the tables hold the faces at those corners; should a cap get another corner from an
-        // earlier repair, the round runs again from where it started with tables of all faces.
+        // so the tables hold the faces at those corners. A repair gives a face only corners of the cap
+        // it repairs or of that face itself, so a cap keeps marked corners through the round; should
+        // one not, the round runs again from where it started with tables of all faces.
         let before = (tris.clone(), tags.clone(), fresh.clone());
         let mut corner = vec![false; pos.len()];
         for &f in &caps {
@@ -473,6 +474,45 @@ mod tests {
         let mut old = fresh.clone();
         old[0] = false;
         assert!(compact_if_solid(&flat, &faces, &old, false).is_some());
+    }
+
+    #[test]
+    fn caps_are_flipped_away_with_tables_of_their_corners_as_with_all_faces() {
+        // A tetrahedron a c d e whose face (a c d) is split at b, the midpoint of a c, with the cap
+        // (a b c) between edge a c and the split faces: closed, oriented, one zero-area face.
+        let pos = [DVec3::ZERO, DVec3::new(2.0, 0.0, 0.0), DVec3::new(1.0, 0.0, 0.0), DVec3::new(1.0, 2.0, 0.0)];
+        let mut pos = pos.to_vec();
+        pos.push(DVec3::new(1.0, 1.0, 2.0));
+        let (a, c, b, d, e) = (0, 1, 2, 3, 4);
+        let tris = vec![[a, d, b], [b, d, c], [a, b, c], [c, e, a], [a, e, d], [c, d, e]];
+        let mut m = Mesh::from_triangles(pos.clone(), tris.clone(), SourceTag::default());
+        assert!(!m.validity().is_solid());
+        let fresh = vec![true; tris.len()];
+        let tags = vec![SourceTag::default(); tris.len()];
+        let (out, _, _, no_caps) = remove_caps(&pos, tris.clone(), tags.clone(), fresh.clone());
+        assert!(no_caps);
+        assert_eq!(out.len(), tris.len());
+        m.triangles = out.clone();
+        assert!(m.validity().is_solid(), "{:?}", m.validity());
+        // One round by hand, with the corners' tables and with all faces': the same faces.
+        let micro2 = 0.0;
+        let is_cap = |t: &[u32; 3], _: bool| {
+            *t != DEAD && crate::geom::collinear3d(pos[t[0] as usize], pos[t[1] as usize], pos[t[2] as usize])
+        };
+        let corners = [true, true, true, false, false];
+        let run = |corners: Option<&[bool]>| {
+            let (mut t, mut g, mut f) = (tris.clone(), tags.clone(), fresh.clone());
+            let changed = repair_caps(&pos, &mut t, &mut g, &mut f, &[2], corners, &is_cap, micro2).expect("marked");
+            (t, changed)
+        };
+        assert_eq!(run(Some(&corners)), run(None));
+        assert_eq!(run(None).0, out);
+        // A cap with a corner outside the tables is refused, not repaired from partial tables.
+        let (mut t, mut g, mut f) = (tris.clone(), tags.clone(), fresh.clone());
+        assert_eq!(
+            repair_caps(&pos, &mut t, &mut g, &mut f, &[2], Some(&[true, true, false, false, false]), &is_cap, micro2),
+            None
+        );
     }
 
     #[test]
