@@ -45,7 +45,7 @@ pub(crate) fn label_both(sub: &Subdivision, solids: &[Solid; 2]) -> Result<[Vec<
         .enumerate()
         .flat_map(|(s, u)| u.into_iter().map(move |(g, e)| (s, g, e)))
         .collect();
-    settle_soft(sub, &mut labels, soft)?;
+    settle_soft(sub, [&a.edges, &b.edges], &mut labels, soft)?;
     Ok(labels)
 }
 
@@ -59,12 +59,15 @@ struct SideLabels {
     /// point decided (label a placeholder, with the error to report should their neighbours not
     /// decide them either).
     soft: Vec<(Vec<u32>, Option<BooleanError>)>,
+    /// The side's edges, for [`settle_soft`].
+    edges: EdgeTable,
 }
 
 /// One label per sub-triangle of side `side`, tested against the other operand `other`.
 fn label(sub: &Subdivision, side: usize, other: &Solid) -> SideLabels {
     let subs = &sub.subs[side];
-    let patch_of = patches(subs);
+    let edges = EdgeTable::new(subs);
+    let patch_of = patches(subs, &edges);
     // Sub-triangles grouped by patch by counting (a patch's id is its smallest sub-triangle, so groups
     // come in order of their first sub-triangle, each listing its sub-triangles in order).
     let mut start = vec![0u32; subs.len() + 1];
@@ -109,7 +112,7 @@ fn label(sub: &Subdivision, side: usize, other: &Solid) -> SideLabels {
         .filter(|g| twin_region_candidate(sub, subs, g))
         .map(|g| g.iter().map(|x| x.1).collect())
         .collect();
-    SideLabels { labels: out, twins, soft }
+    SideLabels { labels: out, twins, soft, edges }
 }
 
 /// At most this many soft patches are settled together (4^n label choices).
@@ -127,6 +130,7 @@ const SETTLE_MAX: usize = 6;
 /// nothing closes.
 fn settle_soft(
     sub: &Subdivision,
+    tables: [&EdgeTable; 2],
     labels: &mut [Vec<Label>; 2],
     soft: Vec<(usize, Vec<u32>, Option<BooleanError>)>,
 ) -> Result<(), BooleanError> {
@@ -135,52 +139,59 @@ fn settle_soft(
     }
     let first_error = || soft.iter().find_map(|x| x.2.clone());
     let key = |u: u32, w: u32| (u.min(w), u.max(w));
-    let edges_of = |v: [u32; 3]| (0..3).map(move |k| key(v[k], v[(k + 1) % 3]));
-    let patch_edges: Vec<Vec<(u32, u32)>> = soft
-        .iter()
-        .map(|(s, group, _)| {
-            let mut e: Vec<(u32, u32)> = group.iter().flat_map(|&i| edges_of(sub.subs[*s][i as usize].v)).collect();
-            e.sort_unstable();
-            e.dedup();
-            e
-        })
-        .collect();
-    // Every face (side, sub-triangle) on an edge of a soft patch; a vertex mask keeps the scan cheap.
-    let mut marked = vec![false; sub.positions.len()];
-    let mut around: std::collections::BTreeMap<(u32, u32), Vec<(usize, u32)>> = Default::default();
-    for &e in patch_edges.iter().flatten() {
-        marked[e.0 as usize] = true;
-        marked[e.1 as usize] = true;
-        around.entry(e).or_default();
-    }
-    for (s, subs) in sub.subs.iter().enumerate() {
-        for (i, x) in subs.iter().enumerate() {
-            if x.v.iter().filter(|&&v| marked[v as usize]).count() < 2 {
-                continue;
-            }
-            for e in edges_of(x.v) {
-                if let Some(f) = around.get_mut(&e) {
-                    f.push((s, i as u32));
+    // The faces (side, sub-triangle) on an edge, looked up in both sides' tables.
+    let around = |e: (u32, u32)| (0..2).flat_map(move |s| tables[s].faces(e.0, e.1).map(move |x| (s, x >> 1)));
+    let closes = |labels: &[Vec<Label>; 2], e: (u32, u32)| {
+        let mut net = [0i32; 3];
+        for (s, i) in around(e) {
+            let v = sub.subs[s][i as usize].v;
+            let k = (0..3).find(|&k| key(v[k], v[(k + 1) % 3]) == e).unwrap_or(0);
+            let forward = v[k] < v[(k + 1) % 3];
+            for (n, op) in net.iter_mut().zip([Op::Union, Op::Intersection, Op::Difference]) {
+                if let Some(flip) = keep(op, s, labels[s][i as usize]) {
+                    *n += if forward != flip { 1 } else { -1 };
                 }
             }
         }
-    }
-    let closes = |labels: &[Vec<Label>; 2], e: (u32, u32)| {
-        [Op::Union, Op::Intersection, Op::Difference].iter().all(|&op| {
-            let mut net = 0i32;
-            for &(s, i) in &around[&e] {
-                let v = sub.subs[s][i as usize].v;
-                if let Some(flip) = keep(op, s, labels[s][i as usize]) {
-                    let k = (0..3).find(|&k| key(v[k], v[(k + 1) % 3]) == e).unwrap_or(0);
-                    net += if (v[k] < v[(k + 1) % 3]) != flip { 1 } else { -1 };
-                }
-            }
-            net == 0
+        net == [0; 3]
+    };
+    // An edge whose only two faces are of one side and one label, running it opposite ways, closes for
+    // every operation (the faces are kept or dropped together, flipped alike). That is every edge inside
+    // a patch; the rest (cut edges, mostly) are tested in full, so without an open patch settling costs
+    // a look-up or two per edge.
+    let inner = |labels: &[Vec<Label>; 2], s: usize, u: u32, w: u32| {
+        let (lo, hi) = key(u, w);
+        let mut f = tables[s].faces(lo, hi).map(|x| (x >> 1) as usize);
+        let (Some(x), Some(y), None) = (f.next(), f.next(), f.next()) else {
+            return false;
+        };
+        let runs = |i: usize| {
+            let v = sub.subs[s][i].v;
+            (0..3).any(|k| v[k] == u && v[(k + 1) % 3] == w)
+        };
+        labels[s][x] == labels[s][y] && runs(x) != runs(y) && tables[1 - s].faces(lo, hi).next().is_none()
+    };
+    let is_open = |(s, group, _): &(usize, Vec<u32>, Option<BooleanError>)| {
+        group.iter().any(|&i| {
+            let v = sub.subs[*s][i as usize].v;
+            (0..3).any(|k| {
+                let (u, w) = (v[k], v[(k + 1) % 3]);
+                !inner(labels, *s, u, w) && !closes(labels, key(u, w))
+            })
         })
     };
-    let open: Vec<usize> = (0..soft.len()).filter(|&p| patch_edges[p].iter().any(|&e| !closes(labels, e))).collect();
+    let open: Vec<usize> = (0..soft.len()).filter(|&p| is_open(&soft[p])).collect();
     if open.is_empty() {
         return Ok(());
+    }
+    let edges_of = |v: [u32; 3]| (0..3).map(move |k| key(v[k], v[(k + 1) % 3]));
+    let mut patch_edges: Vec<Vec<(u32, u32)>> = vec![Vec::new(); soft.len()];
+    for &p in &open {
+        let (s, group, _) = &soft[p];
+        let mut e: Vec<(u32, u32)> = group.iter().flat_map(|&i| edges_of(sub.subs[*s][i as usize].v)).collect();
+        e.sort_unstable();
+        e.dedup();
+        patch_edges[p] = e;
     }
     // Open patches sharing an edge are settled together; clusters apart, independently.
     let mut parent = disjoint_sets(open.len() as u32);
@@ -369,32 +380,71 @@ fn reconcile_twin_regions(sub: &Subdivision, twins: [&[Vec<u32>]; 2], labels: &m
     }
 }
 
-/// Patch id (its smallest sub-triangle) for every sub-triangle. Half-edges are bucketed by their lower
-/// vertex (a counting pass: buckets hold a vertex's few edges), and an edge joins its two sub-triangles
-/// when it has exactly two half-edges, neither a cut.
-fn patches(subs: &[Sub]) -> Vec<u32> {
-    let nv = subs.iter().flat_map(|s| s.v).max().map_or(0, |m| m as usize + 1);
-    let edge = |s: &Sub, k: usize| (s.v[k].min(s.v[(k + 1) % 3]), s.v[k].max(s.v[(k + 1) % 3]));
-    let mut start = vec![0u32; nv + 1];
-    for s in subs {
-        for k in 0..3 {
-            start[edge(s, k).0 as usize + 1] += 1;
+/// Buckets longer than this are sorted by higher vertex.
+const CROWD: usize = 16;
+
+/// The half-edges of one side's sub-triangles bucketed by their lower vertex (a counting pass: buckets
+/// hold a vertex's few edges), each as (higher vertex, sub-triangle · 2 + cut bit).
+pub(crate) struct EdgeTable {
+    /// `half[start[v]..start[v + 1]]` are the half-edges whose lower vertex is `v`.
+    start: Vec<u32>,
+    half: Vec<(u32, u32)>,
+}
+
+impl EdgeTable {
+    fn new(subs: &[Sub]) -> EdgeTable {
+        let nv = subs.iter().flat_map(|s| s.v).max().map_or(0, |m| m as usize + 1);
+        let edge = |s: &Sub, k: usize| (s.v[k].min(s.v[(k + 1) % 3]), s.v[k].max(s.v[(k + 1) % 3]));
+        let mut start = vec![0u32; nv + 1];
+        for s in subs {
+            for k in 0..3 {
+                start[edge(s, k).0 as usize + 1] += 1;
+            }
+        }
+        for v in 0..nv {
+            start[v + 1] += start[v];
+        }
+        let mut half: Vec<(u32, u32)> = vec![(0, 0); 3 * subs.len()];
+        let mut next = start.clone();
+        for (i, s) in subs.iter().enumerate() {
+            for k in 0..3 {
+                let (lo, hi) = edge(s, k);
+                half[next[lo as usize] as usize] = (hi, (i as u32) << 1 | u32::from(s.cut & (1 << k) != 0));
+                next[lo as usize] += 1;
+            }
+        }
+        // Many edges at one vertex (the centre of a cap fan): sorted, for binary search.
+        for w in start.windows(2) {
+            let bucket = &mut half[w[0] as usize..w[1] as usize];
+            if bucket.len() > CROWD {
+                bucket.sort_unstable();
+            }
+        }
+        EdgeTable { start, half }
+    }
+
+    /// The half-edges of vertex `lo`'s bucket.
+    fn bucket(&self, lo: u32) -> &[(u32, u32)] {
+        match (self.start.get(lo as usize), self.start.get(lo as usize + 1)) {
+            (Some(&a), Some(&b)) => &self.half[a as usize..b as usize],
+            _ => &[],
         }
     }
-    for v in 0..nv {
-        start[v + 1] += start[v];
-    }
-    // (higher vertex, sub-triangle · 2 + cut bit), by lower vertex.
-    let mut half: Vec<(u32, u32)> = vec![(0, 0); 3 * subs.len()];
-    let mut next = start.clone();
-    for (i, s) in subs.iter().enumerate() {
-        for k in 0..3 {
-            let (lo, hi) = edge(s, k);
-            half[next[lo as usize] as usize] = (hi, (i as u32) << 1 | u32::from(s.cut & (1 << k) != 0));
-            next[lo as usize] += 1;
+
+    /// Sub-triangle · 2 + cut bit of every half-edge on edge `lo`–`hi` (`lo < hi`).
+    fn faces(&self, lo: u32, hi: u32) -> impl Iterator<Item = u32> + '_ {
+        let mut b = self.bucket(lo);
+        if b.len() > CROWD {
+            b = &b[b.partition_point(|h| h.0 < hi)..];
+            b = &b[..b.partition_point(|h| h.0 == hi)];
         }
+        b.iter().filter(move |h| h.0 == hi).map(|h| h.1)
     }
-    drop(next);
+}
+
+/// Patch id (its smallest sub-triangle) for every sub-triangle (`edges`: their table). An edge joins its
+/// two sub-triangles when it has exactly two half-edges, neither a cut.
+fn patches(subs: &[Sub], edges: &EdgeTable) -> Vec<u32> {
     let mut parent = disjoint_sets(subs.len() as u32);
     // Twins (see `retriangulate::mark_twins`) are on both surfaces whatever their neighbours are:
     // a patch stops where twins begin.
@@ -404,15 +454,11 @@ fn patches(subs: &[Sub]) -> Vec<u32> {
             union(&mut parent, x >> 1, y >> 1);
         }
     };
-    let mut sorted: Vec<(u32, u32)> = Vec::new();
-    for w in start.windows(2) {
-        let bucket = &half[w[0] as usize..w[1] as usize];
-        // A few edges: matched by scanning. Many (the centre of a cap fan): sorted by edge first.
-        if bucket.len() > 16 {
-            sorted.clear();
-            sorted.extend_from_slice(bucket);
-            sorted.sort_unstable();
-            for g in sorted.chunk_by(|a, b| a.0 == b.0) {
+    for w in edges.start.windows(2) {
+        let bucket = &edges.half[w[0] as usize..w[1] as usize];
+        // A few edges: matched by scanning. Many (the centre of a cap fan): sorted by edge already.
+        if bucket.len() > CROWD {
+            for g in bucket.chunk_by(|a, b| a.0 == b.0) {
                 if let [(_, x), (_, y)] = *g {
                     join(x, y);
                 }
@@ -588,6 +634,7 @@ mod tests {
             on_both: vec![false; m.positions.len()],
             subs: [m.triangles.iter().map(|&v| sub(v, 0)).collect(), Vec::new()],
         };
+        let tables = sub.subs.each_ref().map(|s| EdgeTable::new(s));
         let n = m.triangles.len();
         // A neighbour of triangle 0: it shares an edge.
         let shares_edge = |u: [u32; 3], w: [u32; 3]| u.iter().filter(|x| w.contains(x)).count() == 2;
@@ -598,7 +645,7 @@ mod tests {
         // closes every edge for all three operations.
         let mut labels = [vec![Outside; n], Vec::new()];
         labels[0][0] = Inside;
-        settle_soft(&sub, &mut labels, vec![(0, vec![0], None)]).expect("settled");
+        settle_soft(&sub, [&tables[0], &tables[1]], &mut labels, vec![(0, vec![0], None)]).expect("settled");
         assert!(labels[0].iter().all(|&l| l == Outside), "{:?}", labels[0]);
 
         // Triangle 0 decided by an exact test (not soft), wrongly for the sake of the test, and its
@@ -607,15 +654,18 @@ mod tests {
         let mut labels = [vec![Outside; n], Vec::new()];
         labels[0][0] = Inside;
         let before = labels.clone();
-        settle_soft(&sub, &mut labels, vec![(0, vec![next], None)]).expect("no error to report");
+        settle_soft(&sub, [&tables[0], &tables[1]], &mut labels, vec![(0, vec![next], None)])
+            .expect("no error to report");
         assert_eq!(labels, before);
-        let e = settle_soft(&sub, &mut labels, vec![(0, vec![next], Some(error()))]).unwrap_err();
+        let e =
+            settle_soft(&sub, [&tables[0], &tables[1]], &mut labels, vec![(0, vec![next], Some(error()))]).unwrap_err();
         assert_eq!(e, error());
         assert_eq!(labels, before);
 
         // A soft patch whose edges close already is left as it is.
         let mut labels = [vec![Outside; n], Vec::new()];
-        settle_soft(&sub, &mut labels, vec![(0, vec![0, next], Some(error()))]).expect("closed already");
+        settle_soft(&sub, [&tables[0], &tables[1]], &mut labels, vec![(0, vec![0, next], Some(error()))])
+            .expect("closed already");
         assert!(labels[0].iter().all(|&l| l == Outside));
     }
 
@@ -623,7 +673,7 @@ mod tests {
     fn patches_stop_at_cut_edges_only() {
         // A strip of four triangles 0-1-2-3 along edges (1,2), (2,3), (3,4); the middle edge is cut.
         let subs = [sub([0, 1, 2], 0), sub([2, 1, 3], 0b100), sub([2, 3, 4], 0b001), sub([4, 3, 5], 0)];
-        let p = patches(&subs);
+        let p = patches(&subs, &EdgeTable::new(&subs));
         assert_eq!(p[0], p[1]);
         assert_eq!(p[2], p[3]);
         assert_ne!(p[1], p[2]);
