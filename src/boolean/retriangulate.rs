@@ -757,7 +757,10 @@ impl SideCtx<'_> {
         if seen.len() < 3 {
             return Err(self.internal(t, "the triangle's points collapse"));
         }
-        let mut cdt: ConstrainedDelaunayTriangulation<Point2<f64>> = ConstrainedDelaunayTriangulation::new();
+        // Sized once for the points (Euler: at most 3n edges and 2n faces), not grown while inserting.
+        let n = points.len();
+        let mut cdt: ConstrainedDelaunayTriangulation<Point2<f64>> =
+            ConstrainedDelaunayTriangulation::with_capacity(n, 3 * n, 2 * n + 1);
         let mut id_of_handle: Vec<u32> = Vec::with_capacity(points.len());
         let mut handle_of_id: Vec<(u32, FixedVertexHandle)> = Vec::with_capacity(points.len());
         for &(x, id) in &points {
@@ -783,7 +786,7 @@ impl SideCtx<'_> {
             c.push(corner[(k + 1) % 3]);
             c
         });
-        let mut cuts: Vec<[u32; 2]> = Vec::new();
+        let mut cuts: Vec<[u32; 2]> = Vec::with_capacity(2 * segs.len());
         for &(_, a, b) in segs {
             let along = (0..3).find_map(|k| {
                 let c = &chain_ids[k];
