@@ -11,6 +11,7 @@ use std::collections::BTreeMap;
 
 use glam::DVec3;
 use rayon::prelude::*;
+use smallvec::SmallVec;
 
 use super::classify::Label;
 use super::error::BooleanError;
@@ -266,9 +267,10 @@ fn repair_caps(
     let p = |i: u32| pos[i as usize];
     let key = |u: u32, w: u32| (u.min(w), u.max(w));
     let marked = |v: u32| corners.is_none_or(|c| c[v as usize]);
-    let mut edges: FxMap<(u32, u32), Vec<usize>> = FxMap::default();
+    // Faces inline (an edge has two, a vertex about six): no allocation per entry.
+    let mut edges: FxMap<(u32, u32), SmallVec<[usize; 2]>> = FxMap::default();
     // Vertex → faces; entries may go stale after a repair and are filtered on use.
-    let mut vf: FxMap<u32, Vec<usize>> = FxMap::default();
+    let mut vf: FxMap<u32, SmallVec<[usize; 8]>> = FxMap::default();
     for (f, t) in tris.iter().enumerate() {
         if *t != DEAD && t.iter().any(|&v| marked(v)) {
             for k in 0..3 {
@@ -303,7 +305,7 @@ fn repair_caps(
                     for (old, face) in [(t, f), (tg, g)] {
                         for i in 0..3 {
                             if let Some(v) = edges.get_mut(&key(old[i], old[(i + 1) % 3])) {
-                                v.retain(|&x| x != face);
+                                v.retain(|x| *x != face);
                             }
                         }
                     }
@@ -365,7 +367,7 @@ fn repair_caps(
             let old = tris[g];
             for i in 0..3 {
                 if let Some(v) = edges.get_mut(&key(old[i], old[(i + 1) % 3])) {
-                    v.retain(|&x| x != g);
+                    v.retain(|x| *x != g);
                 }
             }
             if on_uw.contains(&g) {
