@@ -169,16 +169,35 @@ pub(crate) fn subdivide(ops: &Operands, pairs: &[PairResult], near: [&[bool]; 2]
         let pos = ops.mesh[s].positions.iter().enumerate();
         pos.map(|(v, &p)| if at(v) { pts.id(p) } else { pts.apart(p) }).collect()
     });
+    // Each name's point is made once, numbered in order of first use; the positions (double-double
+    // arithmetic, most of this loop's time) are computed in parallel in between.
     let mut names: FxMap<Name, u32> = FxMap::default();
+    let mut order: Vec<Name> = Vec::new();
+    let first_use: Vec<u32> = pairs
+        .iter()
+        .flat_map(|pr| &pr.hits)
+        .map(|h| match h.name {
+            Name::Vertex { .. } => u32::MAX,
+            n => *names.entry(n).or_insert_with(|| {
+                order.push(n);
+                order.len() as u32 - 1
+            }),
+        })
+        .collect();
+    drop(names);
+    let at: Vec<DVec3> = order.par_iter().map(|n| n.position(ops)).collect();
+    let point: Vec<u32> = at.into_iter().map(|p| pts.id(p)).collect();
+    let mut first_use = first_use.into_iter();
     let mut marks = [Marks::default(), Marks::default()];
     let mut regions: Vec<CoplanarRegion> = Vec::new();
     for pr in pairs {
         let ids: Vec<u32> = pr
             .hits
             .iter()
-            .map(|h| match h.name {
+            .zip(first_use.by_ref())
+            .map(|(h, n)| match h.name {
                 Name::Vertex { side, v } => vid[side as usize][v as usize],
-                n => *names.entry(n).or_insert_with(|| pts.id(n.position(ops))),
+                _ => point[n as usize],
             })
             .collect();
         for (h, &id) in pr.hits.iter().zip(&ids) {
