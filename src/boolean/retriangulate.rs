@@ -253,16 +253,16 @@ pub(crate) fn subdivide(ops: &Operands, pairs: &[PairResult], near: [&[bool]; 2]
             let mut merges = Vec::new();
             for s in 0..2 {
                 let m = &mut marks[s];
-                m.interior.sort_unstable();
+                m.interior.par_sort_unstable();
                 m.interior.dedup();
                 let (snapped, coincide) = snap_to_edges(ops, s, &mut m.interior, &pts.positions)?;
                 merges.extend(coincide);
                 m.edge.extend(snapped);
-                m.edge.sort_unstable();
+                m.edge.par_sort_unstable();
                 m.edge.dedup();
-                m.segs.sort_unstable();
+                m.segs.par_sort_unstable();
                 m.segs.dedup();
-                m.coplanar.sort_unstable();
+                m.coplanar.par_sort_unstable();
                 m.coplanar.dedup();
                 let (table, crowded) = edge_table(ops, s, &m.edge, &pts.positions, &vid[s], &spread);
                 tables[s] = table;
@@ -376,7 +376,7 @@ fn edge_table(
         .collect();
     // The order along an edge comes from the coordinates themselves (see `cmp_along`), not from the
     // computed parameter, which only places the points.
-    table.sort_by(|x, y| {
+    table.par_sort_by(|x, y| {
         let (a, b) = (ops.pos(s, x.0[0]), ops.pos(s, x.0[1]));
         x.0.cmp(&y.0).then_with(|| cmp_along(a, b, pos[x.2 as usize], pos[y.2 as usize])).then(x.2.cmp(&y.2))
     });
