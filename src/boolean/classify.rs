@@ -171,8 +171,10 @@ fn settle_soft(
         };
         labels[s][x] == labels[s][y] && runs(x) != runs(y) && tables[1 - s].faces(lo, hi).next().is_none()
     };
+    // Soft patches can be large (bands of sub-triangles between two cuts): their edges are looked at
+    // in parallel, and only whether one is open counts.
     let is_open = |(s, group, _): &(usize, Vec<u32>, Option<BooleanError>)| {
-        group.iter().any(|&i| {
+        group.par_iter().with_min_len(1024).any(|&i| {
             let v = sub.subs[*s][i as usize].v;
             (0..3).any(|k| {
                 let (u, w) = (v[k], v[(k + 1) % 3]);
