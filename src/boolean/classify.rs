@@ -495,6 +495,9 @@ fn area2(p: &[DVec3], s: &Sub) -> f64 {
     (b - a).cross(c - a).length()
 }
 
+/// Centroids of a patch's largest sub-triangles tried before giving up.
+const CENTROIDS_TRIED: usize = 16;
+
 /// The label of one patch (`group` lists its sub-triangles).
 fn patch_label(
     sub: &Subdivision,
@@ -551,8 +554,14 @@ fn patch_label(
     }
     // Largest sub-triangles first: their centroids are the farthest from the patch's rounded edges.
     let mut by_area: Vec<(f64, u32)> = group.iter().map(|&(_, i)| (area2(p, &subs[i as usize]), i)).collect();
+    // Only the largest few are tried: picked in linear time, then sorted (the order is total, so
+    // these are the first few of the whole list sorted).
+    if by_area.len() > CENTROIDS_TRIED {
+        by_area.select_nth_unstable_by(CENTROIDS_TRIED, order);
+        by_area.truncate(CENTROIDS_TRIED);
+    }
     by_area.sort_by(order);
-    for &(_, i) in by_area.iter().take(16) {
+    for &(_, i) in &by_area {
         let s = &subs[i as usize];
         let [a, b, c] = s.v.map(|v| p[v as usize]);
         match other.side_of((a + b + c) / 3.0) {
