@@ -169,16 +169,35 @@ pub(crate) fn subdivide(ops: &Operands, pairs: &[PairResult], near: [&[bool]; 2]
         let pos = ops.mesh[s].positions.iter().enumerate();
         pos.map(|(v, &p)| if at(v) { pts.id(p) } else { pts.apart(p) }).collect()
     });
+    // Each name's point is made once, numbered in order of first use; the positions (double-double
+    // arithmetic, most of this loop's time) are computed in parallel in between.
     let mut names: FxMap<Name, u32> = FxMap::default();
+    let mut order: Vec<Name> = Vec::new();
+    let first_use: Vec<u32> = pairs
+        .iter()
+        .flat_map(|pr| &pr.hits)
+        .map(|h| match h.name {
+            Name::Vertex { .. } => u32::MAX,
+            n => *names.entry(n).or_insert_with(|| {
+                order.push(n);
+                order.len() as u32 - 1
+            }),
+        })
+        .collect();
+    drop(names);
+    let at: Vec<DVec3> = order.par_iter().map(|n| n.position(ops)).collect();
+    let point: Vec<u32> = at.into_iter().map(|p| pts.id(p)).collect();
+    let mut first_use = first_use.into_iter();
     let mut marks = [Marks::default(), Marks::default()];
     let mut regions: Vec<CoplanarRegion> = Vec::new();
     for pr in pairs {
         let ids: Vec<u32> = pr
             .hits
             .iter()
-            .map(|h| match h.name {
+            .zip(first_use.by_ref())
+            .map(|(h, n)| match h.name {
                 Name::Vertex { side, v } => vid[side as usize][v as usize],
-                n => *names.entry(n).or_insert_with(|| pts.id(n.position(ops))),
+                _ => point[n as usize],
             })
             .collect();
         for (h, &id) in pr.hits.iter().zip(&ids) {
@@ -234,16 +253,16 @@ pub(crate) fn subdivide(ops: &Operands, pairs: &[PairResult], near: [&[bool]; 2]
             let mut merges = Vec::new();
             for s in 0..2 {
                 let m = &mut marks[s];
-                m.interior.sort_unstable();
+                m.interior.par_sort_unstable();
                 m.interior.dedup();
                 let (snapped, coincide) = snap_to_edges(ops, s, &mut m.interior, &pts.positions)?;
                 merges.extend(coincide);
                 m.edge.extend(snapped);
-                m.edge.sort_unstable();
+                m.edge.par_sort_unstable();
                 m.edge.dedup();
-                m.segs.sort_unstable();
+                m.segs.par_sort_unstable();
                 m.segs.dedup();
-                m.coplanar.sort_unstable();
+                m.coplanar.par_sort_unstable();
                 m.coplanar.dedup();
                 let (table, crowded) = edge_table(ops, s, &m.edge, &pts.positions, &vid[s], &spread);
                 tables[s] = table;
@@ -357,7 +376,7 @@ fn edge_table(
         .collect();
     // The order along an edge comes from the coordinates themselves (see `cmp_along`), not from the
     // computed parameter, which only places the points.
-    table.sort_by(|x, y| {
+    table.par_sort_by(|x, y| {
         let (a, b) = (ops.pos(s, x.0[0]), ops.pos(s, x.0[1]));
         x.0.cmp(&y.0).then_with(|| cmp_along(a, b, pos[x.2 as usize], pos[y.2 as usize])).then(x.2.cmp(&y.2))
     });
@@ -757,7 +776,10 @@ impl SideCtx<'_> {
         if seen.len() < 3 {
             return Err(self.internal(t, "the triangle's points collapse"));
         }
-        let mut cdt: ConstrainedDelaunayTriangulation<Point2<f64>> = ConstrainedDelaunayTriangulation::new();
+        // Sized once for the points (Euler: at most 3n edges and 2n faces), not grown while inserting.
+        let n = points.len();
+        let mut cdt: ConstrainedDelaunayTriangulation<Point2<f64>> =
+            ConstrainedDelaunayTriangulation::with_capacity(n, 3 * n, 2 * n + 1);
         let mut id_of_handle: Vec<u32> = Vec::with_capacity(points.len());
         let mut handle_of_id: Vec<(u32, FixedVertexHandle)> = Vec::with_capacity(points.len());
         for &(x, id) in &points {
@@ -783,7 +805,7 @@ impl SideCtx<'_> {
             c.push(corner[(k + 1) % 3]);
             c
         });
-        let mut cuts: Vec<[u32; 2]> = Vec::new();
+        let mut cuts: Vec<[u32; 2]> = Vec::with_capacity(2 * segs.len());
         for &(_, a, b) in segs {
             let along = (0..3).find_map(|k| {
                 let c = &chain_ids[k];
