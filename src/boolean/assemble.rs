@@ -52,13 +52,14 @@ pub(crate) fn assemble(ops: &Operands, sub: &Subdivision, labels: [&[Label]; 2],
         }
     }
     let (faces, tags, fresh) = remove_caps(&sub.positions, faces, tags, fresh);
-    let mesh = match compact_if_solid(&sub.positions, &faces, &fresh) {
-        Some((positions, triangles)) => Mesh { positions, triangles, tags, normals: None, materials },
+    let (faces, tags, fresh) = cancel_opposite_faces(faces, tags, fresh);
+    let (mesh, fresh) = match compact_if_solid(&sub.positions, &faces, &fresh) {
+        Some((positions, triangles)) => (Mesh { positions, triangles, tags, normals: None, materials }, fresh),
         None => {
             let (positions, triangles) = split_nonmanifold(&sub.positions, &faces)?;
             let mesh = Mesh { positions, triangles, tags, normals: None, materials };
             check_result(&mesh)?;
-            mesh
+            (mesh, fresh)
         }
     };
     super::result_check::check_fresh_triangles(&mesh, &fresh)?;
@@ -98,7 +99,73 @@ fn compact_if_solid(pos: &[DVec3], faces: &[[u32; 3]], fresh: &[bool]) -> Option
     (solid && !flat).then_some((positions, triangles))
 }
 
+/// Drops pairs of kept faces with the same three vertices in opposite orientations. Such a pair bounds
+/// no volume: as an oriented surface the two cancel, so the result without them is closed and
+/// oriented wherever it was, and the regularised solid is the same. The test is on vertex ids alone.
+/// Both cases so far come from slivers between surfaces that pass within rounding of each other,
+/// whose quad of named points each side cut along a different diagonal (kept by both, each outside
+/// or inside the other), until `remove_caps` flipped a diagonal it found collinear on one side: the
+/// two copies are then one triangle twice. Seed 1 case 335 (union): no pairing around its edges
+/// can separate it from the real ring contact there. Seed 0xC0FFEE case 147 (difference): the pair
+/// is a closed component of its own, two triangles in one place. (The first of each orientation
+/// goes, in input order, so the result is deterministic.)
+#[allow(clippy::type_complexity)]
+fn cancel_opposite_faces(
+    faces: Vec<[u32; 3]>,
+    tags: Vec<SourceTag>,
+    fresh: Vec<bool>,
+) -> (Vec<[u32; 3]>, Vec<SourceTag>, Vec<bool>) {
+    // The corners rotated to start at the smallest, the other two sorted; and whether they were.
+    let key = |v: [u32; 3]| {
+        let k = (0..3).min_by_key(|&k| v[k]).unwrap_or(0);
+        let (a, b, c) = (v[k], v[(k + 1) % 3], v[(k + 2) % 3]);
+        ([a, b.min(c), b.max(c)], b < c)
+    };
+    // Only fresh faces: an input triangle passed through with its input corners has no copy on the
+    // other side (a coinciding face of the other operand would have cut it).
+    let mut keyed: Vec<([u32; 3], bool, u32)> = faces
+        .iter()
+        .enumerate()
+        .filter(|&(f, _)| fresh[f])
+        .map(|(f, &t)| {
+            let (k, up) = key(t);
+            (k, up, f as u32)
+        })
+        .collect();
+    keyed.sort_unstable();
+    let mut drop_face = vec![false; faces.len()];
+    let mut any = false;
+    for g in keyed.chunk_by(|x, y| x.0 == y.0).filter(|g| g.len() > 1) {
+        let (down, up): (Vec<&([u32; 3], bool, u32)>, Vec<_>) = g.iter().partition(|x| !x.1);
+        for (x, y) in down.iter().zip(&up) {
+            drop_face[x.2 as usize] = true;
+            drop_face[y.2 as usize] = true;
+            any = true;
+        }
+    }
+    if !any {
+        return (faces, tags, fresh);
+    }
+    let kept = |f: &usize| !drop_face[*f];
+    let pick = |n: usize| (0..n).filter(kept);
+    (
+        pick(faces.len()).map(|f| faces[f]).collect(),
+        pick(tags.len()).map(|f| tags[f]).collect(),
+        pick(fresh.len()).map(|f| fresh[f]).collect(),
+    )
+}
+
 /// Pairs faces at every edge and splits vertices per fan; returns compact positions and triangles.
+///
+/// Around an edge with more than two faces, the faces in their exact angular order alternate in
+/// direction ([`around_edge`]); pairing each with its neighbour on one side separates the solid
+/// wedges there (the solid pinched apart along the edge), with its neighbour on the other side, the
+/// empty wedges (the solid joined across the edge, the space around it pinched). Both are the same
+/// regularised solid. Solid wedges are tried first; an edge whose faces still share both end
+/// vertices after the split — both ends are vertices where the surface passes from one body to the
+/// other around the edge, so no split of the ends can part the pairs (seed 1 case 335: a ring edge
+/// where the bodies touch between two slivers where they overlap) — takes the other pairing, and
+/// the split is redone, a few rounds at most. This is a combinatorial choice on exact orders.
 fn split_nonmanifold(pos: &[DVec3], faces: &[[u32; 3]]) -> Result<(Vec<DVec3>, Vec<[u32; 3]>), BooleanError> {
     // (lo, hi, face, corner of lo, runs lo → hi)
     let mut half: Vec<(u32, u32, u32, u8, bool)> = Vec::with_capacity(faces.len() * 3);
@@ -111,27 +178,66 @@ fn split_nonmanifold(pos: &[DVec3], faces: &[[u32; 3]]) -> Result<(Vec<DVec3>, V
         }
     }
     crate::mesh::vertex_sort::sort_by_first_vertex(&mut half, |h| h.0);
-    let mut parent = disjoint_sets(faces.len() as u32 * 3);
     let corner_of = |f: u32, v: u32| -> u32 {
         let t = faces[f as usize];
         f * 3 + t.iter().position(|&x| x == v).unwrap_or(0) as u32
     };
+    // Plain edges (two faces, one pair) and edges with more faces (their faces in alternating order).
+    let mut plain: Vec<(u32, u32, u32, u32)> = Vec::new();
+    let mut multi: Vec<(u32, u32, Vec<(u32, bool)>)> = Vec::new();
     for g in half.chunk_by(|x, y| x.0 == y.0 && x.1 == y.1) {
         let (lo, hi) = (g[0].0, g[0].1);
-        let pairs: Vec<(u32, u32)> = if g.len() == 2 {
+        if g.len() == 2 {
             if g[0].4 == g[1].4 {
                 return Err(BooleanError::Internal(format!("result edge {lo}–{hi} has two faces running one way")));
             }
-            vec![(g[0].2, g[1].2)]
+            plain.push((lo, hi, g[0].2, g[1].2));
         } else if g.len() % 2 == 1 {
             return Err(BooleanError::Internal(format!("result edge {lo}–{hi} has {} faces", g.len())));
         } else {
-            pair_around_edge(pos, faces, g)?
+            multi.push((lo, hi, around_edge(pos, faces, g)?));
+        }
+    }
+    // Per edge with more faces: pair its empty wedges instead of its solid ones.
+    let mut empty = vec![false; multi.len()];
+    let mut parent = Vec::new();
+    for _round in 0..4 {
+        parent = disjoint_sets(faces.len() as u32 * 3);
+        let pairs_of = |j: usize| -> Vec<(u32, u32)> {
+            let (order, want) = (&multi[j].2, empty[j]);
+            let n = order.len();
+            // Solid wedges: a face whose solid side is ahead with the next; empty ones: the other faces.
+            (0..n).filter(|&i| order[i].1 == want).map(|i| (order[i].0, order[(i + 1) % n].0)).collect()
         };
-        for (f1, f2) in pairs {
+        for &(lo, hi, f1, f2) in &plain {
             for v in [lo, hi] {
                 union(&mut parent, corner_of(f1, v), corner_of(f2, v));
             }
+        }
+        for (j, &(lo, hi, _)) in multi.iter().enumerate() {
+            for (f1, f2) in pairs_of(j) {
+                for v in [lo, hi] {
+                    union(&mut parent, corner_of(f1, v), corner_of(f2, v));
+                }
+            }
+        }
+        // Edges whose pairs still share both ends: the other pairing.
+        let mut stuck = Vec::new();
+        for (j, &(lo, hi, _)) in multi.iter().enumerate() {
+            let mut ends: Vec<(u32, u32)> = pairs_of(j)
+                .into_iter()
+                .map(|(f, _)| (find(&mut parent, corner_of(f, lo)), find(&mut parent, corner_of(f, hi))))
+                .collect();
+            ends.sort_unstable();
+            if ends.windows(2).any(|w| w[0] == w[1]) {
+                stuck.push(j);
+            }
+        }
+        if stuck.is_empty() {
+            break;
+        }
+        for j in stuck {
+            empty[j] = !empty[j];
         }
     }
     let mut new_id: Vec<u32> = vec![u32::MAX; faces.len() * 3];
@@ -316,45 +422,97 @@ fn remove_caps(
     (tris, tags, fresh)
 }
 
-/// Orders the faces of one edge by angle around it and pairs each face whose solid side is ahead (in
-/// increasing angle) with the next one, so each pair bounds one solid wedge.
-fn pair_around_edge(
+/// The faces of one edge in order of angle around it (with whether each runs from the lower vertex id
+/// to the higher), such that directions alternate: each face whose solid side is ahead (in increasing
+/// angle) and the next one bound a solid wedge.
+///
+/// The order is exact on the rounded result vertices, the ones the result check reads: `orient3d` of
+/// the edge and two faces' third vertices tells which comes first within a half-turn, and the half-turn
+/// a face lies in is read against the first face (its side of that face's plane, and for a face in that
+/// plane, its side of the edge against an auxiliary point off it). Float angles misorder faces whose
+/// third vertices lie within rounding of one plane through the edge (seed 1 case 335: slivers along a
+/// ring where the two bodies touch). Faces exactly in one direction around the edge (they overlap
+/// there) are equally far round; among them the order that makes the faces alternate is taken.
+fn around_edge(
     pos: &[DVec3],
     faces: &[[u32; 3]],
     g: &[(u32, u32, u32, u8, bool)],
-) -> Result<Vec<(u32, u32)>, BooleanError> {
+) -> Result<Vec<(u32, bool)>, BooleanError> {
+    use crate::geom::{orient3d, Sign};
+    use std::cmp::Ordering;
     let (lo, hi) = (g[0].0, g[0].1);
     let (pu, pv) = (pos[lo as usize], pos[hi as usize]);
-    let e = pv - pu;
-    let perp = |f: u32| {
+    let fail = || BooleanError::Internal(format!("faces around result edge {lo}–{hi} do not alternate"));
+    let third = |f: u32| {
         let t = faces[f as usize];
-        let x = t.iter().copied().find(|&v| v != lo && v != hi).unwrap_or(lo);
-        let r = pos[x as usize] - pu;
-        r - e * (r.dot(e) / e.dot(e))
+        pos[t.iter().copied().find(|&v| v != lo && v != hi).unwrap_or(lo) as usize]
     };
-    let b1 = perp(g[0].2).normalize_or_zero();
-    let b2 = e.normalize_or_zero().cross(b1);
-    let mut around: Vec<(f64, u32, bool)> = g
-        .iter()
-        .map(|h| {
-            let r = perp(h.2);
-            (r.dot(b2).atan2(r.dot(b1)), h.2, h.4)
+    let xr = third(g[0].2);
+    // A point off the plane of the edge and the first face: in that plane, a third vertex lies on the
+    // first face's side of the edge (angle 0) or on the other (angle π) as it is on q's side of the
+    // plane through the edge and q, or not. Some offset from pu along the normal or an axis is off it.
+    let reach = (pv - pu).abs().max_element() + pu.abs().max_element().max(1.0);
+    let q = [(pv - pu).cross(xr - pu), DVec3::X * reach, DVec3::Y * reach, DVec3::Z * reach]
+        .into_iter()
+        .map(|d| pu + d)
+        .find(|&q| orient3d(pu, pv, xr, q) != Sign::Zero)
+        .ok_or_else(fail)?;
+    let side_q = orient3d(pu, pv, q, xr);
+    // Half-turn of a third vertex: 0 for angles in [0, π) from the first face, 1 for [π, 2π).
+    let half = |x: DVec3| match orient3d(pu, pv, xr, x) {
+        Sign::Positive => Ok(0u8),
+        Sign::Negative => Ok(1),
+        // On the line of the edge: a zero-area face, which has no angle.
+        Sign::Zero => match orient3d(pu, pv, q, x) {
+            Sign::Zero => Err(fail()),
+            s => Ok(u8::from(s != side_q)),
+        },
+    };
+    let mut around: Vec<(u8, DVec3, u32, bool)> =
+        g.iter().map(|h| Ok((half(third(h.2))?, third(h.2), h.2, h.4))).collect::<Result<_, BooleanError>>()?;
+    // Within a half-turn the angles differ by less than π, so the sign of orient3d is their order.
+    let cmp = |x: &(u8, DVec3, u32, bool), y: &(u8, DVec3, u32, bool)| {
+        x.0.cmp(&y.0).then_with(|| match orient3d(pu, pv, x.1, y.1) {
+            Sign::Positive => Ordering::Less,
+            Sign::Negative => Ordering::Greater,
+            Sign::Zero => Ordering::Equal,
         })
-        .collect();
-    around.sort_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
+    };
+    around.sort_by(|x, y| cmp(x, y).then(x.2.cmp(&y.2)));
+    // Runs of faces in one direction (exact ties), each to be ordered so the whole cycle alternates:
+    // inside a run, alternate starting against the face before it.
+    let runs: Vec<&[(u8, DVec3, u32, bool)]> = around.chunk_by(|x, y| cmp(x, y) == Ordering::Equal).collect();
     let n = around.len();
-    let mut pairs = Vec::with_capacity(n / 2);
-    for i in 0..n {
-        let (_, f, forward) = around[i];
-        if !forward {
-            let (_, f2, forward2) = around[(i + 1) % n];
-            if !forward2 {
-                return Err(BooleanError::Internal(format!("faces around result edge {lo}–{hi} do not alternate")));
+    let arrange = |before: bool| -> Vec<(u32, bool)> {
+        let mut out: Vec<(u32, bool)> = Vec::with_capacity(n);
+        let mut prev = before;
+        for run in &runs {
+            let (mut fw, mut bw): (Vec<u32>, Vec<u32>) = (Vec::new(), Vec::new());
+            for x in run.iter() {
+                if x.3 {
+                    fw.push(x.2)
+                } else {
+                    bw.push(x.2)
+                }
             }
-            pairs.push((f, f2));
+            let (mut i, mut j) = (0, 0);
+            while i < fw.len() || j < bw.len() {
+                let take_fw = if prev { j >= bw.len() } else { i < fw.len() };
+                if take_fw {
+                    out.push((fw[i], true));
+                    i += 1;
+                } else {
+                    out.push((bw[j], false));
+                    j += 1;
+                }
+                prev = take_fw;
+            }
         }
-    }
-    Ok(pairs)
+        out
+    };
+    let alternates = |order: &[(u32, bool)]| (0..n).all(|i| order[i].1 != order[(i + 1) % n].1);
+    // The face before the first run is the last one: try both; without ties both give the same order.
+    [false, true].into_iter().map(arrange).find(|o| alternates(o)).ok_or_else(fail)
 }
 
 /// The guarantees of the kernel, checked on every result: a failure is a kernel bug, reported as such.
