@@ -63,15 +63,14 @@ fn check_op(seed: u64, index: usize, op: Op) -> Mesh {
 /// triangulated along different diagonals on each side, their test points misled by rounding: edges
 /// with one face. Twins now take their relation alone, twin regions (one polygon on both sides) whose
 /// labels disagree are coplanar, and soft patches where the result does not close are settled by
-/// their neighbours. Union and intersection are solids, and their volumes add up to the operands'.
-/// (The difference still fails: the result check finds ulp-scale triangles crossing.)
+/// their neighbours. In the difference, one such sliver quad was kept by both sides (A's outside B,
+/// B's inside A, flipped) and, once a collinear diagonal was flipped on one side, became one triangle
+/// twice in opposite orientations, a closed component of its own that the result check found
+/// crossing itself: such pairs bound nothing and cancel.
 #[test]
 fn ring_within_an_ulp_of_a_cone_seed_c0ffee_case_147() {
-    let case = cases::case_spec(0xC0FFEE, 147).build(None).unwrap_or_else(|e| panic!("{e}"));
-    let (u, i) = (check_op(0xC0FFEE, 147, Op::Union).volume(), check_op(0xC0FFEE, 147, Op::Intersection).volume());
-    let (va, vb) = (case.a.volume(), case.b.volume());
-    assert!(u > 0.0 && i > 0.0, "{u} {i}");
-    assert!((u + i - (va + vb)).abs() <= 1e-9 * (va + vb), "vol(A∪B)+vol(A∩B) = {} vs {}", u + i, va + vb);
+    let [u, i, d] = check_case(0xC0FFEE, 147);
+    assert!(u > 0.0 && i > 0.0 && d > 0.0, "{u} {i} {d}");
 }
 
 /// Seed 1, case 335: B is A (a closed profile, 132 segments) moved down by 0.71875; B's top ring lies
