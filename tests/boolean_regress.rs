@@ -77,7 +77,10 @@ fn ring_within_an_ulp_of_a_cone_seed_c0ffee_case_147() {
 /// exactly, in the profile, on A's bottom cone, so the solids only touch along that ring: A ∩ B is
 /// empty and A − B is A. The slivers the rounded ring leaves between the surfaces were labelled by
 /// misled test points (edges with one or three faces). (The union, A and B touching along the ring,
-/// still fails: the faces around a ring edge do not alternate.)
+/// still fails, with an error: the result check finds two triangles crossing at a point of the ring
+/// where B's rim chord passes from 1e-19 inside A to 1e-19 outside it, which the rounding of that
+/// point cannot represent. The faces around ring edges, which did not alternate by float angle,
+/// are now ordered exactly, and a sliver kept twice cancels.)
 #[test]
 fn ring_contact_seed_1_case_335() {
     let case = cases::case_spec(1, 335).build(None).unwrap_or_else(|e| panic!("{e}"));
@@ -86,3 +89,4 @@ fn ring_contact_seed_1_case_335() {
     let va = case.a.volume();
     assert!((d - va).abs() <= 1e-9 * va, "vol(A−B) = {d} vs vol(A) = {va}");
 }
+

@@ -2,9 +2,10 @@
 //!
 //! Regularised set rules pick sub-triangles by label (one copy of a shared coplanar region). Where the
 //! exact result touches itself along an edge (more than two faces on it) the faces are paired around the
-//! edge by angle so that each pair bounds one solid wedge; vertices are then split per fan of faces
-//! connected through such pairings, so every edge has two faces and every vertex one fan. The result is
-//! checked (`result_check`) before it is returned.
+//! edge, in exact angular order, so that each pair bounds one solid wedge (or one empty wedge, where
+//! solid ones cannot part the edge); vertices are then split per fan of faces connected through such
+//! pairings, so every edge has two faces and every vertex one fan. The result is checked
+//! (`result_check`) before it is returned.
 
 use crate::mesh::disjoint_sets::{disjoint_sets, find, union};
 use std::collections::{BTreeMap, HashMap};
@@ -572,5 +573,80 @@ mod tests {
         assert_eq!(keep(Op::Difference, 1, Label::Inside), Some(true));
         assert_eq!(keep(Op::Difference, 0, Label::CoplanarOpposite), Some(false));
         assert_eq!(keep(Op::Intersection, 1, Label::Outside), None);
+    }
+
+    /// The triangles of `meshes` over one vertex table (vertices at equal positions shared), each
+    /// turned inside out when `inverted`.
+    fn joined(meshes: &[Mesh], inverted: bool) -> (Vec<DVec3>, Vec<[u32; 3]>) {
+        let mut pos: Vec<DVec3> = Vec::new();
+        let mut faces = Vec::new();
+        for m in meshes {
+            for t in &m.triangles {
+                let v = t.map(|i| {
+                    let p = m.positions[i as usize];
+                    pos.iter().position(|&q| q == p).unwrap_or_else(|| {
+                        pos.push(p);
+                        pos.len() - 1
+                    }) as u32
+                });
+                faces.push(if inverted { [v[0], v[2], v[1]] } else { v });
+            }
+        }
+        (pos, faces)
+    }
+
+    #[test]
+    fn a_surface_touching_itself_along_an_edge_splits_there_either_way_round() {
+        use crate::mesh::test_shapes::cube_at;
+        let cubes = [cube_at(DVec3::ZERO, 1.0), cube_at(DVec3::new(1.0, 1.0, 0.0), 1.0)];
+        // Two cubes sharing an edge: pairing the solid wedges parts the cubes there. Inverted (a
+        // cavity of that shape in a larger solid): the solid around the edge is one piece, so the
+        // solid wedges' pairs would still share both ends of the edge, and the empty wedges part.
+        for inverted in [false, true] {
+            let (pos, faces) = joined(&cubes, inverted);
+            let (positions, triangles) = split_nonmanifold(&pos, &faces).expect("faces pair");
+            let tags = vec![SourceTag(0); triangles.len()];
+            let m = Mesh { positions, triangles, tags, normals: None, materials: BTreeMap::new() };
+            let v = m.validity();
+            assert!(v.closed() && v.manifold() && v.oriented(), "inverted {inverted}: {v:?}");
+            assert_eq!(m.positions.len(), pos.len() + 2, "inverted {inverted}: the edge's ends split");
+        }
+    }
+
+    #[test]
+    fn faces_around_an_edge_come_in_exact_order_ties_arranged_to_alternate() {
+        // Edge 0–1 along +z; third vertices at angles 0, 90°, and (each twice: a face and its opposite
+        // copy) 180°, exactly in the plane of the first face, and about 270°.
+        let pos = [DVec3::ZERO, DVec3::Z, DVec3::X, DVec3::Y, DVec3::NEG_X, DVec3::new(0.001, -1.0, 0.5)];
+        let faces = [[0, 1, 2], [1, 0, 3], [0, 1, 4], [1, 0, 5], [0, 1, 5], [1, 0, 4]];
+        let g: Vec<(u32, u32, u32, u8, bool)> =
+            faces.iter().enumerate().map(|(f, t)| (0, 1, f as u32, 0, t[0] == 0)).collect();
+        let order = around_edge(&pos, &faces, &g).expect("alternates");
+        let ids: Vec<u32> = order.iter().map(|x| x.0).collect();
+        assert!(order.iter().zip(order.iter().cycle().skip(1)).all(|(x, y)| x.1 != y.1), "{order:?}");
+        // Faces 2 and 5 (180°), 3 and 4 (270°) are ties; the rest is in angle order.
+        let at = |f: u32| ids.iter().position(|&x| x == f).unwrap();
+        assert!(at(0) < at(1) && at(1) < at(2).min(at(5)) && at(2).max(at(5)) < at(3).min(at(4)), "{ids:?}");
+    }
+
+    #[test]
+    fn a_fresh_face_and_its_opposite_copy_cancel() {
+        let m = crate::mesh::test_shapes::cube(1.0);
+        let mut faces = m.triangles.clone();
+        let t = faces[0];
+        // An opposite copy (cancels with face 0) and a copy in the same orientation (does not).
+        faces.push([t[0], t[2], t[1]]);
+        faces.push(t);
+        let n = faces.len();
+        let tags: Vec<SourceTag> = (0..n as u32).map(SourceTag).collect();
+        let (f, tg, fr) = cancel_opposite_faces(faces.clone(), tags.clone(), vec![true; n]);
+        assert_eq!(f, [&faces[1..n - 2], &[t]].concat());
+        assert_eq!(tg, [&tags[1..n - 2], &[SourceTag(n as u32 - 1)]].concat());
+        assert_eq!(fr.len(), n - 2);
+        // An input triangle passed through (not fresh) is never one of a cancelling pair.
+        let mut fresh = vec![true; n];
+        fresh[0] = false;
+        fresh[n - 1] = false;
+        assert_eq!(cancel_opposite_faces(faces.clone(), tags, fresh).0, faces);
     }
 }

@@ -37,8 +37,11 @@
 //!   such patches there take the labels that close it for all three operations (`classify`);
 //! * the result is repaired where rounding made a triangle exactly collinear (edge flip) or an edge
 //!   shorter than 2⁻⁴² of the model size (edge collapse under the link condition, also where two names
-//!   rounded onto one point folded a fan shut), and faces around a non-manifold edge are paired by angle
-//!   (`assemble`).
+//!   rounded onto one point folded a fan shut); fresh faces that have become one triangle twice in
+//!   opposite orientations (a sliver both sides kept, once a flip made its two triangulations agree)
+//!   cancel, by vertex ids, bounding nothing; and faces around a non-manifold edge are ordered by
+//!   exact `orient3d` on their rounded vertices and paired into solid wedges, or into empty ones
+//!   where solid ones cannot part the edge (`assemble`).
 //!
 //! Every result is checked (closed, oriented, edge- and vertex-manifold, no zero-area triangle, and
 //! exactly for self-intersections of every triangle the kernel made against every result triangle
