@@ -90,3 +90,15 @@ fn ring_contact_seed_1_case_335() {
     assert!((d - va).abs() <= 1e-9 * va, "vol(A−B) = {d} vs vol(A) = {va}");
 }
 
+
+/// Seed 123, case 313: coaxial stepped bodies (35 segments) whose annulus (A) and cap (B) lie in one
+/// plane h = 0.25, radial edges of both at one angle. Two such edges, an ulp off parallel, cross
+/// exactly near B's rim; their crossing point was computed in a projection chosen by the f64 normal
+/// of the two edges, which rounds to zero there, so both edges projected onto one line and the point
+/// went to the middle of A's edge, far off B's cap (an edge with one face). The projection is now the
+/// one where the crossing parameter is best conditioned.
+#[test]
+fn coaxial_radial_edges_an_ulp_off_parallel_seed_123_case_313() {
+    let [u, i, d] = check_case(123, 313);
+    assert!(u > 0.0 && i > 0.0 && d > 0.0, "{u} {i} {d}");
+}

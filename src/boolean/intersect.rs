@@ -92,17 +92,24 @@ impl Name {
                 let (p, q) = (ops.pos(0, ea[0]), ops.pos(0, ea[1]));
                 let (r, w) = (ops.pos(1, eb[0]), ops.pos(1, eb[1]));
                 // The edges meet, so they are coplanar: intersect them in the axis plane where they are
-                // farthest from parallel; the parameter along `p q` is the same in 3D.
-                let n = (q - p).cross(w - r).abs();
-                let axis = if n.x >= n.y && n.x >= n.z {
-                    0
-                } else if n.y >= n.z {
-                    1
-                } else {
-                    2
-                };
-                let pr = |x: DVec3| coplanar::project(x, axis);
-                let (dp, dq) = (dd::orient2d(pr(r), pr(w), pr(p)), dd::orient2d(pr(r), pr(w), pr(q)));
+                // farthest from parallel; the parameter along `p q` is the same in 3D. That plane is
+                // the one where `p` and `q` are farthest apart across the line of `r w` (the largest
+                // denominator of the parameter, in double-double). An axis chosen by the f64 normal
+                // `(q − p) × (w − r)` fails for edges at a tiny angle: its one non-zero component can
+                // round to zero, and the edges then project onto one line, the parameter 0/0 (seed 123
+                // case 313: coaxial radial edges of a cap and an annulus in one plane h = const, an
+                // ulp off parallel; the point went to the middle of the annulus edge, far off the cap).
+                let by_axis = [0, 1, 2].map(|axis| {
+                    let pr = |x: DVec3| coplanar::project(x, axis);
+                    (dd::orient2d(pr(r), pr(w), pr(p)), dd::orient2d(pr(r), pr(w), pr(q)))
+                });
+                let den = |x: &(dd::Dd, dd::Dd)| x.0.sub(x.1).to_f64().abs();
+                let (mut dp, mut dq) = by_axis[0];
+                for x in &by_axis[1..] {
+                    if den(x) > den(&(dp, dq)) {
+                        (dp, dq) = *x;
+                    }
+                }
                 clamp_to(dd::lerp(p, q, dp, dq), p, q)
             }
         }
@@ -519,5 +526,30 @@ mod tests {
         let b = tri_mesh([DVec3::new(0.0, -1.0, 0.0), DVec3::new(0.0, 1.0, 0.0), DVec3::new(0.5, 0.0, -1.0)]);
         let r = intersect_pair(&ops_of(&a, &b), 0, 0).expect("they touch");
         assert!(r.hits.iter().any(|h| matches!(h.name, Name::EdgeEdge { .. })), "{r:?}");
+    }
+
+    #[test]
+    fn edges_an_ulp_off_parallel_in_an_axis_plane_cross_where_they_do() {
+        // Seed 123 case 313: a radial edge of an annulus and one of a cap fan, both at h = 0.25 and
+        // at one angle up to the rounding of r·cos θ. The f64 normal of the two edges rounds to zero;
+        // they cross exactly 1.3% along the annulus edge, 0.44% along the cap's.
+        let y = 0.25;
+        let a = tri_mesh([
+            DVec3::new(0.09656781074217106, y, -0.29720516134223546),
+            DVec3::new(0.42972675780266123, y, -1.3225629679729478),
+            DVec3::new(0.6589736087515137, y, -1.2245781614882763),
+        ]);
+        let b = tri_mesh([
+            DVec3::new(0.10139620127927962, y, -0.31206541940934723),
+            DVec3::ZERO.with_y(y),
+            DVec3::new(0.15548815487395268, y, -0.28894540889049214),
+        ]);
+        let ops = ops_of(&a, &b);
+        let (p, q) = (a.positions[0], a.positions[1]);
+        assert_eq!((q - p).cross(b.positions[1] - b.positions[0]).y, 0.0, "the premise: the f64 normal vanishes");
+        let x = Name::EdgeEdge { ea: [0, 1], eb: [0, 1] }.position(&ops);
+        let s = (x - p).length() / (q - p).length();
+        assert!((s - 0.013144917500222).abs() < 1e-9, "{x:?} at {s} along A's edge");
+        assert_eq!(x.y, y);
     }
 }
