@@ -78,9 +78,10 @@ fn ring_within_an_ulp_of_a_cone_seed_c0ffee_case_147() {
 /// empty and A − B is A. The slivers the rounded ring leaves between the surfaces were labelled by
 /// misled test points (edges with one or three faces). (The union, A and B touching along the ring,
 /// still fails, with an error: the result check finds two triangles crossing at a point of the ring
-/// where B's rim chord passes from 1e-19 inside A to 1e-19 outside it, which the rounding of that
-/// point cannot represent. The faces around ring edges, which did not alternate by float angle,
-/// are now ordered exactly, and a sliver kept twice cancels.)
+/// where B's rim chord, within less than an ulp of A's cone, crosses it: the rounding of that named
+/// point tilts A's sub-triangle there by more than the gap between the two surfaces. The faces
+/// around ring edges, which did not alternate by float angle, are now ordered exactly, and a sliver
+/// kept twice cancels.)
 #[test]
 fn ring_contact_seed_1_case_335() {
     let case = cases::case_spec(1, 335).build(None).unwrap_or_else(|e| panic!("{e}"));
