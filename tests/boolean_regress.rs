@@ -63,22 +63,25 @@ fn check_op(seed: u64, index: usize, op: Op) -> Mesh {
 /// triangulated along different diagonals on each side, their test points misled by rounding: edges
 /// with one face. Twins now take their relation alone, twin regions (one polygon on both sides) whose
 /// labels disagree are coplanar, and soft patches where the result does not close are settled by
-/// their neighbours. Union and intersection are solids, and their volumes add up to the operands'.
-/// (The difference still fails: the result check finds ulp-scale triangles crossing.)
+/// their neighbours. In the difference, one such sliver quad was kept by both sides (A's outside B,
+/// B's inside A, flipped) and, once a collinear diagonal was flipped on one side, became one triangle
+/// twice in opposite orientations, a closed component of its own that the result check found
+/// crossing itself: such pairs bound nothing and cancel.
 #[test]
 fn ring_within_an_ulp_of_a_cone_seed_c0ffee_case_147() {
-    let case = cases::case_spec(0xC0FFEE, 147).build(None).unwrap_or_else(|e| panic!("{e}"));
-    let (u, i) = (check_op(0xC0FFEE, 147, Op::Union).volume(), check_op(0xC0FFEE, 147, Op::Intersection).volume());
-    let (va, vb) = (case.a.volume(), case.b.volume());
-    assert!(u > 0.0 && i > 0.0, "{u} {i}");
-    assert!((u + i - (va + vb)).abs() <= 1e-9 * (va + vb), "vol(A∪B)+vol(A∩B) = {} vs {}", u + i, va + vb);
+    let [u, i, d] = check_case(0xC0FFEE, 147);
+    assert!(u > 0.0 && i > 0.0 && d > 0.0, "{u} {i} {d}");
 }
 
 /// Seed 1, case 335: B is A (a closed profile, 132 segments) moved down by 0.71875; B's top ring lies
 /// exactly, in the profile, on A's bottom cone, so the solids only touch along that ring: A ∩ B is
 /// empty and A − B is A. The slivers the rounded ring leaves between the surfaces were labelled by
 /// misled test points (edges with one or three faces). (The union, A and B touching along the ring,
-/// still fails: the faces around a ring edge do not alternate.)
+/// still fails, with an error: the result check finds two triangles crossing at a point of the ring
+/// where B's rim chord, within less than an ulp of A's cone, crosses it: the rounding of that named
+/// point tilts A's sub-triangle there by more than the gap between the two surfaces. The faces
+/// around ring edges, which did not alternate by float angle, are now ordered exactly, and a sliver
+/// kept twice cancels.)
 #[test]
 fn ring_contact_seed_1_case_335() {
     let case = cases::case_spec(1, 335).build(None).unwrap_or_else(|e| panic!("{e}"));
@@ -86,4 +89,17 @@ fn ring_contact_seed_1_case_335() {
     let d = check_op(1, 335, Op::Difference).volume();
     let va = case.a.volume();
     assert!((d - va).abs() <= 1e-9 * va, "vol(A−B) = {d} vs vol(A) = {va}");
+}
+
+
+/// Seed 123, case 313: coaxial stepped bodies (35 segments) whose annulus (A) and cap (B) lie in one
+/// plane h = 0.25, radial edges of both at one angle. Two such edges, an ulp off parallel, cross
+/// exactly near B's rim; their crossing point was computed in a projection chosen by the f64 normal
+/// of the two edges, which rounds to zero there, so both edges projected onto one line and the point
+/// went to the middle of A's edge, far off B's cap (an edge with one face). The projection is now the
+/// one where the crossing parameter is best conditioned.
+#[test]
+fn coaxial_radial_edges_an_ulp_off_parallel_seed_123_case_313() {
+    let [u, i, d] = check_case(123, 313);
+    assert!(u > 0.0 && i > 0.0 && d > 0.0, "{u} {i} {d}");
 }
