@@ -200,11 +200,14 @@ impl<'a> Outgoing<'a> {
         &self.out[self.start[v as usize] as usize..self.start[v as usize + 1] as usize]
     }
 
-    /// The half-edges a → b.
+    /// The half-edges a → b. Inlined: it runs twice per half-edge, and as a call it cost the spheres'
+    /// operand checks a quarter more instructions than the scan it replaced.
+    #[inline(always)]
     fn to(&self, a: u32, b: u32) -> impl Iterator<Item = &(u32, u32)> {
         let mut out = self.of(a);
         if out.len() > CROWD {
-            out = &out[out.partition_point(|h| h.0 < b)..];
+            let from = out.partition_point(|h| h.0 < b);
+            out = &out[from..];
             out = &out[..out.partition_point(|h| h.0 == b)];
         }
         out.iter().filter(move |h| h.0 == b)
