@@ -91,7 +91,6 @@ fn ring_contact_seed_1_case_335() {
     assert!((d - va).abs() <= 1e-9 * va, "vol(A−B) = {d} vs vol(A) = {va}");
 }
 
-
 /// Seed 123, case 313: coaxial stepped bodies (35 segments) whose annulus (A) and cap (B) lie in one
 /// plane h = 0.25, radial edges of both at one angle. Two such edges, an ulp off parallel, cross
 /// exactly near B's rim; their crossing point was computed in a projection chosen by the f64 normal
@@ -101,5 +100,19 @@ fn ring_contact_seed_1_case_335() {
 #[test]
 fn coaxial_radial_edges_an_ulp_off_parallel_seed_123_case_313() {
     let [u, i, d] = check_case(123, 313);
+    assert!(u > 0.0 && i > 0.0 && d > 0.0, "{u} {i} {d}");
+}
+
+/// Seed 9, case 3: shared cap plane h = −0.765625; B (136 segments) is moved by 0.171875 in z, so its
+/// wall (r 0.984375) passes A's ridge ring (r 1.15625, h −0.625) within rounding. B's wall diagonal
+/// (B vertices 102–239) passes just inside A's ridge edge (A vertices 238–239) and crosses both of its
+/// triangles (A 339 below, A 509 above), the two crossings rounding to points one ulp apart. Each rounds
+/// onto the ridge's plane h = −0.625, on the same side of the ridge, one ulp apart in x: the slivers
+/// between the ridge and them, one on each triangle, folded onto each other (the union and the
+/// difference intersected themselves). On B's edge the two quantise to one reference position: they
+/// are now one point, placed on A's ridge edge where the two triangles meet.
+#[test]
+fn edge_crossing_a_ridge_twice_within_an_ulp_seed_9_case_3() {
+    let [u, i, d] = check_case(9, 3);
     assert!(u > 0.0 && i > 0.0 && d > 0.0, "{u} {i} {d}");
 }

@@ -23,7 +23,7 @@ use super::coplanar::{project, projection_of};
 use super::error::BooleanError;
 use super::intersect::{cmp_along, Loc, Name, Operands, PairResult};
 use crate::geom::orient2d;
-use places::{meet, Feat, Held, Places};
+use places::{alike_across_an_edge, meet, Feat, Held, Places};
 
 mod places;
 
@@ -235,8 +235,10 @@ pub(crate) fn subdivide(ops: &Operands, pairs: &[PairResult], near: [&[bool]; 2]
     }
     // Snap and merge until stable: interior points that round onto an edge become points of that
     // edge, interior points that place alike become one (`snap_to_edges`), points crowding an edge's
-    // end within one quantum become its corner (`edge_table`), names rounding to one bit pattern are
-    // one point already (`Points::id`). A merged point lies where the places of the points it joins
+    // end within one quantum become its corner (`edge_table`), neighbours on an edge that quantise
+    // alike there and lie in two triangles across an edge of the other side become one point of that
+    // edge (`places::alike_across_an_edge`), names rounding to one bit pattern are one point already
+    // (`Points::id`). A merged point lies where the places of the points it joins
     // meet (`places`), on both sides; a merge renames the point everywhere, so it can move other
     // points in turn. Usually no merge at all, rarely one round.
     let vid_input = vid.clone();
@@ -251,6 +253,7 @@ pub(crate) fn subdivide(ops: &Operands, pairs: &[PairResult], near: [&[bool]; 2]
     loop {
         for round in 0.. {
             let mut merges = Vec::new();
+            let mut alike: [Vec<(u32, u32)>; 2] = [Vec::new(), Vec::new()];
             for s in 0..2 {
                 let m = &mut marks[s];
                 m.interior.par_sort_unstable();
@@ -264,12 +267,16 @@ pub(crate) fn subdivide(ops: &Operands, pairs: &[PairResult], near: [&[bool]; 2]
                 m.segs.dedup();
                 m.coplanar.par_sort_unstable();
                 m.coplanar.dedup();
-                let (table, crowded) = edge_table(ops, s, &m.edge, &pts.positions, &vid[s], &spread);
+                let (table, crowded, same) = edge_table(ops, s, &m.edge, &pts.positions, &vid[s], &spread);
                 tables[s] = table;
                 merges.extend(crowded);
+                alike[s] = same;
             }
             let (mut places, own) = Places::build(ops, pts.positions.len(), &vid, &marks);
             merges.extend(own);
+            for (s, pairs) in alike.iter().enumerate() {
+                merges.extend(pairs.iter().copied().filter(|&(p, q)| alike_across_an_edge(ops, &places, 1 - s, p, q)));
+            }
             let mut joined = false;
             for (p, c) in merges {
                 joined |= join(ops, &vid, &mut alias, &mut places, &mut spread, &mut pts.on_both, p, c);
@@ -355,7 +362,9 @@ pub(crate) fn subdivide(ops: &Operands, pairs: &[PairResult], near: [&[bool]; 2]
 
 /// Orders the points of every edge by their quantised parameter from the edge's lower vertex. Also
 /// returns the points that crowd the edge's upper end (no quantum left before it) as merges into its
-/// upper corner, `vid` giving the corners' point ids.
+/// upper corner, `vid` giving the corners' point ids; and the pairs of neighbours on an edge whose
+/// parameters quantise alike (one reference position in every triangle of the edge, before they are
+/// spread a quantum apart), for [`places::alike_across_an_edge`].
 fn edge_table(
     ops: &Operands,
     s: usize,
@@ -363,7 +372,7 @@ fn edge_table(
     pos: &[DVec3],
     vid: &[u32],
     spread: &FxMap<u32, Vec<u32>>,
-) -> (EdgeTable, Vec<(u32, u32)>) {
+) -> (EdgeTable, Vec<(u32, u32)>, Vec<(u32, u32)>) {
     let mut table: EdgeTable = marks
         .iter()
         .map(|&(e, id)| {
@@ -385,6 +394,8 @@ fn edge_table(
     // on or within rounding of the edge: they are that corner up to rounding, and become it — the
     // named-point model's "names that round alike are one point", one quantum coarser.
     let mut merges = passed_by_merges(ops, s, &table, pos, spread);
+    let alike: Vec<(u32, u32)> =
+        table.windows(2).filter(|w| w[0].0 == w[1].0 && w[0].1 == w[1].1).map(|w| (w[1].2, w[0].2)).collect();
     let mut keep = vec![true; table.len()];
     for i in 1..table.len() {
         if table[i].0 == table[i - 1].0 && table[i].1 <= table[i - 1].1 {
@@ -400,7 +411,7 @@ fn edge_table(
         let mut k = keep.iter();
         table.retain(|_| *k.next().unwrap_or(&true));
     }
-    (table, merges)
+    (table, merges, alike)
 }
 
 /// The surviving id of point `x`.
@@ -986,8 +997,10 @@ mod tests {
         let pos = vec![DVec3::new(0.5, 0.0, 0.0), DVec3::new(0.5 + 1e-17, 0.0, 0.0), DVec3::new(0.25, 0.0, 0.0)];
         let marks = vec![([0, 1], 0), ([0, 1], 1), ([0, 1], 2)];
         let vid: Vec<u32> = (0..m.positions.len() as u32).collect();
-        let (table, merges) = edge_table(&ops, 0, &marks, &pos, &vid, &FxMap::default());
+        let (table, merges, alike) = edge_table(&ops, 0, &marks, &pos, &vid, &FxMap::default());
         assert!(merges.is_empty());
+        // The two closer than a quantum share one reference position before they are spread.
+        assert_eq!(alike, vec![(1, 0)]);
         let ids: Vec<u32> = table.iter().map(|x| x.2).collect();
         assert_eq!(ids, vec![2, 0, 1]);
         assert!(table.windows(2).all(|w| w[0].1 < w[1].1));

@@ -51,6 +51,26 @@ pub(super) fn meet(ops: &Operands, s: usize, f: Feat, g: Feat) -> Option<Feat> {
     }
 }
 
+/// Whether points `p` and `q`, neighbours on an edge of the other side whose parameters quantise alike
+/// there (see `edge_table`), should merge because of where they lie on side `s`: inside two triangles
+/// that meet at an edge. The usual pair is one edge crossing a ridge of side `s` twice, within an ulp,
+/// once through each of the ridge's triangles (seed 9 case 3: B's wall diagonal just inside A's
+/// ridge ring). Each crossing rounds onto the ridge's plane, on the same side of the ridge, and the two
+/// slivers between the ridge and them fold onto each other. Nothing is left between them after the
+/// rounding that already happened: on the edge they share one reference position (spread a quantum
+/// apart only to keep the triangulation's points distinct), and across the ridge nothing lies between
+/// two triangles of it. So they are one point, on the ridge edge where the triangles meet ([`meet`]),
+/// and each triangle holds it on its edge. Points inside one triangle, or two triangles that meet at a
+/// vertex only, are left alone (their own rules, or far apart on side `s`).
+pub(super) fn alike_across_an_edge(ops: &Operands, places: &Places, s: usize, p: u32, q: u32) -> bool {
+    match (places.get(s, p), places.get(s, q)) {
+        (Some(Held::One(f @ Feat::Tri(t))), Some(Held::One(g @ Feat::Tri(u)))) if t != u => {
+            matches!(meet(ops, s, f, g), Some(Feat::Edge(_)))
+        }
+        _ => false,
+    }
+}
+
 /// What is known of a point's place on one side.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(super) enum Held {
@@ -201,5 +221,32 @@ mod tests {
             .expect("a neighbour");
         let shared: Vec<u32> = m.triangles[across].iter().copied().filter(|v| t0.contains(v)).collect();
         assert_eq!(meet(&ops, 0, Feat::Tri(0), Feat::Tri(across as u32)), Some(e(shared[0], shared[1])));
+    }
+
+    #[test]
+    fn points_alike_on_an_edge_merge_only_across_an_edge_of_the_other_side() {
+        let m = cube(1.0);
+        let ops = Operands { mesh: [&m, &m] };
+        let t0 = m.triangles[0];
+        let shares = |u: usize| m.triangles[u].iter().filter(|v| t0.contains(v)).count();
+        let across = (1..m.triangles.len()).find(|&u| shares(u) == 2).expect("a neighbour") as u32;
+        let corner = (1..m.triangles.len()).find(|&u| shares(u) == 1).expect("a triangle at a corner") as u32;
+        let apart = (1..m.triangles.len()).find(|&u| shares(u) == 0).expect("a triangle apart") as u32;
+        let n = m.positions.len() as u32;
+        // Points n.. inside triangles of side 0: two across an edge, one in t0 again, one at a corner of
+        // t0 only, one apart; marks of side 1 do not matter here.
+        let (a, b, c, d, e) = (n, n + 1, n + 2, n + 3, n + 4);
+        let mut marks = [Marks::default(), Marks::default()];
+        marks[0].interior = vec![(0, a), (across, b), (0, c), (corner, d), (apart, e)];
+        let vid: [Vec<u32>; 2] = [(0..n).collect(), (0..n).collect()];
+        let (places, merges) = Places::build(&ops, n as usize + 5, &vid, &marks);
+        assert!(merges.is_empty());
+        assert!(alike_across_an_edge(&ops, &places, 0, a, b));
+        assert!(alike_across_an_edge(&ops, &places, 0, b, a));
+        assert!(!alike_across_an_edge(&ops, &places, 0, a, c), "one triangle");
+        assert!(!alike_across_an_edge(&ops, &places, 0, a, d), "a corner only");
+        assert!(!alike_across_an_edge(&ops, &places, 0, a, e), "far apart");
+        // Nothing known on side 1.
+        assert!(!alike_across_an_edge(&ops, &places, 1, a, b));
     }
 }
