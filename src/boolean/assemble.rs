@@ -199,7 +199,7 @@ fn split_nonmanifold(pos: &[DVec3], faces: &[[u32; 3]]) -> Result<(Vec<DVec3>, V
     };
     // Plain edges (two faces, one pair) and edges with more faces (their faces in alternating order).
     let mut plain: Vec<(u32, u32, u32, u32)> = Vec::new();
-    let mut multi: Vec<(u32, u32, Vec<(u32, bool)>)> = Vec::new();
+    let mut multi: Vec<(u32, u32, Fan)> = Vec::new();
     for g in half.chunk_by(|x, y| x.0 == y.0 && x.1 == y.1) {
         let (lo, hi) = (g[0].0, g[0].1);
         if g.len() == 2 {
@@ -497,6 +497,9 @@ fn repair_caps(
     Some(touched)
 }
 
+/// Faces around one edge, each with whether it runs from the lower vertex id to the higher.
+type Fan = Vec<(u32, bool)>;
+
 /// The faces of one edge in order of angle around it (with whether each runs from the lower vertex id
 /// to the higher), such that directions alternate: each face whose solid side is ahead (in increasing
 /// angle) and the next one bound a solid wedge.
@@ -508,11 +511,7 @@ fn repair_caps(
 /// third vertices lie within rounding of one plane through the edge (seed 1 case 335: slivers along a
 /// ring where the two bodies touch). Faces exactly in one direction around the edge (they overlap
 /// there) are equally far round; among them the order that makes the faces alternate is taken.
-fn around_edge(
-    pos: &[DVec3],
-    faces: &[[u32; 3]],
-    g: &[(u32, u32, u32, u8, bool)],
-) -> Result<Vec<(u32, bool)>, BooleanError> {
+fn around_edge(pos: &[DVec3], faces: &[[u32; 3]], g: &[(u32, u32, u32, u8, bool)]) -> Result<Fan, BooleanError> {
     use crate::geom::{orient3d, Sign};
     use std::cmp::Ordering;
     let (lo, hi) = (g[0].0, g[0].1);
@@ -558,8 +557,8 @@ fn around_edge(
     // inside a run, alternate starting against the face before it.
     let runs: Vec<&[(u8, DVec3, u32, bool)]> = around.chunk_by(|x, y| cmp(x, y) == Ordering::Equal).collect();
     let n = around.len();
-    let arrange = |before: bool| -> Vec<(u32, bool)> {
-        let mut out: Vec<(u32, bool)> = Vec::with_capacity(n);
+    let arrange = |before: bool| -> Fan {
+        let mut out: Fan = Vec::with_capacity(n);
         let mut prev = before;
         for run in &runs {
             let (mut fw, mut bw): (Vec<u32>, Vec<u32>) = (Vec::new(), Vec::new());

@@ -145,6 +145,9 @@ struct CoplanarRegion {
 /// Points on one edge, as (edge, t from its lower vertex, point), sorted.
 type EdgeTable = Vec<([u32; 2], f64, u32)>;
 
+/// Pairs of point ids (a merge: the first into the second, or two points to weigh for one).
+type PointPairs = Vec<(u32, u32)>;
+
 /// 2⁵²: edge parameters are multiples of its inverse.
 const QUANTUM: f64 = 4503599627370496.0;
 
@@ -372,7 +375,7 @@ fn edge_table(
     pos: &[DVec3],
     vid: &[u32],
     spread: &FxMap<u32, Vec<u32>>,
-) -> (EdgeTable, Vec<(u32, u32)>, Vec<(u32, u32)>) {
+) -> (EdgeTable, PointPairs, PointPairs) {
     let mut table: EdgeTable = marks
         .iter()
         .map(|&(e, id)| {
