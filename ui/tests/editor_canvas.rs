@@ -483,8 +483,13 @@ fn gate(dir: &Path) -> std::path::PathBuf {
     f
 }
 
+/// Lets one evaluation waiting at the gate read it (a write to the pipe pairs with one reader).
 fn open_gate(f: &Path) {
-    std::fs::write(f, "v 5 0 0\nv 6 0 0\nv 5 1 0\nf 1 2 3\n").unwrap();
+    pass_gate(f).expect("the gate pipe takes a write");
+}
+
+fn pass_gate(f: &Path) -> std::io::Result<()> {
+    std::fs::write(f, "v 5 0 0\nv 6 0 0\nv 5 1 0\nf 1 2 3\n")
 }
 
 #[test]
@@ -552,8 +557,11 @@ fn dragging_a_body_inside_a_composite_shows_it_moving_and_evaluates_only_the_lat
 
     // Release: the final position supersedes; the drag is one undo step.
     let g = gate.clone();
+    // A write here can open the pipe while the last reader, at its end of file, is still closing it:
+    // that write fails (broken pipe) and the next one pairs with the next reader. Had the failure
+    // ended this thread, the next evaluation would wait at the gate for ever (seen once under load).
     std::thread::spawn(move || loop {
-        open_gate(&g);
+        let _ = pass_gate(&g);
     });
     // An evaluation runs through these frames and the gate thread lets it finish at any moment: the
     // UI repaints until it is in, so these frames are stepped, not run until idle.
