@@ -16,6 +16,7 @@ use smallvec::SmallVec;
 
 use super::classify::Label;
 use super::error::BooleanError;
+use super::frame::Frame;
 use super::intersect::Operands;
 use super::retriangulate::{FxMap, Subdivision};
 use super::Op;
@@ -33,8 +34,15 @@ pub(crate) fn keep(op: Op, side: usize, label: Label) -> Option<bool> {
     }
 }
 
-/// The result mesh: kept faces, non-manifold edges and vertices split, unused vertices dropped.
-pub(crate) fn assemble(ops: &Operands, sub: &Subdivision, labels: [&[Label]; 2], op: Op) -> Result<Mesh, BooleanError> {
+/// The result mesh: kept faces, non-manifold edges and vertices split, unused vertices dropped; checked
+/// for self-intersections, culled about `axis` (the operands' common axis) when there is one.
+pub(crate) fn assemble(
+    ops: &Operands,
+    sub: &Subdivision,
+    labels: [&[Label]; 2],
+    op: Op,
+    axis: Option<&Frame>,
+) -> Result<Mesh, BooleanError> {
     let mut faces: Vec<[u32; 3]> = Vec::new();
     let mut tags: Vec<SourceTag> = Vec::new();
     let mut fresh: Vec<bool> = Vec::new();
@@ -65,8 +73,7 @@ pub(crate) fn assemble(ops: &Operands, sub: &Subdivision, labels: [&[Label]; 2],
             mesh
         }
     };
-    let axis = super::frame::common_axis(ops.mesh[0], ops.mesh[1]);
-    super::result_check::check_fresh_triangles(&mesh, &fresh, axis.as_ref())?;
+    super::result_check::check_fresh_triangles(&mesh, &fresh, axis)?;
     Ok(mesh)
 }
 

@@ -36,8 +36,9 @@ const PARALLEL_MIN: usize = 2048;
 /// Relative margin of every floating test, far above the rounding error of the few operations involved.
 const REL_MARGIN: f64 = 2e-9;
 
-/// All candidate pairs `(triangle of a, triangle of b)`, sorted and without duplicates.
-pub(crate) fn candidate_pairs(a: &Mesh, b: &Mesh) -> Vec<(u32, u32)> {
+/// All candidate pairs `(triangle of a, triangle of b)`, sorted and without duplicates. With `axis`
+/// (the operands' common axis, [`frame::common_axis`]) they are culled about it where that pays.
+pub(crate) fn candidate_pairs(a: &Mesh, b: &Mesh, axis: Option<&Frame>) -> Vec<(u32, u32)> {
     let all_a = a.bbox();
     let all_b = b.bbox();
     let root = Aabb { min: all_a.min.max(all_b.min), max: all_a.max.min(all_b.max) };
@@ -60,7 +61,7 @@ pub(crate) fn candidate_pairs(a: &Mesh, b: &Mesh) -> Vec<(u32, u32)> {
     let (ids_a, ids_b) = rayon::join(|| near(a), || near(b));
     let (ta, tb) = rayon::join(|| prepared(a, &ids_a), || prepared(b, &ids_b));
     let sides = Sides { ta: &ta, tb: &tb, margin };
-    let coaxial = frame::common_axis(a, b).and_then(|f| sides.coaxial_pairs(&f, a, b, &ids_a, &ids_b));
+    let coaxial = axis.and_then(|f| sides.coaxial_pairs(f, a, b, &ids_a, &ids_b));
     let mut pairs = match coaxial {
         Some(p) => p,
         None => {
@@ -563,9 +564,9 @@ mod tests {
     fn touching_cubes_give_pairs_disjoint_give_none() {
         let a = cube(1.0);
         let far = cube_at(DVec3::splat(3.0), 1.0);
-        assert!(candidate_pairs(&a, &far).is_empty());
+        assert!(candidate_pairs(&a, &far, None).is_empty());
         let touching = cube_at(DVec3::new(1.0, 0.0, 0.0), 1.0);
-        let pairs = candidate_pairs(&a, &touching);
+        let pairs = candidate_pairs(&a, &touching, None);
         assert!(!pairs.is_empty());
         assert!(pairs.windows(2).all(|w| w[0] < w[1]));
     }
@@ -610,7 +611,7 @@ mod tests {
     /// (brute force over all pairs), and not too many more.
     fn assert_superset_of_exact(a: &Mesh, b: &Mesh) {
         let ops = Operands { mesh: [a, b] };
-        let pairs = candidate_pairs(a, b);
+        let pairs = candidate_pairs(a, b, frame::common_axis(a, b).as_ref());
         assert!(pairs.windows(2).all(|w| w[0] < w[1]));
         let mut exact = Vec::new();
         for x in 0..a.triangles.len() as u32 {

@@ -264,7 +264,9 @@ fn solve(a: &Mesh, b: &Mesh, op: Op, cancel: Option<&AtomicBool>) -> Result<Mesh
     }
     check_cancel(cancel)?;
     let ops = Operands { mesh: [a, b] };
-    let candidates = broadphase::candidate_pairs(a, b);
+    // One axis steers the culling of both the broadphase and the result check.
+    let axis = frame::common_axis(a, b);
+    let candidates = broadphase::candidate_pairs(a, b, axis.as_ref());
     check_cancel(cancel)?;
     // Once cancelled, the remaining pairs are skipped (rayon cannot stop a collect early).
     let pairs: Vec<PairResult> = candidates
@@ -280,7 +282,7 @@ fn solve(a: &Mesh, b: &Mesh, op: Op, cancel: Option<&AtomicBool>) -> Result<Mesh
     // The two sides are independent, and much of each is one thread's work (patches).
     let [la, lb] = classify::label_both(&sub, &solids)?;
     check_cancel(cancel)?;
-    assemble::assemble(&ops, &sub, [&la, &lb], op)
+    assemble::assemble(&ops, &sub, [&la, &lb], op, axis.as_ref())
 }
 
 /// Per side, which vertices are corners of a candidate pair's triangle: only those can coincide with a
