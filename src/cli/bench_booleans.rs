@@ -6,9 +6,10 @@
 //! whose side faces are pairwise coplanar. All differences. Like for like with manifold3d, which
 //! validates its input once when a `Manifold` is built (outside its timing), lathe's time is the
 //! boolean on [`Solid`]s checked beforehand; the time of [`boolean`] on plain meshes, which checks both
-//! operands on every call, is printed beside it. Each time is the median of a few repetitions; the growth exponent is the log-log slope from 1024 to 2048 segments; peak memory
-//! is measured on the 131k case in each process (VmHWM after a reset, minus the resident set
-//! before the boolean).
+//! operands on every call, is printed beside it. Each time is the median of a few repetitions; the
+//! growth exponent is the log-log slope from 1024 to 2048 segments. Peak memory is measured on the
+//! 131k case in each process (VmHWM after a reset, minus the resident set before the boolean), lathe's
+//! before any timed run, and lathe's peak of live heap bytes beside it.
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::io::Write;
@@ -78,6 +79,12 @@ pub fn run_config(config: &Config, json: bool, out: &mut dyn Write) -> Result<()
     for &n in &config.segments {
         cases.push(bench_coaxial_spec(n).build(None).map_err(|e| e.to_string())?);
     }
+    // Memory first, while this process's heap holds only the cases: after the timed runs the
+    // allocator reuses pages they left resident, and the boolean's resident-set growth reads as 0.
+    let memory = config
+        .memory_sphere
+        .and_then(|n| cases.iter().find(|c| c.name == format!("spheres-{n}")))
+        .map(|case| (case, Memory::of(case)));
     let reps = config.reps.max(1);
     let pairs: Vec<(&str, &Mesh, &Mesh)> = cases.iter().map(|c| (c.name.as_str(), &c.a, &c.b)).collect();
     let report = oracle::run_batch_ops(&pairs, &[Op::Difference], reps, false).map_err(|e| e.to_string())?;
@@ -95,10 +102,8 @@ pub fn run_config(config: &Config, json: bool, out: &mut dyn Write) -> Result<()
         rows.push(row);
     }
     print_growth(config, &rows, json, out)?;
-    if let Some(n) = config.memory_sphere {
-        if let Some(case) = cases.iter().find(|c| c.name == format!("spheres-{n}")) {
-            print_memory(case, json, out)?;
-        }
+    if let Some((case, memory)) = memory {
+        print_memory(case, &memory, json, out)?;
     }
     let failed: Vec<String> =
         rows.iter().filter_map(|r| r.lathe.as_ref().err().map(|e| format!("{}: {e}", r.name))).collect();
@@ -298,9 +303,25 @@ fn lathe_peak(a: &Mesh, b: &Mesh) -> Result<(u64, u64, u64), String> {
     Ok((before, peak, heap))
 }
 
-fn print_memory(case: &Case, json: bool, out: &mut dyn Write) -> Result<(), String> {
-    let lathe = lathe_peak(&case.a, &case.b);
-    let manifold = oracle::peak_memory(&case.a, &case.b, Op::Difference).map_err(|e| e.to_string());
+/// Peak memory of one difference by each library.
+struct Memory {
+    /// [`lathe_peak`]'s (RSS before, VmHWM, heap peak bytes).
+    lathe: Result<(u64, u64, u64), String>,
+    /// manifold3d's, measured in its own process.
+    manifold: Result<oracle::MemoryReport, String>,
+}
+
+impl Memory {
+    fn of(case: &Case) -> Memory {
+        Memory {
+            lathe: lathe_peak(&case.a, &case.b),
+            manifold: oracle::peak_memory(&case.a, &case.b, Op::Difference).map_err(|e| e.to_string()),
+        }
+    }
+}
+
+fn print_memory(case: &Case, memory: &Memory, json: bool, out: &mut dyn Write) -> Result<(), String> {
+    let (lathe, manifold) = (&memory.lathe, &memory.manifold);
     let lathe_delta = lathe.as_ref().ok().map(|(b, p, _)| p.saturating_sub(*b));
     let lathe_heap = lathe.as_ref().ok().map(|(_, _, h)| h / 1024);
     let m_delta = manifold.as_ref().ok().map(|m| m.delta_kib.max(0) as u64);
