@@ -116,3 +116,16 @@ fn edge_crossing_a_ridge_twice_within_an_ulp_seed_9_case_3() {
     let [u, i, d] = check_case(9, 3);
     assert!(u > 0.0 && i > 0.0 && d > 0.0, "{u} {i} {d}");
 }
+
+/// Seed 77, case 1197: a square tube profile revolved with 3 segments (a triangular ring) and its
+/// half-step rotated copy, caps in two shared planes. Each body's inner corners lie, up to the rounding
+/// of the rotation, on the midpoints of the other's outer rim edges, so the edges leaving such a vertex
+/// cross the other body's wall and rim within an ulp of it. One of those crossings, on A's wall
+/// diagonal, rounded one ulp above A's cap and was snapped onto B's rim: B's cap held it beside A's
+/// vertex, A's cap could not, and the intersection and difference had an edge with one face. Its
+/// parameter on A's edge quantises onto the vertex: it is now that vertex.
+#[test]
+fn corner_within_an_ulp_of_the_other_rim_seed_77_case_1197() {
+    let [u, i, d] = check_case(77, 1197);
+    assert!(u > 0.0 && i > 0.0 && d > 0.0, "{u} {i} {d}");
+}

@@ -376,13 +376,25 @@ fn edge_table(
     vid: &[u32],
     spread: &FxMap<u32, Vec<u32>>,
 ) -> (EdgeTable, PointPairs, PointPairs) {
+    // A point whose parameter quantises onto an end of its edge is that corner up to rounding, as
+    // one pushed there below: it becomes the corner (seed 77 case 1197: A's vertex within rounding
+    // of B's wall, A's edges from it crossing B's wall and rim within an ulp of it, one such point
+    // snapped onto B's rim as a point of B's cap beside the vertex, which A's cap could not hold).
+    // It keeps its clamped place in the table in case the merge is refused.
+    let mut at_ends: PointPairs = Vec::new();
     let mut table: EdgeTable = marks
         .iter()
         .map(|&(e, id)| {
             let (a, b) = (ops.pos(s, e[0]), ops.pos(s, e[1]));
             let d = b - a;
             let t = (pos[id as usize] - a).dot(d) / d.dot(d);
-            let q = ((t * QUANTUM).round() / QUANTUM).clamp(1.0 / QUANTUM, 1.0 - 1.0 / QUANTUM);
+            let steps = (t * QUANTUM).round();
+            if steps <= 0.0 {
+                at_ends.push((id, vid[e[0] as usize]));
+            } else if steps >= QUANTUM {
+                at_ends.push((id, vid[e[1] as usize]));
+            }
+            let q = (steps / QUANTUM).clamp(1.0 / QUANTUM, 1.0 - 1.0 / QUANTUM);
             (e, q, id)
         })
         .collect();
@@ -397,6 +409,7 @@ fn edge_table(
     // on or within rounding of the edge: they are that corner up to rounding, and become it — the
     // named-point model's "names that round alike are one point", one quantum coarser.
     let mut merges = passed_by_merges(ops, s, &table, pos, spread);
+    merges.extend(at_ends);
     let alike: Vec<(u32, u32)> =
         table.windows(2).filter(|w| w[0].0 == w[1].0 && w[0].1 == w[1].1).map(|w| (w[1].2, w[0].2)).collect();
     let mut keep = vec![true; table.len()];
