@@ -16,6 +16,7 @@ use std::hash::{BuildHasherDefault, Hasher};
 
 use glam::{DVec2, DVec3};
 use rayon::prelude::*;
+use smallvec::SmallVec;
 use spade::handles::FixedVertexHandle;
 use spade::{ConstrainedDelaunayTriangulation, Point2, Triangulation as _};
 
@@ -126,6 +127,10 @@ impl Points {
 struct Marks {
     /// (triangle, point) for points inside a triangle.
     interior: Vec<(u32, u32)>,
+    /// The reference position of each of `interior` in its triangle, as the last [`snap_to_edges`]
+    /// placed it (which runs after every change of `interior`, just before cutting): placed once, not
+    /// again for the cut.
+    interior_at: Vec<DVec2>,
     /// (edge as sorted input vertex pair, point) for points inside an edge.
     edge: Vec<([u32; 2], u32)>,
     /// (triangle, p, q) with p < q: cut segments on a triangle.
@@ -261,7 +266,8 @@ pub(crate) fn subdivide(ops: &Operands, pairs: &[PairResult], near: [&[bool]; 2]
                 let m = &mut marks[s];
                 m.interior.par_sort_unstable();
                 m.interior.dedup();
-                let (snapped, coincide) = snap_to_edges(ops, s, &mut m.interior, &pts.positions)?;
+                let (snapped, coincide, at) = snap_to_edges(ops, s, &mut m.interior, &pts.positions)?;
+                m.interior_at = at;
                 merges.extend(coincide);
                 m.edge.extend(snapped);
                 m.edge.par_sort_unstable();
@@ -297,13 +303,19 @@ pub(crate) fn subdivide(ops: &Operands, pairs: &[PairResult], near: [&[bool]; 2]
         }
         let mut subs: [Vec<Sub>; 2] = [Vec::new(), Vec::new()];
         let mut merges: Vec<(u32, u32, BooleanError)> = Vec::new();
-        for s in 0..2 {
-            let m = &marks[s];
-            let edges = &tables[s];
-            let ctx = SideCtx { ops, side: s, vid: &vid[s], marks: m, edges, regions: &regions, pts: &pts };
-            // Most triangles are far from the other mesh: mark the few that carry anything (a point, a
-            // segment, a coplanar region, or a vertex of an edge with points) and pass the rest through.
-            let mesh = ops.mesh[s];
+        let ctx: [SideCtx; 2] = std::array::from_fn(|s| SideCtx {
+            ops,
+            side: s,
+            vid: &vid[s],
+            marks: &marks[s],
+            edges: &tables[s],
+            regions: &regions,
+            pts: &pts,
+        });
+        // Most triangles are far from the other mesh: mark the few that carry anything (a point, a
+        // segment, a coplanar region, or a vertex of an edge with points) and pass the rest through.
+        let touched: [Vec<bool>; 2] = std::array::from_fn(|s| {
+            let (m, mesh) = (&marks[s], ops.mesh[s]);
             let mut on_cut_edge = vec![false; mesh.positions.len()];
             for (e, _) in &m.edge {
                 on_cut_edge[e[0] as usize] = true;
@@ -320,12 +332,25 @@ pub(crate) fn subdivide(ops: &Operands, pairs: &[PairResult], near: [&[bool]; 2]
             {
                 touched[t as usize] = true;
             }
-            let cut: Vec<u32> = (0..mesh.triangles.len() as u32).filter(|&t| touched[t as usize]).collect();
-            let parts: Vec<Result<Cut, BooleanError>> = cut.par_iter().map(|&t| ctx.cut_triangle(t)).collect();
-            let mut parts = parts.into_iter();
-            let mut all = Vec::with_capacity(mesh.triangles.len() + 4 * cut.len());
+            touched
+        });
+        // Both sides' cut triangles in one parallel pass (one join, better balance than a pass per
+        // side); the results are consumed in side, then triangle order, as before.
+        let touched_ref = &touched;
+        let cut: Vec<(usize, u32)> = (0..2)
+            .flat_map(|s| {
+                (0..touched_ref[s].len() as u32).filter(move |&t| touched_ref[s][t as usize]).map(move |t| (s, t))
+            })
+            .collect();
+        let parts: Vec<Result<Cut, BooleanError>> =
+            cut.par_iter().map_init(Scratch::default, |sc, &(s, t)| ctx[s].cut_triangle(sc, t)).collect();
+        let mut parts = parts.into_iter();
+        for s in 0..2 {
+            let mesh = ops.mesh[s];
+            let n_cut = cut.iter().filter(|x| x.0 == s).count();
+            let mut all = Vec::with_capacity(mesh.triangles.len() + 4 * n_cut);
             for (t, tri) in mesh.triangles.iter().enumerate() {
-                if !touched[t] {
+                if !touched[s][t] {
                     // Unchanged, unless a merge renamed a corner.
                     let fresh = tri.iter().any(|&v| vid[s][v as usize] != vid_input[s][v as usize]);
                     all.push(Sub {
@@ -346,6 +371,7 @@ pub(crate) fn subdivide(ops: &Operands, pairs: &[PairResult], near: [&[bool]; 2]
             }
             subs[s] = all;
         }
+        drop(ctx);
         let Some((_, _, first)) = merges.first().cloned() else {
             mark_twins(&mut subs, &pts.on_both);
             return Ok(Subdivision { positions: pts.positions, on_both: pts.on_both, subs });
@@ -650,14 +676,15 @@ fn place_interior(p: &[DVec3; 3], h: f64, x: DVec3) -> Option<Place> {
 /// [`place_interior`]) to that edge: returned as edge marks, removed from `interior`. The neighbour
 /// across the edge gets the point on its edge too, so the two stay watertight; only the combinatorics
 /// change, never a coordinate. Distinct interior points of one triangle that place at one reference
-/// position are one point up to rounding: returned as merges (the larger id into the smaller).
+/// position are one point up to rounding: returned as merges (the larger id into the smaller). Also
+/// returns the reference positions of the points kept, aligned with `interior`.
 #[allow(clippy::type_complexity)]
 fn snap_to_edges(
     ops: &Operands,
     s: usize,
     interior: &mut Vec<(u32, u32)>,
     pos: &[DVec3],
-) -> Result<(Vec<([u32; 2], u32)>, Vec<(u32, u32)>), BooleanError> {
+) -> Result<(Vec<([u32; 2], u32)>, Vec<(u32, u32)>, Vec<DVec2>), BooleanError> {
     let places: Vec<Option<Place>> = interior
         .par_iter()
         .map(|&(t, id)| {
@@ -667,11 +694,13 @@ fn snap_to_edges(
         .collect();
     let mut moved = Vec::new();
     let mut keep = Vec::with_capacity(interior.len());
+    let mut at = Vec::with_capacity(interior.len());
     let mut placed: Vec<(u32, [u64; 2], u32)> = Vec::new();
     for (&(t, id), place) in interior.iter().zip(places) {
         match place {
             Some(Place::Inside(x)) => {
                 keep.push((t, id));
+                at.push(x);
                 placed.push((t, [x.x.to_bits(), x.y.to_bits()], id));
             }
             Some(Place::Edge(k)) => {
@@ -688,7 +717,7 @@ fn snap_to_edges(
     *interior = keep;
     placed.sort_unstable();
     let merges = placed.windows(2).filter(|w| w[0].0 == w[1].0 && w[0].1 == w[1].1).map(|w| (w[1].2, w[0].2)).collect();
-    Ok((moved, merges))
+    Ok((moved, merges, at))
 }
 
 /// True when `x` projects strictly inside triangle `o`, coplanar with triangle `p`, on the axis plane of
@@ -714,11 +743,12 @@ struct SideCtx<'a> {
     pts: &'a Points,
 }
 
-/// The sorted slice of `v` whose key (`key(x)`) equals `k`.
-fn range_of<'v, T, K: Ord>(v: &'v [T], k: &K, key: impl Fn(&T) -> K) -> &'v [T] {
+/// The index range of sorted `v` whose key (`key(x)`) equals `k`: one binary search for its start,
+/// then a scan (a triangle or an edge holds a handful of items).
+fn range_of<T, K: Ord>(v: &[T], k: &K, key: impl Fn(&T) -> K) -> std::ops::Range<usize> {
     let lo = v.partition_point(|x| key(x) < *k);
-    let hi = v.partition_point(|x| key(x) <= *k);
-    &v[lo..hi]
+    let n = v[lo..].iter().take_while(|x| key(x) == *k).count();
+    lo..lo + n
 }
 
 impl SideCtx<'_> {
@@ -727,76 +757,61 @@ impl SideCtx<'_> {
         BooleanError::Internal(format!("triangle {t} of operand {op}: {what}"))
     }
 
-    /// The sub-triangles of input triangle `t`.
-    fn cut_triangle(&self, t: u32) -> Result<Cut, BooleanError> {
+    /// The sub-triangles of input triangle `t`, built in `scratch` (one per rayon worker, so the
+    /// triangulation and the lists keep their capacity from one triangle to the next).
+    fn cut_triangle(&self, scratch: &mut Scratch, t: u32) -> Result<Cut, BooleanError> {
         let tri = self.ops.tri(self.side, t);
         let corner = tri.map(|v| self.vid[v as usize]);
-        // Points inside each edge k (corner k → corner k+1) as (t from corner k, id), in order.
-        let chains: [Vec<(f64, u32)>; 3] = std::array::from_fn(|k| {
+        // Points inside each edge k (corner k → corner k+1), as ranges of the sorted edge table.
+        let chains: [(&[([u32; 2], f64, u32)], bool); 3] = std::array::from_fn(|k| {
             let (u, w) = (tri[k], tri[(k + 1) % 3]);
-            let key = [u.min(w), u.max(w)];
-            let items = range_of(self.edges, &key, |x| x.0);
-            if u < w {
-                items.iter().map(|x| (x.1, x.2)).collect()
-            } else {
-                items.iter().rev().map(|x| (1.0 - x.1, x.2)).collect()
-            }
+            (&self.edges[range_of(self.edges, &[u.min(w), u.max(w)], |x| x.0)], u < w)
         });
         let interior = range_of(&self.marks.interior, &t, |x| x.0);
-        let segs = range_of(&self.marks.segs, &t, |x| x.0);
-        let cops = range_of(&self.marks.coplanar, &t, |x| x.0);
-        if interior.is_empty() && segs.is_empty() && cops.is_empty() && chains.iter().all(|c| c.is_empty()) {
-            return Ok(Cut::Subs(vec![Sub {
-                v: corner,
-                src: t,
-                cut: 0,
-                coplanar: 0,
-                near_coplanar: 0,
-                twin: 0,
-                fresh: true,
-            }]));
+        let segs = &self.marks.segs[range_of(&self.marks.segs, &t, |x| x.0)];
+        let cops = &self.marks.coplanar[range_of(&self.marks.coplanar, &t, |x| x.0)];
+        if interior.is_empty() && segs.is_empty() && cops.is_empty() && chains.iter().all(|c| c.0.is_empty()) {
+            let sub = Sub { v: corner, src: t, cut: 0, coplanar: 0, near_coplanar: 0, twin: 0, fresh: true };
+            return Ok(Cut::Subs(smallvec::smallvec![sub]));
         }
+        let Scratch { cdt, points, id_of_handle, handle_of_id, chain_ids, cuts } = scratch;
         let p = self.ops.corners(self.side, t);
         let h = reference_height(&p);
-        let mut points: Vec<(DVec2, u32)> =
-            vec![(DVec2::ZERO, corner[0]), (DVec2::X, corner[1]), (DVec2::new(0.0, h), corner[2])];
-        for &(s, id) in &chains[0] {
-            points.push((DVec2::new(s, 0.0), id));
-        }
-        for &(s, id) in &chains[1] {
-            points.push((DVec2::new(1.0 - s, h * s), id));
-        }
-        for &(s, id) in &chains[2] {
-            points.push((DVec2::new(0.0, h * (1.0 - s)), id));
-        }
-        for &(_, id) in interior {
-            // `snap_to_edges` moved every point that does not place strictly inside to its edge.
-            match place_interior(&p, h, self.pts.positions[id as usize]) {
-                Some(Place::Inside(x)) => points.push((x, id)),
-                Some(Place::Edge(_)) => return Err(self.internal(t, "an interior point rounds onto its boundary")),
-                None => return Err(self.internal(t, "degenerate triangle")),
-            }
-        }
+        points.clear();
+        points.extend([(DVec2::ZERO, corner[0]), (DVec2::X, corner[1]), (DVec2::new(0.0, h), corner[2])]);
+        // Each edge's points in order from corner k, at their parameter s from it.
+        let along = |k: usize| {
+            let (items, forward) = chains[k];
+            let fwd = items.iter().map(|x| (x.1, x.2));
+            let back = items.iter().rev().map(|x| (1.0 - x.1, x.2));
+            fwd.filter(move |_| forward).chain(back.filter(move |_| !forward))
+        };
+        points.extend(along(0).map(|(s, id)| (DVec2::new(s, 0.0), id)));
+        points.extend(along(1).map(|(s, id)| (DVec2::new(1.0 - s, h * s), id)));
+        points.extend(along(2).map(|(s, id)| (DVec2::new(0.0, h * (1.0 - s)), id)));
+        // Placed strictly inside by `snap_to_edges`, which moved every other point to its edge.
+        let ids = self.marks.interior[interior.clone()].iter().map(|x| x.1);
+        points.extend(self.marks.interior_at[interior].iter().copied().zip(ids));
         // Distinct names whose rounded coordinates coincide share one id (everywhere, so consistently):
         // the first occurrence (corners, then edges, then interior) places it.
-        let mut seen: Vec<u32> = Vec::with_capacity(points.len());
-        points.retain(|&(_, id)| {
-            if seen.contains(&id) {
-                return false;
+        let mut i = 0;
+        while i < points.len() {
+            let id = points[i].1;
+            if points[..i].iter().any(|x| x.1 == id) {
+                points.remove(i);
+            } else {
+                i += 1;
             }
-            seen.push(id);
-            true
-        });
-        if seen.len() < 3 {
+        }
+        if points.len() < 3 {
             return Err(self.internal(t, "the triangle's points collapse"));
         }
-        // Sized once for the points (Euler: at most 3n edges and 2n faces), not grown while inserting.
-        let n = points.len();
-        let mut cdt: ConstrainedDelaunayTriangulation<Point2<f64>> =
-            ConstrainedDelaunayTriangulation::with_capacity(n, 3 * n, 2 * n + 1);
-        let mut id_of_handle: Vec<u32> = Vec::with_capacity(points.len());
-        let mut handle_of_id: Vec<(u32, FixedVertexHandle)> = Vec::with_capacity(points.len());
-        for &(x, id) in &points {
+        // Cleared, not rebuilt: `clear` keeps the capacity and resets the hint generator, so the
+        // triangulation of these points is the one a fresh triangulation would build.
+        cdt.clear();
+        id_of_handle.clear();
+        handle_of_id.clear();
+        for &(x, id) in points.iter() {
             let hnd = cdt
                 .insert(Point2::new(x.x, x.y))
                 .map_err(|e| self.internal(t, &format!("spade rejected a point: {e:?}")))?;
@@ -813,21 +828,21 @@ impl SideCtx<'_> {
         handle_of_id.sort_unstable_by_key(|x| x.0);
         let handle = |id: u32| handle_of_id.binary_search_by_key(&id, |x| x.0).ok().map(|i| handle_of_id[i].1);
         // Each edge as the full chain of ids from corner k to corner k+1.
-        let chain_ids: [Vec<u32>; 3] = std::array::from_fn(|k| {
-            let mut c = vec![corner[k]];
-            c.extend(chains[k].iter().map(|x| x.1));
+        for (k, c) in chain_ids.iter_mut().enumerate() {
+            c.clear();
+            c.push(corner[k]);
+            c.extend(along(k).map(|x| x.1));
             c.push(corner[(k + 1) % 3]);
-            c
-        });
-        let mut cuts: Vec<[u32; 2]> = Vec::with_capacity(2 * segs.len());
+        }
+        cuts.clear();
         for &(_, a, b) in segs {
-            let along = (0..3).find_map(|k| {
+            let on_edge = (0..3).find_map(|k| {
                 let c = &chain_ids[k];
                 let i = c.iter().position(|&x| x == a)?;
                 let j = c.iter().position(|&x| x == b)?;
                 Some((k, i.min(j), i.max(j)))
             });
-            if let Some((k, i, j)) = along {
+            if let Some((k, i, j)) = on_edge {
                 for w in chain_ids[k][i..=j].windows(2) {
                     cuts.push([w[0].min(w[1]), w[0].max(w[1])]);
                 }
@@ -844,7 +859,7 @@ impl SideCtx<'_> {
                     continue;
                 }
                 let error = self.internal(t, "rounding made two cut segments cross");
-                return match crossing_merge(&points, &cuts, [a, b]) {
+                return match crossing_merge(points, cuts, [a, b]) {
                     Some((p, q)) => Ok(Cut::Merge(p, q, error)),
                     None => Err(error),
                 };
@@ -857,7 +872,8 @@ impl SideCtx<'_> {
         }
         cuts.sort_unstable();
         cuts.dedup();
-        let mut out = Vec::with_capacity(cdt.num_inner_faces());
+        let regions = || cops.iter().map(|&(_, r)| &self.regions[r as usize]);
+        let mut out = SubList::with_capacity(cdt.num_inner_faces());
         for f in cdt.inner_faces() {
             let v = f.vertices().map(|x| id_of_handle[x.fix().index()]);
             let mut cut = 0u8;
@@ -867,37 +883,59 @@ impl SideCtx<'_> {
                     cut |= 1 << k;
                 }
             }
-            let coplanar = cops
-                .iter()
-                .map(|&(_, r)| &self.regions[r as usize])
-                .find(|r| v.iter().all(|id| r.points.binary_search(id).is_ok()))
-                .map_or(0, |r| if r.same { 1 } else { 2 });
-            let relation = |same: bool| {
-                v.iter().all(|id| {
-                    cops.iter()
-                        .map(|&(_, r)| &self.regions[r as usize])
-                        .any(|r| r.same == same && r.points.binary_search(id).is_ok())
-                })
-            };
-            // Or the centroid strictly inside the coplanar triangle of the other side: a sub-triangle
-            // whose corner is a point rounding merged (or an input vertex an ulp outside the overlay)
-            // still lies in the overlay, which its centroid shows unless it is a sliver.
-            let centroid_in = |same: bool| {
-                let c = v.iter().map(|&id| self.pts.positions[id as usize]).sum::<DVec3>() / 3.0;
-                cops.iter().map(|&(_, r)| &self.regions[r as usize]).filter(|r| r.same == same).any(|r| {
-                    let o = self.ops.corners(1 - self.side, r.tri[1 - self.side]);
-                    strictly_inside_projected(&p, &o, c)
-                })
-            };
-            let near_coplanar = match (relation(true) || centroid_in(true), relation(false) || centroid_in(false)) {
-                (true, false) => 1,
-                (false, true) => 2,
-                _ => 0,
-            };
+            let (mut coplanar, mut near_coplanar) = (0, 0);
+            if !cops.is_empty() {
+                coplanar = regions().find(|r| v.iter().all(|id| r.points.binary_search(id).is_ok())).map_or(0, |r| {
+                    if r.same {
+                        1
+                    } else {
+                        2
+                    }
+                });
+                let relation = |same: bool| {
+                    v.iter().all(|id| regions().any(|r| r.same == same && r.points.binary_search(id).is_ok()))
+                };
+                // Or the centroid strictly inside the coplanar triangle of the other side: a
+                // sub-triangle whose corner is a point rounding merged (or an input vertex an ulp outside
+                // the overlay) still lies in the overlay, which its centroid shows unless it is a sliver.
+                let centroid_in = |same: bool| {
+                    let c = v.iter().map(|&id| self.pts.positions[id as usize]).sum::<DVec3>() / 3.0;
+                    regions().filter(|r| r.same == same).any(|r| {
+                        let o = self.ops.corners(1 - self.side, r.tri[1 - self.side]);
+                        strictly_inside_projected(&p, &o, c)
+                    })
+                };
+                near_coplanar = match (relation(true) || centroid_in(true), relation(false) || centroid_in(false)) {
+                    (true, false) => 1,
+                    (false, true) => 2,
+                    _ => 0,
+                };
+            }
             out.push(Sub { v, src: t, cut, coplanar, near_coplanar, twin: 0, fresh: true });
         }
         Ok(Cut::Subs(out))
     }
+}
+
+/// The sub-triangles of one cut triangle: most have a handful, kept inline.
+type SubList = SmallVec<[Sub; 8]>;
+
+/// One rayon worker's buffers for [`SideCtx::cut_triangle`], reused from triangle to triangle: a cut
+/// triangle holds a handful of points, and allocating a triangulation and a few lists for each was
+/// most of its cost beyond spade's own work.
+#[derive(Default)]
+struct Scratch {
+    cdt: ConstrainedDelaunayTriangulation<Point2<f64>>,
+    /// The triangle's points at their reference positions, with their ids.
+    points: Vec<(DVec2, u32)>,
+    /// Point id of each spade vertex handle.
+    id_of_handle: Vec<u32>,
+    /// (id, handle), sorted by id.
+    handle_of_id: Vec<(u32, FixedVertexHandle)>,
+    /// Each edge as the chain of ids from corner k to corner k+1.
+    chain_ids: [Vec<u32>; 3],
+    /// The triangulation's edges on a cut, as sorted id pairs.
+    cuts: Vec<[u32; 2]>,
 }
 
 /// Marks the sub-triangles that both sides have, with the same three corners: one triangle of both
@@ -937,7 +975,7 @@ fn mark_twins(subs: &mut [Vec<Sub>; 2], on_both: &[bool]) {
 /// What cutting one triangle gives.
 enum Cut {
     /// Its sub-triangles.
-    Subs(Vec<Sub>),
+    Subs(SubList),
     /// Rounding made two of its cuts cross, which they cannot exactly (cuts on one triangle meet only
     /// at named points): the two ends nearest the crossing, one of each cut, are one point up to the
     /// rounding that inverted their order, and should merge (refused, like any merge, where their places
