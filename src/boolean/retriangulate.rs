@@ -198,16 +198,13 @@ pub(crate) fn subdivide(ops: &Operands, pairs: &[PairResult], near: [&[bool]; 2]
     let mut first_use = first_use.into_iter();
     let mut marks = [Marks::default(), Marks::default()];
     let mut regions: Vec<CoplanarRegion> = Vec::new();
+    let mut ids: Vec<u32> = Vec::new();
     for pr in pairs {
-        let ids: Vec<u32> = pr
-            .hits
-            .iter()
-            .zip(first_use.by_ref())
-            .map(|(h, n)| match h.name {
-                Name::Vertex { side, v } => vid[side as usize][v as usize],
-                _ => point[n as usize],
-            })
-            .collect();
+        ids.clear();
+        ids.extend(pr.hits.iter().zip(first_use.by_ref()).map(|(h, n)| match h.name {
+            Name::Vertex { side, v } => vid[side as usize][v as usize],
+            _ => point[n as usize],
+        }));
         for (h, &id) in pr.hits.iter().zip(&ids) {
             pts.on_both[id as usize] = true;
             for (s, m) in marks.iter_mut().enumerate() {
@@ -759,6 +756,8 @@ impl SideCtx<'_> {
 
     /// The sub-triangles of input triangle `t`, built in `scratch` (one per rayon worker, so the
     /// triangulation and the lists keep their capacity from one triangle to the next).
+    // Out of line: one call per cut triangle (the call costs nothing beside it), and profiles name it.
+    #[inline(never)]
     fn cut_triangle(&self, scratch: &mut Scratch, t: u32) -> Result<Cut, BooleanError> {
         let tri = self.ops.tri(self.side, t);
         let corner = tri.map(|v| self.vid[v as usize]);
@@ -1011,6 +1010,49 @@ fn crossing_merge(points: &[(DVec2, u32)], cuts: &[[u32; 2]], seg: [u32; 2]) -> 
 mod tests {
     use super::*;
     use crate::mesh::test_shapes::cube;
+
+    /// `cut_triangle` reuses one triangulation per worker: after `clear` it must build, face for face
+    /// and corner for corner, what a fresh one builds (output order depends on it).
+    #[test]
+    fn a_cleared_triangulation_builds_what_a_fresh_one_does() {
+        use spade::Triangulation as _;
+        let mut seed = 0x9E37_79B9_7F4A_7C15u64;
+        let mut next = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            // Multiples of 1/16: exact ties (cocircular and collinear points) are common.
+            (seed >> 60) as f64 / 16.0
+        };
+        let build = |cdt: &mut ConstrainedDelaunayTriangulation<Point2<f64>>, pts: &[Point2<f64>]| {
+            let handles: Vec<FixedVertexHandle> = pts.iter().map(|&p| cdt.insert(p).expect("insert")).collect();
+            for w in handles.windows(2).skip(3).step_by(3) {
+                if w[0] != w[1] {
+                    cdt.try_add_constraint(w[0], w[1]);
+                }
+            }
+            let faces: Vec<[usize; 3]> = cdt.inner_faces().map(|f| f.vertices().map(|v| v.fix().index())).collect();
+            faces
+        };
+        let mut reused: ConstrainedDelaunayTriangulation<Point2<f64>> = ConstrainedDelaunayTriangulation::new();
+        for case in 0..300 {
+            // The reference triangle's corners, points on its edges and inside it.
+            let h = 0.5;
+            let mut pts = vec![Point2::new(0.0, 0.0), Point2::new(1.0, 0.0), Point2::new(0.0, h)];
+            for _ in 0..(case % 9) {
+                let (s, k) = (next(), next());
+                pts.push(match (k * 16.0) as u32 % 4 {
+                    0 => Point2::new(s, 0.0),
+                    1 => Point2::new(1.0 - s, h * s),
+                    2 => Point2::new(0.0, h * s),
+                    _ => Point2::new(s * 0.5, h * next() * 0.5),
+                });
+            }
+            reused.clear();
+            let mut fresh = ConstrainedDelaunayTriangulation::new();
+            assert_eq!(build(&mut reused, &pts), build(&mut fresh, &pts), "case {case}: {pts:?}");
+        }
+    }
 
     #[test]
     fn points_rounding_onto_an_edge_are_placed_on_it() {

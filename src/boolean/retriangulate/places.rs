@@ -109,20 +109,16 @@ impl Places {
         vid: &[Vec<u32>; 2],
         marks: &[Marks; 2],
     ) -> (Places, Vec<(u32, u32)>) {
-        let vertex_of: [Vec<u32>; 2] = std::array::from_fn(|s| {
+        // The two sides are independent (and each is serial): one on each side of a join.
+        let side = |s: usize| {
             let mut of = vec![NONE; n];
             for (v, &id) in vid[s].iter().enumerate() {
                 let x = &mut of[id as usize];
                 *x = if *x == NONE { v as u32 } else { TWO };
             }
-            of
-        });
-        let mut held: [FxMap<u32, Held>; 2] = [FxMap::default(), FxMap::default()];
-        let mut merges = Vec::new();
-        for s in 0..2 {
-            let h = &mut held[s];
             let m = &marks[s];
-            let of = &vertex_of[s];
+            let mut h: FxMap<u32, Held> =
+                FxMap::with_capacity_and_hasher(m.edge.len() + m.interior.len(), Default::default());
             let mut add = |id: u32, f: Feat| {
                 let next = match h.get(&id) {
                     None => match of[id as usize] {
@@ -149,9 +145,11 @@ impl Places {
                 })
                 .collect();
             own.sort_unstable();
-            merges.extend(own);
-        }
-        (Places { held, vertex_of }, merges)
+            (h, of, own)
+        };
+        let ((h0, of0, mut merges), (h1, of1, own1)) = rayon::join(|| side(0), || side(1));
+        merges.extend(own1);
+        (Places { held: [h0, h1], vertex_of: [of0, of1] }, merges)
     }
 
     /// The place of point `id` on side `s`: its recorded one, else the input vertex it is, else none
