@@ -147,8 +147,11 @@ struct CoplanarRegion {
     tri: [u32; 2],
 }
 
-/// Points on one edge, as (edge, t from its lower vertex, point), sorted.
-type EdgeTable = Vec<([u32; 2], f64, u32)>;
+/// A point on an edge: (edge, t from its lower vertex, point).
+type EdgePoint = ([u32; 2], f64, u32);
+
+/// Points on edges, sorted by edge and along each.
+type EdgeTable = Vec<EdgePoint>;
 
 /// Pairs of point ids (a merge: the first into the second, or two points to weigh for one).
 type PointPairs = Vec<(u32, u32)>;
@@ -368,7 +371,6 @@ pub(crate) fn subdivide(ops: &Operands, pairs: &[PairResult], near: [&[bool]; 2]
             }
             subs[s] = all;
         }
-        drop(ctx);
         let Some((_, _, first)) = merges.first().cloned() else {
             mark_twins(&mut subs, &pts.on_both);
             return Ok(Subdivision { positions: pts.positions, on_both: pts.on_both, subs });
@@ -761,8 +763,9 @@ impl SideCtx<'_> {
     fn cut_triangle(&self, scratch: &mut Scratch, t: u32) -> Result<Cut, BooleanError> {
         let tri = self.ops.tri(self.side, t);
         let corner = tri.map(|v| self.vid[v as usize]);
-        // Points inside each edge k (corner k → corner k+1), as ranges of the sorted edge table.
-        let chains: [(&[([u32; 2], f64, u32)], bool); 3] = std::array::from_fn(|k| {
+        // Points inside each edge k (corner k → corner k+1), as ranges of the sorted edge table, and
+        // whether the edge runs from its lower vertex (the table's parameters are from that one).
+        let chains: [(&[EdgePoint], bool); 3] = std::array::from_fn(|k| {
             let (u, w) = (tri[k], tri[(k + 1) % 3]);
             (&self.edges[range_of(self.edges, &[u.min(w), u.max(w)], |x| x.0)], u < w)
         });
