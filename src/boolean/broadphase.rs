@@ -50,8 +50,9 @@ pub(crate) fn candidate_pairs(a: &Mesh, b: &Mesh, axis: Option<&Frame>) -> Vec<(
     let grown = grow(&root, margin);
     // Only boxes at the root: a triangle's box meeting the overlap region is cheap to test and rejects
     // everything far away; the exact shape test starts with the first split. Only those triangles are
-    // prepared (a `Tri` is 300 bytes: on the 131k spheres, preparing all of both meshes was the
-    // boolean's peak memory); the split works on their positions in `ta` / `tb`.
+    // prepared (a `Tri` is about 180 bytes: on the 131k spheres, preparing all of both meshes was the
+    // boolean's peak memory); the split works on their positions in `ta` / `tb`, whose boxes are kept
+    // apart in `ba` / `bb` (see [`Sides`]).
     let near = |m: &Mesh| -> Vec<u32> {
         (0..m.triangles.len() as u32)
             .into_par_iter()
@@ -59,8 +60,8 @@ pub(crate) fn candidate_pairs(a: &Mesh, b: &Mesh, axis: Option<&Frame>) -> Vec<(
             .collect()
     };
     let (ids_a, ids_b) = rayon::join(|| near(a), || near(b));
-    let (ta, tb) = rayon::join(|| prepared(a, &ids_a), || prepared(b, &ids_b));
-    let sides = Sides { ta: &ta, tb: &tb, margin };
+    let ((ta, ba), (tb, bb)) = rayon::join(|| prepared(a, &ids_a), || prepared(b, &ids_b));
+    let sides = Sides { ta: &ta, tb: &tb, ba: &ba, bb: &bb, margin };
     let coaxial = axis.and_then(|f| sides.coaxial_pairs(f, a, b, &ids_a, &ids_b));
     let mut pairs = match coaxial {
         Some(p) => p,
@@ -70,7 +71,7 @@ pub(crate) fn candidate_pairs(a: &Mesh, b: &Mesh, axis: Option<&Frame>) -> Vec<(
             pairs
         }
     };
-    drop((ta, tb));
+    drop((ta, tb, ba, bb));
     for p in &mut pairs {
         *p = (ids_a[p.0 as usize], ids_b[p.1 as usize]);
     }
@@ -79,8 +80,8 @@ pub(crate) fn candidate_pairs(a: &Mesh, b: &Mesh, axis: Option<&Frame>) -> Vec<(
     pairs
 }
 
-/// A triangle, its (unnormalised) normal `(v1 − v0) × (v2 − v1)`, its box and, once a split plane
-/// crosses its box, the extent of its corners along the ten separating axes of [`touches`].
+/// A triangle, its (unnormalised) normal `(v1 − v0) × (v2 − v1)` and, once a split plane crosses its
+/// box (kept apart, in [`Sides`]), the extent of its corners along the ten separating axes of [`touches`].
 /// Those extents do not depend on the cell, so each box test only projects the cell's centre: the
 /// triangle is tested against cells about a million times on a 2048-segment revolve, against ~16k
 /// triangles. They are made on first use: most triangles of two fine meshes never straddle a split
@@ -91,7 +92,6 @@ pub(crate) fn candidate_pairs(a: &Mesh, b: &Mesh, axis: Option<&Frame>) -> Vec<(
 struct Tri {
     v: [DVec3; 3],
     n: DVec3,
-    bbox: Aabb,
     /// Filled by whichever thread first needs it; see [`LazyExtents`].
     ext: LazyExtents,
     /// The longest of [`Tri::edges`]: see [`edges_separate`].
@@ -174,7 +174,7 @@ impl Tri {
         } else {
             2
         };
-        Tri { v, n, bbox: Aabb::from_points(v), ext: LazyExtents::default(), long }
+        Tri { v, n, ext: LazyExtents::default(), long }
     }
 
     /// The extents along the separating axes of [`touches`], made on first use.
@@ -189,15 +189,30 @@ impl Tri {
     }
 }
 
-/// The triangles `ids` of `m`, prepared, in that order.
-fn prepared(m: &Mesh, ids: &[u32]) -> Vec<Tri> {
-    ids.par_iter().map(|&t| Tri::new(m.corners(t as usize))).collect()
+/// The triangles `ids` of `m`, prepared, and their boxes, in that order.
+fn prepared(m: &Mesh, ids: &[u32]) -> (Vec<Tri>, Vec<Aabb>) {
+    let (mut tris, mut boxes) = (Vec::new(), Vec::new());
+    ids.par_iter()
+        .map(|&t| {
+            let v = m.corners(t as usize);
+            (Tri::new(v), Aabb::from_points(v))
+        })
+        .unzip_into_vecs(&mut tris, &mut boxes);
+    (tris, boxes)
 }
 
-/// The triangles of both meshes and the absolute margin of the floating tests.
+/// The triangles of both meshes, their boxes and the absolute margin of the floating tests.
+///
+/// The boxes are an array of their own, not a field of [`Tri`]: a split's partition reads only the
+/// box of most triangles (those wholly on one side of the plane), and the first levels stream through
+/// nearly all of them. In the 230-byte `Tri`s of before, each box was a cache miss of its own: that load was two
+/// thirds of the partition's time and the partition the hottest function of the 131k spheres' boolean;
+/// 48-byte boxes in a row are read as a stream.
 struct Sides<'a> {
     ta: &'a [Tri],
     tb: &'a [Tri],
+    ba: &'a [Aabb],
+    bb: &'a [Aabb],
     margin: f64,
 }
 
@@ -222,7 +237,7 @@ impl Sides<'_> {
         let (pa, pb) = rayon::join(|| planes(self.ta), || planes(self.tb));
         let keep = |&(x, y): &(u32, u32)| {
             let (tx, ty) = (&self.ta[x as usize], &self.tb[y as usize]);
-            grow(&tx.bbox, self.margin).overlaps(&ty.bbox)
+            grow(&self.ba[x as usize], self.margin).overlaps(&self.bb[y as usize])
                 && !pa[x as usize].one_side(&ty.v)
                 && !pb[y as usize].one_side(&tx.v)
                 && !edges_separate(tx, ty, self.margin)
@@ -255,8 +270,8 @@ impl Sides<'_> {
         lo.max[axis] = mid;
         hi.min[axis] = mid;
         let (n_a, n_b) = (la.len(), lb.len());
-        let part_a = || self.partition(self.ta, &la, [&lo, &hi], axis, mid);
-        let part_b = || self.partition(self.tb, &lb, [&lo, &hi], axis, mid);
+        let part_a = || self.partition(self.ta, self.ba, &la, [&lo, &hi], axis, mid);
+        let part_b = || self.partition(self.tb, self.bb, &lb, [&lo, &hi], axis, mid);
         // The first splits hold nearly every triangle and would run on one thread before the halves fork.
         let ([(a_lo, ua_lo), (a_hi, ua_hi)], [(b_lo, ub_lo), (b_hi, ub_hi)]) =
             if n_a + n_b > PARALLEL_MIN { rayon::join(part_a, part_b) } else { (part_a(), part_b()) };
@@ -286,39 +301,48 @@ impl Sides<'_> {
     /// The triangles of `list` that may touch each child cell, `cells[0]` below and `cells[1]` above
     /// the plane `axis = mid`, each with the union of their boxes (gathered here, while the boxes are
     /// in cache, instead of in a second pass).
-    fn partition(&self, tris: &[Tri], list: &[u32], cells: [&Aabb; 2], axis: usize, mid: f64) -> [(Vec<u32>, Aabb); 2] {
+    fn partition(
+        &self,
+        tris: &[Tri],
+        boxes: &[Aabb],
+        list: &[u32],
+        cells: [&Aabb; 2],
+        axis: usize,
+        mid: f64,
+    ) -> [(Vec<u32>, Aabb); 2] {
         let grown = cells.map(|c| grow(c, self.margin));
         let center = cells.map(|c| c.center());
         let half = cells.map(|c| c.size() * 0.5 + DVec3::splat(self.margin));
         let (mut lo, mut hi) = (Vec::with_capacity(list.len()), Vec::with_capacity(list.len()));
         let (mut u_lo, mut u_hi) = (Aabb::EMPTY, Aabb::EMPTY);
         for &i in list {
-            let t = &tris[i as usize];
+            let b = &boxes[i as usize];
             // A triangle lying wholly on one side of the split plane can only touch that child.
-            if t.bbox.max[axis] < mid {
-                if t.bbox.overlaps(&grown[0]) {
+            if b.max[axis] < mid {
+                if b.overlaps(&grown[0]) {
                     lo.push(i);
-                    u_lo = u_lo.union(t.bbox);
+                    u_lo = u_lo.union(*b);
                 }
                 continue;
             }
-            if t.bbox.min[axis] > mid {
-                if t.bbox.overlaps(&grown[1]) {
+            if b.min[axis] > mid {
+                if b.overlaps(&grown[1]) {
                     hi.push(i);
-                    u_hi = u_hi.union(t.bbox);
+                    u_hi = u_hi.union(*b);
                 }
                 continue;
             }
-            let in_lo = t.bbox.overlaps(&grown[0]) && touches(t, center[0], half[0], self.margin);
+            let t = &tris[i as usize];
+            let in_lo = b.overlaps(&grown[0]) && touches(t, center[0], half[0], self.margin);
             if in_lo {
                 lo.push(i);
-                u_lo = u_lo.union(t.bbox);
+                u_lo = u_lo.union(*b);
             }
             // A straddler that may touch the parent but surely misses the lower child is kept above
             // untested: keeping it can only add candidates.
-            if !in_lo || (t.bbox.overlaps(&grown[1]) && touches(t, center[1], half[1], self.margin)) {
+            if !in_lo || (b.overlaps(&grown[1]) && touches(t, center[1], half[1], self.margin)) {
                 hi.push(i);
-                u_hi = u_hi.union(t.bbox);
+                u_hi = u_hi.union(*b);
             }
         }
         [(lo, u_lo), (hi, u_hi)]
@@ -331,11 +355,11 @@ impl Sides<'_> {
         let planes_b: Vec<Plane> = lb.iter().map(|&y| Plane::of(&self.tb[y as usize])).collect();
         for &x in la {
             let tx = &self.ta[x as usize];
-            let bx = grow(&tx.bbox, self.margin);
+            let bx = grow(&self.ba[x as usize], self.margin);
             let px = Plane::of(tx);
             for (&y, py) in lb.iter().zip(&planes_b) {
                 let ty = &self.tb[y as usize];
-                if bx.overlaps(&ty.bbox)
+                if bx.overlaps(&self.bb[y as usize])
                     && !px.one_side(&ty.v)
                     && !py.one_side(&tx.v)
                     && !edges_separate(tx, ty, self.margin)
@@ -516,7 +540,8 @@ fn triangle_touches_box(p: &[DVec3; 3], cell: &Aabb) -> bool {
     let scale = p[0].abs().max(p[1].abs()).max(p[2].abs()).max(cell.min.abs()).max(cell.max.abs()).max_element();
     let margin = scale * REL_MARGIN + f64::MIN_POSITIVE;
     let t = Tri::new(*p);
-    t.bbox.overlaps(&grow(cell, margin)) && touches(&t, cell.center(), cell.size() * 0.5 + DVec3::splat(margin), margin)
+    Aabb::from_points(*p).overlaps(&grow(cell, margin))
+        && touches(&t, cell.center(), cell.size() * 0.5 + DVec3::splat(margin), margin)
 }
 
 #[cfg(test)]
