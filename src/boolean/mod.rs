@@ -222,7 +222,8 @@ fn check_operand(m: &Mesh, operand: Operand) -> Result<(), BooleanError> {
     if let Some(vertex) = m.positions.iter().position(|p| p.abs().max_element() > MAX_COORDINATE) {
         return Err(BooleanError::OutOfRange { operand, vertex });
     }
-    let v = m.validity();
+    // The report's answers that refuse an operand, without the rest of the report.
+    let v = crate::mesh::check_solid(m);
     if let (true, Some(first_triangle)) = (v.degenerate_triangles > 0, v.first_degenerate_triangle) {
         return Err(BooleanError::Degenerate { operand, triangles: v.degenerate_triangles, first_triangle });
     }

@@ -22,8 +22,8 @@ pub use error::MeshError;
 pub use measure::NeumaierSum;
 pub use self_intersect::{self_intersections, triangles_meet_improperly, SelfIntersection};
 pub use shapes::{cuboid, uv_sphere};
-pub(crate) use validity::is_closed_manifold;
 pub use validity::Validity;
+pub(crate) use validity::{check_solid, is_closed_manifold};
 
 /// Which body or import a triangle came from. Colours and names hang off it
 /// ([`Mesh::materials`]), so they survive booleans, which copy each output triangle's tag from the

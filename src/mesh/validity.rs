@@ -5,6 +5,8 @@
 //! each directed edge looked up once among its end's few outgoing edges, and each vertex's fan walked
 //! once. Only when that path meets a problem does the general pass (half-edges sorted by undirected
 //! edge, fans by union–find over corners) count and locate every problem; both give the same report.
+//! The boolean's check of its operands ([`check_solid`]) takes only the answers it refuses an operand
+//! for, on the same two paths.
 
 use rayon::prelude::*;
 
@@ -149,16 +151,19 @@ struct Topology {
 const CROWD: usize = 16;
 
 /// Outgoing half-edges of every vertex, bucketed by origin: the linear-time view of a clean mesh.
-struct Outgoing<'a> {
-    tris: &'a [[u32; 3]],
-    /// `out[start[v]..start[v + 1]]` holds (destination, triangle) of the half-edges leaving `v`.
+struct Outgoing {
+    /// `out[start[v]..start[v + 1]]` holds (destination, third corner) of the half-edges leaving `v`:
+    /// half-edge v → b of triangle (v, b, c) is stored as (b, c). The third corner is what a fan walk
+    /// needs ([`Outgoing::pinched`]): with the triangle's index instead, every step of every walk
+    /// loaded a triangle from all over the mesh (the walks took 40% less time without those loads on
+    /// the 131k spheres).
     start: Vec<u32>,
     out: Vec<(u32, u32)>,
 }
 
-impl<'a> Outgoing<'a> {
+impl Outgoing {
     /// `None` when an index is out of range or repeated within a triangle.
-    fn new(nv: usize, tris: &'a [[u32; 3]]) -> Option<Outgoing<'a>> {
+    fn new(nv: usize, tris: &[[u32; 3]]) -> Option<Outgoing> {
         let mut start = vec![0u32; nv + 1];
         for tri in tris {
             if tri.iter().any(|&i| i as usize >= nv) || tri[0] == tri[1] || tri[1] == tri[2] || tri[0] == tri[2] {
@@ -173,23 +178,24 @@ impl<'a> Outgoing<'a> {
         }
         let mut next = start.clone();
         let mut out = vec![(0u32, 0u32); 3 * tris.len()];
-        for (t, tri) in tris.iter().enumerate() {
+        for tri in tris {
             for k in 0..3 {
                 let a = tri[k] as usize;
-                out[next[a] as usize] = (tri[(k + 1) % 3], t as u32);
+                out[next[a] as usize] = (tri[(k + 1) % 3], tri[(k + 2) % 3]);
                 next[a] += 1;
             }
         }
         // The centre of a cap fan has as many edges as the fan: its bucket is sorted by destination, so
         // a look-up there is a binary search, not a scan (a scan per edge made such a vertex quadratic).
-        // No answer depends on the order within a bucket.
+        // No answer depends on the order within a bucket (a walk on a bucket with a repeated
+        // destination finds a pinch whichever of its half-edges it takes).
         for w in start.windows(2) {
             let bucket = &mut out[w[0] as usize..w[1] as usize];
             if bucket.len() > CROWD {
                 bucket.sort_unstable();
             }
         }
-        Some(Outgoing { tris, start, out })
+        Some(Outgoing { start, out })
     }
 
     fn vertices(&self) -> usize {
@@ -221,6 +227,7 @@ impl<'a> Outgoing<'a> {
 
     /// Around vertex v, triangle (v, b, c) passes on to the triangle of half-edge v → c (the reverse of
     /// its edge c → v): a walk from one outgoing edge visits the whole fan; a shorter cycle is a pinch.
+    /// The walk stays within v's bucket.
     fn pinched(&self, v: u32) -> bool {
         let around = self.of(v);
         let Some(&(first, _)) = around.first() else {
@@ -228,17 +235,10 @@ impl<'a> Outgoing<'a> {
         };
         let (mut b, mut steps) = (first, 0);
         loop {
-            let Some(&(_, t)) = self.to(v, b).next() else {
+            let Some(&(_, c)) = self.to(v, b).next() else {
                 return true;
             };
-            let tri = self.tris[t as usize];
-            b = if tri[0] == v {
-                tri[2]
-            } else if tri[1] == v {
-                tri[0]
-            } else {
-                tri[1]
-            };
+            b = c;
             steps += 1;
             if b == first || steps > around.len() {
                 break;
@@ -268,8 +268,8 @@ pub(crate) fn is_closed_manifold(nv: usize, tris: &[[u32; 3]]) -> bool {
 fn clean_topology(mesh: &Mesh) -> Option<Topology> {
     let out = Outgoing::new(mesh.positions.len(), &mesh.triangles)?;
     let nv = out.vertices();
-    let (clean, mut comps) = rayon::join(
-        || (0..nv as u32).into_par_iter().with_min_len(4096).all(|a| out.unique_twins(a)),
+    let (pinches, mut comps) = rayon::join(
+        || clean_pinches(&out),
         || {
             let mut comps = UnionFind::new(nv);
             for a in 0..nv as u32 {
@@ -282,15 +282,8 @@ fn clean_topology(mesh: &Mesh) -> Option<Topology> {
             comps
         },
     );
-    if !clean {
-        return None;
-    }
-    let (nonmanifold_vertices, components) = rayon::join(
-        || (0..nv as u32).into_par_iter().with_min_len(4096).filter(|&v| out.pinched(v)).count(),
-        || (0..nv).filter(|&v| out.start[v + 1] > out.start[v] && comps.find(v) == v).count(),
-    );
-    let first_nonmanifold_vertex_pinch =
-        if nonmanifold_vertices > 0 { (0..nv as u32).find(|&v| out.pinched(v)) } else { None };
+    let (nonmanifold_vertices, first_nonmanifold_vertex_pinch) = pinches?;
+    let components = (0..nv).filter(|&v| out.start[v + 1] > out.start[v] && comps.find(v) == v).count();
     Some(Topology {
         edges: mesh.triangles.len() * 3 / 2,
         nonmanifold_vertices,
@@ -298,6 +291,97 @@ fn clean_topology(mesh: &Mesh) -> Option<Topology> {
         components,
         ..Topology::default()
     })
+}
+
+/// For a mesh whose every half-edge has exactly one reverse (else `None`): the number of pinched
+/// vertices and the first. One pass over the vertices does both, while each bucket is in cache.
+fn clean_pinches(out: &Outgoing) -> Option<(usize, Option<u32>)> {
+    let nv = out.vertices() as u32;
+    // Per vertex: `None` for a half-edge without its one reverse, else whether it is pinched.
+    let per_vertex = |v: u32| out.unique_twins(v).then(|| out.pinched(v));
+    let pinched = (0..nv)
+        .into_par_iter()
+        .with_min_len(4096)
+        .map(|v| per_vertex(v).map(usize::from))
+        .try_reduce(|| 0, |x, y| Some(x + y))?;
+    let first = if pinched > 0 { (0..nv).find(|&v| out.pinched(v)) } else { None };
+    Some((pinched, first))
+}
+
+/// What [`check_solid`] reports: the parts of [`Validity`] for which the boolean kernel refuses an
+/// operand, equal to the report's.
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) struct SolidFaults {
+    /// As [`Validity::degenerate_triangles`].
+    pub degenerate_triangles: usize,
+    /// As [`Validity::first_degenerate_triangle`].
+    pub first_degenerate_triangle: Option<usize>,
+    /// As [`Validity::boundary_edges`].
+    pub boundary_edges: usize,
+    /// As [`Validity::first_boundary_vertex`].
+    pub first_boundary_vertex: Option<u32>,
+    /// As [`Validity::nonmanifold_edges`].
+    pub nonmanifold_edges: usize,
+    /// As [`Validity::first_nonmanifold_vertex`].
+    pub first_nonmanifold_vertex: Option<u32>,
+    /// As [`Validity::misoriented_edges`].
+    pub misoriented_edges: usize,
+    /// As [`Validity::first_misoriented_vertex`].
+    pub first_misoriented_vertex: Option<u32>,
+    /// As [`Validity::nonmanifold_vertices`].
+    pub nonmanifold_vertices: usize,
+    /// As [`Validity::first_nonmanifold_vertex_pinch`].
+    pub first_nonmanifold_vertex_pinch: Option<u32>,
+    /// As [`Validity::volume`].
+    pub volume: f64,
+}
+
+impl SolidFaults {
+    fn of(v: &Validity) -> SolidFaults {
+        SolidFaults {
+            degenerate_triangles: v.degenerate_triangles,
+            first_degenerate_triangle: v.first_degenerate_triangle,
+            boundary_edges: v.boundary_edges,
+            first_boundary_vertex: v.first_boundary_vertex,
+            nonmanifold_edges: v.nonmanifold_edges,
+            first_nonmanifold_vertex: v.first_nonmanifold_vertex,
+            misoriented_edges: v.misoriented_edges,
+            first_misoriented_vertex: v.first_misoriented_vertex,
+            nonmanifold_vertices: v.nonmanifold_vertices,
+            first_nonmanifold_vertex_pinch: v.first_nonmanifold_vertex_pinch,
+            volume: v.volume,
+        }
+    }
+}
+
+/// The boolean kernel's check of an operand: [`Mesh::validity`] without what only the editor's
+/// report shows (area, vertex and edge counts, components, genus, box), whose passes were about half
+/// the check's time on a clean mesh. A mesh that is not clean gets the whole report, which locates
+/// every problem, and its faults are taken from there.
+pub(crate) fn check_solid(mesh: &Mesh) -> SolidFaults {
+    let ((degenerate_triangles, first_degenerate_triangle, volume), pinches) = rayon::join(
+        || {
+            let (count, first) = degenerate(mesh);
+            (count, first, mesh.volume())
+        },
+        || Outgoing::new(mesh.positions.len(), &mesh.triangles).and_then(|out| clean_pinches(&out)),
+    );
+    let Some((nonmanifold_vertices, first_nonmanifold_vertex_pinch)) = pinches else {
+        return SolidFaults::of(&Validity::of(mesh));
+    };
+    SolidFaults {
+        degenerate_triangles,
+        first_degenerate_triangle,
+        boundary_edges: 0,
+        first_boundary_vertex: None,
+        nonmanifold_edges: 0,
+        first_nonmanifold_vertex: None,
+        misoriented_edges: 0,
+        first_misoriented_vertex: None,
+        nonmanifold_vertices,
+        first_nonmanifold_vertex_pinch,
+        volume,
+    }
 }
 
 /// The topology of any mesh: half-edges sorted by undirected edge, fans by union–find over corners.
@@ -447,7 +531,7 @@ impl UnionFind {
 mod tests {
     use glam::DVec3;
 
-    use super::{clean_topology, general_topology, is_closed_manifold};
+    use super::{check_solid, clean_topology, general_topology, is_closed_manifold, SolidFaults};
     use crate::mesh::test_shapes::{cube, cube_at, square_torus};
     use crate::mesh::Mesh;
 
@@ -579,6 +663,48 @@ mod tests {
         let mut flipped = cube(1.0);
         flipped.triangles[0].swap(1, 2);
         assert_eq!(clean_topology(&flipped), None);
+    }
+
+    #[test]
+    fn operand_check_gives_the_faults_of_the_report() {
+        // Clean meshes (linear path, with and without a pinch) and every kind of fault (full report).
+        let sphere = crate::mesh::uv_sphere(DVec3::ZERO, 1.0, 24, 12, Default::default()).expect("sphere");
+        let mut poles = sphere.clone();
+        poles.append(&crate::mesh::uv_sphere(DVec3::Y * 2.0, 1.0, 24, 12, Default::default()).expect("sphere"));
+        let mut pinched = cube(1.0);
+        pinched.append(&cube_at(DVec3::ONE, 1.0));
+        let mut edge = cube(1.0);
+        edge.append(&cube_at(DVec3::new(1.0, 1.0, 0.0), 1.0));
+        let mut open = cube(1.0);
+        open.triangles.pop();
+        let mut flipped = cube(1.0);
+        flipped.triangles[0].swap(1, 2);
+        let mut degenerate = cube(1.0);
+        degenerate.positions.push(DVec3::new(2.0, 0.0, 0.0));
+        degenerate.triangles.push([0, 1, 8]);
+        let mut repeated = cube(1.0);
+        repeated.triangles[3] = [0, 0, 1];
+        let meshes = [
+            cube(1.0),
+            cube(1.0).flipped(),
+            square_torus(),
+            sphere,
+            weld_exact(poles),
+            weld_exact(pinched),
+            weld_exact(edge),
+            open,
+            flipped,
+            degenerate,
+            repeated,
+        ];
+        let mut faults = 0;
+        for m in &meshes {
+            let v = m.validity();
+            let f = check_solid(m);
+            assert_eq!(f, SolidFaults::of(&v), "{v:?}");
+            faults += usize::from(!v.is_solid());
+        }
+        assert_eq!(faults, meshes.len() - 3);
     }
 
     fn weld_exact(m: Mesh) -> Mesh {
