@@ -43,6 +43,10 @@ use crate::mesh::{triangles_meet_improperly, Mesh};
 /// Triangles per leaf of the hierarchy.
 const LEAF: usize = 8;
 
+/// Fans of at most this many triangles are projected along the bisector of their two normals
+/// furthest apart, found over all pairs ([`fan_is_star`]).
+const FAN_PAIRS: usize = 16;
+
 /// Groups of fresh triangles whose boxes select the result triangles near them.
 const COVER: usize = 32;
 
@@ -73,9 +77,10 @@ pub(crate) fn check_fresh_triangles(m: &Mesh, fresh: &[bool], axis: Option<&Fram
             }
         })
         .collect();
-    let found = match axis.and_then(|f| coaxial_hit(m, fresh, &near, f)) {
+    let star = star_vertices(m, fresh);
+    let found = match axis.and_then(|f| coaxial_hit(m, fresh, &near, &star, f)) {
         Some(found) => found,
-        None => hierarchy_hit(m, fresh, &near),
+        None => hierarchy_hit(m, fresh, &near, &star),
     };
     match found {
         Some((a, b)) => Err(BooleanError::Internal(format!("the result intersects itself: triangles {a} and {b}"))),
@@ -87,7 +92,7 @@ pub(crate) fn check_fresh_triangles(m: &Mesh, fresh: &[bool], axis: Option<&Fram
 /// triangles that can meet a fresh one), from the pairs whose cylindrical bounds about `f` may meet
 /// ([`cyl_pairs`], exact bounds: a superset of the pairs that meet); `None` when that culling would
 /// not pay.
-fn coaxial_hit(m: &Mesh, fresh: &[bool], near: &[u32], f: &Frame) -> Option<Option<(u32, u32)>> {
+fn coaxial_hit(m: &Mesh, fresh: &[bool], near: &[u32], star: &[bool], f: &Frame) -> Option<Option<(u32, u32)>> {
     let bounds =
         CylBounds::of(f, &m.positions, near.par_iter().map(|&t| m.triangles[t as usize]), 0.0, reach(&m.positions));
     let pairs = cyl_pairs(&bounds, None)?;
@@ -102,6 +107,7 @@ fn coaxial_hit(m: &Mesh, fresh: &[bool], near: &[u32], f: &Frame) -> Option<Opti
         .filter(|&&(i, j)| {
             let (i, j) = (i as usize, j as usize);
             (fresh[near[i] as usize] || fresh[near[j] as usize])
+                && !share_a_star(&ids[i], &ids[j], star)
                 && boxes[i].overlaps(&boxes[j])
                 && !proven_proper(&ids[i], &pts[i], &axes[i], &ids[j], &pts[j], &axes[j], err)
                 && triangles_meet_improperly(&pts[i], &pts[j])
@@ -115,7 +121,7 @@ fn coaxial_hit(m: &Mesh, fresh: &[bool], near: &[u32], f: &Frame) -> Option<Opti
 }
 
 /// The least pair as in [`coaxial_hit`], from the self-join of a hierarchy over the `near` triangles.
-fn hierarchy_hit(m: &Mesh, fresh: &[bool], near: &[u32]) -> Option<(u32, u32)> {
+fn hierarchy_hit(m: &Mesh, fresh: &[bool], near: &[u32], star: &[bool]) -> Option<(u32, u32)> {
     let corners = |t: u32| m.triangles[t as usize].map(|v| m.positions[v as usize]);
     let mut bounds: Vec<Bound> = near.par_iter().map(|&t| Bound::of(&corners(t))).collect();
     let near_fresh: Vec<bool> = near.iter().map(|&t| fresh[t as usize]).collect();
@@ -152,7 +158,8 @@ fn hierarchy_hit(m: &Mesh, fresh: &[bool], near: &[u32]) -> Option<(u32, u32)> {
         _ => false,
     };
     let decide = |i: usize, j: usize| -> bool {
-        !proven_proper(&ids[i], &pts[i], &axes[i], &ids[j], &pts[j], &axes[j], err)
+        !share_a_star(&ids[i], &ids[j], star)
+            && !proven_proper(&ids[i], &pts[i], &axes[i], &ids[j], &pts[j], &axes[j], err)
             && triangles_meet_improperly(&pts[i], &pts[j])
     };
     // Every pair is visited once; the reported one is the least, whatever the number of threads.
@@ -170,6 +177,161 @@ fn hierarchy_hit(m: &Mesh, fresh: &[bool], near: &[u32]) -> Option<(u32, u32)> {
             hit
         })
         .min()
+}
+
+/// Whether triangles `t` and `u` (vertex ids) share a vertex whose fan is a proven star (`star`,
+/// [`star_vertices`]): then they meet properly, at that vertex or along an edge they share.
+fn share_a_star(t: &[u32; 3], u: &[u32; 3], star: &[bool]) -> bool {
+    t.iter().any(|&v| star[v as usize] && u.contains(&v))
+}
+
+/// Per vertex of `m`, whether its fan is proven a star ([`fan_is_star`]); only the vertices of fresh
+/// triangles are tried (every pair checked holds a fresh triangle, and a vertex the pair shares is
+/// one of its corners). Most pairs whose bounds overlap are neighbours sharing a vertex (319k of 342k on
+/// the 2048-segment coaxial revolve); one proof per vertex, in about `2d` filtered `orient3d` for `d`
+/// triangles around it, settles all `d(d − 1)/2` pairs of its fan, so the culling's pairs through it
+/// cost a lookup.
+fn star_vertices(m: &Mesh, fresh: &[bool]) -> Vec<bool> {
+    let nv = m.positions.len();
+    let mut want = vec![false; nv];
+    for (t, _) in m.triangles.iter().zip(fresh).filter(|(_, &f)| f) {
+        for &v in t {
+            want[v as usize] = true;
+        }
+    }
+    // The triangles around each wanted vertex, as the two corners after it (counter-clockwise), in
+    // one flat array (counts, prefix sums, fill).
+    let mut start = vec![0u32; nv + 1];
+    for t in &m.triangles {
+        for &v in t {
+            start[v as usize + 1] += u32::from(want[v as usize]);
+        }
+    }
+    for v in 0..nv {
+        start[v + 1] += start[v];
+    }
+    let mut fill = start.clone();
+    let mut around = vec![[0u32; 2]; start[nv] as usize];
+    for t in &m.triangles {
+        for k in 0..3 {
+            let v = t[k] as usize;
+            if want[v] {
+                around[fill[v] as usize] = [t[(k + 1) % 3], t[(k + 2) % 3]];
+                fill[v] += 1;
+            }
+        }
+    }
+    drop(fill);
+    (0..nv)
+        .into_par_iter()
+        .with_min_len(1024)
+        .map_init(
+            || (Vec::new(), Vec::new(), Vec::new()),
+            |(fan, ring, normals), v| {
+                want[v] && {
+                    fan.clear();
+                    fan.extend_from_slice(&around[start[v] as usize..start[v + 1] as usize]);
+                    fan_is_star(m.positions[v], fan, &m.positions, ring, normals)
+                }
+            },
+        )
+        .collect()
+}
+
+/// A sufficient exact test that the triangles around a vertex at `v` meet one another properly: only at
+/// `v` and along the edges that neighbours in the fan share. `fan` holds, per triangle around `v`, the
+/// ids of its other two corners in counter-clockwise order (reordered here); `ring` and `normals` are
+/// scratch.
+///
+/// The proof. The triangles must form one closed cycle `(v, r_i, r_{i+1})`, `i = 0..d` (indices mod
+/// `d`, `d ≥ 3`, each `r_i` once first and once second): consecutive triangles share the edge `v r_{i+1}`
+/// and no others share an edge at `v`. Let `P` be the parallel projection along `D = w − v`, `w` a float
+/// point off every triangle's plane; `orient3d(v, p, q, w)` is, up to one fixed sign, the orientation
+/// of `P(v), P(p), P(q)`, exactly. Every wedge must have the same non-zero sign `s`: each `P(t_i)` is a
+/// triangle spanning the cone `C_i` from `P(v)` between the rays to `P(r_i)` and `P(r_{i+1})`, of angle
+/// in `(0, π)`, and `P` is injective on `t_i`'s plane. The angles then add up to `2πk`, `k ≥ 1`, and the
+/// direction of `r_0` lies in the half-open arcs `(r_i, r_{i+1}]` exactly `k` times: once in the last
+/// one (at its end), never in the first (it starts there and is shorter than π). So when no arc
+/// `i = 1..d − 1` holds it, `k = 1`: the cones tile the plane around `P(v)` once, two that are not
+/// neighbours meet only at `P(v)` and neighbours only on their common ray. A common point `x` of
+/// `t_i` and `t_j` projects into both cones: to `P(v)`, so `x = v` (injectivity), or for neighbours
+/// to the ray, whose points in `P(t_i)` are the image of the edge `v r_{i+1}`, so `x` is on that edge,
+/// which both share. The arc test for direction `X` in `(A, B]` (`orient(v, A, B) = s`, angle below
+/// π): `orient(v, A, X) = s` (X within π after A) and `orient(v, X, B) ≠ −s` (B within π after X,
+/// or on its line: not opposite, as the angle from A to B is below π); two orientations per arc,
+/// shared by neighbouring arcs.
+fn fan_is_star(
+    v: DVec3,
+    fan: &mut [[u32; 2]],
+    points: &[DVec3],
+    ring: &mut Vec<DVec3>,
+    normals: &mut Vec<DVec3>,
+) -> bool {
+    let d = fan.len();
+    if d < 3 {
+        return false;
+    }
+    fan.sort_unstable_by_key(|e| e[0]);
+    if fan.windows(2).any(|w| w[0][0] == w[1][0]) {
+        return false;
+    }
+    // The cycle from the first triangle, each next one the one starting where it ends: back at the
+    // start after exactly `d` steps and not before, it visits every triangle once.
+    ring.clear();
+    let mut at = 0;
+    for step in 0..d {
+        ring.push(points[fan[at][0] as usize]);
+        match fan.binary_search_by_key(&fan[at][1], |e| e[0]) {
+            Ok(next) if (next == 0) == (step + 1 == d) => at = next,
+            _ => return false,
+        }
+    }
+    // The direction (any float point `w` off the wedges' planes is sound): one at an acute angle to every
+    // wedge's normal keeps the projection of each wide. The bisector of the two normals furthest apart
+    // does that at a crease between two smooth sheets, also a sharp one (the 2048-segment coaxial
+    // difference has creases of 22° between a cylinder and a cone, most of its fans three wedges on
+    // one side and two on the other, where any sum of the normals leans too far to one side); a large
+    // fan (a cap centre) takes the sum of the unit normals instead, in linear time.
+    let unit: &mut Vec<DVec3> = normals;
+    unit.clear();
+    unit.extend((0..d).map(|i| (ring[i] - v).cross(ring[(i + 1) % d] - v).normalize_or_zero()));
+    let normal = if d <= FAN_PAIRS {
+        let mut best = (f64::INFINITY, 0, 0);
+        for i in 0..d {
+            for j in i + 1..d {
+                let c = unit[i].dot(unit[j]);
+                if c < best.0 {
+                    best = (c, i, j);
+                }
+            }
+        }
+        unit[best.1] + unit[best.2]
+    } else {
+        unit.iter().sum()
+    };
+    let len = (ring[0] - v).length();
+    let w = v + normal * (len / normal.length());
+    if !w.is_finite() || w == v {
+        return false;
+    }
+    let s = orient3d(v, ring[0], ring[1], w);
+    if s == Sign::Zero {
+        return false;
+    }
+    // With `o_i = orient(v, r_i, r_0)` (so `orient(v, r_0, r_i) = −o_i`), arc `j` holds `r_0` when
+    // `o_j = s` and `o_{j+1} ≠ s`; arc `j = i − 1` is tested once `o_i` is known, for `1 ≤ j ≤ d − 2`.
+    let mut prev = Sign::Zero;
+    for i in 1..d {
+        if orient3d(v, ring[i], ring[(i + 1) % d], w) != s {
+            return false;
+        }
+        let here = orient3d(v, ring[i], ring[0], w);
+        if i >= 2 && prev == s && here != s {
+            return false;
+        }
+        prev = here;
+    }
+    true
 }
 
 /// The boxes of at most `n` groups of `boxes` that together hold them all: median splits of the
@@ -729,6 +891,90 @@ mod tests {
         m.triangles.extend(b.triangles.iter().map(|t| t.map(|v| v + n)));
         m.tags.extend(&b.tags);
         m
+    }
+
+    /// A fan around the origin: corners `rim` (ids 1..), triangles `(0, k, k + 1)` closing the cycle.
+    fn fan(rim: &[DVec3]) -> Mesh {
+        let n = rim.len() as u32;
+        let mut p = vec![DVec3::ZERO];
+        p.extend(rim);
+        Mesh::from_triangles(p, (0..n).map(|k| [0, 1 + k, 1 + (k + 1) % n]).collect(), SourceTag(0))
+    }
+
+    /// Corners at angles `deg` (degrees about +Z), radius 1, heights `z`.
+    fn rim(deg: &[f64], z: impl Fn(usize) -> f64) -> Vec<DVec3> {
+        deg.iter().enumerate().map(|(k, a)| DVec3::new(a.to_radians().cos(), a.to_radians().sin(), z(k))).collect()
+    }
+
+    #[test]
+    fn fans_are_stars_only_when_they_wind_once_with_one_sign() {
+        let is_star = |m: &Mesh| star_vertices(m, &vec![true; m.triangles.len()])[0];
+        let eight: Vec<f64> = (0..8).map(|k| 45.0 * k as f64).collect();
+        // Flat, a cone, a zigzag cone, a crease (half of it folded up by 80°): stars.
+        assert!(is_star(&fan(&rim(&eight, |_| 0.0))));
+        assert!(is_star(&fan(&rim(&eight, |_| 0.3))));
+        assert!(is_star(&fan(&rim(&eight, |k| if k % 2 == 0 { 0.1 } else { -0.1 }))));
+        let crease: Vec<DVec3> = rim(&eight, |_| 0.0)
+            .into_iter()
+            .map(|p| if p.y > 1e-9 { DVec3::new(p.x, 0.17 * p.y, 0.98 * p.y) } else { p })
+            .collect();
+        assert!(is_star(&fan(&crease)));
+        // A sharp crease, 22° between the sheets, three wedges on one and two on the other: the sum of
+        // the normals leans too far to the three, their bisector does not.
+        let fold = (180.0f64 - 22.0).to_radians();
+        let (x, y) = (120.0f64.to_radians().cos(), 120.0f64.to_radians().sin());
+        let sharp = [
+            DVec3::X,
+            DVec3::new(0.0, fold.cos(), fold.sin()),
+            -DVec3::X,
+            DVec3::new(x, -y, 0.0),
+            DVec3::new(-x, -y, 0.0),
+        ];
+        assert!(is_star(&fan(&sharp)));
+        assert!(check_fresh_triangles(&fan(&sharp), &[true; 5], None).is_ok());
+        // Around twice (ten wedges of 72°), one wedge turned back, open, or too few: not.
+        let twice: Vec<f64> = (0..10).map(|k| 72.0 * k as f64).collect();
+        assert!(!is_star(&fan(&rim(&twice, |k| if k < 5 { 0.1 } else { -0.1 }))));
+        assert!(!is_star(&fan(&rim(&[0.0, 90.0, 45.0, 180.0, 270.0], |_| 0.0))));
+        let mut open = fan(&rim(&eight, |_| 0.0));
+        open.triangles.pop();
+        assert!(!is_star(&open));
+        assert!(!is_star(&fan(&rim(&[0.0, 120.0], |_| 0.0))));
+        // Two fans through one vertex (a pinch): not one cycle.
+        let mut pinch = fan(&rim(&eight, |_| 0.0));
+        let n = pinch.positions.len() as u32;
+        pinch.positions.extend(rim(&eight, |_| 0.0).iter().map(|p| *p + DVec3::Z));
+        pinch.triangles.extend((0..8).map(|k| [0, n + k, n + (k + 1) % 8]));
+        assert!(!is_star(&pinch));
+    }
+
+    #[test]
+    fn crossings_inside_one_fan_are_found() {
+        // Ten wedges of 72° around the origin wind twice; heights alternate, so the wedges k and
+        // k + 5 over one angle tilt opposite ways and cross along a segment from the centre: pairs
+        // sharing only the centre, which no star proof may excuse. With eight wedges of 45° the same
+        // zigzag winds once and is proper, and the proof does settle it.
+        let zig = |k: usize| if k % 2 == 0 { 0.1 } else { -0.1 };
+        let twice: Vec<f64> = (0..10).map(|k| 72.0 * k as f64).collect();
+        let m = fan(&rim(&twice, zig));
+        assert!(check_fresh_triangles(&m, &[true; 10], None).is_err());
+        assert!(check_fresh_triangles(
+            &m,
+            &[false, false, true, false, false, false, false, false, false, false],
+            None
+        )
+        .is_err());
+        let once: Vec<f64> = (0..8).map(|k| 45.0 * k as f64).collect();
+        let m = fan(&rim(&once, zig));
+        assert!(check_fresh_triangles(&m, &[true; 8], None).is_ok());
+        assert!(star_vertices(&m, &[true; 8])[0]);
+        // A wedge folded back over its neighbour: two triangles on one edge overlapping in their plane.
+        let m = fan(&rim(&[0.0, 90.0, 45.0, 180.0, 270.0], |_| 0.0));
+        assert!(check_fresh_triangles(&m, &[true; 5], None).is_err());
+        // The same fans about an axis through the centre: the cylindrical culling path.
+        let frame = Frame::along(DVec3::ZERO, DVec3::Z);
+        let m = fan(&rim(&twice, zig));
+        assert!(check_fresh_triangles(&m, &[true; 10], Some(&frame)).is_err());
     }
 
     #[test]
