@@ -446,8 +446,16 @@ pub(crate) fn cyl_pairs(a: &CylBounds, b: Option<&CylBounds>) -> Option<Vec<(u32
     };
     let (core, whole, all): (Key, Key, Key) = (|t| t.core, |t| t.arc.is_none().then_some(t.h), |t| Some(t.h));
     let key = |e: &(u32, [f64; 2])| e.1;
+    // A triangle whose arc is the whole circle is rare (one across the axis): without one, the sweeps
+    // against all need not sort all by height (two fifths of `cyl_pairs` in the check of the coaxial
+    // revolve).
+    let none_whole = |s: &[CylBound]| s.iter().all(|t| t.arc.is_some());
     if sides.len() == 2 {
-        for (kx, ky) in [(core, core), (whole, all), (all, whole)] {
+        let (w0, w1) = (!none_whole(sides[0]), !none_whole(sides[1]));
+        for (kx, ky, needed) in [(core, core, true), (whole, all, w0), (all, whole, w1)] {
+            if !needed {
+                continue;
+            }
             let (xs, ys) = (keyed(sides[0], kx), keyed(sides[1], ky));
             sweep2(&xs, &ys, key, key, |x, y| {
                 if bound(0, x.0).may_meet(bound(1, y.0)) {
@@ -462,7 +470,9 @@ pub(crate) fn cyl_pairs(a: &CylBounds, b: Option<&CylBounds>) -> Option<Vec<(u32
             }
         };
         sweep1(&keyed(sides[0], core), key, &mut push);
-        sweep2(&keyed(sides[0], whole), &keyed(sides[0], all), key, key, &mut push);
+        if !none_whole(sides[0]) {
+            sweep2(&keyed(sides[0], whole), &keyed(sides[0], all), key, key, &mut push);
+        }
     }
     Some(pairs)
 }
