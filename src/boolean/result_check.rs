@@ -65,18 +65,26 @@ pub(crate) fn check_fresh_triangles(m: &Mesh, fresh: &[bool], axis: Option<&Fram
     // pruned where neither side holds a fresh triangle. "Can meet" is a box overlapping one of the
     // boxes of up to `COVER` groups of nearby fresh triangles (the top of a hierarchy over them):
     // where the fresh triangles follow a long intersection curve, its one box holds far more.
-    let new: Vec<u32> = (0..m.triangles.len() as u32).filter(|&t| fresh[t as usize]).collect();
-    let new_boxes: Vec<Aabb> = new.iter().map(|&t| box_of(t)).collect();
-    let cover = cover_boxes(&new_boxes, COVER);
-    let near: Vec<u32> = (0..m.triangles.len() as u32)
-        .into_par_iter()
-        .filter(|&t| {
-            fresh[t as usize] || {
-                let b = box_of(t);
-                cover.iter().any(|c| c.overlaps(&b))
-            }
-        })
-        .collect();
+    // When most triangles are fresh (every one on the 2048-segment coaxial revolve) few could be left
+    // out, and the cover's serial median splits cost more than they save: all take part (a superset
+    // of those that can meet a fresh one is all the pairs below need).
+    let all = m.triangles.len() as u32;
+    let new: Vec<u32> = (0..all).filter(|&t| fresh[t as usize]).collect();
+    let near: Vec<u32> = if 2 * new.len() >= all as usize {
+        (0..all).collect()
+    } else {
+        let new_boxes: Vec<Aabb> = new.iter().map(|&t| box_of(t)).collect();
+        let cover = cover_boxes(&new_boxes, COVER);
+        (0..all)
+            .into_par_iter()
+            .filter(|&t| {
+                fresh[t as usize] || {
+                    let b = box_of(t);
+                    cover.iter().any(|c| c.overlaps(&b))
+                }
+            })
+            .collect()
+    };
     let star = star_vertices(m, fresh);
     let found = match axis.and_then(|f| coaxial_hit(m, fresh, &near, &star, f)) {
         Some(found) => found,
@@ -249,17 +257,19 @@ fn star_vertices(m: &Mesh, fresh: &[bool]) -> Vec<bool> {
 /// point off every triangle's plane; `orient3d(v, p, q, w)` is, up to one fixed sign, the orientation
 /// of `P(v), P(p), P(q)`, exactly. Every wedge must have the same non-zero sign `s`: each `P(t_i)` is a
 /// triangle spanning the cone `C_i` from `P(v)` between the rays to `P(r_i)` and `P(r_{i+1})`, of angle
-/// in `(0, π)`, and `P` is injective on `t_i`'s plane. The angles then add up to `2πk`, `k ≥ 1`, and the
-/// direction of `r_0` lies in the half-open arcs `(r_i, r_{i+1}]` exactly `k` times: once in the last
-/// one (at its end), never in the first (it starts there and is shorter than π). So when no arc
-/// `i = 1..d − 1` holds it, `k = 1`: the cones tile the plane around `P(v)` once, two that are not
+/// in `(0, π)`, and `P` is injective on `t_i`'s plane. The angles then add up to `2πk`, `k ≥ 1`, and a
+/// direction `X` strictly inside the first cone (a float point `c` near the middle of `r_0 r_1`,
+/// proven inside) lies in the half-open arcs `(r_i, r_{i+1}]` exactly `k` times, once in the first.
+/// So when no other arc holds it, `k = 1`: the cones tile the plane around `P(v)` once, two that are not
 /// neighbours meet only at `P(v)` and neighbours only on their common ray. A common point `x` of
 /// `t_i` and `t_j` projects into both cones: to `P(v)`, so `x = v` (injectivity), or for neighbours
 /// to the ray, whose points in `P(t_i)` are the image of the edge `v r_{i+1}`, so `x` is on that edge,
 /// which both share. The arc test for direction `X` in `(A, B]` (`orient(v, A, B) = s`, angle below
 /// π): `orient(v, A, X) = s` (X within π after A) and `orient(v, X, B) ≠ −s` (B within π after X,
 /// or on its line: not opposite, as the angle from A to B is below π); two orientations per arc,
-/// shared by neighbouring arcs.
+/// shared by neighbouring arcs. (The ray `r_0` itself as `X` would be as sound, but rays of a revolved
+/// mesh are often exactly collinear, along a meridian or a ring's chord, and a zero orientation is
+/// the one a float filter cannot prove: the exact path, ten times the cost.)
 fn fan_is_star(
     v: DVec3,
     fan: &mut [[u32; 2]],
@@ -314,19 +324,25 @@ fn fan_is_star(
     if !w.is_finite() || w == v {
         return false;
     }
-    let s = orient3d(v, ring[0], ring[1], w);
+    let s = orient3d_fast(v, ring[0], ring[1], w);
     if s == Sign::Zero {
         return false;
     }
-    // With `o_i = orient(v, r_i, r_0)` (so `orient(v, r_0, r_i) = −o_i`), arc `j` holds `r_0` when
-    // `o_j = s` and `o_{j+1} ≠ s`; arc `j = i − 1` is tested once `o_i` is known, for `1 ≤ j ≤ d − 2`.
-    let mut prev = Sign::Zero;
+    // `c` strictly inside the first cone: `orient(v, r_0, c) = s = orient(v, c, r_1)`.
+    let c = v + ((ring[0] - v) + (ring[1] - v)) * 0.5;
+    if orient3d_fast(v, ring[0], c, w) != s || orient3d_fast(v, c, ring[1], w) != s {
+        return false;
+    }
+    // With `o_i = orient(v, r_i, c)` (so `orient(v, c, r_i) = −o_i`), arc `j` holds `X` when `o_j = s`
+    // and `o_{j+1} ≠ s`; arc `j = i − 1` is tested once `o_i` is known, for `1 ≤ j ≤ d − 2`. Arc
+    // `d − 1` cannot hold it: it ends at `r_0`, and `o_0 = s`.
+    let mut prev = s.flipped();
     for i in 1..d {
-        if orient3d(v, ring[i], ring[(i + 1) % d], w) != s {
+        if orient3d_fast(v, ring[i], ring[(i + 1) % d], w) != s {
             return false;
         }
-        let here = orient3d(v, ring[i], ring[0], w);
-        if i >= 2 && prev == s && here != s {
+        let here = if i == 1 { s.flipped() } else { orient3d_fast(v, ring[i], c, w) };
+        if prev == s && here != s {
             return false;
         }
         prev = here;
@@ -338,6 +354,8 @@ fn fan_is_star(
 /// groups' centres on their longest axis, ties by position, so the result is deterministic.
 fn cover_boxes(boxes: &[Aabb], n: usize) -> Vec<Aabb> {
     let mut groups: Vec<Vec<usize>> = if boxes.is_empty() { Vec::new() } else { vec![(0..boxes.len()).collect()] };
+    // Twice the centres, once: the splits compare nothing else.
+    let centres: Vec<DVec3> = boxes.iter().map(|b| b.min + b.max).collect();
     while groups.len() * 2 <= n && groups.iter().any(|g| g.len() > 1) {
         let mut next = Vec::with_capacity(groups.len() * 2);
         for mut g in groups {
@@ -345,7 +363,7 @@ fn cover_boxes(boxes: &[Aabb], n: usize) -> Vec<Aabb> {
                 next.push(g);
                 continue;
             }
-            let c = |i: usize| boxes[i].min + boxes[i].max;
+            let c = |i: usize| centres[i];
             let (lo, hi) =
                 g.iter().fold((DVec3::INFINITY, DVec3::NEG_INFINITY), |(lo, hi), &i| (lo.min(c(i)), hi.max(c(i))));
             let size = hi - lo;
@@ -472,24 +490,37 @@ fn proven_proper(t: &[u32; 3], ct: &[DVec3; 3], at: &Axes, u: &[u32; 3], cu: &[D
 /// all take the slow path). A triangle with a corner on `t`'s plane and the other two strictly on one
 /// side meets that plane, hence `t`, only at that corner.
 fn beyond_plane(t: &[DVec3; 3], p: DVec3, q: DVec3) -> bool {
-    let side = |d: DVec3| {
-        let (a, b, c) = (t[0] - d, t[1] - d, t[2] - d);
-        let det = a.x * (b.y * c.z - b.z * c.y) + b.x * (c.y * a.z - c.z * a.y) + c.x * (a.y * b.z - a.z * b.y);
-        let permanent = a.x.abs() * ((b.y * c.z).abs() + (b.z * c.y).abs())
-            + b.x.abs() * ((c.y * a.z).abs() + (c.z * a.y).abs())
-            + c.x.abs() * ((a.y * b.z).abs() + (a.z * b.y).abs());
-        // Shewchuk's bound is (7 + 56ε)ε · permanent, ε = 2⁻⁵³ (7.8e-16); the floor covers underflow.
-        let bound = 1e-15 * permanent + 1e-300;
-        if det > bound {
-            1
-        } else if det < -bound {
-            -1
-        } else {
-            0
-        }
-    };
-    let s = side(p);
-    s != 0 && side(q) == s
+    let s = orient3d_filter(t, p);
+    s != 0 && orient3d_filter(t, q) == s
+}
+
+/// The sign of Shewchuk's `orient3d(t₀, t₁, t₂, d)` (the opposite of [`orient3d`]'s) when a float
+/// filter proves it: `1` or `-1`, `0` when the filter cannot tell (never an exact evaluation).
+fn orient3d_filter(t: &[DVec3; 3], d: DVec3) -> i32 {
+    let (a, b, c) = (t[0] - d, t[1] - d, t[2] - d);
+    let det = a.x * (b.y * c.z - b.z * c.y) + b.x * (c.y * a.z - c.z * a.y) + c.x * (a.y * b.z - a.z * b.y);
+    let permanent = a.x.abs() * ((b.y * c.z).abs() + (b.z * c.y).abs())
+        + b.x.abs() * ((c.y * a.z).abs() + (c.z * a.y).abs())
+        + c.x.abs() * ((a.y * b.z).abs() + (a.z * b.y).abs());
+    // Shewchuk's bound is (7 + 56ε)ε · permanent, ε = 2⁻⁵³ (7.8e-16), and covers the rounding of the
+    // differences too; the floor covers underflow.
+    let bound = 1e-15 * permanent + 1e-300;
+    if det > bound {
+        1
+    } else if det < -bound {
+        -1
+    } else {
+        0
+    }
+}
+
+/// [`orient3d`], exactly, behind [`orient3d_filter`].
+fn orient3d_fast(a: DVec3, b: DVec3, c: DVec3, d: DVec3) -> Sign {
+    match orient3d_filter(&[a, b, c], d) {
+        1 => Sign::Negative,
+        -1 => Sign::Positive,
+        _ => orient3d(a, b, c, d),
+    }
 }
 
 /// Bound on the relative rounding error of a float dot product of two 3-vectors (γ₃ = 3u/(1 − 3u)
@@ -975,6 +1006,21 @@ mod tests {
         let frame = Frame::along(DVec3::ZERO, DVec3::Z);
         let m = fan(&rim(&twice, zig));
         assert!(check_fresh_triangles(&m, &[true; 10], Some(&frame)).is_err());
+    }
+
+    #[test]
+    fn filtered_orient3d_agrees_with_the_exact_one() {
+        // Random points, points on a plane (exact zeros) and near it (where the filter defers).
+        let mut seed = 7u64;
+        for k in 0..3000 {
+            let [a, b, c] = [0, 1, 2].map(|_| random_point(&mut seed, 1.0));
+            let d = match k % 3 {
+                0 => random_point(&mut seed, 1.0),
+                1 => a + (b - a) * 0.5 + (c - a) * 0.25,
+                _ => a + (b - a) * 0.3 + (c - a) * 0.6 + (b - a).cross(c - a) * 1e-17,
+            };
+            assert_eq!(orient3d_fast(a, b, c, d), orient3d(a, b, c, d), "{a} {b} {c} {d}");
+        }
     }
 
     #[test]
