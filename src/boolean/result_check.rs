@@ -944,7 +944,7 @@ mod tests {
         // Flat, a cone, a zigzag cone, a crease (half of it folded up by 80°): stars.
         assert!(is_star(&fan(&rim(&eight, |_| 0.0))));
         assert!(is_star(&fan(&rim(&eight, |_| 0.3))));
-        assert!(is_star(&fan(&rim(&eight, |k| if k % 2 == 0 { 0.1 } else { -0.1 }))));
+        assert!(is_star(&fan(&rim(&eight, |k| if k.is_multiple_of(2) { 0.1 } else { -0.1 }))));
         let crease: Vec<DVec3> = rim(&eight, |_| 0.0)
             .into_iter()
             .map(|p| if p.y > 1e-9 { DVec3::new(p.x, 0.17 * p.y, 0.98 * p.y) } else { p })
@@ -985,7 +985,7 @@ mod tests {
         // k + 5 over one angle tilt opposite ways and cross along a segment from the centre: pairs
         // sharing only the centre, which no star proof may excuse. With eight wedges of 45° the same
         // zigzag winds once and is proper, and the proof does settle it.
-        let zig = |k: usize| if k % 2 == 0 { 0.1 } else { -0.1 };
+        let zig = |k: usize| if k.is_multiple_of(2) { 0.1 } else { -0.1 };
         let twice: Vec<f64> = (0..10).map(|k| 72.0 * k as f64).collect();
         let m = fan(&rim(&twice, zig));
         assert!(check_fresh_triangles(&m, &[true; 10], None).is_err());
