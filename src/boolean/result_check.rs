@@ -27,6 +27,11 @@
 //! of the other's plane ([`beyond_plane`], a float filter): that took the exact test from 50k
 //! pairs to 4k there.
 //!
+//! Most pairs whose bounds overlap are neighbours sharing a vertex (319k of 342k on the 2048-segment
+//! coaxial revolve). They are settled once per vertex from the mesh's adjacency instead: a vertex whose
+//! fan is a proven star ([`fan_is_star`]: one cycle of wedges, one orientation, winding once in a
+//! parallel projection) excuses every pair through it, in a lookup per pair ([`share_a_star`]).
+//!
 //! When the operands share an axis, the pairs come from the same cylindrical culling as the
 //! broadphase's instead of the hierarchy ([`super::frame`], exact bounds without margin): on the
 //! 2048-segment coaxial revolve, 342k pairs of bounds instead of 2.8M leaf-bound tests.
