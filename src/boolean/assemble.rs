@@ -43,18 +43,24 @@ pub(crate) fn assemble(
     op: Op,
     axis: Option<&Frame>,
 ) -> Result<Mesh, BooleanError> {
-    let mut faces: Vec<[u32; 3]> = Vec::new();
-    let mut tags: Vec<SourceTag> = Vec::new();
-    let mut fresh: Vec<bool> = Vec::new();
-    for (side, (subs, side_labels)) in sub.subs.iter().zip(labels).enumerate() {
-        for (s, &l) in subs.iter().zip(side_labels) {
+    // The kept sub-triangles of A, then of B: each side gathered on its own thread.
+    let side = |side: usize| {
+        let (subs, tags_of) = (&sub.subs[side], &ops.mesh[side].tags);
+        let mut out = (Vec::with_capacity(subs.len()), Vec::with_capacity(subs.len()), Vec::with_capacity(subs.len()));
+        for (s, &l) in subs.iter().zip(labels[side]) {
             if let Some(flip) = keep(op, side, l) {
-                faces.push(if flip { [s.v[0], s.v[2], s.v[1]] } else { s.v });
-                tags.push(ops.mesh[side].tags[s.src as usize]);
-                fresh.push(s.fresh);
+                out.0.push(if flip { [s.v[0], s.v[2], s.v[1]] } else { s.v });
+                out.1.push(tags_of[s.src as usize]);
+                out.2.push(s.fresh);
             }
         }
-    }
+        out
+    };
+    let ((mut faces, mut tags, mut fresh), b) = rayon::join(|| side(0), || side(1));
+    faces.extend_from_slice(&b.0);
+    tags.extend_from_slice(&b.1);
+    fresh.extend_from_slice(&b.2);
+    drop(b);
     let mut materials = BTreeMap::new();
     for m in ops.mesh {
         for (t, mat) in &m.materials {
@@ -64,49 +70,58 @@ pub(crate) fn assemble(
     let (faces, tags, fresh, no_caps) = remove_caps(&sub.positions, faces, tags, fresh);
     // Dropping faces makes no face collinear, so `no_caps` still holds after it.
     let (faces, tags, fresh) = cancel_opposite_faces(faces, tags, fresh);
-    let mesh = match compact_if_solid(&sub.positions, &faces, &fresh, no_caps) {
-        Some((positions, triangles)) => Mesh { positions, triangles, tags, normals: None, materials },
-        None => {
-            let (positions, triangles) = split_nonmanifold(&sub.positions, &faces)?;
-            let mesh = Mesh { positions, triangles, tags, normals: None, materials };
-            check_result(&mesh)?;
-            mesh
+    let (positions, triangles) = compact(&sub.positions, &faces);
+    let mut mesh = Mesh { positions, triangles, tags, normals: None, materials };
+    let check = |m: &Mesh| super::result_check::check_fresh_triangles(m, &fresh, axis);
+    // The usual case is a solid as it stands, and then the compact mesh is the result: its check runs
+    // alongside the test that it is one (whose serial parts would leave a thread idle). With a fresh
+    // face possibly collinear the check waits for that test (it then has seen every face well-shaped).
+    if no_caps {
+        let (solid, checked) = rayon::join(|| is_compact_solid(&mesh, &fresh, no_caps), || check(&mesh));
+        if solid {
+            checked?;
+            return Ok(mesh);
         }
-    };
-    super::result_check::check_fresh_triangles(&mesh, &fresh, axis)?;
+    } else if is_compact_solid(&mesh, &fresh, no_caps) {
+        check(&mesh)?;
+        return Ok(mesh);
+    }
+    (mesh.positions, mesh.triangles) = split_nonmanifold(&sub.positions, &faces)?;
+    check_result(&mesh)?;
+    check(&mesh)?;
     Ok(mesh)
 }
 
-/// The result in compact form (vertices numbered by first use), if it is a solid as it stands: closed,
-/// edge-manifold, oriented, no pinched vertex and no zero-area fresh triangle. That is the usual case,
-/// decided in linear time; otherwise (the exact solid touches itself, or something is wrong) the
-/// general pass ([`split_nonmanifold`], then [`check_result`]) runs on `faces`. When both apply they
-/// give the same mesh: with every vertex a single fan, each corner class of [`split_nonmanifold`] is
-/// one vertex, numbered by first use as here. A triangle that is not fresh is an input triangle with
-/// its input corners, which the operand check found to have a non-zero area. `no_caps`: no fresh face
-/// is exactly collinear, known already ([`remove_caps`] found none in its last scan of them).
-fn compact_if_solid(
-    pos: &[DVec3],
-    faces: &[[u32; 3]],
-    fresh: &[bool],
-    no_caps: bool,
-) -> Option<(Vec<DVec3>, Vec<[u32; 3]>)> {
+/// `faces` in compact form: vertices numbered by first use, unused ones dropped.
+fn compact(pos: &[DVec3], faces: &[[u32; 3]]) -> (Vec<DVec3>, Vec<[u32; 3]>) {
     let mut new_id: Vec<u32> = vec![u32::MAX; pos.len()];
-    let mut positions = Vec::new();
-    let triangles: Vec<[u32; 3]> = faces
-        .iter()
-        .map(|t| {
-            t.map(|v| {
-                let id = &mut new_id[v as usize];
-                if *id == u32::MAX {
-                    *id = positions.len() as u32;
-                    positions.push(pos[v as usize]);
-                }
-                *id
-            })
-        })
-        .collect();
-    drop(new_id);
+    let mut positions = Vec::with_capacity(pos.len().min(3 * faces.len()));
+    let mut triangles: Vec<[u32; 3]> = Vec::with_capacity(faces.len());
+    for t in faces {
+        let mut out = [0u32; 3];
+        for k in 0..3 {
+            let id = &mut new_id[t[k] as usize];
+            if *id == u32::MAX {
+                *id = positions.len() as u32;
+                positions.push(pos[t[k] as usize]);
+            }
+            out[k] = *id;
+        }
+        triangles.push(out);
+    }
+    (positions, triangles)
+}
+
+/// Whether the [`compact`] form `m` of the kept faces is the result as it stands: closed, edge-manifold,
+/// oriented, no pinched vertex and no zero-area fresh triangle. That is the usual case, decided in
+/// linear time; otherwise (the exact solid touches itself, or something is wrong) the general pass
+/// ([`split_nonmanifold`], then [`check_result`]) runs on the faces. When both apply they give the same
+/// mesh: with every vertex a single fan, each corner class of [`split_nonmanifold`] is one vertex,
+/// numbered by first use as in [`compact`]. A triangle that is not fresh is an input triangle with its
+/// input corners, which the operand check found to have a non-zero area. `no_caps`: no fresh face is
+/// exactly collinear, known already ([`remove_caps`] found none in its last scan of them).
+fn is_compact_solid(m: &Mesh, fresh: &[bool], no_caps: bool) -> bool {
+    let (positions, triangles) = (&m.positions, &m.triangles);
     let flat = || {
         !no_caps
             && triangles.par_iter().zip(fresh).with_min_len(4096).any(|(t, &f)| {
@@ -117,8 +132,8 @@ fn compact_if_solid(
                 )
             })
     };
-    let (solid, flat) = rayon::join(|| crate::mesh::is_closed_manifold(positions.len(), &triangles), flat);
-    (solid && !flat).then_some((positions, triangles))
+    let (solid, flat) = rayon::join(|| crate::mesh::is_closed_manifold(positions.len(), triangles), flat);
+    solid && !flat
 }
 
 /// Drops pairs of kept faces with the same three vertices in opposite orientations. Such a pair bounds
@@ -154,7 +169,8 @@ fn cancel_opposite_faces(
             (k, up, f as u32)
         })
         .collect();
-    keyed.sort_unstable();
+    // Keys lead with their smallest vertex: a counting pass sorts them (as `sort_unstable` would).
+    crate::mesh::vertex_sort::sort_by_first_vertex(&mut keyed, |k| k.0[0]);
     let mut drop_face = vec![false; faces.len()];
     let mut any = false;
     for g in keyed.chunk_by(|x, y| x.0 == y.0).filter(|g| g.len() > 1) {
@@ -354,6 +370,10 @@ fn remove_caps(
         next.dedup();
         scan = Some(next);
     }
+    // Usually no repair removed a face: nothing to filter.
+    if !tris.contains(&DEAD) {
+        return (tris, tags, fresh, clean);
+    }
     let keep: Vec<bool> = tris.iter().map(|t| *t != DEAD).collect();
     let tags = tags.into_iter().zip(&keep).filter(|(_, k)| **k).map(|(t, _)| t).collect();
     let fresh = fresh.into_iter().zip(&keep).filter(|(_, k)| **k).map(|(f, _)| f).collect();
@@ -383,16 +403,19 @@ fn repair_caps(
     let p = |i: u32| pos[i as usize];
     let key = |u: u32, w: u32| (u.min(w), u.max(w));
     let marked = |v: u32| corners.is_none_or(|c| c[v as usize]);
-    // Faces inline (an edge has two, a vertex about six): no allocation per entry.
-    let mut edges: FxMap<(u32, u32), SmallVec<[usize; 2]>> = FxMap::default();
+    let in_tables = |t: &[u32; 3]| *t != DEAD && t.iter().any(|&v| marked(v));
+    let faces: Vec<usize> = (0..tris.len()).into_par_iter().filter(|&f| in_tables(&tris[f])).collect();
+    // Faces inline (an edge has two, a vertex about six): no allocation per entry. Sized once: about
+    // 3/2 edges and 1/2 vertex per face, and a few repairs' new entries.
+    let room = faces.len() * 2 + 16;
+    let mut edges: FxMap<(u32, u32), SmallVec<[usize; 2]>> = FxMap::with_capacity_and_hasher(room, Default::default());
     // Vertex → faces; entries may go stale after a repair and are filtered on use.
-    let mut vf: FxMap<u32, SmallVec<[usize; 8]>> = FxMap::default();
-    for (f, t) in tris.iter().enumerate() {
-        if *t != DEAD && t.iter().any(|&v| marked(v)) {
-            for k in 0..3 {
-                edges.entry(key(t[k], t[(k + 1) % 3])).or_default().push(f);
-                vf.entry(t[k]).or_default().push(f);
-            }
+    let mut vf: FxMap<u32, SmallVec<[usize; 8]>> = FxMap::with_capacity_and_hasher(room / 2, Default::default());
+    for f in faces {
+        let t = &tris[f];
+        for k in 0..3 {
+            edges.entry(key(t[k], t[(k + 1) % 3])).or_default().push(f);
+            vf.entry(t[k]).or_default().push(f);
         }
     }
     let mut touched: Vec<usize> = Vec::new();
@@ -628,21 +651,27 @@ mod tests {
         }
         let faces: Vec<[u32; 3]> = m.triangles.iter().map(|t| t.map(moved)).collect();
         let fresh = vec![true; faces.len()];
-        let fast = compact_if_solid(&pos, &faces, &fresh, false).expect("a cube is clean");
+        let solid = |pos: &[DVec3], faces: &[[u32; 3]], fresh: &[bool]| {
+            let (positions, triangles) = compact(pos, faces);
+            let tags = vec![SourceTag::default(); triangles.len()];
+            let m = Mesh { positions, triangles, tags, normals: None, materials: BTreeMap::new() };
+            is_compact_solid(&m, fresh, false).then_some((m.positions, m.triangles))
+        };
+        let fast = solid(&pos, &faces, &fresh).expect("a cube is clean");
         assert_eq!(fast, split_nonmanifold(&pos, &faces).expect("general pass"));
         // A missing face, a flipped face and a zero-area fresh face each send it to the general pass.
-        assert!(compact_if_solid(&pos, &faces[1..], &fresh[1..], false).is_none());
+        assert!(solid(&pos, &faces[1..], &fresh[1..]).is_none());
         let mut flipped = faces.clone();
         flipped[0] = [faces[0][0], faces[0][2], faces[0][1]];
-        assert!(compact_if_solid(&pos, &flipped, &fresh, false).is_none());
+        assert!(solid(&pos, &flipped, &fresh).is_none());
         let mut flat = pos.clone();
         let [a, b, c] = faces[0];
         flat[c as usize] = (flat[a as usize] + flat[b as usize]) * 0.5;
-        assert!(compact_if_solid(&flat, &faces, &fresh, false).is_none());
+        assert!(solid(&flat, &faces, &fresh).is_none());
         // Not fresh: an input triangle, whose area the operand check has seen.
         let mut old = fresh.clone();
         old[0] = false;
-        assert!(compact_if_solid(&flat, &faces, &old, false).is_some());
+        assert!(solid(&flat, &faces, &old).is_some());
     }
 
     #[test]

@@ -66,7 +66,7 @@ struct SideLabels {
 /// One label per sub-triangle of side `side`, tested against the other operand `other`.
 fn label(sub: &Subdivision, side: usize, other: &Solid) -> SideLabels {
     let subs = &sub.subs[side];
-    let edges = EdgeTable::new(subs);
+    let edges = EdgeTable::new(subs, sub.positions.len());
     let patch_of = patches(subs, &edges);
     // Sub-triangles grouped by patch by counting (a patch's id is its smallest sub-triangle, so groups
     // come in order of their first sub-triangle, each listing its sub-triangles in order).
@@ -140,7 +140,7 @@ fn settle_soft(
     let first_error = || soft.iter().find_map(|x| x.2.clone());
     let key = |u: u32, w: u32| (u.min(w), u.max(w));
     // The faces (side, sub-triangle) on an edge, looked up in both sides' tables.
-    let around = |e: (u32, u32)| (0..2).flat_map(move |s| tables[s].faces(e.0, e.1).map(move |x| (s, x >> 1)));
+    let around = |e: (u32, u32)| (0..2).flat_map(move |s| tables[s].faces(e.0, e.1).map(move |x| (s, x >> HALF_FLAGS)));
     let closes = |labels: &[Vec<Label>; 2], e: (u32, u32)| {
         let mut net = [0i32; 3];
         for (s, i) in around(e) {
@@ -161,7 +161,7 @@ fn settle_soft(
     // a look-up or two per edge.
     let inner = |labels: &[Vec<Label>; 2], s: usize, u: u32, w: u32| {
         let (lo, hi) = key(u, w);
-        let mut f = tables[s].faces(lo, hi).map(|x| (x >> 1) as usize);
+        let mut f = tables[s].faces(lo, hi).map(|x| (x >> HALF_FLAGS) as usize);
         let (Some(x), Some(y), None) = (f.next(), f.next(), f.next()) else {
             return false;
         };
@@ -182,24 +182,32 @@ fn settle_soft(
             })
         })
     };
-    let open: Vec<usize> = (0..soft.len()).filter(|&p| is_open(&soft[p])).collect();
+    // Most soft patches are a few sub-triangles: the patches themselves are looked at in parallel too.
+    let open: Vec<usize> = (0..soft.len()).into_par_iter().filter(|&p| is_open(&soft[p])).collect();
     if open.is_empty() {
         return Ok(());
     }
     let edges_of = |v: [u32; 3]| (0..3).map(move |k| key(v[k], v[(k + 1) % 3]));
+    let open_edges: Vec<Vec<(u32, u32)>> = open
+        .par_iter()
+        .map(|&p| {
+            let (s, group, _) = &soft[p];
+            let mut e: Vec<(u32, u32)> = group.iter().flat_map(|&i| edges_of(sub.subs[*s][i as usize].v)).collect();
+            e.sort_unstable();
+            e.dedup();
+            e
+        })
+        .collect();
     let mut patch_edges: Vec<Vec<(u32, u32)>> = vec![Vec::new(); soft.len()];
-    for &p in &open {
-        let (s, group, _) = &soft[p];
-        let mut e: Vec<(u32, u32)> = group.iter().flat_map(|&i| edges_of(sub.subs[*s][i as usize].v)).collect();
-        e.sort_unstable();
-        e.dedup();
+    for (&p, e) in open.iter().zip(open_edges) {
         patch_edges[p] = e;
     }
     // Open patches sharing an edge are settled together; clusters apart, independently.
     let mut parent = disjoint_sets(open.len() as u32);
     let mut by_edge: Vec<((u32, u32), u32)> =
         open.iter().enumerate().flat_map(|(j, &p)| patch_edges[p].iter().map(move |&e| (e, j as u32))).collect();
-    by_edge.sort_unstable();
+    // Keyed by lower vertex first: a counting pass sorts them (as `sort_unstable` would).
+    crate::mesh::vertex_sort::sort_by_first_vertex(&mut by_edge, |x| x.0 .0);
     for g in by_edge.chunk_by(|x, y| x.0 == y.0) {
         for w in g.windows(2) {
             union(&mut parent, w[0].1, w[1].1);
@@ -385,8 +393,17 @@ fn reconcile_twin_regions(sub: &Subdivision, twins: [&[Vec<u32>]; 2], labels: &m
 /// Buckets longer than this are sorted by higher vertex.
 const CROWD: usize = 16;
 
+/// Bits below the sub-triangle index in a half-edge of an [`EdgeTable`]: its edge's place `k` in the
+/// sub-triangle (two bits), the twin flag, the cut flag.
+const HALF_FLAGS: u32 = 4;
+/// The half-edge is a cut.
+const HALF_CUT: u32 = 1;
+/// The half-edge's sub-triangle is a twin (`Sub::twin` non-zero): only then is its relation looked up.
+const HALF_TWIN: u32 = 2;
+
 /// The half-edges of one side's sub-triangles bucketed by their lower vertex (a counting pass: buckets
-/// hold a vertex's few edges), each as (higher vertex, sub-triangle · 2 + cut bit).
+/// hold a vertex's few edges), each as (higher vertex, sub-triangle · 16 + k · 4 + twin bit · 2 + cut
+/// bit), each bucket sorted: an edge's half-edges are adjacent, in order of sub-triangle.
 pub(crate) struct EdgeTable {
     /// `half[start[v]..start[v + 1]]` are the half-edges whose lower vertex is `v`.
     start: Vec<u32>,
@@ -394,8 +411,8 @@ pub(crate) struct EdgeTable {
 }
 
 impl EdgeTable {
-    fn new(subs: &[Sub]) -> EdgeTable {
-        let nv = subs.iter().flat_map(|s| s.v).max().map_or(0, |m| m as usize + 1);
+    /// The table of `subs`, whose vertex ids are below `nv`.
+    fn new(subs: &[Sub], nv: usize) -> EdgeTable {
         let edge = |s: &Sub, k: usize| (s.v[k].min(s.v[(k + 1) % 3]), s.v[k].max(s.v[(k + 1) % 3]));
         let mut start = vec![0u32; nv + 1];
         for s in subs {
@@ -409,17 +426,30 @@ impl EdgeTable {
         let mut half: Vec<(u32, u32)> = vec![(0, 0); 3 * subs.len()];
         let mut next = start.clone();
         for (i, s) in subs.iter().enumerate() {
+            let twin = if s.twin != 0 { HALF_TWIN } else { 0 };
             for k in 0..3 {
                 let (lo, hi) = edge(s, k);
-                half[next[lo as usize] as usize] = (hi, (i as u32) << 1 | u32::from(s.cut & (1 << k) != 0));
+                let cut = if s.cut & (1 << k) != 0 { HALF_CUT } else { 0 };
+                half[next[lo as usize] as usize] = (hi, (i as u32) << HALF_FLAGS | (k as u32) << 2 | twin | cut);
                 next[lo as usize] += 1;
             }
         }
-        // Many edges at one vertex (the centre of a cap fan): sorted, for binary search.
+        // Sorted: an edge's half-edges then lie together. Many edges at one vertex (the centre of a cap
+        // fan) are found by binary search; the usual few (about six) are sorted by insertion.
         for w in start.windows(2) {
             let bucket = &mut half[w[0] as usize..w[1] as usize];
             if bucket.len() > CROWD {
                 bucket.sort_unstable();
+                continue;
+            }
+            for i in 1..bucket.len() {
+                let h = bucket[i];
+                let mut j = i;
+                while j > 0 && bucket[j - 1] > h {
+                    bucket[j] = bucket[j - 1];
+                    j -= 1;
+                }
+                bucket[j] = h;
             }
         }
         EdgeTable { start, half }
@@ -433,7 +463,7 @@ impl EdgeTable {
         }
     }
 
-    /// Sub-triangle · 2 + cut bit of every half-edge on edge `lo`–`hi` (`lo < hi`).
+    /// Sub-triangle · 4 + flags of every half-edge on edge `lo`–`hi` (`lo < hi`).
     fn faces(&self, lo: u32, hi: u32) -> impl Iterator<Item = u32> + '_ {
         let mut b = self.bucket(lo);
         if b.len() > CROWD {
@@ -446,39 +476,49 @@ impl EdgeTable {
 
 /// Patch id (its smallest sub-triangle) for every sub-triangle (`edges`: their table). An edge joins its
 /// two sub-triangles when it has exactly two half-edges, neither a cut.
+///
+/// Each sub-triangle's neighbours across its joining edges are listed first (three slots); then
+/// patches are filled one at a time from their first sub-triangle in index order, which is thus the
+/// smallest (the ids are those of a union–find whose smaller root wins, at a few steps per
+/// sub-triangle).
 fn patches(subs: &[Sub], edges: &EdgeTable) -> Vec<u32> {
-    let mut parent = disjoint_sets(subs.len() as u32);
+    const NONE: u32 = u32::MAX;
     // Twins (see `retriangulate::mark_twins`) are on both surfaces whatever their neighbours are:
-    // a patch stops where twins begin.
-    let twin = |x: u32| subs[(x >> 1) as usize].twin;
-    let mut join = |x: u32, y: u32| {
-        if (x | y) & 1 == 0 && twin(x) == twin(y) {
-            union(&mut parent, x >> 1, y >> 1);
-        }
-    };
+    // a patch stops where twins begin. Without the twin flag on either half-edge both relations are 0.
+    let twin = |x: u32| subs[(x >> HALF_FLAGS) as usize].twin;
+    let joins = |x: u32, y: u32| (x | y) & HALF_CUT == 0 && ((x | y) & HALF_TWIN == 0 || twin(x) == twin(y));
+    let slot = |x: u32| 3 * (x >> HALF_FLAGS) as usize + ((x >> 2) & 3) as usize;
+    let mut across = vec![NONE; 3 * subs.len()];
     for w in edges.start.windows(2) {
-        let bucket = &edges.half[w[0] as usize..w[1] as usize];
-        // A few edges: matched by scanning. Many (the centre of a cap fan): sorted by edge already.
-        if bucket.len() > CROWD {
-            for g in bucket.chunk_by(|a, b| a.0 == b.0) {
-                if let [(_, x), (_, y)] = *g {
-                    join(x, y);
+        // Sorted buckets: an edge's half-edges are one run.
+        for g in edges.half[w[0] as usize..w[1] as usize].chunk_by(|a, b| a.0 == b.0) {
+            if let [(_, x), (_, y)] = *g {
+                if joins(x, y) {
+                    across[slot(x)] = y >> HALF_FLAGS;
+                    across[slot(y)] = x >> HALF_FLAGS;
                 }
-            }
-            continue;
-        }
-        for (j, &(hi, x)) in bucket.iter().enumerate() {
-            // The edge's first half-edge in the bucket speaks for it.
-            if bucket[..j].iter().any(|h| h.0 == hi) {
-                continue;
-            }
-            let mut rest = bucket[j + 1..].iter().filter(|h| h.0 == hi);
-            if let (Some(&(_, y)), None) = (rest.next(), rest.next()) {
-                join(x, y);
             }
         }
     }
-    (0..subs.len() as u32).map(|i| find(&mut parent, i)).collect()
+    let mut patch = vec![NONE; subs.len()];
+    let mut stack: Vec<u32> = Vec::new();
+    for i in 0..subs.len() as u32 {
+        if patch[i as usize] != NONE {
+            continue;
+        }
+        patch[i as usize] = i;
+        stack.push(i);
+        while let Some(u) = stack.pop() {
+            let u = 3 * u as usize;
+            for &v in &across[u..u + 3] {
+                if v != NONE && patch[v as usize] == NONE {
+                    patch[v as usize] = i;
+                    stack.push(v);
+                }
+            }
+        }
+    }
+    patch
 }
 
 /// The relation of a twin sub-triangle (`Sub::twin`): `None` for one that is not a twin.
@@ -645,7 +685,7 @@ mod tests {
             on_both: vec![false; m.positions.len()],
             subs: [m.triangles.iter().map(|&v| sub(v, 0)).collect(), Vec::new()],
         };
-        let tables = sub.subs.each_ref().map(|s| EdgeTable::new(s));
+        let tables = sub.subs.each_ref().map(|s| EdgeTable::new(s, sub.positions.len()));
         let n = m.triangles.len();
         // A neighbour of triangle 0: it shares an edge.
         let shares_edge = |u: [u32; 3], w: [u32; 3]| u.iter().filter(|x| w.contains(x)).count() == 2;
@@ -684,7 +724,7 @@ mod tests {
     fn patches_stop_at_cut_edges_only() {
         // A strip of four triangles 0-1-2-3 along edges (1,2), (2,3), (3,4); the middle edge is cut.
         let subs = [sub([0, 1, 2], 0), sub([2, 1, 3], 0b100), sub([2, 3, 4], 0b001), sub([4, 3, 5], 0)];
-        let p = patches(&subs, &EdgeTable::new(&subs));
+        let p = patches(&subs, &EdgeTable::new(&subs, 6));
         assert_eq!(p[0], p[1]);
         assert_eq!(p[2], p[3]);
         assert_ne!(p[1], p[2]);
