@@ -481,15 +481,15 @@ fn repair_caps(
             on_uw.iter().filter_map(|&x| tris[x].iter().copied().find(|&v| v != u && v != w)).collect();
         opposite.sort_unstable();
         opposite.dedup();
-        let ring = |x: u32| -> Vec<u32> {
-            let mut r: Vec<u32> = vf
-                .get(&x)
-                .map_or(&[][..], |v| &v[..])
-                .iter()
-                .filter(|&&g| tris[g] != DEAD && tris[g].contains(&x))
-                .flat_map(|&g| tris[g])
-                .filter(|&v| v != x)
-                .collect();
+        // The neighbours of `x`, sorted (inline for the usual valence: no allocation).
+        let ring = |x: u32| -> SmallVec<[u32; 16]> {
+            let mut r: SmallVec<[u32; 16]> = SmallVec::new();
+            for &g in vf.get(&x).map_or(&[][..], |v| &v[..]) {
+                let t = tris[g];
+                if t != DEAD && t.contains(&x) {
+                    r.extend(t.into_iter().filter(|&v| v != x));
+                }
+            }
             r.sort_unstable();
             r.dedup();
             r
