@@ -193,7 +193,8 @@ fn settle_soft(
         .map(|&p| {
             let (s, group, _) = &soft[p];
             let mut e: Vec<(u32, u32)> = group.iter().flat_map(|&i| edges_of(sub.subs[*s][i as usize].v)).collect();
-            e.sort_unstable();
+            // Led by the lower vertex: a counting pass sorts them (as `sort_unstable` would).
+            crate::mesh::vertex_sort::sort_by_first_vertex(&mut e, |x| x.0);
             e.dedup();
             e
         })
@@ -344,7 +345,7 @@ fn reconcile_twin_regions(sub: &Subdivision, twins: [&[Vec<u32>]; 2], labels: &m
     }
     let keyed = |s: usize| -> Vec<(Vec<[u32; 2]>, Vec<bool>, usize)> {
         let mut v: Vec<_> = twins[s]
-            .iter()
+            .par_iter()
             .enumerate()
             .filter_map(|(g, group)| {
                 let b = boundary(&sub.subs[s], group)?;
@@ -354,7 +355,7 @@ fn reconcile_twin_regions(sub: &Subdivision, twins: [&[Vec<u32>]; 2], labels: &m
         v.sort();
         v
     };
-    let (ka, kb) = (keyed(0), keyed(1));
+    let (ka, kb) = rayon::join(|| keyed(0), || keyed(1));
     for (edges, dir_b, gb) in &kb {
         let lo = ka.partition_point(|x| x.0 < *edges);
         for (_, dir_a, ga) in ka[lo..].iter().take_while(|x| x.0 == *edges) {
