@@ -37,6 +37,9 @@ pub(crate) enum Label {
 /// regions reconciled ([`reconcile_twin_regions`]), then patches no exact test decided settled where
 /// the result does not close around them ([`settle_soft`]).
 pub(crate) fn label_both(sub: &Subdivision, solids: &[Solid; 2]) -> Result<[Vec<Label>; 2], BooleanError> {
+    if let Some(e) = too_large(sub.subs.each_ref().map(Vec::len), MAX_SUBS) {
+        return Err(e);
+    }
     let (a, b) = rayon::join(|| label(sub, 0, &solids[1]), || label(sub, 1, &solids[0]));
     let mut labels = [a.labels, b.labels];
     reconcile_twin_regions(sub, [&a.twins, &b.twins], &mut labels);
@@ -47,6 +50,13 @@ pub(crate) fn label_both(sub: &Subdivision, solids: &[Solid; 2]) -> Result<[Vec<
         .collect();
     settle_soft(sub, [&a.edges, &b.edges], &mut labels, soft)?;
     Ok(labels)
+}
+
+/// The error for sides of `lens` sub-triangles when one has more than `limit` (the edge tables pack a
+/// sub-triangle's index with [`HALF_FLAGS`] bits of flags into a u32: [`MAX_SUBS`]).
+fn too_large(lens: [usize; 2], limit: usize) -> Option<BooleanError> {
+    let most = lens[0].max(lens[1]);
+    (most > limit).then_some(BooleanError::TooLarge { sub_triangles: most, limit })
 }
 
 /// The labels of one side, and the patches later steps look at again.
@@ -397,6 +407,8 @@ const CROWD: usize = 16;
 /// Bits below the sub-triangle index in a half-edge of an [`EdgeTable`]: its edge's place `k` in the
 /// sub-triangle (two bits), the twin flag, the cut flag.
 const HALF_FLAGS: u32 = 4;
+/// The most sub-triangles one side may have: their indices fill the bits above [`HALF_FLAGS`].
+const MAX_SUBS: usize = (u32::MAX >> HALF_FLAGS) as usize;
 /// The half-edge is a cut.
 const HALF_CUT: u32 = 1;
 /// The half-edge's sub-triangle is a twin (`Sub::twin` non-zero): only then is its relation looked up.
@@ -729,5 +741,17 @@ mod tests {
         assert_eq!(p[0], p[1]);
         assert_eq!(p[2], p[3]);
         assert_ne!(p[1], p[2]);
+    }
+
+    #[test]
+    fn sides_beyond_what_a_half_edge_packs_are_refused() {
+        // The largest index with all flags set still fits a u32, one more would not.
+        assert_eq!((MAX_SUBS as u32) << HALF_FLAGS | ((1 << HALF_FLAGS) - 1), u32::MAX);
+        assert!(((MAX_SUBS as u64 + 1) << HALF_FLAGS) > u32::MAX as u64);
+        assert_eq!(too_large([10, 12], 12), None);
+        let e = too_large([13, 2], 12).expect("too large");
+        assert_eq!(e, BooleanError::TooLarge { sub_triangles: 13, limit: 12 });
+        assert!(e.is_bad_input());
+        assert!(e.to_string().contains("13 sub-triangles"), "{e}");
     }
 }

@@ -118,6 +118,15 @@ pub enum BooleanError {
         /// The vertex.
         vertex: usize,
     },
+    /// The operands cut one another into more sub-triangles on one side than the kernel's tables
+    /// index (far beyond what fits in memory for most machines).
+    #[error("the operands cut into {sub_triangles} sub-triangles on one side, beyond the limit of {limit}; use fewer segments")]
+    TooLarge {
+        /// Sub-triangles of the larger side.
+        sub_triangles: usize,
+        /// The most the kernel takes.
+        limit: usize,
+    },
     /// The caller asked the computation to stop (through the flag given to
     /// [`crate::boolean::boolean_n_cancellable`]); there is no result.
     #[error("the boolean was cancelled")]
