@@ -20,10 +20,10 @@
 //!   vertex ids are keyed by coordinates), points on an edge are ordered by their coordinates, an
 //!   interior point that rounds onto or beyond its triangle's edge becomes a point of that edge (for
 //!   both triangles of the edge), interior points of one triangle that place alike, points crowding
-//!   an edge's end within one quantum, and neighbours on an edge whose parameters quantise alike there
-//!   and that lie inside two triangles of the other input meeting at an edge (one edge crossing a
-//!   ridge twice within an ulp) are merged into one named point (`retriangulate`, `coplanar`,
-//!   `retriangulate/places`).
+//!   an edge's end within one quantum or whose parameter quantises onto it, and neighbours on an
+//!   edge whose parameters quantise alike there and that lie inside two triangles of the other input
+//!   meeting at an edge (one edge crossing a ridge twice within an ulp) are merged into one named
+//!   point (`retriangulate`, `coplanar`, `retriangulate/places`).
 //!   A merged point lies, on each input, where the places (vertex, edge or triangle) of the names it
 //!   joins meet — two edges of one fan at their vertex — so every triangle that held one of them holds
 //!   it; a merge is refused where the places do not meet. A point lying on an edge between the

@@ -243,9 +243,9 @@ pub(crate) fn subdivide(ops: &Operands, pairs: &[PairResult], near: [&[bool]; 2]
     }
     // Snap and merge until stable: interior points that round onto an edge become points of that
     // edge, interior points that place alike become one (`snap_to_edges`), points crowding an edge's
-    // end within one quantum become its corner (`edge_table`), neighbours on an edge that quantise
-    // alike there and lie in two triangles across an edge of the other side become one point of that
-    // edge (`places::alike_across_an_edge`), names rounding to one bit pattern are one point already
+    // end within one quantum or quantising onto it become its corner (`edge_table`), neighbours on an
+    // edge that quantise alike there and lie in two triangles across an edge of the other side become
+    // one point of that edge (`places::alike_across_an_edge`), names rounding to one bit pattern are one point already
     // (`Points::id`). A merged point lies where the places of the points it joins
     // meet (`places`), on both sides; a merge renames the point everywhere, so it can move other
     // points in turn. Usually no merge at all, rarely one round.
