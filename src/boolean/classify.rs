@@ -476,7 +476,7 @@ impl EdgeTable {
         }
     }
 
-    /// Sub-triangle · 4 + flags of every half-edge on edge `lo`–`hi` (`lo < hi`).
+    /// Sub-triangle · 16 + flags ([`HALF_FLAGS`]) of every half-edge on edge `lo`–`hi` (`lo < hi`).
     fn faces(&self, lo: u32, hi: u32) -> impl Iterator<Item = u32> + '_ {
         let mut b = self.bucket(lo);
         if b.len() > CROWD {
