@@ -67,28 +67,40 @@ pub(crate) fn assemble(
             materials.entry(*t).or_insert_with(|| mat.clone());
         }
     }
-    let (faces, tags, fresh, no_caps) = remove_caps(&sub.positions, faces, tags, fresh);
-    // Dropping faces makes no face collinear, so `no_caps` still holds after it.
-    let (faces, tags, fresh) = cancel_opposite_faces(faces, tags, fresh);
+    let (mut faces, tags, mut fresh, no_caps) = remove_caps(&sub.positions, faces, tags, fresh);
     let (positions, triangles) = compact(&sub.positions, &faces);
     let mut mesh = Mesh { positions, triangles, tags, normals: None, materials };
-    let check = |m: &Mesh| super::result_check::check_fresh_triangles(m, &fresh, axis);
-    // The usual case is a solid as it stands, and then the compact mesh is the result: its check runs
-    // alongside the test that it is one (whose serial parts would leave a thread idle). With a fresh
-    // face possibly collinear the check waits for that test (it then has seen every face well-shaped).
+    let check = |m: &Mesh, fresh: &[bool]| super::result_check::check_fresh_triangles(m, fresh, axis);
+    // The usual case: no faces cancel ([`opposite_faces`]) and the compact mesh is a solid as it stands,
+    // and then it is the result. Its check runs alongside both tests (their serial parts would leave a
+    // thread idle) and counts only when both hold. With a fresh face possibly collinear the check waits
+    // for them (it then has seen every face well-shaped). Dropping faces makes no face collinear, so
+    // `no_caps` still holds after it.
+    let mut tested = None;
     if no_caps {
-        let (solid, checked) = rayon::join(|| is_compact_solid(&mesh, &fresh, no_caps), || check(&mesh));
-        if solid {
+        let ((gone, solid), checked) = rayon::join(
+            || rayon::join(|| opposite_faces(&faces, &fresh), || is_compact_solid(&mesh, &fresh, no_caps)),
+            || check(&mesh, &fresh),
+        );
+        if gone.is_none() && solid {
             checked?;
             return Ok(mesh);
         }
-    } else if is_compact_solid(&mesh, &fresh, no_caps) {
-        check(&mesh)?;
+        tested = Some(gone);
+    }
+    // Not a solid as it stands without cancelling faces, when that was tested above.
+    let not_solid = matches!(tested, Some(None));
+    if let Some(gone) = tested.unwrap_or_else(|| opposite_faces(&faces, &fresh)) {
+        (faces, mesh.tags, fresh) = without_faces(&gone, faces, std::mem::take(&mut mesh.tags), fresh);
+        (mesh.positions, mesh.triangles) = compact(&sub.positions, &faces);
+    }
+    if !not_solid && is_compact_solid(&mesh, &fresh, no_caps) {
+        check(&mesh, &fresh)?;
         return Ok(mesh);
     }
     (mesh.positions, mesh.triangles) = split_nonmanifold(&sub.positions, &faces)?;
     check_result(&mesh)?;
-    check(&mesh)?;
+    check(&mesh, &fresh)?;
     Ok(mesh)
 }
 
@@ -136,7 +148,8 @@ fn is_compact_solid(m: &Mesh, fresh: &[bool], no_caps: bool) -> bool {
     solid && !flat
 }
 
-/// Drops pairs of kept faces with the same three vertices in opposite orientations. Such a pair bounds
+/// The pairs of kept faces with the same three vertices in opposite orientations, marked per face to be
+/// dropped (`None`: there are none, the usual case). Such a pair bounds
 /// no volume: as an oriented surface the two cancel, so the result without them is closed and
 /// oriented wherever it was, and the regularised solid is the same. The test is on vertex ids alone.
 /// Both cases so far come from slivers between surfaces that pass within rounding of each other,
@@ -146,12 +159,7 @@ fn is_compact_solid(m: &Mesh, fresh: &[bool], no_caps: bool) -> bool {
 /// can separate it from the real ring contact there. Seed 0xC0FFEE case 147 (difference): the pair
 /// is a closed component of its own, two triangles in one place. (The first of each orientation
 /// goes, in input order, so the result is deterministic.)
-#[allow(clippy::type_complexity)]
-fn cancel_opposite_faces(
-    faces: Vec<[u32; 3]>,
-    tags: Vec<SourceTag>,
-    fresh: Vec<bool>,
-) -> (Vec<[u32; 3]>, Vec<SourceTag>, Vec<bool>) {
+fn opposite_faces(faces: &[[u32; 3]], fresh: &[bool]) -> Option<Vec<bool>> {
     // The corners rotated to start at the smallest, the other two sorted; and whether they were.
     let key = |v: [u32; 3]| {
         let k = (0..3).min_by_key(|&k| v[k]).unwrap_or(0);
@@ -181,10 +189,18 @@ fn cancel_opposite_faces(
             any = true;
         }
     }
-    if !any {
-        return (faces, tags, fresh);
-    }
-    let kept = |f: &usize| !drop_face[*f];
+    any.then_some(drop_face)
+}
+
+/// `faces` and their `tags` and `fresh` flags without the faces marked in `gone`.
+#[allow(clippy::type_complexity)]
+fn without_faces(
+    gone: &[bool],
+    faces: Vec<[u32; 3]>,
+    tags: Vec<SourceTag>,
+    fresh: Vec<bool>,
+) -> (Vec<[u32; 3]>, Vec<SourceTag>, Vec<bool>) {
+    let kept = |f: &usize| !gone[*f];
     let pick = |n: usize| (0..n).filter(kept);
     (
         pick(faces.len()).map(|f| faces[f]).collect(),
@@ -384,6 +400,75 @@ fn remove_caps(
 /// A face removed by a repair.
 const DEAD: [u32; 3] = [u32::MAX; 3];
 
+/// Vertex → faces for [`repair_caps`]: the faces of its tables bucketed by corner in a counting pass
+/// (in face order), and the faces a repair gave a new corner appended per vertex. Entries go stale when
+/// a repair changes a face (it may no longer have that corner, or be [`DEAD`]) and are filtered on
+/// use; a face can be listed twice at a vertex it lost and regained.
+struct Fans {
+    /// `faces[start[v]..start[v + 1]]` had `v` as a corner when the tables were built.
+    start: Vec<u32>,
+    faces: Vec<u32>,
+    /// Faces that got `v` as a corner since (a few per repair).
+    extra: FxMap<u32, SmallVec<[usize; 4]>>,
+}
+
+impl Fans {
+    /// The fans of `faces` (indices into `tris`) at the `nv` vertices.
+    fn new(nv: usize, tris: &[[u32; 3]], faces: &[u32]) -> Fans {
+        let mut start = vec![0u32; nv + 1];
+        for &f in faces {
+            for v in tris[f as usize] {
+                start[v as usize + 1] += 1;
+            }
+        }
+        for v in 0..nv {
+            start[v + 1] += start[v];
+        }
+        let mut next = start.clone();
+        let mut out = vec![0u32; 3 * faces.len()];
+        for &f in faces {
+            for v in tris[f as usize] {
+                out[next[v as usize] as usize] = f;
+                next[v as usize] += 1;
+            }
+        }
+        Fans { start, faces: out, extra: FxMap::default() }
+    }
+
+    /// Every entry at `v`, stale ones included, in the order they were added.
+    fn of(&self, v: u32) -> impl Iterator<Item = usize> + '_ {
+        let built = match (self.start.get(v as usize), self.start.get(v as usize + 1)) {
+            (Some(&a), Some(&b)) => &self.faces[a as usize..b as usize],
+            _ => &[],
+        };
+        let extra = self.extra.get(&v).map_or(&[][..], |e| &e[..]);
+        built.iter().map(|&f| f as usize).chain(extra.iter().copied())
+    }
+
+    /// Entries at `v` (an upper bound on its fan's size).
+    fn len(&self, v: u32) -> usize {
+        let built = self.start.get(v as usize + 1).zip(self.start.get(v as usize)).map_or(0, |(b, a)| (b - a) as usize);
+        built + self.extra.get(&v).map_or(0, |e| e.len())
+    }
+
+    /// Face `f` got `v` as a corner.
+    fn add(&mut self, v: u32, f: usize) {
+        self.extra.entry(v).or_default().push(f);
+    }
+
+    /// The faces that have edge `u`–`w` now, each once, in the order of (`stamp`, index): the fan of
+    /// the end with fewer entries holds them all (a face has both ends as corners), and a short one is
+    /// scanned (a cap fan's centre has thousands).
+    fn on_edge(&self, tris: &[[u32; 3]], stamp: &[u32], u: u32, w: u32) -> SmallVec<[usize; 4]> {
+        let x = if self.len(u) <= self.len(w) { u } else { w };
+        let mut on: SmallVec<[usize; 4]> =
+            self.of(x).filter(|&g| tris[g] != DEAD && tris[g].contains(&u) && tris[g].contains(&w)).collect();
+        on.sort_unstable_by_key(|&g| (stamp[g], g));
+        on.dedup();
+        on
+    }
+}
+
 /// One round of [`remove_caps`] over the faces `caps`: the faces it changed (empty: nothing changed).
 /// With `corners`, the edge and fan tables hold only the faces with a corner marked there, which is
 /// every face on an edge or at a vertex the repair of a cap looks up as long as every corner of the
@@ -401,23 +486,20 @@ fn repair_caps(
     micro2: f64,
 ) -> Option<Vec<usize>> {
     let p = |i: u32| pos[i as usize];
-    let key = |u: u32, w: u32| (u.min(w), u.max(w));
     let marked = |v: u32| corners.is_none_or(|c| c[v as usize]);
     let in_tables = |t: &[u32; 3]| *t != DEAD && t.iter().any(|&v| marked(v));
-    let faces: Vec<usize> = (0..tris.len()).into_par_iter().filter(|&f| in_tables(&tris[f])).collect();
-    // Faces inline (an edge has two, a vertex about six): no allocation per entry. Sized once: about
-    // 3/2 edges and 1/2 vertex per face, and a few repairs' new entries.
-    let room = faces.len() * 2 + 16;
-    let mut edges: FxMap<(u32, u32), SmallVec<[usize; 2]>> = FxMap::with_capacity_and_hasher(room, Default::default());
-    // Vertex → faces; entries may go stale after a repair and are filtered on use.
-    let mut vf: FxMap<u32, SmallVec<[usize; 8]>> = FxMap::with_capacity_and_hasher(room / 2, Default::default());
-    for f in faces {
-        let t = &tris[f];
-        for k in 0..3 {
-            edges.entry(key(t[k], t[(k + 1) % 3])).or_default().push(f);
-            vf.entry(t[k]).or_default().push(f);
-        }
-    }
+    let faces: Vec<u32> = (0..tris.len() as u32).into_par_iter().filter(|&f| in_tables(&tris[f as usize])).collect();
+    let mut fans = Fans::new(pos.len(), tris, &faces);
+    drop(faces);
+    // When each face last got its current corners (0: never in this round). The faces on an edge are
+    // taken in the order of (stamp, index): the order in which they came onto the edge, as a list per
+    // edge kept up to date through the repairs would hold them; `other` takes the first.
+    let mut stamp: Vec<u32> = vec![0; tris.len()];
+    let mut clock = 0u32;
+    let mut tick = |stamp: &mut Vec<u32>, f: usize| {
+        clock += 1;
+        stamp[f] = clock;
+    };
     let mut touched: Vec<usize> = Vec::new();
     for &f in caps {
         let t = tris[f];
@@ -433,33 +515,22 @@ fn repair_caps(
         let s = (0..3).min_by(|&i, &j| len(i).total_cmp(&len(j))).unwrap_or(0);
         let micro = len(s) <= micro2;
         let other = |u: u32, w: u32, not: usize| -> Option<usize> {
-            edges.get(&key(u, w)).and_then(|fs| fs.iter().copied().find(|&g| g != not && tris[g] != DEAD))
+            fans.on_edge(tris, &stamp, u, w).into_iter().find(|&g| g != not)
         };
         if let Some(g) = other(a, c, f).filter(|_| !micro) {
             let tg = tris[g];
             if let Some(d) = tg.iter().copied().find(|&v| v != a && v != c) {
-                let b_d_exists = edges.get(&key(b, d)).is_some_and(|v| v.iter().any(|&x| tris[x] != DEAD));
+                let b_d_exists = !fans.on_edge(tris, &stamp, b, d).is_empty();
                 if d != b && !b_d_exists {
-                    let (n1, n2) = ([c, b, d], [b, a, d]);
-                    for (old, face) in [(t, f), (tg, g)] {
-                        for i in 0..3 {
-                            if let Some(v) = edges.get_mut(&key(old[i], old[(i + 1) % 3])) {
-                                v.retain(|x| *x != face);
-                            }
-                        }
-                    }
-                    tris[f] = n1;
-                    tris[g] = n2;
+                    tris[f] = [c, b, d];
+                    tris[g] = [b, a, d];
                     fresh[f] = true;
                     fresh[g] = true;
-                    vf.entry(d).or_default().push(f);
-                    vf.entry(b).or_default().push(g);
+                    fans.add(d, f);
+                    fans.add(b, g);
                     tags[f] = tags[g];
-                    for (new, face) in [(n1, f), (n2, g)] {
-                        for i in 0..3 {
-                            edges.entry(key(new[i], new[(i + 1) % 3])).or_default().push(face);
-                        }
-                    }
+                    tick(&mut stamp, f);
+                    tick(&mut stamp, g);
                     touched.extend([f, g]);
                     continue;
                 }
@@ -470,8 +541,7 @@ fn repair_caps(
             continue;
         }
         let (u, w) = (t[s].max(t[(s + 1) % 3]), t[s].min(t[(s + 1) % 3]));
-        let on_uw: Vec<usize> =
-            edges.get(&key(u, w)).map_or(Vec::new(), |v| v.iter().copied().filter(|&x| tris[x] != DEAD).collect());
+        let on_uw = fans.on_edge(tris, &stamp, u, w);
         // Usually two faces; more where two names rounded onto one point on different edges of
         // one fan (a sub-ulp wedge folded shut): collapsing removes the whole folded fan.
         if on_uw.len() < 2 {
@@ -484,7 +554,7 @@ fn repair_caps(
         // The neighbours of `x`, sorted (inline for the usual valence: no allocation).
         let ring = |x: u32| -> SmallVec<[u32; 16]> {
             let mut r: SmallVec<[u32; 16]> = SmallVec::new();
-            for &g in vf.get(&x).map_or(&[][..], |v| &v[..]) {
+            for g in fans.of(x) {
                 let t = tris[g];
                 if t != DEAD && t.contains(&x) {
                     r.extend(t.into_iter().filter(|&v| v != x));
@@ -499,29 +569,20 @@ fn repair_caps(
         if common != opposite {
             continue;
         }
-        let around: Vec<usize> = vf
-            .get(&u)
-            .map_or(Vec::new(), |v| v.iter().copied().filter(|&g| tris[g] != DEAD && tris[g].contains(&u)).collect());
+        // Every live entry, duplicates included: a face listed twice is rewritten twice, the second
+        // time to itself, and comes onto its edges again (as the per-edge lists this replaces had it).
+        let around: Vec<usize> = fans.of(u).filter(|&g| tris[g] != DEAD && tris[g].contains(&u)).collect();
         for g in around {
-            let old = tris[g];
-            for i in 0..3 {
-                if let Some(v) = edges.get_mut(&key(old[i], old[(i + 1) % 3])) {
-                    v.retain(|x| *x != g);
-                }
-            }
             if on_uw.contains(&g) {
                 tris[g] = DEAD;
                 touched.push(g);
                 continue;
             }
-            let new = old.map(|v| if v == u { w } else { v });
-            tris[g] = new;
+            tris[g] = tris[g].map(|v| if v == u { w } else { v });
             touched.push(g);
             fresh[g] = true;
-            for i in 0..3 {
-                edges.entry(key(new[i], new[(i + 1) % 3])).or_default().push(g);
-            }
-            vf.entry(w).or_default().push(g);
+            tick(&mut stamp, g);
+            fans.add(w, g);
         }
     }
     Some(touched)
@@ -787,7 +848,12 @@ mod tests {
         faces.push(t);
         let n = faces.len();
         let tags: Vec<SourceTag> = (0..n as u32).map(SourceTag).collect();
-        let (f, tg, fr) = cancel_opposite_faces(faces.clone(), tags.clone(), vec![true; n]);
+        let cancel =
+            |faces: &Vec<[u32; 3]>, tags: &Vec<SourceTag>, fresh: Vec<bool>| match opposite_faces(faces, &fresh) {
+                Some(gone) => without_faces(&gone, faces.clone(), tags.clone(), fresh),
+                None => (faces.clone(), tags.clone(), fresh),
+            };
+        let (f, tg, fr) = cancel(&faces, &tags, vec![true; n]);
         assert_eq!(f, [&faces[1..n - 2], &[t]].concat());
         assert_eq!(tg, [&tags[1..n - 2], &[SourceTag(n as u32 - 1)]].concat());
         assert_eq!(fr.len(), n - 2);
@@ -795,6 +861,6 @@ mod tests {
         let mut fresh = vec![true; n];
         fresh[0] = false;
         fresh[n - 1] = false;
-        assert_eq!(cancel_opposite_faces(faces.clone(), tags, fresh).0, faces);
+        assert_eq!(opposite_faces(&faces, &fresh), None);
     }
 }

@@ -269,17 +269,22 @@ fn solve(a: &Mesh, b: &Mesh, op: Op, cancel: Option<&AtomicBool>) -> Result<Mesh
     let axis = frame::common_axis(a, b);
     let candidates = broadphase::candidate_pairs(a, b, axis.as_ref());
     check_cancel(cancel)?;
-    // Once cancelled, the remaining pairs are skipped (rayon cannot stop a collect early).
-    let pairs: Vec<PairResult> = candidates
-        .par_iter()
-        .filter_map(|&(x, y)| check_cancel(cancel).ok().and_then(|()| intersect::intersect_pair(&ops, x, y)))
-        .collect();
+    // The vertex marks and the operands' point-in-solid preparation need only the candidates and the
+    // operands: they run beside the intersections (one serial pass while the other threads intersect).
+    let (pairs, (near, solids)) = rayon::join(
+        || -> Vec<PairResult> {
+            // Once cancelled, the remaining pairs are skipped (rayon cannot stop a collect early).
+            candidates
+                .par_iter()
+                .filter_map(|&(x, y)| check_cancel(cancel).ok().and_then(|()| intersect::intersect_pair(&ops, x, y)))
+                .collect()
+        },
+        || (near_vertices(a, b, &candidates), [solid::Solid::new(a), solid::Solid::new(b)]),
+    );
     check_cancel(cancel)?;
-    let near = near_vertices(a, b, &candidates);
     drop(candidates);
     let sub = retriangulate::subdivide(&ops, &pairs, [&near[0], &near[1]])?;
     check_cancel(cancel)?;
-    let solids = [solid::Solid::new(a), solid::Solid::new(b)];
     // The two sides are independent, and much of each is one thread's work (patches).
     let [la, lb] = classify::label_both(&sub, &solids)?;
     check_cancel(cancel)?;
