@@ -48,7 +48,7 @@ pub(crate) fn label_both(sub: &Subdivision, solids: &[Solid; 2]) -> Result<[Vec<
         .enumerate()
         .flat_map(|(s, u)| u.into_iter().map(move |(g, e)| (s, g, e)))
         .collect();
-    settle_soft(sub, [&a.edges, &b.edges], &mut labels, soft)?;
+    settle_soft(sub, [&a.edges, &b.edges], [&a.across, &b.across], &mut labels, soft)?;
     Ok(labels)
 }
 
@@ -71,13 +71,15 @@ struct SideLabels {
     soft: Vec<(Vec<u32>, Option<BooleanError>)>,
     /// The side's edges, for [`settle_soft`].
     edges: EdgeTable,
+    /// The neighbours across joining edges ([`patches`]), for [`settle_soft`].
+    across: Vec<u32>,
 }
 
 /// One label per sub-triangle of side `side`, tested against the other operand `other`.
 fn label(sub: &Subdivision, side: usize, other: &Solid) -> SideLabels {
     let subs = &sub.subs[side];
     let edges = EdgeTable::new(subs, sub.positions.len());
-    let patch_of = patches(subs, &edges);
+    let (patch_of, across) = patches(subs, &edges);
     // Sub-triangles grouped by patch by counting (a patch's id is its smallest sub-triangle, so groups
     // come in order of their first sub-triangle, each listing its sub-triangles in order).
     let mut start = vec![0u32; subs.len() + 1];
@@ -122,7 +124,7 @@ fn label(sub: &Subdivision, side: usize, other: &Solid) -> SideLabels {
         .filter(|g| twin_region_candidate(sub, subs, g))
         .map(|g| g.iter().map(|x| x.1).collect())
         .collect();
-    SideLabels { labels: out, twins, soft, edges }
+    SideLabels { labels: out, twins, soft, edges, across }
 }
 
 /// At most this many soft patches are settled together (4^n label choices).
@@ -137,10 +139,12 @@ const SETTLE_MAX: usize = 6;
 /// patches on such edges (at most [`SETTLE_MAX`]) take the labels that close all their edges for all
 /// three operations, changing as few of them as possible (first in the order inside, outside,
 /// coplanar-same, -opposite). Exact labels never change. A patch no test decided keeps its error when
-/// nothing closes.
+/// nothing closes. Each soft group is a whole patch of its side; `across` gives the sides' neighbours
+/// across joining edges ([`patches`]).
 fn settle_soft(
     sub: &Subdivision,
     tables: [&EdgeTable; 2],
+    across: [&[u32]; 2],
     labels: &mut [Vec<Label>; 2],
     soft: Vec<(usize, Vec<u32>, Option<BooleanError>)>,
 ) -> Result<(), BooleanError> {
@@ -181,14 +185,34 @@ fn settle_soft(
         };
         labels[s][x] == labels[s][y] && runs(x) != runs(y) && tables[1 - s].faces(lo, hi).next().is_none()
     };
+    // `inner` for edge `k` of sub-triangle `i` when it joins `i` to `j` in a patch ([`patches`]): the
+    // edge's only two faces in its side's table are then known, `i` runs it from `v[k]` to `v[k + 1]`,
+    // and only `j`'s direction and the other side's table are left to look at.
+    let joined = |labels: &[Vec<Label>; 2], s: usize, i: usize, j: usize, u: u32, w: u32| {
+        let v = sub.subs[s][j].v;
+        let j_runs = (0..3).any(|k| v[k] == u && v[(k + 1) % 3] == w);
+        let (lo, hi) = key(u, w);
+        labels[s][i] == labels[s][j] && !j_runs && tables[1 - s].faces(lo, hi).next().is_none()
+    };
     // Soft patches can be large (bands of sub-triangles between two cuts): their edges are looked at
-    // in parallel, and only whether one is open counts.
+    // in parallel, and only whether one is open counts. An edge joining two sub-triangles of the patch
+    // is looked at from the lower one only (whether it is open does not depend on the side it is seen
+    // from, and both are in the group).
     let is_open = |(s, group, _): &(usize, Vec<u32>, Option<BooleanError>)| {
+        let s = *s;
         group.par_iter().with_min_len(1024).any(|&i| {
-            let v = sub.subs[*s][i as usize].v;
+            let v = sub.subs[s][i as usize].v;
             (0..3).any(|k| {
                 let (u, w) = (v[k], v[(k + 1) % 3]);
-                !inner(labels, *s, u, w) && !closes(labels, key(u, w))
+                let j = across[s][3 * i as usize + k];
+                let inside = if j == NO_SUB {
+                    inner(labels, s, u, w)
+                } else if j < i {
+                    return false;
+                } else {
+                    joined(labels, s, i as usize, j as usize, u, w)
+                };
+                !inside && !closes(labels, key(u, w))
             })
         })
     };
@@ -487,15 +511,17 @@ impl EdgeTable {
     }
 }
 
-/// Patch id (its smallest sub-triangle) for every sub-triangle (`edges`: their table). An edge joins its
-/// two sub-triangles when it has exactly two half-edges, neither a cut.
+/// Patch id (its smallest sub-triangle) for every sub-triangle (`edges`: their table), and the
+/// neighbour across each edge (slot `3 · i + k` for edge `k` of sub-triangle `i`; [`NO_SUB`] where the
+/// edge joins none). An edge joins its two sub-triangles when it has exactly two half-edges, neither a
+/// cut.
 ///
 /// Each sub-triangle's neighbours across its joining edges are listed first (three slots); then
 /// patches are filled one at a time from their first sub-triangle in index order, which is thus the
 /// smallest (the ids are those of a union–find whose smaller root wins, at a few steps per
 /// sub-triangle).
-fn patches(subs: &[Sub], edges: &EdgeTable) -> Vec<u32> {
-    const NONE: u32 = u32::MAX;
+fn patches(subs: &[Sub], edges: &EdgeTable) -> (Vec<u32>, Vec<u32>) {
+    const NONE: u32 = NO_SUB;
     // Twins (see `retriangulate::mark_twins`) are on both surfaces whatever their neighbours are:
     // a patch stops where twins begin. Without the twin flag on either half-edge both relations are 0.
     let twin = |x: u32| subs[(x >> HALF_FLAGS) as usize].twin;
@@ -531,8 +557,11 @@ fn patches(subs: &[Sub], edges: &EdgeTable) -> Vec<u32> {
             }
         }
     }
-    patch
+    (patch, across)
 }
+
+/// No sub-triangle (in `patches`' neighbour slots: the edge joins none).
+const NO_SUB: u32 = u32::MAX;
 
 /// The relation of a twin sub-triangle (`Sub::twin`): `None` for one that is not a twin.
 fn twin_label(twin: u8) -> Option<Label> {
@@ -691,25 +720,40 @@ mod tests {
     #[test]
     fn soft_patches_take_the_labels_that_close_the_result_and_exact_ones_never_change() {
         use Label::*;
-        // A cube on side A, nothing on side B; every face outside B, so every result closes.
+        // A cube on side A, nothing on side B; every face outside B, so every result closes. Triangle 0
+        // and a neighbour `next` (sharing an edge) are cut all round: each is a patch of its own, and
+        // the other ten are one patch `rest` (soft groups are whole patches, as `label` makes them).
         let m = crate::mesh::test_shapes::cube(1.0);
+        let n = m.triangles.len();
+        let shares_edge = |u: [u32; 3], w: [u32; 3]| u.iter().filter(|x| w.contains(x)).count() == 2;
+        let next = (1..n).find(|&j| shares_edge(m.triangles[0], m.triangles[j])).expect("a neighbour") as u32;
+        let cut = |i: usize| if i == 0 || i == next as usize { 0b111 } else { 0 };
         let sub = Subdivision {
             positions: m.positions.clone(),
             on_both: vec![false; m.positions.len()],
-            subs: [m.triangles.iter().map(|&v| sub(v, 0)).collect(), Vec::new()],
+            subs: [m.triangles.iter().enumerate().map(|(i, &v)| sub(v, cut(i))).collect(), Vec::new()],
         };
         let tables = sub.subs.each_ref().map(|s| EdgeTable::new(s, sub.positions.len()));
-        let n = m.triangles.len();
-        // A neighbour of triangle 0: it shares an edge.
-        let shares_edge = |u: [u32; 3], w: [u32; 3]| u.iter().filter(|x| w.contains(x)).count() == 2;
-        let next = (1..n).find(|&j| shares_edge(m.triangles[0], m.triangles[j])).expect("a neighbour") as u32;
+        let (patch_of, across) = patches(&sub.subs[0], &tables[0]);
+        let rest: Vec<u32> = (1..n as u32).filter(|&i| i != next).collect();
+        assert!(rest.iter().all(|&i| patch_of[i as usize] == rest[0]) && patch_of[next as usize] == next);
         let error = || BooleanError::Internal("no test point decided".into());
+        let settle = |labels: &mut [Vec<Label>; 2], soft: Vec<(usize, Vec<u32>, Option<BooleanError>)>| {
+            settle_soft(&sub, [&tables[0], &tables[1]], [&across[..], &[]], labels, soft)
+        };
 
         // Triangle 0 soft and misled (inside): the union would lose it. It takes the label that
         // closes every edge for all three operations.
         let mut labels = [vec![Outside; n], Vec::new()];
         labels[0][0] = Inside;
-        settle_soft(&sub, [&tables[0], &tables[1]], &mut labels, vec![(0, vec![0], None)]).expect("settled");
+        settle(&mut labels, vec![(0, vec![0], None)]).expect("settled");
+        assert!(labels[0].iter().all(|&l| l == Outside), "{:?}", labels[0]);
+        // So does a large patch (its inner edges seen through `patches`' joins) between exact ones.
+        let mut labels = [vec![Outside; n], Vec::new()];
+        for &i in &rest {
+            labels[0][i as usize] = Inside;
+        }
+        settle(&mut labels, vec![(0, rest.clone(), None)]).expect("settled");
         assert!(labels[0].iter().all(|&l| l == Outside), "{:?}", labels[0]);
 
         // Triangle 0 decided by an exact test (not soft), wrongly for the sake of the test, and its
@@ -718,18 +762,15 @@ mod tests {
         let mut labels = [vec![Outside; n], Vec::new()];
         labels[0][0] = Inside;
         let before = labels.clone();
-        settle_soft(&sub, [&tables[0], &tables[1]], &mut labels, vec![(0, vec![next], None)])
-            .expect("no error to report");
+        settle(&mut labels, vec![(0, vec![next], None)]).expect("no error to report");
         assert_eq!(labels, before);
-        let e =
-            settle_soft(&sub, [&tables[0], &tables[1]], &mut labels, vec![(0, vec![next], Some(error()))]).unwrap_err();
+        let e = settle(&mut labels, vec![(0, vec![next], Some(error()))]).unwrap_err();
         assert_eq!(e, error());
         assert_eq!(labels, before);
 
-        // A soft patch whose edges close already is left as it is.
+        // Soft patches whose edges close already are left as they are.
         let mut labels = [vec![Outside; n], Vec::new()];
-        settle_soft(&sub, [&tables[0], &tables[1]], &mut labels, vec![(0, vec![0, next], Some(error()))])
-            .expect("closed already");
+        settle(&mut labels, vec![(0, vec![0], Some(error())), (0, rest, Some(error()))]).expect("closed already");
         assert!(labels[0].iter().all(|&l| l == Outside));
     }
 
@@ -737,7 +778,9 @@ mod tests {
     fn patches_stop_at_cut_edges_only() {
         // A strip of four triangles 0-1-2-3 along edges (1,2), (2,3), (3,4); the middle edge is cut.
         let subs = [sub([0, 1, 2], 0), sub([2, 1, 3], 0b100), sub([2, 3, 4], 0b001), sub([4, 3, 5], 0)];
-        let p = patches(&subs, &EdgeTable::new(&subs, 6));
+        let (p, across) = patches(&subs, &EdgeTable::new(&subs, 6));
+        // Sub-triangle 1's edge 0 (2–1) joins sub-triangle 0; its edge 1 (1–3) has one face, edge 2 is the cut.
+        assert_eq!(across[3..6], [0, NO_SUB, NO_SUB]);
         assert_eq!(p[0], p[1]);
         assert_eq!(p[2], p[3]);
         assert_ne!(p[1], p[2]);
