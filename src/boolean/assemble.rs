@@ -168,7 +168,9 @@ fn opposite_faces(faces: &[[u32; 3]], fresh: &[bool]) -> Option<Vec<bool>> {
     };
     // Only fresh faces: an input triangle passed through with its input corners has no copy on the
     // other side (a coinciding face of the other operand would have cut it).
-    let mut keyed: Vec<([u32; 3], bool, u32)> = faces
+    // (key, whether it was sorted already, face)
+    type Keyed = ([u32; 3], bool, u32);
+    let mut keyed: Vec<Keyed> = faces
         .iter()
         .enumerate()
         .filter(|&(f, _)| fresh[f])
@@ -182,7 +184,7 @@ fn opposite_faces(faces: &[[u32; 3]], fresh: &[bool]) -> Option<Vec<bool>> {
     let mut drop_face = vec![false; faces.len()];
     let mut any = false;
     for g in keyed.chunk_by(|x, y| x.0 == y.0).filter(|g| g.len() > 1) {
-        let (down, up): (Vec<&([u32; 3], bool, u32)>, Vec<_>) = g.iter().partition(|x| !x.1);
+        let (down, up): (Vec<&Keyed>, Vec<_>) = g.iter().partition(|x| !x.1);
         for (x, y) in down.iter().zip(&up) {
             drop_face[x.2 as usize] = true;
             drop_face[y.2 as usize] = true;
