@@ -10,10 +10,19 @@
 //! `D·((s−r)×(q−p)) = (n_A·(s−r))(n_B·(q−p))`, whose sign is `σ_x σ_y`). So both the endpoints and their
 //! order are exact, and each new point is *named* by its cause (see [`Name`]); its coordinates are
 //! computed later, once per name, by [`Name::position`].
+//!
+//! Such comparisons are close calls where the operands are coaxial: the intersection curve of two
+//! coaxial revolved surfaces passes (up to the rounding of `r·cos θ`) through the meridian edges of
+//! both, and the two edges' lines are an ulp off coplanar, so the floating filter of `orient3d` fails and
+//! its exact expansion runs (on the 2048-segment coaxial revolve: one of the four comparisons of every
+//! pair, half of this stage's instructions). The same two edges are compared by the up to four pairs
+//! around them, so [`intersect_pairs`] keeps those exact signs ([`Memo`]) for a run of candidates.
 
 use glam::DVec3;
+use rayon::prelude::*;
 
 use super::coplanar;
+use super::retriangulate::FxMap;
 use crate::geom::orient3d;
 use crate::mesh::Mesh;
 
@@ -284,12 +293,13 @@ impl Feature {
 }
 
 /// An end of a triangle's interval on `L`: the crossing of line `p q` with the other plane, `p` strictly on
-/// side `sigma` of it.
+/// side `sigma` of it. `id` holds the vertex indices of `p` and `q` (the key of [`Memo`]).
 #[derive(Clone, Copy, Debug)]
 struct End {
     feature: Feature,
     p: DVec3,
     q: DVec3,
+    id: [u32; 2],
     sigma: i32,
 }
 
@@ -302,9 +312,10 @@ struct Interval {
     interior: Feature,
 }
 
-/// The interval of triangle `p` (corner signs `s` against the other plane); `None` never happens for the
-/// sign patterns the caller passes (not all equal, not all zero), but is kept for safety.
-fn interval(p: &[DVec3; 3], s: &[i32; 3]) -> Option<Interval> {
+/// The interval of triangle `p` (corner indices `ix`, corner signs `s` against the other plane); `None`
+/// never happens for the sign patterns the caller passes (not all equal, not all zero), but is kept for
+/// safety.
+fn interval(p: &[DVec3; 3], ix: &[u32; 3], s: &[i32; 3]) -> Option<Interval> {
     let zeros = s.iter().filter(|&&x| x == 0).count();
     let next = |k: usize| (k + 1) % 3;
     let prev = |k: usize| (k + 2) % 3;
@@ -314,7 +325,13 @@ fn interval(p: &[DVec3; 3], s: &[i32; 3]) -> Option<Interval> {
             for k in 0..3 {
                 let (a, b) = (s[k], s[next(k)]);
                 if a != b {
-                    let e = End { feature: Feature::Edge(k as u8), p: p[k], q: p[next(k)], sigma: a };
+                    let e = End {
+                        feature: Feature::Edge(k as u8),
+                        p: p[k],
+                        q: p[next(k)],
+                        id: [ix[k], ix[next(k)]],
+                        sigma: a,
+                    };
                     if a < 0 {
                         start = Some(e);
                     } else {
@@ -327,11 +344,18 @@ fn interval(p: &[DVec3; 3], s: &[i32; 3]) -> Option<Interval> {
         1 => {
             let k = s.iter().position(|&x| x == 0)?;
             let (sp, sn) = (s[prev(k)], s[next(k)]);
-            let vertex = End { feature: Feature::Vertex(k as u8), p: p[next(k)], q: p[k], sigma: sn };
+            let vertex =
+                End { feature: Feature::Vertex(k as u8), p: p[next(k)], q: p[k], id: [ix[next(k)], ix[k]], sigma: sn };
             if sp == sn {
                 return Some(Interval { start: vertex, end: vertex, interior: Feature::Face });
             }
-            let edge = End { feature: Feature::Edge(next(k) as u8), p: p[next(k)], q: p[prev(k)], sigma: sn };
+            let edge = End {
+                feature: Feature::Edge(next(k) as u8),
+                p: p[next(k)],
+                q: p[prev(k)],
+                id: [ix[next(k)], ix[prev(k)]],
+                sigma: sn,
+            };
             if sp < 0 {
                 Some(Interval { start: vertex, end: edge, interior: Feature::Face })
             } else {
@@ -341,7 +365,8 @@ fn interval(p: &[DVec3; 3], s: &[i32; 3]) -> Option<Interval> {
         2 => {
             let m = s.iter().position(|&x| x != 0)?;
             let k = next(m);
-            let at = |v: usize| End { feature: Feature::Vertex(v as u8), p: p[m], q: p[v], sigma: s[m] };
+            let at =
+                |v: usize| End { feature: Feature::Vertex(v as u8), p: p[m], q: p[v], id: [ix[m], ix[v]], sigma: s[m] };
             let (start, end) = if s[m] > 0 { (at(next(k)), at(k)) } else { (at(k), at(next(k))) };
             Some(Interval { start, end, interior: Feature::Edge(k as u8) })
         }
@@ -350,8 +375,98 @@ fn interval(p: &[DVec3; 3], s: &[i32; 3]) -> Option<Interval> {
 }
 
 /// `sign((y − x)·D)` for an end `x` of A and an end `y` of B.
-fn cmp(x: &End, y: &End) -> i32 {
-    orient3d(x.p, x.q, y.p, y.q).as_i32() * x.sigma * y.sigma
+fn cmp(x: &End, y: &End, memo: &mut Memo) -> i32 {
+    memo.orient3d(x, y) * x.sigma * y.sigma
+}
+
+/// Candidate pairs per [`Memo`]: the pairs come sorted by A triangle, and the pairs around one
+/// (A edge, B edge) are those of the two A triangles beside it, a few dozen positions apart in the
+/// coaxial revolves' order (most repeats fall in one run; a run per thread is what keeps it exact and
+/// lock-free).
+const MEMO_RUN: usize = 1024;
+
+/// The exact signs of `orient3d(p, q, r, s)` for an A edge line `p q` and a B edge line `r s` that the
+/// floating filter could not settle, by the lines' sorted vertex indices (the determinant changes sign
+/// when either pair is swapped, so one entry serves both orders).
+#[derive(Default)]
+pub(crate) struct Memo {
+    signs: FxMap<(u64, u64), i8>,
+}
+
+/// Shewchuk's `o3derrboundA`, `(7 + 56ε)ε` with `ε = 2⁻⁵³`.
+const O3D_ERR_A: f64 = (7.0 + 56.0 * (f64::EPSILON / 2.0)) * (f64::EPSILON / 2.0);
+
+impl Memo {
+    /// `orient3d(x.p, x.q, y.p, y.q)` as `-1, 0, 1`, exactly: [`filtered`], else the exact predicate,
+    /// once per pair of lines in this memo.
+    fn orient3d(&mut self, x: &End, y: &End) -> i32 {
+        let (pa, pb, pc, pd) = (x.p, x.q, y.p, y.q);
+        if let Some(s) = filtered(pa, pb, pc, pd) {
+            return s;
+        }
+        let line = |id: [u32; 2]| {
+            let (lo, hi) = (id[0].min(id[1]), id[0].max(id[1]));
+            ((lo as u64) << 32 | hi as u64, id[0] > id[1])
+        };
+        let ((ka, fa), (kb, fb)) = (line(x.id), line(y.id));
+        let flip = if fa != fb { -1 } else { 1 };
+        let s = *self.signs.entry((ka, kb)).or_insert_with(|| (orient3d(pa, pb, pc, pd).as_i32() * flip) as i8);
+        s as i32 * flip
+    }
+}
+
+/// The sign of [`crate::geom::orient3d`]`(pa, pb, pc, pd)` as `-1, 0, 1`, exactly: [`filtered`], else
+/// the exact predicate.
+#[inline]
+fn orient(pa: DVec3, pb: DVec3, pc: DVec3, pd: DVec3) -> i32 {
+    filtered(pa, pb, pc, pd).unwrap_or_else(|| orient3d(pa, pb, pc, pd).as_i32())
+}
+
+/// The floating stage of Shewchuk's adaptive `orient3d`, the same operations in the same order as
+/// `robust::orient3d`'s, so it decides exactly where that one does and gives its sign: when `|det|`
+/// exceeds `o3derrboundA · permanent`, his proven bound on the error of this evaluation (proven for
+/// products clear of underflow; overflow cannot happen below the kernel's `MAX_COORDINATE`), `det` has
+/// the sign of the exact determinant. Otherwise `None` (a zero or a close call), for the exact predicate. Inline, and before `crate::geom::orient3d`'s
+/// shortcuts for exact zeros (they cannot apply when the filter decides): most of the kernel's signs
+/// are clear, and the call with those tests was a third of this stage's instructions.
+#[inline]
+fn filtered(pa: DVec3, pb: DVec3, pc: DVec3, pd: DVec3) -> Option<i32> {
+    let (adx, bdx, cdx) = (pa.x - pd.x, pb.x - pd.x, pc.x - pd.x);
+    let (ady, bdy, cdy) = (pa.y - pd.y, pb.y - pd.y, pc.y - pd.y);
+    let (adz, bdz, cdz) = (pa.z - pd.z, pb.z - pd.z, pc.z - pd.z);
+    let (bdxcdy, cdxbdy) = (bdx * cdy, cdx * bdy);
+    let (cdxady, adxcdy) = (cdx * ady, adx * cdy);
+    let (adxbdy, bdxady) = (adx * bdy, bdx * ady);
+    let det = adz * (bdxcdy - cdxbdy) + bdz * (cdxady - adxcdy) + cdz * (adxbdy - bdxady);
+    let permanent = (bdxcdy.abs() + cdxbdy.abs()) * adz.abs()
+        + (cdxady.abs() + adxcdy.abs()) * bdz.abs()
+        + (adxbdy.abs() + bdxady.abs()) * cdz.abs();
+    let err = O3D_ERR_A * permanent;
+    // `robust`'s determinant is the negative of ours (see `crate::geom::orient3d`).
+    if det > err {
+        Some(-1)
+    } else if -det > err {
+        Some(1)
+    } else {
+        None
+    }
+}
+
+/// [`intersect_pair`] of every candidate `(A triangle, B triangle)`, in order, keeping those that meet;
+/// `stop` is asked before each pair (once it is true the remaining pairs are skipped). The result is the
+/// same for any thread count: the memo only keeps exact signs.
+pub(crate) fn intersect_pairs(
+    ops: &Operands,
+    candidates: &[(u32, u32)],
+    stop: &(dyn Fn() -> bool + Sync),
+) -> Vec<PairResult> {
+    candidates
+        .par_chunks(MEMO_RUN)
+        .flat_map_iter(|run| {
+            let mut memo = Memo::default();
+            run.iter().filter_map(move |&(x, y)| if stop() { None } else { intersect_with(ops, x, y, &mut memo) })
+        })
+        .collect()
 }
 
 fn sorted(a: u32, b: u32) -> [u32; 2] {
@@ -359,28 +474,34 @@ fn sorted(a: u32, b: u32) -> [u32; 2] {
 }
 
 /// The exact intersection of triangle `ta` of A with triangle `tb` of B, or `None` when they are disjoint.
+#[cfg(test)]
 pub(crate) fn intersect_pair(ops: &Operands, ta: u32, tb: u32) -> Option<PairResult> {
+    intersect_with(ops, ta, tb, &mut Memo::default())
+}
+
+/// [`intersect_pair`] with the exact signs of `memo`.
+fn intersect_with(ops: &Operands, ta: u32, tb: u32, memo: &mut Memo) -> Option<PairResult> {
     let (ia, ib) = (ops.tri(0, ta), ops.tri(1, tb));
     let (pa, pb) = (ops.corners(0, ta), ops.corners(1, tb));
-    let sb = pb.map(|x| orient3d(pa[0], pa[1], pa[2], x).as_i32());
+    let sb = pb.map(|x| orient(pa[0], pa[1], pa[2], x));
     if sb.iter().all(|&x| x > 0) || sb.iter().all(|&x| x < 0) {
         return None;
     }
     if sb.iter().all(|&x| x == 0) {
         return coplanar::overlay(ops, ta, tb);
     }
-    let sa = pa.map(|x| orient3d(pb[0], pb[1], pb[2], x).as_i32());
+    let sa = pa.map(|x| orient(pb[0], pb[1], pb[2], x));
     if sa.iter().all(|&x| x > 0) || sa.iter().all(|&x| x < 0) || sa.iter().all(|&x| x == 0) {
         return None;
     }
-    let it = interval(&pa, &sa)?;
-    let iu = interval(&pb, &sb)?;
+    let it = interval(&pa, &ia, &sa)?;
+    let iu = interval(&pb, &ib, &sb)?;
     // B's interval is ordered along −D: its start is its high end.
     let (u_lo, u_hi) = (iu.end, iu.start);
-    let c_sl = cmp(&it.start, &u_lo);
-    let c_sh = cmp(&it.start, &u_hi);
-    let c_el = cmp(&it.end, &u_lo);
-    let c_eh = cmp(&it.end, &u_hi);
+    let c_sl = cmp(&it.start, &u_lo, memo);
+    let c_sh = cmp(&it.start, &u_hi, memo);
+    let c_el = cmp(&it.end, &u_lo, memo);
+    let c_eh = cmp(&it.end, &u_hi, memo);
     let lo_from_b = c_sl > 0;
     let hi_from_b = c_eh < 0;
     if (lo_from_b && !hi_from_b && c_el > 0) || (!lo_from_b && hi_from_b && c_sh < 0) {
@@ -452,6 +573,77 @@ mod tests {
 
     fn tri_mesh(p: [DVec3; 3]) -> Mesh {
         Mesh::from_triangles(p.to_vec(), vec![[0, 1, 2]], SourceTag(0))
+    }
+
+    /// Points of two meridian edges at one angle, `r·cos θ` rounded: an ulp off coplanar, the close
+    /// calls of coaxial operands.
+    fn meridian(r: f64, h: f64, theta: f64) -> DVec3 {
+        DVec3::new(r * theta.cos(), h, -r * theta.sin())
+    }
+
+    #[test]
+    fn filter_decides_only_with_the_exact_sign() {
+        let mut seed = 99u64;
+        let (mut decided, mut close) = (0, 0);
+        for k in 0..4000 {
+            let theta = k as f64 * 0.0123;
+            let [a, b, c, d] = if k % 2 == 0 {
+                [0.0; 4].map(|_| crate::mesh::test_shapes::random_point(&mut seed, 1.0))
+            } else {
+                [
+                    meridian(1.0, 0.0, theta),
+                    meridian(1.0, 2.0, theta),
+                    meridian(0.6, -0.5, theta),
+                    meridian(1.2, 1.0, theta),
+                ]
+            };
+            let exact = orient3d(a, b, c, d).as_i32();
+            match filtered(a, b, c, d) {
+                Some(s) => {
+                    assert_eq!(s, exact, "{a:?} {b:?} {c:?} {d:?}");
+                    decided += 1;
+                }
+                None => close += 1,
+            }
+            assert_eq!(orient(a, b, c, d), exact);
+        }
+        // Both kinds occur: random points are clear, the meridian quadruples are not.
+        assert!(decided > 1900 && close > 1900, "{decided} decided, {close} close");
+    }
+
+    #[test]
+    fn memo_gives_the_exact_sign_for_either_order_of_each_line() {
+        let mut memo = Memo::default();
+        for k in 0..300 {
+            let theta = 0.3 + k as f64 * 0.0217;
+            let pts = [meridian(1.0, 0.0, theta), meridian(1.0, 2.0, theta)];
+            let qts = [meridian(0.6, -0.5, theta), meridian(1.2, 1.0, theta)];
+            let (ia, ib) = ([2 * k, 2 * k + 1], [2 * k + 7, 2 * k + 3]);
+            for (i, j) in [(0, 1), (1, 0)] {
+                for (u, v) in [(0, 1), (1, 0)] {
+                    let end = |p: DVec3, q: DVec3, id: [u32; 2]| End { feature: Feature::Face, p, q, id, sigma: 1 };
+                    let x = end(pts[i], pts[j], [ia[i], ia[j]]);
+                    let y = end(qts[u], qts[v], [ib[u], ib[v]]);
+                    assert_eq!(memo.orient3d(&x, &y), orient3d(x.p, x.q, y.p, y.q).as_i32(), "angle {k}");
+                }
+            }
+        }
+        // One exact evaluation per pair of lines that the filter left open.
+        assert!(!memo.signs.is_empty() && memo.signs.len() <= 300, "{}", memo.signs.len());
+    }
+
+    #[test]
+    fn pairs_in_runs_are_those_of_each_pair_alone() {
+        let a = crate::mesh::uv_sphere(DVec3::ZERO, 1.0, 16, 8, SourceTag(1)).expect("sphere");
+        let b = a.transformed(&glam::DMat4::from_rotation_z(0.3));
+        let ops = ops_of(&a, &b);
+        let all: Vec<(u32, u32)> =
+            (0..a.triangles.len() as u32).flat_map(|x| (0..b.triangles.len() as u32).map(move |y| (x, y))).collect();
+        let runs = intersect_pairs(&ops, &all, &|| false);
+        let alone: Vec<PairResult> = all.iter().filter_map(|&(x, y)| intersect_pair(&ops, x, y)).collect();
+        assert!(!alone.is_empty());
+        assert_eq!(format!("{runs:?}"), format!("{alone:?}"));
+        assert!(intersect_pairs(&ops, &all, &|| true).is_empty());
     }
 
     #[test]

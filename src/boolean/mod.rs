@@ -74,7 +74,7 @@ pub use error::{BooleanError, Operand};
 pub use valid::Solid;
 
 use crate::mesh::Mesh;
-use intersect::{Operands, PairResult};
+use intersect::Operands;
 
 /// A regularized set operation.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
@@ -270,10 +270,7 @@ fn solve(a: &Mesh, b: &Mesh, op: Op, cancel: Option<&AtomicBool>) -> Result<Mesh
     let candidates = broadphase::candidate_pairs(a, b, axis.as_ref());
     check_cancel(cancel)?;
     // Once cancelled, the remaining pairs are skipped (rayon cannot stop a collect early).
-    let pairs: Vec<PairResult> = candidates
-        .par_iter()
-        .filter_map(|&(x, y)| check_cancel(cancel).ok().and_then(|()| intersect::intersect_pair(&ops, x, y)))
-        .collect();
+    let pairs = intersect::intersect_pairs(&ops, &candidates, &|| check_cancel(cancel).is_err());
     check_cancel(cancel)?;
     let near = near_vertices(a, b, &candidates);
     drop(candidates);
