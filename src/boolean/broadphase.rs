@@ -235,12 +235,15 @@ impl Sides<'_> {
         // Planes once per triangle: most triangles are in several pairs.
         let planes = |ts: &[Tri]| -> Vec<Plane> { ts.par_iter().map(Plane::of).collect() };
         let (pa, pb) = rayon::join(|| planes(self.ta), || planes(self.tb));
+        // The tests of a leaf in another order (the answer is the same): on a coaxial revolve the
+        // planes part almost none of these pairs (52 of 55k on the 2048-segment bench) and the edge
+        // directions 40%, so those go first.
         let keep = |&(x, y): &(u32, u32)| {
             let (tx, ty) = (&self.ta[x as usize], &self.tb[y as usize]);
             grow(&self.ba[x as usize], self.margin).overlaps(&self.bb[y as usize])
+                && !edges_separate(tx, ty, self.margin)
                 && !pa[x as usize].one_side(&ty.v)
                 && !pb[y as usize].one_side(&tx.v)
-                && !edges_separate(tx, ty, self.margin)
         };
         Some(pairs.into_par_iter().filter(keep).collect())
     }
@@ -437,11 +440,16 @@ fn edges_separate(s: &Tri, t: &Tri, margin: f64) -> bool {
     for e in [se[ls], se[(ls + 1) % 3], se[(ls + 2) % 3]] {
         for f in [te[lt], te[(lt + 1) % 3], te[(lt + 2) % 3]] {
             let a = e.cross(f);
-            let tol = margin * (a.x.abs() + a.y.abs() + a.z.abs());
             let (p0, p1, p2) = (a.dot(s.v[0]), a.dot(s.v[1]), a.dot(s.v[2]));
             let (q0, q1, q2) = (a.dot(t.v[0]), a.dot(t.v[1]), a.dot(t.v[2]));
             let (pmin, pmax) = (p0.min(p1).min(p2), p0.max(p1).max(p2));
             let (qmin, qmax) = (q0.min(q1).min(q2), q0.max(q1).max(q2));
+            // Overlapping projections (most directions of most pairs) are not parted by any margin:
+            // `tol ≥ 0`, so `qmax + tol` rounds to at least `qmax`. Only the others pay for `tol`.
+            if pmin <= qmax && qmin <= pmax {
+                continue;
+            }
+            let tol = margin * (a.x.abs() + a.y.abs() + a.z.abs());
             if pmin > qmax + tol || qmin > pmax + tol {
                 return true;
             }
