@@ -120,7 +120,7 @@ pub(crate) fn overlay(ops: &Operands, ta: u32, tb: u32) -> Option<PairResult> {
             }
         }
     }
-    Some(PairResult { tri: [ta, tb], hits, segments, coplanar: Some(oa == ob) })
+    Some(PairResult { tri: [ta, tb], hits: hits.into(), segments: segments.into(), coplanar: Some(oa == ob) })
 }
 
 #[cfg(test)]

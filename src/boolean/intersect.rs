@@ -20,6 +20,7 @@
 
 use glam::DVec3;
 use rayon::prelude::*;
+use smallvec::{smallvec, SmallVec};
 
 use super::coplanar;
 use super::retriangulate::FxMap;
@@ -261,15 +262,16 @@ pub(crate) struct Hit {
     pub loc: [Loc; 2],
 }
 
-/// What one pair of triangles contributes.
+/// What one pair of triangles contributes. A crossing pair (all but the coplanar ones) has at most two
+/// points and one segment, held inline: two allocations per pair were a tenth of this stage's time.
 #[derive(Clone, Debug)]
 pub(crate) struct PairResult {
     /// Triangle of A, then of B.
     pub tri: [u32; 2],
     /// Points on both triangles.
-    pub hits: Vec<Hit>,
+    pub hits: SmallVec<[Hit; 2]>,
     /// Segments (indices into `hits`) lying on both triangles.
-    pub segments: Vec<[u8; 2]>,
+    pub segments: SmallVec<[[u8; 2]; 1]>,
     /// `Some(normals agree)` when the triangles are coplanar.
     pub coplanar: Option<bool>,
 }
@@ -549,9 +551,9 @@ fn intersect_with(ops: &Operands, ta: u32, tb: u32, memo: &mut Memo) -> Option<P
     };
     let (h0, h1) = (hit(lo)?, hit(hi)?);
     if h0.name == h1.name || same_point(&h0, &h1) {
-        return Some(PairResult { tri: [ta, tb], hits: vec![h0], segments: Vec::new(), coplanar: None });
+        return Some(PairResult { tri: [ta, tb], hits: smallvec![h0], segments: SmallVec::new(), coplanar: None });
     }
-    Some(PairResult { tri: [ta, tb], hits: vec![h0, h1], segments: vec![[0, 1]], coplanar: None })
+    Some(PairResult { tri: [ta, tb], hits: smallvec![h0, h1], segments: smallvec![[0, 1]], coplanar: None })
 }
 
 /// Two different names for one point: only vertex names can alias (an A and a B vertex at one position).
@@ -652,7 +654,7 @@ mod tests {
         let b = tri_mesh([DVec3::new(0.0, -1.0, -0.5), DVec3::new(0.0, 1.0, -0.5), DVec3::new(0.0, 0.5, 3.0)]);
         let ops = ops_of(&a, &b);
         let r = intersect_pair(&ops, 0, 0).expect("they cross");
-        assert_eq!(r.segments, vec![[0, 1]]);
+        assert_eq!(r.segments[..], [[0, 1]]);
         let names: Vec<Name> = r.hits.iter().map(|h| h.name).collect();
         assert!(names.contains(&Name::EdgeTri { side: 1, e: [0, 1], t: 0 }), "{names:?}");
         assert!(names.iter().any(|n| matches!(n, Name::EdgeTri { side: 0, .. })), "{names:?}");
