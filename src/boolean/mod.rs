@@ -74,7 +74,7 @@ pub use error::{BooleanError, Operand};
 pub use valid::Solid;
 
 use crate::mesh::Mesh;
-use intersect::{Operands, PairResult};
+use intersect::Operands;
 
 /// A regularized set operation.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
@@ -272,13 +272,8 @@ fn solve(a: &Mesh, b: &Mesh, op: Op, cancel: Option<&AtomicBool>) -> Result<Mesh
     // The vertex marks and the operands' point-in-solid preparation need only the candidates and the
     // operands: they run beside the intersections (one serial pass while the other threads intersect).
     let (pairs, (near, solids)) = rayon::join(
-        || -> Vec<PairResult> {
-            // Once cancelled, the remaining pairs are skipped (rayon cannot stop a collect early).
-            candidates
-                .par_iter()
-                .filter_map(|&(x, y)| check_cancel(cancel).ok().and_then(|()| intersect::intersect_pair(&ops, x, y)))
-                .collect()
-        },
+        // Once cancelled, the remaining pairs are skipped (rayon cannot stop a collect early).
+        || intersect::intersect_pairs(&ops, &candidates, &|| check_cancel(cancel).is_err()),
         || (near_vertices(a, b, &candidates), [solid::Solid::new(a), solid::Solid::new(b)]),
     );
     check_cancel(cancel)?;
