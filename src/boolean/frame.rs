@@ -331,8 +331,8 @@ fn pieces(arc: Option<[f64; 2]>) -> ([f64; 2], Option<[f64; 2]>) {
     }
 }
 
-/// A triangle (by position) with an interval: its arc's piece in a column, or a height.
-type Entry = (u32, [f64; 2]);
+/// A triangle (by position) with an interval: a height, for the sweeps apart from the columns.
+type Keyed = (u32, [f64; 2]);
 /// Which interval of a bound a secondary sweep goes by, if the bound takes part.
 type Key = fn(&CylBound) -> Option<[f64; 2]>;
 
@@ -340,162 +340,277 @@ type Key = fn(&CylBound) -> Option<[f64; 2]>;
 /// of a revolved body take one or two; whole-circle ones take none, they are swept apart).
 const INSERT_BUDGET: usize = 24;
 
-/// The pairs `(i, j)` of `a` × `b` (or of `a` with itself, `i < j`, when `b` is `None`) whose bounds
-/// [`CylBound::may_meet`] — a superset of the pairs of triangles that meet — in no set order and with
-/// a few repeats (pairs found by two sweeps, arcs that both wrap): the callers sort when they need to,
-/// and the check does not (sorting its pairs was a tenth of its cost).
-/// `None` when the bounds are too coarse for angular culling to pay (many triangles around the axis),
-/// and the caller's general path should run.
-///
-/// Pairs come from angular columns: a pair whose arcs overlap has a common piece, which starts in
-/// exactly one column, and is reported there; within a column triangles are swept by height. Pairs
-/// whose arcs do not overlap but whose cores may are swept apart, by core height, and so are those of
-/// a triangle whose arc is the whole circle, against all, by height.
-pub(crate) fn cyl_pairs(a: &CylBounds, b: Option<&CylBounds>) -> Option<Vec<(u32, u32)>> {
-    let sides: Vec<&[CylBound]> = match b {
-        Some(b) => vec![&a.bounds, &b.bounds],
-        None => vec![&a.bounds],
-    };
-    let n: usize = sides.iter().map(|s| s.len()).sum();
-    if n == 0 {
-        return Some(Vec::new());
-    }
-    // Columns about as wide as the typical arc.
-    let mut widths: Vec<f64> = sides.iter().flat_map(|s| s.iter().filter_map(|t| t.arc.map(|a| a[1] - a[0]))).collect();
-    if widths.is_empty() || widths.len() < n / 2 {
-        return None;
-    }
-    let mid = widths.len() / 2;
-    let (_, &mut median, _) = widths.select_nth_unstable_by(mid, f64::total_cmp);
-    let k = if median > 0.0 { (4.0 / median).round().clamp(1.0, 65536.0) as usize } else { 65536 }.min(n.max(1));
-    let col = |x: f64| ((x * k as f64 / 4.0) as usize).min(k - 1);
-    let inserts: usize = sides
-        .iter()
-        .flat_map(|s| s.iter())
-        .map(|t| {
-            let (p, q) = pieces(t.arc);
-            if t.arc.is_none() {
-                return 0;
-            }
-            col(p[1]) - col(p[0]) + 1 + q.map_or(0, |q| col(q[1]) - col(q[0]) + 1)
-        })
-        .sum();
-    if inserts > INSERT_BUDGET * n + 4 * k {
-        return None;
-    }
-    // Per side and column, (triangle, piece), by height.
-    let columns: Vec<Vec<Vec<Entry>>> = sides
-        .par_iter()
-        .map(|s| {
-            let mut order: Vec<u32> = (0..s.len() as u32).collect();
-            order.par_sort_unstable_by(|&x, &y| s[x as usize].h[0].total_cmp(&s[y as usize].h[0]).then(x.cmp(&y)));
-            let mut cols = vec![Vec::new(); k];
-            for &t in order.iter().filter(|&&t| s[t as usize].arc.is_some()) {
-                let (p, q) = pieces(s[t as usize].arc);
-                for piece in std::iter::once(p).chain(q) {
-                    for c in &mut cols[col(piece[0])..=col(piece[1])] {
-                        c.push((t, piece));
-                    }
-                }
-            }
-            cols
-        })
-        .collect();
-    let bound = |side: usize, t: u32| &sides[side][t as usize];
-    let mut pairs: Vec<(u32, u32)> = (0..k)
-        .into_par_iter()
-        .flat_map_iter(|c| {
-            let mut out = Vec::new();
-            let own = |x: &(u32, [f64; 2]), y: &(u32, [f64; 2])| {
-                let start = x.1[0].max(y.1[0]);
-                start <= x.1[1].min(y.1[1]) && col(start) == c
-            };
-            if sides.len() == 2 {
-                sweep2(
-                    &columns[0][c],
-                    &columns[1][c],
-                    |x| bound(0, x.0).h,
-                    |y| bound(1, y.0).h,
-                    |x, y| {
-                        if own(x, y) && overlap(bound(0, x.0).r, bound(1, y.0).r) {
-                            out.push((x.0, y.0));
-                        }
-                    },
-                );
-            } else {
-                sweep1(
-                    &columns[0][c],
-                    |x| bound(0, x.0).h,
-                    |x, y| {
-                        if x.0 != y.0 && own(x, y) && overlap(bound(0, x.0).r, bound(0, y.0).r) {
-                            out.push((x.0.min(y.0), x.0.max(y.0)));
-                        }
-                    },
-                );
-            }
-            out
-        })
-        .collect();
-    // Near the axis, pairs whose cores' heights overlap; whole-circle triangles (in no column)
-    // against all, by height.
-    let keyed = |s: &[CylBound], key: fn(&CylBound) -> Option<[f64; 2]>| {
-        let mut v: Vec<(u32, [f64; 2])> =
-            s.iter().enumerate().filter_map(|(i, t)| key(t).map(|c| (i as u32, c))).collect();
-        v.sort_by(|x, y| x.1[0].total_cmp(&y.1[0]).then(x.0.cmp(&y.0)));
-        v
-    };
-    let (core, whole, all): (Key, Key, Key) = (|t| t.core, |t| t.arc.is_none().then_some(t.h), |t| Some(t.h));
-    let key = |e: &(u32, [f64; 2])| e.1;
-    // A triangle whose arc is the whole circle is rare (one across the axis): without one, the sweeps
-    // against all need not sort all by height (two fifths of `cyl_pairs` in the check of the coaxial
-    // revolve).
-    let none_whole = |s: &[CylBound]| s.iter().all(|t| t.arc.is_some());
-    if sides.len() == 2 {
-        let (w0, w1) = (!none_whole(sides[0]), !none_whole(sides[1]));
-        for (kx, ky, needed) in [(core, core, true), (whole, all, w0), (all, whole, w1)] {
-            if !needed {
-                continue;
-            }
-            let (xs, ys) = (keyed(sides[0], kx), keyed(sides[1], ky));
-            sweep2(&xs, &ys, key, key, |x, y| {
-                if bound(0, x.0).may_meet(bound(1, y.0)) {
-                    pairs.push((x.0, y.0));
-                }
-            });
-        }
-    } else {
-        let mut push = |x: &(u32, [f64; 2]), y: &(u32, [f64; 2])| {
-            if x.0 != y.0 && bound(0, x.0).may_meet(bound(0, y.0)) {
-                pairs.push((x.0.min(y.0), x.0.max(y.0)));
-            }
-        };
-        sweep1(&keyed(sides[0], core), key, &mut push);
-        if !none_whole(sides[0]) {
-            sweep2(&keyed(sides[0], whole), &keyed(sides[0], all), key, key, &mut push);
-        }
-    }
-    Some(pairs)
+/// A triangle's piece of arc in one column, with everything the column's sweep reads inline: reading
+/// the bounds by id was a random access per pair compared.
+#[derive(Clone, Copy)]
+struct Slot {
+    /// The triangle's position on its side.
+    id: u32,
+    /// The column the piece starts in. Two pieces' common part starts at the later start, and the
+    /// column of a pseudo-angle is monotone in it, so the column owning a pair is the later of the
+    /// two pieces' first columns: an integer comparison per pair instead of a float conversion.
+    first: u32,
+    piece: [f64; 2],
+    h: [f64; 2],
+    r: [f64; 2],
 }
 
-/// Calls `meet(x, y)` for every `x` of `xs` and `y` of `ys` whose intervals `hx(x.0)`, `hy(y.0)` overlap;
-/// both lists sorted by their interval's start.
+/// One side's slots per column, each column by the start of the height interval (ties by id), in one
+/// flat array: column `c` is `slots[start[c]..start[c + 1]]` (no vector per column to grow).
+struct Columns {
+    start: Vec<u32>,
+    slots: Vec<Slot>,
+}
+
+impl Columns {
+    fn of(s: &[CylBound], k: usize, col: impl Fn(f64) -> usize) -> Columns {
+        // By height, ties by id, sorted on keys held inline (the bounds read by id were a random
+        // access per comparison): the order of `f64::total_cmp` as an integer, then the id.
+        let mut keyed: Vec<(u64, u32)> = s
+            .par_iter()
+            .enumerate()
+            .filter(|(_, b)| b.arc.is_some())
+            .map(|(t, b)| (total_order_key(b.h[0]), t as u32))
+            .collect();
+        keyed.par_sort_unstable();
+        let order: Vec<u32> = keyed.into_iter().map(|(_, t)| t).collect();
+        let spans = |t: u32| {
+            let (p, q) = pieces(s[t as usize].arc);
+            std::iter::once(p).chain(q).map(|piece| (piece, col(piece[0]), col(piece[1])))
+        };
+        // Counts, prefix sums, fill in height order.
+        let mut start = vec![0u32; k + 1];
+        for &t in &order {
+            for (_, c0, c1) in spans(t) {
+                for n in &mut start[c0 + 1..=c1 + 1] {
+                    *n += 1;
+                }
+            }
+        }
+        for c in 0..k {
+            start[c + 1] += start[c];
+        }
+        let mut fill = start.clone();
+        let empty = Slot { id: 0, first: 0, piece: [0.0; 2], h: [0.0; 2], r: [0.0; 2] };
+        let mut slots = vec![empty; start[k] as usize];
+        for &t in &order {
+            let b = &s[t as usize];
+            for (piece, c0, c1) in spans(t) {
+                let slot = Slot { id: t, first: c0 as u32, piece, h: b.h, r: b.r };
+                for f in &mut fill[c0..=c1] {
+                    slots[*f as usize] = slot;
+                    *f += 1;
+                }
+            }
+        }
+        Columns { start, slots }
+    }
+
+    fn column(&self, c: usize) -> &[Slot] {
+        &self.slots[self.start[c] as usize..self.start[c + 1] as usize]
+    }
+}
+
+/// An integer whose order is that of [`f64::total_cmp`] on `x`: negative values (sign bit set) with
+/// all bits flipped, so larger magnitudes come first, below the non-negative ones with the sign bit
+/// set.
+fn total_order_key(x: f64) -> u64 {
+    let b = x.to_bits();
+    if b >> 63 == 1 {
+        !b
+    } else {
+        b | 1 << 63
+    }
+}
+
+/// The angular columns of [`cyl_pairs`], built once: [`CylSweep::pairs`] then sweeps them with any
+/// filter, so a caller that decides pairs (the result check) does so inside the sweep, in parallel,
+/// and never stores the pairs it excuses.
+pub(crate) struct CylSweep<'a> {
+    sides: Vec<&'a [CylBound]>,
+    columns: Vec<Columns>,
+}
+
+/// The pairs `(i, j)` of `a` × `b` (or of `a` with itself, `i < j`, when `b` is `None`) whose bounds
+/// [`CylBound::may_meet`] — a superset of the pairs of triangles that meet — in no set order and with
+/// a few repeats (pairs found by two sweeps, arcs that both wrap): the callers sort when they need to.
+/// `None` when the bounds are too coarse for angular culling to pay (many triangles around the axis),
+/// and the caller's general path should run. [`CylSweep`] gives the same pairs through a filter.
+pub(crate) fn cyl_pairs(a: &CylBounds, b: Option<&CylBounds>) -> Option<Vec<(u32, u32)>> {
+    Some(CylSweep::new(a, b)?.pairs(|_, _| true))
+}
+
+impl<'a> CylSweep<'a> {
+    /// The columns for `a` × `b` (or `a` with itself); `None` when angular culling would not pay
+    /// (see [`cyl_pairs`]).
+    ///
+    /// Pairs come from angular columns: a pair whose arcs overlap has a common piece, which starts in
+    /// exactly one column, and is reported there; within a column triangles are swept by height. Pairs
+    /// whose arcs do not overlap but whose cores may are swept apart, by core height, and so are those
+    /// of a triangle whose arc is the whole circle, against all, by height.
+    pub(crate) fn new(a: &'a CylBounds, b: Option<&'a CylBounds>) -> Option<CylSweep<'a>> {
+        let sides: Vec<&[CylBound]> = match b {
+            Some(b) => vec![&a.bounds, &b.bounds],
+            None => vec![&a.bounds],
+        };
+        let n: usize = sides.iter().map(|s| s.len()).sum();
+        if n == 0 {
+            return Some(CylSweep { sides, columns: Vec::new() });
+        }
+        // Columns about as wide as the typical arc.
+        let mut widths: Vec<f64> =
+            sides.iter().flat_map(|s| s.iter().filter_map(|t| t.arc.map(|a| a[1] - a[0]))).collect();
+        if widths.is_empty() || widths.len() < n / 2 {
+            return None;
+        }
+        let mid = widths.len() / 2;
+        let (_, &mut median, _) = widths.select_nth_unstable_by(mid, f64::total_cmp);
+        let k = if median > 0.0 { (4.0 / median).round().clamp(1.0, 65536.0) as usize } else { 65536 }.min(n.max(1));
+        let col = |x: f64| ((x * k as f64 / 4.0) as usize).min(k - 1);
+        let inserts: usize = sides
+            .iter()
+            .flat_map(|s| s.iter())
+            .map(|t| {
+                let (p, q) = pieces(t.arc);
+                if t.arc.is_none() {
+                    return 0;
+                }
+                col(p[1]) - col(p[0]) + 1 + q.map_or(0, |q| col(q[1]) - col(q[0]) + 1)
+            })
+            .sum();
+        if inserts > INSERT_BUDGET * n + 4 * k {
+            return None;
+        }
+        let columns = sides.par_iter().map(|s| Columns::of(s, k, col)).collect();
+        Some(CylSweep { sides, columns })
+    }
+
+    /// The pairs of [`cyl_pairs`] for which `keep` holds, `keep` called on each (with its repeats)
+    /// from many threads; in column order, so the same for any number of threads.
+    pub(crate) fn pairs(&self, keep: impl Fn(u32, u32) -> bool + Sync) -> Vec<(u32, u32)> {
+        let Some(first) = self.columns.first() else {
+            return Vec::new();
+        };
+        let k = first.start.len() - 1;
+        let two = self.sides.len() == 2;
+        let keep = &keep;
+        // Per column, the pairs whose common piece starts there and whose heights and radii overlap;
+        // one output buffer and one pair of active lists per parallel fold, the buffers joined in
+        // column order.
+        let mut pairs: Vec<(u32, u32)> = (0..k)
+            .into_par_iter()
+            .fold(
+                || (Vec::new(), Vec::new(), Vec::new()),
+                |(mut out, mut ax, mut ay), c| {
+                    let own = |x: &Slot, y: &Slot| {
+                        (x.first as usize == c || y.first as usize == c)
+                            && x.piece[0].max(y.piece[0]) <= x.piece[1].min(y.piece[1])
+                            && overlap(x.r, y.r)
+                    };
+                    if two {
+                        let (xs, ys) = (self.columns[0].column(c), self.columns[1].column(c));
+                        sweep2(
+                            xs,
+                            ys,
+                            |x| x.h,
+                            |y| y.h,
+                            (&mut ax, &mut ay),
+                            |x, y| {
+                                if own(x, y) && keep(x.id, y.id) {
+                                    out.push((x.id, y.id));
+                                }
+                            },
+                        );
+                    } else {
+                        sweep1(
+                            self.columns[0].column(c),
+                            |x| x.h,
+                            &mut ax,
+                            |x, y| {
+                                if x.id != y.id && own(x, y) {
+                                    let (i, j) = (x.id.min(y.id), x.id.max(y.id));
+                                    if keep(i, j) {
+                                        out.push((i, j));
+                                    }
+                                }
+                            },
+                        );
+                    }
+                    (out, ax, ay)
+                },
+            )
+            .map(|(out, _, _)| out)
+            .reduce(Vec::new, |mut a, mut b| {
+                a.append(&mut b);
+                a
+            });
+        // Near the axis, pairs whose cores' heights overlap; whole-circle triangles (in no column)
+        // against all, by height. Found serially (few), then filtered in parallel.
+        let sides = &self.sides;
+        let bound = |side: usize, t: u32| &sides[side][t as usize];
+        let keyed = |s: &[CylBound], key: Key| {
+            let mut v: Vec<Keyed> = s.iter().enumerate().filter_map(|(i, t)| key(t).map(|c| (i as u32, c))).collect();
+            v.par_sort_unstable_by(|x, y| x.1[0].total_cmp(&y.1[0]).then(x.0.cmp(&y.0)));
+            v
+        };
+        let (core, whole, all): (Key, Key, Key) = (|t| t.core, |t| t.arc.is_none().then_some(t.h), |t| Some(t.h));
+        let key = |e: &Keyed| e.1;
+        // A triangle whose arc is the whole circle is rare (one across the axis): without one, the sweeps
+        // against all need not sort all by height (two fifths of `cyl_pairs` in the check of the coaxial
+        // revolve).
+        let none_whole = |s: &[CylBound]| s.iter().all(|t| t.arc.is_some());
+        let mut extra: Vec<(u32, u32)> = Vec::new();
+        let (mut ax, mut ay) = (Vec::new(), Vec::new());
+        if two {
+            let (w0, w1) = (!none_whole(sides[0]), !none_whole(sides[1]));
+            for (kx, ky, needed) in [(core, core, true), (whole, all, w0), (all, whole, w1)] {
+                if !needed {
+                    continue;
+                }
+                let (xs, ys) = (keyed(sides[0], kx), keyed(sides[1], ky));
+                sweep2(&xs, &ys, key, key, (&mut ax, &mut ay), |x, y| {
+                    if bound(0, x.0).may_meet(bound(1, y.0)) {
+                        extra.push((x.0, y.0));
+                    }
+                });
+            }
+        } else {
+            let mut push = |x: &Keyed, y: &Keyed| {
+                if x.0 != y.0 && bound(0, x.0).may_meet(bound(0, y.0)) {
+                    extra.push((x.0.min(y.0), x.0.max(y.0)));
+                }
+            };
+            sweep1(&keyed(sides[0], core), key, &mut ax, &mut push);
+            if !none_whole(sides[0]) {
+                sweep2(&keyed(sides[0], whole), &keyed(sides[0], all), key, key, (&mut ax, &mut ay), &mut push);
+            }
+        }
+        pairs.par_extend(extra.into_par_iter().filter(|&(x, y)| keep(x, y)));
+        pairs
+    }
+}
+
+/// Calls `meet(x, y)` for every `x` of `xs` and `y` of `ys` whose intervals `hx(x)`, `hy(y)` overlap;
+/// both lists sorted by their interval's start; `act` is scratch.
 fn sweep2<T: Copy>(
-    xs: &[(u32, T)],
-    ys: &[(u32, T)],
-    hx: impl Fn(&(u32, T)) -> [f64; 2],
-    hy: impl Fn(&(u32, T)) -> [f64; 2],
-    mut meet: impl FnMut(&(u32, T), &(u32, T)),
+    xs: &[T],
+    ys: &[T],
+    hx: impl Fn(&T) -> [f64; 2],
+    hy: impl Fn(&T) -> [f64; 2],
+    act: (&mut Vec<T>, &mut Vec<T>),
+    mut meet: impl FnMut(&T, &T),
 ) {
+    let (act_x, act_y) = act;
+    act_x.clear();
+    act_y.clear();
     let (mut i, mut j) = (0, 0);
-    let mut act_x: Vec<(u32, T)> = Vec::new();
-    let mut act_y: Vec<(u32, T)> = Vec::new();
     while i < xs.len() || j < ys.len() {
         let take_x = j >= ys.len() || (i < xs.len() && hx(&xs[i])[0] <= hy(&ys[j])[0]);
         if take_x {
             let x = xs[i];
             let lo = hx(&x)[0];
             act_y.retain(|y| hy(y)[1] >= lo);
-            for y in &act_y {
+            for y in act_y.iter() {
                 meet(&x, y);
             }
             act_x.push(x);
@@ -504,7 +619,7 @@ fn sweep2<T: Copy>(
             let y = ys[j];
             let lo = hy(&y)[0];
             act_x.retain(|x| hx(x)[1] >= lo);
-            for x in &act_x {
+            for x in act_x.iter() {
                 meet(x, &y);
             }
             act_y.push(y);
@@ -514,13 +629,13 @@ fn sweep2<T: Copy>(
 }
 
 /// Calls `meet(x, y)` once for every two entries of `xs` whose intervals `hx` overlap; `xs` sorted by
-/// the interval's start.
-fn sweep1<T: Copy>(xs: &[(u32, T)], hx: impl Fn(&(u32, T)) -> [f64; 2], mut meet: impl FnMut(&(u32, T), &(u32, T))) {
-    let mut act: Vec<(u32, T)> = Vec::new();
+/// the interval's start; `act` is scratch.
+fn sweep1<T: Copy>(xs: &[T], hx: impl Fn(&T) -> [f64; 2], act: &mut Vec<T>, mut meet: impl FnMut(&T, &T)) {
+    act.clear();
     for x in xs {
         let lo = hx(x)[0];
         act.retain(|y| hx(y)[1] >= lo);
-        for y in &act {
+        for y in act.iter() {
             meet(x, y);
         }
         act.push(*x);
@@ -648,6 +763,27 @@ mod tests {
     }
 
     #[test]
+    fn total_order_keys_sort_as_total_cmp() {
+        let mut seed = 9u64;
+        let mut xs: Vec<f64> = (0..500).map(|_| random_point(&mut seed, 1e3).x).collect();
+        xs.extend([
+            0.0,
+            -0.0,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::MIN_POSITIVE,
+            -f64::MIN_POSITIVE,
+            1e-310,
+            -1e-310,
+        ]);
+        for x in &xs {
+            for y in &xs {
+                assert_eq!(total_order_key(*x).cmp(&total_order_key(*y)), x.total_cmp(y), "{x} {y}");
+            }
+        }
+    }
+
+    #[test]
     fn cyl_pairs_are_exactly_the_pairs_whose_bounds_meet() {
         // Against all pairs, on both sides and within one side, with wrapping arcs, fan wedges meeting
         // on the axis and whole-circle triangles among them.
@@ -678,6 +814,32 @@ mod tests {
             let one = sorted(cyl_pairs(&bt, None).expect("narrow arcs"));
             assert_eq!(one, brute(&bt, &bt, true));
             assert!(two.len() * 3 < bt.bounds.len() * bu.bounds.len(), "{}", two.len());
+        }
+    }
+
+    #[test]
+    fn the_sweep_keeps_exactly_what_its_filter_keeps_in_one_order() {
+        // `CylSweep::pairs` with a filter: the pairs of `cyl_pairs` the filter keeps, each repeat
+        // included, in the same order for any number of threads (the check reports the least hit; the
+        // broadphase sorts, but an order that followed the threads would be a trap).
+        let mut seed = 23u64;
+        let f = Frame::along(random_point(&mut seed, 2.0), direction(&mut seed));
+        let (ts, us) = (triangles(&f, &mut seed, 400), triangles(&f, &mut seed, 300));
+        let reach = reach_of(&[&ts, &us]);
+        let (bt, bu) = (bounds_of(&f, &ts, reach, 0.0), bounds_of(&f, &us, reach, 0.0));
+        let odd = |i: u32, j: u32| (i * 7 + j * 3) % 5 < 2;
+        for b in [None, Some(&bu)] {
+            let all = cyl_pairs(&bt, b).expect("narrow arcs");
+            let want: Vec<(u32, u32)> = all.iter().copied().filter(|&(i, j)| odd(i, j)).collect();
+            assert!(!want.is_empty() && want.len() < all.len());
+            let sweep = CylSweep::new(&bt, b).expect("narrow arcs");
+            let in_pool = |n: usize| {
+                let pool = rayon::ThreadPoolBuilder::new().num_threads(n).build().expect("pool");
+                pool.install(|| sweep.pairs(odd))
+            };
+            assert_eq!(in_pool(1), want);
+            assert_eq!(in_pool(3), want);
+            assert!(sweep.pairs(|_, _| false).is_empty());
         }
     }
 

@@ -36,12 +36,14 @@
 //! broadphase's instead of the hierarchy ([`super::frame`], exact bounds without margin): on the
 //! 2048-segment coaxial revolve, 342k pairs of bounds instead of 2.8M leaf-bound tests.
 
+use std::sync::OnceLock;
+
 use glam::{DVec2, DVec3};
 use rayon::prelude::*;
 
 use super::broadphase::{f32_above, f32_below};
 use super::error::BooleanError;
-use super::frame::{cyl_pairs, reach, CylBounds, Frame};
+use super::frame::{reach, CylBounds, CylSweep, Frame};
 use crate::geom::{orient2d, orient3d, Aabb, Sign};
 use crate::mesh::{triangles_meet_improperly, Mesh};
 
@@ -103,28 +105,39 @@ pub(crate) fn check_fresh_triangles(m: &Mesh, fresh: &[bool], axis: Option<&Fram
 
 /// The least pair of triangles of `m` that meet improperly, one of them fresh, both in `near` (the
 /// triangles that can meet a fresh one), from the pairs whose cylindrical bounds about `f` may meet
-/// ([`cyl_pairs`], exact bounds: a superset of the pairs that meet); `None` when that culling would
+/// ([`super::frame::cyl_pairs`], exact bounds: a superset of the pairs that meet); `None` when that culling would
 /// not pay.
 fn coaxial_hit(m: &Mesh, fresh: &[bool], near: &[u32], star: &[bool], f: &Frame) -> Option<Option<(u32, u32)>> {
     let bounds =
         CylBounds::of(f, &m.positions, near.par_iter().map(|&t| m.triangles[t as usize]), 0.0, reach(&m.positions));
-    let pairs = cyl_pairs(&bounds, None)?;
-    drop(bounds);
+    let sweep = CylSweep::new(&bounds, None)?;
     let ids: Vec<[u32; 3]> = near.iter().map(|&t| m.triangles[t as usize]).collect();
     let pts: Vec<[DVec3; 3]> = near.par_iter().map(|&t| m.corners(t as usize)).collect();
     let boxes: Vec<Aabb> = pts.par_iter().map(|t| Aabb::from_points(*t)).collect();
+    let lfresh: Vec<bool> = near.iter().map(|&t| fresh[t as usize]).collect();
+    // Per triangle, the ids of its corners whose fans are stars, `u32::MAX` for the others (never a
+    // vertex id: a mesh holds fewer than 2³² − 1 vertices, each at least 24 bytes), so a pair through a
+    // star is excused from the two triangles' own records ([`share_a_star`] without its lookups).
+    let stars: Vec<[u32; 3]> = ids.iter().map(|t| t.map(|v| if star[v as usize] { v } else { u32::MAX })).collect();
     let err = Axes::rounding(pts.iter().flatten().fold(0.0f64, |r, p| r.max(p.abs().max_element())));
-    let axes: Vec<Axes> = pts.par_iter().map(|t| Axes::of(t, err)).collect();
-    let found = pairs
-        .par_iter()
-        .filter(|&&(i, j)| {
-            let (i, j) = (i as usize, j as usize);
-            (fresh[near[i] as usize] || fresh[near[j] as usize])
-                && !share_a_star(&ids[i], &ids[j], star)
-                && boxes[i].overlaps(&boxes[j])
-                && !proven_proper(&ids[i], &pts[i], &axes[i], &ids[j], &pts[j], &axes[j], err)
-                && triangles_meet_improperly(&pts[i], &pts[j])
-        })
+    // The axes only serve pairs that share no vertex (a minority of the triangles take part in one):
+    // each is made once, when first asked for, the same whichever thread asks.
+    let axes: Vec<OnceLock<Axes>> = (0..near.len()).map(|_| OnceLock::new()).collect();
+    let axes_of = |i: usize| axes[i].get_or_init(|| Axes::of(&pts[i], err));
+    // Each pair is decided inside the sweep: only the pairs that meet improperly are kept (none, in a
+    // valid result), so the hundreds of thousands of excused ones are never stored.
+    let hits = sweep.pairs(|i, j| {
+        let (i, j) = (i as usize, j as usize);
+        (lfresh[i] || lfresh[j])
+            && !stars[i].iter().any(|v| ids[j].contains(v))
+            && boxes[i].overlaps(&boxes[j])
+            && !proven_proper(&ids[i], &pts[i], &ids[j], &pts[j], || {
+                axes_of(i).separate(&pts[j], err) || axes_of(j).separate(&pts[i], err)
+            })
+            && triangles_meet_improperly(&pts[i], &pts[j])
+    });
+    let found = hits
+        .iter()
         .map(|&(i, j)| {
             let (t, u) = (near[i as usize], near[j as usize]);
             (t.min(u), t.max(u))
@@ -172,7 +185,9 @@ fn hierarchy_hit(m: &Mesh, fresh: &[bool], near: &[u32], star: &[bool]) -> Optio
     };
     let decide = |i: usize, j: usize| -> bool {
         !share_a_star(&ids[i], &ids[j], star)
-            && !proven_proper(&ids[i], &pts[i], &axes[i], &ids[j], &pts[j], &axes[j], err)
+            && !proven_proper(&ids[i], &pts[i], &ids[j], &pts[j], || {
+                axes[i].separate(&pts[j], err) || axes[j].separate(&pts[i], err)
+            })
             && triangles_meet_improperly(&pts[i], &pts[j])
     };
     // Every pair is visited once; the reported one is the least, whatever the number of threads.
@@ -429,8 +444,8 @@ fn dominant_projection(t: &[DVec3; 3]) -> usize {
     }
 }
 
-/// A sufficient exact test that result triangles `t` and `u` (vertex ids, corners, [`Axes`]) meet
-/// properly, by the vertex ids they share; `false` decides nothing. Each case is a few float
+/// A sufficient exact test that result triangles `t` and `u` (vertex ids, corners) meet properly
+/// (`apart`: their [`Axes`] test, asked only of pairs that share no vertex), by the vertex ids they share; `false` decides nothing. Each case is a few float
 /// tests with proven rounding bounds or float-filtered `orient2d` in a coordinate projection `P`,
 /// settling the neighbours of a smooth or flat surface without the general test's exact 3D
 /// predicates. The common argument of the `P` tests: a common point `x` of `t` and `u` projects to a
@@ -447,11 +462,11 @@ fn dominant_projection(t: &[DVec3; 3]) -> usize {
 ///   closed other side: `P(t) ∩ P(u) = {P(v)}`, and where `P(t)` is not degenerate `P` is injective
 ///   on `t`'s plane, so `x = v`, which both share;
 /// * an edge shared: see [`edge_pair_is_proper`].
-fn proven_proper(t: &[u32; 3], ct: &[DVec3; 3], at: &Axes, u: &[u32; 3], cu: &[DVec3; 3], au: &Axes, err: f64) -> bool {
+fn proven_proper(t: &[u32; 3], ct: &[DVec3; 3], u: &[u32; 3], cu: &[DVec3; 3], apart: impl FnOnce() -> bool) -> bool {
     let in_u = t.map(|v| u.contains(&v));
     match in_u.iter().filter(|&&s| s).count() {
         0 => {
-            if at.separate(cu, err) || au.separate(ct, err) {
+            if apart() {
                 return true;
             }
             let f = PROJECTIONS[dominant_projection(ct)];
@@ -631,8 +646,11 @@ impl Axes {
         (0..4).any(|k| {
             let a = self.axis(k);
             let (s0, s1, s2) = (a.dot(u[0]), a.dot(u[1]), a.dot(u[2]));
-            let (lo, hi) = (s0.min(s1).min(s2), s0.max(s1).max(s2));
-            lo - err > self.range[k][1] as f64 || hi + err < self.range[k][0] as f64
+            // Each projection against the extent, not their least and greatest: the same answer
+            // (rounding `s − err` is monotone in `s`), without `f64::min`'s NaN handling; a NaN
+            // projection proves nothing.
+            let (lo, hi) = (self.range[k][0] as f64, self.range[k][1] as f64);
+            (s0 - err > hi && s1 - err > hi && s2 - err > hi) || (s0 + err < lo && s1 + err < lo && s2 + err < lo)
         })
     }
 }
