@@ -92,8 +92,11 @@ pub(crate) fn check_fresh_triangles(m: &Mesh, fresh: &[bool], axis: Option<&Fram
             })
             .collect()
     };
-    let star = star_vertices(m, fresh);
-    let found = match axis.and_then(|f| coaxial_hit(m, fresh, &near, &star, f)) {
+    let (found, star) = match axis {
+        Some(f) => coaxial_hit(m, fresh, &near, f),
+        None => (None, star_vertices(m, fresh)),
+    };
+    let found = match found {
         Some(found) => found,
         None => hierarchy_hit(m, fresh, &near, &star),
     };
@@ -105,20 +108,30 @@ pub(crate) fn check_fresh_triangles(m: &Mesh, fresh: &[bool], axis: Option<&Fram
 
 /// The least pair of triangles of `m` that meet improperly, one of them fresh, both in `near` (the
 /// triangles that can meet a fresh one), from the pairs whose cylindrical bounds about `f` may meet
-/// ([`super::frame::cyl_pairs`], exact bounds: a superset of the pairs that meet); `None` when that culling would
-/// not pay.
-fn coaxial_hit(m: &Mesh, fresh: &[bool], near: &[u32], star: &[bool], f: &Frame) -> Option<Option<(u32, u32)>> {
+/// ([`super::frame::cyl_pairs`], exact bounds: a superset of the pairs that meet); `None` when that
+/// culling would not pay. With it, the star vertices ([`star_vertices`]), made alongside the culling's
+/// columns (whose serial parts would leave a thread idle).
+fn coaxial_hit(m: &Mesh, fresh: &[bool], near: &[u32], f: &Frame) -> (Option<Option<(u32, u32)>>, Vec<bool>) {
     let bounds =
         CylBounds::of(f, &m.positions, near.par_iter().map(|&t| m.triangles[t as usize]), 0.0, reach(&m.positions));
-    let sweep = CylSweep::new(&bounds, None)?;
-    let ids: Vec<[u32; 3]> = near.iter().map(|&t| m.triangles[t as usize]).collect();
-    let pts: Vec<[DVec3; 3]> = near.par_iter().map(|&t| m.corners(t as usize)).collect();
-    let boxes: Vec<Aabb> = pts.par_iter().map(|t| Aabb::from_points(*t)).collect();
-    let lfresh: Vec<bool> = near.iter().map(|&t| fresh[t as usize]).collect();
-    // Per triangle, the ids of its corners whose fans are stars, `u32::MAX` for the others (never a
-    // vertex id: a mesh holds fewer than 2³² − 1 vertices, each at least 24 bytes), so a pair through a
-    // star is excused from the two triangles' own records ([`share_a_star`] without its lookups).
-    let stars: Vec<[u32; 3]> = ids.iter().map(|t| t.map(|v| if star[v as usize] { v } else { u32::MAX })).collect();
+    let (sweep, (star, (pts, boxes))) = rayon::join(
+        || CylSweep::new(&bounds, None),
+        || {
+            rayon::join(
+                || star_vertices(m, fresh),
+                || {
+                    let pts: Vec<[DVec3; 3]> = near.par_iter().map(|&t| m.corners(t as usize)).collect();
+                    let boxes: Vec<Aabb> = pts.par_iter().map(|t| Aabb::from_points(*t)).collect();
+                    (pts, boxes)
+                },
+            )
+        },
+    );
+    let Some(sweep) = sweep else {
+        return (None, star);
+    };
+    let recs: Vec<Record> =
+        near.par_iter().map(|&t| Record::of(m.triangles[t as usize], fresh[t as usize], &star)).collect();
     let err = Axes::rounding(pts.iter().flatten().fold(0.0f64, |r, p| r.max(p.abs().max_element())));
     // The axes only serve pairs that share no vertex (a minority of the triangles take part in one):
     // each is made once, when first asked for, the same whichever thread asks.
@@ -128,10 +141,11 @@ fn coaxial_hit(m: &Mesh, fresh: &[bool], near: &[u32], star: &[bool], f: &Frame)
     // valid result), so the hundreds of thousands of excused ones are never stored.
     let hits = sweep.pairs(|i, j| {
         let (i, j) = (i as usize, j as usize);
-        (lfresh[i] || lfresh[j])
-            && !stars[i].iter().any(|v| ids[j].contains(v))
+        let (ri, rj) = (&recs[i], &recs[j]);
+        (ri.fresh || rj.fresh)
+            && !ri.shares_a_star(rj)
             && boxes[i].overlaps(&boxes[j])
-            && !proven_proper(&ids[i], &pts[i], &ids[j], &pts[j], || {
+            && !proven_proper(&ri.ids, &pts[i], &rj.ids, &pts[j], || {
                 axes_of(i).separate(&pts[j], err) || axes_of(j).separate(&pts[i], err)
             })
             && triangles_meet_improperly(&pts[i], &pts[j])
@@ -143,7 +157,28 @@ fn coaxial_hit(m: &Mesh, fresh: &[bool], near: &[u32], star: &[bool], f: &Frame)
             (t.min(u), t.max(u))
         })
         .min();
-    Some(found)
+    (Some(found), star)
+}
+
+/// What the first tests of a pair read of a triangle, in one place: its corners' ids, the same with
+/// `u32::MAX` for each corner whose fan is not a star ([`star_vertices`]; never a vertex id: a mesh
+/// holds fewer than 2³² − 1 vertices, each at least 24 bytes), and whether it is fresh.
+#[derive(Clone, Copy)]
+struct Record {
+    ids: [u32; 3],
+    stars: [u32; 3],
+    fresh: bool,
+}
+
+impl Record {
+    fn of(ids: [u32; 3], fresh: bool, star: &[bool]) -> Record {
+        Record { ids, stars: ids.map(|v| if star[v as usize] { v } else { u32::MAX }), fresh }
+    }
+
+    /// [`share_a_star`] from the two records alone: a star corner of one that is a corner of the other.
+    fn shares_a_star(&self, o: &Record) -> bool {
+        self.stars.iter().any(|v| o.ids.contains(v))
+    }
 }
 
 /// The least pair as in [`coaxial_hit`], from the self-join of a hierarchy over the `near` triangles.
@@ -1044,6 +1079,27 @@ mod tests {
             };
             assert_eq!(orient3d_fast(a, b, c, d), orient3d(a, b, c, d), "{a} {b} {c} {d}");
         }
+    }
+
+    #[test]
+    fn records_excuse_exactly_the_pairs_through_a_star() {
+        // Random triangles over few vertices, some of them stars: the records' test is the lookup's.
+        let mut seed = 13u64;
+        let mut next = |n: u64| {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            ((seed >> 33) % n) as u32
+        };
+        let star: Vec<bool> = (0..12).map(|_| next(3) == 0).collect();
+        let (mut through, mut not) = (0, 0);
+        for _ in 0..5000 {
+            let (t, u) = ([next(12), next(12), next(12)], [next(12), next(12), next(12)]);
+            let (rt, ru) = (Record::of(t, true, &star), Record::of(u, false, &star));
+            let want = share_a_star(&t, &u, &star);
+            assert_eq!(rt.shares_a_star(&ru), want, "{t:?} {u:?}");
+            assert_eq!(ru.shares_a_star(&rt), want, "{t:?} {u:?}");
+            (through, not) = if want { (through + 1, not) } else { (through, not + 1) };
+        }
+        assert!(through > 500 && not > 500, "{through} {not}");
     }
 
     #[test]
