@@ -364,16 +364,15 @@ struct Columns {
 
 impl Columns {
     fn of(s: &[CylBound], k: usize, col: impl Fn(f64) -> usize) -> Columns {
-        // By height, ties by id, sorted on keys held inline (the bounds read by id were a random
-        // access per comparison): the order of `f64::total_cmp` as an integer, then the id.
-        let mut keyed: Vec<(u64, u32)> = s
+        // By height, ties by id: the order of `f64::total_cmp` as an integer key, radix sorted from
+        // id order (a stable sort, so ties stay by id).
+        let keyed: Vec<(u64, u32)> = s
             .par_iter()
             .enumerate()
             .filter(|(_, b)| b.arc.is_some())
             .map(|(t, b)| (total_order_key(b.h[0]), t as u32))
             .collect();
-        keyed.par_sort_unstable();
-        let order: Vec<u32> = keyed.into_iter().map(|(_, t)| t).collect();
+        let order: Vec<u32> = radix_sorted(keyed).into_iter().map(|(_, t)| t).collect();
         let spans = |t: u32| {
             let (p, q) = pieces(s[t as usize].arc);
             std::iter::once(p).chain(q).map(|piece| (piece, col(piece[0]), col(piece[1])))
@@ -421,6 +420,36 @@ fn total_order_key(x: f64) -> u64 {
     } else {
         b | 1 << 63
     }
+}
+
+/// `keys` sorted by key, ties in the order given: a least-significant-digit radix sort on bytes, all
+/// eight histograms in one pass and a byte the same in every key skipped (heights of one model share
+/// their sign and most of their exponent). A comparison sort of the check's 40k triangles by height was
+/// a tenth of its culling.
+fn radix_sorted(mut keys: Vec<(u64, u32)>) -> Vec<(u64, u32)> {
+    let mut count = [[0usize; 256]; 8];
+    for &(k, _) in &keys {
+        for (d, c) in count.iter_mut().enumerate() {
+            c[(k >> (8 * d)) as usize & 255] += 1;
+        }
+    }
+    let mut other = vec![(0u64, 0u32); keys.len()];
+    for (d, c) in count.iter_mut().enumerate() {
+        if c.contains(&keys.len()) {
+            continue;
+        }
+        let mut at = 0;
+        for n in c.iter_mut() {
+            (*n, at) = (at, at + *n);
+        }
+        for &e in &keys {
+            let b = (e.0 >> (8 * d)) as usize & 255;
+            other[c[b]] = e;
+            c[b] += 1;
+        }
+        std::mem::swap(&mut keys, &mut other);
+    }
+    keys
 }
 
 /// The angular columns of [`cyl_pairs`], built once: [`CylSweep::pairs`] then sweeps them with any
@@ -760,6 +789,23 @@ mod tests {
             }
         }
         assert!(met > 100, "{met}");
+    }
+
+    #[test]
+    fn radix_sort_is_a_stable_sort_by_key() {
+        // Keys with few distinct bytes (skipped passes), repeats (ties keep their order), and none.
+        let mut seed = 31u64;
+        for n in [0usize, 1, 7, 3000] {
+            let keys: Vec<(u64, u32)> = (0..n as u32)
+                .map(|i| {
+                    let x = random_point(&mut seed, 1.0).x;
+                    (total_order_key((x * 8.0).round() / 8.0 + if i % 3 == 0 { 1e6 } else { 0.0 }), i)
+                })
+                .collect();
+            let mut want = keys.clone();
+            want.sort_by_key(|e| e.0);
+            assert_eq!(radix_sorted(keys), want);
+        }
     }
 
     #[test]

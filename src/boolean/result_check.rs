@@ -34,7 +34,9 @@
 //!
 //! When the operands share an axis, the pairs come from the same cylindrical culling as the
 //! broadphase's instead of the hierarchy ([`super::frame`], exact bounds without margin): on the
-//! 2048-segment coaxial revolve, 342k pairs of bounds instead of 2.8M leaf-bound tests.
+//! 2048-segment coaxial revolve, 342k pairs of bounds instead of 2.8M leaf-bound tests. Each is
+//! decided inside that sweep ([`super::frame::CylSweep::pairs`]), none stored, and the axes are made
+//! only for the triangles of a pair that shares no vertex (28k of 41k there).
 
 use std::sync::OnceLock;
 
