@@ -34,14 +34,18 @@
 //!
 //! When the operands share an axis, the pairs come from the same cylindrical culling as the
 //! broadphase's instead of the hierarchy ([`super::frame`], exact bounds without margin): on the
-//! 2048-segment coaxial revolve, 342k pairs of bounds instead of 2.8M leaf-bound tests.
+//! 2048-segment coaxial revolve, 342k pairs of bounds instead of 2.8M leaf-bound tests. Each is
+//! decided inside that sweep ([`super::frame::CylSweep::pairs`]), none stored, and the axes are made
+//! only for the triangles of a pair that shares no vertex (28k of 41k there).
+
+use std::sync::OnceLock;
 
 use glam::{DVec2, DVec3};
 use rayon::prelude::*;
 
 use super::broadphase::{f32_above, f32_below};
 use super::error::BooleanError;
-use super::frame::{cyl_pairs, reach, CylBounds, Frame};
+use super::frame::{reach, CylBounds, CylSweep, Frame};
 use crate::geom::{orient2d, orient3d, Aabb, Sign};
 use crate::mesh::{triangles_meet_improperly, Mesh};
 
@@ -90,8 +94,11 @@ pub(crate) fn check_fresh_triangles(m: &Mesh, fresh: &[bool], axis: Option<&Fram
             })
             .collect()
     };
-    let star = star_vertices(m, fresh);
-    let found = match axis.and_then(|f| coaxial_hit(m, fresh, &near, &star, f)) {
+    let (found, star) = match axis {
+        Some(f) => coaxial_hit(m, fresh, &near, f),
+        None => (None, star_vertices(m, fresh)),
+    };
+    let found = match found {
         Some(found) => found,
         None => hierarchy_hit(m, fresh, &near, &star),
     };
@@ -103,34 +110,77 @@ pub(crate) fn check_fresh_triangles(m: &Mesh, fresh: &[bool], axis: Option<&Fram
 
 /// The least pair of triangles of `m` that meet improperly, one of them fresh, both in `near` (the
 /// triangles that can meet a fresh one), from the pairs whose cylindrical bounds about `f` may meet
-/// ([`cyl_pairs`], exact bounds: a superset of the pairs that meet); `None` when that culling would
-/// not pay.
-fn coaxial_hit(m: &Mesh, fresh: &[bool], near: &[u32], star: &[bool], f: &Frame) -> Option<Option<(u32, u32)>> {
+/// ([`super::frame::cyl_pairs`], exact bounds: a superset of the pairs that meet); `None` when that
+/// culling would not pay. With it, the star vertices ([`star_vertices`]), made alongside the culling's
+/// columns (whose serial parts would leave a thread idle).
+fn coaxial_hit(m: &Mesh, fresh: &[bool], near: &[u32], f: &Frame) -> (Option<Option<(u32, u32)>>, Vec<bool>) {
     let bounds =
         CylBounds::of(f, &m.positions, near.par_iter().map(|&t| m.triangles[t as usize]), 0.0, reach(&m.positions));
-    let pairs = cyl_pairs(&bounds, None)?;
-    drop(bounds);
-    let ids: Vec<[u32; 3]> = near.iter().map(|&t| m.triangles[t as usize]).collect();
-    let pts: Vec<[DVec3; 3]> = near.par_iter().map(|&t| m.corners(t as usize)).collect();
-    let boxes: Vec<Aabb> = pts.par_iter().map(|t| Aabb::from_points(*t)).collect();
+    let (sweep, (star, (pts, boxes))) = rayon::join(
+        || CylSweep::new(&bounds, None),
+        || {
+            rayon::join(
+                || star_vertices(m, fresh),
+                || {
+                    let pts: Vec<[DVec3; 3]> = near.par_iter().map(|&t| m.corners(t as usize)).collect();
+                    let boxes: Vec<Aabb> = pts.par_iter().map(|t| Aabb::from_points(*t)).collect();
+                    (pts, boxes)
+                },
+            )
+        },
+    );
+    let Some(sweep) = sweep else {
+        return (None, star);
+    };
+    let recs: Vec<Record> =
+        near.par_iter().map(|&t| Record::of(m.triangles[t as usize], fresh[t as usize], &star)).collect();
     let err = Axes::rounding(pts.iter().flatten().fold(0.0f64, |r, p| r.max(p.abs().max_element())));
-    let axes: Vec<Axes> = pts.par_iter().map(|t| Axes::of(t, err)).collect();
-    let found = pairs
-        .par_iter()
-        .filter(|&&(i, j)| {
-            let (i, j) = (i as usize, j as usize);
-            (fresh[near[i] as usize] || fresh[near[j] as usize])
-                && !share_a_star(&ids[i], &ids[j], star)
-                && boxes[i].overlaps(&boxes[j])
-                && !proven_proper(&ids[i], &pts[i], &axes[i], &ids[j], &pts[j], &axes[j], err)
-                && triangles_meet_improperly(&pts[i], &pts[j])
-        })
+    // The axes only serve pairs that share no vertex (a minority of the triangles take part in one):
+    // each is made once, when first asked for, the same whichever thread asks.
+    let axes: Vec<OnceLock<Axes>> = (0..near.len()).map(|_| OnceLock::new()).collect();
+    let axes_of = |i: usize| axes[i].get_or_init(|| Axes::of(&pts[i], err));
+    // Each pair is decided inside the sweep: only the pairs that meet improperly are kept (none, in a
+    // valid result), so the hundreds of thousands of excused ones are never stored.
+    let hits = sweep.pairs(|i, j| {
+        let (i, j) = (i as usize, j as usize);
+        let (ri, rj) = (&recs[i], &recs[j]);
+        (ri.fresh || rj.fresh)
+            && !ri.shares_a_star(rj)
+            && boxes[i].overlaps(&boxes[j])
+            && !proven_proper(&ri.ids, &pts[i], &rj.ids, &pts[j], || {
+                axes_of(i).separate(&pts[j], err) || axes_of(j).separate(&pts[i], err)
+            })
+            && triangles_meet_improperly(&pts[i], &pts[j])
+    });
+    let found = hits
+        .iter()
         .map(|&(i, j)| {
             let (t, u) = (near[i as usize], near[j as usize]);
             (t.min(u), t.max(u))
         })
         .min();
-    Some(found)
+    (Some(found), star)
+}
+
+/// What the first tests of a pair read of a triangle, in one place: its corners' ids, the same with
+/// `u32::MAX` for each corner whose fan is not a star ([`star_vertices`]; never a vertex id: a mesh
+/// holds fewer than 2³² − 1 vertices, each at least 24 bytes), and whether it is fresh.
+#[derive(Clone, Copy)]
+struct Record {
+    ids: [u32; 3],
+    stars: [u32; 3],
+    fresh: bool,
+}
+
+impl Record {
+    fn of(ids: [u32; 3], fresh: bool, star: &[bool]) -> Record {
+        Record { ids, stars: ids.map(|v| if star[v as usize] { v } else { u32::MAX }), fresh }
+    }
+
+    /// [`share_a_star`] from the two records alone: a star corner of one that is a corner of the other.
+    fn shares_a_star(&self, o: &Record) -> bool {
+        self.stars.iter().any(|v| o.ids.contains(v))
+    }
 }
 
 /// The least pair as in [`coaxial_hit`], from the self-join of a hierarchy over the `near` triangles.
@@ -172,7 +222,9 @@ fn hierarchy_hit(m: &Mesh, fresh: &[bool], near: &[u32], star: &[bool]) -> Optio
     };
     let decide = |i: usize, j: usize| -> bool {
         !share_a_star(&ids[i], &ids[j], star)
-            && !proven_proper(&ids[i], &pts[i], &axes[i], &ids[j], &pts[j], &axes[j], err)
+            && !proven_proper(&ids[i], &pts[i], &ids[j], &pts[j], || {
+                axes[i].separate(&pts[j], err) || axes[j].separate(&pts[i], err)
+            })
             && triangles_meet_improperly(&pts[i], &pts[j])
     };
     // Every pair is visited once; the reported one is the least, whatever the number of threads.
@@ -429,8 +481,8 @@ fn dominant_projection(t: &[DVec3; 3]) -> usize {
     }
 }
 
-/// A sufficient exact test that result triangles `t` and `u` (vertex ids, corners, [`Axes`]) meet
-/// properly, by the vertex ids they share; `false` decides nothing. Each case is a few float
+/// A sufficient exact test that result triangles `t` and `u` (vertex ids, corners) meet properly
+/// (`apart`: their [`Axes`] test, asked only of pairs that share no vertex), by the vertex ids they share; `false` decides nothing. Each case is a few float
 /// tests with proven rounding bounds or float-filtered `orient2d` in a coordinate projection `P`,
 /// settling the neighbours of a smooth or flat surface without the general test's exact 3D
 /// predicates. The common argument of the `P` tests: a common point `x` of `t` and `u` projects to a
@@ -447,11 +499,11 @@ fn dominant_projection(t: &[DVec3; 3]) -> usize {
 ///   closed other side: `P(t) ∩ P(u) = {P(v)}`, and where `P(t)` is not degenerate `P` is injective
 ///   on `t`'s plane, so `x = v`, which both share;
 /// * an edge shared: see [`edge_pair_is_proper`].
-fn proven_proper(t: &[u32; 3], ct: &[DVec3; 3], at: &Axes, u: &[u32; 3], cu: &[DVec3; 3], au: &Axes, err: f64) -> bool {
+fn proven_proper(t: &[u32; 3], ct: &[DVec3; 3], u: &[u32; 3], cu: &[DVec3; 3], apart: impl FnOnce() -> bool) -> bool {
     let in_u = t.map(|v| u.contains(&v));
     match in_u.iter().filter(|&&s| s).count() {
         0 => {
-            if at.separate(cu, err) || au.separate(ct, err) {
+            if apart() {
                 return true;
             }
             let f = PROJECTIONS[dominant_projection(ct)];
@@ -631,8 +683,11 @@ impl Axes {
         (0..4).any(|k| {
             let a = self.axis(k);
             let (s0, s1, s2) = (a.dot(u[0]), a.dot(u[1]), a.dot(u[2]));
-            let (lo, hi) = (s0.min(s1).min(s2), s0.max(s1).max(s2));
-            lo - err > self.range[k][1] as f64 || hi + err < self.range[k][0] as f64
+            // Each projection against the extent, not their least and greatest: the same answer
+            // (rounding `s − err` is monotone in `s`), without `f64::min`'s NaN handling; a NaN
+            // projection proves nothing.
+            let (lo, hi) = (self.range[k][0] as f64, self.range[k][1] as f64);
+            (s0 - err > hi && s1 - err > hi && s2 - err > hi) || (s0 + err < lo && s1 + err < lo && s2 + err < lo)
         })
     }
 }
@@ -1026,6 +1081,27 @@ mod tests {
             };
             assert_eq!(orient3d_fast(a, b, c, d), orient3d(a, b, c, d), "{a} {b} {c} {d}");
         }
+    }
+
+    #[test]
+    fn records_excuse_exactly_the_pairs_through_a_star() {
+        // Random triangles over few vertices, some of them stars: the records' test is the lookup's.
+        let mut seed = 13u64;
+        let mut next = |n: u64| {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            ((seed >> 33) % n) as u32
+        };
+        let star: Vec<bool> = (0..12).map(|_| next(3) == 0).collect();
+        let (mut through, mut not) = (0, 0);
+        for _ in 0..5000 {
+            let (t, u) = ([next(12), next(12), next(12)], [next(12), next(12), next(12)]);
+            let (rt, ru) = (Record::of(t, true, &star), Record::of(u, false, &star));
+            let want = share_a_star(&t, &u, &star);
+            assert_eq!(rt.shares_a_star(&ru), want, "{t:?} {u:?}");
+            assert_eq!(ru.shares_a_star(&rt), want, "{t:?} {u:?}");
+            (through, not) = if want { (through + 1, not) } else { (through, not + 1) };
+        }
+        assert!(through > 500 && not > 500, "{through} {not}");
     }
 
     #[test]
