@@ -24,8 +24,10 @@ use super::coplanar::{project, projection_of};
 use super::error::BooleanError;
 use super::intersect::{cmp_along, Loc, Name, Operands, PairResult};
 use crate::geom::orient2d;
+use lawson::Lawson;
 use places::{alike_across_an_edge, meet, Feat, Held, Places};
 
+mod lawson;
 mod places;
 
 /// One triangle of a subdivided input triangle.
@@ -789,7 +791,8 @@ impl SideCtx<'_> {
             let sub = Sub { v: corner, src: t, cut: 0, coplanar: 0, near_coplanar: 0, twin: 0, fresh: true };
             return Ok(Cut::Subs(smallvec::smallvec![sub]));
         }
-        let Scratch { cdt, points, id_of_handle, handle_of_id, chain_ids, cuts } = scratch;
+        let Scratch { cdt, points, id_of_handle, handle_of_id, chain_ids, cuts, lawson, at, inner, index_of, faces } =
+            scratch;
         let p = self.ops.corners(self.side, t);
         let h = reference_height(&p);
         points.clear();
@@ -809,39 +812,32 @@ impl SideCtx<'_> {
         points.extend(self.marks.interior_at[interior].iter().copied().zip(ids));
         // Distinct names whose rounded coordinates coincide share one id (everywhere, so consistently):
         // the first occurrence (corners, then edges, then interior) places it.
-        let mut i = 0;
+        // How many of the kept points are on each edge: a later occurrence of an id goes, so the kept
+        // ones stay in order (corners, each edge's chain along it, interior).
+        let len = chains.map(|c| c.0.len());
+        let mut n_edge = len;
+        let mut corner_gone = false;
+        let (mut i, mut j) = (0usize, 0usize);
         while i < points.len() {
             let id = points[i].1;
             if points[..i].iter().any(|x| x.1 == id) {
                 points.remove(i);
+                // `j` is the point's index before any removal: its class.
+                match j.checked_sub(3) {
+                    None => corner_gone = true,
+                    Some(e) if e < len[0] => n_edge[0] -= 1,
+                    Some(e) if e < len[0] + len[1] => n_edge[1] -= 1,
+                    Some(e) if e < len[0] + len[1] + len[2] => n_edge[2] -= 1,
+                    Some(_) => {}
+                }
             } else {
                 i += 1;
             }
+            j += 1;
         }
         if points.len() < 3 {
             return Err(self.internal(t, "the triangle's points collapse"));
         }
-        // Cleared, not rebuilt: `clear` keeps the capacity and resets the hint generator, so the
-        // triangulation of these points is the one a fresh triangulation would build.
-        cdt.clear();
-        id_of_handle.clear();
-        handle_of_id.clear();
-        for &(x, id) in points.iter() {
-            let hnd = cdt
-                .insert(Point2::new(x.x, x.y))
-                .map_err(|e| self.internal(t, &format!("spade rejected a point: {e:?}")))?;
-            let i = hnd.index();
-            if i < id_of_handle.len() {
-                if id_of_handle[i] != id {
-                    return Err(self.internal(t, "two intersection points round to one position"));
-                }
-                continue;
-            }
-            id_of_handle.push(id);
-            handle_of_id.push((id, hnd));
-        }
-        handle_of_id.sort_unstable_by_key(|x| x.0);
-        let handle = |id: u32| handle_of_id.binary_search_by_key(&id, |x| x.0).ok().map(|i| handle_of_id[i].1);
         // Each edge as the full chain of ids from corner k to corner k+1.
         for (k, c) in chain_ids.iter_mut().enumerate() {
             c.clear();
@@ -849,48 +845,56 @@ impl SideCtx<'_> {
             c.extend(along(k).map(|x| x.1));
             c.push(corner[(k + 1) % 3]);
         }
-        cuts.clear();
-        for &(_, a, b) in segs {
-            let on_edge = (0..3).find_map(|k| {
+        // A cut along an edge is the chain of the edge's pieces between its ends.
+        let on_edge = |chain_ids: &[Vec<u32>; 3], a: u32, b: u32| {
+            (0..3).find_map(|k| {
                 let c = &chain_ids[k];
                 let i = c.iter().position(|&x| x == a)?;
                 let j = c.iter().position(|&x| x == b)?;
                 Some((k, i.min(j), i.max(j)))
-            });
-            if let Some((k, i, j)) = on_edge {
-                for w in chain_ids[k][i..=j].windows(2) {
-                    cuts.push([w[0].min(w[1]), w[0].max(w[1])]);
-                }
-                continue;
-            }
-            let (ha, hb) = match (handle(a), handle(b)) {
-                (Some(x), Some(y)) => (x, y),
-                _ => return Err(self.internal(t, "a cut segment ends at a point the triangle does not hold")),
-            };
-            let added = cdt.try_add_constraint(ha, hb);
-            if added.is_empty() {
-                if cdt.exists_constraint(ha, hb) {
-                    cuts.push([a, b]);
+            })
+        };
+        // The small triangulation of `lawson` (see there) where it applies: no coplanar overlay (whose
+        // sub-triangles both sides should cut alike, as spade does), no merged duplicate; spade else.
+        faces.clear();
+        let direct = cops.is_empty() && !corner_gone && {
+            cuts.clear();
+            inner.clear();
+            index_of.clear();
+            index_of.extend(points.iter().enumerate().map(|(i, x)| (x.1, i as u32)));
+            index_of.sort_unstable();
+            let index = |id: u32| index_of.binary_search_by_key(&id, |x| x.0).ok().map(|i| index_of[i].1);
+            let mut held = true;
+            for &(_, a, b) in segs {
+                if let Some((k, i, j)) = on_edge(chain_ids, a, b) {
+                    for w in chain_ids[k][i..=j].windows(2) {
+                        cuts.push([w[0].min(w[1]), w[0].max(w[1])]);
+                    }
                     continue;
                 }
-                let error = self.internal(t, "rounding made two cut segments cross");
-                return match crossing_merge(points, cuts, [a, b]) {
-                    Some((p, q)) => Ok(Cut::Merge(p, q, error)),
-                    None => Err(error),
-                };
+                match (index(a), index(b)) {
+                    (Some(x), Some(y)) => inner.push([x, y]),
+                    _ => held = false,
+                }
+                cuts.push([a.min(b), a.max(b)]);
             }
-            for e in added {
-                let e = cdt.directed_edge(e);
-                let (u, w) = (id_of_handle[e.from().fix().index()], id_of_handle[e.to().fix().index()]);
-                cuts.push([u.min(w), u.max(w)]);
+            at.clear();
+            at.extend(points.iter().map(|x| x.0));
+            held && lawson.build(at, n_edge, inner)
+        };
+        if direct {
+            faces.extend(lawson.triangles().iter().map(|f| f.map(|i| points[i as usize].1)));
+        } else {
+            let sc = SpadeBufs { cdt, id_of_handle, handle_of_id };
+            if let Some(merge) = self.spade_faces(t, sc, points, chain_ids, segs, cuts, faces, on_edge)? {
+                return Ok(merge);
             }
         }
         cuts.sort_unstable();
         cuts.dedup();
         let regions = || cops.iter().map(|&(_, r)| &self.regions[r as usize]);
-        let mut out = SubList::with_capacity(cdt.num_inner_faces());
-        for f in cdt.inner_faces() {
-            let v = f.vertices().map(|x| id_of_handle[x.fix().index()]);
+        let mut out = SubList::with_capacity(faces.len());
+        for &v in faces.iter() {
             let mut cut = 0u8;
             for k in 0..3 {
                 let (u, w) = (v[k], v[(k + 1) % 3]);
@@ -932,6 +936,87 @@ impl SideCtx<'_> {
     }
 }
 
+impl SideCtx<'_> {
+    /// Spade's constrained Delaunay triangulation of `points` with cuts `segs` into `faces` (point ids),
+    /// the triangulation's edges on a cut into `cuts`: for the triangles [`Lawson`] does not take.
+    /// `Some` merge when rounding made two cuts cross.
+    #[allow(clippy::too_many_arguments)]
+    fn spade_faces(
+        &self,
+        t: u32,
+        sc: SpadeBufs,
+        points: &[(DVec2, u32)],
+        chain_ids: &[Vec<u32>; 3],
+        segs: &[(u32, u32, u32)],
+        cuts: &mut Vec<[u32; 2]>,
+        faces: &mut Vec<[u32; 3]>,
+        on_edge: impl Fn(&[Vec<u32>; 3], u32, u32) -> Option<(usize, usize, usize)>,
+    ) -> Result<Option<Cut>, BooleanError> {
+        let SpadeBufs { cdt, id_of_handle, handle_of_id } = sc;
+        // Cleared, not rebuilt: `clear` keeps the capacity and resets the hint generator, so the
+        // triangulation of these points is the one a fresh triangulation would build.
+        cdt.clear();
+        id_of_handle.clear();
+        handle_of_id.clear();
+        for &(x, id) in points.iter() {
+            let hnd = cdt
+                .insert(Point2::new(x.x, x.y))
+                .map_err(|e| self.internal(t, &format!("spade rejected a point: {e:?}")))?;
+            let i = hnd.index();
+            if i < id_of_handle.len() {
+                if id_of_handle[i] != id {
+                    return Err(self.internal(t, "two intersection points round to one position"));
+                }
+                continue;
+            }
+            id_of_handle.push(id);
+            handle_of_id.push((id, hnd));
+        }
+        handle_of_id.sort_unstable_by_key(|x| x.0);
+        let handle = |id: u32| handle_of_id.binary_search_by_key(&id, |x| x.0).ok().map(|i| handle_of_id[i].1);
+        cuts.clear();
+        for &(_, a, b) in segs {
+            if let Some((k, i, j)) = on_edge(chain_ids, a, b) {
+                for w in chain_ids[k][i..=j].windows(2) {
+                    cuts.push([w[0].min(w[1]), w[0].max(w[1])]);
+                }
+                continue;
+            }
+            let (ha, hb) = match (handle(a), handle(b)) {
+                (Some(x), Some(y)) => (x, y),
+                _ => return Err(self.internal(t, "a cut segment ends at a point the triangle does not hold")),
+            };
+            let added = cdt.try_add_constraint(ha, hb);
+            if added.is_empty() {
+                if cdt.exists_constraint(ha, hb) {
+                    cuts.push([a, b]);
+                    continue;
+                }
+                let error = self.internal(t, "rounding made two cut segments cross");
+                return match crossing_merge(points, cuts, [a, b]) {
+                    Some((p, q)) => Ok(Some(Cut::Merge(p, q, error))),
+                    None => Err(error),
+                };
+            }
+            for e in added {
+                let e = cdt.directed_edge(e);
+                let (u, w) = (id_of_handle[e.from().fix().index()], id_of_handle[e.to().fix().index()]);
+                cuts.push([u.min(w), u.max(w)]);
+            }
+        }
+        faces.clear();
+        faces.extend(cdt.inner_faces().map(|f| f.vertices().map(|x| id_of_handle[x.fix().index()])));
+        Ok(None)
+    }
+}
+
+/// The spade part of [`Scratch`], lent to [`SideCtx::spade_faces`].
+struct SpadeBufs<'a> {
+    cdt: &'a mut ConstrainedDelaunayTriangulation<Point2<f64>>,
+    id_of_handle: &'a mut Vec<u32>,
+    handle_of_id: &'a mut Vec<(u32, FixedVertexHandle)>,
+}
+
 /// The sub-triangles of one cut triangle: most have a handful, kept inline.
 type SubList = SmallVec<[Sub; 8]>;
 
@@ -951,6 +1036,16 @@ struct Scratch {
     chain_ids: [Vec<u32>; 3],
     /// The triangulation's edges on a cut, as sorted id pairs.
     cuts: Vec<[u32; 2]>,
+    /// The small triangulation tried first.
+    lawson: Lawson,
+    /// The points' reference positions, for it.
+    at: Vec<DVec2>,
+    /// The cuts not along an edge, as index pairs into `points`.
+    inner: Vec<[u32; 2]>,
+    /// (id, index into `points`), sorted by id.
+    index_of: Vec<(u32, u32)>,
+    /// The sub-triangles' corners (point ids), counter-clockwise.
+    faces: Vec<[u32; 3]>,
 }
 
 /// Marks the sub-triangles that both sides have, with the same three corners: one triangle of both

@@ -1,0 +1,485 @@
+//! A small constrained triangulation of one cut triangle.
+//!
+//! Spade's Delaunay insertion spent most of the cut triangles' time in its `incircle` tests, many of
+//! them exact ties (the points of a cut often lie exactly on a circle) that cost the slow adaptive
+//! path, and in its general machinery, sized for large triangulations. A cut triangle holds a handful
+//! of points, and needs a *valid* constrained triangulation — the same vertex set, every cut an edge,
+//! no zero-area triangle — of Delaunay shape. This one:
+//!
+//! 1. splits the reference triangle at the points of its edges, in order along each edge (each lies
+//!    inside the one hull edge that spans it: no search), then at the interior points (located by exact
+//!    `orient2d` among the few triangles);
+//! 2. inserts each cut by Sloan's flips of the edges that cross it properly;
+//! 3. flips (Lawson) every other edge whose quad is strictly convex and whose opposite point lies
+//!    strictly inside the circle: the float `incircle` decides beyond Shewchuk's first error bound,
+//!    the exact one within it; an exact tie stays. This converges to the constrained Delaunay
+//!    triangulation, the one spade builds wherever no four points are cocircular.
+//!
+//! Validity: every triangle it makes is checked strictly counter-clockwise by exact `orient2d`, and
+//! every step replaces a region by a tiling of the same region (a split at a point inside a triangle
+//! or an edge, a flip of a strictly convex quad), so the result tiles the reference triangle with
+//! positive triangles on exactly the given points. A cut is an edge once inserted and never flipped.
+//! Anything it does not handle — a point on a cut, two cuts crossing, a point on an existing vertex,
+//! a step budget exceeded — returns `false`, and the caller uses spade, which reports those cases.
+
+use glam::DVec2;
+
+use crate::geom::{orient2d, Sign};
+
+/// Shewchuk's first error bound of the float `incircle` (as in `robust`): `(10 + 96ε)ε` times the
+/// permanent, with ε = 2⁻⁵³; beyond it the float determinant has the exact sign.
+const ICC_ERRBOUND_A: f64 = (10.0 + 96.0 * f64::EPSILON / 2.0) * f64::EPSILON / 2.0;
+
+/// Whether `d` is strictly inside the circle through `a b c` (counter-clockwise), where the float
+/// determinant's sign is certain; `None` within its error bound.
+fn in_circle(a: DVec2, b: DVec2, c: DVec2, d: DVec2) -> Option<bool> {
+    let (adx, ady) = (a.x - d.x, a.y - d.y);
+    let (bdx, bdy) = (b.x - d.x, b.y - d.y);
+    let (cdx, cdy) = (c.x - d.x, c.y - d.y);
+    let (bdxcdy, cdxbdy) = (bdx * cdy, cdx * bdy);
+    let alift = adx * adx + ady * ady;
+    let (cdxady, adxcdy) = (cdx * ady, adx * cdy);
+    let blift = bdx * bdx + bdy * bdy;
+    let (adxbdy, bdxady) = (adx * bdy, bdx * ady);
+    let clift = cdx * cdx + cdy * cdy;
+    let det = alift * (bdxcdy - cdxbdy) + blift * (cdxady - adxcdy) + clift * (adxbdy - bdxady);
+    let permanent = (bdxcdy.abs() + cdxbdy.abs()) * alift
+        + (cdxady.abs() + adxcdy.abs()) * blift
+        + (adxbdy.abs() + bdxady.abs()) * clift;
+    let bound = ICC_ERRBOUND_A * permanent;
+    if det > bound {
+        Some(true)
+    } else if det < -bound {
+        Some(false)
+    } else {
+        None
+    }
+}
+
+/// True when `d` is strictly inside the circle through `a b c` (counter-clockwise), exactly.
+fn exactly_in_circle(a: DVec2, b: DVec2, c: DVec2, d: DVec2) -> bool {
+    let p = |v: DVec2| robust::Coord { x: v.x, y: v.y };
+    robust::incircle(p(a), p(b), p(c), p(d)) > 0.0
+}
+
+/// One worker's triangulation buffers, reused from one cut triangle to the next.
+#[derive(Default)]
+pub(super) struct Lawson {
+    /// Triangles as indices into the points, counter-clockwise.
+    tris: Vec<[u32; 3]>,
+    /// Cut edges (sorted index pairs): never flipped.
+    fixed: Vec<[u32; 2]>,
+    /// Edges to look at (Sloan's crossing edges, then Lawson's candidates).
+    queue: std::collections::VecDeque<[u32; 2]>,
+    /// Per point, the side of the cut being inserted it lies on.
+    side: Vec<i32>,
+}
+
+impl Lawson {
+    /// Triangulates `pts`: the reference triangle's corners at 0, 1, 2 (counter-clockwise), then
+    /// `on_edge[k]` points inside edge k (corner k → corner k + 1) in order from corner k, then points
+    /// strictly inside; `cuts` (index pairs) become edges. `false` when it cannot (see the module doc).
+    pub(super) fn build(&mut self, pts: &[DVec2], on_edge: [usize; 3], cuts: &[[u32; 2]]) -> bool {
+        self.tris.clear();
+        self.fixed.clear();
+        self.tris.push([0, 1, 2]);
+        if !ccw(pts, 0, 1, 2) {
+            return false;
+        }
+        let mut next = 3u32;
+        for (k, &n) in on_edge.iter().enumerate() {
+            let end = ((k + 1) % 3) as u32;
+            let mut last = k as u32;
+            for _ in 0..n {
+                let p = next;
+                next += 1;
+                // Points go in along the edge, so this one lies inside the hull edge `last → end`.
+                let Some((t, j)) = self.find(last, end) else {
+                    return false;
+                };
+                let o = self.tris[t][(j + 2) % 3];
+                if !(ccw(pts, last, p, o) && ccw(pts, p, end, o)) {
+                    return false;
+                }
+                self.tris[t] = [last, p, o];
+                self.tris.push([p, end, o]);
+                last = p;
+            }
+        }
+        if next as usize > pts.len() {
+            return false;
+        }
+        for p in next..pts.len() as u32 {
+            if !self.insert_inside(pts, p) {
+                return false;
+            }
+        }
+        for &[a, b] in cuts {
+            if !self.constrain(pts, a, b) {
+                return false;
+            }
+        }
+        self.legalize(pts)
+    }
+
+    /// The triangles, as indices into the points given to [`Lawson::build`], counter-clockwise.
+    pub(super) fn triangles(&self) -> &[[u32; 3]] {
+        &self.tris
+    }
+
+    /// The triangle holding directed edge `u → w`, and the position of `u` in it.
+    fn find(&self, u: u32, w: u32) -> Option<(usize, usize)> {
+        self.tris
+            .iter()
+            .enumerate()
+            .find_map(|(t, x)| (0..3).find(|&j| x[j] == u && x[(j + 1) % 3] == w).map(|j| (t, j)))
+    }
+
+    fn is_fixed(&self, u: u32, w: u32) -> bool {
+        self.fixed.contains(&[u.min(w), u.max(w)])
+    }
+
+    /// Splits the triangle (or the two across the edge) holding point `p`, strictly inside the hull.
+    fn insert_inside(&mut self, pts: &[DVec2], p: u32) -> bool {
+        let at = pts[p as usize];
+        let found = self.tris.iter().enumerate().find_map(|(t, x)| {
+            let s: [i32; 3] =
+                std::array::from_fn(|k| orient2d(pts[x[k] as usize], pts[x[(k + 1) % 3] as usize], at).as_i32());
+            s.iter().all(|&v| v >= 0).then_some((t, s))
+        });
+        let Some((t, s)) = found else {
+            return false;
+        };
+        let [a, b, c] = self.tris[t];
+        match s.iter().filter(|&&v| v == 0).count() {
+            0 => {
+                // Strictly inside: the three signs just computed are the three new triangles'.
+                self.tris[t] = [a, b, p];
+                self.tris.push([b, c, p]);
+                self.tris.push([c, a, p]);
+                true
+            }
+            1 => {
+                let k = s.iter().position(|&v| v == 0).unwrap_or(0);
+                let (u, w, x) = (self.tris[t][k], self.tris[t][(k + 1) % 3], self.tris[t][(k + 2) % 3]);
+                let Some((t2, j2)) = self.find(w, u) else {
+                    return false;
+                };
+                let y = self.tris[t2][(j2 + 2) % 3];
+                if !(ccw(pts, u, p, x) && ccw(pts, p, w, x) && ccw(pts, w, p, y) && ccw(pts, p, u, y)) {
+                    return false;
+                }
+                self.tris[t] = [u, p, x];
+                self.tris[t2] = [w, p, y];
+                self.tris.push([p, w, x]);
+                self.tris.push([p, u, y]);
+                true
+            }
+            // On a vertex: two points at one position, which spade reports.
+            _ => false,
+        }
+    }
+
+    /// Makes `a`–`b` an edge by flipping the edges that cross it (Sloan), and fixes it.
+    fn constrain(&mut self, pts: &[DVec2], a: u32, b: u32) -> bool {
+        if a == b || a as usize >= pts.len() || b as usize >= pts.len() {
+            return false;
+        }
+        if self.find(a, b).is_some() || self.find(b, a).is_some() {
+            self.fix(a, b);
+            return true;
+        }
+        let (pa, pb) = (pts[a as usize], pts[b as usize]);
+        self.side.clear();
+        self.side.extend(pts.iter().map(|&v| orient2d(pa, pb, v).as_i32()));
+        // A point on the open segment would split the cut: spade's case.
+        let between =
+            |v: DVec2| v.x >= pa.x.min(pb.x) && v.x <= pa.x.max(pb.x) && v.y >= pa.y.min(pb.y) && v.y <= pa.y.max(pb.y);
+        let on_cut = (0..pts.len()).any(|v| v as u32 != a && v as u32 != b && self.side[v] == 0 && between(pts[v]));
+        if on_cut {
+            return false;
+        }
+        let crosses = |side: &[i32], u: u32, w: u32| {
+            u != a
+                && u != b
+                && w != a
+                && w != b
+                && side[u as usize] * side[w as usize] < 0
+                && orient2d(pts[u as usize], pts[w as usize], pa).as_i32()
+                    * orient2d(pts[u as usize], pts[w as usize], pb).as_i32()
+                    < 0
+        };
+        self.queue.clear();
+        for x in &self.tris {
+            for k in 0..3 {
+                let (u, w) = (x[k], x[(k + 1) % 3]);
+                // Each interior edge once (it is in two triangles, once each way); a hull edge cannot
+                // cross a segment between two points of the convex hull.
+                if u < w && crosses(&self.side, u, w) {
+                    self.queue.push_back([u, w]);
+                }
+            }
+        }
+        if self.queue.is_empty() || self.queue.iter().any(|&[u, w]| self.is_fixed(u, w)) {
+            // Crossing another cut (or a triangulation that cannot be): spade's case.
+            return false;
+        }
+        let budget = 64 + 8 * pts.len() * pts.len();
+        let mut steps = 0;
+        while let Some([u, w]) = self.queue.pop_front() {
+            steps += 1;
+            if steps > budget {
+                return false;
+            }
+            let (Some((t1, j1)), Some((t2, j2))) = (self.find(u, w), self.find(w, u)) else {
+                return false;
+            };
+            let (x, y) = (self.tris[t1][(j1 + 2) % 3], self.tris[t2][(j2 + 2) % 3]);
+            if ccw(pts, u, y, x) && ccw(pts, y, w, x) {
+                self.tris[t1] = [u, y, x];
+                self.tris[t2] = [y, w, x];
+                if crosses(&self.side, x, y) {
+                    self.queue.push_back([x, y]);
+                }
+            } else {
+                self.queue.push_back([u, w]);
+            }
+        }
+        if self.find(a, b).is_none() && self.find(b, a).is_none() {
+            return false;
+        }
+        self.fix(a, b);
+        true
+    }
+
+    fn fix(&mut self, a: u32, b: u32) {
+        let e = [a.min(b), a.max(b)];
+        if !self.fixed.contains(&e) {
+            self.fixed.push(e);
+        }
+    }
+
+    /// Lawson's flips of the edges that are certainly not locally Delaunay.
+    fn legalize(&mut self, pts: &[DVec2]) -> bool {
+        self.queue.clear();
+        for x in &self.tris {
+            for k in 0..3 {
+                if x[k] < x[(k + 1) % 3] {
+                    self.queue.push_back([x[k], x[(k + 1) % 3]]);
+                }
+            }
+        }
+        let budget = 64 + 8 * pts.len() * pts.len();
+        let mut flips = 0;
+        while let Some([u, w]) = self.queue.pop_front() {
+            if self.is_fixed(u, w) {
+                continue;
+            }
+            // A hull edge, or one flipped away since it was queued.
+            let (Some((t1, j1)), Some((t2, j2))) = (self.find(u, w), self.find(w, u)) else {
+                continue;
+            };
+            let (x, y) = (self.tris[t1][(j1 + 2) % 3], self.tris[t2][(j2 + 2) % 3]);
+            let p = |i: u32| pts[i as usize];
+            let convex = || ccw(pts, u, y, x) && ccw(pts, y, w, x);
+            let flip = match in_circle(p(u), p(w), p(x), p(y)) {
+                Some(inside) => inside && convex(),
+                // Within rounding of the circle: the exact predicate decides. A tie up to rounding is
+                // not always a tie: a sliver's circumcircle is huge and the float determinant tiny
+                // beside its permanent, and keeping a sliver that folds once the points are back in
+                // 3D made the result intersect itself (coaxial cylinder and frustum).
+                None => convex() && exactly_in_circle(p(u), p(w), p(x), p(y)),
+            };
+            if !flip {
+                continue;
+            }
+            flips += 1;
+            if flips > budget {
+                return false;
+            }
+            self.tris[t1] = [u, y, x];
+            self.tris[t2] = [y, w, x];
+            self.queue.extend([[u, y], [y, w], [w, x], [x, u]]);
+        }
+        true
+    }
+}
+
+/// Exactly counter-clockwise.
+fn ccw(pts: &[DVec2], a: u32, b: u32, c: u32) -> bool {
+    orient2d(pts[a as usize], pts[b as usize], pts[c as usize]) == Sign::Positive
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use spade::{ConstrainedDelaunayTriangulation, Point2, Triangulation as _};
+
+    /// A random cut triangle: reference corners, points on edges (in order), interior points, cuts.
+    struct Case {
+        pts: Vec<DVec2>,
+        on_edge: [usize; 3],
+        cuts: Vec<[u32; 2]>,
+    }
+
+    fn xorshift(seed: &mut u64) -> u64 {
+        *seed ^= *seed << 13;
+        *seed ^= *seed >> 7;
+        *seed ^= *seed << 17;
+        *seed
+    }
+
+    /// `grid`: parameters and coordinates on multiples of 1/8 (exact ties are common), else generic.
+    fn case(seed: &mut u64, grid: bool) -> Case {
+        let h = [0.5, 1.0, 2.0][(xorshift(seed) % 3) as usize];
+        let unit = |s: &mut u64| {
+            if grid {
+                (1 + xorshift(s) % 7) as f64 / 8.0
+            } else {
+                (1 + xorshift(s) % ((1 << 40) - 1)) as f64 / (1u64 << 40) as f64
+            }
+        };
+        let mut pts = vec![DVec2::ZERO, DVec2::X, DVec2::new(0.0, h)];
+        let mut on_edge = [0; 3];
+        for (k, n) in on_edge.iter_mut().enumerate() {
+            let mut s: Vec<f64> = (0..xorshift(seed) % 4).map(|_| unit(seed)).collect();
+            s.sort_by(f64::total_cmp);
+            s.dedup();
+            *n = s.len();
+            pts.extend(s.iter().map(|&s| match k {
+                0 => DVec2::new(s, 0.0),
+                1 => DVec2::new(1.0 - s, h * s),
+                _ => DVec2::new(0.0, h * (1.0 - s)),
+            }));
+        }
+        for _ in 0..xorshift(seed) % 4 {
+            let (x, y) = (unit(seed), unit(seed));
+            let p = DVec2::new(x * 0.5, h * y * 0.5);
+            if !pts.contains(&p) {
+                pts.push(p);
+            }
+        }
+        // Cuts between random pairs that cross no cut already taken (touching at ends is fine).
+        let mut cuts: Vec<[u32; 2]> = Vec::new();
+        let n = pts.len() as u64;
+        for _ in 0..xorshift(seed) % 4 {
+            let (a, b) = ((xorshift(seed) % n) as u32, (xorshift(seed) % n) as u32);
+            if a == b {
+                continue;
+            }
+            let (pa, pb) = (pts[a as usize], pts[b as usize]);
+            let sign = |p: DVec2, q: DVec2, r: DVec2| orient2d(p, q, r).as_i32();
+            let crosses = cuts.iter().any(|&[c, d]| {
+                let (pc, pd) = (pts[c as usize], pts[d as usize]);
+                ![a, b].contains(&c)
+                    && ![a, b].contains(&d)
+                    && sign(pa, pb, pc) * sign(pa, pb, pd) <= 0
+                    && sign(pc, pd, pa) * sign(pc, pd, pb) <= 0
+            });
+            if !crosses {
+                cuts.push([a, b]);
+            }
+        }
+        Case { pts, on_edge, cuts }
+    }
+
+    /// Checks a triangulation of `c`: positive triangles, each interior edge in two triangles once
+    /// each way, the hull exactly the reference triangle's boundary chain, every point used, every
+    /// cut an edge, and the count Euler's formula gives.
+    fn check_valid(c: &Case, tris: &[[u32; 3]]) {
+        let n = c.pts.len();
+        let hull = c.on_edge.iter().sum::<usize>() + 3;
+        assert_eq!(tris.len(), 2 * n - hull - 2, "count");
+        let mut used = vec![false; n];
+        let mut edges: Vec<(u32, u32)> = Vec::new();
+        for t in tris {
+            assert!(ccw(&c.pts, t[0], t[1], t[2]), "{t:?} not ccw");
+            for k in 0..3 {
+                used[t[k] as usize] = true;
+                edges.push((t[k], t[(k + 1) % 3]));
+            }
+        }
+        assert!(used.iter().all(|&u| u), "a point unused");
+        edges.sort_unstable();
+        assert!(edges.windows(2).all(|w| w[0] != w[1]), "a directed edge twice");
+        let boundary = edges.iter().filter(|&&(u, w)| edges.binary_search(&(w, u)).is_err()).count();
+        assert_eq!(boundary, hull, "hull edges");
+        for &[a, b] in &c.cuts {
+            assert!(edges.binary_search(&(a, b)).is_ok() || edges.binary_search(&(b, a)).is_ok(), "cut {a}-{b}");
+        }
+    }
+
+    fn spade_faces(c: &Case) -> Option<Vec<[u32; 3]>> {
+        let mut cdt: ConstrainedDelaunayTriangulation<Point2<f64>> = ConstrainedDelaunayTriangulation::new();
+        let h: Vec<_> = c.pts.iter().map(|p| cdt.insert(Point2::new(p.x, p.y)).expect("insert")).collect();
+        for &[a, b] in &c.cuts {
+            let added = cdt.try_add_constraint(h[a as usize], h[b as usize]);
+            if added.len() != 1 && !cdt.exists_constraint(h[a as usize], h[b as usize]) {
+                return None;
+            }
+        }
+        Some(cdt.inner_faces().map(|f| f.vertices().map(|v| v.fix().index() as u32)).collect())
+    }
+
+    /// The rotation starting at the smallest index, so equal triangles compare equal.
+    fn canonical(mut t: Vec<[u32; 3]>) -> Vec<[u32; 3]> {
+        for x in t.iter_mut() {
+            let k = (0..3).min_by_key(|&k| x[k]).unwrap_or(0);
+            *x = [x[k], x[(k + 1) % 3], x[(k + 2) % 3]];
+        }
+        t.sort_unstable();
+        t
+    }
+
+    #[test]
+    fn generic_cuts_triangulate_as_spade_does() {
+        let mut seed = 0x2545_F491_4F6C_DD1Du64;
+        let mut l = Lawson::default();
+        let mut built = 0;
+        for i in 0..2000 {
+            let c = case(&mut seed, false);
+            let Some(want) = spade_faces(&c) else { continue };
+            assert!(l.build(&c.pts, c.on_edge, &c.cuts), "case {i} refused");
+            check_valid(&c, l.triangles());
+            // Generic points have no cocircular quad: the constrained Delaunay triangulation is unique.
+            assert_eq!(canonical(l.triangles().to_vec()), canonical(want), "case {i}");
+            built += 1;
+        }
+        assert!(built > 1500);
+    }
+
+    #[test]
+    fn cuts_with_exact_ties_triangulate_validly() {
+        let mut seed = 0x9E37_79B9_7F4A_7C15u64;
+        let mut l = Lawson::default();
+        let (mut built, mut refused) = (0, 0);
+        for _ in 0..3000 {
+            let c = case(&mut seed, true);
+            if l.build(&c.pts, c.on_edge, &c.cuts) {
+                check_valid(&c, l.triangles());
+                built += 1;
+            } else {
+                // Refused only for a point on a cut (the grid makes those): spade's case.
+                refused += 1;
+            }
+        }
+        assert!(built > 2000, "built {built}, refused {refused}");
+    }
+
+    #[test]
+    fn a_point_on_a_cut_or_crossing_cuts_are_refused() {
+        let mut l = Lawson::default();
+        // Corners, (0.5, 0.5) on edge 1, (0.25, 0.25) inside: the cut 0–3 passes through point 4.
+        let pts = vec![DVec2::ZERO, DVec2::X, DVec2::Y, DVec2::new(0.5, 0.5), DVec2::new(0.25, 0.25)];
+        assert!(!l.build(&pts, [0, 1, 0], &[[0, 3]]));
+        assert!(l.build(&pts, [0, 1, 0], &[[0, 4], [4, 3]]));
+        // Midpoints of the three edges: 3–5 and 0–4 cross at (0.25, 0.25), which is no point.
+        let mid =
+            vec![DVec2::ZERO, DVec2::X, DVec2::Y, DVec2::new(0.5, 0.0), DVec2::new(0.5, 0.5), DVec2::new(0.0, 0.5)];
+        assert!(l.build(&mid, [1, 1, 1], &[[3, 5]]));
+        assert!(!l.build(&mid, [1, 1, 1], &[[3, 5], [0, 4]]));
+        // Two points at one position: refused (spade reports it).
+        let twice = vec![DVec2::ZERO, DVec2::X, DVec2::Y, DVec2::new(0.25, 0.25), DVec2::new(0.25, 0.25)];
+        assert!(!l.build(&twice, [0, 0, 0], &[]));
+    }
+}
