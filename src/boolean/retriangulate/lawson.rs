@@ -62,6 +62,9 @@ fn exactly_in_circle(a: DVec2, b: DVec2, c: DVec2, d: DVec2) -> bool {
     robust::incircle(p(a), p(b), p(c), p(d)) > 0.0
 }
 
+/// The most points [`Lawson::build`] takes.
+const MAX_POINTS: usize = 256;
+
 /// One worker's triangulation buffers, reused from one cut triangle to the next.
 #[derive(Default)]
 pub(super) struct Lawson {
@@ -73,6 +76,12 @@ pub(super) struct Lawson {
     queue: std::collections::VecDeque<[u32; 2]>,
     /// Per point, the side of the cut being inserted it lies on.
     side: Vec<i32>,
+    /// Directed edge `u → w` at `u · n + w` (`n` points): `3 t + j` for the triangle `t` that had it
+    /// at position `j` when last written. Never cleared: [`Lawson::find`] checks an entry against the
+    /// triangle, and every edge that exists was written when its triangle was.
+    edge_at: Vec<u32>,
+    /// The number of points of the current triangulation (the stride of `edge_at`).
+    n: usize,
 }
 
 impl Lawson {
@@ -80,9 +89,17 @@ impl Lawson {
     /// `on_edge[k]` points inside edge k (corner k → corner k + 1) in order from corner k, then points
     /// strictly inside; `cuts` (index pairs) become edges. `false` when it cannot (see the module doc).
     pub(super) fn build(&mut self, pts: &[DVec2], on_edge: [usize; 3], cuts: &[[u32; 2]]) -> bool {
+        // A cut triangle holds a handful of points; a huge one (n² entries of `edge_at`) goes to spade.
+        if pts.len() > MAX_POINTS {
+            return false;
+        }
+        self.n = pts.len();
+        if self.edge_at.len() < self.n * self.n {
+            self.edge_at.resize(self.n * self.n, u32::MAX);
+        }
         self.tris.clear();
         self.fixed.clear();
-        self.tris.push([0, 1, 2]);
+        self.push([0, 1, 2]);
         if !ccw(pts, 0, 1, 2) {
             return false;
         }
@@ -101,8 +118,8 @@ impl Lawson {
                 if !(ccw(pts, last, p, o) && ccw(pts, p, end, o)) {
                     return false;
                 }
-                self.tris[t] = [last, p, o];
-                self.tris.push([p, end, o]);
+                self.set(t, [last, p, o]);
+                self.push([p, end, o]);
                 last = p;
             }
         }
@@ -129,10 +146,23 @@ impl Lawson {
 
     /// The triangle holding directed edge `u → w`, and the position of `u` in it.
     fn find(&self, u: u32, w: u32) -> Option<(usize, usize)> {
-        self.tris
-            .iter()
-            .enumerate()
-            .find_map(|(t, x)| (0..3).find(|&j| x[j] == u && x[(j + 1) % 3] == w).map(|j| (t, j)))
+        let e = *self.edge_at.get(u as usize * self.n + w as usize)? as usize;
+        let (t, j) = (e / 3, e % 3);
+        let x = self.tris.get(t)?;
+        (x[j] == u && x[(j + 1) % 3] == w).then_some((t, j))
+    }
+
+    /// Writes triangle `t` and its edges.
+    fn set(&mut self, t: usize, x: [u32; 3]) {
+        self.tris[t] = x;
+        for j in 0..3 {
+            self.edge_at[x[j] as usize * self.n + x[(j + 1) % 3] as usize] = (3 * t + j) as u32;
+        }
+    }
+
+    fn push(&mut self, x: [u32; 3]) {
+        self.tris.push(x);
+        self.set(self.tris.len() - 1, x);
     }
 
     fn is_fixed(&self, u: u32, w: u32) -> bool {
@@ -154,9 +184,9 @@ impl Lawson {
         match s.iter().filter(|&&v| v == 0).count() {
             0 => {
                 // Strictly inside: the three signs just computed are the three new triangles'.
-                self.tris[t] = [a, b, p];
-                self.tris.push([b, c, p]);
-                self.tris.push([c, a, p]);
+                self.set(t, [a, b, p]);
+                self.push([b, c, p]);
+                self.push([c, a, p]);
                 true
             }
             1 => {
@@ -169,10 +199,10 @@ impl Lawson {
                 if !(ccw(pts, u, p, x) && ccw(pts, p, w, x) && ccw(pts, w, p, y) && ccw(pts, p, u, y)) {
                     return false;
                 }
-                self.tris[t] = [u, p, x];
-                self.tris[t2] = [w, p, y];
-                self.tris.push([p, w, x]);
-                self.tris.push([p, u, y]);
+                self.set(t, [u, p, x]);
+                self.set(t2, [w, p, y]);
+                self.push([p, w, x]);
+                self.push([p, u, y]);
                 true
             }
             // On a vertex: two points at one position, which spade reports.
@@ -236,8 +266,8 @@ impl Lawson {
             };
             let (x, y) = (self.tris[t1][(j1 + 2) % 3], self.tris[t2][(j2 + 2) % 3]);
             if ccw(pts, u, y, x) && ccw(pts, y, w, x) {
-                self.tris[t1] = [u, y, x];
-                self.tris[t2] = [y, w, x];
+                self.set(t1, [u, y, x]);
+                self.set(t2, [y, w, x]);
                 if crosses(&self.side, x, y) {
                     self.queue.push_back([x, y]);
                 }
@@ -282,7 +312,10 @@ impl Lawson {
             let (x, y) = (self.tris[t1][(j1 + 2) % 3], self.tris[t2][(j2 + 2) % 3]);
             let p = |i: u32| pts[i as usize];
             let convex = || ccw(pts, u, y, x) && ccw(pts, y, w, x);
-            let flip = match in_circle(p(u), p(w), p(x), p(y)) {
+            // One determinant, evaluated about `y` and then about `x` (swapping u, w and x, y twice
+            // keeps its sign): about a sliver's flat apex it is far from rounding when about the
+            // opposite point it is not, which spares most exact evaluations.
+            let flip = match in_circle(p(u), p(w), p(x), p(y)).or_else(|| in_circle(p(w), p(u), p(y), p(x))) {
                 Some(inside) => inside && convex(),
                 // Within rounding of the circle: the exact predicate decides. A tie up to rounding is
                 // not always a tie: a sliver's circumcircle is huge and the float determinant tiny
@@ -297,8 +330,8 @@ impl Lawson {
             if flips > budget {
                 return false;
             }
-            self.tris[t1] = [u, y, x];
-            self.tris[t2] = [y, w, x];
+            self.set(t1, [u, y, x]);
+            self.set(t2, [y, w, x]);
             self.queue.extend([[u, y], [y, w], [w, x], [x, u]]);
         }
         true
@@ -464,6 +497,32 @@ mod tests {
             }
         }
         assert!(built > 2000, "built {built}, refused {refused}");
+    }
+
+    #[test]
+    fn the_float_incircle_is_certain_only_with_the_exact_sign() {
+        let mut seed = 0x1234_5678_9ABC_DEF1u64;
+        let mut coord = |s: &mut u64| (xorshift(s) % 4096) as f64 / 1024.0 + (xorshift(s) % 3) as f64 * 1e-17;
+        let (mut certain, mut swapped) = (0, 0);
+        for _ in 0..20000 {
+            let q: [DVec2; 4] = std::array::from_fn(|_| DVec2::new(coord(&mut seed), coord(&mut seed)));
+            let [u, w, x, y] = q;
+            if orient2d(u, w, x) != Sign::Positive || orient2d(w, u, y) != Sign::Positive {
+                continue;
+            }
+            let exact = exactly_in_circle(u, w, x, y);
+            // The same determinant about the other point: what the flip test relies on.
+            assert_eq!(exactly_in_circle(w, u, y, x), exact);
+            if let Some(v) = in_circle(u, w, x, y) {
+                assert_eq!(v, exact);
+                certain += 1;
+            }
+            if let Some(v) = in_circle(w, u, y, x) {
+                assert_eq!(v, exact);
+                swapped += 1;
+            }
+        }
+        assert!(certain > 1000 && swapped > 1000);
     }
 
     #[test]
