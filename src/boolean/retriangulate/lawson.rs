@@ -502,7 +502,7 @@ mod tests {
     #[test]
     fn the_float_incircle_is_certain_only_with_the_exact_sign() {
         let mut seed = 0x1234_5678_9ABC_DEF1u64;
-        let mut coord = |s: &mut u64| (xorshift(s) % 4096) as f64 / 1024.0 + (xorshift(s) % 3) as f64 * 1e-17;
+        let coord = |s: &mut u64| (xorshift(s) % 4096) as f64 / 1024.0 + (xorshift(s) % 3) as f64 * 1e-17;
         let (mut certain, mut swapped) = (0, 0);
         for _ in 0..20000 {
             let q: [DVec2; 4] = std::array::from_fn(|_| DVec2::new(coord(&mut seed), coord(&mut seed)));
