@@ -10,6 +10,10 @@
 //! H·t are exact), the hull is exactly the triangle and no sliver can form between rounded points on an
 //! edge. Interior points go in by their barycentric coordinates. The affine map keeps orientation, so
 //! spade's counter-clockwise faces are the triangle's orientation.
+//!
+//! Most cut triangles are triangulated by the small constrained Delaunay triangulation of
+//! [`lawson`] (a handful of points, exact `incircle` only within the float one's error bound); spade
+//! takes coplanar overlays and whatever the small one refuses, and reports what neither can do.
 
 use std::collections::HashMap;
 use std::hash::{BuildHasherDefault, Hasher};
@@ -855,7 +859,8 @@ impl SideCtx<'_> {
             })
         };
         // The small triangulation of `lawson` (see there) where it applies: no coplanar overlay (whose
-        // sub-triangles both sides should cut alike, as spade does), no merged duplicate; spade else.
+        // sub-triangles both sides should cut alike, as spade does), no corner repeated; spade else, and
+        // wherever the small one refuses (a point on a cut, crossing cuts, two points at one position).
         faces.clear();
         let direct = cops.is_empty() && !corner_gone && {
             cuts.clear();
