@@ -266,15 +266,14 @@ pub(crate) fn subdivide(ops: &Operands, pairs: &[PairResult], near: [&[bool]; 2]
     let mut attempt = 0;
     loop {
         for round in 0.. {
-            let mut merges = Vec::new();
-            let mut alike: [Vec<(u32, u32)>; 2] = [Vec::new(), Vec::new()];
-            for s in 0..2 {
-                let m = &mut marks[s];
+            // The two sides are independent here (each reads only shared positions and its own
+            // marks): they run side by side, and their merges are taken in side order, as a loop
+            // over the sides would give them.
+            let side = |s: usize, m: &mut Marks| -> Result<(EdgeTable, PointPairs, PointPairs), BooleanError> {
                 m.interior.par_sort_unstable();
                 m.interior.dedup();
-                let (snapped, coincide, at) = snap_to_edges(ops, s, &mut m.interior, &pts.positions)?;
+                let (snapped, mut merges, at) = snap_to_edges(ops, s, &mut m.interior, &pts.positions)?;
                 m.interior_at = at;
-                merges.extend(coincide);
                 m.edge.extend(snapped);
                 m.edge.par_sort_unstable();
                 m.edge.dedup();
@@ -283,10 +282,15 @@ pub(crate) fn subdivide(ops: &Operands, pairs: &[PairResult], near: [&[bool]; 2]
                 m.coplanar.par_sort_unstable();
                 m.coplanar.dedup();
                 let (table, crowded, same) = edge_table(ops, s, &m.edge, &pts.positions, &vid[s], &spread);
-                tables[s] = table;
                 merges.extend(crowded);
-                alike[s] = same;
-            }
+                Ok((table, merges, same))
+            };
+            let [m0, m1] = &mut marks;
+            let (r0, r1) = rayon::join(|| side(0, m0), || side(1, m1));
+            let ((t0, mut merges, s0), (t1, merges1, s1)) = (r0?, r1?);
+            merges.extend(merges1);
+            tables = [t0, t1];
+            let alike: [PointPairs; 2] = [s0, s1];
             let (mut places, own) = Places::build(ops, pts.positions.len(), &vid, &marks);
             merges.extend(own);
             for (s, pairs) in alike.iter().enumerate() {
@@ -307,8 +311,6 @@ pub(crate) fn subdivide(ops: &Operands, pairs: &[PairResult], near: [&[bool]; 2]
             }
             merge_points(&mut vid, &mut marks, &mut regions, &places, |x| resolve(&alias, x));
         }
-        let mut subs: [Vec<Sub>; 2] = [Vec::new(), Vec::new()];
-        let mut merges: Vec<(u32, u32, BooleanError)> = Vec::new();
         let ctx: [SideCtx; 2] = std::array::from_fn(|s| SideCtx {
             ops,
             side: s,
@@ -350,11 +352,17 @@ pub(crate) fn subdivide(ops: &Operands, pairs: &[PairResult], near: [&[bool]; 2]
             .collect();
         let parts: Vec<Result<Cut, BooleanError>> =
             cut.par_iter().map_init(Scratch::default, |sc, &(s, t)| ctx[s].cut_triangle(sc, t)).collect();
-        let mut parts = parts.into_iter();
-        for s in 0..2 {
+        // Each side's list in triangle order, the two sides side by side; the first error in side,
+        // then triangle order wins, and the merges come in that order, as one loop would give them.
+        let n_cut0 = cut.iter().filter(|x| x.0 == 0).count();
+        let mut parts0 = parts;
+        let parts1 = parts0.split_off(n_cut0);
+        type Gathered = Result<(Vec<Sub>, Vec<(u32, u32, BooleanError)>), BooleanError>;
+        let gather = |s: usize, parts: Vec<Result<Cut, BooleanError>>| -> Gathered {
             let mesh = ops.mesh[s];
-            let n_cut = cut.iter().filter(|x| x.0 == s).count();
-            let mut all = Vec::with_capacity(mesh.triangles.len() + 4 * n_cut);
+            let mut all = Vec::with_capacity(mesh.triangles.len() + 4 * parts.len());
+            let mut merges = Vec::new();
+            let mut parts = parts.into_iter();
             for (t, tri) in mesh.triangles.iter().enumerate() {
                 if !touched[s][t] {
                     // Unchanged, unless a merge renamed a corner.
@@ -375,8 +383,13 @@ pub(crate) fn subdivide(ops: &Operands, pairs: &[PairResult], near: [&[bool]; 2]
                     }
                 }
             }
-            subs[s] = all;
-        }
+            Ok((all, merges))
+        };
+        let (g0, g1) = rayon::join(|| gather(0, parts0), || gather(1, parts1));
+        let ((all0, m0), (all1, m1)) = (g0?, g1?);
+        let mut subs = [all0, all1];
+        let mut merges = m0;
+        merges.extend(m1);
         let Some((_, _, first)) = merges.first().cloned() else {
             mark_twins(&mut subs, &pts.on_both);
             return Ok(Subdivision { positions: pts.positions, on_both: pts.on_both, subs });
