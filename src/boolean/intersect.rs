@@ -24,7 +24,7 @@ use smallvec::{smallvec, SmallVec};
 
 use super::coplanar;
 use super::retriangulate::FxMap;
-use crate::geom::orient3d;
+use crate::geom::{orient3d, orient3d_fast, orient3d_filtered};
 use crate::mesh::Mesh;
 
 /// The two input meshes of one boolean.
@@ -395,16 +395,13 @@ pub(crate) struct Memo {
     signs: FxMap<(u64, u64), i8>,
 }
 
-/// Shewchuk's `o3derrboundA`, `(7 + 56ε)ε` with `ε = 2⁻⁵³`.
-const O3D_ERR_A: f64 = (7.0 + 56.0 * (f64::EPSILON / 2.0)) * (f64::EPSILON / 2.0);
-
 impl Memo {
-    /// `orient3d(x.p, x.q, y.p, y.q)` as `-1, 0, 1`, exactly: [`filtered`], else the exact predicate,
+    /// `orient3d(x.p, x.q, y.p, y.q)` as `-1, 0, 1`, exactly: [`orient3d_filtered`], else the exact predicate,
     /// once per pair of lines in this memo.
     fn orient3d(&mut self, x: &End, y: &End) -> i32 {
         let (pa, pb, pc, pd) = (x.p, x.q, y.p, y.q);
-        if let Some(s) = filtered(pa, pb, pc, pd) {
-            return s;
+        if let Some(s) = orient3d_filtered(pa, pb, pc, pd) {
+            return s.as_i32();
         }
         let line = |id: [u32; 2]| {
             let (lo, hi) = (id[0].min(id[1]), id[0].max(id[1]));
@@ -417,41 +414,10 @@ impl Memo {
     }
 }
 
-/// The sign of [`crate::geom::orient3d`]`(pa, pb, pc, pd)` as `-1, 0, 1`, exactly: [`filtered`], else
-/// the exact predicate.
+/// The sign of [`crate::geom::orient3d`]`(pa, pb, pc, pd)` as `-1, 0, 1`, exactly, filtered first.
 #[inline]
 fn orient(pa: DVec3, pb: DVec3, pc: DVec3, pd: DVec3) -> i32 {
-    filtered(pa, pb, pc, pd).unwrap_or_else(|| orient3d(pa, pb, pc, pd).as_i32())
-}
-
-/// The floating stage of Shewchuk's adaptive `orient3d`, the same operations in the same order as
-/// `robust::orient3d`'s, so it decides exactly where that one does and gives its sign: when `|det|`
-/// exceeds `o3derrboundA · permanent`, his proven bound on the error of this evaluation (proven for
-/// products clear of underflow; overflow cannot happen below the kernel's `MAX_COORDINATE`), `det` has
-/// the sign of the exact determinant. Otherwise `None` (a zero or a close call), for the exact predicate. Inline, and before `crate::geom::orient3d`'s
-/// shortcuts for exact zeros (they cannot apply when the filter decides): most of the kernel's signs
-/// are clear, and the call with those tests was a third of this stage's instructions.
-#[inline]
-fn filtered(pa: DVec3, pb: DVec3, pc: DVec3, pd: DVec3) -> Option<i32> {
-    let (adx, bdx, cdx) = (pa.x - pd.x, pb.x - pd.x, pc.x - pd.x);
-    let (ady, bdy, cdy) = (pa.y - pd.y, pb.y - pd.y, pc.y - pd.y);
-    let (adz, bdz, cdz) = (pa.z - pd.z, pb.z - pd.z, pc.z - pd.z);
-    let (bdxcdy, cdxbdy) = (bdx * cdy, cdx * bdy);
-    let (cdxady, adxcdy) = (cdx * ady, adx * cdy);
-    let (adxbdy, bdxady) = (adx * bdy, bdx * ady);
-    let det = adz * (bdxcdy - cdxbdy) + bdz * (cdxady - adxcdy) + cdz * (adxbdy - bdxady);
-    let permanent = (bdxcdy.abs() + cdxbdy.abs()) * adz.abs()
-        + (cdxady.abs() + adxcdy.abs()) * bdz.abs()
-        + (adxbdy.abs() + bdxady.abs()) * cdz.abs();
-    let err = O3D_ERR_A * permanent;
-    // `robust`'s determinant is the negative of ours (see `crate::geom::orient3d`).
-    if det > err {
-        Some(-1)
-    } else if -det > err {
-        Some(1)
-    } else {
-        None
-    }
+    orient3d_fast(pa, pb, pc, pd).as_i32()
 }
 
 /// [`intersect_pair`] of every candidate `(A triangle, B triangle)`, in order, keeping those that meet;
@@ -600,7 +566,7 @@ mod tests {
                 ]
             };
             let exact = orient3d(a, b, c, d).as_i32();
-            match filtered(a, b, c, d) {
+            match orient3d_filtered(a, b, c, d).map(crate::geom::Sign::as_i32) {
                 Some(s) => {
                     assert_eq!(s, exact, "{a:?} {b:?} {c:?} {d:?}");
                     decided += 1;

@@ -46,7 +46,7 @@ use rayon::prelude::*;
 use super::broadphase::{f32_above, f32_below};
 use super::error::BooleanError;
 use super::frame::{reach, CylBounds, CylSweep, Frame};
-use crate::geom::{orient2d, orient3d, Aabb, Sign};
+use crate::geom::{orient2d, orient3d, orient3d_fast, orient3d_filtered, Aabb, Sign};
 use crate::mesh::{triangles_meet_improperly, Mesh};
 
 /// Triangles per leaf of the hierarchy.
@@ -542,42 +542,13 @@ fn proven_proper(t: &[u32; 3], ct: &[DVec3; 3], u: &[u32; 3], cu: &[DVec3; 3], a
 }
 
 /// Points `p` and `q` lie strictly on one side of the plane of `t`, proven by a float filter
-/// (Shewchuk's error bound for `orient3d`'s float evaluation, with room to spare); `false` when the
+/// ([`orient3d_filtered`]); `false` when the
 /// filter cannot tell, never an exact evaluation (the coplanar neighbours this is asked about would
 /// all take the slow path). A triangle with a corner on `t`'s plane and the other two strictly on one
 /// side meets that plane, hence `t`, only at that corner.
 fn beyond_plane(t: &[DVec3; 3], p: DVec3, q: DVec3) -> bool {
-    let s = orient3d_filter(t, p);
-    s != 0 && orient3d_filter(t, q) == s
-}
-
-/// The sign of Shewchuk's `orient3d(t₀, t₁, t₂, d)` (the opposite of [`orient3d`]'s) when a float
-/// filter proves it: `1` or `-1`, `0` when the filter cannot tell (never an exact evaluation).
-fn orient3d_filter(t: &[DVec3; 3], d: DVec3) -> i32 {
-    let (a, b, c) = (t[0] - d, t[1] - d, t[2] - d);
-    let det = a.x * (b.y * c.z - b.z * c.y) + b.x * (c.y * a.z - c.z * a.y) + c.x * (a.y * b.z - a.z * b.y);
-    let permanent = a.x.abs() * ((b.y * c.z).abs() + (b.z * c.y).abs())
-        + b.x.abs() * ((c.y * a.z).abs() + (c.z * a.y).abs())
-        + c.x.abs() * ((a.y * b.z).abs() + (a.z * b.y).abs());
-    // Shewchuk's bound is (7 + 56ε)ε · permanent, ε = 2⁻⁵³ (7.8e-16), and covers the rounding of the
-    // differences too; the floor covers underflow.
-    let bound = 1e-15 * permanent + 1e-300;
-    if det > bound {
-        1
-    } else if det < -bound {
-        -1
-    } else {
-        0
-    }
-}
-
-/// [`orient3d`], exactly, behind [`orient3d_filter`].
-fn orient3d_fast(a: DVec3, b: DVec3, c: DVec3, d: DVec3) -> Sign {
-    match orient3d_filter(&[a, b, c], d) {
-        1 => Sign::Negative,
-        -1 => Sign::Positive,
-        _ => orient3d(a, b, c, d),
-    }
+    let s = orient3d_filtered(t[0], t[1], t[2], p);
+    s.is_some() && orient3d_filtered(t[0], t[1], t[2], q) == s
 }
 
 /// Bound on the relative rounding error of a float dot product of two 3-vectors (γ₃ = 3u/(1 − 3u)

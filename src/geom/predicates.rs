@@ -70,6 +70,47 @@ pub fn orient3d(a: DVec3, b: DVec3, c: DVec3, d: DVec3) -> Sign {
     Sign::of(robust::orient3d(p(a), p(b), p(c), p(d))).flipped()
 }
 
+/// Shewchuk's `o3derrboundA`, `(7 + 56ε)ε` with `ε = 2⁻⁵³`.
+const O3D_ERR_A: f64 = (7.0 + 56.0 * (f64::EPSILON / 2.0)) * (f64::EPSILON / 2.0);
+
+/// The sign of [`orient3d`] when a float evaluation proves it; `None` for a zero or a close call
+/// (never an exact evaluation: [`orient3d_fast`] adds that).
+///
+/// The determinant is evaluated with the operations of the floating stage of Shewchuk's adaptive
+/// `orient3d` (robust's first stage), and his bound `o3derrboundA · permanent` on the error of that
+/// evaluation decides: beyond it the float determinant has the exact sign. The bound is proven for
+/// products clear of underflow; the floor `1e-300` covers those that are not (overflow cannot happen
+/// below the kernel's coordinate limit). Inline and without [`orient3d`]'s shortcuts for exact zeros
+/// (they cannot apply when the filter decides): most of the kernel's signs are clear.
+#[inline]
+pub fn orient3d_filtered(a: DVec3, b: DVec3, c: DVec3, d: DVec3) -> Option<Sign> {
+    let (adx, bdx, cdx) = (a.x - d.x, b.x - d.x, c.x - d.x);
+    let (ady, bdy, cdy) = (a.y - d.y, b.y - d.y, c.y - d.y);
+    let (adz, bdz, cdz) = (a.z - d.z, b.z - d.z, c.z - d.z);
+    let (bdxcdy, cdxbdy) = (bdx * cdy, cdx * bdy);
+    let (cdxady, adxcdy) = (cdx * ady, adx * cdy);
+    let (adxbdy, bdxady) = (adx * bdy, bdx * ady);
+    let det = adz * (bdxcdy - cdxbdy) + bdz * (cdxady - adxcdy) + cdz * (adxbdy - bdxady);
+    let permanent = (bdxcdy.abs() + cdxbdy.abs()) * adz.abs()
+        + (cdxady.abs() + adxcdy.abs()) * bdz.abs()
+        + (adxbdy.abs() + bdxady.abs()) * cdz.abs();
+    let err = O3D_ERR_A * permanent + 1e-300;
+    // Shewchuk's determinant is the negative of ours (see [`orient3d`]).
+    if det > err {
+        Some(Sign::Negative)
+    } else if -det > err {
+        Some(Sign::Positive)
+    } else {
+        None
+    }
+}
+
+/// [`orient3d`], exactly, with [`orient3d_filtered`] in front: for the many calls whose sign is clear.
+#[inline]
+pub fn orient3d_fast(a: DVec3, b: DVec3, c: DVec3, d: DVec3) -> Sign {
+    orient3d_filtered(a, b, c, d).unwrap_or_else(|| orient3d(a, b, c, d))
+}
+
 /// Exact test: three points in space are collinear iff their projections on all three axis planes
 /// are (each an exact `orient2d`).
 pub fn collinear3d(a: DVec3, b: DVec3, c: DVec3) -> bool {
