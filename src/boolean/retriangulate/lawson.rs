@@ -442,6 +442,23 @@ mod tests {
         }
     }
 
+    /// Constrained Delaunay up to ties: across every interior edge that is not a cut, the opposite
+    /// point is not strictly inside the circle of the triangle (exact `incircle`).
+    fn check_delaunay(c: &Case, tris: &[[u32; 3]]) {
+        let cut = |u: u32, w: u32| c.cuts.iter().any(|&[a, b]| (a, b) == (u, w) || (a, b) == (w, u));
+        for t in tris {
+            for k in 0..3 {
+                let (u, w, x) = (t[k], t[(k + 1) % 3], t[(k + 2) % 3]);
+                let Some(o) = tris.iter().find(|o| (0..3).any(|j| o[j] == w && o[(j + 1) % 3] == u)) else {
+                    continue;
+                };
+                let Some(&y) = o.iter().find(|&&v| v != u && v != w) else { continue };
+                let p = |i: u32| c.pts[i as usize];
+                assert!(cut(u, w) || !exactly_in_circle(p(u), p(w), p(x), p(y)), "edge {u}-{w} not Delaunay");
+            }
+        }
+    }
+
     fn spade_faces(c: &Case) -> Option<Vec<[u32; 3]>> {
         let mut cdt: ConstrainedDelaunayTriangulation<Point2<f64>> = ConstrainedDelaunayTriangulation::new();
         let h: Vec<_> = c.pts.iter().map(|p| cdt.insert(Point2::new(p.x, p.y)).expect("insert")).collect();
@@ -490,6 +507,7 @@ mod tests {
             let c = case(&mut seed, true);
             if l.build(&c.pts, c.on_edge, &c.cuts) {
                 check_valid(&c, l.triangles());
+                check_delaunay(&c, l.triangles());
                 built += 1;
             } else {
                 // Refused only for a point on a cut (the grid makes those): spade's case.
