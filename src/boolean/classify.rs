@@ -521,13 +521,12 @@ impl EdgeTable {
 /// smallest (the ids are those of a union–find whose smaller root wins, at a few steps per
 /// sub-triangle).
 fn patches(subs: &[Sub], edges: &EdgeTable) -> (Vec<u32>, Vec<u32>) {
-    const NONE: u32 = NO_SUB;
     // Twins (see `retriangulate::mark_twins`) are on both surfaces whatever their neighbours are:
     // a patch stops where twins begin. Without the twin flag on either half-edge both relations are 0.
     let twin = |x: u32| subs[(x >> HALF_FLAGS) as usize].twin;
     let joins = |x: u32, y: u32| (x | y) & HALF_CUT == 0 && ((x | y) & HALF_TWIN == 0 || twin(x) == twin(y));
     let slot = |x: u32| 3 * (x >> HALF_FLAGS) as usize + ((x >> 2) & 3) as usize;
-    let mut across = vec![NONE; 3 * subs.len()];
+    let mut across = vec![NO_SUB; 3 * subs.len()];
     for w in edges.start.windows(2) {
         // Sorted buckets: an edge's half-edges are one run.
         for g in edges.half[w[0] as usize..w[1] as usize].chunk_by(|a, b| a.0 == b.0) {
@@ -539,10 +538,10 @@ fn patches(subs: &[Sub], edges: &EdgeTable) -> (Vec<u32>, Vec<u32>) {
             }
         }
     }
-    let mut patch = vec![NONE; subs.len()];
+    let mut patch = vec![NO_SUB; subs.len()];
     let mut stack: Vec<u32> = Vec::new();
     for i in 0..subs.len() as u32 {
-        if patch[i as usize] != NONE {
+        if patch[i as usize] != NO_SUB {
             continue;
         }
         patch[i as usize] = i;
@@ -550,7 +549,7 @@ fn patches(subs: &[Sub], edges: &EdgeTable) -> (Vec<u32>, Vec<u32>) {
         while let Some(u) = stack.pop() {
             let u = 3 * u as usize;
             for &v in &across[u..u + 3] {
-                if v != NONE && patch[v as usize] == NONE {
+                if v != NO_SUB && patch[v as usize] == NO_SUB {
                     patch[v as usize] = i;
                     stack.push(v);
                 }
