@@ -364,23 +364,18 @@ struct Columns {
 
 impl Columns {
     fn of(s: &[CylBound], k: usize, col: impl Fn(f64) -> usize) -> Columns {
-        // By height, ties by id: the order of `f64::total_cmp` as an integer key, radix sorted from
-        // id order (a stable sort, so ties stay by id).
-        let keyed: Vec<(u64, u32)> = s
-            .par_iter()
-            .enumerate()
-            .filter(|(_, b)| b.arc.is_some())
-            .map(|(t, b)| (total_order_key(b.h[0]), t as u32))
-            .collect();
-        let order: Vec<u32> = radix_sorted(keyed).into_iter().map(|(_, t)| t).collect();
-        let spans = |t: u32| {
-            let (p, q) = pieces(s[t as usize].arc);
+        let spans = |b: &CylBound| {
+            let (p, q) = pieces(b.arc);
             std::iter::once(p).chain(q).map(|piece| (piece, col(piece[0]), col(piece[1])))
         };
-        // Counts, prefix sums, fill in height order.
+        // Counts, prefix sums, fill in id order (one serial pass each, a few instructions per slot);
+        // then each column sorted by height on its own, in parallel. The sort is stable, so ties stay
+        // in fill order: by id, and a triangle's two pieces (an arc past 4) in piece order — the order a
+        // stable sort of all triangles by height would give, column by column, without its serial
+        // passes over every triangle (a third of this culling's wall time in the result check).
         let mut start = vec![0u32; k + 1];
-        for &t in &order {
-            for (_, c0, c1) in spans(t) {
+        for b in s.iter().filter(|b| b.arc.is_some()) {
+            for (_, c0, c1) in spans(b) {
                 for n in &mut start[c0 + 1..=c1 + 1] {
                     *n += 1;
                 }
@@ -392,16 +387,24 @@ impl Columns {
         let mut fill = start.clone();
         let empty = Slot { id: 0, first: 0, piece: [0.0; 2], h: [0.0; 2], r: [0.0; 2] };
         let mut slots = vec![empty; start[k] as usize];
-        for &t in &order {
-            let b = &s[t as usize];
-            for (piece, c0, c1) in spans(t) {
-                let slot = Slot { id: t, first: c0 as u32, piece, h: b.h, r: b.r };
+        for (t, b) in s.iter().enumerate().filter(|(_, b)| b.arc.is_some()) {
+            for (piece, c0, c1) in spans(b) {
+                let slot = Slot { id: t as u32, first: c0 as u32, piece, h: b.h, r: b.r };
                 for f in &mut fill[c0..=c1] {
                     slots[*f as usize] = slot;
                     *f += 1;
                 }
             }
         }
+        drop(fill);
+        let mut rest: &mut [Slot] = &mut slots;
+        let mut cols: Vec<&mut [Slot]> = Vec::with_capacity(k);
+        for c in 0..k {
+            let (here, after) = std::mem::take(&mut rest).split_at_mut((start[c + 1] - start[c]) as usize);
+            cols.push(here);
+            rest = after;
+        }
+        cols.into_par_iter().for_each(|c| c.sort_by_key(|x| total_order_key(x.h[0])));
         Columns { start, slots }
     }
 
@@ -420,36 +423,6 @@ fn total_order_key(x: f64) -> u64 {
     } else {
         b | 1 << 63
     }
-}
-
-/// `keys` sorted by key, ties in the order given: a least-significant-digit radix sort on bytes, all
-/// eight histograms in one pass and a byte the same in every key skipped (heights of one model share
-/// their sign and most of their exponent). A comparison sort of the check's 40k triangles by height was
-/// a tenth of its culling.
-fn radix_sorted(mut keys: Vec<(u64, u32)>) -> Vec<(u64, u32)> {
-    let mut count = [[0usize; 256]; 8];
-    for &(k, _) in &keys {
-        for (d, c) in count.iter_mut().enumerate() {
-            c[(k >> (8 * d)) as usize & 255] += 1;
-        }
-    }
-    let mut other = vec![(0u64, 0u32); keys.len()];
-    for (d, c) in count.iter_mut().enumerate() {
-        if c.contains(&keys.len()) {
-            continue;
-        }
-        let mut at = 0;
-        for n in c.iter_mut() {
-            (*n, at) = (at, at + *n);
-        }
-        for &e in &keys {
-            let b = (e.0 >> (8 * d)) as usize & 255;
-            other[c[b]] = e;
-            c[b] += 1;
-        }
-        std::mem::swap(&mut keys, &mut other);
-    }
-    keys
 }
 
 /// The angular columns of [`cyl_pairs`], built once: [`CylSweep::pairs`] then sweeps them with any
@@ -488,7 +461,7 @@ impl<'a> CylSweep<'a> {
         }
         // Columns about as wide as the typical arc.
         let mut widths: Vec<f64> =
-            sides.iter().flat_map(|s| s.iter().filter_map(|t| t.arc.map(|a| a[1] - a[0]))).collect();
+            sides.par_iter().flat_map_iter(|s| s.iter().filter_map(|t| t.arc.map(|a| a[1] - a[0]))).collect();
         if widths.is_empty() || widths.len() < n / 2 {
             return None;
         }
@@ -497,8 +470,8 @@ impl<'a> CylSweep<'a> {
         let k = if median > 0.0 { (4.0 / median).round().clamp(1.0, 65536.0) as usize } else { 65536 }.min(n.max(1));
         let col = |x: f64| ((x * k as f64 / 4.0) as usize).min(k - 1);
         let inserts: usize = sides
-            .iter()
-            .flat_map(|s| s.iter())
+            .par_iter()
+            .flat_map_iter(|s| s.iter())
             .map(|t| {
                 let (p, q) = pieces(t.arc);
                 if t.arc.is_none() {
@@ -792,19 +765,38 @@ mod tests {
     }
 
     #[test]
-    fn radix_sort_is_a_stable_sort_by_key() {
-        // Keys with few distinct bytes (skipped passes), repeats (ties keep their order), and none.
-        let mut seed = 31u64;
-        for n in [0usize, 1, 7, 3000] {
-            let keys: Vec<(u64, u32)> = (0..n as u32)
-                .map(|i| {
-                    let x = random_point(&mut seed, 1.0).x;
-                    (total_order_key((x * 8.0).round() / 8.0 + if i % 3 == 0 { 1e6 } else { 0.0 }), i)
-                })
-                .collect();
-            let mut want = keys.clone();
-            want.sort_by_key(|e| e.0);
-            assert_eq!(radix_sorted(keys), want);
+    fn columns_hold_each_piece_by_height_ties_by_id() {
+        // Each column holds the pieces that reach it, by the start of the height interval, ties by id
+        // and a wrapping arc's two pieces in order: as one stable sort of all triangles by height gave.
+        // Heights are rounded to few values so ties are common; some arcs wrap, some are whole.
+        let mut seed = 37u64;
+        let f = Frame::along(random_point(&mut seed, 2.0), direction(&mut seed));
+        let ts = triangles(&f, &mut seed, 500);
+        let mut b = bounds_of(&f, &ts, reach_of(&[&ts]), 0.0);
+        for x in &mut b.bounds {
+            x.h[0] = (x.h[0] * 4.0).floor() / 4.0;
+        }
+        assert!(b.bounds.iter().any(|x| matches!(x.arc, Some([_, a1]) if a1 > 4.0)));
+        for k in [1usize, 7, 64] {
+            let col = |x: f64| ((x * k as f64 / 4.0) as usize).min(k - 1);
+            let cols = Columns::of(&b.bounds, k, col);
+            let mut order: Vec<usize> = (0..b.bounds.len()).collect();
+            order.sort_by(|&x, &y| b.bounds[x].h[0].total_cmp(&b.bounds[y].h[0]));
+            for c in 0..k {
+                let want: Vec<(u32, [f64; 2])> = order
+                    .iter()
+                    .filter(|&&t| b.bounds[t].arc.is_some())
+                    .flat_map(|&t| {
+                        let (p, q) = pieces(b.bounds[t].arc);
+                        std::iter::once(p)
+                            .chain(q)
+                            .filter(|p| col(p[0]) <= c && c <= col(p[1]))
+                            .map(move |p| (t as u32, p))
+                    })
+                    .collect();
+                let got: Vec<(u32, [f64; 2])> = cols.column(c).iter().map(|s| (s.id, s.piece)).collect();
+                assert_eq!(got, want, "column {c} of {k}");
+            }
         }
     }
 

@@ -114,8 +114,10 @@ pub(crate) fn check_fresh_triangles(m: &Mesh, fresh: &[bool], axis: Option<&Fram
 /// culling would not pay. With it, the star vertices ([`star_vertices`]), made alongside the culling's
 /// columns (whose serial parts would leave a thread idle).
 fn coaxial_hit(m: &Mesh, fresh: &[bool], near: &[u32], f: &Frame) -> (Option<Option<(u32, u32)>>, Vec<bool>) {
-    let bounds =
-        CylBounds::of(f, &m.positions, near.par_iter().map(|&t| m.triangles[t as usize]), 0.0, reach(&m.positions));
+    // One bound on every coordinate, for the bounds and the axes' rounding (the corners of `near` are
+    // among the positions).
+    let reach = reach(&m.positions);
+    let bounds = CylBounds::of(f, &m.positions, near.par_iter().map(|&t| m.triangles[t as usize]), 0.0, reach);
     let (sweep, (star, (pts, boxes))) = rayon::join(
         || CylSweep::new(&bounds, None),
         || {
@@ -134,7 +136,7 @@ fn coaxial_hit(m: &Mesh, fresh: &[bool], near: &[u32], f: &Frame) -> (Option<Opt
     };
     let recs: Vec<Record> =
         near.par_iter().map(|&t| Record::of(m.triangles[t as usize], fresh[t as usize], &star)).collect();
-    let err = Axes::rounding(pts.iter().flatten().fold(0.0f64, |r, p| r.max(p.abs().max_element())));
+    let err = Axes::rounding(reach);
     // The axes only serve pairs that share no vertex (a minority of the triangles take part in one):
     // each is made once, when first asked for, the same whichever thread asks.
     let axes: Vec<OnceLock<Axes>> = (0..near.len()).map(|_| OnceLock::new()).collect();
@@ -291,12 +293,12 @@ fn star_vertices(m: &Mesh, fresh: &[bool]) -> Vec<bool> {
         .into_par_iter()
         .with_min_len(1024)
         .map_init(
-            || (Vec::new(), Vec::new(), Vec::new()),
-            |(fan, ring, normals), v| {
+            || (Vec::new(), Vec::new(), Vec::new(), Vec::new()),
+            |(fan, ring, normals, flat), v| {
                 want[v] && {
                     fan.clear();
                     fan.extend_from_slice(&around[start[v] as usize..start[v + 1] as usize]);
-                    fan_is_star(m.positions[v], fan, &m.positions, ring, normals)
+                    fan_is_star(m.positions[v], fan, &m.positions, ring, (normals, flat))
                 }
             },
         )
@@ -305,7 +307,7 @@ fn star_vertices(m: &Mesh, fresh: &[bool]) -> Vec<bool> {
 
 /// A sufficient exact test that the triangles around a vertex at `v` meet one another properly: only at
 /// `v` and along the edges that neighbours in the fan share. `fan` holds, per triangle around `v`, the
-/// ids of its other two corners in counter-clockwise order (reordered here); `ring` and `normals` are
+/// ids of its other two corners in counter-clockwise order (reordered here); `ring` and `scratch` are
 /// scratch.
 ///
 /// The proof. The triangles must form one closed cycle `(v, r_i, r_{i+1})`, `i = 0..d` (indices mod
@@ -332,8 +334,9 @@ fn fan_is_star(
     fan: &mut [[u32; 2]],
     points: &[DVec3],
     ring: &mut Vec<DVec3>,
-    normals: &mut Vec<DVec3>,
+    scratch: (&mut Vec<DVec3>, &mut Vec<[f64; 2]>),
 ) -> bool {
+    let (normals, flat) = scratch;
     let d = fan.len();
     if d < 3 {
         return false;
@@ -376,6 +379,11 @@ fn fan_is_star(
     } else {
         unit.iter().sum()
     };
+    // The same proof in a float projection with one error bound per fan first (a tenth of the cost of
+    // the filtered `orient3d`s below); only where it cannot prove a sign does the full one run.
+    if star_in_projection(v, ring, normal, flat) {
+        return true;
+    }
     let len = (ring[0] - v).length();
     let w = v + normal * (len / normal.length());
     if !w.is_finite() || w == v {
@@ -400,6 +408,79 @@ fn fan_is_star(
         }
         let here = if i == 1 { s.flipped() } else { orient3d_fast(v, ring[i], c, w) };
         if prev == s && here != s {
+            return false;
+        }
+        prev = here;
+    }
+    true
+}
+
+/// Bound on the error of one projected coordinate `x̂ = fl(x · fl(r − v))` of [`star_in_projection`],
+/// per unit of `|x|₁ · max|fl(r − v)|∞`: the subtraction's `u |r − v|` per component and the dot
+/// product's `γ₃ Σ|xₖ êₖ|` add up to below `4.01 u` (`u = 2⁻⁵³`, `1.1e-16`); 5e-16 leaves a margin for
+/// the rounding of the bound itself.
+const PROJ_ERR: f64 = 5e-16;
+
+/// The star proof of [`fan_is_star`] (for its cycle `ring` around `v`, already checked), with the
+/// projection taken across `normal` by two float vectors `x`, `y` and every orientation a float
+/// determinant of projected points against one proven error bound; true only when every sign it
+/// needs is proven, false decides nothing.
+///
+/// Why it holds. `P(e) = (x · e, y · e)` is a linear map whose kernel is spanned by `D = x × y`
+/// (exact, of the float vectors; any `D` is as good as another), and by the Binet–Cauchy identity
+/// `det(P a, P b) = (a × b) · D`: the sign of the orientation of `P(v), P(p), P(q)` is that of
+/// `orient3d(v, p, q, v + D)` up to one fixed sign, which is all [`fan_is_star`]'s proof reads (and
+/// there `X`, the direction inside the first cone, may be any vector of the projected plane: here the
+/// float sum of the first two projected rays). The error: each projected coordinate is within
+/// `ε = PROJ_ERR · |x|₁ · max|fl(r − v)|∞` of the exact one ([`PROJ_ERR`]); with `m` the largest float
+/// coordinate, a determinant of two such points moves by at most `4mε + 2ε²`, and its float evaluation
+/// adds `γ₂ · 2m² < 4.5e-16 m²`; the floor covers underflow. A determinant beyond the bound has its
+/// exact sign; any other, or anything not finite, gives up.
+fn star_in_projection(v: DVec3, ring: &[DVec3], normal: DVec3, flat: &mut Vec<[f64; 2]>) -> bool {
+    let d = ring.len();
+    let n = normal.normalize_or_zero();
+    if n == DVec3::ZERO || !n.is_finite() {
+        return false;
+    }
+    let (x, y) = n.any_orthonormal_pair();
+    flat.clear();
+    let mut emax = 0.0f64;
+    for &r in ring {
+        let e = r - v;
+        emax = emax.max(e.abs().max_element());
+        flat.push([x.dot(e), y.dot(e)]);
+    }
+    let c = [flat[0][0] + flat[1][0], flat[0][1] + flat[1][1]];
+    let m = flat.iter().fold(c[0].abs().max(c[1].abs()), |m, p| m.max(p[0].abs()).max(p[1].abs()));
+    let eps = PROJ_ERR * x.abs().element_sum().max(y.abs().element_sum()) * emax + 1e-300;
+    let bound = (4.0 * m * eps + 2.0 * eps * eps) * (1.0 + 1e-12) + 1e-15 * m * m + 1e-300;
+    if !bound.is_finite() {
+        return false;
+    }
+    let sign = |a: [f64; 2], b: [f64; 2]| {
+        let det = a[0] * b[1] - a[1] * b[0];
+        if det > bound {
+            Sign::Positive
+        } else if det < -bound {
+            Sign::Negative
+        } else {
+            Sign::Zero
+        }
+    };
+    // As in `fan_is_star`, every `Zero` is "not proven": the wedges, `X` inside the first cone, and
+    // each arc after the first not holding `X` (`o_j = s` and `o_{j+1} ≠ s`, proven: the sign of
+    // `o_{j+1}` must be proven too, as a `Zero` there would hide either).
+    let s = sign(flat[0], flat[1]);
+    if s == Sign::Zero || sign(flat[0], c) != s || sign(c, flat[1]) != s {
+        return false;
+    }
+    let mut prev = s.flipped();
+    for i in 1..d {
+        if sign(flat[i], flat[(i + 1) % d]) != s {
+            return false;
+        }
+        let here = if i == 1 { s.flipped() } else { sign(flat[i], c) };
+        if here == Sign::Zero || (prev == s && here != s) {
             return false;
         }
         prev = here;
@@ -944,6 +1025,7 @@ mod tests {
     use crate::mesh::test_shapes::random_point;
     use crate::mesh::test_shapes::{cube, cube_at};
     use crate::mesh::{uv_sphere, SourceTag};
+    use glam::DMat4;
 
     /// `a` and `b` in one mesh (no shared vertices).
     fn both(a: &Mesh, b: &Mesh) -> Mesh {
@@ -1008,6 +1090,50 @@ mod tests {
         pinch.positions.extend(rim(&eight, |_| 0.0).iter().map(|p| *p + DVec3::Z));
         pinch.triangles.extend((0..8).map(|k| [0, n + k, n + (k + 1) % 8]));
         assert!(!is_star(&pinch));
+    }
+
+    #[test]
+    fn the_projected_star_proof_never_excuses_a_crossing() {
+        // Random fans, turned and scaled: rims winding once (always stars), twice (cones overlap, and
+        // wedges cross where heights alternate) or folding back, projected across the sum of the unit
+        // normals or a random direction. Whenever the projected proof says star, no two wedges meet
+        // improperly (exactly, by brute force); it proves most fans that wind once and none that cross.
+        let mut seed = 29u64;
+        let (mut once, mut proven_once, mut crossing) = (0, 0, 0);
+        for k in 0..3000 {
+            let d = 3 + (k % 10);
+            let turns = [1.0, 1.0, 2.0, 0.8][k % 4];
+            let mut deg: Vec<f64> = (0..d).map(|_| 0.2 + (random_point(&mut seed, 1.0).x + 1.0)).collect();
+            let sum: f64 = deg.iter().sum();
+            let mut at = 0.0;
+            for a in &mut deg {
+                (*a, at) = (at, at + *a * 360.0 * turns / sum);
+            }
+            if turns < 1.0 {
+                deg.swap(1, 2);
+            }
+            let lift = random_point(&mut seed, 0.6).x;
+            let zig = |i: usize| if i.is_multiple_of(2) { lift } else { -lift * 0.5 };
+            let turn = DMat4::from_axis_angle(random_point(&mut seed, 1.0).normalize(), k as f64);
+            let scale = [1e-3, 1.0, 1e3][k % 3];
+            let o = random_point(&mut seed, 10.0);
+            let place = |p: DVec3| o + turn.transform_vector3(p * scale);
+            let v = place(DVec3::ZERO);
+            let ring: Vec<DVec3> = rim(&deg, zig).into_iter().map(place).collect();
+            let wedges: Vec<[DVec3; 3]> = (0..d).map(|i| [v, ring[i], ring[(i + 1) % d]]).collect();
+            let unit: DVec3 = wedges.iter().map(|w| (w[1] - w[0]).cross(w[2] - w[0]).normalize()).sum();
+            let meets = (0..d).any(|i| (i + 1..d).any(|j| triangles_meet_improperly(&wedges[i], &wedges[j])));
+            crossing += usize::from(meets);
+            for normal in [unit, random_point(&mut seed, 1.0)] {
+                let proven = star_in_projection(v, &ring, normal, &mut Vec::new());
+                assert!(!(proven && meets), "{deg:?} {lift} {normal}");
+                if turns == 1.0 && normal == unit {
+                    (once, proven_once) = (once + 1, proven_once + usize::from(proven));
+                }
+            }
+        }
+        assert!(proven_once * 10 >= once * 9, "{proven_once} of {once}");
+        assert!(crossing > 100, "{crossing}");
     }
 
     #[test]
