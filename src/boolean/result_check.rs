@@ -139,7 +139,7 @@ fn coaxial_hit(m: &Mesh, fresh: &[bool], near: &[u32], f: &Frame) -> (Option<Opt
     let err = Axes::rounding(reach);
     // The axes only serve pairs that share no vertex (a minority of the triangles take part in one):
     // each is made once, when first asked for, the same whichever thread asks.
-    let axes: Vec<OnceLock<Axes>> = (0..near.len()).map(|_| OnceLock::new()).collect();
+    let axes: Vec<OnceLock<Axes>> = (0..near.len()).into_par_iter().map(|_| OnceLock::new()).collect();
     let axes_of = |i: usize| axes[i].get_or_init(|| Axes::of(&pts[i], err));
     // Each pair is decided inside the sweep: only the pairs that meet improperly are kept (none, in a
     // valid result), so the hundreds of thousands of excused ones are never stored.
