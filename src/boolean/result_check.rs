@@ -255,9 +255,10 @@ fn share_a_star(t: &[u32; 3], u: &[u32; 3], star: &[bool]) -> bool {
 /// Per vertex of `m`, whether its fan is proven a star ([`fan_is_star`]); only the vertices of fresh
 /// triangles are tried (every pair checked holds a fresh triangle, and a vertex the pair shares is
 /// one of its corners). Most pairs whose bounds overlap are neighbours sharing a vertex (319k of 342k on
-/// the 2048-segment coaxial revolve); one proof per vertex, in about `2d` filtered `orient3d` for `d`
-/// triangles around it, settles all `d(d − 1)/2` pairs of its fan, so the culling's pairs through it
-/// cost a lookup.
+/// the 2048-segment coaxial revolve); one proof per vertex, in about `2d` float determinants of
+/// projected points for `d` triangles around it ([`star_in_projection`]; every fan there, the filtered
+/// `orient3d`s of [`fan_is_star`] only where those cannot prove a sign), settles all `d(d − 1)/2` pairs
+/// of its fan, so the culling's pairs through it cost a lookup.
 fn star_vertices(m: &Mesh, fresh: &[bool]) -> Vec<bool> {
     let nv = m.positions.len();
     let mut want = vec![false; nv];
