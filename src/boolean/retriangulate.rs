@@ -128,6 +128,33 @@ impl Points {
     }
 }
 
+/// Numbers the names of all pairs' hits (in pair, then hit order) by first use: each hit's number
+/// (`u32::MAX` for an input vertex), and the names in number order.
+fn number_names(pairs: &[PairResult]) -> (Vec<u32>, Vec<Name>) {
+    // Keyed by the name packed into three words: three rounds of the hash where the derived `Hash`
+    // takes a dozen or more (it feeds the edges' vertex pairs byte by byte).
+    let key = |n: &Name| match *n {
+        Name::Vertex { side, v } => (side as u64, v as u64, 0),
+        Name::EdgeTri { side, e, t } => (2 | side as u64, (e[0] as u64) << 32 | e[1] as u64, t as u64),
+        Name::EdgeEdge { ea, eb } => (4, (ea[0] as u64) << 32 | ea[1] as u64, (eb[0] as u64) << 32 | eb[1] as u64),
+    };
+    let total: usize = pairs.iter().map(|pr| pr.hits.len()).sum();
+    let mut names: FxMap<(u64, u64, u64), u32> = FxMap::with_capacity_and_hasher(total, Default::default());
+    let mut order: Vec<Name> = Vec::new();
+    let number = pairs
+        .iter()
+        .flat_map(|pr| &pr.hits)
+        .map(|h| match h.name {
+            Name::Vertex { .. } => u32::MAX,
+            n => *names.entry(key(&n)).or_insert_with(|| {
+                order.push(n);
+                order.len() as u32 - 1
+            }),
+        })
+        .collect();
+    (number, order)
+}
+
 /// What lies on the triangles of one side.
 #[derive(Default)]
 struct Marks {
@@ -181,27 +208,19 @@ pub(crate) fn subdivide(ops: &Operands, pairs: &[PairResult], near: [&[bool]; 2]
         on_both: Vec::with_capacity(n),
         by_coord: FxMap::with_capacity_and_hasher(keyed, Default::default()),
     };
-    let vid: [Vec<u32>; 2] = [0, 1].map(|s| {
-        let at = |v: usize| near[s].get(v).copied().unwrap_or(true);
-        let pos = ops.mesh[s].positions.iter().enumerate();
-        pos.map(|(v, &p)| if at(v) { pts.id(p) } else { pts.apart(p) }).collect()
-    });
-    // Each name's point is made once, numbered in order of first use; the positions (double-double
-    // arithmetic, most of this loop's time) are computed in parallel in between.
-    let mut names: FxMap<Name, u32> = FxMap::default();
-    let mut order: Vec<Name> = Vec::new();
-    let first_use: Vec<u32> = pairs
-        .iter()
-        .flat_map(|pr| &pr.hits)
-        .map(|h| match h.name {
-            Name::Vertex { .. } => u32::MAX,
-            n => *names.entry(n).or_insert_with(|| {
-                order.push(n);
-                order.len() as u32 - 1
-            }),
-        })
-        .collect();
-    drop(names);
+    // The input vertices' ids and the names' numbering are independent: side by side.
+    let (vid, (first_use, order)) = rayon::join(
+        || {
+            [0, 1].map(|s| {
+                let at = |v: usize| near[s].get(v).copied().unwrap_or(true);
+                let pos = ops.mesh[s].positions.iter().enumerate();
+                pos.map(|(v, &p)| if at(v) { pts.id(p) } else { pts.apart(p) }).collect::<Vec<u32>>()
+            })
+        },
+        || number_names(pairs),
+    );
+    let vid: [Vec<u32>; 2] = vid;
+    // The positions (double-double arithmetic) in parallel.
     let at: Vec<DVec3> = order.par_iter().map(|n| n.position(ops)).collect();
     let point: Vec<u32> = at.into_iter().map(|p| pts.id(p)).collect();
     let mut first_use = first_use.into_iter();
@@ -270,16 +289,16 @@ pub(crate) fn subdivide(ops: &Operands, pairs: &[PairResult], near: [&[bool]; 2]
             // marks): they run side by side, and their merges are taken in side order, as a loop
             // over the sides would give them.
             let side = |s: usize, m: &mut Marks| -> Result<(EdgeTable, PointPairs, PointPairs), BooleanError> {
-                m.interior.par_sort_unstable();
+                sort_marks(&mut m.interior, |x| x.0);
                 m.interior.dedup();
                 let (snapped, mut merges, at) = snap_to_edges(ops, s, &mut m.interior, &pts.positions)?;
                 m.interior_at = at;
                 m.edge.extend(snapped);
-                m.edge.par_sort_unstable();
+                sort_marks(&mut m.edge, |x| x.0[0]);
                 m.edge.dedup();
-                m.segs.par_sort_unstable();
+                sort_marks(&mut m.segs, |x| x.0);
                 m.segs.dedup();
-                m.coplanar.par_sort_unstable();
+                sort_marks(&mut m.coplanar, |x| x.0);
                 m.coplanar.dedup();
                 let (table, crowded, same) = edge_table(ops, s, &m.edge, &pts.positions, &vid[s], &spread);
                 merges.extend(crowded);
@@ -407,6 +426,34 @@ pub(crate) fn subdivide(ops: &Operands, pairs: &[PairResult], near: [&[bool]; 2]
     }
 }
 
+/// Sorts marks into the order of `Ord` (exactly `sort_unstable`), `first(x)` being the first key of
+/// that order (a triangle or an edge's lower vertex): the marks of a side number a few per cut
+/// triangle, so a counting pass over that key leaves buckets of a handful, which a comparison sort
+/// finishes (see `mesh::vertex_sort`); with far more keys than marks, a parallel comparison sort.
+fn sort_marks<T: Ord + Copy + Send>(v: &mut [T], first: impl Fn(&T) -> u32) {
+    let max = v.iter().map(&first).max().unwrap_or(0) as usize;
+    if max > 4 * v.len() + 1024 {
+        v.par_sort_unstable();
+    } else {
+        crate::mesh::vertex_sort::sort_by_first_vertex(v, first);
+    }
+}
+
+/// Sorts `v` by `cmp`, given that `v` is already grouped by `same` (runs of equal first keys, in
+/// order) and that `cmp` orders by that key first: each run is sorted on its own. Falls back to a
+/// sort of the whole when the runs are not in order. `cmp` is a total order, so the result is the
+/// one any sort gives.
+fn sort_runs<T: Send>(v: &mut [T], same: impl Fn(&T, &T) -> bool, cmp: impl Fn(&T, &T) -> std::cmp::Ordering + Sync) {
+    let grouped = v.windows(2).all(|w| same(&w[0], &w[1]) || cmp(&w[0], &w[1]) == std::cmp::Ordering::Less);
+    if !grouped {
+        v.par_sort_unstable_by(cmp);
+        return;
+    }
+    for run in v.chunk_by_mut(|x, y| same(x, y)) {
+        run.sort_unstable_by(&cmp);
+    }
+}
+
 /// Orders the points of every edge by their quantised parameter from the edge's lower vertex. Also
 /// returns the points that crowd the edge's upper end (no quantum left before it) as merges into its
 /// upper corner, `vid` giving the corners' point ids; and the pairs of neighbours on an edge whose
@@ -444,10 +491,15 @@ fn edge_table(
         .collect();
     // The order along an edge comes from the coordinates themselves (see `cmp_along`), not from the
     // computed parameter, which only places the points.
-    table.par_sort_by(|x, y| {
-        let (a, b) = (ops.pos(s, x.0[0]), ops.pos(s, x.0[1]));
-        x.0.cmp(&y.0).then_with(|| cmp_along(a, b, pos[x.2 as usize], pos[y.2 as usize])).then(x.2.cmp(&y.2))
-    });
+    // The marks come sorted by edge: only each edge's few points need ordering.
+    sort_runs(
+        &mut table,
+        |x, y| x.0 == y.0,
+        |x, y| {
+            let (a, b) = (ops.pos(s, x.0[0]), ops.pos(s, x.0[1]));
+            x.0.cmp(&y.0).then_with(|| cmp_along(a, b, pos[x.2 as usize], pos[y.2 as usize])).then(x.2.cmp(&y.2))
+        },
+    );
     // Distinct points whose parameters quantise alike (or out of order) are spread one quantum apart.
     // Those pushed onto the upper end are within a few quanta (2⁻⁵² of the edge) of its corner, and
     // on or within rounding of the edge: they are that corner up to rounding, and become it — the
@@ -746,7 +798,8 @@ fn snap_to_edges(
         }
     }
     *interior = keep;
-    placed.sort_unstable();
+    // `interior` comes sorted by triangle: only each triangle's few points need ordering.
+    sort_runs(&mut placed, |x, y| x.0 == y.0, |x, y| x.cmp(y));
     let merges = placed.windows(2).filter(|w| w[0].0 == w[1].0 && w[0].1 == w[1].1).map(|w| (w[1].2, w[0].2)).collect();
     Ok((moved, merges, at))
 }
