@@ -29,7 +29,7 @@ use super::error::BooleanError;
 use super::intersect::{cmp_along, Loc, Name, Operands, PairResult};
 use crate::geom::orient2d;
 use lawson::Lawson;
-use places::{alike_across_an_edge, meet, Feat, Held, Places};
+use places::{alike_across_an_edge, meet, two_places, Feat, Held, Places};
 
 mod lawson;
 mod places;
@@ -104,7 +104,9 @@ pub(crate) type FxMap<K, V> = HashMap<K, V, BuildHasherDefault<FxHasher>>;
 struct Points {
     positions: Vec<DVec3>,
     on_both: Vec<bool>,
-    by_coord: FxMap<[u64; 3], u32>,
+    /// Keyed by a tuple, not an array: the derived `Hash` of `[u64; 3]` feeds [`FxHasher`] its 24
+    /// bytes one by one (plus a length); a tuple is three words.
+    by_coord: FxMap<(u64, u64, u64), u32>,
 }
 
 impl Points {
@@ -117,7 +119,7 @@ impl Points {
 
     fn id(&mut self, p: DVec3) -> u32 {
         let bits = |x: f64| if x == 0.0 { 0 } else { x.to_bits() };
-        let key = [bits(p.x), bits(p.y), bits(p.z)];
+        let key = (bits(p.x), bits(p.y), bits(p.z));
         let next = self.positions.len() as u32;
         let id = *self.by_coord.entry(key).or_insert(next);
         if id == next {
@@ -310,6 +312,16 @@ pub(crate) fn subdivide(ops: &Operands, pairs: &[PairResult], near: [&[bool]; 2]
             merges.extend(merges1);
             tables = [t0, t1];
             let alike: [PointPairs; 2] = [s0, s1];
+            // Usually nothing can merge at all: no merge asked for, no pair alike on an edge, and no
+            // point with two places on a side (only those can call for a merge of their own, see
+            // `places::two_places`). Then there are no places to build.
+            let may_merge = !merges.is_empty() || alike.iter().any(|a| !a.is_empty()) || {
+                let (a, b) = rayon::join(|| two_places(&marks[0]), || two_places(&marks[1]));
+                a || b
+            };
+            if !may_merge {
+                break;
+            }
             let (mut places, own) = Places::build(ops, pts.positions.len(), &vid, &marks);
             merges.extend(own);
             for (s, pairs) in alike.iter().enumerate() {
@@ -1127,26 +1139,42 @@ struct Scratch {
 /// made only of such triangles by their relation.
 fn mark_twins(subs: &mut [Vec<Sub>; 2], on_both: &[bool]) {
     // The corners rotated to start at the smallest, then whether the other two are in increasing order.
+    // (A tuple, not an array, as the map's key: three words to hash, see `Points::by_coord`.)
     let key = |v: [u32; 3]| {
         let k = (0..3).min_by_key(|&k| v[k]).unwrap_or(0);
         let (a, b, c) = (v[k], v[(k + 1) % 3], v[(k + 2) % 3]);
-        ([a, b.min(c), b.max(c)], b < c)
+        ((a, b.min(c), b.max(c)), b < c)
     };
     let candidate = |x: &Sub| x.fresh && x.v.iter().all(|&i| on_both[i as usize]);
-    let mut of_a: FxMap<[u32; 3], (bool, usize)> = FxMap::default();
-    for (i, x) in subs[0].iter().enumerate().filter(|(_, x)| candidate(x)) {
-        of_a.entry(key(x.v).0).or_insert((key(x.v).1, i));
-    }
-    if of_a.is_empty() {
+    let of_a_keys: Vec<((u32, u32, u32), bool, usize)> = subs[0]
+        .par_iter()
+        .enumerate()
+        .filter(|(_, x)| candidate(x))
+        .map(|(i, x)| {
+            let (k, order) = key(x.v);
+            (k, order, i)
+        })
+        .collect();
+    if of_a_keys.is_empty() {
         return;
     }
-    let mut pairs = Vec::new();
-    for (j, x) in subs[1].iter().enumerate().filter(|(_, x)| candidate(x)) {
-        let (k, order) = key(x.v);
-        if let Some(&(o, i)) = of_a.get(&k) {
-            pairs.push((i, j, if o == order { 1 } else { 2 }));
-        }
+    // The first of A's sub-triangles with each key, as a map filled in order gives it.
+    let mut of_a: FxMap<(u32, u32, u32), (bool, usize)> =
+        FxMap::with_capacity_and_hasher(of_a_keys.len(), Default::default());
+    for (k, order, i) in of_a_keys {
+        of_a.entry(k).or_insert((order, i));
     }
+    // B's lookups are independent: in parallel, collected in B's order.
+    let of_a = &of_a;
+    let pairs: Vec<(usize, usize, u8)> = subs[1]
+        .par_iter()
+        .enumerate()
+        .filter(|(_, x)| candidate(x))
+        .filter_map(|(j, x)| {
+            let (k, order) = key(x.v);
+            of_a.get(&k).map(|&(o, i)| (i, j, if o == order { 1 } else { 2 }))
+        })
+        .collect();
     for (i, j, t) in pairs {
         subs[0][i].twin = t;
         subs[1][j].twin = t;
@@ -1191,6 +1219,7 @@ fn crossing_merge(points: &[(DVec2, u32)], cuts: &[[u32; 2]], seg: [u32; 2]) -> 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::boolean::intersect::Hit;
     use crate::mesh::test_shapes::cube;
 
     /// `cut_triangle` reuses one triangulation per worker: after `clear` it must build, face for face
@@ -1233,6 +1262,54 @@ mod tests {
             reused.clear();
             let mut fresh = ConstrainedDelaunayTriangulation::new();
             assert_eq!(build(&mut reused, &pts), build(&mut fresh, &pts), "case {case}: {pts:?}");
+        }
+    }
+
+    #[test]
+    fn names_are_numbered_by_first_use() {
+        let hit = |name: Name| Hit { name, loc: [Loc::Interior, Loc::Interior] };
+        let pair = |names: &[Name]| PairResult {
+            tri: [0, 0],
+            hits: names.iter().map(|&n| hit(n)).collect(),
+            segments: SmallVec::new(),
+            coplanar: None,
+        };
+        let (x, y) = (Name::EdgeTri { side: 0, e: [1, 2], t: 3 }, Name::EdgeTri { side: 1, e: [1, 2], t: 3 });
+        let (z, v) = (Name::EdgeEdge { ea: [1, 2], eb: [3, 4] }, Name::Vertex { side: 0, v: 7 });
+        let pairs = [pair(&[y, x]), pair(&[v, z]), pair(&[x, y]), pair(&[z])];
+        let (number, order) = number_names(&pairs);
+        assert_eq!(number, vec![0, 1, u32::MAX, 2, 1, 0, 2]);
+        assert_eq!(order, vec![y, x, z]);
+    }
+
+    #[test]
+    fn sorting_marks_by_their_first_key_is_a_plain_sort() {
+        let mut seed = 0x2545_F491_4F6C_DD1Du64;
+        let mut next = |m: u64| {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed % m) as u32
+        };
+        // Few keys (counting pass) and far more keys than marks (comparison sort).
+        for range in [50u64, 1 << 30] {
+            let v: Vec<(u32, u32, u32)> = (0..3000).map(|_| (next(range), next(7), next(3))).collect();
+            let mut expect = v.clone();
+            expect.sort_unstable();
+            let mut got = v.clone();
+            sort_marks(&mut got, |x| x.0);
+            assert_eq!(got, expect);
+            // Sorting within runs of equal first keys, once grouped (and the whole when not).
+            let by_rev =
+                |x: &(u32, u32, u32), y: &(u32, u32, u32)| x.0.cmp(&y.0).then(y.1.cmp(&x.1)).then(x.2.cmp(&y.2));
+            let mut expect2 = v.clone();
+            expect2.sort_by(by_rev);
+            let mut grouped = got.clone();
+            sort_runs(&mut grouped, |x, y| x.0 == y.0, by_rev);
+            assert_eq!(grouped, expect2);
+            let mut ungrouped = v.clone();
+            sort_runs(&mut ungrouped, |x, y| x.0 == y.0, by_rev);
+            assert_eq!(ungrouped, expect2);
         }
     }
 

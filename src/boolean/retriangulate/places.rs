@@ -71,6 +71,23 @@ pub(super) fn alike_across_an_edge(ops: &Operands, places: &Places, s: usize, p:
     }
 }
 
+/// Whether some point has two different places among one side's marks. Only such a
+/// point can call for a merge of its own in [`Places::build`] (its places meeting at an input vertex
+/// it is not): one place inside an edge or a triangle is no vertex, and the point of an input vertex
+/// whose places meet at a vertex meets at that vertex itself (or its places conflict).
+pub(super) fn two_places(m: &Marks) -> bool {
+    // Keyed by the marks' points only: a table over all point ids would cost more than the marks.
+    let mut first: FxMap<u32, Feat> =
+        FxMap::with_capacity_and_hasher(m.edge.len() + m.interior.len(), Default::default());
+    let edges = m.edge.iter().map(|&(e, id)| (id, Feat::Edge(e)));
+    for (id, f) in edges.chain(m.interior.iter().map(|&(t, id)| (id, Feat::Tri(t)))) {
+        if *first.entry(id).or_insert(f) != f {
+            return true;
+        }
+    }
+    false
+}
+
 /// What is known of a point's place on one side.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(super) enum Held {
@@ -219,6 +236,28 @@ mod tests {
             .expect("a neighbour");
         let shared: Vec<u32> = m.triangles[across].iter().copied().filter(|v| t0.contains(v)).collect();
         assert_eq!(meet(&ops, 0, Feat::Tri(0), Feat::Tri(across as u32)), Some(e(shared[0], shared[1])));
+    }
+
+    #[test]
+    fn only_a_point_with_two_places_on_a_side_may_merge_by_itself() {
+        let m = cube(1.0);
+        let ops = Operands { mesh: [&m, &m] };
+        let t0 = m.triangles[0];
+        let n = m.positions.len() as u32;
+        let vid: [Vec<u32>; 2] = [(0..n).collect(), (0..n).collect()];
+        // Point n on one edge of t0 (twice: marks repeat before dedup), point n + 1 inside t0: one
+        // place each, nothing to merge.
+        let mut marks = [Marks::default(), Marks::default()];
+        let e = [t0[0].min(t0[1]), t0[0].max(t0[1])];
+        marks[0].edge = vec![(e, n), (e, n)];
+        marks[0].interior = vec![(0, n + 1)];
+        assert!(!two_places(&marks[0]));
+        assert!(Places::build(&ops, n as usize + 2, &vid, &marks).1.is_empty());
+        // Point n also on the next edge of t0: two places, meeting at their shared corner, a merge.
+        let f = [t0[1].min(t0[2]), t0[1].max(t0[2])];
+        marks[0].edge.push((f, n));
+        assert!(two_places(&marks[0]));
+        assert_eq!(Places::build(&ops, n as usize + 2, &vid, &marks).1, vec![(n, t0[1])]);
     }
 
     #[test]
