@@ -29,7 +29,7 @@ use super::error::BooleanError;
 use super::intersect::{cmp_along, Loc, Name, Operands, PairResult};
 use crate::geom::orient2d;
 use lawson::Lawson;
-use places::{alike_across_an_edge, meet, Feat, Held, Places};
+use places::{alike_across_an_edge, meet, two_places, Feat, Held, Places};
 
 mod lawson;
 mod places;
@@ -104,7 +104,9 @@ pub(crate) type FxMap<K, V> = HashMap<K, V, BuildHasherDefault<FxHasher>>;
 struct Points {
     positions: Vec<DVec3>,
     on_both: Vec<bool>,
-    by_coord: FxMap<[u64; 3], u32>,
+    /// Keyed by a tuple, not an array: the derived `Hash` of `[u64; 3]` feeds [`FxHasher`] its 24
+    /// bytes one by one (plus a length); a tuple is three words.
+    by_coord: FxMap<(u64, u64, u64), u32>,
 }
 
 impl Points {
@@ -117,7 +119,7 @@ impl Points {
 
     fn id(&mut self, p: DVec3) -> u32 {
         let bits = |x: f64| if x == 0.0 { 0 } else { x.to_bits() };
-        let key = [bits(p.x), bits(p.y), bits(p.z)];
+        let key = (bits(p.x), bits(p.y), bits(p.z));
         let next = self.positions.len() as u32;
         let id = *self.by_coord.entry(key).or_insert(next);
         if id == next {
@@ -126,6 +128,33 @@ impl Points {
         }
         id
     }
+}
+
+/// Numbers the names of all pairs' hits (in pair, then hit order) by first use: each hit's number
+/// (`u32::MAX` for an input vertex), and the names in number order.
+fn number_names(pairs: &[PairResult]) -> (Vec<u32>, Vec<Name>) {
+    // Keyed by the name packed into three words: three rounds of the hash where the derived `Hash`
+    // takes a dozen or more (it feeds the edges' vertex pairs byte by byte).
+    let key = |n: &Name| match *n {
+        Name::Vertex { side, v } => (side as u64, v as u64, 0),
+        Name::EdgeTri { side, e, t } => (2 | side as u64, (e[0] as u64) << 32 | e[1] as u64, t as u64),
+        Name::EdgeEdge { ea, eb } => (4, (ea[0] as u64) << 32 | ea[1] as u64, (eb[0] as u64) << 32 | eb[1] as u64),
+    };
+    let total: usize = pairs.iter().map(|pr| pr.hits.len()).sum();
+    let mut names: FxMap<(u64, u64, u64), u32> = FxMap::with_capacity_and_hasher(total, Default::default());
+    let mut order: Vec<Name> = Vec::new();
+    let number = pairs
+        .iter()
+        .flat_map(|pr| &pr.hits)
+        .map(|h| match h.name {
+            Name::Vertex { .. } => u32::MAX,
+            n => *names.entry(key(&n)).or_insert_with(|| {
+                order.push(n);
+                order.len() as u32 - 1
+            }),
+        })
+        .collect();
+    (number, order)
 }
 
 /// What lies on the triangles of one side.
@@ -181,27 +210,19 @@ pub(crate) fn subdivide(ops: &Operands, pairs: &[PairResult], near: [&[bool]; 2]
         on_both: Vec::with_capacity(n),
         by_coord: FxMap::with_capacity_and_hasher(keyed, Default::default()),
     };
-    let vid: [Vec<u32>; 2] = [0, 1].map(|s| {
-        let at = |v: usize| near[s].get(v).copied().unwrap_or(true);
-        let pos = ops.mesh[s].positions.iter().enumerate();
-        pos.map(|(v, &p)| if at(v) { pts.id(p) } else { pts.apart(p) }).collect()
-    });
-    // Each name's point is made once, numbered in order of first use; the positions (double-double
-    // arithmetic, most of this loop's time) are computed in parallel in between.
-    let mut names: FxMap<Name, u32> = FxMap::default();
-    let mut order: Vec<Name> = Vec::new();
-    let first_use: Vec<u32> = pairs
-        .iter()
-        .flat_map(|pr| &pr.hits)
-        .map(|h| match h.name {
-            Name::Vertex { .. } => u32::MAX,
-            n => *names.entry(n).or_insert_with(|| {
-                order.push(n);
-                order.len() as u32 - 1
-            }),
-        })
-        .collect();
-    drop(names);
+    // The input vertices' ids and the names' numbering are independent: side by side.
+    let (vid, (first_use, order)) = rayon::join(
+        || {
+            [0, 1].map(|s| {
+                let at = |v: usize| near[s].get(v).copied().unwrap_or(true);
+                let pos = ops.mesh[s].positions.iter().enumerate();
+                pos.map(|(v, &p)| if at(v) { pts.id(p) } else { pts.apart(p) }).collect::<Vec<u32>>()
+            })
+        },
+        || number_names(pairs),
+    );
+    let vid: [Vec<u32>; 2] = vid;
+    // The positions (double-double arithmetic) in parallel.
     let at: Vec<DVec3> = order.par_iter().map(|n| n.position(ops)).collect();
     let point: Vec<u32> = at.into_iter().map(|p| pts.id(p)).collect();
     let mut first_use = first_use.into_iter();
@@ -270,16 +291,16 @@ pub(crate) fn subdivide(ops: &Operands, pairs: &[PairResult], near: [&[bool]; 2]
             // marks): they run side by side, and their merges are taken in side order, as a loop
             // over the sides would give them.
             let side = |s: usize, m: &mut Marks| -> Result<(EdgeTable, PointPairs, PointPairs), BooleanError> {
-                m.interior.par_sort_unstable();
+                sort_marks(&mut m.interior, |x| x.0);
                 m.interior.dedup();
                 let (snapped, mut merges, at) = snap_to_edges(ops, s, &mut m.interior, &pts.positions)?;
                 m.interior_at = at;
                 m.edge.extend(snapped);
-                m.edge.par_sort_unstable();
+                sort_marks(&mut m.edge, |x| x.0[0]);
                 m.edge.dedup();
-                m.segs.par_sort_unstable();
+                sort_marks(&mut m.segs, |x| x.0);
                 m.segs.dedup();
-                m.coplanar.par_sort_unstable();
+                sort_marks(&mut m.coplanar, |x| x.0);
                 m.coplanar.dedup();
                 let (table, crowded, same) = edge_table(ops, s, &m.edge, &pts.positions, &vid[s], &spread);
                 merges.extend(crowded);
@@ -291,6 +312,16 @@ pub(crate) fn subdivide(ops: &Operands, pairs: &[PairResult], near: [&[bool]; 2]
             merges.extend(merges1);
             tables = [t0, t1];
             let alike: [PointPairs; 2] = [s0, s1];
+            // Usually nothing can merge at all: no merge asked for, no pair alike on an edge, and no
+            // point with two places on a side (only those can call for a merge of their own, see
+            // `places::two_places`). Then there are no places to build.
+            let may_merge = !merges.is_empty() || alike.iter().any(|a| !a.is_empty()) || {
+                let (a, b) = rayon::join(|| two_places(&marks[0]), || two_places(&marks[1]));
+                a || b
+            };
+            if !may_merge {
+                break;
+            }
             let (mut places, own) = Places::build(ops, pts.positions.len(), &vid, &marks);
             merges.extend(own);
             for (s, pairs) in alike.iter().enumerate() {
@@ -407,6 +438,34 @@ pub(crate) fn subdivide(ops: &Operands, pairs: &[PairResult], near: [&[bool]; 2]
     }
 }
 
+/// Sorts marks into the order of `Ord` (exactly `sort_unstable`), `first(x)` being the first key of
+/// that order (a triangle or an edge's lower vertex): the marks of a side number a few per cut
+/// triangle, so a counting pass over that key leaves buckets of a handful, which a comparison sort
+/// finishes (see `mesh::vertex_sort`); with far more keys than marks, a parallel comparison sort.
+fn sort_marks<T: Ord + Copy + Send>(v: &mut [T], first: impl Fn(&T) -> u32) {
+    let max = v.iter().map(&first).max().unwrap_or(0) as usize;
+    if max > 4 * v.len() + 1024 {
+        v.par_sort_unstable();
+    } else {
+        crate::mesh::vertex_sort::sort_by_first_vertex(v, first);
+    }
+}
+
+/// Sorts `v` by `cmp`, given that `v` is already grouped by `same` (runs of equal first keys, in
+/// order) and that `cmp` orders by that key first: each run is sorted on its own. Falls back to a
+/// sort of the whole when the runs are not in order. `cmp` is a total order, so the result is the
+/// one any sort gives.
+fn sort_runs<T: Send>(v: &mut [T], same: impl Fn(&T, &T) -> bool, cmp: impl Fn(&T, &T) -> std::cmp::Ordering + Sync) {
+    let grouped = v.windows(2).all(|w| same(&w[0], &w[1]) || cmp(&w[0], &w[1]) == std::cmp::Ordering::Less);
+    if !grouped {
+        v.par_sort_unstable_by(cmp);
+        return;
+    }
+    for run in v.chunk_by_mut(|x, y| same(x, y)) {
+        run.sort_unstable_by(&cmp);
+    }
+}
+
 /// Orders the points of every edge by their quantised parameter from the edge's lower vertex. Also
 /// returns the points that crowd the edge's upper end (no quantum left before it) as merges into its
 /// upper corner, `vid` giving the corners' point ids; and the pairs of neighbours on an edge whose
@@ -444,10 +503,15 @@ fn edge_table(
         .collect();
     // The order along an edge comes from the coordinates themselves (see `cmp_along`), not from the
     // computed parameter, which only places the points.
-    table.par_sort_by(|x, y| {
-        let (a, b) = (ops.pos(s, x.0[0]), ops.pos(s, x.0[1]));
-        x.0.cmp(&y.0).then_with(|| cmp_along(a, b, pos[x.2 as usize], pos[y.2 as usize])).then(x.2.cmp(&y.2))
-    });
+    // The marks come sorted by edge: only each edge's few points need ordering.
+    sort_runs(
+        &mut table,
+        |x, y| x.0 == y.0,
+        |x, y| {
+            let (a, b) = (ops.pos(s, x.0[0]), ops.pos(s, x.0[1]));
+            x.0.cmp(&y.0).then_with(|| cmp_along(a, b, pos[x.2 as usize], pos[y.2 as usize])).then(x.2.cmp(&y.2))
+        },
+    );
     // Distinct points whose parameters quantise alike (or out of order) are spread one quantum apart.
     // Those pushed onto the upper end are within a few quanta (2⁻⁵² of the edge) of its corner, and
     // on or within rounding of the edge: they are that corner up to rounding, and become it — the
@@ -746,7 +810,8 @@ fn snap_to_edges(
         }
     }
     *interior = keep;
-    placed.sort_unstable();
+    // `interior` comes sorted by triangle: only each triangle's few points need ordering.
+    sort_runs(&mut placed, |x, y| x.0 == y.0, |x, y| x.cmp(y));
     let merges = placed.windows(2).filter(|w| w[0].0 == w[1].0 && w[0].1 == w[1].1).map(|w| (w[1].2, w[0].2)).collect();
     Ok((moved, merges, at))
 }
@@ -1074,26 +1139,42 @@ struct Scratch {
 /// made only of such triangles by their relation.
 fn mark_twins(subs: &mut [Vec<Sub>; 2], on_both: &[bool]) {
     // The corners rotated to start at the smallest, then whether the other two are in increasing order.
+    // (A tuple, not an array, as the map's key: three words to hash, see `Points::by_coord`.)
     let key = |v: [u32; 3]| {
         let k = (0..3).min_by_key(|&k| v[k]).unwrap_or(0);
         let (a, b, c) = (v[k], v[(k + 1) % 3], v[(k + 2) % 3]);
-        ([a, b.min(c), b.max(c)], b < c)
+        ((a, b.min(c), b.max(c)), b < c)
     };
     let candidate = |x: &Sub| x.fresh && x.v.iter().all(|&i| on_both[i as usize]);
-    let mut of_a: FxMap<[u32; 3], (bool, usize)> = FxMap::default();
-    for (i, x) in subs[0].iter().enumerate().filter(|(_, x)| candidate(x)) {
-        of_a.entry(key(x.v).0).or_insert((key(x.v).1, i));
-    }
-    if of_a.is_empty() {
+    let of_a_keys: Vec<((u32, u32, u32), bool, usize)> = subs[0]
+        .par_iter()
+        .enumerate()
+        .filter(|(_, x)| candidate(x))
+        .map(|(i, x)| {
+            let (k, order) = key(x.v);
+            (k, order, i)
+        })
+        .collect();
+    if of_a_keys.is_empty() {
         return;
     }
-    let mut pairs = Vec::new();
-    for (j, x) in subs[1].iter().enumerate().filter(|(_, x)| candidate(x)) {
-        let (k, order) = key(x.v);
-        if let Some(&(o, i)) = of_a.get(&k) {
-            pairs.push((i, j, if o == order { 1 } else { 2 }));
-        }
+    // The first of A's sub-triangles with each key, as a map filled in order gives it.
+    let mut of_a: FxMap<(u32, u32, u32), (bool, usize)> =
+        FxMap::with_capacity_and_hasher(of_a_keys.len(), Default::default());
+    for (k, order, i) in of_a_keys {
+        of_a.entry(k).or_insert((order, i));
     }
+    // B's lookups are independent: in parallel, collected in B's order.
+    let of_a = &of_a;
+    let pairs: Vec<(usize, usize, u8)> = subs[1]
+        .par_iter()
+        .enumerate()
+        .filter(|(_, x)| candidate(x))
+        .filter_map(|(j, x)| {
+            let (k, order) = key(x.v);
+            of_a.get(&k).map(|&(o, i)| (i, j, if o == order { 1 } else { 2 }))
+        })
+        .collect();
     for (i, j, t) in pairs {
         subs[0][i].twin = t;
         subs[1][j].twin = t;
@@ -1138,6 +1219,7 @@ fn crossing_merge(points: &[(DVec2, u32)], cuts: &[[u32; 2]], seg: [u32; 2]) -> 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::boolean::intersect::Hit;
     use crate::mesh::test_shapes::cube;
 
     /// `cut_triangle` reuses one triangulation per worker: after `clear` it must build, face for face
@@ -1180,6 +1262,54 @@ mod tests {
             reused.clear();
             let mut fresh = ConstrainedDelaunayTriangulation::new();
             assert_eq!(build(&mut reused, &pts), build(&mut fresh, &pts), "case {case}: {pts:?}");
+        }
+    }
+
+    #[test]
+    fn names_are_numbered_by_first_use() {
+        let hit = |name: Name| Hit { name, loc: [Loc::Interior, Loc::Interior] };
+        let pair = |names: &[Name]| PairResult {
+            tri: [0, 0],
+            hits: names.iter().map(|&n| hit(n)).collect(),
+            segments: SmallVec::new(),
+            coplanar: None,
+        };
+        let (x, y) = (Name::EdgeTri { side: 0, e: [1, 2], t: 3 }, Name::EdgeTri { side: 1, e: [1, 2], t: 3 });
+        let (z, v) = (Name::EdgeEdge { ea: [1, 2], eb: [3, 4] }, Name::Vertex { side: 0, v: 7 });
+        let pairs = [pair(&[y, x]), pair(&[v, z]), pair(&[x, y]), pair(&[z])];
+        let (number, order) = number_names(&pairs);
+        assert_eq!(number, vec![0, 1, u32::MAX, 2, 1, 0, 2]);
+        assert_eq!(order, vec![y, x, z]);
+    }
+
+    #[test]
+    fn sorting_marks_by_their_first_key_is_a_plain_sort() {
+        let mut seed = 0x2545_F491_4F6C_DD1Du64;
+        let mut next = |m: u64| {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed % m) as u32
+        };
+        // Few keys (counting pass) and far more keys than marks (comparison sort).
+        for range in [50u64, 1 << 30] {
+            let v: Vec<(u32, u32, u32)> = (0..3000).map(|_| (next(range), next(7), next(3))).collect();
+            let mut expect = v.clone();
+            expect.sort_unstable();
+            let mut got = v.clone();
+            sort_marks(&mut got, |x| x.0);
+            assert_eq!(got, expect);
+            // Sorting within runs of equal first keys, once grouped (and the whole when not).
+            let by_rev =
+                |x: &(u32, u32, u32), y: &(u32, u32, u32)| x.0.cmp(&y.0).then(y.1.cmp(&x.1)).then(x.2.cmp(&y.2));
+            let mut expect2 = v.clone();
+            expect2.sort_by(by_rev);
+            let mut grouped = got.clone();
+            sort_runs(&mut grouped, |x, y| x.0 == y.0, by_rev);
+            assert_eq!(grouped, expect2);
+            let mut ungrouped = v.clone();
+            sort_runs(&mut ungrouped, |x, y| x.0 == y.0, by_rev);
+            assert_eq!(ungrouped, expect2);
         }
     }
 
