@@ -111,12 +111,34 @@ pub fn orient3d_fast(a: DVec3, b: DVec3, c: DVec3, d: DVec3) -> Sign {
     orient3d_filtered(a, b, c, d).unwrap_or_else(|| orient3d(a, b, c, d))
 }
 
+/// Shewchuk's `ccwerrboundA`, `(3 + 16ε)ε` with `ε = 2⁻⁵³`.
+const O2D_ERR_A: f64 = (3.0 + 16.0 * (f64::EPSILON / 2.0)) * (f64::EPSILON / 2.0);
+
+/// Whether a float evaluation proves [`orient2d`] of `a b c` non-zero (`false` is no answer).
+///
+/// The operations are those of the floating stage of Shewchuk's adaptive `orient2d`, and his bound
+/// `ccwerrboundA · (|detleft| + |detright|)` on their error decides: beyond it the float determinant
+/// has the exact sign, so the exact one is not zero. The bound is proven for products clear of
+/// underflow; the floor `1e-300` covers those that are not (as in [`orient3d_filtered`]).
+#[inline]
+fn orient2d_nonzero(a: DVec2, b: DVec2, c: DVec2) -> bool {
+    let left = (a.x - c.x) * (b.y - c.y);
+    let right = (a.y - c.y) * (b.x - c.x);
+    (left - right).abs() > O2D_ERR_A * (left.abs() + right.abs()) + 1e-300
+}
+
 /// Exact test: three points in space are collinear iff their projections on all three axis planes
 /// are (each an exact `orient2d`).
 pub fn collinear3d(a: DVec3, b: DVec3, c: DVec3) -> bool {
     let xy = |p: DVec3| DVec2::new(p.x, p.y);
     let yz = |p: DVec3| DVec2::new(p.y, p.z);
     let zx = |p: DVec3| DVec2::new(p.z, p.x);
+    // Most triangles asked about are not collinear, and one projection shows it in floats; the exact
+    // tests would first spend their slow path on projections that are exactly zero (a triangle in an
+    // axis-aligned plane, such as a cap of a revolved body, is a segment in two of them).
+    if [xy, yz, zx].iter().any(|p| orient2d_nonzero(p(a), p(b), p(c))) {
+        return false;
+    }
     orient2d(xy(a), xy(b), xy(c)) == Sign::Zero
         && orient2d(yz(a), yz(b), yz(c)) == Sign::Zero
         && orient2d(zx(a), zx(b), zx(c)) == Sign::Zero
@@ -140,6 +162,31 @@ mod tests {
         let d = DVec3::new(7.0, f64::from_bits(0.3f64.to_bits() + 1), -2.0);
         assert_eq!(orient3d(a, b, c, d), exact(a, b, c, d));
         assert_ne!(orient3d(a, b, c, d), Sign::Zero);
+    }
+
+    #[test]
+    fn collinear3d_float_filter_never_decides_against_the_exact_tests() {
+        let exact = |a: DVec3, b: DVec3, c: DVec3| {
+            let ps =
+                [|p: DVec3| DVec2::new(p.x, p.y), |p: DVec3| DVec2::new(p.y, p.z), |p: DVec3| DVec2::new(p.z, p.x)];
+            ps.iter().all(|p| orient2d(p(a), p(b), p(c)) == Sign::Zero)
+        };
+        let (a, c) = (DVec3::new(0.1, 0.7, 0.3), DVec3::new(2.3, 0.7, 1.9));
+        let on = a + (c - a) * 0.5;
+        let ulp = |x: f64| f64::from_bits(x.to_bits() + 1);
+        let cases = [
+            (a, on, c),
+            (a, DVec3::new(ulp(on.x), on.y, on.z), c),
+            (a, DVec3::new(on.x, ulp(on.y), on.z), c),
+            (a, a, c),
+            (a, DVec3::new(1.0, 0.7, 5.0), c),
+            (DVec3::ZERO, DVec3::splat(1e-200), DVec3::new(2e-200, 2e-200, 3e-200)),
+            (DVec3::ZERO, DVec3::splat(1e-200), DVec3::splat(2e-200)),
+        ];
+        for (a, b, c) in cases {
+            assert_eq!(collinear3d(a, b, c), exact(a, b, c), "{a} {b} {c}");
+        }
+        assert!(collinear3d(a, a, c) && !collinear3d(a, DVec3::new(1.0, 0.7, 5.0), c));
     }
 
     #[test]
