@@ -355,7 +355,8 @@ fn remove_caps(
     for _round in 0..8 {
         let caps: Vec<usize> = match &scan {
             None => (0..tris.len()).into_par_iter().filter(|&f| is_cap(&tris[f], fresh[f])).collect(),
-            Some(s) => s.iter().copied().filter(|&f| is_cap(&tris[f], fresh[f])).collect(),
+            // Thousands where many caps were flipped (coaxial 2048: 16k): in parallel too.
+            Some(s) => s.par_iter().copied().filter(|&f| is_cap(&tris[f], fresh[f])).collect(),
         };
         if caps.is_empty() {
             clean = true;

@@ -98,10 +98,19 @@ pub enum Op {
 ///
 /// Both operands are checked on every call; [`Solid::boolean`] checks each operand once, for chains.
 pub fn boolean(a: &Mesh, b: &Mesh, op: Op) -> Result<Mesh, BooleanError> {
-    let (ca, cb) = rayon::join(|| check_operand(a, Operand::A), || check_operand(b, Operand::B));
-    ca?;
-    cb?;
-    solve(a, b, op, None).map_err(|e| explain(e, &[(a, Operand::A), (b, Operand::B)]))
+    // The checks that make the operands safe to index and to compute with come first; the rest of the
+    // operand checks (the topology and volume of `check_operand`, most of its cost) runs beside the
+    // broadphase, the one stage that reads the operands before them ([`solve_with`]). Errors are those
+    // of the checks in operand order either way: with an unusable operand they simply run first.
+    if check_usable(a, Operand::A).and(check_usable(b, Operand::B)).is_err() {
+        check_operand(a, Operand::A)?;
+        check_operand(b, Operand::B)?;
+    }
+    let check = || {
+        let (ca, cb) = rayon::join(|| check_operand(a, Operand::A), || check_operand(b, Operand::B));
+        ca.and(cb)
+    };
+    solve_with(a, b, op, None, check).map_err(|e| explain(e, &[(a, Operand::A), (b, Operand::B)]))
 }
 
 /// Replaces an internal failure by the self-intersection of an operand that caused it, if any.
@@ -215,6 +224,17 @@ fn all_vertices_used(m: &Mesh) -> bool {
 /// Coordinates beyond this are refused (products in the exact predicates must stay finite).
 const MAX_COORDINATE: f64 = 1e100;
 
+/// The part of [`check_operand`] the kernel's stages rely on not to panic: usable structure (vertex
+/// ids in range, finite coordinates) and coordinates within [`MAX_COORDINATE`], with its errors.
+/// The broadphase may run on an operand that has passed only this (see [`solve_with`]).
+fn check_usable(m: &Mesh, operand: Operand) -> Result<(), BooleanError> {
+    m.check_structure().map_err(|source| BooleanError::Structure { operand, source })?;
+    if let Some(vertex) = m.positions.iter().position(|p| p.abs().max_element() > MAX_COORDINATE) {
+        return Err(BooleanError::OutOfRange { operand, vertex });
+    }
+    Ok(())
+}
+
 /// An input must be a solid: usable structure, closed, manifold, oriented, no degenerate triangle,
 /// non-negative volume.
 fn check_operand(m: &Mesh, operand: Operand) -> Result<(), BooleanError> {
@@ -247,7 +267,21 @@ fn check_operand(m: &Mesh, operand: Operand) -> Result<(), BooleanError> {
 
 /// The kernel proper, on checked operands; with `cancel`, it stops between stages once it is set.
 fn solve(a: &Mesh, b: &Mesh, op: Op, cancel: Option<&AtomicBool>) -> Result<Mesh, BooleanError> {
+    solve_with(a, b, op, cancel, || Ok(()))
+}
+
+/// [`solve`] on operands that have passed [`check_usable`], with the rest of their checks, `check`,
+/// run beside the broadphase: its serial stretches (the common axis, the bounds of the meshes) leave a
+/// thread free. The broadphase only bounds and separates triangles by exact sign tests on their
+/// coordinates, which needs no more than usable structure (it is tested on operands that fail every
+/// other check). Nothing later starts before `check` has passed, and its error, if any, is the
+/// result: the broadphase's candidates on a refused operand are dropped unused.
+fn solve_with<C>(a: &Mesh, b: &Mesh, op: Op, cancel: Option<&AtomicBool>, check: C) -> Result<Mesh, BooleanError>
+where
+    C: FnOnce() -> Result<(), BooleanError> + Send,
+{
     if a.is_empty() || b.is_empty() {
+        check()?;
         let mut out = match op {
             Op::Union if a.is_empty() => cleaned(b).into_owned(),
             Op::Union | Op::Difference => cleaned(a).into_owned(),
@@ -266,8 +300,13 @@ fn solve(a: &Mesh, b: &Mesh, op: Op, cancel: Option<&AtomicBool>) -> Result<Mesh
     check_cancel(cancel)?;
     let ops = Operands { mesh: [a, b] };
     // One axis steers the culling of both the broadphase and the result check.
-    let axis = frame::common_axis(a, b);
-    let candidates = broadphase::candidate_pairs(a, b, axis.as_ref());
+    let broadphase = || {
+        let axis = frame::common_axis(a, b);
+        let candidates = broadphase::candidate_pairs(a, b, axis.as_ref());
+        (axis, candidates)
+    };
+    let ((axis, candidates), checked) = rayon::join(broadphase, check);
+    checked?;
     check_cancel(cancel)?;
     // The vertex marks and the operands' point-in-solid preparation need only the candidates and the
     // operands: they run beside the intersections (one serial pass while the other threads intersect).
@@ -329,6 +368,68 @@ mod tests {
         let e = boolean(&cube(1.0), &b, Op::Union).unwrap_err();
         assert!(matches!(e, BooleanError::Open { operand: Operand::B, edges: 3, .. }), "{e}");
         assert!(e.to_string().starts_with("operand B is open: 3 boundary edges"), "{e}");
+    }
+
+    #[test]
+    fn operand_errors_are_the_checks_first_error_though_the_broadphase_runs_beside_them() {
+        use crate::mesh::test_shapes::random_point;
+        use crate::profile::{Profile, ProfilePoint};
+        let cylinder = |r: f64, h0: f64, h1: f64| {
+            let points = [(0.0, h0), (r, h0), (r, h1), (0.0, h1)].map(|(r, h)| ProfilePoint::sharp(r, h));
+            let options = crate::RevolveOptions { segments: 48, ..Default::default() };
+            crate::revolve(&Profile::open(points.to_vec()), &options).expect("revolve")
+        };
+        // Operands that pass `check_usable` but fail a later check, each overlapping the good operands
+        // (so the broadphase, coaxial or not, has candidate pairs to find on them).
+        let garbage = |m: &Mesh| -> Vec<Mesh> {
+            let mut open = m.clone();
+            open.triangles.pop();
+            open.tags.pop();
+            let mut inside_out = m.clone();
+            inside_out.triangles.iter_mut().for_each(|t| t.swap(1, 2));
+            let mut misoriented = m.clone();
+            misoriented.triangles[0].swap(1, 2);
+            let mut repeated = m.clone();
+            let t = repeated.triangles[0];
+            repeated.triangles.push([t[0], t[0], t[1]]);
+            repeated.tags.push(repeated.tags[0]);
+            let mut collapsed = m.clone();
+            collapsed.positions.iter_mut().for_each(|p| *p = DVec3::splat(0.25));
+            let mut on_a_line = m.clone();
+            on_a_line.positions.iter_mut().for_each(|p| *p = DVec3::new(p.x, 0.0, 0.0));
+            let mut doubled = m.clone();
+            doubled.triangles.extend_from_within(..);
+            doubled.tags.extend_from_within(..);
+            let mut soup = m.clone();
+            let mut seed = 7u64;
+            soup.positions.iter_mut().for_each(|p| *p = random_point(&mut seed, 1.0));
+            // Closed and oriented as it stands (only self-intersecting): one face flipped refuses it.
+            soup.triangles[1].swap(1, 2);
+            vec![open, inside_out, misoriented, repeated, collapsed, on_a_line, doubled, soup]
+        };
+        let goods = [cube_at(DVec3::splat(0.5), 1.0), cylinder(0.7, -0.5, 0.8)];
+        let bads: Vec<Mesh> = [cube(1.0), cylinder(0.5, 0.0, 1.0)].iter().flat_map(garbage).collect();
+        for (i, bad) in bads.iter().enumerate() {
+            let as_a = check_operand(bad, Operand::A).expect_err(&format!("garbage {i}"));
+            let as_b = check_operand(bad, Operand::B).expect_err(&format!("garbage {i}"));
+            for good in &goods {
+                for op in [Op::Union, Op::Intersection, Op::Difference] {
+                    assert_eq!(boolean(bad, good, op).unwrap_err(), as_a, "garbage {i} as A, {op:?}");
+                    assert_eq!(boolean(good, bad, op).unwrap_err(), as_b, "garbage {i} as B, {op:?}");
+                }
+            }
+            // Two refused operands: A's error; and A's even when B is not usable at all.
+            assert_eq!(boolean(bad, &bads[(i + 1) % bads.len()], Op::Union).unwrap_err(), as_a);
+            let mut unusable = cube(1.0);
+            unusable.triangles[0][0] = 99;
+            assert_eq!(boolean(bad, &unusable, Op::Union).unwrap_err(), as_a, "garbage {i}");
+            assert!(matches!(
+                boolean(&goods[0], &unusable, Op::Union).unwrap_err(),
+                BooleanError::Structure { operand: Operand::B, .. }
+            ));
+            // An empty operand does not skip the other's checks.
+            assert_eq!(boolean(&Mesh::new(), bad, Op::Union).unwrap_err(), as_b);
+        }
     }
 
     #[test]
