@@ -42,13 +42,23 @@ pub(crate) fn label_both(sub: &Subdivision, solids: &[Solid; 2]) -> Result<[Vec<
     }
     let (a, b) = rayon::join(|| label(sub, 0, &solids[1]), || label(sub, 1, &solids[0]));
     let mut labels = [a.labels, b.labels];
-    reconcile_twin_regions(sub, [&a.twins, &b.twins], &mut labels);
     let soft: Vec<(usize, Vec<u32>, Option<BooleanError>)> = [a.soft, b.soft]
         .into_iter()
         .enumerate()
         .flat_map(|(s, u)| u.into_iter().map(move |(g, e)| (s, g, e)))
         .collect();
-    settle_soft(sub, [&a.edges, &b.edges], [&a.across, &b.across], &mut labels, soft)?;
+    let (tables, across) = ([&a.edges, &b.edges], [&a.across[..], &b.across[..]]);
+    // Which soft patches are open is found beside the reconciling of twin regions, on the labels from
+    // before it: they are those after it unless it changed one (rare: then it is found again), and the
+    // reconciling has serial stretches.
+    let before = labels.clone();
+    let ((), open) = rayon::join(
+        || reconcile_twin_regions(sub, [&a.twins, &b.twins], &mut labels),
+        || open_soft(sub, tables, across, &before, &soft),
+    );
+    let open = (labels == before).then_some(open);
+    drop(before);
+    settle_soft(sub, tables, across, &mut labels, soft, open)?;
     Ok(labels)
 }
 
@@ -82,21 +92,9 @@ fn label(sub: &Subdivision, side: usize, other: &Solid) -> SideLabels {
     let (patch_of, across) = patches(subs, &edges);
     // Sub-triangles grouped by patch by counting (a patch's id is its smallest sub-triangle, so groups
     // come in order of their first sub-triangle, each listing its sub-triangles in order).
-    let mut start = vec![0u32; subs.len() + 1];
-    for &p in &patch_of {
-        start[p as usize + 1] += 1;
-    }
-    for i in 0..subs.len() {
-        start[i + 1] += start[i];
-    }
-    let mut next = start.clone();
-    let mut order: Vec<(u32, u32)> = vec![(0, 0); subs.len()];
-    for (i, &p) in patch_of.iter().enumerate() {
-        order[next[p as usize] as usize] = (p, i as u32);
-        next[p as usize] += 1;
-    }
-    drop((patch_of, next));
-    let groups: Vec<&[(u32, u32)]> =
+    let (start, order) = counting_sort(&patch_of);
+    drop(patch_of);
+    let groups: Vec<&[u32]> =
         start.windows(2).filter(|w| w[1] > w[0]).map(|w| &order[w[0] as usize..w[1] as usize]).collect();
     let labels: Vec<Result<(Label, bool), BooleanError>> =
         groups.par_iter().map(|g| patch_label(sub, subs, g, other, side)).collect();
@@ -106,24 +104,20 @@ fn label(sub: &Subdivision, side: usize, other: &Solid) -> SideLabels {
         let l = match l {
             Ok((l, true)) => l,
             Ok((l, false)) => {
-                soft.push((g.iter().map(|x| x.1).collect(), None));
+                soft.push((g.to_vec(), None));
                 l
             }
             Err(e) => {
-                soft.push((g.iter().map(|x| x.1).collect(), Some(e)));
+                soft.push((g.to_vec(), Some(e)));
                 Label::Outside
             }
         };
-        for &(_, i) in g.iter() {
+        for &i in g.iter() {
             // A twin is on both surfaces whatever the rest of its patch is (see `patch_label`).
             out[i as usize] = twin_label(subs[i as usize].twin).unwrap_or(l);
         }
     }
-    let twins = groups
-        .iter()
-        .filter(|g| twin_region_candidate(sub, subs, g))
-        .map(|g| g.iter().map(|x| x.1).collect())
-        .collect();
+    let twins = groups.iter().filter(|g| twin_region_candidate(sub, subs, g)).map(|g| g.to_vec()).collect();
     SideLabels { labels: out, twins, soft, edges, across }
 }
 
@@ -140,40 +134,54 @@ const SETTLE_MAX: usize = 6;
 /// three operations, changing as few of them as possible (first in the order inside, outside,
 /// coplanar-same, -opposite). Exact labels never change. A patch no test decided keeps its error when
 /// nothing closes. Each soft group is a whole patch of its side; `across` gives the sides' neighbours
-/// across joining edges ([`patches`]).
+/// across joining edges ([`patches`]). `open`: the open soft patches ([`open_soft`]) when they are
+/// known already for these labels.
 fn settle_soft(
     sub: &Subdivision,
     tables: [&EdgeTable; 2],
     across: [&[u32]; 2],
     labels: &mut [Vec<Label>; 2],
     soft: Vec<(usize, Vec<u32>, Option<BooleanError>)>,
+    open: Option<Vec<usize>>,
 ) -> Result<(), BooleanError> {
-    if soft.is_empty() {
-        return Ok(());
-    }
-    let first_error = || soft.iter().find_map(|x| x.2.clone());
+    let open = open.unwrap_or_else(|| open_soft(sub, tables, across, labels, &soft));
+    settle_open(sub, tables, labels, soft, open)
+}
+
+/// Whether edge `e` (lower vertex first) closes under `labels` for every operation: as many kept faces
+/// run it one way as the other ([`settle_soft`]).
+fn closes(sub: &Subdivision, tables: [&EdgeTable; 2], labels: &[Vec<Label>; 2], e: (u32, u32)) -> bool {
     let key = |u: u32, w: u32| (u.min(w), u.max(w));
-    // The faces (side, sub-triangle) on an edge, looked up in both sides' tables.
-    let around = |e: (u32, u32)| (0..2).flat_map(move |s| tables[s].faces(e.0, e.1).map(move |x| (s, x >> HALF_FLAGS)));
-    let closes = |labels: &[Vec<Label>; 2], e: (u32, u32)| {
-        let mut net = [0i32; 3];
-        for (s, i) in around(e) {
-            let v = sub.subs[s][i as usize].v;
-            let k = (0..3).find(|&k| key(v[k], v[(k + 1) % 3]) == e).unwrap_or(0);
-            let forward = v[k] < v[(k + 1) % 3];
-            for (n, op) in net.iter_mut().zip([Op::Union, Op::Intersection, Op::Difference]) {
-                if let Some(flip) = keep(op, s, labels[s][i as usize]) {
-                    *n += if forward != flip { 1 } else { -1 };
-                }
+    let mut net = [0i32; 3];
+    // The faces (side, sub-triangle) on the edge, looked up in both sides' tables.
+    for (s, i) in (0..2).flat_map(move |s| tables[s].faces(e.0, e.1).map(move |x| (s, x >> HALF_FLAGS))) {
+        let v = sub.subs[s][i as usize].v;
+        let k = (0..3).find(|&k| key(v[k], v[(k + 1) % 3]) == e).unwrap_or(0);
+        let forward = v[k] < v[(k + 1) % 3];
+        for (n, op) in net.iter_mut().zip([Op::Union, Op::Intersection, Op::Difference]) {
+            if let Some(flip) = keep(op, s, labels[s][i as usize]) {
+                *n += if forward != flip { 1 } else { -1 };
             }
         }
-        net == [0; 3]
-    };
+    }
+    net == [0; 3]
+}
+
+/// The soft patches (indices into `soft`, in order) with an edge that does not close under `labels`
+/// ([`settle_soft`]).
+fn open_soft(
+    sub: &Subdivision,
+    tables: [&EdgeTable; 2],
+    across: [&[u32]; 2],
+    labels: &[Vec<Label>; 2],
+    soft: &[(usize, Vec<u32>, Option<BooleanError>)],
+) -> Vec<usize> {
+    let key = |u: u32, w: u32| (u.min(w), u.max(w));
     // An edge whose only two faces are of one side and one label, running it opposite ways, closes for
     // every operation (the faces are kept or dropped together, flipped alike). That is every edge inside
     // a patch; the rest (cut edges, mostly) are tested in full, so without an open patch settling costs
     // a look-up or two per edge.
-    let inner = |labels: &[Vec<Label>; 2], s: usize, u: u32, w: u32| {
+    let inner = |s: usize, u: u32, w: u32| {
         let (lo, hi) = key(u, w);
         let mut f = tables[s].faces(lo, hi).map(|x| (x >> HALF_FLAGS) as usize);
         let (Some(x), Some(y), None) = (f.next(), f.next(), f.next()) else {
@@ -188,7 +196,7 @@ fn settle_soft(
     // `inner` for edge `k` of sub-triangle `i` when it joins `i` to `j` in a patch ([`patches`]): the
     // edge's only two faces in its side's table are then known, `i` runs it from `v[k]` to `v[k + 1]`,
     // and only `j`'s direction and the other side's table are left to look at.
-    let joined = |labels: &[Vec<Label>; 2], s: usize, i: usize, j: usize, u: u32, w: u32| {
+    let joined = |s: usize, i: usize, j: usize, u: u32, w: u32| {
         let v = sub.subs[s][j].v;
         let j_runs = (0..3).any(|k| v[k] == u && v[(k + 1) % 3] == w);
         let (lo, hi) = key(u, w);
@@ -206,21 +214,34 @@ fn settle_soft(
                 let (u, w) = (v[k], v[(k + 1) % 3]);
                 let j = across[s][3 * i as usize + k];
                 let inside = if j == NO_SUB {
-                    inner(labels, s, u, w)
+                    inner(s, u, w)
                 } else if j < i {
                     return false;
                 } else {
-                    joined(labels, s, i as usize, j as usize, u, w)
+                    joined(s, i as usize, j as usize, u, w)
                 };
-                !inside && !closes(labels, key(u, w))
+                !inside && !closes(sub, tables, labels, key(u, w))
             })
         })
     };
     // Most soft patches are a few sub-triangles: the patches themselves are looked at in parallel too.
-    let open: Vec<usize> = (0..soft.len()).into_par_iter().filter(|&p| is_open(&soft[p])).collect();
+    (0..soft.len()).into_par_iter().filter(|&p| is_open(&soft[p])).collect()
+}
+
+/// [`settle_soft`] once the open soft patches (`open`: indices into `soft`) are known.
+fn settle_open(
+    sub: &Subdivision,
+    tables: [&EdgeTable; 2],
+    labels: &mut [Vec<Label>; 2],
+    soft: Vec<(usize, Vec<u32>, Option<BooleanError>)>,
+    open: Vec<usize>,
+) -> Result<(), BooleanError> {
     if open.is_empty() {
         return Ok(());
     }
+    let first_error = || soft.iter().find_map(|x| x.2.clone());
+    let key = |u: u32, w: u32| (u.min(w), u.max(w));
+    let closes = |labels: &[Vec<Label>; 2], e: (u32, u32)| closes(sub, tables, labels, e);
     let edges_of = |v: [u32; 3]| (0..3).map(move |k| key(v[k], v[(k + 1) % 3]));
     let open_edges: Vec<Vec<(u32, u32)>> = open
         .par_iter()
@@ -329,9 +350,9 @@ const TWIN_REGION_MAX: usize = 64;
 
 /// A patch that can be a twin region: small, every sub-triangle made by the kernel, every corner a
 /// point on both surfaces.
-fn twin_region_candidate(sub: &Subdivision, subs: &[Sub], group: &[(u32, u32)]) -> bool {
+fn twin_region_candidate(sub: &Subdivision, subs: &[Sub], group: &[u32]) -> bool {
     group.len() <= TWIN_REGION_MAX
-        && group.iter().all(|&(_, i)| {
+        && group.iter().all(|&i| {
             let s = &subs[i as usize];
             s.fresh && s.v.iter().all(|&v| sub.on_both[v as usize])
         })
@@ -451,24 +472,30 @@ impl EdgeTable {
     /// The table of `subs`, whose vertex ids are below `nv`.
     fn new(subs: &[Sub], nv: usize) -> EdgeTable {
         let edge = |s: &Sub, k: usize| (s.v[k].min(s.v[(k + 1) % 3]), s.v[k].max(s.v[(k + 1) % 3]));
+        // Counted into each bucket's own slot and summed into its end; then filled from the back, the
+        // end moving down to the bucket's start (no second array of cursors).
         let mut start = vec![0u32; nv + 1];
         for s in subs {
             for k in 0..3 {
-                start[edge(s, k).0 as usize + 1] += 1;
+                start[edge(s, k).0 as usize] += 1;
             }
         }
-        for v in 0..nv {
-            start[v + 1] += start[v];
+        let mut total = 0;
+        for c in &mut start {
+            total += *c;
+            *c = total;
         }
         let mut half: Vec<(u32, u32)> = vec![(0, 0); 3 * subs.len()];
-        let mut next = start.clone();
-        for (i, s) in subs.iter().enumerate() {
+        // Walked down, so each bucket starts in the order of sub-triangle and edge (the sort then has
+        // the least to move).
+        for (i, s) in subs.iter().enumerate().rev() {
             let twin = if s.twin != 0 { HALF_TWIN } else { 0 };
-            for k in 0..3 {
+            for k in (0..3).rev() {
                 let (lo, hi) = edge(s, k);
                 let cut = if s.cut & (1 << k) != 0 { HALF_CUT } else { 0 };
-                half[next[lo as usize] as usize] = (hi, (i as u32) << HALF_FLAGS | (k as u32) << 2 | twin | cut);
-                next[lo as usize] += 1;
+                let at = &mut start[lo as usize];
+                *at -= 1;
+                half[*at as usize] = (hi, (i as u32) << HALF_FLAGS | (k as u32) << 2 | twin | cut);
             }
         }
         // Sorted: an edge's half-edges then lie together. Many edges at one vertex (the centre of a cap
@@ -559,6 +586,29 @@ fn patches(subs: &[Sub], edges: &EdgeTable) -> (Vec<u32>, Vec<u32>) {
     (patch, across)
 }
 
+/// The sub-triangles grouped by patch (`patch_of`: each one's patch id, itself a sub-triangle index):
+/// `(start, order)` with patch `p`'s sub-triangles, in increasing order, at `order[start[p]..start[p + 1]]`.
+/// A counting pass, filled from the back as [`EdgeTable::new`] does (walking the sub-triangles down, so
+/// each group comes out in increasing order).
+fn counting_sort(patch_of: &[u32]) -> (Vec<u32>, Vec<u32>) {
+    let mut start = vec![0u32; patch_of.len() + 1];
+    for &p in patch_of {
+        start[p as usize] += 1;
+    }
+    let mut total = 0;
+    for c in &mut start {
+        total += *c;
+        *c = total;
+    }
+    let mut order = vec![0u32; patch_of.len()];
+    for (i, &p) in patch_of.iter().enumerate().rev() {
+        let at = &mut start[p as usize];
+        *at -= 1;
+        order[*at as usize] = i as u32;
+    }
+    (start, order)
+}
+
 /// No sub-triangle (in `patches`' neighbour slots: the edge joins none).
 const NO_SUB: u32 = u32::MAX;
 
@@ -583,7 +633,7 @@ const CENTROIDS_TRIED: usize = 16;
 fn patch_label(
     sub: &Subdivision,
     subs: &[Sub],
-    group: &[(u32, u32)],
+    group: &[u32],
     other: &Solid,
     side: usize,
 ) -> Result<(Label, bool), BooleanError> {
@@ -592,13 +642,13 @@ fn patch_label(
     // patch is on both surfaces, a sliver rounding closed between surfaces an ulp apart. Twins inside a
     // larger patch take their relation alone (`label`), and the rest of the patch is labelled without
     // them: a twin's corners and centroid lie on the other surface, so it can tell nothing.
-    let twin = subs[group[0].1 as usize].twin;
-    if twin != 0 && group.iter().all(|&(_, i)| subs[i as usize].twin == twin) {
+    let twin = subs[group[0] as usize].twin;
+    if twin != 0 && group.iter().all(|&i| subs[i as usize].twin == twin) {
         return Ok((twin_label(twin).unwrap_or(Label::Outside), true));
     }
-    let untwinned: Vec<(u32, u32)>;
-    let group = if group.iter().any(|&(_, i)| subs[i as usize].twin != 0) {
-        untwinned = group.iter().copied().filter(|&(_, i)| subs[i as usize].twin == 0).collect();
+    let untwinned: Vec<u32>;
+    let group = if group.iter().any(|&i| subs[i as usize].twin != 0) {
+        untwinned = group.iter().copied().filter(|&i| subs[i as usize].twin == 0).collect();
         &untwinned[..]
     } else {
         group
@@ -620,12 +670,12 @@ fn patch_label(
     };
     let in_overlay = group
         .iter()
-        .filter_map(|&(_, i)| coplanar(subs[i as usize].coplanar).map(|l| ((area2(p, &subs[i as usize]), i), l)))
+        .filter_map(|&i| coplanar(subs[i as usize].coplanar).map(|l| ((area2(p, &subs[i as usize]), i), l)))
         .min_by(|x, y| order(&x.0, &y.0));
     if let Some((_, l)) = in_overlay {
         return Ok((l, true));
     }
-    let exact = group.iter().flat_map(|&(_, i)| subs[i as usize].v).find(|&v| !sub.on_both[v as usize]);
+    let exact = group.iter().flat_map(|&i| subs[i as usize].v).find(|&v| !sub.on_both[v as usize]);
     if let Some(v) = exact {
         match other.side_of(p[v as usize]) {
             Some(Side::Inside) => return Ok((Label::Inside, true)),
@@ -634,7 +684,7 @@ fn patch_label(
         }
     }
     // Largest sub-triangles first: their centroids are the farthest from the patch's rounded edges.
-    let mut by_area: Vec<(f64, u32)> = group.iter().map(|&(_, i)| (area2(p, &subs[i as usize]), i)).collect();
+    let mut by_area: Vec<(f64, u32)> = group.iter().map(|&i| (area2(p, &subs[i as usize]), i)).collect();
     // Only the largest few are tried: picked in linear time, then sorted (the order is total, so
     // these are the first few of the whole list sorted).
     if by_area.len() > CENTROIDS_TRIED {
@@ -738,7 +788,7 @@ mod tests {
         assert!(rest.iter().all(|&i| patch_of[i as usize] == rest[0]) && patch_of[next as usize] == next);
         let error = || BooleanError::Internal("no test point decided".into());
         let settle = |labels: &mut [Vec<Label>; 2], soft: Vec<(usize, Vec<u32>, Option<BooleanError>)>| {
-            settle_soft(&sub, [&tables[0], &tables[1]], [&across[..], &[]], labels, soft)
+            settle_soft(&sub, [&tables[0], &tables[1]], [&across[..], &[]], labels, soft, None)
         };
 
         // Triangle 0 soft and misled (inside): the union would lose it. It takes the label that
