@@ -464,8 +464,13 @@ impl Fans {
     /// scanned (a cap fan's centre has thousands).
     fn on_edge(&self, tris: &[[u32; 3]], stamp: &[u32], u: u32, w: u32) -> SmallVec<[usize; 4]> {
         let x = if self.len(u) <= self.len(w) { u } else { w };
-        let mut on: SmallVec<[usize; 4]> =
-            self.of(x).filter(|&g| tris[g] != DEAD && tris[g].contains(&u) && tris[g].contains(&w)).collect();
+        // Pushed one by one: collecting a filter goes through `extend`'s slow path for each item.
+        let mut on: SmallVec<[usize; 4]> = SmallVec::new();
+        for g in self.of(x) {
+            if tris[g] != DEAD && tris[g].contains(&u) && tris[g].contains(&w) {
+                on.push(g);
+            }
+        }
         on.sort_unstable_by_key(|&g| (stamp[g], g));
         on.dedup();
         on
@@ -560,7 +565,11 @@ fn repair_caps(
             for g in fans.of(x) {
                 let t = tris[g];
                 if t != DEAD && t.contains(&x) {
-                    r.extend(t.into_iter().filter(|&v| v != x));
+                    for v in t {
+                        if v != x {
+                            r.push(v);
+                        }
+                    }
                 }
             }
             r.sort_unstable();
