@@ -153,14 +153,18 @@ fn settle_soft(
 fn closes(sub: &Subdivision, tables: [&EdgeTable; 2], labels: &[Vec<Label>; 2], e: (u32, u32)) -> bool {
     let key = |u: u32, w: u32| (u.min(w), u.max(w));
     let mut net = [0i32; 3];
-    // The faces (side, sub-triangle) on the edge, looked up in both sides' tables.
-    for (s, i) in (0..2).flat_map(move |s| tables[s].faces(e.0, e.1).map(move |x| (s, x >> HALF_FLAGS))) {
-        let v = sub.subs[s][i as usize].v;
-        let k = (0..3).find(|&k| key(v[k], v[(k + 1) % 3]) == e).unwrap_or(0);
-        let forward = v[k] < v[(k + 1) % 3];
-        for (n, op) in net.iter_mut().zip([Op::Union, Op::Intersection, Op::Difference]) {
-            if let Some(flip) = keep(op, s, labels[s][i as usize]) {
-                *n += if forward != flip { 1 } else { -1 };
+    // The faces on the edge, looked up in both sides' tables (plain loops: this runs for most edges of
+    // the soft patches, tens of thousands of times).
+    for (s, (table, labels)) in tables.iter().zip(labels).enumerate() {
+        for x in table.faces(e.0, e.1) {
+            let i = (x >> HALF_FLAGS) as usize;
+            let v = sub.subs[s][i].v;
+            let k = (0..3).find(|&k| key(v[k], v[(k + 1) % 3]) == e).unwrap_or(0);
+            let forward = v[k] < v[(k + 1) % 3];
+            for (n, op) in net.iter_mut().zip([Op::Union, Op::Intersection, Op::Difference]) {
+                if let Some(flip) = keep(op, s, labels[i]) {
+                    *n += if forward != flip { 1 } else { -1 };
+                }
             }
         }
     }
