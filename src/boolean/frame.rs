@@ -464,7 +464,9 @@ pub(crate) struct CylSweep<'a> {
 /// [`CylBound::may_meet`] — a superset of the pairs of triangles that meet — in no set order and with
 /// a few repeats (pairs found by two sweeps, arcs that both wrap): the callers sort when they need to.
 /// `None` when the bounds are too coarse for angular culling to pay (many triangles around the axis),
-/// and the caller's general path should run. [`CylSweep`] gives the same pairs through a filter.
+/// and the caller's general path should run. [`CylSweep`] gives the same pairs through a filter (the
+/// kernel's callers all use that; this form is the tests' reference).
+#[cfg(test)]
 pub(crate) fn cyl_pairs(a: &CylBounds, b: Option<&CylBounds>) -> Option<Vec<(u32, u32)>> {
     Some(CylSweep::new(a, b)?.pairs(|_, _| true))
 }
