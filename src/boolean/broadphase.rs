@@ -63,7 +63,7 @@ pub(crate) fn candidate_pairs(a: &Mesh, b: &Mesh, axis: Option<&Frame>) -> Vec<(
     let ((ta, ba), (tb, bb)) = rayon::join(|| prepared(a, &ids_a), || prepared(b, &ids_b));
     let sides = Sides { ta: &ta, tb: &tb, ba: &ba, bb: &bb, margin };
     let coaxial = axis.and_then(|f| sides.coaxial_pairs(f, a, b, &ids_a, &ids_b));
-    let mut pairs = match coaxial {
+    let pairs = match coaxial {
         Some(p) => p,
         None => {
             let mut pairs = Vec::new();
@@ -72,12 +72,14 @@ pub(crate) fn candidate_pairs(a: &Mesh, b: &Mesh, axis: Option<&Frame>) -> Vec<(
         }
     };
     drop((ta, tb, ba, bb));
-    for p in &mut pairs {
-        *p = (ids_a[p.0 as usize], ids_b[p.1 as usize]);
-    }
-    pairs.par_sort_unstable();
-    pairs.dedup();
-    pairs
+    // Sorted as one integer key per pair (A triangle high, B low: the order of the pairs), cheaper to
+    // compare than the pair, and the key made while mapping positions to triangles.
+    let mut keys: Vec<u64> =
+        pairs.par_iter().map(|&(x, y)| (ids_a[x as usize] as u64) << 32 | ids_b[y as usize] as u64).collect();
+    drop(pairs);
+    keys.par_sort_unstable();
+    keys.dedup();
+    keys.par_iter().map(|&k| ((k >> 32) as u32, k as u32)).collect()
 }
 
 /// A triangle, its (unnormalised) normal `(v1 − v0) × (v2 − v1)` and, once a split plane crosses its
@@ -222,30 +224,31 @@ impl Sides<'_> {
     ///
     /// Why nothing is missed: the cylindrical bounds hold each triangle grown by the margin
     /// ([`CylBounds::of`]), so a pair within the margin of each other has bounds that may meet, and
-    /// [`frame::cyl_pairs`] returns every such pair; the tests after it are those of
+    /// [`frame::CylSweep::pairs`] visits every such pair; the tests it applies are those of
     /// [`Sides::leaf_pairs`].
     fn coaxial_pairs(&self, f: &Frame, a: &Mesh, b: &Mesh, ids_a: &[u32], ids_b: &[u32]) -> Option<Vec<(u32, u32)>> {
         let reach = frame::reach(&a.positions).max(frame::reach(&b.positions));
         let of = |m: &Mesh, ids: &[u32]| {
             CylBounds::of(f, &m.positions, ids.par_iter().map(|&t| m.triangles[t as usize]), self.margin, reach)
         };
-        let (ca, cb) = rayon::join(|| of(a, ids_a), || of(b, ids_b));
-        let pairs = frame::cyl_pairs(&ca, Some(&cb))?;
-        drop((ca, cb));
-        // Planes once per triangle: most triangles are in several pairs.
+        // Planes once per triangle (most triangles are in several pairs), made beside the bounds.
         let planes = |ts: &[Tri]| -> Vec<Plane> { ts.par_iter().map(Plane::of).collect() };
-        let (pa, pb) = rayon::join(|| planes(self.ta), || planes(self.tb));
+        let ((ca, cb), (pa, pb)) = rayon::join(
+            || rayon::join(|| of(a, ids_a), || of(b, ids_b)),
+            || rayon::join(|| planes(self.ta), || planes(self.tb)),
+        );
         // The tests of a leaf in another order (the answer is the same): on a coaxial revolve the
         // planes part almost none of these pairs (52 of 55k on the 2048-segment bench) and the edge
-        // directions 40%, so those go first.
-        let keep = |&(x, y): &(u32, u32)| {
+        // directions 40%, so those go first. They run inside the sweep, on the thread that found the
+        // pair: the 55k pairs of bounds are never stored, nor passed over a second time.
+        let keep = |x: u32, y: u32| {
             let (tx, ty) = (&self.ta[x as usize], &self.tb[y as usize]);
             grow(&self.ba[x as usize], self.margin).overlaps(&self.bb[y as usize])
                 && !edges_separate(tx, ty, self.margin)
                 && !pa[x as usize].one_side(&ty.v)
                 && !pb[y as usize].one_side(&tx.v)
         };
-        Some(pairs.into_par_iter().filter(keep).collect())
+        Some(frame::CylSweep::new(&ca, Some(&cb))?.pairs(keep))
     }
 
     /// Recursive kd split of `cell`; appends the (unsorted, possibly repeated) pairs of its leaves to
