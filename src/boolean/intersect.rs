@@ -194,6 +194,50 @@ mod dd {
         cx.mul(w[0]).add(cy.mul(w[1])).add(cz.mul(w[2]))
     }
 
+    /// Relative error allowed per double-double operation in [`orient3d_sign`]'s bound: 16u² (u = 2⁻⁵³),
+    /// over twice the proven bounds of the two algorithms used (see there).
+    const OP_ERR: f64 = 16.0 * (f64::EPSILON / 2.0) * (f64::EPSILON / 2.0);
+    /// [`orient3d_sign`]'s error factor on the permanent, 2⁻⁹⁶: ten times the `5·OP_ERR + O(u³)` derived
+    /// there (which covers the permanent's own rounding, a factor `1 + 12u`, with room to spare).
+    const DET_ERR: f64 = 256.0 * f64::EPSILON * f64::EPSILON;
+    const _: () = assert!(DET_ERR > 10.0 * 5.0 * OP_ERR);
+
+    /// The sign of `det[b − a, c − a, d − a]` (that of [`crate::geom::orient3d`]) as `-1, 0, 1` when
+    /// its double-double evaluation proves it, else `None` (an exact zero is never proven): the second
+    /// stage after the float filter, for the close calls of coaxial operands, where the determinant
+    /// is about a rounding of `r·cos θ` times the permanent — far above this evaluation's error, and
+    /// below the float filter's — and robust's adaptive stages cost about five times as much.
+    ///
+    /// Why the bound holds. The differences are exact (two-sum). The determinant is then
+    /// `Σ_k (u_i v_j − u_j v_i) w_k` by double-double products (`mul`: Dekker's product of the high
+    /// parts plus the rounded cross terms, DWTimesDW1 in Joldes, Muller & Popescu, "Tight and rigorous
+    /// error bounds for basic building blocks of double-word arithmetic", 2017: relative error ≤ 7u²)
+    /// and sums (`add`: AccurateDWPlusDW there, ≤ 3u² + 13u³). With ε ≥ either per operation and
+    /// `M_k = |u_i v_j| + |u_j v_i|`: each product is within `ε|u_i v_j|`, the minor within
+    /// `(2ε + ε²) M_k`, its product with `w_k` within `(3ε + O(ε²)) M_k |w_k|`, and the two sums add
+    /// `ε` each of at most `(1 + O(ε))` times the permanent `P = Σ M_k |w_k|`: in all
+    /// `(5ε + O(ε²)) P`. The permanent is computed from the high parts (`|x| ≤ |x_hi|(1 + u)`, eight
+    /// roundings of non-negative terms): within a factor `1 + 12u` of a bound of `P`. Underflow
+    /// adds at most a few `2⁻¹⁰⁷⁴` per operation, times at most `|w| ≤ 2·10¹⁰⁰` (the kernel's
+    /// coordinate limit, which also keeps every value below overflow): the floor `1e-200` holds
+    /// all of it.
+    pub fn orient3d_sign(a: DVec3, b: DVec3, c: DVec3, d: DVec3) -> Option<i32> {
+        let (u, v, w) = (d3(b, a), d3(c, a), d3(d, a));
+        let minor = |i: usize, j: usize| u[i].mul(v[j]).sub(u[j].mul(v[i]));
+        let det = minor(1, 2).mul(w[0]).add(minor(2, 0).mul(w[1])).add(minor(0, 1).mul(w[2]));
+        let m = |i: usize, j: usize| (u[i].hi * v[j].hi).abs() + (u[j].hi * v[i].hi).abs();
+        let permanent = m(1, 2) * w[0].hi.abs() + m(2, 0) * w[1].hi.abs() + m(0, 1) * w[2].hi.abs();
+        // `det.hi` is `hi + lo` rounded: beyond the bound it has the sign of the evaluated value.
+        let err = DET_ERR * permanent + 1e-200;
+        if det.hi > err {
+            Some(1)
+        } else if det.hi < -err {
+            Some(-1)
+        } else {
+            None
+        }
+    }
+
     /// `det[b − a, c − a]`, the orient2d determinant.
     pub fn orient2d(a: DVec2, b: DVec2, c: DVec2) -> Dd {
         let (ux, uy) = (Dd::diff(b.x, a.x), Dd::diff(b.y, a.y));
@@ -396,8 +440,8 @@ pub(crate) struct Memo {
 }
 
 impl Memo {
-    /// `orient3d(x.p, x.q, y.p, y.q)` as `-1, 0, 1`, exactly: [`orient3d_filtered`], else the exact predicate,
-    /// once per pair of lines in this memo.
+    /// `orient3d(x.p, x.q, y.p, y.q)` as `-1, 0, 1`, exactly: [`orient3d_filtered`], else, once per pair
+    /// of lines in this memo, the double-double filter [`dd::orient3d_sign`], else the exact predicate.
     fn orient3d(&mut self, x: &End, y: &End) -> i32 {
         let (pa, pb, pc, pd) = (x.p, x.q, y.p, y.q);
         if let Some(s) = orient3d_filtered(pa, pb, pc, pd) {
@@ -409,7 +453,8 @@ impl Memo {
         };
         let ((ka, fa), (kb, fb)) = (line(x.id), line(y.id));
         let flip = if fa != fb { -1 } else { 1 };
-        let s = *self.signs.entry((ka, kb)).or_insert_with(|| (orient3d(pa, pb, pc, pd).as_i32() * flip) as i8);
+        let exact = || dd::orient3d_sign(pa, pb, pc, pd).unwrap_or_else(|| orient3d(pa, pb, pc, pd).as_i32());
+        let s = *self.signs.entry((ka, kb)).or_insert_with(|| (exact() * flip) as i8);
         s as i32 * flip
     }
 }
@@ -431,7 +476,8 @@ pub(crate) fn intersect_pairs(
     candidates
         .par_chunks(MEMO_RUN)
         .flat_map_iter(|run| {
-            let mut memo = Memo::default();
+            // Sized for a run's lines up front: growing it rehashed every run's table several times.
+            let mut memo = Memo { signs: FxMap::with_capacity_and_hasher(MEMO_RUN / 2, Default::default()) };
             run.iter().filter_map(move |&(x, y)| if stop() { None } else { intersect_with(ops, x, y, &mut memo) })
         })
         .collect()
@@ -466,12 +512,17 @@ fn intersect_with(ops: &Operands, ta: u32, tb: u32, memo: &mut Memo) -> Option<P
     let iu = interval(&pb, &ib, &sb)?;
     // B's interval is ordered along −D: its start is its high end.
     let (u_lo, u_hi) = (iu.end, iu.start);
+    // The two comparisons that pick each end of the overlap, then only those of the other two that
+    // the outcome reads (`c_el` where the low end is B's or the high end is A's and may be B's low
+    // end, `c_sh` the other way round): one in four comparisons fewer on the coaxial revolve.
     let c_sl = cmp(&it.start, &u_lo, memo);
-    let c_sh = cmp(&it.start, &u_hi, memo);
-    let c_el = cmp(&it.end, &u_lo, memo);
     let c_eh = cmp(&it.end, &u_hi, memo);
     let lo_from_b = c_sl > 0;
     let hi_from_b = c_eh < 0;
+    // Never read unless computed (see each use below): the placeholder is not a sign.
+    const UNREAD: i32 = 2;
+    let c_el = if lo_from_b || (!hi_from_b && c_eh != 0) { cmp(&it.end, &u_lo, memo) } else { UNREAD };
+    let c_sh = if hi_from_b || (!lo_from_b && c_sl != 0) { cmp(&it.start, &u_hi, memo) } else { UNREAD };
     if (lo_from_b && !hi_from_b && c_el > 0) || (!lo_from_b && hi_from_b && c_sh < 0) {
         return None;
     }
@@ -580,8 +631,51 @@ mod tests {
     }
 
     #[test]
+    fn double_double_filter_decides_only_with_the_exact_sign() {
+        let mut seed = 5u64;
+        let mut int = |n: u64| {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            ((seed >> 33) % n) as f64 - (n / 2) as f64
+        };
+        let (mut close, mut decided) = (0, 0);
+        for k in 0..6000 {
+            let theta = 0.001 + k as f64 * 0.0123;
+            // Powers of two scale exactly (the same signs), tiny ones to where the floor decides.
+            let scale = [1.0, 2f64.powi(-200), 2f64.powi(300), 2f64.powi(-250)][k % 4];
+            let [a, b, c, d] = if k % 3 == 2 {
+                // Exactly coplanar (small integers, d = b + c − a exactly): never decided.
+                let [a, b, c] = [0; 3].map(|_| DVec3::new(int(64), int(64), int(64)));
+                [a, b, c, b + c - a]
+            } else {
+                let r = 1.0 + (k % 7) as f64 * 0.1;
+                [
+                    meridian(1.0, 0.0, theta),
+                    meridian(1.0, 2.0, theta),
+                    meridian(0.6 * r, -0.5, theta),
+                    meridian(r, 1.0, theta),
+                ]
+            }
+            .map(|p| p * scale);
+            let exact = orient3d(a, b, c, d).as_i32();
+            let coplanar = k % 3 == 2;
+            match dd::orient3d_sign(a, b, c, d) {
+                Some(s) => {
+                    assert_eq!(s, exact, "{a:?} {b:?} {c:?} {d:?}");
+                    assert!(!coplanar);
+                    decided += usize::from(scale >= 1.0 && orient3d_filtered(a, b, c, d).is_none());
+                }
+                None => assert!(exact == 0 || scale < 1.0, "{a:?} {b:?} {c:?} {d:?}"),
+            }
+            close += usize::from(scale >= 1.0 && !coplanar && exact != 0 && orient3d_filtered(a, b, c, d).is_none());
+        }
+        // It decides every close call of the float filter at ordinary scales.
+        assert!(close > 1000 && decided == close, "{decided} of {close} close calls decided");
+    }
+
+    #[test]
     fn memo_gives_the_exact_sign_for_either_order_of_each_line() {
-        let mut memo = Memo::default();
+        // Sized for a run's lines up front: growing it rehashed every run's table several times.
+        let mut memo = Memo { signs: FxMap::with_capacity_and_hasher(MEMO_RUN / 2, Default::default()) };
         for k in 0..300 {
             let theta = 0.3 + k as f64 * 0.0217;
             let pts = [meridian(1.0, 0.0, theta), meridian(1.0, 2.0, theta)];
