@@ -297,6 +297,13 @@ fn clean_topology(mesh: &Mesh) -> Option<Topology> {
 /// vertices and the first. One pass over the vertices does both, while each bucket is in cache.
 fn clean_pinches(out: &Outgoing) -> Option<(usize, Option<u32>)> {
     let nv = out.vertices() as u32;
+    // The usual case, a solid, is decided by the fan walks alone ([`is_closed_manifold`]: walks that
+    // all close over their whole buckets prove every half-edge has its one reverse, and no vertex
+    // is pinched); only a mesh that fails them pays for the twin look-ups that tell a pinch from a
+    // bad edge (the look-ups were half of an operand check on the coaxial revolve).
+    if (0..nv).into_par_iter().with_min_len(4096).all(|v| !out.pinched(v)) {
+        return Some((0, None));
+    }
     // Per vertex: `None` for a half-edge without its one reverse, else whether it is pinched.
     let per_vertex = |v: u32| out.unique_twins(v).then(|| out.pinched(v));
     let pinched = (0..nv)
