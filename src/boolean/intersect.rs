@@ -514,7 +514,7 @@ fn intersect_with(ops: &Operands, ta: u32, tb: u32, memo: &mut Memo) -> Option<P
     let (u_lo, u_hi) = (iu.end, iu.start);
     // The two comparisons that pick each end of the overlap, then only those of the other two that
     // the outcome reads (`c_el` where the low end is B's or the high end is A's and may be B's low
-    // end, `c_sh` the other way round): one in four comparisons fewer on the coaxial revolve.
+    // end, `c_sh` the other way round): a fifth of the comparisons fewer on the coaxial revolve.
     let c_sl = cmp(&it.start, &u_lo, memo);
     let c_eh = cmp(&it.end, &u_hi, memo);
     let lo_from_b = c_sl > 0;
