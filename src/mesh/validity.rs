@@ -219,6 +219,19 @@ impl Outgoing {
         out.iter().filter(move |h| h.0 == b)
     }
 
+    /// The first of [`Outgoing::to`]`(a, b)`, the step of a fan walk: in a crowded bucket one binary
+    /// search, not the two that bound the run (the walks around the two cap centres of a revolved
+    /// operand were half of its walks' time).
+    #[inline(always)]
+    fn first_to(&self, a: u32, b: u32) -> Option<&(u32, u32)> {
+        let out = self.of(a);
+        if out.len() > CROWD {
+            out.get(out.partition_point(|h| h.0 < b)).filter(|h| h.0 == b)
+        } else {
+            out.iter().find(|h| h.0 == b)
+        }
+    }
+
     /// Every half-edge a → b has exactly one reverse b → a. That also makes a → b unique (it is the one
     /// reverse of that b → a), so one look-up per half-edge decides closed, manifold and oriented.
     fn unique_twins(&self, a: u32) -> bool {
@@ -235,7 +248,7 @@ impl Outgoing {
         };
         let (mut b, mut steps) = (first, 0);
         loop {
-            let Some(&(_, c)) = self.to(v, b).next() else {
+            let Some(&(_, c)) = self.first_to(v, b) else {
                 return true;
             };
             b = c;
