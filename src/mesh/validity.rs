@@ -219,6 +219,19 @@ impl Outgoing {
         out.iter().filter(move |h| h.0 == b)
     }
 
+    /// The first of [`Outgoing::to`]`(a, b)`, the step of a fan walk: in a crowded bucket one binary
+    /// search, not the two that bound the run (the walks around the two cap centres of a revolved
+    /// operand were half of its walks' time).
+    #[inline(always)]
+    fn first_to(&self, a: u32, b: u32) -> Option<&(u32, u32)> {
+        let out = self.of(a);
+        if out.len() > CROWD {
+            out.get(out.partition_point(|h| h.0 < b)).filter(|h| h.0 == b)
+        } else {
+            out.iter().find(|h| h.0 == b)
+        }
+    }
+
     /// Every half-edge a → b has exactly one reverse b → a. That also makes a → b unique (it is the one
     /// reverse of that b → a), so one look-up per half-edge decides closed, manifold and oriented.
     fn unique_twins(&self, a: u32) -> bool {
@@ -235,7 +248,7 @@ impl Outgoing {
         };
         let (mut b, mut steps) = (first, 0);
         loop {
-            let Some(&(_, c)) = self.to(v, b).next() else {
+            let Some(&(_, c)) = self.first_to(v, b) else {
                 return true;
             };
             b = c;
@@ -297,6 +310,13 @@ fn clean_topology(mesh: &Mesh) -> Option<Topology> {
 /// vertices and the first. One pass over the vertices does both, while each bucket is in cache.
 fn clean_pinches(out: &Outgoing) -> Option<(usize, Option<u32>)> {
     let nv = out.vertices() as u32;
+    // The usual case, a solid, is decided by the fan walks alone ([`is_closed_manifold`]: walks that
+    // all close over their whole buckets prove every half-edge has its one reverse, and no vertex
+    // is pinched); only a mesh that fails them pays for the twin look-ups that tell a pinch from a
+    // bad edge (the look-ups were half of an operand check on the coaxial revolve).
+    if (0..nv).into_par_iter().with_min_len(4096).all(|v| !out.pinched(v)) {
+        return Some((0, None));
+    }
     // Per vertex: `None` for a half-edge without its one reverse, else whether it is pinched.
     let per_vertex = |v: u32| out.unique_twins(v).then(|| out.pinched(v));
     let pinched = (0..nv)
