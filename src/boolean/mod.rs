@@ -107,7 +107,7 @@ pub fn boolean(a: &Mesh, b: &Mesh, op: Op) -> Result<Mesh, BooleanError> {
         check_operand(b, Operand::B)?;
     }
     let check = || {
-        let (ca, cb) = rayon::join(|| check_operand(a, Operand::A), || check_operand(b, Operand::B));
+        let (ca, cb) = rayon::join(|| check_solid_operand(a, Operand::A), || check_solid_operand(b, Operand::B));
         ca.and(cb)
     };
     solve_with(a, b, op, None, check).map_err(|e| explain(e, &[(a, Operand::A), (b, Operand::B)]))
@@ -238,10 +238,13 @@ fn check_usable(m: &Mesh, operand: Operand) -> Result<(), BooleanError> {
 /// An input must be a solid: usable structure, closed, manifold, oriented, no degenerate triangle,
 /// non-negative volume.
 fn check_operand(m: &Mesh, operand: Operand) -> Result<(), BooleanError> {
-    m.check_structure().map_err(|source| BooleanError::Structure { operand, source })?;
-    if let Some(vertex) = m.positions.iter().position(|p| p.abs().max_element() > MAX_COORDINATE) {
-        return Err(BooleanError::OutOfRange { operand, vertex });
-    }
+    check_usable(m, operand)?;
+    check_solid_operand(m, operand)
+}
+
+/// The rest of [`check_operand`] on an operand that passed [`check_usable`]: closed, manifold,
+/// oriented, no degenerate triangle, non-negative volume.
+fn check_solid_operand(m: &Mesh, operand: Operand) -> Result<(), BooleanError> {
     // The report's answers that refuse an operand, without the rest of the report.
     let v = crate::mesh::check_solid(m);
     if let (true, Some(first_triangle)) = (v.degenerate_triangles > 0, v.first_degenerate_triangle) {
