@@ -380,8 +380,9 @@ impl Sides<'_> {
 /// Relative error bound of the f64 plane-side value below (thousands of times the worst-case rounding
 /// of its dozen operations, so the filter is safe with a wide margin).
 const SIDE_REL_ERR: f64 = 1e-12;
-/// Absolute floor of that bound, for coordinates whose products reach the subnormal range.
-const SIDE_ABS_ERR: f64 = 1e-300;
+/// Absolute floor of that bound, for coordinates whose products reach the subnormal range (the side
+/// value multiplies a product of two differences by a third, as a determinant does).
+const SIDE_ABS_ERR: f64 = crate::geom::UNDERFLOW_FLOOR;
 
 /// [`Plane::one_side`] of the plane of `t`.
 #[cfg(test)]

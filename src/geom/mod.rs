@@ -8,4 +8,4 @@ mod aabb;
 mod predicates;
 
 pub use aabb::Aabb;
-pub use predicates::{collinear3d, orient2d, orient3d, orient3d_fast, orient3d_filtered, Sign};
+pub use predicates::{collinear3d, orient2d, orient3d, orient3d_fast, orient3d_filtered, Sign, UNDERFLOW_FLOOR};

@@ -73,13 +73,21 @@ pub fn orient3d(a: DVec3, b: DVec3, c: DVec3, d: DVec3) -> Sign {
 /// Shewchuk's `o3derrboundA`, `(7 + 56ε)ε` with `ε = 2⁻⁵³`.
 const O3D_ERR_A: f64 = (7.0 + 56.0 * (f64::EPSILON / 2.0)) * (f64::EPSILON / 2.0);
 
+/// Absolute floor of the float filters' error bounds, for products that reach the subnormal range,
+/// where a rounding error is absolute (at most 2⁻¹⁰⁷⁵), not relative. In a determinant of order three
+/// of coordinate differences such an error is multiplied afterwards by at most one more difference,
+/// below 2·10¹⁰⁰ (the boolean's coordinate limit), and there are at most a dozen of them: below
+/// 10⁻²²⁰ in all. (A floor of `1e-300` did not cover a product of two tiny differences, underflowed,
+/// times one near the limit.)
+pub const UNDERFLOW_FLOOR: f64 = 1e-200;
+
 /// The sign of [`orient3d`] when a float evaluation proves it; `None` for a zero or a close call
 /// (never an exact evaluation: [`orient3d_fast`] adds that).
 ///
 /// The determinant is evaluated with the operations of the floating stage of Shewchuk's adaptive
 /// `orient3d` (robust's first stage), and his bound `o3derrboundA · permanent` on the error of that
 /// evaluation decides: beyond it the float determinant has the exact sign. The bound is proven for
-/// products clear of underflow; the floor `1e-300` covers those that are not (overflow cannot happen
+/// products clear of underflow; the floor [`UNDERFLOW_FLOOR`] covers those that are not (overflow cannot happen
 /// below the kernel's coordinate limit). Inline and without [`orient3d`]'s shortcuts for exact zeros
 /// (they cannot apply when the filter decides): most of the kernel's signs are clear.
 #[inline]
@@ -94,7 +102,7 @@ pub fn orient3d_filtered(a: DVec3, b: DVec3, c: DVec3, d: DVec3) -> Option<Sign>
     let permanent = (bdxcdy.abs() + cdxbdy.abs()) * adz.abs()
         + (cdxady.abs() + adxcdy.abs()) * bdz.abs()
         + (adxbdy.abs() + bdxady.abs()) * cdz.abs();
-    let err = O3D_ERR_A * permanent + 1e-300;
+    let err = O3D_ERR_A * permanent + UNDERFLOW_FLOOR;
     // Shewchuk's determinant is the negative of ours (see [`orient3d`]).
     if det > err {
         Some(Sign::Negative)
@@ -119,12 +127,12 @@ const O2D_ERR_A: f64 = (3.0 + 16.0 * (f64::EPSILON / 2.0)) * (f64::EPSILON / 2.0
 /// The operations are those of the floating stage of Shewchuk's adaptive `orient2d`, and his bound
 /// `ccwerrboundA · (|detleft| + |detright|)` on their error decides: beyond it the float determinant
 /// has the exact sign, so the exact one is not zero. The bound is proven for products clear of
-/// underflow; the floor `1e-300` covers those that are not (as in [`orient3d_filtered`]).
+/// underflow; the floor [`UNDERFLOW_FLOOR`] covers those that are not (as in [`orient3d_filtered`]).
 #[inline]
 fn orient2d_nonzero(a: DVec2, b: DVec2, c: DVec2) -> bool {
     let left = (a.x - c.x) * (b.y - c.y);
     let right = (a.y - c.y) * (b.x - c.x);
-    (left - right).abs() > O2D_ERR_A * (left.abs() + right.abs()) + 1e-300
+    (left - right).abs() > O2D_ERR_A * (left.abs() + right.abs()) + UNDERFLOW_FLOOR
 }
 
 /// Exact test: three points in space are collinear iff their projections on all three axis planes
@@ -162,6 +170,20 @@ mod tests {
         let d = DVec3::new(7.0, f64::from_bits(0.3f64.to_bits() + 1), -2.0);
         assert_eq!(orient3d(a, b, c, d), exact(a, b, c, d));
         assert_ne!(orient3d(a, b, c, d), Sign::Zero);
+    }
+
+    #[test]
+    fn the_orient3d_filter_defers_when_a_product_underflows() {
+        // With d at the origin, Shewchuk's determinant is adz·bdx·cdy − cdz·bdx·ady = 1e-240 − 1e-250 > 0
+        // (ours: negative), but bdx·cdy = 1e-340 underflows to zero, so the float value is −1e-250 with a
+        // relative bound near 1e-265: only the absolute floor keeps the filter from the wrong sign.
+        let (a, b, c, d) = (
+            DVec3::new(0.0, 1e-80, 1e100),
+            DVec3::new(1e-170, 0.0, 0.0),
+            DVec3::new(0.0, 1e-170, 1.0),
+            DVec3::ZERO,
+        );
+        assert!(matches!(orient3d_filtered(a, b, c, d), None | Some(Sign::Negative)));
     }
 
     #[test]
