@@ -177,12 +177,8 @@ mod tests {
         // With d at the origin, Shewchuk's determinant is adz·bdx·cdy − cdz·bdx·ady = 1e-240 − 1e-250 > 0
         // (ours: negative), but bdx·cdy = 1e-340 underflows to zero, so the float value is −1e-250 with a
         // relative bound near 1e-265: only the absolute floor keeps the filter from the wrong sign.
-        let (a, b, c, d) = (
-            DVec3::new(0.0, 1e-80, 1e100),
-            DVec3::new(1e-170, 0.0, 0.0),
-            DVec3::new(0.0, 1e-170, 1.0),
-            DVec3::ZERO,
-        );
+        let (a, b, c, d) =
+            (DVec3::new(0.0, 1e-80, 1e100), DVec3::new(1e-170, 0.0, 0.0), DVec3::new(0.0, 1e-170, 1.0), DVec3::ZERO);
         assert!(matches!(orient3d_filtered(a, b, c, d), None | Some(Sign::Negative)));
     }
 
