@@ -117,16 +117,52 @@ impl Points {
         self.positions.len() as u32 - 1
     }
 
-    fn id(&mut self, p: DVec3) -> u32 {
+    /// The key of `p`'s exact coordinates (−0 as +0).
+    fn key(p: DVec3) -> (u64, u64, u64) {
         let bits = |x: f64| if x == 0.0 { 0 } else { x.to_bits() };
-        let key = (bits(p.x), bits(p.y), bits(p.z));
+        (bits(p.x), bits(p.y), bits(p.z))
+    }
+
+    fn id(&mut self, p: DVec3) -> u32 {
         let next = self.positions.len() as u32;
-        let id = *self.by_coord.entry(key).or_insert(next);
+        let id = *self.by_coord.entry(Points::key(p)).or_insert(next);
         if id == next {
             self.positions.push(p);
             self.on_both.push(false);
         }
         id
+    }
+
+    /// The ids of `ps`, exactly as `ps.iter().map(|&p| self.id(p))` numbers them, as the last use of
+    /// the coordinate map (freed here: no point is keyed after the named ones). The look-ups of
+    /// points held already run in parallel, the points repeating an earlier one of `ps` are found by a
+    /// parallel sort, and only the numbering is one serial pass: a serial insertion per point, a
+    /// cache miss each in a map sized for every keyed vertex, was a tenth of the stage's wall time on
+    /// the 2048-segment coaxial revolve (24k named points).
+    fn ids_of(&mut self, ps: &[DVec3]) -> Vec<u32> {
+        let by_coord = std::mem::take(&mut self.by_coord);
+        let keys: Vec<(u64, u64, u64)> = ps.par_iter().map(|&p| Points::key(p)).collect();
+        let held: Vec<Option<u32>> = keys.par_iter().map(|k| by_coord.get(k).copied()).collect();
+        drop(by_coord);
+        // Per point, the first of `ps` with its key (itself when none comes before it).
+        let mut order: Vec<u32> = (0..ps.len() as u32).collect();
+        order.par_sort_unstable_by_key(|&i| (keys[i as usize], i));
+        let mut first: Vec<u32> = vec![0; ps.len()];
+        for run in order.chunk_by(|&x, &y| keys[x as usize] == keys[y as usize]) {
+            for &i in run {
+                first[i as usize] = run[0];
+            }
+        }
+        let mut ids: Vec<u32> = Vec::with_capacity(ps.len());
+        for (i, &p) in ps.iter().enumerate() {
+            let id = match held[i] {
+                Some(id) => id,
+                None if first[i] as usize != i => ids[first[i] as usize],
+                None => self.apart(p),
+            };
+            ids.push(id);
+        }
+        ids
     }
 }
 
@@ -224,7 +260,8 @@ pub(crate) fn subdivide(ops: &Operands, pairs: &[PairResult], near: [&[bool]; 2]
     let vid: [Vec<u32>; 2] = vid;
     // The positions (double-double arithmetic) in parallel.
     let at: Vec<DVec3> = order.par_iter().map(|n| n.position(ops)).collect();
-    let point: Vec<u32> = at.into_iter().map(|p| pts.id(p)).collect();
+    let point: Vec<u32> = pts.ids_of(&at);
+    drop(at);
     let mut first_use = first_use.into_iter();
     let mut marks = [Marks::default(), Marks::default()];
     let mut regions: Vec<CoplanarRegion> = Vec::new();
@@ -1220,7 +1257,7 @@ fn crossing_merge(points: &[(DVec2, u32)], cuts: &[[u32; 2]], seg: [u32; 2]) -> 
 mod tests {
     use super::*;
     use crate::boolean::intersect::Hit;
-    use crate::mesh::test_shapes::cube;
+    use crate::mesh::test_shapes::{cube, random_point};
 
     /// `cut_triangle` reuses one triangulation per worker: after `clear` it must build, face for face
     /// and corner for corner, what a fresh one builds (output order depends on it).
@@ -1263,6 +1300,30 @@ mod tests {
             let mut fresh = ConstrainedDelaunayTriangulation::new();
             assert_eq!(build(&mut reused, &pts), build(&mut fresh, &pts), "case {case}: {pts:?}");
         }
+    }
+
+    #[test]
+    fn ids_of_numbers_points_as_one_id_each_does() {
+        // Keyed vertices, a vertex of its own, then points repeating those, each other, −0 for +0.
+        let fresh = || {
+            let mut pts = Points { positions: Vec::new(), on_both: Vec::new(), by_coord: FxMap::default() };
+            pts.id(DVec3::new(1.0, 2.0, 3.0));
+            pts.apart(DVec3::new(4.0, 5.0, 6.0));
+            pts.id(DVec3::new(0.0, 1.0, 0.0));
+            pts
+        };
+        let mut seed = 11u64;
+        let mut ps: Vec<DVec3> = (0..400).map(|_| (random_point(&mut seed, 2.0) * 2.0).round()).collect();
+        ps.extend([DVec3::new(1.0, 2.0, 3.0), DVec3::new(4.0, 5.0, 6.0), DVec3::new(-0.0, 1.0, -0.0)]);
+        ps.rotate_right(200);
+        let (mut one, mut all) = (fresh(), fresh());
+        let want: Vec<u32> = ps.iter().map(|&p| one.id(p)).collect();
+        assert_eq!(all.ids_of(&ps), want);
+        assert_eq!(all.positions, one.positions);
+        assert_eq!(all.on_both, one.on_both);
+        // The case holds repeats enough to test (the three points held before, and many of the draws).
+        let new = one.positions.len() - 3;
+        assert!(new + 50 < ps.len(), "only {} of {} repeat", ps.len() - new, ps.len());
     }
 
     #[test]
