@@ -3,7 +3,7 @@
 //! Cap fans and cut annulus pieces of revolved bodies are radial slivers: one at 45° has an axis-aligned
 //! box as wide as it is long, so boxes and kd cells cannot tell it from its neighbours. About the bodies'
 //! own axis the same sliver spans one angular step. When both operands share an axis ([`common_axis`]),
-//! the broadphase and the result check cull in that frame instead ([`CylBound`], [`cyl_pairs`]).
+//! the broadphase and the result check cull in that frame instead ([`CylBound`], [`CylSweep`]).
 //!
 //! The axis only steers: every bound is conservative for *whatever* frame is used, under rounding, so
 //! two triangles whose bounds are apart are provably disjoint (see [`CylBound::of`]). A poorly found
@@ -336,7 +336,7 @@ type Keyed = (u32, [f64; 2]);
 /// Which interval of a bound a secondary sweep goes by, if the bound takes part.
 type Key = fn(&CylBound) -> Option<[f64; 2]>;
 
-/// Column insertions allowed per triangle on average before [`cyl_pairs`] gives up (most triangles
+/// Column insertions allowed per triangle on average before [`CylSweep::new`] gives up (most triangles
 /// of a revolved body take one or two; whole-circle ones take none, they are swept apart).
 const INSERT_BUDGET: usize = 24;
 
@@ -425,7 +425,7 @@ fn total_order_key(x: f64) -> u64 {
     }
 }
 
-/// The angular columns of [`cyl_pairs`], built once: [`CylSweep::pairs`] then sweeps them with any
+/// The angular columns of the culling, built once: [`CylSweep::pairs`] then sweeps them with any
 /// filter, so a caller that decides pairs (the result check) does so inside the sweep, in parallel,
 /// and never stores the pairs it excuses.
 pub(crate) struct CylSweep<'a> {
@@ -433,20 +433,16 @@ pub(crate) struct CylSweep<'a> {
     columns: Vec<Columns>,
 }
 
-/// The pairs `(i, j)` of `a` × `b` (or of `a` with itself, `i < j`, when `b` is `None`) whose bounds
-/// [`CylBound::may_meet`] — a superset of the pairs of triangles that meet — in no set order and with
-/// a few repeats (pairs found by two sweeps, arcs that both wrap): the callers sort when they need to.
-/// `None` when the bounds are too coarse for angular culling to pay (many triangles around the axis),
-/// and the caller's general path should run. [`CylSweep`] gives the same pairs through a filter (the
-/// kernel's callers all use that; this form is the tests' reference).
+/// Every pair of [`CylSweep::pairs`], unfiltered, or `None` where [`CylSweep::new`] is: the tests'
+/// reference for the culling (the kernel's callers all sweep with a filter).
 #[cfg(test)]
 pub(crate) fn cyl_pairs(a: &CylBounds, b: Option<&CylBounds>) -> Option<Vec<(u32, u32)>> {
     Some(CylSweep::new(a, b)?.pairs(|_, _| true))
 }
 
 impl<'a> CylSweep<'a> {
-    /// The columns for `a` × `b` (or `a` with itself); `None` when angular culling would not pay
-    /// (see [`cyl_pairs`]).
+    /// The columns for `a` × `b` (or `a` with itself); `None` when the bounds are too coarse for
+    /// angular culling to pay (many triangles around the axis), and the caller's general path should run.
     ///
     /// Pairs come from angular columns: a pair whose arcs overlap has a common piece, which starts in
     /// exactly one column, and is reported there; within a column triangles are swept by height. Pairs
@@ -489,7 +485,9 @@ impl<'a> CylSweep<'a> {
         Some(CylSweep { sides, columns })
     }
 
-    /// The pairs of [`cyl_pairs`] for which `keep` holds, `keep` called on each (with its repeats)
+    /// The pairs `(i, j)` of `a` × `b` (or of `a` with itself, `i < j`, when `b` is `None`) whose bounds
+    /// [`CylBound::may_meet`] — a superset of the pairs of triangles that meet — and for which `keep`
+    /// holds, `keep` called on each (with its repeats: pairs found by two sweeps, arcs that both wrap)
     /// from many threads; in column order, so the same for any number of threads.
     pub(crate) fn pairs(&self, keep: impl Fn(u32, u32) -> bool + Sync) -> Vec<(u32, u32)> {
         let Some(first) = self.columns.first() else {
@@ -560,7 +558,7 @@ impl<'a> CylSweep<'a> {
         let (core, whole, all): (Key, Key, Key) = (|t| t.core, |t| t.arc.is_none().then_some(t.h), |t| Some(t.h));
         let key = |e: &Keyed| e.1;
         // A triangle whose arc is the whole circle is rare (one across the axis): without one, the sweeps
-        // against all need not sort all by height (two fifths of `cyl_pairs` in the check of the coaxial
+        // against all need not sort all by height (two fifths of the culling in the check of the coaxial
         // revolve).
         let none_whole = |s: &[CylBound]| s.iter().all(|t| t.arc.is_some());
         let mut extra: Vec<(u32, u32)> = Vec::new();

@@ -110,7 +110,7 @@ pub(crate) fn check_fresh_triangles(m: &Mesh, fresh: &[bool], axis: Option<&Fram
 
 /// The least pair of triangles of `m` that meet improperly, one of them fresh, both in `near` (the
 /// triangles that can meet a fresh one), from the pairs whose cylindrical bounds about `f` may meet
-/// ([`super::frame::cyl_pairs`], exact bounds: a superset of the pairs that meet); `None` when that
+/// ([`super::frame::CylSweep`], exact bounds: a superset of the pairs that meet); `None` when that
 /// culling would not pay. With it, the star vertices ([`star_vertices`]), made alongside the culling's
 /// columns (whose serial parts would leave a thread idle).
 fn coaxial_hit(m: &Mesh, fresh: &[bool], near: &[u32], f: &Frame) -> (Option<Option<(u32, u32)>>, Vec<bool>) {
