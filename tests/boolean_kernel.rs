@@ -310,6 +310,15 @@ fn bad_inputs_give_the_right_error() {
     let mut far = good.clone();
     far.positions[5].z = 1e120;
     assert!(matches!(boolean(&good, &far, Op::Union), Err(BooleanError::OutOfRange { vertex: 5, .. })));
+    // A coordinate this near zero makes the exact predicates' products underflow: refused, said how.
+    let mut fine = good.clone();
+    fine.positions[5].z = 1e-200;
+    let e = boolean(&good, &fine, Op::Union).unwrap_err();
+    assert_eq!(e, BooleanError::TooFine { operand: lathe::boolean::Operand::B, vertex: 5, value: 1e-200 });
+    assert!(e.to_string().contains("vertex 5 with coordinate 1e-200") && e.is_bad_input(), "{e}");
+    // A power of two that small is on the grid (its digits end there): taken.
+    fine.positions[5].z = lathe::geom::EXACT_GRID * 4.0;
+    assert_solid(&boolean(&good, &fine, Op::Union).expect("on the grid"), "2^-356 coordinate");
     let mut degenerate = good.clone();
     degenerate.triangles.push([0, 0, 1]);
     degenerate.tags.push(SourceTag(0));
@@ -369,4 +378,28 @@ fn garbage_meshes_never_panic() {
             }
         }
     }
+}
+
+#[test]
+fn new_points_near_zero_are_rounded_onto_the_exact_grid_so_the_result_is_an_operand_again() {
+    // B's face x = ε·y (ε = 2⁻³⁴⁰, a shear of an exactly representable box) is crossed by A's edges along
+    // x at y = ±0.7, at x = ±0.7·ε: a point whose nearest double has digits below the exact predicates'
+    // grid (2⁻³⁵⁸), which the next boolean would refuse.
+    let eps = lathe::geom::EXACT_GRID * f64::from_bits((1023 + 18) << 52);
+    let a = lathe::mesh::cuboid(DVec3::new(-1.0, -0.7, -0.7), DVec3::new(1.0, 0.7, 0.7), SourceTag(0));
+    let mut b = lathe::mesh::cuboid(DVec3::new(0.0, -2.0, -2.0), DVec3::new(2.0, 2.0, 2.0), SourceTag(1));
+    for p in &mut b.positions {
+        p.x += eps * p.y;
+    }
+    assert!(b.positions.iter().any(|p| p.x != 0.0 && p.x.abs() < 1e-90));
+    let cut = boolean(&a, &b, Op::Difference).expect("difference");
+    assert_solid(&cut, "A minus the sheared box");
+    let tiny: Vec<f64> =
+        cut.positions.iter().flat_map(|p| p.to_array()).filter(|x| *x != 0.0 && x.abs() < 1e-90).collect();
+    assert!(!tiny.is_empty(), "the crossing points near x = 0 are in the result");
+    assert!(tiny.iter().all(|&x| lathe::geom::on_exact_grid(x)), "{tiny:?}");
+    assert!((cut.volume() - 1.96).abs() < 1e-12, "{}", cut.volume());
+    // And it is an operand again.
+    let again = boolean(&cut, &cube_at(DVec3::new(-0.5, -0.5, -0.5), 0.2), Op::Difference).expect("an operand again");
+    assert!((again.volume() - (1.96 - 0.008)).abs() < 1e-12, "{}", again.volume());
 }

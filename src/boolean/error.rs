@@ -118,6 +118,19 @@ pub enum BooleanError {
         /// The vertex.
         vertex: usize,
     },
+    /// A non-zero coordinate so near zero (below 2⁻³⁰⁶, about 7.7e-93) that its last bits are finer than
+    /// the exact predicates can take ([`crate::geom::EXACT_GRID`]: their products would underflow).
+    #[error(
+        "operand {operand} has vertex {vertex} with coordinate {value:e}, too near zero for exact arithmetic (non-zero coordinates must be at least about 7.7e-93 in magnitude, or multiples of 2^-358); set it to 0 or scale the model up"
+    )]
+    TooFine {
+        /// The operand.
+        operand: Operand,
+        /// The vertex.
+        vertex: usize,
+        /// The coordinate.
+        value: f64,
+    },
     /// The operands cut one another into more sub-triangles on one side than the kernel's tables
     /// index (far beyond what fits in memory for most machines).
     #[error("the operands cut into {sub_triangles} sub-triangles on one side, beyond the limit of {limit}; use fewer segments")]

@@ -263,7 +263,10 @@ mod dd {
 
 /// Rounding may push a computed point a hair outside its edge; keep it in the edge's box.
 fn clamp_to(x: DVec3, p: DVec3, q: DVec3) -> DVec3 {
-    x.clamp(p.min(q), p.max(q))
+    // Onto the exact predicates' grid too (a change only within 2⁻³⁰⁶ of zero, by at most 2⁻³⁵⁹): the
+    // result is an operand of the next boolean, whose exact tests need it (`geom::EXACT_GRID`). Both
+    // ends are on the grid and the rounding is monotone, so the point stays between them.
+    x.clamp(p.min(q), p.max(q)).to_array().map(crate::geom::onto_exact_grid).into()
 }
 
 /// Compares two rounded points that lie (exactly, before rounding) on the segment from `a` to `b` by

@@ -224,15 +224,26 @@ fn all_vertices_used(m: &Mesh) -> bool {
 /// Coordinates beyond this are refused (products in the exact predicates must stay finite).
 const MAX_COORDINATE: f64 = 1e100;
 
-/// The part of [`check_operand`] the kernel's stages rely on not to panic: usable structure (vertex
-/// ids in range, finite coordinates) and coordinates within [`MAX_COORDINATE`], with its errors.
-/// The broadphase may run on an operand that has passed only this (see [`solve_with`]).
+/// The part of [`check_operand`] the kernel's stages rely on not to panic, or its predicates to be
+/// exact: usable structure (vertex ids in range, finite coordinates), coordinates within
+/// [`MAX_COORDINATE`] and on [`crate::geom::EXACT_GRID`], with its errors. The broadphase may run on an
+/// operand that has passed only this (see [`solve_with`]).
 fn check_usable(m: &Mesh, operand: Operand) -> Result<(), BooleanError> {
     m.check_structure().map_err(|source| BooleanError::Structure { operand, source })?;
     if let Some(vertex) = m.positions.iter().position(|p| p.abs().max_element() > MAX_COORDINATE) {
         return Err(BooleanError::OutOfRange { operand, vertex });
     }
+    if let Some((vertex, value)) = first_off_grid(&m.positions) {
+        return Err(BooleanError::TooFine { operand, vertex, value });
+    }
     Ok(())
+}
+
+/// The first vertex with a coordinate off [`crate::geom::EXACT_GRID`], and that coordinate (the kernel's
+/// own new points are rounded onto it, so a result is a valid operand again).
+fn first_off_grid(positions: &[glam::DVec3]) -> Option<(usize, f64)> {
+    let off = |p: &glam::DVec3| p.to_array().into_iter().find(|&x| !crate::geom::on_exact_grid(x));
+    positions.iter().enumerate().find_map(|(v, p)| off(p).map(|x| (v, x)))
 }
 
 /// An input must be a solid: usable structure, closed, manifold, oriented, no degenerate triangle,

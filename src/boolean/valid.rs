@@ -89,6 +89,9 @@ impl Solid {
         if let Some(v) = mesh.positions.iter().position(|p| p.abs().max_element() > super::MAX_COORDINATE) {
             return Err(internal(format!("vertex {v} is out of range")));
         }
+        if let Some((v, x)) = super::first_off_grid(&mesh.positions) {
+            return Err(internal(format!("vertex {v} has coordinate {x:e}, off the exact grid")));
+        }
         let volume = mesh.volume();
         if volume < 0.0 {
             return Err(internal(format!("negative volume {volume}")));

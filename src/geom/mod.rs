@@ -8,4 +8,7 @@ mod aabb;
 mod predicates;
 
 pub use aabb::Aabb;
-pub use predicates::{collinear3d, orient2d, orient3d, orient3d_fast, orient3d_filtered, Sign, UNDERFLOW_FLOOR};
+pub use predicates::{
+    collinear3d, on_exact_grid, onto_exact_grid, orient2d, orient3d, orient3d_fast, orient3d_filtered, Sign,
+    EXACT_GRID, EXACT_GRID_FREE, UNDERFLOW_FLOOR,
+};

@@ -81,6 +81,41 @@ const O3D_ERR_A: f64 = (7.0 + 56.0 * (f64::EPSILON / 2.0)) * (f64::EPSILON / 2.0
 /// times one near the limit.)
 pub const UNDERFLOW_FLOOR: f64 = 1e-200;
 
+/// The spacing of the grid every coordinate given to the exact [`orient3d`] must lie on for its sign to
+/// be exact: 2⁻³⁵⁸. Shewchuk's expansion arithmetic (robust's) is exact only while nothing it forms
+/// underflows. With every coordinate an integer multiple of 2⁻³⁵⁸, so is every difference and each part
+/// of its error-free rounding; every product of two (and each part of the error-free products) is a
+/// multiple of 2⁻⁷¹⁶, every product of three a multiple of 2⁻¹⁰⁷⁴, the spacing of the subnormals: every
+/// such value is representable (below 2⁻¹⁰²² as a subnormal), so no rounding error is lost and every
+/// stage stays exact, down to an exact zero. A coordinate of magnitude at least [`EXACT_GRID_FREE`]
+/// lies on the grid whatever its digits (its last bit is worth 2⁻³⁵⁸ or more); only values nearer to zero
+/// can be off it. Degree-two predicates ([`orient2d`] of coordinates) need less.
+pub const EXACT_GRID: f64 = f64::from_bits((1023 - 358) << 52);
+
+/// 2⁻³⁰⁶ (about 7.7·10⁻⁹³): every f64 at least this large in magnitude is on [`EXACT_GRID`].
+pub const EXACT_GRID_FREE: f64 = f64::from_bits((1023 - 306) << 52);
+
+/// 2³⁵⁸, the inverse of [`EXACT_GRID`].
+const GRID_SCALE: f64 = f64::from_bits((1023 + 358) << 52);
+
+/// Whether `x` lies on [`EXACT_GRID`] (an integer multiple of it; exactly decided: the scaling by a
+/// power of two is exact for every `x` below [`EXACT_GRID_FREE`]).
+pub fn on_exact_grid(x: f64) -> bool {
+    x.abs() >= EXACT_GRID_FREE || (x * GRID_SCALE).fract() == 0.0
+}
+
+/// `x` rounded to the nearest point of [`EXACT_GRID`] (ties away from zero), `x` itself when on it
+/// already. Monotone, so points rounded onto a segment in order stay in order; moves `x` by at most
+/// half the grid's spacing, 2⁻³⁵⁹, and only when `|x|` is below [`EXACT_GRID_FREE`]. Every operation is
+/// exact: the scaled value is below 2⁵², its rounding an integer, the product a multiple of the grid.
+pub fn onto_exact_grid(x: f64) -> f64 {
+    if on_exact_grid(x) {
+        x
+    } else {
+        (x * GRID_SCALE).round() * EXACT_GRID
+    }
+}
+
 /// The sign of [`orient3d`] when a float evaluation proves it; `None` for a zero or a close call
 /// (never an exact evaluation: [`orient3d_fast`] adds that).
 ///
@@ -170,6 +205,46 @@ mod tests {
         let d = DVec3::new(7.0, f64::from_bits(0.3f64.to_bits() + 1), -2.0);
         assert_eq!(orient3d(a, b, c, d), exact(a, b, c, d));
         assert_ne!(orient3d(a, b, c, d), Sign::Zero);
+    }
+
+    #[test]
+    fn orient3d_is_exact_on_the_grid_and_may_underflow_off_it() {
+        let corners = |t: f64| [DVec3::ZERO, DVec3::new(t, 0.0, 0.0), DVec3::new(0.0, t, 0.0), DVec3::new(0.0, 0.0, t)];
+        // On the grid the smallest non-zero determinant there is, t³ = 2⁻¹⁰⁷⁴, keeps its sign.
+        let [a, b, c, d] = corners(1.0);
+        let unit = orient3d(a, b, c, d);
+        assert_ne!(unit, Sign::Zero);
+        let [a, b, c, d] = corners(EXACT_GRID);
+        assert!(on_exact_grid(EXACT_GRID));
+        assert_eq!(orient3d(a, b, c, d), unit);
+        // Half of it: t³ underflows, and the "exact" predicate calls the tetrahedron flat.
+        let [a, b, c, d] = corners(EXACT_GRID / 2.0);
+        assert!(!on_exact_grid(EXACT_GRID / 2.0));
+        assert_eq!(orient3d(a, b, c, d), Sign::Zero);
+    }
+
+    #[test]
+    fn coordinates_round_onto_the_grid_monotonely_and_only_near_zero() {
+        let g = EXACT_GRID;
+        for (x, want) in [(0.75 * g, g), (0.25 * g, 0.0), (-0.75 * g, -g), (2.5 * g, 3.0 * g), (3.0 * g, 3.0 * g)] {
+            assert_eq!(onto_exact_grid(x), want, "{x:e}");
+        }
+        for x in [1.0, -0.3, 1e-17, EXACT_GRID_FREE, -EXACT_GRID_FREE, 1e100, 0.0] {
+            assert!(on_exact_grid(x));
+            assert_eq!(onto_exact_grid(x).to_bits(), x.to_bits());
+        }
+        // Just below the bound a value's last bit is worth 2⁻³⁵⁹: off the grid by half a step.
+        let below = f64::from_bits(EXACT_GRID_FREE.to_bits() - 1);
+        assert!(!on_exact_grid(below));
+        assert!(on_exact_grid(onto_exact_grid(below)));
+        let mut xs: Vec<f64> = (0..4000u64)
+            .map(|i| f64::from_bits((i.wrapping_mul(0x9E37_79B9_7F4A_7C15) >> 12) | ((1023 - 330 - (i % 60)) << 52)))
+            .flat_map(|x| [x, -x])
+            .collect();
+        xs.sort_by(f64::total_cmp);
+        let rounded: Vec<f64> = xs.iter().map(|&x| onto_exact_grid(x)).collect();
+        assert!(rounded.windows(2).all(|w| w[0] <= w[1]));
+        assert!(xs.iter().zip(&rounded).all(|(x, r)| on_exact_grid(*r) && (x - r).abs() <= 0.5 * g));
     }
 
     #[test]
