@@ -96,7 +96,7 @@ struct Tri {
     n: DVec3,
     /// Filled by whichever thread first needs it; see [`LazyExtents`].
     ext: LazyExtents,
-    /// The longest of [`Tri::edges`]: see [`edges_separate`].
+    /// The longest of [`Tri::edges`]: see [`long_edges_separate`].
     long: u8,
 }
 
@@ -238,13 +238,13 @@ impl Sides<'_> {
             || rayon::join(|| planes(self.ta), || planes(self.tb)),
         );
         // The tests of a leaf in another order (the answer is the same): on a coaxial revolve the
-        // planes part almost none of these pairs (52 of 55k on the 2048-segment bench) and the edge
-        // directions 40%, so those go first. They run inside the sweep, on the thread that found the
+        // planes part almost none of these pairs (52 of 55k on the 2048-segment bench) and the long
+        // edges' direction 40%, so that goes first. They run inside the sweep, on the thread that found the
         // pair: the 55k pairs of bounds are never stored, nor passed over a second time.
         let keep = |x: u32, y: u32| {
             let (tx, ty) = (&self.ta[x as usize], &self.tb[y as usize]);
             grow(&self.ba[x as usize], self.margin).overlaps(&self.bb[y as usize])
-                && !edges_separate(tx, ty, self.margin)
+                && !long_edges_separate(tx, ty, self.margin)
                 && !pa[x as usize].one_side(&ty.v)
                 && !pb[y as usize].one_side(&tx.v)
         };
@@ -355,7 +355,7 @@ impl Sides<'_> {
     }
 
     /// The combinations of a leaf that may touch: boxes overlap, neither triangle lies clearly on one
-    /// side of the other's plane, and no edge × edge direction separates them.
+    /// side of the other's plane, and the direction of their longest edges does not separate them ([`long_edges_separate`]).
     fn leaf_pairs(&self, la: &[u32], lb: &[u32], out: &mut Vec<(u32, u32)>) {
         // Planes are computed once per triangle of the leaf, not once per combination.
         let planes_b: Vec<Plane> = lb.iter().map(|&y| Plane::of(&self.tb[y as usize])).collect();
@@ -368,7 +368,7 @@ impl Sides<'_> {
                 if bx.overlaps(&self.bb[y as usize])
                     && !px.one_side(&ty.v)
                     && !py.one_side(&tx.v)
-                    && !edges_separate(tx, ty, self.margin)
+                    && !long_edges_separate(tx, ty, self.margin)
                 {
                     out.push((x, y));
                 }
@@ -429,37 +429,35 @@ impl Plane {
     }
 }
 
-/// True when one of the nine directions `edge of s × edge of t` separates the two triangles by more
-/// than `margin` (scaled by the direction's 1-norm, far above the rounding of the projections). With the
-/// two normals (tested exactly before) these are all separating axes of two triangles, except in-plane
-/// ones for coplanar pairs, which are left to the exact stage.
+/// True when the direction `longest edge of s × longest edge of t` separates the two triangles by more
+/// than `margin` (scaled by the direction's 1-norm, far above the rounding of the projections); a pair
+/// it does not part goes on to the exact intersection, which finds it apart if it is.
 ///
-/// The directions start from the two longest edges: the pairs that get here are mostly slivers
-/// crossing each other's planes beside each other (a cap wedge and a cone strip a few segments
-/// apart at their ring, 80% of the leaf pairs on the coaxial revolve), which the plane through one
-/// long edge parallel to the other's mostly parts (coaxial 2048: 1% fewer instructions in all).
-fn edges_separate(s: &Tri, t: &Tri, margin: f64) -> bool {
-    let (se, te) = (s.edges(), t.edges());
-    let (ls, lt) = (s.long as usize, t.long as usize);
-    for e in [se[ls], se[(ls + 1) % 3], se[(ls + 2) % 3]] {
-        for f in [te[lt], te[(lt + 1) % 3], te[(lt + 2) % 3]] {
-            let a = e.cross(f);
-            let (p0, p1, p2) = (a.dot(s.v[0]), a.dot(s.v[1]), a.dot(s.v[2]));
-            let (q0, q1, q2) = (a.dot(t.v[0]), a.dot(t.v[1]), a.dot(t.v[2]));
-            let (pmin, pmax) = (p0.min(p1).min(p2), p0.max(p1).max(p2));
-            let (qmin, qmax) = (q0.min(q1).min(q2), q0.max(q1).max(q2));
-            // Overlapping projections (most directions of most pairs) are not parted by any margin:
-            // `tol ≥ 0`, so `qmax + tol` rounds to at least `qmax`. Only the others pay for `tol`.
-            if pmin <= qmax && qmin <= pmax {
-                continue;
-            }
-            let tol = margin * (a.x.abs() + a.y.abs() + a.z.abs());
-            if pmin > qmax + tol || qmin > pmax + tol {
-                return true;
-            }
-        }
+/// With the two normals (tested exactly before) the nine edge × edge directions are all the separating
+/// axes of two triangles (except in-plane ones for coplanar pairs), but only this one is worth its
+/// evaluation: the pairs that get here are mostly slivers crossing each other's planes beside each other
+/// (a cap wedge and a cone strip a few segments apart at their ring), which the plane through one long
+/// edge parallel to the other's parts. Over the 1,800 booleans of the generated corpus it parted
+/// 2,031,396 of the 2,032,095 pairs any of the nine parts (every one of them on the coaxial revolve and
+/// the offset spheres), while the other eight were evaluated in vain on the 3.2 million pairs none
+/// parts (coaxial 2048: 28M instructions of the broadphase's 75M).
+fn long_edges_separate(s: &Tri, t: &Tri, margin: f64) -> bool {
+    let edge = |x: &Tri| {
+        let k = x.long as usize;
+        x.v[(k + 1) % 3] - x.v[k]
+    };
+    let a = edge(s).cross(edge(t));
+    let (p0, p1, p2) = (a.dot(s.v[0]), a.dot(s.v[1]), a.dot(s.v[2]));
+    let (q0, q1, q2) = (a.dot(t.v[0]), a.dot(t.v[1]), a.dot(t.v[2]));
+    let (pmin, pmax) = (p0.min(p1).min(p2), p0.max(p1).max(p2));
+    let (qmin, qmax) = (q0.min(q1).min(q2), q0.max(q1).max(q2));
+    // Overlapping projections (most pairs) are not parted by any margin: `tol ≥ 0`, so `qmax + tol`
+    // rounds to at least `qmax`. Only the others pay for `tol`.
+    if pmin <= qmax && qmin <= pmax {
+        return false;
     }
-    false
+    let tol = margin * (a.x.abs() + a.y.abs() + a.z.abs());
+    pmin > qmax + tol || qmin > pmax + tol
 }
 
 fn grow(b: &Aabb, m: f64) -> Aabb {
@@ -617,13 +615,13 @@ mod tests {
         let touching = [DVec3::new(0.2, 0.2, 0.0), above[1], above[2]];
         assert!(!one_side(&a, &touching));
         // A vertical triangle in the plane y = 1/4 beyond A: each crosses the other's plane, the two
-        // crossings lie apart on the common line, so only an edge × edge direction separates them.
+        // crossings lie apart on the common line, so only an edge × edge direction (here the long edges') separates them.
         let beside = tri([DVec3::new(2.0, 0.25, -1.0), DVec3::new(3.0, 0.25, -1.0), DVec3::new(2.5, 0.25, 1.0)]);
         assert!(!one_side(&a, &beside.v) && !one_side(&beside, &a.v));
-        assert!(edges_separate(&a, &beside, 1e-9));
+        assert!(long_edges_separate(&a, &beside, 1e-9));
         // Moved over A it crosses it, and nothing may reject it.
         let on = tri(beside.v.map(|p| p - DVec3::new(2.0, 0.0, 0.0)));
-        assert!(!edges_separate(&a, &on, 1e-9) && !one_side(&a, &on.v) && !one_side(&on, &a.v));
+        assert!(!long_edges_separate(&a, &on, 1e-9) && !one_side(&a, &on.v) && !one_side(&on, &a.v));
     }
 
     #[test]
@@ -639,7 +637,7 @@ mod tests {
                 ]);
                 let b = tri([a.v[(seed % 3) as usize], random_point(&mut seed, scale), random_point(&mut seed, scale)]);
                 assert!(!one_side(&a, &b.v) && !one_side(&b, &a.v), "{a:?} {b:?}", a = a.v, b = b.v);
-                assert!(!edges_separate(&a, &b, margin), "{a:?} {b:?}", a = a.v, b = b.v);
+                assert!(!long_edges_separate(&a, &b, margin), "{a:?} {b:?}", a = a.v, b = b.v);
             }
         }
     }
