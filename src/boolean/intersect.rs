@@ -95,7 +95,8 @@ impl Name {
                 let (p, q) = (ops.pos(side as usize, e[0]), ops.pos(side as usize, e[1]));
                 let c = ops.corners(1 - side as usize, t);
                 // Signed volumes of p and q against the triangle's plane (orient3d determinants).
-                let (dp, dq) = (dd::orient3d(c[0], c[1], c[2], p), dd::orient3d(c[0], c[1], c[2], q));
+                let n = dd::normal(c[0], c[1], c[2]);
+                let (dp, dq) = (dd::side(&n, c[0], p), dd::side(&n, c[0], q));
                 clamp_to(dd::lerp(p, q, dp, dq), p, q)
             }
             Name::EdgeEdge { ea, eb } => {
@@ -185,13 +186,21 @@ mod dd {
         [Dd::diff(a.x, b.x), Dd::diff(a.y, b.y), Dd::diff(a.z, b.z)]
     }
 
-    /// `det[b − a, c − a, d − a]`, the orient3d determinant.
-    pub fn orient3d(a: DVec3, b: DVec3, c: DVec3, d: DVec3) -> Dd {
-        let (u, v, w) = (d3(b, a), d3(c, a), d3(d, a));
+    /// The normal `(b − a) × (c − a)` of the plane through `a, b, c`, for [`side`].
+    pub fn normal(a: DVec3, b: DVec3, c: DVec3) -> [Dd; 3] {
+        let (u, v) = (d3(b, a), d3(c, a));
         let cx = u[1].mul(v[2]).sub(u[2].mul(v[1]));
         let cy = u[2].mul(v[0]).sub(u[0].mul(v[2]));
         let cz = u[0].mul(v[1]).sub(u[1].mul(v[0]));
-        cx.mul(w[0]).add(cy.mul(w[1])).add(cz.mul(w[2]))
+        [cx, cy, cz]
+    }
+
+    /// `det[b − a, c − a, d − a]`, the orient3d determinant, from `n = normal(a, b, c)`: one normal
+    /// serves both ends of an edge crossing the plane, with the very operations (so the very value) of
+    /// the determinant evaluated whole.
+    pub fn side(n: &[Dd; 3], a: DVec3, d: DVec3) -> Dd {
+        let w = d3(d, a);
+        n[0].mul(w[0]).add(n[1].mul(w[1])).add(n[2].mul(w[2]))
     }
 
     /// Relative error allowed per double-double operation in [`orient3d_sign`]'s bound: 16u² (u = 2⁻⁵³),
