@@ -341,9 +341,10 @@ type Key = fn(&CylBound) -> Option<[f64; 2]>;
 const INSERT_BUDGET: usize = 24;
 
 /// A triangle's piece of arc in one column, with everything the column's sweep reads inline: reading
-/// the bounds by id was a random access per pair compared.
+/// the bounds by id was a random access per pair compared. `T` is the caller's tag of the triangle
+/// ([`CylSweep::tagged`]), read by its first test of a pair, inline for the same reason.
 #[derive(Clone, Copy)]
-struct Slot {
+struct Slot<T> {
     /// The triangle's position on its side.
     id: u32,
     /// The column the piece starts in. Two pieces' common part starts at the later start, and the
@@ -353,17 +354,18 @@ struct Slot {
     piece: [f64; 2],
     h: [f64; 2],
     r: [f64; 2],
+    tag: T,
 }
 
 /// One side's slots per column, each column by the start of the height interval (ties by id), in one
 /// flat array: column `c` is `slots[start[c]..start[c + 1]]` (no vector per column to grow).
-struct Columns {
+struct Columns<T> {
     start: Vec<u32>,
-    slots: Vec<Slot>,
+    slots: Vec<Slot<T>>,
 }
 
-impl Columns {
-    fn of(s: &[CylBound], k: usize, col: impl Fn(f64) -> usize) -> Columns {
+impl<T: Copy + Send + Default> Columns<T> {
+    fn of(s: &[CylBound], k: usize, col: impl Fn(f64) -> usize, tag: impl Fn(u32) -> T) -> Columns<T> {
         let spans = |b: &CylBound| {
             let (p, q) = pieces(b.arc);
             std::iter::once(p).chain(q).map(|piece| (piece, col(piece[0]), col(piece[1])))
@@ -385,11 +387,12 @@ impl Columns {
             start[c + 1] += start[c];
         }
         let mut fill = start.clone();
-        let empty = Slot { id: 0, first: 0, piece: [0.0; 2], h: [0.0; 2], r: [0.0; 2] };
+        let empty = Slot { id: 0, first: 0, piece: [0.0; 2], h: [0.0; 2], r: [0.0; 2], tag: T::default() };
         let mut slots = vec![empty; start[k] as usize];
         for (t, b) in s.iter().enumerate().filter(|(_, b)| b.arc.is_some()) {
+            let (t, tag) = (t as u32, tag(t as u32));
             for (piece, c0, c1) in spans(b) {
-                let slot = Slot { id: t as u32, first: c0 as u32, piece, h: b.h, r: b.r };
+                let slot = Slot { id: t, first: c0 as u32, piece, h: b.h, r: b.r, tag };
                 for f in &mut fill[c0..=c1] {
                     slots[*f as usize] = slot;
                     *f += 1;
@@ -397,8 +400,8 @@ impl Columns {
             }
         }
         drop(fill);
-        let mut rest: &mut [Slot] = &mut slots;
-        let mut cols: Vec<&mut [Slot]> = Vec::with_capacity(k);
+        let mut rest: &mut [Slot<T>] = &mut slots;
+        let mut cols: Vec<&mut [Slot<T>]> = Vec::with_capacity(k);
         for c in 0..k {
             let (here, after) = std::mem::take(&mut rest).split_at_mut((start[c + 1] - start[c]) as usize);
             cols.push(here);
@@ -408,7 +411,7 @@ impl Columns {
         Columns { start, slots }
     }
 
-    fn column(&self, c: usize) -> &[Slot] {
+    fn column(&self, c: usize) -> &[Slot<T>] {
         &self.slots[self.start[c] as usize..self.start[c + 1] as usize]
     }
 }
@@ -428,9 +431,9 @@ fn total_order_key(x: f64) -> u64 {
 /// The angular columns of the culling, built once: [`CylSweep::pairs`] then sweeps them with any
 /// filter, so a caller that decides pairs (the result check) does so inside the sweep, in parallel,
 /// and never stores the pairs it excuses.
-pub(crate) struct CylSweep<'a> {
+pub(crate) struct CylSweep<'a, T = ()> {
     sides: Vec<&'a [CylBound]>,
-    columns: Vec<Columns>,
+    columns: Vec<Columns<T>>,
 }
 
 /// Every pair of [`CylSweep::pairs`], unfiltered, or `None` where [`CylSweep::new`] is: the tests'
@@ -441,14 +444,26 @@ pub(crate) fn cyl_pairs(a: &CylBounds, b: Option<&CylBounds>) -> Option<Vec<(u32
 }
 
 impl<'a> CylSweep<'a> {
+    /// The columns for `a` × `b` (or `a` with itself), untagged: see [`CylSweep::tagged`].
+    pub(crate) fn new(a: &'a CylBounds, b: Option<&'a CylBounds>) -> Option<CylSweep<'a>> {
+        CylSweep::tagged(a, b, |_, _| ())
+    }
+}
+
+impl<'a, T: Copy + Send + Sync + Default> CylSweep<'a, T> {
     /// The columns for `a` × `b` (or `a` with itself); `None` when the bounds are too coarse for
     /// angular culling to pay (many triangles around the axis), and the caller's general path should run.
     ///
     /// Pairs come from angular columns: a pair whose arcs overlap has a common piece, which starts in
     /// exactly one column, and is reported there; within a column triangles are swept by height. Pairs
     /// whose arcs do not overlap but whose cores may are swept apart, by core height, and so are those
-    /// of a triangle whose arc is the whole circle, against all, by height.
-    pub(crate) fn new(a: &'a CylBounds, b: Option<&'a CylBounds>) -> Option<CylSweep<'a>> {
+    /// of a triangle whose arc is the whole circle, against all, by height. Each triangle's slots carry
+    /// `tag(side, i)` (side 0 for `a`, 1 for `b`), for [`CylSweep::pairs_tagged`].
+    pub(crate) fn tagged(
+        a: &'a CylBounds,
+        b: Option<&'a CylBounds>,
+        tag: impl Fn(usize, u32) -> T + Sync,
+    ) -> Option<CylSweep<'a, T>> {
         let sides: Vec<&[CylBound]> = match b {
             Some(b) => vec![&a.bounds, &b.bounds],
             None => vec![&a.bounds],
@@ -481,7 +496,7 @@ impl<'a> CylSweep<'a> {
         if inserts > INSERT_BUDGET * n + 4 * k {
             return None;
         }
-        let columns = sides.par_iter().map(|s| Columns::of(s, k, col)).collect();
+        let columns = sides.par_iter().enumerate().map(|(n, s)| Columns::of(s, k, col, |t| tag(n, t))).collect();
         Some(CylSweep { sides, columns })
     }
 
@@ -490,12 +505,25 @@ impl<'a> CylSweep<'a> {
     /// holds, `keep` called on each (with its repeats: pairs found by two sweeps, arcs that both wrap)
     /// from many threads; in column order, so the same for any number of threads.
     pub(crate) fn pairs(&self, keep: impl Fn(u32, u32) -> bool + Sync) -> Vec<(u32, u32)> {
+        self.pairs_tagged(|_, _| true, keep)
+    }
+
+    /// [`CylSweep::pairs`] with a first test on the two triangles' tags, `pass(tag of i, tag of j)`:
+    /// it must hold wherever `keep(i, j)` does (a necessary condition of `keep`, cheap to test on what
+    /// the slots hold), so the pairs are exactly those of `pairs(keep)`; a pair of a column that fails
+    /// it is dropped without calling `keep`, the others (found near the axis, or with a whole-circle
+    /// triangle) go to `keep` alone.
+    pub(crate) fn pairs_tagged(
+        &self,
+        pass: impl Fn(&T, &T) -> bool + Sync,
+        keep: impl Fn(u32, u32) -> bool + Sync,
+    ) -> Vec<(u32, u32)> {
         let Some(first) = self.columns.first() else {
             return Vec::new();
         };
         let k = first.start.len() - 1;
         let two = self.sides.len() == 2;
-        let keep = &keep;
+        let (keep, pass) = (&keep, &pass);
         // Per column, the pairs whose common piece starts there and whose heights and radii overlap;
         // one output buffer and one pair of active lists per parallel fold, the buffers joined in
         // column order.
@@ -504,7 +532,7 @@ impl<'a> CylSweep<'a> {
             .fold(
                 || (Vec::new(), Vec::new(), Vec::new()),
                 |(mut out, mut ax, mut ay), c| {
-                    let own = |x: &Slot, y: &Slot| {
+                    let own = |x: &Slot<T>, y: &Slot<T>| {
                         (x.first as usize == c || y.first as usize == c)
                             && x.piece[0].max(y.piece[0]) <= x.piece[1].min(y.piece[1])
                             && overlap(x.r, y.r)
@@ -518,7 +546,7 @@ impl<'a> CylSweep<'a> {
                             |y| y.h,
                             (&mut ax, &mut ay),
                             |x, y| {
-                                if own(x, y) && keep(x.id, y.id) {
+                                if own(x, y) && pass(&x.tag, &y.tag) && keep(x.id, y.id) {
                                     out.push((x.id, y.id));
                                 }
                             },
@@ -530,9 +558,9 @@ impl<'a> CylSweep<'a> {
                             &mut ax,
                             |x, y| {
                                 if x.id != y.id && own(x, y) {
-                                    let (i, j) = (x.id.min(y.id), x.id.max(y.id));
-                                    if keep(i, j) {
-                                        out.push((i, j));
+                                    let (x, y) = if x.id < y.id { (x, y) } else { (y, x) };
+                                    if pass(&x.tag, &y.tag) && keep(x.id, y.id) {
+                                        out.push((x.id, y.id));
                                     }
                                 }
                             },
@@ -593,13 +621,15 @@ impl<'a> CylSweep<'a> {
 }
 
 /// Calls `meet(x, y)` for every `x` of `xs` and `y` of `ys` whose intervals `hx(x)`, `hy(y)` overlap;
-/// both lists sorted by their interval's start; `act` is scratch.
-fn sweep2<T: Copy>(
+/// both lists sorted by their interval's start; `act` is scratch. The active lists hold each entry's
+/// interval end and position ([`Active`]), not the entry: keeping one is a move of 16 bytes, not of
+/// a whole slot.
+fn sweep2<T>(
     xs: &[T],
     ys: &[T],
     hx: impl Fn(&T) -> [f64; 2],
     hy: impl Fn(&T) -> [f64; 2],
-    act: (&mut Vec<T>, &mut Vec<T>),
+    act: (&mut Vec<Active>, &mut Vec<Active>),
     mut meet: impl FnMut(&T, &T),
 ) {
     let (act_x, act_y) = act;
@@ -609,38 +639,41 @@ fn sweep2<T: Copy>(
     while i < xs.len() || j < ys.len() {
         let take_x = j >= ys.len() || (i < xs.len() && hx(&xs[i])[0] <= hy(&ys[j])[0]);
         if take_x {
-            let x = xs[i];
-            let lo = hx(&x)[0];
-            act_y.retain(|y| hy(y)[1] >= lo);
-            for y in act_y.iter() {
-                meet(&x, y);
+            let x = &xs[i];
+            let [lo, hi] = hx(x);
+            act_y.retain(|a| a.0 >= lo);
+            for a in act_y.iter() {
+                meet(x, &ys[a.1 as usize]);
             }
-            act_x.push(x);
+            act_x.push((hi, i as u32));
             i += 1;
         } else {
-            let y = ys[j];
-            let lo = hy(&y)[0];
-            act_x.retain(|x| hx(x)[1] >= lo);
-            for x in act_x.iter() {
-                meet(x, &y);
+            let y = &ys[j];
+            let [lo, hi] = hy(y);
+            act_x.retain(|a| a.0 >= lo);
+            for a in act_x.iter() {
+                meet(&xs[a.1 as usize], y);
             }
-            act_y.push(y);
+            act_y.push((hi, j as u32));
             j += 1;
         }
     }
 }
 
+/// An entry of a sweep's active list: the end of its interval and its position in the sorted list.
+type Active = (f64, u32);
+
 /// Calls `meet(x, y)` once for every two entries of `xs` whose intervals `hx` overlap; `xs` sorted by
-/// the interval's start; `act` is scratch.
-fn sweep1<T: Copy>(xs: &[T], hx: impl Fn(&T) -> [f64; 2], act: &mut Vec<T>, mut meet: impl FnMut(&T, &T)) {
+/// the interval's start; `act` is scratch (as in [`sweep2`]).
+fn sweep1<T>(xs: &[T], hx: impl Fn(&T) -> [f64; 2], act: &mut Vec<Active>, mut meet: impl FnMut(&T, &T)) {
     act.clear();
-    for x in xs {
-        let lo = hx(x)[0];
-        act.retain(|y| hx(y)[1] >= lo);
-        for y in act.iter() {
-            meet(x, y);
+    for (i, x) in xs.iter().enumerate() {
+        let [lo, hi] = hx(x);
+        act.retain(|a| a.0 >= lo);
+        for a in act.iter() {
+            meet(x, &xs[a.1 as usize]);
         }
-        act.push(*x);
+        act.push((hi, i as u32));
     }
 }
 
@@ -779,7 +812,7 @@ mod tests {
         assert!(b.bounds.iter().any(|x| matches!(x.arc, Some([_, a1]) if a1 > 4.0)));
         for k in [1usize, 7, 64] {
             let col = |x: f64| ((x * k as f64 / 4.0) as usize).min(k - 1);
-            let cols = Columns::of(&b.bounds, k, col);
+            let cols = Columns::of(&b.bounds, k, col, |_| ());
             let mut order: Vec<usize> = (0..b.bounds.len()).collect();
             order.sort_by(|&x, &y| b.bounds[x].h[0].total_cmp(&b.bounds[y].h[0]));
             for c in 0..k {
@@ -878,6 +911,16 @@ mod tests {
             assert_eq!(in_pool(1), want);
             assert_eq!(in_pool(3), want);
             assert!(sweep.pairs(|_, _| false).is_empty());
+            // Tagged with (side, position): a first test that reads the pair's own tags, in pair
+            // order, and holds wherever the filter does, keeps exactly the same pairs in the same
+            // order; one that fails everywhere drops every pair of the columns (the rest, found near
+            // the axis or with a whole-circle triangle, go to the filter alone).
+            let other = usize::from(b.is_some());
+            let tagged = CylSweep::tagged(&bt, b, |side, i| (side, i)).expect("narrow arcs");
+            let pass = |x: &(usize, u32), y: &(usize, u32)| x.0 == 0 && y.0 == other && odd(x.1, y.1);
+            assert_eq!(tagged.pairs_tagged(pass, odd), want);
+            let rest = tagged.pairs_tagged(|_, _| false, |_, _| true);
+            assert!(rest.len() < all.len() && rest.iter().all(|p| all.contains(p)), "{} of {}", rest.len(), all.len());
         }
     }
 

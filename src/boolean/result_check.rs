@@ -118,8 +118,12 @@ fn coaxial_hit(m: &Mesh, fresh: &[bool], near: &[u32], f: &Frame) -> (Option<Opt
     // among the positions).
     let reach = reach(&m.positions);
     let bounds = CylBounds::of(f, &m.positions, near.par_iter().map(|&t| m.triangles[t as usize]), 0.0, reach);
+    let tag = |i: u32| {
+        let t = near[i as usize] as usize;
+        Tag { ids: m.triangles[t], fresh: fresh[t] }
+    };
     let (sweep, (star, (pts, boxes))) = rayon::join(
-        || CylSweep::new(&bounds, None),
+        || CylSweep::tagged(&bounds, None, |_, i| tag(i)),
         || {
             rayon::join(
                 || star_vertices(m, fresh),
@@ -134,26 +138,31 @@ fn coaxial_hit(m: &Mesh, fresh: &[bool], near: &[u32], f: &Frame) -> (Option<Opt
     let Some(sweep) = sweep else {
         return (None, star);
     };
-    let recs: Vec<Record> =
-        near.par_iter().map(|&t| Record::of(m.triangles[t as usize], fresh[t as usize], &star)).collect();
     let err = Axes::rounding(reach);
     // The axes only serve pairs that share no vertex (a minority of the triangles take part in one):
     // each is made once, when first asked for, the same whichever thread asks.
     let axes: Vec<OnceLock<Axes>> = (0..near.len()).into_par_iter().map(|_| OnceLock::new()).collect();
     let axes_of = |i: usize| axes[i].get_or_init(|| Axes::of(&pts[i], err));
     // Each pair is decided inside the sweep: only the pairs that meet improperly are kept (none, in a
-    // valid result), so the hundreds of thousands of excused ones are never stored.
-    let hits = sweep.pairs(|i, j| {
-        let (i, j) = (i as usize, j as usize);
-        let (ri, rj) = (&recs[i], &recs[j]);
-        (ri.fresh || rj.fresh)
-            && !ri.shares_a_star(rj)
-            && boxes[i].overlaps(&boxes[j])
-            && !proven_proper(&ri.ids, &pts[i], &rj.ids, &pts[j], || {
-                axes_of(i).separate(&pts[j], err) || axes_of(j).separate(&pts[i], err)
-            })
-            && triangles_meet_improperly(&pts[i], &pts[j])
-    });
+    // valid result), so the hundreds of thousands of excused ones are never stored. Most are excused
+    // by a shared star (319k of 342k on the 2048-segment coaxial revolve): that test runs first, on
+    // the tags in the sweep's slots (`excused`), so those pairs never read the arrays below by id, in
+    // the sweep's order (random in memory); `keep` repeats it for the pairs found apart from the
+    // columns, which carry no tags.
+    let excused = |a: &Tag, b: &Tag| !(a.fresh || b.fresh) || share_a_star(&a.ids, &b.ids, &star);
+    let hits = sweep.pairs_tagged(
+        |a, b| !excused(a, b),
+        |i, j| {
+            let (ti, tj) = (tag(i), tag(j));
+            let (i, j) = (i as usize, j as usize);
+            !excused(&ti, &tj)
+                && boxes[i].overlaps(&boxes[j])
+                && !proven_proper(&ti.ids, &pts[i], &tj.ids, &pts[j], || {
+                    axes_of(i).separate(&pts[j], err) || axes_of(j).separate(&pts[i], err)
+                })
+                && triangles_meet_improperly(&pts[i], &pts[j])
+        },
+    );
     let found = hits
         .iter()
         .map(|&(i, j)| {
@@ -164,25 +173,12 @@ fn coaxial_hit(m: &Mesh, fresh: &[bool], near: &[u32], f: &Frame) -> (Option<Opt
     (Some(found), star)
 }
 
-/// What the first tests of a pair read of a triangle, in one place: its corners' ids, the same with
-/// `u32::MAX` for each corner whose fan is not a star ([`star_vertices`]; never a vertex id: a mesh
-/// holds fewer than 2³² − 1 vertices, each at least 24 bytes), and whether it is fresh.
-#[derive(Clone, Copy)]
-struct Record {
+/// What the first test of a pair reads of a triangle, carried in the culling's slots
+/// ([`CylSweep::tagged`]): its corners' ids and whether it is fresh.
+#[derive(Clone, Copy, Default)]
+struct Tag {
     ids: [u32; 3],
-    stars: [u32; 3],
     fresh: bool,
-}
-
-impl Record {
-    fn of(ids: [u32; 3], fresh: bool, star: &[bool]) -> Record {
-        Record { ids, stars: ids.map(|v| if star[v as usize] { v } else { u32::MAX }), fresh }
-    }
-
-    /// [`share_a_star`] from the two records alone: a star corner of one that is a corner of the other.
-    fn shares_a_star(&self, o: &Record) -> bool {
-        self.stars.iter().any(|v| o.ids.contains(v))
-    }
 }
 
 /// The least pair as in [`coaxial_hit`], from the self-join of a hierarchy over the `near` triangles.
@@ -267,8 +263,8 @@ fn star_vertices(m: &Mesh, fresh: &[bool]) -> Vec<bool> {
             want[v as usize] = true;
         }
     }
-    // The triangles around each wanted vertex, as the two corners after it (counter-clockwise), in
-    // one flat array (counts, prefix sums, fill).
+    // The triangles around each wanted vertex, as the two corners after it (counter-clockwise) and the
+    // triangle, in one flat array (counts, prefix sums, fill).
     let mut start = vec![0u32; nv + 1];
     for t in &m.triangles {
         for &v in t {
@@ -279,17 +275,31 @@ fn star_vertices(m: &Mesh, fresh: &[bool]) -> Vec<bool> {
         start[v + 1] += start[v];
     }
     let mut fill = start.clone();
-    let mut around = vec![[0u32; 2]; start[nv] as usize];
-    for t in &m.triangles {
+    let mut around = vec![[0u32; 3]; start[nv] as usize];
+    for (i, t) in m.triangles.iter().enumerate() {
         for k in 0..3 {
             let v = t[k] as usize;
             if want[v] {
-                around[fill[v] as usize] = [t[(k + 1) % 3], t[(k + 2) % 3]];
+                around[fill[v] as usize] = [t[(k + 1) % 3], t[(k + 2) % 3], i as u32];
                 fill[v] += 1;
             }
         }
     }
     drop(fill);
+    // Each triangle's unit normal once, for the fans of its (up to) three corners: the direction of
+    // each fan's projection is made of them, and any direction is sound.
+    let unit: Vec<DVec3> = m
+        .triangles
+        .par_iter()
+        .map(|t| {
+            if t.iter().any(|&v| want[v as usize]) {
+                let [a, b, c] = t.map(|v| m.positions[v as usize]);
+                (b - a).cross(c - a).normalize_or_zero()
+            } else {
+                DVec3::ZERO
+            }
+        })
+        .collect();
     (0..nv)
         .into_par_iter()
         .with_min_len(1024)
@@ -299,7 +309,7 @@ fn star_vertices(m: &Mesh, fresh: &[bool]) -> Vec<bool> {
                 want[v] && {
                     fan.clear();
                     fan.extend_from_slice(&around[start[v] as usize..start[v + 1] as usize]);
-                    fan_is_star(m.positions[v], fan, &m.positions, ring, (normals, flat))
+                    fan_is_star(m.positions[v], fan, (&m.positions, &unit), ring, (normals, flat))
                 }
             },
         )
@@ -308,8 +318,9 @@ fn star_vertices(m: &Mesh, fresh: &[bool]) -> Vec<bool> {
 
 /// A sufficient exact test that the triangles around a vertex at `v` meet one another properly: only at
 /// `v` and along the edges that neighbours in the fan share. `fan` holds, per triangle around `v`, the
-/// ids of its other two corners in counter-clockwise order (reordered here); `ring` and `scratch` are
-/// scratch.
+/// ids of its other two corners in counter-clockwise order and its own id (reordered here); `mesh` is
+/// the corners' positions and the triangles' unit normals (any float vectors: they only steer the
+/// choice of a projection); `ring` and `scratch` are scratch.
 ///
 /// The proof. The triangles must form one closed cycle `(v, r_i, r_{i+1})`, `i = 0..d` (indices mod
 /// `d`, `d ≥ 3`, each `r_i` once first and once second): consecutive triangles share the edge `v r_{i+1}`
@@ -332,28 +343,41 @@ fn star_vertices(m: &Mesh, fresh: &[bool]) -> Vec<bool> {
 /// the one a float filter cannot prove: the exact path, ten times the cost.)
 fn fan_is_star(
     v: DVec3,
-    fan: &mut [[u32; 2]],
-    points: &[DVec3],
+    fan: &mut [[u32; 3]],
+    mesh: (&[DVec3], &[DVec3]),
     ring: &mut Vec<DVec3>,
     scratch: (&mut Vec<DVec3>, &mut Vec<[f64; 2]>),
 ) -> bool {
-    let (normals, flat) = scratch;
+    let ((points, tri_unit), (normals, flat)) = (mesh, scratch);
     let d = fan.len();
     if d < 3 {
         return false;
     }
-    fan.sort_unstable_by_key(|e| e[0]);
-    if fan.windows(2).any(|w| w[0][0] == w[1][0]) {
-        return false;
-    }
     // The cycle from the first triangle, each next one the one starting where it ends: back at the
-    // start after exactly `d` steps and not before, it visits every triangle once.
+    // start after exactly `d` steps and not before, it visits every triangle once (the walk is a
+    // function of the triangle it is at, so one visited twice before the start comes back would
+    // repeat a loop without the start). Then no two start at one corner, and so no two end at one:
+    // a small fan finds each next one by a scan from the front, which only ever finds the first of
+    // two starting alike, leaving the other unvisited and the walk failing; a large one (a cap
+    // centre) sorts and searches, duplicates ruled out by the sort.
+    let small = d <= FAN_PAIRS;
+    if !small {
+        fan.sort_unstable_by_key(|e| e[0]);
+        if fan.windows(2).any(|w| w[0][0] == w[1][0]) {
+            return false;
+        }
+    }
     ring.clear();
+    normals.clear();
     let mut at = 0;
     for step in 0..d {
         ring.push(points[fan[at][0] as usize]);
-        match fan.binary_search_by_key(&fan[at][1], |e| e[0]) {
-            Ok(next) if (next == 0) == (step + 1 == d) => at = next,
+        normals.push(tri_unit[fan[at][2] as usize]);
+        let end = fan[at][1];
+        let next =
+            if small { fan.iter().position(|e| e[0] == end) } else { fan.binary_search_by_key(&end, |e| e[0]).ok() };
+        match next {
+            Some(next) if (next == 0) == (step + 1 == d) => at = next,
             _ => return false,
         }
     }
@@ -362,10 +386,9 @@ fn fan_is_star(
     // does that at a crease between two smooth sheets, also a sharp one (the 2048-segment coaxial
     // difference has creases of 22° between a cylinder and a cone, most of its fans three wedges on
     // one side and two on the other, where any sum of the normals leans too far to one side); a large
-    // fan (a cap centre) takes the sum of the unit normals instead, in linear time.
-    let unit: &mut Vec<DVec3> = normals;
-    unit.clear();
-    unit.extend((0..d).map(|i| (ring[i] - v).cross(ring[(i + 1) % d] - v).normalize_or_zero()));
+    // fan (a cap centre) takes the sum of the unit normals instead, in linear time. The wedges' unit
+    // normals are their triangles' (made once per triangle, not once per corner).
+    let unit: &[DVec3] = normals;
     let normal = if d <= FAN_PAIRS {
         let mut best = (f64::INFINITY, 0, 0);
         for i in 0..d {
@@ -445,14 +468,20 @@ fn star_in_projection(v: DVec3, ring: &[DVec3], normal: DVec3, flat: &mut Vec<[f
     }
     let (x, y) = n.any_orthonormal_pair();
     flat.clear();
-    let mut emax = 0.0f64;
-    for &r in ring {
+    flat.extend(ring.iter().map(|&r| {
         let e = r - v;
-        emax = emax.max(e.abs().max_element());
-        flat.push([x.dot(e), y.dot(e)]);
-    }
+        [x.dot(e), y.dot(e)]
+    }));
+    // Maxima by plain comparison (`f64::max` spends a few instructions on NaN): a NaN is skipped
+    // or taken, and either way a NaN coordinate leaves a determinant or the bound NaN, which proves
+    // nothing.
+    let big = |m: f64, x: f64| if x > m { x } else { m };
+    let emax = ring.iter().fold(0.0f64, |m, &r| {
+        let e = (r - v).abs();
+        big(big(big(m, e.x), e.y), e.z)
+    });
     let c = [flat[0][0] + flat[1][0], flat[0][1] + flat[1][1]];
-    let m = flat.iter().fold(c[0].abs().max(c[1].abs()), |m, p| m.max(p[0].abs()).max(p[1].abs()));
+    let m = flat.iter().fold(big(c[0].abs(), c[1].abs()), |m, p| big(big(m, p[0].abs()), p[1].abs()));
     let eps = PROJ_ERR * x.abs().element_sum().max(y.abs().element_sum()) * emax + 1e-300;
     let bound = (4.0 * m * eps + 2.0 * eps * eps) * (1.0 + 1e-12) + 1e-15 * m * m + 1e-300;
     if !bound.is_finite() {
@@ -663,21 +692,29 @@ fn separated(t: &[DVec3; 3], u: &[DVec3; 3]) -> bool {
 
 /// Four separating axes of a triangle (its normal, the normals of its edges in its plane) with its
 /// extent along each, for a float test that only ever proves two triangles apart. An axis is any
-/// float vector (here a unit vector rounded to f32, used exactly in f64); the extents are widened by
-/// a bound on the rounding of every dot product of an axis with a point of the mesh
-/// ([`Axes::rounding`]) and rounded outwards to f32, and the other triangle's corners are projected
-/// with the same bound, so a gap between the widened intervals is a gap between the exact ones.
+/// float vector (here a unit vector as computed in f64); the extents are widened by a bound `err` on
+/// the rounding of every dot product of an axis with a point of the mesh ([`Axes::rounding`]), and
+/// the other triangle's corners are projected with the same bound, so a gap between the widened
+/// intervals is a gap between the exact ones. The widening and the comparison are themselves float
+/// operations, on values at most `2 reach` in magnitude: see [`Axes::rounding`] for why `err` covers
+/// them too. (Axes and extents in f32, half the memory, cost a conversion per coordinate and an
+/// outward rounding per extent: a third of the test.)
 #[derive(Clone, Copy)]
 struct Axes {
-    axis: [[f32; 3]; 4],
-    range: [[f32; 2]; 4],
+    axis: [DVec3; 4],
+    range: [[f64; 2]; 4],
 }
 
 impl Axes {
-    /// The rounding bound of a float dot product of an axis with a point whose coordinates are at
-    /// most `reach` in magnitude: `γ₃ Σ |aᵢ pᵢ| ≤ γ₃ |a|₁ reach`, and `|a|₁ ≤ √3 (1 + 2⁻²³) < 2` for a
-    /// unit vector rounded to f32 ([`DOT_REL_ERR`] is three times γ₃, for the rounding of the bound
-    /// and of the comparisons).
+    /// The rounding bound `err` of a float dot product of an axis with a point whose coordinates are
+    /// at most `R = reach` in magnitude, with room for the float operations that use it.
+    ///
+    /// A unit vector computed in f64 has `|a|₁ ≤ √3 (1 + 4u) < 1.75` (`u = 2⁻⁵³`), so `|a · p| < 1.75 R`
+    /// and the dot product's rounding is at most `γ₃ Σ |aᵢ pᵢ| ≤ γ₃ · 1.75 R < 5.9e-16 R =: E`. Here
+    /// `err = 2e-15 R` (plus a floor for underflow). A test `fl(s − err) > hi` with `hi = fl(s' + err)`
+    /// (`s`, `s'` computed projections) rounds each side by at most `u (1.75 R + E + err) < 2e-16 R`,
+    /// so it implies `s − s' > 2 err − 4e-16 R > 3.5e-15 R > 2E`: the exact projections are apart.
+    /// Likewise for the lower side and for `min`, `max` (exact in floats).
     fn rounding(reach: f64) -> f64 {
         2.0 * reach * DOT_REL_ERR + 1e-300
     }
@@ -686,13 +723,12 @@ impl Axes {
     fn of(t: &[DVec3; 3], err: f64) -> Axes {
         let n = (t[1] - t[0]).cross(t[2] - t[0]).normalize_or_zero();
         let dirs = [n, n.cross(t[1] - t[0]), n.cross(t[2] - t[1]), n.cross(t[0] - t[2])];
-        let mut out = Axes { axis: [[0.0; 3]; 4], range: [[0.0; 2]; 4] };
+        let mut out = Axes { axis: [DVec3::ZERO; 4], range: [[0.0; 2]; 4] };
         for (k, d) in dirs.into_iter().enumerate() {
-            let d = d.normalize_or_zero();
-            out.axis[k] = [d.x as f32, d.y as f32, d.z as f32];
-            let a = out.axis(k);
+            let a = d.normalize_or_zero();
+            out.axis[k] = a;
             let s = t.map(|p| a.dot(p));
-            out.range[k] = [f32_below(s[0].min(s[1]).min(s[2]) - err), f32_above(s[0].max(s[1]).max(s[2]) + err)];
+            out.range[k] = [s[0].min(s[1]).min(s[2]) - err, s[0].max(s[1]).max(s[2]) + err];
         }
         out
     }
@@ -701,11 +737,11 @@ impl Axes {
     fn over(ts: &[[DVec3; 3]], err: f64) -> Axes {
         let mut out = Axes::of(&ts[0], err);
         for k in 0..4 {
-            let a = out.axis(k);
+            let a = out.axis[k];
             for t in &ts[1..] {
                 for p in t {
                     let s = a.dot(*p);
-                    out.range[k] = [out.range[k][0].min(f32_below(s - err)), out.range[k][1].max(f32_above(s + err))];
+                    out.range[k] = [out.range[k][0].min(s - err), out.range[k][1].max(s + err)];
                 }
             }
         }
@@ -716,8 +752,8 @@ impl Axes {
     /// all on one side; `err` as in [`Axes::of`].
     fn separate_all(&self, ts: &[[DVec3; 3]], err: f64) -> bool {
         (0..4).any(|k| {
-            let a = self.axis(k);
-            let (lo, hi) = (self.range[k][0] as f64, self.range[k][1] as f64);
+            let a = self.axis[k];
+            let [lo, hi] = self.range[k];
             let mut points = ts.iter().flatten().map(|p| a.dot(*p));
             match points.next() {
                 Some(s) if s - err > hi => points.all(|s| s - err > hi),
@@ -727,19 +763,15 @@ impl Axes {
         })
     }
 
-    fn axis(&self, k: usize) -> DVec3 {
-        DVec3::new(self.axis[k][0] as f64, self.axis[k][1] as f64, self.axis[k][2] as f64)
-    }
-
     /// True when one of the axes proves `u` apart from the triangle; `err` as in [`Axes::of`].
     fn separate(&self, u: &[DVec3; 3], err: f64) -> bool {
         (0..4).any(|k| {
-            let a = self.axis(k);
+            let a = self.axis[k];
             let (s0, s1, s2) = (a.dot(u[0]), a.dot(u[1]), a.dot(u[2]));
             // Each projection against the extent, not their least and greatest: the same answer
             // (rounding `s − err` is monotone in `s`), without `f64::min`'s NaN handling; a NaN
             // projection proves nothing.
-            let (lo, hi) = (self.range[k][0] as f64, self.range[k][1] as f64);
+            let [lo, hi] = self.range[k];
             (s0 - err > hi && s1 - err > hi && s2 - err > hi) || (s0 + err < lo && s1 + err < lo && s2 + err < lo)
         })
     }
@@ -1091,6 +1123,32 @@ mod tests {
         pinch.positions.extend(rim(&eight, |_| 0.0).iter().map(|p| *p + DVec3::Z));
         pinch.triangles.extend((0..8).map(|k| [0, n + k, n + (k + 1) % 8]));
         assert!(!is_star(&pinch));
+        // Two cycles through one ring vertex (two triangles start at it, and two end): not one cycle,
+        // whichever of them the walk takes first. Small (the walk scans for the next triangle) and
+        // large (it sorts): the scan only finds the first of the two starting there.
+        let ring = |deg: f64, z: f64| DVec3::new(deg.to_radians().cos(), deg.to_radians().sin(), z);
+        let p =
+            vec![DVec3::ZERO, ring(0.0, 0.0), ring(120.0, 0.0), ring(240.0, 0.0), ring(100.0, 0.3), ring(260.0, -0.3)];
+        let bow = [[0, 1, 2], [0, 2, 3], [0, 3, 1], [0, 1, 4], [0, 4, 5], [0, 5, 1]];
+        for order in [[0, 1, 2, 3, 4, 5], [3, 4, 5, 0, 1, 2], [5, 0, 4, 1, 3, 2]] {
+            let m = Mesh::from_triangles(p.clone(), order.map(|k| bow[k]).to_vec(), SourceTag(0));
+            assert!(!is_star(&m));
+            // The second cone's wedge 0-4-5 crosses the first's 0-2-3 along the ray at 180°, through
+            // the shared centre only: the check must find it, with the star excusing nothing.
+            let frame = Frame::along(DVec3::ZERO, DVec3::Z);
+            for axis in [None, Some(&frame)] {
+                assert!(check_fresh_triangles(&m, &[true; 6], axis).is_err());
+            }
+        }
+        let mut wide: Vec<DVec3> = vec![DVec3::ZERO, ring(0.0, 0.0)];
+        wide.extend((1..9).map(|k| ring(40.0 * k as f64, 0.0)));
+        wide.extend((1..9).map(|k| ring(40.0 * k as f64, 0.5)));
+        let cycle = |first: u32| -> Vec<[u32; 3]> {
+            let ids: Vec<u32> = std::iter::once(1).chain(first..first + 8).collect();
+            (0..9).map(|k| [0, ids[k], ids[(k + 1) % 9]]).collect()
+        };
+        let twice = Mesh::from_triangles(wide, [cycle(2), cycle(10)].concat(), SourceTag(0));
+        assert!(twice.triangles.len() > FAN_PAIRS && !is_star(&twice));
     }
 
     #[test]
@@ -1179,27 +1237,6 @@ mod tests {
             };
             assert_eq!(orient3d_fast(a, b, c, d), orient3d(a, b, c, d), "{a} {b} {c} {d}");
         }
-    }
-
-    #[test]
-    fn records_excuse_exactly_the_pairs_through_a_star() {
-        // Random triangles over few vertices, some of them stars: the records' test is the lookup's.
-        let mut seed = 13u64;
-        let mut next = |n: u64| {
-            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-            ((seed >> 33) % n) as u32
-        };
-        let star: Vec<bool> = (0..12).map(|_| next(3) == 0).collect();
-        let (mut through, mut not) = (0, 0);
-        for _ in 0..5000 {
-            let (t, u) = ([next(12), next(12), next(12)], [next(12), next(12), next(12)]);
-            let (rt, ru) = (Record::of(t, true, &star), Record::of(u, false, &star));
-            let want = share_a_star(&t, &u, &star);
-            assert_eq!(rt.shares_a_star(&ru), want, "{t:?} {u:?}");
-            assert_eq!(ru.shares_a_star(&rt), want, "{t:?} {u:?}");
-            (through, not) = if want { (through + 1, not) } else { (through, not + 1) };
-        }
-        assert!(through > 500 && not > 500, "{through} {not}");
     }
 
     #[test]
@@ -1311,7 +1348,8 @@ mod tests {
                 apart += usize::from(Axes::of(&t, err).separate(&lifted, err));
                 apart_leaves += usize::from(Axes::over(&[t, t], err).separate_all(&[lifted, lifted], err));
             }
-            // Extents are f32: beyond its range (1e-150, 1e90) they hold everything and prove nothing.
+            // The axes are unit vectors made from cross products: where the squared length of one
+            // underflows or overflows (1e-150, 1e90) they are zero and prove nothing.
             let expected = if (1e-30..1e30).contains(&scale) { 2000 } else { 0 };
             assert_eq!((apart, apart_leaves), (expected, expected), "scale {scale}");
         }
