@@ -379,12 +379,14 @@ pub(crate) fn subdivide(ops: &Operands, pairs: &[PairResult], near: [&[bool]; 2]
             }
             merge_points(&mut vid, &mut marks, &mut regions, &places, |x| resolve(&alias, x));
         }
+        let runs: [EdgeRuns; 2] = std::array::from_fn(|s| EdgeRuns::of(&tables[s]));
         let ctx: [SideCtx; 2] = std::array::from_fn(|s| SideCtx {
             ops,
             side: s,
             vid: &vid[s],
             marks: &marks[s],
             edges: &tables[s],
+            runs: &runs[s],
             regions: &regions,
             pts: &pts,
         });
@@ -412,17 +414,23 @@ pub(crate) fn subdivide(ops: &Operands, pairs: &[PairResult], near: [&[bool]; 2]
         });
         // Both sides' cut triangles in one parallel pass (one join, better balance than a pass per
         // side); the results are consumed in side, then triangle order, as before.
-        let touched_ref = &touched;
-        let cut: Vec<(usize, u32)> = (0..2)
-            .flat_map(|s| {
-                (0..touched_ref[s].len() as u32).filter(move |&t| touched_ref[s][t as usize]).map(move |t| (s, t))
-            })
-            .collect();
+        // Each with its runs of the side's marks (sorted by triangle), found by one walk along them in
+        // triangle order rather than by three binary searches per triangle.
+        let mut cut: Vec<CutTri> = Vec::new();
+        for (s, m) in marks.iter().enumerate() {
+            let mut at = [0usize; 3];
+            for t in (0..touched[s].len() as u32).filter(|&t| touched[s][t as usize]) {
+                let interior = run_at(&m.interior, &mut at[0], t, |x| x.0);
+                let segs = run_at(&m.segs, &mut at[1], t, |x| x.0);
+                let coplanar = run_at(&m.coplanar, &mut at[2], t, |x| x.0);
+                cut.push(CutTri { side: s, t, interior, segs, coplanar });
+            }
+        }
         let parts: Vec<Result<Cut, BooleanError>> =
-            cut.par_iter().map_init(Scratch::default, |sc, &(s, t)| ctx[s].cut_triangle(sc, t)).collect();
+            cut.par_iter().map_init(Scratch::default, |sc, c| ctx[c.side].cut_triangle(sc, c)).collect();
         // Each side's list in triangle order, the two sides side by side; the first error in side,
         // then triangle order wins, and the merges come in that order, as one loop would give them.
-        let n_cut0 = cut.iter().filter(|x| x.0 == 0).count();
+        let n_cut0 = cut.iter().filter(|x| x.side == 0).count();
         let mut parts0 = parts;
         let parts1 = parts0.split_off(n_cut0);
         type Gathered = Result<(Vec<Sub>, Vec<(u32, u32, BooleanError)>), BooleanError>;
@@ -872,16 +880,71 @@ struct SideCtx<'a> {
     vid: &'a [u32],
     marks: &'a Marks,
     edges: &'a EdgeTable,
+    runs: &'a EdgeRuns,
     regions: &'a [CoplanarRegion],
     pts: &'a Points,
 }
 
-/// The index range of sorted `v` whose key (`key(x)`) equals `k`: one binary search for its start,
-/// then a scan (a triangle or an edge holds a handful of items).
-fn range_of<T, K: Ord>(v: &[T], k: &K, key: impl Fn(&T) -> K) -> std::ops::Range<usize> {
-    let lo = v.partition_point(|x| key(x) < *k);
-    let n = v[lo..].iter().take_while(|x| key(x) == *k).count();
-    lo..lo + n
+/// A triangle to cut: its side, its index, and the index ranges of its interior points, cut segments
+/// and coplanar regions in the side's marks.
+struct CutTri {
+    side: usize,
+    t: u32,
+    interior: std::ops::Range<usize>,
+    segs: std::ops::Range<usize>,
+    coplanar: std::ops::Range<usize>,
+}
+
+/// The run of items with key `t` in `v` (sorted by `key`), searched from `*at` on and `*at` moved
+/// past it: for increasing `t`, one walk along `v` finds all the runs.
+fn run_at<T>(v: &[T], at: &mut usize, t: u32, key: impl Fn(&T) -> u32) -> std::ops::Range<usize> {
+    while *at < v.len() && key(&v[*at]) < t {
+        *at += 1;
+    }
+    let lo = *at;
+    while *at < v.len() && key(&v[*at]) == t {
+        *at += 1;
+    }
+    lo..*at
+}
+
+/// The edges of an [`EdgeTable`], each once, as sorted `lo << 32 | hi` keys with the start of each
+/// one's run in the table: an edge's points by a binary search among single words, a few times
+/// fewer than the table's entries.
+struct EdgeRuns {
+    keys: Vec<u64>,
+    /// `starts[i]..starts[i + 1]` is the run of `keys[i]`; one more entry than `keys`.
+    starts: Vec<u32>,
+}
+
+impl EdgeRuns {
+    fn key(e: [u32; 2]) -> u64 {
+        (e[0] as u64) << 32 | e[1] as u64
+    }
+
+    fn of(table: &EdgeTable) -> EdgeRuns {
+        let (mut keys, mut starts) = (Vec::new(), Vec::new());
+        for (i, x) in table.iter().enumerate() {
+            let k = EdgeRuns::key(x.0);
+            if keys.last() != Some(&k) {
+                keys.push(k);
+                starts.push(i as u32);
+            }
+        }
+        starts.push(table.len() as u32);
+        EdgeRuns { keys, starts }
+    }
+
+    /// The index range in the table of the points on edge `u`–`w` (either order).
+    fn run(&self, u: u32, w: u32) -> std::ops::Range<usize> {
+        let k = EdgeRuns::key([u.min(w), u.max(w)]);
+        let i = self.keys.partition_point(|&x| x < k);
+        if self.keys.get(i) == Some(&k) {
+            self.starts[i] as usize..self.starts[i + 1] as usize
+        } else {
+            0..0
+        }
+    }
 }
 
 impl SideCtx<'_> {
@@ -894,24 +957,24 @@ impl SideCtx<'_> {
     /// triangulation and the lists keep their capacity from one triangle to the next).
     // Out of line: one call per cut triangle (the call costs nothing beside it), and profiles name it.
     #[inline(never)]
-    fn cut_triangle(&self, scratch: &mut Scratch, t: u32) -> Result<Cut, BooleanError> {
+    fn cut_triangle(&self, scratch: &mut Scratch, c: &CutTri) -> Result<Cut, BooleanError> {
+        let t = c.t;
         let tri = self.ops.tri(self.side, t);
         let corner = tri.map(|v| self.vid[v as usize]);
         // Points inside each edge k (corner k → corner k+1), as ranges of the sorted edge table, and
         // whether the edge runs from its lower vertex (the table's parameters are from that one).
         let chains: [(&[EdgePoint], bool); 3] = std::array::from_fn(|k| {
             let (u, w) = (tri[k], tri[(k + 1) % 3]);
-            (&self.edges[range_of(self.edges, &[u.min(w), u.max(w)], |x| x.0)], u < w)
+            (&self.edges[self.runs.run(u, w)], u < w)
         });
-        let interior = range_of(&self.marks.interior, &t, |x| x.0);
-        let segs = &self.marks.segs[range_of(&self.marks.segs, &t, |x| x.0)];
-        let cops = &self.marks.coplanar[range_of(&self.marks.coplanar, &t, |x| x.0)];
+        let interior = c.interior.clone();
+        let segs = &self.marks.segs[c.segs.clone()];
+        let cops = &self.marks.coplanar[c.coplanar.clone()];
         if interior.is_empty() && segs.is_empty() && cops.is_empty() && chains.iter().all(|c| c.0.is_empty()) {
             let sub = Sub { v: corner, src: t, cut: 0, coplanar: 0, near_coplanar: 0, twin: 0, fresh: true };
             return Ok(Cut::Subs(smallvec::smallvec![sub]));
         }
-        let Scratch { cdt, points, id_of_handle, handle_of_id, chain_ids, cuts, lawson, at, inner, index_of, faces } =
-            scratch;
+        let Scratch { cdt, points, id_of_handle, handle_of_id, chain_ids, cuts, lawson, at, inner, faces } = scratch;
         let p = self.ops.corners(self.side, t);
         let h = reference_height(&p);
         points.clear();
@@ -936,11 +999,11 @@ impl SideCtx<'_> {
         let len = chains.map(|c| c.0.len());
         let mut n_edge = len;
         let mut corner_gone = false;
-        let (mut i, mut j) = (0usize, 0usize);
-        while i < points.len() {
-            let id = points[i].1;
-            if points[..i].iter().any(|x| x.1 == id) {
-                points.remove(i);
+        // One pass compacting in place: the first `kept` points are the ones kept so far.
+        let mut kept = 0usize;
+        for j in 0..points.len() {
+            let x = points[j];
+            if points[..kept].iter().any(|y| y.1 == x.1) {
                 // `j` is the point's index before any removal: its class.
                 match j.checked_sub(3) {
                     None => corner_gone = true,
@@ -950,10 +1013,11 @@ impl SideCtx<'_> {
                     Some(_) => {}
                 }
             } else {
-                i += 1;
+                points[kept] = x;
+                kept += 1;
             }
-            j += 1;
         }
+        points.truncate(kept);
         if points.len() < 3 {
             return Err(self.internal(t, "the triangle's points collapse"));
         }
@@ -980,10 +1044,8 @@ impl SideCtx<'_> {
         let direct = cops.is_empty() && !corner_gone && {
             cuts.clear();
             inner.clear();
-            index_of.clear();
-            index_of.extend(points.iter().enumerate().map(|(i, x)| (x.1, i as u32)));
-            index_of.sort_unstable();
-            let index = |id: u32| index_of.binary_search_by_key(&id, |x| x.0).ok().map(|i| index_of[i].1);
+            // The ids are distinct now, and a handful: a scan finds one's index.
+            let index = |id: u32| points.iter().position(|x| x.1 == id).map(|i| i as u32);
             let mut held = true;
             for &(_, a, b) in segs {
                 if let Some((k, i, j)) = on_edge(chain_ids, a, b) {
@@ -1010,15 +1072,20 @@ impl SideCtx<'_> {
                 return Ok(merge);
             }
         }
-        cuts.sort_unstable();
-        cuts.dedup();
+        // A handful of cuts (repeats harmless) is scanned; many (spade's crowded triangles) sorted once.
+        let many = cuts.len() > 16;
+        if many {
+            cuts.sort_unstable();
+            cuts.dedup();
+        }
+        let on_cut = |e: [u32; 2]| if many { cuts.binary_search(&e).is_ok() } else { cuts.contains(&e) };
         let regions = || cops.iter().map(|&(_, r)| &self.regions[r as usize]);
         let mut out = SubList::with_capacity(faces.len());
         for &v in faces.iter() {
             let mut cut = 0u8;
             for k in 0..3 {
                 let (u, w) = (v[k], v[(k + 1) % 3]);
-                if cuts.binary_search(&[u.min(w), u.max(w)]).is_ok() {
+                if on_cut([u.min(w), u.max(w)]) {
                     cut |= 1 << k;
                 }
             }
@@ -1162,8 +1229,6 @@ struct Scratch {
     at: Vec<DVec2>,
     /// The cuts not along an edge, as index pairs into `points`.
     inner: Vec<[u32; 2]>,
-    /// (id, index into `points`), sorted by id.
-    index_of: Vec<(u32, u32)>,
     /// The sub-triangles' corners (point ids), counter-clockwise.
     faces: Vec<[u32; 3]>,
 }

@@ -72,16 +72,22 @@ pub(super) struct Lawson {
     tris: Vec<[u32; 3]>,
     /// Cut edges (sorted index pairs): never flipped.
     fixed: Vec<[u32; 2]>,
-    /// Edges to look at (Sloan's crossing edges, then Lawson's candidates).
-    queue: std::collections::VecDeque<[u32; 2]>,
+    /// Edges to look at (Sloan's crossing edges, then Lawson's candidates), first in first out from
+    /// `head`: a vector read from a cursor, which a few dozen edges per triangle never wrap.
+    queue: Vec<[u32; 2]>,
+    /// The next edge of `queue` to take.
+    head: usize,
     /// Per point, the side of the cut being inserted it lies on.
     side: Vec<i32>,
-    /// Directed edge `u → w` at `u · n + w` (`n` points): `3 t + j` for the triangle `t` that had it
+    /// Directed edge `u → w` at `u · n + w` (`n` points): `4 t + j` for the triangle `t` that had it
     /// at position `j` when last written. Never cleared: [`Lawson::find`] checks an entry against the
     /// triangle, and every edge that exists was written when its triangle was.
     edge_at: Vec<u32>,
     /// The number of points of the current triangulation (the stride of `edge_at`).
     n: usize,
+    /// Per point, the next point along the hull (the reference triangle's boundary, counter-clockwise),
+    /// `u32::MAX` for a point inside: the hull edges are exactly these pairs.
+    hull_next: Vec<u32>,
 }
 
 impl Lawson {
@@ -89,6 +95,11 @@ impl Lawson {
     /// `on_edge[k]` points inside edge k (corner k → corner k + 1) in order from corner k, then points
     /// strictly inside; `cuts` (index pairs) become edges. `false` when it cannot (see the module doc).
     pub(super) fn build(&mut self, pts: &[DVec2], on_edge: [usize; 3], cuts: &[[u32; 2]]) -> bool {
+        self.constrained(pts, on_edge, cuts) && self.legalize(pts)
+    }
+
+    /// Steps 1 and 2 of [`Lawson::build`]: the points inserted, the cuts made edges.
+    fn constrained(&mut self, pts: &[DVec2], on_edge: [usize; 3], cuts: &[[u32; 2]]) -> bool {
         // A cut triangle holds a handful of points; a huge one (n² entries of `edge_at`) goes to spade.
         if pts.len() > MAX_POINTS {
             return false;
@@ -104,24 +115,31 @@ impl Lawson {
             return false;
         }
         let mut next = 3u32;
+        self.hull_next.clear();
+        self.hull_next.resize(pts.len(), u32::MAX);
         for (k, &n) in on_edge.iter().enumerate() {
             let end = ((k + 1) % 3) as u32;
             let mut last = k as u32;
             for _ in 0..n {
+                if next as usize >= pts.len() {
+                    return false;
+                }
                 let p = next;
                 next += 1;
                 // Points go in along the edge, so this one lies inside the hull edge `last → end`.
                 let Some((t, j)) = self.find(last, end) else {
                     return false;
                 };
-                let o = self.tris[t][(j + 2) % 3];
+                let o = self.tris[t][PREV[j]];
                 if !(ccw(pts, last, p, o) && ccw(pts, p, end, o)) {
                     return false;
                 }
                 self.set(t, [last, p, o]);
                 self.push([p, end, o]);
+                self.hull_next[last as usize] = p;
                 last = p;
             }
+            self.hull_next[last as usize] = end;
         }
         if next as usize > pts.len() {
             return false;
@@ -131,12 +149,7 @@ impl Lawson {
                 return false;
             }
         }
-        for &[a, b] in cuts {
-            if !self.constrain(pts, a, b) {
-                return false;
-            }
-        }
-        self.legalize(pts)
+        cuts.iter().all(|&[a, b]| self.constrain(pts, a, b))
     }
 
     /// The triangles, as indices into the points given to [`Lawson::build`], counter-clockwise.
@@ -147,16 +160,16 @@ impl Lawson {
     /// The triangle holding directed edge `u → w`, and the position of `u` in it.
     fn find(&self, u: u32, w: u32) -> Option<(usize, usize)> {
         let e = *self.edge_at.get(u as usize * self.n + w as usize)? as usize;
-        let (t, j) = (e / 3, e % 3);
+        let (t, j) = (e >> 2, e & 3);
         let x = self.tris.get(t)?;
-        (x[j] == u && x[(j + 1) % 3] == w).then_some((t, j))
+        (j < 3 && x[j] == u && x[NEXT[j]] == w).then_some((t, j))
     }
 
     /// Writes triangle `t` and its edges.
     fn set(&mut self, t: usize, x: [u32; 3]) {
         self.tris[t] = x;
         for j in 0..3 {
-            self.edge_at[x[j] as usize * self.n + x[(j + 1) % 3] as usize] = (3 * t + j) as u32;
+            self.edge_at[x[j] as usize * self.n + x[NEXT[j]] as usize] = (4 * t + j) as u32;
         }
     }
 
@@ -169,13 +182,36 @@ impl Lawson {
         self.fixed.contains(&[u.min(w), u.max(w)])
     }
 
+    /// Whether `u`–`w` is a hull edge: consecutive along the boundary, which no step changes (points
+    /// go strictly inside, flips are of interior edges).
+    fn is_hull(&self, u: u32, w: u32) -> bool {
+        self.hull_next[u as usize] == w || self.hull_next[w as usize] == u
+    }
+
+    /// Queues `u`–`w` for [`Lawson::legalize`] unless it is a cut or a hull edge, which it would pass
+    /// over when it took them (neither set changes there): the order of the rest is the same.
+    fn queue_flip(&mut self, u: u32, w: u32) {
+        if !self.is_hull(u, w) && !self.is_fixed(u, w) {
+            self.queue.push([u, w]);
+        }
+    }
+
     /// Splits the triangle (or the two across the edge) holding point `p`, strictly inside the hull.
     fn insert_inside(&mut self, pts: &[DVec2], p: u32) -> bool {
         let at = pts[p as usize];
+        let side = |x: &[u32; 3], k: usize| orient2d(pts[x[k] as usize], pts[x[NEXT[k]] as usize], at).as_i32();
+        // The signs in order, stopping at the first negative one (the triangle is not it).
         let found = self.tris.iter().enumerate().find_map(|(t, x)| {
-            let s: [i32; 3] =
-                std::array::from_fn(|k| orient2d(pts[x[k] as usize], pts[x[(k + 1) % 3] as usize], at).as_i32());
-            s.iter().all(|&v| v >= 0).then_some((t, s))
+            let s0 = side(x, 0);
+            if s0 < 0 {
+                return None;
+            }
+            let s1 = side(x, 1);
+            if s1 < 0 {
+                return None;
+            }
+            let s2 = side(x, 2);
+            (s2 >= 0).then_some((t, [s0, s1, s2]))
         });
         let Some((t, s)) = found else {
             return false;
@@ -191,11 +227,11 @@ impl Lawson {
             }
             1 => {
                 let k = s.iter().position(|&v| v == 0).unwrap_or(0);
-                let (u, w, x) = (self.tris[t][k], self.tris[t][(k + 1) % 3], self.tris[t][(k + 2) % 3]);
+                let (u, w, x) = (self.tris[t][k], self.tris[t][NEXT[k]], self.tris[t][PREV[k]]);
                 let Some((t2, j2)) = self.find(w, u) else {
                     return false;
                 };
-                let y = self.tris[t2][(j2 + 2) % 3];
+                let y = self.tris[t2][PREV[j2]];
                 if !(ccw(pts, u, p, x) && ccw(pts, p, w, x) && ccw(pts, w, p, y) && ccw(pts, p, u, y)) {
                     return false;
                 }
@@ -240,13 +276,14 @@ impl Lawson {
                     < 0
         };
         self.queue.clear();
+        self.head = 0;
         for x in &self.tris {
             for k in 0..3 {
-                let (u, w) = (x[k], x[(k + 1) % 3]);
+                let (u, w) = (x[k], x[NEXT[k]]);
                 // Each interior edge once (it is in two triangles, once each way); a hull edge cannot
                 // cross a segment between two points of the convex hull.
                 if u < w && crosses(&self.side, u, w) {
-                    self.queue.push_back([u, w]);
+                    self.queue.push([u, w]);
                 }
             }
         }
@@ -256,7 +293,7 @@ impl Lawson {
         }
         let budget = 64 + 8 * pts.len() * pts.len();
         let mut steps = 0;
-        while let Some([u, w]) = self.queue.pop_front() {
+        while let Some([u, w]) = self.pop() {
             steps += 1;
             if steps > budget {
                 return false;
@@ -264,15 +301,15 @@ impl Lawson {
             let (Some((t1, j1)), Some((t2, j2))) = (self.find(u, w), self.find(w, u)) else {
                 return false;
             };
-            let (x, y) = (self.tris[t1][(j1 + 2) % 3], self.tris[t2][(j2 + 2) % 3]);
+            let (x, y) = (self.tris[t1][PREV[j1]], self.tris[t2][PREV[j2]]);
             if ccw(pts, u, y, x) && ccw(pts, y, w, x) {
                 self.set(t1, [u, y, x]);
                 self.set(t2, [y, w, x]);
                 if crosses(&self.side, x, y) {
-                    self.queue.push_back([x, y]);
+                    self.queue.push([x, y]);
                 }
             } else {
-                self.queue.push_back([u, w]);
+                self.queue.push([u, w]);
             }
         }
         if self.find(a, b).is_none() && self.find(b, a).is_none() {
@@ -280,6 +317,13 @@ impl Lawson {
         }
         self.fix(a, b);
         true
+    }
+
+    /// The first edge of the queue not yet taken.
+    fn pop(&mut self) -> Option<[u32; 2]> {
+        let e = self.queue.get(self.head).copied();
+        self.head += 1;
+        e
     }
 
     fn fix(&mut self, a: u32, b: u32) {
@@ -292,24 +336,23 @@ impl Lawson {
     /// Lawson's flips of the edges that are certainly not locally Delaunay.
     fn legalize(&mut self, pts: &[DVec2]) -> bool {
         self.queue.clear();
-        for x in &self.tris {
+        self.head = 0;
+        for t in 0..self.tris.len() {
+            let x = self.tris[t];
             for k in 0..3 {
-                if x[k] < x[(k + 1) % 3] {
-                    self.queue.push_back([x[k], x[(k + 1) % 3]]);
+                if x[k] < x[NEXT[k]] {
+                    self.queue_flip(x[k], x[NEXT[k]]);
                 }
             }
         }
         let budget = 64 + 8 * pts.len() * pts.len();
         let mut flips = 0;
-        while let Some([u, w]) = self.queue.pop_front() {
-            if self.is_fixed(u, w) {
-                continue;
-            }
-            // A hull edge, or one flipped away since it was queued.
+        while let Some([u, w]) = self.pop() {
+            // Flipped away since it was queued (no cut or hull edge is queued).
             let (Some((t1, j1)), Some((t2, j2))) = (self.find(u, w), self.find(w, u)) else {
                 continue;
             };
-            let (x, y) = (self.tris[t1][(j1 + 2) % 3], self.tris[t2][(j2 + 2) % 3]);
+            let (x, y) = (self.tris[t1][PREV[j1]], self.tris[t2][PREV[j2]]);
             let p = |i: u32| pts[i as usize];
             let convex = || ccw(pts, u, y, x) && ccw(pts, y, w, x);
             // One determinant, evaluated about `y` and then about `x` (swapping u, w and x, y twice
@@ -332,11 +375,17 @@ impl Lawson {
             }
             self.set(t1, [u, y, x]);
             self.set(t2, [y, w, x]);
-            self.queue.extend([[u, y], [y, w], [w, x], [x, u]]);
+            for [a, b] in [[u, y], [y, w], [w, x], [x, u]] {
+                self.queue_flip(a, b);
+            }
         }
         true
     }
 }
+
+/// The next and the previous corner of a triangle's corner `j`: `(j + 1) % 3` and `(j + 2) % 3`.
+const NEXT: [usize; 3] = [1, 2, 0];
+const PREV: [usize; 3] = [2, 0, 1];
 
 /// Exactly counter-clockwise.
 fn ccw(pts: &[DVec2], a: u32, b: u32, c: u32) -> bool {
@@ -515,6 +564,59 @@ mod tests {
             }
         }
         assert!(built > 2000, "built {built}, refused {refused}");
+    }
+
+    /// [`Lawson::legalize`] as it was before cuts and hull edges were left out of its queue: every
+    /// interior edge queued, and those two kinds passed over when taken.
+    fn legalize_queueing_all(l: &mut Lawson, pts: &[DVec2]) {
+        let mut queue: std::collections::VecDeque<[u32; 2]> = std::collections::VecDeque::new();
+        for x in &l.tris {
+            for k in 0..3 {
+                if x[k] < x[NEXT[k]] {
+                    queue.push_back([x[k], x[NEXT[k]]]);
+                }
+            }
+        }
+        while let Some([u, w]) = queue.pop_front() {
+            if l.is_fixed(u, w) {
+                continue;
+            }
+            let (Some((t1, j1)), Some((t2, j2))) = (l.find(u, w), l.find(w, u)) else {
+                continue;
+            };
+            let (x, y) = (l.tris[t1][PREV[j1]], l.tris[t2][PREV[j2]]);
+            let p = |i: u32| pts[i as usize];
+            let convex = || ccw(pts, u, y, x) && ccw(pts, y, w, x);
+            let flip = match in_circle(p(u), p(w), p(x), p(y)).or_else(|| in_circle(p(w), p(u), p(y), p(x))) {
+                Some(inside) => inside && convex(),
+                None => convex() && exactly_in_circle(p(u), p(w), p(x), p(y)),
+            };
+            if flip {
+                l.set(t1, [u, y, x]);
+                l.set(t2, [y, w, x]);
+                queue.extend([[u, y], [y, w], [w, x], [x, u]]);
+            }
+        }
+    }
+
+    #[test]
+    fn leaving_cuts_and_hull_edges_out_of_the_queue_keeps_the_triangulation() {
+        // Grid cases have exact ties, where the order of flips chooses among Delaunay triangulations:
+        // the same flips in the same order give the same triangles, in the same slots.
+        let mut seed = 0x0DDB_1A5E_5BAD_5EEDu64;
+        let (mut l, mut r) = (Lawson::default(), Lawson::default());
+        let mut compared = 0;
+        for i in 0..3000 {
+            let c = case(&mut seed, i % 2 == 0);
+            if !l.build(&c.pts, c.on_edge, &c.cuts) {
+                continue;
+            }
+            assert!(r.constrained(&c.pts, c.on_edge, &c.cuts), "case {i}");
+            legalize_queueing_all(&mut r, &c.pts);
+            assert_eq!(l.triangles(), r.triangles(), "case {i}");
+            compared += 1;
+        }
+        assert!(compared > 2000, "compared {compared}");
     }
 
     #[test]
