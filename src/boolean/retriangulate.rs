@@ -895,6 +895,18 @@ struct CutTri {
     coplanar: std::ops::Range<usize>,
 }
 
+/// Each point of an edge's chain (its run of the edge table, and whether the edge runs from its lower
+/// vertex), in order from the edge's first corner, with its parameter from that corner: plain loops,
+/// which a chain of filtered iterators is not (that extends one checked push at a time).
+fn along(chain: (&[EdgePoint], bool), mut emit: impl FnMut(f64, u32)) {
+    let (items, forward) = chain;
+    if forward {
+        items.iter().for_each(|x| emit(x.1, x.2));
+    } else {
+        items.iter().rev().for_each(|x| emit(1.0 - x.1, x.2));
+    }
+}
+
 /// The run of items with key `t` in `v` (sorted by `key`), searched from `*at` on and `*at` moved
 /// past it: for increasing `t`, one walk along `v` finds all the runs.
 fn run_at<T>(v: &[T], at: &mut usize, t: u32, key: impl Fn(&T) -> u32) -> std::ops::Range<usize> {
@@ -974,21 +986,17 @@ impl SideCtx<'_> {
             let sub = Sub { v: corner, src: t, cut: 0, coplanar: 0, near_coplanar: 0, twin: 0, fresh: true };
             return Ok(Cut::Subs(smallvec::smallvec![sub]));
         }
-        let Scratch { cdt, points, id_of_handle, handle_of_id, chain_ids, cuts, lawson, at, inner, faces } = scratch;
+        let Scratch { cdt, points, id_of_handle, handle_of_id, chain_ids, cuts, lawson, at, inner, faces, face_cut } =
+            scratch;
         let p = self.ops.corners(self.side, t);
         let h = reference_height(&p);
         points.clear();
         points.extend([(DVec2::ZERO, corner[0]), (DVec2::X, corner[1]), (DVec2::new(0.0, h), corner[2])]);
         // Each edge's points in order from corner k, at their parameter s from it.
-        let along = |k: usize| {
-            let (items, forward) = chains[k];
-            let fwd = items.iter().map(|x| (x.1, x.2));
-            let back = items.iter().rev().map(|x| (1.0 - x.1, x.2));
-            fwd.filter(move |_| forward).chain(back.filter(move |_| !forward))
-        };
-        points.extend(along(0).map(|(s, id)| (DVec2::new(s, 0.0), id)));
-        points.extend(along(1).map(|(s, id)| (DVec2::new(1.0 - s, h * s), id)));
-        points.extend(along(2).map(|(s, id)| (DVec2::new(0.0, h * (1.0 - s)), id)));
+        points.reserve(3 + chains.iter().map(|c| c.0.len()).sum::<usize>() + interior.len());
+        along(chains[0], |s, id| points.push((DVec2::new(s, 0.0), id)));
+        along(chains[1], |s, id| points.push((DVec2::new(1.0 - s, h * s), id)));
+        along(chains[2], |s, id| points.push((DVec2::new(0.0, h * (1.0 - s)), id)));
         // Placed strictly inside by `snap_to_edges`, which moved every other point to its edge.
         let ids = self.marks.interior[interior.clone()].iter().map(|x| x.1);
         points.extend(self.marks.interior_at[interior].iter().copied().zip(ids));
@@ -1017,6 +1025,7 @@ impl SideCtx<'_> {
                 kept += 1;
             }
         }
+        let none_removed = kept == points.len();
         points.truncate(kept);
         if points.len() < 3 {
             return Err(self.internal(t, "the triangle's points collapse"));
@@ -1025,7 +1034,7 @@ impl SideCtx<'_> {
         for (k, c) in chain_ids.iter_mut().enumerate() {
             c.clear();
             c.push(corner[k]);
-            c.extend(along(k).map(|x| x.1));
+            along(chains[k], |_, id| c.push(id));
             c.push(corner[(k + 1) % 3]);
         }
         // A cut along an edge is the chain of the edge's pieces between its ends.
@@ -1041,30 +1050,94 @@ impl SideCtx<'_> {
         // sub-triangles both sides should cut alike, as spade does), no corner repeated; spade else, and
         // wherever the small one refuses (a point on a cut, crossing cuts, two points at one position).
         faces.clear();
-        let direct = cops.is_empty() && !corner_gone && {
+        face_cut.clear();
+        // The ids are distinct now, and a handful: a scan finds one's index.
+        let index = |id: u32| points.iter().position(|x| x.1 == id).map(|i| i as u32);
+        // With no point removed, point indices stand for ids one to one, and the points of edge k
+        // are the indices from `3 + start[k]` on, in order: a chain position is a little arithmetic,
+        // and the cut flags come from the triangulation's own edge look-ups (`by_index`).
+        let start = [0, len[0], len[0] + len[1]];
+        let chain_pos = |i: usize, k: usize| -> Option<usize> {
+            if i < 3 {
+                return if i == k {
+                    Some(0)
+                } else if i == (k + 1) % 3 {
+                    Some(len[k] + 1)
+                } else {
+                    None
+                };
+            }
+            let e = i - 3;
+            (e >= start[k] && e < start[k] + len[k]).then(|| e - start[k] + 1)
+        };
+        let at_pos = |k: usize, m: usize| -> u32 {
+            if m == 0 {
+                k as u32
+            } else if m == len[k] + 1 {
+                ((k + 1) % 3) as u32
+            } else {
+                (3 + start[k] + m - 1) as u32
+            }
+        };
+        let by_index = cops.is_empty() && !corner_gone && none_removed && {
             cuts.clear();
             inner.clear();
-            // The ids are distinct now, and a handful: a scan finds one's index.
-            let index = |id: u32| points.iter().position(|x| x.1 == id).map(|i| i as u32);
             let mut held = true;
             for &(_, a, b) in segs {
-                if let Some((k, i, j)) = on_edge(chain_ids, a, b) {
-                    for w in chain_ids[k][i..=j].windows(2) {
-                        cuts.push([w[0].min(w[1]), w[0].max(w[1])]);
+                let (Some(ia), Some(ib)) = (index(a), index(b)) else {
+                    held = false;
+                    break;
+                };
+                // As `on_edge`: the first edge whose chain holds both ends.
+                let along = (0..3).find_map(|k| Some((k, chain_pos(ia as usize, k)?, chain_pos(ib as usize, k)?)));
+                match along {
+                    Some((k, i, j)) => cuts.extend((i.min(j)..i.max(j)).map(|m| [at_pos(k, m), at_pos(k, m + 1)])),
+                    None => {
+                        inner.push([ia, ib]);
+                        cuts.push([ia, ib]);
                     }
-                    continue;
                 }
-                match (index(a), index(b)) {
-                    (Some(x), Some(y)) => inner.push([x, y]),
-                    _ => held = false,
-                }
-                cuts.push([a.min(b), a.max(b)]);
             }
             at.clear();
             at.extend(points.iter().map(|x| x.0));
             held && lawson.build(at, n_edge, inner)
         };
-        if direct {
+        if by_index {
+            faces.extend(lawson.triangles().iter().map(|f| f.map(|i| points[i as usize].1)));
+            // Each cut is an edge of the triangulation: flag it in the faces on either side.
+            face_cut.resize(faces.len(), 0);
+            for &[u, w] in cuts.iter() {
+                for (p, q) in [(u, w), (w, u)] {
+                    if let Some((f, k)) = lawson.face_of(p, q) {
+                        face_cut[f] |= 1 << k;
+                    }
+                }
+            }
+        }
+        let direct = by_index
+            || cops.is_empty() && !corner_gone && !none_removed && {
+                cuts.clear();
+                inner.clear();
+                let mut held = true;
+                for &(_, a, b) in segs {
+                    if let Some((k, i, j)) = on_edge(chain_ids, a, b) {
+                        for w in chain_ids[k][i..=j].windows(2) {
+                            cuts.push([w[0].min(w[1]), w[0].max(w[1])]);
+                        }
+                        continue;
+                    }
+                    match (index(a), index(b)) {
+                        (Some(x), Some(y)) => inner.push([x, y]),
+                        _ => held = false,
+                    }
+                    cuts.push([a.min(b), a.max(b)]);
+                }
+                at.clear();
+                at.extend(points.iter().map(|x| x.0));
+                held && lawson.build(at, n_edge, inner)
+            };
+        if by_index {
+        } else if direct {
             faces.extend(lawson.triangles().iter().map(|f| f.map(|i| points[i as usize].1)));
         } else {
             let sc = SpadeBufs { cdt, id_of_handle, handle_of_id };
@@ -1072,23 +1145,25 @@ impl SideCtx<'_> {
                 return Ok(merge);
             }
         }
-        // A handful of cuts (repeats harmless) is scanned; many (spade's crowded triangles) sorted once.
-        let many = cuts.len() > 16;
-        if many {
-            cuts.sort_unstable();
-            cuts.dedup();
+        if !by_index {
+            // Cut flags by id. A handful of cuts (repeats harmless) is scanned; many (spade's crowded
+            // triangles) sorted once.
+            let many = cuts.len() > 16;
+            if many {
+                cuts.sort_unstable();
+                cuts.dedup();
+            }
+            let on_cut = |e: [u32; 2]| if many { cuts.binary_search(&e).is_ok() } else { cuts.contains(&e) };
+            face_cut.extend(faces.iter().map(|v| {
+                (0..3).fold(0u8, |cut, k| {
+                    let (u, w) = (v[k], v[(k + 1) % 3]);
+                    cut | (on_cut([u.min(w), u.max(w)]) as u8) << k
+                })
+            }));
         }
-        let on_cut = |e: [u32; 2]| if many { cuts.binary_search(&e).is_ok() } else { cuts.contains(&e) };
         let regions = || cops.iter().map(|&(_, r)| &self.regions[r as usize]);
         let mut out = SubList::with_capacity(faces.len());
-        for &v in faces.iter() {
-            let mut cut = 0u8;
-            for k in 0..3 {
-                let (u, w) = (v[k], v[(k + 1) % 3]);
-                if on_cut([u.min(w), u.max(w)]) {
-                    cut |= 1 << k;
-                }
-            }
+        for (&v, &cut) in faces.iter().zip(face_cut.iter()) {
             let (mut coplanar, mut near_coplanar) = (0, 0);
             if !cops.is_empty() {
                 coplanar = regions().find(|r| v.iter().all(|id| r.points.binary_search(id).is_ok())).map_or(0, |r| {
@@ -1231,6 +1306,8 @@ struct Scratch {
     inner: Vec<[u32; 2]>,
     /// The sub-triangles' corners (point ids), counter-clockwise.
     faces: Vec<[u32; 3]>,
+    /// Per sub-triangle, bit k set when its edge k (corner k → k + 1) lies on a cut.
+    face_cut: Vec<u8>,
 }
 
 /// Marks the sub-triangles that both sides have, with the same three corners: one triangle of both
@@ -1323,6 +1400,54 @@ mod tests {
     use super::*;
     use crate::boolean::intersect::Hit;
     use crate::mesh::test_shapes::{cube, random_point};
+
+    #[test]
+    fn edge_runs_and_walked_runs_find_what_a_filter_finds() {
+        // A sorted edge table with gaps, repeats and both high and low vertex ids.
+        let mut seed = 0x5EED_1234_ABCD_0001u64;
+        let mut next = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            seed
+        };
+        let mut table: EdgeTable = (0..400)
+            .map(|i| {
+                let (a, b) = ((next() % 40) as u32, (next() % 40) as u32 + 40 * (i % 2));
+                ([a.min(b), a.max(b)], (next() % 1000) as f64 / 1000.0, i)
+            })
+            .filter(|x| x.0[0] != x.0[1])
+            .collect();
+        table.push(([u32::MAX - 1, u32::MAX], 0.5, 9999));
+        table.sort_by(|x, y| x.0.cmp(&y.0).then(x.1.total_cmp(&y.1)));
+        let runs = EdgeRuns::of(&table);
+        let mut edges: Vec<[u32; 2]> = table.iter().map(|x| x.0).collect();
+        edges.extend([[0, 1], [3, 79], [u32::MAX - 1, u32::MAX], [0, u32::MAX]]);
+        for e in edges {
+            let want: Vec<usize> = (0..table.len()).filter(|&i| table[i].0 == e).collect();
+            for (u, w) in [(e[0], e[1]), (e[1], e[0])] {
+                let got: Vec<usize> = runs.run(u, w).collect();
+                assert_eq!(got, want, "edge {e:?}");
+            }
+        }
+        // The walk in increasing key order, over keys present and absent.
+        let keyed: Vec<(u32, u32)> = table.iter().map(|x| (x.0[0], x.2)).collect();
+        let mut at = 0;
+        for t in 0..45 {
+            let want: Vec<usize> = (0..keyed.len()).filter(|&i| keyed[i].0 == t).collect();
+            assert_eq!(run_at(&keyed, &mut at, t, |x| x.0).collect::<Vec<_>>(), want, "key {t}");
+        }
+    }
+
+    #[test]
+    fn along_gives_an_edges_points_from_its_first_corner() {
+        let items: Vec<EdgePoint> = vec![([2, 5], 0.25, 7), ([2, 5], 0.5, 8), ([2, 5], 0.875, 9)];
+        let (mut fwd, mut back) = (Vec::new(), Vec::new());
+        along((&items, true), |s, id| fwd.push((s, id)));
+        along((&items, false), |s, id| back.push((s, id)));
+        assert_eq!(fwd, vec![(0.25, 7), (0.5, 8), (0.875, 9)]);
+        assert_eq!(back, vec![(0.125, 9), (0.5, 8), (0.75, 7)]);
+    }
 
     /// `cut_triangle` reuses one triangulation per worker: after `clear` it must build, face for face
     /// and corner for corner, what a fresh one builds (output order depends on it).

@@ -157,6 +157,15 @@ impl Lawson {
         &self.tris
     }
 
+    /// The triangle (index into [`Lawson::triangles`]) holding directed edge `u → w` after a build,
+    /// and the position of `u` in it.
+    pub(super) fn face_of(&self, u: u32, w: u32) -> Option<(usize, usize)> {
+        if u as usize >= self.n || w as usize >= self.n {
+            return None;
+        }
+        self.find(u, w)
+    }
+
     /// The triangle holding directed edge `u → w`, and the position of `u` in it.
     fn find(&self, u: u32, w: u32) -> Option<(usize, usize)> {
         let e = *self.edge_at.get(u as usize * self.n + w as usize)? as usize;
@@ -265,12 +274,12 @@ impl Lawson {
         if on_cut {
             return false;
         }
+        // Ends strictly on either side of the cut's line (so neither is `a` or `b`, which lie on it),
+        // and `a`, `b` strictly on either side of the edge's: the first test, cheap, is made inline by
+        // the callers and rules out most edges.
+        let straddles = |side: &[i32], u: u32, w: u32| side[u as usize] * side[w as usize] < 0;
         let crosses = |side: &[i32], u: u32, w: u32| {
-            u != a
-                && u != b
-                && w != a
-                && w != b
-                && side[u as usize] * side[w as usize] < 0
+            straddles(side, u, w)
                 && orient2d(pts[u as usize], pts[w as usize], pa).as_i32()
                     * orient2d(pts[u as usize], pts[w as usize], pb).as_i32()
                     < 0
@@ -282,7 +291,7 @@ impl Lawson {
                 let (u, w) = (x[k], x[NEXT[k]]);
                 // Each interior edge once (it is in two triangles, once each way); a hull edge cannot
                 // cross a segment between two points of the convex hull.
-                if u < w && crosses(&self.side, u, w) {
+                if u < w && straddles(&self.side, u, w) && crosses(&self.side, u, w) {
                     self.queue.push([u, w]);
                 }
             }
@@ -305,7 +314,7 @@ impl Lawson {
             if ccw(pts, u, y, x) && ccw(pts, y, w, x) {
                 self.set(t1, [u, y, x]);
                 self.set(t2, [y, w, x]);
-                if crosses(&self.side, x, y) {
+                if straddles(&self.side, x, y) && crosses(&self.side, x, y) {
                     self.queue.push([x, y]);
                 }
             } else {
