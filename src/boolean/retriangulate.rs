@@ -379,7 +379,11 @@ pub(crate) fn subdivide(ops: &Operands, pairs: &[PairResult], near: [&[bool]; 2]
             }
             merge_points(&mut vid, &mut marks, &mut regions, &places, |x| resolve(&alias, x));
         }
-        let runs: [EdgeRuns; 2] = std::array::from_fn(|s| EdgeRuns::of(&tables[s]));
+        let (r0, r1) = rayon::join(
+            || EdgeRuns::of(&tables[0], ops.mesh[0].positions.len()),
+            || EdgeRuns::of(&tables[1], ops.mesh[1].positions.len()),
+        );
+        let runs = [r0, r1];
         let ctx: [SideCtx; 2] = std::array::from_fn(|s| SideCtx {
             ops,
             side: s,
@@ -920,41 +924,53 @@ fn run_at<T>(v: &[T], at: &mut usize, t: u32, key: impl Fn(&T) -> u32) -> std::o
     lo..*at
 }
 
-/// The edges of an [`EdgeTable`], each once, as sorted `lo << 32 | hi` keys with the start of each
-/// one's run in the table: an edge's points by a binary search among single words, a few times
-/// fewer than the table's entries.
+/// The edges of an [`EdgeTable`] (sorted by edge), each once, grouped by lower vertex: an edge's
+/// points by a search among the edges with points from its lower vertex (most often one or two),
+/// not a binary search of the whole table, three per cut triangle.
 struct EdgeRuns {
-    keys: Vec<u64>,
-    /// `starts[i]..starts[i + 1]` is the run of `keys[i]`; one more entry than `keys`.
+    /// Per edge, its upper vertex.
+    upper: Vec<u32>,
+    /// `starts[i]..starts[i + 1]` is the run of edge `i` in the table; one more entry than `upper`.
     starts: Vec<u32>,
+    /// `by_lower[v]..by_lower[v + 1]`: the edges whose lower vertex is `v`; one more entry than the
+    /// mesh has vertices.
+    by_lower: Vec<u32>,
 }
 
 impl EdgeRuns {
-    fn key(e: [u32; 2]) -> u64 {
-        (e[0] as u64) << 32 | e[1] as u64
-    }
-
-    fn of(table: &EdgeTable) -> EdgeRuns {
-        let (mut keys, mut starts) = (Vec::new(), Vec::new());
+    /// The runs of `table`, whose vertices are below `n_vertices`.
+    fn of(table: &EdgeTable, n_vertices: usize) -> EdgeRuns {
+        let (mut upper, mut starts) = (Vec::new(), Vec::new());
+        let mut by_lower = vec![0u32; n_vertices + 1];
+        let mut last = None;
         for (i, x) in table.iter().enumerate() {
-            let k = EdgeRuns::key(x.0);
-            if keys.last() != Some(&k) {
-                keys.push(k);
+            if last != Some(x.0) {
+                last = Some(x.0);
+                upper.push(x.0[1]);
                 starts.push(i as u32);
+                by_lower[x.0[0] as usize + 1] += 1;
             }
         }
         starts.push(table.len() as u32);
-        EdgeRuns { keys, starts }
+        for v in 0..n_vertices {
+            by_lower[v + 1] += by_lower[v];
+        }
+        EdgeRuns { upper, starts, by_lower }
     }
 
     /// The index range in the table of the points on edge `u`–`w` (either order).
     fn run(&self, u: u32, w: u32) -> std::ops::Range<usize> {
-        let k = EdgeRuns::key([u.min(w), u.max(w)]);
-        let i = self.keys.partition_point(|&x| x < k);
-        if self.keys.get(i) == Some(&k) {
-            self.starts[i] as usize..self.starts[i + 1] as usize
-        } else {
-            0..0
+        let (lo, hi) = (u.min(w) as usize, u.max(w));
+        let Some(&[from, to]) = self.by_lower.get(lo..lo + 2) else {
+            return 0..0;
+        };
+        // Sorted (the table is); most groups hold an edge or two, a fan's centre many.
+        match self.upper[from as usize..to as usize].binary_search(&hi) {
+            Ok(i) => {
+                let i = from as usize + i;
+                self.starts[i] as usize..self.starts[i + 1] as usize
+            }
+            Err(_) => 0..0,
         }
     }
 }
@@ -1418,11 +1434,12 @@ mod tests {
             })
             .filter(|x| x.0[0] != x.0[1])
             .collect();
-        table.push(([u32::MAX - 1, u32::MAX], 0.5, 9999));
+        table.push(([98, 99], 0.5, 9999));
         table.sort_by(|x, y| x.0.cmp(&y.0).then(x.1.total_cmp(&y.1)));
-        let runs = EdgeRuns::of(&table);
+        let runs = EdgeRuns::of(&table, 100);
         let mut edges: Vec<[u32; 2]> = table.iter().map(|x| x.0).collect();
-        edges.extend([[0, 1], [3, 79], [u32::MAX - 1, u32::MAX], [0, u32::MAX]]);
+        // Absent ones too, with vertices up to the last and beyond the mesh's.
+        edges.extend([[0, 1], [3, 79], [97, 99], [0, 99], [99, 150], [150, 200]]);
         for e in edges {
             let want: Vec<usize> = (0..table.len()).filter(|&i| table[i].0 == e).collect();
             for (u, w) in [(e[0], e[1]), (e[1], e[0])] {
