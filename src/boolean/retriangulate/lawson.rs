@@ -62,6 +62,9 @@ fn exactly_in_circle(a: DVec2, b: DVec2, c: DVec2, d: DVec2) -> bool {
     robust::incircle(p(a), p(b), p(c), p(d)) > 0.0
 }
 
+/// A point's side of the cut being inserted, not computed yet.
+const UNKNOWN: i32 = i32::MIN;
+
 /// The most points [`Lawson::build`] takes.
 const MAX_POINTS: usize = 256;
 
@@ -77,7 +80,7 @@ pub(super) struct Lawson {
     queue: Vec<[u32; 2]>,
     /// The next edge of `queue` to take.
     head: usize,
-    /// Per point, the side of the cut being inserted it lies on.
+    /// Per point, the side of the cut being inserted it lies on, [`UNKNOWN`] until needed.
     side: Vec<i32>,
     /// Directed edge `u → w` at `u · n + w` (`n` points): `4 t + j` for the triangle `t` that had it
     /// at position `j` when last written. Never cleared: [`Lawson::find`] checks an entry against the
@@ -266,38 +269,14 @@ impl Lawson {
         }
         let (pa, pb) = (pts[a as usize], pts[b as usize]);
         self.side.clear();
-        self.side.extend(pts.iter().map(|&v| orient2d(pa, pb, v).as_i32()));
-        // A point on the open segment would split the cut: spade's case.
-        let between =
-            |v: DVec2| v.x >= pa.x.min(pb.x) && v.x <= pa.x.max(pb.x) && v.y >= pa.y.min(pb.y) && v.y <= pa.y.max(pb.y);
-        let on_cut = (0..pts.len()).any(|v| v as u32 != a && v as u32 != b && self.side[v] == 0 && between(pts[v]));
-        if on_cut {
+        self.side.resize(pts.len(), UNKNOWN);
+        if !self.crossed_edges(pts, a, b) {
+            // A point on the open segment would split the cut (spade's case), or the walk met a
+            // triangulation that cannot be.
             return false;
         }
-        // Ends strictly on either side of the cut's line (so neither is `a` or `b`, which lie on it),
-        // and `a`, `b` strictly on either side of the edge's: the first test, cheap, is made inline by
-        // the callers and rules out most edges.
-        let straddles = |side: &[i32], u: u32, w: u32| side[u as usize] * side[w as usize] < 0;
-        let crosses = |side: &[i32], u: u32, w: u32| {
-            straddles(side, u, w)
-                && orient2d(pts[u as usize], pts[w as usize], pa).as_i32()
-                    * orient2d(pts[u as usize], pts[w as usize], pb).as_i32()
-                    < 0
-        };
-        self.queue.clear();
-        self.head = 0;
-        for x in &self.tris {
-            for k in 0..3 {
-                let (u, w) = (x[k], x[NEXT[k]]);
-                // Each interior edge once (it is in two triangles, once each way); a hull edge cannot
-                // cross a segment between two points of the convex hull.
-                if u < w && straddles(&self.side, u, w) && crosses(&self.side, u, w) {
-                    self.queue.push([u, w]);
-                }
-            }
-        }
         if self.queue.is_empty() || self.queue.iter().any(|&[u, w]| self.is_fixed(u, w)) {
-            // Crossing another cut (or a triangulation that cannot be): spade's case.
+            // Crossing another cut: spade's case.
             return false;
         }
         let budget = 64 + 8 * pts.len() * pts.len();
@@ -314,7 +293,7 @@ impl Lawson {
             if ccw(pts, u, y, x) && ccw(pts, y, w, x) {
                 self.set(t1, [u, y, x]);
                 self.set(t2, [y, w, x]);
-                if straddles(&self.side, x, y) && crosses(&self.side, x, y) {
+                if self.crosses(pts, pa, pb, x, y) {
                     self.queue.push([x, y]);
                 }
             } else {
@@ -325,6 +304,92 @@ impl Lawson {
             return false;
         }
         self.fix(a, b);
+        true
+    }
+
+    /// The side of the cut's line `pa → pb` point `v` lies on (`orient2d` as −1, 0, 1), computed at
+    /// most once per cut: a cut's walk and flips meet only the points of the triangles it crosses.
+    fn side_of(&mut self, pts: &[DVec2], pa: DVec2, pb: DVec2, v: u32) -> i32 {
+        let s = &mut self.side[v as usize];
+        if *s == UNKNOWN {
+            *s = orient2d(pa, pb, pts[v as usize]).as_i32();
+        }
+        *s
+    }
+
+    /// Whether edge `u`–`w` crosses the cut `pa`–`pb` properly: its ends strictly on either side of
+    /// the cut's line (so neither is an end of the cut, which lie on it), and the cut's ends strictly
+    /// on either side of its line. The first test, cheap and cached, rules out most edges.
+    fn crosses(&mut self, pts: &[DVec2], pa: DVec2, pb: DVec2, u: u32, w: u32) -> bool {
+        self.side_of(pts, pa, pb, u) * self.side_of(pts, pa, pb, w) < 0
+            && orient2d(pts[u as usize], pts[w as usize], pa).as_i32()
+                * orient2d(pts[u as usize], pts[w as usize], pb).as_i32()
+                < 0
+    }
+
+    /// Queues the edges that cross the segment `a`–`b` (not an edge) properly, found by walking from
+    /// `a` across them to `b`, in the order of their directed copy `min → max` in the triangles
+    /// (`4 t + j`): the order a scan of all triangles finds them in, on which Sloan's flips (and so
+    /// the triangles) depend. `false` when the walk meets a point on the open segment, which would
+    /// split the cut (spade's case), or cannot go on (no triangulation does that).
+    ///
+    /// Every edge the open segment meets in its interior is crossed properly (no point lies on the
+    /// segment, or the walk stops there), and the segment passes through the triangles it meets one
+    /// after another: the walk meets exactly the edges a scan with [`Lawson::crosses`] finds.
+    fn crossed_edges(&mut self, pts: &[DVec2], a: u32, b: u32) -> bool {
+        let (pa, pb) = (pts[a as usize], pts[b as usize]);
+        self.queue.clear();
+        self.head = 0;
+        // The triangle at `a` whose corner holds the direction to `b` strictly: its other corners
+        // strictly right and left of the line (a corner of less than a half-turn, counter-clockwise
+        // from right to left, holds the direction to `b`, not its opposite). None when the segment
+        // leaves `a` along an edge: that edge's far end is on the open segment (it is not `b`, and
+        // `b`, a point, lies inside no edge).
+        let mut start = None;
+        for t in 0..self.tris.len() {
+            let x = self.tris[t];
+            let k = if x[0] == a {
+                0
+            } else if x[1] == a {
+                1
+            } else if x[2] == a {
+                2
+            } else {
+                continue;
+            };
+            let (v1, v2) = (x[NEXT[k]], x[PREV[k]]);
+            if self.side_of(pts, pa, pb, v1) < 0 && self.side_of(pts, pa, pb, v2) > 0 {
+                start = Some((v1, v2));
+                break;
+            }
+        }
+        let Some((mut u, mut w)) = start else {
+            return false;
+        };
+        // `u` right of the line and `w` left, `u → w` in the triangle on `a`'s side.
+        loop {
+            self.queue.push([u.min(w), u.max(w)]);
+            if self.queue.len() > 3 * self.tris.len() {
+                return false;
+            }
+            let Some((t2, j2)) = self.find(w, u) else {
+                return false;
+            };
+            // The triangle beyond (`w → u → y`): the segment ends at `y` or leaves by the one of
+            // `u → y`, `y → w` whose ends are on opposite sides (`b`, a point, is inside no triangle).
+            let y = self.tris[t2][PREV[j2]];
+            if y == b {
+                break;
+            }
+            match self.side_of(pts, pa, pb, y) {
+                s if s < 0 => u = y,
+                s if s > 0 => w = y,
+                // On the line, between the edge crossed and `b`: on the open segment.
+                _ => return false,
+            }
+        }
+        let (edge_at, n) = (&self.edge_at, self.n);
+        self.queue.sort_unstable_by_key(|&[u, w]| edge_at[u as usize * n + w as usize]);
         true
     }
 
@@ -626,6 +691,104 @@ mod tests {
             compared += 1;
         }
         assert!(compared > 2000, "compared {compared}");
+    }
+
+    /// [`Lawson::constrain`] as it was before the walk: every point's side of the cut computed, every
+    /// triangle's edges scanned for the crossing ones.
+    fn constrain_by_scan(l: &mut Lawson, pts: &[DVec2], a: u32, b: u32) -> bool {
+        if a == b || a as usize >= pts.len() || b as usize >= pts.len() {
+            return false;
+        }
+        if l.find(a, b).is_some() || l.find(b, a).is_some() {
+            l.fix(a, b);
+            return true;
+        }
+        let (pa, pb) = (pts[a as usize], pts[b as usize]);
+        l.side.clear();
+        l.side.extend(pts.iter().map(|&v| orient2d(pa, pb, v).as_i32()));
+        // A point on the open segment would split the cut: spade's case.
+        let between =
+            |v: DVec2| v.x >= pa.x.min(pb.x) && v.x <= pa.x.max(pb.x) && v.y >= pa.y.min(pb.y) && v.y <= pa.y.max(pb.y);
+        let on_cut = (0..pts.len()).any(|v| v as u32 != a && v as u32 != b && l.side[v] == 0 && between(pts[v]));
+        if on_cut {
+            return false;
+        }
+        // Ends strictly on either side of the cut's line (so neither is `a` or `b`, which lie on it),
+        // and `a`, `b` strictly on either side of the edge's: the first test, cheap, is made inline by
+        // the callers and rules out most edges.
+        let straddles = |side: &[i32], u: u32, w: u32| side[u as usize] * side[w as usize] < 0;
+        let crosses = |side: &[i32], u: u32, w: u32| {
+            straddles(side, u, w)
+                && orient2d(pts[u as usize], pts[w as usize], pa).as_i32()
+                    * orient2d(pts[u as usize], pts[w as usize], pb).as_i32()
+                    < 0
+        };
+        l.queue.clear();
+        l.head = 0;
+        for x in &l.tris {
+            for k in 0..3 {
+                let (u, w) = (x[k], x[NEXT[k]]);
+                // Each interior edge once (it is in two triangles, once each way); a hull edge cannot
+                // cross a segment between two points of the convex hull.
+                if u < w && straddles(&l.side, u, w) && crosses(&l.side, u, w) {
+                    l.queue.push([u, w]);
+                }
+            }
+        }
+        if l.queue.is_empty() || l.queue.iter().any(|&[u, w]| l.is_fixed(u, w)) {
+            // Crossing another cut (or a triangulation that cannot be): spade's case.
+            return false;
+        }
+        let budget = 64 + 8 * pts.len() * pts.len();
+        let mut steps = 0;
+        while let Some([u, w]) = l.pop() {
+            steps += 1;
+            if steps > budget {
+                return false;
+            }
+            let (Some((t1, j1)), Some((t2, j2))) = (l.find(u, w), l.find(w, u)) else {
+                return false;
+            };
+            let (x, y) = (l.tris[t1][PREV[j1]], l.tris[t2][PREV[j2]]);
+            if ccw(pts, u, y, x) && ccw(pts, y, w, x) {
+                l.set(t1, [u, y, x]);
+                l.set(t2, [y, w, x]);
+                if straddles(&l.side, x, y) && crosses(&l.side, x, y) {
+                    l.queue.push([x, y]);
+                }
+            } else {
+                l.queue.push([u, w]);
+            }
+        }
+        if l.find(a, b).is_none() && l.find(b, a).is_none() {
+            return false;
+        }
+        l.fix(a, b);
+        true
+    }
+
+    #[test]
+    fn walking_to_the_crossed_edges_flips_as_the_scan_did() {
+        // The same crossing edges in the same order give the same flips: the same triangles in the
+        // same slots, ties (grid cases) included, and the same refusals.
+        let mut seed = 0x5EED_0F_CAFE_F00Du64;
+        let (mut l, mut r) = (Lawson::default(), Lawson::default());
+        let (mut compared, mut refused) = (0, 0);
+        for i in 0..3000 {
+            let c = case(&mut seed, i % 2 == 0);
+            let built = l.build(&c.pts, c.on_edge, &c.cuts);
+            let want = r.constrained(&c.pts, c.on_edge, &[])
+                && c.cuts.iter().all(|&[a, b]| constrain_by_scan(&mut r, &c.pts, a, b))
+                && r.legalize(&c.pts);
+            assert_eq!(built, want, "case {i}");
+            if built {
+                assert_eq!(l.triangles(), r.triangles(), "case {i}");
+                compared += 1;
+            } else {
+                refused += 1;
+            }
+        }
+        assert!(compared > 2000 && refused > 50, "compared {compared}, refused {refused}");
     }
 
     #[test]
