@@ -68,8 +68,13 @@ const UNKNOWN: i32 = i32::MIN;
 /// The most points [`Lawson::build`] takes.
 const MAX_POINTS: usize = 256;
 
+/// Where directed edge `u → w` is in [`Lawson::edge_at`]. Every point index is below
+/// [`MAX_POINTS`] = 2⁸ ([`Lawson::build`] refuses more points), so its low byte is the index itself.
+fn slot(u: u32, w: u32) -> usize {
+    (u as u8 as usize) << 8 | w as u8 as usize
+}
+
 /// One worker's triangulation buffers, reused from one cut triangle to the next.
-#[derive(Default)]
 pub(super) struct Lawson {
     /// Triangles as indices into the points, counter-clockwise.
     tris: Vec<[u32; 3]>,
@@ -82,15 +87,37 @@ pub(super) struct Lawson {
     head: usize,
     /// Per point, the side of the cut being inserted it lies on, [`UNKNOWN`] until needed.
     side: Vec<i32>,
-    /// Directed edge `u → w` at `u · n + w` (`n` points): `4 t + j` for the triangle `t` that had it
-    /// at position `j` when last written. Never cleared: [`Lawson::find`] checks an entry against the
-    /// triangle, and every edge that exists was written when its triangle was.
-    edge_at: Vec<u32>,
-    /// The number of points of the current triangulation (the stride of `edge_at`).
+    /// Directed edge `u → w` at [`slot`]`(u, w)`: `4 t + j` for the triangle `t` that had it at
+    /// position `j` when last written. Never cleared: [`Lawson::find`] checks an entry against the
+    /// triangle, and every edge that exists was written when its triangle was. A fixed table of
+    /// [`MAX_POINTS`]² entries, so that a slot is in range by its type (no bounds check on the
+    /// triangulation's most frequent access); `u16` since `4 t + j < 4 · 2 · MAX_POINTS`.
+    edge_at: Box<[u16; MAX_POINTS * MAX_POINTS]>,
+    /// The number of points of the current triangulation.
     n: usize,
     /// Per point, the next point along the hull (the reference triangle's boundary, counter-clockwise),
     /// `u32::MAX` for a point inside: the hull edges are exactly these pairs.
     hull_next: Vec<u32>,
+}
+
+impl Default for Lawson {
+    fn default() -> Self {
+        // Built on the heap: 128 KiB would be a large stack frame.
+        let edge_at = vec![u16::MAX; MAX_POINTS * MAX_POINTS]
+            .into_boxed_slice()
+            .try_into()
+            .unwrap_or_else(|_| unreachable!("a boxed slice of MAX_POINTS² entries is a boxed array of them"));
+        Lawson {
+            tris: Vec::new(),
+            fixed: Vec::new(),
+            queue: Vec::new(),
+            head: 0,
+            side: Vec::new(),
+            edge_at,
+            n: 0,
+            hull_next: Vec::new(),
+        }
+    }
 }
 
 impl Lawson {
@@ -103,14 +130,12 @@ impl Lawson {
 
     /// Steps 1 and 2 of [`Lawson::build`]: the points inserted, the cuts made edges.
     fn constrained(&mut self, pts: &[DVec2], on_edge: [usize; 3], cuts: &[[u32; 2]]) -> bool {
-        // A cut triangle holds a handful of points; a huge one (n² entries of `edge_at`) goes to spade.
-        if pts.len() > MAX_POINTS {
+        // A cut triangle holds a handful of points; a huge one (more than `edge_at` indexes) goes to
+        // spade. Fewer than three is no triangle.
+        if pts.len() > MAX_POINTS || pts.len() < 3 {
             return false;
         }
         self.n = pts.len();
-        if self.edge_at.len() < self.n * self.n {
-            self.edge_at.resize(self.n * self.n, u32::MAX);
-        }
         self.tris.clear();
         self.fixed.clear();
         self.push([0, 1, 2]);
@@ -169,9 +194,10 @@ impl Lawson {
         self.find(u, w)
     }
 
-    /// The triangle holding directed edge `u → w`, and the position of `u` in it.
+    /// The triangle holding directed edge `u → w`, and the position of `u` in it (checked against
+    /// the triangle, so a stale entry, or an index past [`MAX_POINTS`] that [`slot`] wraps, finds none).
     fn find(&self, u: u32, w: u32) -> Option<(usize, usize)> {
-        let e = *self.edge_at.get(u as usize * self.n + w as usize)? as usize;
+        let e = self.edge_at[slot(u, w)] as usize;
         let (t, j) = (e >> 2, e & 3);
         let x = self.tris.get(t)?;
         (j < 3 && x[j] == u && x[NEXT[j]] == w).then_some((t, j))
@@ -181,10 +207,11 @@ impl Lawson {
     fn set(&mut self, t: usize, x: [u32; 3]) {
         self.tris[t] = x;
         for j in 0..3 {
-            self.edge_at[x[j] as usize * self.n + x[NEXT[j]] as usize] = (4 * t + j) as u32;
+            self.edge_at[slot(x[j], x[NEXT[j]])] = (4 * t + j) as u16;
         }
     }
 
+    #[inline]
     fn push(&mut self, x: [u32; 3]) {
         self.tris.push(x);
         self.set(self.tris.len() - 1, x);
@@ -388,8 +415,8 @@ impl Lawson {
                 _ => return false,
             }
         }
-        let (edge_at, n) = (&self.edge_at, self.n);
-        self.queue.sort_unstable_by_key(|&[u, w]| edge_at[u as usize * n + w as usize]);
+        let edge_at = &self.edge_at;
+        self.queue.sort_unstable_by_key(|&[u, w]| edge_at[slot(u, w)]);
         true
     }
 
