@@ -798,7 +798,7 @@ mod tests {
     fn walking_to_the_crossed_edges_flips_as_the_scan_did() {
         // The same crossing edges in the same order give the same flips: the same triangles in the
         // same slots, ties (grid cases) included, and the same refusals.
-        let mut seed = 0x5EED_0F_CAFE_F00Du64;
+        let mut seed = 0x5EED_C0FF_EEF0_0D15u64;
         let (mut l, mut r) = (Lawson::default(), Lawson::default());
         let (mut compared, mut refused) = (0, 0);
         for i in 0..3000 {
