@@ -148,23 +148,41 @@ fn settle_soft(
     settle_open(sub, tables, labels, soft, open)
 }
 
+/// What one face adds to an edge's count for each operation (union, intersection, difference), by the
+/// face's side and label (`Label as usize`), when it runs the edge from its lower vertex (the opposite
+/// when it runs it the other way): +1 kept as it is, −1 kept flipped, 0 dropped ([`keep`]). Made once
+/// per settling, so [`closes`] adds three numbers per face instead of deciding three `keep`s.
+type Nets = [[[i32; 3]; 4]; 2];
+
+/// The [`Nets`] table.
+fn nets() -> Nets {
+    use Label::*;
+    let mut t = [[[0; 3]; 4]; 2];
+    for (s, side) in t.iter_mut().enumerate() {
+        for l in [Inside, Outside, CoplanarSame, CoplanarOpposite] {
+            for (n, op) in side[l as usize].iter_mut().zip([Op::Union, Op::Intersection, Op::Difference]) {
+                *n = keep(op, s, l).map_or(0, |flip| if flip { -1 } else { 1 });
+            }
+        }
+    }
+    t
+}
+
 /// Whether edge `e` (lower vertex first) closes under `labels` for every operation: as many kept faces
-/// run it one way as the other ([`settle_soft`]).
-fn closes(sub: &Subdivision, tables: [&EdgeTable; 2], labels: &[Vec<Label>; 2], e: (u32, u32)) -> bool {
-    let key = |u: u32, w: u32| (u.min(w), u.max(w));
+/// run it one way as the other ([`settle_soft`]; `nets`: [`nets`]).
+fn closes(sub: &Subdivision, tables: [&EdgeTable; 2], labels: &[Vec<Label>; 2], nets: &Nets, e: (u32, u32)) -> bool {
     let mut net = [0i32; 3];
     // The faces on the edge, looked up in both sides' tables (plain loops: this runs for most edges of
-    // the soft patches, tens of thousands of times).
+    // the soft patches, tens of thousands of times). A half-edge carries its place `k` in its face, so
+    // only the face's direction along it is read from the face.
     for (s, (table, labels)) in tables.iter().zip(labels).enumerate() {
         for x in table.faces(e.0, e.1) {
             let i = (x >> HALF_FLAGS) as usize;
-            let v = sub.subs[s][i].v;
-            let k = (0..3).find(|&k| key(v[k], v[(k + 1) % 3]) == e).unwrap_or(0);
-            let forward = v[k] < v[(k + 1) % 3];
-            for (n, op) in net.iter_mut().zip([Op::Union, Op::Intersection, Op::Difference]) {
-                if let Some(flip) = keep(op, s, labels[i]) {
-                    *n += if forward != flip { 1 } else { -1 };
-                }
+            let k = ((x >> 2) & 3) as usize;
+            let forward = sub.subs[s][i].v[k] == e.0;
+            let c = &nets[s][labels[i] as usize];
+            for (n, &c) in net.iter_mut().zip(c) {
+                *n += if forward { c } else { -c };
             }
         }
     }
@@ -181,25 +199,14 @@ fn open_soft(
     soft: &[(usize, Vec<u32>, Option<BooleanError>)],
 ) -> Vec<usize> {
     let key = |u: u32, w: u32| (u.min(w), u.max(w));
+    let nets = nets();
     // An edge whose only two faces are of one side and one label, running it opposite ways, closes for
     // every operation (the faces are kept or dropped together, flipped alike). That is every edge inside
-    // a patch; the rest (cut edges, mostly) are tested in full, so without an open patch settling costs
-    // a look-up or two per edge.
-    let inner = |s: usize, u: u32, w: u32| {
-        let (lo, hi) = key(u, w);
-        let mut f = tables[s].faces(lo, hi).map(|x| (x >> HALF_FLAGS) as usize);
-        let (Some(x), Some(y), None) = (f.next(), f.next(), f.next()) else {
-            return false;
-        };
-        let runs = |i: usize| {
-            let v = sub.subs[s][i].v;
-            (0..3).any(|k| v[k] == u && v[(k + 1) % 3] == w)
-        };
-        labels[s][x] == labels[s][y] && runs(x) != runs(y) && tables[1 - s].faces(lo, hi).next().is_none()
-    };
-    // `inner` for edge `k` of sub-triangle `i` when it joins `i` to `j` in a patch ([`patches`]): the
-    // edge's only two faces in its side's table are then known, `i` runs it from `v[k]` to `v[k + 1]`,
-    // and only `j`'s direction and the other side's table are left to look at.
+    // a patch: when edge `k` of sub-triangle `i` joins `i` to `j` ([`patches`]), the edge's only two
+    // faces in its side's table are known, `i` runs it from `v[k]` to `v[k + 1]`, and only `j`'s
+    // direction and the other side's table are left to look at. The rest (cut edges, mostly) are
+    // tested in full by `closes` (which finds such an edge closed too), so without an open patch
+    // settling costs a look-up or two per edge.
     let joined = |s: usize, i: usize, j: usize, u: u32, w: u32| {
         let v = sub.subs[s][j].v;
         let j_runs = (0..3).any(|k| v[k] == u && v[(k + 1) % 3] == w);
@@ -217,14 +224,12 @@ fn open_soft(
             (0..3).any(|k| {
                 let (u, w) = (v[k], v[(k + 1) % 3]);
                 let j = across[s][3 * i as usize + k];
-                let inside = if j == NO_SUB {
-                    inner(s, u, w)
-                } else if j < i {
-                    return false;
+                if j == NO_SUB {
+                    !closes(sub, tables, labels, &nets, key(u, w))
                 } else {
-                    joined(s, i as usize, j as usize, u, w)
-                };
-                !inside && !closes(sub, tables, labels, key(u, w))
+                    // `joined` implies `closes`: it is only the cheaper test.
+                    j >= i && !joined(s, i as usize, j as usize, u, w) && !closes(sub, tables, labels, &nets, key(u, w))
+                }
             })
         })
     };
@@ -245,7 +250,8 @@ fn settle_open(
     }
     let first_error = || soft.iter().find_map(|x| x.2.clone());
     let key = |u: u32, w: u32| (u.min(w), u.max(w));
-    let closes = |labels: &[Vec<Label>; 2], e: (u32, u32)| closes(sub, tables, labels, e);
+    let nets = nets();
+    let closes = |labels: &[Vec<Label>; 2], e: (u32, u32)| closes(sub, tables, labels, &nets, e);
     let edges_of = |v: [u32; 3]| (0..3).map(move |k| key(v[k], v[(k + 1) % 3]));
     let open_edges: Vec<Vec<(u32, u32)>> = open
         .par_iter()
