@@ -470,12 +470,19 @@ const HALF_CUT: u32 = 1;
 const HALF_TWIN: u32 = 2;
 
 /// The half-edges of one side's sub-triangles bucketed by their lower vertex (a counting pass: buckets
-/// hold a vertex's few edges), each as (higher vertex, sub-triangle · 16 + k · 4 + twin bit · 2 + cut
-/// bit), each bucket sorted: an edge's half-edges are adjacent, in order of sub-triangle.
+/// hold a vertex's few edges), each as higher vertex · 2³² + (sub-triangle · 16 + k · 4 + twin bit · 2 +
+/// cut bit), each bucket sorted: an edge's half-edges are adjacent, in order of sub-triangle. (One u64
+/// rather than a pair: the sorts compare one number, in the pair's lexicographic order.)
 pub(crate) struct EdgeTable {
     /// `half[start[v]..start[v + 1]]` are the half-edges whose lower vertex is `v`.
     start: Vec<u32>,
-    half: Vec<(u32, u32)>,
+    half: Vec<u64>,
+}
+
+/// The higher vertex of a half-edge of an [`EdgeTable`].
+#[inline]
+fn half_hi(h: u64) -> u32 {
+    (h >> 32) as u32
 }
 
 impl EdgeTable {
@@ -495,7 +502,7 @@ impl EdgeTable {
             total += *c;
             *c = total;
         }
-        let mut half: Vec<(u32, u32)> = vec![(0, 0); 3 * subs.len()];
+        let mut half: Vec<u64> = vec![0; 3 * subs.len()];
         // Walked down, so each bucket starts in the order of sub-triangle and edge (the sort then has
         // the least to move).
         for (i, s) in subs.iter().enumerate().rev() {
@@ -505,7 +512,8 @@ impl EdgeTable {
                 let cut = if s.cut & (1 << k) != 0 { HALF_CUT } else { 0 };
                 let at = &mut start[lo as usize];
                 *at -= 1;
-                half[*at as usize] = (hi, (i as u32) << HALF_FLAGS | (k as u32) << 2 | twin | cut);
+                let face = (i as u32) << HALF_FLAGS | (k as u32) << 2 | twin | cut;
+                half[*at as usize] = (hi as u64) << 32 | face as u64;
             }
         }
         // Sorted: an edge's half-edges then lie together. Many edges at one vertex (the centre of a cap
@@ -530,7 +538,8 @@ impl EdgeTable {
     }
 
     /// The half-edges of vertex `lo`'s bucket.
-    fn bucket(&self, lo: u32) -> &[(u32, u32)] {
+    #[inline]
+    fn bucket(&self, lo: u32) -> &[u64] {
         match (self.start.get(lo as usize), self.start.get(lo as usize + 1)) {
             (Some(&a), Some(&b)) => &self.half[a as usize..b as usize],
             _ => &[],
@@ -538,13 +547,14 @@ impl EdgeTable {
     }
 
     /// Sub-triangle · 16 + flags ([`HALF_FLAGS`]) of every half-edge on edge `lo`–`hi` (`lo < hi`).
+    #[inline]
     fn faces(&self, lo: u32, hi: u32) -> impl Iterator<Item = u32> + '_ {
         let mut b = self.bucket(lo);
         if b.len() > CROWD {
-            b = &b[b.partition_point(|h| h.0 < hi)..];
-            b = &b[..b.partition_point(|h| h.0 == hi)];
+            b = &b[b.partition_point(|&h| half_hi(h) < hi)..];
+            b = &b[..b.partition_point(|&h| half_hi(h) == hi)];
         }
-        b.iter().filter(move |h| h.0 == hi).map(|h| h.1)
+        b.iter().filter(move |&&h| half_hi(h) == hi).map(|&h| h as u32)
     }
 }
 
@@ -566,8 +576,9 @@ fn patches(subs: &[Sub], edges: &EdgeTable) -> (Vec<u32>, Vec<u32>) {
     let mut across = vec![NO_SUB; 3 * subs.len()];
     for w in edges.start.windows(2) {
         // Sorted buckets: an edge's half-edges are one run.
-        for g in edges.half[w[0] as usize..w[1] as usize].chunk_by(|a, b| a.0 == b.0) {
-            if let [(_, x), (_, y)] = *g {
+        for g in edges.half[w[0] as usize..w[1] as usize].chunk_by(|&a, &b| half_hi(a) == half_hi(b)) {
+            if let [x, y] = *g {
+                let (x, y) = (x as u32, y as u32);
                 if joins(x, y) {
                     across[slot(x)] = y >> HALF_FLAGS;
                     across[slot(y)] = x >> HALF_FLAGS;
