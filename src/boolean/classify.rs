@@ -88,8 +88,8 @@ struct SideLabels {
 /// One label per sub-triangle of side `side`, tested against the other operand `other`.
 fn label(sub: &Subdivision, side: usize, other: &Solid) -> SideLabels {
     let subs = &sub.subs[side];
-    let edges = EdgeTable::new(subs, sub.positions.len());
-    let (patch_of, across) = patches(subs, &edges);
+    let (edges, across) = EdgeTable::new(subs, sub.positions.len());
+    let patch_of = patches(&across);
     // Sub-triangles grouped by patch by counting (a patch's id is its smallest sub-triangle, so groups
     // come in order of their first sub-triangle, each listing its sub-triangles in order).
     let (start, order) = counting_sort(&patch_of);
@@ -486,8 +486,10 @@ fn half_hi(h: u64) -> u32 {
 }
 
 impl EdgeTable {
-    /// The table of `subs`, whose vertex ids are below `nv`.
-    fn new(subs: &[Sub], nv: usize) -> EdgeTable {
+    /// The table of `subs`, whose vertex ids are below `nv`, and the neighbour across each edge (see
+    /// [`patches`]), found bucket by bucket right after each is sorted (one pass over the buckets, each
+    /// still at hand).
+    fn new(subs: &[Sub], nv: usize) -> (EdgeTable, Vec<u32>) {
         let edge = |s: &Sub, k: usize| (s.v[k].min(s.v[(k + 1) % 3]), s.v[k].max(s.v[(k + 1) % 3]));
         // Counted into each bucket's own slot and summed into its end; then filled from the back, the
         // end moving down to the bucket's start (no second array of cursors).
@@ -516,25 +518,47 @@ impl EdgeTable {
                 half[*at as usize] = (hi as u64) << 32 | face as u64;
             }
         }
+        // An edge joins its two sub-triangles when it has exactly two half-edges, neither a cut, and
+        // both sub-triangles are twins of one relation or neither is (twins, see
+        // `retriangulate::mark_twins`, are on both surfaces whatever their neighbours are: a patch stops
+        // where twins begin; without the twin flag on either half-edge both relations are 0).
+        let twin = |x: u32| subs[(x >> HALF_FLAGS) as usize].twin;
+        let joins = |x: u32, y: u32| (x | y) & HALF_CUT == 0 && ((x | y) & HALF_TWIN == 0 || twin(x) == twin(y));
+        let slot = |x: u32| 3 * (x >> HALF_FLAGS) as usize + ((x >> 2) & 3) as usize;
+        let mut across = vec![NO_SUB; 3 * subs.len()];
         // Sorted: an edge's half-edges then lie together. Many edges at one vertex (the centre of a cap
         // fan) are found by binary search; the usual few (about six) are sorted by insertion.
         for w in start.windows(2) {
+            if w[1] - w[0] < 2 {
+                // Nothing to sort, nor a pair to join.
+                continue;
+            }
             let bucket = &mut half[w[0] as usize..w[1] as usize];
             if bucket.len() > CROWD {
                 bucket.sort_unstable();
-                continue;
-            }
-            for i in 1..bucket.len() {
-                let h = bucket[i];
-                let mut j = i;
-                while j > 0 && bucket[j - 1] > h {
-                    bucket[j] = bucket[j - 1];
-                    j -= 1;
+            } else {
+                for i in 1..bucket.len() {
+                    let h = bucket[i];
+                    let mut j = i;
+                    while j > 0 && bucket[j - 1] > h {
+                        bucket[j] = bucket[j - 1];
+                        j -= 1;
+                    }
+                    bucket[j] = h;
                 }
-                bucket[j] = h;
+            }
+            // An edge's half-edges are one run of the sorted bucket.
+            for g in bucket.chunk_by(|&a, &b| half_hi(a) == half_hi(b)) {
+                if let [x, y] = *g {
+                    let (x, y) = (x as u32, y as u32);
+                    if joins(x, y) {
+                        across[slot(x)] = y >> HALF_FLAGS;
+                        across[slot(y)] = x >> HALF_FLAGS;
+                    }
+                }
             }
         }
-        EdgeTable { start, half }
+        (EdgeTable { start, half }, across)
     }
 
     /// The half-edges of vertex `lo`'s bucket.
@@ -558,37 +582,19 @@ impl EdgeTable {
     }
 }
 
-/// Patch id (its smallest sub-triangle) for every sub-triangle (`edges`: their table), and the
-/// neighbour across each edge (slot `3 · i + k` for edge `k` of sub-triangle `i`; [`NO_SUB`] where the
-/// edge joins none). An edge joins its two sub-triangles when it has exactly two half-edges, neither a
-/// cut.
+/// Patch id (its smallest sub-triangle) for every sub-triangle, from `across`, the neighbour across
+/// each edge (slot `3 · i + k` for edge `k` of sub-triangle `i`; [`NO_SUB`] where the edge joins none:
+/// [`EdgeTable::new`]). An edge joins its two sub-triangles when it has exactly two half-edges, neither
+/// a cut.
 ///
-/// Each sub-triangle's neighbours across its joining edges are listed first (three slots); then
-/// patches are filled one at a time from their first sub-triangle in index order, which is thus the
+/// Patches are filled one at a time from their first sub-triangle in index order, which is thus the
 /// smallest (the ids are those of a union–find whose smaller root wins, at a few steps per
 /// sub-triangle).
-fn patches(subs: &[Sub], edges: &EdgeTable) -> (Vec<u32>, Vec<u32>) {
-    // Twins (see `retriangulate::mark_twins`) are on both surfaces whatever their neighbours are:
-    // a patch stops where twins begin. Without the twin flag on either half-edge both relations are 0.
-    let twin = |x: u32| subs[(x >> HALF_FLAGS) as usize].twin;
-    let joins = |x: u32, y: u32| (x | y) & HALF_CUT == 0 && ((x | y) & HALF_TWIN == 0 || twin(x) == twin(y));
-    let slot = |x: u32| 3 * (x >> HALF_FLAGS) as usize + ((x >> 2) & 3) as usize;
-    let mut across = vec![NO_SUB; 3 * subs.len()];
-    for w in edges.start.windows(2) {
-        // Sorted buckets: an edge's half-edges are one run.
-        for g in edges.half[w[0] as usize..w[1] as usize].chunk_by(|&a, &b| half_hi(a) == half_hi(b)) {
-            if let [x, y] = *g {
-                let (x, y) = (x as u32, y as u32);
-                if joins(x, y) {
-                    across[slot(x)] = y >> HALF_FLAGS;
-                    across[slot(y)] = x >> HALF_FLAGS;
-                }
-            }
-        }
-    }
-    let mut patch = vec![NO_SUB; subs.len()];
+fn patches(across: &[u32]) -> Vec<u32> {
+    let n = across.len() / 3;
+    let mut patch = vec![NO_SUB; n];
     let mut stack: Vec<u32> = Vec::new();
-    for i in 0..subs.len() as u32 {
+    for i in 0..n as u32 {
         if patch[i as usize] != NO_SUB {
             continue;
         }
@@ -604,7 +610,7 @@ fn patches(subs: &[Sub], edges: &EdgeTable) -> (Vec<u32>, Vec<u32>) {
             }
         }
     }
-    (patch, across)
+    patch
 }
 
 /// The sub-triangles grouped by patch (`patch_of`: each one's patch id, itself a sub-triangle index):
@@ -803,8 +809,9 @@ mod tests {
             on_both: vec![false; m.positions.len()],
             subs: [m.triangles.iter().enumerate().map(|(i, &v)| sub(v, cut(i))).collect(), Vec::new()],
         };
-        let tables = sub.subs.each_ref().map(|s| EdgeTable::new(s, sub.positions.len()));
-        let (patch_of, across) = patches(&sub.subs[0], &tables[0]);
+        let [(t0, across), (t1, _)] = sub.subs.each_ref().map(|s| EdgeTable::new(s, sub.positions.len()));
+        let tables = [t0, t1];
+        let patch_of = patches(&across);
         let rest: Vec<u32> = (1..n as u32).filter(|&i| i != next).collect();
         assert!(rest.iter().all(|&i| patch_of[i as usize] == rest[0]) && patch_of[next as usize] == next);
         let error = || BooleanError::Internal("no test point decided".into());
@@ -848,7 +855,8 @@ mod tests {
     fn patches_stop_at_cut_edges_only() {
         // A strip of four triangles 0-1-2-3 along edges (1,2), (2,3), (3,4); the middle edge is cut.
         let subs = [sub([0, 1, 2], 0), sub([2, 1, 3], 0b100), sub([2, 3, 4], 0b001), sub([4, 3, 5], 0)];
-        let (p, across) = patches(&subs, &EdgeTable::new(&subs, 6));
+        let (_, across) = EdgeTable::new(&subs, 6);
+        let p = patches(&across);
         // Sub-triangle 1's edge 0 (2–1) joins sub-triangle 0; its edge 1 (1–3) has one face, edge 2 is the cut.
         assert_eq!(across[3..6], [0, NO_SUB, NO_SUB]);
         assert_eq!(p[0], p[1]);
