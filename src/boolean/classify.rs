@@ -88,8 +88,8 @@ struct SideLabels {
 /// One label per sub-triangle of side `side`, tested against the other operand `other`.
 fn label(sub: &Subdivision, side: usize, other: &Solid) -> SideLabels {
     let subs = &sub.subs[side];
-    let edges = EdgeTable::new(subs, sub.positions.len());
-    let (patch_of, across) = patches(subs, &edges);
+    let (edges, across) = EdgeTable::new(subs, sub.positions.len());
+    let patch_of = patches(&across);
     // Sub-triangles grouped by patch by counting (a patch's id is its smallest sub-triangle, so groups
     // come in order of their first sub-triangle, each listing its sub-triangles in order).
     let (start, order) = counting_sort(&patch_of);
@@ -148,23 +148,41 @@ fn settle_soft(
     settle_open(sub, tables, labels, soft, open)
 }
 
+/// What one face adds to an edge's count for each operation (union, intersection, difference), by the
+/// face's side and label (`Label as usize`), when it runs the edge from its lower vertex (the opposite
+/// when it runs it the other way): +1 kept as it is, −1 kept flipped, 0 dropped ([`keep`]). Made once
+/// per settling, so [`closes`] adds three numbers per face instead of deciding three `keep`s.
+type Nets = [[[i32; 3]; 4]; 2];
+
+/// The [`Nets`] table.
+fn nets() -> Nets {
+    use Label::*;
+    let mut t = [[[0; 3]; 4]; 2];
+    for (s, side) in t.iter_mut().enumerate() {
+        for l in [Inside, Outside, CoplanarSame, CoplanarOpposite] {
+            for (n, op) in side[l as usize].iter_mut().zip([Op::Union, Op::Intersection, Op::Difference]) {
+                *n = keep(op, s, l).map_or(0, |flip| if flip { -1 } else { 1 });
+            }
+        }
+    }
+    t
+}
+
 /// Whether edge `e` (lower vertex first) closes under `labels` for every operation: as many kept faces
-/// run it one way as the other ([`settle_soft`]).
-fn closes(sub: &Subdivision, tables: [&EdgeTable; 2], labels: &[Vec<Label>; 2], e: (u32, u32)) -> bool {
-    let key = |u: u32, w: u32| (u.min(w), u.max(w));
+/// run it one way as the other ([`settle_soft`]; `nets`: [`nets`]).
+fn closes(sub: &Subdivision, tables: [&EdgeTable; 2], labels: &[Vec<Label>; 2], nets: &Nets, e: (u32, u32)) -> bool {
     let mut net = [0i32; 3];
     // The faces on the edge, looked up in both sides' tables (plain loops: this runs for most edges of
-    // the soft patches, tens of thousands of times).
+    // the soft patches, tens of thousands of times). A half-edge carries its place `k` in its face, so
+    // only the face's direction along it is read from the face.
     for (s, (table, labels)) in tables.iter().zip(labels).enumerate() {
         for x in table.faces(e.0, e.1) {
             let i = (x >> HALF_FLAGS) as usize;
-            let v = sub.subs[s][i].v;
-            let k = (0..3).find(|&k| key(v[k], v[(k + 1) % 3]) == e).unwrap_or(0);
-            let forward = v[k] < v[(k + 1) % 3];
-            for (n, op) in net.iter_mut().zip([Op::Union, Op::Intersection, Op::Difference]) {
-                if let Some(flip) = keep(op, s, labels[i]) {
-                    *n += if forward != flip { 1 } else { -1 };
-                }
+            let k = ((x >> 2) & 3) as usize;
+            let forward = sub.subs[s][i].v[k] == e.0;
+            let c = &nets[s][labels[i] as usize];
+            for (n, &c) in net.iter_mut().zip(c) {
+                *n += if forward { c } else { -c };
             }
         }
     }
@@ -181,25 +199,14 @@ fn open_soft(
     soft: &[(usize, Vec<u32>, Option<BooleanError>)],
 ) -> Vec<usize> {
     let key = |u: u32, w: u32| (u.min(w), u.max(w));
+    let nets = nets();
     // An edge whose only two faces are of one side and one label, running it opposite ways, closes for
     // every operation (the faces are kept or dropped together, flipped alike). That is every edge inside
-    // a patch; the rest (cut edges, mostly) are tested in full, so without an open patch settling costs
-    // a look-up or two per edge.
-    let inner = |s: usize, u: u32, w: u32| {
-        let (lo, hi) = key(u, w);
-        let mut f = tables[s].faces(lo, hi).map(|x| (x >> HALF_FLAGS) as usize);
-        let (Some(x), Some(y), None) = (f.next(), f.next(), f.next()) else {
-            return false;
-        };
-        let runs = |i: usize| {
-            let v = sub.subs[s][i].v;
-            (0..3).any(|k| v[k] == u && v[(k + 1) % 3] == w)
-        };
-        labels[s][x] == labels[s][y] && runs(x) != runs(y) && tables[1 - s].faces(lo, hi).next().is_none()
-    };
-    // `inner` for edge `k` of sub-triangle `i` when it joins `i` to `j` in a patch ([`patches`]): the
-    // edge's only two faces in its side's table are then known, `i` runs it from `v[k]` to `v[k + 1]`,
-    // and only `j`'s direction and the other side's table are left to look at.
+    // a patch: when edge `k` of sub-triangle `i` joins `i` to `j` ([`patches`]), the edge's only two
+    // faces in its side's table are known, `i` runs it from `v[k]` to `v[k + 1]`, and only `j`'s
+    // direction and the other side's table are left to look at. The rest (cut edges, mostly) are
+    // tested in full by `closes` (which finds such an edge closed too), so without an open patch
+    // settling costs a look-up or two per edge.
     let joined = |s: usize, i: usize, j: usize, u: u32, w: u32| {
         let v = sub.subs[s][j].v;
         let j_runs = (0..3).any(|k| v[k] == u && v[(k + 1) % 3] == w);
@@ -217,14 +224,12 @@ fn open_soft(
             (0..3).any(|k| {
                 let (u, w) = (v[k], v[(k + 1) % 3]);
                 let j = across[s][3 * i as usize + k];
-                let inside = if j == NO_SUB {
-                    inner(s, u, w)
-                } else if j < i {
-                    return false;
+                if j == NO_SUB {
+                    !closes(sub, tables, labels, &nets, key(u, w))
                 } else {
-                    joined(s, i as usize, j as usize, u, w)
-                };
-                !inside && !closes(sub, tables, labels, key(u, w))
+                    // `joined` implies `closes`: it is only the cheaper test.
+                    j >= i && !joined(s, i as usize, j as usize, u, w) && !closes(sub, tables, labels, &nets, key(u, w))
+                }
             })
         })
     };
@@ -245,7 +250,8 @@ fn settle_open(
     }
     let first_error = || soft.iter().find_map(|x| x.2.clone());
     let key = |u: u32, w: u32| (u.min(w), u.max(w));
-    let closes = |labels: &[Vec<Label>; 2], e: (u32, u32)| closes(sub, tables, labels, e);
+    let nets = nets();
+    let closes = |labels: &[Vec<Label>; 2], e: (u32, u32)| closes(sub, tables, labels, &nets, e);
     let edges_of = |v: [u32; 3]| (0..3).map(move |k| key(v[k], v[(k + 1) % 3]));
     let open_edges: Vec<Vec<(u32, u32)>> = open
         .par_iter()
@@ -464,17 +470,26 @@ const HALF_CUT: u32 = 1;
 const HALF_TWIN: u32 = 2;
 
 /// The half-edges of one side's sub-triangles bucketed by their lower vertex (a counting pass: buckets
-/// hold a vertex's few edges), each as (higher vertex, sub-triangle · 16 + k · 4 + twin bit · 2 + cut
-/// bit), each bucket sorted: an edge's half-edges are adjacent, in order of sub-triangle.
+/// hold a vertex's few edges), each as higher vertex · 2³² + (sub-triangle · 16 + k · 4 + twin bit · 2 +
+/// cut bit), each bucket sorted: an edge's half-edges are adjacent, in order of sub-triangle. (One u64
+/// rather than a pair: the sorts compare one number, in the pair's lexicographic order.)
 pub(crate) struct EdgeTable {
     /// `half[start[v]..start[v + 1]]` are the half-edges whose lower vertex is `v`.
     start: Vec<u32>,
-    half: Vec<(u32, u32)>,
+    half: Vec<u64>,
+}
+
+/// The higher vertex of a half-edge of an [`EdgeTable`].
+#[inline]
+fn half_hi(h: u64) -> u32 {
+    (h >> 32) as u32
 }
 
 impl EdgeTable {
-    /// The table of `subs`, whose vertex ids are below `nv`.
-    fn new(subs: &[Sub], nv: usize) -> EdgeTable {
+    /// The table of `subs`, whose vertex ids are below `nv`, and the neighbour across each edge (see
+    /// [`patches`]), found bucket by bucket right after each is sorted (one pass over the buckets, each
+    /// still at hand).
+    fn new(subs: &[Sub], nv: usize) -> (EdgeTable, Vec<u32>) {
         let edge = |s: &Sub, k: usize| (s.v[k].min(s.v[(k + 1) % 3]), s.v[k].max(s.v[(k + 1) % 3]));
         // Counted into each bucket's own slot and summed into its end; then filled from the back, the
         // end moving down to the bucket's start (no second array of cursors).
@@ -489,7 +504,7 @@ impl EdgeTable {
             total += *c;
             *c = total;
         }
-        let mut half: Vec<(u32, u32)> = vec![(0, 0); 3 * subs.len()];
+        let mut half: Vec<u64> = vec![0; 3 * subs.len()];
         // Walked down, so each bucket starts in the order of sub-triangle and edge (the sort then has
         // the least to move).
         for (i, s) in subs.iter().enumerate().rev() {
@@ -499,32 +514,56 @@ impl EdgeTable {
                 let cut = if s.cut & (1 << k) != 0 { HALF_CUT } else { 0 };
                 let at = &mut start[lo as usize];
                 *at -= 1;
-                half[*at as usize] = (hi, (i as u32) << HALF_FLAGS | (k as u32) << 2 | twin | cut);
+                let face = (i as u32) << HALF_FLAGS | (k as u32) << 2 | twin | cut;
+                half[*at as usize] = (hi as u64) << 32 | face as u64;
             }
         }
+        // An edge joins its two sub-triangles when it has exactly two half-edges, neither a cut, and
+        // both sub-triangles are twins of one relation or neither is (twins, see
+        // `retriangulate::mark_twins`, are on both surfaces whatever their neighbours are: a patch stops
+        // where twins begin; without the twin flag on either half-edge both relations are 0).
+        let twin = |x: u32| subs[(x >> HALF_FLAGS) as usize].twin;
+        let joins = |x: u32, y: u32| (x | y) & HALF_CUT == 0 && ((x | y) & HALF_TWIN == 0 || twin(x) == twin(y));
+        let slot = |x: u32| 3 * (x >> HALF_FLAGS) as usize + ((x >> 2) & 3) as usize;
+        let mut across = vec![NO_SUB; 3 * subs.len()];
         // Sorted: an edge's half-edges then lie together. Many edges at one vertex (the centre of a cap
         // fan) are found by binary search; the usual few (about six) are sorted by insertion.
         for w in start.windows(2) {
+            if w[1] - w[0] < 2 {
+                // Nothing to sort, nor a pair to join.
+                continue;
+            }
             let bucket = &mut half[w[0] as usize..w[1] as usize];
             if bucket.len() > CROWD {
                 bucket.sort_unstable();
-                continue;
-            }
-            for i in 1..bucket.len() {
-                let h = bucket[i];
-                let mut j = i;
-                while j > 0 && bucket[j - 1] > h {
-                    bucket[j] = bucket[j - 1];
-                    j -= 1;
+            } else {
+                for i in 1..bucket.len() {
+                    let h = bucket[i];
+                    let mut j = i;
+                    while j > 0 && bucket[j - 1] > h {
+                        bucket[j] = bucket[j - 1];
+                        j -= 1;
+                    }
+                    bucket[j] = h;
                 }
-                bucket[j] = h;
+            }
+            // An edge's half-edges are one run of the sorted bucket.
+            for g in bucket.chunk_by(|&a, &b| half_hi(a) == half_hi(b)) {
+                if let [x, y] = *g {
+                    let (x, y) = (x as u32, y as u32);
+                    if joins(x, y) {
+                        across[slot(x)] = y >> HALF_FLAGS;
+                        across[slot(y)] = x >> HALF_FLAGS;
+                    }
+                }
             }
         }
-        EdgeTable { start, half }
+        (EdgeTable { start, half }, across)
     }
 
     /// The half-edges of vertex `lo`'s bucket.
-    fn bucket(&self, lo: u32) -> &[(u32, u32)] {
+    #[inline]
+    fn bucket(&self, lo: u32) -> &[u64] {
         match (self.start.get(lo as usize), self.start.get(lo as usize + 1)) {
             (Some(&a), Some(&b)) => &self.half[a as usize..b as usize],
             _ => &[],
@@ -532,46 +571,30 @@ impl EdgeTable {
     }
 
     /// Sub-triangle · 16 + flags ([`HALF_FLAGS`]) of every half-edge on edge `lo`–`hi` (`lo < hi`).
+    #[inline]
     fn faces(&self, lo: u32, hi: u32) -> impl Iterator<Item = u32> + '_ {
         let mut b = self.bucket(lo);
         if b.len() > CROWD {
-            b = &b[b.partition_point(|h| h.0 < hi)..];
-            b = &b[..b.partition_point(|h| h.0 == hi)];
+            b = &b[b.partition_point(|&h| half_hi(h) < hi)..];
+            b = &b[..b.partition_point(|&h| half_hi(h) == hi)];
         }
-        b.iter().filter(move |h| h.0 == hi).map(|h| h.1)
+        b.iter().filter(move |&&h| half_hi(h) == hi).map(|&h| h as u32)
     }
 }
 
-/// Patch id (its smallest sub-triangle) for every sub-triangle (`edges`: their table), and the
-/// neighbour across each edge (slot `3 · i + k` for edge `k` of sub-triangle `i`; [`NO_SUB`] where the
-/// edge joins none). An edge joins its two sub-triangles when it has exactly two half-edges, neither a
-/// cut.
+/// Patch id (its smallest sub-triangle) for every sub-triangle, from `across`, the neighbour across
+/// each edge (slot `3 · i + k` for edge `k` of sub-triangle `i`; [`NO_SUB`] where the edge joins none:
+/// [`EdgeTable::new`]). An edge joins its two sub-triangles when it has exactly two half-edges, neither
+/// a cut.
 ///
-/// Each sub-triangle's neighbours across its joining edges are listed first (three slots); then
-/// patches are filled one at a time from their first sub-triangle in index order, which is thus the
+/// Patches are filled one at a time from their first sub-triangle in index order, which is thus the
 /// smallest (the ids are those of a union–find whose smaller root wins, at a few steps per
 /// sub-triangle).
-fn patches(subs: &[Sub], edges: &EdgeTable) -> (Vec<u32>, Vec<u32>) {
-    // Twins (see `retriangulate::mark_twins`) are on both surfaces whatever their neighbours are:
-    // a patch stops where twins begin. Without the twin flag on either half-edge both relations are 0.
-    let twin = |x: u32| subs[(x >> HALF_FLAGS) as usize].twin;
-    let joins = |x: u32, y: u32| (x | y) & HALF_CUT == 0 && ((x | y) & HALF_TWIN == 0 || twin(x) == twin(y));
-    let slot = |x: u32| 3 * (x >> HALF_FLAGS) as usize + ((x >> 2) & 3) as usize;
-    let mut across = vec![NO_SUB; 3 * subs.len()];
-    for w in edges.start.windows(2) {
-        // Sorted buckets: an edge's half-edges are one run.
-        for g in edges.half[w[0] as usize..w[1] as usize].chunk_by(|a, b| a.0 == b.0) {
-            if let [(_, x), (_, y)] = *g {
-                if joins(x, y) {
-                    across[slot(x)] = y >> HALF_FLAGS;
-                    across[slot(y)] = x >> HALF_FLAGS;
-                }
-            }
-        }
-    }
-    let mut patch = vec![NO_SUB; subs.len()];
+fn patches(across: &[u32]) -> Vec<u32> {
+    let n = across.len() / 3;
+    let mut patch = vec![NO_SUB; n];
     let mut stack: Vec<u32> = Vec::new();
-    for i in 0..subs.len() as u32 {
+    for i in 0..n as u32 {
         if patch[i as usize] != NO_SUB {
             continue;
         }
@@ -587,7 +610,7 @@ fn patches(subs: &[Sub], edges: &EdgeTable) -> (Vec<u32>, Vec<u32>) {
             }
         }
     }
-    (patch, across)
+    patch
 }
 
 /// The sub-triangles grouped by patch (`patch_of`: each one's patch id, itself a sub-triangle index):
@@ -786,8 +809,9 @@ mod tests {
             on_both: vec![false; m.positions.len()],
             subs: [m.triangles.iter().enumerate().map(|(i, &v)| sub(v, cut(i))).collect(), Vec::new()],
         };
-        let tables = sub.subs.each_ref().map(|s| EdgeTable::new(s, sub.positions.len()));
-        let (patch_of, across) = patches(&sub.subs[0], &tables[0]);
+        let [(t0, across), (t1, _)] = sub.subs.each_ref().map(|s| EdgeTable::new(s, sub.positions.len()));
+        let tables = [t0, t1];
+        let patch_of = patches(&across);
         let rest: Vec<u32> = (1..n as u32).filter(|&i| i != next).collect();
         assert!(rest.iter().all(|&i| patch_of[i as usize] == rest[0]) && patch_of[next as usize] == next);
         let error = || BooleanError::Internal("no test point decided".into());
@@ -831,7 +855,8 @@ mod tests {
     fn patches_stop_at_cut_edges_only() {
         // A strip of four triangles 0-1-2-3 along edges (1,2), (2,3), (3,4); the middle edge is cut.
         let subs = [sub([0, 1, 2], 0), sub([2, 1, 3], 0b100), sub([2, 3, 4], 0b001), sub([4, 3, 5], 0)];
-        let (p, across) = patches(&subs, &EdgeTable::new(&subs, 6));
+        let (_, across) = EdgeTable::new(&subs, 6);
+        let p = patches(&across);
         // Sub-triangle 1's edge 0 (2–1) joins sub-triangle 0; its edge 1 (1–3) has one face, edge 2 is the cut.
         assert_eq!(across[3..6], [0, NO_SUB, NO_SUB]);
         assert_eq!(p[0], p[1]);
