@@ -209,6 +209,51 @@ fn edges_crossing_exactly_in_shared_planes() {
     check_volumes(&a, &b, 1.75, 0.25, 0.75, 0.0);
 }
 
+/// Cubes overlapping along an edge by δ = 2⁻⁴¹ … 2⁻⁵²: every point of the exact answer is
+/// representable, so each result holds exactly the exact answer's corners. Points within the
+/// assembler's rounding resolution (2⁻⁴² of the model) of each other used to be joined as a needle
+/// even when both were exact: at δ = 2⁻⁵⁰ the intersection vanished, the difference's notch became
+/// a moved corner (volume 1 − 2⁻⁵⁰) and the union failed with a zero-area triangle.
+#[test]
+fn cubes_overlapping_by_a_few_ulps_keep_every_exact_corner() {
+    let a = cube_at(DVec3::ZERO, 1.0);
+    let corners = |lo: DVec3, hi: DVec3| -> Vec<[u64; 3]> {
+        let mut c: Vec<[u64; 3]> = (0..8)
+            .map(|i| {
+                let pick = |k: usize, l: f64, h: f64| if i >> k & 1 == 1 { h } else { l };
+                [pick(0, lo.x, hi.x), pick(1, lo.y, hi.y), pick(2, lo.z, hi.z)].map(f64::to_bits)
+            })
+            .collect();
+        c.sort_unstable();
+        c
+    };
+    let bits = |m: &Mesh| -> Vec<[u64; 3]> {
+        let mut p: Vec<[u64; 3]> = m.positions.iter().map(|p| p.to_array().map(f64::to_bits)).collect();
+        p.sort_unstable();
+        p.dedup();
+        p
+    };
+    for e in [41, 44, 47, 50, 51, 52] {
+        let d = 2f64.powi(-e);
+        let lo = DVec3::new(1.0 - d, 1.0 - d, 0.0);
+        let b = lathe::mesh::cuboid(lo, DVec3::new(2.0, 2.0, 1.0), SourceTag(1));
+        let [u, i, diff] = check_volumes(&a, &b, 2.0 + 2.0 * d, d * d, 1.0 - d * d, 1e-15);
+        // The overlap box's corners, and points of its edges where the cubes' diagonals cross them.
+        let got = bits(&i);
+        assert!(corners(lo, DVec3::ONE).iter().all(|c| got.contains(c)), "2^-{e}: the overlap box's corners");
+        assert!(i.positions.iter().all(|p| p.cmpge(lo).all() && p.cmple(DVec3::ONE).all()), "2^-{e}: inside the box");
+        let has = |m: &Mesh, p: DVec3| m.positions.contains(&p);
+        for z in [0.0, 1.0] {
+            let (notch, side_x, side_y) =
+                (DVec3::new(1.0 - d, 1.0 - d, z), DVec3::new(1.0 - d, 1.0, z), DVec3::new(1.0, 1.0 - d, z));
+            assert!(has(&diff, notch) && has(&diff, side_x) && has(&diff, side_y), "2^-{e}: the difference's notch");
+            assert!(!has(&diff, DVec3::new(1.0, 1.0, z)), "2^-{e}: A's corner inside B stays out of A − B");
+            assert!(has(&u, side_x) && has(&u, side_y), "2^-{e}: the union's re-entrant corners");
+        }
+        assert_eq!(u.validity().components, 1);
+    }
+}
+
 #[test]
 fn cubes_offset_by_binary_fractions_are_exact() {
     let a = cube_at(DVec3::ZERO, 1.0);

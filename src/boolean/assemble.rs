@@ -16,6 +16,7 @@ use smallvec::SmallVec;
 
 use super::classify::Label;
 use super::error::BooleanError;
+use super::exact_points::Exactness;
 use super::frame::Frame;
 use super::intersect::Operands;
 use super::retriangulate::{FxMap, Subdivision};
@@ -67,7 +68,9 @@ pub(crate) fn assemble(
             materials.entry(*t).or_insert_with(|| mat.clone());
         }
     }
-    let (mut faces, tags, mut fresh, no_caps) = remove_caps(&sub.positions, faces, tags, fresh);
+    let exact = Exactness::new(ops, &sub.positions, &sub.names);
+    let both_exact = |u: u32, w: u32| exact.both_exact(u, w);
+    let (mut faces, tags, mut fresh, no_caps) = remove_caps(&sub.positions, faces, tags, fresh, &both_exact);
     let (positions, triangles) = compact(&sub.positions, &faces);
     let mut mesh = Mesh { positions, triangles, tags, normals: None, materials };
     let check = |m: &Mesh, fresh: &[bool]| super::result_check::check_fresh_triangles(m, fresh, axis);
@@ -326,6 +329,10 @@ const RESOLUTION: f64 = 1.0 / 4398046511104.0;
 /// * otherwise, when two of its corners are within rounding of each other (a *needle*), collapse that
 ///   edge if the link condition holds (the two vertices share exactly the two opposite neighbours).
 ///
+/// Two points that are both exact (`both_exact`: input vertices, or named points exactly where their
+/// names put them, see [`Exactness`]) are distinct points of the exact answer however close: an edge
+/// between them is no needle and is never collapsed.
+///
 /// `fresh` (per face: not an input triangle passed through) is kept aligned, and set on every face a
 /// repair changes. The flag returned is true when the last scan found no cap left: then no fresh face
 /// is exactly collinear.
@@ -335,18 +342,24 @@ fn remove_caps(
     mut tris: Vec<[u32; 3]>,
     mut tags: Vec<SourceTag>,
     mut fresh: Vec<bool>,
+    both_exact: &(dyn Fn(u32, u32) -> bool + Sync),
 ) -> (Vec<[u32; 3]>, Vec<SourceTag>, Vec<bool>, bool) {
     let p = |i: u32| pos[i as usize];
     // Coordinate resolution of the model: edges shorter than this join points that are distinct only
     // in exact arithmetic; their rounded positions fold the surface at the scale of one rounding.
     let size = crate::geom::Aabb::from_points(pos.iter().copied()).size().max_element();
     let micro2 = (size * RESOLUTION) * (size * RESOLUTION);
-    let shortest =
-        |t: &[u32; 3]| (0..3).map(|k| (p(t[(k + 1) % 3]) - p(t[k])).length_squared()).fold(f64::INFINITY, f64::min);
+    // An edge within rounding whose ends are not both exact (the exactness is asked only then).
+    let needle = |t: &[u32; 3]| {
+        (0..3).any(|k| {
+            let (u, w) = (t[k], t[(k + 1) % 3]);
+            (p(w) - p(u)).length_squared() <= micro2 && !both_exact(u, w)
+        })
+    };
     // Only a fresh face can be exactly collinear: the others are input triangles with their input
     // corners, which the operand check found to have a non-zero area.
     let is_cap = |t: &[u32; 3], fresh: bool| {
-        *t != DEAD && (shortest(t) <= micro2 || fresh && crate::geom::collinear3d(p(t[0]), p(t[1]), p(t[2])))
+        *t != DEAD && (needle(t) || fresh && crate::geom::collinear3d(p(t[0]), p(t[1]), p(t[2])))
     };
     // Faces to scan: all at first; then the caps left and the faces a repair changed (whether a face is a
     // cap depends on its corners and `fresh` alone, so no other face can have become one).
@@ -373,13 +386,16 @@ fn remove_caps(
                 corner[v as usize] = true;
             }
         }
-        let changed = match repair_caps(pos, &mut tris, &mut tags, &mut fresh, &caps, Some(&corner), &is_cap, micro2) {
-            Some(c) => c,
-            None => {
-                (tris, tags, fresh) = before;
-                repair_caps(pos, &mut tris, &mut tags, &mut fresh, &caps, None, &is_cap, micro2).unwrap_or_default()
-            }
-        };
+        let changed =
+            match repair_caps(pos, &mut tris, &mut tags, &mut fresh, &caps, Some(&corner), &is_cap, micro2, both_exact)
+            {
+                Some(c) => c,
+                None => {
+                    (tris, tags, fresh) = before;
+                    repair_caps(pos, &mut tris, &mut tags, &mut fresh, &caps, None, &is_cap, micro2, both_exact)
+                        .unwrap_or_default()
+                }
+            };
         if changed.is_empty() {
             break;
         }
@@ -492,6 +508,7 @@ fn repair_caps(
     corners: Option<&[bool]>,
     is_cap: &impl Fn(&[u32; 3], bool) -> bool,
     micro2: f64,
+    both_exact: &(dyn Fn(u32, u32) -> bool + Sync),
 ) -> Option<Vec<usize>> {
     let p = |i: u32| pos[i as usize];
     let marked = |v: u32| corners.is_none_or(|c| c[v as usize]);
@@ -521,7 +538,9 @@ fn repair_caps(
         let k = (0..3).max_by(|&i, &j| len(i).total_cmp(&len(j))).unwrap_or(0);
         let (a, c, b) = (t[k], t[(k + 1) % 3], t[(k + 2) % 3]);
         let s = (0..3).min_by(|&i, &j| len(i).total_cmp(&len(j))).unwrap_or(0);
-        let micro = len(s) <= micro2;
+        // Two exact points are apart in the exact answer however close: never a needle.
+        let exact_edge = both_exact(t[s], t[(s + 1) % 3]);
+        let micro = len(s) <= micro2 && !exact_edge;
         let other = |u: u32, w: u32, not: usize| -> Option<usize> {
             fans.on_edge(tris, &stamp, u, w).into_iter().find(|&g| g != not)
         };
@@ -545,7 +564,7 @@ fn repair_caps(
             }
         }
         // Needle: the shortest edge, if it is within rounding; the lower id (input vertices first) stays.
-        if len(s) > len(k) * 1e-20 && !micro {
+        if len(s) > len(k) * 1e-20 && !micro || exact_edge {
             continue;
         }
         let (u, w) = (t[s].max(t[(s + 1) % 3]), t[s].min(t[(s + 1) % 3]));
@@ -760,7 +779,7 @@ mod tests {
         assert!(!m.validity().is_solid());
         let fresh = vec![true; tris.len()];
         let tags = vec![SourceTag::default(); tris.len()];
-        let (out, _, _, no_caps) = remove_caps(&pos, tris.clone(), tags.clone(), fresh.clone());
+        let (out, _, _, no_caps) = remove_caps(&pos, tris.clone(), tags.clone(), fresh.clone(), &|_, _| false);
         assert!(no_caps);
         assert_eq!(out.len(), tris.len());
         m.triangles = out.clone();
@@ -773,7 +792,8 @@ mod tests {
         let corners = [true, true, true, false, false];
         let run = |corners: Option<&[bool]>| {
             let (mut t, mut g, mut f) = (tris.clone(), tags.clone(), fresh.clone());
-            let changed = repair_caps(&pos, &mut t, &mut g, &mut f, &[2], corners, &is_cap, micro2).expect("marked");
+            let changed = repair_caps(&pos, &mut t, &mut g, &mut f, &[2], corners, &is_cap, micro2, &|_, _| false)
+                .expect("marked");
             (t, changed)
         };
         assert_eq!(run(Some(&corners)), run(None));
@@ -781,7 +801,17 @@ mod tests {
         // A cap with a corner outside the tables is refused, not repaired from partial tables.
         let (mut t, mut g, mut f) = (tris.clone(), tags.clone(), fresh.clone());
         assert_eq!(
-            repair_caps(&pos, &mut t, &mut g, &mut f, &[2], Some(&[true, true, false, false, false]), &is_cap, micro2),
+            repair_caps(
+                &pos,
+                &mut t,
+                &mut g,
+                &mut f,
+                &[2],
+                Some(&[true, true, false, false, false]),
+                &is_cap,
+                micro2,
+                &|_, _| false
+            ),
             None
         );
     }

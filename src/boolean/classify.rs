@@ -770,6 +770,7 @@ mod tests {
             Subdivision {
                 positions: vec![DVec3::ZERO, DVec3::X, DVec3::new(1.0, 1.0, 0.0), DVec3::Y],
                 on_both: vec![true; 4],
+                names: Default::default(),
                 subs: [
                     vec![sub([0, 1, 2], 0b110), sub([0, 2, 3], 0b011)],
                     vec![sub(t([0, 1, 3]), 0), sub(t([1, 2, 3]), 0)],
@@ -807,6 +808,7 @@ mod tests {
         let sub = Subdivision {
             positions: m.positions.clone(),
             on_both: vec![false; m.positions.len()],
+            names: Default::default(),
             subs: [m.triangles.iter().enumerate().map(|(i, &v)| sub(v, cut(i))).collect(), Vec::new()],
         };
         let [(t0, across), (t1, _)] = sub.subs.each_ref().map(|s| EdgeTable::new(s, sub.positions.len()));

@@ -24,7 +24,7 @@ use smallvec::{smallvec, SmallVec};
 
 use super::coplanar;
 use super::retriangulate::FxMap;
-use crate::geom::{orient3d, orient3d_fast, orient3d_filtered};
+use crate::geom::{collinear3d, orient3d, orient3d_fast, orient3d_filtered, Sign};
 use crate::mesh::Mesh;
 
 /// The two input meshes of one boolean.
@@ -123,6 +123,21 @@ impl Name {
                 }
                 clamp_to(dd::lerp(p, q, dp, dq), p, q)
             }
+        }
+    }
+
+    /// Whether `p` is exactly this point, by exact predicates: the input vertex itself, or a point on
+    /// both input features that name it. A line meets a plane it crosses, or a line it crosses, in one
+    /// point, so a rounded position that passes is the named point, not a neighbour within rounding.
+    pub fn is_exactly_at(&self, ops: &Operands, p: DVec3) -> bool {
+        let on_edge = |s: usize, e: [u32; 2]| collinear3d(ops.pos(s, e[0]), ops.pos(s, e[1]), p);
+        match *self {
+            Name::Vertex { side, v } => ops.pos(side as usize, v) == p,
+            Name::EdgeTri { side, e, t } => {
+                let c = ops.corners(1 - side as usize, t);
+                on_edge(side as usize, e) && orient3d(c[0], c[1], c[2], p) == Sign::Zero
+            }
+            Name::EdgeEdge { ea, eb } => on_edge(0, ea) && on_edge(1, eb),
         }
     }
 }

@@ -57,6 +57,7 @@ mod broadphase;
 mod classify;
 mod coplanar;
 mod error;
+mod exact_points;
 mod frame;
 mod intersect;
 mod result_check;

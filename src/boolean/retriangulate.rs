@@ -26,6 +26,7 @@ use spade::{ConstrainedDelaunayTriangulation, Point2, Triangulation as _};
 
 use super::coplanar::{project, projection_of};
 use super::error::BooleanError;
+use super::exact_points::PointNames;
 use super::intersect::{cmp_along, Loc, Name, Operands, PairResult};
 use crate::geom::orient2d;
 use lawson::Lawson;
@@ -68,6 +69,8 @@ pub(crate) struct Subdivision {
     pub on_both: Vec<bool>,
     /// Sub-triangles of A, then of B, grouped by input triangle in input order.
     pub subs: [Vec<Sub>; 2],
+    /// What names each point (for [`super::exact_points::Exactness`]).
+    pub names: PointNames,
 }
 
 /// FxHash: the keys here are integers already well mixed by their values; std's SipHash is slower.
@@ -472,7 +475,10 @@ pub(crate) fn subdivide(ops: &Operands, pairs: &[PairResult], near: [&[bool]; 2]
         merges.extend(m1);
         let Some((_, _, first)) = merges.first().cloned() else {
             mark_twins(&mut subs, &pts.on_both);
-            return Ok(Subdivision { positions: pts.positions, on_both: pts.on_both, subs });
+            // The names' points after the merges (usually none: then they are as numbered).
+            let point = if alias.is_empty() { point } else { point.iter().map(|&x| resolve(&alias, x)).collect() };
+            let names = PointNames { names: order, point, vertex: vid };
+            return Ok(Subdivision { positions: pts.positions, on_both: pts.on_both, subs, names });
         };
         let (mut places, _) = Places::build(ops, pts.positions.len(), &vid, &marks);
         let mut joined = false;

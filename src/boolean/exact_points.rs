@@ -1,0 +1,150 @@
+//! Which points of a subdivision lie exactly where their names put them.
+//!
+//! A named point (an edge crossing a triangle, two edges crossing) is rounded once to f64, so in
+//! general it lies within rounding of the exact point, not on it. Where two points of a result are
+//! within rounding of each other, assembling may join them (a *needle*, see `assemble::remove_caps`):
+//! they may be one point in exact arithmetic, or distinct points whose rounding folds the surface.
+//! But when both are exact — input vertices, or named points whose rounded coordinates satisfy the
+//! exact incidences of every name they carry — they are two distinct points of the exact answer, and
+//! joining them would change it (two unit cubes overlapping by 2⁻⁵⁰ along an edge: the 2⁻⁵⁰ notch of
+//! the difference was collapsed into a moved corner, the intersection vanished and the union failed).
+//! This module answers that question per point, lazily: it is asked only about needle ends, which
+//! most booleans have none of.
+
+use std::sync::OnceLock;
+
+use glam::DVec3;
+
+use super::intersect::{Name, Operands};
+
+/// The names behind each point of a subdivision: the named points' names and the input vertices.
+#[derive(Debug, Default)]
+pub(crate) struct PointNames {
+    /// Every distinct name of an intersection point.
+    pub names: Vec<Name>,
+    /// The point id of each of `names` (after merges).
+    pub point: Vec<u32>,
+    /// Per side, the point id of each input vertex (after merges).
+    pub vertex: [Vec<u32>; 2],
+}
+
+/// Per-point exactness over one subdivision's positions, built on first use.
+pub(crate) struct Exactness<'a> {
+    ops: &'a Operands<'a>,
+    positions: &'a [DVec3],
+    names: &'a PointNames,
+    /// Per point, the range of `by_point` holding its names (input vertices as [`Name::Vertex`]).
+    index: OnceLock<(Vec<u32>, Vec<Name>)>,
+}
+
+impl<'a> Exactness<'a> {
+    /// Exactness of the points at `positions`, named by `names`.
+    pub fn new(ops: &'a Operands<'a>, positions: &'a [DVec3], names: &'a PointNames) -> Exactness<'a> {
+        Exactness { ops, positions, names, index: OnceLock::new() }
+    }
+
+    /// The names of every point, grouped by point (a counting sort: one pass over the names).
+    fn index(&self) -> &(Vec<u32>, Vec<Name>) {
+        self.index.get_or_init(|| {
+            let n = self.positions.len();
+            let vertices = (0..2).flat_map(|s| {
+                self.names.vertex[s]
+                    .iter()
+                    .enumerate()
+                    .map(move |(v, &id)| (id, Name::Vertex { side: s as u8, v: v as u32 }))
+            });
+            let all: Vec<(u32, Name)> =
+                self.names.point.iter().copied().zip(self.names.names.iter().copied()).chain(vertices).collect();
+            let mut start = vec![0u32; n + 1];
+            for &(id, _) in &all {
+                if let Some(c) = start.get_mut(id as usize + 1) {
+                    *c += 1;
+                }
+            }
+            for i in 0..n {
+                start[i + 1] += start[i];
+            }
+            let mut fill = start.clone();
+            let mut by_point = vec![Name::Vertex { side: 0, v: 0 }; start[n] as usize];
+            for (id, name) in all {
+                if let Some(at) = fill.get_mut(id as usize) {
+                    by_point[*at as usize] = name;
+                    *at += 1;
+                }
+            }
+            (start, by_point)
+        })
+    }
+
+    /// True when point `id` is exact: it carries at least one name and lies exactly where each of
+    /// them puts it (an input vertex at its input position, a crossing on both its features).
+    pub fn is_exact(&self, id: u32) -> bool {
+        let (start, by_point) = self.index();
+        let (Some(&lo), Some(&hi), Some(&p)) =
+            (start.get(id as usize), start.get(id as usize + 1), self.positions.get(id as usize))
+        else {
+            return false;
+        };
+        lo < hi && by_point[lo as usize..hi as usize].iter().all(|name| name.is_exactly_at(self.ops, p))
+    }
+
+    /// True when points `u` and `w` are both exact: then they are distinct points of the exact answer.
+    pub fn both_exact(&self, u: u32, w: u32) -> bool {
+        self.is_exact(u) && self.is_exact(w)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mesh::Mesh;
+
+    fn tetra(corners: [DVec3; 4]) -> Mesh {
+        Mesh { positions: corners.to_vec(), triangles: vec![[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]], ..Mesh::new() }
+    }
+
+    #[test]
+    fn points_are_exact_only_where_every_name_holds_exactly() {
+        let a = tetra([DVec3::ZERO, DVec3::X, DVec3::Y, DVec3::Z]);
+        let b = tetra([
+            DVec3::new(0.25, 0.25, -0.5),
+            DVec3::new(1.0, 0.1, 0.3),
+            DVec3::new(0.1, 0.9, 0.2),
+            DVec3::new(0.25, 0.25, 0.5),
+        ]);
+        let ops = Operands { mesh: [&a, &b] };
+        // B's edge 0–3 (x = y = 0.25) crosses A's bottom face z = 0 at (0.25, 0.25, 0), exactly
+        // representable; B's edge 0–1 crosses A's face x + y + z = 1 five sevenths of the way,
+        // which rounds.
+        let on_bottom = Name::EdgeTri { side: 1, e: [0, 3], t: 0 };
+        let on_slope = Name::EdgeTri { side: 1, e: [0, 1], t: 3 };
+        let exact = DVec3::new(0.25, 0.25, 0.0);
+        let rounded = on_slope.position(&ops);
+        assert!(on_bottom.is_exactly_at(&ops, on_bottom.position(&ops)));
+        assert_eq!(on_bottom.position(&ops), exact);
+        assert!(!on_slope.is_exactly_at(&ops, rounded));
+        assert!(!on_bottom.is_exactly_at(&ops, exact + DVec3::new(0.0, 0.0, 1e-300)));
+        // Points: A's four vertices (0–3), B's four (4–7), the exact crossing (8), the rounded one
+        // (9), and a point with no name (10).
+        let mut positions: Vec<DVec3> = a.positions.iter().chain(&b.positions).copied().collect();
+        positions.extend([exact, rounded, DVec3::splat(7.0)]);
+        let names = PointNames {
+            names: vec![on_bottom, on_slope],
+            point: vec![8, 9],
+            vertex: [vec![0, 1, 2, 3], vec![4, 5, 6, 7]],
+        };
+        let e = Exactness::new(&ops, &positions, &names);
+        let got: Vec<bool> = (0..11).map(|i| e.is_exact(i)).collect();
+        assert_eq!(got, [true, true, true, true, true, true, true, true, true, false, false]);
+        assert!(e.both_exact(8, 0) && !e.both_exact(8, 9) && !e.is_exact(99));
+        // A vertex merged into a point elsewhere is no longer where its name puts it, and a point
+        // carrying an inexact name beside an exact one is not exact.
+        let merged = PointNames {
+            names: vec![on_bottom, on_slope],
+            point: vec![8, 8],
+            vertex: [vec![0, 1, 2, 8], vec![4, 5, 6, 7]],
+        };
+        let e = Exactness::new(&ops, &positions, &merged);
+        assert!(!e.is_exact(8) && !e.is_exact(3));
+    }
+}
