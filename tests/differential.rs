@@ -13,9 +13,11 @@
 //! - surface area and Euler characteristic (manifold3d's genus is 1 − χ/2 over the whole mesh)
 //!   against manifold3d, except where the exact and the ε-valid answers legitimately differ. Those
 //!   are the named rules of [`Rule`], one per case kind, each with an exact expectation derived
-//!   from how the case was built, and two waivers proven on the meshes themselves: manifold3d's
-//!   answer holds a zero-volume sheet ([`oracle_not_embedded`]), or lathe's exact answer touches
-//!   itself and manifold3d's perturbation bridged the contact ([`contact_perturbed`]).
+//!   from how the case was built, and three waivers proven on the meshes themselves: manifold3d's
+//!   answer holds a zero-volume sheet ([`oracle_not_embedded`]), lathe's exact answer touches
+//!   itself and manifold3d's perturbation bridged the contact ([`contact_perturbed`]), or the
+//!   reverse: manifold3d's answer touches itself where lathe's exact one passes within rounding of
+//!   itself without touching ([`contact_bridged`]).
 //!
 //! Reproduce one case with `LATHE_CASE=<name substring> cargo test --release --test differential`;
 //! run another corpus (fuzzing) with `LATHE_SEED=<u64 or 0x…>` and `LATHE_COUNT=<n>`.
@@ -429,9 +431,48 @@ fn contact_perturbed(lathe: &Mesh, manifold: &Mesh) -> bool {
 
 /// The number of positions held by more than one vertex of `m` (bitwise equal coordinates).
 fn split_contact_points(m: &Mesh) -> usize {
-    let mut keys: Vec<[u64; 3]> = m.positions.iter().map(|p| p.to_array().map(|x| (x + 0.0).to_bits())).collect();
+    contact_positions(m).len()
+}
+
+/// The positions held by more than one vertex of `m` (bitwise equal coordinates), in order.
+fn contact_positions(m: &Mesh) -> Vec<glam::DVec3> {
+    let key = |p: &glam::DVec3| p.to_array().map(|x| (x + 0.0).to_bits());
+    let mut keys: Vec<[u64; 3]> = m.positions.iter().map(key).collect();
     keys.sort_unstable();
-    keys.chunk_by(|x, y| x == y).filter(|g| g.len() > 1).count()
+    keys.chunk_by(|x, y| x == y)
+        .filter(|g| g.len() > 1)
+        .map(|g| glam::DVec3::from_array(g[0].map(f64::from_bits)))
+        .collect()
+}
+
+/// Rule `contact-bridged`, the reverse of [`contact_perturbed`]: where the operands place a vertex
+/// within rounding of the other's surface, manifold3d's ε-valid answer may touch itself at a point
+/// (and split it there) while the exact answer for the f64 inputs does not touch: a bridge of
+/// rounding width stays, each lowering χ by 2 and changing no volume or area beyond rounding.
+/// Seed 3 case 1485 (a triangular tube minus a half-step body of revolution, difference): two of
+/// B's ring vertices lie exactly in A's bottom cap plane and, by the exact orient3d, 6e-17 inside
+/// A's outer wall, where B's wall leaves A through that wall; below the height (4e-16) where B's
+/// wall crosses A's, A's material passes around B's vertex. The difference in χ is accepted only
+/// when manifold3d's mesh has distinct vertices at one position (its split contact), lathe's mesh
+/// has at each such position two distinct vertices within rounding (2⁻⁴⁰ of the coordinates'
+/// reach: the bridge's two sides), the areas agree, and lathe's χ is below manifold3d's by an even
+/// number, at most twice the number of those positions. Volumes are compared strictly in every case.
+fn contact_bridged(lathe: &Mesh, manifold: &Mesh) -> bool {
+    let reach = lathe.positions.iter().fold(0.0f64, |r, p| r.max(p.abs().max_element()));
+    let within = reach * 2f64.powi(-40);
+    let bridged = contact_positions(manifold)
+        .into_iter()
+        .filter(|c| lathe.positions.iter().filter(|p| p.distance(*c) <= within).count() >= 2)
+        .count();
+    let distinct = split_contact_points(lathe) == 0;
+    let (ours, theirs) = (lathe.validity(), manifold.validity());
+    let drop = theirs.euler - ours.euler;
+    distinct
+        && bridged > 0
+        && close(ours.area, theirs.area, ours.area)
+        && drop > 0
+        && drop % 2 == 0
+        && drop as usize <= 2 * bridged
 }
 
 /// True when two triangles on one edge of `m` face opposite ways to within 1e-9 (a dihedral angle
@@ -480,6 +521,8 @@ fn booleans_match_manifold3d() {
                 waived.push(format!("{} {op:?}", c.cases[i].name));
             } else if ours.is_some_and(|m| contact_perturbed(m, &meshes[k])) {
                 waived.push(format!("{} {op:?} (contact)", c.cases[i].name));
+            } else if ours.is_some_and(|m| contact_bridged(m, &meshes[k])) {
+                waived.push(format!("{} {op:?} (bridge)", c.cases[i].name));
             } else {
                 o.errors.extend(what.into_iter().map(|w| format!("{w} (manifold3d's answer has no sheet)")));
             }
@@ -500,8 +543,8 @@ fn booleans_match_manifold3d() {
     }
     assert!(failures.is_empty(), "{} of {} cases:\n{}", failures.len(), c.cases.len(), failures.join("\n"));
     eprintln!(
-        "{} cases x 3 ops match manifold3d (lathe {lathe_seconds:.1} s, oracle {:.1} s); rules oracle-not-embedded and \
-         contact-perturbed waived area/χ on {} ops: {}",
+        "{} cases x 3 ops match manifold3d (lathe {lathe_seconds:.1} s, oracle {:.1} s); rules oracle-not-embedded, \
+         contact-perturbed and contact-bridged waived area/χ on {} ops: {}",
         c.cases.len(),
         c.oracle_seconds,
         waived.len(),
@@ -532,6 +575,26 @@ fn contact_rule_needs_a_split_contact() {
     assert!(!contact_perturbed(&u, &welded));
     assert_eq!(split_contact_points(&a), 0);
     assert!(!contact_perturbed(&a, &u));
+}
+
+/// Rule `contact-bridged` excuses nothing without a contact manifold3d split and lathe bridged within
+/// rounding: two unit cubes touching along an edge (the union split at the edge's two ends, standing
+/// for manifold3d's answer) against the same cubes overlapping by 2⁻⁵⁰ there (a bridge, χ 2 lower),
+/// by 2⁻²⁰ (no longer within rounding), and either against itself.
+#[test]
+fn bridge_rule_needs_a_split_contact_and_a_bridge_within_rounding() {
+    use glam::DVec3;
+    let a = cases::cuboid(DVec3::ZERO, DVec3::ONE, TAG_A);
+    let union_at = |d: f64| {
+        let b = cases::cuboid(DVec3::new(1.0 - d, 1.0 - d, 0.0), DVec3::new(2.0, 2.0, 1.0), TAG_B);
+        boolean(&a, &b, Op::Union).unwrap_or_else(|e| panic!("{e}"))
+    };
+    let (touching, bridged, wide) = (union_at(0.0), union_at(2f64.powi(-50)), union_at(2f64.powi(-20)));
+    assert_eq!(touching.validity().euler - bridged.validity().euler, 2);
+    assert!(contact_bridged(&bridged, &touching));
+    assert!(!contact_bridged(&wide, &touching));
+    assert!(!contact_bridged(&bridged, &bridged));
+    assert!(!contact_bridged(&touching, &touching));
 }
 
 /// The rules' expectations are themselves consistent with the volume identities.
