@@ -8,9 +8,10 @@
 //! exact incidences of every name they carry — they are two distinct points of the exact answer, and
 //! joining them would change it (two unit cubes overlapping by 2⁻⁵⁰ along an edge: the 2⁻⁵⁰ notch of
 //! the difference was collapsed into a moved corner, the intersection vanished and the union failed).
-//! This module answers that question per point, lazily: it is asked only about needle ends, which
-//! most booleans have none of.
+//! This module answers that question per point, lazily: it is asked only about the ends of edges
+//! within rounding (a few thousand on the 2048-segment coaxial revolve).
 
+use std::sync::atomic::{AtomicU8, Ordering};
 use std::sync::OnceLock;
 
 use glam::DVec3;
@@ -33,59 +34,83 @@ pub(crate) struct Exactness<'a> {
     ops: &'a Operands<'a>,
     positions: &'a [DVec3],
     names: &'a PointNames,
-    /// Per point, the range of `by_point` holding its names (input vertices as [`Name::Vertex`]).
-    index: OnceLock<(Vec<u32>, Vec<Name>)>,
+    /// Per point, the number of the one name it carries ([`Exactness::name`]), [`NONE`] or [`SEVERAL`].
+    owner: OnceLock<Vec<u32>>,
+    /// Per point, the answer once known (0: not yet, 1: inexact, 2: exact). A needle's ends are asked
+    /// about again in each round of repairs, and the exact tests on a point within rounding of its
+    /// edge always take their slow path.
+    known: OnceLock<Vec<AtomicU8>>,
 }
+
+/// No name at all.
+const NONE: u32 = u32::MAX;
+
+/// More than one name: they are all looked up.
+const SEVERAL: u32 = u32::MAX - 1;
 
 impl<'a> Exactness<'a> {
     /// Exactness of the points at `positions`, named by `names`.
     pub fn new(ops: &'a Operands<'a>, positions: &'a [DVec3], names: &'a PointNames) -> Exactness<'a> {
-        Exactness { ops, positions, names, index: OnceLock::new() }
+        Exactness { ops, positions, names, owner: OnceLock::new(), known: OnceLock::new() }
     }
 
-    /// The names of every point, grouped by point (a counting sort: one pass over the names).
-    fn index(&self) -> &(Vec<u32>, Vec<Name>) {
-        self.index.get_or_init(|| {
-            let n = self.positions.len();
-            let vertices = (0..2).flat_map(|s| {
-                self.names.vertex[s]
-                    .iter()
-                    .enumerate()
-                    .map(move |(v, &id)| (id, Name::Vertex { side: s as u8, v: v as u32 }))
-            });
-            let all: Vec<(u32, Name)> =
-                self.names.point.iter().copied().zip(self.names.names.iter().copied()).chain(vertices).collect();
-            let mut start = vec![0u32; n + 1];
-            for &(id, _) in &all {
-                if let Some(c) = start.get_mut(id as usize + 1) {
-                    *c += 1;
+    /// The name numbered `i`: the named points' names, then A's vertices, then B's.
+    fn name(&self, i: usize) -> Name {
+        let (named, a) = (self.names.names.len(), self.names.vertex[0].len());
+        match i {
+            i if i < named => self.names.names[i],
+            i if i < named + a => Name::Vertex { side: 0, v: (i - named) as u32 },
+            i => Name::Vertex { side: 1, v: (i - named - a) as u32 },
+        }
+    }
+
+    /// The point of every name, in the numbering of [`Exactness::name`].
+    fn points(&self) -> impl Iterator<Item = u32> + '_ {
+        self.names.point.iter().chain(&self.names.vertex[0]).chain(&self.names.vertex[1]).copied()
+    }
+
+    /// Per point, its one name's number, [`NONE`] or [`SEVERAL`] (one pass over the names; most
+    /// points have one).
+    fn owner(&self) -> &[u32] {
+        self.owner.get_or_init(|| {
+            let mut owner = vec![NONE; self.positions.len()];
+            for (i, id) in self.points().enumerate() {
+                if let Some(o) = owner.get_mut(id as usize) {
+                    *o = if *o == NONE { i as u32 } else { SEVERAL };
                 }
             }
-            for i in 0..n {
-                start[i + 1] += start[i];
-            }
-            let mut fill = start.clone();
-            let mut by_point = vec![Name::Vertex { side: 0, v: 0 }; start[n] as usize];
-            for (id, name) in all {
-                if let Some(at) = fill.get_mut(id as usize) {
-                    by_point[*at as usize] = name;
-                    *at += 1;
-                }
-            }
-            (start, by_point)
+            owner
         })
     }
 
     /// True when point `id` is exact: it carries at least one name and lies exactly where each of
     /// them puts it (an input vertex at its input position, a crossing on both its features).
     pub fn is_exact(&self, id: u32) -> bool {
-        let (start, by_point) = self.index();
-        let (Some(&lo), Some(&hi), Some(&p)) =
-            (start.get(id as usize), start.get(id as usize + 1), self.positions.get(id as usize))
-        else {
+        let known = self.known.get_or_init(|| (0..self.positions.len()).map(|_| AtomicU8::new(0)).collect());
+        let Some(k) = known.get(id as usize) else {
             return false;
         };
-        lo < hi && by_point[lo as usize..hi as usize].iter().all(|name| name.is_exactly_at(self.ops, p))
+        match k.load(Ordering::Relaxed) {
+            0 => {
+                let exact = self.decide(id);
+                k.store(1 + exact as u8, Ordering::Relaxed);
+                exact
+            }
+            x => x == 2,
+        }
+    }
+
+    /// [`Exactness::is_exact`], decided.
+    fn decide(&self, id: u32) -> bool {
+        let (Some(&o), Some(&p)) = (self.owner().get(id as usize), self.positions.get(id as usize)) else {
+            return false;
+        };
+        match o {
+            NONE => false,
+            // Rare (names that rounded to one bit pattern, or onto an input vertex): a scan.
+            SEVERAL => self.points().enumerate().all(|(i, x)| x != id || self.name(i).is_exactly_at(self.ops, p)),
+            i => self.name(i as usize).is_exactly_at(self.ops, p),
+        }
     }
 
     /// True when points `u` and `w` are both exact: then they are distinct points of the exact answer.
