@@ -795,29 +795,54 @@ enum Place {
 /// triangles of the edge (see [`snap_to_edges`]): on the hull of a triangulation a point cannot cross
 /// a constraint, and its own cuts leave from the edge in the order the edge's points have (by
 /// coordinates, like every point on an edge). No tolerance: only where rounding already put it.
-/// (Snapping within a resolution of 2⁻⁴⁶ was tried; it broke more cases than it fixed.) `None` for a
-/// degenerate triangle.
-fn place_interior(p: &[DVec3; 3], h: f64, x: DVec3) -> Option<Place> {
-    let (axis, _) = projection_of(p)?;
-    let q = p.map(|c| project(c, axis));
-    let (e1, e2) = (q[1] - q[0], q[2] - q[0]);
-    let det = e1.perp_dot(e2);
-    let d = project(x, axis) - q[0];
-    let (l1, l2) = (d.perp_dot(e2) / det, e1.perp_dot(d) / det);
-    let at = DVec2::new(l1, h * l2);
-    let r = [DVec2::ZERO, DVec2::X, DVec2::new(0.0, h)];
-    let outside: [bool; 3] = std::array::from_fn(|k| orient2d(r[k], r[(k + 1) % 3], at) != crate::geom::Sign::Positive);
-    if !outside.iter().any(|&o| o) {
-        return Some(Place::Inside(at));
+/// (Snapping within a resolution of 2⁻⁴⁶ was tried; it broke more cases than it fixed.)
+///
+/// What depends on the triangle alone (its projection, an exact `orient2d`, and its reference height)
+/// is found once per triangle by [`Reference::of`]: a cut triangle holds a few interior points.
+struct Reference {
+    /// The axis the triangle is projected along.
+    axis: usize,
+    /// Its first corner, projected.
+    q0: DVec2,
+    /// Its edges from the first corner, projected.
+    e: [DVec2; 2],
+    /// `e[0] × e[1]`.
+    det: f64,
+    /// The reference height ([`reference_height`]).
+    h: f64,
+}
+
+impl Reference {
+    /// The reference of the triangle with corners `p`; `None` for a degenerate triangle.
+    fn of(p: &[DVec3; 3]) -> Option<Reference> {
+        let (axis, _) = projection_of(p)?;
+        let q = p.map(|c| project(c, axis));
+        let e = [q[1] - q[0], q[2] - q[0]];
+        Some(Reference { axis, q0: q[0], e, det: e[0].perp_dot(e[1]), h: reference_height(p) })
     }
-    // The barycentric coordinate that vanishes on edge k: l2 on edge 0, l0 on edge 1, l1 on edge 2.
-    // Beyond two edges (within rounding of a corner), the one it is farthest beyond.
-    let bary = [l2, 1.0 - l1 - l2, l1];
-    (0..3).filter(|&k| outside[k]).min_by(|&i, &j| bary[i].total_cmp(&bary[j])).map(|k| Place::Edge(k as u8))
+
+    /// Where `x`, exactly inside the triangle, goes (see above).
+    fn place(&self, x: DVec3) -> Place {
+        let ([e1, e2], det, h) = (self.e, self.det, self.h);
+        let d = project(x, self.axis) - self.q0;
+        let (l1, l2) = (d.perp_dot(e2) / det, e1.perp_dot(d) / det);
+        let at = DVec2::new(l1, h * l2);
+        let r = [DVec2::ZERO, DVec2::X, DVec2::new(0.0, h)];
+        let outside: [bool; 3] =
+            std::array::from_fn(|k| orient2d(r[k], r[(k + 1) % 3], at) != crate::geom::Sign::Positive);
+        if !outside.iter().any(|&o| o) {
+            return Place::Inside(at);
+        }
+        // The barycentric coordinate that vanishes on edge k: l2 on edge 0, l0 on edge 1, l1 on edge 2.
+        // Beyond two edges (within rounding of a corner), the one it is farthest beyond.
+        let bary = [l2, 1.0 - l1 - l2, l1];
+        let k = (0..3).filter(|&k| outside[k]).min_by(|&i, &j| bary[i].total_cmp(&bary[j])).unwrap_or(0);
+        Place::Edge(k as u8)
+    }
 }
 
 /// Moves the interior points of side `s` that cannot be placed inside their triangle (see
-/// [`place_interior`]) to that edge: returned as edge marks, removed from `interior`. The neighbour
+/// [`Reference`]) to that edge: returned as edge marks, removed from `interior`. The neighbour
 /// across the edge gets the point on its edge too, so the two stay watertight; only the combinatorics
 /// change, never a coordinate. Distinct interior points of one triangle that place at one reference
 /// position are one point up to rounding: returned as merges (the larger id into the smaller). Also
@@ -829,11 +854,12 @@ fn snap_to_edges(
     interior: &mut Vec<(u32, u32)>,
     pos: &[DVec3],
 ) -> Result<(Vec<([u32; 2], u32)>, Vec<(u32, u32)>, Vec<DVec2>), BooleanError> {
+    // `interior` comes sorted by triangle: each run's triangle referenced once.
     let places: Vec<Option<Place>> = interior
-        .par_iter()
-        .map(|&(t, id)| {
-            let p = ops.corners(s, t);
-            place_interior(&p, reference_height(&p), pos[id as usize])
+        .par_chunk_by(|x, y| x.0 == y.0)
+        .flat_map_iter(|run| {
+            let r = Reference::of(&ops.corners(s, run[0].0));
+            run.iter().map(move |&(_, id)| r.as_ref().map(|r| r.place(pos[id as usize])))
         })
         .collect();
     let mut moved = Vec::new();
@@ -1584,19 +1610,58 @@ mod tests {
     #[test]
     fn points_rounding_onto_an_edge_are_placed_on_it() {
         let p = [DVec3::ZERO, DVec3::X, DVec3::new(0.0, 0.5, 0.0)];
-        let h = reference_height(&p);
-        assert_eq!(h, 0.5);
-        assert_eq!(place_interior(&p, h, DVec3::new(0.25, 0.25, 0.0)), Some(Place::Inside(DVec2::new(0.25, 0.25))));
+        assert_eq!(reference_height(&p), 0.5);
+        let place = |x| Reference::of(&p).map(|r| r.place(x));
+        assert_eq!(place(DVec3::new(0.25, 0.25, 0.0)), Some(Place::Inside(DVec2::new(0.25, 0.25))));
         // On the line of edge 0 (y = 0), of edge 2 (x = 0), beyond edge 1 by a rounding, near corner 1.
-        assert_eq!(place_interior(&p, h, DVec3::new(0.5, 0.0, 0.0)), Some(Place::Edge(0)));
-        assert_eq!(place_interior(&p, h, DVec3::new(-1e-300, 0.2, 0.0)), Some(Place::Edge(2)));
-        assert_eq!(place_interior(&p, h, DVec3::new(0.5, 0.25 + 1e-17, 0.0)), Some(Place::Edge(1)));
-        assert_eq!(place_interior(&p, h, DVec3::new(1.0, -1e-20, 0.0)), Some(Place::Edge(0)));
+        assert_eq!(place(DVec3::new(0.5, 0.0, 0.0)), Some(Place::Edge(0)));
+        assert_eq!(place(DVec3::new(-1e-300, 0.2, 0.0)), Some(Place::Edge(2)));
+        assert_eq!(place(DVec3::new(0.5, 0.25 + 1e-17, 0.0)), Some(Place::Edge(1)));
+        assert_eq!(place(DVec3::new(1.0, -1e-20, 0.0)), Some(Place::Edge(0)));
         // A tiny but representable distance inside stays where it is: no margin.
-        assert_eq!(
-            place_interior(&p, h, DVec3::new(0.5, 1e-30, 0.0)),
-            Some(Place::Inside(DVec2::new(0.5, 0.5 * (2e-30))))
-        );
+        assert_eq!(place(DVec3::new(0.5, 1e-30, 0.0)), Some(Place::Inside(DVec2::new(0.5, 0.5 * (2e-30)))));
+    }
+
+    #[test]
+    fn interior_points_are_placed_triangle_by_triangle_as_one_by_one() {
+        let m = cube(1.0);
+        let ops = Operands { mesh: [&m, &m] };
+        let mut seed = 0xABCD_EF01_2345_6789u64;
+        let mut next = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        // Runs of points inside triangles 0, 3, 4 and 11: strictly inside, and on an edge's line.
+        let (mut pos, mut interior) = (Vec::new(), Vec::new());
+        for t in [0u32, 3, 4, 11] {
+            let p = ops.corners(0, t);
+            for k in 0..5 {
+                let (a, b) = if k == 4 { (next(), 0.0) } else { (next() * 0.5, next() * 0.5) };
+                interior.push((t, pos.len() as u32));
+                pos.push(p[0] + (p[1] - p[0]) * a + (p[2] - p[0]) * b);
+            }
+        }
+        let marks = interior.clone();
+        let (moved, _, at) = snap_to_edges(&ops, 0, &mut interior, &pos).expect("no degenerate triangle");
+        let (mut want_moved, mut want_kept, mut want_at) = (Vec::new(), Vec::new(), Vec::new());
+        for &(t, id) in &marks {
+            match Reference::of(&ops.corners(0, t)).map(|r| r.place(pos[id as usize])) {
+                Some(Place::Inside(x)) => {
+                    want_kept.push((t, id));
+                    want_at.push(x);
+                }
+                Some(Place::Edge(k)) => {
+                    let tri = ops.tri(0, t);
+                    let (u, w) = (tri[k as usize], tri[(k as usize + 1) % 3]);
+                    want_moved.push(([u.min(w), u.max(w)], id));
+                }
+                None => panic!("degenerate"),
+            }
+        }
+        assert_eq!((moved, interior, at), (want_moved.clone(), want_kept, want_at));
+        assert_eq!(want_moved.len(), 4, "one point on an edge per triangle");
     }
 
     #[test]
