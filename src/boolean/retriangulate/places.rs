@@ -12,6 +12,10 @@
 //! one's edge left a cut on the other edge's triangle ending at a point it did not hold). Where the
 //! closures are disjoint the names are far apart on that input, and the merge is refused.
 
+use std::collections::hash_map::Entry;
+
+use smallvec::SmallVec;
+
 use super::{FxMap, Marks, Operands};
 
 /// A feature of one input mesh, in its input vertex indices.
@@ -40,7 +44,8 @@ pub(super) fn meet(ops: &Operands, s: usize, f: Feat, g: Feat) -> Option<Feat> {
         return Some(f);
     }
     let ((a, na), (b, nb)) = (closure(ops, s, f), closure(ops, s, g));
-    let mut common: Vec<u32> = a[..na].iter().copied().filter(|v| b[..nb].contains(v)).collect();
+    // At most three: inline (one call per repeated mark of a point in `Places::build`).
+    let mut common: SmallVec<[u32; 3]> = a[..na].iter().copied().filter(|v| b[..nb].contains(v)).collect();
     common.sort_unstable();
     common.dedup();
     match common[..] {
@@ -136,17 +141,20 @@ impl Places {
             let m = &marks[s];
             let mut h: FxMap<u32, Held> =
                 FxMap::with_capacity_and_hasher(m.edge.len() + m.interior.len(), Default::default());
-            let mut add = |id: u32, f: Feat| {
-                let next = match h.get(&id) {
-                    None => match of[id as usize] {
+            // One look-up per mark (an entry, not a get and an insert).
+            let mut add = |id: u32, f: Feat| match h.entry(id) {
+                Entry::Vacant(x) => {
+                    x.insert(match of[id as usize] {
                         NONE => Held::One(f),
                         TWO => Held::Conflict,
                         v => meet(ops, s, Feat::Vertex(v), f).map_or(Held::Conflict, Held::One),
-                    },
-                    Some(Held::One(g)) => meet(ops, s, *g, f).map_or(Held::Conflict, Held::One),
-                    Some(Held::Conflict) => Held::Conflict,
-                };
-                h.insert(id, next);
+                    });
+                }
+                Entry::Occupied(mut x) => {
+                    if let Held::One(g) = *x.get() {
+                        x.insert(meet(ops, s, g, f).map_or(Held::Conflict, Held::One));
+                    }
+                }
             };
             for &(e, id) in &m.edge {
                 add(id, Feat::Edge(e));
