@@ -162,11 +162,11 @@ fn dia(x: f64, y: f64) -> f64 {
 
 /// A lower bound of the distance from the origin to the segment `a b` (2D, float corners, exact
 /// segment): the distance to an end when the foot of the perpendicular lies clearly outside the
-/// segment, else the distance to its line, less their rounding.
-fn segment_distance_below(a: [f64; 2], b: [f64; 2]) -> f64 {
+/// segment, else the distance to its line, less their rounding. `na`, `nb` are the ends' float norms
+/// (`fl(√fl(x² + y²))`, which the caller has made already).
+fn segment_distance_below(a: [f64; 2], b: [f64; 2], na: f64, nb: f64) -> f64 {
     let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
     let l = (dx * dx + dy * dy).sqrt();
-    let (na, nb) = ((a[0] * a[0] + a[1] * a[1]).sqrt(), (b[0] * b[0] + b[1] * b[1]).sqrt());
     let end = na.min(nb) * (1.0 - REL);
     if l.is_nan() || l <= 0.0 {
         return end;
@@ -256,7 +256,7 @@ impl CylBound {
             };
             // A point within ρ of the axis is `c_j + β(c_k − c_j) + γ(c_l − c_j)` with
             // `(β + γ) D − |c_j| ≤ ρ`, `D` the distance of the far edge from the axis.
-            let far = segment_distance_below(xy[k], xy[l]) - 1.5 * delta - margin;
+            let far = segment_distance_below(xy[k], xy[l], rad[k], rad[l]) - 1.5 * delta - margin;
             let near = (rho + rad[j] * (1.0 + REL) + 1.5 * delta + margin) * (1.0 + REL);
             let core = if far > 0.0 && near < far {
                 let f = near / far * (1.0 + REL);
@@ -282,7 +282,9 @@ impl CylBound {
         let wide = DIA_ERR + 1.01 * base / rho;
         let (from, to) = (s[(i + 1) % 3], s[i]);
         let arc = widened(from, if to < from { to + 4.0 } else { to }, wide);
-        let dist = (0..3).map(|k| segment_distance_below(xy[k], xy[(k + 1) % 3])).fold(f64::INFINITY, f64::min);
+        let dist = (0..3)
+            .map(|k| segment_distance_below(xy[k], xy[(k + 1) % 3], rad[k], rad[(k + 1) % 3]))
+            .fold(f64::INFINITY, f64::min);
         let r_lo = (dist - base).max(0.0);
         CylBound { h, r: [r_lo, r_hi], arc, core: (r_lo <= rho).then_some(h) }
     }
@@ -358,26 +360,44 @@ struct Slot<T> {
 }
 
 /// One side's slots per column, each column by the start of the height interval (ties by id), in one
-/// flat array: column `c` is `slots[start[c]..start[c + 1]]` (no vector per column to grow).
+/// flat array: column `c` is `slots[start[c]..start[c + 1]]` (no vector per column to grow). With
+/// starters apart ([`Columns::of`]), the pieces starting in column `c` are `slots[start[c]..mid[c]]`,
+/// the ones continuing there the rest, each part in that order.
 struct Columns<T> {
     start: Vec<u32>,
+    mid: Vec<u32>,
     slots: Vec<Slot<T>>,
 }
 
 impl<T: Copy + Send + Default> Columns<T> {
-    fn of(s: &[CylBound], k: usize, col: impl Fn(f64) -> usize, tag: impl Fn(u32) -> T) -> Columns<T> {
-        let spans = |b: &CylBound| {
-            let (p, q) = pieces(b.arc);
-            std::iter::once(p).chain(q).map(|piece| (piece, col(piece[0]), col(piece[1])))
+    /// The columns of bounds `s`, `k` of them, `col` the column of a pseudo-angle, `tag` each
+    /// triangle's tag; with `starters_apart`, each column holds the pieces that start in it first, for
+    /// a sweep that skips the pairs of two pieces both continuing from an earlier column
+    /// ([`CylSweep::pairs_tagged`]).
+    fn of(s: &[CylBound], cols: &[Spans], k: usize, tag: impl Fn(u32) -> T, starters_apart: bool) -> Columns<T> {
+        let spans = |t: usize| {
+            let (p, q) = pieces(s[t].arc);
+            let c = cols[t].0;
+            std::iter::once((p, c[0] as usize, c[1] as usize)).chain(q.map(|q| (q, c[2] as usize, c[3] as usize)))
         };
-        // Counts, prefix sums, fill in id order (one serial pass each, a few instructions per slot);
-        // then each column sorted by height on its own, in parallel. The sort is stable, so ties stay
-        // in fill order: by id, and a triangle's two pieces (an arc past 4) in piece order — the order a
-        // stable sort of all triangles by height would give, column by column, without its serial
-        // passes over every triangle (a third of this culling's wall time in the result check).
+        // The triangles by height (ties by id), sorted once as one integer each (height key above,
+        // id below); then counts, prefix sums and a fill in that order (one serial pass each, a few
+        // instructions per slot), so every column (and part) comes out in order: by height, ties by
+        // id, and a triangle's two pieces (an arc past 4) in piece order. (Sorting each column's
+        // slots instead, 72 bytes each and two or three per triangle, cost more.)
+        let mut order: Vec<u128> = s
+            .iter()
+            .enumerate()
+            .filter(|(_, b)| b.arc.is_some())
+            .map(|(t, b)| u128::from(total_order_key(b.h[0])) << 32 | t as u128)
+            .collect();
+        order.sort_unstable();
+        // Per column, the count of starters (first part) and of all.
+        let mut first = vec![0u32; k];
         let mut start = vec![0u32; k + 1];
-        for b in s.iter().filter(|b| b.arc.is_some()) {
-            for (_, c0, c1) in spans(b) {
+        for t in (0..s.len()).filter(|&t| s[t].arc.is_some()) {
+            for (_, c0, c1) in spans(t) {
+                first[c0] += u32::from(starters_apart);
                 for n in &mut start[c0 + 1..=c1 + 1] {
                     *n += 1;
                 }
@@ -386,33 +406,64 @@ impl<T: Copy + Send + Default> Columns<T> {
         for c in 0..k {
             start[c + 1] += start[c];
         }
-        let mut fill = start.clone();
+        let mid: Vec<u32> = (0..k).map(|c| start[c] + first[c]).collect();
+        let (mut fill_first, mut fill_rest) = (start.clone(), mid.clone());
         let empty = Slot { id: 0, first: 0, piece: [0.0; 2], h: [0.0; 2], r: [0.0; 2], tag: T::default() };
         let mut slots = vec![empty; start[k] as usize];
-        for (t, b) in s.iter().enumerate().filter(|(_, b)| b.arc.is_some()) {
-            let (t, tag) = (t as u32, tag(t as u32));
-            for (piece, c0, c1) in spans(b) {
+        for &key in &order {
+            let t = key as u32;
+            let (b, tag) = (&s[t as usize], tag(t));
+            for (piece, c0, c1) in spans(t as usize) {
                 let slot = Slot { id: t, first: c0 as u32, piece, h: b.h, r: b.r, tag };
-                for f in &mut fill[c0..=c1] {
+                let mut put = |f: &mut u32| {
                     slots[*f as usize] = slot;
                     *f += 1;
+                };
+                if starters_apart {
+                    put(&mut fill_first[c0]);
+                } else {
+                    put(&mut fill_rest[c0]);
+                }
+                for f in &mut fill_rest[c0 + 1..=c1] {
+                    put(f);
                 }
             }
         }
-        drop(fill);
-        let mut rest: &mut [Slot<T>] = &mut slots;
-        let mut cols: Vec<&mut [Slot<T>]> = Vec::with_capacity(k);
-        for c in 0..k {
-            let (here, after) = std::mem::take(&mut rest).split_at_mut((start[c + 1] - start[c]) as usize);
-            cols.push(here);
-            rest = after;
-        }
-        cols.into_par_iter().for_each(|c| c.sort_by_key(|x| total_order_key(x.h[0])));
-        Columns { start, slots }
+        Columns { start, mid, slots }
     }
 
     fn column(&self, c: usize) -> &[Slot<T>] {
         &self.slots[self.start[c] as usize..self.start[c + 1] as usize]
+    }
+
+    /// Column `c` in its two parts: the pieces starting there and the ones continuing there (all in
+    /// the second part unless the columns were made with starters apart).
+    fn parts(&self, c: usize) -> (&[Slot<T>], &[Slot<T>]) {
+        let (a, m, b) = (self.start[c] as usize, self.mid[c] as usize, self.start[c + 1] as usize);
+        (&self.slots[a..m], &self.slots[m..b])
+    }
+}
+
+/// The first and last column of each of a triangle's pieces ([`pieces`]): `[c0, c1]` of the first,
+/// then of the second (`u32::MAX` for none, or for no piece: a whole-circle arc).
+#[derive(Clone, Copy)]
+struct Spans([u32; 4]);
+
+impl Spans {
+    fn of(t: &CylBound, col: impl Fn(f64) -> usize) -> Spans {
+        if t.arc.is_none() {
+            return Spans([u32::MAX; 4]);
+        }
+        let (p, q) = pieces(t.arc);
+        let (q0, q1) = q.map_or((u32::MAX, u32::MAX), |q| (col(q[0]) as u32, col(q[1]) as u32));
+        Spans([col(p[0]) as u32, col(p[1]) as u32, q0, q1])
+    }
+
+    /// Column insertions: the columns the pieces reach.
+    fn inserts(&self) -> usize {
+        let [p0, p1, q0, q1] = self.0;
+        let n = |a: u32, b: u32| if a == u32::MAX { 0 } else { (b - a) as usize + 1 };
+        n(p0, p1) + n(q0, q1)
     }
 }
 
@@ -473,8 +524,10 @@ impl<'a, T: Copy + Send + Sync + Default> CylSweep<'a, T> {
             return Some(CylSweep { sides, columns: Vec::new() });
         }
         // Columns about as wide as the typical arc.
-        let mut widths: Vec<f64> =
-            sides.par_iter().flat_map_iter(|s| s.iter().filter_map(|t| t.arc.map(|a| a[1] - a[0]))).collect();
+        let mut widths: Vec<f64> = Vec::new();
+        for s in &sides {
+            widths.par_extend(s.par_iter().filter_map(|t| t.arc.map(|a| a[1] - a[0])));
+        }
         if widths.is_empty() || widths.len() < n / 2 {
             return None;
         }
@@ -482,21 +535,22 @@ impl<'a, T: Copy + Send + Sync + Default> CylSweep<'a, T> {
         let (_, &mut median, _) = widths.select_nth_unstable_by(mid, f64::total_cmp);
         let k = if median > 0.0 { (4.0 / median).round().clamp(1.0, 65536.0) as usize } else { 65536 }.min(n.max(1));
         let col = |x: f64| ((x * k as f64 / 4.0) as usize).min(k - 1);
-        let inserts: usize = sides
-            .par_iter()
-            .flat_map_iter(|s| s.iter())
-            .map(|t| {
-                let (p, q) = pieces(t.arc);
-                if t.arc.is_none() {
-                    return 0;
-                }
-                col(p[1]) - col(p[0]) + 1 + q.map_or(0, |q| col(q[1]) - col(q[0]) + 1)
-            })
-            .sum();
+        // Each triangle's columns once, in parallel (the columns' serial passes read them).
+        let spans: Vec<Vec<Spans>> = sides.iter().map(|s| s.par_iter().map(|t| Spans::of(t, col)).collect()).collect();
+        let inserts: usize = spans.iter().map(|s| s.par_iter().map(Spans::inserts).sum::<usize>()).sum();
         if inserts > INSERT_BUDGET * n + 4 * k {
             return None;
         }
-        let columns = sides.par_iter().enumerate().map(|(n, s)| Columns::of(s, k, col, |t| tag(n, t))).collect();
+        // One side is swept within each column, starters apart from the pieces continuing there
+        // ([`CylSweep::pairs_tagged`]); two sides keep the plain order by height (the broadphase's
+        // order of pairs).
+        let one = sides.len() == 1;
+        let columns = sides
+            .par_iter()
+            .zip(&spans)
+            .enumerate()
+            .map(|(n, (s, c))| Columns::of(s, c, k, |t| tag(n, t), one))
+            .collect();
         Some(CylSweep { sides, columns })
     }
 
@@ -505,17 +559,18 @@ impl<'a, T: Copy + Send + Sync + Default> CylSweep<'a, T> {
     /// holds, `keep` called on each (with its repeats: pairs found by two sweeps, arcs that both wrap)
     /// from many threads; in column order, so the same for any number of threads.
     pub(crate) fn pairs(&self, keep: impl Fn(u32, u32) -> bool + Sync) -> Vec<(u32, u32)> {
-        self.pairs_tagged(|_, _| true, keep)
+        self.pairs_tagged(|_, _| true, |_, _| T::default(), keep)
     }
 
     /// [`CylSweep::pairs`] with a first test on the two triangles' tags, `pass(tag of i, tag of j)`:
-    /// it must hold wherever `keep(i, j)` does (a necessary condition of `keep`, cheap to test on what
-    /// the slots hold), so the pairs are exactly those of `pairs(keep)`; a pair of a column that fails
-    /// it is dropped without calling `keep`, the others (found near the axis, or with a whole-circle
-    /// triangle) go to `keep` alone.
+    /// the pairs kept are those for which both `pass` and `keep` hold, and `keep` is only called on
+    /// pairs that pass (so it need not repeat that test). The tags of a pair found in a column are
+    /// read from its slots; those of the others (found near the axis, or with a whole-circle triangle,
+    /// which carry no slot) are `tag_of(side, i)`, which must give what [`CylSweep::tagged`] was given.
     pub(crate) fn pairs_tagged(
         &self,
         pass: impl Fn(&T, &T) -> bool + Sync,
+        tag_of: impl Fn(usize, u32) -> T + Sync,
         keep: impl Fn(u32, u32) -> bool + Sync,
     ) -> Vec<(u32, u32)> {
         let Some(first) = self.columns.first() else {
@@ -552,19 +607,22 @@ impl<'a, T: Copy + Send + Sync + Default> CylSweep<'a, T> {
                             },
                         );
                     } else {
-                        sweep1(
-                            self.columns[0].column(c),
-                            |x| x.h,
-                            &mut ax,
-                            |x, y| {
-                                if x.id != y.id && own(x, y) {
-                                    let (x, y) = if x.id < y.id { (x, y) } else { (y, x) };
-                                    if pass(&x.tag, &y.tag) && keep(x.id, y.id) {
-                                        out.push((x.id, y.id));
-                                    }
+                        // The pieces starting here come first ([`Columns::of`]): their pairs with each
+                        // other and with the pieces continuing here are the column's own, and the
+                        // pairs of two continuing pieces (a quarter of those whose heights overlap, on
+                        // the 2048-segment coaxial revolve) are not visited at all. Arcs are not
+                        // empty, so two overlap exactly when their pieces here do.
+                        let (starts, goes_on) = self.columns[0].parts(c);
+                        let mut meet = |x: &Slot<T>, y: &Slot<T>| {
+                            if x.id != y.id && overlap(x.piece, y.piece) && overlap(x.r, y.r) {
+                                let (x, y) = if x.id < y.id { (x, y) } else { (y, x) };
+                                if pass(&x.tag, &y.tag) && keep(x.id, y.id) {
+                                    out.push((x.id, y.id));
                                 }
-                            },
-                        );
+                            }
+                        };
+                        sweep1(starts, |x| x.h, &mut ax, &mut meet);
+                        sweep2(starts, goes_on, |x| x.h, |y| y.h, (&mut ax, &mut ay), &mut meet);
                     }
                     (out, ax, ay)
                 },
@@ -615,7 +673,8 @@ impl<'a, T: Copy + Send + Sync + Default> CylSweep<'a, T> {
                 sweep2(&keyed(sides[0], whole), &keyed(sides[0], all), key, key, (&mut ax, &mut ay), &mut push);
             }
         }
-        pairs.par_extend(extra.into_par_iter().filter(|&(x, y)| keep(x, y)));
+        let other = usize::from(two);
+        pairs.par_extend(extra.into_par_iter().filter(|&(x, y)| pass(&tag_of(0, x), &tag_of(other, y)) && keep(x, y)));
         pairs
     }
 }
@@ -812,7 +871,9 @@ mod tests {
         assert!(b.bounds.iter().any(|x| matches!(x.arc, Some([_, a1]) if a1 > 4.0)));
         for k in [1usize, 7, 64] {
             let col = |x: f64| ((x * k as f64 / 4.0) as usize).min(k - 1);
-            let cols = Columns::of(&b.bounds, k, col, |_| ());
+            let spans: Vec<Spans> = b.bounds.iter().map(|t| Spans::of(t, col)).collect();
+            let cols = Columns::of(&b.bounds, &spans, k, |_| (), false);
+            let apart = Columns::of(&b.bounds, &spans, k, |_| (), true);
             let mut order: Vec<usize> = (0..b.bounds.len()).collect();
             order.sort_by(|&x, &y| b.bounds[x].h[0].total_cmp(&b.bounds[y].h[0]));
             for c in 0..k {
@@ -829,6 +890,15 @@ mod tests {
                     .collect();
                 let got: Vec<(u32, [f64; 2])> = cols.column(c).iter().map(|s| (s.id, s.piece)).collect();
                 assert_eq!(got, want, "column {c} of {k}");
+                assert!(cols.parts(c).0.is_empty());
+                // With starters apart: the same pieces, those starting in the column first, each
+                // part in the same order.
+                let (starts, goes_on) = apart.parts(c);
+                let ids = |xs: &[Slot<()>]| xs.iter().map(|s| (s.id, s.piece)).collect::<Vec<_>>();
+                let (want_starts, want_rest): (Vec<_>, Vec<_>) = want.iter().partition(|(_, p)| col(p[0]) == c);
+                assert_eq!(ids(starts), want_starts, "column {c} of {k}");
+                assert_eq!(ids(goes_on), want_rest, "column {c} of {k}");
+                assert!(starts.iter().all(|s| s.first as usize == c) && goes_on.iter().all(|s| (s.first as usize) < c));
             }
         }
     }
@@ -912,15 +982,24 @@ mod tests {
             assert_eq!(in_pool(3), want);
             assert!(sweep.pairs(|_, _| false).is_empty());
             // Tagged with (side, position): a first test that reads the pair's own tags, in pair
-            // order, and holds wherever the filter does, keeps exactly the same pairs in the same
-            // order; one that fails everywhere drops every pair of the columns (the rest, found near
-            // the axis or with a whole-circle triangle, go to the filter alone).
+            // order, keeps exactly the pairs both it and the filter keep, in the same order, and
+            // the filter is asked only about pairs that pass (those found near the axis or with a
+            // whole-circle triangle too, whose tags come from `tag_of`); one that fails everywhere
+            // drops every pair.
             let other = usize::from(b.is_some());
-            let tagged = CylSweep::tagged(&bt, b, |side, i| (side, i)).expect("narrow arcs");
+            let tag_of = |side: usize, i: u32| (side, i);
+            let tagged = CylSweep::tagged(&bt, b, tag_of).expect("narrow arcs");
             let pass = |x: &(usize, u32), y: &(usize, u32)| x.0 == 0 && y.0 == other && odd(x.1, y.1);
-            assert_eq!(tagged.pairs_tagged(pass, odd), want);
-            let rest = tagged.pairs_tagged(|_, _| false, |_, _| true);
-            assert!(rest.len() < all.len() && rest.iter().all(|p| all.contains(p)), "{} of {}", rest.len(), all.len());
+            let asked_after_pass = |i: u32, j: u32| {
+                assert!(odd(i, j), "asked about a pair that failed the first test");
+                true
+            };
+            assert_eq!(tagged.pairs_tagged(pass, tag_of, asked_after_pass), want);
+            let third = |x: &(usize, u32), y: &(usize, u32)| (x.1 + y.1).is_multiple_of(3);
+            let both: Vec<(u32, u32)> = want.iter().copied().filter(|&(i, j)| (i + j).is_multiple_of(3)).collect();
+            assert!(!both.is_empty() && both.len() < want.len());
+            assert_eq!(tagged.pairs_tagged(third, tag_of, odd), both);
+            assert!(tagged.pairs_tagged(|_, _| false, tag_of, |_, _| true).is_empty());
         }
     }
 

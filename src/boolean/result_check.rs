@@ -36,7 +36,9 @@
 //! broadphase's instead of the hierarchy ([`super::frame`], exact bounds without margin): on the
 //! 2048-segment coaxial revolve, 342k pairs of bounds instead of 2.8M leaf-bound tests. Each is
 //! decided inside that sweep ([`super::frame::CylSweep::pairs`]), none stored, and the axes are made
-//! only for the triangles of a pair that shares no vertex (28k of 41k there).
+//! only for the triangles of a pair that shares no vertex (28k of 41k there). Within a column the
+//! sweep pairs only pieces of which one starts there (the 127k pairs of two pieces both continuing
+//! from an earlier column are never visited), and the star test runs once per pair, on its tags.
 
 use std::sync::OnceLock;
 
@@ -145,19 +147,19 @@ fn coaxial_hit(m: &Mesh, fresh: &[bool], near: &[u32], f: &Frame) -> (Option<Opt
     let axes_of = |i: usize| axes[i].get_or_init(|| Axes::of(&pts[i], err));
     // Each pair is decided inside the sweep: only the pairs that meet improperly are kept (none, in a
     // valid result), so the hundreds of thousands of excused ones are never stored. Most are excused
-    // by a shared star (319k of 342k on the 2048-segment coaxial revolve): that test runs first, on
+    // by a shared star (264k of 342k on the 2048-segment coaxial revolve): that test runs first, on
     // the tags in the sweep's slots (`excused`), so those pairs never read the arrays below by id, in
-    // the sweep's order (random in memory); `keep` repeats it for the pairs found apart from the
-    // columns, which carry no tags.
+    // the sweep's order (random in memory); the sweep asks it of the pairs found apart from the
+    // columns on their tags by id.
     let excused = |a: &Tag, b: &Tag| !(a.fresh || b.fresh) || share_a_star(&a.ids, &b.ids, &star);
     let hits = sweep.pairs_tagged(
         |a, b| !excused(a, b),
+        |_, i| tag(i),
         |i, j| {
-            let (ti, tj) = (tag(i), tag(j));
+            let (ti, tj) = (m.triangles[near[i as usize] as usize], m.triangles[near[j as usize] as usize]);
             let (i, j) = (i as usize, j as usize);
-            !excused(&ti, &tj)
-                && boxes[i].overlaps(&boxes[j])
-                && !proven_proper(&ti.ids, &pts[i], &tj.ids, &pts[j], || {
+            boxes[i].overlaps(&boxes[j])
+                && !proven_proper(&ti, &pts[i], &tj, &pts[j], || {
                     axes_of(i).separate(&pts[j], err) || axes_of(j).separate(&pts[i], err)
                 })
                 && triangles_meet_improperly(&pts[i], &pts[j])
@@ -245,7 +247,12 @@ fn hierarchy_hit(m: &Mesh, fresh: &[bool], near: &[u32], star: &[bool]) -> Optio
 /// Whether triangles `t` and `u` (vertex ids) share a vertex whose fan is a proven star (`star`,
 /// [`star_vertices`]): then they meet properly, at that vertex or along an edge they share.
 fn share_a_star(t: &[u32; 3], u: &[u32; 3], star: &[bool]) -> bool {
-    t.iter().any(|&v| star[v as usize] && u.contains(&v))
+    // Spelled out: the iterator form (`any` over `contains`) cost three times the instructions, and
+    // this runs once per pair of the culling (342k on the 2048-segment coaxial revolve).
+    let shared = |v: u32| (v == u[0]) | (v == u[1]) | (v == u[2]);
+    (shared(t[0]) && star[t[0] as usize])
+        || (shared(t[1]) && star[t[1] as usize])
+        || (shared(t[2]) && star[t[2] as usize])
 }
 
 /// Per vertex of `m`, whether its fan is proven a star ([`fan_is_star`]); only the vertices of fresh
