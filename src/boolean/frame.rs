@@ -380,19 +380,14 @@ impl<T: Copy + Send + Default> Columns<T> {
             let c = cols[t].0;
             std::iter::once((p, c[0] as usize, c[1] as usize)).chain(q.map(|q| (q, c[2] as usize, c[3] as usize)))
         };
-        // The triangles by height (ties by id), sorted once as one integer each (height key above,
-        // id below); then counts, prefix sums and a fill in that order (one serial pass each, a few
-        // instructions per slot), so every column (and part) comes out in order: by height, ties by
-        // id, and a triangle's two pieces (an arc past 4) in piece order. (Sorting each column's
-        // slots instead, 72 bytes each and two or three per triangle, cost more.)
-        let mut order: Vec<u128> = s
-            .iter()
-            .enumerate()
-            .filter(|(_, b)| b.arc.is_some())
-            .map(|(t, b)| u128::from(total_order_key(b.h[0])) << 32 | t as u128)
-            .collect();
-        order.sort_unstable();
-        // Per column, the count of starters (first part) and of all.
+        // Counts, prefix sums, fill in id order (one serial pass each, a few instructions per slot);
+        // then each column (each part, with starters apart) sorted by height on its own, in
+        // parallel. The sort is stable, so ties stay in fill order: by id, and a triangle's two pieces
+        // (an arc past 4) in piece order — the order a stable sort of all triangles by height would
+        // give, column by column, without its serial passes over every triangle (a third of this
+        // culling's wall time in the result check). (One sort of the triangles by height, filling the
+        // columns in order, cost more instructions.) Per column, the count of starters (its first
+        // part) and of all.
         let mut first = vec![0u32; k];
         let mut start = vec![0u32; k + 1];
         for t in (0..s.len()).filter(|&t| s[t].arc.is_some()) {
@@ -410,8 +405,7 @@ impl<T: Copy + Send + Default> Columns<T> {
         let (mut fill_first, mut fill_rest) = (start.clone(), mid.clone());
         let empty = Slot { id: 0, first: 0, piece: [0.0; 2], h: [0.0; 2], r: [0.0; 2], tag: T::default() };
         let mut slots = vec![empty; start[k] as usize];
-        for &key in &order {
-            let t = key as u32;
+        for t in (0..s.len() as u32).filter(|&t| s[t as usize].arc.is_some()) {
             let (b, tag) = (&s[t as usize], tag(t));
             for (piece, c0, c1) in spans(t as usize) {
                 let slot = Slot { id: t, first: c0 as u32, piece, h: b.h, r: b.r, tag };
@@ -429,6 +423,17 @@ impl<T: Copy + Send + Default> Columns<T> {
                 }
             }
         }
+        drop((fill_first, fill_rest));
+        let mut rest: &mut [Slot<T>] = &mut slots;
+        let mut parts: Vec<&mut [Slot<T>]> = Vec::with_capacity(2 * k);
+        for c in 0..k {
+            for n in [mid[c] - start[c], start[c + 1] - mid[c]] {
+                let (here, after) = std::mem::take(&mut rest).split_at_mut(n as usize);
+                parts.push(here);
+                rest = after;
+            }
+        }
+        parts.into_par_iter().for_each(|p| p.sort_by_key(|x| total_order_key(x.h[0])));
         Columns { start, mid, slots }
     }
 

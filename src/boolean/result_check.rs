@@ -474,21 +474,22 @@ fn star_in_projection(v: DVec3, ring: &[DVec3], normal: DVec3, flat: &mut Vec<[f
         return false;
     }
     let (x, y) = n.any_orthonormal_pair();
-    flat.clear();
-    flat.extend(ring.iter().map(|&r| {
-        let e = r - v;
-        [x.dot(e), y.dot(e)]
-    }));
-    // Maxima by plain comparison (`f64::max` spends a few instructions on NaN): a NaN is skipped
-    // or taken, and either way a NaN coordinate leaves a determinant or the bound NaN, which proves
-    // nothing.
+    // The projected points and both maxima in one pass. Maxima by plain comparison (`f64::max`
+    // spends a few instructions on NaN): a NaN is skipped or taken, and either way a NaN coordinate
+    // leaves a determinant (every point is in one below) or the bound NaN, which proves nothing.
     let big = |m: f64, x: f64| if x > m { x } else { m };
-    let emax = ring.iter().fold(0.0f64, |m, &r| {
-        let e = (r - v).abs();
-        big(big(big(m, e.x), e.y), e.z)
-    });
+    let (mut emax, mut m) = (0.0f64, 0.0f64);
+    flat.clear();
+    for &r in ring {
+        let e = r - v;
+        let a = e.abs();
+        emax = big(big(big(emax, a.x), a.y), a.z);
+        let p = [x.dot(e), y.dot(e)];
+        m = big(big(m, p[0].abs()), p[1].abs());
+        flat.push(p);
+    }
     let c = [flat[0][0] + flat[1][0], flat[0][1] + flat[1][1]];
-    let m = flat.iter().fold(big(c[0].abs(), c[1].abs()), |m, p| big(big(m, p[0].abs()), p[1].abs()));
+    let m = big(big(m, c[0].abs()), c[1].abs());
     let eps = PROJ_ERR * x.abs().element_sum().max(y.abs().element_sum()) * emax + 1e-300;
     let bound = (4.0 * m * eps + 2.0 * eps * eps) * (1.0 + 1e-12) + 1e-15 * m * m + 1e-300;
     if !bound.is_finite() {
@@ -513,7 +514,8 @@ fn star_in_projection(v: DVec3, ring: &[DVec3], normal: DVec3, flat: &mut Vec<[f
     }
     let mut prev = s.flipped();
     for i in 1..d {
-        if sign(flat[i], flat[(i + 1) % d]) != s {
+        let next = if i + 1 == d { 0 } else { i + 1 };
+        if sign(flat[i], flat[next]) != s {
             return false;
         }
         let here = if i == 1 { s.flipped() } else { sign(flat[i], c) };
