@@ -620,8 +620,9 @@ fn dominant_projection(t: &[DVec3; 3]) -> usize {
 ///   on `t`'s plane, so `x = v`, which both share;
 /// * an edge shared: see [`edge_pair_is_proper`].
 fn proven_proper(t: &[u32; 3], ct: &[DVec3; 3], u: &[u32; 3], cu: &[DVec3; 3], apart: impl FnOnce() -> bool) -> bool {
-    let in_u = t.map(|v| u.contains(&v));
-    match in_u.iter().filter(|&&s| s).count() {
+    // Spelled out, as in `share_a_star` (the iterator forms cost a few times the instructions).
+    let in_u = t.map(|v| (v == u[0]) | (v == u[1]) | (v == u[2]));
+    match usize::from(in_u[0]) + usize::from(in_u[1]) + usize::from(in_u[2]) {
         0 => {
             if apart() {
                 return true;
