@@ -36,7 +36,9 @@
 //! broadphase's instead of the hierarchy ([`super::frame`], exact bounds without margin): on the
 //! 2048-segment coaxial revolve, 342k pairs of bounds instead of 2.8M leaf-bound tests. Each is
 //! decided inside that sweep ([`super::frame::CylSweep::pairs`]), none stored, and the axes are made
-//! only for the triangles of a pair that shares no vertex (28k of 41k there).
+//! only for the triangles of a pair that shares no vertex (28k of 41k there). Within a column the
+//! sweep pairs only pieces of which one starts there (the 127k pairs of two pieces both continuing
+//! from an earlier column are never visited), and the star test runs once per pair, on its tags.
 
 use std::sync::OnceLock;
 
@@ -145,19 +147,19 @@ fn coaxial_hit(m: &Mesh, fresh: &[bool], near: &[u32], f: &Frame) -> (Option<Opt
     let axes_of = |i: usize| axes[i].get_or_init(|| Axes::of(&pts[i], err));
     // Each pair is decided inside the sweep: only the pairs that meet improperly are kept (none, in a
     // valid result), so the hundreds of thousands of excused ones are never stored. Most are excused
-    // by a shared star (319k of 342k on the 2048-segment coaxial revolve): that test runs first, on
+    // by a shared star (264k of 342k on the 2048-segment coaxial revolve): that test runs first, on
     // the tags in the sweep's slots (`excused`), so those pairs never read the arrays below by id, in
-    // the sweep's order (random in memory); `keep` repeats it for the pairs found apart from the
-    // columns, which carry no tags.
+    // the sweep's order (random in memory); the sweep asks it of the pairs found apart from the
+    // columns on their tags by id.
     let excused = |a: &Tag, b: &Tag| !(a.fresh || b.fresh) || share_a_star(&a.ids, &b.ids, &star);
     let hits = sweep.pairs_tagged(
         |a, b| !excused(a, b),
+        |_, i| tag(i),
         |i, j| {
-            let (ti, tj) = (tag(i), tag(j));
+            let (ti, tj) = (m.triangles[near[i as usize] as usize], m.triangles[near[j as usize] as usize]);
             let (i, j) = (i as usize, j as usize);
-            !excused(&ti, &tj)
-                && boxes[i].overlaps(&boxes[j])
-                && !proven_proper(&ti.ids, &pts[i], &tj.ids, &pts[j], || {
+            boxes[i].overlaps(&boxes[j])
+                && !proven_proper(&ti, &pts[i], &tj, &pts[j], || {
                     axes_of(i).separate(&pts[j], err) || axes_of(j).separate(&pts[i], err)
                 })
                 && triangles_meet_improperly(&pts[i], &pts[j])
@@ -245,7 +247,12 @@ fn hierarchy_hit(m: &Mesh, fresh: &[bool], near: &[u32], star: &[bool]) -> Optio
 /// Whether triangles `t` and `u` (vertex ids) share a vertex whose fan is a proven star (`star`,
 /// [`star_vertices`]): then they meet properly, at that vertex or along an edge they share.
 fn share_a_star(t: &[u32; 3], u: &[u32; 3], star: &[bool]) -> bool {
-    t.iter().any(|&v| star[v as usize] && u.contains(&v))
+    // Spelled out: the iterator form (`any` over `contains`) cost three times the instructions, and
+    // this runs once per pair of the culling (342k on the 2048-segment coaxial revolve).
+    let shared = |v: u32| (v == u[0]) | (v == u[1]) | (v == u[2]);
+    (shared(t[0]) && star[t[0] as usize])
+        || (shared(t[1]) && star[t[1] as usize])
+        || (shared(t[2]) && star[t[2] as usize])
 }
 
 /// Per vertex of `m`, whether its fan is proven a star ([`fan_is_star`]); only the vertices of fresh
@@ -467,21 +474,22 @@ fn star_in_projection(v: DVec3, ring: &[DVec3], normal: DVec3, flat: &mut Vec<[f
         return false;
     }
     let (x, y) = n.any_orthonormal_pair();
-    flat.clear();
-    flat.extend(ring.iter().map(|&r| {
-        let e = r - v;
-        [x.dot(e), y.dot(e)]
-    }));
-    // Maxima by plain comparison (`f64::max` spends a few instructions on NaN): a NaN is skipped
-    // or taken, and either way a NaN coordinate leaves a determinant or the bound NaN, which proves
-    // nothing.
+    // The projected points and both maxima in one pass. Maxima by plain comparison (`f64::max`
+    // spends a few instructions on NaN): a NaN is skipped or taken, and either way a NaN coordinate
+    // leaves a determinant (every point is in one below) or the bound NaN, which proves nothing.
     let big = |m: f64, x: f64| if x > m { x } else { m };
-    let emax = ring.iter().fold(0.0f64, |m, &r| {
-        let e = (r - v).abs();
-        big(big(big(m, e.x), e.y), e.z)
-    });
+    let (mut emax, mut m) = (0.0f64, 0.0f64);
+    flat.clear();
+    for &r in ring {
+        let e = r - v;
+        let a = e.abs();
+        emax = big(big(big(emax, a.x), a.y), a.z);
+        let p = [x.dot(e), y.dot(e)];
+        m = big(big(m, p[0].abs()), p[1].abs());
+        flat.push(p);
+    }
     let c = [flat[0][0] + flat[1][0], flat[0][1] + flat[1][1]];
-    let m = flat.iter().fold(big(c[0].abs(), c[1].abs()), |m, p| big(big(m, p[0].abs()), p[1].abs()));
+    let m = big(big(m, c[0].abs()), c[1].abs());
     let eps = PROJ_ERR * x.abs().element_sum().max(y.abs().element_sum()) * emax + 1e-300;
     let bound = (4.0 * m * eps + 2.0 * eps * eps) * (1.0 + 1e-12) + 1e-15 * m * m + 1e-300;
     if !bound.is_finite() {
@@ -506,7 +514,8 @@ fn star_in_projection(v: DVec3, ring: &[DVec3], normal: DVec3, flat: &mut Vec<[f
     }
     let mut prev = s.flipped();
     for i in 1..d {
-        if sign(flat[i], flat[(i + 1) % d]) != s {
+        let next = if i + 1 == d { 0 } else { i + 1 };
+        if sign(flat[i], flat[next]) != s {
             return false;
         }
         let here = if i == 1 { s.flipped() } else { sign(flat[i], c) };
@@ -611,8 +620,9 @@ fn dominant_projection(t: &[DVec3; 3]) -> usize {
 ///   on `t`'s plane, so `x = v`, which both share;
 /// * an edge shared: see [`edge_pair_is_proper`].
 fn proven_proper(t: &[u32; 3], ct: &[DVec3; 3], u: &[u32; 3], cu: &[DVec3; 3], apart: impl FnOnce() -> bool) -> bool {
-    let in_u = t.map(|v| u.contains(&v));
-    match in_u.iter().filter(|&&s| s).count() {
+    // Spelled out, as in `share_a_star` (the iterator forms cost a few times the instructions).
+    let in_u = t.map(|v| (v == u[0]) | (v == u[1]) | (v == u[2]));
+    match usize::from(in_u[0]) + usize::from(in_u[1]) + usize::from(in_u[2]) {
         0 => {
             if apart() {
                 return true;
