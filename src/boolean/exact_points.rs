@@ -40,6 +40,8 @@ pub(crate) struct Exactness<'a> {
     /// about again in each round of repairs, and the exact tests on a point within rounding of its
     /// edge always take their slow path.
     known: OnceLock<Vec<AtomicU8>>,
+    /// (point, name number) for the points with several names, sorted: made when first needed.
+    several: OnceLock<Vec<(u32, u32)>>,
 }
 
 /// No name at all.
@@ -51,7 +53,7 @@ const SEVERAL: u32 = u32::MAX - 1;
 impl<'a> Exactness<'a> {
     /// Exactness of the points at `positions`, named by `names`.
     pub fn new(ops: &'a Operands<'a>, positions: &'a [DVec3], names: &'a PointNames) -> Exactness<'a> {
-        Exactness { ops, positions, names, owner: OnceLock::new(), known: OnceLock::new() }
+        Exactness { ops, positions, names, owner: OnceLock::new(), known: OnceLock::new(), several: OnceLock::new() }
     }
 
     /// The name numbered `i`: the named points' names, then A's vertices, then B's.
@@ -107,8 +109,24 @@ impl<'a> Exactness<'a> {
         };
         match o {
             NONE => false,
-            // Rare (names that rounded to one bit pattern, or onto an input vertex): a scan.
-            SEVERAL => self.points().enumerate().all(|(i, x)| x != id || self.name(i).is_exactly_at(self.ops, p)),
+            // Rare (names that rounded to one bit pattern, or onto an input vertex): one sorted list
+            // of all such points' names, made once.
+            SEVERAL => {
+                let several = self.several.get_or_init(|| {
+                    let owner = self.owner();
+                    let mut v: Vec<(u32, u32)> = (self.points().enumerate())
+                        .filter(|&(_, x)| owner.get(x as usize) == Some(&SEVERAL))
+                        .map(|(i, x)| (x, i as u32))
+                        .collect();
+                    v.sort_unstable();
+                    v
+                });
+                let from = several.partition_point(|&(x, _)| x < id);
+                several[from..]
+                    .iter()
+                    .take_while(|&&(x, _)| x == id)
+                    .all(|&(_, i)| self.name(i as usize).is_exactly_at(self.ops, p))
+            }
             i => self.name(i as usize).is_exactly_at(self.ops, p),
         }
     }
