@@ -247,12 +247,16 @@ fn hierarchy_hit(m: &Mesh, fresh: &[bool], near: &[u32], star: &[bool]) -> Optio
 /// Whether triangles `t` and `u` (vertex ids) share a vertex whose fan is a proven star (`star`,
 /// [`star_vertices`]): then they meet properly, at that vertex or along an edge they share.
 fn share_a_star(t: &[u32; 3], u: &[u32; 3], star: &[bool]) -> bool {
-    // Spelled out: the iterator form (`any` over `contains`) cost three times the instructions, and
-    // this runs once per pair of the culling (342k on the 2048-segment coaxial revolve).
-    let shared = |v: u32| (v == u[0]) | (v == u[1]) | (v == u[2]);
-    (shared(t[0]) && star[t[0] as usize])
-        || (shared(t[1]) && star[t[1] as usize])
-        || (shared(t[2]) && star[t[2] as usize])
+    (corner_of(u, t[0]) && star[t[0] as usize])
+        || (corner_of(u, t[1]) && star[t[1] as usize])
+        || (corner_of(u, t[2]) && star[t[2] as usize])
+}
+
+/// Whether `v` is a corner of `u`. Spelled out: the iterator form (`contains`) cost a few times the
+/// instructions, and this runs a few times per pair of the culling (342k on the 2048-segment coaxial
+/// revolve).
+fn corner_of(u: &[u32; 3], v: u32) -> bool {
+    (v == u[0]) | (v == u[1]) | (v == u[2])
 }
 
 /// Per vertex of `m`, whether its fan is proven a star ([`fan_is_star`]); only the vertices of fresh
@@ -620,8 +624,7 @@ fn dominant_projection(t: &[DVec3; 3]) -> usize {
 ///   on `t`'s plane, so `x = v`, which both share;
 /// * an edge shared: see [`edge_pair_is_proper`].
 fn proven_proper(t: &[u32; 3], ct: &[DVec3; 3], u: &[u32; 3], cu: &[DVec3; 3], apart: impl FnOnce() -> bool) -> bool {
-    // Spelled out, as in `share_a_star` (the iterator forms cost a few times the instructions).
-    let in_u = t.map(|v| (v == u[0]) | (v == u[1]) | (v == u[2]));
+    let in_u = t.map(|v| corner_of(u, v));
     match usize::from(in_u[0]) + usize::from(in_u[1]) + usize::from(in_u[2]) {
         0 => {
             if apart() {

@@ -1452,13 +1452,8 @@ mod tests {
     #[test]
     fn edge_runs_and_walked_runs_find_what_a_filter_finds() {
         // A sorted edge table with gaps, repeats and both high and low vertex ids.
-        let mut seed = 0x5EED_1234_ABCD_0001u64;
-        let mut next = || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            seed
-        };
+        let mut rng = crate::cases::SplitMix64::new(0x5EED_1234_ABCD_0001);
+        let mut next = || rng.next_u64();
         let mut table: EdgeTable = (0..400)
             .map(|i| {
                 let (a, b) = ((next() % 40) as u32, (next() % 40) as u32 + 40 * (i % 2));
@@ -1632,13 +1627,8 @@ mod tests {
     fn interior_points_are_placed_triangle_by_triangle_as_one_by_one() {
         let m = cube(1.0);
         let ops = Operands { mesh: [&m, &m] };
-        let mut seed = 0xABCD_EF01_2345_6789u64;
-        let mut next = || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut rng = crate::cases::SplitMix64::new(0xABCD_EF01_2345_6789);
+        let mut next = || rng.unit();
         // Runs of points inside triangles 0, 3, 4 and 11: strictly inside, and on an edge's line.
         let (mut pos, mut interior) = (Vec::new(), Vec::new());
         for t in [0u32, 3, 4, 11] {
