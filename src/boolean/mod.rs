@@ -42,11 +42,11 @@
 //!   shorter than 2⁻⁴² of the model size (edge collapse under the link condition, also where two names
 //!   rounded onto one point folded a fan shut) — but never an edge between two exact points (input
 //!   vertices, or named points whose rounded coordinates satisfy their names' incidences exactly,
-//!   `exact_points`): those are apart in the exact answer however close; fresh faces that have become one triangle twice in
-//!   opposite orientations (a sliver both sides kept, once a flip made its two triangulations agree)
-//!   cancel, by vertex ids, bounding nothing; and faces around a non-manifold edge are ordered by
-//!   exact `orient3d` on their rounded vertices and paired into solid wedges, or into empty ones
-//!   where solid ones cannot part the edge (`assemble`).
+//!   `exact_points`): those are apart in the exact answer however close; fresh faces that have become
+//!   one triangle twice in opposite orientations (a sliver both sides kept, once a flip made its two
+//!   triangulations agree) cancel, by vertex ids, bounding nothing; and faces around a non-manifold
+//!   edge are ordered by exact `orient3d` on their rounded vertices and paired into solid wedges, or
+//!   into empty ones where solid ones cannot part the edge (`assemble`).
 //!
 //! Every result is checked (closed, oriented, edge- and vertex-manifold, no zero-area triangle, and
 //! exactly for self-intersections of every triangle the kernel made against every result triangle
