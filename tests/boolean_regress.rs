@@ -129,3 +129,14 @@ fn corner_within_an_ulp_of_the_other_rim_seed_77_case_1197() {
     let [u, i, d] = check_case(77, 1197);
     assert!(u > 0.0 && i > 0.0 && d > 0.0, "{u} {i} {d}");
 }
+
+/// Seed 6, case 577: coaxial stepped triangular prisms (3 segments) in a rotated frame, B's wall
+/// stepping out to r = 0.78125 inside A's. The intersection left a face of zero area: two exact
+/// points 3e-17 apart on one line with a third, a face that the flip could not remove (its new edge
+/// was there already), and exact points are never joined as a needle. A face of zero area cannot
+/// be in a result, so there the needle is collapsed after all.
+#[test]
+fn zero_area_face_between_exact_points_seed_6_case_577() {
+    let [u, i, d] = check_case(6, 577);
+    assert!(u > 0.0 && i > 0.0 && d > 0.0, "{u} {i} {d}");
+}

@@ -331,7 +331,8 @@ const RESOLUTION: f64 = 1.0 / 4398046511104.0;
 ///
 /// Two points that are both exact (`both_exact`: input vertices, or named points exactly where their
 /// names put them, see [`Exactness`]) are distinct points of the exact answer however close: an edge
-/// between them is no needle and is never collapsed.
+/// between them is no needle, and is collapsed only as the last repair of a face of zero area that no
+/// flip removes (no result can hold that face).
 ///
 /// `fresh` (per face: not an input triangle passed through) is kept aligned, and set on every face a
 /// repair changes. The flag returned is true when the last scan found no cap left: then no fresh face
@@ -540,11 +541,15 @@ fn repair_caps(
         let k = (0..3).max_by(|&i, &j| len(i).total_cmp(&len(j))).unwrap_or(0);
         let (a, c, b) = (t[k], t[(k + 1) % 3], t[(k + 2) % 3]);
         let s = (0..3).min_by(|&i, &j| len(i).total_cmp(&len(j))).unwrap_or(0);
-        // Two exact points are apart in the exact answer however close: never a needle (asked only
-        // where the edge could be one).
+        // Two exact points are apart in the exact answer however close: no needle to collapse while
+        // the face has an area (asked only where the edge could be one). A face of zero area that
+        // cannot be flipped away has no place in any result, though: there the edge is collapsed
+        // after all, the points being within rounding of each other (seed 6 case 577, intersection:
+        // two exact points 3e-17 apart on a line with a third, the flip's new edge there already).
         let tiny = len(s) <= micro2 || len(s) <= len(k) * 1e-20;
         let exact_edge = tiny && both_exact(t[s], t[(s + 1) % 3]);
         let micro = len(s) <= micro2 && !exact_edge;
+        let flat = || fresh[f] && crate::geom::collinear3d(p(a), p(c), p(b));
         let other = |u: u32, w: u32, not: usize| -> Option<usize> {
             fans.on_edge(tris, &stamp, u, w).into_iter().find(|&g| g != not)
         };
@@ -568,7 +573,7 @@ fn repair_caps(
             }
         }
         // Needle: the shortest edge, if it is within rounding; the lower id (input vertices first) stays.
-        if len(s) > len(k) * 1e-20 && !micro || exact_edge {
+        if !tiny || exact_edge && !flat() {
             continue;
         }
         let (u, w) = (t[s].max(t[(s + 1) % 3]), t[s].min(t[(s + 1) % 3]));

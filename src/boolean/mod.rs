@@ -40,9 +40,10 @@
 //!   such patches there take the labels that close it for all three operations (`classify`);
 //! * the result is repaired where rounding made a triangle exactly collinear (edge flip) or an edge
 //!   shorter than 2⁻⁴² of the model size (edge collapse under the link condition, also where two names
-//!   rounded onto one point folded a fan shut) — but never an edge between two exact points (input
+//!   rounded onto one point folded a fan shut) — but an edge between two exact points (input
 //!   vertices, or named points whose rounded coordinates satisfy their names' incidences exactly,
-//!   `exact_points`): those are apart in the exact answer however close; fresh faces that have become
+//!   `exact_points`) only where it bounds a face of zero area that no flip removes: such points are
+//!   apart in the exact answer however close, but that face can be in no result; fresh faces that have become
 //!   one triangle twice in opposite orientations (a sliver both sides kept, once a flip made its two
 //!   triangulations agree) cancel, by vertex ids, bounding nothing; and faces around a non-manifold
 //!   edge are ordered by exact `orient3d` on their rounded vertices and paired into solid wedges, or
