@@ -9,7 +9,10 @@
 //!   triangles, no self-intersection (exact check), tags ⊆ input tags; and on every eighth case,
 //!   bitwise the same output on a one-thread pool;
 //! - identities: vol(A∪B) + vol(A∩B) = vol(A) + vol(B) and vol(A−B) = vol(A) − vol(A∩B);
-//! - volume against manifold3d within 1e-9 relative, wherever manifold3d reports no error;
+//! - volume against manifold3d within 1e-9 relative, wherever manifold3d reports no error and, where
+//!   the case's construction gives the exact answer, manifold3d's volume is that answer's: lathe is
+//!   held to the exact answer there, and manifold3d's volume off it is manifold3d's error
+//!   ([`oracle_off_exact`]; one case in 18,000 so far, A ∪ A of a ring);
 //! - surface area and Euler characteristic (manifold3d's genus is 1 − χ/2 over the whole mesh)
 //!   against manifold3d, except where the exact and the ε-valid answers legitimately differ. Those
 //!   are the named rules of [`Rule`], one per case kind, each with an exact expectation derived
@@ -201,7 +204,17 @@ fn expectation(rule: Rule, op: Op, a: &Validity, b: &Validity) -> Option<Expect>
     })
 }
 
-/// Checks one lathe output against its guarantees, the rule's expectation and manifold3d.
+/// Rule `oracle-off-exact`: where the case's construction gives the exact answer ([`expectation`]),
+/// lathe is held to it, and a manifold3d volume off it is manifold3d's error, not a disagreement to
+/// settle on the meshes (seed 2 case 509: A ∪ A of a 25-segment ring, manifold3d's volume 3.2e-4
+/// above vol(A), with A's 300 triangles; see `manifold3d_is_off_the_exact_union_of_a_ring_with_itself`).
+fn oracle_off_exact(exact: Option<Expect>, m: &OpReport, vscale: f64) -> bool {
+    exact.is_some_and(|e| !close(m.volume, e.volume, vscale))
+}
+
+/// Checks one lathe output against its guarantees, the rule's expectation and manifold3d. Returns its
+/// validity report, and whether manifold3d's answer was off the exact one ([`oracle_off_exact`]: then
+/// it is not compared with).
 #[allow(clippy::too_many_arguments)]
 fn check_op(
     case: &Case,
@@ -212,7 +225,7 @@ fn check_op(
     m: &OpReport,
     errors: &mut Vec<String>,
     mismatches: &mut Vec<String>,
-) -> Validity {
+) -> (Validity, bool) {
     let v = out.validity();
     let mut fail = |what: String| errors.push(format!("{op:?}: {what}"));
     let mut mismatch = |what: String| mismatches.push(format!("{op:?}: {what}"));
@@ -232,7 +245,8 @@ fn check_op(
     let vscale = va.volume.abs() + vb.volume.abs();
     let ascale = va.area + vb.area;
     let rule = Rule::of(case.kind);
-    if let Some(e) = expectation(rule, op, va, vb) {
+    let exact = expectation(rule, op, va, vb);
+    if let Some(e) = exact {
         if !close(v.volume, e.volume, vscale) {
             fail(format!("rule {rule:?}: volume {} expected {}", v.volume, e.volume));
         }
@@ -250,7 +264,10 @@ fn check_op(
     }
     if m.status != "NoError" {
         // manifold3d gave no answer to compare with; the checks above still hold.
-        return v;
+        return (v, false);
+    }
+    if oracle_off_exact(exact, m, vscale) {
+        return (v, true);
     }
     if !close(v.volume, m.volume, vscale) {
         fail(format!("volume {} manifold3d {}", v.volume, m.volume));
@@ -275,7 +292,7 @@ fn check_op(
             mismatch(format!("euler {} manifold3d {} (genus {})", v.euler, m.euler(), m.genus));
         }
     }
-    v
+    (v, false)
 }
 
 #[test]
@@ -341,13 +358,15 @@ struct Outcome {
     mismatches: Vec<(Op, Vec<String>)>,
     /// lathe's results (for the rule and for failure dumps).
     results: Vec<(Op, Mesh)>,
+    /// The ops where manifold3d's volume was off the construction's exact answer ([`oracle_off_exact`]).
+    off_exact: Vec<Op>,
 }
 
 /// Runs and checks the three operations of one case.
 fn run_case(c: &Corpus, i: usize) -> Outcome {
     let case = &c.cases[i];
     let (va, vb) = (case.a.validity(), case.b.validity());
-    let mut out = Outcome { errors: Vec::new(), mismatches: Vec::new(), results: Vec::new() };
+    let mut out = Outcome { errors: Vec::new(), mismatches: Vec::new(), results: Vec::new(), off_exact: Vec::new() };
     let mut vols = [0.0; 3];
     for (k, op) in OPS.into_iter().enumerate() {
         let Some(m) = c.report.op(i, op) else {
@@ -357,7 +376,11 @@ fn run_case(c: &Corpus, i: usize) -> Outcome {
         match boolean(&case.a, &case.b, op) {
             Ok(mesh) => {
                 let mut mismatches = Vec::new();
-                vols[k] = check_op(case, op, &mesh, &va, &vb, m, &mut out.errors, &mut mismatches).volume;
+                let (v, off_exact) = check_op(case, op, &mesh, &va, &vb, m, &mut out.errors, &mut mismatches);
+                vols[k] = v.volume;
+                if off_exact {
+                    out.off_exact.push(op);
+                }
                 if !mismatches.is_empty() {
                     out.mismatches.push((op, mismatches));
                 }
@@ -511,7 +534,9 @@ fn booleans_match_manifold3d() {
         disputed.iter().map(|&i| (c.cases[i].name.as_str(), &c.cases[i].a, &c.cases[i].b)).collect();
     let theirs =
         if pairs.is_empty() { Vec::new() } else { oracle::result_meshes(&pairs).unwrap_or_else(|e| panic!("{e}")) };
-    let mut waived = Vec::new();
+    let mut waived: Vec<String> = (outcomes.iter().enumerate())
+        .flat_map(|(i, o)| o.off_exact.iter().map(move |op| format!("{} {op:?} (off exact)", c.cases[i].name)))
+        .collect();
     for (&i, meshes) in disputed.iter().zip(&theirs) {
         let o = &mut outcomes[i];
         for (op, what) in std::mem::take(&mut o.mismatches) {
@@ -543,8 +568,9 @@ fn booleans_match_manifold3d() {
     }
     assert!(failures.is_empty(), "{} of {} cases:\n{}", failures.len(), c.cases.len(), failures.join("\n"));
     eprintln!(
-        "{} cases x 3 ops match manifold3d (lathe {lathe_seconds:.1} s, oracle {:.1} s); rules oracle-not-embedded, \
-         contact-perturbed and contact-bridged waived area/χ on {} ops: {}",
+        "{} cases x 3 ops match manifold3d (lathe {lathe_seconds:.1} s, oracle {:.1} s); rules oracle-off-exact \
+         (volume, area and χ), oracle-not-embedded, contact-perturbed and contact-bridged (area and χ) waived \
+         {} ops: {}",
         c.cases.len(),
         c.oracle_seconds,
         waived.len(),
@@ -595,6 +621,32 @@ fn bridge_rule_needs_a_split_contact_and_a_bridge_within_rounding() {
     assert!(!contact_bridged(&wide, &touching));
     assert!(!contact_bridged(&bridged, &bridged));
     assert!(!contact_bridged(&touching, &touching));
+}
+
+/// The premise of rule `oracle-off-exact`, on the case that needed it: manifold3d's union of a ring
+/// (a closed profile revolved with 25 segments, seed 2 case 509) with an identical copy is not the
+/// ring, by 3.2e-4 of its volume, while lathe's is the ring exactly. The rule waives that case, and
+/// no case where manifold3d gives the exact answer (A ∩ A here).
+#[test]
+fn manifold3d_is_off_the_exact_union_of_a_ring_with_itself() {
+    oracle::check_available().unwrap_or_else(|e| panic!("{e}"));
+    let spec = cases::case_spec(2, 509);
+    let case = spec.build(None).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(case.kind, cases::CaseKind::Identical);
+    let pairs = [(case.name.as_str(), &case.a, &case.b)];
+    let report = oracle::run_batch(&pairs, 1, false).unwrap_or_else(|e| panic!("{e}"));
+    let (va, vb) = (case.a.validity(), case.b.validity());
+    for (op, off) in [(Op::Union, true), (Op::Intersection, false), (Op::Difference, false)] {
+        let m = report.op(0, op).expect("manifold3d report");
+        assert_eq!(m.status, "NoError");
+        let out = boolean(&case.a, &case.b, op).unwrap_or_else(|e| panic!("{e}"));
+        let (mut errors, mut mismatches) = (Vec::new(), Vec::new());
+        let (_, off_exact) = check_op(&case, op, &out, &va, &vb, m, &mut errors, &mut mismatches);
+        assert!(errors.is_empty() && mismatches.is_empty(), "{op:?}: {errors:?} {mismatches:?}");
+        assert_eq!(off_exact, off, "{op:?}: manifold3d volume {} vs vol(A) {}", m.volume, va.volume);
+    }
+    let union = report.op(0, Op::Union).expect("manifold3d report");
+    assert!((union.volume - va.volume).abs() > 1e-4 * va.volume, "manifold3d {} vs {}", union.volume, va.volume);
 }
 
 /// The rules' expectations are themselves consistent with the volume identities.
