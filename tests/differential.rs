@@ -12,7 +12,7 @@
 //! - volume against manifold3d within 1e-9 relative, wherever manifold3d reports no error and, where
 //!   the case's construction gives the exact answer, manifold3d's volume is that answer's: lathe is
 //!   held to the exact answer there, and manifold3d's volume off it is manifold3d's error
-//!   ([`oracle_off_exact`]; one case in 18,000 so far, A ∪ A of a ring);
+//!   ([`oracle_off_exact`]; two cases in 18,000 fuzzed so far, both A ∪ A of a ring);
 //! - surface area and Euler characteristic (manifold3d's genus is 1 − χ/2 over the whole mesh)
 //!   against manifold3d, except where the exact and the ε-valid answers legitimately differ. Those
 //!   are the named rules of [`Rule`], one per case kind, each with an exact expectation derived
