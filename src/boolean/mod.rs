@@ -43,11 +43,11 @@
 //!   rounded onto one point folded a fan shut) — but an edge between two exact points (input
 //!   vertices, or named points whose rounded coordinates satisfy their names' incidences exactly,
 //!   `exact_points`) only where it bounds a face of zero area that no flip removes: such points are
-//!   apart in the exact answer however close, but that face can be in no result; fresh faces that have become
-//!   one triangle twice in opposite orientations (a sliver both sides kept, once a flip made its two
-//!   triangulations agree) cancel, by vertex ids, bounding nothing; and faces around a non-manifold
-//!   edge are ordered by exact `orient3d` on their rounded vertices and paired into solid wedges, or
-//!   into empty ones where solid ones cannot part the edge (`assemble`).
+//!   apart in the exact answer however close, but that face can be in no result; fresh faces that
+//!   have become one triangle twice in opposite orientations (a sliver both sides kept, once a flip
+//!   made its two triangulations agree) cancel, by vertex ids, bounding nothing; and faces around a
+//!   non-manifold edge are ordered by exact `orient3d` on their rounded vertices and paired into
+//!   solid wedges, or into empty ones where solid ones cannot part the edge (`assemble`).
 //!
 //! Every result is checked (closed, oriented, edge- and vertex-manifold, no zero-area triangle, and
 //! exactly for self-intersections of every triangle the kernel made against every result triangle
