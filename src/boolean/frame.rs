@@ -582,12 +582,26 @@ impl<'a, T: Copy + Send + Sync + Default> CylSweep<'a, T> {
             return Vec::new();
         };
         let k = first.start.len() - 1;
+        // The pairs apart from the columns are found beside them: their serial sweeps would leave a
+        // thread idle after the columns' parallel ones. They come after the columns' pairs.
+        let (mut pairs, apart) =
+            rayon::join(|| self.column_pairs(k, &pass, &keep), || self.pairs_apart(&pass, &tag_of, &keep));
+        pairs.extend(apart);
+        pairs
+    }
+
+    /// The pairs of [`CylSweep::pairs_tagged`] found in the `k` columns, in column order.
+    fn column_pairs(
+        &self,
+        k: usize,
+        pass: &(impl Fn(&T, &T) -> bool + Sync),
+        keep: &(impl Fn(u32, u32) -> bool + Sync),
+    ) -> Vec<(u32, u32)> {
         let two = self.sides.len() == 2;
-        let (keep, pass) = (&keep, &pass);
         // Per column, the pairs whose common piece starts there and whose heights and radii overlap;
         // one output buffer and one pair of active lists per parallel fold, the buffers joined in
         // column order.
-        let mut pairs: Vec<(u32, u32)> = (0..k)
+        (0..k)
             .into_par_iter()
             .fold(
                 || (Vec::new(), Vec::new(), Vec::new()),
@@ -636,7 +650,18 @@ impl<'a, T: Copy + Send + Sync + Default> CylSweep<'a, T> {
             .reduce(Vec::new, |mut a, mut b| {
                 a.append(&mut b);
                 a
-            });
+            })
+    }
+
+    /// The pairs of [`CylSweep::pairs_tagged`] found apart from the columns: near the axis, and with a
+    /// triangle whose arc is the whole circle.
+    fn pairs_apart(
+        &self,
+        pass: &(impl Fn(&T, &T) -> bool + Sync),
+        tag_of: &(impl Fn(usize, u32) -> T + Sync),
+        keep: &(impl Fn(u32, u32) -> bool + Sync),
+    ) -> Vec<(u32, u32)> {
+        let two = self.sides.len() == 2;
         // Near the axis, pairs whose cores' heights overlap; whole-circle triangles (in no column)
         // against all, by height. Found serially (few), then filtered in parallel.
         let sides = &self.sides;
@@ -679,8 +704,7 @@ impl<'a, T: Copy + Send + Sync + Default> CylSweep<'a, T> {
             }
         }
         let other = usize::from(two);
-        pairs.par_extend(extra.into_par_iter().filter(|&(x, y)| pass(&tag_of(0, x), &tag_of(other, y)) && keep(x, y)));
-        pairs
+        extra.into_par_iter().filter(|&(x, y)| pass(&tag_of(0, x), &tag_of(other, y)) && keep(x, y)).collect()
     }
 }
 
