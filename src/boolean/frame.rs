@@ -359,41 +359,115 @@ struct Slot<T> {
     tag: T,
 }
 
-/// One side's slots per column, each column by the start of the height interval (ties by id), in one
-/// flat array: column `c` is `slots[start[c]..start[c + 1]]` (no vector per column to grow). With
-/// starters apart ([`Columns::of`]), the pieces starting in column `c` are `slots[start[c]..mid[c]]`,
-/// the ones continuing there the rest, each part in that order.
+/// One side's slots per column, each column by the start of the height interval (ties by id), in
+/// groups of neighbouring columns ([`Group`]), each group's columns in one flat array (no vector per
+/// column to grow). With starters apart ([`Columns::of`]), the pieces starting in a column come first,
+/// the ones continuing there after them, each part in that order.
 struct Columns<T> {
+    /// Columns per group (the last group may hold fewer).
+    width: usize,
+    groups: Vec<Group<T>>,
+}
+
+/// The slots of a run of neighbouring columns: its column `c` is `slots[start[c]..start[c + 1]]`, the
+/// pieces starting there `slots[start[c]..mid[c]]`.
+struct Group<T> {
     start: Vec<u32>,
     mid: Vec<u32>,
     slots: Vec<Slot<T>>,
 }
 
 impl<T: Copy + Send + Default> Columns<T> {
-    /// The columns of bounds `s`, `k` of them, `col` the column of a pseudo-angle, `tag` each
+    /// The columns of bounds `s`, `k` of them, `cols` each triangle's columns ([`Spans`]), `tag` each
     /// triangle's tag; with `starters_apart`, each column holds the pieces that start in it first, for
     /// a sweep that skips the pairs of two pieces both continuing from an earlier column
-    /// ([`CylSweep::pairs_tagged`]).
-    fn of(s: &[CylBound], cols: &[Spans], k: usize, tag: impl Fn(u32) -> T, starters_apart: bool) -> Columns<T> {
-        let spans = |t: usize| {
-            let (p, q) = pieces(s[t].arc);
+    /// ([`CylSweep::pairs_tagged`]). The columns are made in about `groups` groups of neighbouring
+    /// columns, each on its own thread: made in one, their serial passes over the triangles took 5.6
+    /// of the 7.7 ms of the columns in the result check of the 2048-segment coaxial revolve (one
+    /// thread), 3.7 ms at two while the other thread ran out of work beside them. Any number of
+    /// groups gives the same columns.
+    fn of(
+        s: &[CylBound],
+        cols: &[Spans],
+        k: usize,
+        tag: impl Fn(u32) -> T + Sync,
+        starters_apart: bool,
+        groups: usize,
+    ) -> Columns<T> {
+        let width = k.div_ceil(groups.clamp(1, k.max(1))).max(1);
+        let n = k.div_ceil(width);
+        // The triangles with a piece in each group, in id order (one pass over their columns): each
+        // group then passes over its own only.
+        let mut members: Vec<Vec<u32>> = vec![Vec::new(); n];
+        for (t, c) in cols.iter().enumerate() {
+            let [p0, p1, q0, q1] = c.0;
+            for (c0, c1) in [(p0, p1), (q0, q1)].into_iter().filter(|&(c0, _)| c0 != u32::MAX) {
+                for g in members[c0 as usize / width..=c1 as usize / width].iter_mut() {
+                    if g.last() != Some(&(t as u32)) {
+                        g.push(t as u32);
+                    }
+                }
+            }
+        }
+        let groups = members
+            .into_par_iter()
+            .enumerate()
+            .map(|(g, ids)| Group::of(s, cols, [g * width, ((g + 1) * width).min(k)], &ids, &tag, starters_apart))
+            .collect();
+        Columns { width, groups }
+    }
+
+    fn column(&self, c: usize) -> &[Slot<T>] {
+        let (g, c) = (&self.groups[c / self.width], c % self.width);
+        &g.slots[g.start[c] as usize..g.start[c + 1] as usize]
+    }
+
+    /// Column `c` in its two parts: the pieces starting there and the ones continuing there (all in
+    /// the second part unless the columns were made with starters apart).
+    fn parts(&self, c: usize) -> (&[Slot<T>], &[Slot<T>]) {
+        let (g, c) = (&self.groups[c / self.width], c % self.width);
+        let (a, m, b) = (g.start[c] as usize, g.mid[c] as usize, g.start[c + 1] as usize);
+        (&g.slots[a..m], &g.slots[m..b])
+    }
+}
+
+impl<T: Copy + Send + Default> Group<T> {
+    /// The columns `lo..hi` of [`Columns::of`] (same arguments), `ids` the triangles with a piece in
+    /// them, in id order.
+    fn of(
+        s: &[CylBound],
+        cols: &[Spans],
+        [lo, hi]: [usize; 2],
+        ids: &[u32],
+        tag: impl Fn(u32) -> T,
+        starters_apart: bool,
+    ) -> Group<T> {
+        // Each piece of a triangle here (whole-circle ones have none) with its columns clipped to the
+        // group's, and its first column; the columns alone, from the spans (the bounds are read to
+        // fill a slot only).
+        let here = |t: usize| {
             let c = cols[t].0;
-            std::iter::once((p, c[0] as usize, c[1] as usize)).chain(q.map(|q| (q, c[2] as usize, c[3] as usize)))
+            [(c[0], c[1]), (c[2], c[3])].into_iter().enumerate().filter_map(move |(i, (c0, c1))| {
+                let (c0, c1) = (c0 as usize, c1 as usize);
+                (c0 != u32::MAX as usize && c0 < hi && c1 >= lo).then_some((i, c0, c0.max(lo), c1.min(hi - 1)))
+            })
         };
-        // Counts, prefix sums, fill in id order (one serial pass each, a few instructions per slot);
-        // then each column (each part, with starters apart) sorted by height on its own, in
-        // parallel. The sort is stable, so ties stay in fill order: by id, and a triangle's two pieces
-        // (an arc past 4) in piece order — the order a stable sort of all triangles by height would
-        // give, column by column, without its serial passes over every triangle (a third of this
-        // culling's wall time in the result check). (One sort of the triangles by height, filling the
-        // columns in order, cost more instructions.) Per column, the count of starters (its first
-        // part) and of all.
+        let k = hi - lo;
+        // Counts, prefix sums, fill in id order (one pass each over the triangles, a few instructions
+        // per slot); then each column (each part, with starters apart) sorted by height on its own.
+        // The sort is stable, so ties stay in fill order: by id, and a triangle's two pieces (an arc
+        // past 4) in piece order — the order a stable sort of all triangles by height would give,
+        // column by column, without its serial passes over every triangle. (One sort of the
+        // triangles by height, filling the columns in order, cost more instructions.) Per column, the
+        // count of starters (its first part) and of all.
         let mut first = vec![0u32; k];
         let mut start = vec![0u32; k + 1];
-        for t in (0..s.len()).filter(|&t| s[t].arc.is_some()) {
-            for (_, c0, c1) in spans(t) {
-                first[c0] += u32::from(starters_apart);
-                for n in &mut start[c0 + 1..=c1 + 1] {
+        for &t in ids {
+            for (_, c0, a, b) in here(t as usize) {
+                if c0 >= lo {
+                    first[c0 - lo] += u32::from(starters_apart);
+                }
+                for n in &mut start[a - lo + 1..=b - lo + 1] {
                     *n += 1;
                 }
             }
@@ -405,20 +479,22 @@ impl<T: Copy + Send + Default> Columns<T> {
         let (mut fill_first, mut fill_rest) = (start.clone(), mid.clone());
         let empty = Slot { id: 0, first: 0, piece: [0.0; 2], h: [0.0; 2], r: [0.0; 2], tag: T::default() };
         let mut slots = vec![empty; start[k] as usize];
-        for t in (0..s.len() as u32).filter(|&t| s[t as usize].arc.is_some()) {
-            let (b, tag) = (&s[t as usize], tag(t));
-            for (piece, c0, c1) in spans(t as usize) {
-                let slot = Slot { id: t, first: c0 as u32, piece, h: b.h, r: b.r, tag };
+        for &t in ids {
+            let mut tagged = None;
+            for (i, c0, a, b) in here(t as usize) {
+                let bound = &s[t as usize];
+                let (p, q) = pieces(bound.arc);
+                let piece = if i == 0 { p } else { q.unwrap_or(p) };
+                let tag = *tagged.get_or_insert_with(|| tag(t));
+                let slot = Slot { id: t, first: c0 as u32, piece, h: bound.h, r: bound.r, tag };
                 let mut put = |f: &mut u32| {
                     slots[*f as usize] = slot;
                     *f += 1;
                 };
-                if starters_apart {
-                    put(&mut fill_first[c0]);
-                } else {
-                    put(&mut fill_rest[c0]);
+                if c0 >= lo {
+                    put(if starters_apart { &mut fill_first[c0 - lo] } else { &mut fill_rest[c0 - lo] });
                 }
-                for f in &mut fill_rest[c0 + 1..=c1] {
+                for f in &mut fill_rest[(a.max(c0 + 1)) - lo..=b - lo] {
                     put(f);
                 }
             }
@@ -434,18 +510,7 @@ impl<T: Copy + Send + Default> Columns<T> {
             }
         }
         parts.into_par_iter().for_each(|p| p.sort_by_key(|x| total_order_key(x.h[0])));
-        Columns { start, mid, slots }
-    }
-
-    fn column(&self, c: usize) -> &[Slot<T>] {
-        &self.slots[self.start[c] as usize..self.start[c + 1] as usize]
-    }
-
-    /// Column `c` in its two parts: the pieces starting there and the ones continuing there (all in
-    /// the second part unless the columns were made with starters apart).
-    fn parts(&self, c: usize) -> (&[Slot<T>], &[Slot<T>]) {
-        let (a, m, b) = (self.start[c] as usize, self.mid[c] as usize, self.start[c + 1] as usize);
-        (&self.slots[a..m], &self.slots[m..b])
+        Group { start, mid, slots }
     }
 }
 
@@ -550,11 +615,16 @@ impl<'a, T: Copy + Send + Sync + Default> CylSweep<'a, T> {
         // ([`CylSweep::pairs_tagged`]); two sides keep the plain order by height (the broadphase's
         // order of pairs).
         let one = sides.len() == 1;
+        // Groups of columns made on their own threads, a few per thread (one with one thread).
+        let groups = match rayon::current_num_threads() {
+            1 => 1,
+            n => 2 * n,
+        };
         let columns = sides
             .par_iter()
             .zip(&spans)
             .enumerate()
-            .map(|(n, (s, c))| Columns::of(s, c, k, |t| tag(n, t), one))
+            .map(|(n, (s, c))| Columns::of(s, c, k, |t| tag(n, t), one, groups))
             .collect();
         Some(CylSweep { sides, columns })
     }
@@ -581,7 +651,7 @@ impl<'a, T: Copy + Send + Sync + Default> CylSweep<'a, T> {
         let Some(first) = self.columns.first() else {
             return Vec::new();
         };
-        let k = first.start.len() - 1;
+        let k = first.groups.iter().map(|g| g.mid.len()).sum();
         // The pairs apart from the columns are found beside them: their serial sweeps would leave a
         // thread idle after the columns' parallel ones. They come after the columns' pairs.
         let (mut pairs, apart) =
@@ -901,33 +971,37 @@ mod tests {
         for k in [1usize, 7, 64] {
             let col = |x: f64| ((x * k as f64 / 4.0) as usize).min(k - 1);
             let spans: Vec<Spans> = b.bounds.iter().map(|t| Spans::of(t, col)).collect();
-            let cols = Columns::of(&b.bounds, &spans, k, |_| (), false);
-            let apart = Columns::of(&b.bounds, &spans, k, |_| (), true);
-            let mut order: Vec<usize> = (0..b.bounds.len()).collect();
-            order.sort_by(|&x, &y| b.bounds[x].h[0].total_cmp(&b.bounds[y].h[0]));
-            for c in 0..k {
-                let want: Vec<(u32, [f64; 2])> = order
-                    .iter()
-                    .filter(|&&t| b.bounds[t].arc.is_some())
-                    .flat_map(|&t| {
-                        let (p, q) = pieces(b.bounds[t].arc);
-                        std::iter::once(p)
-                            .chain(q)
-                            .filter(|p| col(p[0]) <= c && c <= col(p[1]))
-                            .map(move |p| (t as u32, p))
-                    })
-                    .collect();
-                let got: Vec<(u32, [f64; 2])> = cols.column(c).iter().map(|s| (s.id, s.piece)).collect();
-                assert_eq!(got, want, "column {c} of {k}");
-                assert!(cols.parts(c).0.is_empty());
-                // With starters apart: the same pieces, those starting in the column first, each
-                // part in the same order.
-                let (starts, goes_on) = apart.parts(c);
-                let ids = |xs: &[Slot<()>]| xs.iter().map(|s| (s.id, s.piece)).collect::<Vec<_>>();
-                let (want_starts, want_rest): (Vec<_>, Vec<_>) = want.iter().partition(|(_, p)| col(p[0]) == c);
-                assert_eq!(ids(starts), want_starts, "column {c} of {k}");
-                assert_eq!(ids(goes_on), want_rest, "column {c} of {k}");
-                assert!(starts.iter().all(|s| s.first as usize == c) && goes_on.iter().all(|s| (s.first as usize) < c));
+            for groups in [1, 2, 3, k] {
+                let cols = Columns::of(&b.bounds, &spans, k, |_| (), false, groups);
+                let apart = Columns::of(&b.bounds, &spans, k, |_| (), true, groups);
+                let mut order: Vec<usize> = (0..b.bounds.len()).collect();
+                order.sort_by(|&x, &y| b.bounds[x].h[0].total_cmp(&b.bounds[y].h[0]));
+                for c in 0..k {
+                    let want: Vec<(u32, [f64; 2])> = order
+                        .iter()
+                        .filter(|&&t| b.bounds[t].arc.is_some())
+                        .flat_map(|&t| {
+                            let (p, q) = pieces(b.bounds[t].arc);
+                            std::iter::once(p)
+                                .chain(q)
+                                .filter(|p| col(p[0]) <= c && c <= col(p[1]))
+                                .map(move |p| (t as u32, p))
+                        })
+                        .collect();
+                    let got: Vec<(u32, [f64; 2])> = cols.column(c).iter().map(|s| (s.id, s.piece)).collect();
+                    assert_eq!(got, want, "column {c} of {k}");
+                    assert!(cols.parts(c).0.is_empty());
+                    // With starters apart: the same pieces, those starting in the column first, each
+                    // part in the same order.
+                    let (starts, goes_on) = apart.parts(c);
+                    let ids = |xs: &[Slot<()>]| xs.iter().map(|s| (s.id, s.piece)).collect::<Vec<_>>();
+                    let (want_starts, want_rest): (Vec<_>, Vec<_>) = want.iter().partition(|(_, p)| col(p[0]) == c);
+                    assert_eq!(ids(starts), want_starts, "column {c} of {k}");
+                    assert_eq!(ids(goes_on), want_rest, "column {c} of {k}");
+                    assert!(
+                        starts.iter().all(|s| s.first as usize == c) && goes_on.iter().all(|s| (s.first as usize) < c)
+                    );
+                }
             }
         }
     }
