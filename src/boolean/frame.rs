@@ -396,6 +396,10 @@ impl<T: Copy + Send + Default> Columns<T> {
     ) -> Columns<T> {
         let width = k.div_ceil(groups.clamp(1, k.max(1))).max(1);
         let n = k.div_ceil(width);
+        if n == 1 {
+            let all = Group::of(s, cols, [0, k], 0..cols.len() as u32, &tag, starters_apart);
+            return Columns { width, groups: vec![all] };
+        }
         // The triangles with a piece in each group, in id order (one pass over their columns): each
         // group then passes over its own only.
         let mut members: Vec<Vec<u32>> = vec![Vec::new(); n];
@@ -412,7 +416,9 @@ impl<T: Copy + Send + Default> Columns<T> {
         let groups = members
             .into_par_iter()
             .enumerate()
-            .map(|(g, ids)| Group::of(s, cols, [g * width, ((g + 1) * width).min(k)], &ids, &tag, starters_apart))
+            .map(|(g, ids)| {
+                Group::of(s, cols, [g * width, ((g + 1) * width).min(k)], ids.iter().copied(), &tag, starters_apart)
+            })
             .collect();
         Columns { width, groups }
     }
@@ -432,13 +438,13 @@ impl<T: Copy + Send + Default> Columns<T> {
 }
 
 impl<T: Copy + Send + Default> Group<T> {
-    /// The columns `lo..hi` of [`Columns::of`] (same arguments), `ids` the triangles with a piece in
-    /// them, in id order.
+    /// The columns `lo..hi` of [`Columns::of`] (same arguments), `ids` in id order: the triangles with
+    /// a piece in them, and maybe others.
     fn of(
         s: &[CylBound],
         cols: &[Spans],
         [lo, hi]: [usize; 2],
-        ids: &[u32],
+        ids: impl Iterator<Item = u32> + Clone,
         tag: impl Fn(u32) -> T,
         starters_apart: bool,
     ) -> Group<T> {
@@ -462,7 +468,7 @@ impl<T: Copy + Send + Default> Group<T> {
         // count of starters (its first part) and of all.
         let mut first = vec![0u32; k];
         let mut start = vec![0u32; k + 1];
-        for &t in ids {
+        for t in ids.clone() {
             for (_, c0, a, b) in here(t as usize) {
                 if c0 >= lo {
                     first[c0 - lo] += u32::from(starters_apart);
@@ -479,7 +485,7 @@ impl<T: Copy + Send + Default> Group<T> {
         let (mut fill_first, mut fill_rest) = (start.clone(), mid.clone());
         let empty = Slot { id: 0, first: 0, piece: [0.0; 2], h: [0.0; 2], r: [0.0; 2], tag: T::default() };
         let mut slots = vec![empty; start[k] as usize];
-        for &t in ids {
+        for t in ids {
             let mut tagged = None;
             for (i, c0, a, b) in here(t as usize) {
                 let bound = &s[t as usize];
