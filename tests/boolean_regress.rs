@@ -76,19 +76,38 @@ fn ring_within_an_ulp_of_a_cone_seed_c0ffee_case_147() {
 /// Seed 1, case 335: B is A (a closed profile, 132 segments) moved down by 0.71875; B's top ring lies
 /// exactly, in the profile, on A's bottom cone, so the solids only touch along that ring: A ∩ B is
 /// empty and A − B is A. The slivers the rounded ring leaves between the surfaces were labelled by
-/// misled test points (edges with one or three faces). (The union, A and B touching along the ring,
-/// still fails, with an error: the result check finds two triangles crossing at a point of the ring
-/// where B's rim chord, within less than an ulp of A's cone, crosses it: the rounding of that named
-/// point tilts A's sub-triangle there by more than the gap between the two surfaces. The faces
-/// around ring edges, which did not alternate by float angle, are now ordered exactly, and a sliver
-/// kept twice cancels.)
+/// misled test points (edges with one or three faces). The faces around ring edges, which did not
+/// alternate by float angle, are now ordered exactly, and a sliver kept twice cancels. The union, A
+/// and B touching along the ring, then failed with an error: the result check found two triangles
+/// crossing at a point of the ring where B's rim chord, within less than an ulp of A's cone, crosses
+/// it, and the rounding of that named point tilts A's sub-triangle there by more than the gap between
+/// the two surfaces. Such a point is now moved by an ulp or two where that clears the crossing
+/// (`boolean::untangle`): the union is a solid of the two volumes.
 #[test]
 fn ring_contact_seed_1_case_335() {
     let case = cases::case_spec(1, 335).build(None).unwrap_or_else(|e| panic!("{e}"));
     assert!(check_op(1, 335, Op::Intersection).is_empty());
     let d = check_op(1, 335, Op::Difference).volume();
-    let va = case.a.volume();
+    let (va, vb) = (case.a.volume(), case.b.volume());
     assert!((d - va).abs() <= 1e-9 * va, "vol(A−B) = {d} vs vol(A) = {va}");
+    let u = check_op(1, 335, Op::Union).volume();
+    assert!((u - (va + vb)).abs() <= 1e-9 * (va + vb), "vol(A∪B) = {u} vs vol(A) + vol(B) = {}", va + vb);
+}
+
+/// Seed 14 case 863, seed 17 case 217 and seed 20 case 531: the ring contact of seed 1 case 335 in
+/// three more placements. B is A moved along the axis (a dyadic shift; 863) or another body (217
+/// coaxial, 531 sharing a cap plane), and a ring of one lies, in the profile, exactly on a cone
+/// segment of the other. In 863 A's edge crosses B's wall exactly 1e-17 above B's rim (a real
+/// crossing of the f64 bodies); rounded, that named point sits 1e-17 beside B's rim chord, and
+/// the A piece through it pokes through B's cap. Each difference failed with "the result intersects
+/// itself"; the rounded points of the crossing pair are now moved by an ulp or two until no triangle
+/// around them meets another improperly (`boolean::untangle`).
+#[test]
+fn ring_on_a_cone_rounded_through_a_cap_seeds_14_17_20() {
+    for (seed, index) in [(14, 863), (17, 217), (20, 531)] {
+        let [u, i, d] = check_case(seed, index);
+        assert!(u > 0.0 && i > 0.0 && d > 0.0, "seed {seed} case {index}: {u} {i} {d}");
+    }
 }
 
 /// Seed 123, case 313: coaxial stepped bodies (35 segments) whose annulus (A) and cap (B) lie in one

@@ -73,6 +73,20 @@ pub(crate) fn assemble(
     let (mut faces, tags, mut fresh, no_caps) = remove_caps(&sub.positions, faces, tags, fresh, &both_exact);
     let (positions, triangles) = compact(&sub.positions, &faces);
     let mut mesh = Mesh { positions, triangles, tags, normals: None, materials };
+    // Per result vertex (through `faces`, which the result's triangles follow one for one), whether it
+    // is a rounded point that a repair of a crossing may move ([`super::untangle`]).
+    let movable = |m: &Mesh, faces: &[[u32; 3]]| {
+        let mut movable = vec![false; m.positions.len()];
+        for (t, f) in m.triangles.iter().zip(faces) {
+            for k in 0..3 {
+                movable[t[k] as usize] = exact.is_rounded_crossing(f[k]);
+            }
+        }
+        movable
+    };
+    let repair = |m: &mut Mesh, faces: &[[u32; 3]], fresh: &[bool]| {
+        super::untangle::check_or_untangle(m, fresh, axis, |m| movable(m, faces))
+    };
     let check = |m: &Mesh, fresh: &[bool]| super::result_check::check_fresh_triangles(m, fresh, axis);
     // The usual case: no faces cancel ([`opposite_faces`]) and the compact mesh is a solid as it stands,
     // and then it is the result. Its check runs alongside both tests (their serial parts would leave a
@@ -86,7 +100,9 @@ pub(crate) fn assemble(
             || check(&mesh, &fresh),
         );
         if gone.is_none() && solid {
-            checked?;
+            if checked.is_err() {
+                repair(&mut mesh, &faces, &fresh)?;
+            }
             return Ok(mesh);
         }
         tested = Some(gone);
@@ -98,12 +114,12 @@ pub(crate) fn assemble(
         (mesh.positions, mesh.triangles) = compact(&sub.positions, &faces);
     }
     if !not_solid && is_compact_solid(&mesh, &fresh, no_caps) {
-        check(&mesh, &fresh)?;
+        repair(&mut mesh, &faces, &fresh)?;
         return Ok(mesh);
     }
     (mesh.positions, mesh.triangles) = split_nonmanifold(&sub.positions, &faces)?;
     check_result(&mesh)?;
-    check(&mesh, &fresh)?;
+    repair(&mut mesh, &faces, &fresh)?;
     Ok(mesh)
 }
 

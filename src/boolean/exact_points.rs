@@ -111,24 +111,39 @@ impl<'a> Exactness<'a> {
             NONE => false,
             // Rare (names that rounded to one bit pattern, or onto an input vertex): one sorted list
             // of all such points' names, made once.
-            SEVERAL => {
-                let several = self.several.get_or_init(|| {
-                    let owner = self.owner();
-                    let mut v: Vec<(u32, u32)> = (self.points().enumerate())
-                        .filter(|&(_, x)| owner.get(x as usize) == Some(&SEVERAL))
-                        .map(|(i, x)| (x, i as u32))
-                        .collect();
-                    v.sort_unstable();
-                    v
-                });
-                let from = several.partition_point(|&(x, _)| x < id);
-                several[from..]
-                    .iter()
-                    .take_while(|&&(x, _)| x == id)
-                    .all(|&(_, i)| self.name(i as usize).is_exactly_at(self.ops, p))
-            }
+            SEVERAL => self.several_names(id).all(|i| self.name(i as usize).is_exactly_at(self.ops, p)),
             i => self.name(i as usize).is_exactly_at(self.ops, p),
         }
+    }
+
+    /// True when point `id` is a rounded crossing (or has no name): not exact
+    /// ([`Exactness::is_exact`]) and not an input vertex (which stays where the operand put it, even
+    /// when a crossing rounded onto it). Only such a point may be moved to clear a crossing of the
+    /// result ([`super::untangle`]).
+    pub fn is_rounded_crossing(&self, id: u32) -> bool {
+        let named = self.names.names.len();
+        let is_vertex = |i: u32| i as usize >= named;
+        let vertex = match self.owner().get(id as usize) {
+            None | Some(&NONE) => false,
+            Some(&SEVERAL) => self.several_names(id).any(is_vertex),
+            Some(&i) => is_vertex(i),
+        };
+        !vertex && !self.is_exact(id)
+    }
+
+    /// The numbers of the names of point `id`, one of those with several ([`SEVERAL`]).
+    fn several_names(&self, id: u32) -> impl Iterator<Item = u32> + '_ {
+        let several = self.several.get_or_init(|| {
+            let owner = self.owner();
+            let mut v: Vec<(u32, u32)> = (self.points().enumerate())
+                .filter(|&(_, x)| owner.get(x as usize) == Some(&SEVERAL))
+                .map(|(i, x)| (x, i as u32))
+                .collect();
+            v.sort_unstable();
+            v
+        });
+        let from = several.partition_point(|&(x, _)| x < id);
+        several[from..].iter().take_while(move |&&(x, _)| x == id).map(|&(_, i)| i)
     }
 
     /// True when points `u` and `w` are both exact: then they are distinct points of the exact answer.
@@ -189,5 +204,15 @@ mod tests {
         };
         let e = Exactness::new(&ops, &positions, &merged);
         assert!(!e.is_exact(8) && !e.is_exact(3));
+        // Of those, only a point without a vertex's name may be moved as a rounding: point 8 holds
+        // A's vertex 3 (merged), point 9 of the first numbering the rounded crossing alone.
+        assert!(!e.is_rounded_crossing(8) && !e.is_rounded_crossing(0));
+        let e = Exactness::new(&ops, &positions, &names);
+        let got: Vec<bool> = (0..11).map(|i| e.is_rounded_crossing(i)).collect();
+        assert_eq!(got, [false, false, false, false, false, false, false, false, false, true, true]);
+        // A rounded crossing merged into an input vertex stays with the vertex.
+        let onto_vertex = PointNames { names: vec![on_slope], point: vec![5], vertex: names.vertex.clone() };
+        let e = Exactness::new(&ops, &positions, &onto_vertex);
+        assert!(!e.is_exact(5) && !e.is_rounded_crossing(5));
     }
 }

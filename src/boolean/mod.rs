@@ -9,7 +9,8 @@
 //! 4. `retriangulate` — each cut triangle re-triangulated with spade's CDT in reference coordinates
 //!    where points on an edge are exactly collinear;
 //! 5. `classify` — patches between cut edges, one exact inside/outside test each (`solid`);
-//! 6. `assemble` — regularised set rules, rounding repair, non-manifold touching split, result checked.
+//! 6. `assemble` — regularised set rules, rounding repair, non-manifold touching split, result checked
+//!    (and, where rounding made it cross itself, untangled: `untangle`).
 //!
 //! **Where rounding enters.** All topological decisions use exact predicates on input coordinates. New
 //! points get f64 coordinates, computed once per name from the input coordinates in double-double
@@ -47,7 +48,13 @@
 //!   have become one triangle twice in opposite orientations (a sliver both sides kept, once a flip
 //!   made its two triangulations agree) cancel, by vertex ids, bounding nothing; and faces around a
 //!   non-manifold edge are ordered by exact `orient3d` on their rounded vertices and paired into
-//!   solid wedges, or into empty ones where solid ones cannot part the edge (`assemble`).
+//!   solid wedges, or into empty ones where solid ones cannot part the edge (`assemble`);
+//! * where the exact check below finds two triangles crossing (a feature of the exact answer below
+//!   the rounding: a ring of one body lying, in the profile, on a cone of the other), a corner of the
+//!   pair that is a rounded crossing (never an input vertex or an exact point) is moved by one or two
+//!   units in the last place, nearest first, to where the triangles around it meet nothing
+//!   improperly, by the same exact check on the triangles near them; then the whole result is checked
+//!   again (`untangle`).
 //!
 //! Every result is checked (closed, oriented, edge- and vertex-manifold, no zero-area triangle, and
 //! exactly for self-intersections of every triangle the kernel made against every result triangle
@@ -66,6 +73,7 @@ mod intersect;
 mod result_check;
 mod retriangulate;
 mod solid;
+mod untangle;
 mod valid;
 
 use std::borrow::Cow;

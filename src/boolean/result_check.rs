@@ -70,6 +70,19 @@ const TASKS: usize = 256;
 /// With `axis` (the operands' common axis, [`super::frame::common_axis`]) the pairs come from culling
 /// about it ([`coaxial_hit`]), else (or when that culling would not pay) from the hierarchy.
 pub(crate) fn check_fresh_triangles(m: &Mesh, fresh: &[bool], axis: Option<&Frame>) -> Result<(), BooleanError> {
+    match first_crossing(m, fresh, axis) {
+        Some((a, b)) => Err(crossing_error(a, b)),
+        None => Ok(()),
+    }
+}
+
+/// The error for triangles `a` and `b` of a result meeting improperly: a kernel bug.
+pub(crate) fn crossing_error(a: u32, b: u32) -> BooleanError {
+    BooleanError::Internal(format!("the result intersects itself: triangles {a} and {b}"))
+}
+
+/// The least pair of triangles of `m` that meet improperly, one of them fresh ([`check_fresh_triangles`]).
+pub(crate) fn first_crossing(m: &Mesh, fresh: &[bool], axis: Option<&Frame>) -> Option<(u32, u32)> {
     let corners = |t: u32| m.triangles[t as usize].map(|v| m.positions[v as usize]);
     let box_of = |t: u32| Aabb::from_points(corners(t));
     // Only triangles that can meet a fresh one take part: one hierarchy over them, joined with itself,
@@ -100,13 +113,9 @@ pub(crate) fn check_fresh_triangles(m: &Mesh, fresh: &[bool], axis: Option<&Fram
         Some(f) => coaxial_hit(m, fresh, &near, f),
         None => (None, star_vertices(m, fresh)),
     };
-    let found = match found {
+    match found {
         Some(found) => found,
         None => hierarchy_hit(m, fresh, &near, &star),
-    };
-    match found {
-        Some((a, b)) => Err(BooleanError::Internal(format!("the result intersects itself: triangles {a} and {b}"))),
-        None => Ok(()),
     }
 }
 

@@ -1,0 +1,213 @@
+//! Repair of a result that the exact check found crossing itself: rounded points moved by an ulp or two.
+//!
+//! The kernel's decisions are exact, but a named point (an edge crossing a triangle, two edges
+//! crossing) is stored as the nearest f64 point to an exact one that floats cannot hold. Where the
+//! exact arrangement has features below that rounding the rounded triangles can cross. All the
+//! failures found so far are one shape: a ring of one body lying, in the profile, exactly on a cone
+//! of the other (seed 1 case 335, seed 14 case 863, seed 17 case 217, seed 20 case 531 of the
+//! differential fuzz), so each ring chord passes within 1e-17 of the other body's faces and the
+//! crossings cut slivers of that width.
+//!
+//! No f64 mesh can hold the exact answer there, and any point within a few units in the last place of
+//! the rounded one is as good a rounding of it. So the corners of the crossing pair that are not exact
+//! ([`super::exact_points::Exactness`]: input vertices and exactly representable crossings never move)
+//! are tried, one at a time, at the float points around them, nearest first, in a fixed order, until
+//! the triangles around the moved point are well shaped and meet no triangle improperly — decided by
+//! the same exact check on the triangles near them. Then the whole result is checked again, and a
+//! further crossing is repaired the same way. When no move clears a crossing, the error stands: a
+//! result is never returned unchecked.
+
+use glam::DVec3;
+
+use super::error::BooleanError;
+use super::frame::Frame;
+use super::result_check::{crossing_error, first_crossing};
+use crate::geom::{collinear3d, Aabb};
+use crate::mesh::Mesh;
+
+/// Crossings repaired in one result at most before the error stands.
+const MAX_REPAIRS: usize = 32;
+
+/// How far a point may move: up to this many units in the last place of its largest coordinate,
+/// along each axis.
+const REACH: i32 = 2;
+
+/// Checks `m` (its fresh triangles `fresh`, culled about `axis` as in
+/// [`super::result_check::check_fresh_triangles`]); where it crosses itself, moves rounded points
+/// (`movable`: per vertex of `m`, asked for only then) by an ulp or two until it does not, or
+/// returns the error.
+pub(crate) fn check_or_untangle(
+    m: &mut Mesh,
+    fresh: &[bool],
+    axis: Option<&Frame>,
+    movable: impl FnOnce(&Mesh) -> Vec<bool>,
+) -> Result<(), BooleanError> {
+    let Some(first) = first_crossing(m, fresh, axis) else {
+        return Ok(());
+    };
+    let movable = movable(m);
+    let movable = movable.as_slice();
+    let around = triangles_around(m);
+    let mut hit = first;
+    for _ in 0..MAX_REPAIRS {
+        if !clear_crossing(m, movable, &around, hit) {
+            return Err(crossing_error(first.0, first.1));
+        }
+        match first_crossing(m, fresh, axis) {
+            None => return Ok(()),
+            Some(next) => hit = next,
+        }
+    }
+    Err(crossing_error(first.0, first.1))
+}
+
+/// Per vertex of `m`, the triangles with it as a corner.
+fn triangles_around(m: &Mesh) -> Vec<Vec<u32>> {
+    let mut around = vec![Vec::new(); m.positions.len()];
+    for (t, tri) in m.triangles.iter().enumerate() {
+        for &v in tri {
+            around[v as usize].push(t as u32);
+        }
+    }
+    around
+}
+
+/// Moves one movable corner of the crossing pair `hit` to the nearest float point around it (in
+/// [`offsets`] order) where its triangles are well shaped and meet nothing improperly. False when no
+/// corner has such a point; `m` is then unchanged.
+fn clear_crossing(m: &mut Mesh, movable: &[bool], around: &[Vec<u32>], hit: (u32, u32)) -> bool {
+    let mut corners: Vec<u32> = [hit.0, hit.1].iter().flat_map(|&t| m.triangles[t as usize]).collect();
+    corners.sort_unstable();
+    corners.dedup();
+    let offsets = offsets();
+    for v in corners.into_iter().filter(|&v| movable.get(v as usize) == Some(&true)) {
+        let p = m.positions[v as usize];
+        let step = ulp(p.abs().max_element());
+        let reach = step * f64::from(REACH);
+        // Every triangle that can meet one around `v` wherever it goes within reach.
+        let star = &around[v as usize];
+        let mut zone = Aabb::from_points([p - DVec3::splat(reach), p + DVec3::splat(reach)]);
+        for &t in star {
+            zone = zone.union(box_of(m, t));
+        }
+        let near: Vec<u32> = (0..m.triangles.len() as u32).filter(|&t| zone.overlaps(&box_of(m, t))).collect();
+        for d in &offsets {
+            let q = p + d.as_dvec3() * step;
+            m.positions[v as usize] = q;
+            if star.iter().all(|&t| !flat(m, t)) && local_check(m, star, &near) {
+                return true;
+            }
+        }
+        m.positions[v as usize] = p;
+    }
+    false
+}
+
+/// Whether the triangles `star` of `m` meet none of `near` (which holds every triangle whose box
+/// meets theirs) improperly: the exact check on the sub-mesh of `near`, with `star` as its fresh
+/// triangles.
+fn local_check(m: &Mesh, star: &[u32], near: &[u32]) -> bool {
+    let mut id = std::collections::HashMap::new();
+    let mut sub = Mesh::new();
+    for &t in near {
+        let tri = m.triangles[t as usize].map(|v| {
+            *id.entry(v).or_insert_with(|| {
+                sub.positions.push(m.positions[v as usize]);
+                (sub.positions.len() - 1) as u32
+            })
+        });
+        sub.triangles.push(tri);
+        sub.tags.push(m.tags[t as usize]);
+    }
+    // Only the pairs with a triangle through the moved point changed.
+    let sub_fresh: Vec<bool> = near.iter().map(|t| star.contains(t)).collect();
+    first_crossing(&sub, &sub_fresh, None).is_none()
+}
+
+/// Whether triangle `t` of `m` has its corners on one line (exactly).
+fn flat(m: &Mesh, t: u32) -> bool {
+    let [a, b, c] = m.triangles[t as usize].map(|v| m.positions[v as usize]);
+    collinear3d(a, b, c)
+}
+
+/// The box of triangle `t` of `m`.
+fn box_of(m: &Mesh, t: u32) -> Aabb {
+    Aabb::from_points(m.triangles[t as usize].map(|v| m.positions[v as usize]))
+}
+
+/// The spacing of f64 at `x` (≥ 0): one unit in the last place.
+fn ulp(x: f64) -> f64 {
+    let up = x.next_up();
+    if up.is_finite() {
+        up - x
+    } else {
+        x - x.next_down()
+    }
+}
+
+/// The moves tried, in units of [`ulp`]: every offset of at most [`REACH`] per axis but none,
+/// nearest first (by the largest, then the summed absolute component), then lexicographically.
+fn offsets() -> Vec<glam::IVec3> {
+    let r = REACH;
+    let mut all: Vec<glam::IVec3> = (-r..=r)
+        .flat_map(|x| (-r..=r).flat_map(move |y| (-r..=r).map(move |z| glam::IVec3::new(x, y, z))))
+        .filter(|d| *d != glam::IVec3::ZERO)
+        .collect();
+    all.sort_by_key(|d| (d.abs().max_element(), d.abs().element_sum(), d.to_array()));
+    all
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A flat triangle (not fresh) and a fresh sliver whose corner `p` lies `below` under it: they
+    /// cross at a point within an ulp of `p`.
+    fn poke(below: f64) -> (Mesh, Vec<bool>) {
+        let p = DVec3::new(0.25, 0.25, -below);
+        let m = Mesh {
+            positions: vec![DVec3::ZERO, DVec3::X, DVec3::Y, p, DVec3::new(0.2, 0.3, 1.0), DVec3::new(0.3, 0.2, 1.0)],
+            triangles: vec![[0, 1, 2], [3, 4, 5]],
+            tags: vec![Default::default(); 2],
+            ..Mesh::new()
+        };
+        (m, vec![false, true])
+    }
+
+    #[test]
+    fn a_rounded_corner_is_moved_by_an_ulp_off_the_face_it_pokes_through() {
+        let below = 2f64.powi(-60);
+        let (mut m, fresh) = poke(below);
+        assert_eq!(first_crossing(&m, &fresh, None), Some((0, 1)));
+        let movable = [false, false, false, true, false, false];
+        assert!(check_or_untangle(&mut m, &fresh, None, |_| movable.to_vec()).is_ok());
+        // The first moves (−x, −y, −z) leave it crossing; +z is the first that clears it.
+        assert_eq!(m.positions[3], DVec3::new(0.25, 0.25, -below + ulp(0.25)));
+        assert_eq!(first_crossing(&m, &fresh, None), None);
+        assert_eq!(&m.positions[..3], &[DVec3::ZERO, DVec3::X, DVec3::Y]);
+    }
+
+    #[test]
+    fn a_crossing_with_no_rounded_corner_or_beyond_reach_stays_an_error() {
+        let (mut m, fresh) = poke(2f64.powi(-60));
+        let before = m.positions.clone();
+        let e = check_or_untangle(&mut m, &fresh, None, |_| vec![false; 6]).unwrap_err();
+        assert!(e.to_string().contains("the result intersects itself: triangles 0 and 1"), "{e}");
+        assert_eq!(m.positions, before);
+        // Three ulps under the face: two ulps of reach do not clear it.
+        let (mut m, fresh) = poke(3.0 * ulp(0.25));
+        assert!(check_or_untangle(&mut m, &fresh, None, |_| vec![false, false, false, true, false, false]).is_err());
+        assert_eq!(m.positions[3], DVec3::new(0.25, 0.25, -3.0 * ulp(0.25)));
+    }
+
+    #[test]
+    fn moves_are_every_offset_within_reach_nearest_first() {
+        let d = offsets();
+        assert_eq!(d.len(), 124);
+        assert_eq!(&d[..3], &[glam::IVec3::new(-1, 0, 0), glam::IVec3::new(0, -1, 0), glam::IVec3::new(0, 0, -1)]);
+        assert!(d.windows(2).all(|w| w[0].abs().max_element() <= w[1].abs().max_element() && w[0] != w[1]));
+        assert!(!d.contains(&glam::IVec3::ZERO));
+        assert_eq!(ulp(1.0), f64::EPSILON);
+        assert_eq!(ulp(0.25), 2f64.powi(-54));
+    }
+}
