@@ -25,8 +25,11 @@ use super::result_check::{crossing_error, first_crossing};
 use crate::geom::{collinear3d, Aabb};
 use crate::mesh::Mesh;
 
-/// Crossings repaired in one result at most before the error stands.
-const MAX_REPAIRS: usize = 32;
+/// Crossings repaired in one result at most before the error stands. Each repair clears the crossing
+/// it was made for and makes none (every pair through the moved point is checked), so the repairs
+/// end anyway; this bounds their time (a full check each) on a result with very many. The ring
+/// contact of seed 1 case 335 needs 8 at 132 segments and 24 at 256.
+const MAX_REPAIRS: usize = 1024;
 
 /// How far a point may move: up to this many units in the last place of its largest coordinate,
 /// along each axis.
@@ -72,62 +75,87 @@ fn triangles_around(m: &Mesh) -> Vec<Vec<u32>> {
     around
 }
 
-/// Moves one movable corner of the crossing pair `hit` to the nearest float point around it (in
-/// [`offsets`] order) where its triangles are well shaped and meet nothing improperly. False when no
-/// corner has such a point; `m` is then unchanged.
+/// Moves one movable corner of the crossing pair `hit` to the nearest float point around it where its
+/// triangles are well shaped and meet nothing improperly: all corners one ulp away first, then two
+/// ([`offsets`] order within each). False when no corner has such a point; `m` is then unchanged.
 fn clear_crossing(m: &mut Mesh, movable: &[bool], around: &[Vec<u32>], hit: (u32, u32)) -> bool {
     let mut corners: Vec<u32> = [hit.0, hit.1].iter().flat_map(|&t| m.triangles[t as usize]).collect();
     corners.sort_unstable();
     corners.dedup();
+    corners.retain(|&v| movable.get(v as usize) == Some(&true));
+    let mut trials: Vec<Trial> = corners.iter().map(|&v| Trial::new(m, v, &around[v as usize])).collect();
     let offsets = offsets();
-    for v in corners.into_iter().filter(|&v| movable.get(v as usize) == Some(&true)) {
-        let p = m.positions[v as usize];
-        let step = ulp(p.abs().max_element());
-        let reach = step * f64::from(REACH);
-        // Every triangle that can meet one around `v` wherever it goes within reach.
-        let star = &around[v as usize];
-        let mut zone = Aabb::from_points([p - DVec3::splat(reach), p + DVec3::splat(reach)]);
-        for &t in star {
-            zone = zone.union(box_of(m, t));
-        }
-        let near: Vec<u32> = (0..m.triangles.len() as u32).filter(|&t| zone.overlaps(&box_of(m, t))).collect();
-        for d in &offsets {
-            let q = p + d.as_dvec3() * step;
-            m.positions[v as usize] = q;
-            if star.iter().all(|&t| !flat(m, t)) && local_check(m, star, &near) {
-                return true;
+    for reach in 1..=REACH {
+        for trial in &mut trials {
+            for d in offsets.iter().filter(|d| d.abs().max_element() == reach) {
+                let q = trial.p + d.as_dvec3() * trial.step;
+                if trial.clears(m, q) {
+                    m.positions[trial.v as usize] = q;
+                    return true;
+                }
             }
         }
-        m.positions[v as usize] = p;
     }
     false
 }
 
-/// Whether the triangles `star` of `m` meet none of `near` (which holds every triangle whose box
-/// meets theirs) improperly: the exact check on the sub-mesh of `near`, with `star` as its fresh
-/// triangles.
-fn local_check(m: &Mesh, star: &[u32], near: &[u32]) -> bool {
-    let mut id = std::collections::HashMap::new();
-    let mut sub = Mesh::new();
-    for &t in near {
-        let tri = m.triangles[t as usize].map(|v| {
-            *id.entry(v).or_insert_with(|| {
-                sub.positions.push(m.positions[v as usize]);
-                (sub.positions.len() - 1) as u32
-            })
-        });
-        sub.triangles.push(tri);
-        sub.tags.push(m.tags[t as usize]);
-    }
-    // Only the pairs with a triangle through the moved point changed.
-    let sub_fresh: Vec<bool> = near.iter().map(|t| star.contains(t)).collect();
-    first_crossing(&sub, &sub_fresh, None).is_none()
+/// One corner `v` to move, with the triangles that can meet one around it wherever it goes within
+/// reach, as a sub-mesh whose fresh triangles are those around `v`.
+struct Trial<'a> {
+    v: u32,
+    /// Where `v` is, and one ulp of its largest coordinate.
+    p: DVec3,
+    step: f64,
+    /// The triangles around `v`.
+    star: &'a [u32],
+    /// Every triangle of the mesh whose box meets the zone the triangles around `v` can reach, with
+    /// `v` numbered `sub_v`.
+    sub: Mesh,
+    sub_fresh: Vec<bool>,
+    sub_v: u32,
 }
 
-/// Whether triangle `t` of `m` has its corners on one line (exactly).
-fn flat(m: &Mesh, t: u32) -> bool {
-    let [a, b, c] = m.triangles[t as usize].map(|v| m.positions[v as usize]);
-    collinear3d(a, b, c)
+impl<'a> Trial<'a> {
+    fn new(m: &Mesh, v: u32, star: &'a [u32]) -> Trial<'a> {
+        let p = m.positions[v as usize];
+        let step = ulp(p.abs().max_element());
+        let reach = step * f64::from(REACH);
+        let mut zone = Aabb::from_points([p - DVec3::splat(reach), p + DVec3::splat(reach)]);
+        for &t in star {
+            zone = zone.union(box_of(m, t));
+        }
+        let mut id = std::collections::HashMap::new();
+        let (mut sub, mut sub_fresh) = (Mesh::new(), Vec::new());
+        for t in (0..m.triangles.len() as u32).filter(|&t| zone.overlaps(&box_of(m, t))) {
+            let tri = m.triangles[t as usize].map(|w| {
+                *id.entry(w).or_insert_with(|| {
+                    sub.positions.push(m.positions[w as usize]);
+                    (sub.positions.len() - 1) as u32
+                })
+            });
+            sub.triangles.push(tri);
+            sub.tags.push(m.tags[t as usize]);
+            // Only the pairs with a triangle through the moved point change.
+            sub_fresh.push(star.contains(&t));
+        }
+        let sub_v = id.get(&v).copied().unwrap_or(u32::MAX);
+        Trial { v, p, step, star, sub, sub_fresh, sub_v }
+    }
+
+    /// Whether, with `v` at `q`, the triangles around it are well shaped and meet no triangle
+    /// improperly (the exact check on the sub-mesh).
+    fn clears(&mut self, m: &Mesh, q: DVec3) -> bool {
+        let Some(at) = self.sub.positions.get_mut(self.sub_v as usize) else {
+            return false;
+        };
+        *at = q;
+        let corner = |w: u32| if w == self.v { q } else { m.positions[w as usize] };
+        let flat = |t: u32| {
+            let [a, b, c] = m.triangles[t as usize].map(corner);
+            collinear3d(a, b, c)
+        };
+        !self.star.iter().any(|&t| flat(t)) && first_crossing(&self.sub, &self.sub_fresh, None).is_none()
+    }
 }
 
 /// The box of triangle `t` of `m`.
