@@ -110,6 +110,27 @@ fn ring_on_a_cone_rounded_through_a_cap_seeds_14_17_20() {
     }
 }
 
+/// Seed 17 case 217 revolved with 1024 segments instead of 12: the same ring contact crosses at
+/// hundreds of points, all repaired in a few rounds (a full check per crossing took 8 s, one per
+/// round 0.3 s).
+#[test]
+fn ring_on_a_cone_at_1024_segments_seed_17_case_217() {
+    let mut spec = cases::case_spec(17, 217);
+    for o in [&mut spec.a, &mut spec.b] {
+        if let cases::Operand::Revolved(b) = o {
+            b.segments = 1024;
+        }
+    }
+    let case = spec.build(None).unwrap_or_else(|e| panic!("{e}"));
+    let m = boolean(&case.a, &case.b, Op::Difference).unwrap_or_else(|e| panic!("{e}"));
+    let v = m.validity();
+    assert!(v.is_solid() && v.degenerate_triangles == 0, "{v:?}");
+    assert!(self_intersections(&m, Some(1)).is_empty());
+    let i = boolean(&case.a, &case.b, Op::Intersection).unwrap_or_else(|e| panic!("{e}")).volume();
+    let (d, va) = (m.volume(), case.a.volume());
+    assert!((d - (va - i)).abs() <= 1e-9 * va, "vol(A−B) = {d} vs vol(A)−vol(A∩B) = {}", va - i);
+}
+
 /// Seed 123, case 313: coaxial stepped bodies (35 segments) whose annulus (A) and cap (B) lie in one
 /// plane h = 0.25, radial edges of both at one angle. Two such edges, an ulp off parallel, cross
 /// exactly near B's rim; their crossing point was computed in a projection chosen by the f64 normal

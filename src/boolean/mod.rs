@@ -53,8 +53,8 @@
 //!   the rounding: a ring of one body lying, in the profile, on a cone of the other), a corner of the
 //!   pair that is a rounded crossing (never an input vertex or an exact point) is moved by one or two
 //!   units in the last place, nearest first, to where the triangles around it meet nothing
-//!   improperly, by the same exact check on the triangles near them; then the whole result is checked
-//!   again (`untangle`).
+//!   improperly, by the same exact check on the triangles near them; every crossing found is
+//!   repaired so, then the whole result is checked again (`untangle`).
 //!
 //! Every result is checked (closed, oriented, edge- and vertex-manifold, no zero-area triangle, and
 //! exactly for self-intersections of every triangle the kernel made against every result triangle

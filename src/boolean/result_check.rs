@@ -68,7 +68,7 @@ const TASKS: usize = 256;
 /// positions they share (the contact rules of [`triangles_meet_improperly`]).
 ///
 /// With `axis` (the operands' common axis, [`super::frame::common_axis`]) the pairs come from culling
-/// about it ([`coaxial_hit`]), else (or when that culling would not pay) from the hierarchy.
+/// about it ([`coaxial_hits`]), else (or when that culling would not pay) from the hierarchy.
 pub(crate) fn check_fresh_triangles(m: &Mesh, fresh: &[bool], axis: Option<&Frame>) -> Result<(), BooleanError> {
     match first_crossing(m, fresh, axis) {
         Some((a, b)) => Err(crossing_error(a, b)),
@@ -83,6 +83,13 @@ pub(crate) fn crossing_error(a: u32, b: u32) -> BooleanError {
 
 /// The least pair of triangles of `m` that meet improperly, one of them fresh ([`check_fresh_triangles`]).
 pub(crate) fn first_crossing(m: &Mesh, fresh: &[bool], axis: Option<&Frame>) -> Option<(u32, u32)> {
+    crossings(m, fresh, axis).first().copied()
+}
+
+/// Every pair of triangles of `m` that meet improperly, one of them fresh, each once as (lower,
+/// higher), in order ([`check_fresh_triangles`]). Finding them all costs what finding the least
+/// does: a valid result has none, and the check visits every pair either way.
+pub(crate) fn crossings(m: &Mesh, fresh: &[bool], axis: Option<&Frame>) -> Vec<(u32, u32)> {
     let corners = |t: u32| m.triangles[t as usize].map(|v| m.positions[v as usize]);
     let box_of = |t: u32| Aabb::from_points(corners(t));
     // Only triangles that can meet a fresh one take part: one hierarchy over them, joined with itself,
@@ -110,21 +117,24 @@ pub(crate) fn first_crossing(m: &Mesh, fresh: &[bool], axis: Option<&Frame>) -> 
             .collect()
     };
     let (found, star) = match axis {
-        Some(f) => coaxial_hit(m, fresh, &near, f),
+        Some(f) => coaxial_hits(m, fresh, &near, f),
         None => (None, star_vertices(m, fresh)),
     };
-    match found {
+    let mut found = match found {
         Some(found) => found,
-        None => hierarchy_hit(m, fresh, &near, &star),
-    }
+        None => hierarchy_hits(m, fresh, &near, &star),
+    };
+    found.sort_unstable();
+    found.dedup();
+    found
 }
 
-/// The least pair of triangles of `m` that meet improperly, one of them fresh, both in `near` (the
+/// The pairs of triangles of `m` that meet improperly, one of them fresh, both in `near` (the
 /// triangles that can meet a fresh one), from the pairs whose cylindrical bounds about `f` may meet
 /// ([`super::frame::CylSweep`], exact bounds: a superset of the pairs that meet); `None` when that
 /// culling would not pay. With it, the star vertices ([`star_vertices`]), made alongside the culling's
 /// columns (whose serial parts would leave a thread idle).
-fn coaxial_hit(m: &Mesh, fresh: &[bool], near: &[u32], f: &Frame) -> (Option<Option<(u32, u32)>>, Vec<bool>) {
+fn coaxial_hits(m: &Mesh, fresh: &[bool], near: &[u32], f: &Frame) -> (Option<Vec<(u32, u32)>>, Vec<bool>) {
     // One bound on every coordinate, for the bounds and the axes' rounding (the corners of `near` are
     // among the positions).
     let reach = reach(&m.positions);
@@ -180,7 +190,7 @@ fn coaxial_hit(m: &Mesh, fresh: &[bool], near: &[u32], f: &Frame) -> (Option<Opt
             let (t, u) = (near[i as usize], near[j as usize]);
             (t.min(u), t.max(u))
         })
-        .min();
+        .collect();
     (Some(found), star)
 }
 
@@ -192,12 +202,14 @@ struct Tag {
     fresh: bool,
 }
 
-/// The least pair as in [`coaxial_hit`], from the self-join of a hierarchy over the `near` triangles.
-fn hierarchy_hit(m: &Mesh, fresh: &[bool], near: &[u32], star: &[bool]) -> Option<(u32, u32)> {
+/// The pairs as in [`coaxial_hits`], from the self-join of a hierarchy over the `near` triangles.
+fn hierarchy_hits(m: &Mesh, fresh: &[bool], near: &[u32], star: &[bool]) -> Vec<(u32, u32)> {
     let corners = |t: u32| m.triangles[t as usize].map(|v| m.positions[v as usize]);
     let mut bounds: Vec<Bound> = near.par_iter().map(|&t| Bound::of(&corners(t))).collect();
     let near_fresh: Vec<bool> = near.iter().map(|&t| fresh[t as usize]).collect();
-    let tree = Bvh::build((0..near.len() as u32).collect(), &bounds, &near_fresh)?;
+    let Some(tree) = Bvh::build((0..near.len() as u32).collect(), &bounds, &near_fresh) else {
+        return Vec::new();
+    };
     // The triangles in leaf order, so the pairs of a leaf read neighbouring memory (the bounds are
     // permuted in place: on the 131k spheres they are the check's largest array).
     permute(&mut bounds, &tree.items);
@@ -236,21 +248,20 @@ fn hierarchy_hit(m: &Mesh, fresh: &[bool], near: &[u32], star: &[bool]) -> Optio
             })
             && triangles_meet_improperly(&pts[i], &pts[j])
     };
-    // Every pair is visited once; the reported one is the least, whatever the number of threads.
+    // Every pair is visited once (sorted by the caller: the same whatever the number of threads).
     tree.tasks(TASKS)
         .into_par_iter()
-        .filter_map(|(x, y)| {
-            let mut hit: Option<(u32, u32)> = None;
+        .flat_map_iter(|(x, y)| {
+            let mut hits = Vec::new();
             tree.overlapping_pairs(x, y, &bounds, &lfresh, leaves_apart, |i, j| {
-                let (t, u) = (order[i], order[j]);
-                let pair = (t.min(u), t.max(u));
-                if hit.is_none_or(|h| pair < h) && decide(i, j) {
-                    hit = Some(pair);
+                if decide(i, j) {
+                    let (t, u) = (order[i], order[j]);
+                    hits.push((t.min(u), t.max(u)));
                 }
             });
-            hit
+            hits
         })
-        .min()
+        .collect()
 }
 
 /// Whether triangles `t` and `u` (vertex ids) share a vertex whose fan is a proven star (`star`,

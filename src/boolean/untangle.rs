@@ -13,23 +13,22 @@
 //! ([`super::exact_points::Exactness`]: input vertices and exactly representable crossings never move)
 //! are tried, one at a time, at the float points around them, nearest first, in a fixed order, until
 //! the triangles around the moved point are well shaped and meet no triangle improperly — decided by
-//! the same exact check on the triangles near them. Then the whole result is checked again, and a
-//! further crossing is repaired the same way. When no move clears a crossing, the error stands: a
-//! result is never returned unchecked.
+//! the same exact check on the triangles near them. Every crossing one check finds is repaired so,
+//! in order; then the whole result is checked again, and what is left is repaired the same way.
+//! When no move clears a crossing, the error stands: a result is never returned unchecked.
 
 use glam::DVec3;
 
 use super::error::BooleanError;
 use super::frame::Frame;
-use super::result_check::{crossing_error, first_crossing};
+use super::result_check::{crossing_error, crossings, first_crossing};
 use crate::geom::{collinear3d, Aabb};
-use crate::mesh::Mesh;
+use crate::mesh::{triangles_meet_improperly, Mesh};
 
-/// Crossings repaired in one result at most before the error stands. Each repair clears the crossing
-/// it was made for and makes none (every pair through the moved point is checked), so the repairs
-/// end anyway; this bounds their time (a full check each) on a result with very many. The ring
-/// contact of seed 1 case 335 needs 8 at 132 segments and 24 at 256.
-const MAX_REPAIRS: usize = 1024;
+/// Rounds of repairs (a full check each) in one result at most before the error stands. Each repair
+/// clears the crossing it was made for and makes none (every pair through the moved point is
+/// checked), so a round that repairs nothing ends them anyway; this bounds their time.
+const MAX_ROUNDS: usize = 16;
 
 /// How far a point may move: up to this many units in the last place of its largest coordinate,
 /// along each axis.
@@ -45,20 +44,30 @@ pub(crate) fn check_or_untangle(
     axis: Option<&Frame>,
     movable: impl FnOnce(&Mesh) -> Vec<bool>,
 ) -> Result<(), BooleanError> {
-    let Some(first) = first_crossing(m, fresh, axis) else {
+    let mut all = crossings(m, fresh, axis);
+    let Some(&first) = all.first() else {
         return Ok(());
     };
     let movable = movable(m);
     let movable = movable.as_slice();
     let around = triangles_around(m);
-    let mut hit = first;
-    for _ in 0..MAX_REPAIRS {
-        if !clear_crossing(m, movable, &around, hit) {
-            return Err(crossing_error(first.0, first.1));
+    // All crossings of a round are repaired before the next full check: a ring contact crosses at
+    // hundreds of points at 1024 segments, and a full check per crossing took seconds. A pair
+    // that a move for an earlier one cleared is passed over.
+    for _ in 0..MAX_ROUNDS {
+        let mut cleared = false;
+        for (a, b) in all {
+            let corners = |t: u32| m.triangles[t as usize].map(|v| m.positions[v as usize]);
+            if triangles_meet_improperly(&corners(a), &corners(b)) {
+                cleared |= clear_crossing(m, movable, &around, (a, b));
+            }
         }
-        match first_crossing(m, fresh, axis) {
-            None => return Ok(()),
-            Some(next) => hit = next,
+        all = crossings(m, fresh, axis);
+        if all.is_empty() {
+            return Ok(());
+        }
+        if !cleared {
+            break;
         }
     }
     Err(crossing_error(first.0, first.1))
