@@ -66,6 +66,7 @@ mod assemble;
 mod broadphase;
 mod classify;
 mod coplanar;
+mod corner_contact;
 mod error;
 mod exact_points;
 mod frame;
@@ -329,9 +330,9 @@ where
     let broadphase = || {
         let axis = frame::common_axis(a, b);
         let candidates = broadphase::candidate_pairs(a, b, axis.as_ref());
-        (axis, candidates)
+        (axis, corner_contact::set_apart(a, b, candidates))
     };
-    let ((axis, candidates), checked) = rayon::join(broadphase, check);
+    let ((axis, (candidates, touching)), checked) = rayon::join(broadphase, check);
     checked?;
     check_cancel(cancel)?;
     // The vertex marks and the operands' point-in-solid preparation need only the candidates and the
@@ -339,10 +340,10 @@ where
     let (pairs, (near, solids)) = rayon::join(
         // Once cancelled, the remaining pairs are skipped (rayon cannot stop a collect early).
         || intersect::intersect_pairs(&ops, &candidates, &|| check_cancel(cancel).is_err()),
-        || (near_vertices(a, b, &candidates), [solid::Solid::new(a), solid::Solid::new(b)]),
+        || (near_vertices(a, b, [&candidates, &touching]), [solid::Solid::new(a), solid::Solid::new(b)]),
     );
     check_cancel(cancel)?;
-    drop(candidates);
+    drop((candidates, touching));
     let sub = retriangulate::subdivide(&ops, &pairs, [&near[0], &near[1]])?;
     check_cancel(cancel)?;
     // The two sides are independent, and much of each is one thread's work (patches).
@@ -351,11 +352,12 @@ where
     assemble::assemble(&ops, &sub, [&la, &lb], op, axis.as_ref())
 }
 
-/// Per side, which vertices are corners of a candidate pair's triangle: only those can coincide with a
-/// point of the other side (see [`retriangulate::subdivide`]).
-fn near_vertices(a: &Mesh, b: &Mesh, candidates: &[(u32, u32)]) -> [Vec<bool>; 2] {
+/// Per side, which vertices are corners of a candidate pair's triangle, those intersected and those
+/// touching only at a shared corner alike ([`corner_contact`]): only those can coincide with a point of
+/// the other side (see [`retriangulate::subdivide`]).
+fn near_vertices(a: &Mesh, b: &Mesh, candidates: [&[(u32, u32)]; 2]) -> [Vec<bool>; 2] {
     let mut near = [vec![false; a.positions.len()], vec![false; b.positions.len()]];
-    for &(x, y) in candidates {
+    for &(x, y) in candidates.into_iter().flatten() {
         for v in a.triangles[x as usize] {
             near[0][v as usize] = true;
         }
