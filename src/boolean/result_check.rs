@@ -42,7 +42,7 @@
 
 use std::sync::OnceLock;
 
-use glam::{DVec2, DVec3};
+use glam::{DVec2, DVec3, Vec3};
 use rayon::prelude::*;
 
 use super::broadphase::{f32_above, f32_below};
@@ -143,19 +143,10 @@ fn coaxial_hits(m: &Mesh, fresh: &[bool], near: &[u32], f: &Frame) -> (Option<Ve
         let t = near[i as usize] as usize;
         Tag { ids: m.triangles[t], fresh: fresh[t] }
     };
-    let (sweep, (star, (pts, boxes))) = rayon::join(
-        || CylSweep::tagged(&bounds, None, |_, i| tag(i)),
-        || {
-            rayon::join(
-                || star_vertices(m, fresh),
-                || {
-                    let pts: Vec<[DVec3; 3]> = near.par_iter().map(|&t| m.corners(t as usize)).collect();
-                    let boxes: Vec<Aabb> = pts.par_iter().map(|t| Aabb::from_points(*t)).collect();
-                    (pts, boxes)
-                },
-            )
-        },
-    );
+    // The corners and boxes are read from the mesh where a pair needs them, not kept per triangle:
+    // two arrays (72 and 48 bytes a triangle) the size of the check's columns were a third of its
+    // memory, nearly all of it page faults to fill, for a few loads per pair.
+    let (sweep, star) = rayon::join(|| CylSweep::tagged(&bounds, None, |_, i| tag(i)), || star_vertices(m, fresh));
     let Some(sweep) = sweep else {
         return (None, star);
     };
@@ -163,25 +154,26 @@ fn coaxial_hits(m: &Mesh, fresh: &[bool], near: &[u32], f: &Frame) -> (Option<Ve
     // The axes only serve pairs that share no vertex (a minority of the triangles take part in one):
     // each is made once, when first asked for, the same whichever thread asks.
     let axes: Vec<OnceLock<Axes>> = (0..near.len()).into_par_iter().map(|_| OnceLock::new()).collect();
-    let axes_of = |i: usize| axes[i].get_or_init(|| Axes::of(&pts[i], err));
+    let axes_of = |i: usize, c: &[DVec3; 3]| axes[i].get_or_init(|| Axes::of(c, err));
     // Each pair is decided inside the sweep: only the pairs that meet improperly are kept (none, in a
     // valid result), so the hundreds of thousands of excused ones are never stored. Most are excused
     // by a shared star (264k of 342k on the 2048-segment coaxial revolve): that test runs first, on
-    // the tags in the sweep's slots (`excused`), so those pairs never read the arrays below by id, in
-    // the sweep's order (random in memory); the sweep asks it of the pairs found apart from the
-    // columns on their tags by id.
+    // the tags in the sweep's slots (`excused`), so those pairs never read the mesh by id, in the
+    // sweep's order (random in memory); the sweep asks it of the pairs found apart from the columns
+    // on their tags by id.
     let excused = |a: &Tag, b: &Tag| !(a.fresh || b.fresh) || share_a_star(&a.ids, &b.ids, &star);
     let hits = sweep.pairs_tagged(
         |a, b| !excused(a, b),
         |_, i| tag(i),
         |i, j| {
-            let (ti, tj) = (m.triangles[near[i as usize] as usize], m.triangles[near[j as usize] as usize]);
             let (i, j) = (i as usize, j as usize);
-            boxes[i].overlaps(&boxes[j])
-                && !proven_proper(&ti, &pts[i], &tj, &pts[j], || {
-                    axes_of(i).separate(&pts[j], err) || axes_of(j).separate(&pts[i], err)
+            let (t, u) = (near[i] as usize, near[j] as usize);
+            let (ct, cu) = (m.corners(t), m.corners(u));
+            Aabb::from_points(ct).overlaps(&Aabb::from_points(cu))
+                && !proven_proper(&m.triangles[t], &ct, &m.triangles[u], &cu, || {
+                    axes_of(i, &ct).separate(&cu, err) || axes_of(j, &cu).separate(&ct, err)
                 })
-                && triangles_meet_improperly(&pts[i], &pts[j])
+                && triangles_meet_improperly(&ct, &cu)
         },
     );
     let found = hits
@@ -725,16 +717,17 @@ fn separated(t: &[DVec3; 3], u: &[DVec3; 3]) -> bool {
 
 /// Four separating axes of a triangle (its normal, the normals of its edges in its plane) with its
 /// extent along each, for a float test that only ever proves two triangles apart. An axis is any
-/// float vector (here a unit vector as computed in f64); the extents are widened by a bound `err` on
-/// the rounding of every dot product of an axis with a point of the mesh ([`Axes::rounding`]), and
-/// the other triangle's corners are projected with the same bound, so a gap between the widened
-/// intervals is a gap between the exact ones. The widening and the comparison are themselves float
-/// operations, on values at most `2 reach` in magnitude: see [`Axes::rounding`] for why `err` covers
-/// them too. (Axes and extents in f32, half the memory, cost a conversion per coordinate and an
-/// outward rounding per extent: a third of the test.)
+/// float vector (here a unit vector as computed in f64, rounded to f32: the result check's largest
+/// table holds one per triangle, and f32 axes take a third less memory, for a conversion per
+/// coordinate, exact); the extents are widened by a bound `err` on the rounding of every dot product
+/// of an axis with a point of the mesh ([`Axes::rounding`]), and the other triangle's corners are
+/// projected with the same bound, so a gap between the widened intervals is a gap between the exact
+/// ones. The widening and the comparison are themselves float operations, on values at most
+/// `2 reach` in magnitude: see [`Axes::rounding`] for why `err` covers them too. (Extents in f32 as
+/// well cost an outward rounding per extent: with the axes, a third of the test.)
 #[derive(Clone, Copy)]
 struct Axes {
-    axis: [DVec3; 4],
+    axis: [Vec3; 4],
     range: [[f64; 2]; 4],
 }
 
@@ -742,7 +735,8 @@ impl Axes {
     /// The rounding bound `err` of a float dot product of an axis with a point whose coordinates are
     /// at most `R = reach` in magnitude, with room for the float operations that use it.
     ///
-    /// A unit vector computed in f64 has `|a|₁ ≤ √3 (1 + 4u) < 1.75` (`u = 2⁻⁵³`), so `|a · p| < 1.75 R`
+    /// A unit vector computed in f64 and rounded to f32 has `|a|₁ ≤ √3 (1 + 4u)(1 + 2⁻²⁴) < 1.75`
+    /// (`u = 2⁻⁵³`), so `|a · p| < 1.75 R`
     /// and the dot product's rounding is at most `γ₃ Σ |aᵢ pᵢ| ≤ γ₃ · 1.75 R < 5.9e-16 R =: E`. Here
     /// `err = 2e-15 R` (plus a floor for underflow). A test `fl(s − err) > hi` with `hi = fl(s' + err)`
     /// (`s`, `s'` computed projections) rounds each side by at most `u (1.75 R + E + err) < 2e-16 R`,
@@ -756,21 +750,22 @@ impl Axes {
     fn of(t: &[DVec3; 3], err: f64) -> Axes {
         let n = (t[1] - t[0]).cross(t[2] - t[0]).normalize_or_zero();
         let dirs = [n, n.cross(t[1] - t[0]), n.cross(t[2] - t[1]), n.cross(t[0] - t[2])];
-        let mut out = Axes { axis: [DVec3::ZERO; 4], range: [[0.0; 2]; 4] };
-        for (k, d) in dirs.into_iter().enumerate() {
-            let a = d.normalize_or_zero();
-            out.axis[k] = a;
+        // All axes first, then all extents: two loops over the four axes (one through both took a
+        // sixth more instructions).
+        let axis = dirs.map(|d| d.normalize_or_zero().as_vec3());
+        let range = axis.map(|a| {
+            let a = a.as_dvec3();
             let s = t.map(|p| a.dot(p));
-            out.range[k] = [s[0].min(s[1]).min(s[2]) - err, s[0].max(s[1]).max(s[2]) + err];
-        }
-        out
+            [s[0].min(s[1]).min(s[2]) - err, s[0].max(s[1]).max(s[2]) + err]
+        });
+        Axes { axis, range }
     }
 
     /// The axes of the first of `ts` with the extents of all of them (not empty).
     fn over(ts: &[[DVec3; 3]], err: f64) -> Axes {
         let mut out = Axes::of(&ts[0], err);
         for k in 0..4 {
-            let a = out.axis[k];
+            let a = out.axis[k].as_dvec3();
             for t in &ts[1..] {
                 for p in t {
                     let s = a.dot(*p);
@@ -785,7 +780,7 @@ impl Axes {
     /// all on one side; `err` as in [`Axes::of`].
     fn separate_all(&self, ts: &[[DVec3; 3]], err: f64) -> bool {
         (0..4).any(|k| {
-            let a = self.axis[k];
+            let a = self.axis[k].as_dvec3();
             let [lo, hi] = self.range[k];
             let mut points = ts.iter().flatten().map(|p| a.dot(*p));
             match points.next() {
@@ -799,7 +794,7 @@ impl Axes {
     /// True when one of the axes proves `u` apart from the triangle; `err` as in [`Axes::of`].
     fn separate(&self, u: &[DVec3; 3], err: f64) -> bool {
         (0..4).any(|k| {
-            let a = self.axis[k];
+            let a = self.axis[k].as_dvec3();
             let (s0, s1, s2) = (a.dot(u[0]), a.dot(u[1]), a.dot(u[2]));
             // Each projection against the extent, not their least and greatest: the same answer
             // (rounding `s − err` is monotone in `s`), without `f64::min`'s NaN handling; a NaN
