@@ -338,13 +338,16 @@ type Keyed = (u32, [f64; 2]);
 /// Which interval of a bound a secondary sweep goes by, if the bound takes part.
 type Key = fn(&CylBound) -> Option<[f64; 2]>;
 
+/// Groups of columns per thread ([`Plan`]): the sweep holds about one group per thread at a time.
+const GROUPS_PER_THREAD: usize = 4;
+
 /// Column insertions allowed per triangle on average before [`CylSweep::new`] gives up (most triangles
 /// of a revolved body take one or two; whole-circle ones take none, they are swept apart).
 const INSERT_BUDGET: usize = 24;
 
 /// A triangle's piece of arc in one column, with everything the column's sweep reads inline: reading
 /// the bounds by id was a random access per pair compared. `T` is the caller's tag of the triangle
-/// ([`CylSweep::tagged`]), read by its first test of a pair, inline for the same reason.
+/// ([`CylSweep::pairs_tagged`]), read by its first test of a pair, inline for the same reason.
 #[derive(Clone, Copy)]
 struct Slot<T> {
     /// The triangle's position on its side.
@@ -361,8 +364,10 @@ struct Slot<T> {
 
 /// One side's slots per column, each column by the start of the height interval (ties by id), in
 /// groups of neighbouring columns ([`Group`]), each group's columns in one flat array (no vector per
-/// column to grow). With starters apart ([`Columns::of`]), the pieces starting in a column come first,
-/// the ones continuing there after them, each part in that order.
+/// column to grow). With starters apart ([`Plan::group`]), the pieces starting in a column come first,
+/// the ones continuing there after them, each part in that order. The sweep makes each group where
+/// it sweeps it ([`CylSweep::pairs_tagged`]); all at once, for the tests.
+#[cfg(test)]
 struct Columns<T> {
     /// Columns per group (the last group may hold fewer).
     width: usize,
@@ -377,28 +382,29 @@ struct Group<T> {
     slots: Vec<Slot<T>>,
 }
 
-impl<T: Copy + Send + Default> Columns<T> {
-    /// The columns of bounds `s`, `k` of them, `cols` each triangle's columns ([`Spans`]), `tag` each
-    /// triangle's tag; with `starters_apart`, each column holds the pieces that start in it first, for
-    /// a sweep that skips the pairs of two pieces both continuing from an earlier column
-    /// ([`CylSweep::pairs_tagged`]). The columns are made in about `groups` groups of neighbouring
-    /// columns, each on its own thread: made in one, their serial passes over the triangles took 5.6
-    /// of the 7.7 ms of the columns in the result check of the 2048-segment coaxial revolve (one
-    /// thread), 3.7 ms at two while the other thread ran out of work beside them. Any number of
-    /// groups gives the same columns.
-    fn of(
-        s: &[CylBound],
-        cols: &[Spans],
-        k: usize,
-        tag: impl Fn(u32) -> T + Sync,
-        starters_apart: bool,
-        groups: usize,
-    ) -> Columns<T> {
+/// How one side's `k` columns are split into groups of neighbouring columns ([`Group`]), and which
+/// triangles have a piece in each: enough to make any group on its own ([`Plan::group`]), so the
+/// sweep holds only the groups it is sweeping. Made all at once, the columns' slots (72 bytes a
+/// piece in the result check) were its largest table, nearly all of it page faults to fill.
+struct Plan {
+    k: usize,
+    /// Columns per group (the last group may hold fewer).
+    width: usize,
+    /// The triangles with a piece in each group, in id order; none listed when one group holds all.
+    members: Vec<Vec<u32>>,
+}
+
+impl Plan {
+    /// The plan of `k` columns in about `groups` groups, `cols` each triangle's columns ([`Spans`]).
+    /// Made in one, the groups' serial passes over the triangles took 5.6 of the 7.7 ms of the
+    /// columns in the result check of the 2048-segment coaxial revolve (one thread), 3.7 ms at two
+    /// while the other thread ran out of work beside them: each group is made on its own thread.
+    /// Any number of groups gives the same columns.
+    fn of(cols: &[Spans], k: usize, groups: usize) -> Plan {
         let width = k.div_ceil(groups.clamp(1, k.max(1))).max(1);
         let n = k.div_ceil(width);
         if n == 1 {
-            let all = Group::of(s, cols, [0, k], 0..cols.len() as u32, &tag, starters_apart);
-            return Columns { width, groups: vec![all] };
+            return Plan { k, width, members: Vec::new() };
         }
         // The triangles with a piece in each group, in id order (one pass over their columns): each
         // group then passes over its own only.
@@ -413,32 +419,65 @@ impl<T: Copy + Send + Default> Columns<T> {
                 }
             }
         }
-        let groups = members
-            .into_par_iter()
-            .enumerate()
-            .map(|(g, ids)| {
-                Group::of(s, cols, [g * width, ((g + 1) * width).min(k)], ids.iter().copied(), &tag, starters_apart)
-            })
-            .collect();
-        Columns { width, groups }
+        Plan { k, width, members }
+    }
+
+    /// The number of groups.
+    fn len(&self) -> usize {
+        self.k.div_ceil(self.width)
+    }
+
+    /// The columns `[lo, hi)` of group `g`.
+    fn range(&self, g: usize) -> [usize; 2] {
+        [g * self.width, ((g + 1) * self.width).min(self.k)]
+    }
+
+    /// Group `g` of the columns of bounds `s` (`cols` as in [`Plan::of`]), `tag` each triangle's tag;
+    /// with `starters_apart`, each column holds the pieces that start in it first, for a sweep that
+    /// skips the pairs of two pieces both continuing from an earlier column
+    /// ([`CylSweep::pairs_tagged`]).
+    fn group<T: Copy + Send + Default>(
+        &self,
+        g: usize,
+        s: &[CylBound],
+        cols: &[Spans],
+        tag: impl Fn(u32) -> T,
+        starters_apart: bool,
+    ) -> Group<T> {
+        match self.members.get(g) {
+            Some(ids) => Group::of(s, cols, self.range(g), ids.iter().copied(), tag, starters_apart),
+            None => Group::of(s, cols, self.range(g), 0..cols.len() as u32, tag, starters_apart),
+        }
+    }
+}
+
+#[cfg(test)]
+impl<T: Copy + Send + Default> Columns<T> {
+    /// All the columns of [`Plan::of`] and [`Plan::group`] (same arguments).
+    fn of(
+        s: &[CylBound],
+        cols: &[Spans],
+        k: usize,
+        tag: impl Fn(u32) -> T + Sync,
+        starters_apart: bool,
+        groups: usize,
+    ) -> Columns<T> {
+        let plan = Plan::of(cols, k, groups);
+        let groups = (0..plan.len()).into_par_iter().map(|g| plan.group(g, s, cols, &tag, starters_apart)).collect();
+        Columns { width: plan.width, groups }
     }
 
     fn column(&self, c: usize) -> &[Slot<T>] {
-        let (g, c) = (&self.groups[c / self.width], c % self.width);
-        &g.slots[g.start[c] as usize..g.start[c + 1] as usize]
+        self.groups[c / self.width].column(c % self.width)
     }
 
-    /// Column `c` in its two parts: the pieces starting there and the ones continuing there (all in
-    /// the second part unless the columns were made with starters apart).
     fn parts(&self, c: usize) -> (&[Slot<T>], &[Slot<T>]) {
-        let (g, c) = (&self.groups[c / self.width], c % self.width);
-        let (a, m, b) = (g.start[c] as usize, g.mid[c] as usize, g.start[c + 1] as usize);
-        (&g.slots[a..m], &g.slots[m..b])
+        self.groups[c / self.width].parts(c % self.width)
     }
 }
 
 impl<T: Copy + Send + Default> Group<T> {
-    /// The columns `lo..hi` of [`Columns::of`] (same arguments), `ids` in id order: the triangles with
+    /// The columns `lo..hi` of [`Plan::group`] (same arguments), `ids` in id order: the triangles with
     /// a piece in them, and maybe others.
     fn of(
         s: &[CylBound],
@@ -518,6 +557,18 @@ impl<T: Copy + Send + Default> Group<T> {
         parts.into_par_iter().for_each(|p| p.sort_by_key(|x| total_order_key(x.h[0])));
         Group { start, mid, slots }
     }
+
+    /// The group's column `c` (counted from its first).
+    fn column(&self, c: usize) -> &[Slot<T>] {
+        &self.slots[self.start[c] as usize..self.start[c + 1] as usize]
+    }
+
+    /// The group's column `c` in its two parts: the pieces starting there and the ones continuing
+    /// there (all in the second part unless the group was made with starters apart).
+    fn parts(&self, c: usize) -> (&[Slot<T>], &[Slot<T>]) {
+        let (a, m, b) = (self.start[c] as usize, self.mid[c] as usize, self.start[c + 1] as usize);
+        (&self.slots[a..m], &self.slots[m..b])
+    }
 }
 
 /// The first and last column of each of a triangle's pieces ([`pieces`]): `[c0, c1]` of the first,
@@ -555,12 +606,16 @@ fn total_order_key(x: f64) -> u64 {
     }
 }
 
-/// The angular columns of the culling, built once: [`CylSweep::pairs`] then sweeps them with any
+/// The angular columns of the culling, planned once: [`CylSweep::pairs`] then sweeps them with any
 /// filter, so a caller that decides pairs (the result check) does so inside the sweep, in parallel,
-/// and never stores the pairs it excuses.
-pub(crate) struct CylSweep<'a, T = ()> {
+/// and never stores the pairs it excuses. Each group of columns is made where it is swept and
+/// dropped after ([`Plan`]).
+pub(crate) struct CylSweep<'a> {
     sides: Vec<&'a [CylBound]>,
-    columns: Vec<Columns<T>>,
+    /// Each side's triangles' columns.
+    spans: Vec<Vec<Spans>>,
+    /// Each side's groups of columns (the same columns per group on both sides); none for no triangle.
+    plans: Vec<Plan>,
 }
 
 /// Every pair of [`CylSweep::pairs`], unfiltered, or `None` where [`CylSweep::new`] is: the tests'
@@ -571,33 +626,21 @@ pub(crate) fn cyl_pairs(a: &CylBounds, b: Option<&CylBounds>) -> Option<Vec<(u32
 }
 
 impl<'a> CylSweep<'a> {
-    /// The columns for `a` × `b` (or `a` with itself), untagged: see [`CylSweep::tagged`].
-    pub(crate) fn new(a: &'a CylBounds, b: Option<&'a CylBounds>) -> Option<CylSweep<'a>> {
-        CylSweep::tagged(a, b, |_, _| ())
-    }
-}
-
-impl<'a, T: Copy + Send + Sync + Default> CylSweep<'a, T> {
     /// The columns for `a` × `b` (or `a` with itself); `None` when the bounds are too coarse for
     /// angular culling to pay (many triangles around the axis), and the caller's general path should run.
     ///
     /// Pairs come from angular columns: a pair whose arcs overlap has a common piece, which starts in
     /// exactly one column, and is reported there; within a column triangles are swept by height. Pairs
     /// whose arcs do not overlap but whose cores may are swept apart, by core height, and so are those
-    /// of a triangle whose arc is the whole circle, against all, by height. Each triangle's slots carry
-    /// `tag(side, i)` (side 0 for `a`, 1 for `b`), for [`CylSweep::pairs_tagged`].
-    pub(crate) fn tagged(
-        a: &'a CylBounds,
-        b: Option<&'a CylBounds>,
-        tag: impl Fn(usize, u32) -> T + Sync,
-    ) -> Option<CylSweep<'a, T>> {
+    /// of a triangle whose arc is the whole circle, against all, by height.
+    pub(crate) fn new(a: &'a CylBounds, b: Option<&'a CylBounds>) -> Option<CylSweep<'a>> {
         let sides: Vec<&[CylBound]> = match b {
             Some(b) => vec![&a.bounds, &b.bounds],
             None => vec![&a.bounds],
         };
         let n: usize = sides.iter().map(|s| s.len()).sum();
         if n == 0 {
-            return Some(CylSweep { sides, columns: Vec::new() });
+            return Some(CylSweep { sides, spans: Vec::new(), plans: Vec::new() });
         }
         // Columns about as wide as the typical arc.
         let mut widths: Vec<f64> = Vec::new();
@@ -617,22 +660,14 @@ impl<'a, T: Copy + Send + Sync + Default> CylSweep<'a, T> {
         if inserts > INSERT_BUDGET * n + 4 * k {
             return None;
         }
-        // One side is swept within each column, starters apart from the pieces continuing there
-        // ([`CylSweep::pairs_tagged`]); two sides keep the plain order by height (the broadphase's
-        // order of pairs).
-        let one = sides.len() == 1;
-        // Groups of columns made on their own threads, a few per thread (one with one thread).
+        // Groups of columns made on their own threads, a few per thread (one with one thread): the
+        // more groups, the fewer slots held at once.
         let groups = match rayon::current_num_threads() {
             1 => 1,
-            n => 2 * n,
+            n => GROUPS_PER_THREAD * n,
         };
-        let columns = sides
-            .par_iter()
-            .zip(&spans)
-            .enumerate()
-            .map(|(n, (s, c))| Columns::of(s, c, k, |t| tag(n, t), one, groups))
-            .collect();
-        Some(CylSweep { sides, columns })
+        let plans = spans.par_iter().map(|c| Plan::of(c, k, groups)).collect();
+        Some(CylSweep { sides, spans, plans })
     }
 
     /// The pairs `(i, j)` of `a` × `b` (or of `a` with itself, `i < j`, when `b` is `None`) whose bounds
@@ -640,45 +675,73 @@ impl<'a, T: Copy + Send + Sync + Default> CylSweep<'a, T> {
     /// holds, `keep` called on each (with its repeats: pairs found by two sweeps, arcs that both wrap)
     /// from many threads; in column order, so the same for any number of threads.
     pub(crate) fn pairs(&self, keep: impl Fn(u32, u32) -> bool + Sync) -> Vec<(u32, u32)> {
-        self.pairs_tagged(|_, _| true, |_, _| T::default(), keep)
+        self.pairs_tagged(|_, _| true, |_, _| (), keep)
     }
 
     /// [`CylSweep::pairs`] with a first test on the two triangles' tags, `pass(tag of i, tag of j)`:
     /// the pairs kept are those for which both `pass` and `keep` hold, and `keep` is only called on
     /// pairs that pass (so it need not repeat that test). The tags of a pair found in a column are
     /// read from its slots; those of the others (found near the axis, or with a whole-circle triangle,
-    /// which carry no slot) are `tag_of(side, i)`, which must give what [`CylSweep::tagged`] was given.
-    pub(crate) fn pairs_tagged(
+    /// which carry no slot) are `tag_of(side, i)`, as are those in the slots (`tag_of(side, i)` of
+    /// each triangle, side 0 for `a`, 1 for `b`).
+    pub(crate) fn pairs_tagged<T: Copy + Send + Sync + Default>(
         &self,
         pass: impl Fn(&T, &T) -> bool + Sync,
         tag_of: impl Fn(usize, u32) -> T + Sync,
         keep: impl Fn(u32, u32) -> bool + Sync,
     ) -> Vec<(u32, u32)> {
-        let Some(first) = self.columns.first() else {
+        if self.plans.is_empty() {
             return Vec::new();
-        };
-        let k = first.groups.iter().map(|g| g.mid.len()).sum();
+        }
         // The pairs apart from the columns are found beside them: their serial sweeps would leave a
         // thread idle after the columns' parallel ones. They come after the columns' pairs.
         let (mut pairs, apart) =
-            rayon::join(|| self.column_pairs(k, &pass, &keep), || self.pairs_apart(&pass, &tag_of, &keep));
+            rayon::join(|| self.column_pairs(&pass, &tag_of, &keep), || self.pairs_apart(&pass, &tag_of, &keep));
         pairs.extend(apart);
         pairs
     }
 
-    /// The pairs of [`CylSweep::pairs_tagged`] found in the `k` columns, in column order.
-    fn column_pairs(
+    /// The pairs of [`CylSweep::pairs_tagged`] found in the columns, in column order.
+    fn column_pairs<T: Copy + Send + Sync + Default>(
         &self,
-        k: usize,
         pass: &(impl Fn(&T, &T) -> bool + Sync),
+        tag_of: &(impl Fn(usize, u32) -> T + Sync),
         keep: &(impl Fn(u32, u32) -> bool + Sync),
     ) -> Vec<(u32, u32)> {
         let two = self.sides.len() == 2;
+        // One side is swept within each column, starters apart from the pieces continuing there; two
+        // sides keep the plain order by height (the broadphase's order of pairs).
+        let one = !two;
+        let plan = &self.plans[0];
+        // Group by group, each made here and dropped once swept; the groups' pairs joined in order.
+        (0..plan.len())
+            .into_par_iter()
+            .map(|g| {
+                let make = |n: usize| self.plans[n].group(g, self.sides[n], &self.spans[n], |t| tag_of(n, t), one);
+                let (first, second) = if two { rayon::join(|| make(0), || Some(make(1))) } else { (make(0), None) };
+                let [lo, hi] = plan.range(g);
+                Self::group_pairs(lo..hi, &first, second.as_ref(), pass, keep)
+            })
+            .reduce(Vec::new, |mut a, mut b| {
+                a.append(&mut b);
+                a
+            })
+    }
+
+    /// The pairs of [`CylSweep::column_pairs`] in columns `cs`, those of groups `first` (side 0) and
+    /// `second` (side 1, if two sides) that hold them, in column order.
+    fn group_pairs<T: Copy + Send + Sync + Default>(
+        cs: std::ops::Range<usize>,
+        first: &Group<T>,
+        second: Option<&Group<T>>,
+        pass: &(impl Fn(&T, &T) -> bool + Sync),
+        keep: &(impl Fn(u32, u32) -> bool + Sync),
+    ) -> Vec<(u32, u32)> {
+        let lo = cs.start;
         // Per column, the pairs whose common piece starts there and whose heights and radii overlap;
         // one output buffer and one pair of active lists per parallel fold, the buffers joined in
         // column order.
-        (0..k)
-            .into_par_iter()
+        cs.into_par_iter()
             .fold(
                 || (Vec::new(), Vec::new(), Vec::new()),
                 |(mut out, mut ax, mut ay), c| {
@@ -687,8 +750,8 @@ impl<'a, T: Copy + Send + Sync + Default> CylSweep<'a, T> {
                             && x.piece[0].max(y.piece[0]) <= x.piece[1].min(y.piece[1])
                             && overlap(x.r, y.r)
                     };
-                    if two {
-                        let (xs, ys) = (self.columns[0].column(c), self.columns[1].column(c));
+                    if let Some(second) = second {
+                        let (xs, ys) = (first.column(c - lo), second.column(c - lo));
                         sweep2(
                             xs,
                             ys,
@@ -702,12 +765,12 @@ impl<'a, T: Copy + Send + Sync + Default> CylSweep<'a, T> {
                             },
                         );
                     } else {
-                        // The pieces starting here come first ([`Columns::of`]): their pairs with each
+                        // The pieces starting here come first ([`Plan::group`]): their pairs with each
                         // other and with the pieces continuing here are the column's own, and the
                         // pairs of two continuing pieces (a quarter of those whose heights overlap, on
                         // the 2048-segment coaxial revolve) are not visited at all. Arcs are not
                         // empty, so two overlap exactly when their pieces here do.
-                        let (starts, goes_on) = self.columns[0].parts(c);
+                        let (starts, goes_on) = first.parts(c - lo);
                         let mut meet = |x: &Slot<T>, y: &Slot<T>| {
                             if x.id != y.id && overlap(x.piece, y.piece) && overlap(x.r, y.r) {
                                 let (x, y) = if x.id < y.id { (x, y) } else { (y, x) };
@@ -731,7 +794,7 @@ impl<'a, T: Copy + Send + Sync + Default> CylSweep<'a, T> {
 
     /// The pairs of [`CylSweep::pairs_tagged`] found apart from the columns: near the axis, and with a
     /// triangle whose arc is the whole circle.
-    fn pairs_apart(
+    fn pairs_apart<T: Copy + Send + Sync + Default>(
         &self,
         pass: &(impl Fn(&T, &T) -> bool + Sync),
         tag_of: &(impl Fn(usize, u32) -> T + Sync),
@@ -1083,12 +1146,15 @@ mod tests {
             let want: Vec<(u32, u32)> = all.iter().copied().filter(|&(i, j)| odd(i, j)).collect();
             assert!(!want.is_empty() && want.len() < all.len());
             let sweep = CylSweep::new(&bt, b).expect("narrow arcs");
+            // Planned and swept in pools of 1, 3 and 4 threads: one group of columns, 12 and 16, the
+            // same pairs in the same order.
             let in_pool = |n: usize| {
                 let pool = rayon::ThreadPoolBuilder::new().num_threads(n).build().expect("pool");
-                pool.install(|| sweep.pairs(odd))
+                pool.install(|| CylSweep::new(&bt, b).expect("narrow arcs").pairs(odd))
             };
             assert_eq!(in_pool(1), want);
             assert_eq!(in_pool(3), want);
+            assert_eq!(in_pool(4), want);
             assert!(sweep.pairs(|_, _| false).is_empty());
             // Tagged with (side, position): a first test that reads the pair's own tags, in pair
             // order, keeps exactly the pairs both it and the filter keep, in the same order, and
@@ -1097,7 +1163,7 @@ mod tests {
             // drops every pair.
             let other = usize::from(b.is_some());
             let tag_of = |side: usize, i: u32| (side, i);
-            let tagged = CylSweep::tagged(&bt, b, tag_of).expect("narrow arcs");
+            let tagged = &sweep;
             let pass = |x: &(usize, u32), y: &(usize, u32)| x.0 == 0 && y.0 == other && odd(x.1, y.1);
             let asked_after_pass = |i: u32, j: u32| {
                 assert!(odd(i, j), "asked about a pair that failed the first test");

@@ -133,7 +133,7 @@ pub(crate) fn crossings(m: &Mesh, fresh: &[bool], axis: Option<&Frame>) -> Vec<(
 /// triangles that can meet a fresh one), from the pairs whose cylindrical bounds about `f` may meet
 /// ([`super::frame::CylSweep`], exact bounds: a superset of the pairs that meet); `None` when that
 /// culling would not pay. With it, the star vertices ([`star_vertices`]), made alongside the culling's
-/// columns (whose serial parts would leave a thread idle).
+/// plan of columns (whose serial pass would leave a thread idle).
 fn coaxial_hits(m: &Mesh, fresh: &[bool], near: &[u32], f: &Frame) -> (Option<Vec<(u32, u32)>>, Vec<bool>) {
     // One bound on every coordinate, for the bounds and the axes' rounding (the corners of `near` are
     // among the positions).
@@ -146,7 +146,7 @@ fn coaxial_hits(m: &Mesh, fresh: &[bool], near: &[u32], f: &Frame) -> (Option<Ve
     // The corners and boxes are read from the mesh where a pair needs them, not kept per triangle:
     // two arrays (72 and 48 bytes a triangle) the size of the check's columns were a third of its
     // memory, nearly all of it page faults to fill, for a few loads per pair.
-    let (sweep, star) = rayon::join(|| CylSweep::tagged(&bounds, None, |_, i| tag(i)), || star_vertices(m, fresh));
+    let (sweep, star) = rayon::join(|| CylSweep::new(&bounds, None), || star_vertices(m, fresh));
     let Some(sweep) = sweep else {
         return (None, star);
     };
@@ -187,7 +187,7 @@ fn coaxial_hits(m: &Mesh, fresh: &[bool], near: &[u32], f: &Frame) -> (Option<Ve
 }
 
 /// What the first test of a pair reads of a triangle, carried in the culling's slots
-/// ([`CylSweep::tagged`]): its corners' ids and whether it is fresh.
+/// ([`CylSweep::pairs_tagged`]): its corners' ids and whether it is fresh.
 #[derive(Clone, Copy, Default)]
 struct Tag {
     ids: [u32; 3],
