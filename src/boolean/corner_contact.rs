@@ -55,9 +55,9 @@ pub(crate) fn meet_only_at_shared_corner(t: &[DVec3; 3], u: &[DVec3; 3]) -> bool
     // The one shared corner (i of t, j of u); none or several: no answer. Every candidate pair asks
     // this, so no allocation.
     let mut shared = None;
-    for i in 0..3 {
-        for j in 0..3 {
-            if same(t[i], u[j]) {
+    for (i, &x) in t.iter().enumerate() {
+        for (j, &y) in u.iter().enumerate() {
+            if same(x, y) {
                 if shared.is_some() {
                     return false;
                 }
