@@ -8,7 +8,7 @@ mod bench_booleans;
 use bench_booleans::{run_config, Config};
 
 fn small() -> Config {
-    Config { spheres: vec![24], segments: vec![16, 32, 64], reps: 2, memory_sphere: Some(24) }
+    Config { spheres: vec![24], segments: vec![16, 32, 64], tubes: vec![16], reps: 2, memory_sphere: Some(24) }
 }
 
 #[test]
@@ -21,7 +21,7 @@ fn bench_json_reports_both_libraries_on_every_case() {
         text.lines().map(|l| serde_json::from_str(l).unwrap_or_else(|e| panic!("{e}: {l}"))).collect();
     let cases: Vec<&serde_json::Value> = lines.iter().filter(|v| v.get("case").is_some()).collect();
     let names: Vec<&str> = cases.iter().filter_map(|v| v["case"].as_str()).collect();
-    assert_eq!(names, ["spheres-24", "coaxial-revolve-16", "coaxial-revolve-32", "coaxial-revolve-64"]);
+    assert_eq!(names, ["spheres-24", "coaxial-revolve-16", "coaxial-revolve-32", "coaxial-revolve-64", "tube-16"]);
     for v in &cases {
         assert!(v["lathe_ms"].as_f64().is_some_and(|t| t >= 0.0), "{v}");
         assert!(v["lathe_checked_ms"].as_f64().is_some_and(|t| t >= 0.0), "{v}");
@@ -46,7 +46,7 @@ fn bench_table_has_one_line_per_case_and_the_summaries() {
     let result = run_config(&small(), false, &mut out);
     let text = String::from_utf8(out).expect("UTF-8 report");
     assert!(result.is_ok(), "{result:?}\n{text}");
-    assert_eq!(text.lines().filter(|l| l.contains("ratio")).count(), 4, "{text}");
+    assert_eq!(text.lines().filter(|l| l.contains("ratio")).count(), 5, "{text}");
     assert!(text.contains("growth exponent 32->64 segments"), "{text}");
     assert!(text.contains("peak memory of the boolean on spheres-24"), "{text}");
 }

@@ -331,6 +331,21 @@ pub fn bench_coaxial_spec(segments: u32) -> CaseSpec {
     }
 }
 
+/// The bench's tube: cylinder (0,0)(1,0)(1,2)(0,2) minus the bore (0,0)(0.5,0)(0.5,2)(0,2) on the same
+/// caps, both with `segments` segments. Every triangle of each cap fan touches every one of the other
+/// fan at the shared centre.
+pub fn bench_tube_spec(segments: u32) -> CaseSpec {
+    let body = |profile| BodySpec { profile, segments, spin: Spin::None, frame: Frame::IDENTITY };
+    CaseSpec {
+        name: format!("tube-{segments}"),
+        seed: 0,
+        kind: CaseKind::Bench,
+        a: Operand::Revolved(body(profiles::bench_cylinder())),
+        b: Operand::Revolved(body(profiles::bench_bore())),
+        common: Frame::IDENTITY,
+    }
+}
+
 impl BodySpec {
     /// Revolves and places the body.
     pub fn build(&self, tag: SourceTag) -> Result<Mesh, ProfileError> {

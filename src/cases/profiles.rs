@@ -139,6 +139,11 @@ pub fn bench_cylinder() -> Profile {
     open(&[(0.0, 0.0), (1.0, 0.0), (1.0, 2.0), (0.0, 2.0)])
 }
 
+/// The bench's bore: (0,0)(0.5,0)(0.5,2)(0,2), a narrower cylinder on [`bench_cylinder`]'s caps.
+pub fn bench_bore() -> Profile {
+    open(&[(0.0, 0.0), (0.5, 0.0), (0.5, 2.0), (0.0, 2.0)])
+}
+
 /// The bench's cutter: (0,−0.5)(0.6,−0.5)(1.2,1.0)(0,2.5).
 pub fn bench_cutter() -> Profile {
     open(&[(0.0, -0.5), (0.6, -0.5), (1.2, 1.0), (0.0, 2.5)])

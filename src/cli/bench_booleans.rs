@@ -3,7 +3,8 @@
 //! Cases: offset unit spheres made by manifold3d itself (`sphere(1, n)` and a copy moved by
 //! (0.5, 0.3, 0.2), exported with `to_mesh64`), about 33k+33k and 131k+131k triangles; and the
 //! coaxial revolve (cylinder minus cutter, equal segment counts) at 256 / 1024 / 2048 segments,
-//! whose side faces are pairwise coplanar. All differences. Like for like with manifold3d, which
+//! whose side faces are pairwise coplanar; and a tube (the cylinder minus a narrower one on the same
+//! caps, whose two cap fans touch at each centre) at 1024 segments. All differences. Like for like with manifold3d, which
 //! validates its input once when a `Manifold` is built (outside its timing), lathe's time is the
 //! boolean on [`Solid`]s checked beforehand; the time of [`boolean`] on plain meshes, which checks both
 //! operands on every call, is printed beside it. Each time is the median of a few repetitions; the
@@ -17,7 +18,7 @@ use std::sync::atomic::{AtomicBool, AtomicIsize, Ordering};
 use std::time::Instant;
 
 use lathe::cases::oracle::{self, median, OpReport};
-use lathe::cases::{bench_coaxial_spec, Case, CaseKind};
+use lathe::cases::{bench_coaxial_spec, bench_tube_spec, Case, CaseKind};
 use lathe::{boolean, Mesh, Op, Solid};
 
 /// What to run: sphere resolutions, revolve segment counts, repetitions, and which sphere case
@@ -27,6 +28,8 @@ pub struct Config {
     pub spheres: Vec<u32>,
     /// Coaxial revolve segment counts; the growth exponent uses the last two.
     pub segments: Vec<u32>,
+    /// Tube segment counts.
+    pub tubes: Vec<u32>,
     /// Repetitions per case and library.
     pub reps: usize,
     /// Measure peak memory on the sphere case of this resolution.
@@ -34,9 +37,15 @@ pub struct Config {
 }
 
 impl Config {
-    /// The benchmark as published: 33k and 131k spheres, 256 / 1024 / 2048 segments.
+    /// The benchmark as published: 33k and 131k spheres, 256 / 1024 / 2048 segments, a tube of 1024.
     pub fn full() -> Config {
-        Config { spheres: vec![256, 512], segments: vec![256, 1024, 2048], reps: 3, memory_sphere: Some(512) }
+        Config {
+            spheres: vec![256, 512],
+            segments: vec![256, 1024, 2048],
+            tubes: vec![1024],
+            reps: 3,
+            memory_sphere: Some(512),
+        }
     }
 }
 
@@ -78,6 +87,9 @@ pub fn run_config(config: &Config, json: bool, out: &mut dyn Write) -> Result<()
     }
     for &n in &config.segments {
         cases.push(bench_coaxial_spec(n).build(None).map_err(|e| e.to_string())?);
+    }
+    for &n in &config.tubes {
+        cases.push(bench_tube_spec(n).build(None).map_err(|e| e.to_string())?);
     }
     // Memory first, while this process's heap holds only the cases: after the timed runs the
     // allocator reuses pages they left resident, and the boolean's resident-set growth reads as 0.
