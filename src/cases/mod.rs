@@ -320,28 +320,25 @@ pub fn default_specs() -> Vec<CaseSpec> {
 /// The bench's coaxial case: cylinder (0,0)(1,0)(1,2)(0,2) minus (0,−0.5)(0.6,−0.5)(1.2,1)(0,2.5),
 /// both with `segments` segments.
 pub fn bench_coaxial_spec(segments: u32) -> CaseSpec {
-    let body = |profile| BodySpec { profile, segments, spin: Spin::None, frame: Frame::IDENTITY };
-    CaseSpec {
-        name: format!("coaxial-revolve-{segments}"),
-        seed: 0,
-        kind: CaseKind::Bench,
-        a: Operand::Revolved(body(profiles::bench_cylinder())),
-        b: Operand::Revolved(body(profiles::bench_cutter())),
-        common: Frame::IDENTITY,
-    }
+    bench_spec(format!("coaxial-revolve-{segments}"), profiles::bench_cylinder(), profiles::bench_cutter(), segments)
 }
 
 /// The bench's tube: cylinder (0,0)(1,0)(1,2)(0,2) minus the bore (0,0)(0.5,0)(0.5,2)(0,2) on the same
 /// caps, both with `segments` segments. Every triangle of each cap fan touches every one of the other
 /// fan at the shared centre.
 pub fn bench_tube_spec(segments: u32) -> CaseSpec {
+    bench_spec(format!("tube-{segments}"), profiles::bench_cylinder(), profiles::bench_bore(), segments)
+}
+
+/// A bench case: `a` minus `b`, both revolved with `segments` segments in place.
+fn bench_spec(name: String, a: Profile, b: Profile, segments: u32) -> CaseSpec {
     let body = |profile| BodySpec { profile, segments, spin: Spin::None, frame: Frame::IDENTITY };
     CaseSpec {
-        name: format!("tube-{segments}"),
+        name,
         seed: 0,
         kind: CaseKind::Bench,
-        a: Operand::Revolved(body(profiles::bench_cylinder())),
-        b: Operand::Revolved(body(profiles::bench_bore())),
+        a: Operand::Revolved(body(a)),
+        b: Operand::Revolved(body(b)),
         common: Frame::IDENTITY,
     }
 }
