@@ -42,7 +42,7 @@ pub(crate) fn set_apart(a: &Mesh, b: &Mesh, pairs: Pairs) -> (Pairs, Pairs) {
     (keep, touch)
 }
 
-/// True when triangles `t` and `u` have exactly one position in common (bitwise equal corners) and are
+/// True when triangles `t` and `u` have exactly one position in common (equal coordinates, −0 and +0 alike) and are
 /// proven, exactly, to meet there only: a sufficient test (false is no answer).
 ///
 /// With `p` the shared corner: `u` meets the plane of `t` only at `p` when its two other corners lie
@@ -57,7 +57,7 @@ pub(crate) fn meet_only_at_shared_corner(t: &[DVec3; 3], u: &[DVec3; 3]) -> bool
     let mut shared = None;
     for (i, &x) in t.iter().enumerate() {
         for (j, &y) in u.iter().enumerate() {
-            if same(x, y) {
+            if x == y {
                 if shared.is_some() {
                     return false;
                 }
@@ -94,11 +94,6 @@ pub(crate) fn meet_only_at_shared_corner(t: &[DVec3; 3], u: &[DVec3; 3]) -> bool
         away != Sign::Zero && orient2d(p, edge, x) == away && orient2d(p, edge, y) == away
     };
     beyond(t1, t2, u1, u2) || beyond(t2, t1, u1, u2) || beyond(u1, u2, t1, t2) || beyond(u2, u1, t1, t2)
-}
-
-/// Bitwise equal coordinates (−0 and +0 alike).
-fn same(x: DVec3, y: DVec3) -> bool {
-    x == y
 }
 
 /// The other sign.
