@@ -13,7 +13,10 @@
 //! replaced by culling in cylindrical coordinates about it ([`super::frame`]): a radial sliver that
 //! no axis-aligned cell can part from its neighbours spans one angular step there. On the
 //! 2048-segment coaxial revolve that took 1.09M triangle–cell tests and 365k leaf pairs to 55k pairs
-//! of bounds, each then given the same plane and edge tests as a kd leaf's pairs.
+//! of bounds, each then given the same plane and edge tests as a kd leaf's pairs. Cap fans sharing
+//! their centre (a tube: a cylinder minus a narrower one on the same caps) are paired there by their
+//! arcs about that centre ([`super::hub`]), each wedge with its few neighbours: at 2048 segments,
+//! instead of 8.4M pairs of wedges touching only at the centre.
 
 use std::sync::atomic::{AtomicBool, AtomicU32, Ordering};
 
@@ -38,7 +41,9 @@ const REL_MARGIN: f64 = 2e-9;
 
 /// All candidate pairs `(triangle of a, triangle of b)`, sorted and without duplicates. With `axis`
 /// (the operands' common axis, [`frame::common_axis`]) they are culled about it where that pays.
-pub(crate) fn candidate_pairs(a: &Mesh, b: &Mesh, axis: Option<&Frame>) -> Vec<(u32, u32)> {
+/// The pairs of two triangles of one of `hubs` (fan centres both operands have, [`super::hub`]) whose
+/// arcs about it are apart are left out: they touch at the hub only.
+pub(crate) fn candidate_pairs(a: &Mesh, b: &Mesh, axis: Option<&Frame>, hubs: &[DVec3]) -> Vec<(u32, u32)> {
     let all_a = a.bbox();
     let all_b = b.bbox();
     let root = Aabb { min: all_a.min.max(all_b.min), max: all_a.max.min(all_b.max) };
@@ -62,7 +67,7 @@ pub(crate) fn candidate_pairs(a: &Mesh, b: &Mesh, axis: Option<&Frame>) -> Vec<(
     let (ids_a, ids_b) = rayon::join(|| near(a), || near(b));
     let ((ta, ba), (tb, bb)) = rayon::join(|| prepared(a, &ids_a), || prepared(b, &ids_b));
     let sides = Sides { ta: &ta, tb: &tb, ba: &ba, bb: &bb, margin };
-    let coaxial = axis.and_then(|f| sides.coaxial_pairs(f, a, b, &ids_a, &ids_b));
+    let coaxial = axis.and_then(|f| sides.coaxial_pairs(f, a, b, &ids_a, &ids_b, hubs));
     let pairs = match coaxial {
         Some(p) => p,
         None => {
@@ -226,10 +231,18 @@ impl Sides<'_> {
     /// ([`CylBounds::of`]), so a pair within the margin of each other has bounds that may meet, and
     /// [`frame::CylSweep::pairs`] visits every such pair; the tests it applies are those of
     /// [`Sides::leaf_pairs`].
-    fn coaxial_pairs(&self, f: &Frame, a: &Mesh, b: &Mesh, ids_a: &[u32], ids_b: &[u32]) -> Option<Vec<(u32, u32)>> {
+    fn coaxial_pairs(
+        &self,
+        f: &Frame,
+        a: &Mesh,
+        b: &Mesh,
+        ids_a: &[u32],
+        ids_b: &[u32],
+        hubs: &[DVec3],
+    ) -> Option<Vec<(u32, u32)>> {
         let reach = frame::reach(&a.positions).max(frame::reach(&b.positions));
         let of = |m: &Mesh, ids: &[u32]| {
-            CylBounds::of(f, &m.positions, ids.par_iter().map(|&t| m.triangles[t as usize]), self.margin, reach)
+            CylBounds::of(f, &m.positions, ids.par_iter().map(|&t| m.triangles[t as usize]), self.margin, reach, hubs)
         };
         // Planes once per triangle (most triangles are in several pairs), made beside the bounds.
         let planes = |ts: &[Tri]| -> Vec<Plane> { ts.par_iter().map(Plane::of).collect() };
@@ -560,7 +573,7 @@ mod tests {
     use crate::boolean::intersect::{intersect_pair, Operands};
     use crate::mesh::test_shapes::random_point;
     use crate::mesh::test_shapes::{cube, cube_at};
-    use crate::mesh::{uv_sphere, SourceTag};
+    use crate::mesh::{triangles_meet_improperly, uv_sphere, SourceTag};
     use crate::profile::Profile;
     use crate::revolve::{revolve, RevolveOptions};
     use glam::DMat4;
@@ -599,9 +612,9 @@ mod tests {
     fn touching_cubes_give_pairs_disjoint_give_none() {
         let a = cube(1.0);
         let far = cube_at(DVec3::splat(3.0), 1.0);
-        assert!(candidate_pairs(&a, &far, None).is_empty());
+        assert!(candidate_pairs(&a, &far, None, &[]).is_empty());
         let touching = cube_at(DVec3::new(1.0, 0.0, 0.0), 1.0);
-        let pairs = candidate_pairs(&a, &touching, None);
+        let pairs = candidate_pairs(&a, &touching, None, &[]);
         assert!(!pairs.is_empty());
         assert!(pairs.windows(2).all(|w| w[0] < w[1]));
     }
@@ -643,15 +656,23 @@ mod tests {
     }
 
     /// Asserts that the candidates of `a` and `b` hold every pair the exact test finds intersecting
-    /// (brute force over all pairs), and not too many more.
-    fn assert_superset_of_exact(a: &Mesh, b: &Mesh) {
+    /// (brute force over all pairs), but those of a shared fan centre that touch only there, and not
+    /// too many more; returns the number of candidates.
+    fn assert_superset_of_exact(a: &Mesh, b: &Mesh) -> usize {
         let ops = Operands { mesh: [a, b] };
-        let pairs = candidate_pairs(a, b, frame::common_axis(a, b).as_ref());
+        let axis = frame::common_axis(a, b);
+        let hubs = if axis.is_some() { super::super::hub::shared(a, b) } else { Vec::new() };
+        let pairs = candidate_pairs(a, b, axis.as_ref(), &hubs);
         assert!(pairs.windows(2).all(|w| w[0] < w[1]));
+        let at_hub_only = |x: u32, y: u32| {
+            let (t, u) = (a.corners(x as usize), b.corners(y as usize));
+            let shared: Vec<&DVec3> = t.iter().filter(|p| u.contains(p)).collect();
+            shared.len() == 1 && hubs.contains(shared[0]) && !triangles_meet_improperly(&t, &u)
+        };
         let mut exact = Vec::new();
         for x in 0..a.triangles.len() as u32 {
             for y in 0..b.triangles.len() as u32 {
-                if intersect_pair(&ops, x, y).is_some() {
+                if intersect_pair(&ops, x, y).is_some() && !at_hub_only(x, y) {
                     exact.push((x, y));
                 }
             }
@@ -661,6 +682,7 @@ mod tests {
             assert!(pairs.binary_search(p).is_ok(), "missed {p:?}");
         }
         assert!(pairs.len() < 4 * exact.len(), "{} candidates for {} pairs", pairs.len(), exact.len());
+        pairs.len()
     }
 
     #[test]
@@ -698,6 +720,34 @@ mod tests {
             let (ma, mb) = (a.transformed(&motion), b.transformed(&motion));
             assert_eq!(frame::common_axis(&ma, &mb).is_some(), segments > 7);
             assert_superset_of_exact(&ma, &mb);
+        }
+    }
+
+    #[test]
+    fn a_tubes_cap_fans_pair_only_with_neighbours_at_their_shared_centres() {
+        // A cylinder minus a narrower one on the same caps: both cap fans meet at each shared centre,
+        // where every wedge of one touches every wedge of the other. Only the pairs that may meet
+        // beyond the centre are candidates (about two per wedge), in place and under a rigid motion
+        // (where the rounded fans are not quite flat and nothing is coplanar).
+        let profile = |pts: &[(f64, f64)]| Profile {
+            points: pts.iter().map(|&(r, h)| crate::profile::ProfilePoint { r, h, smooth: false }).collect(),
+            closed: false,
+        };
+        let outer = profile(&[(0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.0, 1.0)]);
+        let bore = profile(&[(0.0, 0.0), (0.5, 0.0), (0.5, 1.0), (0.0, 1.0)]);
+        let motion = DMat4::from_translation(DVec3::new(0.4, -1.1, 0.7))
+            * DMat4::from_axis_angle(DVec3::new(2.0, -1.0, 3.0).normalize(), 1.1);
+        let segments = 96;
+        let opts = |tag| RevolveOptions { segments, sweep: None, tag: SourceTag(tag), tolerance: None };
+        let a = revolve(&outer, &opts(1)).expect("cylinder");
+        let b = revolve(&bore, &opts(2)).expect("bore");
+        for (a, b) in [(a.clone(), b.clone()), (a.transformed(&motion), b.transformed(&motion))] {
+            assert_eq!(super::super::hub::shared(&a, &b).len(), 2);
+            // Without the hubs: all n² wedge pairs of each cap.
+            let n = segments as usize;
+            assert!(candidate_pairs(&a, &b, frame::common_axis(&a, &b).as_ref(), &[]).len() > 2 * n * n);
+            let kept = assert_superset_of_exact(&a, &b);
+            assert!(kept < 24 * n, "{kept} candidates");
         }
     }
 }

@@ -9,6 +9,11 @@
 //! position is tested, exactly, for meeting only there ([`meet_only_at_shared_corner`]), and those
 //! that do go to the vertex marks only (the shared point must still be found as a coincidence of the
 //! two sides: [`super::near_vertices`]).
+//!
+//! Culled about a common axis, the broadphase itself now leaves out the pairs of a shared fan centre
+//! whose arcs about it are apart ([`super::hub`]): what reaches this test there are the neighbours of
+//! each wedge, a few per triangle. Without a common axis (fans meeting at a point off any shared axis)
+//! it still sets apart all n².
 
 use glam::{DVec2, DVec3};
 use rayon::prelude::*;

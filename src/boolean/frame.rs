@@ -12,6 +12,7 @@
 use glam::DVec3;
 use rayon::prelude::*;
 
+use super::hub::{self, HubArc};
 use crate::mesh::Mesh;
 
 /// A vertex with at least this many triangles, and [`FAN_RATIO`] times the mean, is a fan centre.
@@ -39,7 +40,7 @@ pub(crate) struct Frame {
 
 /// Fan centres of `m`: up to two vertices of highest valence (ties by id), each with at least
 /// [`FAN_MIN`] triangles and [`FAN_RATIO`] times the mean valence (cap centres, apices, poles).
-fn fan_centres(m: &Mesh) -> Vec<DVec3> {
+pub(super) fn fan_centres(m: &Mesh) -> Vec<DVec3> {
     let mut valence = vec![0usize; m.positions.len()];
     for t in &m.triangles {
         for &v in t {
@@ -103,6 +104,18 @@ impl Frame {
         Frame { o, u, w, d }
     }
 
+    /// The coordinates across the axis of the vector `q`, `(u·q, w·q)`: [`Frame::coords`] of `o + q`
+    /// without the subtraction.
+    pub(crate) fn across(&self, q: DVec3) -> [f64; 2] {
+        [self.u.dot(q), self.w.dot(q)]
+    }
+
+    /// The point at frame coordinates `(r cos a, r sin a, h)`, rounded to f64.
+    #[cfg(test)]
+    pub(crate) fn point_at(&self, r: f64, a: f64, h: f64) -> DVec3 {
+        self.o + self.u * (r * a.cos()) + self.w * (r * a.sin()) + self.d * h
+    }
+
     /// Frame coordinates `(x, y, h)` of `points`, each within [`Frame::coord_err`] of the exact image.
     fn coords(&self, points: &[DVec3]) -> Vec<[f64; 3]> {
         points
@@ -141,12 +154,15 @@ pub(crate) struct CylBound {
     pub arc: Option<[f64; 2]>,
     /// Height interval of the points within ρ of the axis; `None` when the triangle has none.
     pub core: Option<[f64; 2]>,
+    /// With a core, the triangle's arc about the hub it has as a corner, if any ([`super::hub`]): two
+    /// triangles of one hub whose arcs there are apart meet at the hub only, however their cores meet.
+    pub hub: Option<HubArc>,
 }
 
 /// Octant-free pseudo-angle ("diamond angle") of `(x, y)` in `[0, 4)`: strictly monotone in the true
 /// angle, `dia(−p) = dia(p) + 2 (mod 4)`, and its derivative by the angle lies in `[1/2, 1]`, so it moves
 /// by at most the angle a point turns by.
-fn dia(x: f64, y: f64) -> f64 {
+pub(super) fn dia(x: f64, y: f64) -> f64 {
     if y >= 0.0 {
         if x >= 0.0 {
             y / (x + y)
@@ -203,19 +219,29 @@ impl CylBounds {
     /// `asin(s/ρ)` and their rounding bounds every such `p`. Points within ρ of the axis are bounded
     /// by height instead ([`CylBound::core`]).
     /// Bounds compared with each other must share `reach` (it sets ρ): [`reach`] of all their points.
+    /// A triangle with a core and one of `hubs` as a corner gets its arc about it ([`CylBound::hub`]).
     pub fn of(
         frame: &Frame,
         points: &[DVec3],
         tris: impl IndexedParallelIterator<Item = [u32; 3]>,
         margin: f64,
         reach: f64,
+        hubs: &[DVec3],
     ) -> Self {
         let c = frame.coords(points);
         let delta = frame.coord_err(reach);
         let tau = 1024.0 * delta + margin;
         let s_max = 1.5 * delta + margin + tau * (1.0 + REL);
         let rho = 65536.0 * s_max;
-        let bounds = tris.map(|t| CylBound::of(t.map(|v| c[v as usize]), delta, margin, tau, rho)).collect();
+        let bounds = tris
+            .map(|t| {
+                let mut b = CylBound::of(t.map(|v| c[v as usize]), delta, margin, tau, rho);
+                if b.core.is_some() {
+                    b.hub = hub::arc_of(frame, hubs, &t.map(|v| points[v as usize]));
+                }
+                b
+            })
+            .collect();
         CylBounds { bounds }
     }
 }
@@ -235,7 +261,7 @@ impl CylBound {
         } else {
             2
         };
-        let whole = CylBound { h, r: [0.0, r_hi], arc: None, core: Some(h) };
+        let whole = CylBound { h, r: [0.0, r_hi], arc: None, core: Some(h), hub: None };
         if rad[j] <= tau {
             // One corner on the axis (a fan centre): the arc is the other two corners', the core the
             // points near that corner.
@@ -266,7 +292,7 @@ impl CylBound {
             } else {
                 h
             };
-            return CylBound { h, r: [0.0, r_hi], arc, core: Some(core) };
+            return CylBound { h, r: [0.0, r_hi], arc, core: Some(core), hub: None };
         }
         let d = xy.map(|p| dia(p[0], p[1]));
         let mut o = [0, 1, 2];
@@ -286,7 +312,7 @@ impl CylBound {
             .map(|k| segment_distance_below(xy[k], xy[(k + 1) % 3], rad[k], rad[(k + 1) % 3]))
             .fold(f64::INFINITY, f64::min);
         let r_lo = (dist - base).max(0.0);
-        CylBound { h, r: [r_lo, r_hi], arc, core: (r_lo <= rho).then_some(h) }
+        CylBound { h, r: [r_lo, r_hi], arc, core: (r_lo <= rho).then_some(h), hub: None }
     }
 }
 
@@ -801,16 +827,12 @@ impl<'a> CylSweep<'a> {
         keep: &(impl Fn(u32, u32) -> bool + Sync),
     ) -> Vec<(u32, u32)> {
         let two = self.sides.len() == 2;
-        // Near the axis, pairs whose cores' heights overlap; whole-circle triangles (in no column)
-        // against all, by height. Found serially (few), then filtered in parallel.
+        // Near the axis, pairs whose cores' heights overlap, but two triangles of one hub by their arcs
+        // about it ([`NearAxis`]); whole-circle triangles (in no column) against all, by height. Found
+        // serially (few), then filtered in parallel.
         let sides = &self.sides;
         let bound = |side: usize, t: u32| &sides[side][t as usize];
-        let keyed = |s: &[CylBound], key: Key| {
-            let mut v: Vec<Keyed> = s.iter().enumerate().filter_map(|(i, t)| key(t).map(|c| (i as u32, c))).collect();
-            v.par_sort_unstable_by(|x, y| x.1[0].total_cmp(&y.1[0]).then(x.0.cmp(&y.0)));
-            v
-        };
-        let (core, whole, all): (Key, Key, Key) = (|t| t.core, |t| t.arc.is_none().then_some(t.h), |t| Some(t.h));
+        let (whole, all): (Key, Key) = (|t| t.arc.is_none().then_some(t.h), |t| Some(t.h));
         let key = |e: &Keyed| e.1;
         // A triangle whose arc is the whole circle is rare (one across the axis): without one, the sweeps
         // against all need not sort all by height (two fifths of the culling in the check of the coaxial
@@ -818,18 +840,27 @@ impl<'a> CylSweep<'a> {
         let none_whole = |s: &[CylBound]| s.iter().all(|t| t.arc.is_some());
         let mut extra: Vec<(u32, u32)> = Vec::new();
         let (mut ax, mut ay) = (Vec::new(), Vec::new());
+        let near: Vec<NearAxis> = sides.iter().map(|s| NearAxis::of(s)).collect();
+        let groups = near.iter().map(|n| n.cores.len()).max().unwrap_or(0);
+        let group = NearAxis::group;
         if two {
-            let (w0, w1) = (!none_whole(sides[0]), !none_whole(sides[1]));
-            for (kx, ky, needed) in [(core, core, true), (whole, all, w0), (all, whole, w1)] {
-                if !needed {
-                    continue;
+            let mut push = |x: &Keyed, y: &Keyed| {
+                if bound(0, x.0).may_meet(bound(1, y.0)) {
+                    extra.push((x.0, y.0));
                 }
-                let (xs, ys) = (keyed(sides[0], kx), keyed(sides[1], ky));
-                sweep2(&xs, &ys, key, key, (&mut ax, &mut ay), |x, y| {
-                    if bound(0, x.0).may_meet(bound(1, y.0)) {
-                        extra.push((x.0, y.0));
-                    }
-                });
+            };
+            for gx in 0..groups {
+                for gy in 0..groups {
+                    // Two triangles of one hub (group 0 holds those of none) by their arcs about it.
+                    let by_hub = gx == gy && gx > 0;
+                    let (xs, ys) = (group(&near[0], gx, by_hub), group(&near[1], gy, by_hub));
+                    sweep2(xs, ys, key, key, (&mut ax, &mut ay), &mut push);
+                }
+            }
+            for (kx, ky, needed) in [(whole, all, !none_whole(sides[0])), (all, whole, !none_whole(sides[1]))] {
+                if needed {
+                    sweep2(&keyed(sides[0], kx), &keyed(sides[1], ky), key, key, (&mut ax, &mut ay), &mut push);
+                }
             }
         } else {
             let mut push = |x: &Keyed, y: &Keyed| {
@@ -837,13 +868,71 @@ impl<'a> CylSweep<'a> {
                     extra.push((x.0.min(y.0), x.0.max(y.0)));
                 }
             };
-            sweep1(&keyed(sides[0], core), key, &mut ax, &mut push);
+            let n = &near[0];
+            for gx in 0..groups {
+                sweep1(group(n, gx, gx > 0), key, &mut ax, &mut push);
+                for gy in gx + 1..groups {
+                    sweep2(group(n, gx, false), group(n, gy, false), key, key, (&mut ax, &mut ay), &mut push);
+                }
+            }
             if !none_whole(sides[0]) {
                 sweep2(&keyed(sides[0], whole), &keyed(sides[0], all), key, key, (&mut ax, &mut ay), &mut push);
             }
         }
         let other = usize::from(two);
         extra.into_par_iter().filter(|&(x, y)| pass(&tag_of(0, x), &tag_of(other, y)) && keep(x, y)).collect()
+    }
+}
+
+/// The triangles of `s` that `key` gives an interval, with it, by its start (ties by position).
+fn keyed(s: &[CylBound], key: Key) -> Vec<Keyed> {
+    let mut v: Vec<Keyed> = s.iter().enumerate().filter_map(|(i, t)| key(t).map(|c| (i as u32, c))).collect();
+    v.par_sort_unstable_by(|x, y| x.1[0].total_cmp(&y.1[0]).then(x.0.cmp(&y.0)));
+    v
+}
+
+/// One side's triangles with a core, in groups: group 0 those without a hub ([`CylBound::hub`]),
+/// group `1 + h` those of hub `h`. Two triangles' bounds may meet near the axis when their cores'
+/// heights overlap, but two of one hub whose arcs about it are apart meet only there ([`super::hub`]):
+/// a fan's triangles at a hub shared with the other side (or with itself) are paired by those arcs,
+/// with their neighbours only, not each with all by height.
+struct NearAxis {
+    /// Per group, the triangles by core height ([`keyed`]).
+    cores: Vec<Vec<Keyed>>,
+    /// Per group, the triangles by their arc about the hub, a [`pieces`] entry per piece (none in
+    /// group 0).
+    arcs: Vec<Vec<Keyed>>,
+}
+
+impl NearAxis {
+    /// Group `g`'s triangles by their arcs about its hub (`by_hub`) or by core height; none past the
+    /// last group.
+    fn group(&self, g: usize, by_hub: bool) -> &[Keyed] {
+        let lists = if by_hub { &self.arcs } else { &self.cores };
+        lists.get(g).map_or(&[], |l| l.as_slice())
+    }
+
+    fn of(s: &[CylBound]) -> NearAxis {
+        let group = |t: &CylBound| t.hub.map_or(0, |h| 1 + h.hub as usize);
+        let n = s.iter().filter(|t| t.core.is_some()).map(group).max().map_or(0, |g| g + 1);
+        let sorted = |mut v: Vec<Keyed>| {
+            v.sort_unstable_by(|x, y| x.1[0].total_cmp(&y.1[0]).then(x.0.cmp(&y.0)));
+            v
+        };
+        if n <= 1 {
+            // No hub (the usual case): one group, sorted in parallel as before hubs were known.
+            return NearAxis { cores: vec![keyed(s, |t| t.core)], arcs: vec![Vec::new()] };
+        }
+        let (mut cores, mut arcs) = (vec![Vec::new(); n], vec![Vec::new(); n]);
+        for (i, t) in s.iter().enumerate() {
+            let Some(core) = t.core else { continue };
+            cores[group(t)].push((i as u32, core));
+            if let Some(h) = t.hub {
+                let (p, q) = pieces(Some(h.arc));
+                arcs[group(t)].extend(std::iter::once(p).chain(q).map(|a| (i as u32, a)));
+            }
+        }
+        NearAxis { cores: cores.into_iter().map(sorted).collect(), arcs: arcs.into_iter().map(sorted).collect() }
     }
 }
 
@@ -924,11 +1013,6 @@ mod tests {
         }
     }
 
-    /// The point at frame coordinates `(r cos a, r sin a, h)` of `f`, rounded to f64.
-    fn at(f: &Frame, r: f64, a: f64, h: f64) -> DVec3 {
-        f.o + f.u * (r * a.cos()) + f.w * (r * a.sin()) + f.d * h
-    }
-
     /// Random triangles about `f`'s axis: small ones at random angles (some across the wrap at angle
     /// 0, where the pseudo-angle goes from 4 back to 0), fan wedges with a corner on the axis,
     /// triangles across the axis, and large random ones.
@@ -939,13 +1023,19 @@ mod tests {
             let (r, a, h) = (0.2 + rnd(), rnd() * std::f64::consts::TAU, rnd());
             let step = 0.05 * rnd();
             let t = match i % 10 {
-                0..4 => {
-                    [at(f, r, a, h), at(f, r + 0.1 * rnd(), a + step, h + 0.1), at(f, r, a + step, h - 0.05 * rnd())]
+                0..4 => [
+                    f.point_at(r, a, h),
+                    f.point_at(r + 0.1 * rnd(), a + step, h + 0.1),
+                    f.point_at(r, a + step, h - 0.05 * rnd()),
+                ],
+                4 | 5 => {
+                    [f.point_at(r, -step, h), f.point_at(r + 0.2, step, h), f.point_at(r + 0.1 * rnd(), 0.0, h + 0.1)]
                 }
-                4 | 5 => [at(f, r, -step, h), at(f, r + 0.2, step, h), at(f, r + 0.1 * rnd(), 0.0, h + 0.1)],
-                6 | 7 => [f.o + f.d * h, at(f, r, a, h + 0.1 * rnd()), at(f, r, a + step, h)],
-                8 => [at(f, r, a, h), at(f, r, a + 2.2, h + 0.1), at(f, r, a + 4.3, h - 0.1)],
-                _ => [at(f, r, a, h), at(f, rnd(), rnd() * 6.3, rnd()), at(f, rnd(), rnd() * 6.3, rnd())],
+                6 | 7 => [f.o + f.d * h, f.point_at(r, a, h + 0.1 * rnd()), f.point_at(r, a + step, h)],
+                8 => [f.point_at(r, a, h), f.point_at(r, a + 2.2, h + 0.1), f.point_at(r, a + 4.3, h - 0.1)],
+                _ => {
+                    [f.point_at(r, a, h), f.point_at(rnd(), rnd() * 6.3, rnd()), f.point_at(rnd(), rnd() * 6.3, rnd())]
+                }
             };
             out.push(t);
         }
@@ -955,7 +1045,7 @@ mod tests {
     fn bounds_of(f: &Frame, tris: &[[DVec3; 3]], reach: f64, margin: f64) -> CylBounds {
         let points: Vec<DVec3> = tris.iter().flatten().copied().collect();
         let ids: Vec<[u32; 3]> = (0..tris.len() as u32).map(|t| [3 * t, 3 * t + 1, 3 * t + 2]).collect();
-        CylBounds::of(f, &points, ids.into_par_iter(), margin, reach)
+        CylBounds::of(f, &points, ids.into_par_iter(), margin, reach, &[])
     }
 
     fn reach_of(sets: &[&[[DVec3; 3]]]) -> f64 {
@@ -1191,8 +1281,8 @@ mod tests {
                 .map(|k| {
                     [
                         f.o + f.d * h,
-                        at(&f, 1.0, (k as f64 + turn) * step, h),
-                        at(&f, 1.0, (k as f64 + 1.0 + turn) * step, h + 0.5),
+                        f.point_at(1.0, (k as f64 + turn) * step, h),
+                        f.point_at(1.0, (k as f64 + 1.0 + turn) * step, h + 0.5),
                     ]
                 })
                 .collect()

@@ -70,6 +70,7 @@ mod corner_contact;
 mod error;
 mod exact_points;
 mod frame;
+mod hub;
 mod intersect;
 mod result_check;
 mod retriangulate;
@@ -81,6 +82,7 @@ use std::borrow::Cow;
 
 use std::sync::atomic::{AtomicBool, Ordering};
 
+use glam::DVec3;
 use rayon::prelude::*;
 
 pub use error::{BooleanError, Operand};
@@ -329,10 +331,11 @@ where
     // One axis steers the culling of both the broadphase and the result check.
     let broadphase = || {
         let axis = frame::common_axis(a, b);
-        let candidates = broadphase::candidate_pairs(a, b, axis.as_ref());
-        (axis, corner_contact::set_apart(a, b, candidates))
+        let hubs = if axis.is_some() { hub::shared(a, b) } else { Vec::new() };
+        let candidates = broadphase::candidate_pairs(a, b, axis.as_ref(), &hubs);
+        (axis, hubs, corner_contact::set_apart(a, b, candidates))
     };
-    let ((axis, (candidates, touching)), checked) = rayon::join(broadphase, check);
+    let ((axis, hubs, (candidates, touching)), checked) = rayon::join(broadphase, check);
     checked?;
     check_cancel(cancel)?;
     // The vertex marks and the operands' point-in-solid preparation need only the candidates and the
@@ -340,7 +343,7 @@ where
     let (pairs, (near, solids)) = rayon::join(
         // Once cancelled, the remaining pairs are skipped (rayon cannot stop a collect early).
         || intersect::intersect_pairs(&ops, &candidates, &|| check_cancel(cancel).is_err()),
-        || (near_vertices(a, b, [&candidates, &touching]), [solid::Solid::new(a), solid::Solid::new(b)]),
+        || (near_vertices(a, b, [&candidates, &touching], &hubs), [solid::Solid::new(a), solid::Solid::new(b)]),
     );
     check_cancel(cancel)?;
     drop((candidates, touching));
@@ -353,9 +356,10 @@ where
 }
 
 /// Per side, which vertices are corners of a candidate pair's triangle, those intersected and those
-/// touching only at a shared corner alike ([`corner_contact`]): only those can coincide with a point of
-/// the other side (see [`retriangulate::subdivide`]).
-fn near_vertices(a: &Mesh, b: &Mesh, candidates: [&[(u32, u32)]; 2]) -> [Vec<bool>; 2] {
+/// touching only at a shared corner alike ([`corner_contact`]), or of a triangle with one of `hubs`
+/// as a corner (the broadphase skips the pairs of those that touch only at the hub: [`hub`]): only
+/// those can coincide with a point of the other side (see [`retriangulate::subdivide`]).
+fn near_vertices(a: &Mesh, b: &Mesh, candidates: [&[(u32, u32)]; 2], hubs: &[DVec3]) -> [Vec<bool>; 2] {
     let mut near = [vec![false; a.positions.len()], vec![false; b.positions.len()]];
     for &(x, y) in candidates.into_iter().flatten() {
         for v in a.triangles[x as usize] {
@@ -363,6 +367,17 @@ fn near_vertices(a: &Mesh, b: &Mesh, candidates: [&[(u32, u32)]; 2]) -> [Vec<boo
         }
         for v in b.triangles[y as usize] {
             near[1][v as usize] = true;
+        }
+    }
+    if !hubs.is_empty() {
+        for (m, near) in [a, b].into_iter().zip(&mut near) {
+            for t in &m.triangles {
+                if t.iter().any(|&v| hubs.contains(&m.positions[v as usize])) {
+                    for &v in t {
+                        near[v as usize] = true;
+                    }
+                }
+            }
         }
     }
     near

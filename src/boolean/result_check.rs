@@ -12,8 +12,10 @@
 //! pruned where neither side holds a fresh triangle. The bounds are boxes plus extents along
 //! fourteen directions around +Y ([`AROUND`]): the long meridian slivers of revolved bodies (cut cap
 //! fans, cones) have boxes overlapping hundreds of neighbours, thin bounds only a few. A crowd of
-//! triangles at one point (the cap fans of coaxial bodies meet at the axis) costs its pairs, each
-//! decided in a few float-filtered `orient2d` when the two share an edge or a vertex.
+//! triangles at one point (a cap fan at the axis) costs its pairs, each decided in a few
+//! float-filtered `orient2d` when the two share an edge or a vertex — but culled about a common axis,
+//! two triangles of one fan centre whose arcs about it are apart meet only there, properly, and are
+//! never paired ([`super::hub`]).
 //!
 //! The decision is [`triangles_meet_improperly`], behind exact shortcuts that only ever prove a pair
 //! proper ([`proven_proper`]). Fixed directions cannot part a cone sliver from the cap slivers a
@@ -138,7 +140,10 @@ fn coaxial_hits(m: &Mesh, fresh: &[bool], near: &[u32], f: &Frame) -> (Option<Ve
     // One bound on every coordinate, for the bounds and the axes' rounding (the corners of `near` are
     // among the positions).
     let reach = reach(&m.positions);
-    let bounds = CylBounds::of(f, &m.positions, near.par_iter().map(|&t| m.triangles[t as usize]), 0.0, reach);
+    // Two triangles of one of the result's fan centres that meet only there are proper: the culling
+    // need not pair them ([`super::hub`]).
+    let hubs = super::hub::own(m);
+    let bounds = CylBounds::of(f, &m.positions, near.par_iter().map(|&t| m.triangles[t as usize]), 0.0, reach, &hubs);
     let tag = |i: u32| {
         let t = near[i as usize] as usize;
         Tag { ids: m.triangles[t], fresh: fresh[t] }
