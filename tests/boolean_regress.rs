@@ -180,3 +180,33 @@ fn zero_area_face_between_exact_points_seed_6_case_577() {
     let [u, i, d] = check_case(6, 577);
     assert!(u > 0.0 && i > 0.0 && d > 0.0, "{u} {i} {d}");
 }
+
+/// A tube (a cylinder minus a narrower one on the same caps, the bench's `tube` spec) under a rigid
+/// motion by an angle no float rotation holds exactly: the bore's cap vertices lie a rounding off the
+/// outer cap, on either side, so the exact difference keeps slivers of the outer cap over parts of
+/// the bore, an ulp thick. Their two sides rounded onto one triangle twice, once an input triangle
+/// passed through (cancelled now with input triangles too), or a unit apart the wrong way round
+/// about an edge with four faces, also an edge an ulp long (rounded points moved an ulp or two until
+/// the order alternates). At 32 to 1024 segments every operation failed but at 512 and below 32.
+#[test]
+fn rotated_tube_caps_a_rounding_apart() {
+    use glam::{DMat4, DVec3};
+    let motion = DMat4::from_translation(DVec3::new(0.4, -1.1, 0.7))
+        * DMat4::from_axis_angle(DVec3::new(2.0, -1.0, 3.0).normalize(), 1.1);
+    for segments in [32, 64, 256, 1024] {
+        let case = cases::bench_tube_spec(segments).build(None).unwrap_or_else(|e| panic!("{e}"));
+        let (a, b) = (case.a.transformed(&motion), case.b.transformed(&motion));
+        let [u, i, d] = [Op::Union, Op::Intersection, Op::Difference].map(|op| {
+            let m = boolean(&a, &b, op).unwrap_or_else(|e| panic!("{segments} {op:?}: {e}"));
+            let v = m.validity();
+            assert!(v.is_solid() && v.degenerate_triangles == 0, "{segments} {op:?}: {v:?}");
+            let x = self_intersections(&m, Some(1));
+            assert!(x.is_empty(), "{segments} {op:?}: self-intersecting triangles {x:?}");
+            m.volume()
+        });
+        // The slivers are an ulp thick: the volumes are those of the bodies.
+        let (va, vb) = (a.volume(), b.volume());
+        let close = |x: f64, y: f64| (x - y).abs() <= 1e-12 * va;
+        assert!(close(u, va) && close(i, vb) && close(d, va - vb), "{segments}: {u} {i} {d} vs {va} {vb}");
+    }
+}

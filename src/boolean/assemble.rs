@@ -117,11 +117,35 @@ pub(crate) fn assemble(
         repair(&mut mesh, &faces, &fresh)?;
         return Ok(mesh);
     }
-    (mesh.positions, mesh.triangles) = split_nonmanifold(&sub.positions, &faces)?;
+    (mesh.positions, mesh.triangles) = split_reordered(&sub.positions, &faces, |v| exact.is_rounded_crossing(v))?;
     check_result(&mesh)?;
     repair(&mut mesh, &faces, &fresh)?;
     Ok(mesh)
 }
+
+/// [`split_nonmanifold`] of `faces` on `pos`; where the faces around an edge do not alternate, again
+/// with rounded points there moved by an ulp or two (`movable`: per vertex, whether it is a rounded
+/// crossing; [`super::untangle::reorder_edges`]), a few rounds at most, or the error stands.
+fn split_reordered(
+    pos: &[DVec3],
+    faces: &[[u32; 3]],
+    movable: impl Fn(u32) -> bool,
+) -> Result<(Vec<DVec3>, Vec<[u32; 3]>), BooleanError> {
+    let mut moved: Option<Vec<DVec3>> = None;
+    for _ in 0..REORDER_ROUNDS {
+        let at = moved.as_deref().unwrap_or(pos);
+        let e = match split_nonmanifold(at, faces) {
+            Ok(split) => return Ok(split),
+            Err(e) => e,
+        };
+        moved = Some(super::untangle::reorder_edges(at, faces, &movable).ok_or(e)?);
+    }
+    split_nonmanifold(moved.as_deref().unwrap_or(pos), faces)
+}
+
+/// Rounds of [`split_reordered`]: each moves points for every edge whose faces do not alternate, and
+/// one move can upset an edge passed before it.
+const REORDER_ROUNDS: usize = 4;
 
 /// `faces` in compact form: vertices numbered by first use, unused ones dropped.
 fn compact(pos: &[DVec3], faces: &[[u32; 3]]) -> (Vec<DVec3>, Vec<[u32; 3]>) {
@@ -185,26 +209,46 @@ fn opposite_faces(faces: &[[u32; 3]], fresh: &[bool]) -> Option<Vec<bool>> {
         let (a, b, c) = (v[k], v[(k + 1) % 3], v[(k + 2) % 3]);
         ([a, b.min(c), b.max(c)], b < c)
     };
-    // Only fresh faces: an input triangle passed through with its input corners has no copy on the
-    // other side (a coinciding face of the other operand would have cut it).
+    // Fresh faces, and the input triangles passed through that have a fresh copy: a coinciding face
+    // of the other operand would have cut one, but rounding can merge a cut piece's corners onto an
+    // uncut triangle's own (a rotated tube: the bore's cap triangle, uncut, and the sliver of the
+    // outer cap over it, whose crossings rounded onto the bore's rim vertices).
     // (key, whether it was sorted already, face)
     type Keyed = ([u32; 3], bool, u32);
-    let mut keyed: Vec<Keyed> = faces
-        .iter()
-        .enumerate()
-        .filter(|&(f, _)| fresh[f])
-        .map(|(f, &t)| {
-            let (k, up) = key(t);
-            (k, up, f as u32)
-        })
-        .collect();
+    let keyed_face = |(f, &t): (usize, &[u32; 3])| {
+        let (k, up) = key(t);
+        (k, up, f as u32)
+    };
+    let mut keyed: Vec<Keyed> = faces.iter().enumerate().filter(|&(f, _)| fresh[f]).map(keyed_face).collect();
     // Keys lead with their smallest vertex: a counting pass sorts them (as `sort_unstable` would).
-    crate::mesh::vertex_sort::sort_by_first_vertex(&mut keyed, |k| k.0[0]);
+    let sort = |keyed: &mut Vec<Keyed>| crate::mesh::vertex_sort::sort_by_first_vertex(keyed, |k| k.0[0]);
+    sort(&mut keyed);
+    // An input triangle is looked up only when its smallest vertex leads a fresh key.
+    let mut leads = vec![false; faces.iter().flatten().max().map_or(0, |&v| v as usize + 1)];
+    for k in &keyed {
+        leads[k.0[0] as usize] = true;
+    }
+    let copies: Vec<Keyed> = faces
+        .par_iter()
+        .enumerate()
+        .with_min_len(4096)
+        .filter(|&(f, _)| !fresh[f])
+        .map(keyed_face)
+        .filter(|k| leads[k.0[0] as usize] && keyed.binary_search_by(|x| x.0.cmp(&k.0)).is_ok())
+        .collect();
+    if !copies.is_empty() {
+        keyed.extend(copies);
+        sort(&mut keyed);
+    }
     let mut drop_face = vec![false; faces.len()];
     let mut any = false;
     for g in keyed.chunk_by(|x, y| x.0 == y.0).filter(|g| g.len() > 1) {
-        let (down, up): (Vec<&Keyed>, Vec<_>) = g.iter().partition(|x| !x.1);
-        for (x, y) in down.iter().zip(&up) {
+        let (down, mut up): (Vec<&Keyed>, Vec<_>) = g.iter().partition(|x| !x.1);
+        // Each face of one orientation with the first of the other left, in face order; two input
+        // triangles never (one face twice in the operands is no copy the kernel made).
+        for x in down {
+            let Some(i) = up.iter().position(|y| fresh[x.2 as usize] || fresh[y.2 as usize]) else { continue };
+            let y = up.remove(i);
             drop_face[x.2 as usize] = true;
             drop_face[y.2 as usize] = true;
             any = true;
@@ -242,17 +286,7 @@ fn without_faces(
 /// where the bodies touch between two slivers where they overlap) — takes the other pairing, and
 /// the split is redone, a few rounds at most. This is a combinatorial choice on exact orders.
 fn split_nonmanifold(pos: &[DVec3], faces: &[[u32; 3]]) -> Result<(Vec<DVec3>, Vec<[u32; 3]>), BooleanError> {
-    // (lo, hi, face, corner of lo, runs lo → hi)
-    let mut half: Vec<(u32, u32, u32, u8, bool)> = Vec::with_capacity(faces.len() * 3);
-    for (f, t) in faces.iter().enumerate() {
-        for k in 0..3 {
-            let (u, w) = (t[k], t[(k + 1) % 3]);
-            let (lo, hi) = (u.min(w), u.max(w));
-            let corner_lo = if u == lo { k } else { (k + 1) % 3 };
-            half.push((lo, hi, f as u32, corner_lo as u8, u == lo));
-        }
-    }
-    crate::mesh::vertex_sort::sort_by_first_vertex(&mut half, |h| h.0);
+    let half = half_edges(faces);
     let corner_of = |f: u32, v: u32| -> u32 {
         let t = faces[f as usize];
         f * 3 + t.iter().position(|&x| x == v).unwrap_or(0) as u32
@@ -644,8 +678,26 @@ fn repair_caps(
     Some(touched)
 }
 
+/// A face's side of an edge: `(lo, hi, face, corner of lo, runs lo → hi)`, `lo < hi` the edge's ends.
+pub(super) type HalfEdge = (u32, u32, u32, u8, bool);
+
+/// The [`HalfEdge`]s of `faces`, sorted (each edge's in a run, by face).
+pub(super) fn half_edges(faces: &[[u32; 3]]) -> Vec<HalfEdge> {
+    let mut half: Vec<HalfEdge> = Vec::with_capacity(faces.len() * 3);
+    for (f, t) in faces.iter().enumerate() {
+        for k in 0..3 {
+            let (u, w) = (t[k], t[(k + 1) % 3]);
+            let (lo, hi) = (u.min(w), u.max(w));
+            let corner_lo = if u == lo { k } else { (k + 1) % 3 };
+            half.push((lo, hi, f as u32, corner_lo as u8, u == lo));
+        }
+    }
+    crate::mesh::vertex_sort::sort_by_first_vertex(&mut half, |h| h.0);
+    half
+}
+
 /// Faces around one edge, each with whether it runs from the lower vertex id to the higher.
-type Fan = Vec<(u32, bool)>;
+pub(super) type Fan = Vec<(u32, bool)>;
 
 /// The faces of one edge in order of angle around it (with whether each runs from the lower vertex id
 /// to the higher), such that directions alternate: each face whose solid side is ahead (in increasing
@@ -658,7 +710,7 @@ type Fan = Vec<(u32, bool)>;
 /// third vertices lie within rounding of one plane through the edge (seed 1 case 335: slivers along a
 /// ring where the two bodies touch). Faces exactly in one direction around the edge (they overlap
 /// there) are equally far round; among them the order that makes the faces alternate is taken.
-fn around_edge(pos: &[DVec3], faces: &[[u32; 3]], g: &[(u32, u32, u32, u8, bool)]) -> Result<Fan, BooleanError> {
+pub(super) fn around_edge(pos: &[DVec3], faces: &[[u32; 3]], g: &[HalfEdge]) -> Result<Fan, BooleanError> {
     use crate::geom::{orient3d, Sign};
     use std::cmp::Ordering;
     let (lo, hi) = (g[0].0, g[0].1);
@@ -924,10 +976,18 @@ mod tests {
         assert_eq!(f, [&faces[1..n - 2], &[t]].concat());
         assert_eq!(tg, [&tags[1..n - 2], &[SourceTag(n as u32 - 1)]].concat());
         assert_eq!(fr.len(), n - 2);
-        // An input triangle passed through (not fresh) is never one of a cancelling pair.
+        // An input triangle passed through (not fresh) cancels with a fresh opposite copy (the
+        // corners of a cut piece rounded onto its own), in the same pairs.
         let mut fresh = vec![true; n];
         fresh[0] = false;
         fresh[n - 1] = false;
-        assert_eq!(opposite_faces(&faces, &fresh), None);
+        let (f, _, fr) = cancel(&faces, &tags, fresh);
+        assert_eq!(f, [&faces[1..n - 2], &[t]].concat());
+        assert_eq!(fr, [&vec![true; n - 3][..], &[false]].concat());
+        // Two input triangles never: one face twice in the operands is no copy the kernel made.
+        let mut fresh = vec![true; n - 1];
+        fresh[0] = false;
+        fresh[n - 2] = false;
+        assert_eq!(opposite_faces(&faces[..n - 1], &fresh), None);
     }
 }

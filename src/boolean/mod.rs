@@ -46,9 +46,13 @@
 //!   `exact_points`) only where it bounds a face of zero area that no flip removes: such points are
 //!   apart in the exact answer however close, but that face can be in no result; fresh faces that
 //!   have become one triangle twice in opposite orientations (a sliver both sides kept, once a flip
-//!   made its two triangulations agree) cancel, by vertex ids, bounding nothing; and faces around a
-//!   non-manifold edge are ordered by exact `orient3d` on their rounded vertices and paired into
-//!   solid wedges, or into empty ones where solid ones cannot part the edge (`assemble`);
+//!   made its two triangulations agree, or whose crossings rounded onto the corners of an input
+//!   triangle passed through, which then cancels with it) cancel, by vertex ids, bounding nothing;
+//!   and faces around a non-manifold edge are ordered by exact `orient3d` on their rounded vertices
+//!   and paired into solid wedges, or into empty ones where solid ones cannot part the edge
+//!   (`assemble`) — where rounding put a sliver's two sides the wrong way round there, so that the
+//!   order does not alternate, a rounded crossing among the faces' corners is moved by an ulp or two
+//!   until it does (`untangle`);
 //! * where the exact check below finds two triangles crossing (a feature of the exact answer below
 //!   the rounding: a ring of one body lying, in the profile, on a cone of the other), a corner of the
 //!   pair that is a rounded crossing (never an input vertex or an exact point) is moved by one or two

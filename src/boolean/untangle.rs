@@ -16,13 +16,18 @@
 //! the same exact check on the triangles near them. Every crossing one check finds is repaired so,
 //! in order; then the whole result is checked again, and what is left is repaired the same way.
 //! When no move clears a crossing, the error stands: a result is never returned unchecked.
+//!
+//! The same moves mend the other trace of such slivers ([`reorder_edges`]): around an edge with
+//! more than two faces, a sliver's two sides rounded an ulp apart the wrong way round, so that the
+//! faces' exact order there does not alternate and no pairing into wedges exists (a tube under a
+//! rigid motion no float rotation holds exactly: the bore's cap lies a rounding off the outer cap).
 
 use glam::DVec3;
 
 use super::error::BooleanError;
 use super::frame::Frame;
 use super::result_check::{crossing_error, crossings, first_crossing};
-use crate::geom::{collinear3d, Aabb};
+use crate::geom::{collinear3d, orient3d, Aabb, Sign};
 use crate::mesh::{triangles_meet_improperly, Mesh};
 
 /// Rounds of repairs (a full check each) in one result at most before the error stands. Each repair
@@ -96,8 +101,7 @@ fn clear_crossing(m: &mut Mesh, movable: &[bool], around: &[Vec<u32>], hit: (u32
     let offsets = offsets();
     for reach in 1..=REACH {
         for trial in &mut trials {
-            for d in offsets.iter().filter(|d| d.abs().max_element() == reach) {
-                let q = trial.p + d.as_dvec3() * trial.step;
+            for q in moves(&offsets, trial.p, reach) {
                 if trial.clears(m, q) {
                     m.positions[trial.v as usize] = q;
                     return true;
@@ -108,13 +112,85 @@ fn clear_crossing(m: &mut Mesh, movable: &[bool], around: &[Vec<u32>], hit: (u32
     false
 }
 
+/// Moves rounded points by an ulp or two where the faces around an edge with more than two faces do
+/// not alternate in their exact order on the rounded vertices ([`super::assemble::around_edge`]): the
+/// two sides of a sliver, whose named points rounded a unit apart the wrong way round (a rotated
+/// tube: the bore's cap a rounding off the outer cap). For each such edge the third vertices of its
+/// faces that are rounded crossings (`movable`), in id order, are tried one ulp away and then two, in
+/// the order of [`clear_crossing`], never onto a position one of those faces has, until the order
+/// alternates. Returns the positions with every move made, or `None` when no edge was helped. What is
+/// moved is checked as every result is (and untangled where a move made it cross).
+pub(crate) fn reorder_edges(pos: &[DVec3], faces: &[[u32; 3]], movable: impl Fn(u32) -> bool) -> Option<Vec<DVec3>> {
+    use super::assemble::{around_edge, half_edges};
+    let half = half_edges(faces);
+    let offsets = offsets();
+    let mut moved = pos.to_vec();
+    let mut any = false;
+    for g in half.chunk_by(|x, y| x.0 == y.0 && x.1 == y.1).filter(|g| g.len() > 2 && g.len() % 2 == 0) {
+        if around_edge(&moved, faces, g).is_ok() {
+            continue;
+        }
+        let corners: Vec<u32> = g.iter().flat_map(|h| faces[h.2 as usize]).collect();
+        let mut thirds: Vec<u32> =
+            corners.iter().copied().filter(|&v| v != g[0].0 && v != g[0].1 && movable(v)).collect();
+        thirds.sort_unstable();
+        thirds.dedup();
+        // Then the edge's own ends: an edge an ulp long (a crossing rounded next to an input vertex)
+        // has an order no third vertex can mend.
+        thirds.extend([g[0].0, g[0].1].into_iter().filter(|&v| movable(v)));
+        let taken = |q: DVec3, moved: &[DVec3]| corners.iter().any(|&w| moved[w as usize] == q);
+        // Pairs of faces exactly in one direction around the edge: a move may not make more (it
+        // would lay two faces on each other).
+        let ties = |moved: &[DVec3]| {
+            let (pu, pv) = (moved[g[0].0 as usize], moved[g[0].1 as usize]);
+            let third = |h: &super::assemble::HalfEdge| {
+                let t = faces[h.2 as usize];
+                moved[t.into_iter().find(|&v| v != g[0].0 && v != g[0].1).unwrap_or(g[0].0) as usize]
+            };
+            let x: Vec<DVec3> = g.iter().map(third).collect();
+            let mut n = 0;
+            for i in 0..x.len() {
+                for j in i + 1..x.len() {
+                    n += usize::from(orient3d(pu, pv, x[i], x[j]) == Sign::Zero);
+                }
+            }
+            n
+        };
+        let ties_before = ties(&moved);
+
+        'edge: for reach in 1..=REACH {
+            for &v in &thirds {
+                let p = moved[v as usize];
+                for q in moves(&offsets, p, reach) {
+                    if taken(q, &moved) {
+                        continue;
+                    }
+                    moved[v as usize] = q;
+                    if around_edge(&moved, faces, g).is_ok() && ties(&moved) <= ties_before {
+                        any = true;
+                        break 'edge;
+                    }
+                    moved[v as usize] = p;
+                }
+            }
+        }
+    }
+    any.then_some(moved)
+}
+
+/// The points `reach` ulps (of `p`'s largest coordinate) from `p` along some axis and at most that
+/// along the others, in the order of `offsets` ([`offsets`]).
+fn moves(offsets: &[glam::IVec3], p: DVec3, reach: i32) -> impl Iterator<Item = DVec3> + '_ {
+    let step = ulp(p.abs().max_element());
+    offsets.iter().filter(move |d| d.abs().max_element() == reach).map(move |d| p + d.as_dvec3() * step)
+}
+
 /// One corner `v` to move, with the triangles that can meet one around it wherever it goes within
 /// reach, as a sub-mesh whose fresh triangles are those around `v`.
 struct Trial<'a> {
     v: u32,
-    /// Where `v` is, and one ulp of its largest coordinate.
+    /// Where `v` is.
     p: DVec3,
-    step: f64,
     /// The triangles around `v`.
     star: &'a [u32],
     /// Every triangle of the mesh whose box meets the zone the triangles around `v` can reach, with
@@ -148,7 +224,7 @@ impl<'a> Trial<'a> {
             sub_fresh.push(star.contains(&t));
         }
         let sub_v = id.get(&v).copied().unwrap_or(u32::MAX);
-        Trial { v, p, step, star, sub, sub_fresh, sub_v }
+        Trial { v, p, star, sub, sub_fresh, sub_v }
     }
 
     /// Whether, with `v` at `q`, the triangles around it are well shaped and meet no triangle
@@ -235,6 +311,25 @@ mod tests {
         let (mut m, fresh) = poke(3.0 * ulp(0.25));
         assert!(check_or_untangle(&mut m, &fresh, None, |_| vec![false, false, false, true, false, false]).is_err());
         assert_eq!(m.positions[3], DVec3::new(0.25, 0.25, -3.0 * ulp(0.25)));
+    }
+
+    #[test]
+    fn a_third_vertex_rounded_across_a_neighbour_is_moved_until_the_faces_alternate() {
+        // Edge 0–1 along +z, faces forward at 0° and 180°, backward at 90°, and backward at one ulp
+        // above 0° (vertex 5, the other side of a sliver with face 0): forward, backward, backward,
+        // forward round the edge, which pairs no wedge.
+        let e = f64::EPSILON;
+        let pos = vec![DVec3::ZERO, DVec3::Z, DVec3::X, DVec3::Y, DVec3::NEG_X, DVec3::new(1.0, e, 0.5)];
+        let faces = [[0, 1, 2], [1, 0, 3], [0, 1, 4], [1, 0, 5]];
+        let g = super::super::assemble::half_edges(&faces);
+        let edge: Vec<_> = g.iter().copied().filter(|h| (h.0, h.1) == (0, 1)).collect();
+        assert!(super::super::assemble::around_edge(&pos, &faces, &edge).is_err());
+        assert_eq!(reorder_edges(&pos, &faces, |_| false), None);
+        let moved = reorder_edges(&pos, &faces, |v| v == 5).expect("a move");
+        assert!(super::super::assemble::around_edge(&moved, &faces, &edge).is_ok());
+        // Only vertex 5, to below 0° (no closer move lays it on face 0's plane, a tie refused).
+        assert_eq!(&moved[..5], &pos[..5]);
+        assert!(moved[5].y < 0.0 && (moved[5] - pos[5]).abs().max_element() <= 2.0 * e, "{:?}", moved[5]);
     }
 
     #[test]
