@@ -697,20 +697,29 @@ mod tests {
         }
     }
 
+    /// The open profile through `pts` (r, h), sharp corners.
+    fn profile(pts: &[(f64, f64)]) -> Profile {
+        Profile {
+            points: pts.iter().map(|&(r, h)| crate::profile::ProfilePoint { r, h, smooth: false }).collect(),
+            closed: false,
+        }
+    }
+
+    /// A rigid motion about a tilted axis by an angle no float rotation holds exactly.
+    fn tilted() -> DMat4 {
+        DMat4::from_translation(DVec3::new(0.4, -1.1, 0.7))
+            * DMat4::from_axis_angle(DVec3::new(2.0, -1.0, 3.0).normalize(), 1.1)
+    }
+
     #[test]
     fn candidates_hold_every_intersecting_pair_of_coaxial_revolves() {
         // The bench's coaxial case at a brute-forceable size: cap fans against cone strips sharing the
         // axis, the worst fit of axis-aligned cells (every wedge's box overlaps a quadrant of strips).
-        let profile = |pts: &[(f64, f64)]| Profile {
-            points: pts.iter().map(|&(r, h)| crate::profile::ProfilePoint { r, h, smooth: false }).collect(),
-            closed: false,
-        };
         let cylinder = profile(&[(0.0, 0.0), (1.0, 0.0), (1.0, 2.0), (0.0, 2.0)]);
         let cutter = profile(&[(0.0, -0.5), (0.6, -0.5), (1.2, 1.0), (0.0, 2.5)]);
         // 7 segments take the kd split, more are culled about the common axis (found here along +Y
         // and along a tilted axis after a rigid motion).
-        let motion = DMat4::from_translation(DVec3::new(0.4, -1.1, 0.7))
-            * DMat4::from_axis_angle(DVec3::new(2.0, -1.0, 3.0).normalize(), 1.1);
+        let motion = tilted();
         for segments in [7, 48, 96] {
             let opts = |tag| RevolveOptions { segments, sweep: None, tag: SourceTag(tag), tolerance: None };
             let a = revolve(&cylinder, &opts(1)).expect("cylinder");
@@ -729,14 +738,9 @@ mod tests {
         // where every wedge of one touches every wedge of the other. Only the pairs that may meet
         // beyond the centre are candidates (about two per wedge), in place and under a rigid motion
         // (where the rounded fans are not quite flat and nothing is coplanar).
-        let profile = |pts: &[(f64, f64)]| Profile {
-            points: pts.iter().map(|&(r, h)| crate::profile::ProfilePoint { r, h, smooth: false }).collect(),
-            closed: false,
-        };
         let outer = profile(&[(0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.0, 1.0)]);
         let bore = profile(&[(0.0, 0.0), (0.5, 0.0), (0.5, 1.0), (0.0, 1.0)]);
-        let motion = DMat4::from_translation(DVec3::new(0.4, -1.1, 0.7))
-            * DMat4::from_axis_angle(DVec3::new(2.0, -1.0, 3.0).normalize(), 1.1);
+        let motion = tilted();
         let segments = 96;
         let opts = |tag| RevolveOptions { segments, sweep: None, tag: SourceTag(tag), tolerance: None };
         let a = revolve(&outer, &opts(1)).expect("cylinder");
