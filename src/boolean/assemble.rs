@@ -224,7 +224,7 @@ fn opposite_faces(faces: &[[u32; 3]], fresh: &[bool]) -> Option<Vec<bool>> {
     let sort = |keyed: &mut Vec<Keyed>| crate::mesh::vertex_sort::sort_by_first_vertex(keyed, |k| k.0[0]);
     sort(&mut keyed);
     // An input triangle is looked up only when its smallest vertex leads a fresh key.
-    let mut leads = vec![false; faces.iter().flatten().max().map_or(0, |&v| v as usize + 1)];
+    let mut leads = vec![false; keyed.last().map_or(0, |k| k.0[0] as usize + 1)];
     for k in &keyed {
         leads[k.0[0] as usize] = true;
     }
@@ -234,7 +234,7 @@ fn opposite_faces(faces: &[[u32; 3]], fresh: &[bool]) -> Option<Vec<bool>> {
         .with_min_len(4096)
         .filter(|&(f, _)| !fresh[f])
         .map(keyed_face)
-        .filter(|k| leads[k.0[0] as usize] && keyed.binary_search_by(|x| x.0.cmp(&k.0)).is_ok())
+        .filter(|k| leads.get(k.0[0] as usize) == Some(&true) && keyed.binary_search_by(|x| x.0.cmp(&k.0)).is_ok())
         .collect();
     if !copies.is_empty() {
         keyed.extend(copies);
