@@ -187,26 +187,29 @@ fn zero_area_face_between_exact_points_seed_6_case_577() {
 /// the bore, an ulp thick. Their two sides rounded onto one triangle twice, once an input triangle
 /// passed through (cancelled now with input triangles too), or a unit apart the wrong way round
 /// about an edge with four faces, also an edge an ulp long (rounded points moved an ulp or two until
-/// the order alternates). At 32 to 1024 segments every operation failed but at 512 and below 32.
+/// the order alternates, without upsetting a neighbouring edge's: two edges an ulp apart traded a
+/// move back and forth). At 1.1 rad, every difference from 32 to 1024 segments failed but at 512;
+/// over 22 angles at 24 to 128 segments, 49 of 264 operations failed.
 #[test]
 fn rotated_tube_caps_a_rounding_apart() {
     use glam::{DMat4, DVec3};
-    let motion = DMat4::from_translation(DVec3::new(0.4, -1.1, 0.7))
-        * DMat4::from_axis_angle(DVec3::new(2.0, -1.0, 3.0).normalize(), 1.1);
-    for segments in [32, 64, 256, 1024] {
+    let cases = [(1.1, 32), (1.1, 64), (1.1, 256), (1.1, 1024), (2.0, 48), (2.9, 128), (5.1, 128)];
+    for (angle, segments) in cases {
+        let motion = DMat4::from_translation(DVec3::new(0.4, -1.1, 0.7))
+            * DMat4::from_axis_angle(DVec3::new(2.0, -1.0, 3.0).normalize(), angle);
         let case = cases::bench_tube_spec(segments).build(None).unwrap_or_else(|e| panic!("{e}"));
         let (a, b) = (case.a.transformed(&motion), case.b.transformed(&motion));
         let [u, i, d] = [Op::Union, Op::Intersection, Op::Difference].map(|op| {
-            let m = boolean(&a, &b, op).unwrap_or_else(|e| panic!("{segments} {op:?}: {e}"));
+            let m = boolean(&a, &b, op).unwrap_or_else(|e| panic!("{angle} {segments} {op:?}: {e}"));
             let v = m.validity();
-            assert!(v.is_solid() && v.degenerate_triangles == 0, "{segments} {op:?}: {v:?}");
+            assert!(v.is_solid() && v.degenerate_triangles == 0, "{angle} {segments} {op:?}: {v:?}");
             let x = self_intersections(&m, Some(1));
-            assert!(x.is_empty(), "{segments} {op:?}: self-intersecting triangles {x:?}");
+            assert!(x.is_empty(), "{angle} {segments} {op:?}: self-intersecting triangles {x:?}");
             m.volume()
         });
         // The slivers are an ulp thick: the volumes are those of the bodies.
         let (va, vb) = (a.volume(), b.volume());
         let close = |x: f64, y: f64| (x - y).abs() <= 1e-12 * va;
-        assert!(close(u, va) && close(i, vb) && close(d, va - vb), "{segments}: {u} {i} {d} vs {va} {vb}");
+        assert!(close(u, va) && close(i, vb) && close(d, va - vb), "{angle} {segments}: {u} {i} {d} vs {va} {vb}");
     }
 }

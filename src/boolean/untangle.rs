@@ -118,7 +118,8 @@ fn clear_crossing(m: &mut Mesh, movable: &[bool], around: &[Vec<u32>], hit: (u32
 /// tube: the bore's cap a rounding off the outer cap). For each such edge the third vertices of its
 /// faces that are rounded crossings (`movable`), in id order, are tried one ulp away and then two, in
 /// the order of [`clear_crossing`], never onto a position one of those faces has, until the order
-/// alternates. Returns the positions with every move made, or `None` when no edge was helped. What is
+/// alternates with no more ties there and every other such edge around the point that alternated
+/// still does. Returns the positions with every move made, or `None` when no edge was helped. What is
 /// moved is checked as every result is (and untangled where a move made it cross).
 pub(crate) fn reorder_edges(pos: &[DVec3], faces: &[[u32; 3]], movable: impl Fn(u32) -> bool) -> Option<Vec<DVec3>> {
     use super::assemble::{around_edge, half_edges};
@@ -126,7 +127,21 @@ pub(crate) fn reorder_edges(pos: &[DVec3], faces: &[[u32; 3]], movable: impl Fn(
     let offsets = offsets();
     let mut moved = pos.to_vec();
     let mut any = false;
-    for g in half.chunk_by(|x, y| x.0 == y.0 && x.1 == y.1).filter(|g| g.len() > 2 && g.len() % 2 == 0) {
+    let groups: Vec<&[super::assemble::HalfEdge]> =
+        half.chunk_by(|x, y| x.0 == y.0 && x.1 == y.1).filter(|g| g.len() > 2 && g.len() % 2 == 0).collect();
+    // Per vertex, the edges whose order it takes part in (a corner of one of their faces): a move may
+    // not upset one of those that alternated (else two edges an ulp apart trade the move back and
+    // forth, round after round).
+    let mut of_vertex: std::collections::HashMap<u32, Vec<usize>> = std::collections::HashMap::new();
+    for (i, g) in groups.iter().enumerate() {
+        for v in g.iter().flat_map(|h| faces[h.2 as usize]) {
+            let list = of_vertex.entry(v).or_default();
+            if list.last() != Some(&i) {
+                list.push(i);
+            }
+        }
+    }
+    for (gi, &g) in groups.iter().enumerate() {
         if around_edge(&moved, faces, g).is_ok() {
             continue;
         }
@@ -161,12 +176,20 @@ pub(crate) fn reorder_edges(pos: &[DVec3], faces: &[[u32; 3]], movable: impl Fn(
         'edge: for reach in 1..=REACH {
             for &v in &thirds {
                 let p = moved[v as usize];
+                let others: Vec<usize> = of_vertex[&v]
+                    .iter()
+                    .copied()
+                    .filter(|&j| j != gi && around_edge(&moved, faces, groups[j]).is_ok())
+                    .collect();
                 for q in moves(&offsets, p, reach) {
                     if taken(q, &moved) {
                         continue;
                     }
                     moved[v as usize] = q;
-                    if around_edge(&moved, faces, g).is_ok() && ties(&moved) <= ties_before {
+                    if around_edge(&moved, faces, g).is_ok()
+                        && ties(&moved) <= ties_before
+                        && others.iter().all(|&j| around_edge(&moved, faces, groups[j]).is_ok())
+                    {
                         any = true;
                         break 'edge;
                     }
