@@ -1296,6 +1296,25 @@ mod tests {
             pairs.dedup();
             if shared {
                 assert_eq!(pairs.len(), n * n);
+                // With the centre known as a hub, each wedge is paired by its arc about it: with the two
+                // of the other fan that share an angle with it (half a step turned), and its
+                // neighbours' pairs found in the columns; one fan with itself, with its neighbours.
+                let hubs = [f.o];
+                let with_hubs = |t: &[[DVec3; 3]]| {
+                    let points: Vec<DVec3> = t.iter().flatten().copied().collect();
+                    let ids: Vec<[u32; 3]> = (0..t.len() as u32).map(|k| [3 * k, 3 * k + 1, 3 * k + 2]).collect();
+                    CylBounds::of(&f, &points, ids.into_par_iter(), 0.0, reach, &hubs)
+                };
+                let (ha, hb) = (with_hubs(&a), with_hubs(&b));
+                assert!(ha.bounds.iter().all(|x| x.hub.is_some()));
+                let mut two = cyl_pairs(&ha, Some(&hb)).expect("fans");
+                two.sort_unstable();
+                two.dedup();
+                assert!(two.len() >= 2 * n && two.len() <= 3 * n, "{}", two.len());
+                let mut one = cyl_pairs(&ha, None).expect("fan");
+                one.sort_unstable();
+                one.dedup();
+                assert!(one.len() >= n && one.len() <= 2 * n, "{}", one.len());
             } else {
                 // Neighbours (by angle) only.
                 assert!(pairs.len() <= 3 * n, "{}", pairs.len());

@@ -146,13 +146,13 @@ pub(crate) fn reorder_edges(pos: &[DVec3], faces: &[[u32; 3]], movable: impl Fn(
             continue;
         }
         let corners: Vec<u32> = g.iter().flat_map(|h| faces[h.2 as usize]).collect();
-        let mut thirds: Vec<u32> =
+        // The third vertices first, then the edge's own ends: an edge an ulp long (a crossing rounded
+        // next to an input vertex) has an order no third vertex can mend.
+        let mut tried: Vec<u32> =
             corners.iter().copied().filter(|&v| v != g[0].0 && v != g[0].1 && movable(v)).collect();
-        thirds.sort_unstable();
-        thirds.dedup();
-        // Then the edge's own ends: an edge an ulp long (a crossing rounded next to an input vertex)
-        // has an order no third vertex can mend.
-        thirds.extend([g[0].0, g[0].1].into_iter().filter(|&v| movable(v)));
+        tried.sort_unstable();
+        tried.dedup();
+        tried.extend([g[0].0, g[0].1].into_iter().filter(|&v| movable(v)));
         let taken = |q: DVec3, moved: &[DVec3]| corners.iter().any(|&w| moved[w as usize] == q);
         // Pairs of faces exactly in one direction around the edge: a move may not make more (it
         // would lay two faces on each other).
@@ -172,11 +172,12 @@ pub(crate) fn reorder_edges(pos: &[DVec3], faces: &[[u32; 3]], movable: impl Fn(
             n
         };
         let ties_before = ties(&moved);
-
         'edge: for reach in 1..=REACH {
-            for &v in &thirds {
+            for &v in &tried {
                 let p = moved[v as usize];
-                let others: Vec<usize> = of_vertex[&v]
+                let others: Vec<usize> = of_vertex
+                    .get(&v)
+                    .map_or(&[][..], |l| l.as_slice())
                     .iter()
                     .copied()
                     .filter(|&j| j != gi && around_edge(&moved, faces, groups[j]).is_ok())
