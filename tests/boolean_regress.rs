@@ -184,12 +184,12 @@ fn zero_area_face_between_exact_points_seed_6_case_577() {
 /// A tube (a cylinder minus a narrower one on the same caps, the bench's `tube` spec) under a rigid
 /// motion by an angle no float rotation holds exactly: the bore's cap vertices lie a rounding off the
 /// outer cap, on either side, so the exact difference keeps slivers of the outer cap over parts of
-/// the bore, an ulp thick. Their two sides rounded onto one triangle twice, once an input triangle
-/// passed through (cancelled now with input triangles too), or a unit apart the wrong way round
-/// about an edge with four faces, also an edge an ulp long (rounded points moved an ulp or two until
-/// the order alternates, without upsetting a neighbouring edge's: two edges an ulp apart traded a
-/// move back and forth). At 1.1 rad, every difference from 32 to 1024 segments failed but at 512;
-/// over 22 angles at 24 to 128 segments, 49 of 264 operations failed.
+/// the bore, an ulp thick. Their rounded traces: one triangle twice in opposite orientations, one
+/// copy an input triangle passed through (now cancelled with it); and, around an edge with four
+/// faces, the sliver's two sides an ulp apart the wrong way round, or the edge itself an ulp long
+/// (rounded points are now moved an ulp or two until the order alternates, without upsetting a
+/// neighbouring edge's). At 1.1 rad every difference from 32 to 1024 segments failed; over 22 angles
+/// at 24 to 128 segments, 49 of 264 operations did.
 #[test]
 fn rotated_tube_caps_a_rounding_apart() {
     use glam::{DMat4, DVec3};
