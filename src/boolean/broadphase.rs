@@ -40,7 +40,7 @@ const PARALLEL_MIN: usize = 2048;
 const REL_MARGIN: f64 = 2e-9;
 
 /// All candidate pairs `(triangle of a, triangle of b)`, sorted and without duplicates. With `axis`
-/// (the operands' common axis, [`frame::common_axis`]) they are culled about it where that pays.
+/// (the operands' common axis, [`frame::common_axis_and_hubs`]) they are culled about it where that pays.
 /// The pairs of two triangles of one of `hubs` (fan centres both operands have, [`super::hub`]) whose
 /// arcs about it are apart are left out: they touch at the hub only.
 pub(crate) fn candidate_pairs(a: &Mesh, b: &Mesh, axis: Option<&Frame>, hubs: &[DVec3]) -> Vec<(u32, u32)> {
@@ -660,8 +660,7 @@ mod tests {
     /// too many more; returns the number of candidates.
     fn assert_superset_of_exact(a: &Mesh, b: &Mesh) -> usize {
         let ops = Operands { mesh: [a, b] };
-        let axis = frame::common_axis(a, b);
-        let hubs = if axis.is_some() { super::super::hub::shared(a, b) } else { Vec::new() };
+        let (axis, hubs) = frame::common_axis_and_hubs(a, b);
         let pairs = candidate_pairs(a, b, axis.as_ref(), &hubs);
         assert!(pairs.windows(2).all(|w| w[0] < w[1]));
         let at_hub_only = |x: u32, y: u32| {
@@ -724,10 +723,10 @@ mod tests {
             let opts = |tag| RevolveOptions { segments, sweep: None, tag: SourceTag(tag), tolerance: None };
             let a = revolve(&cylinder, &opts(1)).expect("cylinder");
             let b = revolve(&cutter, &opts(2)).expect("cutter");
-            assert_eq!(frame::common_axis(&a, &b).is_some(), segments > 7);
+            assert_eq!(frame::common_axis_and_hubs(&a, &b).0.is_some(), segments > 7);
             assert_superset_of_exact(&a, &b);
             let (ma, mb) = (a.transformed(&motion), b.transformed(&motion));
-            assert_eq!(frame::common_axis(&ma, &mb).is_some(), segments > 7);
+            assert_eq!(frame::common_axis_and_hubs(&ma, &mb).0.is_some(), segments > 7);
             assert_superset_of_exact(&ma, &mb);
         }
     }
@@ -746,10 +745,10 @@ mod tests {
         let a = revolve(&outer, &opts(1)).expect("cylinder");
         let b = revolve(&bore, &opts(2)).expect("bore");
         for (a, b) in [(a.clone(), b.clone()), (a.transformed(&motion), b.transformed(&motion))] {
-            assert_eq!(super::super::hub::shared(&a, &b).len(), 2);
+            assert_eq!(frame::common_axis_and_hubs(&a, &b).1.len(), 2);
             // Without the hubs: all n² wedge pairs of each cap.
             let n = segments as usize;
-            assert!(candidate_pairs(&a, &b, frame::common_axis(&a, &b).as_ref(), &[]).len() > 2 * n * n);
+            assert!(candidate_pairs(&a, &b, frame::common_axis_and_hubs(&a, &b).0.as_ref(), &[]).len() > 2 * n * n);
             let kept = assert_superset_of_exact(&a, &b);
             assert!(kept < 24 * n, "{kept} candidates");
         }

@@ -2,7 +2,7 @@
 //!
 //! Cap fans and cut annulus pieces of revolved bodies are radial slivers: one at 45° has an axis-aligned
 //! box as wide as it is long, so boxes and kd cells cannot tell it from its neighbours. About the bodies'
-//! own axis the same sliver spans one angular step. When both operands share an axis ([`common_axis`]),
+//! own axis the same sliver spans one angular step. When both operands share an axis ([`common_axis_and_hubs`]),
 //! the broadphase and the result check cull in that frame instead ([`CylBound`], [`CylSweep`]).
 //!
 //! The axis only steers: every bound is conservative for *whatever* frame is used, under rounding, so
@@ -62,13 +62,22 @@ pub(super) fn fan_centres(m: &Mesh) -> Vec<DVec3> {
 
 /// The axis both operands revolve about, found from their fan centres: at least one on each, two
 /// distinct points in all, every one on the line through the two furthest apart. `None` when there is
-/// no such axis (spheres moved apart, imported meshes, bodies without a point on their axis).
-pub(crate) fn common_axis(a: &Mesh, b: &Mesh) -> Option<Frame> {
+/// no such axis (spheres moved apart, imported meshes, bodies without a point on their axis). With
+/// one, the fan centres both operands have (the hubs of the culling, [`super::hub::shared`]): one
+/// count of each mesh's valences serves both.
+pub(crate) fn common_axis_and_hubs(a: &Mesh, b: &Mesh) -> (Option<Frame>, Vec<DVec3>) {
     let (fa, fb) = (fan_centres(a), fan_centres(b));
+    let axis = axis_through(&fa, &fb);
+    let hubs = if axis.is_some() { hub::shared(&fa, &fb) } else { Vec::new() };
+    (axis, hubs)
+}
+
+/// The axis of [`common_axis_and_hubs`] from the two operands' fan centres `fa`, `fb`.
+fn axis_through(fa: &[DVec3], fb: &[DVec3]) -> Option<Frame> {
     if fa.is_empty() || fb.is_empty() {
         return None;
     }
-    let pts: Vec<DVec3> = fa.iter().chain(&fb).copied().collect();
+    let pts: Vec<DVec3> = fa.iter().chain(fb).copied().collect();
     let reach = pts.iter().fold(0.0f64, |r, p| r.max(p.abs().max_element()));
     let mut best = (0.0, 0, 0);
     for i in 0..pts.len() {
@@ -1338,14 +1347,14 @@ mod tests {
         let motion = DMat4::from_translation(DVec3::new(0.3, -1.0, 2.0))
             * DMat4::from_axis_angle(DVec3::new(1.0, 2.0, 3.0).normalize(), 0.7);
         let (ma, mb) = (a.transformed(&motion), b.transformed(&motion));
-        let f = common_axis(&ma, &mb).expect("coaxial");
+        let f = common_axis_and_hubs(&ma, &mb).0.expect("coaxial");
         let axis = motion.transform_vector3(DVec3::Y);
         assert!(f.d.cross(axis).length() < 1e-9, "{:?} vs {axis:?}", f.d);
-        assert!(common_axis(&a, &b).is_some());
+        assert!(common_axis_and_hubs(&a, &b).0.is_some());
         // Moved off the axis, or with no fan (a tube), there is none.
         let off = b.transformed(&DMat4::from_translation(DVec3::new(0.01, 0.0, 0.0)));
-        assert!(common_axis(&a, &off).is_none());
+        assert!(common_axis_and_hubs(&a, &off).0.is_none());
         let tube = revolved(&[(0.5, 0.0), (1.0, 0.0), (1.0, 1.0), (0.5, 1.0)], 64);
-        assert!(common_axis(&a, &tube).is_none());
+        assert!(common_axis_and_hubs(&a, &tube).0.is_none());
     }
 }

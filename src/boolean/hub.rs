@@ -47,10 +47,10 @@ pub(crate) struct HubArc {
     pub arc: [f64; 2],
 }
 
-/// The fan centres both meshes have (equal coordinates): the hubs of a boolean's culling.
-pub(crate) fn shared(a: &Mesh, b: &Mesh) -> Vec<DVec3> {
-    let of_b = frame::fan_centres(b);
-    frame::fan_centres(a).into_iter().filter(|c| of_b.contains(c)).collect()
+/// The fan centres of one operand, `fa`, that the other's, `fb`, also has (equal coordinates): the
+/// hubs of a boolean's culling ([`super::frame::common_axis_and_hubs`]).
+pub(crate) fn shared(fa: &[DVec3], fb: &[DVec3]) -> Vec<DVec3> {
+    fa.iter().copied().filter(|c| fb.contains(c)).collect()
 }
 
 /// The fan centres of `m`: the hubs of its culling with itself.

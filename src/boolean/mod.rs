@@ -334,8 +334,7 @@ where
     let ops = Operands { mesh: [a, b] };
     // One axis steers the culling of both the broadphase and the result check.
     let broadphase = || {
-        let axis = frame::common_axis(a, b);
-        let hubs = if axis.is_some() { hub::shared(a, b) } else { Vec::new() };
+        let (axis, hubs) = frame::common_axis_and_hubs(a, b);
         let candidates = broadphase::candidate_pairs(a, b, axis.as_ref(), &hubs);
         (axis, hubs, corner_contact::set_apart(a, b, candidates))
     };

@@ -69,7 +69,7 @@ const TASKS: usize = 256;
 /// Checks that no fresh triangle of `m` (`fresh[t]`) meets any triangle of `m` other than along the
 /// positions they share (the contact rules of [`triangles_meet_improperly`]).
 ///
-/// With `axis` (the operands' common axis, [`super::frame::common_axis`]) the pairs come from culling
+/// With `axis` (the operands' common axis, [`super::frame::common_axis_and_hubs`]) the pairs come from culling
 /// about it ([`coaxial_hits`]), else (or when that culling would not pay) from the hierarchy.
 pub(crate) fn check_fresh_triangles(m: &Mesh, fresh: &[bool], axis: Option<&Frame>) -> Result<(), BooleanError> {
     match first_crossing(m, fresh, axis) {
