@@ -326,7 +326,7 @@ impl CylBound {
 }
 
 /// The arc `[a0 − w, a1 + w]` with its start in `[0, 4)`, or `None` (all) when that is the whole circle.
-fn widened(a0: f64, a1: f64, w: f64) -> Option<[f64; 2]> {
+pub(super) fn widened(a0: f64, a1: f64, w: f64) -> Option<[f64; 2]> {
     let (lo, hi) = (a0 - w, a1 + w);
     if hi - lo >= 4.0 {
         return None;

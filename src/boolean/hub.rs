@@ -58,8 +58,8 @@ pub(crate) fn own(m: &Mesh) -> Vec<DVec3> {
     frame::fan_centres(m)
 }
 
-/// The arc about its hub of the triangle with corners `t`, when exactly one corner is one of `hubs`
-/// (equal coordinates, the first such corner) and the other two are proven less than a half turn apart
+/// The arc about its hub of the triangle with corners `t`, when a corner is one of `hubs` (equal
+/// coordinates; the first such corner) and the other two are proven less than a half turn apart
 /// seen from it along `f`'s axis; the interval holds the direction of the image of every point of the
 /// triangle but the hub (see the module's doc). `None` otherwise.
 pub(crate) fn arc_of(f: &Frame, hubs: &[DVec3], t: &[DVec3; 3]) -> Option<HubArc> {
@@ -79,9 +79,8 @@ pub(crate) fn arc_of(f: &Frame, hubs: &[DVec3], t: &[DVec3; 3]) -> Option<HubArc
     } else {
         return None;
     };
-    let lo = from - wide;
-    let shift = lo.div_euclid(4.0) * 4.0;
-    Some(HubArc { hub: h as u8, arc: [lo - shift, from + len + wide - shift] })
+    // Less than a half turn wide: never the whole circle.
+    Some(HubArc { hub: h as u8, arc: frame::widened(from, from + len, wide)? })
 }
 
 /// The pseudo-angle of the image `L(c + q)` of `q = fl(p − c)`'s point, and the bound on how far the
