@@ -192,24 +192,46 @@ fn zero_area_face_between_exact_points_seed_6_case_577() {
 /// at 24 to 128 segments, 49 of 264 operations did.
 #[test]
 fn rotated_tube_caps_a_rounding_apart() {
-    use glam::{DMat4, DVec3};
     let cases = [(1.1, 32), (1.1, 64), (1.1, 256), (1.1, 1024), (2.0, 48), (2.9, 128), (5.1, 128)];
     for (angle, segments) in cases {
-        let motion = DMat4::from_translation(DVec3::new(0.4, -1.1, 0.7))
-            * DMat4::from_axis_angle(DVec3::new(2.0, -1.0, 3.0).normalize(), angle);
-        let case = cases::bench_tube_spec(segments).build(None).unwrap_or_else(|e| panic!("{e}"));
-        let (a, b) = (case.a.transformed(&motion), case.b.transformed(&motion));
-        let [u, i, d] = [Op::Union, Op::Intersection, Op::Difference].map(|op| {
-            let m = boolean(&a, &b, op).unwrap_or_else(|e| panic!("{angle} {segments} {op:?}: {e}"));
-            let v = m.validity();
-            assert!(v.is_solid() && v.degenerate_triangles == 0, "{angle} {segments} {op:?}: {v:?}");
-            let x = self_intersections(&m, Some(1));
-            assert!(x.is_empty(), "{angle} {segments} {op:?}: self-intersecting triangles {x:?}");
-            m.volume()
-        });
-        // The slivers are an ulp thick: the volumes are those of the bodies.
-        let (va, vb) = (a.volume(), b.volume());
-        let close = |x: f64, y: f64| (x - y).abs() <= 1e-12 * va;
-        assert!(close(u, va) && close(i, vb) && close(d, va - vb), "{angle} {segments}: {u} {i} {d} vs {va} {vb}");
+        rotated_tube(angle, segments, &[Op::Union, Op::Intersection, Op::Difference]);
+    }
+}
+
+/// The tube of [`rotated_tube_caps_a_rounding_apart`] at 0.3 rad and 24 segments: the bore's wall
+/// crosses the outer cap within an ulp of its rim, and those crossings round onto the rim's
+/// vertices, so pieces of the outer cap become twins of the bore's cap triangles, labelled by their
+/// relation, next to slivers labelled by test points in them. No labelling of the slivers alone
+/// closed the result; the twin patches' labels must be free to change too, without keeping a twin
+/// and its twin as one face twice. The union and the intersection failed ("result edge … has 1
+/// faces", "… has 3 faces"); the difference still fails (no labelling of those patches closes it).
+#[test]
+fn rotated_tube_twins_settle_with_the_slivers() {
+    rotated_tube(0.3, 24, &[Op::Union, Op::Intersection]);
+}
+
+/// The tube (a cylinder minus a narrower one on the same caps, the bench's `tube` spec) of `segments`
+/// moved by a translation and a rotation by `angle` about a skew axis: each of `ops` gives a solid
+/// without self-intersections or degenerate faces, whose volume is that of the bodies (the slivers
+/// are an ulp thick).
+fn rotated_tube(angle: f64, segments: u32, ops: &[Op]) {
+    use glam::{DMat4, DVec3};
+    let motion = DMat4::from_translation(DVec3::new(0.4, -1.1, 0.7))
+        * DMat4::from_axis_angle(DVec3::new(2.0, -1.0, 3.0).normalize(), angle);
+    let case = cases::bench_tube_spec(segments).build(None).unwrap_or_else(|e| panic!("{e}"));
+    let (a, b) = (case.a.transformed(&motion), case.b.transformed(&motion));
+    let (va, vb) = (a.volume(), b.volume());
+    for &op in ops {
+        let m = boolean(&a, &b, op).unwrap_or_else(|e| panic!("{angle} {segments} {op:?}: {e}"));
+        let v = m.validity();
+        assert!(v.is_solid() && v.degenerate_triangles == 0, "{angle} {segments} {op:?}: {v:?}");
+        let x = self_intersections(&m, Some(1));
+        assert!(x.is_empty(), "{angle} {segments} {op:?}: self-intersecting triangles {x:?}");
+        let want = match op {
+            Op::Union => va,
+            Op::Intersection => vb,
+            Op::Difference => va - vb,
+        };
+        assert!((m.volume() - want).abs() <= 1e-12 * va, "{angle} {segments} {op:?}: {} vs {want}", m.volume());
     }
 }

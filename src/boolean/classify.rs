@@ -36,7 +36,7 @@ pub(crate) enum Label {
 /// One label per sub-triangle of both sides (A against `solids[1]`, B against `solids[0]`): twin
 /// regions reconciled ([`reconcile_twin_regions`]), then patches no exact test decided settled where
 /// the result does not close around them ([`settle_soft`]).
-pub(crate) fn label_both(sub: &Subdivision, solids: &[Solid; 2]) -> Result<[Vec<Label>; 2], BooleanError> {
+pub(crate) fn label_both(sub: &Subdivision, solids: &[Solid; 2], op: Op) -> Result<[Vec<Label>; 2], BooleanError> {
     if let Some(e) = too_large(sub.subs.each_ref().map(Vec::len), MAX_SUBS) {
         return Err(e);
     }
@@ -58,7 +58,7 @@ pub(crate) fn label_both(sub: &Subdivision, solids: &[Solid; 2]) -> Result<[Vec<
     );
     let open = (labels == before).then_some(open);
     drop(before);
-    settle_soft(sub, tables, across, &mut labels, soft, open)?;
+    settle_soft(sub, tables, across, &mut labels, soft, open, op)?;
     Ok(labels)
 }
 
@@ -121,18 +121,24 @@ fn label(sub: &Subdivision, side: usize, other: &Solid) -> SideLabels {
     SideLabels { labels: out, twins, soft, edges, across }
 }
 
-/// At most this many soft patches are settled together (4^n label choices).
-const SETTLE_MAX: usize = 6;
+/// At most this many soft patches are settled together (4^n label choices, searched depth-first
+/// within [`SETTLE_STEPS`]).
+const SETTLE_MAX: usize = 12;
 
-/// Soft patches — labelled by a test point inside a sub-triangle, or by none at all — are slivers
-/// when their test is wrong: every corner within rounding of both surfaces, the test point misled by
-/// the rounding of the corners, or exactly on the other surface (seed 0xC0FFEE case 147: a wall of
-/// one body passing, up to rounding, through the rim of the other's cap; triangles spanning two ulps
-/// between twins). An exact labelling closes the result for every operation: each edge has as many
-/// kept faces running one way as the other. Where an edge of a soft patch does not close, the soft
-/// patches on such edges (at most [`SETTLE_MAX`]) take the labels that close all their edges for all
-/// three operations, changing as few of them as possible (first in the order inside, outside,
-/// coplanar-same, -opposite). Exact labels never change. A patch no test decided keeps its error when
+/// Soft patches — labelled by a test point inside a sub-triangle, by none at all, or patches of twins
+/// labelled by their relation — are slivers when their label is wrong: every corner within rounding
+/// of both surfaces, the test point misled by the rounding of the corners, or exactly on the other
+/// surface (seed 0xC0FFEE case 147: a wall of one body passing, up to rounding, through the rim of the
+/// other's cap; triangles spanning two ulps between twins; a tube under a rotation, whose bore's
+/// cap lies an ulp off the outer cap and whose wall's crossings with it round onto its rim).
+/// An exact labelling closes the result for every operation: each edge has as many kept faces
+/// running one way as the other. Where an edge of a soft patch does not close, the soft patches on
+/// such edges (at most [`SETTLE_MAX`]) take the labels that close all their edges for all three
+/// operations, changing as few of them as possible (first in the order inside, outside,
+/// coplanar-same, -opposite), and under which `op` keeps no twin and its twin as one face twice
+/// ([`twice`]; the only rule that depends on the operation: opposite twins labelled outside and
+/// inside are one face in a union and in an intersection, but twice in a difference). Exact labels
+/// never change. A patch no test decided keeps its error when
 /// nothing closes. Each soft group is a whole patch of its side; `across` gives the sides' neighbours
 /// across joining edges ([`patches`]). `open`: the open soft patches ([`open_soft`]) when they are
 /// known already for these labels.
@@ -143,9 +149,10 @@ fn settle_soft(
     labels: &mut [Vec<Label>; 2],
     soft: Vec<(usize, Vec<u32>, Option<BooleanError>)>,
     open: Option<Vec<usize>>,
+    op: Op,
 ) -> Result<(), BooleanError> {
     let open = open.unwrap_or_else(|| open_soft(sub, tables, across, labels, &soft));
-    settle_open(sub, tables, labels, soft, open)
+    settle_open(sub, tables, labels, soft, open, op)
 }
 
 /// What one face adds to an edge's count for each operation (union, intersection, difference), by the
@@ -244,6 +251,7 @@ fn settle_open(
     labels: &mut [Vec<Label>; 2],
     soft: Vec<(usize, Vec<u32>, Option<BooleanError>)>,
     open: Vec<usize>,
+    op: Op,
 ) -> Result<(), BooleanError> {
     if open.is_empty() {
         return Ok(());
@@ -284,7 +292,8 @@ fn settle_open(
     let mut all_closed = true;
     for cluster in clusters.chunk_by(|x, y| x.0 == y.0) {
         let members: Vec<usize> = cluster.iter().map(|x| x.1).collect();
-        let ok = members.len() <= SETTLE_MAX && settle_cluster(sub, labels, &soft, &patch_edges, &members, &closes);
+        let ok = members.len() <= SETTLE_MAX
+            && settle_cluster(sub, tables, labels, &soft, &patch_edges, &members, &Rules { closes: &closes, op });
         all_closed &= ok;
     }
     if all_closed {
@@ -294,24 +303,27 @@ fn settle_open(
 }
 
 /// Settles one cluster of open soft patches (indices `members` into `soft`): the labels, fewest changes
-/// first, under which every edge of the cluster closes (`closes`); `false`, labels as they were, when
-/// none does.
+/// first, under which every edge of the cluster closes and no twin pair is one face twice (`rules`);
+/// `false`, labels as they were, when none does.
 fn settle_cluster(
     sub: &Subdivision,
+    tables: [&EdgeTable; 2],
     labels: &mut [Vec<Label>; 2],
     soft: &[(usize, Vec<u32>, Option<BooleanError>)],
     patch_edges: &[Vec<(u32, u32)>],
     members: &[usize],
-    closes: &impl Fn(&[Vec<Label>; 2], (u32, u32)) -> bool,
+    rules: &Rules<impl Fn(&[Vec<Label>; 2], (u32, u32)) -> bool>,
 ) -> bool {
     use Label::*;
-    // The non-twin sub-triangles of each patch (twins keep their relation) and its label choices, its
-    // current label first.
+    // The sub-triangles each patch's label sets (twins inside a larger patch keep their relation; a
+    // patch of twins alone changes as a whole) and its label choices, its current label first.
     let own: Vec<(usize, Vec<u32>)> = members
         .iter()
         .map(|&p| {
             let (s, group, _) = &soft[p];
-            (*s, group.iter().copied().filter(|&i| sub.subs[*s][i as usize].twin == 0).collect())
+            let twin = sub.subs[*s][group[0] as usize].twin;
+            let all_twins = twin != 0 && group.iter().all(|&i| sub.subs[*s][i as usize].twin == twin);
+            (*s, group.iter().copied().filter(|&i| all_twins || sub.subs[*s][i as usize].twin == 0).collect())
         })
         .collect();
     let choices: Vec<[Label; 4]> = own
@@ -329,29 +341,130 @@ fn settle_cluster(
             c
         })
         .collect();
-    let mut edges: Vec<(u32, u32)> = members.iter().flat_map(|&p| patch_edges[p].iter().copied()).collect();
-    edges.sort_unstable();
-    edges.dedup();
     let n = members.len();
-    let set = |labels: &mut [Vec<Label>; 2], x: usize| {
-        for (j, (s, o)) in own.iter().enumerate() {
-            let l = choices[j][(x >> (2 * j)) & 3];
-            for &i in o {
-                labels[*s][i as usize] = l;
+    // Each edge is tested once every patch on it has its label: right after the lowest of them (the
+    // search fixes the highest patch first).
+    let mut edges: Vec<((u32, u32), usize)> =
+        members.iter().enumerate().flat_map(|(j, &p)| patch_edges[p].iter().map(move |&e| (e, j))).collect();
+    edges.sort_unstable();
+    let mut due: Vec<Vec<Due>> = vec![Vec::new(); n];
+    for g in edges.chunk_by(|x, y| x.0 == y.0) {
+        due[g[0].1].push(Due::Closes(g[0].0));
+    }
+    // A twin whose label may change must not be kept with its twin on the other side as one face
+    // twice ([`twice`]): that closes every edge's count but is no surface. Tested once both have
+    // their labels.
+    let member_of = |s: usize, i: u32| own.iter().position(|(t, o)| *t == s && o.contains(&i));
+    for (j, (s, o)) in own.iter().enumerate() {
+        for &i in o {
+            let x = &sub.subs[*s][i as usize];
+            if x.twin == 0 {
+                continue;
+            }
+            if let Some(t) = twin_of(sub, tables, *s, i) {
+                let at = member_of(1 - s, t).map_or(j, |k| k.min(j));
+                // Each pair once: from its side A twin, or from B's when A's is not in the cluster.
+                if *s == 0 || member_of(0, t).is_none() {
+                    let (a, b) = if *s == 0 { (i, t) } else { (t, i) };
+                    due[at].push(Due::Single { a, b, same: x.twin == 1 });
+                }
             }
         }
+    }
+    let set = |labels: &mut [Vec<Label>; 2], j: usize, d: usize| {
+        let (s, o) = &own[j];
+        for &i in o {
+            labels[*s][i as usize] = choices[j][d];
+        }
     };
-    // Assignments as base-4 numbers (digit j: choice of patch j), fewest changes first.
-    let changes = |x: usize| (0..n).filter(|&j| (x >> (2 * j)) & 3 != 0).count();
-    let mut assignments: Vec<usize> = (1..1usize << (2 * n)).collect();
-    assignments.sort_by_key(|&x| (changes(x), x));
-    for x in assignments {
-        set(labels, x);
-        if edges.iter().all(|&e| closes(labels, e)) {
+    // Assignments as base-4 numbers (digit j: choice of patch j, 0 its label now), fewest changes
+    // first, then the least number: for each count of changes, a depth-first search from the highest
+    // digit down, each digit's choices in increasing order, meets them in exactly that order, and
+    // stops a branch at the first edge that does not close.
+    let mut budget = SETTLE_STEPS;
+    for changes in 1..=n {
+        if search(labels, &set, &due, rules, n, changes, &mut budget) {
+            return true;
+        }
+        if budget == 0 {
+            break;
+        }
+    }
+    for j in 0..n {
+        set(labels, j, 0);
+    }
+    false
+}
+
+/// What every assignment [`settle_cluster`] accepts must satisfy: each edge closes (`closes`), and
+/// `op` keeps no twin and its twin as one face twice ([`twice`]).
+struct Rules<'a, C> {
+    closes: &'a C,
+    op: Op,
+}
+
+/// What must hold of an assignment once the labels it reads are set ([`settle_cluster`]).
+#[derive(Clone, Copy)]
+enum Due {
+    /// The edge closes for every operation ([`closes`]).
+    Closes((u32, u32)),
+    /// Sub-triangle `a` of A and its twin `b` of B (`same`: in the same orientation) are not one face
+    /// kept twice ([`twice`]).
+    Single { a: u32, b: u32, same: bool },
+}
+
+/// The twin on the other side of sub-triangle `i` of side `s` (`Sub::twin`): the sub-triangle there
+/// with the same three corners, found on the table of its first edge.
+fn twin_of(sub: &Subdivision, tables: [&EdgeTable; 2], s: usize, i: u32) -> Option<u32> {
+    let v = sub.subs[s][i as usize].v;
+    let mut key = v;
+    key.sort_unstable();
+    tables[1 - s].faces(v[0].min(v[1]), v[0].max(v[1])).map(|x| x >> HALF_FLAGS).find(|&t| {
+        let mut w = sub.subs[1 - s][t as usize].v;
+        w.sort_unstable();
+        w == key
+    })
+}
+
+/// Labels tried at most, over all counts of changes, in one [`settle_cluster`]: its worst case is
+/// 4^[`SETTLE_MAX`] assignments, and real clusters close or fail within a few thousand.
+const SETTLE_STEPS: usize = 1 << 20;
+
+/// The depth-first step of [`settle_cluster`]: digits `j` and below of an assignment with exactly
+/// `changes` non-zero digits among them, the least such that every edge and twin pair due at those
+/// digits (`due`) holds (`rules`); the labels are left set to it. `set(labels, j, d)` gives patch `j`
+/// its choice `d`; `budget` counts down the labels tried.
+fn search<S: Fn(&mut [Vec<Label>; 2], usize, usize), C: Fn(&[Vec<Label>; 2], (u32, u32)) -> bool>(
+    labels: &mut [Vec<Label>; 2],
+    set: &S,
+    due: &[Vec<Due>],
+    rules: &Rules<C>,
+    j: usize,
+    changes: usize,
+    budget: &mut usize,
+) -> bool {
+    let Some(j) = j.checked_sub(1) else {
+        return changes == 0;
+    };
+    // Digits below this one: `j` of them.
+    for d in 0..4 {
+        let left = changes - usize::from(d != 0);
+        if (d != 0 && changes == 0) || left > j {
+            continue;
+        }
+        if *budget == 0 {
+            return false;
+        }
+        *budget -= 1;
+        set(labels, j, d);
+        let holds = |d: &Due| match *d {
+            Due::Closes(e) => (rules.closes)(labels, e),
+            Due::Single { a, b, same } => !twice(rules.op, same, labels[0][a as usize], labels[1][b as usize]),
+        };
+        if due[j].iter().all(holds) && search(labels, set, due, rules, j, left, budget) {
             return true;
         }
     }
-    set(labels, 0);
     false
 }
 
@@ -435,16 +548,7 @@ fn reconcile_twin_regions(sub: &Subdivision, twins: [&[Vec<u32>]; 2], labels: &m
             let (Some(la), Some(lb)) = (of(0, &twins[0][*ga]), of(1, &twins[1][*gb])) else {
                 continue;
             };
-            let agree = matches!(
-                (same, la, lb),
-                (true, Inside, Outside)
-                    | (true, Outside, Inside)
-                    | (true, CoplanarSame, CoplanarSame)
-                    | (false, Inside, Inside)
-                    | (false, Outside, Outside)
-                    | (false, CoplanarOpposite, CoplanarOpposite)
-            );
-            if !agree {
+            if !twins_agree(same, la, lb) {
                 let l = if same { CoplanarSame } else { CoplanarOpposite };
                 for (s, g) in [(0, &twins[0][*ga]), (1, &twins[1][*gb])] {
                     for &i in g {
@@ -453,6 +557,32 @@ fn reconcile_twin_regions(sub: &Subdivision, twins: [&[Vec<u32>]; 2], labels: &m
                 }
             }
         }
+    }
+}
+
+/// Whether a region of A labelled `la` and one of B labelled `lb` with the same boundary or corners,
+/// the same way round when `same`, give each operation one face or none there: with equal
+/// orientations one lies inside the other solid and the other outside (or both on it), with opposite
+/// ones both inside (a lens) or both outside (or both on it, opposite).
+fn twins_agree(same: bool, la: Label, lb: Label) -> bool {
+    use Label::*;
+    matches!(
+        (same, la, lb),
+        (true, Inside, Outside)
+            | (true, Outside, Inside)
+            | (true, CoplanarSame, CoplanarSame)
+            | (false, Inside, Inside)
+            | (false, Outside, Outside)
+            | (false, CoplanarOpposite, CoplanarOpposite)
+    )
+}
+
+/// Whether `op` keeps twins labelled `la` (of A) and `lb` (of B) as one face twice, the same way round
+/// (`same`: the twins run the same way). Kept opposite ways round they cancel ([`super::assemble`]).
+fn twice(op: Op, same: bool, la: Label, lb: Label) -> bool {
+    match (keep(op, 0, la), keep(op, 1, lb)) {
+        (Some(fa), Some(fb)) => (fa == fb) == same,
+        _ => false,
     }
 }
 
@@ -666,12 +796,14 @@ fn patch_label(
 ) -> Result<(Label, bool), BooleanError> {
     let p = &sub.positions;
     // Every sub-triangle a twin (same corners on the other side, see `retriangulate::mark_twins`): the
-    // patch is on both surfaces, a sliver rounding closed between surfaces an ulp apart. Twins inside a
-    // larger patch take their relation alone (`label`), and the rest of the patch is labelled without
-    // them: a twin's corners and centroid lie on the other surface, so it can tell nothing.
+    // patch is on both surfaces, a sliver rounding closed between surfaces an ulp apart. Its relation
+    // is the likely label but no exact test: the two exact triangles the twins round from can lie
+    // either side of each other's surface, so it is soft ([`settle_soft`]). Twins inside a larger
+    // patch take their relation alone (`label`), and the rest of the patch is labelled without them:
+    // a twin's corners and centroid lie on the other surface, so it can tell nothing.
     let twin = subs[group[0] as usize].twin;
     if twin != 0 && group.iter().all(|&i| subs[i as usize].twin == twin) {
-        return Ok((twin_label(twin).unwrap_or(Label::Outside), true));
+        return Ok((twin_label(twin).unwrap_or(Label::Outside), false));
     }
     let untwinned: Vec<u32>;
     let group = if group.iter().any(|&i| subs[i as usize].twin != 0) {
@@ -795,6 +927,89 @@ mod tests {
     }
 
     #[test]
+    fn the_settling_search_meets_the_fewest_changes_first_then_the_least_assignment() {
+        use Label::*;
+        // `n` patches of one sub-triangle each (side A), label choice d of patch j being `ALL[d]`;
+        // random constraints, each a table of the label pairs it allows for two patches, stand for
+        // the edges. The depth-first search must find what the plain enumeration of assignments in
+        // (changes, number) order finds first, or nothing when that finds nothing.
+        const ALL: [Label; 4] = [Inside, Outside, CoplanarSame, CoplanarOpposite];
+        let mut seed = 0x9E37_79B9_7F4A_7C15u64;
+        let mut next = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            seed
+        };
+        let (mut found, mut none) = (0, 0);
+        for _ in 0..400 {
+            let n = 1 + (next() % 7) as usize;
+            let constraints: Vec<(usize, usize, u64)> = (0..next() % 10)
+                .map(|_| {
+                    let (j, k) = ((next() % n as u64) as usize, (next() % n as u64) as usize);
+                    (j.min(k), j.max(k), next() | next())
+                })
+                .collect();
+            let index = |l: Label| ALL.iter().position(|&x| x == l).unwrap_or(0);
+            let holds = |labels: &[Vec<Label>; 2], c: usize| {
+                let (j, k, table) = constraints[c];
+                table >> (4 * index(labels[0][j]) + index(labels[0][k])) & 1 == 1
+            };
+            let closes = |labels: &[Vec<Label>; 2], e: (u32, u32)| holds(labels, e.0 as usize);
+            let mut due: Vec<Vec<Due>> = vec![Vec::new(); n];
+            for (c, &(j, _, _)) in constraints.iter().enumerate() {
+                due[j].push(Due::Closes((c as u32, 0)));
+            }
+            let set = |labels: &mut [Vec<Label>; 2], j: usize, d: usize| labels[0][j] = ALL[d];
+            let digits = |x: usize| (0..n).map(move |j| (x >> (2 * j)) & 3);
+            let mut order: Vec<usize> = (1..1 << (2 * n)).collect();
+            order.sort_by_key(|&x| (digits(x).filter(|&d| d != 0).count(), x));
+            let want = order.into_iter().find(|&x| {
+                let labels = [digits(x).map(|d| ALL[d]).collect(), Vec::new()];
+                (0..constraints.len()).all(|c| holds(&labels, c))
+            });
+            let mut labels = [vec![Inside; n], Vec::new()];
+            let mut budget = SETTLE_STEPS;
+            let rules = Rules { closes: &closes, op: Op::Union };
+            let got = (1..=n).any(|k| search(&mut labels, &set, &due, &rules, n, k, &mut budget));
+            match want {
+                Some(x) => {
+                    assert!(got, "{constraints:?}: {x} not found");
+                    assert_eq!(labels[0], digits(x).map(|d| ALL[d]).collect::<Vec<_>>(), "{constraints:?}");
+                    found += 1;
+                }
+                None => {
+                    assert!(!got, "{constraints:?}: found {:?}", labels[0]);
+                    none += 1;
+                }
+            }
+        }
+        assert!(found > 100 && none > 10, "{found} {none}");
+    }
+
+    #[test]
+    fn twins_are_one_face_twice_only_kept_the_same_way_round() {
+        use Label::*;
+        // Same orientation: both outside is one face twice in a union, both inside in an
+        // intersection; one inside, the other outside, is one face in each.
+        assert!(twice(Op::Union, true, Outside, Outside));
+        assert!(twice(Op::Intersection, true, Inside, Inside));
+        assert!(!twice(Op::Union, true, Inside, Outside) && !twice(Op::Intersection, true, Inside, Outside));
+        // B's faces kept in a difference are flipped: opposite twins, A outside and B inside, are one
+        // face twice there, and in a union or an intersection only one of them is kept.
+        assert!(twice(Op::Difference, false, Outside, Inside));
+        assert!(!twice(Op::Union, false, Outside, Inside) && !twice(Op::Intersection, false, Outside, Inside));
+        // Same orientation, A outside and B inside: kept the opposite ways round, they cancel.
+        assert!(!twice(Op::Difference, true, Outside, Inside));
+        // The relations: one copy kept at most.
+        for op in [Op::Union, Op::Intersection, Op::Difference] {
+            assert!(
+                !twice(op, true, CoplanarSame, CoplanarSame) && !twice(op, false, CoplanarOpposite, CoplanarOpposite)
+            );
+        }
+    }
+
+    #[test]
     fn soft_patches_take_the_labels_that_close_the_result_and_exact_ones_never_change() {
         use Label::*;
         // A cube on side A, nothing on side B; every face outside B, so every result closes. Triangle 0
@@ -818,7 +1033,7 @@ mod tests {
         assert!(rest.iter().all(|&i| patch_of[i as usize] == rest[0]) && patch_of[next as usize] == next);
         let error = || BooleanError::Internal("no test point decided".into());
         let settle = |labels: &mut [Vec<Label>; 2], soft: Vec<(usize, Vec<u32>, Option<BooleanError>)>| {
-            settle_soft(&sub, [&tables[0], &tables[1]], [&across[..], &[]], labels, soft, None)
+            settle_soft(&sub, [&tables[0], &tables[1]], [&across[..], &[]], labels, soft, None, Op::Union)
         };
 
         // Triangle 0 soft and misled (inside): the union would lose it. It takes the label that

@@ -353,7 +353,7 @@ where
     let sub = retriangulate::subdivide(&ops, &pairs, [&near[0], &near[1]])?;
     check_cancel(cancel)?;
     // The two sides are independent, and much of each is one thread's work (patches).
-    let [la, lb] = classify::label_both(&sub, &solids)?;
+    let [la, lb] = classify::label_both(&sub, &solids, op)?;
     check_cancel(cancel)?;
     assemble::assemble(&ops, &sub, [&la, &lb], op, axis.as_ref())
 }
