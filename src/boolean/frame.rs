@@ -13,6 +13,7 @@ use glam::DVec3;
 use rayon::prelude::*;
 
 use super::hub::{self, HubArc};
+use super::retriangulate::FxMap;
 use crate::mesh::Mesh;
 
 /// A vertex with at least this many triangles, and [`FAN_RATIO`] times the mean, is a fan centre.
@@ -38,8 +39,12 @@ pub(crate) struct Frame {
     d: DVec3,
 }
 
-/// Fan centres of `m`: up to two vertices of highest valence (ties by id), each with at least
-/// [`FAN_MIN`] triangles and [`FAN_RATIO`] times the mean valence (cap centres, apices, poles).
+/// Fan centres of `m`: up to two positions of highest valence (ties by their first vertex id), each
+/// with at least [`FAN_MIN`] triangles and [`FAN_RATIO`] times the mean valence (cap centres, apices,
+/// poles). Valences are counted by position: a result's vertex split where the solid touches itself
+/// there has copies at one position, each with a share of the fan (a rotated tube's difference splits
+/// each cap centre into hundreds, where ulp-thin slivers of the two caps meet), and the culling's
+/// arcs about a hub take every triangle with a corner at its position ([`super::hub::arc_of`]).
 pub(super) fn fan_centres(m: &Mesh) -> Vec<DVec3> {
     let mut valence = vec![0usize; m.positions.len()];
     for t in &m.triangles {
@@ -49,8 +54,25 @@ pub(super) fn fan_centres(m: &Mesh) -> Vec<DVec3> {
     }
     let mean = (3 * m.triangles.len()).div_ceil(m.positions.len().max(1));
     let min = FAN_MIN.max(FAN_RATIO * mean);
+    // Per position (−0 as +0, as `==` has it), the valences' sum and its first vertex.
+    let key = |p: DVec3| {
+        let bits = |x: f64| if x == 0.0 { 0 } else { x.to_bits() };
+        (bits(p.x), bits(p.y), bits(p.z))
+    };
+    let mut group_of: FxMap<(u64, u64, u64), u32> = FxMap::default();
+    group_of.reserve(m.positions.len());
+    let mut groups: Vec<(usize, usize)> = Vec::new();
+    for (v, &n) in valence.iter().enumerate().filter(|x| *x.1 > 0) {
+        let next = groups.len() as u32;
+        let g = *group_of.entry(key(m.positions[v])).or_insert(next);
+        if g == next {
+            groups.push((n, v));
+        } else {
+            groups[g as usize].0 += n;
+        }
+    }
     let mut top: Vec<(usize, usize)> = Vec::new();
-    for (v, &n) in valence.iter().enumerate() {
+    for &(n, v) in &groups {
         if n >= min {
             top.push((n, v));
             top.sort_by(|x, y| y.0.cmp(&x.0).then(x.1.cmp(&y.1)));
@@ -1356,5 +1378,31 @@ mod tests {
         assert!(common_axis_and_hubs(&a, &off).0.is_none());
         let tube = revolved(&[(0.5, 0.0), (1.0, 0.0), (1.0, 1.0), (0.5, 1.0)], 64);
         assert!(common_axis_and_hubs(&a, &tube).0.is_none());
+    }
+
+    #[test]
+    fn fan_centres_are_counted_by_position_over_a_centre_split_into_copies() {
+        // A cylinder's cap centres, then the same mesh with each centre split into one copy per fan
+        // triangle (as a result's vertex where the solid touches itself is split): each copy has
+        // one triangle, the position all of them.
+        let a = revolved(&[(0.0, 0.0), (1.0, 0.0), (1.0, 2.0), (0.0, 2.0)], 64);
+        let centres = fan_centres(&a);
+        assert_eq!(centres.len(), 2);
+        let mut split = a.clone();
+        for t in 0..split.triangles.len() {
+            for k in 0..3 {
+                let v = split.triangles[t][k] as usize;
+                if centres.contains(&split.positions[v]) {
+                    split.positions.push(split.positions[v]);
+                    split.triangles[t][k] = split.positions.len() as u32 - 1;
+                }
+            }
+        }
+        assert_eq!(split.positions.len(), a.positions.len() + 2 * 64);
+        let mut found = fan_centres(&split);
+        found.sort_by(|x, y| x.y.total_cmp(&y.y));
+        let mut want = centres.clone();
+        want.sort_by(|x, y| x.y.total_cmp(&y.y));
+        assert_eq!(found, want);
     }
 }
