@@ -19,6 +19,7 @@ use super::error::BooleanError;
 use super::retriangulate::{Sub, Subdivision};
 use super::solid::{Side, Solid};
 use super::Op;
+use crate::mesh::Mesh;
 
 /// The place of a sub-triangle relative to the other operand.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -40,7 +41,7 @@ pub(crate) fn label_both(sub: &Subdivision, solids: &[Solid; 2], op: Op) -> Resu
     if let Some(e) = too_large(sub.subs.each_ref().map(Vec::len), MAX_SUBS) {
         return Err(e);
     }
-    let (a, b) = rayon::join(|| label(sub, 0, &solids[1]), || label(sub, 1, &solids[0]));
+    let (a, b) = rayon::join(|| label(sub, 0, solids), || label(sub, 1, solids));
     let mut labels = [a.labels, b.labels];
     let soft: Vec<(usize, Vec<u32>, Option<BooleanError>)> = [a.soft, b.soft]
         .into_iter()
@@ -56,6 +57,9 @@ pub(crate) fn label_both(sub: &Subdivision, solids: &[Solid; 2], op: Op) -> Resu
         || reconcile_twin_regions(sub, [&a.twins, &b.twins], &mut labels),
         || open_soft(sub, tables, across, &before, &soft),
     );
+    if std::env::var_os("LATHE_STAGES").is_some() {
+        eprintln!("open {}", open.len());
+    }
     let open = (labels == before).then_some(open);
     drop(before);
     settle_soft(sub, tables, across, &mut labels, soft, open, op)?;
@@ -85,8 +89,9 @@ struct SideLabels {
     across: Vec<u32>,
 }
 
-/// One label per sub-triangle of side `side`, tested against the other operand `other`.
-fn label(sub: &Subdivision, side: usize, other: &Solid) -> SideLabels {
+/// One label per sub-triangle of side `side`, tested against the other operand (`solids[1 - side]`).
+fn label(sub: &Subdivision, side: usize, solids: &[Solid; 2]) -> SideLabels {
+    let (own, other) = (solids[side].mesh(), &solids[1 - side]);
     let subs = &sub.subs[side];
     let (edges, across) = EdgeTable::new(subs, sub.positions.len());
     let patch_of = patches(&across);
@@ -97,7 +102,7 @@ fn label(sub: &Subdivision, side: usize, other: &Solid) -> SideLabels {
     let groups: Vec<&[u32]> =
         start.windows(2).filter(|w| w[1] > w[0]).map(|w| &order[w[0] as usize..w[1] as usize]).collect();
     let labels: Vec<Result<(Label, bool), BooleanError>> =
-        groups.par_iter().map(|g| patch_label(sub, subs, g, other, side)).collect();
+        groups.par_iter().map(|g| patch_label(sub, subs, g, own, other, side)).collect();
     let mut out = vec![Label::Outside; subs.len()];
     let mut soft = Vec::new();
     for (g, l) in groups.iter().zip(labels) {
@@ -791,6 +796,7 @@ fn patch_label(
     sub: &Subdivision,
     subs: &[Sub],
     group: &[u32],
+    own: &Mesh,
     other: &Solid,
     side: usize,
 ) -> Result<(Label, bool), BooleanError> {
@@ -834,9 +840,19 @@ fn patch_label(
     if let Some((_, l)) = in_overlay {
         return Ok((l, true));
     }
-    let exact = group.iter().flat_map(|&i| subs[i as usize].v).find(|&v| !sub.on_both[v as usize]);
-    if let Some(v) = exact {
-        match other.side_of(p[v as usize]) {
+    // Each ray first leaves the patch's surface along its normal (a hint: [`Solid::side_of_leaving`]),
+    // that of the input triangle it lies on: a sliver's own corners, an ulp apart, give its normal
+    // no direction.
+    let normal = |s: &Sub| {
+        let [a, b, c] = own.corners(s.src as usize);
+        (b - a).cross(c - a)
+    };
+    let exact = group.iter().find_map(|&i| {
+        let s = &subs[i as usize];
+        s.v.into_iter().find(|&v| !sub.on_both[v as usize]).map(|v| (v, s))
+    });
+    if let Some((v, s)) = exact {
+        match other.side_of_leaving(p[v as usize], normal(s)) {
             Some(Side::Inside) => return Ok((Label::Inside, true)),
             Some(Side::Outside) => return Ok((Label::Outside, true)),
             _ => {}
@@ -854,7 +870,7 @@ fn patch_label(
     for &(_, i) in &by_area {
         let s = &subs[i as usize];
         let [a, b, c] = s.v.map(|v| p[v as usize]);
-        match other.side_of((a + b + c) / 3.0) {
+        match other.side_of_leaving((a + b + c) / 3.0, normal(s)) {
             Some(Side::Inside) => return Ok((Label::Inside, false)),
             Some(Side::Outside) => return Ok((Label::Outside, false)),
             // Exactly on the other surface, and every corner a point of overlays of one relation: a

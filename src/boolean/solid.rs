@@ -72,8 +72,24 @@ impl<'a> Solid<'a> {
         Solid { mesh, bbox: mesh.bbox(), queries: AtomicUsize::new(0), tree: OnceLock::new() }
     }
 
+    /// The mesh queried.
+    pub fn mesh(&self) -> &'a Mesh {
+        self.mesh
+    }
+
     /// Where `p` is; `None` only if every tried ray met an edge or vertex exactly.
+    #[cfg(test)]
     pub fn side_of(&self, p: DVec3) -> Option<Side> {
+        self.side_of_leaving(p, DVec3::ZERO)
+    }
+
+    /// [`Solid::side_of`], the rays first along the coordinate axes nearest to `normal` (a hint,
+    /// any vector; zero for none): a point on a surface that lies within rounding of this mesh's, as
+    /// a sliver's centroid does, has a ray along that surface skim past every triangle of the mesh
+    /// near it, each decided by `orient3d` at full precision (a rotated tube's cap: 650 triangles a
+    /// ray), where a ray leaving the surface meets a few. The answer is the same either way: only
+    /// the cost of the rays changes.
+    pub fn side_of_leaving(&self, p: DVec3, normal: DVec3) -> Option<Side> {
         if self.mesh.triangles.is_empty() || p.cmplt(self.bbox.min).any() || p.cmpgt(self.bbox.max).any() {
             return Some(Side::Outside);
         }
@@ -84,8 +100,9 @@ impl<'a> Solid<'a> {
         };
         let reach = 2.0 * (self.bbox.size().length() + (p - self.bbox.center()).length()) + 1.0;
         let mut seed = 0x9e37_79b9_7f4a_7c15u64;
+        let axes = axis_order(normal);
         for i in 0..MAX_TRIES {
-            let d = direction(i, &mut seed);
+            let d = direction(axes.get(i).copied().unwrap_or(i), &mut seed);
             let q = p + d * reach;
             let cast = match tree {
                 Some(tree) => self.cast(tree, p, q),
@@ -211,6 +228,22 @@ fn point_in_coplanar_triangle(c: &[DVec3; 3], p: DVec3) -> bool {
     let q = c.map(|x| project(x, axis));
     let x = project(p, axis);
     (0..3).all(|k| crate::geom::orient2d(q[k], q[(k + 1) % 3], x).as_i32() * o >= 0)
+}
+
+/// The six axis directions of [`direction`] (`2k` along +axis `k`, `2k + 1` along −) in the order
+/// [`Solid::side_of_leaving`] tries them: by the size of `normal`'s component along them, largest
+/// first (ties in axis order), the one `normal` points to before its opposite; for a zero `normal`,
+/// +X, −X, +Y, −Y, +Z, −Z.
+fn axis_order(normal: DVec3) -> [usize; 6] {
+    let mut axes = [0, 1, 2];
+    axes.sort_by(|&a, &b| normal[b].abs().total_cmp(&normal[a].abs()));
+    let mut out = [0; 6];
+    for (j, &k) in axes.iter().enumerate() {
+        let first = if normal[k] < 0.0 { 2 * k + 1 } else { 2 * k };
+        out[2 * j] = first;
+        out[2 * j + 1] = first ^ 1;
+    }
+    out
 }
 
 /// The `i`-th ray direction: first the six axis directions, each tilted by small pseudo-random amounts
@@ -348,5 +381,30 @@ mod tests {
         }
         assert!(inside > LINEAR_QUERIES);
         assert!(s.tree.get().is_some(), "many queries build the hierarchy");
+    }
+
+    #[test]
+    fn rays_leaving_along_a_normal_give_the_same_sides() {
+        // The axis order: by the normal's components, largest first, its own sign first; the plain
+        // order for none.
+        assert_eq!(axis_order(DVec3::ZERO), [0, 1, 2, 3, 4, 5]);
+        assert_eq!(axis_order(DVec3::new(0.1, -0.9, 0.3)), [3, 2, 4, 5, 0, 1]);
+        assert_eq!(axis_order(DVec3::new(-1.0, 1.0, 0.0)), [1, 0, 2, 3, 4, 5]);
+        // Points inside, outside and on a sphere, each with random normals and with its own.
+        let m = uv_sphere(DVec3::ZERO, 1.0, 24, 12, SourceTag(1)).expect("sphere");
+        let s = Solid::new(&m);
+        let mut seed = 5u64;
+        for i in 0..200 {
+            let p = match i % 3 {
+                0 => random_direction(&mut seed) * 0.9,
+                1 => random_direction(&mut seed) * 1.2,
+                _ => m.positions[i % m.positions.len()],
+            };
+            let plain = s.side_of(p);
+            assert!(plain.is_some(), "{p}");
+            for n in [random_direction(&mut seed), p, -p] {
+                assert_eq!(s.side_of_leaving(p, n), plain, "{p} {n}");
+            }
+        }
     }
 }
