@@ -210,6 +210,17 @@ fn rotated_tube_twins_settle_with_the_slivers() {
     rotated_tube(0.3, 24, &[Op::Union, Op::Intersection]);
 }
 
+/// The same tubes at 1.7 rad and 1024 segments, and at 3.1 rad and 512: settling the patches of twins
+/// together with the slivers everywhere, rather than only where the slivers alone do not close,
+/// joined clusters that closed without them into ones no labelling closed, and every op failed
+/// ("result edge … has 1 faces", "could not tell whether a patch … is inside").
+#[test]
+fn rotated_tube_twins_keep_their_relation_where_the_slivers_close() {
+    for (angle, segments) in [(1.7, 1024), (3.1, 512)] {
+        rotated_tube(angle, segments, &[Op::Union, Op::Intersection, Op::Difference]);
+    }
+}
+
 /// The tube (a cylinder minus a narrower one on the same caps, the bench's `tube` spec) of `segments`
 /// moved by a translation and a rotation by `angle` about a skew axis: each of `ops` gives a solid
 /// without self-intersections or degenerate faces, whose volume is that of the bodies (the slivers

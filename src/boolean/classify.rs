@@ -43,10 +43,15 @@ pub(crate) fn label_both(sub: &Subdivision, solids: &[Solid; 2], op: Op) -> Resu
     }
     let (a, b) = rayon::join(|| label(sub, 0, solids), || label(sub, 1, solids));
     let mut labels = [a.labels, b.labels];
-    let soft: Vec<(usize, Vec<u32>, Option<BooleanError>)> = [a.soft, b.soft]
+    let soft: Vec<SoftPatch> = [a.soft, b.soft]
         .into_iter()
         .enumerate()
         .flat_map(|(s, u)| u.into_iter().map(move |(g, e)| (s, g, e)))
+        .collect();
+    let twins_soft: Vec<SoftPatch> = [a.twins_soft, b.twins_soft]
+        .into_iter()
+        .enumerate()
+        .flat_map(|(s, u)| u.into_iter().map(move |g| (s, g, None)))
         .collect();
     let (tables, across) = ([&a.edges, &b.edges], [&a.across[..], &b.across[..]]);
     // Which soft patches are open is found beside the reconciling of twin regions, on the labels from
@@ -62,7 +67,7 @@ pub(crate) fn label_both(sub: &Subdivision, solids: &[Solid; 2], op: Op) -> Resu
     }
     let open = (labels == before).then_some(open);
     drop(before);
-    settle_soft(sub, tables, across, &mut labels, soft, open, op)?;
+    settle_soft(sub, tables, across, &mut labels, [soft, twins_soft], open, op)?;
     Ok(labels)
 }
 
@@ -79,6 +84,9 @@ struct SideLabels {
     labels: Vec<Label>,
     /// Patches that may be twin regions (see [`twin_region_candidate`]), as sub-triangle lists.
     twins: Vec<Vec<u32>>,
+    /// Patches of twins alone, labelled by their relation ([`patch_label`]): soft, but settled only
+    /// where the other soft patches alone do not close ([`settle_soft`]).
+    twins_soft: Vec<Vec<u32>>,
     /// Patches labelled by a test point inside a sub-triangle, not by an exact test, and those no test
     /// point decided (label a placeholder, with the error to report should their neighbours not
     /// decide them either).
@@ -104,10 +112,14 @@ fn label(sub: &Subdivision, side: usize, solids: &[Solid; 2]) -> SideLabels {
     let labels: Vec<Result<(Label, bool), BooleanError>> =
         groups.par_iter().map(|g| patch_label(sub, subs, g, own, other, side)).collect();
     let mut out = vec![Label::Outside; subs.len()];
-    let mut soft = Vec::new();
+    let (mut soft, mut twins_soft) = (Vec::new(), Vec::new());
     for (g, l) in groups.iter().zip(labels) {
         let l = match l {
             Ok((l, true)) => l,
+            Ok((l, false)) if all_twins(subs, g) => {
+                twins_soft.push(g.to_vec());
+                l
+            }
             Ok((l, false)) => {
                 soft.push((g.to_vec(), None));
                 l
@@ -123,8 +135,12 @@ fn label(sub: &Subdivision, side: usize, solids: &[Solid; 2]) -> SideLabels {
         }
     }
     let twins = groups.iter().filter(|g| twin_region_candidate(sub, subs, g)).map(|g| g.to_vec()).collect();
-    SideLabels { labels: out, twins, soft, edges, across }
+    SideLabels { labels: out, twins, soft, twins_soft, edges, across }
 }
+
+/// A soft patch ([`settle_soft`]): its side, its sub-triangles, and the error to report should
+/// nothing settle it (a patch no test decided).
+type SoftPatch = (usize, Vec<u32>, Option<BooleanError>);
 
 /// At most this many soft patches are settled together (4^n label choices, searched depth-first
 /// within [`SETTLE_STEPS`]).
@@ -143,7 +159,8 @@ const SETTLE_MAX: usize = 12;
 /// coplanar-same, -opposite), and under which `op` keeps no twin and its twin as one face twice
 /// ([`twice`]; the only rule that depends on the operation: opposite twins labelled outside and
 /// inside are one face in a union and in an intersection, but twice in a difference). Exact labels
-/// never change. A patch no test decided keeps its error when
+/// never change. Patches of twins alone are settled with the others only where those alone do not
+/// close (`soft[1]`, after `soft[0]`). A patch no test decided keeps its error when
 /// nothing closes. Each soft group is a whole patch of its side; `across` gives the sides' neighbours
 /// across joining edges ([`patches`]). `open`: the open soft patches ([`open_soft`]) when they are
 /// known already for these labels.
@@ -152,12 +169,27 @@ fn settle_soft(
     tables: [&EdgeTable; 2],
     across: [&[u32]; 2],
     labels: &mut [Vec<Label>; 2],
-    soft: Vec<(usize, Vec<u32>, Option<BooleanError>)>,
+    [soft, twins]: [Vec<SoftPatch>; 2],
     open: Option<Vec<usize>>,
     op: Op,
 ) -> Result<(), BooleanError> {
     let open = open.unwrap_or_else(|| open_soft(sub, tables, across, labels, &soft));
-    settle_open(sub, tables, labels, soft, open, op)
+    if settle_open(sub, tables, labels, &soft, open, op) {
+        return Ok(());
+    }
+    // Then with the patches of twins too, on the labels as far as they are settled: only where
+    // those alone do not close (a rotated tube's cap), so that twins keep their relation wherever
+    // it closes, and their patches do not join clusters that close without them into ones too large.
+    let n = soft.len();
+    if !twins.is_empty() {
+        let all: Vec<_> = soft.into_iter().chain(twins).collect();
+        let open = open_soft(sub, tables, across, labels, &all);
+        if settle_open(sub, tables, labels, &all, open, op) {
+            return Ok(());
+        }
+        return all[..n].iter().find_map(|x| x.2.clone()).map_or(Ok(()), Err);
+    }
+    soft.iter().find_map(|x| x.2.clone()).map_or(Ok(()), Err)
 }
 
 /// What one face adds to an edge's count for each operation (union, intersection, difference), by the
@@ -208,7 +240,7 @@ fn open_soft(
     tables: [&EdgeTable; 2],
     across: [&[u32]; 2],
     labels: &[Vec<Label>; 2],
-    soft: &[(usize, Vec<u32>, Option<BooleanError>)],
+    soft: &[SoftPatch],
 ) -> Vec<usize> {
     let key = |u: u32, w: u32| (u.min(w), u.max(w));
     let nets = nets();
@@ -229,7 +261,7 @@ fn open_soft(
     // in parallel, and only whether one is open counts. An edge joining two sub-triangles of the patch
     // is looked at from the lower one only (whether it is open does not depend on the side it is seen
     // from, and both are in the group).
-    let is_open = |(s, group, _): &(usize, Vec<u32>, Option<BooleanError>)| {
+    let is_open = |(s, group, _): &SoftPatch| {
         let s = *s;
         group.par_iter().with_min_len(1024).any(|&i| {
             let v = sub.subs[s][i as usize].v;
@@ -249,19 +281,19 @@ fn open_soft(
     (0..soft.len()).into_par_iter().filter(|&p| is_open(&soft[p])).collect()
 }
 
-/// [`settle_soft`] once the open soft patches (`open`: indices into `soft`) are known.
+/// [`settle_soft`] once the open soft patches (`open`: indices into `soft`) are known: whether every
+/// cluster of them closed (those that did not keep their labels).
 fn settle_open(
     sub: &Subdivision,
     tables: [&EdgeTable; 2],
     labels: &mut [Vec<Label>; 2],
-    soft: Vec<(usize, Vec<u32>, Option<BooleanError>)>,
+    soft: &[SoftPatch],
     open: Vec<usize>,
     op: Op,
-) -> Result<(), BooleanError> {
+) -> bool {
     if open.is_empty() {
-        return Ok(());
+        return true;
     }
-    let first_error = || soft.iter().find_map(|x| x.2.clone());
     let key = |u: u32, w: u32| (u.min(w), u.max(w));
     let nets = nets();
     let closes = |labels: &[Vec<Label>; 2], e: (u32, u32)| closes(sub, tables, labels, &nets, e);
@@ -298,13 +330,10 @@ fn settle_open(
     for cluster in clusters.chunk_by(|x, y| x.0 == y.0) {
         let members: Vec<usize> = cluster.iter().map(|x| x.1).collect();
         let ok = members.len() <= SETTLE_MAX
-            && settle_cluster(sub, tables, labels, &soft, &patch_edges, &members, &Rules { closes: &closes, op });
+            && settle_cluster(sub, tables, labels, soft, &patch_edges, &members, &Rules { closes: &closes, op });
         all_closed &= ok;
     }
-    if all_closed {
-        return Ok(());
-    }
-    first_error().map_or(Ok(()), Err)
+    all_closed
 }
 
 /// Settles one cluster of open soft patches (indices `members` into `soft`): the labels, fewest changes
@@ -314,7 +343,7 @@ fn settle_cluster(
     sub: &Subdivision,
     tables: [&EdgeTable; 2],
     labels: &mut [Vec<Label>; 2],
-    soft: &[(usize, Vec<u32>, Option<BooleanError>)],
+    soft: &[SoftPatch],
     patch_edges: &[Vec<(u32, u32)>],
     members: &[usize],
     rules: &Rules<impl Fn(&[Vec<Label>; 2], (u32, u32)) -> bool>,
@@ -326,9 +355,8 @@ fn settle_cluster(
         .iter()
         .map(|&p| {
             let (s, group, _) = &soft[p];
-            let twin = sub.subs[*s][group[0] as usize].twin;
-            let all_twins = twin != 0 && group.iter().all(|&i| sub.subs[*s][i as usize].twin == twin);
-            (*s, group.iter().copied().filter(|&i| all_twins || sub.subs[*s][i as usize].twin == 0).collect())
+            let whole = all_twins(&sub.subs[*s], group);
+            (*s, group.iter().copied().filter(|&i| whole || sub.subs[*s][i as usize].twin == 0).collect())
         })
         .collect();
     let choices: Vec<[Label; 4]> = own
@@ -774,6 +802,12 @@ fn counting_sort(patch_of: &[u32]) -> (Vec<u32>, Vec<u32>) {
 /// No sub-triangle (in `patches`' neighbour slots: the edge joins none).
 const NO_SUB: u32 = u32::MAX;
 
+/// Whether every sub-triangle of `group` is a twin of one relation (`Sub::twin`).
+fn all_twins(subs: &[Sub], group: &[u32]) -> bool {
+    let twin = subs[group[0] as usize].twin;
+    twin != 0 && group.iter().all(|&i| subs[i as usize].twin == twin)
+}
+
 /// The relation of a twin sub-triangle (`Sub::twin`): `None` for one that is not a twin.
 fn twin_label(twin: u8) -> Option<Label> {
     match twin {
@@ -807,9 +841,8 @@ fn patch_label(
     // either side of each other's surface, so it is soft ([`settle_soft`]). Twins inside a larger
     // patch take their relation alone (`label`), and the rest of the patch is labelled without them:
     // a twin's corners and centroid lie on the other surface, so it can tell nothing.
-    let twin = subs[group[0] as usize].twin;
-    if twin != 0 && group.iter().all(|&i| subs[i as usize].twin == twin) {
-        return Ok((twin_label(twin).unwrap_or(Label::Outside), false));
+    if all_twins(subs, group) {
+        return Ok((twin_label(subs[group[0] as usize].twin).unwrap_or(Label::Outside), false));
     }
     let untwinned: Vec<u32>;
     let group = if group.iter().any(|&i| subs[i as usize].twin != 0) {
@@ -1048,8 +1081,8 @@ mod tests {
         let rest: Vec<u32> = (1..n as u32).filter(|&i| i != next).collect();
         assert!(rest.iter().all(|&i| patch_of[i as usize] == rest[0]) && patch_of[next as usize] == next);
         let error = || BooleanError::Internal("no test point decided".into());
-        let settle = |labels: &mut [Vec<Label>; 2], soft: Vec<(usize, Vec<u32>, Option<BooleanError>)>| {
-            settle_soft(&sub, [&tables[0], &tables[1]], [&across[..], &[]], labels, soft, None, Op::Union)
+        let settle = |labels: &mut [Vec<Label>; 2], soft: Vec<SoftPatch>| {
+            settle_soft(&sub, [&tables[0], &tables[1]], [&across[..], &[]], labels, [soft, Vec::new()], None, Op::Union)
         };
 
         // Triangle 0 soft and misled (inside): the union would lose it. It takes the label that
