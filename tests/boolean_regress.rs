@@ -57,6 +57,20 @@ fn check_op(seed: u64, index: usize, op: Op) -> Mesh {
     m
 }
 
+/// Seed 30, case 597: a 3-segment tube and its half-step copy, whose outer wall passes, up to
+/// rounding, through the corners of the other's bore. A sliver of that wall no test point could
+/// place (every centroid on the other surface) closed under its placeholder label, but a cluster
+/// of other soft patches beside it, open for some operation, did not settle, and every op reported
+/// the sliver's error. Now only an error of a patch in a cluster that stays open stands. The union
+/// is right; the intersection and the difference still fail (that cluster does not close).
+#[test]
+fn half_step_tube_union_with_an_unplaced_sliver_seed_30_case_597() {
+    let case = cases::case_spec(30, 597).build(None).unwrap_or_else(|e| panic!("{e}"));
+    let u = check_op(30, 597, Op::Union).volume();
+    let (va, vb) = (case.a.volume(), case.b.volume());
+    assert!(u > va.max(vb) && u < va + vb, "{u} vs {va} {vb}");
+}
+
 /// Seed 0xC0FFEE, case 147: a ring of A's vertices lies, up to the rounding of r·cos θ, on B's cone, so
 /// A's ring edges run within an ulp of B's planes. Sub-triangles of both sides with the same corners
 /// (twins) sat inside larger patches that a test point labelled, and slivers between the surfaces were

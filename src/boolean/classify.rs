@@ -174,22 +174,18 @@ fn settle_soft(
     op: Op,
 ) -> Result<(), BooleanError> {
     let open = open.unwrap_or_else(|| open_soft(sub, tables, across, labels, &soft));
-    if settle_open(sub, tables, labels, &soft, open, op) {
+    let Some(mut left) = settle_open(sub, tables, labels, &soft, open, op) else {
         return Ok(());
-    }
+    };
     // Then with the patches of twins too, on the labels as far as they are settled: only where
     // those alone do not close (a rotated tube's cap), so that twins keep their relation wherever
     // it closes, and their patches do not join clusters that close without them into ones too large.
-    let n = soft.len();
     if !twins.is_empty() {
         let all: Vec<_> = soft.into_iter().chain(twins).collect();
         let open = open_soft(sub, tables, across, labels, &all);
-        if settle_open(sub, tables, labels, &all, open, op) {
-            return Ok(());
-        }
-        return all[..n].iter().find_map(|x| x.2.clone()).map_or(Ok(()), Err);
+        left = settle_open(sub, tables, labels, &all, open, op).unwrap_or(None);
     }
-    soft.iter().find_map(|x| x.2.clone()).map_or(Ok(()), Err)
+    left.map_or(Ok(()), Err)
 }
 
 /// What one face adds to an edge's count for each operation (union, intersection, difference), by the
@@ -281,8 +277,12 @@ fn open_soft(
     (0..soft.len()).into_par_iter().filter(|&p| is_open(&soft[p])).collect()
 }
 
-/// [`settle_soft`] once the open soft patches (`open`: indices into `soft`) are known: whether every
-/// cluster of them closed (those that did not keep their labels).
+/// [`settle_soft`] once the open soft patches (`open`: indices into `soft`) are known: `None` when
+/// every cluster of them closed, else the first error of a patch no test decided in a cluster that
+/// did not (those keep their labels). A patch elsewhere closes under its placeholder label, which
+/// is then as good as any; a cluster left open without such a patch is left to the result's checks,
+/// which refuse an open or crossing result (seed 30 case 597: a sliver no test decided, closed, beside
+/// a cluster open for one operation only).
 fn settle_open(
     sub: &Subdivision,
     tables: [&EdgeTable; 2],
@@ -290,9 +290,9 @@ fn settle_open(
     soft: &[SoftPatch],
     open: Vec<usize>,
     op: Op,
-) -> bool {
+) -> Option<Option<BooleanError>> {
     if open.is_empty() {
-        return true;
+        return None;
     }
     let key = |u: u32, w: u32| (u.min(w), u.max(w));
     let nets = nets();
@@ -326,14 +326,17 @@ fn settle_open(
     }
     let mut clusters: Vec<(u32, usize)> = (0..open.len()).map(|j| (find(&mut parent, j as u32), open[j])).collect();
     clusters.sort_unstable();
-    let mut all_closed = true;
+    let mut left: Option<Option<BooleanError>> = None;
     for cluster in clusters.chunk_by(|x, y| x.0 == y.0) {
         let members: Vec<usize> = cluster.iter().map(|x| x.1).collect();
         let ok = members.len() <= SETTLE_MAX
             && settle_cluster(sub, tables, labels, soft, &patch_edges, &members, &Rules { closes: &closes, op });
-        all_closed &= ok;
+        if !ok {
+            let error = members.iter().find_map(|&p| soft[p].2.clone());
+            left = Some(left.flatten().or(error));
+        }
     }
-    all_closed
+    left
 }
 
 /// Settles one cluster of open soft patches (indices `members` into `soft`): the labels, fewest changes
