@@ -62,9 +62,6 @@ pub(crate) fn label_both(sub: &Subdivision, solids: &[Solid; 2], op: Op) -> Resu
         || reconcile_twin_regions(sub, [&a.twins, &b.twins], &mut labels),
         || open_soft(sub, tables, across, &before, &soft),
     );
-    if std::env::var_os("LATHE_STAGES").is_some() {
-        eprintln!("open {}", open.len());
-    }
     let open = (labels == before).then_some(open);
     drop(before);
     settle_soft(sub, tables, across, &mut labels, [soft, twins_soft], open, op)?;
@@ -399,7 +396,7 @@ fn settle_cluster(
             }
             if let Some(t) = twin_of(sub, tables, *s, i) {
                 let at = member_of(1 - s, t).map_or(j, |k| k.min(j));
-                // Each pair once: from its side A twin, or from B's when A's is not in the cluster.
+                // Each pair once: from A's twin, or from B's when A's is not in the cluster.
                 if *s == 0 || member_of(0, t).is_none() {
                     let (a, b) = if *s == 0 { (i, t) } else { (t, i) };
                     due[at].push(Due::Single { a, b, same: x.twin == 1 });
