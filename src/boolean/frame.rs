@@ -39,13 +39,15 @@ pub(crate) struct Frame {
     d: DVec3,
 }
 
-/// Fan centres of `m`: up to two positions of highest valence (ties by their first vertex id), each
-/// with at least [`FAN_MIN`] triangles and [`FAN_RATIO`] times the mean valence (cap centres, apices,
-/// poles). Valences are counted by position: a result's vertex split where the solid touches itself
-/// there has copies at one position, each with a share of the fan (a rotated tube's difference splits
-/// each cap centre into hundreds, where ulp-thin slivers of the two caps meet), and the culling's
-/// arcs about a hub take every triangle with a corner at its position ([`super::hub::arc_of`]).
-pub(super) fn fan_centres(m: &Mesh) -> Vec<DVec3> {
+/// Fan centres of `m`: up to two vertices of highest valence (ties by id), each with at least
+/// [`FAN_MIN`] triangles and [`FAN_RATIO`] times the mean valence (cap centres, apices, poles).
+/// With `by_position`, valences are counted per position instead (−0 as +0; ties by the first id
+/// there): a result's vertex split where the solid touches itself has copies at one position, each
+/// with a share of the fan (a rotated tube's difference splits each cap centre into hundreds, where
+/// ulp-thin slivers of the two caps meet), and the culling's arcs about a hub take every triangle
+/// with a corner at its position ([`super::hub::arc_of`]). That costs a hash of every vertex (1.5 ms
+/// on a 131k-triangle sphere), so only the result check asks for it ([`super::hub::own`]).
+pub(super) fn fan_centres(m: &Mesh, by_position: bool) -> Vec<DVec3> {
     let mut valence = vec![0usize; m.positions.len()];
     for t in &m.triangles {
         for &v in t {
@@ -54,22 +56,26 @@ pub(super) fn fan_centres(m: &Mesh) -> Vec<DVec3> {
     }
     let mean = (3 * m.triangles.len()).div_ceil(m.positions.len().max(1));
     let min = FAN_MIN.max(FAN_RATIO * mean);
-    // Per position (−0 as +0, as `==` has it), the valences' sum and its first vertex.
-    let key = |p: DVec3| {
-        let bits = |x: f64| if x == 0.0 { 0 } else { x.to_bits() };
-        (bits(p.x), bits(p.y), bits(p.z))
-    };
-    let mut group_of: FxMap<(u64, u64, u64), u32> = FxMap::default();
-    group_of.reserve(m.positions.len());
+    // Per vertex, or per position: the valences' sum and the first vertex.
     let mut groups: Vec<(usize, usize)> = Vec::new();
-    for (v, &n) in valence.iter().enumerate().filter(|x| *x.1 > 0) {
-        let next = groups.len() as u32;
-        let g = *group_of.entry(key(m.positions[v])).or_insert(next);
-        if g == next {
-            groups.push((n, v));
-        } else {
-            groups[g as usize].0 += n;
+    if by_position {
+        let key = |p: DVec3| {
+            let bits = |x: f64| if x == 0.0 { 0 } else { x.to_bits() };
+            (bits(p.x), bits(p.y), bits(p.z))
+        };
+        let mut group_of: FxMap<(u64, u64, u64), u32> = FxMap::default();
+        group_of.reserve(m.positions.len());
+        for (v, &n) in valence.iter().enumerate().filter(|x| *x.1 > 0) {
+            let next = groups.len() as u32;
+            let g = *group_of.entry(key(m.positions[v])).or_insert(next);
+            if g == next {
+                groups.push((n, v));
+            } else {
+                groups[g as usize].0 += n;
+            }
         }
+    } else {
+        groups.extend(valence.iter().enumerate().map(|(v, &n)| (n, v)));
     }
     let mut top: Vec<(usize, usize)> = Vec::new();
     for &(n, v) in &groups {
@@ -88,7 +94,7 @@ pub(super) fn fan_centres(m: &Mesh) -> Vec<DVec3> {
 /// one, the fan centres both operands have (the hubs of the culling, [`super::hub::shared`]): one
 /// count of each mesh's valences serves both.
 pub(crate) fn common_axis_and_hubs(a: &Mesh, b: &Mesh) -> (Option<Frame>, Vec<DVec3>) {
-    let (fa, fb) = (fan_centres(a), fan_centres(b));
+    let (fa, fb) = (fan_centres(a, false), fan_centres(b, false));
     let axis = axis_through(&fa, &fb);
     let hubs = if axis.is_some() { hub::shared(&fa, &fb) } else { Vec::new() };
     (axis, hubs)
@@ -1386,7 +1392,8 @@ mod tests {
         // triangle (as a result's vertex where the solid touches itself is split): each copy has
         // one triangle, the position all of them.
         let a = revolved(&[(0.0, 0.0), (1.0, 0.0), (1.0, 2.0), (0.0, 2.0)], 64);
-        let centres = fan_centres(&a);
+        let centres = fan_centres(&a, false);
+        assert_eq!(fan_centres(&a, true), centres);
         assert_eq!(centres.len(), 2);
         let mut split = a.clone();
         for t in 0..split.triangles.len() {
@@ -1399,7 +1406,8 @@ mod tests {
             }
         }
         assert_eq!(split.positions.len(), a.positions.len() + 2 * 64);
-        let mut found = fan_centres(&split);
+        assert!(fan_centres(&split, false).is_empty());
+        let mut found = fan_centres(&split, true);
         found.sort_by(|x, y| x.y.total_cmp(&y.y));
         let mut want = centres.clone();
         want.sort_by(|x, y| x.y.total_cmp(&y.y));

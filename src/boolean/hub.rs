@@ -53,9 +53,10 @@ pub(crate) fn shared(fa: &[DVec3], fb: &[DVec3]) -> Vec<DVec3> {
     fa.iter().copied().filter(|c| fb.contains(c)).collect()
 }
 
-/// The fan centres of `m`: the hubs of its culling with itself.
+/// The fan centres of `m`, counted by position (a result's split vertices are one centre): the hubs
+/// of its culling with itself.
 pub(crate) fn own(m: &Mesh) -> Vec<DVec3> {
-    frame::fan_centres(m)
+    frame::fan_centres(m, true)
 }
 
 /// The arc about its hub of the triangle with corners `t`, when a corner is one of `hubs` (equal
