@@ -983,20 +983,14 @@ mod tests {
         // the edges. The depth-first search must find what the plain enumeration of assignments in
         // (changes, number) order finds first, or nothing when that finds nothing.
         const ALL: [Label; 4] = [Inside, Outside, CoplanarSame, CoplanarOpposite];
-        let mut seed = 0x9E37_79B9_7F4A_7C15u64;
-        let mut next = move || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            seed
-        };
+        let mut rng = crate::cases::SplitMix64::new(0x9E37_79B9_7F4A_7C15);
         let (mut found, mut none) = (0, 0);
         for _ in 0..400 {
-            let n = 1 + (next() % 7) as usize;
-            let constraints: Vec<(usize, usize, u64)> = (0..next() % 10)
+            let n = 1 + rng.index(7);
+            let constraints: Vec<(usize, usize, u64)> = (0..rng.index(10))
                 .map(|_| {
-                    let (j, k) = ((next() % n as u64) as usize, (next() % n as u64) as usize);
-                    (j.min(k), j.max(k), next() | next())
+                    let (j, k) = (rng.index(n), rng.index(n));
+                    (j.min(k), j.max(k), rng.next_u64() | rng.next_u64())
                 })
                 .collect();
             let index = |l: Label| ALL.iter().position(|&x| x == l).unwrap_or(0);

@@ -13,7 +13,7 @@ use glam::DVec3;
 use rayon::prelude::*;
 
 use super::hub::{self, HubArc};
-use super::retriangulate::FxMap;
+use super::retriangulate::{coord_key, FxMap};
 use crate::mesh::Mesh;
 
 /// A vertex with at least this many triangles, and [`FAN_RATIO`] times the mean, is a fan centre.
@@ -59,15 +59,11 @@ pub(super) fn fan_centres(m: &Mesh, by_position: bool) -> Vec<DVec3> {
     // Per vertex, or per position: the valences' sum and the first vertex.
     let mut groups: Vec<(usize, usize)> = Vec::new();
     if by_position {
-        let key = |p: DVec3| {
-            let bits = |x: f64| if x == 0.0 { 0 } else { x.to_bits() };
-            (bits(p.x), bits(p.y), bits(p.z))
-        };
         let mut group_of: FxMap<(u64, u64, u64), u32> = FxMap::default();
         group_of.reserve(m.positions.len());
         for (v, &n) in valence.iter().enumerate().filter(|x| *x.1 > 0) {
             let next = groups.len() as u32;
-            let g = *group_of.entry(key(m.positions[v])).or_insert(next);
+            let g = *group_of.entry(coord_key(m.positions[v])).or_insert(next);
             if g == next {
                 groups.push((n, v));
             } else {

@@ -103,6 +103,12 @@ impl Hasher for FxHasher {
 /// A `HashMap` with [`FxHasher`].
 pub(crate) type FxMap<K, V> = HashMap<K, V, BuildHasherDefault<FxHasher>>;
 
+/// The key of `p`'s exact coordinates, −0 as +0 (one point, as `==` has it).
+pub(crate) fn coord_key(p: DVec3) -> (u64, u64, u64) {
+    let bits = |x: f64| if x == 0.0 { 0 } else { x.to_bits() };
+    (bits(p.x), bits(p.y), bits(p.z))
+}
+
 /// Output vertices keyed by exact coordinates (−0 and +0 are one point).
 struct Points {
     positions: Vec<DVec3>,
@@ -120,15 +126,9 @@ impl Points {
         self.positions.len() as u32 - 1
     }
 
-    /// The key of `p`'s exact coordinates (−0 as +0).
-    fn key(p: DVec3) -> (u64, u64, u64) {
-        let bits = |x: f64| if x == 0.0 { 0 } else { x.to_bits() };
-        (bits(p.x), bits(p.y), bits(p.z))
-    }
-
     fn id(&mut self, p: DVec3) -> u32 {
         let next = self.positions.len() as u32;
-        let id = *self.by_coord.entry(Points::key(p)).or_insert(next);
+        let id = *self.by_coord.entry(coord_key(p)).or_insert(next);
         if id == next {
             self.positions.push(p);
             self.on_both.push(false);
@@ -144,7 +144,7 @@ impl Points {
     /// the 2048-segment coaxial revolve (24k named points).
     fn ids_of(&mut self, ps: &[DVec3]) -> Vec<u32> {
         let by_coord = std::mem::take(&mut self.by_coord);
-        let keys: Vec<(u64, u64, u64)> = ps.par_iter().map(|&p| Points::key(p)).collect();
+        let keys: Vec<(u64, u64, u64)> = ps.par_iter().map(|&p| coord_key(p)).collect();
         let held: Vec<Option<u32>> = keys.par_iter().map(|k| by_coord.get(k).copied()).collect();
         drop(by_coord);
         // Per point, the first of `ps` with its key (itself when none comes before it).
