@@ -155,10 +155,9 @@ const SETTLE_MAX: usize = 12;
 /// operations, changing as few of them as possible (first in the order inside, outside,
 /// coplanar-same, -opposite), and under which `op` keeps no twin and its twin as one face twice
 /// ([`twice`]; the only rule that depends on the operation: opposite twins labelled outside and
-/// inside are one face in a union and in an intersection, but twice in a difference). Labels of
-/// exact tests never change. Patches of twins alone are settled with the others only where those alone do not
-/// close (`soft[1]`, after `soft[0]`), and patches labelled by an overlay only where those still
-/// do not ([`overlay_patches_on_open_edges`]). A patch no test decided keeps its error when
+/// inside are one face in a union and in an intersection, but twice in a difference). Exact labels
+/// never change. Patches of twins alone are settled with the others only where those alone do not
+/// close (`soft[1]`, after `soft[0]`). A patch no test decided keeps its error when
 /// nothing closes. Each soft group is a whole patch of its side; `across` gives the sides' neighbours
 /// across joining edges ([`patches`]). `open`: the open soft patches ([`open_soft`]) when they are
 /// known already for these labels.
@@ -178,87 +177,12 @@ fn settle_soft(
     // Then with the patches of twins too, on the labels as far as they are settled: only where
     // those alone do not close (a rotated tube's cap), so that twins keep their relation wherever
     // it closes, and their patches do not join clusters that close without them into ones too large.
-    let mut all = soft;
     if !twins.is_empty() {
-        all.extend(twins);
-        let open = open_soft(sub, tables, across, labels, &all);
-        match settle_open(sub, tables, labels, &all, open, op) {
-            None => return Ok(()),
-            Some(e) => left = e,
-        }
-    }
-    // Last, with the patches labelled by an overlay on the edges still open (seed 30 case 597).
-    let open = open_soft(sub, tables, across, labels, &all);
-    let overlays = overlay_patches_on_open_edges(sub, tables, across, labels, &all, &open);
-    if !overlays.is_empty() {
-        all.extend(overlays);
+        let all: Vec<_> = soft.into_iter().chain(twins).collect();
         let open = open_soft(sub, tables, across, labels, &all);
         left = settle_open(sub, tables, labels, &all, open, op).unwrap_or(None);
     }
     left.map_or(Ok(()), Err)
-}
-
-/// The patches, not soft already, with a sub-triangle on an edge of an open soft patch (`open`: indices
-/// into `soft`) that does not close, and labelled coplanar by an overlay: the last ones [`settle_soft`]
-/// may change. An overlay's label is exact for its exact region, but a sub-triangle is judged in it by
-/// its corners being points of the overlay, and a rounded corner can put a sliver of it outside (seed
-/// 30 case 597: a 3-segment tube and its half-step copy, whose outer walls pass, up to rounding,
-/// through the corners of the other's bore; a needle of the cap, its base an ulp long where a wall
-/// meets the cap, lies across the other's rim). A patch labelled by an exact test of an input vertex
-/// is not: its label is that vertex's.
-fn overlay_patches_on_open_edges(
-    sub: &Subdivision,
-    tables: [&EdgeTable; 2],
-    across: [&[u32]; 2],
-    labels: &[Vec<Label>; 2],
-    soft: &[SoftPatch],
-    open: &[usize],
-) -> Vec<SoftPatch> {
-    if open.is_empty() {
-        return Vec::new();
-    }
-    let nets = nets();
-    let key = |u: u32, w: u32| (u.min(w), u.max(w));
-    let mut taken: [Vec<bool>; 2] = sub.subs.each_ref().map(|s| vec![false; s.len()]);
-    for (s, group, _) in soft {
-        for &i in group {
-            taken[*s][i as usize] = true;
-        }
-    }
-    let patch_of = [patches(across[0]), patches(across[1])];
-    // Patch ids (each its least sub-triangle) per side, in the order first met.
-    let mut found: [Vec<u32>; 2] = [Vec::new(), Vec::new()];
-    for &p in open {
-        let (s, group, _) = &soft[p];
-        for &i in group {
-            let v = sub.subs[*s][i as usize].v;
-            for k in 0..3 {
-                let e = key(v[k], v[(k + 1) % 3]);
-                if closes(sub, tables, labels, &nets, e) {
-                    continue;
-                }
-                for (t, table) in tables.iter().enumerate() {
-                    for x in table.faces(e.0, e.1) {
-                        let j = (x >> HALF_FLAGS) as usize;
-                        let overlay = matches!(labels[t][j], Label::CoplanarSame | Label::CoplanarOpposite)
-                            && sub.subs[t][j].twin == 0;
-                        let id = patch_of[t][j];
-                        if overlay && !taken[t][j] && !found[t].contains(&id) {
-                            found[t].push(id);
-                        }
-                    }
-                }
-            }
-        }
-    }
-    let mut out = Vec::new();
-    for (t, ids) in found.iter().enumerate() {
-        for &id in ids {
-            let group: Vec<u32> = (0..patch_of[t].len() as u32).filter(|&j| patch_of[t][j as usize] == id).collect();
-            out.push((t, group, None));
-        }
-    }
-    out
 }
 
 /// What one face adds to an edge's count for each operation (union, intersection, difference), by the
