@@ -235,6 +235,20 @@ fn rotated_tube_twins_keep_their_relation_where_the_slivers_close() {
     }
 }
 
+/// The same tubes' differences at 0.7, 1.9 and 2.7 rad (1024 segments) and 1.3 and 4.3 rad (512):
+/// around an edge from the bore's cap centre to its rim, the sliver's two sides (a piece of the outer
+/// cap, a triangle of the bore's cap) ran the edge with third vertices an ulp apart the wrong way
+/// round, and no move of an ulp or two ordered them without upsetting another edge ("faces around
+/// result edge … do not alternate"); at 1.9 and 4.3 rad also a needle, its third vertex an ulp from
+/// an end of a rim edge. The crossing is now merged into the point beside it: the two sides become
+/// one triangle both ways round, which bounds nothing, and the needle loses its area.
+#[test]
+fn rotated_tube_slivers_thinner_than_the_rounding_are_merged() {
+    for (angle, segments) in [(0.7, 1024), (1.3, 512), (1.9, 1024), (2.7, 1024), (4.3, 512)] {
+        rotated_tube(angle, segments, &[Op::Difference]);
+    }
+}
+
 /// The tube (a cylinder minus a narrower one on the same caps, the bench's `tube` spec) of `segments`
 /// moved by a translation and a rotation by `angle` about a skew axis: each of `ops` gives a solid
 /// without self-intersections or degenerate faces, whose volume is that of the bodies (the slivers

@@ -117,7 +117,26 @@ pub(crate) fn assemble(
         repair(&mut mesh, &faces, &fresh)?;
         return Ok(mesh);
     }
-    (mesh.positions, mesh.triangles) = split_reordered(&sub.positions, &faces, |v| exact.is_rounded_crossing(v))?;
+    let movable_point = |v: u32| exact.is_rounded_crossing(v);
+    // Where faces still do not alternate, the two sides of a sliver thinner than the rounding, which
+    // no move orders, are merged into one triangle both ways round, which bounds nothing
+    // ([`super::untangle::merge_near_twins`]); a merge can leave another such pair on a neighbouring
+    // edge, so a few rounds.
+    let mut round = 0;
+    (mesh.positions, mesh.triangles) = loop {
+        let e = match split_reordered(&sub.positions, &faces, movable_point) {
+            Ok(split) => break split,
+            Err(e) => e,
+        };
+        round += 1;
+        let merged =
+            (round <= MERGE_ROUNDS).then(|| super::untangle::merge_near_twins(&sub.positions, &faces, movable_point));
+        let m = merged.flatten().ok_or(e)?;
+        for (f, r) in fresh.iter_mut().zip(&m.renamed) {
+            *f |= *r;
+        }
+        (faces, mesh.tags, fresh) = without_faces(&m.gone, m.faces, std::mem::take(&mut mesh.tags), fresh);
+    };
     check_result(&mesh)?;
     repair(&mut mesh, &faces, &fresh)?;
     Ok(mesh)
@@ -146,6 +165,9 @@ fn split_reordered(
 /// Rounds of [`split_reordered`]: each moves points for every edge whose faces do not alternate, and
 /// one move can upset an edge passed before it.
 const REORDER_ROUNDS: usize = 4;
+
+/// Rounds of [`super::untangle::merge_near_twins`] in [`assemble`].
+const MERGE_ROUNDS: usize = 4;
 
 /// `faces` in compact form: vertices numbered by first use, unused ones dropped.
 fn compact(pos: &[DVec3], faces: &[[u32; 3]]) -> (Vec<DVec3>, Vec<[u32; 3]>) {

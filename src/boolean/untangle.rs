@@ -202,6 +202,112 @@ pub(crate) fn reorder_edges(pos: &[DVec3], faces: &[[u32; 3]], movable: impl Fn(
     any.then_some(moved)
 }
 
+/// Where the faces around an edge with more than two faces do not alternate and no move of
+/// [`reorder_edges`] mends it: two of them run the edge opposite ways with third vertices at most
+/// [`REACH`] ulps apart on every axis (of the larger coordinate), one a rounded crossing
+/// (`movable`). They are the two sides of a sliver thinner than the rounding (a rotated tube minus
+/// its bore: the bore's cap an ulp off the outer cap, and a crossing of the outer cap with the bore's
+/// rim rounded beside the rim's vertex), and no float point between them orders them. The crossing
+/// is then that vertex: renamed to it in every face (the lower id of two crossings), the two faces
+/// are one triangle both ways round and bound nothing. Likewise a needle, whose third vertex (a
+/// crossing) lies within reach of an end of the edge, is merged into that end. `None` when nothing
+/// was found to merge.
+pub(crate) fn merge_near_twins(pos: &[DVec3], faces: &[[u32; 3]], movable: impl Fn(u32) -> bool) -> Option<Merged> {
+    use super::assemble::{around_edge, half_edges};
+    let half = half_edges(faces);
+    let near = |v: u32, w: u32| {
+        let (p, q) = (pos[v as usize], pos[w as usize]);
+        let step = ulp(p.abs().max_element().max(q.abs().max_element()));
+        (p - q).abs().max_element() <= step * f64::from(REACH)
+    };
+    let mut into: std::collections::BTreeMap<u32, u32> = std::collections::BTreeMap::new();
+    for g in half.chunk_by(|x, y| x.0 == y.0 && x.1 == y.1).filter(|g| g.len() > 2 && g.len() % 2 == 0) {
+        if around_edge(pos, faces, g).is_ok() {
+            continue;
+        }
+        let third = |f: u32| faces[f as usize].into_iter().find(|&v| v != g[0].0 && v != g[0].1).unwrap_or(g[0].0);
+        // A needle: a face whose third vertex, a crossing, lies within reach of an end of the edge.
+        for x in g {
+            let v = third(x.2);
+            if let Some(&end) = [g[0].0, g[0].1].iter().find(|&&e| movable(v) && near(v, e)) {
+                into.entry(v).or_insert(end);
+            }
+        }
+        for (i, x) in g.iter().enumerate() {
+            for y in &g[i + 1..] {
+                let (v, w) = (third(x.2), third(y.2));
+                if x.4 == y.4 || v == w || !near(v, w) {
+                    continue;
+                }
+                // The crossing goes into the other point; of two crossings, the higher id into the lower.
+                let (from, to) = match (movable(v), movable(w)) {
+                    (true, true) => (v.max(w), v.min(w)),
+                    (true, false) => (v, w),
+                    (false, true) => (w, v),
+                    (false, false) => continue,
+                };
+                into.entry(from).or_insert(to);
+            }
+        }
+    }
+    if into.is_empty() {
+        return None;
+    }
+    // Chains (a into b into c) end at their last point.
+    let resolve = |mut v: u32| {
+        for _ in 0..into.len() {
+            match into.get(&v) {
+                Some(&w) => v = w,
+                None => break,
+            }
+        }
+        v
+    };
+    let mut renamed = vec![false; faces.len()];
+    let out: Vec<[u32; 3]> = faces
+        .iter()
+        .zip(&mut renamed)
+        .map(|(t, r)| {
+            let u = t.map(resolve);
+            *r = u != *t;
+            u
+        })
+        .collect();
+    let mut gone: Vec<bool> = out.iter().map(|t| t[0] == t[1] || t[1] == t[2] || t[2] == t[0]).collect();
+    // A triangle both ways round: the two sides of the sliver (and any other such pair the merge made).
+    let mut keyed: Vec<([u32; 3], bool, usize)> = out
+        .iter()
+        .enumerate()
+        .filter(|(f, _)| !gone[*f])
+        .map(|(f, t)| {
+            let k = (0..3).min_by_key(|&k| t[k]).unwrap_or(0);
+            let (a, b, c) = (t[k], t[(k + 1) % 3], t[(k + 2) % 3]);
+            ([a, b.min(c), b.max(c)], b < c, f)
+        })
+        .collect();
+    keyed.sort_unstable();
+    for g in keyed.chunk_by(|x, y| x.0 == y.0) {
+        let fw = g.iter().filter(|x| x.1).map(|x| x.2);
+        let bw = g.iter().filter(|x| !x.1).map(|x| x.2);
+        for (a, b) in fw.zip(bw) {
+            gone[a] = true;
+            gone[b] = true;
+        }
+    }
+    Some(Merged { faces: out, gone, renamed })
+}
+
+/// The faces after [`merge_near_twins`], aligned with those before.
+#[derive(Debug, PartialEq)]
+pub(crate) struct Merged {
+    /// Each face with its corners renamed.
+    pub faces: Vec<[u32; 3]>,
+    /// The face is gone: both ways round with another, or it lost a corner to the merge.
+    pub gone: Vec<bool>,
+    /// A corner of the face was renamed.
+    pub renamed: Vec<bool>,
+}
+
 /// The points `reach` ulps (of `p`'s largest coordinate) from `p` along some axis and at most that
 /// along the others, in the order of `offsets` ([`offsets`]).
 fn moves(offsets: &[glam::IVec3], p: DVec3, reach: i32) -> impl Iterator<Item = DVec3> + '_ {
@@ -354,6 +460,42 @@ mod tests {
         // Only vertex 5, to below 0° (no closer move lays it on face 0's plane, a tie refused).
         assert_eq!(&moved[..5], &pos[..5]);
         assert!(moved[5].y < 0.0 && (moved[5] - pos[5]).abs().max_element() <= 2.0 * e, "{:?}", moved[5]);
+    }
+
+    #[test]
+    fn the_two_sides_of_a_sliver_out_of_order_are_merged_into_one_triangle_both_ways_round() {
+        // As above, but the sliver's other side (face 3) has its third vertex an ulp from face 0's:
+        // forward at 0°, backward an ulp above it, backward at 90°, forward at 180°.
+        let e = f64::EPSILON;
+        let pos = vec![DVec3::ZERO, DVec3::Z, DVec3::X, DVec3::Y, DVec3::NEG_X, DVec3::new(1.0, e, 0.0)];
+        let faces = [[0, 1, 2], [1, 0, 3], [0, 1, 4], [1, 0, 5]];
+        let edge: Vec<_> =
+            super::super::assemble::half_edges(&faces).into_iter().filter(|h| (h.0, h.1) == (0, 1)).collect();
+        assert!(super::super::assemble::around_edge(&pos, &faces, &edge).is_err());
+        // Only a rounded crossing is merged.
+        assert_eq!(merge_near_twins(&pos, &faces, |_| false), None);
+        let m = merge_near_twins(&pos, &faces, |v| v == 5).expect("a merge");
+        assert_eq!(m.faces, vec![[0, 1, 2], [1, 0, 3], [0, 1, 4], [1, 0, 2]]);
+        assert_eq!(m.gone, vec![true, false, false, true]);
+        assert_eq!(m.renamed, vec![false, false, false, true]);
+        // Third vertices two ulps apart are merged too, three are not.
+        let far = |k: f64| {
+            let mut p = pos.clone();
+            p[5].y = k * e;
+            merge_near_twins(&p, &faces, |v| v == 5).is_some()
+        };
+        assert!(far(2.0) && !far(3.0));
+        // A needle: face 3's third vertex two ulps from the edge's end 1, at 45°, merged into it.
+        let mut needle = pos.clone();
+        needle[5] = DVec3::new(e, e, 1.0);
+        let m = merge_near_twins(&needle, &faces, |v| v == 5).expect("a merge");
+        assert_eq!(m.faces[3], [1, 0, 1]);
+        assert_eq!(m.gone, vec![false, false, false, true]);
+        // Faces that alternate are left alone.
+        let fine = [[0, 1, 2], [1, 0, 3], [0, 1, 4], [1, 0, 5]];
+        let mut p = pos.clone();
+        p[5] = DVec3::new(0.0, -1.0, 0.0);
+        assert_eq!(merge_near_twins(&p, &fine, |_| true), None);
     }
 
     #[test]
