@@ -61,14 +61,22 @@ fn check_op(seed: u64, index: usize, op: Op) -> Mesh {
 /// rounding, through the corners of the other's bore. A sliver of that wall no test point could
 /// place (every centroid on the other surface) closed under its placeholder label, but a cluster
 /// of other soft patches beside it, open for some operation, did not settle, and every op reported
-/// the sliver's error. Now only an error of a patch in a cluster that stays open stands. The union
-/// is right; the intersection and the difference still fail (that cluster does not close).
+/// the sliver's error. Now only an error of a patch in a cluster that stays open stands, which
+/// mended the union. The intersection and the difference did not close at an edge an ulp long on
+/// the cap, from A's bore corner to a crossing of B's rim rounded beside it ("result edge … has 3
+/// faces", "… has 1 faces"): such an edge is now collapsed. The intersection then crossed itself
+/// where B's bore corner runs 1.4e-17 inside A's wall, through a fan of A's rounded sub-triangles
+/// that no one move of a corner cleared: a move that leaves fewer crossings is now taken.
 #[test]
-fn half_step_tube_union_with_an_unplaced_sliver_seed_30_case_597() {
+fn half_step_tube_seed_30_case_597() {
     let case = cases::case_spec(30, 597).build(None).unwrap_or_else(|e| panic!("{e}"));
-    let u = check_op(30, 597, Op::Union).volume();
+    let [u, i, d] = [Op::Union, Op::Intersection, Op::Difference].map(|op| check_op(30, 597, op).volume());
     let (va, vb) = (case.a.volume(), case.b.volume());
     assert!(u > va.max(vb) && u < va + vb, "{u} vs {va} {vb}");
+    assert!(i > 0.0 && i < va.min(vb), "{i} vs {va} {vb}");
+    // vol(A ∪ B) + vol(A ∩ B) = vol(A) + vol(B); vol(A − B) = vol(A) − vol(A ∩ B).
+    assert!((u + i - (va + vb)).abs() <= 1e-12 * u, "{u} + {i} vs {}", va + vb);
+    assert!((d - (va - i)).abs() <= 1e-12 * u, "{d} vs {}", va - i);
 }
 
 /// Seed 0xC0FFEE, case 147: a ring of A's vertices lies, up to the rounding of r·cos θ, on B's cone, so

@@ -118,10 +118,10 @@ pub(crate) fn assemble(
         return Ok(mesh);
     }
     let movable_point = |v: u32| exact.is_rounded_crossing(v);
-    // Where faces still do not alternate, the two sides of a sliver thinner than the rounding, which
-    // no move orders, are merged into one triangle both ways round, which bounds nothing
-    // ([`super::untangle::merge_near_twins`]); a merge can leave another such pair on a neighbouring
-    // edge, so a few rounds.
+    // Where the faces still do not make a surface, rounded crossings are merged into points within
+    // an ulp or two ([`super::untangle::merge_within_rounding`]): an edge that short which does not
+    // close, the two sides of a sliver thinner than the rounding, a needle. A merge can leave another
+    // such place on a neighbouring edge, so a few rounds.
     let mut round = 0;
     (mesh.positions, mesh.triangles) = loop {
         let e = match split_reordered(&sub.positions, &faces, movable_point) {
@@ -129,8 +129,8 @@ pub(crate) fn assemble(
             Err(e) => e,
         };
         round += 1;
-        let merged =
-            (round <= MERGE_ROUNDS).then(|| super::untangle::merge_near_twins(&sub.positions, &faces, movable_point));
+        let merged = (round <= MERGE_ROUNDS)
+            .then(|| super::untangle::merge_within_rounding(&sub.positions, &faces, movable_point));
         let m = merged.flatten().ok_or(e)?;
         for (f, r) in fresh.iter_mut().zip(&m.renamed) {
             *f |= *r;
@@ -166,7 +166,7 @@ fn split_reordered(
 /// one move can upset an edge passed before it.
 const REORDER_ROUNDS: usize = 4;
 
-/// Rounds of [`super::untangle::merge_near_twins`] in [`assemble`].
+/// Rounds of [`super::untangle::merge_within_rounding`] in [`assemble`].
 const MERGE_ROUNDS: usize = 4;
 
 /// `faces` in compact form: vertices numbered by first use, unused ones dropped.

@@ -109,6 +109,23 @@ fn clear_crossing(m: &mut Mesh, movable: &[bool], around: &[Vec<u32>], hit: (u32
             }
         }
     }
+    // No one move clears every triangle around a corner: the first that leaves fewer crossings
+    // around it, in the same order (a line of the other solid within an ulp of a fan of sub-triangles
+    // crosses them all, and no corner but the fan's own is shared by all of them). Each such move
+    // lowers the mesh's count of crossing pairs, so the rounds of [`check_or_untangle`] end.
+    for reach in 1..=REACH {
+        for trial in &mut trials {
+            let Some(now) = trial.crossings_at(m, trial.p) else {
+                continue;
+            };
+            for q in moves(&offsets, trial.p, reach) {
+                if trial.crossings_at(m, q).is_some_and(|n| n < now) {
+                    m.positions[trial.v as usize] = q;
+                    return true;
+                }
+            }
+        }
+    }
     false
 }
 
@@ -202,17 +219,27 @@ pub(crate) fn reorder_edges(pos: &[DVec3], faces: &[[u32; 3]], movable: impl Fn(
     any.then_some(moved)
 }
 
-/// Where the faces around an edge with more than two faces do not alternate and no move of
-/// [`reorder_edges`] mends it: two of them run the edge opposite ways with third vertices at most
-/// [`REACH`] ulps apart on every axis (of the larger coordinate), one a rounded crossing
-/// (`movable`). They are the two sides of a sliver thinner than the rounding (a rotated tube minus
-/// its bore: the bore's cap an ulp off the outer cap, and a crossing of the outer cap with the bore's
-/// rim rounded beside the rim's vertex), and no float point between them orders them. The crossing
-/// is then that vertex: renamed to it in every face (the lower id of two crossings), the two faces
-/// are one triangle both ways round and bound nothing. Likewise a needle, whose third vertex (a
-/// crossing) lies within reach of an end of the edge, is merged into that end. `None` when nothing
-/// was found to merge.
-pub(crate) fn merge_near_twins(pos: &[DVec3], faces: &[[u32; 3]], movable: impl Fn(u32) -> bool) -> Option<Merged> {
+/// Merges rounded crossings (`movable`) into points at most [`REACH`] ulps away on every axis (of
+/// the larger coordinate), where the faces left after the moves of [`reorder_edges`] do not make a
+/// surface, on the edges that show it:
+/// * an edge that does not close (as many faces running it one way as the other) and is that short:
+///   its ends are one point (seed 30 case 597: an edge on a cap from a bore's corner to a crossing of
+///   the other body's rim rounded beside it);
+/// * on an edge whose faces do not alternate, two faces running it opposite ways with third vertices
+///   that near: the two sides of a sliver thinner than the rounding, which no float point between
+///   them orders (a rotated tube minus its bore: the bore's cap an ulp off the outer cap, and a
+///   crossing of the outer cap with the bore's rim rounded beside the rim's vertex). Merged, they are
+///   one triangle both ways round and bound nothing;
+/// * on such an edge, a needle: a face whose third vertex lies that near an end of the edge.
+///
+/// A crossing goes into the other point, of two crossings the higher id into the lower, renamed in
+/// every face. Every edge but the collapsed ones keeps its balance (a face that loses a corner added
+/// as much to each of its other two edges, now one). `None` when nothing was found to merge.
+pub(crate) fn merge_within_rounding(
+    pos: &[DVec3],
+    faces: &[[u32; 3]],
+    movable: impl Fn(u32) -> bool,
+) -> Option<Merged> {
     use super::assemble::{around_edge, half_edges};
     let half = half_edges(faces);
     let near = |v: u32, w: u32| {
@@ -221,8 +248,26 @@ pub(crate) fn merge_near_twins(pos: &[DVec3], faces: &[[u32; 3]], movable: impl 
         (p - q).abs().max_element() <= step * f64::from(REACH)
     };
     let mut into: std::collections::BTreeMap<u32, u32> = std::collections::BTreeMap::new();
-    for g in half.chunk_by(|x, y| x.0 == y.0 && x.1 == y.1).filter(|g| g.len() > 2 && g.len() % 2 == 0) {
-        if around_edge(pos, faces, g).is_ok() {
+    // Of two points, a crossing goes into the other; of two crossings, the higher id into the lower.
+    let order = |v: u32, w: u32| match (movable(v), movable(w)) {
+        (true, true) => Some((v.max(w), v.min(w))),
+        (true, false) => Some((v, w)),
+        (false, true) => Some((w, v)),
+        (false, false) => None,
+    };
+    for g in half.chunk_by(|x, y| x.0 == y.0 && x.1 == y.1) {
+        let (lo, hi) = (g[0].0, g[0].1);
+        // An edge an ulp long that does not close (as many faces running it one way as the other):
+        // collapsed, its faces lose their area. Every other edge keeps its balance through a merge
+        // (a face that loses a corner added as much to each of its other two edges, now one).
+        let forward = g.iter().filter(|h| h.4).count();
+        if 2 * forward != g.len() && near(lo, hi) {
+            if let Some((from, to)) = order(lo, hi) {
+                into.entry(from).or_insert(to);
+            }
+            continue;
+        }
+        if g.len() <= 2 || g.len() % 2 == 1 || around_edge(pos, faces, g).is_ok() {
             continue;
         }
         let third = |f: u32| faces[f as usize].into_iter().find(|&v| v != g[0].0 && v != g[0].1).unwrap_or(g[0].0);
@@ -239,14 +284,9 @@ pub(crate) fn merge_near_twins(pos: &[DVec3], faces: &[[u32; 3]], movable: impl 
                 if x.4 == y.4 || v == w || !near(v, w) {
                     continue;
                 }
-                // The crossing goes into the other point; of two crossings, the higher id into the lower.
-                let (from, to) = match (movable(v), movable(w)) {
-                    (true, true) => (v.max(w), v.min(w)),
-                    (true, false) => (v, w),
-                    (false, true) => (w, v),
-                    (false, false) => continue,
-                };
-                into.entry(from).or_insert(to);
+                if let Some((from, to)) = order(v, w) {
+                    into.entry(from).or_insert(to);
+                }
             }
         }
     }
@@ -297,7 +337,7 @@ pub(crate) fn merge_near_twins(pos: &[DVec3], faces: &[[u32; 3]], movable: impl 
     Some(Merged { faces: out, gone, renamed })
 }
 
-/// The faces after [`merge_near_twins`], aligned with those before.
+/// The faces after [`merge_within_rounding`], aligned with those before.
 #[derive(Debug, PartialEq)]
 pub(crate) struct Merged {
     /// Each face with its corners renamed.
@@ -371,6 +411,19 @@ impl<'a> Trial<'a> {
         };
         !self.star.iter().any(|&t| flat(t)) && first_crossing(&self.sub, &self.sub_fresh, None).is_none()
     }
+
+    /// How many pairs with a triangle around `v` cross, with `v` at `q`; `None` when one of those
+    /// triangles is flat there.
+    fn crossings_at(&mut self, m: &Mesh, q: DVec3) -> Option<usize> {
+        let at = self.sub.positions.get_mut(self.sub_v as usize)?;
+        *at = q;
+        let corner = |w: u32| if w == self.v { q } else { m.positions[w as usize] };
+        let flat = |t: u32| {
+            let [a, b, c] = m.triangles[t as usize].map(corner);
+            collinear3d(a, b, c)
+        };
+        (!self.star.iter().any(|&t| flat(t))).then(|| crossings(&self.sub, &self.sub_fresh, None).len())
+    }
 }
 
 /// The box of triangle `t` of `m`.
@@ -443,6 +496,43 @@ mod tests {
         assert_eq!(m.positions[3], DVec3::new(0.25, 0.25, -3.0 * ulp(0.25)));
     }
 
+    /// A flat triangle (not fresh) and two fresh slivers poking through it from just under it: one at
+    /// its corner `m`, one along its edge `m n`. No one move clears both around `m`, nor the edge
+    /// around `n`: `m` is first moved to leave fewer crossings (the edge's sliver still crosses, at
+    /// `n`), then `n` clears it.
+    #[test]
+    fn a_fan_that_no_one_move_clears_is_cleared_by_moves_that_each_leave_fewer_crossings() {
+        let below = 2f64.powi(-60);
+        let (pm, pn) = (DVec3::new(0.25, 0.25, -below), DVec3::new(0.35, 0.25, -below));
+        let mut m = Mesh {
+            positions: vec![
+                DVec3::ZERO,
+                DVec3::X,
+                DVec3::Y,
+                pm,
+                DVec3::new(0.2, 0.3, 1.0),
+                DVec3::new(0.3, 0.2, 1.0),
+                pn,
+                DVec3::new(0.3, 0.35, 1.0),
+            ],
+            triangles: vec![[0, 1, 2], [3, 4, 5], [3, 6, 7]],
+            tags: vec![Default::default(); 3],
+            ..Mesh::new()
+        };
+        let fresh = vec![false, true, true];
+        assert_eq!(crossings(&m, &fresh, None), vec![(0, 1), (0, 2)]);
+        let movable = [false, false, false, true, false, false, true, false];
+        assert!(check_or_untangle(&mut m, &fresh, None, |_| movable.to_vec()).is_ok());
+        assert!(crossings(&m, &fresh, None).is_empty());
+        // Both lifted off the face, within reach; nothing else moved.
+        for (v, p) in [(3, pm), (6, pn)] {
+            let q = m.positions[v];
+            assert!(q.z > 0.0 && (q - p).abs().max_element() <= 2.0 * ulp(0.35), "{v}: {q:?}");
+        }
+        assert_eq!(&m.positions[..3], &[DVec3::ZERO, DVec3::X, DVec3::Y]);
+        assert_eq!(m.positions[7], DVec3::new(0.3, 0.35, 1.0));
+    }
+
     #[test]
     fn a_third_vertex_rounded_across_a_neighbour_is_moved_until_the_faces_alternate() {
         // Edge 0–1 along +z, faces forward at 0° and 180°, backward at 90°, and backward at one ulp
@@ -473,8 +563,8 @@ mod tests {
             super::super::assemble::half_edges(&faces).into_iter().filter(|h| (h.0, h.1) == (0, 1)).collect();
         assert!(super::super::assemble::around_edge(&pos, &faces, &edge).is_err());
         // Only a rounded crossing is merged.
-        assert_eq!(merge_near_twins(&pos, &faces, |_| false), None);
-        let m = merge_near_twins(&pos, &faces, |v| v == 5).expect("a merge");
+        assert_eq!(merge_within_rounding(&pos, &faces, |_| false), None);
+        let m = merge_within_rounding(&pos, &faces, |v| v == 5).expect("a merge");
         assert_eq!(m.faces, vec![[0, 1, 2], [1, 0, 3], [0, 1, 4], [1, 0, 2]]);
         assert_eq!(m.gone, vec![true, false, false, true]);
         assert_eq!(m.renamed, vec![false, false, false, true]);
@@ -482,20 +572,30 @@ mod tests {
         let far = |k: f64| {
             let mut p = pos.clone();
             p[5].y = k * e;
-            merge_near_twins(&p, &faces, |v| v == 5).is_some()
+            merge_within_rounding(&p, &faces, |v| v == 5).is_some()
         };
         assert!(far(2.0) && !far(3.0));
         // A needle: face 3's third vertex two ulps from the edge's end 1, at 45°, merged into it.
         let mut needle = pos.clone();
         needle[5] = DVec3::new(e, e, 1.0);
-        let m = merge_near_twins(&needle, &faces, |v| v == 5).expect("a merge");
+        let m = merge_within_rounding(&needle, &faces, |v| v == 5).expect("a merge");
         assert_eq!(m.faces[3], [1, 0, 1]);
         assert_eq!(m.gone, vec![false, false, false, true]);
+        // An edge an ulp long from vertex 2 to a crossing, with three faces, two running it one way:
+        // collapsed into 2 (every face on it loses its area).
+        let mut short = pos.clone();
+        short[5] = DVec3::new(1.0, e, 0.0);
+        let on_short = [[2, 5, 0], [5, 2, 3], [2, 5, 4]];
+        let m = merge_within_rounding(&short, &on_short, |v| v == 5).expect("a merge");
+        assert_eq!(m.faces, vec![[2, 2, 0], [2, 2, 3], [2, 2, 4]]);
+        assert_eq!(m.gone, vec![true; 3]);
+        // Balanced, it is left to the other repairs.
+        assert_eq!(merge_within_rounding(&short, &on_short[..2], |v| v == 5), None);
         // Faces that alternate are left alone.
         let fine = [[0, 1, 2], [1, 0, 3], [0, 1, 4], [1, 0, 5]];
         let mut p = pos.clone();
         p[5] = DVec3::new(0.0, -1.0, 0.0);
-        assert_eq!(merge_near_twins(&p, &fine, |_| true), None);
+        assert_eq!(merge_within_rounding(&p, &fine, |_| true), None);
     }
 
     #[test]
