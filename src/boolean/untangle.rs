@@ -15,12 +15,18 @@
 //! the triangles around the moved point are well shaped and meet no triangle improperly — decided by
 //! the same exact check on the triangles near them. Every crossing one check finds is repaired so,
 //! in order; then the whole result is checked again, and what is left is repaired the same way.
-//! When no move clears a crossing, the error stands: a result is never returned unchecked.
+//! Where no one move clears every triangle around a corner (a line of the other body within an ulp
+//! of a fan of them: seed 30 case 597), the first move that leaves fewer crossings is taken, so the
+//! count of crossing pairs falls round after round. When no move clears a crossing, the error
+//! stands: a result is never returned unchecked.
 //!
 //! The same moves mend the other trace of such slivers ([`reorder_edges`]): around an edge with
 //! more than two faces, a sliver's two sides rounded an ulp apart the wrong way round, so that the
 //! faces' exact order there does not alternate and no pairing into wedges exists (a tube under a
 //! rigid motion no float rotation holds exactly: the bore's cap lies a rounding off the outer cap).
+//! Where no move orders them either, or an edge an ulp long does not close, the crossing is merged
+//! into the point beside it ([`merge_within_rounding`]): a sliver thinner than the rounding becomes
+//! one triangle both ways round, which bounds nothing.
 
 use glam::DVec3;
 
