@@ -136,6 +136,10 @@ pub(crate) fn assemble(
             *f |= *r;
         }
         (faces, mesh.tags, fresh) = without_faces(&m.gone, m.faces, std::mem::take(&mut mesh.tags), fresh);
+        // The two sides of a merged sliver are one triangle both ways round.
+        if let Some(gone) = opposite_faces(&faces, &fresh) {
+            (faces, mesh.tags, fresh) = without_faces(&gone, faces, std::mem::take(&mut mesh.tags), fresh);
+        }
     };
     check_result(&mesh)?;
     repair(&mut mesh, &faces, &fresh)?;

@@ -235,7 +235,7 @@ pub(crate) fn reorder_edges(pos: &[DVec3], faces: &[[u32; 3]], movable: impl Fn(
 ///   that near: the two sides of a sliver thinner than the rounding, which no float point between
 ///   them orders (a rotated tube minus its bore: the bore's cap an ulp off the outer cap, and a
 ///   crossing of the outer cap with the bore's rim rounded beside the rim's vertex). Merged, they are
-///   one triangle both ways round and bound nothing;
+///   one triangle both ways round, which bounds nothing (the caller drops such pairs);
 /// * on such an edge, a needle: a face whose third vertex lies that near an end of the edge.
 ///
 /// A crossing goes into the other point, of two crossings the higher id into the lower, renamed in
@@ -319,27 +319,7 @@ pub(crate) fn merge_within_rounding(
             u
         })
         .collect();
-    let mut gone: Vec<bool> = out.iter().map(|t| t[0] == t[1] || t[1] == t[2] || t[2] == t[0]).collect();
-    // A triangle both ways round: the two sides of the sliver (and any other such pair the merge made).
-    let mut keyed: Vec<([u32; 3], bool, usize)> = out
-        .iter()
-        .enumerate()
-        .filter(|(f, _)| !gone[*f])
-        .map(|(f, t)| {
-            let k = (0..3).min_by_key(|&k| t[k]).unwrap_or(0);
-            let (a, b, c) = (t[k], t[(k + 1) % 3], t[(k + 2) % 3]);
-            ([a, b.min(c), b.max(c)], b < c, f)
-        })
-        .collect();
-    keyed.sort_unstable();
-    for g in keyed.chunk_by(|x, y| x.0 == y.0) {
-        let fw = g.iter().filter(|x| x.1).map(|x| x.2);
-        let bw = g.iter().filter(|x| !x.1).map(|x| x.2);
-        for (a, b) in fw.zip(bw) {
-            gone[a] = true;
-            gone[b] = true;
-        }
-    }
+    let gone: Vec<bool> = out.iter().map(|t| t[0] == t[1] || t[1] == t[2] || t[2] == t[0]).collect();
     Some(Merged { faces: out, gone, renamed })
 }
 
@@ -348,7 +328,7 @@ pub(crate) fn merge_within_rounding(
 pub(crate) struct Merged {
     /// Each face with its corners renamed.
     pub faces: Vec<[u32; 3]>,
-    /// The face is gone: both ways round with another, or it lost a corner to the merge.
+    /// The face lost a corner to the merge (and its area).
     pub gone: Vec<bool>,
     /// A corner of the face was renamed.
     pub renamed: Vec<bool>,
@@ -572,7 +552,7 @@ mod tests {
         assert_eq!(merge_within_rounding(&pos, &faces, |_| false), None);
         let m = merge_within_rounding(&pos, &faces, |v| v == 5).expect("a merge");
         assert_eq!(m.faces, vec![[0, 1, 2], [1, 0, 3], [0, 1, 4], [1, 0, 2]]);
-        assert_eq!(m.gone, vec![true, false, false, true]);
+        assert_eq!(m.gone, vec![false; 4]);
         assert_eq!(m.renamed, vec![false, false, false, true]);
         // Third vertices two ulps apart are merged too, three are not.
         let far = |k: f64| {
