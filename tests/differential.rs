@@ -498,6 +498,36 @@ fn contact_bridged(lathe: &Mesh, manifold: &Mesh) -> bool {
         && drop as usize <= 2 * bridged
 }
 
+/// Rule `contact-bar`, the line form of [`contact_bridged`]: where an edge of one operand lies, in
+/// exact terms, on a face of the other, and rounding puts that face an ulp inside the edge, the exact
+/// answer for the f64 inputs keeps a bar of the operand an ulp wide along the edge, which manifold3d
+/// drops. Seed 24 case 211 (an edge crossing, difference): the inradius of B's 3-segment prism is
+/// 0.171875 + 0.46875, exactly the reach of A's 32-gon edge from B's axis, and the rounded
+/// cos(2π/3) puts B's face an ulp inside it; the bar, 0.375 long, joins two parts of A − B that
+/// manifold3d keeps apart. Each bar joining two components lowers χ by 2 and adds an area of
+/// rounding width. Accepted only when lathe's mesh, without its triangles of rounding width (area
+/// at most 2⁻⁴⁰ of the squared reach of its coordinates), falls into exactly manifold3d's number of
+/// components, more than lathe's; lathe's χ is below manifold3d's by twice the difference; and the
+/// areas agree. Volumes are compared strictly in every case.
+fn contact_bar(lathe: &Mesh, manifold: &Mesh) -> bool {
+    let reach = lathe.positions.iter().fold(0.0f64, |r, p| r.max(p.abs().max_element()));
+    let thin = reach * reach * 2f64.powi(-40);
+    let area = |t: usize| {
+        let [a, b, c] = lathe.corners(t);
+        (b - a).cross(c - a).length() / 2.0
+    };
+    let kept: Vec<[u32; 3]> =
+        (0..lathe.triangles.len()).filter(|&t| area(t) > thin).map(|t| lathe.triangles[t]).collect();
+    let tags = vec![Default::default(); kept.len()];
+    let parts = Mesh { positions: lathe.positions.clone(), triangles: kept, tags, ..Mesh::new() }.validity().components;
+    let (ours, theirs) = (lathe.validity(), manifold.validity());
+    let joined = theirs.components as i64 - ours.components as i64;
+    joined > 0
+        && parts == theirs.components
+        && theirs.euler - ours.euler == 2 * joined
+        && close(ours.area, theirs.area, ours.area)
+}
+
 /// True when two triangles on one edge of `m` face opposite ways to within 1e-9 (a dihedral angle
 /// below about 4.5e-5 rad): a zero-volume fin, folded too flat for the exact check to see a contact
 /// once its vertices were rounded. A measurement of manifold3d's output, never of lathe's.
@@ -548,6 +578,8 @@ fn booleans_match_manifold3d() {
                 waived.push(format!("{} {op:?} (contact)", c.cases[i].name));
             } else if ours.is_some_and(|m| contact_bridged(m, &meshes[k])) {
                 waived.push(format!("{} {op:?} (bridge)", c.cases[i].name));
+            } else if ours.is_some_and(|m| contact_bar(m, &meshes[k])) {
+                waived.push(format!("{} {op:?} (bar)", c.cases[i].name));
             } else {
                 o.errors.extend(what.into_iter().map(|w| format!("{w} (manifold3d's answer has no sheet)")));
             }
@@ -569,7 +601,7 @@ fn booleans_match_manifold3d() {
     assert!(failures.is_empty(), "{} of {} cases:\n{}", failures.len(), c.cases.len(), failures.join("\n"));
     eprintln!(
         "{} cases x 3 ops match manifold3d (lathe {lathe_seconds:.1} s, oracle {:.1} s); rules oracle-off-exact \
-         (volume, area and χ), oracle-not-embedded, contact-perturbed and contact-bridged (area and χ) waived \
+         (volume, area and χ), oracle-not-embedded, contact-perturbed, contact-bridged and contact-bar (area and χ) waived \
          {} ops: {}",
         c.cases.len(),
         c.oracle_seconds,
@@ -621,6 +653,28 @@ fn bridge_rule_needs_a_split_contact_and_a_bridge_within_rounding() {
     assert!(!contact_bridged(&wide, &touching));
     assert!(!contact_bridged(&bridged, &bridged));
     assert!(!contact_bridged(&touching, &touching));
+}
+
+/// Rule `contact-bar` excuses nothing without a bar of rounding width that joins what manifold3d
+/// keeps apart: two unit cubes 1 apart (standing for manifold3d's answer, two components) against the
+/// same cubes joined by a bar 2⁻⁵⁰ wide (χ 2 lower), by one 2⁻²⁰ wide (no longer of rounding width),
+/// and either against itself.
+#[test]
+fn bar_rule_needs_a_bar_of_rounding_width_joining_components() {
+    use glam::DVec3;
+    let union = |a: &Mesh, b: &Mesh| boolean(a, b, Op::Union).unwrap_or_else(|e| panic!("{e}"));
+    let apart = union(
+        &cases::cuboid(DVec3::ZERO, DVec3::ONE, TAG_A),
+        &cases::cuboid(DVec3::new(2.0, 0.0, 0.0), DVec3::new(3.0, 1.0, 1.0), TAG_A),
+    );
+    let joined_by = |d: f64| union(&apart, &cases::cuboid(DVec3::new(0.5, 0.0, 0.0), DVec3::new(2.5, d, d), TAG_B));
+    let (bar, wide) = (joined_by(2f64.powi(-50)), joined_by(2f64.powi(-20)));
+    assert_eq!((apart.validity().components, bar.validity().components), (2, 1));
+    assert_eq!(apart.validity().euler - bar.validity().euler, 2);
+    assert!(contact_bar(&bar, &apart));
+    assert!(!contact_bar(&wide, &apart));
+    assert!(!contact_bar(&bar, &bar));
+    assert!(!contact_bar(&apart, &apart));
 }
 
 /// The premise of rule `oracle-off-exact`, on the case that needed it: manifold3d's union of a ring
