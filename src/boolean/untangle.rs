@@ -32,7 +32,7 @@ use glam::DVec3;
 
 use super::error::BooleanError;
 use super::frame::Frame;
-use super::result_check::{crossing_error, crossings, first_crossing};
+use super::result_check::{crossing_error, crossings};
 use crate::geom::{collinear3d, orient3d, Aabb, Sign};
 use crate::mesh::{triangles_meet_improperly, Mesh};
 
@@ -386,16 +386,7 @@ impl<'a> Trial<'a> {
     /// Whether, with `v` at `q`, the triangles around it are well shaped and meet no triangle
     /// improperly (the exact check on the sub-mesh).
     fn clears(&mut self, m: &Mesh, q: DVec3) -> bool {
-        let Some(at) = self.sub.positions.get_mut(self.sub_v as usize) else {
-            return false;
-        };
-        *at = q;
-        let corner = |w: u32| if w == self.v { q } else { m.positions[w as usize] };
-        let flat = |t: u32| {
-            let [a, b, c] = m.triangles[t as usize].map(corner);
-            collinear3d(a, b, c)
-        };
-        !self.star.iter().any(|&t| flat(t)) && first_crossing(&self.sub, &self.sub_fresh, None).is_none()
+        self.crossings_at(m, q) == Some(0)
     }
 
     /// How many pairs with a triangle around `v` cross, with `v` at `q`; `None` when one of those
@@ -441,6 +432,7 @@ fn offsets() -> Vec<glam::IVec3> {
 
 #[cfg(test)]
 mod tests {
+    use super::super::result_check::first_crossing;
     use super::*;
 
     /// A flat triangle (not fresh) and a fresh sliver whose corner `p` lies `below` under it: they
