@@ -399,3 +399,44 @@ fn scene_warnings_name_the_node_and_survive_the_cache() {
         assert!(out.nodes[1].mesh.is_empty() && out.nodes[2].mesh.is_empty());
     }
 }
+
+/// Area of the side of the regular `n`-gon prism of circumradius `r` and height `h`.
+fn ngon_side_area(n: u32, r: f64, h: f64) -> f64 {
+    f64::from(n) * 2.0 * r * (TAU / f64::from(2 * n)).sin() * h
+}
+
+#[test]
+fn scene_bodies_turned_alike_combine_as_they_were_built() {
+    // A bore flush with both caps of its cylinder, the two bodies turned and moved alike, one by
+    // one (not as a composite). Turned in world coordinates the caps no longer lie in one plane to
+    // the last bit, and the exact difference of those rounded solids keeps slabs an ulp thick over
+    // the bore's ends (area 25.09 for 23.54 at 40°, 25° and 48 segments; 24.89 for 23.45 at 0.3 rad
+    // about (2, −1, 3) and 24 segments); combined in the bodies' common frame, the tube is the one
+    // they were built as, turned after. The third bore is a narrower one widened by its scale.
+    use lathe::scene::{Quaternion, Rotation, Scale};
+    let h = 2.0;
+    let axis = glam::DVec3::new(2.0, -1.0, 3.0).normalize();
+    let about_axis = Rotation::Quaternion(Quaternion::new(glam::DQuat::from_axis_angle(axis, 0.3).to_array()).unwrap());
+    for (rotate, n, bore_scale) in [
+        (Rotation::Euler([40.0, 0.0, 25.0]), 48, 1.0),
+        (about_axis, 24, 1.0),
+        (Rotation::Euler([0.0, 30.0, 70.0]), 32, 2.0),
+    ] {
+        let turned = |mut node: Node| {
+            node.transform.rotate = rotate;
+            node.transform.translate = [0.4, -1.1, 0.7];
+            node
+        };
+        let outer = turned(cylinder("outer", 1.0, h, n, [0.0; 3]));
+        let mut bore = turned(cylinder("bore", 0.5 / bore_scale, h, n, [0.0; 3]));
+        bore.transform.scale = Scale::new([bore_scale, 1.0, bore_scale]).unwrap();
+        let tube = composite("tube", Op::Difference, vec![outer, bore]);
+        let m = Evaluator::new().evaluate(&scene(vec![tube]), &fixtures()).unwrap().merged;
+        assert!(m.validity().is_solid(), "{rotate:?}: {:?}", m.validity());
+        let volume = h * (ngon_area(n, 1.0) - ngon_area(n, 0.5));
+        let area =
+            ngon_side_area(n, 1.0, h) + ngon_side_area(n, 0.5, h) + 2.0 * (ngon_area(n, 1.0) - ngon_area(n, 0.5));
+        assert!((m.volume() - volume).abs() < 1e-9 * volume, "{rotate:?}: volume {} vs {volume}", m.volume());
+        assert!((m.area() - area).abs() < 1e-9 * area, "{rotate:?}: area {} vs {area}", m.area());
+    }
+}

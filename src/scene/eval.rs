@@ -15,6 +15,8 @@
 //! intersection with a separated operand is empty. Everything else goes to the kernel, on
 //! [`Solid`]s: a node's mesh is checked as an operand at most once while it is cached, and a composite's
 //! result (when no clip or transform changes it) is an operand of its parent without any check.
+//! Operands all turned by one rotation are combined in their common unturned frame, and the result
+//! turned after ([`common_frame`]): bodies built to line up still do in the kernel.
 //!
 //! [`Evaluator::evaluate_with`] reports progress and can be cancelled through an [`EvalControl`]
 //! shared with another thread (the editor evaluates off its UI thread). Cancellation is checked
@@ -22,15 +24,19 @@
 //! keeps the entries it already built (they are keyed by content, so they stay correct) and skips
 //! only the pruning of unused entries.
 
+use std::borrow::Cow;
 use std::collections::{BTreeMap, HashMap, HashSet};
 use std::hash::{DefaultHasher, Hash, Hasher};
 use std::path::Path;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex, OnceLock};
 
+use glam::{DQuat, DVec3};
+
 use super::error::{EvalError, SceneError};
 use super::file::resolve;
 use super::node::{Body, BodySource, Color, Import, Node, NodeKind};
+use super::transform::{Scale, Transform};
 use super::Scene;
 use crate::boolean::{BooleanError, Op, Operand, Solid};
 use crate::io::{read_mesh_bytes, Format, ImportOptions};
@@ -157,9 +163,24 @@ struct Entry {
 struct NodeMesh {
     mesh: Arc<Mesh>,
     solid: Arc<OnceLock<Solid>>,
+    /// For a node whose transform rotates: its mesh before that transform, so that a composite of
+    /// children turned alike can combine them in their common frame ([`common_frame`]).
+    unplaced: Option<Arc<Unplaced>>,
+}
+
+/// A node's mesh before its own transform (clip applied), and that transform.
+#[derive(Debug)]
+struct Unplaced {
+    node: NodeMesh,
+    transform: Transform,
 }
 
 impl NodeMesh {
+    /// A mesh not yet checked as an operand, with nothing kept from before its placement.
+    fn new(mesh: Mesh) -> NodeMesh {
+        NodeMesh { mesh: Arc::new(mesh), solid: Arc::default(), unplaced: None }
+    }
+
     /// The mesh as an operand, checked on first use (an error names it `operand`).
     fn solid(&self, operand: Operand) -> Result<Solid, BooleanError> {
         if let Some(s) = self.solid.get() {
@@ -321,27 +342,32 @@ impl Evaluator {
             EvalError::Boolean(BooleanError::Cancelled) => SceneError::Cancelled,
             e => fail(e),
         })?;
-        let unchanged = node.clip.is_none() && node.transform.is_identity();
-        let local = match made {
-            Made::Solid(solid) if unchanged => {
-                let built = NodeMesh { mesh: solid.shared().clone(), solid: Arc::new(OnceLock::from(solid)) };
-                return Ok((key, self.store(key, built, warnings, path, &label, pass)));
+        let clipped = match (made, &node.clip) {
+            (Made::Solid(solid), None) => {
+                NodeMesh { mesh: solid.shared().clone(), solid: Arc::new(OnceLock::from(solid)), unplaced: None }
             }
-            Made::Solid(solid) => solid.into_mesh(),
-            Made::Mesh(mesh) => mesh,
-        };
-        let clipped = match &node.clip {
-            Some(plane) => {
+            (made, Some(plane)) => {
+                let local = match made {
+                    Made::Solid(solid) => solid.into_mesh(),
+                    Made::Mesh(mesh) => mesh,
+                };
                 let cut = plane.apply(&local).map_err(|e| fail(e.into()))?;
                 if cut.is_empty() && !local.is_empty() {
                     warnings.push("the clip plane removes the whole solid; flip `keep` or move the plane".into());
                 }
-                cut
+                NodeMesh::new(cut)
             }
-            None => local,
+            (Made::Mesh(mesh), None) => NodeMesh::new(mesh),
         };
-        let placed = if node.transform.is_identity() { clipped } else { clipped.transformed(&node.transform.matrix()) };
-        let built = NodeMesh { mesh: Arc::new(placed), solid: Arc::default() };
+        let built = if node.transform.is_identity() {
+            clipped
+        } else {
+            let mut placed = NodeMesh::new(clipped.mesh.transformed(&node.transform.matrix()));
+            if node.transform.rotate.quat() != DQuat::IDENTITY {
+                placed.unplaced = Some(Arc::new(Unplaced { node: clipped, transform: node.transform }));
+            }
+            placed
+        };
         Ok((key, self.store(key, built, warnings, path, &label, pass)))
     }
 
@@ -420,9 +446,18 @@ fn combine(op: Op, children: &[NodeMesh], cancel: &AtomicBool) -> Result<(Made, 
     let apart = |a: &NodeMesh, b: &NodeMesh| !a.mesh.bbox().overlaps(&b.mesh.bbox());
     // The kernel on checked operands; an error about an operand names its index in `operands`.
     let kernel = |operands: &[&NodeMesh]| -> Result<Made, EvalError> {
-        let solids =
-            operands.iter().enumerate().map(|(i, c)| c.solid(Operand::Index(i))).collect::<Result<Vec<_>, _>>()?;
-        Ok(Made::Solid(Solid::boolean_n_cancellable(&solids, op, cancel)?))
+        let boolean = |operands: &[&NodeMesh]| {
+            let solids =
+                operands.iter().enumerate().map(|(i, c)| c.solid(Operand::Index(i))).collect::<Result<Vec<_>, _>>()?;
+            Solid::boolean_n_cancellable(&solids, op, cancel)
+        };
+        Ok(match common_frame(operands) {
+            Some((framed, place)) => {
+                let result = boolean(&framed.iter().map(|c| c.as_ref()).collect::<Vec<_>>())?;
+                Made::Mesh(result.into_mesh().transformed(&place.matrix()))
+            }
+            None => Made::Solid(boolean(operands)?),
+        })
     };
     let mut out = match op {
         Op::Union => {
@@ -477,6 +512,40 @@ fn combine(op: Op, children: &[NodeMesh], cancel: &AtomicBool) -> Result<(Made, 
         warnings.push(format!("the {what} of its children is empty"));
     }
     Ok((out, warnings))
+}
+
+/// The operands of a boolean in the frame they share, and the transform that places a result made
+/// there, when every operand is turned by one rotation (written alike: the same quaternion).
+///
+/// Why: bodies built to line up (a bore flush with its cylinder's caps) stop lining up to the last
+/// bit once each is rotated and rounded on its own, and the exact boolean of the rounded solids
+/// keeps what the rounding made, such as slabs an ulp thick over a bore's ends. Unturned, the
+/// operands meet as they were built; the result is turned once, after. The frame is the first
+/// operand's unrotated one: each operand keeps its own scale, and its translation relative to the
+/// first, turned back (none, exactly, when the two are equal), so the kernel sees only scales and
+/// translations, which keep axis-aligned planes aligned.
+fn common_frame<'a>(operands: &[&'a NodeMesh]) -> Option<(Vec<Cow<'a, NodeMesh>>, Transform)> {
+    let unplaced: Vec<&Unplaced> = operands.iter().map(|c| c.unplaced.as_deref()).collect::<Option<_>>()?;
+    let first = unplaced.first()?.transform;
+    let turn = first.rotate.quat();
+    if unplaced.iter().any(|u| u.transform.rotate.quat() != turn) {
+        return None;
+    }
+    let origin = DVec3::from_array(first.translate);
+    let framed = unplaced
+        .iter()
+        .map(|u| {
+            let at = DVec3::from_array(u.transform.translate);
+            let offset = if at == origin { DVec3::ZERO } else { turn.inverse() * (at - origin) };
+            let local = Transform { translate: offset.to_array(), scale: u.transform.scale, ..Transform::IDENTITY };
+            if local.is_identity() {
+                Cow::Borrowed(&u.node)
+            } else {
+                Cow::Owned(NodeMesh::new(u.node.mesh.transformed(&local.matrix())))
+            }
+        })
+        .collect();
+    Some((framed, Transform { translate: first.translate, rotate: first.rotate, scale: Scale::ONE }))
 }
 
 fn concat(meshes: &[&NodeMesh]) -> Mesh {
