@@ -440,3 +440,36 @@ fn scene_bodies_turned_alike_combine_as_they_were_built() {
         assert!((m.area() - area).abs() < 1e-9 * area, "{rotate:?}: area {} vs {area}", m.area());
     }
 }
+
+#[test]
+fn scene_composites_of_bodies_turned_alike_keep_their_common_frame() {
+    // A flanged tube: the union of a cylinder and a wider, shorter one standing on the same cap
+    // plane, minus a bore flush with both ends, every body turned and moved alike. The union is made
+    // in the bodies' common frame and keeps it, so the difference with the bore is made there too.
+    use lathe::scene::Rotation;
+    let n = 40;
+    let turned = |mut node: Node| {
+        node.transform.rotate = Rotation::Euler([35.0, -20.0, 50.0]);
+        node.transform.translate = [0.4, -1.1, 0.7];
+        node
+    };
+    let body = composite(
+        "body",
+        Op::Union,
+        vec![turned(cylinder("tube", 1.0, 2.0, n, [0.0; 3])), turned(cylinder("flange", 1.5, 0.5, n, [0.0; 3]))],
+    );
+    let bore = turned(cylinder("bore", 0.5, 2.0, n, [0.0; 3]));
+    let part = composite("part", Op::Difference, vec![body, bore]);
+    let m = Evaluator::new().evaluate(&scene(vec![part]), &fixtures()).unwrap().merged;
+    assert!(m.validity().is_solid(), "{:?}", m.validity());
+    let disc = |r: f64| ngon_area(n, r);
+    let volume = 2.0 * (disc(1.0) - disc(0.5)) + 0.5 * (disc(1.5) - disc(1.0));
+    let area = ngon_side_area(n, 1.0, 1.5)
+        + ngon_side_area(n, 1.5, 0.5)
+        + ngon_side_area(n, 0.5, 2.0)
+        + (disc(1.5) - disc(0.5))
+        + (disc(1.5) - disc(1.0))
+        + (disc(1.0) - disc(0.5));
+    assert!((m.volume() - volume).abs() < 1e-9 * volume, "volume {} vs {volume}", m.volume());
+    assert!((m.area() - area).abs() < 1e-9 * area, "area {} vs {area}", m.area());
+}

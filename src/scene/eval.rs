@@ -163,8 +163,10 @@ struct Entry {
 struct NodeMesh {
     mesh: Arc<Mesh>,
     solid: Arc<OnceLock<Solid>>,
-    /// For a node whose transform rotates: its mesh before that transform, so that a composite of
-    /// children turned alike can combine them in their common frame ([`common_frame`]).
+    /// For a node whose transform rotates: its mesh before that transform; for a composite that
+    /// combined operands turned alike (and has no transform or clip of its own): its result in
+    /// their common frame. So that a composite of children turned alike can combine them in their
+    /// common frame ([`common_frame`]).
     unplaced: Option<Arc<Unplaced>>,
 }
 
@@ -181,6 +183,11 @@ impl NodeMesh {
         NodeMesh { mesh: Arc::new(mesh), solid: Arc::default(), unplaced: None }
     }
 
+    /// A kernel result: already a checked operand.
+    fn checked(solid: Solid) -> NodeMesh {
+        NodeMesh { mesh: solid.shared().clone(), solid: Arc::new(OnceLock::from(solid)), unplaced: None }
+    }
+
     /// The mesh as an operand, checked on first use (an error names it `operand`).
     fn solid(&self, operand: Operand) -> Result<Solid, BooleanError> {
         if let Some(s) = self.solid.get() {
@@ -191,10 +198,13 @@ impl NodeMesh {
     }
 }
 
-/// What a node's build made: a plain mesh, or a boolean result that is already a checked operand.
+/// What a node's build made: a plain mesh, or a boolean result that is already a checked operand,
+/// either in place or in its operands' common frame ([`common_frame`]).
 enum Made {
     Mesh(Mesh),
     Solid(Solid),
+    /// A result made in the common frame of operands turned alike, and the transform that places it.
+    Framed(Solid, Transform),
 }
 
 type Key = u128;
@@ -343,12 +353,18 @@ impl Evaluator {
             e => fail(e),
         })?;
         let clipped = match (made, &node.clip) {
-            (Made::Solid(solid), None) => {
-                NodeMesh { mesh: solid.shared().clone(), solid: Arc::new(OnceLock::from(solid)), unplaced: None }
+            (Made::Solid(solid), None) => NodeMesh::checked(solid),
+            // Placed, the result keeps its frame: a parent whose other operands are turned alike
+            // combines it there too.
+            (Made::Framed(solid, place), None) => {
+                let mut placed = NodeMesh::new(solid.mesh().transformed(&place.matrix()));
+                placed.unplaced = Some(Arc::new(Unplaced { node: NodeMesh::checked(solid), transform: place }));
+                placed
             }
             (made, Some(plane)) => {
                 let local = match made {
                     Made::Solid(solid) => solid.into_mesh(),
+                    Made::Framed(solid, place) => solid.mesh().transformed(&place.matrix()),
                     Made::Mesh(mesh) => mesh,
                 };
                 let cut = plane.apply(&local).map_err(|e| fail(e.into()))?;
@@ -453,8 +469,7 @@ fn combine(op: Op, children: &[NodeMesh], cancel: &AtomicBool) -> Result<(Made, 
         };
         Ok(match common_frame(operands) {
             Some((framed, place)) => {
-                let result = boolean(&framed.iter().map(|c| c.as_ref()).collect::<Vec<_>>())?;
-                Made::Mesh(result.into_mesh().transformed(&place.matrix()))
+                Made::Framed(boolean(&framed.iter().map(|c| c.as_ref()).collect::<Vec<_>>())?, place)
             }
             None => Made::Solid(boolean(operands)?),
         })
@@ -494,13 +509,13 @@ fn combine(op: Op, children: &[NodeMesh], cancel: &AtomicBool) -> Result<(Made, 
     };
     let (tags, empty) = match &out {
         Made::Mesh(m) => (&m.tags, m.is_empty()),
-        Made::Solid(s) => (&s.mesh().tags, s.mesh().is_empty()),
+        Made::Solid(s) | Made::Framed(s, _) => (&s.mesh().tags, s.mesh().is_empty()),
     };
     let used: HashSet<SourceTag> = tags.iter().copied().collect();
     let materials = materials.into_iter().filter(|(t, _)| used.contains(t)).collect();
     match &mut out {
         Made::Mesh(m) => m.materials = materials,
-        Made::Solid(s) => s.set_materials(materials),
+        Made::Solid(s) | Made::Framed(s, _) => s.set_materials(materials),
     }
     let mut warnings = Vec::new();
     if empty && children.iter().any(|c| !c.mesh.is_empty()) {
