@@ -282,3 +282,38 @@ fn rotated_tube(angle: f64, segments: u32, ops: &[Op]) {
         assert!((m.volume() - want).abs() <= 1e-12 * va, "{angle} {segments} {op:?}: {} vs {want}", m.volume());
     }
 }
+
+/// A result's level faces stay level: a crossing on the cylinder's bottom cap (the plane h = 0) came
+/// out of double-double arithmetic at h = −6·10⁻³³ (1,554 vertices of the 2048-segment coaxial
+/// revolve's difference; 40 at 64 segments), so the result's cap was not flat to the last bit. A
+/// body standing on it then overlapped it by that much: their intersection, which touches only,
+/// was 192 triangles of slivers with volume −5.8·10⁻¹⁹ at 64 segments, and failed at 256 ("the
+/// result intersects itself"). A coordinate that the feature a point lies on fixes (a level
+/// triangle, a level edge) is now that coordinate.
+#[test]
+fn a_result_keeps_its_level_faces_so_a_body_on_them_only_touches() {
+    use lathe::cases::profiles;
+    use lathe::revolve::{revolve, RevolveOptions};
+    let slab = revolve(
+        &profiles::open(&[(0.0, -1.0), (1.5, -1.0), (1.5, 0.0), (0.0, 0.0)]),
+        &RevolveOptions { segments: 48, ..Default::default() },
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    for n in [64, 256, 2048] {
+        let case = cases::bench_coaxial_spec(n).build(None).unwrap_or_else(|e| panic!("{e}"));
+        let r = boolean(&case.a, &case.b, Op::Difference).unwrap_or_else(|e| panic!("{n}: {e}"));
+        let off = r.positions.iter().filter(|p| p.y != 0.0 && p.y.abs() < 1e-12).count();
+        assert_eq!(off, 0, "{n}: vertices within 1e-12 of the cap plane h = 0 but not on it");
+        let meet = boolean(&r, &slab, Op::Intersection).unwrap_or_else(|e| panic!("{n}: {e}"));
+        assert!(meet.is_empty(), "{n}: the intersection of solids that touch has {} triangles", meet.triangles.len());
+        let cut = boolean(&r, &slab, Op::Difference).unwrap_or_else(|e| panic!("{n}: {e}"));
+        let joined = boolean(&r, &slab, Op::Union).unwrap_or_else(|e| panic!("{n}: {e}"));
+        for (what, m, volume) in [("difference", &cut, r.volume()), ("union", &joined, r.volume() + slab.volume())] {
+            assert!(m.validity().is_solid(), "{n} {what}: {:?}", m.validity());
+            // The kernel checks its own results; this independent check is kept to the smaller ones.
+            assert!(n > 256 || self_intersections(m, Some(1)).is_empty(), "{n} {what}: self-intersecting");
+            assert!((m.volume() - volume).abs() <= 1e-12 * volume, "{n} {what}: volume {} vs {volume}", m.volume());
+        }
+        assert!((cut.area() - r.area()).abs() <= 1e-12 * r.area(), "{n}: area {} vs {}", cut.area(), r.area());
+    }
+}

@@ -97,7 +97,7 @@ impl Name {
                 // Signed volumes of p and q against the triangle's plane (orient3d determinants).
                 let n = dd::normal(c[0], c[1], c[2]);
                 let (dp, dq) = (dd::side(&n, c[0], p), dd::side(&n, c[0], q));
-                clamp_to(dd::lerp(p, q, dp, dq), p, q)
+                on_level(clamp_to(dd::lerp(p, q, dp, dq), p, q), &c)
             }
             Name::EdgeEdge { ea, eb } => {
                 let (p, q) = (ops.pos(0, ea[0]), ops.pos(0, ea[1]));
@@ -121,7 +121,7 @@ impl Name {
                         (dp, dq) = *x;
                     }
                 }
-                clamp_to(dd::lerp(p, q, dp, dq), p, q)
+                on_level(clamp_to(dd::lerp(p, q, dp, dq), p, q), &[r, w])
             }
         }
     }
@@ -286,6 +286,24 @@ mod dd {
 }
 
 /// Rounding may push a computed point a hair outside its edge; keep it in the edge's box.
+/// `x` with each coordinate that all of `on` share set to that value: the exact point lies on the
+/// feature they span (a triangle, an edge), and where that feature is level along an axis (a cap in
+/// the plane h = 0) its coordinate there is known exactly. The double-double position is not exact
+/// (about 2⁻¹⁰⁶ relative to the inputs), which near zero is no rounding at all: crossings of the
+/// cutter's meridian edges with the cylinder's bottom cap came out at h = −6·10⁻³³, so the
+/// 2048-segment coaxial revolve's difference had 1,554 vertices within 10⁻¹² of its caps' planes and
+/// not on them, and a body standing on its cap overlapped it (`boolean_regress`). Set on the cap,
+/// 864 of those crossings also round to the crossing of the cap's radial edge beside them (one point
+/// instead of a needle to repair).
+fn on_level(mut x: DVec3, on: &[DVec3]) -> DVec3 {
+    for k in 0..3 {
+        if on.iter().all(|c| c[k] == on[0][k]) {
+            x[k] = on[0][k];
+        }
+    }
+    x
+}
+
 fn clamp_to(x: DVec3, p: DVec3, q: DVec3) -> DVec3 {
     // Onto the exact predicates' grid too (a change only within 2⁻³⁰⁶ of zero, by at most 2⁻³⁵⁹): the
     // result is an operand of the next boolean, whose exact tests need it (`geom::EXACT_GRID`). Both

@@ -15,7 +15,9 @@
 //! **Where rounding enters.** All topological decisions use exact predicates on input coordinates. New
 //! points get f64 coordinates, computed once per name from the input coordinates in double-double
 //! arithmetic and rounded once, so they are (all but) correctly rounded; in particular points on one
-//! edge keep their order coordinate by coordinate. Four places look at those rounded values, each
+//! edge keep their order coordinate by coordinate. A coordinate that the point's feature fixes (a
+//! crossing of a level cap, or of a level edge) is that coordinate exactly, so a result's level faces
+//! stay level (`intersect`). Four places look at those rounded values, each
 //! documented where it happens:
 //! * distinct names whose coordinates round to the same bits become one vertex (consistently, since
 //!   vertex ids are keyed by coordinates), points on an edge are ordered by their coordinates, an
