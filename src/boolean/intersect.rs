@@ -285,7 +285,6 @@ mod dd {
     }
 }
 
-/// Rounding may push a computed point a hair outside its edge; keep it in the edge's box.
 /// `x` with each coordinate that all of `on` share set to that value: the exact point lies on the
 /// feature they span (a triangle, an edge), and where that feature is level along an axis (a cap in
 /// the plane h = 0) its coordinate there is known exactly. The double-double position is not exact
@@ -304,6 +303,7 @@ fn on_level(mut x: DVec3, on: &[DVec3]) -> DVec3 {
     x
 }
 
+/// Rounding may push a computed point a hair outside its edge; keep it in the edge's box.
 fn clamp_to(x: DVec3, p: DVec3, q: DVec3) -> DVec3 {
     // Onto the exact predicates' grid too (a change only within 2⁻³⁰⁶ of zero, by at most 2⁻³⁵⁹): the
     // result is an operand of the next boolean, whose exact tests need it (`geom::EXACT_GRID`). Both
