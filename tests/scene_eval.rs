@@ -473,3 +473,34 @@ fn scene_composites_of_bodies_turned_alike_keep_their_common_frame() {
     assert!((m.volume() - volume).abs() < 1e-9 * volume, "volume {} vs {volume}", m.volume());
     assert!((m.area() - area).abs() < 1e-9 * area, "area {} vs {area}", m.area());
 }
+
+#[test]
+fn scene_quarter_turns_are_exact() {
+    // A cylinder laid along +Z by a quarter turn about X, minus a bore laid along it by the opposite
+    // quarter turn and moved back by its length, flush with both caps. Through a quaternion, cos 90°
+    // is 6·10⁻¹⁷ and the matrix has entries of 2·10⁻¹⁶ where 0 belongs: the caps were tilted, not
+    // flush, and the difference kept slabs an ulp thick over the bore's ends. As in OpenSCAD, the sine
+    // and cosine of a multiple of 90° (and ±0.5 at multiples of 30°) are exact.
+    use lathe::scene::{Rotation, Transform};
+    let (n, h) = (40, 2.0);
+    let mut outer = cylinder("outer", 1.0, h, n, [0.0; 3]);
+    outer.transform.rotate = Rotation::Euler([90.0, 0.0, 0.0]);
+    let mut bore = cylinder("bore", 0.5, h, n, [0.0, 0.0, h]);
+    bore.transform.rotate = Rotation::Euler([-90.0, 0.0, 0.0]);
+    let tube = composite("tube", Op::Difference, vec![outer, bore]);
+    let m = Evaluator::new().evaluate(&scene(vec![tube]), &fixtures()).unwrap().merged;
+    assert!(m.validity().is_solid(), "{:?}", m.validity());
+    let volume = h * (ngon_area(n, 1.0) - ngon_area(n, 0.5));
+    let area = ngon_side_area(n, 1.0, h) + ngon_side_area(n, 0.5, h) + 2.0 * (ngon_area(n, 1.0) - ngon_area(n, 0.5));
+    assert!((m.volume() - volume).abs() < 1e-9 * volume, "volume {} vs {volume}", m.volume());
+    assert!((m.area() - area).abs() < 1e-9 * area, "area {} vs {area}", m.area());
+    let bb = m.bbox();
+    assert_eq!((bb.min.z, bb.max.z), (0.0, h));
+    // Quarter and half turns map axes onto axes exactly; 30° has its sine exactly 0.5.
+    let t = |e: [f64; 3]| Transform { rotate: Rotation::Euler(e), ..Transform::IDENTITY }.matrix();
+    let p = glam::DVec3::new(0.3, 2.0, -0.7);
+    assert_eq!(t([90.0, 0.0, 0.0]).transform_point3(p), glam::DVec3::new(0.3, 0.7, 2.0));
+    assert_eq!(t([0.0, 180.0, 0.0]).transform_point3(p), glam::DVec3::new(-0.3, 2.0, 0.7));
+    assert_eq!(t([0.0, 0.0, -270.0]).transform_point3(p), glam::DVec3::new(-2.0, 0.3, -0.7));
+    assert_eq!(t([0.0, 0.0, 30.0]).transform_point3(glam::DVec3::Y).x, -0.5);
+}

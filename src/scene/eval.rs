@@ -31,7 +31,7 @@ use std::path::Path;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex, OnceLock};
 
-use glam::{DQuat, DVec3};
+use glam::{DMat3, DVec3};
 
 use super::error::{EvalError, SceneError};
 use super::file::resolve;
@@ -379,7 +379,7 @@ impl Evaluator {
             clipped
         } else {
             let mut placed = NodeMesh::new(clipped.mesh.transformed(&node.transform.matrix()));
-            if node.transform.rotate.quat() != DQuat::IDENTITY {
+            if node.transform.rotate.matrix() != DMat3::IDENTITY {
                 placed.unplaced = Some(Arc::new(Unplaced { node: clipped, transform: node.transform }));
             }
             placed
@@ -530,7 +530,7 @@ fn combine(op: Op, children: &[NodeMesh], cancel: &AtomicBool) -> Result<(Made, 
 }
 
 /// The operands of a boolean in the frame they share, and the transform that places a result made
-/// there, when every operand is turned by one rotation (written alike: the same quaternion).
+/// there, when every operand is turned by one rotation (the same matrix).
 ///
 /// Why: bodies built to line up (a bore flush with its cylinder's caps) stop lining up to the last
 /// bit once each is rotated and rounded on its own, and the exact boolean of the rounded solids
@@ -542,8 +542,8 @@ fn combine(op: Op, children: &[NodeMesh], cancel: &AtomicBool) -> Result<(Made, 
 fn common_frame<'a>(operands: &[&'a NodeMesh]) -> Option<(Vec<Cow<'a, NodeMesh>>, Transform)> {
     let unplaced: Vec<&Unplaced> = operands.iter().map(|c| c.unplaced.as_deref()).collect::<Option<_>>()?;
     let first = unplaced.first()?.transform;
-    let turn = first.rotate.quat();
-    if unplaced.iter().any(|u| u.transform.rotate.quat() != turn) {
+    let turn = first.rotate.matrix();
+    if unplaced.iter().any(|u| u.transform.rotate.matrix() != turn) {
         return None;
     }
     let origin = DVec3::from_array(first.translate);
@@ -551,7 +551,8 @@ fn common_frame<'a>(operands: &[&'a NodeMesh]) -> Option<(Vec<Cow<'a, NodeMesh>>
         .iter()
         .map(|u| {
             let at = DVec3::from_array(u.transform.translate);
-            let offset = if at == origin { DVec3::ZERO } else { turn.inverse() * (at - origin) };
+            // A rotation's inverse is its transpose (exactly so for quarter turns).
+            let offset = if at == origin { DVec3::ZERO } else { turn.transpose() * (at - origin) };
             let local = Transform { translate: offset.to_array(), scale: u.transform.scale, ..Transform::IDENTITY };
             if local.is_identity() {
                 Cow::Borrowed(&u.node)
