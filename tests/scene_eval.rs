@@ -479,8 +479,8 @@ fn scene_quarter_turns_are_exact() {
     // A cylinder laid along +Z by a quarter turn about X, minus a bore laid along it by the opposite
     // quarter turn and moved back by its length, flush with both caps. Through a quaternion, cos 90°
     // is 6·10⁻¹⁷ and the matrix has entries of 2·10⁻¹⁶ where 0 belongs: the caps were tilted, not
-    // flush, and the difference kept slabs an ulp thick over the bore's ends. As in OpenSCAD, the sine
-    // and cosine of a multiple of 90° (and ±0.5 at multiples of 30°) are exact.
+    // flush, and the difference kept slabs an ulp thick over the bore's ends. As in OpenSCAD (and as a
+    // revolve's angles), the sine and cosine of a multiple of 90° are exact.
     use lathe::scene::{Rotation, Transform};
     let (n, h) = (40, 2.0);
     let mut outer = cylinder("outer", 1.0, h, n, [0.0; 3]);
@@ -496,11 +496,10 @@ fn scene_quarter_turns_are_exact() {
     assert!((m.area() - area).abs() < 1e-9 * area, "area {} vs {area}", m.area());
     let bb = m.bbox();
     assert_eq!((bb.min.z, bb.max.z), (0.0, h));
-    // Quarter and half turns map axes onto axes exactly; 30° has its sine exactly 0.5.
+    // Quarter and half turns map axes onto axes exactly.
     let t = |e: [f64; 3]| Transform { rotate: Rotation::Euler(e), ..Transform::IDENTITY }.matrix();
     let p = glam::DVec3::new(0.3, 2.0, -0.7);
     assert_eq!(t([90.0, 0.0, 0.0]).transform_point3(p), glam::DVec3::new(0.3, 0.7, 2.0));
     assert_eq!(t([0.0, 180.0, 0.0]).transform_point3(p), glam::DVec3::new(-0.3, 2.0, 0.7));
     assert_eq!(t([0.0, 0.0, -270.0]).transform_point3(p), glam::DVec3::new(-2.0, 0.3, -0.7));
-    assert_eq!(t([0.0, 0.0, 30.0]).transform_point3(glam::DVec3::Y).x, -0.5);
 }

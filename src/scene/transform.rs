@@ -4,11 +4,12 @@
 //! Rotations are either Euler angles in degrees applied about the fixed X, then Y, then Z axes
 //! (`R = Rz · Ry · Rx`, Blender's "XYZ Euler" mode), or a unit quaternion `[x, y, z, w]`
 //! (normalized on load; glTF's order). As in OpenSCAD, the sines and cosines of Euler angles are exact
-//! where they can be (multiples of 90°, and ±0.5 at multiples of 30°), so a quarter turn maps axes
-//! onto axes exactly ([`Rotation::matrix`]).
+//! at multiples of 90°, so a quarter turn maps axes onto axes exactly ([`Rotation::matrix`]).
 
 use glam::{DMat3, DMat4, DQuat, DVec3};
 use serde::{Deserialize, Serialize};
+
+use crate::revolve::sin_cos_deg;
 
 /// A rotation as the scene file spells it: `{"euler": [x, y, z]}`, `{"quaternion": [x, y, z, w]}`,
 /// or, as OpenSCAD's `rotate([x, y, z])`, a bare `[x, y, z]` of Euler degrees.
@@ -59,16 +60,16 @@ impl Default for Rotation {
 }
 
 impl Rotation {
-    /// The rotation matrix. Euler angles are turned into sines and cosines as OpenSCAD does: exact
-    /// for multiples of 90° (and ±0.5 where that is exact, at multiples of 30°), so a quarter turn
-    /// maps axes onto axes exactly. Through a quaternion, cos 90° is 6·10⁻¹⁷ and a quarter turn's
+    /// The rotation matrix. Euler angles are turned into sines and cosines in degrees, exact at
+    /// multiples of 90° as a revolve's angles are ([`sin_cos_deg`]), so a quarter turn maps axes onto
+    /// axes exactly. Through a quaternion, cos 90° is 6·10⁻¹⁷ and a quarter turn's
     /// matrix has entries of 2·10⁻¹⁶ where 0 belongs: a body laid on its side would have its caps
     /// tilted by that much, and an exact boolean would keep what the tilt makes (slabs an ulp thick
     /// where caps were meant to be flush).
     pub fn matrix(&self) -> DMat3 {
         match *self {
             Rotation::Euler([x, y, z]) => {
-                let ((sx, cx), (sy, cy), (sz, cz)) = (sin_cos_degrees(x), sin_cos_degrees(y), sin_cos_degrees(z));
+                let ((sx, cx), (sy, cy), (sz, cz)) = (sin_cos_deg(x), sin_cos_deg(y), sin_cos_deg(z));
                 let rx = DMat3::from_cols(DVec3::X, DVec3::new(0.0, cx, sx), DVec3::new(0.0, -sx, cx));
                 let ry = DMat3::from_cols(DVec3::new(cy, 0.0, -sy), DVec3::Y, DVec3::new(sy, 0.0, cy));
                 let rz = DMat3::from_cols(DVec3::new(cz, sz, 0.0), DVec3::new(-sz, cz, 0.0), DVec3::Z);
@@ -89,24 +90,6 @@ impl Rotation {
             Rotation::Quaternion(q) => q.quat(),
         }
     }
-}
-
-/// The sine and cosine of `degrees`: exact where they are representable (0, ±1 at multiples of 90°;
-/// ±0.5 at multiples of 30° off them), as OpenSCAD's `sin`/`cos` of degrees; otherwise from the angle
-/// reduced to [0°, 360°) in radians.
-fn sin_cos_degrees(degrees: f64) -> (f64, f64) {
-    const N: f64 = f64::NAN;
-    // At 0°, 30°, …, 330°: the sine and cosine where exact, NaN where not (±√3/2).
-    const SIN: [f64; 12] = [0.0, 0.5, N, 1.0, N, 0.5, 0.0, -0.5, N, -1.0, N, -0.5];
-    const COS: [f64; 12] = [1.0, N, 0.5, 0.0, -0.5, N, -1.0, N, -0.5, 0.0, 0.5, N];
-    let d = degrees.rem_euclid(360.0);
-    let (s, c) = d.to_radians().sin_cos();
-    if d % 30.0 != 0.0 {
-        return (s, c);
-    }
-    let k = (d / 30.0) as usize % 12;
-    let or = |exact: f64, computed: f64| if exact.is_nan() { computed } else { exact };
-    (or(SIN[k], s), or(COS[k], c))
 }
 
 /// A non-zero quaternion `[x, y, z, w]`.
