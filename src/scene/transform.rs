@@ -196,12 +196,7 @@ impl Transform {
     /// The matrix `T · R · S` (the rotation as [`Rotation::matrix`] makes it).
     pub fn matrix(&self) -> DMat4 {
         let m = self.rotate.matrix() * DMat3::from_diagonal(self.scale.vec());
-        DMat4::from_cols(
-            m.x_axis.extend(0.0),
-            m.y_axis.extend(0.0),
-            m.z_axis.extend(0.0),
-            DVec3::from_array(self.translate).extend(1.0),
-        )
+        DMat4::from_mat3_translation(m, DVec3::from_array(self.translate))
     }
 }
 
