@@ -32,7 +32,7 @@
 //! Most pairs whose bounds overlap are neighbours sharing a vertex (319k of 342k on the 2048-segment
 //! coaxial revolve). They are settled once per vertex from the mesh's adjacency instead: a vertex whose
 //! fan is a proven star ([`fan_is_star`]: one cycle of wedges, one orientation, winding once in a
-//! parallel projection) excuses every pair through it, in a lookup per pair ([`share_a_star`]).
+//! parallel projection) excuses every pair through it, in a few integer compares per pair ([`Tag::excused`]).
 //!
 //! When the operands share an axis, the pairs come from the same cylindrical culling as the
 //! broadphase's instead of the hierarchy ([`super::frame`], exact bounds without margin): on the
@@ -144,16 +144,16 @@ fn coaxial_hits(m: &Mesh, fresh: &[bool], near: &[u32], f: &Frame) -> (Option<Ve
     // need not pair them ([`super::hub`]).
     let hubs = super::hub::own(m);
     let bounds = CylBounds::of(f, &m.positions, near.par_iter().map(|&t| m.triangles[t as usize]), 0.0, reach, &hubs);
-    let tag = |i: u32| {
-        let t = near[i as usize] as usize;
-        Tag { ids: m.triangles[t], fresh: fresh[t] }
-    };
     // The corners and boxes are read from the mesh where a pair needs them, not kept per triangle:
     // two arrays (72 and 48 bytes a triangle) the size of the check's columns were a third of its
     // memory, nearly all of it page faults to fill, for a few loads per pair.
     let (sweep, star) = rayon::join(|| CylSweep::new(&bounds, None), || star_vertices(m, fresh));
     let Some(sweep) = sweep else {
         return (None, star);
+    };
+    let tag = |i: u32| {
+        let t = near[i as usize] as usize;
+        Tag::of(m.triangles[t], fresh[t], &star)
     };
     let err = Axes::rounding(reach);
     // The axes only serve pairs that share no vertex (a minority of the triangles take part in one):
@@ -163,12 +163,11 @@ fn coaxial_hits(m: &Mesh, fresh: &[bool], near: &[u32], f: &Frame) -> (Option<Ve
     // Each pair is decided inside the sweep: only the pairs that meet improperly are kept (none, in a
     // valid result), so the hundreds of thousands of excused ones are never stored. Most are excused
     // by a shared star (264k of 342k on the 2048-segment coaxial revolve): that test runs first, on
-    // the tags in the sweep's slots (`excused`), so those pairs never read the mesh by id, in the
-    // sweep's order (random in memory); the sweep asks it of the pairs found apart from the columns
-    // on their tags by id.
-    let excused = |a: &Tag, b: &Tag| !(a.fresh || b.fresh) || share_a_star(&a.ids, &b.ids, &star);
+    // the tags in the sweep's slots ([`Tag::excused`]), so those pairs never read the mesh by id, in
+    // the sweep's order (random in memory); the sweep asks it of the pairs found apart from the
+    // columns on their tags by id.
     let hits = sweep.pairs_tagged(
-        |a, b| !excused(a, b),
+        |a: &Tag, b: &Tag| !a.excused(b),
         |_, i| tag(i),
         |i, j| {
             let (i, j) = (i as usize, j as usize);
@@ -192,11 +191,29 @@ fn coaxial_hits(m: &Mesh, fresh: &[bool], near: &[u32], f: &Frame) -> (Option<Ve
 }
 
 /// What the first test of a pair reads of a triangle, carried in the culling's slots
-/// ([`CylSweep::pairs_tagged`]): its corners' ids and whether it is fresh.
+/// ([`CylSweep::pairs_tagged`]): its corners' ids, which of them are stars ([`star_vertices`]) and
+/// whether it is fresh.
 #[derive(Clone, Copy, Default)]
 struct Tag {
     ids: [u32; 3],
+    /// Bit `k` set when corner `k` is a star.
+    stars: u8,
     fresh: bool,
+}
+
+impl Tag {
+    fn of(ids: [u32; 3], fresh: bool, star: &[bool]) -> Tag {
+        Tag { ids, stars: star_bits(&ids, star), fresh }
+    }
+
+    /// Whether the pair of this triangle and `o` needs no test: neither is fresh, or they share a
+    /// vertex whose fan is a proven star, so they meet properly, at that vertex or along an edge
+    /// they share. Without a branch or a load: this runs on every pair of the culling
+    /// (342k on the 2048-segment coaxial revolve), where looking the shared corners up in the star
+    /// table, behind branches the data cannot predict, was a third of the check's pair stage.
+    fn excused(&self, o: &Tag) -> bool {
+        !(self.fresh | o.fresh) | (shared_corners(&self.ids, &o.ids) & self.stars != 0)
+    }
 }
 
 /// The pairs as in [`coaxial_hits`], from the self-join of a hierarchy over the `near` triangles.
@@ -214,6 +231,7 @@ fn hierarchy_hits(m: &Mesh, fresh: &[bool], near: &[u32], star: &[bool]) -> Vec<
     let ids: Vec<[u32; 3]> = order.iter().map(|&t| m.triangles[t as usize]).collect();
     let pts: Vec<[DVec3; 3]> = order.iter().map(|&t| corners(t)).collect();
     let lfresh: Vec<bool> = order.iter().map(|&t| fresh[t as usize]).collect();
+    let stars: Vec<u8> = ids.iter().map(|t| star_bits(t, star)).collect();
     let reach = pts.iter().flatten().fold(0.0f64, |r, p| r.max(p.abs().max_element()));
     let err = Axes::rounding(reach);
     let axes: Vec<Axes> = pts.par_iter().map(|t| Axes::of(t, err)).collect();
@@ -239,7 +257,7 @@ fn hierarchy_hits(m: &Mesh, fresh: &[bool], near: &[u32], star: &[bool]) -> Vec<
         _ => false,
     };
     let decide = |i: usize, j: usize| -> bool {
-        !share_a_star(&ids[i], &ids[j], star)
+        shared_corners(&ids[i], &ids[j]) & stars[i] == 0
             && !proven_proper(&ids[i], &pts[i], &ids[j], &pts[j], || {
                 axes[i].separate(&pts[j], err) || axes[j].separate(&pts[i], err)
             })
@@ -261,12 +279,14 @@ fn hierarchy_hits(m: &Mesh, fresh: &[bool], near: &[u32], star: &[bool]) -> Vec<
         .collect()
 }
 
-/// Whether triangles `t` and `u` (vertex ids) share a vertex whose fan is a proven star (`star`,
-/// [`star_vertices`]): then they meet properly, at that vertex or along an edge they share.
-fn share_a_star(t: &[u32; 3], u: &[u32; 3], star: &[bool]) -> bool {
-    (corner_of(u, t[0]) && star[t[0] as usize])
-        || (corner_of(u, t[1]) && star[t[1] as usize])
-        || (corner_of(u, t[2]) && star[t[2] as usize])
+/// Which corners of `t` are corners of `u`: bit `k` for `t[k]`.
+fn shared_corners(t: &[u32; 3], u: &[u32; 3]) -> u8 {
+    u8::from(corner_of(u, t[0])) | u8::from(corner_of(u, t[1])) << 1 | u8::from(corner_of(u, t[2])) << 2
+}
+
+/// Which corners of `t` are stars (`star`, [`star_vertices`]): bit `k` for `t[k]`.
+fn star_bits(t: &[u32; 3], star: &[bool]) -> u8 {
+    u8::from(star[t[0] as usize]) | u8::from(star[t[1] as usize]) << 1 | u8::from(star[t[2] as usize]) << 2
 }
 
 /// Whether `v` is a corner of `u`. Spelled out: the iterator form (`contains`) cost a few times the
