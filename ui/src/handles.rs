@@ -2,7 +2,8 @@
 //! move it along X, Y or Z, three squares that move it in the XY, YZ or ZX plane, and the light's
 //! handle. An arrow drag follows the point of the axis nearest to the pointer's ray, a square the
 //! point where the ray meets the plane, so the body stays under the pointer at any camera,
-//! perspective or not.
+//! perspective or not. Held Ctrl snaps a drag to steps, as in Blender: turns to [`ANGLE_STEP`],
+//! moves to [`MOVE_STEP`].
 
 use egui::{Color32, Painter, Pos2, Stroke};
 use glam::{DMat4, DQuat, DVec3, EulerRot};
@@ -18,6 +19,19 @@ pub const ARROW_POINTS: f64 = 90.0;
 pub const GRAB_POINTS: f32 = 9.0;
 /// Arrows shorter than this on screen (looking along the axis) are not drawn or grabbed.
 const MIN_ARROW_POINTS: f32 = 12.0;
+/// The step of a ring's turn while Ctrl is held: 5°, Blender's rotation increment.
+pub const ANGLE_STEP: f64 = std::f64::consts::PI / 36.0;
+/// The step of each world coordinate of a move while Ctrl is held, in scene units.
+pub const MOVE_STEP: f64 = 0.1;
+/// Stored Euler angles this close (degrees) to a whole degree are that degree: the quaternion
+/// round trip of [`rotated`] leaves 89.99999999999999 for a snapped quarter turn, and only the
+/// exact 90 gives an exact rotation matrix (`Rotation::matrix`), with flush caps staying flush.
+const WHOLE_DEGREE: f64 = 1e-9;
+
+/// `x` rounded to the nearest multiple of `step`.
+pub fn snapped(x: f64, step: f64) -> f64 {
+    (x / step).round() * step
+}
 
 /// A world axis.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -310,7 +324,15 @@ pub fn rotated(scene: &Scene, path: &[usize], axis: DVec3, angle: f64) -> Option
     let q = DQuat::from_axis_angle(local, angle) * n.transform.rotate.quat();
     // Rotation::Euler is Rz · Ry · Rx, which is glam's ZYX order.
     let (z, y, x) = q.to_euler(EulerRot::ZYX);
-    n.transform.rotate = Rotation::Euler([x.to_degrees(), y.to_degrees(), z.to_degrees()]);
+    let whole = |a: f64| {
+        let d = a.to_degrees();
+        if (d - d.round()).abs() <= WHOLE_DEGREE {
+            d.round() + 0.0 // −0 as 0
+        } else {
+            d
+        }
+    };
+    n.transform.rotate = Rotation::Euler([whole(x), whole(y), whole(z)]);
     Some(s)
 }
 
@@ -422,6 +444,25 @@ mod tests {
         assert_eq!(turned.nodes[0].transform.translate, [1.0, 2.0, 3.0]);
         let q = angle_about(DVec3::Y, DVec3::X, DVec3::new(0.0, 5.0, -1.0));
         assert!((q - std::f64::consts::FRAC_PI_2).abs() < 1e-12, "{q}");
+    }
+
+    #[test]
+    fn snapped_turns_are_stored_as_whole_degrees_and_give_exact_quarter_turns() {
+        let n = Node::new("b", NodeKind::Body(Body::preset("cylinder", Segments::default())));
+        let scene = Scene { nodes: vec![n], ..Scene::default() };
+        // What a Ctrl drag gives: a multiple of the 5° step, in radians.
+        let quarter = snapped(1.55, ANGLE_STEP);
+        assert_eq!(quarter, std::f64::consts::FRAC_PI_2);
+        let about_x = rotated(&scene, &[0], DVec3::X, quarter).unwrap();
+        assert_eq!(about_x.nodes[0].transform.rotate, Rotation::Euler([90.0, 0.0, 0.0]));
+        // The cylinder's axis (+Y) lies exactly along +Z: flush caps stay flush.
+        assert_eq!(about_x.nodes[0].transform.matrix().transform_vector3(DVec3::Y), DVec3::Z);
+        let then_z = rotated(&about_x, &[0], DVec3::Z, snapped(-0.79, ANGLE_STEP)).unwrap();
+        let Rotation::Euler(e) = then_z.nodes[0].transform.rotate else { panic!() };
+        assert!(e.iter().all(|d| d.fract() == 0.0), "{e:?}");
+        // Angles off a whole degree are kept as they are.
+        let free = rotated(&scene, &[0], DVec3::X, 0.3).unwrap();
+        assert_eq!(free.nodes[0].transform.rotate, Rotation::Euler([0.3f64.to_degrees(), 0.0, 0.0]));
     }
 
     #[test]

@@ -22,8 +22,8 @@ use lathe::Scene;
 
 use crate::edit::NodePath;
 use crate::handles::{
-    angle_about, light_anchor, light_at, moved, node_origin, on_sphere, parent_world, rotated, turn_about, Gizmo,
-    Handle, GRAB_POINTS,
+    angle_about, light_anchor, light_at, moved, node_origin, on_sphere, parent_world, rotated, snapped, turn_about,
+    Gizmo, Handle, ANGLE_STEP, GRAB_POINTS, MOVE_STEP,
 };
 use crate::pick::PickIndex;
 use crate::screen::ScreenMap;
@@ -91,10 +91,12 @@ enum Drag {
         start: DVec3,
         /// The scene when the drag began (each frame moves from it, so nothing accumulates).
         scene: Scene,
-        /// World offset so far (arrows and squares).
+        /// World offset so far (arrows and squares), snapped while Ctrl is held ([`snapped`]).
         delta: DVec3,
-        /// Turn so far in radians, and the handle point it was last measured from (rings).
+        /// Turn so far in radians, snapped while Ctrl is held ([`snapped`]); the pointer's own turn,
+        /// and the handle point it was last measured from (rings).
         angle: f64,
+        turned: f64,
         last: DVec3,
         /// Whether the node is inside a composite (commits while dragging) rather than top-level.
         nested: bool,
@@ -447,7 +449,8 @@ impl Viewport {
         if self.drag.is_some() {
             if let Some(pos) = ui.input(|i| i.pointer.latest_pos()) {
                 if response.dragged() {
-                    self.update_drag(state, pos);
+                    let snap = ui.input(|i| i.modifiers.command || i.modifiers.ctrl);
+                    self.update_drag(state, pos, snap);
                 }
             }
             // Also when the pointer rests: the newest position goes out once the last one is in.
@@ -546,6 +549,7 @@ impl Viewport {
                     scene: state.scene.clone(),
                     delta: DVec3::ZERO,
                     angle: 0.0,
+                    turned: 0.0,
                     last: start,
                     nested: path.len() > 1,
                     latest: None,
@@ -571,19 +575,24 @@ impl Viewport {
         }
     }
 
-    fn update_drag(&mut self, state: &mut EditorState, pos: Pos2) {
+    /// Follows the pointer at `pos`; with `snap` (Ctrl held), in steps ([`snapped`]).
+    fn update_drag(&mut self, state: &mut EditorState, pos: Pos2, snap: bool) {
         let Some(map) = self.screen_map() else { return };
         let Some(ray) = map.ray(pos) else { return };
         let (_, radius) = self.light_sphere();
         match &mut self.drag {
-            Some(Drag::Move { path, handle, origin, start, scene, delta, angle, last, nested, latest, .. }) => {
+            Some(Drag::Move {
+                path, handle, origin, start, scene, delta, angle, turned, last, nested, latest, ..
+            }) => {
                 let Some(p) = handle.point(&ray, *origin) else { return };
                 if let Handle::Ring(a) = *handle {
                     // Summed in small steps, so a drag may turn more than half a turn.
-                    *angle += angle_about(a.vec(), *last - *origin, p - *origin);
+                    *turned += angle_about(a.vec(), *last - *origin, p - *origin);
                     *last = p;
+                    *angle = if snap { snapped(*turned, ANGLE_STEP) } else { *turned };
                 } else {
-                    *delta = p - *start;
+                    let d = p - *start;
+                    *delta = if snap { d.map(|x| snapped(x, MOVE_STEP)) } else { d };
                 }
                 let edit = Edit { handle: *handle, origin: *origin, delta: *delta, angle: *angle };
                 if *nested {

@@ -474,6 +474,80 @@ fn dragging_the_z_ring_turns_the_body_about_its_origin() {
     assert_eq!(h.state().state.scene, before);
 }
 
+#[test]
+fn holding_ctrl_snaps_a_ring_turn_to_5_degree_steps_and_a_move_to_tenths() {
+    let mut h = on(two_spheres());
+    click(&mut h, "right ball");
+    let before = h.state().state.scene.clone();
+    let map = h.state().viewport.screen_map().unwrap();
+    let gizmo = h.state().viewport.gizmo(&h.state().state).unwrap();
+    let o = map.project(gizmo.origin).unwrap();
+    let r = (gizmo.rings(&map)[0].1[0] - o).length();
+    // About 84° down the Z ring (as in the quarter-turn test above), Ctrl held throughout: the
+    // turn is 85° exactly, stored as that whole number of degrees.
+    h.event(Event::ModifiersChanged(Modifiers::CTRL));
+    let along = |deg: f32| o + egui::vec2(-r * deg.to_radians().cos(), -r * deg.to_radians().sin());
+    h.hover_at(along(0.0));
+    h.run();
+    button(&h, along(0.0), true, Modifiers::CTRL);
+    h.run();
+    for k in 1..=8 {
+        h.hover_at(along(84.0 * k as f32 / 8.0));
+        h.run();
+    }
+    button(&h, along(84.0), false, Modifiers::CTRL);
+    h.run();
+    settle(&mut h.state_mut().state);
+    let turned = h.state().state.scene.nodes[1].transform.rotate;
+    assert_eq!(turned, lathe::scene::Rotation::Euler([0.0, 0.0, -85.0]));
+    // Another 5° step makes a quarter turn, exactly: its matrix has exact zeros and ones.
+    let from = along(84.0);
+    let to = along(90.0);
+    h.hover_at(from);
+    h.run();
+    button(&h, from, true, Modifiers::CTRL);
+    h.run();
+    for k in 1..=4 {
+        h.hover_at(from + (to - from) * (k as f32 / 4.0));
+        h.run();
+    }
+    button(&h, to, false, Modifiers::CTRL);
+    h.run();
+    settle(&mut h.state_mut().state);
+    let n = &h.state().state.scene.nodes[1];
+    assert_eq!(n.transform.rotate, lathe::scene::Rotation::Euler([0.0, 0.0, -90.0]));
+    assert_eq!(n.transform.rotate.matrix().x_axis, DVec3::new(0.0, -1.0, 0.0));
+    assert_eq!(n.transform.translate, before.nodes[1].transform.translate);
+    // A move along X with Ctrl: the offset is a multiple of 0.1 nearest the pointer's.
+    let gizmo = h.state().viewport.gizmo(&h.state().state).unwrap();
+    let &(_, o, e) = gizmo.arrows(&map).iter().find(|(a, _, _)| *a == lathe_ui::handles::Axis::X).unwrap();
+    let grab = o + (e - o) * 0.6;
+    h.hover_at(grab);
+    h.run();
+    button(&h, grab, true, Modifiers::CTRL);
+    h.run();
+    for k in 1..=8 {
+        h.hover_at(grab + egui::vec2(77.0 * k as f32 / 8.0, 0.0));
+        h.run();
+    }
+    button(&h, grab + egui::vec2(77.0, 0.0), false, Modifiers::CTRL);
+    h.run();
+    h.event(Event::ModifiersChanged(Modifiers::NONE));
+    h.run();
+    settle(&mut h.state_mut().state);
+    let pointer = 77.0 * ORTHO_HEIGHT / map.rect.height() as f64;
+    let t = h.state().state.scene.nodes[1].transform.translate;
+    let moved = t[0] - before.nodes[1].transform.translate[0];
+    assert!((moved - pointer).abs() <= 0.05 + 0.01 * pointer, "moved {moved}, pointer {pointer}");
+    assert!((moved / 0.1 - (moved / 0.1).round()).abs() < 1e-9, "moved {moved}, not in tenths");
+    assert_eq!((t[1], t[2]), (before.nodes[1].transform.translate[1], before.nodes[1].transform.translate[2]));
+    // Three drags, three undo steps.
+    for _ in 0..3 {
+        click(&mut h, "Undo");
+    }
+    assert_eq!(h.state().state.scene, before);
+}
+
 /// A named pipe as a mesh file: every evaluation reads it, and blocks until the test writes it.
 fn gate(dir: &Path) -> std::path::PathBuf {
     let f = dir.join("gate.obj");
