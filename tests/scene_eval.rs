@@ -442,6 +442,54 @@ fn scene_bodies_turned_alike_combine_as_they_were_built() {
 }
 
 #[test]
+fn scene_operands_turned_alike_among_others_are_combined_in_their_frame_first() {
+    // A tube made of a cylinder and a bore flush with its caps, both turned alike, with a third
+    // operand that is not turned: a cross bore (difference), a ball (union). The two turned alike
+    // are combined in their common frame first, so the result is that of the tube built as a
+    // composite and turned as a whole: the same mesh. Combined in world coordinates, all three at
+    // once, the rounded caps left slabs an ulp thick over the bore's ends.
+    use lathe::scene::Rotation;
+    let n = 40;
+    let turned = |mut node: Node| {
+        node.transform.rotate = Rotation::Euler([35.0, -20.0, 50.0]);
+        node.transform.translate = [0.4, -1.1, 0.7];
+        node
+    };
+    // Unturned, upright through points of the tube's wall (a cross bore) and of its outer side.
+    let at = |local: glam::DVec3, h: f64| {
+        let p = Rotation::Euler([35.0, -20.0, 50.0]).matrix() * local + glam::DVec3::new(0.4, -1.1, 0.7);
+        [p.x, p.y - h / 2.0, p.z]
+    };
+    let cross = cylinder("cross", 0.15, 3.0, 16, at(glam::DVec3::new(0.75, 1.0, 0.0), 3.0));
+    let ball = cylinder("ball", 0.6, 1.2, 24, at(glam::DVec3::new(0.0, 1.0, 1.0), 1.2));
+    for (op, other) in [(Op::Difference, cross), (Op::Union, ball)] {
+        let (a, b) = (cylinder("outer", 1.0, 2.0, n, [0.0; 3]), cylinder("bore", 0.5, 2.0, n, [0.0; 3]));
+        let (b, inner) = match op {
+            // The union's second body is a flange on the same cap plane.
+            Op::Union => (cylinder("flange", 1.5, 0.5, n, [0.0; 3]), Op::Union),
+            _ => (b, Op::Difference),
+        };
+        let tube = turned(composite("tube", inner, vec![a.clone(), b.clone()]));
+        let mixed = composite("mixed", op, vec![turned(a), turned(b), other.clone()]);
+        let built = composite("built", op, vec![tube.clone(), other]);
+        let mut ev = Evaluator::new();
+        let m = ev.evaluate(&scene(vec![mixed]), &fixtures()).unwrap().merged;
+        let want = ev.evaluate(&scene(vec![built]), &fixtures()).unwrap().merged;
+        assert!(m.validity().is_solid(), "{op:?}: {:?}", m.validity());
+        let alone = ev.evaluate(&scene(vec![tube]), &fixtures()).unwrap().merged;
+        assert!((m.volume() - alone.volume()).abs() > 0.01, "{op:?}: the third operand changes nothing");
+        assert!((m.area() - want.area()).abs() < 1e-12 * want.area(), "{op:?}: area {} vs {}", m.area(), want.area());
+        assert!(
+            (m.volume() - want.volume()).abs() < 1e-12 * want.volume(),
+            "{op:?}: volume {} vs {}",
+            m.volume(),
+            want.volume()
+        );
+        assert_eq!((&m.positions, &m.triangles), (&want.positions, &want.triangles), "{op:?}");
+    }
+}
+
+#[test]
 fn scene_composites_of_bodies_turned_alike_keep_their_common_frame() {
     // A flanged tube: the union of a cylinder and a wider, shorter one standing on the same cap
     // plane, minus a bore flush with both ends, every body turned and moved alike. The union is made

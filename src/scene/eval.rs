@@ -16,7 +16,8 @@
 //! [`Solid`]s: a node's mesh is checked as an operand at most once while it is cached, and a composite's
 //! result (when no clip or transform changes it) is an operand of its parent without any check.
 //! Operands all turned by one rotation are combined in their common unturned frame, and the result
-//! turned after ([`common_frame`]): bodies built to line up still do in the kernel.
+//! turned after ([`common_frame`]): bodies built to line up still do in the kernel. Among other
+//! operands, each group turned alike is combined first, in its frame ([`turned_alike_combined`]).
 //!
 //! [`Evaluator::evaluate_with`] reports progress and can be cancelled through an [`EvalControl`]
 //! shared with another thread (the editor evaluates off its UI thread). Cancellation is checked
@@ -462,16 +463,29 @@ fn combine(op: Op, children: &[NodeMesh], cancel: &AtomicBool) -> Result<(Made, 
     let apart = |a: &NodeMesh, b: &NodeMesh| !a.mesh.bbox().overlaps(&b.mesh.bbox());
     // The kernel on checked operands; an error about an operand names its index in `operands`.
     let kernel = |operands: &[&NodeMesh]| -> Result<Made, EvalError> {
-        let boolean = |operands: &[&NodeMesh]| {
+        let boolean = |operands: &[&NodeMesh], op: Op| {
             let solids =
                 operands.iter().enumerate().map(|(i, c)| c.solid(Operand::Index(i))).collect::<Result<Vec<_>, _>>()?;
             Solid::boolean_n_cancellable(&solids, op, cancel)
         };
-        Ok(match common_frame(operands) {
-            Some((framed, place)) => {
-                Made::Framed(boolean(&framed.iter().map(|c| c.as_ref()).collect::<Vec<_>>())?, place)
-            }
-            None => Made::Solid(boolean(operands)?),
+        if let Some((framed, place)) = common_frame(operands) {
+            return Ok(Made::Framed(boolean(&framed.iter().map(|c| c.as_ref()).collect::<Vec<_>>(), op)?, place));
+        }
+        // Checked here, so that an error about an operand names its index among all of them.
+        for (i, c) in operands.iter().enumerate() {
+            c.solid(Operand::Index(i))?;
+        }
+        let Some(grouped) = turned_alike_combined(op, operands, boolean)? else {
+            return Ok(Made::Solid(boolean(operands, op)?));
+        };
+        let empty = |c: &NodeMesh| c.mesh.is_empty();
+        if (op == Op::Intersection && grouped.iter().any(empty)) || (op == Op::Difference && empty(&grouped[0])) {
+            return Ok(Made::Mesh(Mesh::new()));
+        }
+        let rest: Vec<&NodeMesh> = grouped.iter().filter(|c| !empty(c)).collect();
+        Ok(match rest.as_slice() {
+            [one] => Made::Mesh(Mesh::clone(&one.mesh)),
+            _ => Made::Solid(boolean(&rest, op)?),
         })
     };
     let mut out = match op {
@@ -527,6 +541,48 @@ fn combine(op: Op, children: &[NodeMesh], cancel: &AtomicBool) -> Result<(Made, 
         warnings.push(format!("the {what} of its children is empty"));
     }
     Ok((out, warnings))
+}
+
+/// For a boolean whose operands are not all turned alike ([`common_frame`]) but some are: the
+/// operands with each group turned by one rotation combined first, in its common frame, and placed;
+/// `None` when no two operands are turned alike. The groups come in the order of their first
+/// operands, so a difference's first operand stays first.
+///
+/// Set-wise it is the same boolean: a union (intersection) of the groups' unions (intersections),
+/// and for a difference, its first operand less the others of its group, less the union of each
+/// other group. What changes is that the operands built to line up (a bore flush with its
+/// cylinder, both turned alike, beside a cross bore that is not) meet in the kernel as built.
+/// `boolean(operands, op)` is the kernel on checked operands.
+fn turned_alike_combined(
+    op: Op,
+    operands: &[&NodeMesh],
+    boolean: impl Fn(&[&NodeMesh], Op) -> Result<Solid, BooleanError>,
+) -> Result<Option<Vec<NodeMesh>>, BooleanError> {
+    let turn = |c: &NodeMesh| c.unplaced.as_ref().map(|u| u.transform.rotate.matrix());
+    let mut groups: Vec<Vec<&NodeMesh>> = Vec::new();
+    for &c in operands {
+        let alike = turn(c).and_then(|t| groups.iter_mut().find(|g| turn(g[0]) == Some(t)));
+        match alike {
+            Some(g) => g.push(c),
+            None => groups.push(vec![c]),
+        }
+    }
+    if groups.iter().all(|g| g.len() < 2) {
+        return Ok(None);
+    }
+    let mut out = Vec::with_capacity(groups.len());
+    for (k, g) in groups.iter().enumerate() {
+        match common_frame(g) {
+            Some((framed, place)) if g.len() > 1 => {
+                // A difference's subtrahends turned alike are one subtrahend: their union.
+                let op = if op == Op::Difference && k > 0 { Op::Union } else { op };
+                let made = boolean(&framed.iter().map(|c| c.as_ref()).collect::<Vec<_>>(), op)?;
+                out.push(NodeMesh::new(made.mesh().transformed(&place.matrix())));
+            }
+            _ => out.extend(g.iter().map(|&c| c.clone())),
+        }
+    }
+    Ok(Some(out))
 }
 
 /// The operands of a boolean in the frame they share, and the transform that places a result made
