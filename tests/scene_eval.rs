@@ -441,6 +441,18 @@ fn scene_bodies_turned_alike_combine_as_they_were_built() {
     }
 }
 
+/// The turn (Euler degrees) and the place of [`turned`].
+const TURN: [f64; 3] = [35.0, -20.0, 50.0];
+const PLACE: [f64; 3] = [0.4, -1.1, 0.7];
+
+/// `node` turned by [`TURN`] and moved to [`PLACE`]: how the tests of bodies turned alike place
+/// each of them.
+fn turned(mut node: Node) -> Node {
+    node.transform.rotate = lathe::scene::Rotation::Euler(TURN);
+    node.transform.translate = PLACE;
+    node
+}
+
 #[test]
 fn scene_operands_turned_alike_among_others_are_combined_in_their_frame_first() {
     // A tube made of a cylinder and a bore flush with its caps, both turned alike, with a third
@@ -448,16 +460,10 @@ fn scene_operands_turned_alike_among_others_are_combined_in_their_frame_first() 
     // are combined in their common frame first, so the result is that of the tube built as a
     // composite and turned as a whole: the same mesh. Combined in world coordinates, all three at
     // once, the rounded caps left slabs an ulp thick over the bore's ends.
-    use lathe::scene::Rotation;
     let n = 40;
-    let turned = |mut node: Node| {
-        node.transform.rotate = Rotation::Euler([35.0, -20.0, 50.0]);
-        node.transform.translate = [0.4, -1.1, 0.7];
-        node
-    };
     // Unturned, upright through points of the tube's wall (a cross bore) and of its outer side.
     let at = |local: glam::DVec3, h: f64| {
-        let p = Rotation::Euler([35.0, -20.0, 50.0]).matrix() * local + glam::DVec3::new(0.4, -1.1, 0.7);
+        let p = lathe::scene::Rotation::Euler(TURN).matrix() * local + glam::DVec3::from_array(PLACE);
         [p.x, p.y - h / 2.0, p.z]
     };
     let cross = cylinder("cross", 0.15, 3.0, 16, at(glam::DVec3::new(0.75, 1.0, 0.0), 3.0));
@@ -494,13 +500,7 @@ fn scene_composites_of_bodies_turned_alike_keep_their_common_frame() {
     // A flanged tube: the union of a cylinder and a wider, shorter one standing on the same cap
     // plane, minus a bore flush with both ends, every body turned and moved alike. The union is made
     // in the bodies' common frame and keeps it, so the difference with the bore is made there too.
-    use lathe::scene::Rotation;
     let n = 40;
-    let turned = |mut node: Node| {
-        node.transform.rotate = Rotation::Euler([35.0, -20.0, 50.0]);
-        node.transform.translate = [0.4, -1.1, 0.7];
-        node
-    };
     let body = composite(
         "body",
         Op::Union,

@@ -79,19 +79,50 @@ fn click_at(h: &mut Harness<'static, Editor>, pos: Pos2, modifiers: Modifiers) {
 
 /// Presses at `from`, moves to `to` in `steps` steps (a frame each), then releases unless told not to.
 fn drag(h: &mut Harness<'static, Editor>, from: Pos2, to: Pos2, steps: usize, release: bool) {
+    let path = (0..=steps).map(|k| from + (to - from) * (k as f32 / steps as f32));
+    press_along(h, path, Modifiers::NONE);
+    if release {
+        release_at(h, to, Modifiers::NONE);
+    }
+}
+
+/// Presses at the first point of `path` with `modifiers` held, then moves through the others (a
+/// frame each), without releasing.
+fn press_along(h: &mut Harness<'static, Editor>, path: impl IntoIterator<Item = Pos2>, modifiers: Modifiers) {
+    let mut path = path.into_iter();
+    let Some(from) = path.next() else { return };
     h.hover_at(from);
     h.run();
-    button(h, from, true, Modifiers::NONE);
+    button(h, from, true, modifiers);
     h.run();
-    for k in 1..=steps {
-        h.hover_at(from + (to - from) * (k as f32 / steps as f32));
+    for p in path {
+        h.hover_at(p);
         h.run();
     }
-    if release {
-        button(h, to, false, Modifiers::NONE);
-        h.run();
-        settle(&mut h.state_mut().state);
-    }
+}
+
+/// The screen centre and radius of the selection's ring about Z, seen from the front: the only ring
+/// that faces the view.
+fn z_ring(h: &Harness<'static, Editor>) -> (Pos2, f32) {
+    let map = h.state().viewport.screen_map().unwrap();
+    let gizmo = h.state().viewport.gizmo(&h.state().state).unwrap();
+    let o = map.project(gizmo.origin).unwrap();
+    let rings = gizmo.rings(&map);
+    assert_eq!(rings.iter().map(|(a, _)| *a).collect::<Vec<_>>(), vec![lathe_ui::handles::Axis::Z]);
+    (o, (rings[0].1[0] - o).length())
+}
+
+/// The point `deg` degrees down the Z ring of centre `o` and radius `r` on screen from its left end
+/// (clockwise on screen, seen from the front).
+fn on_ring(o: Pos2, r: f32, deg: f32) -> Pos2 {
+    o + egui::vec2(-r * deg.to_radians().cos(), -r * deg.to_radians().sin())
+}
+
+/// Releases the button at `at` with `modifiers` held, and waits for the evaluation.
+fn release_at(h: &mut Harness<'static, Editor>, at: Pos2, modifiers: Modifiers) {
+    button(h, at, false, modifiers);
+    h.run();
+    settle(&mut h.state_mut().state);
 }
 
 /// Screen position of a point on top-level mesh `i`, left of and below its box's centre (clear
@@ -444,28 +475,11 @@ fn dragging_the_z_ring_turns_the_body_about_its_origin() {
     let mut h = on(two_spheres());
     click(&mut h, "right ball");
     let before = h.state().state.scene.clone();
-    let map = h.state().viewport.screen_map().unwrap();
-    let gizmo = h.state().viewport.gizmo(&h.state().state).unwrap();
-    let o = map.project(gizmo.origin).unwrap();
-    // Seen from the front only the ring about Z faces the view; grab it on its left and pull it a
-    // quarter turn down (clockwise on screen, which is negative about +Z pointing at the viewer).
-    let rings = gizmo.rings(&map);
-    assert_eq!(rings.iter().map(|(a, _)| *a).collect::<Vec<_>>(), vec![lathe_ui::handles::Axis::Z]);
-    let r = (rings[0].1[0] - o).length();
-    let from = o + egui::vec2(-r, 0.0);
-    let to = o + egui::vec2(0.0, -r);
-    h.hover_at(from);
-    h.run();
-    button(&h, from, true, Modifiers::NONE);
-    h.run();
-    for k in 1..=8 {
-        let t = k as f32 / 8.0 * std::f32::consts::FRAC_PI_2;
-        h.hover_at(o + egui::vec2(-r * t.cos(), -r * t.sin()));
-        h.run();
-    }
-    button(&h, to, false, Modifiers::NONE);
-    h.run();
-    settle(&mut h.state_mut().state);
+    // Grab the Z ring on its left and pull it a quarter turn down (clockwise on screen, which is
+    // negative about +Z pointing at the viewer).
+    let (o, r) = z_ring(&h);
+    press_along(&mut h, (0..=8).map(|k| on_ring(o, r, 90.0 * k as f32 / 8.0)), Modifiers::NONE);
+    release_at(&mut h, on_ring(o, r, 90.0), Modifiers::NONE);
     let n = &h.state().state.scene.nodes[1];
     let lathe::scene::Rotation::Euler([x, y, z]) = n.transform.rotate else { panic!("{:?}", n.transform.rotate) };
     assert!(x.abs() < 1e-6 && y.abs() < 1e-6 && (z + 90.0).abs() < 1.0, "turned to {:?}", [x, y, z]);
@@ -479,62 +493,30 @@ fn holding_ctrl_snaps_a_ring_turn_to_5_degree_steps_and_a_move_to_tenths() {
     let mut h = on(two_spheres());
     click(&mut h, "right ball");
     let before = h.state().state.scene.clone();
-    let map = h.state().viewport.screen_map().unwrap();
-    let gizmo = h.state().viewport.gizmo(&h.state().state).unwrap();
-    let o = map.project(gizmo.origin).unwrap();
-    let r = (gizmo.rings(&map)[0].1[0] - o).length();
+    let (o, r) = z_ring(&h);
     // About 84° down the Z ring (as in the quarter-turn test above), Ctrl held throughout: the
     // turn is 85° exactly, stored as that whole number of degrees.
     h.event(Event::ModifiersChanged(Modifiers::CTRL));
-    let along = |deg: f32| o + egui::vec2(-r * deg.to_radians().cos(), -r * deg.to_radians().sin());
-    h.hover_at(along(0.0));
-    h.run();
-    button(&h, along(0.0), true, Modifiers::CTRL);
-    h.run();
-    for k in 1..=8 {
-        h.hover_at(along(84.0 * k as f32 / 8.0));
-        h.run();
-    }
-    button(&h, along(84.0), false, Modifiers::CTRL);
-    h.run();
-    settle(&mut h.state_mut().state);
+    press_along(&mut h, (0..=8).map(|k| on_ring(o, r, 84.0 * k as f32 / 8.0)), Modifiers::CTRL);
+    release_at(&mut h, on_ring(o, r, 84.0), Modifiers::CTRL);
     let turned = h.state().state.scene.nodes[1].transform.rotate;
     assert_eq!(turned, lathe::scene::Rotation::Euler([0.0, 0.0, -85.0]));
     // Another 5° step makes a quarter turn, exactly: its matrix has exact zeros and ones.
-    let from = along(84.0);
-    let to = along(90.0);
-    h.hover_at(from);
-    h.run();
-    button(&h, from, true, Modifiers::CTRL);
-    h.run();
-    for k in 1..=4 {
-        h.hover_at(from + (to - from) * (k as f32 / 4.0));
-        h.run();
-    }
-    button(&h, to, false, Modifiers::CTRL);
-    h.run();
-    settle(&mut h.state_mut().state);
+    press_along(&mut h, (0..=4).map(|k| on_ring(o, r, 84.0 + 6.0 * k as f32 / 4.0)), Modifiers::CTRL);
+    release_at(&mut h, on_ring(o, r, 90.0), Modifiers::CTRL);
     let n = &h.state().state.scene.nodes[1];
     assert_eq!(n.transform.rotate, lathe::scene::Rotation::Euler([0.0, 0.0, -90.0]));
     assert_eq!(n.transform.rotate.matrix().x_axis, DVec3::new(0.0, -1.0, 0.0));
     assert_eq!(n.transform.translate, before.nodes[1].transform.translate);
     // A move along X with Ctrl: the offset is a multiple of 0.1 nearest the pointer's.
+    let map = h.state().viewport.screen_map().unwrap();
     let gizmo = h.state().viewport.gizmo(&h.state().state).unwrap();
     let &(_, o, e) = gizmo.arrows(&map).iter().find(|(a, _, _)| *a == lathe_ui::handles::Axis::X).unwrap();
     let grab = o + (e - o) * 0.6;
-    h.hover_at(grab);
-    h.run();
-    button(&h, grab, true, Modifiers::CTRL);
-    h.run();
-    for k in 1..=8 {
-        h.hover_at(grab + egui::vec2(77.0 * k as f32 / 8.0, 0.0));
-        h.run();
-    }
-    button(&h, grab + egui::vec2(77.0, 0.0), false, Modifiers::CTRL);
-    h.run();
+    press_along(&mut h, (0..=8).map(|k| grab + egui::vec2(77.0 * k as f32 / 8.0, 0.0)), Modifiers::CTRL);
+    release_at(&mut h, grab + egui::vec2(77.0, 0.0), Modifiers::CTRL);
     h.event(Event::ModifiersChanged(Modifiers::NONE));
     h.run();
-    settle(&mut h.state_mut().state);
     let pointer = 77.0 * ORTHO_HEIGHT / map.rect.height() as f64;
     let t = h.state().state.scene.nodes[1].transform.translate;
     let moved = t[0] - before.nodes[1].transform.translate[0];
