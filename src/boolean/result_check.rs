@@ -29,8 +29,9 @@
 //! of the other's plane ([`beyond_plane`], a float filter): that took the exact test from 50k
 //! pairs to 4k there.
 //!
-//! Most pairs whose bounds overlap are neighbours sharing a vertex (319k of 342k on the 2048-segment
-//! coaxial revolve). They are settled once per vertex from the mesh's adjacency instead: a vertex whose
+//! Most pairs whose bounds overlap are neighbours sharing a vertex (264k of 342k on the 2048-segment
+//! coaxial revolve, every vertex of its result a proven star; of the 78k sharing none, 55k have
+//! overlapping boxes, and the axes prove each apart, none reaching the exact test). They are settled once per vertex from the mesh's adjacency instead: a vertex whose
 //! fan is a proven star ([`fan_is_star`]: one cycle of wedges, one orientation, winding once in a
 //! parallel projection) excuses every pair through it, in a few integer compares per pair ([`Tag::excused`]).
 //!
@@ -298,7 +299,7 @@ fn corner_of(u: &[u32; 3], v: u32) -> bool {
 
 /// Per vertex of `m`, whether its fan is proven a star ([`fan_is_star`]); only the vertices of fresh
 /// triangles are tried (every pair checked holds a fresh triangle, and a vertex the pair shares is
-/// one of its corners). Most pairs whose bounds overlap are neighbours sharing a vertex (319k of 342k on
+/// one of its corners). Most pairs whose bounds overlap are neighbours sharing a vertex (264k of 342k on
 /// the 2048-segment coaxial revolve); one proof per vertex, in about `2d` float determinants of
 /// projected points for `d` triangles around it ([`star_in_projection`]; every fan there, the filtered
 /// `orient3d`s of [`fan_is_star`] only where those cannot prove a sign), settles all `d(d − 1)/2` pairs
