@@ -31,9 +31,10 @@
 //!
 //! Most pairs whose bounds overlap are neighbours sharing a vertex (264k of 342k on the 2048-segment
 //! coaxial revolve, every vertex of its result a proven star; of the 78k sharing none, 55k have
-//! overlapping boxes, and the axes prove each apart, none reaching the exact test). They are settled once per vertex from the mesh's adjacency instead: a vertex whose
-//! fan is a proven star ([`fan_is_star`]: one cycle of wedges, one orientation, winding once in a
-//! parallel projection) excuses every pair through it, in a few integer compares per pair ([`Tag::excused`]).
+//! overlapping boxes, and the axes prove each apart, none reaching the exact test). They are settled
+//! once per vertex from the mesh's adjacency instead: a vertex whose fan is a proven star
+//! ([`fan_is_star`]: one cycle of wedges, one orientation, winding once in a parallel projection)
+//! excuses every pair through it, in a few integer compares per pair ([`Tag::excused`]).
 //!
 //! When the operands share an axis, the pairs come from the same cylindrical culling as the
 //! broadphase's instead of the hierarchy ([`super::frame`], exact bounds without margin): on the
@@ -203,6 +204,7 @@ struct Tag {
 }
 
 impl Tag {
+    /// The tag of the triangle with corners `ids`, `star` per vertex as [`star_vertices`] gives it.
     fn of(ids: [u32; 3], fresh: bool, star: &[bool]) -> Tag {
         Tag { ids, stars: star_bits(&ids, star), fresh }
     }

@@ -93,9 +93,9 @@ enum Drag {
         scene: Scene,
         /// World offset so far (arrows and squares), snapped while Ctrl is held ([`snapped`]).
         delta: DVec3,
-        /// Turn so far in radians, snapped while Ctrl is held ([`snapped`]); the pointer's own turn,
-        /// and the handle point it was last measured from (rings).
+        /// Turn so far in radians, snapped while Ctrl is held ([`snapped`]) (rings).
         angle: f64,
+        /// The pointer's own turn so far, unsnapped, and the handle point it was last measured from.
         turned: f64,
         last: DVec3,
         /// Whether the node is inside a composite (commits while dragging) rather than top-level.
