@@ -646,11 +646,11 @@ fn dominant_projection(t: &[DVec3; 3]) -> usize {
 }
 
 /// A sufficient exact test that result triangles `t` and `u` (vertex ids, corners) meet properly
-/// (`apart`: their [`Axes`] test, asked only of pairs that share no vertex), by the vertex ids they share; `false` decides nothing. Each case is a few float
-/// tests with proven rounding bounds or float-filtered `orient2d` in a coordinate projection `P`,
-/// settling the neighbours of a smooth or flat surface without the general test's exact 3D
-/// predicates. The common argument of the `P` tests: a common point `x` of `t` and `u` projects to a
-/// common point of `P(t)` and `P(u)`.
+/// (`apart`: their [`Axes`] test, asked only of pairs that share no vertex), by the vertex ids they
+/// share; `false` decides nothing. Each case is a few float tests with proven rounding bounds or
+/// float-filtered `orient2d` in a coordinate projection `P`, settling the neighbours of a smooth or
+/// flat surface without the general test's exact 3D predicates. The common argument of the `P`
+/// tests: a common point `x` of `t` and `u` projects to a common point of `P(t)` and `P(u)`.
 /// * no id shared: one triangle's [`Axes`] separate the other (the long slivers of revolved bodies
 ///   beside each other, on one plane or hanging over one another at a ring, are apart across their
 ///   own edges and normal: 99% of those pairs on the coaxial revolve); else a line through an edge
