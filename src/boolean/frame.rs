@@ -359,7 +359,7 @@ pub(super) fn widened(a0: f64, a1: f64, w: f64) -> Option<[f64; 2]> {
     Some([lo - shift, hi - shift])
 }
 
-fn overlap(a: [f64; 2], b: [f64; 2]) -> bool {
+fn overlap<F: PartialOrd>(a: [F; 2], b: [F; 2]) -> bool {
     a[0] <= b[1] && b[0] <= a[1]
 }
 
@@ -415,10 +415,20 @@ struct Slot<T> {
     /// column of a pseudo-angle is monotone in it, so the column owning a pair is the later of the
     /// two pieces' first columns: an integer comparison per pair instead of a float conversion.
     first: u32,
-    piece: [f64; 2],
-    h: [f64; 2],
-    r: [f64; 2],
+    /// The piece's arc, height and radius intervals, rounded outward to `f32` ([`outward`]).
+    piece: [f32; 2],
+    h: [f32; 2],
+    r: [f32; 2],
     tag: T,
+}
+
+/// `[lo, hi]` rounded outward to `f32`: a superset, so the pairs whose slots overlap include those
+/// whose bounds do. The slots are read by every pair the columns' sweeps visit and are written once
+/// per column a piece reaches; in `f32` a slot is 48 bytes instead of 72 (with the result check's
+/// tag). Pieces whose bounds are apart by less than an `f32` rounding become pairs too; they are
+/// decided as any other.
+fn outward([lo, hi]: [f64; 2]) -> [f32; 2] {
+    [super::broadphase::f32_below(lo), super::broadphase::f32_above(hi)]
 }
 
 /// One side's slots per column, each column by the start of the height interval (ties by id), in
@@ -590,7 +600,8 @@ impl<T: Copy + Send + Default> Group<T> {
                 let (p, q) = pieces(bound.arc);
                 let piece = if i == 0 { p } else { q.unwrap_or(p) };
                 let tag = *tagged.get_or_insert_with(|| tag(t));
-                let slot = Slot { id: t, first: c0 as u32, piece, h: bound.h, r: bound.r, tag };
+                let (piece, h, r) = (outward(piece), outward(bound.h), outward(bound.r));
+                let slot = Slot { id: t, first: c0 as u32, piece, h, r, tag };
                 let mut put = |f: &mut u32| {
                     slots[*f as usize] = slot;
                     *f += 1;
@@ -613,7 +624,7 @@ impl<T: Copy + Send + Default> Group<T> {
                 rest = after;
             }
         }
-        parts.into_par_iter().for_each(|p| p.sort_by_key(|x| total_order_key(x.h[0])));
+        parts.into_par_iter().for_each(|p| p.sort_by_key(|x| total_order_key(f64::from(x.h[0]))));
         Group { start, mid, slots }
     }
 
@@ -814,8 +825,8 @@ impl<'a> CylSweep<'a> {
                         sweep2(
                             xs,
                             ys,
-                            |x| x.h,
-                            |y| y.h,
+                            |x| x.h.map(f64::from),
+                            |y| y.h.map(f64::from),
                             (&mut ax, &mut ay),
                             |x, y| {
                                 if own(x, y) && pass(&x.tag, &y.tag) && keep(x.id, y.id) {
@@ -838,8 +849,9 @@ impl<'a> CylSweep<'a> {
                                 }
                             }
                         };
-                        sweep1(starts, |x| x.h, &mut ax, &mut meet);
-                        sweep2(starts, goes_on, |x| x.h, |y| y.h, (&mut ax, &mut ay), &mut meet);
+                        let h = |x: &Slot<T>| x.h.map(f64::from);
+                        sweep1(starts, h, &mut ax, &mut meet);
+                        sweep2(starts, goes_on, h, h, (&mut ax, &mut ay), &mut meet);
                     }
                     (out, ax, ay)
                 },
@@ -1180,16 +1192,18 @@ mod tests {
                                 .map(move |p| (t as u32, p))
                         })
                         .collect();
-                    let got: Vec<(u32, [f64; 2])> = cols.column(c).iter().map(|s| (s.id, s.piece)).collect();
-                    assert_eq!(got, want, "column {c} of {k}");
+                    // The slots hold the pieces rounded outward.
+                    let rounded = |w: &[&(u32, [f64; 2])]| w.iter().map(|&&(t, p)| (t, outward(p))).collect::<Vec<_>>();
+                    let got: Vec<(u32, [f32; 2])> = cols.column(c).iter().map(|s| (s.id, s.piece)).collect();
+                    assert_eq!(got, rounded(&want.iter().collect::<Vec<_>>()), "column {c} of {k}");
                     assert!(cols.parts(c).0.is_empty());
                     // With starters apart: the same pieces, those starting in the column first, each
                     // part in the same order.
                     let (starts, goes_on) = apart.parts(c);
                     let ids = |xs: &[Slot<()>]| xs.iter().map(|s| (s.id, s.piece)).collect::<Vec<_>>();
                     let (want_starts, want_rest): (Vec<_>, Vec<_>) = want.iter().partition(|(_, p)| col(p[0]) == c);
-                    assert_eq!(ids(starts), want_starts, "column {c} of {k}");
-                    assert_eq!(ids(goes_on), want_rest, "column {c} of {k}");
+                    assert_eq!(ids(starts), rounded(&want_starts), "column {c} of {k}");
+                    assert_eq!(ids(goes_on), rounded(&want_rest), "column {c} of {k}");
                     assert!(
                         starts.iter().all(|s| s.first as usize == c) && goes_on.iter().all(|s| (s.first as usize) < c)
                     );
