@@ -425,8 +425,8 @@ struct Slot<T> {
 /// `[lo, hi]` rounded outward to `f32`: a superset, so the pairs whose slots overlap include those
 /// whose bounds do. The slots are read by every pair the columns' sweeps visit and are written once
 /// per column a piece reaches; in `f32` a slot is 48 bytes instead of 72 (with the result check's
-/// tag). Pieces whose bounds are apart by less than an `f32` rounding become pairs too; they are
-/// decided as any other.
+/// tag). Pieces in one column whose bounds are apart by less than an `f32` rounding may become
+/// pairs too; they are decided as any other (on the 2048-segment coaxial check there are none).
 fn outward([lo, hi]: [f64; 2]) -> [f32; 2] {
     [super::broadphase::f32_below(lo), super::broadphase::f32_above(hi)]
 }
