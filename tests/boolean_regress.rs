@@ -257,6 +257,15 @@ fn rotated_tube_slivers_thinner_than_the_rounding_are_merged() {
     }
 }
 
+/// The same tube's difference at 5.3 rad and 96 segments: a crossing of the outer cap with the bore's
+/// rim rounded within an ulp of the rim's vertex, on the far side of an outer cap triangle through
+/// that vertex, so the needle it made crossed that triangle, and no move of an ulp or two cleared it
+/// ("the result intersects itself: triangles 442 and 734"). The needle is now merged into the vertex.
+#[test]
+fn rotated_tube_needles_no_move_clears_are_merged() {
+    rotated_tube(5.3, 96, &[Op::Difference]);
+}
+
 /// The tube (a cylinder minus a narrower one on the same caps, the bench's `tube` spec) of `segments`
 /// moved by a translation and a rotation by `angle` about a skew axis: each of `ops` gives a solid
 /// without self-intersections or degenerate faces, whose volume is that of the bodies (the slivers

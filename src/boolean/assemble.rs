@@ -73,19 +73,9 @@ pub(crate) fn assemble(
     let (mut faces, tags, mut fresh, no_caps) = remove_caps(&sub.positions, faces, tags, fresh, &both_exact);
     let (positions, triangles) = compact(&sub.positions, &faces);
     let mut mesh = Mesh { positions, triangles, tags, normals: None, materials };
-    // Per result vertex (through `faces`, which the result's triangles follow one for one), whether it
-    // is a rounded point that a repair of a crossing may move ([`super::untangle`]).
-    let movable = |m: &Mesh, faces: &[[u32; 3]]| {
-        let mut movable = vec![false; m.positions.len()];
-        for (t, f) in m.triangles.iter().zip(faces) {
-            for k in 0..3 {
-                movable[t[k] as usize] = exact.is_rounded_crossing(f[k]);
-            }
-        }
-        movable
-    };
-    let repair = |m: &mut Mesh, faces: &[[u32; 3]], fresh: &[bool]| {
-        super::untangle::check_or_untangle(m, fresh, axis, |m| movable(m, faces))
+    let movable_point = |v: u32| exact.is_rounded_crossing(v);
+    let finish = |mesh: Mesh, faces: Vec<[u32; 3]>, fresh: Vec<bool>| {
+        settle(&sub.positions, mesh, faces, fresh, axis, &movable_point)
     };
     let check = |m: &Mesh, fresh: &[bool]| super::result_check::check_fresh_triangles(m, fresh, axis);
     // The usual case: no faces cancel ([`opposite_faces`]) and the compact mesh is a solid as it stands,
@@ -100,10 +90,7 @@ pub(crate) fn assemble(
             || check(&mesh, &fresh),
         );
         if gone.is_none() && solid {
-            if checked.is_err() {
-                repair(&mut mesh, &faces, &fresh)?;
-            }
-            return Ok(mesh);
+            return if checked.is_err() { finish(mesh, faces, fresh) } else { Ok(mesh) };
         }
         tested = Some(gone);
     }
@@ -114,10 +101,8 @@ pub(crate) fn assemble(
         (mesh.positions, mesh.triangles) = compact(&sub.positions, &faces);
     }
     if !not_solid && is_compact_solid(&mesh, &fresh, no_caps) {
-        repair(&mut mesh, &faces, &fresh)?;
-        return Ok(mesh);
+        return finish(mesh, faces, fresh);
     }
-    let movable_point = |v: u32| exact.is_rounded_crossing(v);
     // Where the faces still do not make a surface, rounded crossings are merged into points within
     // an ulp or two ([`super::untangle::merge_within_rounding`]): an edge that short which does not
     // close, the two sides of a sliver thinner than the rounding, a needle. A merge can leave another
@@ -132,18 +117,72 @@ pub(crate) fn assemble(
         let merged = (round <= MERGE_ROUNDS)
             .then(|| super::untangle::merge_within_rounding(&sub.positions, &faces, movable_point));
         let m = merged.flatten().ok_or(e)?;
-        for (f, r) in fresh.iter_mut().zip(&m.renamed) {
-            *f |= *r;
-        }
-        (faces, mesh.tags, fresh) = without_faces(&m.gone, m.faces, std::mem::take(&mut mesh.tags), fresh);
-        // The two sides of a merged sliver are one triangle both ways round.
-        if let Some(gone) = opposite_faces(&faces, &fresh) {
-            (faces, mesh.tags, fresh) = without_faces(&gone, faces, std::mem::take(&mut mesh.tags), fresh);
-        }
+        (faces, mesh.tags, fresh) = after_merge(m, std::mem::take(&mut mesh.tags), fresh);
     };
     check_result(&mesh)?;
-    repair(&mut mesh, &faces, &fresh)?;
-    Ok(mesh)
+    finish(mesh, faces, fresh)
+}
+
+/// `mesh` checked and, where it crosses itself, untangled ([`super::untangle::check_or_untangle`]).
+/// Its triangles follow `faces` (ids into `pos`) one for one; `movable` tells the rounded crossings
+/// among those ids, the points a repair may move. Where a crossing stands, the needles at it are
+/// merged ([`super::untangle::merge_needles`]), the surface is made again from the merged faces as
+/// [`assemble`] makes it, and checked and untangled once more; failing that, the first error stands.
+fn settle(
+    pos: &[DVec3],
+    mut mesh: Mesh,
+    faces: Vec<[u32; 3]>,
+    fresh: Vec<bool>,
+    axis: Option<&Frame>,
+    movable: &(dyn Fn(u32) -> bool + Sync),
+) -> Result<Mesh, BooleanError> {
+    // Per result vertex, through the faces, whether a repair may move it.
+    let per_vertex = |m: &Mesh, faces: &[[u32; 3]]| {
+        let mut out = vec![false; m.positions.len()];
+        for (t, f) in m.triangles.iter().zip(faces) {
+            for k in 0..3 {
+                out[t[k] as usize] = movable(f[k]);
+            }
+        }
+        out
+    };
+    let first = match super::untangle::check_or_untangle(&mut mesh, &fresh, axis, |m| per_vertex(m, &faces)) {
+        Ok(()) => return Ok(mesh),
+        Err(e) => e,
+    };
+    let pairs = super::result_check::crossings(&mesh, &fresh, axis);
+    let Some(merged) = super::untangle::merge_needles(pos, &faces, &pairs, movable) else {
+        return Err(first);
+    };
+    let (faces, tags, fresh) = after_merge(merged, mesh.tags, fresh);
+    let Ok((positions, triangles)) = split_reordered(pos, &faces, movable) else {
+        return Err(first);
+    };
+    let mut out = Mesh { positions, triangles, tags, normals: None, materials: mesh.materials };
+    match check_result(&out)
+        .and_then(|()| super::untangle::check_or_untangle(&mut out, &fresh, axis, |m| per_vertex(m, &faces)))
+    {
+        Ok(()) => Ok(out),
+        Err(_) => Err(first),
+    }
+}
+
+/// The faces after a merge of points `m`, with their tags and fresh flags: a renamed face is fresh, a
+/// face that lost a corner goes, and so do the two sides of a merged sliver, one triangle both ways
+/// round ([`opposite_faces`]).
+fn after_merge(
+    m: super::untangle::Merged,
+    tags: Vec<SourceTag>,
+    mut fresh: Vec<bool>,
+) -> (Vec<[u32; 3]>, Vec<SourceTag>, Vec<bool>) {
+    for (f, r) in fresh.iter_mut().zip(&m.renamed) {
+        *f |= *r;
+    }
+    let (faces, tags, fresh) = without_faces(&m.gone, m.faces, tags, fresh);
+    match opposite_faces(&faces, &fresh) {
+        Some(gone) => without_faces(&gone, faces, tags, fresh),
+        None => (faces, tags, fresh),
+    }
 }
 
 /// [`split_nonmanifold`] of `faces` on `pos`; where the faces around an edge do not alternate, again

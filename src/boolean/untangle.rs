@@ -28,6 +28,8 @@
 //! into the point beside it ([`merge_within_rounding`]): a sliver thinner than the rounding becomes
 //! one triangle both ways round, which bounds nothing.
 
+use std::collections::BTreeMap;
+
 use glam::DVec3;
 
 use super::error::BooleanError;
@@ -248,19 +250,9 @@ pub(crate) fn merge_within_rounding(
 ) -> Option<Merged> {
     use super::assemble::{around_edge, half_edges};
     let half = half_edges(faces);
-    let near = |v: u32, w: u32| {
-        let (p, q) = (pos[v as usize], pos[w as usize]);
-        let step = ulp(p.abs().max_element().max(q.abs().max_element()));
-        (p - q).abs().max_element() <= step * f64::from(REACH)
-    };
-    let mut into: std::collections::BTreeMap<u32, u32> = std::collections::BTreeMap::new();
-    // Of two points, a crossing goes into the other; of two crossings, the higher id into the lower.
-    let order = |v: u32, w: u32| match (movable(v), movable(w)) {
-        (true, true) => Some((v.max(w), v.min(w))),
-        (true, false) => Some((v, w)),
-        (false, true) => Some((w, v)),
-        (false, false) => None,
-    };
+    let near = |v: u32, w: u32| within_reach(pos, v, w);
+    let order = |v: u32, w: u32| merge_order(&movable, v, w);
+    let mut into: BTreeMap<u32, u32> = BTreeMap::new();
     for g in half.chunk_by(|x, y| x.0 == y.0 && x.1 == y.1) {
         let (lo, hi) = (g[0].0, g[0].1);
         // An edge an ulp long that does not close (as many faces running it one way as the other):
@@ -296,6 +288,61 @@ pub(crate) fn merge_within_rounding(
             }
         }
     }
+    merged(faces, &into)
+}
+
+/// Merges, for crossings no move of [`check_or_untangle`] clears, the needles at them: where a corner
+/// of a crossing triangle (`pairs`, by index into `faces`) is a rounded crossing (`movable`) within
+/// [`REACH`] ulps of another of its corners, it goes into that corner as in
+/// [`merge_within_rounding`]. Such a triangle is a sliver thinner than the rounding beside a point,
+/// and its rounded crossing may lie on the wrong side of a face through that point, which no float
+/// point within reach puts right (a rotated tube minus its bore, at 5.3 rad and 96 segments: a
+/// crossing of the outer cap with the bore's rim rounded an ulp from the rim's vertex, on the cap's
+/// far side). Merged, the sliver has no area and goes; the faces around keep their balance. `None`
+/// when no crossing triangle has such a corner.
+pub(crate) fn merge_needles(
+    pos: &[DVec3],
+    faces: &[[u32; 3]],
+    pairs: &[(u32, u32)],
+    movable: impl Fn(u32) -> bool,
+) -> Option<Merged> {
+    let mut into: BTreeMap<u32, u32> = BTreeMap::new();
+    for &t in pairs.iter().flat_map(|(a, b)| [a, b]) {
+        let f = faces.get(t as usize)?;
+        for k in 0..3 {
+            let (v, w) = (f[k], f[(k + 1) % 3]);
+            if within_reach(pos, v, w) {
+                if let Some((from, to)) = merge_order(&movable, v, w) {
+                    into.entry(from).or_insert(to);
+                }
+            }
+        }
+    }
+    merged(faces, &into)
+}
+
+/// Whether points `v` and `w` of `pos` are at most [`REACH`] ulps (of the larger coordinate) apart
+/// on every axis.
+fn within_reach(pos: &[DVec3], v: u32, w: u32) -> bool {
+    let (p, q) = (pos[v as usize], pos[w as usize]);
+    let step = ulp(p.abs().max_element().max(q.abs().max_element()));
+    (p - q).abs().max_element() <= step * f64::from(REACH)
+}
+
+/// Which of `v` and `w` goes into which, as (from, to): a crossing (`movable`) into the other
+/// point, of two crossings the higher id into the lower; `None` for two points that are not
+/// crossings (they never move).
+fn merge_order(movable: impl Fn(u32) -> bool, v: u32, w: u32) -> Option<(u32, u32)> {
+    match (movable(v), movable(w)) {
+        (true, true) => Some((v.max(w), v.min(w))),
+        (true, false) => Some((v, w)),
+        (false, true) => Some((w, v)),
+        (false, false) => None,
+    }
+}
+
+/// `faces` with every point renamed as `into` says (`None` when it says nothing).
+fn merged(faces: &[[u32; 3]], into: &BTreeMap<u32, u32>) -> Option<Merged> {
     if into.is_empty() {
         return None;
     }
