@@ -26,7 +26,10 @@
 //! rigid motion no float rotation holds exactly: the bore's cap lies a rounding off the outer cap).
 //! Where no move orders them either, or an edge an ulp long does not close, the crossing is merged
 //! into the point beside it ([`merge_within_rounding`]): a sliver thinner than the rounding becomes
-//! one triangle both ways round, which bounds nothing.
+//! one triangle both ways round, which bounds nothing. A crossing that no move clears can lie on
+//! such a needle too, a rounded crossing an ulp from a corner on the wrong side of a face through it
+//! (a rotated tube minus its bore at 5.3 rad and 96 segments): that needle is merged into the corner
+//! ([`merge_needles`]) and the result made and checked again.
 
 use std::collections::BTreeMap;
 
