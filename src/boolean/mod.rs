@@ -60,7 +60,9 @@
 //!   pair that is a rounded crossing (never an input vertex or an exact point) is moved by one or two
 //!   units in the last place, nearest first, to where the triangles around it meet nothing
 //!   improperly, by the same exact check on the triangles near them; every crossing found is
-//!   repaired so, then the whole result is checked again (`untangle`).
+//!   repaired so, then the whole result is checked again (`untangle`). Where no move clears a
+//!   crossing, a rounded crossing within two ulps of another corner of a crossing triangle (a
+//!   needle) is merged into that corner, and the result is made and checked again (`assemble`).
 //!
 //! Every result is checked (closed, oriented, edge- and vertex-manifold, no zero-area triangle, and
 //! exactly for self-intersections of every triangle the kernel made against every result triangle
