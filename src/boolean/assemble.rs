@@ -146,12 +146,12 @@ fn settle(
         }
         out
     };
-    let first = match super::untangle::check_or_untangle(&mut mesh, &fresh, axis, |m| per_vertex(m, &faces)) {
+    let tangled = match super::untangle::untangle(&mut mesh, &fresh, axis, |m| per_vertex(m, &faces)) {
         Ok(()) => return Ok(mesh),
-        Err(e) => e,
+        Err(t) => t,
     };
-    let pairs = super::result_check::crossings(&mesh, &fresh, axis);
-    let Some(merged) = super::untangle::merge_needles(pos, &faces, &pairs, movable) else {
+    let first = super::result_check::crossing_error(tangled.first.0, tangled.first.1);
+    let Some(merged) = super::untangle::merge_needles(pos, &faces, &tangled.left, movable) else {
         return Err(first);
     };
     let (faces, tags, fresh) = after_merge(merged, mesh.tags, fresh);

@@ -53,13 +53,30 @@ const REACH: i32 = 2;
 /// Checks `m` (its fresh triangles `fresh`, culled about `axis` as in
 /// [`super::result_check::check_fresh_triangles`]); where it crosses itself, moves rounded points
 /// (`movable`: per vertex of `m`, asked for only then) by an ulp or two until it does not, or
-/// returns the error.
+/// returns the error, which names the first crossing the check found.
 pub(crate) fn check_or_untangle(
     m: &mut Mesh,
     fresh: &[bool],
     axis: Option<&Frame>,
     movable: impl FnOnce(&Mesh) -> Vec<bool>,
 ) -> Result<(), BooleanError> {
+    untangle(m, fresh, axis, movable).map_err(|t| crossing_error(t.first.0, t.first.1))
+}
+
+/// The crossings [`untangle`] could not clear: the first the check found, and every pair still
+/// crossing after the last round, as (lower, higher) triangle ids in order.
+pub(crate) struct Tangled {
+    pub first: (u32, u32),
+    pub left: Vec<(u32, u32)>,
+}
+
+/// [`check_or_untangle`], with the crossings left when it fails.
+pub(crate) fn untangle(
+    m: &mut Mesh,
+    fresh: &[bool],
+    axis: Option<&Frame>,
+    movable: impl FnOnce(&Mesh) -> Vec<bool>,
+) -> Result<(), Tangled> {
     let mut all = crossings(m, fresh, axis);
     let Some(&first) = all.first() else {
         return Ok(());
@@ -86,7 +103,7 @@ pub(crate) fn check_or_untangle(
             break;
         }
     }
-    Err(crossing_error(first.0, first.1))
+    Err(Tangled { first, left: all })
 }
 
 /// Per vertex of `m`, the triangles with it as a corner.
