@@ -558,20 +558,20 @@ fn turned_alike_combined(
     operands: &[&NodeMesh],
     boolean: impl Fn(&[&NodeMesh], Op) -> Result<Solid, BooleanError>,
 ) -> Result<Option<Vec<NodeMesh>>, BooleanError> {
-    let turn = |c: &NodeMesh| c.unplaced.as_ref().map(|u| u.transform.rotate.matrix());
-    let mut groups: Vec<Vec<&NodeMesh>> = Vec::new();
+    // Each group with its rotation (`None`: an operand that is not turned, alone).
+    let mut groups: Vec<(Option<DMat3>, Vec<&NodeMesh>)> = Vec::new();
     for &c in operands {
-        let alike = turn(c).and_then(|t| groups.iter_mut().find(|g| turn(g[0]) == Some(t)));
-        match alike {
-            Some(g) => g.push(c),
-            None => groups.push(vec![c]),
+        let turn = c.unplaced.as_ref().map(|u| u.transform.rotate.matrix());
+        match groups.iter_mut().find(|(t, _)| turn.is_some() && *t == turn) {
+            Some((_, g)) => g.push(c),
+            None => groups.push((turn, vec![c])),
         }
     }
-    if groups.iter().all(|g| g.len() < 2) {
+    if groups.iter().all(|(_, g)| g.len() < 2) {
         return Ok(None);
     }
     let mut out = Vec::with_capacity(groups.len());
-    for (k, g) in groups.iter().enumerate() {
+    for (k, (_, g)) in groups.iter().enumerate() {
         match common_frame(g) {
             Some((framed, place)) if g.len() > 1 => {
                 // A difference's subtrahends turned alike are one subtrahend: their union.
