@@ -4,7 +4,7 @@
 //! from one seed through [`SplitMix64`], so a case is reproduced from `(seed, index)` alone
 //! ([`case_spec`]) and the corpus never changes under a dependency update. Generation is in two
 //! steps: a [`CaseSpec`] (profiles, segment counts, placements — plain data, printable) and
-//! [`CaseSpec::build`], which revolves the profiles with [`crate::revolve`].
+//! [`CaseSpec::build`], which revolves the profiles with [`crate::revolve()`].
 //!
 //! Half of the corpus is random (random profiles and rigid motions), the other half cycles through
 //! the degenerate placements of [`CaseKind`], built exactly: coordinates are dyadic, motions of

@@ -10,7 +10,7 @@
 //! The composition is cut to the half-plane r ≥ 0 before revolving: a circle centred on the axis
 //! gives the half-disc, which revolves into the sphere the user meant.
 //!
-//! Each resulting region (an outer contour with holes) becomes closed-loop [`Profile`]s: the outer
+//! Each resulting region (an outer contour with holes) becomes closed-loop [`Profile`](crate::profile::Profile)s: the outer
 //! contour is revolved (a loop running along the axis over one stretch is a solid body), each hole
 //! is revolved and subtracted. For a full turn a hole's solid lies strictly inside the outer one,
 //! so the difference is exactly the outer mesh plus the flipped hole mesh; for a partial sweep the
