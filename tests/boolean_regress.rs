@@ -266,6 +266,17 @@ fn rotated_tube_needles_no_move_clears_are_merged() {
     rotated_tube(5.3, 96, &[Op::Difference]);
 }
 
+/// The same tube's difference at 0.3 rad and 24 segments: an outer cap edge crossed the bore's wall
+/// one ulp from the bore's rim vertex, which lies in the neighbouring outer cap triangle. The
+/// pieces between them were an ulp wide, and the exact tests labelled both sides of the wedge there
+/// inside the other body, which no surface can be ("result edge 49–94 has 1 faces"). Where the
+/// faces do not close, the subdivision is now made again with such crossings snapped onto the
+/// corner beside them, and labelled from that.
+#[test]
+fn rotated_tube_crossings_an_ulp_from_a_corner_are_snapped_when_the_faces_do_not_close() {
+    rotated_tube(0.3, 24, &[Op::Union, Op::Intersection, Op::Difference]);
+}
+
 /// The tube (a cylinder minus a narrower one on the same caps, the bench's `tube` spec) of `segments`
 /// moved by a translation and a rotation by `angle` about a skew axis: each of `ops` gives a solid
 /// without self-intersections or degenerate faces, whose volume is that of the bodies (the slivers

@@ -62,7 +62,14 @@
 //!   improperly, by the same exact check on the triangles near them; every crossing found is
 //!   repaired so, then the whole result is checked again (`untangle`). Where no move clears a
 //!   crossing, a rounded crossing within two ulps of another corner of a crossing triangle (a
-//!   needle) is merged into that corner, and the result is made and checked again (`assemble`).
+//!   needle) is merged into that corner, and the result is made and checked again (`assemble`);
+//! * where all that still leaves a failure (faces that do not close where both sides of an ulp-wide
+//!   wedge were labelled inside the other body), the subdivision is made again with every rounded
+//!   crossing inside a triangle within two ulps of one of that triangle's corners merged into the
+//!   corner, its places meeting as any merge's do, then labelled and assembled from that; if that
+//!   fails too, the first error stands (`solve_with`, `retriangulate`). Only a failing result
+//!   takes this path: done up front, it would also join real features an ulp across (two cubes
+//!   overlapping by 2⁻⁵⁰ along an edge lost their intersection's corners).
 //!
 //! Every result is checked (closed, oriented, edge- and vertex-manifold, no zero-area triangle, and
 //! exactly for self-intersections of every triangle the kernel made against every result triangle
@@ -354,12 +361,24 @@ where
     );
     check_cancel(cancel)?;
     drop((candidates, touching));
-    let sub = retriangulate::subdivide(&ops, &pairs, [&near[0], &near[1]])?;
-    check_cancel(cancel)?;
-    // The two sides are independent, and much of each is one thread's work (patches).
-    let [la, lb] = classify::label_both(&sub, &solids, op)?;
-    check_cancel(cancel)?;
-    assemble::assemble(&ops, &sub, [&la, &lb], op, axis.as_ref())
+    // The stages after the intersections; with `snap`, rounded crossings within rounding of a corner
+    // of their triangle are merged into it first. That runs only where the plain pass fails: up
+    // front it would also join real features an ulp across (see the module docs).
+    let finish = |snap: bool| {
+        let sub = retriangulate::subdivide(&ops, &pairs, [&near[0], &near[1]], snap)?;
+        check_cancel(cancel)?;
+        // The two sides are independent, and much of each is one thread's work (patches).
+        let [la, lb] = classify::label_both(&sub, &solids, op)?;
+        check_cancel(cancel)?;
+        assemble::assemble(&ops, &sub, [&la, &lb], op, axis.as_ref())
+    };
+    match finish(false) {
+        Err(first @ BooleanError::Internal(_)) => finish(true).map_err(|e| match e {
+            BooleanError::Cancelled => e,
+            _ => first,
+        }),
+        done => done,
+    }
 }
 
 /// Per side, which vertices are corners of a candidate pair's triangle, those intersected and those

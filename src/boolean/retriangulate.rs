@@ -26,7 +26,7 @@ use spade::{ConstrainedDelaunayTriangulation, Point2, Triangulation as _};
 
 use super::coplanar::{project, projection_of};
 use super::error::BooleanError;
-use super::exact_points::PointNames;
+use super::exact_points::{Exactness, PointNames};
 use super::intersect::{cmp_along, Loc, Name, Operands, PairResult};
 use crate::geom::orient2d;
 use lawson::Lawson;
@@ -240,7 +240,16 @@ const QUANTUM: f64 = 4503599627370496.0;
 /// point, which lies within a few roundings of both surfaces) is within the broadphase's margin of the
 /// other mesh, so its triangles are candidates. Every other vertex is a vertex of its own, unhashed
 /// (on the 131k spheres hashing all input vertices was half of this stage).
-pub(crate) fn subdivide(ops: &Operands, pairs: &[PairResult], near: [&[bool]; 2]) -> Result<Subdivision, BooleanError> {
+///
+/// With `snap` (a retry where the result made without it fails, see [`super::boolean`]), the merges
+/// also join a rounded crossing inside a triangle into a corner of that triangle within rounding of it
+/// ([`rounded_near_corners`]).
+pub(crate) fn subdivide(
+    ops: &Operands,
+    pairs: &[PairResult],
+    near: [&[bool]; 2],
+    snap: bool,
+) -> Result<Subdivision, BooleanError> {
     // Sized for every input vertex and a new point per pair up front: no rehash while filling.
     let n = ops.mesh[0].positions.len() + ops.mesh[1].positions.len() + pairs.len();
     let keyed = near.iter().map(|x| x.iter().filter(|&&y| y).count()).sum::<usize>() + pairs.len();
@@ -317,6 +326,10 @@ pub(crate) fn subdivide(ops: &Operands, pairs: &[PairResult], near: [&[bool]; 2]
     // meet (`places`), on both sides; a merge renames the point everywhere, so it can move other
     // points in turn. Usually no merge at all, rarely one round.
     let vid_input = vid.clone();
+    // Snapping (a retry, see [`super::boolean`]) asks which points are rounded crossings, by their names
+    // as numbered before any merge.
+    let before_merges = snap.then(|| PointNames { names: order.clone(), point: point.clone(), vertex: vid.clone() });
+    let exact = before_merges.as_ref().map(|n| Exactness::new(ops, &pts.positions, n));
     let mut vid = vid;
     let mut tables: [EdgeTable; 2] = [Vec::new(), Vec::new()];
     let mut alias: FxMap<u32, u32> = FxMap::default();
@@ -344,6 +357,11 @@ pub(crate) fn subdivide(ops: &Operands, pairs: &[PairResult], near: [&[bool]; 2]
                 m.coplanar.dedup();
                 let (table, crowded, same) = edge_table(ops, s, &m.edge, &pts.positions, &vid[s], &spread);
                 merges.extend(crowded);
+                if let Some(exact) = &exact {
+                    // A point merged already is rounded (its survivor's names are not all of its own).
+                    let rounded = |p: u32| spread.contains_key(&p) || exact.is_rounded_crossing(p);
+                    merges.extend(rounded_near_corners(ops, s, m, &vid[s], &pts.positions, rounded));
+                }
                 Ok((table, merges, same))
             };
             let [m0, m1] = &mut marks;
@@ -591,6 +609,30 @@ fn edge_table(
         table.retain(|_| *k.next().unwrap_or(&true));
     }
     (table, merges, alike)
+}
+
+/// The points inside a triangle of side `s` (its marks `m`) that are `rounded` crossings within
+/// rounding of one of its corners ([`super::untangle::within_reach`]), as merges into that corner's
+/// point (`vid`). An input vertex or an exact crossing is a distinct point of the exact answer however
+/// close, and stays.
+fn rounded_near_corners(
+    ops: &Operands,
+    s: usize,
+    m: &Marks,
+    vid: &[u32],
+    pos: &[DVec3],
+    rounded: impl Fn(u32) -> bool,
+) -> PointPairs {
+    let mut out = Vec::new();
+    for &(t, p) in &m.interior {
+        for v in ops.tri(s, t) {
+            let c = vid[v as usize];
+            if c != p && super::untangle::within_reach(pos, p, c) && rounded(p) {
+                out.push((p, c));
+            }
+        }
+    }
+    out
 }
 
 /// The surviving id of point `x`.
@@ -1738,14 +1780,14 @@ mod tests {
         let ops = Operands { mesh: [&m, &m] };
         let (all, none) = (vec![true; m.positions.len()], vec![false; m.positions.len()]);
         // Near: an A and a B vertex at one position are one vertex.
-        let keyed = subdivide(&ops, &[], [&all, &all]).expect("subdivide");
+        let keyed = subdivide(&ops, &[], [&all, &all], false).expect("subdivide");
         assert_eq!(keyed.positions.len(), 8);
         assert_eq!(
             keyed.subs[0].iter().map(|s| s.v).collect::<Vec<_>>(),
             keyed.subs[1].iter().map(|s| s.v).collect::<Vec<_>>()
         );
         // Far (the broadphase found no pair near them): each is a vertex of its own, unhashed.
-        let apart = subdivide(&ops, &[], [&none, &all]).expect("subdivide");
+        let apart = subdivide(&ops, &[], [&none, &all], false).expect("subdivide");
         assert_eq!(apart.positions.len(), 16);
         assert!(apart.subs[0].iter().flat_map(|s| s.v).all(|v| v < 8));
         assert!(apart.subs[1].iter().flat_map(|s| s.v).all(|v| v >= 8));
@@ -1755,7 +1797,7 @@ mod tests {
     fn untouched_triangles_pass_through() {
         let m = cube(1.0);
         let ops = Operands { mesh: [&m, &m] };
-        let sub = subdivide(&ops, &[], [&[], &[]]).expect("subdivide");
+        let sub = subdivide(&ops, &[], [&[], &[]], false).expect("subdivide");
         assert_eq!(sub.subs[0].len(), 12);
         assert!(sub.subs[0].iter().all(|s| s.cut == 0 && s.coplanar == 0));
         assert!(sub.on_both.iter().all(|&x| !x));
