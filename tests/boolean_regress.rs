@@ -337,3 +337,51 @@ fn a_result_keeps_its_level_faces_so_a_body_on_them_only_touches() {
         assert!((cut.area() - r.area()).abs() <= 1e-12 * r.area(), "{n}: area {} vs {}", cut.area(), r.area());
     }
 }
+
+/// A cube with a bore along its y axis cut twice, the second time by the bore turned a quarter turn
+/// about its own axis (glam's turn: not exact, so the two bores lie an ulp apart), and a bore along
+/// z, then combined with a sphere that cuts its corners. The doubled bore leaves long slivers an ulp
+/// wide in the cube's faces, from their corners to the bore. A crossing of the sphere placed on two
+/// edges of such a sliver was merged into the corner where those edges meet, 0.6 away: the
+/// intersection and the difference came out closed, valid and free of self-intersections, but 0.0217
+/// off in volume. A merge is now refused where it would move a point farther than the model's
+/// resolution. Each operation gives an error (the union and the difference, for now) or the solid the
+/// cube cut once gives.
+#[test]
+fn a_merge_never_moves_a_point_along_a_sliver_to_its_far_corner() {
+    use glam::{DMat4, DVec3};
+    use lathe::cases::profiles;
+    use lathe::revolve::{revolve, RevolveOptions};
+    let n = 48;
+    let bore = revolve(
+        &profiles::open(&[(0.0, -1.5), (0.6, -1.5), (0.6, 1.5), (0.0, 1.5)]),
+        &RevolveOptions::with_segments(n),
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    let half_circle: Vec<(f64, f64)> = (0..=n / 2)
+        .map(|i| {
+            let a = std::f64::consts::PI * f64::from(i) / f64::from(n / 2) - std::f64::consts::FRAC_PI_2;
+            let r = if i == 0 || i == n / 2 { 0.0 } else { 1.35 * a.cos() };
+            (r, 1.35 * a.sin())
+        })
+        .collect();
+    let sphere =
+        revolve(&profiles::open(&half_circle), &RevolveOptions::with_segments(n)).unwrap_or_else(|e| panic!("{e}"));
+    let cube = lathe::mesh::cuboid(DVec3::splat(-1.0), DVec3::splat(1.0), lathe::mesh::SourceTag(3));
+    let cut = |m: &Mesh, tool: &Mesh| boolean(m, tool, Op::Difference).unwrap_or_else(|e| panic!("{e}"));
+    let once = cut(&cut(&cube, &bore), &bore.transformed(&DMat4::from_rotation_x(std::f64::consts::FRAC_PI_2)));
+    let twice = cut(&once, &bore.transformed(&DMat4::from_rotation_y(std::f64::consts::FRAC_PI_2)));
+    assert!(twice.triangles.len() > once.triangles.len(), "the second cut leaves its slivers");
+    assert!((twice.volume() - once.volume()).abs() <= 1e-12);
+    for op in [Op::Union, Op::Intersection, Op::Difference] {
+        let want = boolean(&once, &sphere, op).unwrap_or_else(|e| panic!("{op:?} of the cube cut once: {e}")).volume();
+        let got = boolean(&twice, &sphere, op);
+        // The intersection, the op that went wrong first, now succeeds.
+        assert!(op != Op::Intersection || got.is_ok(), "{op:?}: {got:?}");
+        if let Ok(m) = got {
+            let v = m.validity();
+            assert!(v.is_solid() && v.degenerate_triangles == 0, "{op:?}: {v:?}");
+            assert!((m.volume() - want).abs() <= 1e-12, "{op:?}: volume {} against {want}", m.volume());
+        }
+    }
+}

@@ -434,7 +434,7 @@ fn split_nonmanifold(pos: &[DVec3], faces: &[[u32; 3]]) -> Result<(Vec<DVec3>, V
 
 /// Relative resolution below which two result vertices count as one rounded point (2⁻⁴², about 2e-13
 /// of the model size: new points carry tens of roundings, and real features are far above this).
-const RESOLUTION: f64 = 1.0 / 4398046511104.0;
+pub(super) const RESOLUTION: f64 = 1.0 / 4398046511104.0;
 
 /// Removes triangles whose rounded corners are exactly collinear. Such a triangle is exactly a thin,
 /// non-degenerate triangle whose vertex was rounded onto the line of the other two. It is repaired on

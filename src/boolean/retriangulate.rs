@@ -326,6 +326,15 @@ pub(crate) fn subdivide(
     // meet (`places`), on both sides; a merge renames the point everywhere, so it can move other
     // points in turn. Usually no merge at all, rarely one round.
     let vid_input = vid.clone();
+    // The model's resolution: no merge joins points farther apart ([`join`]). Found when a merge is
+    // first tried (usually none is).
+    let resolution = std::cell::OnceCell::new();
+    let near = || {
+        *resolution.get_or_init(|| {
+            let size = ops.mesh.iter().flat_map(|m| &m.positions).fold(0.0f64, |r, p| r.max(p.abs().max_element()));
+            size * super::assemble::RESOLUTION
+        })
+    };
     // Snapping (a retry, see [`super::boolean`]) asks which points are rounded crossings, by their names
     // as numbered before any merge.
     let before_merges = snap.then(|| PointNames { names: order.clone(), point: point.clone(), vertex: vid.clone() });
@@ -387,7 +396,16 @@ pub(crate) fn subdivide(
             }
             let mut joined = false;
             for (p, c) in merges {
-                joined |= join(ops, &vid, &mut alias, &mut places, &mut spread, &mut pts.on_both, p, c);
+                joined |= join(
+                    ops,
+                    &vid,
+                    &mut alias,
+                    &mut places,
+                    &mut spread,
+                    (&mut pts.on_both, &pts.positions, near()),
+                    p,
+                    c,
+                );
             }
             // A refused merge leaves its point where it was: the triangulation reports what it cannot do.
             if !joined {
@@ -501,7 +519,8 @@ pub(crate) fn subdivide(
         let (mut places, _) = Places::build(ops, pts.positions.len(), &vid, &marks);
         let mut joined = false;
         for (p, q, _) in merges {
-            joined |= join(ops, &vid, &mut alias, &mut places, &mut spread, &mut pts.on_both, p, q);
+            joined |=
+                join(ops, &vid, &mut alias, &mut places, &mut spread, (&mut pts.on_both, &pts.positions, near()), p, q);
         }
         if !joined || attempt == 4 {
             return Err(first);
@@ -646,7 +665,13 @@ fn resolve(alias: &FxMap<u32, u32>, mut x: u32) -> u32 {
 /// Merges points `p` and `c` (and the input vertex their places meet at, if any) into one, placed on
 /// each side where their places meet; `false` when they are one already or their places on a side do
 /// not meet (they are far apart on that input: the merge is refused). The survivor is the input
-/// vertex's point if there is one (an input vertex never moves), else `c`.
+/// vertex's point if there is one (an input vertex never moves), else `c`. `at` is the points'
+/// `on_both` flags, their positions and the model's resolution: a merge is refused, too, where a
+/// point it joins lies farther than that from the survivor. Places meet by topology alone, and along
+/// a sliver of an operand (two long edges an ulp apart) a point placed on both edges meets them at
+/// their common corner, however far away (a cube with a bore cut twice an ulp apart, then cut by a
+/// sphere: a crossing near the bore went into the cube's corner, 0.6 away, and the result, closed
+/// and valid, lost 0.02 of its volume).
 #[allow(clippy::too_many_arguments)]
 fn join(
     ops: &Operands,
@@ -654,10 +679,11 @@ fn join(
     alias: &mut FxMap<u32, u32>,
     places: &mut Places,
     spread: &mut FxMap<u32, Vec<u32>>,
-    on_both: &mut [bool],
+    at: (&mut [bool], &[DVec3], f64),
     p: u32,
     c: u32,
 ) -> bool {
+    let (on_both, pos, near) = at;
     let (p, c) = (resolve(alias, p), resolve(alias, c));
     if p == c {
         return false;
@@ -698,6 +724,10 @@ fn join(
         }
     }
     let survivor = vertex_point(&place, 0).or_else(|| vertex_point(&place, 1)).unwrap_or(c);
+    let s = pos[survivor as usize];
+    if members.iter().any(|&m| (pos[m as usize] - s).abs().max_element() > near) {
+        return false;
+    }
     let mut made_of = spread.remove(&survivor).unwrap_or_else(|| vec![survivor]);
     for &m in &members {
         if m != survivor {
