@@ -923,8 +923,9 @@ impl Reference {
 /// [`Reference`]) to that edge: returned as edge marks, removed from `interior`. The neighbour
 /// across the edge gets the point on its edge too, so the two stay watertight; only the combinatorics
 /// change, never a coordinate. Distinct interior points of one triangle that place at one reference
-/// position are one point up to rounding: returned as merges (the larger id into the smaller). Also
-/// returns the reference positions of the points kept, aligned with `interior`.
+/// position are one point up to rounding: returned as merges (the larger id into the smaller), the
+/// later one's reference position also moved apart by an ulp, which stands where the merge is refused.
+/// Also returns the reference positions of the points kept, aligned with `interior`.
 #[allow(clippy::type_complexity)]
 fn snap_to_edges(
     ops: &Operands,
@@ -943,13 +944,13 @@ fn snap_to_edges(
     let mut moved = Vec::new();
     let mut keep = Vec::with_capacity(interior.len());
     let mut at = Vec::with_capacity(interior.len());
-    let mut placed: Vec<(u32, [u64; 2], u32)> = Vec::new();
+    let mut placed: Vec<(u32, [u64; 2], u32, usize)> = Vec::new();
     for (&(t, id), place) in interior.iter().zip(places) {
         match place {
             Some(Place::Inside(x)) => {
+                placed.push((t, [x.x.to_bits(), x.y.to_bits()], id, at.len()));
                 keep.push((t, id));
                 at.push(x);
-                placed.push((t, [x.x.to_bits(), x.y.to_bits()], id));
             }
             Some(Place::Edge(k)) => {
                 let tri = ops.tri(s, t);
@@ -965,8 +966,55 @@ fn snap_to_edges(
     *interior = keep;
     // `interior` comes sorted by triangle: only each triangle's few points need ordering.
     sort_runs(&mut placed, |x, y| x.0 == y.0, |x, y| x.cmp(y));
-    let merges = placed.windows(2).filter(|w| w[0].0 == w[1].0 && w[0].1 == w[1].1).map(|w| (w[1].2, w[0].2)).collect();
+    let alike: Vec<[usize; 2]> = (1..placed.len())
+        .filter(|&i| placed[i - 1].0 == placed[i].0 && placed[i - 1].1 == placed[i].1)
+        .map(|i| [i - 1, i])
+        .collect();
+    let merges = alike.iter().map(|&[i, j]| (placed[j].2, placed[i].2)).collect();
+    // Should a merge be refused (their places meet only far away: two edges of an ulp-wide sliver of
+    // the other side, each crossing this triangle an ulp from the other), the two stay distinct
+    // points, so each later one is moved apart in the reference plane ([`apart_in_reference`]).
+    for &[i, j] in &alike {
+        let (t, first, later) = (placed[j].0, placed[i].2, placed[j].2);
+        let others: Vec<DVec2> = placed.iter().filter(|x| x.0 == t).map(|x| at[x.3]).collect();
+        if let Some(r) = Reference::of(&ops.corners(s, t)) {
+            if let Some(x) = apart_in_reference(&r, at[placed[j].3], pos[later as usize] - pos[first as usize], &others)
+            {
+                at[placed[j].3] = x;
+            }
+        }
+    }
     Ok((moved, merges, at))
+}
+
+/// Reference position `x` of a point that placed where another did, moved by an ulp or a few toward
+/// where it lies from that one in space (`d`, mapped into the reference plane by `r`), so that both
+/// keep a place of their own: strictly inside the reference triangle and at none of `others`;
+/// `None` if no such step is found. The moves only steer the triangulation of the cut triangle; no
+/// coordinate of a point changes.
+fn apart_in_reference(r: &Reference, x: DVec2, d: DVec3, others: &[DVec2]) -> Option<DVec2> {
+    let ([e1, e2], det, h) = (r.e, r.det, r.h);
+    let dp = project(d, r.axis);
+    let dir = DVec2::new(dp.perp_dot(e2) / det, h * (e1.perp_dot(dp) / det));
+    let step = |v: f64, toward: f64| if toward < 0.0 { v.next_down() } else { v.next_up() };
+    let corners = [DVec2::ZERO, DVec2::X, DVec2::new(0.0, h)];
+    let inside =
+        |y: DVec2| (0..3).all(|k| orient2d(corners[k], corners[(k + 1) % 3], y) == crate::geom::Sign::Positive);
+    let mut y = x;
+    for _ in 0..4 {
+        y = if dir.x.abs() >= dir.y.abs() {
+            DVec2::new(step(y.x, dir.x), y.y)
+        } else {
+            DVec2::new(y.x, step(y.y, dir.y))
+        };
+        if !inside(y) {
+            return None;
+        }
+        if !others.iter().any(|o| o.x.to_bits() == y.x.to_bits() && o.y.to_bits() == y.y.to_bits()) {
+            return Some(y);
+        }
+    }
+    None
 }
 
 /// True when `x` projects strictly inside triangle `o`, coplanar with triangle `p`, on the axis plane of
