@@ -109,8 +109,17 @@ fn run(seed: u64, programs: u64, steps: usize) -> Tally {
                 match r {
                     Err(e) => tally.errors.push(format!("{at}, {op}: {e}")),
                     Ok(m) => {
+                        // A solid, its volume not below zero by more than the float sum's own
+                        // rounding (an ulp-thin sliver where the bodies touch has a volume of 10⁻³³,
+                        // either sign, however it is oriented).
                         let v = m.validity();
-                        if !v.is_solid() || v.degenerate_triangles > 0 {
+                        let noise = 1e-15 * current.volume().abs().max(body.volume().abs());
+                        if !(v.closed()
+                            && v.manifold()
+                            && v.oriented()
+                            && v.degenerate_triangles == 0
+                            && v.volume >= -noise)
+                        {
                             tally.wrong.push(format!("{at}, {op}: not a solid: {v:?}"));
                         }
                     }
