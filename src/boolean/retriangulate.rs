@@ -326,10 +326,10 @@ pub(crate) fn subdivide(
     // meet (`places`), on both sides; a merge renames the point everywhere, so it can move other
     // points in turn. Usually no merge at all, rarely one round.
     let vid_input = vid.clone();
-    // The model's resolution: no merge joins points farther apart ([`join`]). Found when a merge is
-    // first tried (usually none is).
+    // The model's resolution (2⁻⁴² of its largest coordinate): no merge joins points farther apart
+    // ([`join`]). Found when a merge is first tried (usually none is).
     let resolution = std::cell::OnceCell::new();
-    let near = || {
+    let merge_reach = || {
         *resolution.get_or_init(|| {
             let size = ops.mesh.iter().flat_map(|m| &m.positions).fold(0.0f64, |r, p| r.max(p.abs().max_element()));
             size * super::assemble::RESOLUTION
@@ -402,7 +402,7 @@ pub(crate) fn subdivide(
                     &mut alias,
                     &mut places,
                     &mut spread,
-                    (&mut pts.on_both, &pts.positions, near()),
+                    (&mut pts.on_both, &pts.positions, merge_reach()),
                     p,
                     c,
                 );
@@ -519,8 +519,16 @@ pub(crate) fn subdivide(
         let (mut places, _) = Places::build(ops, pts.positions.len(), &vid, &marks);
         let mut joined = false;
         for (p, q, _) in merges {
-            joined |=
-                join(ops, &vid, &mut alias, &mut places, &mut spread, (&mut pts.on_both, &pts.positions, near()), p, q);
+            joined |= join(
+                ops,
+                &vid,
+                &mut alias,
+                &mut places,
+                &mut spread,
+                (&mut pts.on_both, &pts.positions, merge_reach()),
+                p,
+                q,
+            );
         }
         if !joined || attempt == 4 {
             return Err(first);
