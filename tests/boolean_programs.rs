@@ -165,8 +165,7 @@ fn csg_programs_give_right_volumes_or_errors() {
         eprintln!("  {e}");
     }
     assert!(all.wrong.is_empty(), "{} wrong results:\n{}", all.wrong.len(), all.wrong.join("\n"));
-    // Errors: the rounding of one step's slivers can still defeat the next (13 of the 5,748
-    // operations when this test was written, most where the far merge was refused); many more would
-    // be a regression.
+    // Errors: the rounding of one step's slivers can still defeat the next (5 of the 5,757
+    // operations when this test was written); many more would be a regression.
     assert!(all.errors.len() * 100 <= 3 * all.steps, "{} errors in {} steps", all.errors.len(), all.steps);
 }

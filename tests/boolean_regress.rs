@@ -341,12 +341,17 @@ fn a_result_keeps_its_level_faces_so_a_body_on_them_only_touches() {
 /// A cube with a bore along its y axis cut twice, the second time by the bore turned a quarter turn
 /// about its own axis (glam's turn: not exact, so the two bores lie an ulp apart), and a bore along
 /// z, then combined with a sphere that cuts its corners. The doubled bore leaves long slivers an ulp
-/// wide in the cube's faces, from their corners to the bore. A crossing of the sphere placed on two
-/// edges of such a sliver was merged into the corner where those edges meet, 0.6 away: the
-/// intersection and the difference came out closed, valid and free of self-intersections, but 0.0217
-/// off in volume. A merge is now refused where it would move a point farther than the model's
-/// resolution. Each operation gives an error (the union and the difference, for now) or the solid the
-/// cube cut once gives.
+/// wide in the cube's faces, from their corners to the bore. The sphere crosses both long edges of
+/// such a sliver at points that round alike:
+/// * that one point, on two edges, was merged into the corner where those edges meet, 0.6 away: the
+///   intersection and the difference came out closed, valid and free of self-intersections, but
+///   0.0217 off in volume. A merge is now refused where it would move a point farther than the
+///   model's resolution;
+/// * refused, the point stood on one edge of the sliver only, and the union and the difference
+///   failed ("result edge 4–274 has 1 faces"). It is now kept on both edges, and the sliver is
+///   pinched shut there.
+///
+/// Each operation gives the solid the cube cut once gives.
 #[test]
 fn a_merge_never_moves_a_point_along_a_sliver_to_its_far_corner() {
     use glam::{DMat4, DVec3};
@@ -375,13 +380,10 @@ fn a_merge_never_moves_a_point_along_a_sliver_to_its_far_corner() {
     assert!((twice.volume() - once.volume()).abs() <= 1e-12);
     for op in [Op::Union, Op::Intersection, Op::Difference] {
         let want = boolean(&once, &sphere, op).unwrap_or_else(|e| panic!("{op:?} of the cube cut once: {e}")).volume();
-        let got = boolean(&twice, &sphere, op);
-        // The intersection, the op that went wrong first, now succeeds.
-        assert!(op != Op::Intersection || got.is_ok(), "{op:?}: {got:?}");
-        if let Ok(m) = got {
-            let v = m.validity();
-            assert!(v.is_solid() && v.degenerate_triangles == 0, "{op:?}: {v:?}");
-            assert!((m.volume() - want).abs() <= 1e-12, "{op:?}: volume {} against {want}", m.volume());
-        }
+        let m = boolean(&twice, &sphere, op).unwrap_or_else(|e| panic!("{op:?}: {e}"));
+        let v = m.validity();
+        assert!(v.is_solid() && v.degenerate_triangles == 0, "{op:?}: {v:?}");
+        assert!(self_intersections(&m, Some(1)).is_empty(), "{op:?}: self-intersecting");
+        assert!((m.volume() - want).abs() <= 1e-12, "{op:?}: volume {} against {want}", m.volume());
     }
 }

@@ -32,7 +32,9 @@
 //!   it; a merge is refused where the places do not meet, or where it would move a point farther
 //!   than 2⁻⁴² of the model's largest coordinate (along an operand's ulp-wide sliver two edges meet
 //!   only at its far corner). Interior points of one triangle that place alike and may not merge
-//!   are moved an ulp apart in its reference plane instead. A point lying on an edge between the
+//!   are moved an ulp apart in its reference plane instead, and one point left on two edges of a
+//!   triangle (two names that rounded alike across such a sliver) stays on both, the triangle
+//!   pinched shut between them. A point lying on an edge between the
 //!   positions of the names a merged point was made of joins it (points on an edge keep their order),
 //!   and two cuts that rounding made cross on one triangle merge their ends nearest the crossing
 //!   (`retriangulate`, `retriangulate/places`);

@@ -1183,21 +1183,45 @@ impl SideCtx<'_> {
         let len = chains.map(|c| c.0.len());
         let mut n_edge = len;
         let mut corner_gone = false;
+        // The class of point `j` before any removal: 0 a corner, 3 + k inside edge k, 6 inside.
+        let class = |j: usize| -> u8 {
+            match j.checked_sub(3) {
+                None => 0,
+                Some(e) if e < len[0] => 3,
+                Some(e) if e < len[0] + len[1] => 4,
+                Some(e) if e < len[0] + len[1] + len[2] => 5,
+                Some(_) => 6,
+            }
+        };
+        // A point inside two edges of this triangle (two names that rounded alike, each crossing one
+        // edge of an ulp-wide sliver, whose merge into the edges' common corner was refused as too
+        // far): it is kept on both, and the triangle is pinched there ([`SideCtx::spade_faces`]).
+        let mut pinched = false;
+        let mut classes: SmallVec<[u8; 32]> = SmallVec::new();
         // One pass compacting in place: the first `kept` points are the ones kept so far.
         let mut kept = 0usize;
         for j in 0..points.len() {
             let x = points[j];
-            if points[..kept].iter().any(|y| y.1 == x.1) {
-                // `j` is the point's index before any removal: its class.
-                match j.checked_sub(3) {
-                    None => corner_gone = true,
-                    Some(e) if e < len[0] => n_edge[0] -= 1,
-                    Some(e) if e < len[0] + len[1] => n_edge[1] -= 1,
-                    Some(e) if e < len[0] + len[1] + len[2] => n_edge[2] -= 1,
-                    Some(_) => {}
+            let c = class(j);
+            let earlier = points[..kept].iter().any(|y| y.1 == x.1);
+            let inside_edge = |c: u8| (3..6).contains(&c);
+            let twice_on_edges = earlier
+                && inside_edge(c)
+                && (0..kept).all(|i| points[i].1 != x.1 || inside_edge(classes[i]) && classes[i] != c);
+            if twice_on_edges {
+                pinched = true;
+                points[kept] = x;
+                classes.push(c);
+                kept += 1;
+            } else if earlier {
+                match c {
+                    0 => corner_gone = true,
+                    3..=5 => n_edge[usize::from(c - 3)] -= 1,
+                    _ => {}
                 }
             } else {
                 points[kept] = x;
+                classes.push(c);
                 kept += 1;
             }
         }
@@ -1255,7 +1279,7 @@ impl SideCtx<'_> {
                 (3 + start[k] + m - 1) as u32
             }
         };
-        let by_index = cops.is_empty() && !corner_gone && none_removed && {
+        let by_index = cops.is_empty() && !corner_gone && !pinched && none_removed && {
             cuts.clear();
             inner.clear();
             let mut held = true;
@@ -1291,7 +1315,7 @@ impl SideCtx<'_> {
             }
         }
         let direct = by_index
-            || cops.is_empty() && !corner_gone && !none_removed && {
+            || cops.is_empty() && !corner_gone && !pinched && !none_removed && {
                 cuts.clear();
                 inner.clear();
                 let mut held = true;
@@ -1408,10 +1432,28 @@ impl SideCtx<'_> {
                 continue;
             }
             id_of_handle.push(id);
-            handle_of_id.push((id, hnd));
+            handle_of_id.push((id, hnd, x));
         }
         handle_of_id.sort_unstable_by_key(|x| x.0);
-        let handle = |id: u32| handle_of_id.binary_search_by_key(&id, |x| x.0).ok().map(|i| handle_of_id[i].1);
+        // A pinched point ([`SideCtx::cut_triangle`]) has a vertex on each of its two edges: a cut
+        // from it leaves the one nearer the cut's other end.
+        let handles = |id: u32| {
+            let lo = handle_of_id.partition_point(|x| x.0 < id);
+            let hi = handle_of_id.partition_point(|x| x.0 <= id);
+            &handle_of_id[lo..hi]
+        };
+        let nearest = |a: u32, b: u32| {
+            let mut best: Option<(f64, FixedVertexHandle, FixedVertexHandle)> = None;
+            for &(_, ha, pa) in handles(a) {
+                for &(_, hb, pb) in handles(b) {
+                    let d = pa.distance_squared(pb);
+                    if best.is_none_or(|x| d < x.0) {
+                        best = Some((d, ha, hb));
+                    }
+                }
+            }
+            best.map(|x| (x.1, x.2))
+        };
         cuts.clear();
         for &(_, a, b) in segs {
             if let Some((k, i, j)) = on_edge(chain_ids, a, b) {
@@ -1420,9 +1462,8 @@ impl SideCtx<'_> {
                 }
                 continue;
             }
-            let (ha, hb) = match (handle(a), handle(b)) {
-                (Some(x), Some(y)) => (x, y),
-                _ => return Err(self.internal(t, "a cut segment ends at a point the triangle does not hold")),
+            let Some((ha, hb)) = nearest(a, b) else {
+                return Err(self.internal(t, "a cut segment ends at a point the triangle does not hold"));
             };
             let added = cdt.try_add_constraint(ha, hb);
             if added.is_empty() {
@@ -1444,6 +1485,9 @@ impl SideCtx<'_> {
         }
         faces.clear();
         faces.extend(cdt.inner_faces().map(|f| f.vertices().map(|x| id_of_handle[x.fix().index()])));
+        // At a pinched point the triangulation's triangles between its two vertices (and the corner
+        // their edges share) have that point twice: the sliver there is shut, they bound nothing.
+        faces.retain(|f| f[0] != f[1] && f[1] != f[2] && f[2] != f[0]);
         Ok(None)
     }
 }
@@ -1452,7 +1496,7 @@ impl SideCtx<'_> {
 struct SpadeBufs<'a> {
     cdt: &'a mut ConstrainedDelaunayTriangulation<Point2<f64>>,
     id_of_handle: &'a mut Vec<u32>,
-    handle_of_id: &'a mut Vec<(u32, FixedVertexHandle)>,
+    handle_of_id: &'a mut Vec<(u32, FixedVertexHandle, DVec2)>,
 }
 
 /// The sub-triangles of one cut triangle: most have a handful, kept inline.
@@ -1468,8 +1512,8 @@ struct Scratch {
     points: Vec<(DVec2, u32)>,
     /// Point id of each spade vertex handle.
     id_of_handle: Vec<u32>,
-    /// (id, handle), sorted by id.
-    handle_of_id: Vec<(u32, FixedVertexHandle)>,
+    /// (id, handle, reference position), sorted by id (a pinched point has two).
+    handle_of_id: Vec<(u32, FixedVertexHandle, DVec2)>,
     /// Each edge as the chain of ids from corner k to corner k+1.
     chain_ids: [Vec<u32>; 3],
     /// The triangulation's edges on a cut, as sorted id pairs.
