@@ -394,19 +394,8 @@ pub(crate) fn subdivide(
             for (s, pairs) in alike.iter().enumerate() {
                 merges.extend(pairs.iter().copied().filter(|&(p, q)| alike_across_an_edge(ops, &places, 1 - s, p, q)));
             }
-            let mut joined = false;
-            for (p, c) in merges {
-                joined |= join(
-                    ops,
-                    &vid,
-                    &mut alias,
-                    &mut places,
-                    &mut spread,
-                    (&mut pts.on_both, &pts.positions, merge_reach()),
-                    p,
-                    c,
-                );
-            }
+            let at = (&mut pts.on_both[..], &pts.positions[..], merge_reach());
+            let joined = join_all(ops, &vid, &mut alias, &mut places, &mut spread, at, merges);
             // A refused merge leaves its point where it was: the triangulation reports what it cannot do.
             if !joined {
                 break;
@@ -517,19 +506,9 @@ pub(crate) fn subdivide(
             return Ok(Subdivision { positions: pts.positions, on_both: pts.on_both, subs, names });
         };
         let (mut places, _) = Places::build(ops, pts.positions.len(), &vid, &marks);
-        let mut joined = false;
-        for (p, q, _) in merges {
-            joined |= join(
-                ops,
-                &vid,
-                &mut alias,
-                &mut places,
-                &mut spread,
-                (&mut pts.on_both, &pts.positions, merge_reach()),
-                p,
-                q,
-            );
-        }
+        let at = (&mut pts.on_both[..], &pts.positions[..], merge_reach());
+        let joined =
+            join_all(ops, &vid, &mut alias, &mut places, &mut spread, at, merges.into_iter().map(|(p, q, _)| (p, q)));
         if !joined || attempt == 4 {
             return Err(first);
         }
@@ -668,6 +647,25 @@ fn resolve(alias: &FxMap<u32, u32>, mut x: u32) -> u32 {
         x = y;
     }
     x
+}
+
+/// [`join`] of each of `merges` in turn (a merge renames points, and later ones see the new names);
+/// whether any was made.
+fn join_all(
+    ops: &Operands,
+    vid: &[Vec<u32>; 2],
+    alias: &mut FxMap<u32, u32>,
+    places: &mut Places,
+    spread: &mut FxMap<u32, Vec<u32>>,
+    at: (&mut [bool], &[DVec3], f64),
+    merges: impl IntoIterator<Item = (u32, u32)>,
+) -> bool {
+    let (on_both, pos, reach) = at;
+    let mut joined = false;
+    for (p, c) in merges {
+        joined |= join(ops, vid, alias, places, spread, (&mut *on_both, pos, reach), p, c);
+    }
+    joined
 }
 
 /// Merges points `p` and `c` (and the input vertex their places meet at, if any) into one, placed on
