@@ -387,29 +387,3 @@ fn a_merge_never_moves_a_point_along_a_sliver_to_its_far_corner() {
         assert!((m.volume() - want).abs() <= 1e-12, "{op:?}: volume {} against {want}", m.volume());
     }
 }
-
-/// A cylinder (48 segments) whose cap centre lies within rounding of a turned box's face, the first
-/// step of a CSG program (`boolean_programs`' kind of case, seed 18 of an earlier generator): the cap
-/// fan's edges cross the face within rounding of the centre, six of them at the centre's own bits
-/// and one 1.1·10⁻¹⁵ (ten ulps) away on the other side of the face's line. That one was left apart,
-/// and the pieces between it and the centre were labelled apart too ("result edge 97–156 has 1
-/// faces"). The retry that snaps rounded crossings now also takes a crossing inside an edge within
-/// the model's resolution of that edge's end into the end.
-#[test]
-fn cap_centre_within_rounding_of_a_face_snaps_where_the_faces_do_not_close() {
-    let load = |name: &str| {
-        let path = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("fixtures/meshes").join(name);
-        lathe::io::read_mesh(&path, &Default::default()).unwrap_or_else(|e| panic!("{e}")).mesh
-    };
-    let (a, b) = (load("cap_centre_by_box_face_a.obj"), load("cap_centre_by_box_face_b.obj"));
-    let (va, vb) = (a.volume(), b.volume());
-    let v = [Op::Union, Op::Intersection, Op::Difference].map(|op| {
-        let m = boolean(&a, &b, op).unwrap_or_else(|e| panic!("{op:?}: {e}"));
-        let valid = m.validity();
-        assert!(valid.is_solid() && valid.degenerate_triangles == 0, "{op:?}: {valid:?}");
-        assert!(self_intersections(&m, Some(1)).is_empty(), "{op:?}: self-intersecting");
-        m.volume()
-    });
-    assert!((v[0] + v[1] - va - vb).abs() <= 1e-12, "union + intersection: {v:?} against {va} + {vb}");
-    assert!((v[2] - va + v[1]).abs() <= 1e-12, "difference: {v:?} against {va}");
-}

@@ -70,9 +70,8 @@
 //!   needle) is merged into that corner, and the result is made and checked again (`assemble`);
 //! * where all that still leaves a failure (faces that do not close where both sides of an ulp-wide
 //!   wedge were labelled inside the other body), the subdivision is made again with every rounded
-//!   crossing inside a triangle or an edge within 2⁻⁴² of the model's largest coordinate of one of
-//!   that feature's corners merged into the corner, its places meeting as any merge's do, then
-//!   labelled and assembled from that; if that
+//!   crossing inside a triangle within two ulps of one of that triangle's corners merged into the
+//!   corner, its places meeting as any merge's do, then labelled and assembled from that; if that
 //!   fails too, the first error stands (`solve_with`, `retriangulate`). Only a failing result
 //!   takes this path: done up front, it would also join real features an ulp across (two cubes
 //!   overlapping by 2⁻⁵⁰ along an edge lost their intersection's corners).

@@ -242,8 +242,8 @@ const QUANTUM: f64 = 4503599627370496.0;
 /// (on the 131k spheres hashing all input vertices was half of this stage).
 ///
 /// With `snap` (a retry where the result made without it fails, see [`super::boolean`]), the merges
-/// also join a rounded crossing inside a triangle or an edge into a corner of that feature within the
-/// model's resolution of it ([`rounded_near_corners`]).
+/// also join a rounded crossing inside a triangle into a corner of that triangle within rounding of it
+/// ([`rounded_near_corners`]).
 pub(crate) fn subdivide(
     ops: &Operands,
     pairs: &[PairResult],
@@ -328,7 +328,7 @@ pub(crate) fn subdivide(
     let vid_input = vid.clone();
     // The model's resolution (2⁻⁴² of its largest coordinate): no merge joins points farther apart
     // ([`join`]). Found when a merge is first tried (usually none is).
-    let resolution = std::sync::OnceLock::new();
+    let resolution = std::cell::OnceCell::new();
     let merge_reach = || {
         *resolution.get_or_init(|| {
             let size = ops.mesh.iter().flat_map(|m| &m.positions).fold(0.0f64, |r, p| r.max(p.abs().max_element()));
@@ -369,7 +369,7 @@ pub(crate) fn subdivide(
                 if let Some(exact) = &exact {
                     // A point merged already is rounded (its survivor's names are not all of its own).
                     let rounded = |p: u32| spread.contains_key(&p) || exact.is_rounded_crossing(p);
-                    merges.extend(rounded_near_corners(ops, s, m, (&vid[s], &pts.positions), merge_reach(), rounded));
+                    merges.extend(rounded_near_corners(ops, s, m, &vid[s], &pts.positions, rounded));
                 }
                 Ok((table, merges, same))
             };
@@ -617,22 +617,28 @@ fn edge_table(
     (table, merges, alike)
 }
 
-/// The points of side `s` (its marks `m`) that are `rounded` crossings within `reach` (per coordinate)
-/// of a corner of the feature they lie inside, a triangle or an edge, as merges into that corner's
+/// The points inside a triangle of side `s` (its marks `m`) that are `rounded` crossings within
+/// rounding of one of its corners ([`super::untangle::within_reach`]), as merges into that corner's
 /// point (`vid`). An input vertex or an exact crossing is a distinct point of the exact answer however
 /// close, and stays.
 fn rounded_near_corners(
     ops: &Operands,
     s: usize,
     m: &Marks,
-    (vid, pos): (&[u32], &[DVec3]),
-    reach: f64,
+    vid: &[u32],
+    pos: &[DVec3],
     rounded: impl Fn(u32) -> bool,
 ) -> PointPairs {
-    let near = |p: u32, c: u32| c != p && (pos[p as usize] - pos[c as usize]).abs().max_element() <= reach;
-    let inside = m.interior.iter().flat_map(|&(t, p)| ops.tri(s, t).map(|v| (p, v)));
-    let on_edges = m.edge.iter().flat_map(|&(e, p)| e.map(|v| (p, v)));
-    inside.chain(on_edges).map(|(p, v)| (p, vid[v as usize])).filter(|&(p, c)| near(p, c) && rounded(p)).collect()
+    let mut out = Vec::new();
+    for &(t, p) in &m.interior {
+        for v in ops.tri(s, t) {
+            let c = vid[v as usize];
+            if c != p && super::untangle::within_reach(pos, p, c) && rounded(p) {
+                out.push((p, c));
+            }
+        }
+    }
+    out
 }
 
 /// The surviving id of point `x`.

@@ -343,7 +343,7 @@ pub(crate) fn merge_needles(
 
 /// Whether points `v` and `w` of `pos` are at most [`REACH`] ulps (of the larger coordinate) apart
 /// on every axis.
-fn within_reach(pos: &[DVec3], v: u32, w: u32) -> bool {
+pub(crate) fn within_reach(pos: &[DVec3], v: u32, w: u32) -> bool {
     let (p, q) = (pos[v as usize], pos[w as usize]);
     let step = ulp(p.abs().max_element().max(q.abs().max_element()));
     (p - q).abs().max_element() <= step * f64::from(REACH)
