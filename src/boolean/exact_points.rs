@@ -85,6 +85,11 @@ impl<'a> Exactness<'a> {
         })
     }
 
+    /// True when point `id` carries exactly one name.
+    pub fn has_one_name(&self, id: u32) -> bool {
+        self.owner().get(id as usize).is_some_and(|&o| o != NONE && o != SEVERAL)
+    }
+
     /// True when point `id` is exact: it carries at least one name and lies exactly where each of
     /// them puts it (an input vertex at its input position, a crossing on both its features).
     pub fn is_exact(&self, id: u32) -> bool {

@@ -507,6 +507,65 @@ mod tests {
     }
 
     #[test]
+    fn edges_passing_each_other_within_rounding_leave_no_needle_in_the_subdivision() {
+        // The bench's coaxial pair: equal segment counts put both bodies' meridians in the same
+        // half-planes, an ulp apart after rounding, so where a loop of the intersection crosses a
+        // meridian the two meridian edges pass each other: an edge of each crosses the other's
+        // triangle, a segment far shorter than the model's resolution. Each such pair is one point of
+        // both edges in the subdivision already (`retriangulate::skew_needles`).
+        let segments = 64;
+        let c = crate::cases::bench_coaxial_spec(segments).build(None).expect("case");
+        let (a, b) = (&c.a, &c.b);
+        let ops = Operands { mesh: [a, b] };
+        let (axis, hubs) = frame::common_axis_and_hubs(a, b);
+        let candidates = broadphase::candidate_pairs(a, b, axis.as_ref(), &hubs);
+        let (candidates, touching) = corner_contact::set_apart(a, b, candidates);
+        let pairs = intersect::intersect_pairs(&ops, &candidates, &|| false);
+        let near = near_vertices(a, b, [&candidates, &touching], &hubs);
+        let sub = retriangulate::subdivide(&ops, &pairs, [&near[0], &near[1]], false).expect("subdivide");
+        let exact = exact_points::Exactness::new(&ops, &sub.positions, &sub.names);
+        let size = sub.positions.iter().fold(0.0f64, |r, p| r.max(p.abs().max_element()));
+        let reach = size * assemble::RESOLUTION;
+        let p = |v: u32| sub.positions[v as usize];
+        let needles = (sub.subs.iter().flatten())
+            .filter(|s| {
+                (0..3).any(|k| {
+                    let (u, w) = (s.v[k], s.v[(k + 1) % 3]);
+                    (p(u) - p(w)).abs().max_element() <= reach && !exact.both_exact(u, w)
+                })
+            })
+            .count();
+        assert_eq!(needles, 0);
+        // A merged point carries names that round to different positions: one per loop and meridian
+        // where the cylinder's side crosses the cutter's two cones.
+        let mut at_point: std::collections::HashMap<u32, Vec<DVec3>> = std::collections::HashMap::new();
+        for (n, &x) in sub.names.names.iter().zip(&sub.names.point) {
+            at_point.entry(x).or_default().push(n.position(&ops));
+        }
+        let merged = at_point.values().filter(|at| at.iter().any(|&q| q != at[0])).count();
+        // As many as there are such pairs of triangles, their two points apart but within the
+        // resolution (points that round alike are one point anyway).
+        use intersect::Loc::{Edge, Interior};
+        let skew = (pairs.iter())
+            .filter(|pr| match (&pr.hits[..], &pr.segments[..]) {
+                ([x, y], [[0, 1]]) => {
+                    let crossed = |x: &intersect::Hit, y: &intersect::Hit| {
+                        matches!((x.loc, y.loc), ([Edge(_), Interior], [Interior, Edge(_)]))
+                    };
+                    let apart = (x.name.position(&ops) - y.name.position(&ops)).abs().max_element();
+                    (crossed(x, y) || crossed(y, x)) && apart > 0.0 && apart <= reach
+                }
+                _ => false,
+            })
+            .count();
+        assert!(skew > segments as usize, "{skew}");
+        assert_eq!(merged, skew);
+        // The result is the one assembling gave when it collapsed those needles itself.
+        let d = boolean(a, b, Op::Difference).expect("difference");
+        assert_eq!(d.triangles.len(), 20 * segments as usize);
+    }
+
+    #[test]
     fn a_set_cancel_flag_stops_the_boolean_and_a_clear_one_changes_nothing() {
         let operands = [cube(1.0), cube_at(DVec3::splat(0.5), 1.0), cube_at(DVec3::splat(-0.5), 1.0)];
         let clear = AtomicBool::new(false);

@@ -27,7 +27,7 @@ use spade::{ConstrainedDelaunayTriangulation, Point2, Triangulation as _};
 use super::coplanar::{project, projection_of};
 use super::error::BooleanError;
 use super::exact_points::{Exactness, PointNames};
-use super::intersect::{cmp_along, Loc, Name, Operands, PairResult};
+use super::intersect::{cmp_along, Hit, Loc, Name, Operands, PairResult};
 use crate::geom::orient2d;
 use lawson::Lawson;
 use places::{alike_across_an_edge, meet, two_places, Feat, Held, Places};
@@ -274,15 +274,39 @@ pub(crate) fn subdivide(
     let at: Vec<DVec3> = order.par_iter().map(|n| n.position(ops)).collect();
     let point: Vec<u32> = pts.ids_of(&at);
     drop(at);
-    let mut first_use = first_use.into_iter();
     let mut marks = [Marks::default(), Marks::default()];
     let mut regions: Vec<CoplanarRegion> = Vec::new();
     let mut ids: Vec<u32> = Vec::new();
+    // The model's resolution (2⁻⁴² of its largest coordinate): no merge joins points farther apart
+    // ([`join`]). Found when a merge is first tried (usually none is).
+    let resolution = std::cell::OnceCell::new();
+    let merge_reach = || {
+        *resolution.get_or_init(|| {
+            let size = ops.mesh.iter().flat_map(|m| &m.positions).fold(0.0f64, |r, p| r.max(p.abs().max_element()));
+            size * super::assemble::RESOLUTION
+        })
+    };
+    // Needles where two edges pass each other within rounding are one point from the start.
+    let (order, point, vid, skew) = {
+        let names = PointNames { names: order, point, vertex: vid };
+        let skew = skew_needles(ops, pairs, &first_use, &names, &pts.positions, merge_reach);
+        let PointNames { names: order, point, vertex: vid } = names;
+        (order, point, vid, skew)
+    };
+    let mut alias: FxMap<u32, u32> = FxMap::with_capacity_and_hasher(skew.len(), Default::default());
+    // The ids a merged point was made of (survivor first), for the points that merges made.
+    let mut spread: FxMap<u32, Vec<u32>> = FxMap::with_capacity_and_hasher(skew.len(), Default::default());
+    for &(p, c) in &skew {
+        alias.insert(p, c);
+        spread.insert(c, vec![c, p]);
+    }
+    let merged = |id: u32| !skew.is_empty() && spread.contains_key(&id);
+    let mut first_use = first_use.into_iter();
     for pr in pairs {
         ids.clear();
         ids.extend(pr.hits.iter().zip(first_use.by_ref()).map(|(h, n)| match h.name {
             Name::Vertex { side, v } => vid[side as usize][v as usize],
-            _ => point[n as usize],
+            _ => resolve(&alias, point[n as usize]),
         }));
         for (h, &id) in pr.hits.iter().zip(&ids) {
             pts.on_both[id as usize] = true;
@@ -290,6 +314,8 @@ pub(crate) fn subdivide(
                 let t = pr.tri[s];
                 match h.loc[s] {
                     Loc::Corner(_) => {}
+                    // A needle's point lies on an edge of that triangle ([`skew_needles`]).
+                    Loc::Interior if merged(id) => {}
                     Loc::Interior => m.interior.push((t, id)),
                     Loc::Edge(k) => {
                         let tri = ops.tri(s, t);
@@ -326,24 +352,12 @@ pub(crate) fn subdivide(
     // meet (`places`), on both sides; a merge renames the point everywhere, so it can move other
     // points in turn. Usually no merge at all, rarely one round.
     let vid_input = vid.clone();
-    // The model's resolution (2⁻⁴² of its largest coordinate): no merge joins points farther apart
-    // ([`join`]). Found when a merge is first tried (usually none is).
-    let resolution = std::cell::OnceCell::new();
-    let merge_reach = || {
-        *resolution.get_or_init(|| {
-            let size = ops.mesh.iter().flat_map(|m| &m.positions).fold(0.0f64, |r, p| r.max(p.abs().max_element()));
-            size * super::assemble::RESOLUTION
-        })
-    };
     // Snapping (a retry, see [`super::boolean`]) asks which points are rounded crossings, by their names
     // as numbered before any merge.
     let before_merges = snap.then(|| PointNames { names: order.clone(), point: point.clone(), vertex: vid.clone() });
     let exact = before_merges.as_ref().map(|n| Exactness::new(ops, &pts.positions, n));
     let mut vid = vid;
     let mut tables: [EdgeTable; 2] = [Vec::new(), Vec::new()];
-    let mut alias: FxMap<u32, u32> = FxMap::default();
-    // The ids a merged point was made of (survivor first), for the points that merges made.
-    let mut spread: FxMap<u32, Vec<u32>> = FxMap::default();
     // Cutting may find two cuts that rounding made cross (see `Cut::Merge`): the merge it asks for
     // renames points, and the snapping and cutting run again (rarely more than once).
     let mut attempt = 0;
@@ -647,6 +661,68 @@ fn resolve(alias: &FxMap<u32, u32>, mut x: u32) -> u32 {
         x = y;
     }
     x
+}
+
+/// Merges (point, survivor) for the needles two edges make where they pass each other within
+/// rounding: an edge of A crossing a B triangle at `p` and an edge of that triangle crossing the A
+/// triangle at `q`, the pair's whole intersection the segment `p q`, shorter than the model's
+/// resolution (`reach()`, asked only when there is such a pair). On coaxial revolved bodies whose
+/// meridians were rounded apart by an ulp, the loops cross the meridians so: 1,984 such pairs on the
+/// 2048-segment bench, whose slivers were 3,744 of the 44,704 triangles assembled (8%), every one
+/// repaired away there. Assembling would collapse each such edge later (a needle of
+/// `assemble::remove_caps`: into the lower id, unless both ends are exact, two distinct points of the
+/// exact answer); merged before the marks are made, under the same rule, the point lies on both edges
+/// (the meet of the two points' places) and no sub-ulp slivers are cut, labelled and repaired. Only
+/// points in one such pair each: where needles chain, the general merges and repairs decide.
+/// `first_use` numbers the pairs' hits as [`number_names`] does, `names` are the names before merges.
+fn skew_needles(
+    ops: &Operands,
+    pairs: &[PairResult],
+    first_use: &[u32],
+    names: &PointNames,
+    pos: &[DVec3],
+    reach: impl Fn() -> f64,
+) -> PointPairs {
+    let crossed =
+        |a: &Hit, b: &Hit| matches!((a.loc, b.loc), ([Loc::Edge(_), Loc::Interior], [Loc::Interior, Loc::Edge(_)]));
+    let mut at = 0usize;
+    let mut skew: PointPairs = Vec::new();
+    for pr in pairs {
+        let n = pr.hits.len();
+        if let ([x, y], [[0, 1]], None) = (&pr.hits[..], &pr.segments[..], pr.coplanar) {
+            if crossed(x, y) || crossed(y, x) {
+                let [p, q] = [first_use[at], first_use[at + 1]].map(|n| names.point.get(n as usize).copied());
+                if let (Some(p), Some(q)) = (p, q) {
+                    if p != q {
+                        skew.push((p.max(q), p.min(q)));
+                    }
+                }
+            }
+        }
+        at += n;
+    }
+    if skew.is_empty() {
+        return skew;
+    }
+    let r = reach();
+    skew.retain(|&(p, q)| (pos[p as usize] - pos[q as usize]).abs().max_element() <= r);
+    // Points in one pair only.
+    let mut count: FxMap<u32, u8> = FxMap::with_capacity_and_hasher(2 * skew.len(), Default::default());
+    for &(p, q) in &skew {
+        for x in [p, q] {
+            let c = count.entry(x).or_insert(0);
+            *c = c.saturating_add(1);
+        }
+    }
+    skew.retain(|(p, q)| count[p] == 1 && count[q] == 1);
+    if skew.is_empty() {
+        return skew;
+    }
+    // A point with another name (two names rounded alike, or onto an input vertex) may lie inside
+    // another triangle too: left to the general merges.
+    let exact = Exactness::new(ops, pos, names);
+    skew.retain(|&(p, q)| exact.has_one_name(p) && exact.has_one_name(q));
+    skew.into_par_iter().filter(|&(p, q)| !exact.both_exact(p, q)).collect()
 }
 
 /// [`join`] of each of `merges` in turn (a merge renames points, and later ones see the new names);
