@@ -34,10 +34,13 @@
 //!   only at its far corner). Interior points of one triangle that place alike and may not merge
 //!   are moved an ulp apart in its reference plane instead, and one point left on two edges of a
 //!   triangle (two names that rounded alike across such a sliver) stays on both, the triangle
-//!   pinched shut between them. A point lying on an edge between the
-//!   positions of the names a merged point was made of joins it (points on an edge keep their order),
-//!   and two cuts that rounding made cross on one triangle merge their ends nearest the crossing
-//!   (`retriangulate`, `retriangulate/places`);
+//!   pinched shut between them. Where an edge of each input crosses the other's triangle and the
+//!   two crossings lie within that resolution (two edges passing each other an ulp apart, as the
+//!   meridians of coaxial bodies do), the two are one point of both edges from the start, under the
+//!   rule the edge collapse below applies to them (`retriangulate`). A point lying on an edge
+//!   between the positions of the names a merged point was made of joins it (points on an edge keep
+//!   their order), and two cuts that rounding made cross on one triangle merge their ends nearest
+//!   the crossing (`retriangulate`, `retriangulate/places`);
 //! * a patch with no input vertex off the other surface and no sub-triangle inside one coplanar overlay
 //!   is tested at the centroid of its largest sub-triangles; a centroid exactly on the other surface
 //!   takes the relation of the overlays its corners belong to (a sliver narrower than one ulp,
