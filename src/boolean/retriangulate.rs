@@ -397,7 +397,7 @@ pub(crate) fn subdivide(
             // point with two places on a side (only those can call for a merge of their own, see
             // `places::two_places`). Then there are no places to build.
             let may_merge = !merges.is_empty() || alike.iter().any(|a| !a.is_empty()) || {
-                let (a, b) = rayon::join(|| two_places(&marks[0]), || two_places(&marks[1]));
+                let (a, b) = rayon::join(|| two_places(ops, 0, &marks[0]), || two_places(ops, 1, &marks[1]));
                 a || b
             };
             if !may_merge {

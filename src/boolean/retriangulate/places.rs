@@ -76,18 +76,33 @@ pub(super) fn alike_across_an_edge(ops: &Operands, places: &Places, s: usize, p:
     }
 }
 
-/// Whether some point has two different places among one side's marks. Only such a
-/// point can call for a merge of its own in [`Places::build`] (its places meeting at an input vertex
-/// it is not): one place inside an edge or a triangle is no vertex, and the point of an input vertex
-/// whose places meet at a vertex meets at that vertex itself (or its places conflict).
-pub(super) fn two_places(m: &Marks) -> bool {
+/// Whether some point has two places among side `s`'s marks that may meet at an input vertex. Only
+/// such a point can call for a merge of its own in [`Places::build`] (its places meeting at an input
+/// vertex it is not): one place inside an edge or a triangle is no vertex, and the point of an input
+/// vertex whose places meet at a vertex meets at that vertex itself (or its places conflict). Nor is
+/// an edge with triangles it bounds: they meet inside the edge. (Interior points that rounded onto an
+/// edge are marked on both, and on the 2048-segment coaxial revolve those alone built the places
+/// for nothing: 0.6 ms.)
+pub(super) fn two_places(ops: &Operands, s: usize, m: &Marks) -> bool {
     // Keyed by the marks' points only: a table over all point ids would cost more than the marks.
     let mut first: FxMap<u32, Feat> =
         FxMap::with_capacity_and_hasher(m.edge.len() + m.interior.len(), Default::default());
+    let bounds = |e: [u32; 2], t: u32| {
+        let tri = ops.tri(s, t);
+        tri.contains(&e[0]) && tri.contains(&e[1])
+    };
     let edges = m.edge.iter().map(|&(e, id)| (id, Feat::Edge(e)));
     for (id, f) in edges.chain(m.interior.iter().map(|&(t, id)| (id, Feat::Tri(t)))) {
-        if *first.entry(id).or_insert(f) != f {
-            return true;
+        match first.entry(id) {
+            Entry::Vacant(x) => {
+                x.insert(f);
+            }
+            // Edges come first: a later triangle either has the point's edge as a side or not.
+            Entry::Occupied(x) => match (*x.get(), f) {
+                (g, f) if g == f => {}
+                (Feat::Edge(e), Feat::Tri(t)) if bounds(e, t) => {}
+                _ => return true,
+            },
         }
     }
     false
@@ -259,12 +274,26 @@ mod tests {
         let e = [t0[0].min(t0[1]), t0[0].max(t0[1])];
         marks[0].edge = vec![(e, n), (e, n)];
         marks[0].interior = vec![(0, n + 1)];
-        assert!(!two_places(&marks[0]));
+        assert!(!two_places(&ops, 0, &marks[0]));
         assert!(Places::build(&ops, n as usize + 2, &vid, &marks).1.is_empty());
+        // Point n also inside t0 and inside the triangle across that edge (an interior point that
+        // rounded onto the edge): they meet inside the edge, still nothing to merge.
+        let across = (1..m.triangles.len() as u32)
+            .find(|&u| m.triangles[u as usize].iter().filter(|v| e.contains(v)).count() == 2)
+            .expect("a neighbour across the edge");
+        marks[0].interior.extend([(0, n), (across, n)]);
+        assert!(!two_places(&ops, 0, &marks[0]));
+        assert!(Places::build(&ops, n as usize + 2, &vid, &marks).1.is_empty());
+        // Point n + 1 inside a triangle that t0 meets at a corner only: that corner may be a merge.
+        let corner = (1..m.triangles.len() as u32)
+            .find(|&u| m.triangles[u as usize].iter().filter(|v| t0.contains(v)).count() == 1)
+            .expect("a triangle at a corner");
+        let at_corner = Marks { interior: vec![(0, n + 1), (corner, n + 1)], ..Marks::default() };
+        assert!(two_places(&ops, 0, &at_corner));
         // Point n also on the next edge of t0: two places, meeting at their shared corner, a merge.
         let f = [t0[1].min(t0[2]), t0[1].max(t0[2])];
         marks[0].edge.push((f, n));
-        assert!(two_places(&marks[0]));
+        assert!(two_places(&ops, 0, &marks[0]));
         assert_eq!(Places::build(&ops, n as usize + 2, &vid, &marks).1, vec![(n, t0[1])]);
     }
 
