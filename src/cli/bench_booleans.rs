@@ -43,7 +43,9 @@ impl Config {
             spheres: vec![256, 512],
             segments: vec![256, 1024, 2048],
             tubes: vec![1024],
-            reps: 3,
+            // Medians of five for both libraries: of three, one slow run on a busy machine moved the
+            // coaxial 2048 ratio by a fifth.
+            reps: 5,
             memory_sphere: Some(512),
         }
     }
