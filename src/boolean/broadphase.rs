@@ -82,7 +82,7 @@ pub(crate) fn candidate_pairs(a: &Mesh, b: &Mesh, axis: Option<&Frame>, hubs: &[
     let mut keys: Vec<u64> =
         pairs.par_iter().map(|&(x, y)| (ids_a[x as usize] as u64) << 32 | ids_b[y as usize] as u64).collect();
     drop(pairs);
-    keys.par_sort_unstable();
+    crate::mesh::vertex_sort::sort_by_first_key(&mut keys, |&k| (k >> 32) as u32);
     keys.dedup();
     keys.par_iter().map(|&k| ((k >> 32) as u32, k as u32)).collect()
 }

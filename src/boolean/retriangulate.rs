@@ -29,6 +29,7 @@ use super::error::BooleanError;
 use super::exact_points::{Exactness, PointNames};
 use super::intersect::{cmp_along, Hit, Loc, Name, Operands, PairResult};
 use crate::geom::orient2d;
+use crate::mesh::vertex_sort::sort_by_first_key;
 use lawson::Lawson;
 use places::{alike_across_an_edge, meet, two_places, Feat, Held, Places};
 
@@ -367,16 +368,16 @@ pub(crate) fn subdivide(
             // marks): they run side by side, and their merges are taken in side order, as a loop
             // over the sides would give them.
             let side = |s: usize, m: &mut Marks| -> Result<(EdgeTable, PointPairs, PointPairs), BooleanError> {
-                sort_marks(&mut m.interior, |x| x.0);
+                sort_by_first_key(&mut m.interior, |x| x.0);
                 m.interior.dedup();
                 let (snapped, mut merges, at) = snap_to_edges(ops, s, &mut m.interior, &pts.positions)?;
                 m.interior_at = at;
                 m.edge.extend(snapped);
-                sort_marks(&mut m.edge, |x| x.0[0]);
+                sort_by_first_key(&mut m.edge, |x| x.0[0]);
                 m.edge.dedup();
-                sort_marks(&mut m.segs, |x| x.0);
+                sort_by_first_key(&mut m.segs, |x| x.0);
                 m.segs.dedup();
-                sort_marks(&mut m.coplanar, |x| x.0);
+                sort_by_first_key(&mut m.coplanar, |x| x.0);
                 m.coplanar.dedup();
                 let (table, crowded, same) = edge_table(ops, s, &m.edge, &pts.positions, &vid[s], &spread);
                 merges.extend(crowded);
@@ -528,19 +529,6 @@ pub(crate) fn subdivide(
         }
         merge_points(&mut vid, &mut marks, &mut regions, &places, |x| resolve(&alias, x));
         attempt += 1;
-    }
-}
-
-/// Sorts marks into the order of `Ord` (exactly `sort_unstable`), `first(x)` being the first key of
-/// that order (a triangle or an edge's lower vertex): the marks of a side number a few per cut
-/// triangle, so a counting pass over that key leaves buckets of a handful, which a comparison sort
-/// finishes (see `mesh::vertex_sort`); with far more keys than marks, a parallel comparison sort.
-fn sort_marks<T: Ord + Copy + Send>(v: &mut [T], first: impl Fn(&T) -> u32) {
-    let max = v.iter().map(&first).max().unwrap_or(0) as usize;
-    if max > 4 * v.len() + 1024 {
-        v.par_sort_unstable();
-    } else {
-        crate::mesh::vertex_sort::sort_by_first_vertex(v, first);
     }
 }
 
@@ -1838,7 +1826,7 @@ mod tests {
             let mut expect = v.clone();
             expect.sort_unstable();
             let mut got = v.clone();
-            sort_marks(&mut got, |x| x.0);
+            sort_by_first_key(&mut got, |x| x.0);
             assert_eq!(got, expect);
             // Sorting within runs of equal first keys, once grouped (and the whole when not).
             let by_rev =

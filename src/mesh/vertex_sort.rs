@@ -5,6 +5,21 @@
 //! boolean on big meshes; a counting pass over the low vertex leaves buckets of a few records each (the
 //! valence), which a tiny comparison sort finishes. The result is exactly `items.sort_unstable()`.
 
+use rayon::prelude::*;
+
+/// Sorts `items` into the order of `Ord` (exactly `sort_unstable`), `first(x)` being the first key of
+/// that order: by [`sort_by_first_vertex`] where the keys are dense (records a few per key, as the
+/// marks of a cut triangle or the candidate pairs of a triangle are), else by a parallel comparison
+/// sort.
+pub(crate) fn sort_by_first_key<T: Ord + Copy + Send>(items: &mut [T], first: impl Fn(&T) -> u32) {
+    let max = items.iter().map(&first).max().unwrap_or(0) as usize;
+    if max > 4 * items.len() + 1024 {
+        items.par_sort_unstable();
+    } else {
+        sort_by_first_vertex(items, first);
+    }
+}
+
 /// Sorts `items` into the order of `Ord`, given that `low(x)` is the first key of that order (records
 /// with a smaller `low` come first).
 pub(crate) fn sort_by_first_vertex<T: Ord + Copy>(items: &mut [T], low: impl Fn(&T) -> u32) {
