@@ -41,47 +41,68 @@ pub(crate) struct Frame {
 
 /// Fan centres of `m`: up to two vertices of highest valence (ties by id), each with at least
 /// [`FAN_MIN`] triangles and [`FAN_RATIO`] times the mean valence (cap centres, apices, poles).
-/// With `by_position`, valences are counted per position instead (−0 as +0; ties by the first id
-/// there): a result's vertex split where the solid touches itself has copies at one position, each
-/// with a share of the fan (a rotated tube's difference splits each cap centre into hundreds, where
-/// ulp-thin slivers of the two caps meet), and the culling's arcs about a hub take every triangle
-/// with a corner at its position ([`super::hub::arc_of`]). That costs a hash of every vertex (1.5 ms
-/// on a 131k-triangle sphere), so only the result check asks for it ([`super::hub::own`]).
-pub(super) fn fan_centres(m: &Mesh, by_position: bool) -> Vec<DVec3> {
+pub(super) fn fan_centres(m: &Mesh) -> Vec<DVec3> {
+    let valence = valences(m);
+    let min = fan_min(m);
+    top_two(valence.iter().enumerate().map(|(v, &n)| (n, v)), min).iter().map(|&v| m.positions[v]).collect()
+}
+
+/// The fan centres of [`fan_centres`] counted per position instead (−0 as +0; ties by the first id
+/// there), among the vertices `near` holds: a result's vertex split where the solid touches itself
+/// has copies at one position, each with a share of the fan (a rotated tube's difference splits each
+/// cap centre into hundreds, where ulp-thin slivers of the two caps meet), and the culling's arcs
+/// about a hub take every triangle with a corner at its position ([`super::hub::arc_of`]). The mean
+/// valence is still that of all vertices. Only the vertices `near` holds are hashed (a hash of every
+/// vertex was 1.5 ms on a 131k-triangle sphere, 1 ms of the 2048-segment coaxial check, where none
+/// is near the axis).
+pub(super) fn fan_centres_by_position(m: &Mesh, near: &[bool]) -> Vec<DVec3> {
+    if !near.contains(&true) {
+        return Vec::new();
+    }
+    let valence = valences(m);
+    let mut group_of: FxMap<(u64, u64, u64), u32> = FxMap::default();
+    let mut groups: Vec<(usize, usize)> = Vec::new();
+    for (v, &n) in valence.iter().enumerate().filter(|&(v, &n)| n > 0 && near[v]) {
+        let next = groups.len() as u32;
+        let g = *group_of.entry(coord_key(m.positions[v])).or_insert(next);
+        if g == next {
+            groups.push((n, v));
+        } else {
+            groups[g as usize].0 += n;
+        }
+    }
+    top_two(groups.into_iter(), fan_min(m)).iter().map(|&v| m.positions[v]).collect()
+}
+
+/// The number of triangles at each vertex of `m`.
+fn valences(m: &Mesh) -> Vec<usize> {
     let mut valence = vec![0usize; m.positions.len()];
     for t in &m.triangles {
         for &v in t {
             valence[v as usize] += 1;
         }
     }
+    valence
+}
+
+/// The least valence of a fan centre of `m` ([`FAN_MIN`], [`FAN_RATIO`]).
+fn fan_min(m: &Mesh) -> usize {
     let mean = (3 * m.triangles.len()).div_ceil(m.positions.len().max(1));
-    let min = FAN_MIN.max(FAN_RATIO * mean);
-    // Per vertex, or per position: the valences' sum and the first vertex.
-    let mut groups: Vec<(usize, usize)> = Vec::new();
-    if by_position {
-        let mut group_of: FxMap<(u64, u64, u64), u32> = FxMap::default();
-        group_of.reserve(m.positions.len());
-        for (v, &n) in valence.iter().enumerate().filter(|x| *x.1 > 0) {
-            let next = groups.len() as u32;
-            let g = *group_of.entry(coord_key(m.positions[v])).or_insert(next);
-            if g == next {
-                groups.push((n, v));
-            } else {
-                groups[g as usize].0 += n;
-            }
-        }
-    } else {
-        groups.extend(valence.iter().enumerate().map(|(v, &n)| (n, v)));
-    }
+    FAN_MIN.max(FAN_RATIO * mean)
+}
+
+/// Of `(valence, vertex)` candidates, the vertices of the two highest valences at least `min` (ties by
+/// the order given).
+fn top_two(candidates: impl Iterator<Item = (usize, usize)>, min: usize) -> Vec<usize> {
     let mut top: Vec<(usize, usize)> = Vec::new();
-    for &(n, v) in &groups {
+    for (n, v) in candidates {
         if n >= min {
             top.push((n, v));
             top.sort_by(|x, y| y.0.cmp(&x.0).then(x.1.cmp(&y.1)));
             top.truncate(2);
         }
     }
-    top.iter().map(|&(_, v)| m.positions[v]).collect()
+    top.into_iter().map(|(_, v)| v).collect()
 }
 
 /// The axis both operands revolve about, found from their fan centres: at least one on each, two
@@ -90,7 +111,7 @@ pub(super) fn fan_centres(m: &Mesh, by_position: bool) -> Vec<DVec3> {
 /// one, the fan centres both operands have (the hubs of the culling, [`super::hub::shared`]): one
 /// count of each mesh's valences serves both.
 pub(crate) fn common_axis_and_hubs(a: &Mesh, b: &Mesh) -> (Option<Frame>, Vec<DVec3>) {
-    let (fa, fb) = (fan_centres(a, false), fan_centres(b, false));
+    let (fa, fb) = (fan_centres(a), fan_centres(b));
     let axis = axis_through(&fa, &fb);
     let hubs = if axis.is_some() { hub::shared(&fa, &fb) } else { Vec::new() };
     (axis, hubs)
@@ -156,6 +177,32 @@ impl Frame {
             .map(|&p| {
                 let q = p - self.o;
                 [self.u.dot(q), self.w.dot(q), self.d.dot(q)]
+            })
+            .collect()
+    }
+
+    /// The radii of [`CylBounds::of`] for points within `reach` and bounds grown by `margin`: `τ`,
+    /// within which a corner counts as on the axis, and `ρ`, within which a point is bounded by height
+    /// only (its core).
+    fn radii(&self, reach: f64, margin: f64) -> (f64, f64) {
+        let delta = self.coord_err(reach);
+        let tau = 1024.0 * delta + margin;
+        let s_max = 1.5 * delta + margin + tau * (1.0 + REL);
+        (tau, 65536.0 * s_max)
+    }
+
+    /// Per point of `points` (coordinates within `reach`), whether it may lie within the core radius
+    /// `ρ` of the axis ([`Frame::radii`], exact bounds): the only places where a fan centre can be a
+    /// hub of [`CylBounds::of`] (hub arcs are taken for triangles with a core), so the only vertices
+    /// [`super::hub::own`] looks at. Loose (twice `ρ`): a hub is a choice of culling, any is sound.
+    pub(crate) fn near_axis(&self, points: &[DVec3], reach: f64) -> Vec<bool> {
+        let (_, rho) = self.radii(reach, 0.0);
+        let r2 = 4.0 * rho * rho;
+        points
+            .par_iter()
+            .map(|&p| {
+                let [x, y] = self.across(p - self.o);
+                x * x + y * y <= r2
             })
             .collect()
     }
@@ -263,9 +310,7 @@ impl CylBounds {
     ) -> Self {
         let c = frame.coords(points);
         let delta = frame.coord_err(reach);
-        let tau = 1024.0 * delta + margin;
-        let s_max = 1.5 * delta + margin + tau * (1.0 + REL);
-        let rho = 65536.0 * s_max;
+        let (tau, rho) = frame.radii(reach, margin);
         let bounds = tris
             .map(|t| {
                 let mut b = CylBound::of(t.map(|v| c[v as usize]), delta, margin, tau, rho);
@@ -1402,8 +1447,9 @@ mod tests {
         // triangle (as a result's vertex where the solid touches itself is split): each copy has
         // one triangle, the position all of them.
         let a = revolved(&[(0.0, 0.0), (1.0, 0.0), (1.0, 2.0), (0.0, 2.0)], 64);
-        let centres = fan_centres(&a, false);
-        assert_eq!(fan_centres(&a, true), centres);
+        let centres = fan_centres(&a);
+        let all = vec![true; a.positions.len()];
+        assert_eq!(fan_centres_by_position(&a, &all), centres);
         assert_eq!(centres.len(), 2);
         let mut split = a.clone();
         for t in 0..split.triangles.len() {
@@ -1416,11 +1462,31 @@ mod tests {
             }
         }
         assert_eq!(split.positions.len(), a.positions.len() + 2 * 64);
-        assert!(fan_centres(&split, false).is_empty());
-        let mut found = fan_centres(&split, true);
+        assert!(fan_centres(&split).is_empty());
+        let mut found = fan_centres_by_position(&split, &vec![true; split.positions.len()]);
         found.sort_by(|x, y| x.y.total_cmp(&y.y));
         let mut want = centres.clone();
         want.sort_by(|x, y| x.y.total_cmp(&y.y));
         assert_eq!(found, want);
+        // The hubs of its own culling about its axis (turned off the coordinate axes) are the same
+        // two, split or not; about an axis parallel to it but off by a hundredth there are none.
+        let turn = glam::DMat4::from_rotation_translation(
+            glam::DQuat::from_axis_angle(DVec3::new(2.0, -1.0, 3.0).normalize(), 0.7),
+            DVec3::new(0.25, -0.5, 0.125),
+        );
+        let (a, split) = (a.transformed(&turn), split.transformed(&turn));
+        let centres = fan_centres(&a);
+        let axis = Frame::along(centres[0], (centres[1] - centres[0]).normalize());
+        let hubs = |m: &Mesh, f: &Frame| {
+            let mut h = hub::own(m, f, reach(&m.positions));
+            h.sort_by(|x, y| x.to_array().partial_cmp(&y.to_array()).expect("finite"));
+            h
+        };
+        let mut want = centres.clone();
+        want.sort_by(|x, y| x.to_array().partial_cmp(&y.to_array()).expect("finite"));
+        assert_eq!(hubs(&a, &axis), want);
+        assert_eq!(hubs(&split, &axis), want);
+        let off = Frame::along(centres[0] + axis.u * 0.01, (centres[1] - centres[0]).normalize());
+        assert!(hubs(&a, &off).is_empty());
     }
 }

@@ -53,10 +53,12 @@ pub(crate) fn shared(fa: &[DVec3], fb: &[DVec3]) -> Vec<DVec3> {
     fa.iter().copied().filter(|c| fb.contains(c)).collect()
 }
 
-/// The fan centres of `m`, counted by position (a result's split vertices are one centre): the hubs
-/// of its culling with itself.
-pub(crate) fn own(m: &Mesh) -> Vec<DVec3> {
-    frame::fan_centres(m, true)
+/// The fan centres of `m` near `f`'s axis, counted by position (a result's split vertices are one
+/// centre): the hubs of its culling with itself about `f` (`reach` bounds `m`'s coordinates). Only
+/// near the axis do the bounds have cores for the arcs to replace ([`Frame::near_axis`]); a fan
+/// centre elsewhere needs none.
+pub(crate) fn own(m: &Mesh, f: &Frame, reach: f64) -> Vec<DVec3> {
+    frame::fan_centres_by_position(m, &f.near_axis(&m.positions, reach))
 }
 
 /// The arc about its hub of the triangle with corners `t`, when a corner is one of `hubs` (equal

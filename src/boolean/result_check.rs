@@ -144,7 +144,7 @@ fn coaxial_hits(m: &Mesh, fresh: &[bool], near: &[u32], f: &Frame) -> (Option<Ve
     let reach = reach(&m.positions);
     // Two triangles of one of the result's fan centres that meet only there are proper: the culling
     // need not pair them ([`super::hub`]).
-    let hubs = super::hub::own(m);
+    let hubs = super::hub::own(m, f, reach);
     let bounds = CylBounds::of(f, &m.positions, near.par_iter().map(|&t| m.triangles[t as usize]), 0.0, reach, &hubs);
     // The corners and boxes are read from the mesh where a pair needs them, not kept per triangle:
     // two arrays (72 and 48 bytes a triangle) the size of the check's columns were a third of its
