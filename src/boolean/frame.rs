@@ -191,10 +191,12 @@ impl Frame {
         (tau, 65536.0 * s_max)
     }
 
-    /// Per point of `points` (coordinates within `reach`), whether it may lie within the core radius
-    /// `ρ` of the axis ([`Frame::radii`], exact bounds): the only places where a fan centre can be a
-    /// hub of [`CylBounds::of`] (hub arcs are taken for triangles with a core), so the only vertices
-    /// [`super::hub::own`] looks at. Loose (twice `ρ`): a hub is a choice of culling, any is sound.
+    /// Per point of `points` (coordinates within `reach`), whether it lies within twice the core
+    /// radius `ρ` of the axis ([`Frame::radii`]): where a fan centre needs to be a hub of
+    /// [`CylBounds::of`], so the only vertices [`super::hub::own`] looks at. Every triangle at a
+    /// centre within `ρ` has a core (its nearest point is no farther), and their cores all meet at the
+    /// centre's height; farther out only the few triangles turned towards the axis have one. Hubs are
+    /// a choice of culling (any is sound), so the float test needs no rounding bound.
     pub(crate) fn near_axis(&self, points: &[DVec3], reach: f64) -> Vec<bool> {
         let (_, rho) = self.radii(reach, 0.0);
         let r2 = 4.0 * rho * rho;
