@@ -173,28 +173,31 @@ impl Points {
 /// Numbers the names of all pairs' hits (in pair, then hit order) by first use: each hit's number
 /// (`u32::MAX` for an input vertex), and the names in number order.
 fn number_names(pairs: &[PairResult]) -> (Vec<u32>, Vec<Name>) {
-    // Keyed by the name packed into three words: three rounds of the hash where the derived `Hash`
-    // takes a dozen or more (it feeds the edges' vertex pairs byte by byte).
-    let key = |n: &Name| match *n {
-        Name::Vertex { side, v } => (side as u64, v as u64, 0),
-        Name::EdgeTri { side, e, t } => (2 | side as u64, (e[0] as u64) << 32 | e[1] as u64, t as u64),
-        Name::EdgeEdge { ea, eb } => (4, (ea[0] as u64) << 32 | ea[1] as u64, (eb[0] as u64) << 32 | eb[1] as u64),
-    };
+    // Keyed by the name packed into two words, one map per kind of name: two rounds of the hash where
+    // the derived `Hash` takes a dozen or more (it feeds the edges' vertex pairs byte by byte). This
+    // serial pass is the long pole beside the input vertices' ids; three words in one map took 1.1
+    // against 0.83 ms on the 2048-segment coaxial revolve (one thread).
+    let edge = |e: [u32; 2]| (e[0] as u64) << 32 | e[1] as u64;
     let total: usize = pairs.iter().map(|pr| pr.hits.len()).sum();
-    let mut names: FxMap<(u64, u64, u64), u32> = FxMap::with_capacity_and_hasher(total, Default::default());
+    let mut edge_tri: FxMap<(u64, u64), u32> = FxMap::with_capacity_and_hasher(total, Default::default());
+    let mut edge_edge: FxMap<(u64, u64), u32> = FxMap::default();
     let mut order: Vec<Name> = Vec::new();
-    let number = pairs
+    let mut number = |map: &mut FxMap<(u64, u64), u32>, key: (u64, u64), n: Name| {
+        *map.entry(key).or_insert_with(|| {
+            order.push(n);
+            order.len() as u32 - 1
+        })
+    };
+    let numbers = pairs
         .iter()
         .flat_map(|pr| &pr.hits)
         .map(|h| match h.name {
             Name::Vertex { .. } => u32::MAX,
-            n => *names.entry(key(&n)).or_insert_with(|| {
-                order.push(n);
-                order.len() as u32 - 1
-            }),
+            n @ Name::EdgeTri { side, e, t } => number(&mut edge_tri, (edge(e), (t as u64) << 1 | side as u64), n),
+            n @ Name::EdgeEdge { ea, eb } => number(&mut edge_edge, (edge(ea), edge(eb)), n),
         })
         .collect();
-    (number, order)
+    (numbers, order)
 }
 
 /// What lies on the triangles of one side.
