@@ -668,7 +668,8 @@ fn resolve(alias: &FxMap<u32, u32>, mut x: u32) -> u32 {
 /// marks are made right in their one pass (ids through the alias, the interior marks of a merged point
 /// dropped) rather than by the general merges (`join`, then every mark renamed and the sides snapped
 /// again), which on that bench took 4.5 ms for what this does in 0.8. Only points in one such pair
-/// each: where needles chain, the general merges and repairs decide. `first_use` numbers the pairs' hits as [`number_names`] does, `names` are the names before merges.
+/// each: where needles chain, the general merges and repairs decide. `first_use` numbers the pairs'
+/// hits as [`number_names`] does; `names` are the names before merges.
 fn skew_needles(
     ops: &Operands,
     pairs: &[PairResult],
